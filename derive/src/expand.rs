@@ -13,10 +13,8 @@ pub fn expand(input: TokenStream, manifest_dir: &Path) -> TokenStream {
         Ok(models) => models
             .iter()
             .map(|model| {
-                let span = names
-                    .iter()
-                    .find(|(name, _)| *name == model.name)
-                    .map_or_else(Span::call_site, |(_, span)| *span);
+                let span =
+                    names.iter().find(|(name, _)| *name == model.name).map_or_else(Span::call_site, |(_, span)| *span);
                 expand_model(model, span, manifest_dir)
             })
             .collect(),
@@ -36,15 +34,16 @@ fn expand_model(model: &Model, name_span: Span, manifest_dir: &Path) -> TokenStr
             "{shown} does not exist: model `{}` has not been generated; run `cargo lagrange generate`",
             model.name
         ),
-        Err(error) => format!(
-            "{shown} cannot be read ({error}); run `cargo lagrange generate` to write it again"
-        ),
+        Err(error) => format!("{shown} cannot be read ({error}); run `cargo lagrange generate` to write it again"),
         Ok(contents) => {
             let mut lines = contents.lines();
             if lines.next() == Some(HEADER) && lines.next() == Some(expected.as_str()) {
                 return quote! { include!(#path_text); };
             }
-            format!("{shown} is stale: model `{}` changed since it was generated; run `cargo lagrange generate`", model.name)
+            format!(
+                "{shown} is stale: model `{}` changed since it was generated; run `cargo lagrange generate`",
+                model.name
+            )
         }
     };
     let error = syn::Error::new(name_span, message).into_compile_error();
@@ -62,10 +61,7 @@ fn expand_model(model: &Model, name_span: Span, manifest_dir: &Path) -> TokenStr
 /// than one per use of the type (thiserror's fallback).
 fn fallback(model: &Model) -> TokenStream {
     let name = format_ident!("{}", model.name);
-    let fields = model
-        .parameters
-        .iter()
-        .map(|parameter| format_ident!("{}", parameter.name));
+    let fields = model.parameters.iter().map(|parameter| format_ident!("{}", parameter.name));
     quote! {
         #[allow(dead_code)]
         pub struct #name { #(pub #fields: ::core::primitive::f64,)* }
@@ -88,20 +84,11 @@ mod tests {
     }
 
     fn scratch(name: &str) -> PathBuf {
-        let dir =
-            std::env::temp_dir().join(format!("lagrange-derive-{name}-{}", std::process::id()));
+        let dir = std::env::temp_dir().join(format!("lagrange-derive-{name}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(dir.join("member")).unwrap();
-        std::fs::write(
-            dir.join("Cargo.toml"),
-            "[workspace]\nmembers = [\"member\"]\n",
-        )
-        .unwrap();
-        std::fs::write(
-            dir.join("member/Cargo.toml"),
-            "[package]\nname = \"member\"\n",
-        )
-        .unwrap();
+        std::fs::write(dir.join("Cargo.toml"), "[workspace]\nmembers = [\"member\"]\n").unwrap();
+        std::fs::write(dir.join("member/Cargo.toml"), "[package]\nname = \"member\"\n").unwrap();
         dir
     }
 
@@ -116,35 +103,19 @@ mod tests {
         let dir = scratch("states");
         let member = dir.join("member");
         let missing = expand(oscillator(), &member).to_string();
-        assert!(
-            missing.contains("generated/oscillator.rs does not exist"),
-            "{missing}"
-        );
+        assert!(missing.contains("generated/oscillator.rs does not exist"), "{missing}");
         assert!(missing.contains("run `cargo lagrange generate`"));
-        assert!(
-            missing.contains("pub struct Oscillator"),
-            "fallback type is emitted: {missing}"
-        );
+        assert!(missing.contains("pub struct Oscillator"), "fallback type is emitted: {missing}");
 
         std::fs::create_dir_all(dir.join("generated")).unwrap();
         let file = dir.join("generated/oscillator.rs");
         std::fs::write(&file, format!("{HEADER}\n// fingerprint: 0000\n")).unwrap();
         let stale = expand(oscillator(), &member).to_string();
-        assert!(
-            stale.contains("generated/oscillator.rs is stale"),
-            "{stale}"
-        );
-        assert!(
-            stale.contains("include_bytes"),
-            "a stale file is still tracked: {stale}"
-        );
+        assert!(stale.contains("generated/oscillator.rs is stale"), "{stale}");
+        assert!(stale.contains("include_bytes"), "a stale file is still tracked: {stale}");
 
         let model = lagrange_syntax::parse_model(oscillator()).unwrap();
-        std::fs::write(
-            &file,
-            format!("{HEADER}\n// fingerprint: {}\n", fingerprint(&model)),
-        )
-        .unwrap();
+        std::fs::write(&file, format!("{HEADER}\n// fingerprint: {}\n", fingerprint(&model))).unwrap();
         let fresh = expand(oscillator(), &member).to_string();
         assert!(fresh.starts_with("include ! ("), "{fresh}");
         assert!(!fresh.contains("compile_error"));

@@ -3,12 +3,7 @@
 //! primitive `f64`. The generated file is included here and must compile regardless: its struct
 //! names everything by full paths, and its impls live in a child module that sees none of this.
 
-#![allow(
-    dead_code,
-    unused_imports,
-    non_camel_case_types,
-    non_upper_case_globals
-)]
+#![allow(dead_code, unused_imports, non_camel_case_types, non_upper_case_globals)]
 
 use lagrange_runtime::model;
 

@@ -3,8 +3,8 @@
 //! cross-checks between the model's independent outputs.
 
 use crate::numerics::{
-    analysed_time_eigenvalues, analysis, coefficient_distance, least_damped_time_constant,
-    root_distance, without_smallest,
+    analysed_time_eigenvalues, analysis, coefficient_distance, least_damped_time_constant, root_distance,
+    without_smallest,
 };
 use anyhow::{bail, ensure, Context, Result};
 use lagrange_runtime::modal::{eigenvalues_dynamic, modes_from_eigenvalues};
@@ -71,10 +71,7 @@ pub fn equilibrium(parameters: &Station, l_eq: f64) -> Result<Equilibrium> {
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct ModeSummary {
     /// The root `λ_τ` (of a conjugate pair, the one with positive imaginary part).
-    #[serde(
-        rename = "lambda_tau",
-        serialize_with = "lagrange_study::serialize_complex_pair"
-    )]
+    #[serde(rename = "lambda_tau", serialize_with = "lagrange_study::serialize_complex_pair")]
     pub eigenvalue_tau: Complex<f64>,
     /// `|λ|`, rad/s.
     pub natural_frequency_rad_s: f64,
@@ -153,9 +150,7 @@ pub fn model_equilibrium<M: Model>(model: &M) -> Result<Equilibrium> {
 /// The eigenvalues of a second-order system (`what` names it in errors).
 fn roots(system: Option<SecondOrderSystem>, what: &str) -> Result<Vec<Complex<f64>>> {
     let system = system.with_context(|| format!("the model has no {what}"))?;
-    let state_matrix = system
-        .state_matrix()
-        .with_context(|| format!("{what} state matrix"))?;
+    let state_matrix = system.state_matrix().with_context(|| format!("{what} state matrix"))?;
     eigenvalues_dynamic(&state_matrix).with_context(|| format!("{what} roots"))
 }
 
@@ -235,12 +230,9 @@ pub fn analyse<M: Model>(model: &M) -> Result<CaseAnalysis> {
     let polynomial: Vec<f64> = characteristic_polynomial.iter().map(|c| c.value).collect();
     let descending: Vec<f64> = polynomial.iter().rev().copied().collect();
     let routh_hurwitz = routh_hurwitz(&descending).context("Routh–Hurwitz test")?;
-    let polynomial_roots =
-        polynomial_roots(&polynomial).context("roots of the characteristic polynomial")?;
+    let polynomial_roots = polynomial_roots(&polynomial).context("roots of the characteristic polynomial")?;
     // a1·det(M)·det(λI − A) of the reduced system, independently of the model's polynomial.
-    let reduced = analysis(model)
-        .reduced
-        .context("the model has no reduced system")?;
+    let reduced = analysis(model).reduced.context("the model has no reduced system")?;
     let scale = coefficients[0].value * reduced.mass.determinant();
     let from_matrices = characteristic_polynomial_of_dynamic(&reduced.state_matrix()?)?;
     let from_matrices: Vec<f64> = from_matrices.iter().rev().map(|b| scale * b).collect();

@@ -61,41 +61,20 @@ pub struct PendulumReport {
 
 /// The report's rolling disc: radius 0.5 m, mass 2 kg, g = 9.81 m/s², at spin rate `spin`.
 pub fn rolling_disc(spin: f64) -> RollingDisc {
-    RollingDisc {
-        m: 2.0,
-        r: 0.5,
-        g: 9.81,
-        spin,
-    }
+    RollingDisc { m: 2.0, r: 0.5, g: 9.81, spin }
 }
 
 /// The report's four-bar: pivots at the origin and (1 m, 0), crank 0.4 m, coupler 1.2 m, rocker
 /// 0.8 m, uniform rods of 1 kg, g = 9.81 m/s².
 pub fn four_bar() -> FourBar {
-    FourBar {
-        l1: 0.4,
-        l2: 1.2,
-        l3: 0.8,
-        d: 1.0,
-        m1: 1.0,
-        m2: 1.0,
-        m3: 1.0,
-        g: 9.81,
-    }
+    FourBar { l1: 0.4, l2: 1.2, l3: 0.8, d: 1.0, m1: 1.0, m2: 1.0, m3: 1.0, g: 9.81 }
 }
 
 /// The linearisation of a model about its declared operating point.
-fn about_operating_point<
-    const NQ: usize,
-    const NC: usize,
-    const NU: usize,
-    S: Constrained<NQ, NC, NU>,
->(
+fn about_operating_point<const NQ: usize, const NC: usize, const NU: usize, S: Constrained<NQ, NC, NU>>(
     model: &S,
 ) -> Result<ConstrainedLinearization> {
-    let (q, q_dot, u) = model
-        .constrained_operating_point()
-        .context("the model declares no operating point")?;
+    let (q, q_dot, u) = model.constrained_operating_point().context("the model declares no operating point")?;
     Ok(linearize_constrained(model, 0.0, &q, &q_dot, &u, None)?)
 }
 
@@ -108,12 +87,8 @@ fn about_operating_point<
 pub fn critical_spin_rate() -> Result<f64> {
     let (unstable, stable) = (0.5, 20.0);
     let at = |spin: f64| about_operating_point(&rolling_disc(spin));
-    let unstable_at = |spin: f64| -> Result<bool> {
-        Ok(at(spin)?
-            .nonzero_eigenvalues()?
-            .iter()
-            .any(|value| value.re > 1e-9))
-    };
+    let unstable_at =
+        |spin: f64| -> Result<bool> { Ok(at(spin)?.nonzero_eigenvalues()?.iter().any(|value| value.re > 1e-9)) };
     if !unstable_at(unstable)? || unstable_at(stable)? {
         bail!("upright rolling is not unstable at {unstable} rad/s and stable at {stable} rad/s");
     }
@@ -122,12 +97,18 @@ pub fn critical_spin_rate() -> Result<f64> {
     let zeros = essential.nrows() - generic.nonzero_eigenvalues()?.len();
     let lowest = |spin: f64| -> Result<f64> {
         let (essential, _) = at(spin)?.essential_state_matrix();
-        let coefficients =
-            lagrange_runtime::polynomial::characteristic_polynomial_of_dynamic(&essential)?;
+        let coefficients = lagrange_runtime::polynomial::characteristic_polynomial_of_dynamic(&essential)?;
         Ok(coefficients[coefficients.len() - 1 - zeros])
     };
-    let root = lagrange_runtime::floquet::bisect(|spin| lowest(spin).map_err(|error| lagrange_runtime::Error::InvalidArgument(format!("{error:#}"))), unstable, stable, 1e-13 * stable)
-        .context("the characteristic polynomial's lowest coefficient must change sign between the unstable and the stable spin")?;
+    let root = lagrange_runtime::floquet::bisect(
+        |spin| lowest(spin).map_err(|error| lagrange_runtime::Error::InvalidArgument(format!("{error:#}"))),
+        unstable,
+        stable,
+        1e-13 * stable,
+    )
+    .context(
+        "the characteristic polynomial's lowest coefficient must change sign between the unstable and the stable spin",
+    )?;
     Ok(root)
 }
 
@@ -164,38 +145,16 @@ pub fn report() -> Result<ConstrainedReport> {
     let mut eigenvalues = BTreeMap::new();
     for spin in [2.0, 5.0, 10.0] {
         let values = about_operating_point(&rolling_disc(spin))?.nonzero_eigenvalues()?;
-        eigenvalues.insert(
-            format!("{spin}"),
-            values.iter().map(|value| [value.re, value.im]).collect(),
-        );
+        eigenvalues.insert(format!("{spin}"), values.iter().map(|value| [value.re, value.im]).collect());
     }
     let disc = rolling_disc(0.0);
     let bar = four_bar();
     let equilibrium = lowest_four_bar_equilibrium(&bar)?;
-    let linear = linearize_constrained(
-        &bar,
-        0.0,
-        &equilibrium,
-        &SVector::zeros(),
-        &SVector::zeros(),
-        None,
-    )?;
+    let linear = linearize_constrained(&bar, 0.0, &equilibrium, &SVector::zeros(), &SVector::zeros(), None)?;
     let modes = linear.modes()?;
-    let [mode] = modes.as_slice() else {
-        bail!("the four-bar has {} modes, not one", modes.len())
-    };
-    let pendulum = about_operating_point(&CartesianPendulum {
-        m: 1.0,
-        l: 1.0,
-        g: 9.81,
-    })?
-    .modes()?;
-    let [swing] = pendulum.as_slice() else {
-        bail!(
-            "the Cartesian pendulum has {} modes, not one",
-            pendulum.len()
-        )
-    };
+    let [mode] = modes.as_slice() else { bail!("the four-bar has {} modes, not one", modes.len()) };
+    let pendulum = about_operating_point(&CartesianPendulum { m: 1.0, l: 1.0, g: 9.81 })?.modes()?;
+    let [swing] = pendulum.as_slice() else { bail!("the Cartesian pendulum has {} modes, not one", pendulum.len()) };
     Ok(ConstrainedReport {
         rolling_disc: RollingDiscReport {
             radius: disc.r,
@@ -210,8 +169,6 @@ pub fn report() -> Result<ConstrainedReport> {
             equilibrium_rocker_angle: equilibrium[2],
             frequency: mode.natural_frequency,
         },
-        cartesian_pendulum: PendulumReport {
-            frequency: swing.natural_frequency,
-        },
+        cartesian_pendulum: PendulumReport { frequency: swing.natural_frequency },
     })
 }

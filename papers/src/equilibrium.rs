@@ -10,8 +10,7 @@ use anyhow::{Context, Result};
 use lagrange_models::StationCableCounterweight;
 use lagrange_runtime::model::Model;
 use lagrange_study::{
-    assignments, curve_csv, line_chart, parameter_for_unknown, run, unknown_value, write_file,
-    StudyArgs,
+    assignments, curve_csv, line_chart, parameter_for_unknown, run, unknown_value, write_file, StudyArgs,
 };
 
 use crate::{reduced_mass, Case, Station};
@@ -22,10 +21,7 @@ use crate::{reduced_mass, Case, Station};
 ///
 /// It is the oracle's equilibrium length ([`crate::Reference::equilibrium_length`]).
 pub fn paper_length(parameters: &Station) -> f64 {
-    crate::Reference {
-        parameters: *parameters,
-    }
-    .equilibrium_length()
+    crate::Reference { parameters: *parameters }.equilibrium_length()
 }
 
 /// The figures' curves.
@@ -59,8 +55,7 @@ pub fn figures(out: &Path, points: usize) -> Result<EquilibriumFigures> {
             frequencies: None,
             out: out.join(folder),
         };
-        run::<StationCableCounterweight>(&arguments)
-            .with_context(|| format!("the study over {name}"))
+        run::<StationCableCounterweight>(&arguments).with_context(|| format!("the study over {name}"))
     };
     // The paper's k axis runs from just above the limit μ(ω + s)² ≈ 86 lb/ft, where l_eq grows
     // fast: geometric spacing.
@@ -73,9 +68,7 @@ pub fn figures(out: &Path, points: usize) -> Result<EquilibriumFigures> {
     let nominal_length = unknown_value(&model, "l_eq")?;
     // Fig. 3: for each spin the stiffness whose equilibrium is the nominal length, by bisection
     // between the limit μ(ω + s)², where l_eq → ∞, and a stiffness where l_eq is near l₀.
-    let spins: Vec<f64> = (0..points)
-        .map(|index| 2.0 * nominal.s * (index + 1) as f64 / points as f64)
-        .collect();
+    let spins: Vec<f64> = (0..points).map(|index| 2.0 * nominal.s * (index + 1) as f64 / points as f64).collect();
     let stiffness_against_spin = spins
         .iter()
         .map(|&s| {
@@ -90,12 +83,7 @@ pub fn figures(out: &Path, points: usize) -> Result<EquilibriumFigures> {
         .collect::<Result<Vec<_>>>()?;
 
     let mut files = Vec::new();
-    let degrees = |curve: &[(f64, f64)]| {
-        curve
-            .iter()
-            .map(|&(s, y)| (s.to_degrees(), y))
-            .collect::<Vec<_>>()
-    };
+    let degrees = |curve: &[(f64, f64)]| curve.iter().map(|&(s, y)| (s.to_degrees(), y)).collect::<Vec<_>>();
     line_chart(
         out,
         "fig2_length_against_stiffness",
@@ -114,9 +102,7 @@ pub fn figures(out: &Path, points: usize) -> Result<EquilibriumFigures> {
         &[("l_eq".into(), degrees(&length_against_spin))],
         &mut files,
     )?;
-    let title = format!(
-        "Bainum Fig. 3: the stiffness that holds l_eq = {nominal_length:.1} ft against spin rate"
-    );
+    let title = format!("Bainum Fig. 3: the stiffness that holds l_eq = {nominal_length:.1} ft against spin rate");
     line_chart(
         out,
         "fig3_stiffness_against_spin",
@@ -127,28 +113,11 @@ pub fn figures(out: &Path, points: usize) -> Result<EquilibriumFigures> {
         &mut files,
     )?;
     for (name, header, curve) in [
-        (
-            "fig2_length_against_stiffness.csv",
-            "k,l_eq",
-            &length_against_stiffness,
-        ),
-        (
-            "fig2_length_against_spin.csv",
-            "s,l_eq",
-            &length_against_spin,
-        ),
-        (
-            "fig3_stiffness_against_spin.csv",
-            "s,k",
-            &stiffness_against_spin,
-        ),
+        ("fig2_length_against_stiffness.csv", "k,l_eq", &length_against_stiffness),
+        ("fig2_length_against_spin.csv", "s,l_eq", &length_against_spin),
+        ("fig3_stiffness_against_spin.csv", "s,k", &stiffness_against_spin),
     ] {
         write_file(&out.join(name), curve_csv(header, curve))?;
     }
-    Ok(EquilibriumFigures {
-        length_against_stiffness,
-        length_against_spin,
-        stiffness_against_spin,
-        nominal_length,
-    })
+    Ok(EquilibriumFigures { length_against_stiffness, length_against_spin, stiffness_against_spin, nominal_length })
 }

@@ -31,10 +31,7 @@ pub struct EccentricPoint {
 ///
 /// When the models' parameters differ by name (they do not).
 pub fn satellite(b_over_a: f64, r: f64, e: f64) -> Result<EtkinSatelliteEccentric> {
-    let parameters = crate::etkin::Satellite {
-        e,
-        ..table_i(b_over_a, r)
-    };
+    let parameters = crate::etkin::Satellite { e, ..table_i(b_over_a, r) };
     Ok(lagrange_runtime::model::with_parameters_of(&parameters)?)
 }
 
@@ -45,22 +42,12 @@ pub fn satellite(b_over_a: f64, r: f64, e: f64) -> Result<EtkinSatelliteEccentri
 /// When the Floquet analysis or the shooting fails.
 pub fn point(b_over_a: f64, r: f64, e: f64) -> Result<EccentricPoint> {
     let model = satellite(b_over_a, r, e)?;
-    let analysis = floquet_of(&model, &floquet_tolerances())
-        .with_context(|| format!("Floquet analysis at e = {e}"))?;
-    let samples: Vec<f64> = (0..128)
-        .map(|k| std::f64::consts::TAU * k as f64 / 128.0)
-        .collect();
+    let analysis = floquet_of(&model, &floquet_tolerances()).with_context(|| format!("Floquet analysis at e = {e}"))?;
+    let samples: Vec<f64> = (0..128).map(|k| std::f64::consts::TAU * k as f64 / 128.0).collect();
     let response = periodic_response_of(&model, &samples, &floquet_tolerances())
         .with_context(|| format!("forced response at e = {e}"))?;
-    let theta_amplitude = response
-        .iter()
-        .map(|state| state[0].abs())
-        .fold(0.0, f64::max);
-    Ok(EccentricPoint {
-        e,
-        max_multiplier: analysis.largest_modulus,
-        theta_amplitude,
-    })
+    let theta_amplitude = response.iter().map(|state| state[0].abs()).fold(0.0, f64::max);
+    Ok(EccentricPoint { e, max_multiplier: analysis.largest_modulus, theta_amplitude })
 }
 
 /// The sweep over `eccentricities`, in parallel.
@@ -69,19 +56,14 @@ pub fn point(b_over_a: f64, r: f64, e: f64) -> Result<EccentricPoint> {
 ///
 /// The first point that fails.
 pub fn sweep(b_over_a: f64, r: f64, eccentricities: &[f64]) -> Result<Vec<EccentricPoint>> {
-    in_parallel(eccentricities, &ProgressBar::hidden(), |&e| {
-        point(b_over_a, r, e)
-    })
+    in_parallel(eccentricities, &ProgressBar::hidden(), |&e| point(b_over_a, r, e))
 }
 
 /// `e,max_multiplier,theta_amplitude` rows.
 pub fn csv(points: &[EccentricPoint]) -> String {
     let mut out = String::from("e,max_multiplier,theta_amplitude\n");
     for point in points {
-        out.push_str(&format!(
-            "{},{:.12},{:.12}\n",
-            point.e, point.max_multiplier, point.theta_amplitude
-        ));
+        out.push_str(&format!("{},{:.12},{:.12}\n", point.e, point.max_multiplier, point.theta_amplitude));
     }
     out
 }
@@ -99,16 +81,8 @@ pub fn plot(points: &[EccentricPoint], out: &Path) -> Result<()> {
     };
     let panels = [
         panel("largest Floquet multiplier", |point| point.max_multiplier),
-        panel("forced pitch amplitude |θ|, rad", |point| {
-            point.theta_amplitude
-        }),
+        panel("forced pitch amplitude |θ|, rad", |point| point.theta_amplitude),
     ];
     let title = "Etkin's satellite (b/a = 5, r = 0.4) in a Kepler orbit";
-    write_panels(
-        &out.join("etkin_eccentric.svg"),
-        title,
-        2,
-        (500, 400),
-        &panels,
-    )
+    write_panels(&out.join("etkin_eccentric.svg"), title, 2, (500, 400), &panels)
 }

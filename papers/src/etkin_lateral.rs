@@ -27,9 +27,7 @@ pub const PITCH_PLANE: [usize; 3] = [1, 3, 4];
 ///
 /// When the models' parameters differ by name (they do not).
 pub fn satellite(b_over_a: f64, r: f64) -> Result<EtkinSatellite3d> {
-    Ok(lagrange_runtime::model::with_parameters_of(&table_i(
-        b_over_a, r,
-    ))?)
+    Ok(lagrange_runtime::model::with_parameters_of(&table_i(b_over_a, r))?)
 }
 
 /// The state matrix of the roll–yaw block at `(b/a, r)`, state (yaw, roll, their rates), time
@@ -41,15 +39,9 @@ pub fn satellite(b_over_a: f64, r: f64) -> Result<EtkinSatellite3d> {
 /// mass block is singular.
 pub fn lateral_state_matrix(b_over_a: f64, r: f64) -> Result<SMatrix<f64, 4, 4>> {
     let model = satellite(b_over_a, r)?;
-    let (mass, damping, stiffness) = (
-        model.linear_mass(),
-        model.linear_damping(),
-        model.linear_stiffness(),
-    );
-    let [mass, damping, stiffness] =
-        decoupled_blocks([&mass, &damping, &stiffness], LATERAL, 1e-12).with_context(|| {
-            format!("roll–yaw is coupled to the pitch plane at b/a = {b_over_a}, r = {r}")
-        })?;
+    let (mass, damping, stiffness) = (model.linear_mass(), model.linear_damping(), model.linear_stiffness());
+    let [mass, damping, stiffness] = decoupled_blocks([&mass, &damping, &stiffness], LATERAL, 1e-12)
+        .with_context(|| format!("roll–yaw is coupled to the pitch plane at b/a = {b_over_a}, r = {r}"))?;
     let (state_matrix, _) = state_space::<2, 4, 0>(&mass, &damping, &stiffness, &SMatrix::zeros())?;
     Ok(state_matrix)
 }
@@ -101,10 +93,7 @@ pub fn sweep(ratios: &[f64], r: f64) -> Result<Vec<LateralRow>> {
 pub fn csv(rows: &[LateralRow]) -> String {
     let mut out = String::from("b_over_a,mode,frequency,damping_ratio\n");
     for row in rows {
-        out.push_str(&format!(
-            "{},{},{:.12},{:.12}\n",
-            row.b_over_a, row.mode, row.frequency, row.damping_ratio
-        ));
+        out.push_str(&format!("{},{},{:.12},{:.12}\n", row.b_over_a, row.mode, row.frequency, row.damping_ratio));
     }
     out
 }
@@ -126,13 +115,7 @@ pub fn plot(rows: &[LateralRow], out: &Path) -> Result<()> {
         .collect();
     let panel = Panel::new("", "b/a", "ω / n", curves);
     let title = "Etkin's satellite: roll–yaw natural frequencies (units of the orbit rate)";
-    write_panels(
-        &out.join("etkin_lateral.svg"),
-        title,
-        1,
-        (800, 440),
-        &[panel],
-    )
+    write_panels(&out.join("etkin_lateral.svg"), title, 1, (800, 440), &[panel])
 }
 
 /// The roll–yaw quartic's natural frequencies of a rigid body with principal inertias
@@ -142,8 +125,5 @@ pub fn rigid_roll_yaw_frequencies(a: f64, b: f64, c: f64) -> SVector<f64, 2> {
     let (k1, k3) = ((b - c) / a, (b - a) / c);
     let (linear, constant) = (1.0 + 3.0 * k1 + k1 * k3, 4.0 * k1 * k3);
     let root = (linear * linear - 4.0 * constant).sqrt();
-    SVector::from([
-        ((linear - root) / 2.0).sqrt(),
-        ((linear + root) / 2.0).sqrt(),
-    ])
+    SVector::from([((linear - root) / 2.0).sqrt(), ((linear + root) / 2.0).sqrt()])
 }

@@ -40,8 +40,7 @@ macro_rules! oracle_parameters {
             lagrange_runtime::model::Model::parameter_values(&self.parameters)
         }
         fn from_parameter_values(values: &[f64]) -> Result<Self, lagrange_runtime::Error> {
-            let parameters =
-                <$parameters as lagrange_runtime::model::Model>::from_parameter_values(values)?;
+            let parameters = <$parameters as lagrange_runtime::model::Model>::from_parameter_values(values)?;
             Ok(Self { parameters })
         }
         fn kind(&self) -> lagrange_runtime::model::ModelKind<'_> {
@@ -52,9 +51,7 @@ macro_rules! oracle_parameters {
             _: &lagrange_runtime::integrate::SimulationRequest,
             _: &mut dyn FnMut(f64),
         ) -> Result<lagrange_runtime::integrate::Simulation, lagrange_runtime::Error> {
-            Err(lagrange_runtime::Error::InvalidArgument(
-                "a reference is its linearisation only".to_owned(),
-            ))
+            Err(lagrange_runtime::Error::InvalidArgument("a reference is its linearisation only".to_owned()))
         }
     };
 }
@@ -77,18 +74,15 @@ mod study;
 mod tests;
 
 pub use analysis::{
-    analyse, analysed_roots_tau, equilibrium, full_eigenvalues_tau, least_damped_time_constant_s,
-    model_equilibrium, reduced_roots_tau, CaseAnalysis, Consistency, Equilibrium, ModeSummary,
-    ROOT_TOLERANCE, STANDARD_GRAVITY,
+    analyse, analysed_roots_tau, equilibrium, full_eigenvalues_tau, least_damped_time_constant_s, model_equilibrium,
+    reduced_roots_tau, CaseAnalysis, Consistency, Equilibrium, ModeSummary, ROOT_TOLERANCE, STANDARD_GRAVITY,
 };
 pub use plot::plot_studies;
-pub use printed::{
-    paper_numbers, printed_coefficients, printed_group_definition, PrintedCoefficient,
-};
+pub use printed::{paper_numbers, printed_coefficients, printed_group_definition, PrintedCoefficient};
 pub use reference::Reference;
 pub use study::{
-    run_studies, studies_csv, Study, StudyPoint, SweptParameter, CABLE_DAMPING, CABLE_STIFFNESS,
-    OPTIMUM_TOLERANCE, ROTARY_DAMPING, ROTARY_RESTORING, STUDIES,
+    run_studies, studies_csv, Study, StudyPoint, SweptParameter, CABLE_DAMPING, CABLE_STIFFNESS, OPTIMUM_TOLERANCE,
+    ROTARY_DAMPING, ROTARY_RESTORING, STUDIES,
 };
 
 /// The output directory of a report whose only argument is `--out DIR`, created if missing

@@ -16,10 +16,7 @@ use lagrange_runtime::Error;
 /// # Errors
 ///
 /// [`Error::InvalidArgument`] when there are fewer than `count` eigenvalues.
-pub fn without_smallest(
-    eigenvalues: &[Complex<f64>],
-    count: usize,
-) -> Result<(Vec<Complex<f64>>, f64), Error> {
+pub fn without_smallest(eigenvalues: &[Complex<f64>], count: usize) -> Result<(Vec<Complex<f64>>, f64), Error> {
     if eigenvalues.len() < count {
         return Err(Error::InvalidArgument(format!(
             "{} eigenvalues, not at least the {count} to drop",
@@ -28,9 +25,7 @@ pub fn without_smallest(
     }
     let mut by_magnitude = eigenvalues.to_vec();
     by_magnitude.sort_by(|left, right| left.norm().total_cmp(&right.norm()));
-    let dropped = by_magnitude[..count]
-        .iter()
-        .fold(0.0_f64, |largest, value| largest.max(value.norm()));
+    let dropped = by_magnitude[..count].iter().fold(0.0_f64, |largest, value| largest.max(value.norm()));
     Ok((by_magnitude.split_off(count), dropped))
 }
 
@@ -41,20 +36,13 @@ pub fn root_distance(left: &[Complex<f64>], right: &[Complex<f64>]) -> f64 {
     if left.len() != right.len() {
         return f64::INFINITY;
     }
-    let scale = left
-        .iter()
-        .chain(right)
-        .fold(f64::MIN_POSITIVE, |largest, root| largest.max(root.norm()));
+    let scale = left.iter().chain(right).fold(f64::MIN_POSITIVE, |largest, root| largest.max(root.norm()));
     let mut matched = vec![false; right.len()];
     let mut largest_distance = 0.0_f64;
     for root in left {
         let nearest = (0..right.len())
             .filter(|&index| !matched[index])
-            .min_by(|&a, &b| {
-                (right[a] - root)
-                    .norm()
-                    .total_cmp(&(right[b] - root).norm())
-            });
+            .min_by(|&a, &b| (right[a] - root).norm().total_cmp(&(right[b] - root).norm()));
         let Some(index) = nearest else {
             return f64::INFINITY;
         };
@@ -85,31 +73,19 @@ pub fn root_distance(left: &[Complex<f64>], right: &[Complex<f64>]) -> f64 {
 /// NaN or infinite or the time constant overflows (a decay rate too small to invert).
 pub fn least_damped_time_constant(eigenvalues: &[Complex<f64>]) -> Result<Option<f64>, Error> {
     if eigenvalues.is_empty() {
-        return Err(Error::InvalidArgument(
-            "a time constant needs at least one eigenvalue".to_owned(),
-        ));
+        return Err(Error::InvalidArgument("a time constant needs at least one eigenvalue".to_owned()));
     }
-    if !eigenvalues
-        .iter()
-        .all(|value| value.re.is_finite() && value.im.is_finite())
-    {
-        return Err(Error::NonFinite {
-            what: "an eigenvalue",
-        });
+    if !eigenvalues.iter().all(|value| value.re.is_finite() && value.im.is_finite()) {
+        return Err(Error::NonFinite { what: "an eigenvalue" });
     }
-    let slowest_decay_rate = eigenvalues
-        .iter()
-        .map(|value| -value.re)
-        .fold(f64::INFINITY, f64::min);
+    let slowest_decay_rate = eigenvalues.iter().map(|value| -value.re).fold(f64::INFINITY, f64::min);
     if slowest_decay_rate <= 0.0 {
         return Ok(None);
     }
     let time_constant = 1.0 / slowest_decay_rate;
     if !time_constant.is_finite() {
         // A decay rate below 1/f64::MAX (a subnormal one) has no representable time constant.
-        return Err(Error::NonFinite {
-            what: "the time constant",
-        });
+        return Err(Error::NonFinite { what: "the time constant" });
     }
     Ok(Some(time_constant))
 }
@@ -137,9 +113,7 @@ pub fn decoupled_blocks<const N: usize, const K: usize>(
     for matrix in matrices {
         let others = (0..N).filter(|index| !kept.contains(index));
         let pairs = others.flat_map(|j| kept.iter().map(move |&i| (i, j)));
-        let coupling = pairs
-            .map(|(i, j)| matrix[(i, j)].abs().max(matrix[(j, i)].abs()))
-            .fold(0.0, f64::max);
+        let coupling = pairs.map(|(i, j)| matrix[(i, j)].abs().max(matrix[(j, i)].abs())).fold(0.0, f64::max);
         if coupling > tolerance * matrix.amax() {
             return Err(Error::InvalidArgument(format!(
                 "the coordinates {kept:?} are coupled to the others (entry {coupling:e})"
@@ -155,14 +129,8 @@ pub fn coefficient_distance(actual: &[f64], expected: &[f64]) -> f64 {
     if actual.len() != expected.len() {
         return f64::INFINITY;
     }
-    let scale = expected
-        .iter()
-        .fold(f64::MIN_POSITIVE, |largest, value| largest.max(value.abs()));
-    actual
-        .iter()
-        .zip(expected)
-        .fold(0.0_f64, |largest, (a, b)| largest.max((a - b).abs()))
-        / scale
+    let scale = expected.iter().fold(f64::MIN_POSITIVE, |largest, value| largest.max(value.abs()));
+    actual.iter().zip(expected).fold(0.0_f64, |largest, (a, b)| largest.max((a - b).abs())) / scale
 }
 
 /// `left + sign · right` of two polynomials given by ascending coefficients.
@@ -180,13 +148,7 @@ pub fn cofactor_characteristic_polynomial(
     damping: &SMatrix<f64, 3, 3>,
     stiffness: &SMatrix<f64, 3, 3>,
 ) -> [f64; 7] {
-    let entry = |row: usize, column: usize| {
-        [
-            stiffness[(row, column)],
-            damping[(row, column)],
-            mass[(row, column)],
-        ]
-    };
+    let entry = |row: usize, column: usize| [stiffness[(row, column)], damping[(row, column)], mass[(row, column)]];
     let minor = |c1: usize, c2: usize| {
         polynomial_combination(
             &polynomial_product(&entry(1, c1), &entry(2, c2)),
@@ -199,8 +161,7 @@ pub fn cofactor_characteristic_polynomial(
         &polynomial_product(&entry(0, 1), &minor(0, 2)),
         -1.0,
     );
-    let determinant =
-        polynomial_combination(&first, &polynomial_product(&entry(0, 2), &minor(0, 1)), 1.0);
+    let determinant = polynomial_combination(&first, &polynomial_product(&entry(0, 2), &minor(0, 1)), 1.0);
     std::array::from_fn(|power| determinant.get(power).copied().unwrap_or(0.0))
 }
 
@@ -237,10 +198,7 @@ pub fn linearize_lagrangian(
 ) -> Result<NumericLinearization, Error> {
     let n = q0.len();
     if rates.len() != n || steps.len() != 2 * n || !steps.iter().all(|&step| step > 0.0) {
-        return Err(Error::InvalidArgument(format!(
-            "{n} coordinates need {n} rates and {} positive steps",
-            2 * n
-        )));
+        return Err(Error::InvalidArgument(format!("{n} coordinates need {n} rates and {} positive steps", 2 * n)));
     }
     let at = |shifts: &[(usize, f64)]| {
         let mut x: Vec<f64> = q0.iter().chain(rates).copied().collect();
@@ -258,9 +216,7 @@ pub fn linearize_lagrangian(
         mass: DMatrix::from_fn(n, n, |i, j| second(n + i, n + j)),
         damping: DMatrix::from_fn(n, n, |i, j| second(n + i, j) - second(i, n + j)),
         stiffness: DMatrix::from_fn(n, n, |i, j| -second(i, j)),
-        residual: (0..n)
-            .map(|i| (at(&[(i, 1.0)]) - at(&[(i, -1.0)])) / (2.0 * steps[i]))
-            .collect(),
+        residual: (0..n).map(|i| (at(&[(i, 1.0)]) - at(&[(i, -1.0)])) / (2.0 * steps[i])).collect(),
     })
 }
 
@@ -321,23 +277,15 @@ pub fn mirror_factors(
 /// the first, the root of the previous point nearest to the tracked root continues it; where that
 /// is not the previous tracked root, another root has taken over, and the branch number grows by
 /// one.
-pub fn tracked_branches<'a>(
-    points: impl IntoIterator<Item = (&'a [Complex<f64>], Complex<f64>)>,
-) -> Vec<usize> {
+pub fn tracked_branches<'a>(points: impl IntoIterator<Item = (&'a [Complex<f64>], Complex<f64>)>) -> Vec<usize> {
     let mut branches = Vec::new();
     let mut previous = None;
     for (roots, tracked) in points {
-        let branch = previous.map_or(
-            0,
-            |(roots, previous_tracked, branch): (&[Complex<f64>], Complex<f64>, usize)| {
-                let nearest = roots.iter().min_by(|left, right| {
-                    (**left - tracked)
-                        .norm()
-                        .total_cmp(&(**right - tracked).norm())
-                });
-                branch + usize::from(nearest != Some(&previous_tracked))
-            },
-        );
+        let branch = previous.map_or(0, |(roots, previous_tracked, branch): (&[Complex<f64>], Complex<f64>, usize)| {
+            let nearest =
+                roots.iter().min_by(|left, right| (**left - tracked).norm().total_cmp(&(**right - tracked).norm()));
+            branch + usize::from(nearest != Some(&previous_tracked))
+        });
         branches.push(branch);
         previous = Some((roots, tracked, branch));
     }
@@ -437,12 +385,7 @@ pub fn refined_maxima<E>(
         if samples[index].is_none() {
             maxima.push((grid[index], f64::INFINITY));
         } else if value(index) > value(index - 1) && value(index) >= value(index + 1) {
-            maxima.push(golden_section_maximum(
-                grid[index - 1],
-                grid[index + 1],
-                tolerance,
-                &f,
-            )?);
+            maxima.push(golden_section_maximum(grid[index - 1], grid[index + 1], tolerance, &f)?);
         }
     }
     Ok(maxima)
@@ -455,12 +398,8 @@ pub fn refined_maxima<E>(
 ///
 /// As [`Model::linear_system`] and [`lagrange_runtime::modal::eigenvalues_dynamic`].
 pub fn analysed_time_eigenvalues<M: Model>(model: &M) -> Result<Vec<Complex<f64>>, Error> {
-    let values =
-        lagrange_runtime::modal::eigenvalues_dynamic(&model.linear_system()?.state_matrix)?;
-    Ok(values
-        .into_iter()
-        .map(|value| value * analysis(model).time_scale)
-        .collect())
+    let values = lagrange_runtime::modal::eigenvalues_dynamic(&model.linear_system()?.state_matrix)?;
+    Ok(values.into_iter().map(|value| value * analysis(model).time_scale).collect())
 }
 
 /// The direction cosines of body-fixed 1-2-3 angles, `C = Rx(a1) Ry(a2) Rz(a3)`: column `j` is
@@ -494,11 +433,7 @@ pub fn rotation_123(angles: [f64; 3]) -> Matrix3<f64> {
 pub fn angle_rates_123(angles: [f64; 3], rates: [f64; 3]) -> Vector3<f64> {
     let [_, y, z] = angles;
     let (cy, sy, cz, sz) = (y.cos(), y.sin(), z.cos(), z.sin());
-    Vector3::new(
-        cy * cz * rates[0] + sz * rates[1],
-        -cy * sz * rates[0] + cz * rates[1],
-        sy * rates[0] + rates[2],
-    )
+    Vector3::new(cy * cz * rates[0] + sz * rates[1], -cy * sz * rates[0] + cz * rates[1], sy * rates[0] + rates[2])
 }
 
 /// The derivation's analysis of a model linearised about a constant operating point, at its
@@ -514,9 +449,7 @@ mod tests {
     use lagrange_runtime::integrate::{Simulation, SimulationRequest};
     use lagrange_runtime::linear::second_order_state_matrix;
     use lagrange_runtime::modal::eigenvalues;
-    use lagrange_runtime::model::{
-        Analysis, LinearSystem, LinearizedModel, ModelKind, SecondOrderSystem,
-    };
+    use lagrange_runtime::model::{Analysis, LinearSystem, LinearizedModel, ModelKind, SecondOrderSystem};
     use lagrange_runtime::nalgebra::{Matrix1, Matrix2};
     use lagrange_runtime::polynomial::{characteristic_polynomial_of, polynomial_roots};
 
@@ -538,11 +471,7 @@ mod tests {
 
     /// Asserts that two coefficient lists agree entry by entry.
     fn assert_all_close(actual: &[f64], expected: &[f64], tolerance: f64) {
-        assert_eq!(
-            actual.len(),
-            expected.len(),
-            "lengths differ: {actual:?} vs {expected:?}"
-        );
+        assert_eq!(actual.len(), expected.len(), "lengths differ: {actual:?} vs {expected:?}");
         for (&actual_value, &expected_value) in actual.iter().zip(expected) {
             assert_close(actual_value, expected_value, tolerance);
         }
@@ -591,14 +520,8 @@ mod tests {
         fn kind(&self) -> ModelKind<'_> {
             ModelKind::Linearized(self)
         }
-        fn simulate(
-            &self,
-            _: &SimulationRequest,
-            _: &mut dyn FnMut(f64),
-        ) -> Result<Simulation, Error> {
-            Err(Error::InvalidArgument(
-                "only its linearisation is written here".into(),
-            ))
+        fn simulate(&self, _: &SimulationRequest, _: &mut dyn FnMut(f64)) -> Result<Simulation, Error> {
+            Err(Error::InvalidArgument("only its linearisation is written here".into()))
         }
     }
 
@@ -611,10 +534,7 @@ mod tests {
             (vec![0.0, 0.0], Vec::new())
         }
         fn analysis(&self) -> Analysis {
-            Analysis {
-                time_scale: (self.m / self.k).sqrt(),
-                ..Analysis::default()
-            }
+            Analysis { time_scale: (self.m / self.k).sqrt(), ..Analysis::default() }
         }
     }
 
@@ -623,52 +543,22 @@ mod tests {
         // Underdamped m ẍ + c ẋ + k x = 0 decays as e^{−ct/(2m)}: time constant 2m/c = 1 for m = 2,
         // c = 4, k = 50.
         let underdamped = eigenvalues(&oscillator_matrix(2.0, 4.0, 50.0)).expect("eigenvalues");
-        assert_close(
-            least_damped_time_constant(&underdamped)
-                .expect("finite")
-                .expect("decays"),
-            1.0,
-            1e-12,
-        );
+        assert_close(least_damped_time_constant(&underdamped).expect("finite").expect("decays"), 1.0, 1e-12);
         // Overdamped ẍ + 5ẋ + 4x = 0 has roots −1 and −4; the slower one sets the time constant, 1.
         let overdamped = eigenvalues(&oscillator_matrix(1.0, 5.0, 4.0)).expect("eigenvalues");
-        assert_close(
-            least_damped_time_constant(&overdamped)
-                .expect("finite")
-                .expect("decays"),
-            1.0,
-            1e-12,
-        );
+        assert_close(least_damped_time_constant(&overdamped).expect("finite").expect("decays"), 1.0, 1e-12);
         // The slowest of several modes wins: decay rates 3, 0.25 and 2 give 1/0.25 = 4.
-        let mixed = [
-            Complex::new(-3.0, 1.0),
-            Complex::new(-3.0, -1.0),
-            Complex::new(-0.25, 0.0),
-            Complex::new(-2.0, 0.0),
-        ];
-        assert_close(
-            least_damped_time_constant(&mixed)
-                .expect("finite")
-                .expect("decays"),
-            4.0,
-            1e-15,
-        );
+        let mixed =
+            [Complex::new(-3.0, 1.0), Complex::new(-3.0, -1.0), Complex::new(-0.25, 0.0), Complex::new(-2.0, 0.0)];
+        assert_close(least_damped_time_constant(&mixed).expect("finite").expect("decays"), 4.0, 1e-15);
         // A neutral or a growing eigenvalue leaves no time constant.
         let undamped = eigenvalues(&oscillator_matrix(1.0, 0.0, 4.0)).expect("eigenvalues");
         assert_eq!(least_damped_time_constant(&undamped), Ok(None));
-        assert_eq!(
-            least_damped_time_constant(&[Complex::new(-1.0, 0.0), Complex::new(0.1, 0.0)]),
-            Ok(None)
-        );
-        assert!(matches!(
-            least_damped_time_constant(&[]),
-            Err(Error::InvalidArgument(_))
-        ));
+        assert_eq!(least_damped_time_constant(&[Complex::new(-1.0, 0.0), Complex::new(0.1, 0.0)]), Ok(None));
+        assert!(matches!(least_damped_time_constant(&[]), Err(Error::InvalidArgument(_))));
         assert_eq!(
             least_damped_time_constant(&[Complex::new(f64::NAN, 0.0)]),
-            Err(Error::NonFinite {
-                what: "an eigenvalue"
-            })
+            Err(Error::NonFinite { what: "an eigenvalue" })
         );
     }
 
@@ -679,22 +569,14 @@ mod tests {
         let zeros = zeros_on_grid(&grid, |x| Ok::<_, Error>(x.sin())).unwrap();
         assert_eq!(zeros.len(), 3, "{zeros:?}");
         assert_eq!(zeros[0], 0.0);
-        assert!(
-            (zeros[1] - PI).abs() < 1e-14 && (zeros[2] - TAU).abs() < 1e-14,
-            "{zeros:?}"
-        );
+        assert!((zeros[1] - PI).abs() < 1e-14 && (zeros[2] - TAU).abs() < 1e-14, "{zeros:?}");
         // An error of the function is returned.
         assert!(zeros_on_grid(&grid, |_| Err::<f64, _>(Error::NoConvergence)).is_err());
         // 2 − (x − 1.3)² has its maximum 2 at 1.3; a maximum is located only to about √ε, where
         // the function's change drops below its rounding.
-        let (x, value) = golden_section_maximum(0.0, 3.0, 1e-10, |x| {
-            Ok::<_, Error>(2.0 - (x - 1.3) * (x - 1.3))
-        })
-        .unwrap();
-        assert!(
-            (x - 1.3).abs() < 1e-7 && (value - 2.0).abs() < 1e-15,
-            "{x} {value}"
-        );
+        let (x, value) =
+            golden_section_maximum(0.0, 3.0, 1e-10, |x| Ok::<_, Error>(2.0 - (x - 1.3) * (x - 1.3))).unwrap();
+        assert!((x - 1.3).abs() < 1e-7 && (value - 2.0).abs() < 1e-15, "{x} {value}");
     }
 
     /// A particle on a spring `k` in a frame turning at `Ω`:
@@ -710,24 +592,12 @@ mod tests {
                 + m * omega * (q[0] * v[1] - q[1] * v[0])
                 + 0.5 * (m * omega * omega - k) * r2
         };
-        let linear = linearize_lagrangian(
-            lagrangian,
-            &[1.0, 0.0],
-            &[0.0, 0.0],
-            &[1e-3, 1e-3, 0.1, 0.1],
-        )
-        .unwrap();
+        let linear = linearize_lagrangian(lagrangian, &[1.0, 0.0], &[0.0, 0.0], &[1e-3, 1e-3, 0.1, 0.1]).unwrap();
         assert!(linearize_lagrangian(lagrangian, &[1.0], &[0.0, 0.0], &[1e-3, 0.1]).is_err());
         let expected = [
             (&linear.mass, [m, 0.0, 0.0, m]),
-            (
-                &linear.damping,
-                [0.0, -2.0 * m * omega, 2.0 * m * omega, 0.0],
-            ),
-            (
-                &linear.stiffness,
-                [k - m * omega * omega, 0.0, 0.0, k - m * omega * omega],
-            ),
+            (&linear.damping, [0.0, -2.0 * m * omega, 2.0 * m * omega, 0.0]),
+            (&linear.stiffness, [k - m * omega * omega, 0.0, 0.0, k - m * omega * omega]),
         ];
         for (matrix, rows) in expected {
             let wanted = DMatrix::from_row_slice(2, 2, &rows);
@@ -750,15 +620,10 @@ mod tests {
         );
         assert!((rotation_123(angles) - written_out).norm() < 1e-15);
         let h = 1e-6;
-        let along =
-            |sign: f64| rotation_123(std::array::from_fn(|i| angles[i] + sign * h * rates[i]));
+        let along = |sign: f64| rotation_123(std::array::from_fn(|i| angles[i] + sign * h * rates[i]));
         let skew = written_out.transpose() * (along(1.0) - along(-1.0)) / (2.0 * h);
         let omega = angle_rates_123(angles, rates);
-        for (value, expected) in [
-            (skew[(2, 1)], omega[0]),
-            (skew[(0, 2)], omega[1]),
-            (skew[(1, 0)], omega[2]),
-        ] {
+        for (value, expected) in [(skew[(2, 1)], omega[0]), (skew[(0, 2)], omega[1]), (skew[(1, 0)], omega[2])] {
             assert_close(value, expected, 1e-8);
         }
     }
@@ -768,13 +633,9 @@ mod tests {
     /// the product of the factors is the cofactor expansion of `det(Mλ² + Cλ + K)`.
     #[test]
     fn mirror_factors_split_the_determinant_of_a_mirror_symmetric_system() {
-        let mirror =
-            |a: f64, b: f64, c: f64, d: f64| SMatrix::<f64, 3, 3>::new(a, b, b, b, c, d, b, d, c);
-        let (mass, damping, stiffness) = (
-            mirror(4.0, 0.5, 1.2, 0.1),
-            mirror(0.0, 0.0, 0.3, 0.0),
-            mirror(3.0, 0.4, 1.5, -0.2),
-        );
+        let mirror = |a: f64, b: f64, c: f64, d: f64| SMatrix::<f64, 3, 3>::new(a, b, b, b, c, d, b, d, c);
+        let (mass, damping, stiffness) =
+            (mirror(4.0, 0.5, 1.2, 0.1), mirror(0.0, 0.0, 0.3, 0.0), mirror(3.0, 0.4, 1.5, -0.2));
         let (quadratic, quartic) = mirror_factors(&mass, &damping, &stiffness).unwrap();
         assert_all_close(&quadratic, &[1.7, 0.3, 1.1], 1e-15);
         let product = polynomial_product(&quadratic, &quartic);
@@ -805,11 +666,7 @@ mod tests {
     /// reported; asking for more than there are is an error.
     #[test]
     fn without_smallest_drops_the_least_eigenvalues() {
-        let eigenvalues = [
-            Complex::new(-1.0, 0.0),
-            Complex::new(1e-9, 0.0),
-            Complex::new(0.0, -1e-9),
-        ];
+        let eigenvalues = [Complex::new(-1.0, 0.0), Complex::new(1e-9, 0.0), Complex::new(0.0, -1e-9)];
         let (rest, dropped) = without_smallest(&eigenvalues, 2).unwrap();
         assert_eq!(rest, [Complex::new(-1.0, 0.0)]);
         assert_eq!(dropped, 1e-9);
@@ -854,31 +711,15 @@ mod tests {
     #[test]
     fn tracked_branches_count_where_another_root_takes_over() {
         let steps: Vec<f64> = (0..=5).map(|step| step as f64 / 5.0).collect();
-        let roots: Vec<Vec<Complex<f64>>> = steps
-            .iter()
-            .map(|&t| vec![Complex::new(-t, 1.0), Complex::new(t - 1.0, 3.0)])
-            .collect();
-        let least_damped: Vec<Complex<f64>> = roots
-            .iter()
-            .map(|pair| {
-                if pair[0].re > pair[1].re {
-                    pair[0]
-                } else {
-                    pair[1]
-                }
-            })
-            .collect();
-        let along = roots
-            .iter()
-            .zip(&least_damped)
-            .map(|(roots, &tracked)| (&roots[..], tracked));
+        let roots: Vec<Vec<Complex<f64>>> =
+            steps.iter().map(|&t| vec![Complex::new(-t, 1.0), Complex::new(t - 1.0, 3.0)]).collect();
+        let least_damped: Vec<Complex<f64>> =
+            roots.iter().map(|pair| if pair[0].re > pair[1].re { pair[0] } else { pair[1] }).collect();
+        let along = roots.iter().zip(&least_damped).map(|(roots, &tracked)| (&roots[..], tracked));
         assert_eq!(tracked_branches(along), [0, 0, 0, 1, 1, 1]);
         // Tracking one root throughout never changes branch.
         let first: Vec<Complex<f64>> = roots.iter().map(|pair| pair[0]).collect();
-        let along = roots
-            .iter()
-            .zip(&first)
-            .map(|(roots, &tracked)| (&roots[..], tracked));
+        let along = roots.iter().zip(&first).map(|(roots, &tracked)| (&roots[..], tracked));
         assert_eq!(tracked_branches(along), [0; 6]);
     }
 
@@ -886,46 +727,27 @@ mod tests {
     fn least_damped_time_constants_of_non_finite_or_tiny_rates_are_errors() {
         for value in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
             let roots = [Complex::new(-1.0, value), Complex::new(-1.0, -value)];
-            assert_eq!(
-                least_damped_time_constant(&roots),
-                Err(Error::NonFinite {
-                    what: "an eigenvalue"
-                })
-            );
+            assert_eq!(least_damped_time_constant(&roots), Err(Error::NonFinite { what: "an eigenvalue" }));
         }
         // The time constant of a very slow eigenvalue overflows: an error, not infinity.
         assert_eq!(
             least_damped_time_constant(&[Complex::new(-1e-320, 0.0)]),
-            Err(Error::NonFinite {
-                what: "the time constant"
-            })
+            Err(Error::NonFinite { what: "the time constant" })
         );
     }
 
     #[test]
     fn root_distances_match_closed_forms() {
         // (λ + 1)(λ + 2)(λ² + 2λ + 5): roots −1, −2, −1 ± 2i, in any order.
-        let expected = [
-            Complex::new(-1.0, 0.0),
-            Complex::new(-2.0, 0.0),
-            Complex::new(-1.0, 2.0),
-            Complex::new(-1.0, -2.0),
-        ];
+        let expected =
+            [Complex::new(-1.0, 0.0), Complex::new(-2.0, 0.0), Complex::new(-1.0, 2.0), Complex::new(-1.0, -2.0)];
         let roots = polynomial_roots(&[10.0, 19.0, 13.0, 5.0, 1.0]).unwrap();
         assert!(root_distance(&roots, &expected) < 1e-12);
         // One root moved by 0.01, relative to the largest root of either set, |−1.01 − 2i|.
-        let moved = [
-            expected[0],
-            expected[1],
-            expected[2],
-            Complex::new(-1.01, -2.0),
-        ];
+        let moved = [expected[0], expected[1], expected[2], Complex::new(-1.01, -2.0)];
         let distance = root_distance(&moved, &expected);
         let wanted = 0.01 / (1.01_f64.powi(2) + 4.0).sqrt();
-        assert!(
-            (distance - wanted).abs() <= 1e-9 * wanted,
-            "{distance} vs {wanted}"
-        );
+        assert!((distance - wanted).abs() <= 1e-9 * wanted, "{distance} vs {wanted}");
         assert_eq!(root_distance(&expected[..3], &expected), f64::INFINITY);
     }
 
@@ -937,10 +759,9 @@ mod tests {
         let damping = SMatrix::<f64, 3, 3>::new(0.1, 0.0, 0.4, 0.0, 0.2, 0.0, -0.4, 0.0, 0.3);
         let stiffness = SMatrix::<f64, 3, 3>::new(4.0, -1.0, 0.0, -1.0, 3.0, -1.0, 0.0, -1.0, 2.0);
         let cofactor = cofactor_characteristic_polynomial(&mass, &damping, &stiffness);
-        let monic = characteristic_polynomial_of(
-            &second_order_state_matrix::<3, 6>(&mass, &damping, &stiffness).unwrap(),
-        )
-        .unwrap();
+        let monic =
+            characteristic_polynomial_of(&second_order_state_matrix::<3, 6>(&mass, &damping, &stiffness).unwrap())
+                .unwrap();
         let determinant = mass.determinant();
         let scaled: Vec<f64> = monic.iter().rev().map(|c| c * determinant).collect();
         assert_all_close(&cofactor, &scaled, 1e-12);
@@ -953,10 +774,7 @@ mod tests {
     #[test]
     fn coefficient_distances() {
         // |3 − (−4)| = 7 over max |expected| = 4.
-        assert_eq!(
-            coefficient_distance(&[1.0, 2.0, 3.0], &[1.0, 2.5, -4.0]),
-            1.75
-        );
+        assert_eq!(coefficient_distance(&[1.0, 2.0, 3.0], &[1.0, 2.5, -4.0]), 1.75);
         assert_eq!(coefficient_distance(&[1.0, 2.0], &[1.0, 2.0]), 0.0);
         assert_eq!(coefficient_distance(&[1.0], &[1.0, 0.0]), f64::INFINITY);
         // An all-zero `expected` is scaled by the smallest positive normal number.

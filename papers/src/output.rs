@@ -3,14 +3,10 @@
 use std::fmt::Write as _;
 use std::iter::once;
 
-use lagrange_study::{
-    complex_pair, complex_text, parameters_json, significant, OrderedObject, TextTable,
-};
+use lagrange_study::{complex_pair, complex_text, parameters_json, significant, OrderedObject, TextTable};
 use serde_json::{json, Value};
 
-use crate::{
-    paper_numbers, printed_coefficients, printed_group_definition, Case, CaseAnalysis, Study,
-};
+use crate::{paper_numbers, printed_coefficients, printed_group_definition, Case, CaseAnalysis, Study};
 
 /// The file names the report writes into its output directory.
 pub mod files {
@@ -48,19 +44,10 @@ pub type Analyses = [(Case, CaseAnalysis)];
 /// # Errors
 ///
 /// When serialisation fails (it does not for these types).
-pub fn report_json(
-    source: &'static str,
-    analyses: &Analyses,
-    studies: &[Study],
-) -> serde_json::Result<String> {
+pub fn report_json(source: &'static str, analyses: &Analyses, studies: &[Study]) -> serde_json::Result<String> {
     let parameters = analyses
         .iter()
-        .map(|(case, analysis)| {
-            (
-                case.name().to_owned(),
-                parameters_json(&analysis.parameters),
-            )
-        })
+        .map(|(case, analysis)| (case.name().to_owned(), parameters_json(&analysis.parameters)))
         .collect();
     let equilibrium = analyses
         .iter()
@@ -84,7 +71,8 @@ pub fn report_json(
                 .iter()
                 .enumerate()
                 .map(|(index, group)| {
-                    let mut value = json!({ "derived": group.expression, "printed": printed_group_definition(group.name) });
+                    let mut value =
+                        json!({ "derived": group.expression, "printed": printed_group_definition(group.name) });
                     for (case, analysis) in analyses {
                         value[format!("value_{}", case.name())] = json!(analysis.groups.get(index).map(|g| g.value));
                     }
@@ -97,9 +85,7 @@ pub fn report_json(
         .iter()
         .enumerate()
         .map(|(index, printed)| {
-            let derived = analyses
-                .first()
-                .map(|(_, first)| first.coefficients[index].expression);
+            let derived = analyses.first().map(|(_, first)| first.coefficients[index].expression);
             let mut value = json!({
                 "derived": derived,
                 "printed": printed.printed,
@@ -112,10 +98,7 @@ pub fn report_json(
             (printed.name.to_owned(), value)
         })
         .collect();
-    let cases = analyses
-        .iter()
-        .map(|(case, analysis)| (case.name().to_owned(), case_json(analysis)))
-        .collect();
+    let cases = analyses.iter().map(|(case, analysis)| (case.name().to_owned(), case_json(analysis))).collect();
     let damping_study = json!({
         "csv": files::STUDY_CSV,
         "plots": { "symmetric": files::SYMMETRIC_PLOT, "nonsymmetric": files::NONSYMMETRIC_PLOT },
@@ -191,10 +174,7 @@ fn seconds(time: Option<f64>) -> String {
 pub fn text_report(source: &str, analyses: &Analyses, studies: &[Study]) -> String {
     let mut out = String::new();
     // Writing to a String cannot fail, so the results of `writeln!` are ignored throughout.
-    let _ = writeln!(
-        out,
-        "Bainum station–cable–counterweight: linear stability and damping design"
-    );
+    let _ = writeln!(out, "Bainum station–cable–counterweight: linear stability and damping design");
     let _ = writeln!(out, "model: {source}");
     let _ = writeln!(out, "units: slug, ft, lb, s, rad; τ = s·t\n");
     equilibrium_table(&mut out, analyses);
@@ -210,9 +190,7 @@ pub fn text_report(source: &str, analyses: &Analyses, studies: &[Study]) -> Stri
 /// right-aligned column per case.
 fn case_columns(title: &str, label: &str, analyses: &Analyses) -> TextTable {
     let table = TextTable::new().title(title).indent(2).left(label);
-    analyses
-        .iter()
-        .fold(table, |table, (case, _)| table.right(case.name()))
+    analyses.iter().fold(table, |table, (case, _)| table.right(case.name()))
 }
 
 /// The equilibrium of each case, with the paper's printed numbers.
@@ -223,32 +201,14 @@ fn equilibrium_table(out: &mut String, analyses: &Analyses) {
     type Row = (&'static str, fn(&CaseAnalysis) -> f64, Option<f64>);
     let rows: [Row; 6] = [
         ("μ, slug", |a| a.equilibrium.reduced_mass, None),
-        (
-            "μ(ω+s)² (least k), lb/ft",
-            |a| a.equilibrium.mu_omega_s_squared,
-            Some(paper_numbers::MU_OMEGA_S_SQUARED),
-        ),
+        ("μ(ω+s)² (least k), lb/ft", |a| a.equilibrium.mu_omega_s_squared, Some(paper_numbers::MU_OMEGA_S_SQUARED)),
         ("l_eq, ft", |a| a.equilibrium.l_eq, None),
-        (
-            "L = l_eq + ρ1 + ρ2, ft",
-            |a| a.equilibrium.separation,
-            Some(paper_numbers::SEPARATION),
-        ),
-        (
-            "tension k(l_eq − l0), lb",
-            |a| a.equilibrium.tension,
-            Some(paper_numbers::TENSION),
-        ),
-        (
-            "station acceleration, g",
-            |a| a.equilibrium.station_acceleration_g,
-            Some(1.0),
-        ),
+        ("L = l_eq + ρ1 + ρ2, ft", |a| a.equilibrium.separation, Some(paper_numbers::SEPARATION)),
+        ("tension k(l_eq − l0), lb", |a| a.equilibrium.tension, Some(paper_numbers::TENSION)),
+        ("station acceleration, g", |a| a.equilibrium.station_acceleration_g, Some(1.0)),
     ];
     for (label, value_of, paper) in rows {
-        let values = analyses
-            .iter()
-            .map(|(_, analysis)| significant(value_of(analysis), 6));
+        let values = analyses.iter().map(|(_, analysis)| significant(value_of(analysis), 6));
         let paper = paper.map_or_else(|| "—".to_owned(), |value| format!("{value}"));
         table.row(once(label.to_owned()).chain(values).chain([paper]));
     }
@@ -258,26 +218,16 @@ fn equilibrium_table(out: &mut String, analyses: &Analyses) {
 /// The coefficients: values per case, the derived expression, and the paper's printed one.
 fn coefficient_table(out: &mut String, analyses: &Analyses) {
     let title = "Coefficients a1 … a18 (derived vs the paper's printed Appendix)";
-    let mut table = case_columns(title, "a", analyses)
-        .left("derived")
-        .left("paper")
-        .left("as printed");
+    let mut table = case_columns(title, "a", analyses).left("derived").left("paper").left("as printed");
     for (index, printed) in printed_coefficients().iter().enumerate() {
-        let values = analyses
-            .iter()
-            .map(|(_, analysis)| significant(analysis.coefficients[index].value, 6));
-        let derived = analyses
-            .first()
-            .map_or("", |(_, first)| first.coefficients[index].expression);
+        let values = analyses.iter().map(|(_, analysis)| significant(analysis.coefficients[index].value, 6));
+        let derived = analyses.first().map_or("", |(_, first)| first.coefficients[index].expression);
         let mark = if printed.correct { "same" } else { "WRONG" };
         let rest = [derived, mark, printed.printed].map(str::to_owned);
         table.row(once(printed.name.to_owned()).chain(values).chain(rest));
     }
     let _ = write!(out, "{table}");
-    for printed in printed_coefficients()
-        .iter()
-        .filter(|printed| !printed.note.is_empty())
-    {
+    for printed in printed_coefficients().iter().filter(|printed| !printed.note.is_empty()) {
         let _ = writeln!(out, "  {}: {}", printed.name, printed.note);
     }
     let _ = writeln!(out);
@@ -304,11 +254,7 @@ fn case_tables(out: &mut String, case: Case, analysis: &CaseAnalysis) {
         let root = if mode.eigenvalue_tau.im == 0.0 {
             significant(mode.eigenvalue_tau.re, 6)
         } else {
-            format!(
-                "{} ± {}i",
-                significant(mode.eigenvalue_tau.re, 6),
-                significant(mode.eigenvalue_tau.im, 6)
-            )
+            format!("{} ± {}i", significant(mode.eigenvalue_tau.re, 6), significant(mode.eigenvalue_tau.im, 6))
         };
         modes.row([
             root,
@@ -319,42 +265,14 @@ fn case_tables(out: &mut String, case: Case, analysis: &CaseAnalysis) {
         ]);
     }
     let _ = write!(out, "{modes}");
-    let _ = writeln!(
-        out,
-        "  least-damped time constant: {} s",
-        seconds(analysis.least_damped_time_constant_s)
-    );
-    let full: Vec<String> = analysis
-        .full_eigenvalues_tau
-        .iter()
-        .map(|value| complex_text(value, 6))
-        .collect();
-    let _ = writeln!(
-        out,
-        "  full 4-DOF eigenvalues (τ units): {}",
-        full.join(", ")
-    );
-    let polynomial: Vec<String> = analysis
-        .characteristic_polynomial
-        .iter()
-        .map(|c| significant(c.value, 6))
-        .collect();
-    let _ = writeln!(
-        out,
-        "  a1·det(Mλ² + Cλ + K), λ⁰ … λ⁶: {}",
-        polynomial.join(", ")
-    );
-    let determinants: Vec<String> = analysis
-        .routh_hurwitz
-        .hurwitz_determinants
-        .iter()
-        .map(|d| significant(*d, 6))
-        .collect();
-    let _ = writeln!(
-        out,
-        "  Hurwitz determinants Δ1 … Δ6: {}",
-        determinants.join(", ")
-    );
+    let _ = writeln!(out, "  least-damped time constant: {} s", seconds(analysis.least_damped_time_constant_s));
+    let full: Vec<String> = analysis.full_eigenvalues_tau.iter().map(|value| complex_text(value, 6)).collect();
+    let _ = writeln!(out, "  full 4-DOF eigenvalues (τ units): {}", full.join(", "));
+    let polynomial: Vec<String> = analysis.characteristic_polynomial.iter().map(|c| significant(c.value, 6)).collect();
+    let _ = writeln!(out, "  a1·det(Mλ² + Cλ + K), λ⁰ … λ⁶: {}", polynomial.join(", "));
+    let determinants: Vec<String> =
+        analysis.routh_hurwitz.hurwitz_determinants.iter().map(|d| significant(*d, 6)).collect();
+    let _ = writeln!(out, "  Hurwitz determinants Δ1 … Δ6: {}", determinants.join(", "));
     let _ = writeln!(out, "  Routh–Hurwitz: {}", analysis.routh_hurwitz.verdict());
     let c = &analysis.consistency;
     let _ = writeln!(

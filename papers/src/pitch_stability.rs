@@ -24,10 +24,7 @@ pub fn chart(k_last: f64, e_last: f64, out: &Path) -> Result<Study> {
         model: "EllipticPitchSatellite".into(),
         set: vec!["n=1".into()],
         parameters: None,
-        vary: vec![
-            format!("k=0:{k_last}:{}", steps(k_last)),
-            format!("e=0:{e_last}:{}", steps(e_last)),
-        ],
+        vary: vec![format!("k=0:{k_last}:{}", steps(k_last)), format!("e=0:{e_last}:{}", steps(e_last))],
         frequencies: None,
         out: out.to_path_buf(),
     })
@@ -40,11 +37,7 @@ pub fn csv(study: &Study) -> String {
         if let Ok(analysed) = &point.outcome {
             let multiplier = analysed.largest_multiplier.unwrap_or(f64::NAN);
             // Writing to a String cannot fail.
-            let _ = writeln!(
-                out,
-                "{},{},{multiplier:.12},{}",
-                point.values[0], point.values[1], analysed.stable
-            );
+            let _ = writeln!(out, "{},{},{multiplier:.12},{}", point.values[0], point.values[1], analysed.stable);
         }
     }
     out

@@ -5,9 +5,7 @@
 //! compare the generated code with. Section numbers (§) are those of the reference document.
 
 use crate::numerics::cofactor_characteristic_polynomial;
-use lagrange_runtime::model::{
-    named, Analysis, LinearSystem, LinearizedModel, Model, Named, SecondOrderSystem,
-};
+use lagrange_runtime::model::{named, Analysis, LinearSystem, LinearizedModel, Model, Named, SecondOrderSystem};
 use lagrange_runtime::nalgebra::{DMatrix, DVector, Matrix3, Matrix4};
 use lagrange_runtime::Error;
 
@@ -68,8 +66,7 @@ const GROUP_DEFINITIONS: [(&str, &str); 12] = [
 
 /// The coefficients' names.
 const COEFFICIENT_NAMES: [&str; 18] = [
-    "a1", "a2", "a3", "a4", "a5", "a6", "a7", "a8", "a9", "a10", "a11", "a12", "a13", "a14", "a15",
-    "a16", "a17", "a18",
+    "a1", "a2", "a3", "a4", "a5", "a6", "a7", "a8", "a9", "a10", "a11", "a12", "a13", "a14", "a15", "a16", "a17", "a18",
 ];
 
 /// The correct coefficients of the §3 table, in the groups.
@@ -168,8 +165,7 @@ impl Reference {
     /// the others by `μ l_eq² s²`, so that `M` is symmetric and the l̄–β and l̄–φ rate couplings
     /// are skew.
     pub fn full_matrices(&self) -> (Matrix4<f64>, Matrix4<f64>, Matrix4<f64>) {
-        let [a1, _, _, a4, a5, a6, a7, a8, a9, a10, a11, a12, a13, a14, a15, a16, a17, a18] =
-            self.coefficients();
+        let [a1, _, _, a4, a5, a6, a7, a8, a9, a10, a11, a12, a13, a14, a15, a16, a17, a18] = self.coefficients();
         #[rustfmt::skip]
         let mass = Matrix4::new(
             1.0, 0.0, 0.0, 0.0,
@@ -197,8 +193,7 @@ impl Reference {
     /// The reduced equations of §4 as `(M, C, K)` in `(l̄, φ1, φ2)`, after substituting
     /// `β' = −(a10 φ1' + a16 φ2' + a4 l̄)/a1` from `δp_θ = 0`.
     pub fn reduced(&self) -> (Matrix3<f64>, Matrix3<f64>, Matrix3<f64>) {
-        let [a1, _, _, a4, a5, a6, a7, a8, a9, a10, a11, a12, a13, a14, a15, a16, a17, a18] =
-            self.coefficients();
+        let [a1, _, _, a4, a5, a6, a7, a8, a9, a10, a11, a12, a13, a14, a15, a16, a17, a18] = self.coefficients();
         // The gyroscopic couplings g1 = a4 a10/a1 − a11 and g2 = a4 a16/a1 − a17 of §4.
         let g1 = a4 * a10 / a1 - a11;
         let g2 = a4 * a16 / a1 - a17;
@@ -255,10 +250,7 @@ impl LinearizedModel for Reference {
     }
 
     fn operating_state(&self) -> (Vec<f64>, Vec<f64>) {
-        (
-            vec![self.equilibrium_length(), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-            Vec::new(),
-        )
+        (vec![self.equilibrium_length(), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0], Vec::new())
     }
 
     fn analysis(&self) -> Analysis {
@@ -269,24 +261,14 @@ impl LinearizedModel for Reference {
                 &[self.equilibrium_length()],
             ),
             groups: self.named_groups(),
-            coefficients: named(
-                &COEFFICIENT_NAMES,
-                &COEFFICIENT_EXPRESSIONS,
-                &self.coefficients(),
-            ),
+            coefficients: named(&COEFFICIENT_NAMES, &COEFFICIENT_EXPRESSIONS, &self.coefficients()),
             characteristic_polynomial: named(
                 &CHARACTERISTIC_POWERS,
                 &CHARACTERISTIC_POLYNOMIAL_EXPRESSIONS,
                 &self.characteristic_polynomial(),
             ),
-            analysed: Some(SecondOrderSystem::new(
-                Self::coordinate_names(),
-                self.full_matrices(),
-            )),
-            reduced: Some(SecondOrderSystem::new(
-                &["l", "phi1", "phi2"],
-                self.reduced(),
-            )),
+            analysed: Some(SecondOrderSystem::new(Self::coordinate_names(), self.full_matrices())),
+            reduced: Some(SecondOrderSystem::new(&["l", "phi1", "phi2"], self.reduced())),
             time_scale: 1.0 / self.parameters.s,
             ..Analysis::default()
         }
@@ -298,22 +280,17 @@ impl Reference {
     fn named_groups(&self) -> Vec<Named> {
         let g = self.reference_groups();
         let values = [
-            g.i1_bar, g.i2_bar, g.rho1_bar, g.rho2_bar, g.l_bar, g.gamma, g.k_bar, g.k3_bar,
-            g.k1_bar, g.k2_bar, g.c1_bar, g.c2_bar,
+            g.i1_bar, g.i2_bar, g.rho1_bar, g.rho2_bar, g.l_bar, g.gamma, g.k_bar, g.k3_bar, g.k1_bar, g.k2_bar,
+            g.c1_bar, g.c2_bar,
         ];
         GROUP_DEFINITIONS
             .iter()
             .zip(values)
-            .map(|(&(name, expression), value)| Named {
-                name,
-                expression,
-                value,
-            })
+            .map(|(&(name, expression), value)| Named { name, expression, value })
             .collect()
     }
 }
 
 /// The powers of λ of a sextic's coefficients, ascending.
-pub(crate) const CHARACTERISTIC_POWERS: [&str; 7] = [
-    "lambda^0", "lambda^1", "lambda^2", "lambda^3", "lambda^4", "lambda^5", "lambda^6",
-];
+pub(crate) const CHARACTERISTIC_POWERS: [&str; 7] =
+    ["lambda^0", "lambda^1", "lambda^2", "lambda^3", "lambda^4", "lambda^5", "lambda^6"];

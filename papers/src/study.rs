@@ -17,33 +17,17 @@ use crate::{least_damped_time_constant_s, Case};
 // above the least one with an equilibrium (`μ(ω+s)²` ≈ 86–94 lb/ft).
 
 /// The rotary restoring constants, `c1 = c2`.
-pub const ROTARY_RESTORING: SweptParameter = SweptParameter {
-    name: "c",
-    parameters: &["c1", "c2"],
-    label: "c1 = c2, ft·lb/rad",
-    range: (0.0, 20_000.0),
-};
+pub const ROTARY_RESTORING: SweptParameter =
+    SweptParameter { name: "c", parameters: &["c1", "c2"], label: "c1 = c2, ft·lb/rad", range: (0.0, 20_000.0) };
 /// The rotary damping constants, `k1 = k2`.
-pub const ROTARY_DAMPING: SweptParameter = SweptParameter {
-    name: "k1",
-    parameters: &["k1", "k2"],
-    label: "k1 = k2, ft·lb·s/rad",
-    range: (0.0, 40_000.0),
-};
+pub const ROTARY_DAMPING: SweptParameter =
+    SweptParameter { name: "k1", parameters: &["k1", "k2"], label: "k1 = k2, ft·lb·s/rad", range: (0.0, 40_000.0) };
 /// The cable damping constant `k3`.
-pub const CABLE_DAMPING: SweptParameter = SweptParameter {
-    name: "k3",
-    parameters: &["k3"],
-    label: "k3, lb·s/ft",
-    range: (0.0, 300.0),
-};
+pub const CABLE_DAMPING: SweptParameter =
+    SweptParameter { name: "k3", parameters: &["k3"], label: "k3, lb·s/ft", range: (0.0, 300.0) };
 /// The cable stiffness `k`.
-pub const CABLE_STIFFNESS: SweptParameter = SweptParameter {
-    name: "k",
-    parameters: &["k"],
-    label: "k, lb/ft",
-    range: (100.0, 5000.0),
-};
+pub const CABLE_STIFFNESS: SweptParameter =
+    SweptParameter { name: "k", parameters: &["k"], label: "k, lb/ft", range: (100.0, 5000.0) };
 
 /// The studies of the paper: Fig. 4 sweeps c and k1 for the symmetric case, Fig. 5 sweeps c, k,
 /// k1 and k3 for the nonsymmetric one.
@@ -76,13 +60,7 @@ pub const OPTIMUM_TOLERANCE: f64 = 1e-3;
 pub fn run_studies<M: Model>(count: usize, progress: &ProgressBar) -> Result<Vec<Study>> {
     let plans = STUDIES
         .iter()
-        .map(|&(case, parameter)| {
-            Ok((
-                case,
-                with_parameters_of::<M, _>(&case.nominal())?,
-                parameter,
-            ))
-        })
+        .map(|&(case, parameter)| Ok((case, with_parameters_of::<M, _>(&case.nominal())?, parameter)))
         .collect::<Result<Vec<_>>>()?;
     scalar_sweeps(&plans, count, least_damped_time_constant_s, progress)
 }

@@ -30,11 +30,7 @@ pub(crate) fn assert_all_within(rows: &[(&str, f64, f64, f64)]) {
 
 /// Asserts that two lists have the same length and agree entry by entry within `tolerance`.
 pub(crate) fn assert_each_within(actual: &[f64], expected: &[f64], tolerance: f64, what: &str) {
-    assert_eq!(
-        actual.len(),
-        expected.len(),
-        "{what}: {actual:?} vs {expected:?}"
-    );
+    assert_eq!(actual.len(), expected.len(), "{what}: {actual:?} vs {expected:?}");
     for (index, (value, wanted)) in actual.iter().zip(expected).enumerate() {
         assert_within(*value, *wanted, tolerance, &format!("{what} [{index}]"));
     }
@@ -50,14 +46,11 @@ fn assert_relative(actual: f64, expected: f64, tolerance: f64, what: &str) {
 }
 
 fn reference(case: Case) -> Reference {
-    Reference {
-        parameters: case.nominal(),
-    }
+    Reference { parameters: case.nominal() }
 }
 
 fn nominal_equilibrium(case: Case) -> Equilibrium {
-    equilibrium(&case.nominal(), reference(case).equilibrium_length())
-        .expect("the nominal cases have an equilibrium")
+    equilibrium(&case.nominal(), reference(case).equilibrium_length()).expect("the nominal cases have an equilibrium")
 }
 
 // The equilibrium, §7.
@@ -123,10 +116,7 @@ fn paper_equilibrium_numbers_differ_from_its_data_as_the_reference_says() {
 #[test]
 fn no_equilibrium_below_the_least_cable_stiffness() {
     // §6 C: "k > μ(ω+s)²" is the condition for an equilibrium to exist; 86.36 lb/ft here.
-    let parameters = Station {
-        k: 80.0,
-        ..Case::Nonsymmetric.nominal()
-    };
+    let parameters = Station { k: 80.0, ..Case::Nonsymmetric.nominal() };
     let model = Reference { parameters };
     let error = analyse(&model).expect_err("no equilibrium for k below μ(ω+s)²");
     assert!(error.to_string().contains("μ(ω+s)²"), "{error}");
@@ -140,8 +130,7 @@ fn reference_coefficients_satisfy_the_identities_of_sections_3_and_4() {
     for case in Case::ALL {
         let model = reference(case);
         let g = model.reference_groups();
-        let [a1, a2, a3, a4, _, a6, _, _, _, a10, a11, _, _, _, _, a16, a17, _] =
-            model.coefficients();
+        let [a1, a2, a3, a4, _, a6, _, _, _, a10, a11, _, _, _, _, a16, a17, _] = model.coefficients();
         // §3: the correct a2 and a3 are a10 and a16.
         assert_eq!(a2, a10);
         assert_eq!(a3, a16);
@@ -171,11 +160,7 @@ fn reference_full_system_has_the_structure_of_section_3() {
         let product = g.i1_bar * g.i2_bar;
         assert_relative(mass.determinant(), product, 1e-10, "det M = Ī1Ī2");
         for column in 1..4 {
-            assert_eq!(
-                damping[(0, column)],
-                -damping[(column, 0)],
-                "skew l̄ coupling in column {column}"
-            );
+            assert_eq!(damping[(0, column)], -damping[(column, 0)], "skew l̄ coupling in column {column}");
         }
     }
 }
@@ -183,17 +168,14 @@ fn reference_full_system_has_the_structure_of_section_3() {
 /// The Lagrangian `T − V` of §1 in `x = (l, θ, φ1, φ2, l̇, θ̇, φ̇1, φ̇2)`.
 fn lagrangian(parameters: &Station, x: &SVector<f64, 8>) -> f64 {
     let p = parameters;
-    let (l, phi1, phi2, l_dot, theta_dot, phi1_dot, phi2_dot) =
-        (x[0], x[2], x[3], x[4], x[5], x[6], x[7]);
+    let (l, phi1, phi2, l_dot, theta_dot, phi1_dot, phi2_dot) = (x[0], x[2], x[3], x[4], x[5], x[6], x[7]);
     let gamma = p.omega + theta_dot;
     let (omega1, omega2) = (gamma + phi1_dot, gamma + phi2_dot);
     let u_a = l_dot - omega1 * p.rho1 * phi1.sin() - omega2 * p.rho2 * phi2.sin();
     let u_b = gamma * l + omega1 * p.rho1 * phi1.cos() + omega2 * p.rho2 * phi2.cos();
-    let kinetic = 0.5 * p.i1 * omega1 * omega1
-        + 0.5 * p.i2 * omega2 * omega2
-        + 0.5 * reduced_mass(p) * (u_a * u_a + u_b * u_b);
-    let potential =
-        0.5 * p.k * (l - p.l0).powi(2) + 0.5 * (p.c1 * phi1 * phi1 + p.c2 * phi2 * phi2);
+    let kinetic =
+        0.5 * p.i1 * omega1 * omega1 + 0.5 * p.i2 * omega2 * omega2 + 0.5 * reduced_mass(p) * (u_a * u_a + u_b * u_b);
+    let potential = 0.5 * p.k * (l - p.l0).powi(2) + 0.5 * (p.c1 * phi1 * phi1 + p.c2 * phi2 * phi2);
     kinetic - potential
 }
 
@@ -212,12 +194,7 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
         // differences are exact and any step will do.
         let steps = [0.1, 1e-3, 1e-3, 1e-3, 1.0, 0.1, 0.1, 0.1];
         let numeric = linearize_lagrangian(
-            |q, v| {
-                lagrangian(
-                    &parameters,
-                    &SVector::from_iterator(q.iter().chain(v).copied()),
-                )
-            },
+            |q, v| lagrangian(&parameters, &SVector::from_iterator(q.iter().chain(v).copied())),
             &[l_eq, 0.0, 0.0, 0.0],
             &[0.0, parameters.s, 0.0, 0.0],
             &steps,
@@ -225,10 +202,7 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
         .expect("x = (q, q̇) and its steps");
         // Eq. (21)/(47): ∂L/∂l vanishes at l_eq (relative to the tension it balances).
         let residual = numeric.residual[0];
-        assert!(
-            residual.abs() < 1e-6 * parameters.k * (l_eq - parameters.l0),
-            "equilibrium residual {residual}"
-        );
+        assert!(residual.abs() < 1e-6 * parameters.k * (l_eq - parameters.l0), "equilibrium residual {residual}");
 
         let dissipation = [parameters.k3, 0.0, parameters.k1, parameters.k2];
         let mu = reduced_mass(&parameters);
@@ -251,11 +225,9 @@ fn reference_equations_agree_with_a_numerical_linearisation_of_the_energies() {
         let (mass, damping) = (scaled(&numeric.mass, s * s), scaled(&damping, s));
         let stiffness = scaled(&numeric.stiffness, 1.0);
         let (expected_mass, expected_damping, expected_stiffness) = model.full_matrices();
-        for (name, numeric, expected) in [
-            ("M", mass, expected_mass),
-            ("C", damping, expected_damping),
-            ("K", stiffness, expected_stiffness),
-        ] {
+        for (name, numeric, expected) in
+            [("M", mass, expected_mass), ("C", damping, expected_damping), ("K", stiffness, expected_stiffness)]
+        {
             for i in 0..4 {
                 for j in 0..4 {
                     let (value, wanted) = (numeric[(i, j)], expected[(i, j)]);
@@ -280,22 +252,15 @@ fn reduced_roots_are_the_full_eigenvalues_without_the_two_zero_roots() {
         let reduced = reduced_roots_tau(&model).expect("reduced roots");
         let full = analysed_roots_tau(&model).expect("full eigenvalues");
         assert_eq!((reduced.len(), full.len()), (6, 8));
-        let (without_zero_roots, zero_magnitude) =
-            without_smallest(&full, 2).expect("eight eigenvalues");
-        let smallest_reduced = reduced
-            .iter()
-            .map(|root| root.norm())
-            .fold(f64::INFINITY, f64::min);
+        let (without_zero_roots, zero_magnitude) = without_smallest(&full, 2).expect("eight eigenvalues");
+        let smallest_reduced = reduced.iter().map(|root| root.norm()).fold(f64::INFINITY, f64::min);
         // A double (defective) zero root comes out of the eigenvalue iteration at about √ε.
         assert!(
             zero_magnitude < 1e-6 && smallest_reduced > 1e-2,
             "zero roots {zero_magnitude}, reduced {smallest_reduced}"
         );
         let distance = root_distance(&reduced, &without_zero_roots);
-        assert!(
-            distance < 1e-10,
-            "reduced and full roots differ by {distance:e}"
-        );
+        assert!(distance < 1e-10, "reduced and full roots differ by {distance:e}");
     }
 }
 
@@ -314,8 +279,7 @@ fn characteristic_polynomial_matches_section_4() {
         // The cofactor expansion agrees with det M · det(λI − A) from the runtime.
         let (mass, damping, stiffness) = model.reduced();
         let descending =
-            second_order_characteristic_polynomial::<3, 6>(&mass, &damping, &stiffness)
-                .expect("runtime polynomial");
+            second_order_characteristic_polynomial::<3, 6>(&mass, &damping, &stiffness).expect("runtime polynomial");
         for (power, value) in descending.iter().rev().enumerate() {
             let what = format!("λ^{power} coefficient");
             assert_relative(a1 * value, polynomial[power], 1e-9, &what);
@@ -326,11 +290,7 @@ fn characteristic_polynomial_matches_section_4() {
 #[test]
 fn constant_term_without_restoring_springs_is_gamma_to_the_fourth_rho_rho_l() {
     // §4: with c1 = c2 = 0, a9a15 − a6²a12² = Γ⁴ρ̄1ρ̄2L̄ (so it vanishes only for Γ = 0).
-    let parameters = Station {
-        c1: 0.0,
-        c2: 0.0,
-        ..Case::Nonsymmetric.nominal()
-    };
+    let parameters = Station { c1: 0.0, c2: 0.0, ..Case::Nonsymmetric.nominal() };
     let model = Reference { parameters };
     let g = model.reference_groups();
     let [_, _, _, _, _, a6, _, _, a9, _, _, a12, _, _, a15, _, _, _] = model.coefficients();
@@ -348,11 +308,7 @@ fn symmetric_case_splits_into_the_antiphase_quadratic_and_the_in_phase_quartic()
     let g = model.reference_groups();
     let [a1, _, _, a4, a5, a6, _, a8, a9, _, _, a12, _, _, _, _, _, a18] = model.coefficients();
     let (i_bar, rho_bar) = (g.i1_bar, g.rho1_bar);
-    let antiphase = [
-        rho_bar * g.gamma * g.gamma * (1.0 + 2.0 * rho_bar) + g.c1_bar,
-        g.k1_bar,
-        i_bar,
-    ];
+    let antiphase = [rho_bar * g.gamma * g.gamma * (1.0 + 2.0 * rho_bar) + g.c1_bar, g.k1_bar, i_bar];
     let b = a6 + a4 * a4 / a1 + a18;
     let g1 = 2.0 * g.gamma * i_bar / a1;
     let mut in_phase = polynomial_product(&[b, a5, 1.0], &[a9 + a6 * a12, a8, i_bar / a1]);
@@ -360,16 +316,8 @@ fn symmetric_case_splits_into_the_antiphase_quadratic_and_the_in_phase_quartic()
     let product = polynomial_product(&antiphase, &in_phase);
     let polynomial = model.characteristic_polynomial();
     for power in 0..7 {
-        let (monic, expected) = (
-            polynomial[power] / polynomial[6],
-            product[power] / product[6],
-        );
-        assert_relative(
-            monic,
-            expected,
-            1e-10,
-            &format!("monic λ^{power} coefficient"),
-        );
+        let (monic, expected) = (polynomial[power] / polynomial[6], product[power] / product[6]);
+        assert_relative(monic, expected, 1e-10, &format!("monic λ^{power} coefficient"));
     }
 }
 
@@ -380,14 +328,8 @@ fn symmetric_least_damped_mode_is_the_antiphase_mode_independent_of_c() {
     // 2I/k1 = 2 · 86,400 / 13,000 s.
     let expected = 2.0 * 86_400.0 / 13_000.0;
     for c in [0.0, 2500.0, 5000.0, 10_000.0] {
-        let parameters = Station {
-            c1: c,
-            c2: c,
-            ..Case::Symmetric.nominal()
-        };
-        let time_constant = least_damped_time_constant_s(&Reference { parameters })
-            .expect("analysis")
-            .expect("stable");
+        let parameters = Station { c1: c, c2: c, ..Case::Symmetric.nominal() };
+        let time_constant = least_damped_time_constant_s(&Reference { parameters }).expect("analysis").expect("stable");
         let what = format!("least-damped time constant at c = {c}");
         assert_relative(time_constant, expected, 1e-10, &what);
     }
@@ -396,13 +338,7 @@ fn symmetric_least_damped_mode_is_the_antiphase_mode_independent_of_c() {
 #[test]
 fn point_mass_limit_gives_the_cable_equation() {
     // §5: with I = ρ = 0 the l-row is l̄'' + k̄3 l̄' + (k̄ + 3Γ²) l̄ = 0, uncoupled from φ.
-    let parameters = Station {
-        i1: 0.0,
-        i2: 0.0,
-        rho1: 0.0,
-        rho2: 0.0,
-        ..Case::Nonsymmetric.nominal()
-    };
+    let parameters = Station { i1: 0.0, i2: 0.0, rho1: 0.0, rho2: 0.0, ..Case::Nonsymmetric.nominal() };
     let model = Reference { parameters };
     let g = model.reference_groups();
     let (_, damping, stiffness) = model.reduced();
@@ -420,37 +356,19 @@ fn routh_hurwitz_verdicts_follow_the_stability_conditions() {
         assert!(analysis.routh_hurwitz.stable, "{} case", case.name());
         assert_eq!(analysis.routh_hurwitz.unstable_root_count, Some(0));
         assert!(analysis.least_damped_time_constant_s.is_some());
-        assert!(
-            analysis.consistency.consistent,
-            "{:?}",
-            analysis.consistency
-        );
+        assert!(analysis.consistency.consistent, "{:?}", analysis.consistency);
     }
     // Without rotary damping (k1 = k2 = 0) the symmetric antiphase mode is undamped (§5): not
     // stable, and no time constant.
-    let undamped = Station {
-        k1: 0.0,
-        k2: 0.0,
-        ..Case::Symmetric.nominal()
-    };
-    let analysis = analyse(&Reference {
-        parameters: undamped,
-    })
-    .expect("analysis");
+    let undamped = Station { k1: 0.0, k2: 0.0, ..Case::Symmetric.nominal() };
+    let analysis = analyse(&Reference { parameters: undamped }).expect("analysis");
     assert!(!analysis.routh_hurwitz.stable);
     assert_eq!(analysis.least_damped_time_constant_s, None);
     // With c1 = c2 = 0 and the spin equal and opposite to the orbital rate (Γ = 0) the constant
     // term vanishes (§4 and the paper's remark): a zero root, not stable.
     let parameters = Case::Nonsymmetric.nominal();
-    let counter_spinning = Station {
-        c1: 0.0,
-        c2: 0.0,
-        s: -parameters.omega,
-        ..parameters
-    };
-    let model = Reference {
-        parameters: counter_spinning,
-    };
+    let counter_spinning = Station { c1: 0.0, c2: 0.0, s: -parameters.omega, ..parameters };
+    let model = Reference { parameters: counter_spinning };
     assert_eq!(model.reference_groups().gamma, 0.0);
     assert_eq!(model.characteristic_polynomial()[0], 0.0);
     let analysis = analyse(&model).expect("analysis");
@@ -462,11 +380,7 @@ fn routh_hurwitz_verdicts_follow_the_stability_conditions() {
 #[test]
 fn printed_appendix_is_wrong_in_a2_and_a3_only() {
     // §3: "16 of the 18 Appendix coefficients are reproduced exactly; a2 and a3 are not."
-    let wrong: Vec<&str> = printed_coefficients()
-        .iter()
-        .filter(|c| !c.correct)
-        .map(|c| c.name)
-        .collect();
+    let wrong: Vec<&str> = printed_coefficients().iter().filter(|c| !c.correct).map(|c| c.name).collect();
     assert_eq!(wrong, ["a2", "a3"]);
     assert_eq!(printed_coefficients()[1].printed, "Ī1");
     assert_eq!(printed_coefficients()[2].printed, "Ī2");
@@ -487,52 +401,23 @@ fn parameter_sets() -> Vec<Station> {
     vec![
         nonsymmetric,
         Case::Symmetric.nominal(),
-        Station {
-            k: 300.0,
-            k3: 5.0,
-            c1: 0.0,
-            c2: 20_000.0,
-            k1: 1000.0,
-            ..nonsymmetric
-        },
-        Station {
-            omega: -0.3 * nonsymmetric.s,
-            rho2: 30.0,
-            i2: 5000.0,
-            k2: 30_000.0,
-            ..nonsymmetric
-        },
+        Station { k: 300.0, k3: 5.0, c1: 0.0, c2: 20_000.0, k1: 1000.0, ..nonsymmetric },
+        Station { omega: -0.3 * nonsymmetric.s, rho2: 30.0, i2: 5000.0, k2: 30_000.0, ..nonsymmetric },
     ]
 }
 
 /// The value of `name` in a list of named values.
 fn value_of(values: &[lagrange_runtime::model::Named], name: &str) -> f64 {
-    values
-        .iter()
-        .find(|value| value.name == name)
-        .expect(name)
-        .value
+    values.iter().find(|value| value.name == name).expect(name).value
 }
 
 #[test]
 fn generated_equilibrium_coefficients_roots_and_polynomial_match_the_reference() {
     for generated in parameter_sets() {
-        let reference = Reference {
-            parameters: generated,
-        };
+        let reference = Reference { parameters: generated };
         let (unknowns, expected) = (analysis(&generated).unknowns, analysis(&reference).unknowns);
-        assert_relative(
-            value_of(&unknowns, "l_eq"),
-            value_of(&expected, "l_eq"),
-            1e-12,
-            "l_eq",
-        );
-        assert_relative(
-            generated.time_scale(),
-            analysis(&reference).time_scale,
-            1e-15,
-            "time scale",
-        );
+        assert_relative(value_of(&unknowns, "l_eq"), value_of(&expected, "l_eq"), 1e-12, "l_eq");
+        assert_relative(generated.time_scale(), analysis(&reference).time_scale, 1e-15, "time scale");
         let expected = analysis(&reference).coefficients;
         for coefficient in analysis(&generated).coefficients {
             let wanted = value_of(&expected, coefficient.name);
@@ -540,35 +425,20 @@ fn generated_equilibrium_coefficients_roots_and_polynomial_match_the_reference()
         }
         let roots = reduced_roots_tau(&generated).expect("generated reduced roots");
         let expected = reduced_roots_tau(&reference).expect("reference reduced roots");
-        assert!(
-            root_distance(&roots, &expected) < 1e-10,
-            "reduced roots {roots:?} vs {expected:?}"
-        );
+        assert!(root_distance(&roots, &expected) < 1e-10, "reduced roots {roots:?} vs {expected:?}");
         // The dimensional 4-DOF linearisation, scaled to τ, without its two zero roots.
         let full = full_eigenvalues_tau(&generated).expect("full eigenvalues");
         let (full, _) = without_smallest(&full, 2).expect("eight");
-        assert!(
-            root_distance(&full, &expected) < 1e-8,
-            "full eigenvalues {full:?} vs {expected:?}"
-        );
+        assert!(root_distance(&full, &expected) < 1e-8, "full eigenvalues {full:?} vs {expected:?}");
         // Same normalisation, a1·det(Mλ² + Cλ + K): the coefficients agree one by one.
         let expected = reference.characteristic_polynomial();
-        for (power, value) in analysis(&generated)
-            .characteristic_polynomial
-            .iter()
-            .enumerate()
-        {
+        for (power, value) in analysis(&generated).characteristic_polynomial.iter().enumerate() {
             assert_relative(value.value, expected[power], 1e-9, &format!("λ^{power}"));
         }
     }
     for case in Case::ALL {
         let analysis = analyse(&case.nominal()).expect("analysis");
-        assert!(
-            analysis.consistency.consistent,
-            "{} case: {:?}",
-            case.name(),
-            analysis.consistency
-        );
+        assert!(analysis.consistency.consistent, "{} case: {:?}", case.name(), analysis.consistency);
     }
 }
 
@@ -577,10 +447,7 @@ fn generated_equilibrium_coefficients_roots_and_polynomial_match_the_reference()
 #[test]
 fn studies_run_on_every_case_and_parameter_and_write_csv() {
     let studies = run_studies::<Reference>(3, &indicatif::ProgressBar::hidden()).expect("studies");
-    let keys: Vec<(&str, &str)> = studies
-        .iter()
-        .map(|study| (study.key.name(), study.parameter.name))
-        .collect();
+    let keys: Vec<(&str, &str)> = studies.iter().map(|study| (study.key.name(), study.parameter.name)).collect();
     assert_eq!(
         keys,
         [
@@ -596,17 +463,12 @@ fn studies_run_on_every_case_and_parameter_and_write_csv() {
     assert!(!studies[1].points[0].defined());
     // At every study's nominal point the time constant is the nominal design's.
     for study in &studies {
-        let nominal = least_damped_time_constant_s(&reference(study.key))
-            .expect("nominal")
-            .expect("stable");
+        let nominal = least_damped_time_constant_s(&reference(study.key)).expect("nominal").expect("stable");
         assert_eq!(study.at_nominal(), Some(nominal));
     }
     let csv = studies_csv(&studies);
     let mut lines = csv.lines();
-    assert_eq!(
-        lines.next(),
-        Some("case,parameter,value,least_damped_time_constant_s,stable")
-    );
+    assert_eq!(lines.next(), Some("case,parameter,value,least_damped_time_constant_s,stable"));
     assert!(csv.contains("symmetric,k1,0,,false\n"), "{csv}");
     let points: usize = studies.iter().map(|study| study.points.len()).sum();
     assert_eq!(lines.count(), points);
@@ -615,8 +477,7 @@ fn studies_run_on_every_case_and_parameter_and_write_csv() {
 #[test]
 fn plots_are_svg_with_text_and_no_fonts_needed() {
     let studies = run_studies::<Reference>(5, &indicatif::ProgressBar::hidden()).expect("studies");
-    let directory =
-        std::env::temp_dir().join(format!("lagrange-reports-test-{}", std::process::id()));
+    let directory = std::env::temp_dir().join(format!("lagrange-reports-test-{}", std::process::id()));
     std::fs::create_dir_all(&directory).expect("temporary directory");
     let path = directory.join("symmetric.svg");
     plot_studies(&studies, Case::Symmetric, "Fig. 4", &path).expect("plot");
@@ -629,10 +490,8 @@ fn plots_are_svg_with_text_and_no_fonts_needed() {
 
 #[test]
 fn report_json_has_the_required_fields() {
-    let analyses: Vec<(Case, CaseAnalysis)> = Case::ALL
-        .iter()
-        .map(|&case| (case, analyse(&reference(case)).expect("analysis")))
-        .collect();
+    let analyses: Vec<(Case, CaseAnalysis)> =
+        Case::ALL.iter().map(|&case| (case, analyse(&reference(case)).expect("analysis"))).collect();
     let studies = run_studies::<Reference>(3, &indicatif::ProgressBar::hidden()).expect("studies");
     let text = report_json("Reference", &analyses, &studies).expect("json");
     let json: serde_json::Value = serde_json::from_str(&text).expect("valid JSON");
@@ -658,10 +517,7 @@ fn report_json_has_the_required_fields() {
         }
     }
     assert_eq!(json["coefficients"]["a2"]["printed"], "Ī1");
-    assert_eq!(
-        json["coefficients"]["a2"]["derived"],
-        "i1_bar + rho1_bar*l_bar"
-    );
+    assert_eq!(json["coefficients"]["a2"]["derived"], "i1_bar + rho1_bar*l_bar");
     // The coefficients keep their order: a9 before a10.
     assert!(text.find("\"a9\"") < text.find("\"a10\""));
     // The least-damped time constant is the time scale over the smallest decay rate of the roots.
@@ -676,12 +532,7 @@ fn report_json_has_the_required_fields() {
     let time_constant = nonsymmetric["least_damped_time_constant_s"].as_f64();
     let one_over_s = 1.0 / (32.0 * std::f64::consts::PI / 180.0);
     assert_relative(time_scale, one_over_s, 1e-15, "1/s");
-    assert_relative(
-        time_constant.expect("τ"),
-        time_scale / slowest,
-        1e-15,
-        "time constant",
-    );
+    assert_relative(time_constant.expect("τ"), time_scale / slowest, 1e-15, "time constant");
 }
 
 /// The constrained report's critical spin rate of a thin disc's upright rolling is the
@@ -691,24 +542,17 @@ fn report_json_has_the_required_fields() {
 fn constrained_report_critical_spin_rate_is_the_classical_one() {
     let critical = crate::constrained::critical_spin_rate().unwrap();
     let expected = (9.81f64 / (3.0 * 0.5)).sqrt();
-    assert!(
-        (critical - expected).abs() < 1e-9 * expected,
-        "{critical} vs {expected}"
-    );
+    assert!((critical - expected).abs() < 1e-9 * expected, "{critical} vs {expected}");
 }
 
 #[test]
 fn constrained_report_has_every_field_the_issue_names() {
     let report = serde_json::to_value(crate::constrained::report().unwrap()).unwrap();
     for spin in ["2", "5", "10"] {
-        let pairs = report["rolling_disc"]["eigenvalues"][spin]
-            .as_array()
-            .unwrap();
+        let pairs = report["rolling_disc"]["eigenvalues"][spin].as_array().unwrap();
         assert_eq!(pairs.len(), 2, "spin {spin}: {pairs:?}");
     }
-    let angle = report["four_bar"]["equilibrium_crank_angle"]
-        .as_f64()
-        .unwrap();
+    let angle = report["four_bar"]["equilibrium_crank_angle"].as_f64().unwrap();
     assert!((0.0..std::f64::consts::TAU).contains(&angle));
     // ω = √(g/l) for l = 1.
     let frequency = report["cartesian_pendulum"]["frequency"].as_f64().unwrap();
@@ -757,24 +601,14 @@ fn etkin_eccentric_reduces_to_the_circular_orbit_as_e_vanishes() {
         .collect();
     expected.sort_by(|a, b| b.norm().total_cmp(&a.norm()).then(b.im.total_cmp(&a.im)));
     for e in [0.0, 1e-7] {
-        let analysis = floquet_of(
-            &crate::etkin_eccentric::satellite(5.0, 0.4, e).unwrap(),
-            &floquet_tolerances(),
-        )
-        .unwrap();
+        let analysis =
+            floquet_of(&crate::etkin_eccentric::satellite(5.0, 0.4, e).unwrap(), &floquet_tolerances()).unwrap();
         eprintln!("e = {e}: {:?}", analysis.multipliers);
         for (multiplier, wanted) in analysis.multipliers.iter().zip(&expected) {
-            assert!(
-                (multiplier - wanted).norm() < 1e-8,
-                "e = {e}: {multiplier} vs exp(2πλ) = {wanted}"
-            );
+            assert!((multiplier - wanted).norm() < 1e-8, "e = {e}: {multiplier} vs exp(2πλ) = {wanted}");
         }
     }
-    let far = floquet_of(
-        &crate::etkin_eccentric::satellite(5.0, 0.4, 0.3).unwrap(),
-        &floquet_tolerances(),
-    )
-    .unwrap();
+    let far = floquet_of(&crate::etkin_eccentric::satellite(5.0, 0.4, 0.3).unwrap(), &floquet_tolerances()).unwrap();
     eprintln!("e = 0.3: {:?}", far.multipliers);
     let point = crate::etkin_eccentric::point(5.0, 0.4, 1e-4).unwrap();
     eprintln!("slope {}", point.theta_amplitude / 1e-4);
@@ -797,21 +631,9 @@ fn etkin_3d_pitch_plane_is_the_planar_model_and_roll_yaw_the_rigid_quartic() {
         let spatial = satellite(b_over_a, r).unwrap();
         let planar = crate::etkin::table_i(b_over_a, r);
         for (name, spatial_matrix, planar_matrix) in [
-            (
-                "M",
-                submatrix(&spatial.linear_mass(), PITCH_PLANE),
-                planar.linear_mass(),
-            ),
-            (
-                "C",
-                submatrix(&spatial.linear_damping(), PITCH_PLANE),
-                planar.linear_damping(),
-            ),
-            (
-                "K",
-                submatrix(&spatial.linear_stiffness(), PITCH_PLANE),
-                planar.linear_stiffness(),
-            ),
+            ("M", submatrix(&spatial.linear_mass(), PITCH_PLANE), planar.linear_mass()),
+            ("C", submatrix(&spatial.linear_damping(), PITCH_PLANE), planar.linear_damping()),
+            ("K", submatrix(&spatial.linear_stiffness(), PITCH_PLANE), planar.linear_stiffness()),
         ] {
             let difference = (spatial_matrix - planar_matrix).amax();
             assert!(
@@ -824,40 +646,24 @@ fn etkin_3d_pitch_plane_is_the_planar_model_and_roll_yaw_the_rigid_quartic() {
         let expected = rigid_roll_yaw_frequencies(p.a_b + 2.0 * arm, p.b_b + 2.0 * arm, p.c_b);
         // Eigenvalues ±i s for each root (a double zero root, a neutral yaw, is resolved to
         // about √ε).
-        let mut actual =
-            lagrange_runtime::modal::eigenvalues(&lateral_state_matrix(b_over_a, r).unwrap())
-                .unwrap();
-        let mut wanted: Vec<Complex<f64>> = expected
-            .iter()
-            .flat_map(|s| [Complex::new(0.0, *s), Complex::new(0.0, -*s)])
-            .collect();
-        let order =
-            |x: &Complex<f64>, y: &Complex<f64>| x.im.total_cmp(&y.im).then(x.re.total_cmp(&y.re));
+        let mut actual = lagrange_runtime::modal::eigenvalues(&lateral_state_matrix(b_over_a, r).unwrap()).unwrap();
+        let mut wanted: Vec<Complex<f64>> =
+            expected.iter().flat_map(|s| [Complex::new(0.0, *s), Complex::new(0.0, -*s)]).collect();
+        let order = |x: &Complex<f64>, y: &Complex<f64>| x.im.total_cmp(&y.im).then(x.re.total_cmp(&y.re));
         actual.sort_by(order);
         wanted.sort_by(order);
         for (value, target) in actual.iter().zip(&wanted) {
-            assert!(
-                (value - target).norm() < 1e-6,
-                "b/a = {b_over_a}, r = {r}: {actual:?} vs {wanted:?}"
-            );
+            assert!((value - target).norm() < 1e-6, "b/a = {b_over_a}, r = {r}: {actual:?} vs {wanted:?}");
         }
     }
     // Table I's body has equal moments (A_b = B_b = C_b), and the rods add the same to roll and
     // pitch, so k₃ = (B − A)/C = 0: yaw is neutral, and roll oscillates at √(1 + 3k₁).
     let modes = lateral_modes(5.0, 0.4).unwrap();
-    let oscillating: Vec<f64> = modes
-        .iter()
-        .filter(|mode| mode.natural_frequency > 1e-6)
-        .map(|mode| mode.natural_frequency)
-        .collect();
+    let oscillating: Vec<f64> =
+        modes.iter().filter(|mode| mode.natural_frequency > 1e-6).map(|mode| mode.natural_frequency).collect();
     let p = crate::etkin::table_i(5.0, 0.4);
     let arm = p.m_rod * (p.a + p.ell).powi(2) + p.b_rod;
     let k1 = (p.b_b + 2.0 * arm - p.c_b) / (p.a_b + 2.0 * arm);
     assert_eq!(oscillating.len(), 1, "{modes:?}");
-    assert_within(
-        oscillating[0],
-        (1.0 + 3.0 * k1).sqrt(),
-        1e-9,
-        "roll frequency at b/a = 5",
-    );
+    assert_within(oscillating[0], (1.0 + 3.0 * k1).sqrt(), 1e-9, "roll frequency at b/a = 5");
 }

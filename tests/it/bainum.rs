@@ -28,12 +28,7 @@ fn analysed(model: &Model) -> LinearAnalysis {
 }
 
 fn group(model: &Model, name: &str) -> Expr {
-    let index = model
-        .analysis
-        .groups
-        .iter()
-        .position(|group| group.name == name)
-        .unwrap();
+    let index = model.analysis.groups.iter().position(|group| group.name == name).unwrap();
     Expr::Symbol(Symbol::Group(index))
 }
 
@@ -42,11 +37,7 @@ fn group(model: &Model, name: &str) -> Expr {
 fn in_base_groups(model: &Model, expr: &Expr) -> Expr {
     expr.map_symbols(&mut |symbol| match symbol {
         Symbol::Group(index)
-            if model.analysis.groups[index]
-                .value
-                .symbols()
-                .iter()
-                .any(|inner| matches!(inner, Symbol::Group(_))) =>
+            if model.analysis.groups[index].value.symbols().iter().any(|inner| matches!(inner, Symbol::Group(_))) =>
         {
             in_base_groups(model, &model.analysis.groups[index].value)
         }
@@ -60,12 +51,7 @@ fn equal(model: &Model, left: &Expr, right: &Expr) -> bool {
 }
 
 fn coefficient_index(model: &Model, name: &str) -> usize {
-    model
-        .analysis
-        .coefficients
-        .iter()
-        .position(|coefficient| coefficient.name == name)
-        .unwrap()
+    model.analysis.coefficients.iter().position(|coefficient| coefficient.name == name).unwrap()
 }
 
 /// The paper's Appendix a1–a18 as printed, in the model's groups, with "ω/8" read as ω/s
@@ -78,10 +64,7 @@ fn printed_coefficients(model: &Model) -> Vec<(&'static str, Expr)> {
     let bracket = one.clone() + g("rho1_bar") + g("rho2_bar");
     let gamma_squared = g("gamma").pow(two.clone());
     vec![
-        (
-            "a1",
-            g("i1_bar") + g("i2_bar") + bracket.clone().pow(two.clone()),
-        ),
+        ("a1", g("i1_bar") + g("i2_bar") + bracket.clone().pow(two.clone())),
         ("a2", g("i1_bar")),
         ("a3", g("i2_bar")),
         ("a4", two.clone() * g("gamma") * bracket.clone()),
@@ -89,19 +72,13 @@ fn printed_coefficients(model: &Model) -> Vec<(&'static str, Expr)> {
         ("a6", -gamma_squared.clone()),
         ("a7", g("i1_bar") + g("rho1_bar").pow(two.clone())),
         ("a8", g("k1_bar")),
-        (
-            "a9",
-            g("rho1_bar") * gamma_squared.clone() * (one.clone() + g("rho2_bar")) + g("c1_bar"),
-        ),
+        ("a9", g("rho1_bar") * gamma_squared.clone() * (one.clone() + g("rho2_bar")) + g("c1_bar")),
         ("a10", g("i1_bar") + g("rho1_bar") * bracket.clone()),
         ("a11", two.clone() * g("gamma") * g("rho1_bar")),
         ("a12", g("rho1_bar") * g("rho2_bar")),
         ("a13", g("i2_bar") + g("rho2_bar").pow(two.clone())),
         ("a14", g("k2_bar")),
-        (
-            "a15",
-            g("rho2_bar") * gamma_squared * (one + g("rho1_bar")) + g("c2_bar"),
-        ),
+        ("a15", g("rho2_bar") * gamma_squared * (one + g("rho1_bar")) + g("c2_bar")),
         ("a16", g("i2_bar") + g("rho2_bar") * bracket),
         ("a17", two * g("gamma") * g("rho2_bar")),
         ("a18", g("k_bar")),
@@ -128,11 +105,7 @@ fn derived_coefficients_match_the_appendix_except_a2_and_a3() {
         ));
     }
     insta::assert_snapshot!("station_cable_counterweight__coefficients", table);
-    assert_eq!(
-        differing,
-        ["a2", "a3"],
-        "reference §3: 16 of 18 equal, a2 and a3 differ"
-    );
+    assert_eq!(differing, ["a2", "a3"], "reference §3: 16 of 18 equal, a2 and a3 differ");
     // The reference's corrected values: a2 = a10 and a3 = a16.
     let value = |name| analysis.coefficients[coefficient_index(&model, name)].clone();
     assert!(equal(&model, &value("a2"), &value("a10")));
@@ -159,29 +132,19 @@ fn the_mass_matrix_is_symmetric_only_with_the_derived_a2_a3() {
     // Reference §3: det M̄ = Ī1 Ī2.
     let product = group(&model, "i1_bar") * group(&model, "i2_bar");
     let leading = analysis.characteristic_polynomial.last().unwrap();
-    assert!(
-        equal(&model, leading, &product),
-        "λ⁶ coefficient {}",
-        model.display(leading)
-    );
+    assert!(equal(&model, leading, &product), "λ⁶ coefficient {}", model.display(leading));
 }
 
 #[test]
 fn first_integral_is_the_papers_eq_26() {
     let model = station_model();
     let analysis = analysed(&model);
-    let [integral] = &analysis.first_integrals[..] else {
-        panic!("one first integral")
-    };
+    let [integral] = &analysis.first_integrals[..] else { panic!("one first integral") };
     assert_eq!(model.coordinates[integral.coordinate].name, "theta");
     // Eq. (26): the steady p_θ/(μ l_eq² s) = Γ(Ī1 + Ī2 + L̄²) = Γ a1.
     let a1 = analysis.coefficients[coefficient_index(&model, "a1")].clone();
     assert!(
-        equal(
-            &model,
-            &integral.steady,
-            &(group(&model, "gamma") * a1.clone())
-        ),
+        equal(&model, &integral.steady, &(group(&model, "gamma") * a1.clone())),
         "{}",
         model.display(&integral.steady)
     );
@@ -204,32 +167,17 @@ fn constant_term_is_the_papers_product() {
     let two = || Expr::integer(2);
     let papers = (a("a9") * a("a15") - a("a6").pow(two()) * a("a12").pow(two()))
         * (a("a4").pow(two()) + a("a1") * a("a6") + a("a1") * a("a18"));
-    assert!(equal(
-        &model,
-        &analysis.characteristic_polynomial[0],
-        &papers
-    ));
+    assert!(equal(&model, &analysis.characteristic_polynomial[0], &papers));
     // Reference §4: with c1 = c2 = 0 the first factor is Γ⁴ ρ̄1 ρ̄2 L̄.
     let no_restoring = |expr: &Expr| {
-        let c1 = model
-            .analysis
-            .groups
-            .iter()
-            .position(|group| group.name == "c1_bar")
-            .unwrap();
-        let c2 = model
-            .analysis
-            .groups
-            .iter()
-            .position(|group| group.name == "c2_bar")
-            .unwrap();
+        let c1 = model.analysis.groups.iter().position(|group| group.name == "c1_bar").unwrap();
+        let c2 = model.analysis.groups.iter().position(|group| group.name == "c2_bar").unwrap();
         expr.map_symbols(&mut |symbol| match symbol {
             Symbol::Group(index) if index == c1 || index == c2 => Expr::zero(),
             other => Expr::Symbol(other),
         })
     };
-    let first_factor =
-        no_restoring(&(a("a9") * a("a15") - a("a6").pow(two()) * a("a12").pow(two())));
+    let first_factor = no_restoring(&(a("a9") * a("a15") - a("a6").pow(two()) * a("a12").pow(two())));
     let expected = group(&model, "gamma").pow(Expr::integer(4))
         * group(&model, "rho1_bar")
         * group(&model, "rho2_bar")
@@ -287,9 +235,7 @@ fn symmetric() -> StationCableCounterweight {
 
 fn reduced_roots(station: &StationCableCounterweight) -> Vec<Complex<f64>> {
     let (mass, damping, stiffness) = station.reduced_linear();
-    let (a, _) =
-        state_space::<3, 6, 0>(&mass, &damping, &stiffness, &SMatrix::<f64, 3, 0>::zeros())
-            .unwrap();
+    let (a, _) = state_space::<3, 6, 0>(&mass, &damping, &stiffness, &SMatrix::<f64, 3, 0>::zeros()).unwrap();
     eigenvalues(&a).unwrap()
 }
 
@@ -306,10 +252,7 @@ fn assert_same_roots(actual: &[Complex<f64>], expected: &[Complex<f64>], toleran
             .map(|(index, candidate)| (index, (candidate - root).norm()))
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .unwrap();
-        assert!(
-            distance <= tolerance * scale,
-            "root {root} unmatched in {actual:?}"
-        );
+        assert!(distance <= tolerance * scale, "root {root} unmatched in {actual:?}");
         unused.remove(position);
     }
 }
@@ -318,20 +261,15 @@ fn assert_same_roots(actual: &[Complex<f64>], expected: &[Complex<f64>], toleran
 fn equilibrium_of_the_nominal_cases() {
     // Reference §7 (from the paper's data): μ(ω+s)² = 86.36 lb/ft, l_eq = 254.01 ft, tension
     // 24,010 lb, L = 278.0 ft; symmetric 93.90 lb/ft, 256.32 ft, 26,322 lb.
-    for (station, centrifugal, length, tension) in [
-        (nonsymmetric(), 86.36, 254.01, 24_010.0),
-        (symmetric(), 93.90, 256.32, 26_322.0),
-    ] {
+    for (station, centrifugal, length, tension) in
+        [(nonsymmetric(), 86.36, 254.01, 24_010.0), (symmetric(), 93.90, 256.32, 26_322.0)]
+    {
         let mu = station.m1 * station.m2 / (station.m1 + station.m2);
         let spring = mu * (station.omega + station.s).powi(2);
         let [l_eq] = station.unknowns();
         assert!((spring - centrifugal).abs() < 0.005, "{spring}");
         assert!((l_eq - length).abs() < 0.005, "{l_eq}");
-        assert!(
-            (station.k * (l_eq - station.l0) - tension).abs() < 5.0,
-            "{}",
-            station.k * (l_eq - station.l0)
-        );
+        assert!((station.k * (l_eq - station.l0) - tension).abs() < 5.0, "{}", station.k * (l_eq - station.l0));
         // Eq. (21): the cable tension balances the centrifugal force of the reduced mass.
         assert!(
             (station.k * (l_eq - station.l0) - spring * (l_eq + station.rho1 + station.rho2)).abs()
@@ -361,10 +299,8 @@ fn reduced_roots_are_the_full_systems_non_zero_roots() {
         let full = eigenvalues(&station.state_matrix().unwrap()).unwrap();
         let scale = full.iter().map(|root| root.norm()).fold(0.0, f64::max);
         // In τ = s t units; the full system has two extra zero roots (θ and its rate).
-        let (zeros, non_zero): (Vec<Complex<f64>>, Vec<Complex<f64>>) = full
-            .iter()
-            .map(|root| root / station.s)
-            .partition(|root| root.norm() < 1e-6 * scale / station.s);
+        let (zeros, non_zero): (Vec<Complex<f64>>, Vec<Complex<f64>>) =
+            full.iter().map(|root| root / station.s).partition(|root| root.norm() < 1e-6 * scale / station.s);
         // (A double zero root of a defective matrix comes out as ±√ε·scale.)
         assert_eq!(zeros.len(), 2, "{full:?}");
         let reduced = reduced_roots(&station);
@@ -372,15 +308,9 @@ fn reduced_roots_are_the_full_systems_non_zero_roots() {
         // The characteristic polynomial's roots are the reduced roots: its coefficients over the
         // leading one are those of the monic polynomial of the reduced state matrix.
         let (mass, damping, stiffness) = station.reduced_linear();
-        let (a, _) =
-            state_space::<3, 6, 0>(&mass, &damping, &stiffness, &SMatrix::<f64, 3, 0>::zeros())
-                .unwrap();
+        let (a, _) = state_space::<3, 6, 0>(&mass, &damping, &stiffness, &SMatrix::<f64, 3, 0>::zeros()).unwrap();
         // Highest degree first; reversed to ascending like the generated coefficients.
-        let monic: Vec<f64> = characteristic_polynomial_of(&a)
-            .unwrap()
-            .into_iter()
-            .rev()
-            .collect();
+        let monic: Vec<f64> = characteristic_polynomial_of(&a).unwrap().into_iter().rev().collect();
         let polynomial = station.characteristic_polynomial();
         for (power, value) in polynomial.iter().enumerate() {
             let relative = value / polynomial[6];
@@ -392,11 +322,7 @@ fn reduced_roots_are_the_full_systems_non_zero_roots() {
         }
         // Both nominal designs are stable (the paper's conclusion), and Routh–Hurwitz agrees.
         assert!(reduced.iter().all(|root| root.re < 0.0));
-        assert!(
-            routh_hurwitz(&polynomial.iter().rev().copied().collect::<Vec<_>>())
-                .unwrap()
-                .stable
-        );
+        assert!(routh_hurwitz(&polynomial.iter().rev().copied().collect::<Vec<_>>()).unwrap().stable);
     }
 }
 
@@ -406,26 +332,17 @@ fn reference_matrices(station: &StationCableCounterweight) -> [SMatrix<f64, 4, 4
     let mu = station.m1 * station.m2 / (station.m1 + station.m2);
     let spin = station.omega + station.s;
     // Eq. (47) with its bracket restored (reference §6 A10).
-    let l_eq = (station.k * station.l0 + mu * (station.rho1 + station.rho2) * spin.powi(2))
-        / (station.k - mu * spin.powi(2));
+    let l_eq =
+        (station.k * station.l0 + mu * (station.rho1 + station.rho2) * spin.powi(2)) / (station.k - mu * spin.powi(2));
     let s = station.s;
-    let (i1, i2) = (
-        station.i1 / (mu * l_eq * l_eq),
-        station.i2 / (mu * l_eq * l_eq),
-    );
+    let (i1, i2) = (station.i1 / (mu * l_eq * l_eq), station.i2 / (mu * l_eq * l_eq));
     let (r1, r2) = (station.rho1 / l_eq, station.rho2 / l_eq);
     let big_l = 1.0 + r1 + r2;
     let gamma = 1.0 + station.omega / s;
     let k_bar = station.k / (mu * s * s);
     let k3 = station.k3 / (mu * s);
-    let (k1, k2) = (
-        station.k1 / (mu * l_eq * l_eq * s),
-        station.k2 / (mu * l_eq * l_eq * s),
-    );
-    let (c1, c2) = (
-        station.c1 / (mu * l_eq * l_eq * s * s),
-        station.c2 / (mu * l_eq * l_eq * s * s),
-    );
+    let (k1, k2) = (station.k1 / (mu * l_eq * l_eq * s), station.k2 / (mu * l_eq * l_eq * s));
+    let (c1, c2) = (station.c1 / (mu * l_eq * l_eq * s * s), station.c2 / (mu * l_eq * l_eq * s * s));
     let a1 = i1 + i2 + big_l * big_l;
     let a4 = 2.0 * gamma * big_l;
     let a6 = -gamma * gamma;
@@ -463,15 +380,9 @@ fn reference_matrices(station: &StationCableCounterweight) -> [SMatrix<f64, 4, 4
 fn generated_matrices_match_the_references_corrected_equations() {
     for station in [nonsymmetric(), symmetric()] {
         let (mass, damping, stiffness) = station.analysed_linear();
-        for (generated, reference) in [mass, damping, stiffness]
-            .iter()
-            .zip(reference_matrices(&station))
-        {
+        for (generated, reference) in [mass, damping, stiffness].iter().zip(reference_matrices(&station)) {
             let scale = reference.amax();
-            assert!(
-                (generated - reference).amax() <= 1e-12 * scale,
-                "{generated} vs {reference}"
-            );
+            assert!((generated - reference).amax() <= 1e-12 * scale, "{generated} vs {reference}");
         }
     }
 }
@@ -491,36 +402,22 @@ fn bainum_figures_2_and_3_follow_the_papers_equilibrium() {
     let nominal = Case::Nonsymmetric.nominal();
     for &(k, length) in &figures.length_against_stiffness {
         let expected = paper_length(&lagrange_reports::Station { k, ..nominal });
-        assert!(
-            (length - expected).abs() < 1e-9 * expected,
-            "k = {k}: {length} against {expected}"
-        );
+        assert!((length - expected).abs() < 1e-9 * expected, "k = {k}: {length} against {expected}");
     }
     for &(s, length) in &figures.length_against_spin {
         let expected = paper_length(&lagrange_reports::Station { s, ..nominal });
-        assert!(
-            (length - expected).abs() < 1e-9 * expected,
-            "s = {s}: {length} against {expected}"
-        );
+        assert!((length - expected).abs() < 1e-9 * expected, "s = {s}: {length} against {expected}");
     }
     let (s, length) = figures.length_against_spin[0];
     assert_eq!(s, -nominal.omega);
     assert!((length - nominal.l0).abs() < 1e-9 * nominal.l0, "{length}");
-    assert!(
-        (figures.nominal_length - paper_length(&nominal)).abs() < 1e-9 * figures.nominal_length
-    );
+    assert!((figures.nominal_length - paper_length(&nominal)).abs() < 1e-9 * figures.nominal_length);
     for &(s, k) in &figures.stiffness_against_spin {
         let held = paper_length(&lagrange_reports::Station { s, k, ..nominal });
-        assert!(
-            (held - figures.nominal_length).abs() < 1e-6 * figures.nominal_length,
-            "s = {s}, k = {k}: {held}"
-        );
+        assert!((held - figures.nominal_length).abs() < 1e-6 * figures.nominal_length, "s = {s}, k = {k}: {held}");
     }
     // k grows with the spin (the paper's remark on Fig. 3).
-    assert!(figures
-        .stiffness_against_spin
-        .windows(2)
-        .all(|pair| pair[1].1 > pair[0].1));
+    assert!(figures.stiffness_against_spin.windows(2).all(|pair| pair[1].1 > pair[0].1));
     for file in [
         "fig2_length_against_stiffness.png",
         "fig2_length_against_spin.svg",

@@ -8,8 +8,8 @@ use lagrange_models::{CartesianPendulum, FourBar, RollingDisc, SimplePendulum};
 // the last, the lowest refined by `constrained_equilibrium`.
 use lagrange_reports::constrained::{four_bar, lowest_four_bar_equilibrium};
 use lagrange_runtime::constrained::{
-    assemble, consistent_rates, constrained_accelerations, linearize_constrained, partition,
-    reduced_equations, simulate_constrained, Stabilization,
+    assemble, consistent_rates, constrained_accelerations, linearize_constrained, partition, reduced_equations,
+    simulate_constrained, Stabilization,
 };
 use lagrange_runtime::integrate::{trajectory, StepLimits, Tolerances};
 use lagrange_runtime::nalgebra::{SMatrix, SVector};
@@ -17,19 +17,12 @@ use lagrange_runtime::traits::{Constrained, ConstrainedJacobians, Linearized, Me
 use lagrange_runtime::Error;
 
 fn close(actual: f64, expected: f64, tolerance: f64, what: &str) {
-    assert!(
-        (actual - expected).abs() <= tolerance * expected.abs().max(1.0),
-        "{what}: {actual} vs {expected}"
-    );
+    assert!((actual - expected).abs() <= tolerance * expected.abs().max(1.0), "{what}: {actual} vs {expected}");
 }
 
 #[test]
 fn cartesian_pendulum_has_the_angle_models_frequency() {
-    let pendulum = CartesianPendulum {
-        m: 1.3,
-        l: 0.8,
-        g: 9.81,
-    };
+    let pendulum = CartesianPendulum { m: 1.3, l: 0.8, g: 9.81 };
     let (q, q_dot, u) = pendulum.constrained_operating_point().unwrap();
     let linear = linearize_constrained(&pendulum, 0.0, &q, &q_dot, &u, None).unwrap();
     // At the bottom the rod is vertical, so y is the coordinate it determines.
@@ -37,34 +30,13 @@ fn cartesian_pendulum_has_the_angle_models_frequency() {
     assert_eq!(linear.state_names, ["x", "x.dot()"]);
     // The rod's tension holds the bob: λ ∂Φ/∂y = λ (2y) = −2 l λ balances −m g, so
     // λ = −m g / (2 l).
-    close(
-        linear.multipliers[0],
-        -1.3 * 9.81 / (2.0 * 0.8),
-        1e-12,
-        "multiplier",
-    );
+    close(linear.multipliers[0], -1.3 * 9.81 / (2.0 * 0.8), 1e-12, "multiplier");
     let modes = linear.modes().unwrap();
-    let angle = SimplePendulum {
-        m: 1.3,
-        l: 0.8,
-        g: 9.81,
-        c: 0.0,
-    };
-    let angle_modes =
-        lagrange_runtime::modal::modal_analysis(&angle.state_matrix().unwrap()).unwrap();
+    let angle = SimplePendulum { m: 1.3, l: 0.8, g: 9.81, c: 0.0 };
+    let angle_modes = lagrange_runtime::modal::modal_analysis(&angle.state_matrix().unwrap()).unwrap();
     assert_eq!(modes.len(), 1);
-    close(
-        modes[0].natural_frequency,
-        (9.81f64 / 0.8).sqrt(),
-        1e-12,
-        "ω = √(g/l)",
-    );
-    close(
-        modes[0].natural_frequency,
-        angle_modes[0].natural_frequency,
-        1e-12,
-        "against the angle model",
-    );
+    close(modes[0].natural_frequency, (9.81f64 / 0.8).sqrt(), 1e-12, "ω = √(g/l)");
+    close(modes[0].natural_frequency, angle_modes[0].natural_frequency, 1e-12, "against the angle model");
 }
 
 #[test]
@@ -77,9 +49,7 @@ fn cartesian_pendulum_follows_the_angle_models_trajectory_and_conserves_energy()
     let times: Vec<f64> = (0..=200).map(|k| 0.05 * k as f64).collect();
     let tolerances = Tolerances::new(1e-12, 1e-14);
     let reference = trajectory(
-        |t, x: &SVector<f64, 2>| {
-            lagrange_runtime::traits::StateSpace::rhs(&angle, t, x, &SVector::zeros())
-        },
+        |t, x: &SVector<f64, 2>| lagrange_runtime::traits::StateSpace::rhs(&angle, t, x, &SVector::zeros()),
         SVector::from([theta0, 0.0]),
         &times,
         &tolerances,
@@ -90,18 +60,12 @@ fn cartesian_pendulum_follows_the_angle_models_trajectory_and_conserves_energy()
     .unwrap();
     let q0 = SVector::from([l * theta0.sin(), -l * theta0.cos()]);
     let energy = |q: &SVector<f64, 2>, q_dot: &SVector<f64, 2>| {
-        pendulum.kinetic_energy(0.0, q, q_dot, &SVector::zeros())
-            + pendulum.potential_energy(0.0, q, &SVector::zeros())
+        pendulum.kinetic_energy(0.0, q, q_dot, &SVector::zeros()) + pendulum.potential_energy(0.0, q, &SVector::zeros())
     };
     let initial_energy = energy(&q0, &SVector::zeros());
-    for stabilization in [
-        Stabilization::None,
-        Stabilization::Baumgarte {
-            alpha: 5.0,
-            beta: 5.0,
-        },
-        Stabilization::Projection,
-    ] {
+    for stabilization in
+        [Stabilization::None, Stabilization::Baumgarte { alpha: 5.0, beta: 5.0 }, Stabilization::Projection]
+    {
         let trajectory = simulate_constrained::<2, 1, 0, 4, _>(
             &pendulum,
             &SVector::zeros(),
@@ -112,28 +76,16 @@ fn cartesian_pendulum_follows_the_angle_models_trajectory_and_conserves_energy()
             stabilization,
         )
         .unwrap();
-        for ((q, q_dot), angle_state) in trajectory
-            .coordinates
-            .iter()
-            .zip(&trajectory.rates)
-            .zip(&reference)
-        {
+        for ((q, q_dot), angle_state) in trajectory.coordinates.iter().zip(&trajectory.rates).zip(&reference) {
             let theta = angle_state[0];
             assert!(
                 (q[0] - l * theta.sin()).abs() < 1e-8 && (q[1] + l * theta.cos()).abs() < 1e-8,
                 "{stabilization:?}: {q} vs θ = {theta}"
             );
             let drift = (energy(q, q_dot) - initial_energy).abs() / initial_energy.abs();
-            assert!(
-                drift < 1e-9,
-                "{stabilization:?}: energy drifts by {drift:e}"
-            );
+            assert!(drift < 1e-9, "{stabilization:?}: energy drifts by {drift:e}");
         }
-        assert!(
-            trajectory.position_drift < 1e-9,
-            "{stabilization:?}: drift {}",
-            trajectory.position_drift
-        );
+        assert!(trajectory.position_drift < 1e-9, "{stabilization:?}: drift {}", trajectory.position_drift);
     }
 }
 
@@ -147,10 +99,7 @@ fn closed_form_angles(bar: &FourBar, crank: f64, side: f64) -> (f64, f64) {
     let along = (bar.l2 * bar.l2 - bar.l3 * bar.l3 + e * e) / (2.0 * e);
     let across = (bar.l2 * bar.l2 - along * along).sqrt();
     let (ux, uy) = (dx / e, dy / e);
-    let (bx, by) = (
-        ax + along * ux - side * across * uy,
-        ay + along * uy + side * across * ux,
-    );
+    let (bx, by) = (ax + along * ux - side * across * uy, ay + along * uy + side * across * ux);
     ((by - ay).atan2(bx - ax), by.atan2(bx - bar.d))
 }
 
@@ -167,10 +116,7 @@ fn closed_form_potential(bar: &FourBar, crank: f64, side: f64) -> f64 {
 /// differences of the closed-form angles.
 fn closed_form_mass(bar: &FourBar, crank: f64, side: f64) -> f64 {
     let h = 1e-6;
-    let (plus, minus) = (
-        closed_form_angles(bar, crank + h, side),
-        closed_form_angles(bar, crank - h, side),
-    );
+    let (plus, minus) = (closed_form_angles(bar, crank + h, side), closed_form_angles(bar, crank - h, side));
     let ratio = |a: f64, b: f64| {
         let mut difference = a - b;
         // The angles come from atan2: unwrap across ±π.
@@ -224,52 +170,32 @@ fn four_bar_equilibrium_and_frequency_match_a_minimal_coordinate_derivation() {
     let h = 1e-4;
     let curvature = (potential(best + h) - 2.0 * potential(best) + potential(best - h)) / (h * h);
     let expected = (curvature / closed_form_mass(&bar, best, side)).sqrt();
-    let linear =
-        linearize_constrained(&bar, 0.0, &q, &SVector::zeros(), &SVector::zeros(), None).unwrap();
+    let linear = linearize_constrained(&bar, 0.0, &q, &SVector::zeros(), &SVector::zeros(), None).unwrap();
     assert_eq!(linear.state_names, ["th1", "th1.dot()"]);
     let modes = linear.modes().unwrap();
     assert_eq!(modes.len(), 1);
-    close(
-        modes[0].natural_frequency,
-        expected,
-        1e-6,
-        "small-oscillation frequency",
-    );
+    close(modes[0].natural_frequency, expected, 1e-6, "small-oscillation frequency");
 }
 
 #[test]
 fn four_bar_stays_on_its_constraints_for_a_hundred_periods() {
     let bar = four_bar();
     let equilibrium = lowest_four_bar_equilibrium(&bar).unwrap();
-    let linear = linearize_constrained(
-        &bar,
-        0.0,
-        &equilibrium,
-        &SVector::zeros(),
-        &SVector::zeros(),
-        None,
-    )
-    .unwrap();
+    let linear = linearize_constrained(&bar, 0.0, &equilibrium, &SVector::zeros(), &SVector::zeros(), None).unwrap();
     let period = std::f64::consts::TAU / linear.modes().unwrap()[0].natural_frequency;
     let mut q0 = equilibrium;
     q0[0] += 0.3;
     let q0 = assemble(&bar, 0.0, &q0, &linear.partition).unwrap();
     let times: Vec<f64> = (0..=2000).map(|k| period * k as f64 / 20.0).collect();
     let energy = |q: &SVector<f64, 3>, q_dot: &SVector<f64, 3>| {
-        bar.kinetic_energy(0.0, q, q_dot, &SVector::zeros())
-            + bar.potential_energy(0.0, q, &SVector::zeros())
+        bar.kinetic_energy(0.0, q, q_dot, &SVector::zeros()) + bar.potential_energy(0.0, q, &SVector::zeros())
     };
     let initial_energy = energy(&q0, &SVector::zeros());
     let tolerances = Tolerances::new(1e-12, 1e-14);
     let mut drifts = Vec::new();
-    for stabilization in [
-        Stabilization::None,
-        Stabilization::Baumgarte {
-            alpha: 10.0,
-            beta: 10.0,
-        },
-        Stabilization::Projection,
-    ] {
+    for stabilization in
+        [Stabilization::None, Stabilization::Baumgarte { alpha: 10.0, beta: 10.0 }, Stabilization::Projection]
+    {
         let trajectory = simulate_constrained::<3, 2, 0, 6, _>(
             &bar,
             &SVector::zeros(),
@@ -288,28 +214,15 @@ fn four_bar_stays_on_its_constraints_for_a_hundred_periods() {
             .fold(0.0, f64::max);
         // Energy holds to 10⁻⁹ with or without stabilisation at this tolerance; the drift
         // from the constraints is what stabilisation removes (below).
-        assert!(
-            energy_drift / initial_energy.abs() < 1e-9,
-            "{stabilization:?}: energy drifts by {energy_drift:e}"
-        );
+        assert!(energy_drift / initial_energy.abs() < 1e-9, "{stabilization:?}: energy drifts by {energy_drift:e}");
         drifts.push(trajectory.position_drift);
     }
     assert!(drifts[0] < 1e-6, "unstabilised drift {}", drifts[0]);
-    assert!(
-        drifts[1] < drifts[0] / 100.0 && drifts[2] < drifts[0] / 100.0,
-        "stabilised drifts {drifts:?}"
-    );
+    assert!(drifts[1] < drifts[0] / 100.0 && drifts[2] < drifts[0] / 100.0, "stabilised drifts {drifts:?}");
 }
 
-fn nonzero_eigenvalues(
-    linear: &lagrange_runtime::constrained::ConstrainedLinearization,
-) -> Vec<(f64, f64)> {
-    linear
-        .nonzero_eigenvalues()
-        .unwrap()
-        .iter()
-        .map(|value| (value.re, value.im))
-        .collect()
+fn nonzero_eigenvalues(linear: &lagrange_runtime::constrained::ConstrainedLinearization) -> Vec<(f64, f64)> {
+    linear.nonzero_eigenvalues().unwrap().iter().map(|value| (value.re, value.im)).collect()
 }
 
 #[test]
@@ -319,18 +232,10 @@ fn rolling_disc_linearisation_matches_kanes_method() {
     let kane: [(f64, [(f64, f64); 2]); 3] = [
         (2.0, [(-2.4690078979217542, 0.0), (2.4690078979217542, 0.0)]),
         (5.0, [(0.0, -6.656124998826269), (0.0, 6.656124998826269)]),
-        (
-            10.0,
-            [(0.0, -14.976782030863639), (0.0, 14.976782030863639)],
-        ),
+        (10.0, [(0.0, -14.976782030863639), (0.0, 14.976782030863639)]),
     ];
     for (spin, expected) in kane {
-        let disc = RollingDisc {
-            m: 2.0,
-            r: 0.5,
-            g: 9.81,
-            spin,
-        };
+        let disc = RollingDisc { m: 2.0, r: 0.5, g: 9.81, spin };
         let (q, q_dot, u) = disc.constrained_operating_point().unwrap();
         let linear = linearize_constrained(&disc, 0.0, &q, &q_dot, &u, None).unwrap();
         // The contact point's coordinates are what the rolling constraints determine.
@@ -357,10 +262,7 @@ fn rolling_disc_critical_speed_is_the_classical_one() {
         let disc = RollingDisc { m: 2.0, r, g, spin };
         let (q, q_dot, u) = disc.constrained_operating_point().unwrap();
         let linear = linearize_constrained(&disc, 0.0, &q, &q_dot, &u, None).unwrap();
-        nonzero_eigenvalues(&linear)
-            .iter()
-            .map(|value| value.0)
-            .fold(f64::NEG_INFINITY, f64::max)
+        nonzero_eigenvalues(&linear).iter().map(|value| value.0).fold(f64::NEG_INFINITY, f64::max)
     };
     let (unstable, stable) = (1.0, 4.0);
     assert!(largest_real(unstable) > 1e-6 && largest_real(stable) < 1e-9);
@@ -376,12 +278,7 @@ fn rolling_disc_critical_speed_is_the_classical_one() {
 
 #[test]
 fn rolling_disc_conserves_energy_and_rolls_without_slipping() {
-    let disc = RollingDisc {
-        m: 2.0,
-        r: 0.5,
-        g: 9.81,
-        spin: 5.0,
-    };
+    let disc = RollingDisc { m: 2.0, r: 0.5, g: 9.81, spin: 5.0 };
     let (q, mut q_dot, u) = disc.constrained_operating_point().unwrap();
     // A lean and a yaw rate off the steady motion, the contact rates made consistent.
     let mut q0 = q;
@@ -405,17 +302,9 @@ fn rolling_disc_conserves_energy_and_rolls_without_slipping() {
     )
     .unwrap();
     for (q, q_dot) in trajectory.coordinates.iter().zip(&trajectory.rates) {
-        assert!(
-            (energy(q, q_dot) - initial).abs() < 1e-9 * initial.abs(),
-            "energy {} vs {initial}",
-            energy(q, q_dot)
-        );
+        assert!((energy(q, q_dot) - initial).abs() < 1e-9 * initial.abs(), "energy {} vs {initial}", energy(q, q_dot));
     }
-    assert!(
-        trajectory.velocity_drift < 1e-9,
-        "slip {}",
-        trajectory.velocity_drift
-    );
+    assert!(trajectory.velocity_drift < 1e-9, "slip {}", trajectory.velocity_drift);
 }
 
 #[test]
@@ -426,8 +315,7 @@ fn reduced_equations_give_the_multiplier_forms_accelerations() {
     q = assemble(&bar, 0.0, &q, &split).unwrap();
     let q_dot = consistent_rates(&bar, 0.0, &q, &SVector::from([1.3, 0.0, 0.0]), &split).unwrap();
     let (q_ddot, _) = constrained_accelerations(&bar, 0.0, &q, &q_dot, &SVector::zeros()).unwrap();
-    let (mass, forcing) =
-        reduced_equations(&bar, 0.0, &q, &q_dot, &SVector::zeros(), &split).unwrap();
+    let (mass, forcing) = reduced_equations(&bar, 0.0, &q, &q_dot, &SVector::zeros(), &split).unwrap();
     let speed_rate = mass.lu().solve(&forcing).unwrap();
     close(speed_rate[0], q_ddot[0], 1e-11, "the crank's acceleration");
 }
@@ -452,25 +340,13 @@ impl Mechanical<2, 0> for TwoRods {
     ) -> (SMatrix<f64, 2, 2>, SVector<f64, 2>) {
         (SMatrix::identity(), SVector::from([0.0, -1.0]))
     }
-    fn kinetic_energy(
-        &self,
-        _: f64,
-        _: &SVector<f64, 2>,
-        q_dot: &SVector<f64, 2>,
-        _: &SVector<f64, 0>,
-    ) -> f64 {
+    fn kinetic_energy(&self, _: f64, _: &SVector<f64, 2>, q_dot: &SVector<f64, 2>, _: &SVector<f64, 0>) -> f64 {
         q_dot.norm_squared() / 2.0
     }
     fn potential_energy(&self, _: f64, q: &SVector<f64, 2>, _: &SVector<f64, 0>) -> f64 {
         q[1]
     }
-    fn dissipation(
-        &self,
-        _: f64,
-        _: &SVector<f64, 2>,
-        _: &SVector<f64, 2>,
-        _: &SVector<f64, 0>,
-    ) -> f64 {
+    fn dissipation(&self, _: f64, _: &SVector<f64, 2>, _: &SVector<f64, 2>, _: &SVector<f64, 0>) -> f64 {
         0.0
     }
 }
@@ -482,27 +358,12 @@ impl Constrained<2, 2, 0> for TwoRods {
     const DEPENDENT_COORDINATES: &'static [usize] = &[];
     const DEPENDENT_RATES: &'static [usize] = &[];
     fn holonomic_residuals(&self, _: f64, q: &SVector<f64, 2>) -> SVector<f64, 2> {
-        SVector::from([
-            q.norm_squared() - self.first * self.first,
-            q.norm_squared() - self.second * self.second,
-        ])
+        SVector::from([q.norm_squared() - self.first * self.first, q.norm_squared() - self.second * self.second])
     }
-    fn constraint_rows(
-        &self,
-        _: f64,
-        q: &SVector<f64, 2>,
-    ) -> (SMatrix<f64, 2, 2>, SVector<f64, 2>) {
-        (
-            SMatrix::from_rows(&[(2.0 * q).transpose(), (2.0 * q).transpose()]),
-            SVector::zeros(),
-        )
+    fn constraint_rows(&self, _: f64, q: &SVector<f64, 2>) -> (SMatrix<f64, 2, 2>, SVector<f64, 2>) {
+        (SMatrix::from_rows(&[(2.0 * q).transpose(), (2.0 * q).transpose()]), SVector::zeros())
     }
-    fn constraint_acceleration(
-        &self,
-        _: f64,
-        _: &SVector<f64, 2>,
-        q_dot: &SVector<f64, 2>,
-    ) -> SVector<f64, 2> {
+    fn constraint_acceleration(&self, _: f64, _: &SVector<f64, 2>, q_dot: &SVector<f64, 2>) -> SVector<f64, 2> {
         SVector::from([-2.0 * q_dot.norm_squared(), -2.0 * q_dot.norm_squared()])
     }
     fn constrained_jacobians(
@@ -524,101 +385,53 @@ impl Constrained<2, 2, 0> for TwoRods {
     fn constraint_hessians(&self, _: f64, _: &SVector<f64, 2>) -> [SMatrix<f64, 2, 2>; 2] {
         [SMatrix::identity() * 2.0, SMatrix::identity() * 2.0]
     }
-    fn constrained_operating_point(
-        &self,
-    ) -> Option<(SVector<f64, 2>, SVector<f64, 2>, SVector<f64, 0>)> {
+    fn constrained_operating_point(&self) -> Option<(SVector<f64, 2>, SVector<f64, 2>, SVector<f64, 0>)> {
         None
     }
 }
 
 #[test]
 fn redundant_constraints_are_named_with_the_configuration() {
-    let rods = TwoRods {
-        first: 1.0,
-        second: 1.0,
-    };
+    let rods = TwoRods { first: 1.0, second: 1.0 };
     let q = SVector::from([0.6, -0.8]);
-    let error = constrained_accelerations(&rods, 0.0, &q, &SVector::zeros(), &SVector::zeros())
-        .unwrap_err();
+    let error = constrained_accelerations(&rods, 0.0, &q, &SVector::zeros(), &SVector::zeros()).unwrap_err();
     assert_eq!(
         error,
-        Error::RedundantConstraint {
-            constraint: "second_rod".into(),
-            configuration: "x = 0.6, y = -0.8".into()
-        }
+        Error::RedundantConstraint { constraint: "second_rod".into(), configuration: "x = 0.6, y = -0.8".into() }
     );
-    assert!(
-        error.to_string().contains("`second_rod` is redundant"),
-        "{error}"
-    );
-    assert!(matches!(
-        partition(&rods, 0.0, &q),
-        Err(Error::RedundantConstraint { .. })
-    ));
+    assert!(error.to_string().contains("`second_rod` is redundant"), "{error}");
+    assert!(matches!(partition(&rods, 0.0, &q), Err(Error::RedundantConstraint { .. })));
 }
 
 #[test]
 fn an_unreachable_configuration_is_not_assemblable() {
     // The Cartesian pendulum with x beyond the rod's reach: no y satisfies x² + y² = l².
-    let pendulum = CartesianPendulum {
-        m: 1.0,
-        l: 1.0,
-        g: 9.81,
-    };
+    let pendulum = CartesianPendulum { m: 1.0, l: 1.0, g: 9.81 };
     let split = partition(&pendulum, 0.0, &SVector::from([0.0, -1.0])).unwrap();
     let error = assemble(&pendulum, 0.0, &SVector::from([1.5, -0.5]), &split).unwrap_err();
     assert!(matches!(error, Error::NotAssemblable { .. }), "{error:?}");
     assert!(error.to_string().contains("cannot be assembled"), "{error}");
     // And a point off the constraints, or not at rest, is not linearised.
-    let off = linearize_constrained(
-        &pendulum,
-        0.0,
-        &SVector::from([0.0, -0.9]),
-        &SVector::zeros(),
-        &SVector::zeros(),
-        None,
-    )
-    .unwrap_err();
+    let off =
+        linearize_constrained(&pendulum, 0.0, &SVector::from([0.0, -0.9]), &SVector::zeros(), &SVector::zeros(), None)
+            .unwrap_err();
     assert!(matches!(off, Error::NotSteady { .. }), "{off:?}");
-    let moving = linearize_constrained(
-        &pendulum,
-        0.0,
-        &SVector::from([0.6, -0.8]),
-        &SVector::zeros(),
-        &SVector::zeros(),
-        None,
-    )
-    .unwrap_err();
+    let moving =
+        linearize_constrained(&pendulum, 0.0, &SVector::from([0.6, -0.8]), &SVector::zeros(), &SVector::zeros(), None)
+            .unwrap_err();
     assert!(matches!(moving, Error::NotSteady { .. }), "{moving:?}");
 }
 
 #[test]
 fn a_partition_that_does_not_fit_is_an_error_not_a_panic() {
-    let pendulum = CartesianPendulum {
-        m: 1.0,
-        l: 1.0,
-        g: 9.81,
-    };
+    let pendulum = CartesianPendulum { m: 1.0, l: 1.0, g: 9.81 };
     let mut split = partition(&pendulum, 0.0, &SVector::from([0.0, -1.0])).unwrap();
     split.dependent_coordinates = vec![7];
     let q = SVector::from([0.0, -1.0]);
+    assert!(matches!(assemble(&pendulum, 0.0, &q, &split), Err(Error::InvalidArgument(_))));
+    assert!(matches!(consistent_rates(&pendulum, 0.0, &q, &SVector::zeros(), &split), Err(Error::InvalidArgument(_))));
     assert!(matches!(
-        assemble(&pendulum, 0.0, &q, &split),
-        Err(Error::InvalidArgument(_))
-    ));
-    assert!(matches!(
-        consistent_rates(&pendulum, 0.0, &q, &SVector::zeros(), &split),
-        Err(Error::InvalidArgument(_))
-    ));
-    assert!(matches!(
-        linearize_constrained(
-            &pendulum,
-            0.0,
-            &q,
-            &SVector::zeros(),
-            &SVector::zeros(),
-            Some(&split)
-        ),
+        linearize_constrained(&pendulum, 0.0, &q, &SVector::zeros(), &SVector::zeros(), Some(&split)),
         Err(Error::InvalidArgument(_))
     ));
 }

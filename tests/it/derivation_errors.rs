@@ -27,14 +27,9 @@ fn tilted_pendulum_is_not_an_equilibrium() {
     // The residual is the gravity torque −m g l sin(1) at θ = 1.
     assert_eq!(
         error,
-        DerivationError::NotAnOperatingPoint {
-            coordinate: "theta".into(),
-            residual: "-m*l*g*sin(1)".into()
-        }
+        DerivationError::NotAnOperatingPoint { coordinate: "theta".into(), residual: "-m*l*g*sin(1)".into() }
     );
-    assert!(error
-        .to_string()
-        .contains("not an equilibrium or steady motion"));
+    assert!(error.to_string().contains("not an equilibrium or steady motion"));
 }
 
 #[test]
@@ -89,10 +84,7 @@ fn missing_rate_gives_a_singular_mass_matrix() {
         kinetic = m / 2 * x.dot().powi(2);
         potential = k / 2 * (x.powi(2) + y.powi(2));
     });
-    assert!(
-        matches!(error, DerivationError::SingularMassMatrix { .. }),
-        "{error}"
-    );
+    assert!(matches!(error, DerivationError::SingularMassMatrix { .. }), "{error}");
 }
 
 #[test]
@@ -103,10 +95,7 @@ fn negative_kinetic_energy_is_not_positive_definite() {
         parameters { m }
         kinetic = -m / 2 * x.dot().powi(2);
     });
-    assert!(
-        matches!(error, DerivationError::MassMatrixNotPositiveDefinite { .. }),
-        "{error}"
-    );
+    assert!(matches!(error, DerivationError::MassMatrixNotPositiveDefinite { .. }), "{error}");
 }
 
 #[test]
@@ -117,21 +106,12 @@ fn quartic_kinetic_energy_is_not_quadratic() {
         parameters { m }
         kinetic = m * x.dot().powi(4);
     });
-    assert_eq!(
-        error,
-        DerivationError::NotQuadraticInRates {
-            entry: "M[x][x]".into(),
-            rate: "x.dot()".into()
-        }
-    );
+    assert_eq!(error, DerivationError::NotQuadraticInRates { entry: "M[x][x]".into(), rate: "x.dot()".into() });
 }
 
 /// A mass on a spring in a plane, whirling at rate `s`: the steady radius is solved from the
 /// radial equation, k (r − 1) = m r s², so r_eq = k / (k − m s²) (closed form).
-fn whirling_spring(
-    groups: proc_macro2::TokenStream,
-    radial_force: proc_macro2::TokenStream,
-) -> lagrange_syntax::Model {
+fn whirling_spring(groups: proc_macro2::TokenStream, radial_force: proc_macro2::TokenStream) -> lagrange_syntax::Model {
     parse_model(quote! {
         pub struct Whirl;
         coordinates { r, theta }
@@ -169,11 +149,8 @@ fn steady_radius_is_solved_and_theta_is_cyclic() {
     let reduced = analysis.reduced.unwrap();
     let k_bar = lagrange_syntax::Expr::Symbol(lagrange_syntax::Symbol::Group(0));
     assert!(
-        lagrange_codegen::symbolically_equal(
-            &reduced.stiffness[0][0],
-            &(k_bar + lagrange_syntax::Expr::integer(3))
-        )
-        .unwrap(),
+        lagrange_codegen::symbolically_equal(&reduced.stiffness[0][0], &(k_bar + lagrange_syntax::Expr::integer(3)))
+            .unwrap(),
         "{}",
         model.display(&reduced.stiffness[0][0])
     );
@@ -195,10 +172,7 @@ fn an_entry_outside_the_groups_is_an_error() {
 #[test]
 fn an_unknown_that_enters_nonlinearly_is_an_error() {
     // A radial force −c r³ makes the steady-radius equation cubic in r_eq.
-    let model = whirling_spring(
-        quote! { k_bar = k / (m * s.powi(2)) },
-        quote! { -k * r.powi(3) },
-    );
+    let model = whirling_spring(quote! { k_bar = k / (m * s.powi(2)) }, quote! { -k * r.powi(3) });
     let equations = derive_equations(&model).unwrap();
     let error = linearize(&model, &equations).unwrap_err();
     assert_eq!(
@@ -214,9 +188,7 @@ fn an_unknown_that_enters_nonlinearly_is_an_error() {
 /// Through `generate`, which is where a constrained model's operating point is checked.
 fn generation_error(tokens: proc_macro2::TokenStream) -> DerivationError {
     let model = parse_model(tokens).unwrap();
-    lagrange_codegen::generate(&model, "test")
-        .map(|_| ())
-        .unwrap_err()
+    lagrange_codegen::generate(&model, "test").map(|_| ()).unwrap_err()
 }
 
 #[test]
@@ -231,14 +203,8 @@ fn a_rolling_constraint_quadratic_in_the_rates_is_an_error() {
         rolling { skid: x.dot().powi(2) - r * y.dot() }
         operating_point { none }
     });
-    assert!(
-        matches!(&error, DerivationError::Constraint { constraint, .. } if constraint == "skid"),
-        "{error:?}"
-    );
-    assert!(
-        error.to_string().contains("not linear in the rates"),
-        "{error}"
-    );
+    assert!(matches!(&error, DerivationError::Constraint { constraint, .. } if constraint == "skid"), "{error:?}");
+    assert!(error.to_string().contains("not linear in the rates"), "{error}");
     // Linear once multiplied out: accepted.
     let model = parse_model(quote! {
         pub struct Slide;

@@ -20,11 +20,7 @@ fn modules(src: &Path) -> BTreeMap<ModulePath, PathBuf> {
             return;
         };
         for path in entries.filter_map(|entry| entry.ok().map(|entry| entry.path())) {
-            let name = path
-                .file_stem()
-                .and_then(|stem| stem.to_str())
-                .unwrap_or_default()
-                .to_owned();
+            let name = path.file_stem().and_then(|stem| stem.to_str()).unwrap_or_default().to_owned();
             if path.is_dir() {
                 if name != "bin" && name != "snapshots" {
                     walk(&path, &[prefix, &[name]].concat(), found);
@@ -62,10 +58,7 @@ impl References<'_> {
         let resolved = match first.as_str() {
             "crate" => segments[1..].to_vec(),
             "super" | "self" => {
-                let ups = segments
-                    .iter()
-                    .take_while(|segment| *segment == "super")
-                    .count();
+                let ups = segments.iter().take_while(|segment| *segment == "super").count();
                 let kept = self.module.len().saturating_sub(ups);
                 let rest = &segments[ups.max(usize::from(first == "self"))..];
                 [&self.module[..kept], rest].concat()
@@ -82,17 +75,10 @@ impl References<'_> {
                 self.use_tree(prefix, &path.tree);
                 prefix.pop();
             }
-            syn::UseTree::Name(name) => {
-                self.record(&[prefix.as_slice(), &[name.ident.to_string()]].concat())
-            }
-            syn::UseTree::Rename(rename) => {
-                self.record(&[prefix.as_slice(), &[rename.ident.to_string()]].concat())
-            }
+            syn::UseTree::Name(name) => self.record(&[prefix.as_slice(), &[name.ident.to_string()]].concat()),
+            syn::UseTree::Rename(rename) => self.record(&[prefix.as_slice(), &[rename.ident.to_string()]].concat()),
             syn::UseTree::Glob(_) => self.record(prefix),
-            syn::UseTree::Group(group) => group
-                .items
-                .iter()
-                .for_each(|item| self.use_tree(prefix, item)),
+            syn::UseTree::Group(group) => group.items.iter().for_each(|item| self.use_tree(prefix, item)),
         }
     }
 }
@@ -100,20 +86,13 @@ impl References<'_> {
 /// Whether the attributes hold `#[cfg(test)]`.
 fn is_test(attributes: &[syn::Attribute]) -> bool {
     attributes.iter().any(|attribute| {
-        attribute.path().is_ident("cfg")
-            && attribute
-                .parse_args::<syn::Ident>()
-                .is_ok_and(|ident| ident == "test")
+        attribute.path().is_ident("cfg") && attribute.parse_args::<syn::Ident>().is_ok_and(|ident| ident == "test")
     })
 }
 
 impl<'ast> Visit<'ast> for References<'_> {
     fn visit_path(&mut self, path: &'ast syn::Path) {
-        let segments: Vec<String> = path
-            .segments
-            .iter()
-            .map(|segment| segment.ident.to_string())
-            .collect();
+        let segments: Vec<String> = path.segments.iter().map(|segment| segment.ident.to_string()).collect();
         self.record(&segments);
         syn::visit::visit_path(self, path);
     }
@@ -151,21 +130,14 @@ fn module_graph(src: &Path) -> BTreeMap<ModulePath, BTreeSet<ModulePath>> {
     let mut graph = BTreeMap::new();
     for (module, file) in &modules {
         let text = std::fs::read_to_string(file).unwrap();
-        let parsed =
-            syn::parse_file(&text).unwrap_or_else(|error| panic!("{}: {error}", file.display()));
-        let mut references = References {
-            module,
-            found: BTreeSet::new(),
-        };
+        let parsed = syn::parse_file(&text).unwrap_or_else(|error| panic!("{}: {error}", file.display()));
+        let mut references = References { module, found: BTreeSet::new() };
         references.visit_file(&parsed);
         let targets = references
             .found
             .iter()
             .filter_map(|path| {
-                (0..=path.len())
-                    .rev()
-                    .map(|length| &path[..length])
-                    .find(|prefix| modules.contains_key(*prefix))
+                (0..=path.len()).rev().map(|length| &path[..length]).find(|prefix| modules.contains_key(*prefix))
             })
             .filter(|target| !target.starts_with(module) && !module.starts_with(target))
             .map(|target| target.to_vec())
@@ -215,13 +187,8 @@ fn cycles(graph: &BTreeMap<ModulePath, BTreeSet<ModulePath>>) -> Vec<Vec<ModuleP
             }
         }
     }
-    let mut search = Search {
-        graph,
-        index: BTreeMap::new(),
-        low: BTreeMap::new(),
-        stack: Vec::new(),
-        found: Vec::new(),
-    };
+    let mut search =
+        Search { graph, index: BTreeMap::new(), low: BTreeMap::new(), stack: Vec::new(), found: Vec::new() };
     for module in graph.keys() {
         if !search.index.contains_key(module) {
             search.visit(module);
@@ -232,22 +199,12 @@ fn cycles(graph: &BTreeMap<ModulePath, BTreeSet<ModulePath>>) -> Vec<Vec<ModuleP
 
 /// Every crate of the workspace: its library or binary's source folder.
 fn crate_sources() -> Vec<PathBuf> {
-    let workspace = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .unwrap()
-        .to_path_buf();
+    let workspace = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf();
     let mut sources: Vec<PathBuf> = std::fs::read_dir(workspace.join("crates"))
         .unwrap()
         .filter_map(|entry| entry.ok().map(|entry| entry.path().join("src")))
         .collect();
-    for folder in [
-        "derive/src",
-        "models/src",
-        "models/families/src",
-        "papers/src",
-        "xtask/src",
-        "tests/it",
-    ] {
+    for folder in ["derive/src", "models/src", "models/families/src", "papers/src", "xtask/src", "tests/it"] {
         sources.push(workspace.join(folder));
     }
     sources.retain(|source| source.is_dir());
@@ -257,31 +214,18 @@ fn crate_sources() -> Vec<PathBuf> {
 #[test]
 fn no_two_modules_of_a_crate_import_each_other() {
     let sources = crate_sources();
-    assert!(
-        sources.len() >= 10,
-        "the workspace's crates are found: {sources:?}"
-    );
+    assert!(sources.len() >= 10, "the workspace's crates are found: {sources:?}");
     let mut found = Vec::new();
     for source in &sources {
         for cycle in cycles(&module_graph(source)) {
             let names: Vec<String> = cycle
                 .iter()
-                .map(|module| {
-                    if module.is_empty() {
-                        "crate".to_owned()
-                    } else {
-                        module.join("::")
-                    }
-                })
+                .map(|module| if module.is_empty() { "crate".to_owned() } else { module.join("::") })
                 .collect();
             found.push(format!("{}: {}", source.display(), names.join(" ↔ ")));
         }
     }
-    assert!(
-        found.is_empty(),
-        "import cycles between modules:\n{}",
-        found.join("\n")
-    );
+    assert!(found.is_empty(), "import cycles between modules:\n{}", found.join("\n"));
 }
 
 /// The check itself: two sibling modules that name each other are a cycle, a parent and its
@@ -292,16 +236,10 @@ fn the_cycle_check_sees_a_two_module_cycle() {
     let src = folder.join("src");
     std::fs::create_dir_all(src.join("parent")).unwrap();
     let write = |name: &str, text: &str| std::fs::write(src.join(name), text).unwrap();
-    write(
-        "lib.rs",
-        "mod a; mod b; mod parent; #[cfg(test)] mod tests;",
-    );
+    write("lib.rs", "mod a; mod b; mod parent; #[cfg(test)] mod tests;");
     write("a.rs", "use crate::b::B; pub struct A;");
     write("b.rs", "pub struct B(crate::a::A);");
-    write(
-        "parent/mod.rs",
-        "mod child; pub use child::C; pub struct P;",
-    );
+    write("parent/mod.rs", "mod child; pub use child::C; pub struct P;");
     write("parent/child.rs", "pub struct C(super::P);");
     write("tests.rs", "use crate::a::A;");
     let found = cycles(&module_graph(&src));

@@ -5,8 +5,7 @@
 
 use crate::properties::Samples;
 use lagrange_models::{
-    DoublePendulum, PendulumChain12, PendulumChain3, SimplePendulum, SpringMassDamper,
-    SpringPendulum,
+    DoublePendulum, PendulumChain12, PendulumChain3, SimplePendulum, SpringMassDamper, SpringPendulum,
 };
 use lagrange_runtime::nalgebra::{SMatrix, SVector};
 use lagrange_runtime::traits::StateSpace;
@@ -23,10 +22,7 @@ trait Reference<const N: usize> {
 }
 
 fn split<D: Copy, const N: usize, const Z: usize>(z: &SVector<D, Z>) -> ([D; N], [D; N]) {
-    (
-        std::array::from_fn(|i| z[i]),
-        std::array::from_fn(|i| z[N + i]),
-    )
+    (std::array::from_fn(|i| z[i]), std::array::from_fn(|i| z[N + i]))
 }
 
 /// q̈ = M⁻¹ (Q + ∂L/∂q − ∂D/∂q̇ − (∂²L/∂q̇∂q) q̇) with M = ∂²L/∂q̇², from exact derivatives.
@@ -53,26 +49,15 @@ fn reference_rhs<const N: usize, const Z: usize>(
     let forces = model.forces(u);
     let mass = SMatrix::<f64, N, N>::from_fn(|i, j| lagrangian_hessian[(N + i, N + j)]);
     let forcing = SVector::<f64, N>::from_fn(|i, _| {
-        let coupling: f64 = (0..N)
-            .map(|j| lagrangian_hessian[(N + i, j)] * x[N + j])
-            .sum();
+        let coupling: f64 = (0..N).map(|j| lagrangian_hessian[(N + i, j)] * x[N + j]).sum();
         forces[i] + lagrangian_gradient[i] - rayleigh_gradient[N + i] - coupling
     });
-    let accelerations = lagrange_runtime::linear::solve_symmetric(mass, &forcing)
-        .expect("reference mass matrix is regular");
-    SVector::<f64, Z>::from_fn(|i, _| {
-        if i < N {
-            x[N + i]
-        } else {
-            accelerations[i - N]
-        }
-    })
+    let accelerations =
+        lagrange_runtime::linear::solve_symmetric(mass, &forcing).expect("reference mass matrix is regular");
+    SVector::<f64, Z>::from_fn(|i, _| if i < N { x[N + i] } else { accelerations[i - N] })
 }
 
-fn check<const N: usize, const Z: usize, const NU: usize>(
-    model: &(impl Reference<N> + StateSpace<Z, NU>),
-    seed: u64,
-) {
+fn check<const N: usize, const Z: usize, const NU: usize>(model: &(impl Reference<N> + StateSpace<Z, NU>), seed: u64) {
     let mut samples = Samples::new(seed);
     for _ in 0..25 {
         let x: SVector<f64, Z> = samples.vector(1.5);
@@ -121,8 +106,8 @@ impl Reference<2> for DoublePendulum {
         let kinetic = half(q_dot[0].powi(2) * ((self.m1 + self.m2) * self.l1 * self.l1))
             + half(q_dot[1].powi(2) * (self.m2 * self.l2 * self.l2))
             + q_dot[0] * q_dot[1] * (q[0] - q[1]).cos() * (self.m2 * self.l1 * self.l2);
-        let potential = -(q[0].cos() * ((self.m1 + self.m2) * self.g * self.l1))
-            - q[1].cos() * (self.m2 * self.g * self.l2);
+        let potential =
+            -(q[0].cos() * ((self.m1 + self.m2) * self.g * self.l1)) - q[1].cos() * (self.m2 * self.g * self.l2);
         kinetic - potential
     }
     fn rayleigh<D: DualNum<f64> + Copy>(&self, _q: [D; 2], q_dot: [D; 2]) -> D {
@@ -158,8 +143,7 @@ impl Reference<3> for PendulumChain3 {
             x_dot += q[i].cos() * q_dot[i] * lengths[i];
             y_dot += q[i].sin() * q_dot[i] * lengths[i];
             y -= q[i].cos() * lengths[i];
-            lagrangian +=
-                half((x_dot.powi(2) + y_dot.powi(2)) * masses[i]) - y * (masses[i] * self.g);
+            lagrangian += half((x_dot.powi(2) + y_dot.powi(2)) * masses[i]) - y * (masses[i] * self.g);
         }
         lagrangian
     }
@@ -176,72 +160,28 @@ impl Reference<3> for PendulumChain3 {
 
 #[test]
 fn simple_pendulum_matches_reference() {
-    check(
-        &SimplePendulum {
-            m: 1.3,
-            l: 0.7,
-            g: 9.81,
-            c: 0.2,
-        },
-        11,
-    );
+    check(&SimplePendulum { m: 1.3, l: 0.7, g: 9.81, c: 0.2 }, 11);
 }
 
 #[test]
 fn spring_mass_damper_matches_reference() {
-    check(
-        &SpringMassDamper {
-            m: 2.0,
-            k: 50.0,
-            c: 1.5,
-        },
-        12,
-    );
+    check(&SpringMassDamper { m: 2.0, k: 50.0, c: 1.5 }, 12);
 }
 
 #[test]
 fn double_pendulum_matches_reference() {
-    check(
-        &DoublePendulum {
-            m1: 1.2,
-            m2: 0.8,
-            l1: 1.1,
-            l2: 0.6,
-            g: 9.81,
-        },
-        13,
-    );
+    check(&DoublePendulum { m1: 1.2, m2: 0.8, l1: 1.1, l2: 0.6, g: 9.81 }, 13);
 }
 
 #[test]
 fn spring_pendulum_matches_reference() {
-    check(
-        &SpringPendulum {
-            m: 0.9,
-            k: 40.0,
-            l0: 0.5,
-            g: 9.81,
-            c: 0.3,
-        },
-        14,
-    );
+    check(&SpringPendulum { m: 0.9, k: 40.0, l0: 0.5, g: 9.81, c: 0.3 }, 14);
 }
 
 #[test]
 fn pendulum_chain_matches_reference() {
     check(
-        &PendulumChain3 {
-            g: 9.81,
-            m1: 1.0,
-            m2: 0.7,
-            m3: 0.4,
-            l1: 0.9,
-            l2: 0.6,
-            l3: 0.5,
-            c1: 0.1,
-            c2: 0.2,
-            c3: 0.05,
-        },
+        &PendulumChain3 { g: 9.81, m1: 1.0, m2: 0.7, m3: 0.4, l1: 0.9, l2: 0.6, l3: 0.5, c1: 0.1, c2: 0.2, c3: 0.05 },
         15,
     );
 }
@@ -251,12 +191,12 @@ fn pendulum_chain_matches_reference() {
 impl Reference<12> for PendulumChain12 {
     fn lagrangian<D: DualNum<f64> + Copy>(&self, q: [D; 12], q_dot: [D; 12]) -> D {
         let masses = [
-            self.m1, self.m2, self.m3, self.m4, self.m5, self.m6, self.m7, self.m8, self.m9,
-            self.m10, self.m11, self.m12,
+            self.m1, self.m2, self.m3, self.m4, self.m5, self.m6, self.m7, self.m8, self.m9, self.m10, self.m11,
+            self.m12,
         ];
         let lengths = [
-            self.l1, self.l2, self.l3, self.l4, self.l5, self.l6, self.l7, self.l8, self.l9,
-            self.l10, self.l11, self.l12,
+            self.l1, self.l2, self.l3, self.l4, self.l5, self.l6, self.l7, self.l8, self.l9, self.l10, self.l11,
+            self.l12,
         ];
         let zero = q[0] * 0.0;
         let (mut x_dot, mut y_dot, mut y, mut lagrangian) = (zero, zero, zero, zero);
@@ -264,15 +204,14 @@ impl Reference<12> for PendulumChain12 {
             x_dot += q[i].cos() * q_dot[i] * lengths[i];
             y_dot += q[i].sin() * q_dot[i] * lengths[i];
             y -= q[i].cos() * lengths[i];
-            lagrangian +=
-                half((x_dot.powi(2) + y_dot.powi(2)) * masses[i]) - y * (masses[i] * self.g);
+            lagrangian += half((x_dot.powi(2) + y_dot.powi(2)) * masses[i]) - y * (masses[i] * self.g);
         }
         lagrangian
     }
     fn rayleigh<D: DualNum<f64> + Copy>(&self, _q: [D; 12], q_dot: [D; 12]) -> D {
         let dampers = [
-            self.c1, self.c2, self.c3, self.c4, self.c5, self.c6, self.c7, self.c8, self.c9,
-            self.c10, self.c11, self.c12,
+            self.c1, self.c2, self.c3, self.c4, self.c5, self.c6, self.c7, self.c8, self.c9, self.c10, self.c11,
+            self.c12,
         ];
         let mut rayleigh = half(q_dot[0].powi(2) * dampers[0]);
         for i in 1..12 {

@@ -2,9 +2,7 @@
 //! energies: A and B are the Jacobians of the right-hand side, power balance dE/dt = −2D + Q·q̇,
 //! and energy conservation along an integration when undamped.
 
-use lagrange_models::{
-    DoublePendulum, PendulumChain3, SimplePendulum, SpringMassDamper, SpringPendulum,
-};
+use lagrange_models::{DoublePendulum, PendulumChain3, SimplePendulum, SpringMassDamper, SpringPendulum};
 use lagrange_runtime::integrate::{integrate, StepLimits, Tolerances};
 use lagrange_runtime::nalgebra::SVector;
 use lagrange_runtime::traits::{Linearized, Mechanical, StateSpace};
@@ -18,10 +16,7 @@ impl Samples {
     }
 
     pub fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         2.0 * ((self.0 >> 11) as f64 / (1u64 << 53) as f64) - 1.0
     }
 
@@ -46,9 +41,7 @@ fn check_jacobians<const NQ: usize, const NX: usize, const NU: usize>(
         let mut minus = x0;
         plus[column] += step;
         minus[column] -= step;
-        let derivative = (model.rhs(0.0, &plus, &u0).unwrap()
-            - model.rhs(0.0, &minus, &u0).unwrap())
-            / (2.0 * step);
+        let derivative = (model.rhs(0.0, &plus, &u0).unwrap() - model.rhs(0.0, &minus, &u0).unwrap()) / (2.0 * step);
         for row in 0..NX {
             let expected = derivative[row];
             assert!(
@@ -63,9 +56,7 @@ fn check_jacobians<const NQ: usize, const NX: usize, const NU: usize>(
         let mut minus = u0;
         plus[column] += step;
         minus[column] -= step;
-        let derivative = (model.rhs(0.0, &x0, &plus).unwrap()
-            - model.rhs(0.0, &x0, &minus).unwrap())
-            / (2.0 * step);
+        let derivative = (model.rhs(0.0, &x0, &plus).unwrap() - model.rhs(0.0, &x0, &minus).unwrap()) / (2.0 * step);
         for row in 0..NX {
             let expected = derivative[row];
             assert!(
@@ -100,76 +91,42 @@ fn check_power_balance<const NQ: usize, const NX: usize, const NU: usize>(
         let q_dot: SVector<f64, NQ> = x.fixed_rows::<NQ>(NQ).into_owned();
         let dissipated = -2.0 * model.dissipation(0.0, &q, &q_dot, &u);
         let scale = 1.0 + dissipated.abs() + energy(&x).abs() * x_dot.norm();
-        assert!(
-            (power - dissipated).abs() <= 1e-7 * scale,
-            "dE/dt = {power}, −2D = {dissipated} at {x:?}"
-        );
+        assert!((power - dissipated).abs() <= 1e-7 * scale, "dE/dt = {power}, −2D = {dissipated} at {x:?}");
     }
 }
 
 #[test]
 fn simple_pendulum_properties() {
-    let model = SimplePendulum {
-        m: 1.3,
-        l: 0.7,
-        g: 9.81,
-        c: 0.2,
-    };
+    let model = SimplePendulum { m: 1.3, l: 0.7, g: 9.81, c: 0.2 };
     check_jacobians(&model);
     check_power_balance(&model, 1);
 }
 
 #[test]
 fn spring_mass_damper_properties() {
-    let model = SpringMassDamper {
-        m: 2.0,
-        k: 50.0,
-        c: 1.5,
-    };
+    let model = SpringMassDamper { m: 2.0, k: 50.0, c: 1.5 };
     check_jacobians(&model);
     check_power_balance(&model, 2);
 }
 
 #[test]
 fn double_pendulum_properties() {
-    let model = DoublePendulum {
-        m1: 1.2,
-        m2: 0.8,
-        l1: 1.1,
-        l2: 0.6,
-        g: 9.81,
-    };
+    let model = DoublePendulum { m1: 1.2, m2: 0.8, l1: 1.1, l2: 0.6, g: 9.81 };
     check_jacobians(&model);
     check_power_balance(&model, 3);
 }
 
 #[test]
 fn spring_pendulum_properties() {
-    let model = SpringPendulum {
-        m: 0.9,
-        k: 40.0,
-        l0: 0.5,
-        g: 9.81,
-        c: 0.3,
-    };
+    let model = SpringPendulum { m: 0.9, k: 40.0, l0: 0.5, g: 9.81, c: 0.3 };
     check_jacobians(&model);
     check_power_balance(&model, 4);
 }
 
 #[test]
 fn pendulum_chain_properties() {
-    let model = PendulumChain3 {
-        g: 9.81,
-        m1: 1.0,
-        m2: 0.7,
-        m3: 0.4,
-        l1: 0.9,
-        l2: 0.6,
-        l3: 0.5,
-        c1: 0.1,
-        c2: 0.2,
-        c3: 0.05,
-    };
+    let model =
+        PendulumChain3 { g: 9.81, m1: 1.0, m2: 0.7, m3: 0.4, l1: 0.9, l2: 0.6, l3: 0.5, c1: 0.1, c2: 0.2, c3: 0.05 };
     check_jacobians(&model);
     check_power_balance(&model, 5);
 }
@@ -178,21 +135,14 @@ fn pendulum_chain_properties() {
 /// slower linear mode, to 1e-9 relative.
 #[test]
 fn spring_pendulum_conserves_energy() {
-    let model = SpringPendulum {
-        m: 0.9,
-        k: 40.0,
-        l0: 0.5,
-        g: 9.81,
-        c: 0.0,
-    };
+    let model = SpringPendulum { m: 0.9, k: 40.0, l0: 0.5, g: 9.81, c: 0.0 };
     let (q0, _, _) = model.operating_point();
     // A large swing and stretch, well outside the linear range.
     let x0 = SVector::<f64, 4>::new(q0[0] + 0.1, 0.8, 0.0, 0.0);
     let energy = |x: &SVector<f64, 4>| {
         let q = SVector::<f64, 2>::new(x[0], x[1]);
         let q_dot = SVector::<f64, 2>::new(x[2], x[3]);
-        model.kinetic_energy(0.0, &q, &q_dot, &SVector::zeros())
-            + model.potential_energy(0.0, &q, &SVector::zeros())
+        model.kinetic_energy(0.0, &q, &q_dot, &SVector::zeros()) + model.potential_energy(0.0, &q, &SVector::zeros())
     };
     let initial = energy(&x0);
     // Pendulum period 2π√(r_eq/g) bounds the slower of the two modes.
@@ -205,10 +155,7 @@ fn spring_pendulum_conserves_energy() {
         0.0,
         x0,
         ten_periods,
-        &Tolerances {
-            relative: 1e-13,
-            absolute: 1e-13,
-        },
+        &Tolerances { relative: 1e-13, absolute: 1e-13 },
         &StepLimits::default(),
         |_, x| {
             worst = worst.max(((energy(x) - initial) / initial).abs());

@@ -13,10 +13,7 @@ fn request(initial: Vec<f64>, inputs: Vec<f64>, end: f64) -> SimulationRequest {
         start: 0.0,
         end,
         output_step: 0.05,
-        tolerances: Tolerances {
-            relative: 1e-11,
-            absolute: 1e-13,
-        },
+        tolerances: Tolerances { relative: 1e-11, absolute: 1e-13 },
     }
 }
 
@@ -27,10 +24,7 @@ fn simulated<M: Model>(model: &M, request: &SimulationRequest) -> Simulation {
 /// The largest `|T + V − (T + V)(t₀)|` of a run.
 fn energy_change(simulation: &Simulation) -> f64 {
     let total = simulation.total_energy();
-    total
-        .iter()
-        .map(|value| (value - total[0]).abs())
-        .fold(0.0, f64::max)
+    total.iter().map(|value| (value - total[0]).abs()).fold(0.0, f64::max)
 }
 
 /// The bob of `CartesianPendulum` (x, y and the rod as a constraint) moves as the angle of
@@ -45,25 +39,14 @@ fn the_cartesian_pendulum_moves_as_the_angle_pendulum_says() {
     let cartesian = CartesianPendulum { m, l, g };
     let start = vec![l * 0.5f64.sin(), -l * 0.5f64.cos(), 0.0, 0.0];
     let bob = simulated(&cartesian, &request(start, Vec::new(), 10.0));
-    assert_eq!(
-        CartesianPendulum::state_names(),
-        ["x", "y", "x.dot()", "y.dot()"]
-    );
+    assert_eq!(CartesianPendulum::state_names(), ["x", "y", "x.dot()", "y.dot()"]);
     assert_eq!(swing.times, bob.times);
     assert_eq!(swing.times.len(), 201);
     for (angle, bob) in swing.states.iter().zip(&bob.states) {
         let (theta, rate) = (angle[0], angle[1]);
-        let expected = [
-            l * theta.sin(),
-            -l * theta.cos(),
-            l * theta.cos() * rate,
-            l * theta.sin() * rate,
-        ];
+        let expected = [l * theta.sin(), -l * theta.cos(), l * theta.cos() * rate, l * theta.sin() * rate];
         for (value, wanted) in bob.iter().zip(expected) {
-            assert!(
-                (value - wanted).abs() < 1e-8,
-                "{bob:?} against {expected:?}"
-            );
+            assert!((value - wanted).abs() < 1e-8, "{bob:?} against {expected:?}");
         }
     }
     // The drift one output interval's integration leaves before the projection: within a
@@ -77,32 +60,13 @@ fn the_cartesian_pendulum_moves_as_the_angle_pendulum_says() {
 /// from both rods horizontal), and a damped one loses it monotonically (`d(T + V)/dt = −2D`).
 #[test]
 fn energy_is_kept_without_damping_and_lost_with_it() {
-    let pendulum = DoublePendulum {
-        m1: 1.0,
-        m2: 0.7,
-        l1: 1.0,
-        l2: 0.6,
-        g: 9.81,
-    };
+    let pendulum = DoublePendulum { m1: 1.0, m2: 0.7, l1: 1.0, l2: 0.6, g: 9.81 };
     let start = std::f64::consts::FRAC_PI_2;
-    let motion = simulated(
-        &pendulum,
-        &request(vec![start, start, 0.0, 0.0], Vec::new(), 20.0),
-    );
+    let motion = simulated(&pendulum, &request(vec![start, start, 0.0, 0.0], Vec::new(), 20.0));
     // Both rods horizontal is T + V = 0; the scale is the largest drop of V, both hanging.
-    let scale =
-        ((pendulum.m1 + pendulum.m2) * pendulum.l1 + pendulum.m2 * pendulum.l2) * pendulum.g;
-    assert!(
-        energy_change(&motion) < 1e-9 * scale,
-        "{}",
-        energy_change(&motion)
-    );
-    let damped = SimplePendulum {
-        m: 1.0,
-        l: 1.0,
-        g: 9.81,
-        c: 0.3,
-    };
+    let scale = ((pendulum.m1 + pendulum.m2) * pendulum.l1 + pendulum.m2 * pendulum.l2) * pendulum.g;
+    assert!(energy_change(&motion) < 1e-9 * scale, "{}", energy_change(&motion));
+    let damped = SimplePendulum { m: 1.0, l: 1.0, g: 9.81, c: 0.3 };
     let decay = simulated(&damped, &request(vec![2.0, 0.0], vec![0.0], 10.0));
     let total = decay.total_energy();
     assert!(total.windows(2).all(|pair| pair[1] <= pair[0] + 1e-12));
@@ -121,21 +85,11 @@ fn the_four_bar_starts_assembled_and_stays_on_its_loop() {
     initial.extend([0.0; 3]);
     let motion = simulated(&bar, &request(initial.clone(), Vec::new(), 5.0));
     let first = &motion.states[0];
-    assert_eq!(
-        first[0], initial[0],
-        "the crank, an independent coordinate, is kept"
-    );
-    assert!(
-        (first[1] - initial[1]).abs() > 1e-3,
-        "the coupler is moved onto the loop"
-    );
-    let loop_x =
-        bar.l1 * first[0].cos() + bar.l2 * first[1].cos() - bar.d - bar.l3 * first[2].cos();
+    assert_eq!(first[0], initial[0], "the crank, an independent coordinate, is kept");
+    assert!((first[1] - initial[1]).abs() > 1e-3, "the coupler is moved onto the loop");
+    let loop_x = bar.l1 * first[0].cos() + bar.l2 * first[1].cos() - bar.d - bar.l3 * first[2].cos();
     let loop_y = bar.l1 * first[0].sin() + bar.l2 * first[1].sin() - bar.l3 * first[2].sin();
-    assert!(
-        loop_x.abs() < 1e-12 && loop_y.abs() < 1e-12,
-        "{loop_x} {loop_y}"
-    );
+    assert!(loop_x.abs() < 1e-12 && loop_y.abs() < 1e-12, "{loop_x} {loop_y}");
     let (position, velocity) = motion.constraint_drift.unwrap();
     assert!(position < 1e-9 && velocity < 1e-9, "{position} {velocity}");
     let initial_energy = motion.total_energy()[0];
@@ -158,36 +112,15 @@ fn a_steady_motion_simulated_from_its_operating_point_stays_steady() {
             for i in 0..n {
                 let (q, rate) = (state[i] + state[n + i] * t, state[n + i]);
                 let scale = 1.0 + q.abs() + rate.abs();
-                assert!(
-                    (recorded[i] - q).abs() < 1e-8 * scale,
-                    "{}: {recorded:?} at {t}",
-                    M::model_name()
-                );
-                assert!(
-                    (recorded[n + i] - rate).abs() < 1e-8 * scale,
-                    "{}: {recorded:?}",
-                    M::model_name()
-                );
+                assert!((recorded[i] - q).abs() < 1e-8 * scale, "{}: {recorded:?} at {t}", M::model_name());
+                assert!((recorded[n + i] - rate).abs() < 1e-8 * scale, "{}: {recorded:?}", M::model_name());
             }
         }
     }
-    let cone = lagrange_models::ConicalPendulum {
-        m: 1.0,
-        l: 1.0,
-        g: 9.81,
-        theta0: 0.4,
-    };
+    let cone = lagrange_models::ConicalPendulum { m: 1.0, l: 1.0, g: 9.81, theta0: 0.4 };
     assert!(cone.operating_state().unwrap().0[3] > 0.0, "it precesses");
     stays_steady(&cone, 5.0);
     let station = lagrange_reports::Case::Nonsymmetric.nominal();
-    assert!(
-        station
-            .operating_state()
-            .unwrap()
-            .0
-            .iter()
-            .any(|&value| value > 200.0),
-        "l = l_eq"
-    );
+    assert!(station.operating_state().unwrap().0.iter().any(|&value| value > 200.0), "l = l_eq");
     stays_steady(&station, 30.0);
 }

@@ -50,10 +50,7 @@ fn check(model: &Model) {
         return;
     }
     let linear = lagrange_codegen::linearize(model, &equations).unwrap();
-    insta::assert_snapshot!(
-        format!("{stem}__linear"),
-        lagrange_codegen::linear_text(model, &linear)
-    );
+    insta::assert_snapshot!(format!("{stem}__linear"), lagrange_codegen::linear_text(model, &linear));
 }
 
 #[test]
@@ -107,29 +104,14 @@ fn one_term_edit_changes_few_lines(links: usize) {
     let mut edited = chain.clone();
     let p = |index| Expr::symbol(Symbol::Parameter(index));
     let angle = Expr::symbol(Symbol::Coordinate(0)) + Expr::symbol(Symbol::Coordinate(2));
-    let g = chain
-        .parameters
-        .iter()
-        .position(|parameter| parameter.name == "g")
-        .unwrap();
+    let g = chain.parameters.iter().position(|parameter| parameter.name == "g").unwrap();
     let (m1, l1) = (
-        chain
-            .parameters
-            .iter()
-            .position(|parameter| parameter.name == "m1")
-            .unwrap(),
-        chain
-            .parameters
-            .iter()
-            .position(|parameter| parameter.name == "l1")
-            .unwrap(),
+        chain.parameters.iter().position(|parameter| parameter.name == "m1").unwrap(),
+        chain.parameters.iter().position(|parameter| parameter.name == "l1").unwrap(),
     );
     edited.potential = edited.potential.clone() + p(m1) * p(g) * p(l1) * angle.cos();
-    let text = |model: &lagrange_syntax::Model| {
-        lagrange_codegen::generate(model, "tests/it/snapshots.rs")
-            .unwrap()
-            .text
-    };
+    let text =
+        |model: &lagrange_syntax::Model| lagrange_codegen::generate(model, "tests/it/snapshots.rs").unwrap().text;
     let (before, after) = (text(&chain), text(&edited));
     // Lines of the edited file that the original lacks (a multiset difference: an upper bound on
     // a line diff's insertions).
@@ -169,21 +151,9 @@ fn definitions_name_the_generated_locals() {
             operating_point { x1 = 0, x2 = 0 }
         }
     "#;
-    let model = models_in_source(source)
-        .unwrap()
-        .remove(0)
-        .models
-        .unwrap()
-        .remove(0);
-    let text = lagrange_codegen::generate(&model, "tests/it/snapshots.rs")
-        .unwrap()
-        .text;
-    for local in [
-        "let mu = m1 * m2 / ",
-        "let total = ",
-        "let span = x2 - x1;",
-        "mass_matrix[(1, 1)] = mu;",
-    ] {
+    let model = models_in_source(source).unwrap().remove(0).models.unwrap().remove(0);
+    let text = lagrange_codegen::generate(&model, "tests/it/snapshots.rs").unwrap().text;
+    for local in ["let mu = m1 * m2 / ", "let total = ", "let span = x2 - x1;", "mass_matrix[(1, 1)] = mu;"] {
         assert!(text.contains(local), "no `{local}` in\n{text}");
     }
     // Used where they stand, not re-expanded: no other line spells μ out again.

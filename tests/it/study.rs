@@ -2,9 +2,7 @@
 //! a damped oscillator's modes and frequency response, an equal double pendulum's mode shapes,
 //! and the gravity-gradient satellite's DeBra–Delp stability chart.
 
-use lagrange_models::{
-    DoublePendulum, GravityGradientAttitude, SpringMassDamper, StationCableCounterweight,
-};
+use lagrange_models::{DoublePendulum, GravityGradientAttitude, SpringMassDamper, StationCableCounterweight};
 use lagrange_runtime::model::Model;
 use lagrange_runtime::nalgebra::Complex;
 use lagrange_study::{run, StudyArgs};
@@ -25,56 +23,25 @@ fn arguments(model: &str, set: &[&str], vary: &[&str], out: &str) -> StudyArgs {
 fn csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<String>>) {
     let text = std::fs::read_to_string(path).unwrap();
     let mut lines = text.lines();
-    let header = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(str::to_string)
-        .collect();
-    (
-        header,
-        lines
-            .map(|line| line.split(',').map(str::to_string).collect())
-            .collect(),
-    )
+    let header = lines.next().unwrap().split(',').map(str::to_string).collect();
+    (header, lines.map(|line| line.split(',').map(str::to_string).collect()).collect())
 }
 
 /// `m ẍ + c ẋ + k x = F`: ω_n = √(k/m) and ζ = c/(2√(km)) over a sweep of k, in the columns
 /// the issue names; H(iω) = 1/(k − mω² + icω).
 #[test]
 fn a_damped_oscillator_sweep_has_the_closed_form_modes_and_response() {
-    let args = arguments(
-        "SpringMassDamper",
-        &["m=2", "c=4"],
-        &["k=10:90:5"],
-        "oscillator",
-    );
+    let args = arguments("SpringMassDamper", &["m=2", "c=4"], &["k=10:90:5"], "oscillator");
     let study = run::<SpringMassDamper>(&args).unwrap();
     let (header, rows) = csv(&args.out.join("modes.csv"));
-    assert_eq!(
-        header,
-        [
-            "k",
-            "mode",
-            "eigenvalue_re",
-            "eigenvalue_im",
-            "natural_frequency",
-            "damping_ratio"
-        ]
-    );
+    assert_eq!(header, ["k", "mode", "eigenvalue_re", "eigenvalue_im", "natural_frequency", "damping_ratio"]);
     assert_eq!(rows.len(), 5, "one mode per point");
     for row in &rows {
         let number = |index: usize| row[index].parse::<f64>().unwrap();
         let (k, m, c) = (number(0), 2.0, 4.0);
         assert!((number(4) - (k / m).sqrt()).abs() < 1e-12, "{row:?}");
-        assert!(
-            (number(5) - c / (2.0 * (k * m).sqrt())).abs() < 1e-12,
-            "{row:?}"
-        );
-        assert!(
-            (number(2) + c / (2.0 * m)).abs() < 1e-12,
-            "σ = −c/2m: {row:?}"
-        );
+        assert!((number(5) - c / (2.0 * (k * m).sqrt())).abs() < 1e-12, "{row:?}");
+        assert!((number(2) + c / (2.0 * m)).abs() < 1e-12, "σ = −c/2m: {row:?}");
     }
     for file in [
         "modes.json",
@@ -87,51 +54,26 @@ fn a_damped_oscillator_sweep_has_the_closed_form_modes_and_response() {
         "frequency_response.png",
     ] {
         assert!(args.out.join(file).is_file(), "{file} written");
-        assert!(
-            study.files.iter().any(|written| written == file),
-            "{file} listed"
-        );
+        assert!(study.files.iter().any(|written| written == file), "{file} listed");
     }
     // The frequency response at the first point, k = 10.
     let (header, rows) = csv(&args.out.join("frequency_response.csv"));
-    assert_eq!(
-        header,
-        [
-            "angular_frequency",
-            "input",
-            "output",
-            "magnitude",
-            "magnitude_db",
-            "phase_deg"
-        ]
-    );
+    assert_eq!(header, ["angular_frequency", "input", "output", "magnitude", "magnitude_db", "phase_deg"]);
     assert!(rows.len() > 100);
     for row in rows.iter().step_by(37) {
         let omega: f64 = row[0].parse().unwrap();
-        let expected =
-            Complex::new(1.0, 0.0) / Complex::new(10.0 - 2.0 * omega * omega, 4.0 * omega);
+        let expected = Complex::new(1.0, 0.0) / Complex::new(10.0 - 2.0 * omega * omega, 4.0 * omega);
         let magnitude: f64 = row[3].parse().unwrap();
         let phase: f64 = row[5].parse().unwrap();
-        assert!(
-            (magnitude - expected.norm()).abs() < 1e-12 * expected.norm().max(1e-300),
-            "{row:?}"
-        );
-        assert!(
-            (phase - expected.arg().to_degrees()).abs() < 1e-9,
-            "{row:?}: {}",
-            expected.arg().to_degrees()
-        );
+        assert!((magnitude - expected.norm()).abs() < 1e-12 * expected.norm().max(1e-300), "{row:?}");
+        assert!((phase - expected.arg().to_degrees()).abs() < 1e-9, "{row:?}: {}", expected.arg().to_degrees());
     }
     let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(args.out.join("modes.json")).unwrap())
-            .unwrap();
+        serde_json::from_str(&std::fs::read_to_string(args.out.join("modes.json")).unwrap()).unwrap();
     assert_eq!(json["model"], "SpringMassDamper");
     assert_eq!(json["points"].as_array().unwrap().len(), 5);
     assert_eq!(json["points"][0]["parameters"]["k"], 10.0);
-    assert_eq!(
-        json["points"][0]["modes"][0]["shape"]["x"]["amplitude"],
-        1.0
-    );
+    assert_eq!(json["points"][0]["modes"][0]["shape"]["x"]["amplitude"], 1.0);
 }
 
 /// Equal masses and lengths: the normal modes of the double pendulum are θ₂/θ₁ = ±√2 at
@@ -139,52 +81,22 @@ fn a_damped_oscillator_sweep_has_the_closed_form_modes_and_response() {
 /// with M = ml²[[2, 1], [1, 1]], K = mgl[[2, 0], [0, 1]]).
 #[test]
 fn the_equal_double_pendulum_has_the_textbook_mode_shapes() {
-    let args = arguments(
-        "DoublePendulum",
-        &["m1=1.5", "m2=1.5", "l1=0.8", "l2=0.8", "g=9.81"],
-        &[],
-        "double",
-    );
+    let args = arguments("DoublePendulum", &["m1=1.5", "m2=1.5", "l1=0.8", "l2=0.8", "g=9.81"], &[], "double");
     run::<DoublePendulum>(&args).unwrap();
     let (header, rows) = csv(&args.out.join("mode_shapes.csv"));
     assert_eq!(header, ["mode", "coordinate", "amplitude", "phase_deg"]);
-    let system = DoublePendulum {
-        m1: 1.5,
-        m2: 1.5,
-        l1: 0.8,
-        l2: 0.8,
-        g: 9.81,
-    }
-    .linear_system()
-    .unwrap();
+    let system = DoublePendulum { m1: 1.5, m2: 1.5, l1: 0.8, l2: 0.8, g: 9.81 }.linear_system().unwrap();
     let modes = system.modes().unwrap();
     let root2 = 2f64.sqrt();
-    for (mode, (ratio, frequency_squared)) in modes
-        .iter()
-        .zip([(root2, 2.0 - root2), (-root2, 2.0 + root2)])
-    {
-        assert!(
-            (mode.mode.natural_frequency.powi(2) - frequency_squared * 9.81 / 0.8).abs() < 1e-9,
-            "{mode:?}"
-        );
+    for (mode, (ratio, frequency_squared)) in modes.iter().zip([(root2, 2.0 - root2), (-root2, 2.0 + root2)]) {
+        assert!((mode.mode.natural_frequency.powi(2) - frequency_squared * 9.81 / 0.8).abs() < 1e-9, "{mode:?}");
         // The larger amplitude, θ₂, is 1; θ₁ is 1/ratio.
         assert_eq!(mode.shape[1], Complex::new(1.0, 0.0));
-        assert!(
-            (mode.shape[0] - Complex::new(1.0 / ratio, 0.0)).norm() < 1e-9,
-            "{mode:?}"
-        );
+        assert!((mode.shape[0] - Complex::new(1.0 / ratio, 0.0)).norm() < 1e-9, "{mode:?}");
     }
-    let theta1 = rows
-        .iter()
-        .filter(|row| row[1] == "theta1")
-        .map(|row| row[2].parse::<f64>().unwrap())
-        .collect::<Vec<_>>();
-    assert!(
-        theta1
-            .iter()
-            .all(|amplitude| (amplitude - 1.0 / root2).abs() < 1e-9),
-        "{theta1:?}"
-    );
+    let theta1 =
+        rows.iter().filter(|row| row[1] == "theta1").map(|row| row[2].parse::<f64>().unwrap()).collect::<Vec<_>>();
+    assert!(theta1.iter().all(|amplitude| (amplitude - 1.0 / root2).abs() < 1e-9), "{theta1:?}");
 }
 
 /// The DeBra–Delp chart (Hughes, Spacecraft Attitude Dynamics, §9.3): with pitch inertia B and
@@ -218,12 +130,7 @@ fn the_gravity_gradient_chart_is_the_debra_delp_diagram() {
             continue;
         }
         let analysed = point.outcome.as_ref().unwrap();
-        assert_eq!(
-            analysed.stable,
-            debra_delp_stable(a, c),
-            "A = {a}, C = {c}: {:?}",
-            analysed.eigenvalues
-        );
+        assert_eq!(analysed.stable, debra_delp_stable(a, c), "A = {a}, C = {c}: {:?}", analysed.eigenvalues);
         checked += 1;
     }
     assert!(checked > 1000, "{checked}");
@@ -231,34 +138,21 @@ fn the_gravity_gradient_chart_is_the_debra_delp_diagram() {
     assert!(study.boundary.len() > 50, "{}", study.boundary.len());
     for point in &study.boundary {
         // A grid line on a degenerate set (C = B: k₁ = 0) has no verdict to separate.
-        let fixed = if point.along == 0 {
-            point.second
-        } else {
-            point.first
-        };
+        let fixed = if point.along == 0 { point.second } else { point.first };
         if (fixed - 1.0).abs() < 1e-9 {
             continue;
         }
         let step = 2e-5;
         let (below, above) = if point.along == 0 {
-            (
-                debra_delp_stable(point.first - step, point.second),
-                debra_delp_stable(point.first + step, point.second),
-            )
+            (debra_delp_stable(point.first - step, point.second), debra_delp_stable(point.first + step, point.second))
         } else {
-            (
-                debra_delp_stable(point.first, point.second - step),
-                debra_delp_stable(point.first, point.second + step),
-            )
+            (debra_delp_stable(point.first, point.second - step), debra_delp_stable(point.first, point.second + step))
         };
         assert_ne!(below, above, "{point:?}");
         assert_eq!(below, point.stable_below, "{point:?}");
     }
     let (header, _) = csv(&args.out.join("boundary.csv"));
-    assert_eq!(
-        header,
-        ["roll_inertia", "yaw_inertia", "bisected", "stable_below"]
-    );
+    assert_eq!(header, ["roll_inertia", "yaw_inertia", "bisected", "stable_below"]);
     assert!(args.out.join("stability.png").is_file() && args.out.join("stability.svg").is_file());
 }
 
@@ -282,12 +176,7 @@ fn a_sweep_writes_the_solved_unknowns() {
         "k2=12000",
         "k3=57",
     ];
-    let args = arguments(
-        "StationCableCounterweight",
-        &nominal,
-        &["k=500:2000:4"],
-        "station",
-    );
+    let args = arguments("StationCableCounterweight", &nominal, &["k=500:2000:4"], "station");
     run::<StationCableCounterweight>(&args).unwrap();
     let (header, rows) = csv(&args.out.join("unknowns.csv"));
     assert_eq!(header, ["k", "l_eq"]);
@@ -299,10 +188,7 @@ fn a_sweep_writes_the_solved_unknowns() {
     }
     for row in rows {
         model.set_parameter("k", row[0].parse().unwrap()).unwrap();
-        assert_eq!(
-            row[1].parse::<f64>().unwrap(),
-            model.kind().analysis().unwrap().unknowns[0].value
-        );
+        assert_eq!(row[1].parse::<f64>().unwrap(), model.kind().analysis().unwrap().unknowns[0].value);
     }
     assert!(args.out.join("unknowns.png").is_file());
 }
@@ -311,46 +197,29 @@ fn a_sweep_writes_the_solved_unknowns() {
 /// parameter is named; a model without a linearisation says why.
 #[test]
 fn bad_study_arguments_are_readable_errors() {
-    let typo = run::<SpringMassDamper>(&arguments(
-        "SpringMassDamper",
-        &["m=1", "k=1", "cc=1"],
-        &[],
-        "typo",
-    ))
-    .err()
-    .unwrap()
-    .to_string();
-    assert!(typo.contains("`SpringMassDamper` has no parameter `cc` (did you mean `c`?); its parameters are: m, k, c"), "{typo}");
-    let missing = run::<SpringMassDamper>(&arguments("SpringMassDamper", &["m=1"], &[], "missing"))
+    let typo = run::<SpringMassDamper>(&arguments("SpringMassDamper", &["m=1", "k=1", "cc=1"], &[], "typo"))
         .err()
         .unwrap()
         .to_string();
+    assert!(
+        typo.contains("`SpringMassDamper` has no parameter `cc` (did you mean `c`?); its parameters are: m, k, c"),
+        "{typo}"
+    );
+    let missing =
+        run::<SpringMassDamper>(&arguments("SpringMassDamper", &["m=1"], &[], "missing")).err().unwrap().to_string();
     assert!(missing.contains("missing: k, c"), "{missing}");
-    let three = run::<SpringMassDamper>(&arguments(
-        "SpringMassDamper",
-        &["m=1"],
-        &["k=1:2:2", "c=1:2:2", "m=1:2:2"],
-        "three",
-    ))
-    .err()
-    .unwrap()
-    .to_string();
+    let three =
+        run::<SpringMassDamper>(&arguments("SpringMassDamper", &["m=1"], &["k=1:2:2", "c=1:2:2", "m=1:2:2"], "three"))
+            .err()
+            .unwrap()
+            .to_string();
     assert!(three.contains("at most two"), "{three}");
-    let singular = run::<SpringMassDamper>(&arguments(
-        "SpringMassDamper",
-        &["m=0", "k=1", "c=1"],
-        &[],
-        "singular",
-    ))
-    .err()
-    .unwrap();
+    let singular =
+        run::<SpringMassDamper>(&arguments("SpringMassDamper", &["m=0", "k=1", "c=1"], &[], "singular")).err().unwrap();
     assert!(format!("{singular:#}").contains("singular"), "{singular:#}");
     let constrained = run::<lagrange_models::FourBar>(&arguments("FourBar", &[], &[], "fourbar"));
     let message = format!("{:#}", constrained.err().unwrap());
-    assert!(
-        message.contains("missing") || message.contains("constraints"),
-        "{message}"
-    );
+    assert!(message.contains("missing") || message.contains("constraints"), "{message}");
 }
 
 /// A constrained model is studied in its independent coordinates and speeds at the declared
@@ -359,34 +228,17 @@ fn bad_study_arguments_are_readable_errors() {
 /// Fufaev, Dynamics of Nonholonomic Systems, ch. II), to the bisection's tolerance.
 #[test]
 fn the_rolling_disc_sweep_finds_the_critical_spin() {
-    let args = arguments(
-        "RollingDisc",
-        &["m=2", "r=0.5", "g=9.81"],
-        &["spin=0.5:6:23"],
-        "disc",
-    );
+    let args = arguments("RollingDisc", &["m=2", "r=0.5", "g=9.81"], &["spin=0.5:6:23"], "disc");
     let study = run::<lagrange_models::RollingDisc>(&args).unwrap();
     let critical = (9.81f64 / (3.0 * 0.5)).sqrt();
     assert_eq!(study.boundary.len(), 1, "{:?}", study.boundary);
     let boundary = &study.boundary[0];
-    assert!(
-        (boundary.first - critical).abs() < 1e-5 * critical,
-        "{} against {critical}",
-        boundary.first
-    );
+    assert!((boundary.first - critical).abs() < 1e-5 * critical, "{} against {critical}", boundary.first);
     assert!(!boundary.stable_below, "unstable below the critical spin");
     for point in &study.points {
         let analysed = point.outcome.as_ref().unwrap();
-        assert_eq!(
-            analysed.stable,
-            point.values[0] > critical,
-            "spin {}",
-            point.values[0]
-        );
-        assert!(analysed
-            .coordinates
-            .iter()
-            .all(|name| ["x", "y", "psi", "theta", "phi"].contains(name)));
+        assert_eq!(analysed.stable, point.values[0] > critical, "spin {}", point.values[0]);
+        assert!(analysed.coordinates.iter().all(|name| ["x", "y", "psi", "theta", "phi"].contains(name)));
     }
     let (header, rows) = csv(&args.out.join("boundary.csv"));
     assert_eq!(header, ["spin", "stable_below"]);
@@ -401,18 +253,9 @@ fn the_rolling_disc_sweep_finds_the_critical_spin() {
 fn a_mathieu_sweep_finds_the_characteristic_values() {
     let args = arguments("Mathieu", &["q=1"], &["a=-1:4.6:57"], "mathieu");
     let study = run::<lagrange_models::Mathieu>(&args).unwrap();
-    let expected = [
-        (-0.455138670, false),
-        (-0.110248816, true),
-        (1.859108072, false),
-        (3.917024773, true),
-        (4.371300982, false),
-    ];
-    let found: Vec<(f64, bool)> = study
-        .boundary
-        .iter()
-        .map(|point| (point.first, point.stable_below))
-        .collect();
+    let expected =
+        [(-0.455138670, false), (-0.110248816, true), (1.859108072, false), (3.917024773, true), (4.371300982, false)];
+    let found: Vec<(f64, bool)> = study.boundary.iter().map(|point| (point.first, point.stable_below)).collect();
     assert_eq!(found.len(), expected.len(), "{found:?}");
     for ((at, stable_below), (value, expected_below)) in found.iter().zip(expected) {
         // The bisection's tolerance is a millionth of the range, 5.6e-6.
@@ -447,51 +290,23 @@ fn a_small_parameter_sweep_has_the_steady_response_of_etkins_section11() {
     let plotted = args.out.join("small_parameter_response.png").is_file();
     std::fs::remove_dir_all(&args.out).unwrap();
     assert!(plotted);
-    assert_eq!(
-        header,
-        [
-            "c",
-            "coordinate",
-            "amplitude_re",
-            "amplitude_im",
-            "magnitude",
-            "phase_deg"
-        ]
-    );
+    assert_eq!(header, ["c", "coordinate", "amplitude_re", "amplitude_im", "magnitude", "phase_deg"]);
     assert_eq!(rows.len(), 11 * 3);
     let magnitude = |row: &[String]| row[4].parse::<f64>().unwrap();
     let at_anchor: Vec<&Vec<String>> = rows.iter().filter(|row| row[0] == "0.24").collect();
     assert_eq!(at_anchor.len(), 3, "{rows:?}");
     assert_eq!(at_anchor[0][1], "theta");
-    assert!(
-        (magnitude(at_anchor[0]) - 4.212).abs() < 5e-4,
-        "{at_anchor:?}"
-    );
-    assert!(
-        (magnitude(at_anchor[1]) - 3.3259).abs() < 5e-4,
-        "{at_anchor:?}"
-    );
+    assert!((magnitude(at_anchor[0]) - 4.212).abs() < 5e-4, "{at_anchor:?}");
+    assert!((magnitude(at_anchor[1]) - 3.3259).abs() < 5e-4, "{at_anchor:?}");
     for (point, rows) in study.points.iter().zip(rows.chunks(3)) {
         let mut model = nominal;
         model.c = point.values[0];
-        let report = ConventionSystem::new(&model, Convention::Consistent)
-            .unwrap()
-            .response()
-            .unwrap()
-            .unwrap();
+        let report = ConventionSystem::new(&model, Convention::Consistent).unwrap().response().unwrap().unwrap();
         // Etkin's amplitudes are q0 = i q̂ of q = Re(q̂ e^{iν}): the same magnitudes.
         for (row, etkin) in rows.iter().zip([report.theta, report.alpha, report.beta]) {
-            assert!(
-                (magnitude(row) - etkin.norm()).abs() < 1e-10 * etkin.norm(),
-                "{row:?}"
-            );
+            assert!((magnitude(row) - etkin.norm()).abs() < 1e-10 * etkin.norm(), "{row:?}");
         }
-        let response = point
-            .outcome
-            .as_ref()
-            .unwrap()
-            .small_parameter_response
-            .clone();
+        let response = point.outcome.as_ref().unwrap().small_parameter_response.clone();
         let response = response.unwrap();
         assert_eq!(response.coordinates, ["theta", "alpha", "beta"]);
         let amplitudes = response.amplitudes.unwrap();

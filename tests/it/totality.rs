@@ -2,9 +2,7 @@
 //! overflow or hang, and no silently wrong result (issue "Total generation"). Each test is one
 //! of the failures found by trying the pipeline as a new user would.
 
-use lagrange_codegen::{
-    cyclic_coordinates, derive_equations, generate, linearize, DerivationError,
-};
+use lagrange_codegen::{cyclic_coordinates, derive_equations, generate, linearize, DerivationError};
 use lagrange_syntax::parse_model;
 use proc_macro2::TokenStream;
 use quote::quote;
@@ -13,11 +11,7 @@ use quote::quote;
 fn language_error(tokens: TokenStream) -> String {
     match parse_model(tokens) {
         Ok(model) => panic!("model `{}` was accepted", model.name),
-        Err(error) => error
-            .into_iter()
-            .map(|part| part.to_string())
-            .collect::<Vec<_>>()
-            .join("\n"),
+        Err(error) => error.into_iter().map(|part| part.to_string()).collect::<Vec<_>>().join("\n"),
     }
 }
 
@@ -64,10 +58,7 @@ fn exp_and_functions_of_constants_derive() {
     });
     // sin(π/6) x² contributes 2 · 1/2 = 1 to K₀.
     let expected = k * 0.5f64.exp() * 2f64.sqrt() + m * g + 1.0;
-    assert!(
-        (stiffness - expected).abs() < 1e-12 * expected,
-        "{stiffness} vs {expected}"
-    );
+    assert!((stiffness - expected).abs() < 1e-12 * expected, "{stiffness} vs {expected}");
 }
 
 #[test]
@@ -95,10 +86,7 @@ fn a_symbolic_division_by_zero_is_a_readable_error() {
         potential = k / 2 * x.powi(2) + 1 / (x - x);
     });
     let message = error.to_string();
-    assert!(
-        message.contains("division by zero") || message.contains("undefined"),
-        "{message}"
-    );
+    assert!(message.contains("division by zero") || message.contains("undefined"), "{message}");
     assert_readable(&message);
 }
 
@@ -127,10 +115,7 @@ fn the_operating_points_unknown_cannot_enter_the_energies_or_forces() {
         potential = k / 2 * (l - l0).powi(2) - m * g * l;
         forces { l: k * l_eq }
     });
-    assert!(
-        message.contains("cannot use the operating point's unknown (`l_eq`)"),
-        "{message}"
-    );
+    assert!(message.contains("cannot use the operating point's unknown (`l_eq`)"), "{message}");
 }
 
 #[test]
@@ -147,15 +132,11 @@ fn inputs_and_time_are_not_constants() {
         nondimensional { time = (k / m).sqrt() * t, energy = k * f, x = t }
     });
     assert!(
-        message.contains(
-            "an operating-point value must be a constant: it cannot depend on inputs (`f`)"
-        ),
+        message.contains("an operating-point value must be a constant: it cannot depend on inputs (`f`)"),
         "{message}"
     );
     assert!(
-        message.contains(
-            "a nondimensional scale must be a constant: it cannot depend on inputs (`f`)"
-        ),
+        message.contains("a nondimensional scale must be a constant: it cannot depend on inputs (`f`)"),
         "{message}"
     );
     assert!(message.contains("cannot depend on time"), "{message}");
@@ -177,7 +158,9 @@ fn a_periodic_linearisation_is_a_clear_error() {
         "{error}"
     );
     assert!(
-        error.to_string().contains("declare the period of periodic coefficients (`period = 2 * pi / w;`) for a Floquet analysis"),
+        error
+            .to_string()
+            .contains("declare the period of periodic coefficients (`period = 2 * pi / w;`) for a Floquet analysis"),
         "{error}"
     );
     // With its period declared it generates, its linear matrices functions of time.
@@ -192,11 +175,7 @@ fn a_periodic_linearisation_is_a_clear_error() {
     })
     .unwrap();
     let emitted = lagrange_codegen::generate(&model, "test").unwrap();
-    assert!(
-        emitted.text.contains("PeriodicLinearized<1, 2, 0>"),
-        "{}",
-        emitted.text
-    );
+    assert!(emitted.text.contains("PeriodicLinearized<1, 2, 0>"), "{}", emitted.text);
 }
 
 #[test]
@@ -257,16 +236,15 @@ fn identifiers_are_nfc_normalised_before_fingerprinting() {
     // "é" precomposed (U+00E9) and decomposed (e + U+0301) are one identifier to rustc, which
     // hands the macro NFC; the xtask reads source text as written.
     let model = |name: &str| {
-        let source = format!("pub struct Accent; coordinates {{ {name} }} parameters {{ m }} kinetic = m / 2 * {name}.dot().powi(2);");
+        let source = format!(
+            "pub struct Accent; coordinates {{ {name} }} parameters {{ m }} kinetic = m / 2 * {name}.dot().powi(2);"
+        );
         parse_model(source.parse().unwrap()).unwrap()
     };
     let composed = model("\u{e9}");
     let decomposed = model("e\u{301}");
     assert_eq!(composed.coordinates[0].name, decomposed.coordinates[0].name);
-    assert_eq!(
-        lagrange_syntax::fingerprint(&composed),
-        lagrange_syntax::fingerprint(&decomposed)
-    );
+    assert_eq!(lagrange_syntax::fingerprint(&composed), lagrange_syntax::fingerprint(&decomposed));
 }
 
 #[test]
@@ -286,10 +264,7 @@ fn nesting_beyond_the_limit_is_a_spanned_error() {
 #[test]
 fn a_long_sum_derives_without_recursing_per_term() {
     // V = Σ_{i=1}^{20000} i k x², written out term by term: K₀ = 2 k Σ i = k · 20000 · 20001.
-    let terms = (1..=20_000)
-        .map(|i| format!("{i} * k * x.powi(2)"))
-        .collect::<Vec<_>>()
-        .join(" + ");
+    let terms = (1..=20_000).map(|i| format!("{i} * k * x.powi(2)")).collect::<Vec<_>>().join(" + ");
     let source: TokenStream = format!("pub struct LongSum; coordinates {{ x }} parameters {{ m, k }} kinetic = m / 2 * x.dot().powi(2); potential = {terms}; operating_point {{ x = 0 }}").parse().unwrap();
     let model = parse_model(source).unwrap();
     let equations = derive_equations(&model).unwrap();
@@ -364,30 +339,22 @@ fn exponents_beyond_64_bits_are_exact_or_an_error() {
         potential = k / 2 * x.powi(2) + x.powi(100000000000000000000);
         operating_point { x = 0 }
     });
-    assert!(
-        error.to_string().contains("does not fit in 64 bits"),
-        "{error}"
-    );
+    assert!(error.to_string().contains("does not fit in 64 bits"), "{error}");
     assert_readable(&error.to_string());
 }
 
 #[test]
 fn chained_definitions_are_measured_not_expanded() {
     // Each definition uses the previous one twice: substituted, a60 has 2^60 nodes.
-    let mut source =
-        "pub struct Doubling; coordinates { x } parameters { m, k } let a0 = x;".to_string();
+    let mut source = "pub struct Doubling; coordinates { x } parameters { m, k } let a0 = x;".to_string();
     for i in 1..=60 {
-        source.push_str(&format!(
-            " let a{i} = a{prev} * a{prev} + a{prev};",
-            prev = i - 1
-        ));
+        source.push_str(&format!(" let a{i} = a{prev} * a{prev} + a{prev};", prev = i - 1));
     }
     source.push_str(" kinetic = m / 2 * x.dot().powi(2); potential = k * a60;");
     let error = generation_error(source.parse().unwrap());
     assert!(matches!(error, DerivationError::TooLarge { .. }), "{error}");
     // A chain of definitions each wrapping the previous one nests once per definition.
-    let mut source =
-        "pub struct Wrapped; coordinates { x } parameters { m, k } let a0 = x;".to_string();
+    let mut source = "pub struct Wrapped; coordinates { x } parameters { m, k } let a0 = x;".to_string();
     for i in 1..=3000 {
         source.push_str(&format!(" let a{i} = sin(a{});", i - 1));
     }
@@ -401,16 +368,8 @@ fn exact_numbers_are_bounded_at_the_operating_point() {
     // x^3000000000 is harmless at x = 0 (it derives, above) but is a 3·10⁹-bit integer at
     // x = 2, and 2^x is one at x = 3·10⁹: both are refused instead of computed.
     for (name, potential, point) in [
-        (
-            "AtTwo",
-            quote! { k / 2 * (x - 2).powi(2) + k * x.powi(3000000000) },
-            quote! { x = 2 },
-        ),
-        (
-            "PowerOfTwo",
-            quote! { k / 2 * (x - 3000000000).powi(2) + k * pow(2, x) },
-            quote! { x = 3000000000 },
-        ),
+        ("AtTwo", quote! { k / 2 * (x - 2).powi(2) + k * x.powi(3000000000) }, quote! { x = 2 }),
+        ("PowerOfTwo", quote! { k / 2 * (x - 3000000000).powi(2) + k * pow(2, x) }, quote! { x = 3000000000 }),
     ] {
         let name = quote::format_ident!("{name}");
         let error = generation_error(quote! {
@@ -421,14 +380,9 @@ fn exact_numbers_are_bounded_at_the_operating_point() {
             potential = #potential;
             operating_point { #point }
         });
+        assert!(matches!(error, DerivationError::NumberTooLarge { .. }), "{error}");
         assert!(
-            matches!(error, DerivationError::NumberTooLarge { .. }),
-            "{error}"
-        );
-        assert!(
-            error
-                .to_string()
-                .contains("the potential energy at the operating point holds exact numbers"),
+            error.to_string().contains("the potential energy at the operating point holds exact numbers"),
             "{error}"
         );
     }
@@ -440,10 +394,7 @@ fn exact_numbers_are_bounded_at_the_operating_point() {
         kinetic = m / 2 * x.dot().powi(2);
         potential = k * 3.powi(1000000000) * x.powi(2);
     });
-    assert!(
-        matches!(error, DerivationError::NumberTooLarge { .. }),
-        "{error}"
-    );
+    assert!(matches!(error, DerivationError::NumberTooLarge { .. }), "{error}");
     // Ordinary numbers pass: k 2^100 (x − 3)² has a 100-bit coefficient and its equilibrium at
     // x = 3.
     let model = parse_model(quote! {
@@ -463,22 +414,18 @@ fn nested_functions_are_measured_as_the_cas_differentiates_them() {
     // tan(a) is sin(a)/cos(a) in the CAS: two copies of `a`, and each differentiation doubles
     // the terms. Twelve nested tangents took minutes and 14 GB; now they are refused at once.
     let tangents = |name: &str, depth: usize| {
-        let mut source =
-            format!("pub struct {name}; coordinates {{ x }} parameters {{ m, k }} let a0 = x;");
+        let mut source = format!("pub struct {name}; coordinates {{ x }} parameters {{ m, k }} let a0 = x;");
         for i in 1..=depth {
             source.push_str(&format!(" let a{i} = tan(a{});", i - 1));
         }
-        source.push_str(&format!(" kinetic = m / 2 * x.dot().powi(2); potential = k / 2 * a{depth}.powi(2); operating_point {{ x = 0 }}"));
+        source.push_str(&format!(
+            " kinetic = m / 2 * x.dot().powi(2); potential = k / 2 * a{depth}.powi(2); operating_point {{ x = 0 }}"
+        ));
         source.parse::<TokenStream>().unwrap()
     };
     let error = generation_error(tangents("Tangents", 12));
     assert!(matches!(error, DerivationError::TooLarge { .. }), "{error}");
-    assert!(
-        error
-            .to_string()
-            .contains("the potential energy's second derivatives would expand to"),
-        "{error}"
-    );
+    assert!(error.to_string().contains("the potential energy's second derivatives would expand to"), "{error}");
     // Forty nested tangents are 2^40 nodes before any differentiation.
     let error = generation_error(tangents("DeepTangents", 40));
     assert!(matches!(error, DerivationError::TooLarge { .. }), "{error}");
@@ -516,10 +463,7 @@ fn a_forced_coordinate_is_not_cyclic() {
         kinetic = m / 2 * x.dot().powi(2);
     })
     .unwrap();
-    assert_eq!(
-        cyclic_coordinates(&free, &derive_equations(&free).unwrap()),
-        vec![0]
-    );
+    assert_eq!(cyclic_coordinates(&free, &derive_equations(&free).unwrap()), vec![0]);
 }
 
 #[test]
@@ -533,10 +477,7 @@ fn the_mass_matrix_is_checked_without_an_operating_point() {
         potential = k / 2 * x.powi(2);
         operating_point { none }
     });
-    assert!(
-        matches!(error, DerivationError::MassMatrixNotPositiveDefinite { .. }),
-        "{error}"
-    );
+    assert!(matches!(error, DerivationError::MassMatrixNotPositiveDefinite { .. }), "{error}");
 }
 
 #[test]
@@ -547,10 +488,7 @@ fn time_has_no_rate_and_negative_roots_are_not_real() {
         parameters { m }
         kinetic = m / 2 * x.dot().powi(2) * t.dot();
     });
-    assert!(
-        message.contains("`t` is not a generalized coordinate"),
-        "{message}"
-    );
+    assert!(message.contains("`t` is not a generalized coordinate"), "{message}");
     // (−8)^(1/3) has no real principal value: `powf` would give NaN at run time.
     let error = generation_error(quote! {
         pub struct CubeRoot;
@@ -575,9 +513,7 @@ fn the_logarithm_of_a_constant_that_is_not_positive_is_an_error() {
         });
         let message = error.to_string();
         assert!(
-            message.contains("not a real number")
-                || message.contains("infinite")
-                || message.contains("complex"),
+            message.contains("not a real number") || message.contains("infinite") || message.contains("complex"),
             "{message}"
         );
         assert_readable(&message);

@@ -127,14 +127,8 @@ pub fn run(options: &Options) -> Result<()> {
     if options.spatial {
         return models_against_peers(options, &directory, &SPATIAL);
     }
-    let progress = crate::progress::Progress::new(
-        options.sizes.len() * if options.no_peers { 1 } else { TOOLS.len() },
-    );
-    let python = if !options.no_peers {
-        Some(python_environment(&directory, &progress)?)
-    } else {
-        None
-    };
+    let progress = crate::progress::Progress::new(options.sizes.len() * if options.no_peers { 1 } else { TOOLS.len() });
+    let python = if !options.no_peers { Some(python_environment(&directory, &progress)?) } else { None };
     let mut rows = Vec::new();
     for &n in &options.sizes {
         // The peers first: CasADi writes the C code of its right-hand side, which ours then
@@ -146,13 +140,10 @@ pub fn run(options: &Options) -> Result<()> {
                 peers.push(peer(python, tool, n, options, &directory)?);
             }
         }
-        let casadi = peers
-            .iter_mut()
-            .find(|row| row.tool == "casadi" && !row.stopped && row.figures.contains_key("rhs_ns"));
-        let casadi_source = casadi
-            .as_ref()
-            .map(|_| directory.join(format!("casadi_rhs{n}.c")))
-            .filter(|source| source.is_file());
+        let casadi =
+            peers.iter_mut().find(|row| row.tool == "casadi" && !row.stopped && row.figures.contains_key("rhs_ns"));
+        let casadi_source =
+            casadi.as_ref().map(|_| directory.join(format!("casadi_rhs{n}.c"))).filter(|source| source.is_file());
         progress.step(&format!("lagrange n = {n}"));
         let (ours, casadi_rhs_ns) = ours(n, options, &directory, casadi_source.as_deref())?;
         if let (Some(casadi), Some(ns)) = (casadi, casadi_rhs_ns) {
@@ -173,11 +164,7 @@ pub fn run(options: &Options) -> Result<()> {
         println!("{}", json(&rows, &machine));
     } else {
         println!("{table}");
-        eprintln!(
-            "written to {} and {}",
-            directory.join("results.md").display(),
-            recorded.display()
-        );
+        eprintln!("written to {} and {}", directory.join("results.md").display(), recorded.display());
     }
     Ok(())
 }
@@ -233,22 +220,16 @@ fn replace_section(text: &str, name: &str, section: &str) -> String {
 /// Today's date in UTC, `YYYY-MM-DD` (the proleptic Gregorian calendar from the Unix day
 /// number, Howard Hinnant's `civil_from_days`).
 fn today() -> String {
-    let seconds = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |elapsed| elapsed.as_secs());
+    let seconds =
+        std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |elapsed| elapsed.as_secs());
     let days = (seconds / 86_400) as i64 + 719_468;
     let era = days.div_euclid(146_097);
     let day_of_era = days.rem_euclid(146_097);
-    let year_of_era =
-        (day_of_era - day_of_era / 1460 + day_of_era / 36_524 - day_of_era / 146_096) / 365;
+    let year_of_era = (day_of_era - day_of_era / 1460 + day_of_era / 36_524 - day_of_era / 146_096) / 365;
     let day_of_year = day_of_era - (365 * year_of_era + year_of_era / 4 - year_of_era / 100);
     let month_index = (5 * day_of_year + 2) / 153;
     let day = day_of_year - (153 * month_index + 2) / 5 + 1;
-    let month = if month_index < 10 {
-        month_index + 3
-    } else {
-        month_index - 9
-    };
+    let month = if month_index < 10 { month_index + 3 } else { month_index - 9 };
     let year = year_of_era + era * 400 + i64::from(month <= 2);
     format!("{year:04}-{month:02}-{day:02}")
 }
@@ -273,11 +254,7 @@ fn ours(
         .arg(&generated)
         .stdout(Stdio::null())
         .spawn()?;
-    let mut row = Row {
-        n,
-        tool: "lagrange".into(),
-        ..Row::default()
-    };
+    let mut row = Row { n, tool: "lagrange".into(), ..Row::default() };
     if !wait_bounded(&mut child, options.timeout, started)? {
         row.stopped = true;
         return Ok((vec![row], None));
@@ -290,15 +267,9 @@ fn ours(
     let timed = compile_and_time(n, &generated, directory, casadi_source)?;
     row.figures.insert("compile_s".into(), timed.compile_s);
     row.figures.insert("rhs_ns".into(), timed.rhs_ns);
-    let mut hand = Row {
-        n,
-        tool: "hand".into(),
-        note: "closed form written by hand".into(),
-        ..Row::default()
-    };
+    let mut hand = Row { n, tool: "hand".into(), note: "closed form written by hand".into(), ..Row::default() };
     hand.figures.insert("rhs_ns".into(), timed.hand_rhs_ns);
-    hand.figures
-        .insert("ops_after_cse".into(), timed.hand_operations);
+    hand.figures.insert("ops_after_cse".into(), timed.hand_operations);
     Ok((vec![row, hand], timed.casadi_rhs_ns))
 }
 
@@ -312,11 +283,7 @@ struct Timed {
 }
 
 /// Waits for `child` until `timeout` from `started`; kills it and returns false past that.
-fn wait_bounded(
-    child: &mut std::process::Child,
-    timeout: Duration,
-    started: Instant,
-) -> Result<bool> {
+fn wait_bounded(child: &mut std::process::Child, timeout: Duration, started: Instant) -> Result<bool> {
     match cargo_lagrange::supervise::wait_bounded(child, timeout, started)? {
         Some(status) if !status.success() => bail!("a benchmark child failed ({status})"),
         Some(_) => Ok(true),
@@ -330,22 +297,16 @@ fn wait_bounded(
 pub fn derive_child(n: usize, results: &Path, generated: &Path) -> Result<()> {
     let model = lagrange_families::pendulum_chain(n).map_err(|error| anyhow::anyhow!("{error}"))?;
     let started = Instant::now();
-    let equations =
-        lagrange_codegen::derive_equations(&model).map_err(|error| anyhow::anyhow!("{error}"))?;
+    let equations = lagrange_codegen::derive_equations(&model).map_err(|error| anyhow::anyhow!("{error}"))?;
     let derived = started.elapsed().as_secs_f64();
     let started = Instant::now();
-    let linear = lagrange_codegen::linearize(&model, &equations)
-        .map_err(|error| anyhow::anyhow!("{error}"))?;
-    let analysis = lagrange_codegen::analyze(&model, &equations, &linear)
-        .map_err(|error| anyhow::anyhow!("{error}"))?;
+    let linear = lagrange_codegen::linearize(&model, &equations).map_err(|error| anyhow::anyhow!("{error}"))?;
+    let analysis =
+        lagrange_codegen::analyze(&model, &equations, &linear).map_err(|error| anyhow::anyhow!("{error}"))?;
     let linearized = started.elapsed().as_secs_f64();
     let started = Instant::now();
-    let emitted = lagrange_codegen::emit(
-        &model,
-        "lagrange_families::pendulum_chain",
-        &equations,
-        Some((&linear, &analysis)),
-    );
+    let emitted =
+        lagrange_codegen::emit(&model, "lagrange_families::pendulum_chain", &equations, Some((&linear, &analysis)));
     let emit = started.elapsed().as_secs_f64();
     std::fs::write(generated, &emitted.text)?;
     let mut out = String::new();
@@ -354,11 +315,7 @@ pub fn derive_child(n: usize, results: &Path, generated: &Path) -> Result<()> {
     let _ = writeln!(out, "emit_s {emit}");
     let _ = writeln!(out, "total_s {}", derived + linearized + emit);
     // (M, f), the function a right-hand side evaluates, as the peers count theirs.
-    let _ = writeln!(
-        out,
-        "ops_before_cse {}",
-        emitted.mass_and_forcing.before_cse
-    );
+    let _ = writeln!(out, "ops_before_cse {}", emitted.mass_and_forcing.before_cse);
     let _ = writeln!(out, "ops_after_cse {}", emitted.mass_and_forcing.after_cse);
     let _ = writeln!(out, "peak_mib {}", peak_memory_mib().unwrap_or(f64::NAN));
     std::fs::write(results, out)?;
@@ -378,12 +335,7 @@ fn peak_memory_mib() -> Option<f64> {
 /// harness compiles it, and linked in): median ns per call of each, same states, batches
 /// interleaved, after checking that they agree. The crate's dependencies are built once, first;
 /// the compile time is the crate's own.
-fn compile_and_time(
-    n: usize,
-    generated: &Path,
-    directory: &Path,
-    casadi_source: Option<&Path>,
-) -> Result<Timed> {
+fn compile_and_time(n: usize, generated: &Path, directory: &Path, casadi_source: Option<&Path>) -> Result<Timed> {
     let crate_dir = directory.join("rhs");
     std::fs::create_dir_all(crate_dir.join("src"))?;
     let build_script = crate_dir.join("build.rs");
@@ -394,46 +346,25 @@ fn compile_and_time(
         let object = library.join("casadi_rhs.o");
         let archive = library.join("libcasadi_rhs.a");
         let _ = std::fs::remove_file(&archive);
-        let compiled = Command::new("gcc")
-            .args(["-O3", "-fPIC", "-c"])
-            .arg(source)
-            .arg("-o")
-            .arg(&object)
-            .status()?;
-        let archived = Command::new("ar")
-            .arg("rcs")
-            .arg(&archive)
-            .arg(&object)
-            .status()?;
+        let compiled = Command::new("gcc").args(["-O3", "-fPIC", "-c"]).arg(source).arg("-o").arg(&object).status()?;
+        let archived = Command::new("ar").arg("rcs").arg(&archive).arg(&object).status()?;
         if !compiled.success() || !archived.success() {
             bail!("CasADi's C code of n = {n} did not compile");
         }
-        std::fs::write(
-            &build_script,
-            harness::harness_build_script(&library, &archive),
-        )?;
+        std::fs::write(&build_script, harness::harness_build_script(&library, &archive))?;
     }
     let runtime = workspace().join("crates").join("runtime").canonicalize()?;
-    std::fs::write(
-        crate_dir.join("Cargo.toml"),
-        harness::harness_manifest(&runtime),
-    )?;
+    std::fs::write(crate_dir.join("Cargo.toml"), harness::harness_manifest(&runtime))?;
     if !crate_dir.join("Cargo.lock").exists() {
         // The workspace's own lock, so the same crate versions are built.
         std::fs::copy(workspace().join("Cargo.lock"), crate_dir.join("Cargo.lock"))?;
     }
     std::fs::copy(generated, crate_dir.join("src").join("model.rs"))?;
     std::fs::copy(
-        workspace()
-            .join("bench")
-            .join("peers")
-            .join("hand_chain.rs"),
+        workspace().join("bench").join("peers").join("hand_chain.rs"),
         crate_dir.join("src").join("hand_chain.rs"),
     )?;
-    std::fs::write(
-        crate_dir.join("src").join("main.rs"),
-        harness::harness_main(n, casadi_source.is_some()),
-    )?;
+    std::fs::write(crate_dir.join("src").join("main.rs"), harness::harness_main(n, casadi_source.is_some()))?;
     let target = directory.join("rhs-target");
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let build = |quiet: bool| -> Result<f64> {
@@ -442,11 +373,7 @@ fn compile_and_time(
             .current_dir(&crate_dir)
             .env("CARGO_TARGET_DIR", &target)
             .args(["build", "--release", "--quiet"])
-            .stderr(if quiet {
-                Stdio::null()
-            } else {
-                Stdio::inherit()
-            })
+            .stderr(if quiet { Stdio::null() } else { Stdio::inherit() })
             .status()?;
         if !status.success() {
             bail!("the emitted code of n = {n} did not compile");
@@ -456,26 +383,16 @@ fn compile_and_time(
     // Dependencies first (nalgebra and the runtime), then only the bench crate is timed: touch
     // its main so cargo recompiles it alone.
     build(false)?;
-    let touched = std::fs::File::options()
-        .write(true)
-        .open(crate_dir.join("src").join("main.rs"))?;
+    let touched = std::fs::File::options().write(true).open(crate_dir.join("src").join("main.rs"))?;
     touched.set_modified(std::time::SystemTime::now())?;
     let compile = build(false)?;
     let output = Command::new(target.join("release").join("lagrange-bench-rhs")).output()?;
     if !output.status.success() {
-        bail!(
-            "the timing binary of n = {n} failed: {}",
-            String::from_utf8_lossy(&output.stderr)
-        );
+        bail!("the timing binary of n = {n} failed: {}", String::from_utf8_lossy(&output.stderr));
     }
     let text = String::from_utf8_lossy(&output.stdout);
     let mut figures = text.split_whitespace();
-    let mut next = || -> Result<f64> {
-        Ok(figures
-            .next()
-            .context("the timing binary printed too little")?
-            .parse()?)
-    };
+    let mut next = || -> Result<f64> { Ok(figures.next().context("the timing binary printed too little")?.parse()?) };
     Ok(Timed {
         compile_s: compile,
         rhs_ns: next()?,
@@ -493,10 +410,7 @@ fn compile_and_time(
 fn python_environment(directory: &Path, progress: &crate::progress::Progress) -> Result<PathBuf> {
     let venv = directory.join("venv");
     let python = venv.join("bin").join("python");
-    let requirements = workspace()
-        .join("bench")
-        .join("peers")
-        .join("requirements.txt");
+    let requirements = workspace().join("bench").join("peers").join("requirements.txt");
     let stamp = venv.join("installed.txt");
     let wanted = std::fs::read_to_string(&requirements)?;
     if std::fs::read_to_string(&stamp).ok().as_deref() == Some(wanted.as_str()) {
@@ -509,15 +423,9 @@ fn python_environment(directory: &Path, progress: &crate::progress::Progress) ->
         .status()
         .context("python3 is needed for the peers (or pass --no-peers)")?;
     if !status.success() {
-        bail!(
-            "cannot create a Python virtual environment at {}",
-            venv.display()
-        );
+        bail!("cannot create a Python virtual environment at {}", venv.display());
     }
-    let status = Command::new(&python)
-        .args(["-m", "pip", "install", "--quiet", "-r"])
-        .arg(&requirements)
-        .status()?;
+    let status = Command::new(&python).args(["-m", "pip", "install", "--quiet", "-r"]).arg(&requirements).status()?;
     if !status.success() {
         bail!("pip could not install {}", requirements.display());
     }
@@ -527,10 +435,7 @@ fn python_environment(directory: &Path, progress: &crate::progress::Progress) ->
 
 /// One peer at one n: `python bench/peers/<tool>_chain.py N OUT`, bounded in time.
 fn peer(python: &Path, tool: &str, n: usize, options: &Options, directory: &Path) -> Result<Row> {
-    let script = workspace()
-        .join("bench")
-        .join("peers")
-        .join(format!("{tool}_chain.py"));
+    let script = workspace().join("bench").join("peers").join(format!("{tool}_chain.py"));
     let results = directory.join(format!("{tool}-{n}.txt"));
     let _ = std::fs::remove_file(&results);
     let started = Instant::now();
@@ -541,11 +446,7 @@ fn peer(python: &Path, tool: &str, n: usize, options: &Options, directory: &Path
         .arg(directory)
         .stdout(Stdio::null())
         .spawn()?;
-    let mut row = Row {
-        n,
-        tool: tool.into(),
-        ..Row::default()
-    };
+    let mut row = Row { n, tool: tool.into(), ..Row::default() };
     let finished = match wait_bounded(&mut child, options.timeout, started) {
         Ok(finished) => finished,
         Err(error) => {
@@ -554,10 +455,7 @@ fn peer(python: &Path, tool: &str, n: usize, options: &Options, directory: &Path
         }
     };
     // A stopped peer still reports the steps it finished before its bound.
-    for line in std::fs::read_to_string(&results)
-        .unwrap_or_default()
-        .lines()
-    {
+    for line in std::fs::read_to_string(&results).unwrap_or_default().lines() {
         match line.split_once(' ') {
             Some(("note", note)) => row.note = note.to_string(),
             Some(("stopped", _)) => row.stopped = true,
@@ -587,11 +485,7 @@ fn machine_description() -> String {
         })
         .unwrap_or_else(|| "unknown CPU".into());
     let cores = std::thread::available_parallelism().map_or(0, |cores| cores.get());
-    format!(
-        "{cpu}, {cores} cores, {} {}",
-        std::env::consts::OS,
-        std::env::consts::ARCH
-    )
+    format!("{cpu}, {cores} cores, {} {}", std::env::consts::OS, std::env::consts::ARCH)
 }
 
 fn format_figure(key: &str, value: f64) -> String {
@@ -610,71 +504,33 @@ fn markdown(rows: &[Row], machine: &str) -> String {
     let _ = writeln!(
         out,
         "| n | tool | {} | note |",
-        COLUMNS
-            .iter()
-            .map(|(_, heading)| *heading)
-            .collect::<Vec<_>>()
-            .join(" | ")
+        COLUMNS.iter().map(|(_, heading)| *heading).collect::<Vec<_>>().join(" | ")
     );
     let _ = writeln!(out, "|---|---|{}---|", "---|".repeat(COLUMNS.len()));
     for row in rows {
         let cells: Vec<String> = COLUMNS
             .iter()
-            .map(|(key, _)| {
-                row.figures
-                    .get(*key)
-                    .map_or_else(|| "—".to_string(), |value| format_figure(key, *value))
-            })
+            .map(|(key, _)| row.figures.get(*key).map_or_else(|| "—".to_string(), |value| format_figure(key, *value)))
             .collect();
-        let note = if row.stopped && row.note.is_empty() {
-            "stopped".to_string()
-        } else {
-            row.note.clone()
-        };
-        let _ = writeln!(
-            out,
-            "| {} | {} | {} | {note} |",
-            row.n,
-            row.tool,
-            cells.join(" | ")
-        );
+        let note = if row.stopped && row.note.is_empty() { "stopped".to_string() } else { row.note.clone() };
+        let _ = writeln!(out, "| {} | {} | {} | {note} |", row.n, row.tool, cells.join(" | "));
     }
-    let _ = writeln!(
-        out,
-        "\nRatios, lagrange / peer (below 1: lagrange is faster or smaller):\n"
-    );
-    let ratio_columns = [
-        "derive_s",
-        "linearize_s",
-        "total_s",
-        "rhs_ns",
-        "ops_after_cse",
-    ];
+    let _ = writeln!(out, "\nRatios, lagrange / peer (below 1: lagrange is faster or smaller):\n");
+    let ratio_columns = ["derive_s", "linearize_s", "total_s", "rhs_ns", "ops_after_cse"];
     let _ = writeln!(out, "| n | peer | {} |", ratio_columns.join(" | "));
     let _ = writeln!(out, "|---|---|{}", "---|".repeat(ratio_columns.len()));
     for ours in rows.iter().filter(|row| row.tool == "lagrange") {
-        for peer in rows
-            .iter()
-            .filter(|row| row.n == ours.n && row.tool != "lagrange")
-        {
+        for peer in rows.iter().filter(|row| row.n == ours.n && row.tool != "lagrange") {
             let cells: Vec<String> = ratio_columns
                 .iter()
-                .map(
-                    |key| match (ours.figures.get(*key), peer.figures.get(*key)) {
-                        (Some(mine), Some(theirs)) if *theirs > 0.0 => {
-                            format!("{:.3}", mine / theirs)
-                        }
-                        _ => "—".to_string(),
-                    },
-                )
+                .map(|key| match (ours.figures.get(*key), peer.figures.get(*key)) {
+                    (Some(mine), Some(theirs)) if *theirs > 0.0 => {
+                        format!("{:.3}", mine / theirs)
+                    }
+                    _ => "—".to_string(),
+                })
                 .collect();
-            let _ = writeln!(
-                out,
-                "| {} | {} | {} |",
-                ours.n,
-                peer.tool,
-                cells.join(" | ")
-            );
+            let _ = writeln!(out, "| {} | {} | {} |", ours.n, peer.tool, cells.join(" | "));
         }
     }
     out.push_str(&verdicts(rows));
@@ -684,31 +540,19 @@ fn markdown(rows: &[Row], machine: &str) -> String {
 /// The issue's targets, each met or missed by this run, with the numbers.
 fn verdicts(rows: &[Row]) -> String {
     let figure = |tool: &str, n: usize, key: &str| {
-        rows.iter()
-            .find(|row| row.tool == tool && row.n == n)
-            .and_then(|row| row.figures.get(key).copied())
+        rows.iter().find(|row| row.tool == tool && row.n == n).and_then(|row| row.figures.get(key).copied())
     };
-    let sizes: Vec<usize> = rows
-        .iter()
-        .filter(|row| row.tool == "lagrange")
-        .map(|row| row.n)
-        .collect();
+    let sizes: Vec<usize> = rows.iter().filter(|row| row.tool == "lagrange").map(|row| row.n).collect();
     let mut out = String::from("\nTargets:\n\n");
     let mut line = |text: String, met: bool| {
         let _ = writeln!(out, "- {}: {text}", if met { "met" } else { "MISSED" });
     };
-    let both =
-        |tool: &str, n: usize| Some(figure(tool, n, "derive_s")? + figure(tool, n, "linearize_s")?);
-    let sympy: Vec<(usize, f64)> = sizes
-        .iter()
-        .filter_map(|&n| Some((n, both("lagrange", n)? / both("sympy", n)?)))
-        .collect();
+    let both = |tool: &str, n: usize| Some(figure(tool, n, "derive_s")? + figure(tool, n, "linearize_s")?);
+    let sympy: Vec<(usize, f64)> =
+        sizes.iter().filter_map(|&n| Some((n, both("lagrange", n)? / both("sympy", n)?))).collect();
     if !sympy.is_empty() {
-        let shown = sympy
-            .iter()
-            .map(|(n, ratio)| format!("n = {n}: {:.0}×", 1.0 / ratio))
-            .collect::<Vec<_>>()
-            .join(", ");
+        let shown =
+            sympy.iter().map(|(n, ratio)| format!("n = {n}: {:.0}×", 1.0 / ratio)).collect::<Vec<_>>().join(", ");
         line(
             format!("derive + linearise ≥ 1000× faster than SymPy where it finishes ({shown})"),
             sympy.iter().all(|(_, ratio)| *ratio <= 1e-3),
@@ -721,34 +565,22 @@ fn verdicts(rows: &[Row]) -> String {
         .collect();
     if !casadi.is_empty() {
         line(
-            format!(
-                "derive + linearise no slower than CasADi at every n ≥ 4 (ours/CasADi {})",
-                ratios_text(&casadi)
-            ),
+            format!("derive + linearise no slower than CasADi at every n ≥ 4 (ours/CasADi {})", ratios_text(&casadi)),
             casadi.iter().all(|(_, ratio)| *ratio <= 1.0),
         );
     }
-    if let (Some(total), Some(peak)) = (
-        figure("lagrange", 30, "total_s"),
-        figure("lagrange", 30, "peak_mib"),
-    ) {
-        line(format!("n = 30 derive + linearise + emit under 10 s ({total:.1} s) and under 1 GiB ({peak:.0} MiB)"), total < 10.0 && peak < 1024.0);
+    if let (Some(total), Some(peak)) = (figure("lagrange", 30, "total_s"), figure("lagrange", 30, "peak_mib")) {
+        line(
+            format!("n = 30 derive + linearise + emit under 10 s ({total:.1} s) and under 1 GiB ({peak:.0} MiB)"),
+            total < 10.0 && peak < 1024.0,
+        );
     }
     if let Some(compile) = figure("lagrange", 30, "compile_s") {
-        line(
-            format!("n = 30 emitted file compiles in under 10 s ({compile:.1} s)"),
-            compile < 10.0,
-        );
+        line(format!("n = 30 emitted file compiles in under 10 s ({compile:.1} s)"), compile < 10.0);
     }
     // (figure, peer, sizes it applies to (empty: every n), largest ratio, what it says)
     let targets: [(&str, &str, &[usize], f64, &str); 4] = [
-        (
-            "ops_after_cse",
-            "casadi",
-            &[],
-            1.0,
-            "operations after CSE no more than CasADi's at every n",
-        ),
+        ("ops_after_cse", "casadi", &[], 1.0, "operations after CSE no more than CasADi's at every n"),
         (
             "ops_after_cse",
             "hand",
@@ -756,13 +588,7 @@ fn verdicts(rows: &[Row]) -> String {
             2.0,
             "operations after CSE at most 2× the hand-written closed form's at n = 16",
         ),
-        (
-            "rhs_ns",
-            "casadi",
-            &[8, 16, 30],
-            0.8,
-            "right-hand side at most 0.8× CasADi's -O3 C at n = 8, 16, 30",
-        ),
+        ("rhs_ns", "casadi", &[8, 16, 30], 0.8, "right-hand side at most 0.8× CasADi's -O3 C at n = 8, 16, 30"),
         (
             "rhs_ns",
             "hand",
@@ -789,11 +615,7 @@ fn verdicts(rows: &[Row]) -> String {
 
 /// `n = 8: 0.52, n = 16: 0.61`.
 fn ratios_text(ratios: &[(usize, f64)]) -> String {
-    ratios
-        .iter()
-        .map(|(n, ratio)| format!("n = {n}: {ratio:.2}"))
-        .collect::<Vec<_>>()
-        .join(", ")
+    ratios.iter().map(|(n, ratio)| format!("n = {n}: {ratio:.2}")).collect::<Vec<_>>().join(", ")
 }
 
 /// The rows as JSON: the machine, and per row its size, tool, figures (null where not
@@ -806,15 +628,8 @@ fn json(rows: &[Row], machine: &str) -> String {
             fields.insert("n".into(), row.n.into());
             fields.insert("tool".into(), row.tool.clone().into());
             for (key, _) in COLUMNS {
-                let value = row
-                    .figures
-                    .get(key)
-                    .copied()
-                    .filter(|value| value.is_finite());
-                fields.insert(
-                    key.into(),
-                    value.map_or(serde_json::Value::Null, Into::into),
-                );
+                let value = row.figures.get(key).copied().filter(|value| value.is_finite());
+                fields.insert(key.into(), value.map_or(serde_json::Value::Null, Into::into));
             }
             fields.insert("stopped".into(), row.stopped.into());
             fields.insert("note".into(), row.note.clone().into());
@@ -832,11 +647,7 @@ fn paper_models(options: &Options, directory: &Path) -> Result<()> {
     progress.step("generate time per model");
     let timings = directory.join("models.txt");
     let executable = std::env::current_exe()?;
-    let status = Command::new(&executable)
-        .arg("bench-models")
-        .arg(&timings)
-        .stdout(Stdio::null())
-        .status()?;
+    let status = Command::new(&executable).arg("bench-models").arg(&timings).stdout(Stdio::null()).status()?;
     if !status.success() {
         bail!("timing the models failed ({status})");
     }
@@ -871,27 +682,15 @@ fn paper_models(options: &Options, directory: &Path) -> Result<()> {
         let started = Instant::now();
         let points = options.points.min(100_000);
         let mut child = Command::new(&python)
-            .arg(
-                workspace()
-                    .join("bench")
-                    .join("peers")
-                    .join("numpy_sweep.py"),
-            )
+            .arg(workspace().join("bench").join("peers").join("numpy_sweep.py"))
             .arg(points.to_string())
             .arg(&results)
             .stdout(Stdio::null())
             .spawn()?;
         let finished = wait_bounded(&mut child, options.timeout, started)?;
-        numpy = std::fs::read_to_string(&results)
-            .unwrap_or_default()
-            .lines()
-            .collect::<Vec<_>>()
-            .join(", ");
+        numpy = std::fs::read_to_string(&results).unwrap_or_default().lines().collect::<Vec<_>>().join(", ");
         if !finished {
-            numpy.push_str(&format!(
-                " (stopped after {:.0} s)",
-                options.timeout.as_secs_f64()
-            ));
+            numpy.push_str(&format!(" (stopped after {:.0} s)", options.timeout.as_secs_f64()));
         }
     }
     progress.finish();
@@ -904,13 +703,12 @@ fn paper_models(options: &Options, directory: &Path) -> Result<()> {
         }
     }
     let _ = writeln!(out, "\nSweep throughput (generated code, rayon): {sweep}");
-    let _ = writeln!(out, "\nNumPy loop (numpy.linalg.eig over lambdified SymPy matrices, Bainum sweep and Etkin grid): {numpy}");
+    let _ = writeln!(
+        out,
+        "\nNumPy loop (numpy.linalg.eig over lambdified SymPy matrices, Bainum sweep and Etkin grid): {numpy}"
+    );
     std::fs::write(directory.join("paper-models.md"), &out)?;
-    record(
-        "paper-models",
-        "Generation per model, and sweep throughput",
-        &out,
-    )?;
+    record("paper-models", "Generation per model, and sweep throughput", &out)?;
     println!("{out}");
     Ok(())
 }
@@ -924,12 +722,7 @@ struct ModelSet {
     /// The peers: `(tool, its script in bench/peers/)`.
     peers: &'static [(&'static str, &'static str)],
     /// `(model, the peers' key, our formulation, each peer's formulation)`.
-    models: &'static [(
-        &'static str,
-        &'static str,
-        &'static str,
-        &'static [&'static str],
-    )],
+    models: &'static [(&'static str, &'static str, &'static str, &'static [&'static str])],
     note: &'static str,
 }
 
@@ -966,19 +759,13 @@ const CONSTRAINED: ModelSet = ModelSet {
 const SPATIAL: ModelSet = ModelSet {
     title: "3-D models",
     stem: "spatial",
-    peers: &[
-        ("sympy", "sympy_spatial.py"),
-        ("casadi", "casadi_spatial.py"),
-    ],
+    peers: &[("sympy", "sympy_spatial.py"), ("casadi", "casadi_spatial.py")],
     models: &[
         (
             "GravityGradientAttitude",
             "gravity_gradient_attitude",
             "3 angles (3-2-1), gravity gradient",
-            &[
-                "LagrangesMethod: the same energies",
-                "SX: the same energies, AD",
-            ],
+            &["LagrangesMethod: the same energies", "SX: the same energies, AD"],
         ),
         (
             "EtkinSatellite3d",
@@ -990,8 +777,7 @@ const SPATIAL: ModelSet = ModelSet {
             ],
         ),
     ],
-    note:
-        "Ours: `cargo xtask generate`'s whole work for the model (equations, linearisation about \
+    note: "Ours: `cargo xtask generate`'s whole work for the model (equations, linearisation about \
          alignment, analysis and emission). SymPy: `LagrangesMethod`'s equations from the same \
          energies, their CSE, and `linearize` about alignment (every angle and rate zero). CasADi: \
          the same energies on SX with the same rotations, M and f by algorithmic differentiation, \
@@ -1003,12 +789,8 @@ const SPATIAL: ModelSet = ModelSet {
 /// `--constrained` or `--spatial`: the set's models generated by this toolkit (in a child
 /// process) beside the peers' derivation and linearisation of the same systems.
 fn models_against_peers(options: &Options, directory: &Path, set: &ModelSet) -> Result<()> {
-    let progress =
-        crate::progress::Progress::new(1 + if options.no_peers { 0 } else { set.peers.len() });
-    progress.step(&format!(
-        "lagrange: generate the {}",
-        set.title.to_lowercase()
-    ));
+    let progress = crate::progress::Progress::new(1 + if options.no_peers { 0 } else { set.peers.len() });
+    progress.step(&format!("lagrange: generate the {}", set.title.to_lowercase()));
     let timings = directory.join(format!("{}-lagrange.txt", set.stem));
     let executable = std::env::current_exe()?;
     let mut command = Command::new(&executable);
@@ -1023,10 +805,9 @@ fn models_against_peers(options: &Options, directory: &Path, set: &ModelSet) -> 
     let ours: BTreeMap<String, (f64, f64)> = std::fs::read_to_string(&timings)?
         .lines()
         .filter_map(|line| match line.split(' ').collect::<Vec<_>>()[..] {
-            [name, milliseconds, _, operations] => Some((
-                name.to_string(),
-                (milliseconds.parse().ok()?, operations.parse().ok()?),
-            )),
+            [name, milliseconds, _, operations] => {
+                Some((name.to_string(), (milliseconds.parse().ok()?, operations.parse().ok()?)))
+            }
             _ => None,
         })
         .collect();
@@ -1049,10 +830,7 @@ fn models_against_peers(options: &Options, directory: &Path, set: &ModelSet) -> 
                 .stdout(Stdio::null())
                 .spawn()?;
             let finished = wait_bounded(&mut child, options.timeout, started)?;
-            for line in std::fs::read_to_string(&results)
-                .unwrap_or_default()
-                .lines()
-            {
+            for line in std::fs::read_to_string(&results).unwrap_or_default().lines() {
                 if let Some((key, value)) = line.split_once(' ') {
                     if let Ok(value) = value.parse() {
                         peers.insert((tool.to_string(), key.to_string()), value);
@@ -1060,20 +838,13 @@ fn models_against_peers(options: &Options, directory: &Path, set: &ModelSet) -> 
                 }
             }
             if !finished {
-                let _ = write!(
-                    peer_note,
-                    "{tool} stopped after {:.0} s. ",
-                    options.timeout.as_secs_f64()
-                );
+                let _ = write!(peer_note, "{tool} stopped after {:.0} s. ", options.timeout.as_secs_f64());
             }
         }
     }
     progress.finish();
     let shown = |value: Option<f64>, scale: f64, digits: usize| {
-        value.map_or_else(
-            || "–".to_string(),
-            |value| format!("{:.digits$}", value * scale),
-        )
+        value.map_or_else(|| "–".to_string(), |value| format!("{:.digits$}", value * scale))
     };
     let mut out = String::new();
     let _ = writeln!(
@@ -1094,13 +865,8 @@ fn models_against_peers(options: &Options, directory: &Path, set: &ModelSet) -> 
             "| {name} | lagrange | {ours_formulation} | {milliseconds:.1} | (in generate) | {milliseconds:.1} | {operations:.0} |"
         );
         for ((tool, _), formulation) in set.peers.iter().zip(*peer_formulations) {
-            let figure = |what: &str| {
-                peers
-                    .get(&(tool.to_string(), format!("{key}.{what}")))
-                    .copied()
-            };
-            let (derive, emit, linearize) =
-                (figure("derive_s"), figure("emit_s"), figure("linearize_s"));
+            let figure = |what: &str| peers.get(&(tool.to_string(), format!("{key}.{what}"))).copied();
+            let (derive, emit, linearize) = (figure("derive_s"), figure("emit_s"), figure("linearize_s"));
             let total = match (derive, emit, linearize) {
                 (Some(derive), Some(emit), Some(linearize)) => Some(derive + emit + linearize),
                 _ => None,
@@ -1158,8 +924,7 @@ pub fn models_child(results: &Path, wanted: &[String]) -> Result<()> {
 /// `name derive_ms linearize_ms analyze_ms emit_ms` (the phases run again, after the timed
 /// whole, so Symbolica's first use is not in them).
 fn phases(model: &lagrange_syntax::Model, source: &str, out: &mut String) -> Result<()> {
-    let failed =
-        |error: lagrange_codegen::DerivationError| anyhow::anyhow!("{}: {error}", model.name);
+    let failed = |error: lagrange_codegen::DerivationError| anyhow::anyhow!("{}: {error}", model.name);
     if model.formulation.without_operating_point
         || !model.formulation.constraints.is_empty()
         || model.analysis.period.is_some()
@@ -1197,11 +962,7 @@ mod tests {
     #[test]
     fn a_run_replaces_its_own_section_of_the_record() {
         let text = "# Results\n\nBy hand.\n\n<!-- bench: chain -->\nold chain\n<!-- end bench: chain -->\n\nNotes.\n\n<!-- bench: spatial -->\nold spatial\n<!-- end bench: spatial -->\n";
-        let replaced = replace_section(
-            text,
-            "chain",
-            "<!-- bench: chain -->\nnew chain\n<!-- end bench: chain -->",
-        );
+        let replaced = replace_section(text, "chain", "<!-- bench: chain -->\nnew chain\n<!-- end bench: chain -->");
         assert_eq!(replaced, text.replace("old chain", "new chain"));
         let appended = replace_section(
             text,
@@ -1209,9 +970,7 @@ mod tests {
             "<!-- bench: constrained -->\nfour-bar\n<!-- end bench: constrained -->",
         );
         assert!(appended.starts_with(text.trim_end()));
-        assert!(appended.ends_with(
-            "\n\n<!-- bench: constrained -->\nfour-bar\n<!-- end bench: constrained -->\n"
-        ));
+        assert!(appended.ends_with("\n\n<!-- bench: constrained -->\nfour-bar\n<!-- end bench: constrained -->\n"));
     }
 
     /// Today's date is a plausible `YYYY-MM-DD`.
@@ -1220,9 +979,6 @@ mod tests {
         let date = today();
         let parts: Vec<u32> = date.split('-').map(|part| part.parse().unwrap()).collect();
         assert_eq!(date.len(), 10, "{date}");
-        assert!(
-            parts[0] >= 2024 && (1..=12).contains(&parts[1]) && (1..=31).contains(&parts[2]),
-            "{date}"
-        );
+        assert!(parts[0] >= 2024 && (1..=12).contains(&parts[1]) && (1..=31).contains(&parts[2]), "{date}");
     }
 }

@@ -35,10 +35,8 @@ use anyhow::Result;
 
 /// This workspace's models built in code, which `cargo xtask generate` derives beside those
 /// declared in sources.
-const FAMILIES: cargo_lagrange::generate::Built = cargo_lagrange::generate::Built {
-    label: "lagrange_families",
-    models: lagrange_families::workspace_models,
-};
+const FAMILIES: cargo_lagrange::generate::Built =
+    cargo_lagrange::generate::Built { label: "lagrange_families", models: lagrange_families::workspace_models };
 
 /// The command line, parsed by clap.
 #[derive(Debug, clap::Parser)]
@@ -63,11 +61,7 @@ enum Task {
         #[arg(value_parser = clap::builder::PossibleValuesParser::new(report::REPORTS))]
         name: String,
         /// The report's own arguments, such as `--out DIR` (`cargo xtask report NAME -- --help` lists them).
-        #[arg(
-            trailing_var_arg = true,
-            allow_hyphen_values = true,
-            value_name = "ARGS"
-        )]
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true, value_name = "ARGS")]
         arguments: Vec<OsString>,
     },
     /// The figures of the papers and the studies, regenerated into `docs/`.
@@ -76,17 +70,10 @@ enum Task {
     Bench(bench::Options),
     /// The child process of `bench` that runs Symbolica (not for direct use).
     #[command(hide = true)]
-    BenchDerive {
-        n: usize,
-        results: PathBuf,
-        generated: PathBuf,
-    },
+    BenchDerive { n: usize, results: PathBuf, generated: PathBuf },
     /// The child process of `bench --paper-models` that runs Symbolica (not for direct use).
     #[command(hide = true)]
-    BenchModels {
-        results: PathBuf,
-        names: Vec<String>,
-    },
+    BenchModels { results: PathBuf, names: Vec<String> },
     /// Random and mutated models through generation, compilation and an independent oracle.
     Fuzz(fuzz::Options),
     /// The child process of `fuzz` that runs Symbolica (not for direct use).
@@ -145,20 +132,14 @@ fn run(task: Task) -> Result<()> {
             | cargo_lagrange::Command::Study { manifest_path, .. }
             | cargo_lagrange::Command::Simulate { manifest_path, .. } = &mut command
             {
-                manifest_path.get_or_insert_with(|| {
-                    concat!(env!("CARGO_MANIFEST_DIR"), "/../Cargo.toml").into()
-                });
+                manifest_path.get_or_insert_with(|| concat!(env!("CARGO_MANIFEST_DIR"), "/../Cargo.toml").into());
             }
             cargo_lagrange::run_with(cargo_lagrange::Cli { command }, FAMILIES)
         }
         Task::Report { name, arguments } => report::run(&name, &arguments),
         Task::Figures => report::figures(),
         Task::Bench(options) => bench::run(&options),
-        Task::BenchDerive {
-            n,
-            results,
-            generated,
-        } => bench::derive_child(n, &results, &generated),
+        Task::BenchDerive { n, results, generated } => bench::derive_child(n, &results, &generated),
         Task::BenchModels { results, names } => bench::models_child(&results, &names),
         Task::Fuzz(options) => fuzz::run(options),
         Task::FuzzChild { batch, results } => fuzz::child(&batch, &results),
@@ -176,10 +157,7 @@ mod tests {
         for name in ["generate", "show", "study", "simulate"] {
             let subcommand = command.find_subcommand_mut(name).unwrap();
             let help = subcommand.render_help().to_string();
-            assert!(
-                help.contains("by default this workspace's"),
-                "{name}: {help}"
-            );
+            assert!(help.contains("by default this workspace's"), "{name}: {help}");
         }
     }
 }

@@ -21,11 +21,7 @@ mod tests {
             .args(arguments)
             .output()
             .expect("cargo runs");
-        assert!(
-            output.status.success(),
-            "cargo {arguments:?}: {}",
-            String::from_utf8_lossy(&output.stderr)
-        );
+        assert!(output.status.success(), "cargo {arguments:?}: {}", String::from_utf8_lossy(&output.stderr));
         output.stdout
     }
 
@@ -40,14 +36,9 @@ mod tests {
                 continue;
             };
             let package = package.trim_end_matches(" (proc-macro)").to_string();
-            let features: BTreeSet<&str> = rest
-                .trim_end_matches(']')
-                .split(',')
-                .filter(|feature| !feature.is_empty())
-                .collect();
-            map.entry(package)
-                .or_default()
-                .insert(features.into_iter().collect::<Vec<_>>().join(","));
+            let features: BTreeSet<&str> =
+                rest.trim_end_matches(']').split(',').filter(|feature| !feature.is_empty()).collect();
+            map.entry(package).or_default().insert(features.into_iter().collect::<Vec<_>>().join(","));
         }
         map
     }
@@ -91,15 +82,8 @@ mod tests {
     /// which no feature declared here can share.
     #[test]
     fn proc_macro_crates_have_no_dev_dependencies_but_trybuild() {
-        let output = cargo(&[
-            "metadata",
-            "--offline",
-            "--no-deps",
-            "--format-version",
-            "1",
-        ]);
-        let metadata: serde_json::Value =
-            serde_json::from_slice(&output).expect("cargo metadata prints JSON");
+        let output = cargo(&["metadata", "--offline", "--no-deps", "--format-version", "1"]);
+        let metadata: serde_json::Value = serde_json::from_slice(&output).expect("cargo metadata prints JSON");
         let mut offending = Vec::new();
         let mut proc_macros = 0;
         for package in metadata["packages"].as_array().into_iter().flatten() {
@@ -107,13 +91,7 @@ mod tests {
                 .as_array()
                 .into_iter()
                 .flatten()
-                .any(|target| {
-                    target["kind"]
-                        .as_array()
-                        .into_iter()
-                        .flatten()
-                        .any(|kind| kind == "proc-macro")
-                });
+                .any(|target| target["kind"].as_array().into_iter().flatten().any(|kind| kind == "proc-macro"));
             if !is_proc_macro {
                 continue;
             }

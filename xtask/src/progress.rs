@@ -16,15 +16,9 @@ impl Progress {
         let plain = !std::io::stderr().is_terminal();
         let bar = ProgressBar::with_draw_target(
             Some(steps as u64),
-            if plain {
-                ProgressDrawTarget::hidden()
-            } else {
-                ProgressDrawTarget::stderr()
-            },
+            if plain { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() },
         );
-        if let Ok(style) =
-            ProgressStyle::with_template("{bar:30} {pos}/{len} {elapsed_precise} {msg}")
-        {
+        if let Ok(style) = ProgressStyle::with_template("{bar:30} {pos}/{len} {elapsed_precise} {msg}") {
             bar.set_style(style);
         }
         Progress { bar, plain }
@@ -39,11 +33,7 @@ impl Progress {
             self.bar.set_message(what.to_string());
         }
         if self.plain {
-            eprintln!(
-                "[{}/{}] {what}",
-                self.bar.position() + 1,
-                self.bar.length().unwrap_or(0)
-            );
+            eprintln!("[{}/{}] {what}", self.bar.position() + 1, self.bar.length().unwrap_or(0));
         }
     }
 

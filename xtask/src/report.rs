@@ -30,10 +30,7 @@ pub const REPORTS: [&str; 8] = [
 /// An unknown report, or one that fails.
 pub fn run(name: &str, arguments: &[OsString]) -> Result<()> {
     if !REPORTS.contains(&name) {
-        bail!(
-            "unknown report `{name}`; the reports are: {}",
-            REPORTS.join(", ")
-        );
+        bail!("unknown report `{name}`; the reports are: {}", REPORTS.join(", "));
     }
     // Cargo runs the report in the current directory, so its relative paths (`--out DIR`,
     // `--cases FILE`) are where the user typed them.
@@ -44,13 +41,7 @@ pub fn run(name: &str, arguments: &[OsString]) -> Result<()> {
         .arg("--quiet")
         .arg("--manifest-path")
         .arg(&manifest)
-        .args([
-            "--package",
-            "lagrange-reports",
-            "--bin",
-            &name.replace('-', "_"),
-            "--",
-        ])
+        .args(["--package", "lagrange-reports", "--bin", &name.replace('-', "_"), "--"])
         .args(arguments)
         .status()
         .with_context(|| format!("cannot run `{}`", cargo.to_string_lossy()))?;
@@ -84,27 +75,16 @@ pub fn figures() -> Result<()> {
     }
     // The DeBra–Delp chart, from the general study (`cargo lagrange study`).
     let study = lagrange_study_arguments(&scratch.join("debra-delp"));
-    cargo_lagrange::study::run(
-        &workspace,
-        &cargo_lagrange::RunnerCommand::Study(study),
-        crate::FAMILIES,
-    )?;
+    cargo_lagrange::study::run(&workspace, &cargo_lagrange::RunnerCommand::Study(study), crate::FAMILIES)?;
     let copies = [
-        (
-            "bainum/fig2_length_against_stiffness.png",
-            "bainum_fig2.png",
-        ),
+        ("bainum/fig2_length_against_stiffness.png", "bainum_fig2.png"),
         ("etkin/etkin_orbits_to_half.png", "etkin_orbits_to_half.png"),
-        (
-            "robe-kane-station/robe_kane_station_attitude.png",
-            "robe_kane_station_attitude.png",
-        ),
+        ("robe-kane-station/robe_kane_station_attitude.png", "robe_kane_station_attitude.png"),
         ("pitch-stability/stability.png", "pitch_stability.png"),
         ("debra-delp/stability.png", "debra_delp.png"),
     ];
     for (from, to) in copies {
-        std::fs::copy(scratch.join(from), docs.join(to))
-            .with_context(|| format!("copying {from} to docs/{to}"))?;
+        std::fs::copy(scratch.join(from), docs.join(to)).with_context(|| format!("copying {from} to docs/{to}"))?;
         println!("docs/{to}");
     }
     Ok(())
@@ -115,10 +95,7 @@ fn lagrange_study_arguments(out: &Path) -> cargo_lagrange::StudyArgs {
         model: "GravityGradientAttitude".into(),
         set: vec!["pitch_inertia=1".into(), "n=1".into()],
         parameters: None,
-        vary: vec![
-            "roll_inertia=0.05:1.95:40".into(),
-            "yaw_inertia=0.05:1.95:40".into(),
-        ],
+        vary: vec!["roll_inertia=0.05:1.95:40".into(), "yaw_inertia=0.05:1.95:40".into()],
         frequencies: None,
         out: out.to_path_buf(),
     }

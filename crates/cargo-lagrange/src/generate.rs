@@ -40,10 +40,7 @@ pub struct Built {
 }
 
 /// No models built in code.
-pub const NONE: Built = Built {
-    label: "",
-    models: Vec::new,
-};
+pub const NONE: Built = Built { label: "", models: Vec::new };
 
 /// The third line of a generated file names its source; for a model built in code it starts so.
 const BUILT_IN_CODE: &str = "built in code by";
@@ -77,19 +74,11 @@ pub fn run(manifest_dir: &Path, check: bool, derivation: Derivation, built: Buil
             let executable = std::env::current_exe().context("finding this executable")?;
             let command = |from: usize, results: &Path| {
                 let mut command = std::process::Command::new(&executable);
-                command
-                    .arg("generate-child")
-                    .arg(&root)
-                    .arg(from.to_string())
-                    .arg(results);
+                command.arg("generate-child").arg(&root).arg(from.to_string()).arg(results);
                 command
             };
             run_with(&root, check, built, |found, report| {
-                let names: Vec<String> = found
-                    .models
-                    .iter()
-                    .map(|found| found.model.name.clone())
-                    .collect();
+                let names: Vec<String> = found.models.iter().map(|found| found.model.name.clone()).collect();
                 supervise(command, &names, timeout, report)
             })
         }
@@ -156,9 +145,7 @@ fn derive_one(found: &FoundModel) -> std::result::Result<Derived, String> {
                 .cloned()
                 .or_else(|| panic.downcast_ref::<&str>().map(|text| text.to_string()))
                 .unwrap_or_default();
-            Err(format!(
-                "internal error (a bug in lagrange, please report it): {message}"
-            ))
+            Err(format!("internal error (a bug in lagrange, please report it): {message}"))
         }
     }
 }
@@ -176,7 +163,10 @@ pub fn child(root: &Path, from: usize, results: &Path, built: Built) -> Result<(
             use std::io::Write;
             lagrange_codegen::hold_symbolica_lock();
             let found = find_models(&root, built)?;
-            let mut file = std::fs::File::options().append(true).open(&results).with_context(|| format!("opening {}", results.display()))?;
+            let mut file = std::fs::File::options()
+                .append(true)
+                .open(&results)
+                .with_context(|| format!("opening {}", results.display()))?;
             for (index, model) in found.models.iter().enumerate().skip(from) {
                 writeln!(file, "{}", serde_json::json!({ "started": index, "name": model.model.name }))?;
                 file.flush()?;
@@ -204,14 +194,12 @@ pub fn supervise(
     timeout: Duration,
     report: &mut dyn FnMut(Event) -> Result<()>,
 ) -> Result<()> {
-    let limits = crate::supervise::Limits {
-        timeout,
-        deadline: None,
-    };
+    let limits = crate::supervise::Limits { timeout, deadline: None };
     crate::supervise::supervise(command, names.len(), limits, &mut |line| {
         let (index, value) = match &line {
-            crate::supervise::Report::Started(index, value)
-            | crate::supervise::Report::Done(index, value) => (*index, *value),
+            crate::supervise::Report::Started(index, value) | crate::supervise::Report::Done(index, value) => {
+                (*index, *value)
+            }
             crate::supervise::Report::Stopped(index, stop) => {
                 let message = match stop {
                     crate::supervise::Stop::Crashed { status, stderr } => format!(
@@ -263,9 +251,7 @@ fn run_with(
     let mut stale = Vec::new();
     derive(&found, &mut |event| {
         match event {
-            Event::Started(index) => {
-                progress.set_message(format!("deriving {}", models[index].model.name))
-            }
+            Event::Started(index) => progress.set_message(format!("deriving {}", models[index].model.name)),
             Event::Done(index, Ok(generated)) => {
                 let found = &models[index];
                 let stem = found.model.file_stem();
@@ -298,10 +284,7 @@ fn run_with(
             // The model's last good file (if any) is kept: it still declares the model.
             Event::Done(index, Err(error)) => {
                 let found = &models[index];
-                failures.push(format!(
-                    "error: model `{}` ({}): {error}",
-                    found.model.name, found.source
-                ));
+                failures.push(format!("error: model `{}` ({}): {error}", found.model.name, found.source));
                 progress.inc(1);
             }
         }
@@ -311,17 +294,12 @@ fn run_with(
     // Generated files whose model is gone: only files this tool wrote (the `@generated` header),
     // and only when every source file could be read, so that a syntax error elsewhere never
     // deletes a good file.
-    let sources_complete = failures
-        .iter()
-        .all(|failure| !failure.starts_with(UNREADABLE));
+    let sources_complete = failures.iter().all(|failure| !failure.starts_with(UNREADABLE));
     if let (true, Ok(entries)) = (sources_complete, std::fs::read_dir(&generated_dir)) {
         let mut orphans: Vec<PathBuf> = entries
             .filter_map(|entry| entry.ok().map(|entry| entry.path()))
             .filter(|path| {
-                let stem = path
-                    .file_stem()
-                    .map(|stem| stem.to_string_lossy().into_owned())
-                    .unwrap_or_default();
+                let stem = path.file_stem().map(|stem| stem.to_string_lossy().into_owned()).unwrap_or_default();
                 path.extension().is_some_and(|ext| ext == "rs")
                     && !declared_stems.contains(&stem)
                     && is_generated_file(path)
@@ -332,10 +310,7 @@ fn run_with(
         for orphan in orphans {
             let shown = format!(
                 "generated/{}",
-                orphan
-                    .file_name()
-                    .map(|name| name.to_string_lossy().into_owned())
-                    .unwrap_or_default()
+                orphan.file_name().map(|name| name.to_string_lossy().into_owned()).unwrap_or_default()
             );
             if check {
                 stale.push(format!("{shown} (no model declares it)"));
@@ -353,25 +328,14 @@ fn run_with(
             } else {
                 format!("{} models or files", failures.len())
             },
-            models.len()
-                - failures
-                    .iter()
-                    .filter(|failure| failure.starts_with("error: model"))
-                    .count(),
+            models.len() - failures.iter().filter(|failure| failure.starts_with("error: model")).count(),
             failures.join("\n")
         );
     }
     if !stale.is_empty() {
-        bail!(
-            "generated code is out of date: {}; run `cargo lagrange generate`",
-            stale.join(", ")
-        );
+        bail!("generated code is out of date: {}; run `cargo lagrange generate`", stale.join(", "));
     }
-    println!(
-        "{} models, generated/ {}",
-        models.len(),
-        if check { "is up to date" } else { "written" }
-    );
+    println!("{} models, generated/ {}", models.len(), if check { "is up to date" } else { "written" });
     Ok(())
 }
 
@@ -396,20 +360,12 @@ impl FoundModels {
         if let Some(found) = self.models.iter().find(|found| found.model.name == name) {
             return Ok(found);
         }
-        let mut known: Vec<&str> = self
-            .models
-            .iter()
-            .map(|found| found.model.name.as_str())
-            .collect();
+        let mut known: Vec<&str> = self.models.iter().map(|found| found.model.name.as_str()).collect();
         known.sort_unstable();
         bail!(
             "no model `{name}` in {}; the models are: {}",
             root.display(),
-            if known.is_empty() {
-                "none".to_string()
-            } else {
-                known.join(", ")
-            }
+            if known.is_empty() { "none".to_string() } else { known.join(", ") }
         )
     }
 }
@@ -437,20 +393,12 @@ pub fn find_models(root: &Path, built: Built) -> Result<FoundModels> {
         if !text.contains("model!") {
             continue;
         }
-        let relative = file
-            .strip_prefix(root)
-            .unwrap_or(&file)
-            .display()
-            .to_string();
+        let relative = file.strip_prefix(root).unwrap_or(&file).display().to_string();
         let invocations = match lagrange_syntax::models_in_source(&text) {
             Ok(invocations) => invocations,
             Err(error) => {
                 let start = error.span().start();
-                errors.push(format!(
-                    "{UNREADABLE} {relative}:{}:{}: {error}",
-                    start.line,
-                    start.column + 1
-                ));
+                errors.push(format!("{UNREADABLE} {relative}:{}:{}: {error}", start.line, start.column + 1));
                 continue;
             }
         };
@@ -462,16 +410,8 @@ pub fn find_models(root: &Path, built: Built) -> Result<FoundModels> {
                     model,
                 })),
                 Err(error) => {
-                    let names: Vec<&str> = invocation
-                        .names
-                        .iter()
-                        .map(|(name, _)| name.as_str())
-                        .collect();
-                    let name = if names.is_empty() {
-                        "?".to_owned()
-                    } else {
-                        names.join("`, `")
-                    };
+                    let names: Vec<&str> = invocation.names.iter().map(|(name, _)| name.as_str()).collect();
+                    let name = if names.is_empty() { "?".to_owned() } else { names.join("`, `") };
                     let parts: Vec<String> = error
                         .into_iter()
                         .map(|part| {
@@ -479,21 +419,14 @@ pub fn find_models(root: &Path, built: Built) -> Result<FoundModels> {
                             format!("  {relative}:{}:{}: {part}", start.line, start.column + 1)
                         })
                         .collect();
-                    errors.push(format!(
-                        "{INVALID} `{name}` ({relative}:{}):\n{}",
-                        invocation.line,
-                        parts.join("\n")
-                    ));
+                    errors.push(format!("{INVALID} `{name}` ({relative}:{}):\n{}", invocation.line, parts.join("\n")));
                 }
             }
         }
     }
     for model in (built.models)() {
         declared_stems.insert(model.file_stem());
-        models.push(FoundModel {
-            source: format!("{BUILT_IN_CODE} {} ({})", built.label, model.name),
-            model,
-        });
+        models.push(FoundModel { source: format!("{BUILT_IN_CODE} {} ({})", built.label, model.name), model });
     }
     let mut names = std::collections::BTreeMap::new();
     let mut clashing = std::collections::BTreeSet::new();
@@ -509,11 +442,7 @@ pub fn find_models(root: &Path, built: Built) -> Result<FoundModels> {
     }
     // Neither of two clashing models is written: which one would win is arbitrary.
     models.retain(|found| !clashing.contains(&found.model.file_stem()));
-    Ok(FoundModels {
-        models,
-        errors,
-        declared_stems,
-    })
+    Ok(FoundModels { models, errors, declared_stems })
 }
 
 /// Whether `path` was written by this tool: its first line is the `@generated` header.
@@ -530,22 +459,14 @@ fn is_generated_file(path: &Path) -> bool {
 /// Whether the generated file at `path` is of a model built in code (its third line says so):
 /// only the generator that builds the model may remove it.
 fn is_built_in_code(path: &Path) -> bool {
-    std::fs::read_to_string(path).is_ok_and(|text| {
-        text.lines()
-            .nth(2)
-            .is_some_and(|line| line.contains(&format!("from {BUILT_IN_CODE} ")))
-    })
+    std::fs::read_to_string(path)
+        .is_ok_and(|text| text.lines().nth(2).is_some_and(|line| line.contains(&format!("from {BUILT_IN_CODE} "))))
 }
 
 fn collect_rust_files(directory: &Path, files: &mut Vec<PathBuf>) -> Result<()> {
-    for entry in
-        std::fs::read_dir(directory).with_context(|| format!("reading {}", directory.display()))?
-    {
+    for entry in std::fs::read_dir(directory).with_context(|| format!("reading {}", directory.display()))? {
         let path = entry?.path();
-        let name = path
-            .file_name()
-            .map(|name| name.to_string_lossy().into_owned())
-            .unwrap_or_default();
+        let name = path.file_name().map(|name| name.to_string_lossy().into_owned()).unwrap_or_default();
         if path.is_dir() {
             if !name.starts_with('.') && !SKIPPED_DIRECTORIES.contains(&name.as_str()) {
                 collect_rust_files(&path, files)?;
@@ -560,9 +481,7 @@ fn collect_rust_files(directory: &Path, files: &mut Vec<PathBuf>) -> Result<()> 
 /// Makes `path` hold `contents`. In check mode nothing is written; the result says whether the
 /// file differs. In write mode the file is replaced atomically, and only when it differs.
 pub fn ensure_file_contents(path: &Path, contents: &str, check: bool) -> Result<bool> {
-    let current = std::fs::read_to_string(path)
-        .ok()
-        .map(|text| text.replace("\r\n", "\n"));
+    let current = std::fs::read_to_string(path).ok().map(|text| text.replace("\r\n", "\n"));
     if current.as_deref() == Some(contents) {
         return Ok(false);
     }
@@ -570,25 +489,19 @@ pub fn ensure_file_contents(path: &Path, contents: &str, check: bool) -> Result<
         return Ok(true);
     }
     let directory = path.parent().context("generated file has no directory")?;
-    std::fs::create_dir_all(directory)
-        .with_context(|| format!("creating {}", directory.display()))?;
+    std::fs::create_dir_all(directory).with_context(|| format!("creating {}", directory.display()))?;
     // A name unique to this process and call, so concurrent writers never share a temporary,
     // removed again if the rename fails.
     static COUNTER: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
     let unique = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let temporary = directory.join(format!(
         ".{}.{}-{unique}.tmp",
-        path.file_name()
-            .map(|name| name.to_string_lossy().into_owned())
-            .unwrap_or_default(),
+        path.file_name().map(|name| name.to_string_lossy().into_owned()).unwrap_or_default(),
         std::process::id()
     ));
     let written = std::fs::write(&temporary, contents)
         .with_context(|| format!("writing {}", temporary.display()))
-        .and_then(|()| {
-            std::fs::rename(&temporary, path)
-                .with_context(|| format!("replacing {}", path.display()))
-        });
+        .and_then(|()| std::fs::rename(&temporary, path).with_context(|| format!("replacing {}", path.display())));
     if written.is_err() {
         let _ = std::fs::remove_file(&temporary);
     }
@@ -605,10 +518,7 @@ mod tests {
             &root,
             true,
             super::Derivation::InProcess,
-            super::Built {
-                label: "lagrange_families",
-                models: lagrange_families::workspace_models,
-            },
+            super::Built { label: "lagrange_families", models: lagrange_families::workspace_models },
         ) {
             panic!("{error}");
         }
@@ -623,17 +533,9 @@ mod tests {
         std::fs::write(root.join("Cargo.toml"), "[workspace]\n").unwrap();
         let source = "//! A model whose operating point is not an equilibrium.\n\nlagrange_runtime::model! {\n    pub struct Tilted;\n    coordinates { theta }\n    parameters { m, l, g }\n    kinetic = m / 2 * (l * theta.dot()).powi(2);\n    potential = -m * g * l * cos(theta);\n    operating_point { theta = 1 }\n}\n";
         std::fs::write(root.join("src/lib.rs"), source).unwrap();
-        let error = super::run(&root, false, super::Derivation::InProcess, super::NONE)
-            .unwrap_err()
-            .to_string();
-        assert!(
-            error.contains("error: model `Tilted` (src/lib.rs:3)"),
-            "{error}"
-        );
-        assert!(
-            error.contains("the equation of `theta` has residual -m*l*g*sin(1)"),
-            "{error}"
-        );
+        let error = super::run(&root, false, super::Derivation::InProcess, super::NONE).unwrap_err().to_string();
+        assert!(error.contains("error: model `Tilted` (src/lib.rs:3)"), "{error}");
+        assert!(error.contains("the equation of `theta` has residual -m*l*g*sin(1)"), "{error}");
         assert!(!root.join("generated/tilted.rs").exists());
     }
 
@@ -648,52 +550,31 @@ mod tests {
         let model = |name: &str, point: &str| {
             format!("lagrange_runtime::model! {{\n    pub struct {name};\n    coordinates {{ theta }}\n    parameters {{ m, l, g }}\n    kinetic = m / 2 * (l * theta.dot()).powi(2);\n    potential = -m * g * l * cos(theta);\n    operating_point {{ theta = {point} }}\n}}\n")
         };
-        std::fs::write(
-            root.join("src/lib.rs"),
-            format!("{}{}", model("Hanging", "0"), model("Swinging", "0")),
-        )
-        .unwrap();
+        std::fs::write(root.join("src/lib.rs"), format!("{}{}", model("Hanging", "0"), model("Swinging", "0")))
+            .unwrap();
         super::run(&root, false, super::Derivation::InProcess, super::NONE).unwrap();
         let good = std::fs::read_to_string(root.join("generated/swinging.rs")).unwrap();
         // A hand-written file in generated/ that this tool did not write is never touched.
         std::fs::write(root.join("generated/notes.rs"), "// written by hand\n").unwrap();
         // Swinging now fails to derive, a third model is invalid and Hanging is deleted.
-        let invalid = "lagrange_runtime::model! {\n    pub struct Broken;\n    coordinates { x }\n    kinetic = x.ddot();\n}\n";
+        let invalid =
+            "lagrange_runtime::model! {\n    pub struct Broken;\n    coordinates { x }\n    kinetic = x.ddot();\n}\n";
         std::fs::write(
             root.join("src/lib.rs"),
-            format!(
-                "{}{}{}",
-                model("Swinging", "1"),
-                invalid,
-                model("Fresh", "0")
-            ),
+            format!("{}{}{}", model("Swinging", "1"), invalid, model("Fresh", "0")),
         )
         .unwrap();
-        let error = super::run(&root, false, super::Derivation::InProcess, super::NONE)
-            .unwrap_err()
-            .to_string();
-        assert!(
-            error.contains("error: model `Swinging` (src/lib.rs:1)"),
-            "{error}"
-        );
+        let error = super::run(&root, false, super::Derivation::InProcess, super::NONE).unwrap_err().to_string();
+        assert!(error.contains("error: model `Swinging` (src/lib.rs:1)"), "{error}");
         assert!(error.contains("invalid model `Broken`"), "{error}");
         assert_eq!(
             std::fs::read_to_string(root.join("generated/swinging.rs")).unwrap(),
             good,
             "the last good file is kept"
         );
-        assert!(
-            root.join("generated/fresh.rs").exists(),
-            "the other models are still generated"
-        );
-        assert!(
-            !root.join("generated/hanging.rs").exists(),
-            "a generated file whose model is gone is removed"
-        );
-        assert!(
-            root.join("generated/notes.rs").exists(),
-            "a file without the @generated header is not ours"
-        );
+        assert!(root.join("generated/fresh.rs").exists(), "the other models are still generated");
+        assert!(!root.join("generated/hanging.rs").exists(), "a generated file whose model is gone is removed");
+        assert!(root.join("generated/notes.rs").exists(), "a file without the @generated header is not ours");
         let leftovers: Vec<_> = std::fs::read_dir(root.join("generated"))
             .unwrap()
             .filter_map(|entry| entry.ok())
@@ -725,59 +606,29 @@ mod tests {
         "#;
         let command = |from: usize, results: &std::path::Path| {
             let mut command = std::process::Command::new("sh");
-            command
-                .arg("-c")
-                .arg(script)
-                .arg("child")
-                .arg(from.to_string())
-                .arg(results);
+            command.arg("-c").arg(script).arg("child").arg(from.to_string()).arg(results);
             command
         };
-        let names: Vec<String> = ["A", "B", "C", "D", "E"]
-            .iter()
-            .map(|name| name.to_string())
-            .collect();
+        let names: Vec<String> = ["A", "B", "C", "D", "E"].iter().map(|name| name.to_string()).collect();
         let mut outcomes = Vec::new();
         let started = std::time::Instant::now();
-        super::supervise(
-            command,
-            &names,
-            std::time::Duration::from_secs(1),
-            &mut |event| {
-                if let super::Event::Done(index, outcome) = event {
-                    outcomes.push((index, outcome.map(|derived| derived.text)));
-                }
-                Ok(())
-            },
-        )
+        super::supervise(command, &names, std::time::Duration::from_secs(1), &mut |event| {
+            if let super::Event::Done(index, outcome) = event {
+                outcomes.push((index, outcome.map(|derived| derived.text)));
+            }
+            Ok(())
+        })
         .unwrap();
-        assert!(
-            started.elapsed() < std::time::Duration::from_secs(30),
-            "the hanging child was killed"
-        );
+        assert!(started.elapsed() < std::time::Duration::from_secs(30), "the hanging child was killed");
         let indices: Vec<usize> = outcomes.iter().map(|(index, _)| *index).collect();
-        assert_eq!(
-            indices,
-            [0, 1, 2, 3, 4],
-            "each model is reported once, in order"
-        );
+        assert_eq!(indices, [0, 1, 2, 3, 4], "each model is reported once, in order");
         assert_eq!(outcomes[0].1.as_deref(), Ok("ok"));
         assert!(
-            outcomes[1]
-                .1
-                .as_ref()
-                .is_err_and(|error| error.contains("did not finish within 1 s")),
+            outcomes[1].1.as_ref().is_err_and(|error| error.contains("did not finish within 1 s")),
             "{:?}",
             outcomes[1]
         );
-        assert!(
-            outcomes[2]
-                .1
-                .as_ref()
-                .is_err_and(|error| error.contains("crashed")),
-            "{:?}",
-            outcomes[2]
-        );
+        assert!(outcomes[2].1.as_ref().is_err_and(|error| error.contains("crashed")), "{:?}", outcomes[2]);
         assert_eq!(outcomes[3].1, Err("not an equilibrium".to_string()));
         assert_eq!(outcomes[4].1.as_deref(), Ok("ok"));
     }

@@ -110,8 +110,7 @@ pub enum Command {
 pub fn workspace_of(manifest_path: Option<&Path>) -> Result<PathBuf> {
     let directory = match manifest_path {
         Some(path) => {
-            let path = std::fs::canonicalize(path)
-                .with_context(|| format!("cannot open `{}`", path.display()))?;
+            let path = std::fs::canonicalize(path).with_context(|| format!("cannot open `{}`", path.display()))?;
             path.parent().map(PathBuf::from).unwrap_or(path)
         }
         None => std::env::current_dir().context("finding the current directory")?,
@@ -141,11 +140,7 @@ pub fn run(cli: Cli) -> Result<()> {
 /// The command's errors.
 pub fn run_with(cli: Cli, built: generate::Built) -> Result<()> {
     match cli.command {
-        Command::Generate {
-            check,
-            manifest_path,
-            timeout,
-        } => {
+        Command::Generate { check, manifest_path, timeout } => {
             if !(timeout.is_finite() && timeout > 0.0) {
                 anyhow::bail!("`--timeout` needs a positive number of seconds");
             }
@@ -153,56 +148,26 @@ pub fn run_with(cli: Cli, built: generate::Built) -> Result<()> {
             generate::run(
                 &root,
                 check,
-                generate::Derivation::Supervised {
-                    timeout: std::time::Duration::from_secs_f64(timeout),
-                },
+                generate::Derivation::Supervised { timeout: std::time::Duration::from_secs_f64(timeout) },
                 built,
             )
         }
-        Command::Show {
-            model,
-            latex,
-            text: _,
-            manifest_path,
-        } => {
+        Command::Show { model, latex, text: _, manifest_path } => {
             let root = workspace_of(manifest_path.as_deref())?;
-            let format = if latex {
-                show::Format::Latex
-            } else {
-                show::Format::Text
-            };
+            let format = if latex { show::Format::Latex } else { show::Format::Text };
             print!("{}", show::show(&root, &model, format)?);
             Ok(())
         }
-        Command::Study {
-            study,
-            manifest_path,
-        } => {
+        Command::Study { study, manifest_path } => {
             let root = workspace_of(manifest_path.as_deref())?;
             study::run(&root, &lagrange_study::RunnerCommand::Study(study), built)
         }
-        Command::Simulate {
-            simulate,
-            manifest_path,
-        } => {
+        Command::Simulate { simulate, manifest_path } => {
             let root = workspace_of(manifest_path.as_deref())?;
-            study::run(
-                &root,
-                &lagrange_study::RunnerCommand::Simulate(simulate),
-                built,
-            )
+            study::run(&root, &lagrange_study::RunnerCommand::Simulate(simulate), built)
         }
-        Command::GenerateChild {
-            root,
-            from,
-            results,
-        } => generate::child(&root, from, &results, built),
-        Command::ShowChild {
-            root,
-            model,
-            format,
-            out,
-        } => show::child(&root, &model, &format, &out, built),
+        Command::GenerateChild { root, from, results } => generate::child(&root, from, &results, built),
+        Command::ShowChild { root, model, format, out } => show::child(&root, &model, &format, &out, built),
     }
 }
 
@@ -210,10 +175,7 @@ pub fn run_with(cli: Cli, built: generate::Built) -> Result<()> {
 /// `cargo-lagrange` it runs as `cargo lagrange`.
 pub fn arguments() -> Vec<std::ffi::OsString> {
     let mut arguments: Vec<std::ffi::OsString> = std::env::args_os().collect();
-    if arguments
-        .get(1)
-        .is_some_and(|argument| argument == "lagrange")
-    {
+    if arguments.get(1).is_some_and(|argument| argument == "lagrange") {
         arguments.remove(1);
     }
     arguments

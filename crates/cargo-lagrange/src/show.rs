@@ -46,8 +46,7 @@ pub fn show(root: &Path, name: &str, format: Format) -> Result<String> {
         .context("starting the derivation process")?;
     let written = std::fs::read_to_string(&out);
     let _ = std::fs::remove_file(&out);
-    let written =
-        written.with_context(|| format!("the derivation process ({status}) wrote no result"))?;
+    let written = written.with_context(|| format!("the derivation process ({status}) wrote no result"))?;
     match written.strip_prefix("error: ") {
         Some(error) => bail!("{}", error.trim_end()),
         None if status.success() => Ok(written),
@@ -60,13 +59,7 @@ pub fn show(root: &Path, name: &str, format: Format) -> Result<String> {
 /// # Errors
 ///
 /// Failing to write OUT.
-pub fn child(
-    root: &Path,
-    name: &str,
-    format: &str,
-    out: &Path,
-    built: crate::generate::Built,
-) -> Result<()> {
+pub fn child(root: &Path, name: &str, format: &str, out: &Path, built: crate::generate::Built) -> Result<()> {
     let format = match format {
         "latex" => Format::Latex,
         _ => Format::Text,
@@ -81,9 +74,7 @@ pub fn child(
         })
         .context("starting the derivation thread")?
         .join()
-        .unwrap_or_else(|_| {
-            bail!("internal error (a bug in lagrange, please report it): the derivation panicked")
-        });
+        .unwrap_or_else(|_| bail!("internal error (a bug in lagrange, please report it): the derivation panicked"));
     let text = rendered.unwrap_or_else(|error| format!("error: {error:#}\n"));
     std::fs::write(out, text).with_context(|| format!("writing {}", out.display()))
 }
@@ -94,18 +85,12 @@ pub fn child(
 /// # Errors
 ///
 /// An unknown model (the known ones listed), or a derivation error naming the model's source.
-pub fn render(
-    root: &Path,
-    name: &str,
-    format: Format,
-    built: crate::generate::Built,
-) -> Result<String> {
+pub fn render(root: &Path, name: &str, format: Format, built: crate::generate::Built) -> Result<String> {
     let models = find_models(root, built)?;
     let found = models.named(name, root)?;
     let model = &found.model;
-    let failed = |error: lagrange_codegen::DerivationError| {
-        anyhow::anyhow!("model `{name}` ({}): {error}", found.source)
-    };
+    let failed =
+        |error: lagrange_codegen::DerivationError| anyhow::anyhow!("model `{name}` ({}): {error}", found.source);
     let equations = lagrange_codegen::derive_equations(model).map_err(failed)?;
     let latex = format == Format::Latex;
     let mut text = if latex {
@@ -148,83 +133,33 @@ mod tests {
     /// `M₁₂ = (m₂ + m₃) l₁ l₂ cos(θ₁ − θ₂)`; without it, the name is unknown.
     #[test]
     fn models_built_in_code_are_shown_with_their_generator() {
-        let families = crate::generate::Built {
-            label: "lagrange_families",
-            models: lagrange_families::workspace_models,
-        };
+        let families =
+            crate::generate::Built { label: "lagrange_families", models: lagrange_families::workspace_models };
         let text = render(&workspace(), "PendulumChain3", Format::Text, families).unwrap();
-        assert!(
-            text.contains("[theta1, theta2] = cos(theta1 - theta2)*(m2 + m3)*l1*l2"),
-            "{text}"
-        );
-        let error = render(
-            &workspace(),
-            "PendulumChain3",
-            Format::Text,
-            crate::generate::NONE,
-        )
-        .unwrap_err();
-        assert!(
-            error.to_string().contains("no model `PendulumChain3`"),
-            "{error}"
-        );
+        assert!(text.contains("[theta1, theta2] = cos(theta1 - theta2)*(m2 + m3)*l1*l2"), "{text}");
+        let error = render(&workspace(), "PendulumChain3", Format::Text, crate::generate::NONE).unwrap_err();
+        assert!(error.to_string().contains("no model `PendulumChain3`"), "{error}");
     }
 
     /// The double pendulum as a textbook writes it: `M₁₂ = m₂ l₁ l₂ cos(θ₁ − θ₂)`, in text and
     /// LaTeX, with the linearisation and its analysis after it.
     #[test]
     fn the_double_pendulum_shows_its_textbook_equations() {
-        let text = render(
-            &workspace(),
-            "DoublePendulum",
-            Format::Text,
-            crate::generate::NONE,
-        )
-        .unwrap();
-        assert!(
-            text.contains("[theta1, theta2] = cos(theta1 - theta2)*m2*l1*l2"),
-            "{text}"
-        );
+        let text = render(&workspace(), "DoublePendulum", Format::Text, crate::generate::NONE).unwrap();
+        assert!(text.contains("[theta1, theta2] = cos(theta1 - theta2)*m2*l1*l2"), "{text}");
         assert!(text.contains("M0 dq'' + C0 dq' + K0 dq = B0 du"), "{text}");
-        assert!(
-            text.contains("dimensional linear equations M q'' + C q' + K q = 0"),
-            "{text}"
-        );
-        let latex = render(
-            &workspace(),
-            "DoublePendulum",
-            Format::Latex,
-            crate::generate::NONE,
-        )
-        .unwrap();
+        assert!(text.contains("dimensional linear equations M q'' + C q' + K q = 0"), "{text}");
+        let latex = render(&workspace(), "DoublePendulum", Format::Latex, crate::generate::NONE).unwrap();
         assert!(latex.contains("M_{\\theta_{1},\\theta_{2}} &= \\cos\\left(\\theta_{1} - \\theta_{2}\\right) \\, m_{2} \\, l_{1} \\, l_{2}"), "{latex}");
-        assert!(
-            latex.contains(
-                "M_{\\theta_{1},\\theta_{1}} &= \\left(m_{1} + m_{2}\\right) \\, l_{1}^{2}"
-            ),
-            "{latex}"
-        );
+        assert!(latex.contains("M_{\\theta_{1},\\theta_{1}} &= \\left(m_{1} + m_{2}\\right) \\, l_{1}^{2}"), "{latex}");
         assert!(latex.contains("{\\theta_{1}}_{0} &= 0"), "{latex}");
-        assert_eq!(
-            latex.matches("\\begin{align*}").count(),
-            latex.matches("\\end{align*}").count()
-        );
+        assert_eq!(latex.matches("\\begin{align*}").count(), latex.matches("\\end{align*}").count());
     }
 
     /// An unknown model lists the models there are.
     #[test]
     fn an_unknown_model_lists_the_known_ones() {
-        let error = render(
-            &workspace(),
-            "DoublePendulm",
-            Format::Text,
-            crate::generate::NONE,
-        )
-        .unwrap_err()
-        .to_string();
-        assert!(
-            error.contains("no model `DoublePendulm`") && error.contains("DoublePendulum, "),
-            "{error}"
-        );
+        let error = render(&workspace(), "DoublePendulm", Format::Text, crate::generate::NONE).unwrap_err().to_string();
+        assert!(error.contains("no model `DoublePendulm`") && error.contains("DoublePendulum, "), "{error}");
     }
 }

@@ -34,24 +34,16 @@ struct Package {
 }
 
 fn packages(root: &Path) -> Result<Vec<Package>> {
-    let output =
-        std::process::Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
-            .args([
-                "metadata",
-                "--format-version",
-                "1",
-                "--no-deps",
-                "--manifest-path",
-            ])
-            .arg(root.join("Cargo.toml"))
-            .stderr(std::process::Stdio::inherit())
-            .output()
-            .context("running `cargo metadata`")?;
+    let output = std::process::Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
+        .args(["metadata", "--format-version", "1", "--no-deps", "--manifest-path"])
+        .arg(root.join("Cargo.toml"))
+        .stderr(std::process::Stdio::inherit())
+        .output()
+        .context("running `cargo metadata`")?;
     if !output.status.success() {
         bail!("`cargo metadata` failed for {}", root.display())
     }
-    let metadata: Value =
-        serde_json::from_slice(&output.stdout).context("reading `cargo metadata`")?;
+    let metadata: Value = serde_json::from_slice(&output.stdout).context("reading `cargo metadata`")?;
     let empty = Vec::new();
     Ok(metadata["packages"]
         .as_array()
@@ -59,25 +51,15 @@ fn packages(root: &Path) -> Result<Vec<Package>> {
         .iter()
         .map(|package| {
             let manifest = PathBuf::from(package["manifest_path"].as_str().unwrap_or_default());
-            let library = package["targets"]
-                .as_array()
-                .unwrap_or(&empty)
-                .iter()
-                .find_map(|target| {
-                    let kinds = target["kind"].as_array()?;
-                    kinds
-                        .iter()
-                        .any(|kind| kind == "lib" || kind == "rlib")
-                        .then(|| {
-                            (
-                                target["name"]
-                                    .as_str()
-                                    .unwrap_or_default()
-                                    .replace('-', "_"),
-                                PathBuf::from(target["src_path"].as_str().unwrap_or_default()),
-                            )
-                        })
-                });
+            let library = package["targets"].as_array().unwrap_or(&empty).iter().find_map(|target| {
+                let kinds = target["kind"].as_array()?;
+                kinds.iter().any(|kind| kind == "lib" || kind == "rlib").then(|| {
+                    (
+                        target["name"].as_str().unwrap_or_default().replace('-', "_"),
+                        PathBuf::from(target["src_path"].as_str().unwrap_or_default()),
+                    )
+                })
+            });
             let runtime = package["dependencies"]
                 .as_array()
                 .unwrap_or(&empty)
@@ -109,14 +91,9 @@ fn use_paths(tree: &syn::UseTree, prefix: &mut Vec<String>, out: &mut Vec<Vec<St
             use_paths(&path.tree, prefix, out);
             prefix.pop();
         }
-        syn::UseTree::Name(name) => {
-            out.push([prefix.clone(), vec![name.ident.to_string()]].concat())
-        }
+        syn::UseTree::Name(name) => out.push([prefix.clone(), vec![name.ident.to_string()]].concat()),
         syn::UseTree::Glob(_) => out.push([prefix.clone(), vec!["*".to_string()]].concat()),
-        syn::UseTree::Group(group) => group
-            .items
-            .iter()
-            .for_each(|item| use_paths(item, prefix, out)),
+        syn::UseTree::Group(group) => group.items.iter().for_each(|item| use_paths(item, prefix, out)),
         // A renamed re-export is public under another name, which the runner does not guess.
         syn::UseTree::Rename(_) => {}
     }
@@ -152,36 +129,20 @@ fn reexports(items: &[syn::Item], child: Option<&str>, name: &str) -> bool {
 
 /// The path of `name`, declared in the module `segments` below the module in `file` (whose
 /// children live in `directory`), as the crate's users can write it.
-fn resolve(
-    file: &Path,
-    directory: &Path,
-    segments: &[String],
-    name: &str,
-) -> Result<Vec<String>, String> {
+fn resolve(file: &Path, directory: &Path, segments: &[String], name: &str) -> Result<Vec<String>, String> {
     let Some((next, rest)) = segments.split_first() else {
         return Ok(Vec::new());
     };
-    let text = std::fs::read_to_string(file)
-        .map_err(|error| format!("cannot read {}: {error}", file.display()))?;
-    let parsed = syn::parse_file(&text)
-        .map_err(|error| format!("cannot parse {}: {error}", file.display()))?;
+    let text = std::fs::read_to_string(file).map_err(|error| format!("cannot read {}: {error}", file.display()))?;
+    let parsed = syn::parse_file(&text).map_err(|error| format!("cannot parse {}: {error}", file.display()))?;
     let public_module = parsed.items.iter().any(|item| matches!(item, syn::Item::Mod(module) if module.ident == next && matches!(module.vis, syn::Visibility::Public(_))));
     if public_module {
         let child_dir = directory.join(next);
-        let child_file = [
-            directory.join(format!("{next}.rs")),
-            child_dir.join("mod.rs"),
-        ]
-        .into_iter()
-        .find(|path| path.is_file());
-        let child_file = child_file.ok_or_else(|| {
-            format!(
-                "the file of module `{next}` is not found in {}",
-                directory.display()
-            )
-        })?;
-        return resolve(&child_file, &child_dir, rest, name)
-            .map(|path| [vec![next.clone()], path].concat());
+        let child_file =
+            [directory.join(format!("{next}.rs")), child_dir.join("mod.rs")].into_iter().find(|path| path.is_file());
+        let child_file =
+            child_file.ok_or_else(|| format!("the file of module `{next}` is not found in {}", directory.display()))?;
+        return resolve(&child_file, &child_dir, rest, name).map(|path| [vec![next.clone()], path].concat());
     }
     if reexports(&parsed.items, Some(next), name) {
         return Ok(Vec::new());
@@ -192,10 +153,7 @@ fn resolve(
 /// The Rust path of a found model in its package's library, or why there is none.
 fn model_path(package: &Package, file: Option<&Path>, name: &str) -> Result<String, String> {
     let Some((crate_name, root_file)) = &package.library else {
-        return Err(format!(
-            "package `{}` has no library target for the runner to link",
-            package.name
-        ));
+        return Err(format!("package `{}` has no library target for the runner to link", package.name));
     };
     let root_dir = root_file.parent().unwrap_or(Path::new(""));
     let segments: Vec<String> = match file {
@@ -206,20 +164,13 @@ fn model_path(package: &Package, file: Option<&Path>, name: &str) -> Result<Stri
             return if reexports(&parsed.items, None, name) {
                 Ok(format!("{crate_name}::{name}"))
             } else {
-                Err(format!(
-                    "`{name}` is built in code and not re-exported at the root of `{}`",
-                    package.name
-                ))
+                Err(format!("`{name}` is built in code and not re-exported at the root of `{}`", package.name))
             };
         }
         Some(file) if file == root_file => Vec::new(),
         Some(file) => {
             let relative = file.strip_prefix(root_dir).map_err(|_| {
-                format!(
-                    "{} is outside the library's source directory {}",
-                    file.display(),
-                    root_dir.display()
-                )
+                format!("{} is outside the library's source directory {}", file.display(), root_dir.display())
             })?;
             let mut segments: Vec<String> = relative
                 .with_extension("")
@@ -257,10 +208,7 @@ fn runner_main(package: &str, library: Option<&str>, paths: &[String]) -> Result
         .iter()
         .map(|path| {
             // The runner depends on the library under the name `models`.
-            let local = match prefix
-                .as_deref()
-                .and_then(|prefix| path.strip_prefix(prefix))
-            {
+            let local = match prefix.as_deref().and_then(|prefix| path.strip_prefix(prefix)) {
                 Some(rest) => format!("::models::{rest}"),
                 None => path.clone(),
             };
@@ -268,9 +216,7 @@ fn runner_main(package: &str, library: Option<&str>, paths: &[String]) -> Result
                 .with_context(|| format!("`{local}` is not a Rust path the runner can name"))
         })
         .collect::<Result<Vec<_>>>()?;
-    let doc = format!(
-        " Written by `cargo lagrange study` and `simulate`: the runner of the models of `{package}`."
-    );
+    let doc = format!(" Written by `cargo lagrange study` and `simulate`: the runner of the models of `{package}`.");
     let file: syn::File = syn::parse_quote! {
         #![doc = #doc]
 
@@ -284,22 +230,17 @@ fn runner_main(package: &str, library: Option<&str>, paths: &[String]) -> Result
 /// Writes the runner for `package` with `paths` (the models' Rust paths) and returns its
 /// manifest.
 fn write_runner(root: &Path, package: &Package, paths: &[String]) -> Result<PathBuf> {
-    let directory = root
-        .join("target")
-        .join("lagrange-study")
-        .join(&package.name);
-    let study = std::fs::canonicalize(STUDY_DIR).with_context(|| format!("the study crate this command was built with is gone ({STUDY_DIR}); reinstall cargo-lagrange"))?;
+    let directory = root.join("target").join("lagrange-study").join(&package.name);
+    let study = std::fs::canonicalize(STUDY_DIR).with_context(|| {
+        format!("the study crate this command was built with is gone ({STUDY_DIR}); reinstall cargo-lagrange")
+    })?;
     let manifest = format!(
         "# Written by `cargo lagrange study`; rewritten when the models change.\n[package]\nname = \"lagrange-study-runner\"\nversion = \"0.0.0\"\nedition = \"2021\"\npublish = false\n\n[dependencies]\nmodels = {{ package = \"{}\", path = {} }}\nlagrange-study = {{ path = {} }}\n\n# A workspace of its own, outside the studied one.\n[workspace]\n",
         package.name,
         quoted(&package.manifest_dir),
         quoted(&study)
     );
-    let main = runner_main(
-        &package.name,
-        package.library.as_ref().map(|library| library.0.as_str()),
-        paths,
-    )?;
+    let main = runner_main(&package.name, package.library.as_ref().map(|library| library.0.as_str()), paths)?;
     ensure_file_contents(&directory.join("Cargo.toml"), &manifest, false)?;
     ensure_file_contents(&directory.join("src").join("main.rs"), &main, false)?;
     Ok(directory.join("Cargo.toml"))
@@ -312,11 +253,7 @@ fn write_runner(root: &Path, package: &Package, paths: &[String]) -> Result<Path
 ///
 /// An unknown model, a model the runner cannot name, a crate on another `lagrange-runtime`, a
 /// build failure, or the study's own errors.
-pub fn run(
-    root: &Path,
-    command: &lagrange_study::RunnerCommand,
-    built: crate::generate::Built,
-) -> Result<()> {
+pub fn run(root: &Path, command: &lagrange_study::RunnerCommand, built: crate::generate::Built) -> Result<()> {
     let model_name = command.model();
     let found = find_models(root, built)?;
     let model = found.named(model_name, root)?;
@@ -334,21 +271,13 @@ pub fn run(
                 .max_by_key(|package| package.manifest_dir.components().count()),
             // A model built in code belongs to the workspace's `models` package, which
             // re-exports it.
-            None => packages
-                .iter()
-                .find(|package| package.manifest_dir == root.join("models")),
+            None => packages.iter().find(|package| package.manifest_dir == root.join("models")),
         }
     };
     let file = file_of(&model.source);
-    let file = file
-        .as_deref()
-        .map(|file| std::fs::canonicalize(file).unwrap_or_else(|_| file.to_path_buf()));
+    let file = file.as_deref().map(|file| std::fs::canonicalize(file).unwrap_or_else(|_| file.to_path_buf()));
     let Some(package) = package_of(file.as_deref()) else {
-        bail!(
-            "model `{}` ({}) is in no package of the workspace",
-            model_name,
-            model.source
-        )
+        bail!("model `{}` ({}) is in no package of the workspace", model_name, model.source)
     };
     match &package.runtime {
         None => bail!("package `{}` does not depend on lagrange-runtime", package.name),
@@ -382,24 +311,21 @@ pub fn run(
         }
     }
     paths.sort();
-    let target_dir = std::env::var_os("LAGRANGE_STUDY_TARGET_DIR").map_or_else(
-        || root.join("target").join("lagrange-study").join("target"),
-        PathBuf::from,
-    );
+    let target_dir = std::env::var_os("LAGRANGE_STUDY_TARGET_DIR")
+        .map_or_else(|| root.join("target").join("lagrange-study").join("target"), PathBuf::from);
     // Release unless `LAGRANGE_STUDY_PROFILE=dev` (a quicker first build, for tests).
     let release = std::env::var("LAGRANGE_STUDY_PROFILE").map_or(true, |profile| profile != "dev");
     let build = |paths: &[String]| -> Result<bool> {
         let manifest = write_runner(root, package, paths)?;
-        let status =
-            std::process::Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
-                .arg("build")
-                .args(release.then_some("--release"))
-                .arg("--manifest-path")
-                .arg(&manifest)
-                .arg("--target-dir")
-                .arg(&target_dir)
-                .status()
-                .context("building the study's runner")?;
+        let status = std::process::Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
+            .arg("build")
+            .args(release.then_some("--release"))
+            .arg("--manifest-path")
+            .arg(&manifest)
+            .arg("--target-dir")
+            .arg(&target_dir)
+            .status()
+            .context("building the study's runner")?;
         Ok(status.success())
     };
     // Every model of the package in one runner, so that one build serves them all; if one of
@@ -407,22 +333,22 @@ pub fn run(
     // the requested model alone.
     if !build(&paths)? {
         if paths.len() == 1 {
+            bail!("the study's runner for `{}` does not build (above)", model_name)
+        }
+        eprintln!(
+            "note: the runner naming every model of `{}` does not build; building it for `{}` alone",
+            package.name, model_name
+        );
+        if !build(std::slice::from_ref(&requested))? {
             bail!(
-                "the study's runner for `{}` does not build (above)",
+                "the study's runner for `{}` ({requested}) does not build (above); is the model public at that path?",
                 model_name
             )
-        }
-        eprintln!("note: the runner naming every model of `{}` does not build; building it for `{}` alone", package.name, model_name);
-        if !build(std::slice::from_ref(&requested))? {
-            bail!("the study's runner for `{}` ({requested}) does not build (above); is the model public at that path?", model_name)
         }
     }
     let runner = target_dir
         .join(if release { "release" } else { "debug" })
-        .join(format!(
-            "lagrange-study-runner{}",
-            std::env::consts::EXE_SUFFIX
-        ));
+        .join(format!("lagrange-study-runner{}", std::env::consts::EXE_SUFFIX));
     let status = std::process::Command::new(&runner)
         .args(command.to_arguments())
         .status()
@@ -443,37 +369,21 @@ mod tests {
     /// is not Rust is an error rather than a file that does not compile.
     #[test]
     fn the_runner_main_lists_the_models_through_the_crate() {
-        let paths = [
-            "my_machines::Cart".to_owned(),
-            "my_machines::fleet::Kart".to_owned(),
-        ];
+        let paths = ["my_machines::Cart".to_owned(), "my_machines::fleet::Kart".to_owned()];
         let main = super::runner_main("my-machines", Some("my_machines"), &paths).unwrap();
         let file = syn::parse_file(&main).unwrap();
         assert_eq!(file.items.len(), 1, "{main}");
-        assert!(
-            main.contains("::lagrange_study::entry::<::models::Cart>()"),
-            "{main}"
-        );
-        assert!(
-            main.contains("::lagrange_study::entry::<::models::fleet::Kart>()"),
-            "{main}"
-        );
-        assert!(
-            main.contains("the runner of the models of `my-machines`"),
-            "{main}"
-        );
+        assert!(main.contains("::lagrange_study::entry::<::models::Cart>()"), "{main}");
+        assert!(main.contains("::lagrange_study::entry::<::models::fleet::Kart>()"), "{main}");
+        assert!(main.contains("the runner of the models of `my-machines`"), "{main}");
         let error = super::runner_main("p", Some("p"), &["p::not a path".to_owned()]).unwrap_err();
         assert!(error.to_string().contains("not a Rust path"), "{error}");
     }
 
     #[test]
     fn the_study_and_runtime_crates_are_where_the_runner_expects_them() {
-        assert!(std::path::Path::new(super::STUDY_DIR)
-            .join("Cargo.toml")
-            .is_file());
-        let runtime =
-            std::fs::read_to_string(std::path::Path::new(super::RUNTIME_DIR).join("Cargo.toml"))
-                .unwrap();
+        assert!(std::path::Path::new(super::STUDY_DIR).join("Cargo.toml").is_file());
+        let runtime = std::fs::read_to_string(std::path::Path::new(super::RUNTIME_DIR).join("Cargo.toml")).unwrap();
         assert!(runtime.contains("name = \"lagrange-runtime\""));
     }
 }

@@ -77,8 +77,7 @@ pub fn supervise(
     let mut next = 0;
     while next < count {
         let unique = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let stem =
-            std::env::temp_dir().join(format!("lagrange-child-{}-{unique}", std::process::id()));
+        let stem = std::env::temp_dir().join(format!("lagrange-child-{}-{unique}", std::process::id()));
         let (results, stderr) = (stem.with_extension("jsonl"), stem.with_extension("stderr"));
         let outcome = run_child(&command, next, count, limits, &results, &stderr, report);
         let _ = std::fs::remove_file(&results);
@@ -117,17 +116,11 @@ fn run_child(
     report: &mut dyn FnMut(Report<'_>) -> Result<()>,
 ) -> Result<ChildEnd> {
     std::fs::write(results, "").with_context(|| format!("creating {}", results.display()))?;
-    let stderr_file =
-        std::fs::File::create(stderr).with_context(|| format!("creating {}", stderr.display()))?;
-    let spawned = command(first, results)
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(stderr_file)
-        .spawn();
+    let stderr_file = std::fs::File::create(stderr).with_context(|| format!("creating {}", stderr.display()))?;
+    let spawned = command(first, results).stdin(Stdio::null()).stdout(Stdio::null()).stderr(stderr_file).spawn();
     let mut child = Running(spawned.context("starting a child process")?);
     // Read as it grows: only the new bytes each time.
-    let mut reader =
-        std::fs::File::open(results).with_context(|| format!("opening {}", results.display()))?;
+    let mut reader = std::fs::File::open(results).with_context(|| format!("opening {}", results.display()))?;
     let mut pending: Vec<u8> = Vec::new();
     let (mut next, mut current): (usize, Option<(usize, Instant)>) = (first, None);
     loop {
@@ -137,20 +130,12 @@ fn run_child(
         std::io::Read::read_to_end(&mut reader, &mut pending)
             .with_context(|| format!("reading {}", results.display()))?;
         // Only whole lines: the child may be writing the last one.
-        let whole = pending
-            .iter()
-            .rposition(|&byte| byte == b'\n')
-            .map_or(0, |end| end + 1);
+        let whole = pending.iter().rposition(|&byte| byte == b'\n').map_or(0, |end| end + 1);
         let lines: Vec<u8> = pending.drain(..whole).collect();
         for line in String::from_utf8_lossy(&lines).lines() {
-            let value: serde_json::Value = serde_json::from_str(line)
-                .with_context(|| format!("reading a child's results: {line}"))?;
-            let field = |key: &str| {
-                value
-                    .get(key)
-                    .and_then(serde_json::Value::as_u64)
-                    .map(|index| index as usize)
-            };
+            let value: serde_json::Value =
+                serde_json::from_str(line).with_context(|| format!("reading a child's results: {line}"))?;
+            let field = |key: &str| value.get(key).and_then(serde_json::Value::as_u64).map(|index| index as usize);
             match (field("started"), field("done")) {
                 (Some(index), _) if index == next => {
                     current = Some((index, Instant::now()));
@@ -169,32 +154,16 @@ fn run_child(
         }
         if let Some(status) = exited {
             let text = std::fs::read_to_string(stderr).unwrap_or_default();
-            let tail: Vec<&str> = text
-                .lines()
-                .rev()
-                .take(6)
-                .collect::<Vec<_>>()
-                .into_iter()
-                .rev()
-                .collect();
+            let tail: Vec<&str> = text.lines().rev().take(6).collect::<Vec<_>>().into_iter().rev().collect();
             let index = current.map_or(next, |(index, _)| index);
-            return Ok(ChildEnd::Stopped(
-                index,
-                Stop::Crashed {
-                    status,
-                    stderr: tail.join(" | "),
-                },
-            ));
+            return Ok(ChildEnd::Stopped(index, Stop::Crashed { status, stderr: tail.join(" | ") }));
         }
         if let Some((index, since)) = current {
             if since.elapsed() > limits.timeout {
                 return Ok(ChildEnd::Stopped(index, Stop::TimedOut(since.elapsed())));
             }
         }
-        if limits
-            .deadline
-            .is_some_and(|deadline| Instant::now() > deadline)
-        {
+        if limits.deadline.is_some_and(|deadline| Instant::now() > deadline) {
             return Ok(ChildEnd::Deadline(next));
         }
         std::thread::sleep(Duration::from_millis(20));

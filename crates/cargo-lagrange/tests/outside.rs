@@ -31,20 +31,11 @@ fn cargo_lagrange(directory: &Path, arguments: &[&str]) -> std::process::Output 
 
 #[test]
 fn a_crate_outside_the_workspace_generates_studies_and_simulates_its_model() {
-    let workspace =
-        std::fs::canonicalize(Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")).unwrap();
-    let directory: PathBuf =
-        std::env::temp_dir().join(format!("lagrange-outside-{}", std::process::id()));
+    let workspace = std::fs::canonicalize(Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")).unwrap();
+    let directory: PathBuf = std::env::temp_dir().join(format!("lagrange-outside-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&directory);
     std::fs::create_dir_all(directory.join("src/machines")).unwrap();
-    let runtime = serde_json::to_string(
-        &workspace
-            .join("crates")
-            .join("runtime")
-            .display()
-            .to_string(),
-    )
-    .unwrap();
+    let runtime = serde_json::to_string(&workspace.join("crates").join("runtime").display().to_string()).unwrap();
     std::fs::write(
         directory.join("Cargo.toml"),
         format!("[package]\nname = \"my-machines\"\nversion = \"0.1.0\"\nedition = \"2021\"\n\n[dependencies]\nlagrange-runtime = {{ path = {runtime} }}\n"),
@@ -64,11 +55,7 @@ fn a_crate_outside_the_workspace_generates_studies_and_simulates_its_model() {
         "lagrange_runtime::model! {\n    pub struct Draft;\n    coordinates { y }\n    parameters { m, k }\n    kinetic = m / 2 * y.dot().powi(2);\n    potential = k / 2 * y.powi(2);\n    operating_point { y = 0 }\n}\n",
     )
     .unwrap();
-    std::fs::write(
-        directory.join("src/machines/mod.rs"),
-        "mod cart;\npub use cart::{Cart, UndampedCart};\n",
-    )
-    .unwrap();
+    std::fs::write(directory.join("src/machines/mod.rs"), "mod cart;\npub use cart::{Cart, UndampedCart};\n").unwrap();
     std::fs::write(
         directory.join("src/machines/cart.rs"),
         r#"lagrange_runtime::model! {
@@ -104,41 +91,21 @@ fn a_crate_outside_the_workspace_generates_studies_and_simulates_its_model() {
     cargo_lagrange(&directory, &["generate", "--check"]);
 
     // `show` derives in a child process; the text is the model's own names, the LaTeX its letters.
-    let shown =
-        String::from_utf8_lossy(&cargo_lagrange(&directory, &["show", "Cart"]).stdout).into_owned();
+    let shown = String::from_utf8_lossy(&cargo_lagrange(&directory, &["show", "Cart"]).stdout).into_owned();
     assert!(shown.contains("[x] = push - k*x - c*x.dot()"), "{shown}");
     assert!(shown.contains("[x, x] = k"), "K0: {shown}");
     // A variant of the same `model!`: the shared sections without the damper.
-    let undamped =
-        String::from_utf8_lossy(&cargo_lagrange(&directory, &["show", "UndampedCart"]).stdout)
-            .into_owned();
+    let undamped = String::from_utf8_lossy(&cargo_lagrange(&directory, &["show", "UndampedCart"]).stdout).into_owned();
     assert!(undamped.contains("[x] = push - k*x"), "{undamped}");
     assert!(!undamped.contains("x.dot()"), "{undamped}");
-    let latex =
-        String::from_utf8_lossy(&cargo_lagrange(&directory, &["show", "Cart", "--latex"]).stdout)
-            .into_owned();
-    assert!(
-        latex.contains("f_{x} &= \\mathrm{push} - k \\, x - c \\, \\dot{x}"),
-        "{latex}"
-    );
-    assert!(
-        !latex.contains("Symbolica") && !shown.contains("Symbolica"),
-        "no licence banner in the output"
-    );
+    let latex = String::from_utf8_lossy(&cargo_lagrange(&directory, &["show", "Cart", "--latex"]).stdout).into_owned();
+    assert!(latex.contains("f_{x} &= \\mathrm{push} - k \\, x - c \\, \\dot{x}"), "{latex}");
+    assert!(!latex.contains("Symbolica") && !shown.contains("Symbolica"), "no licence banner in the output");
 
     let out = directory.join("study");
     let studied = cargo_lagrange(
         &directory,
-        &[
-            "study",
-            "Cart",
-            "--set",
-            "m=2,c=4",
-            "--vary",
-            "k=10:90:9",
-            "--out",
-            out.to_str().unwrap(),
-        ],
+        &["study", "Cart", "--set", "m=2,c=4", "--vary", "k=10:90:9", "--out", out.to_str().unwrap()],
     );
     let summary = String::from_utf8_lossy(&studied.stdout);
     let notes = String::from_utf8_lossy(&studied.stderr);
@@ -162,10 +129,7 @@ fn a_crate_outside_the_workspace_generates_studies_and_simulates_its_model() {
     let row = modes.lines().nth(5).unwrap();
     let columns: Vec<&str> = row.split(',').collect();
     assert_eq!(columns[0], "50");
-    assert!(
-        (columns[4].parse::<f64>().unwrap() - 5.0).abs() < 1e-12,
-        "{row}"
-    );
+    assert!((columns[4].parse::<f64>().unwrap() - 5.0).abs() < 1e-12, "{row}");
 
     // The nonlinear motion: the undamped cart from x = 1 at rest is x = cos 2t (ω = √(k/m) = 2).
     let out = directory.join("simulation");
@@ -185,26 +149,12 @@ fn a_crate_outside_the_workspace_generates_studies_and_simulates_its_model() {
         ],
     );
     let summary = String::from_utf8_lossy(&simulated.stdout);
-    assert!(
-        summary.contains("UndampedCart from t = 0 to 3"),
-        "{summary}"
-    );
-    for file in [
-        "trajectory.csv",
-        "trajectory.json",
-        "coordinates.png",
-        "energy.svg",
-    ] {
+    assert!(summary.contains("UndampedCart from t = 0 to 3"), "{summary}");
+    for file in ["trajectory.csv", "trajectory.json", "coordinates.png", "energy.svg"] {
         assert!(out.join(file).is_file(), "{file}");
     }
     let trajectory = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
-    let last: Vec<f64> = trajectory
-        .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .map(|field| field.parse().unwrap())
-        .collect();
+    let last: Vec<f64> = trajectory.lines().last().unwrap().split(',').map(|field| field.parse().unwrap()).collect();
     assert_eq!(last[0], 3.0);
     assert!((last[1] - 6f64.cos()).abs() < 1e-8, "{last:?}");
 
@@ -227,16 +177,9 @@ fn a_crate_outside_the_workspace_generates_studies_and_simulates_its_model() {
         .current_dir(&directory)
         .output()
         .unwrap();
-    assert!(
-        tree.status.success(),
-        "{}",
-        String::from_utf8_lossy(&tree.stderr)
-    );
+    assert!(tree.status.success(), "{}", String::from_utf8_lossy(&tree.stderr));
     let tree = String::from_utf8_lossy(&tree.stdout);
     assert!(tree.contains("lagrange-runtime"), "{tree}");
-    assert!(
-        !tree.contains("symbolica") && !tree.contains("numerica"),
-        "{tree}"
-    );
+    assert!(!tree.contains("symbolica") && !tree.contains("numerica"), "{tree}");
     let _ = std::fs::remove_dir_all(&directory);
 }

@@ -6,7 +6,10 @@
 //! (`τ = r t`, `q_i = q_i₀ + σ_i q̄_i`, equation `i` multiplied by `σ_i / E`, so `M̄` stays
 //! symmetric), and the dimensional `M₀, C₀, K₀` otherwise.
 
-use crate::cas::algebra::{determinant, factors_in, has_sine_or_cosine, normal, polynomial_coefficients, rational, readable, simplify, without_sine_powers};
+use crate::cas::algebra::{
+    determinant, factors_in, has_sine_or_cosine, normal, polynomial_coefficients, rational, readable, simplify,
+    without_sine_powers,
+};
 use crate::cas::{cas_symbol, from_atom, to_atom, Atom, AtomCore};
 use crate::{DerivationError, Equations, Linear};
 use lagrange_syntax::{Expr, Matrix, Model, Symbol};
@@ -82,7 +85,10 @@ impl LinearAnalysis {
 /// Whether the model asks for more than the plain linearisation: an unknown, an analysis
 /// section, an independent variable, or a cyclic coordinate.
 fn asks_for_analysis(model: &Model, cyclic: &[usize]) -> bool {
-    !cyclic.is_empty() || !model.operating_point.unknowns.is_empty() || model.analysis != Default::default() || model.independent.is_some()
+    !cyclic.is_empty()
+        || !model.operating_point.unknowns.is_empty()
+        || model.analysis != Default::default()
+        || model.independent.is_some()
 }
 
 /// Largest system whose characteristic polynomial is expanded symbolically (by fraction-free
@@ -143,7 +149,9 @@ struct Elimination {
 fn eliminations(model: &Model) -> Result<(Vec<Elimination>, Vec<usize>), DerivationError> {
     let mut kept = vec![false; model.parameters.len()];
     if let Some(nondimensional) = &model.analysis.nondimensional {
-        let scales = std::iter::once(&nondimensional.time_rate).chain(std::iter::once(&nondimensional.energy)).chain(&nondimensional.coordinate_scales);
+        let scales = std::iter::once(&nondimensional.time_rate)
+            .chain(std::iter::once(&nondimensional.energy))
+            .chain(&nondimensional.coordinate_scales);
         for scale in scales {
             let expanded = model.expand(scale);
             for (index, kept) in kept.iter_mut().enumerate() {
@@ -193,8 +201,12 @@ fn in_groups(model: &Model, entry: &Atom, eliminations: &[Elimination], name: &s
     }
     let value = normal(&value);
     let expr = from_atom(&value)?;
-    let left_over: Vec<String> =
-        expr.symbols().into_iter().filter(|symbol| !matches!(symbol, Symbol::Group(_) | Symbol::Pi)).map(|symbol| model.symbol_name(symbol)).collect();
+    let left_over: Vec<String> = expr
+        .symbols()
+        .into_iter()
+        .filter(|symbol| !matches!(symbol, Symbol::Group(_) | Symbol::Pi))
+        .map(|symbol| model.symbol_name(symbol))
+        .collect();
     if !left_over.is_empty() {
         return Err(DerivationError::NotInGroups {
             entry: name.to_string(),
@@ -233,7 +245,12 @@ pub(crate) fn collapse(model: &Model, atom: &Atom, derived_groups: &[usize]) -> 
 }
 
 /// Eliminates each cyclic coordinate by its first integral set to zero.
-fn reduce(system: &[Vec<Vec<Atom>>; 3], coordinates: &[usize], cyclic: &[usize], model: &Model) -> Result<(Vec<FirstIntegral>, System), DerivationError> {
+fn reduce(
+    system: &[Vec<Vec<Atom>>; 3],
+    coordinates: &[usize],
+    cyclic: &[usize],
+    model: &Model,
+) -> Result<(Vec<FirstIntegral>, System), DerivationError> {
     let [mut mass, mut damping, mut stiffness] = system.clone();
     let mut remaining: Vec<usize> = coordinates.to_vec();
     let mut integrals = Vec::new();
@@ -248,13 +265,23 @@ fn reduce(system: &[Vec<Vec<Atom>>; 3], coordinates: &[usize], cyclic: &[usize],
         // or column, and no damping on itself.
         let nonzero = |atom: &Atom| !rational(atom).is_zero();
         if (0..count).any(|j| nonzero(&stiffness[c][j]) || nonzero(&stiffness[j][c])) || nonzero(&damping[c][c]) {
-            return Err(DerivationError::Analysis(format!("the linear equation of the cyclic coordinate `{name}` is not the derivative of a first integral")));
+            return Err(DerivationError::Analysis(format!(
+                "the linear equation of the cyclic coordinate `{name}` is not the derivative of a first integral"
+            )));
         }
         let pivot = mass[c][c].clone();
         integrals.push(FirstIntegral {
             coordinate,
-            rates: remaining.iter().enumerate().map(|(j, _)| from_atom(&readable(&normal(&mass[c][j])))).collect::<Result<_, _>>()?,
-            coordinates: remaining.iter().enumerate().map(|(j, _)| from_atom(&readable(&normal(&damping[c][j])))).collect::<Result<_, _>>()?,
+            rates: remaining
+                .iter()
+                .enumerate()
+                .map(|(j, _)| from_atom(&readable(&normal(&mass[c][j]))))
+                .collect::<Result<_, _>>()?,
+            coordinates: remaining
+                .iter()
+                .enumerate()
+                .map(|(j, _)| from_atom(&readable(&normal(&damping[c][j]))))
+                .collect::<Result<_, _>>()?,
             steady: Expr::zero(),
         });
         let keep: Vec<usize> = (0..count).filter(|&j| j != c).collect();
@@ -280,7 +307,15 @@ fn reduce(system: &[Vec<Vec<Atom>>; 3], coordinates: &[usize], cyclic: &[usize],
         [mass, damping, stiffness] = next;
         remaining.remove(c);
     }
-    Ok((integrals, System { coordinates: remaining, mass: exprs(&mass)?, damping: exprs(&damping)?, stiffness: exprs(&stiffness)? }))
+    Ok((
+        integrals,
+        System {
+            coordinates: remaining,
+            mass: exprs(&mass)?,
+            damping: exprs(&damping)?,
+            stiffness: exprs(&stiffness)?,
+        },
+    ))
 }
 
 /// Analyses the linear equations as the model asks.
@@ -295,7 +330,8 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
     if let Some(form) = &model.analysis.nondimensional {
         let rate = to_atom(&model.expand(&form.time_rate))?;
         let energy = to_atom(&model.expand(&form.energy))?;
-        let scales: Vec<Atom> = form.coordinate_scales.iter().map(|scale| to_atom(&model.expand(scale))).collect::<Result<_, _>>()?;
+        let scales: Vec<Atom> =
+            form.coordinate_scales.iter().map(|scale| to_atom(&model.expand(scale))).collect::<Result<_, _>>()?;
         for i in 0..count {
             for j in 0..count {
                 let congruence = &scales[i] * &scales[j] / &energy;
@@ -307,17 +343,25 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
     }
     let (eliminations, derived_groups) = eliminations(model)?;
     if !model.analysis.groups.is_empty() {
-        for (matrix, atoms) in [(Matrix::Mass, &mut mass), (Matrix::Damping, &mut damping), (Matrix::Stiffness, &mut stiffness)] {
+        for (matrix, atoms) in
+            [(Matrix::Mass, &mut mass), (Matrix::Damping, &mut damping), (Matrix::Stiffness, &mut stiffness)]
+        {
             for i in 0..count {
                 for j in 0..count {
                     let name = model.symbol_name(Symbol::Entry(matrix, i, j));
-                    atoms[i][j] = collapse(model, &in_groups(model, &atoms[i][j], &eliminations, &name)?, &derived_groups)?;
+                    atoms[i][j] =
+                        collapse(model, &in_groups(model, &atoms[i][j], &eliminations, &name)?, &derived_groups)?;
                 }
             }
         }
     }
 
-    let system = System { coordinates: (0..count).collect(), mass: exprs(&mass)?, damping: exprs(&damping)?, stiffness: exprs(&stiffness)? };
+    let system = System {
+        coordinates: (0..count).collect(),
+        mass: exprs(&mass)?,
+        damping: exprs(&damping)?,
+        stiffness: exprs(&stiffness)?,
+    };
     let mut coefficients: Vec<Expr> = Vec::new();
     for definition in &model.analysis.coefficients {
         let substituted = definition.value.map_symbols(&mut |symbol| match symbol {
@@ -338,18 +382,30 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
     let lam_symbol = crate::cas::variable("lam");
     let lam = Atom::var(lam_symbol);
     let pencil = || -> Vec<Vec<Atom>> {
-        (0..count).map(|i| (0..count).map(|j| &mass[i][j] * &lam * &lam + &damping[i][j] * &lam + &stiffness[i][j]).collect()).collect()
+        (0..count)
+            .map(|i| (0..count).map(|j| &mass[i][j] * &lam * &lam + &damping[i][j] * &lam + &stiffness[i][j]).collect())
+            .collect()
     };
-    let characteristic = if asks_for_analysis(model, &cyclic) && count <= MAX_CHARACTERISTIC_SIZE { determinant(&pencil()) } else { None };
+    let characteristic = if asks_for_analysis(model, &cyclic) && count <= MAX_CHARACTERISTIC_SIZE {
+        determinant(&pencil())
+    } else {
+        None
+    };
     if let Some(characteristic) = characteristic {
         let full = polynomial_coefficients(&characteristic, lam_symbol, 2 * count)?;
         let zero_roots = 2 * cyclic.len();
         if full[..zero_roots].iter().any(|coefficient| !rational(coefficient).is_zero()) {
-            return Err(DerivationError::Analysis("the characteristic polynomial lacks the zero roots of the cyclic coordinates".into()));
+            return Err(DerivationError::Analysis(
+                "the characteristic polynomial lacks the zero roots of the cyclic coordinates".into(),
+            ));
         }
         let mut polynomial = Atom::num(0);
         for (power, coefficient) in full[zero_roots..].iter().enumerate() {
-            characteristic_polynomial.push(from_atom(&readable(&collapse(model, &pythagorean_normal(coefficient), &derived_groups)?))?);
+            characteristic_polynomial.push(from_atom(&readable(&collapse(
+                model,
+                &pythagorean_normal(coefficient),
+                &derived_groups,
+            )?))?);
             polynomial += coefficient * lam.pow(Atom::num(power as i64));
         }
         characteristic_factors = factors_in(&rational(&polynomial), lam_symbol, 2 * (count - cyclic.len()))?
@@ -357,7 +413,9 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
             .map(|factor| {
                 factor
                     .iter()
-                    .map(|coefficient| from_atom(&readable(&collapse(model, &pythagorean_normal(coefficient), &derived_groups)?)))
+                    .map(|coefficient| {
+                        from_atom(&readable(&collapse(model, &pythagorean_normal(coefficient), &derived_groups)?))
+                    })
                     .collect::<Result<Vec<_>, _>>()
             })
             .collect::<Result<_, _>>()?;
@@ -379,11 +437,16 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
     for integral in &mut first_integrals {
         let mut momentum = kinetic.derivative(cas_symbol(Symbol::Rate(integral.coordinate)));
         for i in 0..count {
-            momentum = momentum.replace(Atom::var(cas_symbol(Symbol::Coordinate(i)))).with(to_atom(&linear.operating_point.coordinates[i])?);
-            momentum = momentum.replace(Atom::var(cas_symbol(Symbol::Rate(i)))).with(to_atom(&linear.operating_point.rates[i])?);
+            momentum = momentum
+                .replace(Atom::var(cas_symbol(Symbol::Coordinate(i))))
+                .with(to_atom(&linear.operating_point.coordinates[i])?);
+            momentum = momentum
+                .replace(Atom::var(cas_symbol(Symbol::Rate(i))))
+                .with(to_atom(&linear.operating_point.rates[i])?);
         }
         if let Some(form) = &model.analysis.nondimensional {
-            let unit = to_atom(&model.expand(&form.coordinate_scales[integral.coordinate]))? * to_atom(&model.expand(&form.time_rate))?
+            let unit = to_atom(&model.expand(&form.coordinate_scales[integral.coordinate]))?
+                * to_atom(&model.expand(&form.time_rate))?
                 / to_atom(&model.expand(&form.energy))?;
             momentum *= unit;
         }
@@ -410,7 +473,12 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
 
 /// The forcing per unit small parameter in the analysed units, split as `a cos ν + b sin ν`
 /// (`a` its value at 0, `b` its slope there), checked to be exactly that.
-fn harmonic_forcing(model: &Model, linear: &Linear, eliminations: &[Elimination], derived_groups: &[usize]) -> Result<(Vec<Expr>, Vec<Expr>), DerivationError> {
+fn harmonic_forcing(
+    model: &Model,
+    linear: &Linear,
+    eliminations: &[Elimination],
+    derived_groups: &[usize],
+) -> Result<(Vec<Expr>, Vec<Expr>), DerivationError> {
     let variable = if model.independent.is_some() { Symbol::Independent } else { Symbol::Time };
     let symbol = cas_symbol(variable);
     let (mut cosine, mut sine) = (Vec::new(), Vec::new());
@@ -433,7 +501,8 @@ fn harmonic_forcing(model: &Model, linear: &Linear, eliminations: &[Elimination]
         }
         let name = format!("the forcing on {}", model.coordinates[row].name);
         let finish = |part: Atom| -> Result<Expr, DerivationError> {
-            let part = if model.analysis.groups.is_empty() { part } else { in_groups(model, &part, eliminations, &name)? };
+            let part =
+                if model.analysis.groups.is_empty() { part } else { in_groups(model, &part, eliminations, &name)? };
             from_atom(&collapse(model, &part, derived_groups)?)
         };
         cosine.push(finish(cos_part)?);

@@ -61,10 +61,16 @@ pub(crate) fn constraint_equations(
                     ));
                 }
                 for entry in &row {
-                    if let Some(k) = rates.iter().position(|rate| entry.contains_symbol(*rate) && !is_zero(&entry.derivative(*rate).expand())) {
+                    if let Some(k) = rates
+                        .iter()
+                        .position(|rate| entry.contains_symbol(*rate) && !is_zero(&entry.derivative(*rate).expand()))
+                    {
                         return Err(failure(
                             &constraint.name,
-                            format!("it is not linear in the rates: its coefficient of a rate depends on `{}.dot()`", model.coordinates[k].name),
+                            format!(
+                                "it is not linear in the rates: its coefficient of a rate depends on `{}.dot()`",
+                                model.coordinates[k].name
+                            ),
                         ));
                     }
                 }
@@ -103,7 +109,9 @@ pub(crate) fn constraint_equations(
     let jacobian = |entries: &[Atom], by: &[Variable]| -> Vec<Vec<Atom>> {
         entries.iter().map(|entry| by.iter().map(|variable| tidy(&entry.derivative(*variable))).collect()).collect()
     };
-    let shown = |rows: Vec<Vec<Atom>>| -> Result<Vec<Vec<Expr>>, DerivationError> { rows.iter().map(|row| row.iter().map(present).collect()).collect() };
+    let shown = |rows: Vec<Vec<Atom>>| -> Result<Vec<Vec<Expr>>, DerivationError> {
+        rows.iter().map(|row| row.iter().map(present).collect()).collect()
+    };
     // ∂Cⱼᵀ/∂q: entry (i, k) is ∂C_ji/∂q_k.
     let hessians = rows.iter().map(|row| shown(jacobian(row, &coordinates))).collect::<Result<Vec<_>, _>>()?;
     Ok(Some(ConstraintEquations {
@@ -141,7 +149,11 @@ pub(crate) fn check_operating_point(model: &Model, constraints: &ConstraintEquat
         // A holonomic constraint holds at the point and moves with it (Φ = 0, Φ̇ = 0); a
         // rolling one is a velocity constraint.
         let velocity = Expr::sum(
-            constraints.matrix[j].iter().enumerate().map(|(k, entry)| entry.clone() * Expr::symbol(Symbol::Rate(k))).chain([constraints.bias[j].clone()]),
+            constraints.matrix[j]
+                .iter()
+                .enumerate()
+                .map(|(k, entry)| entry.clone() * Expr::symbol(Symbol::Rate(k)))
+                .chain([constraints.bias[j].clone()]),
         );
         let mut residuals = vec![("its value", velocity)];
         if j < holonomic {
@@ -164,7 +176,10 @@ pub(crate) fn check_operating_point(model: &Model, constraints: &ConstraintEquat
             if !vanishes {
                 return Err(DerivationError::Constraint {
                     constraint: constraint.name.clone(),
-                    reason: format!("the operating point violates it: {what} there is {}, not 0", model.display(&from_atom(&atom)?)),
+                    reason: format!(
+                        "the operating point violates it: {what} there is {}, not 0",
+                        model.display(&from_atom(&atom)?)
+                    ),
                 });
             }
         }

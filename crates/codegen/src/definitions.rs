@@ -46,8 +46,14 @@ pub(crate) fn named_definitions(model: &Model) -> Vec<NamedDefinition> {
         if size > MAX_NAMED_DEFINITION_NODES {
             continue;
         }
-        let Ok(value) = crate::cas::to_atom(&model.expand(&definition.value)).and_then(|atom| crate::cas::from_atom(&atom)) else { continue };
-        if operands(&value).is_some_and(|(_, items)| items.iter().filter(|item| **item != Expr::integer(-1)).count() >= 2) {
+        let Ok(value) =
+            crate::cas::to_atom(&model.expand(&definition.value)).and_then(|atom| crate::cas::from_atom(&atom))
+        else {
+            continue;
+        };
+        if operands(&value)
+            .is_some_and(|(_, items)| items.iter().filter(|item| **item != Expr::integer(-1)).count() >= 2)
+        {
             let component = definition.name.contains('[');
             let name = definition.name.replace("][", "_").replace('[', "_").replace(']', "");
             values.push((nodes(&value, &[]), NamedDefinition { index, name, value, component }));
@@ -62,7 +68,9 @@ fn nodes(expr: &Expr, sizes: &[usize]) -> usize {
     match expr {
         Expr::Symbol(Symbol::Definition(index)) => sizes.get(*index).copied().unwrap_or(1),
         Expr::Number(_) | Expr::Symbol(_) => 1,
-        Expr::Add(items) | Expr::Mul(items) => items.iter().fold(1usize, |total, item| total.saturating_add(nodes(item, sizes))),
+        Expr::Add(items) | Expr::Mul(items) => {
+            items.iter().fold(1usize, |total, item| total.saturating_add(nodes(item, sizes)))
+        }
         Expr::Pow(base, exponent) => nodes(base, sizes).saturating_add(nodes(exponent, sizes)).saturating_add(1),
         Expr::Call(_, argument) => nodes(argument, sizes).saturating_add(1),
     }
@@ -84,7 +92,9 @@ pub(crate) fn folded(expr: &Expr, definitions: &[&NamedDefinition]) -> Expr {
     let expr = match expr {
         Expr::Add(items) => Expr::Add(items.iter().map(|item| folded(item, definitions)).collect()),
         Expr::Mul(items) => Expr::Mul(items.iter().map(|item| folded(item, definitions)).collect()),
-        Expr::Pow(base, exponent) => Expr::Pow(Box::new(folded(base, definitions)), Box::new(folded(exponent, definitions))),
+        Expr::Pow(base, exponent) => {
+            Expr::Pow(Box::new(folded(base, definitions)), Box::new(folded(exponent, definitions)))
+        }
         Expr::Call(function, argument) => Expr::Call(*function, Box::new(folded(argument, definitions))),
         leaf => return leaf.clone(),
     };
@@ -98,11 +108,17 @@ pub(crate) fn folded(expr: &Expr, definitions: &[&NamedDefinition]) -> Expr {
         if definition.component {
             continue;
         }
-        let (Some((product, items)), Some((wanted_product, wanted))) = (operands(&expr), operands(&definition.value)) else { continue };
+        let (Some((product, items)), Some((wanted_product, wanted))) = (operands(&expr), operands(&definition.value))
+        else {
+            continue;
+        };
         if product != wanted_product || items.len() <= wanted.len() {
             continue;
         }
-        let Some(kept) = with_operands_replaced(items, wanted, Expr::Symbol(Symbol::Definition(definition.index))) else { continue };
+        let Some(kept) = with_operands_replaced(items, wanted, Expr::Symbol(Symbol::Definition(definition.index)))
+        else {
+            continue;
+        };
         expr = if product { Expr::Mul(kept) } else { Expr::Add(kept) };
     }
     expr
@@ -111,7 +127,11 @@ pub(crate) fn folded(expr: &Expr, definitions: &[&NamedDefinition]) -> Expr {
 /// `items` (a sum's terms or a product's factors) with `wanted` taken out, as a multiset, and
 /// `replacement` in the place of the first of them; `None` unless `items` hold all of `wanted`.
 /// Shared by the emitted DAG (over node ids) and the printed expressions.
-pub(crate) fn with_operands_replaced<T: PartialEq + Clone>(items: &[T], wanted: &[T], replacement: T) -> Option<Vec<T>> {
+pub(crate) fn with_operands_replaced<T: PartialEq + Clone>(
+    items: &[T],
+    wanted: &[T],
+    replacement: T,
+) -> Option<Vec<T>> {
     let mut taken = vec![false; items.len()];
     for operand in wanted {
         let at = (0..items.len()).find(|&at| !taken[at] && items[at] == *operand)?;
@@ -160,7 +180,9 @@ impl Folder {
 
     /// `expr` in its shortest Pythagorean form, with the definitions named.
     pub(crate) fn fold(&self, expr: &Expr) -> Expr {
-        let readable = crate::cas::to_atom(expr).and_then(|atom| crate::cas::from_atom(&crate::cas::algebra::readable(&atom))).unwrap_or_else(|_| expr.clone());
+        let readable = crate::cas::to_atom(expr)
+            .and_then(|atom| crate::cas::from_atom(&crate::cas::algebra::readable(&atom)))
+            .unwrap_or_else(|_| expr.clone());
         let all: Vec<&NamedDefinition> = self.definitions.iter().collect();
         let expr = folded(&readable, &all);
         used(&expr, &mut self.used.borrow_mut());
@@ -180,7 +202,8 @@ impl Folder {
     pub(crate) fn named(&self) -> Vec<(usize, Expr)> {
         let mut done = std::collections::BTreeMap::new();
         loop {
-            let pending: Vec<usize> = self.used.borrow().iter().copied().filter(|index| !done.contains_key(index)).collect();
+            let pending: Vec<usize> =
+                self.used.borrow().iter().copied().filter(|index| !done.contains_key(index)).collect();
             if pending.is_empty() {
                 break;
             }
@@ -190,7 +213,8 @@ impl Folder {
                     continue;
                 };
                 // Written through the definitions before it (only they can be inside it).
-                let earlier: Vec<&NamedDefinition> = self.definitions.iter().filter(|other| other.index < index).collect();
+                let earlier: Vec<&NamedDefinition> =
+                    self.definitions.iter().filter(|other| other.index < index).collect();
                 let value = folded(&definition.value, &earlier);
                 used(&value, &mut self.used.borrow_mut());
                 done.insert(index, value);

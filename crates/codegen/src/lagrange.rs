@@ -164,7 +164,11 @@ impl Size<'_> {
             Expr::Symbol(symbol) => match self.bound.get(symbol) {
                 Some(measure) => *measure,
                 // The variables of the derivation's derivatives.
-                None if matches!(symbol, Symbol::Coordinate(_) | Symbol::Rate(_) | Symbol::Time | Symbol::Independent | Symbol::Input(_)) => {
+                None if matches!(
+                    symbol,
+                    Symbol::Coordinate(_) | Symbol::Rate(_) | Symbol::Time | Symbol::Independent | Symbol::Input(_)
+                ) =>
+                {
                     let first = !self.first_by_rates || matches!(symbol, Symbol::Rate(_));
                     Measure { first_derivative_terms: u128::from(first), derivative_terms: 1, ..Measure::LEAF }
                 }
@@ -174,14 +178,20 @@ impl Size<'_> {
                 let children: Vec<Measure> = items.iter().map(|item| self.of(item)).collect();
                 let expansion = children.iter().fold(Expansion::ZERO, |sum, child| sum.plus(Expansion::of(child)));
                 // A sum of numbers carries at most one bit per doubling of its terms.
-                let bits = children.iter().map(|child| child.bits).max().unwrap_or(0).saturating_add(log2_ceil(expansion.terms));
+                let bits = children
+                    .iter()
+                    .map(|child| child.bits)
+                    .max()
+                    .unwrap_or(0)
+                    .saturating_add(log2_ceil(expansion.terms));
                 let value = children.iter().map(|child| child.value).sum();
                 let term_nodes = children.iter().map(|child| child.term_nodes).max().unwrap_or(1);
                 Measure { term_nodes, ..Measure::node(&children, expansion, bits, value) }
             }
             Expr::Mul(items) => {
                 let children: Vec<Measure> = items.iter().map(|item| self.of(item)).collect();
-                let expansion = children.iter().fold(Expansion::ONE, |product, child| product.times(Expansion::of(child)));
+                let expansion =
+                    children.iter().fold(Expansion::ONE, |product, child| product.times(Expansion::of(child)));
                 let bits = children.iter().fold(0u128, |bits, child| bits.saturating_add(child.bits));
                 let value = children.iter().map(|child| child.value).product();
                 // A term of the product is a term of each factor.
@@ -212,9 +222,12 @@ impl Size<'_> {
                 }
             }
             // b^n stays one factor: n b^(n−1) b', then n (n−1) b^(n−2) b'^2 + n b^(n−1) b''.
-            Expr::Number(_) => {
-                Expansion { terms: 1, first_a: b.first_a, first_b: b.first_b, second: b.first_a.saturating_mul(b.first_b).saturating_add(b.second) }
-            }
+            Expr::Number(_) => Expansion {
+                terms: 1,
+                first_a: b.first_a,
+                first_b: b.first_b,
+                second: b.first_a.saturating_mul(b.first_b).saturating_add(b.second),
+            },
             // b^e (e' ln b + e b'/b).
             _ => {
                 let first_a = e.first_a.saturating_add(e.terms.saturating_mul(b.first_a));
@@ -230,7 +243,11 @@ impl Size<'_> {
         };
         // (p/q)^n is exact: n times the bits, plus the multinomial coefficients'.
         let multiplier = exponent_multiplier(&children[1]);
-        let bits = children[0].bits.saturating_add(log2_ceil(children[0].terms)).saturating_mul(multiplier).max(children[1].bits);
+        let bits = children[0]
+            .bits
+            .saturating_add(log2_ceil(children[0].terms))
+            .saturating_mul(multiplier)
+            .max(children[1].bits);
         let value = match (children[0].value, children[1].value) {
             (Some(base), Some(exponent)) => Some(base.powf(exponent)),
             _ => None,
@@ -251,7 +268,12 @@ impl Size<'_> {
         let value = argument.value.map(|argument| function.apply(argument));
         // f(a)' = f'(a) a', f(a)'' = f''(a) a'^2 + f'(a) a''.
         let a = Expansion::of(&argument);
-        let call = Expansion { terms: 1, first_a: a.first_a, first_b: a.first_b, second: a.first_a.saturating_mul(a.first_b).saturating_add(a.second) };
+        let call = Expansion {
+            terms: 1,
+            first_a: a.first_a,
+            first_b: a.first_b,
+            second: a.first_a.saturating_mul(a.first_b).saturating_add(a.second),
+        };
         if function == lagrange_syntax::Function::Tan {
             // The CAS writes tan(a) as sin(a) cos(a)^-1, two copies of `a` (atoms are
             // trees): nested tangents double at each level.
@@ -261,7 +283,10 @@ impl Size<'_> {
             measure
         } else {
             // The argument, multiplied out, whole in each term.
-            Measure { term_nodes: argument.expanded_nodes().saturating_add(1), ..Measure::node(&[argument], call, argument.bits, value) }
+            Measure {
+                term_nodes: argument.expanded_nodes().saturating_add(1),
+                ..Measure::node(&[argument], call, argument.bits, value)
+            }
         }
     }
 }
@@ -284,7 +309,12 @@ impl Expansion {
     const ONE: Expansion = Expansion { terms: 1, first_a: 0, first_b: 0, second: 0 };
 
     fn of(measure: &Measure) -> Expansion {
-        Expansion { terms: measure.terms, first_a: measure.first_derivative_terms, first_b: measure.derivative_terms, second: measure.second_derivative_terms }
+        Expansion {
+            terms: measure.terms,
+            first_a: measure.first_derivative_terms,
+            first_b: measure.derivative_terms,
+            second: measure.second_derivative_terms,
+        }
     }
 
     fn plus(self, other: Expansion) -> Expansion {
@@ -354,14 +384,29 @@ pub(crate) fn check_size_at_point(model: &Model) -> Result<(), DerivationError> 
         values.push((Symbol::Rate(i), rate));
     }
     values.extend(point.inputs.iter().enumerate().map(|(k, input)| (Symbol::Input(k), input)));
-    let mut size =
-        Size { model, bound: std::collections::HashMap::new(), first_by_rates: false, definitions: vec![None; model.definitions.len()], measured: 0 };
+    let mut size = Size {
+        model,
+        bound: std::collections::HashMap::new(),
+        first_by_rates: false,
+        definitions: vec![None; model.definitions.len()],
+        measured: 0,
+    };
     let bound = values.into_iter().map(|(symbol, value)| (symbol, size.of(value))).collect();
     check_parts(model, bound, " at the operating point")
 }
 
-fn check_parts(model: &Model, bound: std::collections::HashMap<Symbol, Measure>, place: &str) -> Result<(), DerivationError> {
-    let size = |first_by_rates: bool| Size { model, bound: bound.clone(), first_by_rates, definitions: vec![None; model.definitions.len()], measured: 0 };
+fn check_parts(
+    model: &Model,
+    bound: std::collections::HashMap<Symbol, Measure>,
+    place: &str,
+) -> Result<(), DerivationError> {
+    let size = |first_by_rates: bool| Size {
+        model,
+        bound: bound.clone(),
+        first_by_rates,
+        definitions: vec![None; model.definitions.len()],
+        measured: 0,
+    };
     // T, D and P are differentiated by the rates first (M, ∂D/∂q̇, Q = ∂P/∂q̇), V and the forces
     // by anything.
     let (mut by_rates, mut by_any) = (size(true), size(false));
@@ -383,9 +428,19 @@ fn check_parts(model: &Model, bound: std::collections::HashMap<Symbol, Measure>,
         if measure.depth > MAX_SUBSTITUTED_DEPTH {
             return Err(DerivationError::TooDeep { what, depth: measure.depth });
         }
-        let too_large = |what: String, size: u128, unit: SizeUnit, limit: u128| DerivationError::TooLarge { what, size, limit, unit };
+        let too_large = |what: String, size: u128, unit: SizeUnit, limit: u128| DerivationError::TooLarge {
+            what,
+            size,
+            limit,
+            unit,
+        };
         if measure.nodes > MAX_SUBSTITUTED_NODES {
-            return Err(too_large(format!("{what}, with its definitions substituted,"), measure.nodes, SizeUnit::Nodes, MAX_SUBSTITUTED_NODES));
+            return Err(too_large(
+                format!("{what}, with its definitions substituted,"),
+                measure.nodes,
+                SizeUnit::Nodes,
+                MAX_SUBSTITUTED_NODES,
+            ));
         }
         if measure.terms > MAX_EXPANDED_TERMS {
             return Err(too_large(what, measure.terms, SizeUnit::Terms, MAX_EXPANDED_TERMS));
@@ -433,7 +488,8 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
 
     let momenta: Vec<Atom> = rates.iter().map(|rate| kinetic.derivative(*rate)).collect();
     let mut mass_atoms = mass_matrix(model, &momenta, &rates, structural, &tidy)?;
-    let parameters: std::collections::BTreeSet<Variable> = (0..model.parameters.len()).map(|i| cas_symbol(Symbol::Parameter(i))).collect();
+    let parameters: std::collections::BTreeSet<Variable> =
+        (0..model.parameters.len()).map(|i| cas_symbol(Symbol::Parameter(i))).collect();
     let is_parameter = |symbol: Variable| parameters.contains(&symbol);
     // The mass matrix is often small even multiplied out (an n-link chain's entries have O(n)
     // terms, while its forcing grows like n⁴), so larger models get its textbook form too,
@@ -470,9 +526,17 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
             // Q_i = ∂P/∂q̇_i: the measure numbers of the forces times their partial velocities,
             // valid when the forces do not depend on the rates, i.e. P is linear in them.
             let generalized = power.derivative(rates[i]);
-            if let Some(rate) = rates.iter().find(|rate| generalized.contains_symbol(**rate) && !is_zero(&generalized.derivative(**rate).expand())) {
-                let name = (0..count).find(|&j| rates[j] == *rate).map_or_else(String::new, |j| format!("{}.dot()", model.coordinates[j].name));
-                return Err(DerivationError::PowerNotLinearInRates { coordinate: model.coordinates[i].name.clone(), rate: name });
+            if let Some(rate) = rates
+                .iter()
+                .find(|rate| generalized.contains_symbol(**rate) && !is_zero(&generalized.derivative(**rate).expand()))
+            {
+                let name = (0..count)
+                    .find(|&j| rates[j] == *rate)
+                    .map_or_else(String::new, |j| format!("{}.dot()", model.coordinates[j].name));
+                return Err(DerivationError::PowerNotLinearInRates {
+                    coordinate: model.coordinates[i].name.clone(),
+                    rate: name,
+                });
             }
             force += generalized;
         }
@@ -516,11 +580,18 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
             from_atom(&crate::cas::trig::combine_angles(atom, &is_parameter))
         }
     };
-    let mass_matrix = mass_atoms.iter().map(|row| row.iter().map(present).collect::<Result<Vec<_>, _>>()).collect::<Result<Vec<_>, _>>()?;
+    let mass_matrix = mass_atoms
+        .iter()
+        .map(|row| row.iter().map(present).collect::<Result<Vec<_>, _>>())
+        .collect::<Result<Vec<_>, _>>()?;
     let constraints = crate::constraints::constraint_equations(model, &forcing, &tidy, &present)?;
     Ok(Equations {
         constraints,
-        applied_forces: if power.is_zero() { Vec::new() } else { applied.iter().map(|force| from_atom(&tidy(force))).collect::<Result<_, _>>()? },
+        applied_forces: if power.is_zero() {
+            Vec::new()
+        } else {
+            applied.iter().map(|force| from_atom(&tidy(force))).collect::<Result<_, _>>()?
+        },
         first_order,
         speeds,
         mass_matrix,
@@ -533,7 +604,10 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
 
 /// `atom` multiplied out and gathered as a textbook writes it (sines and cosines of sums,
 /// terms collected over the parameters), and how its operations compare with `atom`'s.
-fn textbook_form(atom: &Atom, is_parameter: &dyn Fn(Variable) -> bool) -> Result<(Atom, std::cmp::Ordering), DerivationError> {
+fn textbook_form(
+    atom: &Atom,
+    is_parameter: &dyn Fn(Variable) -> bool,
+) -> Result<(Atom, std::cmp::Ordering), DerivationError> {
     let textbook = crate::cas::trig::combine_angles(&simplify(atom), is_parameter);
     let length = from_atom(&textbook)?.operations().cmp(&from_atom(atom)?.operations());
     Ok((textbook, length))
@@ -548,14 +622,21 @@ fn textbook_if_shorter(atom: &Atom, is_parameter: &dyn Fn(Variable) -> bool) -> 
 /// `M_ij = ∂p_i/∂q̇_j` from the momenta `p = ∂T/∂q̇`, `tidy`-simplified, checked to be free of
 /// the rates (T quadratic in them) and, in expanded form, symmetric. In structural form the
 /// lower triangle is the upper's mirror: mixed partials commute.
-fn mass_matrix(model: &Model, momenta: &[Atom], rates: &[Variable], structural: bool, tidy: &dyn Fn(&Atom) -> Atom) -> Result<Vec<Vec<Atom>>, DerivationError> {
+fn mass_matrix(
+    model: &Model,
+    momenta: &[Atom],
+    rates: &[Variable],
+    structural: bool,
+    tidy: &dyn Fn(&Atom) -> Atom,
+) -> Result<Vec<Vec<Atom>>, DerivationError> {
     let count = momenta.len();
     let mut mass_atoms = vec![vec![Atom::num(0); count]; count];
     for i in 0..count {
         for j in 0..count {
             // Mixed partials commute, so in structural form the lower triangle is the upper's
             // mirror (the expanded form checks it instead).
-            mass_atoms[i][j] = if structural && j < i { mass_atoms[j][i].clone() } else { tidy(&momenta[i].derivative(rates[j])) };
+            mass_atoms[i][j] =
+                if structural && j < i { mass_atoms[j][i].clone() } else { tidy(&momenta[i].derivative(rates[j])) };
         }
     }
     for i in 0..count {
@@ -569,7 +650,9 @@ fn mass_matrix(model: &Model, momenta: &[Atom], rates: &[Variable], structural: 
                 }
             }
             if !structural && j > i && !is_zero(&(&mass_atoms[i][j] - &mass_atoms[j][i]).expand()) {
-                return Err(DerivationError::AsymmetricMassMatrix { entry: format!("({}, {})", model.coordinates[i].name, model.coordinates[j].name) });
+                return Err(DerivationError::AsymmetricMassMatrix {
+                    entry: format!("({}, {})", model.coordinates[i].name, model.coordinates[j].name),
+                });
             }
         }
     }
@@ -578,7 +661,10 @@ fn mass_matrix(model: &Model, momenta: &[Atom], rates: &[Variable], structural: 
 
 /// Each entry of a structural mass matrix in its textbook form wherever that is not longer,
 /// the matrix kept symmetric. Returns whether every entry took it.
-fn with_textbook_mass_matrix(mass_atoms: &mut [Vec<Atom>], is_parameter: &dyn Fn(Variable) -> bool) -> Result<bool, DerivationError> {
+fn with_textbook_mass_matrix(
+    mass_atoms: &mut [Vec<Atom>],
+    is_parameter: &dyn Fn(Variable) -> bool,
+) -> Result<bool, DerivationError> {
     let count = mass_atoms.len();
     let mut textbook_mass = true;
     for i in 0..count {
@@ -648,14 +734,24 @@ struct KineticParts {
 impl KineticParts {
     fn of(kinetic: &Atom, momenta: &[Atom], rates: &[Atom]) -> KineticParts {
         let at_rest = Substitution::new(rates.iter().map(|rate| (rate.clone(), Atom::num(0))));
-        KineticParts { linear: momenta.iter().map(|momentum| at_rest.apply(momentum)).collect(), rest: at_rest.apply(kinetic) }
+        KineticParts {
+            linear: momenta.iter().map(|momentum| at_rest.apply(momentum)).collect(),
+            rest: at_rest.apply(kinetic),
+        }
     }
 
     /// `∂T/∂q_i − d/dt ∂T/∂q̇_i` without the accelerations: the Christoffel terms of `M`,
     /// `−Σ_jk (∂M_ij/∂q_k − ½ ∂M_jk/∂q_i) q̇_j q̇_k − Σ_j (∂M_ij/∂t)ₑ q̇_j`, the gyroscopic
     /// terms of b, `Σ_j (∂b_j/∂q_i − ∂b_i/∂q_j) q̇_j − (∂b_i/∂t)ₑ`, and `∂T₀/∂q_i`, where
     /// `(∂/∂t)ₑ` is the explicit time derivative (through t, prescribed inputs and ν).
-    fn forcing(&self, i: usize, mass: &[Vec<Atom>], coordinates: &[Variable], rates: &[Atom], explicit_rate: &dyn Fn(&Atom) -> Atom) -> Atom {
+    fn forcing(
+        &self,
+        i: usize,
+        mass: &[Vec<Atom>],
+        coordinates: &[Variable],
+        rates: &[Atom],
+        explicit_rate: &dyn Fn(&Atom) -> Atom,
+    ) -> Atom {
         let count = coordinates.len();
         let half = Atom::num((1, 2));
         let mut terms: Vec<Atom> = Vec::new();
@@ -707,7 +803,11 @@ struct Truncation {
 
 /// `expr` to first order in the given coordinates and their rates (the value at zero plus the
 /// linear part), e.g. a gravity torque linearised in a small relative rotation.
-pub fn first_order_in(model: &Model, expr: &lagrange_syntax::Expr, coordinates: &[usize]) -> Result<lagrange_syntax::Expr, DerivationError> {
+pub fn first_order_in(
+    model: &Model,
+    expr: &lagrange_syntax::Expr,
+    coordinates: &[usize],
+) -> Result<lagrange_syntax::Expr, DerivationError> {
     crate::hold_symbolica_lock();
     let truncation = Truncation::over(coordinates);
     let (zeroth, first) = truncation.split(&to_atom(&model.expand(expr))?);
@@ -724,10 +824,12 @@ impl Truncation {
 
     fn over(coordinates: &[usize]) -> Truncation {
         let epsilon = crate::cas::variable("lagrange_deformation_scale");
-        let scaled = Substitution::new(coordinates.iter().flat_map(|&index| [Symbol::Coordinate(index), Symbol::Rate(index)]).map(|symbol| {
-            let variable = Atom::var(cas_symbol(symbol));
-            (variable.clone(), Atom::var(epsilon) * &variable)
-        }));
+        let scaled = Substitution::new(
+            coordinates.iter().flat_map(|&index| [Symbol::Coordinate(index), Symbol::Rate(index)]).map(|symbol| {
+                let variable = Atom::var(cas_symbol(symbol));
+                (variable.clone(), Atom::var(epsilon) * &variable)
+            }),
+        );
         Truncation { scaled, epsilon }
     }
 
@@ -757,7 +859,11 @@ impl Truncation {
 
     /// `M = M₀ + M₁` and `f = f₀ + f₁`, `M₁` and `f₁` linear in the deformation: `M` and `f`
     /// become `M₀` and `f₀`, and `M₁`, `f₁` are returned.
-    fn first_order_parts(&self, mass_atoms: &mut [Vec<Atom>], forcing: &mut [Atom]) -> Result<crate::FirstOrder, DerivationError> {
+    fn first_order_parts(
+        &self,
+        mass_atoms: &mut [Vec<Atom>],
+        forcing: &mut [Atom],
+    ) -> Result<crate::FirstOrder, DerivationError> {
         let count = mass_atoms.len();
         let mut mass_first = vec![vec![Atom::num(0); count]; count];
         for i in 0..count {
@@ -774,7 +880,10 @@ impl Truncation {
             forcing_first.push(first);
         }
         Ok(crate::FirstOrder {
-            mass_matrix: mass_first.iter().map(|row| row.iter().map(from_atom).collect::<Result<Vec<_>, _>>()).collect::<Result<Vec<_>, _>>()?,
+            mass_matrix: mass_first
+                .iter()
+                .map(|row| row.iter().map(from_atom).collect::<Result<Vec<_>, _>>())
+                .collect::<Result<Vec<_>, _>>()?,
             forcing: forcing_first.iter().map(from_atom).collect::<Result<_, _>>()?,
         })
     }
@@ -782,24 +891,36 @@ impl Truncation {
 
 /// The kinematics of the generalized speeds: `u = W q̇_r + Z` over the rates `q̇_r` they replace,
 /// and `u̇ = W q̈_r + b` with `b = du/dt` at `q̈ = 0`.
-fn speed_kinematics(model: &Model, input_rates: &[(Variable, Atom)]) -> Result<Option<crate::SpeedKinematics>, DerivationError> {
+fn speed_kinematics(
+    model: &Model,
+    input_rates: &[(Variable, Atom)],
+) -> Result<Option<crate::SpeedKinematics>, DerivationError> {
     let speeds = &model.formulation.speeds;
     if speeds.is_empty() {
         return Ok(None);
     }
     let count = model.coordinates.len();
-    let values: Vec<Atom> = speeds.iter().map(|speed| to_atom(&model.expand(&speed.value))).collect::<Result<_, _>>()?;
-    let replaced: Vec<usize> = (0..count).filter(|&j| values.iter().any(|value| value.contains_symbol(cas_symbol(Symbol::Rate(j))))).collect();
-    let zero_rates = Substitution::new(replaced.iter().map(|&j| (Atom::var(cas_symbol(Symbol::Rate(j))), Atom::num(0))));
+    let values: Vec<Atom> =
+        speeds.iter().map(|speed| to_atom(&model.expand(&speed.value))).collect::<Result<_, _>>()?;
+    let replaced: Vec<usize> =
+        (0..count).filter(|&j| values.iter().any(|value| value.contains_symbol(cas_symbol(Symbol::Rate(j))))).collect();
+    let zero_rates =
+        Substitution::new(replaced.iter().map(|&j| (Atom::var(cas_symbol(Symbol::Rate(j))), Atom::num(0))));
     let mut matrix = Vec::with_capacity(speeds.len());
     let mut offset = Vec::with_capacity(speeds.len());
     let mut rate = Vec::with_capacity(speeds.len());
     for (speed, value) in speeds.iter().zip(&values) {
-        let row: Vec<Atom> = replaced.iter().map(|&j| simplify(&value.derivative(cas_symbol(Symbol::Rate(j))))).collect();
+        let row: Vec<Atom> =
+            replaced.iter().map(|&j| simplify(&value.derivative(cas_symbol(Symbol::Rate(j))))).collect();
         for (entry, &j) in row.iter().zip(&replaced) {
-            if replaced.iter().any(|&k| entry.contains_symbol(cas_symbol(Symbol::Rate(k))) && !is_zero(&entry.derivative(cas_symbol(Symbol::Rate(k))).expand()))
-            {
-                return Err(DerivationError::Unsupported(format!("the speed `{}` is not linear in `{}.dot()`", speed.name, model.coordinates[j].name)));
+            if replaced.iter().any(|&k| {
+                entry.contains_symbol(cas_symbol(Symbol::Rate(k)))
+                    && !is_zero(&entry.derivative(cas_symbol(Symbol::Rate(k))).expand())
+            }) {
+                return Err(DerivationError::Unsupported(format!(
+                    "the speed `{}` is not linear in `{}.dot()`",
+                    speed.name, model.coordinates[j].name
+                )));
             }
         }
         offset.push(simplify(&zero_rates.apply(value)));

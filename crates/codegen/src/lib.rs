@@ -20,7 +20,9 @@ pub use emit::{emit, Emitted, OperationCount};
 pub use lagrange::{derive_equations, first_order_in};
 pub use linearize::linearize;
 pub use lock::{hold_symbolica_lock, lock_path};
-pub use render::{analysis_latex, analysis_text, canonical_text, equations_latex, equations_text, linear_latex, linear_text};
+pub use render::{
+    analysis_latex, analysis_text, canonical_text, equations_latex, equations_text, linear_latex, linear_text,
+};
 
 use lagrange_syntax::{Expr, Model, OperatingPoint};
 use std::fmt;

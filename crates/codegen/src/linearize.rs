@@ -24,8 +24,11 @@ fn solve_unknowns(model: &Model, residuals: &[Atom]) -> Result<Vec<Expr>, Deriva
         let residual = residuals[unknown.coordinate].expand();
         let slope = residual.derivative(symbol).expand();
         let coordinate = &model.coordinates[unknown.coordinate].name;
-        let unsolvable =
-            |reason: &str| DerivationError::UnknownNotSolvable { unknown: unknown.name.clone(), coordinate: coordinate.clone(), reason: reason.to_string() };
+        let unsolvable = |reason: &str| DerivationError::UnknownNotSolvable {
+            unknown: unknown.name.clone(),
+            coordinate: coordinate.clone(),
+            reason: reason.to_string(),
+        };
         if slope.is_zero() {
             return Err(unsolvable("the equation does not depend on it"));
         }
@@ -123,12 +126,15 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
             Expr::Add(terms) => terms.clone(),
             other => vec![other.clone()],
         };
-        let not_zero = samples.iter().flat_map(|parameters| SAMPLE_TIMES.map(move |time| (parameters, time))).any(|(parameters, time)| {
-            let sample = Sample { parameters, solutions: &unknowns, time, coordinates: &[], rates: &[], inputs: &[] };
-            let value = residual.evaluate_at(&sample);
-            let scale: f64 = terms.iter().map(|term| term.evaluate_at(&sample).abs()).sum();
-            !(value.is_finite() && scale.is_finite()) || value.abs() > 1e-9 * scale.max(1.0)
-        });
+        let not_zero = samples.iter().flat_map(|parameters| SAMPLE_TIMES.map(move |time| (parameters, time))).any(
+            |(parameters, time)| {
+                let sample =
+                    Sample { parameters, solutions: &unknowns, time, coordinates: &[], rates: &[], inputs: &[] };
+                let value = residual.evaluate_at(&sample);
+                let scale: f64 = terms.iter().map(|term| term.evaluate_at(&sample).abs()).sum();
+                !(value.is_finite() && scale.is_finite()) || value.abs() > 1e-9 * scale.max(1.0)
+            },
+        );
         if not_zero {
             return Err(DerivationError::NotAnOperatingPoint {
                 coordinate: model.coordinates[i].name.clone(),
@@ -144,7 +150,9 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
     // ∂f/∂q at the point is ∂/∂q of f with the rates (and inputs) already at the point, and
     // likewise for ∂f/∂q̇: substituting the other variables first keeps the expressions small.
     let is_rate = |symbol: &Atom| (0..count).any(|j| *symbol == Atom::var(cas_symbol(Symbol::Rate(j))));
-    let partial = |keep_rates: bool| Substitution::new(substitutions.iter().filter(|(symbol, _)| is_rate(symbol) != keep_rates).cloned());
+    let partial = |keep_rates: bool| {
+        Substitution::new(substitutions.iter().filter(|(symbol, _)| is_rate(symbol) != keep_rates).cloned())
+    };
     let (rates_at_point, coordinates_at_point) = (partial(false), partial(true));
     for i in 0..count {
         let with_rates_at_point = simplify(&rates_at_point.apply(&forcing[i]));
@@ -159,18 +167,33 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
         }
     }
     if model.analysis.period.is_none() {
-        check_constant_coefficients(model, &[("mass", &mass), ("damping", &damping), ("stiffness", &stiffness), ("input", &input)])?;
+        check_constant_coefficients(
+            model,
+            &[("mass", &mass), ("damping", &damping), ("stiffness", &stiffness), ("input", &input)],
+        )?;
     }
     check_mass_matrix_over_parameters(model.parameters.len(), "at the operating point", |parameters, _| {
         let sample = Sample { parameters, solutions: &unknowns, time: 0.0, coordinates: &[], rates: &[], inputs: &[] };
-        (describe_parameters(model, parameters), mass.iter().map(|row| row.iter().map(|entry| entry.evaluate_at(&sample)).collect()).collect())
+        (
+            describe_parameters(model, parameters),
+            mass.iter().map(|row| row.iter().map(|entry| entry.evaluate_at(&sample)).collect()).collect(),
+        )
     })?;
     // ∂f/∂ε at the operating point and ε = 0.
     let small_forcing = match small {
         Some(small) => forcing.iter().map(|force| at_point(&force.derivative(small))).collect::<Result<_, _>>()?,
         None => Vec::new(),
     };
-    Ok(Linear { operating_point, unknowns, mass, damping, stiffness, input, forcing: small_forcing, residual: periodic_residual })
+    Ok(Linear {
+        operating_point,
+        unknowns,
+        mass,
+        damping,
+        stiffness,
+        input,
+        forcing: small_forcing,
+        residual: periodic_residual,
+    })
 }
 
 /// The linear matrices must not depend on time or the independent variable: a linearisation
@@ -183,7 +206,10 @@ fn check_constant_coefficients(model: &Model, matrices: &[(&str, &Vec<Vec<Expr>>
                 let variable = [Symbol::Time, Symbol::Independent].into_iter().find(|symbol| entry.contains(*symbol));
                 if let Some(variable) = variable {
                     let variable = if variable == Symbol::Time { "t".to_string() } else { model.symbol_name(variable) };
-                    return Err(DerivationError::TimeDependentLinearization { entry: format!("{name}[{row}][{column}] = {}", model.display(entry)), variable });
+                    return Err(DerivationError::TimeDependentLinearization {
+                        entry: format!("{name}[{row}][{column}] = {}", model.display(entry)),
+                        variable,
+                    });
                 }
             }
         }
@@ -192,7 +218,13 @@ fn check_constant_coefficients(model: &Model, matrices: &[(&str, &Vec<Vec<Expr>>
 }
 
 fn describe_parameters(model: &Model, values: &[f64]) -> String {
-    model.parameters.iter().zip(values).map(|(parameter, value)| format!("{} = {value:.3}", parameter.name)).collect::<Vec<_>>().join(", ")
+    model
+        .parameters
+        .iter()
+        .zip(values)
+        .map(|(parameter, value)| format!("{} = {value:.3}", parameter.name))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// A model without an operating point still needs `M(q)` positive definite wherever the
@@ -202,11 +234,26 @@ pub(crate) fn check_mass_matrix_anywhere(model: &Model, equations: &Equations) -
     check_mass_matrix_over_parameters(model.parameters.len(), "at a sampled state", |parameters, index| {
         let coordinates = state_samples(count, 17 + index as u64);
         let inputs = state_samples(model.inputs.len(), 91 + index as u64);
-        let sample =
-            Sample { parameters, solutions: &[], time: SAMPLE_TIMES[index % SAMPLE_TIMES.len()], coordinates: &coordinates, rates: &[], inputs: &inputs };
-        let values = equations.mass_matrix.iter().map(|row| row.iter().map(|entry| entry.evaluate_at(&sample)).collect()).collect();
-        let shown_state =
-            model.coordinates.iter().zip(&coordinates).map(|(coordinate, value)| format!("{} = {value:.3}", coordinate.name)).collect::<Vec<_>>().join(", ");
+        let sample = Sample {
+            parameters,
+            solutions: &[],
+            time: SAMPLE_TIMES[index % SAMPLE_TIMES.len()],
+            coordinates: &coordinates,
+            rates: &[],
+            inputs: &inputs,
+        };
+        let values = equations
+            .mass_matrix
+            .iter()
+            .map(|row| row.iter().map(|entry| entry.evaluate_at(&sample)).collect())
+            .collect();
+        let shown_state = model
+            .coordinates
+            .iter()
+            .zip(&coordinates)
+            .map(|(coordinate, value)| format!("{} = {value:.3}", coordinate.name))
+            .collect::<Vec<_>>()
+            .join(", ");
         (format!("{}; {shown_state}", describe_parameters(model, parameters)), values)
     })
 }
@@ -216,12 +263,18 @@ pub(crate) fn check_mass_matrix_anywhere(model: &Model, equations: &Equations) -
 /// eccentricity must be below 1, and `(1 − e²)³` in M changes sign at 1): the model passes if
 /// M is positive definite at parameters that are all fractions, in [0.05, 0.95), instead; the
 /// error reported is the first one's.
-fn check_mass_matrix_over_parameters(count: usize, place: &str, mass_at: impl Fn(&[f64], usize) -> (String, Vec<Vec<f64>>)) -> Result<(), DerivationError> {
+fn check_mass_matrix_over_parameters(
+    count: usize,
+    place: &str,
+    mass_at: impl Fn(&[f64], usize) -> (String, Vec<Vec<f64>>),
+) -> Result<(), DerivationError> {
     let samples = parameter_samples(count);
-    let evaluated =
-        |samples: &[Vec<f64>]| -> Vec<(String, Vec<Vec<f64>>)> { samples.iter().enumerate().map(|(index, parameters)| mass_at(parameters, index)).collect() };
+    let evaluated = |samples: &[Vec<f64>]| -> Vec<(String, Vec<Vec<f64>>)> {
+        samples.iter().enumerate().map(|(index, parameters)| mass_at(parameters, index)).collect()
+    };
     let Err(error) = check_mass_matrix(&evaluated(&samples), place) else { return Ok(()) };
-    let fractions: Vec<Vec<f64>> = samples.iter().map(|parameters| parameters.iter().map(|value| 0.05 + 0.6 * (value - 0.5)).collect()).collect();
+    let fractions: Vec<Vec<f64>> =
+        samples.iter().map(|parameters| parameters.iter().map(|value| 0.05 + 0.6 * (value - 0.5)).collect()).collect();
     check_mass_matrix(&evaluated(&fractions), place).map_err(|_| error)
 }
 
@@ -230,7 +283,9 @@ fn check_mass_matrix(samples: &[(String, Vec<Vec<f64>>)], place: &str) -> Result
     for (shown, values) in samples {
         let count = values.len();
         if values.iter().flatten().any(|value| !value.is_finite()) {
-            return Err(DerivationError::MassMatrixNotPositiveDefinite { sample: format!("{shown}: an entry is not finite {place}") });
+            return Err(DerivationError::MassMatrixNotPositiveDefinite {
+                sample: format!("{shown}: an entry is not finite {place}"),
+            });
         }
         let scale = values.iter().flatten().fold(0.0f64, |largest, value| largest.max(value.abs()));
         let mut lower = vec![vec![0.0; count]; count];
@@ -244,9 +299,13 @@ fn check_mass_matrix(samples: &[(String, Vec<Vec<f64>>)], place: &str) -> Result
                     if !(pivot > 1e-12 * scale.max(f64::MIN_POSITIVE)) {
                         let determinant = (0..i).map(|k| lower[k][k] * lower[k][k]).product::<f64>() * pivot;
                         if pivot.abs() <= 1e-12 * scale.max(f64::MIN_POSITIVE) {
-                            return Err(DerivationError::SingularMassMatrix { determinant: format!("{determinant:e} {place}, {shown}") });
+                            return Err(DerivationError::SingularMassMatrix {
+                                determinant: format!("{determinant:e} {place}, {shown}"),
+                            });
                         }
-                        return Err(DerivationError::MassMatrixNotPositiveDefinite { sample: format!("{shown}, {place}") });
+                        return Err(DerivationError::MassMatrixNotPositiveDefinite {
+                            sample: format!("{shown}, {place}"),
+                        });
                     }
                     lower[i][i] = pivot.sqrt();
                 } else {

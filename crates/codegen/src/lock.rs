@@ -38,7 +38,10 @@ pub fn lock_path() -> PathBuf {
 pub fn hold_symbolica_lock() {
     HELD.get_or_init(|| {
         let path = lock_path();
-        let opened = path.parent().map_or(Ok(()), std::fs::create_dir_all).and_then(|()| File::options().create(true).truncate(false).write(true).open(&path));
+        let opened = path
+            .parent()
+            .map_or(Ok(()), std::fs::create_dir_all)
+            .and_then(|()| File::options().create(true).truncate(false).write(true).open(&path));
         let file = match opened {
             Ok(file) => file,
             Err(error) => {

@@ -56,8 +56,11 @@ fn where_text(out: &mut String, model: &Model, folder: &Folder) {
 }
 
 fn where_latex(out: &mut String, model: &Model, folder: &Folder) {
-    let rows: Vec<(String, String)> =
-        folder.named().into_iter().map(|(index, value)| (lagrange_syntax::latex_name(&model.definitions[index].name), model.latex(&value))).collect();
+    let rows: Vec<(String, String)> = folder
+        .named()
+        .into_iter()
+        .map(|(index, value)| (lagrange_syntax::latex_name(&model.definitions[index].name), model.latex(&value)))
+        .collect();
     if !rows.is_empty() {
         align(out, "where (the model's definitions)", &rows);
     }
@@ -109,8 +112,17 @@ pub fn linear_text(model: &Model, linear: &Linear) -> String {
     let _ = writeln!(out, "M0 dq'' + C0 dq' + K0 dq = B0 du");
     where_text(&mut out, model, &folder);
     let _ = writeln!(out, "operating point:");
-    for ((coordinate, value), rate) in model.coordinates.iter().zip(&linear.operating_point.coordinates).zip(&linear.operating_point.rates) {
-        let _ = writeln!(out, "  {} = {}, {}' = {}", coordinate.name, model.display(value), coordinate.name, model.display(rate));
+    for ((coordinate, value), rate) in
+        model.coordinates.iter().zip(&linear.operating_point.coordinates).zip(&linear.operating_point.rates)
+    {
+        let _ = writeln!(
+            out,
+            "  {} = {}, {}' = {}",
+            coordinate.name,
+            model.display(value),
+            coordinate.name,
+            model.display(rate)
+        );
     }
     for (input, value) in model.inputs.iter().zip(&linear.operating_point.inputs) {
         let _ = writeln!(out, "  {} = {}", input.name, model.display(value));
@@ -121,7 +133,13 @@ pub fn linear_text(model: &Model, linear: &Linear) -> String {
     matrix(&mut out, model, "K0", &linear.stiffness, &coordinates);
     matrix(&mut out, model, "B0", &linear.input, &names(&model.inputs));
     for (unknown, value) in linear.operating_point.unknowns.iter().zip(&linear.unknowns) {
-        let _ = writeln!(out, "solved from the equation of {}: {} = {}", model.coordinates[unknown.coordinate].name, unknown.name, model.display(value));
+        let _ = writeln!(
+            out,
+            "solved from the equation of {}: {} = {}",
+            model.coordinates[unknown.coordinate].name,
+            unknown.name,
+            model.display(value)
+        );
     }
     out
 }
@@ -145,7 +163,10 @@ fn system_text(out: &mut String, model: &Model, system: &System) {
 fn hurwitz_text(degree: usize, order: usize) -> String {
     let mut terms: Vec<String> = Vec::new();
     let entry = |i: usize, j: usize| -> Option<usize> {
-        (2 * j + 1).checked_sub(i).and_then(|offset| degree.checked_sub(offset)).filter(|_| 2 * j + 1 >= i && 2 * j + 1 - i <= degree)
+        (2 * j + 1)
+            .checked_sub(i)
+            .and_then(|offset| degree.checked_sub(offset))
+            .filter(|_| 2 * j + 1 >= i && 2 * j + 1 - i <= degree)
     };
     let mut permutation: Vec<usize> = (0..order).collect();
     // Heap's algorithm over permutations; fine for the orders of a report (≤ 8).
@@ -191,19 +212,34 @@ fn hurwitz_text(degree: usize, order: usize) -> String {
 pub fn analysis_text(model: &Model, analysis: &LinearAnalysis) -> String {
     let mut out = String::new();
     let cyclic: Vec<&str> = analysis.cyclic.iter().map(|&index| model.coordinates[index].name.as_str()).collect();
-    let _ = writeln!(out, "cyclic coordinates: {}", if cyclic.is_empty() { "none".to_string() } else { cyclic.join(", ") });
+    let _ =
+        writeln!(out, "cyclic coordinates: {}", if cyclic.is_empty() { "none".to_string() } else { cyclic.join(", ") });
     if let Some(form) = &model.analysis.nondimensional {
-        let _ = writeln!(out, "nondimensional: tau = ({})*t, energy unit {}", model.display(&form.time_rate), model.display(&form.energy));
+        let _ = writeln!(
+            out,
+            "nondimensional: tau = ({})*t, energy unit {}",
+            model.display(&form.time_rate),
+            model.display(&form.energy)
+        );
         for (coordinate, scale) in model.coordinates.iter().zip(&form.coordinate_scales) {
             if !scale.is_one() {
-                let _ = writeln!(out, "  {0} = (its operating value) + ({1})*{0}_bar", coordinate.name, model.display(scale));
+                let _ = writeln!(
+                    out,
+                    "  {0} = (its operating value) + ({1})*{0}_bar",
+                    coordinate.name,
+                    model.display(scale)
+                );
             }
         }
     }
     for group in &model.analysis.groups {
         let _ = writeln!(out, "group {} = {}", group.name, model.display(&group.value));
     }
-    let _ = writeln!(out, "{} linear equations M q'' + C q' + K q = 0:", if analysis.nondimensional { "nondimensional" } else { "dimensional" });
+    let _ = writeln!(
+        out,
+        "{} linear equations M q'' + C q' + K q = 0:",
+        if analysis.nondimensional { "nondimensional" } else { "dimensional" }
+    );
     system_text(&mut out, model, &analysis.system);
     for integral in &analysis.first_integrals {
         let mut terms = Vec::new();
@@ -217,24 +253,41 @@ pub fn analysis_text(model: &Model, analysis: &LinearAnalysis) -> String {
             }
         }
         let name = &model.coordinates[integral.coordinate].name;
-        let _ = writeln!(out, "first integral of {name}: p = {} at the operating point; dp = {} = const", model.display(&integral.steady), terms.join(" + "));
+        let _ = writeln!(
+            out,
+            "first integral of {name}: p = {} at the operating point; dp = {} = const",
+            model.display(&integral.steady),
+            terms.join(" + ")
+        );
     }
     if let Some(reduced) = &analysis.reduced {
         let _ = writeln!(out, "reduced by the first integrals (dp = 0):");
         system_text(&mut out, model, reduced);
     }
     if let Some((cosine, sine)) = &analysis.forcing {
-        let small = model.analysis.small_parameter.map_or_else(String::new, |index| model.parameters[index].name.clone());
+        let small =
+            model.analysis.small_parameter.map_or_else(String::new, |index| model.parameters[index].name.clone());
         for (index, (a, b)) in cosine.iter().zip(sine).enumerate() {
-            let _ = writeln!(out, "forcing per unit {small} on {}: ({})*cos + ({})*sin", model.coordinates[index].name, model.display(a), model.display(b));
+            let _ = writeln!(
+                out,
+                "forcing per unit {small} on {}: ({})*cos + ({})*sin",
+                model.coordinates[index].name,
+                model.display(a),
+                model.display(b)
+            );
         }
     }
     for (coefficient, value) in model.analysis.coefficients.iter().zip(&analysis.coefficients) {
-        let _ = writeln!(out, "{} = {}    [{}]", coefficient.name, model.display(value), model.display(&coefficient.value));
+        let _ =
+            writeln!(out, "{} = {}    [{}]", coefficient.name, model.display(value), model.display(&coefficient.value));
     }
     if !analysis.characteristic_polynomial.is_empty() {
         let degree = analysis.characteristic_polynomial.len() - 1;
-        let _ = writeln!(out, "characteristic polynomial det(M lambda^2 + C lambda + K) / lambda^{} = sum c_i lambda^i:", 2 * analysis.cyclic.len());
+        let _ = writeln!(
+            out,
+            "characteristic polynomial det(M lambda^2 + C lambda + K) / lambda^{} = sum c_i lambda^i:",
+            2 * analysis.cyclic.len()
+        );
         for (power, coefficient) in analysis.characteristic_polynomial.iter().enumerate() {
             let _ = writeln!(out, "  c{power} = {}", model.display(coefficient));
         }
@@ -250,7 +303,10 @@ pub fn analysis_text(model: &Model, analysis: &LinearAnalysis) -> String {
                 let _ = writeln!(out, "  {}", terms.join(" + "));
             }
         }
-        let _ = writeln!(out, "Routh-Hurwitz: all roots in the left half-plane iff c{degree} > 0 and every Hurwitz determinant > 0:");
+        let _ = writeln!(
+            out,
+            "Routh-Hurwitz: all roots in the left half-plane iff c{degree} > 0 and every Hurwitz determinant > 0:"
+        );
         for order in 1..=degree {
             let _ = writeln!(out, "  D{order} = {}", hurwitz_text(degree, order));
         }
@@ -287,7 +343,10 @@ fn matrix_rows(model: &Model, letter: &str, rows: &[Vec<Expr>], columns: &[Strin
     for (row, coordinate) in rows.iter().zip(&model.coordinates) {
         for (entry, column) in row.iter().zip(columns) {
             if !entry.is_zero() {
-                out.push((format!("{letter}_{{{},{column}}}", lagrange_syntax::latex_name(&coordinate.name)), model.latex(entry)));
+                out.push((
+                    format!("{letter}_{{{},{column}}}", lagrange_syntax::latex_name(&coordinate.name)),
+                    model.latex(entry),
+                ));
             }
         }
     }
@@ -304,7 +363,11 @@ pub fn equations_latex(model: &Model, equations: &Equations) -> String {
     let equations = &folded_equations(&folder, equations);
     let mut out = String::new();
     let coordinates = latex_names(&model.coordinates);
-    let _ = writeln!(out, "% {}: equations of motion M(q, t) \\ddot q = f(q, \\dot q, t, u), derived by cargo lagrange", model.name);
+    let _ = writeln!(
+        out,
+        "% {}: equations of motion M(q, t) \\ddot q = f(q, \\dot q, t, u), derived by cargo lagrange",
+        model.name
+    );
     where_latex(&mut out, model, &folder);
     align(&mut out, "mass matrix M (symmetric; the upper triangle)", &{
         let mut rows = Vec::new();
@@ -317,8 +380,12 @@ pub fn equations_latex(model: &Model, equations: &Equations) -> String {
         }
         rows
     });
-    let forcing: Vec<(String, String)> =
-        equations.forcing.iter().zip(&coordinates).map(|(force, name)| (format!("f_{{{name}}}"), model.latex(force))).collect();
+    let forcing: Vec<(String, String)> = equations
+        .forcing
+        .iter()
+        .zip(&coordinates)
+        .map(|(force, name)| (format!("f_{{{name}}}"), model.latex(force)))
+        .collect();
     align(&mut out, "forcing f", &forcing);
     if let Some(constraints) = &equations.constraints {
         for (j, constraint) in model.formulation.constraints.iter().enumerate() {
@@ -336,7 +403,11 @@ pub fn equations_latex(model: &Model, equations: &Equations) -> String {
                 rows.push((format!("c_{{{name}}}"), model.latex(&constraints.bias[j])));
             }
             rows.push((format!("\\gamma_{{{name}}}"), model.latex(&constraints.acceleration[j])));
-            align(&mut out, &format!("constraint {} (M q'' = f + C^T lambda, C q' + c = 0, C q'' = gamma)", constraint.name), &rows);
+            align(
+                &mut out,
+                &format!("constraint {} (M q'' = f + C^T lambda, C q' + c = 0, C q'' = gamma)", constraint.name),
+                &rows,
+            );
         }
     }
     out
@@ -348,7 +419,9 @@ pub fn linear_latex(model: &Model, linear: &Linear) -> String {
     let linear = &folded_linear(&folder, linear);
     let mut out = String::new();
     let mut point = Vec::new();
-    for ((coordinate, value), rate) in model.coordinates.iter().zip(&linear.operating_point.coordinates).zip(&linear.operating_point.rates) {
+    for ((coordinate, value), rate) in
+        model.coordinates.iter().zip(&linear.operating_point.coordinates).zip(&linear.operating_point.rates)
+    {
         let name = lagrange_syntax::latex_name(&coordinate.name);
         // Braced, so that a subscripted name takes a second subscript: `{\theta_{1}}_{0}`.
         point.push((format!("{{{name}}}_{{0}}"), model.latex(value)));
@@ -376,8 +449,12 @@ pub fn linear_latex(model: &Model, linear: &Linear) -> String {
 /// polynomial.
 pub fn analysis_latex(model: &Model, analysis: &LinearAnalysis) -> String {
     let mut out = String::new();
-    let groups: Vec<(String, String)> =
-        model.analysis.groups.iter().map(|group| (lagrange_syntax::latex_name(&group.name), model.latex(&group.value))).collect();
+    let groups: Vec<(String, String)> = model
+        .analysis
+        .groups
+        .iter()
+        .map(|group| (lagrange_syntax::latex_name(&group.name), model.latex(&group.value)))
+        .collect();
     if !groups.is_empty() {
         align(&mut out, &format!("{}: groups", model.name), &groups);
     }
@@ -392,8 +469,12 @@ pub fn analysis_latex(model: &Model, analysis: &LinearAnalysis) -> String {
         align(&mut out, "coefficients", &coefficients);
     }
     if !analysis.characteristic_polynomial.is_empty() {
-        let rows: Vec<(String, String)> =
-            analysis.characteristic_polynomial.iter().enumerate().map(|(power, coefficient)| (format!("c_{{{power}}}"), model.latex(coefficient))).collect();
+        let rows: Vec<(String, String)> = analysis
+            .characteristic_polynomial
+            .iter()
+            .enumerate()
+            .map(|(power, coefficient)| (format!("c_{{{power}}}"), model.latex(coefficient)))
+            .collect();
         align(
             &mut out,
             &format!(

@@ -25,7 +25,12 @@ fn colliding_model() -> (lagrange_syntax::Model, Equations, Linear) {
         constraints: None,
     };
     let linear = Linear {
-        operating_point: OperatingPoint { coordinates: vec![Expr::zero()], rates: vec![Expr::zero()], inputs: vec![], unknowns: vec![] },
+        operating_point: OperatingPoint {
+            coordinates: vec![Expr::zero()],
+            rates: vec![Expr::zero()],
+            inputs: vec![],
+            unknowns: vec![],
+        },
         unknowns: vec![],
         mass: vec![vec![input]],
         damping: vec![vec![Expr::zero()]],
@@ -155,12 +160,17 @@ fn emission_never_panics_on_names_or_symbols() {
     model.coordinates[0].name = "a b".into();
     model.parameters[0].name = "self".into();
     model.parameters[1].name = String::new();
-    equations.forcing[0] = Expr::symbol(lagrange_syntax::Symbol::Definition(7)) + Expr::integer(i128::MIN + 1).pow(Expr::integer(i128::MAX));
+    equations.forcing[0] = Expr::symbol(lagrange_syntax::Symbol::Definition(7))
+        + Expr::integer(i128::MIN + 1).pow(Expr::integer(i128::MAX));
     let text = emit(&model, "test", &equations, None).text;
     assert!(syn::parse_file(&text).is_ok(), "{text}");
-    for expected in
-        ["pub struct _self_ {", "pub _self_: ::core::primitive::f64,", "pub __: ::core::primitive::f64,", "let _a_b_ = q[0];", "::core::compile_error!"]
-    {
+    for expected in [
+        "pub struct _self_ {",
+        "pub _self_: ::core::primitive::f64,",
+        "pub __: ::core::primitive::f64,",
+        "let _a_b_ = q[0];",
+        "::core::compile_error!",
+    ] {
         assert!(text.contains(expected), "`{expected}` missing from\n{text}");
     }
 }
@@ -196,10 +206,15 @@ fn only_the_cas_module_names_symbolica() {
     // Every manifest of the workspace: its root's folders and those of `crates/`.
     let workspace = lagrange_syntax::layout::workspace_root(crate_root);
     let folders = |directory: &std::path::Path| -> Vec<std::path::PathBuf> {
-        std::fs::read_dir(directory).map(|entries| entries.filter_map(|entry| entry.ok().map(|entry| entry.path())).collect()).unwrap_or_default()
+        std::fs::read_dir(directory)
+            .map(|entries| entries.filter_map(|entry| entry.ok().map(|entry| entry.path())).collect())
+            .unwrap_or_default()
     };
-    let mut manifests: Vec<std::path::PathBuf> =
-        folders(&workspace).into_iter().chain(folders(&workspace.join("crates"))).map(|folder| folder.join("Cargo.toml")).collect();
+    let mut manifests: Vec<std::path::PathBuf> = folders(&workspace)
+        .into_iter()
+        .chain(folders(&workspace.join("crates")))
+        .map(|folder| folder.join("Cargo.toml"))
+        .collect();
     manifests.push(workspace.join("Cargo.toml"));
     assert!(manifests.iter().filter(|manifest| manifest.is_file()).count() > 8, "the workspace's manifests are found");
     for manifest in manifests {
@@ -209,7 +224,10 @@ fn only_the_cas_module_names_symbolica() {
         }
         let depends = text.lines().any(|line| {
             let line = line.trim_start();
-            line.starts_with("symbolica") || line.starts_with("numerica") || line.contains("symbolica.workspace") || line.contains("package = \"symbolica\"")
+            line.starts_with("symbolica")
+                || line.starts_with("numerica")
+                || line.contains("symbolica.workspace")
+                || line.contains("package = \"symbolica\"")
         });
         // The workspace manifest pins the version for codegen; it is not a crate that uses it.
         let is_workspace_root = manifest.parent() == Some(workspace.as_path());

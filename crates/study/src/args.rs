@@ -77,26 +77,20 @@ pub fn parse_range(text: &str, geometric: bool) -> Result<Vec<f64>> {
         Some("lin") => false,
         Some(other) => bail!("`{text}`: the spacing `{other}` is neither `lin` nor `log`"),
     };
-    let (Some(from), Some(to), Some(count), true) =
-        (parts.first(), parts.get(1), parts.get(2), parts.len() <= 4)
+    let (Some(from), Some(to), Some(count), true) = (parts.first(), parts.get(1), parts.get(2), parts.len() <= 4)
     else {
         bail!("`{text}` is not FROM:TO:COUNT")
     };
     let number = |part: &str, what: &str| -> Result<f64> {
-        let value: f64 = part
-            .trim()
-            .parse()
-            .with_context(|| format!("`{text}`: {what} `{part}` is not a number"))?;
+        let value: f64 = part.trim().parse().with_context(|| format!("`{text}`: {what} `{part}` is not a number"))?;
         if !value.is_finite() {
             bail!("`{text}`: {what} `{part}` is not finite")
         }
         Ok(value)
     };
     let (from, to) = (number(from, "FROM")?, number(to, "TO")?);
-    let count: usize = count
-        .trim()
-        .parse()
-        .with_context(|| format!("`{text}`: COUNT `{count}` is not a whole number"))?;
+    let count: usize =
+        count.trim().parse().with_context(|| format!("`{text}`: COUNT `{count}` is not a whole number"))?;
     if count == 0 {
         bail!("`{text}`: COUNT must be at least 1")
     }
@@ -108,11 +102,7 @@ pub fn parse_range(text: &str, geometric: bool) -> Result<Vec<f64>> {
     }
     Ok((0..count)
         .map(|index| {
-            let fraction = if count == 1 {
-                0.0
-            } else {
-                index as f64 / (count - 1) as f64
-            };
+            let fraction = if count == 1 { 0.0 } else { index as f64 / (count - 1) as f64 };
             // Where `to / from` or `to − from` overflows (ends near the limits of `f64`), the
             // logarithms or the ends are weighted instead.
             let (ratio, width) = (to / from, to - from);
@@ -135,9 +125,7 @@ pub fn parse_range(text: &str, geometric: bool) -> Result<Vec<f64>> {
 
 /// `NAME=FROM:TO:COUNT[:log]` as a sweep.
 pub fn parse_sweep(text: &str) -> Result<Sweep> {
-    let Some((name, range)) = text.split_once('=') else {
-        bail!("`--vary {text}` is not NAME=FROM:TO:COUNT")
-    };
+    let Some((name, range)) = text.split_once('=') else { bail!("`--vary {text}` is not NAME=FROM:TO:COUNT") };
     Ok(Sweep {
         name: name.trim().to_string(),
         values: parse_range(range, false).with_context(|| format!("`--vary {text}`"))?,
@@ -156,13 +144,8 @@ pub fn parse_assignment(text: &str) -> Result<(String, f64)> {
 ///
 /// When there is no `=`, or the value is not a finite number.
 pub fn parse_flag_assignment(flag: &str, text: &str) -> Result<(String, f64)> {
-    let Some((name, value)) = text.split_once('=') else {
-        bail!("`{flag} {text}` is not NAME=VALUE")
-    };
-    let number: f64 = value
-        .trim()
-        .parse()
-        .with_context(|| format!("`{flag} {text}`: `{value}` is not a number"))?;
+    let Some((name, value)) = text.split_once('=') else { bail!("`{flag} {text}` is not NAME=VALUE") };
+    let number: f64 = value.trim().parse().with_context(|| format!("`{flag} {text}`: `{value}` is not a number"))?;
     if !number.is_finite() {
         bail!("`{flag} {text}`: `{value}` is not finite")
     }
@@ -176,10 +159,7 @@ mod tests {
     /// Ends near the limits of `f64` give finite values in order, linear or geometric.
     #[test]
     fn ranges_between_extreme_ends_are_finite() {
-        assert_eq!(
-            parse_range("-1e308:1e308:3", false).unwrap(),
-            [-1e308, 0.0, 1e308]
-        );
+        assert_eq!(parse_range("-1e308:1e308:3", false).unwrap(), [-1e308, 0.0, 1e308]);
         let decades = parse_range("1e-300:1e300:3", true).unwrap();
         assert_eq!(decades[0], 1e-300);
         assert!((decades[1] - 1.0).abs() < 1e-12, "{decades:?}");
@@ -188,37 +168,21 @@ mod tests {
 
     #[test]
     fn ranges_include_both_ends() {
-        assert_eq!(
-            parse_range("0:1:5", false).unwrap(),
-            [0.0, 0.25, 0.5, 0.75, 1.0]
-        );
+        assert_eq!(parse_range("0:1:5", false).unwrap(), [0.0, 0.25, 0.5, 0.75, 1.0]);
         let decades = parse_range("0.1:10:3", true).unwrap();
-        assert!(
-            (decades[1] - 1.0).abs() < 1e-15 && decades[2] == 10.0,
-            "{decades:?}"
-        );
+        assert!((decades[1] - 1.0).abs() < 1e-15 && decades[2] == 10.0, "{decades:?}");
         assert_eq!(parse_range("2:3:1", false).unwrap(), [2.0]);
         assert_eq!(parse_range("1:100:3:log", false).unwrap()[2], 100.0);
     }
 
     #[test]
     fn malformed_ranges_and_assignments_are_errors() {
-        for bad in [
-            "0:1",
-            "0:1:0",
-            "a:1:2",
-            "0:inf:3",
-            "0:1:3:cubic",
-            "0:1:2:log:x",
-        ] {
+        for bad in ["0:1", "0:1:0", "a:1:2", "0:inf:3", "0:1:3:cubic", "0:1:2:log:x"] {
             assert!(parse_range(bad, false).is_err(), "{bad}");
         }
         assert!(parse_range("0:1:3", true).is_err(), "geometric from zero");
         assert!(parse_sweep("r").is_err());
         assert!(parse_assignment("k=forty").is_err());
-        assert_eq!(
-            parse_assignment(" k = 40 ").unwrap(),
-            ("k".to_string(), 40.0)
-        );
+        assert_eq!(parse_assignment(" k = 40 ").unwrap(), ("k".to_string(), 40.0));
     }
 }

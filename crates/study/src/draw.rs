@@ -28,9 +28,7 @@ pub fn clipped_segments(points: &[(f64, Option<f64>, usize)], top: f64) -> Vec<V
     for &(x, value, key) in points {
         let here = value.map(|y| (x, y, key));
         match (previous, here) {
-            (Some((x0, y0, key0)), Some((x1, y1, key1)))
-                if key0 == key1 && (y0 > top) != (y1 > top) =>
-            {
+            (Some((x0, y0, key0)), Some((x1, y1, key1))) if key0 == key1 && (y0 > top) != (y1 > top) => {
                 // Where the straight line between the two points crosses `top`; at an infinite
                 // value the crossing is taken at the finite point.
                 let crossing = if y0.is_finite() && y1.is_finite() {
@@ -72,9 +70,7 @@ pub fn clipped_segments(points: &[(f64, Option<f64>, usize)], top: f64) -> Vec<V
 }
 
 /// plotters' errors borrow nothing but are generic over the backend; they become text here.
-pub fn plot_error<E: std::error::Error + Send + Sync>(
-    error: DrawingAreaErrorKind<E>,
-) -> anyhow::Error {
+pub fn plot_error<E: std::error::Error + Send + Sync>(error: DrawingAreaErrorKind<E>) -> anyhow::Error {
     anyhow!("cannot draw the plot: {error}")
 }
 

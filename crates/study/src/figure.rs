@@ -80,9 +80,7 @@ impl Curve {
         let points = xs.iter().enumerate();
         Curve {
             name: name.into(),
-            points: points
-                .flat_map(|(key, &x)| [(x, Some(low), key), (x, Some(high), key)])
-                .collect(),
+            points: points.flat_map(|(key, &x)| [(x, Some(low), key), (x, Some(high), key)]).collect(),
             stroke: Stroke::Dashed,
             colour: BLACK,
         }
@@ -134,10 +132,7 @@ impl Panel {
     /// The extent of the curves' points: `(x_low, x_high)` and `(y_low, y_high)` over the finite
     /// y values, each a unit wide when the points do not span it.
     fn extent(&self) -> ((f64, f64), (f64, f64)) {
-        let (mut x, mut y) = (
-            (f64::INFINITY, f64::NEG_INFINITY),
-            (f64::INFINITY, f64::NEG_INFINITY),
-        );
+        let (mut x, mut y) = ((f64::INFINITY, f64::NEG_INFINITY), (f64::INFINITY, f64::NEG_INFINITY));
         for &(px, py, _) in self.curves.iter().flat_map(|curve| &curve.points) {
             if !self.log_x || px > 0.0 {
                 x = (x.0.min(px), x.1.max(px));
@@ -156,19 +151,12 @@ impl Panel {
             }
         };
         // A logarithmic axis over no positive span shows two decades either side of 1.
-        let x_range = if self.log_x && !(x.0.is_finite() && x.1 > x.0) {
-            (1e-2, 1e2)
-        } else {
-            widen(x)
-        };
+        let x_range = if self.log_x && !(x.0.is_finite() && x.1 > x.0) { (1e-2, 1e2) } else { widen(x) };
         // Each side scaled before subtracting, so that a record near ±f64::MAX has a finite
         // margin.
         let (y_low, y_high) = drawable(widen(y));
         let margin = 0.05 * y_high - 0.05 * y_low;
-        (
-            drawable(x_range),
-            drawable((y_low - margin, y_high + margin)),
-        )
+        (drawable(x_range), drawable((y_low - margin, y_high + margin)))
     }
 }
 
@@ -178,26 +166,12 @@ impl Panel {
 /// # Errors
 ///
 /// When drawing fails or a file cannot be written.
-pub fn write_panels(
-    path: &Path,
-    title: &str,
-    columns: usize,
-    panel_size: (u32, u32),
-    panels: &[Panel],
-) -> Result<()> {
+pub fn write_panels(path: &Path, title: &str, columns: usize, panel_size: (u32, u32), panels: &[Panel]) -> Result<()> {
     register_font();
     let columns = columns.max(1);
     let rows = panels.len().div_ceil(columns).max(1);
-    let size = (
-        panel_size.0 * columns as u32,
-        40 + panel_size.1 * rows as u32,
-    );
-    draw_panels(
-        SVGBackend::new(path, size).into_drawing_area(),
-        title,
-        (rows, columns),
-        panels,
-    )?;
+    let size = (panel_size.0 * columns as u32, 40 + panel_size.1 * rows as u32);
+    draw_panels(SVGBackend::new(path, size).into_drawing_area(), title, (rows, columns), panels)?;
     draw_panels(
         BitMapBackend::new(&path.with_extension("png"), size).into_drawing_area(),
         title,
@@ -222,11 +196,7 @@ where
         let (x_low, x_high) = panel.x_range.unwrap_or(x_range);
         let (y_low, y_high) = panel.y_range.unwrap_or(fitted);
         let mut builder = ChartBuilder::on(area);
-        builder
-            .caption(&panel.title, ("sans-serif", 17))
-            .margin(14)
-            .x_label_area_size(45)
-            .y_label_area_size(75);
+        builder.caption(&panel.title, ("sans-serif", 17)).margin(14).x_label_area_size(45).y_label_area_size(75);
         macro_rules! draw {
             ($chart:expr) => {{
                 let mut chart = $chart.map_err(plot_error)?;
@@ -249,8 +219,7 @@ where
                 draw!(builder.build_cartesian_2d((x_low..x_high).log_scale(), y_low..y_high))
             }
             (true, true) => {
-                draw!(builder
-                    .build_cartesian_2d((x_low..x_high).log_scale(), (y_low..y_high).log_scale()))
+                draw!(builder.build_cartesian_2d((x_low..x_high).log_scale(), (y_low..y_high).log_scale()))
             }
         }
     }
@@ -280,31 +249,21 @@ where
         };
         for (index, segment) in segments.into_iter().enumerate() {
             let drawn = match curve.stroke {
-                Stroke::Crosses => {
-                    chart.draw_series(segment.into_iter().map(|point| Cross::new(point, 4, style)))
+                Stroke::Crosses => chart.draw_series(segment.into_iter().map(|point| Cross::new(point, 4, style))),
+                Stroke::Dots => {
+                    chart.draw_series(segment.into_iter().map(|point| Circle::new(point, 2, style.filled())))
                 }
-                Stroke::Dots => chart.draw_series(
-                    segment
-                        .into_iter()
-                        .map(|point| Circle::new(point, 2, style.filled())),
-                ),
                 Stroke::Dashed => chart.draw_series(DashedLineSeries::new(segment, 8, 5, style)),
                 Stroke::Line => chart.draw_series(LineSeries::new(segment, style)),
             }
             .map_err(plot_error)?;
             if index == 0 && !curve.name.is_empty() {
-                drawn
-                    .label(curve.name.as_str())
-                    .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], style));
+                drawn.label(curve.name.as_str()).legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], style));
             }
         }
     }
     // A legend of more than a dozen entries would hide the chart.
-    let named = panel
-        .curves
-        .iter()
-        .filter(|curve| !curve.name.is_empty())
-        .count();
+    let named = panel.curves.iter().filter(|curve| !curve.name.is_empty()).count();
     if (1..=12).contains(&named) {
         chart
             .configure_series_labels()

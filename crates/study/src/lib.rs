@@ -28,20 +28,15 @@ use lagrange_runtime::model::{parameter_index, ModeShape, Model, ModelKind, Name
 use lagrange_runtime::nalgebra::Complex;
 use rayon::prelude::*;
 
-pub use args::{
-    parse_assignment, parse_flag_assignment, parse_range, parse_sweep, StudyArgs, Sweep,
-};
+pub use args::{parse_assignment, parse_flag_assignment, parse_range, parse_sweep, StudyArgs, Sweep};
 pub use draw::{clipped_segments, plot_error, register_font};
 pub use figure::{colour, write_panels, Curve, Panel, Stroke, PALETTE};
 pub use output::{
-    complex_pair, complex_text, create_directory, csv_field, curve_csv, fixed, json_number,
-    parameters_json, serialize_complex_pair, significant, write_file, OrderedObject,
+    complex_pair, complex_text, create_directory, csv_field, curve_csv, fixed, json_number, parameters_json,
+    serialize_complex_pair, significant, write_file, OrderedObject,
 };
 pub use plot::line_chart;
-pub use scalar::{
-    grid_pairs, in_parallel, points_progress, scalar_sweeps, ScalarPoint, ScalarSweep,
-    SweptParameter,
-};
+pub use scalar::{grid_pairs, in_parallel, points_progress, scalar_sweeps, ScalarPoint, ScalarSweep, SweptParameter};
 pub use simulate::{simulate, write_trajectory_csv, SimulateArgs, SimulationReport};
 pub use table::{Align, TextTable};
 
@@ -57,11 +52,7 @@ pub struct Entry {
 
 /// The entry of model `M`.
 pub fn entry<M: Model + 'static>() -> Entry {
-    Entry {
-        name: M::model_name(),
-        study: run::<M>,
-        simulate: simulate::<M>,
-    }
+    Entry { name: M::model_name(), study: run::<M>, simulate: simulate::<M> }
 }
 
 /// What a runner is asked to do.
@@ -105,9 +96,7 @@ pub fn main(entries: &[Entry]) -> ExitCode {
     let command = <Command as clap::Parser>::parse().command;
     let summary = entry_named(entries, command.model()).and_then(|entry| match &command {
         RunnerCommand::Study(arguments) => (entry.study)(arguments).map(|study| study.summary),
-        RunnerCommand::Simulate(arguments) => {
-            (entry.simulate)(arguments).map(|report| report.summary)
-        }
+        RunnerCommand::Simulate(arguments) => (entry.simulate)(arguments).map(|report| report.summary),
     });
     match summary {
         Ok(summary) => {
@@ -134,11 +123,7 @@ fn entry_named<'a>(entries: &'a [Entry], name: &str) -> Result<&'a Entry> {
             known.sort_unstable();
             bail!(
                 "no model `{name}` here; the models are: {}",
-                if known.is_empty() {
-                    "none".to_string()
-                } else {
-                    known.join(", ")
-                }
+                if known.is_empty() { "none".to_string() } else { known.join(", ") }
             )
         }
     }
@@ -186,14 +171,8 @@ impl Study {
         self.points
             .iter()
             .map(|point| {
-                let analysed = point
-                    .outcome
-                    .as_ref()
-                    .map_err(|error| anyhow::anyhow!("{error}"))?;
-                let unknown = analysed
-                    .unknowns
-                    .iter()
-                    .find(|unknown| unknown.name == name);
+                let analysed = point.outcome.as_ref().map_err(|error| anyhow::anyhow!("{error}"))?;
+                let unknown = analysed.unknowns.iter().find(|unknown| unknown.name == name);
                 let unknown = unknown.with_context(|| format!("the model solves no `{name}`"))?;
                 Ok((point.values[0], unknown.value))
             })
@@ -209,9 +188,7 @@ impl Study {
 pub fn unknown_value<M: Model>(model: &M, name: &str) -> Result<f64> {
     let unknowns = model.kind().analysis().unwrap_or_default().unknowns;
     let unknown = unknowns.iter().find(|unknown| unknown.name == name);
-    Ok(unknown
-        .with_context(|| format!("the model solves no `{name}`"))?
-        .value)
+    Ok(unknown.with_context(|| format!("the model solves no `{name}`"))?.value)
 }
 
 /// The value of the parameter `solve`, between `low` and `high`, at which the model's solved
@@ -235,19 +212,14 @@ pub fn parameter_for_unknown<M: Model>(
         model.set_parameter(solve, value)?;
         Ok(unknown_value(&model, unknown).unwrap_or(f64::NAN) - target)
     };
-    Ok(lagrange_runtime::floquet::bisect(
-        residual, low, high, tolerance,
-    )?)
+    Ok(lagrange_runtime::floquet::bisect(residual, low, high, tolerance)?)
 }
 
 /// The `--set NAME=VALUE` assignments of every parameter of `model` but those in `except`, for
 /// a study of `model` over them.
 pub fn assignments<M: Model>(model: &M, except: &[&str]) -> Vec<String> {
     let values = M::parameter_names().iter().zip(model.parameter_values());
-    values
-        .filter(|(name, _)| !except.contains(name))
-        .map(|(name, value)| format!("{name}={value}"))
-        .collect()
+    values.filter(|(name, _)| !except.contains(name)).map(|(name, value)| format!("{name}={value}")).collect()
 }
 
 /// One point of a study: the swept parameters' values and the analysis there.
@@ -310,13 +282,7 @@ pub(crate) fn unknown_names(points: &[Point]) -> Vec<&'static str> {
     points
         .iter()
         .find_map(|point| point.outcome.as_ref().ok())
-        .map(|analysed| {
-            analysed
-                .unknowns
-                .iter()
-                .map(|unknown| unknown.name)
-                .collect()
-        })
+        .map(|analysed| analysed.unknowns.iter().map(|unknown| unknown.name).collect())
         .unwrap_or_default()
 }
 
@@ -338,11 +304,9 @@ fn analyse<M: Model>(values: &[f64]) -> Result<Analysed, lagrange_runtime::Error
         coordinates: system.coordinates,
         largest_multiplier: None,
         // The analysed system is over all coordinates (`Analysis::analysed`).
-        small_parameter_response: analysis.small_parameter_response.map(|amplitudes| {
-            SmallParameterResponse {
-                coordinates: M::coordinate_names().to_vec(),
-                amplitudes: amplitudes.map_err(|error| error.to_string()),
-            }
+        small_parameter_response: analysis.small_parameter_response.map(|amplitudes| SmallParameterResponse {
+            coordinates: M::coordinate_names().to_vec(),
+            amplitudes: amplitudes.map_err(|error| error.to_string()),
         }),
     })
 }
@@ -356,10 +320,7 @@ fn periodic(floquet: &lagrange_runtime::floquet::Floquet) -> Analysed {
         .iter()
         .zip(&floquet.exponents)
         .filter(|(multiplier, _)| multiplier.im >= 0.0)
-        .map(|(_, &exponent)| ModeShape {
-            mode: lagrange_runtime::modal::Mode::new(exponent),
-            shape: Vec::new(),
-        })
+        .map(|(_, &exponent)| ModeShape { mode: lagrange_runtime::modal::Mode::new(exponent), shape: Vec::new() })
         .collect();
     Analysed {
         modes,
@@ -379,26 +340,16 @@ fn periodic(floquet: &lagrange_runtime::floquet::Floquet) -> Analysed {
 /// # Errors
 ///
 /// An unreadable or malformed file, a value that is not a finite number, and an unknown name.
-pub(crate) fn given_parameters<M: Model>(
-    set: &[String],
-    file: Option<&std::path::Path>,
-) -> Result<Vec<Option<f64>>> {
+pub(crate) fn given_parameters<M: Model>(set: &[String], file: Option<&std::path::Path>) -> Result<Vec<Option<f64>>> {
     let mut values: Vec<Option<f64>> = vec![None; M::parameter_names().len()];
     if let Some(path) = file {
-        let text =
-            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
         let object: serde_json::Map<String, serde_json::Value> = serde_json::from_str(&text)
-            .with_context(|| {
-                format!("{}: not a JSON object of parameter values", path.display())
-            })?;
+            .with_context(|| format!("{}: not a JSON object of parameter values", path.display()))?;
         for (name, value) in object {
             let number = value.as_f64().filter(|number| number.is_finite());
-            let number = number.with_context(|| {
-                format!(
-                    "{}: the value of `{name}` is not a finite number",
-                    path.display()
-                )
-            })?;
+            let number =
+                number.with_context(|| format!("{}: the value of `{name}` is not a finite number", path.display()))?;
             values[parameter_index::<M>(&name)?] = Some(number);
         }
     }
@@ -415,12 +366,8 @@ pub(crate) fn given_parameters<M: Model>(
 ///
 /// When a parameter has no value.
 pub(crate) fn every_parameter<M: Model>(values: Vec<Option<f64>>) -> Result<Vec<f64>> {
-    let missing: Vec<&str> = M::parameter_names()
-        .iter()
-        .zip(&values)
-        .filter(|(_, value)| value.is_none())
-        .map(|(&name, _)| name)
-        .collect();
+    let missing: Vec<&str> =
+        M::parameter_names().iter().zip(&values).filter(|(_, value)| value.is_none()).map(|(&name, _)| name).collect();
     if !missing.is_empty() {
         bail!(
             "`{}` needs a value for every parameter; missing: {} (give them with `--set NAME=VALUE` or `--parameters FILE.json`)",
@@ -458,13 +405,7 @@ pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
         &arguments.out,
         &files,
     );
-    Ok(Study {
-        sweeps: plan.sweeps,
-        points,
-        boundary,
-        files,
-        summary,
-    })
+    Ok(Study { sweeps: plan.sweeps, points, boundary, files, summary })
 }
 
 /// What a study varies: its sweeps, the parameters they set (by index), and every parameter's
@@ -480,13 +421,12 @@ impl Plan {
     /// at most [`MAX_POINTS`] points, every parameter given.
     fn of<M: Model>(arguments: &StudyArgs) -> Result<Plan> {
         let mut values = given_parameters::<M>(&arguments.set, arguments.parameters.as_deref())?;
-        let sweeps: Vec<Sweep> = arguments
-            .vary
-            .iter()
-            .map(|text| parse_sweep(text))
-            .collect::<Result<_>>()?;
+        let sweeps: Vec<Sweep> = arguments.vary.iter().map(|text| parse_sweep(text)).collect::<Result<_>>()?;
         if sweeps.len() > 2 {
-            bail!("at most two parameters can be varied (a sweep, or a two-parameter chart); {} were given", sweeps.len())
+            bail!(
+                "at most two parameters can be varied (a sweep, or a two-parameter chart); {} were given",
+                sweeps.len()
+            )
         }
         let total: usize = sweeps.iter().map(|sweep| sweep.values.len()).product();
         if total > MAX_POINTS {
@@ -502,11 +442,7 @@ impl Plan {
             values[index].get_or_insert(sweep.values[0]);
         }
         let base = every_parameter::<M>(values)?;
-        Ok(Plan {
-            sweeps,
-            swept,
-            base,
-        })
+        Ok(Plan { sweeps, swept, base })
     }
 
     /// The swept values of every point: none, one sweep's values, or a two-parameter grid.
@@ -514,11 +450,9 @@ impl Plan {
         match self.sweeps.as_slice() {
             [] => vec![Vec::new()],
             [first] => first.values.iter().map(|&value| vec![value]).collect(),
-            [first, second, ..] => first
-                .values
-                .iter()
-                .flat_map(|&a| second.values.iter().map(move |&b| vec![a, b]))
-                .collect(),
+            [first, second, ..] => {
+                first.values.iter().flat_map(|&a| second.values.iter().map(move |&b| vec![a, b])).collect()
+            }
         }
     }
 
@@ -533,11 +467,7 @@ impl Plan {
 
     /// The nominal parameters by name.
     fn parameters<M: Model>(&self) -> Vec<(&'static str, f64)> {
-        M::parameter_names()
-            .iter()
-            .copied()
-            .zip(self.base.iter().copied())
-            .collect()
+        M::parameter_names().iter().copied().zip(self.base.iter().copied()).collect()
     }
 }
 
@@ -547,12 +477,10 @@ fn nominal_analysis<M: Model>(base: &[f64]) -> Result<Analysed> {
     match analyse::<M>(base) {
         Ok(nominal) => Ok(nominal),
         // A model without a linearisation can still be simulated: say so where it is refused.
-        Err(error @ lagrange_runtime::Error::NotLinearized { .. }) => bail!(
-            "{error}; `cargo lagrange simulate {}` integrates its nonlinear equations",
-            M::model_name()
-        ),
-        Err(error) => Err(error)
-            .with_context(|| format!("analysing `{}` at the given parameters", M::model_name())),
+        Err(error @ lagrange_runtime::Error::NotLinearized { .. }) => {
+            bail!("{error}; `cargo lagrange simulate {}` integrates its nonlinear equations", M::model_name())
+        }
+        Err(error) => Err(error).with_context(|| format!("analysing `{}` at the given parameters", M::model_name())),
     }
 }
 
@@ -565,10 +493,7 @@ fn analyse_grid<M: Model>(plan: &Plan) -> Vec<Point> {
         .map(|point| {
             let outcome = analyse::<M>(&plan.values_at(point)).map_err(|error| error.to_string());
             progress.inc(1);
-            Point {
-                values: point.clone(),
-                outcome,
-            }
+            Point { values: point.clone(), outcome }
         })
         .collect();
     progress.finish_and_clear();
@@ -594,60 +519,27 @@ fn write_study<M: Model>(
     let coordinates = nominal.coordinates.as_slice();
     write("modes.csv", output::modes_csv(sweeps, points))?;
     write("mode_shapes.csv", output::mode_shapes_csv(sweeps, points))?;
-    write(
-        "modes.json",
-        output::modes_json(
-            M::model_name(),
-            &plan.parameters::<M>(),
-            sweeps,
-            points,
-            coordinates,
-        )?,
-    )?;
+    write("modes.json", output::modes_json(M::model_name(), &plan.parameters::<M>(), sweeps, points, coordinates)?)?;
     let has_unknowns = !nominal.unknowns.is_empty();
     if has_unknowns {
         write("unknowns.csv", output::unknowns_csv(sweeps, points))?;
     }
     let has_response = nominal.small_parameter_response.is_some();
     if has_response {
-        write(
-            "small_parameter_response.csv",
-            output::small_parameter_response_csv(sweeps, points),
-        )?;
+        write("small_parameter_response.csv", output::small_parameter_response_csv(sweeps, points))?;
     }
     let mut plots = Vec::new();
     if let [sweep] = sweeps {
         write("boundary.csv", output::boundary_along_csv(sweep, boundary))?;
-        plot::sweep_plots(
-            out,
-            M::model_name(),
-            sweep,
-            points,
-            has_unknowns,
-            &mut plots,
-        )?;
+        plot::sweep_plots(out, M::model_name(), sweep, points, has_unknowns, &mut plots)?;
         if has_response {
             plot::small_parameter_response(out, M::model_name(), sweep, points, &mut plots)?;
         }
     }
     if let [first, second] = sweeps {
-        write(
-            "stability.csv",
-            output::stability_csv(first, second, points),
-        )?;
-        write(
-            "boundary.csv",
-            output::boundary_csv(first, second, boundary),
-        )?;
-        plot::stability_chart(
-            out,
-            M::model_name(),
-            first,
-            second,
-            points,
-            boundary,
-            &mut plots,
-        )?;
+        write("stability.csv", output::stability_csv(first, second, points))?;
+        write("boundary.csv", output::boundary_csv(first, second, boundary))?;
+        plot::stability_chart(out, M::model_name(), first, second, points, boundary, &mut plots)?;
     }
     let constant = M::from_parameter_values(&plan.base)?.linear_system();
     if let (false, Ok(system)) = (M::input_names().is_empty(), constant) {
@@ -656,10 +548,7 @@ fn write_study<M: Model>(
             None => default_frequencies(&nominal.modes),
         };
         let response = output::frequency_response(&system, &frequencies);
-        write(
-            "frequency_response.csv",
-            output::frequency_response_csv(&response),
-        )?;
+        write("frequency_response.csv", output::frequency_response_csv(&response))?;
         plot::bode(out, M::model_name(), &response, &mut plots)?;
     }
     files.extend(plots);
@@ -676,30 +565,17 @@ fn boundary<M: Model>(
     with: &(dyn Fn(&[f64]) -> Vec<f64> + Sync),
 ) -> Vec<BoundaryPoint> {
     let (rows, columns) = (first.values.len(), second.values.len());
-    let verdict = |i: usize, j: usize| {
-        points[i * columns + j]
-            .outcome
-            .as_ref()
-            .ok()
-            .map(|analysed| analysed.stable)
-    };
-    let tolerance = |sweep: &Sweep| {
-        1e-6 * (sweep.values[sweep.values.len() - 1] - sweep.values[0])
-            .abs()
-            .max(f64::MIN_POSITIVE)
-    };
+    let verdict = |i: usize, j: usize| points[i * columns + j].outcome.as_ref().ok().map(|analysed| analysed.stable);
+    let tolerance =
+        |sweep: &Sweep| 1e-6 * (sweep.values[sweep.values.len() - 1] - sweep.values[0]).abs().max(f64::MIN_POSITIVE);
     // Every pair of neighbours with different verdicts: (along, i, j) of the upper one.
     let mut segments = Vec::new();
     for i in 0..rows {
         for j in 0..columns {
-            if i > 0
-                && matches!((verdict(i - 1, j), verdict(i, j)), (Some(low), Some(high)) if low != high)
-            {
+            if i > 0 && matches!((verdict(i - 1, j), verdict(i, j)), (Some(low), Some(high)) if low != high) {
                 segments.push((0, i, j));
             }
-            if j > 0
-                && matches!((verdict(i, j - 1), verdict(i, j)), (Some(low), Some(high)) if low != high)
-            {
+            if j > 0 && matches!((verdict(i, j - 1), verdict(i, j)), (Some(low), Some(high)) if low != high) {
                 segments.push((1, i, j));
             }
         }
@@ -710,24 +586,12 @@ fn boundary<M: Model>(
             let (a, b) = (first.values[i], second.values[j]);
             if along == 0 {
                 let stable = |x: f64| analyse::<M>(&with(&[x, b])).map(|analysed| analysed.stable);
-                let at =
-                    stability_boundary(stable, first.values[i - 1], a, tolerance(first)).ok()?;
-                Some(BoundaryPoint {
-                    first: at,
-                    second: b,
-                    along,
-                    stable_below: verdict(i - 1, j)?,
-                })
+                let at = stability_boundary(stable, first.values[i - 1], a, tolerance(first)).ok()?;
+                Some(BoundaryPoint { first: at, second: b, along, stable_below: verdict(i - 1, j)? })
             } else {
                 let stable = |y: f64| analyse::<M>(&with(&[a, y])).map(|analysed| analysed.stable);
-                let at =
-                    stability_boundary(stable, second.values[j - 1], b, tolerance(second)).ok()?;
-                Some(BoundaryPoint {
-                    first: a,
-                    second: at,
-                    along,
-                    stable_below: verdict(i, j - 1)?,
-                })
+                let at = stability_boundary(stable, second.values[j - 1], b, tolerance(second)).ok()?;
+                Some(BoundaryPoint { first: a, second: at, along, stable_below: verdict(i, j - 1)? })
             }
         })
         .collect()
@@ -740,17 +604,8 @@ fn boundary_along<M: Model>(
     points: &[Point],
     with: &(dyn Fn(&[f64]) -> Vec<f64> + Sync),
 ) -> Vec<BoundaryPoint> {
-    let verdict = |i: usize| {
-        points[i]
-            .outcome
-            .as_ref()
-            .ok()
-            .map(|analysed| analysed.stable)
-    };
-    let tolerance = 1e-6
-        * (sweep.values[sweep.values.len() - 1] - sweep.values[0])
-            .abs()
-            .max(f64::MIN_POSITIVE);
+    let verdict = |i: usize| points[i].outcome.as_ref().ok().map(|analysed| analysed.stable);
+    let tolerance = 1e-6 * (sweep.values[sweep.values.len() - 1] - sweep.values[0]).abs().max(f64::MIN_POSITIVE);
     (1..points.len())
         .into_par_iter()
         .filter_map(|i| {
@@ -759,14 +614,8 @@ fn boundary_along<M: Model>(
                 return None;
             }
             let stable = |x: f64| analyse::<M>(&with(&[x])).map(|analysed| analysed.stable);
-            let at =
-                stability_boundary(stable, sweep.values[i - 1], sweep.values[i], tolerance).ok()?;
-            Some(BoundaryPoint {
-                first: at,
-                second: 0.0,
-                along: 0,
-                stable_below: low,
-            })
+            let at = stability_boundary(stable, sweep.values[i - 1], sweep.values[i], tolerance).ok()?;
+            Some(BoundaryPoint { first: at, second: 0.0, along: 0, stable_below: low })
         })
         .collect()
 }
@@ -778,10 +627,7 @@ fn default_frequencies(modes: &[ModeShape]) -> Vec<f64> {
         .map(|shape| shape.mode.natural_frequency)
         .filter(|&omega| omega > 0.0 && omega.is_finite())
         .collect();
-    let (low, high) = match (
-        positive.iter().copied().reduce(f64::min),
-        positive.iter().copied().reduce(f64::max),
-    ) {
+    let (low, high) = match (positive.iter().copied().reduce(f64::min), positive.iter().copied().reduce(f64::max)) {
         (Some(low), Some(high)) => (low / 10.0, high * 10.0),
         _ => (1e-2, 1e2),
     };
@@ -791,14 +637,10 @@ fn default_frequencies(modes: &[ModeShape]) -> Vec<f64> {
 /// A progress bar on a terminal's stderr, hidden otherwise (logs, pipes).
 fn progress_bar(steps: usize, message: &'static str) -> ProgressBar {
     use std::io::IsTerminal;
-    let target = if std::io::stderr().is_terminal() {
-        ProgressDrawTarget::stderr()
-    } else {
-        ProgressDrawTarget::hidden()
-    };
+    let target =
+        if std::io::stderr().is_terminal() { ProgressDrawTarget::stderr() } else { ProgressDrawTarget::hidden() };
     let bar = ProgressBar::with_draw_target(Some(steps as u64), target);
-    if let Ok(style) = ProgressStyle::with_template("{bar:30} {pos}/{len} {elapsed_precise} {msg}")
-    {
+    if let Ok(style) = ProgressStyle::with_template("{bar:30} {pos}/{len} {elapsed_precise} {msg}") {
         bar.set_style(style);
     }
     bar.set_message(message);

@@ -23,27 +23,14 @@ fn header(sweeps: &[Sweep], rest: &[&str]) -> String {
 }
 
 fn leading(point: &Point) -> String {
-    point
-        .values
-        .iter()
-        .map(|&value| number(value) + ",")
-        .collect()
+    point.values.iter().map(|&value| number(value) + ",").collect()
 }
 
 /// `modes.csv`: one row per point and mode: the swept parameters, then `mode`, `eigenvalue_re`,
 /// `eigenvalue_im`, `natural_frequency`, `damping_ratio`. Points where the analysis failed have
 /// no rows (their errors are in `modes.json`).
 pub fn modes_csv(sweeps: &[Sweep], points: &[Point]) -> String {
-    let mut out = header(
-        sweeps,
-        &[
-            "mode",
-            "eigenvalue_re",
-            "eigenvalue_im",
-            "natural_frequency",
-            "damping_ratio",
-        ],
-    );
+    let mut out = header(sweeps, &["mode", "eigenvalue_re", "eigenvalue_im", "natural_frequency", "damping_ratio"]);
     for point in points {
         let Ok(analysed) = &point.outcome else {
             continue;
@@ -97,11 +84,7 @@ pub fn unknowns_csv(sweeps: &[Sweep], points: &[Point]) -> String {
         let Ok(analysed) = &point.outcome else {
             continue;
         };
-        let values: Vec<String> = analysed
-            .unknowns
-            .iter()
-            .map(|unknown| number(unknown.value))
-            .collect();
+        let values: Vec<String> = analysed.unknowns.iter().map(|unknown| number(unknown.value)).collect();
         let _ = writeln!(out, "{}{}", leading(point), values.join(","));
     }
     out
@@ -112,16 +95,7 @@ pub fn unknowns_csv(sweeps: &[Sweep], points: &[Point]) -> String {
 /// `amplitude_re`, `amplitude_im`, `magnitude` and `phase_deg`; empty fields where there is
 /// no steady response (a resonance).
 pub fn small_parameter_response_csv(sweeps: &[Sweep], points: &[Point]) -> String {
-    let mut out = header(
-        sweeps,
-        &[
-            "coordinate",
-            "amplitude_re",
-            "amplitude_im",
-            "magnitude",
-            "phase_deg",
-        ],
-    );
+    let mut out = header(sweeps, &["coordinate", "amplitude_re", "amplitude_im", "magnitude", "phase_deg"]);
     for point in points {
         let Ok(analysed) = &point.outcome else {
             continue;
@@ -130,11 +104,7 @@ pub fn small_parameter_response_csv(sweeps: &[Sweep], points: &[Point]) -> Strin
             continue;
         };
         for (index, coordinate) in response.coordinates.iter().enumerate() {
-            let value = response
-                .amplitudes
-                .as_ref()
-                .ok()
-                .and_then(|amplitudes| amplitudes.get(index));
+            let value = response.amplitudes.as_ref().ok().and_then(|amplitudes| amplitudes.get(index));
             let fields = [
                 value.map(|value| value.re),
                 value.map(|value| value.im),
@@ -177,11 +147,8 @@ fn analysed_json(analysed: &Analysed, coordinates: &[&str]) -> Value {
             })
         })
         .collect();
-    let unknowns: Map<String, Value> = analysed
-        .unknowns
-        .iter()
-        .map(|unknown| (unknown.name.to_string(), json!(unknown.value)))
-        .collect();
+    let unknowns: Map<String, Value> =
+        analysed.unknowns.iter().map(|unknown| (unknown.name.to_string(), json!(unknown.value))).collect();
     let mut object = json!({
         "stable": analysed.stable,
         "modes": modes,
@@ -215,22 +182,15 @@ pub fn modes_json(
     points: &[Point],
     coordinates: &[&str],
 ) -> Result<String> {
-    let parameters: Map<String, Value> = parameters
-        .iter()
-        .map(|&(name, value)| (name.to_string(), json!(value)))
-        .collect();
-    let sweeps_json: Vec<Value> = sweeps
-        .iter()
-        .map(|sweep| json!({ "name": sweep.name, "values": sweep.values }))
-        .collect();
+    let parameters: Map<String, Value> =
+        parameters.iter().map(|&(name, value)| (name.to_string(), json!(value))).collect();
+    let sweeps_json: Vec<Value> =
+        sweeps.iter().map(|sweep| json!({ "name": sweep.name, "values": sweep.values })).collect();
     let points: Vec<Value> = points
         .iter()
         .map(|point| {
-            let values: Map<String, Value> = sweeps
-                .iter()
-                .zip(&point.values)
-                .map(|(sweep, &value)| (sweep.name.clone(), json!(value)))
-                .collect();
+            let values: Map<String, Value> =
+                sweeps.iter().zip(&point.values).map(|(sweep, &value)| (sweep.name.clone(), json!(value))).collect();
             let mut entry = json!({ "parameters": values });
             match &point.outcome {
                 Ok(analysed) => {
@@ -263,13 +223,7 @@ pub fn stability_csv(first: &Sweep, second: &Sweep, points: &[Point]) -> String 
             continue;
         };
         let largest = lagrange_runtime::locus::spectral_abscissa(&analysed.eigenvalues);
-        let _ = writeln!(
-            out,
-            "{}{},{}",
-            leading(point),
-            number(largest),
-            analysed.stable
-        );
+        let _ = writeln!(out, "{}{},{}", leading(point), number(largest), analysed.stable);
     }
     out
 }
@@ -279,18 +233,8 @@ pub fn stability_csv(first: &Sweep, second: &Sweep, points: &[Point]) -> String 
 pub fn boundary_csv(first: &Sweep, second: &Sweep, boundary: &[BoundaryPoint]) -> String {
     let mut out = format!("{},{},bisected,stable_below\n", first.name, second.name);
     for point in boundary {
-        let bisected = if point.along == 0 {
-            &first.name
-        } else {
-            &second.name
-        };
-        let _ = writeln!(
-            out,
-            "{},{},{bisected},{}",
-            number(point.first),
-            number(point.second),
-            point.stable_below
-        );
+        let bisected = if point.along == 0 { &first.name } else { &second.name };
+        let _ = writeln!(out, "{},{},{bisected},{}", number(point.first), number(point.second), point.stable_below);
     }
     out
 }
@@ -397,10 +341,7 @@ pub fn summary(
     files: &[String],
 ) -> String {
     let mut text = String::new();
-    let shown: Vec<String> = parameters
-        .iter()
-        .map(|(name, value)| format!("{name} = {value}"))
-        .collect();
+    let shown: Vec<String> = parameters.iter().map(|(name, value)| format!("{name} = {value}")).collect();
     let mut modes = TextTable::new()
         .title(format!("{model} at {}", shown.join(", ")))
         .right("mode")
@@ -429,11 +370,7 @@ pub fn summary(
     for unknown in &nominal.unknowns {
         let _ = writeln!(text, "{} = {}", unknown.name, unknown.value);
     }
-    match nominal
-        .small_parameter_response
-        .as_ref()
-        .map(|response| (&response.coordinates, &response.amplitudes))
-    {
+    match nominal.small_parameter_response.as_ref().map(|response| (&response.coordinates, &response.amplitudes)) {
         Some((coordinates, Ok(amplitudes))) => {
             let shown: Vec<String> = coordinates
                 .iter()
@@ -446,11 +383,7 @@ pub fn summary(
                     )
                 })
                 .collect();
-            let _ = writeln!(
-                text,
-                "steady response per unit small parameter: {}",
-                shown.join(", ")
-            );
+            let _ = writeln!(text, "steady response per unit small parameter: {}", shown.join(", "));
         }
         Some((_, Err(error))) => {
             let _ = writeln!(text, "no steady response to the small parameter: {error}");
@@ -460,17 +393,10 @@ pub fn summary(
     let _ = writeln!(
         text,
         "{}",
-        if nominal.stable {
-            "stable (no eigenvalue with a positive real part)"
-        } else {
-            "UNSTABLE"
-        }
+        if nominal.stable { "stable (no eigenvalue with a positive real part)" } else { "UNSTABLE" }
     );
     if failed > 0 {
-        let _ = writeln!(
-            text,
-            "{failed} of {points} points could not be analysed (their errors are in modes.json)"
-        );
+        let _ = writeln!(text, "{failed} of {points} points could not be analysed (their errors are in modes.json)");
     }
     let _ = write!(
         text,
@@ -513,10 +439,7 @@ pub fn significant(value: f64, digits: i32) -> String {
 /// A complex number as `re ± im i`, each part to `digits` significant digits ([`significant`]).
 pub fn complex_text(value: &Complex<f64>, digits: i32) -> String {
     let sign = if value.im < 0.0 { '−' } else { '+' };
-    let (re, im) = (
-        significant(value.re, digits),
-        significant(value.im.abs(), digits),
-    );
+    let (re, im) = (significant(value.re, digits), significant(value.im.abs(), digits));
     format!("{re} {sign} {im}i")
 }
 
@@ -553,10 +476,7 @@ pub fn complex_pair(value: &Complex<f64>) -> Value {
 /// # Errors
 ///
 /// The serializer's.
-pub fn serialize_complex_pair<S: serde::Serializer>(
-    value: &Complex<f64>,
-    serializer: S,
-) -> Result<S::Ok, S::Error> {
+pub fn serialize_complex_pair<S: serde::Serializer>(value: &Complex<f64>, serializer: S) -> Result<S::Ok, S::Error> {
     serde::Serialize::serialize(&[value.re, value.im], serializer)
 }
 
@@ -590,8 +510,7 @@ pub fn parameters_json<M: lagrange_runtime::model::Model>(model: &M) -> Value {
 /// When it cannot be created.
 pub fn create_directory(directory: &Path) -> anyhow::Result<()> {
     use anyhow::Context;
-    std::fs::create_dir_all(directory)
-        .with_context(|| format!("cannot create `{}`", directory.display()))
+    std::fs::create_dir_all(directory).with_context(|| format!("cannot create `{}`", directory.display()))
 }
 
 /// Writes `contents` to `path`, the error naming the file.

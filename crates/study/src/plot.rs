@@ -25,27 +25,14 @@ fn chart(x_label: &str, y_label: &str, series: Vec<Series>, markers: bool, log_x
         .enumerate()
         .map(|(index, (name, points))| Curve::new(name, points, colour(index)).stroked(stroke))
         .collect();
-    Panel {
-        log_x,
-        ..Panel::new("", x_label, y_label, curves)
-    }
+    Panel { log_x, ..Panel::new("", x_label, y_label, curves) }
 }
 
 /// Writes `panels`, stacked, as `stem.svg` and `stem.png` in `out` under `title`, and adds the
 /// file names to `files`.
-fn save_charts(
-    out: &Path,
-    stem: &str,
-    title: &str,
-    panels: &[Panel],
-    files: &mut Vec<String>,
-) -> Result<()> {
+fn save_charts(out: &Path, stem: &str, title: &str, panels: &[Panel], files: &mut Vec<String>) -> Result<()> {
     // Stacked charts share the width and take three quarters of the height each.
-    let size = if panels.len() > 1 {
-        (SIZE.0, SIZE.1 * 3 / 4)
-    } else {
-        SIZE
-    };
+    let size = if panels.len() > 1 { (SIZE.0, SIZE.1 * 3 / 4) } else { SIZE };
     write_panels(&out.join(format!("{stem}.svg")), title, 1, size, panels)?;
     files.push(format!("{stem}.png"));
     files.push(format!("{stem}.svg"));
@@ -73,12 +60,7 @@ pub fn line_chart(
 ) -> Result<()> {
     let series = curves
         .iter()
-        .map(|(name, points)| {
-            (
-                name.clone(),
-                points.iter().map(|&(x, y)| (x, Some(y))).collect(),
-            )
-        })
+        .map(|(name, points)| (name.clone(), points.iter().map(|&(x, y)| (x, Some(y))).collect()))
         .collect();
     let chart = chart(x_label, y_label, series, false, false);
     save_charts(out, stem, title, &[chart], files)
@@ -126,10 +108,7 @@ pub fn sweep_plots(
         out,
         "frequency",
         &format!("{model}: natural frequencies"),
-        &[per_mode_chart(
-            "ω_n, rad per unit time",
-            per_mode(&|mode| mode.natural_frequency),
-        )],
+        &[per_mode_chart("ω_n, rad per unit time", per_mode(&|mode| mode.natural_frequency))],
         files,
     )?;
     save_charts(
@@ -151,13 +130,7 @@ pub fn sweep_plots(
         .iter()
         .enumerate()
         .map(|(index, branch)| {
-            (
-                format!("branch {}", index + 1),
-                branch
-                    .iter()
-                    .map(|value| (value.re, Some(value.im)))
-                    .collect(),
-            )
+            (format!("branch {}", index + 1), branch.iter().map(|value| (value.re, Some(value.im))).collect())
         })
         .collect();
     let title = format!(
@@ -208,23 +181,10 @@ pub fn small_parameter_response(
     points: &[Point],
     files: &mut Vec<String>,
 ) -> Result<()> {
-    let responses: Vec<Option<&crate::SmallParameterResponse>> = points
-        .iter()
-        .map(|point| {
-            point
-                .outcome
-                .as_ref()
-                .ok()?
-                .small_parameter_response
-                .as_ref()
-        })
-        .collect();
-    let coordinates = responses
-        .iter()
-        .flatten()
-        .map(|response| response.coordinates.clone())
-        .next()
-        .unwrap_or_default();
+    let responses: Vec<Option<&crate::SmallParameterResponse>> =
+        points.iter().map(|point| point.outcome.as_ref().ok()?.small_parameter_response.as_ref()).collect();
+    let coordinates =
+        responses.iter().flatten().map(|response| response.coordinates.clone()).next().unwrap_or_default();
     let series = coordinates
         .iter()
         .enumerate()
@@ -233,33 +193,21 @@ pub fn small_parameter_response(
                 .iter()
                 .zip(&responses)
                 .map(|(point, response)| {
-                    let amplitude = response.and_then(|response| {
-                        response.amplitudes.as_ref().ok()?.get(index).copied()
-                    });
+                    let amplitude =
+                        response.and_then(|response| response.amplitudes.as_ref().ok()?.get(index).copied());
                     (point.values[0], amplitude.map(|value| value.norm()))
                 })
                 .collect();
             (format!("|{coordinate}|"), values)
         })
         .collect();
-    let response = chart(
-        &sweep.name,
-        "amplitude per unit small parameter",
-        series,
-        false,
-        false,
-    );
+    let response = chart(&sweep.name, "amplitude per unit small parameter", series, false, false);
     let title = format!("{model}: steady response per unit small parameter");
     save_charts(out, "small_parameter_response", &title, &[response], files)
 }
 
 /// The Bode plot: magnitude in dB and phase in degrees of every input–output pair.
-pub fn bode(
-    out: &Path,
-    model: &str,
-    response: &FrequencyResponse,
-    files: &mut Vec<String>,
-) -> Result<()> {
+pub fn bode(out: &Path, model: &str, response: &FrequencyResponse, files: &mut Vec<String>) -> Result<()> {
     let phases = unwrapped_phases(response);
     let label = |(input, output): &(String, String)| format!("{output} / {input}");
     let magnitude = response
@@ -270,14 +218,7 @@ pub fn bode(
             let points = response
                 .rows
                 .iter()
-                .map(|(omega, values)| {
-                    (
-                        *omega,
-                        values
-                            .as_ref()
-                            .map(|values| 20.0 * values[pair].norm().log10()),
-                    )
-                })
+                .map(|(omega, values)| (*omega, values.as_ref().map(|values| 20.0 * values[pair].norm().log10())))
                 .collect();
             (label(names), points)
         })
@@ -289,12 +230,7 @@ pub fn bode(
         .map(|(pair, names)| {
             (
                 label(names),
-                response
-                    .rows
-                    .iter()
-                    .zip(&phases[pair])
-                    .map(|((omega, _), phase)| (*omega, *phase))
-                    .collect(),
+                response.rows.iter().zip(&phases[pair]).map(|((omega, _), phase)| (*omega, *phase)).collect(),
             )
         })
         .collect();
@@ -303,13 +239,7 @@ pub fn bode(
         chart(frequency, "magnitude, dB", magnitude, false, true),
         chart(frequency, "phase, degrees", phase, false, true),
     ];
-    save_charts(
-        out,
-        "frequency_response",
-        &format!("{model}: frequency response"),
-        &charts,
-        files,
-    )
+    save_charts(out, "frequency_response", &format!("{model}: frequency response"), &charts, files)
 }
 
 /// The two-parameter stability chart: the grid's verdicts and the bisected boundary.
@@ -375,10 +305,7 @@ where
     let (x_low, x_high) = range(first.values.iter().copied());
     let (y_low, y_high) = range(second.values.iter().copied());
     let mut context = ChartBuilder::on(root)
-        .caption(
-            format!("{model}: stability (blue stable, red unstable, black boundary)"),
-            ("sans-serif", 20),
-        )
+        .caption(format!("{model}: stability (blue stable, red unstable, black boundary)"), ("sans-serif", 20))
         .margin(12)
         .x_label_area_size(44)
         .y_label_area_size(70)
@@ -414,11 +341,7 @@ where
         }))
         .map_err(plotting)?;
     context
-        .draw_series(
-            boundary
-                .iter()
-                .map(|point| Circle::new((point.first, point.second), 3, BLACK.filled())),
-        )
+        .draw_series(boundary.iter().map(|point| Circle::new((point.first, point.second), 3, BLACK.filled())))
         .map_err(plotting)?;
     Ok(())
 }

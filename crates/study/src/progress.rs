@@ -41,10 +41,7 @@ impl TimeProgress {
         let span = t1 - t0;
         let bar = match progress {
             Progress::Bar(label) if span > 0.0 && std::io::stderr().is_terminal() => {
-                let bar = ProgressBar::with_draw_target(
-                    Some(PROGRESS_TICKS),
-                    ProgressDrawTarget::stderr(),
-                );
+                let bar = ProgressBar::with_draw_target(Some(PROGRESS_TICKS), ProgressDrawTarget::stderr());
                 if let Ok(style) = ProgressStyle::with_template(
                     "{prefix} {bar:40} {percent:>3}% t = {msg} [{elapsed_precise}, eta {eta}]",
                 ) {
@@ -55,12 +52,7 @@ impl TimeProgress {
             }
             _ => ProgressBar::hidden(),
         };
-        TimeProgress {
-            bar,
-            t0,
-            span,
-            tick: 0,
-        }
+        TimeProgress { bar, t0, span, tick: 0 }
     }
 
     /// Moves the bar to simulated time `t`.

@@ -44,9 +44,7 @@ impl SweptParameter {
     pub fn values(self, nominal: f64, count: usize) -> Vec<f64> {
         let (low, high) = self.range;
         let steps = count.max(2) - 1;
-        let mut values: Vec<f64> = (0..=steps)
-            .map(|step| low + (high - low) * step as f64 / steps as f64)
-            .collect();
+        let mut values: Vec<f64> = (0..=steps).map(|step| low + (high - low) * step as f64 / steps as f64).collect();
         if !values.contains(&nominal) {
             values.push(nominal);
             values.sort_by(f64::total_cmp);
@@ -87,10 +85,7 @@ pub struct ScalarSweep<K> {
 impl<K> ScalarSweep<K> {
     /// The scalar at the nominal value.
     pub fn at_nominal(&self) -> Option<f64> {
-        self.points
-            .iter()
-            .find(|point| point.value == self.nominal)
-            .and_then(|point| point.quantity)
+        self.points.iter().find(|point| point.value == self.nominal).and_then(|point| point.quantity)
     }
 
     /// The value with the least scalar, and that scalar.
@@ -108,11 +103,7 @@ impl<K> ScalarSweep<K> {
         let near: Vec<f64> = self
             .points
             .iter()
-            .filter(|point| {
-                point
-                    .quantity
-                    .is_some_and(|quantity| quantity <= least * (1.0 + tolerance))
-            })
+            .filter(|point| point.quantity.is_some_and(|quantity| quantity <= least * (1.0 + tolerance)))
             .map(|point| point.value)
             .collect();
         Some((*near.first()?, *near.last()?))
@@ -136,25 +127,15 @@ pub fn scalar_sweeps<M: Model, K: Copy + Debug + Send + Sync>(
         .iter()
         .map(|(key, model, parameter)| {
             let nominal = model.parameter(parameter.parameters[0])?;
-            Ok((
-                *key,
-                model,
-                *parameter,
-                nominal,
-                parameter.values(nominal, count),
-            ))
+            Ok((*key, model, *parameter, nominal, parameter.values(nominal, count)))
         })
         .collect::<Result<Vec<_>>>()?;
-    let work: Vec<(usize, f64)> = plans
-        .iter()
-        .enumerate()
-        .flat_map(|(index, plan)| plan.4.iter().map(move |&value| (index, value)))
-        .collect();
+    let work: Vec<(usize, f64)> =
+        plans.iter().enumerate().flat_map(|(index, plan)| plan.4.iter().map(move |&value| (index, value))).collect();
     progress.set_length(0);
     let results = in_parallel(&work, progress, |&(index, value)| {
         let (key, model, parameter, _, _) = &plans[index];
-        scalar(&parameter.with_value(*model, value)?)
-            .with_context(|| format!("{key:?}, {} = {value}", parameter.name))
+        scalar(&parameter.with_value(*model, value)?).with_context(|| format!("{key:?}, {} = {value}", parameter.name))
     })?;
     progress.finish_and_clear();
     let mut results = results.into_iter();
@@ -164,13 +145,7 @@ pub fn scalar_sweeps<M: Model, K: Copy + Debug + Send + Sync>(
             key,
             parameter,
             nominal,
-            points: values
-                .into_iter()
-                .map(|value| ScalarPoint {
-                    value,
-                    quantity: results.next().flatten(),
-                })
-                .collect(),
+            points: values.into_iter().map(|value| ScalarPoint { value, quantity: results.next().flatten() }).collect(),
         })
         .collect())
 }
@@ -199,10 +174,7 @@ pub fn in_parallel<T: Sync, R: Send>(
 
 /// Every pair `(a, b)` of `first × second`, `first` outermost.
 pub fn grid_pairs(first: &[f64], second: &[f64]) -> Vec<(f64, f64)> {
-    first
-        .iter()
-        .flat_map(|&a| second.iter().map(move |&b| (a, b)))
-        .collect()
+    first.iter().flat_map(|&a| second.iter().map(move |&b| (a, b))).collect()
 }
 
 /// A progress bar counting points, labelled `label`, on stderr and only when stdout and stderr

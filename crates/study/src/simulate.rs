@@ -40,12 +40,7 @@ pub struct SimulateArgs {
     pub inputs: Vec<String>,
     /// The initial time, in the model's time unit (its independent variable ν if it declares
     /// one).
-    #[arg(
-        long,
-        default_value_t = 0.0,
-        value_name = "TIME",
-        allow_negative_numbers = true
-    )]
+    #[arg(long, default_value_t = 0.0, value_name = "TIME", allow_negative_numbers = true)]
     pub from: f64,
     /// The end time, in the model's time unit (or ν).
     #[arg(long, value_name = "TIME", allow_negative_numbers = true)]
@@ -137,41 +132,14 @@ pub fn simulate<M: Model>(arguments: &SimulateArgs) -> Result<SimulationReport> 
     let model = M::from_parameter_values(&parameters)?;
     let state_names = M::state_names();
     let request = simulation_request(&model, arguments, &state_names)?;
-    let mut bar = TimeProgress::new(
-        Progress::Bar("simulating".to_owned()),
-        request.start,
-        request.end,
-    );
+    let mut bar = TimeProgress::new(Progress::Bar("simulating".to_owned()), request.start, request.end);
     let simulation = model.simulate(&request, &mut |t| bar.observe(t));
     bar.finish();
-    let simulation = simulation.with_context(|| {
-        format!(
-            "simulating `{}` from t = {} to {}",
-            M::model_name(),
-            request.start,
-            request.end
-        )
-    })?;
-    let files = write_simulation::<M>(
-        &arguments.out,
-        &parameters,
-        &request,
-        &state_names,
-        &simulation,
-    )?;
-    let summary = summary(
-        M::model_name(),
-        &state_names,
-        &simulation,
-        &arguments.out,
-        &files,
-    );
-    Ok(SimulationReport {
-        state_names,
-        simulation,
-        files,
-        summary,
-    })
+    let simulation = simulation
+        .with_context(|| format!("simulating `{}` from t = {} to {}", M::model_name(), request.start, request.end))?;
+    let files = write_simulation::<M>(&arguments.out, &parameters, &request, &state_names, &simulation)?;
+    let summary = summary(M::model_name(), &state_names, &simulation, &arguments.out, &files);
+    Ok(SimulationReport { state_names, simulation, files, summary })
 }
 
 /// The request `arguments` describe, checked: the initial state and inputs by name (what is not
@@ -182,34 +150,13 @@ fn simulation_request<M: Model>(
     arguments: &SimulateArgs,
     state_names: &[String],
 ) -> Result<SimulationRequest> {
-    let input_names: Vec<String> = M::input_names()
-        .iter()
-        .map(|name| name.to_string())
-        .collect();
-    let (state, input) = model
-        .operating_state()
-        .unwrap_or_else(|| (vec![0.0; state_names.len()], vec![0.0; input_names.len()]));
-    let initial = named_values(
-        "--initial",
-        &arguments.initial,
-        "state entry",
-        state_names,
-        state,
-        rate_alias,
-    )?;
-    let inputs = named_values(
-        "--input",
-        &arguments.inputs,
-        "input",
-        &input_names,
-        input,
-        |name| name.to_owned(),
-    )?;
-    let not_finite = state_names
-        .iter()
-        .zip(&initial)
-        .chain(input_names.iter().zip(&inputs))
-        .find(|(_, value)| !value.is_finite());
+    let input_names: Vec<String> = M::input_names().iter().map(|name| name.to_string()).collect();
+    let (state, input) =
+        model.operating_state().unwrap_or_else(|| (vec![0.0; state_names.len()], vec![0.0; input_names.len()]));
+    let initial = named_values("--initial", &arguments.initial, "state entry", state_names, state, rate_alias)?;
+    let inputs = named_values("--input", &arguments.inputs, "input", &input_names, input, |name| name.to_owned())?;
+    let not_finite =
+        state_names.iter().zip(&initial).chain(input_names.iter().zip(&inputs)).find(|(_, value)| !value.is_finite());
     if let Some((name, value)) = not_finite {
         bail!(
             "the operating point of `{}` has `{name} = {value}` at these parameters; give `{name}` with `--initial` or `--input`",
@@ -220,11 +167,7 @@ fn simulation_request<M: Model>(
         bail!("`--from` and `--until` must be finite times")
     }
     if arguments.until <= arguments.from {
-        bail!(
-            "`--until {}` must be after `--from {}`",
-            arguments.until,
-            arguments.from
-        )
+        bail!("`--until {}` must be after `--from {}`", arguments.until, arguments.from)
     }
     let span = arguments.until - arguments.from;
     let output_step = arguments.step.unwrap_or(span / 1000.0);
@@ -236,12 +179,8 @@ fn simulation_request<M: Model>(
             "recording {span} time units every {output_step} is more than {MAX_RECORDED_TIMES} times; give a longer `--step`"
         )
     }
-    if !(arguments.tolerance.is_finite() && arguments.tolerance > 0.0 && arguments.tolerance < 1.0)
-    {
-        bail!(
-            "`--tolerance {}` must be between 0 and 1",
-            arguments.tolerance
-        )
+    if !(arguments.tolerance.is_finite() && arguments.tolerance > 0.0 && arguments.tolerance < 1.0) {
+        bail!("`--tolerance {}` must be between 0 and 1", arguments.tolerance)
     }
     Ok(SimulationRequest {
         initial,
@@ -249,10 +188,7 @@ fn simulation_request<M: Model>(
         start: arguments.from,
         end: arguments.until,
         output_step,
-        tolerances: Tolerances {
-            relative: arguments.tolerance,
-            absolute: arguments.tolerance / 100.0,
-        },
+        tolerances: Tolerances { relative: arguments.tolerance, absolute: arguments.tolerance / 100.0 },
     })
 }
 
@@ -280,34 +216,14 @@ fn write_simulation<M: Model>(
         files.push(name.to_owned());
         Ok(())
     };
-    let parameter_pairs: Vec<(&str, f64)> = M::parameter_names()
-        .iter()
-        .copied()
-        .zip(parameters.iter().copied())
-        .collect();
-    let input_pairs: Vec<(&str, f64)> = M::input_names()
-        .iter()
-        .copied()
-        .zip(request.inputs.iter().copied())
-        .collect();
-    let json = trajectory_json(
-        M::model_name(),
-        &parameter_pairs,
-        &input_pairs,
-        request,
-        state_names,
-        simulation,
-    );
-    write(
-        "trajectory.json",
-        serde_json::to_string_pretty(&json).context("writing trajectory.json")?,
-    )?;
+    let parameter_pairs: Vec<(&str, f64)> =
+        M::parameter_names().iter().copied().zip(parameters.iter().copied()).collect();
+    let input_pairs: Vec<(&str, f64)> = M::input_names().iter().copied().zip(request.inputs.iter().copied()).collect();
+    let json = trajectory_json(M::model_name(), &parameter_pairs, &input_pairs, request, state_names, simulation);
+    write("trajectory.json", serde_json::to_string_pretty(&json).context("writing trajectory.json")?)?;
     let count = M::coordinate_names().len();
     // The coordinates are the state's first `count` entries, their rates the rest.
-    let plots = [
-        ("coordinates.svg", "coordinates", 0..count),
-        ("rates.svg", "rates", count..state_names.len()),
-    ];
+    let plots = [("coordinates.svg", "coordinates", 0..count), ("rates.svg", "rates", count..state_names.len())];
     for (file, what, entries) in plots {
         let panels = state_panels(simulation, &state_names[entries.clone()], entries.start);
         let title = format!("{}: {what} against time", M::model_name());
@@ -316,13 +232,7 @@ fn write_simulation<M: Model>(
         files.extend([file.to_owned(), file.replace(".svg", ".png")]);
     }
     let title = format!("{}: energies against time", M::model_name());
-    write_panels(
-        &out.join("energy.svg"),
-        &title,
-        1,
-        (900, 320),
-        &[energy_panel(simulation)],
-    )?;
+    write_panels(&out.join("energy.svg"), &title, 1, (900, 320), &[energy_panel(simulation)])?;
     files.extend(["energy.svg".to_owned(), "energy.png".to_owned()]);
     Ok(files)
 }
@@ -358,22 +268,14 @@ fn named_values(
         let Some(index) = names.iter().position(|known| *known == name) else {
             bail!(
                 "no {what} `{name}`; the model's are: {}",
-                if names.is_empty() {
-                    "none".to_owned()
-                } else {
-                    names.join(", ")
-                }
+                if names.is_empty() { "none".to_owned() } else { names.join(", ") }
             )
         };
         if values[index].replace(value).is_some() {
             bail!("the {what} `{name}` is given twice")
         }
     }
-    Ok(values
-        .into_iter()
-        .zip(defaults)
-        .map(|(value, default)| value.unwrap_or(default))
-        .collect())
+    Ok(values.into_iter().zip(defaults).map(|(value, default)| value.unwrap_or(default)).collect())
 }
 
 /// Writes `trajectory.csv`: a row per recorded time, `t`, the state by name, then `T`, `V`
@@ -388,20 +290,13 @@ pub fn write_trajectory_csv(
     simulation: &Simulation,
 ) -> std::io::Result<()> {
     // The names are identifiers and `name.dot()`: nothing a CSV field would need to quote.
-    writeln!(
-        out,
-        "t,{},kinetic_energy,potential_energy,total_energy",
-        state_names.join(",")
-    )?;
+    writeln!(out, "t,{},kinetic_energy,potential_energy,total_energy", state_names.join(","))?;
     for (index, &t) in simulation.times.iter().enumerate() {
         write!(out, "{t}")?;
         for value in &simulation.states[index] {
             write!(out, ",{value}")?;
         }
-        let (kinetic, potential) = (
-            simulation.kinetic_energy[index],
-            simulation.potential_energy[index],
-        );
+        let (kinetic, potential) = (simulation.kinetic_energy[index], simulation.potential_energy[index]);
         writeln!(out, ",{kinetic},{potential},{}", kinetic + potential)?;
     }
     Ok(())
@@ -419,12 +314,7 @@ fn trajectory_json(
     simulation: &Simulation,
 ) -> Value {
     let object = |pairs: &[(&str, f64)]| {
-        OrderedObject(
-            pairs
-                .iter()
-                .map(|(name, value)| (name.to_string(), json!(value)))
-                .collect(),
-        )
+        OrderedObject(pairs.iter().map(|(name, value)| (name.to_string(), json!(value))).collect())
     };
     let at = |index: usize| {
         OrderedObject(
@@ -436,8 +326,7 @@ fn trajectory_json(
         )
     };
     let total = simulation.total_energy();
-    let columns =
-        (simulation.times.len() <= JSON_COLUMNS).then(|| columns(state_names, simulation, &total));
+    let columns = (simulation.times.len() <= JSON_COLUMNS).then(|| columns(state_names, simulation, &total));
     let last = simulation.times.len() - 1;
     let statistics = simulation.statistics;
     json!({
@@ -474,14 +363,8 @@ fn columns(state_names: &[String], simulation: &Simulation, total: &[f64]) -> Or
         columns.push((name.clone(), json!(column)));
     }
     columns.extend([
-        (
-            "kinetic_energy".to_owned(),
-            json!(simulation.kinetic_energy),
-        ),
-        (
-            "potential_energy".to_owned(),
-            json!(simulation.potential_energy),
-        ),
+        ("kinetic_energy".to_owned(), json!(simulation.kinetic_energy)),
+        ("potential_energy".to_owned(), json!(simulation.potential_energy)),
         ("total_energy".to_owned(), json!(total)),
     ]);
     OrderedObject(columns)
@@ -490,10 +373,7 @@ fn columns(state_names: &[String], simulation: &Simulation, total: &[f64]) -> Or
 /// The largest `|E(t) − E(t₀)|` of a record.
 fn largest_change(values: &[f64]) -> f64 {
     let first = values.first().copied().unwrap_or_default();
-    values
-        .iter()
-        .map(|value| (value - first).abs())
-        .fold(0.0, f64::max)
+    values.iter().map(|value| (value - first).abs()).fold(0.0, f64::max)
 }
 
 /// The recorded indices a plot draws: all, or [`PLOTTED_POINTS`] spread evenly with the last.
@@ -501,9 +381,7 @@ fn plotted(count: usize) -> Vec<usize> {
     if count <= PLOTTED_POINTS {
         return (0..count).collect();
     }
-    let mut indices: Vec<usize> = (0..PLOTTED_POINTS)
-        .map(|k| k * (count - 1) / (PLOTTED_POINTS - 1))
-        .collect();
+    let mut indices: Vec<usize> = (0..PLOTTED_POINTS).map(|k| k * (count - 1) / (PLOTTED_POINTS - 1)).collect();
     indices.dedup();
     indices
 }
@@ -523,9 +401,7 @@ fn state_panels(simulation: &Simulation, names: &[String], offset: usize) -> Vec
         return names
             .iter()
             .enumerate()
-            .map(|(entry, name)| {
-                Panel::new(name.clone(), "t", name.clone(), vec![curve(entry, "", 0)])
-            })
+            .map(|(entry, name)| Panel::new(name.clone(), "t", name.clone(), vec![curve(entry, "", 0)]))
             .collect();
     }
     names
@@ -533,11 +409,7 @@ fn state_panels(simulation: &Simulation, names: &[String], offset: usize) -> Vec
         .enumerate()
         .map(|(chunk, group)| {
             let first = chunk * 6;
-            let curves = group
-                .iter()
-                .enumerate()
-                .map(|(k, name)| curve(first + k, name, k))
-                .collect();
+            let curves = group.iter().enumerate().map(|(k, name)| curve(first + k, name, k)).collect();
             let title = format!("{} … {}", group[0], group[group.len() - 1]);
             Panel::new(title, "t", "", curves)
         })
@@ -562,11 +434,7 @@ fn energy_panel(simulation: &Simulation) -> Panel {
         "kinetic T, potential V and T + V",
         "t",
         "energy",
-        vec![
-            series("T", &kinetic, 0),
-            series("V", &potential, 1),
-            series("T + V", &total, 2),
-        ],
+        vec![series("T", &kinetic, 0), series("V", &potential, 1), series("T + V", &total, 2)],
     )
 }
 
@@ -596,29 +464,13 @@ fn summary(
         let values: Vec<f64> = values.collect();
         let (low, high) = values
             .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(low, high), &value| {
-                (low.min(value), high.max(value))
-            });
-        table.row([
-            name.to_owned(),
-            shown(values[0]),
-            shown(values[values.len() - 1]),
-            shown(low),
-            shown(high),
-        ]);
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(low, high), &value| (low.min(value), high.max(value)));
+        table.row([name.to_owned(), shown(values[0]), shown(values[values.len() - 1]), shown(low), shown(high)]);
     };
     for (index, name) in state_names.iter().enumerate() {
-        row(
-            &mut table,
-            name,
-            &mut simulation.states.iter().map(|state| state[index]),
-        );
+        row(&mut table, name, &mut simulation.states.iter().map(|state| state[index]));
     }
-    row(
-        &mut table,
-        "T + V",
-        &mut simulation.total_energy().into_iter(),
-    );
+    row(&mut table, "T + V", &mut simulation.total_energy().into_iter());
     let mut text = table.to_string();
     if let Some((position, velocity)) = simulation.constraint_drift {
         let _ = writeln!(

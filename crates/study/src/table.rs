@@ -59,14 +59,7 @@ const GROUP_RULE: &str = " │ ";
 impl TextTable {
     /// An empty table: no title, no indent, columns two spaces apart.
     pub fn new() -> Self {
-        Self {
-            title: None,
-            indent: 0,
-            gap: 2,
-            columns: Vec::new(),
-            groups: Vec::new(),
-            rows: Vec::new(),
-        }
+        Self { title: None, indent: 0, gap: 2, columns: Vec::new(), groups: Vec::new(), rows: Vec::new() }
     }
 
     /// The line printed above the table.
@@ -157,11 +150,7 @@ impl TextTable {
     /// Each column's width: its widest entry, widened where a group's label is wider than the
     /// group's columns.
     fn widths(&self, groups: &[(&str, Range<usize>)]) -> Vec<usize> {
-        let mut widths: Vec<usize> = self
-            .columns
-            .iter()
-            .map(|(header, _)| width(header))
-            .collect();
+        let mut widths: Vec<usize> = self.columns.iter().map(|(header, _)| width(header)).collect();
         for cells in self.rows.iter().flatten() {
             for (column, cell) in cells.iter().enumerate() {
                 widths[column] = widths[column].max(width(cell));
@@ -200,12 +189,7 @@ impl TextTable {
                 if column > range.start {
                     text.push_str(&" ".repeat(self.gap));
                 }
-                pad(
-                    &mut text,
-                    cell(column),
-                    widths[column],
-                    self.columns[column].1,
-                );
+                pad(&mut text, cell(column), widths[column], self.columns[column].1);
             }
         }
         writeln!(out, "{}", text.trim_end())
@@ -248,21 +232,16 @@ impl fmt::Display for TextTable {
                 if index > 0 {
                     text.push_str(GROUP_RULE);
                 }
-                pad(
-                    &mut text,
-                    label,
-                    self.span_width(&widths, range.clone()),
-                    Align::Left,
-                );
+                pad(&mut text, label, self.span_width(&widths, range.clone()), Align::Left);
             }
             writeln!(out, "{}", text.trim_end())?;
         }
         self.line(out, &groups, &widths, |column| &self.columns[column].0)?;
         for row in &self.rows {
             match row {
-                Some(cells) => self.line(out, &groups, &widths, |column| {
-                    cells.get(column).map_or("", String::as_str)
-                })?,
+                Some(cells) => {
+                    self.line(out, &groups, &widths, |column| cells.get(column).map_or("", String::as_str))?
+                }
                 None => writeln!(out)?,
             }
         }

@@ -49,26 +49,11 @@ fn panels_are_written_labelled_and_clipped_at_the_top() {
     let mut panel = Panel::new("a panel", "x axis", "y axis", vec![line, marks, limits]);
     panel.y_range = Some((0.0, 1.0));
     let second = Panel::new("another", "x", "y", Vec::new());
-    write_panels(
-        &out.join("figure.svg"),
-        "the figure",
-        2,
-        (300, 200),
-        &[panel, second],
-    )
-    .unwrap();
+    write_panels(&out.join("figure.svg"), "the figure", 2, (300, 200), &[panel, second]).unwrap();
     let svg = std::fs::read_to_string(out.join("figure.svg")).unwrap();
     assert!(out.join("figure.png").is_file());
     std::fs::remove_dir_all(&out).unwrap();
-    for text in [
-        "the figure",
-        "a panel",
-        "x axis",
-        "y axis",
-        "y = x",
-        "marks",
-        "another",
-    ] {
+    for text in ["the figure", "a panel", "x axis", "y axis", "y = x", "marks", "another"] {
         assert!(svg.contains(text), "{text}");
     }
     let clipped = crate::clipped_segments(&[(0.0, Some(0.0), 0), (2.0, Some(2.0), 0)], 1.0);
@@ -80,22 +65,12 @@ fn panels_are_written_labelled_and_clipped_at_the_top() {
 #[test]
 fn swept_values_span_the_range_and_include_the_nominal_value() {
     use crate::SweptParameter;
-    let swept = |range| SweptParameter {
-        name: "x",
-        parameters: &["l", "g"],
-        label: "x",
-        range,
-    };
+    let swept = |range| SweptParameter { name: "x", parameters: &["l", "g"], label: "x", range };
     let values = swept((100.0, 5000.0)).values(1000.0, 5);
     assert_eq!(values, [100.0, 1000.0, 1325.0, 2550.0, 3775.0, 5000.0]);
     let values = swept((0.0, 20_000.0)).values(5000.0, 5);
     assert_eq!(values, [0.0, 5000.0, 10_000.0, 15_000.0, 20_000.0]);
-    let pendulum = lagrange_models::SimplePendulum {
-        m: 1.0,
-        l: 1.0,
-        g: 9.81,
-        c: 0.0,
-    };
+    let pendulum = lagrange_models::SimplePendulum { m: 1.0, l: 1.0, g: 9.81, c: 0.0 };
     let changed = swept((0.0, 1.0)).with_value(&pendulum, 7.0).unwrap();
     assert_eq!((changed.l, changed.g, changed.m), (7.0, 7.0, 1.0));
 }
@@ -105,18 +80,8 @@ fn swept_values_span_the_range_and_include_the_nominal_value() {
 #[test]
 fn scalar_sweeps_follow_the_closed_form_and_find_the_minimum() {
     use crate::{scalar_sweeps, SweptParameter};
-    let gravity = SweptParameter {
-        name: "g",
-        parameters: &["g"],
-        label: "g, m/s²",
-        range: (1.0, 4.0),
-    };
-    let pendulum = |l| lagrange_models::SimplePendulum {
-        m: 1.0,
-        l,
-        g: 2.25,
-        c: 0.0,
-    };
+    let gravity = SweptParameter { name: "g", parameters: &["g"], label: "g, m/s²", range: (1.0, 4.0) };
+    let pendulum = |l| lagrange_models::SimplePendulum { m: 1.0, l, g: 2.25, c: 0.0 };
     let plans = [(1.0, pendulum(1.0), gravity), (4.0, pendulum(4.0), gravity)];
     let frequency = |model: &lagrange_models::SimplePendulum| {
         let modes = lagrange_runtime::model::Model::linear_system(model)?.modes()?;
@@ -197,23 +162,12 @@ fn a_sweeps_unknown_along_it_and_the_other_assignments() {
     let (mu, w2) = (700.0 * 300.0 / 1000.0, 0.501_f64 * 0.501);
     for (k, length) in study.unknown_along("l_eq").unwrap() {
         let expected = (k * 200.0 + mu * 15.0 * w2) / (k - mu * w2);
-        assert!(
-            (length - expected).abs() < 1e-9 * expected,
-            "k = {k}: {length} vs {expected}"
-        );
+        assert!((length - expected).abs() < 1e-9 * expected, "k = {k}: {length} vs {expected}");
     }
     assert!(study.unknown_along("nothing").is_err());
-    let pendulum = lagrange_models::SimplePendulum {
-        m: 2.0,
-        l: 1.5,
-        g: 9.81,
-        c: 0.0,
-    };
+    let pendulum = lagrange_models::SimplePendulum { m: 2.0, l: 1.5, g: 9.81, c: 0.0 };
     assert_eq!(assignments(&pendulum, &["l", "c"]), ["m=2", "g=9.81"]);
-    assert_eq!(
-        curve_csv("x,y", &[(1.0, 2.0), (3.0, 4.5)]),
-        "x,y\n1,2\n3,4.5\n"
-    );
+    assert_eq!(curve_csv("x,y", &[(1.0, 2.0), (3.0, 4.5)]), "x,y\n1,2\n3,4.5\n");
 }
 
 /// A complex number is the pair `[re, im]`, and a model's parameters an object by name.
@@ -221,12 +175,7 @@ fn a_sweeps_unknown_along_it_and_the_other_assignments() {
 fn complex_pairs_and_parameters_as_json() {
     let pair = crate::complex_pair(&lagrange_runtime::nalgebra::Complex::new(1.5, -2.0));
     assert_eq!(pair, serde_json::json!([1.5, -2.0]));
-    let pendulum = lagrange_models::SimplePendulum {
-        m: 2.0,
-        l: 1.5,
-        g: 9.81,
-        c: 0.25,
-    };
+    let pendulum = lagrange_models::SimplePendulum { m: 2.0, l: 1.5, g: 9.81, c: 0.25 };
     let expected = serde_json::json!({ "m": 2.0, "l": 1.5, "g": 9.81, "c": 0.25 });
     assert_eq!(crate::parameters_json(&pendulum), expected);
 }
@@ -240,10 +189,7 @@ fn files_are_written_or_named_in_the_error() {
     // Creating a directory that exists is no error.
     crate::create_directory(&out).unwrap();
     crate::write_file(&out.join("a.txt"), "text\n").unwrap();
-    assert_eq!(
-        std::fs::read_to_string(out.join("a.txt")).unwrap(),
-        "text\n"
-    );
+    assert_eq!(std::fs::read_to_string(out.join("a.txt")).unwrap(), "text\n");
     let missing = out.join("no-such-directory").join("b.txt");
     let error = crate::write_file(&missing, "x").unwrap_err();
     assert!(error.to_string().contains("b.txt"), "{error}");
@@ -275,18 +221,9 @@ fn numbers_are_rounded_to_significant_digits_or_decimals() {
     assert_eq!(crate::complex_text(&z.conj(), 3), "3.14 + 2.72i");
     // A serde field of `serialize_complex_pair` is the pair `[re, im]`, as `complex_pair`.
     #[derive(serde::Serialize)]
-    struct Root(
-        #[serde(serialize_with = "crate::serialize_complex_pair")]
-        lagrange_runtime::nalgebra::Complex<f64>,
-    );
-    assert_eq!(
-        serde_json::to_value(Root(z)).unwrap(),
-        serde_json::json!([PI, -std::f64::consts::E])
-    );
-    assert_eq!(
-        serde_json::to_value(Root(z)).unwrap(),
-        crate::complex_pair(&z)
-    );
+    struct Root(#[serde(serialize_with = "crate::serialize_complex_pair")] lagrange_runtime::nalgebra::Complex<f64>);
+    assert_eq!(serde_json::to_value(Root(z)).unwrap(), serde_json::json!([PI, -std::f64::consts::E]));
+    assert_eq!(serde_json::to_value(Root(z)).unwrap(), crate::complex_pair(&z));
     assert_eq!(fixed(Some(PI), 4), "3.1416");
     assert_eq!(fixed(Some(f64::INFINITY), 4), "inf");
     assert_eq!(fixed(Some(f64::NEG_INFINITY), 4), "-inf");
@@ -297,10 +234,7 @@ fn numbers_are_rounded_to_significant_digits_or_decimals() {
     assert_eq!(crate::csv_field(None), "");
     assert_eq!(json_number(Some(0.5)), serde_json::json!(0.5));
     assert_eq!(json_number(Some(f64::INFINITY)), serde_json::json!("inf"));
-    assert_eq!(
-        json_number(Some(f64::NEG_INFINITY)),
-        serde_json::json!("-inf")
-    );
+    assert_eq!(json_number(Some(f64::NEG_INFINITY)), serde_json::json!("-inf"));
     assert_eq!(json_number(Some(f64::NAN)), serde_json::Value::Null);
     assert_eq!(json_number(None), serde_json::Value::Null);
 }
@@ -333,9 +267,7 @@ impl lagrange_runtime::model::Model for HangingSpring {
     fn from_parameter_values(values: &[f64]) -> Result<Self, lagrange_runtime::Error> {
         match values {
             &[m, g, k] => Ok(HangingSpring { m, g, k }),
-            _ => Err(lagrange_runtime::Error::InvalidArgument(
-                "three values".into(),
-            )),
+            _ => Err(lagrange_runtime::Error::InvalidArgument("three values".into())),
         }
     }
     fn kind(&self) -> lagrange_runtime::model::ModelKind<'_> {
@@ -346,20 +278,17 @@ impl lagrange_runtime::model::Model for HangingSpring {
         _: &lagrange_runtime::integrate::SimulationRequest,
         _: &mut dyn FnMut(f64),
     ) -> Result<lagrange_runtime::integrate::Simulation, lagrange_runtime::Error> {
-        Err(lagrange_runtime::Error::InvalidArgument(
-            "only its equilibrium is written here".into(),
-        ))
+        Err(lagrange_runtime::Error::InvalidArgument("only its equilibrium is written here".into()))
     }
 }
 
 impl lagrange_runtime::model::LinearizedModel for HangingSpring {
-    fn linear_system(
-        &self,
-    ) -> Result<lagrange_runtime::model::LinearSystem, lagrange_runtime::Error> {
+    fn linear_system(&self) -> Result<lagrange_runtime::model::LinearSystem, lagrange_runtime::Error> {
         let [m, c, k] = [self.m, 0.0, self.k].map(lagrange_runtime::nalgebra::Matrix1::new);
-        lagrange_runtime::model::LinearSystem::of_second_order(
-            lagrange_runtime::model::SecondOrderSystem::new(&["x"], (m, c, k)),
-        )
+        lagrange_runtime::model::LinearSystem::of_second_order(lagrange_runtime::model::SecondOrderSystem::new(
+            &["x"],
+            (m, c, k),
+        ))
     }
     fn operating_state(&self) -> (Vec<f64>, Vec<f64>) {
         (vec![self.m * self.g / self.k, 0.0], Vec::new())
@@ -367,11 +296,7 @@ impl lagrange_runtime::model::LinearizedModel for HangingSpring {
     fn analysis(&self) -> lagrange_runtime::model::Analysis {
         let value = self.m * self.g / self.k;
         lagrange_runtime::model::Analysis {
-            unknowns: vec![lagrange_runtime::model::Named {
-                name: "x_eq",
-                expression: "m*g/k",
-                value,
-            }],
+            unknowns: vec![lagrange_runtime::model::Named { name: "x_eq", expression: "m*g/k", value }],
             ..Default::default()
         }
     }
@@ -380,19 +305,12 @@ impl lagrange_runtime::model::LinearizedModel for HangingSpring {
 #[test]
 fn the_parameter_that_holds_an_unknown_is_the_closed_form() {
     use crate::{parameter_for_unknown, unknown_value};
-    let model = HangingSpring {
-        m: 3.0,
-        g: 9.81,
-        k: 100.0,
-    };
+    let model = HangingSpring { m: 3.0, g: 9.81, k: 100.0 };
     assert_eq!(unknown_value(&model, "x_eq").unwrap(), 3.0 * 9.81 / 100.0);
     for stretch in [0.05, 0.2, 1.5] {
         let k = parameter_for_unknown(&model, ("k", 1.0, 1e4), ("x_eq", stretch), 1e-10).unwrap();
         let expected = 3.0 * 9.81 / stretch;
-        assert!(
-            (k - expected).abs() <= 1e-9,
-            "k = {k}, m g / d = {expected}"
-        );
+        assert!((k - expected).abs() <= 1e-9, "k = {k}, m g / d = {expected}");
     }
     // No crossing in the bracket, an unknown parameter, an unknown the model does not solve.
     assert!(parameter_for_unknown(&model, ("k", 1.0, 2.0), ("x_eq", 0.05), 1e-10).is_err());
@@ -404,10 +322,7 @@ fn the_parameter_that_holds_an_unknown_is_the_closed_form() {
 /// An ordered object keeps its keys in the order given, where a `serde_json` map sorts them.
 #[test]
 fn ordered_objects_keep_their_keys_in_order() {
-    let entries = vec![
-        ("a2".to_owned(), serde_json::json!(1)),
-        ("a10".to_owned(), serde_json::json!([2.5])),
-    ];
+    let entries = vec![("a2".to_owned(), serde_json::json!(1)), ("a10".to_owned(), serde_json::json!([2.5]))];
     let text = serde_json::to_string(&crate::OrderedObject(entries)).unwrap();
     assert_eq!(text, r#"{"a2":1,"a10":[2.5]}"#);
     let sorted = serde_json::to_string(&serde_json::json!({"a2": 1, "a10": [2.5]})).unwrap();
@@ -420,12 +335,7 @@ fn ordered_objects_keep_their_keys_in_order() {
 #[test]
 fn a_table_is_as_wide_as_its_entries_and_aligned_per_column() {
     use crate::TextTable;
-    let mut table = TextTable::new()
-        .title("Roots")
-        .indent(2)
-        .left("case")
-        .right("λ")
-        .right("ζ");
+    let mut table = TextTable::new().title("Roots").indent(2).left("case").right("λ").right("ζ");
     table.row(["symmetric", "-0.5", "0.25"]);
     table.row(["ns", "-12.125"]);
     assert_eq!(
@@ -442,10 +352,7 @@ fn a_table_is_as_wide_as_its_entries_and_aligned_per_column() {
     let mut table = TextTable::new().left("g").right("value");
     table.row(["ρ\u{304}1", "0.5"]);
     table.row(["k1", "20"]);
-    assert_eq!(
-        table.to_string(),
-        "g   value\nρ\u{304}1    0.5\nk1     20\n"
-    );
+    assert_eq!(table.to_string(), "g   value\nρ\u{304}1    0.5\nk1     20\n");
 }
 
 /// Groups of columns under one label are separated by a rule; a label wider than its group's
@@ -490,12 +397,7 @@ fn spring_simulation(out: &std::path::Path, extra: &[&str]) -> crate::SimulateAr
         #[command(flatten)]
         simulate: crate::SimulateArgs,
     }
-    let mut arguments = vec![
-        "simulate",
-        "SpringMassDamper",
-        "--out",
-        out.to_str().unwrap(),
-    ];
+    let mut arguments = vec!["simulate", "SpringMassDamper", "--out", out.to_str().unwrap()];
     arguments.extend_from_slice(extra);
     Command::try_parse_from(arguments).unwrap().simulate
 }
@@ -529,13 +431,8 @@ fn a_simulation_writes_the_closed_form_motion_as_csv_json_and_plots() {
     let report = crate::simulate::<lagrange_models::SpringMassDamper>(&arguments).unwrap();
     let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
     let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("trajectory.json")).unwrap())
-            .unwrap();
-    let files: Vec<bool> = report
-        .files
-        .iter()
-        .map(|file| out.join(file).is_file())
-        .collect();
+        serde_json::from_str(&std::fs::read_to_string(out.join("trajectory.json")).unwrap()).unwrap();
+    let files: Vec<bool> = report.files.iter().map(|file| out.join(file).is_file()).collect();
     std::fs::remove_dir_all(&out).unwrap();
     assert_eq!(report.state_names, ["x", "x.dot()"]);
     assert_eq!(
@@ -557,32 +454,14 @@ fn a_simulation_writes_the_closed_form_motion_as_csv_json_and_plots() {
     assert_eq!(simulation.times, [1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0]);
     for (state, &t) in simulation.states.iter().zip(&simulation.times) {
         let phase = 2.0 * (t - 1.0);
-        assert!(
-            (state[0] - (offset + amplitude * phase.cos())).abs() < 1e-9,
-            "x({t})"
-        );
-        assert!(
-            (state[1] + 2.0 * amplitude * phase.sin()).abs() < 1e-9,
-            "ẋ({t})"
-        );
+        assert!((state[0] - (offset + amplitude * phase.cos())).abs() < 1e-9, "x({t})");
+        assert!((state[1] + 2.0 * amplitude * phase.sin()).abs() < 1e-9, "ẋ({t})");
     }
     let mut lines = csv.lines();
-    assert_eq!(
-        lines.next(),
-        Some("t,x,x.dot(),kinetic_energy,potential_energy,total_energy")
-    );
-    let rows: Vec<Vec<f64>> = lines
-        .map(|line| {
-            line.split(',')
-                .map(|field| field.parse().unwrap())
-                .collect()
-        })
-        .collect();
+    assert_eq!(lines.next(), Some("t,x,x.dot(),kinetic_energy,potential_energy,total_energy"));
+    let rows: Vec<Vec<f64>> = lines.map(|line| line.split(',').map(|field| field.parse().unwrap()).collect()).collect();
     assert_eq!(rows.len(), 7);
-    for (row, (state, &t)) in rows
-        .iter()
-        .zip(simulation.states.iter().zip(&simulation.times))
-    {
+    for (row, (state, &t)) in rows.iter().zip(simulation.states.iter().zip(&simulation.times)) {
         // T = m ẋ²/2, V = k x²/2, written in full precision.
         let (kinetic, potential) = (state[1] * state[1], 4.0 * state[0] * state[0]);
         assert_eq!(row[..3], [t, state[0], state[1]]);
@@ -615,29 +494,14 @@ fn a_malformed_simulation_is_an_error_naming_the_mistake() {
             .map_err(|error| format!("{error:#}"))
     };
     let cases: [(&[&str], &str); 10] = [
-        (
-            &["--initial", "y=1"],
-            "no state entry `y`; the model's are: x, x.dot()",
-        ),
-        (
-            &["--initial", "x.dot=1,x.dot()=2"],
-            "`x.dot()` is given twice",
-        ),
+        (&["--initial", "y=1"], "no state entry `y`; the model's are: x, x.dot()"),
+        (&["--initial", "x.dot=1,x.dot()=2"], "`x.dot()` is given twice"),
         (&["--initial", "x"], "`--initial x` is not NAME=VALUE"),
-        (
-            &["--input", "force=push"],
-            "`--input force=push`: `push` is not a number",
-        ),
-        (
-            &["--input", "torque=1"],
-            "no input `torque`; the model's are: force",
-        ),
+        (&["--input", "force=push"], "`--input force=push`: `push` is not a number"),
+        (&["--input", "torque=1"], "no input `torque`; the model's are: force"),
         (&["--from", "2"], "must be after `--from 2`"),
         (&["--step=-0.1"], "`--step -0.1` must be a positive time"),
-        (
-            &["--step", "1e-7"],
-            "is more than 1000000 times; give a longer `--step`",
-        ),
+        (&["--step", "1e-7"], "is more than 1000000 times; give a longer `--step`"),
         (&["--tolerance", "0"], "must be between 0 and 1"),
         (&["--set", "q=1"], "`SpringMassDamper` has no parameter `q`"),
     ];
@@ -648,10 +512,7 @@ fn a_malformed_simulation_is_an_error_naming_the_mistake() {
     let missing = spring_simulation(&out, &["--set", "m=1,k=1", "--until", "1"]);
     let error = crate::simulate::<lagrange_models::SpringMassDamper>(&missing).unwrap_err();
     assert!(format!("{error:#}").contains("missing: c"), "{error:#}");
-    assert!(
-        !out.exists(),
-        "nothing is written for a malformed simulation"
-    );
+    assert!(!out.exists(), "nothing is written for a malformed simulation");
 }
 
 /// The runner's command line is the one the user's was parsed from.
@@ -703,22 +564,9 @@ fn a_panel_of_enormous_values_is_drawn() {
     use crate::{colour, write_panels, Curve, Panel};
     let out = scratch("enormous");
     std::fs::create_dir_all(&out).unwrap();
-    let curve = Curve::new(
-        "huge",
-        [
-            (0.0, Some(-1.7e308)),
-            (1.0, Some(1.7e308)),
-            (f64::MAX, Some(0.0)),
-        ],
-        colour(0),
-    );
-    let written = write_panels(
-        &out.join("huge.svg"),
-        "huge",
-        1,
-        (300, 200),
-        &[Panel::new("huge", "x", "y", vec![curve])],
-    );
+    let curve = Curve::new("huge", [(0.0, Some(-1.7e308)), (1.0, Some(1.7e308)), (f64::MAX, Some(0.0))], colour(0));
+    let written =
+        write_panels(&out.join("huge.svg"), "huge", 1, (300, 200), &[Panel::new("huge", "x", "y", vec![curve])]);
     let mut files = Vec::new();
     let chart = crate::line_chart(
         &out,
@@ -742,44 +590,26 @@ fn a_panel_of_enormous_values_is_drawn() {
 fn a_model_without_a_linearisation_is_pointed_to_its_simulation() {
     let arguments = StudyArgs {
         model: "FourBar".into(),
-        set: [
-            "l1=1", "l2=2", "l3=2", "d=2", "m1=1", "m2=1", "m3=1", "g=9.81",
-        ]
-        .map(String::from)
-        .to_vec(),
+        set: ["l1=1", "l2=2", "l3=2", "d=2", "m1=1", "m2=1", "m3=1", "g=9.81"].map(String::from).to_vec(),
         parameters: None,
         vary: Vec::new(),
         frequencies: None,
         out: scratch("no-linearisation"),
     };
-    let error = run::<lagrange_models::FourBar>(&arguments)
-        .err()
-        .map(|error| format!("{error:#}"))
-        .unwrap_or_default();
-    assert!(
-        error.contains("`cargo lagrange simulate FourBar` integrates its nonlinear equations"),
-        "{error}"
-    );
+    let error = run::<lagrange_models::FourBar>(&arguments).err().map(|error| format!("{error:#}")).unwrap_or_default();
+    assert!(error.contains("`cargo lagrange simulate FourBar` integrates its nonlinear equations"), "{error}");
     assert!(!arguments.out.exists());
     let out = scratch("simulate-named");
-    let entries = [
-        crate::entry::<lagrange_models::SpringMassDamper>(),
-        crate::entry::<lagrange_models::SimplePendulum>(),
-    ];
+    let entries =
+        [crate::entry::<lagrange_models::SpringMassDamper>(), crate::entry::<lagrange_models::SimplePendulum>()];
     let simulate = |model: &str| {
         let mut arguments = spring_simulation(&out, &["--set", "m=1,k=4,c=0", "--until", "1"]);
         arguments.model = model.into();
         crate::simulate_named(&entries, &arguments)
     };
     let report = simulate("SpringMassDamper").unwrap();
-    let unknown = simulate("Kart")
-        .err()
-        .map(|error| error.to_string())
-        .unwrap_or_default();
+    let unknown = simulate("Kart").err().map(|error| error.to_string()).unwrap_or_default();
     std::fs::remove_dir_all(&out).unwrap();
     assert_eq!(report.simulation.times.len(), 1001);
-    assert!(
-        unknown.contains("no model `Kart` here; the models are: SimplePendulum, SpringMassDamper"),
-        "{unknown}"
-    );
+    assert!(unknown.contains("no model `Kart` here; the models are: SimplePendulum, SpringMassDamper"), "{unknown}");
 }

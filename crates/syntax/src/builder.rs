@@ -114,32 +114,21 @@ impl ModelBuilder {
     /// forces are its partial derivatives in the rates. See [`crate::Formulation::power`].
     pub fn power(&mut self, value: Expr) -> &mut Self {
         let previous = std::mem::take(&mut self.formulation.power);
-        self.formulation.power = if previous.is_zero() {
-            value
-        } else {
-            previous + value
-        };
+        self.formulation.power = if previous.is_zero() { value } else { previous + value };
         self
     }
 
     /// Takes the equations to first order in these coordinates and their rates, the others
     /// staying exact. See [`crate::Formulation::linear_in`].
     pub fn linear_in(&mut self, coordinates: &[CoordinateHandle]) -> &mut Self {
-        self.formulation.linear_in = coordinates
-            .iter()
-            .map(|coordinate| coordinate.index)
-            .collect();
+        self.formulation.linear_in = coordinates.iter().map(|coordinate| coordinate.index).collect();
         self
     }
 
     /// Declares a generalized speed, linear in some coordinate rates, which it replaces in the
     /// first-order state; returns its state entry.
     pub fn speed(&mut self, name: &str, docs: &str, value: Expr) -> crate::StateEntry {
-        self.formulation.speeds.push(Definition {
-            name: name.into(),
-            docs: docs.into(),
-            value,
-        });
+        self.formulation.speeds.push(Definition { name: name.into(), docs: docs.into(), value });
         crate::StateEntry::Speed(self.formulation.speeds.len() - 1)
     }
 
@@ -159,11 +148,7 @@ impl ModelBuilder {
     /// Declares the prescribed independent variable ν and returns it; its rate `ν̇(ν)` is given
     /// with [`ModelBuilder::independent_rate`]. See [`crate::Independent`].
     pub fn independent_variable(&mut self, name: &str, docs: &str) -> Expr {
-        self.independent = Some(crate::model::Independent {
-            name: name.into(),
-            docs: docs.into(),
-            rate: Expr::zero(),
-        });
+        self.independent = Some(crate::model::Independent { name: name.into(), docs: docs.into(), rate: Expr::zero() });
         Expr::Symbol(Symbol::Independent)
     }
 
@@ -195,70 +180,42 @@ impl ModelBuilder {
     /// coordinate unscaled); see [`crate::Nondimensional`].
     pub fn nondimensional(&mut self, time_rate: Expr, energy: Expr) -> &mut Self {
         let scales = vec![Expr::one(); self.coordinates.len()];
-        self.analysis.nondimensional = Some(crate::Nondimensional {
-            time_rate,
-            energy,
-            coordinate_scales: scales,
-        });
+        self.analysis.nondimensional = Some(crate::Nondimensional { time_rate, energy, coordinate_scales: scales });
         self
     }
 
     /// An entry of the analysed linear equations, for [`ModelBuilder::coefficient`].
-    pub fn entry(
-        &self,
-        matrix: crate::Matrix,
-        row: CoordinateHandle,
-        column: CoordinateHandle,
-    ) -> Expr {
+    pub fn entry(&self, matrix: crate::Matrix, row: CoordinateHandle, column: CoordinateHandle) -> Expr {
         Expr::Symbol(Symbol::Entry(matrix, row.index, column.index))
     }
 
     /// Names a coefficient of the analysed linear equations and returns it.
     pub fn coefficient(&mut self, name: &str, docs: &str, value: Expr) -> Expr {
-        self.analysis.coefficients.push(Definition {
-            name: name.into(),
-            docs: docs.into(),
-            value,
-        });
+        self.analysis.coefficients.push(Definition { name: name.into(), docs: docs.into(), value });
         Expr::Symbol(Symbol::Coefficient(self.analysis.coefficients.len() - 1))
     }
 
     /// Declares a generalized coordinate.
     pub fn coordinate(&mut self, name: &str, docs: &str) -> CoordinateHandle {
-        self.coordinates.push(Declaration {
-            name: name.into(),
-            docs: docs.into(),
-        });
-        CoordinateHandle {
-            index: self.coordinates.len() - 1,
-        }
+        self.coordinates.push(Declaration { name: name.into(), docs: docs.into() });
+        CoordinateHandle { index: self.coordinates.len() - 1 }
     }
 
     /// Declares a parameter and returns it as an expression.
     pub fn parameter(&mut self, name: &str, docs: &str) -> Expr {
-        self.parameters.push(Declaration {
-            name: name.into(),
-            docs: docs.into(),
-        });
+        self.parameters.push(Declaration { name: name.into(), docs: docs.into() });
         Expr::Symbol(Symbol::Parameter(self.parameters.len() - 1))
     }
 
     /// Declares an input and returns it as an expression.
     pub fn input(&mut self, name: &str, docs: &str) -> Expr {
-        self.inputs.push(Declaration {
-            name: name.into(),
-            docs: docs.into(),
-        });
+        self.inputs.push(Declaration { name: name.into(), docs: docs.into() });
         Expr::Symbol(Symbol::Input(self.inputs.len() - 1))
     }
 
     /// Adds a named definition and returns a reference to it.
     pub fn define(&mut self, name: &str, docs: &str, value: Expr) -> Expr {
-        self.definitions.push(Definition {
-            name: name.into(),
-            docs: docs.into(),
-            value,
-        });
+        self.definitions.push(Definition { name: name.into(), docs: docs.into(), value });
         Expr::Symbol(Symbol::Definition(self.definitions.len() - 1))
     }
 
@@ -287,12 +244,7 @@ impl ModelBuilder {
     }
 
     /// Sets the operating-point value and rate of `coordinate` (both default to zero).
-    pub fn operating_point(
-        &mut self,
-        coordinate: CoordinateHandle,
-        value: Expr,
-        rate: Expr,
-    ) -> &mut Self {
+    pub fn operating_point(&mut self, coordinate: CoordinateHandle, value: Expr, rate: Expr) -> &mut Self {
         self.operating_point.push((coordinate.index, value, rate));
         self
     }
@@ -316,12 +268,7 @@ impl ModelBuilder {
             .chain(&self.inputs)
             .map(|declaration| &declaration.name)
             .chain(self.definitions.iter().map(|definition| &definition.name))
-            .chain(
-                self.analysis
-                    .coefficients
-                    .iter()
-                    .map(|coefficient| &coefficient.name),
-            )
+            .chain(self.analysis.coefficients.iter().map(|coefficient| &coefficient.name))
             .chain(self.formulation.speeds.iter().map(|speed| &speed.name))
             .chain(self.independent.iter().map(|independent| &independent.name));
         for name in all_names {
@@ -340,16 +287,10 @@ impl ModelBuilder {
             }
         }
         if !check::is_identifier(&self.name) {
-            messages.push(format!(
-                "model name `{}` is not a valid identifier",
-                self.name
-            ));
+            messages.push(format!("model name `{}` is not a valid identifier", self.name));
         }
         if self.coordinates.is_empty() {
-            messages.push(format!(
-                "model `{}` declares no generalized coordinates",
-                self.name
-            ));
+            messages.push(format!("model `{}` declares no generalized coordinates", self.name));
         }
         if self.kinetic.is_none() {
             messages.push(format!("model `{}` has no kinetic energy", self.name));
@@ -361,9 +302,7 @@ impl ModelBuilder {
             if index < count {
                 true
             } else {
-                messages.push(format!(
-                    "{what} refers to coordinate {index}, but the model has {count}"
-                ));
+                messages.push(format!("{what} refers to coordinate {index}, but the model has {count}"));
                 false
             }
         };
@@ -422,11 +361,7 @@ impl ModelBuilder {
 
 /// The checks on where symbols may appear, on the expanded expressions.
 fn check_places(model: &Model, messages: &mut Vec<String>) {
-    if let Some(independent) = model
-        .independent
-        .as_ref()
-        .filter(|independent| independent.rate.is_zero())
-    {
+    if let Some(independent) = model.independent.as_ref().filter(|independent| independent.rate.is_zero()) {
         messages.push(format!(
             "the independent variable `{}` has no rate; set it with `independent_rate`",
             independent.name
@@ -434,15 +369,8 @@ fn check_places(model: &Model, messages: &mut Vec<String>) {
     }
     let mut check = |what: &str, expr: &Expr, forbidden: &dyn Fn(Symbol) -> bool| {
         let expanded = model.expand(expr);
-        if let Some(symbol) = expanded
-            .symbols()
-            .into_iter()
-            .find(|symbol| forbidden(*symbol))
-        {
-            messages.push(format!(
-                "{what} cannot depend on `{}`",
-                model.symbol_name(symbol)
-            ));
+        if let Some(symbol) = expanded.symbols().into_iter().find(|symbol| forbidden(*symbol)) {
+            messages.push(format!("{what} cannot depend on `{}`", model.symbol_name(symbol)));
         }
     };
     if model.independent.is_some() {
@@ -451,53 +379,26 @@ fn check_places(model: &Model, messages: &mut Vec<String>) {
             ("the potential energy", &model.potential),
             ("the dissipation function", &model.dissipation),
         ] {
-            check(
-                &format!("{what} of a model with an independent variable"),
-                expr,
-                &|symbol| symbol == Symbol::Time,
-            );
+            check(&format!("{what} of a model with an independent variable"), expr, &|symbol| symbol == Symbol::Time);
         }
         if let Some(independent) = &model.independent {
-            check(
-                "the independent variable's rate",
-                &independent.rate,
-                &|symbol| {
-                    !matches!(
-                        symbol,
-                        Symbol::Independent
-                            | Symbol::Parameter(_)
-                            | Symbol::Pi
-                            | Symbol::Definition(_)
-                    )
-                },
-            );
+            check("the independent variable's rate", &independent.rate, &|symbol| {
+                !matches!(symbol, Symbol::Independent | Symbol::Parameter(_) | Symbol::Pi | Symbol::Definition(_))
+            });
         }
     }
     // Only prescribed inputs (with a declared rate) may enter the energies, whose time
     // derivatives Lagrange's equations take.
-    let is_unprescribed_input =
-        |symbol| matches!(symbol, Symbol::Input(index) if model.input_rate(index).is_none());
+    let is_unprescribed_input = |symbol| matches!(symbol, Symbol::Input(index) if model.input_rate(index).is_none());
     check("the kinetic energy", &model.kinetic, &is_unprescribed_input);
-    check(
-        "the dissipation function",
-        &model.dissipation,
-        &is_unprescribed_input,
-    );
+    check("the dissipation function", &model.dissipation, &is_unprescribed_input);
     check("the potential energy", &model.potential, &|symbol| {
         is_unprescribed_input(symbol) || matches!(symbol, Symbol::Rate(_))
     });
     let point = &model.operating_point;
-    for value in point
-        .coordinates
-        .iter()
-        .chain(&point.rates)
-        .chain(&point.inputs)
-    {
+    for value in point.coordinates.iter().chain(&point.rates).chain(&point.inputs) {
         check("an operating-point value", value, &|symbol| {
-            matches!(
-                symbol,
-                Symbol::Coordinate(_) | Symbol::Rate(_) | Symbol::Input(_) | Symbol::Time
-            )
+            matches!(symbol, Symbol::Coordinate(_) | Symbol::Rate(_) | Symbol::Input(_) | Symbol::Time)
         });
     }
 }
@@ -519,20 +420,16 @@ fn check_input_rates(model: &Model, messages: &mut Vec<String>) {
         ));
     }
     for (index, rate) in formulation.input_rates.iter().enumerate() {
-        if let Some(symbol) = rate.as_ref().and_then(|rate| {
-            model.expand(rate).symbols().into_iter().find(|symbol| {
-                !matches!(
-                    symbol,
-                    Symbol::Parameter(_) | Symbol::Input(_) | Symbol::Time | Symbol::Pi
-                )
+        if let Some(symbol) =
+            rate.as_ref().and_then(|rate| {
+                model.expand(rate).symbols().into_iter().find(|symbol| {
+                    !matches!(symbol, Symbol::Parameter(_) | Symbol::Input(_) | Symbol::Time | Symbol::Pi)
+                })
             })
-        }) {
+        {
             messages.push(format!(
                 "the rate of input `{}` cannot depend on `{}`",
-                model
-                    .inputs
-                    .get(index)
-                    .map_or("?", |input| input.name.as_str()),
+                model.inputs.get(index).map_or("?", |input| input.name.as_str()),
                 model.symbol_name(symbol)
             ));
         }

@@ -39,9 +39,7 @@ pub(crate) struct Names<K> {
 
 impl<K> Default for Names<K> {
     fn default() -> Self {
-        Names {
-            declared: BTreeMap::new(),
-        }
+        Names { declared: BTreeMap::new() }
     }
 }
 
@@ -67,9 +65,7 @@ pub(crate) fn check_layout(model: &Model, messages: &mut Vec<String>) {
     let formulation = &model.formulation;
     let count = model.coordinates.len();
     if let Some(index) = formulation.linear_in.iter().find(|&&index| index >= count) {
-        messages.push(format!(
-            "a first-order coordinate refers to coordinate {index}, but the model has {count}"
-        ));
+        messages.push(format!("a first-order coordinate refers to coordinate {index}, but the model has {count}"));
         return;
     }
     // The rates the speeds replace: every rate a speed depends on.
@@ -80,16 +76,10 @@ pub(crate) fn check_layout(model: &Model, messages: &mut Vec<String>) {
                 Symbol::Rate(index) => {
                     replaced.insert(index);
                 }
-                Symbol::Coordinate(_)
-                | Symbol::Parameter(_)
-                | Symbol::Input(_)
-                | Symbol::Time
-                | Symbol::Pi => {}
-                other => messages.push(format!(
-                    "the speed `{}` cannot depend on `{}`",
-                    speed.name,
-                    model.symbol_name(other)
-                )),
+                Symbol::Coordinate(_) | Symbol::Parameter(_) | Symbol::Input(_) | Symbol::Time | Symbol::Pi => {}
+                other => {
+                    messages.push(format!("the speed `{}` cannot depend on `{}`", speed.name, model.symbol_name(other)))
+                }
             }
         }
     }
@@ -106,13 +96,8 @@ pub(crate) fn check_layout(model: &Model, messages: &mut Vec<String>) {
         }
         return;
     }
-    let mut expected: Vec<crate::StateEntry> =
-        (0..count).map(crate::StateEntry::Coordinate).collect();
-    expected.extend(
-        (0..count)
-            .filter(|index| !replaced.contains(index))
-            .map(crate::StateEntry::Rate),
-    );
+    let mut expected: Vec<crate::StateEntry> = (0..count).map(crate::StateEntry::Coordinate).collect();
+    expected.extend((0..count).filter(|index| !replaced.contains(index)).map(crate::StateEntry::Rate));
     expected.extend((0..formulation.speeds.len()).map(crate::StateEntry::Speed));
     let mut given = formulation.state_layout.clone();
     let in_range = given.iter().all(|entry| match *entry {
@@ -120,17 +105,11 @@ pub(crate) fn check_layout(model: &Model, messages: &mut Vec<String>) {
         crate::StateEntry::Speed(index) => index < formulation.speeds.len(),
     });
     if !in_range {
-        messages.push(
-            "the state layout refers to a coordinate or speed the model does not have".to_string(),
-        );
+        messages.push("the state layout refers to a coordinate or speed the model does not have".to_string());
         return;
     }
     let names = |entries: &[crate::StateEntry]| {
-        entries
-            .iter()
-            .map(|&entry| model.state_entry_name(entry))
-            .collect::<Vec<_>>()
-            .join(", ")
+        entries.iter().map(|&entry| model.state_entry_name(entry)).collect::<Vec<_>>().join(", ")
     };
     given.sort_by_key(|entry| format!("{entry:?}"));
     expected.sort_by_key(|entry| format!("{entry:?}"));
@@ -151,19 +130,10 @@ mod tests {
     fn a_name_is_declared_once_and_never_reserved() {
         let mut names = Names::default();
         assert_eq!(names.declare("x", "a coordinate"), Ok(()));
-        assert_eq!(
-            names.declare("x", "a parameter"),
-            Err(NameError::Duplicate("a coordinate"))
-        );
-        assert_eq!(
-            names.declare("sin", "a parameter"),
-            Err(NameError::Reserved)
-        );
+        assert_eq!(names.declare("x", "a parameter"), Err(NameError::Duplicate("a coordinate")));
+        assert_eq!(names.declare("sin", "a parameter"), Err(NameError::Reserved));
         // A reserved name is never declared, so it is reported as reserved each time.
-        assert_eq!(
-            names.declare("sin", "a parameter"),
-            Err(NameError::Reserved)
-        );
+        assert_eq!(names.declare("sin", "a parameter"), Err(NameError::Reserved));
     }
 
     #[test]

@@ -26,15 +26,9 @@ fn gcd(mut a: i128, mut b: i128) -> i128 {
 
 impl Rational {
     /// Zero.
-    pub const ZERO: Rational = Rational {
-        numerator: 0,
-        denominator: 1,
-    };
+    pub const ZERO: Rational = Rational { numerator: 0, denominator: 1 };
     /// One.
-    pub const ONE: Rational = Rational {
-        numerator: 1,
-        denominator: 1,
-    };
+    pub const ONE: Rational = Rational { numerator: 1, denominator: 1 };
 
     /// `numerator / denominator` in lowest terms; `None` when the denominator is zero.
     pub fn new(numerator: i128, denominator: i128) -> Option<Rational> {
@@ -43,18 +37,12 @@ impl Rational {
         }
         let divisor = gcd(numerator, denominator).max(1);
         let sign = if denominator < 0 { -1 } else { 1 };
-        Some(Rational {
-            numerator: sign * numerator / divisor,
-            denominator: sign * denominator / divisor,
-        })
+        Some(Rational { numerator: sign * numerator / divisor, denominator: sign * denominator / divisor })
     }
 
     /// The integer `value`.
     pub fn integer(value: i128) -> Rational {
-        Rational {
-            numerator: value,
-            denominator: 1,
-        }
+        Rational { numerator: value, denominator: 1 }
     }
 
     /// The numerator (carries the sign).
@@ -87,18 +75,10 @@ impl Rational {
         };
         let (integer_part, fraction_part) = mantissa.split_once('.').unwrap_or((mantissa, ""));
         let digits = format!("{integer_part}{fraction_part}");
-        let mut value = Rational::integer(if digits.is_empty() {
-            0
-        } else {
-            digits.parse::<i128>().ok()?
-        });
+        let mut value = Rational::integer(if digits.is_empty() { 0 } else { digits.parse::<i128>().ok()? });
         let scale = exponent - fraction_part.len() as i32;
         let power = Rational::integer(10i128.checked_pow(scale.unsigned_abs())?);
-        value = if scale >= 0 {
-            value.checked_mul(power)?
-        } else {
-            value.checked_div(power)?
-        };
+        value = if scale >= 0 { value.checked_mul(power)? } else { value.checked_div(power)? };
         Some(value)
     }
 
@@ -113,18 +93,12 @@ impl Rational {
 
     /// `self * other`, `None` on overflow.
     pub fn checked_mul(self, other: Rational) -> Option<Rational> {
-        Rational::new(
-            self.numerator.checked_mul(other.numerator)?,
-            self.denominator.checked_mul(other.denominator)?,
-        )
+        Rational::new(self.numerator.checked_mul(other.numerator)?, self.denominator.checked_mul(other.denominator)?)
     }
 
     /// `self / other`, `None` on overflow or division by zero.
     pub fn checked_div(self, other: Rational) -> Option<Rational> {
-        Rational::new(
-            self.numerator.checked_mul(other.denominator)?,
-            self.denominator.checked_mul(other.numerator)?,
-        )
+        Rational::new(self.numerator.checked_mul(other.denominator)?, self.denominator.checked_mul(other.numerator)?)
     }
 }
 
@@ -210,13 +184,7 @@ pub enum Function {
 
 impl Function {
     /// Every function, for look-up by name.
-    pub const ALL: [Function; 5] = [
-        Function::Sin,
-        Function::Cos,
-        Function::Tan,
-        Function::Exp,
-        Function::Ln,
-    ];
+    pub const ALL: [Function; 5] = [Function::Sin, Function::Cos, Function::Tan, Function::Exp, Function::Ln];
 
     /// The name in the model language (and in Rust's `f64` methods).
     pub fn name(self) -> &'static str {
@@ -412,9 +380,7 @@ impl Expr {
         match self {
             Expr::Number(_) => {}
             Expr::Symbol(symbol) => visit(*symbol),
-            Expr::Add(items) | Expr::Mul(items) => {
-                items.iter().for_each(|item| item.visit_symbols(visit))
-            }
+            Expr::Add(items) | Expr::Mul(items) => items.iter().for_each(|item| item.visit_symbols(visit)),
             Expr::Pow(base, exponent) => {
                 base.visit_symbols(visit);
                 exponent.visit_symbols(visit);
@@ -428,21 +394,9 @@ impl Expr {
         match self {
             Expr::Number(_) => self.clone(),
             Expr::Symbol(symbol) => replace(*symbol),
-            Expr::Add(items) => Expr::sum(
-                items
-                    .iter()
-                    .map(|item| item.map_symbols(replace))
-                    .collect::<Vec<_>>(),
-            ),
-            Expr::Mul(items) => Expr::product(
-                items
-                    .iter()
-                    .map(|item| item.map_symbols(replace))
-                    .collect::<Vec<_>>(),
-            ),
-            Expr::Pow(base, exponent) => {
-                base.map_symbols(replace).pow(exponent.map_symbols(replace))
-            }
+            Expr::Add(items) => Expr::sum(items.iter().map(|item| item.map_symbols(replace)).collect::<Vec<_>>()),
+            Expr::Mul(items) => Expr::product(items.iter().map(|item| item.map_symbols(replace)).collect::<Vec<_>>()),
+            Expr::Pow(base, exponent) => base.map_symbols(replace).pow(exponent.map_symbols(replace)),
             Expr::Call(function, argument) => argument.map_symbols(replace).call(*function),
         }
     }
@@ -454,16 +408,10 @@ impl Expr {
     pub fn operations(&self) -> usize {
         match self {
             Expr::Number(_) | Expr::Symbol(_) => 0,
-            Expr::Add(items) => {
-                items.len().saturating_sub(1) + items.iter().map(Expr::operations).sum::<usize>()
-            }
+            Expr::Add(items) => items.len().saturating_sub(1) + items.iter().map(Expr::operations).sum::<usize>(),
             Expr::Mul(items) => {
                 let minus_one = Expr::Number(Rational::integer(-1));
-                items
-                    .iter()
-                    .filter(|item| **item != minus_one)
-                    .count()
-                    .saturating_sub(1)
+                items.iter().filter(|item| **item != minus_one).count().saturating_sub(1)
                     + items.iter().map(Expr::operations).sum::<usize>()
             }
             Expr::Pow(base, exponent) => 1 + base.operations() + exponent.operations(),
@@ -482,16 +430,10 @@ impl Expr {
             Expr::Pow(base, exponent) => {
                 let base = base.eval(value);
                 match **exponent {
-                    Expr::Number(number)
-                        if number.is_integer() && number.numerator().abs() < i32::MAX as i128 =>
-                    {
+                    Expr::Number(number) if number.is_integer() && number.numerator().abs() < i32::MAX as i128 => {
                         base.powi(number.numerator() as i32)
                     }
-                    Expr::Number(number)
-                        if number == Rational::new(1, 2).unwrap_or(Rational::ONE) =>
-                    {
-                        base.sqrt()
-                    }
+                    Expr::Number(number) if number == Rational::new(1, 2).unwrap_or(Rational::ONE) => base.sqrt(),
                     _ => base.powf(exponent.eval(value)),
                 }
             }
@@ -509,9 +451,7 @@ impl Expr {
         match self {
             Expr::Number(value) => (*value, None),
             Expr::Mul(factors) => match factors.first() {
-                Some(Expr::Number(value)) => {
-                    (*value, Some(Expr::product(factors[1..].iter().cloned())))
-                }
+                Some(Expr::Number(value)) => (*value, Some(Expr::product(factors[1..].iter().cloned()))),
                 _ => (Rational::ONE, Some(self.clone())),
             },
             _ => (Rational::ONE, Some(self.clone())),
@@ -562,9 +502,7 @@ impl DisplayExpr<'_> {
         let own = match expr {
             Expr::Add(_) => Precedence::Sum,
             Expr::Mul(_) => Precedence::Product,
-            Expr::Number(value) if !value.is_integer() || value.numerator() < 0 => {
-                Precedence::Product
-            }
+            Expr::Number(value) if !value.is_integer() || value.numerator() < 0 => Precedence::Product,
             Expr::Pow(..) => Precedence::Power,
             _ => Precedence::Atom,
         };
@@ -587,15 +525,12 @@ impl DisplayExpr<'_> {
                         out.push_str(if negative { " - " } else { " + " });
                     }
                     let magnitude =
-                        Rational::new(coefficient.numerator().abs(), coefficient.denominator())
-                            .unwrap_or(coefficient);
+                        Rational::new(coefficient.numerator().abs(), coefficient.denominator()).unwrap_or(coefficient);
                     match rest {
                         None => out.push_str(&magnitude.to_string()),
-                        Some(rest) => self.write(
-                            &Expr::product([Expr::Number(magnitude), rest]),
-                            Precedence::Product,
-                            out,
-                        ),
+                        Some(rest) => {
+                            self.write(&Expr::product([Expr::Number(magnitude), rest]), Precedence::Product, out)
+                        }
                     }
                 }
             }
@@ -612,9 +547,7 @@ impl DisplayExpr<'_> {
                         }
                         Expr::Pow(base, exponent) => match **exponent {
                             Expr::Number(power) if power.numerator() < 0 => {
-                                let positive =
-                                    Rational::new(-power.numerator(), power.denominator())
-                                        .unwrap_or(power);
+                                let positive = Rational::new(-power.numerator(), power.denominator()).unwrap_or(power);
                                 denominator.push((**base).clone().pow(Expr::Number(positive)));
                             }
                             _ => numerator.push(factor.clone()),
@@ -737,10 +670,9 @@ impl ops::Div for Expr {
     type Output = Expr;
     fn div(self, other: Expr) -> Expr {
         match other {
-            Expr::Number(value) if value != Rational::ZERO => Expr::product([
-                self,
-                Expr::Number(Rational::ONE.checked_div(value).unwrap_or(Rational::ONE)),
-            ]),
+            Expr::Number(value) if value != Rational::ZERO => {
+                Expr::product([self, Expr::Number(Rational::ONE.checked_div(value).unwrap_or(Rational::ONE))])
+            }
             other => Expr::product([self, other.powi(-1)]),
         }
     }

@@ -11,8 +11,5 @@ use sha2::{Digest, Sha256};
 /// have equal fingerprints; any change to a name, doc, energy or operating point changes it.
 pub fn fingerprint(model: &Model) -> String {
     let digest = Sha256::digest(model.canonical_text().as_bytes());
-    digest[..16]
-        .iter()
-        .map(|byte| format!("{byte:02x}"))
-        .collect()
+    digest[..16].iter().map(|byte| format!("{byte:02x}")).collect()
 }

@@ -64,18 +64,14 @@ fn part(text: &str) -> String {
 pub fn latex_name(name: &str) -> String {
     let name = name.strip_prefix("r#").unwrap_or(name);
     let (base, subscripts): (&str, Vec<&str>) = match name.split_once('_') {
-        Some((base, rest)) if !base.is_empty() && !rest.is_empty() => (
-            base,
-            rest.split('_').filter(|part| !part.is_empty()).collect(),
-        ),
+        Some((base, rest)) if !base.is_empty() && !rest.is_empty() => {
+            (base, rest.split('_').filter(|part| !part.is_empty()).collect())
+        }
         _ => {
             // Trailing digits are a subscript: `theta12`.
             let digits = name.len() - name.trim_end_matches(|c: char| c.is_ascii_digit()).len();
             if digits > 0 && digits < name.len() {
-                (
-                    &name[..name.len() - digits],
-                    vec![&name[name.len() - digits..]],
-                )
+                (&name[..name.len() - digits], vec![&name[name.len() - digits..]])
             } else {
                 (name, Vec::new())
             }
@@ -109,11 +105,7 @@ fn rational(value: Rational) -> String {
         value.numerator().to_string()
     } else {
         let sign = if value.numerator() < 0 { "-" } else { "" };
-        format!(
-            "{sign}\\frac{{{}}}{{{}}}",
-            value.numerator().abs(),
-            value.denominator()
-        )
+        format!("{sign}\\frac{{{}}}{{{}}}", value.numerator().abs(), value.denominator())
     }
 }
 
@@ -157,12 +149,7 @@ fn negative_power(factor: &Expr) -> Option<Expr> {
 }
 
 /// A product of a coefficient and factors: `\frac{3 m}{2 l}` or `3 m l`.
-fn product(
-    coefficient: Rational,
-    factors: &[Expr],
-    name: &dyn Fn(Symbol) -> String,
-    out: &mut String,
-) {
+fn product(coefficient: Rational, factors: &[Expr], name: &dyn Fn(Symbol) -> String, out: &mut String) {
     let (mut numerator, mut denominator) = (Vec::new(), Vec::new());
     for factor in factors {
         match negative_power(factor) {
@@ -224,8 +211,7 @@ fn write(expr: &Expr, name: &dyn Fn(Symbol) -> String, context: Precedence, out:
                     out.push('-');
                 }
                 let magnitude =
-                    Rational::new(coefficient.numerator().abs(), coefficient.denominator())
-                        .unwrap_or(coefficient);
+                    Rational::new(coefficient.numerator().abs(), coefficient.denominator()).unwrap_or(coefficient);
                 product(magnitude, &rest, name, out);
             }
         }
@@ -248,11 +234,7 @@ fn write(expr: &Expr, name: &dyn Fn(Symbol) -> String, context: Precedence, out:
                 (Expr::Call(function, argument), Expr::Number(power))
                     if power.is_integer() && *function != Function::Exp =>
                 {
-                    out.push_str(&format!(
-                        "{}^{{{}}}",
-                        function_name(*function),
-                        power.numerator()
-                    ));
+                    out.push_str(&format!("{}^{{{}}}", function_name(*function), power.numerator()));
                     call_argument(argument, name, out);
                 }
                 _ => {
@@ -351,26 +333,15 @@ mod tests {
             _ => "y".to_string(),
         };
         let half = Expr::Number(Rational::new(1, 2).unwrap_or(Rational::ONE));
-        assert_eq!(
-            latex(&(half.clone() * x.clone() * y.clone()), &name),
-            "\\frac{x \\, y}{2}"
-        );
+        assert_eq!(latex(&(half.clone() * x.clone() * y.clone()), &name), "\\frac{x \\, y}{2}");
         let quotient = x.clone() * y.clone().pow(Expr::integer(-2));
         assert_eq!(latex(&quotient, &name), "\\frac{x}{y^{2}}");
         let sine_squared = Expr::Call(Function::Sin, Box::new(x.clone())).pow(Expr::integer(2));
         assert_eq!(latex(&sine_squared, &name), "\\sin^{2} x");
         let difference = Expr::Call(Function::Cos, Box::new(x.clone() - y.clone()));
         assert_eq!(latex(&difference, &name), "\\cos\\left(x - y\\right)");
-        assert_eq!(
-            latex(&(x.clone() - y.clone() * Expr::integer(3)), &name),
-            "x - 3 \\, y"
-        );
-        assert_eq!(
-            latex(&(x.clone() + y.clone()).pow(half), &name),
-            "\\sqrt{x + y}"
-        );
-        assert!(
-            latex(&((x.clone() + y.clone()) * x.clone()), &name).contains("\\left(x + y\\right)")
-        );
+        assert_eq!(latex(&(x.clone() - y.clone() * Expr::integer(3)), &name), "x - 3 \\, y");
+        assert_eq!(latex(&(x.clone() + y.clone()).pow(half), &name), "\\sqrt{x + y}");
+        assert!(latex(&((x.clone() + y.clone()) * x.clone()), &name).contains("\\left(x + y\\right)"));
     }
 }

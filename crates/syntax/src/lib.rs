@@ -38,15 +38,12 @@ mod source;
 pub mod space;
 
 pub use builder::{BuildError, CoordinateHandle, ModelBuilder};
-pub use expr::{
-    parameter_samples, state_samples, Expr, Function, Matrix, Rational, Sample, Symbol,
-    SAMPLE_TIMES,
-};
+pub use expr::{parameter_samples, state_samples, Expr, Function, Matrix, Rational, Sample, Symbol, SAMPLE_TIMES};
 pub use fingerprint::fingerprint;
 pub use latex::{latex, latex_name};
 pub use model::{
-    Analysis, Constraint, ConstraintKind, Declaration, Definition, Formulation, Independent, Model,
-    Nondimensional, OperatingPoint, StateEntry, Unknown,
+    Analysis, Constraint, ConstraintKind, Declaration, Definition, Formulation, Independent, Model, Nondimensional,
+    OperatingPoint, StateEntry, Unknown,
 };
 pub use parse::{declared_names, parse_model, parse_models, MAX_NESTING, MAX_VARIANTS};
 pub use source::{models_in_source, FoundInvocation};

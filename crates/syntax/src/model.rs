@@ -183,10 +183,7 @@ impl Formulation {
 
     /// The number of holonomic constraints, which come first in [`Formulation::constraints`].
     pub fn holonomic_count(&self) -> usize {
-        self.constraints
-            .iter()
-            .filter(|constraint| constraint.kind == ConstraintKind::Holonomic)
-            .count()
+        self.constraints.iter().filter(|constraint| constraint.kind == ConstraintKind::Holonomic).count()
     }
 }
 
@@ -246,25 +243,18 @@ impl Model {
             Symbol::Unknown(i) => self.operating_point.unknowns[i].name.clone(),
             Symbol::Group(i) => self.analysis.groups[i].name.clone(),
             Symbol::Coefficient(i) => self.analysis.coefficients[i].name.clone(),
-            Symbol::Entry(matrix, row, column) => format!(
-                "{}({}, {})",
-                matrix.name(),
-                self.coordinates[row].name,
-                self.coordinates[column].name
-            ),
-            Symbol::Independent => self
-                .independent
-                .as_ref()
-                .map_or_else(|| "nu".to_string(), |independent| independent.name.clone()),
+            Symbol::Entry(matrix, row, column) => {
+                format!("{}({}, {})", matrix.name(), self.coordinates[row].name, self.coordinates[column].name)
+            }
+            Symbol::Independent => {
+                self.independent.as_ref().map_or_else(|| "nu".to_string(), |independent| independent.name.clone())
+            }
         }
     }
 
     /// The declared rate of input `index`, if it is a prescribed signal.
     pub fn input_rate(&self, index: usize) -> Option<&Expr> {
-        self.formulation
-            .input_rates
-            .get(index)
-            .and_then(Option::as_ref)
+        self.formulation.input_rates.get(index).and_then(Option::as_ref)
     }
 
     /// The name of a state entry (`theta`, `theta.dot()`, `w1`).
@@ -325,11 +315,9 @@ impl Model {
         for line in self.docs.lines() {
             let _ = writeln!(out, "/// {line}");
         }
-        for (heading, list) in [
-            ("coordinates", &self.coordinates),
-            ("parameters", &self.parameters),
-            ("inputs", &self.inputs),
-        ] {
+        for (heading, list) in
+            [("coordinates", &self.coordinates), ("parameters", &self.parameters), ("inputs", &self.inputs)]
+        {
             let _ = writeln!(out, "{heading}:");
             for declaration in list {
                 write_docs(out, &declaration.docs);
@@ -339,12 +327,7 @@ impl Model {
         let _ = writeln!(out, "definitions:");
         for definition in &self.definitions {
             write_docs(out, &definition.docs);
-            let _ = writeln!(
-                out,
-                "  {} = {}",
-                definition.name,
-                self.display(&definition.value)
-            );
+            let _ = writeln!(out, "  {} = {}", definition.name, self.display(&definition.value));
         }
         let _ = writeln!(out, "kinetic = {}", self.display(&self.kinetic));
         let _ = writeln!(out, "potential = {}", self.display(&self.potential));
@@ -358,12 +341,9 @@ impl Model {
     /// The canonical text's operating point.
     fn write_operating_point(&self, out: &mut String) {
         let _ = writeln!(out, "operating point:");
-        for (coordinate, (value, rate)) in self.coordinates.iter().zip(
-            self.operating_point
-                .coordinates
-                .iter()
-                .zip(&self.operating_point.rates),
-        ) {
+        for (coordinate, (value, rate)) in
+            self.coordinates.iter().zip(self.operating_point.coordinates.iter().zip(&self.operating_point.rates))
+        {
             let _ = writeln!(
                 out,
                 "  {} = {}, {}.dot() = {}",
@@ -391,23 +371,10 @@ impl Model {
     fn write_analysis(&self, out: &mut String) {
         if let Some(nondimensional) = &self.analysis.nondimensional {
             let _ = writeln!(out, "nondimensional:");
-            let _ = writeln!(
-                out,
-                "  tau = ({})*t",
-                self.display(&nondimensional.time_rate)
-            );
+            let _ = writeln!(out, "  tau = ({})*t", self.display(&nondimensional.time_rate));
             let _ = writeln!(out, "  energy = {}", self.display(&nondimensional.energy));
-            for (coordinate, scale) in self
-                .coordinates
-                .iter()
-                .zip(&nondimensional.coordinate_scales)
-            {
-                let _ = writeln!(
-                    out,
-                    "  {} scaled by {}",
-                    coordinate.name,
-                    self.display(scale)
-                );
+            for (coordinate, scale) in self.coordinates.iter().zip(&nondimensional.coordinate_scales) {
+                let _ = writeln!(out, "  {} scaled by {}", coordinate.name, self.display(scale));
             }
         }
         if let Some(independent) = &self.independent {
@@ -441,28 +408,17 @@ impl Model {
                 let _ = writeln!(out, "  power = {}", self.display(&formulation.power));
             }
             if !formulation.linear_in.is_empty() {
-                let names: Vec<&str> = formulation
-                    .linear_in
-                    .iter()
-                    .map(|&i| self.coordinates[i].name.as_str())
-                    .collect();
+                let names: Vec<&str> =
+                    formulation.linear_in.iter().map(|&i| self.coordinates[i].name.as_str()).collect();
                 let _ = writeln!(out, "  first order in {}", names.join(", "));
             }
             for speed in &formulation.speeds {
                 write_docs(out, &speed.docs);
-                let _ = writeln!(
-                    out,
-                    "  speed {} = {}",
-                    speed.name,
-                    self.display(&speed.value)
-                );
+                let _ = writeln!(out, "  speed {} = {}", speed.name, self.display(&speed.value));
             }
             if !formulation.state_layout.is_empty() {
-                let names: Vec<String> = formulation
-                    .state_layout
-                    .iter()
-                    .map(|&entry| self.state_entry_name(entry))
-                    .collect();
+                let names: Vec<String> =
+                    formulation.state_layout.iter().map(|&entry| self.state_entry_name(entry)).collect();
                 let _ = writeln!(out, "  state ({})", names.join(", "));
             }
             if formulation.without_operating_point {
@@ -474,23 +430,14 @@ impl Model {
                     ConstraintKind::Holonomic => "holonomic",
                     ConstraintKind::Rolling => "rolling",
                 };
-                let _ = writeln!(
-                    out,
-                    "  {kind} constraint {}: {} = 0",
-                    constraint.name,
-                    self.display(&constraint.value)
-                );
+                let _ =
+                    writeln!(out, "  {kind} constraint {}: {} = 0", constraint.name, self.display(&constraint.value));
             }
             let dependent: Vec<String> = formulation
                 .dependent_coordinates
                 .iter()
                 .map(|&i| self.coordinates[i].name.clone())
-                .chain(
-                    formulation
-                        .dependent_rates
-                        .iter()
-                        .map(|&i| format!("{}.dot()", self.coordinates[i].name)),
-                )
+                .chain(formulation.dependent_rates.iter().map(|&i| format!("{}.dot()", self.coordinates[i].name)))
                 .collect();
             if !dependent.is_empty() {
                 let _ = writeln!(out, "  dependent {}", dependent.join(", "));
@@ -500,22 +447,14 @@ impl Model {
 
     /// The canonical text's groups and coefficients.
     fn write_analysis_definitions(&self, out: &mut String) {
-        for (heading, list) in [
-            ("groups", &self.analysis.groups),
-            ("coefficients", &self.analysis.coefficients),
-        ] {
+        for (heading, list) in [("groups", &self.analysis.groups), ("coefficients", &self.analysis.coefficients)] {
             if list.is_empty() {
                 continue;
             }
             let _ = writeln!(out, "{heading}:");
             for definition in list {
                 write_docs(out, &definition.docs);
-                let _ = writeln!(
-                    out,
-                    "  {} = {}",
-                    definition.name,
-                    self.display(&definition.value)
-                );
+                let _ = writeln!(out, "  {} = {}", definition.name, self.display(&definition.value));
             }
         }
     }
@@ -535,11 +474,9 @@ pub(crate) fn file_stem_of(name: &str) -> String {
     let characters: Vec<char> = name.chars().collect();
     for (index, character) in characters.iter().enumerate() {
         if character.is_uppercase() {
-            let previous_lower = index > 0
-                && (characters[index - 1].is_lowercase() || characters[index - 1].is_ascii_digit());
-            let next_lower = characters
-                .get(index + 1)
-                .is_some_and(|next| next.is_lowercase());
+            let previous_lower =
+                index > 0 && (characters[index - 1].is_lowercase() || characters[index - 1].is_ascii_digit());
+            let next_lower = characters.get(index + 1).is_some_and(|next| next.is_lowercase());
             if index > 0 && (previous_lower || next_lower) && !stem.ends_with('_') {
                 stem.push('_');
             }

@@ -40,47 +40,27 @@ fn half() -> Expr {
 
 /// `length · (cos φ, sin φ, 0)`: a point at `length` along a line at angle `φ` from `x`.
 pub fn planar_position(length: Expr, angle: Expr) -> Vector {
-    [
-        length.clone() * angle.clone().cos(),
-        length * angle.sin(),
-        Expr::zero(),
-    ]
+    [length.clone() * angle.clone().cos(), length * angle.sin(), Expr::zero()]
 }
 
 /// The frame-relative rate of [`planar_position`] for a constant length.
 pub fn planar_position_rate(length: Expr, angle: Expr, angle_rate: Expr) -> Vector {
-    [
-        -(length.clone() * angle.clone().sin() * angle_rate.clone()),
-        length * angle.cos() * angle_rate,
-        Expr::zero(),
-    ]
+    [-(length.clone() * angle.clone().sin() * angle_rate.clone()), length * angle.cos() * angle_rate, Expr::zero()]
 }
 
 /// Componentwise sum.
 pub fn add(left: &Vector, right: &Vector) -> Vector {
-    [
-        left[0].clone() + right[0].clone(),
-        left[1].clone() + right[1].clone(),
-        left[2].clone() + right[2].clone(),
-    ]
+    [left[0].clone() + right[0].clone(), left[1].clone() + right[1].clone(), left[2].clone() + right[2].clone()]
 }
 
 /// `factor · vector`.
 pub fn scale(factor: &Expr, vector: &Vector) -> Vector {
-    [
-        factor.clone() * vector[0].clone(),
-        factor.clone() * vector[1].clone(),
-        factor.clone() * vector[2].clone(),
-    ]
+    [factor.clone() * vector[0].clone(), factor.clone() * vector[1].clone(), factor.clone() * vector[2].clone()]
 }
 
 /// `left · right`.
 pub fn dot(left: &Vector, right: &Vector) -> Expr {
-    Expr::sum(
-        (0..3)
-            .map(|i| left[i].clone() * right[i].clone())
-            .collect::<Vec<_>>(),
-    )
+    Expr::sum((0..3).map(|i| left[i].clone() * right[i].clone()).collect::<Vec<_>>())
 }
 
 /// The inertial velocity `ρ̇ + Ω z × ρ` of a point at frame position `ρ` moving at frame rate
@@ -103,9 +83,7 @@ pub fn point_kinetic_energy(mass: &Expr, velocity: &Vector) -> Expr {
 pub fn rotational_kinetic_energy(inertia: &Tensor, angular_velocity: &Vector) -> Expr {
     let terms: Vec<Expr> = (0..3)
         .flat_map(|i| (0..3).map(move |j| (i, j)))
-        .map(|(i, j)| {
-            inertia[i][j].clone() * angular_velocity[i].clone() * angular_velocity[j].clone()
-        })
+        .map(|(i, j)| inertia[i][j].clone() * angular_velocity[i].clone() * angular_velocity[j].clone())
         .collect();
     half() * Expr::sum(terms)
 }
@@ -114,23 +92,14 @@ pub fn rotational_kinetic_energy(inertia: &Tensor, angular_velocity: &Vector) ->
 /// second order in `|ρ|/R`: `(μ/2R³) m (|ρ|² − 3x²)`, with `tidal = μ/R³`. (The first-order term
 /// cancels over a system about its mass centre.)
 pub fn gravity_gradient_point(tidal: &Expr, mass: &Expr, position: &Vector) -> Expr {
-    half()
-        * tidal.clone()
-        * mass.clone()
-        * (dot(position, position) - Expr::from(3) * position[0].clone().powi(2))
+    half() * tidal.clone() * mass.clone() * (dot(position, position) - Expr::from(3) * position[0].clone().powi(2))
 }
 
 /// The same for a rigid body of mass `m` at `ρ` with second-moment tensor `J = ∫ r rᵀ dm` about
 /// its own mass centre (frame components): the point term plus `(μ/2R³)(tr J − 3 J_xx)`
 /// (MacCullagh's formula).
-pub fn gravity_gradient_body(
-    tidal: &Expr,
-    mass: &Expr,
-    position: &Vector,
-    second_moment: &Tensor,
-) -> Expr {
-    let trace =
-        second_moment[0][0].clone() + second_moment[1][1].clone() + second_moment[2][2].clone();
+pub fn gravity_gradient_body(tidal: &Expr, mass: &Expr, position: &Vector, second_moment: &Tensor) -> Expr {
+    let trace = second_moment[0][0].clone() + second_moment[1][1].clone() + second_moment[2][2].clone();
     gravity_gradient_point(tidal, mass, position)
         + half() * tidal.clone() * (trace - Expr::from(3) * second_moment[0][0].clone())
 }
@@ -148,25 +117,15 @@ pub fn planar_second_moments(roll: &Expr, pitch: &Expr, yaw: &Expr, angle: &Expr
     let xx = vertical.clone() * cos.clone().powi(2) + along.clone() * sin.clone().powi(2);
     let yy = vertical.clone() * sin.clone().powi(2) + along.clone() * cos.clone().powi(2);
     let xy = (vertical - along) * sin * cos;
-    [
-        [xx, xy.clone(), Expr::zero()],
-        [xy, yy, Expr::zero()],
-        [Expr::zero(), Expr::zero(), normal],
-    ]
+    [[xx, xy.clone(), Expr::zero()], [xy, yy, Expr::zero()], [Expr::zero(), Expr::zero(), normal]]
 }
 
 /// A Kepler orbit to first order in the eccentricity `e`, as functions of the true anomaly `ν`
 /// (`ν = 0` at perigee) with mean motion `n0`: `(ν̇, μ/R³) = (n0(1 + 2e cos ν), n0²(1 + 3e cos ν))`.
-pub fn kepler_first_order(
-    mean_motion: &Expr,
-    eccentricity: &Expr,
-    true_anomaly: &Expr,
-) -> (Expr, Expr) {
+pub fn kepler_first_order(mean_motion: &Expr, eccentricity: &Expr, true_anomaly: &Expr) -> (Expr, Expr) {
     let cosine = true_anomaly.clone().cos();
-    let rate = mean_motion.clone()
-        * (Expr::from(1) + Expr::from(2) * eccentricity.clone() * cosine.clone());
-    let tidal = mean_motion.clone().powi(2)
-        * (Expr::from(1) + Expr::from(3) * eccentricity.clone() * cosine);
+    let rate = mean_motion.clone() * (Expr::from(1) + Expr::from(2) * eccentricity.clone() * cosine.clone());
+    let tidal = mean_motion.clone().powi(2) * (Expr::from(1) + Expr::from(3) * eccentricity.clone() * cosine);
     (rate, tidal)
 }
 
@@ -176,10 +135,8 @@ pub fn kepler_first_order(
 pub fn kepler_exact(mean_motion: &Expr, eccentricity: &Expr, true_anomaly: &Expr) -> (Expr, Expr) {
     let factor = Expr::from(1) + eccentricity.clone() * true_anomaly.clone().cos();
     let one_minus_e_squared = Expr::from(1) - eccentricity.clone().powi(2);
-    let rate = mean_motion.clone() * factor.clone().powi(2)
-        / one_minus_e_squared
-            .clone()
-            .pow(Expr::from(3) / Expr::from(2));
+    let rate =
+        mean_motion.clone() * factor.clone().powi(2) / one_minus_e_squared.clone().pow(Expr::from(3) / Expr::from(2));
     let tidal = mean_motion.clone().powi(2) * factor.powi(3) / one_minus_e_squared.powi(3);
     (rate, tidal)
 }

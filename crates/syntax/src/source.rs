@@ -20,19 +20,13 @@ impl FoundInvocation {
     pub fn line_of(&self, name: &str) -> usize {
         match self.names.as_slice() {
             [_] | [] => self.line,
-            names => names
-                .iter()
-                .find(|(declared, _)| declared == name)
-                .map_or(self.line, |(_, line)| *line),
+            names => names.iter().find(|(declared, _)| declared == name).map_or(self.line, |(_, line)| *line),
         }
     }
 
     /// The stems of the generated files of the models it declares, likewise.
     pub fn file_stems(&self) -> Vec<String> {
-        self.names
-            .iter()
-            .map(|(name, _)| crate::model::file_stem_of(name))
-            .collect()
+        self.names.iter().map(|(name, _)| crate::model::file_stem_of(name)).collect()
     }
 }
 
@@ -47,10 +41,7 @@ impl FoundInvocation {
 /// crate) is read.
 pub fn models_in_source(text: &str) -> syn::Result<Vec<FoundInvocation>> {
     let file = syn::parse_file(text)?;
-    let mut finder = MacroFinder {
-        found: Vec::new(),
-        scopes: vec![Scope::of(&file.items, None)],
-    };
+    let mut finder = MacroFinder { found: Vec::new(), scopes: vec![Scope::of(&file.items, None)] };
     for item in &file.items {
         finder.visit_item(item);
     }
@@ -86,10 +77,9 @@ impl Scope {
             match item {
                 syn::Item::Use(item) => scope.add_use(&mut Vec::new(), &item.tree),
                 syn::Item::ExternCrate(item) => {
-                    if let (true, Some((_, alias))) = (
-                        TOOLKIT_CRATES.contains(&item.ident.to_string().as_str()),
-                        &item.rename,
-                    ) {
+                    if let (true, Some((_, alias))) =
+                        (TOOLKIT_CRATES.contains(&item.ident.to_string().as_str()), &item.rename)
+                    {
                         scope.crate_aliases.insert(alias.to_string());
                     }
                 }
@@ -116,34 +106,23 @@ impl Scope {
                 self.add_use(prefix, &path.tree);
                 prefix.pop();
             }
-            syn::UseTree::Name(name) => {
-                self.add_name(prefix, &name.ident.to_string(), &name.ident.to_string())
+            syn::UseTree::Name(name) => self.add_name(prefix, &name.ident.to_string(), &name.ident.to_string()),
+            syn::UseTree::Rename(rename) => {
+                self.add_name(prefix, &rename.ident.to_string(), &rename.rename.to_string())
             }
-            syn::UseTree::Rename(rename) => self.add_name(
-                prefix,
-                &rename.ident.to_string(),
-                &rename.rename.to_string(),
-            ),
             syn::UseTree::Glob(_) => match prefix.first().map(String::as_str) {
-                Some(first) if self.is_toolkit_crate(first) && prefix.len() == 1 => {
-                    self.toolkit_glob = true
-                }
+                Some(first) if self.is_toolkit_crate(first) && prefix.len() == 1 => self.toolkit_glob = true,
                 Some("super" | "crate" | "self") => self.local_glob = true,
                 Some(_) => self.foreign_glob = true,
                 None => {}
             },
-            syn::UseTree::Group(group) => group
-                .items
-                .iter()
-                .for_each(|item| self.add_use(prefix, item)),
+            syn::UseTree::Group(group) => group.items.iter().for_each(|item| self.add_use(prefix, item)),
         }
     }
 
     /// `use prefix::name as alias;`.
     fn add_name(&mut self, prefix: &[String], name: &str, alias: &str) {
-        let toolkit = prefix
-            .first()
-            .is_some_and(|first| self.is_toolkit_crate(first));
+        let toolkit = prefix.first().is_some_and(|first| self.is_toolkit_crate(first));
         if prefix.is_empty() {
             // `use lagrange_runtime as rt;` (or `use lagrange_runtime;`).
             if self.is_toolkit_crate(name) {
@@ -161,11 +140,7 @@ impl Scope {
 
     /// Whose macro `path!` is.
     fn resolves(&self, path: &syn::Path) -> Resolution {
-        let segments: Vec<String> = path
-            .segments
-            .iter()
-            .map(|segment| segment.ident.to_string())
-            .collect();
+        let segments: Vec<String> = path.segments.iter().map(|segment| segment.ident.to_string()).collect();
         let ours = |is: bool| {
             if is {
                 Resolution::Ours
@@ -176,18 +151,14 @@ impl Scope {
         match segments.as_slice() {
             [name] if self.ours.contains(name) => Resolution::Ours,
             [name] if self.theirs.contains(name) => Resolution::Theirs,
-            [name]
-                if name == "model"
-                    && (self.toolkit_glob || self.local_glob || !self.foreign_glob) =>
-            {
+            [name] if name == "model" && (self.toolkit_glob || self.local_glob || !self.foreign_glob) => {
                 Resolution::Ours
             }
             [name] if name == "model" => Resolution::Ambiguous,
             [_] => Resolution::Theirs,
-            [first, .., last] if last == "model" => ours(
-                self.is_toolkit_crate(first)
-                    || matches!(first.as_str(), "crate" | "self" | "super"),
-            ),
+            [first, .., last] if last == "model" => {
+                ours(self.is_toolkit_crate(first) || matches!(first.as_str(), "crate" | "self" | "super"))
+            }
             _ => Resolution::Theirs,
         }
     }
@@ -248,22 +219,13 @@ impl<'ast> Visit<'ast> for MacroFinder {
             Some(Resolution::Theirs) | None => false,
         };
         if ours {
-            let line = mac
-                .path
-                .segments
-                .first()
-                .map(|segment| segment.ident.span().start().line)
-                .unwrap_or(0);
+            let line = mac.path.segments.first().map(|segment| segment.ident.span().start().line).unwrap_or(0);
             let models = parse_models(mac.tokens.clone());
             let names = crate::parse::declared_names(&mac.tokens)
                 .into_iter()
                 .map(|(name, span)| (name, span.start().line))
                 .collect();
-            self.found.push(FoundInvocation {
-                line,
-                models,
-                names,
-            });
+            self.found.push(FoundInvocation { line, models, names });
         }
         syn::visit::visit_macro(self, mac);
     }
@@ -288,46 +250,17 @@ mod tests {
     fn the_toolkits_model_is_read_by_path_and_import() {
         assert_eq!(found(&format!("lagrange_runtime::model! {MODEL}")), ["A"]);
         assert_eq!(found(&format!("::lagrange_runtime::model! {MODEL}")), ["A"]);
-        assert_eq!(
-            found(&format!("use lagrange_runtime::model; model! {MODEL}")),
-            ["A"]
-        );
-        assert_eq!(
-            found(&format!(
-                "use lagrange_runtime::{{model, nalgebra}}; model! {MODEL}"
-            )),
-            ["A"]
-        );
-        assert_eq!(
-            found(&format!(
-                "use lagrange_runtime::model as energies; energies! {MODEL}"
-            )),
-            ["A"]
-        );
-        assert_eq!(
-            found(&format!("use lagrange_runtime as rt; rt::model! {MODEL}")),
-            ["A"]
-        );
-        assert_eq!(
-            found(&format!(
-                "use lagrange_runtime::*; use orm::*; model! {MODEL}"
-            )),
-            ["A"]
-        );
+        assert_eq!(found(&format!("use lagrange_runtime::model; model! {MODEL}")), ["A"]);
+        assert_eq!(found(&format!("use lagrange_runtime::{{model, nalgebra}}; model! {MODEL}")), ["A"]);
+        assert_eq!(found(&format!("use lagrange_runtime::model as energies; energies! {MODEL}")), ["A"]);
+        assert_eq!(found(&format!("use lagrange_runtime as rt; rt::model! {MODEL}")), ["A"]);
+        assert_eq!(found(&format!("use lagrange_runtime::*; use orm::*; model! {MODEL}")), ["A"]);
         // Imports are order-independent within a module.
-        assert_eq!(
-            found(&format!("model! {MODEL} use lagrange_runtime::model;")),
-            ["A"]
-        );
+        assert_eq!(found(&format!("model! {MODEL} use lagrange_runtime::model;")), ["A"]);
         // Origin unknown to this file (a parent's import, a `#[macro_use]` crate): read.
         assert_eq!(found(&format!("use super::*; model! {MODEL}")), ["A"]);
         assert_eq!(found(&format!("model! {MODEL}")), ["A"]);
-        assert_eq!(
-            found(&format!(
-                "fn f() {{ use lagrange_runtime::model; model! {MODEL} }}"
-            )),
-            ["A"]
-        );
+        assert_eq!(found(&format!("fn f() {{ use lagrange_runtime::model; model! {MODEL} }}")), ["A"]);
     }
 
     #[test]
@@ -338,15 +271,11 @@ mod tests {
         assert!(found(r#"use orm::*; model!(User, "users");"#).is_empty());
         // Beside another path's glob, a bare `model!` that declares a model is still read.
         assert_eq!(found(&format!("use nalgebra::*; model! {MODEL}")), ["A"]);
-        assert!(
-            found(r#"macro_rules! model { ($($t:tt)*) => {}; } model!(User, "users");"#).is_empty()
-        );
+        assert!(found(r#"macro_rules! model { ($($t:tt)*) => {}; } model!(User, "users");"#).is_empty());
         // A module's own import decides inside it, whatever its parent imports.
         let nested = format!("use lagrange_runtime::model; mod db {{ use orm::model; model!(User); }} model! {MODEL}");
         assert_eq!(found(&nested), ["A"]);
-        let inner = format!(
-            "use orm::model; mod m {{ use lagrange_runtime::model; model! {MODEL} }} model!(User);"
-        );
+        let inner = format!("use orm::model; mod m {{ use lagrange_runtime::model; model! {MODEL} }} model!(User);");
         assert_eq!(found(&inner), ["A"]);
     }
 }

@@ -94,9 +94,7 @@ pub fn dot(left: &Vector, right: &Vector) -> Expr {
 
 /// `left × right`.
 pub fn cross(left: &Vector, right: &Vector) -> Vector {
-    let term = |i: usize, j: usize| {
-        left[i].clone() * right[j].clone() - left[j].clone() * right[i].clone()
-    };
+    let term = |i: usize, j: usize| left[i].clone() * right[j].clone() - left[j].clone() * right[i].clone();
     [term(1, 2), term(2, 0), term(0, 1)]
 }
 
@@ -117,19 +115,13 @@ pub fn transpose(matrix: &Matrix) -> Matrix {
 
 /// `left · right`.
 pub fn multiply(left: &Matrix, right: &Matrix) -> Matrix {
-    [0, 1, 2].map(|i| {
-        [0, 1, 2].map(|j| Expr::sum([0, 1, 2].map(|k| left[i][k].clone() * right[k][j].clone())))
-    })
+    [0, 1, 2].map(|i| [0, 1, 2].map(|j| Expr::sum([0, 1, 2].map(|k| left[i][k].clone() * right[k][j].clone()))))
 }
 
 /// `diag(entries)`: the inertia tensor of a body on its principal axes, say.
 pub fn diagonal(entries: [Expr; 3]) -> Matrix {
     let [a, b, c] = entries;
-    [
-        [a, Expr::zero(), Expr::zero()],
-        [Expr::zero(), b, Expr::zero()],
-        [Expr::zero(), Expr::zero(), c],
-    ]
+    [[a, Expr::zero(), Expr::zero()], [Expr::zero(), b, Expr::zero()], [Expr::zero(), Expr::zero(), c]]
 }
 
 /// `vᵀ M v`.
@@ -169,11 +161,7 @@ pub fn body_fixed(sequence: [Axis; 3], angles: &[Expr; 3]) -> Matrix {
 /// with it to first order, each angle matched to its axis.
 pub fn small_rotation(angles: &[Expr; 3]) -> Matrix {
     let [a, b, c] = angles.clone();
-    [
-        [Expr::one(), -c.clone(), b.clone()],
-        [c, Expr::one(), -a.clone()],
-        [-b, a, Expr::one()],
-    ]
+    [[Expr::one(), -c.clone(), b.clone()], [c, Expr::one(), -a.clone()], [-b, a, Expr::one()]]
 }
 
 /// The angular velocity of the body of [`body_fixed`] relative to the reference frame, on the
@@ -184,13 +172,7 @@ pub fn angular_velocity(sequence: [Axis; 3], angles: &[Expr; 3], rates: &[Expr; 
     let first_axis = apply_transpose(&third, &apply_transpose(&second, &unit(sequence[0])));
     let second_axis = apply_transpose(&third, &unit(sequence[1]));
     let third_axis = unit(sequence[2]);
-    add(
-        &add(
-            &scale(&rates[0], &first_axis),
-            &scale(&rates[1], &second_axis),
-        ),
-        &scale(&rates[2], &third_axis),
-    )
+    add(&add(&scale(&rates[0], &first_axis), &scale(&rates[1], &second_axis)), &scale(&rates[2], &third_axis))
 }
 
 /// The gravity force of a point-mass planet on a body of mass `mass` whose mass centre is at
@@ -205,16 +187,10 @@ pub fn central_gravity_force(
     offset: &Vector,
     mass: &Expr,
 ) -> (Vector, Vector) {
-    let mean = scale(
-        &-(gm.clone() * mass.clone() / radius.clone().powi(2)),
-        vertical,
-    );
+    let mean = scale(&-(gm.clone() * mass.clone() / radius.clone().powi(2)), vertical);
     let tidal = scale(
         &-(gm.clone() * mass.clone() / radius.clone().powi(3)),
-        &sub(
-            offset,
-            &scale(&(Expr::from(3) * dot(vertical, offset)), vertical),
-        ),
+        &sub(offset, &scale(&(Expr::from(3) * dot(vertical, offset)), vertical)),
     );
     (mean, tidal)
 }
@@ -232,18 +208,9 @@ pub fn central_gravity_torque(
     let relative = scale(&(Expr::one() / radius.clone()), offset);
     let along = dot(vertical, &relative);
     let inertia_vertical = apply(inertia, vertical);
-    let leading = scale(
-        &(Expr::one() - Expr::from(5) * along),
-        &cross(vertical, &inertia_vertical),
-    );
-    let correction = add(
-        &cross(vertical, &apply(inertia, &relative)),
-        &cross(&relative, &inertia_vertical),
-    );
-    scale(
-        &(Expr::from(3) * gm.clone() / radius.clone().powi(3)),
-        &add(&leading, &correction),
-    )
+    let leading = scale(&(Expr::one() - Expr::from(5) * along), &cross(vertical, &inertia_vertical));
+    let correction = add(&cross(vertical, &apply(inertia, &relative)), &cross(&relative, &inertia_vertical));
+    scale(&(Expr::from(3) * gm.clone() / radius.clone().powi(3)), &add(&leading, &correction))
 }
 
 /// The gravity potential of the same body, to the same order: the point-mass term
@@ -262,8 +229,7 @@ pub fn central_gravity_potential(
     let relative = scale(&(Expr::one() / radius.clone()), offset);
     let along = dot(vertical, &relative);
     let point = -(gm.clone() * mass.clone() / radius.clone())
-        * (-along.clone()
-            + half() * (Expr::from(3) * along.clone().powi(2) - dot(&relative, &relative)));
+        * (-along.clone() + half() * (Expr::from(3) * along.clone().powi(2) - dot(&relative, &relative)));
     let tidal = gm.clone() / radius.clone().powi(3);
     let trace = inertia[0][0].clone() + inertia[1][1].clone() + inertia[2][2].clone();
     let maccullagh = Expr::from(3) / Expr::from(2)

@@ -27,43 +27,20 @@ fn parses_a_pendulum() {
     let model = parse_model(pendulum_tokens()).unwrap();
     assert_eq!(model.name, "SimplePendulum");
     assert_eq!(model.file_stem(), "simple_pendulum");
-    assert_eq!(
-        model.coordinates[0].docs,
-        "Angle from the downward vertical."
-    );
-    assert_eq!(
-        model.display(&model.kinetic).to_string(),
-        "m*(l*theta.dot())^2/2"
-    );
+    assert_eq!(model.coordinates[0].docs, "Angle from the downward vertical.");
+    assert_eq!(model.display(&model.kinetic).to_string(), "m*(l*theta.dot())^2/2");
     assert_eq!(model.display(&model.potential).to_string(), "m*g*height");
-    assert_eq!(
-        model.display(&model.expand(&model.potential)).to_string(),
-        "-m*g*l*cos(theta)"
-    );
+    assert_eq!(model.display(&model.expand(&model.potential)).to_string(), "-m*g*l*cos(theta)");
     assert_eq!(model.display(&model.forces[0]).to_string(), "torque");
 }
 
 #[test]
 fn fingerprint_ignores_formatting_but_not_content() {
     let model = parse_model(pendulum_tokens()).unwrap();
-    let spaced: proc_macro2::TokenStream = pendulum_tokens()
-        .to_string()
-        .replace(" * ", "*")
-        .parse()
-        .unwrap();
-    assert_eq!(
-        fingerprint(&model),
-        fingerprint(&parse_model(spaced).unwrap())
-    );
-    let changed: proc_macro2::TokenStream = pendulum_tokens()
-        .to_string()
-        .replace("c / 2", "c / 3")
-        .parse()
-        .unwrap();
-    assert_ne!(
-        fingerprint(&model),
-        fingerprint(&parse_model(changed).unwrap())
-    );
+    let spaced: proc_macro2::TokenStream = pendulum_tokens().to_string().replace(" * ", "*").parse().unwrap();
+    assert_eq!(fingerprint(&model), fingerprint(&parse_model(spaced).unwrap()));
+    let changed: proc_macro2::TokenStream = pendulum_tokens().to_string().replace("c / 2", "c / 3").parse().unwrap();
+    assert_ne!(fingerprint(&model), fingerprint(&parse_model(changed).unwrap()));
     assert_eq!(fingerprint(&model).len(), 32);
 }
 
@@ -82,21 +59,11 @@ fn collects_every_error_at_once() {
     let messages: Vec<String> = error.into_iter().map(|error| error.to_string()).collect();
     assert_eq!(messages.len(), 6, "{messages:#?}");
     assert!(messages[0].starts_with("duplicate name `x`"));
-    assert!(messages
-        .iter()
-        .any(|message| message.starts_with("accelerations cannot appear in the kinetic energy")));
-    assert!(messages
-        .iter()
-        .any(|message| message.starts_with("unknown identifier `unknown`")));
-    assert!(messages
-        .iter()
-        .any(|message| message.starts_with("the potential energy cannot depend on rates")));
-    assert!(messages
-        .iter()
-        .any(|message| message.starts_with("unsupported function `foo`")));
-    assert!(messages
-        .iter()
-        .any(|message| message.starts_with("`m` is not a coordinate")));
+    assert!(messages.iter().any(|message| message.starts_with("accelerations cannot appear in the kinetic energy")));
+    assert!(messages.iter().any(|message| message.starts_with("unknown identifier `unknown`")));
+    assert!(messages.iter().any(|message| message.starts_with("the potential energy cannot depend on rates")));
+    assert!(messages.iter().any(|message| message.starts_with("unsupported function `foo`")));
+    assert!(messages.iter().any(|message| message.starts_with("`m` is not a coordinate")));
 }
 
 #[test]
@@ -110,12 +77,7 @@ fn definitions_carry_their_dependencies() {
         potential = m * speed;
     })
     .unwrap_err();
-    assert!(
-        error
-            .to_string()
-            .starts_with("the potential energy cannot depend on rates (`speed`)"),
-        "{error}"
-    );
+    assert!(error.to_string().starts_with("the potential energy cannot depend on rates (`speed`)"), "{error}");
 }
 
 #[test]
@@ -126,10 +88,7 @@ fn decimals_are_exact() {
         kinetic = 0.055 * x.dot().powi(2) + 1.5e-3 * x.dot().powi(2);
     })
     .unwrap();
-    assert_eq!(
-        model.display(&model.kinetic).to_string(),
-        "11*x.dot()^2/200 + 3*x.dot()^2/2000"
-    );
+    assert_eq!(model.display(&model.kinetic).to_string(), "11*x.dot()^2/200 + 3*x.dot()^2/2000");
 }
 
 #[test]
@@ -162,11 +121,7 @@ fn builder_reports_every_problem() {
     let error = builder.build().unwrap_err();
     assert_eq!(
         error.messages,
-        [
-            "duplicate name `x`",
-            "model `Bad` has no kinetic energy",
-            "the potential energy cannot depend on `x.dot()`"
-        ]
+        ["duplicate name `x`", "model `Bad` has no kinetic energy", "the potential energy cannot depend on `x.dot()`"]
     );
 }
 
@@ -180,10 +135,7 @@ fn builder_rejects_handles_of_another_model() {
     builder.kinetic(x.rate().powi(2));
     builder.force(foreign, Expr::from(1));
     let error = builder.build().unwrap_err();
-    assert_eq!(
-        error.messages,
-        ["a force refers to coordinate 1, but the model has 1"]
-    );
+    assert_eq!(error.messages, ["a force refers to coordinate 1, but the model has 1"]);
 }
 
 /// A rigid body in a frame turning at a prescribed rate, in the model language's 3-D
@@ -208,18 +160,8 @@ fn vector_definitions_expand_to_the_builders_scalars() {
     assert!(model.formulation.without_operating_point);
     assert_eq!(model.formulation.speeds.len(), 3);
     assert_eq!(
-        model
-            .definitions
-            .iter()
-            .map(|definition| definition.name.as_str())
-            .take(4)
-            .collect::<Vec<_>>(),
-        [
-            "orientation[0][0]",
-            "orientation[0][1]",
-            "orientation[0][2]",
-            "orientation[1][0]"
-        ]
+        model.definitions.iter().map(|definition| definition.name.as_str()).take(4).collect::<Vec<_>>(),
+        ["orientation[0][0]", "orientation[0][1]", "orientation[0][2]", "orientation[1][0]"]
     );
     use crate::space::{self, XYZ};
     use crate::Symbol;
@@ -244,11 +186,7 @@ fn vector_definitions_expand_to_the_builders_scalars() {
         _ => f64::NAN,
     };
     let declared = model.expand(&model.kinetic).eval(&values);
-    assert!(
-        (declared - by_hand.eval(&values)).abs() < 1e-13,
-        "{declared} vs {}",
-        by_hand.eval(&values)
-    );
+    assert!((declared - by_hand.eval(&values)).abs() < 1e-13, "{declared} vs {}", by_hand.eval(&values));
 }
 
 #[test]
@@ -261,12 +199,7 @@ fn vector_misuse_is_reported_with_its_span() {
         kinetic = a * v * v;
     })
     .unwrap_err();
-    assert!(
-        error
-            .to_string()
-            .contains("`*` of two vectors is ambiguous"),
-        "{error}"
-    );
+    assert!(error.to_string().contains("`*` of two vectors is ambiguous"), "{error}");
 }
 
 #[test]
@@ -371,24 +304,13 @@ fn a_family_is_its_variants_written_out() {
     }
     assert_eq!(family[0].docs, "A linear spring.");
     assert!(family[0].dissipation.is_zero());
-    assert_eq!(
-        family[1]
-            .display(&family[1].expand(&family[1].potential))
-            .to_string(),
-        "k*x^2/2 + e*x^4/4"
-    );
-    let names: Vec<String> = crate::declared_names(&tokens(SPRING_FAMILY))
-        .into_iter()
-        .map(|(name, _)| name)
-        .collect();
+    assert_eq!(family[1].display(&family[1].expand(&family[1].potential)).to_string(), "k*x^2/2 + e*x^4/4");
+    let names: Vec<String> = crate::declared_names(&tokens(SPRING_FAMILY)).into_iter().map(|(name, _)| name).collect();
     assert_eq!(names, ["LinearSpring", "HardeningSpring"]);
     // One model is not a family, and `parse_model` wants one.
     assert_eq!(crate::parse_models(tokens(LINEAR_SPRING)).unwrap().len(), 1);
     let error = parse_model(tokens(SPRING_FAMILY)).unwrap_err();
-    assert!(
-        error.to_string().contains("a family of 2 variants"),
-        "{error}"
-    );
+    assert!(error.to_string().contains("a family of 2 variants"), "{error}");
 }
 
 #[test]
@@ -400,14 +322,8 @@ fn a_shared_error_is_reported_once_and_a_variant_error_in_its_variant() {
         .replace("dissipation = c / 2 * x.dot().powi(2)", "potential = c * x");
     let found = messages(&broken);
     assert_eq!(found.len(), 2, "{found:#?}");
-    assert!(
-        found[0].starts_with("unknown identifier `unknown`"),
-        "{found:#?}"
-    );
-    assert!(
-        found[1].starts_with("duplicate section `potential`"),
-        "{found:#?}"
-    );
+    assert!(found[0].starts_with("unknown identifier `unknown`"), "{found:#?}");
+    assert!(found[1].starts_with("duplicate section `potential`"), "{found:#?}");
 }
 
 #[test]
@@ -447,11 +363,8 @@ fn a_family_is_checked_for_its_shape() {
         ("fn main() {}", "a model starts with `pub struct Name;`"),
     ];
     // More variants than the bound: each would be lowered with every shared section.
-    let many: String = (0..=crate::MAX_VARIANTS)
-        .map(|index| format!("pub struct V{index} {{}}"))
-        .collect();
-    let too_many =
-        format!("coordinates {{ x }} parameters {{ m }} kinetic = m * x.dot().powi(2); {many}");
+    let many: String = (0..=crate::MAX_VARIANTS).map(|index| format!("pub struct V{index} {{}}")).collect();
+    let too_many = format!("coordinates {{ x }} parameters {{ m }} kinetic = m * x.dot().powi(2); {many}");
     let found = messages(&too_many);
     assert!(
         found
@@ -462,19 +375,14 @@ fn a_family_is_checked_for_its_shape() {
         "{found:#?}"
     );
     assert_eq!(
-        crate::parse_models(tokens(
-            &too_many.replace(&format!("pub struct V{} {{}}", crate::MAX_VARIANTS), "")
-        ))
-        .unwrap()
-        .len(),
+        crate::parse_models(tokens(&too_many.replace(&format!("pub struct V{} {{}}", crate::MAX_VARIANTS), "")))
+            .unwrap()
+            .len(),
         crate::MAX_VARIANTS
     );
     for (text, expected) in cases {
         let found = messages(text);
-        assert!(
-            found.iter().any(|message| message.contains(expected)),
-            "{text}: {found:#?}"
-        );
+        assert!(found.iter().any(|message| message.contains(expected)), "{text}: {found:#?}");
     }
 }
 
@@ -505,16 +413,17 @@ fn a_variants_sections_stand_where_its_blocks_stand() {
         assert_eq!(variant.canonical_text(), model.canonical_text());
     }
     // A block for a variant not declared above, and a doc comment on a later block.
-    let found = messages("coordinates { x } parameters { m } Later { kinetic = m * x.dot().powi(2); } pub struct Later {}");
+    let found =
+        messages("coordinates { x } parameters { m } Later { kinetic = m * x.dot().powi(2); } pub struct Later {}");
     assert!(
         found.iter().any(|message| message.contains("a variant declared above as `pub struct Later { … }`")),
         "{found:#?}"
     );
-    let found = messages("coordinates { x } parameters { m } pub struct Once {} /// Again.\nOnce { kinetic = m * x.dot().powi(2); }");
+    let found = messages(
+        "coordinates { x } parameters { m } pub struct Once {} /// Again.\nOnce { kinetic = m * x.dot().powi(2); }",
+    );
     assert!(
-        found
-            .iter()
-            .any(|message| message.contains("a variant's doc comment goes on its `pub struct`")),
+        found.iter().any(|message| message.contains("a variant's doc comment goes on its `pub struct`")),
         "{found:#?}"
     );
 }
@@ -524,9 +433,7 @@ fn a_variants_sections_stand_where_its_blocks_stand() {
 #[test]
 fn the_references_family_example_parses() {
     let reference = include_str!("../../../docs/language.md");
-    let section = &reference[reference
-        .find("## Variants")
-        .expect("the reference has a Variants section")..];
+    let section = &reference[reference.find("## Variants").expect("the reference has a Variants section")..];
     let code = section
         .split("```rust\n")
         .nth(1)

@@ -41,11 +41,7 @@ fn blocks(text: &str) -> Vec<Block> {
     for (index, line) in text.lines().enumerate() {
         match (&mut open, line.strip_prefix("```")) {
             (None, Some(info)) => {
-                open = Some(Block {
-                    info: info.trim().to_owned(),
-                    line: index + 1,
-                    code: String::new(),
-                })
+                open = Some(Block { info: info.trim().to_owned(), line: index + 1, code: String::new() })
             }
             (Some(_), Some(rest)) if rest.trim().is_empty() => found.extend(open.take()),
             (Some(block), _) => {
@@ -73,10 +69,7 @@ fn compiled(code: &str) -> String {
 /// Every model declared in the workspace's `models/src`, by name, with its fingerprint and file.
 fn workspace_models() -> BTreeMap<String, (String, String)> {
     fn walk(directory: &Path, files: &mut Vec<PathBuf>) {
-        for path in std::fs::read_dir(directory)
-            .unwrap()
-            .filter_map(|entry| entry.ok().map(|entry| entry.path()))
-        {
+        for path in std::fs::read_dir(directory).unwrap().filter_map(|entry| entry.ok().map(|entry| entry.path())) {
             if path.is_dir() {
                 walk(&path, files);
             } else if path.extension().is_some_and(|extension| extension == "rs") {
@@ -90,17 +83,10 @@ fn workspace_models() -> BTreeMap<String, (String, String)> {
     let mut models = BTreeMap::new();
     for file in files {
         let text = std::fs::read_to_string(&file).unwrap();
-        let shown = file
-            .strip_prefix(&root)
-            .unwrap_or(&file)
-            .display()
-            .to_string();
+        let shown = file.strip_prefix(&root).unwrap_or(&file).display().to_string();
         for invocation in lagrange_syntax::models_in_source(&text).unwrap() {
             for model in invocation.models.unwrap_or_default() {
-                models.insert(
-                    model.name.clone(),
-                    (lagrange_syntax::fingerprint(&model), shown.clone()),
-                );
+                models.insert(model.name.clone(), (lagrange_syntax::fingerprint(&model), shown.clone()));
             }
         }
     }
@@ -128,23 +114,13 @@ fn every_block_is_tagged_and_every_failure_fails_for_its_reason() {
                 .code
                 .lines()
                 .find_map(|line| line.trim().strip_prefix("// error: "))
-                .unwrap_or_else(|| {
-                    panic!(
-                        "{name}:{}: a compile_fail block says `// error: …`",
-                        block.line
-                    )
-                });
+                .unwrap_or_else(|| panic!("{name}:{}: a compile_fail block says `// error: …`", block.line));
             let invocations = lagrange_syntax::models_in_source(&compiled(&block.code))
                 .unwrap_or_else(|error| panic!("{name}:{}: not Rust: {error}", block.line));
             let messages: Vec<String> = invocations
                 .into_iter()
                 .filter_map(|invocation| invocation.models.err())
-                .flat_map(|error| {
-                    error
-                        .into_iter()
-                        .map(|part| part.to_string())
-                        .collect::<Vec<_>>()
-                })
+                .flat_map(|error| error.into_iter().map(|part| part.to_string()).collect::<Vec<_>>())
                 .collect();
             assert!(
                 messages.iter().any(|message| message.contains(expected)),
@@ -154,10 +130,7 @@ fn every_block_is_tagged_and_every_failure_fails_for_its_reason() {
             checked += 1;
         }
     }
-    assert!(
-        checked >= 5,
-        "the reference's failing examples are found ({checked})"
-    );
+    assert!(checked >= 5, "the reference's failing examples are found ({checked})");
 }
 
 #[test]
@@ -167,18 +140,12 @@ fn every_model_shown_in_full_is_the_workspaces() {
     for document in documents() {
         let text = std::fs::read_to_string(&document).unwrap();
         let name = document.file_name().unwrap().to_string_lossy().into_owned();
-        for block in blocks(&text)
-            .into_iter()
-            .filter(|block| block.info == "rust")
-        {
+        for block in blocks(&text).into_iter().filter(|block| block.info == "rust") {
             let invocations = lagrange_syntax::models_in_source(&compiled(&block.code))
                 .unwrap_or_else(|error| panic!("{name}:{}: not Rust: {error}", block.line));
             for invocation in invocations {
                 let shown = invocation.models.unwrap_or_else(|error| {
-                    panic!(
-                        "{name}:{}: the model does not parse: {error}",
-                        block.line + invocation.line
-                    )
+                    panic!("{name}:{}: the model does not parse: {error}", block.line + invocation.line)
                 });
                 for model in shown {
                     let (fingerprint, file) = models.get(&model.name).unwrap_or_else(|| {

@@ -10,7 +10,10 @@ use lagrange_syntax::{Expr, Model, ModelBuilder};
 ///
 /// Returns the builder's error for `n = 0`.
 pub fn pendulum_chain(n: usize) -> Result<Model, lagrange_syntax::BuildError> {
-    let mut builder = ModelBuilder::new(&format!("PendulumChain{n}"), &format!("A planar {n}-link pendulum chain of point masses, with viscous joint damping and joint torques."));
+    let mut builder = ModelBuilder::new(
+        &format!("PendulumChain{n}"),
+        &format!("A planar {n}-link pendulum chain of point masses, with viscous joint damping and joint torques."),
+    );
     let angles: Vec<_> = (1..=n)
         .map(|i| {
             builder.coordinate(
@@ -21,38 +24,23 @@ pub fn pendulum_chain(n: usize) -> Result<Model, lagrange_syntax::BuildError> {
         .collect();
     let g = builder.parameter("g", "Gravitational acceleration, m/s².");
     let masses: Vec<Expr> = (1..=n)
-        .map(|i| {
-            builder.parameter(
-                &format!("m{i}"),
-                &format!("Point mass at the end of link {i}, kg."),
-            )
-        })
+        .map(|i| builder.parameter(&format!("m{i}"), &format!("Point mass at the end of link {i}, kg.")))
         .collect();
-    let lengths: Vec<Expr> = (1..=n)
-        .map(|i| builder.parameter(&format!("l{i}"), &format!("Length of link {i}, m.")))
-        .collect();
+    let lengths: Vec<Expr> =
+        (1..=n).map(|i| builder.parameter(&format!("l{i}"), &format!("Length of link {i}, m."))).collect();
     let dampers: Vec<Expr> = (1..=n)
-        .map(|i| {
-            builder.parameter(
-                &format!("c{i}"),
-                &format!("Viscous damping of joint {i}, N·m·s/rad."),
-            )
-        })
+        .map(|i| builder.parameter(&format!("c{i}"), &format!("Viscous damping of joint {i}, N·m·s/rad.")))
         .collect();
     let torques: Vec<Expr> = (1..=n)
         .map(|i| {
             builder.input(
                 &format!("torque{i}"),
-                &format!(
-                    "Torque at joint {i}, applied to link {i} and reacted on link {}, N·m.",
-                    i - 1
-                ),
+                &format!("Torque at joint {i}, applied to link {i} and reacted on link {}, N·m.", i - 1),
             )
         })
         .collect();
     let half = || Expr::from(1) / Expr::from(2);
-    let (mut x, mut y, mut x_dot, mut y_dot) =
-        (Expr::zero(), Expr::zero(), Expr::zero(), Expr::zero());
+    let (mut x, mut y, mut x_dot, mut y_dot) = (Expr::zero(), Expr::zero(), Expr::zero(), Expr::zero());
     let (mut kinetic, mut potential, mut dissipation) = (Vec::new(), Vec::new(), Vec::new());
     for i in 0..n {
         let angle = angles[i].value();
@@ -62,11 +50,7 @@ pub fn pendulum_chain(n: usize) -> Result<Model, lagrange_syntax::BuildError> {
         y_dot = y_dot + lengths[i].clone() * angle.sin() * angles[i].rate();
         kinetic.push(half() * masses[i].clone() * (x_dot.clone().powi(2) + y_dot.clone().powi(2)));
         potential.push(masses[i].clone() * g.clone() * y.clone());
-        let relative_rate = if i == 0 {
-            angles[0].rate()
-        } else {
-            angles[i].rate() - angles[i - 1].rate()
-        };
+        let relative_rate = if i == 0 { angles[0].rate() } else { angles[i].rate() - angles[i - 1].rate() };
         dissipation.push(half() * dampers[i].clone() * relative_rate.powi(2));
     }
     let _ = x;
@@ -75,11 +59,7 @@ pub fn pendulum_chain(n: usize) -> Result<Model, lagrange_syntax::BuildError> {
     builder.dissipation(Expr::sum(dissipation));
     // The virtual work of joint torques: torque_i δ(theta_i − theta_{i−1}).
     for i in 0..n {
-        let reaction = if i + 1 < n {
-            torques[i + 1].clone()
-        } else {
-            Expr::zero()
-        };
+        let reaction = if i + 1 < n { torques[i + 1].clone() } else { Expr::zero() };
         builder.force(angles[i], torques[i].clone() - reaction);
     }
     builder.build()
@@ -90,8 +70,5 @@ pub fn workspace_models() -> Vec<Model> {
     // n = 3 is the size the toolkit's own tests use; benchmarks build any n.
     // n = 12 is large enough that the emitted bodies are split into part functions, so that path
     // is generated, compiled and tested in the workspace too.
-    [pendulum_chain(3), pendulum_chain(12)]
-        .into_iter()
-        .flatten()
-        .collect()
+    [pendulum_chain(3), pendulum_chain(12)].into_iter().flatten().collect()
 }

@@ -21,10 +21,7 @@ const SOURCE: &str = "generated: lagrange_models::StationCableCounterweight (car
 
 /// The command line.
 #[derive(clap::Parser)]
-#[command(
-    name = "bainum",
-    about = "The Bainum station's stability and damping-design report"
-)]
+#[command(name = "bainum", about = "The Bainum station's stability and damping-design report")]
 struct Arguments {
     /// The directory the report's files are written into (created if missing).
     #[arg(long, value_name = "DIR")]
@@ -41,12 +38,7 @@ fn main() -> Result<()> {
 
     let analyses = Case::ALL
         .iter()
-        .map(|&case| {
-            Ok((
-                case,
-                analyse(&case.nominal()).with_context(|| format!("{} case", case.name()))?,
-            ))
-        })
+        .map(|&case| Ok((case, analyse(&case.nominal()).with_context(|| format!("{} case", case.name()))?)))
         .collect::<Result<Vec<_>>>()?;
 
     let progress = lagrange_study::points_progress("damping study");
@@ -57,17 +49,13 @@ fn main() -> Result<()> {
     let json = report_json(SOURCE, &analyses, &studies).context("serialising the report")?;
     write_file(&out.join(files::JSON), json + "\n")?;
     write_file(&out.join(files::STUDY_CSV), studies_csv(&studies))?;
-    let plots = [
-        (Case::Symmetric, "Fig. 4", files::SYMMETRIC_PLOT),
-        (Case::Nonsymmetric, "Fig. 5", files::NONSYMMETRIC_PLOT),
-    ];
+    let plots =
+        [(Case::Symmetric, "Fig. 4", files::SYMMETRIC_PLOT), (Case::Nonsymmetric, "Fig. 5", files::NONSYMMETRIC_PLOT)];
     for (case, figure, name) in plots {
         let path = out.join(name);
-        plot_studies(&studies, case, figure, &path)
-            .with_context(|| format!("cannot plot `{}`", path.display()))?;
+        plot_studies(&studies, case, figure, &path).with_context(|| format!("cannot plot `{}`", path.display()))?;
     }
-    let figures =
-        lagrange_reports::equilibrium::figures(&out, points.min(101)).context("Figs. 2 and 3")?;
+    let figures = lagrange_reports::equilibrium::figures(&out, points.min(101)).context("Figs. 2 and 3")?;
     println!(
         "\nFigs. 2 and 3: l_eq from {:.1} ft (k = 100 lb/ft) to {:.1} ft (k = 5000 lb/ft); the nominal {:.2} ft is held by k from {:.1} to {:.1} lb/ft over s = 0 … 64 deg/s",
         figures.length_against_stiffness[0].1,

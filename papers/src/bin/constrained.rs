@@ -14,15 +14,9 @@ fn main() -> Result<()> {
         "rolling disc (r = {} m, m = {} kg): upright rolling stable above {:.9} rad/s",
         disc.radius, disc.mass, disc.critical_spin_rate
     );
-    let mut table = TextTable::new()
-        .indent(2)
-        .right("spin, rad/s")
-        .left("non-zero eigenvalues");
+    let mut table = TextTable::new().indent(2).right("spin, rad/s").left("non-zero eigenvalues");
     for (spin, values) in &disc.eigenvalues {
-        let shown: Vec<String> = values
-            .iter()
-            .map(|[re, im]| format!("{re:.9} {im:+.9}i"))
-            .collect();
+        let shown: Vec<String> = values.iter().map(|[re, im]| format!("{re:.9} {im:+.9}i")).collect();
         table.row([spin.clone(), shown.join(", ")]);
     }
     print!("{table}");
@@ -31,10 +25,7 @@ fn main() -> Result<()> {
         "four-bar: equilibrium crank angle {:.9} rad, frequency {:.9} rad/s",
         bar.equilibrium_crank_angle, bar.frequency
     );
-    println!(
-        "Cartesian pendulum: frequency {:.9} rad/s",
-        report.cartesian_pendulum.frequency
-    );
+    println!("Cartesian pendulum: frequency {:.9} rad/s", report.cartesian_pendulum.frequency);
     println!("wrote {}", path.display());
     Ok(())
 }

@@ -12,8 +12,8 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use lagrange_reports::etkin::output::{files, report_json, text_report, Report};
 use lagrange_reports::etkin::{
-    anchors, find_resonances, modes_csv, plot_damping, plot_response, run_damping_sweeps,
-    run_response_sweep, run_table, table_i, Convention, ModePlot, ResponsePlot, Satellite,
+    anchors, find_resonances, modes_csv, plot_damping, plot_response, run_damping_sweeps, run_response_sweep,
+    run_table, table_i, Convention, ModePlot, ResponsePlot, Satellite,
 };
 use lagrange_reports::numerics::analysis;
 use lagrange_study::write_file;
@@ -27,10 +27,7 @@ const SOURCE: &str = "generated: lagrange_models::EtkinSatellite (cargo xtask ge
 
 /// The command line.
 #[derive(clap::Parser)]
-#[command(
-    name = "etkin",
-    about = "The pitch-plane report of Etkin's articulated satellite"
-)]
+#[command(name = "etkin", about = "The pitch-plane report of Etkin's articulated satellite")]
 struct Arguments {
     /// The numbers computed: the consistent model's, or the paper's conventions (§10).
     #[arg(long, value_enum, default_value = "consistent")]
@@ -41,10 +38,7 @@ struct Arguments {
 }
 
 fn main() -> Result<()> {
-    let Arguments {
-        conventions: convention,
-        out,
-    } = clap::Parser::parse();
+    let Arguments { conventions: convention, out } = clap::Parser::parse();
     lagrange_study::create_directory(&out)?;
 
     let progress = lagrange_study::points_progress("etkin");
@@ -72,18 +66,14 @@ fn main() -> Result<()> {
     let json = report_json(&report).context("serialising the report")?;
     write_file(&out.join(files::JSON), json + "\n")?;
     write_file(&out.join(files::MODES_CSV), modes_csv(&table))?;
-    for (quantity, name) in [
-        (ModePlot::OrbitsToHalf, files::HALF_AMPLITUDE_PLOT),
-        (ModePlot::Period, files::PERIOD_PLOT),
-    ] {
+    for (quantity, name) in
+        [(ModePlot::OrbitsToHalf, files::HALF_AMPLITUDE_PLOT), (ModePlot::Period, files::PERIOD_PLOT)]
+    {
         let path = out.join(name);
         plot_damping(&sweeps, quantity, convention, &path)
             .with_context(|| format!("cannot plot `{}`", path.display()))?;
     }
-    for (amplitude, name) in [
-        (ResponsePlot::Theta, files::THETA_PLOT),
-        (ResponsePlot::Alpha, files::ALPHA_PLOT),
-    ] {
+    for (amplitude, name) in [(ResponsePlot::Theta, files::THETA_PLOT), (ResponsePlot::Alpha, files::ALPHA_PLOT)] {
         let path = out.join(name);
         plot_response(&response, &resonances, amplitude, convention, &path)
             .with_context(|| format!("cannot plot `{}`", path.display()))?;

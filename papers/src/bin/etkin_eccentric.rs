@@ -14,17 +14,9 @@ fn main() -> Result<()> {
     let path = out.join("etkin_eccentric.csv");
     write_file(&path, csv(&points))?;
     plot(&points, &out)?;
-    let mut table = TextTable::new()
-        .right("e")
-        .right("max multiplier")
-        .right("|θ| amplitude (rad)")
-        .right("|θ|/e");
+    let mut table = TextTable::new().right("e").right("max multiplier").right("|θ| amplitude (rad)").right("|θ|/e");
     for point in &points {
-        let ratio = if point.e > 0.0 {
-            format!("{:.4}", point.theta_amplitude / point.e)
-        } else {
-            "–".into()
-        };
+        let ratio = if point.e > 0.0 { format!("{:.4}", point.theta_amplitude / point.e) } else { "–".into() };
         table.row([
             format!("{:.2}", point.e),
             format!("{:.9}", point.max_multiplier),

@@ -14,15 +14,8 @@ fn main() -> Result<()> {
     let path = out.join("etkin_lateral.csv");
     write_file(&path, csv(&rows))?;
     plot(&rows, &out)?;
-    let mut table = TextTable::new()
-        .right("b/a")
-        .right("mode")
-        .right("ω/n")
-        .right("ζ");
-    for row in rows
-        .iter()
-        .filter(|row| row.b_over_a == 5.0 || row.b_over_a == 1.0 || row.b_over_a == 10.0)
-    {
+    let mut table = TextTable::new().right("b/a").right("mode").right("ω/n").right("ζ");
+    for row in rows.iter().filter(|row| row.b_over_a == 5.0 || row.b_over_a == 1.0 || row.b_over_a == 10.0) {
         table.row([
             format!("{:.1}", row.b_over_a),
             row.mode.to_string(),

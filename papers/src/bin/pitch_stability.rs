@@ -11,16 +11,8 @@ fn main() -> Result<()> {
     let out = lagrange_reports::out_directory_argument()?;
     let study = chart(1.0, 0.5, &out)?;
     write_file(&out.join("pitch_stability.csv"), csv(&study))?;
-    let unstable = study
-        .points
-        .iter()
-        .filter(|point| {
-            point
-                .outcome
-                .as_ref()
-                .is_ok_and(|analysed| !analysed.stable)
-        })
-        .count();
+    let unstable =
+        study.points.iter().filter(|point| point.outcome.as_ref().is_ok_and(|analysed| !analysed.stable)).count();
     println!(
         "{} points, {unstable} unstable; wrote pitch_stability.csv and the study's stability chart into {}",
         study.points.len(),

@@ -16,10 +16,7 @@ use lagrange_study::progress::Progress;
 
 /// The command line.
 #[derive(clap::Parser)]
-#[command(
-    name = "robe_kane_station",
-    about = "A spinning station as a Robe–Kane satellite"
-)]
+#[command(name = "robe_kane_station", about = "A spinning station as a Robe–Kane satellite")]
 struct Arguments {
     /// The directory the files are written into (created if missing).
     #[arg(long, value_name = "DIR")]
@@ -41,29 +38,12 @@ fn positive(text: &str) -> Result<f64, String> {
 }
 
 fn main() -> Result<()> {
-    let Arguments {
-        out,
-        gravity,
-        orbits,
-    } = clap::Parser::parse();
-    let run = StationRun {
-        orbits,
-        ..StationRun::DEFAULT
-    };
+    let Arguments { out, gravity, orbits } = clap::Parser::parse();
+    let run = StationRun { orbits, ..StationRun::DEFAULT };
     let progress = Progress::Bar("station".to_owned());
     let summary = match gravity {
-        Gravity::Paper => run_station(
-            RobeKaneParameters::model::<RobeKanePaperGravity>,
-            &run,
-            &out,
-            progress,
-        ),
-        Gravity::Potential => run_station(
-            RobeKaneParameters::model::<RobeKanePotentialGravity>,
-            &run,
-            &out,
-            progress,
-        ),
+        Gravity::Paper => run_station(RobeKaneParameters::model::<RobeKanePaperGravity>, &run, &out, progress),
+        Gravity::Potential => run_station(RobeKaneParameters::model::<RobeKanePotentialGravity>, &run, &out, progress),
     }?;
     print!("gravity: {}\n{summary}", gravity.name());
     Ok(())

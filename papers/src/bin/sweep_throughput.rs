@@ -17,14 +17,7 @@ use std::time::Instant;
 
 /// The paper's nonsymmetric nominal station with the given damping constants.
 fn station(c: f64, k1: f64, k3: f64) -> StationCableCounterweight {
-    StationCableCounterweight {
-        c1: c,
-        c2: c,
-        k1,
-        k2: k1,
-        k3,
-        ..Case::Nonsymmetric.nominal()
-    }
+    StationCableCounterweight { c1: c, c2: c, k1, k2: k1, k3, ..Case::Nonsymmetric.nominal() }
 }
 
 /// The slowest decay rate −max Re λ of a second-order system's roots; NaN when they fail.
@@ -41,11 +34,7 @@ fn slowest_decay((mass, damping, stiffness): (Matrix3<f64>, Matrix3<f64>, Matrix
 fn station_point(index: usize, side: usize) -> f64 {
     let (i, j, k) = (index % side, (index / side) % side, index / (side * side));
     let fraction = |step: usize| step as f64 / (side.max(2) - 1) as f64;
-    let model = station(
-        20_000.0 * fraction(i),
-        1000.0 + 39_000.0 * fraction(j),
-        5.0 + 295.0 * fraction(k),
-    );
+    let model = station(20_000.0 * fraction(i), 1000.0 + 39_000.0 * fraction(j), 5.0 + 295.0 * fraction(k));
     slowest_decay(model.reduced_linear())
 }
 
@@ -56,10 +45,7 @@ fn etkin_point(b_over_a: f64, r: f64) -> f64 {
 
 /// The command line.
 #[derive(clap::Parser)]
-#[command(
-    name = "sweep_throughput",
-    about = "Eigen-analysis throughput of the paper models"
-)]
+#[command(name = "sweep_throughput", about = "Eigen-analysis throughput of the paper models")]
 struct Arguments {
     /// Points of the station's sweep (rounded to a cube of at least 2³).
     #[arg(long, default_value_t = 1_000_000)]
@@ -71,19 +57,13 @@ fn main() -> Result<()> {
     let side = (points as f64).cbrt().round().max(2.0) as usize;
     let station_points = side * side * side;
     let started = Instant::now();
-    let rates: Vec<f64> = (0..station_points)
-        .into_par_iter()
-        .map(|index| station_point(index, side))
-        .collect();
+    let rates: Vec<f64> = (0..station_points).into_par_iter().map(|index| station_point(index, side)).collect();
     let station_seconds = started.elapsed().as_secs_f64();
     let failed = rates.iter().filter(|rate| !rate.is_finite()).count();
 
     let ratios = [1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 6.0, 8.0, 11.0];
     let dampings = [0.0, 0.05, 0.1, 0.15, 0.2, 0.4, 0.6, 0.8, 1.0];
-    let grid: Vec<(f64, f64)> = ratios
-        .iter()
-        .flat_map(|&b| dampings.iter().map(move |&r| (b, r)))
-        .collect();
+    let grid: Vec<(f64, f64)> = ratios.iter().flat_map(|&b| dampings.iter().map(move |&r| (b, r))).collect();
     let passes = 1000;
     let started = Instant::now();
     let etkin_rates: Vec<f64> = (0..passes * grid.len())

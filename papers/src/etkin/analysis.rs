@@ -2,17 +2,14 @@
 //! system, the roots of the two factors, the modal quantities of §8, the steady response to
 //! orbit ellipticity (§11), and cross-checks between the model's independent outputs.
 
-use crate::numerics::{
-    analysed_time_eigenvalues, analysis, coefficient_distance, mirror_factors, root_distance,
-};
+use crate::numerics::{analysed_time_eigenvalues, analysis, coefficient_distance, mirror_factors, root_distance};
 use anyhow::{ensure, Context, Result};
 use lagrange_runtime::linear::second_order_state_matrix;
 use lagrange_runtime::modal::{compare_eigenvalues, eigenvalues, modes_from_eigenvalues, ModeKind};
 use lagrange_runtime::model::{with_parameters_of, Model};
 use lagrange_runtime::nalgebra::{Complex, Matrix3, Vector3};
 use lagrange_runtime::polynomial::{
-    monic, polynomial_product, polynomial_roots, quadratic_roots,
-    second_order_characteristic_polynomial,
+    monic, polynomial_product, polynomial_roots, quadratic_roots, second_order_characteristic_polynomial,
 };
 use lagrange_runtime::response::harmonic_response_to_cos_sin;
 use lagrange_runtime::Error;
@@ -39,14 +36,10 @@ pub fn coefficient_values<M: Model>(model: &M) -> Result<[f64; 6]> {
 /// # Errors
 ///
 /// When the model has no analysed system over three coordinates.
-pub fn analysed_matrices<M: Model>(
-    model: &M,
-) -> Result<(Matrix3<f64>, Matrix3<f64>, Matrix3<f64>)> {
+pub fn analysed_matrices<M: Model>(model: &M) -> Result<(Matrix3<f64>, Matrix3<f64>, Matrix3<f64>)> {
     let system = analysis(model).analysed;
     let system = system.context("the model has no analysed system")?;
-    system
-        .fixed::<3>()
-        .context("the analysed system is not over (θ, α, β)")
+    system.fixed::<3>().context("the analysed system is not over (θ, α, β)")
 }
 
 /// The model's outputs agree when they differ by less than this fraction of the largest root or
@@ -129,22 +122,10 @@ impl ConventionSystem {
             Convention::Consistent => (analysed_matrices(model)?, characteristic_factors(model)?),
             Convention::Paper => {
                 let (mass, damping, stiffness) = section5_matrices(&coefficients);
-                (
-                    (mass, damping, stiffness),
-                    symmetry_factors(&mass, &damping, &stiffness)?,
-                )
+                ((mass, damping, stiffness), symmetry_factors(&mass, &damping, &stiffness)?)
             }
         };
-        Ok(ConventionSystem {
-            convention,
-            coefficients,
-            mass,
-            damping,
-            stiffness,
-            forcing_cos,
-            forcing_sin,
-            factors,
-        })
+        Ok(ConventionSystem { convention, coefficients, mass, damping, stiffness, forcing_cos, forcing_sin, factors })
     }
 
     /// The roots of the symmetric (quadratic) factor, sorted by real then imaginary part.
@@ -162,8 +143,7 @@ impl ConventionSystem {
     ///
     /// When the leading coefficient is zero or the eigenvalue computation fails.
     pub fn antisymmetric_roots(&self) -> Result<Vec<Complex<f64>>> {
-        let mut roots =
-            polynomial_roots(&self.factors.1).context("roots of the antisymmetric quartic")?;
+        let mut roots = polynomial_roots(&self.factors.1).context("roots of the antisymmetric quartic")?;
         roots.sort_by(compare_eigenvalues);
         Ok(roots)
     }
@@ -176,11 +156,7 @@ impl ConventionSystem {
     /// As the root computations.
     pub fn modes(&self) -> Result<Vec<ModalQuantities>> {
         let mut modes = family_modes(Family::Symmetric, &self.symmetric_roots()?, self.convention)?;
-        modes.extend(family_modes(
-            Family::Antisymmetric,
-            &self.antisymmetric_roots()?,
-            self.convention,
-        )?);
+        modes.extend(family_modes(Family::Antisymmetric, &self.antisymmetric_roots()?, self.convention)?);
         Ok(modes)
     }
 
@@ -203,11 +179,7 @@ impl ConventionSystem {
             Ok(amplitude) => {
                 // q = Re(q̂ e^{iν}) = Im(i q̂ e^{iν}): Etkin's form has q0 = i q̂.
                 let etkin = amplitude.map(|value| Complex::new(0.0, 1.0) * value);
-                Ok(Some(Response {
-                    theta: etkin[0],
-                    alpha: etkin[1],
-                    beta: etkin[2],
-                }))
+                Ok(Some(Response { theta: etkin[0], alpha: etkin[1], beta: etkin[2] }))
             }
             Err(Error::SingularMatrix) => Ok(None),
             Err(error) => Err(error).context("steady response to orbit ellipticity"),
@@ -239,12 +211,7 @@ pub struct ModalQuantities {
 
 impl ModalQuantities {
     /// The quantities of the mode with root `root` (either member of a pair).
-    pub fn new(
-        family: Family,
-        root: Complex<f64>,
-        kind: ModeKind,
-        convention: Convention,
-    ) -> ModalQuantities {
+    pub fn new(family: Family, root: Complex<f64>, kind: ModeKind, convention: Convention) -> ModalQuantities {
         let root = Complex::new(root.re, root.im.abs());
         // σ = −Re λ, without the negative zero of an undamped root.
         let (sigma, omega) = (0.0 - root.re, root.im);
@@ -275,11 +242,7 @@ impl ModalQuantities {
 /// # Errors
 ///
 /// When a root is not finite or a complex root has no conjugate.
-pub fn family_modes(
-    family: Family,
-    roots: &[Complex<f64>],
-    convention: Convention,
-) -> Result<Vec<ModalQuantities>> {
+pub fn family_modes(family: Family, roots: &[Complex<f64>], convention: Convention) -> Result<Vec<ModalQuantities>> {
     let mut modes: Vec<ModalQuantities> = modes_from_eigenvalues(roots)
         .with_context(|| format!("modes of the {} family", family.name()))?
         .iter()
@@ -297,11 +260,7 @@ pub fn family_modes(
 
 /// The mode of `family` that decays slowest (least `σ`), if the family has any.
 pub fn least_damped(modes: &[ModalQuantities], family: Family) -> Option<ModalQuantities> {
-    modes
-        .iter()
-        .filter(|mode| mode.family == family)
-        .copied()
-        .min_by(|left, right| left.sigma.total_cmp(&right.sigma))
+    modes.iter().filter(|mode| mode.family == family).copied().min_by(|left, right| left.sigma.total_cmp(&right.sigma))
 }
 
 /// The steady response to orbit ellipticity per unit `e`, as complex amplitudes in Etkin's form
@@ -329,10 +288,7 @@ pub const CHECKS: [(&str, &str); 6] = [
     ("factors_vs_determinant", "factors vs det"),
     ("roots_vs_state_eigenvalues", "roots vs state eigenvalues"),
     ("structure", "model vs §5 form"),
-    (
-        "model_factors_vs_symmetry_split",
-        "model factors vs symmetry split",
-    ),
+    ("model_factors_vs_symmetry_split", "model factors vs symmetry split"),
     ("model_polynomial_vs_determinant", "model polynomial vs det"),
     ("linearized_vs_analysed", "model linearisation vs analysed"),
 ];
@@ -376,15 +332,8 @@ pub struct PointAnalysis {
 /// # Errors
 ///
 /// As [`ConventionSystem::new`].
-pub fn table_i_system<M: Model>(
-    b_over_a: f64,
-    r: f64,
-    convention: Convention,
-) -> Result<ConventionSystem> {
-    ConventionSystem::new(
-        &with_parameters_of::<M, _>(&table_i(b_over_a, r))?,
-        convention,
-    )
+pub fn table_i_system<M: Model>(b_over_a: f64, r: f64, convention: Convention) -> Result<ConventionSystem> {
+    ConventionSystem::new(&with_parameters_of::<M, _>(&table_i(b_over_a, r))?, convention)
 }
 
 /// The full analysis of the Table I point `(b/a, r)`.
@@ -392,11 +341,7 @@ pub fn table_i_system<M: Model>(
 /// # Errors
 ///
 /// When the coefficients are not named `i, i1, i2, i3, i4, r` in order, or a numeric step fails.
-pub fn analyse_point<M: Model>(
-    b_over_a: f64,
-    r: f64,
-    convention: Convention,
-) -> Result<PointAnalysis> {
+pub fn analyse_point<M: Model>(b_over_a: f64, r: f64, convention: Convention) -> Result<PointAnalysis> {
     let parameters = table_i(b_over_a, r);
     let model = with_parameters_of::<M, _>(&parameters)?;
     let system = ConventionSystem::new(&model, convention)?;
@@ -404,27 +349,17 @@ pub fn analyse_point<M: Model>(
     let antisymmetric_roots = system.antisymmetric_roots()?;
     let modes = system.modes()?;
     let response = system.response()?;
-    let roots: Vec<Complex<f64>> = symmetric_roots
-        .iter()
-        .chain(&antisymmetric_roots)
-        .copied()
-        .collect();
+    let roots: Vec<Complex<f64>> = symmetric_roots.iter().chain(&antisymmetric_roots).copied().collect();
 
     let product = polynomial_product(&system.factors.0, &system.factors.1);
-    let determinant: Vec<f64> = second_order_characteristic_polynomial::<3, 6>(
-        &system.mass,
-        &system.damping,
-        &system.stiffness,
-    )
-    .context("det(Mλ² + Cλ + K)")?
-    .into_iter()
-    .rev()
-    .collect();
-    let state_eigenvalues = eigenvalues(&second_order_state_matrix::<3, 6>(
-        &system.mass,
-        &system.damping,
-        &system.stiffness,
-    )?)?;
+    let determinant: Vec<f64> =
+        second_order_characteristic_polynomial::<3, 6>(&system.mass, &system.damping, &system.stiffness)
+            .context("det(Mλ² + Cλ + K)")?
+            .into_iter()
+            .rev()
+            .collect();
+    let state_eigenvalues =
+        eigenvalues(&second_order_state_matrix::<3, 6>(&system.mass, &system.damping, &system.stiffness)?)?;
 
     let (model_mass, model_damping, model_stiffness) = analysed_matrices(&model)?;
     let model_coefficients = coefficient_values(&model)?;
@@ -432,10 +367,7 @@ pub fn analyse_point<M: Model>(
     let (model_cos, model_sin) = forcing(&model)?;
     let [i, i1, ..] = model_coefficients;
     let form_sin = 2.0 * Vector3::new(i, i1, i1);
-    let scale = model_mass
-        .amax()
-        .max(model_stiffness.amax())
-        .max(model_sin.amax());
+    let scale = model_mass.amax().max(model_stiffness.amax()).max(model_sin.amax());
     let structure = [
         (model_mass - form_mass).amax(),
         (model_damping - form_damping).amax(),
@@ -453,25 +385,11 @@ pub fn analyse_point<M: Model>(
                 symmetry_factors(&model_mass, &model_damping, &model_stiffness)?;
             let (model_symmetric, model_antisymmetric) = characteristic_factors(&model)?;
             let split = coefficient_distance(&monic(&model_symmetric), &monic(&split_symmetric))
-                .max(coefficient_distance(
-                    &monic(&model_antisymmetric),
-                    &monic(&split_antisymmetric),
-                ));
-            let polynomial: Vec<f64> = model
-                .kind()
-                .analysis()
-                .unwrap_or_default()
-                .characteristic_polynomial
-                .iter()
-                .map(|c| c.value)
-                .collect();
+                .max(coefficient_distance(&monic(&model_antisymmetric), &monic(&split_antisymmetric)));
+            let polynomial: Vec<f64> =
+                model.kind().analysis().unwrap_or_default().characteristic_polynomial.iter().map(|c| c.value).collect();
             let linearized = analysed_time_eigenvalues(&model)?;
-            [
-                split,
-                coefficient_distance(&polynomial, &determinant),
-                root_distance(&linearized, &roots),
-            ]
-            .map(Some)
+            [split, coefficient_distance(&polynomial, &determinant), root_distance(&linearized, &roots)].map(Some)
         }
         Convention::Paper => [None; 3],
     };
@@ -484,10 +402,7 @@ pub fn analyse_point<M: Model>(
         polynomial,
         linearized,
     ];
-    let consistent = distances
-        .iter()
-        .flatten()
-        .all(|&distance| distance < CONSISTENCY_TOLERANCE);
+    let consistent = distances.iter().flatten().all(|&distance| distance < CONSISTENCY_TOLERANCE);
 
     Ok(PointAnalysis {
         b_over_a,
@@ -498,9 +413,6 @@ pub fn analyse_point<M: Model>(
         antisymmetric_roots,
         modes,
         response,
-        consistency: PointConsistency {
-            distances,
-            consistent,
-        },
+        consistency: PointConsistency { distances, consistent },
     })
 }

@@ -63,8 +63,7 @@ pub fn table_i(b_over_a: f64, r: f64) -> Satellite {
 }
 
 /// The Table I values of `b/a` (reference §9).
-pub const TABLE_I_B_OVER_A: [f64; 12] =
-    [1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 6.0, 8.0, 11.0];
+pub const TABLE_I_B_OVER_A: [f64; 12] = [1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 6.0, 8.0, 11.0];
 
 /// The Table I values of the damping parameter `r = 0.2 n`, n = 0, 1/4, …, 5 (reference §9, §13.6).
 pub const TABLE_I_R: [f64; 9] = [0.0, 0.05, 0.1, 0.15, 0.2, 0.4, 0.6, 0.8, 1.0];
@@ -104,12 +103,8 @@ impl Convention {
     /// The formula for `I2/B_b` the convention uses.
     pub fn i2_formula(self) -> &'static str {
         match self {
-            Convention::Consistent => {
-                "the model's: (B_alpha + m_alpha*ell^2*(1 - m_alpha/m))/B_b, m = m_b + 2*m_alpha"
-            }
-            Convention::Paper => {
-                "(B_alpha + m_alpha*ell^2*(1 - m_alpha/m_b))/B_b (reference §10.1; I3 keeps m)"
-            }
+            Convention::Consistent => "the model's: (B_alpha + m_alpha*ell^2*(1 - m_alpha/m))/B_b, m = m_b + 2*m_alpha",
+            Convention::Paper => "(B_alpha + m_alpha*ell^2*(1 - m_alpha/m_b))/B_b (reference §10.1; I3 keeps m)",
         }
     }
 
@@ -129,8 +124,7 @@ impl Convention {
             Convention::Paper => {
                 let p = parameters;
                 let mut coefficients = model_coefficients;
-                coefficients[2] =
-                    (p.b_rod + p.m_rod * p.ell * p.ell * (1.0 - p.m_rod / p.m_b)) / p.b_b;
+                coefficients[2] = (p.b_rod + p.m_rod * p.ell * p.ell * (1.0 - p.m_rod / p.m_b)) / p.b_b;
                 coefficients
             }
         }
@@ -181,10 +175,7 @@ pub fn forcing<M: Model>(model: &M) -> Result<(Vector3<f64>, Vector3<f64>)> {
         "`{}` is not a pitch-plane model of three coordinates",
         M::model_name()
     );
-    Ok((
-        Vector3::from_column_slice(cosine.as_slice()),
-        Vector3::from_column_slice(sine.as_slice()),
-    ))
+    Ok((Vector3::from_column_slice(cosine.as_slice()), Vector3::from_column_slice(sine.as_slice())))
 }
 
 /// The factors of its characteristic polynomial ([`Model::characteristic_factors`]), ascending
@@ -196,14 +187,8 @@ pub fn forcing<M: Model>(model: &M) -> Result<(Vector3<f64>, Vector3<f64>)> {
 pub fn characteristic_factors<M: Model>(model: &M) -> Result<([f64; 3], [f64; 5])> {
     match analysis(model).characteristic_factors.as_slice() {
         [quadratic, quartic] => Ok((
-            quadratic
-                .as_slice()
-                .try_into()
-                .context("the first factor is not a quadratic")?,
-            quartic
-                .as_slice()
-                .try_into()
-                .context("the second factor is not a quartic")?,
+            quadratic.as_slice().try_into().context("the first factor is not a quadratic")?,
+            quartic.as_slice().try_into().context("the second factor is not a quartic")?,
         )),
         factors => bail!(
             "the characteristic polynomial of `{}` has {} factors, not a quadratic and a quartic",

@@ -9,9 +9,8 @@ use lagrange_study::{complex_pair, fixed, json_number, parameters_json, TextTabl
 use serde_json::{json, Map, Value};
 
 use super::{
-    Anchors, Convention, DampingSweep, Family, ModalQuantities, PointAnalysis, Resonances,
-    ResponseSweep, ANCHOR_B_OVER_A, ANCHOR_R, CHECKS, CONSISTENCY_TOLERANCE, TABLE_I_B_OVER_A,
-    TABLE_I_R,
+    Anchors, Convention, DampingSweep, Family, ModalQuantities, PointAnalysis, Resonances, ResponseSweep,
+    ANCHOR_B_OVER_A, ANCHOR_R, CHECKS, CONSISTENCY_TOLERANCE, TABLE_I_B_OVER_A, TABLE_I_R,
 };
 
 /// The file names the report writes into its output directory.
@@ -48,9 +47,7 @@ fn printed(name: &str) -> &'static [f64] {
         serde_json::from_str(text).expect("papers/data/etkin_printed.json is well-formed")
     });
     let entry = printed.numbers.get(name);
-    &entry
-        .unwrap_or_else(|| panic!("`{name}` is not in papers/data/etkin_printed.json"))
-        .values
+    &entry.unwrap_or_else(|| panic!("`{name}` is not in papers/data/etkin_printed.json")).values
 }
 
 /// One mode as JSON.
@@ -120,20 +117,14 @@ pub struct Report<'a> {
 
 /// The largest distance of the cross-check `check` over the grid (`None` entries left out).
 fn largest(table: &[PointAnalysis], check: usize) -> Option<f64> {
-    table
-        .iter()
-        .filter_map(|point| point.consistency.distances[check])
-        .reduce(f64::max)
+    table.iter().filter_map(|point| point.consistency.distances[check]).reduce(f64::max)
 }
 
 /// The cross-checks as a JSON object: each distance of [`CHECKS`] by its key, and whether all
 /// are within the tolerance.
 fn consistency_json(distance: impl Fn(usize) -> Option<f64>, consistent: bool) -> Value {
-    let mut object: Map<String, Value> = CHECKS
-        .iter()
-        .enumerate()
-        .map(|(check, (key, _))| (key.to_string(), json!(distance(check))))
-        .collect();
+    let mut object: Map<String, Value> =
+        CHECKS.iter().enumerate().map(|(check, (key, _))| (key.to_string(), json!(distance(check)))).collect();
     object.insert("consistent".into(), json!(consistent));
     Value::Object(object)
 }
@@ -153,11 +144,7 @@ pub fn report_json(report: &Report<'_>) -> serde_json::Result<String> {
         .iter()
         .map(|sweep| {
             let modes = |pick: fn(&super::SweepPoint) -> &ModalQuantities| {
-                sweep
-                    .points
-                    .iter()
-                    .map(|point| mode_json(pick(point)))
-                    .collect::<Vec<_>>()
+                sweep.points.iter().map(|point| mode_json(pick(point))).collect::<Vec<_>>()
             };
             json!({
                 "b_over_a": sweep.b_over_a,
@@ -179,7 +166,8 @@ pub fn report_json(report: &Report<'_>) -> serde_json::Result<String> {
             })
         })
         .collect();
-    let peak = |peak: &super::Peak| json!({ "b_over_a": peak.b_over_a, "amplitude": json_number(Some(peak.amplitude)) });
+    let peak =
+        |peak: &super::Peak| json!({ "b_over_a": peak.b_over_a, "amplitude": json_number(Some(peak.amplitude)) });
     let peaks: Vec<Value> = report
         .resonances
         .peaks
@@ -251,11 +239,7 @@ pub fn report_json(report: &Report<'_>) -> serde_json::Result<String> {
 fn mode_cells(mode: &ModalQuantities) -> [String; 3] {
     let half = fixed(mode.orbits_to_half, 4);
     match mode.period_orbits {
-        Some(period) => [
-            format!("{period:.4}"),
-            format!("{:.4}", mode.damping_ratio.unwrap_or(0.0)),
-            half,
-        ],
+        Some(period) => [format!("{period:.4}"), format!("{:.4}", mode.damping_ratio.unwrap_or(0.0)), half],
         None => ["real".to_owned(), String::new(), half],
     }
 }
@@ -284,21 +268,13 @@ pub fn text_report(report: &Report<'_>) -> String {
     mode_table(&mut out, report.table);
     consistency_line(&mut out, report.table);
     resonance_lines(&mut out, report.resonances);
-    anchor_lines(
-        &mut out,
-        report.convention,
-        report.anchors,
-        report.resonances,
-    );
+    anchor_lines(&mut out, report.convention, report.anchors, report.resonances);
     out
 }
 
 /// The coefficients per b/a (they do not depend on r, apart from r itself).
 fn coefficient_table(out: &mut String, table: &[PointAnalysis]) {
-    let mut coefficients = TextTable::new()
-        .title("Coefficients divided by B_b")
-        .indent(2)
-        .right("b/a");
+    let mut coefficients = TextTable::new().title("Coefficients divided by B_b").indent(2).right("b/a");
     for name in ["I", "I1", "I2", "I3", "I4"] {
         coefficients = coefficients.right(name);
     }
@@ -315,28 +291,12 @@ fn coefficient_table(out: &mut String, table: &[PointAnalysis]) {
 /// The modes of the grid, one line per point, in the manner of Table I: the cells of the
 /// symmetric modes, then of the antisymmetric ones, blank where a point has fewer modes.
 fn mode_table(out: &mut String, table: &[PointAnalysis]) {
-    let count = |point: &PointAnalysis, family: Family| {
-        point
-            .modes
-            .iter()
-            .filter(|mode| mode.family == family)
-            .count()
-    };
-    let most = |family: Family, default: usize| {
-        table
-            .iter()
-            .map(|point| count(point, family))
-            .max()
-            .unwrap_or(default)
-    };
-    let families = [
-        (Family::Symmetric, most(Family::Symmetric, 1)),
-        (Family::Antisymmetric, most(Family::Antisymmetric, 2)),
-    ];
+    let count = |point: &PointAnalysis, family: Family| point.modes.iter().filter(|mode| mode.family == family).count();
+    let most = |family: Family, default: usize| table.iter().map(|point| count(point, family)).max().unwrap_or(default);
+    let families =
+        [(Family::Symmetric, most(Family::Symmetric, 1)), (Family::Antisymmetric, most(Family::Antisymmetric, 2))];
     let mut modes = TextTable::new()
-        .title(
-            "Modes (cf. Table I): T = period, orbits; ζ = damping ratio; t½ = orbits to 1/2 amplitude",
-        )
+        .title("Modes (cf. Table I): T = period, orbits; ζ = damping ratio; t½ = orbits to 1/2 amplitude")
         .indent(2)
         .right("b/a")
         .right("r")
@@ -367,8 +327,7 @@ fn mode_table(out: &mut String, table: &[PointAnalysis]) {
 
 /// The cross-checks, summed up over the grid.
 fn consistency_line(out: &mut String, table: &[PointAnalysis]) {
-    let text =
-        |value: Option<f64>| value.map_or_else(|| "—".to_owned(), |value| format!("{value:.1e}"));
+    let text = |value: Option<f64>| value.map_or_else(|| "—".to_owned(), |value| format!("{value:.1e}"));
     let checks: Vec<String> = CHECKS
         .iter()
         .enumerate()
@@ -376,11 +335,7 @@ fn consistency_line(out: &mut String, table: &[PointAnalysis]) {
         .collect();
     let all = table.iter().all(|point| point.consistency.consistent);
     let warning = if all { "" } else { "  WARNING: inconsistent" };
-    let _ = writeln!(
-        out,
-        "Cross-checks over the grid (largest relative distance): {}{warning}\n",
-        checks.join(", ")
-    );
+    let _ = writeln!(out, "Cross-checks over the grid (largest relative distance): {}{warning}\n", checks.join(", "));
 }
 
 /// The locations list as text.
@@ -388,29 +343,14 @@ fn locations(values: &[f64]) -> String {
     if values.is_empty() {
         return "none in 1 ≤ b/a ≤ 11".to_owned();
     }
-    values
-        .iter()
-        .map(|value| format!("{value:.4}"))
-        .collect::<Vec<_>>()
-        .join(", ")
+    values.iter().map(|value| format!("{value:.4}")).collect::<Vec<_>>().join(", ")
 }
 
 /// The resonance conditions and the response peaks.
 fn resonance_lines(out: &mut String, resonances: &Resonances) {
-    let _ = writeln!(
-        out,
-        "Resonances (a natural period of one orbit; reference §11)"
-    );
-    let _ = writeln!(
-        out,
-        "  free hinge, r = 0 (quartic root λ = i): b/a = {}",
-        locations(&resonances.free_hinge)
-    );
-    let _ = writeln!(
-        out,
-        "  hinges locked (3 I4 = I):               b/a = {}",
-        locations(&resonances.locked)
-    );
+    let _ = writeln!(out, "Resonances (a natural period of one orbit; reference §11)");
+    let _ = writeln!(out, "  free hinge, r = 0 (quartic root λ = i): b/a = {}", locations(&resonances.free_hinge));
+    let _ = writeln!(out, "  hinges locked (3 I4 = I):               b/a = {}", locations(&resonances.locked));
     let mut peak_table = TextTable::new()
         .title("  peaks of |θ0/e| and |α0/e| along b/a (b/a: amplitude per unit e):")
         .indent(4)
@@ -439,25 +379,14 @@ fn resonance_lines(out: &mut String, resonances: &Resonances) {
 }
 
 /// The statements of §11–§12, computed against printed.
-fn anchor_lines(
-    out: &mut String,
-    convention: Convention,
-    anchors: &Anchors,
-    resonances: &Resonances,
-) {
+fn anchor_lines(out: &mut String, convention: Convention, anchors: &Anchors, resonances: &Resonances) {
     let _ = writeln!(
         out,
         "Anchors at b/a = {ANCHOR_B_OVER_A}, r = {ANCHOR_R} (reference §11–§12; paper values in brackets)"
     );
     let reference_half = match convention {
-        Convention::Paper => format!(
-            "{} with these conventions",
-            printed("reference_orbits_to_half")[0]
-        ),
-        Convention::Consistent => format!(
-            "{} with the paper's conventions",
-            printed("reference_orbits_to_half")[0]
-        ),
+        Convention::Paper => format!("{} with these conventions", printed("reference_orbits_to_half")[0]),
+        Convention::Consistent => format!("{} with the paper's conventions", printed("reference_orbits_to_half")[0]),
     };
     let _ = writeln!(
         out,
@@ -494,33 +423,17 @@ fn anchor_lines(
         printed("reference_abs_theta")[0],
         printed("reference_abs_theta")[1]
     );
-    let _ = writeln!(
-        out,
-        "  |α0/e| = {:.3} [reference {}]",
-        anchors.abs_alpha0_over_e,
-        printed("reference_abs_alpha")[0]
-    );
+    let _ =
+        writeln!(out, "  |α0/e| = {:.3} [reference {}]", anchors.abs_alpha0_over_e, printed("reference_abs_alpha")[0]);
     let near = |values: &[f64], target: f64| {
-        values
-            .iter()
-            .copied()
-            .min_by(|a, b| (a - target).abs().total_cmp(&(b - target).abs()))
+        values.iter().copied().min_by(|a, b| (a - target).abs().total_cmp(&(b - target).abs()))
     };
     let peak_near = |r: f64, target: f64| {
         resonances
             .peaks
             .iter()
             .find(|peaks| peaks.r == r)
-            .and_then(|peaks| {
-                near(
-                    &peaks
-                        .theta
-                        .iter()
-                        .map(|peak| peak.b_over_a)
-                        .collect::<Vec<_>>(),
-                    target,
-                )
-            })
+            .and_then(|peaks| near(&peaks.theta.iter().map(|peak| peak.b_over_a).collect::<Vec<_>>(), target))
     };
     let _ = writeln!(
         out,

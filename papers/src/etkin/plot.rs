@@ -7,10 +7,7 @@ use anyhow::Result;
 use lagrange_study::{colour, write_panels, Curve, Panel, Stroke};
 use plotters::style::{RGBColor, BLACK};
 
-use super::{
-    Convention, DampingSweep, ModalQuantities, Resonances, ResponseCurve, ResponseSweep,
-    ANCHOR_B_OVER_A,
-};
+use super::{Convention, DampingSweep, ModalQuantities, Resonances, ResponseCurve, ResponseSweep, ANCHOR_B_OVER_A};
 
 /// The damping parameters whose response curves are drawn (all of Table I's are in the JSON;
 /// `r = 0` is left out, whose curve is infinite at the free-hinge resonances).
@@ -46,12 +43,7 @@ type ModeValue = fn(&ModalQuantities) -> Option<f64>;
 /// # Errors
 ///
 /// When the file cannot be written.
-pub fn plot_damping(
-    sweeps: &[DampingSweep],
-    quantity: ModePlot,
-    convention: Convention,
-    path: &Path,
-) -> Result<()> {
+pub fn plot_damping(sweeps: &[DampingSweep], quantity: ModePlot, convention: Convention, path: &Path) -> Result<()> {
     let (title, y_label, value, top): (&str, &str, ModeValue, f64) = match quantity {
         ModePlot::OrbitsToHalf => (
             "Orbits to half amplitude, least-damped antisymmetric mode (cf. the paper's Fig. 3.2)",
@@ -64,10 +56,7 @@ pub fn plot_damping(
                 .iter()
                 .flat_map(|sweep| &sweep.points)
                 .flat_map(|point| {
-                    [
-                        point.least_damped_antisymmetric.period_orbits,
-                        point.least_damped_symmetric.period_orbits,
-                    ]
+                    [point.least_damped_antisymmetric.period_orbits, point.least_damped_symmetric.period_orbits]
                 })
                 .flatten()
                 .fold(0.1_f64, f64::max);
@@ -92,16 +81,10 @@ pub fn plot_damping(
                 };
                 (point.r, value(&point.least_damped_antisymmetric), key)
             });
-            Curve {
-                points: points.collect(),
-                ..Curve::new(format!("b/a = {}", sweep.b_over_a), [], colour(index))
-            }
+            Curve { points: points.collect(), ..Curve::new(format!("b/a = {}", sweep.b_over_a), [], colour(index)) }
         })
         .collect();
-    if let Some(sweep) = sweeps
-        .iter()
-        .find(|sweep| sweep.b_over_a == ANCHOR_B_OVER_A)
-    {
+    if let Some(sweep) = sweeps.iter().find(|sweep| sweep.b_over_a == ANCHOR_B_OVER_A) {
         let points = sweep.points.iter();
         let points = points.map(|point| (point.r, value(&point.least_damped_symmetric)));
         let label = format!("b/a = {}, symmetric mode", sweep.b_over_a);
@@ -128,29 +111,16 @@ pub fn plot_response<'a>(
     path: &Path,
 ) -> Result<()> {
     let (title, y_label) = match amplitude {
-        ResponsePlot::Theta => (
-            "Body pitch amplitude |θ0/e| (cf. the paper's Fig. 3.4)",
-            "|θ0/e|",
-        ),
-        ResponsePlot::Alpha => (
-            "Stabilizer amplitude |α0/e| (cf. the paper's Fig. 3.5)",
-            "|α0/e|",
-        ),
+        ResponsePlot::Theta => ("Body pitch amplitude |θ0/e| (cf. the paper's Fig. 3.4)", "|θ0/e|"),
+        ResponsePlot::Alpha => ("Stabilizer amplitude |α0/e| (cf. the paper's Fig. 3.5)", "|α0/e|"),
     };
     let amplitudes = |curve: &'a ResponseCurve| match amplitude {
         ResponsePlot::Theta => &curve.theta,
         ResponsePlot::Alpha => &curve.alpha,
     };
-    let plotted = sweep
-        .curves
-        .iter()
-        .filter(|curve| RESPONSE_PLOT_R.contains(&curve.r));
-    let plotted: Vec<f64> = plotted
-        .flat_map(amplitudes)
-        .flatten()
-        .copied()
-        .filter(|value| value.is_finite() && *value > 0.0)
-        .collect();
+    let plotted = sweep.curves.iter().filter(|curve| RESPONSE_PLOT_R.contains(&curve.r));
+    let plotted: Vec<f64> =
+        plotted.flat_map(amplitudes).flatten().copied().filter(|value| value.is_finite() && *value > 0.0).collect();
     // Whole decades around the curves.
     let decade = |value: f64, round: fn(f64) -> f64| 10f64.powf(round(value.log10()));
     let bottom = decade(plotted.iter().copied().fold(1.0, f64::min), f64::floor);
@@ -158,25 +128,13 @@ pub fn plot_response<'a>(
     let mut curves = vec![
         Curve {
             colour: RGBColor(120, 120, 120),
-            ..Curve::verticals(
-                "resonance, free hinge, r = 0",
-                &resonances.free_hinge,
-                (bottom, top),
-            )
+            ..Curve::verticals("resonance, free hinge, r = 0", &resonances.free_hinge, (bottom, top))
         },
-        Curve::verticals(
-            "resonance, hinges locked",
-            &resonances.locked,
-            (bottom, top),
-        ),
+        Curve::verticals("resonance, hinges locked", &resonances.locked, (bottom, top)),
     ];
     for (index, &r) in RESPONSE_PLOT_R.iter().enumerate() {
         if let Some(curve) = sweep.curves.iter().find(|curve| curve.r == r) {
-            let points = sweep
-                .b_over_a
-                .iter()
-                .copied()
-                .zip(amplitudes(curve).iter().copied());
+            let points = sweep.b_over_a.iter().copied().zip(amplitudes(curve).iter().copied());
             curves.push(Curve::new(format!("r = {r}"), points, colour(index)));
         }
     }

@@ -5,9 +5,7 @@
 //! oracle they are compared with. Section numbers (§) are those of the reference document.
 
 use crate::numerics::cofactor_characteristic_polynomial;
-use lagrange_runtime::model::{
-    named, Analysis, LinearSystem, LinearizedModel, Model, SecondOrderSystem,
-};
+use lagrange_runtime::model::{named, Analysis, LinearSystem, LinearizedModel, Model, SecondOrderSystem};
 use lagrange_runtime::nalgebra::{Complex, DVector, Matrix3, Vector3};
 use lagrange_runtime::Error;
 
@@ -95,11 +93,7 @@ impl Reference {
     pub fn analysed_matrices(&self) -> (Matrix3<f64>, Matrix3<f64>, Matrix3<f64>) {
         let p = &self.parameters;
         let (mass, damping, stiffness) = self.dimensional_matrices();
-        (
-            mass / p.b_b,
-            damping / (p.n0 * p.b_b),
-            stiffness / (p.n0 * p.n0 * p.b_b),
-        )
+        (mass / p.b_b, damping / (p.n0 * p.b_b), stiffness / (p.n0 * p.n0 * p.b_b))
     }
 
     /// The §5 forcing per unit `e` in our +z convention, `2 sin ν (I, I1, I1)`, as
@@ -154,10 +148,7 @@ impl Model for Reference {
 impl LinearizedModel for Reference {
     /// The linearisation of [`Reference::dimensional_matrices`], in time.
     fn linear_system(&self) -> Result<LinearSystem, Error> {
-        LinearSystem::of_second_order(SecondOrderSystem::new(
-            Self::coordinate_names(),
-            self.dimensional_matrices(),
-        ))
+        LinearSystem::of_second_order(SecondOrderSystem::new(Self::coordinate_names(), self.dimensional_matrices()))
     }
 
     fn operating_state(&self) -> (Vec<f64>, Vec<f64>) {
@@ -170,20 +161,13 @@ impl LinearizedModel for Reference {
         let (quadratic, quartic) = self.section7_factors();
         let (cosine, sine) = Reference::forcing(self);
         Analysis {
-            coefficients: named(
-                &COEFFICIENT_NAMES,
-                &COEFFICIENT_EXPRESSIONS,
-                &self.coefficients(),
-            ),
+            coefficients: named(&COEFFICIENT_NAMES, &COEFFICIENT_EXPRESSIONS, &self.coefficients()),
             characteristic_polynomial: named(
                 &crate::reference::CHARACTERISTIC_POWERS,
                 &CHARACTERISTIC_POLYNOMIAL_EXPRESSIONS,
                 &self.characteristic_polynomial(),
             ),
-            analysed: Some(SecondOrderSystem::new(
-                Self::coordinate_names(),
-                self.analysed_matrices(),
-            )),
+            analysed: Some(SecondOrderSystem::new(Self::coordinate_names(), self.analysed_matrices())),
             time_scale: 1.0 / self.parameters.n0,
             characteristic_factors: vec![quadratic.to_vec(), quartic.to_vec()],
             small_parameter_forcing: Some((

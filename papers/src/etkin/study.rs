@@ -11,8 +11,8 @@ use lagrange_runtime::nalgebra::Complex;
 use lagrange_study::{csv_field, grid_pairs, in_parallel};
 
 use super::{
-    analyse_point, least_damped, table_i_system, Convention, Family, ModalQuantities,
-    PointAnalysis, TABLE_I_B_OVER_A, TABLE_I_R,
+    analyse_point, least_damped, table_i_system, Convention, Family, ModalQuantities, PointAnalysis, TABLE_I_B_OVER_A,
+    TABLE_I_R,
 };
 
 /// The values of `b/a` of the damping sweeps (the paper's Fig. 3.2 shows 1, 5 and 8).
@@ -41,14 +41,10 @@ pub fn response_b_over_a_values() -> Vec<f64> {
 /// # Errors
 ///
 /// When a point's analysis fails.
-pub fn run_table<M: Model>(
-    convention: Convention,
-    progress: &ProgressBar,
-) -> Result<Vec<PointAnalysis>> {
+pub fn run_table<M: Model>(convention: Convention, progress: &ProgressBar) -> Result<Vec<PointAnalysis>> {
     let grid = grid_pairs(&TABLE_I_B_OVER_A, &TABLE_I_R);
     in_parallel(&grid, progress, |&(b_over_a, r)| {
-        analyse_point::<M>(b_over_a, r, convention)
-            .with_context(|| format!("b/a = {b_over_a}, r = {r}"))
+        analyse_point::<M>(b_over_a, r, convention).with_context(|| format!("b/a = {b_over_a}, r = {r}"))
     })
 }
 
@@ -80,15 +76,10 @@ pub struct DampingSweep {
 }
 
 /// The least-damped mode of each family at one `(b/a, r)`.
-fn least_damped_pair<M: Model>(
-    b_over_a: f64,
-    r: f64,
-    convention: Convention,
-) -> Result<SweepPoint> {
+fn least_damped_pair<M: Model>(b_over_a: f64, r: f64, convention: Convention) -> Result<SweepPoint> {
     let modes = table_i_system::<M>(b_over_a, r, convention)?.modes()?;
     let pick = |family: Family| {
-        least_damped(&modes, family)
-            .with_context(|| format!("no {} mode at b/a = {b_over_a}, r = {r}", family.name()))
+        least_damped(&modes, family).with_context(|| format!("no {} mode at b/a = {b_over_a}, r = {r}", family.name()))
     };
     Ok(SweepPoint {
         r,
@@ -119,15 +110,10 @@ fn number_branches(points: &mut [SweepPoint]) {
 /// # Errors
 ///
 /// When a point's roots cannot be computed.
-pub fn run_damping_sweeps<M: Model>(
-    convention: Convention,
-    progress: &ProgressBar,
-) -> Result<Vec<DampingSweep>> {
+pub fn run_damping_sweeps<M: Model>(convention: Convention, progress: &ProgressBar) -> Result<Vec<DampingSweep>> {
     let r_values = sweep_r_values();
     let work = grid_pairs(&SWEEP_B_OVER_A, &r_values);
-    let points = in_parallel(&work, progress, |&(b_over_a, r)| {
-        least_damped_pair::<M>(b_over_a, r, convention)
-    })?;
+    let points = in_parallel(&work, progress, |&(b_over_a, r)| least_damped_pair::<M>(b_over_a, r, convention))?;
     let mut points = points.into_iter();
     Ok(SWEEP_B_OVER_A
         .iter()
@@ -161,11 +147,7 @@ pub struct ResponseSweep {
 }
 
 /// `(|θ0/e|, |α0/e|)` at one Table I point, `None` where the response does not exist.
-fn amplitudes<M: Model>(
-    b_over_a: f64,
-    r: f64,
-    convention: Convention,
-) -> Result<Option<(f64, f64)>> {
+fn amplitudes<M: Model>(b_over_a: f64, r: f64, convention: Convention) -> Result<Option<(f64, f64)>> {
     let response = table_i_system::<M>(b_over_a, r, convention)?.response()?;
     Ok(response.map(|response| (response.theta.norm(), response.alpha.norm())))
 }
@@ -175,10 +157,7 @@ fn amplitudes<M: Model>(
 /// # Errors
 ///
 /// When a point's response cannot be computed.
-pub fn run_response_sweep<M: Model>(
-    convention: Convention,
-    progress: &ProgressBar,
-) -> Result<ResponseSweep> {
+pub fn run_response_sweep<M: Model>(convention: Convention, progress: &ProgressBar) -> Result<ResponseSweep> {
     let b_over_a = response_b_over_a_values();
     let work = grid_pairs(&TABLE_I_R, &b_over_a);
     let values = in_parallel(&work, progress, |&(r, x)| {
@@ -189,14 +168,8 @@ pub fn run_response_sweep<M: Model>(
         .zip(values.chunks(b_over_a.len()))
         .map(|(&r, chunk)| ResponseCurve {
             r,
-            theta: chunk
-                .iter()
-                .map(|value| value.map(|(theta, _)| theta))
-                .collect(),
-            alpha: chunk
-                .iter()
-                .map(|value| value.map(|(_, alpha)| alpha))
-                .collect(),
+            theta: chunk.iter().map(|value| value.map(|(theta, _)| theta)).collect(),
+            alpha: chunk.iter().map(|value| value.map(|(_, alpha)| alpha)).collect(),
         })
         .collect();
     Ok(ResponseSweep { b_over_a, curves })
@@ -244,14 +217,9 @@ fn peaks_of<M: Model>(
     convention: Convention,
     pick: fn((f64, f64)) -> f64,
 ) -> Result<Vec<Peak>> {
-    let amplitude = |x: f64| -> Result<f64> {
-        Ok(amplitudes::<M>(x, r, convention)?.map_or(f64::INFINITY, pick))
-    };
+    let amplitude = |x: f64| -> Result<f64> { Ok(amplitudes::<M>(x, r, convention)?.map_or(f64::INFINITY, pick)) };
     let maxima = refined_maxima(grid, curve, 1e-10, amplitude)?;
-    let peak = |(b_over_a, amplitude)| Peak {
-        b_over_a,
-        amplitude,
-    };
+    let peak = |(b_over_a, amplitude)| Peak { b_over_a, amplitude };
     Ok(maxima.into_iter().map(peak).collect())
 }
 
@@ -260,10 +228,7 @@ fn peaks_of<M: Model>(
 /// # Errors
 ///
 /// When the sweep is not over [`TABLE_I_R`] or a model evaluation fails.
-pub fn find_resonances<M: Model>(
-    convention: Convention,
-    sweep: &ResponseSweep,
-) -> Result<Resonances> {
+pub fn find_resonances<M: Model>(convention: Convention, sweep: &ResponseSweep) -> Result<Resonances> {
     let grid = &sweep.b_over_a;
     let free_hinge = zeros_on_grid(grid, |x| -> Result<f64> {
         let quartic = table_i_system::<M>(x, 0.0, convention)?.factors.1;
@@ -286,11 +251,7 @@ pub fn find_resonances<M: Model>(
             alpha: peaks_of::<M>(grid, &curve.alpha, curve.r, convention, |(_, alpha)| alpha)?,
         })
     })?;
-    Ok(Resonances {
-        free_hinge,
-        locked,
-        peaks,
-    })
+    Ok(Resonances { free_hinge, locked, peaks })
 }
 
 /// The report's numbers for the statements of §11–§12 at `b/a = 5` (and `r = 0.4`).
@@ -318,25 +279,20 @@ pub struct Anchors {
 /// When a model evaluation fails or the response at the anchor does not exist.
 pub fn anchors<M: Model>(convention: Convention) -> Result<Anchors> {
     let at_anchor = least_damped_pair::<M>(ANCHOR_B_OVER_A, ANCHOR_R, convention)?;
-    let least_damped_orbits_to_half = at_anchor
-        .least_damped_antisymmetric
-        .orbits_to_half
-        .context("the least-damped antisymmetric mode grows")?;
+    let least_damped_orbits_to_half =
+        at_anchor.least_damped_antisymmetric.orbits_to_half.context("the least-damped antisymmetric mode grows")?;
     let periods: Vec<f64> = TABLE_I_R
         .iter()
         .map(|&r| {
             let modes = table_i_system::<M>(ANCHOR_B_OVER_A, r, convention)?.modes()?;
             least_damped(&modes, Family::Symmetric)
                 .and_then(|mode| mode.period_orbits)
-                .with_context(|| {
-                    format!("the symmetric mode does not oscillate at b/a = 5, r = {r}")
-                })
+                .with_context(|| format!("the symmetric mode does not oscillate at b/a = 5, r = {r}"))
         })
         .collect::<Result<_>>()?;
-    let symmetric_period_range = periods.iter().fold(
-        (f64::INFINITY, f64::NEG_INFINITY),
-        |(low, high), &period| (low.min(period), high.max(period)),
-    );
+    let symmetric_period_range = periods
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(low, high), &period| (low.min(period), high.max(period)));
     // σ_symmetric − σ_antisymmetric; r = 0 is left out, where both vanish.
     let decay_difference = |r: f64| -> Result<f64> {
         let point = least_damped_pair::<M>(ANCHOR_B_OVER_A, r, convention)?;
@@ -360,8 +316,7 @@ pub fn anchors<M: Model>(convention: Convention) -> Result<Anchors> {
 /// `b_over_a,r,family,kind,orbits_to_half,period_orbits,damping_ratio`, one row per oscillatory
 /// pair or real root; blank where a quantity is not defined, `inf` when a mode is undamped.
 pub fn modes_csv(table: &[PointAnalysis]) -> String {
-    let mut csv =
-        String::from("b_over_a,r,family,kind,orbits_to_half,period_orbits,damping_ratio\n");
+    let mut csv = String::from("b_over_a,r,family,kind,orbits_to_half,period_orbits,damping_ratio\n");
     for point in table {
         for mode in &point.modes {
             // Writing to a String cannot fail.

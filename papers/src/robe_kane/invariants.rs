@@ -35,15 +35,10 @@ struct Rates {
 
 /// The three momenta of the kinetic energy: `ρ̇ = ṗ + ω×ρ` (the inertial rate of ρ, on `a0`),
 /// `ω` and `ω1 = C(θ)ᵀω + E(θ)θ̇` (on `a1`).
-fn velocities(
-    parameters: &RobeKaneParameters,
-    state: &State,
-    rates: &Rates,
-) -> (Vector3<f64>, Vector3<f64>) {
+fn velocities(parameters: &RobeKaneParameters, state: &State, rates: &Rates) -> (Vector3<f64>, Vector3<f64>) {
     let rho = separation(parameters, state);
     let rho_dot = rates.p_dot + rates.omega.cross(&rho);
-    let omega1 = rotation_123(state.theta).transpose() * rates.omega
-        + angle_rates_123(state.theta, rates.theta_dot);
+    let omega1 = rotation_123(state.theta).transpose() * rates.omega + angle_rates_123(state.theta, rates.theta_dot);
     (rho_dot, omega1)
 }
 
@@ -60,25 +55,15 @@ fn kinetic_energy_at(parameters: &RobeKaneParameters, state: &State, rates: &Rat
 /// `T = m|ρ̇|²/4 + ½ωᵀIω + ½ω1ᵀIω1` with `ρ̇ = ṗ + ω×ρ` and the exact `ω1 = C(θ)ᵀω + E(θ)θ̇`.
 pub fn kinetic_energy(parameters: &RobeKaneParameters, y: &[f64; 18]) -> f64 {
     let state = State::from_vector(y);
-    let rates = Rates {
-        omega: Vector3::from(state.omega),
-        p_dot: Vector3::from(state.p_dot),
-        theta_dot: state.theta_dot,
-    };
+    let rates =
+        Rates { omega: Vector3::from(state.omega), p_dot: Vector3::from(state.p_dot), theta_dot: state.theta_dot };
     kinetic_energy_at(parameters, &state, &rates)
 }
 
 /// `V_e = ½xᵀSx`, `x = (p, θ)` (§3).
 pub fn elastic_energy(parameters: &RobeKaneParameters, y: &[f64; 18]) -> f64 {
     let state = State::from_vector(y);
-    let x = Vector6::new(
-        state.p[0],
-        state.p[1],
-        state.p[2],
-        state.theta[0],
-        state.theta[1],
-        state.theta[2],
-    );
+    let x = Vector6::new(state.p[0], state.p[1], state.p[2], state.theta[0], state.theta[1], state.theta[2]);
     let stiffness = Matrix6::from_fn(|i, j| parameters.s[i][j]);
     0.5 * x.dot(&(stiffness * x))
 }
@@ -105,16 +90,14 @@ pub fn gravity_potential(parameters: &RobeKaneParameters, orbit: &Orbit, y: &[f6
     // Body 1, on a1: e1 = ρ/(2R), both vectors turned by C(θ)ᵀ.
     let to_a1 = rotation_123(state.theta).transpose();
     let (n1_on_a1, e1_on_a1) = (to_a1 * n1, to_a1 * (rho / (2.0 * r)));
-    let body1 = (1.0 - 5.0 * n1_on_a1.dot(&e1_on_a1)) * n1_on_a1.dot(&(i * n1_on_a1))
-        + 2.0 * n1_on_a1.dot(&(i * e1_on_a1));
+    let body1 =
+        (1.0 - 5.0 * n1_on_a1.dot(&e1_on_a1)) * n1_on_a1.dot(&(i * n1_on_a1)) + 2.0 * n1_on_a1.dot(&(i * e1_on_a1));
     pair + 1.5 * g * (body0 + body1)
 }
 
 /// The energy `E = T + V_e + V_G1` (`V_G1` only where `GM > 0`).
 pub fn energy(parameters: &RobeKaneParameters, orbit: &Orbit, y: &[f64; 18]) -> f64 {
-    kinetic_energy(parameters, y)
-        + elastic_energy(parameters, y)
-        + gravity_potential(parameters, orbit, y)
+    kinetic_energy(parameters, y) + elastic_energy(parameters, y) + gravity_potential(parameters, orbit, y)
 }
 
 /// The angular momentum about `P*` relative to the inertial frame, on the orbital frame's
@@ -127,16 +110,11 @@ pub fn energy(parameters: &RobeKaneParameters, orbit: &Orbit, y: &[f64; 18]) -> 
 pub fn angular_momentum(parameters: &RobeKaneParameters, y: &[f64; 18]) -> Vector3<f64> {
     let state = State::from_vector(y);
     let i = inertia(parameters);
-    let rates = Rates {
-        omega: Vector3::from(state.omega),
-        p_dot: Vector3::from(state.p_dot),
-        theta_dot: state.theta_dot,
-    };
+    let rates =
+        Rates { omega: Vector3::from(state.omega), p_dot: Vector3::from(state.p_dot), theta_dot: state.theta_dot };
     let rho = separation(parameters, &state);
     let (rho_dot, omega1) = velocities(parameters, &state, &rates);
-    let on_a0 = (parameters.m / 2.0) * rho.cross(&rho_dot)
-        + i * rates.omega
-        + rotation_123(state.theta) * (i * omega1);
+    let on_a0 = (parameters.m / 2.0) * rho.cross(&rho_dot) + i * rates.omega + rotation_123(state.theta) * (i * omega1);
     rotation_123(state.psi) * on_a0
 }
 
@@ -159,11 +137,7 @@ pub struct KineticParts {
 }
 
 /// [`KineticParts`] at `y`, for the orbital frame's rate `orbit.omega`.
-pub fn kinetic_parts(
-    parameters: &RobeKaneParameters,
-    orbit: &Orbit,
-    y: &[f64; 18],
-) -> KineticParts {
+pub fn kinetic_parts(parameters: &RobeKaneParameters, orbit: &Orbit, y: &[f64; 18]) -> KineticParts {
     let state = State::from_vector(y);
     // n3 on a0: the third row of C(ψ) ((2.7)).
     let n3 = rotation_123(state.psi).row(2).transpose();
@@ -173,18 +147,10 @@ pub fn kinetic_parts(
         p_dot: Vector3::from(state.p_dot),
         theta_dot: state.theta_dot,
     };
-    let carried = Rates {
-        omega: frame,
-        p_dot: Vector3::zeros(),
-        theta_dot: [0.0; 3],
-    };
+    let carried = Rates { omega: frame, p_dot: Vector3::zeros(), theta_dot: [0.0; 3] };
     let t2 = kinetic_energy_at(parameters, &state, &relative);
     let t0 = kinetic_energy_at(parameters, &state, &carried);
-    KineticParts {
-        t2,
-        t1: kinetic_energy(parameters, y) - t2 - t0,
-        t0,
-    }
+    KineticParts { t2, t1: kinetic_energy(parameters, y) - t2 - t0, t0 }
 }
 
 /// The Jacobi integral `h = T2 − T0 + V_e + V_G1` for the orbital frame rotating at the constant

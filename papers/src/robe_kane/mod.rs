@@ -83,11 +83,7 @@ pub struct Orbit {
 impl Orbit {
     /// The circular orbit of radius `radius` about `gm`: `Ω = √(GM/R³)`, `Ṙ = 0`.
     pub fn circular(gm: f64, radius: f64) -> Orbit {
-        Orbit {
-            radius,
-            omega: (gm / radius.powi(3)).sqrt(),
-            radius_rate: 0.0,
-        }
+        Orbit { radius, omega: (gm / radius.powi(3)).sqrt(), radius_rate: 0.0 }
     }
 
     /// `Ω̇ = −2ṘΩ/R`.
@@ -133,10 +129,7 @@ impl RobeKaneParameters {
     /// when the model has a parameter the paper does not.
     pub fn model<M: Model>(&self) -> Result<M> {
         let s = &self.s;
-        let largest = s
-            .iter()
-            .flatten()
-            .fold(0.0f64, |largest, entry| largest.max(entry.abs()));
+        let largest = s.iter().flatten().fold(0.0f64, |largest, entry| largest.max(entry.abs()));
         for i in 0..6 {
             for j in 0..i {
                 ensure!(
@@ -147,22 +140,10 @@ impl RobeKaneParameters {
                 );
             }
         }
-        let stiffness: Vec<(String, f64)> = (0..6)
-            .flat_map(|i| (i..6).map(move |j| (format!("s{}{}", i + 1, j + 1), s[i][j])))
-            .collect();
-        let named = [
-            ("m", self.m),
-            ("a", self.a),
-            ("b", self.b),
-            ("c", self.c),
-            ("l", self.l),
-            ("gm", self.gm),
-        ];
-        let values = named.into_iter().chain(
-            stiffness
-                .iter()
-                .map(|(name, value)| (name.as_str(), *value)),
-        );
+        let stiffness: Vec<(String, f64)> =
+            (0..6).flat_map(|i| (i..6).map(move |j| (format!("s{}{}", i + 1, j + 1), s[i][j]))).collect();
+        let named = [("m", self.m), ("a", self.a), ("b", self.b), ("c", self.c), ("l", self.l), ("gm", self.gm)];
+        let values = named.into_iter().chain(stiffness.iter().map(|(name, value)| (name.as_str(), *value)));
         Ok(from_named_values(values)?)
     }
 }
@@ -174,14 +155,8 @@ impl RobeKaneParameters {
 ///
 /// When the equations cannot be evaluated there, e.g. at the kinematic singularity
 /// `cos ψ2 = 0` of the 1-2-3 angles, or when an input is not finite.
-pub fn derivative(
-    model: &impl SpeedState<18, 3>,
-    orbit: &Orbit,
-    state: &[f64; 18],
-) -> Result<[f64; 18]> {
-    Ok(model
-        .speed_state_rhs(0.0, &SVector::from(*state), &orbit.inputs())?
-        .into())
+pub fn derivative(model: &impl SpeedState<18, 3>, orbit: &Orbit, state: &[f64; 18]) -> Result<[f64; 18]> {
+    Ok(model.speed_state_rhs(0.0, &SVector::from(*state), &orbit.inputs())?.into())
 }
 
 /// The parts of a state, named (§1); the default is all zeros.
@@ -205,30 +180,13 @@ impl State {
     /// The named parts of `y`.
     pub fn from_vector(y: &[f64; 18]) -> State {
         let part = |start: usize| [y[start], y[start + 1], y[start + 2]];
-        State {
-            p: part(0),
-            p_dot: part(3),
-            omega: part(6),
-            theta: part(9),
-            theta_dot: part(12),
-            psi: part(15),
-        }
+        State { p: part(0), p_dot: part(3), omega: part(6), theta: part(9), theta_dot: part(12), psi: part(15) }
     }
 
     /// `y`.
     pub fn to_vector(&self) -> [f64; 18] {
         let mut y = [0.0; 18];
-        for (index, part) in [
-            self.p,
-            self.p_dot,
-            self.omega,
-            self.theta,
-            self.theta_dot,
-            self.psi,
-        ]
-        .iter()
-        .enumerate()
-        {
+        for (index, part) in [self.p, self.p_dot, self.omega, self.theta, self.theta_dot, self.psi].iter().enumerate() {
             y[3 * index..3 * index + 3].copy_from_slice(part);
         }
         y

@@ -52,8 +52,7 @@ pub struct Derivatives {
 ///
 /// When the text is not a cases file.
 pub fn parse_cases(text: &str) -> Result<Vec<Case>> {
-    let file: CasesFile =
-        serde_json::from_str(text).context("not a cases file (robe-kane-vectors.json format)")?;
+    let file: CasesFile = serde_json::from_str(text).context("not a cases file (robe-kane-vectors.json format)")?;
     Ok(file.cases)
 }
 
@@ -78,10 +77,7 @@ pub fn derivatives<M: SpeedState<18, 3>>(
                 "case `{}`: the derivative is not finite: {derivative:?}",
                 case.name
             );
-            Ok(CaseDerivative {
-                name: case.name.clone(),
-                derivative,
-            })
+            Ok(CaseDerivative { name: case.name.clone(), derivative })
         })
         .collect::<Result<_>>()?;
     Ok(Derivatives { cases })
@@ -89,10 +85,7 @@ pub fn derivatives<M: SpeedState<18, 3>>(
 
 /// The command line of `robe_kane`.
 #[derive(clap::Parser)]
-#[command(
-    name = "robe_kane",
-    about = "The derivatives dy/dt of Robe & Kane's elastic satellite"
-)]
+#[command(name = "robe_kane", about = "The derivatives dy/dt of Robe & Kane's elastic satellite")]
 struct Arguments {
     /// The gravity of the model.
     #[arg(long, value_enum)]
@@ -110,17 +103,13 @@ struct Arguments {
 /// On a bad command line, an unreadable or malformed file, or a failing case.
 pub fn run(arguments: impl IntoIterator<Item = String>) -> Result<String> {
     let program = std::iter::once("robe_kane".to_owned());
-    let Arguments { gravity, cases } =
-        <Arguments as clap::Parser>::try_parse_from(program.chain(arguments))?;
+    let Arguments { gravity, cases } = <Arguments as clap::Parser>::try_parse_from(program.chain(arguments))?;
     let text = std::fs::read_to_string(&cases).with_context(|| format!("cannot read `{cases}`"))?;
     let parsed = parse_cases(&text).with_context(|| format!("`{cases}`"))?;
     // Both are linearised in the deformation only; see `models/src/robe_kane.rs`.
     let result = match gravity {
         Gravity::Paper => derivatives(RobeKaneParameters::model::<RobeKanePaperGravity>, &parsed),
-        Gravity::Potential => derivatives(
-            RobeKaneParameters::model::<RobeKanePotentialGravity>,
-            &parsed,
-        ),
+        Gravity::Potential => derivatives(RobeKaneParameters::model::<RobeKanePotentialGravity>, &parsed),
     }?;
     serde_json::to_string(&result).context("serialising the derivatives")
 }

@@ -59,35 +59,16 @@ pub struct Normalized {
 
 impl Reference {
     /// The paper's equations as printed in §6.2.
-    pub const PAPER: Reference = Reference {
-        kinematic_term: false,
-    };
+    pub const PAPER: Reference = Reference { kinematic_term: false };
     /// The paper's equations plus the kinematic term (= the energy route with the paper's
     /// gravity, linearized in x, §6.4).
-    pub const WITH_KINEMATIC_TERM: Reference = Reference {
-        kinematic_term: true,
-    };
+    pub const WITH_KINEMATIC_TERM: Reference = Reference { kinematic_term: true };
 
     /// The contact forces (§4) and the paper's gravity (§5) at `state`.
     pub fn loads(parameters: &RobeKaneParameters, orbit: &Orbit, state: &State) -> Loads {
-        let RobeKaneParameters {
-            m,
-            a,
-            b,
-            c,
-            l,
-            gm,
-            s,
-        } = *parameters;
+        let RobeKaneParameters { m, a, b, c, l, gm, s } = *parameters;
         let inertia = Matrix3::from_diagonal(&Vector3::new(a, b, c));
-        let x = Vector6::new(
-            state.p[0],
-            state.p[1],
-            state.p[2],
-            state.theta[0],
-            state.theta[1],
-            state.theta[2],
-        );
+        let x = Vector6::new(state.p[0], state.p[1], state.p[2], state.theta[0], state.theta[1], state.theta[2]);
         let stiffness = lagrange_runtime::nalgebra::Matrix6::from_fn(|i, j| s[i][j]);
         let contact = -(stiffness * x);
         let f1c = Vector3::new(contact[0], contact[1], contact[2]);
@@ -124,16 +105,7 @@ impl Reference {
                 + product(&e2, &du);
             t1g = 3.0 * g * ((1.0 - 2.5 * lambda * beta) * quadratic + (lambda / 2.0) * mixed);
         }
-        Loads {
-            k: [(b - c) / a, (c - a) / b, (a - b) / c],
-            f1c,
-            t1c,
-            f0c: -f1c,
-            t0c,
-            f1g,
-            t0g,
-            t1g,
-        }
+        Loads { k: [(b - c) / a, (c - a) / b, (a - b) / c], f1c, t1c, f0c: -f1c, t0c, f1g, t0g, t1g }
     }
 
     /// (2.87)–(2.98) in `τ = ω̄t`, plus the kinematic term if asked.
@@ -168,9 +140,7 @@ impl Reference {
         let (w1, ww2, w3) = (w[0], w[1], w[2]);
 
         // (2.87)–(2.89).
-        let p1pp = (ww2 * ww2 + w3 * w3) * p1
-            - (1.0 - k3) * w1 * ww2 * (1.0 + p2)
-            - (1.0 + k2) * w1 * w3 * p3
+        let p1pp = (ww2 * ww2 + w3 * w3) * p1 - (1.0 - k3) * w1 * ww2 * (1.0 + p2) - (1.0 + k2) * w1 * w3 * p3
             + 2.0 * w3 * pp[1]
             - 2.0 * ww2 * pp[2]
             + mu * f[0]
@@ -178,18 +148,14 @@ impl Reference {
             + mu * g[0]
             - g0[1] * p3 / bw
             + g0[2] * (1.0 + p2) / cw;
-        let p2pp = (w3 * w3 + w1 * w1) * (1.0 + p2)
-            - (1.0 - k1) * ww2 * w3 * p3
-            - (1.0 + k3) * ww2 * w1 * p1
+        let p2pp = (w3 * w3 + w1 * w1) * (1.0 + p2) - (1.0 - k1) * ww2 * w3 * p3 - (1.0 + k3) * ww2 * w1 * p1
             + 2.0 * w1 * pp[2]
             - 2.0 * w3 * pp[0]
             + mu * f[1]
             + mu * g[1]
             - g0[2] * p1 / cw
             + g0[0] * p3 / aw;
-        let p3pp = (w1 * w1 + ww2 * ww2) * p3
-            - (1.0 - k2) * w3 * w1 * p1
-            - (1.0 + k1) * w3 * ww2 * (1.0 + p2)
+        let p3pp = (w1 * w1 + ww2 * ww2) * p3 - (1.0 - k2) * w3 * w1 * p1 - (1.0 + k1) * w3 * ww2 * (1.0 + p2)
             + 2.0 * ww2 * pp[0]
             - 2.0 * w1 * pp[1]
             + mu * f[2]
@@ -236,9 +202,7 @@ impl Reference {
             for index in [0, 1, 2, 3, 4, 5, 9, 10, 11, 12, 13, 14] {
                 rigid[index] = 0.0;
             }
-            let [q1, q2, _] = Reference::PAPER
-                .normalized(parameters, orbit, &rigid, omega_bar)?
-                .theta_pp;
+            let [q1, q2, _] = Reference::PAPER.normalized(parameters, orbit, &rigid, omega_bar)?.theta_pp;
             th1pp -= th[2] * q2;
             th2pp += th[2] * q1;
             th3pp -= th[1] * q1;
@@ -262,12 +226,7 @@ impl Reference {
             theta_pp: [th1pp, th2pp, th3pp],
             psi_p,
         };
-        let all = [
-            normalized.p_over_l_pp,
-            normalized.omega_over_wbar_p,
-            normalized.theta_pp,
-            normalized.psi_p,
-        ];
+        let all = [normalized.p_over_l_pp, normalized.omega_over_wbar_p, normalized.theta_pp, normalized.psi_p];
         if all.iter().flatten().any(|value| !value.is_finite()) {
             bail!("the equations are not finite at this state: {normalized:?}");
         }
@@ -283,12 +242,7 @@ impl Reference {
     ///
     /// At the kinematic singularity `cos ψ2 = 0` of the 1-2-3 angles, or where the equations
     /// are not finite.
-    pub fn derivative(
-        &self,
-        parameters: &RobeKaneParameters,
-        orbit: &Orbit,
-        state: &[f64; 18],
-    ) -> Result<[f64; 18]> {
+    pub fn derivative(&self, parameters: &RobeKaneParameters, orbit: &Orbit, state: &[f64; 18]) -> Result<[f64; 18]> {
         // With ω̄ = 1 the normalized derivatives are the dimensional ones, p̈ = L P'' apart.
         let normalized = self.normalized(parameters, orbit, state, 1.0)?;
         let named = State::from_vector(state);
@@ -305,10 +259,7 @@ impl Reference {
 
     /// These equations with `parameters`: a model like the generated ones.
     pub fn model(self, parameters: RobeKaneParameters) -> ReferenceModel {
-        ReferenceModel {
-            equations: self,
-            parameters,
-        }
+        ReferenceModel { equations: self, parameters }
     }
 }
 
@@ -352,11 +303,7 @@ impl SpeedState<18, 3> for ReferenceModel {
         y: &SVector<f64, 18>,
         u: &SVector<f64, 3>,
     ) -> Result<SVector<f64, 18>, lagrange_runtime::Error> {
-        let orbit = Orbit {
-            omega: u[0],
-            radius: u[1],
-            radius_rate: u[2],
-        };
+        let orbit = Orbit { omega: u[0], radius: u[1], radius_rate: u[2] };
         self.equations
             .derivative(&self.parameters, &orbit, &(*y).into())
             .map(SVector::from)

@@ -31,9 +31,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use lagrange_runtime::integrate::{
-    output_grid, trajectory, IntegrationStats, StepLimits, Tolerances,
-};
+use lagrange_runtime::integrate::{output_grid, trajectory, IntegrationStats, StepLimits, Tolerances};
 use lagrange_runtime::nalgebra::SVector;
 use lagrange_study::progress::{Progress, TimeProgress};
 use lagrange_study::{colour, create_directory, write_file, write_panels, Curve, Panel};
@@ -111,11 +109,7 @@ impl Station {
         let (m, radius, height, l) = (50_000.0, 4.2, 10.0, 100.0);
         let axial = m * radius * radius / 2.0;
         let transverse = m * (3.0 * radius * radius + height * height) / 12.0;
-        let beam = Beam {
-            ea: 5.6e8,
-            ei: 5.6e8,
-            gj: 1e8,
-        };
+        let beam = Beam { ea: 5.6e8, ei: 5.6e8, gj: 1e8 };
         let parameters = RobeKaneParameters {
             m,
             a: axial,
@@ -131,11 +125,7 @@ impl Station {
             theta: [1e-4, 2e-4, -1e-4],
             ..State::default()
         };
-        Station {
-            parameters,
-            orbit: Orbit::circular(GM_EARTH, ORBIT_RADIUS),
-            initial_state: state.to_vector(),
-        }
+        Station { parameters, orbit: Orbit::circular(GM_EARTH, ORBIT_RADIUS), initial_state: state.to_vector() }
     }
 
     /// The orbital period `2π/Ω`, s.
@@ -161,14 +151,8 @@ impl StationRun {
     /// The steps (about 0.02 s) are set by the axial mode (period 0.4 s): with the oracle this
     /// takes about 5 million evaluations and 1.6 s; 1e-8 and 1e-10 take 8 million and change
     /// the deformation histories by about 0.1 % after three orbits.
-    pub const DEFAULT: StationRun = StationRun {
-        orbits: 3.0,
-        output_step: 2.0,
-        tolerances: Tolerances {
-            relative: 1e-7,
-            absolute: 1e-9,
-        },
-    };
+    pub const DEFAULT: StationRun =
+        StationRun { orbits: 3.0, output_step: 2.0, tolerances: Tolerances { relative: 1e-7, absolute: 1e-9 } };
 }
 
 /// The recorded histories.
@@ -198,9 +182,8 @@ pub fn simulate_station<M: SpeedState<18, 3>>(
 ) -> Result<StationHistory> {
     let (parameters, orbit) = (station.parameters, station.orbit);
     let inputs = orbit.inputs();
-    let rhs = |time: f64, y: &SVector<f64, 18>| -> Result<SVector<f64, 18>> {
-        Ok(model.speed_state_rhs(time, y, &inputs)?)
-    };
+    let rhs =
+        |time: f64, y: &SVector<f64, 18>| -> Result<SVector<f64, 18>> { Ok(model.speed_state_rhs(time, y, &inputs)?) };
     let t1 = run.orbits * station.orbital_period();
     let times = output_grid(0.0, t1, run.output_step)?;
     let mut bar = TimeProgress::new(progress, 0.0, t1);
@@ -214,21 +197,9 @@ pub fn simulate_station<M: SpeedState<18, 3>>(
     );
     bar.finish();
     let trajectory = trajectory.context("integrating the station")?;
-    let states: Vec<[f64; 18]> = trajectory
-        .states
-        .iter()
-        .map(|y| std::array::from_fn(|index| y[index]))
-        .collect();
-    let jacobi = states
-        .iter()
-        .map(|y| invariants::jacobi_integral(&parameters, &orbit, y))
-        .collect();
-    Ok(StationHistory {
-        times: trajectory.times,
-        states,
-        jacobi,
-        statistics: trajectory.statistics,
-    })
+    let states: Vec<[f64; 18]> = trajectory.states.iter().map(|y| std::array::from_fn(|index| y[index])).collect();
+    let jacobi = states.iter().map(|y| invariants::jacobi_integral(&parameters, &orbit, y)).collect();
+    Ok(StationHistory { times: trajectory.times, states, jacobi, statistics: trajectory.statistics })
 }
 
 /// The column names of [`station_csv`].
@@ -260,12 +231,7 @@ pub const CSV_COLUMNS: [&str; 21] = [
 pub fn station_csv(station: &Station, history: &StationHistory) -> String {
     let mut csv = CSV_COLUMNS.join(",") + "\n";
     let period = station.orbital_period();
-    for ((time, state), jacobi) in history
-        .times
-        .iter()
-        .zip(&history.states)
-        .zip(&history.jacobi)
-    {
+    for ((time, state), jacobi) in history.times.iter().zip(&history.states).zip(&history.jacobi) {
         let _ = write!(csv, "{time},{}", time / period);
         for value in state {
             let _ = write!(csv, ",{value}");
@@ -285,9 +251,7 @@ pub fn station_extremes(history: &StationHistory) -> (f64, f64, f64, f64) {
     for (y, h) in history.states.iter().zip(&history.jacobi) {
         let state = State::from_vector(y);
         // n3·c0 = C_33 = cos ψ1 cos ψ2.
-        let nutation = (state.psi[0].cos() * state.psi[1].cos())
-            .clamp(-1.0, 1.0)
-            .acos();
+        let nutation = (state.psi[0].cos() * state.psi[1].cos()).clamp(-1.0, 1.0).acos();
         extremes.0 = extremes.0.max(norm(state.p));
         extremes.1 = extremes.1.max(norm(state.theta));
         extremes.2 = extremes.2.max(nutation);
@@ -328,36 +292,17 @@ pub fn plot_attitude(station: &Station, history: &StationHistory, path: &Path) -
     let degrees = 180.0 / std::f64::consts::PI;
     let relative_spin = station.initial_state[8] - station.orbit.omega;
     let psi3_0 = station.initial_state[17];
-    let mut tilt = curves(station, history, ["ψ1", "ψ2", ""], |_, y, j| {
-        degrees * y[15 + j]
-    });
+    let mut tilt = curves(station, history, ["ψ1", "ψ2", ""], |_, y, j| degrees * y[15 + j]);
     tilt.truncate(2);
-    let mut phase = curves(
-        station,
-        history,
-        ["ψ3 − ψ3(0) − (ω3(0) − Ω)t", "", ""],
-        |t, y, _| degrees * (y[17] - psi3_0 - relative_spin * t),
-    );
+    let mut phase = curves(station, history, ["ψ3 − ψ3(0) − (ω3(0) − Ω)t", "", ""], |t, y, _| {
+        degrees * (y[17] - psi3_0 - relative_spin * t)
+    });
     phase.truncate(1);
     let panels = [
-        panel(
-            "attitude of R0 relative to the orbital frame (1-2-3)",
-            "degrees",
-            tilt,
-        ),
-        panel(
-            "spin phase less the nominal relative spin",
-            "degrees",
-            phase,
-        ),
+        panel("attitude of R0 relative to the orbital frame (1-2-3)", "degrees", tilt),
+        panel("spin phase less the nominal relative spin", "degrees", phase),
     ];
-    write_panels(
-        path,
-        "Spinning station: attitude ψ(t)",
-        1,
-        (1100, 420),
-        &panels,
-    )
+    write_panels(path, "Spinning station: attitude ψ(t)", 1, (1100, 420), &panels)
 }
 
 /// The deformation: `p` in millimetres and `θ` in milliradians.
@@ -367,9 +312,7 @@ pub fn plot_attitude(station: &Station, history: &StationHistory, path: &Path) -
 /// When the file cannot be written.
 pub fn plot_deformation(station: &Station, history: &StationHistory, path: &Path) -> Result<()> {
     let p = curves(station, history, ["p1", "p2", "p3"], |_, y, j| 1e3 * y[j]);
-    let theta = curves(station, history, ["θ1", "θ2", "θ3"], |_, y, j| {
-        1e3 * y[9 + j]
-    });
+    let theta = curves(station, history, ["θ1", "θ2", "θ3"], |_, y, j| 1e3 * y[9 + j]);
     let panels = [
         panel("displacement p of P1 (on a0, b0, c0)", "mm", p),
         panel("relative rotation θ of R1 (1-2-3)", "mrad", theta),
@@ -418,11 +361,7 @@ pub fn run_station<M: SpeedState<18, 3>>(
     let (max_p, max_theta, max_nutation, jacobi_change) = station_extremes(&history);
     let mut text = String::new();
     let _ = writeln!(text, "Spinning station (Robe–Kane elastic satellite)");
-    let _ = writeln!(
-        text,
-        "  modules: m = {} kg, A = {:.0}, B = C = {:.0} kg·m², L = {} m",
-        p.m, p.a, p.b, p.l
-    );
+    let _ = writeln!(text, "  modules: m = {} kg, A = {:.0}, B = C = {:.0} kg·m², L = {} m", p.m, p.a, p.b, p.l);
     let _ = writeln!(
         text,
         "  I* = ({:.4e}, {:.4e}, {:.4e}) kg·m²",

@@ -32,16 +32,13 @@ impl ChainParameters {
 
 /// `f64` literals, suffixed so that they read as what they are.
 fn float_literals(values: &[f64]) -> Vec<Literal> {
-    values
-        .iter()
-        .map(|&value| Literal::f64_suffixed(value))
-        .collect()
+    values.iter().map(|&value| Literal::f64_suffixed(value)).collect()
 }
 
 /// Formats a token stream that must be a Rust file.
 fn unparse(tokens: TokenStream) -> String {
-    let file: syn::File = syn::parse2(tokens)
-        .unwrap_or_else(|error| panic!("the bench harness is not a Rust file ({error})"));
+    let file: syn::File =
+        syn::parse2(tokens).unwrap_or_else(|error| panic!("the bench harness is not a Rust file ({error})"));
     prettyplease::unparse(&file)
 }
 
@@ -57,34 +54,20 @@ pub(super) fn harness_main(n: usize, casadi: bool) -> String {
     let model_type = format_ident!("PendulumChain{n}");
     let parameters = ChainParameters::new(n);
     let gravity = Literal::f64_suffixed(GRAVITY);
-    let (masses, lengths, dampers) = (
-        float_literals(&parameters.masses),
-        float_literals(&parameters.lengths),
-        float_literals(&parameters.dampers),
-    );
+    let (masses, lengths, dampers) =
+        (float_literals(&parameters.masses), float_literals(&parameters.lengths), float_literals(&parameters.dampers));
     // The generated struct's fields are named `m1`, `l1`, `c1`, … after the family's parameters.
     let model_fields = (1..=n).map(|k| {
-        let (mass, length, damper) = (
-            format_ident!("m{k}"),
-            format_ident!("l{k}"),
-            format_ident!("c{k}"),
-        );
-        let (mass_value, length_value, damper_value) =
-            (&masses[k - 1], &lengths[k - 1], &dampers[k - 1]);
+        let (mass, length, damper) = (format_ident!("m{k}"), format_ident!("l{k}"), format_ident!("c{k}"));
+        let (mass_value, length_value, damper_value) = (&masses[k - 1], &lengths[k - 1], &dampers[k - 1]);
         quote! { #mass: #mass_value, #length: #length_value, #damper: #damper_value }
     });
     let (casadi_module, casadi_check, casadi_timed) = if casadi {
         casadi_parts(&states, &gravity, &masses, &lengths, &dampers)
     } else {
-        (
-            TokenStream::new(),
-            TokenStream::new(),
-            quote! { None::<fn(&SVector<f64, #states>) -> f64> },
-        )
+        (TokenStream::new(), TokenStream::new(), quote! { None::<fn(&SVector<f64, #states>) -> f64> })
     };
-    let summary = format!(
-        " Times the generated right-hand side of the {n}-link chain and the hand-written closed"
-    );
+    let summary = format!(" Times the generated right-hand side of the {n}-link chain and the hand-written closed");
     // In `main`, the three right-hand sides must agree at five states before any is timed.
     let file = quote! {
         #![doc = #summary]
@@ -335,21 +318,13 @@ mod tests {
             fn visit_macro(&mut self, invocation: &'a syn::Macro) {
                 if invocation.path.is_ident("println") {
                     let arguments = invocation
-                        .parse_body_with(
-                            syn::punctuated::Punctuated::<syn::Expr, syn::Token![,]>::parse_terminated,
-                        )
+                        .parse_body_with(syn::punctuated::Punctuated::<syn::Expr, syn::Token![,]>::parse_terminated)
                         .expect("println!'s arguments are expressions");
                     let mut arguments = arguments.into_iter();
-                    let Some(syn::Expr::Lit(syn::ExprLit {
-                        lit: syn::Lit::Str(format),
-                        ..
-                    })) = arguments.next()
-                    else {
+                    let Some(syn::Expr::Lit(syn::ExprLit { lit: syn::Lit::Str(format), .. })) = arguments.next() else {
                         panic!("println! without a format string");
                     };
-                    let rest = arguments
-                        .map(|argument| quote!(#argument).to_string().replace(' ', ""))
-                        .collect();
+                    let rest = arguments.map(|argument| quote!(#argument).to_string().replace(' ', "")).collect();
                     self.0.push((format.value(), rest));
                 }
             }
@@ -361,11 +336,7 @@ mod tests {
 
     fn check_harness(casadi: bool) {
         let text = harness_main(3, casadi);
-        assert_eq!(
-            text,
-            harness_main(3, casadi),
-            "the harness is not deterministic"
-        );
+        assert_eq!(text, harness_main(3, casadi), "the harness is not deterministic");
         let file = syn::parse_file(&text).unwrap_or_else(|error| panic!("{error}\n{text}"));
         let names = item_names(&file);
         for wanted in ["fn main", "fn time_all", "mod hand"] {
@@ -387,16 +358,7 @@ mod tests {
         let printed = printed_lines(&file);
         assert_eq!(printed.len(), 1, "{text}");
         assert_eq!(printed[0].0, "{} {} {} {} {}");
-        assert_eq!(
-            printed[0].1,
-            [
-                "generated_ns",
-                "hand_ns",
-                "hand.operations()",
-                "checksum",
-                "casadi_ns"
-            ]
-        );
+        assert_eq!(printed[0].1, ["generated_ns", "hand_ns", "hand.operations()", "checksum", "casadi_ns"]);
     }
 
     #[test]
@@ -430,13 +392,7 @@ mod tests {
         let file = syn::parse_file(&text).unwrap_or_else(|error| panic!("{error}\n{text}"));
         assert!(item_names(&file).contains("fn main"));
         assert!(text.contains("\"/tmp/bench {x}/casadi\""), "{text}");
-        assert!(
-            text.contains("\"/tmp/bench {x}/casadi/libcasadi_rhs.a\""),
-            "{text}"
-        );
-        assert!(
-            text.contains("cargo:rustc-link-lib=static=casadi_rhs"),
-            "{text}"
-        );
+        assert!(text.contains("\"/tmp/bench {x}/casadi/libcasadi_rhs.a\""), "{text}");
+        assert!(text.contains("cargo:rustc-link-lib=static=casadi_rhs"), "{text}");
     }
 }

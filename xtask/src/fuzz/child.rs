@@ -24,8 +24,7 @@ pub const STACK_BYTES: usize = 256 << 20;
 
 pub fn run(batch_path: &Path, results: &Path) -> Result<()> {
     let batch: Value = serde_json::from_str(
-        &std::fs::read_to_string(batch_path)
-            .with_context(|| format!("reading {}", batch_path.display()))?,
+        &std::fs::read_to_string(batch_path).with_context(|| format!("reading {}", batch_path.display()))?,
     )?;
     let out_dir = PathBuf::from(batch["out_dir"].as_str().context("batch without out_dir")?);
     // Each case's place in the batch (what the protocol's lines name) and its number in the run.
@@ -47,21 +46,16 @@ pub fn run(batch_path: &Path, results: &Path) -> Result<()> {
         .open(results)
         .with_context(|| format!("opening {}", results.display()))?;
     std::panic::set_hook(Box::new(|info| {
-        let location = info
-            .location()
-            .map(|location| format!("{}:{}", location.file(), location.line()))
-            .unwrap_or_default();
+        let location =
+            info.location().map(|location| format!("{}:{}", location.file(), location.line())).unwrap_or_default();
         let message = payload_text(info.payload());
-        let origin =
-            origin(&std::backtrace::Backtrace::force_capture().to_string()).unwrap_or_default();
+        let origin = origin(&std::backtrace::Backtrace::force_capture().to_string()).unwrap_or_default();
         if let Ok(mut last) = LAST_PANIC.lock() {
             *last = Some(format!("{message} (at {location}{origin})"));
         }
     }));
-    let worker = std::thread::Builder::new()
-        .name("fuzz-worker".into())
-        .stack_size(STACK_BYTES)
-        .spawn(move || -> Result<()> {
+    let worker = std::thread::Builder::new().name("fuzz-worker".into()).stack_size(STACK_BYTES).spawn(
+        move || -> Result<()> {
             for (index, case, source) in cases {
                 writeln!(file, "{}", json!({"started": index}))?;
                 file.flush()?;
@@ -70,7 +64,8 @@ pub fn run(batch_path: &Path, results: &Path) -> Result<()> {
                 file.flush()?;
             }
             Ok(())
-        })?;
+        },
+    )?;
     match worker.join() {
         Ok(result) => result,
         Err(_) => bail!("the fuzz worker thread panicked outside a case"),
@@ -85,14 +80,9 @@ fn origin(backtrace: &str) -> Option<String> {
         let Some(path) = line.trim().strip_prefix("at ") else {
             continue;
         };
-        let local = [
-            "/codegen/src/",
-            "/syntax/src/",
-            "/runtime/src/",
-            "symbolica-",
-        ]
-        .iter()
-        .find_map(|marker| path.find(marker).map(|at| &path[at + 1..]));
+        let local = ["/codegen/src/", "/syntax/src/", "/runtime/src/", "symbolica-"]
+            .iter()
+            .find_map(|marker| path.find(marker).map(|at| &path[at + 1..]));
         if let Some(local) = local {
             let function = i
                 .checked_sub(1)
@@ -116,19 +106,13 @@ fn payload_text(payload: &dyn std::any::Any) -> String {
 }
 
 fn panicked(phase: &str, payload: Box<dyn std::any::Any + Send>) -> Value {
-    let located = LAST_PANIC
-        .lock()
-        .ok()
-        .and_then(|mut last| last.take())
-        .unwrap_or_else(|| payload_text(&*payload));
+    let located = LAST_PANIC.lock().ok().and_then(|mut last| last.take()).unwrap_or_else(|| payload_text(&*payload));
     json!({"kind": "panic", "phase": phase, "message": located})
 }
 
 /// Parse, then generate; every outcome as JSON.
 fn run_case(index: usize, source: &str, out_dir: &std::path::Path) -> Value {
-    let parsed = std::panic::catch_unwind(AssertUnwindSafe(|| {
-        lagrange_syntax::models_in_source(source)
-    }));
+    let parsed = std::panic::catch_unwind(AssertUnwindSafe(|| lagrange_syntax::models_in_source(source)));
     let invocations = match parsed {
         Err(payload) => return panicked("parse", payload),
         Ok(Err(error)) => {
@@ -164,11 +148,7 @@ fn run_case(index: usize, source: &str, out_dir: &std::path::Path) -> Value {
         Err(payload) => panicked("generate", payload),
         Ok(Err(error)) => {
             let debug = format!("{error:?}");
-            let variant = debug
-                .split(['{', '(', ' '])
-                .next()
-                .unwrap_or_default()
-                .to_string();
+            let variant = debug.split(['{', '(', ' ']).next().unwrap_or_default().to_string();
             json!({"kind": "derivation", "variant": variant, "message": error.to_string(), "ms": milliseconds})
         }
         Ok(Ok(emitted)) => {
@@ -185,8 +165,7 @@ fn run_case(index: usize, source: &str, out_dir: &std::path::Path) -> Value {
                 && formulation.speeds.is_empty()
                 && formulation.state_layout.is_empty()
                 && formulation.constraints.is_empty();
-            let compare =
-                plain && model.independent.is_none() && model.analysis.nondimensional.is_none();
+            let compare = plain && model.independent.is_none() && model.analysis.nondimensional.is_none();
             json!({
                 "kind": "generated",
                 "ms": milliseconds,

@@ -67,11 +67,7 @@ pub fn case(seed: u64, index: usize, workspace: &[WorkspaceModel]) -> Case {
         let mut spec = generator.valid();
         // From a stream of its own, so that the other cases stay what they were.
         spec.family = mix(seed, index as u64, 0x6661_6d69_6c79).is_multiple_of(5);
-        let expect = if spec.analysis {
-            Expect::Any
-        } else {
-            Expect::Success
-        };
+        let expect = if spec.analysis { Expect::Any } else { Expect::Success };
         let kind = if spec.hostile {
             "valid (hostile names)"
         } else if spec.analysis {
@@ -104,53 +100,33 @@ pub fn case(seed: u64, index: usize, workspace: &[WorkspaceModel]) -> Case {
         // model is linearised with constant coefficients: not once a later mutation declares
         // `operating_point { none }`, and not with periodic coefficients, where the point is a
         // reference motion whose residual forces the linear system.
-        let unlinearised = spec
-            .operating_point
-            .as_ref()
-            .is_some_and(|entries| entries.first().map(String::as_str) == Some("none"));
-        let periodic = spec
-            .extra
-            .iter()
-            .any(|section| section.starts_with("period"));
+        let unlinearised =
+            spec.operating_point.as_ref().is_some_and(|entries| entries.first().map(String::as_str) == Some("none"));
+        let periodic = spec.extra.iter().any(|section| section.starts_with("period"));
         if linearisation_error && expect == Expect::Error && (unlinearised || periodic) {
             expect = Expect::Any;
         }
         if spec.analysis && expect == Expect::Success {
             expect = Expect::Any;
         }
-        (
-            format!("near-valid: {}", labels.join(" + ")),
-            spec.render(),
-            expect,
-        )
+        (format!("near-valid: {}", labels.join(" + ")), spec.render(), expect)
     } else {
-        let model = workspace
-            .choose(&mut rng)
-            .map(|model| (model.name.clone(), model.text.clone()))
-            .unwrap_or_default();
+        let model =
+            workspace.choose(&mut rng).map(|model| (model.name.clone(), model.text.clone())).unwrap_or_default();
         let mut text = model.1;
         let mut labels = Vec::new();
         let count = rng.random_range(1..=3);
         for _ in 0..count {
             labels.push(mutate_text(&mut rng, &mut text));
         }
-        (
-            format!("workspace {}: {}", model.0, labels.join(" + ")),
-            text,
-            Expect::Any,
-        )
+        (format!("workspace {}: {}", model.0, labels.join(" + ")), text, Expect::Any)
     };
     let source = if text.trim_start().starts_with("lagrange_runtime::model!") {
         format!("//! Fuzz case {index} ({kind}).\n\n{text}\n")
     } else {
         format!("//! Fuzz case {index} ({kind}).\n\nlagrange_runtime::{text}\n")
     };
-    Case {
-        index,
-        kind,
-        source,
-        expect,
-    }
+    Case { index, kind, source, expect }
 }
 
 /// SplitMix64 of the three numbers: independent streams per case and purpose.
@@ -211,22 +187,11 @@ impl Spec {
             if documented {
                 format!("    {keyword} {{{}\n    }}\n", items.concat())
             } else {
-                format!(
-                    "    {keyword} {{ {} }}\n",
-                    items.concat().trim_end_matches([',', ' '])
-                )
+                format!("    {keyword} {{ {} }}\n", items.concat().trim_end_matches([',', ' ']))
             }
         };
-        declarations.push(list(
-            "coordinates",
-            &self.coordinates,
-            self.name.len().is_multiple_of(3),
-        ));
-        declarations.push(list(
-            "parameters",
-            &self.parameters,
-            self.name.len().is_multiple_of(2),
-        ));
+        declarations.push(list("coordinates", &self.coordinates, self.name.len().is_multiple_of(3)));
+        declarations.push(list("parameters", &self.parameters, self.name.len().is_multiple_of(2)));
         if !self.inputs.is_empty() {
             declarations.push(list("inputs", &self.inputs, false));
         }
@@ -237,16 +202,10 @@ impl Spec {
         let mut energies = Vec::new();
         energies.push(format!("    kinetic = {};\n", join_terms(&self.kinetic)));
         if !self.potential.is_empty() {
-            energies.push(format!(
-                "    potential = {};\n",
-                join_terms(&self.potential)
-            ));
+            energies.push(format!("    potential = {};\n", join_terms(&self.potential)));
         }
         if !self.dissipation.is_empty() {
-            energies.push(format!(
-                "    dissipation = {};\n",
-                join_terms(&self.dissipation)
-            ));
+            energies.push(format!("    dissipation = {};\n", join_terms(&self.dissipation)));
         }
         if self.shuffled {
             energies.reverse();
@@ -292,10 +251,7 @@ impl Spec {
             let own: String = own.lines().map(|line| format!("    {line}\n")).collect();
             // A twin declared last with a copy of the same sections: the case's model must not
             // take them too (the fuzz child generates the first variant, the case's own).
-            let twin = format!(
-                "    /// A twin of the case.\n    pub struct {}Twin {{\n{own}    }}\n",
-                self.name
-            );
+            let twin = format!("    /// A twin of the case.\n    pub struct {}Twin {{\n{own}    }}\n", self.name);
             // Declared after the shared sections with its own, or declared first (empty) and
             // given its own in a later `Name { … }` block: the same model either way.
             if self.docs.len().is_multiple_of(2) {
@@ -310,10 +266,7 @@ impl Spec {
                 )
             }
         } else {
-            format!(
-                "lagrange_runtime::model! {{\n    /// {}\n    pub struct {};\n{body}{own}}}",
-                self.docs, self.name
-            )
+            format!("lagrange_runtime::model! {{\n    /// {}\n    pub struct {};\n{body}{own}}}", self.docs, self.name)
         }
     }
 }
@@ -338,13 +291,11 @@ fn join_terms(terms: &[String]) -> String {
     out
 }
 
-const COORDINATE_NAMES: [&str; 16] = [
-    "q1", "q2", "q3", "q4", "theta", "phi", "psi", "x", "y", "z", "r", "alpha", "beta", "s", "xi",
-    "eta",
-];
+const COORDINATE_NAMES: [&str; 16] =
+    ["q1", "q2", "q3", "q4", "theta", "phi", "psi", "x", "y", "z", "r", "alpha", "beta", "s", "xi", "eta"];
 const PARAMETER_NAMES: [&str; 20] = [
-    "m", "k", "l", "g", "c", "m1", "m2", "k1", "k2", "l1", "l2", "c1", "c2", "inertia", "j", "b",
-    "a", "mu", "kappa", "h",
+    "m", "k", "l", "g", "c", "m1", "m2", "k1", "k2", "l1", "l2", "c1", "c2", "inertia", "j", "b", "a", "mu", "kappa",
+    "h",
 ];
 const INPUT_NAMES: [&str; 6] = ["u1", "u2", "u3", "torque", "force", "f"];
 /// Names that collide with what generated code declares or uses (locals, arguments, types, the
@@ -385,18 +336,8 @@ const HOSTILE_NAMES: [&str; 34] = [
     "log",
     "x_ddot",
 ];
-const HOSTILE_MODEL_NAMES: [&str; 10] = [
-    "Model",
-    "Error",
-    "Result",
-    "SVector",
-    "Mechanical",
-    "StateSpace",
-    "Linearized",
-    "Option",
-    "String",
-    "Vec",
-];
+const HOSTILE_MODEL_NAMES: [&str; 10] =
+    ["Model", "Error", "Result", "SVector", "Mechanical", "StateSpace", "Linearized", "Option", "String", "Vec"];
 
 /// The elementary functions; each model draws a palette of them, so that a bug in one does not
 /// hide every other finding in the models that use it.
@@ -412,27 +353,13 @@ struct Generator<'a> {
 
 impl<'a> Generator<'a> {
     fn new(rng: &'a mut StdRng, index: usize) -> Generator<'a> {
-        let spec = Spec {
-            name: format!("Fuzz{index}"),
-            docs: format!("Fuzz case {index}."),
-            ..Spec::default()
-        };
+        let spec = Spec { name: format!("Fuzz{index}"), docs: format!("Fuzz case {index}."), ..Spec::default() };
         let palette = if rng.random_bool(0.4) {
             FUNCTIONS.to_vec()
         } else {
-            FUNCTIONS
-                .iter()
-                .copied()
-                .filter(|_| rng.random_bool(0.5))
-                .collect()
+            FUNCTIONS.iter().copied().filter(|_| rng.random_bool(0.5)).collect()
         };
-        Generator {
-            rng,
-            palette,
-            spec,
-            used: Vec::new(),
-            counter: 0,
-        }
+        Generator { rng, palette, spec, used: Vec::new(), counter: 0 }
     }
 
     fn fresh(&mut self, pool: &[&str], hostile: bool) -> String {
@@ -455,19 +382,13 @@ impl<'a> Generator<'a> {
 
     /// A parameter: an existing one or (up to 8) a new one.
     fn parameter(&mut self) -> String {
-        if self.spec.parameters.is_empty()
-            || (self.spec.parameters.len() < 8 && self.rng.random_bool(0.4))
-        {
+        if self.spec.parameters.is_empty() || (self.spec.parameters.len() < 8 && self.rng.random_bool(0.4)) {
             let hostile = self.spec.hostile;
             let name = self.fresh(&PARAMETER_NAMES, hostile);
             self.spec.parameters.push(name.clone());
             return name;
         }
-        self.spec
-            .parameters
-            .choose(self.rng)
-            .cloned()
-            .unwrap_or_default()
+        self.spec.parameters.choose(self.rng).cloned().unwrap_or_default()
     }
 
     /// A positive constant factor: parameters, their products and powers, numbers.
@@ -484,11 +405,7 @@ impl<'a> Generator<'a> {
     }
 
     fn number(&mut self) -> String {
-        ["2", "3", "0.5", "1.25", "0.055", "7", "1e-1", "10"]
-            .choose(self.rng)
-            .copied()
-            .unwrap_or("2")
-            .to_string()
+        ["2", "3", "0.5", "1.25", "0.055", "7", "1e-1", "10"].choose(self.rng).copied().unwrap_or("2").to_string()
     }
 
     /// Coordinates that terms may use freely (not the spinning or the solved one).
@@ -500,8 +417,7 @@ impl<'a> Generator<'a> {
 
     fn free_coordinate(&mut self) -> Option<String> {
         let free = self.free_coordinates();
-        free.choose(self.rng)
-            .map(|&i| self.spec.coordinates[i].clone())
+        free.choose(self.rng).map(|&i| self.spec.coordinates[i].clone())
     }
 
     /// A linear combination of one or two free coordinates, vanishing at 0.
@@ -593,8 +509,7 @@ impl<'a> Generator<'a> {
     fn allowed(&self, text: &str) -> bool {
         FUNCTIONS.iter().all(|function| {
             self.palette.contains(function)
-                || (!text.contains(&format!("{function}("))
-                    && !text.contains(&format!(".{function}()")))
+                || (!text.contains(&format!("{function}(")) && !text.contains(&format!(".{function}()")))
         })
     }
 
@@ -634,11 +549,7 @@ impl<'a> Generator<'a> {
     fn valid(&mut self) -> Spec {
         self.spec.hostile = self.rng.random_bool(0.08);
         if self.spec.hostile && self.rng.random_bool(0.3) {
-            self.spec.name = HOSTILE_MODEL_NAMES
-                .choose(self.rng)
-                .copied()
-                .unwrap_or("Model")
-                .to_string();
+            self.spec.name = HOSTILE_MODEL_NAMES.choose(self.rng).copied().unwrap_or("Model").to_string();
         }
         let n = *[1, 1, 2, 2, 2, 3, 3, 4].choose(self.rng).unwrap_or(&2);
         for _ in 0..n {
@@ -698,30 +609,20 @@ impl<'a> Generator<'a> {
         for i in 0..n {
             let coordinate = self.spec.coordinates[i].clone();
             let coefficient = self.coefficient();
-            let shape = if Some(i) == self.spec.spinning {
-                "1".to_string()
-            } else {
-                self.positive()
-            };
+            let shape = if Some(i) == self.spec.spinning { "1".to_string() } else { self.positive() };
             let rate = self.rate_squared(&coordinate);
             if self.rng.random_bool(0.3) {
                 let name = format!("hm{i}");
-                self.spec
-                    .lets
-                    .push((name.clone(), format!("{coefficient} * {shape}")));
+                self.spec.lets.push((name.clone(), format!("{coefficient} * {shape}")));
                 if self.rng.random_bool(0.5) {
                     let chained = format!("hm{i}b");
-                    self.spec
-                        .lets
-                        .push((chained.clone(), format!("{name} / 2")));
+                    self.spec.lets.push((chained.clone(), format!("{name} / 2")));
                     self.spec.kinetic.push(format!("{chained} * {rate}"));
                 } else {
                     self.spec.kinetic.push(format!("{name} / 2 * {rate}"));
                 }
             } else {
-                self.spec
-                    .kinetic
-                    .push(format!("{coefficient} * {shape} / 2 * {rate}"));
+                self.spec.kinetic.push(format!("{coefficient} * {shape} / 2 * {rate}"));
             }
         }
         // Rank-one couplings ½ c (Σ w_i q̇_i)².
@@ -734,47 +635,32 @@ impl<'a> Generator<'a> {
             let mut chosen: Vec<usize> = free.clone();
             chosen.shuffle(self.rng);
             chosen.truncate(count);
-            let parts: Vec<String> = chosen
-                .iter()
-                .map(|&i| format!("{} * {}.dot()", self.smooth(), self.spec.coordinates[i]))
-                .collect();
+            let parts: Vec<String> =
+                chosen.iter().map(|&i| format!("{} * {}.dot()", self.smooth(), self.spec.coordinates[i])).collect();
             let coefficient = self.coefficient();
-            self.spec.kinetic.push(format!(
-                "{coefficient} / 2 * ({}).powi(2)",
-                parts.join(" + ")
-            ));
+            self.spec.kinetic.push(format!("{coefficient} / 2 * ({}).powi(2)", parts.join(" + ")));
         }
         // A point on a pendulum, by its velocity vector; its height in V.
         if self.rng.random_bool(0.3) {
             if let Some(coordinate) = self.free_coordinate() {
-                let (mass, length, gravity) =
-                    (self.parameter(), self.parameter(), self.parameter());
+                let (mass, length, gravity) = (self.parameter(), self.parameter(), self.parameter());
                 let k = self.spec.lets.len();
                 self.spec.lets.push((
                     format!("pt{k}"),
                     format!("[{length} * sin({coordinate}), -{length} * cos({coordinate}), 0]"),
                 ));
                 self.spec.lets.push((format!("vel{k}"), format!("[{length} * cos({coordinate}) * {coordinate}.dot(), {length} * sin({coordinate}) * {coordinate}.dot(), 0]")));
-                if let Some(other) = self
-                    .free_coordinate()
-                    .filter(|other| *other != coordinate && self.rng.random_bool(0.5))
+                if let Some(other) =
+                    self.free_coordinate().filter(|other| *other != coordinate && self.rng.random_bool(0.5))
                 {
                     let second = self.parameter();
                     self.spec.lets.push((format!("vel2x{k}"), format!("vel{k} + [{second} * cos({other}) * {other}.dot(), {second} * sin({other}) * {other}.dot(), 0]")));
-                    self.spec
-                        .kinetic
-                        .push(format!("{mass} / 2 * dot(vel2x{k}, vel2x{k})"));
-                    self.spec
-                        .potential
-                        .push(format!("-{mass} * {gravity} * {second} * cos({other})"));
+                    self.spec.kinetic.push(format!("{mass} / 2 * dot(vel2x{k}, vel2x{k})"));
+                    self.spec.potential.push(format!("-{mass} * {gravity} * {second} * cos({other})"));
                 } else {
-                    self.spec
-                        .kinetic
-                        .push(format!("{mass} / 2 * dot(vel{k}, vel{k})"));
+                    self.spec.kinetic.push(format!("{mass} / 2 * dot(vel{k}, vel{k})"));
                 }
-                self.spec
-                    .potential
-                    .push(format!("{mass} * {gravity} * pt{k}[1]"));
+                self.spec.potential.push(format!("{mass} * {gravity} * pt{k}[1]"));
             }
         }
         // A rigid body by body-fixed angles: rotational kinetic energy, gravity on its axis.
@@ -782,83 +668,47 @@ impl<'a> Generator<'a> {
         if free.len() >= 3 && self.rng.random_bool(0.5) {
             let mut angles = free.clone();
             angles.shuffle(self.rng);
-            let names: Vec<String> = angles[..3]
-                .iter()
-                .map(|&i| self.spec.coordinates[i].clone())
-                .collect();
-            let sequence = if self.rng.random_bool(0.5) {
-                "123"
-            } else {
-                "321"
-            };
+            let names: Vec<String> = angles[..3].iter().map(|&i| self.spec.coordinates[i].clone()).collect();
+            let sequence = if self.rng.random_bool(0.5) { "123" } else { "321" };
             let (i1, i2, i3) = (self.parameter(), self.parameter(), self.parameter());
             let k = self.spec.lets.len();
             self.spec.lets.push((
                 format!("omega{k}"),
-                format!(
-                    "angular_velocity_{sequence}({}, {}, {})",
-                    names[0], names[1], names[2]
-                ),
+                format!("angular_velocity_{sequence}({}, {}, {})", names[0], names[1], names[2]),
             ));
+            self.spec.lets.push((format!("inertia{k}"), format!("diag({i1}, {i2}, {i3})")));
+            self.spec.kinetic.push(format!("dot(omega{k}, inertia{k} * omega{k}) / 2"));
             self.spec
                 .lets
-                .push((format!("inertia{k}"), format!("diag({i1}, {i2}, {i3})")));
-            self.spec
-                .kinetic
-                .push(format!("dot(omega{k}, inertia{k} * omega{k}) / 2"));
-            self.spec.lets.push((
-                format!("rot{k}"),
-                format!(
-                    "rotation_{sequence}({}, {}, {})",
-                    names[0], names[1], names[2]
-                ),
-            ));
+                .push((format!("rot{k}"), format!("rotation_{sequence}({}, {}, {})", names[0], names[1], names[2])));
             let diagonal = self.rng.random_range(0..3);
             match self.rng.random_range(0..4) {
                 0 => {
                     let coefficient = self.coefficient();
-                    self.spec.potential.push(format!(
-                        "{coefficient} * (1 - rot{k}[{diagonal}][{diagonal}])"
-                    ));
+                    self.spec.potential.push(format!("{coefficient} * (1 - rot{k}[{diagonal}][{diagonal}])"));
                 }
                 1 => {
                     let length = self.parameter();
-                    self.spec
-                        .lets
-                        .push((format!("arm{k}"), format!("rot{k} * [0, 0, {length}]")));
+                    self.spec.lets.push((format!("arm{k}"), format!("rot{k} * [0, 0, {length}]")));
                     let coefficient = self.coefficient();
-                    self.spec
-                        .potential
-                        .push(format!("{coefficient} * arm{k}[2]"));
+                    self.spec.potential.push(format!("{coefficient} * arm{k}[2]"));
                 }
                 2 => {
                     let length = self.parameter();
                     let mass = self.parameter();
-                    self.spec.lets.push((
-                        format!("tip{k}"),
-                        format!("cross(omega{k}, [{length}, 0, 0])"),
-                    ));
-                    self.spec
-                        .kinetic
-                        .push(format!("{mass} / 2 * dot(tip{k}, tip{k})"));
+                    self.spec.lets.push((format!("tip{k}"), format!("cross(omega{k}, [{length}, 0, 0])")));
+                    self.spec.kinetic.push(format!("{mass} / 2 * dot(tip{k}, tip{k})"));
                 }
                 _ => {
-                    self.spec
-                        .lets
-                        .push((format!("rtr{k}"), format!("transpose(rot{k}) * rot{k}")));
+                    self.spec.lets.push((format!("rtr{k}"), format!("transpose(rot{k}) * rot{k}")));
+                    let coefficient = self.coefficient();
+                    self.spec.potential.push(format!("{coefficient} * rtr{k}[1][1]"));
+                    let (a, b, c) = (names[0].clone(), names[1].clone(), names[2].clone());
+                    self.spec.lets.push((format!("small{k}"), format!("small_rotation({a}, {b}, {c})")));
                     let coefficient = self.coefficient();
                     self.spec
                         .potential
-                        .push(format!("{coefficient} * rtr{k}[1][1]"));
-                    let (a, b, c) = (names[0].clone(), names[1].clone(), names[2].clone());
-                    self.spec.lets.push((
-                        format!("small{k}"),
-                        format!("small_rotation({a}, {b}, {c})"),
-                    ));
-                    let coefficient = self.coefficient();
-                    self.spec.potential.push(format!(
-                        "{coefficient} * dot(small{k} * [1, 0, 0], small{k} * [1, 0, 0])"
-                    ));
+                        .push(format!("{coefficient} * dot(small{k} * [1, 0, 0], small{k} * [1, 0, 0])"));
                 }
             }
         }
@@ -868,24 +718,18 @@ impl<'a> Generator<'a> {
             if let Some(other) = self.free_coordinate() {
                 let weight = self.smooth();
                 let coefficient = self.coefficient();
-                self.spec.kinetic.push(format!(
-                    "{coefficient} / 2 * ({s}.dot() + {weight} * {other}.dot()).powi(2)"
-                ));
+                self.spec.kinetic.push(format!("{coefficient} / 2 * ({s}.dot() + {weight} * {other}.dot()).powi(2)"));
             }
             if let Some(a) = self.linear() {
                 let coefficient = self.coefficient();
-                self.spec.kinetic.push(format!(
-                    "{coefficient} * {a}.powi(2) * {s}.dot().powi(2) / 2"
-                ));
+                self.spec.kinetic.push(format!("{coefficient} * {a}.powi(2) * {s}.dot().powi(2) / 2"));
             }
         }
         // The solved coordinate: V = k/2 r² − F r, linear equation in r.
         if let Some(solved) = self.spec.solved {
             let r = self.spec.coordinates[solved].clone();
             let (stiffness, load) = (self.parameter(), self.parameter());
-            self.spec
-                .potential
-                .push(format!("{stiffness} / 2 * {r}.powi(2)"));
+            self.spec.potential.push(format!("{stiffness} / 2 * {r}.powi(2)"));
             self.spec.potential.push(format!("-{load} * {r}"));
         }
         // V: terms flat at the origin.
@@ -894,9 +738,7 @@ impl<'a> Generator<'a> {
             let shape = self.flat_at_zero();
             if self.rng.random_bool(0.2) {
                 let name = format!("pe{}", self.spec.lets.len());
-                self.spec
-                    .lets
-                    .push((name.clone(), format!("{coefficient} * {shape}")));
+                self.spec.lets.push((name.clone(), format!("{coefficient} * {shape}")));
                 self.spec.potential.push(name);
             } else {
                 self.spec.potential.push(format!("{coefficient} * {shape}"));
@@ -909,16 +751,10 @@ impl<'a> Generator<'a> {
             match self.rng.random_range(0..3) {
                 0 => {
                     let rate = self.rate_squared(&coordinate);
-                    self.spec
-                        .kinetic
-                        .push(format!("{m} * (2 + cos({w} * t)) / 2 * {rate}"));
+                    self.spec.kinetic.push(format!("{m} * (2 + cos({w} * t)) / 2 * {rate}"));
                 }
-                1 => self.spec.potential.push(format!(
-                    "{m} * (1 + {e} / 4 * cos({w} * t)) * {coordinate}.powi(2) / 2"
-                )),
-                _ => self.spec.kinetic.push(format!(
-                    "{m} / 2 * ({coordinate}.dot() + {e} * sin({w} * t)).powi(2)"
-                )),
+                1 => self.spec.potential.push(format!("{m} * (1 + {e} / 4 * cos({w} * t)) * {coordinate}.powi(2) / 2")),
+                _ => self.spec.kinetic.push(format!("{m} / 2 * ({coordinate}.dot() + {e} * sin({w} * t)).powi(2)")),
             }
         }
         // D: quadratic in the rates (never on the spinning coordinate).
@@ -932,24 +768,20 @@ impl<'a> Generator<'a> {
             match self.rng.random_range(0..3) {
                 0 => {
                     let rate = self.rate_squared(&coordinate);
-                    self.spec
-                        .dissipation
-                        .push(format!("{coefficient} / 2 * {rate}"));
+                    self.spec.dissipation.push(format!("{coefficient} / 2 * {rate}"));
                 }
                 1 => {
                     let Some(&j) = free.choose(self.rng) else {
                         break;
                     };
                     let other = self.spec.coordinates[j].clone();
-                    self.spec.dissipation.push(format!(
-                        "{coefficient} / 2 * ({coordinate}.dot() - {other}.dot()).powi(2)"
-                    ));
+                    self.spec
+                        .dissipation
+                        .push(format!("{coefficient} / 2 * ({coordinate}.dot() - {other}.dot()).powi(2)"));
                 }
                 _ => {
                     let shape = self.positive();
-                    self.spec.dissipation.push(format!(
-                        "{coefficient} * {shape} / 2 * {coordinate}.dot().powi(2)"
-                    ));
+                    self.spec.dissipation.push(format!("{coefficient} * {shape} / 2 * {coordinate}.dot().powi(2)"));
                 }
             }
         }
@@ -966,19 +798,12 @@ impl<'a> Generator<'a> {
                 (2, Some(input)) => format!("{} * {input} * cos({coordinate})", self.coefficient()),
                 (3, Some(input)) if self.spec.inputs.len() > 1 => format!(
                     "{input} - {}",
-                    self.spec
-                        .inputs
-                        .iter()
-                        .find(|other| **other != input)
-                        .cloned()
-                        .unwrap_or_default()
+                    self.spec.inputs.iter().find(|other| **other != input).cloned().unwrap_or_default()
                 ),
                 (4, _) => format!("-{} * {coordinate}.dot()", self.coefficient()),
-                (5, _) => format!(
-                    "{} * sin({})",
-                    self.coefficient(),
-                    self.linear().unwrap_or_else(|| coordinate.clone())
-                ),
+                (5, _) => {
+                    format!("{} * sin({})", self.coefficient(), self.linear().unwrap_or_else(|| coordinate.clone()))
+                }
                 (_, Some(input)) => format!("{input} * (1 + {coordinate}.powi(2))"),
                 _ => continue,
             };
@@ -1003,15 +828,8 @@ impl<'a> Generator<'a> {
                 continue;
             }
             if self.rng.random_bool(0.5) {
-                let zero = ["0", "0.0", "0 * pi", "-0"]
-                    .choose(self.rng)
-                    .copied()
-                    .unwrap_or("0");
-                let zero = if zero == "0 * pi" {
-                    format!("0 * {}", self.parameter())
-                } else {
-                    zero.to_string()
-                };
+                let zero = ["0", "0.0", "0 * pi", "-0"].choose(self.rng).copied().unwrap_or("0");
+                let zero = if zero == "0 * pi" { format!("0 * {}", self.parameter()) } else { zero.to_string() };
                 entries.push(format!("{coordinate} = {zero}"));
             }
             if Some(i) == self.spec.spinning {
@@ -1041,9 +859,7 @@ impl<'a> Generator<'a> {
         match self.rng.random_range(0..4) {
             0 => {
                 let (a, b, c) = (self.parameter(), self.parameter(), self.parameter());
-                self.spec.extra.push(format!(
-                    "nondimensional {{ time = sqrt({a} / {b}) * t, energy = {c} }}"
-                ));
+                self.spec.extra.push(format!("nondimensional {{ time = sqrt({a} / {b}) * t, energy = {c} }}"));
             }
             1 => {
                 let last = self.spec.coordinates.last().cloned().unwrap_or_default();
@@ -1051,23 +867,15 @@ impl<'a> Generator<'a> {
             }
             2 => {
                 let (a, b, c) = (self.parameter(), self.parameter(), self.parameter());
-                self.spec.extra.push(format!(
-                    "nondimensional {{ time = sqrt({a} / {b}) * t, energy = {a} }}"
-                ));
-                self.spec
-                    .extra
-                    .push(format!("groups {{ g1 = {b} / {a}, g2 = {c} }}"));
+                self.spec.extra.push(format!("nondimensional {{ time = sqrt({a} / {b}) * t, energy = {a} }}"));
+                self.spec.extra.push(format!("groups {{ g1 = {b} / {a}, g2 = {c} }}"));
             }
             _ => {
                 let epsilon = self.fresh(&["eps", "epsilon", "small"], false);
                 self.spec.parameters.push(epsilon.clone());
                 let coefficient = self.coefficient();
-                self.spec
-                    .potential
-                    .push(format!("{epsilon} * {coefficient} * {first}.powi(2)"));
-                self.spec
-                    .extra
-                    .push(format!("small_parameter = {epsilon};"));
+                self.spec.potential.push(format!("{epsilon} * {coefficient} * {first}.powi(2)"));
+                self.spec.extra.push(format!("small_parameter = {epsilon};"));
             }
         }
     }
@@ -1075,25 +883,14 @@ impl<'a> Generator<'a> {
     /// One near-valid mutation of a valid model, with what the toolkit must then do.
     fn mutate(&mut self, spec: &mut Spec) -> (String, Expect) {
         let first = spec.coordinates[0].clone();
-        let parameter = spec
-            .parameters
-            .first()
-            .cloned()
-            .unwrap_or_else(|| "m".into());
-        let with_operating_point = spec
-            .operating_point
-            .as_ref()
-            .is_some_and(|entries| entries.first().map(String::as_str) != Some("none"));
+        let parameter = spec.parameters.first().cloned().unwrap_or_else(|| "m".into());
+        let with_operating_point =
+            spec.operating_point.as_ref().is_some_and(|entries| entries.first().map(String::as_str) != Some("none"));
         let choice = self.rng.random_range(0..33);
         match choice {
             0 => {
                 // A typo'd name in T.
-                let names: Vec<String> = spec
-                    .coordinates
-                    .iter()
-                    .chain(&spec.parameters)
-                    .cloned()
-                    .collect();
+                let names: Vec<String> = spec.coordinates.iter().chain(&spec.parameters).cloned().collect();
                 for term in spec.kinetic.iter_mut() {
                     for name in &names {
                         if let Some(replaced) = replace_word(term, name, &format!("{name}x")) {
@@ -1102,23 +899,16 @@ impl<'a> Generator<'a> {
                         }
                     }
                 }
-                spec.kinetic
-                    .push(format!("{parameter}x * {first}.dot().powi(2)"));
+                spec.kinetic.push(format!("{parameter}x * {first}.dot().powi(2)"));
                 ("typo".into(), Expect::LanguageError)
             }
             1 => {
-                let function = [
-                    "cosh", "abs", "sinh", "atan", "log", "exp2", "signum", "atan2", "max",
-                ]
-                .choose(self.rng)
-                .copied()
-                .unwrap_or("cosh");
-                spec.potential
-                    .push(format!("{parameter} * {function}({first})"));
-                (
-                    format!("unknown function {function}"),
-                    Expect::LanguageError,
-                )
+                let function = ["cosh", "abs", "sinh", "atan", "log", "exp2", "signum", "atan2", "max"]
+                    .choose(self.rng)
+                    .copied()
+                    .unwrap_or("cosh");
+                spec.potential.push(format!("{parameter} * {function}({first})"));
+                (format!("unknown function {function}"), Expect::LanguageError)
             }
             2 => {
                 spec.potential.push(format!("{parameter} * {first}^2"));
@@ -1129,43 +919,29 @@ impl<'a> Generator<'a> {
                 ("acceleration .ddot()".into(), Expect::LanguageError)
             }
             4 => {
-                spec.potential
-                    .push(format!("{parameter} * {first}.dot().powi(2)"));
+                spec.potential.push(format!("{parameter} * {first}.dot().powi(2)"));
                 ("rate in V".into(), Expect::LanguageError)
             }
             5 => {
                 if spec.inputs.is_empty() {
                     spec.inputs.push("u_extra".into());
                 }
-                spec.kinetic.push(format!(
-                    "{parameter} * {} * {first}.dot().powi(2)",
-                    spec.inputs[0]
-                ));
+                spec.kinetic.push(format!("{parameter} * {} * {first}.dot().powi(2)", spec.inputs[0]));
                 ("input in T".into(), Expect::LanguageError)
             }
             6 => {
                 let depth = *[50, 200, 1000, 5000].choose(self.rng).unwrap_or(&200);
-                spec.potential.push(format!(
-                    "{parameter} * {}{first}{}.powi(2)",
-                    "(".repeat(depth),
-                    ")".repeat(depth)
-                ));
+                spec.potential.push(format!("{parameter} * {}{first}{}.powi(2)", "(".repeat(depth), ")".repeat(depth)));
                 (format!("{depth} nested parentheses"), Expect::Any)
             }
             7 => {
                 let count = *[100, 101, 1000].choose(self.rng).unwrap_or(&100);
-                spec.potential.push(format!(
-                    "{parameter} * {}{first}.powi(2)",
-                    "-".repeat(count)
-                ));
+                spec.potential.push(format!("{parameter} * {}{first}.powi(2)", "-".repeat(count)));
                 (format!("{count} `-` in a row"), Expect::Any)
             }
             8 => {
                 let depth = *[30, 200, 1000].choose(self.rng).unwrap_or(&200);
-                let function = ["sin", "cos", "exp", "sqrt", "tan"]
-                    .choose(self.rng)
-                    .copied()
-                    .unwrap_or("sin");
+                let function = ["sin", "cos", "exp", "sqrt", "tan"].choose(self.rng).copied().unwrap_or("sin");
                 spec.potential.push(format!(
                     "{parameter} * {}{first}{}.powi(2)",
                     format!("{function}(").repeat(depth),
@@ -1177,37 +953,24 @@ impl<'a> Generator<'a> {
                 let depth = *[100, 500].choose(self.rng).unwrap_or(&100);
                 let mut nested = first.clone();
                 for i in 0..depth {
-                    nested = if i % 2 == 0 {
-                        format!("({first} + {nested})")
-                    } else {
-                        format!("({nested} * {parameter})")
-                    };
+                    nested =
+                        if i % 2 == 0 { format!("({first} + {nested})") } else { format!("({nested} * {parameter})") };
                 }
-                spec.potential
-                    .push(format!("{parameter} * {nested}.powi(2)"));
+                spec.potential.push(format!("{parameter} * {nested}.powi(2)"));
                 (format!("{depth} nested sums and products"), Expect::Any)
             }
             10 => {
                 let count = *[1000, 3000].choose(self.rng).unwrap_or(&1000);
-                let terms: Vec<String> = (1..=count)
-                    .map(|i| format!("{parameter} * {first}.powi(2) / {i}"))
-                    .collect();
+                let terms: Vec<String> = (1..=count).map(|i| format!("{parameter} * {first}.powi(2) / {i}")).collect();
                 spec.potential.push(format!("({})", terms.join(" + ")));
                 (format!("a sum of {count} terms"), Expect::Success)
             }
             11 => {
                 let count = *[200, 600].choose(self.rng).unwrap_or(&200);
-                let terms: Vec<String> = (1..=count)
-                    .map(|i| format!("{first}.powi({}) / {i}", 2 * i))
-                    .collect();
-                spec.potential
-                    .push(format!("{parameter} * ({})", terms.join(" + ")));
+                let terms: Vec<String> = (1..=count).map(|i| format!("{first}.powi({}) / {i}", 2 * i)).collect();
+                spec.potential.push(format!("{parameter} * ({})", terms.join(" + ")));
                 // A solved unknown must enter its equation linearly, and this one no longer does.
-                let expect = if spec.solved == Some(0) {
-                    Expect::Error
-                } else {
-                    Expect::Success
-                };
+                let expect = if spec.solved == Some(0) { Expect::Error } else { Expect::Success };
                 (format!("a polynomial of degree {}", 2 * count), expect)
             }
             12 => {
@@ -1215,42 +978,24 @@ impl<'a> Generator<'a> {
                     .choose(self.rng)
                     .copied()
                     .unwrap_or("3000000000");
-                let method = if exponent.contains('.') {
-                    "powf"
-                } else {
-                    "powi"
-                };
-                spec.potential
-                    .push(format!("{parameter} * {first}.{method}({exponent})"));
+                let method = if exponent.contains('.') { "powf" } else { "powi" };
+                spec.potential.push(format!("{parameter} * {first}.{method}({exponent})"));
                 (format!("exponent {exponent}"), Expect::Any)
             }
             13 => {
-                let zero = [
-                    "0".to_string(),
-                    "0.0".to_string(),
-                    format!("({parameter} - {parameter})"),
-                ]
-                .choose(self.rng)
-                .cloned()
-                .unwrap_or_default();
-                spec.potential
-                    .push(format!("{parameter} / {zero} * {first}.powi(2)"));
+                let zero = ["0".to_string(), "0.0".to_string(), format!("({parameter} - {parameter})")]
+                    .choose(self.rng)
+                    .cloned()
+                    .unwrap_or_default();
+                spec.potential.push(format!("{parameter} / {zero} * {first}.powi(2)"));
                 (format!("division by {zero}"), Expect::Error)
             }
             14 => {
-                let term = [
-                    "sqrt(-1)",
-                    "ln(-1)",
-                    "ln(0)",
-                    "pow(-1, 0.5)",
-                    "(-8).powf(1 / 3)",
-                    "sqrt(-4)",
-                ]
-                .choose(self.rng)
-                .copied()
-                .unwrap_or("sqrt(-1)");
-                spec.potential
-                    .push(format!("{parameter} * {term} * {first}.powi(2)"));
+                let term = ["sqrt(-1)", "ln(-1)", "ln(0)", "pow(-1, 0.5)", "(-8).powf(1 / 3)", "sqrt(-4)"]
+                    .choose(self.rng)
+                    .copied()
+                    .unwrap_or("sqrt(-1)");
+                spec.potential.push(format!("{parameter} * {term} * {first}.powi(2)"));
                 (term.to_string(), Expect::Error)
             }
             15 => {
@@ -1269,44 +1014,29 @@ impl<'a> Generator<'a> {
                 (term.to_string(), Expect::Any)
             }
             16 => {
-                let raw = [
-                    "r#t", "r#pi", "r#sin", "r#type", "r#struct", "r#fn", "r#self_", "r#m",
-                ]
-                .choose(self.rng)
-                .copied()
-                .unwrap_or("r#t");
-                if !spec.coordinates.contains(&raw.to_string())
-                    && !spec.parameters.contains(&raw.to_string())
-                {
+                let raw = ["r#t", "r#pi", "r#sin", "r#type", "r#struct", "r#fn", "r#self_", "r#m"]
+                    .choose(self.rng)
+                    .copied()
+                    .unwrap_or("r#t");
+                if !spec.coordinates.contains(&raw.to_string()) && !spec.parameters.contains(&raw.to_string()) {
                     rename_everywhere(spec, &first, raw);
                 }
                 (format!("`{raw}` as a coordinate name"), Expect::Any)
             }
             17 if with_operating_point && spec.solved != Some(0) && spec.spinning != Some(0) => {
-                spec.potential
-                    .push(format!("{parameter} * (1 - cos({first}))"));
+                spec.potential.push(format!("{parameter} * (1 - cos({first}))"));
                 set_entry(spec, &first, &format!("{first} = 1 / 2"));
                 ("not an equilibrium".into(), Expect::Error)
             }
             18 if with_operating_point => {
-                let (k, e, w) = (
-                    parameter.clone(),
-                    spec.parameters.last().cloned().unwrap_or_default(),
-                    "w_t".to_string(),
-                );
+                let (k, e, w) =
+                    (parameter.clone(), spec.parameters.last().cloned().unwrap_or_default(), "w_t".to_string());
                 spec.parameters.push(w.clone());
-                spec.potential.push(format!(
-                    "{k} * (1 + {e} * cos({w} * t)) * {first}.powi(2) / 2"
-                ));
-                (
-                    "time-dependent stiffness (periodic linearisation)".into(),
-                    Expect::Error,
-                )
+                spec.potential.push(format!("{k} * (1 + {e} * cos({w} * t)) * {first}.powi(2) / 2"));
+                ("time-dependent stiffness (periodic linearisation)".into(), Expect::Error)
             }
             19 if with_operating_point => {
-                spec.kinetic.push(format!(
-                    "{parameter} * (2 + cos(t)) / 2 * {first}.dot().powi(2)"
-                ));
+                spec.kinetic.push(format!("{parameter} * (2 + cos(t)) / 2 * {first}.dot().powi(2)"));
                 ("time in T with an operating point".into(), Expect::Error)
             }
             20 => {
@@ -1319,17 +1049,12 @@ impl<'a> Generator<'a> {
                     entries.push(format!("{second} = {first}"));
                 }
                 let entry = entries.choose(self.rng).cloned().unwrap_or_default();
-                let target = entry
-                    .split([' ', '.'])
-                    .next()
-                    .unwrap_or_default()
-                    .to_string();
+                let target = entry.split([' ', '.']).next().unwrap_or_default().to_string();
                 set_entry(spec, &target, &entry);
                 (format!("operating point `{entry}`"), Expect::LanguageError)
             }
             21 => {
-                spec.kinetic
-                    .push(format!("{parameter} * {first}.dot().powi(4)"));
+                spec.kinetic.push(format!("{parameter} * {first}.dot().powi(4)"));
                 ("T quartic in the rates".into(), Expect::Error)
             }
             22 => {
@@ -1342,11 +1067,8 @@ impl<'a> Generator<'a> {
                 ("indefinite T".into(), Expect::Error)
             }
             23 => {
-                let rates: Vec<String> = spec
-                    .coordinates
-                    .iter()
-                    .map(|coordinate| format!("{coordinate}.dot()"))
-                    .collect();
+                let rates: Vec<String> =
+                    spec.coordinates.iter().map(|coordinate| format!("{coordinate}.dot()")).collect();
                 spec.kinetic = vec![format!("{parameter} / 2 * ({}).powi(2)", rates.join(" + "))];
                 if spec.coordinates.len() == 1 {
                     spec.kinetic = vec!["0 * m".replace('m', &parameter)];
@@ -1367,10 +1089,7 @@ impl<'a> Generator<'a> {
                     ("`pi.dot()`", "let bad = pi.dot();"),
                     ("`t.dot()`", "let bad = t.dot();"),
                     ("`sin.dot()`", "let bad = sin.dot();"),
-                    (
-                        "a definition used before it is defined",
-                        "let early = later; let later = 1;",
-                    ),
+                    ("a definition used before it is defined", "let early = later; let later = 1;"),
                     ("a closure", "let bad = |x| x;"),
                     ("a duplicate name", "let unused0 = 1; let unused0 = 2;"),
                     ("a comparison", "let bad = 1 < 2;"),
@@ -1395,31 +1114,20 @@ impl<'a> Generator<'a> {
                 for _ in 0..self.rng.random_range(20..40) {
                     coefficient.push('0');
                 }
-                spec.potential
-                    .push(format!("{coefficient} * {first}.powi(2)"));
-                (
-                    format!("a {}-digit literal", coefficient.len()),
-                    Expect::Any,
-                )
+                spec.potential.push(format!("{coefficient} * {first}.powi(2)"));
+                (format!("a {}-digit literal", coefficient.len()), Expect::Any)
             }
             29..=30 => {
                 // Constraints, holonomic or rolling, from the model's own terms: often valid,
                 // sometimes violated at the operating point, redundant, or not linear in the
                 // rates.
-                let last = spec
-                    .coordinates
-                    .last()
-                    .cloned()
-                    .unwrap_or_else(|| first.clone());
+                let last = spec.coordinates.last().cloned().unwrap_or_else(|| first.clone());
                 let holonomic = [
                     format!("{first}.powi(2) + {last}.powi(2) - {parameter}.powi(2)"),
                     format!("{first} - {parameter} * sin({last})"),
                     format!("{first} - {last}"),
                     format!("{first} * {parameter} - cos({last} + t)"),
-                    spec.potential
-                        .first()
-                        .cloned()
-                        .unwrap_or_else(|| format!("{first} - 1")),
+                    spec.potential.first().cloned().unwrap_or_else(|| format!("{first} - 1")),
                 ];
                 let rolling = [
                     format!("{first}.dot() - {parameter} * cos({last}) * {last}.dot()"),
@@ -1431,19 +1139,11 @@ impl<'a> Generator<'a> {
                 let section = if choice == 29 {
                     let count = self.rng.random_range(1..=2);
                     let entries: Vec<String> = (0..count)
-                        .map(|k| {
-                            format!(
-                                "c{k}: {}",
-                                holonomic.choose(self.rng).cloned().unwrap_or_default()
-                            )
-                        })
+                        .map(|k| format!("c{k}: {}", holonomic.choose(self.rng).cloned().unwrap_or_default()))
                         .collect();
                     format!("constraints {{ {} }}", entries.join(", "))
                 } else {
-                    format!(
-                        "rolling {{ r0: {} }}",
-                        rolling.choose(self.rng).cloned().unwrap_or_default()
-                    )
+                    format!("rolling {{ r0: {} }}", rolling.choose(self.rng).cloned().unwrap_or_default())
                 };
                 if self.rng.random_bool(0.7) {
                     // The sections a constrained model cannot have.
@@ -1471,15 +1171,9 @@ impl<'a> Generator<'a> {
                 .choose(self.rng)
                 .cloned()
                 .unwrap_or_default();
-                spec.potential.push(format!(
-                    "{parameter} * (1 + cos(2 * t)) * {first}.powi(2) / 2"
-                ));
+                spec.potential.push(format!("{parameter} * (1 + cos(2 * t)) * {first}.powi(2) / 2"));
                 spec.extra.push(period.clone());
-                let expect = if period == "period = 0;" {
-                    Expect::LanguageError
-                } else {
-                    Expect::Any
-                };
+                let expect = if period == "period = 0;" { Expect::LanguageError } else { Expect::Any };
                 (format!("periodic: {period}"), expect)
             }
             28 => {
@@ -1494,33 +1188,18 @@ impl<'a> Generator<'a> {
                         && !section.starts_with("period")
                 });
                 spec.analysis = false;
-                spec.potential
-                    .push(format!("{parameter} * (1 + cos(3 * t)) * {first}.powi(2)"));
+                spec.potential.push(format!("{parameter} * (1 + cos(3 * t)) * {first}.powi(2)"));
                 ("no operating point, time in V".into(), Expect::Success)
             }
             _ => {
                 spec.lets.push(("deep".into(), first.clone()));
                 for i in 0..self.rng.random_range(50..400) {
-                    let previous = if i == 0 {
-                        "deep".to_string()
-                    } else {
-                        format!("deep{}", i - 1)
-                    };
-                    spec.lets.push((
-                        format!("deep{i}"),
-                        format!("{previous} * {previous} / 2 + {first}"),
-                    ));
+                    let previous = if i == 0 { "deep".to_string() } else { format!("deep{}", i - 1) };
+                    spec.lets.push((format!("deep{i}"), format!("{previous} * {previous} / 2 + {first}")));
                 }
-                let last = spec
-                    .lets
-                    .last()
-                    .map(|(name, _)| name.clone())
-                    .unwrap_or_default();
+                let last = spec.lets.last().map(|(name, _)| name.clone()).unwrap_or_default();
                 spec.dissipation.push(format!("{parameter} * 0 * {last}"));
-                (
-                    "a long let chain (exponential if expanded)".into(),
-                    Expect::Any,
-                )
+                ("a long let chain (exponential if expanded)".into(), Expect::Any)
             }
         }
     }
@@ -1561,11 +1240,7 @@ fn rename_everywhere(spec: &mut Spec, from: &str, to: &str) {
     let rename = |text: &mut String| *text = replace_all_words(text, from, to);
     spec.coordinates.iter_mut().for_each(&rename);
     spec.lets.iter_mut().for_each(|(_, value)| rename(value));
-    spec.kinetic
-        .iter_mut()
-        .chain(spec.potential.iter_mut())
-        .chain(spec.dissipation.iter_mut())
-        .for_each(&rename);
+    spec.kinetic.iter_mut().chain(spec.potential.iter_mut()).chain(spec.dissipation.iter_mut()).for_each(&rename);
     spec.forces.iter_mut().for_each(|(coordinate, force)| {
         rename(coordinate);
         rename(force);
@@ -1624,11 +1299,7 @@ fn tokens(text: &str) -> Vec<Token> {
             while at < bytes.len() && (bytes[at].is_ascii_alphanumeric() || bytes[at] == b'_') {
                 at += 1;
             }
-            out.push(Token {
-                start,
-                end: at,
-                kind: TokenKind::Identifier,
-            });
+            out.push(Token { start, end: at, kind: TokenKind::Identifier });
         } else if byte.is_ascii_digit() {
             let start = at;
             while at < bytes.len()
@@ -1638,18 +1309,10 @@ fn tokens(text: &str) -> Vec<Token> {
             {
                 at += 1;
             }
-            out.push(Token {
-                start,
-                end: at,
-                kind: TokenKind::Number,
-            });
+            out.push(Token { start, end: at, kind: TokenKind::Number });
         } else {
             let width = text[at..].chars().next().map_or(1, char::len_utf8);
-            out.push(Token {
-                start: at,
-                end: at + width,
-                kind: TokenKind::Punctuation,
-            });
+            out.push(Token { start: at, end: at + width, kind: TokenKind::Punctuation });
             at += width;
         }
     }
@@ -1670,23 +1333,15 @@ fn mutate_text(rng: &mut StdRng, text: &mut String) -> String {
         .iter()
         .copied()
         .filter(|token| {
-            token.kind == TokenKind::Punctuation
-                && matches!(&text[token.start..token.end], "+" | "-" | "*" | "/")
+            token.kind == TokenKind::Punctuation && matches!(&text[token.start..token.end], "+" | "-" | "*" | "/")
         })
         .collect();
     let identifiers: Vec<Token> = body
         .iter()
         .copied()
-        .filter(|token| {
-            token.kind == TokenKind::Identifier
-                && !KEYWORDS.contains(&&text[token.start..token.end])
-        })
+        .filter(|token| token.kind == TokenKind::Identifier && !KEYWORDS.contains(&&text[token.start..token.end]))
         .collect();
-    let numbers: Vec<Token> = body
-        .iter()
-        .copied()
-        .filter(|token| token.kind == TokenKind::Number)
-        .collect();
+    let numbers: Vec<Token> = body.iter().copied().filter(|token| token.kind == TokenKind::Number).collect();
     for _ in 0..10 {
         match rng.random_range(0..7) {
             0 => {
@@ -1765,17 +1420,10 @@ fn mutate_text(rng: &mut StdRng, text: &mut String) -> String {
                     continue;
                 };
                 let old = text[token.start..token.end].to_string();
-                let new = [
-                    "0",
-                    "1e40",
-                    "3000000000",
-                    "0.5",
-                    "1",
-                    "100000000000000000000",
-                ]
-                .choose(rng)
-                .copied()
-                .unwrap_or("0");
+                let new = ["0", "1e40", "3000000000", "0.5", "1", "100000000000000000000"]
+                    .choose(rng)
+                    .copied()
+                    .unwrap_or("0");
                 text.replace_range(token.start..token.end, new);
                 return format!("number `{old}` to `{new}`");
             }
@@ -1789,13 +1437,7 @@ fn mutate_text(rng: &mut StdRng, text: &mut String) -> String {
             }
             _ => {
                 // Wrap a random token in `sin(…)`.
-                let Some(token) = identifiers
-                    .iter()
-                    .chain(&numbers)
-                    .collect::<Vec<_>>()
-                    .choose(rng)
-                    .copied()
-                    .copied()
+                let Some(token) = identifiers.iter().chain(&numbers).collect::<Vec<_>>().choose(rng).copied().copied()
                 else {
                     continue;
                 };
@@ -1843,10 +1485,7 @@ mod tests {
                     .unwrap_or_else(|error| panic!("case {index}: {error}\n{}", a.source));
                 assert_eq!(invocations.len(), 1);
                 if let Err(error) = &invocations[0].models {
-                    panic!(
-                        "valid case {index} ({}) rejected: {error}\n{}",
-                        a.kind, a.source
-                    );
+                    panic!("valid case {index} ({}) rejected: {error}\n{}", a.kind, a.source);
                 }
             }
         }
@@ -1854,13 +1493,7 @@ mod tests {
 
     #[test]
     fn replace_word_respects_word_boundaries() {
-        assert_eq!(
-            replace_word("q1 + q10 * q1", "q1", "z").as_deref(),
-            Some("z + q10 * q1")
-        );
-        assert_eq!(
-            replace_all_words("q1 + q10 * q1.dot()", "q1", "r#t"),
-            "r#t + q10 * r#t.dot()"
-        );
+        assert_eq!(replace_word("q1 + q10 * q1", "q1", "z").as_deref(), Some("z + q10 * q1"));
+        assert_eq!(replace_all_words("q1 + q10 * q1.dot()", "q1", "r#t"), "r#t + q10 * r#t.dot()");
     }
 }

@@ -82,10 +82,7 @@ fn at_least_one(text: &str) -> std::result::Result<usize, String> {
 }
 
 fn clock_seed() -> u64 {
-    std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|elapsed| elapsed.as_secs())
-        .unwrap_or(1)
+    std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map(|elapsed| elapsed.as_secs()).unwrap_or(1)
 }
 
 fn workspace() -> PathBuf {
@@ -149,37 +146,24 @@ pub fn run(options: Options) -> Result<()> {
     // The child runs from a private copy of this executable: a shared target directory may
     // rebuild `xtask` (another checkout's) while the fuzzer runs.
     let executable = work.join("xtask-fuzz-child");
-    std::fs::copy(std::env::current_exe()?, &executable)
-        .context("copying the xtask executable for the fuzz child")?;
+    std::fs::copy(std::env::current_exe()?, &executable).context("copying the xtask executable for the fuzz child")?;
     let files: Vec<String> = options
         .files
         .iter()
-        .map(|path| {
-            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))
-        })
+        .map(|path| std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display())))
         .collect::<Result<_>>()?;
     let indices: Vec<usize> = match options.only {
         _ if !files.is_empty() => (0..files.len()).collect(),
         Some(index) => vec![index],
         None => (options.first..options.first + options.cases).collect(),
     };
-    eprintln!(
-        "fuzz: seed {}, {} cases, {} workspace models to mutate",
-        options.seed,
-        indices.len(),
-        models.len()
-    );
+    eprintln!("fuzz: seed {}, {} cases, {} workspace models to mutate", options.seed, indices.len(), models.len());
     let plain = !std::io::stderr().is_terminal();
     let progress = ProgressBar::with_draw_target(
         Some(indices.len() as u64),
-        if plain {
-            ProgressDrawTarget::hidden()
-        } else {
-            ProgressDrawTarget::stderr()
-        },
+        if plain { ProgressDrawTarget::hidden() } else { ProgressDrawTarget::stderr() },
     );
-    if let Ok(style) = ProgressStyle::with_template("{bar:30} {pos}/{len} {elapsed_precise} {msg}")
-    {
+    if let Ok(style) = ProgressStyle::with_template("{bar:30} {pos}/{len} {elapsed_precise} {msg}") {
         progress.set_style(style);
     }
     let mut fuzz = Fuzz {
@@ -212,30 +196,21 @@ pub fn run(options: Options) -> Result<()> {
                 None => generator::case(fuzz.options.seed, index, &models),
             })
             .collect();
-        let deadline = fuzz.options.time_budget.map(|budget| {
-            started + budget.saturating_sub(Duration::from_secs_f64(compile_estimate))
-        });
+        let deadline = fuzz
+            .options
+            .time_budget
+            .map(|budget| started + budget.saturating_sub(Duration::from_secs_f64(compile_estimate)));
         let batch_dir = work.join(format!("batch{batch_number}"));
         std::fs::create_dir_all(&batch_dir)?;
         progress.set_message(format!("batch {batch_number}: deriving"));
-        let outcomes = derive_batch(
-            &executable,
-            &cases,
-            &batch_dir,
-            fuzz.options.case_timeout,
-            deadline,
-            &progress,
-        )?;
+        let outcomes = derive_batch(&executable, &cases, &batch_dir, fuzz.options.case_timeout, deadline, &progress)?;
         if outcomes.len() < cases.len() {
             stopped_early = true;
         }
         fuzz.counts.not_run += cases.len() - outcomes.len();
         let entries = fuzz.classify(&cases, &outcomes);
         if !entries.is_empty() {
-            progress.set_message(format!(
-                "batch {batch_number}: compiling {} models",
-                entries.len()
-            ));
+            progress.set_message(format!("batch {batch_number}: compiling {} models", entries.len()));
             if plain {
                 eprintln!(
                     "fuzz: batch {batch_number}: {} cases derived, compiling {} generated models",
@@ -255,15 +230,14 @@ pub fn run(options: Options) -> Result<()> {
     progress.finish_and_clear();
     let report = fuzz.report(started.elapsed(), stopped_early);
     println!("{report}");
-    let keep = fuzz
-        .options
-        .keep
-        .clone()
-        .unwrap_or_else(|| root.join("target").join("fuzz").join("findings"));
+    let keep = fuzz.options.keep.clone().unwrap_or_else(|| root.join("target").join("fuzz").join("findings"));
     fuzz.save(&keep, &report)?;
     let fatal = fuzz.findings.iter().filter(|finding| finding.fatal).count();
     if fatal > 0 {
-        eprintln!("error: {fatal} fatal findings (panics, crashes, hangs, compile failures, mismatches); sources under {}", keep.display());
+        eprintln!(
+            "error: {fatal} fatal findings (panics, crashes, hangs, compile failures, mismatches); sources under {}",
+            keep.display()
+        );
         std::process::exit(1);
     }
     Ok(())
@@ -285,8 +259,7 @@ fn workspace_models(root: &Path) -> Result<Vec<WorkspaceModel>> {
     files.sort();
     let mut models = Vec::new();
     for file in files {
-        let text = std::fs::read_to_string(&file)
-            .with_context(|| format!("reading {}", file.display()))?;
+        let text = std::fs::read_to_string(&file).with_context(|| format!("reading {}", file.display()))?;
         if !text.contains("model!") {
             continue;
         }
@@ -299,12 +272,7 @@ fn workspace_models(root: &Path) -> Result<Vec<WorkspaceModel>> {
         }
         impl<'ast> syn::visit::Visit<'ast> for Finder<'_> {
             fn visit_macro(&mut self, mac: &'ast syn::Macro) {
-                if mac
-                    .path
-                    .segments
-                    .last()
-                    .is_some_and(|segment| segment.ident == "model")
-                {
+                if mac.path.segments.last().is_some_and(|segment| segment.ident == "model") {
                     if let (Some(first), syn::MacroDelimiter::Brace(brace)) =
                         (mac.path.segments.first(), &mac.delimiter)
                     {
@@ -325,10 +293,7 @@ fn workspace_models(root: &Path) -> Result<Vec<WorkspaceModel>> {
                 syn::visit::visit_macro(self, mac);
             }
         }
-        let mut finder = Finder {
-            text: &text,
-            found: Vec::new(),
-        };
+        let mut finder = Finder { text: &text, found: Vec::new() };
         syn::visit::Visit::visit_file(&mut finder, &syntax);
         models.extend(finder.found);
     }
@@ -368,18 +333,11 @@ fn derive_batch(
         // A batch file that cannot be written makes the child fail, which is reported.
         let _ = serde_json::to_string(&batch).map(|text| std::fs::write(&batch_file, text));
         let mut command = Command::new(executable);
-        command
-            .arg("fuzz-child")
-            .arg(&batch_file)
-            .arg(results)
-            .env("SYMBOLICA_HIDE_BANNER", "1");
+        command.arg("fuzz-child").arg(&batch_file).arg(results).env("SYMBOLICA_HIDE_BANNER", "1");
         command
     };
     let mut outcomes: Vec<(usize, Outcome)> = Vec::new();
-    let limits = Limits {
-        timeout: case_timeout,
-        deadline,
-    };
+    let limits = Limits { timeout: case_timeout, deadline };
     supervise(command, cases.len(), limits, &mut |report| {
         let (position, outcome) = match report {
             Report::Started(..) => return Ok(()),
@@ -387,9 +345,7 @@ fn derive_batch(
             Report::Stopped(position, Stop::Crashed { status, stderr }) => {
                 (position, Outcome::Crashed(format!("{status}: {stderr}")))
             }
-            Report::Stopped(position, Stop::TimedOut(spent)) => {
-                (position, Outcome::TimedOut(spent.as_secs_f64()))
-            }
+            Report::Stopped(position, Stop::TimedOut(spent)) => (position, Outcome::TimedOut(spent.as_secs_f64())),
         };
         progress.inc(1);
         outcomes.push((cases[position].index, outcome));
@@ -407,14 +363,9 @@ fn message_problem(message: &str) -> Option<String> {
         return Some("an empty error message".into());
     }
     if let Some(symbol) = message.chars().find(|c| SYMBOLICA_SYMBOLS.contains(c)) {
-        return Some(format!(
-            "Symbolica's notation `{symbol}` in an error message"
-        ));
+        return Some(format!("Symbolica's notation `{symbol}` in an error message"));
     }
-    if message
-        .chars()
-        .any(|c| c.is_control() && c != '\n' && c != '\t')
-    {
+    if message.chars().any(|c| c.is_control() && c != '\n' && c != '\t') {
         return Some("a control character in an error message".into());
     }
     if message.len() > 3000 {
@@ -460,26 +411,18 @@ fn kind_class(kind: &str) -> String {
 
 impl Fuzz {
     fn finding(&mut self, case: &Case, class: String, detail: String, fatal: bool) {
-        self.findings.push(Finding {
-            class,
-            index: case.index,
-            kind: case.kind.clone(),
-            detail,
-            fatal,
-        });
+        self.findings.push(Finding { class, index: case.index, kind: case.kind.clone(), detail, fatal });
     }
 
     /// Sorts each case's outcome into the counts and findings; the generated models to build.
     fn classify(&mut self, cases: &[Case], outcomes: &[(usize, Outcome)]) -> Vec<scratch::Entry> {
-        let by_index: BTreeMap<usize, &Case> =
-            cases.iter().map(|case| (case.index, case)).collect();
+        let by_index: BTreeMap<usize, &Case> = cases.iter().map(|case| (case.index, case)).collect();
         let mut entries = Vec::new();
         for (index, outcome) in outcomes {
             let Some(case) = by_index.get(index).copied() else {
                 continue;
             };
-            self.sources
-                .insert(case.index, (case.kind.clone(), case.source.clone()));
+            self.sources.insert(case.index, (case.kind.clone(), case.source.clone()));
             self.counts.cases += 1;
             match case.kind.split([' ', ':']).next() {
                 Some("valid") => self.counts.valid += 1,
@@ -492,10 +435,7 @@ impl Fuzz {
                     let class = if status.contains("overflowed its stack") {
                         "crash: stack overflow".to_string()
                     } else {
-                        format!(
-                            "crash: {}",
-                            normalise(status.split(':').next().unwrap_or(status))
-                        )
+                        format!("crash: {}", normalise(status.split(':').next().unwrap_or(status)))
                     };
                     self.finding(case, class, status.clone(), true);
                     continue;
@@ -522,18 +462,11 @@ impl Fuzz {
             }
             match kind {
                 "panic" => self.classify_panic(case, outcome),
-                "not_a_file" | "no_model" | "language" => {
-                    self.classify_language(case, kind, outcome)
-                }
+                "not_a_file" | "no_model" | "language" => self.classify_language(case, kind, outcome),
                 "derivation" => self.classify_derivation(case, outcome),
                 "generated" => entries.extend(self.classify_generated(case, outcome)),
                 other => {
-                    self.finding(
-                        case,
-                        format!("fuzzer: unexpected outcome {other}"),
-                        outcome.to_string(),
-                        false,
-                    );
+                    self.finding(case, format!("fuzzer: unexpected outcome {other}"), outcome.to_string(), false);
                 }
             }
         }
@@ -550,19 +483,12 @@ impl Fuzz {
         let place = message
             .rsplit_once("; from ")
             .map(|(_, from)| from.trim_end_matches(')').to_string())
-            .or_else(|| {
-                message
-                    .rsplit_once("(at ")
-                    .map(|(_, at)| at.trim_end_matches(')').to_string())
-            })
+            .or_else(|| message.rsplit_once("(at ").map(|(_, at)| at.trim_end_matches(')').to_string()))
             .unwrap_or_default();
         let text = message.split(" (at ").next().unwrap_or_default();
         self.finding(
             case,
-            format!(
-                "panic in {phase} at {place}: {}",
-                normalise(text).chars().take(70).collect::<String>()
-            ),
+            format!("panic in {phase} at {place}: {}", normalise(text).chars().take(70).collect::<String>()),
             message,
             true,
         );
@@ -577,10 +503,7 @@ impl Fuzz {
             let detail = outcome.to_string();
             self.finding(
                 case,
-                format!(
-                    "a valid model is rejected by the language ({})",
-                    kind_class(&case.kind)
-                ),
+                format!("a valid model is rejected by the language ({})", kind_class(&case.kind)),
                 detail,
                 false,
             );
@@ -590,22 +513,14 @@ impl Fuzz {
             let message = error["message"].as_str().unwrap_or_default();
             if let Some(problem) = message_problem(message) {
                 self.counts.bad_messages += 1;
-                self.finding(
-                    case,
-                    format!("language error: {problem}"),
-                    message.to_string(),
-                    false,
-                );
+                self.finding(case, format!("language error: {problem}"), message.to_string(), false);
             }
             let line = error["line"].as_u64().unwrap_or(0);
             if kind == "language" && line < model_line {
                 self.counts.bad_messages += 1;
                 self.finding(
                     case,
-                    format!(
-                        "language error without a span in the model: {}",
-                        normalise(message)
-                    ),
+                    format!("language error without a span in the model: {}", normalise(message)),
                     format!("at line {line}, the model starts at line {model_line}: {message}"),
                     false,
                 );
@@ -653,10 +568,7 @@ impl Fuzz {
                 self.counts.unexpected += 1;
                 self.finding(
                     case,
-                    format!(
-                        "the language accepts {} (the derivation catches it: {variant})",
-                        kind_class(&case.kind)
-                    ),
+                    format!("the language accepts {} (the derivation catches it: {variant})", kind_class(&case.kind)),
                     scratch::shorten(&message, 1000),
                     false,
                 );
@@ -670,12 +582,7 @@ impl Fuzz {
     fn classify_generated(&mut self, case: &Case, outcome: &Value) -> Option<scratch::Entry> {
         self.counts.generated += 1;
         if outcome["bytes"].as_u64().unwrap_or(0) == 0 {
-            self.finding(
-                case,
-                "generation succeeded with an empty file".into(),
-                String::new(),
-                true,
-            );
+            self.finding(case, "generation succeeded with an empty file".into(), String::new(), true);
             return None;
         }
         match case.expect {
@@ -700,13 +607,7 @@ impl Fuzz {
         let coordinates = outcome["coordinates"].as_u64().unwrap_or(0) as usize;
         let inputs = outcome["inputs"].as_u64().unwrap_or(0) as usize;
         let samples = if compare {
-            samples(
-                self.options.seed,
-                case.index,
-                parameters.len(),
-                coordinates,
-                inputs,
-            )
+            samples(self.options.seed, case.index, parameters.len(), coordinates, inputs)
         } else {
             Vec::new()
         };
@@ -722,30 +623,16 @@ impl Fuzz {
     }
 
     /// Compile failures, evaluation failures and the oracle's comparison.
-    fn check_built(
-        &mut self,
-        cases: &[Case],
-        entries: &[scratch::Entry],
-        built: scratch::Built,
-    ) -> Result<()> {
-        let by_index: BTreeMap<usize, &Case> =
-            cases.iter().map(|case| (case.index, case)).collect();
+    fn check_built(&mut self, cases: &[Case], entries: &[scratch::Entry], built: scratch::Built) -> Result<()> {
+        let by_index: BTreeMap<usize, &Case> = cases.iter().map(|case| (case.index, case)).collect();
         self.counts.compiled += built.compiled.len();
         for (index, message, in_generated) in &built.failures {
             let Some(case) = by_index.get(index).copied() else {
                 continue;
             };
             self.counts.compile_failures += 1;
-            let first = message
-                .lines()
-                .find(|line| line.starts_with("error"))
-                .unwrap_or("error")
-                .to_string();
-            let place = if *in_generated {
-                "the generated code"
-            } else {
-                "the harness's use of the generated type"
-            };
+            let first = message.lines().find(|line| line.starts_with("error")).unwrap_or("error").to_string();
+            let place = if *in_generated { "the generated code" } else { "the harness's use of the generated type" };
             self.finding(
                 case,
                 format!("compile failure in {place}: {}", normalise(&first)),
@@ -755,67 +642,51 @@ impl Fuzz {
         }
         // The comparison parses the models again, on a large stack like the child's.
         let compared = std::thread::scope(|scope| -> Result<Vec<Compared>> {
-            let handle = std::thread::Builder::new()
-                .stack_size(child::STACK_BYTES)
-                .spawn_scoped(scope, || {
-                    let mut results = Vec::new();
-                    for entry in entries {
-                        if entry.samples.is_empty() || !built.compiled.contains(&entry.index) {
-                            continue;
-                        }
-                        let Some(case) = by_index.get(&entry.index) else {
-                            continue;
-                        };
-                        let model = lagrange_syntax::models_in_source(&case.source)
-                            .ok()
-                            .and_then(|found| found.into_iter().next())
-                            .and_then(|found| found.models.ok())
-                            .and_then(|models| models.into_iter().next());
-                        let Some(model) = model else {
-                            results.push((
-                                entry.index,
-                                Vec::new(),
-                                Some("the case no longer parses".to_string()),
-                            ));
-                            continue;
-                        };
-                        match built.outputs.get(&entry.index) {
-                            Some(scratch::Output::Samples(values)) => {
-                                let comparisons = entry
-                                    .samples
-                                    .iter()
-                                    .zip(values)
-                                    .map(|(sample, value)| oracle::compare(&model, sample, value))
-                                    .collect();
-                                results.push((entry.index, comparisons, None));
-                            }
-                            Some(scratch::Output::Panic(message)) => results.push((
-                                entry.index,
-                                Vec::new(),
-                                Some(format!("the generated code panicked: {message}")),
-                            )),
-                            Some(scratch::Output::Missing(why)) => results.push((
-                                entry.index,
-                                Vec::new(),
-                                Some(format!("no result: {why}")),
-                            )),
-                            None => results.push((
-                                entry.index,
-                                Vec::new(),
-                                Some("no result".to_string()),
-                            )),
-                        }
+            let handle = std::thread::Builder::new().stack_size(child::STACK_BYTES).spawn_scoped(scope, || {
+                let mut results = Vec::new();
+                for entry in entries {
+                    if entry.samples.is_empty() || !built.compiled.contains(&entry.index) {
+                        continue;
                     }
-                    results
-                })?;
-            handle
-                .join()
-                .map_err(|_| anyhow::anyhow!("the oracle panicked"))
+                    let Some(case) = by_index.get(&entry.index) else {
+                        continue;
+                    };
+                    let model = lagrange_syntax::models_in_source(&case.source)
+                        .ok()
+                        .and_then(|found| found.into_iter().next())
+                        .and_then(|found| found.models.ok())
+                        .and_then(|models| models.into_iter().next());
+                    let Some(model) = model else {
+                        results.push((entry.index, Vec::new(), Some("the case no longer parses".to_string())));
+                        continue;
+                    };
+                    match built.outputs.get(&entry.index) {
+                        Some(scratch::Output::Samples(values)) => {
+                            let comparisons = entry
+                                .samples
+                                .iter()
+                                .zip(values)
+                                .map(|(sample, value)| oracle::compare(&model, sample, value))
+                                .collect();
+                            results.push((entry.index, comparisons, None));
+                        }
+                        Some(scratch::Output::Panic(message)) => results.push((
+                            entry.index,
+                            Vec::new(),
+                            Some(format!("the generated code panicked: {message}")),
+                        )),
+                        Some(scratch::Output::Missing(why)) => {
+                            results.push((entry.index, Vec::new(), Some(format!("no result: {why}"))))
+                        }
+                        None => results.push((entry.index, Vec::new(), Some("no result".to_string()))),
+                    }
+                }
+                results
+            })?;
+            handle.join().map_err(|_| anyhow::anyhow!("the oracle panicked"))
         })?;
-        self.counts.compile_only += entries
-            .iter()
-            .filter(|entry| entry.samples.is_empty() && built.compiled.contains(&entry.index))
-            .count();
+        self.counts.compile_only +=
+            entries.iter().filter(|entry| entry.samples.is_empty() && built.compiled.contains(&entry.index)).count();
         for (index, comparisons, failure) in compared {
             let Some(case) = by_index.get(&index).copied() else {
                 continue;
@@ -823,12 +694,7 @@ impl Fuzz {
             self.counts.compared += 1;
             if let Some(failure) = failure {
                 self.counts.mismatches += 1;
-                self.finding(
-                    case,
-                    format!("evaluation: {}", normalise(&failure)),
-                    failure,
-                    true,
-                );
+                self.finding(case, format!("evaluation: {}", normalise(&failure)), failure, true);
                 continue;
             }
             let mut mismatch = None;
@@ -857,10 +723,7 @@ impl Fuzz {
                 let class = if detail.starts_with("the generated rhs failed") {
                     "mismatch: the generated rhs fails where the oracle is finite".to_string()
                 } else {
-                    format!(
-                        "mismatch: generated rhs differs from the oracle ({})",
-                        kind_class(&case.kind)
-                    )
+                    format!("mismatch: generated rhs differs from the oracle ({})", kind_class(&case.kind))
                 };
                 self.finding(case, class, detail, true);
             }
@@ -876,11 +739,7 @@ impl Fuzz {
             "\nModel fuzzer: seed {}, {:.0} s{}\n",
             self.options.seed,
             elapsed.as_secs_f64(),
-            if stopped_early {
-                " (stopped at the time budget)"
-            } else {
-                ""
-            }
+            if stopped_early { " (stopped at the time budget)" } else { "" }
         );
         let rows: [(&str, usize); 20] = [
             ("cases run", c.cases),
@@ -895,10 +754,7 @@ impl Fuzz {
             ("compared with the oracle (models)", c.compared),
             ("  samples agreeing", c.samples_agreeing),
             ("  samples skipped (oracle)", c.samples_skipped),
-            (
-                "compile-only (formulation the oracle lacks)",
-                c.compile_only,
-            ),
+            ("compile-only (formulation the oracle lacks)", c.compile_only),
             ("mismatches", c.mismatches),
             ("panics", c.panics),
             ("crashes (abort, stack overflow)", c.crashes),
@@ -912,29 +768,18 @@ impl Fuzz {
             let _ = writeln!(out, "| {name} | {value} |");
         }
         if !self.skips.is_empty() {
-            let skips: Vec<String> = self
-                .skips
-                .iter()
-                .map(|(why, count)| format!("{why} {count}"))
-                .collect();
+            let skips: Vec<String> = self.skips.iter().map(|(why, count)| format!("{why} {count}")).collect();
             let _ = writeln!(out, "\nOracle samples skipped: {}", skips.join(", "));
         }
         self.slowest.sort_by(|a, b| b.0.total_cmp(&a.0));
-        let slowest: Vec<String> = self
-            .slowest
-            .iter()
-            .take(3)
-            .map(|(ms, index, kind)| format!("case {index} {ms:.0} ms ({kind})"))
-            .collect();
+        let slowest: Vec<String> =
+            self.slowest.iter().take(3).map(|(ms, index, kind)| format!("case {index} {ms:.0} ms ({kind})")).collect();
         if !slowest.is_empty() {
             let _ = writeln!(out, "Slowest: {}", slowest.join("; "));
         }
         let mut classes: BTreeMap<(bool, String), Vec<&Finding>> = BTreeMap::new();
         for finding in &self.findings {
-            classes
-                .entry((!finding.fatal, finding.class.clone()))
-                .or_default()
-                .push(finding);
+            classes.entry((!finding.fatal, finding.class.clone())).or_default().push(finding);
         }
         let _ = writeln!(
             out,
@@ -945,11 +790,7 @@ impl Fuzz {
         );
         for ((not_fatal, class), findings) in &classes {
             let first = findings[0];
-            let cases: Vec<String> = findings
-                .iter()
-                .take(8)
-                .map(|finding| finding.index.to_string())
-                .collect();
+            let cases: Vec<String> = findings.iter().take(8).map(|finding| finding.index.to_string()).collect();
             let _ = writeln!(
                 out,
                 "\n- [{}] {class} — {} case(s): {}{}",
@@ -985,7 +826,8 @@ impl Fuzz {
                 continue;
             };
             std::fs::write(keep.join(format!("seed{seed}-case{index}.rs")), source)?;
-            let mut text = format!("seed {seed}, case {index} ({kind}); rerun: cargo xtask fuzz --seed {seed} --only {index}\n");
+            let mut text =
+                format!("seed {seed}, case {index} ({kind}); rerun: cargo xtask fuzz --seed {seed} --only {index}\n");
             for finding in findings {
                 let _ = writeln!(
                     text,
@@ -1004,22 +846,12 @@ impl Fuzz {
 
 /// The samples of a compared model: parameters in [0.5, 2], q and q̇ in [−1, 1], inputs in
 /// [−1, 1], t in [0, 2].
-fn samples(
-    seed: u64,
-    index: usize,
-    parameters: usize,
-    coordinates: usize,
-    inputs: usize,
-) -> Vec<oracle::Sample> {
+fn samples(seed: u64, index: usize, parameters: usize, coordinates: usize, inputs: usize) -> Vec<oracle::Sample> {
     let mut rng = StdRng::seed_from_u64(generator::mix(seed, index as u64, 0x7361_6d70_6c65));
     (0..SAMPLES)
         .map(|_| oracle::Sample {
-            parameters: (0..parameters)
-                .map(|_| rng.random_range(0.5..2.0))
-                .collect(),
-            state: (0..2 * coordinates)
-                .map(|_| rng.random_range(-1.0..1.0))
-                .collect(),
+            parameters: (0..parameters).map(|_| rng.random_range(0.5..2.0)).collect(),
+            state: (0..2 * coordinates).map(|_| rng.random_range(-1.0..1.0)).collect(),
             inputs: (0..inputs).map(|_| rng.random_range(-1.0..1.0)).collect(),
             time: rng.random_range(0.0..2.0),
         })

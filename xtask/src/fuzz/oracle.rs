@@ -72,16 +72,8 @@ struct Interpreter<'a> {
 
 impl Interpreter<'_> {
     fn variable(&self, variable: Variable, value: f64) -> HyperDual64 {
-        let eps1 = if self.first == Some(variable) {
-            1.0
-        } else {
-            0.0
-        };
-        let eps2 = if self.second == Some(variable) {
-            1.0
-        } else {
-            0.0
-        };
+        let eps1 = if self.first == Some(variable) { 1.0 } else { 0.0 };
+        let eps2 = if self.second == Some(variable) { 1.0 } else { 0.0 };
         HyperDual64::new(value, eps1, eps2, 0.0)
     }
 
@@ -104,9 +96,7 @@ impl Interpreter<'_> {
         Ok(match expr {
             Expr::Number(value) => Self::constant(value.to_f64()),
             Expr::Symbol(symbol) => match *symbol {
-                Symbol::Coordinate(i) => {
-                    self.variable(Variable::Coordinate(i), self.sample.state[i])
-                }
+                Symbol::Coordinate(i) => self.variable(Variable::Coordinate(i), self.sample.state[i]),
                 Symbol::Rate(i) => self.variable(Variable::Rate(i), self.sample.state[n + i]),
                 Symbol::Time => self.variable(Variable::Time, self.sample.time),
                 Symbol::Parameter(i) => Self::constant(self.sample.parameters[i]),
@@ -140,14 +130,8 @@ impl Interpreter<'_> {
             Expr::Pow(base, exponent) => {
                 let base = self.eval(base)?;
                 match **exponent {
-                    Expr::Number(number) if number.is_integer() => {
-                        integer_power(base, number.numerator())
-                    }
-                    Expr::Number(number)
-                        if number == Rational::new(1, 2).unwrap_or(Rational::ONE) =>
-                    {
-                        base.sqrt()
-                    }
+                    Expr::Number(number) if number.is_integer() => integer_power(base, number.numerator()),
+                    Expr::Number(number) if number == Rational::new(1, 2).unwrap_or(Rational::ONE) => base.sqrt(),
                     Expr::Number(number) => base.powf(number.to_f64()),
                     _ => {
                         let exponent = self.eval(exponent)?;
@@ -206,14 +190,8 @@ fn evaluate(
     first: Option<Variable>,
     second: Option<Variable>,
 ) -> Result<HyperDual64, Skip> {
-    let mut interpreter = Interpreter {
-        model,
-        sample,
-        first,
-        second,
-        definitions: vec![None; model.definitions.len()],
-        depth: 0,
-    };
+    let mut interpreter =
+        Interpreter { model, sample, first, second, definitions: vec![None; model.definitions.len()], depth: 0 };
     interpreter.eval(expr)
 }
 
@@ -227,33 +205,16 @@ pub fn reference(model: &Model, sample: &Sample) -> Result<Reference, Skip> {
         let rate = Some(Variable::Rate(i));
         let mut contributions = Vec::new();
         for j in 0..n {
-            mass[i][j] =
-                evaluate(model, sample, &model.kinetic, rate, Some(Variable::Rate(j)))?.eps1eps2;
+            mass[i][j] = evaluate(model, sample, &model.kinetic, rate, Some(Variable::Rate(j)))?.eps1eps2;
             // ∂²T/∂q̇_i∂q_j q̇_j, and ∂T/∂q_i from the pair (q̇_i, q_i).
-            let mixed = evaluate(
-                model,
-                sample,
-                &model.kinetic,
-                rate,
-                Some(Variable::Coordinate(j)),
-            )?;
+            let mixed = evaluate(model, sample, &model.kinetic, rate, Some(Variable::Coordinate(j)))?;
             contributions.push(-mixed.eps1eps2 * sample.state[n + j]);
             if j == i {
                 contributions.push(mixed.eps2);
             }
         }
-        contributions
-            .push(-evaluate(model, sample, &model.kinetic, rate, Some(Variable::Time))?.eps1eps2);
-        contributions.push(
-            -evaluate(
-                model,
-                sample,
-                &model.potential,
-                Some(Variable::Coordinate(i)),
-                None,
-            )?
-            .eps1,
-        );
+        contributions.push(-evaluate(model, sample, &model.kinetic, rate, Some(Variable::Time))?.eps1eps2);
+        contributions.push(-evaluate(model, sample, &model.potential, Some(Variable::Coordinate(i)), None)?.eps1);
         contributions.push(-evaluate(model, sample, &model.dissipation, rate, None)?.eps1);
         contributions.push(evaluate(model, sample, &model.forces[i], None, None)?.re);
         if contributions.iter().any(|value| !value.is_finite()) {
@@ -267,10 +228,7 @@ pub fn reference(model: &Model, sample: &Sample) -> Result<Reference, Skip> {
     }
     let inverse = invert(&mass).ok_or(Skip::IllConditioned)?;
     let norm = |matrix: &[Vec<f64>]| {
-        matrix
-            .iter()
-            .map(|row| row.iter().map(|value| value.abs()).sum::<f64>())
-            .fold(0.0, f64::max)
+        matrix.iter().map(|row| row.iter().map(|value| value.abs()).sum::<f64>()).fold(0.0, f64::max)
     };
     let condition = norm(&mass) * norm(&inverse);
     if !condition.is_finite() || condition > 1e10 {
@@ -282,24 +240,16 @@ pub fn reference(model: &Model, sample: &Sample) -> Result<Reference, Skip> {
     if !scale.is_finite() || accelerations.iter().any(|value| !value.is_finite()) {
         return Err(Skip::NonFinite);
     }
-    Ok(Reference {
-        accelerations,
-        scale,
-        condition,
-    })
+    Ok(Reference { accelerations, scale, condition })
 }
 
 /// Solves `A x = b` by Gaussian elimination with partial pivoting; `None` when singular.
 fn solve(matrix: &[Vec<f64>], rhs: &[f64]) -> Option<Vec<f64>> {
     let n = rhs.len();
-    let mut a: Vec<Vec<f64>> = matrix
-        .iter()
-        .zip(rhs)
-        .map(|(row, b)| row.iter().copied().chain([*b]).collect())
-        .collect();
+    let mut a: Vec<Vec<f64>> =
+        matrix.iter().zip(rhs).map(|(row, b)| row.iter().copied().chain([*b]).collect()).collect();
     for column in 0..n {
-        let pivot =
-            (column..n).max_by(|&x, &y| a[x][column].abs().total_cmp(&a[y][column].abs()))?;
+        let pivot = (column..n).max_by(|&x, &y| a[x][column].abs().total_cmp(&a[y][column].abs()))?;
         if a[pivot][column] == 0.0 || !a[pivot][column].is_finite() {
             return None;
         }
@@ -321,22 +271,10 @@ fn solve(matrix: &[Vec<f64>], rhs: &[f64]) -> Option<Vec<f64>> {
 
 fn invert(matrix: &[Vec<f64>]) -> Option<Vec<Vec<f64>>> {
     let n = matrix.len();
-    let columns: Option<Vec<Vec<f64>>> = (0..n)
-        .map(|j| {
-            solve(
-                matrix,
-                &(0..n)
-                    .map(|i| if i == j { 1.0 } else { 0.0 })
-                    .collect::<Vec<_>>(),
-            )
-        })
-        .collect();
+    let columns: Option<Vec<Vec<f64>>> =
+        (0..n).map(|j| solve(matrix, &(0..n).map(|i| if i == j { 1.0 } else { 0.0 }).collect::<Vec<_>>())).collect();
     let columns = columns?;
-    Some(
-        (0..n)
-            .map(|i| (0..n).map(|j| columns[j][i]).collect())
-            .collect(),
-    )
+    Some((0..n).map(|i| (0..n).map(|j| columns[j][i]).collect()).collect())
 }
 
 /// The result of comparing a generated right-hand side with the oracle at one sample.
@@ -357,38 +295,27 @@ pub fn compare(model: &Model, sample: &Sample, generated: &Result<Vec<f64>, Stri
     let n = model.coordinates.len();
     let generated = match generated {
         Ok(values) => values,
-        Err(error) => return Comparison::Mismatch(format!("the generated rhs failed ({error}) where the reference is finite: q̈ = {:?} (condition {:.1e})", reference.accelerations, reference.condition)),
+        Err(error) => {
+            return Comparison::Mismatch(format!(
+                "the generated rhs failed ({error}) where the reference is finite: q̈ = {:?} (condition {:.1e})",
+                reference.accelerations, reference.condition
+            ))
+        }
     };
     if generated.len() != 2 * n {
-        return Comparison::Mismatch(format!(
-            "the generated rhs has {} entries, expected {}",
-            generated.len(),
-            2 * n
-        ));
+        return Comparison::Mismatch(format!("the generated rhs has {} entries, expected {}", generated.len(), 2 * n));
     }
     for i in 0..n {
         if generated[i] != sample.state[n + i] {
-            return Comparison::Mismatch(format!(
-                "ẋ[{i}] = {} is not q̇[{i}] = {}",
-                generated[i],
-                sample.state[n + i]
-            ));
+            return Comparison::Mismatch(format!("ẋ[{i}] = {} is not q̇[{i}] = {}", generated[i], sample.state[n + i]));
         }
     }
     let mut worst = 0.0f64;
     let mut at = 0;
     for i in 0..n {
         let difference = (generated[n + i] - reference.accelerations[i]).abs();
-        let relative = if difference == 0.0 {
-            0.0
-        } else {
-            difference / reference.scale.max(f64::MIN_POSITIVE)
-        };
-        let relative = if relative.is_nan() {
-            f64::INFINITY
-        } else {
-            relative
-        };
+        let relative = if difference == 0.0 { 0.0 } else { difference / reference.scale.max(f64::MIN_POSITIVE) };
+        let relative = if relative.is_nan() { f64::INFINITY } else { relative };
         if relative > worst {
             worst = relative;
             at = i;
@@ -421,31 +348,19 @@ mod tests {
     #[test]
     fn pendulum_accelerations() {
         let pendulum = model("pub struct P; coordinates { th } parameters { m, l, g, c } inputs { u } kinetic = m / 2 * (l * th.dot()).powi(2); potential = -m * g * l * cos(th); dissipation = c / 2 * th.dot().powi(2); forces { th: u }");
-        let sample = Sample {
-            parameters: vec![1.5, 0.8, 9.81, 0.3],
-            state: vec![0.4, -0.7],
-            inputs: vec![0.25],
-            time: 0.0,
-        };
+        let sample =
+            Sample { parameters: vec![1.5, 0.8, 9.81, 0.3], state: vec![0.4, -0.7], inputs: vec![0.25], time: 0.0 };
         let reference = reference(&pendulum, &sample).unwrap();
         let (m, l, g, c, u) = (1.5, 0.8, 9.81, 0.3, 0.25);
         let expected = (u - m * g * l * 0.4f64.sin() - c * -0.7) / (m * l * l);
-        assert!(
-            (reference.accelerations[0] - expected).abs() < 1e-14,
-            "{reference:?} vs {expected}"
-        );
+        assert!((reference.accelerations[0] - expected).abs() < 1e-14, "{reference:?} vs {expected}");
     }
 
     #[test]
     fn time_dependent_kinetic_energy() {
         // T = ½ m (2 + cos t) ẋ²: d/dt(∂T/∂ẋ) = m(2 + cos t)ẍ − m sin t ẋ, so ẍ = sin t ẋ/(2 + cos t).
         let model = model("pub struct P; coordinates { x } parameters { m } kinetic = m * (2 + cos(t)) / 2 * x.dot().powi(2); operating_point { none }");
-        let sample = Sample {
-            parameters: vec![1.3],
-            state: vec![0.1, 0.6],
-            inputs: vec![],
-            time: 0.7,
-        };
+        let sample = Sample { parameters: vec![1.3], state: vec![0.1, 0.6], inputs: vec![], time: 0.7 };
         let reference = reference(&model, &sample).unwrap();
         let expected = 0.7f64.sin() * 0.6 / (2.0 + 0.7f64.cos());
         assert!((reference.accelerations[0] - expected).abs() < 1e-14);
@@ -454,12 +369,7 @@ mod tests {
     #[test]
     fn double_pendulum_coupling() {
         let model = model("pub struct D; coordinates { a, b } parameters { m, l } kinetic = m / 2 * (2 * a.dot().powi(2) + b.dot().powi(2) + 2 * a.dot() * b.dot() * cos(a - b)) * l.powi(2); potential = 0;");
-        let sample = Sample {
-            parameters: vec![1.0, 1.0],
-            state: vec![0.3, -0.2, 0.5, 0.9],
-            inputs: vec![],
-            time: 0.0,
-        };
+        let sample = Sample { parameters: vec![1.0, 1.0], state: vec![0.3, -0.2, 0.5, 0.9], inputs: vec![], time: 0.0 };
         let reference = reference(&model, &sample).unwrap();
         // M = [[2, cos(a−b)], [cos(a−b), 1]]; f = [−sin(a−b) ḃ², sin(a−b) ȧ²].
         let (s, c) = (0.5f64.sin(), 0.5f64.cos());

@@ -111,14 +111,11 @@ fn case_module(entry: &Entry) -> Result<String> {
     );
     let included = format!("../generated/c{:06}.rs", entry.index);
     let name = ident(&entry.name)?;
-    let fields = entry
-        .parameters
-        .iter()
-        .map(|parameter| ident(parameter))
-        .collect::<Result<Vec<_>>>()?;
+    let fields = entry.parameters.iter().map(|parameter| ident(parameter)).collect::<Result<Vec<_>>>()?;
     let samples = entry.samples.iter().map(|sample| {
         let values = sample.parameters.iter().map(|value| float(*value));
-        let (state, inputs) = (sample.state.iter().map(|value| float(*value)), sample.inputs.iter().map(|value| float(*value)));
+        let (state, inputs) =
+            (sample.state.iter().map(|value| float(*value)), sample.inputs.iter().map(|value| float(*value)));
         let time = float(sample.time);
         quote! {{
             let model = generated::#name { #(#fields: #values),* };
@@ -144,10 +141,7 @@ fn case_module(entry: &Entry) -> Result<String> {
             }
         }}
     });
-    let compile_only = entry
-        .samples
-        .is_empty()
-        .then(|| quote!(let _ = ::std::mem::size_of::<generated::#name>();));
+    let compile_only = entry.samples.is_empty().then(|| quote!(let _ = ::std::mem::size_of::<generated::#name>();));
     unparse(quote! {
         #[allow(warnings, clippy::all)]
         mod generated {
@@ -165,10 +159,7 @@ fn case_module(entry: &Entry) -> Result<String> {
 
 fn main_rs(entries: &[&Entry]) -> Result<String> {
     let modules = entries.iter().map(|entry| {
-        let (path, module) = (
-            format!("cases/c{:06}.rs", entry.index),
-            quote::format_ident!("c{:06}", entry.index),
-        );
+        let (path, module) = (format!("cases/c{:06}.rs", entry.index), quote::format_ident!("c{:06}", entry.index));
         quote! {
             #[path = #path]
             mod #module;
@@ -236,30 +227,20 @@ fn cases_named(message: &Value) -> (BTreeSet<usize>, bool) {
         for span in spans.as_array().into_iter().flatten() {
             let file = span["file_name"].as_str().unwrap_or_default();
             if let Some(at) = file.rfind("/c") {
-                let digits: String = file[at + 2..]
-                    .chars()
-                    .take_while(char::is_ascii_digit)
-                    .collect();
+                let digits: String = file[at + 2..].chars().take_while(char::is_ascii_digit).collect();
                 if let Ok(index) = digits.parse::<usize>() {
                     found.insert(index);
-                    if file.contains("generated/") && span["is_primary"].as_bool().unwrap_or(false)
-                    {
+                    if file.contains("generated/") && span["is_primary"].as_bool().unwrap_or(false) {
                         in_generated = true;
                     }
                 }
             }
             // Spans inside an `include!` carry the including site as their expansion.
-            if let Some(expansion) = span
-                .get("expansion")
-                .filter(|expansion| !expansion.is_null())
-            {
+            if let Some(expansion) = span.get("expansion").filter(|expansion| !expansion.is_null()) {
                 let call = &expansion["span"];
                 let file = call["file_name"].as_str().unwrap_or_default();
                 if let Some(at) = file.rfind("/c") {
-                    let digits: String = file[at + 2..]
-                        .chars()
-                        .take_while(char::is_ascii_digit)
-                        .collect();
+                    let digits: String = file[at + 2..].chars().take_while(char::is_ascii_digit).collect();
                     if let Ok(index) = digits.parse::<usize>() {
                         found.insert(index);
                     }
@@ -283,12 +264,7 @@ pub fn build_and_run(workspace: &Path, entries: &[Entry], timeout: Duration) -> 
     let compile_seconds = started.elapsed().as_secs_f64();
     let compiled: Vec<usize> = remaining.iter().map(|entry| entry.index).collect();
     let outputs = scratch.evaluate(&remaining, timeout)?;
-    Ok(Built {
-        compiled,
-        failures,
-        outputs,
-        compile_seconds,
-    })
+    Ok(Built { compiled, failures, outputs, compile_seconds })
 }
 
 /// The scratch crate: its folder, sources, target folder and the cargo that builds it.
@@ -317,43 +293,23 @@ impl Scratch {
             std::fs::copy(workspace.join("Cargo.lock"), dir.join("Cargo.lock"))?;
         }
         let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-        Ok(Scratch {
-            dir,
-            src,
-            target: target_dir(workspace),
-            cargo,
-        })
+        Ok(Scratch { dir, src, target: target_dir(workspace), cargo })
     }
 
     /// Each entry's generated file and case module; the entries the harness cannot write fail
     /// here, reported with their case.
     #[allow(clippy::type_complexity)]
-    fn write_cases<'a>(
-        &self,
-        entries: &'a [Entry],
-    ) -> Result<(Vec<&'a Entry>, Vec<(usize, String, bool)>)> {
+    fn write_cases<'a>(&self, entries: &'a [Entry]) -> Result<(Vec<&'a Entry>, Vec<(usize, String, bool)>)> {
         let (mut remaining, mut failures) = (Vec::new(), Vec::new());
         for entry in entries {
-            std::fs::copy(
-                &entry.file,
-                self.src
-                    .join("generated")
-                    .join(format!("c{:06}.rs", entry.index)),
-            )
-            .with_context(|| format!("copying {}", entry.file.display()))?;
+            std::fs::copy(&entry.file, self.src.join("generated").join(format!("c{:06}.rs", entry.index)))
+                .with_context(|| format!("copying {}", entry.file.display()))?;
             match case_module(entry) {
                 Ok(module) => {
-                    std::fs::write(
-                        self.src
-                            .join("cases")
-                            .join(format!("c{:06}.rs", entry.index)),
-                        module,
-                    )?;
+                    std::fs::write(self.src.join("cases").join(format!("c{:06}.rs", entry.index)), module)?;
                     remaining.push(entry);
                 }
-                Err(error) => {
-                    failures.push((entry.index, format!("the harness: {error:#}"), false))
-                }
+                Err(error) => failures.push((entry.index, format!("the harness: {error:#}"), false)),
             }
         }
         Ok((remaining, failures))
@@ -402,18 +358,10 @@ impl Scratch {
             let stderr = String::from_utf8_lossy(&output.stderr);
             let lines: Vec<&str> = stderr
                 .lines()
-                .filter(|line| {
-                    line.starts_with("error")
-                        || line.starts_with("note")
-                        || line.contains("overflowed")
-                })
+                .filter(|line| line.starts_with("error") || line.starts_with("note") || line.contains("overflowed"))
                 .take(8)
                 .collect();
-            return Ok(Attempt::Unattributed(format!(
-                "{}{}",
-                unattributed.concat(),
-                lines.join("\n")
-            )));
+            return Ok(Attempt::Unattributed(format!("{}{}", unattributed.concat(), lines.join("\n"))));
         }
         Ok(Attempt::Failed(messages))
     }
@@ -446,15 +394,7 @@ impl Scratch {
                         None => suspects
                             .iter()
                             .map(|entry| {
-                                (
-                                    entry.index,
-                                    (
-                                        format!(
-                                            "error: rustc failed without naming a file: {text}"
-                                        ),
-                                        true,
-                                    ),
-                                )
+                                (entry.index, (format!("error: rustc failed without naming a file: {text}"), true))
                             })
                             .collect(),
                     }
@@ -476,45 +416,32 @@ impl Scratch {
     fn evaluate(&self, remaining: &[&Entry], timeout: Duration) -> Result<BTreeMap<usize, Output>> {
         let target = &self.target;
         let mut outputs = BTreeMap::new();
-        let evaluated: Vec<usize> = remaining
-            .iter()
-            .filter(|entry| !entry.samples.is_empty())
-            .map(|entry| entry.index)
-            .collect();
+        let evaluated: Vec<usize> =
+            remaining.iter().filter(|entry| !entry.samples.is_empty()).map(|entry| entry.index).collect();
         if !evaluated.is_empty() {
             let binary = target.join("debug").join("lagrange-fuzz-scratch");
             let (lines, died) = run_binary(&binary, &[], timeout)?;
             parse_lines(&lines, &mut outputs);
             if let Some(why) = died {
                 // Isolate the case that killed it: each missing one on its own.
-                for index in evaluated
-                    .iter()
-                    .copied()
-                    .filter(|index| !outputs.contains_key(index))
-                    .collect::<Vec<_>>()
+                for index in evaluated.iter().copied().filter(|index| !outputs.contains_key(index)).collect::<Vec<_>>()
                 {
                     let (lines, died) = run_binary(&binary, &[index.to_string()], timeout)?;
                     parse_lines(&lines, &mut outputs);
-                    outputs.entry(index).or_insert_with(|| {
-                        Output::Missing(died.clone().unwrap_or_else(|| why.clone()))
-                    });
+                    outputs
+                        .entry(index)
+                        .or_insert_with(|| Output::Missing(died.clone().unwrap_or_else(|| why.clone())));
                 }
             }
             for index in evaluated {
-                outputs
-                    .entry(index)
-                    .or_insert_with(|| Output::Missing("no output".into()));
+                outputs.entry(index).or_insert_with(|| Output::Missing("no output".into()));
             }
         }
         Ok(outputs)
     }
 }
 
-fn run_binary(
-    binary: &Path,
-    arguments: &[String],
-    timeout: Duration,
-) -> Result<(String, Option<String>)> {
+fn run_binary(binary: &Path, arguments: &[String], timeout: Duration) -> Result<(String, Option<String>)> {
     let mut child = Command::new(binary)
         .args(arguments)
         .stdout(Stdio::piped())
@@ -530,10 +457,7 @@ fn run_binary(
     let status = cargo_lagrange::supervise::wait_bounded(&mut child, timeout, Instant::now())?;
     let text = reader.join().unwrap_or_default();
     let died = match status {
-        None => Some(format!(
-            "the evaluation timed out after {} s",
-            timeout.as_secs()
-        )),
+        None => Some(format!("the evaluation timed out after {} s", timeout.as_secs())),
         Some(status) if status.success() => None,
         Some(status) => Some(format!("the evaluation binary died: {status}")),
     };
@@ -561,12 +485,7 @@ fn parse_lines(text: &str, outputs: &mut BTreeMap<usize, Output>) {
                     .as_array()
                     .into_iter()
                     .flatten()
-                    .map(|value| {
-                        value
-                            .as_str()
-                            .and_then(|text| text.parse::<f64>().ok())
-                            .unwrap_or(f64::NAN)
-                    })
+                    .map(|value| value.as_str().and_then(|text| text.parse::<f64>().ok()).unwrap_or(f64::NAN))
                     .collect()),
                 None => Err(sample["err"].as_str().unwrap_or_default().to_string()),
             })

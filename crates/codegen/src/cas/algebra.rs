@@ -43,7 +43,8 @@ fn has_symbolic_denominator(expr: &Expr) -> bool {
     match expr {
         Expr::Number(_) | Expr::Symbol(_) => false,
         Expr::Pow(base, exponent) => {
-            matches!(**exponent, Expr::Number(value) if value.numerator() < 0) && !base.symbols().is_empty() || has_symbolic_denominator(base)
+            matches!(**exponent, Expr::Number(value) if value.numerator() < 0) && !base.symbols().is_empty()
+                || has_symbolic_denominator(base)
         }
         Expr::Add(items) | Expr::Mul(items) => items.iter().any(has_symbolic_denominator),
         Expr::Call(_, argument) => has_symbolic_denominator(argument),
@@ -93,8 +94,16 @@ pub(crate) fn determinant(matrix: &[Vec<Atom>]) -> Option<Atom> {
 
 /// The coefficients of a polynomial in `variable`, ascending (`degree + 1` of them), read off
 /// the terms of its expansion.
-pub(crate) fn polynomial_coefficients(polynomial: &Atom, variable: Variable, degree: usize) -> Result<Vec<Atom>, DerivationError> {
-    let not_polynomial = || DerivationError::Unsupported("the characteristic polynomial is not a polynomial of the degree its size allows".into());
+pub(crate) fn polynomial_coefficients(
+    polynomial: &Atom,
+    variable: Variable,
+    degree: usize,
+) -> Result<Vec<Atom>, DerivationError> {
+    let not_polynomial = || {
+        DerivationError::Unsupported(
+            "the characteristic polynomial is not a polynomial of the degree its size allows".into(),
+        )
+    };
     let expanded = polynomial.expand();
     let mut terms: Vec<Vec<Atom>> = vec![Vec::new(); degree + 1];
     let mut add = |term: AtomView<'_>| -> Result<(), DerivationError> {
@@ -121,7 +130,9 @@ fn power_of(term: AtomView<'_>, variable: Variable) -> Option<(usize, Atom)> {
                     return (!factor.to_owned().contains_symbol(variable)).then_some(None);
                 }
                 match from_atom(&exponent.to_owned()).ok()? {
-                    Expr::Number(value) if value.is_integer() && value.numerator() > 0 => Some(Some(usize::try_from(value.numerator()).ok()?)),
+                    Expr::Number(value) if value.is_integer() && value.numerator() > 0 => {
+                        Some(Some(usize::try_from(value.numerator()).ok()?))
+                    }
                     _ => None,
                 }
             }
@@ -150,7 +161,11 @@ fn power_of(term: AtomView<'_>, variable: Variable) -> Option<(usize, Atom)> {
 /// The factors of a polynomial in `variable` (over the rationals, through Symbolica's `factor`)
 /// that contain it, as ascending coefficient lists, lowest degree first, the remaining constant
 /// folded into the first. A polynomial that does not factor gives itself.
-pub(crate) fn factors_in(polynomial: &Atom, variable: Variable, degree: usize) -> Result<Vec<Vec<Atom>>, DerivationError> {
+pub(crate) fn factors_in(
+    polynomial: &Atom,
+    variable: Variable,
+    degree: usize,
+) -> Result<Vec<Vec<Atom>>, DerivationError> {
     if !polynomial_safe(polynomial) {
         return Ok(vec![]);
     }
@@ -167,7 +182,9 @@ pub(crate) fn factors_in(polynomial: &Atom, variable: Variable, degree: usize) -
             AtomView::Pow(power) => {
                 let (base, exponent) = power.get_base_exp();
                 match from_atom(&exponent.to_owned())? {
-                    Expr::Number(value) if value.is_integer() && value.numerator() > 0 => (base.to_owned(), value.numerator() as usize),
+                    Expr::Number(value) if value.is_integer() && value.numerator() > 0 => {
+                        (base.to_owned(), value.numerator() as usize)
+                    }
                     _ => (item.clone(), 1),
                 }
             }

@@ -39,7 +39,9 @@ pub(crate) struct Substitution(Vec<symbolica::id::Replacement>);
 
 impl Substitution {
     pub(crate) fn new(pairs: impl IntoIterator<Item = (Atom, Atom)>) -> Substitution {
-        Substitution(pairs.into_iter().map(|(from, to)| symbolica::id::Replacement::new(from.to_pattern(), to)).collect())
+        Substitution(
+            pairs.into_iter().map(|(from, to)| symbolica::id::Replacement::new(from.to_pattern(), to)).collect(),
+        )
     }
 
     pub(crate) fn apply(&self, atom: &Atom) -> Atom {
@@ -138,12 +140,22 @@ fn build(expr: &Expr) -> Result<Atom, DerivationError> {
         Expr::Pow(base, exponent) => match (&**base, &**exponent) {
             // The CAS takes exponents of 64 bits (a larger one made it panic): beyond that only
             // the powers that stay small, of 0, 1 and −1, are exact; the others are errors.
-            (base, Expr::Number(power)) if i64::try_from(power.numerator()).is_err() || i64::try_from(power.denominator()).is_err() => match base {
-                Expr::Number(value) if *value == Rational::integer(1) => Atom::num(1),
-                Expr::Number(value) if *value == Rational::integer(0) && power.numerator() > 0 => Atom::num(0),
-                Expr::Number(value) if *value == Rational::integer(-1) && power.is_integer() => Atom::num(if power.numerator() % 2 == 0 { 1 } else { -1 }),
-                _ => return Err(DerivationError::Unsupported(format!("the exponent {power} does not fit in 64 bits"))),
-            },
+            (base, Expr::Number(power))
+                if i64::try_from(power.numerator()).is_err() || i64::try_from(power.denominator()).is_err() =>
+            {
+                match base {
+                    Expr::Number(value) if *value == Rational::integer(1) => Atom::num(1),
+                    Expr::Number(value) if *value == Rational::integer(0) && power.numerator() > 0 => Atom::num(0),
+                    Expr::Number(value) if *value == Rational::integer(-1) && power.is_integer() => {
+                        Atom::num(if power.numerator() % 2 == 0 { 1 } else { -1 })
+                    }
+                    _ => {
+                        return Err(DerivationError::Unsupported(format!(
+                            "the exponent {power} does not fit in 64 bits"
+                        )))
+                    }
+                }
+            }
             _ => build(base)?.pow(build(exponent)?),
         },
         Expr::Call(function, argument) => {
@@ -152,7 +164,9 @@ fn build(expr: &Expr) -> Result<Atom, DerivationError> {
             match function {
                 Function::Sin => cas(symbolica::atom::Symbol::SIN, &argument),
                 Function::Cos => cas(symbolica::atom::Symbol::COS, &argument),
-                Function::Tan => cas(symbolica::atom::Symbol::SIN, &argument) / cas(symbolica::atom::Symbol::COS, &argument),
+                Function::Tan => {
+                    cas(symbolica::atom::Symbol::SIN, &argument) / cas(symbolica::atom::Symbol::COS, &argument)
+                }
                 Function::Exp => cas(symbolica::atom::Symbol::EXP, &argument),
                 Function::Ln => cas(symbolica::atom::Symbol::LOG, &argument),
             }
@@ -178,7 +192,10 @@ fn walk(view: AtomView<'_>) -> Result<Expr, DerivationError> {
             } else {
                 let name = symbol.get_stripped_name();
                 Expr::Symbol(symbol_from_name(name).ok_or_else(|| {
-                    DerivationError::Unsupported(format!("the computer-algebra system introduced a symbol `{}` that is not the model's", name.escape_default()))
+                    DerivationError::Unsupported(format!(
+                        "the computer-algebra system introduced a symbol `{}` that is not the model's",
+                        name.escape_default()
+                    ))
                 })?)
             }
         }
@@ -205,7 +222,9 @@ fn walk(view: AtomView<'_>) -> Result<Expr, DerivationError> {
             // emitted `ln` would be NaN or −∞.
             if let (Some(Function::Ln), Expr::Number(value)) = (kind, &argument) {
                 if value.numerator() <= 0 {
-                    return Err(DerivationError::Unsupported(format!("the derivation produced ln({value}), which is not a real number")));
+                    return Err(DerivationError::Unsupported(format!(
+                        "the derivation produced ln({value}), which is not a real number"
+                    )));
                 }
             }
             match kind {
@@ -227,9 +246,10 @@ fn walk(view: AtomView<'_>) -> Result<Expr, DerivationError> {
             }
             match exponent {
                 // `x^-n` as `1/x^n`: a reciprocal of a power reads (and emits) as a division.
-                Expr::Number(value) if value.is_integer() && value.numerator() < -1 => {
-                    Expr::Pow(Box::new(Expr::Pow(Box::new(base), Box::new(Expr::integer(-value.numerator())))), Box::new(Expr::integer(-1)))
-                }
+                Expr::Number(value) if value.is_integer() && value.numerator() < -1 => Expr::Pow(
+                    Box::new(Expr::Pow(Box::new(base), Box::new(Expr::integer(-value.numerator())))),
+                    Box::new(Expr::integer(-1)),
+                ),
                 exponent => Expr::Pow(Box::new(base), Box::new(exponent)),
             }
         }
@@ -265,9 +285,10 @@ pub(crate) const MAX_POLYNOMIAL_EXPONENT: u64 = 256;
 pub(crate) fn polynomial_safe(atom: &Atom) -> bool {
     fn safe(view: AtomView<'_>) -> bool {
         match view {
-            AtomView::Num(number) => {
-                !matches!(number.get_coeff_view(), CoefficientView::Indeterminate | CoefficientView::Infinity(_) | CoefficientView::Float(..))
-            }
+            AtomView::Num(number) => !matches!(
+                number.get_coeff_view(),
+                CoefficientView::Indeterminate | CoefficientView::Infinity(_) | CoefficientView::Float(..)
+            ),
             AtomView::Var(_) => true,
             AtomView::Fun(function) => function.iter().all(safe),
             AtomView::Pow(power) => {
@@ -275,7 +296,8 @@ pub(crate) fn polynomial_safe(atom: &Atom) -> bool {
                 let small = match exponent {
                     AtomView::Num(number) => match number.get_coeff_view() {
                         CoefficientView::Natural(numerator, denominator, 0, _) => {
-                            numerator.unsigned_abs() <= MAX_POLYNOMIAL_EXPONENT && denominator.unsigned_abs() <= MAX_POLYNOMIAL_EXPONENT
+                            numerator.unsigned_abs() <= MAX_POLYNOMIAL_EXPONENT
+                                && denominator.unsigned_abs() <= MAX_POLYNOMIAL_EXPONENT
                         }
                         _ => false,
                     },
@@ -299,7 +321,8 @@ pub(crate) fn guarded(operation: impl FnOnce() -> Atom) -> Option<Atom> {
 
 /// A Symbolica coefficient as an exact rational, or why it is not one.
 fn coefficient(view: CoefficientView<'_>) -> Result<Rational, DerivationError> {
-    let too_large = || DerivationError::Unsupported("the derivation produced a number that does not fit in 128 bits".into());
+    let too_large =
+        || DerivationError::Unsupported("the derivation produced a number that does not fit in 128 bits".into());
     let complex = || {
         DerivationError::Unsupported(
             "the derivation produced a complex number (the square root or logarithm of a negative constant?); the model's expressions must be real".into(),

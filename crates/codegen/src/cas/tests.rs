@@ -22,7 +22,8 @@ fn determinant_has_the_right_sign_at_every_size() {
         assert_eq!(determinant(&matrix).unwrap().expand(), Atom::num(expected), "size {size}");
     }
     // An antidiagonal 3×3 of ones has determinant −1.
-    let antidiagonal: Vec<Vec<Atom>> = (0..3).map(|i| (0..3).map(|j| Atom::num(if i + j == 2 { 1 } else { 0 })).collect()).collect();
+    let antidiagonal: Vec<Vec<Atom>> =
+        (0..3).map(|i| (0..3).map(|j| Atom::num(if i + j == 2 { 1 } else { 0 })).collect()).collect();
     assert_eq!(determinant(&antidiagonal).unwrap().expand(), Atom::num(-1));
 }
 
@@ -213,7 +214,11 @@ fn readable_rewrites_short_entries_and_leaves_long_expansions_alone() {
     let atom = |expr: &Expr| super::to_atom(expr).unwrap();
     let short = Expr::sum([parameter(0), minus(Expr::product([parameter(0), squared(Function::Cos)]))]);
     let readable = super::algebra::readable(&atom(&short));
-    assert!((&readable - atom(&Expr::product([parameter(0), squared(Function::Sin)]))).expand().is_zero() && readable.nterms() == 1, "{readable}");
+    assert!(
+        (&readable - atom(&Expr::product([parameter(0), squared(Function::Sin)]))).expand().is_zero()
+            && readable.nterms() == 1,
+        "{readable}"
+    );
     // (p1 + … + p6)⁴ (1 − cos²x − sin²x) + m is m, but its expansion has 3 · 126 terms.
     let pythagorean = Expr::sum([Expr::integer(1), minus(squared(Function::Cos)), minus(squared(Function::Sin))]);
     let long = Expr::sum([Expr::product([Expr::sum((1..=6).map(parameter)).powi(4), pythagorean]), parameter(0)]);

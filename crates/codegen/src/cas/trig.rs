@@ -161,15 +161,20 @@ fn combine_pairs(atoms: Vec<Atom>) -> Vec<Atom> {
     // is the first, the other product the second).
     let mut by_key: BTreeMap<PairKey, Vec<(usize, bool)>> = BTreeMap::new();
     for (index, term) in terms.iter().enumerate() {
-        let trig: Vec<(usize, bool, Atom)> = (0..term.factors.len()).filter_map(|at| term.trig(at).map(|(sine, argument)| (at, sine, argument))).collect();
+        let trig: Vec<(usize, bool, Atom)> = (0..term.factors.len())
+            .filter_map(|at| term.trig(at).map(|(sine, argument)| (at, sine, argument)))
+            .collect();
         for (i, (at_i, sine_i, argument_i)) in trig.iter().enumerate() {
             for (at_j, sine_j, argument_j) in &trig[i + 1..] {
                 if argument_i == argument_j {
                     continue;
                 }
                 // Order the arguments, keeping each one's function.
-                let ((sine_a, a), (sine_b, b)) =
-                    if argument_i < argument_j { ((*sine_i, argument_i), (*sine_j, argument_j)) } else { ((*sine_j, argument_j), (*sine_i, argument_i)) };
+                let ((sine_a, a), (sine_b, b)) = if argument_i < argument_j {
+                    ((*sine_i, argument_i), (*sine_j, argument_j))
+                } else {
+                    ((*sine_j, argument_j), (*sine_i, argument_i))
+                };
                 let rest: Vec<Atom> = term
                     .factors
                     .iter()
@@ -192,7 +197,10 @@ fn combine_pairs(atoms: Vec<Atom>) -> Vec<Atom> {
             if used[first_index] || !is_first {
                 continue;
             }
-            let partner = members[position + 1..].iter().chain(&members[..position]).find(|&&(index, first)| !first && !used[index] && index != first_index);
+            let partner = members[position + 1..]
+                .iter()
+                .chain(&members[..position])
+                .find(|&&(index, first)| !first && !used[index] && index != first_index);
             let Some(&(second_index, _)) = partner else { continue };
             let (alpha, beta) = (&terms[first_index].coefficient, &terms[second_index].coefficient);
             let (difference, sum) = ((a - b).expand(), (a + b).expand());
@@ -234,8 +242,10 @@ fn collect_parameters(atoms: Vec<Atom>, is_parameter: &dyn Fn(Cas) -> bool) -> A
     let mut order: Vec<Atom> = Vec::new();
     for atom in &atoms {
         let term = Term::of(atom);
-        let (parameters, rest): (Factors, Factors) =
-            term.factors.into_iter().partition(|(base, exponent)| constant(base) && matches!(exponent.as_view(), AtomView::Num(_)));
+        let (parameters, rest): (Factors, Factors) = term
+            .factors
+            .into_iter()
+            .partition(|(base, exponent)| constant(base) && matches!(exponent.as_view(), AtomView::Num(_)));
         let rest = Term { coefficient: Atom::num(1), factors: rest }.atom();
         if !groups.contains_key(&rest) {
             order.push(rest.clone());
@@ -257,9 +267,16 @@ fn collect_parameters(atoms: Vec<Atom>, is_parameter: &dyn Fn(Cas) -> bool) -> A
                 .map(|part| part.factors.iter().find(|(other, _)| other == base).map(|(_, exponent)| exponent.clone()))
                 .collect::<Option<Vec<Atom>>>();
             let Some(exponents) = least else { continue };
-            let values: Option<Vec<lagrange_syntax::Rational>> = exponents.iter().map(|exponent| rational(exponent.as_view())).collect();
+            let values: Option<Vec<lagrange_syntax::Rational>> =
+                exponents.iter().map(|exponent| rational(exponent.as_view())).collect();
             let Some(values) = values else { continue };
-            let Some(least) = values.iter().copied().min_by(|a, b| (a.numerator() * b.denominator()).cmp(&(b.numerator() * a.denominator()))) else { continue };
+            let Some(least) = values
+                .iter()
+                .copied()
+                .min_by(|a, b| (a.numerator() * b.denominator()).cmp(&(b.numerator() * a.denominator())))
+            else {
+                continue;
+            };
             if least.numerator() > 0 {
                 common.push((base.clone(), Atom::num((least.numerator(), least.denominator()))));
             }
@@ -267,10 +284,12 @@ fn collect_parameters(atoms: Vec<Atom>, is_parameter: &dyn Fn(Cas) -> bool) -> A
         // A sum of negative parts reads better with its sign outside: −(m₁ + m₂).
         let negative = parts.iter().all(|part| is_negative_number(part.coefficient.as_view()));
         // And the numbers' greatest common divisor: 3 (k₂ − k₁), not (−3 k₁ + 3 k₂).
-        let coefficients: Option<Vec<lagrange_syntax::Rational>> = parts.iter().map(|part| rational(part.coefficient.as_view())).collect();
+        let coefficients: Option<Vec<lagrange_syntax::Rational>> =
+            parts.iter().map(|part| rational(part.coefficient.as_view())).collect();
         let (numerator, denominator) = coefficients.map_or((1, 1), |values| common_divisor(&values));
         let sign = if negative { -1 } else { 1 };
-        let common_factor = Term { coefficient: Atom::num((sign * numerator, denominator)), factors: common.clone() }.atom();
+        let common_factor =
+            Term { coefficient: Atom::num((sign * numerator, denominator)), factors: common.clone() }.atom();
         let sum = Atom::add_many(parts.iter().map(|part| part.atom() / &common_factor).collect::<Vec<_>>().iter());
         result.push(common_factor * sum * rest);
     }
@@ -291,7 +310,9 @@ fn common_divisor(values: &[lagrange_syntax::Rational]) -> (i128, i128) {
     let mut denominator = 1i128;
     for value in values {
         numerator = gcd(numerator, value.numerator());
-        let Some(lcm) = (denominator / gcd(denominator, value.denominator())).checked_mul(value.denominator()) else { return (1, 1) };
+        let Some(lcm) = (denominator / gcd(denominator, value.denominator())).checked_mul(value.denominator()) else {
+            return (1, 1);
+        };
         denominator = lcm;
     }
     if numerator == 0 {

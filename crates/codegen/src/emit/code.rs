@@ -22,7 +22,8 @@ pub(super) fn ident(name: &str) -> Ident {
     } else if parses(&format!("r#{name}")) {
         Ident::new_raw(name, Span::call_site())
     } else {
-        let cleaned: String = name.chars().map(|character| if character.is_ascii_alphanumeric() { character } else { '_' }).collect();
+        let cleaned: String =
+            name.chars().map(|character| if character.is_ascii_alphanumeric() { character } else { '_' }).collect();
         Ident::new(&format!("_{cleaned}_"), Span::call_site())
     }
 }
@@ -64,9 +65,9 @@ const TAKEN: &str = "t q q_dot u mass_matrix forcing mass damping stiffness inpu
     forcing_by_inputs velocity_by_coordinates acceleration_by_coordinates acceleration_by_rates";
 
 fn is_temporary_name(name: &str) -> bool {
-    ["tmp", "part", "constraint_hessian"]
-        .iter()
-        .any(|prefix| name.strip_prefix(prefix).is_some_and(|digits| !digits.is_empty() && digits.chars().all(|c| c.is_ascii_digit())))
+    ["tmp", "part", "constraint_hessian"].iter().any(|prefix| {
+        name.strip_prefix(prefix).is_some_and(|digits| !digits.is_empty() && digits.chars().all(|c| c.is_ascii_digit()))
+    })
 }
 
 /// The identifiers of the generated functions: the type, the struct's fields, and a local for
@@ -216,7 +217,11 @@ fn number(value: Rational) -> Code {
 /// `-code`. A method call on a number is parenthesised first (`-(2f64.sqrt())`), so that it
 /// never reads as a call on a negative number.
 fn negate(code: Code) -> Code {
-    let operand = if code.prec == Prec::Postfix && code.literal { code.parenthesized() } else { code.operand(Prec::Postfix, false) };
+    let operand = if code.prec == Prec::Postfix && code.literal {
+        code.parenthesized()
+    } else {
+        code.operand(Prec::Postfix, false)
+    };
     let tokens = operand.tokens;
     Code { tokens: quote!(-#tokens), prec: Prec::Negation, literal: operand.literal }
 }
@@ -251,7 +256,8 @@ fn product(negative: bool, numerator: Vec<Code>, denominator: Vec<Code>) -> Code
     let first = factors.next().unwrap_or_else(|| number(Rational::ONE));
     let sign_on_first = negative && (!first.literal || (factors.len() == 0 && denominator.is_empty()));
     let first = if sign_on_first { negate(first) } else { first };
-    let rest = factors.map(|factor| (quote!(*), factor)).chain(denominator.into_iter().map(|divisor| (quote!(/), divisor)));
+    let rest =
+        factors.map(|factor| (quote!(*), factor)).chain(denominator.into_iter().map(|divisor| (quote!(/), divisor)));
     let code = chain(Prec::Product, first, rest);
     if negative && !sign_on_first {
         negate(code)
@@ -329,7 +335,9 @@ impl<'a> Body<'a> {
         // A definition has a local even where it is used once: the reader looks for its name.
         let shared: Vec<bool> = (0..self.nodes().len())
             .map(|id| {
-                reachable[id] && (uses[id] > 1 || self.sharing.definitions.contains_key(&id)) && !matches!(self.nodes()[id], Node::Number(_) | Node::Symbol(_))
+                reachable[id]
+                    && (uses[id] > 1 || self.sharing.definitions.contains_key(&id))
+                    && !matches!(self.nodes()[id], Node::Number(_) | Node::Symbol(_))
             })
             .collect();
         let shared_count = shared.iter().filter(|&&shared| shared).count();
@@ -340,7 +348,13 @@ impl<'a> Body<'a> {
             && symbols_used.iter().all(|symbol| {
                 matches!(
                     symbol,
-                    Symbol::Coordinate(_) | Symbol::Rate(_) | Symbol::Parameter(_) | Symbol::Input(_) | Symbol::Time | Symbol::Independent | Symbol::Pi
+                    Symbol::Coordinate(_)
+                        | Symbol::Rate(_)
+                        | Symbol::Parameter(_)
+                        | Symbol::Input(_)
+                        | Symbol::Time
+                        | Symbol::Independent
+                        | Symbol::Pi
                 )
             });
         let mut statements = bindings(&quote!(self));
@@ -468,7 +482,9 @@ impl<'a> Body<'a> {
         let (mut numerator, mut denominator) = (Vec::new(), Vec::new());
         for &factor in factors {
             match &self.nodes()[factor] {
-                Node::Pow(base, exponent) if self.nodes()[*exponent] == Node::Number(Rational::integer(-1)) => denominator.push(rendered[*base].clone()),
+                Node::Pow(base, exponent) if self.nodes()[*exponent] == Node::Number(Rational::integer(-1)) => {
+                    denominator.push(rendered[*base].clone())
+                }
                 Node::Number(value) if value.numerator() < 0 => {
                     negative = !negative;
                     if *value != Rational::integer(-1) {
@@ -486,7 +502,10 @@ impl<'a> Body<'a> {
     fn subtracted(&self, id: NodeId, rendered: &[Code], shared: &[bool]) -> Option<Code> {
         match &self.nodes()[id] {
             Node::Number(value) if value.numerator() < 0 => Some(literal(*value)),
-            Node::Mul(factors) if !shared[id] || (factors.len() == 2 && self.nodes()[factors[0]] == Node::Number(Rational::integer(-1))) => {
+            Node::Mul(factors)
+                if !shared[id]
+                    || (factors.len() == 2 && self.nodes()[factors[0]] == Node::Number(Rational::integer(-1))) =>
+            {
                 let (negative, numerator, denominator) = self.factors(factors, rendered);
                 negative.then(|| product(false, numerator, denominator))
             }
@@ -532,7 +551,11 @@ pub(super) fn function_body(
 }
 
 /// The statements and expressions of `exprs`, sharing temporaries.
-pub(super) fn expressions(names: &Names, exprs: &[Expr], operations: &mut OperationCount) -> (Vec<TokenStream>, Vec<TokenStream>) {
+pub(super) fn expressions(
+    names: &Names,
+    exprs: &[Expr],
+    operations: &mut OperationCount,
+) -> (Vec<TokenStream>, Vec<TokenStream>) {
     let refs: Vec<&Expr> = exprs.iter().collect();
     let (statements, outputs) = Body::new(names, &refs).render(operations);
     (statements, outputs.into_iter().map(|output| output.tokens).collect())

@@ -90,7 +90,11 @@ impl Dag {
         match &self.nodes[id] {
             Node::Number(_) | Node::Symbol(_) => 0,
             Node::Add(items) => items.len().saturating_sub(1),
-            Node::Mul(items) => items.iter().filter(|&&item| self.nodes[item] != Node::Number(Rational::integer(-1))).count().saturating_sub(1),
+            Node::Mul(items) => items
+                .iter()
+                .filter(|&&item| self.nodes[item] != Node::Number(Rational::integer(-1)))
+                .count()
+                .saturating_sub(1),
             Node::Pow(..) | Node::Call(..) => 1,
         }
     }
@@ -129,8 +133,11 @@ impl Dag {
                 }
                 // A product's −1 is not paired: in a sum it is a subtraction, which costs
                 // nothing, and `a - l1 * b` reads better than `a + minus_l1 * b`.
-                let distinct: BTreeSet<NodeId> =
-                    items.iter().copied().filter(|&item| !(product && nodes[item] == Node::Number(Rational::integer(-1)))).collect();
+                let distinct: BTreeSet<NodeId> = items
+                    .iter()
+                    .copied()
+                    .filter(|&item| !(product && nodes[item] == Node::Number(Rational::integer(-1))))
+                    .collect();
                 let distinct: Vec<NodeId> = distinct.into_iter().collect();
                 for (position, &first) in distinct.iter().enumerate() {
                     holders.entry((product, first)).or_default().push(id);
@@ -145,7 +152,8 @@ impl Dag {
             if best < 2 {
                 break;
             }
-            let mut candidates: Vec<(bool, NodeId, NodeId)> = counts.into_iter().filter(|(_, count)| *count == best).map(|(pair, _)| pair).collect();
+            let mut candidates: Vec<(bool, NodeId, NodeId)> =
+                counts.into_iter().filter(|(_, count)| *count == best).map(|(pair, _)| pair).collect();
             candidates.sort();
             let mut changed = false;
             for (product, first, second) in candidates {
@@ -162,8 +170,9 @@ impl Dag {
                 if holding.len() < 2 {
                     continue;
                 }
-                let (exact, larger): (Vec<NodeId>, Vec<NodeId>) =
-                    holding.into_iter().partition(|&id| matches!(&nodes[id], Node::Add(items) | Node::Mul(items) if items.len() == 2));
+                let (exact, larger): (Vec<NodeId>, Vec<NodeId>) = holding
+                    .into_iter()
+                    .partition(|&id| matches!(&nodes[id], Node::Add(items) | Node::Mul(items) if items.len() == 2));
                 if larger.is_empty() {
                     continue;
                 }
@@ -171,7 +180,11 @@ impl Dag {
                 let pair = match exact.first() {
                     Some(&existing) => existing,
                     None => {
-                        nodes.push(if product { Node::Mul(vec![first, second]) } else { Node::Add(vec![first, second]) });
+                        nodes.push(if product {
+                            Node::Mul(vec![first, second])
+                        } else {
+                            Node::Add(vec![first, second])
+                        });
                         nodes.len() - 1
                     }
                 };
@@ -201,7 +214,11 @@ impl Dag {
     /// `mu = m1 m2 / (m1 + m2)` in `mu l l_dot`). Values and the outputs' ids are unchanged;
     /// ids are no longer topological. Returns the DAG and the name of each definition node
     /// the outputs reach.
-    fn with_definitions(mut self, outputs: &[NodeId], definitions: &[NamedDefinition]) -> (Dag, HashMap<NodeId, String>) {
+    fn with_definitions(
+        mut self,
+        outputs: &[NodeId],
+        definitions: &[NamedDefinition],
+    ) -> (Dag, HashMap<NodeId, String>) {
         fn operands(node: &Node) -> Option<(bool, &[NodeId])> {
             match node {
                 Node::Add(items) => Some((false, items)),
@@ -224,7 +241,9 @@ impl Dag {
                 if kind != product || items.len() <= wanted.len() {
                     continue;
                 }
-                let Some(kept) = crate::definitions::with_operands_replaced(items, &wanted, definition) else { continue };
+                let Some(kept) = crate::definitions::with_operands_replaced(items, &wanted, definition) else {
+                    continue;
+                };
                 self.nodes[id] = if product { Node::Mul(kept) } else { Node::Add(kept) };
             }
             named.push((definition, name));
@@ -252,8 +271,12 @@ impl Dag {
             match &self.nodes[id] {
                 Node::Symbol(_) => Some((false, id)),
                 Node::Mul(factors) if factors.len() == 2 => match (&self.nodes[factors[0]], &self.nodes[factors[1]]) {
-                    (Node::Number(value), Node::Symbol(_)) if *value == Rational::integer(-1) => Some((true, factors[1])),
-                    (Node::Symbol(_), Node::Number(value)) if *value == Rational::integer(-1) => Some((true, factors[0])),
+                    (Node::Number(value), Node::Symbol(_)) if *value == Rational::integer(-1) => {
+                        Some((true, factors[1]))
+                    }
+                    (Node::Symbol(_), Node::Number(value)) if *value == Rational::integer(-1) => {
+                        Some((true, factors[0]))
+                    }
                     _ => None,
                 },
                 _ => None,
@@ -274,9 +297,15 @@ impl Dag {
             }
         }
         let angles: BTreeSet<NodeId> = sums.iter().flat_map(|(_, _, (_, a), (_, b))| [*a, *b]).collect();
-        let present = |function: Function, angle: NodeId| self.ids.get(&Node::Call(function, angle)).is_some_and(|id| reachable[*id]);
-        let new_calls =
-            angles.iter().map(|&angle| [Function::Sin, Function::Cos].into_iter().filter(|&function| !present(function, angle)).count()).sum::<usize>();
+        let present = |function: Function, angle: NodeId| {
+            self.ids.get(&Node::Call(function, angle)).is_some_and(|id| reachable[*id])
+        };
+        let new_calls = angles
+            .iter()
+            .map(|&angle| {
+                [Function::Sin, Function::Cos].into_iter().filter(|&function| !present(function, angle)).count()
+            })
+            .sum::<usize>();
         let mut dag = self;
         if new_calls >= sums.len() {
             let (dag, ids, _) = rebuild(&dag.nodes, outputs);
@@ -356,7 +385,13 @@ fn rebuild(nodes: &[Node], outputs: &[NodeId]) -> (Dag, Vec<NodeId>, Vec<Option<
             }
             if !expanded {
                 stack.push((id, true));
-                stack.extend(nodes[id].children().into_iter().filter(|&child| new_id[child].is_none()).map(|child| (child, false)));
+                stack.extend(
+                    nodes[id]
+                        .children()
+                        .into_iter()
+                        .filter(|&child| new_id[child].is_none())
+                        .map(|child| (child, false)),
+                );
                 continue;
             }
             let map = |child: &NodeId| new_id[*child].unwrap_or_default();
@@ -398,7 +433,8 @@ impl Sharing {
         let ids: Vec<NodeId> = outputs.iter().map(|expr| dag.insert(expr)).collect();
         let (dag, definitions) = dag.with_definitions(&ids, definitions);
         // The definitions' nodes ride along as extra outputs, so that their new ids are known.
-        let (named, definitions): (Vec<NodeId>, Vec<String>) = definitions.into_iter().collect::<BTreeMap<_, _>>().into_iter().unzip();
+        let (named, definitions): (Vec<NodeId>, Vec<String>) =
+            definitions.into_iter().collect::<BTreeMap<_, _>>().into_iter().unzip();
         let roots: Vec<NodeId> = ids.iter().chain(&named).copied().collect();
         let (dag, roots) = dag.with_common_pairs(&roots);
         let (dag, roots, aliases) = dag.with_angle_sums_expanded(&roots);
@@ -417,7 +453,8 @@ impl Sharing {
         let mut hashes: Vec<u64> = Vec::with_capacity(self.dag.nodes.len());
         for node in &self.dag.nodes {
             let start = 0xcbf29ce484222325u64;
-            let children = |hash: u64, ids: &[NodeId]| ids.iter().fold(hash, |hash, id| mix(hash, &hashes[*id].to_le_bytes()));
+            let children =
+                |hash: u64, ids: &[NodeId]| ids.iter().fold(hash, |hash, id| mix(hash, &hashes[*id].to_le_bytes()));
             let hash = match node {
                 Node::Number(value) => mix(mix(start, b"n"), value.to_string().as_bytes()),
                 Node::Symbol(symbol) => {
@@ -438,7 +475,13 @@ impl Sharing {
     /// model renames only the temporaries it changes: spelled out when short (`m1_plus_m2`,
     /// `cos_theta1_minus_theta2`, `l1_sq`), otherwise `t_` and six hex digits of its content
     /// hash; `_` is appended while the name is taken. `symbols` are the symbols' locals.
-    pub(super) fn temporary_name(&self, id: NodeId, hashes: &[u64], used: &mut BTreeSet<String>, symbols: &BTreeMap<Symbol, Ident>) -> String {
+    pub(super) fn temporary_name(
+        &self,
+        id: NodeId,
+        hashes: &[u64],
+        used: &mut BTreeSet<String>,
+        symbols: &BTreeMap<Symbol, Ident>,
+    ) -> String {
         let spelled_as = self.aliases.get(&id).copied().unwrap_or(id);
         let mut name = match self.definitions.get(&id) {
             Some(definition) => definition.clone(),
@@ -465,16 +508,22 @@ impl Sharing {
         }
         match &self.dag.nodes[id] {
             Node::Symbol(Symbol::Pi) => Some("pi".into()),
-            Node::Symbol(symbol) => symbols.get(symbol).map(|local| local.to_string().trim_start_matches("r#").to_string()),
+            Node::Symbol(symbol) => {
+                symbols.get(symbol).map(|local| local.to_string().trim_start_matches("r#").to_string())
+            }
             Node::Number(value) if value.is_integer() && value.numerator() >= 0 => Some(value.numerator().to_string()),
             Node::Number(_) => None,
-            Node::Call(function, argument) => inner(*argument).map(|argument| format!("{}_{argument}", function.name())),
+            Node::Call(function, argument) => {
+                inner(*argument).map(|argument| format!("{}_{argument}", function.name()))
+            }
             Node::Pow(base, exponent) => {
                 let base = inner(*base)?;
                 match &self.dag.nodes[*exponent] {
                     Node::Number(value) if *value == Rational::integer(2) => Some(format!("{base}_sq")),
                     Node::Number(value) if *value == Rational::integer(-1) => Some(format!("inv_{base}")),
-                    Node::Number(value) if value.is_integer() && value.numerator() > 2 => Some(format!("{base}_pow{}", value.numerator())),
+                    Node::Number(value) if value.is_integer() && value.numerator() > 2 => {
+                        Some(format!("{base}_pow{}", value.numerator()))
+                    }
                     _ => None,
                 }
             }

@@ -43,7 +43,12 @@ pub struct Emitted {
 /// The text of `generated/<model>.rs`; `linear` is the linearisation and its analysis, absent
 /// for a model without an operating point.
 pub fn emit(model: &Model, source: &str, equations: &Equations, linear: Option<(&Linear, &LinearAnalysis)>) -> Emitted {
-    emit_parts(model, source, equations, linear.map_or(LinearPart::None, |(linear, analysis)| LinearPart::Constant(linear, analysis)))
+    emit_parts(
+        model,
+        source,
+        equations,
+        linear.map_or(LinearPart::None, |(linear, analysis)| LinearPart::Constant(linear, analysis)),
+    )
 }
 
 /// The text of `generated/<model>.rs` for a model with periodic coefficients: its linear

@@ -30,21 +30,16 @@ impl Expr {
         let at = |values: &[f64], index: usize| values.get(index).copied().unwrap_or(f64::NAN);
         self.eval(&|symbol| match symbol {
             Symbol::Parameter(index) => at(sample.parameters, index),
-            Symbol::Unknown(index) => sample.solutions.get(index).map_or(f64::NAN, |solution| {
-                solution.evaluate_at(&Sample {
-                    solutions: &[],
-                    ..*sample
-                })
-            }),
+            Symbol::Unknown(index) => sample
+                .solutions
+                .get(index)
+                .map_or(f64::NAN, |solution| solution.evaluate_at(&Sample { solutions: &[], ..*sample })),
             Symbol::Time | Symbol::Independent => sample.time,
             Symbol::Pi => std::f64::consts::PI,
             Symbol::Coordinate(index) => at(sample.coordinates, index),
             Symbol::Rate(index) => at(sample.rates, index),
             Symbol::Input(index) => at(sample.inputs, index),
-            Symbol::Definition(_)
-            | Symbol::Group(_)
-            | Symbol::Coefficient(_)
-            | Symbol::Entry(..) => f64::NAN,
+            Symbol::Definition(_) | Symbol::Group(_) | Symbol::Coefficient(_) | Symbol::Entry(..) => f64::NAN,
         })
     }
 }
@@ -62,9 +57,7 @@ pub fn parameter_samples(count: usize) -> Vec<Vec<f64>> {
         .map(|_| {
             (0..count)
                 .map(|_| {
-                    state = state
-                        .wrapping_mul(6364136223846793005)
-                        .wrapping_add(1442695040888963407);
+                    state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
                     0.5 + 1.5 * ((state >> 11) as f64 / (1u64 << 53) as f64)
                 })
                 .collect()
@@ -78,9 +71,7 @@ pub fn state_samples(count: usize, seed: u64) -> Vec<f64> {
     let mut state = seed;
     (0..count)
         .map(|_| {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             2.0 * ((state >> 11) as f64 / (1u64 << 53) as f64) - 1.0
         })
         .collect()

@@ -1,8 +1,6 @@
 //! Unit tests of the expressions' own measures and their evaluation at sample points.
 
-use super::{
-    parameter_samples, state_samples, Expr, Function, Rational, Sample, Symbol, SAMPLE_TIMES,
-};
+use super::{parameter_samples, state_samples, Expr, Function, Rational, Sample, Symbol, SAMPLE_TIMES};
 
 fn x() -> Expr {
     Expr::symbol(Symbol::Coordinate(0))
@@ -23,10 +21,7 @@ fn operations_count_each_occurrence_and_a_minus_one_is_free() {
     // Another number is a factor like any other.
     assert_eq!(Expr::Mul(vec![Expr::integer(2), p(1)]).operations(), 1);
     // sin(x)² + sin(x)²: nothing is shared in a tree.
-    let square = Expr::Pow(
-        Box::new(x().call(Function::Sin)),
-        Box::new(Expr::integer(2)),
-    );
+    let square = Expr::Pow(Box::new(x().call(Function::Sin)), Box::new(Expr::integer(2)));
     assert_eq!(Expr::Add(vec![square.clone(), square]).operations(), 5);
     let half = Expr::Number(Rational::new(1, 2).unwrap());
     assert_eq!(Expr::Pow(Box::new(p(0)), Box::new(half)).operations(), 1);
@@ -45,16 +40,8 @@ fn a_sample_binds_every_symbol_it_has_and_nothing_else() {
         rates: &[],
         inputs: &[],
     };
-    let expr = Expr::sum([
-        Expr::symbol(Symbol::Unknown(0)),
-        x(),
-        Expr::symbol(Symbol::Time),
-        Expr::symbol(Symbol::Pi),
-    ]);
-    assert_eq!(
-        expr.evaluate_at(&sample),
-        6.0 + 0.25 + 0.5 + std::f64::consts::PI
-    );
+    let expr = Expr::sum([Expr::symbol(Symbol::Unknown(0)), x(), Expr::symbol(Symbol::Time), Expr::symbol(Symbol::Pi)]);
+    assert_eq!(expr.evaluate_at(&sample), 6.0 + 0.25 + 0.5 + std::f64::consts::PI);
     // What the sample does not bind is NaN, never a number a check could pass on.
     for unbound in [
         Expr::symbol(Symbol::Rate(0)),
@@ -71,10 +58,7 @@ fn sample_points_are_deterministic_and_in_their_ranges() {
     let samples = parameter_samples(5);
     assert_eq!(samples, parameter_samples(5));
     assert_eq!(samples.len(), 3);
-    assert!(samples
-        .iter()
-        .flatten()
-        .all(|value| (0.5..2.0).contains(value)));
+    assert!(samples.iter().flatten().all(|value| (0.5..2.0).contains(value)));
     assert!(samples.iter().all(|sample| sample.len() == 5));
     let states = state_samples(7, 17);
     assert_eq!(states, state_samples(7, 17));

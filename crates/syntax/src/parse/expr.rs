@@ -24,8 +24,7 @@ impl Ctxt {
     /// An error over all of `tokens`: on stable Rust a macro cannot join spans, but
     /// `new_spanned` underlines from the first token to the last.
     pub(super) fn error_spanned(&mut self, tokens: impl ToTokens, message: impl Into<String>) {
-        self.errors
-            .push(syn::Error::new_spanned(tokens, message.into()));
+        self.errors.push(syn::Error::new_spanned(tokens, message.into()));
     }
 
     pub(super) fn finish<T>(self, value: T) -> syn::Result<T> {
@@ -114,12 +113,7 @@ pub(super) struct Lowering<'a> {
 impl<'a> Lowering<'a> {
     /// A lowering of expressions at `place` in `scope`, its errors collected in `ctxt`.
     pub(super) fn new(scope: &'a Scope, ctxt: &'a mut Ctxt, place: Place) -> Self {
-        Lowering {
-            scope,
-            ctxt,
-            place,
-            dependencies: Dependencies::default(),
-        }
+        Lowering { scope, ctxt, place, dependencies: Dependencies::default() }
     }
 }
 
@@ -134,7 +128,10 @@ impl Lowering<'_> {
         match value {
             Value::Scalar(scalar) => scalar,
             other => {
-                self.ctxt.error_spanned(expr, format!("expected a scalar here, found a {}; take a component `v[0]` or `dot(a, b)`", other.kind()));
+                self.ctxt.error_spanned(
+                    expr,
+                    format!("expected a scalar here, found a {}; take a component `v[0]` or `dot(a, b)`", other.kind()),
+                );
                 Expr::zero()
             }
         }
@@ -145,12 +142,11 @@ impl Lowering<'_> {
         match expr {
             syn::Expr::Paren(inner) => self.value(&inner.expr),
             syn::Expr::Group(inner) => self.value(&inner.expr),
-            syn::Expr::Path(path) => match path.path.get_ident().and_then(|ident| {
-                self.scope
-                    .values
-                    .get(&ident.to_string())
-                    .map(|value| (ident, value.clone()))
-            }) {
+            syn::Expr::Path(path) => match path
+                .path
+                .get_ident()
+                .and_then(|ident| self.scope.values.get(&ident.to_string()).map(|value| (ident, value.clone())))
+            {
                 Some((ident, value)) => {
                     // Each component is a definition: check it like one.
                     for symbol in value.components().iter().flat_map(Expr::symbols) {
@@ -162,21 +158,14 @@ impl Lowering<'_> {
             },
             syn::Expr::Array(array) => self.array(array),
             syn::Expr::Index(index) => self.index(index),
-            syn::Expr::Unary(syn::ExprUnary {
-                op: syn::UnOp::Neg(_),
-                expr: operand,
-                ..
-            }) => {
+            syn::Expr::Unary(syn::ExprUnary { op: syn::UnOp::Neg(_), expr: operand, .. }) => {
                 let value = self.value(operand);
                 value.map(&|component| -component)
             }
             syn::Expr::Binary(binary)
                 if matches!(
                     binary.op,
-                    syn::BinOp::Add(_)
-                        | syn::BinOp::Sub(_)
-                        | syn::BinOp::Mul(_)
-                        | syn::BinOp::Div(_)
+                    syn::BinOp::Add(_) | syn::BinOp::Sub(_) | syn::BinOp::Mul(_) | syn::BinOp::Div(_)
                 ) =>
             {
                 self.chain(expr, binary)
@@ -194,8 +183,7 @@ impl Lowering<'_> {
     /// not recurse that deep), and all-scalar chains become one flat sum or product.
     fn chain(&mut self, expr: &syn::Expr, binary: &syn::ExprBinary) -> Value {
         let additive = |op: &syn::BinOp| matches!(op, syn::BinOp::Add(_) | syn::BinOp::Sub(_));
-        let multiplicative =
-            |op: &syn::BinOp| matches!(op, syn::BinOp::Mul(_) | syn::BinOp::Div(_));
+        let multiplicative = |op: &syn::BinOp| matches!(op, syn::BinOp::Mul(_) | syn::BinOp::Div(_));
         let is_additive = additive(&binary.op);
         let mut operands: Vec<(syn::BinOp, &syn::Expr)> = Vec::new();
         let mut leftmost = expr;
@@ -209,23 +197,15 @@ impl Lowering<'_> {
         }
         operands.reverse();
         let first = self.value(leftmost);
-        let rest: Vec<(syn::BinOp, &syn::Expr, Value)> = operands
-            .into_iter()
-            .map(|(op, operand)| (op, operand, self.value(operand)))
-            .collect();
+        let rest: Vec<(syn::BinOp, &syn::Expr, Value)> =
+            operands.into_iter().map(|(op, operand)| (op, operand, self.value(operand))).collect();
         for (op, operand, value) in &rest {
-            if matches!(op, syn::BinOp::Div(_))
-                && matches!(value, Value::Scalar(divisor) if divisor.is_zero())
-            {
+            if matches!(op, syn::BinOp::Div(_)) && matches!(value, Value::Scalar(divisor) if divisor.is_zero()) {
                 self.ctxt.error_spanned(operand, "division by zero");
                 return Value::Scalar(Expr::zero());
             }
         }
-        if matches!(first, Value::Scalar(_))
-            && rest
-                .iter()
-                .all(|(_, _, value)| matches!(value, Value::Scalar(_)))
-        {
+        if matches!(first, Value::Scalar(_)) && rest.iter().all(|(_, _, value)| matches!(value, Value::Scalar(_))) {
             let scalar = |value: Value| match value {
                 Value::Scalar(scalar) => scalar,
                 _ => Expr::zero(),
@@ -239,11 +219,7 @@ impl Lowering<'_> {
                     _ => value,
                 });
             }
-            return Value::Scalar(if is_additive {
-                Expr::sum(items)
-            } else {
-                Expr::product(items)
-            });
+            return Value::Scalar(if is_additive { Expr::sum(items) } else { Expr::product(items) });
         }
         let mut value = first;
         for (op, _, right) in rest {
@@ -265,11 +241,7 @@ impl Lowering<'_> {
                 Some(ident) if path.qself.is_none() => self.identifier(ident),
                 _ => self.unsupported(expr, "a path; use plain names declared in the model"),
             },
-            syn::Expr::Unary(syn::ExprUnary {
-                op: syn::UnOp::Neg(_),
-                expr: operand,
-                ..
-            }) => -self.lower(operand),
+            syn::Expr::Unary(syn::ExprUnary { op: syn::UnOp::Neg(_), expr: operand, .. }) => -self.lower(operand),
             syn::Expr::Binary(binary) => {
                 let left = self.lower(&binary.left);
                 let right = self.lower(&binary.right);
@@ -279,11 +251,20 @@ impl Lowering<'_> {
                     syn::BinOp::Mul(_) => left * right,
                     syn::BinOp::Div(_) => left / right,
                     syn::BinOp::BitXor(_) => {
-                        self.ctxt.error(binary.op.span(), "`^` is exclusive or in Rust, not a power; write `x.powi(2)` or `x.powf(y)`");
+                        self.ctxt.error(
+                            binary.op.span(),
+                            "`^` is exclusive or in Rust, not a power; write `x.powi(2)` or `x.powf(y)`",
+                        );
                         Expr::zero()
                     }
                     other => {
-                        self.ctxt.error(other.span(), format!("unsupported operator `{}`; expressions use `+ - * /` and powers `x.powi(n)`", other.to_token_stream()));
+                        self.ctxt.error(
+                            other.span(),
+                            format!(
+                                "unsupported operator `{}`; expressions use `+ - * /` and powers `x.powi(n)`",
+                                other.to_token_stream()
+                            ),
+                        );
                         Expr::zero()
                     }
                 }
@@ -295,39 +276,27 @@ impl Lowering<'_> {
     }
 
     fn unsupported(&mut self, expr: &syn::Expr, what: &str) -> Expr {
-        self.ctxt
-            .error_spanned(expr, format!("unsupported in a model expression: {what}"));
+        self.ctxt.error_spanned(expr, format!("unsupported in a model expression: {what}"));
         Expr::zero()
     }
 
     fn literal(&mut self, literal: &syn::ExprLit) -> Expr {
         let parsed = match &literal.lit {
-            syn::Lit::Int(int) if int.suffix().is_empty() => {
-                Rational::parse_decimal(int.base10_digits())
-            }
-            syn::Lit::Float(float) if float.suffix().is_empty() => {
-                Rational::parse_decimal(float.base10_digits())
-            }
+            syn::Lit::Int(int) if int.suffix().is_empty() => Rational::parse_decimal(int.base10_digits()),
+            syn::Lit::Float(float) if float.suffix().is_empty() => Rational::parse_decimal(float.base10_digits()),
             syn::Lit::Int(_) | syn::Lit::Float(_) => {
-                self.ctxt.error(
-                    literal.span(),
-                    "numbers in a model are exact and take no type suffix",
-                );
+                self.ctxt.error(literal.span(), "numbers in a model are exact and take no type suffix");
                 return Expr::zero();
             }
             _ => {
-                self.ctxt.error(
-                    literal.span(),
-                    "only numeric literals can appear in a model expression",
-                );
+                self.ctxt.error(literal.span(), "only numeric literals can appear in a model expression");
                 return Expr::zero();
             }
         };
         match parsed {
             Some(value) => Expr::Number(value),
             None => {
-                self.ctxt
-                    .error(literal.span(), "number is too large to represent exactly");
+                self.ctxt.error(literal.span(), "number is too large to represent exactly");
                 Expr::zero()
             }
         }
@@ -357,34 +326,19 @@ impl Lowering<'_> {
 
     fn check_symbol(&mut self, symbol: Symbol, tokens: &dyn ToTokens, name: &str) {
         let dependencies = match symbol {
-            Symbol::Coordinate(_) | Symbol::Time => Dependencies {
-                state: true,
-                ..Default::default()
-            },
-            Symbol::Rate(_) => Dependencies {
-                state: true,
-                rates: true,
-                ..Default::default()
-            },
+            Symbol::Coordinate(_) | Symbol::Time => Dependencies { state: true, ..Default::default() },
+            Symbol::Rate(_) => Dependencies { state: true, rates: true, ..Default::default() },
             Symbol::Input(index) => Dependencies {
                 inputs: true,
                 unprescribed_inputs: !self.scope.prescribed.contains(&index),
                 ..Default::default()
             },
             Symbol::Definition(index) => self.scope.definition_dependencies[index],
-            Symbol::Unknown(_) => Dependencies {
-                unknowns: true,
-                ..Default::default()
-            },
-            Symbol::Parameter(_)
-            | Symbol::Pi
-            | Symbol::Group(_)
-            | Symbol::Coefficient(_)
-            | Symbol::Entry(..) => Dependencies::default(),
-            Symbol::Independent => Dependencies {
-                state: true,
-                ..Default::default()
-            },
+            Symbol::Unknown(_) => Dependencies { unknowns: true, ..Default::default() },
+            Symbol::Parameter(_) | Symbol::Pi | Symbol::Group(_) | Symbol::Coefficient(_) | Symbol::Entry(..) => {
+                Dependencies::default()
+            }
+            Symbol::Independent => Dependencies { state: true, ..Default::default() },
         };
         let place = self.place.describe();
         let unprescribed = match symbol {
@@ -392,16 +346,16 @@ impl Lowering<'_> {
             Symbol::Definition(_) => dependencies.unprescribed_inputs,
             _ => false,
         };
-        if unprescribed
-            && matches!(
-                self.place,
-                Place::Kinetic | Place::Potential | Place::Dissipation
-            )
-        {
+        if unprescribed && matches!(self.place, Place::Kinetic | Place::Potential | Place::Dissipation) {
             self.ctxt.error_spanned(tokens.to_token_stream(), format!("{place} cannot depend on inputs (`{name}`); inputs enter through `forces`, or declare the input's rate under `prescribed`"));
         }
         if dependencies.inputs && matches!(self.place, Place::Holonomic | Place::Rolling) {
-            self.ctxt.error_spanned(tokens.to_token_stream(), format!("{place} cannot depend on inputs (`{name}`); it may depend on the coordinates, parameters and `t`"));
+            self.ctxt.error_spanned(
+                tokens.to_token_stream(),
+                format!(
+                    "{place} cannot depend on inputs (`{name}`); it may depend on the coordinates, parameters and `t`"
+                ),
+            );
         }
         if dependencies.rates && self.place == Place::Holonomic {
             self.ctxt.error_spanned(tokens.to_token_stream(), format!("a holonomic constraint depends on the coordinates and `t` only (`{name}`); a constraint linear in the rates belongs in `rolling`"));
@@ -412,23 +366,18 @@ impl Lowering<'_> {
         if dependencies.state
             && matches!(
                 self.place,
-                Place::OperatingPoint
-                    | Place::Scale
-                    | Place::Group
-                    | Place::Coefficient
-                    | Place::Period
+                Place::OperatingPoint | Place::Scale | Place::Group | Place::Coefficient | Place::Period
             )
             && !(self.place == Place::Scale && matches!(symbol, Symbol::Time | Symbol::Independent))
         {
-            self.ctxt.error_spanned(tokens.to_token_stream(), format!("{place} must be a constant: it cannot depend on coordinates, rates or time (`{name}`)"));
+            self.ctxt.error_spanned(
+                tokens.to_token_stream(),
+                format!("{place} must be a constant: it cannot depend on coordinates, rates or time (`{name}`)"),
+            );
         }
         let constant = matches!(
             self.place,
-            Place::OperatingPoint
-                | Place::Scale
-                | Place::Group
-                | Place::Coefficient
-                | Place::Period
+            Place::OperatingPoint | Place::Scale | Place::Group | Place::Coefficient | Place::Period
         );
         if dependencies.inputs && constant {
             self.ctxt.error_spanned(
@@ -437,10 +386,7 @@ impl Lowering<'_> {
             );
         }
         if dependencies.unknowns
-            && !matches!(
-                self.place,
-                Place::Definition | Place::Scale | Place::Group | Place::Coefficient
-            )
+            && !matches!(self.place, Place::Definition | Place::Scale | Place::Group | Place::Coefficient)
         {
             self.ctxt.error_spanned(tokens.to_token_stream(), format!("{place} cannot use the operating point's unknown (`{name}`): it is solved from the equations of motion, so only the analysis sections (`nondimensional`, `groups`, `coefficients`) may use it"));
         }
@@ -458,10 +404,7 @@ impl Lowering<'_> {
             if arguments.len() != expected {
                 this.ctxt.error(
                     call.method.span(),
-                    format!(
-                        "`.{method}()` takes {expected} argument{}",
-                        if expected == 1 { "" } else { "s" }
-                    ),
+                    format!("`.{method}()` takes {expected} argument{}", if expected == 1 { "" } else { "s" }),
                 );
                 false
             } else {
@@ -495,10 +438,7 @@ impl Lowering<'_> {
                 let exponent = self.lower(arguments[0]);
                 self.power(receiver, exponent, call.method.span())
             }
-            name => match Function::ALL
-                .iter()
-                .find(|function| function.name() == name)
-            {
+            name => match Function::ALL.iter().find(|function| function.name() == name) {
                 Some(function) => {
                     let receiver = self.lower(&call.receiver);
                     if arity(self, 0) {
@@ -508,8 +448,7 @@ impl Lowering<'_> {
                     }
                 }
                 None => {
-                    self.ctxt
-                        .error(call.method.span(), unsupported_function(name));
+                    self.ctxt.error(call.method.span(), unsupported_function(name));
                     Expr::zero()
                 }
             },
@@ -519,8 +458,7 @@ impl Lowering<'_> {
     /// `base ^ exponent`, with zero to a negative power an error (it is a division by zero).
     fn power(&mut self, base: Expr, exponent: Expr, span: Span) -> Expr {
         if base.is_zero() && matches!(&exponent, Expr::Number(value) if value.numerator() < 0) {
-            self.ctxt
-                .error(span, "division by zero: zero to a negative power");
+            self.ctxt.error(span, "division by zero: zero to a negative power");
             return Expr::zero();
         }
         base.pow(exponent)
@@ -536,10 +474,7 @@ impl Lowering<'_> {
             _ => None,
         };
         let Some(ident) = receiver else {
-            self.ctxt.error(
-                call.receiver.span(),
-                "`.dot()` applies to a generalized coordinate, e.g. `theta.dot()`",
-            );
+            self.ctxt.error(call.receiver.span(), "`.dot()` applies to a generalized coordinate, e.g. `theta.dot()`");
             return Expr::zero();
         };
         match self.scope.names.get(&ident.to_string()) {
@@ -558,18 +493,14 @@ impl Lowering<'_> {
             Some(_) => {
                 self.ctxt.error(
                     ident.span(),
-                    format!(
-                        "`{ident}` is not a generalized coordinate, so it has no rate `.dot()`"
-                    ),
+                    format!("`{ident}` is not a generalized coordinate, so it has no rate `.dot()`"),
                 );
                 Expr::zero()
             }
             None if check::is_reserved(&ident.to_string()) => {
                 self.ctxt.error(
                     ident.span(),
-                    format!(
-                        "`{ident}` is not a generalized coordinate, so it has no rate `.dot()`"
-                    ),
+                    format!("`{ident}` is not a generalized coordinate, so it has no rate `.dot()`"),
                 );
                 Expr::zero()
             }
@@ -588,38 +519,24 @@ impl Lowering<'_> {
             _ => None,
         };
         let Some(name) = name else {
-            return self.unsupported(
-                &call.func,
-                "a call of something other than a named function",
-            );
+            return self.unsupported(&call.func, "a call of something other than a named function");
         };
-        if let Some(matrix) = [Matrix::Mass, Matrix::Damping, Matrix::Stiffness]
-            .into_iter()
-            .find(|matrix| matrix.name() == name)
+        if let Some(matrix) =
+            [Matrix::Mass, Matrix::Damping, Matrix::Stiffness].into_iter().find(|matrix| matrix.name() == name)
         {
             return self.entry(call, matrix);
         }
-        let arguments: Vec<Expr> = call
-            .args
-            .iter()
-            .map(|argument| self.lower(argument))
-            .collect();
+        let arguments: Vec<Expr> = call.args.iter().map(|argument| self.lower(argument)).collect();
         let expected = if name == "pow" { 2 } else { 1 };
-        let known = name == "pow"
-            || name == "sqrt"
-            || Function::ALL.iter().any(|function| function.name() == name);
+        let known = name == "pow" || name == "sqrt" || Function::ALL.iter().any(|function| function.name() == name);
         if !known {
-            self.ctxt
-                .error(call.func.span(), unsupported_function(&name));
+            self.ctxt.error(call.func.span(), unsupported_function(&name));
             return Expr::zero();
         }
         if arguments.len() != expected {
             self.ctxt.error(
                 call.func.span(),
-                format!(
-                    "`{name}` takes {expected} argument{}",
-                    if expected == 1 { "" } else { "s" }
-                ),
+                format!("`{name}` takes {expected} argument{}", if expected == 1 { "" } else { "s" }),
             );
             return Expr::zero();
         }
@@ -631,10 +548,7 @@ impl Lowering<'_> {
                 self.power(first, exponent, call.func.span())
             }
             "sqrt" => first.sqrt(),
-            _ => match Function::ALL
-                .iter()
-                .find(|function| function.name() == name)
-            {
+            _ => match Function::ALL.iter().find(|function| function.name() == name) {
                 Some(function) => first.call(*function),
                 None => Expr::zero(),
             },
@@ -653,12 +567,12 @@ impl Lowering<'_> {
         let mut indices = Vec::new();
         for argument in &call.args {
             let coordinate = match argument {
-                syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| {
-                    match self.scope.names.get(&ident.to_string()) {
+                syn::Expr::Path(path) => {
+                    path.path.get_ident().and_then(|ident| match self.scope.names.get(&ident.to_string()) {
                         Some(Symbol::Coordinate(index)) => Some(*index),
                         _ => None,
-                    }
-                }),
+                    })
+                }
                 _ => None,
             };
             match coordinate {
@@ -667,10 +581,8 @@ impl Lowering<'_> {
             }
         }
         if call.args.len() != 2 {
-            self.ctxt.error(
-                call.func.span(),
-                format!("`{name}` takes 2 arguments, the row and the column coordinates"),
-            );
+            self.ctxt
+                .error(call.func.span(), format!("`{name}` takes 2 arguments, the row and the column coordinates"));
             return Expr::zero();
         }
         match indices[..] {
@@ -712,9 +624,7 @@ impl Value {
     pub(super) fn component_suffixes(&self) -> Vec<String> {
         match self {
             Value::Vector(_) => (0..3).map(|i| format!("[{i}]")).collect(),
-            _ => (0..3)
-                .flat_map(|i| (0..3).map(move |j| format!("[{i}][{j}]")))
-                .collect(),
+            _ => (0..3).flat_map(|i| (0..3).map(move |j| format!("[{i}][{j}]"))).collect(),
         }
     }
 
@@ -722,18 +632,11 @@ impl Value {
     /// [`Value::components`].
     pub(super) fn with_components(&self, components: &[Expr]) -> Value {
         match self {
-            Value::Vector(_) => Value::Vector([
-                components[0].clone(),
-                components[1].clone(),
-                components[2].clone(),
-            ]),
-            _ => Value::Matrix([0, 1, 2].map(|i| {
-                [
-                    components[3 * i].clone(),
-                    components[3 * i + 1].clone(),
-                    components[3 * i + 2].clone(),
-                ]
-            })),
+            Value::Vector(_) => Value::Vector([components[0].clone(), components[1].clone(), components[2].clone()]),
+            _ => Value::Matrix(
+                [0, 1, 2]
+                    .map(|i| [components[3 * i].clone(), components[3 * i + 1].clone(), components[3 * i + 2].clone()]),
+            ),
         }
     }
 
@@ -748,42 +651,28 @@ impl Value {
     fn binary(left: Value, op: syn::BinOp, right: Value) -> Result<Value, String> {
         use crate::space;
         let (left_kind, right_kind) = (left.kind(), right.kind());
-        let mismatch =
-            |symbol: &str| format!("cannot apply `{symbol}` to a {left_kind} and a {right_kind}");
+        let mismatch = |symbol: &str| format!("cannot apply `{symbol}` to a {left_kind} and a {right_kind}");
         Ok(match (op, left, right) {
             (syn::BinOp::Add(_), Value::Scalar(a), Value::Scalar(b)) => Value::Scalar(a + b),
             (syn::BinOp::Sub(_), Value::Scalar(a), Value::Scalar(b)) => Value::Scalar(a - b),
             (syn::BinOp::Mul(_), Value::Scalar(a), Value::Scalar(b)) => Value::Scalar(a * b),
             (syn::BinOp::Div(_), Value::Scalar(a), Value::Scalar(b)) => Value::Scalar(a / b),
-            (syn::BinOp::Add(_), Value::Vector(a), Value::Vector(b)) => {
-                Value::Vector(space::add(&a, &b))
-            }
-            (syn::BinOp::Sub(_), Value::Vector(a), Value::Vector(b)) => {
-                Value::Vector(space::sub(&a, &b))
-            }
+            (syn::BinOp::Add(_), Value::Vector(a), Value::Vector(b)) => Value::Vector(space::add(&a, &b)),
+            (syn::BinOp::Sub(_), Value::Vector(a), Value::Vector(b)) => Value::Vector(space::sub(&a, &b)),
             (syn::BinOp::Add(_), Value::Matrix(a), Value::Matrix(b)) => {
                 Value::Matrix([0, 1, 2].map(|i| space::add(&a[i], &b[i])))
             }
             (syn::BinOp::Sub(_), Value::Matrix(a), Value::Matrix(b)) => {
                 Value::Matrix([0, 1, 2].map(|i| space::sub(&a[i], &b[i])))
             }
-            (syn::BinOp::Mul(_), Value::Scalar(a), value)
-            | (syn::BinOp::Mul(_), value, Value::Scalar(a)) => {
+            (syn::BinOp::Mul(_), Value::Scalar(a), value) | (syn::BinOp::Mul(_), value, Value::Scalar(a)) => {
                 value.map(&|component| a.clone() * component)
             }
-            (syn::BinOp::Div(_), value, Value::Scalar(a)) => {
-                value.map(&|component| component / a.clone())
-            }
-            (syn::BinOp::Mul(_), Value::Matrix(a), Value::Vector(b)) => {
-                Value::Vector(space::apply(&a, &b))
-            }
-            (syn::BinOp::Mul(_), Value::Matrix(a), Value::Matrix(b)) => {
-                Value::Matrix(space::multiply(&a, &b))
-            }
+            (syn::BinOp::Div(_), value, Value::Scalar(a)) => value.map(&|component| component / a.clone()),
+            (syn::BinOp::Mul(_), Value::Matrix(a), Value::Vector(b)) => Value::Vector(space::apply(&a, &b)),
+            (syn::BinOp::Mul(_), Value::Matrix(a), Value::Matrix(b)) => Value::Matrix(space::multiply(&a, &b)),
             (syn::BinOp::Mul(_), Value::Vector(_), Value::Vector(_)) => {
-                return Err(
-                    "`*` of two vectors is ambiguous; write `dot(a, b)` or `cross(a, b)`".into(),
-                )
+                return Err("`*` of two vectors is ambiguous; write `dot(a, b)` or `cross(a, b)`".into())
             }
             (syn::BinOp::Add(_), ..) => return Err(mismatch("+")),
             (syn::BinOp::Sub(_), ..) => return Err(mismatch("-")),
@@ -811,43 +700,27 @@ const VECTOR_FUNCTIONS: [(&str, usize, &str); 12] = [
 
 impl Lowering<'_> {
     fn array(&mut self, array: &syn::ExprArray) -> Value {
-        let elements: Vec<Value> = array
-            .elems
-            .iter()
-            .map(|element| self.value(element))
-            .collect();
+        let elements: Vec<Value> = array.elems.iter().map(|element| self.value(element)).collect();
         if elements.len() != 3 {
-            self.ctxt.error_spanned(
-                array,
-                "a vector has three components `[x, y, z]`, a matrix three rows",
-            );
+            self.ctxt.error_spanned(array, "a vector has three components `[x, y, z]`, a matrix three rows");
             return Value::Scalar(Expr::zero());
         }
         let scalars: Vec<Expr> = elements
             .iter()
-            .filter_map(|value| {
-                if let Value::Scalar(scalar) = value {
-                    Some(scalar.clone())
-                } else {
-                    None
-                }
-            })
+            .filter_map(|value| if let Value::Scalar(scalar) = value { Some(scalar.clone()) } else { None })
             .collect();
         let rows: Vec<[Expr; 3]> = elements
             .iter()
-            .filter_map(|value| {
-                if let Value::Vector(row) = value {
-                    Some(row.clone())
-                } else {
-                    None
-                }
-            })
+            .filter_map(|value| if let Value::Vector(row) = value { Some(row.clone()) } else { None })
             .collect();
         match (scalars.len(), rows.len()) {
             (3, _) => Value::Vector([scalars[0].clone(), scalars[1].clone(), scalars[2].clone()]),
             (_, 3) => Value::Matrix([rows[0].clone(), rows[1].clone(), rows[2].clone()]),
             _ => {
-                self.ctxt.error_spanned(array, "the components of `[…]` must be all scalars (a vector) or all vectors (the rows of a matrix)");
+                self.ctxt.error_spanned(
+                    array,
+                    "the components of `[…]` must be all scalars (a vector) or all vectors (the rows of a matrix)",
+                );
                 Value::Scalar(Expr::zero())
             }
         }
@@ -856,26 +729,20 @@ impl Lowering<'_> {
     fn index(&mut self, index: &syn::ExprIndex) -> Value {
         let value = self.value(&index.expr);
         let position = match &*index.index {
-            syn::Expr::Lit(syn::ExprLit {
-                lit: syn::Lit::Int(int),
-                ..
-            }) => int
-                .base10_parse::<usize>()
-                .ok()
-                .filter(|position| *position < 3),
+            syn::Expr::Lit(syn::ExprLit { lit: syn::Lit::Int(int), .. }) => {
+                int.base10_parse::<usize>().ok().filter(|position| *position < 3)
+            }
             _ => None,
         };
         let Some(position) = position else {
-            self.ctxt
-                .error_spanned(&index.index, "an index is a literal 0, 1 or 2");
+            self.ctxt.error_spanned(&index.index, "an index is a literal 0, 1 or 2");
             return Value::Scalar(Expr::zero());
         };
         match value {
             Value::Vector(vector) => Value::Scalar(vector[position].clone()),
             Value::Matrix(matrix) => Value::Vector(matrix[position].clone()),
             Value::Scalar(_) => {
-                self.ctxt
-                    .error_spanned(&index.expr, "only a vector or a matrix can be indexed");
+                self.ctxt.error_spanned(&index.expr, "only a vector or a matrix can be indexed");
                 Value::Scalar(Expr::zero())
             }
         }
@@ -884,19 +751,17 @@ impl Lowering<'_> {
     /// The coordinate a kinematics function's angle argument names, or an error.
     fn angle_coordinate(&mut self, argument: &syn::Expr, function: &str) -> Option<usize> {
         let coordinate = match argument {
-            syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| {
-                match self.scope.names.get(&ident.to_string()) {
+            syn::Expr::Path(path) => {
+                path.path.get_ident().and_then(|ident| match self.scope.names.get(&ident.to_string()) {
                     Some(Symbol::Coordinate(index)) => Some(*index),
                     _ => None,
-                }
-            }),
+                })
+            }
             _ => None,
         };
         if coordinate.is_none() {
-            self.ctxt.error_spanned(
-                argument,
-                format!("`{function}` takes generalized coordinates, whose rates it uses"),
-            );
+            self.ctxt
+                .error_spanned(argument, format!("`{function}` takes generalized coordinates, whose rates it uses"));
         }
         coordinate
     }
@@ -908,57 +773,33 @@ impl Lowering<'_> {
             syn::Expr::Path(path) => path.path.get_ident()?.to_string(),
             _ => return None,
         };
-        let (_, arity, usage) = VECTOR_FUNCTIONS
-            .iter()
-            .find(|(candidate, ..)| *candidate == name)?;
+        let (_, arity, usage) = VECTOR_FUNCTIONS.iter().find(|(candidate, ..)| *candidate == name)?;
         let arguments: Vec<&syn::Expr> = call.args.iter().collect();
         if arguments.len() != *arity {
-            self.ctxt.error(
-                call.func.span(),
-                format!("`{name}` takes {arity} arguments: {usage}"),
-            );
+            self.ctxt.error(call.func.span(), format!("`{name}` takes {arity} arguments: {usage}"));
             return Some(Value::Scalar(Expr::zero()));
         }
         if name.starts_with("angular_velocity") || name.starts_with("rotation") {
-            let sequence = if name.ends_with("123") {
-                space::XYZ
-            } else {
-                space::ZYX
-            };
-            let coordinates: Vec<usize> = arguments
-                .iter()
-                .filter_map(|argument| self.angle_coordinate(argument, &name))
-                .collect();
+            let sequence = if name.ends_with("123") { space::XYZ } else { space::ZYX };
+            let coordinates: Vec<usize> =
+                arguments.iter().filter_map(|argument| self.angle_coordinate(argument, &name)).collect();
             if coordinates.len() != 3 {
                 return Some(Value::Scalar(Expr::zero()));
             }
             let angles = [0, 1, 2].map(|i| Expr::Symbol(Symbol::Coordinate(coordinates[i])));
             for (argument, &index) in arguments.iter().zip(&coordinates) {
-                self.check_symbol(
-                    Symbol::Coordinate(index),
-                    argument,
-                    &argument.to_token_stream().to_string(),
-                );
+                self.check_symbol(Symbol::Coordinate(index), argument, &argument.to_token_stream().to_string());
             }
             if name.starts_with("rotation") {
                 return Some(Value::Matrix(space::body_fixed(sequence, &angles)));
             }
             for (argument, &index) in arguments.iter().zip(&coordinates) {
-                self.check_symbol(
-                    Symbol::Rate(index),
-                    argument,
-                    &format!("{}.dot()", argument.to_token_stream()),
-                );
+                self.check_symbol(Symbol::Rate(index), argument, &format!("{}.dot()", argument.to_token_stream()));
             }
             let rates = [0, 1, 2].map(|i| Expr::Symbol(Symbol::Rate(coordinates[i])));
-            return Some(Value::Vector(space::angular_velocity(
-                sequence, &angles, &rates,
-            )));
+            return Some(Value::Vector(space::angular_velocity(sequence, &angles, &rates)));
         }
-        let values: Vec<Value> = arguments
-            .iter()
-            .map(|argument| self.value(argument))
-            .collect();
+        let values: Vec<Value> = arguments.iter().map(|argument| self.value(argument)).collect();
         let mut scalars = Vec::new();
         let mut vectors = Vec::new();
         let mut matrices = Vec::new();
@@ -977,23 +818,12 @@ impl Lowering<'_> {
             "diag" => &["scalar", "scalar", "scalar"],
             "tidal_force" => &["scalar", "scalar", "3-vector", "3-vector", "scalar"],
             "gravity_torque" => &["scalar", "scalar", "3-vector", "3-vector", "3×3 matrix"],
-            _ => &[
-                "scalar",
-                "scalar",
-                "3-vector",
-                "3-vector",
-                "scalar",
-                "3×3 matrix",
-            ],
+            _ => &["scalar", "scalar", "3-vector", "3-vector", "scalar", "3×3 matrix"],
         };
         if kinds != expected {
             self.ctxt.error_spanned(
                 call,
-                format!(
-                    "`{name}` takes ({}), given ({}): {usage}",
-                    expected.join(", "),
-                    kinds.join(", ")
-                ),
+                format!("`{name}` takes ({}), given ({}): {usage}", expected.join(", "), kinds.join(", ")),
             );
             return Some(Value::Scalar(Expr::zero()));
         }
@@ -1001,25 +831,12 @@ impl Lowering<'_> {
             "dot" => Value::Scalar(space::dot(&vectors[0], &vectors[1])),
             "cross" => Value::Vector(space::cross(&vectors[0], &vectors[1])),
             "transpose" => Value::Matrix(space::transpose(&matrices[0])),
-            "diag" => Value::Matrix(space::diagonal([
-                scalars[0].clone(),
-                scalars[1].clone(),
-                scalars[2].clone(),
-            ])),
-            "small_rotation" => Value::Matrix(space::small_rotation(&[
-                scalars[0].clone(),
-                scalars[1].clone(),
-                scalars[2].clone(),
-            ])),
+            "diag" => Value::Matrix(space::diagonal([scalars[0].clone(), scalars[1].clone(), scalars[2].clone()])),
+            "small_rotation" => {
+                Value::Matrix(space::small_rotation(&[scalars[0].clone(), scalars[1].clone(), scalars[2].clone()]))
+            }
             "tidal_force" => Value::Vector(
-                space::central_gravity_force(
-                    &scalars[0],
-                    &scalars[1],
-                    &vectors[0],
-                    &vectors[1],
-                    &scalars[2],
-                )
-                .1,
+                space::central_gravity_force(&scalars[0], &scalars[1], &vectors[0], &vectors[1], &scalars[2]).1,
             ),
             "gravity_torque" => Value::Vector(space::central_gravity_torque(
                 &scalars[0],

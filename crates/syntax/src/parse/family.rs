@@ -15,12 +15,7 @@ pub(super) fn lower_invocation(raw: RawInvocation) -> syn::Result<Vec<Model>> {
                 RawItem::Shared(section) | RawItem::Own(_, section) => section,
             })
             .collect();
-        return lower(RawModel {
-            attrs,
-            name,
-            sections,
-        })
-        .map(|model| vec![model]);
+        return lower(RawModel { attrs, name, sections }).map(|model| vec![model]);
     }
     let mut models = Vec::new();
     let mut errors: Vec<syn::Error> = Vec::new();
@@ -43,11 +38,7 @@ pub(super) fn lower_invocation(raw: RawInvocation) -> syn::Result<Vec<Model>> {
                 RawItem::Own(..) => None,
             })
             .collect();
-        match lower(RawModel {
-            attrs: variant.attrs,
-            name: variant.name,
-            sections,
-        }) {
+        match lower(RawModel { attrs: variant.attrs, name: variant.name, sections }) {
             Ok(model) => models.push(model),
             Err(error) => push(error),
         }

@@ -5,9 +5,7 @@ use super::expr::{Ctxt, Lowering, Place, Scope, Value};
 use super::raw::{doc_text, RawAssignment, RawConstraint, RawForce, RawModel, RawSection};
 use crate::check::{self, NameError, Names};
 use crate::expr::{Expr, Symbol};
-use crate::model::{
-    Analysis, Declaration, Definition, Independent, Model, Nondimensional, OperatingPoint, Unknown,
-};
+use crate::model::{Analysis, Declaration, Definition, Independent, Model, Nondimensional, OperatingPoint, Unknown};
 use proc_macro2::Span;
 use quote::ToTokens;
 use std::collections::BTreeMap;
@@ -17,12 +15,8 @@ use syn::{Attribute, Ident};
 /// sections can come in any order; then its sections in source order, the analysis sections
 /// last; then the checks across sections. Every error is collected, in that order.
 pub(super) fn lower(raw: RawModel) -> syn::Result<Model> {
-    let mut state = ModelLowering {
-        raw: &raw,
-        ctxt: Ctxt::default(),
-        scope: Scope::default(),
-        names: Names::default(),
-    };
+    let mut state =
+        ModelLowering { raw: &raw, ctxt: Ctxt::default(), scope: Scope::default(), names: Names::default() };
     state.check_duplicate_sections();
     let declarations = state.declarations();
     let independent = state.independent_variable();
@@ -75,11 +69,13 @@ impl<'r> ModelLowering<'r> {
             Ok(()) => {
                 self.scope.names.insert(name, symbol);
             }
-            Err(NameError::Reserved) => self.ctxt.error(ident.span(), format!("`{name}` is reserved in model expressions (time, pi and the functions); choose another name")),
-            Err(NameError::Duplicate(previous)) => self.ctxt.error(
+            Err(NameError::Reserved) => self.ctxt.error(
                 ident.span(),
-                format!("duplicate name `{name}`: already declared as {previous}"),
+                format!("`{name}` is reserved in model expressions (time, pi and the functions); choose another name"),
             ),
+            Err(NameError::Duplicate(previous)) => {
+                self.ctxt.error(ident.span(), format!("duplicate name `{name}`: already declared as {previous}"))
+            }
         }
     }
 
@@ -105,14 +101,8 @@ impl<'r> ModelLowering<'r> {
                 | RawSection::Constraints { keyword, .. } => keyword,
                 RawSection::Definition { .. } => continue,
             };
-            if seen_sections
-                .insert(keyword.to_string(), keyword.span())
-                .is_some()
-            {
-                self.ctxt.error(
-                    keyword.span(),
-                    format!("duplicate section `{keyword}`; a model has one of each"),
-                );
+            if seen_sections.insert(keyword.to_string(), keyword.span()).is_some() {
+                self.ctxt.error(keyword.span(), format!("duplicate section `{keyword}`; a model has one of each"));
             }
         }
     }
@@ -120,18 +110,11 @@ impl<'r> ModelLowering<'r> {
     /// `coordinates`, `parameters` and `inputs`, declared in scope.
     fn declarations(&mut self) -> Declarations {
         let raw = self.raw;
-        let mut declarations = Declarations {
-            coordinates: Vec::new(),
-            parameters: Vec::new(),
-            inputs: Vec::new(),
-        };
+        let mut declarations = Declarations { coordinates: Vec::new(), parameters: Vec::new(), inputs: Vec::new() };
         for section in &raw.sections {
             if let RawSection::Declarations { keyword, items } = section {
                 for item in items {
-                    let declaration = Declaration {
-                        name: item.name.to_string(),
-                        docs: doc_text(&item.attrs),
-                    };
+                    let declaration = Declaration { name: item.name.to_string(), docs: doc_text(&item.attrs) };
                     let (kind, symbol, list) = match keyword.to_string().as_str() {
                         "coordinates" => (
                             "a coordinate",
@@ -143,11 +126,7 @@ impl<'r> ModelLowering<'r> {
                             Symbol::Parameter(declarations.parameters.len()),
                             &mut declarations.parameters,
                         ),
-                        _ => (
-                            "an input",
-                            Symbol::Input(declarations.inputs.len()),
-                            &mut declarations.inputs,
-                        ),
+                        _ => ("an input", Symbol::Input(declarations.inputs.len()), &mut declarations.inputs),
                     };
                     self.declare(&item.name, kind, symbol);
                     list.push(declaration);
@@ -157,10 +136,7 @@ impl<'r> ModelLowering<'r> {
         if declarations.coordinates.is_empty() {
             self.ctxt.error(
                 raw.name.span(),
-                format!(
-                    "model `{}` declares no generalized coordinates; add `coordinates {{ q }}`",
-                    raw.name
-                ),
+                format!("model `{}` declares no generalized coordinates; add `coordinates {{ q }}`", raw.name),
             );
         }
         declarations
@@ -176,15 +152,11 @@ impl<'r> ModelLowering<'r> {
                 let malformed = "`independent` holds one entry, `nu.dot() = rate`: the independent variable and its rate as a function of it";
                 let entry = match &items[..] {
                     [syn::Expr::Assign(assign)] => match &*assign.left {
-                        syn::Expr::MethodCall(call)
-                            if call.method == "dot" && call.args.is_empty() =>
-                        {
+                        syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => {
                             match &*call.receiver {
-                                syn::Expr::Path(path) => path
-                                    .path
-                                    .get_ident()
-                                    .cloned()
-                                    .map(|name| (name, &*assign.right)),
+                                syn::Expr::Path(path) => {
+                                    path.path.get_ident().cloned().map(|name| (name, &*assign.right))
+                                }
                                 _ => None,
                             }
                         }
@@ -220,20 +192,19 @@ impl<'r> ModelLowering<'r> {
             }
             for item in items {
                 let Some((index, rate)) = self.prescribed_input(item) else {
-                    self.ctxt.error_spanned(item, "a `prescribed` entry is `u.dot() = rate`, the rate of an input in parameters and inputs");
+                    self.ctxt.error_spanned(
+                        item,
+                        "a `prescribed` entry is `u.dot() = rate`, the rate of an input in parameters and inputs",
+                    );
                     continue;
                 };
                 let mut lowering = self.lowering(Place::Definition);
                 let value = lowering.lower(rate);
                 if lowering.dependencies.state {
-                    self.ctxt.error_spanned(
-                        rate,
-                        "an input's rate may depend only on parameters and inputs",
-                    );
+                    self.ctxt.error_spanned(rate, "an input's rate may depend only on parameters and inputs");
                 }
                 if input_rates[index].replace(value).is_some() {
-                    self.ctxt
-                        .error_spanned(item, "this input's rate is given twice");
+                    self.ctxt.error_spanned(item, "this input's rate is given twice");
                 }
                 self.scope.prescribed.insert(index);
             }
@@ -321,13 +292,7 @@ impl<'r> ModelLowering<'r> {
 
     /// `let name = value;`: a scalar definition, or a vector or matrix one whose components are
     /// scalar definitions.
-    fn definition(
-        &mut self,
-        attrs: &[Attribute],
-        name: &Ident,
-        value: &syn::Expr,
-        definitions: &mut Vec<Definition>,
-    ) {
+    fn definition(&mut self, attrs: &[Attribute], name: &Ident, value: &syn::Expr, definitions: &mut Vec<Definition>) {
         let mut lowering = self.lowering(Place::Definition);
         let value = lowering.value(value);
         let dependencies = lowering.dependencies;
@@ -335,37 +300,24 @@ impl<'r> ModelLowering<'r> {
             Value::Scalar(value) => {
                 self.declare(name, "a definition", Symbol::Definition(definitions.len()));
                 self.scope.definition_dependencies.push(dependencies);
-                definitions.push(Definition {
-                    name: name.to_string(),
-                    docs: doc_text(attrs),
-                    value,
-                });
+                definitions.push(Definition { name: name.to_string(), docs: doc_text(attrs), value });
                 return;
             }
             vector_or_matrix => vector_or_matrix,
         };
         // One scalar definition per component, named `rho[0]` or `c[0][1]`.
         let mut symbols = Vec::new();
-        for (suffix, component) in vector_or_matrix
-            .component_suffixes()
-            .iter()
-            .zip(vector_or_matrix.components())
-        {
+        for (suffix, component) in vector_or_matrix.component_suffixes().iter().zip(vector_or_matrix.components()) {
             symbols.push(Expr::Symbol(Symbol::Definition(definitions.len())));
             self.scope.definition_dependencies.push(dependencies);
-            definitions.push(Definition {
-                name: format!("{name}{suffix}"),
-                docs: doc_text(attrs),
-                value: component,
-            });
+            definitions.push(Definition { name: format!("{name}{suffix}"), docs: doc_text(attrs), value: component });
         }
         let value = vector_or_matrix.with_components(&symbols);
         if check::is_reserved(&name.to_string())
             || self.scope.names.contains_key(&name.to_string())
             || self.scope.values.contains_key(&name.to_string())
         {
-            self.ctxt
-                .error(name.span(), format!("duplicate or reserved name `{name}`"));
+            self.ctxt.error(name.span(), format!("duplicate or reserved name `{name}`"));
         }
         self.scope.values.insert(name.to_string(), value);
     }
@@ -383,25 +335,22 @@ impl<'r> ModelLowering<'r> {
                     assigned[*index] = true;
                     forces[*index] = value;
                 }
-                _ => self.ctxt.error(item.coordinate.span(), format!("`{}` is not a generalized coordinate; `forces` maps coordinates to their generalized forces", item.coordinate)),
+                _ => self.ctxt.error(
+                    item.coordinate.span(),
+                    format!(
+                        "`{}` is not a generalized coordinate; `forces` maps coordinates to their generalized forces",
+                        item.coordinate
+                    ),
+                ),
             }
         }
     }
 
     /// `operating_point { … }`, whose unknowns (`l = solve(l_eq)`) are declared in scope.
     fn operating_point(&mut self, items: &[syn::Expr], operating_point: &mut OperatingPoint) {
-        for (ident, coordinate) in
-            lower_operating_point(items, &self.scope, &mut self.ctxt, operating_point)
-        {
-            self.declare(
-                &ident,
-                "an unknown of the operating point",
-                Symbol::Unknown(operating_point.unknowns.len()),
-            );
-            operating_point.unknowns.push(Unknown {
-                name: ident.to_string(),
-                coordinate,
-            });
+        for (ident, coordinate) in lower_operating_point(items, &self.scope, &mut self.ctxt, operating_point) {
+            self.declare(&ident, "an unknown of the operating point", Symbol::Unknown(operating_point.unknowns.len()));
+            operating_point.unknowns.push(Unknown { name: ident.to_string(), coordinate });
         }
     }
 
@@ -411,17 +360,11 @@ impl<'r> ModelLowering<'r> {
         // A constant period is checked here, where its token is; one that depends on
         // parameters is checked at run time (`floquet_of`). The lowered value is as
         // written, so its depth is bounded by `MAX_NESTING`.
-        if lowered
-            .symbols()
-            .iter()
-            .all(|symbol| matches!(symbol, Symbol::Pi))
-        {
+        if lowered.symbols().iter().all(|symbol| matches!(symbol, Symbol::Pi)) {
             let constant = lowered.eval(&|_| f64::NAN);
             if !(constant.is_finite() && constant > 0.0) {
-                self.ctxt.error_spanned(
-                    value,
-                    format!("the period is the constant {constant}; a period must be positive"),
-                );
+                self.ctxt
+                    .error_spanned(value, format!("the period is the constant {constant}; a period must be positive"));
             }
         }
         lowered
@@ -430,60 +373,36 @@ impl<'r> ModelLowering<'r> {
     /// `small_parameter = name;`: the parameter's index.
     fn small_parameter(&mut self, value: &syn::Expr) -> Option<usize> {
         let parameter = match value {
-            syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| {
-                match self.scope.names.get(&ident.to_string()) {
+            syn::Expr::Path(path) => {
+                path.path.get_ident().and_then(|ident| match self.scope.names.get(&ident.to_string()) {
                     Some(Symbol::Parameter(index)) => Some(*index),
                     _ => None,
-                }
-            }),
+                })
+            }
             _ => None,
         };
         if parameter.is_none() {
-            self.ctxt.error_spanned(
-                value,
-                "`small_parameter = name;` takes one of the model's parameters",
-            );
+            self.ctxt.error_spanned(value, "`small_parameter = name;` takes one of the model's parameters");
         }
         parameter
     }
 
     /// The independent variable, checked against the lowered sections: its rate depends only
     /// on it and on parameters, and time enters only through it.
-    fn independent(
-        &mut self,
-        (keyword, name, rate): IndependentEntry<'r>,
-        sections: &Sections,
-    ) -> Independent {
-        let rate_value = self
-            .scope
-            .independent_rate
-            .clone()
-            .unwrap_or_else(Expr::zero);
+    fn independent(&mut self, (keyword, name, rate): IndependentEntry<'r>, sections: &Sections) -> Independent {
+        let rate_value = self.scope.independent_rate.clone().unwrap_or_else(Expr::zero);
         let expanded = rate_value.symbols();
-        if expanded.iter().any(|symbol| {
-            matches!(
-                symbol,
-                Symbol::Coordinate(_) | Symbol::Rate(_) | Symbol::Input(_) | Symbol::Time
-            )
-        }) {
-            self.ctxt.error_spanned(
-                rate,
-                "the independent variable's rate may depend only on it and on parameters",
-            );
+        if expanded
+            .iter()
+            .any(|symbol| matches!(symbol, Symbol::Coordinate(_) | Symbol::Rate(_) | Symbol::Input(_) | Symbol::Time))
+        {
+            self.ctxt.error_spanned(rate, "the independent variable's rate may depend only on it and on parameters");
         }
-        let uses_time = sections
-            .energies
-            .values()
-            .chain(&sections.forces)
-            .any(|expr| expr.contains(Symbol::Time));
+        let uses_time = sections.energies.values().chain(&sections.forces).any(|expr| expr.contains(Symbol::Time));
         if uses_time {
             self.ctxt.error(keyword.span(), format!("with an independent variable, time enters only through `{name}`: `t` cannot appear in the energies or forces"));
         }
-        Independent {
-            name: name.to_string(),
-            docs: String::new(),
-            rate: rate_value,
-        }
+        Independent { name: name.to_string(), docs: String::new(), rate: rate_value }
     }
 
     /// The analysis sections, which refer to everything above, so they are read last, in the
@@ -497,24 +416,15 @@ impl<'r> ModelLowering<'r> {
         };
         let analysis_section = |wanted: &str| {
             raw.sections.iter().find_map(|section| match section {
-                RawSection::Analysis { keyword, items } if keyword == wanted => {
-                    Some((keyword, items))
-                }
+                RawSection::Analysis { keyword, items } if keyword == wanted => Some((keyword, items)),
                 _ => None,
             })
         };
         if let Some((keyword, items)) = analysis_section("nondimensional") {
-            analysis.nondimensional =
-                lower_nondimensional(keyword, items, &self.scope, &mut self.ctxt, coordinates);
+            analysis.nondimensional = lower_nondimensional(keyword, items, &self.scope, &mut self.ctxt, coordinates);
         }
         if let Some((_, items)) = analysis_section("groups") {
-            self.analysis_definitions(
-                items,
-                Place::Group,
-                "a group",
-                Symbol::Group,
-                &mut analysis.groups,
-            );
+            self.analysis_definitions(items, Place::Group, "a group", Symbol::Group, &mut analysis.groups);
         }
         if let Some((_, items)) = analysis_section("coefficients") {
             self.analysis_definitions(
@@ -542,11 +452,7 @@ impl<'r> ModelLowering<'r> {
         for item in items {
             let value = self.lowering(place).lower(&item.value);
             self.declare(&item.name, kind, symbol(definitions.len()));
-            definitions.push(Definition {
-                name: item.name.to_string(),
-                docs: doc_text(&item.attrs),
-                value,
-            });
+            definitions.push(Definition { name: item.name.to_string(), docs: doc_text(&item.attrs), value });
         }
     }
 
@@ -562,13 +468,7 @@ impl<'r> ModelLowering<'r> {
         let raw = self.raw;
         let kinetic = sections.energies.remove("kinetic");
         if kinetic.is_none() {
-            self.ctxt.error(
-                raw.name.span(),
-                format!(
-                    "model `{}` has no kinetic energy; add `kinetic = …;`",
-                    raw.name
-                ),
-            );
+            self.ctxt.error(raw.name.span(), format!("model `{}` has no kinetic energy; add `kinetic = …;`", raw.name));
         }
         let formulation = lower_formulation(
             raw,
@@ -586,14 +486,8 @@ impl<'r> ModelLowering<'r> {
             inputs: declarations.inputs,
             definitions: sections.definitions,
             kinetic: kinetic.unwrap_or_else(Expr::zero),
-            potential: sections
-                .energies
-                .remove("potential")
-                .unwrap_or_else(Expr::zero),
-            dissipation: sections
-                .energies
-                .remove("dissipation")
-                .unwrap_or_else(Expr::zero),
+            potential: sections.energies.remove("potential").unwrap_or_else(Expr::zero),
+            dissipation: sections.energies.remove("dissipation").unwrap_or_else(Expr::zero),
             forces: sections.forces,
             operating_point: sections.operating_point,
             analysis,
@@ -619,18 +513,12 @@ impl<'r> ModelLowering<'r> {
 /// A periodic linearisation is analysed at run time (Floquet), so the sections that analyse
 /// constant linear equations symbolically do not apply to it.
 fn check_period(raw: &RawModel, ctxt: &mut Ctxt) {
-    if !raw
-        .sections
-        .iter()
-        .any(|section| matches!(section, RawSection::Period { .. }))
-    {
+    if !raw.sections.iter().any(|section| matches!(section, RawSection::Period { .. })) {
         return;
     }
     for section in &raw.sections {
         let keyword = match section {
-            RawSection::Analysis { keyword, .. } | RawSection::SmallParameter { keyword, .. } => {
-                keyword
-            }
+            RawSection::Analysis { keyword, .. } | RawSection::SmallParameter { keyword, .. } => keyword,
             _ => continue,
         };
         ctxt.error(keyword.span(), format!("`{keyword}` cannot be combined with `period`: a linearisation with periodic coefficients is analysed at run time (Floquet), not symbolically"));
@@ -664,19 +552,13 @@ fn rate_degree(expr: &Expr) -> Option<u32> {
     match expr {
         Expr::Number(_) => Some(0),
         Expr::Symbol(symbol) => Some(u32::from(matches!(symbol, Symbol::Rate(_)))),
-        Expr::Add(terms) => terms
-            .iter()
-            .try_fold(0, |degree, term| Some(degree.max(rate_degree(term)?))),
-        Expr::Mul(factors) => factors.iter().try_fold(0u32, |degree, factor| {
-            degree.checked_add(rate_degree(factor)?)
-        }),
+        Expr::Add(terms) => terms.iter().try_fold(0, |degree, term| Some(degree.max(rate_degree(term)?))),
+        Expr::Mul(factors) => factors.iter().try_fold(0u32, |degree, factor| degree.checked_add(rate_degree(factor)?)),
         Expr::Pow(base, exponent) => match (rate_degree(base)?, rate_degree(exponent)?) {
             (0, 0) => Some(0),
             (_, 0) => match **exponent {
                 Expr::Number(power) if power.is_integer() && power.numerator() >= 0 => {
-                    u32::try_from(power.numerator())
-                        .ok()
-                        .and_then(|power| rate_degree(base)?.checked_mul(power))
+                    u32::try_from(power.numerator()).ok().and_then(|power| rate_degree(base)?.checked_mul(power))
                 }
                 _ => None,
             },
@@ -694,14 +576,10 @@ fn check_constraints(raw: &RawModel, model: &Model, ctxt: &mut Ctxt) {
     let raw_constraints: Vec<&RawConstraint> = ["constraints", "rolling"]
         .iter()
         .flat_map(|wanted| {
-            raw.sections
-                .iter()
-                .filter_map(move |section| match section {
-                    RawSection::Constraints { keyword, items } if keyword == wanted => {
-                        Some(items.iter())
-                    }
-                    _ => None,
-                })
+            raw.sections.iter().filter_map(move |section| match section {
+                RawSection::Constraints { keyword, items } if keyword == wanted => Some(items.iter()),
+                _ => None,
+            })
         })
         .flatten()
         .collect();
@@ -715,16 +593,10 @@ fn check_constraints(raw: &RawModel, model: &Model, ctxt: &mut Ctxt) {
                 // A higher degree as written may still cancel; the derivation decides exactly.
                 Some(_) => {}
             }
-        } else if !symbols
-            .iter()
-            .any(|symbol| matches!(symbol, Symbol::Coordinate(_)))
-        {
+        } else if !symbols.iter().any(|symbol| matches!(symbol, Symbol::Coordinate(_))) {
             ctxt.error_spanned(
                 &item.value,
-                format!(
-                    "the constraint `{}` does not involve any coordinate",
-                    constraint.name
-                ),
+                format!("the constraint `{}` does not involve any coordinate", constraint.name),
             );
         }
     }
@@ -734,13 +606,9 @@ fn check_constraints(raw: &RawModel, model: &Model, ctxt: &mut Ctxt) {
         _ => None,
     });
     if let Some(keyword) = dependent {
-        let (holonomic, rolling) = (
-            formulation.holonomic_count(),
-            formulation.constraints.len() - formulation.holonomic_count(),
-        );
-        if formulation.dependent_coordinates.len() != holonomic
-            || formulation.dependent_rates.len() != rolling
-        {
+        let (holonomic, rolling) =
+            (formulation.holonomic_count(), formulation.constraints.len() - formulation.holonomic_count());
+        if formulation.dependent_coordinates.len() != holonomic || formulation.dependent_rates.len() != rolling {
             ctxt.error(
                 keyword.span(),
                 format!(
@@ -750,12 +618,16 @@ fn check_constraints(raw: &RawModel, model: &Model, ctxt: &mut Ctxt) {
                 ),
             );
         }
-        if let Some(&index) = formulation
-            .dependent_rates
-            .iter()
-            .find(|index| formulation.dependent_coordinates.contains(index))
+        if let Some(&index) =
+            formulation.dependent_rates.iter().find(|index| formulation.dependent_coordinates.contains(index))
         {
-            ctxt.error(keyword.span(), format!("`{}` is a dependent coordinate, so its rate is dependent already; list another rate", model.coordinates[index].name));
+            ctxt.error(
+                keyword.span(),
+                format!(
+                    "`{}` is a dependent coordinate, so its rate is dependent already; list another rate",
+                    model.coordinates[index].name
+                ),
+            );
         }
     }
     if !constrained {
@@ -793,19 +665,11 @@ fn lower_formulation(
     power: Expr,
     without_operating_point: bool,
 ) -> crate::Formulation {
-    let mut formulation = crate::Formulation {
-        input_rates,
-        power,
-        without_operating_point,
-        ..Default::default()
-    };
+    let mut formulation = crate::Formulation { input_rates, power, without_operating_point, ..Default::default() };
     let speed_names = lower_speeds(raw, scope, ctxt, &mut formulation);
     lower_constraints(raw, scope, ctxt, &speed_names, &mut formulation);
     lower_dependent(raw, scope, ctxt, &mut formulation);
-    for item in formulation_section(raw, "first_order_in")
-        .into_iter()
-        .flatten()
-    {
+    for item in formulation_section(raw, "first_order_in").into_iter().flatten() {
         match coordinate_index(scope, item) {
             Some(index) => formulation.linear_in.push(index),
             None => ctxt.error_spanned(item, "`first_order_in` lists generalized coordinates"),
@@ -827,14 +691,10 @@ fn formulation_section<'r>(raw: &'r RawModel, wanted: &str) -> Option<&'r Vec<sy
 /// The index of the coordinate `expr` names, if it names one.
 fn coordinate_index(scope: &Scope, expr: &syn::Expr) -> Option<usize> {
     match expr {
-        syn::Expr::Path(path) => {
-            path.path
-                .get_ident()
-                .and_then(|ident| match scope.names.get(&ident.to_string()) {
-                    Some(Symbol::Coordinate(index)) => Some(*index),
-                    _ => None,
-                })
-        }
+        syn::Expr::Path(path) => path.path.get_ident().and_then(|ident| match scope.names.get(&ident.to_string()) {
+            Some(Symbol::Coordinate(index)) => Some(*index),
+            _ => None,
+        }),
         _ => None,
     }
 }
@@ -850,33 +710,21 @@ fn lower_speeds(
     for item in formulation_section(raw, "speeds").into_iter().flatten() {
         let entry = match item {
             syn::Expr::Assign(assign) => match &*assign.left {
-                syn::Expr::Path(path) => path
-                    .path
-                    .get_ident()
-                    .map(|ident| (ident.clone(), &*assign.right)),
+                syn::Expr::Path(path) => path.path.get_ident().map(|ident| (ident.clone(), &*assign.right)),
                 _ => None,
             },
             _ => None,
         };
         let Some((name, value)) = entry else {
-            ctxt.error_spanned(
-                item,
-                "a `speeds` entry is `name = value`, linear in the rates it replaces",
-            );
+            ctxt.error_spanned(item, "a `speeds` entry is `name = value`, linear in the rates it replaces");
             continue;
         };
-        if scope.names.contains_key(&name.to_string())
-            || speed_names.contains_key(&name.to_string())
-        {
+        if scope.names.contains_key(&name.to_string()) || speed_names.contains_key(&name.to_string()) {
             ctxt.error(name.span(), format!("duplicate name `{name}`"));
         }
         let value = Lowering::new(scope, ctxt, Place::Force).lower(value);
         speed_names.insert(name.to_string(), formulation.speeds.len());
-        formulation.speeds.push(Definition {
-            name: name.to_string(),
-            docs: String::new(),
-            value,
-        });
+        formulation.speeds.push(Definition { name: name.to_string(), docs: String::new(), value });
     }
     speed_names
 }
@@ -893,11 +741,7 @@ fn lower_constraints(
 ) {
     let mut constraint_names: BTreeMap<String, Span> = BTreeMap::new();
     for (wanted, kind, place) in [
-        (
-            "constraints",
-            crate::ConstraintKind::Holonomic,
-            Place::Holonomic,
-        ),
+        ("constraints", crate::ConstraintKind::Holonomic, Place::Holonomic),
         ("rolling", crate::ConstraintKind::Rolling, Place::Rolling),
     ] {
         let items = raw.sections.iter().find_map(|section| match section {
@@ -908,36 +752,22 @@ fn lower_constraints(
             let name = item.name.to_string();
             if scope.names.contains_key(&name)
                 || speed_names.contains_key(&name)
-                || constraint_names
-                    .insert(name.clone(), item.name.span())
-                    .is_some()
+                || constraint_names.insert(name.clone(), item.name.span()).is_some()
             {
                 ctxt.error(
                     item.name.span(),
-                    format!(
-                        "duplicate name `{name}`; a constraint's name also names its multiplier"
-                    ),
+                    format!("duplicate name `{name}`; a constraint's name also names its multiplier"),
                 );
             }
             let value = Lowering::new(scope, ctxt, place).lower(&item.value);
-            formulation.constraints.push(crate::Constraint {
-                name,
-                docs: doc_text(&item.attrs),
-                kind,
-                value,
-            });
+            formulation.constraints.push(crate::Constraint { name, docs: doc_text(&item.attrs), kind, value });
         }
     }
 }
 
 /// `dependent { q, u.dot(), … }`: the coordinates the holonomic constraints determine and the
 /// rates the rolling ones do.
-fn lower_dependent(
-    raw: &RawModel,
-    scope: &Scope,
-    ctxt: &mut Ctxt,
-    formulation: &mut crate::Formulation,
-) {
+fn lower_dependent(raw: &RawModel, scope: &Scope, ctxt: &mut Ctxt, formulation: &mut crate::Formulation) {
     for item in formulation_section(raw, "dependent").into_iter().flatten() {
         match item {
             syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => {
@@ -969,22 +799,17 @@ fn lower_state_layout(
             syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => {
                 coordinate_index(scope, &call.receiver).map(crate::StateEntry::Rate)
             }
-            syn::Expr::Path(path) => coordinate_index(scope, item)
-                .map(crate::StateEntry::Coordinate)
-                .or_else(|| {
-                    path.path
-                        .get_ident()
-                        .and_then(|ident| speed_names.get(&ident.to_string()))
-                        .map(|&index| crate::StateEntry::Speed(index))
-                }),
+            syn::Expr::Path(path) => coordinate_index(scope, item).map(crate::StateEntry::Coordinate).or_else(|| {
+                path.path
+                    .get_ident()
+                    .and_then(|ident| speed_names.get(&ident.to_string()))
+                    .map(|&index| crate::StateEntry::Speed(index))
+            }),
             _ => None,
         };
         match entry {
             Some(entry) => formulation.state_layout.push(entry),
-            None => ctxt.error_spanned(
-                item,
-                "a `state` entry is a coordinate `q`, its rate `q.dot()` or a speed",
-            ),
+            None => ctxt.error_spanned(item, "a `state` entry is a coordinate `q`, its rate `q.dot()` or a speed"),
         }
     }
 }
@@ -1004,10 +829,7 @@ fn lower_nondimensional(
     for item in items {
         let name = item.name.to_string();
         if assigned.insert(name.clone(), ()).is_some() {
-            ctxt.error(
-                item.name.span(),
-                format!("`{name}` is given twice in `nondimensional`"),
-            );
+            ctxt.error(item.name.span(), format!("`{name}` is given twice in `nondimensional`"));
             continue;
         }
         let mut lowering = Lowering::new(scope, ctxt, Place::Scale);
@@ -1025,24 +847,14 @@ fn lower_nondimensional(
         }
     }
     match (time_rate, energy) {
-        (Some(time_rate), Some(energy)) => Some(Nondimensional {
-            time_rate,
-            energy,
-            coordinate_scales,
-        }),
+        (Some(time_rate), Some(energy)) => Some(Nondimensional { time_rate, energy, coordinate_scales }),
         (time_rate, energy) => {
-            let missing: Vec<&str> = [
-                (time_rate.is_none(), "`time = rate * t`"),
-                (energy.is_none(), "`energy = …`"),
-            ]
-            .into_iter()
-            .filter(|(absent, _)| *absent)
-            .map(|(_, what)| what)
-            .collect();
-            ctxt.error(
-                keyword.span(),
-                format!("`nondimensional` needs {}", missing.join(" and ")),
-            );
+            let missing: Vec<&str> = [(time_rate.is_none(), "`time = rate * t`"), (energy.is_none(), "`energy = …`")]
+                .into_iter()
+                .filter(|(absent, _)| *absent)
+                .map(|(_, what)| what)
+                .collect();
+            ctxt.error(keyword.span(), format!("`nondimensional` needs {}", missing.join(" and ")));
             None
         }
     }
@@ -1052,16 +864,11 @@ fn lower_nondimensional(
 fn rate_of_time(value: &Expr) -> Option<Expr> {
     // With an independent variable ν the analysed time may be written in it: `time = nu`.
     let is_time = |expr: &Expr| matches!(expr, Expr::Symbol(Symbol::Time | Symbol::Independent));
-    let constant =
-        |expr: &Expr| !expr.contains(Symbol::Time) && !expr.contains(Symbol::Independent);
+    let constant = |expr: &Expr| !expr.contains(Symbol::Time) && !expr.contains(Symbol::Independent);
     match value {
         expr if is_time(expr) => Some(Expr::one()),
         Expr::Mul(factors) if factors.iter().filter(|factor| is_time(factor)).count() == 1 => {
-            let rest: Vec<Expr> = factors
-                .iter()
-                .filter(|factor| !is_time(factor))
-                .cloned()
-                .collect();
+            let rest: Vec<Expr> = factors.iter().filter(|factor| !is_time(factor)).cloned().collect();
             rest.iter().all(constant).then(|| Expr::product(rest))
         }
         _ => None,
@@ -1086,12 +893,10 @@ fn lower_operating_point(
         };
         let (name, is_rate) = match &*assign.left {
             syn::Expr::Path(path) => (path.path.get_ident().cloned(), false),
-            syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => {
-                match &*call.receiver {
-                    syn::Expr::Path(path) => (path.path.get_ident().cloned(), true),
-                    _ => (None, true),
-                }
-            }
+            syn::Expr::MethodCall(call) if call.method == "dot" && call.args.is_empty() => match &*call.receiver {
+                syn::Expr::Path(path) => (path.path.get_ident().cloned(), true),
+                _ => (None, true),
+            },
             _ => (None, false),
         };
         let Some(name) = name else {
@@ -1109,8 +914,12 @@ fn lower_operating_point(
                         operating_point.coordinates[*index] = Expr::Symbol(Symbol::Unknown(unknowns.len()));
                         unknowns.push((unknown, *index));
                     }
-                    (None, _, _) => ctxt.error_spanned(&assign.right, "`solve(name)` takes the new name of the unknown value, e.g. `l = solve(l_eq)`"),
-                    _ => ctxt.error_spanned(&assign.left, "only a coordinate's value can be solved for: `q = solve(q_eq)`"),
+                    (None, _, _) => ctxt.error_spanned(
+                        &assign.right,
+                        "`solve(name)` takes the new name of the unknown value, e.g. `l = solve(l_eq)`",
+                    ),
+                    _ => ctxt
+                        .error_spanned(&assign.left, "only a coordinate's value can be solved for: `q = solve(q_eq)`"),
                 }
                 continue;
             }
@@ -1134,10 +943,7 @@ fn lower_operating_point(
         };
         let key = assign.left.to_token_stream().to_string();
         if assigned.insert(key.clone(), ()).is_some() {
-            ctxt.error_spanned(
-                &assign.left,
-                format!("`{key}` is given twice in the operating point"),
-            );
+            ctxt.error_spanned(&assign.left, format!("`{key}` is given twice in the operating point"));
             continue;
         }
         *target = value;

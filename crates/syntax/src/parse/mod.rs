@@ -37,10 +37,9 @@ pub fn parse_model(tokens: TokenStream) -> syn::Result<Model> {
     let mut models = parse_models(tokens)?;
     match models.len() {
         1 => Ok(models.remove(0)),
-        count => Err(syn::Error::new(
-            Span::call_site(),
-            format!("expected one model, found a family of {count} variants"),
-        )),
+        count => {
+            Err(syn::Error::new(Span::call_site(), format!("expected one model, found a family of {count} variants")))
+        }
     }
 }
 

@@ -21,10 +21,7 @@ pub(super) struct RawDeclaration {
 
 impl Parse for RawDeclaration {
     fn parse(input: ParseStream) -> syn::Result<Self> {
-        Ok(RawDeclaration {
-            attrs: input.call(Attribute::parse_outer)?,
-            name: input.parse()?,
-        })
+        Ok(RawDeclaration { attrs: input.call(Attribute::parse_outer)?, name: input.parse()? })
     }
 }
 
@@ -41,16 +38,9 @@ impl Parse for RawConstraint {
         let attrs = input.call(Attribute::parse_outer)?;
         let name = input.parse()?;
         input.parse::<Token![:]>().map_err(|error| {
-            syn::Error::new(
-                error.span(),
-                "a constraint is `name: expression`, the expression that must stay zero",
-            )
+            syn::Error::new(error.span(), "a constraint is `name: expression`, the expression that must stay zero")
         })?;
-        Ok(RawConstraint {
-            attrs,
-            name,
-            value: input.parse()?,
-        })
+        Ok(RawConstraint { attrs, name, value: input.parse()? })
     }
 }
 
@@ -64,10 +54,7 @@ impl Parse for RawForce {
     fn parse(input: ParseStream) -> syn::Result<Self> {
         let coordinate = input.parse()?;
         input.parse::<Token![:]>()?;
-        Ok(RawForce {
-            coordinate,
-            value: input.parse()?,
-        })
+        Ok(RawForce { coordinate, value: input.parse()? })
     }
 }
 
@@ -140,11 +127,7 @@ impl Parse for RawAssignment {
         let attrs = input.call(Attribute::parse_outer)?;
         let name = input.parse()?;
         input.parse::<Token![=]>()?;
-        Ok(RawAssignment {
-            attrs,
-            name,
-            value: input.parse()?,
-        })
+        Ok(RawAssignment { attrs, name, value: input.parse()? })
     }
 }
 
@@ -179,9 +162,7 @@ pub(super) struct RawInvocation {
 fn braced<T: Parse>(input: ParseStream) -> syn::Result<Vec<T>> {
     let content;
     syn::braced!(content in input);
-    Ok(Punctuated::<T, Token![,]>::parse_terminated(&content)?
-        .into_iter()
-        .collect())
+    Ok(Punctuated::<T, Token![,]>::parse_terminated(&content)?.into_iter().collect())
 }
 
 /// Whether the input continues with `struct`, after a visibility if any.
@@ -208,11 +189,7 @@ impl Parse for RawInvocation {
                     ));
                 }
                 input.parse::<Ident>()?;
-                items.extend(
-                    variant_block(input)?
-                        .into_iter()
-                        .map(|section| RawItem::Own(index, section)),
-                );
+                items.extend(variant_block(input)?.into_iter().map(|section| RawItem::Own(index, section)));
                 continue;
             }
             if !peek_struct(input) {
@@ -254,11 +231,7 @@ impl Parse for RawInvocation {
                     ));
                 }
                 let index = variants.len();
-                items.extend(
-                    variant_block(input)?
-                        .into_iter()
-                        .map(|section| RawItem::Own(index, section)),
-                );
+                items.extend(variant_block(input)?.into_iter().map(|section| RawItem::Own(index, section)));
                 variants.push(RawVariant { attrs, name });
             } else {
                 return Err(syn::Error::new(
@@ -270,11 +243,7 @@ impl Parse for RawInvocation {
         if head.is_none() && variants.is_empty() {
             return Err(syn::Error::new(start, STARTS_WITH_STRUCT));
         }
-        Ok(RawInvocation {
-            head,
-            items,
-            variants,
-        })
+        Ok(RawInvocation { head, items, variants })
     }
 }
 
@@ -318,10 +287,7 @@ fn variant_block(input: ParseStream) -> syn::Result<Vec<RawSection>> {
 /// Whether the input starts a section: `let` or a section keyword.
 fn starts_section(input: ParseStream) -> bool {
     input.peek(Token![let])
-        || input
-            .fork()
-            .parse::<Ident>()
-            .is_ok_and(|keyword| SECTIONS.contains(&format!("`{keyword}`")))
+        || input.fork().parse::<Ident>().is_ok_and(|keyword| SECTIONS.contains(&format!("`{keyword}`")))
 }
 
 /// One section, after its doc comments `attrs`.
@@ -334,12 +300,9 @@ fn parse_section(input: ParseStream, attrs: Vec<Attribute>) -> syn::Result<RawSe
         input.parse::<Token![;]>()?;
         return Ok(RawSection::Definition { attrs, name, value });
     }
-    let keyword: Ident = input.parse().map_err(|error| {
-        syn::Error::new(
-            error.span(),
-            format!("expected a section: one of {SECTIONS}"),
-        )
-    })?;
+    let keyword: Ident = input
+        .parse()
+        .map_err(|error| syn::Error::new(error.span(), format!("expected a section: one of {SECTIONS}")))?;
     if let Some(attr) = attrs.first() {
         return Err(syn::Error::new(
             attr.span(),
@@ -347,41 +310,20 @@ fn parse_section(input: ParseStream, attrs: Vec<Attribute>) -> syn::Result<RawSe
         ));
     }
     let section = match keyword.to_string().as_str() {
-        "coordinates" | "parameters" | "inputs" => RawSection::Declarations {
-            items: braced(input)?,
-            keyword,
-        },
+        "coordinates" | "parameters" | "inputs" => RawSection::Declarations { items: braced(input)?, keyword },
         "kinetic" | "potential" | "dissipation" => {
             input.parse::<Token![=]>()?;
             let value = input.parse()?;
             input.parse::<Token![;]>()?;
             RawSection::Energy { keyword, value }
         }
-        "forces" => RawSection::Forces {
-            items: braced(input)?,
-            keyword,
-        },
-        "operating_point" => RawSection::OperatingPoint {
-            items: braced(input)?,
-            keyword,
-        },
-        "nondimensional" | "groups" | "coefficients" => RawSection::Analysis {
-            items: braced(input)?,
-            keyword,
-        },
-        "independent" => RawSection::Independent {
-            items: braced(input)?,
-            keyword,
-        },
-        "constraints" | "rolling" => RawSection::Constraints {
-            items: braced(input)?,
-            keyword,
-        },
+        "forces" => RawSection::Forces { items: braced(input)?, keyword },
+        "operating_point" => RawSection::OperatingPoint { items: braced(input)?, keyword },
+        "nondimensional" | "groups" | "coefficients" => RawSection::Analysis { items: braced(input)?, keyword },
+        "independent" => RawSection::Independent { items: braced(input)?, keyword },
+        "constraints" | "rolling" => RawSection::Constraints { items: braced(input)?, keyword },
         "prescribed" | "speeds" | "first_order_in" | "state" | "dependent" => {
-            RawSection::Formulation {
-                items: braced(input)?,
-                keyword,
-            }
+            RawSection::Formulation { items: braced(input)?, keyword }
         }
         "power" => {
             input.parse::<Token![=]>()?;
@@ -417,18 +359,9 @@ pub(super) fn doc_text(attrs: &[Attribute]) -> String {
     for attr in attrs {
         if let syn::Meta::NameValue(name_value) = &attr.meta {
             if name_value.path.is_ident("doc") {
-                if let syn::Expr::Lit(syn::ExprLit {
-                    lit: syn::Lit::Str(text),
-                    ..
-                }) = &name_value.value
-                {
+                if let syn::Expr::Lit(syn::ExprLit { lit: syn::Lit::Str(text), .. }) = &name_value.value {
                     let line = text.value();
-                    lines.push(
-                        line.strip_prefix(' ')
-                            .unwrap_or(&line)
-                            .trim_end()
-                            .to_string(),
-                    );
+                    lines.push(line.strip_prefix(' ').unwrap_or(&line).trim_end().to_string());
                 }
             }
         }

@@ -51,10 +51,7 @@ pub(super) fn normalize_identifiers(tokens: TokenStream) -> TokenStream {
                 }
             }
             TokenTree::Group(group) => {
-                let mut rebuilt = proc_macro2::Group::new(
-                    group.delimiter(),
-                    normalize_identifiers(group.stream()),
-                );
+                let mut rebuilt = proc_macro2::Group::new(group.delimiter(), normalize_identifiers(group.stream()));
                 rebuilt.set_span(group.span());
                 TokenTree::Group(rebuilt)
             }
@@ -68,11 +65,13 @@ pub(super) fn normalize_identifiers(tokens: TokenStream) -> TokenStream {
 pub(super) fn check_nesting(tokens: &TokenStream) -> syn::Result<()> {
     use proc_macro2::{Delimiter, TokenTree};
     let too_deep = |span: Span, what: &str| {
-        syn::Error::new(span, format!("nested too deeply: more than {MAX_NESTING} {what}; name intermediate results with `let`"))
+        syn::Error::new(
+            span,
+            format!("nested too deeply: more than {MAX_NESTING} {what}; name intermediate results with `let`"),
+        )
     };
     let is_prefix = |token: &TokenTree| matches!(token, TokenTree::Punct(punct) if matches!(punct.as_char(), '-' | '!' | '*' | '&'));
-    let is_dot =
-        |token: &TokenTree| matches!(token, TokenTree::Punct(punct) if punct.as_char() == '.');
+    let is_dot = |token: &TokenTree| matches!(token, TokenTree::Punct(punct) if punct.as_char() == '.');
     let mut stack: Vec<(Vec<TokenTree>, usize)> = vec![(tokens.clone().into_iter().collect(), 0)];
     while let Some((level, position)) = stack.last_mut() {
         let Some(token) = level.get(*position).cloned() else {
@@ -84,21 +83,13 @@ pub(super) fn check_nesting(tokens: &TokenStream) -> syn::Result<()> {
         match &token {
             TokenTree::Group(group) => {
                 if stack.len() > MAX_NESTING {
-                    return Err(too_deep(
-                        group.span(),
-                        "levels of parentheses, brackets or braces",
-                    ));
+                    return Err(too_deep(group.span(), "levels of parentheses, brackets or braces"));
                 }
                 stack.push((group.stream().into_iter().collect(), 0));
             }
-            TokenTree::Punct(punct)
-                if is_prefix(&token) && (at == 0 || !is_prefix(&level[at - 1])) =>
-            {
+            TokenTree::Punct(punct) if is_prefix(&token) && (at == 0 || !is_prefix(&level[at - 1])) => {
                 // A run of prefix operators parses recursively.
-                let run = level[at..]
-                    .iter()
-                    .take_while(|next| is_prefix(next))
-                    .count();
+                let run = level[at..].iter().take_while(|next| is_prefix(next)).count();
                 if run > MAX_NESTING {
                     return Err(too_deep(punct.span(), "operators in a row"));
                 }

@@ -6,7 +6,9 @@
 
 mod linear;
 
-use super::code::{docs, element, function_body, ident, index, matrix, point_body, row_major, scalar_body, vector, Names};
+use super::code::{
+    docs, element, function_body, ident, index, matrix, point_body, row_major, scalar_body, vector, Names,
+};
 use super::dag::OperationCount;
 use crate::{ConstraintEquations, Equations, FirstOrder, SpeedKinematics};
 use lagrange_syntax::{Expr, Model, StateEntry};
@@ -15,7 +17,13 @@ use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};
 
 /// The first-order parts of a partially linearised model and its `accelerations` override.
-fn first_order_impl(names: &Names, model: &Model, equations: &Equations, first: &FirstOrder, operations: &mut OperationCount) -> (TokenStream, TokenStream) {
+fn first_order_impl(
+    names: &Names,
+    model: &Model,
+    equations: &Equations,
+    first: &FirstOrder,
+    operations: &mut OperationCount,
+) -> (TokenStream, TokenStream) {
     let nq = model.coordinates.len();
     let (mass_zeroth, mass_first) = (row_major(&equations.mass_matrix), row_major(&first.mass_matrix));
     let blocks = [
@@ -24,9 +32,15 @@ fn first_order_impl(names: &Names, model: &Model, equations: &Equations, first: 
         ("forcing_zeroth", nq, None, equations.forcing.iter().collect()),
         ("forcing_first", nq, None, first.forcing.iter().collect()),
     ];
-    let body = function_body(names, &blocks, quote!((mass_zeroth, mass_first, forcing_zeroth, forcing_first)), operations);
-    let linear_in: Vec<&str> =
-        model.formulation.linear_in.iter().filter_map(|&index| model.coordinates.get(index)).map(|coordinate| coordinate.name.as_str()).collect();
+    let body =
+        function_body(names, &blocks, quote!((mass_zeroth, mass_first, forcing_zeroth, forcing_first)), operations);
+    let linear_in: Vec<&str> = model
+        .formulation
+        .linear_in
+        .iter()
+        .filter_map(|&index| model.coordinates.get(index))
+        .map(|coordinate| coordinate.name.as_str())
+        .collect();
     let (ty, real, count) = (&names.ty, quote!(f64), index(linear_in.len()));
     let (state, input, square) = (vector(nq), vector(model.inputs.len()), matrix(nq, nq));
     let code = quote! {
@@ -55,9 +69,17 @@ fn speeds_impl(names: &Names, model: &Model, speeds: &SpeedKinematics, operation
     let (nq, nu, count) = (model.coordinates.len(), model.inputs.len(), speeds.replaced.len());
     let layout = &model.formulation.state_layout;
     let entries = row_major(&speeds.matrix);
-    let blocks = [("speed_matrix", count, Some(count), entries.iter().collect()), ("speed_offset", count, None, speeds.offset.iter().collect())];
+    let blocks = [
+        ("speed_matrix", count, Some(count), entries.iter().collect()),
+        ("speed_offset", count, None, speeds.offset.iter().collect()),
+    ];
     let kinematics = function_body(names, &blocks, quote!((speed_matrix, speed_offset)), operations);
-    let rates = function_body(names, &[("speed_rates", count, None, speeds.rate_at_rest.iter().collect())], quote!(speed_rates), operations);
+    let rates = function_body(
+        names,
+        &[("speed_rates", count, None, speeds.rate_at_rest.iter().collect())],
+        quote!(speed_rates),
+        operations,
+    );
     let speed_names = model.formulation.speeds.iter().map(|speed| speed.name.as_str());
     let layout_names = layout.iter().map(|&entry| model.state_entry_name(entry));
     let (mut unpack, mut pack) = (Vec::new(), Vec::new());
@@ -77,7 +99,8 @@ fn speeds_impl(names: &Names, model: &Model, speeds: &SpeedKinematics, operation
     });
     let replaced_accelerations = speeds.replaced.iter().map(|&rate| element("q_ddot", rate));
     let (ty, real) = (&names.ty, quote!(f64));
-    let (state, input, speed_vector, state_y, speed_matrix) = (vector(nq), vector(nu), vector(count), vector(layout.len()), matrix(count, count));
+    let (state, input, speed_vector, state_y, speed_matrix) =
+        (vector(nq), vector(nu), vector(count), vector(layout.len()), matrix(count, count));
     let (count, ny, nq, nu) = (index(count), index(layout.len()), index(nq), index(nu));
     quote! {
         impl #ty {
@@ -116,17 +139,35 @@ fn speeds_impl(names: &Names, model: &Model, speeds: &SpeedKinematics, operation
 
 /// The `Constrained` impl of a model with constraints: the constraint rows, their acceleration
 /// form, the Jacobians of the run-time linearisation, and the operating point.
-fn constrained_impl(names: &Names, model: &Model, constraints: &ConstraintEquations, operations: &mut OperationCount) -> TokenStream {
+fn constrained_impl(
+    names: &Names,
+    model: &Model,
+    constraints: &ConstraintEquations,
+    operations: &mut OperationCount,
+) -> TokenStream {
     let formulation = &model.formulation;
     let (nq, nc, nu) = (model.coordinates.len(), formulation.constraints.len(), model.inputs.len());
     let holonomic = formulation.holonomic_count();
-    let residual_entries: Vec<Expr> = (0..nc).map(|j| constraints.holonomic.get(j).cloned().unwrap_or_else(Expr::zero)).collect();
-    let residuals = function_body(names, &[("constraint_residuals", nc, None, residual_entries.iter().collect())], quote!(constraint_residuals), operations);
+    let residual_entries: Vec<Expr> =
+        (0..nc).map(|j| constraints.holonomic.get(j).cloned().unwrap_or_else(Expr::zero)).collect();
+    let residuals = function_body(
+        names,
+        &[("constraint_residuals", nc, None, residual_entries.iter().collect())],
+        quote!(constraint_residuals),
+        operations,
+    );
     let (rows, bias) = (row_major(&constraints.matrix), &constraints.bias);
-    let blocks = [("constraint_matrix", nc, Some(nq), rows.iter().collect()), ("constraint_bias", nc, None, bias.iter().collect())];
+    let blocks = [
+        ("constraint_matrix", nc, Some(nq), rows.iter().collect()),
+        ("constraint_bias", nc, None, bias.iter().collect()),
+    ];
     let matrix_and_bias = function_body(names, &blocks, quote!((constraint_matrix, constraint_bias)), operations);
-    let acceleration =
-        function_body(names, &[("constraint_acceleration", nc, None, constraints.acceleration.iter().collect())], quote!(constraint_acceleration), operations);
+    let acceleration = function_body(
+        names,
+        &[("constraint_acceleration", nc, None, constraints.acceleration.iter().collect())],
+        quote!(constraint_acceleration),
+        operations,
+    );
     let jacobian_parts = [
         ("forcing_by_coordinates", nq, nq, row_major(&constraints.forcing_by_coordinates)),
         ("forcing_by_rates", nq, nq, row_major(&constraints.forcing_by_rates)),
@@ -135,14 +176,24 @@ fn constrained_impl(names: &Names, model: &Model, constraints: &ConstraintEquati
         ("acceleration_by_coordinates", nc, nq, row_major(&constraints.acceleration_by_coordinates)),
         ("acceleration_by_rates", nc, nq, row_major(&constraints.acceleration_by_rates)),
     ];
-    let blocks: Vec<(&str, usize, Option<usize>, Vec<&Expr>)> =
-        jacobian_parts.iter().map(|(name, rows, columns, entries)| (*name, *rows, Some(*columns), entries.iter().collect())).collect();
+    let blocks: Vec<(&str, usize, Option<usize>, Vec<&Expr>)> = jacobian_parts
+        .iter()
+        .map(|(name, rows, columns, entries)| (*name, *rows, Some(*columns), entries.iter().collect()))
+        .collect();
     let fields: Vec<Ident> = jacobian_parts.iter().map(|(name, ..)| format_ident!("{}", name)).collect();
-    let jacobians = function_body(names, &blocks, quote!(::lagrange_runtime::traits::ConstrainedJacobians { #(#fields),* }), operations);
+    let jacobians = function_body(
+        names,
+        &blocks,
+        quote!(::lagrange_runtime::traits::ConstrainedJacobians { #(#fields),* }),
+        operations,
+    );
     let hessian_entries: Vec<Vec<Expr>> = constraints.hessians.iter().map(|hessian| row_major(hessian)).collect();
     let hessian_names: Vec<String> = (0..nc).map(|j| format!("constraint_hessian{j}")).collect();
-    let blocks: Vec<(&str, usize, Option<usize>, Vec<&Expr>)> =
-        hessian_names.iter().zip(&hessian_entries).map(|(name, entries)| (name.as_str(), nq, Some(nq), entries.iter().collect())).collect();
+    let blocks: Vec<(&str, usize, Option<usize>, Vec<&Expr>)> = hessian_names
+        .iter()
+        .zip(&hessian_entries)
+        .map(|(name, entries)| (name.as_str(), nq, Some(nq), entries.iter().collect()))
+        .collect();
     let hessian_idents = hessian_names.iter().map(|name| format_ident!("{}", name));
     let hessians = function_body(names, &blocks, quote!([#(#hessian_idents),*]), operations);
     let operating_point = if formulation.without_operating_point {
@@ -151,7 +202,14 @@ fn constrained_impl(names: &Names, model: &Model, constraints: &ConstraintEquati
         let point = &model.operating_point;
         let expand = |entries: &[Expr]| -> Vec<Expr> { entries.iter().map(|expr| model.expand(expr)).collect() };
         let (coordinates, rates, inputs) = (expand(&point.coordinates), expand(&point.rates), expand(&point.inputs));
-        let body = point_body(names, &coordinates, &rates, &inputs, quote!(::core::option::Option::Some((q, q_dot, u))), operations);
+        let body = point_body(
+            names,
+            &coordinates,
+            &rates,
+            &inputs,
+            quote!(::core::option::Option::Some((q, q_dot, u))),
+            operations,
+        );
         quote!({ #body })
     };
     let constraint_names = formulation.constraints.iter().map(|constraint| constraint.name.as_str());
@@ -187,7 +245,12 @@ fn constrained_impl(names: &Names, model: &Model, constraints: &ConstraintEquati
 /// The one invocation of the runtime's `impl_model!` that writes the glue between this file's
 /// mathematics and the runtime (`StateSpace`, `Model` and its kind, `SpeedState`): the file
 /// says what the model has, the runtime how that is used.
-pub(super) fn model_invocation(names: &Names, model: &Model, equations: &Equations, linear: &LinearPart) -> TokenStream {
+pub(super) fn model_invocation(
+    names: &Names,
+    model: &Model,
+    equations: &Equations,
+    linear: &LinearPart,
+) -> TokenStream {
     let ty = &names.ty;
     let fields = &names.fields;
     let model_name = &model.name;
@@ -195,7 +258,8 @@ pub(super) fn model_invocation(names: &Names, model: &Model, equations: &Equatio
     let (nx, nu) = (index(2 * nq), index(model.inputs.len()));
     let kind = match linear {
         LinearPart::Constant(_, analysis) if !analysis.is_trivial(model) => {
-            let mut items = vec![quote!(unknowns), quote!(groups), quote!(coefficients), quote!(time_scale), quote!(analysed)];
+            let mut items =
+                vec![quote!(unknowns), quote!(groups), quote!(coefficients), quote!(time_scale), quote!(analysed)];
             if analysis.reduced.is_some() {
                 items.push(quote!(reduced));
             }
@@ -253,20 +317,35 @@ pub(super) struct EquationsCode {
 }
 
 impl EquationsCode {
-    pub(super) fn new(names: &Names, model: &Model, equations: &Equations, operations: &mut OperationCount) -> EquationsCode {
+    pub(super) fn new(
+        names: &Names,
+        model: &Model,
+        equations: &Equations,
+        operations: &mut OperationCount,
+    ) -> EquationsCode {
         let nq = model.coordinates.len();
         let nu = model.inputs.len();
         // A partially linearised model's equations are M = M₀ + M₁, f = f₀ + f₁.
         let (mass_entries, forcing_entries) = match &equations.first_order {
             Some(first) => (
-                row_major(&equations.mass_matrix).into_iter().zip(row_major(&first.mass_matrix)).map(|(zeroth, first)| zeroth + first).collect::<Vec<_>>(),
-                equations.forcing.iter().zip(&first.forcing).map(|(zeroth, first)| zeroth.clone() + first.clone()).collect::<Vec<_>>(),
+                row_major(&equations.mass_matrix)
+                    .into_iter()
+                    .zip(row_major(&first.mass_matrix))
+                    .map(|(zeroth, first)| zeroth + first)
+                    .collect::<Vec<_>>(),
+                equations
+                    .forcing
+                    .iter()
+                    .zip(&first.forcing)
+                    .map(|(zeroth, first)| zeroth.clone() + first.clone())
+                    .collect::<Vec<_>>(),
             ),
             None => (row_major(&equations.mass_matrix), equations.forcing.clone()),
         };
         let mass_refs: Vec<&Expr> = mass_entries.iter().collect();
 
-        let mass_matrix = function_body(names, &[("mass_matrix", nq, Some(nq), mass_refs.clone())], quote!(mass_matrix), operations);
+        let mass_matrix =
+            function_body(names, &[("mass_matrix", nq, Some(nq), mass_refs.clone())], quote!(mass_matrix), operations);
         let mut mass_and_forcing_operations = OperationCount::default();
         let mass_and_forcing = if equations.first_order.is_some() {
             // The parts are computed once, in `first_order_parts`.
@@ -275,7 +354,8 @@ impl EquationsCode {
                 (mass_zeroth + mass_first, forcing_zeroth + forcing_first)
             }
         } else {
-            let blocks = [("mass_matrix", nq, Some(nq), mass_refs), ("forcing", nq, None, forcing_entries.iter().collect())];
+            let blocks =
+                [("mass_matrix", nq, Some(nq), mass_refs), ("forcing", nq, None, forcing_entries.iter().collect())];
             function_body(names, &blocks, quote!((mass_matrix, forcing)), &mut mass_and_forcing_operations)
         };
         *operations += mass_and_forcing_operations;
@@ -309,7 +389,12 @@ impl EquationsCode {
         let applied_code = if equations.applied_forces.is_empty() {
             quote!()
         } else {
-            let body = function_body(names, &[("forcing", nq, None, equations.applied_forces.iter().collect())], quote!(forcing), operations);
+            let body = function_body(
+                names,
+                &[("forcing", nq, None, equations.applied_forces.iter().collect())],
+                quote!(forcing),
+                operations,
+            );
             quote! {
                 impl #ty {
                     /// The generalized forces of the applied forces, `Q + ∂P/∂q̇` (the power's forces times their partial velocities), exact.
@@ -356,13 +441,17 @@ pub(super) fn file_items(
 ) -> TokenStream {
     let ty = &names.ty;
     let (name, module) = (ident(&model.name), ident(&format!("__lagrange_{}", model.file_stem())));
-    let model_docs = docs(&if model.docs.is_empty() { format!("The model `{}`.", model.name) } else { model.docs.clone() });
+    let model_docs =
+        docs(&if model.docs.is_empty() { format!("The model `{}`.", model.name) } else { model.docs.clone() });
     let fields = model.parameters.iter().zip(&names.fields).map(|(parameter, field)| {
         let docs = docs(&parameter.docs);
         quote!(#docs pub #field: ::core::primitive::f64,)
     });
-    let listed = |list: &[lagrange_syntax::Declaration]| list.iter().map(|declaration| declaration.name.clone()).collect::<Vec<_>>();
-    let (coordinates, parameters, inputs) = (listed(&model.coordinates), listed(&model.parameters), listed(&model.inputs));
+    let listed = |list: &[lagrange_syntax::Declaration]| {
+        list.iter().map(|declaration| declaration.name.clone()).collect::<Vec<_>>()
+    };
+    let (coordinates, parameters, inputs) =
+        (listed(&model.coordinates), listed(&model.parameters), listed(&model.inputs));
     let np = index(model.parameters.len());
     let (nq, nx, nu) = (index(model.coordinates.len()), index(2 * model.coordinates.len()), index(model.inputs.len()));
     let EquationsCode { mechanical, first_order, speeds, applied, constrained, .. } = equations;
