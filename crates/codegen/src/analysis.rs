@@ -433,8 +433,34 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
         let (integrals, reduced) = reduce(&system_atoms, &all, &cyclic, model)?;
         (integrals, Some(reduced))
     };
+    steady_momenta(model, equations, linear, &mut first_integrals, &eliminations, &derived_groups)?;
+    Ok(LinearAnalysis {
+        cyclic,
+        nondimensional,
+        system,
+        first_integrals,
+        reduced,
+        coefficients,
+        characteristic_polynomial,
+        forcing,
+        characteristic_factors,
+        derived_groups,
+    })
+}
+
+/// Each first integral's steady value: the momentum `∂T/∂q̇` of its cyclic coordinate at the
+/// operating point, in the analysed units and the model's groups.
+fn steady_momenta(
+    model: &Model,
+    equations: &Equations,
+    linear: &Linear,
+    first_integrals: &mut [FirstIntegral],
+    eliminations: &[Elimination],
+    derived_groups: &[usize],
+) -> Result<(), DerivationError> {
+    let count = model.coordinates.len();
     let kinetic = to_atom(&equations.kinetic)?;
-    for integral in &mut first_integrals {
+    for integral in first_integrals {
         let mut momentum = kinetic.derivative(cas_symbol(Symbol::Rate(integral.coordinate)));
         for i in 0..count {
             momentum = momentum
@@ -453,22 +479,11 @@ pub fn analyze(model: &Model, equations: &Equations, linear: &Linear) -> Result<
         let mut steady = normal(&simplify(&momentum));
         if !model.analysis.groups.is_empty() {
             let name = format!("the steady momentum of {}", model.coordinates[integral.coordinate].name);
-            steady = in_groups(model, &steady, &eliminations, &name)?;
+            steady = in_groups(model, &steady, eliminations, &name)?;
         }
-        integral.steady = from_atom(&readable(&collapse(model, &steady, &derived_groups)?))?;
+        integral.steady = from_atom(&readable(&collapse(model, &steady, derived_groups)?))?;
     }
-    Ok(LinearAnalysis {
-        cyclic,
-        nondimensional,
-        system,
-        first_integrals,
-        reduced,
-        coefficients,
-        characteristic_polynomial,
-        forcing,
-        characteristic_factors,
-        derived_groups,
-    })
+    Ok(())
 }
 
 /// The forcing per unit small parameter in the analysed units, split as `a cos ν + b sin ν`
