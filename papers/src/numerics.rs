@@ -446,10 +446,8 @@ pub fn analysis<M: Model>(model: &M) -> lagrange_runtime::model::Analysis {
 mod tests {
     //! The helpers against closed forms (they were the runtime's until only the papers used them).
 
-    use lagrange_runtime::integrate::{Simulation, SimulationRequest};
     use lagrange_runtime::linear::second_order_state_matrix;
     use lagrange_runtime::modal::eigenvalues;
-    use lagrange_runtime::model::{Analysis, LinearSystem, LinearizedModel, ModelKind, SecondOrderSystem};
     use lagrange_runtime::nalgebra::{Matrix1, Matrix2};
     use lagrange_runtime::polynomial::{characteristic_polynomial_of, polynomial_roots};
 
@@ -477,65 +475,9 @@ mod tests {
         }
     }
 
-    /// Asserts that two complex numbers agree in both parts.
-    fn assert_complex_close(actual: Complex<f64>, expected: Complex<f64>, tolerance: f64) {
-        assert_close(actual.re, expected.re, tolerance);
-        assert_close(actual.im, expected.im, tolerance);
-    }
-
     /// The state matrix of `m ẍ + c ẋ + k x = 0`.
     fn oscillator_matrix(mass: f64, damping: f64, stiffness: f64) -> Matrix2<f64> {
         Matrix2::new(0.0, 1.0, -stiffness / mass, -damping / mass)
-    }
-
-    /// An oscillator `m ẍ + k x = 0` analysed in units of `1/ω = √(m/k)`.
-    #[derive(Clone, Debug, PartialEq)]
-    struct NamedOscillator {
-        m: f64,
-        k: f64,
-    }
-
-    impl Model for NamedOscillator {
-        fn model_name() -> &'static str {
-            "NamedOscillator"
-        }
-        fn coordinate_names() -> &'static [&'static str] {
-            &["x"]
-        }
-        fn parameter_names() -> &'static [&'static str] {
-            &["m", "k"]
-        }
-        fn input_names() -> &'static [&'static str] {
-            &[]
-        }
-        fn parameter_values(&self) -> Vec<f64> {
-            vec![self.m, self.k]
-        }
-        fn from_parameter_values(values: &[f64]) -> Result<Self, Error> {
-            match values {
-                &[m, k] => Ok(NamedOscillator { m, k }),
-                _ => Err(Error::InvalidArgument("two values".into())),
-            }
-        }
-        fn kind(&self) -> ModelKind<'_> {
-            ModelKind::Linearized(self)
-        }
-        fn simulate(&self, _: &SimulationRequest, _: &mut dyn FnMut(f64)) -> Result<Simulation, Error> {
-            Err(Error::InvalidArgument("only its linearisation is written here".into()))
-        }
-    }
-
-    impl LinearizedModel for NamedOscillator {
-        fn linear_system(&self) -> Result<LinearSystem, Error> {
-            let [m, c, k] = [self.m, 0.0, self.k].map(Matrix1::new);
-            LinearSystem::of_second_order(SecondOrderSystem::new(&["x"], (m, c, k)))
-        }
-        fn operating_state(&self) -> (Vec<f64>, Vec<f64>) {
-            (vec![0.0, 0.0], Vec::new())
-        }
-        fn analysis(&self) -> Analysis {
-            Analysis { time_scale: (self.m / self.k).sqrt(), ..Analysis::default() }
-        }
     }
 
     #[test]
@@ -673,14 +615,19 @@ mod tests {
         assert!(without_smallest(&eigenvalues, 4).is_err());
     }
 
-    /// `m ẍ + k x = 0` has the eigenvalues `±i√(k/m)` per second, so `±i` in units of `1/ω`.
+    /// The Bainum oracle's dimensional linearisation (per second) scaled to its analysed time τ
+    /// has the eigenvalues of its nondimensional system in τ, computed from other matrices.
     #[test]
     fn eigenvalues_in_analysed_time_are_scaled_by_the_time_scale() {
-        let model = NamedOscillator { m: 2.0, k: 8.0 };
-        let mut values = analysed_time_eigenvalues(&model).unwrap();
-        values.sort_by(|a, b| a.im.total_cmp(&b.im));
-        assert_complex_close(values[0], Complex::new(0.0, -1.0), 1e-14);
-        assert_complex_close(values[1], Complex::new(0.0, 1.0), 1e-14);
+        let reference = crate::Reference { parameters: crate::Case::Symmetric.nominal() };
+        let scaled = analysed_time_eigenvalues(&reference).unwrap();
+        let analysed = analysis(&reference).analysed.unwrap();
+        let in_tau =
+            eigenvalues(&SMatrix::<f64, 8, 8>::from_column_slice(analysed.state_matrix().unwrap().as_slice())).unwrap();
+        // The two zero roots (the cyclic β and its first integral) are defective: they split by
+        // about √ε of the scale.
+        assert!(root_distance(&scaled, &in_tau) < 1e-6, "{scaled:?} vs {in_tau:?}");
+        assert!((analysis(&reference).time_scale - 1.0 / reference.parameters.s).abs() < 1e-15);
     }
 
     /// The blocks of a system over coordinates decoupled from the others are its entries there, in
