@@ -38,6 +38,18 @@ use anyhow::Result;
 const FAMILIES: cargo_lagrange::generate::Built =
     cargo_lagrange::generate::Built { label: "lagrange_families", models: lagrange_families::workspace_models };
 
+/// The models built in code for the workspace at `root`: this workspace's families, and none for
+/// another crate (`--manifest-path` elsewhere), which gets exactly its own models.
+fn families_for(root: &std::path::Path) -> cargo_lagrange::generate::Built {
+    let this = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
+    let same = |path: &std::path::Path| std::fs::canonicalize(path).ok();
+    if same(root).is_some() && same(root) == same(this) {
+        FAMILIES
+    } else {
+        cargo_lagrange::generate::NONE
+    }
+}
+
 /// The command line, parsed by clap.
 #[derive(Debug, clap::Parser)]
 #[command(
@@ -134,7 +146,17 @@ fn run(task: Task) -> Result<()> {
             {
                 manifest_path.get_or_insert_with(|| concat!(env!("CARGO_MANIFEST_DIR"), "/../Cargo.toml").into());
             }
-            cargo_lagrange::run_with(cargo_lagrange::Cli { command }, FAMILIES)
+            let root = match &command {
+                cargo_lagrange::Command::Generate { manifest_path, .. }
+                | cargo_lagrange::Command::Show { manifest_path, .. }
+                | cargo_lagrange::Command::Study { manifest_path, .. }
+                | cargo_lagrange::Command::Simulate { manifest_path, .. } => {
+                    cargo_lagrange::workspace_of(manifest_path.as_deref())?
+                }
+                cargo_lagrange::Command::GenerateChild { root, .. }
+                | cargo_lagrange::Command::ShowChild { root, .. } => root.clone(),
+            };
+            cargo_lagrange::run_with(cargo_lagrange::Cli { command }, families_for(&root))
         }
         Task::Report { name, arguments } => report::run(&name, &arguments),
         Task::Figures => report::figures(),
@@ -148,6 +170,16 @@ fn run(task: Task) -> Result<()> {
 
 #[cfg(test)]
 mod tests {
+    /// This workspace gets its families; another crate, or a folder that does not exist, none.
+    #[test]
+    fn only_this_workspace_gets_its_families() {
+        let this = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
+        assert_eq!(super::families_for(this).label, super::FAMILIES.label);
+        let elsewhere = std::env::temp_dir();
+        assert_eq!(super::families_for(&elsewhere).label, cargo_lagrange::generate::NONE.label);
+        assert_eq!(super::families_for(std::path::Path::new("/no/such/folder")).label, "");
+    }
+
     /// The overridden help reaches the four commands, and the command line is well formed.
     #[test]
     fn manifest_path_help_names_this_workspace() {
