@@ -17,11 +17,22 @@ pub struct Rational {
     denominator: i128,
 }
 
-fn gcd(mut a: i128, mut b: i128) -> i128 {
+/// The greatest common divisor of `|a|` and `|b|`, in `u128` so that `i128::MIN` has one.
+fn gcd(a: i128, b: i128) -> u128 {
+    let (mut a, mut b) = (a.unsigned_abs(), b.unsigned_abs());
     while b != 0 {
         (a, b) = (b, a % b);
     }
-    a.abs()
+    a
+}
+
+/// The `i128` of sign `negative` and magnitude `magnitude`, if it fits (`i128::MIN` does).
+fn signed(negative: bool, magnitude: u128) -> Option<i128> {
+    if negative {
+        0i128.checked_sub_unsigned(magnitude)
+    } else {
+        i128::try_from(magnitude).ok()
+    }
 }
 
 impl Rational {
@@ -30,14 +41,37 @@ impl Rational {
     /// One.
     pub const ONE: Rational = Rational { numerator: 1, denominator: 1 };
 
-    /// `numerator / denominator` in lowest terms; `None` when the denominator is zero.
+    /// `numerator / denominator` in lowest terms; `None` when the denominator is zero or the
+    /// reduced fraction does not fit (`i128::MIN / -1`).
     pub fn new(numerator: i128, denominator: i128) -> Option<Rational> {
         if denominator == 0 {
             return None;
         }
         let divisor = gcd(numerator, denominator).max(1);
-        let sign = if denominator < 0 { -1 } else { 1 };
-        Some(Rational { numerator: sign * numerator / divisor, denominator: sign * denominator / divisor })
+        let negative = (numerator < 0) != (denominator < 0);
+        Some(Rational {
+            numerator: signed(negative, numerator.unsigned_abs() / divisor)?,
+            denominator: signed(false, denominator.unsigned_abs() / divisor)?,
+        })
+    }
+
+    /// `-self`, `None` for `i128::MIN` (whose negation does not fit).
+    pub fn checked_neg(self) -> Option<Rational> {
+        Some(Rational { numerator: self.numerator.checked_neg()?, denominator: self.denominator })
+    }
+
+    /// `|self|`, `None` for `i128::MIN`.
+    pub fn checked_abs(self) -> Option<Rational> {
+        Some(Rational { numerator: self.numerator.checked_abs()?, denominator: self.denominator })
+    }
+
+    /// The order of the values (the derived `Ord` orders the representations): exact where the
+    /// cross products fit, by the nearest `f64`s otherwise.
+    pub fn cmp_value(self, other: Rational) -> std::cmp::Ordering {
+        match (self.numerator.checked_mul(other.denominator), other.numerator.checked_mul(self.denominator)) {
+            (Some(left), Some(right)) => left.cmp(&right),
+            _ => self.to_f64().total_cmp(&other.to_f64()),
+        }
     }
 
     /// The integer `value`.
@@ -76,7 +110,7 @@ impl Rational {
         let (integer_part, fraction_part) = mantissa.split_once('.').unwrap_or((mantissa, ""));
         let digits = format!("{integer_part}{fraction_part}");
         let mut value = Rational::integer(if digits.is_empty() { 0 } else { digits.parse::<i128>().ok()? });
-        let scale = exponent - fraction_part.len() as i32;
+        let scale = exponent.checked_sub(i32::try_from(fraction_part.len()).ok()?)?;
         let power = Rational::integer(10i128.checked_pow(scale.unsigned_abs())?);
         value = if scale >= 0 { value.checked_mul(power)? } else { value.checked_div(power)? };
         Some(value)
@@ -430,7 +464,9 @@ impl Expr {
             Expr::Pow(base, exponent) => {
                 let base = base.eval(value);
                 match **exponent {
-                    Expr::Number(number) if number.is_integer() && number.numerator().abs() < i32::MAX as i128 => {
+                    Expr::Number(number)
+                        if number.is_integer() && number.numerator().unsigned_abs() < i32::MAX as u128 =>
+                    {
                         base.powi(number.numerator() as i32)
                     }
                     Expr::Number(number) if number == Rational::new(1, 2).unwrap_or(Rational::ONE) => base.sqrt(),
@@ -524,8 +560,7 @@ impl DisplayExpr<'_> {
                     } else {
                         out.push_str(if negative { " - " } else { " + " });
                     }
-                    let magnitude =
-                        Rational::new(coefficient.numerator().abs(), coefficient.denominator()).unwrap_or(coefficient);
+                    let magnitude = coefficient.checked_abs().unwrap_or(coefficient);
                     match rest {
                         None => out.push_str(&magnitude.to_string()),
                         Some(rest) => {
@@ -547,7 +582,7 @@ impl DisplayExpr<'_> {
                         }
                         Expr::Pow(base, exponent) => match **exponent {
                             Expr::Number(power) if power.numerator() < 0 => {
-                                let positive = Rational::new(-power.numerator(), power.denominator()).unwrap_or(power);
+                                let positive = power.checked_neg().unwrap_or(power);
                                 denominator.push((**base).clone().pow(Expr::Number(positive)));
                             }
                             _ => numerator.push(factor.clone()),

@@ -105,7 +105,7 @@ fn rational(value: Rational) -> String {
         value.numerator().to_string()
     } else {
         let sign = if value.numerator() < 0 { "-" } else { "" };
-        format!("{sign}\\frac{{{}}}{{{}}}", value.numerator().abs(), value.denominator())
+        format!("{sign}\\frac{{{}}}{{{}}}", value.numerator().unsigned_abs(), value.denominator())
     }
 }
 
@@ -135,7 +135,7 @@ fn negative_power(factor: &Expr) -> Option<Expr> {
     match factor {
         Expr::Pow(base, exponent) => match **exponent {
             Expr::Number(power) if power.numerator() < 0 => {
-                let positive = Rational::new(-power.numerator(), power.denominator())?;
+                let positive = power.checked_neg()?;
                 Some(if positive == Rational::ONE {
                     (**base).clone()
                 } else {
@@ -157,7 +157,7 @@ fn product(coefficient: Rational, factors: &[Expr], name: &dyn Fn(Symbol) -> Str
             None => numerator.push(factor.clone()),
         }
     }
-    let joined = |factors: &[Expr], leading: Option<i128>| -> String {
+    let joined = |factors: &[Expr], leading: Option<u128>| -> String {
         let mut parts: Vec<String> = leading
             .filter(|&value| value != 1 || factors.is_empty())
             .map(|value| value.to_string())
@@ -170,14 +170,14 @@ fn product(coefficient: Rational, factors: &[Expr], name: &dyn Fn(Symbol) -> Str
         }
         parts.join(" \\, ")
     };
-    let (top, bottom) = (coefficient.numerator().abs(), coefficient.denominator());
+    let (top, bottom) = (coefficient.numerator().unsigned_abs(), coefficient.denominator());
     if coefficient.numerator() < 0 {
         out.push('-');
     }
     if denominator.is_empty() && bottom == 1 {
         out.push_str(&joined(&numerator, Some(top)));
     } else {
-        let bottom = if bottom == 1 { None } else { Some(bottom) };
+        let bottom = if bottom == 1 { None } else { Some(bottom.unsigned_abs()) };
         out.push_str(&format!(
             "\\frac{{{}}}{{{}}}",
             joined(&numerator, Some(top)),
@@ -210,8 +210,7 @@ fn write(expr: &Expr, name: &dyn Fn(Symbol) -> String, context: Precedence, out:
                 } else if negative {
                     out.push('-');
                 }
-                let magnitude =
-                    Rational::new(coefficient.numerator().abs(), coefficient.denominator()).unwrap_or(coefficient);
+                let magnitude = coefficient.checked_abs().unwrap_or(coefficient);
                 product(magnitude, &rest, name, out);
             }
         }

@@ -5,6 +5,9 @@ use super::{from_atom, guarded, polynomial_safe, Atom, AtomCore, AtomView, Varia
 use crate::DerivationError;
 use lagrange_syntax::Expr;
 
+/// The largest multiplicity of a factor that is expanded into copies of it.
+const MAX_COPIED_MULTIPLICITY: i128 = 1024;
+
 /// Expands `atom`, then rewrites `sin(x)^2` as `1 − cos(x)^2` and expands again, so that the
 /// Pythagorean identity cancels (a rigid link's `l²(sin² + cos²)` becomes `l²`).
 pub(crate) fn simplify(atom: &Atom) -> Atom {
@@ -182,7 +185,10 @@ pub(crate) fn factors_in(
             AtomView::Pow(power) => {
                 let (base, exponent) = power.get_base_exp();
                 match from_atom(&exponent.to_owned())? {
-                    Expr::Number(value) if value.is_integer() && value.numerator() > 0 => {
+                    // A multiplicity too large to copy stays one power.
+                    Expr::Number(value)
+                        if value.is_integer() && (1..=MAX_COPIED_MULTIPLICITY).contains(&value.numerator()) =>
+                    {
                         (base.to_owned(), value.numerator() as usize)
                     }
                     _ => (item.clone(), 1),

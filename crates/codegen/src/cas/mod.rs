@@ -246,10 +246,14 @@ fn walk(view: AtomView<'_>) -> Result<Expr, DerivationError> {
             }
             match exponent {
                 // `x^-n` as `1/x^n`: a reciprocal of a power reads (and emits) as a division.
-                Expr::Number(value) if value.is_integer() && value.numerator() < -1 => Expr::Pow(
-                    Box::new(Expr::Pow(Box::new(base), Box::new(Expr::integer(-value.numerator())))),
-                    Box::new(Expr::integer(-1)),
-                ),
+                Expr::Number(value)
+                    if value.is_integer() && value.numerator() < -1 && value.numerator() > i128::MIN =>
+                {
+                    Expr::Pow(
+                        Box::new(Expr::Pow(Box::new(base), Box::new(Expr::integer(-value.numerator())))),
+                        Box::new(Expr::integer(-1)),
+                    )
+                }
                 exponent => Expr::Pow(Box::new(base), Box::new(exponent)),
             }
         }

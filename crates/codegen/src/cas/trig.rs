@@ -270,11 +270,7 @@ fn collect_parameters(atoms: Vec<Atom>, is_parameter: &dyn Fn(Cas) -> bool) -> A
             let values: Option<Vec<lagrange_syntax::Rational>> =
                 exponents.iter().map(|exponent| rational(exponent.as_view())).collect();
             let Some(values) = values else { continue };
-            let Some(least) = values
-                .iter()
-                .copied()
-                .min_by(|a, b| (a.numerator() * b.denominator()).cmp(&(b.numerator() * a.denominator())))
-            else {
+            let Some(least) = values.iter().copied().min_by(|a, b| a.cmp_value(*b)) else {
                 continue;
             };
             if least.numerator() > 0 {

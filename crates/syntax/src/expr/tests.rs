@@ -66,3 +66,35 @@ fn sample_points_are_deterministic_and_in_their_ranges() {
     assert!(states.iter().all(|value| (-1.0..1.0).contains(value)));
     assert!(SAMPLE_TIMES.iter().any(|&time| time != 0.0));
 }
+
+/// Literals at the ends of the exponent's range, and mantissas too long for 128 bits, are
+/// refused (`None`), never a panic; `i128::MIN` has a value, `i128::MIN / -1` none.
+#[test]
+fn extreme_literals_and_fractions_are_refused_without_overflow() {
+    for text in [
+        "1e-2147483648",
+        "0.5e-2147483648",
+        "1e2147483647",
+        "1.5e2147483647",
+        "1e99999999999",
+        "123456789012345678901234567890123456789012345",
+        "0.000000000000000000000000000000000000000000001",
+    ] {
+        assert_eq!(Rational::parse_decimal(text), None, "{text}");
+    }
+    assert_eq!(Rational::parse_decimal("2.5e-3"), Rational::new(1, 400));
+    assert_eq!(Rational::new(i128::MIN, 1).map(Rational::numerator), Some(i128::MIN));
+    assert_eq!(Rational::new(i128::MIN, -1), None);
+    assert_eq!(Rational::new(i128::MIN, i128::MIN), Some(Rational::ONE));
+    assert_eq!(Rational::new(3, i128::MIN), None, "the denominator would be 2^127");
+    assert_eq!(Rational::new(-4, -6), Rational::new(2, 3));
+    let minimum = Rational::integer(i128::MIN);
+    assert_eq!(minimum.checked_neg(), None);
+    assert_eq!(minimum.checked_abs(), None);
+    assert_eq!(minimum.checked_div(Rational::integer(-1)), None);
+    assert_eq!(minimum.checked_mul(Rational::integer(-1)), None);
+    // Values ordered as numbers, also where the cross products overflow.
+    let (small, large) = (Rational::new(1, i128::MAX).unwrap(), Rational::integer(i128::MAX));
+    assert_eq!(small.cmp_value(large), std::cmp::Ordering::Less);
+    assert_eq!(Rational::new(-1, 2).unwrap().cmp_value(Rational::new(1, 3).unwrap()), std::cmp::Ordering::Less);
+}
