@@ -98,3 +98,37 @@ fn extreme_literals_and_fractions_are_refused_without_overflow() {
     assert_eq!(small.cmp_value(large), std::cmp::Ordering::Less);
     assert_eq!(Rational::new(-1, 2).unwrap().cmp_value(Rational::new(1, 3).unwrap()), std::cmp::Ordering::Less);
 }
+
+/// The literal reader over many mantissas and exponents, from a fixed-seed generator: it never
+/// panics, and a literal it reads is the number `f64` parses, to rounding.
+#[test]
+fn the_literal_reader_is_total_and_exact() {
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut next = move || {
+        // xorshift64*
+        state ^= state >> 12;
+        state ^= state << 25;
+        state ^= state >> 27;
+        state.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    };
+    let exponents = [i32::MIN, i32::MIN + 1, -400, -39, -1, 0, 1, 38, 39, 400, i32::MAX - 1, i32::MAX];
+    for case in 0..20_000 {
+        let digits = (next() % 48) as usize;
+        let mantissa: String = (0..digits.max(1)).map(|_| char::from(b'0' + (next() % 10) as u8)).collect();
+        let point = (next() % (mantissa.len() as u64 + 1)) as usize;
+        let exponent = if case % 3 == 0 {
+            exponents[(next() % exponents.len() as u64) as usize]
+        } else {
+            (next() % 90) as i32 - 45
+        };
+        let text = format!("{}.{}e{exponent}", &mantissa[..point], &mantissa[point..]);
+        let text = text.trim_start_matches('.').to_string();
+        let Some(value) = Rational::parse_decimal(&text) else { continue };
+        let expected: f64 = text.parse().unwrap();
+        let got = value.to_f64();
+        assert!(
+            (got - expected).abs() <= 1e-12 * expected.abs().max(f64::MIN_POSITIVE),
+            "{text}: {got} against {expected}"
+        );
+    }
+}
