@@ -12,12 +12,15 @@
     ::core::cmp::PartialEq
 )]
 pub struct Cart {
+    /// The parameter `m`.
     pub m: ::core::primitive::f64,
+    /// The parameter `k`.
     pub k: ::core::primitive::f64,
+    /// The parameter `c`.
     pub c: ::core::primitive::f64,
 }
 #[doc(hidden)]
-#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all, clippy::pedantic)]
 mod __lagrange_cart {
     impl super::Cart {
         /// The fingerprint of the model this code was generated from.

@@ -43,7 +43,7 @@ pub struct EtkinSatellite {
     pub e: ::core::primitive::f64,
 }
 #[doc(hidden)]
-#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all, clippy::pedantic)]
 mod __lagrange_etkin_satellite {
     impl super::EtkinSatellite {
         /// The fingerprint of the model this code was generated from.

@@ -40,7 +40,7 @@ pub struct EtkinSatellite3d {
     pub n0: ::core::primitive::f64,
 }
 #[doc(hidden)]
-#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all, clippy::pedantic)]
 mod __lagrange_etkin_satellite3d {
     impl super::EtkinSatellite3d {
         /// The fingerprint of the model this code was generated from.

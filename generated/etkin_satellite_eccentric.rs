@@ -39,7 +39,7 @@ pub struct EtkinSatelliteEccentric {
     pub e: ::core::primitive::f64,
 }
 #[doc(hidden)]
-#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all, clippy::pedantic)]
 mod __lagrange_etkin_satellite_eccentric {
     impl super::EtkinSatelliteEccentric {
         /// The fingerprint of the model this code was generated from.

@@ -33,7 +33,7 @@ pub struct FourBar {
     pub g: ::core::primitive::f64,
 }
 #[doc(hidden)]
-#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all, clippy::pedantic)]
 mod __lagrange_four_bar {
     impl super::FourBar {
         /// The fingerprint of the model this code was generated from.

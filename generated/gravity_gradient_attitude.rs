@@ -28,7 +28,7 @@ pub struct GravityGradientAttitude {
     pub n: ::core::primitive::f64,
 }
 #[doc(hidden)]
-#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all, clippy::pedantic)]
 mod __lagrange_gravity_gradient_attitude {
     impl super::GravityGradientAttitude {
         /// The fingerprint of the model this code was generated from.

@@ -19,13 +19,15 @@ pub struct HangingBody {
     pub l: ::core::primitive::f64,
     /// Principal moments of inertia about the mass centre, kg·m².
     pub a: ::core::primitive::f64,
+    /// The parameter `b`.
     pub b: ::core::primitive::f64,
+    /// The parameter `c`.
     pub c: ::core::primitive::f64,
     /// Gravitational acceleration, m/s².
     pub g: ::core::primitive::f64,
 }
 #[doc(hidden)]
-#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all, clippy::pedantic)]
 mod __lagrange_hanging_body {
     impl super::HangingBody {
         /// The fingerprint of the model this code was generated from.

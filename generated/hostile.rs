@@ -29,7 +29,7 @@ pub struct Hostile {
     pub eps: ::core::primitive::f64,
 }
 #[doc(hidden)]
-#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all, clippy::pedantic)]
 mod __lagrange_hostile {
     impl super::Hostile {
         /// The fingerprint of the model this code was generated from.

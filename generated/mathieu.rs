@@ -20,7 +20,7 @@ pub struct Mathieu {
     pub q: ::core::primitive::f64,
 }
 #[doc(hidden)]
-#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all, clippy::pedantic)]
 mod __lagrange_mathieu {
     impl super::Mathieu {
         /// The fingerprint of the model this code was generated from.

@@ -88,7 +88,7 @@ pub struct PendulumChain12 {
     pub c12: ::core::primitive::f64,
 }
 #[doc(hidden)]
-#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all, clippy::pedantic)]
 mod __lagrange_pendulum_chain12 {
     impl super::PendulumChain12 {
         /// The fingerprint of the model this code was generated from.

@@ -34,7 +34,7 @@ pub struct PendulumChain3 {
     pub c3: ::core::primitive::f64,
 }
 #[doc(hidden)]
-#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all, clippy::pedantic)]
 mod __lagrange_pendulum_chain3 {
     impl super::PendulumChain3 {
         /// The fingerprint of the model this code was generated from.

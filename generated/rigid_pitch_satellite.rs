@@ -26,7 +26,7 @@ pub struct RigidPitchSatellite {
     pub n0: ::core::primitive::f64,
 }
 #[doc(hidden)]
-#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all, clippy::pedantic)]
 mod __lagrange_rigid_pitch_satellite {
     impl super::RigidPitchSatellite {
         /// The fingerprint of the model this code was generated from.

@@ -17,7 +17,9 @@ pub struct RobeKaneExact {
     pub m: ::core::primitive::f64,
     /// Principal moments of inertia of each body, kg m².
     pub a: ::core::primitive::f64,
+    /// The parameter `b`.
     pub b: ::core::primitive::f64,
+    /// The parameter `c`.
     pub c: ::core::primitive::f64,
     /// Undeformed distance P0 P1, m.
     pub l: ::core::primitive::f64,
@@ -25,29 +27,49 @@ pub struct RobeKaneExact {
     pub gm: ::core::primitive::f64,
     /// The connector's symmetric stiffness matrix, upper triangle.
     pub s11: ::core::primitive::f64,
+    /// The parameter `s12`.
     pub s12: ::core::primitive::f64,
+    /// The parameter `s13`.
     pub s13: ::core::primitive::f64,
+    /// The parameter `s14`.
     pub s14: ::core::primitive::f64,
+    /// The parameter `s15`.
     pub s15: ::core::primitive::f64,
+    /// The parameter `s16`.
     pub s16: ::core::primitive::f64,
+    /// The parameter `s22`.
     pub s22: ::core::primitive::f64,
+    /// The parameter `s23`.
     pub s23: ::core::primitive::f64,
+    /// The parameter `s24`.
     pub s24: ::core::primitive::f64,
+    /// The parameter `s25`.
     pub s25: ::core::primitive::f64,
+    /// The parameter `s26`.
     pub s26: ::core::primitive::f64,
+    /// The parameter `s33`.
     pub s33: ::core::primitive::f64,
+    /// The parameter `s34`.
     pub s34: ::core::primitive::f64,
+    /// The parameter `s35`.
     pub s35: ::core::primitive::f64,
+    /// The parameter `s36`.
     pub s36: ::core::primitive::f64,
+    /// The parameter `s44`.
     pub s44: ::core::primitive::f64,
+    /// The parameter `s45`.
     pub s45: ::core::primitive::f64,
+    /// The parameter `s46`.
     pub s46: ::core::primitive::f64,
+    /// The parameter `s55`.
     pub s55: ::core::primitive::f64,
+    /// The parameter `s56`.
     pub s56: ::core::primitive::f64,
+    /// The parameter `s66`.
     pub s66: ::core::primitive::f64,
 }
 #[doc(hidden)]
-#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all, clippy::pedantic)]
 mod __lagrange_robe_kane_exact {
     impl super::RobeKaneExact {
         /// The fingerprint of the model this code was generated from.

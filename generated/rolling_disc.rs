@@ -25,7 +25,7 @@ pub struct RollingDisc {
     pub spin: ::core::primitive::f64,
 }
 #[doc(hidden)]
-#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all, clippy::pedantic)]
 mod __lagrange_rolling_disc {
     impl super::RollingDisc {
         /// The fingerprint of the model this code was generated from.

@@ -23,7 +23,7 @@ pub struct SimplePendulum {
     pub c: ::core::primitive::f64,
 }
 #[doc(hidden)]
-#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all, clippy::pedantic)]
 mod __lagrange_simple_pendulum {
     impl super::SimplePendulum {
         /// The fingerprint of the model this code was generated from.

@@ -21,7 +21,7 @@ pub struct SpringMassDamper {
     pub c: ::core::primitive::f64,
 }
 #[doc(hidden)]
-#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all, clippy::pedantic)]
 mod __lagrange_spring_mass_damper {
     impl super::SpringMassDamper {
         /// The fingerprint of the model this code was generated from.

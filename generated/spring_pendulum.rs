@@ -26,7 +26,7 @@ pub struct SpringPendulum {
     pub c: ::core::primitive::f64,
 }
 #[doc(hidden)]
-#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all, clippy::pedantic)]
 mod __lagrange_spring_pendulum {
     impl super::SpringPendulum {
         /// The fingerprint of the model this code was generated from.

@@ -46,7 +46,7 @@ pub struct StationCableCounterweight {
     pub k3: ::core::primitive::f64,
 }
 #[doc(hidden)]
-#[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+#[allow(unused_variables, unused_mut, non_snake_case, clippy::all, clippy::pedantic)]
 mod __lagrange_station_cable_counterweight {
     impl super::StationCableCounterweight {
         /// The fingerprint of the model this code was generated from.

@@ -1,7 +1,8 @@
 //! A crate outside this workspace, as a new user makes it: one dependency on lagrange-runtime, a
 //! model, then `cargo lagrange generate`, `show`, `study` and `simulate` with the installed
 //! binary.
-//! Its `cargo tree` has no Symbolica.
+//! Its `cargo tree` has no Symbolica, and its crate denies missing docs, warnings and clippy's
+//! pedantic group, which the generated code passes.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -47,7 +48,8 @@ fn a_crate_outside_the_workspace_generates_studies_and_simulates_its_model() {
     // the study retries with the requested model alone.
     std::fs::write(
         directory.join("src/lib.rs"),
-        "//! My machines.\n\npub mod machines;\n#[cfg(any())]\npub mod drafts;\n",
+        // The strictest lints a crate may set: undocumented parameters, warnings, clippy's pedantic.
+        "//! My machines.\n#![deny(missing_docs, warnings, clippy::pedantic)]\n\n/// The machines.\npub mod machines;\n#[cfg(any())]\npub mod drafts;\n",
     )
     .unwrap();
     std::fs::write(
@@ -181,5 +183,15 @@ fn a_crate_outside_the_workspace_generates_studies_and_simulates_its_model() {
     let tree = String::from_utf8_lossy(&tree.stdout);
     assert!(tree.contains("lagrange-runtime"), "{tree}");
     assert!(!tree.contains("symbolica") && !tree.contains("numerica"), "{tree}");
+
+    // The generated code passes clippy under the crate's `deny(warnings, clippy::pedantic)`
+    // (the study's build above compiled it under `deny(missing_docs, warnings)`).
+    let clippy = Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
+        .args(["clippy", "--quiet", "--lib"])
+        .current_dir(&directory)
+        .env("CARGO_TARGET_DIR", Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/lagrange-study/target"))
+        .output()
+        .unwrap();
+    assert!(clippy.status.success(), "clippy on the outside crate:\n{}", String::from_utf8_lossy(&clippy.stderr));
     let _ = std::fs::remove_dir_all(&directory);
 }

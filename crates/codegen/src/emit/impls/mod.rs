@@ -444,7 +444,13 @@ pub(super) fn file_items(
     let model_docs =
         docs(&if model.docs.is_empty() { format!("The model `{}`.", model.name) } else { model.docs.clone() });
     let fields = model.parameters.iter().zip(&names.fields).map(|(parameter, field)| {
-        let docs = docs(&parameter.docs);
+        // Every public item documented, so a crate under `#![deny(missing_docs)]` compiles.
+        let text = if parameter.docs.trim().is_empty() {
+            format!("The parameter `{}`.", parameter.name)
+        } else {
+            parameter.docs.clone()
+        };
+        let docs = docs(&text);
         quote!(#docs pub #field: ::core::primitive::f64,)
     });
     let listed = |list: &[lagrange_syntax::Declaration]| {
@@ -463,7 +469,7 @@ pub(super) fn file_items(
         pub struct #name { #(#fields)* }
 
         #[doc(hidden)]
-        #[allow(unused_variables, unused_mut, non_snake_case, clippy::all)]
+        #[allow(unused_variables, unused_mut, non_snake_case, clippy::all, clippy::pedantic)]
         mod #module {
             impl #ty {
                 /// The fingerprint of the model this code was generated from.
