@@ -409,6 +409,50 @@ fn exact_numbers_are_bounded_at_the_operating_point() {
     generate(&model, "tests/it/totality.rs").unwrap();
 }
 
+/// Physical constants in SI units derive exactly (they were refused as "too large" when the
+/// IR's rationals were 128-bit): a particle of one mole of electrons' mass, m_e N_A, on a spring
+/// whose stiffness holds 3 m_e², a number with an 82-digit denominator. Expected values are
+/// Python's `fractions.Fraction` of the CODATA 2018 literals: m_e N_A =
+/// 2742899544364141157 / (5·10²⁴) ≈ 5.485799088728283e-7 kg, 3 m_e² ≈ 2.4894261426346155e-60.
+#[test]
+fn physical_constants_in_si_units_derive_exactly() {
+    let model = parse_model(quote! {
+        pub struct MolarElectron;
+        coordinates { x }
+        parameters { k }
+        kinetic = 9.1093837015e-31 * 6.02214076e23 / 2 * x.dot().powi(2);
+        potential = k * 3 * 9.1093837015e-31.powi(2) / 2 * x.powi(2);
+        operating_point { x = 0 }
+    })
+    .unwrap();
+    let equations = derive_equations(&model).unwrap();
+    let linear = linearize(&model, &equations).unwrap();
+    let at = |expr: &lagrange_syntax::Expr| {
+        expr.eval(&|symbol| match symbol {
+            lagrange_syntax::Symbol::Parameter(0) => 1.0,
+            _ => f64::NAN,
+        })
+    };
+    assert_eq!(at(&linear.mass[0][0]), 5.485799088728283e-7);
+    assert_eq!(at(&linear.stiffness[0][0]), 2.4894261426346155e-60);
+    let exact = |text: &str| lagrange_syntax::Rational::parse_decimal(text).unwrap();
+    assert_eq!(
+        linear.mass[0][0],
+        lagrange_syntax::Expr::Number(exact("9.1093837015e-31").mul(&exact("6.02214076e23"))),
+        "the mass is the exact product"
+    );
+    generate(&model, "tests/it/totality.rs").unwrap();
+    // Past the bound on exact numbers, a clear error instead of an hours-long computation.
+    let error = generation_error(quote! {
+        pub struct HugeConstant;
+        coordinates { x }
+        parameters { m }
+        kinetic = m / 2 * x.dot().powi(2);
+        potential = 2.powi(10000) * x.powi(2);
+    });
+    assert!(matches!(error, DerivationError::NumberTooLarge { .. }), "{error}");
+}
+
 #[test]
 fn nested_functions_are_measured_as_the_cas_differentiates_them() {
     // tan(a) is sin(a)/cos(a) in the CAS: two copies of `a`, and each differentiation doubles

@@ -103,9 +103,13 @@ impl Measure {
 }
 
 /// `log₂` of the larger of a rational's numerator and denominator, rounded down.
-fn bits_of(value: lagrange_syntax::Rational) -> u128 {
-    let bits = |n: i128| (128 - n.unsigned_abs().leading_zeros() as u128).saturating_sub(1);
-    bits(value.numerator()).max(bits(value.denominator()))
+fn bits_of(value: &lagrange_syntax::Rational) -> u128 {
+    u128::from(value.bits()).saturating_sub(1)
+}
+
+/// A positive integer's value, saturating at `u128::MAX`; `None` for other numbers.
+fn positive_integer(value: &lagrange_syntax::Rational) -> Option<u128> {
+    (value.is_integer() && value.is_positive()).then(|| value.to_integer().map_or(u128::MAX, i128::unsigned_abs))
 }
 
 /// How many times an exponent multiplies its base's bits: `⌈|e|⌉`, saturating.
@@ -135,7 +139,7 @@ struct Size<'a> {
 impl Size<'_> {
     fn of(&mut self, expr: &Expr) -> Measure {
         match expr {
-            Expr::Number(value) => Measure { bits: bits_of(*value), value: Some(value.to_f64()), ..Measure::LEAF },
+            Expr::Number(value) => Measure { bits: bits_of(value), value: Some(value.to_f64()), ..Measure::LEAF },
             Expr::Symbol(Symbol::Definition(index)) => {
                 if let Some(Some(measure)) = self.definitions.get(*index) {
                     return *measure;
@@ -207,11 +211,11 @@ impl Size<'_> {
     fn power(&mut self, base: &Expr, exponent: &Expr) -> Measure {
         let children = [self.of(base), self.of(exponent)];
         let (b, e) = (Expansion::of(&children[0]), Expansion::of(&children[1]));
-        let expansion = match *exponent {
+        let expansion = match exponent {
             // (t terms)^n multiplies out into C(t + n − 1, n) terms, and its derivative
             // n b^(n−1) b' into C(t + n − 2, n − 1) times b''s.
-            Expr::Number(value) if value.is_integer() && value.numerator() > 0 => {
-                let n = value.numerator().unsigned_abs();
+            Expr::Number(value) if positive_integer(value).is_some() => {
+                let n = positive_integer(value).unwrap_or(u128::MAX);
                 let power = |k: u128| if b.terms <= 1 || k == 0 { 1 } else { multichoose(b.terms, k) };
                 let squared = if n >= 2 { power(n - 2).saturating_mul(b.first_a.saturating_mul(b.first_b)) } else { 0 };
                 Expansion {
@@ -252,10 +256,10 @@ impl Size<'_> {
             (Some(base), Some(exponent)) => Some(base.powf(exponent)),
             _ => None,
         };
-        let term_nodes = match *exponent {
+        let term_nodes = match exponent {
             // A product of n terms of the base.
-            Expr::Number(value) if value.is_integer() && value.numerator() > 0 && children[0].terms > 1 => {
-                children[0].term_nodes.saturating_mul(value.numerator().unsigned_abs())
+            Expr::Number(value) if positive_integer(value).is_some() && children[0].terms > 1 => {
+                children[0].term_nodes.saturating_mul(positive_integer(value).unwrap_or(u128::MAX))
             }
             _ => children[0].expanded_nodes().saturating_add(children[1].expanded_nodes()).saturating_add(1),
         };

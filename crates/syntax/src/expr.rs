@@ -3,19 +3,33 @@
 
 mod sample;
 
+use num_bigint::BigInt;
+use num_rational::BigRational;
+use num_traits::{One, Signed, ToPrimitive, Zero};
 pub use sample::{parameter_samples, state_samples, Sample, SAMPLE_TIMES};
 use std::fmt;
 use std::ops;
 
-/// An exact rational number `numerator / denominator`.
+/// An exact rational number of any size.
 ///
-/// Invariant: `denominator > 0` and the fraction is in lowest terms, so equal numbers have
-/// equal representations.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct Rational {
-    numerator: i128,
-    denominator: i128,
+/// Numbers whose numerator and denominator fit in `i128` (all but a few) are stored inline; the
+/// others (a physical constant in SI units, `9.1093837015e-31`, has a denominator of 10⁴¹, and
+/// derivations multiply such constants) as arbitrary-precision fractions. Invariant: the fraction
+/// is in lowest terms with a positive denominator, and stored inline whenever it fits, so equal
+/// numbers have equal representations.
+#[derive(Clone, PartialEq, Eq, Hash)]
+pub struct Rational(Repr);
+
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+enum Repr {
+    Small { numerator: i128, denominator: i128 },
+    Big(Box<BigRational>),
 }
+
+/// The most digits, and the largest decimal exponent in magnitude, of a literal
+/// [`Rational::parse_decimal`] reads: far beyond any physical constant (an `f64` spans 10^±308),
+/// and small enough that exact arithmetic on such numbers stays instant.
+pub const MAX_LITERAL_DIGITS: usize = 1000;
 
 /// The greatest common divisor of `|a|` and `|b|`, in `u128` so that `i128::MIN` has one.
 fn gcd(a: i128, b: i128) -> u128 {
@@ -37,70 +51,127 @@ fn signed(negative: bool, magnitude: u128) -> Option<i128> {
 
 impl Rational {
     /// Zero.
-    pub const ZERO: Rational = Rational { numerator: 0, denominator: 1 };
+    pub const ZERO: Rational = Rational(Repr::Small { numerator: 0, denominator: 1 });
     /// One.
-    pub const ONE: Rational = Rational { numerator: 1, denominator: 1 };
+    pub const ONE: Rational = Rational(Repr::Small { numerator: 1, denominator: 1 });
 
-    /// `numerator / denominator` in lowest terms; `None` when the denominator is zero or the
-    /// reduced fraction does not fit (`i128::MIN / -1`).
+    /// `numerator / denominator` in lowest terms; `None` when the denominator is zero.
     pub fn new(numerator: i128, denominator: i128) -> Option<Rational> {
         if denominator == 0 {
             return None;
         }
         let divisor = gcd(numerator, denominator).max(1);
         let negative = (numerator < 0) != (denominator < 0);
-        Some(Rational {
-            numerator: signed(negative, numerator.unsigned_abs() / divisor)?,
-            denominator: signed(false, denominator.unsigned_abs() / divisor)?,
+        let (top, bottom) = (numerator.unsigned_abs() / divisor, denominator.unsigned_abs() / divisor);
+        Some(match (signed(negative, top), signed(false, bottom)) {
+            (Some(numerator), Some(denominator)) => Rational(Repr::Small { numerator, denominator }),
+            // `i128::MIN / -1` and a denominator of 2^127.
+            _ => Rational::from_big(BigRational::new(BigInt::from(numerator), BigInt::from(denominator))),
         })
     }
 
-    /// `-self`, `None` for `i128::MIN` (whose negation does not fit).
-    pub fn checked_neg(self) -> Option<Rational> {
-        Some(Rational { numerator: self.numerator.checked_neg()?, denominator: self.denominator })
+    /// `numerator / denominator` of any size; `None` when the denominator is zero.
+    pub fn from_integers(numerator: BigInt, denominator: BigInt) -> Option<Rational> {
+        (!denominator.is_zero()).then(|| Rational::from_big(BigRational::new(numerator, denominator)))
     }
 
-    /// `|self|`, `None` for `i128::MIN`.
-    pub fn checked_abs(self) -> Option<Rational> {
-        Some(Rational { numerator: self.numerator.checked_abs()?, denominator: self.denominator })
+    /// A reduced fraction, inline when it fits.
+    fn from_big(value: BigRational) -> Rational {
+        match (value.numer().to_i128(), value.denom().to_i128()) {
+            (Some(numerator), Some(denominator)) => Rational(Repr::Small { numerator, denominator }),
+            _ => Rational(Repr::Big(Box::new(value))),
+        }
     }
 
-    /// The order of the values (the derived `Ord` orders the representations): exact where the
-    /// cross products fit, by the nearest `f64`s otherwise.
-    pub fn cmp_value(self, other: Rational) -> std::cmp::Ordering {
-        match (self.numerator.checked_mul(other.denominator), other.numerator.checked_mul(self.denominator)) {
-            (Some(left), Some(right)) => left.cmp(&right),
-            _ => self.to_f64().total_cmp(&other.to_f64()),
+    fn to_big(&self) -> BigRational {
+        match &self.0 {
+            &Repr::Small { numerator, denominator } => {
+                BigRational::new_raw(BigInt::from(numerator), BigInt::from(denominator))
+            }
+            Repr::Big(value) => (**value).clone(),
         }
     }
 
     /// The integer `value`.
     pub fn integer(value: i128) -> Rational {
-        Rational { numerator: value, denominator: 1 }
+        Rational(Repr::Small { numerator: value, denominator: 1 })
     }
 
-    /// The numerator (carries the sign).
-    pub fn numerator(self) -> i128 {
-        self.numerator
+    /// The integer `value` of any size.
+    pub fn from_bigint(value: BigInt) -> Rational {
+        Rational::from_big(BigRational::from_integer(value))
     }
 
-    /// The denominator (positive).
-    pub fn denominator(self) -> i128 {
-        self.denominator
+    /// `(numerator, denominator)` if both fit in `i128` (the denominator is positive).
+    pub fn to_fraction(&self) -> Option<(i128, i128)> {
+        match self.0 {
+            Repr::Small { numerator, denominator } => Some((numerator, denominator)),
+            Repr::Big(_) => None,
+        }
+    }
+
+    /// The integer, if this is one that fits in `i128`.
+    pub fn to_integer(&self) -> Option<i128> {
+        self.to_fraction().and_then(|(numerator, denominator)| (denominator == 1).then_some(numerator))
+    }
+
+    /// The numerator (carries the sign), of any size.
+    pub fn numerator(&self) -> BigInt {
+        self.to_big().numer().clone()
+    }
+
+    /// The denominator (positive), of any size.
+    pub fn denominator(&self) -> BigInt {
+        self.to_big().denom().clone()
+    }
+
+    /// Whether this is below zero.
+    pub fn is_negative(&self) -> bool {
+        match &self.0 {
+            Repr::Small { numerator, .. } => *numerator < 0,
+            Repr::Big(value) => value.is_negative(),
+        }
+    }
+
+    /// Whether this is above zero.
+    pub fn is_positive(&self) -> bool {
+        match &self.0 {
+            Repr::Small { numerator, .. } => *numerator > 0,
+            Repr::Big(value) => value.is_positive(),
+        }
     }
 
     /// Whether this is an integer.
-    pub fn is_integer(self) -> bool {
-        self.denominator == 1
+    pub fn is_integer(&self) -> bool {
+        match &self.0 {
+            Repr::Small { denominator, .. } => *denominator == 1,
+            Repr::Big(value) => value.is_integer(),
+        }
     }
 
-    /// The nearest `f64`.
-    pub fn to_f64(self) -> f64 {
-        self.numerator as f64 / self.denominator as f64
+    /// The number of bits of the larger of numerator and denominator in magnitude.
+    pub fn bits(&self) -> u64 {
+        match &self.0 {
+            Repr::Small { numerator, denominator } => {
+                u64::from(128 - numerator.unsigned_abs().max(denominator.unsigned_abs()).leading_zeros())
+            }
+            Repr::Big(value) => value.numer().bits().max(value.denom().bits()),
+        }
     }
 
-    /// Parses a decimal literal such as `12`, `0.055`, `1.5e-3` exactly; `None` when it does not
-    /// fit in 128 bits.
+    /// The nearest `f64` (correctly rounded; `±∞` beyond its range, `0` below).
+    pub fn to_f64(&self) -> f64 {
+        match &self.0 {
+            &Repr::Small { numerator, denominator } => {
+                num_rational::Ratio::new_raw(numerator, denominator).to_f64().unwrap_or(f64::NAN)
+            }
+            Repr::Big(value) => value.to_f64().unwrap_or(f64::NAN),
+        }
+    }
+
+    /// Parses a decimal literal such as `12`, `0.055`, `1.5e-3` or `9.1093837015e-31` exactly;
+    /// `None` when it has more than [`MAX_LITERAL_DIGITS`] digits or a decimal exponent beyond
+    /// ±[`MAX_LITERAL_DIGITS`].
     pub fn parse_decimal(text: &str) -> Option<Rational> {
         let text = text.replace('_', "");
         let (mantissa, exponent) = match text.find(['e', 'E']) {
@@ -109,39 +180,127 @@ impl Rational {
         };
         let (integer_part, fraction_part) = mantissa.split_once('.').unwrap_or((mantissa, ""));
         let digits = format!("{integer_part}{fraction_part}");
-        let mut value = Rational::integer(if digits.is_empty() { 0 } else { digits.parse::<i128>().ok()? });
+        let significant = digits.trim_start_matches('0');
+        if significant.len() > MAX_LITERAL_DIGITS || !digits.bytes().all(|digit| digit.is_ascii_digit()) {
+            return None;
+        }
+        let value = if significant.is_empty() { BigInt::zero() } else { significant.parse::<BigInt>().ok()? };
         let scale = exponent.checked_sub(i32::try_from(fraction_part.len()).ok()?)?;
-        let power = Rational::integer(10i128.checked_pow(scale.unsigned_abs())?);
-        value = if scale >= 0 { value.checked_mul(power)? } else { value.checked_div(power)? };
-        Some(value)
+        if scale.unsigned_abs() as usize > MAX_LITERAL_DIGITS + significant.len() {
+            return None;
+        }
+        let power = BigInt::from(10u32).pow(scale.unsigned_abs());
+        Some(if scale >= 0 {
+            Rational::from_big(BigRational::from_integer(value * power))
+        } else {
+            Rational::from_big(BigRational::new(value, power))
+        })
     }
 
-    /// `self + other`, `None` on overflow.
-    pub fn checked_add(self, other: Rational) -> Option<Rational> {
-        let numerator = self
-            .numerator
-            .checked_mul(other.denominator)?
-            .checked_add(other.numerator.checked_mul(self.denominator)?)?;
-        Rational::new(numerator, self.denominator.checked_mul(other.denominator)?)
+    /// `-self`.
+    pub fn neg(&self) -> Rational {
+        match self.0 {
+            Repr::Small { numerator, denominator } if numerator != i128::MIN => {
+                Rational(Repr::Small { numerator: -numerator, denominator })
+            }
+            _ => Rational::from_big(-self.to_big()),
+        }
     }
 
-    /// `self * other`, `None` on overflow.
-    pub fn checked_mul(self, other: Rational) -> Option<Rational> {
-        Rational::new(self.numerator.checked_mul(other.numerator)?, self.denominator.checked_mul(other.denominator)?)
+    /// `|self|`.
+    pub fn abs(&self) -> Rational {
+        if self.is_negative() {
+            self.neg()
+        } else {
+            self.clone()
+        }
     }
 
-    /// `self / other`, `None` on overflow or division by zero.
-    pub fn checked_div(self, other: Rational) -> Option<Rational> {
-        Rational::new(self.numerator.checked_mul(other.denominator)?, self.denominator.checked_mul(other.numerator)?)
+    /// `self + other`.
+    pub fn add(&self, other: &Rational) -> Rational {
+        if let (Some((a, b)), Some((c, d))) = (self.to_fraction(), other.to_fraction()) {
+            let numerator = a.checked_mul(d).and_then(|ad| c.checked_mul(b).and_then(|cb| ad.checked_add(cb)));
+            if let (Some(numerator), Some(denominator)) = (numerator, b.checked_mul(d)) {
+                if let Some(sum) = Rational::new(numerator, denominator) {
+                    return sum;
+                }
+            }
+        }
+        Rational::from_big(self.to_big() + other.to_big())
+    }
+
+    /// `self * other`.
+    pub fn mul(&self, other: &Rational) -> Rational {
+        if let (Some((a, b)), Some((c, d))) = (self.to_fraction(), other.to_fraction()) {
+            if let (Some(numerator), Some(denominator)) = (a.checked_mul(c), b.checked_mul(d)) {
+                if let Some(product) = Rational::new(numerator, denominator) {
+                    return product;
+                }
+            }
+        }
+        Rational::from_big(self.to_big() * other.to_big())
+    }
+
+    /// `self / other`, `None` when `other` is zero.
+    pub fn checked_div(&self, other: &Rational) -> Option<Rational> {
+        if *other == Rational::ZERO {
+            return None;
+        }
+        Some(self.mul(&Rational::from_big(other.to_big().recip())))
+    }
+}
+
+/// Numbers are ordered by `(numerator, denominator)` as integers, the order the representation
+/// had when it was two `i128`s: canonical forms sort by it, so it keeps generated code stable. For
+/// the order of the values, see [`Rational::cmp_value`].
+impl Ord for Rational {
+    fn cmp(&self, other: &Rational) -> std::cmp::Ordering {
+        match (self.to_fraction(), other.to_fraction()) {
+            (Some(left), Some(right)) => left.cmp(&right),
+            _ => {
+                let (left, right) = (self.to_big(), other.to_big());
+                (left.numer(), left.denom()).cmp(&(right.numer(), right.denom()))
+            }
+        }
+    }
+}
+
+impl PartialOrd for Rational {
+    fn partial_cmp(&self, other: &Rational) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Rational {
+    /// The order of the values (exact).
+    pub fn cmp_value(&self, other: &Rational) -> std::cmp::Ordering {
+        if let (Some((a, b)), Some((c, d))) = (self.to_fraction(), other.to_fraction()) {
+            if let (Some(left), Some(right)) = (a.checked_mul(d), c.checked_mul(b)) {
+                return left.cmp(&right);
+            }
+        }
+        self.to_big().cmp(&other.to_big())
+    }
+}
+
+/// The form of the two-`i128` representation this replaced, for every size: the model's
+/// fingerprint hashes the IR's `Debug` text, so fingerprints stay what they were.
+impl fmt::Debug for Rational {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Rational")
+            .field("numerator", &format_args!("{}", self.numerator()))
+            .field("denominator", &format_args!("{}", self.denominator()))
+            .finish()
     }
 }
 
 impl fmt::Display for Rational {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.denominator == 1 {
-            write!(f, "{}", self.numerator)
-        } else {
-            write!(f, "{}/{}", self.numerator, self.denominator)
+        match &self.0 {
+            Repr::Small { numerator, denominator: 1 } => write!(f, "{numerator}"),
+            Repr::Small { numerator, denominator } => write!(f, "{numerator}/{denominator}"),
+            Repr::Big(value) if value.is_integer() => write!(f, "{}", value.numer()),
+            Repr::Big(value) => write!(f, "{}/{}", value.numer(), value.denom()),
         }
     }
 }
@@ -309,10 +468,7 @@ impl Expr {
             match term {
                 Expr::Add(inner) => flat.extend(inner),
                 // On (unlikely) overflow the number stays a separate term rather than being lost.
-                Expr::Number(value) => match constant.checked_add(value) {
-                    Some(folded) => constant = folded,
-                    None => flat.push(Expr::Number(value)),
-                },
+                Expr::Number(value) => constant = constant.add(&value),
                 other => flat.push(other),
             }
         }
@@ -335,19 +491,12 @@ impl Expr {
                 Expr::Mul(inner) => {
                     for inner_factor in inner {
                         match inner_factor {
-                            Expr::Number(value) => match coefficient.checked_mul(value) {
-                                Some(folded) => coefficient = folded,
-                                None => flat.push(Expr::Number(value)),
-                            },
+                            Expr::Number(value) => coefficient = coefficient.mul(&value),
                             other => flat.push(other),
                         }
                     }
                 }
-                // On (unlikely) overflow the number stays a separate factor rather than being lost.
-                Expr::Number(value) => match coefficient.checked_mul(value) {
-                    Some(folded) => coefficient = folded,
-                    None => flat.push(Expr::Number(value)),
-                },
+                Expr::Number(value) => coefficient = coefficient.mul(&value),
                 other => flat.push(other),
             }
         }
@@ -463,13 +612,11 @@ impl Expr {
             Expr::Mul(items) => items.iter().map(|item| item.eval(value)).product(),
             Expr::Pow(base, exponent) => {
                 let base = base.eval(value);
-                match **exponent {
-                    Expr::Number(number)
-                        if number.is_integer() && number.numerator().unsigned_abs() < i32::MAX as u128 =>
-                    {
-                        base.powi(number.numerator() as i32)
+                match &**exponent {
+                    Expr::Number(number) if number.to_integer().is_some_and(|power| i32::try_from(power).is_ok()) => {
+                        base.powi(number.to_integer().and_then(|power| i32::try_from(power).ok()).unwrap_or(0))
                     }
-                    Expr::Number(number) if number == Rational::new(1, 2).unwrap_or(Rational::ONE) => base.sqrt(),
+                    Expr::Number(number) if Rational::new(1, 2).as_ref() == Some(number) => base.sqrt(),
                     _ => base.powf(exponent.eval(value)),
                 }
             }
@@ -485,9 +632,9 @@ impl Expr {
     /// The numeric coefficient of a term and the rest of it: `-3*x*y` gives `(-3, x*y)`.
     fn split_coefficient(&self) -> (Rational, Option<Expr>) {
         match self {
-            Expr::Number(value) => (*value, None),
+            Expr::Number(value) => (value.clone(), None),
             Expr::Mul(factors) => match factors.first() {
-                Some(Expr::Number(value)) => (*value, Some(Expr::product(factors[1..].iter().cloned()))),
+                Some(Expr::Number(value)) => (value.clone(), Some(Expr::product(factors[1..].iter().cloned()))),
                 _ => (Rational::ONE, Some(self.clone())),
             },
             _ => (Rational::ONE, Some(self.clone())),
@@ -538,7 +685,7 @@ impl DisplayExpr<'_> {
         let own = match expr {
             Expr::Add(_) => Precedence::Sum,
             Expr::Mul(_) => Precedence::Product,
-            Expr::Number(value) if !value.is_integer() || value.numerator() < 0 => Precedence::Product,
+            Expr::Number(value) if !value.is_integer() || value.is_negative() => Precedence::Product,
             Expr::Pow(..) => Precedence::Power,
             _ => Precedence::Atom,
         };
@@ -552,7 +699,7 @@ impl DisplayExpr<'_> {
             Expr::Add(terms) => {
                 for (index, term) in terms.iter().enumerate() {
                     let (coefficient, rest) = term.split_coefficient();
-                    let negative = coefficient.numerator() < 0;
+                    let negative = coefficient.is_negative();
                     if index == 0 {
                         if negative {
                             out.push('-');
@@ -560,7 +707,7 @@ impl DisplayExpr<'_> {
                     } else {
                         out.push_str(if negative { " - " } else { " + " });
                     }
-                    let magnitude = coefficient.checked_abs().unwrap_or(coefficient);
+                    let magnitude = coefficient.abs();
                     match rest {
                         None => out.push_str(&magnitude.to_string()),
                         Some(rest) => {
@@ -575,14 +722,14 @@ impl DisplayExpr<'_> {
                 for factor in factors {
                     match factor {
                         Expr::Number(value) if !value.is_integer() => {
-                            if value.numerator() != 1 {
-                                numerator.push(Expr::integer(value.numerator()));
+                            if !value.numerator().is_one() {
+                                numerator.push(Expr::Number(Rational::from_bigint(value.numerator())));
                             }
-                            denominator.push(Expr::integer(value.denominator()));
+                            denominator.push(Expr::Number(Rational::from_bigint(value.denominator())));
                         }
-                        Expr::Pow(base, exponent) => match **exponent {
-                            Expr::Number(power) if power.numerator() < 0 => {
-                                let positive = power.checked_neg().unwrap_or(power);
+                        Expr::Pow(base, exponent) => match &**exponent {
+                            Expr::Number(power) if power.is_negative() => {
+                                let positive = power.neg();
                                 denominator.push((**base).clone().pow(Expr::Number(positive)));
                             }
                             _ => numerator.push(factor.clone()),
@@ -606,7 +753,7 @@ impl DisplayExpr<'_> {
                     }
                     // A leading negative integer reads `-2*x`, not `(-2)*x`.
                     if let (0, Expr::Number(value)) = (index, factor) {
-                        if value.is_integer() && value.numerator() < 0 {
+                        if value.is_integer() && value.is_negative() {
                             out.push_str(&value.to_string());
                             continue;
                         }
@@ -706,7 +853,7 @@ impl ops::Div for Expr {
     fn div(self, other: Expr) -> Expr {
         match other {
             Expr::Number(value) if value != Rational::ZERO => {
-                Expr::product([self, Expr::Number(Rational::ONE.checked_div(value).unwrap_or(Rational::ONE))])
+                Expr::product([self, Expr::Number(Rational::ONE.checked_div(&value).unwrap_or(Rational::ONE))])
             }
             other => Expr::product([self, other.powi(-1)]),
         }

@@ -4,6 +4,8 @@
 
 use crate::expr::{Expr, Function, Rational, Symbol};
 use crate::model::Model;
+use num_bigint::BigInt;
+use num_traits::One;
 
 const GREEK: [&str; 40] = [
     "alpha",
@@ -100,12 +102,12 @@ pub fn latex(expr: &Expr, name: &dyn Fn(Symbol) -> String) -> String {
     out
 }
 
-fn rational(value: Rational) -> String {
+fn rational(value: &Rational) -> String {
     if value.is_integer() {
-        value.numerator().to_string()
+        value.to_string()
     } else {
-        let sign = if value.numerator() < 0 { "-" } else { "" };
-        format!("{sign}\\frac{{{}}}{{{}}}", value.numerator().unsigned_abs(), value.denominator())
+        let sign = if value.is_negative() { "-" } else { "" };
+        format!("{sign}\\frac{{{}}}{{{}}}", value.abs().numerator(), value.denominator())
     }
 }
 
@@ -122,9 +124,9 @@ fn function_name(function: Function) -> &'static str {
 /// The numeric coefficient of a term and the rest.
 fn split(term: &Expr) -> (Rational, Vec<Expr>) {
     match term {
-        Expr::Number(value) => (*value, Vec::new()),
+        Expr::Number(value) => (value.clone(), Vec::new()),
         Expr::Mul(factors) => match factors.split_first() {
-            Some((Expr::Number(value), rest)) => (*value, rest.to_vec()),
+            Some((Expr::Number(value), rest)) => (value.clone(), rest.to_vec()),
             _ => (Rational::ONE, factors.clone()),
         },
         other => (Rational::ONE, vec![other.clone()]),
@@ -133,9 +135,9 @@ fn split(term: &Expr) -> (Rational, Vec<Expr>) {
 
 fn negative_power(factor: &Expr) -> Option<Expr> {
     match factor {
-        Expr::Pow(base, exponent) => match **exponent {
-            Expr::Number(power) if power.numerator() < 0 => {
-                let positive = power.checked_neg()?;
+        Expr::Pow(base, exponent) => match &**exponent {
+            Expr::Number(power) if power.is_negative() => {
+                let positive = power.neg();
                 Some(if positive == Rational::ONE {
                     (**base).clone()
                 } else {
@@ -157,9 +159,9 @@ fn product(coefficient: Rational, factors: &[Expr], name: &dyn Fn(Symbol) -> Str
             None => numerator.push(factor.clone()),
         }
     }
-    let joined = |factors: &[Expr], leading: Option<u128>| -> String {
+    let joined = |factors: &[Expr], leading: Option<BigInt>| -> String {
         let mut parts: Vec<String> = leading
-            .filter(|&value| value != 1 || factors.is_empty())
+            .filter(|value| !value.is_one() || factors.is_empty())
             .map(|value| value.to_string())
             .into_iter()
             .collect();
@@ -170,19 +172,14 @@ fn product(coefficient: Rational, factors: &[Expr], name: &dyn Fn(Symbol) -> Str
         }
         parts.join(" \\, ")
     };
-    let (top, bottom) = (coefficient.numerator().unsigned_abs(), coefficient.denominator());
-    if coefficient.numerator() < 0 {
+    let (top, bottom) = (coefficient.abs().numerator(), coefficient.denominator());
+    if coefficient.is_negative() {
         out.push('-');
     }
-    if denominator.is_empty() && bottom == 1 {
+    if denominator.is_empty() && bottom.is_one() {
         out.push_str(&joined(&numerator, Some(top)));
     } else {
-        let bottom = if bottom == 1 { None } else { Some(bottom.unsigned_abs()) };
-        out.push_str(&format!(
-            "\\frac{{{}}}{{{}}}",
-            joined(&numerator, Some(top)),
-            joined(&denominator, bottom.or(Some(1)))
-        ));
+        out.push_str(&format!("\\frac{{{}}}{{{}}}", joined(&numerator, Some(top)), joined(&denominator, Some(bottom))));
     }
 }
 
@@ -190,7 +187,7 @@ fn write(expr: &Expr, name: &dyn Fn(Symbol) -> String, context: Precedence, out:
     let own = match expr {
         Expr::Add(_) => Precedence::Sum,
         Expr::Mul(_) => Precedence::Product,
-        Expr::Number(value) if value.numerator() < 0 => Precedence::Sum,
+        Expr::Number(value) if value.is_negative() => Precedence::Sum,
         Expr::Pow(..) => Precedence::Power,
         _ => Precedence::Atom,
     };
@@ -199,18 +196,18 @@ fn write(expr: &Expr, name: &dyn Fn(Symbol) -> String, context: Precedence, out:
         out.push_str("\\left(");
     }
     match expr {
-        Expr::Number(value) => out.push_str(&rational(*value)),
+        Expr::Number(value) => out.push_str(&rational(value)),
         Expr::Symbol(symbol) => out.push_str(&name(*symbol)),
         Expr::Add(terms) => {
             for (index, term) in terms.iter().enumerate() {
                 let (coefficient, rest) = split(term);
-                let negative = coefficient.numerator() < 0;
+                let negative = coefficient.is_negative();
                 if index > 0 {
                     out.push_str(if negative { " - " } else { " + " });
                 } else if negative {
                     out.push('-');
                 }
-                let magnitude = coefficient.checked_abs().unwrap_or(coefficient);
+                let magnitude = coefficient.abs();
                 product(magnitude, &rest, name, out);
             }
         }
@@ -227,13 +224,13 @@ fn write(expr: &Expr, name: &dyn Fn(Symbol) -> String, context: Precedence, out:
                     write(base, name, Precedence::Sum, out);
                     out.push('}');
                 }
-                (_, Expr::Number(power)) if power.numerator() < 0 => {
+                (_, Expr::Number(power)) if power.is_negative() => {
                     product(Rational::ONE, std::slice::from_ref(expr), name, out)
                 }
                 (Expr::Call(function, argument), Expr::Number(power))
                     if power.is_integer() && *function != Function::Exp =>
                 {
-                    out.push_str(&format!("{}^{{{}}}", function_name(*function), power.numerator()));
+                    out.push_str(&format!("{}^{{{}}}", function_name(*function), power));
                     call_argument(argument, name, out);
                 }
                 _ => {

@@ -38,7 +38,10 @@ mod source;
 pub mod space;
 
 pub use builder::{BuildError, CoordinateHandle, ModelBuilder};
-pub use expr::{parameter_samples, state_samples, Expr, Function, Matrix, Rational, Sample, Symbol, SAMPLE_TIMES};
+pub use expr::{
+    parameter_samples, state_samples, Expr, Function, Matrix, Rational, Sample, Symbol, MAX_LITERAL_DIGITS,
+    SAMPLE_TIMES,
+};
 pub use fingerprint::fingerprint;
 pub use latex::{latex, latex_name};
 pub use model::{

@@ -1080,7 +1080,7 @@ impl<'a> Generator<'a> {
                     ("duplicate kinetic", "kinetic = 1;"),
                     ("unknown section", "kinetc = 1;"),
                     ("empty coordinates", "coordinates { }"),
-                    ("a literal 1e40", "let big = 1e40;"),
+                    ("a literal past the exact reader's bounds", "let big = 1e2000;"),
                     ("a typed literal", "let typed = 2f64;"),
                     ("a string literal", "let text = \"m\";"),
                     ("an out-of-range index", "let bad = [1, 2, 3][3];"),
@@ -1420,10 +1420,20 @@ fn mutate_text(rng: &mut StdRng, text: &mut String) -> String {
                     continue;
                 };
                 let old = text[token.start..token.end].to_string();
-                let new = ["0", "1e40", "3000000000", "0.5", "1", "100000000000000000000"]
-                    .choose(rng)
-                    .copied()
-                    .unwrap_or("0");
+                // SI constants beside the extremes: exact numbers past 128 bits (m_e is 91093837015/10⁴¹).
+                let new = [
+                    "0",
+                    "1e40",
+                    "3000000000",
+                    "0.5",
+                    "1",
+                    "100000000000000000000",
+                    "9.1093837015e-31",
+                    "6.02214076e23",
+                ]
+                .choose(rng)
+                .copied()
+                .unwrap_or("0");
                 text.replace_range(token.start..token.end, new);
                 return format!("number `{old}` to `{new}`");
             }

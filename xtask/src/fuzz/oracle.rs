@@ -129,9 +129,13 @@ impl Interpreter<'_> {
             }
             Expr::Pow(base, exponent) => {
                 let base = self.eval(base)?;
-                match **exponent {
-                    Expr::Number(number) if number.is_integer() => integer_power(base, number.numerator()),
-                    Expr::Number(number) if number == Rational::new(1, 2).unwrap_or(Rational::ONE) => base.sqrt(),
+                match &**exponent {
+                    // An integer beyond `i128` saturates: its power is 0, 1 or ∞ in `f64` either way.
+                    Expr::Number(number) if number.is_integer() => integer_power(
+                        base,
+                        number.to_integer().unwrap_or(if number.is_negative() { i128::MIN } else { i128::MAX }),
+                    ),
+                    Expr::Number(number) if Rational::new(1, 2).as_ref() == Some(number) => base.sqrt(),
                     Expr::Number(number) => base.powf(number.to_f64()),
                     _ => {
                         let exponent = self.eval(exponent)?;

@@ -46,7 +46,7 @@ fn has_symbolic_denominator(expr: &Expr) -> bool {
     match expr {
         Expr::Number(_) | Expr::Symbol(_) => false,
         Expr::Pow(base, exponent) => {
-            matches!(**exponent, Expr::Number(value) if value.numerator() < 0) && !base.symbols().is_empty()
+            matches!(&**exponent, Expr::Number(value) if value.is_negative()) && !base.symbols().is_empty()
                 || has_symbolic_denominator(base)
         }
         Expr::Add(items) | Expr::Mul(items) => items.iter().any(has_symbolic_denominator),
@@ -133,8 +133,8 @@ fn power_of(term: AtomView<'_>, variable: Variable) -> Option<(usize, Atom)> {
                     return (!factor.to_owned().contains_symbol(variable)).then_some(None);
                 }
                 match from_atom(&exponent.to_owned()).ok()? {
-                    Expr::Number(value) if value.is_integer() && value.numerator() > 0 => {
-                        Some(Some(usize::try_from(value.numerator()).ok()?))
+                    Expr::Number(value) if value.is_integer() && value.is_positive() => {
+                        Some(Some(usize::try_from(value.to_integer()?).ok()?))
                     }
                     _ => None,
                 }
@@ -187,9 +187,12 @@ pub(crate) fn factors_in(
                 match from_atom(&exponent.to_owned())? {
                     // A multiplicity too large to copy stays one power.
                     Expr::Number(value)
-                        if value.is_integer() && (1..=MAX_COPIED_MULTIPLICITY).contains(&value.numerator()) =>
+                        if value.to_integer().is_some_and(|copies| (1..=MAX_COPIED_MULTIPLICITY).contains(&copies)) =>
                     {
-                        (base.to_owned(), value.numerator() as usize)
+                        (
+                            base.to_owned(),
+                            value.to_integer().and_then(|copies| usize::try_from(copies).ok()).unwrap_or(1),
+                        )
                     }
                     _ => (item.clone(), 1),
                 }

@@ -20,6 +20,7 @@ pub(crate) mod trig;
 
 use crate::DerivationError;
 use lagrange_syntax::{Expr, Function, Rational, Symbol};
+use num_bigint::BigInt;
 pub(crate) use symbolica::atom::{Atom, AtomCore, AtomView};
 use symbolica::coefficient::{CoefficientView, SerializedRational};
 use symbolica::domains::integer::Integer;
@@ -127,7 +128,7 @@ pub fn to_atom(expr: &Expr) -> Result<Atom, DerivationError> {
 
 fn build(expr: &Expr) -> Result<Atom, DerivationError> {
     Ok(match expr {
-        Expr::Number(value) => Atom::num((value.numerator(), value.denominator())),
+        Expr::Number(value) => number_atom(value),
         Expr::Symbol(symbol) => Atom::var(cas_symbol(*symbol)),
         Expr::Add(terms) => {
             let terms: Vec<Atom> = terms.iter().map(build).collect::<Result<_, _>>()?;
@@ -141,13 +142,15 @@ fn build(expr: &Expr) -> Result<Atom, DerivationError> {
             // The CAS takes exponents of 64 bits (a larger one made it panic): beyond that only
             // the powers that stay small, of 0, 1 and −1, are exact; the others are errors.
             (base, Expr::Number(power))
-                if i64::try_from(power.numerator()).is_err() || i64::try_from(power.denominator()).is_err() =>
+                if power
+                    .to_fraction()
+                    .is_none_or(|(top, bottom)| i64::try_from(top).is_err() || i64::try_from(bottom).is_err()) =>
             {
                 match base {
                     Expr::Number(value) if *value == Rational::integer(1) => Atom::num(1),
-                    Expr::Number(value) if *value == Rational::integer(0) && power.numerator() > 0 => Atom::num(0),
+                    Expr::Number(value) if *value == Rational::integer(0) && power.is_positive() => Atom::num(0),
                     Expr::Number(value) if *value == Rational::integer(-1) && power.is_integer() => {
-                        Atom::num(if power.numerator() % 2 == 0 { 1 } else { -1 })
+                        Atom::num(if power.numerator().bit(0) { -1 } else { 1 })
                     }
                     _ => {
                         return Err(DerivationError::Unsupported(format!(
@@ -221,7 +224,7 @@ fn walk(view: AtomView<'_>) -> Result<Expr, DerivationError> {
             // The logarithm of a constant that is not positive is not real (or infinite): the
             // emitted `ln` would be NaN or −∞.
             if let (Some(Function::Ln), Expr::Number(value)) = (kind, &argument) {
-                if value.numerator() <= 0 {
+                if !value.is_positive() {
                     return Err(DerivationError::Unsupported(format!(
                         "the derivation produced ln({value}), which is not a real number"
                     )));
@@ -238,7 +241,7 @@ fn walk(view: AtomView<'_>) -> Result<Expr, DerivationError> {
             // A negative constant to a fractional power has no real principal value (the
             // emitted `powf` would be NaN).
             if let (Expr::Number(base), Expr::Number(exponent)) = (&base, &exponent) {
-                if base.numerator() < 0 && !exponent.is_integer() {
+                if base.is_negative() && !exponent.is_integer() {
                     return Err(DerivationError::Unsupported(format!(
                         "the derivation produced ({base})^({exponent}), a negative number to a fractional power, which is not real"
                     )));
@@ -246,11 +249,9 @@ fn walk(view: AtomView<'_>) -> Result<Expr, DerivationError> {
             }
             match exponent {
                 // `x^-n` as `1/x^n`: a reciprocal of a power reads (and emits) as a division.
-                Expr::Number(value)
-                    if value.is_integer() && value.numerator() < -1 && value.numerator() > i128::MIN =>
-                {
+                Expr::Number(value) if value.is_integer() && value.cmp_value(&Rational::integer(-1)).is_lt() => {
                     Expr::Pow(
-                        Box::new(Expr::Pow(Box::new(base), Box::new(Expr::integer(-value.numerator())))),
+                        Box::new(Expr::Pow(Box::new(base), Box::new(Expr::Number(value.neg())))),
                         Box::new(Expr::integer(-1)),
                     )
                 }
@@ -325,31 +326,31 @@ pub(crate) fn guarded(operation: impl FnOnce() -> Atom) -> Option<Atom> {
 
 /// A Symbolica coefficient as an exact rational, or why it is not one.
 fn coefficient(view: CoefficientView<'_>) -> Result<Rational, DerivationError> {
-    let too_large =
-        || DerivationError::Unsupported("the derivation produced a number that does not fit in 128 bits".into());
     let complex = || {
         DerivationError::Unsupported(
             "the derivation produced a complex number (the square root or logarithm of a negative constant?); the model's expressions must be real".into(),
         )
     };
+    let zero_denominator =
+        || DerivationError::Unsupported("the derivation produced a fraction with a zero denominator".into());
     match view {
         CoefficientView::Natural(numerator, denominator, imaginary, _) => {
             if imaginary != 0 {
                 return Err(complex());
             }
-            Rational::new(numerator.into(), denominator.into()).ok_or_else(too_large)
+            Rational::new(numerator.into(), denominator.into()).ok_or_else(zero_denominator)
         }
         CoefficientView::Large(real, imaginary) => {
             if !imaginary.is_zero() {
                 return Err(complex());
             }
             let value = match real {
-                SerializedRational::Natural(numerator, denominator) => return Rational::new(numerator.into(), denominator.into()).ok_or_else(too_large),
+                SerializedRational::Natural(numerator, denominator) => {
+                    return Rational::new(numerator.into(), denominator.into()).ok_or_else(zero_denominator)
+                }
                 large => large.to_rat(),
             };
-            let numerator = to_i128(&value.numerator()).ok_or_else(too_large)?;
-            let denominator = to_i128(&value.denominator()).ok_or_else(too_large)?;
-            Rational::new(numerator, denominator).ok_or_else(too_large)
+            Rational::from_integers(to_bigint(&value.numerator()), to_bigint(&value.denominator())).ok_or_else(zero_denominator)
         }
         CoefficientView::Indeterminate => Err(DerivationError::Unsupported("the derivation produced an undefined value such as 0/0 (a division by an expression that is zero?)".into())),
         CoefficientView::Infinity(_) => Err(DerivationError::Unsupported("the derivation produced an infinite value: a division by zero (an expression such as 1/(x - x), or a denominator that vanishes at the operating point)".into())),
@@ -358,16 +359,40 @@ fn coefficient(view: CoefficientView<'_>) -> Result<Rational, DerivationError> {
     }
 }
 
-/// An arbitrary-precision integer as an `i128`, if it fits (split into 62-bit halves, since
-/// the integer type converts to `i64` only).
-fn to_i128(value: &Integer) -> Option<i128> {
+/// 2^62: the base in which integers cross the boundary, since the CAS's integer type converts
+/// to `i64` only.
+const LIMB: i64 = 1 << 62;
+
+/// A CAS integer of any size as a `BigInt`, through base-2^62 digits (`value = q·2^62 + r`,
+/// whatever the sign convention of the CAS's division).
+fn to_bigint(value: &Integer) -> BigInt {
     if let Some(small) = value.to_i64() {
-        return Some(small.into());
+        return BigInt::from(small);
     }
-    let base = Integer::new(1 << 62);
-    let (high, low) = value.quot_rem(&base);
-    let (high, low) = (i128::from(high.to_i64()?), i128::from(low.to_i64()?));
-    high.checked_mul(1 << 62)?.checked_add(low)
+    let (quotient, remainder) = value.quot_rem(&Integer::new(LIMB));
+    to_bigint(&quotient) * BigInt::from(LIMB) + BigInt::from(remainder.to_i64().unwrap_or_default())
+}
+
+/// The CAS number of an exact rational of any size, built by the CAS's own exact arithmetic
+/// from base-2^62 digits where it does not fit in `i128`.
+fn number_atom(value: &Rational) -> Atom {
+    if let Some(fraction) = value.to_fraction() {
+        return Atom::num(fraction);
+    }
+    let integer = |value: BigInt| -> Atom {
+        let (sign, digits) = value.to_u64_digits();
+        // Base 2^32 digits, most significant first: each fits an `i64`.
+        let mut atom = Atom::num(0);
+        for digit in digits.iter().rev().flat_map(|digit| [digit >> 32, digit & 0xffff_ffff]) {
+            atom = atom * Atom::num(1i64 << 32) + Atom::num(digit as i64);
+        }
+        if sign == num_bigint::Sign::Minus {
+            -atom
+        } else {
+            atom
+        }
+    };
+    integer(value.numerator()) / integer(value.denominator())
 }
 
 /// Sorts the operands of sums and products recursively, numbers first.
@@ -395,7 +420,7 @@ pub fn canonical(expr: Expr) -> Expr {
 fn sort_key(expr: &Expr) -> (u8, bool, Vec<NaturalChunk>) {
     // Factors are sorted first, so a product's number leads it.
     let negative = match expr {
-        Expr::Mul(factors) => matches!(factors.first(), Some(Expr::Number(value)) if value.numerator() < 0),
+        Expr::Mul(factors) => matches!(factors.first(), Some(Expr::Number(value)) if value.is_negative()),
         _ => false,
     };
     (if matches!(expr, Expr::Number(_)) { 0 } else { 1 }, negative, natural_chunks(&expr.to_string()))

@@ -79,7 +79,7 @@ fn sign_split(term: &Atom) -> (Atom, bool) {
 }
 
 fn is_negative_number(view: AtomView<'_>) -> bool {
-    rational(view).is_some_and(|value| value.numerator() < 0)
+    rational(view).is_some_and(|value| value.is_negative())
 }
 
 /// A number's exact value.
@@ -270,11 +270,11 @@ fn collect_parameters(atoms: Vec<Atom>, is_parameter: &dyn Fn(Cas) -> bool) -> A
             let values: Option<Vec<lagrange_syntax::Rational>> =
                 exponents.iter().map(|exponent| rational(exponent.as_view())).collect();
             let Some(values) = values else { continue };
-            let Some(least) = values.iter().copied().min_by(|a, b| a.cmp_value(*b)) else {
+            let Some(least) = values.iter().min_by(|a, b| a.cmp_value(b)) else {
                 continue;
             };
-            if least.numerator() > 0 {
-                common.push((base.clone(), Atom::num((least.numerator(), least.denominator()))));
+            if let Some(fraction @ (1.., _)) = least.to_fraction() {
+                common.push((base.clone(), Atom::num(fraction)));
             }
         }
         // A sum of negative parts reads better with its sign outside: −(m₁ + m₂).
@@ -293,20 +293,23 @@ fn collect_parameters(atoms: Vec<Atom>, is_parameter: &dyn Fn(Cas) -> bool) -> A
 }
 
 /// The greatest common divisor of rationals, `gcd(numerators) / lcm(denominators)`, as a
-/// numerator and a denominator (1 when they overflow).
+/// numerator and a denominator (1 when they, or the values, do not fit in `i128`).
 fn common_divisor(values: &[lagrange_syntax::Rational]) -> (i128, i128) {
-    fn gcd(a: i128, b: i128) -> i128 {
-        let (mut a, mut b) = (a.abs(), b.abs());
+    fn gcd(a: i128, b: i128) -> Option<i128> {
+        let (mut a, mut b) = (a.unsigned_abs(), b.unsigned_abs());
         while b != 0 {
             (a, b) = (b, a % b);
         }
-        a
+        i128::try_from(a).ok()
     }
     let mut numerator = 0i128;
     let mut denominator = 1i128;
     for value in values {
-        numerator = gcd(numerator, value.numerator());
-        let Some(lcm) = (denominator / gcd(denominator, value.denominator())).checked_mul(value.denominator()) else {
+        let Some((top, bottom)) = value.to_fraction() else { return (1, 1) };
+        let Some(lcm) = gcd(numerator, top).zip(gcd(denominator, bottom)).and_then(|(common, divisor)| {
+            numerator = common;
+            (denominator / divisor).checked_mul(bottom)
+        }) else {
             return (1, 1);
         };
         denominator = lcm;

@@ -199,15 +199,22 @@ impl Code {
 }
 
 /// The magnitude of a number as a typed literal: `0.5f64`.
-fn literal(value: Rational) -> Code {
-    // Always finite (|numerator| < 2^127); `min` keeps `f64_suffixed` from ever asserting.
-    let magnitude = Literal::f64_suffixed(value.to_f64().abs().min(f64::MAX));
-    Code { tokens: quote!(#magnitude), prec: Prec::Atom, literal: true }
+fn literal(value: &Rational) -> Code {
+    let magnitude = value.to_f64().abs();
+    // Beyond `f64`'s range (an exact constant past 1.8·10³⁰⁸) the number is what `f64` makes of
+    // it, infinity, which the runtime's finiteness checks then report; `f64_suffixed` would panic.
+    let tokens = if magnitude.is_finite() {
+        let magnitude = Literal::f64_suffixed(magnitude);
+        quote!(#magnitude)
+    } else {
+        quote!(::core::f64::INFINITY)
+    };
+    Code { tokens, prec: Prec::Atom, literal: true }
 }
 
 /// A number: `0.5f64`, `-0.5f64`.
-fn number(value: Rational) -> Code {
-    if value.numerator() < 0 {
+fn number(value: &Rational) -> Code {
+    if value.is_negative() {
         negate(literal(value))
     } else {
         literal(value)
@@ -253,7 +260,7 @@ fn chain(prec: Prec, first: Code, rest: impl IntoIterator<Item = (TokenStream, C
 /// with a number (`-(2f64 * x)`).
 fn product(negative: bool, numerator: Vec<Code>, denominator: Vec<Code>) -> Code {
     let mut factors = numerator.into_iter();
-    let first = factors.next().unwrap_or_else(|| number(Rational::ONE));
+    let first = factors.next().unwrap_or_else(|| number(&Rational::ONE));
     let sign_on_first = negative && (!first.literal || (factors.len() == 0 && denominator.is_empty()));
     let first = if sign_on_first { negate(first) } else { first };
     let rest =
@@ -438,10 +445,10 @@ impl<'a> Body<'a> {
     /// The expression of one node, its children already rendered.
     fn node(&self, id: NodeId, rendered: &[Code], shared: &[bool]) -> Code {
         match &self.nodes()[id] {
-            Node::Number(value) => number(*value),
+            Node::Number(value) => number(value),
             Node::Symbol(symbol) => self.names.symbol(*symbol),
             Node::Add(terms) => {
-                let first = terms.first().map_or_else(|| number(Rational::ZERO), |&first| rendered[first].clone());
+                let first = terms.first().map_or_else(|| number(&Rational::ZERO), |&first| rendered[first].clone());
                 let rest = terms.iter().skip(1).map(|&term| match self.subtracted(term, rendered, shared) {
                     Some(magnitude) => (quote!(-), magnitude),
                     None => (quote!(+), rendered[term].clone()),
@@ -455,7 +462,7 @@ impl<'a> Body<'a> {
             Node::Pow(base, exponent) => {
                 let base = rendered[*base].clone();
                 let power = match &self.nodes()[*exponent] {
-                    Node::Number(value) => Some((value.numerator(), value.denominator())),
+                    Node::Number(value) => value.to_fraction(),
                     _ => None,
                 };
                 match power {
@@ -485,10 +492,10 @@ impl<'a> Body<'a> {
                 Node::Pow(base, exponent) if self.nodes()[*exponent] == Node::Number(Rational::integer(-1)) => {
                     denominator.push(rendered[*base].clone())
                 }
-                Node::Number(value) if value.numerator() < 0 => {
+                Node::Number(value) if value.is_negative() => {
                     negative = !negative;
                     if *value != Rational::integer(-1) {
-                        numerator.push(literal(*value));
+                        numerator.push(literal(value));
                     }
                 }
                 _ => numerator.push(rendered[factor].clone()),
@@ -501,7 +508,7 @@ impl<'a> Body<'a> {
     /// negative coefficient that is not a shared temporary (`-1 * x` even then: `- x` is free).
     fn subtracted(&self, id: NodeId, rendered: &[Code], shared: &[bool]) -> Option<Code> {
         match &self.nodes()[id] {
-            Node::Number(value) if value.numerator() < 0 => Some(literal(*value)),
+            Node::Number(value) if value.is_negative() => Some(literal(value)),
             Node::Mul(factors)
                 if !shared[id]
                     || (factors.len() == 2 && self.nodes()[factors[0]] == Node::Number(Rational::integer(-1))) =>

@@ -69,7 +69,7 @@ impl Dag {
 
     fn insert(&mut self, expr: &Expr) -> NodeId {
         let node = match expr {
-            Expr::Number(value) => Node::Number(*value),
+            Expr::Number(value) => Node::Number(value.clone()),
             Expr::Symbol(symbol) => Node::Symbol(*symbol),
             Expr::Add(terms) => Node::Add(terms.iter().map(|term| self.insert(term)).collect()),
             Expr::Mul(factors) => Node::Mul(factors.iter().map(|factor| self.insert(factor)).collect()),
@@ -511,7 +511,7 @@ impl Sharing {
             Node::Symbol(symbol) => {
                 symbols.get(symbol).map(|local| local.to_string().trim_start_matches("r#").to_string())
             }
-            Node::Number(value) if value.is_integer() && value.numerator() >= 0 => Some(value.numerator().to_string()),
+            Node::Number(value) if value.is_integer() && !value.is_negative() => Some(value.to_string()),
             Node::Number(_) => None,
             Node::Call(function, argument) => {
                 inner(*argument).map(|argument| format!("{}_{argument}", function.name()))
@@ -521,8 +521,8 @@ impl Sharing {
                 match &self.dag.nodes[*exponent] {
                     Node::Number(value) if *value == Rational::integer(2) => Some(format!("{base}_sq")),
                     Node::Number(value) if *value == Rational::integer(-1) => Some(format!("inv_{base}")),
-                    Node::Number(value) if value.is_integer() && value.numerator() > 2 => {
-                        Some(format!("{base}_pow{}", value.numerator()))
+                    Node::Number(value) if value.is_integer() && value.cmp_value(&Rational::integer(2)).is_gt() => {
+                        Some(format!("{base}_pow{value}"))
                     }
                     _ => None,
                 }

@@ -1,6 +1,9 @@
 //! Unit tests of the expressions' own measures and their evaluation at sample points.
 
-use super::{parameter_samples, state_samples, Expr, Function, Rational, Sample, Symbol, SAMPLE_TIMES};
+use super::{
+    parameter_samples, state_samples, Expr, Function, Rational, Sample, Symbol, MAX_LITERAL_DIGITS, SAMPLE_TIMES,
+};
+use num_bigint::BigInt;
 
 fn x() -> Expr {
     Expr::symbol(Symbol::Coordinate(0))
@@ -67,40 +70,74 @@ fn sample_points_are_deterministic_and_in_their_ranges() {
     assert!(SAMPLE_TIMES.iter().any(|&time| time != 0.0));
 }
 
-/// Literals at the ends of the exponent's range, and mantissas too long for 128 bits, are
-/// refused (`None`), never a panic; `i128::MIN` has a value, `i128::MIN / -1` none.
+/// Literals beyond the reader's bounds (an exponent at the ends of `i32`, more than
+/// [`MAX_LITERAL_DIGITS`] digits) are refused (`None`), never a panic or a hang; everything
+/// else is exact, however large: `i128::MIN / -1` is 2^127.
 #[test]
-fn extreme_literals_and_fractions_are_refused_without_overflow() {
-    for text in [
-        "1e-2147483648",
-        "0.5e-2147483648",
-        "1e2147483647",
-        "1.5e2147483647",
-        "1e99999999999",
-        "123456789012345678901234567890123456789012345",
-        "0.000000000000000000000000000000000000000000001",
-    ] {
+fn extreme_literals_are_refused_and_fractions_never_overflow() {
+    let long_mantissa = "7".repeat(MAX_LITERAL_DIGITS + 1);
+    for text in ["1e-2147483648", "0.5e-2147483648", "1e2147483647", "1.5e2147483647", "1e99999999999", &long_mantissa]
+    {
         assert_eq!(Rational::parse_decimal(text), None, "{text}");
     }
     assert_eq!(Rational::parse_decimal("2.5e-3"), Rational::new(1, 400));
-    assert_eq!(Rational::new(i128::MIN, 1).map(Rational::numerator), Some(i128::MIN));
-    assert_eq!(Rational::new(i128::MIN, -1), None);
-    assert_eq!(Rational::new(i128::MIN, i128::MIN), Some(Rational::ONE));
-    assert_eq!(Rational::new(3, i128::MIN), None, "the denominator would be 2^127");
-    assert_eq!(Rational::new(-4, -6), Rational::new(2, 3));
+    let two_to_127 = BigInt::from(1u8) << 127u32;
     let minimum = Rational::integer(i128::MIN);
-    assert_eq!(minimum.checked_neg(), None);
-    assert_eq!(minimum.checked_abs(), None);
-    assert_eq!(minimum.checked_div(Rational::integer(-1)), None);
-    assert_eq!(minimum.checked_mul(Rational::integer(-1)), None);
+    assert_eq!(Rational::new(i128::MIN, -1), Rational::from_integers(two_to_127.clone(), BigInt::from(1)));
+    assert_eq!(Rational::new(i128::MIN, i128::MIN), Some(Rational::ONE));
+    assert_eq!(Rational::new(3, i128::MIN).map(|value| value.denominator()), Some(two_to_127.clone()));
+    assert_eq!(Rational::new(-4, -6), Rational::new(2, 3));
+    assert_eq!(minimum.neg().numerator(), two_to_127);
+    assert_eq!(minimum.abs(), minimum.neg());
+    assert_eq!(minimum.checked_div(&Rational::integer(-1)), Some(minimum.neg()));
+    assert_eq!(minimum.mul(&Rational::integer(-1)), minimum.neg());
+    // Back inside `i128`, a number is stored inline again: equal values, equal representations.
+    assert_eq!(minimum.neg().add(&Rational::integer(-1)).to_integer(), Some(i128::MAX));
+    assert_eq!(minimum.neg().neg(), minimum);
+    assert_eq!(minimum.checked_div(&Rational::ZERO), None);
     // Values ordered as numbers, also where the cross products overflow.
     let (small, large) = (Rational::new(1, i128::MAX).unwrap(), Rational::integer(i128::MAX));
-    assert_eq!(small.cmp_value(large), std::cmp::Ordering::Less);
-    assert_eq!(Rational::new(-1, 2).unwrap().cmp_value(Rational::new(1, 3).unwrap()), std::cmp::Ordering::Less);
+    assert_eq!(small.cmp_value(&large), std::cmp::Ordering::Less);
+    assert_eq!(large.cmp_value(&minimum.neg()), std::cmp::Ordering::Less);
+    assert_eq!(Rational::new(-1, 2).unwrap().cmp_value(&Rational::new(1, 3).unwrap()), std::cmp::Ordering::Less);
+}
+
+/// Physical constants in SI units are exact (they were refused as "too large" when the IR's
+/// rationals were 128-bit): the electron's mass (CODATA 2018) is 91093837015 / 10^41, its
+/// square and its quotients exact, and its `f64` the one Rust's parser gives.
+#[test]
+fn physical_constants_in_si_units_are_exact() {
+    let electron = Rational::parse_decimal("9.1093837015e-31").expect("read");
+    assert_eq!(
+        Some(&electron),
+        Rational::from_integers(BigInt::from(91_093_837_015u64), BigInt::from(10).pow(41)).as_ref()
+    );
+    assert_eq!(electron.denominator(), BigInt::from(2) * BigInt::from(10).pow(40), "in lowest terms");
+    assert_eq!(electron.to_f64(), 9.1093837015e-31);
+    let planck = Rational::parse_decimal("6.62607015e-34").expect("read");
+    let squared = electron.mul(&electron);
+    assert!(squared.bits() > 256, "m_e² has a denominator of 10^82");
+    assert_eq!(squared.checked_div(&electron), Some(electron.clone()));
+    assert_eq!(squared.mul(&planck).checked_div(&planck.mul(&electron)), Some(electron.clone()));
+    // 91093837015² = 8298087142115384110225 (Python's integers), so m_e² = 8.298…225e-61 exactly,
+    // which a product of `f64`s misses by an ulp.
+    assert_eq!(squared.to_f64(), "8.298087142115384110225e-61".parse::<f64>().unwrap());
+    let avogadro = Rational::parse_decimal("6.02214076e23").expect("read");
+    assert_eq!(avogadro.to_integer(), Some(602_214_076_000_000_000_000_000));
+    let digits = "123456789012345678901234567890123456789012345";
+    let long = Rational::parse_decimal(digits).expect("read");
+    assert_eq!(long.to_string(), digits);
+    assert_eq!(Rational::parse_decimal(&format!("0.{}1", "0".repeat(60))).map(|value| value.to_f64()), Some(1e-61));
+    // A third, three times, is one; through the inline and the large forms alike.
+    let third = Rational::new(1, 3).unwrap();
+    assert_eq!(third.add(&third).add(&third), Rational::ONE);
+    let tiny_third = third.mul(&electron);
+    assert_eq!(tiny_third.add(&tiny_third).add(&tiny_third), electron);
+    assert_eq!(format!("{:?}", Rational::new(-1, 2).unwrap()), "Rational { numerator: -1, denominator: 2 }");
 }
 
 /// The literal reader over many mantissas and exponents, from a fixed-seed generator: it never
-/// panics, and a literal it reads is the number `f64` parses, to rounding.
+/// panics, and a literal it reads is the number `f64` parses.
 #[test]
 fn the_literal_reader_is_total_and_exact() {
     let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
@@ -125,10 +162,7 @@ fn the_literal_reader_is_total_and_exact() {
         let text = text.trim_start_matches('.').to_string();
         let Some(value) = Rational::parse_decimal(&text) else { continue };
         let expected: f64 = text.parse().unwrap();
-        let got = value.to_f64();
-        assert!(
-            (got - expected).abs() <= 1e-12 * expected.abs().max(f64::MIN_POSITIVE),
-            "{text}: {got} against {expected}"
-        );
+        // Both round correctly, so they agree exactly (0 below f64's range, ∞ above).
+        assert_eq!(value.to_f64(), expected, "{text}");
     }
 }

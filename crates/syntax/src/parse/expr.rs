@@ -3,7 +3,7 @@
 //! kinematics. Errors are collected in a [`Ctxt`], not returned.
 
 use crate::check;
-use crate::expr::{Expr, Function, Matrix, Rational, Symbol};
+use crate::expr::{Expr, Function, Matrix, Rational, Symbol, MAX_LITERAL_DIGITS};
 use proc_macro2::Span;
 use quote::ToTokens;
 use std::collections::BTreeMap;
@@ -296,7 +296,12 @@ impl Lowering<'_> {
         match parsed {
             Some(value) => Expr::Number(value),
             None => {
-                self.ctxt.error(literal.span(), "number is too large to represent exactly");
+                self.ctxt.error(
+                    literal.span(),
+                    format!(
+                        "number has too many digits or too large an exponent to represent exactly (at most {MAX_LITERAL_DIGITS} digits, within 10^±{MAX_LITERAL_DIGITS})"
+                    ),
+                );
                 Expr::zero()
             }
         }
@@ -457,7 +462,7 @@ impl Lowering<'_> {
 
     /// `base ^ exponent`, with zero to a negative power an error (it is a division by zero).
     fn power(&mut self, base: Expr, exponent: Expr, span: Span) -> Expr {
-        if base.is_zero() && matches!(&exponent, Expr::Number(value) if value.numerator() < 0) {
+        if base.is_zero() && matches!(&exponent, Expr::Number(value) if value.is_negative()) {
             self.ctxt.error(span, "division by zero: zero to a negative power");
             return Expr::zero();
         }

@@ -556,10 +556,11 @@ fn rate_degree(expr: &Expr) -> Option<u32> {
         Expr::Mul(factors) => factors.iter().try_fold(0u32, |degree, factor| degree.checked_add(rate_degree(factor)?)),
         Expr::Pow(base, exponent) => match (rate_degree(base)?, rate_degree(exponent)?) {
             (0, 0) => Some(0),
-            (_, 0) => match **exponent {
-                Expr::Number(power) if power.is_integer() && power.numerator() >= 0 => {
-                    u32::try_from(power.numerator()).ok().and_then(|power| rate_degree(base)?.checked_mul(power))
-                }
+            (_, 0) => match &**exponent {
+                Expr::Number(power) if power.is_integer() && !power.is_negative() => power
+                    .to_integer()
+                    .and_then(|power| u32::try_from(power).ok())
+                    .and_then(|power| rate_degree(base)?.checked_mul(power)),
                 _ => None,
             },
             _ => None,
