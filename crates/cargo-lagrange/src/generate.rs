@@ -15,10 +15,6 @@ pub struct FoundModel {
     pub source: String,
 }
 
-/// Directories never searched for models: build output, generated code, and the macro's ui
-/// tests, which hold deliberately broken models.
-const SKIPPED_DIRECTORIES: [&str; 3] = ["target", "generated", "ui"];
-
 /// The stack of the thread that derives: deep expressions recurse in the derivation and in
 /// Symbolica, and a stack overflow would abort the whole run.
 pub(crate) const DERIVATION_STACK: usize = 512 << 20;
@@ -375,13 +371,14 @@ const UNREADABLE: &str = "error: cannot read models from";
 /// The prefix of an error about an invalid model.
 const INVALID: &str = "error: invalid model";
 
-/// Every model of the workspace: each `model!` in its Rust sources, in path order, then the
+/// Every model of the workspace: each `model!` in its crates' modules (their module trees from
+/// the crate roots, see [`crate::sources`]), in path order, then the
 /// models it builds in code. An invalid model or an unparseable file is an error line, and the
 /// others are still found.
 pub fn find_models(root: &Path, built: Built) -> Result<FoundModels> {
-    let mut files = Vec::new();
-    collect_rust_files(root, &mut files)?;
-    files.sort();
+    let files = crate::sources::workspace_sources(root)?;
+    // The sources' paths are canonical; so must the root be that they are shown relative to.
+    let canonical_root = root.canonicalize().unwrap_or_else(|_| root.to_path_buf());
     let mut models = Vec::new();
     let mut errors = Vec::new();
     let mut declared_stems = std::collections::BTreeSet::new();
@@ -393,7 +390,7 @@ pub fn find_models(root: &Path, built: Built) -> Result<FoundModels> {
         if !text.contains("model!") {
             continue;
         }
-        let relative = file.strip_prefix(root).unwrap_or(&file).display().to_string();
+        let relative = file.strip_prefix(&canonical_root).unwrap_or(&file).display().to_string();
         let invocations = match lagrange_syntax::models_in_source(&text) {
             Ok(invocations) => invocations,
             Err(error) => {
@@ -463,21 +460,6 @@ fn is_built_in_code(path: &Path) -> bool {
         .is_ok_and(|text| text.lines().nth(2).is_some_and(|line| line.contains(&format!("from {BUILT_IN_CODE} "))))
 }
 
-fn collect_rust_files(directory: &Path, files: &mut Vec<PathBuf>) -> Result<()> {
-    for entry in std::fs::read_dir(directory).with_context(|| format!("reading {}", directory.display()))? {
-        let path = entry?.path();
-        let name = path.file_name().map(|name| name.to_string_lossy().into_owned()).unwrap_or_default();
-        if path.is_dir() {
-            if !name.starts_with('.') && !SKIPPED_DIRECTORIES.contains(&name.as_str()) {
-                collect_rust_files(&path, files)?;
-            }
-        } else if name.ends_with(".rs") {
-            files.push(path);
-        }
-    }
-    Ok(())
-}
-
 /// Makes `path` hold `contents`. In check mode nothing is written; the result says whether the
 /// file differs. In write mode the file is replaced atomically, and only when it differs.
 pub fn ensure_file_contents(path: &Path, contents: &str, check: bool) -> Result<bool> {
@@ -510,6 +492,10 @@ pub fn ensure_file_contents(path: &Path, contents: &str, check: bool) -> Result<
 
 #[cfg(test)]
 mod tests {
+    /// A crate of its own (models are read from crates' module trees).
+    const SCRATCH_MANIFEST: &str =
+        "[package]\nname = \"scratch\"\nversion = \"0.0.0\"\nedition = \"2021\"\n\n[workspace]\n";
+
     /// `cargo test` fails when generated/ is stale, as `cargo lagrange generate --check` does.
     #[test]
     fn generated_code_is_up_to_date() {
@@ -530,7 +516,7 @@ mod tests {
         let root = std::env::temp_dir().join(format!("lagrange-xtask-test-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&root);
         std::fs::create_dir_all(root.join("src")).unwrap();
-        std::fs::write(root.join("Cargo.toml"), "[workspace]\n").unwrap();
+        std::fs::write(root.join("Cargo.toml"), SCRATCH_MANIFEST).unwrap();
         let source = "//! A model whose operating point is not an equilibrium.\n\nlagrange_runtime::model! {\n    pub struct Tilted;\n    coordinates { theta }\n    parameters { m, l, g }\n    kinetic = m / 2 * (l * theta.dot()).powi(2);\n    potential = -m * g * l * cos(theta);\n    operating_point { theta = 1 }\n}\n";
         std::fs::write(root.join("src/lib.rs"), source).unwrap();
         let error = super::run(&root, false, super::Derivation::InProcess, super::NONE).unwrap_err().to_string();
@@ -546,7 +532,7 @@ mod tests {
         let root = std::env::temp_dir().join(format!("lagrange-xtask-keep-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&root);
         std::fs::create_dir_all(root.join("src")).unwrap();
-        std::fs::write(root.join("Cargo.toml"), "[workspace]\n").unwrap();
+        std::fs::write(root.join("Cargo.toml"), SCRATCH_MANIFEST).unwrap();
         let model = |name: &str, point: &str| {
             format!("lagrange_runtime::model! {{\n    pub struct {name};\n    coordinates {{ theta }}\n    parameters {{ m, l, g }}\n    kinetic = m / 2 * (l * theta.dot()).powi(2);\n    potential = -m * g * l * cos(theta);\n    operating_point {{ theta = {point} }}\n}}\n")
         };
@@ -581,6 +567,34 @@ mod tests {
             .filter(|entry| entry.file_name().to_string_lossy().ends_with(".tmp"))
             .collect();
         assert!(leftovers.is_empty(), "no temporary files are left behind");
+    }
+
+    /// Models come from the crate's modules only: a model in a declared module is generated, a
+    /// scratch file under `src/` that no module declares (here one that is not even Rust) is not
+    /// read, and neither are the trybuild-style cases under `tests/ui/`.
+    #[test]
+    fn only_the_crates_modules_are_read() {
+        let root = std::env::temp_dir().join(format!("lagrange-modules-read-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        std::fs::create_dir_all(root.join("src/nested")).unwrap();
+        std::fs::create_dir_all(root.join("tests/ui")).unwrap();
+        std::fs::write(root.join("Cargo.toml"), SCRATCH_MANIFEST).unwrap();
+        let model = |name: &str| {
+            format!("lagrange_runtime::model! {{\n    pub struct {name};\n    coordinates {{ x }}\n    parameters {{ m, k }}\n    kinetic = m / 2 * x.dot().powi(2);\n    potential = k / 2 * x.powi(2);\n}}\n")
+        };
+        std::fs::write(root.join("src/lib.rs"), "mod nested;\n").unwrap();
+        std::fs::write(root.join("src/nested/mod.rs"), format!("mod inner;\n{}", model("Outer"))).unwrap();
+        std::fs::write(root.join("src/nested/inner.rs"), model("Inner")).unwrap();
+        std::fs::write(root.join("src/scratch.rs"), "lagrange_runtime::model! { pub struct Scratch; ( }").unwrap();
+        std::fs::write(root.join("tests/ui/broken.rs"), "lagrange_runtime::model! { pub struct Broken; }").unwrap();
+        super::run(&root, false, super::Derivation::InProcess, super::NONE).unwrap();
+        let mut written: Vec<String> = std::fs::read_dir(root.join("generated"))
+            .unwrap()
+            .map(|entry| entry.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        written.sort();
+        assert_eq!(written, ["inner.rs", "outer.rs"]);
+        std::fs::remove_dir_all(&root).unwrap();
     }
 
     /// The supervisor reports a model whose derivation hangs (killed at the timeout) or crashes

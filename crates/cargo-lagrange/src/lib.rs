@@ -11,6 +11,7 @@
 
 pub mod generate;
 pub mod show;
+mod sources;
 pub mod study;
 pub mod supervise;
 

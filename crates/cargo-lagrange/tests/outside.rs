@@ -57,6 +57,8 @@ fn a_crate_outside_the_workspace_generates_studies_and_simulates_its_model() {
         "lagrange_runtime::model! {\n    pub struct Draft;\n    coordinates { y }\n    parameters { m, k }\n    kinetic = m / 2 * y.dot().powi(2);\n    potential = k / 2 * y.powi(2);\n    operating_point { y = 0 }\n}\n",
     )
     .unwrap();
+    // A scratch file beside the modules, no module of the crate and not even Rust: not read.
+    std::fs::write(directory.join("src/scratch.rs"), "lagrange_runtime::model! { pub struct Scratch; ( }\n").unwrap();
     std::fs::write(directory.join("src/machines/mod.rs"), "mod cart;\npub use cart::{Cart, UndampedCart};\n").unwrap();
     std::fs::write(
         directory.join("src/machines/cart.rs"),
@@ -90,6 +92,13 @@ fn a_crate_outside_the_workspace_generates_studies_and_simulates_its_model() {
             && directory.join("generated/undamped_cart.rs").is_file()
             && directory.join("generated/draft.rs").is_file()
     );
+    // Exactly this crate's models: none of the workspace's own.
+    let mut written: Vec<String> = std::fs::read_dir(directory.join("generated"))
+        .unwrap()
+        .map(|entry| entry.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    written.sort();
+    assert_eq!(written, ["cart.rs", "draft.rs", "undamped_cart.rs"]);
     cargo_lagrange(&directory, &["generate", "--check"]);
 
     // `show` derives in a child process; the text is the model's own names, the LaTeX its letters.
