@@ -453,6 +453,42 @@ fn physical_constants_in_si_units_derive_exactly() {
     assert!(matches!(error, DerivationError::NumberTooLarge { .. }), "{error}");
 }
 
+/// A rolling constraint written through velocity vectors, in a model past
+/// `STRUCTURAL_ABOVE` coordinates (whose results stay unexpanded): its bias `a` of
+/// `A q̇ + a` is the constraint at zero rates, with no rate left in it. It used to be
+/// `g − A q̇`, unexpanded, which left `x.dot()` terms that cancel only when multiplied out, and
+/// the emitted `constraint_rows(t, q)` then named `q_dot`, which it does not have (a compile
+/// failure the fuzzer found in 41 of 1000 cases, seed 5, once it wrote such models).
+#[test]
+fn a_rolling_constraint_through_velocity_vectors_has_a_bias_without_rates() {
+    let model = parse_model(quote! {
+        pub struct SledAmongOthers;
+        coordinates { x, y, heading, a, b, c }
+        parameters { m, i, arm }
+        let turn = [[cos(heading), -sin(heading), 0], [sin(heading), cos(heading), 0], [0, 0, 1]];
+        let centre_velocity = [x.dot(), y.dot(), 0];
+        let spin = [0, 0, heading.dot()];
+        let contact_velocity = centre_velocity + cross(spin, turn * [arm, 0, 0]);
+        kinetic = m / 2 * dot(centre_velocity, centre_velocity) + i / 2 * heading.dot().powi(2)
+            + m / 2 * (a.dot().powi(2) + b.dot().powi(2) + c.dot().powi(2));
+        potential = m * (a.powi(2) + b.powi(2) + c.powi(2)) / 2;
+        rolling { no_slip: dot(contact_velocity, turn * [0, 1, 0]) }
+    })
+    .unwrap();
+    assert!(model.coordinates.len() > lagrange_codegen::STRUCTURAL_ABOVE);
+    let equations = derive_equations(&model).unwrap();
+    let constraints = equations.constraints.expect("a constrained model");
+    let mut rates = Vec::new();
+    constraints.bias[0].visit_symbols(&mut |symbol| {
+        if matches!(symbol, lagrange_syntax::Symbol::Rate(_)) {
+            rates.push(symbol);
+        }
+    });
+    assert!(rates.is_empty(), "the bias {:?} holds rates {rates:?}", constraints.bias[0]);
+    assert!(constraints.bias[0].is_zero(), "the sled's constraint has no bias: {:?}", constraints.bias[0]);
+    generate(&model, "tests/it/totality.rs").unwrap();
+}
+
 #[test]
 fn nested_functions_are_measured_as_the_cas_differentiates_them() {
     // tan(a) is sin(a)/cos(a) in the CAS: two copies of `a`, and each differentiation doubles

@@ -12,7 +12,7 @@
 //! `∂γ/∂q̇`, and each constraint's `∂Cⱼᵀ/∂q`, which the multipliers weight.
 
 use crate::cas::algebra::simplify;
-use crate::cas::{cas_symbol, from_atom, is_zero, to_atom, Atom, AtomCore, Variable};
+use crate::cas::{cas_symbol, from_atom, is_zero, to_atom, Atom, AtomCore, Substitution, Variable};
 use crate::{ConstraintEquations, DerivationError};
 use lagrange_syntax::{parameter_samples, ConstraintKind, Expr, Model, Sample, Symbol, SAMPLE_TIMES};
 
@@ -74,12 +74,10 @@ pub(crate) fn constraint_equations(
                         ));
                     }
                 }
-                // a = g − A q̇, which no longer holds a rate.
-                let mut bias = value.clone();
-                for (entry, rate) in row.iter().zip(&rates) {
-                    bias -= entry * Atom::var(*rate);
-                }
-                biases.push(tidy(&bias));
+                // a = g at q̇ = 0 (g is linear in the rates): no rate is left in it whether or
+                // not `tidy` expands, where `g − A q̇` cancels its rates only when multiplied out.
+                let at_rest = Substitution::new(rates.iter().map(|rate| (Atom::var(*rate), Atom::num(0))));
+                biases.push(tidy(&at_rest.apply(&value)));
                 rows.push(row);
             }
         }

@@ -17,7 +17,7 @@ mod render;
 
 pub use analysis::{analyze, cyclic_coordinates, symbolically_equal, FirstIntegral, LinearAnalysis, System};
 pub use emit::{emit, Emitted, OperationCount};
-pub use lagrange::{derive_equations, first_order_in};
+pub use lagrange::{derive_equations, first_order_in, STRUCTURAL_ABOVE};
 pub use linearize::linearize;
 pub use lock::{hold_symbolica_lock, lock_path};
 pub use render::{
@@ -330,6 +330,9 @@ pub fn generate(model: &Model, source: &str) -> Result<Emitted, DerivationError>
         // Constrained models are linearised at run time, in independent coordinates and
         // speeds chosen there, about points found there.
         constraints::check_operating_point(model, constraints)?;
+        // The kinetic energy is positive definite, constrained or not (a constrained solve
+        // would hide an indefinite T wherever the constraints happen to make it solvable).
+        linearize::check_mass_matrix_anywhere(model, &equations)?;
         return Ok(emit(model, source, &equations, None));
     }
     if model.formulation.without_operating_point {

@@ -156,15 +156,14 @@ fn run_case(index: usize, source: &str, out_dir: &std::path::Path) -> Value {
             if let Err(error) = std::fs::write(&path, &emitted.text) {
                 return json!({"kind": "io_error", "message": error.to_string()});
             }
-            // The oracle covers plain Lagrange's equations, with or without an operating point
-            // (constrained models' accelerations are a saddle-point solve it does not do).
+            // The oracle covers Lagrange's equations with or without constraints and an
+            // operating point, not the other formulations.
             let formulation = &model.formulation;
             let plain = formulation.input_rates.iter().all(Option::is_none)
                 && formulation.power.is_zero()
                 && formulation.linear_in.is_empty()
                 && formulation.speeds.is_empty()
-                && formulation.state_layout.is_empty()
-                && formulation.constraints.is_empty();
+                && formulation.state_layout.is_empty();
             let compare = plain && model.independent.is_none() && model.analysis.nondimensional.is_none();
             json!({
                 "kind": "generated",

@@ -70,6 +70,8 @@ pub fn case(seed: u64, index: usize, workspace: &[WorkspaceModel]) -> Case {
         let expect = if spec.analysis { Expect::Any } else { Expect::Success };
         let kind = if spec.hostile {
             "valid (hostile names)"
+        } else if spec.constrained {
+            "valid (constrained)"
         } else if spec.analysis {
             "valid (analysis)"
         } else {
@@ -163,6 +165,9 @@ struct Spec {
     family: bool,
     hostile: bool,
     analysis: bool,
+    /// Constrained by construction (holonomic or rolling constraints that hold at the
+    /// operating point and have independent rows).
+    constrained: bool,
     /// Whether time may appear (no operating point).
     time_allowed: bool,
     /// The steady-spin coordinate and the solved one, which other terms avoid.
@@ -551,7 +556,11 @@ impl<'a> Generator<'a> {
         if self.spec.hostile && self.rng.random_bool(0.3) {
             self.spec.name = HOSTILE_MODEL_NAMES.choose(self.rng).copied().unwrap_or("Model").to_string();
         }
-        let n = *[1, 1, 2, 2, 2, 3, 3, 4].choose(self.rng).unwrap_or(&2);
+        // Constrained models are larger: past `STRUCTURAL_ABOVE` (4) coordinates the derivation
+        // keeps its results unexpanded, a path of its own.
+        self.spec.constrained = self.rng.random_bool(0.2);
+        let sizes: &[usize] = if self.spec.constrained { &[2, 3, 3, 4, 5, 5, 6] } else { &[1, 1, 2, 2, 2, 3, 3, 4] };
+        let n = *sizes.choose(self.rng).unwrap_or(&2);
         for _ in 0..n {
             let hostile = self.spec.hostile;
             let name = self.fresh(&COORDINATE_NAMES, hostile);
@@ -579,18 +588,21 @@ impl<'a> Generator<'a> {
             self.spec.operating_point = Some(vec!["none".into()]);
             self.spec.time_allowed = true;
             write_point = false;
-        } else if mode < 22 && n >= 2 {
+        } else if mode < 22 && n >= 2 && !self.spec.constrained {
             self.spec.spinning = Some(n - 1);
-        } else if mode < 30 && n >= 2 {
+        } else if mode < 30 && n >= 2 && !self.spec.constrained {
             self.spec.solved = Some(0);
         } else if mode < 36 {
             write_point = false;
         }
         self.definitions_and_energies();
+        if self.spec.constrained {
+            self.constraints();
+        }
         if write_point {
             self.operating_point();
         }
-        if self.rng.random_bool(0.08) && !self.spec.time_allowed {
+        if self.rng.random_bool(0.08) && !self.spec.time_allowed && !self.spec.constrained {
             self.analysis_sections();
         }
         self.spec.shuffled = self.rng.random_bool(0.2);
@@ -817,6 +829,89 @@ impl<'a> Generator<'a> {
         if self.spec.kinetic.is_empty() {
             self.spec.kinetic.push("0".into());
         }
+    }
+
+    /// Constraints that hold at rest at the origin (the operating point, when there is one),
+    /// each with a unit entry in a column of its own, so that the rows are independent and,
+    /// with `M` positive definite, the saddle-point system is regular everywhere: holonomic
+    /// `a − p g(b)`, rolling `ȧ − p w(q) ḃ`, and the no-slip condition of a sled or a knife
+    /// edge written through velocity vectors, `dot(v + cross(ω, R r), R e₂)` (the rolling
+    /// models users write). Their unit columns are never another constraint's other columns.
+    fn constraints(&mut self) {
+        let mut free = self.free_coordinates();
+        free.shuffle(self.rng);
+        let names: Vec<String> = free.iter().map(|&i| self.spec.coordinates[i].clone()).collect();
+        let (mut holonomic, mut rolling) = (Vec::new(), Vec::new());
+        let mut cursor = 0;
+        let count = self.rng.random_range(1..=3);
+        for k in 0..count {
+            let remaining = names.len() - cursor;
+            let vector = remaining >= 3 && self.rng.random_bool(0.45);
+            if vector {
+                // Coordinates x, y and a heading th of their own: the contact point at `arm`
+                // ahead of the centre may not slip sideways.
+                let (x, y, th) = (names[cursor].clone(), names[cursor + 1].clone(), names[cursor + 2].clone());
+                cursor += 3;
+                let arm = self.parameter();
+                // A heading about z, written out: `rotation_321` and `rotation_123` take three
+                // coordinates, not one angle and two zeros.
+                let rotation = if self.rng.random_bool(0.5) {
+                    format!("[[cos({th}), -sin({th}), 0], [sin({th}), cos({th}), 0], [0, 0, 1]]")
+                } else {
+                    format!("[[{th}.cos(), -{th}.sin(), 0], [{th}.sin(), {th}.cos(), 0], [0, 0, 1]]")
+                };
+                self.spec.lets.push((format!("heading{k}"), rotation));
+                self.spec.lets.push((format!("centre_velocity{k}"), format!("[{x}.dot(), {y}.dot(), 0]")));
+                self.spec.lets.push((format!("spin{k}"), format!("[0, 0, {th}.dot()]")));
+                self.spec.lets.push((
+                    format!("contact_velocity{k}"),
+                    format!("centre_velocity{k} + cross(spin{k}, heading{k} * [{arm}, 0, 0])"),
+                ));
+                rolling.push(format!("slip{k}: dot(contact_velocity{k}, heading{k} * [0, 1, 0])"));
+                continue;
+            }
+            if remaining < 2 {
+                break;
+            }
+            // The unit column `a`; `b` comes after every unit column, so no row's other entries
+            // fall on another's unit column.
+            let a = names[cursor].clone();
+            let b = names[names.len() - 1].clone();
+            cursor += 1;
+            if cursor >= names.len() {
+                break;
+            }
+            let p = self.parameter();
+            if self.rng.random_bool(0.5) {
+                let shape = match self.rng.random_range(0..4) {
+                    0 => format!("sin({b})"),
+                    1 => format!("{b}.powi(2)"),
+                    2 => format!("(1 - cos({b}))"),
+                    _ => format!("{b} * (2 + cos({b}))"),
+                };
+                let moving = if self.spec.time_allowed && self.rng.random_bool(0.4) {
+                    format!(" - {} * sin(t) * {b}", self.parameter())
+                } else {
+                    String::new()
+                };
+                holonomic.push(format!("loop{k}: {a} - {p} * {shape}{moving}"));
+            } else {
+                let weight = self.smooth();
+                let drift = if self.spec.time_allowed && self.rng.random_bool(0.4) {
+                    format!(" - {} * cos(t)", self.parameter())
+                } else {
+                    String::new()
+                };
+                rolling.push(format!("grip{k}: {a}.dot() - {p} * {weight} * {b}.dot(){drift}"));
+            }
+        }
+        if !holonomic.is_empty() {
+            self.spec.extra.push(format!("constraints {{ {} }}", holonomic.join(", ")));
+        }
+        if !rolling.is_empty() {
+            self.spec.extra.push(format!("rolling {{ {} }}", rolling.join(", ")));
+        }
+        self.spec.constrained = !holonomic.is_empty() || !rolling.is_empty();
     }
 
     fn operating_point(&mut self) {

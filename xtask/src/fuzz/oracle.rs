@@ -4,7 +4,9 @@
 //!
 //! `M_ij = ∂²T/∂q̇_i∂q̇_j`,
 //! `f_i = Q_i + ∂T/∂q_i − ∂V/∂q_i − ∂D/∂q̇_i − Σ_j ∂²T/∂q̇_i∂q_j q̇_j − ∂²T/∂q̇_i∂t`,
-//! `q̈ = M⁻¹ f` (Gaussian elimination with partial pivoting),
+//! `q̈ = M⁻¹ f` (Gaussian elimination with partial pivoting), or with constraints the
+//! saddle-point solve `[M Cᵀ; C 0] [q̈; λ] = [f; γ]` with `C` and `γ` from the constraints'
+//! own derivatives ([`constraint_rows`]),
 //!
 //! and a magnitude against which a generated right-hand side is compared (see [`Reference`]).
 //! Definitions are evaluated once per point, in order (what `Model::expand` substitutes, without
@@ -230,6 +232,24 @@ pub fn reference(model: &Model, sample: &Sample) -> Result<Reference, Skip> {
     if mass.iter().flatten().any(|value| !value.is_finite()) {
         return Err(Skip::NonFinite);
     }
+    // With constraints, the saddle-point system [M Cᵀ; C 0] [q̈; λ] = [f; γ] in place of M q̈ = f.
+    let (rows, gamma, gamma_magnitude) = constraint_rows(model, sample)?;
+    let nc = rows.len();
+    let (mass, forcing, magnitude) = if nc == 0 {
+        (mass, forcing, magnitude)
+    } else {
+        let mut augmented = vec![vec![0.0; n + nc]; n + nc];
+        for i in 0..n {
+            augmented[i][..n].copy_from_slice(&mass[i]);
+        }
+        for (j, row) in rows.iter().enumerate() {
+            for k in 0..n {
+                augmented[n + j][k] = row[k];
+                augmented[k][n + j] = row[k];
+            }
+        }
+        (augmented, forcing.into_iter().chain(gamma).collect(), magnitude.into_iter().chain(gamma_magnitude).collect())
+    };
     let inverse = invert(&mass).ok_or(Skip::IllConditioned)?;
     let norm = |matrix: &[Vec<f64>]| {
         matrix.iter().map(|row| row.iter().map(|value| value.abs()).sum::<f64>()).fold(0.0, f64::max)
@@ -238,13 +258,70 @@ pub fn reference(model: &Model, sample: &Sample) -> Result<Reference, Skip> {
     if !condition.is_finite() || condition > 1e10 {
         return Err(Skip::IllConditioned);
     }
-    let accelerations = solve(&mass, &forcing).ok_or(Skip::IllConditioned)?;
+    let mut accelerations = solve(&mass, &forcing).ok_or(Skip::IllConditioned)?;
     let infinity = |vector: &[f64]| vector.iter().map(|value| value.abs()).fold(0.0, f64::max);
     let scale = norm(&inverse) * (infinity(&magnitude) + norm(&mass) * infinity(&accelerations));
     if !scale.is_finite() || accelerations.iter().any(|value| !value.is_finite()) {
         return Err(Skip::NonFinite);
     }
+    // The multipliers are not compared (the generated rhs does not return them).
+    accelerations.truncate(n);
     Ok(Reference { accelerations, scale, condition })
+}
+
+/// The constraints' rows `C`, their acceleration terms `γ` (`C q̈ = γ`) and the sums of the
+/// absolute values of `γ`'s contributions, at `sample`, from the IR alone:
+///
+/// - holonomic `Φ(q, t)`: `C = ∂Φ/∂q`, `γ = −(Σ_ik ∂²Φ/∂q_i∂q_k q̇_i q̇_k + 2 Σ_i ∂²Φ/∂q_i∂t q̇_i + ∂²Φ/∂t²)`;
+/// - rolling `g = A(q, t) q̇ + a(q, t)`: `C = ∂g/∂q̇`, `γ = −(Σ_k ∂g/∂q_k q̇_k + ∂g/∂t)`,
+///
+/// which is `C q̈ = γ` from differentiating `Φ` twice, or `g` once, along the motion.
+#[allow(clippy::type_complexity)]
+fn constraint_rows(model: &Model, sample: &Sample) -> Result<(Vec<Vec<f64>>, Vec<f64>, Vec<f64>), Skip> {
+    let n = model.coordinates.len();
+    let rate = |i: usize| sample.state[n + i];
+    let (mut rows, mut gamma, mut magnitudes) = (Vec::new(), Vec::new(), Vec::new());
+    for constraint in &model.formulation.constraints {
+        let value = &constraint.value;
+        let mut contributions = Vec::new();
+        let row: Vec<f64> = match constraint.kind {
+            lagrange_syntax::ConstraintKind::Holonomic => {
+                let mut row = Vec::with_capacity(n);
+                for i in 0..n {
+                    let by_q = Some(Variable::Coordinate(i));
+                    for k in 0..n {
+                        let second = evaluate(model, sample, value, by_q, Some(Variable::Coordinate(k)))?;
+                        contributions.push(-second.eps1eps2 * rate(i) * rate(k));
+                        if k == i {
+                            row.push(second.eps1);
+                        }
+                    }
+                    contributions
+                        .push(-2.0 * evaluate(model, sample, value, by_q, Some(Variable::Time))?.eps1eps2 * rate(i));
+                }
+                let time = Some(Variable::Time);
+                contributions.push(-evaluate(model, sample, value, time, time)?.eps1eps2);
+                row
+            }
+            lagrange_syntax::ConstraintKind::Rolling => {
+                let mut row = Vec::with_capacity(n);
+                for k in 0..n {
+                    let pair = evaluate(model, sample, value, Some(Variable::Rate(k)), Some(Variable::Coordinate(k)))?;
+                    row.push(pair.eps1);
+                    contributions.push(-pair.eps2 * rate(k));
+                }
+                contributions.push(-evaluate(model, sample, value, Some(Variable::Time), None)?.eps1);
+                row
+            }
+        };
+        if row.iter().chain(&contributions).any(|value| !value.is_finite()) {
+            return Err(Skip::NonFinite);
+        }
+        rows.push(row);
+        gamma.push(contributions.iter().sum());
+        magnitudes.push(contributions.iter().map(|value| value.abs()).sum());
+    }
+    Ok((rows, gamma, magnitudes))
 }
 
 /// Solves `A x = b` by Gaussian elimination with partial pivoting; `None` when singular.
@@ -358,6 +435,43 @@ mod tests {
         let (m, l, g, c, u) = (1.5, 0.8, 9.81, 0.3, 0.25);
         let expected = (u - m * g * l * 0.4f64.sin() - c * -0.7) / (m * l * l);
         assert!((reference.accelerations[0] - expected).abs() < 1e-14, "{reference:?} vs {expected}");
+    }
+
+    /// The Cartesian pendulum, `x² + y² = l²`: at a consistent state its accelerations are the
+    /// pendulum's, θ̈ = −(g/l) sin θ, ẍ = l (cos θ θ̈ − sin θ θ̇²), ÿ = l (sin θ θ̈ + cos θ θ̇²).
+    #[test]
+    fn holonomic_constraint_accelerations() {
+        let model = model("pub struct C; coordinates { x, y } parameters { m, l, g } kinetic = m / 2 * (x.dot().powi(2) + y.dot().powi(2)); potential = m * g * y; constraints { rod: x.powi(2) + y.powi(2) - l.powi(2) } operating_point { x = 0, y = -l }");
+        let (m, l, g, theta, rate) = (1.3, 0.7, 9.81, 0.4f64, -1.1);
+        let (x, y) = (l * theta.sin(), -l * theta.cos());
+        let (vx, vy) = (l * theta.cos() * rate, l * theta.sin() * rate);
+        let sample = Sample { parameters: vec![m, l, g], state: vec![x, y, vx, vy], inputs: vec![], time: 0.0 };
+        let reference = reference(&model, &sample).unwrap();
+        let angular = -g / l * theta.sin();
+        let expected = [
+            l * (theta.cos() * angular - theta.sin() * rate * rate),
+            l * (theta.sin() * angular + theta.cos() * rate * rate),
+        ];
+        for i in 0..2 {
+            assert!((reference.accelerations[i] - expected[i]).abs() < 1e-12, "{reference:?} vs {expected:?}");
+        }
+    }
+
+    /// A wheel rolling down an incline, `ẋ = r θ̇`: ẍ = m g sin α / (m + I/r²) and θ̈ = ẍ/r.
+    #[test]
+    fn rolling_constraint_accelerations() {
+        let model = model("pub struct W; coordinates { x, th } parameters { m, i, r, g, alpha } kinetic = m / 2 * x.dot().powi(2) + i / 2 * th.dot().powi(2); potential = -m * g * sin(alpha) * x; rolling { grip: x.dot() - r * th.dot() } operating_point { none }");
+        let (m, inertia, r, g, alpha) = (2.0, 0.3, 0.4, 9.81, 0.2f64);
+        let sample = Sample {
+            parameters: vec![m, inertia, r, g, alpha],
+            state: vec![0.5, -0.2, 0.8, 2.0],
+            inputs: vec![],
+            time: 0.3,
+        };
+        let reference = reference(&model, &sample).unwrap();
+        let along = m * g * alpha.sin() / (m + inertia / (r * r));
+        assert!((reference.accelerations[0] - along).abs() < 1e-12, "{reference:?}");
+        assert!((reference.accelerations[1] - along / r).abs() < 1e-12, "{reference:?}");
     }
 
     #[test]
