@@ -489,6 +489,49 @@ fn a_rolling_constraint_through_velocity_vectors_has_a_bias_without_rates() {
     generate(&model, "tests/it/totality.rs").unwrap();
 }
 
+/// A constrained model's operating point must be a steady state of the constrained equations,
+/// as an unconstrained one's must be of Lagrange's: a pendulum held on its rod by a holonomic
+/// constraint, at rest 0.3 rad from the vertical, is not one (its constrained acceleration
+/// there is g sin 0.3 along the arc), nor is the bottom of the arc of a pendulum whose mass
+/// changes with time (the linearised equations there change with t); both were accepted, and
+/// the run-time linearisation about them would have been silently wrong.
+#[test]
+fn a_constrained_operating_point_is_a_steady_state() {
+    let error = generation_error(quote! {
+        pub struct OffsetRod;
+        coordinates { x, y }
+        parameters { m, l, g }
+        kinetic = m / 2 * (x.dot().powi(2) + y.dot().powi(2));
+        potential = m * g * y;
+        constraints { rod: x.powi(2) + y.powi(2) - l.powi(2) }
+        operating_point { x = l * sin(0.3), y = -l * cos(0.3) }
+    });
+    assert!(matches!(error, DerivationError::NotAnOperatingPoint { .. }), "{error}");
+    assert!(error.to_string().contains("constrained acceleration"), "{error}");
+    let error = generation_error(quote! {
+        pub struct PulsingRod;
+        coordinates { x, y }
+        parameters { m, l, g }
+        kinetic = m * (2 + sin(t)) / 2 * (x.dot().powi(2) + y.dot().powi(2));
+        potential = m * g * y;
+        constraints { rod: x.powi(2) + y.powi(2) - l.powi(2) }
+        operating_point { x = 0, y = -l }
+    });
+    assert!(matches!(error, DerivationError::TimeDependentLinearization { .. }), "{error}");
+    // At the bottom of a constant pendulum's arc: a steady state (the rod's tension holds it).
+    let model = parse_model(quote! {
+        pub struct HangingRod;
+        coordinates { x, y }
+        parameters { m, l, g }
+        kinetic = m / 2 * (x.dot().powi(2) + y.dot().powi(2));
+        potential = m * g * y;
+        constraints { rod: x.powi(2) + y.powi(2) - l.powi(2) }
+        operating_point { x = 0, y = -l }
+    })
+    .unwrap();
+    generate(&model, "tests/it/totality.rs").unwrap();
+}
+
 #[test]
 fn nested_functions_are_measured_as_the_cas_differentiates_them() {
     // tan(a) is sin(a)/cos(a) in the CAS: two copies of `a`, and each differentiation doubles

@@ -184,3 +184,138 @@ pub(crate) fn check_operating_point(model: &Model, constraints: &ConstraintEquat
     }
     Ok(())
 }
+
+/// A constrained model's operating point is a steady state of the constrained equations, as
+/// an unconstrained one's is of Lagrange's (checked numerically, at sampled parameters and
+/// times, since the multipliers that hold it there have no closed form in general):
+///
+/// - it is an equilibrium or steady motion: the saddle-point solve
+///   `[M Cᵀ; C 0] [q̈; λ] = [f; γ]` at the point gives `q̈ = 0`, so that `f + Cᵀλ = 0` for some
+///   forces of constraint `λ`;
+/// - the equations linearised there do not change with time (`t` in `T`, `V` or a force would
+///   make them time-varying, which the run-time linearisation about the point cannot represent).
+pub(crate) fn check_steady_point(
+    model: &Model,
+    equations: &crate::Equations,
+    constraints: &ConstraintEquations,
+) -> Result<(), DerivationError> {
+    if model.formulation.without_operating_point {
+        return Ok(());
+    }
+    let (n, nc) = (model.coordinates.len(), constraints.matrix.len());
+    let point = &model.operating_point;
+    for parameters in &parameter_samples(model.parameters.len()) {
+        let mut linear_at_first_time: Option<Vec<f64>> = None;
+        for &time in &SAMPLE_TIMES {
+            let constant = Sample { parameters, solutions: &[], time, coordinates: &[], rates: &[], inputs: &[] };
+            let values =
+                |exprs: &[Expr]| -> Vec<f64> { exprs.iter().map(|expr| expr.evaluate_at(&constant)).collect() };
+            let (coordinates, rates, inputs) =
+                (values(&point.coordinates), values(&point.rates), values(&point.inputs));
+            let at =
+                Sample { parameters, solutions: &[], time, coordinates: &coordinates, rates: &rates, inputs: &inputs };
+            let evaluate = |expr: &Expr| expr.evaluate_at(&at);
+            let mass: Vec<Vec<f64>> =
+                equations.mass_matrix.iter().map(|row| row.iter().map(evaluate).collect()).collect();
+            let forcing: Vec<f64> = equations.forcing.iter().map(evaluate).collect();
+            let rows: Vec<Vec<f64>> = constraints.matrix.iter().map(|row| row.iter().map(evaluate).collect()).collect();
+            let gamma: Vec<f64> = constraints.acceleration.iter().map(evaluate).collect();
+            let all_finite =
+                mass.iter().chain(&rows).flatten().chain(&forcing).chain(&gamma).all(|value| value.is_finite());
+            if !all_finite {
+                // A parameter sample outside the model's domain: nothing to judge.
+                continue;
+            }
+            let mut augmented = vec![vec![0.0; n + nc]; n + nc];
+            for i in 0..n {
+                augmented[i][..n].copy_from_slice(&mass[i]);
+            }
+            for (j, row) in rows.iter().enumerate() {
+                for k in 0..n {
+                    augmented[n + j][k] = row[k];
+                    augmented[k][n + j] = row[k];
+                }
+            }
+            let right: Vec<f64> = forcing.iter().chain(&gamma).copied().collect();
+            // Redundant constraints make the system singular; the run time handles them.
+            let Some(solution) = solve_dense(augmented, right) else { continue };
+            let accelerations = &solution[..n];
+            let largest = |values: &mut dyn Iterator<Item = f64>| values.map(f64::abs).fold(0.0, f64::max);
+            // `M q̈ = f + Cᵀλ` against the size of what balances there.
+            let residual = largest(&mut (0..n).map(|i| (0..n).map(|k| mass[i][k] * accelerations[k]).sum::<f64>()));
+            let reactions = largest(&mut (0..n).map(|i| (0..nc).map(|j| rows[j][i] * solution[n + j]).sum::<f64>()));
+            let scale = largest(&mut forcing.iter().copied()) + reactions;
+            if residual > 1e-8 * scale {
+                let at = (0..n).max_by(|&a, &b| accelerations[a].abs().total_cmp(&accelerations[b].abs())).unwrap_or(0);
+                return Err(DerivationError::NotAnOperatingPoint {
+                    coordinate: model.coordinates[at].name.clone(),
+                    residual: format!(
+                        "a constrained acceleration of {:.3e} at t = {time} ({})",
+                        accelerations[at],
+                        crate::linearize::describe_parameters(model, parameters)
+                    ),
+                });
+            }
+            let linear: Vec<f64> = [
+                &equations.mass_matrix,
+                &constraints.forcing_by_coordinates,
+                &constraints.forcing_by_rates,
+                &constraints.forcing_by_inputs,
+                &constraints.matrix,
+                &constraints.velocity_jacobian,
+                &constraints.acceleration_by_coordinates,
+                &constraints.acceleration_by_rates,
+            ]
+            .iter()
+            .flat_map(|block| block.iter().flatten())
+            .map(evaluate)
+            .collect();
+            match &linear_at_first_time {
+                None => linear_at_first_time = Some(linear),
+                Some(first) => {
+                    let changed = first.iter().zip(&linear).any(|(a, b)| {
+                        a.is_finite() && b.is_finite() && (a - b).abs() > 1e-9 * (a.abs() + b.abs()).max(1e-12)
+                    });
+                    if changed {
+                        return Err(DerivationError::TimeDependentLinearization {
+                            entry: format!(
+                                "the constrained equations at the operating point differ at t = {} and t = {time}",
+                                SAMPLE_TIMES[0]
+                            ),
+                            variable: "t".into(),
+                        });
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Solves `A x = b` by Gaussian elimination with partial pivoting; `None` when singular to
+/// working precision.
+fn solve_dense(mut matrix: Vec<Vec<f64>>, mut right: Vec<f64>) -> Option<Vec<f64>> {
+    let size = right.len();
+    let norm = matrix.iter().flatten().map(|value| value.abs()).fold(0.0, f64::max);
+    for column in 0..size {
+        let pivot = (column..size).max_by(|&a, &b| matrix[a][column].abs().total_cmp(&matrix[b][column].abs()))?;
+        if matrix[pivot][column].abs() <= 1e-12 * norm {
+            return None;
+        }
+        matrix.swap(column, pivot);
+        right.swap(column, pivot);
+        for row in column + 1..size {
+            let factor = matrix[row][column] / matrix[column][column];
+            for k in column..size {
+                matrix[row][k] -= factor * matrix[column][k];
+            }
+            right[row] -= factor * right[column];
+        }
+    }
+    let mut solution = vec![0.0; size];
+    for row in (0..size).rev() {
+        let tail: f64 = (row + 1..size).map(|k| matrix[row][k] * solution[k]).sum();
+        solution[row] = (right[row] - tail) / matrix[row][row];
+    }
+    Some(solution)
+}

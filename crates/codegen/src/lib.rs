@@ -330,6 +330,7 @@ pub fn generate(model: &Model, source: &str) -> Result<Emitted, DerivationError>
         // Constrained models are linearised at run time, in independent coordinates and
         // speeds chosen there, about points found there.
         constraints::check_operating_point(model, constraints)?;
+        constraints::check_steady_point(model, &equations, constraints)?;
         // The kinetic energy is positive definite, constrained or not (a constrained solve
         // would hide an indefinite T wherever the constraints happen to make it solvable).
         linearize::check_mass_matrix_anywhere(model, &equations)?;

@@ -217,7 +217,7 @@ fn check_constant_coefficients(model: &Model, matrices: &[(&str, &Vec<Vec<Expr>>
     Ok(())
 }
 
-fn describe_parameters(model: &Model, values: &[f64]) -> String {
+pub(crate) fn describe_parameters(model: &Model, values: &[f64]) -> String {
     model
         .parameters
         .iter()
