@@ -44,6 +44,7 @@ mod __lagrange_cartesian_pendulum {
             &self,
             t: f64,
             q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2> {
             let m = self.m;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<

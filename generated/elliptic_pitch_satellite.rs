@@ -48,6 +48,7 @@ mod __lagrange_elliptic_pitch_satellite {
             &self,
             t: f64,
             q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
             let e = self.e;
             let n = self.n;

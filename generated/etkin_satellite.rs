@@ -78,6 +78,7 @@ mod __lagrange_etkin_satellite {
             &self,
             t: f64,
             q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
             let alpha = q[1];
             let beta = q[2];

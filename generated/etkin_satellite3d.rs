@@ -80,6 +80,7 @@ mod __lagrange_etkin_satellite3d {
             &self,
             t: f64,
             q: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 5, 5> {
             let theta = q[1];
             let phi = q[2];

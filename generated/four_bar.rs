@@ -65,6 +65,7 @@ mod __lagrange_four_bar {
             &self,
             t: f64,
             q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
             let th1 = q[0];
             let th2 = q[1];

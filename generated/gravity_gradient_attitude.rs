@@ -57,6 +57,7 @@ mod __lagrange_gravity_gradient_attitude {
             &self,
             t: f64,
             q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
             let theta = q[1];
             let phi = q[2];

@@ -50,6 +50,7 @@ mod __lagrange_hanging_body {
             &self,
             t: f64,
             q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
             let pitch = q[1];
             let roll = q[2];

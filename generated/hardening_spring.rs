@@ -45,6 +45,7 @@ mod __lagrange_hardening_spring {
             &self,
             t: f64,
             q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
             let m = self.m;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<

@@ -52,6 +52,7 @@ mod __lagrange_hostile {
             &self,
             t: f64,
             q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
         ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2> {
             let m = self.m;
             let l = self.l;

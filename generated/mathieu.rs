@@ -43,6 +43,7 @@ mod __lagrange_mathieu {
             &self,
             t: f64,
             q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<
                 f64,

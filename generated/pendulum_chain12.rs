@@ -175,6 +175,7 @@ mod __lagrange_pendulum_chain12 {
             &self,
             t: f64,
             q: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 12>,
         ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 12, 12> {
             let theta1 = q[0];
             let theta2 = q[1];

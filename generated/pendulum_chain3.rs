@@ -68,6 +68,7 @@ mod __lagrange_pendulum_chain3 {
             &self,
             t: f64,
             q: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3> {
             let theta1 = q[0];
             let theta2 = q[1];

@@ -55,6 +55,7 @@ mod __lagrange_rigid_pitch_satellite {
             &self,
             t: f64,
             q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
             let pitch_inertia = self.pitch_inertia;
             let mut mass_matrix = <::lagrange_runtime::nalgebra::SMatrix<

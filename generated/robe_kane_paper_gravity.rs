@@ -133,6 +133,7 @@ mod __lagrange_robe_kane_paper_gravity {
             &self,
             t: f64,
             q: &::lagrange_runtime::nalgebra::SVector<f64, 9>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 9, 9> {
             let p1 = q[0];
             let p2 = q[1];

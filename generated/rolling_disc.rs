@@ -48,6 +48,7 @@ mod __lagrange_rolling_disc {
             &self,
             t: f64,
             q: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 5, 5> {
             let psi = q[2];
             let theta = q[3];

@@ -46,6 +46,7 @@ mod __lagrange_simple_pendulum {
             &self,
             t: f64,
             q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
         ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1> {
             let m = self.m;
             let l = self.l;

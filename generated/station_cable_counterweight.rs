@@ -86,6 +86,7 @@ mod __lagrange_station_cable_counterweight {
             &self,
             t: f64,
             q: &::lagrange_runtime::nalgebra::SVector<f64, 4>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 4, 4> {
             let l = q[0];
             let phi1 = q[2];

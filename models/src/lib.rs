@@ -57,6 +57,32 @@ model! {
 }
 
 model! {
+    /// A pendulum on a winch: its length is a prescribed input ℓ(t) paid out at the speed v,
+    /// so that its mass matrix m ℓ² depends on an input. θ̈ = −(g/ℓ) sin θ − 2 (v/ℓ) θ̇.
+    pub struct WinchPendulum;
+    coordinates {
+        /// Angle of the cable from the downward vertical, rad.
+        theta,
+    }
+    parameters {
+        /// Bob mass, kg.
+        m,
+        /// Gravitational acceleration, m/s².
+        g,
+    }
+    inputs {
+        /// Cable length, m (prescribed).
+        length,
+        /// The winch's paying-out speed, m/s (prescribed constant).
+        speed,
+    }
+    prescribed { length.dot() = speed, speed.dot() = 0 }
+    kinetic = m / 2 * (speed.powi(2) + (length * theta.dot()).powi(2));
+    potential = -m * g * length * cos(theta);
+    operating_point { none }
+}
+
+model! {
     /// A mass on a linear spring with a viscous damper, driven by a force.
     /// ω = √(k/m), ζ = c/(2√(km)).
     pub struct SpringMassDamper;

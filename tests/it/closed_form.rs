@@ -1,6 +1,6 @@
 //! Linear modes of the textbook models against their closed forms.
 
-use lagrange_models::{ConicalPendulum, DoublePendulum, SimplePendulum, SpringMassDamper};
+use lagrange_models::{ConicalPendulum, DoublePendulum, SimplePendulum, SpringMassDamper, WinchPendulum};
 use lagrange_runtime::modal::{modal_analysis, ModeKind};
 use lagrange_runtime::traits::Linearized;
 
@@ -134,4 +134,21 @@ fn conical_pendulum_oscillates_at_the_textbook_frequency() {
         ConicalPendulum::CHARACTERISTIC_POLYNOMIAL[0],
         "m^2*l^3*g*sin(theta0)^2*(3*cos(theta0)^2 + 1)/cos(theta0)"
     );
+}
+
+/// A pendulum whose length is a prescribed input ℓ(t) paid out at the speed v: its mass
+/// matrix m ℓ² depends on an input (generated code once lost that input: `mass_matrix(t, q)`
+/// had no `u`, and the model did not compile; the fuzzer found it), and its equation is the
+/// textbook's θ̈ = −(g/ℓ) sin θ − 2 (v/ℓ) θ̇, from d/dt(m ℓ² θ̇) = −m g ℓ sin θ.
+#[test]
+fn a_winch_pendulums_mass_depends_on_its_prescribed_length() {
+    use lagrange_runtime::nalgebra::{Vector1, Vector2};
+    use lagrange_runtime::traits::Mechanical;
+    let (m, g, length, speed, theta, rate) = (1.7, 9.81, 2.5, -0.4, 0.6f64, 0.9);
+    let winch = WinchPendulum { m, g };
+    let u = Vector2::new(length, speed);
+    let mass = winch.mass_matrix(0.0, &Vector1::new(theta), &u);
+    assert_close(mass[(0, 0)], m * length * length, "M = m ℓ²");
+    let accelerations = winch.accelerations(0.0, &Vector1::new(theta), &Vector1::new(rate), &u).unwrap();
+    assert_close(accelerations[0], -g / length * theta.sin() - 2.0 * speed / length * rate, "θ̈");
 }

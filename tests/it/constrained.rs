@@ -328,7 +328,7 @@ struct TwoRods {
 }
 
 impl Mechanical<2, 0> for TwoRods {
-    fn mass_matrix(&self, _: f64, _: &SVector<f64, 2>) -> SMatrix<f64, 2, 2> {
+    fn mass_matrix(&self, _: f64, _: &SVector<f64, 2>, _: &SVector<f64, 0>) -> SMatrix<f64, 2, 2> {
         SMatrix::identity()
     }
     fn mass_matrix_and_forcing(

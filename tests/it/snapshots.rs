@@ -56,7 +56,7 @@ fn check(model: &Model) {
 #[test]
 fn every_model_at_every_stage() {
     let models = workspace_models();
-    assert_eq!(models.len(), 21);
+    assert_eq!(models.len(), 22);
     for model in &models {
         check(model);
     }

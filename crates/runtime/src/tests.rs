@@ -987,7 +987,7 @@ impl Linearized<2, 4, 1> for ProofMassChain {
 }
 
 impl Mechanical<2, 1> for ProofMassChain {
-    fn mass_matrix(&self, _t: f64, _q: &SVector<f64, 2>) -> Matrix2<f64> {
+    fn mass_matrix(&self, _t: f64, _q: &SVector<f64, 2>, _u: &SVector<f64, 1>) -> Matrix2<f64> {
         self.mass()
     }
     fn mass_matrix_and_forcing(
@@ -1148,7 +1148,7 @@ struct FreeBody {
 }
 
 impl Mechanical<1, 1> for FreeBody {
-    fn mass_matrix(&self, _t: f64, _q: &SVector<f64, 1>) -> Matrix1<f64> {
+    fn mass_matrix(&self, _t: f64, _q: &SVector<f64, 1>, _u: &SVector<f64, 1>) -> Matrix1<f64> {
         Matrix1::new(self.mass)
     }
     fn mass_matrix_and_forcing(
@@ -1793,7 +1793,7 @@ struct MechanicalOscillator {
 }
 
 impl Mechanical<1, 1> for MechanicalOscillator {
-    fn mass_matrix(&self, _t: f64, _q: &SVector<f64, 1>) -> Matrix1<f64> {
+    fn mass_matrix(&self, _t: f64, _q: &SVector<f64, 1>, _u: &SVector<f64, 1>) -> Matrix1<f64> {
         Matrix1::new(self.m)
     }
     fn mass_matrix_and_forcing(

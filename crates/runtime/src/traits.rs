@@ -15,8 +15,9 @@ use crate::Error;
 /// Generated code implements it from T, V, D and Q; the parameters are the fields of the
 /// implementing struct.
 pub trait Mechanical<const NQ: usize, const NU: usize> {
-    /// The mass matrix `M = ∂²T/∂q̇∂q̇`, symmetric.
-    fn mass_matrix(&self, t: f64, q: &SVector<f64, NQ>) -> SMatrix<f64, NQ, NQ>;
+    /// The mass matrix `M = ∂²T/∂q̇∂q̇`, symmetric (the inputs matter only for prescribed ones,
+    /// which T may hold).
+    fn mass_matrix(&self, t: f64, q: &SVector<f64, NQ>, u: &SVector<f64, NU>) -> SMatrix<f64, NQ, NQ>;
 
     /// The mass matrix and the forcing `f = Q + ∂T/∂q − ∂V/∂q − ∂D/∂q̇ − (∂²T/∂q̇∂q) q̇ − ∂²T/∂q̇∂t`,
     /// evaluated together so that they share their common subexpressions.

@@ -769,6 +769,17 @@ impl<'a> Generator<'a> {
                 _ => self.spec.kinetic.push(format!("{m} / 2 * ({coordinate}.dot() + {e} * sin({w} * t)).powi(2)")),
             }
         }
+        // A prescribed input (its rate given, zero where the input is) in T: M(q, u) then
+        // depends on an input.
+        // (Constrained models are linearised at run time, without prescribed inputs.)
+        if !self.spec.inputs.is_empty() && !self.spec.constrained && self.rng.random_bool(0.12) {
+            let input = self.spec.inputs[0].clone();
+            let coordinate = self.spec.coordinates[self.rng.random_range(0..n)].clone();
+            let (coefficient, gain) = (self.coefficient(), self.parameter());
+            let rate = self.rate_squared(&coordinate);
+            self.spec.kinetic.push(format!("{coefficient} * (2 + cos({input})) / 2 * {rate}"));
+            self.spec.extra.push(format!("prescribed {{ {input}.dot() = -{gain} * {input} }}"));
+        }
         // D: quadratic in the rates (never on the spinning coordinate).
         for _ in 0..self.rng.random_range(0..3) {
             let free = self.free_coordinates();
@@ -1022,7 +1033,9 @@ impl<'a> Generator<'a> {
                     spec.inputs.push("u_extra".into());
                 }
                 spec.kinetic.push(format!("{parameter} * {} * {first}.dot().powi(2)", spec.inputs[0]));
-                ("input in T".into(), Expect::LanguageError)
+                // A prescribed input may stand in T.
+                let prescribed = spec.extra.iter().any(|section| section.starts_with("prescribed"));
+                ("input in T".into(), if prescribed { Expect::Any } else { Expect::LanguageError })
             }
             6 => {
                 let depth = *[50, 200, 1000, 5000].choose(self.rng).unwrap_or(&200);
@@ -1153,7 +1166,10 @@ impl<'a> Generator<'a> {
                 ("T quartic in the rates".into(), Expect::Error)
             }
             22 => {
+                // An earlier mutation's input in T stays (its language error must still come).
+                let inputs: Vec<String> = spec.kinetic.iter().filter(|term| has_input(spec, term)).cloned().collect();
                 spec.kinetic = vec![format!("-{parameter} / 2 * {first}.dot().powi(2)")];
+                spec.kinetic.extend(inputs);
                 spec.kinetic.extend(
                     spec.coordinates[1..]
                         .iter()
@@ -1164,10 +1180,12 @@ impl<'a> Generator<'a> {
             23 => {
                 let rates: Vec<String> =
                     spec.coordinates.iter().map(|coordinate| format!("{coordinate}.dot()")).collect();
+                let inputs: Vec<String> = spec.kinetic.iter().filter(|term| has_input(spec, term)).cloned().collect();
                 spec.kinetic = vec![format!("{parameter} / 2 * ({}).powi(2)", rates.join(" + "))];
                 if spec.coordinates.len() == 1 {
                     spec.kinetic = vec!["0 * m".replace('m', &parameter)];
                 }
+                spec.kinetic.extend(inputs);
                 ("singular T".into(), Expect::Error)
             }
             24 => {
@@ -1298,6 +1316,11 @@ impl<'a> Generator<'a> {
             }
         }
     }
+}
+
+/// Whether `term` names one of the model's inputs.
+fn has_input(spec: &Spec, term: &str) -> bool {
+    spec.inputs.iter().any(|input| replace_word(term, input, "_").is_some())
 }
 
 /// Replaces the first whole-word occurrence of `name` in `text`.

@@ -405,7 +405,7 @@ impl EquationsCode {
         let (nq, nu) = (index(nq), index(nu));
         let mechanical = quote! {
             impl ::lagrange_runtime::traits::Mechanical<#nq, #nu> for #ty {
-                fn mass_matrix(&self, t: #real, q: &#state) -> #square { #mass_matrix }
+                fn mass_matrix(&self, t: #real, q: &#state, u: &#input) -> #square { #mass_matrix }
 
                 fn mass_matrix_and_forcing(&self, t: #real, q: &#state, q_dot: &#state, u: &#input) -> (#square, #state) { #mass_and_forcing }
 
