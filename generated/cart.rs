@@ -112,9 +112,48 @@ mod __lagrange_cart {
             0.5f64 * c * (x_dot * x_dot)
         }
     }
+    impl super::Cart {
+        /// The Jacobians `(∂r/∂q, ∂r/∂q̇, ∂r/∂u)` of the residual `r = M q̈ − f` at the
+        /// accelerations `q_ddot`: at `q̈ = M⁻¹ f` those of `q̈` are `−M⁻¹` times these
+        /// (`StateSpace::jacobians`).
+        pub fn residual_jacobians(
+            &self,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            q_ddot: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+        ) -> (
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1>,
+        ) {
+            let k = self.k;
+            let c = self.c;
+            let mut residual_by_coordinates = <::lagrange_runtime::nalgebra::SMatrix<
+                f64,
+                1,
+                1,
+            >>::zeros();
+            residual_by_coordinates[(0, 0)] = k;
+            let mut residual_by_rates = <::lagrange_runtime::nalgebra::SMatrix<
+                f64,
+                1,
+                1,
+            >>::zeros();
+            residual_by_rates[(0, 0)] = c;
+            let mut residual_by_inputs = <::lagrange_runtime::nalgebra::SMatrix<
+                f64,
+                1,
+                1,
+            >>::zeros();
+            residual_by_inputs[(0, 0)] = -1f64;
+            (residual_by_coordinates, residual_by_rates, residual_by_inputs)
+        }
+    }
     ::lagrange_runtime::__private::impl_model! {
         super::Cart { m, k, c }, name = "Cart", nq = 1, nx = 2, nu = 1, kind =
-        linearized,
+        linearized, residual = plain,
     }
     impl ::lagrange_runtime::traits::Linearized<1, 2, 1> for super::Cart {
         fn operating_point(

@@ -132,9 +132,43 @@ mod __lagrange_cartesian_pendulum {
                 .map(|(q_ddot, _)| q_ddot)
         }
     }
+    impl super::CartesianPendulum {
+        /// The Jacobians `(∂r/∂q, ∂r/∂q̇, ∂r/∂u)` of the residual `r = M q̈ − f` at the
+        /// accelerations `q_ddot`: at `q̈ = M⁻¹ f` those of `q̈` are `−M⁻¹` times these
+        /// (`StateSpace::jacobians`).
+        pub fn residual_jacobians(
+            &self,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+            q_ddot: &::lagrange_runtime::nalgebra::SVector<f64, 2>,
+        ) -> (
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 2>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 2, 0>,
+        ) {
+            let mut residual_by_coordinates = <::lagrange_runtime::nalgebra::SMatrix<
+                f64,
+                2,
+                2,
+            >>::zeros();
+            let mut residual_by_rates = <::lagrange_runtime::nalgebra::SMatrix<
+                f64,
+                2,
+                2,
+            >>::zeros();
+            let mut residual_by_inputs = <::lagrange_runtime::nalgebra::SMatrix<
+                f64,
+                2,
+                0,
+            >>::zeros();
+            (residual_by_coordinates, residual_by_rates, residual_by_inputs)
+        }
+    }
     ::lagrange_runtime::__private::impl_model! {
         super::CartesianPendulum { m, l, g }, name = "CartesianPendulum", nq = 2, nx = 4,
-        nu = 0, kind = constrained(1),
+        nu = 0, kind = constrained(1), residual = plain,
     }
     impl ::lagrange_runtime::traits::Constrained<2, 1, 0> for super::CartesianPendulum {
         const CONSTRAINTS: [&'static str; 1] = ["rod"];

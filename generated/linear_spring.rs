@@ -110,9 +110,45 @@ mod __lagrange_linear_spring {
             0f64
         }
     }
+    impl super::LinearSpring {
+        /// The Jacobians `(∂r/∂q, ∂r/∂q̇, ∂r/∂u)` of the residual `r = M q̈ − f` at the
+        /// accelerations `q_ddot`: at `q̈ = M⁻¹ f` those of `q̈` are `−M⁻¹` times these
+        /// (`StateSpace::jacobians`).
+        pub fn residual_jacobians(
+            &self,
+            t: f64,
+            q: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+            u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
+            q_ddot: &::lagrange_runtime::nalgebra::SVector<f64, 1>,
+        ) -> (
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 1>,
+            ::lagrange_runtime::nalgebra::SMatrix<f64, 1, 0>,
+        ) {
+            let k = self.k;
+            let mut residual_by_coordinates = <::lagrange_runtime::nalgebra::SMatrix<
+                f64,
+                1,
+                1,
+            >>::zeros();
+            residual_by_coordinates[(0, 0)] = k;
+            let mut residual_by_rates = <::lagrange_runtime::nalgebra::SMatrix<
+                f64,
+                1,
+                1,
+            >>::zeros();
+            let mut residual_by_inputs = <::lagrange_runtime::nalgebra::SMatrix<
+                f64,
+                1,
+                0,
+            >>::zeros();
+            (residual_by_coordinates, residual_by_rates, residual_by_inputs)
+        }
+    }
     ::lagrange_runtime::__private::impl_model! {
         super::LinearSpring { m, k, e, c }, name = "LinearSpring", nq = 1, nx = 2, nu =
-        0, kind = linearized,
+        0, kind = linearized, residual = plain,
     }
     impl ::lagrange_runtime::traits::Linearized<1, 2, 0> for super::LinearSpring {
         fn operating_point(

@@ -14,6 +14,7 @@ mod hand_chain;
 mod hostile;
 mod house;
 mod independent;
+mod jacobians;
 mod properties;
 mod robe_kane;
 mod simulation;

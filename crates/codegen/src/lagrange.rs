@@ -567,9 +567,10 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
         with_independent_variable(rate, &rate_atoms, &mut mass_atoms, &mut forcing, energies, &tidy);
     }
     let first_order = match &truncation {
-        Some(truncation) => Some(truncation.first_order_parts(&mut mass_atoms, &mut forcing)?),
+        Some(truncation) => Some(truncation.first_order_parts(model, &mut mass_atoms, &mut forcing)?),
         None => None,
     };
+    let jacobians = residual_jacobians(model, &mass_atoms, &forcing)?;
     let speeds = speed_kinematics(model, &input_rates)?;
     // Expanded M and f read as a textbook writes them: products of sines and cosines gathered
     // into sines and cosines of sums and differences, terms collected over the parameters.
@@ -586,6 +587,7 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
         .collect::<Result<Vec<_>, _>>()?;
     let constraints = crate::constraints::constraint_equations(model, &forcing, &tidy, &present)?;
     Ok(Equations {
+        jacobians,
         constraints,
         applied_forces: if power.is_zero() {
             Vec::new()
@@ -599,6 +601,55 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
         kinetic: from_atom(&kinetic)?,
         potential: from_atom(&potential)?,
         dissipation: from_atom(&dissipation)?,
+    })
+}
+
+/// The Jacobians of the residual `r = M q̈ − f` by `q`, `q̇` and `u`, the accelerations the
+/// symbols [`Symbol::Acceleration`]. Each entry is Symbolica's derivative, not simplified
+/// further: the residual's entries are already in the derivation's form (expanded for small
+/// models, structural for large ones), and differentiation keeps each entry within a small
+/// factor of the size of the entries it comes from, so the Jacobians of the largest models stay
+/// bounded by their equations (no `M⁻¹` is ever formed symbolically).
+fn residual_jacobians(
+    model: &Model,
+    mass: &[Vec<Atom>],
+    forcing: &[Atom],
+) -> Result<crate::ResidualJacobians, DerivationError> {
+    let count = model.coordinates.len();
+    let residual: Vec<Atom> = (0..count)
+        .map(|i| {
+            let mut terms: Vec<Atom> = (0..count)
+                .filter(|&j| !mass[i][j].is_zero())
+                .map(|j| &mass[i][j] * Atom::var(cas_symbol(Symbol::Acceleration(j))))
+                .collect();
+            terms.push(-&forcing[i]);
+            Atom::add_many(terms.iter())
+        })
+        .collect();
+    let jacobian = |by: &[Symbol]| -> Result<Vec<Vec<Expr>>, DerivationError> {
+        residual
+            .iter()
+            .map(|entry| {
+                by.iter()
+                    .map(|symbol| {
+                        let variable = cas_symbol(*symbol);
+                        if entry.contains_symbol(variable) {
+                            from_atom(&entry.derivative(variable))
+                        } else {
+                            Ok(Expr::zero())
+                        }
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    let coordinates: Vec<Symbol> = (0..count).map(Symbol::Coordinate).collect();
+    let rates: Vec<Symbol> = (0..count).map(Symbol::Rate).collect();
+    let inputs: Vec<Symbol> = (0..model.inputs.len()).map(Symbol::Input).collect();
+    Ok(crate::ResidualJacobians {
+        by_coordinates: jacobian(&coordinates)?,
+        by_rates: jacobian(&rates)?,
+        by_inputs: jacobian(&inputs)?,
     })
 }
 
@@ -861,6 +912,7 @@ impl Truncation {
     /// become `M₀` and `f₀`, and `M₁`, `f₁` are returned.
     fn first_order_parts(
         &self,
+        model: &Model,
         mass_atoms: &mut [Vec<Atom>],
         forcing: &mut [Atom],
     ) -> Result<crate::FirstOrder, DerivationError> {
@@ -880,6 +932,7 @@ impl Truncation {
             forcing_first.push(first);
         }
         Ok(crate::FirstOrder {
+            jacobians: residual_jacobians(model, &mass_first, &forcing_first)?,
             mass_matrix: mass_first
                 .iter()
                 .map(|row| row.iter().map(from_atom).collect::<Result<Vec<_>, _>>())

@@ -54,6 +54,23 @@ pub struct Equations {
     pub speeds: Option<SpeedKinematics>,
     /// The constraints' rows and Jacobians, if the model has constraints.
     pub constraints: Option<ConstraintEquations>,
+    /// The Jacobians of the residual `M q̈ − f` (of `M₀ q̈ − f₀` with partial linearisation),
+    /// the accelerations given: what the run time combines into the Jacobians of `ẋ`.
+    pub jacobians: ResidualJacobians,
+}
+
+/// The Jacobians of a residual `r(t, q, q̇, q̈, u) = M q̈ − f` by the coordinates, rates and
+/// inputs, the accelerations held as the symbols [`lagrange_syntax::Symbol::Acceleration`]:
+/// with `q̈` the solution of `r = 0`, `∂q̈/∂x = −M⁻¹ ∂r/∂x`, so `M⁻¹` never enters the symbolic
+/// work. Rows are the residual's entries.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ResidualJacobians {
+    /// `∂r/∂q = ∂(M q̈)/∂q − ∂f/∂q`.
+    pub by_coordinates: Vec<Vec<Expr>>,
+    /// `∂r/∂q̇ = −∂f/∂q̇`.
+    pub by_rates: Vec<Vec<Expr>>,
+    /// `∂r/∂u = ∂(M q̈)/∂u − ∂f/∂u` (`M` depends on prescribed inputs in T).
+    pub by_inputs: Vec<Vec<Expr>>,
 }
 
 /// A constrained model's `M q̈ = f + Cᵀ λ` with `C q̇ + c = 0` and `C q̈ = γ`, holonomic rows
@@ -92,6 +109,8 @@ pub struct FirstOrder {
     pub mass_matrix: Vec<Vec<Expr>>,
     /// `f₁`, linear in the deformation coordinates and their rates.
     pub forcing: Vec<Expr>,
+    /// The Jacobians of `M₁ q̈ − f₁`.
+    pub jacobians: ResidualJacobians,
 }
 
 /// Generalized speeds `u = W(q, t) q̇_r + Z(q, t)` over the coordinate rates `q̇_r` they replace,

@@ -14,6 +14,12 @@ fn colliding_model() -> (lagrange_syntax::Model, Equations, Linear) {
     builder.potential(half() * stiffness.clone() * angle.value().powi(2));
     let model = builder.build().unwrap();
     let equations = Equations {
+        // r = input q̈ + stiffness q.
+        jacobians: crate::ResidualJacobians {
+            by_coordinates: vec![vec![stiffness.clone()]],
+            by_rates: vec![vec![Expr::zero()]],
+            by_inputs: vec![vec![]],
+        },
         mass_matrix: vec![vec![input.clone()]],
         forcing: vec![-(stiffness.clone() * angle.value())],
         kinetic: model.kinetic.clone(),
@@ -88,6 +94,15 @@ fn hostile_emission() -> String {
         input,
     ]);
     let equations = Equations {
+        // Only the emission matters here: ∂r/∂u = −1, and an entry in the acceleration, whose
+        // local must not collide either.
+        jacobians: crate::ResidualJacobians {
+            by_coordinates: vec![vec![
+                Expr::integer(2) * variant.clone() * Expr::symbol(lagrange_syntax::Symbol::Acceleration(0)),
+            ]],
+            by_rates: vec![vec![Expr::zero()]],
+            by_inputs: vec![vec![Expr::integer(-1)]],
+        },
         mass_matrix: vec![vec![keyword]],
         forcing: vec![forcing],
         kinetic: model.kinetic.clone(),

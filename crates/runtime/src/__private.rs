@@ -1,8 +1,8 @@
 //! What generated code calls, versioned with the generator: nothing else may rely on it.
 
-use nalgebra::{Complex, DVector, SVector};
+use nalgebra::{Complex, DVector, SMatrix, SVector};
 
-use crate::linear::check_finite;
+use crate::linear::{check_finite, SymmetricSolver};
 use crate::model::Analysis;
 use crate::traits::Mechanical;
 use crate::Error;
@@ -25,6 +25,26 @@ pub fn second_order_rhs<const NQ: usize, const NX: usize, const NU: usize>(
     x: &SVector<f64, NX>,
     u: &SVector<f64, NU>,
 ) -> Result<SVector<f64, NX>, Error> {
+    let (q, q_dot) = split_state::<NQ, NX, NU>(t, x, u)?;
+    let q_ddot = model.accelerations(t, &q, &q_dot, u)?;
+    // `accelerations` may be implemented by hand, so its result is checked too.
+    check_finite(q_ddot.iter(), "the accelerations")?;
+    let mut x_dot = SVector::<f64, NX>::zeros();
+    x_dot.fixed_rows_mut::<NQ>(0).copy_from(&q_dot);
+    x_dot.fixed_rows_mut::<NQ>(NQ).copy_from(&q_ddot);
+    Ok(x_dot)
+}
+/// The Jacobians of one residual `r = M q̈ − f` at given accelerations, as generated:
+/// `(∂r/∂q, ∂r/∂q̇, ∂r/∂u)`.
+pub type ResidualJacobians<const NQ: usize, const NU: usize> =
+    (SMatrix<f64, NQ, NQ>, SMatrix<f64, NQ, NQ>, SMatrix<f64, NQ, NU>);
+
+/// `(q, q̇)` of a state `x`, checked: `NX = 2 NQ`, and `t`, `x` and `u` finite.
+pub(crate) fn split_state<const NQ: usize, const NX: usize, const NU: usize>(
+    t: f64,
+    x: &SVector<f64, NX>,
+    u: &SVector<f64, NU>,
+) -> Result<(SVector<f64, NQ>, SVector<f64, NQ>), Error> {
     if NX != 2 * NQ {
         return Err(Error::InvalidArgument(format!(
             "the state of a second-order system is (q, q̇): NX = {NX} must be 2 NQ = {}",
@@ -36,16 +56,103 @@ pub fn second_order_rhs<const NQ: usize, const NX: usize, const NU: usize>(
     }
     check_finite(x.iter(), "the state")?;
     check_finite(u.iter(), "the input")?;
-    let q: SVector<f64, NQ> = x.fixed_rows::<NQ>(0).into_owned();
-    let q_dot: SVector<f64, NQ> = x.fixed_rows::<NQ>(NQ).into_owned();
-    let q_ddot = model.accelerations(t, &q, &q_dot, u)?;
-    // `accelerations` may be implemented by hand, so its result is checked too.
-    check_finite(q_ddot.iter(), "the accelerations")?;
-    let mut x_dot = SVector::<f64, NX>::zeros();
-    x_dot.fixed_rows_mut::<NQ>(0).copy_from(&q_dot);
-    x_dot.fixed_rows_mut::<NQ>(NQ).copy_from(&q_ddot);
-    Ok(x_dot)
+    Ok((x.fixed_rows::<NQ>(0).into_owned(), x.fixed_rows::<NQ>(NQ).into_owned()))
 }
+
+/// `∂r/∂x = [∂r/∂q, ∂r/∂q̇]`, one matrix over the state.
+pub(crate) fn by_state<const NQ: usize, const NX: usize>(
+    by_coordinates: &SMatrix<f64, NQ, NQ>,
+    by_rates: &SMatrix<f64, NQ, NQ>,
+) -> SMatrix<f64, NQ, NX> {
+    let mut by_state = SMatrix::<f64, NQ, NX>::zeros();
+    by_state.fixed_columns_mut::<NQ>(0).copy_from(by_coordinates);
+    by_state.fixed_columns_mut::<NQ>(NQ).copy_from(by_rates);
+    by_state
+}
+
+/// The Jacobians `(∂ẋ/∂x, ∂ẋ/∂u)` of `ẋ = (q̇, q̈)` from those of the accelerations,
+/// `∂q̈/∂x` and `∂q̈/∂u`: `[[0, I], [∂q̈/∂q, ∂q̈/∂q̇]]` and `[[0], [∂q̈/∂u]]`.
+pub(crate) fn state_jacobians<const NQ: usize, const NX: usize, const NU: usize>(
+    accelerations_by_state: &SMatrix<f64, NQ, NX>,
+    accelerations_by_inputs: &SMatrix<f64, NQ, NU>,
+) -> Result<(SMatrix<f64, NX, NX>, SMatrix<f64, NX, NU>), Error> {
+    check_finite(accelerations_by_state.iter(), "the Jacobian of the accelerations")?;
+    check_finite(accelerations_by_inputs.iter(), "the Jacobian of the accelerations")?;
+    let mut by_state = SMatrix::<f64, NX, NX>::zeros();
+    by_state.fixed_view_mut::<NQ, NQ>(0, NQ).fill_with_identity();
+    by_state.fixed_rows_mut::<NQ>(NQ).copy_from(accelerations_by_state);
+    let mut by_inputs = SMatrix::<f64, NX, NU>::zeros();
+    by_inputs.fixed_rows_mut::<NQ>(NQ).copy_from(accelerations_by_inputs);
+    Ok((by_state, by_inputs))
+}
+
+/// The Jacobians `(∂ẋ/∂x, ∂ẋ/∂u)` of [`second_order_rhs`], exact: with `q̈` solved from
+/// `r = M q̈ − f = 0`, `∂q̈/∂x = −M⁻¹ ∂r/∂x` and `∂q̈/∂u = −M⁻¹ ∂r/∂u`, the generated
+/// `residual` Jacobians evaluated at that `q̈` and solved with the one factorisation of `M`
+/// that gave `q̈` (the same solve as [`Mechanical::accelerations`], so `q̈` is `rhs`'s).
+///
+/// # Errors
+///
+/// As [`second_order_rhs`], and [`Error::NonFinite`] where a Jacobian is NaN or infinite.
+pub fn second_order_jacobians<const NQ: usize, const NX: usize, const NU: usize>(
+    model: &impl Mechanical<NQ, NU>,
+    t: f64,
+    x: &SVector<f64, NX>,
+    u: &SVector<f64, NU>,
+    residual: impl FnOnce(&SVector<f64, NQ>, &SVector<f64, NQ>, &SVector<f64, NQ>) -> ResidualJacobians<NQ, NU>,
+) -> Result<(SMatrix<f64, NX, NX>, SMatrix<f64, NX, NU>), Error> {
+    let (q, q_dot) = split_state::<NQ, NX, NU>(t, x, u)?;
+    let (mass_matrix, forcing) = model.mass_matrix_and_forcing(t, &q, &q_dot, u);
+    check_finite(forcing.iter(), "the forcing")?;
+    let solver = SymmetricSolver::new(&mass_matrix)?;
+    let q_ddot = solver.solve(&forcing)?;
+    let (by_coordinates, by_rates, by_inputs) = residual(&q, &q_dot, &q_ddot);
+    let accelerations_by_state = -solver.solve(&by_state::<NQ, NX>(&by_coordinates, &by_rates))?;
+    let accelerations_by_inputs = -solver.solve(&by_inputs)?;
+    state_jacobians(&accelerations_by_state, &accelerations_by_inputs)
+}
+
+/// The Jacobians `(∂ẋ/∂x, ∂ẋ/∂u)` of a partially linearised model's right-hand side, whose
+/// accelerations are [`crate::linear::first_order_accelerations`]: `a₀ = M₀⁻¹f₀` and
+/// `M₀ q̈ = f₀ + f₁ − M₁ a₀`, so with `r₀ = M₀ q̈ − f₀` and `r₁ = M₁ q̈ − f₁`,
+/// `∂a₀/∂x = −M₀⁻¹ ∂r₀/∂x` at `a₀` and `∂q̈/∂x = −M₀⁻¹ (∂r₀/∂x at q̈ + ∂r₁/∂x at a₀ + M₁ ∂a₀/∂x)`,
+/// all solved with one factorisation of `M₀`. `parts` are the generated `(M₀, M₁, f₀, f₁)` and
+/// `residuals` the Jacobians of `(r₀, r₁)` at given accelerations.
+///
+/// # Errors
+///
+/// As [`second_order_rhs`], and [`Error::NonFinite`] where a Jacobian is NaN or infinite.
+#[allow(clippy::type_complexity)]
+pub fn first_order_jacobians<const NQ: usize, const NX: usize, const NU: usize>(
+    t: f64,
+    x: &SVector<f64, NX>,
+    u: &SVector<f64, NU>,
+    parts: impl FnOnce(
+        &SVector<f64, NQ>,
+        &SVector<f64, NQ>,
+    ) -> (SMatrix<f64, NQ, NQ>, SMatrix<f64, NQ, NQ>, SVector<f64, NQ>, SVector<f64, NQ>),
+    residuals: impl Fn(
+        &SVector<f64, NQ>,
+        &SVector<f64, NQ>,
+        &SVector<f64, NQ>,
+    ) -> (ResidualJacobians<NQ, NU>, ResidualJacobians<NQ, NU>),
+) -> Result<(SMatrix<f64, NX, NX>, SMatrix<f64, NX, NU>), Error> {
+    let (q, q_dot) = split_state::<NQ, NX, NU>(t, x, u)?;
+    let (mass_zeroth, mass_first, forcing_zeroth, forcing_first) = parts(&q, &q_dot);
+    check_finite(mass_first.iter(), "the first-order mass matrix")?;
+    let solver = SymmetricSolver::new(&mass_zeroth)?;
+    // As `first_order_accelerations` computes them, solve for solve.
+    let zeroth = solver.solve(&forcing_zeroth)?;
+    let q_ddot = zeroth + solver.solve(&(forcing_first - mass_first * zeroth))?;
+    let ((zeroth_q, zeroth_v, zeroth_u), (first_q, first_v, first_u)) = residuals(&q, &q_dot, &zeroth);
+    let zeroth_by_state = -solver.solve(&by_state::<NQ, NX>(&zeroth_q, &zeroth_v))?;
+    let zeroth_by_inputs = -solver.solve(&zeroth_u)?;
+    let ((at_q, at_v, at_u), _) = residuals(&q, &q_dot, &q_ddot);
+    let by_state_rhs = by_state::<NQ, NX>(&(at_q + first_q), &(at_v + first_v)) + mass_first * zeroth_by_state;
+    let by_inputs_rhs = at_u + first_u + mass_first * zeroth_by_inputs;
+    state_jacobians(&-solver.solve(&by_state_rhs)?, &-solver.solve(&by_inputs_rhs)?)
+}
+
 /// `(q, q̇)` as one state and `u`, run-time sized: what generated [`crate::model::Model::operating_state`]s
 /// return.
 pub fn state_and_inputs<const NQ: usize, const NU: usize>(
@@ -111,19 +218,24 @@ pub fn parameter_count_error(model: &str, expected: usize, given: usize) -> Erro
 ///     name = "DoublePendulum", nq = 2, nx = 4, nu = 0,
 ///     kind = linearized [unknowns, groups, coefficients, time_scale, analysed,
 ///                        reduced, characteristic_polynomial, characteristic_factors(0, 1), small_parameter],
+///     residual = plain,
 ///     speeds = 18,
 /// }
 /// ```
 ///
 /// `kind` is `linearized [analysis items]`, `constrained(nc)`, `periodic` or `nonlinear`; each
-/// listed analysis item names the inherent items the generated file has for it.
+/// listed analysis item names the inherent items the generated file has for it. `residual` says
+/// which Jacobians of the residual the file has for [`StateSpace`]'s `jacobians`: `plain`
+/// (`residual_jacobians`, of `M q̈ − f`) or `first_order` (`first_order_residual_jacobians`, of
+/// a partially linearised model's two parts, with `first_order_parts`).
 #[macro_export]
 #[doc(hidden)]
 macro_rules! __impl_model {
     (
         $ty:path { $($field:ident),* $(,)? },
         name = $name:literal, nq = $nq:literal, nx = $nx:literal, nu = $nu:literal,
-        kind = $kind:ident $(($nc:literal))? $([$($item:ident $(($($index:tt),*))?),* $(,)?])?
+        kind = $kind:ident $(($nc:literal))? $([$($item:ident $(($($index:tt),*))?),* $(,)?])?,
+        residual = $residual:ident
         $(, speeds = $ny:literal)? $(,)?
     ) => {
         impl $crate::traits::StateSpace<$nx, $nu> for $ty {
@@ -134,6 +246,17 @@ macro_rules! __impl_model {
                 u: &$crate::nalgebra::SVector<f64, $nu>,
             ) -> ::core::result::Result<$crate::nalgebra::SVector<f64, $nx>, $crate::Error> {
                 $crate::__private::second_order_rhs(self, t, x, u)
+            }
+            fn jacobians(
+                &self,
+                t: f64,
+                x: &$crate::nalgebra::SVector<f64, $nx>,
+                u: &$crate::nalgebra::SVector<f64, $nu>,
+            ) -> ::core::result::Result<
+                ($crate::nalgebra::SMatrix<f64, $nx, $nx>, $crate::nalgebra::SMatrix<f64, $nx, $nu>),
+                $crate::Error,
+            > {
+                $crate::__impl_model!(@jacobians $kind $(($nc))?, $residual, self, t, x, u, $nq, $nx, $nu)
             }
         }
         impl $crate::model::Model for $ty {
@@ -190,6 +313,26 @@ macro_rules! __impl_model {
                 }
             }
         )?
+    };
+
+    (@jacobians constrained($nc:literal), plain, $model:ident, $t:ident, $x:ident, $u:ident, $nq:literal, $nx:literal, $nu:literal) => {
+        $crate::constrained::constrained_state_jacobians::<$nq, $nc, $nu, $nx, Self>($model, $t, $x, $u, |q, q_dot, q_ddot| {
+            Self::residual_jacobians($model, $t, q, q_dot, $u, q_ddot)
+        })
+    };
+    (@jacobians $kind:ident, plain, $model:ident, $t:ident, $x:ident, $u:ident, $nq:literal, $nx:literal, $nu:literal) => {
+        $crate::__private::second_order_jacobians::<$nq, $nx, $nu>($model, $t, $x, $u, |q, q_dot, q_ddot| {
+            Self::residual_jacobians($model, $t, q, q_dot, $u, q_ddot)
+        })
+    };
+    (@jacobians $kind:ident, first_order, $model:ident, $t:ident, $x:ident, $u:ident, $nq:literal, $nx:literal, $nu:literal) => {
+        $crate::__private::first_order_jacobians::<$nq, $nx, $nu>(
+            $t,
+            $x,
+            $u,
+            |q, q_dot| Self::first_order_parts($model, $t, q, q_dot, $u),
+            |q, q_dot, q_ddot| Self::first_order_residual_jacobians($model, $t, q, q_dot, $u, q_ddot),
+        )
     };
 
     (@kind linearized $model:ident) => { $crate::model::ModelKind::Linearized($model) };

@@ -116,6 +116,73 @@ pub fn constrained_accelerations<const NQ: usize, const NC: usize, const NU: usi
     accelerations_with(system, t, q, q_dot, u, &SVector::zeros())
 }
 
+/// The Jacobians `(∂ẋ/∂x, ∂ẋ/∂u)` of a constrained model's right-hand side over the full state
+/// `x = (q, q̇)`, `ẋ = (q̇, q̈)` with `q̈` from [`constrained_accelerations`] (no stabilisation),
+/// exact. Differentiating `M q̈ − Cᵀλ = f` and `C q̈ = γ` by a state entry `x_k` gives the
+/// saddle-point system of the accelerations once more,
+///
+/// `[M −Cᵀ; C 0] [∂q̈/∂x_k; ∂λ/∂x_k] = [−∂r/∂x_k + (∂Cᵀ/∂x_k) λ; ∂γ/∂x_k − (∂C/∂x_k) q̈]`,
+///
+/// with `r = M q̈ − f` at the solved `q̈` (`residual`, as generated), `∂Cᵀ/∂q_k` from
+/// [`Constrained::constraint_hessians`] (zero for the rates and inputs) and `∂γ/∂x` from
+/// [`Constrained::constrained_jacobians`]; all columns are solved with one factorisation. The
+/// constraints do not depend on the inputs, so `∂γ/∂u = 0`.
+///
+/// # Errors
+///
+/// As [`constrained_accelerations`]; [`Error::InvalidArgument`] if `NX ≠ 2 NQ`, and
+/// [`Error::NonFinite`] where a Jacobian is NaN or infinite.
+pub fn constrained_state_jacobians<
+    const NQ: usize,
+    const NC: usize,
+    const NU: usize,
+    const NX: usize,
+    S: Constrained<NQ, NC, NU>,
+>(
+    system: &S,
+    t: f64,
+    x: &SVector<f64, NX>,
+    u: &SVector<f64, NU>,
+    residual: impl FnOnce(
+        &SVector<f64, NQ>,
+        &SVector<f64, NQ>,
+        &SVector<f64, NQ>,
+    ) -> crate::__private::ResidualJacobians<NQ, NU>,
+) -> Result<(SMatrix<f64, NX, NX>, SMatrix<f64, NX, NU>), Error> {
+    let (q, q_dot) = crate::__private::split_state::<NQ, NX, NU>(t, x, u)?;
+    let (q_ddot, multipliers) = constrained_accelerations(system, t, &q, &q_dot, u)?;
+    let mass = system.mass_matrix(t, &q);
+    let (rows, _) = system.constraint_rows(t, &q);
+    let jacobians = system.constrained_jacobians(t, &q, &q_dot, u);
+    let hessians = system.constraint_hessians(t, &q);
+    let (by_coordinates, by_rates, by_inputs) = residual(&q, &q_dot, &q_ddot);
+    let mut rhs = DMatrix::zeros(NQ + NC, NX + NU);
+    for k in 0..NQ {
+        for i in 0..NQ {
+            let weighted: f64 =
+                hessians.iter().zip(multipliers.iter()).map(|(hessian, lambda)| lambda * hessian[(i, k)]).sum();
+            rhs[(i, k)] = weighted - by_coordinates[(i, k)];
+            rhs[(i, NQ + k)] = -by_rates[(i, k)];
+        }
+        for (j, hessian) in hessians.iter().enumerate() {
+            let curvature: f64 = (0..NQ).map(|i| hessian[(i, k)] * q_ddot[i]).sum();
+            rhs[(NQ + j, k)] = jacobians.acceleration_by_coordinates[(j, k)] - curvature;
+            rhs[(NQ + j, NQ + k)] = jacobians.acceleration_by_rates[(j, k)];
+        }
+    }
+    for k in 0..NU {
+        for i in 0..NQ {
+            rhs[(i, NX + k)] = -by_inputs[(i, k)];
+        }
+    }
+    linear::check_finite(rhs.iter(), "the Jacobians of the constrained equations")?;
+    let solution = solve_checked(&saddle_matrix(&mass, &rows), &rhs)
+        .ok_or_else(|| singular_constraints::<NQ, NC, NU, S>(&dynamic(&rows), &q))?;
+    let by_state = SMatrix::<f64, NQ, NX>::from_fn(|i, k| solution[(i, k)]);
+    let by_input = SMatrix::<f64, NQ, NU>::from_fn(|i, k| solution[(i, NX + k)]);
+    crate::__private::state_jacobians(&by_state, &by_input)
+}
+
 /// As [`constrained_accelerations`], with `γ + correction` on the right of `C q̈` (Baumgarte).
 fn accelerations_with<const NQ: usize, const NC: usize, const NU: usize, S: Constrained<NQ, NC, NU>>(
     system: &S,

@@ -279,50 +279,111 @@ pub(crate) fn solve_positive_definite<const N: usize, const C: usize>(
     matrix: &SMatrix<f64, N, N>,
     right_hand_side: &SMatrix<f64, N, C>,
 ) -> Option<SMatrix<f64, N, C>> {
-    // S = diag(2^-hᵢ) with hᵢ = ⌊⌊log₂ mᵢᵢ⌋ / 2⌋, so that 2^-2hᵢ mᵢᵢ lies in [1, 4). hᵢ lies in
-    // -537..=511, so 2^-hᵢ is a normal number.
-    let mut half_exponent = [0i32; N];
-    let mut scale = [0.0; N];
-    for index in 0..N {
-        let diagonal = matrix[(index, index)];
-        if diagonal <= 0.0 {
+    PositiveDefinite::factor(matrix).map(|factor| factor.solve(right_hand_side))
+}
+
+/// The Cholesky factorisation of `S M S` of [`solve_positive_definite`], kept to solve several
+/// right-hand sides with one factorisation.
+pub(crate) struct PositiveDefinite<const N: usize> {
+    /// `hᵢ` of `S = diag(2^-hᵢ)`.
+    half_exponent: [i32; N],
+    cholesky: nalgebra::Cholesky<f64, nalgebra::Const<N>>,
+}
+
+impl<const N: usize> PositiveDefinite<N> {
+    /// The factorisation, or `None` when `M` is not positive definite to working precision.
+    fn factor(matrix: &SMatrix<f64, N, N>) -> Option<PositiveDefinite<N>> {
+        // S = diag(2^-hᵢ) with hᵢ = ⌊⌊log₂ mᵢᵢ⌋ / 2⌋, so that 2^-2hᵢ mᵢᵢ lies in [1, 4). hᵢ lies in
+        // -537..=511, so 2^-hᵢ is a normal number.
+        let mut half_exponent = [0i32; N];
+        let mut scale = [0.0; N];
+        for index in 0..N {
+            let diagonal = matrix[(index, index)];
+            if diagonal <= 0.0 {
+                return None;
+            }
+            half_exponent[index] = binary_exponent(diagonal).div_euclid(2);
+            scale[index] = power_of_two(-half_exponent[index]);
+        }
+        // S M S, whose diagonal lies in [1, 4), and so (for a positive definite M) every entry below 4
+        // in magnitude. The products are exact but for underflow in entries far below their diagonal
+        // ones. An entry that overflows rules out a positive definite M; it makes the factorisation
+        // fail or its pivots NaN, which the test below rejects.
+        let scale_vector = SVector::<f64, N>::from(scale);
+        let mut scaled = *matrix;
+        for (column, mut values) in scaled.column_iter_mut().enumerate() {
+            values.component_mul_assign(&scale_vector);
+            values *= scale[column];
+        }
+        let largest_diagonal = scaled.diagonal().amax();
+        let cholesky = scaled.cholesky()?;
+        // The pivots of S M S are the squares of the diagonal of its Cholesky factor.
+        let threshold = SINGULAR_PIVOT_UNITS * N as f64 * f64::EPSILON * largest_diagonal;
+        let factor = cholesky.l_dirty();
+        let too_small = |pivot: f64| pivot.is_nan() || pivot <= threshold;
+        if (0..N).any(|index| too_small(factor[(index, index)] * factor[(index, index)])) {
             return None;
         }
-        half_exponent[index] = binary_exponent(diagonal).div_euclid(2);
-        scale[index] = power_of_two(-half_exponent[index]);
+        Some(PositiveDefinite { half_exponent, cholesky })
     }
-    // S M S, whose diagonal lies in [1, 4), and so (for a positive definite M) every entry below 4
-    // in magnitude. The products are exact but for underflow in entries far below their diagonal
-    // ones. An entry that overflows rules out a positive definite M; it makes the factorisation
-    // fail or its pivots NaN, which the test below rejects.
-    let scale_vector = SVector::<f64, N>::from(scale);
-    let mut scaled = *matrix;
-    for (column, mut values) in scaled.column_iter_mut().enumerate() {
-        values.component_mul_assign(&scale_vector);
-        values *= scale[column];
+
+    /// `X` of `M X = B`.
+    fn solve<const C: usize>(&self, right_hand_side: &SMatrix<f64, N, C>) -> SMatrix<f64, N, C> {
+        let half_exponent = &self.half_exponent;
+        // S M S Y = S B 2^-e and X = S Y 2^e, with 2^e near the largest entry of B, so that the
+        // substitutions overflow only when the solution does.
+        let rhs_exponent = largest_exponent(right_hand_side.iter().map(|value| value.abs()));
+        let mut solution = SMatrix::<f64, N, C>::from_fn(|row, column| {
+            times_power_of_two(right_hand_side[(row, column)], -(half_exponent[row] + rhs_exponent))
+        });
+        self.cholesky.solve_mut(&mut solution);
+        for row in 0..N {
+            for column in 0..C {
+                solution[(row, column)] =
+                    times_power_of_two(solution[(row, column)], rhs_exponent - half_exponent[row]);
+            }
+        }
+        solution
     }
-    let largest_diagonal = scaled.diagonal().amax();
-    let cholesky = scaled.cholesky()?;
-    // The pivots of S M S are the squares of the diagonal of its Cholesky factor.
-    let threshold = SINGULAR_PIVOT_UNITS * N as f64 * f64::EPSILON * largest_diagonal;
-    let factor = cholesky.l_dirty();
-    let too_small = |pivot: f64| pivot.is_nan() || pivot <= threshold;
-    if (0..N).any(|index| too_small(factor[(index, index)] * factor[(index, index)])) {
-        return None;
+}
+
+/// A symmetric `M` factored once for several solves, as [`solve_symmetric`] solves: Cholesky
+/// (of `S M S`) when `M` is positive definite, else LU with partial pivoting of the
+/// equilibrated matrix at each solve (the rare case of an indefinite or singular `M`). Its
+/// solutions equal [`solve_symmetric`]'s bit for bit.
+pub(crate) enum SymmetricSolver<const N: usize> {
+    PositiveDefinite(PositiveDefinite<N>),
+    General(SMatrix<f64, N, N>),
+}
+
+impl<const N: usize> SymmetricSolver<N> {
+    /// # Errors
+    ///
+    /// [`Error::NonFinite`] if an entry of `M` is NaN or infinite.
+    pub(crate) fn new(matrix: &SMatrix<f64, N, N>) -> Result<SymmetricSolver<N>, Error> {
+        check_finite(matrix.iter(), "the matrix")?;
+        Ok(match PositiveDefinite::factor(matrix) {
+            Some(factor) => SymmetricSolver::PositiveDefinite(factor),
+            None => SymmetricSolver::General(*matrix),
+        })
     }
-    // S M S Y = S B 2^-e and X = S Y 2^e, with 2^e near the largest entry of B, so that the
-    // substitutions overflow only when the solution does.
-    let rhs_exponent = largest_exponent(right_hand_side.iter().map(|value| value.abs()));
-    let mut solution = SMatrix::<f64, N, C>::from_fn(|row, column| {
-        times_power_of_two(right_hand_side[(row, column)], -(half_exponent[row] + rhs_exponent))
-    });
-    cholesky.solve_mut(&mut solution);
-    for row in 0..N {
-        for column in 0..C {
-            solution[(row, column)] = times_power_of_two(solution[(row, column)], rhs_exponent - half_exponent[row]);
+
+    /// `X` of `M X = B`.
+    ///
+    /// # Errors
+    ///
+    /// As [`solve_symmetric`].
+    pub(crate) fn solve<const C: usize>(&self, rhs: &SMatrix<f64, N, C>) -> Result<SMatrix<f64, N, C>, Error> {
+        check_finite(rhs.iter(), "the right-hand side")?;
+        match self {
+            SymmetricSolver::PositiveDefinite(factor) => {
+                let solution = factor.solve(rhs);
+                check_finite(solution.iter(), "the solution")?;
+                Ok(solution)
+            }
+            SymmetricSolver::General(matrix) => solve_general_system(matrix, rhs),
         }
     }
-    Some(solution)
 }
 
 /// Equilibrates `A` in place to `R A C` by Ruiz's iteration, with `R = diag(2^ρᵢ)` and

@@ -629,6 +629,15 @@ impl StateSpace<2, 1> for Oscillator {
     fn rhs(&self, _t: f64, x: &SVector<f64, 2>, u: &SVector<f64, 1>) -> Result<SVector<f64, 2>, Error> {
         Ok(Vector2::new(x[1], (u[0] - self.damping * x[1] - self.stiffness * x[0]) / self.mass))
     }
+    fn jacobians(
+        &self,
+        _t: f64,
+        _x: &SVector<f64, 2>,
+        _u: &SVector<f64, 1>,
+    ) -> Result<(SMatrix<f64, 2, 2>, SMatrix<f64, 2, 1>), Error> {
+        let a = Matrix2::new(0.0, 1.0, -self.stiffness / self.mass, -self.damping / self.mass);
+        Ok((a, SMatrix::<f64, 2, 1>::new(0.0, 1.0 / self.mass)))
+    }
 }
 
 /// The step response `x(t) = (F/k)[1 − e^{−ζωt}(cos ω_d t + ζ/√(1−ζ²) sin ω_d t)]` of an
@@ -1820,6 +1829,28 @@ impl StateSpace<2, 1> for MechanicalOscillator {
     fn rhs(&self, t: f64, x: &SVector<f64, 2>, u: &SVector<f64, 1>) -> Result<SVector<f64, 2>, Error> {
         second_order_rhs(self, t, x, u)
     }
+    fn jacobians(
+        &self,
+        t: f64,
+        x: &SVector<f64, 2>,
+        u: &SVector<f64, 1>,
+    ) -> Result<(SMatrix<f64, 2, 2>, SMatrix<f64, 2, 1>), Error> {
+        // r = m q̈ − (u − k q).
+        second_order_jacobians(self, t, x, u, |_, _, _| (Matrix1::new(self.k), Matrix1::zeros(), Matrix1::new(-1.0)))
+    }
+}
+
+#[test]
+fn second_order_jacobians_solve_the_residual_jacobians() {
+    // m ẍ + k x = u: A = [[0, 1], [−k/m, 0]], B = [[0], [1/m]].
+    let oscillator = MechanicalOscillator { m: 4.0, k: 3.0 };
+    let (a, b) = oscillator.jacobians(0.2, &Vector2::new(0.5, -1.0), &Vector1::new(2.0)).expect("jacobians");
+    assert_eq!(a, Matrix2::new(0.0, 1.0, -0.75, 0.0));
+    assert_eq!(b, SMatrix::<f64, 2, 1>::new(0.0, 0.25));
+    assert!(matches!(
+        oscillator.jacobians(f64::NAN, &Vector2::zeros(), &Vector1::zeros()),
+        Err(Error::NonFinite { .. })
+    ));
 }
 
 fn oscillator_request(initial: Vec<f64>, inputs: Vec<f64>) -> SimulationRequest {

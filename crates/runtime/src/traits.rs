@@ -62,6 +62,70 @@ pub trait Mechanical<const NQ: usize, const NU: usize> {
 pub trait StateSpace<const NX: usize, const NU: usize> {
     /// The right-hand side `ẋ`.
     fn rhs(&self, t: f64, x: &SVector<f64, NX>, u: &SVector<f64, NU>) -> Result<SVector<f64, NX>, Error>;
+
+    /// The Jacobians `(∂ẋ/∂x, ∂ẋ/∂u)` of [`StateSpace::rhs`] at `(t, x, u)`, exactly: for a
+    /// time-varying model `t` is just where they are taken (with an independent variable ν it is
+    /// ν, as for `rhs`), and at an operating point they are the linearisation's
+    /// `(A, B)` ([`Linearized::state_matrix`] and [`Linearized::input_matrix`]).
+    ///
+    /// Generated code derives the Jacobians of the residual `r = M q̈ − f` symbolically, with the
+    /// accelerations as given values, and solves `∂q̈/∂x = −M⁻¹ ∂r/∂x` with the factorisation of
+    /// `M` that gave `q̈`; the first `NQ` rows are `[0, I]` and `[0]`. A constrained model
+    /// differentiates its augmented solve ([`crate::constrained::constrained_state_jacobians`]).
+    /// Nothing is allocated but in a constrained model's saddle-point solve.
+    ///
+    /// ```
+    /// use lagrange_runtime::nalgebra::{SMatrix, SVector};
+    /// use lagrange_runtime::traits::StateSpace;
+    /// use lagrange_runtime::Error;
+    ///
+    /// /// A pendulum `θ̈ = −(g/l) sin θ − c θ̇ + u`, written by hand.
+    /// struct Pendulum {
+    ///     g_over_l: f64,
+    ///     c: f64,
+    /// }
+    ///
+    /// impl StateSpace<2, 1> for Pendulum {
+    ///     fn rhs(&self, _t: f64, x: &SVector<f64, 2>, u: &SVector<f64, 1>) -> Result<SVector<f64, 2>, Error> {
+    ///         Ok(SVector::from([x[1], -self.g_over_l * x[0].sin() - self.c * x[1] + u[0]]))
+    ///     }
+    ///     fn jacobians(
+    ///         &self,
+    ///         _t: f64,
+    ///         x: &SVector<f64, 2>,
+    ///         _u: &SVector<f64, 1>,
+    ///     ) -> Result<(SMatrix<f64, 2, 2>, SMatrix<f64, 2, 1>), Error> {
+    ///         let a = SMatrix::<f64, 2, 2>::new(0.0, 1.0, -self.g_over_l * x[0].cos(), -self.c);
+    ///         Ok((a, SMatrix::<f64, 2, 1>::new(0.0, 1.0)))
+    ///     }
+    /// }
+    ///
+    /// let pendulum = Pendulum { g_over_l: 4.0, c: 0.1 };
+    /// let (x, u) = (SVector::from([0.3, -0.2]), SVector::from([0.5]));
+    /// let (a, b) = pendulum.jacobians(0.0, &x, &u)?;
+    /// // Column k of A is ∂ẋ/∂x_k: compare with a central difference of `rhs`.
+    /// for k in 0..2 {
+    ///     let h = 1e-6;
+    ///     let mut step = SVector::<f64, 2>::zeros();
+    ///     step[k] = h;
+    ///     let difference = (pendulum.rhs(0.0, &(x + step), &u)? - pendulum.rhs(0.0, &(x - step), &u)?) / (2.0 * h);
+    ///     assert!((difference - a.column(k)).norm() < 1e-8);
+    /// }
+    /// assert_eq!(b[(1, 0)], 1.0);
+    /// # Ok::<(), Error>(())
+    /// ```
+    ///
+    /// # Errors
+    ///
+    /// Those of [`StateSpace::rhs`] at the same point, and [`Error::NonFinite`] where a
+    /// Jacobian is NaN or infinite.
+    #[allow(clippy::type_complexity)]
+    fn jacobians(
+        &self,
+        t: f64,
+        x: &SVector<f64, NX>,
+        u: &SVector<f64, NU>,
+    ) -> Result<(SMatrix<f64, NX, NX>, SMatrix<f64, NX, NU>), Error>;
 }
 
 /// The first-order system of a model with generalized speeds (`speeds { w = … }`) in the

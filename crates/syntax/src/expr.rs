@@ -177,6 +177,9 @@ pub enum Symbol {
     /// The model's independent variable ν, a prescribed function of time with a given rate
     /// (a true anomaly, say); see [`crate::Independent`].
     Independent,
+    /// The acceleration `q̈_i`: never in a model, only in the derivation's residual
+    /// `M q̈ − f`, whose Jacobians are emitted with the accelerations as given values.
+    Acceleration(usize),
 }
 
 /// A matrix of the linear equations `M q'' + C q' + K q = 0`.
@@ -509,6 +512,7 @@ fn default_name(symbol: Symbol) -> String {
         Symbol::Coefficient(i) => format!("a{i}"),
         Symbol::Entry(matrix, row, column) => format!("{}(q{row}, q{column})", matrix.name()),
         Symbol::Independent => "nu".into(),
+        Symbol::Acceleration(i) => format!("q{i}.ddot()"),
     }
 }
 

@@ -249,6 +249,7 @@ impl Model {
             Symbol::Independent => {
                 self.independent.as_ref().map_or_else(|| "nu".to_string(), |independent| independent.name.clone())
             }
+            Symbol::Acceleration(i) => format!("{}.ddot()", self.coordinates[i].name),
         }
     }
 

@@ -65,6 +65,7 @@ pub fn symbol_name(symbol: Symbol) -> String {
         // Entries are replaced by their values before anything reaches the CAS.
         Symbol::Entry(matrix, row, column) => format!("{}_{row}_{column}", matrix.name()),
         Symbol::Independent => "cnu".into(),
+        Symbol::Acceleration(i) => format!("w{i}"),
     }
 }
 
@@ -83,7 +84,8 @@ pub fn register_symbols() {
     crate::hold_symbolica_lock();
     REGISTERED.call_once(|| {
         let fixed = ["t", "cpi", "cnu", "lam", "lagrange_deformation_scale"].map(String::from);
-        let indexed = ["p", "q", "v", "u", "e", "g", "a", "d", "staged"]
+        // `w` (the accelerations) last: registered later, it leaves the other symbols' order as it was.
+        let indexed = ["p", "q", "v", "u", "e", "g", "a", "d", "staged", "w"]
             .into_iter()
             .flat_map(|prefix| (0..SYMBOLS_PER_KIND).map(move |index| format!("{prefix}{index}")));
         for name in fixed.into_iter().chain(indexed) {
@@ -115,6 +117,7 @@ fn symbol_from_name(name: &str) -> Option<Symbol> {
         'e' => Some(Symbol::Unknown(index)),
         'g' => Some(Symbol::Group(index)),
         'a' => Some(Symbol::Coefficient(index)),
+        'w' => Some(Symbol::Acceleration(index)),
         _ => None,
     }
 }

@@ -62,7 +62,8 @@ pub(super) fn docs(text: &str) -> TokenStream {
 const TAKEN: &str = "t q q_dot u mass_matrix forcing mass damping stiffness input cosine sine mass_zeroth mass_first forcing_zeroth \
     forcing_first speed_matrix speed_offset speed_rates speeds replaced q_ddot y y_dot tmp this Some None Ok Err \
     constraint_residuals constraint_matrix constraint_bias constraint_acceleration forcing_by_coordinates forcing_by_rates \
-    forcing_by_inputs velocity_by_coordinates acceleration_by_coordinates acceleration_by_rates";
+    forcing_by_inputs velocity_by_coordinates acceleration_by_coordinates acceleration_by_rates residual_by_coordinates \
+    residual_by_rates residual_by_inputs first_by_coordinates first_by_rates first_by_inputs";
 
 fn is_temporary_name(name: &str) -> bool {
     ["tmp", "part", "constraint_hessian"].iter().any(|prefix| {
@@ -112,6 +113,11 @@ impl Names {
         for (index, coordinate) in model.coordinates.iter().enumerate() {
             let name = coordinate.name.strip_prefix("r#").unwrap_or(&coordinate.name);
             names.declare(Symbol::Rate(index), &format!("{name}_dot"));
+        }
+        // Declared after every other symbol, so that they never rename a model's own locals.
+        for (index, coordinate) in model.coordinates.iter().enumerate() {
+            let name = coordinate.name.strip_prefix("r#").unwrap_or(&coordinate.name);
+            names.declare(Symbol::Acceleration(index), &format!("{name}_ddot"));
         }
         // With an independent variable ν, the generated functions' time argument is ν.
         for time in [Symbol::Time, Symbol::Independent] {
@@ -326,6 +332,7 @@ impl<'a> Body<'a> {
                         quote!(#receiver.#field)
                     }
                     Symbol::Input(at) => element("u", at),
+                    Symbol::Acceleration(at) => element("q_ddot", at),
                     _ => return None,
                 };
                 Some(quote!(let #local = #source;))
@@ -352,6 +359,7 @@ impl<'a> Body<'a> {
                         | Symbol::Rate(_)
                         | Symbol::Parameter(_)
                         | Symbol::Input(_)
+                        | Symbol::Acceleration(_)
                         | Symbol::Time
                         | Symbol::Independent
                         | Symbol::Pi
@@ -403,6 +411,7 @@ impl<'a> Body<'a> {
                 (uses(|symbol| matches!(symbol, Symbol::Coordinate(_))), quote!(q: &#state), quote!(q)),
                 (uses(|symbol| matches!(symbol, Symbol::Rate(_))), quote!(q_dot: &#state), quote!(q_dot)),
                 (uses(|symbol| matches!(symbol, Symbol::Input(_))), quote!(u: &#input), quote!(u)),
+                (uses(|symbol| matches!(symbol, Symbol::Acceleration(_))), quote!(q_ddot: &#state), quote!(q_ddot)),
             ];
             let (mut parameters, mut arguments) = (vec![quote!(this: &#ty)], vec![quote!(self)]);
             for (_, parameter, argument) in optional.into_iter().filter(|(used, ..)| *used) {

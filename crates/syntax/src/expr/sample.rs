@@ -39,7 +39,11 @@ impl Expr {
             Symbol::Coordinate(index) => at(sample.coordinates, index),
             Symbol::Rate(index) => at(sample.rates, index),
             Symbol::Input(index) => at(sample.inputs, index),
-            Symbol::Definition(_) | Symbol::Group(_) | Symbol::Coefficient(_) | Symbol::Entry(..) => f64::NAN,
+            Symbol::Definition(_)
+            | Symbol::Group(_)
+            | Symbol::Coefficient(_)
+            | Symbol::Entry(..)
+            | Symbol::Acceleration(_) => f64::NAN,
         })
     }
 }

@@ -338,7 +338,7 @@ impl Lowering<'_> {
             Symbol::Parameter(_) | Symbol::Pi | Symbol::Group(_) | Symbol::Coefficient(_) | Symbol::Entry(..) => {
                 Dependencies::default()
             }
-            Symbol::Independent => Dependencies { state: true, ..Default::default() },
+            Symbol::Independent | Symbol::Acceleration(_) => Dependencies { state: true, ..Default::default() },
         };
         let place = self.place.describe();
         let unprescribed = match symbol {

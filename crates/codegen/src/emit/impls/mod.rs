@@ -10,7 +10,7 @@ use super::code::{
     docs, element, function_body, ident, index, matrix, point_body, row_major, scalar_body, vector, Names,
 };
 use super::dag::OperationCount;
-use crate::{ConstraintEquations, Equations, FirstOrder, SpeedKinematics};
+use crate::{ConstraintEquations, Equations, FirstOrder, ResidualJacobians, SpeedKinematics};
 use lagrange_syntax::{Expr, Model, StateEntry};
 pub(super) use linear::{linear_impls, LinearPart};
 use proc_macro2::{Ident, TokenStream};
@@ -62,6 +62,63 @@ fn first_order_impl(
         }
     };
     (code, accelerations)
+}
+
+/// The blocks of a residual's Jacobians, named `{prefix}_by_coordinates`, `_by_rates` and
+/// `_by_inputs`.
+fn residual_blocks<'a>(
+    prefix: &str,
+    jacobians: &'a ResidualJacobians,
+    nq: usize,
+    nu: usize,
+) -> Vec<(String, usize, Vec<&'a Expr>)> {
+    [
+        ("by_coordinates", &jacobians.by_coordinates, nq),
+        ("by_rates", &jacobians.by_rates, nq),
+        ("by_inputs", &jacobians.by_inputs, nu),
+    ]
+    .into_iter()
+    .map(|(part, rows, columns)| (format!("{prefix}_{part}"), columns, rows.iter().flatten().collect()))
+    .collect()
+}
+
+/// The Jacobians of the residual `M q̈ − f` with the accelerations given, from which the
+/// runtime's `StateSpace::jacobians` solves those of `ẋ`: `residual_jacobians`, or with partial
+/// linearisation `first_order_residual_jacobians` (of `M₀ q̈ − f₀` and `M₁ q̈ − f₁`).
+fn jacobians_impl(names: &Names, model: &Model, equations: &Equations, operations: &mut OperationCount) -> TokenStream {
+    let (nq, nu) = (model.coordinates.len(), model.inputs.len());
+    let mut parts = residual_blocks("residual", &equations.jacobians, nq, nu);
+    if let Some(first) = &equations.first_order {
+        parts.extend(residual_blocks("first", &first.jacobians, nq, nu));
+    }
+    let blocks: Vec<(&str, usize, Option<usize>, Vec<&Expr>)> =
+        parts.iter().map(|(name, columns, entries)| (name.as_str(), nq, Some(*columns), entries.clone())).collect();
+    let locals: Vec<Ident> = parts.iter().map(|(name, ..)| format_ident!("{}", name)).collect();
+    let (ty, real) = (&names.ty, quote!(f64));
+    let (state, input, square, by_inputs) = (vector(nq), vector(nu), matrix(nq, nq), matrix(nq, nu));
+    let triple = quote!((#square, #square, #by_inputs));
+    if equations.first_order.is_some() {
+        let (zeroth, first) = locals.split_at(3);
+        let body = function_body(names, &blocks, quote!(((#(#zeroth),*), (#(#first),*))), operations);
+        quote! {
+            impl #ty {
+                /// The Jacobians `(∂r/∂q, ∂r/∂q̇, ∂r/∂u)` of `r₀ = M₀ q̈ − f₀` and of `r₁ = M₁ q̈ − f₁` at the
+                /// accelerations `q_ddot`, from which `StateSpace::jacobians` differentiates the
+                /// first-order accelerations `M₀⁻¹(f₀ + f₁ − M₁ M₀⁻¹ f₀)`.
+                pub fn first_order_residual_jacobians(&self, t: #real, q: &#state, q_dot: &#state, u: &#input, q_ddot: &#state) -> (#triple, #triple) { #body }
+            }
+        }
+    } else {
+        let body = function_body(names, &blocks, quote!((#(#locals),*)), operations);
+        quote! {
+            impl #ty {
+                /// The Jacobians `(∂r/∂q, ∂r/∂q̇, ∂r/∂u)` of the residual `r = M q̈ − f` at the
+                /// accelerations `q_ddot`: at `q̈ = M⁻¹ f` those of `q̈` are `−M⁻¹` times these
+                /// (`StateSpace::jacobians`).
+                pub fn residual_jacobians(&self, t: #real, q: &#state, q_dot: &#state, u: &#input, q_ddot: &#state) -> #triple { #body }
+            }
+        }
+    }
 }
 
 /// The generalized speeds' kinematics and the first-order system in the model's state layout.
@@ -289,11 +346,13 @@ pub(super) fn model_invocation(
         quote!(speeds = #ny,)
     });
     let nq = index(nq);
+    let residual = if equations.first_order.is_some() { quote!(first_order) } else { quote!(plain) };
     quote! {
         ::lagrange_runtime::__private::impl_model! {
             #ty { #(#fields),* },
             name = #model_name, nq = #nq, nx = #nx, nu = #nu,
             kind = #kind,
+            residual = #residual,
             #speeds
         }
     }
@@ -312,6 +371,8 @@ pub(super) struct EquationsCode {
     applied: TokenStream,
     /// The `Constrained` impl.
     constrained: TokenStream,
+    /// The residual's Jacobians.
+    jacobians: TokenStream,
     /// Operation counts of `mass_matrix_and_forcing` alone.
     pub(super) mass_and_forcing: OperationCount,
 }
@@ -380,6 +441,7 @@ impl EquationsCode {
             }
             None => (quote!(), accelerations),
         };
+        let jacobians = jacobians_impl(names, model, equations, operations);
         let speeds_code = match &equations.speeds {
             Some(speeds) => speeds_impl(names, model, speeds, operations),
             None => quote!(),
@@ -424,6 +486,7 @@ impl EquationsCode {
             speeds: speeds_code,
             applied: applied_code,
             constrained: constrained_code,
+            jacobians,
             mass_and_forcing: mass_and_forcing_operations,
         }
     }
@@ -460,7 +523,7 @@ pub(super) fn file_items(
         (listed(&model.coordinates), listed(&model.parameters), listed(&model.inputs));
     let np = index(model.parameters.len());
     let (nq, nx, nu) = (index(model.coordinates.len()), index(2 * model.coordinates.len()), index(model.inputs.len()));
-    let EquationsCode { mechanical, first_order, speeds, applied, constrained, .. } = equations;
+    let EquationsCode { mechanical, first_order, speeds, applied, constrained, jacobians, .. } = equations;
     quote! {
         #model_docs
         ///
@@ -489,6 +552,8 @@ pub(super) fn file_items(
             }
 
             #mechanical
+
+            #jacobians
 
             #model_code
             #linear_code
