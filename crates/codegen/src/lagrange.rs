@@ -570,20 +570,26 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
         Some(truncation) => Some(truncation.first_order_parts(model, &mut mass_atoms, &mut forcing)?),
         None => None,
     };
-    let jacobians = residual_jacobians(model, &mass_atoms, &forcing)?;
     let speeds = speed_kinematics(model, &input_rates)?;
     // Expanded M and f read as a textbook writes them: products of sines and cosines gathered
     // into sines and cosines of sums and differences, terms collected over the parameters.
-    let present = |atom: &Atom| -> Result<Expr, DerivationError> {
+    let textbook = |atom: &Atom| -> Atom {
         if structural {
-            from_atom(atom)
+            atom.clone()
         } else {
-            from_atom(&crate::cas::trig::combine_angles(atom, &is_parameter))
+            crate::cas::trig::combine_angles(atom, &is_parameter)
         }
     };
-    let mass_matrix = mass_atoms
+    let present = |atom: &Atom| -> Result<Expr, DerivationError> { from_atom(&textbook(atom)) };
+    let (mass_shown, forcing_shown): (Vec<Vec<Atom>>, Vec<Atom>) = (
+        mass_atoms.iter().map(|row| row.iter().map(textbook).collect()).collect(),
+        forcing.iter().map(textbook).collect(),
+    );
+    // Differentiated as shown: `cos(θ1 − θ2)` gives `sin(θ1 − θ2)`, not four products.
+    let jacobians = residual_jacobians(model, &mass_shown, &forcing_shown)?;
+    let mass_matrix = mass_shown
         .iter()
-        .map(|row| row.iter().map(present).collect::<Result<Vec<_>, _>>())
+        .map(|row| row.iter().map(from_atom).collect::<Result<Vec<_>, _>>())
         .collect::<Result<Vec<_>, _>>()?;
     let constraints = crate::constraints::constraint_equations(model, &forcing, &tidy, &present)?;
     Ok(Equations {
@@ -597,7 +603,7 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
         first_order,
         speeds,
         mass_matrix,
-        forcing: forcing.iter().map(present).collect::<Result<_, _>>()?,
+        forcing: forcing_shown.iter().map(from_atom).collect::<Result<_, _>>()?,
         kinetic: from_atom(&kinetic)?,
         potential: from_atom(&potential)?,
         dissipation: from_atom(&dissipation)?,

@@ -2,9 +2,10 @@
 
 use nalgebra::{Complex, DVector, SMatrix, SVector};
 
-use crate::linear::{check_finite, SymmetricSolver};
+use crate::linear::{by_state, check_finite, split_state, state_jacobians, SymmetricSolver};
 use crate::model::Analysis;
 use crate::traits::Mechanical;
+use crate::traits::ResidualJacobians;
 use crate::Error;
 
 pub use crate::model::named;
@@ -34,58 +35,6 @@ pub fn second_order_rhs<const NQ: usize, const NX: usize, const NU: usize>(
     x_dot.fixed_rows_mut::<NQ>(NQ).copy_from(&q_ddot);
     Ok(x_dot)
 }
-/// The Jacobians of one residual `r = M q̈ − f` at given accelerations, as generated:
-/// `(∂r/∂q, ∂r/∂q̇, ∂r/∂u)`.
-pub type ResidualJacobians<const NQ: usize, const NU: usize> =
-    (SMatrix<f64, NQ, NQ>, SMatrix<f64, NQ, NQ>, SMatrix<f64, NQ, NU>);
-
-/// `(q, q̇)` of a state `x`, checked: `NX = 2 NQ`, and `t`, `x` and `u` finite.
-pub(crate) fn split_state<const NQ: usize, const NX: usize, const NU: usize>(
-    t: f64,
-    x: &SVector<f64, NX>,
-    u: &SVector<f64, NU>,
-) -> Result<(SVector<f64, NQ>, SVector<f64, NQ>), Error> {
-    if NX != 2 * NQ {
-        return Err(Error::InvalidArgument(format!(
-            "the state of a second-order system is (q, q̇): NX = {NX} must be 2 NQ = {}",
-            2 * NQ
-        )));
-    }
-    if !t.is_finite() {
-        return Err(Error::NonFinite { what: "the time" });
-    }
-    check_finite(x.iter(), "the state")?;
-    check_finite(u.iter(), "the input")?;
-    Ok((x.fixed_rows::<NQ>(0).into_owned(), x.fixed_rows::<NQ>(NQ).into_owned()))
-}
-
-/// `∂r/∂x = [∂r/∂q, ∂r/∂q̇]`, one matrix over the state.
-pub(crate) fn by_state<const NQ: usize, const NX: usize>(
-    by_coordinates: &SMatrix<f64, NQ, NQ>,
-    by_rates: &SMatrix<f64, NQ, NQ>,
-) -> SMatrix<f64, NQ, NX> {
-    let mut by_state = SMatrix::<f64, NQ, NX>::zeros();
-    by_state.fixed_columns_mut::<NQ>(0).copy_from(by_coordinates);
-    by_state.fixed_columns_mut::<NQ>(NQ).copy_from(by_rates);
-    by_state
-}
-
-/// The Jacobians `(∂ẋ/∂x, ∂ẋ/∂u)` of `ẋ = (q̇, q̈)` from those of the accelerations,
-/// `∂q̈/∂x` and `∂q̈/∂u`: `[[0, I], [∂q̈/∂q, ∂q̈/∂q̇]]` and `[[0], [∂q̈/∂u]]`.
-pub(crate) fn state_jacobians<const NQ: usize, const NX: usize, const NU: usize>(
-    accelerations_by_state: &SMatrix<f64, NQ, NX>,
-    accelerations_by_inputs: &SMatrix<f64, NQ, NU>,
-) -> Result<(SMatrix<f64, NX, NX>, SMatrix<f64, NX, NU>), Error> {
-    check_finite(accelerations_by_state.iter(), "the Jacobian of the accelerations")?;
-    check_finite(accelerations_by_inputs.iter(), "the Jacobian of the accelerations")?;
-    let mut by_state = SMatrix::<f64, NX, NX>::zeros();
-    by_state.fixed_view_mut::<NQ, NQ>(0, NQ).fill_with_identity();
-    by_state.fixed_rows_mut::<NQ>(NQ).copy_from(accelerations_by_state);
-    let mut by_inputs = SMatrix::<f64, NX, NU>::zeros();
-    by_inputs.fixed_rows_mut::<NQ>(NQ).copy_from(accelerations_by_inputs);
-    Ok((by_state, by_inputs))
-}
-
 /// The Jacobians `(∂ẋ/∂x, ∂ẋ/∂u)` of [`second_order_rhs`], exact: with `q̈` solved from
 /// `r = M q̈ − f = 0`, `∂q̈/∂x = −M⁻¹ ∂r/∂x` and `∂q̈/∂u = −M⁻¹ ∂r/∂u`, the generated
 /// `residual` Jacobians evaluated at that `q̈` and solved with the one factorisation of `M`

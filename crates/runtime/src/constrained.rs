@@ -147,9 +147,9 @@ pub fn constrained_state_jacobians<
         &SVector<f64, NQ>,
         &SVector<f64, NQ>,
         &SVector<f64, NQ>,
-    ) -> crate::__private::ResidualJacobians<NQ, NU>,
+    ) -> crate::traits::ResidualJacobians<NQ, NU>,
 ) -> Result<(SMatrix<f64, NX, NX>, SMatrix<f64, NX, NU>), Error> {
-    let (q, q_dot) = crate::__private::split_state::<NQ, NX, NU>(t, x, u)?;
+    let (q, q_dot) = linear::split_state::<NQ, NX, NU>(t, x, u)?;
     let (q_ddot, multipliers) = constrained_accelerations(system, t, &q, &q_dot, u)?;
     let mass = system.mass_matrix(t, &q);
     let (rows, _) = system.constraint_rows(t, &q);
@@ -180,7 +180,7 @@ pub fn constrained_state_jacobians<
         .ok_or_else(|| singular_constraints::<NQ, NC, NU, S>(&dynamic(&rows), &q))?;
     let by_state = SMatrix::<f64, NQ, NX>::from_fn(|i, k| solution[(i, k)]);
     let by_input = SMatrix::<f64, NQ, NU>::from_fn(|i, k| solution[(i, NX + k)]);
-    crate::__private::state_jacobians(&by_state, &by_input)
+    linear::state_jacobians(&by_state, &by_input)
 }
 
 /// As [`constrained_accelerations`], with `γ + correction` on the right of `C q̈` (Baumgarte).

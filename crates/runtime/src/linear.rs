@@ -1,6 +1,7 @@
 //! Linear solves of compile-time size, without heap allocation, whose singularity test does not
 //! depend on the units of the unknowns or of the equations, and the first-order form of a
-//! linear second-order system ([`state_space`]).
+//! linear second-order system ([`state_space`]), and the state-space form of Jacobians of the
+//! accelerations.
 //!
 //! A pivot can only be called small relative to something. Judged against the largest entry of
 //! the matrix as it comes, `diag(1e16, 1)` would be singular (its second pivot is 1e-16 of the
@@ -55,6 +56,53 @@ pub fn solve_symmetric<const N: usize>(
         }
         None => solve_general_system(&matrix, rhs),
     }
+}
+
+/// `(q, q̇)` of a state `x`, checked: `NX = 2 NQ`, and `t`, `x` and `u` finite.
+pub(crate) fn split_state<const NQ: usize, const NX: usize, const NU: usize>(
+    t: f64,
+    x: &SVector<f64, NX>,
+    u: &SVector<f64, NU>,
+) -> Result<(SVector<f64, NQ>, SVector<f64, NQ>), Error> {
+    if NX != 2 * NQ {
+        return Err(Error::InvalidArgument(format!(
+            "the state of a second-order system is (q, q̇): NX = {NX} must be 2 NQ = {}",
+            2 * NQ
+        )));
+    }
+    if !t.is_finite() {
+        return Err(Error::NonFinite { what: "the time" });
+    }
+    check_finite(x.iter(), "the state")?;
+    check_finite(u.iter(), "the input")?;
+    Ok((x.fixed_rows::<NQ>(0).into_owned(), x.fixed_rows::<NQ>(NQ).into_owned()))
+}
+
+/// `∂r/∂x = [∂r/∂q, ∂r/∂q̇]`, one matrix over the state.
+pub(crate) fn by_state<const NQ: usize, const NX: usize>(
+    by_coordinates: &SMatrix<f64, NQ, NQ>,
+    by_rates: &SMatrix<f64, NQ, NQ>,
+) -> SMatrix<f64, NQ, NX> {
+    let mut by_state = SMatrix::<f64, NQ, NX>::zeros();
+    by_state.fixed_columns_mut::<NQ>(0).copy_from(by_coordinates);
+    by_state.fixed_columns_mut::<NQ>(NQ).copy_from(by_rates);
+    by_state
+}
+
+/// The Jacobians `(∂ẋ/∂x, ∂ẋ/∂u)` of `ẋ = (q̇, q̈)` from those of the accelerations,
+/// `∂q̈/∂x` and `∂q̈/∂u`: `[[0, I], [∂q̈/∂q, ∂q̈/∂q̇]]` and `[[0], [∂q̈/∂u]]`.
+pub(crate) fn state_jacobians<const NQ: usize, const NX: usize, const NU: usize>(
+    accelerations_by_state: &SMatrix<f64, NQ, NX>,
+    accelerations_by_inputs: &SMatrix<f64, NQ, NU>,
+) -> Result<(SMatrix<f64, NX, NX>, SMatrix<f64, NX, NU>), Error> {
+    check_finite(accelerations_by_state.iter(), "the Jacobian of the accelerations")?;
+    check_finite(accelerations_by_inputs.iter(), "the Jacobian of the accelerations")?;
+    let mut by_state = SMatrix::<f64, NX, NX>::zeros();
+    by_state.fixed_view_mut::<NQ, NQ>(0, NQ).fill_with_identity();
+    by_state.fixed_rows_mut::<NQ>(NQ).copy_from(accelerations_by_state);
+    let mut by_inputs = SMatrix::<f64, NX, NU>::zeros();
+    by_inputs.fixed_rows_mut::<NQ>(NQ).copy_from(accelerations_by_inputs);
+    Ok((by_state, by_inputs))
 }
 
 /// Solves `A x = b` for a general (non-symmetric) square `A` by LU with partial pivoting,

@@ -128,6 +128,11 @@ pub trait StateSpace<const NX: usize, const NU: usize> {
     ) -> Result<(SMatrix<f64, NX, NX>, SMatrix<f64, NX, NU>), Error>;
 }
 
+/// The Jacobians of one residual `r = M q̈ − f` at given accelerations, as generated:
+/// `(∂r/∂q, ∂r/∂q̇, ∂r/∂u)`.
+pub type ResidualJacobians<const NQ: usize, const NU: usize> =
+    (SMatrix<f64, NQ, NQ>, SMatrix<f64, NQ, NQ>, SMatrix<f64, NQ, NU>);
+
 /// The first-order system of a model with generalized speeds (`speeds { w = … }`) in the
 /// state the model declares (`state { … }`, `NY` entries), where the speeds replace some
 /// coordinate rates: Robe and Kane's `(p, ṗ, ω, θ, θ̇, ψ)`.

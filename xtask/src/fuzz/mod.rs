@@ -10,9 +10,10 @@
 //!   started and done in a results file, so that a crash (stack overflow, abort) or a hang is
 //!   pinned on its case, and this process restarts it after that case.
 //! - `scratch`: every emitted file of a batch compiled in one crate; its binary evaluates each
-//!   model's `rhs` at random samples.
+//!   model's `rhs` and `jacobians` at random samples.
 //! - `oracle`: an independent hyper-dual interpreter of the IR that computes `q̈ = M⁻¹f` from T,
-//!   V, D and Q, compared with the generated `rhs`.
+//!   V, D and Q, and (over dual numbers) its exact Jacobian `∂q̈/∂(x, u)`, compared with the
+//!   generated `rhs` and `jacobians`.
 //!
 //! Findings (a panic, a crash, a hang, code that does not compile or disagrees with the oracle,
 //! an improper error, an outcome against the case's expectation) are printed by class and

@@ -6,12 +6,21 @@
 //! `f_i = Q_i + ∂T/∂q_i − ∂V/∂q_i − ∂D/∂q̇_i − Σ_j ∂²T/∂q̇_i∂q_j q̇_j − ∂²T/∂q̇_i∂t`,
 //! `q̈ = M⁻¹ f` (Gaussian elimination with partial pivoting),
 //!
-//! and a magnitude against which a generated right-hand side is compared (see [`Reference`]).
+//! and a magnitude against which a generated right-hand side is compared (see [`Reference`]);
+//! with one more (dual) derivative by a state entry or input, `∂q̈/∂x_k = M⁻¹ (∂f/∂x_k −
+//! ∂M/∂x_k q̈)` exactly, against which the generated Jacobians are compared
+//! ([`jacobian_reference`]).
 //! Definitions are evaluated once per point, in order (what `Model::expand` substitutes, without
 //! the exponential growth of expanding a long `let` chain), and the recursion is bounded.
 
 use lagrange_syntax::{Expr, Function, Model, Rational, Symbol};
-use num_dual::{DualNum, HyperDual64};
+use num_dual::{Dual64, DualNum, HyperDual};
+
+/// A hyper-dual number over dual numbers: the hyper-dual parts give the first and second
+/// partial derivatives that Lagrange's equations need, and the inner dual part one more
+/// derivative of each, by the state entry or input a Jacobian's column is taken by
+/// ([`Interpreter::seed`]): exact `∂M/∂x_k` and `∂f/∂x_k`, so exact `∂q̈/∂x_k`.
+type HyperDual64 = HyperDual<Dual64, f64>;
 
 /// The deepest expression the interpreter follows (the stack is 256 MiB; a frame is small).
 const MAX_DEPTH: usize = 20_000;
@@ -38,6 +47,10 @@ pub struct Reference {
     pub scale: f64,
     /// `‖M‖∞ ‖M⁻¹‖∞`.
     pub condition: f64,
+    /// `M`.
+    pub mass: Vec<Vec<f64>>,
+    /// `‖M⁻¹‖∞`.
+    pub inverse_norm: f64,
 }
 
 /// Why the oracle has no answer at a sample.
@@ -53,11 +66,12 @@ pub enum Skip {
     TooDeep,
 }
 
-/// Which variables carry the two infinitesimal parts: `Some((kind, index))`.
+/// Which variables carry the infinitesimal parts.
 #[derive(Clone, Copy, PartialEq)]
 enum Variable {
     Coordinate(usize),
     Rate(usize),
+    Input(usize),
     Time,
 }
 
@@ -66,19 +80,26 @@ struct Interpreter<'a> {
     sample: &'a Sample,
     first: Option<Variable>,
     second: Option<Variable>,
+    /// The variable of the inner dual part (a Jacobian's column), if any.
+    seed: Option<Variable>,
     definitions: Vec<Option<HyperDual64>>,
     depth: usize,
 }
 
+/// A real number as a dual number (zero derivative).
+fn real(value: f64) -> Dual64 {
+    Dual64::new(value, 0.0)
+}
+
 impl Interpreter<'_> {
     fn variable(&self, variable: Variable, value: f64) -> HyperDual64 {
-        let eps1 = if self.first == Some(variable) { 1.0 } else { 0.0 };
-        let eps2 = if self.second == Some(variable) { 1.0 } else { 0.0 };
-        HyperDual64::new(value, eps1, eps2, 0.0)
+        let part = |on: Option<Variable>| real(if on == Some(variable) { 1.0 } else { 0.0 });
+        let value = Dual64::new(value, if self.seed == Some(variable) { 1.0 } else { 0.0 });
+        HyperDual64::new(value, part(self.first), part(self.second), real(0.0))
     }
 
     fn constant(value: f64) -> HyperDual64 {
-        HyperDual64::new(value, 0.0, 0.0, 0.0)
+        HyperDual64::new(real(value), real(0.0), real(0.0), real(0.0))
     }
 
     fn eval(&mut self, expr: &Expr) -> Result<HyperDual64, Skip> {
@@ -100,7 +121,7 @@ impl Interpreter<'_> {
                 Symbol::Rate(i) => self.variable(Variable::Rate(i), self.sample.state[n + i]),
                 Symbol::Time => self.variable(Variable::Time, self.sample.time),
                 Symbol::Parameter(i) => Self::constant(self.sample.parameters[i]),
-                Symbol::Input(i) => Self::constant(self.sample.inputs[i]),
+                Symbol::Input(i) => self.variable(Variable::Input(i), self.sample.inputs[i]),
                 Symbol::Pi => Self::constant(std::f64::consts::PI),
                 Symbol::Definition(i) => {
                     if let Some(value) = self.definitions[i] {
@@ -158,12 +179,12 @@ impl Interpreter<'_> {
 /// (a negative base has no real logarithm, and `n as f64` loses the parity past 2^53).
 fn integer_power(base: HyperDual64, n: i128) -> HyperDual64 {
     if n.unsigned_abs() > 1 << 16 {
-        let negative = base.re < 0.0;
+        let negative = base.re.re < 0.0;
         let magnitude = if negative { -base } else { base };
         let sign = if negative && n % 2 != 0 { -1.0 } else { 1.0 };
         return magnitude.powf(n as f64) * sign;
     }
-    let mut result = HyperDual64::new(1.0, 0.0, 0.0, 0.0);
+    let mut result = Interpreter::constant(1.0);
     let mut square = base;
     let mut remaining = n.unsigned_abs();
     while remaining > 0 {
@@ -182,65 +203,150 @@ fn integer_power(base: HyperDual64, n: i128) -> HyperDual64 {
     }
 }
 
-/// `expr` at `sample` with the infinitesimal parts on `first` and `second`.
+/// `expr` at `sample` with the infinitesimal parts on `first` and `second`, and the inner dual
+/// part on `seed`.
 fn evaluate(
     model: &Model,
     sample: &Sample,
     expr: &Expr,
-    first: Option<Variable>,
-    second: Option<Variable>,
+    (first, second, seed): (Option<Variable>, Option<Variable>, Option<Variable>),
 ) -> Result<HyperDual64, Skip> {
     let mut interpreter =
-        Interpreter { model, sample, first, second, definitions: vec![None; model.definitions.len()], depth: 0 };
+        Interpreter { model, sample, first, second, seed, definitions: vec![None; model.definitions.len()], depth: 0 };
     interpreter.eval(expr)
 }
 
-/// The oracle's accelerations at `sample`.
-pub fn reference(model: &Model, sample: &Sample) -> Result<Reference, Skip> {
+/// `M`, `f` and the six contributions to each `f_i` at `sample`, as dual numbers whose
+/// derivative part is by `seed`.
+struct Equations {
+    mass: Vec<Vec<Dual64>>,
+    forcing: Vec<Dual64>,
+    contributions: Vec<Vec<Dual64>>,
+}
+
+fn equations(model: &Model, sample: &Sample, seed: Option<Variable>) -> Result<Equations, Skip> {
     let n = model.coordinates.len();
-    let mut mass = vec![vec![0.0; n]; n];
-    let mut forcing = vec![0.0; n];
-    let mut magnitude = vec![0.0; n];
+    let mut mass = vec![vec![real(0.0); n]; n];
+    let mut forcing = vec![real(0.0); n];
+    let mut all = Vec::with_capacity(n);
+    let at = |expr: &Expr, first: Option<Variable>, second: Option<Variable>| {
+        evaluate(model, sample, expr, (first, second, seed))
+    };
     for i in 0..n {
         let rate = Some(Variable::Rate(i));
         let mut contributions = Vec::new();
         for j in 0..n {
-            mass[i][j] = evaluate(model, sample, &model.kinetic, rate, Some(Variable::Rate(j)))?.eps1eps2;
-            // ∂²T/∂q̇_i∂q_j q̇_j, and ∂T/∂q_i from the pair (q̇_i, q_i).
-            let mixed = evaluate(model, sample, &model.kinetic, rate, Some(Variable::Coordinate(j)))?;
-            contributions.push(-mixed.eps1eps2 * sample.state[n + j]);
+            mass[i][j] = at(&model.kinetic, rate, Some(Variable::Rate(j)))?.eps1eps2;
+            // ∂²T/∂q̇_i∂q_j q̇_j, and ∂T/∂q_i from the pair (q̇_i, q_i); q̇_j carries the seed too.
+            let mixed = at(&model.kinetic, rate, Some(Variable::Coordinate(j)))?;
+            let rate_j = Dual64::new(sample.state[n + j], if seed == Some(Variable::Rate(j)) { 1.0 } else { 0.0 });
+            contributions.push(-mixed.eps1eps2 * rate_j);
             if j == i {
                 contributions.push(mixed.eps2);
             }
         }
-        contributions.push(-evaluate(model, sample, &model.kinetic, rate, Some(Variable::Time))?.eps1eps2);
-        contributions.push(-evaluate(model, sample, &model.potential, Some(Variable::Coordinate(i)), None)?.eps1);
-        contributions.push(-evaluate(model, sample, &model.dissipation, rate, None)?.eps1);
-        contributions.push(evaluate(model, sample, &model.forces[i], None, None)?.re);
-        if contributions.iter().any(|value| !value.is_finite()) {
+        contributions.push(-at(&model.kinetic, rate, Some(Variable::Time))?.eps1eps2);
+        contributions.push(-at(&model.potential, Some(Variable::Coordinate(i)), None)?.eps1);
+        contributions.push(-at(&model.dissipation, rate, None)?.eps1);
+        contributions.push(at(&model.forces[i], None, None)?.re);
+        if contributions.iter().any(|value| !value.re.is_finite() || !value.eps.is_finite()) {
             return Err(Skip::NonFinite);
         }
-        forcing[i] = contributions.iter().sum();
-        magnitude[i] = contributions.iter().map(|value| value.abs()).sum();
+        forcing[i] = contributions.iter().fold(real(0.0), |sum, value| sum + *value);
+        all.push(contributions);
     }
-    if mass.iter().flatten().any(|value| !value.is_finite()) {
+    if mass.iter().flatten().any(|value| !value.re.is_finite() || !value.eps.is_finite()) {
         return Err(Skip::NonFinite);
     }
+    Ok(Equations { mass, forcing, contributions: all })
+}
+
+/// The values of dual numbers.
+fn values(duals: &[Dual64]) -> Vec<f64> {
+    duals.iter().map(|value| value.re).collect()
+}
+
+/// The derivative parts of dual numbers.
+fn derivatives(duals: &[Dual64]) -> Vec<f64> {
+    duals.iter().map(|value| value.eps).collect()
+}
+
+/// The oracle's accelerations at `sample`.
+pub fn reference(model: &Model, sample: &Sample) -> Result<Reference, Skip> {
+    let equations = equations(model, sample, None)?;
+    let mass: Vec<Vec<f64>> = equations.mass.iter().map(|row| values(row)).collect();
+    let forcing = values(&equations.forcing);
+    let magnitude: Vec<f64> =
+        equations.contributions.iter().map(|row| row.iter().map(|value| value.re.abs()).sum()).collect();
     let inverse = invert(&mass).ok_or(Skip::IllConditioned)?;
-    let norm = |matrix: &[Vec<f64>]| {
-        matrix.iter().map(|row| row.iter().map(|value| value.abs()).sum::<f64>()).fold(0.0, f64::max)
-    };
     let condition = norm(&mass) * norm(&inverse);
     if !condition.is_finite() || condition > 1e10 {
         return Err(Skip::IllConditioned);
     }
     let accelerations = solve(&mass, &forcing).ok_or(Skip::IllConditioned)?;
-    let infinity = |vector: &[f64]| vector.iter().map(|value| value.abs()).fold(0.0, f64::max);
     let scale = norm(&inverse) * (infinity(&magnitude) + norm(&mass) * infinity(&accelerations));
     if !scale.is_finite() || accelerations.iter().any(|value| !value.is_finite()) {
         return Err(Skip::NonFinite);
     }
-    Ok(Reference { accelerations, scale, condition })
+    Ok(Reference { accelerations, scale, condition, mass, inverse_norm: norm(&inverse) })
+}
+
+/// `‖A‖∞` of a matrix by rows.
+fn norm(matrix: &[Vec<f64>]) -> f64 {
+    matrix.iter().map(|row| row.iter().map(|value| value.abs()).sum::<f64>()).fold(0.0, f64::max)
+}
+
+/// `‖v‖∞`.
+fn infinity(vector: &[f64]) -> f64 {
+    vector.iter().map(|value| value.abs()).fold(0.0, f64::max)
+}
+
+/// One column of the oracle's Jacobian of the accelerations, `∂q̈/∂x_k` (by a coordinate, a rate
+/// or an input), and the scale of its rounding errors.
+#[derive(Clone, Debug)]
+pub struct JacobianColumn {
+    pub derivative: Vec<f64>,
+    /// `‖M⁻¹‖∞ (‖∂F/∂x_k‖∞ + ‖∂M/∂x_k‖∞ (‖q̈‖∞ + s) + ‖M‖∞ ‖∂q̈/∂x_k‖∞)`, `s` the
+    /// accelerations' [`Reference::scale`] and `∂F_i` the sum of the absolute derivatives of the
+    /// six contributions to `f_i`. Differentiating `M q̈ = f` gives `M ∂q̈ = ∂f − ∂M q̈`: to first
+    /// order, perturbing every contribution to `∂f` and every entry of `∂M` and `M` by a relative
+    /// δ, and `q̈` by its own error `δ s`, changes `∂q̈` by at most δ times this scale, so (as for
+    /// the accelerations) a difference above 1e-9 of the largest column's is a wrong Jacobian,
+    /// not rounding.
+    pub scale: f64,
+}
+
+/// The oracle's exact `∂q̈/∂x_k` for every state entry and input, in the order of `x = (q, q̇)`
+/// then `u`: the inner dual parts give `∂M/∂x_k` and `∂f/∂x_k`, and `M ∂q̈ = ∂f − ∂M q̈` is solved
+/// with `M` (the hyper-dual derivation is the same as [`reference`]'s; nothing of the generated
+/// code is used).
+pub fn jacobian_reference(model: &Model, sample: &Sample, reference: &Reference) -> Result<Vec<JacobianColumn>, Skip> {
+    let n = model.coordinates.len();
+    let seeds = (0..n)
+        .map(Variable::Coordinate)
+        .chain((0..n).map(Variable::Rate))
+        .chain((0..model.inputs.len()).map(Variable::Input));
+    let mut columns = Vec::new();
+    for seed in seeds {
+        let equations = equations(model, sample, Some(seed))?;
+        let mass_by: Vec<Vec<f64>> = equations.mass.iter().map(|row| derivatives(row)).collect();
+        let forcing_by = derivatives(&equations.forcing);
+        let rhs: Vec<f64> = (0..n)
+            .map(|i| forcing_by[i] - (0..n).map(|j| mass_by[i][j] * reference.accelerations[j]).sum::<f64>())
+            .collect();
+        let derivative = solve(&reference.mass, &rhs).ok_or(Skip::IllConditioned)?;
+        let contributions: Vec<f64> =
+            equations.contributions.iter().map(|row| row.iter().map(|value| value.eps.abs()).sum()).collect();
+        let scale = reference.inverse_norm
+            * (infinity(&contributions)
+                + norm(&mass_by) * (infinity(&reference.accelerations) + reference.scale)
+                + norm(&reference.mass) * infinity(&derivative));
+        if !scale.is_finite() || derivative.iter().any(|value| !value.is_finite()) {
+            return Err(Skip::NonFinite);
+        }
+        columns.push(JacobianColumn { derivative, scale });
+    }
+    Ok(columns)
 }
 
 /// Solves `A x = b` by Gaussian elimination with partial pivoting; `None` when singular.
@@ -302,8 +408,13 @@ pub fn compare(model: &Model, sample: &Sample, generated: &Result<Vec<f64>, Stri
             ))
         }
     };
-    if generated.len() != 2 * n {
-        return Comparison::Mismatch(format!("the generated rhs has {} entries, expected {}", generated.len(), 2 * n));
+    let nu = model.inputs.len();
+    let expected = 2 * n + 4 * n * n + 2 * n * nu;
+    if generated.len() != expected {
+        return Comparison::Mismatch(format!(
+            "the generated rhs and Jacobians have {} entries, expected {expected}",
+            generated.len()
+        ));
     }
     for i in 0..n {
         if generated[i] != sample.state[n + i] {
@@ -322,14 +433,61 @@ pub fn compare(model: &Model, sample: &Sample, generated: &Result<Vec<f64>, Stri
         }
     }
     if worst > 1e-9 {
-        Comparison::Mismatch(format!(
+        return Comparison::Mismatch(format!(
             "q̈[{at}] generated {:e}, reference {:e}: difference {:.2e} of the scale {:.3e} (tolerance 1e-9); generated q̈ {:?}, reference {:?}",
             generated[n + at],
             reference.accelerations[at],
             worst,
             reference.scale,
-            &generated[n..],
+            &generated[n..2 * n],
             reference.accelerations
+        ));
+    }
+    compare_jacobians(model, sample, &reference, &generated[2 * n..])
+}
+
+/// Compares the generated `(∂ẋ/∂x, ∂ẋ/∂u)`, each column-major, with the oracle's: the first
+/// `n` rows exactly `[0, I]` and `[0]`, the others `∂q̈/∂x_k` to 1e-9 of the largest
+/// [`JacobianColumn::scale`], normwise. Per column would be too tight where a column is exactly
+/// zero: the oracle's hyper-dual evaluation cancels inside each contribution too (the parts of
+/// `∂²T/∂q̇∂q` that cancel symbolically), leaving residues of the rounding of the other columns'
+/// size (1e-17 against a column scale of 1e-16 in a case of seed 3) where the generated code has
+/// an exact zero.
+fn compare_jacobians(model: &Model, sample: &Sample, reference: &Reference, generated: &[f64]) -> Comparison {
+    let n = model.coordinates.len();
+    let columns = match jacobian_reference(model, sample, reference) {
+        Ok(columns) => columns,
+        Err(skip) => return Comparison::Skipped(skip),
+    };
+    let scale = columns.iter().map(|column| column.scale).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+    let mut worst = (0.0f64, 0, 0);
+    for (k, column) in columns.iter().enumerate() {
+        let entries = &generated[2 * n * k..2 * n * (k + 1)];
+        for i in 0..n {
+            let kinematic = if k == n + i { 1.0 } else { 0.0 };
+            if entries[i] != kinematic {
+                return Comparison::Mismatch(format!(
+                    "Jacobian entry ({i}, {k}) is {}, not {kinematic} (the rows of q̇)",
+                    entries[i]
+                ));
+            }
+            let difference = (entries[n + i] - column.derivative[i]).abs();
+            let relative = if difference == 0.0 { 0.0 } else { difference / scale };
+            let relative = if relative.is_nan() { f64::INFINITY } else { relative };
+            if relative > worst.0 {
+                worst = (relative, i, k);
+            }
+        }
+    }
+    let (relative, i, k) = worst;
+    if relative > 1e-9 {
+        let generated_column: Vec<f64> = generated[2 * n * k + n..2 * n * (k + 1)].to_vec();
+        Comparison::Mismatch(format!(
+            "∂q̈[{i}]/∂(x, u)[{k}] generated {:e}, reference {:e}: difference {relative:.2e} of the scale {scale:.3e} (tolerance 1e-9); generated column {generated_column:?}, reference {:?} (at {:?})",
+            generated[2 * n * k + n + i],
+            columns[k].derivative[i],
+            columns[k].derivative,
+            sample.state
         ))
     } else {
         Comparison::Agree
@@ -354,6 +512,42 @@ mod tests {
         let (m, l, g, c, u) = (1.5, 0.8, 9.81, 0.3, 0.25);
         let expected = (u - m * g * l * 0.4f64.sin() - c * -0.7) / (m * l * l);
         assert!((reference.accelerations[0] - expected).abs() < 1e-14, "{reference:?} vs {expected}");
+    }
+
+    #[test]
+    fn pendulum_jacobian() {
+        // θ̈ = (u − m g l sin θ − c θ̇)/(m l²).
+        let pendulum = model("pub struct P; coordinates { th } parameters { m, l, g, c } inputs { u } kinetic = m / 2 * (l * th.dot()).powi(2); potential = -m * g * l * cos(th); dissipation = c / 2 * th.dot().powi(2); forces { th: u }");
+        let sample =
+            Sample { parameters: vec![1.5, 0.8, 9.81, 0.3], state: vec![0.4, -0.7], inputs: vec![0.25], time: 0.0 };
+        let reference = reference(&pendulum, &sample).unwrap();
+        let columns = jacobian_reference(&pendulum, &sample, &reference).unwrap();
+        let (m, l, g, c) = (1.5, 0.8, 9.81, 0.3);
+        let expected = [-g * 0.4f64.cos() / l, -c / (m * l * l), 1.0 / (m * l * l)];
+        for (column, expected) in columns.iter().zip(expected) {
+            assert!((column.derivative[0] - expected).abs() < 1e-14, "{column:?} vs {expected}");
+        }
+    }
+
+    #[test]
+    fn double_pendulum_jacobian_by_differences() {
+        // ∂q̈/∂x against central differences of the oracle's own accelerations (step 1e-5:
+        // truncation and rounding both near 1e-10).
+        let model = model("pub struct D; coordinates { a, b } parameters { m, l } kinetic = m / 2 * (2 * a.dot().powi(2) + b.dot().powi(2) + 2 * a.dot() * b.dot() * cos(a - b)) * l.powi(2); potential = -m * l * (2 * cos(a) + cos(b));");
+        let sample = Sample { parameters: vec![1.0, 1.3], state: vec![0.3, -0.2, 0.5, 0.9], inputs: vec![], time: 0.0 };
+        let columns = jacobian_reference(&model, &sample, &reference(&model, &sample).unwrap()).unwrap();
+        for (k, column) in columns.iter().enumerate() {
+            let at = |offset: f64| {
+                let mut moved = sample.clone();
+                moved.state[k] += offset;
+                reference(&model, &moved).unwrap().accelerations
+            };
+            let (plus, minus) = (at(1e-5), at(-1e-5));
+            for i in 0..2 {
+                let difference = (plus[i] - minus[i]) / 2e-5;
+                assert!((column.derivative[i] - difference).abs() < 1e-8, "({i}, {k}): {column:?} vs {difference}");
+            }
+        }
     }
 
     #[test]

@@ -39,7 +39,8 @@ enum Attempt {
 
 /// What the binary said about one case.
 pub enum Output {
-    /// `rhs` at each sample: `ẋ`, or the runtime error's text.
+    /// `rhs` and `jacobians` at each sample: `ẋ`, `∂ẋ/∂x` and `∂ẋ/∂u` (column-major) in one
+    /// list, or the runtime error's text.
     Samples(Vec<Result<Vec<f64>, String>>),
     /// The generated code (or the harness) panicked.
     Panic(String),
@@ -101,8 +102,8 @@ fn unparse(tokens: TokenStream) -> Result<String> {
     Ok(prettyplease::unparse(&syn::parse2::<syn::File>(tokens)?))
 }
 
-/// The module of one case: the emitted file included, and `eval`: `StateSpace::rhs` at each
-/// sample, then (unchecked but for panics) the model's operating state and a short simulation
+/// The module of one case: the emitted file included, and `eval`: `StateSpace::rhs` and
+/// `StateSpace::jacobians` at each sample, then (unchecked but for panics) the model's operating state and a short simulation
 /// from the first sample.
 fn case_module(entry: &Entry) -> Result<String> {
     let (nx, nu) = (
@@ -121,8 +122,12 @@ fn case_module(entry: &Entry) -> Result<String> {
             let model = generated::#name { #(#fields: #values),* };
             let x = ::lagrange_runtime::nalgebra::SVector::<f64, #nx>::from_column_slice(&[#(#state),*]);
             let u = ::lagrange_runtime::nalgebra::SVector::<f64, #nu>::from_column_slice(&[#(#inputs),*]);
+            // ẋ, then the Jacobians ∂ẋ/∂x and ∂ẋ/∂u, each column-major.
             out.push(match ::lagrange_runtime::traits::StateSpace::<#nx, #nu>::rhs(&model, #time, &x, &u) {
-                Ok(value) => Ok(value.iter().copied().collect()),
+                Ok(value) => match ::lagrange_runtime::traits::StateSpace::<#nx, #nu>::jacobians(&model, #time, &x, &u) {
+                    Ok((by_state, by_inputs)) => Ok(value.iter().chain(by_state.iter()).chain(by_inputs.iter()).copied().collect()),
+                    Err(error) => Err(format!("the Jacobians: {error}")),
+                },
                 Err(error) => Err(error.to_string()),
             });
             if out.len() == 1 {
