@@ -571,25 +571,33 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
         with_independent_variable(rate, &rate_atoms, &mut mass_atoms, &mut forcing, energies, &tidy);
     }
     let first_order = match &truncation {
-        Some(truncation) => Some(truncation.first_order_parts(&mut mass_atoms, &mut forcing)?),
+        Some(truncation) => Some(truncation.first_order_parts(model, &mut mass_atoms, &mut forcing)?),
         None => None,
     };
     let speeds = speed_kinematics(model, &input_rates)?;
     // Expanded M and f read as a textbook writes them: products of sines and cosines gathered
     // into sines and cosines of sums and differences, terms collected over the parameters.
-    let present = |atom: &Atom| -> Result<Expr, DerivationError> {
+    let textbook = |atom: &Atom| -> Atom {
         if structural {
-            from_atom(atom)
+            atom.clone()
         } else {
-            from_atom(&crate::cas::trig::combine_angles(atom, &is_parameter))
+            crate::cas::trig::combine_angles(atom, &is_parameter)
         }
     };
-    let mass_matrix = mass_atoms
+    let present = |atom: &Atom| -> Result<Expr, DerivationError> { from_atom(&textbook(atom)) };
+    let (mass_shown, forcing_shown): (Vec<Vec<Atom>>, Vec<Atom>) = (
+        mass_atoms.iter().map(|row| row.iter().map(textbook).collect()).collect(),
+        forcing.iter().map(textbook).collect(),
+    );
+    // Differentiated as shown: `cos(θ1 − θ2)` gives `sin(θ1 − θ2)`, not four products.
+    let jacobians = residual_jacobians(model, &mass_shown, &forcing_shown)?;
+    let mass_matrix = mass_shown
         .iter()
-        .map(|row| row.iter().map(present).collect::<Result<Vec<_>, _>>())
+        .map(|row| row.iter().map(from_atom).collect::<Result<Vec<_>, _>>())
         .collect::<Result<Vec<_>, _>>()?;
     let constraints = crate::constraints::constraint_equations(model, &forcing, &tidy, &present)?;
     Ok(Equations {
+        jacobians,
         constraints,
         applied_forces: if power.is_zero() {
             Vec::new()
@@ -599,10 +607,59 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
         first_order,
         speeds,
         mass_matrix,
-        forcing: forcing.iter().map(present).collect::<Result<_, _>>()?,
+        forcing: forcing_shown.iter().map(from_atom).collect::<Result<_, _>>()?,
         kinetic: from_atom(&kinetic)?,
         potential: from_atom(&potential)?,
         dissipation: from_atom(&dissipation)?,
+    })
+}
+
+/// The Jacobians of the residual `r = M q̈ − f` by `q`, `q̇` and `u`, the accelerations the
+/// symbols [`Symbol::Acceleration`]. Each entry is Symbolica's derivative, not simplified
+/// further: the residual's entries are already in the derivation's form (expanded for small
+/// models, structural for large ones), and differentiation keeps each entry within a small
+/// factor of the size of the entries it comes from, so the Jacobians of the largest models stay
+/// bounded by their equations (no `M⁻¹` is ever formed symbolically).
+fn residual_jacobians(
+    model: &Model,
+    mass: &[Vec<Atom>],
+    forcing: &[Atom],
+) -> Result<crate::ResidualJacobians, DerivationError> {
+    let count = model.coordinates.len();
+    let residual: Vec<Atom> = (0..count)
+        .map(|i| {
+            let mut terms: Vec<Atom> = (0..count)
+                .filter(|&j| !mass[i][j].is_zero())
+                .map(|j| &mass[i][j] * Atom::var(cas_symbol(Symbol::Acceleration(j))))
+                .collect();
+            terms.push(-&forcing[i]);
+            Atom::add_many(terms.iter())
+        })
+        .collect();
+    let jacobian = |by: &[Symbol]| -> Result<Vec<Vec<Expr>>, DerivationError> {
+        residual
+            .iter()
+            .map(|entry| {
+                by.iter()
+                    .map(|symbol| {
+                        let variable = cas_symbol(*symbol);
+                        if entry.contains_symbol(variable) {
+                            from_atom(&entry.derivative(variable))
+                        } else {
+                            Ok(Expr::zero())
+                        }
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    let coordinates: Vec<Symbol> = (0..count).map(Symbol::Coordinate).collect();
+    let rates: Vec<Symbol> = (0..count).map(Symbol::Rate).collect();
+    let inputs: Vec<Symbol> = (0..model.inputs.len()).map(Symbol::Input).collect();
+    Ok(crate::ResidualJacobians {
+        by_coordinates: jacobian(&coordinates)?,
+        by_rates: jacobian(&rates)?,
+        by_inputs: jacobian(&inputs)?,
     })
 }
 
@@ -865,6 +922,7 @@ impl Truncation {
     /// become `M₀` and `f₀`, and `M₁`, `f₁` are returned.
     fn first_order_parts(
         &self,
+        model: &Model,
         mass_atoms: &mut [Vec<Atom>],
         forcing: &mut [Atom],
     ) -> Result<crate::FirstOrder, DerivationError> {
@@ -884,6 +942,7 @@ impl Truncation {
             forcing_first.push(first);
         }
         Ok(crate::FirstOrder {
+            jacobians: residual_jacobians(model, &mass_first, &forcing_first)?,
             mass_matrix: mass_first
                 .iter()
                 .map(|row| row.iter().map(from_atom).collect::<Result<Vec<_>, _>>())
