@@ -37,6 +37,16 @@ fn cartesian_pendulum_has_the_angle_models_frequency() {
     assert_eq!(modes.len(), 1);
     close(modes[0].natural_frequency, (9.81f64 / 0.8).sqrt(), 1e-12, "ω = √(g/l)");
     close(modes[0].natural_frequency, angle_modes[0].natural_frequency, 1e-12, "against the angle model");
+    // Kane's second-order form in x: the bob's mass, and the pendulum's stiffness m g / l (a
+    // small swing is x = l θ, so m l θ̈ + m g θ = 0 reads m ẍ + (m g / l) x = 0); no damping.
+    let form = linear.second_order();
+    close(form.mass[(0, 0)], 1.3, 1e-12, "M = m");
+    close(form.stiffness[(0, 0)], 1.3 * 9.81 / 0.8, 1e-12, "K = m g / l");
+    close(form.damping[(0, 0)], 0.0, 1e-12, "C = 0");
+    // And the run-time-sized linear system carries it.
+    let system = lagrange_runtime::model::LinearSystem::of_constrained(&pendulum).unwrap();
+    let second_order = system.second_order.expect("holonomic: a second-order form");
+    close(second_order.stiffness[(0, 0)], 1.3 * 9.81 / 0.8, 1e-12, "K of the linear system");
 }
 
 #[test]

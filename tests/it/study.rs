@@ -2,7 +2,9 @@
 //! a damped oscillator's modes and frequency response, an equal double pendulum's mode shapes,
 //! and the gravity-gradient satellite's DeBra–Delp stability chart.
 
-use lagrange_models::{DoublePendulum, GravityGradientAttitude, SpringMassDamper, StationCableCounterweight};
+use lagrange_models::{
+    CartesianPendulum, DoublePendulum, GravityGradientAttitude, SpringMassDamper, StationCableCounterweight,
+};
 use lagrange_runtime::model::Model;
 use lagrange_runtime::nalgebra::Complex;
 use lagrange_study::{run, StudyArgs};
@@ -74,6 +76,30 @@ fn a_damped_oscillator_sweep_has_the_closed_form_modes_and_response() {
     assert_eq!(json["points"].as_array().unwrap().len(), 5);
     assert_eq!(json["points"][0]["parameters"]["k"], 10.0);
     assert_eq!(json["points"][0]["modes"][0]["shape"]["x"]["amplitude"], 1.0);
+    // Each point's matrices: M = m, C = c, K = k and B₀ = 1; A = [[0, 1], [−k/m, −c/m]].
+    let matrices: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(args.out.join("matrices.json")).unwrap()).unwrap();
+    let point = &matrices["points"][1];
+    assert_eq!(point["parameters"]["k"], 30.0);
+    assert_eq!((point["M"][0][0].as_f64(), point["C"][0][0].as_f64()), (Some(2.0), Some(4.0)));
+    assert_eq!((point["K"][0][0].as_f64(), point["B0"][0][0].as_f64()), (Some(30.0), Some(1.0)));
+    assert_eq!(point["A"][1], serde_json::json!([-15.0, -2.0]));
+}
+
+/// A constrained model's study writes its second-order form in its independent coordinates:
+/// the Cartesian pendulum's, in x at the bottom of its arc, is m ẍ + (m g / l) x = 0.
+#[test]
+fn a_constrained_study_writes_the_second_order_form_in_the_independent_coordinates() {
+    let args = arguments("CartesianPendulum", &["m=1.3", "l=0.8", "g=9.81"], &[], "constrained-matrices");
+    let study = run::<CartesianPendulum>(&args).unwrap();
+    assert!(study.files.iter().any(|file| file == "matrices.json"));
+    let matrices: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(args.out.join("matrices.json")).unwrap()).unwrap();
+    assert_eq!(matrices["coordinates"], serde_json::json!(["x"]));
+    let point = &matrices["points"][0];
+    let entry = |name: &str| point[name][0][0].as_f64().unwrap();
+    assert!((entry("M") - 1.3).abs() < 1e-12 && entry("C").abs() < 1e-12, "{point}");
+    assert!((entry("K") - 1.3 * 9.81 / 0.8).abs() < 1e-9, "{point}");
 }
 
 /// Equal masses and lengths: the normal modes of the double pendulum are θ₂/θ₁ = ±√2 at

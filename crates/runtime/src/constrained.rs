@@ -665,9 +665,67 @@ pub struct ConstrainedLinearization {
     pub input_matrix: DMatrix<f64>,
     /// The multipliers at the point, by constraint: the constraint forces of the steady state.
     pub multipliers: Vec<f64>,
+    /// `Sᵀ M S`, `S = ∂q̇/∂v` the rates per independent speed at the point (Kane's generalized
+    /// mass in the speeds): the mass of [`ConstrainedLinearization::second_order`].
+    pub reduced_mass: DMatrix<f64>,
+}
+
+/// A constrained linearisation in Kane's second-order form, over the independent speeds `v`
+/// and coordinates `q_I` of its partition: `M δv̇ + C δv + K δq_I = B δu`, with the kinematics
+/// `δq̇_I` the coordinate rows of `A` (`δq̇_I = δv` for a holonomic system whose speeds are its
+/// independent coordinates' rates: then `M δq̈ + C δq̇ + K δq = B δu`). `M = Sᵀ M S`, and `C`,
+/// `K`, `B` are `M` times the speed rows of `A` and `B`, so that they are what eliminating the
+/// multipliers with `Sᵀ` (Kane's equations) gives. With rolling constraints there may be more
+/// coordinates than speeds: `K` is speeds × coordinates.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConstrainedSecondOrder {
+    /// `M`, speeds × speeds, symmetric.
+    pub mass: DMatrix<f64>,
+    /// `C`, speeds × speeds.
+    pub damping: DMatrix<f64>,
+    /// `K`, speeds × coordinates.
+    pub stiffness: DMatrix<f64>,
+    /// `B`, speeds × inputs.
+    pub input: DMatrix<f64>,
 }
 
 impl ConstrainedLinearization {
+    /// The linearisation in Kane's second-order form, `M δv̇ + C δv + K δq_I = B δu`.
+    ///
+    /// ```
+    /// # use lagrange_runtime::nalgebra::DMatrix;
+    /// # use lagrange_runtime::constrained::{ConstrainedLinearization, Partition};
+    /// // δq̇ = δv, δv̇ = −4 δq − 0.5 δv + 2 δu with the generalized mass 3.
+    /// let partition = Partition {
+    ///     dependent_coordinates: vec![],
+    ///     dependent_rates: vec![],
+    ///     independent_coordinates: vec![0],
+    ///     independent_speeds: vec![0],
+    /// };
+    /// let linear = ConstrainedLinearization {
+    ///     partition,
+    ///     state_names: vec!["q".into(), "v".into()],
+    ///     state_matrix: DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -4.0, -0.5]),
+    ///     input_matrix: DMatrix::from_row_slice(2, 1, &[0.0, 2.0]),
+    ///     multipliers: vec![],
+    ///     reduced_mass: DMatrix::from_element(1, 1, 3.0),
+    /// };
+    /// let form = linear.second_order();
+    /// assert_eq!((form.damping[(0, 0)], form.stiffness[(0, 0)], form.input[(0, 0)]), (1.5, 12.0, 6.0));
+    /// ```
+    pub fn second_order(&self) -> ConstrainedSecondOrder {
+        let (coordinates, speeds) =
+            (self.partition.independent_coordinates.len(), self.reduced_mass.nrows().min(self.state_matrix.nrows()));
+        let speed_rows = self.state_matrix.rows(coordinates, speeds);
+        let mass = &self.reduced_mass;
+        ConstrainedSecondOrder {
+            mass: mass.clone(),
+            damping: -(mass * speed_rows.columns(coordinates, speeds)),
+            stiffness: -(mass * speed_rows.columns(0, coordinates)),
+            input: mass * self.input_matrix.rows(coordinates, speeds),
+        }
+    }
+
     /// The modes of `A`.
     ///
     /// # Errors
@@ -822,12 +880,15 @@ pub fn linearize_constrained<const NQ: usize, const NC: usize, const NU: usize, 
         input_matrix.row_mut(n_coordinates + k).copy_from(&solved.view((speed, n_state), (1, n_input)));
     }
     linear::check_finite(state_matrix.iter(), "the state matrix")?;
+    let speed_columns = rate_map.columns(n_coordinates, n_speeds);
+    let reduced_mass = speed_columns.transpose() * dynamic(&mass) * speed_columns;
     Ok(ConstrainedLinearization {
         state_names: partition.state_names(&S::COORDINATE_NAMES),
         partition,
         state_matrix,
         input_matrix,
         multipliers: multipliers.iter().copied().collect(),
+        reduced_mass,
     })
 }
 

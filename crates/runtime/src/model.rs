@@ -426,8 +426,47 @@ pub struct LinearSystem {
     pub state_matrix: DMatrix<f64>,
     /// `B`.
     pub input_matrix: DMatrix<f64>,
-    /// `(M₀, C₀, K₀, B₀)` of an unconstrained model.
+    /// `(M₀, C₀, K₀, B₀)` of an unconstrained model, and of a constrained one in its
+    /// independent coordinates where the constraints are holonomic (Kane's form,
+    /// [`crate::constrained::ConstrainedLinearization::second_order`]).
     pub second_order: Option<SecondOrderForm>,
+}
+
+/// Kane's second-order form of a constrained linearisation over the states kept (`rows`, of
+/// which the first `coordinates` are coordinates), where it is one: as many speeds kept as
+/// coordinates, and the coordinates' rows of `A` exactly `δq̇ = δv` (holonomic constraints, the
+/// speeds the coordinates' rates).
+fn kept_second_order(
+    linear: &crate::constrained::ConstrainedLinearization,
+    rows: &[usize],
+    coordinates: usize,
+) -> Option<SecondOrderForm> {
+    let all_coordinates = linear.partition.independent_coordinates.len();
+    let (kept_coordinates, kept_speeds) = (&rows[..coordinates], &rows[coordinates..]);
+    if kept_coordinates.len() != kept_speeds.len() || kept_speeds.iter().any(|&row| row < all_coordinates) {
+        return None;
+    }
+    let kinematic = kept_coordinates.iter().enumerate().all(|(i, &row)| {
+        rows.iter().enumerate().all(|(j, &column)| {
+            let expected = if j == coordinates + i { 1.0 } else { 0.0 };
+            linear.state_matrix[(row, column)] == expected
+        })
+    });
+    if !kinematic {
+        return None;
+    }
+    let form = linear.second_order();
+    let speeds: Vec<usize> = kept_speeds.iter().map(|&row| row - all_coordinates).collect();
+    let pick = |matrix: &DMatrix<f64>, rows: &[usize], columns: &[usize]| {
+        DMatrix::from_fn(rows.len(), columns.len(), |i, j| matrix[(rows[i], columns[j])])
+    };
+    let inputs: Vec<usize> = (0..form.input.ncols()).collect();
+    Some(SecondOrderForm {
+        mass: pick(&form.mass, &speeds, &speeds),
+        damping: pick(&form.damping, &speeds, &speeds),
+        stiffness: pick(&form.stiffness, &speeds, kept_coordinates),
+        input: pick(&form.input, &speeds, &inputs),
+    })
 }
 
 /// `M₀ δq̈ + C₀ δq̇ + K₀ δq = B₀ δu`.
@@ -545,15 +584,10 @@ impl LinearSystem {
         let names = S::coordinate_names();
         let independent: Vec<&'static str> =
             linear.partition.independent_coordinates.iter().filter_map(|&index| names.get(index).copied()).collect();
-        let coordinates =
+        let coordinates: Vec<&'static str> =
             kept.iter().filter_map(|state| independent.iter().copied().find(|name| *name == state.as_str())).collect();
-        Ok(LinearSystem {
-            coordinates,
-            inputs: S::input_names().to_vec(),
-            state_matrix,
-            input_matrix,
-            second_order: None,
-        })
+        let second_order = kept_second_order(&linear, &rows, coordinates.len());
+        Ok(LinearSystem { coordinates, inputs: S::input_names().to_vec(), state_matrix, input_matrix, second_order })
     }
 
     /// The state's dimension and the number of coordinates at its start, checked: `A` square and

@@ -251,6 +251,23 @@ pub struct Analysed {
     /// ([`lagrange_runtime::model::Analysis::small_parameter_response`]); `None` for other
     /// models.
     pub small_parameter_response: Option<SmallParameterResponse>,
+    /// The linearisation's matrices (`None` for periodic coefficients, whose linearisation is
+    /// a function of time).
+    pub matrices: Option<Matrices>,
+}
+
+/// The matrices of a point's linearisation: `δẋ = A δx + B δu` over the state the modes are of,
+/// and, where the model has one, the second-order form `M δq̈ + C δq̇ + K δq = B₀ δu` (an
+/// unconstrained model's, or a holonomically constrained one's in its independent coordinates,
+/// Kane's `Sᵀ M S` and the rest).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Matrices {
+    /// `A`.
+    pub state: lagrange_runtime::nalgebra::DMatrix<f64>,
+    /// `B`.
+    pub input: lagrange_runtime::nalgebra::DMatrix<f64>,
+    /// `(M, C, K, B₀)`.
+    pub second_order: Option<lagrange_runtime::model::SecondOrderForm>,
 }
 
 /// The steady response of a model's analysed system to its forcing per unit small parameter.
@@ -296,7 +313,13 @@ fn analyse<M: Model>(values: &[f64]) -> Result<Analysed, lagrange_runtime::Error
     let system = model.linear_system()?;
     let eigenvalues = system.eigenvalues()?;
     let analysis = model.kind().analysis().unwrap_or_default();
+    let matrices = Matrices {
+        state: system.state_matrix.clone(),
+        input: system.input_matrix.clone(),
+        second_order: system.second_order.clone(),
+    };
     Ok(Analysed {
+        matrices: Some(matrices),
         modes: system.modes_of(&eigenvalues)?,
         stable: is_stable(&eigenvalues),
         eigenvalues,
@@ -331,6 +354,7 @@ fn periodic(floquet: &lagrange_runtime::floquet::Floquet) -> Analysed {
         coordinates: Vec::new(),
         largest_multiplier: Some(floquet.largest_modulus),
         small_parameter_response: None,
+        matrices: None,
     }
 }
 
@@ -520,6 +544,9 @@ fn write_study<M: Model>(
     write("modes.csv", output::modes_csv(sweeps, points))?;
     write("mode_shapes.csv", output::mode_shapes_csv(sweeps, points))?;
     write("modes.json", output::modes_json(M::model_name(), &plan.parameters::<M>(), sweeps, points, coordinates)?)?;
+    if nominal.matrices.is_some() {
+        write("matrices.json", output::matrices_json(M::model_name(), sweeps, points, coordinates, M::input_names())?)?;
+    }
     let has_unknowns = !nominal.unknowns.is_empty();
     if has_unknowns {
         write("unknowns.csv", output::unknowns_csv(sweeps, points))?;

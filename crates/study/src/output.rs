@@ -215,6 +215,51 @@ pub fn modes_json(
     Ok(serde_json::to_string_pretty(&document)? + "\n")
 }
 
+/// `matrices.json`: each point's linearisation, `A` and `B` over the modes' state, and `M`, `C`,
+/// `K`, `B₀` where the model has a second-order form, as arrays of rows.
+pub fn matrices_json(
+    model: &str,
+    sweeps: &[Sweep],
+    points: &[Point],
+    coordinates: &[&str],
+    inputs: &[&str],
+) -> Result<String> {
+    let rows = |matrix: &lagrange_runtime::nalgebra::DMatrix<f64>| -> Value {
+        Value::Array(matrix.row_iter().map(|row| json!(row.iter().copied().collect::<Vec<f64>>())).collect())
+    };
+    let points: Vec<Value> = points
+        .iter()
+        .map(|point| {
+            let values: Map<String, Value> =
+                sweeps.iter().zip(&point.values).map(|(sweep, &value)| (sweep.name.clone(), json!(value))).collect();
+            let mut entry = json!({ "parameters": values });
+            match point.outcome.as_ref().map(|analysed| analysed.matrices.as_ref()) {
+                Ok(Some(matrices)) => {
+                    entry["A"] = rows(&matrices.state);
+                    entry["B"] = rows(&matrices.input);
+                    if let Some(form) = &matrices.second_order {
+                        entry["M"] = rows(&form.mass);
+                        entry["C"] = rows(&form.damping);
+                        entry["K"] = rows(&form.stiffness);
+                        entry["B0"] = rows(&form.input);
+                    }
+                }
+                Ok(None) => entry["error"] = json!("no linearisation at this point"),
+                Err(error) => entry["error"] = json!(error),
+            }
+            entry
+        })
+        .collect();
+    let document = json!({
+        "model": model,
+        "coordinates": coordinates,
+        "inputs": inputs,
+        "state": "the coordinates, then their rates (a constrained model's: its independent coordinates, then speeds)",
+        "points": points,
+    });
+    Ok(serde_json::to_string_pretty(&document)? + "\n")
+}
+
 /// `stability.csv`: the two-parameter grid with the largest real part and the verdict.
 pub fn stability_csv(first: &Sweep, second: &Sweep, points: &[Point]) -> String {
     let mut out = format!("{},{},largest_real_part,stable\n", first.name, second.name);
