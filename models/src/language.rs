@@ -72,6 +72,34 @@ model! {
 }
 
 model! {
+    /// A pendulum hanging from a free cart, written by the position of its bob alone: the
+    /// velocity is the derivative of the position. Its swing has ω² = g (M + m) / (M l).
+    pub struct CartPendulum;
+    coordinates {
+        /// Position of the cart along its rail, m (cyclic).
+        s,
+        /// Angle of the rod from the downward vertical, rad.
+        theta,
+    }
+    parameters {
+        /// Cart mass M, kg.
+        cart,
+        /// Bob mass, kg.
+        m,
+        /// Rod length, m.
+        l,
+        /// Gravitational acceleration, m/s².
+        g,
+    }
+    /// The bob, on axes with z up: the rod turned by θ about the y axis, hung from the cart.
+    let bob = [s, 0, 0] + rotation_y(theta) * [0, 0, -l];
+    let velocity = bob.dot();
+    kinetic = cart / 2 * s.dot().powi(2) + m / 2 * dot(velocity, velocity);
+    potential = m * g * bob[2];
+    operating_point { s = 0, theta = 0 }
+}
+
+model! {
     /// A mass hanging from a spring with a damper, analysed about its static stretch in the
     /// nondimensional time τ = ω t: q̄'' + 2ζ q̄' + q̄ = 0.
     pub struct HangingSpring;

@@ -15,6 +15,7 @@ mod hostile;
 mod house;
 mod independent;
 mod jacobians;
+mod kinematics;
 mod properties;
 mod robe_kane;
 mod simulation;

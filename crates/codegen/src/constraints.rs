@@ -110,6 +110,16 @@ pub(crate) fn constraint_equations(
     let shown = |rows: Vec<Vec<Atom>>| -> Result<Vec<Vec<Expr>>, DerivationError> {
         rows.iter().map(|row| row.iter().map(present).collect()).collect()
     };
+    // The forcing's Jacobians are third derivatives of the energies: multiplying them out (as
+    // `tidy` does for small models) or regathering their angles can grow exponentially with the
+    // nesting of the energies' functions (30 nested cosines took minutes and gigabytes), while
+    // the derivatives themselves stay within a small factor of `f`. They are emitted as they are.
+    let forcing_jacobian = |by: &[Variable]| -> Result<Vec<Vec<Expr>>, DerivationError> {
+        forcing
+            .iter()
+            .map(|entry| by.iter().map(|variable| from_atom(&entry.derivative(*variable))).collect())
+            .collect()
+    };
     // ∂Cⱼᵀ/∂q: entry (i, k) is ∂C_ji/∂q_k.
     let hessians = rows.iter().map(|row| shown(jacobian(row, &coordinates))).collect::<Result<Vec<_>, _>>()?;
     Ok(Some(ConstraintEquations {
@@ -120,9 +130,9 @@ pub(crate) fn constraint_equations(
         velocity_jacobian: shown(jacobian(&velocity, &coordinates))?,
         acceleration_by_coordinates: shown(jacobian(&acceleration, &coordinates))?,
         acceleration_by_rates: shown(jacobian(&acceleration, &rates))?,
-        forcing_by_coordinates: shown(jacobian(forcing, &coordinates))?,
-        forcing_by_rates: shown(jacobian(forcing, &rates))?,
-        forcing_by_inputs: shown(jacobian(forcing, &inputs))?,
+        forcing_by_coordinates: forcing_jacobian(&coordinates)?,
+        forcing_by_rates: forcing_jacobian(&rates)?,
+        forcing_by_inputs: forcing_jacobian(&inputs)?,
         hessians,
     }))
 }

@@ -550,6 +550,73 @@ impl Expr {
         self.call(Function::Cos)
     }
 
+    /// The total time derivative, by the chain rule: each symbol's rate comes from `rate_of`
+    /// (a coordinate's is its rate, time's is 1, a definition's the derivative of its value),
+    /// numbers, π and parameters are constant. The error is `rate_of`'s for the first symbol
+    /// without a rate (a rate, whose derivative would be an acceleration; an input whose rate is
+    /// not declared).
+    ///
+    /// ```
+    /// use lagrange_syntax::{Expr, Symbol};
+    /// // d/dt (l sin θ) = l cos θ θ̇.
+    /// let (theta, l) = (Expr::symbol(Symbol::Coordinate(0)), Expr::symbol(Symbol::Parameter(0)));
+    /// let position = l.clone() * theta.clone().sin();
+    /// let rate = |symbol| match symbol {
+    ///     Symbol::Coordinate(i) => Ok(Expr::symbol(Symbol::Rate(i))),
+    ///     other => Err(other),
+    /// };
+    /// let velocity = position.time_derivative(&rate).unwrap();
+    /// assert_eq!(velocity, theta.cos() * Expr::symbol(Symbol::Rate(0)) * l);
+    /// ```
+    pub fn time_derivative<E>(&self, rate_of: &dyn Fn(Symbol) -> Result<Expr, E>) -> Result<Expr, E> {
+        Ok(match self {
+            Expr::Number(_) | Expr::Symbol(Symbol::Pi | Symbol::Parameter(_)) => Expr::zero(),
+            Expr::Symbol(symbol) => rate_of(*symbol)?,
+            Expr::Add(terms) => {
+                Expr::sum(terms.iter().map(|term| term.time_derivative(rate_of)).collect::<Result<Vec<_>, _>>()?)
+            }
+            // Σ_i ḟ_i Π_{j≠i} f_j.
+            Expr::Mul(factors) => {
+                let mut terms = Vec::with_capacity(factors.len());
+                for (i, factor) in factors.iter().enumerate() {
+                    let rate = factor.time_derivative(rate_of)?;
+                    if rate.is_zero() {
+                        continue;
+                    }
+                    let others = factors.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, other)| other.clone());
+                    terms.push(Expr::product(std::iter::once(rate).chain(others)));
+                }
+                Expr::sum(terms)
+            }
+            Expr::Pow(base, exponent) => {
+                let base_rate = base.time_derivative(rate_of)?;
+                let exponent_rate = exponent.time_derivative(rate_of)?;
+                if exponent_rate.is_zero() {
+                    // e b^(e−1) ḃ.
+                    let reduced = Expr::sum([(**exponent).clone(), Expr::integer(-1)]);
+                    Expr::product([(**exponent).clone(), (**base).clone().pow(reduced), base_rate])
+                } else {
+                    // b^e (ė ln b + e ḃ / b).
+                    let logarithm = Expr::product([exponent_rate, (**base).clone().call(Function::Ln)]);
+                    let ratio = Expr::product([(**exponent).clone(), base_rate, (**base).clone().powi(-1)]);
+                    Expr::product([self.clone(), Expr::sum([logarithm, ratio])])
+                }
+            }
+            Expr::Call(function, argument) => {
+                let rate = argument.time_derivative(rate_of)?;
+                let argument = (**argument).clone();
+                let slope = match function {
+                    Function::Sin => argument.cos(),
+                    Function::Cos => -argument.sin(),
+                    Function::Tan => Expr::sum([Expr::one(), argument.call(Function::Tan).powi(2)]),
+                    Function::Exp => argument.call(Function::Exp),
+                    Function::Ln => argument.powi(-1),
+                };
+                Expr::product([slope, rate])
+            }
+        })
+    }
+
     /// Every symbol the expression mentions, in order of first appearance.
     pub fn symbols(&self) -> Vec<Symbol> {
         let mut found = Vec::new();

@@ -147,6 +147,28 @@ pub fn rotation(axis: Axis, angle: &Expr) -> Matrix {
     matrix
 }
 
+/// The direction cosines of a turn by `angle` about the unit vector `axis` (Rodrigues'
+/// formula, `C = 1 + sin θ [k×] + (1 − cos θ) [k×]²`); `axis` must have unit length.
+pub fn rotation_about(axis: &Vector, angle: &Expr) -> Matrix {
+    let [x, y, z] = axis.clone();
+    let skew = [[Expr::zero(), -z.clone(), y.clone()], [z, Expr::zero(), -x.clone()], [-y, x, Expr::zero()]];
+    let squared = multiply(&skew, &skew);
+    let (s, versine) = (angle.clone().sin(), Expr::one() - angle.clone().cos());
+    let mut matrix = diagonal([Expr::one(), Expr::one(), Expr::one()]);
+    for i in 0..3 {
+        for j in 0..3 {
+            matrix[i][j] =
+                matrix[i][j].clone() + s.clone() * skew[i][j].clone() + versine.clone() * squared[i][j].clone();
+        }
+    }
+    matrix
+}
+
+/// The vector of a skew-symmetric matrix, `[ω×] ↦ ω`: `(m₃₂, m₁₃, m₂₁)`.
+pub fn vee(matrix: &Matrix) -> Vector {
+    [matrix[2][1].clone(), matrix[0][2].clone(), matrix[1][0].clone()]
+}
+
 /// The direction cosines of a body-fixed sequence: `C = R(a₁, θ₁) R(a₂, θ₂) R(a₃, θ₃)`,
 /// `C_ij = (reference frame)_i · (body frame)_j`.
 pub fn body_fixed(sequence: [Axis; 3], angles: &[Expr; 3]) -> Matrix {

@@ -681,13 +681,17 @@ impl<'a> Generator<'a> {
             let mut angles = free.clone();
             angles.shuffle(self.rng);
             let names: Vec<String> = angles[..3].iter().map(|&i| self.spec.coordinates[i].clone()).collect();
-            let sequence = if self.rng.random_bool(0.5) { "123" } else { "321" };
+            // The two sequences with angle-rate functions, or any of the twelve with the angular
+            // velocity of the matrix itself.
+            let sequence = *["123", "321", "313", "132", "212", "231"].choose(self.rng).unwrap_or(&"123");
             let (i1, i2, i3) = (self.parameter(), self.parameter(), self.parameter());
             let k = self.spec.lets.len();
-            self.spec.lets.push((
-                format!("omega{k}"),
-                format!("angular_velocity_{sequence}({}, {}, {})", names[0], names[1], names[2]),
-            ));
+            let omega = if (sequence == "123" || sequence == "321") && self.rng.random_bool(0.5) {
+                format!("angular_velocity_{sequence}({}, {}, {})", names[0], names[1], names[2])
+            } else {
+                format!("angular_velocity(rotation_{sequence}({}, {}, {}))", names[0], names[1], names[2])
+            };
+            self.spec.lets.push((format!("omega{k}"), omega));
             self.spec.lets.push((format!("inertia{k}"), format!("diag({i1}, {i2}, {i3})")));
             self.spec.kinetic.push(format!("dot(omega{k}, inertia{k} * omega{k}) / 2"));
             self.spec
@@ -704,6 +708,10 @@ impl<'a> Generator<'a> {
                     self.spec.lets.push((format!("arm{k}"), format!("rot{k} * [0, 0, {length}]")));
                     let coefficient = self.coefficient();
                     self.spec.potential.push(format!("{coefficient} * arm{k}[2]"));
+                    // The arm's tip as a point mass, its velocity the derivative of its position.
+                    let mass = self.parameter();
+                    self.spec.lets.push((format!("tip_velocity{k}"), format!("arm{k}.dot()")));
+                    self.spec.kinetic.push(format!("{mass} / 2 * dot(tip_velocity{k}, tip_velocity{k})"));
                 }
                 2 => {
                     let length = self.parameter();
@@ -872,7 +880,13 @@ impl<'a> Generator<'a> {
                     format!("[[{th}.cos(), -{th}.sin(), 0], [{th}.sin(), {th}.cos(), 0], [0, 0, 1]]")
                 };
                 self.spec.lets.push((format!("heading{k}"), rotation));
-                self.spec.lets.push((format!("centre_velocity{k}"), format!("[{x}.dot(), {y}.dot(), 0]")));
+                let centre = if self.rng.random_bool(0.5) {
+                    format!("[{x}.dot(), {y}.dot(), 0]")
+                } else {
+                    // The same, as the derivative of the position.
+                    format!("[{x}, {y}, 0].dot()")
+                };
+                self.spec.lets.push((format!("centre_velocity{k}"), centre));
                 self.spec.lets.push((format!("spin{k}"), format!("[0, 0, {th}.dot()]")));
                 self.spec.lets.push((
                     format!("contact_velocity{k}"),

@@ -99,8 +99,95 @@ pub(super) struct Scope {
     /// Inputs with a declared rate (`prescribed { u.dot() = … }`), which the energies may use.
     pub(super) prescribed: std::collections::BTreeSet<usize>,
     pub(super) definition_dependencies: Vec<Dependencies>,
+    /// Each definition's value, for the time derivatives `.dot()` takes of them.
+    pub(super) definition_values: Vec<Expr>,
+    /// The prescribed inputs' rates (`prescribed { u.dot() = … }`), by input.
+    pub(super) input_rates: Vec<Option<Expr>>,
     /// `ν̇` of the independent variable, which `nu.dot()` stands for.
     pub(super) independent_rate: Option<Expr>,
+}
+
+/// The most operations a time derivative `.dot()` may have: far beyond any model's kinematics,
+/// and reached at once by a chain of definitions each using the last twice.
+pub(super) const MAX_DERIVATIVE_OPERATIONS: usize = 1_000_000;
+
+/// Why an expression has no time derivative.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) enum RateError {
+    /// This symbol has no rate (a rate, an input without a declared rate, …).
+    NoRate(Symbol),
+    /// The derivative is past [`MAX_DERIVATIVE_OPERATIONS`].
+    TooLarge,
+}
+
+/// The definitions `expr` mentions.
+fn definition_indices(expr: &Expr) -> Vec<usize> {
+    let mut found = Vec::new();
+    expr.visit_symbols(&mut |symbol| {
+        if let Symbol::Definition(index) = symbol {
+            found.push(index);
+        }
+    });
+    found
+}
+
+impl Scope {
+    /// The rate of a symbol for [`Expr::time_derivative`], with the rates of the definitions
+    /// `rates` holds: a coordinate's rate, 1 for time, a prescribed input's declared rate, ν̇;
+    /// the symbol that lacks one (a rate, whose derivative is an acceleration; an input without
+    /// a declared rate; the analysis sections' symbols) otherwise, through definitions too.
+    fn rate_of(&self, symbol: Symbol, rates: &BTreeMap<usize, Result<Expr, RateError>>) -> Result<Expr, RateError> {
+        match symbol {
+            Symbol::Coordinate(index) => Ok(Expr::Symbol(Symbol::Rate(index))),
+            Symbol::Time => Ok(Expr::one()),
+            Symbol::Parameter(_) | Symbol::Pi => Ok(Expr::zero()),
+            Symbol::Definition(index) => rates.get(&index).cloned().unwrap_or(Err(RateError::NoRate(symbol))),
+            Symbol::Input(index) => self.input_rates.get(index).cloned().flatten().ok_or(RateError::NoRate(symbol)),
+            Symbol::Independent => self.independent_rate.clone().ok_or(RateError::NoRate(symbol)),
+            _ => Err(RateError::NoRate(symbol)),
+        }
+    }
+
+    /// The time derivative of `expr`, by the chain rule through the definitions it uses: each
+    /// of them differentiated once, in definition order (a definition uses only earlier ones),
+    /// so that the work is one pass over the definitions, without recursion from one to the
+    /// next. The derivatives are trees: a definition used twice by the next doubles their size
+    /// (`a_k = a_{k−1}² + a_{k−1}`), so a derivative past [`MAX_DERIVATIVE_OPERATIONS`] is an error.
+    pub(super) fn time_derivative(&self, expr: &Expr) -> Result<Expr, RateError> {
+        let mut needed = std::collections::BTreeSet::new();
+        let mut stack: Vec<usize> = definition_indices(expr);
+        while let Some(index) = stack.pop() {
+            if needed.insert(index) {
+                if let Some(value) = self.definition_values.get(index) {
+                    stack.extend(definition_indices(value));
+                }
+            }
+        }
+        let mut rates: BTreeMap<usize, Result<Expr, RateError>> = BTreeMap::new();
+        for index in needed {
+            let rate = match self.definition_values.get(index) {
+                Some(value) => value.time_derivative(&|symbol| self.rate_of(symbol, &rates)).and_then(|rate| {
+                    if rate.operations() > MAX_DERIVATIVE_OPERATIONS {
+                        Err(RateError::TooLarge)
+                    } else {
+                        Ok(rate)
+                    }
+                }),
+                None => Err(RateError::NoRate(Symbol::Definition(index))),
+            };
+            rates.insert(index, rate);
+        }
+        let rate = expr.time_derivative(&|symbol| self.rate_of(symbol, &rates))?;
+        if rate.operations() > MAX_DERIVATIVE_OPERATIONS {
+            return Err(RateError::TooLarge);
+        }
+        Ok(rate)
+    }
+
+    /// The name a symbol was declared with, if it has one.
+    fn name_of(&self, symbol: Symbol) -> Option<String> {
+        self.names.iter().find(|(_, declared)| **declared == symbol).map(|(name, _)| name.clone())
+    }
 }
 
 pub(super) struct Lowering<'a> {
@@ -174,8 +261,64 @@ impl Lowering<'_> {
                 Some(value) => value,
                 None => Value::Scalar(self.function_call(call)),
             },
+            syn::Expr::MethodCall(call) if call.method == "dot" && !self.is_rate_of_a_name(call) => {
+                self.time_derivative(call)
+            }
             _ => Value::Scalar(self.scalar_expression(expr)),
         }
+    }
+
+    /// Whether `call` is `name.dot()` of a coordinate, the independent variable or a name the
+    /// scope does not know (whose error [`Lowering::rate`] gives), rather than the time
+    /// derivative of an expression or a definition.
+    fn is_rate_of_a_name(&self, call: &syn::ExprMethodCall) -> bool {
+        let syn::Expr::Path(path) = &*call.receiver else {
+            return matches!(&*call.receiver, syn::Expr::MethodCall(inner) if inner.method == "dot");
+        };
+        let Some(ident) = path.path.get_ident() else { return true };
+        let name = ident.to_string();
+        !self.scope.values.contains_key(&name) && !matches!(self.scope.names.get(&name), Some(Symbol::Definition(_)))
+    }
+
+    /// `e.dot()` of a definition or an expression, scalar, vector or matrix: its total time
+    /// derivative, by the chain rule through the coordinates, the prescribed inputs, time and
+    /// the definitions (each differentiated once, at its `let`). An error at `.dot()` where it
+    /// would hold accelerations.
+    fn time_derivative(&mut self, call: &syn::ExprMethodCall) -> Value {
+        if !call.args.is_empty() {
+            self.ctxt.error(call.method.span(), "`.dot()` takes no arguments");
+            return Value::Scalar(Expr::zero());
+        }
+        let value = self.value(&call.receiver);
+        let mut components = Vec::new();
+        for component in value.components() {
+            match self.scope.time_derivative(&component) {
+                Ok(rate) => components.push(rate),
+                Err(RateError::TooLarge) => {
+                    self.ctxt.error(call.method.span(), format!("cannot take `.dot()` here: the derivative would have more than {MAX_DERIVATIVE_OPERATIONS} operations (a chain of definitions each using the one before more than once?)"));
+                    return Value::Scalar(Expr::zero());
+                }
+                Err(RateError::NoRate(symbol)) => {
+                    let why = match symbol {
+                        Symbol::Input(index) => format!(
+                            "the input `{}` has no declared rate (declare it: `prescribed {{ {0}.dot() = … }}`)",
+                            self.scope.name_of(symbol).unwrap_or_else(|| format!("u{index}"))
+                        ),
+                        Symbol::Rate(_) => {
+                            "it holds rates, whose derivatives are accelerations, which the equations of motion supply; differentiate positions and orientations, not velocities".to_string()
+                        }
+                        _ => format!("`{}` has no rate", self.scope.name_of(symbol).unwrap_or_else(|| "a symbol".into())),
+                    };
+                    self.ctxt.error(call.method.span(), format!("cannot take `.dot()` here: {why}"));
+                    return Value::Scalar(Expr::zero());
+                }
+            }
+        }
+        let name = format!("{}.dot()", call.receiver.to_token_stream());
+        for symbol in components.iter().flat_map(Expr::symbols) {
+            self.check_symbol(symbol, call, &name);
+        }
+        value.with_components(&components)
     }
 
     /// A chain `a + b - c …` or `a * b / c …` of one precedence level. syn builds it left-deep,
@@ -421,7 +564,11 @@ impl Lowering<'_> {
                 if !arity(self, 0) {
                     return Expr::zero();
                 }
-                self.rate(call)
+                if self.is_rate_of_a_name(call) {
+                    return self.rate(call);
+                }
+                let value = self.time_derivative(call);
+                self.scalar(value, &syn::Expr::MethodCall(call.clone()))
             }
             "ddot" => {
                 self.acceleration(call.method.span());
@@ -637,6 +784,7 @@ impl Value {
     /// [`Value::components`].
     pub(super) fn with_components(&self, components: &[Expr]) -> Value {
         match self {
+            Value::Scalar(_) => Value::Scalar(components[0].clone()),
             Value::Vector(_) => Value::Vector([components[0].clone(), components[1].clone(), components[2].clone()]),
             _ => Value::Matrix(
                 [0, 1, 2]
@@ -688,8 +836,24 @@ impl Value {
 }
 
 /// The functions of the 3-D kinematics, with their arities.
-const VECTOR_FUNCTIONS: [(&str, usize, &str); 12] = [
+const VECTOR_FUNCTIONS: [(&str, usize, &str); 28] = [
     ("small_rotation", 3, "small_rotation(a, b, c): the direction cosines 1 + [θ×] of a small rotation, first order in the angles"),
+    ("rotation_x", 1, "rotation_x(angle): the direction cosines of a frame turned by `angle` about the first axis (any expression)"),
+    ("rotation_y", 1, "rotation_y(angle): the same about the second axis"),
+    ("rotation_z", 1, "rotation_z(angle): the same about the third axis"),
+    ("rotation_about", 2, "rotation_about(axis, angle): the direction cosines of a turn by `angle` about the unit vector `axis` (Rodrigues: 1 + sin θ [k×] + (1 − cos θ) [k×]²)"),
+    ("rotation_132", 3, "rotation_132(a, b, c): the direction cosines of body-fixed 1-3-2 angles (any expressions)"),
+    ("rotation_213", 3, "rotation_213(a, b, c): body-fixed 2-1-3 angles"),
+    ("rotation_231", 3, "rotation_231(a, b, c): body-fixed 2-3-1 angles"),
+    ("rotation_312", 3, "rotation_312(a, b, c): body-fixed 3-1-2 angles"),
+    ("rotation_121", 3, "rotation_121(a, b, c): body-fixed 1-2-1 (Euler) angles"),
+    ("rotation_131", 3, "rotation_131(a, b, c): body-fixed 1-3-1 angles"),
+    ("rotation_212", 3, "rotation_212(a, b, c): body-fixed 2-1-2 angles"),
+    ("rotation_232", 3, "rotation_232(a, b, c): body-fixed 2-3-2 angles"),
+    ("rotation_313", 3, "rotation_313(a, b, c): body-fixed 3-1-3 angles (the classical Euler angles)"),
+    ("rotation_323", 3, "rotation_323(a, b, c): body-fixed 3-2-3 angles"),
+    ("angular_velocity", 1, "angular_velocity(r): the angular velocity of the frame of the rotation matrix `r` on its own (body) axes, the vee of rᵀ ṙ"),
+    ("reference_angular_velocity", 1, "reference_angular_velocity(r): the same on the reference axes, the vee of ṙ rᵀ"),
     ("dot", 2, "dot(a, b): the scalar product of two vectors"),
     ("cross", 2, "cross(a, b): the vector product"),
     ("transpose", 1, "transpose(m)"),
@@ -784,6 +948,61 @@ impl Lowering<'_> {
             self.ctxt.error(call.func.span(), format!("`{name}` takes {arity} arguments: {usage}"));
             return Some(Value::Scalar(Expr::zero()));
         }
+        if let Some(sequence) = name.strip_prefix("rotation_").and_then(sequence_of) {
+            // Any scalar expressions: the angles need not be coordinates.
+            let angles: Vec<Expr> = arguments.iter().map(|argument| self.lower(argument)).collect();
+            return Some(Value::Matrix(space::body_fixed(
+                sequence,
+                &[angles[0].clone(), angles[1].clone(), angles[2].clone()],
+            )));
+        }
+        if let Some(axis) = name.strip_prefix("rotation_").and_then(axis_of) {
+            let angle = self.lower(arguments[0]);
+            return Some(Value::Matrix(space::rotation(axis, &angle)));
+        }
+        if name == "rotation_about" {
+            let (axis, angle) = (self.value(arguments[0]), self.lower(arguments[1]));
+            let Value::Vector(axis) = axis else {
+                self.ctxt.error_spanned(
+                    arguments[0],
+                    format!("`rotation_about` takes (3-vector, scalar), given a {} for the axis", axis.kind()),
+                );
+                return Some(Value::Scalar(Expr::zero()));
+            };
+            return Some(Value::Matrix(space::rotation_about(&axis, &angle)));
+        }
+        if name == "angular_velocity" || name == "reference_angular_velocity" {
+            let rotation = self.value(arguments[0]);
+            let Value::Matrix(rotation) = rotation else {
+                self.ctxt.error_spanned(
+                    arguments[0],
+                    format!("`{name}` takes a 3×3 rotation matrix, given a {}", rotation.kind()),
+                );
+                return Some(Value::Scalar(Expr::zero()));
+            };
+            let mut rates = Vec::new();
+            for entry in rotation.iter().flatten() {
+                match self.scope.time_derivative(entry) {
+                    Ok(rate) => rates.push(rate),
+                    Err(_) => {
+                        self.ctxt.error_spanned(arguments[0], format!("`{name}` needs the rate of this matrix, which would hold accelerations (it holds rates)"));
+                        return Some(Value::Scalar(Expr::zero()));
+                    }
+                }
+            }
+            let rate = [0, 1, 2].map(|i| [rates[3 * i].clone(), rates[3 * i + 1].clone(), rates[3 * i + 2].clone()]);
+            let skew = if name == "angular_velocity" {
+                space::multiply(&space::transpose(&rotation), &rate)
+            } else {
+                space::multiply(&rate, &space::transpose(&rotation))
+            };
+            let omega = space::vee(&skew);
+            let text = format!("{}", call.to_token_stream());
+            for symbol in omega.iter().flat_map(Expr::symbols) {
+                self.check_symbol(symbol, call, &text);
+            }
+            return Some(Value::Vector(omega));
+        }
         if name.starts_with("angular_velocity") || name.starts_with("rotation") {
             let sequence = if name.ends_with("123") { space::XYZ } else { space::ZYX };
             let coordinates: Vec<usize> =
@@ -862,6 +1081,25 @@ impl Lowering<'_> {
     }
 }
 
+/// The body-fixed sequence of a rotation function's digits (`"313"`), other than the two that
+/// take coordinates' rates too.
+fn sequence_of(digits: &str) -> Option<[crate::space::Axis; 3]> {
+    let axes: Vec<crate::space::Axis> =
+        digits.chars().map(|digit| axis_of(&digit.to_string())).collect::<Option<_>>()?;
+    (axes.len() == 3).then(|| [axes[0], axes[1], axes[2]])
+}
+
+/// The axis of `x`/`1`, `y`/`2`, `z`/`3`.
+fn axis_of(name: &str) -> Option<crate::space::Axis> {
+    use crate::space::Axis;
+    match name {
+        "x" | "1" => Some(Axis::X),
+        "y" | "2" => Some(Axis::Y),
+        "z" | "3" => Some(Axis::Z),
+        _ => None,
+    }
+}
+
 fn unsupported_function(name: &str) -> String {
-    format!("unsupported function `{name}`; the model language has sin, cos, tan, exp, ln, sqrt, powers `x.powi(n)`, `x.powf(y)`, `pow(x, y)`, and for 3-D kinematics dot, cross, transpose, diag, small_rotation, rotation_123, rotation_321, angular_velocity_123, angular_velocity_321, tidal_force, gravity_torque, gravity_potential")
+    format!("unsupported function `{name}`; the model language has sin, cos, tan, exp, ln, sqrt, powers `x.powi(n)`, `x.powf(y)`, `pow(x, y)`, and for 3-D kinematics dot, cross, transpose, diag, small_rotation, rotation_x, rotation_y, rotation_z, rotation_about, rotation_ijk (all twelve body-fixed sequences, `rotation_313`), angular_velocity, reference_angular_velocity, angular_velocity_123, angular_velocity_321, tidal_force, gravity_torque, gravity_potential")
 }

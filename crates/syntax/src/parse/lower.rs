@@ -21,6 +21,7 @@ pub(super) fn lower(raw: RawModel) -> syn::Result<Model> {
     let declarations = state.declarations();
     let independent = state.independent_variable();
     let input_rates = state.input_rates(declarations.inputs.len());
+    state.scope.input_rates = input_rates.clone();
     let mut sections = state.sections(&declarations);
     let independent = independent.map(|independent| state.independent(independent, &sections));
     let analysis = state.analysis(&mut sections, declarations.coordinates.len());
@@ -300,6 +301,7 @@ impl<'r> ModelLowering<'r> {
             Value::Scalar(value) => {
                 self.declare(name, "a definition", Symbol::Definition(definitions.len()));
                 self.scope.definition_dependencies.push(dependencies);
+                self.scope.definition_values.push(value.clone());
                 definitions.push(Definition { name: name.to_string(), docs: doc_text(attrs), value });
                 return;
             }
@@ -310,6 +312,7 @@ impl<'r> ModelLowering<'r> {
         for (suffix, component) in vector_or_matrix.component_suffixes().iter().zip(vector_or_matrix.components()) {
             symbols.push(Expr::Symbol(Symbol::Definition(definitions.len())));
             self.scope.definition_dependencies.push(dependencies);
+            self.scope.definition_values.push(component.clone());
             definitions.push(Definition { name: format!("{name}{suffix}"), docs: doc_text(attrs), value: component });
         }
         let value = vector_or_matrix.with_components(&symbols);

@@ -1,0 +1,218 @@
+//! Kinematics in the language (issue "Kinematics in the language"): the time derivative `.dot()`
+//! of definitions and expressions, rotations about any axis and in every body-fixed sequence,
+//! and the angular velocity of any rotation matrix, each against a closed form or an
+//! independent implementation.
+
+use lagrange_codegen::derive_equations;
+use lagrange_syntax::{parse_model, Expr, Model, Sample, Symbol};
+use quote::quote;
+
+/// The language's error messages for `tokens`, joined.
+fn language_error(tokens: proc_macro2::TokenStream) -> String {
+    match parse_model(tokens) {
+        Ok(model) => panic!("model `{}` was accepted", model.name),
+        Err(error) => error.into_iter().map(|part| part.to_string()).collect::<Vec<_>>().join("\n"),
+    }
+}
+
+/// The value of the definition `name` (a component such as `w[0]`) at the state `(q, q̇)`.
+fn definition(model: &Model, name: &str, parameters: &[f64], q: &[f64], rates: &[f64]) -> f64 {
+    let index = model.definitions.iter().position(|definition| definition.name == name).expect(name);
+    let sample = Sample { parameters, solutions: &[], time: 0.3, coordinates: q, rates, inputs: &[] };
+    model.expand(&Expr::Symbol(Symbol::Definition(index))).evaluate_at(&sample)
+}
+
+/// `M` and `f` of a model's derivation at a state, evaluated.
+fn equations_at(model: &Model, parameters: &[f64], q: &[f64], rates: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let equations = derive_equations(model).unwrap();
+    let sample = Sample { parameters, solutions: &[], time: 0.0, coordinates: q, rates, inputs: &[] };
+    let mass = equations.mass_matrix.iter().flatten().map(|entry| entry.evaluate_at(&sample)).collect();
+    let forcing = equations.forcing.iter().map(|entry| entry.evaluate_at(&sample)).collect();
+    (mass, forcing)
+}
+
+/// A spherical pendulum written by its position alone, `v = p.dot()`, derives the equations of
+/// the same pendulum with its velocity written out by hand.
+#[test]
+fn a_velocity_is_the_derivative_of_a_position() {
+    let by_position = parse_model(quote! {
+        pub struct ByPosition;
+        coordinates { a, b }
+        parameters { m, l, g }
+        let p = [l * sin(a) * cos(b), l * sin(a) * sin(b), -l * cos(a)];
+        let v = p.dot();
+        kinetic = m / 2 * dot(v, v);
+        potential = m * g * p[2];
+    })
+    .unwrap();
+    let by_hand = parse_model(quote! {
+        pub struct ByHand;
+        coordinates { a, b }
+        parameters { m, l, g }
+        kinetic = m / 2 * l.powi(2) * (a.dot().powi(2) + sin(a).powi(2) * b.dot().powi(2));
+        potential = -m * g * l * cos(a);
+    })
+    .unwrap();
+    let (parameters, q, rates) = ([1.3, 0.7, 9.81], [0.4, -1.1], [0.9, 2.3]);
+    let (mass, forcing) = equations_at(&by_position, &parameters, &q, &rates);
+    let (expected_mass, expected_forcing) = equations_at(&by_hand, &parameters, &q, &rates);
+    for (got, expected) in mass.iter().chain(&forcing).zip(expected_mass.iter().chain(&expected_forcing)) {
+        assert!((got - expected).abs() <= 1e-12 * expected.abs().max(1.0), "{got} vs {expected}");
+    }
+}
+
+/// `.dot()` of a scalar definition and of any expression, through definitions that use
+/// definitions, explicit time and a prescribed input: each once, by the chain rule.
+#[test]
+fn the_derivative_of_a_definition_follows_the_chain_rule() {
+    let model = parse_model(quote! {
+        pub struct Chained;
+        coordinates { x }
+        parameters { k }
+        inputs { r }
+        prescribed { r.dot() = k }
+        let s = sin(x) * r;
+        let c = s.powi(2) + t * x;
+        let cd = c.dot();
+        let sum = (s + x.powi(3)).dot();
+        kinetic = x.dot().powi(2) / 2;
+        potential = 0;
+    })
+    .unwrap();
+    let (x, x_dot, r, k, t) = (0.6f64, -0.8, 1.7, 0.4, 0.3);
+    let index = |name: &str| model.definitions.iter().position(|definition| definition.name == name).unwrap();
+    let sample = Sample { parameters: &[k], solutions: &[], time: t, coordinates: &[x], rates: &[x_dot], inputs: &[r] };
+    let value = |name: &str| model.expand(&Expr::Symbol(Symbol::Definition(index(name)))).evaluate_at(&sample);
+    // c = sin²x r² + t x: ċ = 2 sin x r (cos x ẋ r + sin x ṙ) + x + t ẋ, with ṙ = k.
+    let s = x.sin() * r;
+    let s_dot = x.cos() * x_dot * r + x.sin() * k;
+    assert!((value("cd") - (2.0 * s * s_dot + x + t * x_dot)).abs() < 1e-12);
+    assert!((value("sum") - (s_dot + 3.0 * x * x * x_dot)).abs() < 1e-12);
+}
+
+/// Where a derivative would hold accelerations, or the rate of an input nobody declared, the
+/// error is at the `.dot()`.
+#[test]
+fn a_derivative_that_needs_accelerations_is_an_error_at_its_token() {
+    let error = language_error(quote! {
+        pub struct Accelerating;
+        coordinates { x }
+        parameters { m }
+        let v = [x.dot(), 0, 0];
+        let a = v.dot();
+        kinetic = m / 2 * dot(v, v);
+    });
+    assert!(error.contains("cannot take `.dot()` here") && error.contains("accelerations"), "{error}");
+    let error = language_error(quote! {
+        pub struct Unprescribed;
+        coordinates { x }
+        parameters { m }
+        inputs { push }
+        let p = x * push;
+        let v = p.dot();
+        kinetic = m / 2 * x.dot().powi(2);
+        forces { x: push }
+    });
+    assert!(error.contains("the input `push` has no declared rate"), "{error}");
+    // A rate in V through a derivative is the rate-in-V error.
+    let error = language_error(quote! {
+        pub struct RateInV;
+        coordinates { x }
+        parameters { m }
+        let p = x.powi(2);
+        kinetic = m / 2 * x.dot().powi(2);
+        potential = p.dot();
+    });
+    assert!(error.contains("the potential energy cannot depend on rates"), "{error}");
+}
+
+/// The angular velocity of any rotation matrix: of 1-2-3 angles it is the existing
+/// `angular_velocity_123` (an independent implementation, by the angles' rates); of 3-1-3
+/// Euler angles (φ, θ, ψ) the textbook's body-axis components (Goldstein §4.9):
+/// `(φ̇ sin θ sin ψ + θ̇ cos ψ, φ̇ sin θ cos ψ − θ̇ sin ψ, φ̇ cos θ + ψ̇)`; on the reference
+/// axes it is `C ω`.
+#[test]
+fn the_angular_velocity_of_any_rotation_is_the_textbooks() {
+    let model = parse_model(quote! {
+        pub struct Spinning;
+        coordinates { phi, theta, psi }
+        parameters { i }
+        let euler = rotation_313(phi, theta, psi);
+        let w = angular_velocity(euler);
+        let fixed = reference_angular_velocity(euler);
+        let cardan = angular_velocity(rotation_123(phi, theta, psi));
+        let by_rates = angular_velocity_123(phi, theta, psi);
+        kinetic = i / 2 * dot(w, w);
+    })
+    .unwrap();
+    let (q, rates) = ([0.4f64, 1.1, -0.7], [0.9, -0.3, 1.6]);
+    let [_, theta, psi] = q;
+    let [phi_dot, theta_dot, psi_dot] = rates;
+    let expected = [
+        phi_dot * theta.sin() * psi.sin() + theta_dot * psi.cos(),
+        phi_dot * theta.sin() * psi.cos() - theta_dot * psi.sin(),
+        phi_dot * theta.cos() + psi_dot,
+    ];
+    for k in 0..3 {
+        let got = definition(&model, &format!("w[{k}]"), &[1.0], &q, &rates);
+        assert!((got - expected[k]).abs() < 1e-12, "ω[{k}] = {got}, expected {}", expected[k]);
+        let cardan = definition(&model, &format!("cardan[{k}]"), &[1.0], &q, &rates);
+        let by_rates = definition(&model, &format!("by_rates[{k}]"), &[1.0], &q, &rates);
+        assert!((cardan - by_rates).abs() < 1e-12, "1-2-3: {cardan} vs {by_rates}");
+    }
+    // ω on the reference axes is C ω on the body's.
+    for i in 0..3 {
+        let rotated: f64 =
+            (0..3).map(|j| definition(&model, &format!("euler[{i}][{j}]"), &[1.0], &q, &rates) * expected[j]).sum();
+        let got = definition(&model, &format!("fixed[{i}]"), &[1.0], &q, &rates);
+        assert!((got - rotated).abs() < 1e-12, "reference ω[{i}] = {got}, expected {rotated}");
+    }
+}
+
+/// Rodrigues' rotation about the third axis is `rotation_z`; about a steer axis tilted by λ
+/// it is orthogonal and leaves the axis fixed; and `ry(λ) rz(δ) ry(λ)ᵀ`, the tilted-axis
+/// product of the issue, is that same rotation.
+#[test]
+fn a_rotation_about_any_axis_is_rodrigues() {
+    let model = parse_model(quote! {
+        pub struct Steering;
+        coordinates { delta }
+        parameters { lambda }
+        let about_z = rotation_about([0, 0, 1], delta);
+        let elementary = rotation_z(delta);
+        let axis = [sin(lambda), 0, cos(lambda)];
+        let tilted = rotation_about(axis, delta);
+        let product = rotation_y(lambda) * rotation_z(delta) * transpose(rotation_y(lambda));
+        let fixed = tilted * axis;
+        kinetic = delta.dot().powi(2);
+    })
+    .unwrap();
+    let (parameters, q, rates) = ([0.3], [0.8], [0.0]);
+    let entry = |name: &str| definition(&model, name, &parameters, &q, &rates);
+    for i in 0..3 {
+        for j in 0..3 {
+            let (a, b) = (entry(&format!("about_z[{i}][{j}]")), entry(&format!("elementary[{i}][{j}]")));
+            assert!((a - b).abs() < 1e-15, "({i}, {j}): {a} vs {b}");
+            let (a, b) = (entry(&format!("tilted[{i}][{j}]")), entry(&format!("product[{i}][{j}]")));
+            assert!((a - b).abs() < 1e-14, "tilted ({i}, {j}): {a} vs {b}");
+            let gram: f64 =
+                (0..3).map(|k| entry(&format!("tilted[{k}][{i}]")) * entry(&format!("tilted[{k}][{j}]"))).sum();
+            assert!((gram - if i == j { 1.0 } else { 0.0 }).abs() < 1e-14, "CᵀC ({i}, {j}) = {gram}");
+        }
+        let axis = [0.3f64.sin(), 0.0, 0.3f64.cos()];
+        assert!((entry(&format!("fixed[{i}]")) - axis[i]).abs() < 1e-15, "the axis is fixed");
+    }
+}
+
+/// A chain of definitions each using the one before twice has a derivative that doubles with
+/// every link (a tree, 2⁴⁰ at the fortieth): `.dot()` of it is an error at once, not a hang.
+#[test]
+fn the_derivative_of_a_doubling_chain_is_refused_quickly() {
+    let mut source = "pub struct Doubling; coordinates { x } parameters { m } let a0 = x;".to_string();
+    for i in 1..=40 {
+        source.push_str(&format!(" let a{i} = a{prev} * a{prev} + a{prev};", prev = i - 1));
+    }
+    source.push_str(" let rate = a40.dot(); kinetic = m / 2 * x.dot().powi(2);");
+    let error = language_error(source.parse().unwrap());
+    assert!(error.contains("the derivative would have more than"), "{error}");
+}
