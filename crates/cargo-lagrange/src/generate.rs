@@ -372,7 +372,7 @@ const UNREADABLE: &str = "error: cannot read models from";
 const INVALID: &str = "error: invalid model";
 
 /// Every model of the workspace: each `model!` in its crates' modules (their module trees from
-/// the crate roots, see [`crate::sources`]), in path order, then the
+/// the crate roots, by `cargo metadata` and their `mod` declarations), in path order, then the
 /// models it builds in code. An invalid model or an unparseable file is an error line, and the
 /// others are still found.
 pub fn find_models(root: &Path, built: Built) -> Result<FoundModels> {
