@@ -247,9 +247,13 @@ pub(crate) fn check_steady_point(
                 }
             }
             let right: Vec<f64> = forcing.iter().chain(&gamma).copied().collect();
-            // Redundant constraints make the system singular; the run time handles them.
-            let Some(solution) = solve_dense(augmented, right) else { continue };
-            let accelerations = &solution[..n];
+            // Least squares by the SVD: redundant constraints (an overconstrained loop) leave
+            // the multipliers undetermined but not the accelerations.
+            let matrix = nalgebra::DMatrix::from_fn(n + nc, n + nc, |i, j| augmented[i][j]);
+            let decomposition = matrix.svd(true, true);
+            let tolerance = 1e-12 * decomposition.singular_values.max();
+            let Ok(solution) = decomposition.solve(&nalgebra::DVector::from_vec(right), tolerance) else { continue };
+            let accelerations = &solution.as_slice()[..n];
             let largest = |values: &mut dyn Iterator<Item = f64>| values.map(f64::abs).fold(0.0, f64::max);
             // `M q̈ = f + Cᵀλ` against the size of what balances there.
             let residual = largest(&mut (0..n).map(|i| (0..n).map(|k| mass[i][k] * accelerations[k]).sum::<f64>()));
@@ -300,32 +304,4 @@ pub(crate) fn check_steady_point(
         }
     }
     Ok(())
-}
-
-/// Solves `A x = b` by Gaussian elimination with partial pivoting; `None` when singular to
-/// working precision.
-fn solve_dense(mut matrix: Vec<Vec<f64>>, mut right: Vec<f64>) -> Option<Vec<f64>> {
-    let size = right.len();
-    let norm = matrix.iter().flatten().map(|value| value.abs()).fold(0.0, f64::max);
-    for column in 0..size {
-        let pivot = (column..size).max_by(|&a, &b| matrix[a][column].abs().total_cmp(&matrix[b][column].abs()))?;
-        if matrix[pivot][column].abs() <= 1e-12 * norm {
-            return None;
-        }
-        matrix.swap(column, pivot);
-        right.swap(column, pivot);
-        for row in column + 1..size {
-            let factor = matrix[row][column] / matrix[column][column];
-            for k in column..size {
-                matrix[row][k] -= factor * matrix[column][k];
-            }
-            right[row] -= factor * right[column];
-        }
-    }
-    let mut solution = vec![0.0; size];
-    for row in (0..size).rev() {
-        let tail: f64 = (row + 1..size).map(|k| matrix[row][k] * solution[k]).sum();
-        solution[row] = (right[row] - tail) / matrix[row][row];
-    }
-    Some(solution)
 }
