@@ -189,9 +189,7 @@ pub fn modes_json(
     let points: Vec<Value> = points
         .iter()
         .map(|point| {
-            let values: Map<String, Value> =
-                sweeps.iter().zip(&point.values).map(|(sweep, &value)| (sweep.name.clone(), json!(value))).collect();
-            let mut entry = json!({ "parameters": values });
+            let mut entry = point_entry(sweeps, point);
             match &point.outcome {
                 Ok(analysed) => {
                     if let (Value::Object(entry), Value::Object(analysed)) =
@@ -215,6 +213,13 @@ pub fn modes_json(
     Ok(serde_json::to_string_pretty(&document)? + "\n")
 }
 
+/// A point's entry in a JSON result: its swept parameters by name, `{"parameters": {…}}`.
+fn point_entry(sweeps: &[Sweep], point: &Point) -> Value {
+    let values: Map<String, Value> =
+        sweeps.iter().zip(&point.values).map(|(sweep, &value)| (sweep.name.clone(), json!(value))).collect();
+    json!({ "parameters": values })
+}
+
 /// `matrices.json`: each point's linearisation, `A` and `B` over the modes' state, and `M`, `C`,
 /// `K`, `B₀` where the model has a second-order form, as arrays of rows.
 pub fn matrices_json(
@@ -230,9 +235,7 @@ pub fn matrices_json(
     let points: Vec<Value> = points
         .iter()
         .map(|point| {
-            let values: Map<String, Value> =
-                sweeps.iter().zip(&point.values).map(|(sweep, &value)| (sweep.name.clone(), json!(value))).collect();
-            let mut entry = json!({ "parameters": values });
+            let mut entry = point_entry(sweeps, point);
             match point.outcome.as_ref().map(|analysed| analysed.matrices.as_ref()) {
                 Ok(Some(matrices)) => {
                     entry["A"] = rows(&matrices.state);
