@@ -249,6 +249,28 @@ macro_rules! __impl_model {
                 $crate::__impl_model!(@simulate $kind $(($nc))?, self, request, progress, $nq, $nx, $nu)
             }
         }
+        impl $crate::evaluate::Evaluate for $ty {
+            fn multiplier_names() -> &'static [&'static str] {
+                $crate::__impl_model!(@multiplier_names $kind $(($nc))?, $nq, $nu)
+            }
+            fn state_derivative(&self, t: f64, x: &[f64], u: &[f64]) -> ::core::result::Result<::std::vec::Vec<f64>, $crate::Error> {
+                $crate::evaluate::state_derivative::<$nx, $nu, Self>(self, t, x, u)
+            }
+            fn state_jacobians(
+                &self,
+                t: f64,
+                x: &[f64],
+                u: &[f64],
+            ) -> ::core::result::Result<($crate::nalgebra::DMatrix<f64>, $crate::nalgebra::DMatrix<f64>), $crate::Error> {
+                $crate::evaluate::state_jacobians::<$nx, $nu, Self>(self, t, x, u)
+            }
+            fn mass_matrix_at(&self, t: f64, q: &[f64], u: &[f64]) -> ::core::result::Result<$crate::nalgebra::DMatrix<f64>, $crate::Error> {
+                $crate::evaluate::mass_matrix::<$nq, $nu, Self>(self, t, q, u)
+            }
+            fn observe(&self, t: f64, x: &[f64], u: &[f64]) -> ::core::result::Result<$crate::evaluate::Observation, $crate::Error> {
+                $crate::__impl_model!(@observe $kind $(($nc))?, self, t, x, u, $nq, $nu)
+            }
+        }
         $crate::__impl_model!(@kind_impl $kind $(($nc))? $([$($item $(($($index),*))?),*])?, $ty, $nq, $nx, $nu);
         $(
             impl $crate::traits::SpeedState<$ny, $nu> for $ty {
@@ -285,6 +307,15 @@ macro_rules! __impl_model {
             |q, q_dot| Self::first_order_parts($model, $t, q, q_dot, $u),
             |q, q_dot, q_ddot| Self::first_order_residual_jacobians($model, $t, q, q_dot, $u, q_ddot),
         )
+    };
+
+    (@multiplier_names constrained($nc:literal), $nq:literal, $nu:literal) => { &<Self as $crate::traits::Constrained<$nq, $nc, $nu>>::CONSTRAINTS };
+    (@multiplier_names $kind:ident, $nq:literal, $nu:literal) => { &[] };
+    (@observe constrained($nc:literal), $model:ident, $t:ident, $x:ident, $u:ident, $nq:literal, $nu:literal) => {
+        $crate::evaluate::observe_constrained::<$nq, $nc, $nu, Self>($model, $t, $x, $u)
+    };
+    (@observe $kind:ident, $model:ident, $t:ident, $x:ident, $u:ident, $nq:literal, $nu:literal) => {
+        $crate::evaluate::observe::<$nq, $nu, Self>($model, $t, $x, $u)
     };
 
     (@kind linearized $model:ident) => { $crate::model::ModelKind::Linearized($model) };

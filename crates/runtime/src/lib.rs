@@ -33,6 +33,7 @@
 //! | [`floquet`] | periodic coefficients: monodromy, multipliers, periodic response |
 //! | [`constrained`] | constrained systems: multipliers, partition, reduced equations, linearisation, stabilised simulation |
 //! | [`integrate`] | the adaptive integrator and simulation records |
+//! | [`evaluate`] | any generated model evaluated in run-time sizes (right-hand side, Jacobians, mass matrix, outputs), for tools outside Rust |
 //!
 //! The user guide (`docs/guide` in the lagrange repository, the `lagrange-guide` crate's
 //! documentation) shows them at work on the workspace's models.
@@ -66,6 +67,7 @@ pub use nalgebra;
 
 pub mod constrained;
 mod error;
+pub mod evaluate;
 pub mod floquet;
 pub mod inputs;
 pub mod integrate;
