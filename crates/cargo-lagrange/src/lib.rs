@@ -6,9 +6,11 @@
 //! - `show MODEL [--text | --latex]` prints a model's equations, linearisation and analysis;
 //! - `study MODEL …` sweeps, tabulates and plots a model's modes, stability and frequency
 //!   response, and `simulate MODEL …` integrates its nonlinear equations from an initial state,
-//!   both through a small runner crate built against the model's crate (see `study.rs`).
+//!   both through a small runner crate built against the model's crate (see `study.rs`);
+//! - `fmu MODEL …` writes the model as an FMI 3.0 FMU (Model Exchange and Co-Simulation).
 #![warn(missing_docs)]
 
+pub mod fmu;
 pub mod generate;
 pub mod show;
 mod sources;
@@ -27,7 +29,7 @@ pub use lagrange_study::{RunnerCommand, SimulateArgs, StudyArgs};
     name = "cargo-lagrange",
     bin_name = "cargo lagrange",
     version,
-    about = "Equations of motion from energies: generate, show, study and simulate models"
+    about = "Equations of motion from energies: generate, show, study, simulate and export models"
 )]
 pub struct Cli {
     /// What to do.
@@ -79,6 +81,15 @@ pub enum Command {
         /// output folder.
         #[command(flatten)]
         simulate: lagrange_study::SimulateArgs,
+        /// The workspace (or crate) manifest; by default the one around the current directory.
+        #[arg(long, value_name = "PATH")]
+        manifest_path: Option<PathBuf>,
+    },
+    /// The model as an FMI 3.0 FMU (Model Exchange and Co-Simulation): `MODEL.fmu` in `--out`.
+    Fmu {
+        /// What to export: the model, its start values and the output folder.
+        #[command(flatten)]
+        fmu: fmu::FmuArgs,
         /// The workspace (or crate) manifest; by default the one around the current directory.
         #[arg(long, value_name = "PATH")]
         manifest_path: Option<PathBuf>,
@@ -166,6 +177,12 @@ pub fn run_with(cli: Cli, built: generate::Built) -> Result<()> {
         Command::Simulate { simulate, manifest_path } => {
             let root = workspace_of(manifest_path.as_deref())?;
             study::run(&root, &lagrange_study::RunnerCommand::Simulate(simulate), built)
+        }
+        Command::Fmu { fmu, manifest_path } => {
+            let root = workspace_of(manifest_path.as_deref())?;
+            let written = fmu::run(&root, &fmu, built)?;
+            println!("{} written (FMI 3.0, Model Exchange and Co-Simulation)", written.display());
+            Ok(())
         }
         Command::GenerateChild { root, from, results } => generate::child(&root, from, &results, built),
         Command::ShowChild { root, model, format, out } => show::child(&root, &model, &format, &out, built),

@@ -24,13 +24,14 @@ const STUDY_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../study");
 const RUNTIME_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../runtime");
 
 /// A library package of the workspace, as `cargo metadata` describes it.
-struct Package {
-    name: String,
-    manifest_dir: PathBuf,
+#[derive(Clone)]
+pub(crate) struct Package {
+    pub(crate) name: String,
+    pub(crate) manifest_dir: PathBuf,
     /// The library's crate name (`my_models`) and root file.
-    library: Option<(String, PathBuf)>,
+    pub(crate) library: Option<(String, PathBuf)>,
     /// Where its `lagrange-runtime` dependency comes from: a path, or a description.
-    runtime: Option<Result<PathBuf, String>>,
+    pub(crate) runtime: Option<Result<PathBuf, String>>,
 }
 
 fn packages(root: &Path) -> Result<Vec<Package>> {
@@ -191,7 +192,7 @@ fn model_path(package: &Package, file: Option<&Path>, name: &str) -> Result<Stri
         .join("::"))
 }
 
-fn quoted(path: &Path) -> String {
+pub(crate) fn quoted(path: &Path) -> String {
     serde_json::to_string(&path.display().to_string()).unwrap_or_default()
 }
 
@@ -246,15 +247,23 @@ fn write_runner(root: &Path, package: &Package, paths: &[String]) -> Result<Path
     Ok(directory.join("Cargo.toml"))
 }
 
-/// Runs `command` (a study or a simulation) for its model in the workspace at `root` (declared
-/// in its sources or among `built`).
+/// A model found in its package: the package, the model's Rust path there, and the paths of the
+/// package's other models the runner can name.
+pub(crate) struct Located {
+    pub(crate) package: Package,
+    pub(crate) path: String,
+    pub(crate) others: Vec<String>,
+    /// The model as declared.
+    pub(crate) model: lagrange_syntax::Model,
+}
+
+/// Finds the model `model_name` of the workspace at `root` (declared in its sources or among
+/// `built`), its package and its path in the package's library.
 ///
 /// # Errors
 ///
-/// An unknown model, a model the runner cannot name, a crate on another `lagrange-runtime`, a
-/// build failure, or the study's own errors.
-pub fn run(root: &Path, command: &lagrange_study::RunnerCommand, built: crate::generate::Built) -> Result<()> {
-    let model_name = command.model();
+/// An unknown model, a model the runner cannot name, or a crate on another `lagrange-runtime`.
+pub(crate) fn locate(root: &Path, model_name: &str, built: crate::generate::Built) -> Result<Located> {
     let found = find_models(root, built)?;
     let model = found.named(model_name, root)?;
     let file_of = |source: &str| -> Option<PathBuf> {
@@ -298,7 +307,7 @@ pub fn run(root: &Path, command: &lagrange_study::RunnerCommand, built: crate::g
     let requested = model_path(package, file.as_deref(), model_name)
         .map_err(|why| anyhow::anyhow!("cannot run `{model_name}`: {why}"))?;
     // Every other model of the package the runner can name, so one build serves them all.
-    let mut paths = vec![requested.clone()];
+    let mut others = Vec::new();
     for other in &found.models {
         if other.model.name == model_name {
             continue;
@@ -306,15 +315,42 @@ pub fn run(root: &Path, command: &lagrange_study::RunnerCommand, built: crate::g
         let file = file_of(&other.source).map(|file| std::fs::canonicalize(&file).unwrap_or(file));
         if package_of(file.as_deref()).is_some_and(|owner| owner.name == package.name) {
             if let Ok(path) = model_path(package, file.as_deref(), &other.model.name) {
-                paths.push(path);
+                others.push(path);
             }
         }
     }
+    Ok(Located { package: package.clone(), path: requested, others, model: model.model.clone() })
+}
+
+/// Where the runners' builds go: `$LAGRANGE_STUDY_TARGET_DIR`, or `target/lagrange-study/target`
+/// (one directory, so that the study's and the FMU's builds share their dependencies).
+pub(crate) fn runner_target_dir(root: &Path) -> PathBuf {
+    std::env::var_os("LAGRANGE_STUDY_TARGET_DIR")
+        .map_or_else(|| root.join("target").join("lagrange-study").join("target"), PathBuf::from)
+}
+
+/// Whether the runners build in release (unless `LAGRANGE_STUDY_PROFILE=dev`, a quicker first
+/// build, for tests).
+pub(crate) fn release_runners() -> bool {
+    std::env::var("LAGRANGE_STUDY_PROFILE").map_or(true, |profile| profile != "dev")
+}
+
+/// Runs `command` (a study or a simulation) for its model in the workspace at `root` (declared
+/// in its sources or among `built`).
+///
+/// # Errors
+///
+/// An unknown model, a model the runner cannot name, a crate on another `lagrange-runtime`, a
+/// build failure, or the study's own errors.
+pub fn run(root: &Path, command: &lagrange_study::RunnerCommand, built: crate::generate::Built) -> Result<()> {
+    let model_name = command.model();
+    let Located { package, path: requested, others, .. } = locate(root, model_name, built)?;
+    let package = &package;
+    let mut paths = vec![requested.clone()];
+    paths.extend(others);
     paths.sort();
-    let target_dir = std::env::var_os("LAGRANGE_STUDY_TARGET_DIR")
-        .map_or_else(|| root.join("target").join("lagrange-study").join("target"), PathBuf::from);
-    // Release unless `LAGRANGE_STUDY_PROFILE=dev` (a quicker first build, for tests).
-    let release = std::env::var("LAGRANGE_STUDY_PROFILE").map_or(true, |profile| profile != "dev");
+    let target_dir = runner_target_dir(root);
+    let release = release_runners();
     let build = |paths: &[String]| -> Result<bool> {
         let manifest = write_runner(root, package, paths)?;
         let status = std::process::Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))

@@ -14,7 +14,8 @@ use crate::variables::{variables, Role};
 pub struct Documentation {
     /// The model's doc comment.
     pub model: &'static str,
-    /// `(name, doc comment)` of its parameters, coordinates, inputs and outputs.
+    /// `(name, doc comment)` of its parameters, coordinates, inputs and outputs, and of its
+    /// constraints as `lambda.NAME`.
     pub names: &'static [(&'static str, &'static str)],
 }
 
@@ -140,7 +141,11 @@ pub fn model_description<M: Evaluate>(export: &Export, model_identifier: &str) -
             Role::Output(_) => (calculated_output(), doc_of(documentation, &variable.name)),
             Role::Multiplier(index) => (
                 calculated_output(),
-                Some(format!("the multiplier of constraint {} (M q'' = f + C^T lambda)", M::multiplier_names()[index])),
+                Some(format!(
+                    "the multiplier of constraint {} (M q'' = f + C^T lambda){}",
+                    M::multiplier_names()[index],
+                    doc_of(documentation, &variable.name).map(|doc| format!(": {doc}")).unwrap_or_default()
+                )),
             ),
         };
         let description = description.map(|text| format!(r#" description="{}""#, escaped(&text))).unwrap_or_default();

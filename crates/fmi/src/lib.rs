@@ -81,13 +81,13 @@ macro_rules! export {
         $(
             #[no_mangle]
             pub unsafe extern "C" fn $function(
-                instance: Instance,
+                instance: __Instance,
                 _references: *const u32,
                 count: usize,
                 _values: *mut c_void,
                 _value_count: usize,
             ) -> ffi::Status {
-                unsafe { ffi::no_variables_of_type::<Model>(instance, stringify!($function), count) }
+                unsafe { ffi::no_variables_of_type::<__Model>(instance, stringify!($function), count) }
             }
         )*
     };
@@ -98,14 +98,14 @@ macro_rules! export {
         $(
             #[no_mangle]
             pub unsafe extern "C" fn $function(
-                instance: Instance,
+                instance: __Instance,
                 _references: *const u32,
                 _count: usize,
                 _first: *mut c_void,
                 _second: *mut c_void,
                 _third: *mut c_void,
             ) -> ffi::Status {
-                unsafe { ffi::unsupported::<Model>(instance, stringify!($function)) }
+                unsafe { ffi::unsupported::<__Model>(instance, stringify!($function)) }
             }
         )*
     };
@@ -119,8 +119,9 @@ macro_rules! export {
             use super::*;
             use ::core::ffi::{c_char, c_void};
             use $crate::ffi;
-            type Model = $model;
-            type Instance = *mut c_void;
+            type __Model = $model;
+            type __Instance = *mut c_void;
+            const __EXPORT: $crate::Export = $export;
 
             #[no_mangle]
             pub extern "C" fn fmi3GetVersion() -> *const c_char {
@@ -128,12 +129,12 @@ macro_rules! export {
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetDebugLogging(
-                instance: Instance,
+                instance: __Instance,
                 on: bool,
                 _categories: usize,
                 _names: *const *const c_char,
             ) -> ffi::Status {
-                unsafe { ffi::set_debug_logging::<Model>(instance, on) }
+                unsafe { ffi::set_debug_logging::<__Model>(instance, on) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3InstantiateModelExchange(
@@ -144,10 +145,10 @@ macro_rules! export {
                 logging: bool,
                 environment: *mut c_void,
                 log: ffi::LogMessage,
-            ) -> Instance {
+            ) -> __Instance {
                 unsafe {
-                    ffi::instantiate::<Model>(
-                        &$export,
+                    ffi::instantiate::<__Model>(
+                        &__EXPORT,
                         $crate::instance::Interface::ModelExchange,
                         name,
                         token,
@@ -171,10 +172,10 @@ macro_rules! export {
                 environment: *mut c_void,
                 log: ffi::LogMessage,
                 _intermediate_update: *const c_void,
-            ) -> Instance {
+            ) -> __Instance {
                 unsafe {
-                    ffi::instantiate::<Model>(
-                        &$export,
+                    ffi::instantiate::<__Model>(
+                        &__EXPORT,
                         $crate::instance::Interface::CoSimulation,
                         name,
                         token,
@@ -196,59 +197,59 @@ macro_rules! export {
                 _clock_update: *const c_void,
                 _lock: *const c_void,
                 _unlock: *const c_void,
-            ) -> Instance {
+            ) -> __Instance {
                 ::core::ptr::null_mut()
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3FreeInstance(instance: Instance) {
-                unsafe { ffi::free::<Model>(instance) }
+            pub unsafe extern "C" fn fmi3FreeInstance(instance: __Instance) {
+                unsafe { ffi::free::<__Model>(instance) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3EnterInitializationMode(
-                instance: Instance,
+                instance: __Instance,
                 tolerance_defined: bool,
                 tolerance: f64,
                 start_time: f64,
                 _stop_time_defined: bool,
                 _stop_time: f64,
             ) -> ffi::Status {
-                unsafe { ffi::enter_initialization_mode::<Model>(instance, tolerance_defined, tolerance, start_time) }
+                unsafe { ffi::enter_initialization_mode::<__Model>(instance, tolerance_defined, tolerance, start_time) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3ExitInitializationMode(instance: Instance) -> ffi::Status {
-                unsafe { ffi::plain::<Model>(instance, "fmi3ExitInitializationMode", |i| i.exit_initialization()) }
+            pub unsafe extern "C" fn fmi3ExitInitializationMode(instance: __Instance) -> ffi::Status {
+                unsafe { ffi::plain::<__Model>(instance, "fmi3ExitInitializationMode", |i| i.exit_initialization()) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterEventMode(instance: Instance) -> ffi::Status {
-                unsafe { ffi::plain::<Model>(instance, "fmi3EnterEventMode", |i| i.enter_event_mode()) }
+            pub unsafe extern "C" fn fmi3EnterEventMode(instance: __Instance) -> ffi::Status {
+                unsafe { ffi::plain::<__Model>(instance, "fmi3EnterEventMode", |i| i.enter_event_mode()) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3Terminate(instance: Instance) -> ffi::Status {
-                unsafe { ffi::plain::<Model>(instance, "fmi3Terminate", |i| i.terminate()) }
+            pub unsafe extern "C" fn fmi3Terminate(instance: __Instance) -> ffi::Status {
+                unsafe { ffi::plain::<__Model>(instance, "fmi3Terminate", |i| i.terminate()) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3Reset(instance: Instance) -> ffi::Status {
-                unsafe { ffi::plain::<Model>(instance, "fmi3Reset", |i| i.reset()) }
+            pub unsafe extern "C" fn fmi3Reset(instance: __Instance) -> ffi::Status {
+                unsafe { ffi::plain::<__Model>(instance, "fmi3Reset", |i| i.reset()) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetFloat64(
-                instance: Instance,
+                instance: __Instance,
                 references: *const u32,
                 count: usize,
                 values: *mut f64,
                 value_count: usize,
             ) -> ffi::Status {
-                unsafe { ffi::get_float64::<Model>(instance, references, count, values, value_count) }
+                unsafe { ffi::get_float64::<__Model>(instance, references, count, values, value_count) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetFloat64(
-                instance: Instance,
+                instance: __Instance,
                 references: *const u32,
                 count: usize,
                 values: *const f64,
                 value_count: usize,
             ) -> ffi::Status {
-                unsafe { ffi::set_float64::<Model>(instance, references, count, values, value_count) }
+                unsafe { ffi::set_float64::<__Model>(instance, references, count, values, value_count) }
             }
             $crate::export!(@absent_types
                 fmi3GetFloat32 fmi3SetFloat32 fmi3GetInt8 fmi3SetInt8 fmi3GetUInt8 fmi3SetUInt8
@@ -258,55 +259,55 @@ macro_rules! export {
             );
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetBinary(
-                instance: Instance,
+                instance: __Instance,
                 _references: *const u32,
                 count: usize,
                 _sizes: *mut usize,
                 _values: *mut c_void,
                 _value_count: usize,
             ) -> ffi::Status {
-                unsafe { ffi::no_variables_of_type::<Model>(instance, "fmi3GetBinary", count) }
+                unsafe { ffi::no_variables_of_type::<__Model>(instance, "fmi3GetBinary", count) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetBinary(
-                instance: Instance,
+                instance: __Instance,
                 _references: *const u32,
                 count: usize,
                 _sizes: *const usize,
                 _values: *const c_void,
                 _value_count: usize,
             ) -> ffi::Status {
-                unsafe { ffi::no_variables_of_type::<Model>(instance, "fmi3SetBinary", count) }
+                unsafe { ffi::no_variables_of_type::<__Model>(instance, "fmi3SetBinary", count) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetClock(
-                instance: Instance,
+                instance: __Instance,
                 _references: *const u32,
                 count: usize,
                 _values: *mut c_void,
             ) -> ffi::Status {
-                unsafe { ffi::no_variables_of_type::<Model>(instance, "fmi3GetClock", count) }
+                unsafe { ffi::no_variables_of_type::<__Model>(instance, "fmi3GetClock", count) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetClock(
-                instance: Instance,
+                instance: __Instance,
                 _references: *const u32,
                 count: usize,
                 _values: *const c_void,
             ) -> ffi::Status {
-                unsafe { ffi::no_variables_of_type::<Model>(instance, "fmi3SetClock", count) }
+                unsafe { ffi::no_variables_of_type::<__Model>(instance, "fmi3SetClock", count) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
-                instance: Instance,
+                instance: __Instance,
                 _reference: u32,
                 count: *mut usize,
             ) -> ffi::Status {
-                unsafe { ffi::number_of_variable_dependencies::<Model>(instance, count) }
+                unsafe { ffi::number_of_variable_dependencies::<__Model>(instance, count) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetVariableDependencies(
-                instance: Instance,
+                instance: __Instance,
                 _dependent: u32,
                 _element_indices: *mut usize,
                 _independents: *mut u32,
@@ -314,49 +315,49 @@ macro_rules! export {
                 _kinds: *mut c_void,
                 count: usize,
             ) -> ffi::Status {
-                unsafe { ffi::no_variables_of_type::<Model>(instance, "fmi3GetVariableDependencies", count) }
+                unsafe { ffi::no_variables_of_type::<__Model>(instance, "fmi3GetVariableDependencies", count) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetFMUState(instance: Instance, state: *mut *mut c_void) -> ffi::Status {
-                unsafe { ffi::get_fmu_state::<Model>(instance, state) }
+            pub unsafe extern "C" fn fmi3GetFMUState(instance: __Instance, state: *mut *mut c_void) -> ffi::Status {
+                unsafe { ffi::get_fmu_state::<__Model>(instance, state) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetFMUState(instance: Instance, state: *mut c_void) -> ffi::Status {
-                unsafe { ffi::set_fmu_state::<Model>(instance, state) }
+            pub unsafe extern "C" fn fmi3SetFMUState(instance: __Instance, state: *mut c_void) -> ffi::Status {
+                unsafe { ffi::set_fmu_state::<__Model>(instance, state) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3FreeFMUState(instance: Instance, state: *mut *mut c_void) -> ffi::Status {
-                unsafe { ffi::free_fmu_state::<Model>(instance, state) }
+            pub unsafe extern "C" fn fmi3FreeFMUState(instance: __Instance, state: *mut *mut c_void) -> ffi::Status {
+                unsafe { ffi::free_fmu_state::<__Model>(instance, state) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
-                instance: Instance,
+                instance: __Instance,
                 state: *mut c_void,
                 size: *mut usize,
             ) -> ffi::Status {
-                unsafe { ffi::serialized_size::<Model>(instance, state, size) }
+                unsafe { ffi::serialized_size::<__Model>(instance, state, size) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SerializeFMUState(
-                instance: Instance,
+                instance: __Instance,
                 state: *mut c_void,
                 bytes: *mut u8,
                 size: usize,
             ) -> ffi::Status {
-                unsafe { ffi::serialize::<Model>(instance, state, bytes, size) }
+                unsafe { ffi::serialize::<__Model>(instance, state, bytes, size) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3DeserializeFMUState(
-                instance: Instance,
+                instance: __Instance,
                 bytes: *const u8,
                 size: usize,
                 state: *mut *mut c_void,
             ) -> ffi::Status {
-                unsafe { ffi::deserialize::<Model>(instance, bytes, size, state) }
+                unsafe { ffi::deserialize::<__Model>(instance, bytes, size, state) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
-                instance: Instance,
+                instance: __Instance,
                 unknowns: *const u32,
                 unknown_count: usize,
                 knowns: *const u32,
@@ -367,7 +368,7 @@ macro_rules! export {
                 sensitivity_count: usize,
             ) -> ffi::Status {
                 unsafe {
-                    ffi::derivative::<Model>(
+                    ffi::derivative::<__Model>(
                         instance, false, unknowns, unknown_count, knowns, known_count, seed, seed_count,
                         sensitivity, sensitivity_count,
                     )
@@ -375,7 +376,7 @@ macro_rules! export {
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetAdjointDerivative(
-                instance: Instance,
+                instance: __Instance,
                 unknowns: *const u32,
                 unknown_count: usize,
                 knowns: *const u32,
@@ -386,31 +387,31 @@ macro_rules! export {
                 sensitivity_count: usize,
             ) -> ffi::Status {
                 unsafe {
-                    ffi::derivative::<Model>(
+                    ffi::derivative::<__Model>(
                         instance, true, unknowns, unknown_count, knowns, known_count, seed, seed_count,
                         sensitivity, sensitivity_count,
                     )
                 }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterConfigurationMode(instance: Instance) -> ffi::Status {
-                unsafe { ffi::unsupported::<Model>(instance, "fmi3EnterConfigurationMode") }
+            pub unsafe extern "C" fn fmi3EnterConfigurationMode(instance: __Instance) -> ffi::Status {
+                unsafe { ffi::unsupported::<__Model>(instance, "fmi3EnterConfigurationMode") }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3ExitConfigurationMode(instance: Instance) -> ffi::Status {
-                unsafe { ffi::unsupported::<Model>(instance, "fmi3ExitConfigurationMode") }
+            pub unsafe extern "C" fn fmi3ExitConfigurationMode(instance: __Instance) -> ffi::Status {
+                unsafe { ffi::unsupported::<__Model>(instance, "fmi3ExitConfigurationMode") }
             }
             $crate::export!(@unsupported_with_arrays
                 fmi3GetIntervalDecimal fmi3GetIntervalFraction fmi3GetShiftDecimal fmi3GetShiftFraction
                 fmi3SetIntervalDecimal fmi3SetIntervalFraction fmi3SetShiftDecimal fmi3SetShiftFraction
             );
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(instance: Instance) -> ffi::Status {
-                unsafe { ffi::plain::<Model>(instance, "fmi3EvaluateDiscreteStates", |_| Ok(())) }
+            pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(instance: __Instance) -> ffi::Status {
+                unsafe { ffi::plain::<__Model>(instance, "fmi3EvaluateDiscreteStates", |_| Ok(())) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
-                instance: Instance,
+                instance: __Instance,
                 need_update: *mut bool,
                 terminate: *mut bool,
                 nominals_changed: *mut bool,
@@ -419,95 +420,95 @@ macro_rules! export {
                 next_event_time: *mut f64,
             ) -> ffi::Status {
                 unsafe {
-                    ffi::update_discrete_states::<Model>(
+                    ffi::update_discrete_states::<__Model>(
                         instance, need_update, terminate, nominals_changed, values_changed,
                         next_event_time_defined, next_event_time,
                     )
                 }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(instance: Instance) -> ffi::Status {
-                unsafe { ffi::plain::<Model>(instance, "fmi3EnterContinuousTimeMode", |i| i.enter_continuous_time_mode()) }
+            pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(instance: __Instance) -> ffi::Status {
+                unsafe { ffi::plain::<__Model>(instance, "fmi3EnterContinuousTimeMode", |i| i.enter_continuous_time_mode()) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
-                instance: Instance,
+                instance: __Instance,
                 _no_set_state_prior: bool,
                 enter_event_mode: *mut bool,
                 terminate: *mut bool,
             ) -> ffi::Status {
-                unsafe { ffi::completed_integrator_step::<Model>(instance, enter_event_mode, terminate) }
+                unsafe { ffi::completed_integrator_step::<__Model>(instance, enter_event_mode, terminate) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetTime(instance: Instance, time: f64) -> ffi::Status {
-                unsafe { ffi::set_time::<Model>(instance, time) }
+            pub unsafe extern "C" fn fmi3SetTime(instance: __Instance, time: f64) -> ffi::Status {
+                unsafe { ffi::set_time::<__Model>(instance, time) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetContinuousStates(
-                instance: Instance,
+                instance: __Instance,
                 states: *const f64,
                 count: usize,
             ) -> ffi::Status {
-                unsafe { ffi::set_continuous_states::<Model>(instance, states, count) }
+                unsafe { ffi::set_continuous_states::<__Model>(instance, states, count) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
-                instance: Instance,
+                instance: __Instance,
                 derivatives: *mut f64,
                 count: usize,
             ) -> ffi::Status {
-                unsafe { ffi::get_continuous_state_derivatives::<Model>(instance, derivatives, count) }
+                unsafe { ffi::get_continuous_state_derivatives::<__Model>(instance, derivatives, count) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetEventIndicators(
-                instance: Instance,
+                instance: __Instance,
                 _indicators: *mut f64,
                 count: usize,
             ) -> ffi::Status {
-                unsafe { ffi::get_event_indicators::<Model>(instance, count) }
+                unsafe { ffi::get_event_indicators::<__Model>(instance, count) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetContinuousStates(
-                instance: Instance,
+                instance: __Instance,
                 states: *mut f64,
                 count: usize,
             ) -> ffi::Status {
-                unsafe { ffi::get_continuous_states::<Model>(instance, states, count) }
+                unsafe { ffi::get_continuous_states::<__Model>(instance, states, count) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
-                instance: Instance,
+                instance: __Instance,
                 nominals: *mut f64,
                 count: usize,
             ) -> ffi::Status {
-                unsafe { ffi::get_nominals::<Model>(instance, nominals, count) }
+                unsafe { ffi::get_nominals::<__Model>(instance, nominals, count) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(instance: Instance, count: *mut usize) -> ffi::Status {
-                unsafe { ffi::get_count::<Model>(instance, "fmi3GetNumberOfEventIndicators", false, count) }
+            pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(instance: __Instance, count: *mut usize) -> ffi::Status {
+                unsafe { ffi::get_count::<__Model>(instance, "fmi3GetNumberOfEventIndicators", false, count) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(instance: Instance, count: *mut usize) -> ffi::Status {
-                unsafe { ffi::get_count::<Model>(instance, "fmi3GetNumberOfContinuousStates", true, count) }
+            pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(instance: __Instance, count: *mut usize) -> ffi::Status {
+                unsafe { ffi::get_count::<__Model>(instance, "fmi3GetNumberOfContinuousStates", true, count) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3EnterStepMode(instance: Instance) -> ffi::Status {
-                unsafe { ffi::plain::<Model>(instance, "fmi3EnterStepMode", |i| i.enter_step_mode()) }
+            pub unsafe extern "C" fn fmi3EnterStepMode(instance: __Instance) -> ffi::Status {
+                unsafe { ffi::plain::<__Model>(instance, "fmi3EnterStepMode", |i| i.enter_step_mode()) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetOutputDerivatives(
-                instance: Instance,
+                instance: __Instance,
                 _references: *const u32,
                 count: usize,
                 _orders: *const i32,
                 _values: *mut f64,
                 _value_count: usize,
             ) -> ffi::Status {
-                unsafe { ffi::no_variables_of_type::<Model>(instance, "fmi3GetOutputDerivatives", count) }
+                unsafe { ffi::no_variables_of_type::<__Model>(instance, "fmi3GetOutputDerivatives", count) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3DoStep(
-                instance: Instance,
+                instance: __Instance,
                 current: f64,
                 step: f64,
                 _no_set_state_prior: bool,
@@ -517,18 +518,18 @@ macro_rules! export {
                 last_successful_time: *mut f64,
             ) -> ffi::Status {
                 unsafe {
-                    ffi::do_step::<Model>(
+                    ffi::do_step::<__Model>(
                         instance, current, step, event_handling_needed, terminate, early_return, last_successful_time,
                     )
                 }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3ActivateModelPartition(
-                instance: Instance,
+                instance: __Instance,
                 _clock: u32,
                 _time: f64,
             ) -> ffi::Status {
-                unsafe { ffi::unsupported::<Model>(instance, "fmi3ActivateModelPartition") }
+                unsafe { ffi::unsupported::<__Model>(instance, "fmi3ActivateModelPartition") }
             }
         }
     };
