@@ -66,9 +66,7 @@ fn parameters_file(path: &Path) -> Result<Vec<(String, f64)>> {
     let text = std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     let value: serde_json::Value =
         serde_json::from_str(&text).with_context(|| format!("{} is not JSON", path.display()))?;
-    let Some(object) = value.as_object() else {
-        bail!("{} is not a JSON object of parameter values", path.display())
-    };
+    let Some(object) = value.as_object() else { bail!("{} is not a JSON object of parameter values", path.display()) };
     object
         .iter()
         .map(|(name, value)| match value.as_f64() {
@@ -116,7 +114,13 @@ fn library_source(arguments: &FmuArgs, located: &Located, values: &Values, token
         .chain(&model.inputs)
         .map(|declaration| (declaration.name.clone(), declaration.docs.clone()))
         .chain(model.outputs.iter().map(|output| (output.name.clone(), output.docs.clone())))
-        .chain(model.formulation.constraints.iter().map(|constraint| (format!("lambda.{}", constraint.name), constraint.docs.clone())))
+        .chain(
+            model
+                .formulation
+                .constraints
+                .iter()
+                .map(|constraint| (format!("lambda.{}", constraint.name), constraint.docs.clone())),
+        )
         .filter(|(_, docs)| !docs.is_empty())
         .map(|(name, docs)| quote!((#name, #docs)));
     let model_docs = &model.docs;
@@ -152,7 +156,8 @@ fn model_path(located: &Located) -> Result<syn::Path> {
         Some(rest) => format!("::models::{rest}"),
         None => located.path.clone(),
     };
-    syn::parse_str::<syn::Path>(&local).with_context(|| format!("`{local}` is not a Rust path the FMU's crate can name"))
+    syn::parse_str::<syn::Path>(&local)
+        .with_context(|| format!("`{local}` is not a Rust path the FMU's crate can name"))
 }
 
 /// The describing binary: writes the model description to its first argument, for the model
@@ -279,7 +284,11 @@ pub fn run(root: &Path, arguments: &FmuArgs, built: crate::generate::Built) -> R
     crate::generate::ensure_file_contents(&directory.join("Cargo.toml"), &manifest, false)?;
     let source = library_source(arguments, &located, &values, &token)?;
     crate::generate::ensure_file_contents(&directory.join("src").join("lib.rs"), &source, false)?;
-    crate::generate::ensure_file_contents(&directory.join("src").join("describe.rs"), &describe_source(&library), false)?;
+    crate::generate::ensure_file_contents(
+        &directory.join("src").join("describe.rs"),
+        &describe_source(&library),
+        false,
+    )?;
     // The workspace's lock, so that the FMU's crate builds the versions the model's does.
     if let Ok(lock) = std::fs::read(root.join("Cargo.lock")) {
         if std::fs::read(directory.join("Cargo.lock")).map_or(true, |existing| existing != lock) {
