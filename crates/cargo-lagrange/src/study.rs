@@ -385,8 +385,15 @@ pub fn run(root: &Path, command: &lagrange_study::RunnerCommand, built: crate::g
     let runner = target_dir
         .join(if release { "release" } else { "debug" })
         .join(format!("lagrange-study-runner{}", std::env::consts::EXE_SUFFIX));
+    // The command line as the user typed it, for the results' metadata.
+    let typed: Vec<String> = crate::arguments()
+        .iter()
+        .skip(1)
+        .map(|argument| lagrange_study::columnar::shell_word(&argument.to_string_lossy()))
+        .collect();
     let status = std::process::Command::new(&runner)
         .args(command.to_arguments())
+        .env("LAGRANGE_COMMAND_LINE", format!("cargo lagrange {}", typed.join(" ")))
         .status()
         .with_context(|| format!("running {}", runner.display()))?;
     if !status.success() {

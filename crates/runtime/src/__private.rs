@@ -212,6 +212,9 @@ macro_rules! __impl_model {
             fn model_name() -> &'static str {
                 $name
             }
+            fn fingerprint() -> &'static str {
+                Self::FINGERPRINT
+            }
             fn coordinate_names() -> &'static [&'static str] {
                 &Self::COORDINATES
             }

@@ -34,6 +34,11 @@ use crate::Error;
 pub trait Model: Sized + Clone + Send + Sync {
     /// The model's name, as declared (`SimplePendulum`).
     fn model_name() -> &'static str;
+    /// The fingerprint of the model text its code was generated from (the generated file's
+    /// `FINGERPRINT`); empty for a model implemented by hand.
+    fn fingerprint() -> &'static str {
+        ""
+    }
     /// The generalized coordinates, in state order.
     fn coordinate_names() -> &'static [&'static str];
     /// The parameters, in declaration order (the struct's fields).

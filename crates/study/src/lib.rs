@@ -8,6 +8,7 @@
 #![warn(missing_docs)]
 
 mod args;
+pub mod columnar;
 mod draw;
 mod figure;
 mod output;
@@ -535,10 +536,9 @@ fn write_study<M: Model>(
     let (out, sweeps) = (&arguments.out, plan.sweeps.as_slice());
     create_directory(out)?;
     let mut files = Vec::new();
+    let metadata = columnar::metadata(M::model_name(), M::fingerprint());
     let mut write = |name: &str, contents: String| -> Result<()> {
-        write_file(&out.join(name), contents)?;
-        files.push(name.to_string());
-        Ok(())
+        write_table_file(out, name, &contents, &metadata, &mut files)
     };
     let coordinates = nominal.coordinates.as_slice();
     write("modes.csv", output::modes_csv(sweeps, points))?;
@@ -580,6 +580,27 @@ fn write_study<M: Model>(
     }
     files.extend(plots);
     Ok(files)
+}
+
+/// Writes `contents` to `out/name` and adds it to `files`; a CSV table is also written as
+/// Parquet beside it, with `metadata` ([`columnar`]).
+pub(crate) fn write_table_file(
+    out: &std::path::Path,
+    name: &str,
+    contents: &str,
+    metadata: &[(String, String)],
+    files: &mut Vec<String>,
+) -> Result<()> {
+    let path = out.join(name);
+    if path.extension().is_some_and(|extension| extension == "csv") && cfg!(feature = "parquet") {
+        columnar::write_csv_and_parquet(&path, contents, metadata)?;
+        files.push(name.to_string());
+        files.push(path.with_extension("parquet").file_name().unwrap_or_default().to_string_lossy().into_owned());
+    } else {
+        write_file(&path, contents)?;
+        files.push(name.to_string());
+    }
+    Ok(())
 }
 
 /// The stability boundary of a two-parameter chart: along every row and every column of the

@@ -353,6 +353,13 @@ fn write_simulation<M: Model>(
         })
         .with_context(|| format!("cannot write `{}`", csv.display()))?;
     files.push("trajectory.csv".to_owned());
+    if cfg!(feature = "parquet") {
+        let text = std::fs::read_to_string(&csv).with_context(|| format!("cannot read `{}`", csv.display()))?;
+        let table = crate::columnar::Table::from_csv(&text)?;
+        let metadata = crate::columnar::metadata(M::model_name(), M::fingerprint());
+        crate::columnar::write_table(&out.join("trajectory.parquet"), &table, &metadata)?;
+        files.push("trajectory.parquet".to_owned());
+    }
     let mut write = |name: &str, contents: String| -> Result<()> {
         write_file(&out.join(name), contents)?;
         files.push(name.to_owned());
