@@ -53,6 +53,7 @@ pub fn figures(out: &Path, points: usize) -> Result<EquilibriumFigures> {
             parameters: None,
             vary: vec![sweep],
             frequencies: None,
+            shard: None,
             out: out.join(folder),
         };
         run::<StationCableCounterweight>(&arguments).with_context(|| format!("the study over {name}"))

@@ -26,6 +26,7 @@ pub fn chart(k_last: f64, e_last: f64, out: &Path) -> Result<Study> {
         parameters: None,
         vary: vec![format!("k=0:{k_last}:{}", steps(k_last)), format!("e=0:{e_last}:{}", steps(e_last))],
         frequencies: None,
+        shard: None,
         out: out.to_path_buf(),
     })
 }

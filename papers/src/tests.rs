@@ -572,6 +572,7 @@ fn pitch_stability_chart_marks_the_first_tongue() {
         parameters: None,
         vary: vec![format!("k={}:0.2:2", 1.0 / 12.0), "e=0.1:0.1:1".into()],
         frequencies: None,
+        shard: None,
         out: out.clone(),
     })
     .unwrap();

@@ -18,6 +18,7 @@ fn arguments(model: &str, set: &[&str], vary: &[&str], out: &str) -> StudyArgs {
         parameters: None,
         vary: vary.iter().map(|text| text.to_string()).collect(),
         frequencies: None,
+        shard: None,
         out,
     }
 }

@@ -142,7 +142,8 @@ fn run(task: Task) -> Result<()> {
             if let cargo_lagrange::Command::Generate { manifest_path, .. }
             | cargo_lagrange::Command::Show { manifest_path, .. }
             | cargo_lagrange::Command::Study { manifest_path, .. }
-            | cargo_lagrange::Command::Simulate { manifest_path, .. } = &mut command
+            | cargo_lagrange::Command::Simulate { manifest_path, .. }
+            | cargo_lagrange::Command::Fmu { manifest_path, .. } = &mut command
             {
                 manifest_path.get_or_insert_with(|| concat!(env!("CARGO_MANIFEST_DIR"), "/../Cargo.toml").into());
             }
@@ -150,9 +151,12 @@ fn run(task: Task) -> Result<()> {
                 cargo_lagrange::Command::Generate { manifest_path, .. }
                 | cargo_lagrange::Command::Show { manifest_path, .. }
                 | cargo_lagrange::Command::Study { manifest_path, .. }
-                | cargo_lagrange::Command::Simulate { manifest_path, .. } => {
+                | cargo_lagrange::Command::Simulate { manifest_path, .. }
+                | cargo_lagrange::Command::Fmu { manifest_path, .. } => {
                     cargo_lagrange::workspace_of(manifest_path.as_deref())?
                 }
+                // Merging reads only its directory.
+                cargo_lagrange::Command::Merge { .. } => std::env::current_dir()?,
                 cargo_lagrange::Command::GenerateChild { root, .. }
                 | cargo_lagrange::Command::ShowChild { root, .. } => root.clone(),
             };

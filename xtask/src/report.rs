@@ -97,6 +97,7 @@ fn lagrange_study_arguments(out: &Path) -> cargo_lagrange::StudyArgs {
         parameters: None,
         vary: vec!["roll_inertia=0.05:1.95:40".into(), "yaw_inertia=0.05:1.95:40".into()],
         frequencies: None,
+        shard: None,
         out: out.to_path_buf(),
     }
 }

@@ -7,7 +7,8 @@
 //! - `study MODEL …` sweeps, tabulates and plots a model's modes, stability and frequency
 //!   response, and `simulate MODEL …` integrates its nonlinear equations from an initial state,
 //!   both through a small runner crate built against the model's crate (see `study.rs`);
-//! - `fmu MODEL …` writes the model as an FMI 3.0 FMU (Model Exchange and Co-Simulation).
+//! - `fmu MODEL …` writes the model as an FMI 3.0 FMU (Model Exchange and Co-Simulation);
+//! - `merge DIR` joins the Parquet parts of sharded studies and ensembles.
 #![warn(missing_docs)]
 
 pub mod fmu;
@@ -93,6 +94,13 @@ pub enum Command {
         /// The workspace (or crate) manifest; by default the one around the current directory.
         #[arg(long, value_name = "PATH")]
         manifest_path: Option<PathBuf>,
+    },
+    /// Join the Parquet parts that sharded studies or ensembles wrote into DIRECTORY
+    /// (`NAME.part-I-of-N.parquet`) into `NAME.csv` and `NAME.parquet`, as one unsharded run
+    /// writes them.
+    Merge {
+        /// The directory holding the parts (every shard's `--out`).
+        directory: PathBuf,
     },
     /// The derivation process of `generate` (not for direct use).
     #[command(hide = true)]
@@ -182,6 +190,12 @@ pub fn run_with(cli: Cli, built: generate::Built) -> Result<()> {
             let root = workspace_of(manifest_path.as_deref())?;
             let written = fmu::run(&root, &fmu, built)?;
             println!("{} written (FMI 3.0, Model Exchange and Co-Simulation)", written.display());
+            Ok(())
+        }
+        Command::Merge { directory } => {
+            for file in lagrange_study::shard::merge(&directory)? {
+                println!("{} written", file.display());
+            }
             Ok(())
         }
         Command::GenerateChild { root, from, results } => generate::child(&root, from, &results, built),

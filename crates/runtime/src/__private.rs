@@ -227,6 +227,9 @@ macro_rules! __impl_model {
             fn output_names() -> &'static [&'static str] {
                 <Self as $crate::traits::Mechanical<$nq, $nu>>::OUTPUTS
             }
+            fn multiplier_names() -> &'static [&'static str] {
+                $crate::__impl_model!(@multiplier_names $kind $(($nc))?, $nq, $nu)
+            }
             fn parameter_values(&self) -> ::std::vec::Vec<f64> {
                 ::std::vec![$(self.$field),*]
             }
@@ -253,9 +256,6 @@ macro_rules! __impl_model {
             }
         }
         impl $crate::evaluate::Evaluate for $ty {
-            fn multiplier_names() -> &'static [&'static str] {
-                $crate::__impl_model!(@multiplier_names $kind $(($nc))?, $nq, $nu)
-            }
             fn state_derivative(&self, t: f64, x: &[f64], u: &[f64]) -> ::core::result::Result<::std::vec::Vec<f64>, $crate::Error> {
                 $crate::evaluate::state_derivative::<$nx, $nu, Self>(self, t, x, u)
             }

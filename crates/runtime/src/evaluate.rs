@@ -26,7 +26,7 @@ pub struct Observation {
     pub potential_energy: f64,
     /// The model's outputs, in the order of [`Model::output_names`].
     pub outputs: Vec<f64>,
-    /// The multipliers, in the order of [`Evaluate::multiplier_names`]; empty for an
+    /// The multipliers, in the order of [`Model::multiplier_names`]; empty for an
     /// unconstrained model.
     pub multipliers: Vec<f64>,
 }
@@ -34,9 +34,6 @@ pub struct Observation {
 /// A generated model evaluated at any time, state `x = (q, q̇)` and input `u`, in run-time
 /// sizes. `cargo lagrange generate` implements it for every model.
 pub trait Evaluate: Model {
-    /// The multipliers' names (the constraints'), in order; empty for an unconstrained model.
-    fn multiplier_names() -> &'static [&'static str];
-
     /// `ẋ = (q̇, q̈)`: the right-hand side of [`StateSpace::rhs`] (a constrained model's
     /// accelerations are its constrained ones).
     ///

@@ -108,6 +108,19 @@ impl InputTable {
         self.rows[0].len()
     }
 
+    /// The table with each input's column multiplied by its entry of `scales` (an ensemble's
+    /// input scales); a missing entry leaves its column.
+    pub fn scaled(&self, scales: &[f64]) -> InputTable {
+        let rows = self
+            .rows
+            .iter()
+            .map(|row| {
+                row.iter().enumerate().map(|(index, value)| value * scales.get(index).copied().unwrap_or(1.0)).collect()
+            })
+            .collect();
+        InputTable { times: self.times.clone(), rows, interpolation: self.interpolation }
+    }
+
     /// The table's times.
     pub fn times(&self) -> &[f64] {
         &self.times

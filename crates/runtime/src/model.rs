@@ -50,6 +50,11 @@ pub trait Model: Sized + Clone + Send + Sync {
     fn output_names() -> &'static [&'static str] {
         &[]
     }
+    /// A constrained model's multipliers (its constraints' names), in order: the columns a
+    /// simulation records as [`crate::integrate::Simulation::multipliers`]. None by default.
+    fn multiplier_names() -> &'static [&'static str] {
+        &[]
+    }
     /// The parameters' values, in the order of [`Model::parameter_names`].
     fn parameter_values(&self) -> Vec<f64>;
     /// The model with these parameter values, in the order of [`Model::parameter_names`].

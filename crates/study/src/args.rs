@@ -26,6 +26,11 @@ pub struct StudyArgs {
     /// radians per unit time; by default a decade either side of the modes' frequencies.
     #[arg(long, value_name = "FROM:TO:COUNT")]
     pub frequencies: Option<String>,
+    /// Analyse only the `I`-th of `N` blocks of the points, `I/N`, writing its tables as
+    /// Parquet parts that `cargo lagrange merge` joins; by default a Slurm job array's task
+    /// (`SLURM_ARRAY_TASK_ID` of `SLURM_ARRAY_TASK_COUNT`) when run in one.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
     /// The directory the results are written to (created if missing).
     #[arg(long, default_value = "study")]
     pub out: PathBuf,
@@ -53,6 +58,9 @@ impl StudyArgs {
         }
         if let Some(frequencies) = &self.frequencies {
             pair("--frequencies", frequencies.into());
+        }
+        if let Some(shard) = &self.shard {
+            pair("--shard", shard.into());
         }
         pair("--out", self.out.clone().into());
         out

@@ -105,9 +105,8 @@ impl Table {
 /// The key-value metadata every table carries: the model, its fingerprint (the model text's
 /// hash, as in the generated file) and the command line that wrote it.
 pub fn metadata(model: &str, fingerprint: &str) -> Vec<(String, String)> {
-    let command_line = std::env::var("LAGRANGE_COMMAND_LINE").unwrap_or_else(|_| {
-        std::env::args().map(|argument| shell_word(&argument)).collect::<Vec<_>>().join(" ")
-    });
+    let command_line = std::env::var("LAGRANGE_COMMAND_LINE")
+        .unwrap_or_else(|_| std::env::args().map(|argument| shell_word(&argument)).collect::<Vec<_>>().join(" "));
     vec![
         ("lagrange.model".to_owned(), model.to_owned()),
         ("lagrange.fingerprint".to_owned(), fingerprint.to_owned()),
@@ -118,9 +117,7 @@ pub fn metadata(model: &str, fingerprint: &str) -> Vec<(String, String)> {
 
 /// An argument as a POSIX shell word (quoted where it must be).
 pub fn shell_word(argument: &str) -> String {
-    if !argument.is_empty()
-        && argument.chars().all(|c| c.is_ascii_alphanumeric() || "-_=.,/:+@%".contains(c))
-    {
+    if !argument.is_empty() && argument.chars().all(|c| c.is_ascii_alphanumeric() || "-_=.,/:+@%".contains(c)) {
         argument.to_owned()
     } else {
         format!("'{}'", argument.replace('\'', r"'\''"))
@@ -228,10 +225,12 @@ mod parquet_file {
                 let cells = rows.iter().map(|row| row.get(index).unwrap_or(&Cell::Missing));
                 let levels: Vec<i16> = cells.clone().map(|cell| i16::from(*cell != Cell::Missing)).collect();
                 if numeric[index] {
-                    let values: Vec<f64> = cells.filter_map(|cell| match cell {
-                        Cell::Number(value) => Some(*value),
-                        _ => None,
-                    }).collect();
+                    let values: Vec<f64> = cells
+                        .filter_map(|cell| match cell {
+                            Cell::Number(value) => Some(*value),
+                            _ => None,
+                        })
+                        .collect();
                     column.typed::<DoubleType>().write_batch(&values, Some(&levels), None)?;
                 } else {
                     let values: Vec<ByteArray> = cells
@@ -257,9 +256,7 @@ mod parquet_file {
         let file_metadata = reader.metadata().file_metadata();
         let metadata = file_metadata
             .key_value_metadata()
-            .map(|pairs| {
-                pairs.iter().map(|pair| (pair.key.clone(), pair.value.clone().unwrap_or_default())).collect()
-            })
+            .map(|pairs| pairs.iter().map(|pair| (pair.key.clone(), pair.value.clone().unwrap_or_default())).collect())
             .unwrap_or_default();
         let columns: Vec<String> =
             file_metadata.schema_descr().columns().iter().map(|column| column.name().to_owned()).collect();

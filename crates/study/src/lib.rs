@@ -10,11 +10,15 @@
 mod args;
 pub mod columnar;
 mod draw;
+mod ensemble;
 mod figure;
 mod output;
 mod plot;
 pub mod progress;
+#[cfg(test)]
+mod results_tests;
 mod scalar;
+pub mod shard;
 mod simulate;
 mod table;
 #[cfg(test)]
@@ -412,6 +416,9 @@ pub(crate) fn every_parameter<M: Model>(values: Vec<Option<f64>>) -> Result<Vec<
 pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
     let plan = Plan::of::<M>(arguments)?;
     let nominal = nominal_analysis::<M>(&plan.base)?;
+    if let Some(shard) = shard::Shard::from_arguments(arguments.shard.as_deref())? {
+        return run_shard::<M>(arguments, &plan, &nominal, shard);
+    }
     let points = analyse_grid::<M>(&plan);
     let boundary = match plan.sweeps.as_slice() {
         [first, second] => boundary::<M>(first, second, &points, &|point| plan.values_at(point)),
@@ -431,6 +438,49 @@ pub fn run<M: Model>(arguments: &StudyArgs) -> Result<Study> {
         &files,
     );
     Ok(Study { sweeps: plan.sweeps, points, boundary, files, summary })
+}
+
+/// One shard of a study: the analysis at its block of the grid's points, whose tables (one
+/// row per point, or per point and mode) are written as Parquet parts for [`shard::merge`].
+/// The plots, the JSON and the stability boundary need every point: an unsharded run writes
+/// them.
+fn run_shard<M: Model>(arguments: &StudyArgs, plan: &Plan, nominal: &Analysed, shard: shard::Shard) -> Result<Study> {
+    let grid = plan.grid();
+    let total = grid.len();
+    let block = shard.range(total);
+    let points = analyse_points::<M>(plan, grid[block.clone()].to_vec());
+    let (out, sweeps) = (&arguments.out, plan.sweeps.as_slice());
+    create_directory(out)?;
+    let metadata = columnar::metadata(M::model_name(), M::fingerprint());
+    let mut tables =
+        vec![("modes", output::modes_csv(sweeps, &points)), ("mode_shapes", output::mode_shapes_csv(sweeps, &points))];
+    if !nominal.unknowns.is_empty() {
+        tables.push(("unknowns", output::unknowns_csv(sweeps, &points)));
+    }
+    if nominal.small_parameter_response.is_some() {
+        tables.push(("small_parameter_response", output::small_parameter_response_csv(sweeps, &points)));
+    }
+    if let [first, second] = sweeps {
+        tables.push(("stability", output::stability_csv(first, second, &points)));
+    }
+    let files = tables
+        .iter()
+        .map(|(name, csv)| shard::write_part(out, shard, name, csv, &metadata))
+        .collect::<Result<Vec<_>>>()?;
+    let failed = points.iter().filter(|point| point.outcome.is_err()).count();
+    let summary = format!(
+        "{}: shard {} of {}, points {}–{} of {total}{}; {} written to {} (`cargo lagrange merge {}` joins the shards' parts)",
+        M::model_name(),
+        shard.index,
+        shard.count,
+        block.start + 1,
+        block.end,
+        if failed > 0 { format!(" ({failed} failed)") } else { String::new() },
+        files.join(", "),
+        out.display(),
+        out.display()
+    );
+    Ok(Study { sweeps: plan.sweeps.clone(), points, boundary: Vec::new(), files, summary })
 }
 
 /// What a study varies: its sweeps, the parameters they set (by index), and every parameter's
@@ -511,7 +561,11 @@ fn nominal_analysis<M: Model>(base: &[f64]) -> Result<Analysed> {
 
 /// The analysis at every point of the plan's grid, in parallel, with a progress bar.
 fn analyse_grid<M: Model>(plan: &Plan) -> Vec<Point> {
-    let grid = plan.grid();
+    analyse_points::<M>(plan, plan.grid())
+}
+
+/// The analysis at the swept values `grid`, in parallel, with a progress bar.
+fn analyse_points<M: Model>(plan: &Plan, grid: Vec<Vec<f64>>) -> Vec<Point> {
     let progress = progress_bar(grid.len(), "analysing");
     let points: Vec<Point> = grid
         .par_iter()
@@ -537,9 +591,8 @@ fn write_study<M: Model>(
     create_directory(out)?;
     let mut files = Vec::new();
     let metadata = columnar::metadata(M::model_name(), M::fingerprint());
-    let mut write = |name: &str, contents: String| -> Result<()> {
-        write_table_file(out, name, &contents, &metadata, &mut files)
-    };
+    let mut write =
+        |name: &str, contents: String| -> Result<()> { write_table_file(out, name, &contents, &metadata, &mut files) };
     let coordinates = nominal.coordinates.as_slice();
     write("modes.csv", output::modes_csv(sweeps, points))?;
     write("mode_shapes.csv", output::mode_shapes_csv(sweeps, points))?;

@@ -73,6 +73,16 @@ pub struct SimulateArgs {
     /// is the last recorded time.
     #[arg(long, value_name = "EXPRESSION", allow_hyphen_values = true)]
     pub stop_when: Option<String>,
+    /// One simulation per row of this CSV file, in parallel: its columns name parameters
+    /// (values), coordinates and rates (initial values) and inputs (scales on the inputs);
+    /// empty cells keep the command line's values. Writes `ensemble.csv` and `runs.csv`.
+    #[arg(long, value_name = "FILE.csv")]
+    pub ensemble: Option<PathBuf>,
+    /// With `--ensemble`, run only the `I`-th of `N` blocks of its rows, `I/N`, writing Parquet
+    /// parts that `cargo lagrange merge` joins; by default a Slurm job array's task
+    /// (`SLURM_ARRAY_TASK_ID` of `SLURM_ARRAY_TASK_COUNT`) when run in one.
+    #[arg(long, value_name = "I/N", requires = "ensemble")]
+    pub shard: Option<String>,
     /// The directory the results are written to (created if missing).
     #[arg(long, default_value = "simulation")]
     pub out: PathBuf,
@@ -116,6 +126,12 @@ impl SimulateArgs {
         if let Some(expression) = &self.stop_when {
             pair("--stop-when", expression.into());
         }
+        if let Some(path) = &self.ensemble {
+            pair("--ensemble", path.into());
+        }
+        if let Some(shard) = &self.shard {
+            pair("--shard", shard.into());
+        }
         pair("--out", self.out.clone().into());
         out
     }
@@ -157,6 +173,9 @@ const OWN_PANELS: usize = 12;
 /// tolerance, the integration's failure (a singular mass matrix, a blow-up) and failures to
 /// write.
 pub fn simulate<M: Model>(arguments: &SimulateArgs) -> Result<SimulationReport> {
+    if let Some(path) = &arguments.ensemble {
+        return crate::ensemble::simulate_ensemble::<M>(arguments, path);
+    }
     let values = given_parameters::<M>(&arguments.set, arguments.parameters.as_deref())?;
     let parameters = every_parameter::<M>(values)?;
     let model = M::from_parameter_values(&parameters)?;
@@ -175,7 +194,7 @@ pub fn simulate<M: Model>(arguments: &SimulateArgs) -> Result<SimulationReport> 
 /// The request `arguments` describe, checked: the initial state and inputs by name (what is not
 /// given at the declared operating point, or at 0 without one), a finite, increasing span, a
 /// positive step that records at most [`MAX_RECORDED_TIMES`] times, and a tolerance in (0, 1).
-fn simulation_request<M: Model>(
+pub(crate) fn simulation_request<M: Model>(
     model: &M,
     arguments: &SimulateArgs,
     state_names: &[String],
@@ -412,7 +431,7 @@ fn write_simulation<M: Model>(
 
 /// `theta.dot` for `theta.dot()`: the command line's shorter spelling of a rate, which needs no
 /// quoting in a shell.
-fn rate_alias(name: &str) -> String {
+pub(crate) fn rate_alias(name: &str) -> String {
     match name.strip_suffix(".dot") {
         Some(coordinate) => format!("{coordinate}.dot()"),
         None => name.to_owned(),

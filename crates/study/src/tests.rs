@@ -21,6 +21,7 @@ fn a_periodic_chart_has_the_floquet_multipliers_and_boundary_of_the_closed_form(
         parameters: None,
         vary: vec!["a=-1:0.5:2".into(), "q=0:0:1".into()],
         frequencies: None,
+        shard: None,
         out: out.clone(),
     };
     let study = run::<lagrange_models::Mathieu>(&arguments).unwrap();
@@ -155,6 +156,7 @@ fn a_sweeps_unknown_along_it_and_the_other_assignments() {
         parameters: None,
         vary: vec!["k=500:2000:3".into()],
         frequencies: None,
+        shard: None,
         out: out.clone(),
     };
     let study = run::<lagrange_models::StationCableCounterweight>(&arguments).unwrap();
@@ -439,6 +441,7 @@ fn a_simulation_writes_the_closed_form_motion_as_csv_json_and_plots() {
         report.files,
         [
             "trajectory.csv",
+            "trajectory.parquet",
             "trajectory.json",
             "coordinates.svg",
             "coordinates.png",
@@ -553,6 +556,7 @@ fn runner_commands_parse_back_to_themselves() {
         parameters: Some("values.json".into()),
         vary: vec!["q=0:1:3".into()],
         frequencies: Some("0.1:10:5".into()),
+        shard: None,
         out: "-a study".into(),
     });
     for command in [simulate, study] {
@@ -598,6 +602,7 @@ fn a_model_without_a_linearisation_is_pointed_to_its_simulation() {
         parameters: None,
         vary: Vec::new(),
         frequencies: None,
+        shard: None,
         out: scratch("no-linearisation"),
     };
     let error = run::<lagrange_models::FourBar>(&arguments).err().map(|error| format!("{error:#}")).unwrap_or_default();
