@@ -1,53 +1,16 @@
 //! `cargo lagrange fmu` on a crate outside the workspace, checked by a client nobody here wrote:
-//! FMPy (installed from PyPI into a virtual environment under `target/fmi/`) validates each FMU
+//! FMPy (installed from PyPI into a virtual environment under `target/python/`) validates each FMU
 //! and simulates it through Model Exchange and Co-Simulation, and both trajectories agree with
 //! `cargo lagrange simulate` to 1e-8. The models: a damped cart with an input, a pendulum on a
 //! rod in Cartesian coordinates (a holonomic constraint, its tension an output) and a Mathieu
 //! oscillator (periodic coefficients).
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::Path;
 use std::process::Command;
 
-/// The FMPy release the checks were written against.
-const FMPY: &str = "fmpy==0.3.32";
-
-fn workspace() -> PathBuf {
-    std::fs::canonicalize(Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")).unwrap()
-}
-
-fn cargo_lagrange(directory: &Path, arguments: &[&str]) -> String {
-    let output = Command::new(env!("CARGO_BIN_EXE_cargo-lagrange"))
-        .arg("lagrange")
-        .args(arguments)
-        .current_dir(directory)
-        .env("LAGRANGE_STUDY_PROFILE", "dev")
-        .env("LAGRANGE_STUDY_TARGET_DIR", workspace().join("target/lagrange-study/target"))
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "cargo lagrange {arguments:?} failed:\n{}\n{}",
-        String::from_utf8_lossy(&output.stdout),
-        String::from_utf8_lossy(&output.stderr)
-    );
-    String::from_utf8_lossy(&output.stdout).into_owned()
-}
-
-/// A Python with FMPy, in a virtual environment made once.
-fn python_with_fmpy() -> PathBuf {
-    let venv = workspace().join("target/fmi/venv");
-    let python = venv.join("bin/python");
-    let stamp = venv.join("installed.txt");
-    if std::fs::read_to_string(&stamp).is_ok_and(|installed| installed == FMPY) {
-        return python;
-    }
-    let status = Command::new("python3").args(["-m", "venv"]).arg(&venv).status().expect("python3 is installed");
-    assert!(status.success(), "cannot make a virtual environment at {}", venv.display());
-    let status = Command::new(&python).args(["-m", "pip", "install", "--quiet", FMPY]).status().unwrap();
-    assert!(status.success(), "pip install {FMPY} failed");
-    std::fs::write(&stamp, FMPY).unwrap();
-    python
-}
+use common::{cargo_lagrange, cargo_lagrange_with, outside_crate, python};
 
 const MODELS: &str = r#"lagrange_runtime::model! {
     /// A cart on a spring with a damper, pushed by a force.
@@ -185,33 +148,15 @@ fn check(directory: &Path, python: &Path, model: &str, set: &str, initial: &str,
 
 #[test]
 fn fmpy_validates_and_simulates_the_fmus_as_cargo_lagrange_simulates_the_models() {
-    let workspace = workspace();
-    let directory: PathBuf = std::env::temp_dir().join(format!("lagrange-fmu-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&directory);
-    std::fs::create_dir_all(directory.join("src")).unwrap();
-    let runtime = serde_json::to_string(&workspace.join("crates").join("runtime").display().to_string()).unwrap();
-    std::fs::write(
-        directory.join("Cargo.toml"),
-        format!("[package]\nname = \"exported\"\nversion = \"0.1.0\"\nedition = \"2021\"\n\n[dependencies]\nlagrange-runtime = {{ path = {runtime} }}\n"),
-    )
-    .unwrap();
-    std::fs::copy(workspace.join("Cargo.lock"), directory.join("Cargo.lock")).unwrap();
-    std::fs::write(directory.join("src/lib.rs"), format!("//! Exported models.\n{MODELS}")).unwrap();
-    cargo_lagrange(&directory, &["generate"]);
-    let python = python_with_fmpy();
+    let directory = outside_crate("exported", MODELS);
+    let python = python();
 
     check(&directory, &python, "PushedCart", "m=2,k=8,c=0.4", "x=1,x.dot=-0.5", Some("push=1.5"));
     check(&directory, &python, "RodPendulum", "m=1.5,l=2,g=9.81", "x=1.2,y=-1.6,x.dot=0.8,y.dot=0.6", None);
     check(&directory, &python, "Pumped", "a=1.2,q=0.3", "y=0.5", None);
 
     // Start values the model refuses are an error naming them.
-    let refused = Command::new(env!("CARGO_BIN_EXE_cargo-lagrange"))
-        .args(["lagrange", "fmu", "PushedCart", "--set", "m=2,k=8"])
-        .current_dir(&directory)
-        .env("LAGRANGE_STUDY_PROFILE", "dev")
-        .env("LAGRANGE_STUDY_TARGET_DIR", workspace.join("target/lagrange-study/target"))
-        .output()
-        .unwrap();
+    let refused = cargo_lagrange_with(&directory, &["fmu", "PushedCart", "--set", "m=2,k=8"], &[]);
     assert!(!refused.status.success());
     let error = String::from_utf8_lossy(&refused.stderr);
     assert!(error.contains("missing: c"), "{error}");
