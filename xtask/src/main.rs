@@ -143,7 +143,8 @@ fn run(task: Task) -> Result<()> {
             | cargo_lagrange::Command::Show { manifest_path, .. }
             | cargo_lagrange::Command::Study { manifest_path, .. }
             | cargo_lagrange::Command::Simulate { manifest_path, .. }
-            | cargo_lagrange::Command::Fmu { manifest_path, .. } = &mut command
+            | cargo_lagrange::Command::Fmu { manifest_path, .. }
+            | cargo_lagrange::Command::Python { manifest_path, .. } = &mut command
             {
                 manifest_path.get_or_insert_with(|| concat!(env!("CARGO_MANIFEST_DIR"), "/../Cargo.toml").into());
             }
@@ -152,7 +153,8 @@ fn run(task: Task) -> Result<()> {
                 | cargo_lagrange::Command::Show { manifest_path, .. }
                 | cargo_lagrange::Command::Study { manifest_path, .. }
                 | cargo_lagrange::Command::Simulate { manifest_path, .. }
-                | cargo_lagrange::Command::Fmu { manifest_path, .. } => {
+                | cargo_lagrange::Command::Fmu { manifest_path, .. }
+                | cargo_lagrange::Command::Python { manifest_path, .. } => {
                     cargo_lagrange::workspace_of(manifest_path.as_deref())?
                 }
                 // Merging reads only its directory.

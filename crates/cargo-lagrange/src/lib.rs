@@ -8,11 +8,13 @@
 //!   response, and `simulate MODEL …` integrates its nonlinear equations from an initial state,
 //!   both through a small runner crate built against the model's crate (see `study.rs`);
 //! - `fmu MODEL …` writes the model as an FMI 3.0 FMU (Model Exchange and Co-Simulation);
+//! - `python` writes a crate's models as a Python package (an abi3 wheel);
 //! - `merge DIR` joins the Parquet parts of sharded studies and ensembles.
 #![warn(missing_docs)]
 
 pub mod fmu;
 pub mod generate;
+pub mod python;
 pub mod show;
 mod sources;
 pub mod study;
@@ -91,6 +93,16 @@ pub enum Command {
         /// What to export: the model, its start values and the output folder.
         #[command(flatten)]
         fmu: fmu::FmuArgs,
+        /// The workspace (or crate) manifest; by default the one around the current directory.
+        #[arg(long, value_name = "PATH")]
+        manifest_path: Option<PathBuf>,
+    },
+    /// The models of a crate as a Python package: an abi3 wheel (PyO3, built by maturin) with
+    /// a class per model, NumPy in and out.
+    Python {
+        /// Which package, the module's name and the output folder.
+        #[command(flatten)]
+        python: python::PythonArgs,
         /// The workspace (or crate) manifest; by default the one around the current directory.
         #[arg(long, value_name = "PATH")]
         manifest_path: Option<PathBuf>,
@@ -190,6 +202,12 @@ pub fn run_with(cli: Cli, built: generate::Built) -> Result<()> {
             let root = workspace_of(manifest_path.as_deref())?;
             let written = fmu::run(&root, &fmu, built)?;
             println!("{} written (FMI 3.0, Model Exchange and Co-Simulation)", written.display());
+            Ok(())
+        }
+        Command::Python { python, manifest_path } => {
+            let root = workspace_of(manifest_path.as_deref())?;
+            let wheel = python::run(&root, &python, built)?;
+            println!("{} written (`pip install` it)", wheel.display());
             Ok(())
         }
         Command::Merge { directory } => {

@@ -322,6 +322,58 @@ pub(crate) fn locate(root: &Path, model_name: &str, built: crate::generate::Buil
     Ok(Located { package: package.clone(), path: requested, others, model: model.model.clone() })
 }
 
+/// Every model of one package of the workspace at `root` with its Rust path there: the
+/// package named `name`, or the only one that declares models.
+///
+/// # Errors
+///
+/// No such package, several packages with models and none named, a package without models or
+/// on another `lagrange-runtime`.
+pub(crate) fn package_models(
+    root: &Path,
+    name: Option<&str>,
+    built: crate::generate::Built,
+) -> Result<(Package, Vec<(String, lagrange_syntax::Model)>)> {
+    let found = find_models(root, built)?;
+    let packages = packages(root)?;
+    let owner = |source: &str| -> Option<&Package> {
+        let (path, line) = source.rsplit_once(':')?;
+        line.parse::<usize>().ok()?;
+        let file = root.join(path);
+        let file = std::fs::canonicalize(&file).unwrap_or(file);
+        packages
+            .iter()
+            .filter(|package| file.starts_with(&package.manifest_dir))
+            .max_by_key(|package| package.manifest_dir.components().count())
+    };
+    let mut with_models: Vec<&str> =
+        found.models.iter().filter_map(|model| owner(&model.source)).map(|package| package.name.as_str()).collect();
+    with_models.sort_unstable();
+    with_models.dedup();
+    let chosen = match name {
+        Some(name) => packages
+            .iter()
+            .find(|package| package.name == name)
+            .with_context(|| format!("no package `{name}` in the workspace at {}", root.display()))?,
+        None => match with_models.as_slice() {
+            [only] => packages.iter().find(|package| package.name == *only).context("the package of the models")?,
+            [] => bail!("no package of the workspace at {} declares a model", root.display()),
+            several => bail!("several packages declare models ({}); choose one with `--package`", several.join(", ")),
+        },
+    };
+    let mut models = Vec::new();
+    for model in &found.models {
+        if owner(&model.source).is_some_and(|package| package.name == chosen.name) {
+            let located = locate(root, &model.model.name, built)?;
+            models.push((located.path, model.model.clone()));
+        }
+    }
+    if models.is_empty() {
+        bail!("package `{}` declares no model", chosen.name)
+    }
+    Ok((chosen.clone(), models))
+}
+
 /// Where the runners' builds go: `$LAGRANGE_STUDY_TARGET_DIR`, or `target/lagrange-study/target`
 /// (one directory, so that the study's and the FMU's builds share their dependencies).
 pub(crate) fn runner_target_dir(root: &Path) -> PathBuf {

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The Python packages the checks were written against.
-pub const PACKAGES: &[&str] = &["fmpy==0.3.32", "pyarrow==26.0.1"];
+pub const PACKAGES: &[&str] = &["fmpy==0.3.32", "pyarrow==26.0.1", "maturin==1.16.0"];
 
 /// This workspace's root.
 pub fn workspace() -> PathBuf {
