@@ -75,6 +75,10 @@ pub struct Options {
     /// The IFToMM multibody benchmark problems (A01) beside SymPy with SciPy and CasADi.
     #[arg(long)]
     multibody: bool,
+    /// The generated Python package's right-hand side (`rhs_batch`) beside a SymPy lambdify of
+    /// the same model.
+    #[arg(long, conflicts_with_all = ["multibody", "spatial", "constrained", "paper_models"])]
+    python: bool,
     /// Points of the `--paper-models` sweep.
     #[arg(long, value_name = "N", default_value_t = 1_000_000)]
     points: usize,
@@ -132,6 +136,9 @@ pub fn run(options: &Options) -> Result<()> {
     }
     if options.multibody {
         return multibody(options, &directory);
+    }
+    if options.python {
+        return python_package(options, &directory);
     }
     let progress = crate::progress::Progress::new(options.sizes.len() * if options.no_peers { 1 } else { TOOLS.len() });
     let python = if !options.no_peers { Some(python_environment(&directory, &progress)?) } else { None };
@@ -728,6 +735,82 @@ fn multibody(options: &Options, directory: &Path) -> Result<()> {
     }
     std::fs::write(directory.join("multibody.md"), &table)?;
     let recorded = record("multibody", "IFToMM multibody benchmarks", &table)?;
+    println!("{table}");
+    eprintln!("written to {}", recorded.display());
+    Ok(())
+}
+
+/// `--python`: the workspace's models as a Python package (`cargo lagrange python`, release),
+/// installed into the peers' environment, and `bench/peers/python_batch.py`: the double
+/// pendulum's right-hand side per evaluation, ours (`rhs_batch`, and `rhs` point by point) beside
+/// a SymPy lambdify of the same model (NumPy-vectorised, and point by point).
+fn python_package(options: &Options, directory: &Path) -> Result<()> {
+    if options.no_peers {
+        bail!("`--python` measures against SymPy: it needs the peers")
+    }
+    let progress = crate::progress::Progress::new(3);
+    let python = python_environment(directory, &progress)?;
+    progress.step("the Python package of lagrange-models (cargo lagrange python, release)");
+    let wheels = directory.join("python");
+    let arguments = cargo_lagrange::python::PythonArgs {
+        package: Some("lagrange-models".into()),
+        module: Some("lagrange_models".into()),
+        out: wheels,
+    };
+    // The peers' environment has maturin (bench/peers/requirements.txt).
+    std::env::set_var("MATURIN", python.with_file_name("maturin"));
+    let wheel = cargo_lagrange::python::run(&workspace(), &arguments, crate::FAMILIES)?;
+    progress.step("installing the wheel");
+    let status = Command::new(&python)
+        .args(["-m", "pip", "install", "--quiet", "--force-reinstall", "--no-deps"])
+        .arg(&wheel)
+        .status()?;
+    if !status.success() {
+        bail!("pip could not install {}", wheel.display());
+    }
+    progress.step("rhs per evaluation: ours beside SymPy's lambdify");
+    let results = directory.join("python.txt");
+    let _ = std::fs::remove_file(&results);
+    let started = Instant::now();
+    let mut child = Command::new(&python)
+        .arg(workspace().join("bench").join("peers").join("python_batch.py"))
+        .arg(&results)
+        .arg("lagrange_models")
+        .stdout(Stdio::null())
+        .spawn()?;
+    if !wait_bounded(&mut child, options.timeout, started)? {
+        bail!("the Python benchmark was stopped after {:.0} s", options.timeout.as_secs_f64());
+    }
+    progress.finish();
+    let mut figures: BTreeMap<String, f64> = BTreeMap::new();
+    for line in std::fs::read_to_string(&results)?.lines() {
+        if let Some((key, value)) = line.split_once(' ') {
+            if let Ok(value) = value.parse() {
+                figures.insert(key.to_string(), value);
+            }
+        }
+    }
+    let figure = |key: &str| figures.get(key).copied().context(format!("the Python benchmark gave no `{key}`"));
+    let ours = figure("ours_batch_ns")?;
+    let mut table = format!(
+        "The double pendulum's right-hand side from Python, per evaluation, best of five ({}); {} random states; \
+         ours and SymPy's agree to {:.1e} (relative). Goal: `rhs_batch` at least 100× faster than SymPy's lambdify.\n\n\
+         | evaluation | ns per state | ours (`rhs_batch`) faster by |\n|---|---|---|\n",
+        machine_description(),
+        figure("states")?,
+        figure("agreement")?
+    );
+    for (label, key) in [
+        ("ours, `rhs_batch` (one call)", "ours_batch_ns"),
+        ("ours, `rhs` point by point", "ours_point_ns"),
+        ("SymPy lambdify, NumPy-vectorised (one batched solve)", "sympy_vectorised_ns"),
+        ("SymPy lambdify, point by point", "sympy_point_ns"),
+    ] {
+        let value = figure(key)?;
+        table += &format!("| {label} | {value:.1} | {:.1}× |\n", value / ours);
+    }
+    std::fs::write(directory.join("python.md"), &table)?;
+    let recorded = record("python", "The Python package against SymPy's lambdify", &table)?;
     println!("{table}");
     eprintln!("written to {}", recorded.display());
     Ok(())

@@ -35,7 +35,7 @@ use anyhow::Result;
 
 /// This workspace's models built in code, which `cargo xtask generate` derives beside those
 /// declared in sources.
-const FAMILIES: cargo_lagrange::generate::Built =
+pub(crate) const FAMILIES: cargo_lagrange::generate::Built =
     cargo_lagrange::generate::Built { label: "lagrange_families", models: lagrange_families::workspace_models };
 
 /// The models built in code for the workspace at `root`: this workspace's families, and none for

@@ -57,8 +57,17 @@ pub struct PythonArgs {
     pub out: PathBuf,
 }
 
+/// A declared name as a Rust identifier (`r#type` raw).
 fn ident(name: &str) -> Ident {
-    Ident::new(name, Span::call_site())
+    match name.strip_prefix("r#") {
+        Some(raw) => Ident::new_raw(raw, Span::call_site()),
+        None => Ident::new(name, Span::call_site()),
+    }
+}
+
+/// A declared name as Python spells it (`r#type` is `type`).
+fn python_name(name: &str) -> &str {
+    name.strip_prefix("r#").unwrap_or(name)
 }
 
 /// The doc comment's first paragraph, on one line.
@@ -71,37 +80,41 @@ fn class(module: &str, path: &syn::Path, model: &lagrange_syntax::Model) -> Toke
     let name = ident(&model.name);
     let class_name = &model.name;
     let mut docs = model.docs.trim().to_owned();
-    let parameters: Vec<&str> = model.parameters.iter().map(|parameter| parameter.name.as_str()).collect();
+    let parameters: Vec<&str> = model.parameters.iter().map(|parameter| python_name(&parameter.name)).collect();
     docs.push_str(&format!(
         "\n\n{}({}): its parameters as keyword arguments, each also an attribute.",
         model.name,
         parameters.iter().map(|name| format!("{name}=…")).collect::<Vec<_>>().join(", ")
     ));
     let signature = format!("(*, {})", parameters.join(", "));
-    let accessors =
-        model.parameters.iter().enumerate().filter(|(_, parameter)| !METHODS.contains(&parameter.name.as_str())).map(
-            |(index, parameter)| {
-                let field = ident(&parameter.name);
-                let getter = ident(&format!("__lagrange_get_{}", parameter.name));
-                let setter = ident(&format!("__lagrange_set_{}", parameter.name));
-                let doc = if parameter.docs.is_empty() {
-                    format!("The parameter `{}`.", parameter.name)
-                } else {
-                    parameter.docs.clone()
-                };
-                quote! {
-                    #[doc = #doc]
-                    #[getter(#field)]
-                    fn #getter(&self) -> f64 {
-                        self.model.#field
-                    }
-                    #[setter(#field)]
-                    fn #setter(&mut self, value: f64) -> ::lagrange_python::pyo3::PyResult<()> {
-                        ::lagrange_python::set_parameter(&mut self.model, #index, value)
-                    }
+    let accessors = model
+        .parameters
+        .iter()
+        .enumerate()
+        .filter(|(_, parameter)| !METHODS.contains(&python_name(&parameter.name)))
+        .map(|(index, parameter)| {
+            let field = ident(&parameter.name);
+            // Named by index: a parameter's name need not be ASCII, and its getter's Python name
+            // is the field's (raw identifiers without their `r#`).
+            let getter = ident(&format!("__lagrange_get_{index}"));
+            let setter = ident(&format!("__lagrange_set_{index}"));
+            let doc = if parameter.docs.is_empty() {
+                format!("The parameter `{}`.", python_name(&parameter.name))
+            } else {
+                parameter.docs.clone()
+            };
+            quote! {
+                #[doc = #doc]
+                #[getter(#field)]
+                fn #getter(&self) -> f64 {
+                    self.model.#field
                 }
-            },
-        );
+                #[setter(#field)]
+                fn #setter(&mut self, value: f64) -> ::lagrange_python::pyo3::PyResult<()> {
+                    ::lagrange_python::set_parameter(&mut self.model, #index, value)
+                }
+            }
+        });
     quote! {
         #[doc = #docs]
         #[::lagrange_python::pyo3::pyclass(crate = "::lagrange_python::pyo3", module = #module, name = #class_name)]
@@ -120,25 +133,25 @@ fn class(module: &str, path: &syn::Path, model: &lagrange_syntax::Model) -> Toke
             #[classattr]
             #[pyo3(name = "COORDINATES")]
             fn __lagrange_coordinates() -> ::std::vec::Vec<&'static str> {
-                <#path as ::lagrange_runtime::model::Model>::coordinate_names().to_vec()
+                ::lagrange_python::python_names(<#path as ::lagrange_runtime::model::Model>::coordinate_names())
             }
             /// The parameters, in order.
             #[classattr]
             #[pyo3(name = "PARAMETERS")]
             fn __lagrange_parameters() -> ::std::vec::Vec<&'static str> {
-                <#path as ::lagrange_runtime::model::Model>::parameter_names().to_vec()
+                ::lagrange_python::python_names(<#path as ::lagrange_runtime::model::Model>::parameter_names())
             }
             /// The inputs, in order.
             #[classattr]
             #[pyo3(name = "INPUTS")]
             fn __lagrange_inputs() -> ::std::vec::Vec<&'static str> {
-                <#path as ::lagrange_runtime::model::Model>::input_names().to_vec()
+                ::lagrange_python::python_names(<#path as ::lagrange_runtime::model::Model>::input_names())
             }
             /// The outputs (the model's `outputs` section), in order.
             #[classattr]
             #[pyo3(name = "OUTPUTS")]
             fn __lagrange_outputs() -> ::std::vec::Vec<&'static str> {
-                <#path as ::lagrange_runtime::model::Model>::output_names().to_vec()
+                ::lagrange_python::python_names(<#path as ::lagrange_runtime::model::Model>::output_names())
             }
             /// The state: the coordinates, then their rates.
             #[classattr]
@@ -279,7 +292,7 @@ fn stubs(module: &str, models: &[(syn::Path, lagrange_syntax::Model)]) -> String
         let parameters: Vec<&str> = model
             .parameters
             .iter()
-            .map(|parameter| parameter.name.as_str())
+            .map(|parameter| python_name(&parameter.name))
             .filter(|name| !PYTHON_KEYWORDS.contains(name))
             .collect();
         let keywords: String = parameters.iter().map(|name| format!(", {name}: float")).collect();
@@ -293,22 +306,23 @@ fn stubs(module: &str, models: &[(syn::Path, lagrange_syntax::Model)]) -> String
         ));
         out.push_str(&format!(
             "    COORDINATES: Sequence[str]  # {}\n",
-            names(model.coordinates.iter().map(|c| c.name.as_str()).collect())
+            names(model.coordinates.iter().map(|c| python_name(&c.name)).collect())
         ));
         out.push_str(&format!(
             "    PARAMETERS: Sequence[str]  # {}\n",
-            names(model.parameters.iter().map(|p| p.name.as_str()).collect())
+            names(model.parameters.iter().map(|p| python_name(&p.name)).collect())
         ));
         out.push_str(&format!(
             "    INPUTS: Sequence[str]  # {}\n",
-            names(model.inputs.iter().map(|i| i.name.as_str()).collect())
+            names(model.inputs.iter().map(|i| python_name(&i.name)).collect())
         ));
         out.push_str("    OUTPUTS: Sequence[str]\n    STATES: Sequence[str]\n");
         for parameter in &model.parameters {
-            if PYTHON_KEYWORDS.contains(&parameter.name.as_str()) || METHODS.contains(&parameter.name.as_str()) {
+            let name = python_name(&parameter.name);
+            if PYTHON_KEYWORDS.contains(&name) || METHODS.contains(&name) {
                 continue;
             }
-            out.push_str(&format!("    {}: float\n", parameter.name));
+            out.push_str(&format!("    {name}: float\n"));
             if !parameter.docs.is_empty() {
                 out.push_str(&format!("    \"\"\"{}\"\"\"\n", first_paragraph(&parameter.docs).replace('"', "'")));
             }

@@ -59,7 +59,7 @@ fn doc_of(documentation: &Documentation, name: &str) -> Option<String> {
     documentation
         .names
         .iter()
-        .find(|(known, _)| *known == name)
+        .find(|(known, _)| *known == name || crate::variables::plain(known) == name)
         .map(|(_, doc)| doc.split("\n\n").next().unwrap_or_default().split_whitespace().collect::<Vec<_>>().join(" "))
         .filter(|doc| !doc.is_empty())
 }

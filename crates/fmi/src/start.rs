@@ -5,6 +5,8 @@
 
 use lagrange_runtime::evaluate::Evaluate;
 
+use crate::variables::plain;
+
 /// Start values as written by `cargo lagrange fmu`: `(name, value)` pairs, later ones winning.
 #[derive(Clone, Copy, Debug)]
 pub struct Assignments {
@@ -42,9 +44,13 @@ pub fn resolve<M: Evaluate>(assignments: &Assignments) -> Result<Start, String> 
     let model = M::model_name();
     let mut parameters: Vec<Option<f64>> = vec![None; M::parameter_names().len()];
     for &(name, value) in assignments.parameters {
-        let index = M::parameter_names().iter().position(|known| *known == name).ok_or_else(|| {
-            format!("model `{model}` has no parameter `{name}`; its parameters are {}", M::parameter_names().join(", "))
-        })?;
+        let index =
+            M::parameter_names().iter().position(|known| *known == name || plain(known) == name).ok_or_else(|| {
+                format!(
+                    "model `{model}` has no parameter `{name}`; its parameters are {}",
+                    M::parameter_names().join(", ")
+                )
+            })?;
         parameters[index] = Some(finite(name, value)?);
     }
     let missing: Vec<&str> = M::parameter_names()
@@ -68,10 +74,11 @@ pub fn resolve<M: Evaluate>(assignments: &Assignments) -> Result<Start, String> 
     for &(name, value) in assignments.initial {
         let rate = name.strip_suffix(".dot()").or_else(|| name.strip_suffix(".dot"));
         let index = match rate {
-            Some(coordinate) => {
-                coordinates.iter().position(|known| *known == coordinate).map(|index| index + coordinates.len())
-            }
-            None => coordinates.iter().position(|known| *known == name),
+            Some(coordinate) => coordinates
+                .iter()
+                .position(|known| *known == coordinate || plain(known) == coordinate)
+                .map(|index| index + coordinates.len()),
+            None => coordinates.iter().position(|known| *known == name || plain(known) == name),
         }
         .ok_or_else(|| {
             format!(
@@ -83,10 +90,11 @@ pub fn resolve<M: Evaluate>(assignments: &Assignments) -> Result<Start, String> 
         state[index] = finite(name, value)?;
     }
     for &(name, value) in assignments.inputs {
-        let index = M::input_names().iter().position(|known| *known == name).ok_or_else(|| {
-            let known = if M::input_names().is_empty() { "none".to_owned() } else { M::input_names().join(", ") };
-            format!("model `{model}` has no input `{name}`; its inputs are {known}")
-        })?;
+        let index =
+            M::input_names().iter().position(|known| *known == name || plain(known) == name).ok_or_else(|| {
+                let known = if M::input_names().is_empty() { "none".to_owned() } else { M::input_names().join(", ") };
+                format!("model `{model}` has no input `{name}`; its inputs are {known}")
+            })?;
         inputs[index] = finite(name, value)?;
     }
     if !(assignments.tolerance.is_finite() && assignments.tolerance > 0.0) {

@@ -44,6 +44,12 @@ pub struct Variable {
     pub role: Role,
 }
 
+/// A declared name as the FMU spells it: a Rust raw identifier without its `r#` (`r#type` is
+/// `type`).
+pub fn plain(name: &str) -> &str {
+    name.strip_prefix("r#").unwrap_or(name)
+}
+
 /// Every variable of model `M`, indexed by value reference.
 ///
 /// # Errors
@@ -52,20 +58,25 @@ pub struct Variable {
 pub fn variables<M: Evaluate>() -> Result<Vec<Variable>, String> {
     let mut variables = vec![Variable { name: "time".into(), role: Role::Time }];
     let named = |names: &[&str], role: fn(usize) -> Role| -> Vec<Variable> {
-        names.iter().enumerate().map(|(index, name)| Variable { name: (*name).to_owned(), role: role(index) }).collect()
+        names
+            .iter()
+            .enumerate()
+            .map(|(index, name)| Variable { name: plain(name).to_owned(), role: role(index) })
+            .collect()
     };
     variables.extend(named(M::parameter_names(), Role::Parameter));
     variables.extend(named(M::input_names(), Role::Input));
     let states = M::state_names();
     variables.extend(
-        states.iter().enumerate().map(|(index, name)| Variable { name: name.clone(), role: Role::State(index) }),
-    );
-    variables.extend(
         states
             .iter()
             .enumerate()
-            .map(|(index, name)| Variable { name: format!("der({name})"), role: Role::Derivative(index) }),
+            .map(|(index, name)| Variable { name: name.replace("r#", ""), role: Role::State(index) }),
     );
+    variables.extend(states.iter().enumerate().map(|(index, name)| Variable {
+        name: format!("der({})", name.replace("r#", "")),
+        role: Role::Derivative(index),
+    }));
     variables.push(Variable { name: "kinetic_energy".into(), role: Role::KineticEnergy });
     variables.push(Variable { name: "potential_energy".into(), role: Role::PotentialEnergy });
     variables.extend(named(M::output_names(), Role::Output));

@@ -17,6 +17,18 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArra
 use pyo3::exceptions::{PyArithmeticError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList, PyTuple};
+use rayon::prelude::*;
+
+/// A declared name as Python spells it: a Rust raw identifier without its `r#` (`r#type` is
+/// `type`).
+pub fn python_name(name: &str) -> &str {
+    name.strip_prefix("r#").unwrap_or(name)
+}
+
+/// Names as Python spells them.
+pub fn python_names(names: &[&'static str]) -> Vec<&'static str> {
+    names.iter().map(|name| python_name(name)).collect()
+}
 
 /// A runtime error as the Python exception that says it.
 pub fn error(error: Error) -> PyErr {
@@ -35,7 +47,7 @@ pub fn error(error: Error) -> PyErr {
 /// `TypeError` for an unknown keyword or a value that is not a number, `ValueError` naming the
 /// parameters without a value.
 pub fn from_keywords<M: Model>(keywords: Option<&Bound<'_, PyDict>>) -> PyResult<M> {
-    let names = M::parameter_names();
+    let names = python_names(M::parameter_names());
     let mut values: Vec<Option<f64>> = vec![None; names.len()];
     if let Some(keywords) = keywords {
         for (key, value) in keywords.iter() {
@@ -68,8 +80,11 @@ pub fn from_keywords<M: Model>(keywords: Option<&Bound<'_, PyDict>>) -> PyResult
 /// `Model(m=1.0, l=2.0)`.
 pub fn repr<M: Model>(model: &M) -> String {
     let values = model.parameter_values();
-    let pairs: Vec<String> =
-        M::parameter_names().iter().zip(&values).map(|(name, value)| format!("{name}={value:?}")).collect();
+    let pairs: Vec<String> = M::parameter_names()
+        .iter()
+        .zip(&values)
+        .map(|(name, value)| format!("{}={value:?}", python_name(name)))
+        .collect();
     format!("{}({})", M::model_name(), pairs.join(", "))
 }
 
@@ -81,7 +96,7 @@ pub fn repr<M: Model>(model: &M) -> String {
 pub fn parameters<'py, M: Model>(py: Python<'py>, model: &M) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
     for (name, value) in M::parameter_names().iter().zip(model.parameter_values()) {
-        out.set_item(name, value)?;
+        out.set_item(python_name(name), value)?;
     }
     Ok(out)
 }
@@ -138,6 +153,9 @@ pub fn rhs<'py, M: Evaluate>(
     let u = inputs_or_default(model, u)?;
     Ok(PyArray1::from_vec(py, model.state_derivative(t, &x, &u).map_err(error)?))
 }
+
+/// The rows one parallel task of [`rhs_batch`] evaluates.
+const BLOCK: usize = 4096;
 
 /// `rhs` at many points in one call: `x` of shape `(n, nx)`; `t` one time or `n`; `u` one input
 /// vector or `(n, nu)`; `parameters`, if given, `(n, np)` (one model per row).
@@ -198,16 +216,23 @@ pub fn rhs_batch<'py, M: Evaluate>(
             )
         }
     };
-    let states: Vec<Vec<f64>> = states.rows().into_iter().map(|row| row.to_vec()).collect();
+    // One contiguous copy of the states and inputs, then no allocation per row; rows in
+    // parallel blocks (the GIL released).
+    let states: Vec<f64> = states.iter().copied().collect();
+    let inputs: Vec<f64> = inputs.into_iter().flatten().collect();
     let rates = py.detach(|| {
         let mut out = vec![0.0; n * nx];
-        for row in 0..n {
-            let model = models.as_ref().map_or(model, |models| &models[row]);
-            let rate = model
-                .state_derivative(times[row], &states[row], &inputs[row])
-                .map_err(|failure| format!("row {row}: {failure}"))?;
-            out[row * nx..(row + 1) * nx].copy_from_slice(&rate);
-        }
+        out.par_chunks_mut(nx * BLOCK).enumerate().try_for_each(|(block, rates)| {
+            for (offset, rate) in rates.chunks_mut(nx).enumerate() {
+                let row = block * BLOCK + offset;
+                let model = models.as_ref().map_or(model, |models| &models[row]);
+                let (x, u) = (&states[row * nx..(row + 1) * nx], &inputs[row * nu..(row + 1) * nu]);
+                model
+                    .state_derivative_into(times[row], x, u, rate)
+                    .map_err(|failure| format!("row {row}: {failure}"))?;
+            }
+            Ok::<_, String>(())
+        })?;
         Ok::<_, String>(out)
     });
     let rates = rates.map_err(PyArithmeticError::new_err)?;
@@ -352,7 +377,7 @@ pub fn simulate<'py, M: Evaluate>(
         if let Ok(values) = inputs.cast::<PyDict>() {
             for (key, value) in values.iter() {
                 let key: String = key.extract()?;
-                let index = M::input_names().iter().position(|name| *name == key).ok_or_else(|| {
+                let index = M::input_names().iter().position(|name| python_name(name) == key).ok_or_else(|| {
                     PyValueError::new_err(format!(
                         "{} has no input '{key}'; its inputs are {}",
                         M::model_name(),

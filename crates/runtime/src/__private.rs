@@ -256,8 +256,8 @@ macro_rules! __impl_model {
             }
         }
         impl $crate::evaluate::Evaluate for $ty {
-            fn state_derivative(&self, t: f64, x: &[f64], u: &[f64]) -> ::core::result::Result<::std::vec::Vec<f64>, $crate::Error> {
-                $crate::evaluate::state_derivative::<$nx, $nu, Self>(self, t, x, u)
+            fn state_derivative_into(&self, t: f64, x: &[f64], u: &[f64], rate: &mut [f64]) -> ::core::result::Result<(), $crate::Error> {
+                $crate::evaluate::state_derivative_into::<$nx, $nu, Self>(self, t, x, u, rate)
             }
             fn state_jacobians(
                 &self,

@@ -41,7 +41,19 @@ pub trait Evaluate: Model {
     ///
     /// [`Error::InvalidArgument`] for a state or input of the wrong length, and the errors of
     /// [`StateSpace::rhs`] (a non-finite value, a singular mass matrix).
-    fn state_derivative(&self, t: f64, x: &[f64], u: &[f64]) -> Result<Vec<f64>, Error>;
+    fn state_derivative(&self, t: f64, x: &[f64], u: &[f64]) -> Result<Vec<f64>, Error> {
+        let mut rate = vec![0.0; x.len()];
+        self.state_derivative_into(t, x, u, &mut rate)?;
+        Ok(rate)
+    }
+
+    /// [`Evaluate::state_derivative`] written into `rate` (as long as `x`), allocating nothing:
+    /// the loop of an evaluation over many states.
+    ///
+    /// # Errors
+    ///
+    /// As [`Evaluate::state_derivative`], and `rate` of another length than the state.
+    fn state_derivative_into(&self, t: f64, x: &[f64], u: &[f64], rate: &mut [f64]) -> Result<(), Error>;
 
     /// The exact Jacobians `(∂ẋ/∂x, ∂ẋ/∂u)` of [`Evaluate::state_derivative`]
     /// ([`StateSpace::jacobians`]).
@@ -75,19 +87,27 @@ pub(crate) fn fixed<const N: usize>(values: &[f64], what: &str) -> Result<SVecto
     Ok(SVector::from_column_slice(values))
 }
 
-/// [`Evaluate::state_derivative`] of a generated model.
+/// [`Evaluate::state_derivative_into`] of a generated model.
 ///
 /// # Errors
 ///
-/// As [`Evaluate::state_derivative`].
-pub fn state_derivative<const NX: usize, const NU: usize, S: StateSpace<NX, NU>>(
+/// As [`Evaluate::state_derivative_into`].
+pub fn state_derivative_into<const NX: usize, const NU: usize, S: StateSpace<NX, NU>>(
     system: &S,
     t: f64,
     x: &[f64],
     u: &[f64],
-) -> Result<Vec<f64>, Error> {
+    out: &mut [f64],
+) -> Result<(), Error> {
+    if out.len() != NX {
+        return Err(Error::InvalidArgument(format!(
+            "the state derivative has room for {} entries, not {NX}",
+            out.len()
+        )));
+    }
     let rate = system.rhs(t, &fixed::<NX>(x, "the state")?, &fixed::<NU>(u, "the input")?)?;
-    Ok(rate.iter().copied().collect())
+    out.copy_from_slice(rate.as_slice());
+    Ok(())
 }
 
 /// [`Evaluate::state_jacobians`] of a generated model.

@@ -42,11 +42,26 @@ pub use output::{
 };
 pub use plot::line_chart;
 pub use scalar::{grid_pairs, in_parallel, points_progress, scalar_sweeps, ScalarPoint, ScalarSweep, SweptParameter};
-pub use simulate::{simulate, write_trajectory_csv, SimulateArgs, SimulationReport};
+pub use simulate::{write_trajectory_csv, SimulateArgs, SimulationReport};
 pub use table::{Align, TextTable};
 
 /// The most points one study evaluates (a two-parameter grid is the product of its sweeps).
 pub const MAX_POINTS: usize = 4_000_000;
+
+/// The simulation of model `M` that `arguments` describe, written to `arguments.out`: one run,
+/// or with `--ensemble` one run per row of its file ([`SimulateArgs::ensemble`]).
+///
+/// # Errors
+///
+/// Unknown or missing parameters, unknown state or input names, a malformed time span or
+/// tolerance, a malformed ensemble, the integration's failure (a singular mass matrix, a
+/// blow-up) and failures to write.
+pub fn simulate<M: Model>(arguments: &SimulateArgs) -> Result<SimulationReport> {
+    match &arguments.ensemble {
+        Some(path) => ensemble::simulate_ensemble::<M>(arguments, path),
+        None => simulate::simulate_once::<M>(arguments),
+    }
+}
 
 /// One model a runner can study: its name and the study and simulation monomorphised for it.
 pub struct Entry {

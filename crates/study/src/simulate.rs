@@ -165,17 +165,8 @@ const JSON_COLUMNS: usize = 100_000;
 /// The most coordinates drawn in panels of their own; more share panels, six to a panel.
 const OWN_PANELS: usize = 12;
 
-/// The simulation of model `M` that `arguments` describe, written to `arguments.out`.
-///
-/// # Errors
-///
-/// Unknown or missing parameters, unknown state or input names, a malformed time span or
-/// tolerance, the integration's failure (a singular mass matrix, a blow-up) and failures to
-/// write.
-pub fn simulate<M: Model>(arguments: &SimulateArgs) -> Result<SimulationReport> {
-    if let Some(path) = &arguments.ensemble {
-        return crate::ensemble::simulate_ensemble::<M>(arguments, path);
-    }
+/// One simulation of model `M` ([`crate::simulate`] without an ensemble).
+pub(crate) fn simulate_once<M: Model>(arguments: &SimulateArgs) -> Result<SimulationReport> {
     let values = given_parameters::<M>(&arguments.set, arguments.parameters.as_deref())?;
     let parameters = every_parameter::<M>(values)?;
     let model = M::from_parameter_values(&parameters)?;

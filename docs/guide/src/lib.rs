@@ -29,6 +29,10 @@ pub mod papers {
     #![doc = include_str!("../papers.md")]
 }
 
+pub mod beyond_rust {
+    #![doc = include_str!("../beyond-rust.md")]
+}
+
 pub mod fuzzing_and_benchmark {
     #![doc = include_str!("../fuzzing-and-benchmark.md")]
 }
