@@ -95,7 +95,7 @@ fn workspace_models() -> BTreeMap<String, (String, String)> {
 
 #[test]
 fn every_block_is_tagged_and_every_failure_fails_for_its_reason() {
-    let known = ["rust", "compile_fail", "sh", "toml", "text"];
+    let known = ["rust", "compile_fail", "sh", "toml", "text", "python"];
     let mut checked = 0;
     for document in documents() {
         let text = std::fs::read_to_string(&document).unwrap();
