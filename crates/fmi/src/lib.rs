@@ -21,6 +21,8 @@
 //! lagrange_fmi::export!(::models::SpringMassDamper, EXPORT);
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod description;
 pub mod ffi;
 pub mod instance;

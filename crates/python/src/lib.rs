@@ -6,6 +6,8 @@
 //! Python exception naming what was wrong (`ValueError` for arguments, `ArithmeticError` for a
 //! singular mass matrix or a failed integration); nothing panics across the boundary.
 
+#![warn(missing_docs)]
+
 pub use numpy;
 pub use pyo3;
 
