@@ -1,6 +1,7 @@
 //! `cargo lagrange python` on a crate outside the workspace: the wheel it builds installs with
 //! `pip` into a fresh virtual environment, and pytest checks the package against SymPy's own
-//! derivation of the same model and python-control's poles (`tests/data/test_python_package.py`).
+//! derivation of the same model, python-control's poles and `cargo lagrange simulate`
+//! (`tests/data/test_python_package.py`).
 
 mod common;
 
@@ -67,6 +68,29 @@ fn the_wheel_installs_and_agrees_with_sympy_and_python_control() {
     let wheel = stdout.lines().find_map(|line| line.strip_suffix(" written (`pip install` it)")).unwrap().to_owned();
     assert!(wheel.contains("python_machines-0.1.0-cp39-abi3-"), "{wheel}");
 
+    // The same motion by `cargo lagrange simulate`, for the package's `simulate` to match.
+    let simulation = directory.join("simulation");
+    common::cargo_lagrange(
+        &directory,
+        &[
+            "simulate",
+            "CartPendulum",
+            "--set",
+            "big_m=3,m=0.7,l=1.3,g=9.81,c=0.4",
+            "--initial",
+            "theta=0.5,x.dot=0.2",
+            "--input",
+            "push=1",
+            "--until",
+            "3",
+            "--step",
+            "0.1",
+            "--tolerance",
+            "1e-12",
+            "--out",
+            simulation.to_str().unwrap(),
+        ],
+    );
     // A fresh environment: the wheel and the peers the tests compare with.
     let venv = directory.join("venv");
     let status = Command::new("python3").args(["-m", "venv"]).arg(&venv).status().unwrap();
@@ -80,6 +104,7 @@ fn the_wheel_installs_and_agrees_with_sympy_and_python_control() {
         .args(["-m", "pytest", "-q", "-p", "no:cacheprovider"])
         .arg(&tests)
         .env("LAGRANGE_PYTHON_MODULE", "python_machines")
+        .env("LAGRANGE_SIMULATION_CSV", simulation.join("trajectory.csv"))
         .current_dir(&directory)
         .output()
         .unwrap();
@@ -90,7 +115,7 @@ fn the_wheel_installs_and_agrees_with_sympy_and_python_control() {
         String::from_utf8_lossy(&output.stderr)
     );
     assert!(
-        String::from_utf8_lossy(&output.stdout).contains("6 passed"),
+        String::from_utf8_lossy(&output.stdout).contains("7 passed"),
         "{}",
         String::from_utf8_lossy(&output.stdout)
     );

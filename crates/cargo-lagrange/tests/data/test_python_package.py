@@ -2,7 +2,8 @@
 SymPy's own derivation of the same model (its mass matrix, forcing and linearisation to 1e-12)
 and python-control's state-space poles (the package's modes).
 
-The module's name comes from $LAGRANGE_PYTHON_MODULE.
+The module's name comes from $LAGRANGE_PYTHON_MODULE, and `cargo lagrange simulate`'s record of
+the same motion from $LAGRANGE_SIMULATION_CSV.
 """
 
 import importlib
@@ -179,3 +180,15 @@ def test_a_simulation_returns_arrays_and_a_frame():
     # A table of inputs, linear between its rows: a ramp F = t, so the momentum gains t²/2.
     ramp = model.simulate(start, (0.0, 1.0), inputs=(np.array([0.0, 1.0]), np.array([[0.0], [1.0]])), step=0.25)
     close(momentum(model, ramp["x"]) - momentum(model, start[None, :])[0], ramp["t"] ** 2 / 2, 1e-9)
+
+
+def test_the_simulation_matches_cargo_lagrange_simulate():
+    # `cargo lagrange simulate CartPendulum --set (PARAMETERS) --initial theta=0.5,x.dot=0.2
+    #  --input push=1 --until 3 --step 0.1 --tolerance 1e-12`, written by the Rust test.
+    table = np.genfromtxt(os.environ["LAGRANGE_SIMULATION_CSV"], delimiter=",", names=True)
+    model = machines.CartPendulum(**PARAMETERS)
+    motion = model.simulate(np.array([0.0, 0.5, 0.2, 0.0]), (0.0, 3.0), inputs={"push": 1.0}, step=0.1, tolerance=1e-12)
+    close(motion["t"], table["t"], 1e-12)
+    for index, name in enumerate(model.STATES):
+        close(motion["x"][:, index], table[name.replace(".dot()", "dot")], 1e-8)
+    close(motion["kinetic_energy"], table["kinetic_energy"], 1e-8)
