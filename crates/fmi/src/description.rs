@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 
 use lagrange_runtime::evaluate::Evaluate;
 
-use crate::start::{resolve, Assignments};
+use crate::start::{reduction, resolve, Assignments};
 use crate::variables::{variables, Role};
 
 /// The model's own words, from its doc comments: its description and each declared name's.
@@ -72,7 +72,10 @@ fn doc_of(documentation: &Documentation, name: &str) -> Option<String> {
 /// The errors of [`resolve`] and [`variables`].
 pub fn model_description<M: Evaluate>(export: &Export, model_identifier: &str) -> Result<String, String> {
     let start = resolve::<M>(&export.assignments)?;
-    let variables = variables::<M>()?;
+    let reduction = reduction::<M>(&start)?;
+    let continuous = reduction.as_ref().map(|reduction| reduction.independent.as_slice());
+    let variables = variables::<M>(continuous)?;
+    let dependent = |index: usize| continuous.is_some_and(|continuous| !continuous.contains(&index));
     let documentation = &export.documentation;
     let state_names = M::state_names();
     let nq = M::coordinate_names().len();
@@ -86,7 +89,12 @@ pub fn model_description<M: Evaluate>(export: &Export, model_identifier: &str) -
         escaped(&model_doc.split_whitespace().collect::<Vec<_>>().join(" ")),
         escaped(export.token)
     );
-    let capabilities = r#"canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true""#;
+    // A constrained model's continuous states are its independent coordinates and speeds, whose
+    // exact Jacobian would need the constraints' second derivatives through the completion.
+    let derivatives = if reduction.is_some() { "false" } else { "true" };
+    let capabilities = format!(
+        r#"canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="{derivatives}" providesAdjointDerivatives="{derivatives}""#
+    );
     let identifier = escaped(model_identifier);
     let _ = writeln!(
         xml,
@@ -117,6 +125,17 @@ pub fn model_description<M: Evaluate>(export: &Export, model_identifier: &str) -
             Role::Input(index) => (
                 format!(r#"causality="input" variability="continuous" start="{}""#, number(start.inputs[index])),
                 doc_of(documentation, &variable.name),
+            ),
+            Role::State(index) if dependent(index) => (
+                calculated_output(),
+                Some(format!(
+                    "{}, solved from the constraints",
+                    if index < nq {
+                        format!("generalized coordinate {}", state_names[index])
+                    } else {
+                        format!("the rate of {}", M::coordinate_names()[index - nq])
+                    }
+                )),
             ),
             Role::State(index) => (
                 format!(
@@ -169,7 +188,12 @@ pub fn model_description<M: Evaluate>(export: &Export, model_identifier: &str) -
     // Outputs computed at initialisation, and the derivatives (Model Exchange), in value
     // reference order.
     for (reference, variable) in variables.iter().enumerate() {
-        if !matches!(variable.role, Role::Time | Role::Parameter(_) | Role::Input(_) | Role::State(_)) {
+        let known = match variable.role {
+            Role::Time | Role::Parameter(_) | Role::Input(_) => true,
+            Role::State(index) => !dependent(index),
+            _ => false,
+        };
+        if !known {
             let _ = writeln!(xml, r#"    <InitialUnknown valueReference="{reference}"/>"#);
         }
     }

@@ -6,7 +6,7 @@ use lagrange_runtime::evaluate::{Evaluate, Observation};
 use lagrange_runtime::integrate::{Method, SimulationRequest, Tolerances};
 
 use crate::description::Export;
-use crate::start::{resolve, Start};
+use crate::start::{reduction, resolve, Reduction, Start};
 use crate::variables::{variables, Role, Variable};
 
 /// Which interface an instance was made for.
@@ -75,6 +75,10 @@ pub struct Instance<M: Evaluate> {
     state: Vec<f64>,
     inputs: Vec<f64>,
     tolerance: f64,
+    /// A constrained model's continuous states, and whether the state must be made consistent
+    /// with the constraints again (after the independent entries or the time changed).
+    reduction: Option<Reduction>,
+    inconsistent: bool,
     /// The derivative and observation at the current point, computed when first asked.
     derivative: Option<Vec<f64>>,
     observation: Option<Observation>,
@@ -95,7 +99,9 @@ impl<M: Evaluate> Instance<M> {
             )));
         }
         let start = resolve::<M>(&export.assignments).map_err(Failure::error)?;
-        let variables = variables::<M>().map_err(Failure::error)?;
+        let reduction = reduction::<M>(&start).map_err(Failure::error)?;
+        let variables = variables::<M>(reduction.as_ref().map(|reduction| reduction.independent.as_slice()))
+            .map_err(Failure::error)?;
         let model = M::from_parameter_values(&start.parameters).map_err(|error| Failure::error(error.to_string()))?;
         Ok(Instance {
             interface,
@@ -106,6 +112,8 @@ impl<M: Evaluate> Instance<M> {
             state: start.state.clone(),
             inputs: start.inputs.clone(),
             tolerance: export.assignments.tolerance,
+            inconsistent: reduction.is_some(),
+            reduction,
             start,
             derivative: None,
             observation: None,
@@ -124,12 +132,27 @@ impl<M: Evaluate> Instance<M> {
 
     /// The number of continuous states.
     pub fn state_count(&self) -> usize {
-        self.state.len()
+        self.reduction.as_ref().map_or(self.state.len(), |reduction| reduction.independent.len())
     }
 
     fn changed(&mut self) {
         self.derivative = None;
         self.observation = None;
+        self.inconsistent = self.reduction.is_some();
+    }
+
+    /// A constrained model's state made consistent with its constraints, its independent
+    /// entries kept (Newton from the dependent entries' last values).
+    fn make_consistent(&mut self) -> Outcome<()> {
+        if let (true, Some(reduction)) = (self.inconsistent, &self.reduction) {
+            self.state =
+                self.model.consistent_state(self.time, &self.state, &reduction.partition).map_err(|error| Failure {
+                    discard: true,
+                    message: format!("the constraints at t = {}: {error}", self.time),
+                })?;
+            self.inconsistent = false;
+        }
+        Ok(())
     }
 
     /// Back to the start values, as just instantiated (`fmi3Reset`).
@@ -166,6 +189,7 @@ impl<M: Evaluate> Instance<M> {
     /// (Co-Simulation).
     pub fn exit_initialization(&mut self) -> Outcome<()> {
         self.expect(&[Mode::Initialization], "fmi3ExitInitializationMode")?;
+        self.make_consistent()?;
         self.mode = match self.interface {
             Interface::ModelExchange => Mode::Event,
             Interface::CoSimulation => Mode::Step,
@@ -227,6 +251,7 @@ impl<M: Evaluate> Instance<M> {
     }
 
     fn derivative(&mut self) -> Outcome<&[f64]> {
+        self.make_consistent()?;
         if self.derivative.is_none() {
             let rate = self.model.state_derivative(self.time, &self.state, &self.inputs).map_err(|error| Failure {
                 discard: true,
@@ -238,6 +263,7 @@ impl<M: Evaluate> Instance<M> {
     }
 
     fn observation(&mut self) -> Outcome<&Observation> {
+        self.make_consistent()?;
         if self.observation.is_none() {
             let observation = self.model.observe(self.time, &self.state, &self.inputs).map_err(|error| Failure {
                 discard: true,
@@ -262,7 +288,10 @@ impl<M: Evaluate> Instance<M> {
                 Role::Time => self.time,
                 Role::Parameter(index) => self.model.parameter_values()[index],
                 Role::Input(index) => self.inputs[index],
-                Role::State(index) => self.state[index],
+                Role::State(index) => {
+                    self.make_consistent()?;
+                    self.state[index]
+                }
                 Role::Derivative(index) => self.derivative()?[index],
                 Role::KineticEnergy => self.observation()?.kinetic_energy,
                 Role::PotentialEnergy => self.observation()?.potential_energy,
@@ -330,30 +359,51 @@ impl<M: Evaluate> Instance<M> {
     pub fn set_continuous_states(&mut self, state: &[f64]) -> Outcome<()> {
         self.model_exchange("fmi3SetContinuousStates")?;
         self.check_length(state.len())?;
-        self.state.copy_from_slice(state);
+        match &self.reduction {
+            Some(reduction) => {
+                for (&index, &value) in reduction.independent.iter().zip(state) {
+                    self.state[index] = value;
+                }
+            }
+            None => self.state.copy_from_slice(state),
+        }
         self.changed();
         Ok(())
     }
 
     fn check_length(&self, length: usize) -> Outcome<()> {
-        if length == self.state.len() {
+        if length == self.state_count() {
             Ok(())
         } else {
-            Err(Failure::error(format!("{length} continuous states were passed; the model has {}", self.state.len())))
+            Err(Failure::error(format!("{length} continuous states were passed; the model has {}", self.state_count())))
+        }
+    }
+
+    /// The continuous states' entries of a full state vector.
+    fn continuous(&self, full: &[f64], out: &mut [f64]) {
+        match &self.reduction {
+            Some(reduction) => {
+                for (out, &index) in out.iter_mut().zip(&reduction.independent) {
+                    *out = full[index];
+                }
+            }
+            None => out.copy_from_slice(full),
         }
     }
 
     /// `fmi3GetContinuousStates`.
-    pub fn continuous_states(&self, out: &mut [f64]) -> Outcome<()> {
+    pub fn continuous_states(&mut self, out: &mut [f64]) -> Outcome<()> {
         self.check_length(out.len())?;
-        out.copy_from_slice(&self.state);
+        self.make_consistent()?;
+        self.continuous(&self.state, out);
         Ok(())
     }
 
     /// `fmi3GetContinuousStateDerivatives`.
     pub fn continuous_state_derivatives(&mut self, out: &mut [f64]) -> Outcome<()> {
         self.check_length(out.len())?;
-        out.copy_from_slice(self.derivative()?);
+        let rate = self.derivative()?.to_vec();
+        self.continuous(&rate, out);
         Ok(())
     }
 
@@ -394,6 +444,8 @@ impl<M: Evaluate> Instance<M> {
         self.time = time;
         self.state.clone_from(state);
         self.changed();
+        // The simulation's states are consistent with the constraints already.
+        self.inconsistent = false;
         Ok(time)
     }
 
@@ -401,6 +453,11 @@ impl<M: Evaluate> Instance<M> {
     /// for the unknowns and knowns FMI allows (state derivatives and states by states and
     /// inputs).
     fn jacobian(&mut self, unknowns: &[u32], knowns: &[u32]) -> Outcome<Vec<Vec<f64>>> {
+        if self.reduction.is_some() {
+            return Err(Failure::error(
+                "a constrained model's FMU provides no directional derivatives (its continuous states are its independent coordinates and speeds)",
+            ));
+        }
         let (by_state, by_input) =
             self.model.state_jacobians(self.time, &self.state, &self.inputs).map_err(|error| Failure {
                 discard: true,

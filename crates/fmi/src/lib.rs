@@ -10,7 +10,9 @@
 //! and a constrained model's multipliers. Model Exchange evaluates the right-hand side with
 //! the model's generated code; Co-Simulation integrates each communication step with the
 //! runtime's integrator ([`lagrange_runtime::model::Model::simulate`], inputs held over the
-//! step). Directional and adjoint derivatives are the exact Jacobians `∂ẋ/∂x`, `∂ẋ/∂u`.
+//! step). Directional and adjoint derivatives are the exact Jacobians `∂ẋ/∂x`, `∂ẋ/∂u`. A
+//! constrained model's continuous states are its independent coordinates and speeds
+//! ([`start::Reduction`]), the dependent ones calculated outputs solved from the constraints.
 //!
 //! This crate was preferred to `fmi-export` 0.3, whose model is a derived struct with one
 //! field per variable (a generated model's sizes are constants of its traits) and whose

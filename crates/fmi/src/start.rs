@@ -110,3 +110,38 @@ fn finite(name: &str, value: f64) -> Result<f64, String> {
         Err(format!("the start value of `{name}` is {value}, not a finite number"))
     }
 }
+
+/// A constrained model's continuous states: the independent coordinates and speeds of its
+/// partition at the start values (state indices, coordinates then rates), the others solved
+/// from the constraints. `None` for an unconstrained model, whose continuous states are its
+/// whole state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Reduction {
+    /// The partition at the start.
+    pub partition: lagrange_runtime::constrained::Partition,
+    /// The state entries that are continuous states, ascending.
+    pub independent: Vec<usize>,
+}
+
+/// The reduction of model `M` at `start` ([`Reduction`]).
+///
+/// # Errors
+///
+/// A start configuration the constraints cannot be partitioned at (a redundant constraint).
+pub fn reduction<M: Evaluate>(start: &Start) -> Result<Option<Reduction>, String> {
+    let Ok(model) = M::from_parameter_values(&start.parameters) else {
+        return Ok(None);
+    };
+    let Some(partition) = model.partition_at(0.0, &start.state) else {
+        return Ok(None);
+    };
+    let partition = partition.map_err(|error| format!("the start configuration of `{}`: {error}", M::model_name()))?;
+    let nq = M::coordinate_names().len();
+    let independent = partition
+        .independent_coordinates
+        .iter()
+        .copied()
+        .chain(partition.independent_speeds.iter().map(|index| nq + index))
+        .collect();
+    Ok(Some(Reduction { partition, independent }))
+}

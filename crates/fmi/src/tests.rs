@@ -94,7 +94,7 @@ fn the_model_description_lists_every_variable_with_its_start_and_structure() {
 
 #[test]
 fn model_exchange_gives_the_right_hand_side_and_its_exact_jacobians() {
-    let names = variables::<SpringMassDamper>().unwrap();
+    let names = variables::<SpringMassDamper>(None).unwrap();
     let (x, v) = (reference_of(&names, Role::State(0)).unwrap(), reference_of(&names, Role::State(1)).unwrap());
     let (dx, dv) =
         (reference_of(&names, Role::Derivative(0)).unwrap(), reference_of(&names, Role::Derivative(1)).unwrap());
@@ -154,7 +154,7 @@ fn co_simulation_steps_follow_the_closed_form() {
     instance.enter_initialization(Some(1e-12), 0.0).unwrap();
     instance.exit_initialization().unwrap();
     assert_eq!(instance.mode(), Mode::Step);
-    let names = variables::<SpringMassDamper>().unwrap();
+    let names = variables::<SpringMassDamper>(None).unwrap();
     let x = reference_of(&names, Role::State(0)).unwrap();
     let mut t = 0.0;
     for _ in 0..30 {
@@ -167,9 +167,58 @@ fn co_simulation_steps_follow_the_closed_form() {
     assert!(instance.do_step(1.0, 0.1).unwrap_err().message.contains("the FMU is at t = "));
 }
 
+/// The rod pendulum's Model Exchange state is its independent coordinate and speed (x and ẋ
+/// at this start: the partition makes y dependent where |∂Φ/∂y| = 2|y| is the larger), y and ẏ
+/// solved from the rod; the description says so.
+#[test]
+fn a_constrained_model_exchanges_its_independent_coordinates_and_speeds() {
+    let xml = model_description::<CartesianPendulum>(&PENDULUM, "CartesianPendulum").unwrap();
+    assert!(
+        xml.contains(
+            r#"name="x" valueReference="4" causality="output" variability="continuous" initial="exact" start="1.2""#
+        ),
+        "{xml}"
+    );
+    assert!(xml.contains(r#"name="y" valueReference="5" causality="output" variability="continuous" initial="calculated" description="generalized coordinate y, solved from the constraints""#), "{xml}");
+    assert!(
+        xml.contains(r#"name="der(x)""#) && xml.contains(r#"name="der(x.dot())""#) && !xml.contains(r#"name="der(y)""#),
+        "{xml}"
+    );
+    assert!(xml.contains(r#"providesDirectionalDerivatives="false""#));
+    let mut instance =
+        Instance::<CartesianPendulum>::new(&PENDULUM, Interface::ModelExchange, "pendulum-token").unwrap();
+    assert_eq!(instance.state_count(), 2);
+    instance.enter_initialization(None, 0.0).unwrap();
+    instance.exit_initialization().unwrap();
+    instance.enter_continuous_time_mode().unwrap();
+    // x = 1, ẋ = 0.5 on the rod of length 2, hanging: y = −√3, ẏ = −x ẋ / y.
+    instance.set_continuous_states(&[1.0, 0.5]).unwrap();
+    let names = variables::<CartesianPendulum>(Some(&[0, 2])).unwrap();
+    let state: Vec<u32> = (0..4).map(|index| reference_of(&names, Role::State(index)).unwrap()).collect();
+    let mut full = [0.0; 4];
+    instance.get(&state, &mut full).unwrap();
+    let y = -(3.0f64).sqrt();
+    assert!(close(&full, &[1.0, y, 0.5, -0.5 / y]), "{full:?}");
+    // The derivative of (x, ẋ): (ẋ, ẍ) with ẍ = 2 λ x / m, λ = −m (v² − g y) / (2 l²).
+    let mut derivative = [0.0; 2];
+    instance.continuous_state_derivatives(&mut derivative).unwrap();
+    let (m, l, g) = (1.5, 2.0, 9.81);
+    let speed_squared = 0.25 + (0.5 / y).powi(2);
+    let lambda = -m * (speed_squared - g * y) / (2.0 * l * l);
+    assert!(close(&derivative, &[0.5, 2.0 * lambda * 1.0 / m]), "{derivative:?}");
+    let mut read = [0.0; 2];
+    instance.continuous_states(&mut read).unwrap();
+    assert_eq!(read, [1.0, 0.5]);
+    assert!(instance.set_continuous_states(&[1.0, 0.5, 0.0, 0.0]).is_err());
+    // A configuration the rod cannot reach is a discard: the importer may retry with a smaller step.
+    instance.set_continuous_states(&[3.0, 0.0]).unwrap();
+    let failure = instance.continuous_state_derivatives(&mut derivative).unwrap_err();
+    assert!(failure.discard, "{failure:?}");
+}
+
 #[test]
 fn a_constrained_model_shows_its_multipliers() {
-    let names = variables::<CartesianPendulum>().unwrap();
+    let names = variables::<CartesianPendulum>(Some(&[0, 2])).unwrap();
     assert_eq!(names.last().unwrap().name, "lambda.rod");
     let mut instance =
         Instance::<CartesianPendulum>::new(&PENDULUM, Interface::CoSimulation, "pendulum-token").unwrap();

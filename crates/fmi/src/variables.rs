@@ -6,8 +6,8 @@
 //! | 0 | `time` | independent |
 //! | then one each | the parameters | parameter (tunable) |
 //! | then one each | the inputs | input |
-//! | then one each | the state: the coordinates, then their rates (`x.dot()`) | output (continuous states) |
-//! | then one each | the state's derivatives, `der(x)`, `der(x.dot())` | local |
+//! | then one each | the state: the coordinates, then their rates (`x.dot()`) | output (continuous states, but a constrained model's dependent entries) |
+//! | then one each | the continuous states' derivatives, `der(x)`, `der(x.dot())` | local |
 //! | then | `kinetic_energy`, `potential_energy`, the model's outputs, a constrained model's multipliers (`lambda.NAME`) | output |
 
 use lagrange_runtime::evaluate::Evaluate;
@@ -50,12 +50,13 @@ pub fn plain(name: &str) -> &str {
     name.strip_prefix("r#").unwrap_or(name)
 }
 
-/// Every variable of model `M`, indexed by value reference.
+/// Every variable of model `M`, indexed by value reference: with `continuous`, only those state
+/// entries have derivatives (a constrained model's independent coordinates and speeds).
 ///
 /// # Errors
 ///
 /// Two variables with one name (a model output named `kinetic_energy`, say), which FMI forbids.
-pub fn variables<M: Evaluate>() -> Result<Vec<Variable>, String> {
+pub fn variables<M: Evaluate>(continuous: Option<&[usize]>) -> Result<Vec<Variable>, String> {
     let mut variables = vec![Variable { name: "time".into(), role: Role::Time }];
     let named = |names: &[&str], role: fn(usize) -> Role| -> Vec<Variable> {
         names
@@ -73,9 +74,9 @@ pub fn variables<M: Evaluate>() -> Result<Vec<Variable>, String> {
             .enumerate()
             .map(|(index, name)| Variable { name: name.replace("r#", ""), role: Role::State(index) }),
     );
-    variables.extend(states.iter().enumerate().map(|(index, name)| Variable {
-        name: format!("der({})", name.replace("r#", "")),
-        role: Role::Derivative(index),
+    let continuous_state = |index: &usize| continuous.is_none_or(|continuous| continuous.contains(index));
+    variables.extend(states.iter().enumerate().filter(|(index, _)| continuous_state(index)).map(|(index, name)| {
+        Variable { name: format!("der({})", name.replace("r#", "")), role: Role::Derivative(index) }
     }));
     variables.push(Variable { name: "kinetic_energy".into(), role: Role::KineticEnergy });
     variables.push(Variable { name: "potential_energy".into(), role: Role::PotentialEnergy });
@@ -84,7 +85,7 @@ pub fn variables<M: Evaluate>() -> Result<Vec<Variable>, String> {
         M::multiplier_names()
             .iter()
             .enumerate()
-            .map(|(index, name)| Variable { name: format!("lambda.{name}"), role: Role::Multiplier(index) }),
+            .map(|(index, name)| Variable { name: format!("lambda.{}", plain(name)), role: Role::Multiplier(index) }),
     );
     let mut seen = std::collections::HashSet::new();
     for variable in &variables {

@@ -273,6 +273,7 @@ macro_rules! __impl_model {
             fn observe(&self, t: f64, x: &[f64], u: &[f64]) -> ::core::result::Result<$crate::evaluate::Observation, $crate::Error> {
                 $crate::__impl_model!(@observe $kind $(($nc))?, self, t, x, u, $nq, $nu)
             }
+            $crate::__impl_model!(@reduction $kind $(($nc))?, $nq, $nu);
         }
         $crate::__impl_model!(@kind_impl $kind $(($nc))? $([$($item $(($($index),*))?),*])?, $ty, $nq, $nx, $nu);
         $(
@@ -312,6 +313,15 @@ macro_rules! __impl_model {
         )
     };
 
+    (@reduction constrained($nc:literal), $nq:literal, $nu:literal) => {
+        fn partition_at(&self, t: f64, x: &[f64]) -> ::core::option::Option<::core::result::Result<$crate::constrained::Partition, $crate::Error>> {
+            $crate::evaluate::partition_at::<$nq, $nc, $nu, Self>(self, t, x)
+        }
+        fn consistent_state(&self, t: f64, x: &[f64], partition: &$crate::constrained::Partition) -> ::core::result::Result<::std::vec::Vec<f64>, $crate::Error> {
+            $crate::evaluate::consistent_state::<$nq, $nc, $nu, Self>(self, t, x, partition)
+        }
+    };
+    (@reduction $kind:ident, $nq:literal, $nu:literal) => {};
     (@multiplier_names constrained($nc:literal), $nq:literal, $nu:literal) => { &<Self as $crate::traits::Constrained<$nq, $nc, $nu>>::CONSTRAINTS };
     (@multiplier_names $kind:ident, $nq:literal, $nu:literal) => { &[] };
     (@observe constrained($nc:literal), $model:ident, $t:ident, $x:ident, $u:ident, $nq:literal, $nu:literal) => {

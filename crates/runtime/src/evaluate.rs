@@ -70,6 +70,33 @@ pub trait Evaluate: Model {
     /// [`Error::InvalidArgument`] for coordinates or inputs of the wrong length.
     fn mass_matrix_at(&self, t: f64, q: &[f64], u: &[f64]) -> Result<DMatrix<f64>, Error>;
 
+    /// A constrained model's partition at the state `x` (the constraints' dependent
+    /// coordinates and rates chosen there, [`crate::constrained::partition`]); `None` for an
+    /// unconstrained model.
+    fn partition_at(&self, t: f64, x: &[f64]) -> Option<Result<crate::constrained::Partition, Error>> {
+        let _ = (t, x);
+        None
+    }
+
+    /// A constrained model's consistent state from `x`: its independent coordinates and speeds
+    /// under `partition` kept, the dependent coordinates solved from the holonomic constraints
+    /// by Newton's method from their values in `x`, then the dependent rates from the velocity
+    /// constraints. `x` itself for an unconstrained model.
+    ///
+    /// # Errors
+    ///
+    /// A state of the wrong length, and the errors of [`crate::constrained::assemble`] and
+    /// [`crate::constrained::consistent_rates`].
+    fn consistent_state(
+        &self,
+        t: f64,
+        x: &[f64],
+        partition: &crate::constrained::Partition,
+    ) -> Result<Vec<f64>, Error> {
+        let _ = (t, partition);
+        Ok(x.to_vec())
+    }
+
     /// The energies, outputs and multipliers at a state.
     ///
     /// # Errors
@@ -195,4 +222,30 @@ pub fn observe_constrained<const NQ: usize, const NC: usize, const NU: usize, S:
     let (_, multipliers) = crate::constrained::constrained_accelerations(system, t, &q, &q_dot, &u)?;
     observation.multipliers = multipliers.iter().copied().collect();
     Ok(observation)
+}
+
+/// [`Evaluate::partition_at`] of a constrained generated model.
+pub fn partition_at<const NQ: usize, const NC: usize, const NU: usize, S: Constrained<NQ, NC, NU>>(
+    system: &S,
+    t: f64,
+    x: &[f64],
+) -> Option<Result<crate::constrained::Partition, Error>> {
+    Some(coordinates_and_rates::<NQ>(x).and_then(|(q, _)| crate::constrained::partition(system, t, &q)))
+}
+
+/// [`Evaluate::consistent_state`] of a constrained generated model.
+///
+/// # Errors
+///
+/// As [`Evaluate::consistent_state`].
+pub fn consistent_state<const NQ: usize, const NC: usize, const NU: usize, S: Constrained<NQ, NC, NU>>(
+    system: &S,
+    t: f64,
+    x: &[f64],
+    partition: &crate::constrained::Partition,
+) -> Result<Vec<f64>, Error> {
+    let (q, q_dot) = coordinates_and_rates::<NQ>(x)?;
+    let q = crate::constrained::assemble(system, t, &q, partition)?;
+    let q_dot = crate::constrained::consistent_rates(system, t, &q, &q_dot, partition)?;
+    Ok(q.iter().chain(q_dot.iter()).copied().collect())
 }
