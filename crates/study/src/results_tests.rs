@@ -14,18 +14,6 @@ fn scratch(name: &str) -> PathBuf {
     directory
 }
 
-fn simulate_arguments(out: &std::path::Path, extra: &[&str]) -> crate::SimulateArgs {
-    use clap::Parser as _;
-    #[derive(clap::Parser)]
-    struct Command {
-        #[command(flatten)]
-        simulate: crate::SimulateArgs,
-    }
-    let mut arguments = vec!["simulate", "SpringMassDamper", "--out", out.to_str().unwrap()];
-    arguments.extend_from_slice(extra);
-    Command::try_parse_from(arguments).unwrap().simulate
-}
-
 #[test]
 fn a_table_reads_back_from_parquet_as_written() {
     // The study prints numbers with `{}`: the shortest decimal text that reads back the same.
@@ -94,7 +82,7 @@ fn an_ensemble_runs_every_row_and_four_shards_merge_into_the_unsharded_run() {
     std::fs::write(&ensemble, "k,x,force\n8,1,\n2,0.5,\n18,,2\n8,-1,0\n32,2,1\n").unwrap();
     let common = ["--set", "m=2,k=1,c=0", "--initial", "x=1", "--input", "force=0.5", "--until", "2", "--step", "0.25"];
     let single = out.join("single");
-    let mut arguments = simulate_arguments(&single, &common);
+    let mut arguments = crate::tests::spring_simulation(&single, &common);
     arguments.ensemble = Some(ensemble.clone());
     let report = crate::simulate::<lagrange_models::SpringMassDamper>(&arguments).unwrap();
     assert!(report.summary.contains("an ensemble of 5"), "{}", report.summary);
@@ -116,7 +104,7 @@ fn an_ensemble_runs_every_row_and_four_shards_merge_into_the_unsharded_run() {
     // Four shards into one directory, merged: the same CSV, byte for byte.
     let sharded = out.join("sharded");
     for index in 1..=4 {
-        let mut arguments = simulate_arguments(&sharded, &common);
+        let mut arguments = crate::tests::spring_simulation(&sharded, &common);
         arguments.ensemble = Some(ensemble.clone());
         arguments.shard = Some(format!("{index}/4"));
         let report = crate::simulate::<lagrange_models::SpringMassDamper>(&arguments).unwrap();
@@ -140,7 +128,7 @@ fn an_ensemble_runs_every_row_and_four_shards_merge_into_the_unsharded_run() {
 
     // An unknown column is an error at the file's header.
     std::fs::write(&ensemble, "k,z\n1,2\n").unwrap();
-    let mut arguments = simulate_arguments(&single, &common);
+    let mut arguments = crate::tests::spring_simulation(&single, &common);
     arguments.ensemble = Some(ensemble.clone());
     let error = format!("{:#}", crate::simulate::<lagrange_models::SpringMassDamper>(&arguments).unwrap_err());
     assert!(error.contains("ensemble-input.csv:1: the column `z` is not a parameter"), "{error}");

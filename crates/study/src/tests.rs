@@ -392,7 +392,7 @@ fn a_row_wider_than_the_table_is_a_mistake() {
 }
 
 /// The simulation's arguments for `SpringMassDamper` with `extra` on top.
-fn spring_simulation(out: &std::path::Path, extra: &[&str]) -> crate::SimulateArgs {
+pub(crate) fn spring_simulation(out: &std::path::Path, extra: &[&str]) -> crate::SimulateArgs {
     use clap::Parser as _;
     #[derive(clap::Parser)]
     struct Command {
