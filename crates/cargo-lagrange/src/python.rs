@@ -115,6 +115,7 @@ fn class(module: &str, path: &syn::Path, model: &lagrange_syntax::Model) -> Toke
                 }
             }
         });
+    let evaluation = evaluation_methods();
     quote! {
         #[doc = #docs]
         #[::lagrange_python::pyo3::pyclass(crate = "::lagrange_python::pyo3", module = #module, name = #class_name)]
@@ -171,6 +172,15 @@ fn class(module: &str, path: &syn::Path, model: &lagrange_syntax::Model) -> Toke
             fn __repr__(&self) -> ::std::string::String {
                 ::lagrange_python::repr(&self.model)
             }
+            #evaluation
+        }
+    }
+}
+
+/// The methods every class has beyond its names and parameters, each one call into
+/// `lagrange-python` on the wrapped model.
+fn evaluation_methods() -> TokenStream {
+    quote! {
             /// The state derivative `ẋ` at time `t`, state `x` and inputs `u` (by default the
             /// operating point's).
             #[pyo3(signature = (t, x, u = None))]
@@ -256,7 +266,6 @@ fn class(module: &str, path: &syn::Path, model: &lagrange_syntax::Model) -> Toke
             ) -> ::lagrange_python::pyo3::PyResult<::lagrange_python::pyo3::Bound<'py, ::lagrange_python::pyo3::types::PyDict>> {
                 ::lagrange_python::simulate(py, &self.model, x0, t_span, inputs, step, tolerance, method)
             }
-        }
     }
 }
 
