@@ -16,7 +16,7 @@
 //!
 //! This crate was preferred to `fmi-export` 0.3, whose model is a derived struct with one
 //! field per variable (a generated model's sizes are constants of its traits) and whose
-//! directional derivative is `todo!()`, a panic across the C boundary.
+//! directional derivative is left unimplemented (a panic across the C boundary).
 //!
 //! ```text
 //! // src/lib.rs of the crate `cargo lagrange fmu` writes:

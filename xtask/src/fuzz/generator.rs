@@ -610,6 +610,14 @@ impl<'a> Generator<'a> {
     }
 
     fn definitions_and_energies(&mut self) {
+        self.kinetic_terms();
+        self.potential_terms();
+        self.dissipation_and_forces();
+    }
+
+    /// T: unused and chained definitions, a positive diagonal, rank-one couplings, a point on a
+    /// pendulum and a rigid body by its angles.
+    fn kinetic_terms(&mut self) {
         let n = self.spec.coordinates.len();
         // Unused and chained definitions.
         for _ in 0..self.rng.random_range(0..3) {
@@ -732,6 +740,12 @@ impl<'a> Generator<'a> {
                 }
             }
         }
+    }
+
+    /// The steady spin, the solved coordinate, V's terms flat at the origin and a prescribed
+    /// input in T.
+    fn potential_terms(&mut self) {
+        let n = self.spec.coordinates.len();
         // The steady spin: ½ I (ṡ + w(q) q̇_i)² and ½ c f(q) ṡ² with f flat at 0.
         if let Some(spinning) = self.spec.spinning {
             let s = self.spec.coordinates[spinning].clone();
@@ -788,6 +802,10 @@ impl<'a> Generator<'a> {
             self.spec.kinetic.push(format!("{coefficient} * (2 + cos({input})) / 2 * {rate}"));
             self.spec.extra.push(format!("prescribed {{ {input}.dot() = -{gain} * {input} }}"));
         }
+    }
+
+    /// D, the forces and the outputs.
+    fn dissipation_and_forces(&mut self) {
         // D: quadratic in the rates (never on the spinning coordinate).
         for _ in 0..self.rng.random_range(0..3) {
             let free = self.free_coordinates();
@@ -1023,6 +1041,21 @@ impl<'a> Generator<'a> {
             spec.operating_point.as_ref().is_some_and(|entries| entries.first().map(String::as_str) != Some("none"));
         let choice = self.rng.random_range(0..33);
         match choice {
+            0..=16 => self.mutate_names_and_values(spec, choice, &first, &parameter),
+            17..=24 => self.mutate_sections(spec, choice, &first, &parameter, with_operating_point),
+            _ => self.mutate_other_sections(spec, choice, &first, &parameter),
+        }
+    }
+
+    /// Mutations 0–16 of [`Generator::mutate`]: names, values and expressions.
+    fn mutate_names_and_values(
+        &mut self,
+        spec: &mut Spec,
+        choice: usize,
+        first: &str,
+        parameter: &str,
+    ) -> (String, Expect) {
+        match choice {
             0 => {
                 // A typo'd name in T.
                 let names: Vec<String> = spec.coordinates.iter().chain(&spec.parameters).cloned().collect();
@@ -1088,7 +1121,7 @@ impl<'a> Generator<'a> {
             }
             9 => {
                 let depth = *[100, 500].choose(self.rng).unwrap_or(&100);
-                let mut nested = first.clone();
+                let mut nested = first.to_string();
                 for i in 0..depth {
                     nested =
                         if i % 2 == 0 { format!("({first} + {nested})") } else { format!("({nested} * {parameter})") };
@@ -1146,28 +1179,41 @@ impl<'a> Generator<'a> {
                 .choose(self.rng)
                 .copied()
                 .unwrap_or("exp(1000)");
-                let term = term.replace("{q}", &first);
+                let term = term.replace("{q}", first);
                 spec.potential.push(format!("{parameter} * {term}"));
                 (term.to_string(), Expect::Any)
             }
-            16 => {
+            // 16.
+            _ => {
                 let raw = ["r#t", "r#pi", "r#sin", "r#type", "r#struct", "r#fn", "r#self_", "r#m"]
                     .choose(self.rng)
                     .copied()
                     .unwrap_or("r#t");
                 if !spec.coordinates.contains(&raw.to_string()) && !spec.parameters.contains(&raw.to_string()) {
-                    rename_everywhere(spec, &first, raw);
+                    rename_everywhere(spec, first, raw);
                 }
                 (format!("`{raw}` as a coordinate name"), Expect::Any)
             }
+        }
+    }
+
+    /// Mutations 17–24 of [`Generator::mutate`]: time, and the operating point.
+    fn mutate_sections(
+        &mut self,
+        spec: &mut Spec,
+        choice: usize,
+        first: &str,
+        parameter: &str,
+        with_operating_point: bool,
+    ) -> (String, Expect) {
+        match choice {
             17 if with_operating_point && spec.solved != Some(0) && spec.spinning != Some(0) => {
                 spec.potential.push(format!("{parameter} * (1 - cos({first}))"));
-                set_entry(spec, &first, &format!("{first} = 1 / 2"));
+                set_entry(spec, first, &format!("{first} = 1 / 2"));
                 ("not an equilibrium".into(), Expect::Error)
             }
             18 if with_operating_point => {
-                let (k, e, w) =
-                    (parameter.clone(), spec.parameters.last().cloned().unwrap_or_default(), "w_t".to_string());
+                let (k, e, w) = (parameter, spec.parameters.last().cloned().unwrap_or_default(), "w_t".to_string());
                 spec.parameters.push(w.clone());
                 spec.potential.push(format!("{k} * (1 + {e} * cos({w} * t)) * {first}.powi(2) / 2"));
                 ("time-dependent stiffness (periodic linearisation)".into(), Expect::Error)
@@ -1215,7 +1261,7 @@ impl<'a> Generator<'a> {
                     spec.kinetic.iter().filter(|term| keeps_language_error(spec, term)).cloned().collect();
                 spec.kinetic = vec![format!("{parameter} / 2 * ({}).powi(2)", rates.join(" + "))];
                 if spec.coordinates.len() == 1 {
-                    spec.kinetic = vec!["0 * m".replace('m', &parameter)];
+                    spec.kinetic = vec!["0 * m".replace('m', parameter)];
                 }
                 spec.kinetic.extend(inputs);
                 ("singular T".into(), Expect::Error)
@@ -1244,14 +1290,27 @@ impl<'a> Generator<'a> {
                 spec.extra.push(text.to_string());
                 (label.to_string(), Expect::LanguageError)
             }
+            _ => self.long_let_chain(spec, first, parameter),
+        }
+    }
+
+    /// Mutations 25–32 of [`Generator::mutate`]: the other sections.
+    fn mutate_other_sections(
+        &mut self,
+        spec: &mut Spec,
+        choice: usize,
+        first: &str,
+        parameter: &str,
+    ) -> (String, Expect) {
+        match choice {
             25 => {
-                spec.forces.push(("nonexistent".into(), parameter.clone()));
+                spec.forces.push(("nonexistent".into(), parameter.to_string()));
                 ("a force on a non-coordinate".into(), Expect::LanguageError)
             }
             26 => {
                 let value = format!("{}", self.rng.random_range(-300..300) as f64 / 100.0);
                 let entry = format!("{first} = {value}");
-                set_entry(spec, &first, &entry);
+                set_entry(spec, first, &entry);
                 (format!("operating point at {value}"), Expect::Any)
             }
             27 => {
@@ -1266,7 +1325,7 @@ impl<'a> Generator<'a> {
                 // Constraints, holonomic or rolling, from the model's own terms: often valid,
                 // sometimes violated at the operating point, redundant, or not linear in the
                 // rates.
-                let last = spec.coordinates.last().cloned().unwrap_or_else(|| first.clone());
+                let last = spec.coordinates.last().cloned().unwrap_or_else(|| first.to_string());
                 let holonomic = [
                     format!("{first}.powi(2) + {last}.powi(2) - {parameter}.powi(2)"),
                     format!("{first} - {parameter} * sin({last})"),
@@ -1336,17 +1395,20 @@ impl<'a> Generator<'a> {
                 spec.potential.push(format!("{parameter} * (1 + cos(3 * t)) * {first}.powi(2)"));
                 ("no operating point, time in V".into(), Expect::Success)
             }
-            _ => {
-                spec.lets.push(("deep".into(), first.clone()));
-                for i in 0..self.rng.random_range(50..400) {
-                    let previous = if i == 0 { "deep".to_string() } else { format!("deep{}", i - 1) };
-                    spec.lets.push((format!("deep{i}"), format!("{previous} * {previous} / 2 + {first}")));
-                }
-                let last = spec.lets.last().map(|(name, _)| name.clone()).unwrap_or_default();
-                spec.dissipation.push(format!("{parameter} * 0 * {last}"));
-                ("a long let chain (exponential if expanded)".into(), Expect::Any)
-            }
+            _ => self.long_let_chain(spec, first, parameter),
         }
+    }
+
+    /// The fallback mutation: a long chain of definitions, each using the previous one twice.
+    fn long_let_chain(&mut self, spec: &mut Spec, first: &str, parameter: &str) -> (String, Expect) {
+        spec.lets.push(("deep".into(), first.to_string()));
+        for i in 0..self.rng.random_range(50..400) {
+            let previous = if i == 0 { "deep".to_string() } else { format!("deep{}", i - 1) };
+            spec.lets.push((format!("deep{i}"), format!("{previous} * {previous} / 2 + {first}")));
+        }
+        let last = spec.lets.last().map(|(name, _)| name.clone()).unwrap_or_default();
+        spec.dissipation.push(format!("{parameter} * 0 * {last}"));
+        ("a long let chain (exponential if expanded)".into(), Expect::Any)
     }
 }
 
