@@ -21,5 +21,6 @@ mod properties;
 mod robe_kane;
 mod simulation;
 mod snapshots;
+mod spatial_chain;
 mod study;
 mod totality;

@@ -294,15 +294,30 @@ fn exponent_expansion_is_bounded() {
     })
     .unwrap();
     generate(&model, "tests/it/totality.rs").unwrap();
-    // ...a large power of a sum would be, and is refused instead of hanging.
-    let error = generation_error(quote! {
+    // ...and a large power of a sum, which would be multiplied out in the expanded derivation,
+    // is derived over its definitions instead: never expanded, exact. With the linear term
+    // cancelling the force at 0, K₀ = k n (n − 1) for n = 3·10⁹.
+    let model = parse_model(quote! {
         pub struct HugeExpansion;
         coordinates { x }
         parameters { m, k }
         kinetic = m / 2 * x.dot().powi(2);
-        potential = k * (1 + x).powi(3000000000);
-    });
-    assert!(matches!(error, DerivationError::TooLarge { .. }), "{error}");
+        potential = k * (1 + x).powi(3000000000) - 3000000000 * k * x;
+    })
+    .unwrap();
+    generate(&model, "tests/it/totality.rs").unwrap();
+    let linear = linearize(&model, &derive_equations(&model).unwrap()).unwrap();
+    let stiffness = at_parameters(&linear.stiffness[0][0], &[1.0, 1.5]);
+    let expected = 1.5 * 3e9 * (3e9 - 1.0);
+    assert!((stiffness - expected).abs() <= 1e-15 * expected, "{stiffness} vs {expected}");
+}
+
+/// An expression's value with the parameters bound (and nothing else in it).
+fn at_parameters(expr: &lagrange_syntax::Expr, parameters: &[f64]) -> f64 {
+    expr.eval(&|symbol| match symbol {
+        lagrange_syntax::Symbol::Parameter(index) => parameters[index],
+        _ => f64::NAN,
+    })
 }
 
 /// Found by the fuzzer (seed 21, case 166): an exponent beyond 64 bits made the CAS panic.
@@ -344,23 +359,47 @@ fn exponents_beyond_64_bits_are_exact_or_an_error() {
 }
 
 #[test]
-fn chained_definitions_are_measured_not_expanded() {
-    // Each definition uses the previous one twice: substituted, a60 has 2^60 nodes.
+fn chained_definitions_derive_over_the_definitions() {
+    // Each definition uses the previous one twice: substituted, a60 has 2^60 nodes; derived over
+    // the definitions, each is differentiated once. a_i' = (2 a_{i−1} + 1) a_{i−1}' is 1 at
+    // x = 0 and a_i'' = 2 a_{i−1}'² + (2 a_{i−1} + 1) a_{i−1}'' is 2i there, so
+    // V = k (a60 − x) is at rest at 0 with K₀ = 120 k.
     let mut source = "pub struct Doubling; coordinates { x } parameters { m, k } let a0 = x;".to_string();
     for i in 1..=60 {
         source.push_str(&format!(" let a{i} = a{prev} * a{prev} + a{prev};", prev = i - 1));
     }
-    source.push_str(" kinetic = m / 2 * x.dot().powi(2); potential = k * a60;");
-    let error = generation_error(source.parse().unwrap());
-    assert!(matches!(error, DerivationError::TooLarge { .. }), "{error}");
-    // A chain of definitions each wrapping the previous one nests once per definition.
+    source.push_str(" kinetic = m / 2 * x.dot().powi(2); potential = k * (a60 - x);");
+    let model = parse_model(source.parse().unwrap()).unwrap();
+    generate(&model, "tests/it/totality.rs").unwrap();
+    let linear = linearize(&model, &derive_equations(&model).unwrap()).unwrap();
+    assert_eq!(at_parameters(&linear.stiffness[0][0], &[1.0, 1.5]), 120.0 * 1.5);
+    // A chain of definitions each wrapping the previous one, 3000 deep: f = −k Π cos(a_{i−1}),
+    // the chain rule's product, evaluated here by iterating the sines.
     let mut source = "pub struct Wrapped; coordinates { x } parameters { m, k } let a0 = x;".to_string();
     for i in 1..=3000 {
         source.push_str(&format!(" let a{i} = sin(a{});", i - 1));
     }
-    source.push_str(" kinetic = m / 2 * x.dot().powi(2); potential = k * a3000;");
-    let error = generation_error(source.parse().unwrap());
-    assert!(matches!(error, DerivationError::TooDeep { .. }), "{error}");
+    source.push_str(" kinetic = m / 2 * x.dot().powi(2); potential = k * a3000; operating_point { none }");
+    let model = parse_model(source.parse().unwrap()).unwrap();
+    generate(&model, "tests/it/totality.rs").unwrap();
+    let equations = derive_equations(&model).unwrap();
+    let (parameters, x) = ([1.0, 1.5], 0.3f64);
+    let sample = lagrange_syntax::Sample {
+        parameters: &parameters,
+        solutions: &[],
+        time: 0.0,
+        coordinates: &[x],
+        rates: &[0.0],
+        inputs: &[],
+    };
+    let shared = lagrange_syntax::shared_values(&equations.shared, &sample);
+    let forcing = equations.forcing[0].evaluate_with_shared(&sample, &shared);
+    let (mut angle, mut product) = (x, 1.0);
+    for _ in 0..3000 {
+        product *= angle.cos();
+        angle = angle.sin();
+    }
+    assert!((forcing + 1.5 * product).abs() <= 1e-12, "{forcing} vs {}", -1.5 * product);
 }
 
 #[test]
@@ -533,7 +572,7 @@ fn a_constrained_operating_point_is_a_steady_state() {
 }
 
 #[test]
-fn nested_functions_are_measured_as_the_cas_differentiates_them() {
+fn nested_functions_derive_however_deep() {
     // tan(a) is sin(a)/cos(a) in the CAS: two copies of `a`, and each differentiation doubles
     // the terms. Twelve nested tangents took minutes and 14 GB; now they are refused at once.
     let tangents = |name: &str, depth: usize| {
@@ -546,12 +585,14 @@ fn nested_functions_are_measured_as_the_cas_differentiates_them() {
         ));
         source.parse::<TokenStream>().unwrap()
     };
-    let error = generation_error(tangents("Tangents", 12));
-    assert!(matches!(error, DerivationError::TooLarge { .. }), "{error}");
-    assert!(error.to_string().contains("the potential energy's second derivatives would expand to"), "{error}");
-    // Forty nested tangents are 2^40 nodes before any differentiation.
-    let error = generation_error(tangents("DeepTangents", 40));
-    assert!(matches!(error, DerivationError::TooLarge { .. }), "{error}");
+    // Twelve nested tangents took minutes and 14 GB expanded, forty are 2^40 nodes before any
+    // differentiation: both derive over their definitions, K₀ = k as for six (below).
+    for (name, depth) in [("Tangents", 12), ("DeepTangents", 40)] {
+        let model = parse_model(tangents(name, depth)).unwrap();
+        generate(&model, "tests/it/totality.rs").unwrap();
+        let linear = linearize(&model, &derive_equations(&model).unwrap()).unwrap();
+        assert_eq!(at_parameters(&linear.stiffness[0][0], &[1.0, 1.5]), 1.5, "{name}");
+    }
     // Six derive, with the stiffness of (k/2) x² at x = 0 (tan's derivative is 1 there).
     let model = parse_model(tangents("FewTangents", 6)).unwrap();
     let equations = derive_equations(&model).unwrap();

@@ -118,20 +118,36 @@ fn pythagorean_normal(atom: &Atom) -> Atom {
 /// do not contain either, and on which no generalized force acts: their momenta are first
 /// integrals.
 pub fn cyclic_coordinates(model: &Model, equations: &Equations) -> Vec<usize> {
-    let forces: Vec<Expr> = model.forces.iter().map(|force| model.expand(force)).collect();
-    let power = model.expand(&model.formulation.power);
+    // The forces and the power name the model's definitions, the energies the equations'
+    // shared quantities (if any): both are followed through, never expanded.
+    let contains = |expr: &Expr, symbol: Symbol| {
+        let mut through_definitions: Vec<bool> = Vec::with_capacity(model.definitions.len());
+        for definition in &model.definitions {
+            let found = definition.value.symbols().into_iter().any(|inner| match inner {
+                Symbol::Definition(index) => through_definitions.get(index).copied().unwrap_or(false),
+                other => other == symbol,
+            });
+            through_definitions.push(found);
+        }
+        let through_shared = lagrange_syntax::shared_containing(&equations.shared, symbol);
+        expr.symbols().into_iter().any(|inner| match inner {
+            Symbol::Definition(index) => through_definitions.get(index).copied().unwrap_or(false),
+            Symbol::Shared(index) => through_shared.get(index).copied().unwrap_or(false),
+            other => other == symbol,
+        })
+    };
     (0..model.coordinates.len())
         .filter(|&index| {
             let coordinate = Symbol::Coordinate(index);
             let rate = Symbol::Rate(index);
-            !equations.kinetic.contains(coordinate)
-                && !equations.potential.contains(coordinate)
-                && !equations.dissipation.contains(coordinate)
-                && !equations.dissipation.contains(rate)
-                && forces.iter().all(|force| !force.contains(coordinate) && !force.contains(rate))
-                && forces[index].is_zero()
-                && !power.contains(coordinate)
-                && !power.contains(rate)
+            !contains(&equations.kinetic, coordinate)
+                && !contains(&equations.potential, coordinate)
+                && !contains(&equations.dissipation, coordinate)
+                && !contains(&equations.dissipation, rate)
+                && model.forces.iter().all(|force| !contains(force, coordinate) && !contains(force, rate))
+                && model.forces[index].is_zero()
+                && !contains(&model.formulation.power, coordinate)
+                && !contains(&model.formulation.power, rate)
                 && equations.applied_forces.get(index).is_none_or(Expr::is_zero)
         })
         .collect()
@@ -459,6 +475,12 @@ fn steady_momenta(
     derived_groups: &[usize],
 ) -> Result<(), DerivationError> {
     let count = model.coordinates.len();
+    if !equations.shared.is_empty() && !first_integrals.is_empty() {
+        return Err(DerivationError::Unsupported(
+            "the steady momenta of cyclic coordinates, for a model derived over its definitions (too large to expand)"
+                .into(),
+        ));
+    }
     let kinetic = to_atom(&equations.kinetic)?;
     for integral in first_integrals {
         let mut momentum = kinetic.derivative(cas_symbol(Symbol::Rate(integral.coordinate)));

@@ -55,12 +55,17 @@ pub(crate) fn named_definitions(model: &Model) -> Vec<NamedDefinition> {
             .is_some_and(|(_, items)| items.iter().filter(|item| **item != Expr::integer(-1)).count() >= 2)
         {
             let component = definition.name.contains('[');
-            let name = definition.name.replace("][", "_").replace('[', "_").replace(']', "");
+            let name = identifier(&definition.name);
             values.push((nodes(&value, &[]), NamedDefinition { index, name, value, component }));
         }
     }
     values.sort_by_key(|(size, _)| std::cmp::Reverse(*size));
     values.into_iter().take(MAX_NAMED_DEFINITIONS).map(|(_, definition)| definition).collect()
+}
+
+/// A definition's name as an identifier: `mu`, or `rho_0` for the component `rho[0]`.
+pub(crate) fn identifier(name: &str) -> String {
+    name.replace("][", "_").replace('[', "_").replace(']', "")
 }
 
 /// Nodes of an expression with its definitions expanded (`sizes` of the earlier ones), saturating.
@@ -72,6 +77,10 @@ fn nodes(expr: &Expr, sizes: &[usize]) -> usize {
             items.iter().fold(1usize, |total, item| total.saturating_add(nodes(item, sizes)))
         }
         Expr::Pow(base, exponent) => nodes(base, sizes).saturating_add(nodes(exponent, sizes)).saturating_add(1),
+        // tan(a) is sin(a)/cos(a) in the CAS: two copies of its argument.
+        Expr::Call(lagrange_syntax::Function::Tan, argument) => {
+            nodes(argument, sizes).saturating_mul(2).saturating_add(3)
+        }
         Expr::Call(_, argument) => nodes(argument, sizes).saturating_add(1),
     }
 }
@@ -176,6 +185,16 @@ pub(crate) struct Folder {
 impl Folder {
     pub(crate) fn new(model: &Model) -> Folder {
         Folder { definitions: named_definitions(model), used: Default::default() }
+    }
+
+    /// A folder for equations derived over the definitions, whose shared quantities name the
+    /// definitions already: nothing is looked for.
+    pub(crate) fn for_equations(model: &Model, equations: &crate::Equations) -> Folder {
+        if equations.shared.is_empty() {
+            Folder::new(model)
+        } else {
+            Folder { definitions: Vec::new(), used: Default::default() }
+        }
     }
 
     /// `expr` in its shortest Pythagorean form, with the definitions named.

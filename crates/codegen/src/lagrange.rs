@@ -468,7 +468,17 @@ fn check_parts(
 /// Derives `M(q, t) q̈ = f(q, q̇, t, u)` from the model's energies, exactly.
 pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
     crate::hold_symbolica_lock();
-    check_size(model)?;
+    if let Err(error) = check_size(model) {
+        // What the expansion refuses for its size is derived over the definitions instead,
+        // where the model's formulation allows.
+        let expansion = matches!(error, DerivationError::TooLarge { .. } | DerivationError::TooDeep { .. });
+        if expansion && crate::shared::unsupported(model).is_none() {
+            // Unexpanded, `(1 + x)^n` holds no binomial coefficients: its exact numbers are
+            // bounded where it is evaluated (`linearize`).
+            return crate::shared::derive_shared(model);
+        }
+        return Err(error);
+    }
     let count = model.coordinates.len();
     let truncation = Truncation::new(model);
     let structural = count > STRUCTURAL_ABOVE;
@@ -610,6 +620,7 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
         potential: from_atom(&potential)?,
         dissipation: from_atom(&dissipation)?,
         outputs: derived_outputs(model, &tidy)?,
+        shared: Vec::new(),
     })
 }
 

@@ -14,6 +14,7 @@ mod lagrange;
 mod linearize;
 mod lock;
 mod render;
+mod shared;
 
 pub use analysis::{analyze, cyclic_coordinates, symbolically_equal, FirstIntegral, LinearAnalysis, System};
 pub use emit::{emit, Emitted, OperationCount};
@@ -23,6 +24,7 @@ pub use lock::{hold_symbolica_lock, lock_path};
 pub use render::{
     analysis_latex, analysis_text, canonical_text, equations_latex, equations_text, linear_latex, linear_text,
 };
+pub use shared::derive_over_definitions;
 
 use lagrange_syntax::{Expr, Model, OperatingPoint};
 use std::fmt;
@@ -59,6 +61,11 @@ pub struct Equations {
     /// The Jacobians of the residual `M q̈ − f` (of `M₀ q̈ − f₀` with partial linearisation),
     /// the accelerations given: what the run time combines into the Jacobians of `ẋ`.
     pub jacobians: ResidualJacobians,
+    /// Empty when the definitions were expanded (the equations are then in the model's symbols
+    /// alone). Derived over the definitions' DAG instead, the quantities computed once and
+    /// named by [`lagrange_syntax::Symbol::Shared`] in every other field: the model's
+    /// definitions first, in its order, then their derivatives, each in terms of those before it.
+    pub shared: Vec<Expr>,
 }
 
 /// The Jacobians of a residual `r(t, q, q̇, q̈, u) = M q̈ − f` by the coordinates, rates and
@@ -263,6 +270,8 @@ pub enum SizeUnit {
     Terms,
     /// Nodes of the expression tree.
     Nodes,
+    /// Quantities of a derivation over the definitions' DAG.
+    SharedQuantities,
 }
 
 impl fmt::Display for SizeUnit {
@@ -270,6 +279,7 @@ impl fmt::Display for SizeUnit {
         f.write_str(match self {
             SizeUnit::Terms => "terms",
             SizeUnit::Nodes => "nodes",
+            SizeUnit::SharedQuantities => "shared quantities",
         })
     }
 }

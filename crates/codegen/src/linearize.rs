@@ -56,7 +56,9 @@ fn solve_unknowns(model: &Model, residuals: &[Atom]) -> Result<Vec<Expr>, Deriva
 /// `M₀, C₀, K₀, B₀` about `model.operating_point`, exact in the parameters.
 pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, DerivationError> {
     crate::hold_symbolica_lock();
-    crate::lagrange::check_size_at_point(model)?;
+    if equations.shared.is_empty() {
+        crate::lagrange::check_size_at_point(model)?;
+    }
     let count = model.coordinates.len();
     let inputs = model.inputs.len();
     let point = &model.operating_point;
@@ -91,8 +93,22 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
     // M and f may read as a textbook writes them (cos(θ₁ − θ₂)); the linearisation works on
     // their normal form, products of sines and cosines of single angles.
     let normal_atom = |expr: &Expr| to_atom(expr).map(|atom| crate::cas::trig::expand_angles(&atom));
-    let forcing: Vec<Atom> = equations.forcing.iter().map(normal_atom).collect::<Result<_, _>>()?;
-    let residual_atoms: Vec<Atom> = forcing.iter().map(|force| replacements.apply(force)).collect();
+    // Derived over the definitions, the equations name shared quantities: those are taken at
+    // the point once, in order, and the matrices read from the residual's Jacobians there.
+    let shared_point = if equations.shared.is_empty() {
+        None
+    } else {
+        check_shared_numbers(model, equations, &operating_point)?;
+        Some(SharedAtPoint::new(equations, &operating_point)?)
+    };
+    let forcing: Vec<Atom> = match &shared_point {
+        Some(_) => Vec::new(),
+        None => equations.forcing.iter().map(normal_atom).collect::<Result<_, _>>()?,
+    };
+    let residual_atoms: Vec<Atom> = match &shared_point {
+        Some(point) => equations.forcing.iter().map(|force| point.atom(force)).collect::<Result<_, _>>()?,
+        None => forcing.iter().map(|force| replacements.apply(force)).collect(),
+    };
     let unknowns = solve_unknowns(model, &residual_atoms)?;
     let mut solved: Vec<(Atom, Atom)> = Vec::new();
     for (index, solution) in unknowns.iter().enumerate() {
@@ -154,7 +170,21 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
         Substitution::new(substitutions.iter().filter(|(symbol, _)| is_rate(symbol) != keep_rates).cloned())
     };
     let (rates_at_point, coordinates_at_point) = (partial(false), partial(true));
-    for i in 0..count {
+    if let Some(point) = &shared_point {
+        // r = M q̈ − f: K₀ = ∂r/∂q and C₀ = ∂r/∂q̇ at q̈ = 0, B₀ = −∂r/∂u.
+        let jacobians = &equations.jacobians;
+        for i in 0..count {
+            for j in 0..count {
+                mass[i][j] = point.expr(&equations.mass_matrix[i][j])?;
+                stiffness[i][j] = point.expr(&jacobians.by_coordinates[i][j])?;
+                damping[i][j] = point.expr(&jacobians.by_rates[i][j])?;
+            }
+            for k in 0..inputs {
+                input[i][k] = point.expr(&-jacobians.by_inputs[i][k].clone())?;
+            }
+        }
+    }
+    for i in (0..count).filter(|_| shared_point.is_none()) {
         let with_rates_at_point = simplify(&rates_at_point.apply(&forcing[i]));
         let with_coordinates_at_point = simplify(&coordinates_at_point.apply(&forcing[i]));
         for j in 0..count {
@@ -194,6 +224,67 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
         forcing: small_forcing,
         residual: periodic_residual,
     })
+}
+
+/// Equations derived over the definitions are not expanded, so the bound on their exact
+/// numbers is taken where they are evaluated: every shared quantity, at the point and at
+/// sampled parameters, must be finite in floating point (`2^(3·10⁹)` at `x = 2` is not, and
+/// would be computed exactly otherwise).
+fn check_shared_numbers(model: &Model, equations: &Equations, point: &OperatingPoint) -> Result<(), DerivationError> {
+    let parameters = &parameter_samples(model.parameters.len())[0];
+    let sample = Sample { parameters, solutions: &[], time: 0.0, coordinates: &[], rates: &[], inputs: &[] };
+    let values = |exprs: &[Expr]| exprs.iter().map(|value| value.evaluate_at(&sample)).collect::<Vec<f64>>();
+    let (coordinates, rates, inputs) = (values(&point.coordinates), values(&point.rates), values(&point.inputs));
+    let sample = Sample { coordinates: &coordinates, rates: &rates, inputs: &inputs, ..sample };
+    let shared = lagrange_syntax::shared_values(&equations.shared, &sample);
+    match shared.iter().position(|value| value.is_infinite()) {
+        Some(_) => Err(DerivationError::NumberTooLarge {
+            what: "a quantity of the equations at the operating point".into(),
+            bits: MAX_FLOATING_POINT_BITS,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// The bits beyond which a number is infinite in floating point.
+const MAX_FLOATING_POINT_BITS: u128 = 1024;
+
+/// The shared quantities of equations derived over the definitions, at an operating point:
+/// each simplified once, in index order, with those before it already at the point.
+struct SharedAtPoint {
+    values: Vec<Expr>,
+    point: OperatingPoint,
+}
+
+impl SharedAtPoint {
+    fn new(equations: &Equations, point: &OperatingPoint) -> Result<SharedAtPoint, DerivationError> {
+        let mut at = SharedAtPoint { values: Vec::with_capacity(equations.shared.len()), point: point.clone() };
+        for value in &equations.shared {
+            let value = at.expr(value)?;
+            at.values.push(value);
+        }
+        Ok(at)
+    }
+
+    /// `expr` at the point (accelerations zero), simplified.
+    fn atom(&self, expr: &Expr) -> Result<Atom, DerivationError> {
+        let substituted = expr.map_symbols(&mut |symbol| {
+            let value = match symbol {
+                Symbol::Shared(index) => self.values.get(index),
+                Symbol::Coordinate(index) => self.point.coordinates.get(index),
+                Symbol::Rate(index) => self.point.rates.get(index),
+                Symbol::Input(index) => self.point.inputs.get(index),
+                Symbol::Acceleration(_) => return Expr::zero(),
+                _ => None,
+            };
+            value.cloned().unwrap_or(Expr::Symbol(symbol))
+        });
+        Ok(simplify(&to_atom(&substituted)?))
+    }
+
+    fn expr(&self, expr: &Expr) -> Result<Expr, DerivationError> {
+        from_atom(&self.atom(expr)?)
+    }
 }
 
 /// The linear matrices must not depend on time or the independent variable: a linearisation
@@ -242,10 +333,11 @@ pub(crate) fn check_mass_matrix_anywhere(model: &Model, equations: &Equations) -
             rates: &[],
             inputs: &inputs,
         };
+        let shared = lagrange_syntax::shared_values(&equations.shared, &sample);
         let values = equations
             .mass_matrix
             .iter()
-            .map(|row| row.iter().map(|entry| entry.evaluate_at(&sample)).collect())
+            .map(|row| row.iter().map(|entry| entry.evaluate_with_shared(&sample, &shared)).collect())
             .collect();
         let shown_state = model
             .coordinates

@@ -73,11 +73,12 @@ fn names(list: &[lagrange_syntax::Declaration]) -> Vec<String> {
 
 /// `M` entry by entry and `f` per coordinate, zeros omitted, in the model's names.
 pub fn equations_text(model: &Model, equations: &Equations) -> String {
-    let folder = Folder::new(model);
+    let folder = Folder::for_equations(model, equations);
     let equations = &folded_equations(&folder, equations);
     let mut out = String::new();
     let _ = writeln!(out, "M(q) q'' = f(q, q', t, u)");
     where_text(&mut out, model, &folder);
+    shared_text(&mut out, model, equations);
     matrix(&mut out, model, "mass matrix M", &equations.mass_matrix, &names(&model.coordinates));
     let _ = writeln!(out, "forcing f:");
     for (force, coordinate) in equations.forcing.iter().zip(&model.coordinates) {
@@ -109,6 +110,22 @@ pub fn equations_text(model: &Model, equations: &Equations) -> String {
         }
     }
     out
+}
+
+/// For equations derived over the definitions, what their names stand for: the model's
+/// definitions by their own names, the derivatives `s…` (too many to list: the generated code
+/// computes each once).
+fn shared_text(out: &mut String, model: &Model, equations: &Equations) {
+    if equations.shared.is_empty() {
+        return;
+    }
+    let derived = equations.shared.len().saturating_sub(model.definitions.len());
+    let _ = writeln!(
+        out,
+        "derived over the definitions (too large to expand): the entries name the model's definitions and {derived} of their derivatives, s{} to s{}, each computed once in the generated code",
+        model.definitions.len(),
+        equations.shared.len().saturating_sub(1)
+    );
 }
 
 /// `q₀, q̇₀, u₀` and `M₀, C₀, K₀, B₀`, zeros omitted.
@@ -366,7 +383,7 @@ fn latex_names(list: &[lagrange_syntax::Declaration]) -> Vec<String> {
 
 /// `M` and `f` of `M(q, t) q̈ = f(q, q̇, t, u)` (and the constraints) as LaTeX.
 pub fn equations_latex(model: &Model, equations: &Equations) -> String {
-    let folder = Folder::new(model);
+    let folder = Folder::for_equations(model, equations);
     let equations = &folded_equations(&folder, equations);
     let mut out = String::new();
     let coordinates = latex_names(&model.coordinates);

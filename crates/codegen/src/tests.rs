@@ -30,6 +30,7 @@ fn colliding_model() -> (lagrange_syntax::Model, Equations, Linear) {
         first_order: None,
         speeds: None,
         constraints: None,
+        shared: Vec::new(),
     };
     let linear = Linear {
         operating_point: OperatingPoint {
@@ -114,6 +115,7 @@ fn hostile_emission() -> String {
         first_order: None,
         speeds: None,
         constraints: None,
+        shared: Vec::new(),
     };
     emit(&model, "test", &equations, None).text
 }

@@ -405,6 +405,7 @@ fn check_places(model: &Model, messages: &mut Vec<String>) {
             matches!(
                 symbol,
                 Symbol::Acceleration(_)
+                    | Symbol::Shared(_)
                     | Symbol::Unknown(_)
                     | Symbol::Group(_)
                     | Symbol::Coefficient(_)

@@ -6,7 +6,7 @@ mod sample;
 use num_bigint::BigInt;
 use num_rational::BigRational;
 use num_traits::{One, Signed, ToPrimitive, Zero};
-pub use sample::{parameter_samples, state_samples, Sample, SAMPLE_TIMES};
+pub use sample::{parameter_samples, shared_containing, shared_values, state_samples, Sample, SAMPLE_TIMES};
 use std::fmt;
 use std::ops;
 
@@ -339,6 +339,10 @@ pub enum Symbol {
     /// The acceleration `q̈_i`: never in a model, only in the derivation's residual
     /// `M q̈ − f`, whose Jacobians are emitted with the accelerations as given values.
     Acceleration(usize),
+    /// An intermediate quantity of the derivation, by index into `Equations::shared` of the
+    /// generator: never in a model, only in equations derived over the definitions' DAG (a
+    /// definition, or a derivative of one, computed once and used by name).
+    Shared(usize),
 }
 
 /// A matrix of the linear equations `M q'' + C q' + K q = 0`.
@@ -727,6 +731,7 @@ fn default_name(symbol: Symbol) -> String {
         Symbol::Entry(matrix, row, column) => format!("{}(q{row}, q{column})", matrix.name()),
         Symbol::Independent => "nu".into(),
         Symbol::Acceleration(i) => format!("q{i}.ddot()"),
+        Symbol::Shared(i) => format!("s{i}"),
     }
 }
 

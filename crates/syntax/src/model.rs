@@ -252,6 +252,11 @@ impl Model {
                 self.independent.as_ref().map_or_else(|| "nu".to_string(), |independent| independent.name.clone())
             }
             Symbol::Acceleration(i) => format!("{}.ddot()", self.coordinates[i].name),
+            // The first shared quantities of a derivation over the definitions are the definitions.
+            Symbol::Shared(i) => match self.definitions.get(i) {
+                Some(definition) => definition.name.clone(),
+                None => format!("s{i}"),
+            },
         }
     }
 

@@ -67,6 +67,7 @@ pub fn symbol_name(symbol: Symbol) -> String {
         Symbol::Entry(matrix, row, column) => format!("{}_{row}_{column}", matrix.name()),
         Symbol::Independent => "cnu".into(),
         Symbol::Acceleration(i) => format!("w{i}"),
+        Symbol::Shared(i) => format!("s{i}"),
     }
 }
 
@@ -99,6 +100,36 @@ pub fn register_symbols() {
 /// workspace has (a larger model's extra symbols follow in order of first use).
 const SYMBOLS_PER_KIND: usize = 64;
 
+/// The model symbols an atom holds (each once, in no particular order), by one walk of it.
+pub(crate) fn symbols_in(atom: &Atom) -> Vec<Symbol> {
+    fn walk(view: AtomView<'_>, found: &mut std::collections::HashSet<Symbol>) {
+        match view {
+            AtomView::Num(_) => {}
+            AtomView::Var(variable) => {
+                if let Some(symbol) = symbol_of(variable.get_symbol()) {
+                    found.insert(symbol);
+                }
+            }
+            AtomView::Fun(function) => function.iter().for_each(|argument| walk(argument, found)),
+            AtomView::Pow(power) => {
+                let (base, exponent) = power.get_base_exp();
+                walk(base, found);
+                walk(exponent, found);
+            }
+            AtomView::Mul(product) => product.iter().for_each(|factor| walk(factor, found)),
+            AtomView::Add(sum) => sum.iter().for_each(|term| walk(term, found)),
+        }
+    }
+    let mut found = std::collections::HashSet::new();
+    walk(atom.as_view(), &mut found);
+    found.into_iter().collect()
+}
+
+/// The model symbol a CAS variable stands for, if it is one.
+pub(crate) fn symbol_of(variable: Variable) -> Option<Symbol> {
+    symbol_from_name(variable.get_stripped_name())
+}
+
 fn symbol_from_name(name: &str) -> Option<Symbol> {
     match name {
         "t" => return Some(Symbol::Time),
@@ -119,6 +150,7 @@ fn symbol_from_name(name: &str) -> Option<Symbol> {
         'g' => Some(Symbol::Group(index)),
         'a' => Some(Symbol::Coefficient(index)),
         'w' => Some(Symbol::Acceleration(index)),
+        's' => Some(Symbol::Shared(index)),
         _ => None,
     }
 }

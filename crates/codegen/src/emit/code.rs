@@ -87,10 +87,28 @@ pub(super) struct Names {
     /// The model's definitions that a generated body may contain, named as the model names
     /// them, larger values first.
     definitions: Vec<NamedDefinition>,
+    /// The values of the equations' shared quantities ([`crate::Equations::shared`]).
+    pub(super) shared: Vec<Expr>,
+    /// The names of the shared quantities that are the model's own definitions, by index.
+    pub(super) shared_names: Vec<String>,
 }
 
 impl Names {
     pub(super) fn new(model: &Model) -> Names {
+        Names::declared(model, crate::definitions::named_definitions(model))
+    }
+
+    /// The names of a model whose equations name `shared` quantities
+    /// ([`crate::Equations::shared`]), the first of them its definitions.
+    pub(super) fn with_shared(model: &Model, shared: &[Expr]) -> Names {
+        let mut names = Names::declared(model, Vec::new());
+        names.shared = shared.to_vec();
+        names.shared_names =
+            model.definitions.iter().map(|definition| crate::definitions::identifier(&definition.name)).collect();
+        names
+    }
+
+    fn declared(model: &Model, definitions: Vec<NamedDefinition>) -> Names {
         let name = ident(&model.name);
         let mut names = Names {
             ty: quote!(super::#name),
@@ -99,7 +117,9 @@ impl Names {
             symbols: BTreeMap::new(),
             fields: model.parameters.iter().map(|parameter| ident(&parameter.name)).collect(),
             taken: TAKEN.split_whitespace().map(String::from).collect(),
-            definitions: crate::definitions::named_definitions(model),
+            definitions,
+            shared: Vec::new(),
+            shared_names: Vec::new(),
         };
         for (index, coordinate) in model.coordinates.iter().enumerate() {
             names.declare(Symbol::Coordinate(index), &coordinate.name);
@@ -294,8 +314,10 @@ const PART_SIZE: usize = 200;
 
 impl<'a> Body<'a> {
     fn new(names: &'a Names, outputs: &[&Expr]) -> Body<'a> {
-        let sharing = Sharing::new(outputs, &names.definitions);
-        Body { sharing, names, before_cse: outputs.iter().map(|expr| expr.operations()).sum() }
+        let (sharing, shared_operations) =
+            Sharing::new(outputs, &names.definitions, &names.shared, &names.shared_names);
+        let before_cse = outputs.iter().map(|expr| expr.operations()).sum::<usize>() + shared_operations;
+        Body { sharing, names, before_cse }
     }
 
     /// The shared DAG's nodes.

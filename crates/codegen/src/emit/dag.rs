@@ -55,6 +55,9 @@ impl Node {
 pub(super) struct Dag {
     pub(super) nodes: Vec<Node>,
     ids: HashMap<Node, NodeId>,
+    /// The node of each [`Symbol::Shared`] quantity inserted so far: a shared quantity is its
+    /// value's node, so it is computed once however many expressions use it.
+    shared: HashMap<usize, NodeId>,
 }
 
 impl Dag {
@@ -70,6 +73,10 @@ impl Dag {
     fn insert(&mut self, expr: &Expr) -> NodeId {
         let node = match expr {
             Expr::Number(value) => Node::Number(value.clone()),
+            Expr::Symbol(Symbol::Shared(index)) => match self.shared.get(index) {
+                Some(&id) => return id,
+                None => Node::Symbol(Symbol::Shared(*index)),
+            },
             Expr::Symbol(symbol) => Node::Symbol(*symbol),
             Expr::Add(terms) => Node::Add(terms.iter().map(|term| self.insert(term)).collect()),
             Expr::Mul(factors) => Node::Mul(factors.iter().map(|factor| self.insert(factor)).collect()),
@@ -77,6 +84,37 @@ impl Dag {
             Expr::Call(function, argument) => Node::Call(*function, self.insert(argument)),
         };
         self.intern(node)
+    }
+
+    /// Inserts the shared quantities `exprs` reach, transitively, in index order: each one's
+    /// value refers only to earlier ones, so no insertion recurses through another (a chain of
+    /// them can be longer than the stack allows). Returns the operations of those inserted,
+    /// each counted once.
+    fn insert_shared(&mut self, exprs: &[&Expr], shared: &[Expr]) -> usize {
+        let mut needed = BTreeSet::new();
+        let mut pending: Vec<usize> = Vec::new();
+        let mut note = |expr: &Expr, pending: &mut Vec<usize>| {
+            for symbol in expr.symbols() {
+                if let Symbol::Shared(index) = symbol {
+                    if index < shared.len() && needed.insert(index) {
+                        pending.push(index);
+                    }
+                }
+            }
+        };
+        for expr in exprs {
+            note(expr, &mut pending);
+        }
+        while let Some(index) = pending.pop() {
+            note(&shared[index], &mut pending);
+        }
+        let mut operations = 0;
+        for index in needed {
+            let id = self.insert(&shared[index]);
+            self.shared.insert(index, id);
+            operations += shared[index].operations();
+        }
+        operations
     }
 
     pub(super) fn children(&self, id: NodeId) -> Vec<NodeId> {
@@ -421,17 +459,38 @@ pub(super) struct Sharing {
     /// Nodes that stand for another (unreachable) one, whose name they take: a sine of a
     /// difference computed through products.
     aliases: HashMap<NodeId, NodeId>,
-    /// Nodes that compute one of the model's definitions, and its name.
+    /// Nodes that compute one of the model's definitions, and its name; or a shared quantity,
+    /// bound to a local too, with an empty name (named after its content).
     pub(super) definitions: HashMap<NodeId, String>,
 }
 
 impl Sharing {
     /// `outputs` hash-consed, with the model's `definitions` found in them, common pairs shared
     /// and sines and cosines of angle sums expanded where that saves calls.
-    pub(super) fn new(outputs: &[&Expr], definitions: &[NamedDefinition]) -> Sharing {
+    ///
+    /// `shared` are the values of the [`Symbol::Shared`] quantities the outputs may name (each
+    /// in terms of those before it), and `shared_names` the names of those that are the model's
+    /// own definitions. Returns the sharing and the operations of the shared quantities used.
+    pub(super) fn new(
+        outputs: &[&Expr],
+        definitions: &[NamedDefinition],
+        shared: &[Expr],
+        shared_names: &[String],
+    ) -> (Sharing, usize) {
         let mut dag = Dag::default();
+        let shared_operations = dag.insert_shared(outputs, shared);
         let ids: Vec<NodeId> = outputs.iter().map(|expr| dag.insert(expr)).collect();
-        let (dag, definitions) = dag.with_definitions(&ids, definitions);
+        let (dag, mut definitions) = dag.with_definitions(&ids, definitions);
+        // Every shared quantity is computed once, into a local: named as the model names it
+        // where it is one of the model's definitions, after its content otherwise (the empty
+        // name). Inlined where used once, a chain of them would nest as deep as it is long.
+        let reachable = reachable_from(&dag.nodes, &ids);
+        for (&index, &id) in dag.shared.iter().collect::<BTreeMap<_, _>>() {
+            if reachable[id] && !matches!(dag.nodes[id], Node::Number(_) | Node::Symbol(_)) {
+                let name = shared_names.get(index).cloned().unwrap_or_default();
+                definitions.entry(id).or_insert(name);
+            }
+        }
         // The definitions' nodes ride along as extra outputs, so that their new ids are known.
         let (named, definitions): (Vec<NodeId>, Vec<String>) =
             definitions.into_iter().collect::<BTreeMap<_, _>>().into_iter().unzip();
@@ -440,7 +499,7 @@ impl Sharing {
         let (dag, roots, aliases) = dag.with_angle_sums_expanded(&roots);
         let (ids, named) = roots.split_at(ids.len());
         let definitions = named.iter().copied().zip(definitions).collect();
-        Sharing { dag, outputs: ids.to_vec(), aliases, definitions }
+        (Sharing { dag, outputs: ids.to_vec(), aliases, definitions }, shared_operations)
     }
 
     /// A hash of what each node computes (its kind, numbers, the names of its symbols, their
@@ -483,7 +542,7 @@ impl Sharing {
         symbols: &BTreeMap<Symbol, Ident>,
     ) -> String {
         let spelled_as = self.aliases.get(&id).copied().unwrap_or(id);
-        let mut name = match self.definitions.get(&id) {
+        let mut name = match self.definitions.get(&id).filter(|name| !name.is_empty()) {
             Some(definition) => definition.clone(),
             None => self
                 .spelled(spelled_as, 4, symbols)
@@ -503,7 +562,7 @@ impl Sharing {
             return None;
         }
         let inner = |child: NodeId| self.spelled(child, depth - 1, symbols);
-        if let Some(definition) = self.definitions.get(&id) {
+        if let Some(definition) = self.definitions.get(&id).filter(|name| !name.is_empty()) {
             return Some(definition.clone());
         }
         match &self.dag.nodes[id] {

@@ -58,7 +58,13 @@ pub(crate) fn emit_periodic(model: &Model, source: &str, equations: &Equations, 
 }
 
 fn emit_parts(model: &Model, source: &str, equations: &Equations, linear: LinearPart) -> Emitted {
-    let names = Names::new(model);
+    let names = if equations.shared.is_empty() {
+        Names::new(model)
+    } else {
+        // Derived over the definitions, the definitions are shared quantities already, named
+        // by index: none is looked for by value (expanding them is what this derivation avoids).
+        Names::with_shared(model, &equations.shared)
+    };
     let mut operations = OperationCount::default();
     let equations_code = EquationsCode::new(&names, model, equations, &mut operations);
     let model_code = impls::model_invocation(&names, model, equations, &linear);

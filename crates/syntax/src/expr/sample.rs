@@ -27,6 +27,12 @@ impl Expr {
     /// not bind (which a correct caller never leaves in) evaluates to NaN, which every check
     /// treats as a failure, never as a pass.
     pub fn evaluate_at(&self, sample: &Sample) -> f64 {
+        self.evaluate_with_shared(sample, &[])
+    }
+
+    /// [`Expr::evaluate_at`] where [`Symbol::Shared`] quantities stand in the expression, with
+    /// `shared` their values (NaN for one it does not hold).
+    pub fn evaluate_with_shared(&self, sample: &Sample, shared: &[f64]) -> f64 {
         let at = |values: &[f64], index: usize| values.get(index).copied().unwrap_or(f64::NAN);
         self.eval(&|symbol| match symbol {
             Symbol::Parameter(index) => at(sample.parameters, index),
@@ -39,6 +45,7 @@ impl Expr {
             Symbol::Coordinate(index) => at(sample.coordinates, index),
             Symbol::Rate(index) => at(sample.rates, index),
             Symbol::Input(index) => at(sample.inputs, index),
+            Symbol::Shared(index) => at(shared, index),
             Symbol::Definition(_)
             | Symbol::Group(_)
             | Symbol::Coefficient(_)
@@ -46,6 +53,30 @@ impl Expr {
             | Symbol::Acceleration(_) => f64::NAN,
         })
     }
+}
+
+/// The values at `sample` of shared quantities (`shared[k]` in terms of those before it, as
+/// [`Symbol::Shared`]), in one pass in index order.
+pub fn shared_values(shared: &[Expr], sample: &Sample) -> Vec<f64> {
+    let mut values = Vec::with_capacity(shared.len());
+    for value in shared {
+        let next = value.evaluate_with_shared(sample, &values);
+        values.push(next);
+    }
+    values
+}
+
+/// Which shared quantities (`shared[k]` in terms of those before it) contain `symbol`,
+/// directly or through the quantities they name: one pass in index order.
+pub fn shared_containing(shared: &[Expr], symbol: Symbol) -> Vec<bool> {
+    let mut containing: Vec<bool> = Vec::with_capacity(shared.len());
+    for value in shared {
+        let found = value.symbols().into_iter().any(|inner| {
+            inner == symbol || matches!(inner, Symbol::Shared(index) if containing.get(index).copied().unwrap_or(false))
+        });
+        containing.push(found);
+    }
+    containing
 }
 
 /// Times at which time-dependent residuals are sampled (a forcing `cos(w t)` vanishes at

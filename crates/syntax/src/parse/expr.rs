@@ -488,7 +488,9 @@ impl Lowering<'_> {
             Symbol::Parameter(_) | Symbol::Pi | Symbol::Group(_) | Symbol::Coefficient(_) | Symbol::Entry(..) => {
                 Dependencies::default()
             }
-            Symbol::Independent | Symbol::Acceleration(_) => Dependencies { state: true, ..Default::default() },
+            Symbol::Independent | Symbol::Acceleration(_) | Symbol::Shared(_) => {
+                Dependencies { state: true, ..Default::default() }
+            }
         };
         let place = self.place.describe();
         let unprescribed = match symbol {
