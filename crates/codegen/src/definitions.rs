@@ -59,13 +59,18 @@ pub(crate) fn named_definitions(model: &Model) -> Vec<NamedDefinition> {
             values.push((nodes(&value, &[]), NamedDefinition { index, name, value, component }));
         }
     }
-    values.sort_by_key(|(size, _)| std::cmp::Reverse(*size));
+    // Among equal values the model's own name comes first: `let v = p.dot();` is named `v`,
+    // not by the rate definition `p.dot()` it equals.
+    values.sort_by_key(|(size, definition)| {
+        (std::cmp::Reverse(*size), model.definitions[definition.index].name.ends_with(".dot()"))
+    });
     values.into_iter().take(MAX_NAMED_DEFINITIONS).map(|(_, definition)| definition).collect()
 }
 
-/// A definition's name as an identifier: `mu`, or `rho_0` for the component `rho[0]`.
+/// A definition's name as an identifier: `mu`, `rho_0` for the component `rho[0]`, `p_0_dot`
+/// for the rate `p[0].dot()`.
 pub(crate) fn identifier(name: &str) -> String {
-    name.replace("][", "_").replace('[', "_").replace(']', "")
+    name.replace(".dot()", "_dot").replace("][", "_").replace('[', "_").replace(']', "")
 }
 
 /// Nodes of an expression with its definitions expanded (`sizes` of the earlier ones), saturating.

@@ -378,6 +378,30 @@ pub(crate) fn check_size(model: &Model) -> Result<(), DerivationError> {
     check_parts(model, std::collections::HashMap::new(), "")
 }
 
+/// Past this many expanded terms in T, V or D (whose second derivatives M, f and their
+/// Jacobians take), a model is derived over its definitions instead of by expansion: the
+/// expanded derivation's time grows with the product of those terms and their size (a
+/// three-link spatial chain's T has 57,796 terms and took a minute, four links two million
+/// terms), while the workspace's largest expanded energies have under 20,000 and derive in
+/// seconds, in the textbook's forms only expansion gives.
+pub const MAX_EXPANDED_ENERGY_TERMS: u128 = 50_000;
+
+/// Whether the model's energies are large enough expanded that it is derived over its
+/// definitions ([`MAX_EXPANDED_ENERGY_TERMS`]).
+fn expands_past_limit(model: &Model) -> bool {
+    let size = |first_by_rates: bool| Size {
+        model,
+        bound: std::collections::HashMap::new(),
+        first_by_rates,
+        definitions: vec![None; model.definitions.len()],
+        measured: 0,
+    };
+    let (mut by_rates, mut by_any) = (size(true), size(false));
+    [by_rates.of(&model.kinetic), by_any.of(&model.potential), by_rates.of(&model.dissipation)]
+        .iter()
+        .any(|measure| measure.terms > MAX_EXPANDED_ENERGY_TERMS)
+}
+
 /// Rejects an operating point at which the energies or forces would hold exact numbers too
 /// large to compute (`x^3000000000` at `x = 2`).
 pub(crate) fn check_size_at_point(model: &Model) -> Result<(), DerivationError> {
@@ -468,6 +492,9 @@ fn check_parts(
 /// Derives `M(q, t) q̈ = f(q, q̇, t, u)` from the model's energies, exactly.
 pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
     crate::hold_symbolica_lock();
+    if expands_past_limit(model) && crate::shared::unsupported(model).is_none() {
+        return crate::shared::derive_shared(model);
+    }
     if let Err(error) = check_size(model) {
         // What the expansion refuses for its size is derived over the definitions instead,
         // where the model's formulation allows.

@@ -6,6 +6,7 @@ use crate::check;
 use crate::expr::{Expr, Function, Matrix, Rational, Symbol, MAX_LITERAL_DIGITS};
 use proc_macro2::Span;
 use quote::ToTokens;
+use std::cell::RefCell;
 use std::collections::BTreeMap;
 use syn::spanned::Spanned;
 use syn::Ident;
@@ -100,9 +101,18 @@ pub(super) struct Scope {
     pub(super) values: BTreeMap<String, Value>,
     /// Inputs with a declared rate (`prescribed { u.dot() = … }`), which the energies may use.
     pub(super) prescribed: std::collections::BTreeSet<usize>,
-    pub(super) definition_dependencies: Vec<Dependencies>,
+    pub(super) definition_dependencies: RefCell<Vec<Dependencies>>,
     /// Each definition's value, for the time derivatives `.dot()` takes of them.
-    pub(super) definition_values: Vec<Expr>,
+    pub(super) definition_values: RefCell<Vec<Expr>>,
+    /// Each definition's name, for the names of their rates.
+    pub(super) definition_names: RefCell<Vec<String>>,
+    /// The definitions' rates that `.dot()` made definitions of their own (`p[0].dot()`), by
+    /// the index of the definition they differentiate: each rate is derived once and used by
+    /// name, so a chain of definitions' rates grows with the chain, not with its nesting.
+    pub(super) rate_definitions: RefCell<BTreeMap<usize, usize>>,
+    /// Rate definitions made since the model's definitions were last taken
+    /// ([`Scope::take_rate_definitions`]); their indices follow the model's definitions.
+    pub(super) new_rate_definitions: RefCell<Vec<crate::Definition>>,
     /// The prescribed inputs' rates (`prescribed { u.dot() = … }`), by input.
     pub(super) input_rates: Vec<Option<Expr>>,
     /// `ν̇` of the independent variable, which `nu.dot()` stands for.
@@ -152,22 +162,28 @@ impl Scope {
 
     /// The time derivative of `expr`, by the chain rule through the definitions it uses: each
     /// of them differentiated once, in definition order (a definition uses only earlier ones),
-    /// so that the work is one pass over the definitions, without recursion from one to the
-    /// next. The derivatives are trees: a definition used twice by the next doubles their size
-    /// (`a_k = a_{k−1}² + a_{k−1}`), so a derivative past [`MAX_DERIVATIVE_OPERATIONS`] is an error.
+    /// without recursion from one to the next. A definition's rate that is more than a number
+    /// or a symbol becomes a definition of its own (`p[0].dot()`), made once for the model
+    /// and used by name: the rates of nested kinematics (`R_k = R_{k−1} · rotation(…)`) are
+    /// then as shared as the kinematics. A rate past [`MAX_DERIVATIVE_OPERATIONS`] is an error.
     pub(super) fn time_derivative(&self, expr: &Expr) -> Result<Expr, RateError> {
         let mut needed = std::collections::BTreeSet::new();
         let mut stack: Vec<usize> = definition_indices(expr);
         while let Some(index) = stack.pop() {
             if needed.insert(index) {
-                if let Some(value) = self.definition_values.get(index) {
+                if let Some(value) = self.definition_values.borrow().get(index) {
                     stack.extend(definition_indices(value));
                 }
             }
         }
         let mut rates: BTreeMap<usize, Result<Expr, RateError>> = BTreeMap::new();
         for index in needed {
-            let rate = match self.definition_values.get(index) {
+            if let Some(&rate) = self.rate_definitions.borrow().get(&index) {
+                rates.insert(index, Ok(Expr::Symbol(Symbol::Definition(rate))));
+                continue;
+            }
+            let value = self.definition_values.borrow().get(index).cloned();
+            let rate = match value {
                 Some(value) => value.time_derivative(&|symbol| self.rate_of(symbol, &rates)).and_then(|rate| {
                     if rate.operations() > MAX_DERIVATIVE_OPERATIONS {
                         Err(RateError::TooLarge)
@@ -177,6 +193,10 @@ impl Scope {
                 }),
                 None => Err(RateError::NoRate(Symbol::Definition(index))),
             };
+            let rate = match rate {
+                Ok(rate) if !matches!(rate, Expr::Number(_) | Expr::Symbol(_)) => Ok(self.rate_definition(index, rate)),
+                other => other,
+            };
             rates.insert(index, rate);
         }
         let rate = expr.time_derivative(&|symbol| self.rate_of(symbol, &rates))?;
@@ -184,6 +204,33 @@ impl Scope {
             return Err(RateError::TooLarge);
         }
         Ok(rate)
+    }
+
+    /// Makes `rate`, the rate of definition `index`, a definition of its own, and returns it.
+    fn rate_definition(&self, index: usize, rate: Expr) -> Expr {
+        let new = self.definition_values.borrow().len();
+        let mut dependencies = self.definition_dependencies.borrow().get(index).copied().unwrap_or_default();
+        dependencies.rates |= dependencies.state;
+        let name = format!("{}.dot()", self.definition_names.borrow().get(index).map_or("", String::as_str));
+        self.definition_dependencies.borrow_mut().push(dependencies);
+        self.definition_values.borrow_mut().push(rate.clone());
+        self.definition_names.borrow_mut().push(name.clone());
+        self.new_rate_definitions.borrow_mut().push(crate::Definition { name, docs: String::new(), value: rate });
+        self.rate_definitions.borrow_mut().insert(index, new);
+        Expr::Symbol(Symbol::Definition(new))
+    }
+
+    /// The rate definitions made since the last call, to append to the model's definitions
+    /// (their indices are the next ones).
+    pub(super) fn take_rate_definitions(&self) -> Vec<crate::Definition> {
+        std::mem::take(&mut *self.new_rate_definitions.borrow_mut())
+    }
+
+    /// Records a definition the model makes (`let`), at the next index.
+    pub(super) fn push_definition(&self, name: String, value: Expr, dependencies: Dependencies) {
+        self.definition_dependencies.borrow_mut().push(dependencies);
+        self.definition_values.borrow_mut().push(value);
+        self.definition_names.borrow_mut().push(name);
     }
 
     /// The name a symbol was declared with, if it has one.
@@ -483,7 +530,9 @@ impl Lowering<'_> {
                 unprescribed_inputs: !self.scope.prescribed.contains(&index),
                 ..Default::default()
             },
-            Symbol::Definition(index) => self.scope.definition_dependencies[index],
+            Symbol::Definition(index) => {
+                self.scope.definition_dependencies.borrow().get(index).copied().unwrap_or_default()
+            }
             Symbol::Unknown(_) => Dependencies { unknowns: true, ..Default::default() },
             Symbol::Parameter(_) | Symbol::Pi | Symbol::Group(_) | Symbol::Coefficient(_) | Symbol::Entry(..) => {
                 Dependencies::default()

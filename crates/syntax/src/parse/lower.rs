@@ -301,11 +301,12 @@ impl<'r> ModelLowering<'r> {
         let mut lowering = self.lowering(Place::Definition);
         let value = lowering.value(value);
         let dependencies = lowering.dependencies;
+        // The rates its `.dot()`s made come first: it uses them.
+        definitions.extend(self.scope.take_rate_definitions());
         let vector_or_matrix = match value {
             Value::Scalar(value) => {
                 self.declare(name, "a definition", Symbol::Definition(definitions.len()));
-                self.scope.definition_dependencies.push(dependencies);
-                self.scope.definition_values.push(value.clone());
+                self.scope.push_definition(name.to_string(), value.clone(), dependencies);
                 definitions.push(Definition { name: name.to_string(), docs: doc_text(attrs), value });
                 return;
             }
@@ -315,8 +316,7 @@ impl<'r> ModelLowering<'r> {
         let mut symbols = Vec::new();
         for (suffix, component) in vector_or_matrix.component_suffixes().iter().zip(vector_or_matrix.components()) {
             symbols.push(Expr::Symbol(Symbol::Definition(definitions.len())));
-            self.scope.definition_dependencies.push(dependencies);
-            self.scope.definition_values.push(component.clone());
+            self.scope.push_definition(format!("{name}{suffix}"), component.clone(), dependencies);
             definitions.push(Definition { name: format!("{name}{suffix}"), docs: doc_text(attrs), value: component });
         }
         let value = vector_or_matrix.with_components(&symbols);
@@ -507,13 +507,17 @@ impl<'r> ModelLowering<'r> {
             sections.energies.remove("power").unwrap_or_else(Expr::zero),
             sections.without_operating_point,
         );
+        // The rates the sections' `.dot()`s made (the energies', forces', constraints'), after
+        // every definition: only the sections use them.
+        let mut definitions = sections.definitions;
+        definitions.extend(self.scope.take_rate_definitions());
         Model {
             name: raw.name.to_string(),
             docs: doc_text(&raw.attrs),
             coordinates: declarations.coordinates,
             parameters: declarations.parameters,
             inputs: declarations.inputs,
-            definitions: sections.definitions,
+            definitions,
             kinetic: kinetic.unwrap_or_else(Expr::zero),
             potential: sections.energies.remove("potential").unwrap_or_else(Expr::zero),
             dissipation: sections.energies.remove("dissipation").unwrap_or_else(Expr::zero),
