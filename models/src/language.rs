@@ -125,3 +125,37 @@ model! {
     groups { zeta = c / (2 * m * w) }
     coefficients { two_zeta = damping(x, x) }
 }
+
+model! {
+    /// A rigid body on an arm turning freely about the vertical, hinged to pitch about the
+    /// arm: written by its orientation and centre alone. At rest it pitches with
+    /// ω² = m g h / (A + m h²).
+    pub struct BodyOnArm;
+    coordinates {
+        /// Angle of the arm about the vertical, rad (cyclic).
+        psi,
+        /// Pitch of the body about the arm, from hanging straight down, rad.
+        theta,
+    }
+    parameters {
+        /// Body mass, kg.
+        m,
+        /// Arm length to the hinge, m.
+        r,
+        /// Distance from the hinge to the body's centre, m.
+        h,
+        /// Moment of inertia about the centre, about the body's x axis (along the arm), kg·m².
+        a,
+        /// Moment of inertia about the centre, about the body's y axis, kg·m².
+        b,
+        /// Moment of inertia about the centre, about the body's z axis, kg·m².
+        c,
+        /// Gravitational acceleration, m/s².
+        g,
+    }
+    let orientation = rotation_z(psi) * rotation_x(theta);
+    let centre = rotation_z(psi) * [r, 0, 0] + orientation * [0, 0, -h];
+    kinetic = body_kinetic(m, diag(a, b, c), centre, orientation);
+    potential = uniform_gravity_potential(m, [0, 0, -g], centre);
+    operating_point { psi = 0, theta = 0 }
+}

@@ -204,15 +204,92 @@ fn a_rotation_about_any_axis_is_rodrigues() {
     }
 }
 
-/// A chain of definitions each using the one before twice has a derivative that doubles with
-/// every link (a tree, 2⁴⁰ at the fortieth): `.dot()` of it is an error at once, not a hang.
+/// A chain of definitions each using the one before twice would have a derivative that doubles
+/// with every link written as a tree (2⁴⁰ at the fortieth); each definition's rate is a
+/// definition of its own instead, `a_i.dot() = (2 a_{i−1} + 1) a_{i−1}.dot()`, so `.dot()` of
+/// the fortieth is forty small definitions, evaluated here in order against that recurrence.
 #[test]
-fn the_derivative_of_a_doubling_chain_is_refused_quickly() {
+fn the_derivative_of_a_doubling_chain_is_a_chain_of_rates() {
     let mut source = "pub struct Doubling; coordinates { x } parameters { m } let a0 = x;".to_string();
     for i in 1..=40 {
         source.push_str(&format!(" let a{i} = a{prev} * a{prev} + a{prev};", prev = i - 1));
     }
     source.push_str(" let rate = a40.dot(); kinetic = m / 2 * x.dot().powi(2);");
-    let error = language_error(source.parse().unwrap());
-    assert!(error.contains("the derivative would have more than"), "{error}");
+    let model = parse_model(source.parse().unwrap()).unwrap();
+    assert!(model.definitions.len() < 100, "{} definitions", model.definitions.len());
+    let (x, x_dot) = (-0.5f64, 1.3f64);
+    let mut values: Vec<f64> = Vec::new();
+    for definition in &model.definitions {
+        let value = definition.value.eval(&|symbol| match symbol {
+            Symbol::Coordinate(0) => x,
+            Symbol::Rate(0) => x_dot,
+            Symbol::Definition(index) => values[index],
+            _ => f64::NAN,
+        });
+        values.push(value);
+    }
+    let rate = model.definitions.iter().position(|definition| definition.name == "rate").unwrap();
+    let (mut a, mut a_dot) = (x, x_dot);
+    for _ in 0..40 {
+        (a, a_dot) = (a * a + a, (2.0 * a + 1.0) * a_dot);
+    }
+    assert!((values[rate] - a_dot).abs() <= 1e-12 * a_dot.abs(), "{} vs {a_dot}", values[rate]);
+}
+
+/// A rigid body on an arm turning about the vertical, written with `body_kinetic` and
+/// `uniform_gravity_potential`, derives the equations of its kinetic and potential energies
+/// written out by hand: on the arm's axes the centre (r, h sin θ, −h cos θ) moves with
+/// v = (−ψ̇ h sin θ, ψ̇ r + θ̇ h cos θ, θ̇ h sin θ), the body turns with
+/// ω = (θ̇, ψ̇ sin θ, ψ̇ cos θ), and the product of inertia D couples them by D θ̇ ψ̇ sin θ.
+#[test]
+fn a_rigid_body_is_one_line() {
+    let by_body = parse_model(quote! {
+        pub struct BodyOnArm;
+        coordinates { psi, theta }
+        parameters { m, r, h, a, b, c, d, g }
+        let orientation = rotation_z(psi) * rotation_x(theta);
+        let centre = rotation_z(psi) * [r, 0, 0] + orientation * [0, 0, -h];
+        kinetic = body_kinetic(m, [[a, d, 0], [d, b, 0], [0, 0, c]], centre, orientation);
+        potential = uniform_gravity_potential(m, [0, 0, -g], centre);
+    })
+    .unwrap();
+    let by_hand = parse_model(quote! {
+        pub struct ByHand;
+        coordinates { psi, theta }
+        parameters { m, r, h, a, b, c, d, g }
+        kinetic = m / 2 * (psi.dot().powi(2) * (h.powi(2) * sin(theta).powi(2) + r.powi(2))
+                + 2 * psi.dot() * theta.dot() * r * h * cos(theta) + h.powi(2) * theta.dot().powi(2))
+            + (a * theta.dot().powi(2) + b * (psi.dot() * sin(theta)).powi(2) + c * (psi.dot() * cos(theta)).powi(2)) / 2
+            + d * theta.dot() * psi.dot() * sin(theta);
+        potential = -m * g * h * cos(theta);
+    })
+    .unwrap();
+    let (parameters, q, rates) = ([1.3, 0.7, 0.4, 0.21, 0.33, 0.45, 0.05, 9.81], [0.4, -1.1], [0.9, 2.3]);
+    let (mass, forcing) = equations_at(&by_body, &parameters, &q, &rates);
+    let (expected_mass, expected_forcing) = equations_at(&by_hand, &parameters, &q, &rates);
+    for (got, expected) in mass.iter().chain(&forcing).zip(expected_mass.iter().chain(&expected_forcing)) {
+        assert!((got - expected).abs() <= 1e-12 * expected.abs().max(1.0), "{got} vs {expected}");
+    }
+    // A particle's is its translation alone.
+    let particle = parse_model(quote! {
+        pub struct Particle;
+        coordinates { x, y }
+        parameters { m, g }
+        kinetic = point_kinetic(m, [x, y, x * y]);
+        potential = uniform_gravity_potential(m, [0, 0, -g], [x, y, x * y]);
+    })
+    .unwrap();
+    let (mass, _) = equations_at(&particle, &[2.0, 9.81], &[0.3, 0.5], &[0.0, 0.0]);
+    // M = m (I + ∇z ∇zᵀ) with ∇(x y) = (y, x).
+    let expected = [2.0 * (1.0 + 0.25), 2.0 * 0.15, 2.0 * 0.15, 2.0 * (1.0 + 0.09)];
+    for (got, expected) in mass.iter().zip(expected) {
+        assert!((got - expected).abs() <= 1e-12, "{got} vs {expected}");
+    }
+    let message = language_error(quote! {
+        pub struct Wrong;
+        coordinates { x }
+        parameters { m }
+        kinetic = body_kinetic(m, [x, 0, 0], [x, 0, 0], rotation_z(x));
+    });
+    assert!(message.contains("`body_kinetic` takes (scalar, 3×3 matrix, 3-vector, 3×3 matrix), given (scalar, 3-vector, 3-vector, 3×3 matrix)"), "{message}");
 }

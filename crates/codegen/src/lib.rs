@@ -18,13 +18,13 @@ mod shared;
 
 pub use analysis::{analyze, cyclic_coordinates, symbolically_equal, FirstIntegral, LinearAnalysis, System};
 pub use emit::{emit, Emitted, OperationCount};
-pub use lagrange::{derive_equations, first_order_in, STRUCTURAL_ABOVE};
+pub use lagrange::{derive_equations, first_order_in, MAX_EXPANDED_ENERGY_TERMS, STRUCTURAL_ABOVE};
 pub use linearize::linearize;
 pub use lock::{hold_symbolica_lock, lock_path};
 pub use render::{
     analysis_latex, analysis_text, canonical_text, equations_latex, equations_text, linear_latex, linear_text,
 };
-pub use shared::derive_over_definitions;
+pub use shared::{derive_over_definitions, MAX_SHARED_QUANTITIES};
 
 use lagrange_syntax::{Expr, Model, OperatingPoint};
 use std::fmt;

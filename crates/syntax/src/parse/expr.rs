@@ -892,7 +892,7 @@ impl Value {
 }
 
 /// The functions of the 3-D kinematics, with their arities.
-const VECTOR_FUNCTIONS: [(&str, usize, &str); 28] = [
+const VECTOR_FUNCTIONS: [(&str, usize, &str); 31] = [
     ("small_rotation", 3, "small_rotation(a, b, c): the direction cosines 1 + [θ×] of a small rotation, first order in the angles"),
     ("rotation_x", 1, "rotation_x(angle): the direction cosines of a frame turned by `angle` about the first axis (any expression)"),
     ("rotation_y", 1, "rotation_y(angle): the same about the second axis"),
@@ -910,6 +910,9 @@ const VECTOR_FUNCTIONS: [(&str, usize, &str); 28] = [
     ("rotation_323", 3, "rotation_323(a, b, c): body-fixed 3-2-3 angles"),
     ("angular_velocity", 1, "angular_velocity(r): the angular velocity of the frame of the rotation matrix `r` on its own (body) axes, the vee of rᵀ ṙ"),
     ("reference_angular_velocity", 1, "reference_angular_velocity(r): the same on the reference axes, the vee of ṙ rᵀ"),
+    ("body_kinetic", 4, "body_kinetic(mass, inertia, centre, orientation): a rigid body's kinetic energy ½ m |ċ|² + ½ ωᵀ I ω, with I its 3×3 inertia about its centre on its own axes, c its centre's position and ω the angular velocity of its rotation matrix on its axes"),
+    ("point_kinetic", 2, "point_kinetic(mass, position): a particle's kinetic energy ½ m |ṗ|²"),
+    ("uniform_gravity_potential", 3, "uniform_gravity_potential(mass, gravity, position): −m g · p, the potential of a mass at `position` in the uniform field `gravity` (a 3-vector, e.g. [0, 0, -g])"),
     ("dot", 2, "dot(a, b): the scalar product of two vectors"),
     ("cross", 2, "cross(a, b): the vector product"),
     ("transpose", 1, "transpose(m)"),
@@ -1036,17 +1039,7 @@ impl Lowering<'_> {
                 );
                 return Some(Value::Scalar(Expr::zero()));
             };
-            let mut rates = Vec::new();
-            for entry in rotation.iter().flatten() {
-                match self.scope.time_derivative(entry) {
-                    Ok(rate) => rates.push(rate),
-                    Err(_) => {
-                        self.ctxt.error_spanned(arguments[0], format!("`{name}` needs the rate of this matrix, which would hold accelerations (it holds rates)"));
-                        return Some(Value::Scalar(Expr::zero()));
-                    }
-                }
-            }
-            let rate = [0, 1, 2].map(|i| [rates[3 * i].clone(), rates[3 * i + 1].clone(), rates[3 * i + 2].clone()]);
+            let rate = self.matrix_rate(&rotation, arguments[0], &name)?;
             let skew = if name == "angular_velocity" {
                 space::multiply(&space::transpose(&rotation), &rate)
             } else {
@@ -1058,6 +1051,9 @@ impl Lowering<'_> {
                 self.check_symbol(symbol, call, &text);
             }
             return Some(Value::Vector(omega));
+        }
+        if name == "body_kinetic" || name == "point_kinetic" {
+            return Some(self.kinetic_energy(call, &name, &arguments));
         }
         if name.starts_with("angular_velocity") || name.starts_with("rotation") {
             let sequence = if name.ends_with("123") { space::XYZ } else { space::ZYX };
@@ -1098,6 +1094,7 @@ impl Lowering<'_> {
             "diag" => &["scalar", "scalar", "scalar"],
             "tidal_force" => &["scalar", "scalar", "3-vector", "3-vector", "scalar"],
             "gravity_torque" => &["scalar", "scalar", "3-vector", "3-vector", "3×3 matrix"],
+            "uniform_gravity_potential" => &["scalar", "3-vector", "3-vector"],
             _ => &["scalar", "scalar", "3-vector", "3-vector", "scalar", "3×3 matrix"],
         };
         if kinds != expected {
@@ -1109,6 +1106,7 @@ impl Lowering<'_> {
         }
         Some(match name.as_str() {
             "dot" => Value::Scalar(space::dot(&vectors[0], &vectors[1])),
+            "uniform_gravity_potential" => Value::Scalar(-(scalars[0].clone() * space::dot(&vectors[0], &vectors[1]))),
             "cross" => Value::Vector(space::cross(&vectors[0], &vectors[1])),
             "transpose" => Value::Matrix(space::transpose(&matrices[0])),
             "diag" => Value::Matrix(space::diagonal([scalars[0].clone(), scalars[1].clone(), scalars[2].clone()])),
@@ -1137,6 +1135,77 @@ impl Lowering<'_> {
     }
 }
 
+impl Lowering<'_> {
+    /// The rate of a matrix, entry by entry, or `None` (reported at `argument`) where it would
+    /// hold accelerations.
+    fn matrix_rate(&mut self, matrix: &[[Expr; 3]; 3], argument: &syn::Expr, name: &str) -> Option<[[Expr; 3]; 3]> {
+        let mut rates = Vec::new();
+        for entry in matrix.iter().flatten() {
+            match self.scope.time_derivative(entry) {
+                Ok(rate) => rates.push(rate),
+                Err(_) => {
+                    self.ctxt.error_spanned(
+                        argument,
+                        format!("`{name}` needs the rate of this, which would hold accelerations (it holds rates)"),
+                    );
+                    return None;
+                }
+            }
+        }
+        Some([0, 1, 2].map(|i| [rates[3 * i].clone(), rates[3 * i + 1].clone(), rates[3 * i + 2].clone()]))
+    }
+
+    /// `body_kinetic(m, I, c, R)` = ½ m |ċ|² + ½ ωᵀ I ω with ω the angular velocity of `R` on
+    /// its own axes (the vee of Rᵀ Ṙ); `point_kinetic(m, p)` = ½ m |ṗ|². Expanded into the
+    /// kinetic energy, so the derivation stays Lagrange's.
+    fn kinetic_energy(&mut self, call: &syn::ExprCall, name: &str, arguments: &[&syn::Expr]) -> Value {
+        use crate::space;
+        let values: Vec<Value> = arguments.iter().map(|argument| self.value(argument)).collect();
+        let kinds: Vec<&str> = values.iter().map(Value::kind).collect();
+        let expected: &[&str] =
+            if name == "body_kinetic" { &["scalar", "3×3 matrix", "3-vector", "3×3 matrix"] } else { &["scalar", "3-vector"] };
+        let usage = VECTOR_FUNCTIONS.iter().find(|(candidate, ..)| *candidate == name).map_or("", |(.., usage)| *usage);
+        if kinds != expected {
+            self.ctxt.error_spanned(
+                call,
+                format!("`{name}` takes ({}), given ({}): {usage}", expected.join(", "), kinds.join(", ")),
+            );
+            return Value::Scalar(Expr::zero());
+        }
+        let half = Expr::one() / Expr::integer(2);
+        let (Value::Scalar(mass), Some(Value::Vector(centre))) = (&values[0], values.get(values.len() - 1 - usize::from(name == "body_kinetic")))
+        else {
+            return Value::Scalar(Expr::zero());
+        };
+        let centre_argument = arguments[arguments.len() - 1 - usize::from(name == "body_kinetic")];
+        let mut velocity = Vec::with_capacity(3);
+        for component in centre {
+            match self.scope.time_derivative(component) {
+                Ok(rate) => velocity.push(rate),
+                Err(_) => {
+                    self.ctxt.error_spanned(centre_argument, format!("`{name}` needs the velocity of this position, which would hold accelerations (it holds rates)"));
+                    return Value::Scalar(Expr::zero());
+                }
+            }
+        }
+        let velocity = [velocity[0].clone(), velocity[1].clone(), velocity[2].clone()];
+        let mut energy = half.clone() * mass.clone() * space::dot(&velocity, &velocity);
+        if let (Value::Matrix(inertia), Value::Matrix(orientation)) = (&values[1], &values[3]) {
+            let Some(rate) = self.matrix_rate(orientation, arguments[3], name) else {
+                return Value::Scalar(Expr::zero());
+            };
+            let omega = space::vee(&space::multiply(&space::transpose(orientation), &rate));
+            let momentum = space::apply(inertia, &omega);
+            energy = energy + half * space::dot(&omega, &momentum);
+        }
+        let text = format!("{}", call.to_token_stream());
+        for symbol in energy.symbols() {
+            self.check_symbol(symbol, call, &text);
+        }
+        Value::Scalar(energy)
+    }
+}
+
 /// The body-fixed sequence of a rotation function's digits (`"313"`), other than the two that
 /// take coordinates' rates too.
 fn sequence_of(digits: &str) -> Option<[crate::space::Axis; 3]> {
@@ -1157,5 +1226,5 @@ fn axis_of(name: &str) -> Option<crate::space::Axis> {
 }
 
 fn unsupported_function(name: &str) -> String {
-    format!("unsupported function `{name}`; the model language has sin, cos, tan, exp, ln, sqrt, powers `x.powi(n)`, `x.powf(y)`, `pow(x, y)`, and for 3-D kinematics dot, cross, transpose, diag, small_rotation, rotation_x, rotation_y, rotation_z, rotation_about, rotation_ijk (all twelve body-fixed sequences, `rotation_313`), angular_velocity, reference_angular_velocity, angular_velocity_123, angular_velocity_321, tidal_force, gravity_torque, gravity_potential")
+    format!("unsupported function `{name}`; the model language has sin, cos, tan, exp, ln, sqrt, powers `x.powi(n)`, `x.powf(y)`, `pow(x, y)`, and for 3-D kinematics dot, cross, transpose, diag, small_rotation, rotation_x, rotation_y, rotation_z, rotation_about, rotation_ijk (all twelve body-fixed sequences, `rotation_313`), angular_velocity, reference_angular_velocity, angular_velocity_123, angular_velocity_321, body_kinetic, point_kinetic, uniform_gravity_potential, tidal_force, gravity_torque, gravity_potential")
 }
