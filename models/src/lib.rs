@@ -17,7 +17,9 @@ pub use attitude::{EtkinSatellite3d, GravityGradientAttitude};
 pub use constrained::{CartesianPendulum, FourBar, RollingDisc};
 pub use etkin::{EtkinSatellite, EtkinSatelliteEccentric, RigidPitchSatellite};
 pub use hostile::Hostile;
-pub use language::{Cart, CartPendulum, HangingBody, HangingSpring, HardeningSpring, LinearSpring, UndampedCart};
+pub use language::{
+    BodyOnArm, Cart, CartPendulum, HangingBody, HangingSpring, HardeningSpring, LinearSpring, UndampedCart,
+};
 pub use pendulum_chain::{PendulumChain12, PendulumChain3};
 pub use periodic::{EllipticPitchSatellite, Mathieu};
 pub use robe_kane::{RobeKaneExact, RobeKanePaperGravity, RobeKanePotentialGravity};

@@ -23,7 +23,7 @@ pub fn chain_source(links: usize) -> String {
         let rotation = format!("rotation_123(a{k}, b{k}, c{k})");
         if k == 1 {
             text += &format!("let r1 = {rotation};\n");
-            text += &format!("let w1 = angular_velocity_123(a1, b1, c1);\n");
+            text += "let w1 = angular_velocity_123(a1, b1, c1);\n";
             text += "let o1 = [0, 0, 0];\n";
         } else {
             let j = k - 1;
@@ -84,7 +84,7 @@ fn the_chain_derived_over_its_definitions_is_the_expanded_derivation() {
     for seed in 0..3 {
         let q: Vec<f64> = (0..6).map(|i| 0.3 * seed as f64 - 0.17 * i as f64).collect();
         let rates: Vec<f64> = (0..6).map(|i| 0.2 + 0.11 * (i + seed) as f64).collect();
-        let accelerations: Vec<i32> = (0..6).map(|i| 4 - (i * seed) as i32).collect();
+        let accelerations: Vec<i32> = (0..6).map(|i| 4 - i * seed).collect();
         let got = evaluated(&shared, &parameters, &q, &rates, &accelerations);
         let expected = evaluated(&expanded, &parameters, &q, &rates, &accelerations);
         let scale = expected.iter().fold(1.0f64, |largest, value| largest.max(value.abs()));

@@ -515,7 +515,8 @@ fn check_rates(model: &Model, equations: &Equations) -> Result<(), DerivationErr
     };
     let (first, second) = (state_samples(count, 37), state_samples(count, 41));
     let ((mass_first, applied_first), (mass_second, applied_second)) = (at(&first), at(&second));
-    let differs = |a: f64, b: f64| !((a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0));
+    // A NaN differs from everything.
+    let differs = |a: f64, b: f64| (a - b).abs().is_nan() || (a - b).abs() > 1e-9 * a.abs().max(b.abs()).max(1.0);
     for i in 0..count {
         for j in 0..count {
             if differs(mass_first[i][j], mass_second[i][j]) {

@@ -11,8 +11,19 @@ const MAX_COPIED_MULTIPLICITY: i128 = 1024;
 /// Expands `atom`, then rewrites `sin(x)^2` as `1 − cos(x)^2` and expands again, so that the
 /// Pythagorean identity cancels (a rigid link's `l²(sin² + cos²)` becomes `l²`).
 pub(crate) fn simplify(atom: &Atom) -> Atom {
-    let expanded = atom.expand();
-    let rewritten = expanded.replace(symbolica::parse!("sin(x_)^2")).with(symbolica::parse!("1 - cos(x_)^2"));
+    let mut rewritten = atom.expand();
+    // Higher powers first: products of rotations give sin⁴ (cos⁴ + 2 cos² sin² + sin⁴ is 1).
+    for (power, replacement) in [
+        ("sin(x_)^8", "(1 - cos(x_)^2)^4"),
+        ("sin(x_)^7", "sin(x_)*(1 - cos(x_)^2)^3"),
+        ("sin(x_)^6", "(1 - cos(x_)^2)^3"),
+        ("sin(x_)^5", "sin(x_)*(1 - cos(x_)^2)^2"),
+        ("sin(x_)^4", "(1 - cos(x_)^2)^2"),
+        ("sin(x_)^3", "sin(x_)*(1 - cos(x_)^2)"),
+        ("sin(x_)^2", "1 - cos(x_)^2"),
+    ] {
+        rewritten = rewritten.replace(symbolica::parse!(power)).with(symbolica::parse!(replacement));
+    }
     rewritten.expand()
 }
 

@@ -1162,8 +1162,11 @@ impl Lowering<'_> {
         use crate::space;
         let values: Vec<Value> = arguments.iter().map(|argument| self.value(argument)).collect();
         let kinds: Vec<&str> = values.iter().map(Value::kind).collect();
-        let expected: &[&str] =
-            if name == "body_kinetic" { &["scalar", "3×3 matrix", "3-vector", "3×3 matrix"] } else { &["scalar", "3-vector"] };
+        let expected: &[&str] = if name == "body_kinetic" {
+            &["scalar", "3×3 matrix", "3-vector", "3×3 matrix"]
+        } else {
+            &["scalar", "3-vector"]
+        };
         let usage = VECTOR_FUNCTIONS.iter().find(|(candidate, ..)| *candidate == name).map_or("", |(.., usage)| *usage);
         if kinds != expected {
             self.ctxt.error_spanned(
@@ -1173,11 +1176,13 @@ impl Lowering<'_> {
             return Value::Scalar(Expr::zero());
         }
         let half = Expr::one() / Expr::integer(2);
-        let (Value::Scalar(mass), Some(Value::Vector(centre))) = (&values[0], values.get(values.len() - 1 - usize::from(name == "body_kinetic")))
+        // The centre is the last argument of a particle's, the third of a body's.
+        let at = if name == "body_kinetic" { 2 } else { 1 };
+        let (Some(Value::Scalar(mass)), Some(Value::Vector(centre)), Some(&centre_argument)) =
+            (values.first(), values.get(at), arguments.get(at))
         else {
             return Value::Scalar(Expr::zero());
         };
-        let centre_argument = arguments[arguments.len() - 1 - usize::from(name == "body_kinetic")];
         let mut velocity = Vec::with_capacity(3);
         for component in centre {
             match self.scope.time_derivative(component) {
@@ -1190,8 +1195,9 @@ impl Lowering<'_> {
         }
         let velocity = [velocity[0].clone(), velocity[1].clone(), velocity[2].clone()];
         let mut energy = half.clone() * mass.clone() * space::dot(&velocity, &velocity);
-        if let (Value::Matrix(inertia), Value::Matrix(orientation)) = (&values[1], &values[3]) {
-            let Some(rate) = self.matrix_rate(orientation, arguments[3], name) else {
+        if let [_, Value::Matrix(inertia), _, Value::Matrix(orientation)] = &values[..] {
+            let Some(rate) = self.matrix_rate(orientation, arguments.get(3).copied().unwrap_or(centre_argument), name)
+            else {
                 return Value::Scalar(Expr::zero());
             };
             let omega = space::vee(&space::multiply(&space::transpose(orientation), &rate));
