@@ -59,7 +59,23 @@ fn a_crate_outside_the_workspace_generates_studies_and_simulates_its_model() {
     .unwrap();
     // A scratch file beside the modules, no module of the crate and not even Rust: not read.
     std::fs::write(directory.join("src/scratch.rs"), "lagrange_runtime::model! { pub struct Scratch; ( }\n").unwrap();
-    std::fs::write(directory.join("src/machines/mod.rs"), "mod cart;\npub use cart::{Cart, UndampedCart};\n").unwrap();
+    std::fs::write(
+        directory.join("src/machines/mod.rs"),
+        "mod cart;\nmod nested;\npub use cart::{Cart, UndampedCart};\npub use nested::Nested;\n",
+    )
+    .unwrap();
+    // A model the expansion refuses (twelve nested tangents double at every derivative), so
+    // derived over its definitions: its generated code must compile under the crate's lints too.
+    let mut nested = String::from(
+        "lagrange_runtime::model! {\n    /// A spring stretched through twelve nested tangents: at rest, ω² = k / m.\n    pub struct Nested;\n    coordinates { x }\n    parameters { m, k }\n    let a0 = x;\n",
+    );
+    for i in 1..=12 {
+        nested.push_str(&format!("    let a{i} = tan(a{});\n", i - 1));
+    }
+    nested.push_str(
+        "    kinetic = m / 2 * x.dot().powi(2);\n    potential = k / 2 * a12.powi(2);\n    operating_point { x = 0 }\n}\n",
+    );
+    std::fs::write(directory.join("src/machines/nested.rs"), nested).unwrap();
     std::fs::write(
         directory.join("src/machines/cart.rs"),
         r#"lagrange_runtime::model! {
@@ -83,7 +99,7 @@ fn a_crate_outside_the_workspace_generates_studies_and_simulates_its_model() {
 
     let generated = cargo_lagrange(&directory, &["generate"]);
     assert!(
-        String::from_utf8_lossy(&generated.stdout).contains("3 models, generated/ written"),
+        String::from_utf8_lossy(&generated.stdout).contains("4 models, generated/ written"),
         "{}",
         String::from_utf8_lossy(&generated.stdout)
     );
@@ -91,6 +107,7 @@ fn a_crate_outside_the_workspace_generates_studies_and_simulates_its_model() {
         directory.join("generated/cart.rs").is_file()
             && directory.join("generated/undamped_cart.rs").is_file()
             && directory.join("generated/draft.rs").is_file()
+            && directory.join("generated/nested.rs").is_file()
     );
     // Exactly this crate's models: none of the workspace's own.
     let mut written: Vec<String> = std::fs::read_dir(directory.join("generated"))
@@ -98,7 +115,7 @@ fn a_crate_outside_the_workspace_generates_studies_and_simulates_its_model() {
         .map(|entry| entry.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     written.sort();
-    assert_eq!(written, ["cart.rs", "draft.rs", "undamped_cart.rs"]);
+    assert_eq!(written, ["cart.rs", "draft.rs", "nested.rs", "undamped_cart.rs"]);
     cargo_lagrange(&directory, &["generate", "--check"]);
 
     // `show` derives in a child process; the text is the model's own names, the LaTeX its letters.
@@ -109,6 +126,11 @@ fn a_crate_outside_the_workspace_generates_studies_and_simulates_its_model() {
     let undamped = String::from_utf8_lossy(&cargo_lagrange(&directory, &["show", "UndampedCart"]).stdout).into_owned();
     assert!(undamped.contains("[x] = push - k*x"), "{undamped}");
     assert!(!undamped.contains("x.dot()"), "{undamped}");
+    let nested = String::from_utf8_lossy(&cargo_lagrange(&directory, &["show", "Nested"]).stdout).into_owned();
+    assert!(nested.contains("derived over the definitions"), "{nested}");
+    assert!(nested.contains("[x, x] = k"), "K0 = k (each tangent's slope is 1 at 0): {nested}");
+    let latex = String::from_utf8_lossy(&cargo_lagrange(&directory, &["show", "Nested", "--latex"]).stdout).into_owned();
+    assert!(!latex.is_empty());
     let latex = String::from_utf8_lossy(&cargo_lagrange(&directory, &["show", "Cart", "--latex"]).stdout).into_owned();
     assert!(latex.contains("f_{x} &= \\mathrm{push} - k \\, x - c \\, \\dot{x}"), "{latex}");
     assert!(!latex.contains("Symbolica") && !shown.contains("Symbolica"), "no licence banner in the output");
