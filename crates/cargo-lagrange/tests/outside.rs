@@ -129,7 +129,8 @@ fn a_crate_outside_the_workspace_generates_studies_and_simulates_its_model() {
     let nested = String::from_utf8_lossy(&cargo_lagrange(&directory, &["show", "Nested"]).stdout).into_owned();
     assert!(nested.contains("derived over the definitions"), "{nested}");
     assert!(nested.contains("[x, x] = k"), "K0 = k (each tangent's slope is 1 at 0): {nested}");
-    let latex = String::from_utf8_lossy(&cargo_lagrange(&directory, &["show", "Nested", "--latex"]).stdout).into_owned();
+    let latex =
+        String::from_utf8_lossy(&cargo_lagrange(&directory, &["show", "Nested", "--latex"]).stdout).into_owned();
     assert!(!latex.is_empty());
     let latex = String::from_utf8_lossy(&cargo_lagrange(&directory, &["show", "Cart", "--latex"]).stdout).into_owned();
     assert!(latex.contains("f_{x} &= \\mathrm{push} - k \\, x - c \\, \\dot{x}"), "{latex}");

@@ -141,6 +141,12 @@ impl Dag {
 /// Rounds of [`Dag::with_common_pairs`] at most (each makes the pairs of one count).
 const MAX_PAIR_ROUNDS: usize = 4096;
 
+/// The same for a large body of equations derived over the definitions.
+const MAX_SHARED_PAIR_ROUNDS: usize = 8;
+
+/// Nodes from which a body of equations derived over the definitions is large.
+const LARGE_SHARED_DAG: usize = 100_000;
+
 /// Sums and products with more operands than this are left out of pair counting (their pairs
 /// grow quadratically; the sums and products that share pairs are short).
 const MAX_PAIRED_OPERANDS: usize = 64;
@@ -152,9 +158,9 @@ impl Dag {
     /// subexpressions; this shares parts of them, so the chain's mass sums `m_j + … + m_n`
     /// become suffix sums and its `μ_j l_i l_j` one product used by M and f. Returns the new DAG
     /// (rebuilt, so ids stay topological) and the outputs' ids in it.
-    fn with_common_pairs(self, outputs: &[NodeId]) -> (Dag, Vec<NodeId>) {
+    fn with_common_pairs(self, outputs: &[NodeId], rounds: usize) -> (Dag, Vec<NodeId>) {
         let mut nodes = self.nodes;
-        for _round in 0..MAX_PAIR_ROUNDS {
+        for _round in 0..rounds {
             let reachable = reachable_from(&nodes, outputs);
             // (is a product, first, second) → how many nodes hold both; and each operand's nodes.
             let mut counts: HashMap<(bool, NodeId, NodeId), usize> = HashMap::new();
@@ -495,7 +501,12 @@ impl Sharing {
         let (named, definitions): (Vec<NodeId>, Vec<String>) =
             definitions.into_iter().collect::<BTreeMap<_, _>>().into_iter().unzip();
         let roots: Vec<NodeId> = ids.iter().chain(&named).copied().collect();
-        let (dag, roots) = dag.with_common_pairs(&roots);
+        // Equations derived over the definitions share their structure already; where their
+        // DAG is large (a spatial chain's Jacobians: each round of pair counting is a pass over
+        // it, and it takes dozens), a few rounds only; M and f (far smaller) keep every round.
+        let large = !dag.shared.is_empty() && dag.nodes.len() > LARGE_SHARED_DAG;
+        let rounds = if large { MAX_SHARED_PAIR_ROUNDS } else { MAX_PAIR_ROUNDS };
+        let (dag, roots) = dag.with_common_pairs(&roots, rounds);
         let (dag, roots, aliases) = dag.with_angle_sums_expanded(&roots);
         let (ids, named) = roots.split_at(ids.len());
         let definitions = named.iter().copied().zip(definitions).collect();
