@@ -489,22 +489,25 @@ fn check_parts(
     Ok(())
 }
 
+/// The equations of a model too large to expand, derived over its definitions instead where
+/// its formulation allows, or the expansion's refusal; `None` for a model to expand.
+fn derived_over_definitions(model: &Model) -> Option<Result<Equations, DerivationError>> {
+    let supported = crate::shared::unsupported(model).is_none();
+    if expands_past_limit(model) && supported {
+        return Some(crate::shared::derive_shared(model));
+    }
+    let error = check_size(model).err()?;
+    // Unexpanded, `(1 + x)^n` holds no binomial coefficients: its exact numbers are bounded
+    // where it is evaluated (`linearize`).
+    let expansion = matches!(error, DerivationError::TooLarge { .. } | DerivationError::TooDeep { .. });
+    Some(if expansion && supported { crate::shared::derive_shared(model) } else { Err(error) })
+}
+
 /// Derives `M(q, t) q̈ = f(q, q̇, t, u)` from the model's energies, exactly.
 pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
     crate::hold_symbolica_lock();
-    if expands_past_limit(model) && crate::shared::unsupported(model).is_none() {
-        return crate::shared::derive_shared(model);
-    }
-    if let Err(error) = check_size(model) {
-        // What the expansion refuses for its size is derived over the definitions instead,
-        // where the model's formulation allows.
-        let expansion = matches!(error, DerivationError::TooLarge { .. } | DerivationError::TooDeep { .. });
-        if expansion && crate::shared::unsupported(model).is_none() {
-            // Unexpanded, `(1 + x)^n` holds no binomial coefficients: its exact numbers are
-            // bounded where it is evaluated (`linearize`).
-            return crate::shared::derive_shared(model);
-        }
-        return Err(error);
+    if let Some(equations) = derived_over_definitions(model) {
+        return equations;
     }
     let count = model.coordinates.len();
     let truncation = Truncation::new(model);

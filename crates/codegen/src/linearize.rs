@@ -53,6 +53,24 @@ fn solve_unknowns(model: &Model, residuals: &[Atom]) -> Result<Vec<Expr>, Deriva
     Ok(solutions)
 }
 
+/// The operating point's values of the coordinates, rates and inputs, and zero for the small
+/// parameter: the matrices and the point are taken at zero small parameter, its first-order
+/// effect is the forcing.
+fn point_substitutions(model: &Model, point: &OperatingPoint) -> Result<Vec<(Atom, Atom)>, DerivationError> {
+    let mut substitutions: Vec<(Atom, Atom)> = Vec::new();
+    for (i, (coordinate, rate)) in point.coordinates.iter().zip(&point.rates).enumerate() {
+        substitutions.push((Atom::var(cas_symbol(Symbol::Coordinate(i))), to_atom(coordinate)?));
+        substitutions.push((Atom::var(cas_symbol(Symbol::Rate(i))), to_atom(rate)?));
+    }
+    for (k, input) in point.inputs.iter().enumerate() {
+        substitutions.push((Atom::var(cas_symbol(Symbol::Input(k))), to_atom(input)?));
+    }
+    if let Some(index) = model.analysis.small_parameter {
+        substitutions.push((Atom::var(cas_symbol(Symbol::Parameter(index))), Atom::num(0)));
+    }
+    Ok(substitutions)
+}
+
 /// `M₀, C₀, K₀, B₀` about `model.operating_point`, exact in the parameters.
 pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, DerivationError> {
     crate::hold_symbolica_lock();
@@ -68,20 +86,8 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
         inputs: point.inputs.iter().map(|value| model.expand(value)).collect(),
         unknowns: point.unknowns.clone(),
     };
-    let mut substitutions: Vec<(Atom, Atom)> = Vec::new();
-    for i in 0..count {
-        substitutions.push((Atom::var(cas_symbol(Symbol::Coordinate(i))), to_atom(&operating_point.coordinates[i])?));
-        substitutions.push((Atom::var(cas_symbol(Symbol::Rate(i))), to_atom(&operating_point.rates[i])?));
-    }
-    for k in 0..inputs {
-        substitutions.push((Atom::var(cas_symbol(Symbol::Input(k))), to_atom(&operating_point.inputs[k])?));
-    }
-    // The matrices and the operating point are taken at zero small parameter; its first-order
-    // effect is the forcing.
+    let substitutions = point_substitutions(model, &operating_point)?;
     let small = model.analysis.small_parameter.map(|index| cas_symbol(Symbol::Parameter(index)));
-    if let Some(small) = small {
-        substitutions.push((Atom::var(small), Atom::num(0)));
-    }
     // One simultaneous pass over each expression (the values are constants).
     let replacements = Substitution::new(substitutions.iter().cloned());
     let at_point = |atom: &Atom| -> Result<Expr, DerivationError> {
@@ -171,18 +177,7 @@ pub fn linearize(model: &Model, equations: &Equations) -> Result<Linear, Derivat
     };
     let (rates_at_point, coordinates_at_point) = (partial(false), partial(true));
     if let Some(point) = &shared_point {
-        // r = M q̈ − f: K₀ = ∂r/∂q and C₀ = ∂r/∂q̇ at q̈ = 0, B₀ = −∂r/∂u.
-        let jacobians = &equations.jacobians;
-        for i in 0..count {
-            for j in 0..count {
-                mass[i][j] = point.expr(&equations.mass_matrix[i][j])?;
-                stiffness[i][j] = point.expr(&jacobians.by_coordinates[i][j])?;
-                damping[i][j] = point.expr(&jacobians.by_rates[i][j])?;
-            }
-            for k in 0..inputs {
-                input[i][k] = point.expr(&-jacobians.by_inputs[i][k].clone())?;
-            }
-        }
+        [mass, damping, stiffness, input] = point.matrices(equations)?;
     }
     for i in (0..count).filter(|_| shared_point.is_none()) {
         let with_rates_at_point = simplify(&rates_at_point.apply(&forcing[i]));
@@ -284,6 +279,23 @@ impl SharedAtPoint {
 
     fn expr(&self, expr: &Expr) -> Result<Expr, DerivationError> {
         from_atom(&self.atom(expr)?)
+    }
+
+    /// `M₀, C₀, K₀, B₀` from the residual `r = M q̈ − f`: K₀ = ∂r/∂q and C₀ = ∂r/∂q̇ at q̈ = 0,
+    /// B₀ = −∂r/∂u.
+    fn matrices(&self, equations: &Equations) -> Result<[Vec<Vec<Expr>>; 4], DerivationError> {
+        let at = |rows: &[Vec<Expr>], sign: i64| -> Result<Vec<Vec<Expr>>, DerivationError> {
+            rows.iter()
+                .map(|row| row.iter().map(|entry| self.expr(&(Expr::integer(sign.into()) * entry.clone()))).collect())
+                .collect()
+        };
+        let jacobians = &equations.jacobians;
+        Ok([
+            at(&equations.mass_matrix, 1)?,
+            at(&jacobians.by_rates, 1)?,
+            at(&jacobians.by_coordinates, 1)?,
+            at(&jacobians.by_inputs, -1)?,
+        ])
     }
 }
 
