@@ -118,3 +118,16 @@ fn the_four_link_chain_derives() {
         }
     }
 }
+
+/// A shared quantity is the derivation's own: one written into a model built in code is an
+/// error, not an index past the end.
+#[test]
+fn a_shared_quantity_in_a_model_is_an_error() {
+    let mut builder = lagrange_syntax::ModelBuilder::new("Foreign", "");
+    let x = builder.coordinate("x", "");
+    let m = builder.parameter("m", "");
+    builder.kinetic(m * x.rate().powi(2) * Expr::symbol(Symbol::Shared(7)));
+    let model = builder.build().unwrap();
+    let error = lagrange_codegen::derive_over_definitions(&model).unwrap_err();
+    assert!(error.to_string().contains("a shared quantity written into the model"), "{error}");
+}

@@ -145,6 +145,11 @@ impl Tape {
             .collect();
         refs.sort_unstable();
         refs.dedup();
+        // Only the derivation makes shared quantities; one in a model (built in code) names
+        // nothing.
+        if refs.last().is_some_and(|&last| last >= self.entries.len()) {
+            return Err(DerivationError::Unsupported("a shared quantity written into the model".into()));
+        }
         Ok(Value { atom: to_atom(expr)?, refs })
     }
 
