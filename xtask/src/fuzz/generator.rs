@@ -1415,12 +1415,17 @@ impl<'a> Generator<'a> {
 /// Whether `term` names one of the model's inputs.
 /// Whether a term of T carries an earlier mutation's language error (an input without a
 /// declared rate, or an acceleration), which a later rewrite of T must keep.
+/// Whether a kinetic term is a language error wherever it stands: an input without a declared
+/// rate (a prescribed input may stand in T, and kept, it would change the mutation's T), or an
+/// acceleration.
 fn keeps_language_error(spec: &Spec, term: &str) -> bool {
-    has_input(spec, term) || term.contains(".ddot()")
-}
-
-fn has_input(spec: &Spec, term: &str) -> bool {
-    spec.inputs.iter().any(|input| replace_word(term, input, "_").is_some())
+    let prescribed = |input: &String| {
+        spec.extra
+            .iter()
+            .any(|section| section.starts_with("prescribed") && replace_word(section, input, "_").is_some())
+    };
+    spec.inputs.iter().filter(|input| !prescribed(input)).any(|input| replace_word(term, input, "_").is_some())
+        || term.contains(".ddot()")
 }
 
 /// Replaces the first whole-word occurrence of `name` in `text`.
