@@ -1412,12 +1412,9 @@ impl<'a> Generator<'a> {
     }
 }
 
-/// Whether `term` names one of the model's inputs.
 /// Whether a term of T carries an earlier mutation's language error (an input without a
-/// declared rate, or an acceleration), which a later rewrite of T must keep.
-/// Whether a kinetic term is a language error wherever it stands: an input without a declared
-/// rate (a prescribed input may stand in T, and kept, it would change the mutation's T), or an
-/// acceleration.
+/// declared rate, or an acceleration), which a later rewrite of T must keep. A prescribed
+/// input is no error in T: kept, its term would change the rewritten T.
 fn keeps_language_error(spec: &Spec, term: &str) -> bool {
     let prescribed = |input: &String| {
         spec.extra
