@@ -329,6 +329,11 @@ impl fmt::Display for DerivationError {
                 f,
                 "the linearisation depends on `{variable}`: {entry}; declare the period of periodic coefficients (`period = 2 * pi / w;`) for a Floquet analysis, linearise about a point where they are constant, or declare `operating_point {{ none }}` for the nonlinear equations alone"
             ),
+            DerivationError::TooLarge { what, size, limit, unit: SizeUnit::SharedQuantities } => write!(
+                f,
+                "{what} would need {} shared quantities, more than the derivation's limit of {limit}",
+                Count(*size)
+            ),
             DerivationError::TooLarge { what, size, limit, unit } => write!(
                 f,
                 "{what} would expand to {} {unit}, more than the derivation's limit of {limit} {unit}; write powers of sums and products of many sums through `let` definitions or in factored form, and avoid deeply nested functions",

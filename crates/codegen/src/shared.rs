@@ -176,13 +176,16 @@ impl Tape {
         self.names(atom).1
     }
 
-    /// The base variables a value depends on, directly or through what it names.
-    fn depends(&self, value: &Value) -> Bases {
-        let mut bases = self.direct_bases(&value.atom);
+    /// Appends `value` as the next shared quantity (the atom walked once for what it names
+    /// directly, the rest from the quantities it names), and returns its index.
+    fn push(&mut self, value: Value) -> usize {
+        let direct = self.direct_bases(&value.atom);
+        let mut depends = direct.clone();
         for &index in &value.refs {
-            bases.union(&self.entries[index].depends);
+            depends.union(&self.entries[index].depends);
         }
-        bases
+        self.entries.push(Entry { value, direct, depends });
+        self.entries.len() - 1
     }
 
     /// `value` as an atom to use: itself if it is a number or one variable, else a new shared
@@ -194,10 +197,7 @@ impl Tape {
         if self.entries.len() as u128 >= MAX_SHARED_QUANTITIES {
             return Err(self.too_large("the equations"));
         }
-        let direct = self.direct_bases(&value.atom);
-        let depends = self.depends(&value);
-        let index = self.entries.len();
-        self.entries.push(Entry { value, direct, depends });
+        let index = self.push(value);
         Ok(variable_of(Symbol::Shared(index)))
     }
 
@@ -373,9 +373,7 @@ pub(crate) fn derive_shared(model: &Model) -> Result<Equations, DerivationError>
     let mut tape = Tape::new(model);
     for definition in &model.definitions {
         let value = tape.value(&with_shared_definitions(&definition.value))?;
-        let direct = tape.direct_bases(&value.atom);
-        let depends = tape.depends(&value);
-        tape.entries.push(Entry { value, direct, depends });
+        tape.push(value);
     }
     let read = |tape: &Tape, expr: &Expr| tape.value(&with_shared_definitions(expr));
     let kinetic = read(&tape, &model.kinetic)?;
