@@ -168,3 +168,90 @@ model! {
     }
     operating_point { none }
 }
+
+model! {
+    /// A04 of the benchmark library, Bricard's mechanism: five uniform rods of mass m, length l
+    /// and square section c × c in a closed loop of six revolute joints, gravity along −y.
+    /// At rest at the start, the rods run from the fixed pivot at the origin along +x, down
+    /// −y, along +z, back along −x and up +y to the second fixed pivot at (0, 0, l); each
+    /// joint's axis is perpendicular to both rods it joins (y, z, x, y, z, and x at the second
+    /// pivot). Written as an open chain of five joint angles `q1 … q5` whose free end must
+    /// reach the second pivot (three rows) with its joint's axis along x (two rows): Grübler's
+    /// count gives no degree of freedom, yet Bricard's geometry leaves one, and the five rows
+    /// have rank four wherever it moves. P3, the joint between the second and third rods, is
+    /// the point the benchmark's reference follows.
+    pub struct BricardMechanism;
+    coordinates {
+        /// The first rod's turn about y at the origin, rad.
+        q1,
+        /// The second rod's turn about the first's z axis, rad.
+        q2,
+        /// The third rod's turn about the second's x axis, rad.
+        q3,
+        /// The fourth rod's turn about the third's y axis, rad.
+        q4,
+        /// The fifth rod's turn about the fourth's z axis, rad.
+        q5,
+    }
+    parameters {
+        /// Mass of each rod, kg.
+        m,
+        /// Length of each rod, m.
+        l,
+        /// Side of each rod's square section, m.
+        c,
+        /// Gravitational acceleration, m/s².
+        g,
+    }
+    /// A uniform bar's inertias about its centre: about its own axis, and across it.
+    let along = m * 2 * c.powi(2) / 12;
+    let across = m * (l.powi(2) + c.powi(2)) / 12;
+    let gravity = [0, -g, 0];
+    /// Each rod's orientation: the previous rod's, turned about the joint's axis.
+    let r1 = rotation_y(q1);
+    let r2 = r1 * rotation_z(q2);
+    let r3 = r2 * rotation_x(q3);
+    let r4 = r3 * rotation_y(q4);
+    let r5 = r4 * rotation_z(q5);
+    /// The joints along the chain: P1 between rods 1 and 2, P3 between 2 and 3, and so on.
+    let p1 = r1 * [l, 0, 0];
+    let p3 = p1 + r2 * [0, -l, 0];
+    let p4 = p3 + r3 * [0, 0, l];
+    let p5 = p4 + r4 * [-l, 0, 0];
+    /// The fifth rod's free end, which the second fixed pivot holds.
+    let p6 = p5 + r5 * [0, l, 0];
+    let centre1 = r1 * [l / 2, 0, 0];
+    let centre2 = p1 + r2 * [0, -l / 2, 0];
+    let centre3 = p3 + r3 * [0, 0, l / 2];
+    let centre4 = p4 + r4 * [-l / 2, 0, 0];
+    let centre5 = p5 + r5 * [0, l / 2, 0];
+    /// The fifth rod's x axis, which the second pivot's joint keeps along the reference x.
+    let axis6 = r5 * [1, 0, 0];
+    kinetic = body_kinetic(m, diag(along, across, across), centre1, r1)
+        + body_kinetic(m, diag(across, along, across), centre2, r2)
+        + body_kinetic(m, diag(across, across, along), centre3, r3)
+        + body_kinetic(m, diag(along, across, across), centre4, r4)
+        + body_kinetic(m, diag(across, along, across), centre5, r5);
+    potential = uniform_gravity_potential(m, gravity, centre1)
+        + uniform_gravity_potential(m, gravity, centre2)
+        + uniform_gravity_potential(m, gravity, centre3)
+        + uniform_gravity_potential(m, gravity, centre4)
+        + uniform_gravity_potential(m, gravity, centre5);
+    constraints {
+        /// The fifth rod's end is on the second pivot: along x.
+        pivot_x: dot(p6, [1, 0, 0]),
+        /// … along y.
+        pivot_y: dot(p6, [0, 1, 0]),
+        /// … and along z.
+        pivot_z: dot(p6, [0, 0, 1]) - l,
+        /// The second pivot's axis, the fifth rod's x, has no y component …
+        axis_y: dot(axis6, [0, 1, 0]),
+        /// … and no z component.
+        axis_z: dot(axis6, [0, 0, 1]),
+    }
+    outputs {
+        /// P3, the joint between the second and third rods, m.
+        p3 = p3,
+    }
+    operating_point { none }
+}

@@ -286,3 +286,210 @@ fn a02_the_n_four_bar_mechanism_through_its_singular_positions() {
         assert!(drift < 1e-4, "penalty {penalty:e}, {method}: energy drift {drift:e} J");
     }
 }
+
+/// Bricard's mechanism (A04) as an independent check computes it: its own chain of rotations
+/// in nalgebra, its one degree of freedom followed by closing the loop numerically (Gauss–Newton
+/// on the five loop rows for the last four joints, at a given first joint angle θ), and its
+/// motion from rest by the energy integral: with `T = ½ μ(θ) θ̇²`, the time to reach θ is
+/// `∫₀^θ √(μ / 2(V₀ − V)) dθ`. μ comes from the bodies' velocities per unit θ̇, by central
+/// differences of the closed configurations. Nothing here uses the derived equations.
+struct BricardByEnergy {
+    m: f64,
+    l: f64,
+    c: f64,
+    g: f64,
+}
+
+/// The five rods' orientations and centres, and the loop's five residuals, at joint angles `q`.
+struct BricardPose {
+    orientations: [lagrange_runtime::nalgebra::Matrix3<f64>; 5],
+    centres: [lagrange_runtime::nalgebra::Vector3<f64>; 5],
+    p3: lagrange_runtime::nalgebra::Vector3<f64>,
+    residual: [f64; 5],
+}
+
+impl BricardByEnergy {
+    fn pose(&self, q: &[f64; 5]) -> BricardPose {
+        use lagrange_runtime::nalgebra::{Matrix3, Rotation3, Vector3};
+        let l = self.l;
+        let axes = [Vector3::y_axis(), Vector3::z_axis(), Vector3::x_axis(), Vector3::y_axis(), Vector3::z_axis()];
+        // Each rod's direction on its own axes, from the joint that carries it.
+        let rods = [
+            Vector3::new(l, 0.0, 0.0),
+            Vector3::new(0.0, -l, 0.0),
+            Vector3::new(0.0, 0.0, l),
+            Vector3::new(-l, 0.0, 0.0),
+            Vector3::new(0.0, l, 0.0),
+        ];
+        let mut orientation = Matrix3::identity();
+        let mut joint = Vector3::zeros();
+        let mut orientations = [Matrix3::identity(); 5];
+        let mut centres = [Vector3::zeros(); 5];
+        let mut p3 = Vector3::zeros();
+        for k in 0..5 {
+            orientation *= Rotation3::from_axis_angle(&axes[k], q[k]).into_inner();
+            orientations[k] = orientation;
+            centres[k] = joint + orientation * rods[k] / 2.0;
+            joint += orientation * rods[k];
+            if k == 1 {
+                p3 = joint;
+            }
+        }
+        let axis = orientation.column(0);
+        let residual = [joint.x, joint.y, joint.z - l, axis.y, axis.z];
+        BricardPose { orientations, centres, p3, residual }
+    }
+
+    /// The last four joint angles closing the loop at first angle θ, from `guess`.
+    fn close(&self, theta: f64, guess: [f64; 4]) -> [f64; 5] {
+        use lagrange_runtime::nalgebra::{SMatrix, SVector};
+        let mut q = [theta, guess[0], guess[1], guess[2], guess[3]];
+        for _ in 0..50 {
+            let residual = SVector::<f64, 5>::from(self.pose(&q).residual);
+            let mut jacobian = SMatrix::<f64, 5, 4>::zeros();
+            for j in 0..4 {
+                let h = 1e-7;
+                let (mut ahead, mut behind) = (q, q);
+                ahead[j + 1] += h;
+                behind[j + 1] -= h;
+                let difference = (SVector::from(self.pose(&ahead).residual)
+                    - SVector::from(self.pose(&behind).residual))
+                    / (2.0 * h);
+                jacobian.set_column(j, &difference);
+            }
+            // Least squares: the five rows have rank four on the mechanism's curve.
+            let step = jacobian.svd(true, true).solve(&residual, 1e-12).unwrap();
+            for j in 0..4 {
+                q[j + 1] -= step[j];
+            }
+            if step.amax() < 1e-15 {
+                break;
+            }
+        }
+        q
+    }
+
+    fn potential(&self, pose: &BricardPose) -> f64 {
+        pose.centres.iter().map(|centre| self.m * self.g * centre.y).sum()
+    }
+
+    /// `μ(θ) = 2T/θ̇²`, and the closed pose, at θ.
+    fn inertia(&self, theta: f64, guess: [f64; 4]) -> (f64, [f64; 5]) {
+        use lagrange_runtime::nalgebra::{Matrix3, Vector3};
+        let h = 1e-5;
+        let q = self.close(theta, guess);
+        let rest = [q[1], q[2], q[3], q[4]];
+        let (ahead, behind) = (self.pose(&self.close(theta + h, rest)), self.pose(&self.close(theta - h, rest)));
+        let pose = self.pose(&q);
+        let (along, across) = (self.m * 2.0 * self.c.powi(2) / 12.0, self.m * (self.l.powi(2) + self.c.powi(2)) / 12.0);
+        let inertias = [
+            Matrix3::from_diagonal(&Vector3::new(along, across, across)),
+            Matrix3::from_diagonal(&Vector3::new(across, along, across)),
+            Matrix3::from_diagonal(&Vector3::new(across, across, along)),
+            Matrix3::from_diagonal(&Vector3::new(along, across, across)),
+            Matrix3::from_diagonal(&Vector3::new(across, along, across)),
+        ];
+        let mut mu = 0.0;
+        for k in 0..5 {
+            let velocity = (ahead.centres[k] - behind.centres[k]) / (2.0 * h);
+            let rate = (ahead.orientations[k] - behind.orientations[k]) / (2.0 * h);
+            let spin = pose.orientations[k].transpose() * rate;
+            let omega = Vector3::new(spin[(2, 1)], spin[(0, 2)], spin[(1, 0)]);
+            mu += self.m * velocity.norm_squared() + omega.dot(&(inertias[k] * omega));
+        }
+        (mu, q)
+    }
+
+    /// The time from rest at θ = 0 to θ, by three-point Gauss–Legendre on 200 panels after
+    /// `θ' = θ (1 − cos φ) / 2`, which makes the square-root singularities at the ends of a
+    /// swing (where V = V₀) smooth.
+    fn time_to(&self, theta: f64) -> f64 {
+        let v0 = self.potential(&self.pose(&[0.0; 5]));
+        let (nodes, weights) = ([-(0.6f64.sqrt()), 0.0, 0.6f64.sqrt()], [5.0 / 9.0, 8.0 / 9.0, 5.0 / 9.0]);
+        let panels = 200;
+        let width = std::f64::consts::PI / panels as f64;
+        let mut guess = [0.0; 4];
+        let mut total = 0.0;
+        for panel in 0..panels {
+            for (node, weight) in nodes.iter().zip(weights) {
+                let phi = width * (panel as f64 + 0.5 + node / 2.0);
+                let at = theta * (1.0 - phi.cos()) / 2.0;
+                let (mu, q) = self.inertia(at, guess);
+                guess = [q[1], q[2], q[3], q[4]];
+                let fall = v0 - self.potential(&self.pose(&q));
+                total += weight * width / 2.0 * (mu / (2.0 * fall)).sqrt() * theta / 2.0 * phi.sin();
+            }
+        }
+        total
+    }
+}
+
+/// A04, Bricard's mechanism (five rods of 1 kg and 1 m, section 0.1 m, released at rest in the
+/// benchmark's drawn configuration, gravity along −y), over the benchmark's 10 s. The library's
+/// reference is P3's trajectory (the joint between rods 2 and 3); its tabulated data are not
+/// in this sandbox, but its published plot (reproduced by the OpenSim benchmark suite of
+/// Tagliapietra et al., 2015) shows P3 swinging from x = 1 to x = −1 and back every 5 s, down to
+/// z = −1/2 and up to y ≈ −0.87 mid-swing. The check here is sharper and independent:
+/// [`BricardByEnergy`] gives the times the first joint takes to turn a quarter (π/2) and a half
+/// (π, where the mechanism comes to rest mirrored) of its swing, which the simulation must
+/// match; P3's extremes are the configuration curve's, (−1, −1, 0) and (0, −√3/2, −1/2); the
+/// loop's five rows repeat one (rank four), which the simulation names; the energy is kept.
+#[test]
+fn a04_bricards_mechanism_swings_as_its_energy_integral_says() {
+    use lagrange_models::BricardMechanism;
+    use lagrange_runtime::integrate::{ConstraintFormulation, StopCondition};
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let (m, l, c, g) = (1.0, 1.0, 0.1, 9.81);
+    let oracle = BricardByEnergy { m, l, c, g };
+    // The mirrored rest configuration is on the curve, at the same height: the swing's end.
+    let mirrored = oracle.close(PI, [0.1, 3.0, 0.1, 3.0]);
+    assert!(
+        mirrored.iter().zip([PI, 0.0, PI, 0.0, PI]).all(|(q, expected)| (q - expected).abs() < 1e-9),
+        "{mirrored:?}"
+    );
+    let (quarter, half) = (oracle.time_to(FRAC_PI_2), oracle.time_to(PI));
+    println!("energy integral: θ = π/2 at {quarter:.9} s, θ = π at {half:.9} s");
+    // The published plot: x = −1 at about 2.5 s.
+    assert!((half - 2.5).abs() < 0.05, "{half}");
+    let mechanism = BricardMechanism { m, l, c, g };
+    for formulation in [ConstraintFormulation::Multipliers, ConstraintFormulation::augmented_lagrangian()] {
+        let mut request = request(vec![0.0; 10], Vec::new(), 10.0, 0.01, Method::Explicit);
+        request.constraints = formulation;
+        let run = mechanism.simulate(&request, &mut |_| {}).unwrap();
+        assert_eq!(run.redundant_constraints.len(), 1, "{:?}", run.redundant_constraints);
+        let total = run.total_energy();
+        let drift = total.iter().map(|value| (value - total[0]).abs()).fold(0.0, f64::max);
+        assert!(drift < 1e-6, "{formulation}: energy drift {drift:e} J");
+        let p3 = |k: usize| {
+            (
+                run.outputs.iter().map(|p| p[k]).fold(f64::INFINITY, f64::min),
+                run.outputs.iter().map(|p| p[k]).fold(f64::NEG_INFINITY, f64::max),
+            )
+        };
+        let ((x_low, x_high), (_, y_high), (z_low, _)) = (p3(0), p3(1), p3(2));
+        assert!((x_low + 1.0).abs() < 1e-4 && (x_high - 1.0).abs() < 1e-12, "{formulation}: x {x_low} … {x_high}");
+        assert!(
+            (y_high + 3f64.sqrt() / 2.0).abs() < 1e-6 && (z_low + 0.5).abs() < 1e-6,
+            "{formulation}: y up to {y_high}, z down to {z_low}"
+        );
+        // The times the first joint reaches π/2 and comes to rest, by the integrator's events.
+        for (target, expected, condition) in [
+            (FRAC_PI_2, quarter, StopCondition::new("q1 = π/2", |_, state, _, _| state[0] - FRAC_PI_2)),
+            (PI, half, StopCondition::new("q1' = 0", |_, state, _, _| state[5])),
+        ] {
+            let mut request = request.clone();
+            request.stop_when = Some(condition);
+            let stopped = mechanism.simulate(&request, &mut |_| {}).unwrap();
+            let at = stopped.stopped_at.unwrap();
+            let reached = stopped.states.last().unwrap()[0];
+            println!("{formulation}: θ = {reached:.9} at {at:.9} s (energy integral: {expected:.9} s)");
+            assert!((at - expected).abs() < 1e-7, "{formulation}: θ = {target} at {at} s, not {expected} s");
+            assert!((reached - target).abs() < 1e-6, "{formulation}: θ = {reached} where {target} was expected");
+            // P3 there, against the loop closed independently.
+            let closed = oracle.pose(&oracle.close(target, [-0.5, target, -0.5, target])).p3;
+            let recorded = stopped.outputs.last().unwrap();
+            let off = (0..3).map(|k| (recorded[k] - closed[k]).abs()).fold(0.0, f64::max);
+            assert!(off < 1e-6, "{formulation}: P3 {recorded:?} where the closed loop has {closed}");
+        }
+    }
+}
