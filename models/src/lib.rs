@@ -23,7 +23,7 @@ pub use hostile::Hostile;
 pub use language::{
     BodyOnArm, Cart, CartPendulum, HangingBody, HangingSpring, HardeningSpring, LinearSpring, UndampedCart,
 };
-pub use multibody::{BricardMechanism, NFourBar, OverconstrainedParallelogram};
+pub use multibody::{BricardMechanism, FlyballGovernor, NFourBar, OverconstrainedParallelogram};
 pub use pendulum_chain::{PendulumChain12, PendulumChain3};
 pub use periodic::{EllipticPitchSatellite, Mathieu};
 pub use robe_kane::{RobeKaneExact, RobeKanePaperGravity, RobeKanePotentialGravity};

@@ -255,3 +255,94 @@ model! {
     }
     operating_point { none }
 }
+
+model! {
+    /// A05 of the benchmark library, the stiff flyball governor: a shaft turning freely about
+    /// the vertical z axis (gravity along −z) carries two rods pinned at its top, a/2 either
+    /// side of the axis at height h, each with a ball at its end, and a slider on the shaft at
+    /// height s. The coupler rods that would join the slider to the rods' centres are
+    /// spring–dampers of stiffness k, damping c and rest length d0, so every motion the
+    /// couplers would forbid is a mode of rate k/c or c/m: stiff beside the balls' swing.
+    /// The rods' angles `a1`, `a2` are measured down from the horizontal, outwards.
+    pub struct FlyballGovernor;
+    coordinates {
+        /// The shaft's turn about the vertical, rad.
+        phi,
+        /// The slider's height on the shaft, m.
+        s,
+        /// The first rod's angle below the horizontal, on the shaft's +x side, rad.
+        a1,
+        /// The second rod's angle below the horizontal, on the −x side, rad.
+        a2,
+    }
+    parameters {
+        /// Mass of each ball, kg.
+        mb,
+        /// Mass of each rod, kg.
+        mr,
+        /// Mass of the slider, kg.
+        ms,
+        /// Length of each rod, from its pin to its ball, m.
+        l,
+        /// Height of the rods' pins, m.
+        h,
+        /// Spacing of the rods' pins, and of the couplers' anchors on the slider, m.
+        a,
+        /// A rod's moment of inertia across it, about its centre, kg m².
+        rod_across,
+        /// A rod's moment of inertia about its own axis, kg m².
+        rod_along,
+        /// The slider's moment of inertia about every axis of its centre, kg m².
+        slider_inertia,
+        /// The shaft's moment of inertia about its axis, kg m².
+        shaft_inertia,
+        /// Each coupler spring's stiffness, N/m.
+        k,
+        /// Each coupler damper's coefficient, N s/m.
+        c,
+        /// Each coupler's rest length, m.
+        d0,
+        /// Gravitational acceleration, m/s².
+        g,
+    }
+    let gravity = [0, 0, -g];
+    let shaft = rotation_z(phi);
+    /// Each rod's axes: its own z along it, outwards and down, turned with the shaft.
+    let rod1 = shaft * rotation_y(pi / 2 + a1);
+    let rod2 = shaft * rotation_y(-pi / 2 - a2);
+    let pin1 = shaft * [a / 2, 0, h];
+    let pin2 = shaft * [-a / 2, 0, h];
+    let ball1 = pin1 + rod1 * [0, 0, l];
+    let ball2 = pin2 + rod2 * [0, 0, l];
+    let centre1 = pin1 + rod1 * [0, 0, l / 2];
+    let centre2 = pin2 + rod2 * [0, 0, l / 2];
+    let slider = [0, 0, s];
+    /// Each coupler's length, from its anchor on the slider to its rod's centre.
+    let span1 = centre1 - (slider + shaft * [a / 2, 0, 0]);
+    let span2 = centre2 - (slider + shaft * [-a / 2, 0, 0]);
+    let d1 = sqrt(dot(span1, span1));
+    let d2 = sqrt(dot(span2, span2));
+    let rod = diag(rod_across, rod_across, rod_along);
+    kinetic = shaft_inertia / 2 * phi.dot().powi(2)
+        + body_kinetic(ms, diag(slider_inertia, slider_inertia, slider_inertia), slider, shaft)
+        + body_kinetic(mr, rod, centre1, rod1)
+        + body_kinetic(mr, rod, centre2, rod2)
+        + point_kinetic(mb, ball1)
+        + point_kinetic(mb, ball2);
+    potential = k / 2 * ((d1 - d0).powi(2) + (d2 - d0).powi(2))
+        + uniform_gravity_potential(ms, gravity, slider)
+        + uniform_gravity_potential(mr, gravity, centre1)
+        + uniform_gravity_potential(mr, gravity, centre2)
+        + uniform_gravity_potential(mb, gravity, ball1)
+        + uniform_gravity_potential(mb, gravity, ball2);
+    dissipation = c / 2 * (d1.dot().powi(2) + d2.dot().powi(2));
+    outputs {
+        /// The first coupler's length, m.
+        coupler1 = d1,
+        /// The second coupler's length, m.
+        coupler2 = d2,
+        /// The power the dampers take from the motion, W.
+        damping_power = c * (d1.dot().powi(2) + d2.dot().powi(2)),
+    }
+    operating_point { none }
+}

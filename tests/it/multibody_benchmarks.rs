@@ -493,3 +493,115 @@ fn a04_bricards_mechanism_swings_as_its_energy_integral_says() {
         }
     }
 }
+
+/// The benchmark's flyball governor (A05): shaft and rods of 1 m × 0.01 m × 0.01 m, a slider
+/// cube of 0.1 m (density 3000 kg/m³), balls of 5 kg, couplers of 8e5 N/m and 4e4 N s/m.
+fn benchmark_governor() -> lagrange_models::FlyballGovernor {
+    let (rod_mass, slider_mass) = (3000.0 * 1.0 * 0.01 * 0.01, 3000.0 * 0.1f64.powi(3));
+    lagrange_models::FlyballGovernor {
+        mb: 5.0,
+        mr: rod_mass,
+        ms: slider_mass,
+        l: 1.0,
+        h: 1.0,
+        a: 0.1,
+        rod_across: rod_mass * (1.0 + 0.01f64.powi(2)) / 12.0,
+        rod_along: rod_mass * 2.0 * 0.01f64.powi(2) / 12.0,
+        slider_inertia: slider_mass * 2.0 * 0.1f64.powi(2) / 12.0,
+        shaft_inertia: rod_mass * 2.0 * 0.01f64.powi(2) / 12.0,
+        k: 8e5,
+        c: 4e4,
+        d0: 0.5,
+        g: 9.81,
+    }
+}
+
+/// A05, the stiff flyball governor, over the benchmark's 10 s from its drawn start (slider at
+/// 0.5 m, rods 30° below the horizontal, couplers at rest length, shaft at 2π rad/s). The
+/// library's reference is the slider's height s; its tabulated data are not in this sandbox,
+/// its published plot shows s swinging between 0.50 and 0.745 m about once a second. The
+/// reference here is an independent derivation: SymPy's `KanesMethod` from its own frames and
+/// the couplers as forces along their lines (Newton's route: no energies, no dissipation
+/// function), integrated by SciPy's Radau at a relative tolerance of 1e-12
+/// (`bench/peers/multibody_a05.py --reference` prints these values). Two invariants are
+/// checked besides: the angular momentum about the shaft (nothing turns it), written out here
+/// by hand, and the energy, which only the dampers change, and only downwards.
+#[test]
+fn a05_the_stiff_flyball_governor_against_an_independent_derivation() {
+    // s at t = 1, 2, …, 10 s, from SymPy + SciPy Radau (rtol 1e-12, atol 1e-14).
+    let reference = [
+        0.501420922380,
+        0.505909294297,
+        0.513246078340,
+        0.523223371026,
+        0.535563103722,
+        0.549928665906,
+        0.565938157719,
+        0.583178336710,
+        0.601218402047,
+        0.619622917061,
+    ];
+    let governor = benchmark_governor();
+    let alpha = std::f64::consts::FRAC_PI_6;
+    let initial = vec![0.0, 0.5, alpha, alpha, 2.0 * std::f64::consts::PI, 0.0, 0.0, 0.0];
+    // The angular momentum about the vertical: φ̇ times the inertia about it of the shaft, the
+    // slider, and each rod (across it cos²a, along it sin²a, plus its centre's offset) and ball.
+    let spin = |state: &[f64]| {
+        let g = &governor;
+        let arm = |angle: f64| {
+            g.rod_across * angle.cos().powi(2)
+                + g.rod_along * angle.sin().powi(2)
+                + g.mr * (g.a / 2.0 + g.l / 2.0 * angle.cos()).powi(2)
+                + g.mb * (g.a / 2.0 + g.l * angle.cos()).powi(2)
+        };
+        state[4] * (g.shaft_inertia + g.slider_inertia + arm(state[2]) + arm(state[3]))
+    };
+    let mut explicit_rhs = 0;
+    for method in [Method::Explicit, Method::Automatic, Method::Radau] {
+        let mut request = request(initial.clone(), Vec::new(), 10.0, 0.01, method);
+        request.tolerances = Tolerances { relative: 1e-8, absolute: 1e-10 };
+        let run = governor.simulate(&request, &mut |_| {}).unwrap();
+        let error =
+            reference.iter().enumerate().map(|(k, s)| (run.states[100 * (k + 1)][1] - s).abs()).fold(0.0, f64::max);
+        let (low, high) = run
+            .states
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(low, high), state| (low.min(state[1]), high.max(state[1])));
+        let turning = run.states.iter().map(|state| (spin(state) - spin(&run.states[0])).abs()).fold(0.0, f64::max);
+        // The dampers only take energy: it never rises between recorded times (to the tolerance's
+        // share of it), and they take it at the recorded power's rate, never negative.
+        let power = run.output_names.iter().position(|name| *name == "damping_power").unwrap();
+        let total = run.total_energy();
+        let rise = total.windows(2).map(|pair| pair[1] - pair[0]).fold(0.0, f64::max);
+        let lost = total[0] - total.last().unwrap();
+        assert!(rise < 1e-7 * total[0].abs(), "{method}: the energy rose by {rise:e} J");
+        assert!(run.outputs.iter().all(|outputs| outputs[power] >= 0.0), "{method}: a damper gave energy");
+        println!(
+            "{method}: s off the reference by {error:.2e} m, between {low:.4} and {high:.4} m; spin {turning:.2e}; \
+             {lost:.4e} J dissipated; {:?}",
+            run.statistics
+        );
+        // The published plot's range.
+        assert!((low - 0.5).abs() < 0.005 && (high - 0.745).abs() < 0.005, "{method}: s between {low} and {high}");
+        // To the tolerance's share of it (some 50 kg m²/s).
+        let momentum = spin(&run.states[0]).abs();
+        assert!(
+            turning < 1e-7 * momentum,
+            "{method}: the angular momentum about the shaft changed by {turning:e} of {momentum}"
+        );
+        match method {
+            Method::Explicit => {
+                explicit_rhs = run.statistics.rhs_evaluations;
+                assert!(error < 1e-9, "{method}: s off the reference by {error:e} m");
+            }
+            _ => {
+                // The stiff method, with the emitted Jacobian, at a fifth of the explicit one's
+                // work or less (the automatic one runs explicitly until its steps are held at
+                // their stability bound, 0.95 s here), and to the tolerance: measured 8e-10 m.
+                assert!(run.statistics.rhs_evaluations * 5 < explicit_rhs, "{method}: {:?}", run.statistics);
+                assert!(run.statistics.jacobian_evaluations > 0);
+                assert!(error < 1e-8, "{method}: s off the reference by {error:e} m");
+            }
+        }
+    }
+}

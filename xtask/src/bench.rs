@@ -665,18 +665,22 @@ fn json(rows: &[Row], machine: &str) -> String {
 /// throughput of the generated Bainum and Etkin models (`reports`' `sweep_throughput`, rayon,
 /// release build) beside a NumPy loop over lambdified SymPy matrices of the Bainum sweep.
 /// `--multibody`: A01 of the IFToMM benchmark library (the simple pendulum released
-/// horizontally, 2000 s, 4000 output steps) and A02 (the N-four-bar through its singular
-/// configurations, 20 s) by the workspace's models, methods and constraint formulations (the
-/// `multibody_a01` and `multibody_a02` examples of `lagrange-models`, fastest of five runs) and
-/// by the peers (`bench/peers/multibody_a0*.py`), every trajectory compared by the peer scripts
-/// with the closed forms from SciPy's elliptic functions.
+/// horizontally, 2000 s, 4000 output steps), A02 (the N-four-bar through its singular
+/// configurations, 20 s), A04 (Bricard's overconstrained mechanism, 10 s) and A05 (the stiff
+/// flyball governor, 10 s) by the workspace's models, methods and constraint formulations (the
+/// `multibody_a0*` examples of `lagrange-models`, fastest of five runs) and by the peers
+/// (`bench/peers/multibody_a0*.py`), every trajectory compared by the peer scripts with the
+/// closed forms from SciPy's elliptic functions (A01, A02) or with SymPy's independent
+/// derivation (A04, A05).
 fn multibody(options: &Options, directory: &Path) -> Result<()> {
-    let progress = crate::progress::Progress::new(if options.no_peers { 2 } else { 3 });
+    let problems =
+        [("A01", "multibody_a01"), ("A02", "multibody_a02"), ("A04", "multibody_a04"), ("A05", "multibody_a05")];
+    let progress = crate::progress::Progress::new(problems.len() + usize::from(!options.no_peers));
     let out = directory.join("multibody");
     std::fs::create_dir_all(&out)?;
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let mut ours = String::new();
-    for (problem, example) in [("A01", "multibody_a01"), ("A02", "multibody_a02")] {
+    for (problem, example) in problems {
         progress.step(&format!("{problem}: ours (release build)"));
         let output = Command::new(&cargo)
             .current_dir(workspace())
@@ -705,13 +709,13 @@ fn multibody(options: &Options, directory: &Path) -> Result<()> {
     read(&ours);
     let mut note = String::new();
     if !options.no_peers {
-        progress.step("A01 and A02: SymPy + SciPy, CasADi, and every error against the closed forms");
+        progress.step("A01 … A05: SymPy + SciPy, CasADi, and every error against the references");
         let python = python_environment(directory, &progress)?;
         let results = out.join("peers.txt");
         let _ = std::fs::remove_file(&results);
-        // Both scripts append to `results`, within one time budget.
-        let started = Instant::now();
-        for script in ["multibody_a01.py", "multibody_a02.py"] {
+        // Every script appends to `results`, each within the time budget.
+        for script in ["multibody_a01.py", "multibody_a02.py", "multibody_a04.py", "multibody_a05.py"] {
+            let started = Instant::now();
             let mut child = Command::new(&python)
                 .arg(workspace().join("bench").join("peers").join(script))
                 .arg(&results)
@@ -719,8 +723,7 @@ fn multibody(options: &Options, directory: &Path) -> Result<()> {
                 .stdout(Stdio::null())
                 .spawn()?;
             if !wait_bounded(&mut child, options.timeout, started)? {
-                note = format!("the peers were stopped after {:.0} s; ", options.timeout.as_secs_f64());
-                break;
+                note += &format!("{script} was stopped after {:.0} s. ", options.timeout.as_secs_f64());
             }
         }
         read(&std::fs::read_to_string(&results).unwrap_or_default());
@@ -788,6 +791,70 @@ fn multibody(options: &Options, directory: &Path) -> Result<()> {
             figure(&format!("{key}_rhs"), 0),
             reached(key, error(&format!("{key}_error"))),
             reached(key, error(&format!("{key}_velocity_error"))),
+        );
+    }
+    table += &format!(
+        "\nA04, Bricard's mechanism, released at rest, 10 s at 1000 output steps, relative tolerance 1e-10: five \
+         loop rows of rank four. Difference: point P3's largest distance in x, y or z from SymPy's trajectory; half \
+         swing: the time the first joint comes to rest (the workspace's test has it from the energy integral, \
+         2.495855757 s). {}\n\n\
+         | formulation | tool and method | wall s | steps | rhs evaluations | P3 difference, m | energy drift, J |\n\
+         |---|---|---|---|---|---|---|\n",
+        notes
+            .iter()
+            .filter(|(key, _)| key.starts_with("a04_"))
+            .map(|(_, note)| format!("{}.", note.trim_end_matches('.')))
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
+    let rows = [
+        ("multipliers (redundant row dropped) + projection", "lagrange, Verner 6(5)", "a04_multipliers"),
+        ("augmented Lagrangian + projection", "lagrange, Verner 6(5)", "a04_augmented"),
+        ("multipliers, least squares", "SymPy LagrangesMethod + SciPy DOP853", "a04_sympy_dop853"),
+    ];
+    for (formulation, tool, key) in rows {
+        let difference = if key.contains("sympy") {
+            format!("(reference; half swing {} s)", figure(&format!("{key}_half_swing"), 9))
+        } else {
+            error(&format!("{key}_difference"))
+        };
+        table += &format!(
+            "| {formulation} | {tool} | {} | {} | {} | {} | {} |\n",
+            figure(&format!("{key}_seconds"), 3),
+            figure(&format!("{key}_steps"), 0),
+            figure(&format!("{key}_rhs"), 0),
+            reached(key, difference),
+            reached(key, error(&format!("{key}_energy_drift"))),
+        );
+    }
+    table += &format!(
+        "\nA05, the stiff flyball governor (couplers of 8e5 N/m and 4e4 N s/m), 10 s at 1000 output steps, relative \
+         tolerance 1e-8. Error: the slider height's largest distance from SymPy's KanesMethod integrated by SciPy's \
+         Radau at 1e-12. {}\n\n\
+         | tool and method | wall s | steps | rhs evaluations | Jacobians | s error, m |\n\
+         |---|---|---|---|---|---|\n",
+        notes
+            .iter()
+            .filter(|(key, _)| key.starts_with("a05_"))
+            .map(|(_, note)| format!("{}.", note.trim_end_matches('.')))
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
+    let rows = [
+        ("lagrange, automatic (Verner 6(5), then Radau IIA with the emitted Jacobian)", "a05_automatic"),
+        ("lagrange, Radau IIA with the emitted Jacobian", "a05_radau"),
+        ("lagrange, Verner 6(5)", "a05_explicit"),
+        ("SymPy KanesMethod + SciPy Radau (differenced Jacobian)", "a05_sympy_radau"),
+        ("SymPy KanesMethod + SciPy DOP853", "a05_sympy_dop853"),
+    ];
+    for (tool, key) in rows {
+        table += &format!(
+            "| {tool} | {} | {} | {} | {} | {} |\n",
+            figure(&format!("{key}_seconds"), 3),
+            figure(&format!("{key}_steps"), 0),
+            figure(&format!("{key}_rhs"), 0),
+            figure(&format!("{key}_jacobians"), 0),
+            reached(key, error(&format!("{key}_error"))),
         );
     }
     std::fs::write(directory.join("multibody.md"), &table)?;

@@ -663,8 +663,9 @@ pub type JacobianFn<'a, const N: usize, E> = dyn FnMut(f64, &SVector<f64, N>) ->
 /// let halfway = run.advance_to(5.0, |_, _| {})?;
 /// assert!((halfway[0] - (-5.0f64).exp()).abs() < 1e-8);
 /// run.advance_to(10.0, |_, _| {})?;
-/// // An explicit method would need about a million steps (its stability bound is h < 3.3e-6).
-/// assert!(run.stats().accepted_steps < 200);
+/// // Some 220 steps; an explicit method would need three million (its stability bound is
+/// // h < 3.3e-6).
+/// assert!(run.stats().accepted_steps < 500);
 /// # Ok::<(), Error>(())
 /// ```
 pub struct Integrator<'a, const N: usize, F, E> {
@@ -1122,8 +1123,8 @@ where
         let limits = self.limits;
         // The two methods' builders have the same setters, but no trait in common.
         macro_rules! configured {
-            ($method:expr) => {{
-                let mut method = $method.atol(self.tolerances.absolute).max_steps(usize::MAX).max_rejects(usize::MAX);
+            ($method:expr, $absolute:expr) => {{
+                let mut method = $method.atol($absolute).max_steps(usize::MAX).max_rejects(usize::MAX);
                 if limits.max_step.is_finite() {
                     method = method.h_max(limits.max_step);
                 }
@@ -1134,11 +1135,20 @@ where
             }};
         }
         let mut stepper: Box<dyn Stepper<N>> = if self.implicit {
-            configured!(ImplicitRungeKutta::<Ordinary, Radau, f64, SVector<f64, N>, 5, 3, 3>::radau5()
-                .rtol(self.tolerances.relative.max(RADAU_SMALLEST_RELATIVE)))
+            let (relative, absolute) = radau_tolerances(self.tolerances);
+            // One tolerance per component: `differential-equations` 0.7 rescales a scalar one
+            // once per component, N times over, which drives it towards 1e-3 whatever was asked
+            // (eight states: 1e-8 became 6e-4, and A05's error stayed 4e-5 m from 1e-6 to 1e-10).
+            configured!(
+                ImplicitRungeKutta::<Ordinary, Radau, f64, SVector<f64, N>, 5, 3, 3>::radau5().rtol([relative; N]),
+                [absolute; N]
+            )
         } else {
-            configured!(ExplicitRungeKutta::<Ordinary, Adaptive, f64, SVector<f64, N>, 6, 9, 10>::rkv655e()
-                .rtol(self.tolerances.relative))
+            configured!(
+                ExplicitRungeKutta::<Ordinary, Adaptive, f64, SVector<f64, N>, 6, 9, 10>::rkv655e()
+                    .rtol(self.tolerances.relative),
+                self.tolerances.absolute
+            )
         };
         let mut problem = Problem::new(&mut self.rhs, self.jacobian.as_deref_mut(), self.direction);
         let outcome = stepper.init(&problem, tau, tau_end, &self.x);
@@ -1181,9 +1191,22 @@ const EVENT_BISECTIONS: usize = 200;
 /// The factor by which a step that met a stage that is not finite is shortened.
 const NON_FINITE_STEP_FACTOR: f64 = 0.2;
 
-/// RADAU5 requires a relative tolerance above ten units of rounding, and rescales it to
-/// `0.1 · rtol^(2/3)` for its error estimate.
+/// The smallest relative tolerance given to RADAU5, which requires one above ten units of
+/// rounding: its steps then keep `0.1 · (1e-14)^(2/3) ≈ 4.6e-11`.
 const RADAU_SMALLEST_RELATIVE: f64 = 1e-14;
+
+/// The tolerances to give RADAU5 so that its steps keep `tolerances`, as the explicit method's
+/// do ([`Tolerances`]). Following Hairer and Wanner's code, it rescales a relative tolerance `r`
+/// to `0.1 · r^(2/3)` (and the absolute one with it, keeping their ratio) before comparing its
+/// error estimate with it, meaning its global error to come out near `r`; over a long
+/// oscillation it does not (A01 of the IFToMM benchmarks, 2000 s asked at 1e-10: 1.3e-2 m, where
+/// the explicit method is within 1.2e-7). Given the inverse, `(10 r)^(3/2)`, it keeps `r`;
+/// below the image of [`RADAU_SMALLEST_RELATIVE`] it keeps that.
+fn radau_tolerances(tolerances: Tolerances) -> (f64, f64) {
+    let relative = (10.0 * tolerances.relative).powf(1.5).max(RADAU_SMALLEST_RELATIVE);
+    let kept = 0.1 * relative.powf(2.0 / 3.0);
+    (relative, tolerances.absolute * relative / kept)
+}
 
 /// A runtime error for a method's.
 fn method_error(
