@@ -9,7 +9,8 @@ SymPy's `KanesMethod` derives the equations from its own frames, points, rigid b
 particles and the couplers as forces along their lines, `k (d − d0) + c ḋ` (Newton's route:
 no energies, no dissipation function), lambdified; SciPy's `solve_ivp` integrates them by Radau
 (stiff) at the benchmark's tolerance, and again by Radau at 1e-12 as the reference every other
-trajectory, ours (the CSV files the `multibody_a05` example wrote) and theirs, is compared with:
+trajectory, ours (the CSV files the `multibody_a05` example wrote) and theirs (SciPy's, and
+CasADi's CVODES on SymPy's equations), is compared with:
 the slider's height s, the benchmark's reference quantity. `--reference` prints that reference
 at t = 1, 2, …, 10 s (for the workspace's test) instead.
 
@@ -110,6 +111,35 @@ for name, method in [("radau", "Radau"), ("dop853", "DOP853")]:
     else:
         put(f"a05_sympy_{name}_failed", 1)
         put(f"a05_sympy_{name}_note", f"SymPy + {method} stopped: {solution.message}")
+
+# CasADi: SymPy's equations as CasADi expressions, integrated by CVODES (BDF, Newton with
+# CasADi's exact Jacobian) on the output grid.
+try:
+    import casadi as ca
+
+    state = ca.SX.sym("x", 8)
+    functions = {"sin": ca.sin, "cos": ca.cos, "sqrt": ca.sqrt, "Abs": ca.fabs}
+    to_casadi = lambda matrix: sm.lambdify((q, u), matrix.tolist(), modules=[functions, "math"])  # noqa: E731
+    arguments = ([state[i] for i in range(4)], [state[4 + i] for i in range(4)])
+    mass = to_casadi(kane.mass_matrix_full)(*arguments)
+    forcing = to_casadi(kane.forcing_full)(*arguments)
+    mass = ca.vertcat(*[ca.horzcat(*row) for row in mass])
+    forcing = ca.vertcat(*[row[0] for row in forcing])
+    ode = ca.solve(mass, forcing)
+    integrator = ca.integrator("F", "cvodes", {"x": state, "ode": ode}, 0.0, times[1:], {"reltol": RTOL, "abstol": ATOL})
+    started = time.perf_counter()
+    result = integrator(x0=initial)
+    put("a05_casadi_cvodes_seconds", time.perf_counter() - started)
+    statistics = integrator.stats()
+    put("a05_casadi_cvodes_steps", statistics.get("nsteps", float("nan")))
+    put("a05_casadi_cvodes_rhs", statistics.get("nfevals", float("nan")))
+    # CVODES refreshes its Newton matrix at each linear-solver setup.
+    put("a05_casadi_cvodes_jacobians", statistics.get("nlinsetups", float("nan")))
+    heights = np.concatenate([[initial[1]], np.array(result["xf"])[1]])
+    put("a05_casadi_cvodes_error", float(np.max(np.abs(heights - reference.y[1]))))
+except Exception as error:  # noqa: BLE001 — a peer that fails is reported, not fatal
+    put("a05_casadi_cvodes_failed", 1)
+    put("a05_casadi_cvodes_note", f"CasADi failed: {error}")
 
 # Ours, as the example wrote them (a method that failed wrote none).
 for method in ["automatic", "radau", "explicit"]:

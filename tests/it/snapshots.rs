@@ -63,7 +63,7 @@ fn check(model: &Model) {
 #[test]
 fn every_model_at_every_stage() {
     let models = workspace_models();
-    assert_eq!(models.len(), 25);
+    assert_eq!(models.len(), 27);
     for model in &models {
         check(model);
     }

@@ -846,6 +846,7 @@ fn multibody(options: &Options, directory: &Path) -> Result<()> {
         ("lagrange, Verner 6(5)", "a05_explicit"),
         ("SymPy KanesMethod + SciPy Radau (differenced Jacobian)", "a05_sympy_radau"),
         ("SymPy KanesMethod + SciPy DOP853", "a05_sympy_dop853"),
+        ("SymPy KanesMethod + CasADi CVODES (BDF; Jacobians: its linear-solver setups)", "a05_casadi_cvodes"),
     ];
     for (tool, key) in rows {
         table += &format!(

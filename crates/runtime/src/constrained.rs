@@ -360,7 +360,7 @@ impl Penalized {
         let rows = dynamic(rows);
         let penalties = DVector::from_column_slice(penalties.as_slice());
         let weighted = DMatrix::from_fn(NC, NQ, |j, k| rows[(j, k)] * penalties[j]);
-        let matrix = dynamic(mass) + rows.transpose() * weighted;
+        let matrix = dynamic(mass) + rows.tr_mul(&weighted);
         let factor = matrix.cholesky()?;
         Some(Penalized { factor, rows, penalties })
     }
@@ -368,12 +368,12 @@ impl Penalized {
     /// The `x` of `M x = f + Cᵀλ`, `C x = b` (`f`, `b` unscaled), by the augmented Lagrangian
     /// iterations from `λ = 0`, with the multipliers `λ` that balance the returned `x` exactly.
     fn solve(&self, forcing: &DVector<f64>, targets: &DVector<f64>) -> (DVector<f64>, DVector<f64>) {
-        let base = forcing + self.rows.transpose() * targets.component_mul(&self.penalties);
+        let base = forcing + self.rows.tr_mul(&targets.component_mul(&self.penalties));
         let mut multipliers = DVector::zeros(self.rows.nrows());
         let mut x = self.factor.solve(&base);
         for _ in 0..AUGMENTED_ITERATIONS {
             multipliers -= (&self.rows * &x - targets).component_mul(&self.penalties);
-            let next = self.factor.solve(&(&base + self.rows.transpose() * &multipliers));
+            let next = self.factor.solve(&(&base + self.rows.tr_mul(&multipliers)));
             let change = largest((&next - &x).iter());
             x = next;
             if change <= 4.0 * f64::EPSILON * largest(x.iter()) {
