@@ -4,11 +4,11 @@
 //! peer script to compare with the closed form. `multibody_a01 OUT_DIRECTORY`; prints
 //! `key value` lines.
 
-use std::time::Instant;
+mod bench_runs;
 
+use bench_runs::timed;
 use lagrange_models::{CartesianPendulum, SimplePendulum};
-use lagrange_runtime::integrate::{Method, Simulation, SimulationRequest, Tolerances};
-use lagrange_runtime::model::Model;
+use lagrange_runtime::integrate::{Method, SimulationRequest, Tolerances};
 
 fn request(initial: Vec<f64>, inputs: Vec<f64>, method: Method) -> SimulationRequest {
     SimulationRequest {
@@ -25,19 +25,6 @@ fn request(initial: Vec<f64>, inputs: Vec<f64>, method: Method) -> SimulationReq
     }
 }
 
-/// The fastest of five runs, and the last run's record.
-fn timed(model: &impl Model, request: &SimulationRequest) -> Result<(f64, Simulation), lagrange_runtime::Error> {
-    let mut best = f64::INFINITY;
-    let mut last = None;
-    for _ in 0..5 {
-        let started = Instant::now();
-        let simulation = model.simulate(request, &mut |_| {})?;
-        best = best.min(started.elapsed().as_secs_f64());
-        last = Some(simulation);
-    }
-    Ok((best, last.expect("five runs")))
-}
-
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out = std::path::PathBuf::from(std::env::args().nth(1).ok_or("usage: multibody_a01 OUT_DIRECTORY")?);
     std::fs::create_dir_all(&out)?;
@@ -46,14 +33,28 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let natural = CartesianPendulum { m: 1.0, l, g };
     for method in [Method::Explicit, Method::Radau] {
         let runs = [
-            ("angle", timed(&angle, &request(vec![std::f64::consts::FRAC_PI_2, 0.0], vec![0.0], method))?),
-            ("natural", timed(&natural, &request(vec![1.0, 0.0, 0.0, 0.0], Vec::new(), method))?),
+            (
+                "angle",
+                timed(
+                    &format!("angle_{method}"),
+                    "angle",
+                    &angle,
+                    &request(vec![std::f64::consts::FRAC_PI_2, 0.0], vec![0.0], method),
+                ),
+            ),
+            (
+                "natural",
+                timed(
+                    &format!("natural_{method}"),
+                    "natural",
+                    &natural,
+                    &request(vec![1.0, 0.0, 0.0, 0.0], Vec::new(), method),
+                ),
+            ),
         ];
-        for (formulation, (seconds, simulation)) in runs {
+        for (formulation, simulation) in runs {
             let key = format!("{formulation}_{method}");
-            println!("{key}_seconds {seconds}");
-            println!("{key}_steps {}", simulation.statistics.accepted_steps);
-            println!("{key}_rhs {}", simulation.statistics.rhs_evaluations);
+            let Some(simulation) = simulation else { continue };
             // The position of the mass, (x, y), at each recorded time.
             let mut csv = String::from("t,x,y\n");
             for (t, state) in simulation.times.iter().zip(&simulation.states) {

@@ -4,12 +4,12 @@
 //! position and velocity written for the peer script to compare with the closed form.
 //! `multibody_a02 OUT_DIRECTORY`; prints `key value` lines.
 
-use std::time::Instant;
+mod bench_runs;
 
+use bench_runs::timed;
 use lagrange_models::NFourBar;
 use lagrange_runtime::integrate::ConstraintFormulation;
-use lagrange_runtime::integrate::{Method, Simulation, SimulationRequest, Tolerances};
-use lagrange_runtime::model::Model;
+use lagrange_runtime::integrate::{Method, SimulationRequest, Tolerances};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out = std::path::PathBuf::from(std::env::args().nth(1).ok_or("usage: multibody_a02 OUT_DIRECTORY")?);
@@ -37,24 +37,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             constraints,
         };
         let key = format!("a02_{formulation}");
-        let mut best = f64::INFINITY;
-        let mut last: Option<Simulation> = None;
-        for _ in 0..5 {
-            let started = Instant::now();
-            match linkage.simulate(&request, &mut |_| {}) {
-                Ok(simulation) => last = Some(simulation),
-                Err(error) => {
-                    println!("{key}_failed 1");
-                    println!("{key}_note {formulation}: {error}");
-                    break;
-                }
-            }
-            best = best.min(started.elapsed().as_secs_f64());
-        }
-        let Some(simulation) = last else { continue };
-        println!("{key}_seconds {best}");
-        println!("{key}_steps {}", simulation.statistics.accepted_steps);
-        println!("{key}_rhs {}", simulation.statistics.rhs_evaluations);
+        let Some(simulation) = timed(&key, formulation, &linkage, &request) else { continue };
         // B0, crank 0's free end, and its velocity.
         let mut csv = String::from("t,x,y,vx,vy\n");
         for (t, state) in simulation.times.iter().zip(&simulation.states) {

@@ -3,12 +3,12 @@
 //! fastest of five runs timed, its work and P3's position written for the peer script to
 //! compare with SymPy's. `multibody_a04 OUT_DIRECTORY`; prints `key value` lines.
 
-use std::time::Instant;
+mod bench_runs;
 
+use bench_runs::timed;
 use lagrange_models::BricardMechanism;
 use lagrange_runtime::integrate::ConstraintFormulation;
-use lagrange_runtime::integrate::{Method, Simulation, SimulationRequest, Tolerances};
-use lagrange_runtime::model::Model;
+use lagrange_runtime::integrate::{Method, SimulationRequest, Tolerances};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out = std::path::PathBuf::from(std::env::args().nth(1).ok_or("usage: multibody_a04 OUT_DIRECTORY")?);
@@ -32,24 +32,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             constraints,
         };
         let key = format!("a04_{formulation}");
-        let mut best = f64::INFINITY;
-        let mut last: Option<Simulation> = None;
-        for _ in 0..5 {
-            let started = Instant::now();
-            match mechanism.simulate(&request, &mut |_| {}) {
-                Ok(simulation) => last = Some(simulation),
-                Err(error) => {
-                    println!("{key}_failed 1");
-                    println!("{key}_note {formulation}: {error}");
-                    break;
-                }
-            }
-            best = best.min(started.elapsed().as_secs_f64());
-        }
-        let Some(simulation) = last else { continue };
-        println!("{key}_seconds {best}");
-        println!("{key}_steps {}", simulation.statistics.accepted_steps);
-        println!("{key}_rhs {}", simulation.statistics.rhs_evaluations);
+        let Some(simulation) = timed(&key, formulation, &mechanism, &request) else { continue };
         println!("{key}_redundant {}", simulation.redundant_constraints.join(","));
         let energy = |i: usize| simulation.kinetic_energy[i] + simulation.potential_energy[i];
         let drift = (0..simulation.times.len()).map(|i| (energy(i) - energy(0)).abs()).fold(0.0, f64::max);

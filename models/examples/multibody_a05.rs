@@ -3,39 +3,16 @@
 //! work and the slider's height written for the peer script to compare with SymPy's.
 //! `multibody_a05 OUT_DIRECTORY`; prints `key value` lines.
 
-use std::time::Instant;
+mod bench_runs;
 
+use bench_runs::timed;
 use lagrange_models::FlyballGovernor;
-use lagrange_runtime::integrate::{Method, Simulation, SimulationRequest, Tolerances};
-use lagrange_runtime::model::Model;
-
-/// The benchmark's governor: a shaft and two rods of 1 m × 0.01 m × 0.01 m and a slider cube
-/// of 0.1 m, all of density 3000 kg/m³, balls of 5 kg, couplers of 8e5 N/m, 4e4 N s/m and
-/// 0.5 m at rest.
-pub fn benchmark_governor() -> FlyballGovernor {
-    let (rod_mass, slider_mass) = (3000.0 * 1.0 * 0.01 * 0.01, 3000.0 * 0.1f64.powi(3));
-    FlyballGovernor {
-        mb: 5.0,
-        mr: rod_mass,
-        ms: slider_mass,
-        l: 1.0,
-        h: 1.0,
-        a: 0.1,
-        rod_across: rod_mass * (1.0 + 0.01f64.powi(2)) / 12.0,
-        rod_along: rod_mass * 2.0 * 0.01f64.powi(2) / 12.0,
-        slider_inertia: slider_mass * 2.0 * 0.1f64.powi(2) / 12.0,
-        shaft_inertia: rod_mass * 2.0 * 0.01f64.powi(2) / 12.0,
-        k: 8e5,
-        c: 4e4,
-        d0: 0.5,
-        g: 9.81,
-    }
-}
+use lagrange_runtime::integrate::{Method, SimulationRequest, Tolerances};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out = std::path::PathBuf::from(std::env::args().nth(1).ok_or("usage: multibody_a05 OUT_DIRECTORY")?);
     std::fs::create_dir_all(&out)?;
-    let governor = benchmark_governor();
+    let governor = FlyballGovernor::benchmark();
     let alpha = std::f64::consts::FRAC_PI_6;
     for method in [Method::Automatic, Method::Radau, Method::Explicit] {
         let request = SimulationRequest {
@@ -53,25 +30,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             constraints: Default::default(),
         };
         let key = format!("a05_{method}");
-        let mut best = f64::INFINITY;
-        let mut last: Option<Simulation> = None;
-        for _ in 0..5 {
-            let started = Instant::now();
-            match governor.simulate(&request, &mut |_| {}) {
-                Ok(simulation) => last = Some(simulation),
-                Err(error) => {
-                    println!("{key}_failed 1");
-                    println!("{key}_note {method}: {error}");
-                    break;
-                }
-            }
-            best = best.min(started.elapsed().as_secs_f64());
-        }
-        let Some(simulation) = last else { continue };
-        println!("{key}_seconds {best}");
-        println!("{key}_steps {}", simulation.statistics.accepted_steps);
-        println!("{key}_rhs {}", simulation.statistics.rhs_evaluations);
-        println!("{key}_jacobians {}", simulation.statistics.jacobian_evaluations);
+        let Some(simulation) = timed(&key, &method.to_string(), &governor, &request) else { continue };
         let mut csv = String::from("t,s\n");
         for (t, state) in simulation.times.iter().zip(&simulation.states) {
             csv += &format!("{t},{}\n", state[1]);

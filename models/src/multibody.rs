@@ -346,3 +346,29 @@ model! {
     }
     operating_point { none }
 }
+
+impl FlyballGovernor {
+    /// The benchmark library's governor (A05): a shaft and two rods of 1 m × 0.01 m × 0.01 m and
+    /// a slider cube of 0.1 m, all of density 3000 kg/m³, the rods pinned 0.1 m apart at the
+    /// shaft's top, balls of 5 kg at their ends, couplers of 8e5 N/m, 4e4 N s/m and 0.5 m at
+    /// rest, g = 9.81 m/s².
+    pub fn benchmark() -> FlyballGovernor {
+        let (rod_mass, slider_mass) = (3000.0 * 1.0 * 0.01 * 0.01, 3000.0 * 0.1f64.powi(3));
+        FlyballGovernor {
+            mb: 5.0,
+            mr: rod_mass,
+            ms: slider_mass,
+            l: 1.0,
+            h: 1.0,
+            a: 0.1,
+            rod_across: rod_mass * (1.0 + 0.01f64.powi(2)) / 12.0,
+            rod_along: rod_mass * 2.0 * 0.01f64.powi(2) / 12.0,
+            slider_inertia: slider_mass * 2.0 * 0.1f64.powi(2) / 12.0,
+            shaft_inertia: rod_mass * 2.0 * 0.01f64.powi(2) / 12.0,
+            k: 8e5,
+            c: 4e4,
+            d0: 0.5,
+            g: 9.81,
+        }
+    }
+}

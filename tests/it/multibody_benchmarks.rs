@@ -494,28 +494,6 @@ fn a04_bricards_mechanism_swings_as_its_energy_integral_says() {
     }
 }
 
-/// The benchmark's flyball governor (A05): shaft and rods of 1 m × 0.01 m × 0.01 m, a slider
-/// cube of 0.1 m (density 3000 kg/m³), balls of 5 kg, couplers of 8e5 N/m and 4e4 N s/m.
-fn benchmark_governor() -> lagrange_models::FlyballGovernor {
-    let (rod_mass, slider_mass) = (3000.0 * 1.0 * 0.01 * 0.01, 3000.0 * 0.1f64.powi(3));
-    lagrange_models::FlyballGovernor {
-        mb: 5.0,
-        mr: rod_mass,
-        ms: slider_mass,
-        l: 1.0,
-        h: 1.0,
-        a: 0.1,
-        rod_across: rod_mass * (1.0 + 0.01f64.powi(2)) / 12.0,
-        rod_along: rod_mass * 2.0 * 0.01f64.powi(2) / 12.0,
-        slider_inertia: slider_mass * 2.0 * 0.1f64.powi(2) / 12.0,
-        shaft_inertia: rod_mass * 2.0 * 0.01f64.powi(2) / 12.0,
-        k: 8e5,
-        c: 4e4,
-        d0: 0.5,
-        g: 9.81,
-    }
-}
-
 /// A05, the stiff flyball governor, over the benchmark's 10 s from its drawn start (slider at
 /// 0.5 m, rods 30° below the horizontal, couplers at rest length, shaft at 2π rad/s). The
 /// library's reference is the slider's height s; its tabulated data are not in this sandbox,
@@ -541,7 +519,7 @@ fn a05_the_stiff_flyball_governor_against_an_independent_derivation() {
         0.601218402047,
         0.619622917061,
     ];
-    let governor = benchmark_governor();
+    let governor = lagrange_models::FlyballGovernor::benchmark();
     let alpha = std::f64::consts::FRAC_PI_6;
     let initial = vec![0.0, 0.5, alpha, alpha, 2.0 * std::f64::consts::PI, 0.0, 0.0, 0.0];
     // The angular momentum about the vertical: φ̇ times the inertia about it of the shaft, the
