@@ -2071,6 +2071,46 @@ fn stiff_pair(t: f64) -> Vector2<f64> {
     Vector2::new((-t).exp(), a * (-t).exp() + (1.0 - a) * (-lambda * t).exp())
 }
 
+/// Radau IIA keeps the tolerance asked whatever the state's size: four undamped oscillators
+/// (eight states, `x_k = cos(ω_k t)`) over ten of the slowest one's periods, whose error falls
+/// with the tolerance as the explicit method's does. (`differential-equations` 0.7 rescaled a
+/// scalar tolerance once per component: at eight states every tolerance became ~1e-3.)
+#[test]
+fn radau_keeps_the_tolerance_at_any_state_size() {
+    let frequencies = [1.0f64, 1.5, 2.0, 3.0];
+    let rhs = move |_t: f64, x: &SVector<f64, 8>| {
+        Ok::<_, Error>(SVector::<f64, 8>::from_fn(|i, _| {
+            if i < 4 {
+                x[i + 4]
+            } else {
+                -frequencies[i - 4].powi(2) * x[i - 4]
+            }
+        }))
+    };
+    let jacobian = move |_t: f64, _x: &SVector<f64, 8>| {
+        Ok(SMatrix::<f64, 8, 8>::from_fn(|i, j| match (i < 4, j) {
+            (true, j) if j == i + 4 => 1.0,
+            (false, j) if j + 4 == i => -frequencies[i - 4].powi(2),
+            _ => 0.0,
+        }))
+    };
+    let end = 10.0 * TAU;
+    let error = |relative: f64| {
+        let tolerances = Tolerances::new(relative, relative * 1e-2);
+        let mut initial = SVector::<f64, 8>::zeros();
+        initial.fixed_rows_mut::<4>(0).fill(1.0);
+        let mut run = Integrator::new(rhs, 0.0, initial, end, &tolerances, &StepLimits::default())
+            .unwrap()
+            .with_method(Method::Radau)
+            .with_jacobian(jacobian);
+        let last = run.advance_to(end, |_, _| {}).unwrap();
+        (0..4).map(|k| (last[k] - (frequencies[k] * end).cos()).abs()).fold(0.0, f64::max)
+    };
+    let (loose, tight) = (error(1e-6), error(1e-10));
+    assert!(loose < 1e-4, "{loose:e} at 1e-6");
+    assert!(tight < 1e-7 && tight * 100.0 < loose, "{tight:e} at 1e-10 against {loose:e} at 1e-6");
+}
+
 /// Radau IIA takes the stiff pair in steps set by the slow motion, with the exact Jacobian or
 /// differences; the automatic method changes to it early instead of taking the explicit
 /// method's ~10⁶ steps; and all follow the closed form.
