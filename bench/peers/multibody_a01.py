@@ -2,8 +2,9 @@
 library (a 1 kg mass on a massless 1 m link under g = 9.81, released at rest with the link
 horizontal, x = +1, for 2000 s, 4000 output steps): SymPy's `sympy.physics.mechanics`
 (`LagrangesMethod`, lambdified) integrated by SciPy's `solve_ivp` (DOP853, and Radau, the
-stiff one), and CasADi's CVODES integrator. Every trajectory, ours (the CSV files the
-`multibody_a01` example wrote) and theirs, is compared with the closed form
+stiff one), CasADi's CVODES integrator, and MuJoCo (a hinge, its fixed-step RK4). Every
+trajectory, ours (the CSV files the `multibody_a01` example wrote) and theirs, is compared with
+the closed form
 sin(θ/2) = k sn(K − ωt, k²) from SciPy's `ellipj` (k = sin(θ₀/2), ω = √(g/l)).
 
 `multibody_a01.py RESULTS DIRECTORY` writes `key value` lines."""
@@ -103,3 +104,31 @@ try:
     put("casadi_cvodes_error", position_error(L * np.sin(trajectory[0]), -L * np.cos(trajectory[0])))
 except Exception as error:  # noqa: BLE001 — a peer that fails is reported, not fatal
     put("note", f"casadi failed: {error}")
+
+# MuJoCo: the pendulum as a hinge carrying the mass (a vanishing inertia of its own), MuJoCo's
+# fixed-step RK4 at 1 ms (it has no error control; 0.1 ms takes ten times as long for the same
+# error, the error being the formulation's: MuJoCo works in its own minimal coordinates).
+try:
+    import mujoco
+
+    STEP_SIZE = 1e-3
+    xml = f"""<mujoco><option gravity="0 0 -{G}" timestep="{STEP_SIZE}" integrator="RK4"/>
+    <worldbody><body><joint type="hinge" axis="0 1 0"/>
+    <inertial pos="{L} 0 0" mass="1" diaginertia="1e-10 1e-10 1e-10"/></body></worldbody></mujoco>"""
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    per_output = int(round(STEP / STEP_SIZE))
+    started = time.perf_counter()
+    angles = [data.qpos[0]]
+    for _ in range(times.size - 1):
+        mujoco.mj_step(model, data, nstep=per_output)
+        angles.append(data.qpos[0])
+    put("mujoco_rk4_seconds", time.perf_counter() - started)
+    steps = per_output * (times.size - 1)
+    put("mujoco_rk4_steps", steps)
+    put("mujoco_rk4_rhs", 4 * steps)
+    # A turn about +y takes the mass at +x to (cos q, 0, −sin q): x, and height −sin q.
+    angles = np.array(angles)
+    put("mujoco_rk4_error", position_error(L * np.cos(angles), -L * np.sin(angles)))
+except Exception as error:  # noqa: BLE001 — a peer that fails is reported, not fatal
+    put("note", f"mujoco failed: {error}")

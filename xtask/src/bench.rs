@@ -747,6 +747,7 @@ fn multibody(options: &Options, directory: &Path) -> Result<()> {
         ("angle", "SymPy LagrangesMethod + SciPy DOP853", "sympy_dop853"),
         ("angle", "SymPy LagrangesMethod + SciPy Radau", "sympy_radau"),
         ("angle", "CasADi CVODES", "casadi_cvodes"),
+        ("hinge", "MuJoCo, RK4 at a fixed 1 ms", "mujoco_rk4"),
     ];
     for (formulation, tool, key) in rows {
         table += &format!(
