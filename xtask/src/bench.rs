@@ -729,6 +729,17 @@ fn multibody(options: &Options, directory: &Path) -> Result<()> {
         read(&std::fs::read_to_string(&results).unwrap_or_default());
     }
     progress.finish();
+    let table = multibody_table(&figures, &notes, &note);
+    std::fs::write(directory.join("multibody.md"), &table)?;
+    let recorded = record("multibody", "IFToMM multibody benchmarks", &table)?;
+    println!("{table}");
+    eprintln!("written to {}", recorded.display());
+    Ok(())
+}
+
+/// The tables of `--multibody`, one per problem, from the figures (`key value`) and notes the
+/// examples and the peer scripts wrote, and a note on peers stopped by the time budget.
+fn multibody_table(figures: &BTreeMap<String, f64>, notes: &BTreeMap<String, String>, note: &str) -> String {
     let figure = |key: &str, digits: usize| {
         figures.get(key).map_or_else(|| "–".to_string(), |value| format!("{value:.digits$}"))
     };
@@ -859,11 +870,7 @@ fn multibody(options: &Options, directory: &Path) -> Result<()> {
             reached(key, error(&format!("{key}_error"))),
         );
     }
-    std::fs::write(directory.join("multibody.md"), &table)?;
-    let recorded = record("multibody", "IFToMM multibody benchmarks", &table)?;
-    println!("{table}");
-    eprintln!("written to {}", recorded.display());
-    Ok(())
+    table
 }
 
 /// `--python`: the workspace's models as a Python package (`cargo lagrange python`, release),
