@@ -5,7 +5,7 @@
 //! (Meijaard, Papadopoulos, Ruina, Schwab, "Linearized dynamics equations for the balance and
 //! steer of a bicycle: a benchmark and review", Proc. R. Soc. A 463, 2007).
 
-use lagrange_codegen::{derive_equations, derive_over_definitions, Equations};
+use lagrange_codegen::{derive_by_expansion, derive_equations, derive_over_definitions, Equations};
 use lagrange_models::BenchmarkBicycle;
 use lagrange_runtime::constrained::{linearize_constrained, ConstrainedLinearization};
 use lagrange_runtime::traits::Constrained;
@@ -147,7 +147,7 @@ fn constraints_derived_over_the_definitions_are_the_expanded_ones() {
     })
     .unwrap();
     let shared = derive_over_definitions(&model).unwrap();
-    let expanded = derive_equations(&model).unwrap();
+    let expanded = derive_by_expansion(&model).unwrap();
     assert!(expanded.shared.is_empty() && !shared.shared.is_empty());
     let parameters = [1.3, 0.4, 9.81];
     for seed in 0..3 {

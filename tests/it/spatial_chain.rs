@@ -2,8 +2,8 @@
 //! each on a 3-DOF joint `R_k = R_{k−1} · rotation_123(a_k, b_k, c_k)`, written as a user
 //! writes it (velocities by `.dot()`, angular velocities by composition).
 
-use lagrange_codegen::derive_equations;
 use lagrange_codegen::Equations;
+use lagrange_codegen::{derive_by_expansion, derive_equations};
 use lagrange_syntax::{parse_model, shared_values, Expr, Model, Sample, Symbol};
 
 /// The chain's model source, the README's way (shared with `cargo xtask bench --spatial`).
@@ -48,8 +48,11 @@ fn evaluated(equations: &Equations, parameters: &[f64], q: &[f64], rates: &[f64]
 fn the_chain_derived_over_its_definitions_is_the_expanded_derivation() {
     let model = parse(&chain_source(2));
     let shared = lagrange_codegen::derive_over_definitions(&model).unwrap();
-    let expanded = derive_equations(&model).unwrap();
+    let expanded = derive_by_expansion(&model).unwrap();
     assert!(expanded.shared.is_empty() && !shared.shared.is_empty());
+    // Its nested rotations multiply out (`MAX_EXPANSION_PER_WRITTEN_NODE`): the derivation
+    // the toolkit chooses is the one over the definitions.
+    assert_eq!(derive_equations(&model).unwrap().shared, shared.shared);
     let parameters: Vec<f64> = (0..model.parameters.len()).map(|i| 0.5 + 0.13 * i as f64).collect();
     for seed in 0..3 {
         let q: Vec<f64> = (0..6).map(|i| 0.3 * seed as f64 - 0.17 * i as f64).collect();

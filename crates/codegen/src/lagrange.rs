@@ -386,8 +386,20 @@ pub(crate) fn check_size(model: &Model) -> Result<(), DerivationError> {
 /// seconds, in the textbook's forms only expansion gives.
 pub const MAX_EXPANDED_ENERGY_TERMS: u128 = 50_000;
 
+/// Past this many nodes of an energy's expanded second derivatives (their terms times the
+/// nodes of the largest, as [`MAX_EXPANDED_NODES`] counts them) per node of the energy as
+/// written (its own and those of the definitions it uses, each once), a model is derived over
+/// its definitions: the expansion is then multiplying out nested kinematics, which the
+/// derivation over the definitions keeps shared. Measured on the workspace's models: planar
+/// chains, the gravity-gradient attitude and the station stay under 70 (the 12-link pendulum
+/// chain 56, whose expanded equations are a third the size of the shared ones), while nested
+/// rotations are far past it (the two-link spatial chain 807, Etkin's 3-D satellite 4,747),
+/// and derived over their definitions take a fifteenth to a twentieth of the time, with fewer
+/// operations in M and f.
+pub const MAX_EXPANSION_PER_WRITTEN_NODE: u128 = 300;
+
 /// Whether the model's energies are large enough expanded that it is derived over its
-/// definitions ([`MAX_EXPANDED_ENERGY_TERMS`]).
+/// definitions ([`MAX_EXPANDED_ENERGY_TERMS`], [`MAX_EXPANSION_PER_WRITTEN_NODE`]).
 fn expands_past_limit(model: &Model) -> bool {
     let size = |first_by_rates: bool| Size {
         model,
@@ -397,9 +409,42 @@ fn expands_past_limit(model: &Model) -> bool {
         measured: 0,
     };
     let (mut by_rates, mut by_any) = (size(true), size(false));
-    [by_rates.of(&model.kinetic), by_any.of(&model.potential), by_rates.of(&model.dissipation)]
-        .iter()
-        .any(|measure| measure.terms > MAX_EXPANDED_ENERGY_TERMS)
+    let energies = [(&model.kinetic, true), (&model.potential, false), (&model.dissipation, true)];
+    energies.into_iter().any(|(energy, first_by_rates)| {
+        let measure = if first_by_rates { by_rates.of(energy) } else { by_any.of(energy) };
+        let expanded = measure.second_derivative_terms.saturating_mul(measure.term_nodes);
+        measure.terms > MAX_EXPANDED_ENERGY_TERMS
+            || expanded > MAX_EXPANSION_PER_WRITTEN_NODE.saturating_mul(written_nodes(model, energy))
+    })
+}
+
+/// The nodes of `expr` as written, and of every definition it uses (directly or through
+/// others), each counted once.
+fn written_nodes(model: &Model, expr: &Expr) -> u128 {
+    fn own(expr: &Expr, used: &mut Vec<usize>) -> u128 {
+        match expr {
+            Expr::Number(_) => 1,
+            Expr::Symbol(symbol) => {
+                if let Symbol::Definition(index) = symbol {
+                    used.push(*index);
+                }
+                1
+            }
+            Expr::Add(items) | Expr::Mul(items) => 1 + items.iter().map(|item| own(item, used)).sum::<u128>(),
+            Expr::Pow(base, exponent) => 1 + own(base, used) + own(exponent, used),
+            Expr::Call(_, argument) => 1 + own(argument, used),
+        }
+    }
+    let mut used = Vec::new();
+    let mut total = own(expr, &mut used);
+    let mut seen = vec![false; model.definitions.len()];
+    while let Some(index) = used.pop() {
+        if let Some(definition) = model.definitions.get(index).filter(|_| !seen[index]) {
+            seen[index] = true;
+            total += own(&definition.value, &mut used);
+        }
+    }
+    total
 }
 
 /// Rejects an operating point at which the energies or forces would hold exact numbers too
@@ -509,6 +554,20 @@ pub fn derive_equations(model: &Model) -> Result<Equations, DerivationError> {
     if let Some(equations) = derived_over_definitions(model) {
         return equations;
     }
+    expanded(model)
+}
+
+/// Derives the equations by expansion whichever derivation [`derive_equations`] would choose:
+/// the definitions substituted and the energies multiplied out before differentiation, within
+/// the expansion's size limits. The derivation independent of
+/// [`derive_over_definitions`](crate::derive_over_definitions), to check one against the other.
+pub fn derive_by_expansion(model: &Model) -> Result<Equations, DerivationError> {
+    crate::hold_symbolica_lock();
+    check_size(model)?;
+    expanded(model)
+}
+
+fn expanded(model: &Model) -> Result<Equations, DerivationError> {
     let count = model.coordinates.len();
     let truncation = Truncation::new(model);
     let structural = count > STRUCTURAL_ABOVE;

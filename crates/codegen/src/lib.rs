@@ -20,7 +20,10 @@ mod shared;
 pub use analysis::{analyze, cyclic_coordinates, symbolically_equal, FirstIntegral, LinearAnalysis, System};
 pub use constrained_linear::{constrained_second_order, ConstrainedSecondOrder};
 pub use emit::{emit, Emitted, OperationCount};
-pub use lagrange::{derive_equations, first_order_in, MAX_EXPANDED_ENERGY_TERMS, STRUCTURAL_ABOVE};
+pub use lagrange::{
+    derive_by_expansion, derive_equations, first_order_in, MAX_EXPANDED_ENERGY_TERMS, MAX_EXPANSION_PER_WRITTEN_NODE,
+    STRUCTURAL_ABOVE,
+};
 pub use linearize::linearize;
 pub use lock::{hold_symbolica_lock, lock_path};
 pub use render::{

@@ -212,6 +212,8 @@ fn compile_and_time(n: usize, generated: &Path, directory: &Path) -> Result<(f64
         let status = Command::new(&cargo)
             .current_dir(&crate_dir)
             .env("CARGO_TARGET_DIR", &target)
+            // For the host's instructions, as Pinocchio's program is (`-march=native`).
+            .env("RUSTFLAGS", "-C target-cpu=native")
             .args(["build", "--release", "--quiet"])
             .status()?;
         if !status.success() {
@@ -406,7 +408,7 @@ fn tables(measured: &BTreeMap<usize, Measured>) -> String {
         .collect();
     let _ = writeln!(
         out,
-        "\nlagrange: `cargo xtask generate`'s whole work for the model written as in the README (derivation over the definitions, linearisation about hanging at rest, analysis, emission of M, f, the Jacobians and the linear system). SymPy: `LagrangesMethod` on the same rigid bodies (`orient_body_fixed` 1-2-3) and `cse` of M and f. CasADi: the same kinematics on SX, M and f by algorithmic differentiation, and its C code. The right-hand side is `StateSpace::rhs` (M and f, then a symmetric solve), compiled with opt-level 3, its accelerations checked against Pinocchio's at a state to 1e-9; ABA is `pinocchio::aba` from PyPI's `pin`, g++ -O3 -march=native. {}",
+        "\nlagrange: `cargo xtask generate`'s whole work for the model written as in the README (derivation over the definitions, linearisation about hanging at rest, analysis, emission of M, f, the Jacobians and the linear system). SymPy: `LagrangesMethod` on the same rigid bodies (`orient_body_fixed` 1-2-3) and `cse` of M and f. CasADi: the same kinematics on SX, M and f by algorithmic differentiation, and its C code. The right-hand side is `StateSpace::rhs` (M and f, then a symmetric solve), compiled with opt-level 3 and `-C target-cpu=native`, its accelerations checked against Pinocchio's at a state to 1e-9; ABA is `pinocchio::aba` from PyPI's `pin`, g++ -O3 -march=native. {}",
         if notes.is_empty() { String::new() } else { format!("{}.", notes.join("; ")) }
     );
     out
