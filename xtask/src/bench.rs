@@ -339,6 +339,9 @@ pub fn derive_child(n: usize, spatial: bool, results: &Path, generated: &Path) -
     // (M, f), the function a right-hand side evaluates, as the peers count theirs.
     let _ = writeln!(out, "ops_before_cse {}", emitted.mass_and_forcing.before_cse);
     let _ = writeln!(out, "ops_after_cse {}", emitted.mass_and_forcing.after_cse);
+    // Every function of the file (the Jacobians, the linear system, the energies), for the
+    // peers that emit more than (M, f).
+    let _ = writeln!(out, "file_ops_after_cse {}", emitted.operations.after_cse);
     let _ = writeln!(out, "peak_mib {}", peak_memory_mib().unwrap_or(f64::NAN));
     std::fs::write(results, out)?;
     Ok(())

@@ -333,6 +333,18 @@ fn growth(measured: &BTreeMap<usize, Measured>, key: impl Fn(&Measured) -> Optio
     Some(covariance / variance)
 }
 
+/// The seconds to derive and emit M, f and the residual's Jacobians: ours without the
+/// linearisation and its analysis; CasADi's M and f, then the Jacobians' derivation and the C
+/// code of the function of all three (`jacobians_*` of its peer script).
+fn like_for_like(figures: &Measured, tool: &str) -> Option<f64> {
+    let keys: &[&str] = if tool == "lagrange" {
+        &["derive_s", "emit_s"]
+    } else {
+        &["derive_s", "jacobians_derive_s", "jacobians_emit_s"]
+    };
+    keys.iter().map(|key| figures.get(tool, key)).sum()
+}
+
 /// Generation beside the peers, the right-hand side beside Pinocchio, and the growth exponents.
 fn tables(measured: &BTreeMap<usize, Measured>) -> String {
     let cell =
@@ -390,13 +402,36 @@ fn tables(measured: &BTreeMap<usize, Measured>) -> String {
             cell(ours.zip(fastest).map(|(ours, aba)| ours / aba), 2)
         );
     }
+    let _ = writeln!(
+        out,
+        "\nLike for like: the derivation and emission of M, f and the residual's Jacobians, what both emit (ours without the linearisation and analysis)\n\n| n | lagrange derive s | emit s | derive + emit s | CasADi s | lagrange / CasADi | lagrange linearise + analyse s | ops after CSE (file): lagrange | CasADi | file MiB: lagrange | CasADi |\n|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    for (n, figures) in measured {
+        let (ours, casadi) = (like_for_like(figures, "lagrange"), like_for_like(figures, "casadi"));
+        let _ = writeln!(
+            out,
+            "| {n} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            cell(figures.get("lagrange", "derive_s"), 2),
+            cell(figures.get("lagrange", "emit_s"), 2),
+            cell(ours, 2),
+            cell(casadi, 2),
+            cell(ours.zip(casadi).map(|(ours, casadi)| ours / casadi), 1),
+            cell(figures.get("lagrange", "linearize_s"), 2),
+            cell(figures.get("lagrange", "file_ops_after_cse"), 0),
+            cell(figures.get("casadi", "jacobians_ops"), 0),
+            cell(figures.get("lagrange", "file_mib"), 1),
+            cell(figures.get("casadi", "jacobians_file_mib"), 1),
+        );
+    }
     let exponent = |tool: &str, key: &str| cell(growth(measured, |figures| figures.get(tool, key)), 2);
     let lagrange_generation = cell(growth(measured, |figures| generation(figures, "lagrange")), 2);
     let sympy_generation = cell(growth(measured, |figures| generation(figures, "sympy")), 2);
     let casadi_generation = cell(growth(measured, |figures| generation(figures, "casadi")), 2);
     let _ = writeln!(
         out,
-        "\nGrowth exponents (slope of log against log n over the sizes measured): generation lagrange {lagrange_generation}, SymPy {sympy_generation}, CasADi {casadi_generation}; operations lagrange {}, CasADi {}; right-hand side lagrange {}, ABA {}.",
+        "\nGrowth exponents (slope of log against log n over the sizes measured): generation lagrange {lagrange_generation}, SymPy {sympy_generation}, CasADi {casadi_generation}; like for like lagrange {}, CasADi {}; operations lagrange {}, CasADi {}; right-hand side lagrange {}, ABA {}.",
+        cell(growth(measured, |figures| like_for_like(figures, "lagrange")), 2),
+        cell(growth(measured, |figures| like_for_like(figures, "casadi")), 2),
         exponent("lagrange", "ops_after_cse"),
         exponent("casadi", "ops_after_cse"),
         exponent("lagrange", "rhs_ns"),
@@ -408,7 +443,7 @@ fn tables(measured: &BTreeMap<usize, Measured>) -> String {
         .collect();
     let _ = writeln!(
         out,
-        "\nlagrange: `cargo xtask generate`'s whole work for the model written as in the README (derivation over the definitions, linearisation about hanging at rest, analysis, emission of M, f, the Jacobians and the linear system). SymPy: `LagrangesMethod` on the same rigid bodies (`orient_body_fixed` 1-2-3) and `cse` of M and f. CasADi: the same kinematics on SX, M and f by algorithmic differentiation, and its C code. The right-hand side is `StateSpace::rhs` (M and f, then a symmetric solve), compiled with opt-level 3 and `-C target-cpu=native`, its accelerations checked against Pinocchio's at a state to 1e-9; ABA is `pinocchio::aba` from PyPI's `pin`, g++ -O3 -march=native. {}",
+        "\nlagrange: `cargo xtask generate`'s whole work for the model written as in the README (derivation over the definitions, linearisation about hanging at rest, analysis, emission of M, f, the Jacobians and the linear system). SymPy: `LagrangesMethod` on the same rigid bodies (`orient_body_fixed` 1-2-3) and `cse` of M and f. CasADi: the same kinematics on SX, M and f by algorithmic differentiation, and its C code; like for like, also the residual's Jacobians in q and q̇ by algorithmic differentiation and the C code of M, f and the Jacobians. The right-hand side is `StateSpace::rhs` (M and f, then a symmetric solve), compiled with opt-level 3 and `-C target-cpu=native`, its accelerations checked against Pinocchio's at a state to 1e-9; ABA is `pinocchio::aba` from PyPI's `pin`, g++ -O3 -march=native. {}",
         if notes.is_empty() { String::new() } else { format!("{}.", notes.join("; ")) }
     );
     out
@@ -438,6 +473,11 @@ mod tests {
         for n in SIZES {
             let mut figures = Measured::default();
             figures.put("lagrange", "total_s", (n as f64).powi(3) / 10.0);
+            figures.put("lagrange", "derive_s", (n as f64).powi(3) / 40.0);
+            figures.put("lagrange", "emit_s", (n as f64).powi(3) / 40.0);
+            for key in ["derive_s", "jacobians_derive_s", "jacobians_emit_s"] {
+                figures.put("casadi", key, (n as f64).powi(2) / 60.0);
+            }
             figures.put("sympy", "derive_s", 1.0);
             if n > 2 {
                 figures.notes.push("sympy stopped after 300 s".into());
@@ -451,5 +491,8 @@ mod tests {
         let text = tables(&measured);
         assert!(text.contains("| 4 | 12 | 6.40 | – |"), "{text}");
         assert!(text.contains("n = 4: sympy stopped after 300 s"), "{text}");
+        // n = 4: ours 64/40 + 64/40 = 3.2 s, CasADi's 3 · 16/60 = 0.8 s, a ratio of 4.
+        assert!(text.contains("| 4 | 1.60 | 1.60 | 3.20 | 0.80 | 4.0 | – |"), "{text}");
+        assert!(text.contains("like for like lagrange 3.00, CasADi 2.00"), "{text}");
     }
 }
