@@ -119,35 +119,53 @@ fn pythagorean_normal(atom: &Atom) -> Atom {
 /// integrals.
 pub fn cyclic_coordinates(model: &Model, equations: &Equations) -> Vec<usize> {
     // The forces and the power name the model's definitions, the energies the equations'
-    // shared quantities (if any): both are followed through, never expanded.
-    let contains = |expr: &Expr, symbol: Symbol| {
-        let mut through_definitions: Vec<bool> = Vec::with_capacity(model.definitions.len());
-        for definition in &model.definitions {
-            let found = definition.value.symbols().into_iter().any(|inner| match inner {
-                Symbol::Definition(index) => through_definitions.get(index).copied().unwrap_or(false),
-                other => other == symbol,
+    // shared quantities (if any): both are followed through, never expanded. Each quantity's
+    // symbols are listed once, and each symbol's tables built once from the lists (a spatial
+    // chain has tens of thousands of shared quantities).
+    let definition_symbols: Vec<Vec<Symbol>> = model.definitions.iter().map(|d| d.value.symbols()).collect();
+    let shared_symbols: Vec<Vec<Symbol>> = equations.shared.iter().map(Expr::symbols).collect();
+    let through = |lists: &[Vec<Symbol>], named: fn(Symbol) -> Option<usize>, symbol: Symbol| {
+        let mut containing: Vec<bool> = Vec::with_capacity(lists.len());
+        for symbols in lists {
+            let found = symbols.iter().any(|&inner| {
+                inner == symbol || named(inner).is_some_and(|index| containing.get(index).copied().unwrap_or(false))
             });
-            through_definitions.push(found);
+            containing.push(found);
         }
-        let through_shared = lagrange_syntax::shared_containing(&equations.shared, symbol);
-        expr.symbols().into_iter().any(|inner| match inner {
-            Symbol::Definition(index) => through_definitions.get(index).copied().unwrap_or(false),
-            Symbol::Shared(index) => through_shared.get(index).copied().unwrap_or(false),
-            other => other == symbol,
-        })
+        containing
+    };
+    let containing = |symbol: Symbol| {
+        let definition = |inner: Symbol| match inner {
+            Symbol::Definition(index) => Some(index),
+            _ => None,
+        };
+        let shared = |inner: Symbol| match inner {
+            Symbol::Shared(index) => Some(index),
+            _ => None,
+        };
+        let through_definitions = through(&definition_symbols, definition, symbol);
+        let through_shared = through(&shared_symbols, shared, symbol);
+        move |expr: &Expr| {
+            expr.symbols().into_iter().any(|inner| match inner {
+                Symbol::Definition(index) => through_definitions.get(index).copied().unwrap_or(false),
+                Symbol::Shared(index) => through_shared.get(index).copied().unwrap_or(false),
+                other => other == symbol,
+            })
+        }
     };
     (0..model.coordinates.len())
         .filter(|&index| {
-            let coordinate = Symbol::Coordinate(index);
-            let rate = Symbol::Rate(index);
-            !contains(&equations.kinetic, coordinate)
-                && !contains(&equations.potential, coordinate)
-                && !contains(&equations.dissipation, coordinate)
-                && !contains(&equations.dissipation, rate)
-                && model.forces.iter().all(|force| !contains(force, coordinate) && !contains(force, rate))
+            let by_coordinate = containing(Symbol::Coordinate(index));
+            let by_rate = std::cell::OnceCell::new();
+            let has_rate = |expr: &Expr| by_rate.get_or_init(|| containing(Symbol::Rate(index)))(expr);
+            !by_coordinate(&equations.kinetic)
+                && !by_coordinate(&equations.potential)
+                && !by_coordinate(&equations.dissipation)
+                && !has_rate(&equations.dissipation)
+                && model.forces.iter().all(|force| !by_coordinate(force) && !has_rate(force))
                 && model.forces[index].is_zero()
-                && !contains(&model.formulation.power, coordinate)
-                && !contains(&model.formulation.power, rate)
+                && !by_coordinate(&model.formulation.power)
+                && !has_rate(&model.formulation.power)
                 && equations.applied_forces.get(index).is_none_or(Expr::is_zero)
         })
         .collect()

@@ -6,7 +6,7 @@ mod sample;
 use num_bigint::BigInt;
 use num_rational::BigRational;
 use num_traits::{One, Signed, ToPrimitive, Zero};
-pub use sample::{parameter_samples, shared_containing, shared_values, state_samples, Sample, SAMPLE_TIMES};
+pub use sample::{parameter_samples, shared_values, state_samples, Sample, SAMPLE_TIMES};
 use std::fmt;
 use std::ops;
 

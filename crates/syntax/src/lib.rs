@@ -39,8 +39,8 @@ pub mod space;
 
 pub use builder::{BuildError, CoordinateHandle, ModelBuilder};
 pub use expr::{
-    parameter_samples, shared_containing, shared_values, state_samples, Expr, Function, Matrix, Rational, Sample,
-    Symbol, MAX_LITERAL_DIGITS, SAMPLE_TIMES,
+    parameter_samples, shared_values, state_samples, Expr, Function, Matrix, Rational, Sample, Symbol,
+    MAX_LITERAL_DIGITS, SAMPLE_TIMES,
 };
 pub use fingerprint::fingerprint;
 pub use latex::{latex, latex_name};

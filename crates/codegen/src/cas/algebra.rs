@@ -12,8 +12,19 @@ const MAX_COPIED_MULTIPLICITY: i128 = 1024;
 /// Pythagorean identity cancels (a rigid link's `l²(sin² + cos²)` becomes `l²`).
 pub(crate) fn simplify(atom: &Atom) -> Atom {
     let mut rewritten = atom.expand();
-    // Higher powers first: products of rotations give sin⁴ (cos⁴ + 2 cos² sin² + sin⁴ is 1).
-    for (power, replacement) in [
+    SINE_POWERS.with(|rewrites| {
+        for (power, replacement) in rewrites {
+            rewritten = rewritten.replace(power.clone()).with(replacement.clone());
+        }
+    });
+    rewritten.expand()
+}
+
+thread_local! {
+    /// [`simplify`]'s rewrites, higher powers first: products of rotations give sin⁴ (cos⁴ +
+    /// 2 cos² sin² + sin⁴ is 1). Parsed once: `simplify` runs on every quantity a linearisation
+    /// takes at its point, and parsing the patterns on each call was half of its time.
+    static SINE_POWERS: Vec<(Atom, Atom)> = [
         ("sin(x_)^8", "(1 - cos(x_)^2)^4"),
         ("sin(x_)^7", "sin(x_)*(1 - cos(x_)^2)^3"),
         ("sin(x_)^6", "(1 - cos(x_)^2)^3"),
@@ -21,10 +32,10 @@ pub(crate) fn simplify(atom: &Atom) -> Atom {
         ("sin(x_)^4", "(1 - cos(x_)^2)^2"),
         ("sin(x_)^3", "sin(x_)*(1 - cos(x_)^2)"),
         ("sin(x_)^2", "1 - cos(x_)^2"),
-    ] {
-        rewritten = rewritten.replace(symbolica::parse!(power)).with(symbolica::parse!(replacement));
-    }
-    rewritten.expand()
+    ]
+    .into_iter()
+    .map(|(power, replacement)| (symbolica::parse!(power), symbolica::parse!(replacement)))
+    .collect();
 }
 
 /// Rational normal form: one fraction, common factors cancelled, numerator expanded.

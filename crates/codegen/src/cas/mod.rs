@@ -433,58 +433,81 @@ fn number_atom(value: &Rational) -> Atom {
 /// Sorts the operands of sums and products recursively, numbers first.
 pub fn canonical(expr: Expr) -> Expr {
     match expr {
-        Expr::Add(terms) => {
-            let mut terms: Vec<Expr> = terms.into_iter().map(canonical).collect();
-            terms.sort_by_cached_key(sort_key);
-            Expr::sum(terms)
-        }
-        Expr::Mul(factors) => {
-            let mut factors: Vec<Expr> = factors.into_iter().map(canonical).collect();
-            factors.sort_by_cached_key(sort_key);
-            Expr::product(factors)
-        }
+        Expr::Add(terms) => Expr::sum(sorted(terms.into_iter().map(canonical).collect())),
+        Expr::Mul(factors) => Expr::product(sorted(factors.into_iter().map(canonical).collect())),
         Expr::Pow(base, exponent) => canonical(*base).pow(canonical(*exponent)),
         Expr::Call(function, argument) => canonical(*argument).call(function),
         other => other,
     }
 }
 
+/// `operands` in the order of [`sort_key`], equal ones in their given order (a stable sort).
+fn sorted(operands: Vec<Expr>) -> Vec<Expr> {
+    let mut keyed: Vec<(SortKey, Expr)> = operands.into_iter().map(|operand| (sort_key(&operand), operand)).collect();
+    keyed.sort_by(|(a, _), (b, _)| a.cmp(b));
+    keyed.into_iter().map(|(_, operand)| operand).collect()
+}
+
 /// Numbers first, then terms with a positive sign before those with a negative one (a sum
 /// reads `θ₁ − θ₂`, not `−θ₂ + θ₁`), then by printed form with runs of digits compared as
 /// numbers (`m2 + m3 + … + m12`, not `m10 + m11 + m12 + m2`): stable, and readable.
-fn sort_key(expr: &Expr) -> (u8, bool, Vec<NaturalChunk>) {
+fn sort_key(expr: &Expr) -> SortKey {
     // Factors are sorted first, so a product's number leads it.
     let negative = match expr {
         Expr::Mul(factors) => matches!(factors.first(), Some(Expr::Number(value)) if value.is_negative()),
         _ => false,
     };
-    (if matches!(expr, Expr::Number(_)) { 0 } else { 1 }, negative, natural_chunks(&expr.to_string()))
+    SortKey { not_number: !matches!(expr, Expr::Number(_)), negative, printed: expr.to_string() }
 }
 
-/// A piece of text for natural ordering: a run of digits (by length, then digit by digit, so
-/// that any length compares as a number) or a single other character.
-#[derive(PartialEq, Eq, PartialOrd, Ord)]
-enum NaturalChunk {
-    Character(char),
-    Digits(usize, String),
+/// [`sort_key`]'s key: the printed form is compared in natural order ([`natural_chunks`]).
+/// The canonical order is that of every generated file, so it is computed without allocating
+/// per chunk: it runs on every operand of every sum and product the derivation returns.
+#[derive(PartialEq, Eq)]
+struct SortKey {
+    not_number: bool,
+    negative: bool,
+    printed: String,
 }
 
-fn natural_chunks(text: &str) -> Vec<NaturalChunk> {
-    let mut chunks = Vec::new();
-    let mut characters = text.chars().peekable();
-    while let Some(character) = characters.next() {
-        if character.is_ascii_digit() {
-            let mut digits = character.to_string();
-            while let Some(next) = characters.next_if(char::is_ascii_digit) {
-                digits.push(next);
-            }
-            let significant = digits.trim_start_matches('0').to_string();
-            chunks.push(NaturalChunk::Digits(significant.len(), digits));
-        } else {
-            chunks.push(NaturalChunk::Character(character));
-        }
+impl Ord for SortKey {
+    fn cmp(&self, other: &SortKey) -> std::cmp::Ordering {
+        (self.not_number, self.negative)
+            .cmp(&(other.not_number, other.negative))
+            .then_with(|| natural_chunks(&self.printed).cmp(natural_chunks(&other.printed)))
     }
-    chunks
+}
+
+impl PartialOrd for SortKey {
+    fn partial_cmp(&self, other: &SortKey) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+/// A piece of text for natural ordering: a run of digits (by the length of its significant
+/// digits, then digit by digit, so that any length compares as a number) or a single other
+/// character. Characters order before digit runs.
+#[derive(PartialEq, Eq, PartialOrd, Ord)]
+enum NaturalChunk<'a> {
+    Character(char),
+    Digits(usize, &'a str),
+}
+
+/// The natural chunks of `text`, in order (compared lexicographically, a prefix first).
+fn natural_chunks(text: &str) -> impl Iterator<Item = NaturalChunk<'_>> {
+    let mut rest = text;
+    std::iter::from_fn(move || {
+        let character = rest.chars().next()?;
+        if character.is_ascii_digit() {
+            let end = rest.find(|next: char| !next.is_ascii_digit()).unwrap_or(rest.len());
+            let (digits, after) = rest.split_at(end);
+            rest = after;
+            Some(NaturalChunk::Digits(digits.trim_start_matches('0').len(), digits))
+        } else {
+            rest = &rest[character.len_utf8()..];
+            Some(NaturalChunk::Character(character))
+        }
+    })
 }
 
 pub fn is_zero(atom: &Atom) -> bool {

@@ -225,3 +225,29 @@ fn readable_rewrites_short_entries_and_leaves_long_expansions_alone() {
     assert!(atom(&long).expand().nterms() > 200);
     assert_eq!(super::algebra::readable(&atom(&long)), atom(&long));
 }
+
+/// The canonical order of operands: a sum reads numbers last (`Expr::sum` folds them there),
+/// positive terms before negative ones, and runs of digits compare as numbers (`p2` before
+/// `p10`, a name before its numbered longer form, a letter before a digit). The order is that
+/// of every generated file's sums and products.
+#[test]
+fn canonical_order_is_natural_with_positive_terms_first() {
+    use lagrange_syntax::{Expr, Symbol};
+    let parameter = |index: usize| Expr::Symbol(Symbol::Parameter(index));
+    let sum = Expr::Add(vec![
+        parameter(10),
+        Expr::Mul(vec![Expr::integer(-2), parameter(3)]),
+        parameter(2),
+        Expr::integer(3),
+        parameter(1),
+        Expr::Mul(vec![parameter(12), parameter(2)]),
+    ]);
+    assert_eq!(super::canonical(sum).to_string(), "p1 + p2 + p2*p12 + p10 - 2*p3 + 3");
+    let order = |a: &str, b: &str| super::natural_chunks(a).cmp(super::natural_chunks(b));
+    assert_eq!(order("m2", "m10"), std::cmp::Ordering::Less);
+    assert_eq!(order("m9", "m10"), std::cmp::Ordering::Less, "by the count of significant digits first");
+    assert_eq!(order("m012", "m12"), std::cmp::Ordering::Less, "equal values: digit by digit");
+    assert_eq!(order("a", "a1"), std::cmp::Ordering::Less);
+    assert_eq!(order("qx", "q0"), std::cmp::Ordering::Less);
+    assert_eq!(order("s7 + s8", "s7 + s8"), std::cmp::Ordering::Equal);
+}

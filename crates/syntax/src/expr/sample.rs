@@ -66,19 +66,6 @@ pub fn shared_values(shared: &[Expr], sample: &Sample) -> Vec<f64> {
     values
 }
 
-/// Which shared quantities (`shared[k]` in terms of those before it) contain `symbol`,
-/// directly or through the quantities they name: one pass in index order.
-pub fn shared_containing(shared: &[Expr], symbol: Symbol) -> Vec<bool> {
-    let mut containing: Vec<bool> = Vec::with_capacity(shared.len());
-    for value in shared {
-        let found = value.symbols().into_iter().any(|inner| {
-            inner == symbol || matches!(inner, Symbol::Shared(index) if containing.get(index).copied().unwrap_or(false))
-        });
-        containing.push(found);
-    }
-    containing
-}
-
 /// Times at which time-dependent residuals are sampled (a forcing `cos(w t)` vanishes at
 /// isolated times only).
 pub const SAMPLE_TIMES: [f64; 3] = [0.0, 0.7, 1.9];
