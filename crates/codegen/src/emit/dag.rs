@@ -6,6 +6,7 @@
 use crate::definitions::NamedDefinition;
 use lagrange_syntax::{Expr, Function, Rational, Symbol};
 use proc_macro2::Ident;
+use rustc_hash::FxHashMap;
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 
 /// Operation counts of the emitted code, before and after sharing common subexpressions.
@@ -54,7 +55,7 @@ impl Node {
 #[derive(Default)]
 pub(super) struct Dag {
     pub(super) nodes: Vec<Node>,
-    ids: HashMap<Node, NodeId>,
+    ids: FxHashMap<Node, NodeId>,
     /// The node of each [`Symbol::Shared`] quantity inserted so far: a shared quantity is its
     /// value's node, so it is computed once however many expressions use it.
     shared: HashMap<usize, NodeId>,
@@ -163,8 +164,8 @@ impl Dag {
         for _round in 0..rounds {
             let reachable = reachable_from(&nodes, outputs);
             // (is a product, first, second) → how many nodes hold both; and each operand's nodes.
-            let mut counts: HashMap<(bool, NodeId, NodeId), usize> = HashMap::new();
-            let mut holders: HashMap<(bool, NodeId), Vec<NodeId>> = HashMap::new();
+            let mut counts: FxHashMap<(bool, NodeId, NodeId), usize> = FxHashMap::default();
+            let mut holders: FxHashMap<(bool, NodeId), Vec<NodeId>> = FxHashMap::default();
             for id in (0..nodes.len()).filter(|&id| reachable[id]) {
                 let (product, items) = match &nodes[id] {
                     Node::Add(items) => (false, items),
