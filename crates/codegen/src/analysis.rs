@@ -120,8 +120,8 @@ fn pythagorean_normal(atom: &Atom) -> Atom {
 pub fn cyclic_coordinates(model: &Model, equations: &Equations) -> Vec<usize> {
     // The forces and the power name the model's definitions, the energies the equations'
     // shared quantities (if any): both are followed through, never expanded. Each quantity's
-    // symbols are listed once, and each symbol's tables built once from the lists (a spatial
-    // chain has tens of thousands of shared quantities).
+    // symbols are listed once and each symbol's tables built from the lists, where every
+    // coordinate and rate used to walk every quantity again.
     let definition_symbols: Vec<Vec<Symbol>> = model.definitions.iter().map(|d| d.value.symbols()).collect();
     let shared_symbols: Vec<Vec<Symbol>> = equations.shared.iter().map(Expr::symbols).collect();
     let through = |lists: &[Vec<Symbol>], named: fn(Symbol) -> Option<usize>, symbol: Symbol| {

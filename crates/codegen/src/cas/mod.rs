@@ -460,9 +460,9 @@ fn sort_key(expr: &Expr) -> SortKey {
     SortKey { not_number: !matches!(expr, Expr::Number(_)), negative, printed: expr.to_string() }
 }
 
-/// [`sort_key`]'s key: the printed form is compared in natural order ([`natural_chunks`]).
-/// The canonical order is that of every generated file, so it is computed without allocating
-/// per chunk: it runs on every operand of every sum and product the derivation returns.
+/// [`sort_key`]'s key: the printed form is compared in natural order ([`natural_chunks`]),
+/// chunk by chunk without allocating, since it runs on every operand of every sum and product
+/// the derivation returns.
 #[derive(PartialEq, Eq)]
 struct SortKey {
     not_number: bool,
