@@ -152,6 +152,70 @@ const LARGE_SHARED_DAG: usize = 100_000;
 /// grow quadratically; the sums and products that share pairs are short).
 const MAX_PAIRED_OPERANDS: usize = 64;
 
+/// Pair counts of the sums and products reachable from the outputs, kept up to date as nodes
+/// change instead of recounted every round (a round changes a few nodes of a large DAG).
+#[derive(Default)]
+struct PairCounts {
+    /// (is a product, first, second) → how many nodes hold both.
+    counts: FxHashMap<(bool, NodeId, NodeId), usize>,
+    /// The pairs held by two nodes or more, by count then pair: the most frequent pairs of a
+    /// round are the last count's, in order.
+    frequent: BTreeSet<(usize, (bool, NodeId, NodeId))>,
+    /// (is a product, operand) → the nodes that hold it, in id order.
+    holders: FxHashMap<(bool, NodeId), BTreeSet<NodeId>>,
+}
+
+impl PairCounts {
+    /// The distinct operands a node is counted by, if it is a sum or product that takes part.
+    fn operands(nodes: &[Node], node: &Node) -> Option<(bool, Vec<NodeId>)> {
+        let (product, items) = match node {
+            Node::Add(items) => (false, items),
+            Node::Mul(items) => (true, items),
+            _ => return None,
+        };
+        // A two-operand node counts as a holder of its pair (and then stands for it).
+        if items.len() < 2 || items.len() > MAX_PAIRED_OPERANDS {
+            return None;
+        }
+        // A product's −1 is not paired: in a sum it is a subtraction, which costs nothing, and
+        // `a - l1 * b` reads better than `a + minus_l1 * b`.
+        let distinct: BTreeSet<NodeId> = items
+            .iter()
+            .copied()
+            .filter(|&item| !(product && nodes[item] == Node::Number(Rational::integer(-1))))
+            .collect();
+        Some((product, distinct.into_iter().collect()))
+    }
+
+    /// Counts (`add`) or uncounts a node `id` whose operands are `operands`.
+    fn update(&mut self, id: NodeId, (product, distinct): &(bool, Vec<NodeId>), add: bool) {
+        for (position, &first) in distinct.iter().enumerate() {
+            let holders = self.holders.entry((*product, first)).or_default();
+            if add {
+                holders.insert(id);
+            } else {
+                holders.remove(&id);
+            }
+            for &second in &distinct[position + 1..] {
+                let pair = (*product, first, second);
+                let count = self.counts.entry(pair).or_default();
+                let old = *count;
+                *count = if add { old + 1 } else { old.saturating_sub(1) };
+                let new = *count;
+                if new == 0 {
+                    self.counts.remove(&pair);
+                }
+                if old >= 2 {
+                    self.frequent.remove(&(old, pair));
+                }
+                if new >= 2 {
+                    self.frequent.insert((new, pair));
+                }
+            }
+        }
+    }
+}
+
 impl Dag {
     /// Common-pair elimination: a pair of operands that occurs together in several sums (or
     /// several products) becomes a node of its own, shared by all of them, most frequent pairs
@@ -161,48 +225,26 @@ impl Dag {
     /// (rebuilt, so ids stay topological) and the outputs' ids in it.
     fn with_common_pairs(self, outputs: &[NodeId], rounds: usize) -> (Dag, Vec<NodeId>) {
         let mut nodes = self.nodes;
-        for _round in 0..rounds {
-            let reachable = reachable_from(&nodes, outputs);
-            // (is a product, first, second) → how many nodes hold both; and each operand's nodes.
-            let mut counts: FxHashMap<(bool, NodeId, NodeId), usize> = FxHashMap::default();
-            let mut holders: FxHashMap<(bool, NodeId), Vec<NodeId>> = FxHashMap::default();
-            for id in (0..nodes.len()).filter(|&id| reachable[id]) {
-                let (product, items) = match &nodes[id] {
-                    Node::Add(items) => (false, items),
-                    Node::Mul(items) => (true, items),
-                    _ => continue,
-                };
-                // A two-operand node counts as a holder of its pair (and then stands for it).
-                if items.len() < 2 || items.len() > MAX_PAIRED_OPERANDS {
-                    continue;
-                }
-                // A product's −1 is not paired: in a sum it is a subtraction, which costs
-                // nothing, and `a - l1 * b` reads better than `a + minus_l1 * b`.
-                let distinct: BTreeSet<NodeId> = items
-                    .iter()
-                    .copied()
-                    .filter(|&item| !(product && nodes[item] == Node::Number(Rational::integer(-1))))
-                    .collect();
-                let distinct: Vec<NodeId> = distinct.into_iter().collect();
-                for (position, &first) in distinct.iter().enumerate() {
-                    holders.entry((product, first)).or_default().push(id);
-                    for &second in &distinct[position + 1..] {
-                        *counts.entry((product, first, second)).or_default() += 1;
-                    }
-                }
+        // What the outputs reach only grows: a pair replaces two operands by a node of both.
+        let reachable = reachable_from(&nodes, outputs);
+        let mut pairs = PairCounts::default();
+        for id in (0..nodes.len()).filter(|&id| reachable[id]) {
+            if let Some(operands) = PairCounts::operands(&nodes, &nodes[id]) {
+                pairs.update(id, &operands, true);
             }
+        }
+        for _round in 0..rounds {
             // Only the most frequent pairs in a round: a pair made now changes the counts of the
             // pairs it takes part in (the chain's `(m11 + m12) + m10` is counted next round).
-            let best = counts.values().copied().max().unwrap_or(0);
-            if best < 2 {
-                break;
-            }
-            let mut candidates: Vec<(bool, NodeId, NodeId)> =
-                counts.into_iter().filter(|(_, count)| *count == best).map(|(pair, _)| pair).collect();
-            candidates.sort();
-            let mut changed = false;
+            let Some(&(best, _)) = pairs.frequent.last() else { break };
+            let candidates: Vec<(bool, NodeId, NodeId)> =
+                pairs.frequent.range((best, (false, 0, 0))..).map(|(_, pair)| *pair).collect();
+            // The round's counts and holders are those at its start; the nodes it changes, with
+            // the operands they were counted by, and the nodes it makes are counted at its end.
+            let mut changed: BTreeMap<NodeId, Option<(bool, Vec<NodeId>)>> = BTreeMap::new();
+            let mut made: Vec<NodeId> = Vec::new();
             for (product, first, second) in candidates {
-                let Some(first_holders) = holders.get(&(product, first)) else { continue };
+                let Some(first_holders) = pairs.holders.get(&(product, first)) else { continue };
                 // Verified again: earlier pairs of this round may have taken an operand away.
                 let holding: Vec<NodeId> = first_holders
                     .iter()
@@ -230,10 +272,12 @@ impl Dag {
                         } else {
                             Node::Add(vec![first, second])
                         });
+                        made.push(nodes.len() - 1);
                         nodes.len() - 1
                     }
                 };
                 for id in larger {
+                    changed.entry(id).or_insert_with(|| PairCounts::operands(&nodes, &nodes[id]));
                     if let Node::Add(items) | Node::Mul(items) = &mut nodes[id] {
                         let at = items.iter().position(|&item| item == first || item == second).unwrap_or(0);
                         let other = if items[at] == first { second } else { first };
@@ -243,10 +287,22 @@ impl Dag {
                         }
                     }
                 }
-                changed = true;
             }
-            if !changed {
+            if changed.is_empty() {
                 break;
+            }
+            for (id, before) in changed {
+                if let Some(before) = before {
+                    pairs.update(id, &before, false);
+                }
+                if let Some(after) = PairCounts::operands(&nodes, &nodes[id]) {
+                    pairs.update(id, &after, true);
+                }
+            }
+            for id in made {
+                if let Some(operands) = PairCounts::operands(&nodes, &nodes[id]) {
+                    pairs.update(id, &operands, true);
+                }
             }
         }
         let (dag, ids, _) = rebuild(&nodes, outputs);
