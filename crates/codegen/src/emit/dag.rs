@@ -139,14 +139,9 @@ impl Dag {
     }
 }
 
-/// Rounds of [`Dag::with_common_pairs`] at most (each makes the pairs of one count).
+/// Rounds of [`Dag::with_common_pairs`] at most (each makes the pairs of one count; a round
+/// costs what it changes, since the counts are kept up to date).
 const MAX_PAIR_ROUNDS: usize = 4096;
-
-/// The same for a large body of equations derived over the definitions.
-const MAX_SHARED_PAIR_ROUNDS: usize = 8;
-
-/// Nodes from which a body of equations derived over the definitions is large.
-const LARGE_SHARED_DAG: usize = 100_000;
 
 /// Sums and products with more operands than this are left out of pair counting (their pairs
 /// grow quadratically; the sums and products that share pairs are short).
@@ -223,7 +218,7 @@ impl Dag {
     /// subexpressions; this shares parts of them, so the chain's mass sums `m_j + … + m_n`
     /// become suffix sums and its `μ_j l_i l_j` one product used by M and f. Returns the new DAG
     /// (rebuilt, so ids stay topological) and the outputs' ids in it.
-    fn with_common_pairs(self, outputs: &[NodeId], rounds: usize) -> (Dag, Vec<NodeId>) {
+    fn with_common_pairs(self, outputs: &[NodeId]) -> (Dag, Vec<NodeId>) {
         let mut nodes = self.nodes;
         // What the outputs reach only grows: a pair replaces two operands by a node of both.
         let reachable = reachable_from(&nodes, outputs);
@@ -233,7 +228,7 @@ impl Dag {
                 pairs.update(id, &operands, true);
             }
         }
-        for _round in 0..rounds {
+        for _round in 0..MAX_PAIR_ROUNDS {
             // Only the most frequent pairs in a round: a pair made now changes the counts of the
             // pairs it takes part in (the chain's `(m11 + m12) + m10` is counted next round).
             let Some(&(best, _)) = pairs.frequent.last() else { break };
@@ -558,15 +553,7 @@ impl Sharing {
         let (named, definitions): (Vec<NodeId>, Vec<String>) =
             definitions.into_iter().collect::<BTreeMap<_, _>>().into_iter().unzip();
         let roots: Vec<NodeId> = ids.iter().chain(&named).copied().collect();
-        // Equations derived over the definitions share their structure already. Where their
-        // DAG is large (each round of pair counting is a pass over it, and it takes dozens),
-        // and for the residual's Jacobians (functions of q̈, evaluated by an implicit step or
-        // a linearisation far less often than M and f), a few rounds only; M and f keep every
-        // round.
-        let jacobian = dag.nodes.iter().any(|node| matches!(node, Node::Symbol(Symbol::Acceleration(_))));
-        let large = !dag.shared.is_empty() && (dag.nodes.len() > LARGE_SHARED_DAG || jacobian);
-        let rounds = if large { MAX_SHARED_PAIR_ROUNDS } else { MAX_PAIR_ROUNDS };
-        let (dag, roots) = dag.with_common_pairs(&roots, rounds);
+        let (dag, roots) = dag.with_common_pairs(&roots);
         let (dag, roots, aliases) = dag.with_angle_sums_expanded(&roots);
         let (ids, named) = roots.split_at(ids.len());
         let definitions = named.iter().copied().zip(definitions).collect();
