@@ -7,6 +7,8 @@ use num_bigint::BigInt;
 use num_rational::BigRational;
 use num_traits::{One, Signed, ToPrimitive, Zero};
 pub use sample::{parameter_samples, shared_values, state_samples, Sample, SAMPLE_TIMES};
+use std::borrow::Cow;
+use std::cell::Cell;
 use std::fmt;
 use std::ops;
 
@@ -700,18 +702,30 @@ impl Expr {
 
     /// Formats the expression with `name(symbol)` giving each symbol's text.
     pub fn display<'a>(&'a self, name: &'a dyn Fn(Symbol) -> String) -> impl fmt::Display + 'a {
-        DisplayExpr { expr: self, name }
+        DisplayExpr { expr: self, name, limit: usize::MAX, cut: Cell::new(None) }
     }
 
-    /// The numeric coefficient of a term and the rest of it: `-3*x*y` gives `(-3, x*y)`.
-    fn split_coefficient(&self) -> (Rational, Option<Expr>) {
-        match self {
-            Expr::Number(value) => (value.clone(), None),
-            Expr::Mul(factors) => match factors.first() {
-                Some(Expr::Number(value)) => (value.clone(), Some(Expr::product(factors[1..].iter().cloned()))),
-                _ => (Rational::ONE, Some(self.clone())),
-            },
-            _ => (Rational::ONE, Some(self.clone())),
+    /// The start of the printed form ([`Display`](fmt::Display)): at least `limit` bytes of it,
+    /// and `true` with it where that is not the whole. Printing stops soon after `limit` bytes,
+    /// so that comparing the printed forms of large expressions need not print them whole.
+    ///
+    /// ```
+    /// use lagrange_syntax::{Expr, Symbol};
+    /// let sum = Expr::sum((0..40).map(|index| Expr::Symbol(Symbol::Parameter(index))));
+    /// let (start, cut) = sum.printed_prefix(10);
+    /// assert!(cut && start.len() >= 10 && sum.to_string().starts_with(&start));
+    /// assert_eq!(sum.printed_prefix(1000), (sum.to_string(), false));
+    /// ```
+    pub fn printed_prefix(&self, limit: usize) -> (String, bool) {
+        let display = DisplayExpr { expr: self, name: &default_name, limit, cut: Cell::new(None) };
+        let mut out = String::new();
+        display.write(self, Precedence::Sum, &mut out);
+        match display.cut.get() {
+            Some(length) => {
+                out.truncate(length);
+                (out, true)
+            }
+            None => (out, false),
         }
     }
 }
@@ -745,6 +759,10 @@ impl fmt::Display for Expr {
 struct DisplayExpr<'a> {
     expr: &'a Expr,
     name: &'a dyn Fn(Symbol) -> String,
+    /// The length after which nothing more is printed ([`Expr::printed_prefix`]).
+    limit: usize,
+    /// Where printing stopped, if it did: what follows in the output is not the printed form.
+    cut: Cell<Option<usize>>,
 }
 
 /// Binding strength, weakest first, for parenthesisation.
@@ -757,12 +775,33 @@ enum Precedence {
 }
 
 impl DisplayExpr<'_> {
+    /// Whether printing stops here ([`Expr::printed_prefix`]).
+    fn stops(&self, out: &str) -> bool {
+        if self.cut.get().is_some() {
+            return true;
+        }
+        if out.len() >= self.limit {
+            self.cut.set(Some(out.len()));
+            return true;
+        }
+        false
+    }
+
     fn write(&self, expr: &Expr, context: Precedence, out: &mut String) {
+        if self.stops(out) {
+            return;
+        }
+        match expr {
+            Expr::Mul(factors) => {
+                let factors: Vec<Cow<'_, Expr>> = factors.iter().map(Cow::Borrowed).collect();
+                return self.write_product(&factors, context, out);
+            }
+            Expr::Pow(base, exponent) => return self.write_power(base, exponent, context, out),
+            _ => {}
+        }
         let own = match expr {
             Expr::Add(_) => Precedence::Sum,
-            Expr::Mul(_) => Precedence::Product,
             Expr::Number(value) if !value.is_integer() || value.is_negative() => Precedence::Product,
-            Expr::Pow(..) => Precedence::Power,
             _ => Precedence::Atom,
         };
         let parenthesise = own < context;
@@ -774,7 +813,7 @@ impl DisplayExpr<'_> {
             Expr::Symbol(symbol) => out.push_str(&(self.name)(*symbol)),
             Expr::Add(terms) => {
                 for (index, term) in terms.iter().enumerate() {
-                    let (coefficient, rest) = term.split_coefficient();
+                    let (coefficient, rest) = split_coefficient(term);
                     let negative = coefficient.is_negative();
                     if index == 0 {
                         if negative {
@@ -786,81 +825,8 @@ impl DisplayExpr<'_> {
                     let magnitude = coefficient.abs();
                     match rest {
                         None => out.push_str(&magnitude.to_string()),
-                        Some(rest) => {
-                            self.write(&Expr::product([Expr::Number(magnitude), rest]), Precedence::Product, out)
-                        }
+                        Some(rest) => self.write_scaled(magnitude, rest, out),
                     }
-                }
-            }
-            Expr::Mul(factors) => {
-                let mut numerator = Vec::new();
-                let mut denominator = Vec::new();
-                for factor in factors {
-                    match factor {
-                        Expr::Number(value) if !value.is_integer() => {
-                            if !value.numerator().is_one() {
-                                numerator.push(Expr::Number(Rational::from_bigint(value.numerator())));
-                            }
-                            denominator.push(Expr::Number(Rational::from_bigint(value.denominator())));
-                        }
-                        Expr::Pow(base, exponent) => match &**exponent {
-                            Expr::Number(power) if power.is_negative() => {
-                                let positive = power.neg();
-                                denominator.push((**base).clone().pow(Expr::Number(positive)));
-                            }
-                            _ => numerator.push(factor.clone()),
-                        },
-                        _ => numerator.push(factor.clone()),
-                    }
-                }
-                if numerator.is_empty() {
-                    out.push('1');
-                }
-                for (index, factor) in numerator.iter().enumerate() {
-                    if index == 0
-                        && matches!(factor, Expr::Number(value) if *value == Rational::integer(-1))
-                        && numerator.len() > 1
-                    {
-                        out.push('-');
-                        continue;
-                    }
-                    if index > 0 && !out.ends_with('-') {
-                        out.push('*');
-                    }
-                    // A leading negative integer reads `-2*x`, not `(-2)*x`.
-                    if let (0, Expr::Number(value)) = (index, factor) {
-                        if value.is_integer() && value.is_negative() {
-                            out.push_str(&value.to_string());
-                            continue;
-                        }
-                    }
-                    self.write(factor, Precedence::Power, out);
-                }
-                if !denominator.is_empty() {
-                    out.push('/');
-                    if denominator.len() == 1 {
-                        self.write(&denominator[0], Precedence::Atom, out);
-                    } else {
-                        out.push('(');
-                        for (index, factor) in denominator.iter().enumerate() {
-                            if index > 0 {
-                                out.push('*');
-                            }
-                            self.write(factor, Precedence::Power, out);
-                        }
-                        out.push(')');
-                    }
-                }
-            }
-            Expr::Pow(base, exponent) => {
-                if **exponent == Expr::Number(Rational::new(1, 2).unwrap_or(Rational::ONE)) {
-                    out.push_str("sqrt(");
-                    self.write(base, Precedence::Sum, out);
-                    out.push(')');
-                } else {
-                    self.write(base, Precedence::Atom, out);
-                    out.push('^');
-                    self.write(exponent, Precedence::Atom, out);
                 }
             }
             Expr::Call(function, argument) => {
@@ -869,10 +835,164 @@ impl DisplayExpr<'_> {
                 self.write(argument, Precedence::Sum, out);
                 out.push(')');
             }
+            Expr::Mul(_) | Expr::Pow(..) => {}
         }
         if parenthesise {
             out.push(')');
         }
+    }
+
+    /// A sum's term `magnitude * rest`, printed as `Expr::product([magnitude, rest])` is,
+    /// without building that product where it is `magnitude` and `rest`'s own factors.
+    fn write_scaled(&self, magnitude: Rational, rest: Rest<'_>, out: &mut String) {
+        // `Expr::product` folds numbers among its factors (and among a product factor's
+        // factors) into its coefficient, and takes a product factor's factors as its own; where
+        // there is nothing to fold or take apart, the product is `magnitude` (if it is not one)
+        // followed by `rest`'s factors.
+        let factors: Option<&[Expr]> = match rest {
+            Rest::Factors(factors) => {
+                factors.iter().all(|factor| !matches!(factor, Expr::Number(_) | Expr::Mul(_))).then_some(factors)
+            }
+            Rest::Whole(Expr::Mul(factors)) => {
+                factors.iter().all(|factor| !matches!(factor, Expr::Number(_))).then_some(&factors[..])
+            }
+            Rest::Whole(whole) => (!matches!(whole, Expr::Number(_))).then_some(std::slice::from_ref(whole)),
+        };
+        let Some(factors) = factors.filter(|_| magnitude != Rational::ZERO) else {
+            let rest = match rest {
+                Rest::Factors(factors) => Expr::product(factors.iter().cloned()),
+                Rest::Whole(whole) => whole.clone(),
+            };
+            return self.write(&Expr::product([Expr::Number(magnitude), rest]), Precedence::Product, out);
+        };
+        let mut scaled: Vec<Cow<'_, Expr>> = Vec::with_capacity(factors.len() + 1);
+        if magnitude != Rational::ONE {
+            scaled.push(Cow::Owned(Expr::Number(magnitude)));
+        }
+        scaled.extend(factors.iter().map(Cow::Borrowed));
+        match &scaled[..] {
+            [] => self.write(&Expr::Number(Rational::ONE), Precedence::Product, out),
+            [single] => self.write(single, Precedence::Product, out),
+            _ => self.write_product(&scaled, Precedence::Product, out),
+        }
+    }
+
+    /// A product of `factors`, a fraction where some are reciprocals.
+    fn write_product<'e>(&self, factors: &'e [Cow<'e, Expr>], context: Precedence, out: &mut String) {
+        let parenthesise = Precedence::Product < context;
+        if parenthesise {
+            out.push('(');
+        }
+        let mut numerator: Vec<Cow<'e, Expr>> = Vec::new();
+        // A reciprocal's base, with its positive exponent where that is not one.
+        let mut denominator: Vec<(Cow<'e, Expr>, Option<Expr>)> = Vec::new();
+        for factor in factors {
+            match &**factor {
+                Expr::Number(value) if !value.is_integer() => {
+                    if !value.numerator().is_one() {
+                        numerator.push(Cow::Owned(Expr::Number(Rational::from_bigint(value.numerator()))));
+                    }
+                    denominator.push((Cow::Owned(Expr::Number(Rational::from_bigint(value.denominator()))), None));
+                }
+                Expr::Pow(base, exponent) => match &**exponent {
+                    Expr::Number(power) if power.is_negative() => {
+                        let positive = power.neg();
+                        let exponent = (positive != Rational::ONE).then_some(Expr::Number(positive));
+                        denominator.push((Cow::Borrowed(&**base), exponent));
+                    }
+                    _ => numerator.push(Cow::Borrowed(&**factor)),
+                },
+                _ => numerator.push(Cow::Borrowed(&**factor)),
+            }
+        }
+        if numerator.is_empty() {
+            out.push('1');
+        }
+        for (index, factor) in numerator.iter().enumerate() {
+            if index == 0
+                && matches!(&**factor, Expr::Number(value) if *value == Rational::integer(-1))
+                && numerator.len() > 1
+            {
+                out.push('-');
+                continue;
+            }
+            if index > 0 && !out.ends_with('-') {
+                out.push('*');
+            }
+            // A leading negative integer reads `-2*x`, not `(-2)*x`.
+            if let (0, Expr::Number(value)) = (index, &**factor) {
+                if value.is_integer() && value.is_negative() {
+                    out.push_str(&value.to_string());
+                    continue;
+                }
+            }
+            self.write(factor, Precedence::Power, out);
+        }
+        if !denominator.is_empty() {
+            out.push('/');
+            let write_factor =
+                |(base, exponent): &(Cow<'_, Expr>, Option<Expr>), context, out: &mut String| match exponent {
+                    Some(exponent) => self.write_power(base, exponent, context, out),
+                    None => self.write(base, context, out),
+                };
+            if denominator.len() == 1 {
+                write_factor(&denominator[0], Precedence::Atom, out);
+            } else {
+                out.push('(');
+                for (index, factor) in denominator.iter().enumerate() {
+                    if index > 0 {
+                        out.push('*');
+                    }
+                    write_factor(factor, Precedence::Power, out);
+                }
+                out.push(')');
+            }
+        }
+        if parenthesise {
+            out.push(')');
+        }
+    }
+
+    /// `base ^ exponent`; a square root as `sqrt`.
+    fn write_power(&self, base: &Expr, exponent: &Expr, context: Precedence, out: &mut String) {
+        if self.stops(out) {
+            return;
+        }
+        let parenthesise = Precedence::Power < context;
+        if parenthesise {
+            out.push('(');
+        }
+        if *exponent == Expr::Number(Rational::new(1, 2).unwrap_or(Rational::ONE)) {
+            out.push_str("sqrt(");
+            self.write(base, Precedence::Sum, out);
+            out.push(')');
+        } else {
+            self.write(base, Precedence::Atom, out);
+            out.push('^');
+            self.write(exponent, Precedence::Atom, out);
+        }
+        if parenthesise {
+            out.push(')');
+        }
+    }
+}
+
+/// What a sum's term is, besides its numeric coefficient: the factors after a leading number,
+/// or the whole term.
+enum Rest<'a> {
+    Factors(&'a [Expr]),
+    Whole(&'a Expr),
+}
+
+/// The numeric coefficient of a term and the rest of it: `-3*x*y` gives `(-3, x*y)`.
+fn split_coefficient(term: &Expr) -> (Rational, Option<Rest<'_>>) {
+    match term {
+        Expr::Number(value) => (value.clone(), None),
+        Expr::Mul(factors) => match factors.first() {
+            Some(Expr::Number(value)) => (value.clone(), Some(Rest::Factors(&factors[1..]))),
+            _ => (Rational::ONE, Some(Rest::Whole(term))),
+        },
+        _ => (Rational::ONE, Some(Rest::Whole(term))),
     }
 }
 

@@ -1,6 +1,6 @@
 //! Unit tests of the model language, without the macro.
 
-use crate::{fingerprint, parse_model, Expr, ModelBuilder};
+use crate::{fingerprint, parse_model, Expr, ModelBuilder, Rational, Symbol};
 use quote::quote;
 
 fn pendulum_tokens() -> proc_macro2::TokenStream {
@@ -519,5 +519,51 @@ fn outputs_are_functions_of_the_state() {
         .unwrap_or_else(|| panic!("{outputs} was accepted"));
         let text = error.into_iter().map(|error| error.to_string()).collect::<Vec<_>>().join("; ");
         assert!(text.contains(message), "{outputs}: {text}");
+    }
+}
+
+/// The printed form of sums' terms, fractions and powers, including products that are not
+/// canonical (a number after the first factor, a product among a product's factors, a zero
+/// coefficient), which print as `Expr::product` would fold them; and `printed_prefix`, which
+/// gives a start of that form, the whole where it says so. The strings follow the printing
+/// rules worked out by hand: a term's sign joins it to the sum, negative powers and fractions'
+/// denominators go after `/`, a power's fractional exponent is parenthesised.
+#[test]
+fn printed_forms_fold_as_products_do_and_their_starts_are_prefixes() {
+    let [x, y, z] = [0, 1, 2].map(|index| Expr::Symbol(Symbol::Parameter(index)));
+    let number = |numerator: i128, denominator: i128| Expr::Number(Rational::new(numerator, denominator).unwrap());
+    let cases = [
+        (
+            Expr::Add(vec![
+                Expr::Mul(vec![Expr::integer(-3), x.clone(), y.clone()]),
+                Expr::Mul(vec![Expr::integer(2), z.clone().powi(-1)]),
+                number(1, 2),
+            ]),
+            "-3*p0*p1 + 2/p2 + 1/2",
+        ),
+        (Expr::Add(vec![Expr::Mul(vec![x.clone(), Expr::integer(3), y.clone()])]), "3*p0*p1"),
+        (
+            Expr::Add(vec![Expr::Mul(vec![Expr::integer(2), Expr::Mul(vec![x.clone(), y.clone()])]), z.clone()]),
+            "2*p0*p1 + p2",
+        ),
+        (Expr::Mul(vec![Expr::integer(-1), x.clone().powi(-2), y.clone().sqrt()]), "-sqrt(p1)/(p0^2)"),
+        (Expr::Add(vec![y.clone(), Expr::Mul(vec![number(-3, 4), x.clone()])]), "p1 - 3*p0/4"),
+        (x.clone().pow(number(3, 2)), "p0^(3/2)"),
+        (Expr::Mul(vec![Expr::integer(2), Expr::Add(vec![x.clone(), y.clone()])]), "2*(p0 + p1)"),
+        (Expr::Add(vec![Expr::Mul(vec![Expr::integer(0), x.clone()]), y.clone()]), "0 + p1"),
+        (Expr::Add(vec![Expr::Mul(vec![Expr::integer(1), x.clone()]), Expr::Mul(vec![Expr::integer(5)])]), "p0 + 5"),
+        (Expr::Mul(vec![x.clone(), y.clone().powi(-1), z.clone().powi(-3)]), "p0/(p1*p2^3)"),
+    ];
+    for (expr, printed) in cases {
+        assert_eq!(expr.to_string(), printed);
+        for limit in 0..=printed.len() + 2 {
+            let (start, cut) = expr.printed_prefix(limit);
+            assert!(printed.starts_with(&start), "{start:?} starts {printed:?}");
+            if cut {
+                assert!(start.len() >= limit, "{start:?} has at least {limit} bytes");
+            } else {
+                assert_eq!(start, printed, "not cut at {limit}: the whole");
+            }
+        }
     }
 }

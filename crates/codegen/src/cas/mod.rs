@@ -21,6 +21,8 @@ pub(crate) mod trig;
 use crate::DerivationError;
 use lagrange_syntax::{Expr, Function, Rational, Symbol};
 use num_bigint::BigInt;
+use std::cell::OnceCell;
+use std::cmp::Ordering;
 pub(crate) use symbolica::atom::{Atom, AtomCore, AtomView};
 use symbolica::coefficient::{CoefficientView, SerializedRational};
 use symbolica::domains::integer::Integer;
@@ -443,10 +445,19 @@ pub fn canonical(expr: Expr) -> Expr {
 
 /// `operands` in the order of [`sort_key`], equal ones in their given order (a stable sort).
 fn sorted(operands: Vec<Expr>) -> Vec<Expr> {
-    let mut keyed: Vec<(SortKey, Expr)> = operands.into_iter().map(|operand| (sort_key(&operand), operand)).collect();
-    keyed.sort_by(|(a, _), (b, _)| a.cmp(b));
-    keyed.into_iter().map(|(_, operand)| operand).collect()
+    if operands.len() < 2 {
+        return operands;
+    }
+    let keys: Vec<SortKey> = operands.iter().map(sort_key).collect();
+    let mut order: Vec<usize> = (0..operands.len()).collect();
+    order.sort_by(|&a, &b| keys[a].cmp(&keys[b], &operands[a], &operands[b]));
+    let mut operands: Vec<Option<Expr>> = operands.into_iter().map(Some).collect();
+    order.into_iter().filter_map(|index| operands[index].take()).collect()
 }
+
+/// How much of an operand's printed form [`sort_key`] prints at first: operands mostly differ
+/// within it, and printing each one whole at every level of a deep expression is quadratic.
+const SORT_PREFIX: usize = 64;
 
 /// Numbers first, then terms with a positive sign before those with a negative one (a sum
 /// reads `θ₁ − θ₂`, not `−θ₂ + θ₁`), then by printed form with runs of digits compared as
@@ -457,30 +468,66 @@ fn sort_key(expr: &Expr) -> SortKey {
         Expr::Mul(factors) => matches!(factors.first(), Some(Expr::Number(value)) if value.is_negative()),
         _ => false,
     };
-    SortKey { not_number: !matches!(expr, Expr::Number(_)), negative, printed: expr.to_string() }
+    let (start, cut) = expr.printed_prefix(SORT_PREFIX);
+    SortKey { not_number: !matches!(expr, Expr::Number(_)), negative, start, cut, whole: OnceCell::new() }
 }
 
-/// [`sort_key`]'s key: the printed form is compared in natural order ([`natural_chunks`]),
-/// chunk by chunk without allocating, since it runs on every operand of every sum and product
-/// the derivation returns.
-#[derive(PartialEq, Eq)]
+/// [`sort_key`]'s key. The printed forms are compared in natural order ([`natural_chunks`]),
+/// chunk by chunk without allocating: by their starts where those decide, whole otherwise.
 struct SortKey {
     not_number: bool,
     negative: bool,
-    printed: String,
+    /// The printed form's start, and whether it goes on.
+    start: String,
+    cut: bool,
+    /// The whole printed form of a cut one, printed when the starts do not decide.
+    whole: OnceCell<String>,
 }
 
-impl Ord for SortKey {
-    fn cmp(&self, other: &SortKey) -> std::cmp::Ordering {
-        (self.not_number, self.negative)
-            .cmp(&(other.not_number, other.negative))
-            .then_with(|| natural_chunks(&self.printed).cmp(natural_chunks(&other.printed)))
+impl SortKey {
+    /// The order of the operands `a` and `b`, whose keys `self` and `other` are.
+    fn cmp(&self, other: &SortKey, a: &Expr, b: &Expr) -> Ordering {
+        (self.not_number, self.negative).cmp(&(other.not_number, other.negative)).then_with(|| {
+            natural_order_of_starts((&self.start, self.cut), (&other.start, other.cut))
+                .unwrap_or_else(|| natural_chunks(self.whole(a)).cmp(natural_chunks(other.whole(b))))
+        })
+    }
+
+    /// The whole printed form of `expr`, whose key this is.
+    fn whole(&self, expr: &Expr) -> &str {
+        if self.cut {
+            self.whole.get_or_init(|| expr.to_string())
+        } else {
+            &self.start
+        }
     }
 }
 
-impl PartialOrd for SortKey {
-    fn partial_cmp(&self, other: &SortKey) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
+/// The natural order of two printed forms known by their starts (each with whether it goes
+/// on), or `None` where the starts do not decide it. A run of digits that ends a start which
+/// goes on may be longer in the whole, so it decides nothing; every other chunk is the whole's.
+fn natural_order_of_starts((a, a_cut): (&str, bool), (b, b_cut): (&str, bool)) -> Option<Ordering> {
+    let mut a_chunks = natural_chunks(a).peekable();
+    let mut b_chunks = natural_chunks(b).peekable();
+    loop {
+        let a_chunk = a_chunks.next();
+        let a_open = a_cut && a_chunks.peek().is_none();
+        let b_chunk = b_chunks.next();
+        let b_open = b_cut && b_chunks.peek().is_none();
+        match (a_chunk, b_chunk) {
+            (None, None) => return (!a_cut && !b_cut).then_some(Ordering::Equal),
+            (None, Some(_)) => return (!a_cut).then_some(Ordering::Less),
+            (Some(_), None) => return (!b_cut).then_some(Ordering::Greater),
+            (Some(a_chunk), Some(b_chunk)) => {
+                let open = |chunk: &NaturalChunk, open: bool| open && matches!(chunk, NaturalChunk::Digits(..));
+                if open(&a_chunk, a_open) || open(&b_chunk, b_open) {
+                    return None;
+                }
+                if a_chunk != b_chunk {
+                    return Some(a_chunk.cmp(&b_chunk));
+                }
+            }
+        }
     }
 }
 

@@ -251,3 +251,47 @@ fn canonical_order_is_natural_with_positive_terms_first() {
     assert_eq!(order("qx", "q0"), std::cmp::Ordering::Less);
     assert_eq!(order("s7 + s8", "s7 + s8"), std::cmp::Ordering::Equal);
 }
+
+/// The canonical order decided from printed forms' starts agrees with the order of the whole
+/// forms wherever it decides: every pair of strings over `a`, `0`, `1` up to four characters,
+/// cut anywhere (a start that goes on may end inside a run of digits, which then decides
+/// nothing), and not cut.
+#[test]
+fn order_from_printed_starts_agrees_with_whole_forms() {
+    let mut strings = vec![String::new()];
+    for length in 1..=4 {
+        let shorter: Vec<String> = strings.iter().filter(|text| text.len() == length - 1).cloned().collect();
+        strings.extend(shorter.iter().flat_map(|text| ['a', '0', '1'].map(|next| format!("{text}{next}"))));
+    }
+    let starts = |text: &str| -> Vec<(String, bool)> {
+        (0..=text.len()).map(|end| (text[..end].to_string(), true)).chain([(text.to_string(), false)]).collect()
+    };
+    let (mut decided, mut undecided) = (0, 0);
+    for a in &strings {
+        for b in &strings {
+            let whole = super::natural_chunks(a).cmp(super::natural_chunks(b));
+            for (a_start, a_cut) in starts(a) {
+                for (b_start, b_cut) in starts(b) {
+                    match super::natural_order_of_starts((&a_start, a_cut), (&b_start, b_cut)) {
+                        Some(order) => {
+                            assert_eq!(
+                                order, whole,
+                                "{a_start:?} ({a_cut}) of {a:?} against {b_start:?} ({b_cut}) of {b:?}"
+                            );
+                            decided += 1;
+                        }
+                        None => undecided += 1,
+                    }
+                }
+            }
+            // Whole forms always decide.
+            assert_eq!(super::natural_order_of_starts((a, false), (b, false)), Some(whole));
+        }
+    }
+    assert!(decided > 0 && undecided > 0);
+    // A complete chunk decides; a run of digits at a cut decides nothing (`m1…` may be `m12`).
+    let order = |a: (&str, bool), b: (&str, bool)| super::natural_order_of_starts(a, b);
+    assert_eq!(order(("m1*x", true), ("m2*", true)), Some(std::cmp::Ordering::Less));
+    assert_eq!(order(("m1", true), ("m2*x", false)), None);
+    assert_eq!(order(("m1", false), ("m1*", true)), Some(std::cmp::Ordering::Less), "a whole form before what goes on");
+}
