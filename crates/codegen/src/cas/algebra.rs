@@ -12,12 +12,33 @@ const MAX_COPIED_MULTIPLICITY: i128 = 1024;
 /// Pythagorean identity cancels (a rigid link's `l²(sin² + cos²)` becomes `l²`).
 pub(crate) fn simplify(atom: &Atom) -> Atom {
     let mut rewritten = atom.expand();
-    SINE_POWERS.with(|rewrites| {
-        for (power, replacement) in rewrites {
-            rewritten = rewritten.replace(power.clone()).with(replacement.clone());
-        }
-    });
+    // Where no power of a sine is left, no rewrite matches (and each one checks Symbolica's
+    // licence, which is much of the cost of `simplify` on small quantities).
+    if has_sine_power(rewritten.as_view()) {
+        SINE_POWERS.with(|rewrites| {
+            for (power, replacement) in rewrites {
+                rewritten = rewritten.replace(power.clone()).with(replacement.clone());
+            }
+        });
+    }
     rewritten.expand()
+}
+
+/// Whether `view` holds a power of a sine (of anything), which [`SINE_POWERS`] rewrite; the
+/// rewrites bring in no new ones.
+fn has_sine_power(view: AtomView<'_>) -> bool {
+    match view {
+        AtomView::Num(_) | AtomView::Var(_) => false,
+        AtomView::Fun(function) => function.iter().any(has_sine_power),
+        AtomView::Pow(power) => {
+            let (base, exponent) = power.get_base_exp();
+            matches!(base, AtomView::Fun(function) if function.get_symbol() == symbolica::atom::Symbol::SIN)
+                || has_sine_power(base)
+                || has_sine_power(exponent)
+        }
+        AtomView::Mul(product) => product.iter().any(has_sine_power),
+        AtomView::Add(sum) => sum.iter().any(has_sine_power),
+    }
 }
 
 thread_local! {

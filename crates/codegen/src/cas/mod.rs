@@ -76,7 +76,12 @@ pub fn symbol_name(symbol: Symbol) -> String {
 /// The Symbolica symbol of a model symbol.
 pub(crate) fn cas_symbol(symbol: Symbol) -> Variable {
     register_symbols();
-    symbolica::symbol!(&symbol_name(symbol))
+    thread_local! {
+        /// The symbols looked up so far: a lookup by name builds the name and asks Symbolica's
+        /// state (which checks its licence), and the conversions ask for every symbol they meet.
+        static KNOWN: std::cell::RefCell<rustc_hash::FxHashMap<Symbol, Variable>> = Default::default();
+    }
+    KNOWN.with(|known| *known.borrow_mut().entry(symbol).or_insert_with(|| symbolica::symbol!(&symbol_name(symbol))))
 }
 
 /// Takes the Symbolica lock, then registers the mangled names with Symbolica in one fixed order
