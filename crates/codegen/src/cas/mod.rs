@@ -455,7 +455,7 @@ fn sorted(operands: Vec<Expr>) -> Vec<Expr> {
     }
     let keys: Vec<SortKey> = operands.iter().map(sort_key).collect();
     let mut order: Vec<usize> = (0..operands.len()).collect();
-    order.sort_by(|&a, &b| keys[a].cmp(&keys[b], &operands[a], &operands[b]));
+    order.sort_by(|&a, &b| keys[a].order(&keys[b], &operands[a], &operands[b]));
     let mut operands: Vec<Option<Expr>> = operands.into_iter().map(Some).collect();
     order.into_iter().filter_map(|index| operands[index].take()).collect()
 }
@@ -491,7 +491,7 @@ struct SortKey {
 
 impl SortKey {
     /// The order of the operands `a` and `b`, whose keys `self` and `other` are.
-    fn cmp(&self, other: &SortKey, a: &Expr, b: &Expr) -> Ordering {
+    fn order(&self, other: &SortKey, a: &Expr, b: &Expr) -> Ordering {
         (self.not_number, self.negative).cmp(&(other.not_number, other.negative)).then_with(|| {
             natural_order_of_starts((&self.start, self.cut), (&other.start, other.cut))
                 .unwrap_or_else(|| natural_chunks(self.whole(a)).cmp(natural_chunks(other.whole(b))))

@@ -182,7 +182,7 @@ impl PairCounts {
         Some((product, distinct.into_iter().collect()))
     }
 
-    /// Counts (`add`) or uncounts a node `id` whose operands are `operands`.
+    /// Counts (`add`) or uncounts the node `id`, held by the distinct operands given.
     fn update(&mut self, id: NodeId, (product, distinct): &(bool, Vec<NodeId>), add: bool) {
         for (position, &first) in distinct.iter().enumerate() {
             let holders = self.holders.entry((*product, first)).or_default();
