@@ -565,3 +565,53 @@ fn natural_chunks(text: &str) -> impl Iterator<Item = NaturalChunk<'_>> {
 pub fn is_zero(atom: &Atom) -> bool {
     atom.is_zero()
 }
+
+/// `∂atom/∂v` for each of `variables`, what Symbolica's `derivative` gives, with a sum's terms
+/// walked once and each differentiated only by the variables it holds. Differentiated whole, a
+/// sum builds and adds a zero for every term that lacks the variable, so the partials of a long
+/// sum by each of its many variables cost their number times its length.
+pub(crate) fn partials(atom: &Atom, variables: &[Variable]) -> Vec<Atom> {
+    fn holds(view: AtomView<'_>, slot_of: &rustc_hash::FxHashMap<Variable, usize>, slots: &mut Vec<usize>) {
+        match view {
+            AtomView::Num(_) => {}
+            AtomView::Var(variable) => {
+                if let Some(&slot) = slot_of.get(&variable.get_symbol()) {
+                    if !slots.contains(&slot) {
+                        slots.push(slot);
+                    }
+                }
+            }
+            AtomView::Fun(function) => function.iter().for_each(|argument| holds(argument, slot_of, slots)),
+            AtomView::Pow(power) => {
+                let (base, exponent) = power.get_base_exp();
+                holds(base, slot_of, slots);
+                holds(exponent, slot_of, slots);
+            }
+            AtomView::Mul(product) => product.iter().for_each(|factor| holds(factor, slot_of, slots)),
+            AtomView::Add(sum) => sum.iter().for_each(|term| holds(term, slot_of, slots)),
+        }
+    }
+    let slot_of: rustc_hash::FxHashMap<Variable, usize> =
+        variables.iter().enumerate().map(|(slot, variable)| (*variable, slot)).collect();
+    let mut terms: Vec<Vec<Atom>> = vec![Vec::new(); variables.len()];
+    let mut slots = Vec::new();
+    let mut differentiate = |term: AtomView<'_>| {
+        slots.clear();
+        holds(term, &slot_of, &mut slots);
+        for &slot in &slots {
+            terms[slot].push(term.derivative(variables[slot]));
+        }
+    };
+    match atom.as_view() {
+        AtomView::Add(sum) => sum.iter().for_each(&mut differentiate),
+        whole => differentiate(whole),
+    }
+    terms
+        .into_iter()
+        .map(|mut terms| match terms.len() {
+            0 => Atom::num(0),
+            1 => terms.pop().unwrap_or_default(),
+            _ => Atom::add_many(terms.iter()),
+        })
+        .collect()
+}

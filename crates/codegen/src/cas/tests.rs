@@ -295,3 +295,46 @@ fn order_from_printed_starts_agrees_with_whole_forms() {
     assert_eq!(order(("m1", true), ("m2*x", false)), None);
     assert_eq!(order(("m1", false), ("m1*", true)), Some(std::cmp::Ordering::Less), "a whole form before what goes on");
 }
+
+/// `partials` is Symbolica's own derivative, atom for atom (so the derivation over the
+/// definitions gives the same bytes with it), on pseudo-random sums of products, powers and
+/// functions in which most terms lack most variables, and on atoms that are not sums.
+#[test]
+fn partials_are_the_derivatives_atom_for_atom() {
+    crate::hold_symbolica_lock();
+    let variables: Vec<super::Variable> = ["part_x", "part_y", "part_z", "part_w"].map(super::variable).to_vec();
+    let atoms: Vec<Atom> = variables.iter().map(|variable| Atom::var(*variable)).collect();
+    let mut state = 7u64;
+    let mut next = |below: u64| {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (state >> 33) % below
+    };
+    for case in 0..40 {
+        let factor = |next: &mut dyn FnMut(u64) -> u64| -> Atom {
+            let base = atoms[next(4) as usize].clone();
+            match next(5) {
+                0 => Cas::SIN.call(&base),
+                1 => Cas::COS.call(&base),
+                2 => base.pow(Atom::num(next(3) as i64 + 2)),
+                3 => (base + &atoms[next(4) as usize]).pow(Atom::num(-1)),
+                _ => base,
+            }
+        };
+        let terms: Vec<Atom> = (0..next(12) + 1)
+            .map(|_| {
+                let mut term = Atom::num(next(9) as i64 - 4);
+                for _ in 0..next(3) + 1 {
+                    term = term * factor(&mut next);
+                }
+                term
+            })
+            .collect();
+        let sum = Atom::add_many(terms.iter());
+        let atom = if case % 5 == 0 { Cas::SIN.call(&sum) * &atoms[0] } else { sum };
+        let found = super::partials(&atom, &variables);
+        for (variable, partial) in variables.iter().zip(&found) {
+            assert_eq!(partial, &atom.derivative(*variable), "case {case}: ∂({atom})/∂{variable}");
+        }
+    }
+    assert!(super::partials(&Atom::num(3), &variables).iter().all(Atom::is_zero));
+}

@@ -14,7 +14,7 @@
 //! sums, terms collected over the parameters) and remains the one for every model it can
 //! expand; this one serves the models whose expansion the size limits refuse.
 
-use crate::cas::{cas_symbol, from_atom, to_atom, Atom, AtomCore, AtomView};
+use crate::cas::{cas_symbol, from_atom, partials, to_atom, Atom, AtomView};
 use crate::{DerivationError, Equations, ResidualJacobians, SizeUnit};
 use lagrange_syntax::{parameter_samples, shared_values, state_samples, Expr, Model, Sample, Symbol};
 use std::collections::{BTreeMap, HashMap};
@@ -240,17 +240,25 @@ impl Tape {
     /// `Σ_x ∂value/∂x · rate_x + Σ_s ∂value/∂s · s'` with the named quantities' derivatives `s'`
     /// known.
     fn chain_rule(&self, value: &Value, direct: &Bases, named: &[usize], direction: usize) -> Value {
-        let mut terms = Vec::new();
+        let mut variables = Vec::new();
+        let mut factors = Vec::new();
         for (bit, rate) in &self.directions[direction].rates {
             if direct.contains(*bit) {
-                terms.push(value.atom.derivative(cas_symbol(self.bases[*bit])) * rate);
+                variables.push(cas_symbol(self.bases[*bit]));
+                factors.push(rate);
             }
         }
         for &index in named {
             if let Some(Some(derivative)) = self.derivatives.get(&(index, direction)) {
-                terms.push(value.atom.derivative(cas_symbol(Symbol::Shared(index))) * derivative);
+                variables.push(cas_symbol(Symbol::Shared(index)));
+                factors.push(derivative);
             }
         }
+        let terms: Vec<Atom> = partials(&value.atom, &variables)
+            .into_iter()
+            .zip(factors)
+            .map(|(partial, factor)| partial * factor)
+            .collect();
         let atom = Atom::add_many(terms.iter());
         let (refs, _) = self.names(&atom);
         Value { atom, refs }
@@ -300,16 +308,12 @@ impl Tape {
         }
         let mut results: Vec<Vec<Atom>> = vec![Vec::new(); by.len()];
         let mut contributions: BTreeMap<usize, Vec<Atom>> = BTreeMap::new();
-        let direct = self.direct_bases(&value.atom);
-        for (slot, &bit) in bits.iter().enumerate() {
-            if direct.contains(bit) {
-                results[slot].push(value.atom.derivative(cas_symbol(self.bases[bit])));
-            }
+        let (by_bases, by_quantities) = self.partials_by(value, &self.direct_bases(&value.atom), &bits, &wanted);
+        for (slot, partial) in by_bases {
+            results[slot].push(partial);
         }
-        for &index in &value.refs {
-            if self.entries[index].depends.meets(&wanted) {
-                contributions.entry(index).or_default().push(value.atom.derivative(cas_symbol(Symbol::Shared(index))));
-            }
+        for (index, partial) in by_quantities {
+            contributions.entry(index).or_default().push(partial);
         }
         while let Some((index, terms)) = contributions.pop_last() {
             let sum = Atom::add_many(terms.iter());
@@ -318,17 +322,13 @@ impl Tape {
             }
             let refs = self.refs_of_new(&sum);
             let adjoint = self.intern(Value { atom: sum, refs })?;
-            let (entry_value, entry_direct) = (self.entries[index].value.clone(), self.entries[index].direct.clone());
-            for (slot, &bit) in bits.iter().enumerate() {
-                if entry_direct.contains(bit) {
-                    results[slot].push(&adjoint * entry_value.atom.derivative(cas_symbol(self.bases[bit])));
-                }
+            let (by_bases, by_quantities) =
+                self.partials_by(&self.entries[index].value, &self.entries[index].direct, &bits, &wanted);
+            for (slot, partial) in by_bases {
+                results[slot].push(&adjoint * partial);
             }
-            for &inner in &entry_value.refs {
-                if self.entries[inner].depends.meets(&wanted) {
-                    let partial = entry_value.atom.derivative(cas_symbol(Symbol::Shared(inner)));
-                    contributions.entry(inner).or_default().push(&adjoint * partial);
-                }
+            for (inner, partial) in by_quantities {
+                contributions.entry(inner).or_default().push(&adjoint * partial);
             }
         }
         results
@@ -339,6 +339,31 @@ impl Tape {
                 Ok(Value { atom, refs })
             })
             .collect()
+    }
+
+    /// The partials of one quantity in a reverse sweep: by the bases of `bits` it holds directly
+    /// (`(slot in bits, ∂/∂base)`) and by the quantities it names that depend on one of `wanted`
+    /// (`(quantity, ∂/∂quantity)`).
+    #[allow(clippy::type_complexity)]
+    fn partials_by(
+        &self,
+        value: &Value,
+        direct: &Bases,
+        bits: &[usize],
+        wanted: &Bases,
+    ) -> (Vec<(usize, Atom)>, Vec<(usize, Atom)>) {
+        let slots: Vec<usize> = (0..bits.len()).filter(|&slot| direct.contains(bits[slot])).collect();
+        let inner: Vec<usize> =
+            value.refs.iter().copied().filter(|&index| self.entries[index].depends.meets(wanted)).collect();
+        let variables: Vec<_> = slots
+            .iter()
+            .map(|&slot| cas_symbol(self.bases[bits[slot]]))
+            .chain(inner.iter().map(|&index| cas_symbol(Symbol::Shared(index))))
+            .collect();
+        let mut found = partials(&value.atom, &variables).into_iter();
+        let by_bases: Vec<(usize, Atom)> = slots.into_iter().zip(found.by_ref()).collect();
+        let by_quantities: Vec<(usize, Atom)> = inner.into_iter().zip(found).collect();
+        (by_bases, by_quantities)
     }
 
     /// The Jacobian of `entries` along `directions` (one column each), rows the entries.
