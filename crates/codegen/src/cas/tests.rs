@@ -324,7 +324,7 @@ fn partials_are_the_derivatives_atom_for_atom() {
             .map(|_| {
                 let mut term = Atom::num(next(9) as i64 - 4);
                 for _ in 0..next(3) + 1 {
-                    term = term * factor(&mut next);
+                    term *= factor(&mut next);
                 }
                 term
             })
