@@ -1,8 +1,9 @@
-//! The second stage of emission: expressions as tokens. A body's shared DAG becomes `let`
+//! The second stage of emission: expressions as syn's tree. A body's shared DAG becomes `let`
 //! bindings of the symbols it uses and of its temporaries, then one expression per output,
-//! parenthesised only where precedence needs it; the identifiers of the generated functions,
-//! the literals and the types they are written with, and the function bodies built from blocks
-//! of expressions.
+//! parenthesised only where precedence needs it (the tree holds each parenthesis, as parsing the
+//! same text would); the identifiers of the generated functions, the literals and the types they
+//! are written with, and the function bodies built from blocks of expressions, whose statements
+//! stand in the items' tokens as placeholders until [`Splices::fill`].
 
 use super::dag::{Node, NodeId, OperationCount, Sharing};
 use crate::definitions::NamedDefinition;
@@ -91,6 +92,8 @@ pub(super) struct Names {
     pub(super) shared: Vec<Expr>,
     /// The names of the shared quantities that are the model's own definitions, by index.
     pub(super) shared_names: Vec<String>,
+    /// The statements of the file's bodies, spliced in after parsing.
+    pub(super) splices: Splices,
 }
 
 impl Names {
@@ -120,6 +123,7 @@ impl Names {
             definitions,
             shared: Vec::new(),
             shared_names: Vec::new(),
+            splices: Splices::default(),
         };
         for (index, coordinate) in model.coordinates.iter().enumerate() {
             names.declare(Symbol::Coordinate(index), &coordinate.name);
@@ -165,13 +169,13 @@ impl Names {
     /// A symbol's value: its local, or π.
     pub(super) fn symbol(&self, symbol: Symbol) -> Code {
         match (symbol, self.symbols.get(&symbol)) {
-            (Symbol::Pi, _) => Code::atom(quote!(::core::f64::consts::PI)),
-            (_, Some(local)) => Code::atom(quote!(#local)),
+            (Symbol::Pi, _) => Code::atom(parsed(quote!(::core::f64::consts::PI))),
+            (_, Some(local)) => Code::atom(path(local.clone())),
             // Definitions, coefficients and matrix entries are expanded before emission; were one
             // left, the file says so where it is compiled.
             (other, None) => {
                 let message = format!("lagrange: {other:?} has no value in generated code");
-                Code::atom(quote!(::core::compile_error!(#message)))
+                Code::atom(parsed(quote!(::core::compile_error!(#message))))
             }
         }
     }
@@ -189,23 +193,113 @@ enum Prec {
     Atom,
 }
 
-/// An emitted expression, with what a context needs to know to parenthesise it.
+/// An emitted expression, with what a context needs to know to parenthesise it. It is built as
+/// syn's tree, not as tokens: a body's statements are spliced into the parsed file
+/// ([`Splices`]), so the largest part of the file is never printed as tokens and parsed back.
 #[derive(Clone)]
 pub(super) struct Code {
-    pub(super) tokens: TokenStream,
+    pub(super) expr: syn::Expr,
     prec: Prec,
     /// It begins with a number: `2f64`, `2f64.sqrt()`, `-2f64`.
     literal: bool,
 }
 
+/// `name` as an expression.
+fn path(name: Ident) -> syn::Expr {
+    syn::Expr::Path(syn::ExprPath { attrs: Vec::new(), qself: None, path: name.into() })
+}
+
+/// `base.member`.
+fn field(base: syn::Expr, member: Ident) -> syn::Expr {
+    syn::Expr::Field(syn::ExprField {
+        attrs: Vec::new(),
+        base: Box::new(base),
+        dot_token: Default::default(),
+        member: syn::Member::Named(member),
+    })
+}
+
+/// `base[at]`.
+fn indexed(base: syn::Expr, at: syn::Expr) -> syn::Expr {
+    syn::Expr::Index(syn::ExprIndex {
+        attrs: Vec::new(),
+        expr: Box::new(base),
+        bracket_token: Default::default(),
+        index: Box::new(at),
+    })
+}
+
+/// A literal as an expression.
+fn lit(literal: Literal) -> syn::Expr {
+    syn::Expr::Lit(syn::ExprLit { attrs: Vec::new(), lit: syn::Lit::new(literal) })
+}
+
+/// `-expr`.
+fn neg(expr: syn::Expr) -> syn::Expr {
+    syn::Expr::Unary(syn::ExprUnary { attrs: Vec::new(), op: syn::UnOp::Neg(Default::default()), expr: Box::new(expr) })
+}
+
+/// Tokens of an expression the emitter writes rarely (a path or a macro), as syn parses them.
+fn parsed(tokens: TokenStream) -> syn::Expr {
+    syn::parse2(tokens).unwrap_or_else(|error| {
+        let message = format!("lagrange: the emitter wrote an unparseable expression: {error}");
+        syn::parse_quote!(::core::compile_error!(#message))
+    })
+}
+
+/// `let name = value;`.
+fn let_statement(name: Ident, value: syn::Expr) -> syn::Stmt {
+    syn::Stmt::Local(syn::Local {
+        attrs: Vec::new(),
+        let_token: Default::default(),
+        pat: syn::Pat::Ident(syn::PatIdent {
+            attrs: Vec::new(),
+            by_ref: None,
+            mutability: None,
+            ident: name,
+            subpat: None,
+        }),
+        init: Some(syn::LocalInit { eq_token: Default::default(), expr: Box::new(value), diverge: None }),
+        semi_token: Default::default(),
+    })
+}
+
+/// `place = value;`.
+fn assignment(place: syn::Expr, value: syn::Expr) -> syn::Stmt {
+    let assign = syn::Expr::Assign(syn::ExprAssign {
+        attrs: Vec::new(),
+        left: Box::new(place),
+        eq_token: Default::default(),
+        right: Box::new(value),
+    });
+    syn::Stmt::Expr(assign, Some(Default::default()))
+}
+
+/// A statement the emitter writes once per body (a declaration, a call), as syn parses it.
+fn parsed_statement(tokens: TokenStream) -> syn::Stmt {
+    syn::parse2(tokens).unwrap_or_else(|error| {
+        let message = format!("lagrange: the emitter wrote an unparseable statement: {error}");
+        syn::parse_quote!(::core::compile_error!(#message);)
+    })
+}
+
 impl Code {
-    fn atom(tokens: TokenStream) -> Code {
-        Code { tokens, prec: Prec::Atom, literal: false }
+    fn atom(expr: syn::Expr) -> Code {
+        Code { expr, prec: Prec::Atom, literal: false }
+    }
+
+    /// The expression's tokens, for a context that is written as tokens.
+    pub(super) fn tokens(&self) -> TokenStream {
+        quote::ToTokens::to_token_stream(&self.expr)
     }
 
     fn parenthesized(self) -> Code {
-        let tokens = self.tokens;
-        Code::atom(quote!((#tokens)))
+        let expr = syn::Expr::Paren(syn::ExprParen {
+            attrs: Vec::new(),
+            paren_token: Default::default(),
+            expr: Box::new(self.expr),
+        });
+        Code::atom(expr)
     }
 
     /// As an operand that must bind at least as tightly as `at_least`, parenthesised otherwise.
@@ -229,13 +323,12 @@ fn literal(value: &Rational) -> Code {
     let magnitude = value.to_f64().abs();
     // Beyond `f64`'s range (an exact constant past 1.8·10³⁰⁸) the number is what `f64` makes of
     // it, infinity, which the runtime's finiteness checks then report; `f64_suffixed` would panic.
-    let tokens = if magnitude.is_finite() {
-        let magnitude = Literal::f64_suffixed(magnitude);
-        quote!(#magnitude)
+    let expr = if magnitude.is_finite() {
+        lit(Literal::f64_suffixed(magnitude))
     } else {
-        quote!(::core::f64::INFINITY)
+        parsed(quote!(::core::f64::INFINITY))
     };
-    Code { tokens, prec: Prec::Atom, literal: true }
+    Code { expr, prec: Prec::Atom, literal: true }
 }
 
 /// A number: `0.5f64`, `-0.5f64`.
@@ -255,31 +348,43 @@ fn negate(code: Code) -> Code {
     } else {
         code.operand(Prec::Postfix, false)
     };
-    let tokens = operand.tokens;
-    Code { tokens: quote!(-#tokens), prec: Prec::Negation, literal: operand.literal }
+    Code { expr: neg(operand.expr), prec: Prec::Negation, literal: operand.literal }
 }
 
 /// `receiver.name(argument)`.
-fn method(receiver: Code, name: &str, argument: Option<TokenStream>) -> Code {
+fn method(receiver: Code, name: &str, argument: Option<syn::Expr>) -> Code {
     let receiver = receiver.operand(Prec::Postfix, false);
-    let (tokens, name) = (receiver.tokens, Ident::new(name, Span::call_site()));
-    Code { tokens: quote!(#tokens.#name(#argument)), prec: Prec::Postfix, literal: receiver.literal }
+    let expr = syn::Expr::MethodCall(syn::ExprMethodCall {
+        attrs: Vec::new(),
+        receiver: Box::new(receiver.expr),
+        dot_token: Default::default(),
+        method: Ident::new(name, Span::call_site()),
+        turbofish: None,
+        paren_token: Default::default(),
+        args: argument.into_iter().collect(),
+    });
+    Code { expr, prec: Prec::Postfix, literal: receiver.literal }
 }
 
 /// `first op operand op operand …` at `prec` (a sum or a product), evaluated left to right.
-fn chain(prec: Prec, first: Code, rest: impl IntoIterator<Item = (TokenStream, Code)>) -> Code {
+fn chain(prec: Prec, first: Code, rest: impl IntoIterator<Item = (syn::BinOp, Code)>) -> Code {
     let mut rest = rest.into_iter().peekable();
     if rest.peek().is_none() {
         return first;
     }
     let right = if prec == Prec::Sum { Prec::Product } else { Prec::Postfix };
     let first = first.operand(prec, true);
-    let mut tokens = first.tokens;
-    for (operator, operand) in rest {
-        tokens.extend(operator);
-        tokens.extend(operand.operand(right, false).tokens);
+    let literal = first.literal;
+    let mut expr = first.expr;
+    for (op, operand) in rest {
+        expr = syn::Expr::Binary(syn::ExprBinary {
+            attrs: Vec::new(),
+            left: Box::new(expr),
+            op,
+            right: Box::new(operand.operand(right, false).expr),
+        });
     }
-    Code { tokens, prec, literal: first.literal }
+    Code { expr, prec, literal }
 }
 
 /// `±n₁ * n₂ * … / d₁ / d₂ …`. The sign goes on the first factor (`-x * y`) unless that begins
@@ -289,13 +394,86 @@ fn product(negative: bool, numerator: Vec<Code>, denominator: Vec<Code>) -> Code
     let first = factors.next().unwrap_or_else(|| number(&Rational::ONE));
     let sign_on_first = negative && (!first.literal || (factors.len() == 0 && denominator.is_empty()));
     let first = if sign_on_first { negate(first) } else { first };
-    let rest =
-        factors.map(|factor| (quote!(*), factor)).chain(denominator.into_iter().map(|divisor| (quote!(/), divisor)));
+    let rest = factors
+        .map(|factor| (syn::BinOp::Mul(Default::default()), factor))
+        .chain(denominator.into_iter().map(|divisor| (syn::BinOp::Div(Default::default()), divisor)));
     let code = chain(Prec::Product, first, rest);
     if negative && !sign_on_first {
         negate(code)
     } else {
         code
+    }
+}
+
+/// Statements built as syn's tree, each list standing in the tokens as one placeholder
+/// statement until [`Splices::fill`] puts it in the parsed file. Shared by the clones of a
+/// [`Names`], so every body of one file registers here.
+#[derive(Clone, Default)]
+pub(super) struct Splices(std::rc::Rc<std::cell::RefCell<Vec<Vec<syn::Stmt>>>>);
+
+/// The placeholder macro's name; none is left in a file ([`Splices::fill`] replaces each).
+const SPLICE: &str = "__lagrange_splice";
+
+impl Splices {
+    /// The placeholder for `statements`: `__lagrange_splice!(k);`.
+    pub(super) fn splice(&self, statements: Vec<syn::Stmt>) -> TokenStream {
+        let mut lists = self.0.borrow_mut();
+        let at = index(lists.len());
+        lists.push(statements);
+        let name = Ident::new(SPLICE, Span::call_site());
+        quote!(#name!(#at);)
+    }
+
+    /// `file` with each placeholder replaced by its statements.
+    pub(super) fn fill(&self, mut file: syn::File) -> syn::File {
+        use syn::visit_mut::VisitMut;
+        /// Counts the placeholders first (a body's tokens may be written into more than one
+        /// function, as a prelude is), then moves each list into its last use.
+        struct Replace {
+            lists: Vec<Vec<syn::Stmt>>,
+            remaining: Vec<usize>,
+            counting: bool,
+        }
+        fn placeholder(statement: &syn::Stmt) -> Option<usize> {
+            match statement {
+                syn::Stmt::Macro(call) if call.mac.path.is_ident(SPLICE) => {
+                    call.mac.parse_body::<syn::LitInt>().ok()?.base10_parse().ok()
+                }
+                _ => None,
+            }
+        }
+        impl VisitMut for Replace {
+            fn visit_block_mut(&mut self, block: &mut syn::Block) {
+                let statements = std::mem::take(&mut block.stmts);
+                for mut statement in statements {
+                    match placeholder(&statement).filter(|&at| at < self.lists.len()) {
+                        Some(at) if self.counting => {
+                            self.remaining[at] += 1;
+                            block.stmts.push(statement);
+                        }
+                        Some(at) => {
+                            self.remaining[at] -= 1;
+                            if self.remaining[at] == 0 {
+                                block.stmts.append(&mut self.lists[at]);
+                            } else {
+                                block.stmts.extend(self.lists[at].iter().cloned());
+                            }
+                        }
+                        None => {
+                            syn::visit_mut::visit_stmt_mut(self, &mut statement);
+                            block.stmts.push(statement);
+                        }
+                    }
+                }
+            }
+        }
+        let lists = std::mem::take(&mut *self.0.borrow_mut());
+        let remaining = vec![0; lists.len()];
+        let mut replace = Replace { lists, remaining, counting: true };
+        replace.visit_file_mut(&mut file);
+        replace.counting = false;
+        replace.visit_file_mut(&mut file);
+        file
     }
 }
 
@@ -326,7 +504,7 @@ impl<'a> Body<'a> {
     }
 
     /// The statements (`let` bindings of inputs and temporaries) and one expression per output.
-    fn render(&self, operations: &mut OperationCount) -> (Vec<TokenStream>, Vec<Code>) {
+    fn render(&self, operations: &mut OperationCount) -> (Vec<syn::Stmt>, Vec<Code>) {
         // Reachable nodes and their parent counts.
         let mut uses = vec![0usize; self.nodes().len()];
         let mut reachable = vec![false; self.nodes().len()];
@@ -350,21 +528,21 @@ impl<'a> Body<'a> {
                 symbols_used.insert(*symbol);
             }
         }
-        let bindings = |receiver: &TokenStream| -> Vec<TokenStream> {
+        let bindings = |receiver: &str| -> Vec<syn::Stmt> {
             let bind = |symbol: &Symbol| {
                 let local = self.names.symbols.get(symbol)?;
+                let element = |vector: &str, at: usize| indexed(path(format_ident!("{}", vector)), lit(index(at)));
                 let source = match *symbol {
                     Symbol::Coordinate(at) => element("q", at),
                     Symbol::Rate(at) => element("q_dot", at),
                     Symbol::Parameter(at) => {
-                        let field = self.names.fields.get(at)?;
-                        quote!(#receiver.#field)
+                        field(path(Ident::new(receiver, Span::call_site())), self.names.fields.get(at)?.clone())
                     }
                     Symbol::Input(at) => element("u", at),
                     Symbol::Acceleration(at) => element("q_ddot", at),
                     _ => return None,
                 };
-                Some(quote!(let #local = #source;))
+                Some(let_statement(local.clone(), source))
             };
             symbols_used.iter().filter_map(bind).collect()
         };
@@ -394,10 +572,10 @@ impl<'a> Body<'a> {
                         | Symbol::Pi
                 )
             });
-        let mut statements = bindings(&quote!(self));
+        let mut statements = bindings("self");
         let hashes = self.sharing.content_hashes(&self.names.symbols);
         let mut used_names: BTreeSet<String> = self.names.taken.clone();
-        let mut parts: Vec<Vec<TokenStream>> = Vec::new();
+        let mut parts: Vec<Vec<syn::Stmt>> = Vec::new();
         // Unreachable nodes keep an empty placeholder; no reachable node refers to one.
         let mut rendered: Vec<Code> = Vec::with_capacity(self.nodes().len());
         let mut temporaries = 0;
@@ -405,7 +583,7 @@ impl<'a> Body<'a> {
         let mut after_cse = 0;
         for id in 0..self.nodes().len() {
             if !reachable[id] {
-                rendered.push(Code::atom(TokenStream::new()));
+                rendered.push(Code::atom(syn::Expr::Verbatim(TokenStream::new())));
                 continue;
             }
             after_cse += self.sharing.dag.own_operations(id);
@@ -414,20 +592,21 @@ impl<'a> Body<'a> {
                 rendered.push(code);
                 continue;
             }
-            let value = code.tokens;
+            let value = code.expr;
             let name = ident(&self.sharing.temporary_name(id, &hashes, &mut used_names, &self.names.symbols));
             if split {
                 if temporaries % PART_SIZE == 0 {
                     parts.push(Vec::new());
                 }
+                let place = field(path(format_ident!("tmp")), name.clone());
                 if let Some(part) = parts.last_mut() {
-                    part.push(quote!(tmp.#name = #value;));
+                    part.push(assignment(place.clone(), value));
                 }
-                rendered.push(Code { tokens: quote!(tmp.#name), prec: Prec::Postfix, literal: false });
+                rendered.push(Code { expr: place, prec: Prec::Postfix, literal: false });
                 fields.push(name);
             } else {
-                statements.push(quote!(let #name = #value;));
-                rendered.push(Code::atom(quote!(#name)));
+                statements.push(let_statement(name.clone(), value));
+                rendered.push(Code::atom(path(name)));
             }
             temporaries += 1;
         }
@@ -449,21 +628,25 @@ impl<'a> Body<'a> {
             }
             parameters.push(quote!(tmp: &mut Temporaries));
             arguments.push(quote!(&mut tmp));
-            let part_bindings = bindings(&quote!(this));
+            let part_bindings = bindings("this");
             let names: Vec<Ident> = (0..parts.len()).map(|index| format_ident!("part{}", index)).collect();
-            let mut code: Vec<TokenStream> = vec![quote! {
+            let mut code: Vec<syn::Stmt> = vec![parsed_statement(quote! {
                 /// The body's shared values, filled in by the parts in order.
                 #[derive(Default)]
                 struct Temporaries { #(#fields: f64),* }
-            }];
-            code.extend(names.iter().zip(&parts).map(|(name, part)| {
-                quote! {
+            })];
+            code.extend(names.iter().zip(parts).map(|(name, part)| {
+                let mut function = parsed_statement(quote! {
                     #[inline(never)]
-                    fn #name(#(#parameters),*) { #(#part_bindings)* #(#part)* }
+                    fn #name(#(#parameters),*) {}
+                });
+                if let syn::Stmt::Item(syn::Item::Fn(function)) = &mut function {
+                    function.block.stmts = part_bindings.iter().cloned().chain(part).collect();
                 }
+                function
             }));
-            code.push(quote!(let mut tmp = Temporaries::default();));
-            code.extend(names.iter().map(|name| quote!(#name(#(#arguments),*);)));
+            code.push(parsed_statement(quote!(let mut tmp = Temporaries::default();)));
+            code.extend(names.iter().map(|name| parsed_statement(quote!(#name(#(#arguments),*);))));
             code.append(&mut statements);
             statements = code;
         }
@@ -481,8 +664,8 @@ impl<'a> Body<'a> {
             Node::Add(terms) => {
                 let first = terms.first().map_or_else(|| number(&Rational::ZERO), |&first| rendered[first].clone());
                 let rest = terms.iter().skip(1).map(|&term| match self.subtracted(term, rendered, shared) {
-                    Some(magnitude) => (quote!(-), magnitude),
-                    None => (quote!(+), rendered[term].clone()),
+                    Some(magnitude) => (syn::BinOp::Sub(Default::default()), magnitude),
+                    None => (syn::BinOp::Add(Default::default()), rendered[term].clone()),
                 });
                 chain(Prec::Sum, first, rest)
             }
@@ -502,11 +685,11 @@ impl<'a> Body<'a> {
                     Some((1, 2)) => method(base, "sqrt", None),
                     Some((-1, 2)) => product(false, Vec::new(), vec![method(base, "sqrt", None)]),
                     Some((integer, 1)) if i32::try_from(integer).is_ok() => {
-                        let magnitude = Literal::u128_unsuffixed(integer.unsigned_abs());
-                        method(base, "powi", Some(if integer < 0 { quote!(-#magnitude) } else { quote!(#magnitude) }))
+                        let magnitude = lit(Literal::u128_unsuffixed(integer.unsigned_abs()));
+                        method(base, "powi", Some(if integer < 0 { neg(magnitude) } else { magnitude }))
                     }
                     // Integers beyond `i32`, fractions and symbolic exponents.
-                    _ => method(base, "powf", Some(rendered[*exponent].tokens.clone())),
+                    _ => method(base, "powf", Some(rendered[*exponent].expr.clone())),
                 }
             }
             Node::Call(function, argument) => method(rendered[*argument].clone(), function.name(), None),
@@ -569,26 +752,30 @@ pub(super) fn function_body(
             None => vector(rows),
             Some(columns) => matrix(rows, columns),
         };
-        statements.push(quote!(let mut #name = <#ty>::zeros();));
+        statements.push(parsed_statement(quote!(let mut #name = <#ty>::zeros();)));
         for (place, (entry, output)) in entries.iter().zip(outputs.by_ref()).enumerate() {
             if entry.is_zero() {
                 continue;
             }
             let at = match columns {
-                None => element(label, place),
+                None => lit(index(place)),
                 Some(columns) => {
                     let (row, column) = (index(place / columns.max(1)), index(place % columns.max(1)));
-                    quote!(#name[(#row, #column)])
+                    let mut pair = syn::punctuated::Punctuated::new();
+                    pair.push(lit(row));
+                    pair.push(lit(column));
+                    syn::Expr::Tuple(syn::ExprTuple { attrs: Vec::new(), paren_token: Default::default(), elems: pair })
                 }
             };
-            let value = output.tokens;
-            statements.push(quote!(#at = #value;));
+            statements.push(assignment(indexed(path(name.clone()), at), output.expr));
         }
     }
-    quote!(#(#statements)* #result)
+    let statements = names.splices.splice(statements);
+    quote!(#statements #result)
 }
 
-/// The statements and expressions of `exprs`, sharing temporaries.
+/// The statements and expressions of `exprs`, sharing temporaries: the statements as one
+/// placeholder for [`Splices`] (none if there are none).
 pub(super) fn expressions(
     names: &Names,
     exprs: &[Expr],
@@ -596,7 +783,8 @@ pub(super) fn expressions(
 ) -> (Vec<TokenStream>, Vec<TokenStream>) {
     let refs: Vec<&Expr> = exprs.iter().collect();
     let (statements, outputs) = Body::new(names, &refs).render(operations);
-    (statements, outputs.into_iter().map(|output| output.tokens).collect())
+    let statements = if statements.is_empty() { Vec::new() } else { vec![names.splices.splice(statements)] };
+    (statements, outputs.iter().map(Code::tokens).collect())
 }
 
 /// A body evaluating one expression.

@@ -1,6 +1,8 @@
 //! Emission of a model's generated Rust file from its equations: common subexpressions shared
-//! through a hash-consed DAG, the code built as tokens, parsed into a `syn::File` and formatted
-//! by prettyplease, under a header with the fingerprint.
+//! through a hash-consed DAG, the items built as tokens and parsed into a `syn::File`, the
+//! bodies' statements built as syn's tree and spliced into it (so the bulk of the file is never
+//! printed as tokens and parsed back), formatted by prettyplease, under a header with the
+//! fingerprint.
 //!
 //! The file is included into a user's module and must compile whatever else that module holds.
 //! The struct, the only item placed there, names its derives and field type by full paths. Every
@@ -13,9 +15,8 @@
 //!
 //! Three stages, each using only those before it: [`dag`] shares common subexpressions (a
 //! hash-consed DAG, common pairs, the model's definitions, angle sums) and names the
-//! temporaries; [`code`] writes expressions and function bodies as tokens; [`impls`] writes
-//! the impls (those of the linearisation in `impls::linear`). This module puts the file
-//! together.
+//! temporaries; [`code`] writes expressions and function bodies; [`impls`] writes the impls
+//! (those of the linearisation in `impls::linear`). This module puts the file together.
 
 mod code;
 mod dag;
@@ -72,7 +73,7 @@ fn emit_parts(model: &Model, source: &str, equations: &Equations, linear: Linear
     let fingerprint_text = fingerprint(model);
     let code = impls::file_items(&names, model, &fingerprint_text, &equations_code, &model_code, &linear_code);
     let formatted = match syn::parse2::<syn::File>(code.clone()) {
-        Ok(file) => prettyplease::unparse(&file),
+        Ok(file) => prettyplease::unparse(&names.splices.fill(file)),
         // Unparseable output is a bug in this module; keep the raw tokens so they can be read.
         Err(error) => format!("// emit error: {error}\n{code}"),
     };

@@ -93,7 +93,7 @@ impl<'a> AnalysisWriter<'a> {
         let prelude: Vec<TokenStream> = values
             .chain(groups)
             .map(|(symbol, value)| {
-                let local = names.symbol(symbol).tokens;
+                let local = names.symbol(symbol).tokens();
                 let (statements, outputs) = expressions(&names, &[value], prelude_operations);
                 if statements.is_empty() {
                     quote!(let #local = #(#outputs)*;)
