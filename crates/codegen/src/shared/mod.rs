@@ -605,6 +605,21 @@ fn check_rates(model: &Model, equations: &Equations) -> Result<(), DerivationErr
     let parameters = parameter_samples(model.parameters.len());
     let coordinates = state_samples(count, 29);
     let inputs = state_samples(model.inputs.len(), 31);
+    // The quantities come in order, each naming only earlier ones, so M and the applied forces
+    // need those up to the last they name: not the residual's Jacobians, derived after them.
+    let needed = equations
+        .mass_matrix
+        .iter()
+        .flatten()
+        .chain(&equations.applied_forces)
+        .flat_map(Expr::symbols)
+        .filter_map(|symbol| match symbol {
+            Symbol::Shared(index) => Some(index + 1),
+            _ => None,
+        })
+        .max()
+        .unwrap_or(0)
+        .min(equations.shared.len());
     let at = |rates: &[f64]| {
         let sample = Sample {
             parameters: &parameters[0],
@@ -614,7 +629,7 @@ fn check_rates(model: &Model, equations: &Equations) -> Result<(), DerivationErr
             rates,
             inputs: &inputs,
         };
-        let shared = shared_values(&equations.shared, &sample);
+        let shared = shared_values(&equations.shared[..needed], &sample);
         let mass: Vec<Vec<f64>> = equations
             .mass_matrix
             .iter()
