@@ -3,17 +3,17 @@ as `lagrange_families::spatial_chain_source` writes it: link k turns relative to
 body-fixed 1-2-3 angles (`orient_body_fixed`, "123"), its joint at the end of link k − 1, its
 centre l_k / 2 below its joint on its own z axis, mass m_k and principal moments ix_k, iy_k,
 iz_k about it, gravity g along −z. `LagrangesMethod` derives (M, f) from the Lagrangian of the
-rigid bodies; `cse` shares their subexpressions (the emission step)."""
+rigid bodies; `cse` shares their subexpressions (the emission step).
+`sympy_spatial_chain_jacobians.py` adds the residual's Jacobians to the same derivation."""
 
 import sympy as sm
 import sympy.physics.mechanics as me
 
 from common import arguments, peak_mib, timed
 
-n, results, _ = arguments()
 
-
-def derive():
+def derive(n):
+    """(M, f, q) of the n-link chain."""
     angles = [me.dynamicsymbols(f"a{k} b{k} c{k}") for k in range(1, n + 1)]
     q = [angle for link in angles for angle in link]
     g = sm.Symbol("g")
@@ -36,13 +36,20 @@ def derive():
     lagrangian = me.Lagrangian(inertial, *bodies)
     method = me.LagrangesMethod(lagrangian, q, frame=inertial)
     method.form_lagranges_equations()
-    return method.mass_matrix, method.forcing
+    return method.mass_matrix, method.forcing, q
 
 
-(mass, forcing), seconds = timed(derive)
-results.put("derive_s", seconds)
-replacements_and_reduced, seconds = timed(lambda: sm.cse([mass, forcing]))
-replacements, reduced = replacements_and_reduced
-results.put("emit_s", seconds)
-results.put("ops_after_cse", sum(sm.count_ops(value) for _, value in replacements) + sum(sm.count_ops(expr) for expr in reduced))
-results.put("peak_mib", peak_mib())
+def operations(replacements_and_reduced):
+    """The operations of a `cse` result: its replacements' and its reduced expressions'."""
+    replacements, reduced = replacements_and_reduced
+    return sum(sm.count_ops(value) for _, value in replacements) + sum(sm.count_ops(expr) for expr in reduced)
+
+
+if __name__ == "__main__":
+    n, results, _ = arguments()
+    (mass, forcing, _), seconds = timed(lambda: derive(n))
+    results.put("derive_s", seconds)
+    shared, seconds = timed(lambda: sm.cse([mass, forcing]))
+    results.put("emit_s", seconds)
+    results.put("ops_after_cse", operations(shared))
+    results.put("peak_mib", peak_mib())
