@@ -46,7 +46,8 @@ impl Measured {
 /// `target/bench/spatial-chain.md`).
 pub(super) fn run(options: &Options, directory: &Path) -> Result<String> {
     let peers = !options.no_peers;
-    let steps = SIZES.len() * if peers { 4 } else { 1 } + usize::from(peers);
+    // Per size: ours, each peer and Pinocchio; once: Pinocchio's program.
+    let steps = SIZES.len() * if peers { PEERS.len() + 2 } else { 1 } + usize::from(peers);
     let progress = crate::progress::Progress::new(steps);
     let python = if peers { Some(super::python_environment(directory, &progress)?) } else { None };
     let pinocchio = match &python {
