@@ -611,42 +611,7 @@ impl<'a> Body<'a> {
             temporaries += 1;
         }
         if split {
-            let uses = |kind: fn(&Symbol) -> bool| symbols_used.iter().any(kind);
-            let (ty, state, input) = (&self.names.ty, vector(self.names.coordinates), vector(self.names.inputs));
-            // Only what the body uses: some callers (the linear matrices) have no state at all.
-            let optional = [
-                (uses(|symbol| matches!(symbol, Symbol::Time | Symbol::Independent)), quote!(t: f64), quote!(t)),
-                (uses(|symbol| matches!(symbol, Symbol::Coordinate(_))), quote!(q: &#state), quote!(q)),
-                (uses(|symbol| matches!(symbol, Symbol::Rate(_))), quote!(q_dot: &#state), quote!(q_dot)),
-                (uses(|symbol| matches!(symbol, Symbol::Input(_))), quote!(u: &#input), quote!(u)),
-                (uses(|symbol| matches!(symbol, Symbol::Acceleration(_))), quote!(q_ddot: &#state), quote!(q_ddot)),
-            ];
-            let (mut parameters, mut arguments) = (vec![quote!(this: &#ty)], vec![quote!(self)]);
-            for (_, parameter, argument) in optional.into_iter().filter(|(used, ..)| *used) {
-                parameters.push(parameter);
-                arguments.push(argument);
-            }
-            parameters.push(quote!(tmp: &mut Temporaries));
-            arguments.push(quote!(&mut tmp));
-            let part_bindings = bindings("this");
-            let names: Vec<Ident> = (0..parts.len()).map(|index| format_ident!("part{}", index)).collect();
-            let mut code: Vec<syn::Stmt> = vec![parsed_statement(quote! {
-                /// The body's shared values, filled in by the parts in order.
-                #[derive(Default)]
-                struct Temporaries { #(#fields: f64),* }
-            })];
-            code.extend(names.iter().zip(parts).map(|(name, part)| {
-                let mut function = parsed_statement(quote! {
-                    #[inline(never)]
-                    fn #name(#(#parameters),*) {}
-                });
-                if let syn::Stmt::Item(syn::Item::Fn(function)) = &mut function {
-                    function.block.stmts = part_bindings.iter().cloned().chain(part).collect();
-                }
-                function
-            }));
-            code.push(parsed_statement(quote!(let mut tmp = Temporaries::default();)));
-            code.extend(names.iter().map(|name| parsed_statement(quote!(#name(#(#arguments),*);))));
+            let mut code = self.split_preamble(&symbols_used, &fields, parts, &bindings("this"));
             code.append(&mut statements);
             statements = code;
         }
@@ -654,6 +619,53 @@ impl<'a> Body<'a> {
         operations.after_cse += after_cse;
         let outputs = self.sharing.outputs.iter().map(|id| rendered[*id].clone()).collect();
         (statements, outputs)
+    }
+
+    /// A split body's first statements: the struct of its temporaries, the part functions that
+    /// fill it (each binding what the body uses, `part_bindings`), and their calls in order.
+    fn split_preamble(
+        &self,
+        symbols_used: &BTreeSet<Symbol>,
+        fields: &[Ident],
+        parts: Vec<Vec<syn::Stmt>>,
+        part_bindings: &[syn::Stmt],
+    ) -> Vec<syn::Stmt> {
+        let uses = |kind: fn(&Symbol) -> bool| symbols_used.iter().any(kind);
+        let (ty, state, input) = (&self.names.ty, vector(self.names.coordinates), vector(self.names.inputs));
+        // Only what the body uses: some callers (the linear matrices) have no state at all.
+        let optional = [
+            (uses(|symbol| matches!(symbol, Symbol::Time | Symbol::Independent)), quote!(t: f64), quote!(t)),
+            (uses(|symbol| matches!(symbol, Symbol::Coordinate(_))), quote!(q: &#state), quote!(q)),
+            (uses(|symbol| matches!(symbol, Symbol::Rate(_))), quote!(q_dot: &#state), quote!(q_dot)),
+            (uses(|symbol| matches!(symbol, Symbol::Input(_))), quote!(u: &#input), quote!(u)),
+            (uses(|symbol| matches!(symbol, Symbol::Acceleration(_))), quote!(q_ddot: &#state), quote!(q_ddot)),
+        ];
+        let (mut parameters, mut arguments) = (vec![quote!(this: &#ty)], vec![quote!(self)]);
+        for (_, parameter, argument) in optional.into_iter().filter(|(used, ..)| *used) {
+            parameters.push(parameter);
+            arguments.push(argument);
+        }
+        parameters.push(quote!(tmp: &mut Temporaries));
+        arguments.push(quote!(&mut tmp));
+        let names: Vec<Ident> = (0..parts.len()).map(|index| format_ident!("part{}", index)).collect();
+        let mut code: Vec<syn::Stmt> = vec![parsed_statement(quote! {
+            /// The body's shared values, filled in by the parts in order.
+            #[derive(Default)]
+            struct Temporaries { #(#fields: f64),* }
+        })];
+        code.extend(names.iter().zip(parts).map(|(name, part)| {
+            let mut function = parsed_statement(quote! {
+                #[inline(never)]
+                fn #name(#(#parameters),*) {}
+            });
+            if let syn::Stmt::Item(syn::Item::Fn(function)) = &mut function {
+                function.block.stmts = part_bindings.iter().cloned().chain(part).collect();
+            }
+            function
+        }));
+        code.push(parsed_statement(quote!(let mut tmp = Temporaries::default();)));
+        code.extend(names.iter().map(|name| parsed_statement(quote!(#name(#(#arguments),*);))));
+        code
     }
 
     /// The expression of one node, its children already rendered.
