@@ -109,6 +109,9 @@ struct Tape {
     at_rest: HashMap<usize, Atom>,
 }
 
+/// A partial derivative with what it is by: a slot of the bases asked for, or a quantity.
+type Indexed = (usize, Atom);
+
 fn variable_of(symbol: Symbol) -> Atom {
     Atom::var(cas_symbol(symbol))
 }
@@ -344,14 +347,13 @@ impl Tape {
     /// The partials of one quantity in a reverse sweep: by the bases of `bits` it holds directly
     /// (`(slot in bits, ∂/∂base)`) and by the quantities it names that depend on one of `wanted`
     /// (`(quantity, ∂/∂quantity)`).
-    #[allow(clippy::type_complexity)]
     fn partials_by(
         &self,
         value: &Value,
         direct: &Bases,
         bits: &[usize],
         wanted: &Bases,
-    ) -> (Vec<(usize, Atom)>, Vec<(usize, Atom)>) {
+    ) -> (Vec<Indexed>, Vec<Indexed>) {
         let slots: Vec<usize> = (0..bits.len()).filter(|&slot| direct.contains(bits[slot])).collect();
         let inner: Vec<usize> =
             value.refs.iter().copied().filter(|&index| self.entries[index].depends.meets(wanted)).collect();
@@ -361,8 +363,8 @@ impl Tape {
             .chain(inner.iter().map(|&index| cas_symbol(Symbol::Shared(index))))
             .collect();
         let mut found = partials(&value.atom, &variables).into_iter();
-        let by_bases: Vec<(usize, Atom)> = slots.into_iter().zip(found.by_ref()).collect();
-        let by_quantities: Vec<(usize, Atom)> = inner.into_iter().zip(found).collect();
+        let by_bases: Vec<Indexed> = slots.into_iter().zip(found.by_ref()).collect();
+        let by_quantities: Vec<Indexed> = inner.into_iter().zip(found).collect();
         (by_bases, by_quantities)
     }
 
