@@ -832,3 +832,28 @@ pub(super) fn point_body(
     ];
     function_body(names, &blocks, result, operations)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{index, let_statement, lit, Splices, SPLICE};
+    use quote::{format_ident, quote};
+
+    /// Every placeholder gets its statements, a body written into two functions gets them in
+    /// both (inside a block expression too), and no placeholder is left.
+    #[test]
+    fn splices_fill_every_placeholder() {
+        let splices = Splices::default();
+        let once = splices.splice(vec![let_statement(format_ident!("a"), lit(index(1)))]);
+        let twice = splices.splice(vec![let_statement(format_ident!("b"), lit(index(2)))]);
+        let file: syn::File = syn::parse2(quote! {
+            fn first() { #once #twice }
+            fn second() -> usize { let c = { #twice 3 }; c }
+        })
+        .expect("the items parse");
+        let text = prettyplease::unparse(&splices.fill(file));
+        assert!(!text.contains(SPLICE), "{text}");
+        assert_eq!(text.matches("let a = 1;").count(), 1, "{text}");
+        assert_eq!(text.matches("let b = 2;").count(), 2, "{text}");
+        syn::parse_file(&text).expect("the filled file parses");
+    }
+}
