@@ -45,11 +45,18 @@ def operations(replacements_and_reduced):
     return sum(sm.count_ops(value) for _, value in replacements) + sum(sm.count_ops(expr) for expr in reduced)
 
 
-if __name__ == "__main__":
-    n, results, _ = arguments()
-    (mass, forcing, _), seconds = timed(lambda: derive(n))
+def derived_and_shared(n, results):
+    """(M, f, q) of the n-link chain, with the times of their derivation (`derive_s`) and of
+    their `cse` (`emit_s`) and the operations after it written to `results`."""
+    (mass, forcing, q), seconds = timed(lambda: derive(n))
     results.put("derive_s", seconds)
     shared, seconds = timed(lambda: sm.cse([mass, forcing]))
     results.put("emit_s", seconds)
     results.put("ops_after_cse", operations(shared))
+    return mass, forcing, q
+
+
+if __name__ == "__main__":
+    n, results, _ = arguments()
+    derived_and_shared(n, results)
     results.put("peak_mib", peak_mib())

@@ -7,14 +7,10 @@ import sympy as sm
 import sympy.physics.mechanics as me
 
 from common import arguments, peak_mib, timed
-from sympy_spatial_chain import derive, operations
+from sympy_spatial_chain import derived_and_shared, operations
 
 n, results, _ = arguments()
-(mass, forcing, q), seconds = timed(lambda: derive(n))
-results.put("derive_s", seconds)
-shared, seconds = timed(lambda: sm.cse([mass, forcing]))
-results.put("emit_s", seconds)
-results.put("ops_after_cse", operations(shared))
+mass, forcing, q = derived_and_shared(n, results)
 
 
 def jacobians():
