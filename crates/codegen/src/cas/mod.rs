@@ -107,28 +107,30 @@ pub fn register_symbols() {
 /// workspace has (a larger model's extra symbols follow in order of first use).
 const SYMBOLS_PER_KIND: usize = 64;
 
+/// Calls `found` on every variable an atom holds (once per occurrence), by one walk of it.
+fn each_variable(view: AtomView<'_>, found: &mut impl FnMut(Variable)) {
+    match view {
+        AtomView::Num(_) => {}
+        AtomView::Var(variable) => found(variable.get_symbol()),
+        AtomView::Fun(function) => function.iter().for_each(|argument| each_variable(argument, found)),
+        AtomView::Pow(power) => {
+            let (base, exponent) = power.get_base_exp();
+            each_variable(base, found);
+            each_variable(exponent, found);
+        }
+        AtomView::Mul(product) => product.iter().for_each(|factor| each_variable(factor, found)),
+        AtomView::Add(sum) => sum.iter().for_each(|term| each_variable(term, found)),
+    }
+}
+
 /// The model symbols an atom holds (each once, in no particular order), by one walk of it.
 pub(crate) fn symbols_in(atom: &Atom) -> Vec<Symbol> {
-    fn walk(view: AtomView<'_>, found: &mut std::collections::HashSet<Symbol>) {
-        match view {
-            AtomView::Num(_) => {}
-            AtomView::Var(variable) => {
-                if let Some(symbol) = symbol_of(variable.get_symbol()) {
-                    found.insert(symbol);
-                }
-            }
-            AtomView::Fun(function) => function.iter().for_each(|argument| walk(argument, found)),
-            AtomView::Pow(power) => {
-                let (base, exponent) = power.get_base_exp();
-                walk(base, found);
-                walk(exponent, found);
-            }
-            AtomView::Mul(product) => product.iter().for_each(|factor| walk(factor, found)),
-            AtomView::Add(sum) => sum.iter().for_each(|term| walk(term, found)),
-        }
-    }
     let mut found = std::collections::HashSet::new();
-    walk(atom.as_view(), &mut found);
+    each_variable(atom.as_view(), &mut |variable| {
+        if let Some(symbol) = symbol_of(variable) {
+            found.insert(symbol);
+        }
+    });
     found.into_iter().collect()
 }
 
@@ -571,33 +573,19 @@ pub fn is_zero(atom: &Atom) -> bool {
 /// sum builds and adds a zero for every term that lacks the variable, so the partials of a long
 /// sum by each of its many variables cost their number times its length.
 pub(crate) fn partials(atom: &Atom, variables: &[Variable]) -> Vec<Atom> {
-    fn holds(view: AtomView<'_>, slot_of: &rustc_hash::FxHashMap<Variable, usize>, slots: &mut Vec<usize>) {
-        match view {
-            AtomView::Num(_) => {}
-            AtomView::Var(variable) => {
-                if let Some(&slot) = slot_of.get(&variable.get_symbol()) {
-                    if !slots.contains(&slot) {
-                        slots.push(slot);
-                    }
-                }
-            }
-            AtomView::Fun(function) => function.iter().for_each(|argument| holds(argument, slot_of, slots)),
-            AtomView::Pow(power) => {
-                let (base, exponent) = power.get_base_exp();
-                holds(base, slot_of, slots);
-                holds(exponent, slot_of, slots);
-            }
-            AtomView::Mul(product) => product.iter().for_each(|factor| holds(factor, slot_of, slots)),
-            AtomView::Add(sum) => sum.iter().for_each(|term| holds(term, slot_of, slots)),
-        }
-    }
     let slot_of: rustc_hash::FxHashMap<Variable, usize> =
         variables.iter().enumerate().map(|(slot, variable)| (*variable, slot)).collect();
     let mut terms: Vec<Vec<Atom>> = vec![Vec::new(); variables.len()];
     let mut slots = Vec::new();
     let mut differentiate = |term: AtomView<'_>| {
         slots.clear();
-        holds(term, &slot_of, &mut slots);
+        each_variable(term, &mut |variable| {
+            if let Some(&slot) = slot_of.get(&variable) {
+                if !slots.contains(&slot) {
+                    slots.push(slot);
+                }
+            }
+        });
         for &slot in &slots {
             terms[slot].push(term.derivative(variables[slot]));
         }
