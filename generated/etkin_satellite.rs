@@ -1053,17 +1053,11 @@ mod __lagrange_etkin_satellite {
             /// The body's shared values, filled in by the parts in order.
             #[derive(Default)]
             struct Temporaries {
-                _2_theta_: f64,
-                alpha_plus_2_theta: f64,
                 t_e3f65c: f64,
-                cos_t: f64,
                 cos_t_e: f64,
                 ell_sq: f64,
-                m_rod_sq: f64,
                 n0_sq: f64,
-                n0_sq_m_rod_sq_ell_sq: f64,
                 _2_m_rod_: f64,
-                total_mass: f64,
                 t_edab58: f64,
                 t_6a95d9: f64,
                 cos_beta_plus_2_theta: f64,
@@ -1072,7 +1066,6 @@ mod __lagrange_etkin_satellite {
                 t_6a23da: f64,
                 cos_alpha_plus_2_theta: f64,
                 a_sq: f64,
-                t_64086e: f64,
                 sin_theta: f64,
                 t_61a93f: f64,
                 t_943dfd: f64,
@@ -1083,30 +1076,23 @@ mod __lagrange_etkin_satellite {
                 sin_beta: f64,
                 cos_beta: f64,
                 cos_theta_plus_beta: f64,
-                t_fcd1ab: f64,
                 t_7e25af: f64,
-                t_d503aa: f64,
                 t_ece4c0: f64,
                 t_789439: f64,
                 t_d55cd1: f64,
                 t_b4f16a: f64,
                 t_5875af: f64,
                 sin_theta_plus_beta: f64,
-                t_9db4a3: f64,
-                t_59ce1a: f64,
-                t_d680ad: f64,
                 t_20b703: f64,
                 t_6de440: f64,
                 t_81ea10: f64,
                 t_6be003: f64,
                 t_8bb220: f64,
-                t_bc5856: f64,
                 t_7ad18d: f64,
                 t_68a845: f64,
                 t_0d5b4f: f64,
                 t_ba0f1f: f64,
                 t_ac4d20: f64,
-                t_ac6541: f64,
                 t_2f32b1: f64,
                 t_492c44: f64,
                 t_1ec7d4: f64,
@@ -1116,12 +1102,10 @@ mod __lagrange_etkin_satellite {
                 sin_alpha: f64,
                 cos_alpha: f64,
                 cos_theta_plus_alpha: f64,
-                t_2295a4: f64,
                 t_5b7761: f64,
                 t_bf1608: f64,
                 t_1dccea: f64,
                 sin_theta_plus_alpha: f64,
-                t_e25857: f64,
                 t_f77edf: f64,
                 t_d92520: f64,
                 t_8e6801: f64,
@@ -1133,23 +1117,16 @@ mod __lagrange_etkin_satellite {
                 t_d65cdb: f64,
                 t_a6758c: f64,
                 t_07b2a2: f64,
-                cos_alpha_minus_beta: f64,
                 t_f8e559: f64,
                 t_7025bd: f64,
-                e_sq: f64,
                 cos_t_sq_e_sq: f64,
                 t_5b687e: f64,
                 t_3bc1b5: f64,
                 t_b279fc: f64,
                 t_99bbda: f64,
                 t_233d7b: f64,
-                sin_t: f64,
-                sin_alpha_minus_beta: f64,
-                cos_t_e_sq: f64,
-                t_46d5ef: f64,
                 t_64d63a: f64,
                 t_25e5c7: f64,
-                t_65523b: f64,
                 t_4ee190: f64,
                 t_0a9320: f64,
                 theta_dot_cos_t_e: f64,
@@ -1207,7 +1184,6 @@ mod __lagrange_etkin_satellite {
                 t_ad1c18: f64,
                 t_1cf28d: f64,
                 t_e100de: f64,
-                t_06bc34: f64,
                 t_9eba25: f64,
                 t_f28e26: f64,
                 t_4cff20: f64,
@@ -1227,7 +1203,6 @@ mod __lagrange_etkin_satellite {
                 t_71ea99: f64,
                 _8_beta_dot_: f64,
                 t_86caa3: f64,
-                t_97288a: f64,
                 t_c39be5: f64,
                 t_ecf30f: f64,
                 t_e05c2c: f64,
@@ -1263,12 +1238,7 @@ mod __lagrange_etkin_satellite {
                 t_ca0dda: f64,
                 t_3458bd: f64,
                 t_5155c9: f64,
-                t_0a5be1: f64,
-                t_510afd: f64,
-                t_f76bb0: f64,
                 t_f32b7b: f64,
-                t_9e800d: f64,
-                t_3d9973: f64,
                 t_ab54e5: f64,
                 t_6dcd73: f64,
                 t_13a140: f64,
@@ -1278,7 +1248,6 @@ mod __lagrange_etkin_satellite {
                 t_a35b14: f64,
                 t_90b29f: f64,
                 t_64ba60: f64,
-                t_369b96: f64,
                 t_ba644a: f64,
                 t_86d6f9: f64,
                 t_ac432c: f64,
@@ -1300,7 +1269,6 @@ mod __lagrange_etkin_satellite {
                 t_f1abf5: f64,
                 t_448f60: f64,
                 t_5cf754: f64,
-                t_0d28f7: f64,
                 t_96567e: f64,
                 t_b1e7cf: f64,
                 t_dbe089: f64,
@@ -1309,13 +1277,11 @@ mod __lagrange_etkin_satellite {
                 t_1b150e: f64,
                 t_8b53f7: f64,
                 t_674209: f64,
-                t_918bb1: f64,
                 t_152677: f64,
                 t_2e26b2: f64,
                 t_c7fee0: f64,
                 t_55a71e: f64,
                 t_ec4943: f64,
-                t_4cda43: f64,
                 t_d43317: f64,
                 t_d58672: f64,
                 t_339a1a: f64,
@@ -1329,7 +1295,6 @@ mod __lagrange_etkin_satellite {
                 t_a4397c: f64,
                 t_715da0: f64,
                 t_21c0a2: f64,
-                _2_theta_dot_: f64,
                 t_8f2435: f64,
                 t_ac4369: f64,
                 t_2c1214: f64,
@@ -1337,30 +1302,19 @@ mod __lagrange_etkin_satellite {
                 t_c64e18: f64,
                 t_b42f8a: f64,
                 t_a2fb4c: f64,
-                t_477e2b: f64,
-                t_f96348: f64,
-                t_f0e4c2: f64,
                 t_2ab130: f64,
-                t_09c50f: f64,
                 t_49f8f3: f64,
-                t_70c14f: f64,
                 t_98fb8e: f64,
-                t_9de4e0: f64,
                 t_8cd1c4: f64,
                 t_1c380a: f64,
-                t_5c5f3a: f64,
-                t_4df799: f64,
                 t_cb6803: f64,
                 t_8edf33: f64,
-                t_77277c: f64,
                 t_9477c3: f64,
-                t_e049a4: f64,
                 t_d868f5: f64,
                 t_85beb0: f64,
                 t_1b9d3e: f64,
                 t_ea49b0: f64,
                 theta_dot_sq: f64,
-                t_39c061: f64,
                 t_b7a039: f64,
                 t_176248: f64,
                 t_9a4e85: f64,
@@ -1369,9 +1323,7 @@ mod __lagrange_etkin_satellite {
                 t_205afb: f64,
                 t_5fd623: f64,
                 t_8f12f0: f64,
-                t_83ddea: f64,
                 t_a54d5e: f64,
-                t_549424: f64,
                 t_409c20: f64,
                 t_a679cc: f64,
                 t_36472c: f64,
@@ -1395,9 +1347,7 @@ mod __lagrange_etkin_satellite {
                 t_e5c7e5: f64,
                 t_1ef6a0: f64,
                 t_0d9d9d: f64,
-                t_1dfc2c: f64,
                 t_50887f: f64,
-                t_bb8971: f64,
                 t_781ab2: f64,
                 _4_e_sin_t_: f64,
                 t_986086: f64,
@@ -1405,20 +1355,15 @@ mod __lagrange_etkin_satellite {
                 t_99d107: f64,
                 t_42c9f7: f64,
                 _2_e_sin_t_: f64,
-                t_f11789: f64,
                 t_bdcb00: f64,
                 t_f186f3: f64,
-                t_c672c4: f64,
                 t_a8e15f: f64,
                 t_d270de: f64,
-                t_b6439b: f64,
                 t_b39e81: f64,
-                t_f10e3b: f64,
                 t_274512: f64,
                 t_d40f1e: f64,
                 t_3c871b: f64,
                 t_cbefce: f64,
-                n0_c: f64,
                 t_a1196e: f64,
             }
             #[inline(never)]
@@ -1450,69 +1395,68 @@ mod __lagrange_etkin_satellite {
                 let theta_ddot = q_ddot[0];
                 let alpha_ddot = q_ddot[1];
                 let beta_ddot = q_ddot[2];
-                tmp._2_theta_ = 2f64 * theta;
-                tmp.alpha_plus_2_theta = alpha + tmp._2_theta_;
-                tmp.t_e3f65c = (tmp.alpha_plus_2_theta + beta).cos();
-                tmp.cos_t = t.cos();
-                tmp.cos_t_e = tmp.cos_t * e;
+                let _2_theta_ = 2f64 * theta;
+                let alpha_plus_2_theta = alpha + _2_theta_;
+                tmp.t_e3f65c = (alpha_plus_2_theta + beta).cos();
+                let cos_t = t.cos();
+                tmp.cos_t_e = cos_t * e;
                 tmp.ell_sq = ell * ell;
-                tmp.m_rod_sq = m_rod * m_rod;
+                let m_rod_sq = m_rod * m_rod;
                 tmp.n0_sq = n0 * n0;
-                tmp.n0_sq_m_rod_sq_ell_sq = tmp.n0_sq * (tmp.m_rod_sq * tmp.ell_sq);
+                let n0_sq_m_rod_sq_ell_sq = tmp.n0_sq * (m_rod_sq * tmp.ell_sq);
                 tmp._2_m_rod_ = 2f64 * m_rod;
-                tmp.total_mass = m_b + tmp._2_m_rod_;
-                tmp.t_edab58 = tmp.n0_sq_m_rod_sq_ell_sq / tmp.total_mass;
+                let total_mass = m_b + tmp._2_m_rod_;
+                tmp.t_edab58 = n0_sq_m_rod_sq_ell_sq / total_mass;
                 tmp.t_6a95d9 = tmp.t_edab58 * tmp.cos_t_e;
-                tmp.cos_beta_plus_2_theta = (beta + tmp._2_theta_).cos();
+                tmp.cos_beta_plus_2_theta = (beta + _2_theta_).cos();
                 tmp.m_rod_ell_n0_sq_a = m_rod * ell * (tmp.n0_sq * a);
                 tmp.t_501672 = tmp.m_rod_ell_n0_sq_a * tmp.cos_t_e;
                 tmp.t_6a23da = -(18f64 * tmp.t_501672);
-                tmp.cos_alpha_plus_2_theta = tmp.alpha_plus_2_theta.cos();
+                tmp.cos_alpha_plus_2_theta = alpha_plus_2_theta.cos();
                 tmp.a_sq = a * a;
-                tmp.t_64086e = tmp.n0_sq * (c_b - a_b - 2f64 * m_rod * tmp.a_sq);
+                let t_64086e = tmp.n0_sq * (c_b - a_b - 2f64 * m_rod * tmp.a_sq);
                 tmp.sin_theta = theta.sin();
-                tmp.t_61a93f = tmp.sin_theta * tmp.sin_theta * tmp.t_64086e;
+                tmp.t_61a93f = tmp.sin_theta * tmp.sin_theta * t_64086e;
                 tmp.t_943dfd = -(6f64 * tmp.m_rod_ell_n0_sq_a);
-                tmp.t_ac88b8 = tmp.n0_sq_m_rod_sq_ell_sq
-                    * (tmp.total_mass
-                        / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * tmp.m_rod_sq));
+                tmp.t_ac88b8 = n0_sq_m_rod_sq_ell_sq
+                    * (total_mass / (m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq));
                 tmp.t_aaae85 = tmp.t_ac88b8 * tmp.cos_t_e;
                 tmp.cos_theta = theta.cos();
-                tmp.t_b46bc0 = tmp.cos_theta * tmp.cos_theta * tmp.t_64086e;
+                tmp.t_b46bc0 = tmp.cos_theta * tmp.cos_theta * t_64086e;
                 tmp.sin_beta = beta.sin();
                 tmp.cos_beta = beta.cos();
                 tmp.cos_theta_plus_beta = tmp.cos_theta * tmp.cos_beta
                     - tmp.sin_theta * tmp.sin_beta;
-                tmp.t_fcd1ab = tmp.cos_theta_plus_beta * tmp.cos_theta_plus_beta;
+                let t_fcd1ab = tmp.cos_theta_plus_beta * tmp.cos_theta_plus_beta;
                 tmp.t_7e25af = tmp.n0_sq * (m_rod * tmp.ell_sq + b_rod);
-                tmp.t_d503aa = -(3f64 * tmp.t_7e25af);
-                tmp.t_ece4c0 = tmp.t_d503aa * tmp.t_fcd1ab;
+                let t_d503aa = -(3f64 * tmp.t_7e25af);
+                tmp.t_ece4c0 = t_d503aa * t_fcd1ab;
                 tmp.t_789439 = -(3f64 * tmp.t_ac88b8);
-                tmp.t_d55cd1 = tmp.t_789439 * tmp.t_fcd1ab;
+                tmp.t_d55cd1 = tmp.t_789439 * t_fcd1ab;
                 tmp.t_b4f16a = 18f64 * tmp.t_6a95d9;
-                tmp.t_5875af = tmp.t_b4f16a * tmp.t_fcd1ab;
+                tmp.t_5875af = tmp.t_b4f16a * t_fcd1ab;
                 tmp.sin_theta_plus_beta = tmp.sin_theta * tmp.cos_beta
                     + tmp.cos_theta * tmp.sin_beta;
-                tmp.t_9db4a3 = tmp.sin_theta_plus_beta * tmp.sin_theta_plus_beta;
-                tmp.t_59ce1a = tmp.cos_t_e * tmp.t_7e25af;
-                tmp.t_d680ad = 9f64 * tmp.t_59ce1a;
-                tmp.t_20b703 = tmp.t_d680ad * tmp.t_9db4a3;
+                let t_9db4a3 = tmp.sin_theta_plus_beta * tmp.sin_theta_plus_beta;
+                let t_59ce1a = tmp.cos_t_e * tmp.t_7e25af;
+                let t_d680ad = 9f64 * t_59ce1a;
+                tmp.t_20b703 = t_d680ad * t_9db4a3;
                 tmp.t_6de440 = 9f64 * tmp.t_aaae85;
-                tmp.t_81ea10 = tmp.t_6de440 * tmp.t_9db4a3;
+                tmp.t_81ea10 = tmp.t_6de440 * t_9db4a3;
                 tmp.t_6be003 = 6f64 * tmp.t_edab58;
-                tmp.t_8bb220 = tmp.t_6be003 * tmp.t_fcd1ab;
-                tmp.t_bc5856 = 3f64 * tmp.t_7e25af;
-                tmp.t_7ad18d = tmp.t_bc5856 * tmp.t_9db4a3;
+                tmp.t_8bb220 = tmp.t_6be003 * t_fcd1ab;
+                let t_bc5856 = 3f64 * tmp.t_7e25af;
+                tmp.t_7ad18d = t_bc5856 * t_9db4a3;
                 tmp.t_68a845 = 3f64 * tmp.t_ac88b8;
-                tmp.t_0d5b4f = tmp.t_68a845 * tmp.t_9db4a3;
+                tmp.t_0d5b4f = tmp.t_68a845 * t_9db4a3;
                 tmp.t_ba0f1f = -(18f64 * tmp.t_6a95d9);
-                tmp.t_ac4d20 = tmp.t_ba0f1f * tmp.t_9db4a3;
-                tmp.t_ac6541 = -(9f64 * tmp.t_59ce1a);
-                tmp.t_2f32b1 = tmp.t_ac6541 * tmp.t_fcd1ab;
+                tmp.t_ac4d20 = tmp.t_ba0f1f * t_9db4a3;
+                let t_ac6541 = -(9f64 * t_59ce1a);
+                tmp.t_2f32b1 = t_ac6541 * t_fcd1ab;
                 tmp.t_492c44 = -(9f64 * tmp.t_aaae85);
-                tmp.t_1ec7d4 = tmp.t_492c44 * tmp.t_fcd1ab;
+                tmp.t_1ec7d4 = tmp.t_492c44 * t_fcd1ab;
                 tmp.t_22f7b2 = -(6f64 * tmp.t_edab58);
-                tmp.t_01f7bf = tmp.t_22f7b2 * tmp.t_9db4a3;
+                tmp.t_01f7bf = tmp.t_22f7b2 * t_9db4a3;
                 tmp.t_86d4c5 = tmp.t_01f7bf + tmp.t_1ec7d4
                     + (tmp.t_2f32b1 + tmp.t_ac4d20)
                     + (tmp.t_0d5b4f + tmp.t_7ad18d + (tmp.t_8bb220 + tmp.t_81ea10)
@@ -1521,61 +1465,61 @@ mod __lagrange_etkin_satellite {
                 tmp.cos_alpha = alpha.cos();
                 tmp.cos_theta_plus_alpha = tmp.cos_theta * tmp.cos_alpha
                     - tmp.sin_theta * tmp.sin_alpha;
-                tmp.t_2295a4 = tmp.cos_theta_plus_alpha * tmp.cos_theta_plus_alpha;
-                tmp.t_5b7761 = tmp.t_d503aa * tmp.t_2295a4;
-                tmp.t_bf1608 = tmp.t_789439 * tmp.t_2295a4;
-                tmp.t_1dccea = tmp.t_b4f16a * tmp.t_2295a4;
+                let t_2295a4 = tmp.cos_theta_plus_alpha * tmp.cos_theta_plus_alpha;
+                tmp.t_5b7761 = t_d503aa * t_2295a4;
+                tmp.t_bf1608 = tmp.t_789439 * t_2295a4;
+                tmp.t_1dccea = tmp.t_b4f16a * t_2295a4;
                 tmp.sin_theta_plus_alpha = tmp.sin_theta * tmp.cos_alpha
                     + tmp.cos_theta * tmp.sin_alpha;
-                tmp.t_e25857 = tmp.sin_theta_plus_alpha * tmp.sin_theta_plus_alpha;
-                tmp.t_f77edf = tmp.t_d680ad * tmp.t_e25857;
-                tmp.t_d92520 = tmp.t_6de440 * tmp.t_e25857;
-                tmp.t_8e6801 = tmp.t_6be003 * tmp.t_2295a4;
-                tmp.t_39ad95 = tmp.t_bc5856 * tmp.t_e25857;
-                tmp.t_526d6b = tmp.t_68a845 * tmp.t_e25857;
-                tmp.t_66db30 = tmp.t_ba0f1f * tmp.t_e25857;
-                tmp.t_9cd328 = tmp.t_ac6541 * tmp.t_2295a4;
-                tmp.t_5800c5 = tmp.t_492c44 * tmp.t_2295a4;
-                tmp.t_d65cdb = tmp.t_22f7b2 * tmp.t_e25857;
+                let t_e25857 = tmp.sin_theta_plus_alpha * tmp.sin_theta_plus_alpha;
+                tmp.t_f77edf = t_d680ad * t_e25857;
+                tmp.t_d92520 = tmp.t_6de440 * t_e25857;
+                tmp.t_8e6801 = tmp.t_6be003 * t_2295a4;
+                tmp.t_39ad95 = t_bc5856 * t_e25857;
+                tmp.t_526d6b = tmp.t_68a845 * t_e25857;
+                tmp.t_66db30 = tmp.t_ba0f1f * t_e25857;
+                tmp.t_9cd328 = t_ac6541 * t_2295a4;
+                tmp.t_5800c5 = tmp.t_492c44 * t_2295a4;
+                tmp.t_d65cdb = tmp.t_22f7b2 * t_e25857;
                 tmp.t_a6758c = tmp.t_d65cdb + tmp.t_5800c5
                     + (tmp.t_9cd328 + tmp.t_66db30)
                     + (tmp.t_526d6b + tmp.t_39ad95 + (tmp.t_8e6801 + tmp.t_d92520)
                         + (tmp.t_f77edf + tmp.t_1dccea + (tmp.t_bf1608 + tmp.t_5b7761)));
                 tmp.t_07b2a2 = tmp.t_ba0f1f * tmp.t_e3f65c;
-                tmp.cos_alpha_minus_beta = tmp.cos_alpha * tmp.cos_beta
+                let cos_alpha_minus_beta = tmp.cos_alpha * tmp.cos_beta
                     + tmp.sin_alpha * tmp.sin_beta;
-                tmp.t_f8e559 = tmp.cos_alpha_minus_beta * tmp.t_edab58;
+                tmp.t_f8e559 = cos_alpha_minus_beta * tmp.t_edab58;
                 tmp.t_7025bd = beta_dot * tmp.t_f8e559;
-                tmp.e_sq = e * e;
-                tmp.cos_t_sq_e_sq = tmp.cos_t * tmp.cos_t * tmp.e_sq;
+                let e_sq = e * e;
+                tmp.cos_t_sq_e_sq = cos_t * cos_t * e_sq;
                 tmp.t_5b687e = -(16f64 * tmp.cos_t_sq_e_sq);
                 tmp.t_3bc1b5 = tmp.t_5b687e * tmp.t_7025bd;
                 tmp.t_b279fc = theta_dot * tmp.cos_t_sq_e_sq;
                 tmp.t_99bbda = -(16f64 * tmp.t_b279fc);
                 tmp.t_233d7b = tmp.t_99bbda * tmp.t_7025bd;
-                tmp.sin_t = t.sin();
-                tmp.sin_alpha_minus_beta = tmp.sin_alpha * tmp.cos_beta
+                let sin_t = t.sin();
+                let sin_alpha_minus_beta = tmp.sin_alpha * tmp.cos_beta
                     - tmp.cos_alpha * tmp.sin_beta;
-                tmp.cos_t_e_sq = tmp.cos_t * tmp.e_sq;
-                tmp.t_46d5ef = tmp.cos_t_e_sq * (tmp.sin_alpha_minus_beta * tmp.sin_t);
-                tmp.t_64d63a = tmp.t_edab58 * tmp.t_46d5ef;
+                let cos_t_e_sq = cos_t * e_sq;
+                let t_46d5ef = cos_t_e_sq * (sin_alpha_minus_beta * sin_t);
+                tmp.t_64d63a = tmp.t_edab58 * t_46d5ef;
                 tmp.t_25e5c7 = theta_dot * tmp.t_64d63a;
-                tmp.t_65523b = tmp.cos_t_e * tmp.t_f8e559;
-                tmp.t_4ee190 = -(16f64 * tmp.t_65523b);
+                let t_65523b = tmp.cos_t_e * tmp.t_f8e559;
+                tmp.t_4ee190 = -(16f64 * t_65523b);
                 tmp.t_0a9320 = tmp.t_4ee190 * beta_dot;
                 tmp.theta_dot_cos_t_e = theta_dot * tmp.cos_t_e;
                 tmp.t_495b24 = -(16f64 * tmp.theta_dot_cos_t_e);
                 tmp.t_e09b7d = tmp.t_495b24 * tmp.t_7025bd;
                 tmp.t_09fb59 = -(9f64 * tmp.t_501672);
-                tmp.t_471790 = tmp.sin_alpha_minus_beta * tmp.t_edab58;
-                tmp.e_sin_t = e * tmp.sin_t;
+                tmp.t_471790 = sin_alpha_minus_beta * tmp.t_edab58;
+                tmp.e_sin_t = e * sin_t;
                 tmp.t_9dd7a2 = tmp.e_sin_t * tmp.t_471790;
                 tmp.t_7d18ce = -(8f64 * theta_dot);
                 tmp.beta_dot_sq = beta_dot * beta_dot;
                 tmp.t_b50206 = tmp.beta_dot_sq * tmp.t_f8e559;
                 tmp.t_df387f = -(8f64 * tmp.cos_t_sq_e_sq);
                 tmp.t_98619e = tmp.t_df387f * tmp.t_b50206;
-                tmp.t_d714c1 = tmp.cos_alpha_minus_beta * tmp.t_ac88b8;
+                tmp.t_d714c1 = cos_alpha_minus_beta * tmp.t_ac88b8;
                 tmp.t_85747e = alpha_dot * tmp.t_d714c1;
                 tmp.t_c0a598 = tmp.t_df387f * tmp.t_85747e;
                 tmp.t_ab2a8f = -(8f64 * tmp.t_b279fc);
@@ -1584,11 +1528,11 @@ mod __lagrange_etkin_satellite {
                 tmp.t_4706c5 = tmp.t_51d114 * beta_dot;
                 tmp.t_51f5cd = tmp.t_51d114 * alpha_dot;
                 tmp.t_b7212b = tmp.sin_alpha * tmp.m_rod_ell_n0_sq_a;
-                tmp.sin_t_cos_t_e_sq = tmp.sin_t * tmp.cos_t_e_sq;
+                tmp.sin_t_cos_t_e_sq = sin_t * cos_t_e_sq;
                 tmp.t_44270f = -(8f64 * tmp.sin_t_cos_t_e_sq);
                 tmp.t_7c26a1 = theta_dot * tmp.m_rod_ell_n0_sq_a;
                 tmp.t_36b0c9 = tmp.sin_alpha * tmp.t_7c26a1;
-                tmp.t_89d4ed = -(8f64 * tmp.t_65523b);
+                tmp.t_89d4ed = -(8f64 * t_65523b);
                 tmp.t_7146f8 = tmp.t_89d4ed * tmp.beta_dot_sq;
                 tmp.t_6b1a04 = tmp.cos_t_e * tmp.t_d714c1;
                 tmp.t_39ab9b = -(8f64 * alpha_dot);
@@ -1618,13 +1562,13 @@ mod __lagrange_etkin_satellite {
                 tmp.t_ad1c18 = -(2f64 * theta_dot);
                 tmp.t_1cf28d = tmp.t_ad1c18 * tmp.t_85747e;
                 tmp.t_e100de = tmp.t_d714c1 * tmp.alpha_dot_sq;
-                tmp.t_06bc34 = -tmp.t_e100de;
+                let t_06bc34 = -tmp.t_e100de;
                 tmp.t_9eba25 = alpha_dot * tmp.t_f8e559;
                 tmp.t_f28e26 = 16f64 * tmp.cos_t_sq_e_sq;
                 tmp.t_4cff20 = tmp.t_f28e26 * tmp.t_9eba25;
                 tmp.t_841502 = 16f64 * tmp.t_b279fc;
                 tmp.t_7bcfb9 = tmp.t_841502 * tmp.t_9eba25;
-                tmp.t_846878 = 16f64 * tmp.t_65523b;
+                tmp.t_846878 = 16f64 * t_65523b;
                 tmp.t_652e51 = tmp.t_846878 * alpha_dot;
                 tmp.t_e9497c = 16f64 * tmp.theta_dot_cos_t_e;
                 tmp.t_3b4c82 = tmp.t_e9497c * tmp.t_9eba25;
@@ -1638,15 +1582,15 @@ mod __lagrange_etkin_satellite {
                 tmp.t_71ea99 = tmp.t_b99111 * tmp.t_f7bf91;
                 tmp._8_beta_dot_ = 8f64 * beta_dot;
                 tmp.t_86caa3 = tmp._8_beta_dot_ * tmp.t_a27cc2;
-                tmp.t_97288a = tmp.t_d714c1 * tmp._8_beta_dot_;
-                tmp.t_c39be5 = tmp.t_97288a * tmp.t_b279fc;
+                let t_97288a = tmp.t_d714c1 * tmp._8_beta_dot_;
+                tmp.t_c39be5 = t_97288a * tmp.t_b279fc;
                 tmp.t_ecf30f = tmp.cos_alpha * tmp.t_501672;
                 tmp.t_e05c2c = theta_dot * tmp.t_501672;
-                tmp.t_5a766f = 8f64 * tmp.t_65523b;
+                tmp.t_5a766f = 8f64 * t_65523b;
                 tmp.t_42a68d = tmp.t_5a766f * tmp.alpha_dot_sq;
                 tmp.t_8ace51 = tmp._8_beta_dot_ * tmp.t_6b1a04;
-                tmp.t_e34dd7 = tmp.t_97288a * tmp.theta_dot_cos_t_e;
-                tmp.t_ecf52e = tmp.t_ac88b8 * tmp.t_46d5ef;
+                tmp.t_e34dd7 = t_97288a * tmp.theta_dot_cos_t_e;
+                tmp.t_ecf52e = tmp.t_ac88b8 * t_46d5ef;
                 tmp._8_theta_dot_ = 8f64 * theta_dot;
                 tmp.t_f06667 = 4f64 * tmp.t_9eba25;
                 tmp._4_theta_dot_ = 4f64 * theta_dot;
@@ -1659,7 +1603,7 @@ mod __lagrange_etkin_satellite {
                 tmp.t_8b7c41 = tmp.t_597b02 * beta_dot;
                 tmp._4_alpha_dot_ = 4f64 * alpha_dot;
                 tmp.t_6809c4 = tmp._4_alpha_dot_ * tmp.t_ecf52e;
-                tmp.t_94fbec = tmp.t_ac88b8 * tmp.sin_alpha_minus_beta;
+                tmp.t_94fbec = tmp.t_ac88b8 * sin_alpha_minus_beta;
                 tmp.t_7cfdc6 = tmp.t_94fbec * tmp.e_sin_t;
                 tmp.t_7d0dc9 = tmp.t_68a845 * tmp.t_e3f65c;
                 tmp.t_dd7fee = tmp.cos_alpha * tmp.m_rod_ell_n0_sq_a;
@@ -1705,18 +1649,17 @@ mod __lagrange_etkin_satellite {
                 tmp.t_3458bd = tmp.sin_alpha * tmp.t_7c7f3c;
                 tmp.t_5155c9 = -(8f64 * tmp.t_3458bd)
                     + (-(2f64 * tmp.t_b7212b) - 8f64 * tmp.t_ca0dda);
-                tmp.t_0a5be1 = -(4f64 * tmp.t_471790);
-                tmp.t_510afd = tmp.t_94fbec * tmp.cos_t_e;
-                tmp.t_f76bb0 = -(16f64 * tmp.t_471790);
-                tmp.t_f32b7b = tmp.t_f76bb0 * tmp.cos_t_e
-                    + tmp.t_f76bb0 * tmp.cos_t_sq_e_sq
-                    + (2f64 * tmp.t_94fbec + 8f64 * tmp.t_510afd
-                        + (tmp.t_b99111 * tmp.t_94fbec + tmp.t_0a5be1));
-                tmp.t_9e800d = tmp.cos_t_e * tmp.t_471790;
-                tmp.t_3d9973 = tmp.t_94fbec * tmp.cos_t_sq_e_sq;
-                tmp.t_ab54e5 = tmp.t_94fbec + 4f64 * tmp.t_510afd
-                    + (4f64 * tmp.t_3d9973 - 2f64 * tmp.t_471790)
-                    + (-(8f64 * tmp.t_9e800d) + tmp.t_df387f * tmp.t_471790);
+                let t_0a5be1 = -(4f64 * tmp.t_471790);
+                let t_510afd = tmp.t_94fbec * tmp.cos_t_e;
+                let t_f76bb0 = -(16f64 * tmp.t_471790);
+                tmp.t_f32b7b = t_f76bb0 * tmp.cos_t_e + t_f76bb0 * tmp.cos_t_sq_e_sq
+                    + (2f64 * tmp.t_94fbec + 8f64 * t_510afd
+                        + (tmp.t_b99111 * tmp.t_94fbec + t_0a5be1));
+                let t_9e800d = tmp.cos_t_e * tmp.t_471790;
+                let t_3d9973 = tmp.t_94fbec * tmp.cos_t_sq_e_sq;
+                tmp.t_ab54e5 = tmp.t_94fbec + 4f64 * t_510afd
+                    + (4f64 * t_3d9973 - 2f64 * tmp.t_471790)
+                    + (-(8f64 * t_9e800d) + tmp.t_df387f * tmp.t_471790);
                 tmp.t_6dcd73 = tmp.t_ab54e5 * beta_ddot;
                 tmp.t_13a140 = -(4f64 * tmp.t_7c7f3c);
                 tmp.t_0235aa = tmp.t_ab54e5 - tmp.t_b7212b - 4f64 * tmp.t_ca0dda
@@ -1726,14 +1669,14 @@ mod __lagrange_etkin_satellite {
                 tmp.t_a35b14 = tmp.t_4ee190 * alpha_dot;
                 tmp.t_90b29f = tmp.t_495b24 * tmp.t_9eba25;
                 tmp.t_64ba60 = tmp.t_df387f * tmp.t_f7bf91;
-                tmp.t_369b96 = beta_dot * tmp.t_d714c1;
-                tmp.t_ba644a = tmp.t_df387f * tmp.t_369b96;
-                tmp.t_86d6f9 = tmp.t_ab2a8f * tmp.t_369b96;
+                let t_369b96 = beta_dot * tmp.t_d714c1;
+                tmp.t_ba644a = tmp.t_df387f * t_369b96;
+                tmp.t_86d6f9 = tmp.t_ab2a8f * t_369b96;
                 tmp.t_ac432c = tmp.sin_beta * tmp.m_rod_ell_n0_sq_a;
                 tmp.t_3e919e = tmp.sin_beta * tmp.t_7c26a1;
                 tmp.t_6075df = tmp.t_89d4ed * tmp.alpha_dot_sq;
                 tmp.t_062d1b = -(8f64 * tmp.t_6b1a04 * beta_dot);
-                tmp.t_82c69b = tmp.t_a091bd * tmp.t_369b96;
+                tmp.t_82c69b = tmp.t_a091bd * t_369b96;
                 tmp.t_fbcfd6 = -(4f64 * tmp.t_9eba25);
                 tmp.t_722faa = tmp.t_5709c2 * tmp.t_9eba25;
                 tmp.t_210259 = tmp.t_ef43d9 * tmp.beta_dot_sq;
@@ -1743,12 +1686,12 @@ mod __lagrange_etkin_satellite {
                 tmp.t_8de8d8 = tmp.t_a0dabb * beta_dot;
                 tmp.t_e35fdc = tmp.t_a0dabb * alpha_dot;
                 tmp.t_f2df91 = -(2f64 * tmp.t_f7bf91);
-                tmp.t_9313db = -(2f64 * tmp.t_369b96);
-                tmp.t_e2ceaf = tmp.t_ad1c18 * tmp.t_369b96;
+                tmp.t_9313db = -(2f64 * t_369b96);
+                tmp.t_e2ceaf = tmp.t_ad1c18 * t_369b96;
                 tmp.t_f1abf5 = -(2f64 * tmp.t_7cfdc6);
                 tmp.t_448f60 = tmp.t_f1abf5 * beta_dot;
                 tmp.t_5cf754 = tmp.t_f1abf5 * alpha_dot;
-                tmp.t_0d28f7 = -tmp.t_5283f1;
+                let t_0d28f7 = -tmp.t_5283f1;
                 tmp.t_96567e = tmp.t_f28e26 * tmp.t_7025bd;
                 tmp.t_b1e7cf = tmp.t_841502 * tmp.t_7025bd;
                 tmp.t_dbe089 = tmp.t_846878 * beta_dot;
@@ -1757,14 +1700,14 @@ mod __lagrange_etkin_satellite {
                 tmp.t_1b150e = tmp.cos_beta * tmp.t_7c26a1;
                 tmp.t_8b53f7 = tmp.t_b99111 * tmp.t_b50206;
                 tmp.t_674209 = tmp.t_b99111 * tmp.t_85747e;
-                tmp.t_918bb1 = 8f64 * tmp.t_b279fc;
-                tmp.t_152677 = tmp.t_918bb1 * tmp.t_85747e;
+                let t_918bb1 = 8f64 * tmp.t_b279fc;
+                tmp.t_152677 = t_918bb1 * tmp.t_85747e;
                 tmp.t_2e26b2 = tmp._8_beta_dot_ * tmp.t_64d63a;
                 tmp.t_c7fee0 = tmp._8_alpha_dot_ * tmp.t_64d63a;
                 tmp.t_55a71e = tmp.t_5a766f * tmp.beta_dot_sq;
                 tmp.t_ec4943 = tmp._8_alpha_dot_ * tmp.t_6b1a04;
-                tmp.t_4cda43 = 8f64 * tmp.theta_dot_cos_t_e;
-                tmp.t_d43317 = tmp.t_4cda43 * tmp.t_85747e;
+                let t_4cda43 = 8f64 * tmp.theta_dot_cos_t_e;
+                tmp.t_d43317 = t_4cda43 * tmp.t_85747e;
                 tmp.t_d58672 = 4f64 * tmp.t_9dd7a2;
                 tmp.t_339a1a = tmp.t_d58672 * beta_dot;
                 tmp.t_b48fe0 = tmp._4_alpha_dot_ * tmp.t_9dd7a2;
@@ -1777,70 +1720,69 @@ mod __lagrange_etkin_satellite {
                 tmp.t_a4397c = tmp.cos_beta * tmp.m_rod_ell_n0_sq_a;
                 tmp.t_715da0 = 2f64 * tmp.t_b50206;
                 tmp.t_21c0a2 = 2f64 * tmp.t_85747e;
-                tmp._2_theta_dot_ = 2f64 * theta_dot;
-                tmp.t_8f2435 = tmp._2_theta_dot_ * tmp.t_85747e;
+                let _2_theta_dot_ = 2f64 * theta_dot;
+                tmp.t_8f2435 = _2_theta_dot_ * tmp.t_85747e;
                 tmp.t_ac4369 = tmp.sin_beta * tmp.t_501672;
-                tmp.t_2c1214 = 2f64 * tmp.t_471790 + 8f64 * tmp.t_9e800d
+                tmp.t_2c1214 = 2f64 * tmp.t_471790 + 8f64 * t_9e800d
                     + (tmp.t_b99111 * tmp.t_471790 - tmp.t_94fbec)
-                    + (-(4f64 * tmp.t_510afd) - 4f64 * tmp.t_3d9973);
+                    + (-(4f64 * t_510afd) - 4f64 * t_3d9973);
                 tmp.t_f0c133 = tmp.t_2c1214 - tmp.t_ac432c - 4f64 * tmp.t_ac4369
                     + tmp.t_13a140 * tmp.sin_beta;
                 tmp.t_c64e18 = alpha_ddot * tmp.t_2c1214;
                 tmp.t_b42f8a = tmp.sin_beta * tmp.t_7c7f3c;
                 tmp.t_a2fb4c = -(8f64 * tmp.t_b42f8a)
                     + (-(2f64 * tmp.t_ac432c) - 8f64 * tmp.t_ac4369);
-                tmp.t_477e2b = -(2f64 * tmp.t_94fbec);
-                tmp.t_f96348 = 16f64 * tmp.t_471790;
-                tmp.t_f0e4c2 = tmp.t_df387f * tmp.t_94fbec;
-                tmp.t_2ab130 = -(8f64 * tmp.t_510afd) + tmp.t_f0e4c2
-                    + (4f64 * tmp.t_471790 + tmp.t_f96348 * tmp.cos_t_e
-                        + (tmp.t_f96348 * tmp.cos_t_sq_e_sq + tmp.t_477e2b));
-                tmp.t_09c50f = tmp.cos_theta * tmp.t_501672;
-                tmp.t_49f8f3 = tmp.cos_theta_plus_alpha * tmp.t_09c50f;
-                tmp.t_70c14f = tmp.cos_theta * tmp.t_82f982;
-                tmp.t_98fb8e = tmp.t_70c14f * tmp.cos_theta_plus_alpha;
-                tmp.t_9de4e0 = tmp.sin_theta * tmp.t_501672;
-                tmp.t_8cd1c4 = tmp.sin_theta_plus_alpha * tmp.t_9de4e0;
+                let t_477e2b = -(2f64 * tmp.t_94fbec);
+                let t_f96348 = 16f64 * tmp.t_471790;
+                let t_f0e4c2 = tmp.t_df387f * tmp.t_94fbec;
+                tmp.t_2ab130 = -(8f64 * t_510afd) + t_f0e4c2
+                    + (4f64 * tmp.t_471790 + t_f96348 * tmp.cos_t_e
+                        + (t_f96348 * tmp.cos_t_sq_e_sq + t_477e2b));
+                let t_09c50f = tmp.cos_theta * tmp.t_501672;
+                tmp.t_49f8f3 = tmp.cos_theta_plus_alpha * t_09c50f;
+                let t_70c14f = tmp.cos_theta * tmp.t_82f982;
+                tmp.t_98fb8e = t_70c14f * tmp.cos_theta_plus_alpha;
+                let t_9de4e0 = tmp.sin_theta * tmp.t_501672;
+                tmp.t_8cd1c4 = tmp.sin_theta_plus_alpha * t_9de4e0;
                 tmp.t_1c380a = tmp.m_rod_ell_n0_sq_a * (3f64 * tmp.sin_theta);
-                tmp.t_5c5f3a = tmp.cos_theta_plus_alpha * tmp.cos_theta_plus_beta;
-                tmp.t_4df799 = tmp.sin_theta_plus_alpha * tmp.sin_theta_plus_beta;
-                tmp.t_cb6803 = tmp.t_22f7b2 * tmp.t_5c5f3a;
-                tmp.t_8edf33 = tmp.t_68a845 * tmp.t_5c5f3a;
-                tmp.t_77277c = tmp.t_6be003 * tmp.t_4df799 + tmp.t_789439 * tmp.t_4df799;
-                tmp.t_9477c3 = tmp.t_77277c
-                    + (tmp.t_8edf33 + tmp.t_6de440 * tmp.t_5c5f3a)
-                    + (tmp.t_b4f16a * tmp.t_4df799 + tmp.t_cb6803
-                        + (tmp.t_492c44 * tmp.t_4df799 + tmp.t_ba0f1f * tmp.t_5c5f3a));
-                tmp.t_e049a4 = tmp.t_6a95d9 * tmp.t_5c5f3a;
-                tmp.t_d868f5 = -(20f64 * tmp.t_e049a4);
+                let t_5c5f3a = tmp.cos_theta_plus_alpha * tmp.cos_theta_plus_beta;
+                let t_4df799 = tmp.sin_theta_plus_alpha * tmp.sin_theta_plus_beta;
+                tmp.t_cb6803 = tmp.t_22f7b2 * t_5c5f3a;
+                tmp.t_8edf33 = tmp.t_68a845 * t_5c5f3a;
+                let t_77277c = tmp.t_6be003 * t_4df799 + tmp.t_789439 * t_4df799;
+                tmp.t_9477c3 = t_77277c + (tmp.t_8edf33 + tmp.t_6de440 * t_5c5f3a)
+                    + (tmp.t_b4f16a * t_4df799 + tmp.t_cb6803
+                        + (tmp.t_492c44 * t_4df799 + tmp.t_ba0f1f * t_5c5f3a));
+                let t_e049a4 = tmp.t_6a95d9 * t_5c5f3a;
+                tmp.t_d868f5 = -(20f64 * t_e049a4);
                 tmp.t_85beb0 = tmp.t_99bbda * tmp.t_f8e559;
                 tmp.t_1b9d3e = tmp.t_495b24 * tmp.t_f8e559;
                 tmp.t_ea49b0 = tmp.t_df387f * tmp.t_f8e559;
                 tmp.theta_dot_sq = theta_dot * theta_dot;
-                tmp.t_39c061 = tmp.theta_dot_sq * tmp.t_f8e559;
-                tmp.t_b7a039 = tmp.t_df387f * tmp.t_39c061;
+                let t_39c061 = tmp.theta_dot_sq * tmp.t_f8e559;
+                tmp.t_b7a039 = tmp.t_df387f * t_39c061;
                 tmp.t_176248 = tmp.t_51d114 * theta_dot;
                 tmp.t_9a4e85 = -(8f64 * tmp.t_e05c2c);
                 tmp.t_e954f7 = tmp.t_89d4ed * tmp.theta_dot_sq;
                 tmp.t_029c35 = tmp.t_b03e02 * theta_dot;
                 tmp.t_205afb = tmp.t_5709c2 * tmp.t_f8e559;
                 tmp.t_5fd623 = -(4f64 * tmp.theta_dot_sq);
-                tmp.t_8f12f0 = -(2f64 * tmp.t_39c061);
-                tmp.t_83ddea = tmp.t_6a95d9 * tmp.t_4df799;
-                tmp.t_a54d5e = -(2f64 * tmp.t_83ddea);
-                tmp.t_549424 = tmp.t_aaae85 * tmp.t_5c5f3a;
-                tmp.t_409c20 = 10f64 * tmp.t_549424;
-                tmp.t_a679cc = tmp.t_918bb1 * tmp.t_d714c1;
-                tmp.t_36472c = tmp.t_4cda43 * tmp.t_d714c1;
+                tmp.t_8f12f0 = -(2f64 * t_39c061);
+                let t_83ddea = tmp.t_6a95d9 * t_4df799;
+                tmp.t_a54d5e = -(2f64 * t_83ddea);
+                let t_549424 = tmp.t_aaae85 * t_5c5f3a;
+                tmp.t_409c20 = 10f64 * t_549424;
+                tmp.t_a679cc = t_918bb1 * tmp.t_d714c1;
+                tmp.t_36472c = t_4cda43 * tmp.t_d714c1;
                 tmp.t_fbcb1c = 4f64 * tmp.t_a27cc2;
                 tmp.t_75f224 = tmp.t_fbcb1c * tmp.theta_dot_sq;
                 tmp.t_3676a6 = 4f64 * tmp.t_6b1a04 * tmp.theta_dot_sq;
                 tmp.t_e5c475 = tmp._4_theta_dot_ * tmp.t_ecf52e;
-                tmp.t_32600a = tmp._2_theta_dot_ * tmp.t_d714c1;
+                tmp.t_32600a = _2_theta_dot_ * tmp.t_d714c1;
                 tmp.t_b7ecd2 = 2f64 * tmp.t_7cfdc6;
-                tmp.t_4cb201 = tmp._2_theta_dot_ * tmp.t_7cfdc6;
+                tmp.t_4cb201 = _2_theta_dot_ * tmp.t_7cfdc6;
                 tmp.t_67be72 = tmp.t_d714c1 * tmp.theta_dot_sq;
-                tmp.t_96626a = tmp.t_aaae85 * tmp.t_4df799;
+                tmp.t_96626a = tmp.t_aaae85 * t_4df799;
                 tmp.t_e5f2ff = tmp.t_5709c2 * tmp.t_ecf52e;
                 tmp.t_64a399 = tmp.t_ad1c18 * tmp.t_7cfdc6;
                 tmp.t_3e4ad6 = 8f64 * tmp.t_64d63a;
@@ -1848,26 +1790,26 @@ mod __lagrange_etkin_satellite {
                 tmp.t_e797a9 = tmp._4_theta_dot_ * tmp.t_9dd7a2;
                 tmp.t_8c155a = 16f64 * tmp.t_f8e559;
                 tmp.t_0044aa = tmp.t_8c155a * tmp.theta_dot_cos_t_e
-                    + tmp.t_8c155a * tmp.t_b279fc + (20f64 * tmp.t_83ddea - tmp.t_549424)
+                    + tmp.t_8c155a * tmp.t_b279fc + (20f64 * t_83ddea - t_549424)
                     + (-tmp.t_67be72 + tmp.t_ad1c18 * tmp.t_d714c1
                         + (tmp.t_5fd623 * tmp.t_6b1a04 + tmp.t_5fd623 * tmp.t_a27cc2))
                     + (tmp.t_ef43d9 + tmp.t_a091bd * tmp.t_d714c1
                         + (tmp.t_ab2a8f * tmp.t_d714c1 - 10f64 * tmp.t_96626a)
-                        + (tmp.t_77277c + (2f64 * tmp.t_e049a4 + 2f64 * tmp.t_39c061)
+                        + (t_77277c + (2f64 * t_e049a4 + 2f64 * t_39c061)
                             + (tmp._4_theta_dot_ * tmp.t_f8e559
                                 + tmp.t_5a766f * tmp.theta_dot_sq
-                                + (tmp.t_b99111 * tmp.t_39c061
+                                + (tmp.t_b99111 * t_39c061
                                     + tmp.t_b99111 * tmp.t_f8e559))));
-                tmp.t_c33d78 = tmp.cos_theta_plus_beta * tmp.t_09c50f;
-                tmp.t_e5c7e5 = tmp.t_70c14f * tmp.cos_theta_plus_beta;
-                tmp.t_1ef6a0 = tmp.sin_theta_plus_beta * tmp.t_9de4e0;
+                tmp.t_c33d78 = tmp.cos_theta_plus_beta * t_09c50f;
+                tmp.t_e5c7e5 = t_70c14f * tmp.cos_theta_plus_beta;
+                tmp.t_1ef6a0 = tmp.sin_theta_plus_beta * t_9de4e0;
                 tmp.t_0d9d9d = 8f64 * tmp.t_f8e559;
-                tmp.t_1dfc2c = tmp.m_rod_ell_n0_sq_a * tmp.sin_t_cos_t_e_sq;
-                tmp.t_50887f = 8f64 * tmp.t_1dfc2c;
-                tmp.t_bb8971 = alpha_dot * tmp.t_f96348;
-                tmp.t_781ab2 = tmp.t_39ab9b * tmp.t_510afd + tmp.t_f0e4c2 * alpha_dot
-                    + (tmp._4_alpha_dot_ * tmp.t_471790 + tmp.t_bb8971 * tmp.cos_t_e
-                        + (tmp.t_bb8971 * tmp.cos_t_sq_e_sq + tmp.t_477e2b * alpha_dot));
+                let t_1dfc2c = tmp.m_rod_ell_n0_sq_a * tmp.sin_t_cos_t_e_sq;
+                tmp.t_50887f = 8f64 * t_1dfc2c;
+                let t_bb8971 = alpha_dot * t_f96348;
+                tmp.t_781ab2 = tmp.t_39ab9b * t_510afd + t_f0e4c2 * alpha_dot
+                    + (tmp._4_alpha_dot_ * tmp.t_471790 + t_bb8971 * tmp.cos_t_e
+                        + (t_bb8971 * tmp.cos_t_sq_e_sq + t_477e2b * alpha_dot));
                 tmp._4_e_sin_t_ = 4f64 * tmp.e_sin_t;
                 tmp.t_986086 = tmp.n0_sq
                     * (b_b + tmp._2_m_rod_ * tmp.a_sq + tmp._2_m_rod_ * tmp.ell_sq
@@ -1880,39 +1822,34 @@ mod __lagrange_etkin_satellite {
                     + (tmp._2_alpha_dot_ * tmp.t_b7212b
                         + tmp._8_alpha_dot_ * tmp.t_ca0dda);
                 tmp._2_e_sin_t_ = 2f64 * tmp.e_sin_t;
-                tmp.t_f11789 = beta_dot * tmp.t_f76bb0;
-                tmp.t_bdcb00 = tmp.t_f11789 * tmp.cos_t_e
-                    + tmp.t_f11789 * tmp.cos_t_sq_e_sq
-                    + (tmp._2_beta_dot_ * tmp.t_94fbec + tmp._8_beta_dot_ * tmp.t_510afd
-                        + (tmp._8_beta_dot_ * tmp.t_3d9973 + tmp.t_0a5be1 * beta_dot));
+                let t_f11789 = beta_dot * t_f76bb0;
+                tmp.t_bdcb00 = t_f11789 * tmp.cos_t_e + t_f11789 * tmp.cos_t_sq_e_sq
+                    + (tmp._2_beta_dot_ * tmp.t_94fbec + tmp._8_beta_dot_ * t_510afd
+                        + (tmp._8_beta_dot_ * t_3d9973 + t_0a5be1 * beta_dot));
                 tmp.t_f186f3 = 8f64 * tmp.t_e05c2c;
-                tmp.t_c672c4 = 4f64 * tmp.t_1dfc2c;
-                tmp.t_a8e15f = tmp._2_e_sin_t_ * tmp.t_dd7fee
-                    + tmp.t_c672c4 * tmp.cos_alpha;
+                let t_c672c4 = 4f64 * t_1dfc2c;
+                tmp.t_a8e15f = tmp._2_e_sin_t_ * tmp.t_dd7fee + t_c672c4 * tmp.cos_alpha;
                 tmp.t_d270de = tmp._4_theta_dot_ * tmp.t_471790
-                    + tmp.t_f96348 * tmp.theta_dot_cos_t_e
-                    + (tmp.t_f96348 * tmp.t_b279fc + tmp.t_ad1c18 * tmp.t_94fbec)
+                    + t_f96348 * tmp.theta_dot_cos_t_e
+                    + (t_f96348 * tmp.t_b279fc + tmp.t_ad1c18 * tmp.t_94fbec)
                     + (tmp.t_a091bd * tmp.t_94fbec + tmp.t_ab2a8f * tmp.t_94fbec
                         + (tmp.t_2ab130 + tmp.t_781ab2));
-                tmp.t_b6439b = tmp.t_0b2426 * tmp.t_edab58 + tmp.t_44270f * tmp.t_edab58
+                let t_b6439b = tmp.t_0b2426 * tmp.t_edab58 + tmp.t_44270f * tmp.t_edab58
                     + (tmp._2_e_sin_t_ * tmp.t_ac88b8 + tmp._2_e_sin_t_ * tmp.t_7e25af
                         + (tmp.t_8bcf1a * tmp.t_ac88b8 + tmp.t_8bcf1a * tmp.t_7e25af));
                 tmp.t_b39e81 = tmp._4_e_sin_t_ * tmp.t_f8e559
                     + tmp.t_0d9d9d * tmp.sin_t_cos_t_e_sq
                     + (tmp.t_5c487c * tmp.t_d714c1 + tmp.t_42f8e3 * tmp.t_d714c1);
-                tmp.t_f10e3b = tmp.t_b39e81 + tmp.t_b6439b;
-                tmp.t_274512 = tmp.t_f10e3b + tmp.t_d270de;
-                tmp.t_d40f1e = tmp._2_e_sin_t_ * tmp.t_a4397c
-                    + tmp.t_c672c4 * tmp.cos_beta;
-                tmp.t_3c871b = tmp._2_theta_dot_ * tmp.t_94fbec
-                    + tmp.t_4cda43 * tmp.t_94fbec
-                    + (tmp.t_918bb1 * tmp.t_94fbec + tmp.t_5709c2 * tmp.t_471790)
-                    + (tmp.t_f76bb0 * tmp.theta_dot_cos_t_e + tmp.t_f76bb0 * tmp.t_b279fc
+                let t_f10e3b = tmp.t_b39e81 + t_b6439b;
+                tmp.t_274512 = t_f10e3b + tmp.t_d270de;
+                tmp.t_d40f1e = tmp._2_e_sin_t_ * tmp.t_a4397c + t_c672c4 * tmp.cos_beta;
+                tmp.t_3c871b = _2_theta_dot_ * tmp.t_94fbec + t_4cda43 * tmp.t_94fbec
+                    + (t_918bb1 * tmp.t_94fbec + tmp.t_5709c2 * tmp.t_471790)
+                    + (t_f76bb0 * tmp.theta_dot_cos_t_e + t_f76bb0 * tmp.t_b279fc
                         + (tmp.t_f32b7b + tmp.t_bdcb00));
-                tmp.t_cbefce = tmp.t_f10e3b + tmp.t_3c871b;
-                tmp.n0_c = n0 * c;
-                tmp.t_a1196e = -(tmp.t_b6439b - tmp.n0_c
-                    - 2f64 * tmp.cos_t_e * tmp.n0_c);
+                tmp.t_cbefce = t_f10e3b + tmp.t_3c871b;
+                let n0_c = n0 * c;
+                tmp.t_a1196e = -(t_b6439b - n0_c - 2f64 * tmp.cos_t_e * n0_c);
             }
             let mut tmp = Temporaries::default();
             part0(self, t, q, q_dot, q_ddot, &mut tmp);

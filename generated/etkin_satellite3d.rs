@@ -369,11 +369,8 @@ mod __lagrange_etkin_satellite3d {
                 attitude_2_0: f64,
                 cos_beta: f64,
                 lower_axis_2: f64,
-                lower_relative_2: f64,
                 upper_axis_2: f64,
                 ell_upper_axis_2: f64,
-                upper_relative_2: f64,
-                total_mass: f64,
                 m_rod_inv_total_mass: f64,
                 body_2: f64,
                 lower_2: f64,
@@ -382,19 +379,12 @@ mod __lagrange_etkin_satellite3d {
                 attitude_2_2: f64,
                 sin_beta: f64,
                 lower_axis_0: f64,
-                lower_relative_0: f64,
                 upper_axis_0: f64,
                 upper_relative_0: f64,
                 body_0: f64,
                 lower_0: f64,
-                t_4a35ef: f64,
-                t_ac9eec: f64,
                 upper_2: f64,
                 upper_0: f64,
-                t_cad572: f64,
-                t_33cd20: f64,
-                t_852023: f64,
-                t_601e0e: f64,
                 lower_axis_0_b_rod: f64,
                 t_fdd7ca: f64,
                 sin_phi: f64,
@@ -403,154 +393,37 @@ mod __lagrange_etkin_satellite3d {
                 lower_axis_0_0_b_rod: f64,
                 t_72c6b2: f64,
                 t_1d503f: f64,
-                t_dfb006: f64,
                 upper_axis_0_b_rod: f64,
                 t_acc607: f64,
                 upper_axis_0_0_b_rod: f64,
                 t_52f6bd: f64,
-                t_a8cd48: f64,
                 a_b_attitude_2_0: f64,
-                upper_relative_1: f64,
                 body_1: f64,
                 upper_1: f64,
-                upper_1_attitude_2_0: f64,
-                t_5d8607: f64,
-                t_86e729: f64,
-                t_8ec743: f64,
-                t_93cffe: f64,
-                t_0f9e40: f64,
-                t_a306c7: f64,
-                _0_plus_0_: f64,
                 t_3378dc: f64,
-                t_adedb2: f64,
-                t_1be48f: f64,
-                t_8e5431: f64,
                 lower_axis_2_0_b_rod: f64,
                 t_101d6f: f64,
-                t_0c0ff4: f64,
-                t_db86c0: f64,
                 upper_axis_2_0_b_rod: f64,
-                t_87e677: f64,
                 b_b_attitude_2_1: f64,
-                minus_upper_1_attitude_2_2: f64,
-                t_538881: f64,
-                t_ed71d8: f64,
-                t_74fdf8: f64,
-                t_5b5708: f64,
-                t_26216a: f64,
-                t_0c4be6: f64,
-                t_bfcf17: f64,
-                t_628b2d: f64,
                 t_cad6a5: f64,
-                t_88e554: f64,
                 t_5e0f4f: f64,
-                t_81b3da: f64,
                 c_b_attitude_2_2: f64,
-                t_6cff91: f64,
                 t_ea8f84: f64,
-                minus_sin_phi: f64,
-                lower_0_minus_sin_phi: f64,
-                t_0c2ae0: f64,
-                upper_0_minus_sin_phi: f64,
-                t_73ea02: f64,
-                body_0_minus_sin_phi: f64,
-                t_e9cea6: f64,
-                t_47ee79: f64,
-                t_fbd3c7: f64,
-                minus_lower_0_cos_phi: f64,
-                m_rod_minus_lower_0_cos_phi: f64,
-                minus_upper_0_cos_phi: f64,
-                m_rod_minus_upper_0_cos_phi: f64,
-                minus_body_0_cos_phi: f64,
-                m_b_minus_body_0_cos_phi: f64,
-                t_a7fa1a: f64,
-                t_aa6827: f64,
-                t_69fc00: f64,
-                t_6ce0a4: f64,
-                t_eff3b3: f64,
-                t_d738fb: f64,
-                minus_upper_1_minus_sin_phi: f64,
-                t_b2dbe6: f64,
-                t_36e5ec: f64,
-                t_a2af24: f64,
-                t_63cf85: f64,
-                t_a9c83b: f64,
-                t_0e4409: f64,
-                t_e4e787: f64,
-                t_035cb3: f64,
-                t_ba9e53: f64,
-                t_1da729: f64,
                 t_d4466f: f64,
-                minus_lower_2: f64,
-                m_rod_minus_lower_2: f64,
-                minus_upper_2: f64,
-                m_rod_minus_upper_2: f64,
-                minus_body_2: f64,
-                m_b_minus_body_2: f64,
-                m_rod_upper_1: f64,
-                upper_1_m_rod_upper_1: f64,
-                m_b_body_1: f64,
                 t_1b344b: f64,
-                minus_lower_axis_0_0_b_rod: f64,
-                minus_upper_axis_0_0_b_rod: f64,
-                t_fce63c: f64,
-                t_4de281: f64,
-                t_1beb72: f64,
-                t_2427ee: f64,
                 t_793240: f64,
-                minus_upper_relative_0: f64,
-                t_386254: f64,
-                t_ea667c: f64,
-                t_601ab3: f64,
-                t_3f32d5: f64,
-                t_605331: f64,
                 t_e7a932: f64,
-                upper_axis_2_ell: f64,
-                t_61106b: f64,
-                t_816850: f64,
-                t_0ac61c: f64,
-                t_81d171: f64,
-                t_ca92d1: f64,
-                t_3ad0c6: f64,
-                minus_upper_axis_2_0_b_rod: f64,
-                t_835427: f64,
                 t_f8494a: f64,
                 ell_sin_beta: f64,
-                t_3fd5fe: f64,
-                t_4fcbe8: f64,
-                t_91c84e: f64,
-                t_b46731: f64,
-                t_1a0154: f64,
                 t_4bfb58: f64,
                 cos_beta_ell: f64,
-                minus_cos_beta_ell: f64,
-                t_ac164b: f64,
-                t_db4d37: f64,
-                t_3daa8f: f64,
-                t_925e77: f64,
-                t_97aeb6: f64,
-                t_e41f49: f64,
-                minus_lower_axis_2_0_b_rod: f64,
-                t_22ea3d: f64,
                 t_853efc: f64,
                 t_d65a0a: f64,
                 t_3bfb1c: f64,
                 t_472080: f64,
                 t_8407d1: f64,
-                t_99d6f1: f64,
-                t_543a69: f64,
-                t_c7bffd: f64,
-                t_d94c0b: f64,
                 t_024581: f64,
-                t_ff0c4f: f64,
-                t_7bc82e: f64,
-                t_b20ba9: f64,
-                t_5e644a: f64,
-                t_47646e: f64,
-                t_51c12b: f64,
                 t_da59ad: f64,
-                t_b0ca04: f64,
-                t_2d5639: f64,
                 t_c24104: f64,
                 minus_alpha_dot_upper_axis_0: f64,
                 t_155ca1: f64,
@@ -558,7 +431,6 @@ mod __lagrange_etkin_satellite3d {
                 ell_beta_dot_sin_beta: f64,
                 t_3cb741: f64,
                 sin_psi: f64,
-                attitude_1_0: f64,
                 omega_0: f64,
                 body_rate_1: f64,
                 cos_psi: f64,
@@ -566,226 +438,47 @@ mod __lagrange_etkin_satellite3d {
                 attitude_1_2: f64,
                 t_89b367: f64,
                 omega_2: f64,
-                body_velocity_1: f64,
                 m_b_body_velocity_1: f64,
-                t_505d89: f64,
-                _0_plus_body_rate_1_: f64,
-                upper_velocity_1: f64,
                 m_rod_upper_velocity_1: f64,
-                t_4e2011: f64,
-                lower_velocity_1: f64,
                 m_rod_lower_velocity_1: f64,
-                sin_psi_theta_dot: f64,
-                cos_theta_psi_dot: f64,
-                t_35b621: f64,
-                t_54f4cd: f64,
-                t_ddf275: f64,
-                sin_theta_sin_phi: f64,
-                sin_psi_sin_theta_sin_phi: f64,
-                cos_psi_cos_phi: f64,
-                t_ec4d88: f64,
-                t_20b3a7: f64,
-                psi_dot_theta_dot: f64,
-                cos_phi_theta_dot: f64,
-                attitude_2_1_psi_dot: f64,
-                t_adec9c: f64,
-                t_2fdd78: f64,
-                upper_axis_2_alpha_dot: f64,
-                ell_upper_axis_2_alpha_dot: f64,
-                minus_cos_beta_beta_dot: f64,
-                ell_minus_cos_beta_beta_dot: f64,
-                t_4e72ec: f64,
-                t_2cb90c: f64,
-                t_cee952: f64,
-                t_b2d332: f64,
-                t_b805cb: f64,
-                t_593501: f64,
-                t_03988d: f64,
-                t_cbfcd6: f64,
-                t_7e95e9: f64,
-                omega_2_beta_dot_sin_beta: f64,
-                t_0dd849: f64,
-                t_77a0cb: f64,
-                t_d7a233: f64,
-                lower_axis_0_omega_0: f64,
-                lower_axis_2_omega_2: f64,
-                attitude_1_1: f64,
                 omega_1: f64,
-                lower_omega_1: f64,
                 t_7f4212: f64,
-                t_9833ce: f64,
-                t_a1f80e: f64,
-                t_7306e6: f64,
-                upper_axis_0_omega_0: f64,
-                upper_axis_2_omega_2: f64,
-                upper_omega_1: f64,
                 t_0d8b92: f64,
-                t_21ae46: f64,
-                t_1c32f5: f64,
-                beta_dot_sq: f64,
-                cos_beta_ell_beta_dot_sq: f64,
-                alpha_dot_sq: f64,
-                t_d05b2e: f64,
-                t_9dac00: f64,
-                t_845fb3: f64,
-                t_ae9e31: f64,
                 t_8ae208: f64,
-                t_38c389: f64,
-                t_55a294: f64,
-                t_b5882d: f64,
-                t_afc884: f64,
-                t_2a812e: f64,
-                t_942ce6: f64,
-                t_cf0201: f64,
                 lower_relative_rate_2: f64,
                 upper_relative_0_alpha_dot: f64,
-                upper_relative_rate_2: f64,
-                body_rate_2: f64,
-                body_velocity_2: f64,
                 m_b_body_velocity_2: f64,
-                t_62b90a: f64,
-                upper_velocity_2: f64,
                 m_rod_upper_velocity_2: f64,
-                lower_velocity_2: f64,
                 m_rod_lower_velocity_2: f64,
-                t_4152a0: f64,
-                t_f362d9: f64,
                 t_dea080: f64,
-                t_821ca8: f64,
-                t_c6033e: f64,
                 beta_dot_cos_beta_ell: f64,
-                lower_relative_rate_0: f64,
                 upper_relative_rate_0: f64,
-                body_rate_0: f64,
-                body_velocity_0: f64,
-                m_b_body_velocity_0: f64,
-                t_225337: f64,
-                upper_velocity_0: f64,
-                m_rod_upper_velocity_0: f64,
-                lower_velocity_0: f64,
                 m_rod_lower_velocity_0: f64,
-                t_7f375e: f64,
-                ell_sin_beta_beta_dot_sq: f64,
-                t_649187: f64,
-                t_2f2ac8: f64,
-                t_f815c1: f64,
                 t_93ac2a: f64,
-                t_20b765: f64,
-                t_97b5c4: f64,
-                t_52e3c8: f64,
-                t_d7a214: f64,
-                t_8e9d51: f64,
-                t_7196e1: f64,
-                lower_axis_2_b_rod: f64,
-                t_350be0: f64,
-                upper_axis_2_b_rod: f64,
-                t_6d7357: f64,
-                t_84708d: f64,
-                _2_omega_2_: f64,
-                t_42a84b: f64,
-                t_4e31eb: f64,
-                omega_1_0: f64,
-                omega_0_0: f64,
-                t_9ee719: f64,
-                t_a6deaf: f64,
-                t_a54039: f64,
-                omega_2_0: f64,
-                t_14c325: f64,
-                t_1dc03c: f64,
-                t_ccd7b0: f64,
-                _2_omega_0_: f64,
-                t_206edb: f64,
-                t_2eefc1: f64,
-                t_e5edd7: f64,
-                t_9b8d87: f64,
-                t_14f680: f64,
-                t_b35926: f64,
-                t_fcd673: f64,
                 t_68d78e: f64,
-                t_ea559d: f64,
-                attitude_2_1_0: f64,
                 t_f2f5ca: f64,
-                t_f48e21: f64,
-                t_b00fcd: f64,
-                t_ec6971: f64,
-                attitude_2_2_0: f64,
-                attitude_2_0_0: f64,
-                n0_sq: f64,
-                t_0e38e7: f64,
-                t_574f34: f64,
-                attitude_2_1_upper_1: f64,
-                t_dbe902: f64,
-                t_a205ed: f64,
-                t_f77854: f64,
-                t_9cfb8e: f64,
-                t_de2b1a: f64,
-                t_95b947: f64,
-                t_abec36: f64,
-                t_7b41e8: f64,
-                t_b6272b: f64,
-                t_123a1b: f64,
                 t_1c2319: f64,
                 t_db554e: f64,
-                t_5004ac: f64,
                 t_3f185c: f64,
-                t_b0b2a0: f64,
-                t_1ce439: f64,
                 t_7aa60f: f64,
-                t_42d69c: f64,
-                t_4f7e3b: f64,
                 t_f11915: f64,
                 t_574fee: f64,
-                t_9017ad: f64,
                 t_c6ac9f: f64,
                 t_f82ea6: f64,
                 t_6f5d8b: f64,
                 omega_2_b_rod: f64,
-                t_fc6300: f64,
                 t_00dab4: f64,
-                t_28639f: f64,
                 t_1fc12a: f64,
-                t_a6f25b: f64,
                 t_ef269d: f64,
-                t_202654: f64,
                 t_13db20: f64,
-                t_756d70: f64,
-                t_1d4c8d: f64,
-                t_d538f6: f64,
                 t_af0e4f: f64,
-                t_9df3b0: f64,
-                t_a700fb: f64,
                 t_a08a90: f64,
-                t_aafda1: f64,
                 t_d896e6: f64,
                 t_3ddce1: f64,
-                t_7659c1: f64,
-                t_a4c1e2: f64,
                 t_2061a4: f64,
-                t_89b315: f64,
                 t_a89a9f: f64,
-                t_d17abc: f64,
                 t_c4d649: f64,
-                omega_0_b_rod: f64,
-                t_1bf7d5: f64,
-                t_485355: f64,
-                t_e06561: f64,
-                t_b5a52f: f64,
-                t_a45e8d: f64,
-                t_11bf96: f64,
                 t_470e2e: f64,
-                t_92c3ab: f64,
-                t_555c47: f64,
-                t_c1ed20: f64,
-                t_19358f: f64,
-                t_049b45: f64,
-                t_562fc0: f64,
-                t_f48cb1: f64,
-                t_cf587c: f64,
-                t_c0897f: f64,
-                t_cf99a5: f64,
-                t_826263: f64,
-                t_dc4093: f64,
-                t_920263: f64,
                 t_354d77: f64,
             }
             #[inline(never)]
@@ -819,37 +512,37 @@ mod __lagrange_etkin_satellite3d {
                 tmp.attitude_2_0 = -tmp.sin_theta;
                 tmp.cos_beta = beta.cos();
                 tmp.lower_axis_2 = -tmp.cos_beta;
-                tmp.lower_relative_2 = ell * tmp.lower_axis_2 - a;
+                let lower_relative_2 = ell * tmp.lower_axis_2 - a;
                 tmp.upper_axis_2 = alpha.cos();
                 tmp.ell_upper_axis_2 = ell * tmp.upper_axis_2;
-                tmp.upper_relative_2 = a + tmp.ell_upper_axis_2;
-                tmp.total_mass = m_b + 2f64 * m_rod;
-                tmp.m_rod_inv_total_mass = m_rod / tmp.total_mass;
+                let upper_relative_2 = a + tmp.ell_upper_axis_2;
+                let total_mass = m_b + 2f64 * m_rod;
+                tmp.m_rod_inv_total_mass = m_rod / total_mass;
                 tmp.body_2 = -tmp.m_rod_inv_total_mass
-                    * (tmp.upper_relative_2 + tmp.lower_relative_2);
-                tmp.lower_2 = tmp.lower_relative_2 + tmp.body_2;
+                    * (upper_relative_2 + lower_relative_2);
+                tmp.lower_2 = lower_relative_2 + tmp.body_2;
                 tmp.cos_phi = phi.cos();
                 tmp.cos_theta = theta.cos();
                 tmp.attitude_2_2 = tmp.cos_theta * tmp.cos_phi;
                 tmp.sin_beta = beta.sin();
                 tmp.lower_axis_0 = -tmp.sin_beta;
-                tmp.lower_relative_0 = ell * tmp.lower_axis_0;
+                let lower_relative_0 = ell * tmp.lower_axis_0;
                 tmp.upper_axis_0 = alpha.sin();
                 tmp.upper_relative_0 = ell * tmp.upper_axis_0;
                 tmp.body_0 = -tmp.m_rod_inv_total_mass
-                    * (tmp.upper_relative_0 + tmp.lower_relative_0);
-                tmp.lower_0 = tmp.lower_relative_0 + tmp.body_0;
-                tmp.t_4a35ef = tmp.lower_0 * tmp.attitude_2_2
+                    * (tmp.upper_relative_0 + lower_relative_0);
+                tmp.lower_0 = lower_relative_0 + tmp.body_0;
+                let t_4a35ef = tmp.lower_0 * tmp.attitude_2_2
                     - tmp.lower_2 * tmp.attitude_2_0;
-                tmp.t_ac9eec = m_rod * tmp.t_4a35ef;
-                tmp.upper_2 = tmp.upper_relative_2 + tmp.body_2;
+                let t_ac9eec = m_rod * t_4a35ef;
+                tmp.upper_2 = upper_relative_2 + tmp.body_2;
                 tmp.upper_0 = tmp.upper_relative_0 + tmp.body_0;
-                tmp.t_cad572 = tmp.upper_0 * tmp.attitude_2_2
+                let t_cad572 = tmp.upper_0 * tmp.attitude_2_2
                     - tmp.upper_2 * tmp.attitude_2_0;
-                tmp.t_33cd20 = m_rod * tmp.t_cad572;
-                tmp.t_852023 = tmp.body_0 * tmp.attitude_2_2
+                let t_33cd20 = m_rod * t_cad572;
+                let t_852023 = tmp.body_0 * tmp.attitude_2_2
                     - tmp.body_2 * tmp.attitude_2_0;
-                tmp.t_601e0e = m_b * tmp.t_852023;
+                let t_601e0e = m_b * t_852023;
                 tmp.lower_axis_0_b_rod = tmp.lower_axis_0 * b_rod;
                 tmp.t_fdd7ca = tmp.lower_axis_2 * tmp.lower_axis_0_b_rod;
                 tmp.sin_phi = phi.sin();
@@ -859,7 +552,7 @@ mod __lagrange_etkin_satellite3d {
                 tmp.t_72c6b2 = 0.5f64 * b_rod;
                 tmp.t_1d503f = tmp.t_72c6b2
                     * (-(2f64 * (tmp.lower_axis_0 * tmp.lower_axis_0)) + 2f64);
-                tmp.t_dfb006 = tmp.t_1d503f * tmp.attitude_2_0
+                let t_dfb006 = tmp.t_1d503f * tmp.attitude_2_0
                     - tmp.lower_axis_0_0_b_rod * tmp.attitude_2_1
                     - tmp.t_fdd7ca * tmp.attitude_2_2;
                 tmp.upper_axis_0_b_rod = tmp.upper_axis_0 * b_rod;
@@ -867,226 +560,213 @@ mod __lagrange_etkin_satellite3d {
                 tmp.upper_axis_0_0_b_rod = tmp.upper_axis_0 * tmp._0_b_rod_;
                 tmp.t_52f6bd = tmp.t_72c6b2
                     * (-(2f64 * (tmp.upper_axis_0 * tmp.upper_axis_0)) + 2f64);
-                tmp.t_a8cd48 = tmp.t_52f6bd * tmp.attitude_2_0
+                let t_a8cd48 = tmp.t_52f6bd * tmp.attitude_2_0
                     - tmp.upper_axis_0_0_b_rod * tmp.attitude_2_1
                     - tmp.t_acc607 * tmp.attitude_2_2;
                 tmp.a_b_attitude_2_0 = a_b * tmp.attitude_2_0;
-                tmp.upper_relative_1 = ell * 0f64;
+                let upper_relative_1 = ell * 0f64;
                 tmp.body_1 = -tmp.m_rod_inv_total_mass
-                    * (tmp.upper_relative_1 + tmp.upper_relative_1);
-                tmp.upper_1 = tmp.upper_relative_1 + tmp.body_1;
-                tmp.upper_1_attitude_2_0 = tmp.upper_1 * tmp.attitude_2_0;
-                tmp.t_5d8607 = tmp.upper_1_attitude_2_0 - tmp.lower_0 * tmp.attitude_2_1;
-                tmp.t_86e729 = m_rod * tmp.t_5d8607;
-                tmp.t_8ec743 = tmp.upper_1_attitude_2_0 - tmp.upper_0 * tmp.attitude_2_1;
-                tmp.t_93cffe = m_rod * tmp.t_8ec743;
-                tmp.t_0f9e40 = tmp.body_1 * tmp.attitude_2_0
+                    * (upper_relative_1 + upper_relative_1);
+                tmp.upper_1 = upper_relative_1 + tmp.body_1;
+                let upper_1_attitude_2_0 = tmp.upper_1 * tmp.attitude_2_0;
+                let t_5d8607 = upper_1_attitude_2_0 - tmp.lower_0 * tmp.attitude_2_1;
+                let t_86e729 = m_rod * t_5d8607;
+                let t_8ec743 = upper_1_attitude_2_0 - tmp.upper_0 * tmp.attitude_2_1;
+                let t_93cffe = m_rod * t_8ec743;
+                let t_0f9e40 = tmp.body_1 * tmp.attitude_2_0
                     - tmp.body_0 * tmp.attitude_2_1;
-                tmp.t_a306c7 = m_b * tmp.t_0f9e40;
-                tmp._0_plus_0_ = 0f64 + 0f64;
-                tmp.t_3378dc = 0.5f64 * tmp._0_plus_0_;
-                tmp.t_adedb2 = tmp.t_3378dc * tmp.attitude_2_2;
-                tmp.t_1be48f = tmp.t_3378dc * tmp.attitude_2_1;
-                tmp.t_8e5431 = tmp.t_1be48f + tmp.t_adedb2 + tmp.body_1 * tmp.t_a306c7
-                    + tmp.upper_1 * tmp.t_93cffe + tmp.upper_1 * tmp.t_86e729
-                    + tmp.a_b_attitude_2_0 + tmp.t_a8cd48 + tmp.t_dfb006
-                    - tmp.body_2 * tmp.t_601e0e - tmp.upper_2 * tmp.t_33cd20
-                    - tmp.lower_2 * tmp.t_ac9eec;
+                let t_a306c7 = m_b * t_0f9e40;
+                let _0_plus_0_ = 0f64 + 0f64;
+                tmp.t_3378dc = 0.5f64 * _0_plus_0_;
+                let t_adedb2 = tmp.t_3378dc * tmp.attitude_2_2;
+                let t_1be48f = tmp.t_3378dc * tmp.attitude_2_1;
+                let t_8e5431 = t_1be48f + t_adedb2 + tmp.body_1 * t_a306c7
+                    + tmp.upper_1 * t_93cffe + tmp.upper_1 * t_86e729
+                    + tmp.a_b_attitude_2_0 + t_a8cd48 + t_dfb006 - tmp.body_2 * t_601e0e
+                    - tmp.upper_2 * t_33cd20 - tmp.lower_2 * t_ac9eec;
                 tmp.lower_axis_2_0_b_rod = tmp.lower_axis_2 * tmp._0_b_rod_;
                 tmp.t_101d6f = tmp.t_72c6b2 * (-(2f64 * (0f64 * 0f64)) + 2f64);
-                tmp.t_0c0ff4 = tmp.t_101d6f * tmp.attitude_2_1;
-                tmp.t_db86c0 = tmp.t_0c0ff4 - tmp.lower_axis_0_0_b_rod * tmp.attitude_2_0
+                let t_0c0ff4 = tmp.t_101d6f * tmp.attitude_2_1;
+                let t_db86c0 = t_0c0ff4 - tmp.lower_axis_0_0_b_rod * tmp.attitude_2_0
                     - tmp.lower_axis_2_0_b_rod * tmp.attitude_2_2;
                 tmp.upper_axis_2_0_b_rod = tmp.upper_axis_2 * tmp._0_b_rod_;
-                tmp.t_87e677 = tmp.t_0c0ff4 - tmp.upper_axis_0_0_b_rod * tmp.attitude_2_0
+                let t_87e677 = t_0c0ff4 - tmp.upper_axis_0_0_b_rod * tmp.attitude_2_0
                     - tmp.upper_axis_2_0_b_rod * tmp.attitude_2_2;
                 tmp.b_b_attitude_2_1 = b_b * tmp.attitude_2_1;
-                tmp.minus_upper_1_attitude_2_2 = -tmp.upper_1 * tmp.attitude_2_2;
-                tmp.t_538881 = tmp.lower_2 * tmp.attitude_2_1
-                    + tmp.minus_upper_1_attitude_2_2;
-                tmp.t_ed71d8 = m_rod * tmp.t_538881;
-                tmp.t_74fdf8 = tmp.upper_2 * tmp.attitude_2_1
-                    + tmp.minus_upper_1_attitude_2_2;
-                tmp.t_5b5708 = m_rod * tmp.t_74fdf8;
-                tmp.t_26216a = tmp.body_2 * tmp.attitude_2_1
+                let minus_upper_1_attitude_2_2 = -tmp.upper_1 * tmp.attitude_2_2;
+                let t_538881 = tmp.lower_2 * tmp.attitude_2_1
+                    + minus_upper_1_attitude_2_2;
+                let t_ed71d8 = m_rod * t_538881;
+                let t_74fdf8 = tmp.upper_2 * tmp.attitude_2_1
+                    + minus_upper_1_attitude_2_2;
+                let t_5b5708 = m_rod * t_74fdf8;
+                let t_26216a = tmp.body_2 * tmp.attitude_2_1
                     - tmp.body_1 * tmp.attitude_2_2;
-                tmp.t_0c4be6 = m_b * tmp.t_26216a;
-                tmp.t_bfcf17 = tmp.t_3378dc * tmp.attitude_2_0;
-                tmp.t_628b2d = tmp.t_bfcf17 + tmp.t_adedb2 + tmp.body_2 * tmp.t_0c4be6
-                    + tmp.upper_2 * tmp.t_5b5708 + tmp.lower_2 * tmp.t_ed71d8
-                    + tmp.b_b_attitude_2_1 + tmp.t_87e677 + tmp.t_db86c0
-                    - tmp.body_0 * tmp.t_a306c7 - tmp.upper_0 * tmp.t_93cffe
-                    - tmp.lower_0 * tmp.t_86e729;
+                let t_0c4be6 = m_b * t_26216a;
+                let t_bfcf17 = tmp.t_3378dc * tmp.attitude_2_0;
+                let t_628b2d = t_bfcf17 + t_adedb2 + tmp.body_2 * t_0c4be6
+                    + tmp.upper_2 * t_5b5708 + tmp.lower_2 * t_ed71d8
+                    + tmp.b_b_attitude_2_1 + t_87e677 + t_db86c0 - tmp.body_0 * t_a306c7
+                    - tmp.upper_0 * t_93cffe - tmp.lower_0 * t_86e729;
                 tmp.t_cad6a5 = (-(2f64 * (tmp.lower_axis_2 * tmp.lower_axis_2)) + 2f64)
                     * tmp.t_72c6b2;
-                tmp.t_88e554 = tmp.t_cad6a5 * tmp.attitude_2_2
+                let t_88e554 = tmp.t_cad6a5 * tmp.attitude_2_2
                     - tmp.t_fdd7ca * tmp.attitude_2_0
                     - tmp.lower_axis_2_0_b_rod * tmp.attitude_2_1;
                 tmp.t_5e0f4f = (-(2f64 * (tmp.upper_axis_2 * tmp.upper_axis_2)) + 2f64)
                     * tmp.t_72c6b2;
-                tmp.t_81b3da = tmp.t_5e0f4f * tmp.attitude_2_2
+                let t_81b3da = tmp.t_5e0f4f * tmp.attitude_2_2
                     - tmp.t_acc607 * tmp.attitude_2_0
                     - tmp.upper_axis_2_0_b_rod * tmp.attitude_2_1;
                 tmp.c_b_attitude_2_2 = c_b * tmp.attitude_2_2;
-                tmp.t_6cff91 = tmp.t_bfcf17 + tmp.t_1be48f + tmp.body_0 * tmp.t_601e0e
-                    + tmp.upper_0 * tmp.t_33cd20 + tmp.lower_0 * tmp.t_ac9eec
-                    + tmp.c_b_attitude_2_2 + tmp.t_81b3da + tmp.t_88e554
-                    - tmp.body_1 * tmp.t_0c4be6 - tmp.upper_1 * tmp.t_5b5708
-                    - tmp.upper_1 * tmp.t_ed71d8;
-                tmp.t_ea8f84 = tmp.attitude_2_2 * tmp.t_6cff91
-                    + tmp.attitude_2_1 * tmp.t_628b2d - tmp.sin_theta * tmp.t_8e5431;
-                tmp.minus_sin_phi = -tmp.sin_phi;
-                tmp.lower_0_minus_sin_phi = tmp.lower_0 * tmp.minus_sin_phi;
-                tmp.t_0c2ae0 = m_rod * tmp.lower_0_minus_sin_phi;
-                tmp.upper_0_minus_sin_phi = tmp.upper_0 * tmp.minus_sin_phi;
-                tmp.t_73ea02 = m_rod * tmp.upper_0_minus_sin_phi;
-                tmp.body_0_minus_sin_phi = tmp.body_0 * tmp.minus_sin_phi;
-                tmp.t_e9cea6 = m_b * tmp.body_0_minus_sin_phi;
-                tmp.t_47ee79 = -tmp.lower_axis_0_0_b_rod * tmp.cos_phi
-                    - tmp.t_fdd7ca * tmp.minus_sin_phi;
-                tmp.t_fbd3c7 = -tmp.upper_axis_0_0_b_rod * tmp.cos_phi
-                    - tmp.t_acc607 * tmp.minus_sin_phi;
-                tmp.minus_lower_0_cos_phi = -tmp.lower_0 * tmp.cos_phi;
-                tmp.m_rod_minus_lower_0_cos_phi = m_rod * tmp.minus_lower_0_cos_phi;
-                tmp.minus_upper_0_cos_phi = -tmp.upper_0 * tmp.cos_phi;
-                tmp.m_rod_minus_upper_0_cos_phi = m_rod * tmp.minus_upper_0_cos_phi;
-                tmp.minus_body_0_cos_phi = -tmp.body_0 * tmp.cos_phi;
-                tmp.m_b_minus_body_0_cos_phi = m_b * tmp.minus_body_0_cos_phi;
-                tmp.t_a7fa1a = tmp.t_3378dc * tmp.minus_sin_phi;
-                tmp.t_aa6827 = tmp.t_3378dc * tmp.cos_phi;
-                tmp.t_69fc00 = tmp.t_aa6827 + tmp.t_a7fa1a
-                    + tmp.body_1 * tmp.m_b_minus_body_0_cos_phi
-                    + tmp.upper_1 * tmp.m_rod_minus_upper_0_cos_phi
-                    + tmp.upper_1 * tmp.m_rod_minus_lower_0_cos_phi + tmp.t_fbd3c7
-                    + tmp.t_47ee79 - tmp.body_2 * tmp.t_e9cea6
-                    - tmp.upper_2 * tmp.t_73ea02 - tmp.lower_2 * tmp.t_0c2ae0;
-                tmp.t_6ce0a4 = tmp.t_101d6f * tmp.cos_phi;
-                tmp.t_eff3b3 = tmp.t_6ce0a4
-                    - tmp.lower_axis_2_0_b_rod * tmp.minus_sin_phi;
-                tmp.t_d738fb = tmp.t_6ce0a4
-                    - tmp.upper_axis_2_0_b_rod * tmp.minus_sin_phi;
-                tmp.minus_upper_1_minus_sin_phi = -tmp.upper_1 * tmp.minus_sin_phi;
-                tmp.t_b2dbe6 = tmp.lower_2 * tmp.cos_phi
-                    + tmp.minus_upper_1_minus_sin_phi;
-                tmp.t_36e5ec = m_rod * tmp.t_b2dbe6;
-                tmp.t_a2af24 = tmp.upper_2 * tmp.cos_phi
-                    + tmp.minus_upper_1_minus_sin_phi;
-                tmp.t_63cf85 = m_rod * tmp.t_a2af24;
-                tmp.t_a9c83b = tmp.body_2 * tmp.cos_phi - tmp.body_1 * tmp.minus_sin_phi;
-                tmp.t_0e4409 = m_b * tmp.t_a9c83b;
-                tmp.t_e4e787 = tmp.t_a7fa1a + tmp.body_2 * tmp.t_0e4409
-                    + tmp.upper_2 * tmp.t_63cf85 + tmp.lower_2 * tmp.t_36e5ec
-                    + b_b * tmp.cos_phi + tmp.t_d738fb + tmp.t_eff3b3
-                    - tmp.body_0 * tmp.m_b_minus_body_0_cos_phi
-                    - tmp.upper_0 * tmp.m_rod_minus_upper_0_cos_phi
-                    - tmp.lower_0 * tmp.m_rod_minus_lower_0_cos_phi;
-                tmp.t_035cb3 = tmp.t_cad6a5 * tmp.minus_sin_phi
+                let t_6cff91 = t_bfcf17 + t_1be48f + tmp.body_0 * t_601e0e
+                    + tmp.upper_0 * t_33cd20 + tmp.lower_0 * t_ac9eec
+                    + tmp.c_b_attitude_2_2 + t_81b3da + t_88e554 - tmp.body_1 * t_0c4be6
+                    - tmp.upper_1 * t_5b5708 - tmp.upper_1 * t_ed71d8;
+                tmp.t_ea8f84 = tmp.attitude_2_2 * t_6cff91 + tmp.attitude_2_1 * t_628b2d
+                    - tmp.sin_theta * t_8e5431;
+                let minus_sin_phi = -tmp.sin_phi;
+                let lower_0_minus_sin_phi = tmp.lower_0 * minus_sin_phi;
+                let t_0c2ae0 = m_rod * lower_0_minus_sin_phi;
+                let upper_0_minus_sin_phi = tmp.upper_0 * minus_sin_phi;
+                let t_73ea02 = m_rod * upper_0_minus_sin_phi;
+                let body_0_minus_sin_phi = tmp.body_0 * minus_sin_phi;
+                let t_e9cea6 = m_b * body_0_minus_sin_phi;
+                let t_47ee79 = -tmp.lower_axis_0_0_b_rod * tmp.cos_phi
+                    - tmp.t_fdd7ca * minus_sin_phi;
+                let t_fbd3c7 = -tmp.upper_axis_0_0_b_rod * tmp.cos_phi
+                    - tmp.t_acc607 * minus_sin_phi;
+                let minus_lower_0_cos_phi = -tmp.lower_0 * tmp.cos_phi;
+                let m_rod_minus_lower_0_cos_phi = m_rod * minus_lower_0_cos_phi;
+                let minus_upper_0_cos_phi = -tmp.upper_0 * tmp.cos_phi;
+                let m_rod_minus_upper_0_cos_phi = m_rod * minus_upper_0_cos_phi;
+                let minus_body_0_cos_phi = -tmp.body_0 * tmp.cos_phi;
+                let m_b_minus_body_0_cos_phi = m_b * minus_body_0_cos_phi;
+                let t_a7fa1a = tmp.t_3378dc * minus_sin_phi;
+                let t_aa6827 = tmp.t_3378dc * tmp.cos_phi;
+                let t_69fc00 = t_aa6827 + t_a7fa1a
+                    + tmp.body_1 * m_b_minus_body_0_cos_phi
+                    + tmp.upper_1 * m_rod_minus_upper_0_cos_phi
+                    + tmp.upper_1 * m_rod_minus_lower_0_cos_phi + t_fbd3c7 + t_47ee79
+                    - tmp.body_2 * t_e9cea6 - tmp.upper_2 * t_73ea02
+                    - tmp.lower_2 * t_0c2ae0;
+                let t_6ce0a4 = tmp.t_101d6f * tmp.cos_phi;
+                let t_eff3b3 = t_6ce0a4 - tmp.lower_axis_2_0_b_rod * minus_sin_phi;
+                let t_d738fb = t_6ce0a4 - tmp.upper_axis_2_0_b_rod * minus_sin_phi;
+                let minus_upper_1_minus_sin_phi = -tmp.upper_1 * minus_sin_phi;
+                let t_b2dbe6 = tmp.lower_2 * tmp.cos_phi + minus_upper_1_minus_sin_phi;
+                let t_36e5ec = m_rod * t_b2dbe6;
+                let t_a2af24 = tmp.upper_2 * tmp.cos_phi + minus_upper_1_minus_sin_phi;
+                let t_63cf85 = m_rod * t_a2af24;
+                let t_a9c83b = tmp.body_2 * tmp.cos_phi - tmp.body_1 * minus_sin_phi;
+                let t_0e4409 = m_b * t_a9c83b;
+                let t_e4e787 = t_a7fa1a + tmp.body_2 * t_0e4409 + tmp.upper_2 * t_63cf85
+                    + tmp.lower_2 * t_36e5ec + b_b * tmp.cos_phi + t_d738fb + t_eff3b3
+                    - tmp.body_0 * m_b_minus_body_0_cos_phi
+                    - tmp.upper_0 * m_rod_minus_upper_0_cos_phi
+                    - tmp.lower_0 * m_rod_minus_lower_0_cos_phi;
+                let t_035cb3 = tmp.t_cad6a5 * minus_sin_phi
                     - tmp.lower_axis_2_0_b_rod * tmp.cos_phi;
-                tmp.t_ba9e53 = tmp.t_5e0f4f * tmp.minus_sin_phi
+                let t_ba9e53 = tmp.t_5e0f4f * minus_sin_phi
                     - tmp.upper_axis_2_0_b_rod * tmp.cos_phi;
-                tmp.t_1da729 = tmp.t_aa6827 + tmp.body_0 * tmp.t_e9cea6
-                    + tmp.upper_0 * tmp.t_73ea02 + tmp.lower_0 * tmp.t_0c2ae0
-                    + c_b * tmp.minus_sin_phi + tmp.t_ba9e53 + tmp.t_035cb3
-                    - tmp.body_1 * tmp.t_0e4409 - tmp.upper_1 * tmp.t_63cf85
-                    - tmp.upper_1 * tmp.t_36e5ec;
-                tmp.t_d4466f = tmp.attitude_2_2 * tmp.t_1da729
-                    + tmp.attitude_2_1 * tmp.t_e4e787 - tmp.sin_theta * tmp.t_69fc00;
-                tmp.minus_lower_2 = -tmp.lower_2;
-                tmp.m_rod_minus_lower_2 = m_rod * tmp.minus_lower_2;
-                tmp.minus_upper_2 = -tmp.upper_2;
-                tmp.m_rod_minus_upper_2 = m_rod * tmp.minus_upper_2;
-                tmp.minus_body_2 = -tmp.body_2;
-                tmp.m_b_minus_body_2 = m_b * tmp.minus_body_2;
-                tmp.m_rod_upper_1 = m_rod * tmp.upper_1;
-                tmp.upper_1_m_rod_upper_1 = tmp.upper_1 * tmp.m_rod_upper_1;
-                tmp.m_b_body_1 = m_b * tmp.body_1;
-                tmp.t_1b344b = tmp.body_1 * tmp.m_b_body_1 + tmp.upper_1_m_rod_upper_1
-                    + tmp.upper_1_m_rod_upper_1 + a_b + tmp.t_52f6bd + tmp.t_1d503f
-                    - tmp.body_2 * tmp.m_b_minus_body_2
-                    - tmp.upper_2 * tmp.m_rod_minus_upper_2
-                    - tmp.lower_2 * tmp.m_rod_minus_lower_2;
-                tmp.minus_lower_axis_0_0_b_rod = -tmp.lower_axis_0_0_b_rod;
-                tmp.minus_upper_axis_0_0_b_rod = -tmp.upper_axis_0_0_b_rod;
-                tmp.t_fce63c = tmp.t_3378dc - tmp.upper_axis_0_0_b_rod
-                    - tmp.lower_axis_0_0_b_rod - tmp.body_0 * tmp.m_b_body_1
-                    - tmp.upper_0 * tmp.m_rod_upper_1 - tmp.lower_0 * tmp.m_rod_upper_1;
-                tmp.t_4de281 = -tmp.t_fdd7ca;
-                tmp.t_1beb72 = -tmp.t_acc607;
-                tmp.t_2427ee = tmp.t_3378dc + tmp.body_0 * tmp.m_b_minus_body_2
-                    + tmp.upper_0 * tmp.m_rod_minus_upper_2
-                    + tmp.lower_0 * tmp.m_rod_minus_lower_2 - tmp.t_acc607
-                    - tmp.t_fdd7ca;
-                tmp.t_793240 = tmp.attitude_2_2 * tmp.t_2427ee
-                    + tmp.attitude_2_1 * tmp.t_fce63c - tmp.sin_theta * tmp.t_1b344b;
-                tmp.minus_upper_relative_0 = -tmp.upper_relative_0;
-                tmp.t_386254 = -tmp.m_rod_inv_total_mass * tmp.minus_upper_relative_0;
-                tmp.t_ea667c = m_rod * tmp.t_386254;
-                tmp.t_601ab3 = tmp.minus_upper_relative_0 + tmp.t_386254;
-                tmp.t_3f32d5 = m_rod * tmp.t_601ab3;
-                tmp.t_605331 = m_b * tmp.t_386254;
-                tmp.t_e7a932 = tmp.body_1 * tmp.t_605331 + tmp.upper_1 * tmp.t_3f32d5
-                    + tmp.upper_1 * tmp.t_ea667c - tmp.upper_axis_0_0_b_rod;
-                tmp.upper_axis_2_ell = tmp.upper_axis_2 * ell;
-                tmp.t_61106b = -tmp.m_rod_inv_total_mass * tmp.upper_axis_2_ell;
-                tmp.t_816850 = m_rod * tmp.t_61106b;
-                tmp.t_0ac61c = tmp.upper_axis_2_ell + tmp.t_61106b;
-                tmp.t_81d171 = m_rod * tmp.t_0ac61c;
-                tmp.t_ca92d1 = m_b * tmp.t_61106b;
-                tmp.t_3ad0c6 = tmp.body_2 * tmp.t_ca92d1 + tmp.upper_2 * tmp.t_81d171
-                    + tmp.lower_2 * tmp.t_816850 + tmp.t_101d6f
-                    - tmp.body_0 * tmp.t_605331 - tmp.upper_0 * tmp.t_3f32d5
-                    - tmp.lower_0 * tmp.t_ea667c;
-                tmp.minus_upper_axis_2_0_b_rod = -tmp.upper_axis_2_0_b_rod;
-                tmp.t_835427 = tmp.minus_upper_axis_2_0_b_rod - tmp.body_1 * tmp.t_ca92d1
-                    - tmp.upper_1 * tmp.t_81d171 - tmp.upper_1 * tmp.t_816850;
-                tmp.t_f8494a = tmp.attitude_2_2 * tmp.t_835427
-                    + tmp.attitude_2_1 * tmp.t_3ad0c6 - tmp.sin_theta * tmp.t_e7a932;
+                let t_1da729 = t_aa6827 + tmp.body_0 * t_e9cea6 + tmp.upper_0 * t_73ea02
+                    + tmp.lower_0 * t_0c2ae0 + c_b * minus_sin_phi + t_ba9e53 + t_035cb3
+                    - tmp.body_1 * t_0e4409 - tmp.upper_1 * t_63cf85
+                    - tmp.upper_1 * t_36e5ec;
+                tmp.t_d4466f = tmp.attitude_2_2 * t_1da729 + tmp.attitude_2_1 * t_e4e787
+                    - tmp.sin_theta * t_69fc00;
+                let minus_lower_2 = -tmp.lower_2;
+                let m_rod_minus_lower_2 = m_rod * minus_lower_2;
+                let minus_upper_2 = -tmp.upper_2;
+                let m_rod_minus_upper_2 = m_rod * minus_upper_2;
+                let minus_body_2 = -tmp.body_2;
+                let m_b_minus_body_2 = m_b * minus_body_2;
+                let m_rod_upper_1 = m_rod * tmp.upper_1;
+                let upper_1_m_rod_upper_1 = tmp.upper_1 * m_rod_upper_1;
+                let m_b_body_1 = m_b * tmp.body_1;
+                tmp.t_1b344b = tmp.body_1 * m_b_body_1 + upper_1_m_rod_upper_1
+                    + upper_1_m_rod_upper_1 + a_b + tmp.t_52f6bd + tmp.t_1d503f
+                    - tmp.body_2 * m_b_minus_body_2 - tmp.upper_2 * m_rod_minus_upper_2
+                    - tmp.lower_2 * m_rod_minus_lower_2;
+                let minus_lower_axis_0_0_b_rod = -tmp.lower_axis_0_0_b_rod;
+                let minus_upper_axis_0_0_b_rod = -tmp.upper_axis_0_0_b_rod;
+                let t_fce63c = tmp.t_3378dc - tmp.upper_axis_0_0_b_rod
+                    - tmp.lower_axis_0_0_b_rod - tmp.body_0 * m_b_body_1
+                    - tmp.upper_0 * m_rod_upper_1 - tmp.lower_0 * m_rod_upper_1;
+                let t_4de281 = -tmp.t_fdd7ca;
+                let t_1beb72 = -tmp.t_acc607;
+                let t_2427ee = tmp.t_3378dc + tmp.body_0 * m_b_minus_body_2
+                    + tmp.upper_0 * m_rod_minus_upper_2
+                    + tmp.lower_0 * m_rod_minus_lower_2 - tmp.t_acc607 - tmp.t_fdd7ca;
+                tmp.t_793240 = tmp.attitude_2_2 * t_2427ee + tmp.attitude_2_1 * t_fce63c
+                    - tmp.sin_theta * tmp.t_1b344b;
+                let minus_upper_relative_0 = -tmp.upper_relative_0;
+                let t_386254 = -tmp.m_rod_inv_total_mass * minus_upper_relative_0;
+                let t_ea667c = m_rod * t_386254;
+                let t_601ab3 = minus_upper_relative_0 + t_386254;
+                let t_3f32d5 = m_rod * t_601ab3;
+                let t_605331 = m_b * t_386254;
+                tmp.t_e7a932 = tmp.body_1 * t_605331 + tmp.upper_1 * t_3f32d5
+                    + tmp.upper_1 * t_ea667c - tmp.upper_axis_0_0_b_rod;
+                let upper_axis_2_ell = tmp.upper_axis_2 * ell;
+                let t_61106b = -tmp.m_rod_inv_total_mass * upper_axis_2_ell;
+                let t_816850 = m_rod * t_61106b;
+                let t_0ac61c = upper_axis_2_ell + t_61106b;
+                let t_81d171 = m_rod * t_0ac61c;
+                let t_ca92d1 = m_b * t_61106b;
+                let t_3ad0c6 = tmp.body_2 * t_ca92d1 + tmp.upper_2 * t_81d171
+                    + tmp.lower_2 * t_816850 + tmp.t_101d6f - tmp.body_0 * t_605331
+                    - tmp.upper_0 * t_3f32d5 - tmp.lower_0 * t_ea667c;
+                let minus_upper_axis_2_0_b_rod = -tmp.upper_axis_2_0_b_rod;
+                let t_835427 = minus_upper_axis_2_0_b_rod - tmp.body_1 * t_ca92d1
+                    - tmp.upper_1 * t_81d171 - tmp.upper_1 * t_816850;
+                tmp.t_f8494a = tmp.attitude_2_2 * t_835427 + tmp.attitude_2_1 * t_3ad0c6
+                    - tmp.sin_theta * tmp.t_e7a932;
                 tmp.ell_sin_beta = ell * tmp.sin_beta;
-                tmp.t_3fd5fe = -tmp.m_rod_inv_total_mass * tmp.ell_sin_beta;
-                tmp.t_4fcbe8 = tmp.ell_sin_beta + tmp.t_3fd5fe;
-                tmp.t_91c84e = m_rod * tmp.t_4fcbe8;
-                tmp.t_b46731 = m_rod * tmp.t_3fd5fe;
-                tmp.t_1a0154 = m_b * tmp.t_3fd5fe;
-                tmp.t_4bfb58 = tmp.body_1 * tmp.t_1a0154 + tmp.upper_1 * tmp.t_b46731
-                    + tmp.upper_1 * tmp.t_91c84e - tmp.lower_axis_0_0_b_rod;
+                let t_3fd5fe = -tmp.m_rod_inv_total_mass * tmp.ell_sin_beta;
+                let t_4fcbe8 = tmp.ell_sin_beta + t_3fd5fe;
+                let t_91c84e = m_rod * t_4fcbe8;
+                let t_b46731 = m_rod * t_3fd5fe;
+                let t_1a0154 = m_b * t_3fd5fe;
+                tmp.t_4bfb58 = tmp.body_1 * t_1a0154 + tmp.upper_1 * t_b46731
+                    + tmp.upper_1 * t_91c84e - tmp.lower_axis_0_0_b_rod;
                 tmp.cos_beta_ell = tmp.cos_beta * ell;
-                tmp.minus_cos_beta_ell = -tmp.cos_beta_ell;
-                tmp.t_ac164b = -tmp.m_rod_inv_total_mass * tmp.minus_cos_beta_ell;
-                tmp.t_db4d37 = tmp.minus_cos_beta_ell + tmp.t_ac164b;
-                tmp.t_3daa8f = m_rod * tmp.t_db4d37;
-                tmp.t_925e77 = m_rod * tmp.t_ac164b;
-                tmp.t_97aeb6 = m_b * tmp.t_ac164b;
-                tmp.t_e41f49 = tmp.body_2 * tmp.t_97aeb6 + tmp.upper_2 * tmp.t_925e77
-                    + tmp.lower_2 * tmp.t_3daa8f + tmp.t_101d6f
-                    - tmp.body_0 * tmp.t_1a0154 - tmp.upper_0 * tmp.t_b46731
-                    - tmp.lower_0 * tmp.t_91c84e;
-                tmp.minus_lower_axis_2_0_b_rod = -tmp.lower_axis_2_0_b_rod;
-                tmp.t_22ea3d = tmp.minus_lower_axis_2_0_b_rod - tmp.body_1 * tmp.t_97aeb6
-                    - tmp.upper_1 * tmp.t_925e77 - tmp.upper_1 * tmp.t_3daa8f;
-                tmp.t_853efc = tmp.attitude_2_2 * tmp.t_22ea3d
-                    + tmp.attitude_2_1 * tmp.t_e41f49 - tmp.sin_theta * tmp.t_4bfb58;
-                tmp.t_d65a0a = tmp.cos_phi * tmp.t_e4e787 - tmp.sin_phi * tmp.t_1da729;
-                tmp.t_3bfb1c = tmp.cos_phi * tmp.t_fce63c - tmp.sin_phi * tmp.t_2427ee;
-                tmp.t_472080 = tmp.cos_phi * tmp.t_3ad0c6 - tmp.sin_phi * tmp.t_835427;
-                tmp.t_8407d1 = tmp.cos_phi * tmp.t_e41f49 - tmp.sin_phi * tmp.t_22ea3d;
-                tmp.t_99d6f1 = tmp.t_605331 + tmp.t_3f32d5 + tmp.t_ea667c;
-                tmp.t_543a69 = tmp.t_3f32d5 - tmp.m_rod_inv_total_mass * tmp.t_99d6f1;
-                tmp.t_c7bffd = tmp.t_ca92d1 + tmp.t_81d171 + tmp.t_816850;
-                tmp.t_d94c0b = tmp.t_81d171 - tmp.m_rod_inv_total_mass * tmp.t_c7bffd;
-                tmp.t_024581 = tmp.ell_upper_axis_2 * tmp.t_d94c0b + tmp.t_101d6f
-                    - tmp.upper_relative_0 * tmp.t_543a69;
-                tmp.t_ff0c4f = tmp.t_1a0154 + tmp.t_b46731 + tmp.t_91c84e;
-                tmp.t_7bc82e = -tmp.m_rod_inv_total_mass * tmp.t_ff0c4f;
-                tmp.t_b20ba9 = tmp.t_b46731 + tmp.t_7bc82e;
-                tmp.t_5e644a = tmp.t_97aeb6 + tmp.t_925e77 + tmp.t_3daa8f;
-                tmp.t_47646e = -tmp.m_rod_inv_total_mass * tmp.t_5e644a;
-                tmp.t_51c12b = tmp.t_925e77 + tmp.t_47646e;
-                tmp.t_da59ad = tmp.ell_upper_axis_2 * tmp.t_51c12b
-                    - tmp.upper_relative_0 * tmp.t_b20ba9;
-                tmp.t_b0ca04 = tmp.t_3daa8f + tmp.t_47646e;
-                tmp.t_2d5639 = tmp.t_91c84e + tmp.t_7bc82e;
-                tmp.t_c24104 = tmp.ell_sin_beta * tmp.t_2d5639 + tmp.t_101d6f
-                    - tmp.cos_beta_ell * tmp.t_b0ca04;
+                let minus_cos_beta_ell = -tmp.cos_beta_ell;
+                let t_ac164b = -tmp.m_rod_inv_total_mass * minus_cos_beta_ell;
+                let t_db4d37 = minus_cos_beta_ell + t_ac164b;
+                let t_3daa8f = m_rod * t_db4d37;
+                let t_925e77 = m_rod * t_ac164b;
+                let t_97aeb6 = m_b * t_ac164b;
+                let t_e41f49 = tmp.body_2 * t_97aeb6 + tmp.upper_2 * t_925e77
+                    + tmp.lower_2 * t_3daa8f + tmp.t_101d6f - tmp.body_0 * t_1a0154
+                    - tmp.upper_0 * t_b46731 - tmp.lower_0 * t_91c84e;
+                let minus_lower_axis_2_0_b_rod = -tmp.lower_axis_2_0_b_rod;
+                let t_22ea3d = minus_lower_axis_2_0_b_rod - tmp.body_1 * t_97aeb6
+                    - tmp.upper_1 * t_925e77 - tmp.upper_1 * t_3daa8f;
+                tmp.t_853efc = tmp.attitude_2_2 * t_22ea3d + tmp.attitude_2_1 * t_e41f49
+                    - tmp.sin_theta * tmp.t_4bfb58;
+                tmp.t_d65a0a = tmp.cos_phi * t_e4e787 - tmp.sin_phi * t_1da729;
+                tmp.t_3bfb1c = tmp.cos_phi * t_fce63c - tmp.sin_phi * t_2427ee;
+                tmp.t_472080 = tmp.cos_phi * t_3ad0c6 - tmp.sin_phi * t_835427;
+                tmp.t_8407d1 = tmp.cos_phi * t_e41f49 - tmp.sin_phi * t_22ea3d;
+                let t_99d6f1 = t_605331 + t_3f32d5 + t_ea667c;
+                let t_543a69 = t_3f32d5 - tmp.m_rod_inv_total_mass * t_99d6f1;
+                let t_c7bffd = t_ca92d1 + t_81d171 + t_816850;
+                let t_d94c0b = t_81d171 - tmp.m_rod_inv_total_mass * t_c7bffd;
+                tmp.t_024581 = tmp.ell_upper_axis_2 * t_d94c0b + tmp.t_101d6f
+                    - tmp.upper_relative_0 * t_543a69;
+                let t_ff0c4f = t_1a0154 + t_b46731 + t_91c84e;
+                let t_7bc82e = -tmp.m_rod_inv_total_mass * t_ff0c4f;
+                let t_b20ba9 = t_b46731 + t_7bc82e;
+                let t_5e644a = t_97aeb6 + t_925e77 + t_3daa8f;
+                let t_47646e = -tmp.m_rod_inv_total_mass * t_5e644a;
+                let t_51c12b = t_925e77 + t_47646e;
+                tmp.t_da59ad = tmp.ell_upper_axis_2 * t_51c12b
+                    - tmp.upper_relative_0 * t_b20ba9;
+                let t_b0ca04 = t_3daa8f + t_47646e;
+                let t_2d5639 = t_91c84e + t_7bc82e;
+                tmp.t_c24104 = tmp.ell_sin_beta * t_2d5639 + tmp.t_101d6f
+                    - tmp.cos_beta_ell * t_b0ca04;
                 tmp.minus_alpha_dot_upper_axis_0 = -alpha_dot * tmp.upper_axis_0;
                 tmp.t_155ca1 = ell * tmp.minus_alpha_dot_upper_axis_0;
                 tmp.beta_dot_sin_beta = beta_dot * tmp.sin_beta;
@@ -1094,9 +774,9 @@ mod __lagrange_etkin_satellite3d {
                 tmp.t_3cb741 = -tmp.m_rod_inv_total_mass * tmp.ell_beta_dot_sin_beta
                     - tmp.m_rod_inv_total_mass * tmp.t_155ca1;
                 tmp.sin_psi = psi.sin();
-                tmp.attitude_1_0 = tmp.cos_theta * tmp.sin_psi;
-                tmp.omega_0 = phi_dot - n0 * tmp.attitude_1_0 - psi_dot * tmp.sin_theta;
-                tmp.body_rate_1 = -tmp.m_rod_inv_total_mass * tmp._0_plus_0_;
+                let attitude_1_0 = tmp.cos_theta * tmp.sin_psi;
+                tmp.omega_0 = phi_dot - n0 * attitude_1_0 - psi_dot * tmp.sin_theta;
+                tmp.body_rate_1 = -tmp.m_rod_inv_total_mass * _0_plus_0_;
                 tmp.cos_psi = psi.cos();
                 tmp.cos_phi_sin_theta = tmp.cos_phi * tmp.sin_theta;
                 tmp.attitude_1_2 = tmp.cos_phi_sin_theta * tmp.sin_psi
@@ -1131,373 +811,351 @@ mod __lagrange_etkin_satellite3d {
                 let c = this.c;
                 let n0 = this.n0;
                 tmp.omega_2 = tmp.t_89b367 - n0 * tmp.attitude_1_2;
-                tmp.body_velocity_1 = tmp.omega_2 * tmp.body_0 + tmp.body_rate_1
+                let body_velocity_1 = tmp.omega_2 * tmp.body_0 + tmp.body_rate_1
                     - tmp.omega_0 * tmp.body_2;
-                tmp.m_b_body_velocity_1 = m_b * tmp.body_velocity_1;
-                tmp.t_505d89 = tmp.t_155ca1 + tmp.t_3cb741;
-                tmp._0_plus_body_rate_1_ = 0f64 + tmp.body_rate_1;
-                tmp.upper_velocity_1 = tmp.omega_2 * tmp.upper_0
-                    + tmp._0_plus_body_rate_1_ - tmp.omega_0 * tmp.upper_2;
-                tmp.m_rod_upper_velocity_1 = m_rod * tmp.upper_velocity_1;
-                tmp.t_4e2011 = tmp.ell_beta_dot_sin_beta + tmp.t_3cb741;
-                tmp.lower_velocity_1 = tmp.omega_2 * tmp.lower_0
-                    + tmp._0_plus_body_rate_1_ - tmp.omega_0 * tmp.lower_2;
-                tmp.m_rod_lower_velocity_1 = m_rod * tmp.lower_velocity_1;
-                tmp.sin_psi_theta_dot = tmp.sin_psi * theta_dot;
-                tmp.cos_theta_psi_dot = tmp.cos_theta * psi_dot;
-                tmp.t_35b621 = tmp.cos_psi * tmp.cos_theta_psi_dot
-                    - tmp.sin_psi_theta_dot * tmp.sin_theta;
-                tmp.t_54f4cd = -tmp.cos_theta_psi_dot * theta_dot - n0 * tmp.t_35b621;
-                tmp.t_ddf275 = tmp.cos_psi * tmp.cos_phi_sin_theta
+                tmp.m_b_body_velocity_1 = m_b * body_velocity_1;
+                let t_505d89 = tmp.t_155ca1 + tmp.t_3cb741;
+                let _0_plus_body_rate_1_ = 0f64 + tmp.body_rate_1;
+                let upper_velocity_1 = tmp.omega_2 * tmp.upper_0 + _0_plus_body_rate_1_
+                    - tmp.omega_0 * tmp.upper_2;
+                tmp.m_rod_upper_velocity_1 = m_rod * upper_velocity_1;
+                let t_4e2011 = tmp.ell_beta_dot_sin_beta + tmp.t_3cb741;
+                let lower_velocity_1 = tmp.omega_2 * tmp.lower_0 + _0_plus_body_rate_1_
+                    - tmp.omega_0 * tmp.lower_2;
+                tmp.m_rod_lower_velocity_1 = m_rod * lower_velocity_1;
+                let sin_psi_theta_dot = tmp.sin_psi * theta_dot;
+                let cos_theta_psi_dot = tmp.cos_theta * psi_dot;
+                let t_35b621 = tmp.cos_psi * cos_theta_psi_dot
+                    - sin_psi_theta_dot * tmp.sin_theta;
+                let t_54f4cd = -cos_theta_psi_dot * theta_dot - n0 * t_35b621;
+                let t_ddf275 = tmp.cos_psi * tmp.cos_phi_sin_theta
                     + tmp.sin_psi * tmp.sin_phi;
-                tmp.sin_theta_sin_phi = tmp.sin_theta * tmp.sin_phi;
-                tmp.sin_psi_sin_theta_sin_phi = tmp.sin_psi * tmp.sin_theta_sin_phi;
-                tmp.cos_psi_cos_phi = tmp.cos_psi * tmp.cos_phi;
-                tmp.t_ec4d88 = -tmp.cos_psi_cos_phi - tmp.sin_psi_sin_theta_sin_phi;
-                tmp.t_20b3a7 = tmp.t_ec4d88 * phi_dot + tmp.t_ddf275 * psi_dot
-                    + tmp.attitude_2_2 * tmp.sin_psi_theta_dot;
-                tmp.psi_dot_theta_dot = psi_dot * theta_dot;
-                tmp.cos_phi_theta_dot = tmp.cos_phi * theta_dot;
-                tmp.attitude_2_1_psi_dot = tmp.attitude_2_1 * psi_dot;
-                tmp.t_adec9c = -tmp.attitude_2_1_psi_dot - tmp.cos_phi_theta_dot;
-                tmp.t_2fdd78 = tmp.t_adec9c * phi_dot
-                    - tmp.cos_phi_sin_theta * tmp.psi_dot_theta_dot - n0 * tmp.t_20b3a7;
-                tmp.upper_axis_2_alpha_dot = tmp.upper_axis_2 * alpha_dot;
-                tmp.ell_upper_axis_2_alpha_dot = ell * tmp.upper_axis_2_alpha_dot;
-                tmp.minus_cos_beta_beta_dot = -tmp.cos_beta * beta_dot;
-                tmp.ell_minus_cos_beta_beta_dot = ell * tmp.minus_cos_beta_beta_dot;
-                tmp.t_4e72ec = -tmp.m_rod_inv_total_mass
-                    * tmp.ell_minus_cos_beta_beta_dot
-                    - tmp.m_rod_inv_total_mass * tmp.ell_upper_axis_2_alpha_dot;
-                tmp.t_2cb90c = tmp.ell_minus_cos_beta_beta_dot + tmp.t_4e72ec;
-                tmp.t_cee952 = tmp.omega_2 * tmp.t_2cb90c + tmp.lower_0 * tmp.t_2fdd78
-                    - tmp.omega_0 * tmp.t_4e2011 - tmp.lower_2 * tmp.t_54f4cd;
-                tmp.t_b2d332 = m_rod * tmp.t_cee952;
-                tmp.t_b805cb = tmp.ell_upper_axis_2_alpha_dot + tmp.t_4e72ec;
-                tmp.t_593501 = tmp.omega_2 * tmp.t_b805cb + tmp.upper_0 * tmp.t_2fdd78
-                    - tmp.omega_0 * tmp.t_505d89 - tmp.upper_2 * tmp.t_54f4cd;
-                tmp.t_03988d = m_rod * tmp.t_593501;
-                tmp.t_cbfcd6 = tmp.omega_2 * tmp.t_4e72ec + tmp.body_0 * tmp.t_2fdd78
-                    - tmp.omega_0 * tmp.t_3cb741 - tmp.body_2 * tmp.t_54f4cd;
-                tmp.t_7e95e9 = m_b * tmp.t_cbfcd6;
-                tmp.omega_2_beta_dot_sin_beta = tmp.omega_2 * tmp.beta_dot_sin_beta;
-                tmp.t_0dd849 = tmp.cos_psi * tmp.sin_theta_sin_phi
+                let sin_theta_sin_phi = tmp.sin_theta * tmp.sin_phi;
+                let sin_psi_sin_theta_sin_phi = tmp.sin_psi * sin_theta_sin_phi;
+                let cos_psi_cos_phi = tmp.cos_psi * tmp.cos_phi;
+                let t_ec4d88 = -cos_psi_cos_phi - sin_psi_sin_theta_sin_phi;
+                let t_20b3a7 = t_ec4d88 * phi_dot + t_ddf275 * psi_dot
+                    + tmp.attitude_2_2 * sin_psi_theta_dot;
+                let psi_dot_theta_dot = psi_dot * theta_dot;
+                let cos_phi_theta_dot = tmp.cos_phi * theta_dot;
+                let attitude_2_1_psi_dot = tmp.attitude_2_1 * psi_dot;
+                let t_adec9c = -attitude_2_1_psi_dot - cos_phi_theta_dot;
+                let t_2fdd78 = t_adec9c * phi_dot
+                    - tmp.cos_phi_sin_theta * psi_dot_theta_dot - n0 * t_20b3a7;
+                let upper_axis_2_alpha_dot = tmp.upper_axis_2 * alpha_dot;
+                let ell_upper_axis_2_alpha_dot = ell * upper_axis_2_alpha_dot;
+                let minus_cos_beta_beta_dot = -tmp.cos_beta * beta_dot;
+                let ell_minus_cos_beta_beta_dot = ell * minus_cos_beta_beta_dot;
+                let t_4e72ec = -tmp.m_rod_inv_total_mass * ell_minus_cos_beta_beta_dot
+                    - tmp.m_rod_inv_total_mass * ell_upper_axis_2_alpha_dot;
+                let t_2cb90c = ell_minus_cos_beta_beta_dot + t_4e72ec;
+                let t_cee952 = tmp.omega_2 * t_2cb90c + tmp.lower_0 * t_2fdd78
+                    - tmp.omega_0 * t_4e2011 - tmp.lower_2 * t_54f4cd;
+                let t_b2d332 = m_rod * t_cee952;
+                let t_b805cb = ell_upper_axis_2_alpha_dot + t_4e72ec;
+                let t_593501 = tmp.omega_2 * t_b805cb + tmp.upper_0 * t_2fdd78
+                    - tmp.omega_0 * t_505d89 - tmp.upper_2 * t_54f4cd;
+                let t_03988d = m_rod * t_593501;
+                let t_cbfcd6 = tmp.omega_2 * t_4e72ec + tmp.body_0 * t_2fdd78
+                    - tmp.omega_0 * tmp.t_3cb741 - tmp.body_2 * t_54f4cd;
+                let t_7e95e9 = m_b * t_cbfcd6;
+                let omega_2_beta_dot_sin_beta = tmp.omega_2 * tmp.beta_dot_sin_beta;
+                let t_0dd849 = tmp.cos_psi * sin_theta_sin_phi
                     - tmp.cos_phi * tmp.sin_psi;
-                tmp.t_77a0cb = tmp.t_0dd849 * psi_dot + tmp.attitude_1_2 * phi_dot
-                    + tmp.attitude_2_1 * tmp.sin_psi_theta_dot;
-                tmp.t_d7a233 = tmp.t_89b367 * phi_dot - n0 * tmp.t_77a0cb
-                    - tmp.psi_dot_theta_dot * tmp.sin_theta_sin_phi;
-                tmp.lower_axis_0_omega_0 = tmp.lower_axis_0 * tmp.omega_0;
-                tmp.lower_axis_2_omega_2 = tmp.lower_axis_2 * tmp.omega_2;
-                tmp.attitude_1_1 = tmp.cos_psi_cos_phi + tmp.sin_psi_sin_theta_sin_phi;
-                tmp.omega_1 = tmp.attitude_2_1_psi_dot + tmp.cos_phi_theta_dot
-                    - n0 * tmp.attitude_1_1;
-                tmp.lower_omega_1 = beta_dot + tmp.omega_1;
-                tmp.t_7f4212 = tmp.lower_axis_0_omega_0 + 0f64 * tmp.lower_omega_1
-                    + tmp.lower_axis_2_omega_2;
-                tmp.t_9833ce = -(2f64 * tmp.t_7f4212);
-                tmp.t_a1f80e = tmp.t_72c6b2
-                    * (tmp.t_9833ce - 2f64 * tmp.lower_axis_0_omega_0)
-                    * tmp.minus_cos_beta_beta_dot + tmp.t_1d503f * tmp.t_54f4cd
-                    - tmp.lower_axis_0_0_b_rod * tmp.t_d7a233
-                    - tmp.t_fdd7ca * tmp.t_2fdd78
-                    - tmp.lower_axis_0_b_rod * tmp.omega_2_beta_dot_sin_beta;
-                tmp.t_7306e6 = tmp.omega_2 * tmp.minus_alpha_dot_upper_axis_0;
-                tmp.upper_axis_0_omega_0 = tmp.upper_axis_0 * tmp.omega_0;
-                tmp.upper_axis_2_omega_2 = tmp.upper_axis_2 * tmp.omega_2;
-                tmp.upper_omega_1 = alpha_dot + tmp.omega_1;
-                tmp.t_0d8b92 = tmp.upper_axis_0_omega_0 + 0f64 * tmp.upper_omega_1
-                    + tmp.upper_axis_2_omega_2;
-                tmp.t_21ae46 = -(2f64 * tmp.t_0d8b92);
-                tmp.t_1c32f5 = tmp.t_72c6b2
-                    * (tmp.t_21ae46 - 2f64 * tmp.upper_axis_0_omega_0)
-                    * tmp.upper_axis_2_alpha_dot + tmp.t_52f6bd * tmp.t_54f4cd
-                    - tmp.upper_axis_0_0_b_rod * tmp.t_d7a233
-                    - tmp.t_acc607 * tmp.t_2fdd78
-                    - tmp.upper_axis_0_b_rod * tmp.t_7306e6;
-                tmp.beta_dot_sq = beta_dot * beta_dot;
-                tmp.cos_beta_ell_beta_dot_sq = tmp.cos_beta_ell * tmp.beta_dot_sq;
-                tmp.alpha_dot_sq = alpha_dot * alpha_dot;
-                tmp.t_d05b2e = -tmp.ell_upper_axis_2 * tmp.alpha_dot_sq;
-                tmp.t_9dac00 = -tmp.m_rod_inv_total_mass * tmp.cos_beta_ell_beta_dot_sq
-                    - tmp.m_rod_inv_total_mass * tmp.t_d05b2e;
-                tmp.t_845fb3 = tmp.t_9dac00 + tmp.upper_1 * tmp.t_54f4cd;
-                tmp.t_ae9e31 = tmp.t_845fb3 + tmp.cos_beta_ell_beta_dot_sq
-                    - tmp.omega_1 * tmp.t_2cb90c - tmp.lower_0 * tmp.t_d7a233;
-                tmp.t_8ae208 = m_rod * tmp.t_ae9e31;
-                tmp.t_38c389 = tmp.t_845fb3 + tmp.t_d05b2e - tmp.omega_1 * tmp.t_b805cb
-                    - tmp.upper_0 * tmp.t_d7a233;
-                tmp.t_55a294 = m_rod * tmp.t_38c389;
-                tmp.t_b5882d = tmp.body_1 * tmp.t_54f4cd + tmp.t_9dac00
-                    - tmp.omega_1 * tmp.t_4e72ec - tmp.body_0 * tmp.t_d7a233;
-                tmp.t_afc884 = m_b * tmp.t_b5882d;
-                tmp.t_2a812e = tmp.t_3378dc * tmp.t_2fdd78;
-                tmp.t_942ce6 = tmp.t_3378dc * tmp.t_d7a233;
-                tmp.t_cf0201 = tmp.t_942ce6 + tmp.t_2a812e + tmp.body_1 * tmp.t_afc884
-                    + tmp.upper_1 * tmp.t_55a294 + tmp.upper_1 * tmp.t_8ae208
-                    + a_b * tmp.t_54f4cd + tmp.t_1c32f5 + tmp.t_a1f80e
-                    - tmp.body_2 * tmp.t_7e95e9 - tmp.upper_2 * tmp.t_03988d
-                    - tmp.lower_2 * tmp.t_b2d332
-                    - tmp.m_rod_lower_velocity_1 * tmp.t_4e2011
-                    - tmp.m_rod_upper_velocity_1 * tmp.t_505d89
+                let t_77a0cb = t_0dd849 * psi_dot + tmp.attitude_1_2 * phi_dot
+                    + tmp.attitude_2_1 * sin_psi_theta_dot;
+                let t_d7a233 = tmp.t_89b367 * phi_dot - n0 * t_77a0cb
+                    - psi_dot_theta_dot * sin_theta_sin_phi;
+                let lower_axis_0_omega_0 = tmp.lower_axis_0 * tmp.omega_0;
+                let lower_axis_2_omega_2 = tmp.lower_axis_2 * tmp.omega_2;
+                let attitude_1_1 = cos_psi_cos_phi + sin_psi_sin_theta_sin_phi;
+                tmp.omega_1 = attitude_2_1_psi_dot + cos_phi_theta_dot
+                    - n0 * attitude_1_1;
+                let lower_omega_1 = beta_dot + tmp.omega_1;
+                tmp.t_7f4212 = lower_axis_0_omega_0 + 0f64 * lower_omega_1
+                    + lower_axis_2_omega_2;
+                let t_9833ce = -(2f64 * tmp.t_7f4212);
+                let t_a1f80e = tmp.t_72c6b2 * (t_9833ce - 2f64 * lower_axis_0_omega_0)
+                    * minus_cos_beta_beta_dot + tmp.t_1d503f * t_54f4cd
+                    - tmp.lower_axis_0_0_b_rod * t_d7a233 - tmp.t_fdd7ca * t_2fdd78
+                    - tmp.lower_axis_0_b_rod * omega_2_beta_dot_sin_beta;
+                let t_7306e6 = tmp.omega_2 * tmp.minus_alpha_dot_upper_axis_0;
+                let upper_axis_0_omega_0 = tmp.upper_axis_0 * tmp.omega_0;
+                let upper_axis_2_omega_2 = tmp.upper_axis_2 * tmp.omega_2;
+                let upper_omega_1 = alpha_dot + tmp.omega_1;
+                tmp.t_0d8b92 = upper_axis_0_omega_0 + 0f64 * upper_omega_1
+                    + upper_axis_2_omega_2;
+                let t_21ae46 = -(2f64 * tmp.t_0d8b92);
+                let t_1c32f5 = tmp.t_72c6b2 * (t_21ae46 - 2f64 * upper_axis_0_omega_0)
+                    * upper_axis_2_alpha_dot + tmp.t_52f6bd * t_54f4cd
+                    - tmp.upper_axis_0_0_b_rod * t_d7a233 - tmp.t_acc607 * t_2fdd78
+                    - tmp.upper_axis_0_b_rod * t_7306e6;
+                let beta_dot_sq = beta_dot * beta_dot;
+                let cos_beta_ell_beta_dot_sq = tmp.cos_beta_ell * beta_dot_sq;
+                let alpha_dot_sq = alpha_dot * alpha_dot;
+                let t_d05b2e = -tmp.ell_upper_axis_2 * alpha_dot_sq;
+                let t_9dac00 = -tmp.m_rod_inv_total_mass * cos_beta_ell_beta_dot_sq
+                    - tmp.m_rod_inv_total_mass * t_d05b2e;
+                let t_845fb3 = t_9dac00 + tmp.upper_1 * t_54f4cd;
+                let t_ae9e31 = t_845fb3 + cos_beta_ell_beta_dot_sq
+                    - tmp.omega_1 * t_2cb90c - tmp.lower_0 * t_d7a233;
+                tmp.t_8ae208 = m_rod * t_ae9e31;
+                let t_38c389 = t_845fb3 + t_d05b2e - tmp.omega_1 * t_b805cb
+                    - tmp.upper_0 * t_d7a233;
+                let t_55a294 = m_rod * t_38c389;
+                let t_b5882d = tmp.body_1 * t_54f4cd + t_9dac00 - tmp.omega_1 * t_4e72ec
+                    - tmp.body_0 * t_d7a233;
+                let t_afc884 = m_b * t_b5882d;
+                let t_2a812e = tmp.t_3378dc * t_2fdd78;
+                let t_942ce6 = tmp.t_3378dc * t_d7a233;
+                let t_cf0201 = t_942ce6 + t_2a812e + tmp.body_1 * t_afc884
+                    + tmp.upper_1 * t_55a294 + tmp.upper_1 * tmp.t_8ae208
+                    + a_b * t_54f4cd + t_1c32f5 + t_a1f80e - tmp.body_2 * t_7e95e9
+                    - tmp.upper_2 * t_03988d - tmp.lower_2 * t_b2d332
+                    - tmp.m_rod_lower_velocity_1 * t_4e2011
+                    - tmp.m_rod_upper_velocity_1 * t_505d89
                     - tmp.m_b_body_velocity_1 * tmp.t_3cb741;
                 tmp.lower_relative_rate_2 = tmp.ell_sin_beta * beta_dot;
                 tmp.upper_relative_0_alpha_dot = tmp.upper_relative_0 * alpha_dot;
-                tmp.upper_relative_rate_2 = -tmp.upper_relative_0_alpha_dot;
-                tmp.body_rate_2 = -tmp.m_rod_inv_total_mass
-                    * (tmp.upper_relative_rate_2 + tmp.lower_relative_rate_2);
-                tmp.body_velocity_2 = tmp.omega_0 * tmp.body_1 + tmp.body_rate_2
+                let upper_relative_rate_2 = -tmp.upper_relative_0_alpha_dot;
+                let body_rate_2 = -tmp.m_rod_inv_total_mass
+                    * (upper_relative_rate_2 + tmp.lower_relative_rate_2);
+                let body_velocity_2 = tmp.omega_0 * tmp.body_1 + body_rate_2
                     - tmp.omega_1 * tmp.body_0;
-                tmp.m_b_body_velocity_2 = m_b * tmp.body_velocity_2;
-                tmp.t_62b90a = tmp.body_rate_2 + tmp.omega_0 * tmp.upper_1;
-                tmp.upper_velocity_2 = tmp.t_62b90a - tmp.upper_relative_0_alpha_dot
+                tmp.m_b_body_velocity_2 = m_b * body_velocity_2;
+                let t_62b90a = body_rate_2 + tmp.omega_0 * tmp.upper_1;
+                let upper_velocity_2 = t_62b90a - tmp.upper_relative_0_alpha_dot
                     - tmp.omega_1 * tmp.upper_0;
-                tmp.m_rod_upper_velocity_2 = m_rod * tmp.upper_velocity_2;
-                tmp.lower_velocity_2 = tmp.t_62b90a + tmp.lower_relative_rate_2
+                tmp.m_rod_upper_velocity_2 = m_rod * upper_velocity_2;
+                let lower_velocity_2 = t_62b90a + tmp.lower_relative_rate_2
                     - tmp.omega_1 * tmp.lower_0;
-                tmp.m_rod_lower_velocity_2 = m_rod * tmp.lower_velocity_2;
-                tmp.t_4152a0 = tmp.omega_0 * tmp.minus_cos_beta_beta_dot;
-                tmp.t_f362d9 = tmp.t_101d6f * tmp.t_d7a233;
-                tmp.t_dea080 = tmp.t_f362d9 - tmp.lower_axis_0_0_b_rod * tmp.t_54f4cd
-                    - tmp.lower_axis_2_0_b_rod * tmp.t_2fdd78
-                    - tmp._0_b_rod_ * tmp.t_4152a0
-                    - tmp._0_b_rod_ * tmp.omega_2_beta_dot_sin_beta;
-                tmp.t_821ca8 = tmp.omega_0 * tmp.upper_axis_2_alpha_dot;
-                tmp.t_c6033e = tmp.t_f362d9 - tmp.upper_axis_0_0_b_rod * tmp.t_54f4cd
-                    - tmp.upper_axis_2_0_b_rod * tmp.t_2fdd78
-                    - tmp._0_b_rod_ * tmp.t_821ca8 - tmp._0_b_rod_ * tmp.t_7306e6;
+                tmp.m_rod_lower_velocity_2 = m_rod * lower_velocity_2;
+                let t_4152a0 = tmp.omega_0 * minus_cos_beta_beta_dot;
+                let t_f362d9 = tmp.t_101d6f * t_d7a233;
+                tmp.t_dea080 = t_f362d9 - tmp.lower_axis_0_0_b_rod * t_54f4cd
+                    - tmp.lower_axis_2_0_b_rod * t_2fdd78 - tmp._0_b_rod_ * t_4152a0
+                    - tmp._0_b_rod_ * omega_2_beta_dot_sin_beta;
+                let t_821ca8 = tmp.omega_0 * upper_axis_2_alpha_dot;
+                let t_c6033e = t_f362d9 - tmp.upper_axis_0_0_b_rod * t_54f4cd
+                    - tmp.upper_axis_2_0_b_rod * t_2fdd78 - tmp._0_b_rod_ * t_821ca8
+                    - tmp._0_b_rod_ * t_7306e6;
                 tmp.beta_dot_cos_beta_ell = beta_dot * tmp.cos_beta_ell;
-                tmp.lower_relative_rate_0 = -tmp.beta_dot_cos_beta_ell;
+                let lower_relative_rate_0 = -tmp.beta_dot_cos_beta_ell;
                 tmp.upper_relative_rate_0 = tmp.ell_upper_axis_2 * alpha_dot;
-                tmp.body_rate_0 = -tmp.m_rod_inv_total_mass
+                let body_rate_0 = -tmp.m_rod_inv_total_mass
                     * (tmp.upper_relative_rate_0 - tmp.beta_dot_cos_beta_ell);
-                tmp.body_velocity_0 = tmp.omega_1 * tmp.body_2 + tmp.body_rate_0
+                let body_velocity_0 = tmp.omega_1 * tmp.body_2 + body_rate_0
                     - tmp.omega_2 * tmp.body_1;
-                tmp.m_b_body_velocity_0 = m_b * tmp.body_velocity_0;
-                tmp.t_225337 = tmp.body_rate_0 - tmp.omega_2 * tmp.upper_1;
-                tmp.upper_velocity_0 = tmp.omega_1 * tmp.upper_2
-                    + tmp.upper_relative_rate_0 + tmp.t_225337;
-                tmp.m_rod_upper_velocity_0 = m_rod * tmp.upper_velocity_0;
-                tmp.lower_velocity_0 = tmp.omega_1 * tmp.lower_2
-                    - tmp.beta_dot_cos_beta_ell + tmp.t_225337;
-                tmp.m_rod_lower_velocity_0 = m_rod * tmp.lower_velocity_0;
-                tmp.t_7f375e = -tmp.upper_relative_0 * tmp.alpha_dot_sq;
-                tmp.ell_sin_beta_beta_dot_sq = tmp.ell_sin_beta * tmp.beta_dot_sq;
-                tmp.t_649187 = -tmp.m_rod_inv_total_mass * tmp.ell_sin_beta_beta_dot_sq
-                    - tmp.m_rod_inv_total_mass * tmp.t_7f375e;
-                tmp.t_2f2ac8 = tmp.t_649187 - tmp.upper_1 * tmp.t_2fdd78;
-                tmp.t_f815c1 = tmp.omega_1 * tmp.t_4e2011 + tmp.lower_2 * tmp.t_d7a233
-                    + tmp.ell_sin_beta_beta_dot_sq + tmp.t_2f2ac8;
-                tmp.t_93ac2a = m_rod * tmp.t_f815c1;
-                tmp.t_20b765 = tmp.omega_1 * tmp.t_505d89 + tmp.upper_2 * tmp.t_d7a233
-                    + tmp.t_7f375e + tmp.t_2f2ac8;
-                tmp.t_97b5c4 = m_rod * tmp.t_20b765;
-                tmp.t_52e3c8 = tmp.omega_1 * tmp.t_3cb741 + tmp.body_2 * tmp.t_d7a233
-                    + tmp.t_649187 - tmp.body_1 * tmp.t_2fdd78;
-                tmp.t_d7a214 = m_b * tmp.t_52e3c8;
-                tmp.t_8e9d51 = tmp.t_3378dc * tmp.t_54f4cd;
-                tmp.t_7196e1 = tmp.t_8e9d51 + tmp.t_2a812e + tmp.body_2 * tmp.t_d7a214
-                    + tmp.upper_2 * tmp.t_97b5c4 + tmp.lower_2 * tmp.t_93ac2a
-                    + b_b * tmp.t_d7a233 + tmp.m_rod_lower_velocity_0 * tmp.t_4e2011
-                    + tmp.m_rod_upper_velocity_0 * tmp.t_505d89
-                    + tmp.m_b_body_velocity_0 * tmp.t_3cb741 + tmp.t_c6033e
-                    + tmp.t_dea080 - tmp.body_0 * tmp.t_afc884
-                    - tmp.upper_0 * tmp.t_55a294 - tmp.lower_0 * tmp.t_8ae208
-                    - tmp.m_rod_lower_velocity_2 * tmp.t_2cb90c
-                    - tmp.m_rod_upper_velocity_2 * tmp.t_b805cb
-                    - tmp.m_b_body_velocity_2 * tmp.t_4e72ec;
-                tmp.lower_axis_2_b_rod = tmp.lower_axis_2 * b_rod;
-                tmp.t_350be0 = tmp.t_72c6b2
-                    * (tmp.t_9833ce - 2f64 * tmp.lower_axis_2_omega_2)
-                    * tmp.beta_dot_sin_beta + tmp.t_cad6a5 * tmp.t_2fdd78
-                    - tmp.t_fdd7ca * tmp.t_54f4cd
-                    - tmp.lower_axis_2_0_b_rod * tmp.t_d7a233
-                    - tmp.lower_axis_2_b_rod * tmp.t_4152a0;
-                tmp.upper_axis_2_b_rod = tmp.upper_axis_2 * b_rod;
-                tmp.t_6d7357 = tmp.t_72c6b2
-                    * (tmp.t_21ae46 - 2f64 * tmp.upper_axis_2_omega_2)
-                    * tmp.minus_alpha_dot_upper_axis_0 + tmp.t_5e0f4f * tmp.t_2fdd78
-                    - tmp.t_acc607 * tmp.t_54f4cd
-                    - tmp.upper_axis_2_0_b_rod * tmp.t_d7a233
-                    - tmp.upper_axis_2_b_rod * tmp.t_821ca8;
-                tmp.t_84708d = tmp.t_8e9d51 + tmp.t_942ce6 + tmp.body_0 * tmp.t_7e95e9
-                    + tmp.upper_0 * tmp.t_03988d + tmp.lower_0 * tmp.t_b2d332
-                    + c_b * tmp.t_2fdd78 + tmp.m_rod_lower_velocity_1 * tmp.t_2cb90c
-                    + tmp.m_rod_upper_velocity_1 * tmp.t_b805cb
-                    + tmp.m_b_body_velocity_1 * tmp.t_4e72ec + tmp.t_6d7357
-                    + tmp.t_350be0 - tmp.body_1 * tmp.t_d7a214
-                    - tmp.upper_1 * tmp.t_97b5c4 - tmp.upper_1 * tmp.t_93ac2a;
-                tmp._2_omega_2_ = 2f64 * tmp.omega_2;
-                tmp.t_42a84b = tmp.t_72c6b2
-                    * (tmp._2_omega_2_ + tmp.t_21ae46 * tmp.upper_axis_2);
-                tmp.t_4e31eb = tmp.t_72c6b2
-                    * (tmp._2_omega_2_ + tmp.t_9833ce * tmp.lower_axis_2);
-                tmp.omega_1_0 = tmp.omega_1 * 0f64;
-                tmp.omega_0_0 = tmp.omega_0 * 0f64;
-                tmp.t_9ee719 = 0.5f64
-                    * (tmp.omega_0_0 + tmp.omega_0_0 + tmp.omega_1_0 + tmp.omega_1_0
-                        + tmp._2_omega_2_ * c_b) + tmp.body_0 * tmp.m_b_body_velocity_1
+                let m_b_body_velocity_0 = m_b * body_velocity_0;
+                let t_225337 = body_rate_0 - tmp.omega_2 * tmp.upper_1;
+                let upper_velocity_0 = tmp.omega_1 * tmp.upper_2
+                    + tmp.upper_relative_rate_0 + t_225337;
+                let m_rod_upper_velocity_0 = m_rod * upper_velocity_0;
+                let lower_velocity_0 = tmp.omega_1 * tmp.lower_2
+                    - tmp.beta_dot_cos_beta_ell + t_225337;
+                tmp.m_rod_lower_velocity_0 = m_rod * lower_velocity_0;
+                let t_7f375e = -tmp.upper_relative_0 * alpha_dot_sq;
+                let ell_sin_beta_beta_dot_sq = tmp.ell_sin_beta * beta_dot_sq;
+                let t_649187 = -tmp.m_rod_inv_total_mass * ell_sin_beta_beta_dot_sq
+                    - tmp.m_rod_inv_total_mass * t_7f375e;
+                let t_2f2ac8 = t_649187 - tmp.upper_1 * t_2fdd78;
+                let t_f815c1 = tmp.omega_1 * t_4e2011 + tmp.lower_2 * t_d7a233
+                    + ell_sin_beta_beta_dot_sq + t_2f2ac8;
+                tmp.t_93ac2a = m_rod * t_f815c1;
+                let t_20b765 = tmp.omega_1 * t_505d89 + tmp.upper_2 * t_d7a233 + t_7f375e
+                    + t_2f2ac8;
+                let t_97b5c4 = m_rod * t_20b765;
+                let t_52e3c8 = tmp.omega_1 * tmp.t_3cb741 + tmp.body_2 * t_d7a233
+                    + t_649187 - tmp.body_1 * t_2fdd78;
+                let t_d7a214 = m_b * t_52e3c8;
+                let t_8e9d51 = tmp.t_3378dc * t_54f4cd;
+                let t_7196e1 = t_8e9d51 + t_2a812e + tmp.body_2 * t_d7a214
+                    + tmp.upper_2 * t_97b5c4 + tmp.lower_2 * tmp.t_93ac2a
+                    + b_b * t_d7a233 + tmp.m_rod_lower_velocity_0 * t_4e2011
+                    + m_rod_upper_velocity_0 * t_505d89
+                    + m_b_body_velocity_0 * tmp.t_3cb741 + t_c6033e + tmp.t_dea080
+                    - tmp.body_0 * t_afc884 - tmp.upper_0 * t_55a294
+                    - tmp.lower_0 * tmp.t_8ae208 - tmp.m_rod_lower_velocity_2 * t_2cb90c
+                    - tmp.m_rod_upper_velocity_2 * t_b805cb
+                    - tmp.m_b_body_velocity_2 * t_4e72ec;
+                let lower_axis_2_b_rod = tmp.lower_axis_2 * b_rod;
+                let t_350be0 = tmp.t_72c6b2 * (t_9833ce - 2f64 * lower_axis_2_omega_2)
+                    * tmp.beta_dot_sin_beta + tmp.t_cad6a5 * t_2fdd78
+                    - tmp.t_fdd7ca * t_54f4cd - tmp.lower_axis_2_0_b_rod * t_d7a233
+                    - lower_axis_2_b_rod * t_4152a0;
+                let upper_axis_2_b_rod = tmp.upper_axis_2 * b_rod;
+                let t_6d7357 = tmp.t_72c6b2 * (t_21ae46 - 2f64 * upper_axis_2_omega_2)
+                    * tmp.minus_alpha_dot_upper_axis_0 + tmp.t_5e0f4f * t_2fdd78
+                    - tmp.t_acc607 * t_54f4cd - tmp.upper_axis_2_0_b_rod * t_d7a233
+                    - upper_axis_2_b_rod * t_821ca8;
+                let t_84708d = t_8e9d51 + t_942ce6 + tmp.body_0 * t_7e95e9
+                    + tmp.upper_0 * t_03988d + tmp.lower_0 * t_b2d332 + c_b * t_2fdd78
+                    + tmp.m_rod_lower_velocity_1 * t_2cb90c
+                    + tmp.m_rod_upper_velocity_1 * t_b805cb
+                    + tmp.m_b_body_velocity_1 * t_4e72ec + t_6d7357 + t_350be0
+                    - tmp.body_1 * t_d7a214 - tmp.upper_1 * t_97b5c4
+                    - tmp.upper_1 * tmp.t_93ac2a;
+                let _2_omega_2_ = 2f64 * tmp.omega_2;
+                let t_42a84b = tmp.t_72c6b2
+                    * (_2_omega_2_ + t_21ae46 * tmp.upper_axis_2);
+                let t_4e31eb = tmp.t_72c6b2
+                    * (_2_omega_2_ + t_9833ce * tmp.lower_axis_2);
+                let omega_1_0 = tmp.omega_1 * 0f64;
+                let omega_0_0 = tmp.omega_0 * 0f64;
+                let t_9ee719 = 0.5f64
+                    * (omega_0_0 + omega_0_0 + omega_1_0 + omega_1_0 + _2_omega_2_ * c_b)
+                    + tmp.body_0 * tmp.m_b_body_velocity_1
                     + tmp.upper_0 * tmp.m_rod_upper_velocity_1
-                    + tmp.lower_0 * tmp.m_rod_lower_velocity_1 + tmp.t_4e31eb
-                    + tmp.t_42a84b - tmp.body_1 * tmp.m_b_body_velocity_0
-                    - tmp.upper_1 * tmp.m_rod_upper_velocity_0
+                    + tmp.lower_0 * tmp.m_rod_lower_velocity_1 + t_4e31eb + t_42a84b
+                    - tmp.body_1 * m_b_body_velocity_0
+                    - tmp.upper_1 * m_rod_upper_velocity_0
                     - tmp.upper_1 * tmp.m_rod_lower_velocity_0;
-                tmp.t_a6deaf = tmp.t_72c6b2
-                    * (2f64 * tmp.upper_omega_1 + tmp.t_21ae46 * 0f64);
-                tmp.t_a54039 = tmp.t_72c6b2
-                    * (2f64 * tmp.lower_omega_1 + tmp.t_9833ce * 0f64);
-                tmp.omega_2_0 = tmp.omega_2 * 0f64;
-                tmp.t_14c325 = 0.5f64
-                    * (tmp.omega_0_0 + tmp.omega_0_0 + tmp.omega_2_0 + tmp.omega_2_0
-                        + 2f64 * tmp.omega_1 * b_b)
-                    + tmp.body_2 * tmp.m_b_body_velocity_0
-                    + tmp.upper_2 * tmp.m_rod_upper_velocity_0
-                    + tmp.lower_2 * tmp.m_rod_lower_velocity_0 + tmp.t_a54039
-                    + tmp.t_a6deaf - tmp.body_0 * tmp.m_b_body_velocity_2
+                let t_a6deaf = tmp.t_72c6b2 * (2f64 * upper_omega_1 + t_21ae46 * 0f64);
+                let t_a54039 = tmp.t_72c6b2 * (2f64 * lower_omega_1 + t_9833ce * 0f64);
+                let omega_2_0 = tmp.omega_2 * 0f64;
+                let t_14c325 = 0.5f64
+                    * (omega_0_0 + omega_0_0 + omega_2_0 + omega_2_0
+                        + 2f64 * tmp.omega_1 * b_b) + tmp.body_2 * m_b_body_velocity_0
+                    + tmp.upper_2 * m_rod_upper_velocity_0
+                    + tmp.lower_2 * tmp.m_rod_lower_velocity_0 + t_a54039 + t_a6deaf
+                    - tmp.body_0 * tmp.m_b_body_velocity_2
                     - tmp.upper_0 * tmp.m_rod_upper_velocity_2
                     - tmp.lower_0 * tmp.m_rod_lower_velocity_2;
-                tmp.t_1dc03c = tmp.t_14c325 * tmp.sin_theta_sin_phi;
-                tmp.t_ccd7b0 = tmp.t_9ee719 * tmp.cos_phi_sin_theta;
-                tmp._2_omega_0_ = 2f64 * tmp.omega_0;
-                tmp.t_206edb = tmp.t_72c6b2
-                    * (tmp._2_omega_0_ + tmp.t_21ae46 * tmp.upper_axis_0);
-                tmp.t_2eefc1 = tmp.t_72c6b2
-                    * (tmp._2_omega_0_ + tmp.t_9833ce * tmp.lower_axis_0);
-                tmp.t_e5edd7 = 0.5f64
-                    * (tmp.omega_1_0 + tmp.omega_1_0 + tmp.omega_2_0 + tmp.omega_2_0
-                        + tmp._2_omega_0_ * a_b) + tmp.body_1 * tmp.m_b_body_velocity_2
+                let t_1dc03c = t_14c325 * sin_theta_sin_phi;
+                let t_ccd7b0 = t_9ee719 * tmp.cos_phi_sin_theta;
+                let _2_omega_0_ = 2f64 * tmp.omega_0;
+                let t_206edb = tmp.t_72c6b2
+                    * (_2_omega_0_ + t_21ae46 * tmp.upper_axis_0);
+                let t_2eefc1 = tmp.t_72c6b2
+                    * (_2_omega_0_ + t_9833ce * tmp.lower_axis_0);
+                let t_e5edd7 = 0.5f64
+                    * (omega_1_0 + omega_1_0 + omega_2_0 + omega_2_0 + _2_omega_0_ * a_b)
+                    + tmp.body_1 * tmp.m_b_body_velocity_2
                     + tmp.upper_1 * tmp.m_rod_upper_velocity_2
-                    + tmp.upper_1 * tmp.m_rod_lower_velocity_2 + tmp.t_2eefc1
-                    + tmp.t_206edb - tmp.body_2 * tmp.m_b_body_velocity_1
+                    + tmp.upper_1 * tmp.m_rod_lower_velocity_2 + t_2eefc1 + t_206edb
+                    - tmp.body_2 * tmp.m_b_body_velocity_1
                     - tmp.upper_2 * tmp.m_rod_upper_velocity_1
                     - tmp.lower_2 * tmp.m_rod_lower_velocity_1;
-                tmp.t_9b8d87 = (-tmp.cos_theta * tmp.t_e5edd7 - tmp.t_ccd7b0
-                    - tmp.t_1dc03c) * theta_dot
-                    + (tmp.attitude_2_2 * tmp.t_14c325 - tmp.attitude_2_1 * tmp.t_9ee719)
-                        * phi_dot + tmp.attitude_2_2 * tmp.t_84708d
-                    + tmp.attitude_2_1 * tmp.t_7196e1 - tmp.sin_theta * tmp.t_cf0201;
-                tmp.t_14f680 = -n0 * tmp.t_e5edd7;
-                tmp.t_b35926 = -n0 * tmp.t_14c325;
-                tmp.t_fcd673 = -n0 * tmp.t_9ee719;
-                tmp.t_68d78e = tmp.t_ddf275 * tmp.t_fcd673 + tmp.t_0dd849 * tmp.t_b35926
-                    + tmp.cos_psi * tmp.cos_theta * tmp.t_14f680 - tmp.t_9b8d87;
-                tmp.t_ea559d = (-tmp.cos_phi * tmp.t_9ee719 - tmp.sin_phi * tmp.t_14c325)
-                    * phi_dot + tmp.cos_phi * tmp.t_7196e1 - tmp.sin_phi * tmp.t_84708d;
-                tmp.attitude_2_1_0 = tmp.attitude_2_1 * 0f64;
-                tmp.t_f2f5ca = tmp.attitude_2_0 * tmp.lower_axis_0 + tmp.attitude_2_1_0
+                let t_9b8d87 = (-tmp.cos_theta * t_e5edd7 - t_ccd7b0 - t_1dc03c)
+                    * theta_dot
+                    + (tmp.attitude_2_2 * t_14c325 - tmp.attitude_2_1 * t_9ee719)
+                        * phi_dot + tmp.attitude_2_2 * t_84708d
+                    + tmp.attitude_2_1 * t_7196e1 - tmp.sin_theta * t_cf0201;
+                let t_14f680 = -n0 * t_e5edd7;
+                let t_b35926 = -n0 * t_14c325;
+                let t_fcd673 = -n0 * t_9ee719;
+                tmp.t_68d78e = t_ddf275 * t_fcd673 + t_0dd849 * t_b35926
+                    + tmp.cos_psi * tmp.cos_theta * t_14f680 - t_9b8d87;
+                let t_ea559d = (-tmp.cos_phi * t_9ee719 - tmp.sin_phi * t_14c325)
+                    * phi_dot + tmp.cos_phi * t_7196e1 - tmp.sin_phi * t_84708d;
+                let attitude_2_1_0 = tmp.attitude_2_1 * 0f64;
+                tmp.t_f2f5ca = tmp.attitude_2_0 * tmp.lower_axis_0 + attitude_2_1_0
                     + tmp.attitude_2_2 * tmp.lower_axis_2;
-                tmp.t_f48e21 = -(2f64 * tmp.t_f2f5ca);
-                tmp.t_b00fcd = tmp.attitude_2_0 * tmp.upper_axis_0 + tmp.attitude_2_1_0
+                let t_f48e21 = -(2f64 * tmp.t_f2f5ca);
+                let t_b00fcd = tmp.attitude_2_0 * tmp.upper_axis_0 + attitude_2_1_0
                     + tmp.attitude_2_2 * tmp.upper_axis_2;
-                tmp.t_ec6971 = -(2f64 * tmp.t_b00fcd);
-                tmp.attitude_2_2_0 = tmp.attitude_2_2 * 0f64;
-                tmp.attitude_2_0_0 = tmp.attitude_2_0 * 0f64;
-                tmp.n0_sq = n0 * n0;
-                tmp.t_0e38e7 = tmp.n0_sq * 1.5f64;
-                tmp.t_574f34 = -m_rod * 6f64;
-                tmp.attitude_2_1_upper_1 = tmp.attitude_2_1 * tmp.upper_1;
-                tmp.t_dbe902 = tmp.attitude_2_0 * tmp.lower_0 + tmp.attitude_2_1_upper_1
+                let t_ec6971 = -(2f64 * t_b00fcd);
+                let attitude_2_2_0 = tmp.attitude_2_2 * 0f64;
+                let attitude_2_0_0 = tmp.attitude_2_0 * 0f64;
+                let n0_sq = n0 * n0;
+                let t_0e38e7 = n0_sq * 1.5f64;
+                let t_574f34 = -m_rod * 6f64;
+                let attitude_2_1_upper_1 = tmp.attitude_2_1 * tmp.upper_1;
+                let t_dbe902 = tmp.attitude_2_0 * tmp.lower_0 + attitude_2_1_upper_1
                     + tmp.attitude_2_2 * tmp.lower_2;
-                tmp.t_a205ed = tmp.t_dbe902 * tmp.t_574f34;
-                tmp.t_f77854 = tmp.attitude_2_0 * tmp.upper_0 + tmp.attitude_2_1_upper_1
+                let t_a205ed = t_dbe902 * t_574f34;
+                let t_f77854 = tmp.attitude_2_0 * tmp.upper_0 + attitude_2_1_upper_1
                     + tmp.attitude_2_2 * tmp.upper_2;
-                tmp.t_9cfb8e = tmp.t_f77854 * tmp.t_574f34;
-                tmp.t_de2b1a = -(6f64
+                let t_9cfb8e = t_f77854 * t_574f34;
+                let t_de2b1a = -(6f64
                     * (tmp.attitude_2_0 * tmp.body_0 + tmp.attitude_2_1 * tmp.body_1
                         + tmp.attitude_2_2 * tmp.body_2));
-                tmp.t_95b947 = m_b * tmp.t_de2b1a;
-                tmp.t_abec36 = 0.5f64 * tmp.n0_sq;
-                tmp.t_7b41e8 = tmp.t_abec36
-                    * (tmp.t_95b947 * tmp.body_1 + tmp.t_9cfb8e * tmp.upper_1
-                        + tmp.t_a205ed * tmp.upper_1)
-                    + tmp.t_0e38e7
-                        * (tmp.attitude_2_0_0 + tmp.attitude_2_0_0 + tmp.attitude_2_2_0
-                            + tmp.attitude_2_2_0 + 2f64 * tmp.b_b_attitude_2_1
-                            + tmp.t_ec6971 * tmp._0_b_rod_
-                            + tmp.t_f48e21 * tmp._0_b_rod_);
-                tmp.t_b6272b = tmp.t_abec36
-                    * (tmp.t_95b947 * tmp.body_2 + tmp.t_9cfb8e * tmp.upper_2
-                        + tmp.t_a205ed * tmp.lower_2)
-                    + tmp.t_0e38e7
-                        * (tmp.attitude_2_0_0 + tmp.attitude_2_0_0 + tmp.attitude_2_1_0
-                            + tmp.attitude_2_1_0 + 2f64 * tmp.c_b_attitude_2_2
-                            + tmp.t_ec6971 * tmp.upper_axis_2_b_rod
-                            + tmp.t_f48e21 * tmp.lower_axis_2_b_rod);
-                tmp.t_123a1b = tmp.t_abec36
-                    * (tmp.t_95b947 * tmp.body_0 + tmp.t_9cfb8e * tmp.upper_0
-                        + tmp.t_a205ed * tmp.lower_0)
-                    + tmp.t_0e38e7
-                        * (tmp.attitude_2_1_0 + tmp.attitude_2_1_0 + tmp.attitude_2_2_0
-                            + tmp.attitude_2_2_0 + 2f64 * tmp.a_b_attitude_2_0
-                            + tmp.t_ec6971 * tmp.upper_axis_0_b_rod
-                            + tmp.t_f48e21 * tmp.lower_axis_0_b_rod);
-                tmp.t_1c2319 = tmp.attitude_2_2 * tmp.sin_psi * tmp.t_fcd673
-                    + tmp.attitude_2_1 * tmp.sin_psi * tmp.t_b35926
-                    - (-tmp.cos_theta * tmp.t_123a1b
-                        - tmp.cos_phi_sin_theta * tmp.t_b6272b
-                        - tmp.sin_theta_sin_phi * tmp.t_7b41e8)
-                    - tmp.cos_theta_psi_dot * tmp.t_e5edd7 - tmp.t_ccd7b0 * psi_dot
-                    - psi_dot * tmp.t_1dc03c - tmp.sin_psi * tmp.sin_theta * tmp.t_14f680
-                    - tmp.t_ea559d;
-                tmp.t_db554e = tmp.t_ec4d88 * tmp.t_fcd673 + tmp.t_adec9c * tmp.t_9ee719
-                    + tmp.t_89b367 * tmp.t_14c325 + tmp.attitude_1_2 * tmp.t_b35926
-                    - (tmp.attitude_2_2 * tmp.t_7b41e8 - tmp.attitude_2_1 * tmp.t_b6272b)
-                    - tmp.t_cf0201;
-                tmp.t_5004ac = tmp.t_afc884 + tmp.t_55a294 + tmp.t_8ae208;
-                tmp.t_3f185c = -tmp.m_rod_inv_total_mass * tmp.t_5004ac;
-                tmp.t_b0b2a0 = tmp.t_55a294 + tmp.t_3f185c;
-                tmp.t_1ce439 = tmp.t_d7a214 + tmp.t_97b5c4 + tmp.t_93ac2a;
-                tmp.t_7aa60f = -tmp.m_rod_inv_total_mass * tmp.t_1ce439;
-                tmp.t_42d69c = tmp.t_97b5c4 + tmp.t_7aa60f;
-                tmp.t_4f7e3b = tmp.m_rod_lower_velocity_0 + tmp.m_rod_upper_velocity_0
-                    + tmp.m_b_body_velocity_0;
-                tmp.t_f11915 = -tmp.m_rod_inv_total_mass * tmp.t_4f7e3b;
-                tmp.t_574fee = tmp.m_rod_upper_velocity_0 + tmp.t_f11915;
-                tmp.t_9017ad = tmp.m_rod_lower_velocity_2 + tmp.m_rod_upper_velocity_2
+                let t_95b947 = m_b * t_de2b1a;
+                let t_abec36 = 0.5f64 * n0_sq;
+                let t_7b41e8 = t_abec36
+                    * (t_95b947 * tmp.body_1 + t_9cfb8e * tmp.upper_1
+                        + t_a205ed * tmp.upper_1)
+                    + t_0e38e7
+                        * (attitude_2_0_0 + attitude_2_0_0 + attitude_2_2_0
+                            + attitude_2_2_0 + 2f64 * tmp.b_b_attitude_2_1
+                            + t_ec6971 * tmp._0_b_rod_ + t_f48e21 * tmp._0_b_rod_);
+                let t_b6272b = t_abec36
+                    * (t_95b947 * tmp.body_2 + t_9cfb8e * tmp.upper_2
+                        + t_a205ed * tmp.lower_2)
+                    + t_0e38e7
+                        * (attitude_2_0_0 + attitude_2_0_0 + attitude_2_1_0
+                            + attitude_2_1_0 + 2f64 * tmp.c_b_attitude_2_2
+                            + t_ec6971 * upper_axis_2_b_rod
+                            + t_f48e21 * lower_axis_2_b_rod);
+                let t_123a1b = t_abec36
+                    * (t_95b947 * tmp.body_0 + t_9cfb8e * tmp.upper_0
+                        + t_a205ed * tmp.lower_0)
+                    + t_0e38e7
+                        * (attitude_2_1_0 + attitude_2_1_0 + attitude_2_2_0
+                            + attitude_2_2_0 + 2f64 * tmp.a_b_attitude_2_0
+                            + t_ec6971 * tmp.upper_axis_0_b_rod
+                            + t_f48e21 * tmp.lower_axis_0_b_rod);
+                tmp.t_1c2319 = tmp.attitude_2_2 * tmp.sin_psi * t_fcd673
+                    + tmp.attitude_2_1 * tmp.sin_psi * t_b35926
+                    - (-tmp.cos_theta * t_123a1b - tmp.cos_phi_sin_theta * t_b6272b
+                        - sin_theta_sin_phi * t_7b41e8) - cos_theta_psi_dot * t_e5edd7
+                    - t_ccd7b0 * psi_dot - psi_dot * t_1dc03c
+                    - tmp.sin_psi * tmp.sin_theta * t_14f680 - t_ea559d;
+                tmp.t_db554e = t_ec4d88 * t_fcd673 + t_adec9c * t_9ee719
+                    + tmp.t_89b367 * t_14c325 + tmp.attitude_1_2 * t_b35926
+                    - (tmp.attitude_2_2 * t_7b41e8 - tmp.attitude_2_1 * t_b6272b)
+                    - t_cf0201;
+                let t_5004ac = t_afc884 + t_55a294 + tmp.t_8ae208;
+                tmp.t_3f185c = -tmp.m_rod_inv_total_mass * t_5004ac;
+                let t_b0b2a0 = t_55a294 + tmp.t_3f185c;
+                let t_1ce439 = t_d7a214 + t_97b5c4 + tmp.t_93ac2a;
+                tmp.t_7aa60f = -tmp.m_rod_inv_total_mass * t_1ce439;
+                let t_42d69c = t_97b5c4 + tmp.t_7aa60f;
+                let t_4f7e3b = tmp.m_rod_lower_velocity_0 + m_rod_upper_velocity_0
+                    + m_b_body_velocity_0;
+                tmp.t_f11915 = -tmp.m_rod_inv_total_mass * t_4f7e3b;
+                tmp.t_574fee = m_rod_upper_velocity_0 + tmp.t_f11915;
+                let t_9017ad = tmp.m_rod_lower_velocity_2 + tmp.m_rod_upper_velocity_2
                     + tmp.m_b_body_velocity_2;
-                tmp.t_c6ac9f = -tmp.m_rod_inv_total_mass * tmp.t_9017ad;
+                tmp.t_c6ac9f = -tmp.m_rod_inv_total_mass * t_9017ad;
                 tmp.t_f82ea6 = tmp.m_rod_upper_velocity_2 + tmp.t_c6ac9f;
                 tmp.t_6f5d8b = (-tmp.ell_upper_axis_2 * tmp.t_f82ea6
                     - tmp.upper_relative_0 * tmp.t_574fee) * alpha_dot
-                    + tmp.ell_upper_axis_2 * tmp.t_42d69c + tmp.t_c6033e
-                    - tmp.upper_relative_0 * tmp.t_b0b2a0;
+                    + tmp.ell_upper_axis_2 * t_42d69c + t_c6033e
+                    - tmp.upper_relative_0 * t_b0b2a0;
                 tmp.omega_2_b_rod = tmp.omega_2 * b_rod;
-                tmp.t_fc6300 = tmp.omega_1 * tmp.m_rod_upper_velocity_0
+                let t_fc6300 = tmp.omega_1 * m_rod_upper_velocity_0
                     - tmp.omega_0 * tmp.m_rod_upper_velocity_1;
                 tmp.t_00dab4 = tmp.omega_1 * tmp.m_rod_lower_velocity_0
                     - tmp.omega_0 * tmp.m_rod_lower_velocity_1;
-                tmp.t_28639f = tmp.omega_1 * tmp.m_b_body_velocity_0 + tmp.t_00dab4
-                    + tmp.t_fc6300 - tmp.omega_0 * tmp.m_b_body_velocity_1;
-                tmp.t_1fc12a = -tmp.m_rod_inv_total_mass * tmp.t_28639f;
-                tmp.t_a6f25b = tmp.t_fc6300 + tmp.t_1fc12a;
-                tmp.t_ef269d = ell * tmp.t_a6f25b - tmp.omega_2_b_rod * tmp.t_0d8b92;
-                tmp.t_202654 = -(3f64 * (b_rod * tmp.n0_sq));
-                tmp.t_13db20 = tmp.attitude_2_2 * tmp.t_202654;
-                tmp.t_756d70 = -tmp.attitude_2_2 * 6f64;
-                tmp.t_1d4c8d = m_rod * tmp.t_abec36;
-                tmp.t_d538f6 = tmp.t_1d4c8d
-                    * (2f64 * tmp.upper_2 + tmp.t_756d70 * tmp.t_f77854);
-                tmp.t_af0e4f = tmp.t_1d4c8d
-                    * (2f64 * tmp.lower_2 + tmp.t_756d70 * tmp.t_dbe902);
-                tmp.t_9df3b0 = m_b * tmp.t_abec36;
-                tmp.t_a700fb = tmp.t_9df3b0
-                    * (2f64 * tmp.body_2 + tmp.t_de2b1a * tmp.attitude_2_2)
-                    + tmp.t_af0e4f + tmp.t_d538f6;
-                tmp.t_a08a90 = -tmp.m_rod_inv_total_mass * tmp.t_a700fb;
-                tmp.t_aafda1 = tmp.t_d538f6 + tmp.t_a08a90;
-                tmp.t_d896e6 = ell * tmp.t_aafda1 + tmp.t_13db20 * tmp.t_b00fcd;
-                tmp.t_3ddce1 = tmp.attitude_2_0 * tmp.t_202654;
-                tmp.t_7659c1 = -tmp.attitude_2_0 * 6f64;
-                tmp.t_a4c1e2 = tmp.t_1d4c8d
-                    * (2f64 * tmp.upper_0 + tmp.t_7659c1 * tmp.t_f77854);
-                tmp.t_2061a4 = tmp.t_1d4c8d
-                    * (2f64 * tmp.lower_0 + tmp.t_7659c1 * tmp.t_dbe902);
-                tmp.t_89b315 = tmp.t_9df3b0
-                    * (2f64 * tmp.body_0 + tmp.t_de2b1a * tmp.attitude_2_0)
-                    + tmp.t_2061a4 + tmp.t_a4c1e2;
-                tmp.t_a89a9f = -tmp.m_rod_inv_total_mass * tmp.t_89b315;
-                tmp.t_d17abc = tmp.t_a4c1e2 + tmp.t_a89a9f;
-                tmp.t_c4d649 = ell * tmp.t_d17abc + tmp.t_3ddce1 * tmp.t_b00fcd;
+                let t_28639f = tmp.omega_1 * m_b_body_velocity_0 + tmp.t_00dab4
+                    + t_fc6300 - tmp.omega_0 * tmp.m_b_body_velocity_1;
+                tmp.t_1fc12a = -tmp.m_rod_inv_total_mass * t_28639f;
+                let t_a6f25b = t_fc6300 + tmp.t_1fc12a;
+                tmp.t_ef269d = ell * t_a6f25b - tmp.omega_2_b_rod * tmp.t_0d8b92;
+                let t_202654 = -(3f64 * (b_rod * n0_sq));
+                tmp.t_13db20 = tmp.attitude_2_2 * t_202654;
+                let t_756d70 = -tmp.attitude_2_2 * 6f64;
+                let t_1d4c8d = m_rod * t_abec36;
+                let t_d538f6 = t_1d4c8d * (2f64 * tmp.upper_2 + t_756d70 * t_f77854);
+                tmp.t_af0e4f = t_1d4c8d * (2f64 * tmp.lower_2 + t_756d70 * t_dbe902);
+                let t_9df3b0 = m_b * t_abec36;
+                let t_a700fb = t_9df3b0
+                    * (2f64 * tmp.body_2 + t_de2b1a * tmp.attitude_2_2) + tmp.t_af0e4f
+                    + t_d538f6;
+                tmp.t_a08a90 = -tmp.m_rod_inv_total_mass * t_a700fb;
+                let t_aafda1 = t_d538f6 + tmp.t_a08a90;
+                tmp.t_d896e6 = ell * t_aafda1 + tmp.t_13db20 * t_b00fcd;
+                tmp.t_3ddce1 = tmp.attitude_2_0 * t_202654;
+                let t_7659c1 = -tmp.attitude_2_0 * 6f64;
+                let t_a4c1e2 = t_1d4c8d * (2f64 * tmp.upper_0 + t_7659c1 * t_f77854);
+                tmp.t_2061a4 = t_1d4c8d * (2f64 * tmp.lower_0 + t_7659c1 * t_dbe902);
+                let t_89b315 = t_9df3b0
+                    * (2f64 * tmp.body_0 + t_de2b1a * tmp.attitude_2_0) + tmp.t_2061a4
+                    + t_a4c1e2;
+                tmp.t_a89a9f = -tmp.m_rod_inv_total_mass * t_89b315;
+                let t_d17abc = t_a4c1e2 + tmp.t_a89a9f;
+                tmp.t_c4d649 = ell * t_d17abc + tmp.t_3ddce1 * t_b00fcd;
             }
             #[inline(never)]
             fn part2(
@@ -1526,42 +1184,41 @@ mod __lagrange_etkin_satellite3d {
                 let ell = this.ell;
                 let c = this.c;
                 let n0 = this.n0;
-                tmp.omega_0_b_rod = tmp.omega_0 * b_rod;
-                tmp.t_1bf7d5 = tmp.omega_2 * tmp.m_rod_upper_velocity_1
+                let omega_0_b_rod = tmp.omega_0 * b_rod;
+                let t_1bf7d5 = tmp.omega_2 * tmp.m_rod_upper_velocity_1
                     - tmp.omega_1 * tmp.m_rod_upper_velocity_2;
-                tmp.t_485355 = tmp.omega_2 * tmp.m_rod_lower_velocity_1
+                let t_485355 = tmp.omega_2 * tmp.m_rod_lower_velocity_1
                     - tmp.omega_1 * tmp.m_rod_lower_velocity_2;
-                tmp.t_e06561 = tmp.omega_2 * tmp.m_b_body_velocity_1 + tmp.t_485355
-                    + tmp.t_1bf7d5 - tmp.omega_1 * tmp.m_b_body_velocity_2;
-                tmp.t_b5a52f = -tmp.m_rod_inv_total_mass * tmp.t_e06561;
-                tmp.t_a45e8d = tmp.t_1bf7d5 + tmp.t_b5a52f;
-                tmp.t_11bf96 = ell * tmp.t_a45e8d - tmp.omega_0_b_rod * tmp.t_0d8b92;
-                tmp.t_470e2e = tmp.upper_axis_2 * tmp.t_11bf96
+                let t_e06561 = tmp.omega_2 * tmp.m_b_body_velocity_1 + t_485355
+                    + t_1bf7d5 - tmp.omega_1 * tmp.m_b_body_velocity_2;
+                let t_b5a52f = -tmp.m_rod_inv_total_mass * t_e06561;
+                let t_a45e8d = t_1bf7d5 + t_b5a52f;
+                let t_11bf96 = ell * t_a45e8d - omega_0_b_rod * tmp.t_0d8b92;
+                tmp.t_470e2e = tmp.upper_axis_2 * t_11bf96
                     - (tmp.upper_axis_2 * tmp.t_c4d649 - tmp.upper_axis_0 * tmp.t_d896e6)
                     - tmp.upper_relative_rate_0 * tmp.t_f82ea6
                     - tmp.upper_relative_0_alpha_dot * tmp.t_574fee - c * alpha_dot
                     - tmp.upper_axis_0 * tmp.t_ef269d - tmp.t_6f5d8b;
-                tmp.t_92c3ab = tmp.t_93ac2a + tmp.t_7aa60f;
-                tmp.t_555c47 = tmp.t_8ae208 + tmp.t_3f185c;
-                tmp.t_c1ed20 = tmp.m_rod_lower_velocity_0 + tmp.t_f11915;
-                tmp.t_19358f = tmp.m_rod_lower_velocity_2 + tmp.t_c6ac9f;
-                tmp.t_049b45 = (tmp.cos_beta_ell * tmp.t_19358f
-                    + tmp.ell_sin_beta * tmp.t_c1ed20) * beta_dot
-                    + tmp.ell_sin_beta * tmp.t_555c47 + tmp.t_dea080
-                    - tmp.cos_beta_ell * tmp.t_92c3ab;
-                tmp.t_562fc0 = tmp.t_485355 + tmp.t_b5a52f;
-                tmp.t_f48cb1 = ell * tmp.t_562fc0 - tmp.omega_0_b_rod * tmp.t_7f4212;
-                tmp.t_cf587c = tmp.t_2061a4 + tmp.t_a89a9f;
-                tmp.t_c0897f = ell * tmp.t_cf587c + tmp.t_3ddce1 * tmp.t_f2f5ca;
-                tmp.t_cf99a5 = tmp.t_af0e4f + tmp.t_a08a90;
-                tmp.t_826263 = ell * tmp.t_cf99a5 + tmp.t_13db20 * tmp.t_f2f5ca;
-                tmp.t_dc4093 = tmp.t_00dab4 + tmp.t_1fc12a;
-                tmp.t_920263 = ell * tmp.t_dc4093 - tmp.omega_2_b_rod * tmp.t_7f4212;
-                tmp.t_354d77 = tmp.beta_dot_cos_beta_ell * tmp.t_19358f
-                    + tmp.lower_relative_rate_2 * tmp.t_c1ed20
-                    + tmp.sin_beta * tmp.t_920263
-                    - (tmp.sin_beta * tmp.t_826263 - tmp.cos_beta * tmp.t_c0897f)
-                    - tmp.cos_beta * tmp.t_f48cb1 - c * beta_dot - tmp.t_049b45;
+                let t_92c3ab = tmp.t_93ac2a + tmp.t_7aa60f;
+                let t_555c47 = tmp.t_8ae208 + tmp.t_3f185c;
+                let t_c1ed20 = tmp.m_rod_lower_velocity_0 + tmp.t_f11915;
+                let t_19358f = tmp.m_rod_lower_velocity_2 + tmp.t_c6ac9f;
+                let t_049b45 = (tmp.cos_beta_ell * t_19358f
+                    + tmp.ell_sin_beta * t_c1ed20) * beta_dot
+                    + tmp.ell_sin_beta * t_555c47 + tmp.t_dea080
+                    - tmp.cos_beta_ell * t_92c3ab;
+                let t_562fc0 = t_485355 + t_b5a52f;
+                let t_f48cb1 = ell * t_562fc0 - omega_0_b_rod * tmp.t_7f4212;
+                let t_cf587c = tmp.t_2061a4 + tmp.t_a89a9f;
+                let t_c0897f = ell * t_cf587c + tmp.t_3ddce1 * tmp.t_f2f5ca;
+                let t_cf99a5 = tmp.t_af0e4f + tmp.t_a08a90;
+                let t_826263 = ell * t_cf99a5 + tmp.t_13db20 * tmp.t_f2f5ca;
+                let t_dc4093 = tmp.t_00dab4 + tmp.t_1fc12a;
+                let t_920263 = ell * t_dc4093 - tmp.omega_2_b_rod * tmp.t_7f4212;
+                tmp.t_354d77 = tmp.beta_dot_cos_beta_ell * t_19358f
+                    + tmp.lower_relative_rate_2 * t_c1ed20 + tmp.sin_beta * t_920263
+                    - (tmp.sin_beta * t_826263 - tmp.cos_beta * t_c0897f)
+                    - tmp.cos_beta * t_f48cb1 - c * beta_dot - t_049b45;
             }
             let mut tmp = Temporaries::default();
             part0(self, q, q_dot, &mut tmp);
@@ -1873,11 +1530,8 @@ mod __lagrange_etkin_satellite3d {
                 cos_beta: f64,
                 lower_axis_2: f64,
                 ell_lower_axis_2: f64,
-                lower_relative_2: f64,
                 upper_axis_2: f64,
                 ell_upper_axis_2: f64,
-                upper_relative_2: f64,
-                total_mass: f64,
                 m_rod_inv_total_mass: f64,
                 body_2: f64,
                 lower_2: f64,
@@ -1890,12 +1544,10 @@ mod __lagrange_etkin_satellite3d {
                 t_acf4fc: f64,
                 sin_beta: f64,
                 lower_axis_0: f64,
-                lower_relative_0: f64,
                 upper_axis_0: f64,
                 upper_relative_0: f64,
                 body_0: f64,
                 lower_0: f64,
-                t_848d5e: f64,
                 t_7293bb: f64,
                 minus_alpha_dot_upper_axis_0: f64,
                 t_155ca1: f64,
@@ -1907,39 +1559,21 @@ mod __lagrange_etkin_satellite3d {
                 t_4e2011: f64,
                 upper_2: f64,
                 upper_0: f64,
-                t_d6b81d: f64,
                 t_c4b839: f64,
                 t_505d89: f64,
-                t_93a9f0: f64,
                 t_732f78: f64,
                 cos_theta_psi_dot: f64,
-                cos_psi_theta_dot: f64,
-                t_8eefa1: f64,
-                t_a2181f: f64,
                 upper_axis_2_alpha_dot: f64,
-                ell_upper_axis_2_alpha_dot: f64,
                 cos_beta_beta_dot: f64,
                 minus_cos_beta_beta_dot: f64,
-                t_1b1c1f: f64,
                 t_06ec67: f64,
                 t_a2ed2c: f64,
                 attitude_2_2: f64,
                 sin_theta_sin_phi: f64,
-                cos_psi_sin_theta_sin_phi: f64,
-                cos_phi_sin_psi: f64,
                 t_09a71a: f64,
                 cos_phi_sin_theta_sin_psi: f64,
-                cos_psi_sin_phi: f64,
                 t_b02a8a: f64,
-                t_7900ef: f64,
-                t_e84e16: f64,
-                t_81b8a0: f64,
-                t_57fe73: f64,
                 t_b2adbc: f64,
-                t_97448a: f64,
-                t_e2975a: f64,
-                t_ae7110: f64,
-                t_c141e0: f64,
                 t_30710a: f64,
                 t_7ecda6: f64,
                 t_a47734: f64,
@@ -1953,15 +1587,12 @@ mod __lagrange_etkin_satellite3d {
                 sin_psi_sin_theta_sin_phi: f64,
                 cos_psi_cos_phi: f64,
                 t_ec4d88: f64,
-                t_c4a7a7: f64,
-                t_f4bf0c: f64,
                 upper_axis_0_0_b_rod: f64,
                 upper_axis_0_sq: f64,
                 t_72c6b2: f64,
                 t_52f6bd: f64,
                 upper_axis_0_b_rod: f64,
                 t_cc3ae5: f64,
-                t_3c7257: f64,
                 t_ea8b79: f64,
                 t_5841e0: f64,
                 t_e0cbf0: f64,
@@ -1972,133 +1603,74 @@ mod __lagrange_etkin_satellite3d {
                 t_1d503f: f64,
                 lower_axis_0_b_rod: f64,
                 t_6d37ce: f64,
-                t_ec3fa0: f64,
-                upper_relative_1: f64,
                 body_1: f64,
                 upper_1: f64,
-                t_f0c23e: f64,
-                t_604248: f64,
                 t_a9a431: f64,
-                t_85ffa6: f64,
                 t_853f90: f64,
-                t_e7a46a: f64,
                 t_c72504: f64,
-                _0_plus_0_: f64,
                 t_3378dc: f64,
-                t_c4a249: f64,
-                t_4ae7e9: f64,
                 t_59ba5a: f64,
-                t_f74379: f64,
-                t_977651: f64,
-                t_bba17f: f64,
-                t_31d833: f64,
                 t_3642c5: f64,
-                t_da3b07: f64,
                 t_e97fd0: f64,
-                t_a870f9: f64,
                 t_995aa8: f64,
-                t_2a9913: f64,
-                t_1cf2e6: f64,
                 t_cfd080: f64,
                 cos_theta_theta_dot: f64,
                 t_6b5d02: f64,
                 upper_axis_2_0_b_rod: f64,
                 _0_sq_: f64,
                 t_101d6f: f64,
-                t_347916: f64,
                 t_6eb8de: f64,
                 beta_dot_sin_beta_0_b_rod: f64,
                 lower_axis_2_0_b_rod: f64,
                 t_82cfec: f64,
-                t_52cd0d: f64,
-                t_01b120: f64,
                 t_fc6bc4: f64,
-                t_4940b1: f64,
                 t_1cb34f: f64,
-                t_986b99: f64,
                 t_99c022: f64,
-                t_8d68c3: f64,
-                t_377a84: f64,
                 t_6b80d1: f64,
-                t_81d316: f64,
                 t_75d6fc: f64,
-                t_661309: f64,
                 t_ce1468: f64,
-                t_c7c28e: f64,
                 t_c41c45: f64,
                 t_7e7f10: f64,
                 t_0e76c6: f64,
                 upper_axis_2_sq: f64,
                 t_5e0f4f: f64,
-                t_28d4d3: f64,
                 t_559215: f64,
                 t_63d714: f64,
                 lower_axis_2_sq: f64,
                 t_cad6a5: f64,
-                t_1952c8: f64,
                 t_df8b10: f64,
-                t_1ee999: f64,
-                t_8c40c5: f64,
-                t_c00d21: f64,
-                t_6c53ef: f64,
                 t_b05410: f64,
                 t_eb6759: f64,
-                t_dd2477: f64,
-                t_b30957: f64,
                 t_730712: f64,
                 t_5b938f: f64,
                 t_e5c770: f64,
                 sin_theta_psi_dot: f64,
                 attitude_1_0: f64,
                 omega_0: f64,
-                body_rate_1: f64,
-                _0_plus_body_rate_1_: f64,
                 attitude_1_2: f64,
                 theta_dot_sin_phi: f64,
                 attitude_2_2_psi_dot: f64,
                 t_3d7b6f: f64,
                 omega_2: f64,
                 omega_2_lower_0: f64,
-                lower_velocity_1: f64,
                 m_rod_lower_velocity_1: f64,
                 omega_2_upper_0: f64,
-                upper_velocity_1: f64,
                 m_rod_upper_velocity_1: f64,
                 omega_2_body_0: f64,
                 body_velocity_1: f64,
                 m_b_body_velocity_1: f64,
-                upper_axis_2_omega_2: f64,
-                attitude_1_1: f64,
-                cos_phi_theta_dot: f64,
                 attitude_2_1_psi_dot: f64,
                 omega_1: f64,
-                upper_omega_1: f64,
-                upper_axis_0_omega_0: f64,
                 t_508bce: f64,
-                t_f6c90a: f64,
-                _2_omega_0_: f64,
-                t_356610: f64,
-                lower_axis_2_omega_2: f64,
-                lower_omega_1: f64,
-                lower_axis_0_omega_0: f64,
                 t_dd783f: f64,
-                t_954e84: f64,
-                t_30f62f: f64,
                 ell_sin_beta: f64,
                 lower_relative_rate_2: f64,
                 upper_relative_0_alpha_dot: f64,
                 upper_relative_rate_2: f64,
-                body_rate_2: f64,
-                t_414e14: f64,
-                lower_velocity_2: f64,
                 m_rod_lower_velocity_2: f64,
-                upper_velocity_2: f64,
                 m_rod_upper_velocity_2: f64,
-                body_velocity_2: f64,
                 m_b_body_velocity_2: f64,
                 _2_a_b_: f64,
-                omega_2_0: f64,
-                omega_1_0: f64,
                 t_fe851b: f64,
                 t_254a19: f64,
                 t_264214: f64,
@@ -2107,157 +1679,94 @@ mod __lagrange_etkin_satellite3d {
                 t_529921: f64,
                 cos_beta_ell: f64,
                 cos_beta_ell_beta_dot: f64,
-                lower_relative_rate_0: f64,
                 upper_relative_rate_0: f64,
-                body_rate_0: f64,
-                t_f48ba4: f64,
-                lower_velocity_0: f64,
                 m_rod_lower_velocity_0: f64,
-                upper_velocity_0: f64,
                 m_rod_upper_velocity_0: f64,
-                body_velocity_0: f64,
                 m_b_body_velocity_0: f64,
-                _2_omega_2_: f64,
-                t_5924d8: f64,
-                t_81399a: f64,
                 _2_c_b_: f64,
-                omega_0_0: f64,
                 t_e3a83f: f64,
                 t_d08ca8: f64,
-                t_db918f: f64,
-                t_8cb6ff: f64,
                 _2_b_b_: f64,
                 t_a2aa98: f64,
                 t_7a67db: f64,
                 t_0ab0db: f64,
                 t_a18497: f64,
                 sin_psi_sin_theta: f64,
-                minus_sin_psi_sin_theta: f64,
                 t_8c314b: f64,
                 t_566f6b: f64,
                 attitude_2_2_sin_psi: f64,
                 cos_phi_sin_theta_psi_dot: f64,
                 t_2f5005: f64,
-                t_c60bd1: f64,
                 t_d9fb5e: f64,
                 t_624d94: f64,
-                t_399919: f64,
                 t_ca5dae: f64,
                 t_bd3ca4: f64,
-                t_81271e: f64,
                 t_206243: f64,
-                t_aa7c6a: f64,
                 t_cb4fbb: f64,
                 attitude_2_1_sin_psi: f64,
-                t_5a1ff1: f64,
                 psi_dot_sin_theta_sin_phi: f64,
                 t_37b904: f64,
-                t_4e8c54: f64,
                 t_f5a044: f64,
-                t_813f5a: f64,
                 t_aef4b2: f64,
-                t_4c1aba: f64,
                 t_5b9028: f64,
                 t_2acf15: f64,
-                t_fbdc74: f64,
                 t_044e2a: f64,
-                t_c982ea: f64,
-                t_5cb431: f64,
-                t_945d5f: f64,
-                t_359ffd: f64,
                 t_947a3c: f64,
-                t_cbd4c8: f64,
                 t_bd61e9: f64,
-                t_0f671d: f64,
                 t_2e9dc9: f64,
                 t_3d0907: f64,
                 t_cef29c: f64,
                 t_28b09d: f64,
                 t_80519f: f64,
                 t_caf74e: f64,
-                t_2a5980: f64,
                 t_08d708: f64,
-                beta_dot_sq: f64,
                 cos_beta_ell_beta_dot_sq: f64,
-                t_762526: f64,
                 t_23ceb1: f64,
-                alpha_dot_sq: f64,
                 t_d05b2e: f64,
                 t_62ae5c: f64,
                 t_a153c5: f64,
-                t_9dac00: f64,
-                t_5d69c0: f64,
-                t_575a21: f64,
                 t_e2411b: f64,
-                t_bd82b1: f64,
                 t_fb5e07: f64,
-                t_b5ea43: f64,
                 t_7c1407: f64,
                 omega_2_0_b_rod: f64,
-                t_d9b119: f64,
-                t_55bfb9: f64,
                 t_adec9c: f64,
                 t_49fe78: f64,
                 t_6b858b: f64,
-                t_90ef6c: f64,
-                t_e0d568: f64,
-                t_9b0b6f: f64,
                 t_f5608d: f64,
-                t_87ef47: f64,
                 t_2a3b38: f64,
-                t_45f7d0: f64,
                 ell_sin_beta_beta_dot_sq: f64,
-                t_b7c7bf: f64,
-                t_58d600: f64,
-                t_ab6655: f64,
                 t_7de96d: f64,
-                t_cd78fd: f64,
                 t_b9369a: f64,
-                t_4f52e7: f64,
                 t_ef9097: f64,
                 t_b3e409: f64,
-                t_a392ca: f64,
                 t_7de1d1: f64,
                 omega_0_lower_axis_2_b_rod: f64,
                 t_b112c7: f64,
-                t_e25f4b: f64,
                 omega_0_upper_axis_2_b_rod: f64,
                 t_fad5fa: f64,
-                t_beb92f: f64,
                 t_0a261e: f64,
                 t_3075b4: f64,
-                t_be8989: f64,
                 t_eca286: f64,
                 t_b68c3b: f64,
                 t_f5d10d: f64,
-                t_6bbeff: f64,
                 t_cdcdc6: f64,
                 t_36208c: f64,
                 t_cd8161: f64,
-                t_cf05c7: f64,
                 t_858e92: f64,
-                t_6f4f2f: f64,
                 t_ea0bf5: f64,
                 omega_2_b_rod: f64,
                 lower_axis_0_omega_2_b_rod: f64,
                 t_bcfae0: f64,
-                t_b8b215: f64,
                 upper_axis_0_omega_2_b_rod: f64,
                 t_fa37ef: f64,
-                t_8e6657: f64,
                 t_1b023f: f64,
                 t_c87b63: f64,
-                t_1a5a19: f64,
                 t_48ee73: f64,
-                t_0eee9a: f64,
                 t_4a5096: f64,
                 t_a683dd: f64,
-                t_df3d8b: f64,
                 t_fbc5e4: f64,
-                t_950b86: f64,
                 t_b1681f: f64,
                 t_69fa75: f64,
-                t_8ab46a: f64,
                 t_8618f9: f64,
                 t_f3fdae: f64,
                 t_22dfe6: f64,
@@ -2267,63 +1776,29 @@ mod __lagrange_etkin_satellite3d {
                 t_0d18ab: f64,
                 t_34aa13: f64,
                 t_6af0fd: f64,
-                t_7f57a8: f64,
-                t_6b86a5: f64,
                 t_026117: f64,
-                t_db38c1: f64,
                 t_deb002: f64,
-                t_b2af8d: f64,
                 t_081d8a: f64,
-                t_686e61: f64,
-                t_ed6dd3: f64,
                 t_04960e: f64,
-                t_7909ff: f64,
                 t_9593df: f64,
-                t_525b05: f64,
                 t_9230dd: f64,
-                t_8827cf: f64,
                 t_3fc570: f64,
-                t_1b3c48: f64,
-                t_7b820d: f64,
                 t_303ae6: f64,
                 t_15c6a7: f64,
-                t_b5b965: f64,
-                t_2a8455: f64,
                 t_721ef4: f64,
-                t_5f6b9d: f64,
                 t_08162d: f64,
                 t_2548c5: f64,
                 t_f1ca6b: f64,
-                t_d0d8b6: f64,
                 t_31df4b: f64,
-                t_35a0a2: f64,
                 t_23e73f: f64,
-                t_41dab1: f64,
                 t_074d5b: f64,
                 t_00f252: f64,
                 t_ce4a47: f64,
                 t_d4af14: f64,
                 t_bc01b1: f64,
-                minus_cos_theta_psi_ddot: f64,
-                t_e68116: f64,
-                t_0ae765: f64,
-                t_b7fd84: f64,
-                t_49bb22: f64,
-                t_35224b: f64,
-                t_b47e02: f64,
-                t_07d6a9: f64,
-                t_9b9d17: f64,
-                t_72a122: f64,
-                t_5ba04e: f64,
-                t_432ec1: f64,
-                t_e4d0f8: f64,
                 t_27d4c6: f64,
-                t_7f6888: f64,
                 t_fc4daa: f64,
-                t_1886fa: f64,
                 t_c4b90c: f64,
-                t_b5f039: f64,
-                t_19eb2f: f64,
                 t_470523: f64,
                 cos_phi_theta_ddot: f64,
                 attitude_2_1_psi_ddot: f64,
@@ -2333,65 +1808,34 @@ mod __lagrange_etkin_satellite3d {
                 t_a7533e: f64,
                 t_0a061e: f64,
                 t_e3b003: f64,
-                t_e0d53f: f64,
-                t_ba313f: f64,
-                t_ad6010: f64,
                 t_1579f5: f64,
-                t_e9b7da: f64,
                 t_2cf36b: f64,
-                t_4a5cec: f64,
                 t_25ddfd: f64,
                 t_6374d0: f64,
                 t_465793: f64,
                 t_8d0c86: f64,
-                t_d76c46: f64,
                 t_16c121: f64,
                 t_249f41: f64,
-                t_cac814: f64,
                 ell_upper_axis_2_alpha_ddot: f64,
                 cos_beta_ell_beta_ddot: f64,
-                t_8cc1d3: f64,
-                t_cedaae: f64,
-                t_815fc8: f64,
-                t_d64f71: f64,
                 t_3bd210: f64,
-                t_974b5c: f64,
                 t_ad71d8: f64,
-                t_0706db: f64,
                 t_870999: f64,
                 t_cf9ab5: f64,
-                t_7f63ab: f64,
                 t_114735: f64,
-                t_dcfbde: f64,
-                t_b9b93f: f64,
                 t_0619ce: f64,
-                t_b0cd8f: f64,
                 t_06c406: f64,
                 t_2ff443: f64,
-                t_a0ba2b: f64,
                 t_9b4b80: f64,
                 t_2f95f0: f64,
-                t_15d879: f64,
                 t_cf538d: f64,
-                t_d5ab91: f64,
                 t_8d091e: f64,
-                t_69a0bf: f64,
-                t_411d50: f64,
-                t_aa6150: f64,
-                t_94d8b4: f64,
                 t_f08835: f64,
                 t_7215d3: f64,
-                t_5fee1f: f64,
-                t_72d9b5: f64,
                 t_6f0a90: f64,
-                t_6c8e6d: f64,
                 t_cf9f95: f64,
-                t_8d6151: f64,
                 t_283f5a: f64,
-                t_3aefd1: f64,
                 t_f8ba7a: f64,
-                t_f6cb9d: f64,
-                t_cc5a94: f64,
                 t_52ac51: f64,
                 t_b59f3f: f64,
                 t_c1031f: f64,
@@ -2401,59 +1845,28 @@ mod __lagrange_etkin_satellite3d {
                 t_1ad505: f64,
                 t_7e5ab0: f64,
                 t_5d3bf0: f64,
-                t_c293a2: f64,
                 t_8891c3: f64,
-                t_6940e6: f64,
-                t_4912e3: f64,
-                t_5bcebe: f64,
-                t_c4a7a2: f64,
-                t_3cfaf4: f64,
-                t_6be9c6: f64,
-                t_c4f01b: f64,
-                t_8f5f15: f64,
-                t_ffc091: f64,
-                t_079e9a: f64,
                 t_60d09d: f64,
-                t_cb4412: f64,
                 t_fba420: f64,
-                t_0a621f: f64,
                 t_2fa165: f64,
-                t_786c25: f64,
                 t_de8611: f64,
                 t_19eccf: f64,
                 t_200236: f64,
-                t_5c1d85: f64,
-                t_114333: f64,
-                minus_omega_2_lower_0: f64,
                 m_rod_minus_omega_2_lower_0: f64,
-                minus_omega_2_upper_0: f64,
                 m_rod_minus_omega_2_upper_0: f64,
-                minus_omega_2_body_0: f64,
                 m_b_minus_omega_2_body_0: f64,
                 t_82bbea: f64,
                 t_713d09: f64,
-                t_1e5d92: f64,
                 t_1ae2ad: f64,
                 t_7cb064: f64,
-                t_9277ab: f64,
-                t_63d6b6: f64,
                 t_9ad95e: f64,
-                t_5401ee: f64,
                 t_201ec0: f64,
-                t_837a6e: f64,
                 t_9a304a: f64,
-                t_42ca9b: f64,
-                t_23204f: f64,
                 t_6be26c: f64,
-                t_e30faa: f64,
                 t_afb670: f64,
-                t_2cf736: f64,
                 t_39461a: f64,
                 t_c029a4: f64,
-                t_8a98a2: f64,
-                t_8606c8: f64,
                 t_cf53de: f64,
-                t_cefe30: f64,
                 t_78712b: f64,
                 t_182438: f64,
                 t_6ee95a: f64,
@@ -2468,100 +1881,49 @@ mod __lagrange_etkin_satellite3d {
                 t_0b78b6: f64,
                 t_1c8244: f64,
                 t_c89d4d: f64,
-                t_8f70c8: f64,
-                t_22479d: f64,
-                t_a7191b: f64,
-                t_110f8c: f64,
-                t_5d66bc: f64,
-                t_04e27f: f64,
-                t_f92dae: f64,
-                t_637581: f64,
-                t_94c2ef: f64,
-                t_3cd078: f64,
                 t_a188ee: f64,
-                t_baf9ec: f64,
                 t_552de1: f64,
-                t_f556c5: f64,
                 t_ac968e: f64,
-                t_9d06ae: f64,
                 t_873b7f: f64,
-                t_a90dda: f64,
                 t_55032c: f64,
                 t_584dc6: f64,
-                t_32956c: f64,
-                t_be4e81: f64,
                 t_e564a3: f64,
-                t_878f19: f64,
                 t_b13b2a: f64,
-                t_254251: f64,
                 t_d8fbbf: f64,
                 t_1c7037: f64,
-                t_fdce64: f64,
-                t_9b7183: f64,
                 t_597554: f64,
                 t_f15ba8: f64,
                 minus_upper_axis_0: f64,
-                ell_minus_upper_axis_0: f64,
                 t_bf8ac1: f64,
                 t_aefbed: f64,
-                t_8a4451: f64,
                 t_f63d3b: f64,
                 t_fb66f6: f64,
                 t_f7d71a: f64,
-                t_85aafb: f64,
                 t_f99f64: f64,
                 t_8ed83e: f64,
-                minus_upper_axis_2_alpha_dot: f64,
-                t_db0471: f64,
-                t_3a6e68: f64,
-                t_de001e: f64,
-                t_3e9875: f64,
-                t_9fafad: f64,
-                t_463998: f64,
-                t_a257a4: f64,
-                t_4e291f: f64,
-                t_f7efb4: f64,
-                t_471e09: f64,
-                t_784984: f64,
-                t_9e7b64: f64,
-                t_8dac3f: f64,
-                t_46478b: f64,
                 t_a6ab81: f64,
-                t_e6ce37: f64,
                 t_c607d1: f64,
                 t_01f3c8: f64,
                 t_9e2ee8: f64,
                 t_9e6300: f64,
                 t_a3c277: f64,
                 t_a119e4: f64,
-                minus_upper_relative_rate_0: f64,
-                t_8a92fe: f64,
-                t_07eadc: f64,
                 t_e94f3c: f64,
                 t_efe79a: f64,
-                t_aadfd3: f64,
                 t_cd7aea: f64,
                 t_a71d4d: f64,
                 t_7d1b14: f64,
-                t_145bac: f64,
                 t_370fab: f64,
-                t_43244c: f64,
                 t_3c4d06: f64,
-                t_fa6466: f64,
                 t_ebc7d7: f64,
                 t_0001f6: f64,
-                t_cb13f7: f64,
                 t_a7399a: f64,
                 t_027f8e: f64,
-                t_0d7e91: f64,
                 t_ee1e5d: f64,
-                t_4a39be: f64,
                 t_e799c3: f64,
                 t_9aa808: f64,
                 t_e8c99b: f64,
                 omega_0_b_rod: f64,
-                t_af06b8: f64,
-                t_411467: f64,
                 t_89e146: f64,
                 t_fb7477: f64,
                 t_b71a32: f64,
@@ -2569,91 +1931,50 @@ mod __lagrange_etkin_satellite3d {
                 t_cd7f52: f64,
                 t_342c16: f64,
                 t_1f4c75: f64,
-                t_edf1e6: f64,
                 t_af0f22: f64,
                 t_951a13: f64,
                 t_d8792b: f64,
                 t_a0f928: f64,
-                t_c9c017: f64,
-                t_6ace0c: f64,
-                t_b5c8fa: f64,
-                t_409254: f64,
-                t_4029c1: f64,
-                t_7fcef3: f64,
-                t_351875: f64,
-                t_a3f256: f64,
-                t_48f430: f64,
-                t_392718: f64,
-                t_b29345: f64,
                 t_f1fc40: f64,
-                t_7ea8ac: f64,
                 t_a58c1a: f64,
                 t_828da9: f64,
                 t_5b5e03: f64,
                 t_588653: f64,
-                t_573b9d: f64,
                 t_3036ca: f64,
-                t_e9ea1e: f64,
                 t_b9c778: f64,
                 t_746c63: f64,
                 t_52866c: f64,
-                t_591e3f: f64,
                 t_9940c9: f64,
                 t_6709af: f64,
                 t_3fd5fe: f64,
                 t_4fcbe8: f64,
                 t_47d992: f64,
                 t_f09ca9: f64,
-                t_fd44de: f64,
                 t_223073: f64,
-                t_e44301: f64,
                 t_c31c4b: f64,
                 t_65c16a: f64,
-                ell_cos_beta_beta_dot: f64,
-                t_7ef713: f64,
-                t_4613de: f64,
-                t_2b2f7b: f64,
-                t_55ec24: f64,
-                t_82f0a8: f64,
-                t_e83572: f64,
-                t_28f384: f64,
-                t_3d22ad: f64,
-                t_bbd86f: f64,
-                t_02698c: f64,
-                t_e1a366: f64,
-                t_8e005f: f64,
                 t_b1c010: f64,
-                t_828eab: f64,
                 t_c129b9: f64,
                 t_961e44: f64,
                 t_5b35d6: f64,
                 t_43a131: f64,
                 t_ec0986: f64,
                 t_9cd686: f64,
-                t_5f3ecd: f64,
-                t_3ac9f2: f64,
                 t_75c0a1: f64,
                 t_efdbac: f64,
-                t_1012ea: f64,
                 t_d687bc: f64,
                 t_ec7b0d: f64,
                 t_11c18b: f64,
                 t_45f0ec: f64,
-                t_945b92: f64,
                 t_9a2fe4: f64,
-                t_866e92: f64,
                 t_25173b: f64,
                 t_d88acb: f64,
-                t_ef51f1: f64,
                 t_75ed3d: f64,
                 t_f61004: f64,
-                t_5d18dd: f64,
                 t_4a9602: f64,
-                t_19aa62: f64,
                 t_4f9873: f64,
                 t_6702c2: f64,
                 t_d60f17: f64,
-                t_81623e: f64,
                 t_d62c5d: f64,
                 t_76c0e5: f64,
                 t_e1816b: f64,
@@ -2661,138 +1982,55 @@ mod __lagrange_etkin_satellite3d {
                 t_4eec50: f64,
                 t_fff971: f64,
                 t_ff5fef: f64,
-                t_d9e26b: f64,
                 t_51c557: f64,
                 t_be5418: f64,
                 t_b79e98: f64,
                 t_cc5498: f64,
-                t_ea9b4f: f64,
-                t_0f5106: f64,
-                t_67b6b5: f64,
-                t_3e2085: f64,
-                t_5a05c8: f64,
-                t_adbcca: f64,
-                t_e0d1e9: f64,
-                t_212bc2: f64,
-                t_ccb1ac: f64,
-                t_7c98d5: f64,
                 t_03b375: f64,
-                t_1e692d: f64,
                 t_03ecbb: f64,
                 t_672fbe: f64,
                 t_1de883: f64,
                 t_7fa8d0: f64,
-                t_c6b408: f64,
                 t_180ede: f64,
-                t_21469a: f64,
                 t_97b266: f64,
                 t_489c73: f64,
-                t_d30784: f64,
-                t_0e8791: f64,
-                t_b31de4: f64,
                 t_40dd78: f64,
                 sin_phi_phi_dot: f64,
                 cos_phi_phi_dot: f64,
-                t_ac8de5: f64,
                 t_20eabb: f64,
-                t_52d79a: f64,
-                attitude_2_1_0: f64,
                 attitude_2_0: f64,
                 t_f2f5ca: f64,
-                t_4bb13b: f64,
                 t_b00fcd: f64,
-                attitude_2_2_0: f64,
-                attitude_2_0_0: f64,
-                n0_sq: f64,
-                t_0e38e7: f64,
-                attitude_2_1_upper_1: f64,
                 t_dbe902: f64,
-                t_574f34: f64,
-                t_dab560: f64,
                 t_f77854: f64,
                 t_3b86a2: f64,
                 m_b_body_1: f64,
-                t_240d12: f64,
-                t_abec36: f64,
-                t_49af8f: f64,
-                t_2a9340: f64,
-                t_f1743b: f64,
-                t_d37795: f64,
-                t_745e10: f64,
-                t_0fbb37: f64,
-                t_c94d83: f64,
-                t_87fd1b: f64,
-                t_2735aa: f64,
-                t_d3c1ce: f64,
-                t_d6bf82: f64,
                 minus_sin_theta_sin_phi: f64,
-                t_6e724d: f64,
-                t_7b7d9c: f64,
-                t_4a1dca: f64,
                 minus_cos_phi_sin_theta: f64,
-                t_ad0bb0: f64,
                 minus_cos_theta: f64,
-                t_8acfa0: f64,
-                t_0b8c52: f64,
-                t_3d7184: f64,
-                t_421be8: f64,
-                t_7df2df: f64,
-                t_2aa8f9: f64,
                 t_7b9c01: f64,
                 t_acfd8e: f64,
-                t_7c9126: f64,
                 minus_attitude_2_1: f64,
-                t_588d5c: f64,
-                t_fa5002: f64,
-                t_6b3bf6: f64,
-                t_a837a8: f64,
                 t_d75b2c: f64,
                 t_4e4a57: f64,
-                t_c186a8: f64,
                 t_ff84b0: f64,
                 t_c3ce5e: f64,
                 t_6a870a: f64,
                 t_353beb: f64,
-                t_ff84f4: f64,
                 t_3a85cb: f64,
                 t_af9c41: f64,
-                t_5c49a9: f64,
                 t_b1bdd2: f64,
-                t_b8f857: f64,
-                t_ca0863: f64,
                 t_fc2c48: f64,
                 t_7b2d89: f64,
                 t_cfe3c2: f64,
                 t_90ad48: f64,
                 t_d5fc92: f64,
-                t_78d30d: f64,
-                t_c0cee5: f64,
-                t_2e912f: f64,
-                t_7adc30: f64,
-                t_67ddba: f64,
-                t_2493f2: f64,
-                t_f94962: f64,
-                t_e0f639: f64,
-                t_0016a2: f64,
                 t_6b5b9c: f64,
                 t_51cb91: f64,
                 m_b_body_0: f64,
-                t_9bf2a8: f64,
-                t_055fc0: f64,
-                t_77e280: f64,
-                t_97702a: f64,
-                t_dca054: f64,
-                t_661991: f64,
                 t_26d280: f64,
                 t_f6db17: f64,
-                t_8af905: f64,
-                t_e5f6c0: f64,
                 t_45cc71: f64,
-                t_7fdcf5: f64,
-                t_d8b051: f64,
-                t_ec90ef: f64,
-                t_9c2798: f64,
-                t_d5fb37: f64,
                 t_f189ee: f64,
                 t_99ece5: f64,
                 t_09e84a: f64,
@@ -2800,66 +2038,34 @@ mod __lagrange_etkin_satellite3d {
                 t_805158: f64,
                 t_006c51: f64,
                 t_6d60b4: f64,
-                t_5e4f83: f64,
                 t_7f51c6: f64,
-                t_f0d157: f64,
-                t_281a30: f64,
                 t_68e572: f64,
-                t_835e0a: f64,
-                t_5f5e6c: f64,
                 t_e3ca79: f64,
-                t_9a35a8: f64,
-                t_83cde7: f64,
-                t_278cac: f64,
                 t_e22959: f64,
-                t_1d9d92: f64,
-                t_f72ca3: f64,
                 t_158f4d: f64,
                 t_737d72: f64,
-                t_e2cd4a: f64,
-                t_edcf53: f64,
                 t_ccc889: f64,
-                t_a32ebe: f64,
-                t_a0fdcb: f64,
                 t_4fe874: f64,
-                t_0c5446: f64,
                 omega_0_0_b_rod: f64,
                 t_2ca33f: f64,
                 t_59d7ef: f64,
-                t_446249: f64,
-                t_3c5c8d: f64,
                 t_8e2c24: f64,
-                t_80c230: f64,
                 t_6c43b6: f64,
-                t_f790a3: f64,
                 t_dfdba1: f64,
-                t_6e4189: f64,
                 t_e8d54f: f64,
-                t_7f30dc: f64,
-                t_23d0d6: f64,
                 t_541ffe: f64,
-                t_397e26: f64,
-                t_9e2ece: f64,
                 t_1b28cd: f64,
-                t_a11701: f64,
                 t_03d843: f64,
-                t_05117d: f64,
                 t_6346fc: f64,
-                t_bab272: f64,
                 t_6a8c35: f64,
                 t_46f901: f64,
                 t_facaf6: f64,
-                t_2a25d5: f64,
-                t_64e3c7: f64,
                 t_cf62f5: f64,
-                t_ffd4a6: f64,
                 t_555e1f: f64,
                 t_efa85c: f64,
-                t_ed4786: f64,
                 t_7659c1: f64,
                 t_85c1ce: f64,
                 t_1d4c8d: f64,
-                t_cfd583: f64,
                 t_808fca: f64,
                 t_fb05a5: f64,
                 t_6cb16b: f64,
@@ -2867,580 +2073,208 @@ mod __lagrange_etkin_satellite3d {
                 t_9df3b0: f64,
                 t_f6bf87: f64,
                 t_43fd35: f64,
-                t_99f01a: f64,
                 t_7dbae1: f64,
-                t_0f6588: f64,
-                t_8bd5f3: f64,
                 t_5ac696: f64,
                 t_2a9b05: f64,
-                t_faef0d: f64,
-                t_756d70: f64,
-                t_8661f1: f64,
-                t_d7b8c0: f64,
                 t_c38a68: f64,
-                t_9d09f5: f64,
-                t_61ca4d: f64,
-                t_35c394: f64,
-                t_fafb10: f64,
                 t_c957f0: f64,
-                t_768e6d: f64,
-                t_365765: f64,
-                t_081554: f64,
                 t_f2c2db: f64,
                 t_61ef28: f64,
-                t_7adaa0: f64,
-                t_2e6432: f64,
                 t_788e00: f64,
-                t_6cb877: f64,
-                t_27efcc: f64,
                 t_b2a24a: f64,
-                t_eef0ea: f64,
                 t_f46519: f64,
-                t_4ab640: f64,
-                t_8fbad3: f64,
                 t_be3130: f64,
-                t_e1a993: f64,
                 t_de6c07: f64,
-                t_71c510: f64,
                 t_2d0f60: f64,
-                t_607f98: f64,
                 t_cecfdc: f64,
-                t_54b97c: f64,
                 t_6a6d6e: f64,
-                t_4ce753: f64,
                 t_cd6ec5: f64,
-                t_15e7cd: f64,
                 t_512357: f64,
-                t_4d909c: f64,
-                t_6447ac: f64,
-                t_a7e23d: f64,
                 t_edc661: f64,
-                t_19ca55: f64,
-                t_a467c6: f64,
                 t_f4cefc: f64,
                 t_ee542e: f64,
-                t_28c046: f64,
-                t_4f3d79: f64,
                 t_d5184b: f64,
-                t_eeaadf: f64,
-                t_c547b0: f64,
                 t_c98c4d: f64,
                 t_955ef4: f64,
                 t_aa00a6: f64,
-                t_d52b0e: f64,
                 t_0bf518: f64,
-                t_5c8950: f64,
-                t_fab229: f64,
                 t_4f3e11: f64,
-                t_77a495: f64,
-                t_859ac8: f64,
                 t_da834d: f64,
-                t_c8cd6e: f64,
-                t_538ab6: f64,
                 t_a3169f: f64,
-                t_874d2e: f64,
-                t_438028: f64,
                 t_4070da: f64,
-                t_0e7778: f64,
-                t_e8e0e2: f64,
                 t_c15f6d: f64,
                 t_92f86c: f64,
-                t_efd005: f64,
-                t_7327a2: f64,
                 t_50462f: f64,
-                t_f008e3: f64,
-                t_3f7d9f: f64,
                 t_66ec27: f64,
-                t_c297a3: f64,
                 t_02bd55: f64,
-                t_c9a738: f64,
-                t_f8178e: f64,
                 t_a32666: f64,
-                t_dce118: f64,
                 t_1de9e3: f64,
-                t_4a2a5c: f64,
                 t_b238f4: f64,
-                t_b374a4: f64,
-                t_2f5f7a: f64,
                 t_d1e7ad: f64,
-                t_85c1a5: f64,
-                t_b6a677: f64,
                 t_3f40af: f64,
-                t_b8a08f: f64,
-                t_fd6b7c: f64,
                 t_87c6d4: f64,
-                t_f562bc: f64,
-                t_1f43d4: f64,
                 t_d866fb: f64,
-                t_f76cb9: f64,
-                t_706b32: f64,
-                t_1c9af3: f64,
                 t_7f2f13: f64,
-                t_ad3c65: f64,
-                t_4a5a7b: f64,
                 t_d99ad2: f64,
                 t_616999: f64,
-                t_bcb64c: f64,
                 t_8856e9: f64,
                 t_47f72c: f64,
-                t_db2c07: f64,
                 omega_2_sq: f64,
-                b_rod_minus_upper_axis_0: f64,
                 t_76279e: f64,
-                t_cc4813: f64,
-                t_f8a554: f64,
                 t_9c2d9e: f64,
-                t_a8dbe3: f64,
-                t_dfeb03: f64,
-                t_e0296e: f64,
                 t_297326: f64,
-                t_8363cc: f64,
                 t_22ad29: f64,
-                t_eb928b: f64,
-                t_a548a4: f64,
-                attitude_2_0_sq: f64,
                 t_f4607c: f64,
                 t_b3526a: f64,
-                t_9d8b39: f64,
                 t_e96bb7: f64,
                 t_063729: f64,
-                t_6ec7b2: f64,
                 t_2086c1: f64,
-                t_a3bdff: f64,
                 t_05c29e: f64,
-                t_8aabd7: f64,
-                t_374f37: f64,
-                t_f56781: f64,
                 t_b0d6d1: f64,
-                t_114165: f64,
                 t_8397ff: f64,
-                t_0bdde3: f64,
-                t_acd741: f64,
-                t_f0d932: f64,
-                t_a4c1e2: f64,
                 t_2061a4: f64,
-                t_4b52cd: f64,
                 t_a9a134: f64,
-                t_c5e057: f64,
-                t_d2d4d4: f64,
-                t_d538f6: f64,
                 t_af0e4f: f64,
-                t_6bfb3f: f64,
                 t_7788e1: f64,
-                t_1e0053: f64,
-                t_fb7da3: f64,
-                attitude_2_2_sq: f64,
                 t_0f213b: f64,
-                t_f7a30b: f64,
                 t_c0c773: f64,
                 t_538bee: f64,
-                t_6ebd5b: f64,
                 t_e73d35: f64,
-                t_3ac450: f64,
                 t_7f250f: f64,
-                t_91c387: f64,
-                t_0cbc32: f64,
                 omega_0_sq: f64,
                 omega_0_omega_2_b_rod: f64,
                 t_fda095: f64,
-                t_a47165: f64,
-                t_844d4c: f64,
                 t_aa5631: f64,
-                t_fca5c9: f64,
-                t_a23b42: f64,
                 t_9b8d75: f64,
-                t_beb0f1: f64,
                 t_1a52d1: f64,
-                t_9ffaf2: f64,
-                t_0a9389: f64,
                 t_577232: f64,
-                t_c4d87a: f64,
-                t_92497d: f64,
                 t_ab8fb6: f64,
-                t_a591c3: f64,
-                t_f54a4c: f64,
                 t_9c9f5e: f64,
-                t_7c958e: f64,
                 t_6969ca: f64,
-                t_863250: f64,
                 t_776fb2: f64,
                 t_d68bb1: f64,
                 t_902652: f64,
-                t_e4b021: f64,
-                t_3c0387: f64,
-                t_eba5ce: f64,
-                t_ce2965: f64,
-                t_f4df7a: f64,
-                t_0ab64f: f64,
-                t_46db4d: f64,
-                t_4f692f: f64,
-                t_7a9844: f64,
-                t_013398: f64,
-                t_f4f795: f64,
-                t_047b5b: f64,
-                t_a2e0b1: f64,
-                t_fff749: f64,
-                t_344956: f64,
-                t_f51cf3: f64,
-                t_a7afdf: f64,
-                t_594ff0: f64,
-                t_918cb4: f64,
-                t_3ba1eb: f64,
-                t_e7971b: f64,
-                t_2b0f3c: f64,
-                t_227784: f64,
-                t_42ec47: f64,
-                t_f7be7c: f64,
-                t_94e440: f64,
-                t_bebf5d: f64,
-                t_636df9: f64,
-                t_dc54f6: f64,
-                t_7a7f16: f64,
-                t_b5671b: f64,
-                t_9fa71b: f64,
-                t_6f37d4: f64,
-                t_c1feff: f64,
                 t_543942: f64,
-                t_5655a6: f64,
-                t_6fc379: f64,
-                t_41d77d: f64,
-                t_768c2a: f64,
-                t_0dca77: f64,
-                t_f8d47b: f64,
                 t_0f243c: f64,
-                t_d3537e: f64,
-                t_aa7bc4: f64,
-                t_d56f48: f64,
-                t_5964d5: f64,
-                t_d9642e: f64,
-                t_49f748: f64,
-                t_27c5ea: f64,
-                t_57a645: f64,
                 t_589a31: f64,
-                t_f6152b: f64,
-                t_1a1488: f64,
                 t_0351e9: f64,
-                t_446cac: f64,
                 t_f83c5c: f64,
-                t_e17bca: f64,
-                t_7b7b3e: f64,
-                t_b65620: f64,
-                t_a1fd69: f64,
-                t_003a3a: f64,
-                t_e06fe4: f64,
-                t_362315: f64,
-                t_175da0: f64,
-                t_209f13: f64,
-                t_4e24cc: f64,
-                t_389471: f64,
-                t_167b50: f64,
-                t_a6742c: f64,
-                t_2b8336: f64,
-                t_52fcbe: f64,
-                t_22bfa0: f64,
                 t_6a0e12: f64,
-                t_55547c: f64,
-                t_208c6a: f64,
                 t_57a997: f64,
-                t_6fe6a3: f64,
-                t_3b1c4d: f64,
-                t_f8a681: f64,
-                t_856bbf: f64,
-                t_77b178: f64,
-                t_4f2444: f64,
-                t_2eee3f: f64,
-                t_ab9677: f64,
-                t_e05da8: f64,
-                t_aa19df: f64,
-                t_7d91ee: f64,
-                t_146006: f64,
-                t_2016bc: f64,
-                t_7bd04d: f64,
                 t_979c77: f64,
-                t_247325: f64,
-                t_4e6b33: f64,
                 t_4b62d5: f64,
-                t_c6f98d: f64,
-                t_f39631: f64,
-                t_942022: f64,
-                t_794530: f64,
-                t_b36765: f64,
-                t_e7636e: f64,
-                t_2a4407: f64,
-                t_a6b4ae: f64,
-                t_aa99f5: f64,
-                t_4b3706: f64,
-                t_3c07bb: f64,
-                t_89d6e2: f64,
-                t_b0ace2: f64,
-                t_5f2143: f64,
                 t_db7cad: f64,
-                t_4b9504: f64,
-                t_701200: f64,
                 t_8e0c95: f64,
-                t_d1e9d4: f64,
-                t_8e829e: f64,
-                t_c137ef: f64,
-                t_af13f2: f64,
-                t_ee2a5c: f64,
-                t_f1c2c7: f64,
-                t_bde3bc: f64,
                 t_748538: f64,
                 t_f543e6: f64,
-                t_a4efb0: f64,
-                t_79703a: f64,
-                t_4c28cc: f64,
-                t_949fab: f64,
-                t_abda07: f64,
-                t_b925b6: f64,
-                t_36d997: f64,
-                t_84ee5c: f64,
-                t_56bcb7: f64,
-                t_92001a: f64,
-                sin_beta_b_rod: f64,
-                t_e9e29d: f64,
-                t_c378e5: f64,
-                t_9c18ba: f64,
-                t_84b335: f64,
-                t_a9c440: f64,
-                t_2066cd: f64,
-                t_fa1b77: f64,
-                t_166dde: f64,
                 t_418ac7: f64,
-                t_eaa345: f64,
-                t_d9659a: f64,
-                t_52d038: f64,
-                t_93a6a3: f64,
                 t_cba651: f64,
-                t_4a35ef: f64,
                 t_ac9eec: f64,
-                t_cad572: f64,
                 t_33cd20: f64,
-                t_852023: f64,
                 t_601e0e: f64,
                 t_b27919: f64,
                 t_fbf50c: f64,
-                t_5f4940: f64,
                 t_d6e173: f64,
-                t_9881b9: f64,
                 t_45c7ff: f64,
-                t_4c311f: f64,
                 t_6dfc02: f64,
                 t_5ec77f: f64,
-                t_2b775f: f64,
-                t_dd204a: f64,
-                t_295093: f64,
-                t_d8df9a: f64,
                 t_9c6ef7: f64,
-                t_de6005: f64,
                 t_b90be7: f64,
-                t_d03658: f64,
                 t_8e083e: f64,
                 t_ddae5c: f64,
                 t_711c87: f64,
                 t_e6f5ab: f64,
-                t_5d9fe3: f64,
-                t_e935c7: f64,
-                upper_1_attitude_2_0: f64,
-                t_5d8607: f64,
                 t_86e729: f64,
-                t_8ec743: f64,
                 t_93cffe: f64,
-                t_0f9e40: f64,
                 t_a306c7: f64,
                 t_adedb2: f64,
                 t_1be48f: f64,
                 t_0f2ea7: f64,
-                t_70c96c: f64,
                 t_f32b4d: f64,
                 t_1622fd: f64,
-                minus_upper_1_attitude_2_2: f64,
-                t_538881: f64,
                 t_ed71d8: f64,
-                t_74fdf8: f64,
                 t_5b5708: f64,
-                t_26216a: f64,
                 t_0c4be6: f64,
-                t_8b33da: f64,
-                t_7b5b36: f64,
                 t_8a0009: f64,
-                t_2d1023: f64,
                 t_cd4a50: f64,
-                t_1a1093: f64,
                 t_f106e7: f64,
-                t_51fd63: f64,
                 t_697dd8: f64,
-                t_b0c706: f64,
-                t_9997a1: f64,
                 t_43c435: f64,
-                t_0c0ff4: f64,
-                t_db86c0: f64,
-                t_87e677: f64,
-                t_bfcf17: f64,
                 t_628b2d: f64,
-                t_371099: f64,
-                t_3e8bf7: f64,
                 t_fd0dfd: f64,
-                t_f162cd: f64,
                 t_1fee5a: f64,
                 t_99c236: f64,
                 t_690020: f64,
                 t_d25ca2: f64,
                 minus_sin_phi: f64,
-                lower_0_minus_sin_phi: f64,
                 t_0c2ae0: f64,
-                upper_0_minus_sin_phi: f64,
                 t_73ea02: f64,
-                body_0_minus_sin_phi: f64,
                 t_e9cea6: f64,
-                t_cab9f5: f64,
-                t_581ee6: f64,
-                t_feac26: f64,
-                t_83b041: f64,
-                t_161761: f64,
-                t_05cef2: f64,
-                t_7d55cb: f64,
-                t_f00697: f64,
-                t_272b47: f64,
-                t_ee284a: f64,
-                t_9a06ea: f64,
                 t_937fcc: f64,
-                t_ba4404: f64,
                 t_9353ff: f64,
-                t_f27a9e: f64,
                 t_a9f366: f64,
-                t_de0795: f64,
-                t_cd6015: f64,
                 t_27e00d: f64,
                 t_24cc6c: f64,
-                t_ee9a56: f64,
-                t_b1bc26: f64,
-                minus_lower_0_cos_phi: f64,
                 m_rod_minus_lower_0_cos_phi: f64,
-                minus_upper_0_cos_phi: f64,
                 m_rod_minus_upper_0_cos_phi: f64,
-                minus_body_0_cos_phi: f64,
                 m_b_minus_body_0_cos_phi: f64,
-                t_a7fa1a: f64,
-                t_aa6827: f64,
                 t_e582db: f64,
-                t_5f55da: f64,
                 t_465306: f64,
                 t_9983cb: f64,
-                minus_upper_1_minus_sin_phi: f64,
-                t_b2dbe6: f64,
                 t_36e5ec: f64,
-                t_a2af24: f64,
                 t_63cf85: f64,
-                t_a9c83b: f64,
                 t_0e4409: f64,
-                t_2d0a2b: f64,
-                t_0e4c84: f64,
                 t_5c07b8: f64,
-                t_04797b: f64,
                 t_10abd5: f64,
-                t_a4a20e: f64,
                 t_98ce3f: f64,
                 t_061324: f64,
-                t_a9aa20: f64,
-                t_575c53: f64,
                 t_2ec4e6: f64,
-                t_6ce0a4: f64,
-                t_eff3b3: f64,
-                t_d738fb: f64,
                 t_e4e787: f64,
-                t_035cb3: f64,
-                t_ba9e53: f64,
                 t_1da729: f64,
-                t_52e2e7: f64,
                 t_4d66f3: f64,
                 t_98262e: f64,
                 t_4dce7c: f64,
                 t_c3904a: f64,
-                minus_lower_2: f64,
                 m_rod_minus_lower_2: f64,
-                minus_upper_2: f64,
                 m_rod_minus_upper_2: f64,
-                minus_body_2: f64,
                 m_b_minus_body_2: f64,
-                t_48e411: f64,
-                t_93c472: f64,
-                t_34a96a: f64,
-                t_85c799: f64,
-                t_c10f35: f64,
-                t_78af14: f64,
-                t_ce8366: f64,
-                t_32d73c: f64,
                 t_7e390a: f64,
                 m_rod_upper_1: f64,
-                upper_1_m_rod_upper_1: f64,
                 t_1b344b: f64,
-                t_ccde30: f64,
                 t_daef90: f64,
-                t_6f8cd2: f64,
                 t_b4836b: f64,
                 t_d7c3f9: f64,
-                t_3f21cf: f64,
-                t_f827ea: f64,
                 t_340b05: f64,
                 t_1c7404: f64,
-                minus_lower_axis_0_0_b_rod: f64,
-                minus_upper_axis_0_0_b_rod: f64,
                 t_fce63c: f64,
-                t_eee8e8: f64,
-                t_e7a188: f64,
                 t_189780: f64,
-                t_d76c01: f64,
                 t_c0dfa0: f64,
                 t_654195: f64,
                 t_fb72c4: f64,
                 t_658d7b: f64,
-                t_dbed55: f64,
-                t_83495e: f64,
-                t_3f55ca: f64,
-                t_309289: f64,
                 t_88b229: f64,
-                t_015682: f64,
                 t_eb4d6a: f64,
                 t_4f3460: f64,
                 t_1a67b3: f64,
-                minus_upper_relative_0: f64,
-                t_386254: f64,
                 t_ea667c: f64,
-                t_601ab3: f64,
                 t_3f32d5: f64,
                 t_605331: f64,
                 t_e7a932: f64,
-                upper_axis_2_ell: f64,
-                t_61106b: f64,
                 t_816850: f64,
-                t_0ac61c: f64,
                 t_81d171: f64,
                 t_ca92d1: f64,
-                t_907af8: f64,
-                t_0767de: f64,
-                t_50bfb4: f64,
                 t_d84fc1: f64,
-                t_9bdc13: f64,
                 t_a7ab7f: f64,
                 t_ed50c4: f64,
                 t_602c0e: f64,
-                t_0052f6: f64,
                 t_b752a3: f64,
                 t_3ad0c6: f64,
-                minus_upper_axis_2_0_b_rod: f64,
                 t_835427: f64,
-                t_17b5f4: f64,
                 t_ea1680: f64,
                 t_70c10d: f64,
                 t_e3bf68: f64,
                 t_1889a7: f64,
-                t_142d80: f64,
-                t_dd3f5b: f64,
-                t_dad3f5: f64,
-                t_d7b250: f64,
                 t_5ba8bb: f64,
-                t_b806fc: f64,
                 t_e76468: f64,
                 t_f28519: f64,
                 t_f56b68: f64,
@@ -3448,237 +2282,49 @@ mod __lagrange_etkin_satellite3d {
                 t_b46731: f64,
                 t_1a0154: f64,
                 t_4bfb58: f64,
-                minus_cos_beta_ell: f64,
-                t_ac164b: f64,
-                t_db4d37: f64,
                 t_3daa8f: f64,
                 t_925e77: f64,
                 t_97aeb6: f64,
-                _2_lower_relative_rate_2_: f64,
-                t_711329: f64,
-                t_aa1cef: f64,
                 t_b750c9: f64,
-                t_3dc7ff: f64,
                 t_271a89: f64,
                 t_2e881c: f64,
                 t_5607a4: f64,
-                t_ac68ff: f64,
                 t_edd897: f64,
                 t_e41f49: f64,
                 minus_lower_axis_2_0_b_rod: f64,
-                t_22ea3d: f64,
-                t_a5c838: f64,
-                t_7ac7e7: f64,
-                t_caabba: f64,
-                t_b67e6a: f64,
                 t_4b5111: f64,
-                t_a01353: f64,
                 t_207b46: f64,
-                t_60aa64: f64,
                 t_d83f8e: f64,
-                t_6bafc2: f64,
-                t_11f434: f64,
                 t_1c6740: f64,
-                t_e5f0ef: f64,
                 t_6a17af: f64,
-                t_0c78a1: f64,
                 t_d4632e: f64,
                 t_4a9b95: f64,
                 t_028261: f64,
                 t_55bb74: f64,
                 t_966d31: f64,
                 t_e88ae4: f64,
-                t_2baac9: f64,
-                t_39a258: f64,
-                t_3ae963: f64,
-                t_b9db45: f64,
-                t_41d1dd: f64,
-                t_5be7cc: f64,
-                t_7b353a: f64,
-                t_9edb60: f64,
-                t_189f47: f64,
-                t_a9b786: f64,
-                t_b6049b: f64,
-                t_34b9b9: f64,
-                t_90fae4: f64,
-                t_e90a5d: f64,
-                t_5d1080: f64,
-                t_567d58: f64,
-                t_a2f404: f64,
-                t_e30d08: f64,
-                t_4b1b09: f64,
-                t_baffda: f64,
-                t_c163e7: f64,
-                t_472cfe: f64,
-                t_b63360: f64,
-                t_5023ab: f64,
-                t_ab8473: f64,
-                t_fa8686: f64,
-                t_a58a8c: f64,
-                t_5b0528: f64,
                 t_939f16: f64,
-                t_4469e1: f64,
-                t_c5f00f: f64,
-                t_f3d491: f64,
-                t_e7dbe4: f64,
-                t_121a1c: f64,
-                t_da10af: f64,
-                t_9662d8: f64,
-                t_917604: f64,
-                t_c1fa18: f64,
-                t_b3fe00: f64,
-                t_58f8cb: f64,
-                t_9072c2: f64,
-                t_84eb39: f64,
-                t_072692: f64,
-                t_a1ff78: f64,
-                t_6222b5: f64,
-                t_4c021e: f64,
-                t_22c074: f64,
-                t_80d5c7: f64,
-                t_9f16fb: f64,
-                t_a4240d: f64,
-                t_ca607e: f64,
-                t_7b27ad: f64,
-                t_61e82c: f64,
-                t_847e81: f64,
-                t_5b2e8c: f64,
-                t_80e228: f64,
-                t_8e77f1: f64,
                 t_299344: f64,
-                t_0defa5: f64,
-                t_9721fa: f64,
-                t_ee6cc3: f64,
-                t_0e0508: f64,
-                t_4e5043: f64,
-                t_148f3e: f64,
-                t_63b700: f64,
-                t_0ab9ab: f64,
-                t_0280da: f64,
-                t_5d8c3c: f64,
-                t_3c696c: f64,
-                t_d6e46b: f64,
-                t_bb8b0f: f64,
-                t_2a514d: f64,
-                t_37844a: f64,
-                t_44742a: f64,
-                minus_omega_1_m_rod_upper_1: f64,
-                t_d2d61a: f64,
-                t_08cffc: f64,
-                t_8875b0: f64,
-                t_fe6f87: f64,
-                t_258d37: f64,
-                t_d4cf0c: f64,
                 t_e4b06a: f64,
-                t_d440ba: f64,
-                t_656383: f64,
-                t_4ffb81: f64,
-                t_c7bffd: f64,
-                t_5424e3: f64,
-                t_d94c0b: f64,
-                t_99d6f1: f64,
-                t_2b96e1: f64,
-                t_543a69: f64,
-                t_3bb7fd: f64,
-                t_a01df4: f64,
-                t_d51b17: f64,
-                t_2df6f0: f64,
-                t_892af4: f64,
-                minus_omega_2_0_b_rod: f64,
                 t_236ef0: f64,
-                t_18fcbe: f64,
-                t_fd5731: f64,
                 t_a6a76d: f64,
-                t_f7b0c7: f64,
-                t_9d0d96: f64,
-                minus_c: f64,
-                minus_omega_0_0_b_rod: f64,
-                t_292565: f64,
-                t_1522ab: f64,
-                t_9e82d4: f64,
-                t_8bea06: f64,
-                t_440be7: f64,
-                t_335883: f64,
                 t_5b58cc: f64,
-                t_1416f4: f64,
                 t_936142: f64,
-                t_9c8019: f64,
-                t_5e644a: f64,
                 t_47646e: f64,
-                t_51c12b: f64,
-                t_ff0c4f: f64,
                 t_7bc82e: f64,
-                t_b20ba9: f64,
-                t_e7bf6a: f64,
-                t_e52f74: f64,
                 t_f04d63: f64,
-                t_6972ec: f64,
-                t_6e7a08: f64,
                 t_9c83c0: f64,
-                t_97bb5b: f64,
-                t_6c6b89: f64,
                 t_e5e0a1: f64,
-                t_11ffee: f64,
-                t_e7c2a7: f64,
                 t_5a9c40: f64,
-                t_c2e770: f64,
-                t_ab48ca: f64,
                 t_b31b50: f64,
-                t_97ccfe: f64,
-                t_89b8d6: f64,
                 t_897538: f64,
-                t_11af79: f64,
-                t_b2c46c: f64,
-                t_653e42: f64,
-                t_db3adc: f64,
-                t_37f20b: f64,
-                t_8a4975: f64,
-                t_144a2f: f64,
-                t_b7ae68: f64,
-                t_79e731: f64,
-                t_8f9832: f64,
                 t_185e04: f64,
-                t_e086f3: f64,
-                t_5601ca: f64,
-                t_4ebb42: f64,
-                t_69f881: f64,
-                t_d6bf3e: f64,
-                t_ffc5ed: f64,
-                t_18dc3f: f64,
-                t_a2a44e: f64,
-                t_bab317: f64,
-                t_1c041f: f64,
                 t_016b9c: f64,
-                t_dbb5f8: f64,
-                t_da0380: f64,
-                t_17de66: f64,
-                t_5c883d: f64,
-                t_d41ffc: f64,
-                t_e8d50f: f64,
-                t_4bba60: f64,
-                t_8903b4: f64,
                 t_85ff48: f64,
-                t_ae6b3d: f64,
-                t_24029e: f64,
-                t_dc7c59: f64,
-                t_8bb233: f64,
                 t_1d21ef: f64,
                 t_1fcf38: f64,
-                t_8bf6e5: f64,
                 t_4e6a4c: f64,
-                t_f20737: f64,
-                t_f968ed: f64,
                 t_0f4cdf: f64,
-                t_5cd7e1: f64,
-                t_2fe2b4: f64,
-                t_b0ca04: f64,
-                t_2d5639: f64,
-                t_a28b7b: f64,
-                t_cf1881: f64,
-                t_4d6a3b: f64,
-                t_f0e159: f64,
-                t_8ca7da: f64,
-                t_48964d: f64,
                 t_72b7f2: f64,
             }
             #[inline(never)]
@@ -3721,15 +2367,15 @@ mod __lagrange_etkin_satellite3d {
                 tmp.cos_beta = beta.cos();
                 tmp.lower_axis_2 = -tmp.cos_beta;
                 tmp.ell_lower_axis_2 = ell * tmp.lower_axis_2;
-                tmp.lower_relative_2 = tmp.ell_lower_axis_2 - a;
+                let lower_relative_2 = tmp.ell_lower_axis_2 - a;
                 tmp.upper_axis_2 = alpha.cos();
                 tmp.ell_upper_axis_2 = ell * tmp.upper_axis_2;
-                tmp.upper_relative_2 = a + tmp.ell_upper_axis_2;
-                tmp.total_mass = m_b + 2f64 * m_rod;
-                tmp.m_rod_inv_total_mass = m_rod / tmp.total_mass;
+                let upper_relative_2 = a + tmp.ell_upper_axis_2;
+                let total_mass = m_b + 2f64 * m_rod;
+                tmp.m_rod_inv_total_mass = m_rod / total_mass;
                 tmp.body_2 = -tmp.m_rod_inv_total_mass
-                    * (tmp.upper_relative_2 + tmp.lower_relative_2);
-                tmp.lower_2 = tmp.lower_relative_2 + tmp.body_2;
+                    * (upper_relative_2 + lower_relative_2);
+                tmp.lower_2 = lower_relative_2 + tmp.body_2;
                 tmp.sin_phi = phi.sin();
                 tmp.sin_psi = psi.sin();
                 tmp.sin_theta = theta.sin();
@@ -3740,15 +2386,15 @@ mod __lagrange_etkin_satellite3d {
                 tmp.t_acf4fc = -n0 * tmp.t_ddf275;
                 tmp.sin_beta = beta.sin();
                 tmp.lower_axis_0 = -tmp.sin_beta;
-                tmp.lower_relative_0 = ell * tmp.lower_axis_0;
+                let lower_relative_0 = ell * tmp.lower_axis_0;
                 tmp.upper_axis_0 = alpha.sin();
                 tmp.upper_relative_0 = ell * tmp.upper_axis_0;
                 tmp.body_0 = -tmp.m_rod_inv_total_mass
-                    * (tmp.upper_relative_0 + tmp.lower_relative_0);
-                tmp.lower_0 = tmp.lower_relative_0 + tmp.body_0;
-                tmp.t_848d5e = tmp.lower_0 * tmp.t_acf4fc
+                    * (tmp.upper_relative_0 + lower_relative_0);
+                tmp.lower_0 = lower_relative_0 + tmp.body_0;
+                let t_848d5e = tmp.lower_0 * tmp.t_acf4fc
                     - tmp.lower_2 * tmp.minus_n0_cos_psi_cos_theta;
-                tmp.t_7293bb = m_rod * tmp.t_848d5e;
+                tmp.t_7293bb = m_rod * t_848d5e;
                 tmp.minus_alpha_dot_upper_axis_0 = -alpha_dot * tmp.upper_axis_0;
                 tmp.t_155ca1 = ell * tmp.minus_alpha_dot_upper_axis_0;
                 tmp.t_37694b = -tmp.m_rod_inv_total_mass * tmp.t_155ca1;
@@ -3757,56 +2403,56 @@ mod __lagrange_etkin_satellite3d {
                 tmp.t_873eb3 = -tmp.m_rod_inv_total_mass * tmp.ell_beta_dot_sin_beta;
                 tmp.t_3cb741 = tmp.t_873eb3 + tmp.t_37694b;
                 tmp.t_4e2011 = tmp.ell_beta_dot_sin_beta + tmp.t_3cb741;
-                tmp.upper_2 = tmp.upper_relative_2 + tmp.body_2;
+                tmp.upper_2 = upper_relative_2 + tmp.body_2;
                 tmp.upper_0 = tmp.upper_relative_0 + tmp.body_0;
-                tmp.t_d6b81d = tmp.upper_0 * tmp.t_acf4fc
+                let t_d6b81d = tmp.upper_0 * tmp.t_acf4fc
                     - tmp.upper_2 * tmp.minus_n0_cos_psi_cos_theta;
-                tmp.t_c4b839 = m_rod * tmp.t_d6b81d;
+                tmp.t_c4b839 = m_rod * t_d6b81d;
                 tmp.t_505d89 = tmp.t_155ca1 + tmp.t_3cb741;
-                tmp.t_93a9f0 = tmp.body_0 * tmp.t_acf4fc
+                let t_93a9f0 = tmp.body_0 * tmp.t_acf4fc
                     - tmp.body_2 * tmp.minus_n0_cos_psi_cos_theta;
-                tmp.t_732f78 = m_b * tmp.t_93a9f0;
+                tmp.t_732f78 = m_b * t_93a9f0;
                 tmp.cos_theta_psi_dot = tmp.cos_theta * psi_dot;
-                tmp.cos_psi_theta_dot = tmp.cos_psi * theta_dot;
-                tmp.t_8eefa1 = -tmp.cos_psi_theta_dot * tmp.sin_theta
+                let cos_psi_theta_dot = tmp.cos_psi * theta_dot;
+                let t_8eefa1 = -cos_psi_theta_dot * tmp.sin_theta
                     - tmp.cos_theta_psi_dot * tmp.sin_psi;
-                tmp.t_a2181f = -n0 * tmp.t_8eefa1;
+                let t_a2181f = -n0 * t_8eefa1;
                 tmp.upper_axis_2_alpha_dot = tmp.upper_axis_2 * alpha_dot;
-                tmp.ell_upper_axis_2_alpha_dot = ell * tmp.upper_axis_2_alpha_dot;
+                let ell_upper_axis_2_alpha_dot = ell * tmp.upper_axis_2_alpha_dot;
                 tmp.cos_beta_beta_dot = tmp.cos_beta * beta_dot;
                 tmp.minus_cos_beta_beta_dot = -tmp.cos_beta_beta_dot;
-                tmp.t_1b1c1f = ell * tmp.minus_cos_beta_beta_dot;
-                tmp.t_06ec67 = -tmp.m_rod_inv_total_mass * tmp.t_1b1c1f
-                    - tmp.m_rod_inv_total_mass * tmp.ell_upper_axis_2_alpha_dot;
-                tmp.t_a2ed2c = tmp.t_1b1c1f + tmp.t_06ec67;
+                let t_1b1c1f = ell * tmp.minus_cos_beta_beta_dot;
+                tmp.t_06ec67 = -tmp.m_rod_inv_total_mass * t_1b1c1f
+                    - tmp.m_rod_inv_total_mass * ell_upper_axis_2_alpha_dot;
+                tmp.t_a2ed2c = t_1b1c1f + tmp.t_06ec67;
                 tmp.attitude_2_2 = tmp.cos_theta * tmp.cos_phi;
                 tmp.sin_theta_sin_phi = tmp.sin_theta * tmp.sin_phi;
-                tmp.cos_psi_sin_theta_sin_phi = tmp.cos_psi * tmp.sin_theta_sin_phi;
-                tmp.cos_phi_sin_psi = tmp.cos_phi * tmp.sin_psi;
-                tmp.t_09a71a = tmp.cos_phi_sin_psi - tmp.cos_psi_sin_theta_sin_phi;
+                let cos_psi_sin_theta_sin_phi = tmp.cos_psi * tmp.sin_theta_sin_phi;
+                let cos_phi_sin_psi = tmp.cos_phi * tmp.sin_psi;
+                tmp.t_09a71a = cos_phi_sin_psi - cos_psi_sin_theta_sin_phi;
                 tmp.cos_phi_sin_theta_sin_psi = tmp.cos_phi_sin_theta * tmp.sin_psi;
-                tmp.cos_psi_sin_phi = tmp.cos_psi * tmp.sin_phi;
-                tmp.t_b02a8a = tmp.cos_psi_sin_phi - tmp.cos_phi_sin_theta_sin_psi;
-                tmp.t_7900ef = tmp.t_b02a8a * psi_dot + tmp.t_09a71a * phi_dot
-                    + tmp.cos_psi_theta_dot * tmp.attitude_2_2;
-                tmp.t_e84e16 = -n0 * tmp.t_7900ef;
-                tmp.t_81b8a0 = tmp.lower_0 * tmp.t_e84e16 + tmp.t_a2ed2c * tmp.t_acf4fc
-                    - tmp.lower_2 * tmp.t_a2181f
+                let cos_psi_sin_phi = tmp.cos_psi * tmp.sin_phi;
+                tmp.t_b02a8a = cos_psi_sin_phi - tmp.cos_phi_sin_theta_sin_psi;
+                let t_7900ef = tmp.t_b02a8a * psi_dot + tmp.t_09a71a * phi_dot
+                    + cos_psi_theta_dot * tmp.attitude_2_2;
+                let t_e84e16 = -n0 * t_7900ef;
+                let t_81b8a0 = tmp.lower_0 * t_e84e16 + tmp.t_a2ed2c * tmp.t_acf4fc
+                    - tmp.lower_2 * t_a2181f
                     - tmp.t_4e2011 * tmp.minus_n0_cos_psi_cos_theta;
-                tmp.t_57fe73 = m_rod * tmp.t_81b8a0;
-                tmp.t_b2adbc = tmp.ell_upper_axis_2_alpha_dot + tmp.t_06ec67;
-                tmp.t_97448a = tmp.upper_0 * tmp.t_e84e16 + tmp.t_b2adbc * tmp.t_acf4fc
-                    - tmp.upper_2 * tmp.t_a2181f
+                let t_57fe73 = m_rod * t_81b8a0;
+                tmp.t_b2adbc = ell_upper_axis_2_alpha_dot + tmp.t_06ec67;
+                let t_97448a = tmp.upper_0 * t_e84e16 + tmp.t_b2adbc * tmp.t_acf4fc
+                    - tmp.upper_2 * t_a2181f
                     - tmp.t_505d89 * tmp.minus_n0_cos_psi_cos_theta;
-                tmp.t_e2975a = m_rod * tmp.t_97448a;
-                tmp.t_ae7110 = tmp.body_0 * tmp.t_e84e16 + tmp.t_06ec67 * tmp.t_acf4fc
-                    - tmp.body_2 * tmp.t_a2181f
+                let t_e2975a = m_rod * t_97448a;
+                let t_ae7110 = tmp.body_0 * t_e84e16 + tmp.t_06ec67 * tmp.t_acf4fc
+                    - tmp.body_2 * t_a2181f
                     - tmp.t_3cb741 * tmp.minus_n0_cos_psi_cos_theta;
-                tmp.t_c141e0 = m_b * tmp.t_ae7110;
+                let t_c141e0 = m_b * t_ae7110;
                 tmp.t_30710a = -b_rod * 2f64;
                 tmp.t_7ecda6 = tmp.upper_axis_0 * tmp.t_30710a;
                 tmp.t_a47734 = tmp.t_7ecda6 * tmp.upper_axis_2_alpha_dot;
-                tmp.t_4bfe52 = tmp.cos_psi_sin_theta_sin_phi - tmp.cos_phi_sin_psi;
+                tmp.t_4bfe52 = cos_psi_sin_theta_sin_phi - cos_phi_sin_psi;
                 tmp.t_9f0478 = -n0 * tmp.t_4bfe52;
                 tmp._0_b_rod_ = 0f64 * b_rod;
                 tmp.t_2bc6de = tmp.upper_axis_2_alpha_dot * tmp._0_b_rod_;
@@ -3816,9 +2462,9 @@ mod __lagrange_etkin_satellite3d {
                 tmp.sin_psi_sin_theta_sin_phi = tmp.sin_psi * tmp.sin_theta_sin_phi;
                 tmp.cos_psi_cos_phi = tmp.cos_psi * tmp.cos_phi;
                 tmp.t_ec4d88 = -tmp.cos_psi_cos_phi - tmp.sin_psi_sin_theta_sin_phi;
-                tmp.t_c4a7a7 = tmp.t_ec4d88 * psi_dot + tmp.t_ddf275 * phi_dot
-                    + tmp.cos_psi_theta_dot * tmp.attitude_2_1;
-                tmp.t_f4bf0c = -n0 * tmp.t_c4a7a7;
+                let t_c4a7a7 = tmp.t_ec4d88 * psi_dot + tmp.t_ddf275 * phi_dot
+                    + cos_psi_theta_dot * tmp.attitude_2_1;
+                let t_f4bf0c = -n0 * t_c4a7a7;
                 tmp.upper_axis_0_0_b_rod = tmp.upper_axis_0 * tmp._0_b_rod_;
                 tmp.upper_axis_0_sq = tmp.upper_axis_0 * tmp.upper_axis_0;
                 tmp.t_72c6b2 = 0.5f64 * b_rod;
@@ -3826,9 +2472,9 @@ mod __lagrange_etkin_satellite3d {
                 tmp.upper_axis_0_b_rod = tmp.upper_axis_0 * b_rod;
                 tmp.t_cc3ae5 = -tmp.upper_axis_0_b_rod * tmp.minus_alpha_dot_upper_axis_0
                     - tmp.upper_axis_2_b_rod * tmp.upper_axis_2_alpha_dot;
-                tmp.t_3c7257 = tmp.t_cc3ae5 * tmp.t_acf4fc + tmp.t_52f6bd * tmp.t_a2181f
-                    - tmp.upper_axis_0_0_b_rod * tmp.t_f4bf0c
-                    - tmp.t_998d6b * tmp.t_e84e16 - tmp.t_2bc6de * tmp.t_9f0478
+                let t_3c7257 = tmp.t_cc3ae5 * tmp.t_acf4fc + tmp.t_52f6bd * t_a2181f
+                    - tmp.upper_axis_0_0_b_rod * t_f4bf0c - tmp.t_998d6b * t_e84e16
+                    - tmp.t_2bc6de * tmp.t_9f0478
                     + tmp.t_a47734 * tmp.minus_n0_cos_psi_cos_theta;
                 tmp.t_ea8b79 = tmp.lower_axis_0 * tmp.t_30710a;
                 tmp.t_5841e0 = tmp.t_ea8b79 * tmp.minus_cos_beta_beta_dot;
@@ -3841,53 +2487,53 @@ mod __lagrange_etkin_satellite3d {
                 tmp.lower_axis_0_b_rod = tmp.lower_axis_0 * b_rod;
                 tmp.t_6d37ce = -tmp.lower_axis_0_b_rod * tmp.beta_dot_sin_beta
                     - tmp.lower_axis_2_b_rod * tmp.minus_cos_beta_beta_dot;
-                tmp.t_ec3fa0 = tmp.t_6d37ce * tmp.t_acf4fc + tmp.t_1d503f * tmp.t_a2181f
-                    - tmp.lower_axis_0_0_b_rod * tmp.t_f4bf0c
-                    - tmp.t_e2028d * tmp.t_e84e16 - tmp.t_e0cbf0 * tmp.t_9f0478
+                let t_ec3fa0 = tmp.t_6d37ce * tmp.t_acf4fc + tmp.t_1d503f * t_a2181f
+                    - tmp.lower_axis_0_0_b_rod * t_f4bf0c - tmp.t_e2028d * t_e84e16
+                    - tmp.t_e0cbf0 * tmp.t_9f0478
                     + tmp.t_5841e0 * tmp.minus_n0_cos_psi_cos_theta;
-                tmp.upper_relative_1 = ell * 0f64;
+                let upper_relative_1 = ell * 0f64;
                 tmp.body_1 = -tmp.m_rod_inv_total_mass
-                    * (tmp.upper_relative_1 + tmp.upper_relative_1);
-                tmp.upper_1 = tmp.upper_relative_1 + tmp.body_1;
-                tmp.t_f0c23e = tmp.upper_1 * tmp.t_a2181f;
-                tmp.t_604248 = tmp.t_f0c23e - tmp.lower_0 * tmp.t_f4bf0c
+                    * (upper_relative_1 + upper_relative_1);
+                tmp.upper_1 = upper_relative_1 + tmp.body_1;
+                let t_f0c23e = tmp.upper_1 * t_a2181f;
+                let t_604248 = t_f0c23e - tmp.lower_0 * t_f4bf0c
                     - tmp.t_a2ed2c * tmp.t_9f0478;
-                tmp.t_a9a431 = m_rod * tmp.t_604248;
-                tmp.t_85ffa6 = tmp.t_f0c23e - tmp.upper_0 * tmp.t_f4bf0c
+                tmp.t_a9a431 = m_rod * t_604248;
+                let t_85ffa6 = t_f0c23e - tmp.upper_0 * t_f4bf0c
                     - tmp.t_b2adbc * tmp.t_9f0478;
-                tmp.t_853f90 = m_rod * tmp.t_85ffa6;
-                tmp.t_e7a46a = tmp.body_1 * tmp.t_a2181f - tmp.body_0 * tmp.t_f4bf0c
+                tmp.t_853f90 = m_rod * t_85ffa6;
+                let t_e7a46a = tmp.body_1 * t_a2181f - tmp.body_0 * t_f4bf0c
                     - tmp.t_06ec67 * tmp.t_9f0478;
-                tmp.t_c72504 = m_b * tmp.t_e7a46a;
-                tmp._0_plus_0_ = 0f64 + 0f64;
-                tmp.t_3378dc = 0.5f64 * tmp._0_plus_0_;
-                tmp.t_c4a249 = tmp.t_3378dc * tmp.t_e84e16;
-                tmp.t_4ae7e9 = tmp.t_3378dc * tmp.t_f4bf0c;
-                tmp.t_59ba5a = tmp.t_4ae7e9 + tmp.t_c4a249 + tmp.body_1 * tmp.t_c72504
+                tmp.t_c72504 = m_b * t_e7a46a;
+                let _0_plus_0_ = 0f64 + 0f64;
+                tmp.t_3378dc = 0.5f64 * _0_plus_0_;
+                let t_c4a249 = tmp.t_3378dc * t_e84e16;
+                let t_4ae7e9 = tmp.t_3378dc * t_f4bf0c;
+                tmp.t_59ba5a = t_4ae7e9 + t_c4a249 + tmp.body_1 * tmp.t_c72504
                     + tmp.upper_1 * tmp.t_853f90 + tmp.upper_1 * tmp.t_a9a431
-                    + a_b * tmp.t_a2181f + tmp.t_ec3fa0 + tmp.t_3c7257
-                    - tmp.body_2 * tmp.t_c141e0 - tmp.upper_2 * tmp.t_e2975a
-                    - tmp.lower_2 * tmp.t_57fe73 - tmp.t_3cb741 * tmp.t_732f78
-                    - tmp.t_505d89 * tmp.t_c4b839 - tmp.t_4e2011 * tmp.t_7293bb;
-                tmp.t_f74379 = tmp.t_1d503f * tmp.minus_n0_cos_psi_cos_theta
+                    + a_b * t_a2181f + t_ec3fa0 + t_3c7257 - tmp.body_2 * t_c141e0
+                    - tmp.upper_2 * t_e2975a - tmp.lower_2 * t_57fe73
+                    - tmp.t_3cb741 * tmp.t_732f78 - tmp.t_505d89 * tmp.t_c4b839
+                    - tmp.t_4e2011 * tmp.t_7293bb;
+                let t_f74379 = tmp.t_1d503f * tmp.minus_n0_cos_psi_cos_theta
                     - tmp.lower_axis_0_0_b_rod * tmp.t_9f0478
                     - tmp.t_e2028d * tmp.t_acf4fc;
-                tmp.t_977651 = tmp.t_52f6bd * tmp.minus_n0_cos_psi_cos_theta
+                let t_977651 = tmp.t_52f6bd * tmp.minus_n0_cos_psi_cos_theta
                     - tmp.upper_axis_0_0_b_rod * tmp.t_9f0478
                     - tmp.t_998d6b * tmp.t_acf4fc;
-                tmp.t_bba17f = tmp.upper_1 * tmp.minus_n0_cos_psi_cos_theta;
-                tmp.t_31d833 = tmp.t_bba17f - tmp.lower_0 * tmp.t_9f0478;
-                tmp.t_3642c5 = m_rod * tmp.t_31d833;
-                tmp.t_da3b07 = tmp.t_bba17f - tmp.upper_0 * tmp.t_9f0478;
-                tmp.t_e97fd0 = m_rod * tmp.t_da3b07;
-                tmp.t_a870f9 = tmp.body_1 * tmp.minus_n0_cos_psi_cos_theta
+                let t_bba17f = tmp.upper_1 * tmp.minus_n0_cos_psi_cos_theta;
+                let t_31d833 = t_bba17f - tmp.lower_0 * tmp.t_9f0478;
+                tmp.t_3642c5 = m_rod * t_31d833;
+                let t_da3b07 = t_bba17f - tmp.upper_0 * tmp.t_9f0478;
+                tmp.t_e97fd0 = m_rod * t_da3b07;
+                let t_a870f9 = tmp.body_1 * tmp.minus_n0_cos_psi_cos_theta
                     - tmp.body_0 * tmp.t_9f0478;
-                tmp.t_995aa8 = m_b * tmp.t_a870f9;
-                tmp.t_2a9913 = tmp.t_3378dc * tmp.t_acf4fc;
-                tmp.t_1cf2e6 = tmp.t_3378dc * tmp.t_9f0478;
-                tmp.t_cfd080 = tmp.t_1cf2e6 + tmp.t_2a9913 + tmp.body_1 * tmp.t_995aa8
+                tmp.t_995aa8 = m_b * t_a870f9;
+                let t_2a9913 = tmp.t_3378dc * tmp.t_acf4fc;
+                let t_1cf2e6 = tmp.t_3378dc * tmp.t_9f0478;
+                tmp.t_cfd080 = t_1cf2e6 + t_2a9913 + tmp.body_1 * tmp.t_995aa8
                     + tmp.upper_1 * tmp.t_e97fd0 + tmp.upper_1 * tmp.t_3642c5
-                    + a_b * tmp.minus_n0_cos_psi_cos_theta + tmp.t_977651 + tmp.t_f74379
+                    + a_b * tmp.minus_n0_cos_psi_cos_theta + t_977651 + t_f74379
                     - tmp.body_2 * tmp.t_732f78 - tmp.upper_2 * tmp.t_c4b839
                     - tmp.lower_2 * tmp.t_7293bb;
                 tmp.cos_theta_theta_dot = tmp.cos_theta * theta_dot;
@@ -3895,38 +2541,37 @@ mod __lagrange_etkin_satellite3d {
                 tmp.upper_axis_2_0_b_rod = tmp.upper_axis_2 * tmp._0_b_rod_;
                 tmp._0_sq_ = 0f64 * 0f64;
                 tmp.t_101d6f = tmp.t_72c6b2 * (-(2f64 * tmp._0_sq_) + 2f64);
-                tmp.t_347916 = tmp.t_101d6f * tmp.t_f4bf0c;
-                tmp.t_6eb8de = tmp.t_347916 - tmp.upper_axis_0_0_b_rod * tmp.t_a2181f
-                    - tmp.upper_axis_2_0_b_rod * tmp.t_e84e16
-                    - tmp.t_6b5d02 * tmp.t_acf4fc
+                let t_347916 = tmp.t_101d6f * t_f4bf0c;
+                tmp.t_6eb8de = t_347916 - tmp.upper_axis_0_0_b_rod * t_a2181f
+                    - tmp.upper_axis_2_0_b_rod * t_e84e16 - tmp.t_6b5d02 * tmp.t_acf4fc
                     - tmp.t_2bc6de * tmp.minus_n0_cos_psi_cos_theta;
                 tmp.beta_dot_sin_beta_0_b_rod = tmp.beta_dot_sin_beta * tmp._0_b_rod_;
                 tmp.lower_axis_2_0_b_rod = tmp.lower_axis_2 * tmp._0_b_rod_;
-                tmp.t_82cfec = tmp.t_347916 - tmp.lower_axis_0_0_b_rod * tmp.t_a2181f
-                    - tmp.lower_axis_2_0_b_rod * tmp.t_e84e16
+                tmp.t_82cfec = t_347916 - tmp.lower_axis_0_0_b_rod * t_a2181f
+                    - tmp.lower_axis_2_0_b_rod * t_e84e16
                     - tmp.beta_dot_sin_beta_0_b_rod * tmp.t_acf4fc
                     - tmp.t_e0cbf0 * tmp.minus_n0_cos_psi_cos_theta;
-                tmp.t_52cd0d = -tmp.upper_1 * tmp.t_acf4fc;
-                tmp.t_01b120 = tmp.lower_2 * tmp.t_9f0478 + tmp.t_52cd0d;
-                tmp.t_fc6bc4 = m_rod * tmp.t_01b120;
-                tmp.t_4940b1 = tmp.upper_2 * tmp.t_9f0478 + tmp.t_52cd0d;
-                tmp.t_1cb34f = m_rod * tmp.t_4940b1;
-                tmp.t_986b99 = tmp.body_2 * tmp.t_9f0478 - tmp.body_1 * tmp.t_acf4fc;
-                tmp.t_99c022 = m_b * tmp.t_986b99;
-                tmp.t_8d68c3 = -tmp.upper_1 * tmp.t_e84e16;
-                tmp.t_377a84 = tmp.lower_2 * tmp.t_f4bf0c + tmp.t_4e2011 * tmp.t_9f0478
-                    + tmp.t_8d68c3;
-                tmp.t_6b80d1 = m_rod * tmp.t_377a84;
-                tmp.t_81d316 = tmp.upper_2 * tmp.t_f4bf0c + tmp.t_505d89 * tmp.t_9f0478
-                    + tmp.t_8d68c3;
-                tmp.t_75d6fc = m_rod * tmp.t_81d316;
-                tmp.t_661309 = tmp.body_2 * tmp.t_f4bf0c + tmp.t_3cb741 * tmp.t_9f0478
-                    - tmp.body_1 * tmp.t_e84e16;
-                tmp.t_ce1468 = m_b * tmp.t_661309;
-                tmp.t_c7c28e = tmp.t_3378dc * tmp.t_a2181f;
-                tmp.t_c41c45 = tmp.t_c7c28e + tmp.t_c4a249 + tmp.body_2 * tmp.t_ce1468
+                let t_52cd0d = -tmp.upper_1 * tmp.t_acf4fc;
+                let t_01b120 = tmp.lower_2 * tmp.t_9f0478 + t_52cd0d;
+                tmp.t_fc6bc4 = m_rod * t_01b120;
+                let t_4940b1 = tmp.upper_2 * tmp.t_9f0478 + t_52cd0d;
+                tmp.t_1cb34f = m_rod * t_4940b1;
+                let t_986b99 = tmp.body_2 * tmp.t_9f0478 - tmp.body_1 * tmp.t_acf4fc;
+                tmp.t_99c022 = m_b * t_986b99;
+                let t_8d68c3 = -tmp.upper_1 * t_e84e16;
+                let t_377a84 = tmp.lower_2 * t_f4bf0c + tmp.t_4e2011 * tmp.t_9f0478
+                    + t_8d68c3;
+                tmp.t_6b80d1 = m_rod * t_377a84;
+                let t_81d316 = tmp.upper_2 * t_f4bf0c + tmp.t_505d89 * tmp.t_9f0478
+                    + t_8d68c3;
+                tmp.t_75d6fc = m_rod * t_81d316;
+                let t_661309 = tmp.body_2 * t_f4bf0c + tmp.t_3cb741 * tmp.t_9f0478
+                    - tmp.body_1 * t_e84e16;
+                tmp.t_ce1468 = m_b * t_661309;
+                let t_c7c28e = tmp.t_3378dc * t_a2181f;
+                tmp.t_c41c45 = t_c7c28e + t_c4a249 + tmp.body_2 * tmp.t_ce1468
                     + tmp.upper_2 * tmp.t_75d6fc + tmp.lower_2 * tmp.t_6b80d1
-                    + b_b * tmp.t_f4bf0c + tmp.t_3cb741 * tmp.t_99c022
+                    + b_b * t_f4bf0c + tmp.t_3cb741 * tmp.t_99c022
                     + tmp.t_505d89 * tmp.t_1cb34f + tmp.t_4e2011 * tmp.t_fc6bc4
                     + tmp.t_82cfec + tmp.t_6eb8de - tmp.body_0 * tmp.t_c72504
                     - tmp.upper_0 * tmp.t_853f90 - tmp.lower_0 * tmp.t_a9a431
@@ -3936,49 +2581,49 @@ mod __lagrange_etkin_satellite3d {
                 tmp.t_0e76c6 = tmp.minus_alpha_dot_upper_axis_0 * tmp.t_7e7f10;
                 tmp.upper_axis_2_sq = tmp.upper_axis_2 * tmp.upper_axis_2;
                 tmp.t_5e0f4f = (-(2f64 * tmp.upper_axis_2_sq) + 2f64) * tmp.t_72c6b2;
-                tmp.t_28d4d3 = tmp.t_cc3ae5 * tmp.minus_n0_cos_psi_cos_theta
-                    + tmp.t_5e0f4f * tmp.t_e84e16 - tmp.t_998d6b * tmp.t_a2181f
-                    - tmp.upper_axis_2_0_b_rod * tmp.t_f4bf0c
-                    - tmp.t_6b5d02 * tmp.t_9f0478 + tmp.t_0e76c6 * tmp.t_acf4fc;
+                let t_28d4d3 = tmp.t_cc3ae5 * tmp.minus_n0_cos_psi_cos_theta
+                    + tmp.t_5e0f4f * t_e84e16 - tmp.t_998d6b * t_a2181f
+                    - tmp.upper_axis_2_0_b_rod * t_f4bf0c - tmp.t_6b5d02 * tmp.t_9f0478
+                    + tmp.t_0e76c6 * tmp.t_acf4fc;
                 tmp.t_559215 = -(2f64 * tmp.lower_axis_2_b_rod);
                 tmp.t_63d714 = tmp.beta_dot_sin_beta * tmp.t_559215;
                 tmp.lower_axis_2_sq = tmp.lower_axis_2 * tmp.lower_axis_2;
                 tmp.t_cad6a5 = (-(2f64 * tmp.lower_axis_2_sq) + 2f64) * tmp.t_72c6b2;
-                tmp.t_1952c8 = tmp.t_6d37ce * tmp.minus_n0_cos_psi_cos_theta
-                    + tmp.t_cad6a5 * tmp.t_e84e16 - tmp.t_e2028d * tmp.t_a2181f
-                    - tmp.lower_axis_2_0_b_rod * tmp.t_f4bf0c
+                let t_1952c8 = tmp.t_6d37ce * tmp.minus_n0_cos_psi_cos_theta
+                    + tmp.t_cad6a5 * t_e84e16 - tmp.t_e2028d * t_a2181f
+                    - tmp.lower_axis_2_0_b_rod * t_f4bf0c
                     - tmp.beta_dot_sin_beta_0_b_rod * tmp.t_9f0478
                     + tmp.t_63d714 * tmp.t_acf4fc;
-                tmp.t_df8b10 = tmp.t_c7c28e + tmp.t_4ae7e9 + tmp.body_0 * tmp.t_c141e0
-                    + tmp.upper_0 * tmp.t_e2975a + tmp.lower_0 * tmp.t_57fe73
-                    + c_b * tmp.t_e84e16 + tmp.t_06ec67 * tmp.t_732f78
-                    + tmp.t_b2adbc * tmp.t_c4b839 + tmp.t_a2ed2c * tmp.t_7293bb
-                    + tmp.t_1952c8 + tmp.t_28d4d3 - tmp.body_1 * tmp.t_ce1468
-                    - tmp.upper_1 * tmp.t_75d6fc - tmp.upper_1 * tmp.t_6b80d1;
-                tmp.t_1ee999 = tmp.t_101d6f * tmp.t_9f0478;
-                tmp.t_8c40c5 = tmp.t_1ee999
+                tmp.t_df8b10 = t_c7c28e + t_4ae7e9 + tmp.body_0 * t_c141e0
+                    + tmp.upper_0 * t_e2975a + tmp.lower_0 * t_57fe73 + c_b * t_e84e16
+                    + tmp.t_06ec67 * tmp.t_732f78 + tmp.t_b2adbc * tmp.t_c4b839
+                    + tmp.t_a2ed2c * tmp.t_7293bb + t_1952c8 + t_28d4d3
+                    - tmp.body_1 * tmp.t_ce1468 - tmp.upper_1 * tmp.t_75d6fc
+                    - tmp.upper_1 * tmp.t_6b80d1;
+                let t_1ee999 = tmp.t_101d6f * tmp.t_9f0478;
+                let t_8c40c5 = t_1ee999
                     - tmp.lower_axis_0_0_b_rod * tmp.minus_n0_cos_psi_cos_theta
                     - tmp.lower_axis_2_0_b_rod * tmp.t_acf4fc;
-                tmp.t_c00d21 = tmp.t_1ee999
+                let t_c00d21 = t_1ee999
                     - tmp.upper_axis_0_0_b_rod * tmp.minus_n0_cos_psi_cos_theta
                     - tmp.upper_axis_2_0_b_rod * tmp.t_acf4fc;
-                tmp.t_6c53ef = tmp.t_3378dc * tmp.minus_n0_cos_psi_cos_theta;
-                tmp.t_b05410 = tmp.t_6c53ef + tmp.t_2a9913 + tmp.body_2 * tmp.t_99c022
+                let t_6c53ef = tmp.t_3378dc * tmp.minus_n0_cos_psi_cos_theta;
+                tmp.t_b05410 = t_6c53ef + t_2a9913 + tmp.body_2 * tmp.t_99c022
                     + tmp.upper_2 * tmp.t_1cb34f + tmp.lower_2 * tmp.t_fc6bc4
-                    + b_b * tmp.t_9f0478 + tmp.t_c00d21 + tmp.t_8c40c5
+                    + b_b * tmp.t_9f0478 + t_c00d21 + t_8c40c5
                     - tmp.body_0 * tmp.t_995aa8 - tmp.upper_0 * tmp.t_e97fd0
                     - tmp.lower_0 * tmp.t_3642c5;
                 tmp.t_eb6759 = tmp.attitude_2_2 * phi_dot
                     - theta_dot * tmp.sin_theta_sin_phi;
-                tmp.t_dd2477 = tmp.t_cad6a5 * tmp.t_acf4fc
+                let t_dd2477 = tmp.t_cad6a5 * tmp.t_acf4fc
                     - tmp.t_e2028d * tmp.minus_n0_cos_psi_cos_theta
                     - tmp.lower_axis_2_0_b_rod * tmp.t_9f0478;
-                tmp.t_b30957 = tmp.t_5e0f4f * tmp.t_acf4fc
+                let t_b30957 = tmp.t_5e0f4f * tmp.t_acf4fc
                     - tmp.t_998d6b * tmp.minus_n0_cos_psi_cos_theta
                     - tmp.upper_axis_2_0_b_rod * tmp.t_9f0478;
-                tmp.t_730712 = tmp.t_6c53ef + tmp.t_1cf2e6 + tmp.body_0 * tmp.t_732f78
+                tmp.t_730712 = t_6c53ef + t_1cf2e6 + tmp.body_0 * tmp.t_732f78
                     + tmp.upper_0 * tmp.t_c4b839 + tmp.lower_0 * tmp.t_7293bb
-                    + c_b * tmp.t_acf4fc + tmp.t_b30957 + tmp.t_dd2477
+                    + c_b * tmp.t_acf4fc + t_b30957 + t_dd2477
                     - tmp.body_1 * tmp.t_99c022 - tmp.upper_1 * tmp.t_1cb34f
                     - tmp.upper_1 * tmp.t_fc6bc4;
                 tmp.t_5b938f = -tmp.attitude_2_1 * phi_dot
@@ -3990,23 +2635,23 @@ mod __lagrange_etkin_satellite3d {
                 tmp.sin_theta_psi_dot = tmp.sin_theta * psi_dot;
                 tmp.attitude_1_0 = tmp.cos_theta * tmp.sin_psi;
                 tmp.omega_0 = phi_dot - n0 * tmp.attitude_1_0 - tmp.sin_theta_psi_dot;
-                tmp.body_rate_1 = -tmp.m_rod_inv_total_mass * tmp._0_plus_0_;
-                tmp._0_plus_body_rate_1_ = 0f64 + tmp.body_rate_1;
-                tmp.attitude_1_2 = tmp.cos_phi_sin_theta_sin_psi - tmp.cos_psi_sin_phi;
+                let body_rate_1 = -tmp.m_rod_inv_total_mass * _0_plus_0_;
+                let _0_plus_body_rate_1_ = 0f64 + body_rate_1;
+                tmp.attitude_1_2 = tmp.cos_phi_sin_theta_sin_psi - cos_psi_sin_phi;
                 tmp.theta_dot_sin_phi = theta_dot * tmp.sin_phi;
                 tmp.attitude_2_2_psi_dot = tmp.attitude_2_2 * psi_dot;
                 tmp.t_3d7b6f = tmp.attitude_2_2_psi_dot - tmp.theta_dot_sin_phi;
                 tmp.omega_2 = tmp.t_3d7b6f - n0 * tmp.attitude_1_2;
                 tmp.omega_2_lower_0 = tmp.omega_2 * tmp.lower_0;
-                tmp.lower_velocity_1 = tmp.omega_2_lower_0 + tmp._0_plus_body_rate_1_
+                let lower_velocity_1 = tmp.omega_2_lower_0 + _0_plus_body_rate_1_
                     - tmp.omega_0 * tmp.lower_2;
-                tmp.m_rod_lower_velocity_1 = m_rod * tmp.lower_velocity_1;
+                tmp.m_rod_lower_velocity_1 = m_rod * lower_velocity_1;
                 tmp.omega_2_upper_0 = tmp.omega_2 * tmp.upper_0;
-                tmp.upper_velocity_1 = tmp.omega_2_upper_0 + tmp._0_plus_body_rate_1_
+                let upper_velocity_1 = tmp.omega_2_upper_0 + _0_plus_body_rate_1_
                     - tmp.omega_0 * tmp.upper_2;
-                tmp.m_rod_upper_velocity_1 = m_rod * tmp.upper_velocity_1;
+                tmp.m_rod_upper_velocity_1 = m_rod * upper_velocity_1;
                 tmp.omega_2_body_0 = tmp.omega_2 * tmp.body_0;
-                tmp.body_velocity_1 = tmp.omega_2_body_0 + tmp.body_rate_1
+                tmp.body_velocity_1 = tmp.omega_2_body_0 + body_rate_1
                     - tmp.omega_0 * tmp.body_2;
             }
             #[inline(never)]
@@ -4043,54 +2688,54 @@ mod __lagrange_etkin_satellite3d {
                 let alpha_ddot = q_ddot[3];
                 let beta_ddot = q_ddot[4];
                 tmp.m_b_body_velocity_1 = m_b * tmp.body_velocity_1;
-                tmp.upper_axis_2_omega_2 = tmp.upper_axis_2 * tmp.omega_2;
-                tmp.attitude_1_1 = tmp.cos_psi_cos_phi + tmp.sin_psi_sin_theta_sin_phi;
-                tmp.cos_phi_theta_dot = tmp.cos_phi * theta_dot;
+                let upper_axis_2_omega_2 = tmp.upper_axis_2 * tmp.omega_2;
+                let attitude_1_1 = tmp.cos_psi_cos_phi + tmp.sin_psi_sin_theta_sin_phi;
+                let cos_phi_theta_dot = tmp.cos_phi * theta_dot;
                 tmp.attitude_2_1_psi_dot = tmp.attitude_2_1 * psi_dot;
-                tmp.omega_1 = tmp.attitude_2_1_psi_dot + tmp.cos_phi_theta_dot
-                    - n0 * tmp.attitude_1_1;
-                tmp.upper_omega_1 = alpha_dot + tmp.omega_1;
-                tmp.upper_axis_0_omega_0 = tmp.upper_axis_0 * tmp.omega_0;
-                tmp.t_508bce = tmp.upper_axis_0_omega_0 + 0f64 * tmp.upper_omega_1
-                    + tmp.upper_axis_2_omega_2;
-                tmp.t_f6c90a = -(2f64 * tmp.t_508bce);
-                tmp._2_omega_0_ = 2f64 * tmp.omega_0;
-                tmp.t_356610 = tmp.t_72c6b2
-                    * (tmp._2_omega_0_ + tmp.t_f6c90a * tmp.upper_axis_0);
-                tmp.lower_axis_2_omega_2 = tmp.lower_axis_2 * tmp.omega_2;
-                tmp.lower_omega_1 = beta_dot + tmp.omega_1;
-                tmp.lower_axis_0_omega_0 = tmp.lower_axis_0 * tmp.omega_0;
-                tmp.t_dd783f = tmp.lower_axis_0_omega_0 + 0f64 * tmp.lower_omega_1
-                    + tmp.lower_axis_2_omega_2;
-                tmp.t_954e84 = -(2f64 * tmp.t_dd783f);
-                tmp.t_30f62f = tmp.t_72c6b2
-                    * (tmp._2_omega_0_ + tmp.t_954e84 * tmp.lower_axis_0);
+                tmp.omega_1 = tmp.attitude_2_1_psi_dot + cos_phi_theta_dot
+                    - n0 * attitude_1_1;
+                let upper_omega_1 = alpha_dot + tmp.omega_1;
+                let upper_axis_0_omega_0 = tmp.upper_axis_0 * tmp.omega_0;
+                tmp.t_508bce = upper_axis_0_omega_0 + 0f64 * upper_omega_1
+                    + upper_axis_2_omega_2;
+                let t_f6c90a = -(2f64 * tmp.t_508bce);
+                let _2_omega_0_ = 2f64 * tmp.omega_0;
+                let t_356610 = tmp.t_72c6b2
+                    * (_2_omega_0_ + t_f6c90a * tmp.upper_axis_0);
+                let lower_axis_2_omega_2 = tmp.lower_axis_2 * tmp.omega_2;
+                let lower_omega_1 = beta_dot + tmp.omega_1;
+                let lower_axis_0_omega_0 = tmp.lower_axis_0 * tmp.omega_0;
+                tmp.t_dd783f = lower_axis_0_omega_0 + 0f64 * lower_omega_1
+                    + lower_axis_2_omega_2;
+                let t_954e84 = -(2f64 * tmp.t_dd783f);
+                let t_30f62f = tmp.t_72c6b2
+                    * (_2_omega_0_ + t_954e84 * tmp.lower_axis_0);
                 tmp.ell_sin_beta = ell * tmp.sin_beta;
                 tmp.lower_relative_rate_2 = tmp.ell_sin_beta * beta_dot;
                 tmp.upper_relative_0_alpha_dot = tmp.upper_relative_0 * alpha_dot;
                 tmp.upper_relative_rate_2 = -tmp.upper_relative_0_alpha_dot;
-                tmp.body_rate_2 = -tmp.m_rod_inv_total_mass
+                let body_rate_2 = -tmp.m_rod_inv_total_mass
                     * (tmp.upper_relative_rate_2 + tmp.lower_relative_rate_2);
-                tmp.t_414e14 = tmp.body_rate_2 + tmp.omega_0 * tmp.upper_1;
-                tmp.lower_velocity_2 = tmp.t_414e14 + tmp.lower_relative_rate_2
+                let t_414e14 = body_rate_2 + tmp.omega_0 * tmp.upper_1;
+                let lower_velocity_2 = t_414e14 + tmp.lower_relative_rate_2
                     - tmp.omega_1 * tmp.lower_0;
-                tmp.m_rod_lower_velocity_2 = m_rod * tmp.lower_velocity_2;
-                tmp.upper_velocity_2 = tmp.t_414e14 - tmp.upper_relative_0_alpha_dot
+                tmp.m_rod_lower_velocity_2 = m_rod * lower_velocity_2;
+                let upper_velocity_2 = t_414e14 - tmp.upper_relative_0_alpha_dot
                     - tmp.omega_1 * tmp.upper_0;
-                tmp.m_rod_upper_velocity_2 = m_rod * tmp.upper_velocity_2;
-                tmp.body_velocity_2 = tmp.omega_0 * tmp.body_1 + tmp.body_rate_2
+                tmp.m_rod_upper_velocity_2 = m_rod * upper_velocity_2;
+                let body_velocity_2 = tmp.omega_0 * tmp.body_1 + body_rate_2
                     - tmp.omega_1 * tmp.body_0;
-                tmp.m_b_body_velocity_2 = m_b * tmp.body_velocity_2;
+                tmp.m_b_body_velocity_2 = m_b * body_velocity_2;
                 tmp._2_a_b_ = 2f64 * a_b;
-                tmp.omega_2_0 = tmp.omega_2 * 0f64;
-                tmp.omega_1_0 = tmp.omega_1 * 0f64;
+                let omega_2_0 = tmp.omega_2 * 0f64;
+                let omega_1_0 = tmp.omega_1 * 0f64;
                 tmp.t_fe851b = 0.5f64
-                    * (tmp.omega_1_0 + tmp.omega_1_0 + tmp.omega_2_0 + tmp.omega_2_0
+                    * (omega_1_0 + omega_1_0 + omega_2_0 + omega_2_0
                         + tmp._2_a_b_ * tmp.omega_0)
                     + tmp.body_1 * tmp.m_b_body_velocity_2
                     + tmp.upper_1 * tmp.m_rod_upper_velocity_2
-                    + tmp.upper_1 * tmp.m_rod_lower_velocity_2 + tmp.t_30f62f
-                    + tmp.t_356610 - tmp.body_2 * tmp.m_b_body_velocity_1
+                    + tmp.upper_1 * tmp.m_rod_lower_velocity_2 + t_30f62f + t_356610
+                    - tmp.body_2 * tmp.m_b_body_velocity_1
                     - tmp.upper_2 * tmp.m_rod_upper_velocity_1
                     - tmp.lower_2 * tmp.m_rod_lower_velocity_1;
                 tmp.t_254a19 = -n0 * tmp.t_fe851b;
@@ -4100,49 +2745,47 @@ mod __lagrange_etkin_satellite3d {
                 tmp.t_529921 = -n0 * tmp.t_730712;
                 tmp.cos_beta_ell = tmp.cos_beta * ell;
                 tmp.cos_beta_ell_beta_dot = tmp.cos_beta_ell * beta_dot;
-                tmp.lower_relative_rate_0 = -tmp.cos_beta_ell_beta_dot;
+                let lower_relative_rate_0 = -tmp.cos_beta_ell_beta_dot;
                 tmp.upper_relative_rate_0 = tmp.ell_upper_axis_2 * alpha_dot;
-                tmp.body_rate_0 = -tmp.m_rod_inv_total_mass
+                let body_rate_0 = -tmp.m_rod_inv_total_mass
                     * (tmp.upper_relative_rate_0 - tmp.cos_beta_ell_beta_dot);
-                tmp.t_f48ba4 = tmp.body_rate_0 - tmp.omega_2 * tmp.upper_1;
-                tmp.lower_velocity_0 = tmp.omega_1 * tmp.lower_2
-                    - tmp.cos_beta_ell_beta_dot + tmp.t_f48ba4;
-                tmp.m_rod_lower_velocity_0 = m_rod * tmp.lower_velocity_0;
-                tmp.upper_velocity_0 = tmp.omega_1 * tmp.upper_2
-                    + tmp.upper_relative_rate_0 + tmp.t_f48ba4;
-                tmp.m_rod_upper_velocity_0 = m_rod * tmp.upper_velocity_0;
-                tmp.body_velocity_0 = tmp.omega_1 * tmp.body_2 + tmp.body_rate_0
+                let t_f48ba4 = body_rate_0 - tmp.omega_2 * tmp.upper_1;
+                let lower_velocity_0 = tmp.omega_1 * tmp.lower_2
+                    - tmp.cos_beta_ell_beta_dot + t_f48ba4;
+                tmp.m_rod_lower_velocity_0 = m_rod * lower_velocity_0;
+                let upper_velocity_0 = tmp.omega_1 * tmp.upper_2
+                    + tmp.upper_relative_rate_0 + t_f48ba4;
+                tmp.m_rod_upper_velocity_0 = m_rod * upper_velocity_0;
+                let body_velocity_0 = tmp.omega_1 * tmp.body_2 + body_rate_0
                     - tmp.omega_2 * tmp.body_1;
-                tmp.m_b_body_velocity_0 = m_b * tmp.body_velocity_0;
-                tmp._2_omega_2_ = 2f64 * tmp.omega_2;
-                tmp.t_5924d8 = tmp.t_72c6b2
-                    * (tmp._2_omega_2_ + tmp.t_f6c90a * tmp.upper_axis_2);
-                tmp.t_81399a = tmp.t_72c6b2
-                    * (tmp._2_omega_2_ + tmp.t_954e84 * tmp.lower_axis_2);
+                tmp.m_b_body_velocity_0 = m_b * body_velocity_0;
+                let _2_omega_2_ = 2f64 * tmp.omega_2;
+                let t_5924d8 = tmp.t_72c6b2
+                    * (_2_omega_2_ + t_f6c90a * tmp.upper_axis_2);
+                let t_81399a = tmp.t_72c6b2
+                    * (_2_omega_2_ + t_954e84 * tmp.lower_axis_2);
                 tmp._2_c_b_ = 2f64 * c_b;
-                tmp.omega_0_0 = tmp.omega_0 * 0f64;
+                let omega_0_0 = tmp.omega_0 * 0f64;
                 tmp.t_e3a83f = 0.5f64
-                    * (tmp.omega_0_0 + tmp.omega_0_0 + tmp.omega_1_0 + tmp.omega_1_0
+                    * (omega_0_0 + omega_0_0 + omega_1_0 + omega_1_0
                         + tmp._2_c_b_ * tmp.omega_2)
                     + tmp.body_0 * tmp.m_b_body_velocity_1
                     + tmp.upper_0 * tmp.m_rod_upper_velocity_1
-                    + tmp.lower_0 * tmp.m_rod_lower_velocity_1 + tmp.t_81399a
-                    + tmp.t_5924d8 - tmp.body_1 * tmp.m_b_body_velocity_0
+                    + tmp.lower_0 * tmp.m_rod_lower_velocity_1 + t_81399a + t_5924d8
+                    - tmp.body_1 * tmp.m_b_body_velocity_0
                     - tmp.upper_1 * tmp.m_rod_upper_velocity_0
                     - tmp.upper_1 * tmp.m_rod_lower_velocity_0;
                 tmp.t_d08ca8 = -n0 * tmp.t_e3a83f;
-                tmp.t_db918f = tmp.t_72c6b2
-                    * (2f64 * tmp.upper_omega_1 + tmp.t_f6c90a * 0f64);
-                tmp.t_8cb6ff = tmp.t_72c6b2
-                    * (2f64 * tmp.lower_omega_1 + tmp.t_954e84 * 0f64);
+                let t_db918f = tmp.t_72c6b2 * (2f64 * upper_omega_1 + t_f6c90a * 0f64);
+                let t_8cb6ff = tmp.t_72c6b2 * (2f64 * lower_omega_1 + t_954e84 * 0f64);
                 tmp._2_b_b_ = 2f64 * b_b;
                 tmp.t_a2aa98 = 0.5f64
-                    * (tmp.omega_0_0 + tmp.omega_0_0 + tmp.omega_2_0 + tmp.omega_2_0
+                    * (omega_0_0 + omega_0_0 + omega_2_0 + omega_2_0
                         + tmp._2_b_b_ * tmp.omega_1)
                     + tmp.body_2 * tmp.m_b_body_velocity_0
                     + tmp.upper_2 * tmp.m_rod_upper_velocity_0
-                    + tmp.lower_2 * tmp.m_rod_lower_velocity_0 + tmp.t_8cb6ff
-                    + tmp.t_db918f - tmp.body_0 * tmp.m_b_body_velocity_2
+                    + tmp.lower_2 * tmp.m_rod_lower_velocity_0 + t_8cb6ff + t_db918f
+                    - tmp.body_0 * tmp.m_b_body_velocity_2
                     - tmp.upper_0 * tmp.m_rod_upper_velocity_2
                     - tmp.lower_0 * tmp.m_rod_lower_velocity_2;
                 tmp.t_7a67db = -n0 * tmp.t_a2aa98;
@@ -4151,226 +2794,221 @@ mod __lagrange_etkin_satellite3d {
                     + tmp.t_4bfe52 * tmp.t_f19d9f + tmp.cos_psi_cos_theta * tmp.t_8a031e
                     + tmp.t_264214 - tmp.t_e5c770;
                 tmp.sin_psi_sin_theta = tmp.sin_psi * tmp.sin_theta;
-                tmp.minus_sin_psi_sin_theta = -tmp.sin_psi_sin_theta;
-                tmp.t_8c314b = -tmp.cos_theta_psi_dot - n0 * tmp.minus_sin_psi_sin_theta;
+                let minus_sin_psi_sin_theta = -tmp.sin_psi_sin_theta;
+                tmp.t_8c314b = -tmp.cos_theta_psi_dot - n0 * minus_sin_psi_sin_theta;
                 tmp.t_566f6b = -tmp.lower_2 * tmp.t_8c314b;
                 tmp.attitude_2_2_sin_psi = tmp.attitude_2_2 * tmp.sin_psi;
                 tmp.cos_phi_sin_theta_psi_dot = tmp.cos_phi * tmp.sin_theta_psi_dot;
                 tmp.t_2f5005 = -tmp.cos_phi_sin_theta_psi_dot
                     - n0 * tmp.attitude_2_2_sin_psi;
-                tmp.t_c60bd1 = tmp.lower_0 * tmp.t_2f5005 + tmp.t_566f6b;
-                tmp.t_d9fb5e = m_rod * tmp.t_c60bd1;
+                let t_c60bd1 = tmp.lower_0 * tmp.t_2f5005 + tmp.t_566f6b;
+                tmp.t_d9fb5e = m_rod * t_c60bd1;
                 tmp.t_624d94 = -tmp.upper_2 * tmp.t_8c314b;
-                tmp.t_399919 = tmp.upper_0 * tmp.t_2f5005 + tmp.t_624d94;
-                tmp.t_ca5dae = m_rod * tmp.t_399919;
+                let t_399919 = tmp.upper_0 * tmp.t_2f5005 + tmp.t_624d94;
+                tmp.t_ca5dae = m_rod * t_399919;
                 tmp.t_bd3ca4 = -tmp.body_2 * tmp.t_8c314b;
-                tmp.t_81271e = tmp.body_0 * tmp.t_2f5005 + tmp.t_bd3ca4;
-                tmp.t_206243 = m_b * tmp.t_81271e;
-                tmp.t_aa7c6a = -tmp.cos_psi * tmp.sin_theta_psi_dot
+                let t_81271e = tmp.body_0 * tmp.t_2f5005 + tmp.t_bd3ca4;
+                tmp.t_206243 = m_b * t_81271e;
+                let t_aa7c6a = -tmp.cos_psi * tmp.sin_theta_psi_dot
                     - tmp.cos_theta_theta_dot * tmp.sin_psi;
-                tmp.t_cb4fbb = tmp.sin_theta_psi_dot * theta_dot - n0 * tmp.t_aa7c6a;
+                tmp.t_cb4fbb = tmp.sin_theta_psi_dot * theta_dot - n0 * t_aa7c6a;
                 tmp.attitude_2_1_sin_psi = tmp.attitude_2_1 * tmp.sin_psi;
-                tmp.t_5a1ff1 = tmp.cos_psi * tmp.attitude_2_2_psi_dot
+                let t_5a1ff1 = tmp.cos_psi * tmp.attitude_2_2_psi_dot
                     - tmp.attitude_2_1_sin_psi * phi_dot
                     - tmp.cos_phi_sin_theta_sin_psi * theta_dot;
                 tmp.psi_dot_sin_theta_sin_phi = psi_dot * tmp.sin_theta_sin_phi;
                 tmp.t_37b904 = tmp.psi_dot_sin_theta_sin_phi * phi_dot
-                    - tmp.attitude_2_2_psi_dot * theta_dot - n0 * tmp.t_5a1ff1;
-                tmp.t_4e8c54 = tmp.lower_0 * tmp.t_37b904 + tmp.t_a2ed2c * tmp.t_2f5005
+                    - tmp.attitude_2_2_psi_dot * theta_dot - n0 * t_5a1ff1;
+                let t_4e8c54 = tmp.lower_0 * tmp.t_37b904 + tmp.t_a2ed2c * tmp.t_2f5005
                     - tmp.lower_2 * tmp.t_cb4fbb - tmp.t_4e2011 * tmp.t_8c314b;
-                tmp.t_f5a044 = m_rod * tmp.t_4e8c54;
-                tmp.t_813f5a = tmp.upper_0 * tmp.t_37b904 + tmp.t_b2adbc * tmp.t_2f5005
+                tmp.t_f5a044 = m_rod * t_4e8c54;
+                let t_813f5a = tmp.upper_0 * tmp.t_37b904 + tmp.t_b2adbc * tmp.t_2f5005
                     - tmp.upper_2 * tmp.t_cb4fbb - tmp.t_505d89 * tmp.t_8c314b;
-                tmp.t_aef4b2 = m_rod * tmp.t_813f5a;
-                tmp.t_4c1aba = tmp.body_0 * tmp.t_37b904 + tmp.t_06ec67 * tmp.t_2f5005
+                tmp.t_aef4b2 = m_rod * t_813f5a;
+                let t_4c1aba = tmp.body_0 * tmp.t_37b904 + tmp.t_06ec67 * tmp.t_2f5005
                     - tmp.body_2 * tmp.t_cb4fbb - tmp.t_3cb741 * tmp.t_8c314b;
-                tmp.t_5b9028 = m_b * tmp.t_4c1aba;
+                tmp.t_5b9028 = m_b * t_4c1aba;
                 tmp.t_2acf15 = -n0 * tmp.attitude_2_1_sin_psi
                     - tmp.psi_dot_sin_theta_sin_phi;
-                tmp.t_fbdc74 = tmp.cos_psi * tmp.attitude_2_1_psi_dot
+                let t_fbdc74 = tmp.cos_psi * tmp.attitude_2_1_psi_dot
                     + tmp.attitude_2_2_sin_psi * phi_dot
                     - theta_dot * tmp.sin_psi_sin_theta_sin_phi;
                 tmp.t_044e2a = -tmp.attitude_2_1_psi_dot * theta_dot
-                    - tmp.cos_phi_sin_theta_psi_dot * phi_dot - n0 * tmp.t_fbdc74;
-                tmp.t_c982ea = tmp.t_cc3ae5 * tmp.t_2f5005 + tmp.t_52f6bd * tmp.t_cb4fbb
+                    - tmp.cos_phi_sin_theta_psi_dot * phi_dot - n0 * t_fbdc74;
+                let t_c982ea = tmp.t_cc3ae5 * tmp.t_2f5005 + tmp.t_52f6bd * tmp.t_cb4fbb
                     - tmp.upper_axis_0_0_b_rod * tmp.t_044e2a
                     - tmp.t_998d6b * tmp.t_37b904 - tmp.t_2bc6de * tmp.t_2acf15
                     + tmp.t_a47734 * tmp.t_8c314b;
-                tmp.t_5cb431 = tmp.t_6d37ce * tmp.t_2f5005 + tmp.t_1d503f * tmp.t_cb4fbb
+                let t_5cb431 = tmp.t_6d37ce * tmp.t_2f5005 + tmp.t_1d503f * tmp.t_cb4fbb
                     - tmp.lower_axis_0_0_b_rod * tmp.t_044e2a
                     - tmp.t_e2028d * tmp.t_37b904 - tmp.t_e0cbf0 * tmp.t_2acf15
                     + tmp.t_5841e0 * tmp.t_8c314b;
-                tmp.t_945d5f = tmp.upper_1 * tmp.t_cb4fbb;
-                tmp.t_359ffd = tmp.t_945d5f - tmp.lower_0 * tmp.t_044e2a
+                let t_945d5f = tmp.upper_1 * tmp.t_cb4fbb;
+                let t_359ffd = t_945d5f - tmp.lower_0 * tmp.t_044e2a
                     - tmp.t_a2ed2c * tmp.t_2acf15;
-                tmp.t_947a3c = m_rod * tmp.t_359ffd;
-                tmp.t_cbd4c8 = tmp.t_945d5f - tmp.upper_0 * tmp.t_044e2a
+                tmp.t_947a3c = m_rod * t_359ffd;
+                let t_cbd4c8 = t_945d5f - tmp.upper_0 * tmp.t_044e2a
                     - tmp.t_b2adbc * tmp.t_2acf15;
-                tmp.t_bd61e9 = m_rod * tmp.t_cbd4c8;
-                tmp.t_0f671d = tmp.body_1 * tmp.t_cb4fbb - tmp.body_0 * tmp.t_044e2a
+                tmp.t_bd61e9 = m_rod * t_cbd4c8;
+                let t_0f671d = tmp.body_1 * tmp.t_cb4fbb - tmp.body_0 * tmp.t_044e2a
                     - tmp.t_06ec67 * tmp.t_2acf15;
-                tmp.t_2e9dc9 = m_b * tmp.t_0f671d;
+                tmp.t_2e9dc9 = m_b * t_0f671d;
                 tmp.t_3d0907 = tmp.t_3378dc * tmp.t_37b904;
                 tmp.t_cef29c = tmp.t_3378dc * tmp.t_044e2a;
                 tmp.t_28b09d = tmp.t_cef29c + tmp.t_3d0907 + tmp.body_1 * tmp.t_2e9dc9
                     + tmp.upper_1 * tmp.t_bd61e9 + tmp.upper_1 * tmp.t_947a3c
-                    + a_b * tmp.t_cb4fbb + tmp.t_5cb431 + tmp.t_c982ea
+                    + a_b * tmp.t_cb4fbb + t_5cb431 + t_c982ea
                     - tmp.body_2 * tmp.t_5b9028 - tmp.upper_2 * tmp.t_aef4b2
                     - tmp.lower_2 * tmp.t_f5a044 - tmp.t_3cb741 * tmp.t_206243
                     - tmp.t_505d89 * tmp.t_ca5dae - tmp.t_4e2011 * tmp.t_d9fb5e;
                 tmp.t_80519f = tmp.psi_dot_sin_theta_sin_phi * theta_dot;
                 tmp.t_caf74e = tmp.attitude_2_1_sin_psi * theta_dot;
-                tmp.t_2a5980 = tmp.t_4bfe52 * psi_dot + tmp.attitude_1_2 * phi_dot
+                let t_2a5980 = tmp.t_4bfe52 * psi_dot + tmp.attitude_1_2 * phi_dot
                     + tmp.t_caf74e;
-                tmp.t_08d708 = tmp.t_3d7b6f * phi_dot - n0 * tmp.t_2a5980 - tmp.t_80519f;
-                tmp.beta_dot_sq = beta_dot * beta_dot;
-                tmp.cos_beta_ell_beta_dot_sq = tmp.cos_beta_ell * tmp.beta_dot_sq;
-                tmp.t_762526 = tmp.cos_psi * tmp.cos_theta_psi_dot
+                tmp.t_08d708 = tmp.t_3d7b6f * phi_dot - n0 * t_2a5980 - tmp.t_80519f;
+                let beta_dot_sq = beta_dot * beta_dot;
+                tmp.cos_beta_ell_beta_dot_sq = tmp.cos_beta_ell * beta_dot_sq;
+                let t_762526 = tmp.cos_psi * tmp.cos_theta_psi_dot
                     - theta_dot * tmp.sin_psi_sin_theta;
-                tmp.t_23ceb1 = -tmp.cos_theta_psi_dot * theta_dot - n0 * tmp.t_762526;
-                tmp.alpha_dot_sq = alpha_dot * alpha_dot;
-                tmp.t_d05b2e = -tmp.ell_upper_axis_2 * tmp.alpha_dot_sq;
+                tmp.t_23ceb1 = -tmp.cos_theta_psi_dot * theta_dot - n0 * t_762526;
+                let alpha_dot_sq = alpha_dot * alpha_dot;
+                tmp.t_d05b2e = -tmp.ell_upper_axis_2 * alpha_dot_sq;
                 tmp.t_62ae5c = -tmp.m_rod_inv_total_mass * tmp.t_d05b2e;
                 tmp.t_a153c5 = -tmp.m_rod_inv_total_mass * tmp.cos_beta_ell_beta_dot_sq;
-                tmp.t_9dac00 = tmp.t_a153c5 + tmp.t_62ae5c;
-                tmp.t_5d69c0 = tmp.t_9dac00 + tmp.upper_1 * tmp.t_23ceb1;
-                tmp.t_575a21 = tmp.t_5d69c0 + tmp.cos_beta_ell_beta_dot_sq
+                let t_9dac00 = tmp.t_a153c5 + tmp.t_62ae5c;
+                let t_5d69c0 = t_9dac00 + tmp.upper_1 * tmp.t_23ceb1;
+                let t_575a21 = t_5d69c0 + tmp.cos_beta_ell_beta_dot_sq
                     - tmp.omega_1 * tmp.t_a2ed2c - tmp.lower_0 * tmp.t_08d708;
-                tmp.t_e2411b = m_rod * tmp.t_575a21;
-                tmp.t_bd82b1 = tmp.t_5d69c0 + tmp.t_d05b2e - tmp.omega_1 * tmp.t_b2adbc
+                tmp.t_e2411b = m_rod * t_575a21;
+                let t_bd82b1 = t_5d69c0 + tmp.t_d05b2e - tmp.omega_1 * tmp.t_b2adbc
                     - tmp.upper_0 * tmp.t_08d708;
-                tmp.t_fb5e07 = m_rod * tmp.t_bd82b1;
-                tmp.t_b5ea43 = tmp.body_1 * tmp.t_23ceb1 + tmp.t_9dac00
+                tmp.t_fb5e07 = m_rod * t_bd82b1;
+                let t_b5ea43 = tmp.body_1 * tmp.t_23ceb1 + t_9dac00
                     - tmp.omega_1 * tmp.t_06ec67 - tmp.body_0 * tmp.t_08d708;
-                tmp.t_7c1407 = m_b * tmp.t_b5ea43;
+                tmp.t_7c1407 = m_b * t_b5ea43;
                 tmp.omega_2_0_b_rod = tmp.omega_2 * tmp._0_b_rod_;
-                tmp.t_d9b119 = -(tmp.beta_dot_sin_beta * tmp.omega_2_0_b_rod);
-                tmp.t_55bfb9 = tmp.t_ec4d88 * phi_dot + tmp.t_ddf275 * psi_dot
+                let t_d9b119 = -(tmp.beta_dot_sin_beta * tmp.omega_2_0_b_rod);
+                let t_55bfb9 = tmp.t_ec4d88 * phi_dot + tmp.t_ddf275 * psi_dot
                     + tmp.attitude_2_2_sin_psi * theta_dot;
-                tmp.t_adec9c = -tmp.attitude_2_1_psi_dot - tmp.cos_phi_theta_dot;
+                tmp.t_adec9c = -tmp.attitude_2_1_psi_dot - cos_phi_theta_dot;
                 tmp.t_49fe78 = tmp.t_adec9c * phi_dot
-                    - tmp.cos_phi_sin_theta_psi_dot * theta_dot - n0 * tmp.t_55bfb9;
+                    - tmp.cos_phi_sin_theta_psi_dot * theta_dot - n0 * t_55bfb9;
                 tmp.t_6b858b = -tmp.lower_axis_2_0_b_rod * tmp.t_49fe78;
-                tmp.t_90ef6c = tmp.t_101d6f * tmp.t_08d708;
-                tmp.t_e0d568 = tmp.t_90ef6c - tmp.lower_axis_0_0_b_rod * tmp.t_23ceb1
+                let t_90ef6c = tmp.t_101d6f * tmp.t_08d708;
+                let t_e0d568 = t_90ef6c - tmp.lower_axis_0_0_b_rod * tmp.t_23ceb1
                     + tmp.t_6b858b - tmp.t_e0cbf0 * tmp.omega_0
                     - tmp.beta_dot_sin_beta * tmp.omega_2_0_b_rod;
-                tmp.t_9b0b6f = -(tmp.minus_alpha_dot_upper_axis_0 * tmp.omega_2_0_b_rod);
+                let t_9b0b6f = -(tmp.minus_alpha_dot_upper_axis_0 * tmp.omega_2_0_b_rod);
                 tmp.t_f5608d = -tmp.upper_axis_2_0_b_rod * tmp.t_49fe78;
-                tmp.t_87ef47 = tmp.t_90ef6c - tmp.upper_axis_0_0_b_rod * tmp.t_23ceb1
+                let t_87ef47 = t_90ef6c - tmp.upper_axis_0_0_b_rod * tmp.t_23ceb1
                     + tmp.t_f5608d - tmp.t_2bc6de * tmp.omega_0
                     - tmp.minus_alpha_dot_upper_axis_0 * tmp.omega_2_0_b_rod;
-                tmp.t_2a3b38 = tmp.upper_relative_0 * tmp.alpha_dot_sq;
-                tmp.t_45f7d0 = -tmp.t_2a3b38;
-                tmp.ell_sin_beta_beta_dot_sq = tmp.ell_sin_beta * tmp.beta_dot_sq;
-                tmp.t_b7c7bf = -tmp.m_rod_inv_total_mass * tmp.ell_sin_beta_beta_dot_sq
-                    - tmp.m_rod_inv_total_mass * tmp.t_45f7d0;
-                tmp.t_58d600 = tmp.t_b7c7bf - tmp.upper_1 * tmp.t_49fe78;
-                tmp.t_ab6655 = tmp.omega_1 * tmp.t_4e2011 + tmp.lower_2 * tmp.t_08d708
-                    + tmp.ell_sin_beta_beta_dot_sq + tmp.t_58d600;
-                tmp.t_7de96d = m_rod * tmp.t_ab6655;
-                tmp.t_cd78fd = tmp.omega_1 * tmp.t_505d89 + tmp.upper_2 * tmp.t_08d708
-                    - tmp.t_2a3b38 + tmp.t_58d600;
-                tmp.t_b9369a = m_rod * tmp.t_cd78fd;
-                tmp.t_4f52e7 = tmp.omega_1 * tmp.t_3cb741 + tmp.body_2 * tmp.t_08d708
-                    + tmp.t_b7c7bf - tmp.body_1 * tmp.t_49fe78;
-                tmp.t_ef9097 = m_b * tmp.t_4f52e7;
+                tmp.t_2a3b38 = tmp.upper_relative_0 * alpha_dot_sq;
+                let t_45f7d0 = -tmp.t_2a3b38;
+                tmp.ell_sin_beta_beta_dot_sq = tmp.ell_sin_beta * beta_dot_sq;
+                let t_b7c7bf = -tmp.m_rod_inv_total_mass * tmp.ell_sin_beta_beta_dot_sq
+                    - tmp.m_rod_inv_total_mass * t_45f7d0;
+                let t_58d600 = t_b7c7bf - tmp.upper_1 * tmp.t_49fe78;
+                let t_ab6655 = tmp.omega_1 * tmp.t_4e2011 + tmp.lower_2 * tmp.t_08d708
+                    + tmp.ell_sin_beta_beta_dot_sq + t_58d600;
+                tmp.t_7de96d = m_rod * t_ab6655;
+                let t_cd78fd = tmp.omega_1 * tmp.t_505d89 + tmp.upper_2 * tmp.t_08d708
+                    - tmp.t_2a3b38 + t_58d600;
+                tmp.t_b9369a = m_rod * t_cd78fd;
+                let t_4f52e7 = tmp.omega_1 * tmp.t_3cb741 + tmp.body_2 * tmp.t_08d708
+                    + t_b7c7bf - tmp.body_1 * tmp.t_49fe78;
+                tmp.t_ef9097 = m_b * t_4f52e7;
                 tmp.t_b3e409 = tmp.t_3378dc * tmp.t_49fe78;
-                tmp.t_a392ca = tmp.t_3378dc * tmp.t_23ceb1;
-                tmp.t_7de1d1 = tmp.t_a392ca + tmp.t_b3e409 + tmp.body_2 * tmp.t_ef9097
+                let t_a392ca = tmp.t_3378dc * tmp.t_23ceb1;
+                tmp.t_7de1d1 = t_a392ca + tmp.t_b3e409 + tmp.body_2 * tmp.t_ef9097
                     + tmp.upper_2 * tmp.t_b9369a + tmp.lower_2 * tmp.t_7de96d
                     + b_b * tmp.t_08d708 + tmp.m_rod_lower_velocity_0 * tmp.t_4e2011
                     + tmp.m_rod_upper_velocity_0 * tmp.t_505d89
-                    + tmp.m_b_body_velocity_0 * tmp.t_3cb741 + tmp.t_87ef47
-                    + tmp.t_e0d568 - tmp.body_0 * tmp.t_7c1407
-                    - tmp.upper_0 * tmp.t_fb5e07 - tmp.lower_0 * tmp.t_e2411b
+                    + tmp.m_b_body_velocity_0 * tmp.t_3cb741 + t_87ef47 + t_e0d568
+                    - tmp.body_0 * tmp.t_7c1407 - tmp.upper_0 * tmp.t_fb5e07
+                    - tmp.lower_0 * tmp.t_e2411b
                     - tmp.m_rod_lower_velocity_2 * tmp.t_a2ed2c
                     - tmp.m_rod_upper_velocity_2 * tmp.t_b2adbc
                     - tmp.m_b_body_velocity_2 * tmp.t_06ec67;
                 tmp.omega_0_lower_axis_2_b_rod = tmp.omega_0 * tmp.lower_axis_2_b_rod;
-                tmp.t_b112c7 = (tmp.t_954e84 - 2f64 * tmp.lower_axis_2_omega_2)
-                    * tmp.t_72c6b2;
-                tmp.t_e25f4b = tmp.t_b112c7 * tmp.beta_dot_sin_beta
+                tmp.t_b112c7 = (t_954e84 - 2f64 * lower_axis_2_omega_2) * tmp.t_72c6b2;
+                let t_e25f4b = tmp.t_b112c7 * tmp.beta_dot_sin_beta
                     + tmp.t_cad6a5 * tmp.t_49fe78 - tmp.t_e2028d * tmp.t_23ceb1
                     - tmp.lower_axis_2_0_b_rod * tmp.t_08d708
                     - tmp.omega_0_lower_axis_2_b_rod * tmp.minus_cos_beta_beta_dot;
                 tmp.omega_0_upper_axis_2_b_rod = tmp.omega_0 * tmp.upper_axis_2_b_rod;
-                tmp.t_fad5fa = (tmp.t_f6c90a - 2f64 * tmp.upper_axis_2_omega_2)
-                    * tmp.t_72c6b2;
-                tmp.t_beb92f = tmp.t_fad5fa * tmp.minus_alpha_dot_upper_axis_0
+                tmp.t_fad5fa = (t_f6c90a - 2f64 * upper_axis_2_omega_2) * tmp.t_72c6b2;
+                let t_beb92f = tmp.t_fad5fa * tmp.minus_alpha_dot_upper_axis_0
                     + tmp.t_5e0f4f * tmp.t_49fe78 - tmp.t_998d6b * tmp.t_23ceb1
                     - tmp.upper_axis_2_0_b_rod * tmp.t_08d708
                     - tmp.omega_0_upper_axis_2_b_rod * tmp.upper_axis_2_alpha_dot;
                 tmp.t_0a261e = tmp.lower_0 * tmp.t_49fe78;
                 tmp.t_3075b4 = tmp.omega_2 * tmp.t_a2ed2c;
-                tmp.t_be8989 = tmp.t_3075b4 + tmp.t_0a261e - tmp.omega_0 * tmp.t_4e2011
+                let t_be8989 = tmp.t_3075b4 + tmp.t_0a261e - tmp.omega_0 * tmp.t_4e2011
                     - tmp.lower_2 * tmp.t_23ceb1;
-                tmp.t_eca286 = m_rod * tmp.t_be8989;
+                tmp.t_eca286 = m_rod * t_be8989;
                 tmp.t_b68c3b = tmp.upper_0 * tmp.t_49fe78;
                 tmp.t_f5d10d = tmp.omega_2 * tmp.t_b2adbc;
-                tmp.t_6bbeff = tmp.t_f5d10d + tmp.t_b68c3b - tmp.omega_0 * tmp.t_505d89
+                let t_6bbeff = tmp.t_f5d10d + tmp.t_b68c3b - tmp.omega_0 * tmp.t_505d89
                     - tmp.upper_2 * tmp.t_23ceb1;
-                tmp.t_cdcdc6 = m_rod * tmp.t_6bbeff;
+                tmp.t_cdcdc6 = m_rod * t_6bbeff;
                 tmp.t_36208c = tmp.body_0 * tmp.t_49fe78;
                 tmp.t_cd8161 = tmp.omega_2 * tmp.t_06ec67;
-                tmp.t_cf05c7 = tmp.t_cd8161 + tmp.t_36208c - tmp.omega_0 * tmp.t_3cb741
+                let t_cf05c7 = tmp.t_cd8161 + tmp.t_36208c - tmp.omega_0 * tmp.t_3cb741
                     - tmp.body_2 * tmp.t_23ceb1;
-                tmp.t_858e92 = m_b * tmp.t_cf05c7;
-                tmp.t_6f4f2f = tmp.t_3378dc * tmp.t_08d708;
-                tmp.t_ea0bf5 = tmp.t_a392ca + tmp.t_6f4f2f + tmp.body_0 * tmp.t_858e92
+                tmp.t_858e92 = m_b * t_cf05c7;
+                let t_6f4f2f = tmp.t_3378dc * tmp.t_08d708;
+                tmp.t_ea0bf5 = t_a392ca + t_6f4f2f + tmp.body_0 * tmp.t_858e92
                     + tmp.upper_0 * tmp.t_cdcdc6 + tmp.lower_0 * tmp.t_eca286
                     + c_b * tmp.t_49fe78 + tmp.m_rod_lower_velocity_1 * tmp.t_a2ed2c
                     + tmp.m_rod_upper_velocity_1 * tmp.t_b2adbc
-                    + tmp.m_b_body_velocity_1 * tmp.t_06ec67 + tmp.t_beb92f
-                    + tmp.t_e25f4b - tmp.body_1 * tmp.t_ef9097
-                    - tmp.upper_1 * tmp.t_b9369a - tmp.upper_1 * tmp.t_7de96d;
+                    + tmp.m_b_body_velocity_1 * tmp.t_06ec67 + t_beb92f + t_e25f4b
+                    - tmp.body_1 * tmp.t_ef9097 - tmp.upper_1 * tmp.t_b9369a
+                    - tmp.upper_1 * tmp.t_7de96d;
                 tmp.omega_2_b_rod = tmp.omega_2 * b_rod;
                 tmp.lower_axis_0_omega_2_b_rod = tmp.lower_axis_0 * tmp.omega_2_b_rod;
-                tmp.t_bcfae0 = (tmp.t_954e84 - 2f64 * tmp.lower_axis_0_omega_0)
-                    * tmp.t_72c6b2;
-                tmp.t_b8b215 = tmp.t_bcfae0 * tmp.minus_cos_beta_beta_dot
+                tmp.t_bcfae0 = (t_954e84 - 2f64 * lower_axis_0_omega_0) * tmp.t_72c6b2;
+                let t_b8b215 = tmp.t_bcfae0 * tmp.minus_cos_beta_beta_dot
                     + tmp.t_1d503f * tmp.t_23ceb1
                     - tmp.lower_axis_0_0_b_rod * tmp.t_08d708
                     - tmp.t_e2028d * tmp.t_49fe78
                     - tmp.lower_axis_0_omega_2_b_rod * tmp.beta_dot_sin_beta;
                 tmp.upper_axis_0_omega_2_b_rod = tmp.upper_axis_0 * tmp.omega_2_b_rod;
-                tmp.t_fa37ef = (tmp.t_f6c90a - 2f64 * tmp.upper_axis_0_omega_0)
-                    * tmp.t_72c6b2;
-                tmp.t_8e6657 = tmp.t_fa37ef * tmp.upper_axis_2_alpha_dot
+                tmp.t_fa37ef = (t_f6c90a - 2f64 * upper_axis_0_omega_0) * tmp.t_72c6b2;
+                let t_8e6657 = tmp.t_fa37ef * tmp.upper_axis_2_alpha_dot
                     + tmp.t_52f6bd * tmp.t_23ceb1
                     - tmp.upper_axis_0_0_b_rod * tmp.t_08d708
                     - tmp.t_998d6b * tmp.t_49fe78
                     - tmp.upper_axis_0_omega_2_b_rod * tmp.minus_alpha_dot_upper_axis_0;
-                tmp.t_1b023f = tmp.t_6f4f2f + tmp.t_b3e409 + tmp.body_1 * tmp.t_7c1407
+                tmp.t_1b023f = t_6f4f2f + tmp.t_b3e409 + tmp.body_1 * tmp.t_7c1407
                     + tmp.upper_1 * tmp.t_fb5e07 + tmp.upper_1 * tmp.t_e2411b
-                    + a_b * tmp.t_23ceb1 + tmp.t_8e6657 + tmp.t_b8b215
+                    + a_b * tmp.t_23ceb1 + t_8e6657 + t_b8b215
                     - tmp.body_2 * tmp.t_858e92 - tmp.upper_2 * tmp.t_cdcdc6
                     - tmp.lower_2 * tmp.t_eca286
                     - tmp.m_rod_lower_velocity_1 * tmp.t_4e2011
                     - tmp.m_rod_upper_velocity_1 * tmp.t_505d89
                     - tmp.m_b_body_velocity_1 * tmp.t_3cb741;
                 tmp.t_c87b63 = tmp.t_1d503f * tmp.t_8c314b;
-                tmp.t_1a5a19 = tmp.t_c87b63 - tmp.lower_axis_0_0_b_rod * tmp.t_2acf15
+                let t_1a5a19 = tmp.t_c87b63 - tmp.lower_axis_0_0_b_rod * tmp.t_2acf15
                     - tmp.t_e2028d * tmp.t_2f5005;
                 tmp.t_48ee73 = tmp.t_52f6bd * tmp.t_8c314b;
-                tmp.t_0eee9a = tmp.t_48ee73 - tmp.upper_axis_0_0_b_rod * tmp.t_2acf15
+                let t_0eee9a = tmp.t_48ee73 - tmp.upper_axis_0_0_b_rod * tmp.t_2acf15
                     - tmp.t_998d6b * tmp.t_2f5005;
                 tmp.t_4a5096 = a_b * tmp.t_8c314b;
                 tmp.t_a683dd = tmp.upper_1 * tmp.t_8c314b;
-                tmp.t_df3d8b = tmp.t_a683dd - tmp.lower_0 * tmp.t_2acf15;
-                tmp.t_fbc5e4 = m_rod * tmp.t_df3d8b;
-                tmp.t_950b86 = tmp.t_a683dd - tmp.upper_0 * tmp.t_2acf15;
-                tmp.t_b1681f = m_rod * tmp.t_950b86;
+                let t_df3d8b = tmp.t_a683dd - tmp.lower_0 * tmp.t_2acf15;
+                tmp.t_fbc5e4 = m_rod * t_df3d8b;
+                let t_950b86 = tmp.t_a683dd - tmp.upper_0 * tmp.t_2acf15;
+                tmp.t_b1681f = m_rod * t_950b86;
                 tmp.t_69fa75 = tmp.body_1 * tmp.t_8c314b;
-                tmp.t_8ab46a = tmp.t_69fa75 - tmp.body_0 * tmp.t_2acf15;
-                tmp.t_8618f9 = m_b * tmp.t_8ab46a;
+                let t_8ab46a = tmp.t_69fa75 - tmp.body_0 * tmp.t_2acf15;
+                tmp.t_8618f9 = m_b * t_8ab46a;
                 tmp.t_f3fdae = tmp.t_3378dc * tmp.t_2f5005;
                 tmp.t_22dfe6 = tmp.t_3378dc * tmp.t_2acf15;
                 tmp.t_634bc9 = tmp.t_22dfe6 + tmp.t_f3fdae + tmp.body_1 * tmp.t_8618f9
                     + tmp.upper_1 * tmp.t_b1681f + tmp.upper_1 * tmp.t_fbc5e4
-                    + tmp.t_4a5096 + tmp.t_0eee9a + tmp.t_1a5a19
-                    - tmp.body_2 * tmp.t_206243 - tmp.upper_2 * tmp.t_ca5dae
-                    - tmp.lower_2 * tmp.t_d9fb5e;
+                    + tmp.t_4a5096 + t_0eee9a + t_1a5a19 - tmp.body_2 * tmp.t_206243
+                    - tmp.upper_2 * tmp.t_ca5dae - tmp.lower_2 * tmp.t_d9fb5e;
                 tmp.t_1f1f36 = tmp.sin_theta_sin_phi * tmp.t_e3a83f
                     - tmp.cos_phi_sin_theta * tmp.t_a2aa98;
                 tmp.t_8b0282 = -tmp.attitude_2_2 * tmp.t_e3a83f
@@ -4417,25 +3055,25 @@ mod __lagrange_etkin_satellite3d {
                     - tmp.lower_axis_2_0_b_rod * tmp.t_37b904
                     - tmp.beta_dot_sin_beta_0_b_rod * tmp.t_2f5005
                     - tmp.t_e0cbf0 * tmp.t_8c314b;
-                tmp.t_7f57a8 = -tmp.upper_1 * tmp.t_2f5005;
-                tmp.t_6b86a5 = tmp.lower_2 * tmp.t_2acf15 + tmp.t_7f57a8;
-                tmp.t_026117 = m_rod * tmp.t_6b86a5;
-                tmp.t_db38c1 = tmp.upper_2 * tmp.t_2acf15 + tmp.t_7f57a8;
-                tmp.t_deb002 = m_rod * tmp.t_db38c1;
-                tmp.t_b2af8d = tmp.body_2 * tmp.t_2acf15 - tmp.body_1 * tmp.t_2f5005;
-                tmp.t_081d8a = m_b * tmp.t_b2af8d;
-                tmp.t_686e61 = -tmp.upper_1 * tmp.t_37b904;
-                tmp.t_ed6dd3 = tmp.lower_2 * tmp.t_044e2a + tmp.t_4e2011 * tmp.t_2acf15
-                    + tmp.t_686e61;
-                tmp.t_04960e = m_rod * tmp.t_ed6dd3;
-                tmp.t_7909ff = tmp.upper_2 * tmp.t_044e2a + tmp.t_505d89 * tmp.t_2acf15
-                    + tmp.t_686e61;
-                tmp.t_9593df = m_rod * tmp.t_7909ff;
-                tmp.t_525b05 = tmp.body_2 * tmp.t_044e2a + tmp.t_3cb741 * tmp.t_2acf15
+                let t_7f57a8 = -tmp.upper_1 * tmp.t_2f5005;
+                let t_6b86a5 = tmp.lower_2 * tmp.t_2acf15 + t_7f57a8;
+                tmp.t_026117 = m_rod * t_6b86a5;
+                let t_db38c1 = tmp.upper_2 * tmp.t_2acf15 + t_7f57a8;
+                tmp.t_deb002 = m_rod * t_db38c1;
+                let t_b2af8d = tmp.body_2 * tmp.t_2acf15 - tmp.body_1 * tmp.t_2f5005;
+                tmp.t_081d8a = m_b * t_b2af8d;
+                let t_686e61 = -tmp.upper_1 * tmp.t_37b904;
+                let t_ed6dd3 = tmp.lower_2 * tmp.t_044e2a + tmp.t_4e2011 * tmp.t_2acf15
+                    + t_686e61;
+                tmp.t_04960e = m_rod * t_ed6dd3;
+                let t_7909ff = tmp.upper_2 * tmp.t_044e2a + tmp.t_505d89 * tmp.t_2acf15
+                    + t_686e61;
+                tmp.t_9593df = m_rod * t_7909ff;
+                let t_525b05 = tmp.body_2 * tmp.t_044e2a + tmp.t_3cb741 * tmp.t_2acf15
                     - tmp.body_1 * tmp.t_37b904;
-                tmp.t_9230dd = m_b * tmp.t_525b05;
-                tmp.t_8827cf = tmp.t_3378dc * tmp.t_cb4fbb;
-                tmp.t_3fc570 = tmp.t_8827cf + tmp.t_3d0907 + tmp.body_2 * tmp.t_9230dd
+                tmp.t_9230dd = m_b * t_525b05;
+                let t_8827cf = tmp.t_3378dc * tmp.t_cb4fbb;
+                tmp.t_3fc570 = t_8827cf + tmp.t_3d0907 + tmp.body_2 * tmp.t_9230dd
                     + tmp.upper_2 * tmp.t_9593df + tmp.lower_2 * tmp.t_04960e
                     + b_b * tmp.t_044e2a + tmp.t_3cb741 * tmp.t_081d8a
                     + tmp.t_505d89 * tmp.t_deb002 + tmp.t_4e2011 * tmp.t_026117
@@ -4443,46 +3081,46 @@ mod __lagrange_etkin_satellite3d {
                     - tmp.upper_0 * tmp.t_bd61e9 - tmp.lower_0 * tmp.t_947a3c
                     - tmp.t_06ec67 * tmp.t_8618f9 - tmp.t_b2adbc * tmp.t_b1681f
                     - tmp.t_a2ed2c * tmp.t_fbc5e4;
-                tmp.t_1b3c48 = tmp.t_cc3ae5 * tmp.t_8c314b + tmp.t_5e0f4f * tmp.t_37b904
+                let t_1b3c48 = tmp.t_cc3ae5 * tmp.t_8c314b + tmp.t_5e0f4f * tmp.t_37b904
                     - tmp.t_998d6b * tmp.t_cb4fbb
                     - tmp.upper_axis_2_0_b_rod * tmp.t_044e2a
                     - tmp.t_6b5d02 * tmp.t_2acf15 + tmp.t_0e76c6 * tmp.t_2f5005;
-                tmp.t_7b820d = tmp.t_6d37ce * tmp.t_8c314b + tmp.t_cad6a5 * tmp.t_37b904
+                let t_7b820d = tmp.t_6d37ce * tmp.t_8c314b + tmp.t_cad6a5 * tmp.t_37b904
                     - tmp.t_e2028d * tmp.t_cb4fbb
                     - tmp.lower_axis_2_0_b_rod * tmp.t_044e2a
                     - tmp.beta_dot_sin_beta_0_b_rod * tmp.t_2acf15
                     + tmp.t_63d714 * tmp.t_2f5005;
-                tmp.t_303ae6 = tmp.t_8827cf + tmp.t_cef29c + tmp.body_0 * tmp.t_5b9028
+                tmp.t_303ae6 = t_8827cf + tmp.t_cef29c + tmp.body_0 * tmp.t_5b9028
                     + tmp.upper_0 * tmp.t_aef4b2 + tmp.lower_0 * tmp.t_f5a044
                     + c_b * tmp.t_37b904 + tmp.t_06ec67 * tmp.t_206243
                     + tmp.t_b2adbc * tmp.t_ca5dae + tmp.t_a2ed2c * tmp.t_d9fb5e
-                    + tmp.t_7b820d + tmp.t_1b3c48 - tmp.body_1 * tmp.t_9230dd
+                    + t_7b820d + t_1b3c48 - tmp.body_1 * tmp.t_9230dd
                     - tmp.upper_1 * tmp.t_9593df - tmp.upper_1 * tmp.t_04960e;
                 tmp.t_15c6a7 = -tmp.lower_axis_0_0_b_rod * tmp.t_8c314b;
-                tmp.t_b5b965 = tmp.t_101d6f * tmp.t_2acf15;
-                tmp.t_2a8455 = tmp.t_b5b965 + tmp.t_15c6a7
+                let t_b5b965 = tmp.t_101d6f * tmp.t_2acf15;
+                let t_2a8455 = t_b5b965 + tmp.t_15c6a7
                     - tmp.lower_axis_2_0_b_rod * tmp.t_2f5005;
                 tmp.t_721ef4 = -tmp.upper_axis_0_0_b_rod * tmp.t_8c314b;
-                tmp.t_5f6b9d = tmp.t_b5b965 + tmp.t_721ef4
+                let t_5f6b9d = t_b5b965 + tmp.t_721ef4
                     - tmp.upper_axis_2_0_b_rod * tmp.t_2f5005;
                 tmp.t_08162d = tmp.t_3378dc * tmp.t_8c314b;
                 tmp.t_2548c5 = tmp.t_08162d + tmp.t_f3fdae + tmp.body_2 * tmp.t_081d8a
                     + tmp.upper_2 * tmp.t_deb002 + tmp.lower_2 * tmp.t_026117
-                    + b_b * tmp.t_2acf15 + tmp.t_5f6b9d + tmp.t_2a8455
+                    + b_b * tmp.t_2acf15 + t_5f6b9d + t_2a8455
                     - tmp.body_0 * tmp.t_8618f9 - tmp.upper_0 * tmp.t_b1681f
                     - tmp.lower_0 * tmp.t_fbc5e4;
                 tmp.t_f1ca6b = -tmp.t_e2028d * tmp.t_8c314b;
-                tmp.t_d0d8b6 = tmp.t_cad6a5 * tmp.t_2f5005 + tmp.t_f1ca6b
+                let t_d0d8b6 = tmp.t_cad6a5 * tmp.t_2f5005 + tmp.t_f1ca6b
                     - tmp.lower_axis_2_0_b_rod * tmp.t_2acf15;
                 tmp.t_31df4b = -tmp.t_998d6b * tmp.t_8c314b;
-                tmp.t_35a0a2 = tmp.t_5e0f4f * tmp.t_2f5005 + tmp.t_31df4b
+                let t_35a0a2 = tmp.t_5e0f4f * tmp.t_2f5005 + tmp.t_31df4b
                     - tmp.upper_axis_2_0_b_rod * tmp.t_2acf15;
                 tmp.t_23e73f = tmp.t_08162d + tmp.t_22dfe6 + tmp.body_0 * tmp.t_206243
                     + tmp.upper_0 * tmp.t_ca5dae + tmp.lower_0 * tmp.t_d9fb5e
-                    + c_b * tmp.t_2f5005 + tmp.t_35a0a2 + tmp.t_d0d8b6
+                    + c_b * tmp.t_2f5005 + t_35a0a2 + t_d0d8b6
                     - tmp.body_1 * tmp.t_081d8a - tmp.upper_1 * tmp.t_deb002
                     - tmp.upper_1 * tmp.t_026117;
-                tmp.t_41dab1 = tmp.t_5b938f * tmp.t_23e73f + tmp.t_eb6759 * tmp.t_2548c5
+                let t_41dab1 = tmp.t_5b938f * tmp.t_23e73f + tmp.t_eb6759 * tmp.t_2548c5
                     + tmp.attitude_2_2 * tmp.t_303ae6 + tmp.attitude_2_1 * tmp.t_3fc570
                     + theta_dot * (tmp.sin_theta * tmp.t_fe851b + tmp.t_8b0282)
                     + phi_dot * tmp.t_1f1f36 - tmp.cos_theta_theta_dot * tmp.t_634bc9
@@ -4496,40 +3134,38 @@ mod __lagrange_etkin_satellite3d {
                 tmp.t_ce4a47 = -n0 * tmp.t_2548c5;
                 tmp.t_d4af14 = -n0 * tmp.t_23e73f;
                 tmp.t_bc01b1 = tmp.t_ddf275 * tmp.t_d4af14 + tmp.t_4bfe52 * tmp.t_ce4a47
-                    + tmp.t_00f252 + tmp.cos_psi_cos_theta * tmp.t_074d5b - tmp.t_41dab1;
-                tmp.minus_cos_theta_psi_ddot = -tmp.cos_theta * psi_ddot;
-                tmp.t_e68116 = -tmp.cos_phi_sin_theta * psi_ddot;
-                tmp.t_0ae765 = tmp.lower_0 * tmp.t_e68116
-                    - tmp.lower_2 * tmp.minus_cos_theta_psi_ddot;
-                tmp.t_b7fd84 = m_rod * tmp.t_0ae765;
-                tmp.t_49bb22 = tmp.upper_0 * tmp.t_e68116
-                    - tmp.upper_2 * tmp.minus_cos_theta_psi_ddot;
-                tmp.t_35224b = m_rod * tmp.t_49bb22;
-                tmp.t_b47e02 = tmp.body_0 * tmp.t_e68116
-                    - tmp.body_2 * tmp.minus_cos_theta_psi_ddot;
-                tmp.t_07d6a9 = m_b * tmp.t_b47e02;
-                tmp.t_9b9d17 = -psi_ddot * tmp.sin_theta_sin_phi;
-                tmp.t_72a122 = tmp.t_52f6bd * tmp.minus_cos_theta_psi_ddot
-                    - tmp.upper_axis_0_0_b_rod * tmp.t_9b9d17
-                    - tmp.t_998d6b * tmp.t_e68116;
-                tmp.t_5ba04e = tmp.t_1d503f * tmp.minus_cos_theta_psi_ddot
-                    - tmp.lower_axis_0_0_b_rod * tmp.t_9b9d17
-                    - tmp.t_e2028d * tmp.t_e68116;
-                tmp.t_432ec1 = tmp.upper_1 * tmp.minus_cos_theta_psi_ddot;
-                tmp.t_e4d0f8 = tmp.t_432ec1 - tmp.lower_0 * tmp.t_9b9d17;
-                tmp.t_27d4c6 = m_rod * tmp.t_e4d0f8;
-                tmp.t_7f6888 = tmp.t_432ec1 - tmp.upper_0 * tmp.t_9b9d17;
-                tmp.t_fc4daa = m_rod * tmp.t_7f6888;
-                tmp.t_1886fa = tmp.body_1 * tmp.minus_cos_theta_psi_ddot
-                    - tmp.body_0 * tmp.t_9b9d17;
-                tmp.t_c4b90c = m_b * tmp.t_1886fa;
-                tmp.t_b5f039 = tmp.t_3378dc * tmp.t_e68116;
-                tmp.t_19eb2f = tmp.t_3378dc * tmp.t_9b9d17;
-                tmp.t_470523 = tmp.t_19eb2f + tmp.t_b5f039 + tmp.body_1 * tmp.t_c4b90c
+                    + tmp.t_00f252 + tmp.cos_psi_cos_theta * tmp.t_074d5b - t_41dab1;
+                let minus_cos_theta_psi_ddot = -tmp.cos_theta * psi_ddot;
+                let t_e68116 = -tmp.cos_phi_sin_theta * psi_ddot;
+                let t_0ae765 = tmp.lower_0 * t_e68116
+                    - tmp.lower_2 * minus_cos_theta_psi_ddot;
+                let t_b7fd84 = m_rod * t_0ae765;
+                let t_49bb22 = tmp.upper_0 * t_e68116
+                    - tmp.upper_2 * minus_cos_theta_psi_ddot;
+                let t_35224b = m_rod * t_49bb22;
+                let t_b47e02 = tmp.body_0 * t_e68116
+                    - tmp.body_2 * minus_cos_theta_psi_ddot;
+                let t_07d6a9 = m_b * t_b47e02;
+                let t_9b9d17 = -psi_ddot * tmp.sin_theta_sin_phi;
+                let t_72a122 = tmp.t_52f6bd * minus_cos_theta_psi_ddot
+                    - tmp.upper_axis_0_0_b_rod * t_9b9d17 - tmp.t_998d6b * t_e68116;
+                let t_5ba04e = tmp.t_1d503f * minus_cos_theta_psi_ddot
+                    - tmp.lower_axis_0_0_b_rod * t_9b9d17 - tmp.t_e2028d * t_e68116;
+                let t_432ec1 = tmp.upper_1 * minus_cos_theta_psi_ddot;
+                let t_e4d0f8 = t_432ec1 - tmp.lower_0 * t_9b9d17;
+                tmp.t_27d4c6 = m_rod * t_e4d0f8;
+                let t_7f6888 = t_432ec1 - tmp.upper_0 * t_9b9d17;
+                tmp.t_fc4daa = m_rod * t_7f6888;
+                let t_1886fa = tmp.body_1 * minus_cos_theta_psi_ddot
+                    - tmp.body_0 * t_9b9d17;
+                tmp.t_c4b90c = m_b * t_1886fa;
+                let t_b5f039 = tmp.t_3378dc * t_e68116;
+                let t_19eb2f = tmp.t_3378dc * t_9b9d17;
+                tmp.t_470523 = t_19eb2f + t_b5f039 + tmp.body_1 * tmp.t_c4b90c
                     + tmp.upper_1 * tmp.t_fc4daa + tmp.upper_1 * tmp.t_27d4c6
-                    + a_b * tmp.minus_cos_theta_psi_ddot + tmp.t_5ba04e + tmp.t_72a122
-                    - tmp.body_2 * tmp.t_07d6a9 - tmp.upper_2 * tmp.t_35224b
-                    - tmp.lower_2 * tmp.t_b7fd84;
+                    + a_b * minus_cos_theta_psi_ddot + t_5ba04e + t_72a122
+                    - tmp.body_2 * t_07d6a9 - tmp.upper_2 * t_35224b
+                    - tmp.lower_2 * t_b7fd84;
                 tmp.cos_phi_theta_ddot = tmp.cos_phi * theta_ddot;
                 tmp.attitude_2_1_psi_ddot = tmp.attitude_2_1 * psi_ddot;
                 tmp.t_24e2c5 = tmp.attitude_2_1_psi_ddot + tmp.cos_phi_theta_ddot;
@@ -4538,110 +3174,109 @@ mod __lagrange_etkin_satellite3d {
                 tmp.t_a7533e = -tmp.upper_relative_0 * alpha_ddot;
                 tmp.t_0a061e = -tmp.m_rod_inv_total_mass * tmp.t_a7533e;
                 tmp.t_e3b003 = -tmp.m_rod_inv_total_mass * tmp.ell_sin_beta_beta_ddot;
-                tmp.t_e0d53f = tmp.t_e3b003 + tmp.t_0a061e;
-                tmp.t_ba313f = tmp.t_e0d53f + tmp.upper_1 * tmp.t_fd70ea;
-                tmp.t_ad6010 = tmp.t_ba313f + tmp.ell_sin_beta_beta_ddot
+                let t_e0d53f = tmp.t_e3b003 + tmp.t_0a061e;
+                let t_ba313f = t_e0d53f + tmp.upper_1 * tmp.t_fd70ea;
+                let t_ad6010 = t_ba313f + tmp.ell_sin_beta_beta_ddot
                     - tmp.lower_0 * tmp.t_24e2c5;
-                tmp.t_1579f5 = m_rod * tmp.t_ad6010;
-                tmp.t_e9b7da = tmp.t_ba313f + tmp.t_a7533e - tmp.upper_0 * tmp.t_24e2c5;
-                tmp.t_2cf36b = m_rod * tmp.t_e9b7da;
-                tmp.t_4a5cec = tmp.body_1 * tmp.t_fd70ea + tmp.t_e0d53f
+                tmp.t_1579f5 = m_rod * t_ad6010;
+                let t_e9b7da = t_ba313f + tmp.t_a7533e - tmp.upper_0 * tmp.t_24e2c5;
+                tmp.t_2cf36b = m_rod * t_e9b7da;
+                let t_4a5cec = tmp.body_1 * tmp.t_fd70ea + t_e0d53f
                     - tmp.body_0 * tmp.t_24e2c5;
-                tmp.t_25ddfd = m_b * tmp.t_4a5cec;
+                tmp.t_25ddfd = m_b * t_4a5cec;
                 tmp.t_6374d0 = tmp.attitude_2_2 * psi_ddot - theta_ddot * tmp.sin_phi;
                 tmp.t_465793 = -tmp.lower_axis_2_0_b_rod * tmp.t_6374d0;
                 tmp.t_8d0c86 = beta_ddot + tmp.t_24e2c5;
-                tmp.t_d76c46 = tmp.t_101d6f * tmp.t_8d0c86
+                let t_d76c46 = tmp.t_101d6f * tmp.t_8d0c86
                     - tmp.lower_axis_0_0_b_rod * tmp.t_fd70ea + tmp.t_465793;
                 tmp.t_16c121 = -tmp.upper_axis_2_0_b_rod * tmp.t_6374d0;
                 tmp.t_249f41 = alpha_ddot + tmp.t_24e2c5;
-                tmp.t_cac814 = tmp.t_101d6f * tmp.t_249f41
+                let t_cac814 = tmp.t_101d6f * tmp.t_249f41
                     - tmp.upper_axis_0_0_b_rod * tmp.t_fd70ea + tmp.t_16c121;
                 tmp.ell_upper_axis_2_alpha_ddot = tmp.ell_upper_axis_2 * alpha_ddot;
                 tmp.cos_beta_ell_beta_ddot = tmp.cos_beta_ell * beta_ddot;
-                tmp.t_8cc1d3 = -tmp.cos_beta_ell_beta_ddot;
-                tmp.t_cedaae = -tmp.m_rod_inv_total_mass * tmp.t_8cc1d3
+                let t_8cc1d3 = -tmp.cos_beta_ell_beta_ddot;
+                let t_cedaae = -tmp.m_rod_inv_total_mass * t_8cc1d3
                     - tmp.m_rod_inv_total_mass * tmp.ell_upper_axis_2_alpha_ddot;
-                tmp.t_815fc8 = tmp.t_cedaae - tmp.upper_1 * tmp.t_6374d0;
-                tmp.t_d64f71 = tmp.lower_2 * tmp.t_24e2c5 - tmp.cos_beta_ell_beta_ddot
-                    + tmp.t_815fc8;
-                tmp.t_3bd210 = m_rod * tmp.t_d64f71;
-                tmp.t_974b5c = tmp.upper_2 * tmp.t_24e2c5
-                    + tmp.ell_upper_axis_2_alpha_ddot + tmp.t_815fc8;
-                tmp.t_ad71d8 = m_rod * tmp.t_974b5c;
-                tmp.t_0706db = tmp.body_2 * tmp.t_24e2c5 + tmp.t_cedaae
+                let t_815fc8 = t_cedaae - tmp.upper_1 * tmp.t_6374d0;
+                let t_d64f71 = tmp.lower_2 * tmp.t_24e2c5 - tmp.cos_beta_ell_beta_ddot
+                    + t_815fc8;
+                tmp.t_3bd210 = m_rod * t_d64f71;
+                let t_974b5c = tmp.upper_2 * tmp.t_24e2c5
+                    + tmp.ell_upper_axis_2_alpha_ddot + t_815fc8;
+                tmp.t_ad71d8 = m_rod * t_974b5c;
+                let t_0706db = tmp.body_2 * tmp.t_24e2c5 + t_cedaae
                     - tmp.body_1 * tmp.t_6374d0;
-                tmp.t_870999 = m_b * tmp.t_0706db;
+                tmp.t_870999 = m_b * t_0706db;
                 tmp.t_cf9ab5 = tmp.t_3378dc * tmp.t_6374d0;
-                tmp.t_7f63ab = tmp.t_3378dc * tmp.t_fd70ea;
-                tmp.t_114735 = tmp.t_7f63ab + tmp.t_cf9ab5 + tmp.body_2 * tmp.t_870999
+                let t_7f63ab = tmp.t_3378dc * tmp.t_fd70ea;
+                tmp.t_114735 = t_7f63ab + tmp.t_cf9ab5 + tmp.body_2 * tmp.t_870999
                     + tmp.upper_2 * tmp.t_ad71d8 + tmp.lower_2 * tmp.t_3bd210
-                    + b_b * tmp.t_24e2c5 + tmp.t_cac814 + tmp.t_d76c46
+                    + b_b * tmp.t_24e2c5 + t_cac814 + t_d76c46
                     - tmp.body_0 * tmp.t_25ddfd - tmp.upper_0 * tmp.t_2cf36b
                     - tmp.lower_0 * tmp.t_1579f5;
-                tmp.t_dcfbde = tmp.t_cad6a5 * tmp.t_6374d0 - tmp.t_e2028d * tmp.t_fd70ea
+                let t_dcfbde = tmp.t_cad6a5 * tmp.t_6374d0 - tmp.t_e2028d * tmp.t_fd70ea
                     - tmp.lower_axis_2_0_b_rod * tmp.t_8d0c86;
-                tmp.t_b9b93f = tmp.t_5e0f4f * tmp.t_6374d0 - tmp.t_998d6b * tmp.t_fd70ea
+                let t_b9b93f = tmp.t_5e0f4f * tmp.t_6374d0 - tmp.t_998d6b * tmp.t_fd70ea
                     - tmp.upper_axis_2_0_b_rod * tmp.t_249f41;
                 tmp.t_0619ce = tmp.lower_0 * tmp.t_6374d0;
-                tmp.t_b0cd8f = tmp.t_0619ce - tmp.lower_2 * tmp.t_fd70ea;
-                tmp.t_06c406 = m_rod * tmp.t_b0cd8f;
+                let t_b0cd8f = tmp.t_0619ce - tmp.lower_2 * tmp.t_fd70ea;
+                tmp.t_06c406 = m_rod * t_b0cd8f;
                 tmp.t_2ff443 = tmp.upper_0 * tmp.t_6374d0;
-                tmp.t_a0ba2b = tmp.t_2ff443 - tmp.upper_2 * tmp.t_fd70ea;
-                tmp.t_9b4b80 = m_rod * tmp.t_a0ba2b;
+                let t_a0ba2b = tmp.t_2ff443 - tmp.upper_2 * tmp.t_fd70ea;
+                tmp.t_9b4b80 = m_rod * t_a0ba2b;
                 tmp.t_2f95f0 = tmp.body_0 * tmp.t_6374d0;
-                tmp.t_15d879 = tmp.t_2f95f0 - tmp.body_2 * tmp.t_fd70ea;
-                tmp.t_cf538d = m_b * tmp.t_15d879;
-                tmp.t_d5ab91 = tmp.t_3378dc * tmp.t_24e2c5;
-                tmp.t_8d091e = tmp.t_7f63ab + tmp.t_d5ab91 + tmp.body_0 * tmp.t_cf538d
+                let t_15d879 = tmp.t_2f95f0 - tmp.body_2 * tmp.t_fd70ea;
+                tmp.t_cf538d = m_b * t_15d879;
+                let t_d5ab91 = tmp.t_3378dc * tmp.t_24e2c5;
+                tmp.t_8d091e = t_7f63ab + t_d5ab91 + tmp.body_0 * tmp.t_cf538d
                     + tmp.upper_0 * tmp.t_9b4b80 + tmp.lower_0 * tmp.t_06c406
-                    + c_b * tmp.t_6374d0 + tmp.t_b9b93f + tmp.t_dcfbde
+                    + c_b * tmp.t_6374d0 + t_b9b93f + t_dcfbde
                     - tmp.body_1 * tmp.t_870999 - tmp.upper_1 * tmp.t_ad71d8
                     - tmp.upper_1 * tmp.t_3bd210;
-                tmp.t_69a0bf = tmp.t_1d503f * tmp.t_fd70ea
+                let t_69a0bf = tmp.t_1d503f * tmp.t_fd70ea
                     - tmp.lower_axis_0_0_b_rod * tmp.t_8d0c86
                     - tmp.t_e2028d * tmp.t_6374d0;
-                tmp.t_411d50 = tmp.t_52f6bd * tmp.t_fd70ea
+                let t_411d50 = tmp.t_52f6bd * tmp.t_fd70ea
                     - tmp.upper_axis_0_0_b_rod * tmp.t_249f41
                     - tmp.t_998d6b * tmp.t_6374d0;
-                tmp.t_aa6150 = tmp.t_d5ab91 + tmp.t_cf9ab5 + tmp.body_1 * tmp.t_25ddfd
+                let t_aa6150 = t_d5ab91 + tmp.t_cf9ab5 + tmp.body_1 * tmp.t_25ddfd
                     + tmp.upper_1 * tmp.t_2cf36b + tmp.upper_1 * tmp.t_1579f5
-                    + a_b * tmp.t_fd70ea + tmp.t_411d50 + tmp.t_69a0bf
+                    + a_b * tmp.t_fd70ea + t_411d50 + t_69a0bf
                     - tmp.body_2 * tmp.t_cf538d - tmp.upper_2 * tmp.t_9b4b80
                     - tmp.lower_2 * tmp.t_06c406;
-                tmp.t_94d8b4 = tmp.t_101d6f * tmp.t_9b9d17;
-                tmp.t_f08835 = tmp.t_94d8b4
-                    - tmp.upper_axis_0_0_b_rod * tmp.minus_cos_theta_psi_ddot
-                    - tmp.upper_axis_2_0_b_rod * tmp.t_e68116;
-                tmp.t_7215d3 = tmp.t_94d8b4
-                    - tmp.lower_axis_0_0_b_rod * tmp.minus_cos_theta_psi_ddot
-                    - tmp.lower_axis_2_0_b_rod * tmp.t_e68116;
-                tmp.t_5fee1f = -tmp.upper_1 * tmp.t_e68116;
-                tmp.t_72d9b5 = tmp.lower_2 * tmp.t_9b9d17 + tmp.t_5fee1f;
-                tmp.t_6f0a90 = m_rod * tmp.t_72d9b5;
-                tmp.t_6c8e6d = tmp.upper_2 * tmp.t_9b9d17 + tmp.t_5fee1f;
-                tmp.t_cf9f95 = m_rod * tmp.t_6c8e6d;
-                tmp.t_8d6151 = tmp.body_2 * tmp.t_9b9d17 - tmp.body_1 * tmp.t_e68116;
-                tmp.t_283f5a = m_b * tmp.t_8d6151;
-                tmp.t_3aefd1 = tmp.t_3378dc * tmp.minus_cos_theta_psi_ddot;
-                tmp.t_f8ba7a = tmp.t_3aefd1 + tmp.t_b5f039 + tmp.body_2 * tmp.t_283f5a
+                let t_94d8b4 = tmp.t_101d6f * t_9b9d17;
+                tmp.t_f08835 = t_94d8b4
+                    - tmp.upper_axis_0_0_b_rod * minus_cos_theta_psi_ddot
+                    - tmp.upper_axis_2_0_b_rod * t_e68116;
+                tmp.t_7215d3 = t_94d8b4
+                    - tmp.lower_axis_0_0_b_rod * minus_cos_theta_psi_ddot
+                    - tmp.lower_axis_2_0_b_rod * t_e68116;
+                let t_5fee1f = -tmp.upper_1 * t_e68116;
+                let t_72d9b5 = tmp.lower_2 * t_9b9d17 + t_5fee1f;
+                tmp.t_6f0a90 = m_rod * t_72d9b5;
+                let t_6c8e6d = tmp.upper_2 * t_9b9d17 + t_5fee1f;
+                tmp.t_cf9f95 = m_rod * t_6c8e6d;
+                let t_8d6151 = tmp.body_2 * t_9b9d17 - tmp.body_1 * t_e68116;
+                tmp.t_283f5a = m_b * t_8d6151;
+                let t_3aefd1 = tmp.t_3378dc * minus_cos_theta_psi_ddot;
+                tmp.t_f8ba7a = t_3aefd1 + t_b5f039 + tmp.body_2 * tmp.t_283f5a
                     + tmp.upper_2 * tmp.t_cf9f95 + tmp.lower_2 * tmp.t_6f0a90
-                    + b_b * tmp.t_9b9d17 + tmp.t_7215d3 + tmp.t_f08835
+                    + b_b * t_9b9d17 + tmp.t_7215d3 + tmp.t_f08835
                     - tmp.body_0 * tmp.t_c4b90c - tmp.upper_0 * tmp.t_fc4daa
                     - tmp.lower_0 * tmp.t_27d4c6;
-                tmp.t_f6cb9d = tmp.t_5e0f4f * tmp.t_e68116
-                    - tmp.t_998d6b * tmp.minus_cos_theta_psi_ddot
-                    - tmp.upper_axis_2_0_b_rod * tmp.t_9b9d17;
-                tmp.t_cc5a94 = tmp.t_cad6a5 * tmp.t_e68116
-                    - tmp.t_e2028d * tmp.minus_cos_theta_psi_ddot
-                    - tmp.lower_axis_2_0_b_rod * tmp.t_9b9d17;
-                tmp.t_52ac51 = tmp.t_3aefd1 + tmp.t_19eb2f + tmp.body_0 * tmp.t_07d6a9
-                    + tmp.upper_0 * tmp.t_35224b + tmp.lower_0 * tmp.t_b7fd84
-                    + c_b * tmp.t_e68116 + tmp.t_cc5a94 + tmp.t_f6cb9d
-                    - tmp.body_1 * tmp.t_283f5a - tmp.upper_1 * tmp.t_cf9f95
-                    - tmp.upper_1 * tmp.t_6f0a90;
+                let t_f6cb9d = tmp.t_5e0f4f * t_e68116
+                    - tmp.t_998d6b * minus_cos_theta_psi_ddot
+                    - tmp.upper_axis_2_0_b_rod * t_9b9d17;
+                let t_cc5a94 = tmp.t_cad6a5 * t_e68116
+                    - tmp.t_e2028d * minus_cos_theta_psi_ddot
+                    - tmp.lower_axis_2_0_b_rod * t_9b9d17;
+                tmp.t_52ac51 = t_3aefd1 + t_19eb2f + tmp.body_0 * t_07d6a9
+                    + tmp.upper_0 * t_35224b + tmp.lower_0 * t_b7fd84 + c_b * t_e68116
+                    + t_cc5a94 + t_f6cb9d - tmp.body_1 * tmp.t_283f5a
+                    - tmp.upper_1 * tmp.t_cf9f95 - tmp.upper_1 * tmp.t_6f0a90;
                 tmp.t_b59f3f = tmp.attitude_2_2 * tmp.t_52ac51
-                    + tmp.attitude_2_1 * tmp.t_f8ba7a - tmp.cos_theta * tmp.t_aa6150
+                    + tmp.attitude_2_1 * tmp.t_f8ba7a - tmp.cos_theta * t_aa6150
                     - tmp.cos_phi_sin_theta * tmp.t_8d091e
                     - tmp.sin_theta_sin_phi * tmp.t_114735
                     - tmp.sin_theta * tmp.t_470523;
@@ -4652,79 +3287,76 @@ mod __lagrange_etkin_satellite3d {
                 tmp.t_1ad505 = m_rod * tmp.t_213a4b;
                 tmp.t_7e5ab0 = tmp.body_0 * tmp.t_c1031f;
                 tmp.t_5d3bf0 = m_b * tmp.t_7e5ab0;
-                tmp.t_c293a2 = tmp.t_b02a8a * phi_dot + tmp.t_09a71a * psi_dot
+                let t_c293a2 = tmp.t_b02a8a * phi_dot + tmp.t_09a71a * psi_dot
                     - tmp.t_caf74e;
                 tmp.t_8891c3 = tmp.theta_dot_sin_phi - tmp.attitude_2_2_psi_dot;
-                tmp.t_6940e6 = tmp.t_8891c3 * phi_dot + tmp.t_80519f - n0 * tmp.t_c293a2;
-                tmp.t_4912e3 = tmp.lower_0 * tmp.t_6940e6 + tmp.t_a2ed2c * tmp.t_c1031f;
-                tmp.t_5bcebe = m_rod * tmp.t_4912e3;
-                tmp.t_c4a7a2 = tmp.upper_0 * tmp.t_6940e6 + tmp.t_b2adbc * tmp.t_c1031f;
-                tmp.t_3cfaf4 = m_rod * tmp.t_c4a7a2;
-                tmp.t_6be9c6 = tmp.body_0 * tmp.t_6940e6 + tmp.t_06ec67 * tmp.t_c1031f;
-                tmp.t_c4f01b = m_b * tmp.t_6be9c6;
-                tmp.t_8f5f15 = tmp.t_cc3ae5 * tmp.t_c1031f
-                    - tmp.upper_axis_0_0_b_rod * tmp.t_49fe78
-                    - tmp.t_998d6b * tmp.t_6940e6
+                let t_6940e6 = tmp.t_8891c3 * phi_dot + tmp.t_80519f - n0 * t_c293a2;
+                let t_4912e3 = tmp.lower_0 * t_6940e6 + tmp.t_a2ed2c * tmp.t_c1031f;
+                let t_5bcebe = m_rod * t_4912e3;
+                let t_c4a7a2 = tmp.upper_0 * t_6940e6 + tmp.t_b2adbc * tmp.t_c1031f;
+                let t_3cfaf4 = m_rod * t_c4a7a2;
+                let t_6be9c6 = tmp.body_0 * t_6940e6 + tmp.t_06ec67 * tmp.t_c1031f;
+                let t_c4f01b = m_b * t_6be9c6;
+                let t_8f5f15 = tmp.t_cc3ae5 * tmp.t_c1031f
+                    - tmp.upper_axis_0_0_b_rod * tmp.t_49fe78 - tmp.t_998d6b * t_6940e6
                     - tmp.omega_2_0_b_rod * tmp.upper_axis_2_alpha_dot;
-                tmp.t_ffc091 = tmp.t_6d37ce * tmp.t_c1031f
-                    - tmp.lower_axis_0_0_b_rod * tmp.t_49fe78
-                    - tmp.t_e2028d * tmp.t_6940e6
+                let t_ffc091 = tmp.t_6d37ce * tmp.t_c1031f
+                    - tmp.lower_axis_0_0_b_rod * tmp.t_49fe78 - tmp.t_e2028d * t_6940e6
                     - tmp.omega_2_0_b_rod * tmp.minus_cos_beta_beta_dot;
-                tmp.t_079e9a = -tmp.t_0a261e - tmp.t_3075b4;
-                tmp.t_60d09d = m_rod * tmp.t_079e9a;
-                tmp.t_cb4412 = -tmp.t_b68c3b - tmp.t_f5d10d;
-                tmp.t_fba420 = m_rod * tmp.t_cb4412;
-                tmp.t_0a621f = -tmp.t_36208c - tmp.t_cd8161;
-                tmp.t_2fa165 = m_b * tmp.t_0a621f;
-                tmp.t_786c25 = tmp.t_3378dc * tmp.t_6940e6;
-                tmp.t_de8611 = tmp.t_b3e409 + tmp.t_786c25 + tmp.body_1 * tmp.t_2fa165
-                    + tmp.upper_1 * tmp.t_fba420 + tmp.upper_1 * tmp.t_60d09d
-                    + tmp.t_ffc091 + tmp.t_8f5f15 - tmp.body_2 * tmp.t_c4f01b
-                    - tmp.upper_2 * tmp.t_3cfaf4 - tmp.lower_2 * tmp.t_5bcebe
-                    - tmp.t_3cb741 * tmp.t_5d3bf0 - tmp.t_505d89 * tmp.t_1ad505
-                    - tmp.t_4e2011 * tmp.t_44c209;
+                let t_079e9a = -tmp.t_0a261e - tmp.t_3075b4;
+                tmp.t_60d09d = m_rod * t_079e9a;
+                let t_cb4412 = -tmp.t_b68c3b - tmp.t_f5d10d;
+                tmp.t_fba420 = m_rod * t_cb4412;
+                let t_0a621f = -tmp.t_36208c - tmp.t_cd8161;
+                tmp.t_2fa165 = m_b * t_0a621f;
+                let t_786c25 = tmp.t_3378dc * t_6940e6;
+                tmp.t_de8611 = tmp.t_b3e409 + t_786c25 + tmp.body_1 * tmp.t_2fa165
+                    + tmp.upper_1 * tmp.t_fba420 + tmp.upper_1 * tmp.t_60d09d + t_ffc091
+                    + t_8f5f15 - tmp.body_2 * t_c4f01b - tmp.upper_2 * t_3cfaf4
+                    - tmp.lower_2 * t_5bcebe - tmp.t_3cb741 * tmp.t_5d3bf0
+                    - tmp.t_505d89 * tmp.t_1ad505 - tmp.t_4e2011 * tmp.t_44c209;
                 tmp.t_19eccf = -tmp.lower_axis_0_0_b_rod * tmp.omega_2
                     - tmp.t_e2028d * tmp.t_c1031f;
                 tmp.t_200236 = -tmp.upper_axis_0_0_b_rod * tmp.omega_2
                     - tmp.t_998d6b * tmp.t_c1031f;
-                tmp.t_5c1d85 = tmp.t_3378dc * tmp.t_c1031f;
-                tmp.t_114333 = tmp.t_3378dc * tmp.omega_2;
-                tmp.minus_omega_2_lower_0 = -tmp.omega_2_lower_0;
-                tmp.m_rod_minus_omega_2_lower_0 = m_rod * tmp.minus_omega_2_lower_0;
-                tmp.minus_omega_2_upper_0 = -tmp.omega_2_upper_0;
-                tmp.m_rod_minus_omega_2_upper_0 = m_rod * tmp.minus_omega_2_upper_0;
-                tmp.minus_omega_2_body_0 = -tmp.omega_2_body_0;
-                tmp.m_b_minus_omega_2_body_0 = m_b * tmp.minus_omega_2_body_0;
+                let t_5c1d85 = tmp.t_3378dc * tmp.t_c1031f;
+                let t_114333 = tmp.t_3378dc * tmp.omega_2;
+                let minus_omega_2_lower_0 = -tmp.omega_2_lower_0;
+                tmp.m_rod_minus_omega_2_lower_0 = m_rod * minus_omega_2_lower_0;
+                let minus_omega_2_upper_0 = -tmp.omega_2_upper_0;
+                tmp.m_rod_minus_omega_2_upper_0 = m_rod * minus_omega_2_upper_0;
+                let minus_omega_2_body_0 = -tmp.omega_2_body_0;
+                tmp.m_b_minus_omega_2_body_0 = m_b * minus_omega_2_body_0;
                 tmp.t_82bbea = tmp.body_1 * tmp.m_b_minus_omega_2_body_0
                     + tmp.upper_1 * tmp.m_rod_minus_omega_2_upper_0
                     + (tmp.upper_1 * tmp.m_rod_minus_omega_2_lower_0
-                        + (tmp.t_114333 + tmp.t_5c1d85));
+                        + (t_114333 + t_5c1d85));
                 tmp.t_713d09 = tmp.t_82bbea + tmp.t_200236 + tmp.t_19eccf
                     - tmp.body_2 * tmp.t_5d3bf0 - tmp.upper_2 * tmp.t_1ad505
                     - tmp.lower_2 * tmp.t_44c209;
-                tmp.t_1e5d92 = tmp.t_101d6f * tmp.t_49fe78;
-                tmp.t_1ae2ad = tmp.t_1e5d92 - tmp.upper_axis_2_0_b_rod * tmp.t_6940e6
+                let t_1e5d92 = tmp.t_101d6f * tmp.t_49fe78;
+                tmp.t_1ae2ad = t_1e5d92 - tmp.upper_axis_2_0_b_rod * t_6940e6
                     - tmp.t_6b5d02 * tmp.t_c1031f;
-                tmp.t_7cb064 = tmp.t_1e5d92 - tmp.lower_axis_2_0_b_rod * tmp.t_6940e6
+                tmp.t_7cb064 = t_1e5d92 - tmp.lower_axis_2_0_b_rod * t_6940e6
                     - tmp.beta_dot_sin_beta_0_b_rod * tmp.t_c1031f;
-                tmp.t_9277ab = -tmp.upper_1 * tmp.t_c1031f;
-                tmp.t_63d6b6 = tmp.lower_2 * tmp.omega_2 + tmp.t_9277ab;
-                tmp.t_9ad95e = m_rod * tmp.t_63d6b6;
-                tmp.t_5401ee = tmp.upper_2 * tmp.omega_2 + tmp.t_9277ab;
-                tmp.t_201ec0 = m_rod * tmp.t_5401ee;
-                tmp.t_837a6e = tmp.body_2 * tmp.omega_2 - tmp.body_1 * tmp.t_c1031f;
-                tmp.t_9a304a = m_b * tmp.t_837a6e;
-                tmp.t_42ca9b = -tmp.upper_1 * tmp.t_6940e6;
-                tmp.t_23204f = tmp.lower_2 * tmp.t_49fe78 + tmp.t_4e2011 * tmp.omega_2
-                    + tmp.t_42ca9b;
-                tmp.t_6be26c = m_rod * tmp.t_23204f;
-                tmp.t_e30faa = tmp.upper_2 * tmp.t_49fe78 + tmp.t_505d89 * tmp.omega_2
-                    + tmp.t_42ca9b;
-                tmp.t_afb670 = m_rod * tmp.t_e30faa;
-                tmp.t_2cf736 = tmp.body_2 * tmp.t_49fe78 + tmp.t_3cb741 * tmp.omega_2
-                    - tmp.body_1 * tmp.t_6940e6;
-                tmp.t_39461a = m_b * tmp.t_2cf736;
-                tmp.t_c029a4 = tmp.t_786c25 + tmp.body_2 * tmp.t_39461a
+                let t_9277ab = -tmp.upper_1 * tmp.t_c1031f;
+                let t_63d6b6 = tmp.lower_2 * tmp.omega_2 + t_9277ab;
+                tmp.t_9ad95e = m_rod * t_63d6b6;
+                let t_5401ee = tmp.upper_2 * tmp.omega_2 + t_9277ab;
+                tmp.t_201ec0 = m_rod * t_5401ee;
+                let t_837a6e = tmp.body_2 * tmp.omega_2 - tmp.body_1 * tmp.t_c1031f;
+                tmp.t_9a304a = m_b * t_837a6e;
+                let t_42ca9b = -tmp.upper_1 * t_6940e6;
+                let t_23204f = tmp.lower_2 * tmp.t_49fe78 + tmp.t_4e2011 * tmp.omega_2
+                    + t_42ca9b;
+                tmp.t_6be26c = m_rod * t_23204f;
+                let t_e30faa = tmp.upper_2 * tmp.t_49fe78 + tmp.t_505d89 * tmp.omega_2
+                    + t_42ca9b;
+                tmp.t_afb670 = m_rod * t_e30faa;
+                let t_2cf736 = tmp.body_2 * tmp.t_49fe78 + tmp.t_3cb741 * tmp.omega_2
+                    - tmp.body_1 * t_6940e6;
+                tmp.t_39461a = m_b * t_2cf736;
+                tmp.t_c029a4 = t_786c25 + tmp.body_2 * tmp.t_39461a
                     + tmp.upper_2 * tmp.t_afb670 + tmp.lower_2 * tmp.t_6be26c
                     + b_b * tmp.t_49fe78 + tmp.t_3cb741 * tmp.t_9a304a
                     + tmp.t_505d89 * tmp.t_201ec0 + tmp.t_4e2011 * tmp.t_9ad95e
@@ -4733,22 +3365,22 @@ mod __lagrange_etkin_satellite3d {
                     - tmp.t_06ec67 * tmp.m_b_minus_omega_2_body_0
                     - tmp.t_b2adbc * tmp.m_rod_minus_omega_2_upper_0
                     - tmp.t_a2ed2c * tmp.m_rod_minus_omega_2_lower_0;
-                tmp.t_8a98a2 = tmp.t_5e0f4f * tmp.t_6940e6 + tmp.t_f5608d
+                let t_8a98a2 = tmp.t_5e0f4f * t_6940e6 + tmp.t_f5608d
                     - tmp.minus_alpha_dot_upper_axis_0 * tmp.omega_2_0_b_rod
                     + tmp.t_0e76c6 * tmp.t_c1031f;
-                tmp.t_8606c8 = tmp.t_cad6a5 * tmp.t_6940e6 + tmp.t_6b858b
+                let t_8606c8 = tmp.t_cad6a5 * t_6940e6 + tmp.t_6b858b
                     - tmp.beta_dot_sin_beta * tmp.omega_2_0_b_rod
                     + tmp.t_63d714 * tmp.t_c1031f;
-                tmp.t_cf53de = tmp.t_b3e409 + tmp.body_0 * tmp.t_c4f01b
-                    + tmp.upper_0 * tmp.t_3cfaf4 + tmp.lower_0 * tmp.t_5bcebe
-                    + c_b * tmp.t_6940e6 + tmp.t_06ec67 * tmp.t_5d3bf0
-                    + tmp.t_b2adbc * tmp.t_1ad505 + tmp.t_a2ed2c * tmp.t_44c209
-                    + tmp.t_8606c8 + tmp.t_8a98a2 - tmp.body_1 * tmp.t_39461a
-                    - tmp.upper_1 * tmp.t_afb670 - tmp.upper_1 * tmp.t_6be26c;
-                tmp.t_cefe30 = tmp.t_101d6f * tmp.omega_2;
-                tmp.t_78712b = tmp.t_cefe30 - tmp.lower_axis_2_0_b_rod * tmp.t_c1031f;
-                tmp.t_182438 = tmp.t_cefe30 - tmp.upper_axis_2_0_b_rod * tmp.t_c1031f;
-                tmp.t_6ee95a = tmp.t_5c1d85 + tmp.body_2 * tmp.t_9a304a
+                tmp.t_cf53de = tmp.t_b3e409 + tmp.body_0 * t_c4f01b
+                    + tmp.upper_0 * t_3cfaf4 + tmp.lower_0 * t_5bcebe + c_b * t_6940e6
+                    + tmp.t_06ec67 * tmp.t_5d3bf0 + tmp.t_b2adbc * tmp.t_1ad505
+                    + tmp.t_a2ed2c * tmp.t_44c209 + t_8606c8 + t_8a98a2
+                    - tmp.body_1 * tmp.t_39461a - tmp.upper_1 * tmp.t_afb670
+                    - tmp.upper_1 * tmp.t_6be26c;
+                let t_cefe30 = tmp.t_101d6f * tmp.omega_2;
+                tmp.t_78712b = t_cefe30 - tmp.lower_axis_2_0_b_rod * tmp.t_c1031f;
+                tmp.t_182438 = t_cefe30 - tmp.upper_axis_2_0_b_rod * tmp.t_c1031f;
+                tmp.t_6ee95a = t_5c1d85 + tmp.body_2 * tmp.t_9a304a
                     + (tmp.upper_2 * tmp.t_201ec0 + tmp.lower_2 * tmp.t_9ad95e)
                     + (b_b * tmp.omega_2 - tmp.body_0 * tmp.m_b_minus_omega_2_body_0
                         + (-tmp.upper_0 * tmp.m_rod_minus_omega_2_upper_0
@@ -4759,8 +3391,7 @@ mod __lagrange_etkin_satellite3d {
                 tmp.t_2307fc = tmp.t_5e0f4f * tmp.t_c1031f
                     - tmp.upper_axis_2_0_b_rod * tmp.omega_2;
                 tmp.t_9c3e3a = -tmp.body_1 * tmp.t_9a304a - tmp.upper_1 * tmp.t_201ec0
-                    + (-tmp.upper_1 * tmp.t_9ad95e
-                        + (tmp.t_114333 + c_b * tmp.t_c1031f));
+                    + (-tmp.upper_1 * tmp.t_9ad95e + (t_114333 + c_b * tmp.t_c1031f));
                 tmp.t_f17144 = tmp.t_9c3e3a + tmp.body_0 * tmp.t_5d3bf0
                     + tmp.upper_0 * tmp.t_1ad505 + tmp.lower_0 * tmp.t_44c209
                     + tmp.t_2307fc + tmp.t_b0e4b0;
@@ -4810,105 +3441,103 @@ mod __lagrange_etkin_satellite3d {
                 tmp.t_c89d4d = tmp.t_1c8244 + tmp.t_ddf275 * tmp.t_0b78b6
                     + tmp.t_4bfe52 * tmp.t_871d36 + tmp.cos_psi_cos_theta * tmp.t_04678e
                     - tmp.t_33d9a1;
-                tmp.t_8f70c8 = -tmp.attitude_2_1_psi_ddot - tmp.cos_phi_theta_ddot;
-                tmp.t_22479d = tmp.lower_0 * tmp.t_8f70c8;
-                tmp.t_a7191b = m_rod * tmp.t_22479d;
-                tmp.t_110f8c = tmp.upper_0 * tmp.t_8f70c8;
-                tmp.t_5d66bc = m_rod * tmp.t_110f8c;
-                tmp.t_04e27f = tmp.body_0 * tmp.t_8f70c8;
-                tmp.t_f92dae = m_b * tmp.t_04e27f;
-                tmp.t_637581 = -tmp.upper_axis_0_0_b_rod * tmp.t_6374d0
-                    - tmp.t_998d6b * tmp.t_8f70c8;
-                tmp.t_94c2ef = -tmp.lower_axis_0_0_b_rod * tmp.t_6374d0
-                    - tmp.t_e2028d * tmp.t_8f70c8;
-                tmp.t_3cd078 = -tmp.t_0619ce;
-                tmp.t_a188ee = m_rod * tmp.t_3cd078;
-                tmp.t_baf9ec = -tmp.t_2ff443;
-                tmp.t_552de1 = m_rod * tmp.t_baf9ec;
-                tmp.t_f556c5 = -tmp.t_2f95f0;
-                tmp.t_ac968e = m_b * tmp.t_f556c5;
-                tmp.t_9d06ae = tmp.t_3378dc * tmp.t_8f70c8;
-                tmp.t_873b7f = tmp.t_cf9ab5 + tmp.t_9d06ae + tmp.body_1 * tmp.t_ac968e
-                    + tmp.upper_1 * tmp.t_552de1 + tmp.upper_1 * tmp.t_a188ee
-                    + tmp.t_94c2ef + tmp.t_637581 - tmp.body_2 * tmp.t_f92dae
-                    - tmp.upper_2 * tmp.t_5d66bc - tmp.lower_2 * tmp.t_a7191b;
-                tmp.t_a90dda = tmp.t_101d6f * tmp.t_6374d0;
-                tmp.t_55032c = tmp.t_a90dda - tmp.upper_axis_2_0_b_rod * tmp.t_8f70c8;
-                tmp.t_584dc6 = tmp.t_a90dda - tmp.lower_axis_2_0_b_rod * tmp.t_8f70c8;
-                tmp.t_32956c = -tmp.upper_1 * tmp.t_8f70c8;
-                tmp.t_be4e81 = tmp.lower_2 * tmp.t_6374d0 + tmp.t_32956c;
-                tmp.t_e564a3 = m_rod * tmp.t_be4e81;
-                tmp.t_878f19 = tmp.upper_2 * tmp.t_6374d0 + tmp.t_32956c;
-                tmp.t_b13b2a = m_rod * tmp.t_878f19;
-                tmp.t_254251 = tmp.body_2 * tmp.t_6374d0 - tmp.body_1 * tmp.t_8f70c8;
-                tmp.t_d8fbbf = m_b * tmp.t_254251;
-                tmp.t_1c7037 = tmp.t_9d06ae + tmp.body_2 * tmp.t_d8fbbf
+                let t_8f70c8 = -tmp.attitude_2_1_psi_ddot - tmp.cos_phi_theta_ddot;
+                let t_22479d = tmp.lower_0 * t_8f70c8;
+                let t_a7191b = m_rod * t_22479d;
+                let t_110f8c = tmp.upper_0 * t_8f70c8;
+                let t_5d66bc = m_rod * t_110f8c;
+                let t_04e27f = tmp.body_0 * t_8f70c8;
+                let t_f92dae = m_b * t_04e27f;
+                let t_637581 = -tmp.upper_axis_0_0_b_rod * tmp.t_6374d0
+                    - tmp.t_998d6b * t_8f70c8;
+                let t_94c2ef = -tmp.lower_axis_0_0_b_rod * tmp.t_6374d0
+                    - tmp.t_e2028d * t_8f70c8;
+                let t_3cd078 = -tmp.t_0619ce;
+                tmp.t_a188ee = m_rod * t_3cd078;
+                let t_baf9ec = -tmp.t_2ff443;
+                tmp.t_552de1 = m_rod * t_baf9ec;
+                let t_f556c5 = -tmp.t_2f95f0;
+                tmp.t_ac968e = m_b * t_f556c5;
+                let t_9d06ae = tmp.t_3378dc * t_8f70c8;
+                tmp.t_873b7f = tmp.t_cf9ab5 + t_9d06ae + tmp.body_1 * tmp.t_ac968e
+                    + tmp.upper_1 * tmp.t_552de1 + tmp.upper_1 * tmp.t_a188ee + t_94c2ef
+                    + t_637581 - tmp.body_2 * t_f92dae - tmp.upper_2 * t_5d66bc
+                    - tmp.lower_2 * t_a7191b;
+                let t_a90dda = tmp.t_101d6f * tmp.t_6374d0;
+                tmp.t_55032c = t_a90dda - tmp.upper_axis_2_0_b_rod * t_8f70c8;
+                tmp.t_584dc6 = t_a90dda - tmp.lower_axis_2_0_b_rod * t_8f70c8;
+                let t_32956c = -tmp.upper_1 * t_8f70c8;
+                let t_be4e81 = tmp.lower_2 * tmp.t_6374d0 + t_32956c;
+                tmp.t_e564a3 = m_rod * t_be4e81;
+                let t_878f19 = tmp.upper_2 * tmp.t_6374d0 + t_32956c;
+                tmp.t_b13b2a = m_rod * t_878f19;
+                let t_254251 = tmp.body_2 * tmp.t_6374d0 - tmp.body_1 * t_8f70c8;
+                tmp.t_d8fbbf = m_b * t_254251;
+                tmp.t_1c7037 = t_9d06ae + tmp.body_2 * tmp.t_d8fbbf
                     + tmp.upper_2 * tmp.t_b13b2a + tmp.lower_2 * tmp.t_e564a3
                     + b_b * tmp.t_6374d0 + tmp.t_584dc6 + tmp.t_55032c
                     - tmp.body_0 * tmp.t_ac968e - tmp.upper_0 * tmp.t_552de1
                     - tmp.lower_0 * tmp.t_a188ee;
-                tmp.t_fdce64 = tmp.t_5e0f4f * tmp.t_8f70c8 + tmp.t_16c121;
-                tmp.t_9b7183 = tmp.t_cad6a5 * tmp.t_8f70c8 + tmp.t_465793;
-                tmp.t_597554 = tmp.t_cf9ab5 + tmp.body_0 * tmp.t_f92dae
-                    + tmp.upper_0 * tmp.t_5d66bc + tmp.lower_0 * tmp.t_a7191b
-                    + c_b * tmp.t_8f70c8 + tmp.t_9b7183 + tmp.t_fdce64
-                    - tmp.body_1 * tmp.t_d8fbbf - tmp.upper_1 * tmp.t_b13b2a
-                    - tmp.upper_1 * tmp.t_e564a3;
+                let t_fdce64 = tmp.t_5e0f4f * t_8f70c8 + tmp.t_16c121;
+                let t_9b7183 = tmp.t_cad6a5 * t_8f70c8 + tmp.t_465793;
+                tmp.t_597554 = tmp.t_cf9ab5 + tmp.body_0 * t_f92dae
+                    + tmp.upper_0 * t_5d66bc + tmp.lower_0 * t_a7191b + c_b * t_8f70c8
+                    + t_9b7183 + t_fdce64 - tmp.body_1 * tmp.t_d8fbbf
+                    - tmp.upper_1 * tmp.t_b13b2a - tmp.upper_1 * tmp.t_e564a3;
                 tmp.t_f15ba8 = tmp.attitude_2_2 * tmp.t_114735
                     + tmp.attitude_2_2 * tmp.t_597554 + tmp.attitude_2_1 * tmp.t_1c7037
                     - tmp.attitude_2_1 * tmp.t_8d091e - tmp.sin_theta * tmp.t_873b7f;
                 tmp.minus_upper_axis_0 = -tmp.upper_axis_0;
-                tmp.ell_minus_upper_axis_0 = ell * tmp.minus_upper_axis_0;
-                tmp.t_bf8ac1 = -tmp.m_rod_inv_total_mass * tmp.ell_minus_upper_axis_0;
+                let ell_minus_upper_axis_0 = ell * tmp.minus_upper_axis_0;
+                tmp.t_bf8ac1 = -tmp.m_rod_inv_total_mass * ell_minus_upper_axis_0;
                 tmp.t_aefbed = -tmp.m_rod_inv_total_mass * tmp.ell_upper_axis_2;
-                tmp.t_8a4451 = tmp.omega_2 * tmp.t_aefbed - tmp.omega_0 * tmp.t_bf8ac1;
-                tmp.t_f63d3b = m_rod * tmp.t_8a4451;
-                tmp.t_fb66f6 = tmp.ell_minus_upper_axis_0 + tmp.t_bf8ac1;
+                let t_8a4451 = tmp.omega_2 * tmp.t_aefbed - tmp.omega_0 * tmp.t_bf8ac1;
+                tmp.t_f63d3b = m_rod * t_8a4451;
+                tmp.t_fb66f6 = ell_minus_upper_axis_0 + tmp.t_bf8ac1;
                 tmp.t_f7d71a = tmp.ell_upper_axis_2 + tmp.t_aefbed;
-                tmp.t_85aafb = tmp.omega_2 * tmp.t_f7d71a - tmp.omega_0 * tmp.t_fb66f6;
-                tmp.t_f99f64 = m_rod * tmp.t_85aafb;
-                tmp.t_8ed83e = m_b * tmp.t_8a4451;
-                tmp.minus_upper_axis_2_alpha_dot = -tmp.upper_axis_2_alpha_dot;
-                tmp.t_db0471 = ell * tmp.minus_upper_axis_2_alpha_dot;
-                tmp.t_3a6e68 = -tmp.m_rod_inv_total_mass * tmp.t_db0471;
-                tmp.t_de001e = tmp.t_db0471 + tmp.t_3a6e68;
-                tmp.t_3e9875 = tmp.omega_2 * tmp.t_37694b + tmp.t_49fe78 * tmp.t_aefbed
-                    - tmp.omega_0 * tmp.t_3a6e68 - tmp.t_23ceb1 * tmp.t_bf8ac1;
-                tmp.t_9fafad = m_rod * tmp.t_3e9875;
-                tmp.t_463998 = tmp.t_155ca1 + tmp.t_37694b;
-                tmp.t_a257a4 = tmp.omega_2 * tmp.t_463998 + tmp.t_49fe78 * tmp.t_f7d71a
-                    - tmp.omega_0 * tmp.t_de001e - tmp.t_23ceb1 * tmp.t_fb66f6;
-                tmp.t_4e291f = m_rod * tmp.t_a257a4;
-                tmp.t_f7efb4 = m_b * tmp.t_3e9875;
-                tmp.t_471e09 = tmp.omega_0 * tmp.t_30710a;
-                tmp.t_784984 = -tmp._0_b_rod_ * tmp.t_08d708;
-                tmp.t_9e7b64 = (-tmp.upper_axis_0_b_rod * tmp.t_49fe78
+                let t_85aafb = tmp.omega_2 * tmp.t_f7d71a - tmp.omega_0 * tmp.t_fb66f6;
+                tmp.t_f99f64 = m_rod * t_85aafb;
+                tmp.t_8ed83e = m_b * t_8a4451;
+                let minus_upper_axis_2_alpha_dot = -tmp.upper_axis_2_alpha_dot;
+                let t_db0471 = ell * minus_upper_axis_2_alpha_dot;
+                let t_3a6e68 = -tmp.m_rod_inv_total_mass * t_db0471;
+                let t_de001e = t_db0471 + t_3a6e68;
+                let t_3e9875 = tmp.omega_2 * tmp.t_37694b + tmp.t_49fe78 * tmp.t_aefbed
+                    - tmp.omega_0 * t_3a6e68 - tmp.t_23ceb1 * tmp.t_bf8ac1;
+                let t_9fafad = m_rod * t_3e9875;
+                let t_463998 = tmp.t_155ca1 + tmp.t_37694b;
+                let t_a257a4 = tmp.omega_2 * t_463998 + tmp.t_49fe78 * tmp.t_f7d71a
+                    - tmp.omega_0 * t_de001e - tmp.t_23ceb1 * tmp.t_fb66f6;
+                let t_4e291f = m_rod * t_a257a4;
+                let t_f7efb4 = m_b * t_3e9875;
+                let t_471e09 = tmp.omega_0 * tmp.t_30710a;
+                let t_784984 = -tmp._0_b_rod_ * tmp.t_08d708;
+                let t_9e7b64 = (-tmp.upper_axis_0_b_rod * tmp.t_49fe78
                     - tmp.omega_2_b_rod * tmp.upper_axis_2_alpha_dot)
                     * tmp.minus_upper_axis_0
-                    + (tmp.t_784984 - tmp.upper_axis_2_b_rod * tmp.t_49fe78
+                    + (t_784984 - tmp.upper_axis_2_b_rod * tmp.t_49fe78
                         - tmp.omega_2_b_rod * tmp.minus_alpha_dot_upper_axis_0
                         + tmp.t_7ecda6 * tmp.t_23ceb1
-                        + tmp.t_471e09 * tmp.upper_axis_2_alpha_dot) * tmp.upper_axis_2
+                        + t_471e09 * tmp.upper_axis_2_alpha_dot) * tmp.upper_axis_2
                     + tmp.t_fa37ef * tmp.minus_alpha_dot_upper_axis_0
-                    - tmp.upper_axis_0_omega_2_b_rod * tmp.minus_upper_axis_2_alpha_dot;
-                tmp.t_8dac3f = -tmp.m_rod_inv_total_mass * tmp.t_2a3b38;
-                tmp.t_46478b = tmp.t_8dac3f - tmp.omega_1 * tmp.t_37694b
+                    - tmp.upper_axis_0_omega_2_b_rod * minus_upper_axis_2_alpha_dot;
+                let t_8dac3f = -tmp.m_rod_inv_total_mass * tmp.t_2a3b38;
+                let t_46478b = t_8dac3f - tmp.omega_1 * tmp.t_37694b
                     - tmp.t_08d708 * tmp.t_aefbed;
-                tmp.t_a6ab81 = m_rod * tmp.t_46478b;
-                tmp.t_e6ce37 = tmp.t_2a3b38 + tmp.t_8dac3f - tmp.omega_1 * tmp.t_463998
+                tmp.t_a6ab81 = m_rod * t_46478b;
+                let t_e6ce37 = tmp.t_2a3b38 + t_8dac3f - tmp.omega_1 * t_463998
                     - tmp.t_08d708 * tmp.t_f7d71a;
-                tmp.t_c607d1 = m_rod * tmp.t_e6ce37;
-                tmp.t_01f3c8 = m_b * tmp.t_46478b;
+                tmp.t_c607d1 = m_rod * t_e6ce37;
+                tmp.t_01f3c8 = m_b * t_46478b;
                 tmp.t_9e2ee8 = tmp.body_1 * tmp.t_01f3c8 + tmp.upper_1 * tmp.t_c607d1
-                    + tmp.upper_1 * tmp.t_a6ab81 + tmp.t_9e7b64
-                    - tmp.body_2 * tmp.t_f7efb4 - tmp.upper_2 * tmp.t_4e291f
-                    - tmp.lower_2 * tmp.t_9fafad
-                    - tmp.m_rod_lower_velocity_1 * tmp.t_3a6e68
-                    - tmp.m_rod_upper_velocity_1 * tmp.t_de001e
-                    - tmp.m_b_body_velocity_1 * tmp.t_3a6e68
-                    - tmp.t_3cb741 * tmp.t_8ed83e - tmp.t_858e92 * tmp.t_bf8ac1
-                    - tmp.t_505d89 * tmp.t_f99f64 - tmp.t_cdcdc6 * tmp.t_fb66f6
-                    - tmp.t_4e2011 * tmp.t_f63d3b - tmp.t_eca286 * tmp.t_bf8ac1;
+                    + tmp.upper_1 * tmp.t_a6ab81 + t_9e7b64 - tmp.body_2 * t_f7efb4
+                    - tmp.upper_2 * t_4e291f - tmp.lower_2 * t_9fafad
+                    - tmp.m_rod_lower_velocity_1 * t_3a6e68
+                    - tmp.m_rod_upper_velocity_1 * t_de001e
+                    - tmp.m_b_body_velocity_1 * t_3a6e68 - tmp.t_3cb741 * tmp.t_8ed83e
+                    - tmp.t_858e92 * tmp.t_bf8ac1 - tmp.t_505d89 * tmp.t_f99f64
+                    - tmp.t_cdcdc6 * tmp.t_fb66f6 - tmp.t_4e2011 * tmp.t_f63d3b
+                    - tmp.t_eca286 * tmp.t_bf8ac1;
                 tmp.t_9e6300 = -tmp.m_rod_upper_velocity_1 * tmp.t_fb66f6
                     - tmp.m_b_body_velocity_1 * tmp.t_bf8ac1
                     + (-tmp.body_2 * tmp.t_8ed83e - tmp.upper_2 * tmp.t_f99f64
@@ -4917,77 +3546,71 @@ mod __lagrange_etkin_satellite3d {
                 tmp.t_a3c277 = tmp.t_fa37ef * tmp.upper_axis_2
                     - tmp.upper_axis_0_omega_2_b_rod * tmp.minus_upper_axis_0;
                 tmp.t_a119e4 = -tmp.omega_1 * tmp.t_aefbed;
-                tmp.minus_upper_relative_rate_0 = -tmp.upper_relative_rate_0;
-                tmp.t_8a92fe = -tmp.m_rod_inv_total_mass
-                    * tmp.minus_upper_relative_rate_0;
-                tmp.t_07eadc = tmp.t_8a92fe + tmp.t_a119e4;
-                tmp.t_e94f3c = m_rod * tmp.t_07eadc;
+                let minus_upper_relative_rate_0 = -tmp.upper_relative_rate_0;
+                let t_8a92fe = -tmp.m_rod_inv_total_mass * minus_upper_relative_rate_0;
+                let t_07eadc = t_8a92fe + tmp.t_a119e4;
+                tmp.t_e94f3c = m_rod * t_07eadc;
                 tmp.t_efe79a = -tmp.omega_1 * tmp.t_f7d71a;
-                tmp.t_aadfd3 = tmp.minus_upper_relative_rate_0 + tmp.t_8a92fe
-                    + tmp.t_efe79a;
-                tmp.t_cd7aea = m_rod * tmp.t_aadfd3;
-                tmp.t_a71d4d = m_b * tmp.t_07eadc;
+                let t_aadfd3 = minus_upper_relative_rate_0 + t_8a92fe + tmp.t_efe79a;
+                tmp.t_cd7aea = m_rod * t_aadfd3;
+                tmp.t_a71d4d = m_b * t_07eadc;
                 tmp.t_7d1b14 = tmp.body_1 * tmp.t_a71d4d + tmp.upper_1 * tmp.t_cd7aea
                     + tmp.upper_1 * tmp.t_e94f3c + tmp.t_a3c277 + tmp.t_9e6300;
-                tmp.t_145bac = tmp.t_49fe78 * tmp._0_b_rod_;
+                let t_145bac = tmp.t_49fe78 * tmp._0_b_rod_;
                 tmp.t_370fab = -tmp.t_6b5d02 * tmp.omega_0
-                    - tmp.omega_2_0_b_rod * tmp.minus_upper_axis_2_alpha_dot
-                    - tmp.t_145bac * tmp.minus_upper_axis_0
+                    - tmp.omega_2_0_b_rod * minus_upper_axis_2_alpha_dot
+                    - t_145bac * tmp.minus_upper_axis_0
                     - tmp.upper_axis_2_0_b_rod * tmp.t_23ceb1;
-                tmp.t_43244c = -tmp.m_rod_inv_total_mass * tmp.upper_relative_rate_2;
+                let t_43244c = -tmp.m_rod_inv_total_mass * tmp.upper_relative_rate_2;
                 tmp.t_3c4d06 = tmp.omega_1 * tmp.t_bf8ac1;
-                tmp.t_fa6466 = tmp.t_3c4d06 + tmp.t_43244c;
-                tmp.t_ebc7d7 = m_rod * tmp.t_fa6466;
+                let t_fa6466 = tmp.t_3c4d06 + t_43244c;
+                tmp.t_ebc7d7 = m_rod * t_fa6466;
                 tmp.t_0001f6 = tmp.omega_1 * tmp.t_fb66f6;
-                tmp.t_cb13f7 = tmp.t_0001f6 - tmp.upper_relative_0_alpha_dot
-                    + tmp.t_43244c;
-                tmp.t_a7399a = m_rod * tmp.t_cb13f7;
-                tmp.t_027f8e = m_b * tmp.t_fa6466;
-                tmp.t_0d7e91 = tmp.omega_1 * tmp.t_3a6e68 + tmp.t_08d708 * tmp.t_bf8ac1
+                let t_cb13f7 = tmp.t_0001f6 - tmp.upper_relative_0_alpha_dot + t_43244c;
+                tmp.t_a7399a = m_rod * t_cb13f7;
+                tmp.t_027f8e = m_b * t_fa6466;
+                let t_0d7e91 = tmp.omega_1 * t_3a6e68 + tmp.t_08d708 * tmp.t_bf8ac1
                     + tmp.t_62ae5c;
-                tmp.t_ee1e5d = m_rod * tmp.t_0d7e91;
-                tmp.t_4a39be = tmp.omega_1 * tmp.t_de001e + tmp.t_08d708 * tmp.t_fb66f6
+                tmp.t_ee1e5d = m_rod * t_0d7e91;
+                let t_4a39be = tmp.omega_1 * t_de001e + tmp.t_08d708 * tmp.t_fb66f6
                     + tmp.t_d05b2e + tmp.t_62ae5c;
-                tmp.t_e799c3 = m_rod * tmp.t_4a39be;
-                tmp.t_9aa808 = m_b * tmp.t_0d7e91;
+                tmp.t_e799c3 = m_rod * t_4a39be;
+                tmp.t_9aa808 = m_b * t_0d7e91;
                 tmp.t_e8c99b = tmp.body_2 * tmp.t_9aa808 + tmp.upper_2 * tmp.t_e799c3
-                    + tmp.lower_2 * tmp.t_ee1e5d
-                    + tmp.m_rod_lower_velocity_0 * tmp.t_3a6e68
-                    + tmp.m_rod_upper_velocity_0 * tmp.t_de001e
-                    + tmp.m_b_body_velocity_0 * tmp.t_3a6e68
-                    + tmp.t_3cb741 * tmp.t_027f8e + tmp.t_505d89 * tmp.t_a7399a
-                    + tmp.t_4e2011 * tmp.t_ebc7d7 + tmp.t_ef9097 * tmp.t_bf8ac1
-                    + tmp.t_b9369a * tmp.t_fb66f6 + tmp.t_7de96d * tmp.t_bf8ac1
-                    + tmp.t_370fab - tmp.body_0 * tmp.t_01f3c8
-                    - tmp.upper_0 * tmp.t_c607d1 - tmp.lower_0 * tmp.t_a6ab81
+                    + tmp.lower_2 * tmp.t_ee1e5d + tmp.m_rod_lower_velocity_0 * t_3a6e68
+                    + tmp.m_rod_upper_velocity_0 * t_de001e
+                    + tmp.m_b_body_velocity_0 * t_3a6e68 + tmp.t_3cb741 * tmp.t_027f8e
+                    + tmp.t_505d89 * tmp.t_a7399a + tmp.t_4e2011 * tmp.t_ebc7d7
+                    + tmp.t_ef9097 * tmp.t_bf8ac1 + tmp.t_b9369a * tmp.t_fb66f6
+                    + tmp.t_7de96d * tmp.t_bf8ac1 + tmp.t_370fab
+                    - tmp.body_0 * tmp.t_01f3c8 - tmp.upper_0 * tmp.t_c607d1
+                    - tmp.lower_0 * tmp.t_a6ab81
                     - tmp.m_rod_lower_velocity_2 * tmp.t_37694b
-                    - tmp.m_rod_upper_velocity_2 * tmp.t_463998
+                    - tmp.m_rod_upper_velocity_2 * t_463998
                     - tmp.m_b_body_velocity_2 * tmp.t_37694b
                     - tmp.t_06ec67 * tmp.t_a71d4d - tmp.t_7c1407 * tmp.t_aefbed
                     - tmp.t_b2adbc * tmp.t_cd7aea - tmp.t_fb5e07 * tmp.t_f7d71a
                     - tmp.t_a2ed2c * tmp.t_e94f3c - tmp.t_e2411b * tmp.t_aefbed;
                 tmp.omega_0_b_rod = tmp.omega_0 * b_rod;
-                tmp.t_af06b8 = tmp.omega_2 * tmp.t_30710a;
-                tmp.t_411467 = (-tmp.upper_axis_0_b_rod * tmp.t_23ceb1 + tmp.t_784984
+                let t_af06b8 = tmp.omega_2 * tmp.t_30710a;
+                let t_411467 = (-tmp.upper_axis_0_b_rod * tmp.t_23ceb1 + t_784984
                     - tmp.omega_0_b_rod * tmp.upper_axis_2_alpha_dot
                     + tmp.t_7e7f10 * tmp.t_49fe78
-                    + tmp.t_af06b8 * tmp.minus_alpha_dot_upper_axis_0)
+                    + t_af06b8 * tmp.minus_alpha_dot_upper_axis_0)
                     * tmp.minus_upper_axis_0
                     + (-tmp.upper_axis_2_b_rod * tmp.t_23ceb1
                         - tmp.omega_0_b_rod * tmp.minus_alpha_dot_upper_axis_0)
-                        * tmp.upper_axis_2
-                    + tmp.t_fad5fa * tmp.minus_upper_axis_2_alpha_dot
+                        * tmp.upper_axis_2 + tmp.t_fad5fa * minus_upper_axis_2_alpha_dot
                     - tmp.omega_0_upper_axis_2_b_rod * tmp.minus_alpha_dot_upper_axis_0;
-                tmp.t_89e146 = tmp.body_0 * tmp.t_f7efb4 + tmp.upper_0 * tmp.t_4e291f
-                    + tmp.lower_0 * tmp.t_9fafad
-                    + tmp.m_rod_lower_velocity_1 * tmp.t_37694b
-                    + tmp.m_rod_upper_velocity_1 * tmp.t_463998
+                tmp.t_89e146 = tmp.body_0 * t_f7efb4 + tmp.upper_0 * t_4e291f
+                    + tmp.lower_0 * t_9fafad + tmp.m_rod_lower_velocity_1 * tmp.t_37694b
+                    + tmp.m_rod_upper_velocity_1 * t_463998
                     + tmp.m_b_body_velocity_1 * tmp.t_37694b
                     + tmp.t_06ec67 * tmp.t_8ed83e + tmp.t_858e92 * tmp.t_aefbed
                     + tmp.t_b2adbc * tmp.t_f99f64 + tmp.t_cdcdc6 * tmp.t_f7d71a
                     + tmp.t_a2ed2c * tmp.t_f63d3b + tmp.t_eca286 * tmp.t_aefbed
-                    + tmp.t_411467 - tmp.body_1 * tmp.t_9aa808
-                    - tmp.upper_1 * tmp.t_e799c3 - tmp.upper_1 * tmp.t_ee1e5d;
+                    + t_411467 - tmp.body_1 * tmp.t_9aa808 - tmp.upper_1 * tmp.t_e799c3
+                    - tmp.upper_1 * tmp.t_ee1e5d;
                 tmp.t_fb7477 = -tmp.upper_axis_2_0_b_rod * tmp.omega_0
                     - tmp.omega_2_0_b_rod * tmp.minus_upper_axis_0;
                 tmp.t_b71a32 = -tmp.m_b_body_velocity_2 * tmp.t_aefbed
@@ -5009,7 +3632,7 @@ mod __lagrange_etkin_satellite3d {
                             + tmp.m_rod_lower_velocity_1 * tmp.t_aefbed));
                 tmp.t_1f4c75 = tmp.t_342c16 + tmp.t_cd7f52 - tmp.body_1 * tmp.t_027f8e
                     - tmp.upper_1 * tmp.t_a7399a - tmp.upper_1 * tmp.t_ebc7d7;
-                tmp.t_edf1e6 = tmp.t_5b938f * tmp.t_1f4c75 + tmp.t_eb6759 * tmp.t_e93f48
+                let t_edf1e6 = tmp.t_5b938f * tmp.t_1f4c75 + tmp.t_eb6759 * tmp.t_e93f48
                     + tmp.attitude_2_2 * tmp.t_89e146 + tmp.attitude_2_1 * tmp.t_e8c99b
                     - tmp.cos_theta_theta_dot * tmp.t_7d1b14
                     - tmp.sin_theta * tmp.t_9e2ee8;
@@ -5017,36 +3640,36 @@ mod __lagrange_etkin_satellite3d {
                 tmp.t_951a13 = -n0 * tmp.t_e93f48;
                 tmp.t_d8792b = -n0 * tmp.t_1f4c75;
                 tmp.t_a0f928 = tmp.t_ddf275 * tmp.t_d8792b + tmp.t_4bfe52 * tmp.t_951a13
-                    + tmp.cos_psi_cos_theta * tmp.t_af0f22 - tmp.t_edf1e6;
-                tmp.t_c9c017 = tmp.t_6374d0 * tmp.t_aefbed - tmp.t_fd70ea * tmp.t_bf8ac1;
-                tmp.t_6ace0c = m_rod * tmp.t_c9c017;
-                tmp.t_b5c8fa = tmp.t_6374d0 * tmp.t_f7d71a - tmp.t_fd70ea * tmp.t_fb66f6;
-                tmp.t_409254 = m_rod * tmp.t_b5c8fa;
-                tmp.t_4029c1 = m_b * tmp.t_c9c017;
-                tmp.t_7fcef3 = tmp.t_6374d0 * tmp.minus_upper_axis_0;
-                tmp.t_351875 = -tmp._0_b_rod_ * tmp.t_249f41;
-                tmp.t_a3f256 = (tmp.t_351875 - tmp.upper_axis_2_b_rod * tmp.t_6374d0
+                    + tmp.cos_psi_cos_theta * tmp.t_af0f22 - t_edf1e6;
+                let t_c9c017 = tmp.t_6374d0 * tmp.t_aefbed - tmp.t_fd70ea * tmp.t_bf8ac1;
+                let t_6ace0c = m_rod * t_c9c017;
+                let t_b5c8fa = tmp.t_6374d0 * tmp.t_f7d71a - tmp.t_fd70ea * tmp.t_fb66f6;
+                let t_409254 = m_rod * t_b5c8fa;
+                let t_4029c1 = m_b * t_c9c017;
+                let t_7fcef3 = tmp.t_6374d0 * tmp.minus_upper_axis_0;
+                let t_351875 = -tmp._0_b_rod_ * tmp.t_249f41;
+                let t_a3f256 = (t_351875 - tmp.upper_axis_2_b_rod * tmp.t_6374d0
                     + tmp.t_7ecda6 * tmp.t_fd70ea) * tmp.upper_axis_2
-                    - tmp.upper_axis_0_b_rod * tmp.t_7fcef3;
-                tmp.t_48f430 = -tmp.ell_upper_axis_2_alpha_ddot;
-                tmp.t_392718 = -tmp.m_rod_inv_total_mass * tmp.t_48f430;
-                tmp.t_b29345 = tmp.t_392718 - tmp.t_24e2c5 * tmp.t_aefbed;
-                tmp.t_f1fc40 = m_rod * tmp.t_b29345;
-                tmp.t_7ea8ac = tmp.t_48f430 + tmp.t_392718 - tmp.t_24e2c5 * tmp.t_f7d71a;
-                tmp.t_a58c1a = m_rod * tmp.t_7ea8ac;
-                tmp.t_828da9 = m_b * tmp.t_b29345;
+                    - tmp.upper_axis_0_b_rod * t_7fcef3;
+                let t_48f430 = -tmp.ell_upper_axis_2_alpha_ddot;
+                let t_392718 = -tmp.m_rod_inv_total_mass * t_48f430;
+                let t_b29345 = t_392718 - tmp.t_24e2c5 * tmp.t_aefbed;
+                tmp.t_f1fc40 = m_rod * t_b29345;
+                let t_7ea8ac = t_48f430 + t_392718 - tmp.t_24e2c5 * tmp.t_f7d71a;
+                tmp.t_a58c1a = m_rod * t_7ea8ac;
+                tmp.t_828da9 = m_b * t_b29345;
                 tmp.t_5b5e03 = tmp.body_1 * tmp.t_828da9 + tmp.upper_1 * tmp.t_a58c1a
-                    + tmp.upper_1 * tmp.t_f1fc40 + tmp.t_a3f256
-                    - tmp.body_2 * tmp.t_4029c1 - tmp.upper_2 * tmp.t_409254
-                    - tmp.lower_2 * tmp.t_6ace0c - tmp.t_cf538d * tmp.t_bf8ac1
-                    - tmp.t_9b4b80 * tmp.t_fb66f6 - tmp.t_06c406 * tmp.t_bf8ac1;
-                tmp.t_588653 = -tmp._0_b_rod_ * tmp.t_7fcef3
+                    + tmp.upper_1 * tmp.t_f1fc40 + t_a3f256 - tmp.body_2 * t_4029c1
+                    - tmp.upper_2 * t_409254 - tmp.lower_2 * t_6ace0c
+                    - tmp.t_cf538d * tmp.t_bf8ac1 - tmp.t_9b4b80 * tmp.t_fb66f6
+                    - tmp.t_06c406 * tmp.t_bf8ac1;
+                tmp.t_588653 = -tmp._0_b_rod_ * t_7fcef3
                     - tmp.upper_axis_2_0_b_rod * tmp.t_fd70ea;
-                tmp.t_573b9d = tmp.t_24e2c5 * tmp.t_bf8ac1 + tmp.t_0a061e;
-                tmp.t_3036ca = m_rod * tmp.t_573b9d;
-                tmp.t_e9ea1e = tmp.t_24e2c5 * tmp.t_fb66f6 + tmp.t_a7533e + tmp.t_0a061e;
-                tmp.t_b9c778 = m_rod * tmp.t_e9ea1e;
-                tmp.t_746c63 = m_b * tmp.t_573b9d;
+                let t_573b9d = tmp.t_24e2c5 * tmp.t_bf8ac1 + tmp.t_0a061e;
+                tmp.t_3036ca = m_rod * t_573b9d;
+                let t_e9ea1e = tmp.t_24e2c5 * tmp.t_fb66f6 + tmp.t_a7533e + tmp.t_0a061e;
+                tmp.t_b9c778 = m_rod * t_e9ea1e;
+                tmp.t_746c63 = m_b * t_573b9d;
                 tmp.t_52866c = tmp.body_2 * tmp.t_746c63 + tmp.upper_2 * tmp.t_b9c778
                     + tmp.lower_2 * tmp.t_3036ca + tmp.t_870999 * tmp.t_bf8ac1
                     + tmp.t_ad71d8 * tmp.t_fb66f6 + tmp.t_3bd210 * tmp.t_bf8ac1
@@ -5054,63 +3677,62 @@ mod __lagrange_etkin_satellite3d {
                     - tmp.upper_0 * tmp.t_a58c1a - tmp.lower_0 * tmp.t_f1fc40
                     - tmp.t_25ddfd * tmp.t_aefbed - tmp.t_2cf36b * tmp.t_f7d71a
                     - tmp.t_1579f5 * tmp.t_aefbed;
-                tmp.t_591e3f = (-tmp.upper_axis_0_b_rod * tmp.t_fd70ea + tmp.t_351875
+                let t_591e3f = (-tmp.upper_axis_0_b_rod * tmp.t_fd70ea + t_351875
                     + tmp.t_7e7f10 * tmp.t_6374d0) * tmp.minus_upper_axis_0
                     - tmp.upper_axis_2_b_rod * tmp.t_fd70ea * tmp.upper_axis_2;
-                tmp.t_9940c9 = tmp.body_0 * tmp.t_4029c1 + tmp.upper_0 * tmp.t_409254
-                    + tmp.lower_0 * tmp.t_6ace0c + tmp.t_cf538d * tmp.t_aefbed
+                tmp.t_9940c9 = tmp.body_0 * t_4029c1 + tmp.upper_0 * t_409254
+                    + tmp.lower_0 * t_6ace0c + tmp.t_cf538d * tmp.t_aefbed
                     + tmp.t_9b4b80 * tmp.t_f7d71a + tmp.t_06c406 * tmp.t_aefbed
-                    + tmp.t_591e3f - tmp.body_1 * tmp.t_746c63
-                    - tmp.upper_1 * tmp.t_b9c778 - tmp.upper_1 * tmp.t_3036ca;
+                    + t_591e3f - tmp.body_1 * tmp.t_746c63 - tmp.upper_1 * tmp.t_b9c778
+                    - tmp.upper_1 * tmp.t_3036ca;
                 tmp.t_6709af = tmp.attitude_2_2 * tmp.t_9940c9
                     + tmp.attitude_2_1 * tmp.t_52866c - tmp.sin_theta * tmp.t_5b5e03;
                 tmp.t_3fd5fe = -tmp.m_rod_inv_total_mass * tmp.ell_sin_beta;
                 tmp.t_4fcbe8 = tmp.ell_sin_beta + tmp.t_3fd5fe;
                 tmp.t_47d992 = -tmp.m_rod_inv_total_mass * tmp.ell_lower_axis_2;
                 tmp.t_f09ca9 = tmp.ell_lower_axis_2 + tmp.t_47d992;
-                tmp.t_fd44de = tmp.omega_2 * tmp.t_f09ca9 - tmp.omega_0 * tmp.t_4fcbe8;
-                tmp.t_223073 = m_rod * tmp.t_fd44de;
-                tmp.t_e44301 = tmp.omega_2 * tmp.t_47d992 - tmp.omega_0 * tmp.t_3fd5fe;
-                tmp.t_c31c4b = m_rod * tmp.t_e44301;
-                tmp.t_65c16a = m_b * tmp.t_e44301;
-                tmp.ell_cos_beta_beta_dot = ell * tmp.cos_beta_beta_dot;
-                tmp.t_7ef713 = -tmp.m_rod_inv_total_mass * tmp.ell_cos_beta_beta_dot;
-                tmp.t_4613de = tmp.ell_cos_beta_beta_dot + tmp.t_7ef713;
-                tmp.t_2b2f7b = tmp.ell_beta_dot_sin_beta + tmp.t_873eb3;
-                tmp.t_55ec24 = tmp.omega_2 * tmp.t_2b2f7b + tmp.t_49fe78 * tmp.t_f09ca9
-                    - tmp.omega_0 * tmp.t_4613de - tmp.t_23ceb1 * tmp.t_4fcbe8;
-                tmp.t_82f0a8 = m_rod * tmp.t_55ec24;
-                tmp.t_e83572 = tmp.omega_2 * tmp.t_873eb3 + tmp.t_49fe78 * tmp.t_47d992
-                    - tmp.omega_0 * tmp.t_7ef713 - tmp.t_23ceb1 * tmp.t_3fd5fe;
-                tmp.t_28f384 = m_rod * tmp.t_e83572;
-                tmp.t_3d22ad = m_b * tmp.t_e83572;
-                tmp.t_bbd86f = (-tmp.lower_axis_0_b_rod * tmp.t_49fe78
+                let t_fd44de = tmp.omega_2 * tmp.t_f09ca9 - tmp.omega_0 * tmp.t_4fcbe8;
+                tmp.t_223073 = m_rod * t_fd44de;
+                let t_e44301 = tmp.omega_2 * tmp.t_47d992 - tmp.omega_0 * tmp.t_3fd5fe;
+                tmp.t_c31c4b = m_rod * t_e44301;
+                tmp.t_65c16a = m_b * t_e44301;
+                let ell_cos_beta_beta_dot = ell * tmp.cos_beta_beta_dot;
+                let t_7ef713 = -tmp.m_rod_inv_total_mass * ell_cos_beta_beta_dot;
+                let t_4613de = ell_cos_beta_beta_dot + t_7ef713;
+                let t_2b2f7b = tmp.ell_beta_dot_sin_beta + tmp.t_873eb3;
+                let t_55ec24 = tmp.omega_2 * t_2b2f7b + tmp.t_49fe78 * tmp.t_f09ca9
+                    - tmp.omega_0 * t_4613de - tmp.t_23ceb1 * tmp.t_4fcbe8;
+                let t_82f0a8 = m_rod * t_55ec24;
+                let t_e83572 = tmp.omega_2 * tmp.t_873eb3 + tmp.t_49fe78 * tmp.t_47d992
+                    - tmp.omega_0 * t_7ef713 - tmp.t_23ceb1 * tmp.t_3fd5fe;
+                let t_28f384 = m_rod * t_e83572;
+                let t_3d22ad = m_b * t_e83572;
+                let t_bbd86f = (-tmp.lower_axis_0_b_rod * tmp.t_49fe78
                     - tmp.omega_2_b_rod * tmp.minus_cos_beta_beta_dot) * tmp.sin_beta
-                    + (tmp.t_784984 - tmp.lower_axis_2_b_rod * tmp.t_49fe78
+                    + (t_784984 - tmp.lower_axis_2_b_rod * tmp.t_49fe78
                         - tmp.omega_2_b_rod * tmp.beta_dot_sin_beta
                         + tmp.t_ea8b79 * tmp.t_23ceb1
-                        + tmp.t_471e09 * tmp.minus_cos_beta_beta_dot) * tmp.lower_axis_2
+                        + t_471e09 * tmp.minus_cos_beta_beta_dot) * tmp.lower_axis_2
                     + tmp.t_bcfae0 * tmp.beta_dot_sin_beta
                     - tmp.lower_axis_0_omega_2_b_rod * tmp.cos_beta_beta_dot;
-                tmp.t_02698c = -tmp.ell_sin_beta_beta_dot_sq;
-                tmp.t_e1a366 = -tmp.m_rod_inv_total_mass * tmp.t_02698c;
-                tmp.t_8e005f = tmp.t_02698c + tmp.t_e1a366 - tmp.omega_1 * tmp.t_2b2f7b
+                let t_02698c = -tmp.ell_sin_beta_beta_dot_sq;
+                let t_e1a366 = -tmp.m_rod_inv_total_mass * t_02698c;
+                let t_8e005f = t_02698c + t_e1a366 - tmp.omega_1 * t_2b2f7b
                     - tmp.t_08d708 * tmp.t_f09ca9;
-                tmp.t_b1c010 = m_rod * tmp.t_8e005f;
-                tmp.t_828eab = tmp.t_e1a366 - tmp.omega_1 * tmp.t_873eb3
+                tmp.t_b1c010 = m_rod * t_8e005f;
+                let t_828eab = t_e1a366 - tmp.omega_1 * tmp.t_873eb3
                     - tmp.t_08d708 * tmp.t_47d992;
-                tmp.t_c129b9 = m_rod * tmp.t_828eab;
-                tmp.t_961e44 = m_b * tmp.t_828eab;
+                tmp.t_c129b9 = m_rod * t_828eab;
+                tmp.t_961e44 = m_b * t_828eab;
                 tmp.t_5b35d6 = tmp.body_1 * tmp.t_961e44 + tmp.upper_1 * tmp.t_c129b9
-                    + tmp.upper_1 * tmp.t_b1c010 + tmp.t_bbd86f
-                    - tmp.body_2 * tmp.t_3d22ad - tmp.upper_2 * tmp.t_28f384
-                    - tmp.lower_2 * tmp.t_82f0a8
-                    - tmp.m_rod_lower_velocity_1 * tmp.t_4613de
-                    - tmp.m_rod_upper_velocity_1 * tmp.t_7ef713
-                    - tmp.m_b_body_velocity_1 * tmp.t_7ef713
-                    - tmp.t_3cb741 * tmp.t_65c16a - tmp.t_858e92 * tmp.t_3fd5fe
-                    - tmp.t_505d89 * tmp.t_c31c4b - tmp.t_cdcdc6 * tmp.t_3fd5fe
-                    - tmp.t_4e2011 * tmp.t_223073 - tmp.t_eca286 * tmp.t_4fcbe8;
+                    + tmp.upper_1 * tmp.t_b1c010 + t_bbd86f - tmp.body_2 * t_3d22ad
+                    - tmp.upper_2 * t_28f384 - tmp.lower_2 * t_82f0a8
+                    - tmp.m_rod_lower_velocity_1 * t_4613de
+                    - tmp.m_rod_upper_velocity_1 * t_7ef713
+                    - tmp.m_b_body_velocity_1 * t_7ef713 - tmp.t_3cb741 * tmp.t_65c16a
+                    - tmp.t_858e92 * tmp.t_3fd5fe - tmp.t_505d89 * tmp.t_c31c4b
+                    - tmp.t_cdcdc6 * tmp.t_3fd5fe - tmp.t_4e2011 * tmp.t_223073
+                    - tmp.t_eca286 * tmp.t_4fcbe8;
                 tmp.t_43a131 = -tmp.m_rod_upper_velocity_1 * tmp.t_3fd5fe
                     - tmp.m_b_body_velocity_1 * tmp.t_3fd5fe
                     + (-tmp.body_2 * tmp.t_65c16a - tmp.upper_2 * tmp.t_c31c4b
@@ -5119,68 +3741,64 @@ mod __lagrange_etkin_satellite3d {
                 tmp.t_ec0986 = tmp.t_bcfae0 * tmp.lower_axis_2
                     - tmp.lower_axis_0_omega_2_b_rod * tmp.sin_beta;
                 tmp.t_9cd686 = -tmp.omega_1 * tmp.t_f09ca9;
-                tmp.t_5f3ecd = -tmp.m_rod_inv_total_mass * tmp.cos_beta_ell_beta_dot;
-                tmp.t_3ac9f2 = tmp.cos_beta_ell_beta_dot + tmp.t_5f3ecd + tmp.t_9cd686;
-                tmp.t_75c0a1 = m_rod * tmp.t_3ac9f2;
+                let t_5f3ecd = -tmp.m_rod_inv_total_mass * tmp.cos_beta_ell_beta_dot;
+                let t_3ac9f2 = tmp.cos_beta_ell_beta_dot + t_5f3ecd + tmp.t_9cd686;
+                tmp.t_75c0a1 = m_rod * t_3ac9f2;
                 tmp.t_efdbac = -tmp.omega_1 * tmp.t_47d992;
-                tmp.t_1012ea = tmp.t_5f3ecd + tmp.t_efdbac;
-                tmp.t_d687bc = m_rod * tmp.t_1012ea;
-                tmp.t_ec7b0d = m_b * tmp.t_1012ea;
+                let t_1012ea = t_5f3ecd + tmp.t_efdbac;
+                tmp.t_d687bc = m_rod * t_1012ea;
+                tmp.t_ec7b0d = m_b * t_1012ea;
                 tmp.t_11c18b = tmp.body_1 * tmp.t_ec7b0d + tmp.upper_1 * tmp.t_d687bc
                     + tmp.upper_1 * tmp.t_75c0a1 + tmp.t_ec0986 + tmp.t_43a131;
                 tmp.t_45f0ec = -tmp.beta_dot_sin_beta_0_b_rod * tmp.omega_0
                     - tmp.omega_2_0_b_rod * tmp.cos_beta_beta_dot
-                    - tmp.t_145bac * tmp.sin_beta
-                    - tmp.lower_axis_2_0_b_rod * tmp.t_23ceb1;
-                tmp.t_945b92 = -tmp.m_rod_inv_total_mass * tmp.lower_relative_rate_2;
+                    - t_145bac * tmp.sin_beta - tmp.lower_axis_2_0_b_rod * tmp.t_23ceb1;
+                let t_945b92 = -tmp.m_rod_inv_total_mass * tmp.lower_relative_rate_2;
                 tmp.t_9a2fe4 = tmp.omega_1 * tmp.t_4fcbe8;
-                tmp.t_866e92 = tmp.t_9a2fe4 + tmp.lower_relative_rate_2 + tmp.t_945b92;
-                tmp.t_25173b = m_rod * tmp.t_866e92;
+                let t_866e92 = tmp.t_9a2fe4 + tmp.lower_relative_rate_2 + t_945b92;
+                tmp.t_25173b = m_rod * t_866e92;
                 tmp.t_d88acb = tmp.omega_1 * tmp.t_3fd5fe;
-                tmp.t_ef51f1 = tmp.t_d88acb + tmp.t_945b92;
-                tmp.t_75ed3d = m_rod * tmp.t_ef51f1;
-                tmp.t_f61004 = m_b * tmp.t_ef51f1;
-                tmp.t_5d18dd = tmp.omega_1 * tmp.t_4613de + tmp.t_08d708 * tmp.t_4fcbe8
+                let t_ef51f1 = tmp.t_d88acb + t_945b92;
+                tmp.t_75ed3d = m_rod * t_ef51f1;
+                tmp.t_f61004 = m_b * t_ef51f1;
+                let t_5d18dd = tmp.omega_1 * t_4613de + tmp.t_08d708 * tmp.t_4fcbe8
                     + tmp.cos_beta_ell_beta_dot_sq + tmp.t_a153c5;
-                tmp.t_4a9602 = m_rod * tmp.t_5d18dd;
-                tmp.t_19aa62 = tmp.omega_1 * tmp.t_7ef713 + tmp.t_08d708 * tmp.t_3fd5fe
+                tmp.t_4a9602 = m_rod * t_5d18dd;
+                let t_19aa62 = tmp.omega_1 * t_7ef713 + tmp.t_08d708 * tmp.t_3fd5fe
                     + tmp.t_a153c5;
-                tmp.t_4f9873 = m_rod * tmp.t_19aa62;
-                tmp.t_6702c2 = m_b * tmp.t_19aa62;
+                tmp.t_4f9873 = m_rod * t_19aa62;
+                tmp.t_6702c2 = m_b * t_19aa62;
                 tmp.t_d60f17 = tmp.body_2 * tmp.t_6702c2 + tmp.upper_2 * tmp.t_4f9873
-                    + tmp.lower_2 * tmp.t_4a9602
-                    + tmp.m_rod_lower_velocity_0 * tmp.t_4613de
-                    + tmp.m_rod_upper_velocity_0 * tmp.t_7ef713
-                    + tmp.m_b_body_velocity_0 * tmp.t_7ef713
-                    + tmp.t_3cb741 * tmp.t_f61004 + tmp.t_505d89 * tmp.t_75ed3d
-                    + tmp.t_4e2011 * tmp.t_25173b + tmp.t_ef9097 * tmp.t_3fd5fe
-                    + tmp.t_b9369a * tmp.t_3fd5fe + tmp.t_7de96d * tmp.t_4fcbe8
-                    + tmp.t_45f0ec - tmp.body_0 * tmp.t_961e44
-                    - tmp.upper_0 * tmp.t_c129b9 - tmp.lower_0 * tmp.t_b1c010
-                    - tmp.m_rod_lower_velocity_2 * tmp.t_2b2f7b
+                    + tmp.lower_2 * tmp.t_4a9602 + tmp.m_rod_lower_velocity_0 * t_4613de
+                    + tmp.m_rod_upper_velocity_0 * t_7ef713
+                    + tmp.m_b_body_velocity_0 * t_7ef713 + tmp.t_3cb741 * tmp.t_f61004
+                    + tmp.t_505d89 * tmp.t_75ed3d + tmp.t_4e2011 * tmp.t_25173b
+                    + tmp.t_ef9097 * tmp.t_3fd5fe + tmp.t_b9369a * tmp.t_3fd5fe
+                    + tmp.t_7de96d * tmp.t_4fcbe8 + tmp.t_45f0ec
+                    - tmp.body_0 * tmp.t_961e44 - tmp.upper_0 * tmp.t_c129b9
+                    - tmp.lower_0 * tmp.t_b1c010 - tmp.m_rod_lower_velocity_2 * t_2b2f7b
                     - tmp.m_rod_upper_velocity_2 * tmp.t_873eb3
                     - tmp.m_b_body_velocity_2 * tmp.t_873eb3
                     - tmp.t_06ec67 * tmp.t_ec7b0d - tmp.t_7c1407 * tmp.t_47d992
                     - tmp.t_b2adbc * tmp.t_d687bc - tmp.t_fb5e07 * tmp.t_47d992
                     - tmp.t_a2ed2c * tmp.t_75c0a1 - tmp.t_e2411b * tmp.t_f09ca9;
-                tmp.t_81623e = (-tmp.lower_axis_0_b_rod * tmp.t_23ceb1 + tmp.t_784984
+                let t_81623e = (-tmp.lower_axis_0_b_rod * tmp.t_23ceb1 + t_784984
                     - tmp.omega_0_b_rod * tmp.minus_cos_beta_beta_dot
-                    + tmp.t_559215 * tmp.t_49fe78 + tmp.t_af06b8 * tmp.beta_dot_sin_beta)
+                    + tmp.t_559215 * tmp.t_49fe78 + t_af06b8 * tmp.beta_dot_sin_beta)
                     * tmp.sin_beta
                     + (-tmp.lower_axis_2_b_rod * tmp.t_23ceb1
                         - tmp.omega_0_b_rod * tmp.beta_dot_sin_beta) * tmp.lower_axis_2
                     + tmp.t_b112c7 * tmp.cos_beta_beta_dot
                     - tmp.omega_0_lower_axis_2_b_rod * tmp.beta_dot_sin_beta;
-                tmp.t_d62c5d = tmp.body_0 * tmp.t_3d22ad + tmp.upper_0 * tmp.t_28f384
-                    + tmp.lower_0 * tmp.t_82f0a8
-                    + tmp.m_rod_lower_velocity_1 * tmp.t_2b2f7b
+                tmp.t_d62c5d = tmp.body_0 * t_3d22ad + tmp.upper_0 * t_28f384
+                    + tmp.lower_0 * t_82f0a8 + tmp.m_rod_lower_velocity_1 * t_2b2f7b
                     + tmp.m_rod_upper_velocity_1 * tmp.t_873eb3
                     + tmp.m_b_body_velocity_1 * tmp.t_873eb3
                     + tmp.t_06ec67 * tmp.t_65c16a + tmp.t_858e92 * tmp.t_47d992
                     + tmp.t_b2adbc * tmp.t_c31c4b + tmp.t_cdcdc6 * tmp.t_47d992
                     + tmp.t_a2ed2c * tmp.t_223073 + tmp.t_eca286 * tmp.t_f09ca9
-                    + tmp.t_81623e - tmp.body_1 * tmp.t_6702c2
-                    - tmp.upper_1 * tmp.t_4f9873 - tmp.upper_1 * tmp.t_4a9602;
+                    + t_81623e - tmp.body_1 * tmp.t_6702c2 - tmp.upper_1 * tmp.t_4f9873
+                    - tmp.upper_1 * tmp.t_4a9602;
                 tmp.t_76c0e5 = -tmp.lower_axis_2_0_b_rod * tmp.omega_0
                     - tmp.omega_2_0_b_rod * tmp.sin_beta;
                 tmp.t_e1816b = -tmp.m_b_body_velocity_2 * tmp.t_47d992
@@ -5202,7 +3820,7 @@ mod __lagrange_etkin_satellite3d {
                             + tmp.m_rod_lower_velocity_1 * tmp.t_f09ca9));
                 tmp.t_ff5fef = tmp.t_fff971 + tmp.t_4eec50 - tmp.body_1 * tmp.t_f61004
                     - tmp.upper_1 * tmp.t_75ed3d - tmp.upper_1 * tmp.t_25173b;
-                tmp.t_d9e26b = tmp.t_5b938f * tmp.t_ff5fef + tmp.t_eb6759 * tmp.t_1a88df
+                let t_d9e26b = tmp.t_5b938f * tmp.t_ff5fef + tmp.t_eb6759 * tmp.t_1a88df
                     + tmp.attitude_2_2 * tmp.t_d62c5d + tmp.attitude_2_1 * tmp.t_d60f17
                     - tmp.cos_theta_theta_dot * tmp.t_11c18b
                     - tmp.sin_theta * tmp.t_5b35d6;
@@ -5210,7 +3828,7 @@ mod __lagrange_etkin_satellite3d {
                 tmp.t_be5418 = -n0 * tmp.t_1a88df;
                 tmp.t_b79e98 = -n0 * tmp.t_ff5fef;
                 tmp.t_cc5498 = tmp.t_ddf275 * tmp.t_b79e98 + tmp.t_4bfe52 * tmp.t_be5418
-                    + tmp.cos_psi_cos_theta * tmp.t_51c557 - tmp.t_d9e26b;
+                    + tmp.cos_psi_cos_theta * tmp.t_51c557 - t_d9e26b;
             }
             #[inline(never)]
             fn part4(
@@ -5245,56 +3863,56 @@ mod __lagrange_etkin_satellite3d {
                 let phi_ddot = q_ddot[2];
                 let alpha_ddot = q_ddot[3];
                 let beta_ddot = q_ddot[4];
-                tmp.t_ea9b4f = tmp.t_6374d0 * tmp.t_f09ca9 - tmp.t_fd70ea * tmp.t_4fcbe8;
-                tmp.t_0f5106 = m_rod * tmp.t_ea9b4f;
-                tmp.t_67b6b5 = tmp.t_6374d0 * tmp.t_47d992 - tmp.t_fd70ea * tmp.t_3fd5fe;
-                tmp.t_3e2085 = m_rod * tmp.t_67b6b5;
-                tmp.t_5a05c8 = m_b * tmp.t_67b6b5;
-                tmp.t_adbcca = tmp.sin_beta * tmp.t_6374d0;
-                tmp.t_e0d1e9 = -tmp._0_b_rod_ * tmp.t_8d0c86;
-                tmp.t_212bc2 = (tmp.t_e0d1e9 - tmp.lower_axis_2_b_rod * tmp.t_6374d0
+                let t_ea9b4f = tmp.t_6374d0 * tmp.t_f09ca9 - tmp.t_fd70ea * tmp.t_4fcbe8;
+                let t_0f5106 = m_rod * t_ea9b4f;
+                let t_67b6b5 = tmp.t_6374d0 * tmp.t_47d992 - tmp.t_fd70ea * tmp.t_3fd5fe;
+                let t_3e2085 = m_rod * t_67b6b5;
+                let t_5a05c8 = m_b * t_67b6b5;
+                let t_adbcca = tmp.sin_beta * tmp.t_6374d0;
+                let t_e0d1e9 = -tmp._0_b_rod_ * tmp.t_8d0c86;
+                let t_212bc2 = (t_e0d1e9 - tmp.lower_axis_2_b_rod * tmp.t_6374d0
                     + tmp.t_ea8b79 * tmp.t_fd70ea) * tmp.lower_axis_2
-                    - tmp.lower_axis_0_b_rod * tmp.t_adbcca;
-                tmp.t_ccb1ac = -tmp.m_rod_inv_total_mass * tmp.cos_beta_ell_beta_ddot;
-                tmp.t_7c98d5 = tmp.cos_beta_ell_beta_ddot + tmp.t_ccb1ac
+                    - tmp.lower_axis_0_b_rod * t_adbcca;
+                let t_ccb1ac = -tmp.m_rod_inv_total_mass * tmp.cos_beta_ell_beta_ddot;
+                let t_7c98d5 = tmp.cos_beta_ell_beta_ddot + t_ccb1ac
                     - tmp.t_24e2c5 * tmp.t_f09ca9;
-                tmp.t_03b375 = m_rod * tmp.t_7c98d5;
-                tmp.t_1e692d = tmp.t_ccb1ac - tmp.t_24e2c5 * tmp.t_47d992;
-                tmp.t_03ecbb = m_rod * tmp.t_1e692d;
-                tmp.t_672fbe = m_b * tmp.t_1e692d;
+                tmp.t_03b375 = m_rod * t_7c98d5;
+                let t_1e692d = t_ccb1ac - tmp.t_24e2c5 * tmp.t_47d992;
+                tmp.t_03ecbb = m_rod * t_1e692d;
+                tmp.t_672fbe = m_b * t_1e692d;
                 tmp.t_1de883 = tmp.body_1 * tmp.t_672fbe + tmp.upper_1 * tmp.t_03ecbb
-                    + tmp.upper_1 * tmp.t_03b375 + tmp.t_212bc2
-                    - tmp.body_2 * tmp.t_5a05c8 - tmp.upper_2 * tmp.t_3e2085
-                    - tmp.lower_2 * tmp.t_0f5106 - tmp.t_cf538d * tmp.t_3fd5fe
-                    - tmp.t_9b4b80 * tmp.t_3fd5fe - tmp.t_06c406 * tmp.t_4fcbe8;
-                tmp.t_7fa8d0 = -tmp._0_b_rod_ * tmp.t_adbcca
+                    + tmp.upper_1 * tmp.t_03b375 + t_212bc2 - tmp.body_2 * t_5a05c8
+                    - tmp.upper_2 * t_3e2085 - tmp.lower_2 * t_0f5106
+                    - tmp.t_cf538d * tmp.t_3fd5fe - tmp.t_9b4b80 * tmp.t_3fd5fe
+                    - tmp.t_06c406 * tmp.t_4fcbe8;
+                tmp.t_7fa8d0 = -tmp._0_b_rod_ * t_adbcca
                     - tmp.lower_axis_2_0_b_rod * tmp.t_fd70ea;
-                tmp.t_c6b408 = tmp.t_24e2c5 * tmp.t_4fcbe8 + tmp.ell_sin_beta_beta_ddot
+                let t_c6b408 = tmp.t_24e2c5 * tmp.t_4fcbe8 + tmp.ell_sin_beta_beta_ddot
                     + tmp.t_e3b003;
-                tmp.t_180ede = m_rod * tmp.t_c6b408;
-                tmp.t_21469a = tmp.t_24e2c5 * tmp.t_3fd5fe + tmp.t_e3b003;
-                tmp.t_97b266 = m_rod * tmp.t_21469a;
-                tmp.t_489c73 = m_b * tmp.t_21469a;
-                tmp.t_d30784 = tmp.body_2 * tmp.t_489c73 + tmp.upper_2 * tmp.t_97b266
+                tmp.t_180ede = m_rod * t_c6b408;
+                let t_21469a = tmp.t_24e2c5 * tmp.t_3fd5fe + tmp.t_e3b003;
+                tmp.t_97b266 = m_rod * t_21469a;
+                tmp.t_489c73 = m_b * t_21469a;
+                let t_d30784 = tmp.body_2 * tmp.t_489c73 + tmp.upper_2 * tmp.t_97b266
                     + tmp.lower_2 * tmp.t_180ede + tmp.t_870999 * tmp.t_3fd5fe
                     + tmp.t_ad71d8 * tmp.t_3fd5fe + tmp.t_3bd210 * tmp.t_4fcbe8
                     + tmp.t_7fa8d0 - tmp.body_0 * tmp.t_672fbe
                     - tmp.upper_0 * tmp.t_03ecbb - tmp.lower_0 * tmp.t_03b375
                     - tmp.t_25ddfd * tmp.t_47d992 - tmp.t_2cf36b * tmp.t_47d992
                     - tmp.t_1579f5 * tmp.t_f09ca9;
-                tmp.t_0e8791 = (-tmp.lower_axis_0_b_rod * tmp.t_fd70ea + tmp.t_e0d1e9
+                let t_0e8791 = (-tmp.lower_axis_0_b_rod * tmp.t_fd70ea + t_e0d1e9
                     + tmp.t_559215 * tmp.t_6374d0) * tmp.sin_beta
                     - tmp.lower_axis_2_b_rod * tmp.t_fd70ea * tmp.lower_axis_2;
-                tmp.t_b31de4 = tmp.body_0 * tmp.t_5a05c8 + tmp.upper_0 * tmp.t_3e2085
-                    + tmp.lower_0 * tmp.t_0f5106 + tmp.t_cf538d * tmp.t_47d992
+                let t_b31de4 = tmp.body_0 * t_5a05c8 + tmp.upper_0 * t_3e2085
+                    + tmp.lower_0 * t_0f5106 + tmp.t_cf538d * tmp.t_47d992
                     + tmp.t_9b4b80 * tmp.t_47d992 + tmp.t_06c406 * tmp.t_f09ca9
-                    + tmp.t_0e8791 - tmp.body_1 * tmp.t_489c73
-                    - tmp.upper_1 * tmp.t_97b266 - tmp.upper_1 * tmp.t_180ede;
-                tmp.t_40dd78 = tmp.attitude_2_2 * tmp.t_b31de4
-                    + tmp.attitude_2_1 * tmp.t_d30784 - tmp.sin_theta * tmp.t_1de883;
+                    + t_0e8791 - tmp.body_1 * tmp.t_489c73 - tmp.upper_1 * tmp.t_97b266
+                    - tmp.upper_1 * tmp.t_180ede;
+                tmp.t_40dd78 = tmp.attitude_2_2 * t_b31de4 + tmp.attitude_2_1 * t_d30784
+                    - tmp.sin_theta * tmp.t_1de883;
                 tmp.sin_phi_phi_dot = tmp.sin_phi * phi_dot;
                 tmp.cos_phi_phi_dot = tmp.cos_phi * phi_dot;
-                tmp.t_ac8de5 = tmp.cos_phi * tmp.t_c41c45
+                let t_ac8de5 = tmp.cos_phi * tmp.t_c41c45
                     - tmp.cos_phi_phi_dot * tmp.t_730712
                     - tmp.sin_phi_phi_dot * tmp.t_b05410 - tmp.sin_phi * tmp.t_df8b10;
                 tmp.t_20eabb = tmp.t_00f252 + tmp.attitude_2_2_sin_psi * tmp.t_529921
@@ -5302,118 +3920,117 @@ mod __lagrange_etkin_satellite3d {
                     - tmp.cos_theta_psi_dot * tmp.t_cfd080
                     - tmp.cos_phi_sin_theta_psi_dot * tmp.t_730712
                     - tmp.psi_dot_sin_theta_sin_phi * tmp.t_b05410
-                    - tmp.sin_psi_sin_theta * tmp.t_8a031e - tmp.t_ac8de5;
-                tmp.t_52d79a = tmp.cos_phi * tmp.t_3fc570
+                    - tmp.sin_psi_sin_theta * tmp.t_8a031e - t_ac8de5;
+                let t_52d79a = tmp.cos_phi * tmp.t_3fc570
                     - tmp.cos_phi_phi_dot * tmp.t_23e73f
                     - tmp.sin_phi_phi_dot * tmp.t_2548c5 - tmp.sin_phi * tmp.t_303ae6;
-                tmp.attitude_2_1_0 = tmp.attitude_2_1 * 0f64;
+                let attitude_2_1_0 = tmp.attitude_2_1 * 0f64;
                 tmp.attitude_2_0 = -tmp.sin_theta;
-                tmp.t_f2f5ca = tmp.attitude_2_0 * tmp.lower_axis_0 + tmp.attitude_2_1_0
+                tmp.t_f2f5ca = tmp.attitude_2_0 * tmp.lower_axis_0 + attitude_2_1_0
                     + tmp.attitude_2_2 * tmp.lower_axis_2;
-                tmp.t_4bb13b = -(2f64 * tmp._0_b_rod_);
-                tmp.t_b00fcd = tmp.attitude_2_0 * tmp.upper_axis_0 + tmp.attitude_2_1_0
+                let t_4bb13b = -(2f64 * tmp._0_b_rod_);
+                tmp.t_b00fcd = tmp.attitude_2_0 * tmp.upper_axis_0 + attitude_2_1_0
                     + tmp.attitude_2_2 * tmp.upper_axis_2;
-                tmp.attitude_2_2_0 = tmp.attitude_2_2 * 0f64;
-                tmp.attitude_2_0_0 = tmp.attitude_2_0 * 0f64;
-                tmp.n0_sq = n0 * n0;
-                tmp.t_0e38e7 = tmp.n0_sq * 1.5f64;
-                tmp.attitude_2_1_upper_1 = tmp.attitude_2_1 * tmp.upper_1;
-                tmp.t_dbe902 = tmp.attitude_2_0 * tmp.lower_0 + tmp.attitude_2_1_upper_1
+                let attitude_2_2_0 = tmp.attitude_2_2 * 0f64;
+                let attitude_2_0_0 = tmp.attitude_2_0 * 0f64;
+                let n0_sq = n0 * n0;
+                let t_0e38e7 = n0_sq * 1.5f64;
+                let attitude_2_1_upper_1 = tmp.attitude_2_1 * tmp.upper_1;
+                tmp.t_dbe902 = tmp.attitude_2_0 * tmp.lower_0 + attitude_2_1_upper_1
                     + tmp.attitude_2_2 * tmp.lower_2;
-                tmp.t_574f34 = -m_rod * 6f64;
-                tmp.t_dab560 = tmp.upper_1 * tmp.t_574f34;
-                tmp.t_f77854 = tmp.attitude_2_0 * tmp.upper_0 + tmp.attitude_2_1_upper_1
+                let t_574f34 = -m_rod * 6f64;
+                let t_dab560 = tmp.upper_1 * t_574f34;
+                tmp.t_f77854 = tmp.attitude_2_0 * tmp.upper_0 + attitude_2_1_upper_1
                     + tmp.attitude_2_2 * tmp.upper_2;
                 tmp.t_3b86a2 = tmp.attitude_2_0 * tmp.body_0
                     + tmp.attitude_2_1 * tmp.body_1 + tmp.attitude_2_2 * tmp.body_2;
                 tmp.m_b_body_1 = m_b * tmp.body_1;
-                tmp.t_240d12 = -(6f64 * tmp.m_b_body_1);
-                tmp.t_abec36 = 0.5f64 * tmp.n0_sq;
-                tmp.t_49af8f = tmp.t_abec36
-                    * (tmp.t_240d12 * tmp.t_3b86a2 + tmp.t_dab560 * tmp.t_f77854
-                        + tmp.t_dab560 * tmp.t_dbe902)
-                    + tmp.t_0e38e7
-                        * (tmp.attitude_2_0_0 + tmp.attitude_2_0_0 + tmp.attitude_2_2_0
-                            + tmp.attitude_2_2_0 + tmp._2_b_b_ * tmp.attitude_2_1
-                            + tmp.t_4bb13b * tmp.t_b00fcd + tmp.t_4bb13b * tmp.t_f2f5ca);
-                tmp.t_2a9340 = tmp.lower_2 * tmp.t_574f34;
-                tmp.t_f1743b = tmp.upper_2 * tmp.t_574f34;
-                tmp.t_d37795 = -m_b * 6f64;
-                tmp.t_745e10 = tmp.body_2 * tmp.t_d37795;
-                tmp.t_0fbb37 = tmp.t_abec36
-                    * (tmp.t_745e10 * tmp.t_3b86a2 + tmp.t_f1743b * tmp.t_f77854
-                        + tmp.t_2a9340 * tmp.t_dbe902)
-                    + tmp.t_0e38e7
-                        * (tmp.attitude_2_0_0 + tmp.attitude_2_0_0 + tmp.attitude_2_1_0
-                            + tmp.attitude_2_1_0 + tmp._2_c_b_ * tmp.attitude_2_2
+                let t_240d12 = -(6f64 * tmp.m_b_body_1);
+                let t_abec36 = 0.5f64 * n0_sq;
+                let t_49af8f = t_abec36
+                    * (t_240d12 * tmp.t_3b86a2 + t_dab560 * tmp.t_f77854
+                        + t_dab560 * tmp.t_dbe902)
+                    + t_0e38e7
+                        * (attitude_2_0_0 + attitude_2_0_0 + attitude_2_2_0
+                            + attitude_2_2_0 + tmp._2_b_b_ * tmp.attitude_2_1
+                            + t_4bb13b * tmp.t_b00fcd + t_4bb13b * tmp.t_f2f5ca);
+                let t_2a9340 = tmp.lower_2 * t_574f34;
+                let t_f1743b = tmp.upper_2 * t_574f34;
+                let t_d37795 = -m_b * 6f64;
+                let t_745e10 = tmp.body_2 * t_d37795;
+                let t_0fbb37 = t_abec36
+                    * (t_745e10 * tmp.t_3b86a2 + t_f1743b * tmp.t_f77854
+                        + t_2a9340 * tmp.t_dbe902)
+                    + t_0e38e7
+                        * (attitude_2_0_0 + attitude_2_0_0 + attitude_2_1_0
+                            + attitude_2_1_0 + tmp._2_c_b_ * tmp.attitude_2_2
                             + tmp.t_7e7f10 * tmp.t_b00fcd + tmp.t_559215 * tmp.t_f2f5ca);
-                tmp.t_c94d83 = -tmp.attitude_2_2 * tmp.t_0fbb37
-                    - tmp.attitude_2_1 * tmp.t_49af8f;
-                tmp.t_87fd1b = tmp.lower_0 * tmp.t_574f34;
-                tmp.t_2735aa = tmp.upper_0 * tmp.t_574f34;
-                tmp.t_d3c1ce = tmp.body_0 * tmp.t_d37795;
-                tmp.t_d6bf82 = tmp.t_abec36
-                    * (tmp.t_d3c1ce * tmp.t_3b86a2 + tmp.t_2735aa * tmp.t_f77854
-                        + tmp.t_87fd1b * tmp.t_dbe902)
-                    + tmp.t_0e38e7
-                        * (tmp.attitude_2_1_0 + tmp.attitude_2_1_0 + tmp.attitude_2_2_0
-                            + tmp.attitude_2_2_0 + tmp._2_a_b_ * tmp.attitude_2_0
+                let t_c94d83 = -tmp.attitude_2_2 * t_0fbb37
+                    - tmp.attitude_2_1 * t_49af8f;
+                let t_87fd1b = tmp.lower_0 * t_574f34;
+                let t_2735aa = tmp.upper_0 * t_574f34;
+                let t_d3c1ce = tmp.body_0 * t_d37795;
+                let t_d6bf82 = t_abec36
+                    * (t_d3c1ce * tmp.t_3b86a2 + t_2735aa * tmp.t_f77854
+                        + t_87fd1b * tmp.t_dbe902)
+                    + t_0e38e7
+                        * (attitude_2_1_0 + attitude_2_1_0 + attitude_2_2_0
+                            + attitude_2_2_0 + tmp._2_a_b_ * tmp.attitude_2_0
                             + tmp.t_7ecda6 * tmp.t_b00fcd + tmp.t_ea8b79 * tmp.t_f2f5ca);
                 tmp.minus_sin_theta_sin_phi = -tmp.sin_theta_sin_phi;
-                tmp.t_6e724d = tmp.t_30710a * tmp._0_sq_;
-                tmp.t_7b7d9c = tmp.t_574f34 * (tmp.upper_1 * tmp.upper_1);
-                tmp.t_4a1dca = tmp.t_abec36
-                    * (tmp.t_d37795 * (tmp.body_1 * tmp.body_1) + tmp.t_7b7d9c
-                        + tmp.t_7b7d9c)
-                    + tmp.t_0e38e7 * (tmp._2_b_b_ + tmp.t_6e724d + tmp.t_6e724d);
+                let t_6e724d = tmp.t_30710a * tmp._0_sq_;
+                let t_7b7d9c = t_574f34 * (tmp.upper_1 * tmp.upper_1);
+                let t_4a1dca = t_abec36
+                    * (t_d37795 * (tmp.body_1 * tmp.body_1) + t_7b7d9c + t_7b7d9c)
+                    + t_0e38e7 * (tmp._2_b_b_ + t_6e724d + t_6e724d);
                 tmp.minus_cos_phi_sin_theta = -tmp.cos_phi_sin_theta;
-                tmp.t_ad0bb0 = tmp.t_abec36
-                    * (tmp.t_240d12 * tmp.body_2 + tmp.t_dab560 * tmp.upper_2
-                        + tmp.t_dab560 * tmp.lower_2)
-                    + tmp.t_0e38e7
+                let t_ad0bb0 = t_abec36
+                    * (t_240d12 * tmp.body_2 + t_dab560 * tmp.upper_2
+                        + t_dab560 * tmp.lower_2)
+                    + t_0e38e7
                         * (0f64 + 0f64 - 2f64 * tmp.upper_axis_2_0_b_rod
                             - 2f64 * tmp.lower_axis_2_0_b_rod);
                 tmp.minus_cos_theta = -tmp.cos_theta;
-                tmp.t_8acfa0 = tmp.t_abec36
-                    * (tmp.t_240d12 * tmp.body_0 + tmp.t_dab560 * tmp.upper_0
-                        + tmp.t_dab560 * tmp.lower_0)
-                    + tmp.t_0e38e7
+                let t_8acfa0 = t_abec36
+                    * (t_240d12 * tmp.body_0 + t_dab560 * tmp.upper_0
+                        + t_dab560 * tmp.lower_0)
+                    + t_0e38e7
                         * (0f64 + 0f64 - 2f64 * tmp.upper_axis_0_0_b_rod
                             - 2f64 * tmp.lower_axis_0_0_b_rod);
-                tmp.t_0b8c52 = tmp.t_8acfa0 * tmp.minus_cos_theta
-                    + tmp.t_ad0bb0 * tmp.minus_cos_phi_sin_theta
-                    + tmp.t_4a1dca * tmp.minus_sin_theta_sin_phi;
-                tmp.t_3d7184 = tmp.t_abec36
-                    * (tmp.t_d37795 * (tmp.body_2 * tmp.body_2)
-                        + tmp.t_574f34 * (tmp.upper_2 * tmp.upper_2)
-                        + tmp.t_574f34 * (tmp.lower_2 * tmp.lower_2))
-                    + tmp.t_0e38e7
+                let t_0b8c52 = t_8acfa0 * tmp.minus_cos_theta
+                    + t_ad0bb0 * tmp.minus_cos_phi_sin_theta
+                    + t_4a1dca * tmp.minus_sin_theta_sin_phi;
+                let t_3d7184 = t_abec36
+                    * (t_d37795 * (tmp.body_2 * tmp.body_2)
+                        + t_574f34 * (tmp.upper_2 * tmp.upper_2)
+                        + t_574f34 * (tmp.lower_2 * tmp.lower_2))
+                    + t_0e38e7
                         * (tmp._2_c_b_ + tmp.t_30710a * tmp.upper_axis_2_sq
                             + tmp.t_30710a * tmp.lower_axis_2_sq);
-                tmp.t_421be8 = tmp.t_abec36
-                    * (tmp.t_d3c1ce * tmp.body_2 + tmp.t_2735aa * tmp.upper_2
-                        + tmp.t_87fd1b * tmp.lower_2)
-                    + tmp.t_0e38e7
+                let t_421be8 = t_abec36
+                    * (t_d3c1ce * tmp.body_2 + t_2735aa * tmp.upper_2
+                        + t_87fd1b * tmp.lower_2)
+                    + t_0e38e7
                         * (0f64 + 0f64 - 2f64 * tmp.t_998d6b - 2f64 * tmp.t_e2028d);
-                tmp.t_7df2df = tmp.t_421be8 * tmp.minus_cos_theta
-                    + tmp.t_ad0bb0 * tmp.minus_sin_theta_sin_phi
-                    + tmp.t_3d7184 * tmp.minus_cos_phi_sin_theta;
-                tmp.t_2aa8f9 = tmp.t_8acfa0 * tmp.minus_sin_theta_sin_phi
-                    + tmp.t_421be8 * tmp.minus_cos_phi_sin_theta
-                    + (tmp.t_abec36
-                        * (tmp.t_d37795 * (tmp.body_0 * tmp.body_0)
-                            + tmp.t_574f34 * (tmp.upper_0 * tmp.upper_0)
-                            + tmp.t_574f34 * (tmp.lower_0 * tmp.lower_0))
-                        + tmp.t_0e38e7
+                let t_7df2df = t_421be8 * tmp.minus_cos_theta
+                    + t_ad0bb0 * tmp.minus_sin_theta_sin_phi
+                    + t_3d7184 * tmp.minus_cos_phi_sin_theta;
+                let t_2aa8f9 = t_8acfa0 * tmp.minus_sin_theta_sin_phi
+                    + t_421be8 * tmp.minus_cos_phi_sin_theta
+                    + (t_abec36
+                        * (t_d37795 * (tmp.body_0 * tmp.body_0)
+                            + t_574f34 * (tmp.upper_0 * tmp.upper_0)
+                            + t_574f34 * (tmp.lower_0 * tmp.lower_0))
+                        + t_0e38e7
                             * (tmp._2_a_b_ + tmp.t_30710a * tmp.upper_axis_0_sq
                                 + tmp.t_30710a * tmp.lower_axis_0_sq))
                         * tmp.minus_cos_theta;
                 tmp.t_7b9c01 = tmp.attitude_2_2_sin_psi * tmp.t_d4af14
-                    + tmp.attitude_2_1_sin_psi * tmp.t_ce4a47
-                    + tmp.cos_theta * tmp.t_2aa8f9 + tmp.cos_phi_sin_theta * tmp.t_7df2df
+                    + tmp.attitude_2_1_sin_psi * tmp.t_ce4a47 + tmp.cos_theta * t_2aa8f9
+                    + tmp.cos_phi_sin_theta * t_7df2df
                     + tmp.sin_theta_psi_dot * tmp.t_fe851b
-                    + tmp.sin_theta_sin_phi * tmp.t_0b8c52
-                    - (tmp.sin_theta * tmp.t_d6bf82 + tmp.t_c94d83)
+                    + tmp.sin_theta_sin_phi * t_0b8c52
+                    - (tmp.sin_theta * t_d6bf82 + t_c94d83)
                     - tmp.attitude_2_2_psi_dot * tmp.t_e3a83f
                     - tmp.attitude_2_1_psi_dot * tmp.t_a2aa98
                     - tmp.cos_theta_psi_dot * tmp.t_634bc9 + tmp.t_264214
@@ -5421,51 +4038,50 @@ mod __lagrange_etkin_satellite3d {
                     - tmp.cos_phi_sin_theta_sin_psi * tmp.t_d08ca8
                     - tmp.psi_dot_sin_theta_sin_phi * tmp.t_2548c5
                     - tmp.sin_psi_sin_theta_sin_phi * tmp.t_7a67db
-                    - tmp.sin_psi_sin_theta * tmp.t_074d5b - tmp.t_52d79a;
+                    - tmp.sin_psi_sin_theta * tmp.t_074d5b - t_52d79a;
                 tmp.t_acfd8e = tmp.cos_phi * tmp.t_f8ba7a - tmp.sin_phi * tmp.t_52ac51;
-                tmp.t_7c9126 = tmp.cos_phi * tmp.t_c029a4
+                let t_7c9126 = tmp.cos_phi * tmp.t_c029a4
                     + phi_dot * (tmp.sin_phi * tmp.t_e3a83f - tmp.cos_phi * tmp.t_a2aa98)
                     - tmp.cos_phi_phi_dot * tmp.t_f17144 - tmp.cos_phi * tmp.t_ea0bf5
                     - tmp.sin_phi_phi_dot * tmp.t_045a8b - tmp.sin_phi * tmp.t_7de1d1
                     - tmp.sin_phi * tmp.t_cf53de;
                 tmp.minus_attitude_2_1 = -tmp.attitude_2_1;
-                tmp.t_588d5c = tmp.t_ad0bb0 * tmp.minus_attitude_2_1
-                    + tmp.t_4a1dca * tmp.attitude_2_2;
-                tmp.t_fa5002 = tmp.t_ad0bb0 * tmp.attitude_2_2
-                    + tmp.t_3d7184 * tmp.minus_attitude_2_1;
-                tmp.t_6b3bf6 = tmp.t_8acfa0 * tmp.attitude_2_2
-                    + tmp.t_421be8 * tmp.minus_attitude_2_1;
-                tmp.t_a837a8 = -(tmp.sin_theta_sin_phi * tmp.t_0fbb37
-                    - tmp.cos_phi_sin_theta * tmp.t_49af8f)
+                let t_588d5c = t_ad0bb0 * tmp.minus_attitude_2_1
+                    + t_4a1dca * tmp.attitude_2_2;
+                let t_fa5002 = t_ad0bb0 * tmp.attitude_2_2
+                    + t_3d7184 * tmp.minus_attitude_2_1;
+                let t_6b3bf6 = t_8acfa0 * tmp.attitude_2_2
+                    + t_421be8 * tmp.minus_attitude_2_1;
+                let t_a837a8 = -(tmp.sin_theta_sin_phi * t_0fbb37
+                    - tmp.cos_phi_sin_theta * t_49af8f)
                     - tmp.attitude_2_1_sin_psi * tmp.t_d08ca8
                     + (-tmp.cos_phi_sin_theta_psi_dot * tmp.t_a2aa98
                         + (tmp.attitude_2_2_sin_psi * tmp.t_7a67db
                             + tmp.psi_dot_sin_theta_sin_phi * tmp.t_e3a83f));
-                tmp.t_d75b2c = tmp.t_a837a8 + tmp.attitude_2_2_sin_psi * tmp.t_0b78b6
-                    + tmp.attitude_2_1_sin_psi * tmp.t_871d36
-                    + tmp.cos_theta * tmp.t_6b3bf6 + tmp.cos_phi_sin_theta * tmp.t_fa5002
-                    + tmp.sin_theta_sin_phi * tmp.t_588d5c
+                tmp.t_d75b2c = t_a837a8 + tmp.attitude_2_2_sin_psi * tmp.t_0b78b6
+                    + tmp.attitude_2_1_sin_psi * tmp.t_871d36 + tmp.cos_theta * t_6b3bf6
+                    + tmp.cos_phi_sin_theta * t_fa5002 + tmp.sin_theta_sin_phi * t_588d5c
                     - tmp.cos_theta_psi_dot * tmp.t_713d09
                     - tmp.cos_phi_sin_theta_psi_dot * tmp.t_f17144
                     - tmp.psi_dot_sin_theta_sin_phi * tmp.t_045a8b
-                    - tmp.sin_psi_sin_theta * tmp.t_04678e - tmp.t_7c9126;
+                    - tmp.sin_psi_sin_theta * tmp.t_04678e - t_7c9126;
                 tmp.t_4e4a57 = tmp.cos_phi * tmp.t_1c7037 - tmp.cos_phi * tmp.t_8d091e
                     - tmp.sin_phi * tmp.t_114735 - tmp.sin_phi * tmp.t_597554;
-                tmp.t_c186a8 = tmp.cos_phi * tmp.t_e8c99b
+                let t_c186a8 = tmp.cos_phi * tmp.t_e8c99b
                     - tmp.cos_phi_phi_dot * tmp.t_1f4c75
                     - tmp.sin_phi_phi_dot * tmp.t_e93f48 - tmp.sin_phi * tmp.t_89e146;
-                tmp.t_ff84b0 = -tmp.n0_sq * 3f64;
+                tmp.t_ff84b0 = -n0_sq * 3f64;
                 tmp.t_c3ce5e = tmp.attitude_2_2 * tmp.t_ff84b0;
                 tmp.t_6a870a = tmp._0_b_rod_ * tmp.t_c3ce5e;
                 tmp.t_353beb = tmp.attitude_2_0 * tmp.t_ff84b0;
-                tmp.t_ff84f4 = m_rod * tmp.t_c3ce5e;
-                tmp.t_3a85cb = tmp.upper_1 * tmp.t_ff84f4;
+                let t_ff84f4 = m_rod * tmp.t_c3ce5e;
+                tmp.t_3a85cb = tmp.upper_1 * t_ff84f4;
                 tmp.t_af9c41 = m_rod * tmp.t_353beb;
-                tmp.t_5c49a9 = tmp.upper_1 * tmp.t_af9c41;
+                let t_5c49a9 = tmp.upper_1 * tmp.t_af9c41;
                 tmp.t_b1bdd2 = tmp.m_b_body_1 * tmp.t_c3ce5e;
-                tmp.t_b8f857 = tmp.m_b_body_1 * tmp.t_353beb;
-                tmp.t_ca0863 = tmp.t_b8f857 * tmp.t_aefbed + tmp.t_b1bdd2 * tmp.t_bf8ac1
-                    + tmp.t_5c49a9 * tmp.t_f7d71a + tmp.t_5c49a9 * tmp.t_aefbed
+                let t_b8f857 = tmp.m_b_body_1 * tmp.t_353beb;
+                let t_ca0863 = t_b8f857 * tmp.t_aefbed + tmp.t_b1bdd2 * tmp.t_bf8ac1
+                    + t_5c49a9 * tmp.t_f7d71a + t_5c49a9 * tmp.t_aefbed
                     + tmp.t_3a85cb * tmp.t_fb66f6 + tmp.t_3a85cb * tmp.t_bf8ac1
                     + tmp.t_353beb * tmp.upper_axis_2_0_b_rod
                     + tmp.t_6a870a * tmp.minus_upper_axis_0;
@@ -5474,132 +4090,128 @@ mod __lagrange_etkin_satellite3d {
                 tmp.t_cfe3c2 = tmp.upper_2 * tmp.t_af9c41;
                 tmp.t_90ad48 = m_b * tmp.t_353beb;
                 tmp.t_d5fc92 = tmp.body_2 * tmp.t_90ad48;
-                tmp.t_78d30d = tmp.t_30710a * tmp.t_b00fcd;
-                tmp.t_c0cee5 = tmp.t_574f34 * tmp.t_dbe902;
-                tmp.t_2e912f = tmp.t_c0cee5 + tmp.t_2a9340 * tmp.attitude_2_2;
-                tmp.t_7adc30 = tmp.t_bf8ac1 * tmp.t_abec36;
-                tmp.t_67ddba = tmp.t_574f34 * tmp.t_f77854;
-                tmp.t_2493f2 = tmp.t_67ddba + tmp.t_f1743b * tmp.attitude_2_2;
-                tmp.t_f94962 = tmp.t_d37795 * tmp.t_3b86a2;
-                tmp.t_e0f639 = tmp.t_f94962 + tmp.t_745e10 * tmp.attitude_2_2;
-                tmp.t_0016a2 = tmp.t_7adc30 * tmp.t_e0f639
-                    + tmp.t_abec36 * tmp.t_2493f2 * tmp.t_fb66f6
-                    + tmp.t_7adc30 * tmp.t_2e912f
-                    + tmp.t_0e38e7 * (tmp.t_78d30d + tmp.t_7e7f10 * tmp.attitude_2_2)
+                let t_78d30d = tmp.t_30710a * tmp.t_b00fcd;
+                let t_c0cee5 = t_574f34 * tmp.t_dbe902;
+                let t_2e912f = t_c0cee5 + t_2a9340 * tmp.attitude_2_2;
+                let t_7adc30 = tmp.t_bf8ac1 * t_abec36;
+                let t_67ddba = t_574f34 * tmp.t_f77854;
+                let t_2493f2 = t_67ddba + t_f1743b * tmp.attitude_2_2;
+                let t_f94962 = t_d37795 * tmp.t_3b86a2;
+                let t_e0f639 = t_f94962 + t_745e10 * tmp.attitude_2_2;
+                let t_0016a2 = t_7adc30 * t_e0f639 + t_abec36 * t_2493f2 * tmp.t_fb66f6
+                    + t_7adc30 * t_2e912f
+                    + t_0e38e7 * (t_78d30d + tmp.t_7e7f10 * tmp.attitude_2_2)
                         * tmp.minus_upper_axis_0 + tmp.t_d5fc92 * tmp.t_aefbed
                     + tmp.t_cfe3c2 * tmp.t_f7d71a + tmp.t_7b2d89 * tmp.t_aefbed
                     + tmp.t_fc2c48 * tmp.upper_axis_2;
-                tmp.t_6b5b9c = tmp.lower_0 * tmp.t_ff84f4;
-                tmp.t_51cb91 = tmp.upper_0 * tmp.t_ff84f4;
+                tmp.t_6b5b9c = tmp.lower_0 * t_ff84f4;
+                tmp.t_51cb91 = tmp.upper_0 * t_ff84f4;
                 tmp.m_b_body_0 = m_b * tmp.body_0;
-                tmp.t_9bf2a8 = tmp.t_c3ce5e * tmp.m_b_body_0;
-                tmp.t_055fc0 = tmp.t_c0cee5 + tmp.t_87fd1b * tmp.attitude_2_0;
-                tmp.t_77e280 = tmp.t_aefbed * tmp.t_abec36;
-                tmp.t_97702a = tmp.t_67ddba + tmp.t_2735aa * tmp.attitude_2_0;
-                tmp.t_dca054 = tmp.t_f94962 + tmp.t_d3c1ce * tmp.attitude_2_0;
-                tmp.t_661991 = tmp.t_77e280 * tmp.t_dca054
-                    + tmp.t_abec36 * tmp.t_97702a * tmp.t_f7d71a
-                    + tmp.t_77e280 * tmp.t_055fc0
-                    + tmp.t_0e38e7 * (tmp.t_78d30d + tmp.t_7ecda6 * tmp.attitude_2_0)
-                        * tmp.upper_axis_2 + tmp.t_9bf2a8 * tmp.t_bf8ac1
+                let t_9bf2a8 = tmp.t_c3ce5e * tmp.m_b_body_0;
+                let t_055fc0 = t_c0cee5 + t_87fd1b * tmp.attitude_2_0;
+                let t_77e280 = tmp.t_aefbed * t_abec36;
+                let t_97702a = t_67ddba + t_2735aa * tmp.attitude_2_0;
+                let t_dca054 = t_f94962 + t_d3c1ce * tmp.attitude_2_0;
+                let t_661991 = t_77e280 * t_dca054 + t_abec36 * t_97702a * tmp.t_f7d71a
+                    + t_77e280 * t_055fc0
+                    + t_0e38e7 * (t_78d30d + tmp.t_7ecda6 * tmp.attitude_2_0)
+                        * tmp.upper_axis_2 + t_9bf2a8 * tmp.t_bf8ac1
                     + tmp.t_51cb91 * tmp.t_fb66f6 + tmp.t_6b5b9c * tmp.t_bf8ac1
                     + tmp.t_c3ce5e * tmp.upper_axis_0_b_rod * tmp.minus_upper_axis_0;
                 tmp.t_26d280 = tmp.attitude_2_2_sin_psi * tmp.t_d8792b
-                    + tmp.attitude_2_1_sin_psi * tmp.t_951a13
-                    + tmp.cos_theta * tmp.t_661991 + tmp.cos_phi_sin_theta * tmp.t_0016a2
-                    + tmp.sin_theta_sin_phi * tmp.t_ca0863
+                    + tmp.attitude_2_1_sin_psi * tmp.t_951a13 + tmp.cos_theta * t_661991
+                    + tmp.cos_phi_sin_theta * t_0016a2 + tmp.sin_theta_sin_phi * t_ca0863
                     - tmp.cos_theta_psi_dot * tmp.t_7d1b14
                     - tmp.cos_phi_sin_theta_psi_dot * tmp.t_1f4c75
                     - tmp.psi_dot_sin_theta_sin_phi * tmp.t_e93f48
-                    - tmp.sin_psi_sin_theta * tmp.t_af0f22 - tmp.t_c186a8;
+                    - tmp.sin_psi_sin_theta * tmp.t_af0f22 - t_c186a8;
                 tmp.t_f6db17 = tmp.cos_phi * tmp.t_52866c - tmp.sin_phi * tmp.t_9940c9;
-                tmp.t_8af905 = tmp.cos_phi * tmp.t_d60f17
+                let t_8af905 = tmp.cos_phi * tmp.t_d60f17
                     - tmp.cos_phi_phi_dot * tmp.t_ff5fef
                     - tmp.sin_phi_phi_dot * tmp.t_1a88df - tmp.sin_phi * tmp.t_d62c5d;
-                tmp.t_e5f6c0 = tmp.t_b8f857 * tmp.t_47d992 + tmp.t_b1bdd2 * tmp.t_3fd5fe
-                    + tmp.t_5c49a9 * tmp.t_47d992 + tmp.t_5c49a9 * tmp.t_f09ca9
+                let t_e5f6c0 = t_b8f857 * tmp.t_47d992 + tmp.t_b1bdd2 * tmp.t_3fd5fe
+                    + t_5c49a9 * tmp.t_47d992 + t_5c49a9 * tmp.t_f09ca9
                     + tmp.t_3a85cb * tmp.t_3fd5fe + tmp.t_3a85cb * tmp.t_4fcbe8
                     + tmp.t_353beb * tmp.lower_axis_2_0_b_rod
                     + tmp.t_6a870a * tmp.sin_beta;
                 tmp.t_45cc71 = tmp.lower_axis_2_b_rod * tmp.t_353beb;
-                tmp.t_7fdcf5 = tmp.t_30710a * tmp.t_f2f5ca;
-                tmp.t_d8b051 = tmp.t_3fd5fe * tmp.t_abec36;
-                tmp.t_ec90ef = tmp.t_d8b051 * tmp.t_e0f639 + tmp.t_d8b051 * tmp.t_2493f2
-                    + tmp.t_abec36 * tmp.t_2e912f * tmp.t_4fcbe8
-                    + tmp.t_0e38e7 * (tmp.t_7fdcf5 + tmp.t_559215 * tmp.attitude_2_2)
+                let t_7fdcf5 = tmp.t_30710a * tmp.t_f2f5ca;
+                let t_d8b051 = tmp.t_3fd5fe * t_abec36;
+                let t_ec90ef = t_d8b051 * t_e0f639 + t_d8b051 * t_2493f2
+                    + t_abec36 * t_2e912f * tmp.t_4fcbe8
+                    + t_0e38e7 * (t_7fdcf5 + tmp.t_559215 * tmp.attitude_2_2)
                         * tmp.sin_beta + tmp.t_d5fc92 * tmp.t_47d992
                     + tmp.t_cfe3c2 * tmp.t_47d992 + tmp.t_7b2d89 * tmp.t_f09ca9
                     + tmp.t_45cc71 * tmp.lower_axis_2;
-                tmp.t_9c2798 = tmp.t_47d992 * tmp.t_abec36;
-                tmp.t_d5fb37 = tmp.t_9c2798 * tmp.t_dca054 + tmp.t_9c2798 * tmp.t_97702a
-                    + tmp.t_abec36 * tmp.t_055fc0 * tmp.t_f09ca9
-                    + tmp.t_0e38e7 * (tmp.t_7fdcf5 + tmp.t_ea8b79 * tmp.attitude_2_0)
-                        * tmp.lower_axis_2 + tmp.t_9bf2a8 * tmp.t_3fd5fe
+                let t_9c2798 = tmp.t_47d992 * t_abec36;
+                let t_d5fb37 = t_9c2798 * t_dca054 + t_9c2798 * t_97702a
+                    + t_abec36 * t_055fc0 * tmp.t_f09ca9
+                    + t_0e38e7 * (t_7fdcf5 + tmp.t_ea8b79 * tmp.attitude_2_0)
+                        * tmp.lower_axis_2 + t_9bf2a8 * tmp.t_3fd5fe
                     + tmp.t_51cb91 * tmp.t_3fd5fe + tmp.t_6b5b9c * tmp.t_4fcbe8
                     + tmp.t_c3ce5e * tmp.lower_axis_0_b_rod * tmp.sin_beta;
                 tmp.t_f189ee = tmp.attitude_2_2_sin_psi * tmp.t_b79e98
-                    + tmp.attitude_2_1_sin_psi * tmp.t_be5418
-                    + tmp.cos_theta * tmp.t_d5fb37 + tmp.cos_phi_sin_theta * tmp.t_ec90ef
-                    + tmp.sin_theta_sin_phi * tmp.t_e5f6c0
+                    + tmp.attitude_2_1_sin_psi * tmp.t_be5418 + tmp.cos_theta * t_d5fb37
+                    + tmp.cos_phi_sin_theta * t_ec90ef + tmp.sin_theta_sin_phi * t_e5f6c0
                     - tmp.cos_theta_psi_dot * tmp.t_11c18b
                     - tmp.cos_phi_sin_theta_psi_dot * tmp.t_ff5fef
                     - tmp.psi_dot_sin_theta_sin_phi * tmp.t_1a88df
-                    - tmp.sin_psi_sin_theta * tmp.t_51c557 - tmp.t_8af905;
-                tmp.t_99ece5 = tmp.cos_phi * tmp.t_d30784 - tmp.sin_phi * tmp.t_b31de4;
+                    - tmp.sin_psi_sin_theta * tmp.t_51c557 - t_8af905;
+                tmp.t_99ece5 = tmp.cos_phi * t_d30784 - tmp.sin_phi * t_b31de4;
                 tmp.t_09e84a = tmp.t_ec4d88 * tmp.t_529921 + tmp.t_adec9c * tmp.t_730712
                     + tmp.t_1c8244 + tmp.t_3d7b6f * tmp.t_b05410
                     + tmp.attitude_1_2 * tmp.t_f19d9f - tmp.t_59ba5a;
                 tmp.t_bd9948 = tmp.t_ec4d88 * tmp.t_d4af14 + tmp.t_adec9c * tmp.t_23e73f
                     + tmp.t_3d7b6f * tmp.t_2548c5 + tmp.attitude_1_2 * tmp.t_ce4a47
-                    + tmp.t_a837a8 + tmp.attitude_2_1 * tmp.t_7df2df
-                    - tmp.attitude_2_2 * tmp.t_0b8c52 - tmp.t_28b09d;
+                    + t_a837a8 + tmp.attitude_2_1 * t_7df2df
+                    - tmp.attitude_2_2 * t_0b8c52 - tmp.t_28b09d;
                 tmp.t_805158 = tmp.t_0ab0db + tmp.t_ec4d88 * tmp.t_0b78b6
                     + tmp.t_adec9c * tmp.t_a2aa98 + tmp.t_adec9c * tmp.t_f17144
                     + tmp.t_3d7b6f * tmp.t_045a8b + tmp.attitude_1_2 * tmp.t_871d36
-                    + tmp.t_8891c3 * tmp.t_e3a83f + tmp.attitude_2_1 * tmp.t_fa5002
-                    - tmp.t_c94d83 - tmp.attitude_2_2 * tmp.t_588d5c - tmp.t_de8611;
+                    + tmp.t_8891c3 * tmp.t_e3a83f + tmp.attitude_2_1 * t_fa5002
+                    - t_c94d83 - tmp.attitude_2_2 * t_588d5c - tmp.t_de8611;
                 tmp.t_006c51 = tmp.t_ec4d88 * tmp.t_d8792b + tmp.t_adec9c * tmp.t_1f4c75
                     + tmp.t_3d7b6f * tmp.t_e93f48 + tmp.attitude_1_2 * tmp.t_951a13
-                    + tmp.attitude_2_1 * tmp.t_0016a2 - tmp.attitude_2_2 * tmp.t_ca0863
+                    + tmp.attitude_2_1 * t_0016a2 - tmp.attitude_2_2 * t_ca0863
                     - tmp.t_9e2ee8;
                 tmp.t_6d60b4 = tmp.t_ec4d88 * tmp.t_b79e98 + tmp.t_adec9c * tmp.t_ff5fef
                     + tmp.t_3d7b6f * tmp.t_1a88df + tmp.attitude_1_2 * tmp.t_be5418
-                    + tmp.attitude_2_1 * tmp.t_ec90ef - tmp.attitude_2_2 * tmp.t_e5f6c0
+                    + tmp.attitude_2_1 * t_ec90ef - tmp.attitude_2_2 * t_e5f6c0
                     - tmp.t_5b35d6;
-                tmp.t_5e4f83 = tmp.t_a9a431 + tmp.t_853f90 + tmp.t_c72504;
-                tmp.t_7f51c6 = -tmp.m_rod_inv_total_mass * tmp.t_5e4f83;
-                tmp.t_f0d157 = tmp.t_853f90 + tmp.t_7f51c6;
-                tmp.t_281a30 = tmp.t_99c022 + tmp.t_1cb34f + tmp.t_fc6bc4;
-                tmp.t_68e572 = -tmp.m_rod_inv_total_mass * tmp.t_281a30;
-                tmp.t_835e0a = tmp.t_1cb34f + tmp.t_68e572;
-                tmp.t_5f5e6c = tmp.t_995aa8 + tmp.t_e97fd0 + tmp.t_3642c5;
-                tmp.t_e3ca79 = -tmp.m_rod_inv_total_mass * tmp.t_5f5e6c;
-                tmp.t_9a35a8 = tmp.t_e97fd0 + tmp.t_e3ca79;
-                tmp.t_83cde7 = -tmp.upper_relative_rate_0 * tmp.t_9a35a8
-                    - tmp.upper_relative_0_alpha_dot * tmp.t_835e0a;
-                tmp.t_278cac = tmp.t_6b80d1 + tmp.t_75d6fc + tmp.t_ce1468;
-                tmp.t_e22959 = -tmp.m_rod_inv_total_mass * tmp.t_278cac;
-                tmp.t_1d9d92 = tmp.t_75d6fc + tmp.t_e22959;
-                tmp.t_f72ca3 = tmp.ell_upper_axis_2 * tmp.t_1d9d92 + tmp.t_6eb8de
-                    + tmp.t_83cde7 - tmp.upper_relative_0 * tmp.t_f0d157;
+                let t_5e4f83 = tmp.t_a9a431 + tmp.t_853f90 + tmp.t_c72504;
+                tmp.t_7f51c6 = -tmp.m_rod_inv_total_mass * t_5e4f83;
+                let t_f0d157 = tmp.t_853f90 + tmp.t_7f51c6;
+                let t_281a30 = tmp.t_99c022 + tmp.t_1cb34f + tmp.t_fc6bc4;
+                tmp.t_68e572 = -tmp.m_rod_inv_total_mass * t_281a30;
+                let t_835e0a = tmp.t_1cb34f + tmp.t_68e572;
+                let t_5f5e6c = tmp.t_995aa8 + tmp.t_e97fd0 + tmp.t_3642c5;
+                tmp.t_e3ca79 = -tmp.m_rod_inv_total_mass * t_5f5e6c;
+                let t_9a35a8 = tmp.t_e97fd0 + tmp.t_e3ca79;
+                let t_83cde7 = -tmp.upper_relative_rate_0 * t_9a35a8
+                    - tmp.upper_relative_0_alpha_dot * t_835e0a;
+                let t_278cac = tmp.t_6b80d1 + tmp.t_75d6fc + tmp.t_ce1468;
+                tmp.t_e22959 = -tmp.m_rod_inv_total_mass * t_278cac;
+                let t_1d9d92 = tmp.t_75d6fc + tmp.t_e22959;
+                let t_f72ca3 = tmp.ell_upper_axis_2 * t_1d9d92 + tmp.t_6eb8de + t_83cde7
+                    - tmp.upper_relative_0 * t_f0d157;
                 tmp.t_158f4d = -tmp.omega_2_0_b_rod * tmp.t_9f0478;
                 tmp.t_737d72 = tmp.omega_1 * tmp.t_fc6bc4
                     + tmp.m_rod_lower_velocity_0 * tmp.t_9f0478
                     - tmp.omega_0 * tmp.t_7293bb
                     - tmp.m_rod_lower_velocity_1 * tmp.minus_n0_cos_psi_cos_theta;
-                tmp.t_e2cd4a = tmp.omega_1 * tmp.t_1cb34f
+                let t_e2cd4a = tmp.omega_1 * tmp.t_1cb34f
                     + tmp.m_rod_upper_velocity_0 * tmp.t_9f0478
                     - tmp.omega_0 * tmp.t_c4b839
                     - tmp.m_rod_upper_velocity_1 * tmp.minus_n0_cos_psi_cos_theta;
-                tmp.t_edcf53 = tmp.omega_1 * tmp.t_99c022
-                    + tmp.m_b_body_velocity_0 * tmp.t_9f0478 + tmp.t_e2cd4a
-                    + tmp.t_737d72 - tmp.omega_0 * tmp.t_732f78
+                let t_edcf53 = tmp.omega_1 * tmp.t_99c022
+                    + tmp.m_b_body_velocity_0 * tmp.t_9f0478 + t_e2cd4a + tmp.t_737d72
+                    - tmp.omega_0 * tmp.t_732f78
                     - tmp.m_b_body_velocity_1 * tmp.minus_n0_cos_psi_cos_theta;
-                tmp.t_ccc889 = -tmp.m_rod_inv_total_mass * tmp.t_edcf53;
-                tmp.t_a32ebe = tmp.t_e2cd4a + tmp.t_ccc889;
-                tmp.t_a0fdcb = -b_rod * tmp.t_508bce;
-                tmp.t_4fe874 = tmp.t_a0fdcb - tmp.upper_axis_2_b_rod * tmp.omega_2;
-                tmp.t_0c5446 = tmp.t_4fe874 * tmp.t_acf4fc + ell * tmp.t_a32ebe
+                tmp.t_ccc889 = -tmp.m_rod_inv_total_mass * t_edcf53;
+                let t_a32ebe = t_e2cd4a + tmp.t_ccc889;
+                let t_a0fdcb = -b_rod * tmp.t_508bce;
+                tmp.t_4fe874 = t_a0fdcb - tmp.upper_axis_2_b_rod * tmp.omega_2;
+                let t_0c5446 = tmp.t_4fe874 * tmp.t_acf4fc + ell * t_a32ebe
                     - tmp.upper_axis_0_omega_2_b_rod * tmp.minus_n0_cos_psi_cos_theta
                     + tmp.t_158f4d;
                 tmp.omega_0_0_b_rod = tmp.omega_0 * tmp._0_b_rod_;
@@ -5608,72 +4220,72 @@ mod __lagrange_etkin_satellite3d {
                     + tmp.m_rod_lower_velocity_1 * tmp.t_acf4fc
                     - tmp.omega_1 * tmp.t_3642c5
                     - tmp.m_rod_lower_velocity_2 * tmp.t_9f0478;
-                tmp.t_446249 = tmp.omega_2 * tmp.t_c4b839
+                let t_446249 = tmp.omega_2 * tmp.t_c4b839
                     + tmp.m_rod_upper_velocity_1 * tmp.t_acf4fc
                     - tmp.omega_1 * tmp.t_e97fd0
                     - tmp.m_rod_upper_velocity_2 * tmp.t_9f0478;
-                tmp.t_3c5c8d = tmp.omega_2 * tmp.t_732f78
-                    + tmp.m_b_body_velocity_1 * tmp.t_acf4fc + tmp.t_446249
-                    + tmp.t_59d7ef - tmp.omega_1 * tmp.t_995aa8
+                let t_3c5c8d = tmp.omega_2 * tmp.t_732f78
+                    + tmp.m_b_body_velocity_1 * tmp.t_acf4fc + t_446249 + tmp.t_59d7ef
+                    - tmp.omega_1 * tmp.t_995aa8
                     - tmp.m_b_body_velocity_2 * tmp.t_9f0478;
-                tmp.t_8e2c24 = -tmp.m_rod_inv_total_mass * tmp.t_3c5c8d;
-                tmp.t_80c230 = tmp.t_446249 + tmp.t_8e2c24;
-                tmp.t_6c43b6 = tmp.t_a0fdcb - tmp.upper_axis_0_b_rod * tmp.omega_0;
-                tmp.t_f790a3 = tmp.t_6c43b6 * tmp.minus_n0_cos_psi_cos_theta
-                    + ell * tmp.t_80c230 + tmp.t_2ca33f
+                tmp.t_8e2c24 = -tmp.m_rod_inv_total_mass * t_3c5c8d;
+                let t_80c230 = t_446249 + tmp.t_8e2c24;
+                tmp.t_6c43b6 = t_a0fdcb - tmp.upper_axis_0_b_rod * tmp.omega_0;
+                let t_f790a3 = tmp.t_6c43b6 * tmp.minus_n0_cos_psi_cos_theta
+                    + ell * t_80c230 + tmp.t_2ca33f
                     - tmp.omega_0_upper_axis_2_b_rod * tmp.t_acf4fc;
-                tmp.t_dfdba1 = tmp.upper_axis_2 * tmp.t_f790a3 + tmp.t_83cde7
-                    - tmp.upper_axis_0 * tmp.t_0c5446 - tmp.t_f72ca3;
-                tmp.t_6e4189 = tmp.t_947a3c + tmp.t_bd61e9 + tmp.t_2e9dc9;
-                tmp.t_e8d54f = -tmp.m_rod_inv_total_mass * tmp.t_6e4189;
-                tmp.t_7f30dc = tmp.t_bd61e9 + tmp.t_e8d54f;
-                tmp.t_23d0d6 = tmp.t_081d8a + tmp.t_deb002 + tmp.t_026117;
-                tmp.t_541ffe = -tmp.m_rod_inv_total_mass * tmp.t_23d0d6;
-                tmp.t_397e26 = tmp.t_deb002 + tmp.t_541ffe;
-                tmp.t_9e2ece = tmp.t_8618f9 + tmp.t_b1681f + tmp.t_fbc5e4;
-                tmp.t_1b28cd = -tmp.m_rod_inv_total_mass * tmp.t_9e2ece;
-                tmp.t_a11701 = tmp.t_b1681f + tmp.t_1b28cd;
-                tmp.t_03d843 = -tmp.upper_relative_rate_0 * tmp.t_a11701
-                    - tmp.upper_relative_0_alpha_dot * tmp.t_397e26;
-                tmp.t_05117d = tmp.t_04960e + tmp.t_9593df + tmp.t_9230dd;
-                tmp.t_6346fc = -tmp.m_rod_inv_total_mass * tmp.t_05117d;
-                tmp.t_bab272 = tmp.t_9593df + tmp.t_6346fc;
-                tmp.t_6a8c35 = tmp.ell_upper_axis_2 * tmp.t_bab272 + tmp.t_34aa13
-                    + tmp.t_03d843 - tmp.upper_relative_0 * tmp.t_7f30dc;
+                tmp.t_dfdba1 = tmp.upper_axis_2 * t_f790a3 + t_83cde7
+                    - tmp.upper_axis_0 * t_0c5446 - t_f72ca3;
+                let t_6e4189 = tmp.t_947a3c + tmp.t_bd61e9 + tmp.t_2e9dc9;
+                tmp.t_e8d54f = -tmp.m_rod_inv_total_mass * t_6e4189;
+                let t_7f30dc = tmp.t_bd61e9 + tmp.t_e8d54f;
+                let t_23d0d6 = tmp.t_081d8a + tmp.t_deb002 + tmp.t_026117;
+                tmp.t_541ffe = -tmp.m_rod_inv_total_mass * t_23d0d6;
+                let t_397e26 = tmp.t_deb002 + tmp.t_541ffe;
+                let t_9e2ece = tmp.t_8618f9 + tmp.t_b1681f + tmp.t_fbc5e4;
+                tmp.t_1b28cd = -tmp.m_rod_inv_total_mass * t_9e2ece;
+                let t_a11701 = tmp.t_b1681f + tmp.t_1b28cd;
+                tmp.t_03d843 = -tmp.upper_relative_rate_0 * t_a11701
+                    - tmp.upper_relative_0_alpha_dot * t_397e26;
+                let t_05117d = tmp.t_04960e + tmp.t_9593df + tmp.t_9230dd;
+                tmp.t_6346fc = -tmp.m_rod_inv_total_mass * t_05117d;
+                let t_bab272 = tmp.t_9593df + tmp.t_6346fc;
+                tmp.t_6a8c35 = tmp.ell_upper_axis_2 * t_bab272 + tmp.t_34aa13
+                    + tmp.t_03d843 - tmp.upper_relative_0 * t_7f30dc;
                 tmp.t_46f901 = -tmp.omega_2_0_b_rod * tmp.t_2acf15;
                 tmp.t_facaf6 = tmp.omega_1 * tmp.t_026117
                     + tmp.m_rod_lower_velocity_0 * tmp.t_2acf15
                     - tmp.omega_0 * tmp.t_d9fb5e
                     - tmp.m_rod_lower_velocity_1 * tmp.t_8c314b;
-                tmp.t_2a25d5 = tmp.omega_1 * tmp.t_deb002
+                let t_2a25d5 = tmp.omega_1 * tmp.t_deb002
                     + tmp.m_rod_upper_velocity_0 * tmp.t_2acf15
                     - tmp.omega_0 * tmp.t_ca5dae
                     - tmp.m_rod_upper_velocity_1 * tmp.t_8c314b;
-                tmp.t_64e3c7 = tmp.omega_1 * tmp.t_081d8a
-                    + tmp.m_b_body_velocity_0 * tmp.t_2acf15 + tmp.t_2a25d5
-                    + tmp.t_facaf6 - tmp.omega_0 * tmp.t_206243
+                let t_64e3c7 = tmp.omega_1 * tmp.t_081d8a
+                    + tmp.m_b_body_velocity_0 * tmp.t_2acf15 + t_2a25d5 + tmp.t_facaf6
+                    - tmp.omega_0 * tmp.t_206243
                     - tmp.m_b_body_velocity_1 * tmp.t_8c314b;
-                tmp.t_cf62f5 = -tmp.m_rod_inv_total_mass * tmp.t_64e3c7;
-                tmp.t_ffd4a6 = tmp.t_2a25d5 + tmp.t_cf62f5;
-                tmp.t_555e1f = tmp.t_4fe874 * tmp.t_2f5005 + ell * tmp.t_ffd4a6
+                tmp.t_cf62f5 = -tmp.m_rod_inv_total_mass * t_64e3c7;
+                let t_ffd4a6 = t_2a25d5 + tmp.t_cf62f5;
+                tmp.t_555e1f = tmp.t_4fe874 * tmp.t_2f5005 + ell * t_ffd4a6
                     - tmp.upper_axis_0_omega_2_b_rod * tmp.t_8c314b + tmp.t_46f901;
                 tmp.t_efa85c = tmp.t_353beb * tmp._0_b_rod_
                     * tmp.minus_sin_theta_sin_phi;
-                tmp.t_ed4786 = tmp.t_5c49a9 * tmp.minus_sin_theta_sin_phi;
+                let t_ed4786 = t_5c49a9 * tmp.minus_sin_theta_sin_phi;
                 tmp.t_7659c1 = -tmp.attitude_2_0 * 6f64;
                 tmp.t_85c1ce = -(6f64 * tmp.t_dbe902);
-                tmp.t_1d4c8d = m_rod * tmp.t_abec36;
-                tmp.t_cfd583 = tmp.minus_cos_theta * tmp.t_1d4c8d;
-                tmp.t_808fca = tmp.t_cfd583 * (tmp.t_85c1ce + tmp.t_7659c1 * tmp.lower_0)
-                    + tmp.t_ed4786 + tmp.t_7b2d89 * tmp.minus_cos_phi_sin_theta;
+                tmp.t_1d4c8d = m_rod * t_abec36;
+                let t_cfd583 = tmp.minus_cos_theta * tmp.t_1d4c8d;
+                tmp.t_808fca = t_cfd583 * (tmp.t_85c1ce + tmp.t_7659c1 * tmp.lower_0)
+                    + t_ed4786 + tmp.t_7b2d89 * tmp.minus_cos_phi_sin_theta;
                 tmp.t_fb05a5 = -(6f64 * tmp.t_f77854);
-                tmp.t_6cb16b = tmp.t_cfd583 * (tmp.t_fb05a5 + tmp.t_7659c1 * tmp.upper_0)
-                    + tmp.t_ed4786 + tmp.t_cfe3c2 * tmp.minus_cos_phi_sin_theta;
+                tmp.t_6cb16b = t_cfd583 * (tmp.t_fb05a5 + tmp.t_7659c1 * tmp.upper_0)
+                    + t_ed4786 + tmp.t_cfe3c2 * tmp.minus_cos_phi_sin_theta;
                 tmp.t_de2b1a = -(6f64 * tmp.t_3b86a2);
-                tmp.t_9df3b0 = m_b * tmp.t_abec36;
+                tmp.t_9df3b0 = m_b * t_abec36;
                 tmp.t_f6bf87 = tmp.t_9df3b0 * (tmp.t_de2b1a + tmp.t_7659c1 * tmp.body_0)
                     * tmp.minus_cos_theta + tmp.t_6cb16b + tmp.t_808fca
-                    + tmp.t_b8f857 * tmp.minus_sin_theta_sin_phi
+                    + t_b8f857 * tmp.minus_sin_theta_sin_phi
                     + tmp.t_d5fc92 * tmp.minus_cos_phi_sin_theta;
             }
             #[inline(never)]
@@ -5710,298 +4322,290 @@ mod __lagrange_etkin_satellite3d {
                 let alpha_ddot = q_ddot[3];
                 let beta_ddot = q_ddot[4];
                 tmp.t_43fd35 = -tmp.m_rod_inv_total_mass * tmp.t_f6bf87;
-                tmp.t_99f01a = tmp.t_6cb16b + tmp.t_43fd35;
+                let t_99f01a = tmp.t_6cb16b + tmp.t_43fd35;
                 tmp.t_7dbae1 = b_rod * tmp.t_ff84b0;
-                tmp.t_0f6588 = tmp.t_7dbae1 * tmp.t_b00fcd;
-                tmp.t_8bd5f3 = (tmp.t_0f6588 + tmp.t_353beb * tmp.upper_axis_0_b_rod)
-                    * tmp.minus_cos_theta + ell * tmp.t_99f01a + tmp.t_efa85c
+                let t_0f6588 = tmp.t_7dbae1 * tmp.t_b00fcd;
+                let t_8bd5f3 = (t_0f6588 + tmp.t_353beb * tmp.upper_axis_0_b_rod)
+                    * tmp.minus_cos_theta + ell * t_99f01a + tmp.t_efa85c
                     + tmp.t_fc2c48 * tmp.minus_cos_phi_sin_theta;
                 tmp.t_5ac696 = tmp.t_6a870a * tmp.minus_sin_theta_sin_phi;
                 tmp.t_2a9b05 = tmp.minus_cos_theta * tmp.t_c3ce5e;
-                tmp.t_faef0d = tmp.t_3a85cb * tmp.minus_sin_theta_sin_phi;
-                tmp.t_756d70 = -tmp.attitude_2_2 * 6f64;
-                tmp.t_8661f1 = tmp.t_85c1ce + tmp.t_756d70 * tmp.lower_2;
-                tmp.t_d7b8c0 = tmp.minus_cos_phi_sin_theta * tmp.t_1d4c8d;
-                tmp.t_c38a68 = tmp.t_d7b8c0 * tmp.t_8661f1
-                    + tmp.t_6b5b9c * tmp.minus_cos_theta + tmp.t_faef0d;
-                tmp.t_9d09f5 = tmp.t_fb05a5 + tmp.t_756d70 * tmp.upper_2;
-                tmp.t_61ca4d = tmp.t_d7b8c0 * tmp.t_9d09f5
-                    + tmp.t_51cb91 * tmp.minus_cos_theta + tmp.t_faef0d;
-                tmp.t_35c394 = (tmp.t_de2b1a + tmp.t_756d70 * tmp.body_2) * tmp.t_9df3b0;
-                tmp.t_fafb10 = tmp.t_35c394 * tmp.minus_cos_phi_sin_theta + tmp.t_61ca4d
+                let t_faef0d = tmp.t_3a85cb * tmp.minus_sin_theta_sin_phi;
+                let t_756d70 = -tmp.attitude_2_2 * 6f64;
+                let t_8661f1 = tmp.t_85c1ce + t_756d70 * tmp.lower_2;
+                let t_d7b8c0 = tmp.minus_cos_phi_sin_theta * tmp.t_1d4c8d;
+                tmp.t_c38a68 = t_d7b8c0 * t_8661f1 + tmp.t_6b5b9c * tmp.minus_cos_theta
+                    + t_faef0d;
+                let t_9d09f5 = tmp.t_fb05a5 + t_756d70 * tmp.upper_2;
+                let t_61ca4d = t_d7b8c0 * t_9d09f5 + tmp.t_51cb91 * tmp.minus_cos_theta
+                    + t_faef0d;
+                let t_35c394 = (tmp.t_de2b1a + t_756d70 * tmp.body_2) * tmp.t_9df3b0;
+                let t_fafb10 = t_35c394 * tmp.minus_cos_phi_sin_theta + t_61ca4d
                     + tmp.t_c38a68 + tmp.t_2a9b05 * tmp.m_b_body_0
                     + tmp.t_b1bdd2 * tmp.minus_sin_theta_sin_phi;
-                tmp.t_c957f0 = -tmp.m_rod_inv_total_mass * tmp.t_fafb10;
-                tmp.t_768e6d = tmp.t_61ca4d + tmp.t_c957f0;
-                tmp.t_365765 = tmp.t_0f6588 + tmp.t_c3ce5e * tmp.upper_axis_2_b_rod;
-                tmp.t_081554 = tmp.t_365765 * tmp.minus_cos_phi_sin_theta
-                    + ell * tmp.t_768e6d + tmp.t_2a9b05 * tmp.upper_axis_0_b_rod
-                    + tmp.t_5ac696;
+                tmp.t_c957f0 = -tmp.m_rod_inv_total_mass * t_fafb10;
+                let t_768e6d = t_61ca4d + tmp.t_c957f0;
+                let t_365765 = t_0f6588 + tmp.t_c3ce5e * tmp.upper_axis_2_b_rod;
+                let t_081554 = t_365765 * tmp.minus_cos_phi_sin_theta + ell * t_768e6d
+                    + tmp.t_2a9b05 * tmp.upper_axis_0_b_rod + tmp.t_5ac696;
                 tmp.t_f2c2db = -tmp.omega_0_0_b_rod * tmp.t_2acf15;
                 tmp.t_61ef28 = tmp.omega_2 * tmp.t_d9fb5e
                     + tmp.m_rod_lower_velocity_1 * tmp.t_2f5005
                     - tmp.omega_1 * tmp.t_fbc5e4
                     - tmp.m_rod_lower_velocity_2 * tmp.t_2acf15;
-                tmp.t_7adaa0 = tmp.omega_2 * tmp.t_ca5dae
+                let t_7adaa0 = tmp.omega_2 * tmp.t_ca5dae
                     + tmp.m_rod_upper_velocity_1 * tmp.t_2f5005
                     - tmp.omega_1 * tmp.t_b1681f
                     - tmp.m_rod_upper_velocity_2 * tmp.t_2acf15;
-                tmp.t_2e6432 = tmp.omega_2 * tmp.t_206243
-                    + tmp.m_b_body_velocity_1 * tmp.t_2f5005 + tmp.t_7adaa0
-                    + tmp.t_61ef28 - tmp.omega_1 * tmp.t_8618f9
+                let t_2e6432 = tmp.omega_2 * tmp.t_206243
+                    + tmp.m_b_body_velocity_1 * tmp.t_2f5005 + t_7adaa0 + tmp.t_61ef28
+                    - tmp.omega_1 * tmp.t_8618f9
                     - tmp.m_b_body_velocity_2 * tmp.t_2acf15;
-                tmp.t_788e00 = -tmp.m_rod_inv_total_mass * tmp.t_2e6432;
-                tmp.t_6cb877 = tmp.t_7adaa0 + tmp.t_788e00;
-                tmp.t_27efcc = tmp.t_6c43b6 * tmp.t_8c314b + ell * tmp.t_6cb877
+                tmp.t_788e00 = -tmp.m_rod_inv_total_mass * t_2e6432;
+                let t_6cb877 = t_7adaa0 + tmp.t_788e00;
+                let t_27efcc = tmp.t_6c43b6 * tmp.t_8c314b + ell * t_6cb877
                     + tmp.t_f2c2db - tmp.omega_0_upper_axis_2_b_rod * tmp.t_2f5005;
-                tmp.t_b2a24a = tmp.upper_axis_2 * tmp.t_27efcc
-                    + tmp.upper_axis_0 * tmp.t_081554 + tmp.t_03d843
-                    - tmp.upper_axis_2 * tmp.t_8bd5f3 - tmp.upper_axis_0 * tmp.t_555e1f
-                    - tmp.t_6a8c35;
-                tmp.t_eef0ea = tmp.t_27d4c6 + tmp.t_fc4daa + tmp.t_c4b90c;
-                tmp.t_f46519 = -tmp.m_rod_inv_total_mass * tmp.t_eef0ea;
-                tmp.t_4ab640 = tmp.t_fc4daa + tmp.t_f46519;
-                tmp.t_8fbad3 = tmp.t_6f0a90 + tmp.t_cf9f95 + tmp.t_283f5a;
-                tmp.t_be3130 = -tmp.m_rod_inv_total_mass * tmp.t_8fbad3;
-                tmp.t_e1a993 = tmp.t_cf9f95 + tmp.t_be3130;
-                tmp.t_de6c07 = tmp.ell_upper_axis_2 * tmp.t_e1a993 + tmp.t_f08835
-                    - tmp.upper_relative_0 * tmp.t_4ab640;
-                tmp.t_71c510 = tmp.t_60d09d + tmp.t_fba420 + tmp.t_2fa165;
-                tmp.t_2d0f60 = -tmp.m_rod_inv_total_mass * tmp.t_71c510;
-                tmp.t_607f98 = tmp.t_fba420 + tmp.t_2d0f60;
+                tmp.t_b2a24a = tmp.upper_axis_2 * t_27efcc + tmp.upper_axis_0 * t_081554
+                    + tmp.t_03d843 - tmp.upper_axis_2 * t_8bd5f3
+                    - tmp.upper_axis_0 * tmp.t_555e1f - tmp.t_6a8c35;
+                let t_eef0ea = tmp.t_27d4c6 + tmp.t_fc4daa + tmp.t_c4b90c;
+                tmp.t_f46519 = -tmp.m_rod_inv_total_mass * t_eef0ea;
+                let t_4ab640 = tmp.t_fc4daa + tmp.t_f46519;
+                let t_8fbad3 = tmp.t_6f0a90 + tmp.t_cf9f95 + tmp.t_283f5a;
+                tmp.t_be3130 = -tmp.m_rod_inv_total_mass * t_8fbad3;
+                let t_e1a993 = tmp.t_cf9f95 + tmp.t_be3130;
+                tmp.t_de6c07 = tmp.ell_upper_axis_2 * t_e1a993 + tmp.t_f08835
+                    - tmp.upper_relative_0 * t_4ab640;
+                let t_71c510 = tmp.t_60d09d + tmp.t_fba420 + tmp.t_2fa165;
+                tmp.t_2d0f60 = -tmp.m_rod_inv_total_mass * t_71c510;
+                let t_607f98 = tmp.t_fba420 + tmp.t_2d0f60;
                 tmp.t_cecfdc = tmp.t_9a304a + tmp.t_201ec0;
-                tmp.t_54b97c = tmp.t_cecfdc + tmp.t_9ad95e;
-                tmp.t_6a6d6e = -tmp.m_rod_inv_total_mass * tmp.t_54b97c;
-                tmp.t_4ce753 = tmp.t_201ec0 + tmp.t_6a6d6e;
+                let t_54b97c = tmp.t_cecfdc + tmp.t_9ad95e;
+                tmp.t_6a6d6e = -tmp.m_rod_inv_total_mass * t_54b97c;
+                let t_4ce753 = tmp.t_201ec0 + tmp.t_6a6d6e;
                 tmp.t_cd6ec5 = tmp.m_b_minus_omega_2_body_0
                     + tmp.m_rod_minus_omega_2_upper_0;
-                tmp.t_15e7cd = tmp.t_cd6ec5 + tmp.m_rod_minus_omega_2_lower_0;
-                tmp.t_512357 = -tmp.m_rod_inv_total_mass * tmp.t_15e7cd;
-                tmp.t_4d909c = tmp.m_rod_minus_omega_2_upper_0 + tmp.t_512357;
-                tmp.t_6447ac = -tmp.upper_relative_rate_0 * tmp.t_4d909c
-                    - tmp.upper_relative_0_alpha_dot * tmp.t_4ce753;
-                tmp.t_a7e23d = tmp.t_6be26c + tmp.t_afb670 + tmp.t_39461a;
-                tmp.t_edc661 = -tmp.m_rod_inv_total_mass * tmp.t_a7e23d;
-                tmp.t_19ca55 = tmp.t_afb670 + tmp.t_edc661;
-                tmp.t_a467c6 = tmp.ell_upper_axis_2 * tmp.t_19ca55 + tmp.t_1ae2ad
-                    + tmp.t_6447ac - tmp.upper_relative_0 * tmp.t_607f98;
+                let t_15e7cd = tmp.t_cd6ec5 + tmp.m_rod_minus_omega_2_lower_0;
+                tmp.t_512357 = -tmp.m_rod_inv_total_mass * t_15e7cd;
+                let t_4d909c = tmp.m_rod_minus_omega_2_upper_0 + tmp.t_512357;
+                let t_6447ac = -tmp.upper_relative_rate_0 * t_4d909c
+                    - tmp.upper_relative_0_alpha_dot * t_4ce753;
+                let t_a7e23d = tmp.t_6be26c + tmp.t_afb670 + tmp.t_39461a;
+                tmp.t_edc661 = -tmp.m_rod_inv_total_mass * t_a7e23d;
+                let t_19ca55 = tmp.t_afb670 + tmp.t_edc661;
+                let t_a467c6 = tmp.ell_upper_axis_2 * t_19ca55 + tmp.t_1ae2ad + t_6447ac
+                    - tmp.upper_relative_0 * t_607f98;
                 tmp.t_f4cefc = -tmp.omega_2_0_b_rod * tmp.omega_2;
                 tmp.t_ee542e = tmp.omega_1 * tmp.t_9ad95e
                     + tmp.m_rod_lower_velocity_0 * tmp.omega_2
                     - tmp.omega_0 * tmp.t_44c209;
-                tmp.t_28c046 = tmp.omega_1 * tmp.t_201ec0
+                let t_28c046 = tmp.omega_1 * tmp.t_201ec0
                     + tmp.m_rod_upper_velocity_0 * tmp.omega_2
                     - tmp.omega_0 * tmp.t_1ad505;
-                tmp.t_4f3d79 = tmp.omega_1 * tmp.t_9a304a
-                    + tmp.m_b_body_velocity_0 * tmp.omega_2 + tmp.t_28c046 + tmp.t_ee542e
+                let t_4f3d79 = tmp.omega_1 * tmp.t_9a304a
+                    + tmp.m_b_body_velocity_0 * tmp.omega_2 + t_28c046 + tmp.t_ee542e
                     - tmp.omega_0 * tmp.t_5d3bf0;
-                tmp.t_d5184b = -tmp.m_rod_inv_total_mass * tmp.t_4f3d79;
-                tmp.t_eeaadf = tmp.t_28c046 + tmp.t_d5184b;
-                tmp.t_c547b0 = tmp.t_4fe874 * tmp.t_c1031f + ell * tmp.t_eeaadf
+                tmp.t_d5184b = -tmp.m_rod_inv_total_mass * t_4f3d79;
+                let t_eeaadf = t_28c046 + tmp.t_d5184b;
+                let t_c547b0 = tmp.t_4fe874 * tmp.t_c1031f + ell * t_eeaadf
                     + tmp.t_f4cefc;
                 tmp.t_c98c4d = tmp.attitude_2_2 * tmp.t_353beb;
                 tmp.t_955ef4 = tmp.t_c98c4d * tmp._0_b_rod_;
                 tmp.t_aa00a6 = tmp.attitude_2_2 * tmp.t_af9c41;
-                tmp.t_d52b0e = tmp.t_aa00a6 * tmp.upper_1;
-                tmp.t_0bf518 = tmp.t_d52b0e + tmp.t_7b2d89 * tmp.minus_attitude_2_1;
-                tmp.t_5c8950 = tmp.t_d52b0e + tmp.t_cfe3c2 * tmp.minus_attitude_2_1;
-                tmp.t_fab229 = tmp.t_5c8950 + tmp.t_0bf518
-                    + tmp.t_c98c4d * tmp.m_b_body_1
+                let t_d52b0e = tmp.t_aa00a6 * tmp.upper_1;
+                tmp.t_0bf518 = t_d52b0e + tmp.t_7b2d89 * tmp.minus_attitude_2_1;
+                let t_5c8950 = t_d52b0e + tmp.t_cfe3c2 * tmp.minus_attitude_2_1;
+                let t_fab229 = t_5c8950 + tmp.t_0bf518 + tmp.t_c98c4d * tmp.m_b_body_1
                     + tmp.t_d5fc92 * tmp.minus_attitude_2_1;
-                tmp.t_4f3e11 = -tmp.m_rod_inv_total_mass * tmp.t_fab229;
-                tmp.t_77a495 = tmp.t_5c8950 + tmp.t_4f3e11;
-                tmp.t_859ac8 = ell * tmp.t_77a495 + tmp.t_955ef4
+                tmp.t_4f3e11 = -tmp.m_rod_inv_total_mass * t_fab229;
+                let t_77a495 = t_5c8950 + tmp.t_4f3e11;
+                let t_859ac8 = ell * t_77a495 + tmp.t_955ef4
                     + tmp.t_fc2c48 * tmp.minus_attitude_2_1;
                 tmp.t_da834d = tmp.t_6a870a * tmp.attitude_2_2;
-                tmp.t_c8cd6e = tmp.t_3a85cb * tmp.attitude_2_2;
-                tmp.t_538ab6 = tmp.minus_attitude_2_1 * tmp.t_1d4c8d;
-                tmp.t_a3169f = tmp.t_538ab6 * tmp.t_8661f1 + tmp.t_c8cd6e;
-                tmp.t_874d2e = tmp.t_538ab6 * tmp.t_9d09f5 + tmp.t_c8cd6e;
-                tmp.t_438028 = tmp.t_35c394 * tmp.minus_attitude_2_1 + tmp.t_874d2e
+                let t_c8cd6e = tmp.t_3a85cb * tmp.attitude_2_2;
+                let t_538ab6 = tmp.minus_attitude_2_1 * tmp.t_1d4c8d;
+                tmp.t_a3169f = t_538ab6 * t_8661f1 + t_c8cd6e;
+                let t_874d2e = t_538ab6 * t_9d09f5 + t_c8cd6e;
+                let t_438028 = t_35c394 * tmp.minus_attitude_2_1 + t_874d2e
                     + tmp.t_a3169f + tmp.t_b1bdd2 * tmp.attitude_2_2;
-                tmp.t_4070da = -tmp.m_rod_inv_total_mass * tmp.t_438028;
-                tmp.t_0e7778 = tmp.t_874d2e + tmp.t_4070da;
-                tmp.t_e8e0e2 = tmp.t_365765 * tmp.minus_attitude_2_1 + ell * tmp.t_0e7778
+                tmp.t_4070da = -tmp.m_rod_inv_total_mass * t_438028;
+                let t_0e7778 = t_874d2e + tmp.t_4070da;
+                let t_e8e0e2 = t_365765 * tmp.minus_attitude_2_1 + ell * t_0e7778
                     + tmp.t_da834d;
                 tmp.t_c15f6d = -tmp.omega_2_0_b_rod * tmp.omega_0;
                 tmp.t_92f86c = tmp.omega_2 * tmp.t_44c209
                     + tmp.m_rod_lower_velocity_1 * tmp.t_c1031f
                     - tmp.omega_1 * tmp.m_rod_minus_omega_2_lower_0
                     - tmp.m_rod_lower_velocity_2 * tmp.omega_2;
-                tmp.t_efd005 = tmp.omega_2 * tmp.t_1ad505
+                let t_efd005 = tmp.omega_2 * tmp.t_1ad505
                     + tmp.m_rod_upper_velocity_1 * tmp.t_c1031f
                     - tmp.omega_1 * tmp.m_rod_minus_omega_2_upper_0
                     - tmp.m_rod_upper_velocity_2 * tmp.omega_2;
-                tmp.t_7327a2 = tmp.omega_2 * tmp.t_5d3bf0
-                    + tmp.m_b_body_velocity_1 * tmp.t_c1031f + tmp.t_efd005
-                    + tmp.t_92f86c - tmp.omega_1 * tmp.m_b_minus_omega_2_body_0
+                let t_7327a2 = tmp.omega_2 * tmp.t_5d3bf0
+                    + tmp.m_b_body_velocity_1 * tmp.t_c1031f + t_efd005 + tmp.t_92f86c
+                    - tmp.omega_1 * tmp.m_b_minus_omega_2_body_0
                     - tmp.m_b_body_velocity_2 * tmp.omega_2;
-                tmp.t_50462f = -tmp.m_rod_inv_total_mass * tmp.t_7327a2;
-                tmp.t_f008e3 = tmp.t_efd005 + tmp.t_50462f;
-                tmp.t_3f7d9f = ell * tmp.t_f008e3 + tmp.t_c15f6d
+                tmp.t_50462f = -tmp.m_rod_inv_total_mass * t_7327a2;
+                let t_f008e3 = t_efd005 + tmp.t_50462f;
+                let t_3f7d9f = ell * t_f008e3 + tmp.t_c15f6d
                     - tmp.omega_0_upper_axis_2_b_rod * tmp.t_c1031f;
-                tmp.t_66ec27 = tmp.upper_axis_2 * tmp.t_3f7d9f
-                    + tmp.upper_axis_0 * tmp.t_e8e0e2 + tmp.t_6447ac
-                    - tmp.upper_axis_2 * tmp.t_859ac8 - tmp.upper_axis_0 * tmp.t_c547b0
-                    - tmp.t_a467c6;
-                tmp.t_c297a3 = tmp.t_a188ee + tmp.t_552de1 + tmp.t_ac968e;
-                tmp.t_02bd55 = -tmp.m_rod_inv_total_mass * tmp.t_c297a3;
-                tmp.t_c9a738 = tmp.t_552de1 + tmp.t_02bd55;
-                tmp.t_f8178e = tmp.t_e564a3 + tmp.t_b13b2a + tmp.t_d8fbbf;
-                tmp.t_a32666 = -tmp.m_rod_inv_total_mass * tmp.t_f8178e;
-                tmp.t_dce118 = tmp.t_b13b2a + tmp.t_a32666;
-                tmp.t_1de9e3 = tmp.ell_upper_axis_2 * tmp.t_dce118 + tmp.t_55032c
-                    - tmp.upper_relative_0 * tmp.t_c9a738;
-                tmp.t_4a2a5c = tmp.t_a6ab81 + tmp.t_c607d1 + tmp.t_01f3c8;
-                tmp.t_b238f4 = -tmp.m_rod_inv_total_mass * tmp.t_4a2a5c;
-                tmp.t_b374a4 = tmp.t_c607d1 + tmp.t_b238f4;
-                tmp.t_2f5f7a = tmp.t_ef9097 + tmp.t_b9369a + tmp.t_7de96d;
-                tmp.t_d1e7ad = -tmp.m_rod_inv_total_mass * tmp.t_2f5f7a;
-                tmp.t_85c1a5 = tmp.t_b9369a + tmp.t_d1e7ad;
-                tmp.t_b6a677 = tmp.t_7c1407 + tmp.t_fb5e07 + tmp.t_e2411b;
-                tmp.t_3f40af = -tmp.m_rod_inv_total_mass * tmp.t_b6a677;
-                tmp.t_b8a08f = tmp.t_fb5e07 + tmp.t_3f40af;
-                tmp.t_fd6b7c = tmp.t_027f8e + tmp.t_a7399a + tmp.t_ebc7d7;
-                tmp.t_87c6d4 = -tmp.m_rod_inv_total_mass * tmp.t_fd6b7c;
-                tmp.t_f562bc = tmp.t_a7399a + tmp.t_87c6d4;
-                tmp.t_1f43d4 = tmp.t_a71d4d + tmp.t_cd7aea + tmp.t_e94f3c;
-                tmp.t_d866fb = -tmp.m_rod_inv_total_mass * tmp.t_1f43d4;
-                tmp.t_f76cb9 = tmp.t_cd7aea + tmp.t_d866fb;
-                tmp.t_706b32 = -tmp.upper_relative_rate_0 * tmp.t_f76cb9
-                    - tmp.upper_relative_0_alpha_dot * tmp.t_f562bc;
-                tmp.t_1c9af3 = tmp.t_ee1e5d + tmp.t_e799c3 + tmp.t_9aa808;
-                tmp.t_7f2f13 = -tmp.m_rod_inv_total_mass * tmp.t_1c9af3;
-                tmp.t_ad3c65 = tmp.t_e799c3 + tmp.t_7f2f13;
-                tmp.t_4a5a7b = tmp.m_rod_lower_velocity_0 + tmp.m_rod_upper_velocity_0
+                tmp.t_66ec27 = tmp.upper_axis_2 * t_3f7d9f + tmp.upper_axis_0 * t_e8e0e2
+                    + t_6447ac - tmp.upper_axis_2 * t_859ac8
+                    - tmp.upper_axis_0 * t_c547b0 - t_a467c6;
+                let t_c297a3 = tmp.t_a188ee + tmp.t_552de1 + tmp.t_ac968e;
+                tmp.t_02bd55 = -tmp.m_rod_inv_total_mass * t_c297a3;
+                let t_c9a738 = tmp.t_552de1 + tmp.t_02bd55;
+                let t_f8178e = tmp.t_e564a3 + tmp.t_b13b2a + tmp.t_d8fbbf;
+                tmp.t_a32666 = -tmp.m_rod_inv_total_mass * t_f8178e;
+                let t_dce118 = tmp.t_b13b2a + tmp.t_a32666;
+                tmp.t_1de9e3 = tmp.ell_upper_axis_2 * t_dce118 + tmp.t_55032c
+                    - tmp.upper_relative_0 * t_c9a738;
+                let t_4a2a5c = tmp.t_a6ab81 + tmp.t_c607d1 + tmp.t_01f3c8;
+                tmp.t_b238f4 = -tmp.m_rod_inv_total_mass * t_4a2a5c;
+                let t_b374a4 = tmp.t_c607d1 + tmp.t_b238f4;
+                let t_2f5f7a = tmp.t_ef9097 + tmp.t_b9369a + tmp.t_7de96d;
+                tmp.t_d1e7ad = -tmp.m_rod_inv_total_mass * t_2f5f7a;
+                let t_85c1a5 = tmp.t_b9369a + tmp.t_d1e7ad;
+                let t_b6a677 = tmp.t_7c1407 + tmp.t_fb5e07 + tmp.t_e2411b;
+                tmp.t_3f40af = -tmp.m_rod_inv_total_mass * t_b6a677;
+                let t_b8a08f = tmp.t_fb5e07 + tmp.t_3f40af;
+                let t_fd6b7c = tmp.t_027f8e + tmp.t_a7399a + tmp.t_ebc7d7;
+                tmp.t_87c6d4 = -tmp.m_rod_inv_total_mass * t_fd6b7c;
+                let t_f562bc = tmp.t_a7399a + tmp.t_87c6d4;
+                let t_1f43d4 = tmp.t_a71d4d + tmp.t_cd7aea + tmp.t_e94f3c;
+                tmp.t_d866fb = -tmp.m_rod_inv_total_mass * t_1f43d4;
+                let t_f76cb9 = tmp.t_cd7aea + tmp.t_d866fb;
+                let t_706b32 = -tmp.upper_relative_rate_0 * t_f76cb9
+                    - tmp.upper_relative_0_alpha_dot * t_f562bc;
+                let t_1c9af3 = tmp.t_ee1e5d + tmp.t_e799c3 + tmp.t_9aa808;
+                tmp.t_7f2f13 = -tmp.m_rod_inv_total_mass * t_1c9af3;
+                let t_ad3c65 = tmp.t_e799c3 + tmp.t_7f2f13;
+                let t_4a5a7b = tmp.m_rod_lower_velocity_0 + tmp.m_rod_upper_velocity_0
                     + tmp.m_b_body_velocity_0;
-                tmp.t_d99ad2 = -tmp.m_rod_inv_total_mass * tmp.t_4a5a7b;
+                tmp.t_d99ad2 = -tmp.m_rod_inv_total_mass * t_4a5a7b;
                 tmp.t_616999 = tmp.m_rod_upper_velocity_0 + tmp.t_d99ad2;
-                tmp.t_bcb64c = tmp.m_rod_lower_velocity_2 + tmp.m_rod_upper_velocity_2
+                let t_bcb64c = tmp.m_rod_lower_velocity_2 + tmp.m_rod_upper_velocity_2
                     + tmp.m_b_body_velocity_2;
-                tmp.t_8856e9 = -tmp.m_rod_inv_total_mass * tmp.t_bcb64c;
+                tmp.t_8856e9 = -tmp.m_rod_inv_total_mass * t_bcb64c;
                 tmp.t_47f72c = tmp.m_rod_upper_velocity_2 + tmp.t_8856e9;
-                tmp.t_db2c07 = (tmp.upper_relative_0 * tmp.t_47f72c
+                let t_db2c07 = (tmp.upper_relative_0 * tmp.t_47f72c
                     - tmp.ell_upper_axis_2 * tmp.t_616999) * alpha_dot
-                    + tmp.ell_upper_axis_2 * tmp.t_ad3c65 + tmp.t_370fab + tmp.t_706b32
-                    - tmp.ell_upper_axis_2 * tmp.t_b8a08f
-                    - tmp.upper_relative_0 * tmp.t_85c1a5
-                    - tmp.upper_relative_0 * tmp.t_b374a4;
+                    + tmp.ell_upper_axis_2 * t_ad3c65 + tmp.t_370fab + t_706b32
+                    - tmp.ell_upper_axis_2 * t_b8a08f - tmp.upper_relative_0 * t_85c1a5
+                    - tmp.upper_relative_0 * t_b374a4;
                 tmp.omega_2_sq = tmp.omega_2 * tmp.omega_2;
-                tmp.b_rod_minus_upper_axis_0 = b_rod * tmp.minus_upper_axis_0;
+                let b_rod_minus_upper_axis_0 = b_rod * tmp.minus_upper_axis_0;
                 tmp.t_76279e = tmp.omega_1 * tmp.t_ebc7d7 - tmp.omega_0 * tmp.t_f63d3b;
-                tmp.t_cc4813 = tmp.omega_1 * tmp.t_a7399a - tmp.omega_0 * tmp.t_f99f64;
-                tmp.t_f8a554 = tmp.omega_1 * tmp.t_027f8e + tmp.t_cc4813 + tmp.t_76279e
+                let t_cc4813 = tmp.omega_1 * tmp.t_a7399a - tmp.omega_0 * tmp.t_f99f64;
+                let t_f8a554 = tmp.omega_1 * tmp.t_027f8e + t_cc4813 + tmp.t_76279e
                     - tmp.omega_0 * tmp.t_8ed83e;
-                tmp.t_9c2d9e = -tmp.m_rod_inv_total_mass * tmp.t_f8a554;
-                tmp.t_a8dbe3 = tmp.t_cc4813 + tmp.t_9c2d9e;
-                tmp.t_dfeb03 = ell * tmp.t_a8dbe3
+                tmp.t_9c2d9e = -tmp.m_rod_inv_total_mass * t_f8a554;
+                let t_a8dbe3 = t_cc4813 + tmp.t_9c2d9e;
+                let t_dfeb03 = ell * t_a8dbe3
                     - tmp.omega_0_upper_axis_2_b_rod * tmp.omega_2
-                    - tmp.b_rod_minus_upper_axis_0 * tmp.omega_2_sq;
-                tmp.t_e0296e = tmp.omega_2 * tmp.m_rod_upper_velocity_1
+                    - b_rod_minus_upper_axis_0 * tmp.omega_2_sq;
+                let t_e0296e = tmp.omega_2 * tmp.m_rod_upper_velocity_1
                     - tmp.omega_1 * tmp.m_rod_upper_velocity_2;
                 tmp.t_297326 = tmp.omega_2 * tmp.m_rod_lower_velocity_1
                     - tmp.omega_1 * tmp.m_rod_lower_velocity_2;
-                tmp.t_8363cc = tmp.omega_2 * tmp.m_b_body_velocity_1 + tmp.t_297326
-                    + tmp.t_e0296e - tmp.omega_1 * tmp.m_b_body_velocity_2;
-                tmp.t_22ad29 = -tmp.m_rod_inv_total_mass * tmp.t_8363cc;
-                tmp.t_eb928b = tmp.t_e0296e + tmp.t_22ad29;
-                tmp.t_a548a4 = ell * tmp.t_eb928b - tmp.omega_0_b_rod * tmp.t_508bce;
-                tmp.attitude_2_0_sq = tmp.attitude_2_0 * tmp.attitude_2_0;
-                tmp.t_f4607c = tmp.attitude_2_0_sq * tmp.t_ff84b0;
+                let t_8363cc = tmp.omega_2 * tmp.m_b_body_velocity_1 + tmp.t_297326
+                    + t_e0296e - tmp.omega_1 * tmp.m_b_body_velocity_2;
+                tmp.t_22ad29 = -tmp.m_rod_inv_total_mass * t_8363cc;
+                let t_eb928b = t_e0296e + tmp.t_22ad29;
+                let t_a548a4 = ell * t_eb928b - tmp.omega_0_b_rod * tmp.t_508bce;
+                let attitude_2_0_sq = tmp.attitude_2_0 * tmp.attitude_2_0;
+                tmp.t_f4607c = attitude_2_0_sq * tmp.t_ff84b0;
                 tmp.t_b3526a = tmp.attitude_2_2 * tmp.t_90ad48;
-                tmp.t_9d8b39 = -(6f64 * tmp.attitude_2_0_sq) + 2f64;
-                tmp.t_e96bb7 = tmp.t_9d8b39 * tmp.t_1d4c8d;
+                let t_9d8b39 = -(6f64 * attitude_2_0_sq) + 2f64;
+                tmp.t_e96bb7 = t_9d8b39 * tmp.t_1d4c8d;
                 tmp.t_063729 = tmp.t_e96bb7 * tmp.t_aefbed + tmp.t_aa00a6 * tmp.t_bf8ac1;
-                tmp.t_6ec7b2 = tmp.t_e96bb7 * tmp.t_f7d71a + tmp.t_aa00a6 * tmp.t_fb66f6;
-                tmp.t_2086c1 = tmp.t_9d8b39 * tmp.t_9df3b0;
-                tmp.t_a3bdff = tmp.t_2086c1 * tmp.t_aefbed + tmp.t_6ec7b2 + tmp.t_063729
+                let t_6ec7b2 = tmp.t_e96bb7 * tmp.t_f7d71a + tmp.t_aa00a6 * tmp.t_fb66f6;
+                tmp.t_2086c1 = t_9d8b39 * tmp.t_9df3b0;
+                let t_a3bdff = tmp.t_2086c1 * tmp.t_aefbed + t_6ec7b2 + tmp.t_063729
                     + tmp.t_b3526a * tmp.t_bf8ac1;
-                tmp.t_05c29e = -tmp.m_rod_inv_total_mass * tmp.t_a3bdff;
-                tmp.t_8aabd7 = tmp.t_6ec7b2 + tmp.t_05c29e;
-                tmp.t_374f37 = ell * tmp.t_8aabd7
-                    + tmp.t_c98c4d * tmp.b_rod_minus_upper_axis_0
+                tmp.t_05c29e = -tmp.m_rod_inv_total_mass * t_a3bdff;
+                let t_8aabd7 = t_6ec7b2 + tmp.t_05c29e;
+                let t_374f37 = ell * t_8aabd7 + tmp.t_c98c4d * b_rod_minus_upper_axis_0
                     + tmp.t_f4607c * tmp.upper_axis_2_b_rod;
-                tmp.t_f56781 = tmp.omega_1 * tmp.m_rod_upper_velocity_0
+                let t_f56781 = tmp.omega_1 * tmp.m_rod_upper_velocity_0
                     - tmp.omega_0 * tmp.m_rod_upper_velocity_1;
                 tmp.t_b0d6d1 = tmp.omega_1 * tmp.m_rod_lower_velocity_0
                     - tmp.omega_0 * tmp.m_rod_lower_velocity_1;
-                tmp.t_114165 = tmp.omega_1 * tmp.m_b_body_velocity_0 + tmp.t_b0d6d1
-                    + tmp.t_f56781 - tmp.omega_0 * tmp.m_b_body_velocity_1;
-                tmp.t_8397ff = -tmp.m_rod_inv_total_mass * tmp.t_114165;
-                tmp.t_0bdde3 = tmp.t_f56781 + tmp.t_8397ff;
-                tmp.t_acd741 = ell * tmp.t_0bdde3 - tmp.omega_2_b_rod * tmp.t_508bce;
-                tmp.t_f0d932 = b_rod * tmp.t_b00fcd;
-                tmp.t_a4c1e2 = tmp.t_1d4c8d
+                let t_114165 = tmp.omega_1 * tmp.m_b_body_velocity_0 + tmp.t_b0d6d1
+                    + t_f56781 - tmp.omega_0 * tmp.m_b_body_velocity_1;
+                tmp.t_8397ff = -tmp.m_rod_inv_total_mass * t_114165;
+                let t_0bdde3 = t_f56781 + tmp.t_8397ff;
+                let t_acd741 = ell * t_0bdde3 - tmp.omega_2_b_rod * tmp.t_508bce;
+                let t_f0d932 = b_rod * tmp.t_b00fcd;
+                let t_a4c1e2 = tmp.t_1d4c8d
                     * (2f64 * tmp.upper_0 + tmp.t_7659c1 * tmp.t_f77854);
                 tmp.t_2061a4 = tmp.t_1d4c8d
                     * (2f64 * tmp.lower_0 + tmp.t_7659c1 * tmp.t_dbe902);
-                tmp.t_4b52cd = tmp.t_9df3b0
+                let t_4b52cd = tmp.t_9df3b0
                     * (2f64 * tmp.body_0 + tmp.t_7659c1 * tmp.t_3b86a2) + tmp.t_2061a4
-                    + tmp.t_a4c1e2;
-                tmp.t_a9a134 = -tmp.m_rod_inv_total_mass * tmp.t_4b52cd;
-                tmp.t_c5e057 = tmp.t_a4c1e2 + tmp.t_a9a134;
-                tmp.t_d2d4d4 = ell * tmp.t_c5e057 + tmp.t_353beb * tmp.t_f0d932;
-                tmp.t_d538f6 = tmp.t_1d4c8d
-                    * (2f64 * tmp.upper_2 + tmp.t_756d70 * tmp.t_f77854);
+                    + t_a4c1e2;
+                tmp.t_a9a134 = -tmp.m_rod_inv_total_mass * t_4b52cd;
+                let t_c5e057 = t_a4c1e2 + tmp.t_a9a134;
+                let t_d2d4d4 = ell * t_c5e057 + tmp.t_353beb * t_f0d932;
+                let t_d538f6 = tmp.t_1d4c8d
+                    * (2f64 * tmp.upper_2 + t_756d70 * tmp.t_f77854);
                 tmp.t_af0e4f = tmp.t_1d4c8d
-                    * (2f64 * tmp.lower_2 + tmp.t_756d70 * tmp.t_dbe902);
-                tmp.t_6bfb3f = tmp.t_9df3b0
-                    * (2f64 * tmp.body_2 + tmp.t_756d70 * tmp.t_3b86a2) + tmp.t_af0e4f
-                    + tmp.t_d538f6;
-                tmp.t_7788e1 = -tmp.m_rod_inv_total_mass * tmp.t_6bfb3f;
-                tmp.t_1e0053 = tmp.t_d538f6 + tmp.t_7788e1;
-                tmp.t_fb7da3 = ell * tmp.t_1e0053 + tmp.t_c3ce5e * tmp.t_f0d932;
-                tmp.attitude_2_2_sq = tmp.attitude_2_2 * tmp.attitude_2_2;
-                tmp.t_0f213b = tmp.attitude_2_2_sq * tmp.t_7dbae1;
-                tmp.t_f7a30b = -(6f64 * tmp.attitude_2_2_sq) + 2f64;
-                tmp.t_c0c773 = tmp.t_f7a30b * tmp.t_1d4c8d;
+                    * (2f64 * tmp.lower_2 + t_756d70 * tmp.t_dbe902);
+                let t_6bfb3f = tmp.t_9df3b0
+                    * (2f64 * tmp.body_2 + t_756d70 * tmp.t_3b86a2) + tmp.t_af0e4f
+                    + t_d538f6;
+                tmp.t_7788e1 = -tmp.m_rod_inv_total_mass * t_6bfb3f;
+                let t_1e0053 = t_d538f6 + tmp.t_7788e1;
+                let t_fb7da3 = ell * t_1e0053 + tmp.t_c3ce5e * t_f0d932;
+                let attitude_2_2_sq = tmp.attitude_2_2 * tmp.attitude_2_2;
+                tmp.t_0f213b = attitude_2_2_sq * tmp.t_7dbae1;
+                let t_f7a30b = -(6f64 * attitude_2_2_sq) + 2f64;
+                tmp.t_c0c773 = t_f7a30b * tmp.t_1d4c8d;
                 tmp.t_538bee = tmp.t_c0c773 * tmp.t_bf8ac1 + tmp.t_aa00a6 * tmp.t_aefbed;
-                tmp.t_6ebd5b = tmp.t_c0c773 * tmp.t_fb66f6 + tmp.t_aa00a6 * tmp.t_f7d71a;
-                tmp.t_e73d35 = tmp.t_f7a30b * tmp.t_9df3b0;
-                tmp.t_3ac450 = tmp.t_e73d35 * tmp.t_bf8ac1 + tmp.t_6ebd5b + tmp.t_538bee
+                let t_6ebd5b = tmp.t_c0c773 * tmp.t_fb66f6 + tmp.t_aa00a6 * tmp.t_f7d71a;
+                tmp.t_e73d35 = t_f7a30b * tmp.t_9df3b0;
+                let t_3ac450 = tmp.t_e73d35 * tmp.t_bf8ac1 + t_6ebd5b + tmp.t_538bee
                     + tmp.t_b3526a * tmp.t_aefbed;
-                tmp.t_7f250f = -tmp.m_rod_inv_total_mass * tmp.t_3ac450;
-                tmp.t_91c387 = tmp.t_6ebd5b + tmp.t_7f250f;
-                tmp.t_0cbc32 = ell * tmp.t_91c387 + tmp.t_c98c4d * tmp.upper_axis_2_b_rod
+                tmp.t_7f250f = -tmp.m_rod_inv_total_mass * t_3ac450;
+                let t_91c387 = t_6ebd5b + tmp.t_7f250f;
+                let t_0cbc32 = ell * t_91c387 + tmp.t_c98c4d * tmp.upper_axis_2_b_rod
                     + tmp.t_0f213b * tmp.minus_upper_axis_0;
                 tmp.omega_0_sq = tmp.omega_0 * tmp.omega_0;
                 tmp.omega_0_omega_2_b_rod = tmp.omega_0 * tmp.omega_2_b_rod;
                 tmp.t_fda095 = tmp.omega_2 * tmp.t_f63d3b - tmp.omega_1 * tmp.t_e94f3c;
-                tmp.t_a47165 = tmp.omega_2 * tmp.t_f99f64 - tmp.omega_1 * tmp.t_cd7aea;
-                tmp.t_844d4c = tmp.omega_2 * tmp.t_8ed83e + tmp.t_a47165 + tmp.t_fda095
+                let t_a47165 = tmp.omega_2 * tmp.t_f99f64 - tmp.omega_1 * tmp.t_cd7aea;
+                let t_844d4c = tmp.omega_2 * tmp.t_8ed83e + t_a47165 + tmp.t_fda095
                     - tmp.omega_1 * tmp.t_a71d4d;
-                tmp.t_aa5631 = -tmp.m_rod_inv_total_mass * tmp.t_844d4c;
-                tmp.t_fca5c9 = tmp.t_a47165 + tmp.t_aa5631;
-                tmp.t_a23b42 = ell * tmp.t_fca5c9
+                tmp.t_aa5631 = -tmp.m_rod_inv_total_mass * t_844d4c;
+                let t_fca5c9 = t_a47165 + tmp.t_aa5631;
+                let t_a23b42 = ell * t_fca5c9
                     - tmp.omega_0_omega_2_b_rod * tmp.minus_upper_axis_0
                     - tmp.upper_axis_2_b_rod * tmp.omega_0_sq;
-                tmp.t_9b8d75 = tmp.upper_axis_2 * tmp.t_a23b42
+                tmp.t_9b8d75 = tmp.upper_axis_2 * t_a23b42
                     + tmp.upper_relative_0_alpha_dot * tmp.t_47f72c
-                    + tmp.upper_axis_0 * tmp.t_0cbc32
-                    - (-tmp.upper_axis_2 * tmp.t_fb7da3
-                        - tmp.upper_axis_0 * tmp.t_d2d4d4)
-                    - tmp.upper_relative_rate_0 * tmp.t_616999 + tmp.t_706b32
-                    - tmp.upper_axis_2 * tmp.t_acd741 - tmp.upper_axis_2 * tmp.t_374f37
-                    - tmp.upper_axis_0 * tmp.t_a548a4 - tmp.upper_axis_0 * tmp.t_dfeb03
-                    - tmp.t_db2c07;
-                tmp.t_beb0f1 = tmp.t_f1fc40 + tmp.t_a58c1a + tmp.t_828da9;
-                tmp.t_1a52d1 = -tmp.m_rod_inv_total_mass * tmp.t_beb0f1;
-                tmp.t_9ffaf2 = tmp.t_a58c1a + tmp.t_1a52d1;
-                tmp.t_0a9389 = tmp.t_870999 + tmp.t_ad71d8 + tmp.t_3bd210;
-                tmp.t_577232 = -tmp.m_rod_inv_total_mass * tmp.t_0a9389;
-                tmp.t_c4d87a = tmp.t_ad71d8 + tmp.t_577232;
-                tmp.t_92497d = tmp.t_25ddfd + tmp.t_2cf36b + tmp.t_1579f5;
-                tmp.t_ab8fb6 = -tmp.m_rod_inv_total_mass * tmp.t_92497d;
-                tmp.t_a591c3 = tmp.t_2cf36b + tmp.t_ab8fb6;
-                tmp.t_f54a4c = tmp.t_3036ca + tmp.t_b9c778 + tmp.t_746c63;
-                tmp.t_9c9f5e = -tmp.m_rod_inv_total_mass * tmp.t_f54a4c;
-                tmp.t_7c958e = tmp.t_b9c778 + tmp.t_9c9f5e;
-                tmp.t_6969ca = tmp.ell_upper_axis_2 * tmp.t_7c958e + tmp.t_588653
-                    - tmp.ell_upper_axis_2 * tmp.t_a591c3
-                    - tmp.upper_relative_0 * tmp.t_c4d87a
-                    - tmp.upper_relative_0 * tmp.t_9ffaf2;
-                tmp.t_863250 = tmp.t_b1c010 + tmp.t_c129b9 + tmp.t_961e44;
-                tmp.t_776fb2 = -tmp.m_rod_inv_total_mass * tmp.t_863250;
+                    + tmp.upper_axis_0 * t_0cbc32
+                    - (-tmp.upper_axis_2 * t_fb7da3 - tmp.upper_axis_0 * t_d2d4d4)
+                    - tmp.upper_relative_rate_0 * tmp.t_616999 + t_706b32
+                    - tmp.upper_axis_2 * t_acd741 - tmp.upper_axis_2 * t_374f37
+                    - tmp.upper_axis_0 * t_a548a4 - tmp.upper_axis_0 * t_dfeb03
+                    - t_db2c07;
+                let t_beb0f1 = tmp.t_f1fc40 + tmp.t_a58c1a + tmp.t_828da9;
+                tmp.t_1a52d1 = -tmp.m_rod_inv_total_mass * t_beb0f1;
+                let t_9ffaf2 = tmp.t_a58c1a + tmp.t_1a52d1;
+                let t_0a9389 = tmp.t_870999 + tmp.t_ad71d8 + tmp.t_3bd210;
+                tmp.t_577232 = -tmp.m_rod_inv_total_mass * t_0a9389;
+                let t_c4d87a = tmp.t_ad71d8 + tmp.t_577232;
+                let t_92497d = tmp.t_25ddfd + tmp.t_2cf36b + tmp.t_1579f5;
+                tmp.t_ab8fb6 = -tmp.m_rod_inv_total_mass * t_92497d;
+                let t_a591c3 = tmp.t_2cf36b + tmp.t_ab8fb6;
+                let t_f54a4c = tmp.t_3036ca + tmp.t_b9c778 + tmp.t_746c63;
+                tmp.t_9c9f5e = -tmp.m_rod_inv_total_mass * t_f54a4c;
+                let t_7c958e = tmp.t_b9c778 + tmp.t_9c9f5e;
+                tmp.t_6969ca = tmp.ell_upper_axis_2 * t_7c958e + tmp.t_588653
+                    - tmp.ell_upper_axis_2 * t_a591c3 - tmp.upper_relative_0 * t_c4d87a
+                    - tmp.upper_relative_0 * t_9ffaf2;
+                let t_863250 = tmp.t_b1c010 + tmp.t_c129b9 + tmp.t_961e44;
+                tmp.t_776fb2 = -tmp.m_rod_inv_total_mass * t_863250;
                 tmp.t_d68bb1 = tmp.t_c129b9 + tmp.t_776fb2;
                 tmp.t_902652 = tmp.t_f61004 + tmp.t_75ed3d + tmp.t_25173b;
             }
@@ -6038,311 +4642,306 @@ mod __lagrange_etkin_satellite3d {
                 let phi_ddot = q_ddot[2];
                 let alpha_ddot = q_ddot[3];
                 let beta_ddot = q_ddot[4];
-                tmp.t_e4b021 = -tmp.m_rod_inv_total_mass * tmp.t_902652;
-                tmp.t_3c0387 = tmp.t_75ed3d + tmp.t_e4b021;
-                tmp.t_eba5ce = tmp.t_ec7b0d + tmp.t_d687bc + tmp.t_75c0a1;
-                tmp.t_ce2965 = -tmp.m_rod_inv_total_mass * tmp.t_eba5ce;
-                tmp.t_f4df7a = tmp.t_d687bc + tmp.t_ce2965;
-                tmp.t_0ab64f = -tmp.upper_relative_rate_0 * tmp.t_f4df7a
-                    - tmp.upper_relative_0_alpha_dot * tmp.t_3c0387;
-                tmp.t_46db4d = tmp.t_4a9602 + tmp.t_4f9873 + tmp.t_6702c2;
-                tmp.t_4f692f = -tmp.m_rod_inv_total_mass * tmp.t_46db4d;
-                tmp.t_7a9844 = tmp.t_4f9873 + tmp.t_4f692f;
-                tmp.t_013398 = tmp.ell_upper_axis_2 * tmp.t_7a9844 + tmp.t_0ab64f
+                let t_e4b021 = -tmp.m_rod_inv_total_mass * tmp.t_902652;
+                let t_3c0387 = tmp.t_75ed3d + t_e4b021;
+                let t_eba5ce = tmp.t_ec7b0d + tmp.t_d687bc + tmp.t_75c0a1;
+                let t_ce2965 = -tmp.m_rod_inv_total_mass * t_eba5ce;
+                let t_f4df7a = tmp.t_d687bc + t_ce2965;
+                let t_0ab64f = -tmp.upper_relative_rate_0 * t_f4df7a
+                    - tmp.upper_relative_0_alpha_dot * t_3c0387;
+                let t_46db4d = tmp.t_4a9602 + tmp.t_4f9873 + tmp.t_6702c2;
+                let t_4f692f = -tmp.m_rod_inv_total_mass * t_46db4d;
+                let t_7a9844 = tmp.t_4f9873 + t_4f692f;
+                let t_013398 = tmp.ell_upper_axis_2 * t_7a9844 + t_0ab64f
                     - tmp.upper_relative_0 * tmp.t_d68bb1;
-                tmp.t_f4f795 = tmp.omega_1 * tmp.t_25173b - tmp.omega_0 * tmp.t_223073;
-                tmp.t_047b5b = tmp.omega_1 * tmp.t_75ed3d - tmp.omega_0 * tmp.t_c31c4b;
-                tmp.t_a2e0b1 = tmp.omega_1 * tmp.t_f61004 + tmp.t_047b5b + tmp.t_f4f795
+                let t_f4f795 = tmp.omega_1 * tmp.t_25173b - tmp.omega_0 * tmp.t_223073;
+                let t_047b5b = tmp.omega_1 * tmp.t_75ed3d - tmp.omega_0 * tmp.t_c31c4b;
+                let t_a2e0b1 = tmp.omega_1 * tmp.t_f61004 + t_047b5b + t_f4f795
                     - tmp.omega_0 * tmp.t_65c16a;
-                tmp.t_fff749 = -tmp.m_rod_inv_total_mass * tmp.t_a2e0b1;
-                tmp.t_344956 = tmp.t_047b5b + tmp.t_fff749;
-                tmp.t_f51cf3 = ell * tmp.t_344956;
-                tmp.t_a7afdf = tmp.t_e96bb7 * tmp.t_f09ca9 + tmp.t_aa00a6 * tmp.t_4fcbe8;
-                tmp.t_594ff0 = tmp.t_e96bb7 * tmp.t_47d992 + tmp.t_aa00a6 * tmp.t_3fd5fe;
-                tmp.t_918cb4 = tmp.t_2086c1 * tmp.t_47d992 + tmp.t_594ff0 + tmp.t_a7afdf
+                let t_fff749 = -tmp.m_rod_inv_total_mass * t_a2e0b1;
+                let t_344956 = t_047b5b + t_fff749;
+                let t_f51cf3 = ell * t_344956;
+                let t_a7afdf = tmp.t_e96bb7 * tmp.t_f09ca9 + tmp.t_aa00a6 * tmp.t_4fcbe8;
+                let t_594ff0 = tmp.t_e96bb7 * tmp.t_47d992 + tmp.t_aa00a6 * tmp.t_3fd5fe;
+                let t_918cb4 = tmp.t_2086c1 * tmp.t_47d992 + t_594ff0 + t_a7afdf
                     + tmp.t_b3526a * tmp.t_3fd5fe;
-                tmp.t_3ba1eb = -tmp.m_rod_inv_total_mass * tmp.t_918cb4;
-                tmp.t_e7971b = tmp.t_594ff0 + tmp.t_3ba1eb;
-                tmp.t_2b0f3c = ell * tmp.t_e7971b;
-                tmp.t_227784 = tmp.t_c0c773 * tmp.t_4fcbe8 + tmp.t_aa00a6 * tmp.t_f09ca9;
-                tmp.t_42ec47 = tmp.t_c0c773 * tmp.t_3fd5fe + tmp.t_aa00a6 * tmp.t_47d992;
-                tmp.t_f7be7c = tmp.t_e73d35 * tmp.t_3fd5fe + tmp.t_42ec47 + tmp.t_227784
+                let t_3ba1eb = -tmp.m_rod_inv_total_mass * t_918cb4;
+                let t_e7971b = t_594ff0 + t_3ba1eb;
+                let t_2b0f3c = ell * t_e7971b;
+                let t_227784 = tmp.t_c0c773 * tmp.t_4fcbe8 + tmp.t_aa00a6 * tmp.t_f09ca9;
+                let t_42ec47 = tmp.t_c0c773 * tmp.t_3fd5fe + tmp.t_aa00a6 * tmp.t_47d992;
+                let t_f7be7c = tmp.t_e73d35 * tmp.t_3fd5fe + t_42ec47 + t_227784
                     + tmp.t_b3526a * tmp.t_47d992;
-                tmp.t_94e440 = -tmp.m_rod_inv_total_mass * tmp.t_f7be7c;
-                tmp.t_bebf5d = tmp.t_42ec47 + tmp.t_94e440;
-                tmp.t_636df9 = ell * tmp.t_bebf5d;
-                tmp.t_dc54f6 = tmp.omega_2 * tmp.t_223073 - tmp.omega_1 * tmp.t_75c0a1;
-                tmp.t_7a7f16 = tmp.omega_2 * tmp.t_c31c4b - tmp.omega_1 * tmp.t_d687bc;
-                tmp.t_b5671b = tmp.omega_2 * tmp.t_65c16a + tmp.t_7a7f16 + tmp.t_dc54f6
+                let t_94e440 = -tmp.m_rod_inv_total_mass * t_f7be7c;
+                let t_bebf5d = t_42ec47 + t_94e440;
+                let t_636df9 = ell * t_bebf5d;
+                let t_dc54f6 = tmp.omega_2 * tmp.t_223073 - tmp.omega_1 * tmp.t_75c0a1;
+                let t_7a7f16 = tmp.omega_2 * tmp.t_c31c4b - tmp.omega_1 * tmp.t_d687bc;
+                let t_b5671b = tmp.omega_2 * tmp.t_65c16a + t_7a7f16 + t_dc54f6
                     - tmp.omega_1 * tmp.t_ec7b0d;
-                tmp.t_9fa71b = -tmp.m_rod_inv_total_mass * tmp.t_b5671b;
-                tmp.t_6f37d4 = tmp.t_7a7f16 + tmp.t_9fa71b;
-                tmp.t_c1feff = ell * tmp.t_6f37d4;
-                tmp.t_543942 = tmp.upper_axis_2 * tmp.t_c1feff
-                    + tmp.upper_axis_0 * tmp.t_636df9 + tmp.t_0ab64f
-                    - tmp.upper_axis_2 * tmp.t_2b0f3c - tmp.upper_axis_0 * tmp.t_f51cf3
-                    - tmp.t_013398;
-                tmp.t_5655a6 = tmp.t_03b375 + tmp.t_03ecbb + tmp.t_672fbe;
-                tmp.t_6fc379 = -tmp.m_rod_inv_total_mass * tmp.t_5655a6;
-                tmp.t_41d77d = tmp.t_03ecbb + tmp.t_6fc379;
-                tmp.t_768c2a = tmp.t_180ede + tmp.t_97b266 + tmp.t_489c73;
-                tmp.t_0dca77 = -tmp.m_rod_inv_total_mass * tmp.t_768c2a;
-                tmp.t_f8d47b = tmp.t_97b266 + tmp.t_0dca77;
-                tmp.t_0f243c = tmp.ell_upper_axis_2 * tmp.t_f8d47b
-                    - tmp.upper_relative_0 * tmp.t_41d77d;
-                tmp.t_d3537e = tmp.t_6b80d1 + tmp.t_e22959;
-                tmp.t_aa7bc4 = tmp.t_a9a431 + tmp.t_7f51c6;
-                tmp.t_d56f48 = tmp.t_fc6bc4 + tmp.t_68e572;
-                tmp.t_5964d5 = tmp.t_3642c5 + tmp.t_e3ca79;
-                tmp.t_d9642e = tmp.cos_beta_ell_beta_dot * tmp.t_5964d5
-                    + tmp.lower_relative_rate_2 * tmp.t_d56f48;
-                tmp.t_49f748 = tmp.t_d9642e + tmp.ell_sin_beta * tmp.t_aa7bc4
-                    + tmp.t_82cfec - tmp.cos_beta_ell * tmp.t_d3537e;
-                tmp.t_27c5ea = tmp.t_59d7ef + tmp.t_8e2c24;
-                tmp.t_57a645 = -b_rod * tmp.t_dd783f;
-                tmp.t_589a31 = tmp.t_57a645 - tmp.lower_axis_0_b_rod * tmp.omega_0;
-                tmp.t_f6152b = tmp.t_589a31 * tmp.minus_n0_cos_psi_cos_theta
-                    + ell * tmp.t_27c5ea + tmp.t_2ca33f
+                let t_9fa71b = -tmp.m_rod_inv_total_mass * t_b5671b;
+                let t_6f37d4 = t_7a7f16 + t_9fa71b;
+                let t_c1feff = ell * t_6f37d4;
+                tmp.t_543942 = tmp.upper_axis_2 * t_c1feff + tmp.upper_axis_0 * t_636df9
+                    + t_0ab64f - tmp.upper_axis_2 * t_2b0f3c
+                    - tmp.upper_axis_0 * t_f51cf3 - t_013398;
+                let t_5655a6 = tmp.t_03b375 + tmp.t_03ecbb + tmp.t_672fbe;
+                let t_6fc379 = -tmp.m_rod_inv_total_mass * t_5655a6;
+                let t_41d77d = tmp.t_03ecbb + t_6fc379;
+                let t_768c2a = tmp.t_180ede + tmp.t_97b266 + tmp.t_489c73;
+                let t_0dca77 = -tmp.m_rod_inv_total_mass * t_768c2a;
+                let t_f8d47b = tmp.t_97b266 + t_0dca77;
+                tmp.t_0f243c = tmp.ell_upper_axis_2 * t_f8d47b
+                    - tmp.upper_relative_0 * t_41d77d;
+                let t_d3537e = tmp.t_6b80d1 + tmp.t_e22959;
+                let t_aa7bc4 = tmp.t_a9a431 + tmp.t_7f51c6;
+                let t_d56f48 = tmp.t_fc6bc4 + tmp.t_68e572;
+                let t_5964d5 = tmp.t_3642c5 + tmp.t_e3ca79;
+                let t_d9642e = tmp.cos_beta_ell_beta_dot * t_5964d5
+                    + tmp.lower_relative_rate_2 * t_d56f48;
+                let t_49f748 = t_d9642e + tmp.ell_sin_beta * t_aa7bc4 + tmp.t_82cfec
+                    - tmp.cos_beta_ell * t_d3537e;
+                let t_27c5ea = tmp.t_59d7ef + tmp.t_8e2c24;
+                let t_57a645 = -b_rod * tmp.t_dd783f;
+                tmp.t_589a31 = t_57a645 - tmp.lower_axis_0_b_rod * tmp.omega_0;
+                let t_f6152b = tmp.t_589a31 * tmp.minus_n0_cos_psi_cos_theta
+                    + ell * t_27c5ea + tmp.t_2ca33f
                     - tmp.omega_0_lower_axis_2_b_rod * tmp.t_acf4fc;
-                tmp.t_1a1488 = tmp.t_737d72 + tmp.t_ccc889;
-                tmp.t_0351e9 = tmp.t_57a645 - tmp.lower_axis_2_b_rod * tmp.omega_2;
-                tmp.t_446cac = tmp.t_0351e9 * tmp.t_acf4fc + ell * tmp.t_1a1488
+                let t_1a1488 = tmp.t_737d72 + tmp.t_ccc889;
+                tmp.t_0351e9 = t_57a645 - tmp.lower_axis_2_b_rod * tmp.omega_2;
+                let t_446cac = tmp.t_0351e9 * tmp.t_acf4fc + ell * t_1a1488
                     - tmp.lower_axis_0_omega_2_b_rod * tmp.minus_n0_cos_psi_cos_theta
                     + tmp.t_158f4d;
-                tmp.t_f83c5c = tmp.t_d9642e + tmp.sin_beta * tmp.t_446cac
-                    - tmp.cos_beta * tmp.t_f6152b - tmp.t_49f748;
-                tmp.t_e17bca = tmp.t_04960e + tmp.t_6346fc;
-                tmp.t_7b7b3e = tmp.t_947a3c + tmp.t_e8d54f;
-                tmp.t_b65620 = tmp.t_026117 + tmp.t_541ffe;
-                tmp.t_a1fd69 = tmp.t_fbc5e4 + tmp.t_1b28cd;
-                tmp.t_003a3a = tmp.cos_beta_ell_beta_dot * tmp.t_a1fd69
-                    + tmp.lower_relative_rate_2 * tmp.t_b65620;
-                tmp.t_e06fe4 = tmp.t_003a3a + tmp.ell_sin_beta * tmp.t_7b7b3e
-                    + tmp.t_6af0fd - tmp.cos_beta_ell * tmp.t_e17bca;
-                tmp.t_362315 = tmp.t_c38a68 + tmp.t_c957f0;
-                tmp.t_175da0 = tmp.t_7dbae1 * tmp.t_f2f5ca;
-                tmp.t_209f13 = tmp.t_175da0 + tmp.t_c3ce5e * tmp.lower_axis_2_b_rod;
-                tmp.t_4e24cc = tmp.t_209f13 * tmp.minus_cos_phi_sin_theta
-                    + ell * tmp.t_362315 + tmp.t_2a9b05 * tmp.lower_axis_0_b_rod
-                    + tmp.t_5ac696;
-                tmp.t_389471 = tmp.t_61ef28 + tmp.t_788e00;
-                tmp.t_167b50 = tmp.t_589a31 * tmp.t_8c314b + ell * tmp.t_389471
+                tmp.t_f83c5c = t_d9642e + tmp.sin_beta * t_446cac
+                    - tmp.cos_beta * t_f6152b - t_49f748;
+                let t_e17bca = tmp.t_04960e + tmp.t_6346fc;
+                let t_7b7b3e = tmp.t_947a3c + tmp.t_e8d54f;
+                let t_b65620 = tmp.t_026117 + tmp.t_541ffe;
+                let t_a1fd69 = tmp.t_fbc5e4 + tmp.t_1b28cd;
+                let t_003a3a = tmp.cos_beta_ell_beta_dot * t_a1fd69
+                    + tmp.lower_relative_rate_2 * t_b65620;
+                let t_e06fe4 = t_003a3a + tmp.ell_sin_beta * t_7b7b3e + tmp.t_6af0fd
+                    - tmp.cos_beta_ell * t_e17bca;
+                let t_362315 = tmp.t_c38a68 + tmp.t_c957f0;
+                let t_175da0 = tmp.t_7dbae1 * tmp.t_f2f5ca;
+                let t_209f13 = t_175da0 + tmp.t_c3ce5e * tmp.lower_axis_2_b_rod;
+                let t_4e24cc = t_209f13 * tmp.minus_cos_phi_sin_theta + ell * t_362315
+                    + tmp.t_2a9b05 * tmp.lower_axis_0_b_rod + tmp.t_5ac696;
+                let t_389471 = tmp.t_61ef28 + tmp.t_788e00;
+                let t_167b50 = tmp.t_589a31 * tmp.t_8c314b + ell * t_389471
                     + tmp.t_f2c2db - tmp.omega_0_lower_axis_2_b_rod * tmp.t_2f5005;
-                tmp.t_a6742c = tmp.t_facaf6 + tmp.t_cf62f5;
-                tmp.t_2b8336 = tmp.t_0351e9 * tmp.t_2f5005 + ell * tmp.t_a6742c
+                let t_a6742c = tmp.t_facaf6 + tmp.t_cf62f5;
+                let t_2b8336 = tmp.t_0351e9 * tmp.t_2f5005 + ell * t_a6742c
                     - tmp.lower_axis_0_omega_2_b_rod * tmp.t_8c314b + tmp.t_46f901;
-                tmp.t_52fcbe = tmp.t_808fca + tmp.t_43fd35;
-                tmp.t_22bfa0 = (tmp.t_175da0 + tmp.t_353beb * tmp.lower_axis_0_b_rod)
-                    * tmp.minus_cos_theta + ell * tmp.t_52fcbe + tmp.t_efa85c
+                let t_52fcbe = tmp.t_808fca + tmp.t_43fd35;
+                let t_22bfa0 = (t_175da0 + tmp.t_353beb * tmp.lower_axis_0_b_rod)
+                    * tmp.minus_cos_theta + ell * t_52fcbe + tmp.t_efa85c
                     + tmp.t_45cc71 * tmp.minus_cos_phi_sin_theta;
-                tmp.t_6a0e12 = tmp.t_003a3a + tmp.cos_beta * tmp.t_22bfa0
-                    + tmp.sin_beta * tmp.t_2b8336 - tmp.cos_beta * tmp.t_167b50
-                    - tmp.sin_beta * tmp.t_4e24cc - tmp.t_e06fe4;
-                tmp.t_55547c = tmp.t_6f0a90 + tmp.t_be3130;
-                tmp.t_208c6a = tmp.t_27d4c6 + tmp.t_f46519;
-                tmp.t_57a997 = tmp.ell_sin_beta * tmp.t_208c6a + tmp.t_7215d3
-                    - tmp.cos_beta_ell * tmp.t_55547c;
-                tmp.t_6fe6a3 = tmp.t_6be26c + tmp.t_edc661;
-                tmp.t_3b1c4d = tmp.t_60d09d + tmp.t_2d0f60;
-                tmp.t_f8a681 = tmp.t_9ad95e + tmp.t_6a6d6e;
-                tmp.t_856bbf = tmp.m_rod_minus_omega_2_lower_0 + tmp.t_512357;
-                tmp.t_77b178 = tmp.cos_beta_ell_beta_dot * tmp.t_856bbf
-                    + tmp.lower_relative_rate_2 * tmp.t_f8a681;
-                tmp.t_4f2444 = tmp.t_77b178 + tmp.ell_sin_beta * tmp.t_3b1c4d
-                    + tmp.t_7cb064 - tmp.cos_beta_ell * tmp.t_6fe6a3;
-                tmp.t_2eee3f = tmp.t_a3169f + tmp.t_4070da;
-                tmp.t_ab9677 = tmp.t_209f13 * tmp.minus_attitude_2_1 + ell * tmp.t_2eee3f
+                tmp.t_6a0e12 = t_003a3a + tmp.cos_beta * t_22bfa0
+                    + tmp.sin_beta * t_2b8336 - tmp.cos_beta * t_167b50
+                    - tmp.sin_beta * t_4e24cc - t_e06fe4;
+                let t_55547c = tmp.t_6f0a90 + tmp.t_be3130;
+                let t_208c6a = tmp.t_27d4c6 + tmp.t_f46519;
+                tmp.t_57a997 = tmp.ell_sin_beta * t_208c6a + tmp.t_7215d3
+                    - tmp.cos_beta_ell * t_55547c;
+                let t_6fe6a3 = tmp.t_6be26c + tmp.t_edc661;
+                let t_3b1c4d = tmp.t_60d09d + tmp.t_2d0f60;
+                let t_f8a681 = tmp.t_9ad95e + tmp.t_6a6d6e;
+                let t_856bbf = tmp.m_rod_minus_omega_2_lower_0 + tmp.t_512357;
+                let t_77b178 = tmp.cos_beta_ell_beta_dot * t_856bbf
+                    + tmp.lower_relative_rate_2 * t_f8a681;
+                let t_4f2444 = t_77b178 + tmp.ell_sin_beta * t_3b1c4d + tmp.t_7cb064
+                    - tmp.cos_beta_ell * t_6fe6a3;
+                let t_2eee3f = tmp.t_a3169f + tmp.t_4070da;
+                let t_ab9677 = t_209f13 * tmp.minus_attitude_2_1 + ell * t_2eee3f
                     + tmp.t_da834d;
-                tmp.t_e05da8 = tmp.t_92f86c + tmp.t_50462f;
-                tmp.t_aa19df = ell * tmp.t_e05da8 + tmp.t_c15f6d
+                let t_e05da8 = tmp.t_92f86c + tmp.t_50462f;
+                let t_aa19df = ell * t_e05da8 + tmp.t_c15f6d
                     - tmp.omega_0_lower_axis_2_b_rod * tmp.t_c1031f;
-                tmp.t_7d91ee = tmp.t_ee542e + tmp.t_d5184b;
-                tmp.t_146006 = tmp.t_0351e9 * tmp.t_c1031f + ell * tmp.t_7d91ee
+                let t_7d91ee = tmp.t_ee542e + tmp.t_d5184b;
+                let t_146006 = tmp.t_0351e9 * tmp.t_c1031f + ell * t_7d91ee
                     + tmp.t_f4cefc;
-                tmp.t_2016bc = tmp.t_0bf518 + tmp.t_4f3e11;
-                tmp.t_7bd04d = ell * tmp.t_2016bc + tmp.t_955ef4
+                let t_2016bc = tmp.t_0bf518 + tmp.t_4f3e11;
+                let t_7bd04d = ell * t_2016bc + tmp.t_955ef4
                     + tmp.t_45cc71 * tmp.minus_attitude_2_1;
-                tmp.t_979c77 = tmp.t_77b178 + tmp.cos_beta * tmp.t_7bd04d
-                    + tmp.sin_beta * tmp.t_146006 - tmp.cos_beta * tmp.t_aa19df
-                    - tmp.sin_beta * tmp.t_ab9677 - tmp.t_4f2444;
-                tmp.t_247325 = tmp.t_e564a3 + tmp.t_a32666;
-                tmp.t_4e6b33 = tmp.t_a188ee + tmp.t_02bd55;
-                tmp.t_4b62d5 = tmp.ell_sin_beta * tmp.t_4e6b33 + tmp.t_584dc6
-                    - tmp.cos_beta_ell * tmp.t_247325;
-                tmp.t_c6f98d = tmp.t_ee1e5d + tmp.t_7f2f13;
-                tmp.t_f39631 = tmp.t_a6ab81 + tmp.t_b238f4;
-                tmp.t_942022 = tmp.t_ebc7d7 + tmp.t_87c6d4;
-                tmp.t_794530 = tmp.t_e94f3c + tmp.t_d866fb;
-                tmp.t_b36765 = tmp.cos_beta_ell_beta_dot * tmp.t_794530
-                    + tmp.lower_relative_rate_2 * tmp.t_942022;
-                tmp.t_e7636e = tmp.t_b36765 + tmp.ell_sin_beta * tmp.t_f39631
-                    - tmp.cos_beta_ell * tmp.t_c6f98d;
-                tmp.t_2a4407 = tmp.t_538bee + tmp.t_7f250f;
-                tmp.t_a6b4ae = ell * tmp.t_2a4407;
-                tmp.t_aa99f5 = tmp.t_fda095 + tmp.t_aa5631;
-                tmp.t_4b3706 = ell * tmp.t_aa99f5;
-                tmp.t_3c07bb = tmp.t_76279e + tmp.t_9c2d9e;
-                tmp.t_89d6e2 = ell * tmp.t_3c07bb;
-                tmp.t_b0ace2 = tmp.t_063729 + tmp.t_05c29e;
-                tmp.t_5f2143 = ell * tmp.t_b0ace2;
-                tmp.t_db7cad = tmp.t_b36765 + tmp.cos_beta * tmp.t_5f2143
-                    + tmp.sin_beta * tmp.t_89d6e2 - tmp.cos_beta * tmp.t_4b3706
-                    - tmp.sin_beta * tmp.t_a6b4ae - tmp.t_e7636e;
-                tmp.t_4b9504 = tmp.t_3036ca + tmp.t_9c9f5e;
-                tmp.t_701200 = tmp.t_f1fc40 + tmp.t_1a52d1;
-                tmp.t_8e0c95 = tmp.ell_sin_beta * tmp.t_701200
-                    - tmp.cos_beta_ell * tmp.t_4b9504;
-                tmp.t_d1e9d4 = tmp.t_4a9602 + tmp.t_4f692f;
-                tmp.t_8e829e = tmp.t_b1c010 + tmp.t_776fb2;
-                tmp.t_c137ef = tmp.t_7de96d + tmp.t_d1e7ad;
-                tmp.t_af13f2 = tmp.t_e2411b + tmp.t_3f40af;
-                tmp.t_ee2a5c = tmp.t_25173b + tmp.t_e4b021;
-                tmp.t_f1c2c7 = tmp.t_75c0a1 + tmp.t_ce2965;
-                tmp.t_bde3bc = tmp.cos_beta_ell_beta_dot * tmp.t_f1c2c7
-                    + tmp.lower_relative_rate_2 * tmp.t_ee2a5c;
+                tmp.t_979c77 = t_77b178 + tmp.cos_beta * t_7bd04d
+                    + tmp.sin_beta * t_146006 - tmp.cos_beta * t_aa19df
+                    - tmp.sin_beta * t_ab9677 - t_4f2444;
+                let t_247325 = tmp.t_e564a3 + tmp.t_a32666;
+                let t_4e6b33 = tmp.t_a188ee + tmp.t_02bd55;
+                tmp.t_4b62d5 = tmp.ell_sin_beta * t_4e6b33 + tmp.t_584dc6
+                    - tmp.cos_beta_ell * t_247325;
+                let t_c6f98d = tmp.t_ee1e5d + tmp.t_7f2f13;
+                let t_f39631 = tmp.t_a6ab81 + tmp.t_b238f4;
+                let t_942022 = tmp.t_ebc7d7 + tmp.t_87c6d4;
+                let t_794530 = tmp.t_e94f3c + tmp.t_d866fb;
+                let t_b36765 = tmp.cos_beta_ell_beta_dot * t_794530
+                    + tmp.lower_relative_rate_2 * t_942022;
+                let t_e7636e = t_b36765 + tmp.ell_sin_beta * t_f39631
+                    - tmp.cos_beta_ell * t_c6f98d;
+                let t_2a4407 = tmp.t_538bee + tmp.t_7f250f;
+                let t_a6b4ae = ell * t_2a4407;
+                let t_aa99f5 = tmp.t_fda095 + tmp.t_aa5631;
+                let t_4b3706 = ell * t_aa99f5;
+                let t_3c07bb = tmp.t_76279e + tmp.t_9c2d9e;
+                let t_89d6e2 = ell * t_3c07bb;
+                let t_b0ace2 = tmp.t_063729 + tmp.t_05c29e;
+                let t_5f2143 = ell * t_b0ace2;
+                tmp.t_db7cad = t_b36765 + tmp.cos_beta * t_5f2143
+                    + tmp.sin_beta * t_89d6e2 - tmp.cos_beta * t_4b3706
+                    - tmp.sin_beta * t_a6b4ae - t_e7636e;
+                let t_4b9504 = tmp.t_3036ca + tmp.t_9c9f5e;
+                let t_701200 = tmp.t_f1fc40 + tmp.t_1a52d1;
+                tmp.t_8e0c95 = tmp.ell_sin_beta * t_701200 - tmp.cos_beta_ell * t_4b9504;
+                let t_d1e9d4 = tmp.t_4a9602 + t_4f692f;
+                let t_8e829e = tmp.t_b1c010 + tmp.t_776fb2;
+                let t_c137ef = tmp.t_7de96d + tmp.t_d1e7ad;
+                let t_af13f2 = tmp.t_e2411b + tmp.t_3f40af;
+                let t_ee2a5c = tmp.t_25173b + t_e4b021;
+                let t_f1c2c7 = tmp.t_75c0a1 + t_ce2965;
+                let t_bde3bc = tmp.cos_beta_ell_beta_dot * t_f1c2c7
+                    + tmp.lower_relative_rate_2 * t_ee2a5c;
                 tmp.t_748538 = tmp.m_rod_lower_velocity_2 + tmp.t_8856e9;
                 tmp.t_f543e6 = tmp.m_rod_lower_velocity_0 + tmp.t_d99ad2;
-                tmp.t_a4efb0 = (tmp.cos_beta_ell * tmp.t_f543e6
-                    - tmp.ell_sin_beta * tmp.t_748538) * beta_dot + tmp.t_bde3bc
-                    + tmp.cos_beta_ell * tmp.t_af13f2 + tmp.ell_sin_beta * tmp.t_c137ef
-                    + tmp.ell_sin_beta * tmp.t_8e829e + tmp.t_45f0ec
-                    - tmp.cos_beta_ell * tmp.t_d1e9d4;
-                tmp.t_79703a = tmp.t_227784 + tmp.t_94e440;
-                tmp.t_4c28cc = ell * tmp.t_79703a + tmp.t_c98c4d * tmp.lower_axis_2_b_rod
+                let t_a4efb0 = (tmp.cos_beta_ell * tmp.t_f543e6
+                    - tmp.ell_sin_beta * tmp.t_748538) * beta_dot + t_bde3bc
+                    + tmp.cos_beta_ell * t_af13f2 + tmp.ell_sin_beta * t_c137ef
+                    + tmp.ell_sin_beta * t_8e829e + tmp.t_45f0ec
+                    - tmp.cos_beta_ell * t_d1e9d4;
+                let t_79703a = t_227784 + t_94e440;
+                let t_4c28cc = ell * t_79703a + tmp.t_c98c4d * tmp.lower_axis_2_b_rod
                     + tmp.t_0f213b * tmp.sin_beta;
-                tmp.t_949fab = tmp.t_dc54f6 + tmp.t_9fa71b;
-                tmp.t_abda07 = ell * tmp.t_949fab
-                    - tmp.omega_0_omega_2_b_rod * tmp.sin_beta
+                let t_949fab = t_dc54f6 + t_9fa71b;
+                let t_abda07 = ell * t_949fab - tmp.omega_0_omega_2_b_rod * tmp.sin_beta
                     - tmp.lower_axis_2_b_rod * tmp.omega_0_sq;
-                tmp.t_b925b6 = b_rod * tmp.t_f2f5ca;
-                tmp.t_36d997 = tmp.t_2061a4 + tmp.t_a9a134;
-                tmp.t_84ee5c = ell * tmp.t_36d997 + tmp.t_353beb * tmp.t_b925b6;
-                tmp.t_56bcb7 = tmp.t_af0e4f + tmp.t_7788e1;
-                tmp.t_92001a = ell * tmp.t_56bcb7 + tmp.t_c3ce5e * tmp.t_b925b6;
-                tmp.sin_beta_b_rod = tmp.sin_beta * b_rod;
-                tmp.t_e9e29d = tmp.t_f4f795 + tmp.t_fff749;
-                tmp.t_c378e5 = ell * tmp.t_e9e29d
+                let t_b925b6 = b_rod * tmp.t_f2f5ca;
+                let t_36d997 = tmp.t_2061a4 + tmp.t_a9a134;
+                let t_84ee5c = ell * t_36d997 + tmp.t_353beb * t_b925b6;
+                let t_56bcb7 = tmp.t_af0e4f + tmp.t_7788e1;
+                let t_92001a = ell * t_56bcb7 + tmp.t_c3ce5e * t_b925b6;
+                let sin_beta_b_rod = tmp.sin_beta * b_rod;
+                let t_e9e29d = t_f4f795 + t_fff749;
+                let t_c378e5 = ell * t_e9e29d
                     - tmp.omega_0_lower_axis_2_b_rod * tmp.omega_2
-                    - tmp.sin_beta_b_rod * tmp.omega_2_sq;
-                tmp.t_9c18ba = tmp.t_297326 + tmp.t_22ad29;
-                tmp.t_84b335 = ell * tmp.t_9c18ba - tmp.omega_0_b_rod * tmp.t_dd783f;
-                tmp.t_a9c440 = tmp.t_a7afdf + tmp.t_3ba1eb;
-                tmp.t_2066cd = ell * tmp.t_a9c440 + tmp.t_c98c4d * tmp.sin_beta_b_rod
+                    - sin_beta_b_rod * tmp.omega_2_sq;
+                let t_9c18ba = tmp.t_297326 + tmp.t_22ad29;
+                let t_84b335 = ell * t_9c18ba - tmp.omega_0_b_rod * tmp.t_dd783f;
+                let t_a9c440 = t_a7afdf + t_3ba1eb;
+                let t_2066cd = ell * t_a9c440 + tmp.t_c98c4d * sin_beta_b_rod
                     + tmp.t_f4607c * tmp.lower_axis_2_b_rod;
-                tmp.t_fa1b77 = tmp.t_b0d6d1 + tmp.t_8397ff;
-                tmp.t_166dde = ell * tmp.t_fa1b77 - tmp.omega_2_b_rod * tmp.t_dd783f;
-                tmp.t_418ac7 = tmp.cos_beta_ell_beta_dot * tmp.t_f543e6 + tmp.t_bde3bc
-                    + tmp.cos_beta * tmp.t_166dde + tmp.cos_beta * tmp.t_2066cd
-                    + tmp.sin_beta * tmp.t_84b335 + tmp.sin_beta * tmp.t_c378e5
-                    - (tmp.cos_beta * tmp.t_92001a + tmp.sin_beta * tmp.t_84ee5c)
-                    - tmp.cos_beta * tmp.t_abda07
-                    - tmp.lower_relative_rate_2 * tmp.t_748538
-                    - tmp.sin_beta * tmp.t_4c28cc - tmp.t_a4efb0;
-                tmp.t_eaa345 = tmp.t_180ede + tmp.t_0dca77;
-                tmp.t_d9659a = tmp.t_03b375 + tmp.t_6fc379;
-                tmp.t_52d038 = tmp.t_3bd210 + tmp.t_577232;
-                tmp.t_93a6a3 = tmp.t_1579f5 + tmp.t_ab8fb6;
-                tmp.t_cba651 = tmp.cos_beta_ell * tmp.t_93a6a3
-                    + tmp.ell_sin_beta * tmp.t_52d038 + tmp.ell_sin_beta * tmp.t_d9659a
-                    + tmp.t_7fa8d0 - tmp.cos_beta_ell * tmp.t_eaa345;
-                tmp.t_4a35ef = tmp.lower_0 * tmp.attitude_2_2
+                let t_fa1b77 = tmp.t_b0d6d1 + tmp.t_8397ff;
+                let t_166dde = ell * t_fa1b77 - tmp.omega_2_b_rod * tmp.t_dd783f;
+                tmp.t_418ac7 = tmp.cos_beta_ell_beta_dot * tmp.t_f543e6 + t_bde3bc
+                    + tmp.cos_beta * t_166dde + tmp.cos_beta * t_2066cd
+                    + tmp.sin_beta * t_84b335 + tmp.sin_beta * t_c378e5
+                    - (tmp.cos_beta * t_92001a + tmp.sin_beta * t_84ee5c)
+                    - tmp.cos_beta * t_abda07 - tmp.lower_relative_rate_2 * tmp.t_748538
+                    - tmp.sin_beta * t_4c28cc - t_a4efb0;
+                let t_eaa345 = tmp.t_180ede + t_0dca77;
+                let t_d9659a = tmp.t_03b375 + t_6fc379;
+                let t_52d038 = tmp.t_3bd210 + tmp.t_577232;
+                let t_93a6a3 = tmp.t_1579f5 + tmp.t_ab8fb6;
+                tmp.t_cba651 = tmp.cos_beta_ell * t_93a6a3 + tmp.ell_sin_beta * t_52d038
+                    + tmp.ell_sin_beta * t_d9659a + tmp.t_7fa8d0
+                    - tmp.cos_beta_ell * t_eaa345;
+                let t_4a35ef = tmp.lower_0 * tmp.attitude_2_2
                     - tmp.lower_2 * tmp.attitude_2_0;
-                tmp.t_ac9eec = m_rod * tmp.t_4a35ef;
-                tmp.t_cad572 = tmp.upper_0 * tmp.attitude_2_2
+                tmp.t_ac9eec = m_rod * t_4a35ef;
+                let t_cad572 = tmp.upper_0 * tmp.attitude_2_2
                     - tmp.upper_2 * tmp.attitude_2_0;
-                tmp.t_33cd20 = m_rod * tmp.t_cad572;
-                tmp.t_852023 = tmp.body_0 * tmp.attitude_2_2
+                tmp.t_33cd20 = m_rod * t_cad572;
+                let t_852023 = tmp.body_0 * tmp.attitude_2_2
                     - tmp.body_2 * tmp.attitude_2_0;
-                tmp.t_601e0e = m_b * tmp.t_852023;
+                tmp.t_601e0e = m_b * t_852023;
                 tmp.t_b27919 = -tmp.cos_theta_theta_dot + tmp.minus_n0_cos_psi_cos_theta;
                 tmp.t_fbf50c = tmp.t_5b938f + tmp.t_acf4fc;
-                tmp.t_5f4940 = tmp.lower_0 * tmp.t_fbf50c
+                let t_5f4940 = tmp.lower_0 * tmp.t_fbf50c
                     + tmp.attitude_2_2 * tmp.t_a2ed2c - tmp.lower_2 * tmp.t_b27919
                     - tmp.attitude_2_0 * tmp.t_4e2011;
-                tmp.t_d6e173 = m_rod * tmp.t_5f4940;
-                tmp.t_9881b9 = tmp.upper_0 * tmp.t_fbf50c
+                tmp.t_d6e173 = m_rod * t_5f4940;
+                let t_9881b9 = tmp.upper_0 * tmp.t_fbf50c
                     + tmp.attitude_2_2 * tmp.t_b2adbc - tmp.upper_2 * tmp.t_b27919
                     - tmp.attitude_2_0 * tmp.t_505d89;
-                tmp.t_45c7ff = m_rod * tmp.t_9881b9;
-                tmp.t_4c311f = tmp.body_0 * tmp.t_fbf50c
+                tmp.t_45c7ff = m_rod * t_9881b9;
+                let t_4c311f = tmp.body_0 * tmp.t_fbf50c
                     + tmp.attitude_2_2 * tmp.t_06ec67 - tmp.body_2 * tmp.t_b27919
                     - tmp.attitude_2_0 * tmp.t_3cb741;
-                tmp.t_6dfc02 = m_b * tmp.t_4c311f;
+                tmp.t_6dfc02 = m_b * t_4c311f;
                 tmp.t_5ec77f = tmp.t_eb6759 + tmp.t_9f0478;
-                tmp.t_2b775f = tmp.t_cc3ae5 * tmp.attitude_2_2
+                let t_2b775f = tmp.t_cc3ae5 * tmp.attitude_2_2
                     + tmp.t_52f6bd * tmp.t_b27919
                     - tmp.upper_axis_0_0_b_rod * tmp.t_5ec77f
                     - tmp.t_998d6b * tmp.t_fbf50c - tmp.t_2bc6de * tmp.attitude_2_1
                     + tmp.t_a47734 * tmp.attitude_2_0;
-                tmp.t_dd204a = tmp.t_6d37ce * tmp.attitude_2_2
+                let t_dd204a = tmp.t_6d37ce * tmp.attitude_2_2
                     + tmp.t_1d503f * tmp.t_b27919
                     - tmp.lower_axis_0_0_b_rod * tmp.t_5ec77f
                     - tmp.t_e2028d * tmp.t_fbf50c - tmp.t_e0cbf0 * tmp.attitude_2_1
                     + tmp.t_5841e0 * tmp.attitude_2_0;
-                tmp.t_295093 = tmp.upper_1 * tmp.t_b27919;
-                tmp.t_d8df9a = tmp.t_295093 - tmp.lower_0 * tmp.t_5ec77f
+                let t_295093 = tmp.upper_1 * tmp.t_b27919;
+                let t_d8df9a = t_295093 - tmp.lower_0 * tmp.t_5ec77f
                     - tmp.attitude_2_1 * tmp.t_a2ed2c;
-                tmp.t_9c6ef7 = m_rod * tmp.t_d8df9a;
-                tmp.t_de6005 = tmp.t_295093 - tmp.upper_0 * tmp.t_5ec77f
+                tmp.t_9c6ef7 = m_rod * t_d8df9a;
+                let t_de6005 = t_295093 - tmp.upper_0 * tmp.t_5ec77f
                     - tmp.attitude_2_1 * tmp.t_b2adbc;
-                tmp.t_b90be7 = m_rod * tmp.t_de6005;
-                tmp.t_d03658 = tmp.body_1 * tmp.t_b27919 - tmp.body_0 * tmp.t_5ec77f
+                tmp.t_b90be7 = m_rod * t_de6005;
+                let t_d03658 = tmp.body_1 * tmp.t_b27919 - tmp.body_0 * tmp.t_5ec77f
                     - tmp.attitude_2_1 * tmp.t_06ec67;
-                tmp.t_8e083e = m_b * tmp.t_d03658;
+                tmp.t_8e083e = m_b * t_d03658;
                 tmp.t_ddae5c = tmp.t_3378dc * tmp.t_fbf50c;
                 tmp.t_711c87 = tmp.t_3378dc * tmp.t_5ec77f;
                 tmp.t_e6f5ab = tmp.t_711c87 + tmp.t_ddae5c + tmp.body_1 * tmp.t_8e083e
                     + tmp.upper_1 * tmp.t_b90be7 + tmp.upper_1 * tmp.t_9c6ef7
-                    + a_b * tmp.t_b27919 + tmp.t_dd204a + tmp.t_2b775f
+                    + a_b * tmp.t_b27919 + t_dd204a + t_2b775f
                     - tmp.body_2 * tmp.t_6dfc02 - tmp.upper_2 * tmp.t_45c7ff
                     - tmp.lower_2 * tmp.t_d6e173 - tmp.t_601e0e * tmp.t_3cb741
                     - tmp.t_33cd20 * tmp.t_505d89 - tmp.t_ac9eec * tmp.t_4e2011;
-                tmp.t_5d9fe3 = tmp.t_1d503f * tmp.attitude_2_0
+                let t_5d9fe3 = tmp.t_1d503f * tmp.attitude_2_0
                     - tmp.lower_axis_0_0_b_rod * tmp.attitude_2_1
                     - tmp.t_e2028d * tmp.attitude_2_2;
-                tmp.t_e935c7 = tmp.t_52f6bd * tmp.attitude_2_0
+                let t_e935c7 = tmp.t_52f6bd * tmp.attitude_2_0
                     - tmp.upper_axis_0_0_b_rod * tmp.attitude_2_1
                     - tmp.t_998d6b * tmp.attitude_2_2;
-                tmp.upper_1_attitude_2_0 = tmp.upper_1 * tmp.attitude_2_0;
-                tmp.t_5d8607 = tmp.upper_1_attitude_2_0 - tmp.lower_0 * tmp.attitude_2_1;
-                tmp.t_86e729 = m_rod * tmp.t_5d8607;
-                tmp.t_8ec743 = tmp.upper_1_attitude_2_0 - tmp.upper_0 * tmp.attitude_2_1;
-                tmp.t_93cffe = m_rod * tmp.t_8ec743;
-                tmp.t_0f9e40 = tmp.body_1 * tmp.attitude_2_0
+                let upper_1_attitude_2_0 = tmp.upper_1 * tmp.attitude_2_0;
+                let t_5d8607 = upper_1_attitude_2_0 - tmp.lower_0 * tmp.attitude_2_1;
+                tmp.t_86e729 = m_rod * t_5d8607;
+                let t_8ec743 = upper_1_attitude_2_0 - tmp.upper_0 * tmp.attitude_2_1;
+                tmp.t_93cffe = m_rod * t_8ec743;
+                let t_0f9e40 = tmp.body_1 * tmp.attitude_2_0
                     - tmp.body_0 * tmp.attitude_2_1;
-                tmp.t_a306c7 = m_b * tmp.t_0f9e40;
+                tmp.t_a306c7 = m_b * t_0f9e40;
                 tmp.t_adedb2 = tmp.t_3378dc * tmp.attitude_2_2;
                 tmp.t_1be48f = tmp.t_3378dc * tmp.attitude_2_1;
                 tmp.t_0f2ea7 = tmp.t_1be48f + tmp.t_adedb2 + tmp.body_1 * tmp.t_a306c7
                     + tmp.upper_1 * tmp.t_93cffe + tmp.upper_1 * tmp.t_86e729
-                    + a_b * tmp.attitude_2_0 + tmp.t_e935c7 + tmp.t_5d9fe3
+                    + a_b * tmp.attitude_2_0 + t_e935c7 + t_5d9fe3
                     - tmp.body_2 * tmp.t_601e0e - tmp.upper_2 * tmp.t_33cd20
                     - tmp.lower_2 * tmp.t_ac9eec;
-                tmp.t_70c96c = tmp.t_101d6f * tmp.t_5ec77f;
-                tmp.t_f32b4d = tmp.t_70c96c - tmp.upper_axis_0_0_b_rod * tmp.t_b27919
+                let t_70c96c = tmp.t_101d6f * tmp.t_5ec77f;
+                tmp.t_f32b4d = t_70c96c - tmp.upper_axis_0_0_b_rod * tmp.t_b27919
                     - tmp.upper_axis_2_0_b_rod * tmp.t_fbf50c
                     - tmp.t_6b5d02 * tmp.attitude_2_2 - tmp.t_2bc6de * tmp.attitude_2_0;
-                tmp.t_1622fd = tmp.t_70c96c - tmp.lower_axis_0_0_b_rod * tmp.t_b27919
+                tmp.t_1622fd = t_70c96c - tmp.lower_axis_0_0_b_rod * tmp.t_b27919
                     - tmp.lower_axis_2_0_b_rod * tmp.t_fbf50c
                     - tmp.beta_dot_sin_beta_0_b_rod * tmp.attitude_2_2
                     - tmp.t_e0cbf0 * tmp.attitude_2_0;
-                tmp.minus_upper_1_attitude_2_2 = -tmp.upper_1 * tmp.attitude_2_2;
-                tmp.t_538881 = tmp.lower_2 * tmp.attitude_2_1
-                    + tmp.minus_upper_1_attitude_2_2;
-                tmp.t_ed71d8 = m_rod * tmp.t_538881;
-                tmp.t_74fdf8 = tmp.upper_2 * tmp.attitude_2_1
-                    + tmp.minus_upper_1_attitude_2_2;
-                tmp.t_5b5708 = m_rod * tmp.t_74fdf8;
-                tmp.t_26216a = tmp.body_2 * tmp.attitude_2_1
+                let minus_upper_1_attitude_2_2 = -tmp.upper_1 * tmp.attitude_2_2;
+                let t_538881 = tmp.lower_2 * tmp.attitude_2_1
+                    + minus_upper_1_attitude_2_2;
+                tmp.t_ed71d8 = m_rod * t_538881;
+                let t_74fdf8 = tmp.upper_2 * tmp.attitude_2_1
+                    + minus_upper_1_attitude_2_2;
+                tmp.t_5b5708 = m_rod * t_74fdf8;
+                let t_26216a = tmp.body_2 * tmp.attitude_2_1
                     - tmp.body_1 * tmp.attitude_2_2;
-                tmp.t_0c4be6 = m_b * tmp.t_26216a;
-                tmp.t_8b33da = -tmp.upper_1 * tmp.t_fbf50c;
-                tmp.t_7b5b36 = tmp.lower_2 * tmp.t_5ec77f
-                    + tmp.attitude_2_1 * tmp.t_4e2011 + tmp.t_8b33da;
-                tmp.t_8a0009 = m_rod * tmp.t_7b5b36;
-                tmp.t_2d1023 = tmp.upper_2 * tmp.t_5ec77f
-                    + tmp.attitude_2_1 * tmp.t_505d89 + tmp.t_8b33da;
-                tmp.t_cd4a50 = m_rod * tmp.t_2d1023;
+                tmp.t_0c4be6 = m_b * t_26216a;
+                let t_8b33da = -tmp.upper_1 * tmp.t_fbf50c;
+                let t_7b5b36 = tmp.lower_2 * tmp.t_5ec77f
+                    + tmp.attitude_2_1 * tmp.t_4e2011 + t_8b33da;
+                tmp.t_8a0009 = m_rod * t_7b5b36;
+                let t_2d1023 = tmp.upper_2 * tmp.t_5ec77f
+                    + tmp.attitude_2_1 * tmp.t_505d89 + t_8b33da;
+                tmp.t_cd4a50 = m_rod * t_2d1023;
             }
             #[inline(never)]
             fn part7(
@@ -6377,11 +4976,11 @@ mod __lagrange_etkin_satellite3d {
                 let phi_ddot = q_ddot[2];
                 let alpha_ddot = q_ddot[3];
                 let beta_ddot = q_ddot[4];
-                tmp.t_1a1093 = tmp.body_2 * tmp.t_5ec77f
+                let t_1a1093 = tmp.body_2 * tmp.t_5ec77f
                     + tmp.attitude_2_1 * tmp.t_3cb741 - tmp.body_1 * tmp.t_fbf50c;
-                tmp.t_f106e7 = m_b * tmp.t_1a1093;
-                tmp.t_51fd63 = tmp.t_3378dc * tmp.t_b27919;
-                tmp.t_697dd8 = tmp.t_51fd63 + tmp.t_ddae5c + tmp.body_2 * tmp.t_f106e7
+                tmp.t_f106e7 = m_b * t_1a1093;
+                let t_51fd63 = tmp.t_3378dc * tmp.t_b27919;
+                tmp.t_697dd8 = t_51fd63 + tmp.t_ddae5c + tmp.body_2 * tmp.t_f106e7
                     + tmp.upper_2 * tmp.t_cd4a50 + tmp.lower_2 * tmp.t_8a0009
                     + b_b * tmp.t_5ec77f + tmp.t_0c4be6 * tmp.t_3cb741
                     + tmp.t_5b5708 * tmp.t_505d89 + tmp.t_ed71d8 * tmp.t_4e2011
@@ -6389,44 +4988,44 @@ mod __lagrange_etkin_satellite3d {
                     - tmp.upper_0 * tmp.t_b90be7 - tmp.lower_0 * tmp.t_9c6ef7
                     - tmp.t_a306c7 * tmp.t_06ec67 - tmp.t_93cffe * tmp.t_b2adbc
                     - tmp.t_86e729 * tmp.t_a2ed2c;
-                tmp.t_b0c706 = tmp.t_cc3ae5 * tmp.attitude_2_0
+                let t_b0c706 = tmp.t_cc3ae5 * tmp.attitude_2_0
                     + tmp.t_5e0f4f * tmp.t_fbf50c - tmp.t_998d6b * tmp.t_b27919
                     - tmp.upper_axis_2_0_b_rod * tmp.t_5ec77f
                     - tmp.t_6b5d02 * tmp.attitude_2_1 + tmp.t_0e76c6 * tmp.attitude_2_2;
-                tmp.t_9997a1 = tmp.t_6d37ce * tmp.attitude_2_0
+                let t_9997a1 = tmp.t_6d37ce * tmp.attitude_2_0
                     + tmp.t_cad6a5 * tmp.t_fbf50c - tmp.t_e2028d * tmp.t_b27919
                     - tmp.lower_axis_2_0_b_rod * tmp.t_5ec77f
                     - tmp.beta_dot_sin_beta_0_b_rod * tmp.attitude_2_1
                     + tmp.t_63d714 * tmp.attitude_2_2;
-                tmp.t_43c435 = tmp.t_51fd63 + tmp.t_711c87 + tmp.body_0 * tmp.t_6dfc02
+                tmp.t_43c435 = t_51fd63 + tmp.t_711c87 + tmp.body_0 * tmp.t_6dfc02
                     + tmp.upper_0 * tmp.t_45c7ff + tmp.lower_0 * tmp.t_d6e173
                     + c_b * tmp.t_fbf50c + tmp.t_601e0e * tmp.t_06ec67
                     + tmp.t_33cd20 * tmp.t_b2adbc + tmp.t_ac9eec * tmp.t_a2ed2c
-                    + tmp.t_9997a1 + tmp.t_b0c706 - tmp.body_1 * tmp.t_f106e7
+                    + t_9997a1 + t_b0c706 - tmp.body_1 * tmp.t_f106e7
                     - tmp.upper_1 * tmp.t_cd4a50 - tmp.upper_1 * tmp.t_8a0009;
-                tmp.t_0c0ff4 = tmp.t_101d6f * tmp.attitude_2_1;
-                tmp.t_db86c0 = tmp.t_0c0ff4 - tmp.lower_axis_0_0_b_rod * tmp.attitude_2_0
+                let t_0c0ff4 = tmp.t_101d6f * tmp.attitude_2_1;
+                let t_db86c0 = t_0c0ff4 - tmp.lower_axis_0_0_b_rod * tmp.attitude_2_0
                     - tmp.lower_axis_2_0_b_rod * tmp.attitude_2_2;
-                tmp.t_87e677 = tmp.t_0c0ff4 - tmp.upper_axis_0_0_b_rod * tmp.attitude_2_0
+                let t_87e677 = t_0c0ff4 - tmp.upper_axis_0_0_b_rod * tmp.attitude_2_0
                     - tmp.upper_axis_2_0_b_rod * tmp.attitude_2_2;
-                tmp.t_bfcf17 = tmp.t_3378dc * tmp.attitude_2_0;
-                tmp.t_628b2d = tmp.t_bfcf17 + tmp.t_adedb2 + tmp.body_2 * tmp.t_0c4be6
+                let t_bfcf17 = tmp.t_3378dc * tmp.attitude_2_0;
+                tmp.t_628b2d = t_bfcf17 + tmp.t_adedb2 + tmp.body_2 * tmp.t_0c4be6
                     + tmp.upper_2 * tmp.t_5b5708 + tmp.lower_2 * tmp.t_ed71d8
-                    + b_b * tmp.attitude_2_1 + tmp.t_87e677 + tmp.t_db86c0
+                    + b_b * tmp.attitude_2_1 + t_87e677 + t_db86c0
                     - tmp.body_0 * tmp.t_a306c7 - tmp.upper_0 * tmp.t_93cffe
                     - tmp.lower_0 * tmp.t_86e729;
-                tmp.t_371099 = tmp.t_cad6a5 * tmp.attitude_2_2
+                let t_371099 = tmp.t_cad6a5 * tmp.attitude_2_2
                     - tmp.t_e2028d * tmp.attitude_2_0
                     - tmp.lower_axis_2_0_b_rod * tmp.attitude_2_1;
-                tmp.t_3e8bf7 = tmp.t_5e0f4f * tmp.attitude_2_2
+                let t_3e8bf7 = tmp.t_5e0f4f * tmp.attitude_2_2
                     - tmp.t_998d6b * tmp.attitude_2_0
                     - tmp.upper_axis_2_0_b_rod * tmp.attitude_2_1;
-                tmp.t_fd0dfd = tmp.t_bfcf17 + tmp.t_1be48f + tmp.body_0 * tmp.t_601e0e
+                tmp.t_fd0dfd = t_bfcf17 + tmp.t_1be48f + tmp.body_0 * tmp.t_601e0e
                     + tmp.upper_0 * tmp.t_33cd20 + tmp.lower_0 * tmp.t_ac9eec
-                    + c_b * tmp.attitude_2_2 + tmp.t_3e8bf7 + tmp.t_371099
+                    + c_b * tmp.attitude_2_2 + t_3e8bf7 + t_371099
                     - tmp.body_1 * tmp.t_0c4be6 - tmp.upper_1 * tmp.t_5b5708
                     - tmp.upper_1 * tmp.t_ed71d8;
-                tmp.t_f162cd = tmp.t_5b938f * tmp.t_fd0dfd + tmp.t_eb6759 * tmp.t_628b2d
+                let t_f162cd = tmp.t_5b938f * tmp.t_fd0dfd + tmp.t_eb6759 * tmp.t_628b2d
                     + tmp.attitude_2_2 * tmp.t_43c435 + tmp.attitude_2_1 * tmp.t_697dd8
                     - tmp.cos_theta_theta_dot * tmp.t_0f2ea7
                     - tmp.sin_theta * tmp.t_e6f5ab;
@@ -6434,138 +5033,134 @@ mod __lagrange_etkin_satellite3d {
                 tmp.t_99c236 = -n0 * tmp.t_628b2d;
                 tmp.t_690020 = -n0 * tmp.t_fd0dfd;
                 tmp.t_d25ca2 = tmp.t_ddf275 * tmp.t_690020 + tmp.t_4bfe52 * tmp.t_99c236
-                    + tmp.cos_psi_cos_theta * tmp.t_1fee5a - tmp.t_f162cd;
+                    + tmp.cos_psi_cos_theta * tmp.t_1fee5a - t_f162cd;
                 tmp.minus_sin_phi = -tmp.sin_phi;
-                tmp.lower_0_minus_sin_phi = tmp.lower_0 * tmp.minus_sin_phi;
-                tmp.t_0c2ae0 = m_rod * tmp.lower_0_minus_sin_phi;
-                tmp.upper_0_minus_sin_phi = tmp.upper_0 * tmp.minus_sin_phi;
-                tmp.t_73ea02 = m_rod * tmp.upper_0_minus_sin_phi;
-                tmp.body_0_minus_sin_phi = tmp.body_0 * tmp.minus_sin_phi;
-                tmp.t_e9cea6 = m_b * tmp.body_0_minus_sin_phi;
-                tmp.t_cab9f5 = tmp.t_2f5005 - tmp.cos_phi_phi_dot;
-                tmp.t_581ee6 = tmp.lower_0 * tmp.t_cab9f5
-                    + tmp.minus_sin_phi * tmp.t_a2ed2c + tmp.t_566f6b;
-                tmp.t_feac26 = m_rod * tmp.t_581ee6;
-                tmp.t_83b041 = tmp.upper_0 * tmp.t_cab9f5
-                    + tmp.minus_sin_phi * tmp.t_b2adbc + tmp.t_624d94;
-                tmp.t_161761 = m_rod * tmp.t_83b041;
-                tmp.t_05cef2 = tmp.body_0 * tmp.t_cab9f5
-                    + tmp.minus_sin_phi * tmp.t_06ec67 + tmp.t_bd3ca4;
-                tmp.t_7d55cb = m_b * tmp.t_05cef2;
-                tmp.t_f00697 = tmp.t_2acf15 - tmp.sin_phi_phi_dot;
-                tmp.t_272b47 = tmp.t_cc3ae5 * tmp.minus_sin_phi + tmp.t_48ee73
-                    - tmp.upper_axis_0_0_b_rod * tmp.t_f00697
-                    - tmp.t_998d6b * tmp.t_cab9f5 - tmp.t_2bc6de * tmp.cos_phi;
-                tmp.t_ee284a = tmp.t_6d37ce * tmp.minus_sin_phi + tmp.t_c87b63
-                    - tmp.lower_axis_0_0_b_rod * tmp.t_f00697
-                    - tmp.t_e2028d * tmp.t_cab9f5 - tmp.t_e0cbf0 * tmp.cos_phi;
-                tmp.t_9a06ea = tmp.t_a683dd - tmp.lower_0 * tmp.t_f00697
+                let lower_0_minus_sin_phi = tmp.lower_0 * tmp.minus_sin_phi;
+                tmp.t_0c2ae0 = m_rod * lower_0_minus_sin_phi;
+                let upper_0_minus_sin_phi = tmp.upper_0 * tmp.minus_sin_phi;
+                tmp.t_73ea02 = m_rod * upper_0_minus_sin_phi;
+                let body_0_minus_sin_phi = tmp.body_0 * tmp.minus_sin_phi;
+                tmp.t_e9cea6 = m_b * body_0_minus_sin_phi;
+                let t_cab9f5 = tmp.t_2f5005 - tmp.cos_phi_phi_dot;
+                let t_581ee6 = tmp.lower_0 * t_cab9f5 + tmp.minus_sin_phi * tmp.t_a2ed2c
+                    + tmp.t_566f6b;
+                let t_feac26 = m_rod * t_581ee6;
+                let t_83b041 = tmp.upper_0 * t_cab9f5 + tmp.minus_sin_phi * tmp.t_b2adbc
+                    + tmp.t_624d94;
+                let t_161761 = m_rod * t_83b041;
+                let t_05cef2 = tmp.body_0 * t_cab9f5 + tmp.minus_sin_phi * tmp.t_06ec67
+                    + tmp.t_bd3ca4;
+                let t_7d55cb = m_b * t_05cef2;
+                let t_f00697 = tmp.t_2acf15 - tmp.sin_phi_phi_dot;
+                let t_272b47 = tmp.t_cc3ae5 * tmp.minus_sin_phi + tmp.t_48ee73
+                    - tmp.upper_axis_0_0_b_rod * t_f00697 - tmp.t_998d6b * t_cab9f5
+                    - tmp.t_2bc6de * tmp.cos_phi;
+                let t_ee284a = tmp.t_6d37ce * tmp.minus_sin_phi + tmp.t_c87b63
+                    - tmp.lower_axis_0_0_b_rod * t_f00697 - tmp.t_e2028d * t_cab9f5
+                    - tmp.t_e0cbf0 * tmp.cos_phi;
+                let t_9a06ea = tmp.t_a683dd - tmp.lower_0 * t_f00697
                     - tmp.cos_phi * tmp.t_a2ed2c;
-                tmp.t_937fcc = m_rod * tmp.t_9a06ea;
-                tmp.t_ba4404 = tmp.t_a683dd - tmp.upper_0 * tmp.t_f00697
+                tmp.t_937fcc = m_rod * t_9a06ea;
+                let t_ba4404 = tmp.t_a683dd - tmp.upper_0 * t_f00697
                     - tmp.cos_phi * tmp.t_b2adbc;
-                tmp.t_9353ff = m_rod * tmp.t_ba4404;
-                tmp.t_f27a9e = tmp.t_69fa75 - tmp.body_0 * tmp.t_f00697
+                tmp.t_9353ff = m_rod * t_ba4404;
+                let t_f27a9e = tmp.t_69fa75 - tmp.body_0 * t_f00697
                     - tmp.cos_phi * tmp.t_06ec67;
-                tmp.t_a9f366 = m_b * tmp.t_f27a9e;
-                tmp.t_de0795 = tmp.t_3378dc * tmp.t_cab9f5;
-                tmp.t_cd6015 = tmp.t_3378dc * tmp.t_f00697;
-                tmp.t_27e00d = tmp.t_cd6015 + tmp.t_de0795 + tmp.body_1 * tmp.t_a9f366
+                tmp.t_a9f366 = m_b * t_f27a9e;
+                let t_de0795 = tmp.t_3378dc * t_cab9f5;
+                let t_cd6015 = tmp.t_3378dc * t_f00697;
+                tmp.t_27e00d = t_cd6015 + t_de0795 + tmp.body_1 * tmp.t_a9f366
                     + tmp.upper_1 * tmp.t_9353ff + tmp.upper_1 * tmp.t_937fcc
-                    + tmp.t_4a5096 + tmp.t_ee284a + tmp.t_272b47
-                    - tmp.body_2 * tmp.t_7d55cb - tmp.upper_2 * tmp.t_161761
-                    - tmp.lower_2 * tmp.t_feac26 - tmp.t_e9cea6 * tmp.t_3cb741
-                    - tmp.t_73ea02 * tmp.t_505d89 - tmp.t_0c2ae0 * tmp.t_4e2011;
+                    + tmp.t_4a5096 + t_ee284a + t_272b47 - tmp.body_2 * t_7d55cb
+                    - tmp.upper_2 * t_161761 - tmp.lower_2 * t_feac26
+                    - tmp.t_e9cea6 * tmp.t_3cb741 - tmp.t_73ea02 * tmp.t_505d89
+                    - tmp.t_0c2ae0 * tmp.t_4e2011;
                 tmp.t_24cc6c = -tmp.sin_theta_sin_phi * tmp.t_a2aa98
                     + (-tmp.cos_theta * tmp.t_fe851b
                         - tmp.cos_phi_sin_theta * tmp.t_e3a83f);
-                tmp.t_ee9a56 = -tmp.lower_axis_0_0_b_rod * tmp.cos_phi
+                let t_ee9a56 = -tmp.lower_axis_0_0_b_rod * tmp.cos_phi
                     - tmp.t_e2028d * tmp.minus_sin_phi;
-                tmp.t_b1bc26 = -tmp.upper_axis_0_0_b_rod * tmp.cos_phi
+                let t_b1bc26 = -tmp.upper_axis_0_0_b_rod * tmp.cos_phi
                     - tmp.t_998d6b * tmp.minus_sin_phi;
-                tmp.minus_lower_0_cos_phi = -tmp.lower_0 * tmp.cos_phi;
-                tmp.m_rod_minus_lower_0_cos_phi = m_rod * tmp.minus_lower_0_cos_phi;
-                tmp.minus_upper_0_cos_phi = -tmp.upper_0 * tmp.cos_phi;
-                tmp.m_rod_minus_upper_0_cos_phi = m_rod * tmp.minus_upper_0_cos_phi;
-                tmp.minus_body_0_cos_phi = -tmp.body_0 * tmp.cos_phi;
-                tmp.m_b_minus_body_0_cos_phi = m_b * tmp.minus_body_0_cos_phi;
-                tmp.t_a7fa1a = tmp.t_3378dc * tmp.minus_sin_phi;
-                tmp.t_aa6827 = tmp.t_3378dc * tmp.cos_phi;
-                tmp.t_e582db = tmp.t_aa6827 + tmp.t_a7fa1a
+                let minus_lower_0_cos_phi = -tmp.lower_0 * tmp.cos_phi;
+                tmp.m_rod_minus_lower_0_cos_phi = m_rod * minus_lower_0_cos_phi;
+                let minus_upper_0_cos_phi = -tmp.upper_0 * tmp.cos_phi;
+                tmp.m_rod_minus_upper_0_cos_phi = m_rod * minus_upper_0_cos_phi;
+                let minus_body_0_cos_phi = -tmp.body_0 * tmp.cos_phi;
+                tmp.m_b_minus_body_0_cos_phi = m_b * minus_body_0_cos_phi;
+                let t_a7fa1a = tmp.t_3378dc * tmp.minus_sin_phi;
+                let t_aa6827 = tmp.t_3378dc * tmp.cos_phi;
+                tmp.t_e582db = t_aa6827 + t_a7fa1a
                     + tmp.body_1 * tmp.m_b_minus_body_0_cos_phi
                     + tmp.upper_1 * tmp.m_rod_minus_upper_0_cos_phi
-                    + tmp.upper_1 * tmp.m_rod_minus_lower_0_cos_phi + tmp.t_b1bc26
-                    + tmp.t_ee9a56 - tmp.body_2 * tmp.t_e9cea6
-                    - tmp.upper_2 * tmp.t_73ea02 - tmp.lower_2 * tmp.t_0c2ae0;
-                tmp.t_5f55da = tmp.t_101d6f * tmp.t_f00697;
-                tmp.t_465306 = tmp.t_5f55da + tmp.t_721ef4
-                    - tmp.upper_axis_2_0_b_rod * tmp.t_cab9f5
+                    + tmp.upper_1 * tmp.m_rod_minus_lower_0_cos_phi + t_b1bc26 + t_ee9a56
+                    - tmp.body_2 * tmp.t_e9cea6 - tmp.upper_2 * tmp.t_73ea02
+                    - tmp.lower_2 * tmp.t_0c2ae0;
+                let t_5f55da = tmp.t_101d6f * t_f00697;
+                tmp.t_465306 = t_5f55da + tmp.t_721ef4
+                    - tmp.upper_axis_2_0_b_rod * t_cab9f5
                     - tmp.t_6b5d02 * tmp.minus_sin_phi;
-                tmp.t_9983cb = tmp.t_5f55da + tmp.t_15c6a7
-                    - tmp.lower_axis_2_0_b_rod * tmp.t_cab9f5
+                tmp.t_9983cb = t_5f55da + tmp.t_15c6a7
+                    - tmp.lower_axis_2_0_b_rod * t_cab9f5
                     - tmp.beta_dot_sin_beta_0_b_rod * tmp.minus_sin_phi;
-                tmp.minus_upper_1_minus_sin_phi = -tmp.upper_1 * tmp.minus_sin_phi;
-                tmp.t_b2dbe6 = tmp.lower_2 * tmp.cos_phi
-                    + tmp.minus_upper_1_minus_sin_phi;
-                tmp.t_36e5ec = m_rod * tmp.t_b2dbe6;
-                tmp.t_a2af24 = tmp.upper_2 * tmp.cos_phi
-                    + tmp.minus_upper_1_minus_sin_phi;
-                tmp.t_63cf85 = m_rod * tmp.t_a2af24;
-                tmp.t_a9c83b = tmp.body_2 * tmp.cos_phi - tmp.body_1 * tmp.minus_sin_phi;
-                tmp.t_0e4409 = m_b * tmp.t_a9c83b;
-                tmp.t_2d0a2b = -tmp.upper_1 * tmp.t_cab9f5;
-                tmp.t_0e4c84 = tmp.lower_2 * tmp.t_f00697 + tmp.cos_phi * tmp.t_4e2011
-                    + tmp.t_2d0a2b;
-                tmp.t_5c07b8 = m_rod * tmp.t_0e4c84;
-                tmp.t_04797b = tmp.upper_2 * tmp.t_f00697 + tmp.cos_phi * tmp.t_505d89
-                    + tmp.t_2d0a2b;
-                tmp.t_10abd5 = m_rod * tmp.t_04797b;
-                tmp.t_a4a20e = tmp.body_2 * tmp.t_f00697 + tmp.cos_phi * tmp.t_3cb741
-                    - tmp.body_1 * tmp.t_cab9f5;
-                tmp.t_98ce3f = m_b * tmp.t_a4a20e;
-                tmp.t_061324 = tmp.t_08162d + tmp.t_de0795 + tmp.body_2 * tmp.t_98ce3f
+                let minus_upper_1_minus_sin_phi = -tmp.upper_1 * tmp.minus_sin_phi;
+                let t_b2dbe6 = tmp.lower_2 * tmp.cos_phi + minus_upper_1_minus_sin_phi;
+                tmp.t_36e5ec = m_rod * t_b2dbe6;
+                let t_a2af24 = tmp.upper_2 * tmp.cos_phi + minus_upper_1_minus_sin_phi;
+                tmp.t_63cf85 = m_rod * t_a2af24;
+                let t_a9c83b = tmp.body_2 * tmp.cos_phi - tmp.body_1 * tmp.minus_sin_phi;
+                tmp.t_0e4409 = m_b * t_a9c83b;
+                let t_2d0a2b = -tmp.upper_1 * t_cab9f5;
+                let t_0e4c84 = tmp.lower_2 * t_f00697 + tmp.cos_phi * tmp.t_4e2011
+                    + t_2d0a2b;
+                tmp.t_5c07b8 = m_rod * t_0e4c84;
+                let t_04797b = tmp.upper_2 * t_f00697 + tmp.cos_phi * tmp.t_505d89
+                    + t_2d0a2b;
+                tmp.t_10abd5 = m_rod * t_04797b;
+                let t_a4a20e = tmp.body_2 * t_f00697 + tmp.cos_phi * tmp.t_3cb741
+                    - tmp.body_1 * t_cab9f5;
+                tmp.t_98ce3f = m_b * t_a4a20e;
+                tmp.t_061324 = tmp.t_08162d + t_de0795 + tmp.body_2 * tmp.t_98ce3f
                     + tmp.upper_2 * tmp.t_10abd5 + tmp.lower_2 * tmp.t_5c07b8
-                    + b_b * tmp.t_f00697 + tmp.t_0e4409 * tmp.t_3cb741
+                    + b_b * t_f00697 + tmp.t_0e4409 * tmp.t_3cb741
                     + tmp.t_63cf85 * tmp.t_505d89 + tmp.t_36e5ec * tmp.t_4e2011
                     + tmp.t_9983cb + tmp.t_465306 - tmp.body_0 * tmp.t_a9f366
                     - tmp.upper_0 * tmp.t_9353ff - tmp.lower_0 * tmp.t_937fcc
                     - tmp.m_b_minus_body_0_cos_phi * tmp.t_06ec67
                     - tmp.m_rod_minus_upper_0_cos_phi * tmp.t_b2adbc
                     - tmp.m_rod_minus_lower_0_cos_phi * tmp.t_a2ed2c;
-                tmp.t_a9aa20 = tmp.t_5e0f4f * tmp.t_cab9f5 + tmp.t_31df4b
-                    - tmp.upper_axis_2_0_b_rod * tmp.t_f00697
-                    - tmp.t_6b5d02 * tmp.cos_phi + tmp.t_0e76c6 * tmp.minus_sin_phi;
-                tmp.t_575c53 = tmp.t_cad6a5 * tmp.t_cab9f5 + tmp.t_f1ca6b
-                    - tmp.lower_axis_2_0_b_rod * tmp.t_f00697
+                let t_a9aa20 = tmp.t_5e0f4f * t_cab9f5 + tmp.t_31df4b
+                    - tmp.upper_axis_2_0_b_rod * t_f00697 - tmp.t_6b5d02 * tmp.cos_phi
+                    + tmp.t_0e76c6 * tmp.minus_sin_phi;
+                let t_575c53 = tmp.t_cad6a5 * t_cab9f5 + tmp.t_f1ca6b
+                    - tmp.lower_axis_2_0_b_rod * t_f00697
                     - tmp.beta_dot_sin_beta_0_b_rod * tmp.cos_phi
                     + tmp.t_63d714 * tmp.minus_sin_phi;
-                tmp.t_2ec4e6 = tmp.t_08162d + tmp.t_cd6015 + tmp.body_0 * tmp.t_7d55cb
-                    + tmp.upper_0 * tmp.t_161761 + tmp.lower_0 * tmp.t_feac26
-                    + c_b * tmp.t_cab9f5 + tmp.t_e9cea6 * tmp.t_06ec67
-                    + tmp.t_73ea02 * tmp.t_b2adbc + tmp.t_0c2ae0 * tmp.t_a2ed2c
-                    + tmp.t_575c53 + tmp.t_a9aa20 - tmp.body_1 * tmp.t_98ce3f
-                    - tmp.upper_1 * tmp.t_10abd5 - tmp.upper_1 * tmp.t_5c07b8;
-                tmp.t_6ce0a4 = tmp.t_101d6f * tmp.cos_phi;
-                tmp.t_eff3b3 = tmp.t_6ce0a4
-                    - tmp.lower_axis_2_0_b_rod * tmp.minus_sin_phi;
-                tmp.t_d738fb = tmp.t_6ce0a4
-                    - tmp.upper_axis_2_0_b_rod * tmp.minus_sin_phi;
-                tmp.t_e4e787 = tmp.t_a7fa1a + tmp.body_2 * tmp.t_0e4409
+                tmp.t_2ec4e6 = tmp.t_08162d + t_cd6015 + tmp.body_0 * t_7d55cb
+                    + tmp.upper_0 * t_161761 + tmp.lower_0 * t_feac26 + c_b * t_cab9f5
+                    + tmp.t_e9cea6 * tmp.t_06ec67 + tmp.t_73ea02 * tmp.t_b2adbc
+                    + tmp.t_0c2ae0 * tmp.t_a2ed2c + t_575c53 + t_a9aa20
+                    - tmp.body_1 * tmp.t_98ce3f - tmp.upper_1 * tmp.t_10abd5
+                    - tmp.upper_1 * tmp.t_5c07b8;
+                let t_6ce0a4 = tmp.t_101d6f * tmp.cos_phi;
+                let t_eff3b3 = t_6ce0a4 - tmp.lower_axis_2_0_b_rod * tmp.minus_sin_phi;
+                let t_d738fb = t_6ce0a4 - tmp.upper_axis_2_0_b_rod * tmp.minus_sin_phi;
+                tmp.t_e4e787 = t_a7fa1a + tmp.body_2 * tmp.t_0e4409
                     + tmp.upper_2 * tmp.t_63cf85 + tmp.lower_2 * tmp.t_36e5ec
-                    + b_b * tmp.cos_phi + tmp.t_d738fb + tmp.t_eff3b3
+                    + b_b * tmp.cos_phi + t_d738fb + t_eff3b3
                     - tmp.body_0 * tmp.m_b_minus_body_0_cos_phi
                     - tmp.upper_0 * tmp.m_rod_minus_upper_0_cos_phi
                     - tmp.lower_0 * tmp.m_rod_minus_lower_0_cos_phi;
-                tmp.t_035cb3 = tmp.t_cad6a5 * tmp.minus_sin_phi
+                let t_035cb3 = tmp.t_cad6a5 * tmp.minus_sin_phi
                     - tmp.lower_axis_2_0_b_rod * tmp.cos_phi;
-                tmp.t_ba9e53 = tmp.t_5e0f4f * tmp.minus_sin_phi
+                let t_ba9e53 = tmp.t_5e0f4f * tmp.minus_sin_phi
                     - tmp.upper_axis_2_0_b_rod * tmp.cos_phi;
-                tmp.t_1da729 = tmp.t_aa6827 + tmp.body_0 * tmp.t_e9cea6
+                tmp.t_1da729 = t_aa6827 + tmp.body_0 * tmp.t_e9cea6
                     + tmp.upper_0 * tmp.t_73ea02 + tmp.lower_0 * tmp.t_0c2ae0
-                    + c_b * tmp.minus_sin_phi + tmp.t_ba9e53 + tmp.t_035cb3
+                    + c_b * tmp.minus_sin_phi + t_ba9e53 + t_035cb3
                     - tmp.body_1 * tmp.t_0e4409 - tmp.upper_1 * tmp.t_63cf85
                     - tmp.upper_1 * tmp.t_36e5ec;
-                tmp.t_52e2e7 = tmp.t_5b938f * tmp.t_1da729 + tmp.t_eb6759 * tmp.t_e4e787
+                let t_52e2e7 = tmp.t_5b938f * tmp.t_1da729 + tmp.t_eb6759 * tmp.t_e4e787
                     + tmp.attitude_2_2 * tmp.t_2ec4e6 + tmp.attitude_2_1 * tmp.t_061324
                     - tmp.cos_theta_theta_dot * tmp.t_e582db + tmp.t_24cc6c
                     - tmp.sin_theta * tmp.t_27e00d;
@@ -6573,62 +5168,61 @@ mod __lagrange_etkin_satellite3d {
                 tmp.t_98262e = -n0 * tmp.t_e4e787;
                 tmp.t_4dce7c = -n0 * tmp.t_1da729;
                 tmp.t_c3904a = tmp.t_ddf275 * tmp.t_4dce7c + tmp.t_4bfe52 * tmp.t_98262e
-                    + tmp.cos_psi_cos_theta * tmp.t_4d66f3 - tmp.t_52e2e7;
-                tmp.minus_lower_2 = -tmp.lower_2;
-                tmp.m_rod_minus_lower_2 = m_rod * tmp.minus_lower_2;
-                tmp.minus_upper_2 = -tmp.upper_2;
-                tmp.m_rod_minus_upper_2 = m_rod * tmp.minus_upper_2;
-                tmp.minus_body_2 = -tmp.body_2;
-                tmp.m_b_minus_body_2 = m_b * tmp.minus_body_2;
-                tmp.t_48e411 = tmp.t_16285e - tmp.t_4e2011;
-                tmp.t_93c472 = m_rod * tmp.t_48e411;
-                tmp.t_34a96a = tmp.t_213a4b - tmp.t_505d89;
-                tmp.t_85c799 = m_rod * tmp.t_34a96a;
-                tmp.t_c10f35 = tmp.t_7e5ab0 - tmp.t_3cb741;
-                tmp.t_78af14 = m_b * tmp.t_c10f35;
-                tmp.t_ce8366 = tmp.t_200236 + tmp.t_a47734;
-                tmp.t_32d73c = tmp.t_19eccf + tmp.t_5841e0;
-                tmp.t_7e390a = tmp.t_82bbea + tmp.t_32d73c + tmp.t_ce8366
-                    - tmp.body_2 * tmp.t_78af14 - tmp.upper_2 * tmp.t_85c799
-                    - tmp.lower_2 * tmp.t_93c472 - tmp.m_b_minus_body_2 * tmp.t_3cb741
+                    + tmp.cos_psi_cos_theta * tmp.t_4d66f3 - t_52e2e7;
+                let minus_lower_2 = -tmp.lower_2;
+                tmp.m_rod_minus_lower_2 = m_rod * minus_lower_2;
+                let minus_upper_2 = -tmp.upper_2;
+                tmp.m_rod_minus_upper_2 = m_rod * minus_upper_2;
+                let minus_body_2 = -tmp.body_2;
+                tmp.m_b_minus_body_2 = m_b * minus_body_2;
+                let t_48e411 = tmp.t_16285e - tmp.t_4e2011;
+                let t_93c472 = m_rod * t_48e411;
+                let t_34a96a = tmp.t_213a4b - tmp.t_505d89;
+                let t_85c799 = m_rod * t_34a96a;
+                let t_c10f35 = tmp.t_7e5ab0 - tmp.t_3cb741;
+                let t_78af14 = m_b * t_c10f35;
+                let t_ce8366 = tmp.t_200236 + tmp.t_a47734;
+                let t_32d73c = tmp.t_19eccf + tmp.t_5841e0;
+                tmp.t_7e390a = tmp.t_82bbea + t_32d73c + t_ce8366 - tmp.body_2 * t_78af14
+                    - tmp.upper_2 * t_85c799 - tmp.lower_2 * t_93c472
+                    - tmp.m_b_minus_body_2 * tmp.t_3cb741
                     - tmp.m_rod_minus_upper_2 * tmp.t_505d89
                     - tmp.m_rod_minus_lower_2 * tmp.t_4e2011;
                 tmp.m_rod_upper_1 = m_rod * tmp.upper_1;
-                tmp.upper_1_m_rod_upper_1 = tmp.upper_1 * tmp.m_rod_upper_1;
-                tmp.t_1b344b = tmp.body_1 * tmp.m_b_body_1 + tmp.upper_1_m_rod_upper_1
-                    + tmp.upper_1_m_rod_upper_1 + a_b + tmp.t_52f6bd + tmp.t_1d503f
+                let upper_1_m_rod_upper_1 = tmp.upper_1 * tmp.m_rod_upper_1;
+                tmp.t_1b344b = tmp.body_1 * tmp.m_b_body_1 + upper_1_m_rod_upper_1
+                    + upper_1_m_rod_upper_1 + a_b + tmp.t_52f6bd + tmp.t_1d503f
                     - tmp.body_2 * tmp.m_b_minus_body_2
                     - tmp.upper_2 * tmp.m_rod_minus_upper_2
                     - tmp.lower_2 * tmp.m_rod_minus_lower_2;
-                tmp.t_ccde30 = -tmp.t_2bc6de;
+                let t_ccde30 = -tmp.t_2bc6de;
                 tmp.t_daef90 = tmp.t_182438 - tmp.t_2bc6de;
-                tmp.t_6f8cd2 = -tmp.t_e0cbf0;
+                let t_6f8cd2 = -tmp.t_e0cbf0;
                 tmp.t_b4836b = tmp.t_78712b - tmp.t_e0cbf0;
                 tmp.t_d7c3f9 = tmp.t_6ee95a + tmp.t_b4836b + tmp.t_daef90
                     - tmp.m_b_body_1 * tmp.t_06ec67 - tmp.m_rod_upper_1 * tmp.t_b2adbc
                     - tmp.m_rod_upper_1 * tmp.t_a2ed2c;
-                tmp.t_3f21cf = tmp.t_2307fc + tmp.t_cc3ae5;
-                tmp.t_f827ea = tmp.t_b0e4b0 + tmp.t_6d37ce;
-                tmp.t_340b05 = tmp.t_9c3e3a + tmp.body_0 * tmp.t_78af14
-                    + tmp.upper_0 * tmp.t_85c799 + tmp.lower_0 * tmp.t_93c472
+                let t_3f21cf = tmp.t_2307fc + tmp.t_cc3ae5;
+                let t_f827ea = tmp.t_b0e4b0 + tmp.t_6d37ce;
+                tmp.t_340b05 = tmp.t_9c3e3a + tmp.body_0 * t_78af14
+                    + tmp.upper_0 * t_85c799 + tmp.lower_0 * t_93c472
                     + tmp.m_b_minus_body_2 * tmp.t_06ec67
                     + tmp.m_rod_minus_upper_2 * tmp.t_b2adbc
-                    + tmp.m_rod_minus_lower_2 * tmp.t_a2ed2c + tmp.t_f827ea
-                    + tmp.t_3f21cf;
+                    + tmp.m_rod_minus_lower_2 * tmp.t_a2ed2c + t_f827ea + t_3f21cf;
                 tmp.t_1c7404 = tmp.attitude_2_2 * tmp.t_a2aa98
                     - tmp.attitude_2_1 * tmp.t_e3a83f;
-                tmp.minus_lower_axis_0_0_b_rod = -tmp.lower_axis_0_0_b_rod;
-                tmp.minus_upper_axis_0_0_b_rod = -tmp.upper_axis_0_0_b_rod;
+                let minus_lower_axis_0_0_b_rod = -tmp.lower_axis_0_0_b_rod;
+                let minus_upper_axis_0_0_b_rod = -tmp.upper_axis_0_0_b_rod;
                 tmp.t_fce63c = tmp.t_3378dc - tmp.upper_axis_0_0_b_rod
                     - tmp.lower_axis_0_0_b_rod - tmp.body_0 * tmp.m_b_body_1
                     - tmp.upper_0 * tmp.m_rod_upper_1 - tmp.lower_0 * tmp.m_rod_upper_1;
-                tmp.t_eee8e8 = -tmp.t_e2028d;
-                tmp.t_e7a188 = -tmp.t_998d6b;
+                let t_eee8e8 = -tmp.t_e2028d;
+                let t_e7a188 = -tmp.t_998d6b;
                 tmp.t_189780 = tmp.t_3378dc + tmp.body_0 * tmp.m_b_minus_body_2
                     + tmp.upper_0 * tmp.m_rod_minus_upper_2
                     + tmp.lower_0 * tmp.m_rod_minus_lower_2 - tmp.t_998d6b
                     - tmp.t_e2028d;
-                tmp.t_d76c01 = tmp.t_5b938f * tmp.t_189780 + tmp.t_eb6759 * tmp.t_fce63c
+                let t_d76c01 = tmp.t_5b938f * tmp.t_189780 + tmp.t_eb6759 * tmp.t_fce63c
                     + tmp.t_1c7404 + tmp.attitude_2_2 * tmp.t_340b05
                     + tmp.attitude_2_1 * tmp.t_d7c3f9
                     - tmp.cos_theta_theta_dot * tmp.t_1b344b
@@ -6637,38 +5231,38 @@ mod __lagrange_etkin_satellite3d {
                 tmp.t_654195 = -n0 * tmp.t_fce63c;
                 tmp.t_fb72c4 = -n0 * tmp.t_189780;
                 tmp.t_658d7b = tmp.t_ddf275 * tmp.t_fb72c4 + tmp.t_4bfe52 * tmp.t_654195
-                    + tmp.cos_psi_cos_theta * tmp.t_c0dfa0 - tmp.t_d76c01;
-                tmp.t_dbed55 = tmp.t_a3c277 - tmp.t_2bc6de;
-                tmp.t_83495e = -(2f64 * tmp.upper_relative_rate_0);
-                tmp.t_3f55ca = -tmp.m_rod_inv_total_mass * tmp.t_83495e;
-                tmp.t_309289 = tmp.t_3f55ca + tmp.t_a119e4;
-                tmp.t_88b229 = m_rod * tmp.t_309289;
-                tmp.t_015682 = tmp.t_83495e + tmp.t_3f55ca + tmp.t_efe79a;
-                tmp.t_eb4d6a = m_rod * tmp.t_015682;
-                tmp.t_4f3460 = m_b * tmp.t_309289;
+                    + tmp.cos_psi_cos_theta * tmp.t_c0dfa0 - t_d76c01;
+                let t_dbed55 = tmp.t_a3c277 - tmp.t_2bc6de;
+                let t_83495e = -(2f64 * tmp.upper_relative_rate_0);
+                let t_3f55ca = -tmp.m_rod_inv_total_mass * t_83495e;
+                let t_309289 = t_3f55ca + tmp.t_a119e4;
+                tmp.t_88b229 = m_rod * t_309289;
+                let t_015682 = t_83495e + t_3f55ca + tmp.t_efe79a;
+                tmp.t_eb4d6a = m_rod * t_015682;
+                tmp.t_4f3460 = m_b * t_309289;
                 tmp.t_1a67b3 = tmp.body_1 * tmp.t_4f3460 + tmp.upper_1 * tmp.t_eb4d6a
-                    + tmp.upper_1 * tmp.t_88b229 + tmp.t_dbed55 + tmp.t_9e6300;
-                tmp.minus_upper_relative_0 = -tmp.upper_relative_0;
-                tmp.t_386254 = -tmp.m_rod_inv_total_mass * tmp.minus_upper_relative_0;
-                tmp.t_ea667c = m_rod * tmp.t_386254;
-                tmp.t_601ab3 = tmp.minus_upper_relative_0 + tmp.t_386254;
-                tmp.t_3f32d5 = m_rod * tmp.t_601ab3;
-                tmp.t_605331 = m_b * tmp.t_386254;
+                    + tmp.upper_1 * tmp.t_88b229 + t_dbed55 + tmp.t_9e6300;
+                let minus_upper_relative_0 = -tmp.upper_relative_0;
+                let t_386254 = -tmp.m_rod_inv_total_mass * minus_upper_relative_0;
+                tmp.t_ea667c = m_rod * t_386254;
+                let t_601ab3 = minus_upper_relative_0 + t_386254;
+                tmp.t_3f32d5 = m_rod * t_601ab3;
+                tmp.t_605331 = m_b * t_386254;
                 tmp.t_e7a932 = tmp.body_1 * tmp.t_605331 + tmp.upper_1 * tmp.t_3f32d5
                     + tmp.upper_1 * tmp.t_ea667c - tmp.upper_axis_0_0_b_rod;
-                tmp.upper_axis_2_ell = tmp.upper_axis_2 * ell;
-                tmp.t_61106b = -tmp.m_rod_inv_total_mass * tmp.upper_axis_2_ell;
-                tmp.t_816850 = m_rod * tmp.t_61106b;
-                tmp.t_0ac61c = tmp.upper_axis_2_ell + tmp.t_61106b;
-                tmp.t_81d171 = m_rod * tmp.t_0ac61c;
-                tmp.t_ca92d1 = m_b * tmp.t_61106b;
-                tmp.t_907af8 = -(2f64 * tmp.upper_relative_0_alpha_dot);
-                tmp.t_0767de = -tmp.m_rod_inv_total_mass * tmp.t_907af8;
-                tmp.t_50bfb4 = tmp.t_3c4d06 + tmp.t_0767de;
-                tmp.t_d84fc1 = m_rod * tmp.t_50bfb4;
-                tmp.t_9bdc13 = tmp.t_0001f6 + tmp.t_907af8 + tmp.t_0767de;
-                tmp.t_a7ab7f = m_rod * tmp.t_9bdc13;
-                tmp.t_ed50c4 = m_b * tmp.t_50bfb4;
+                let upper_axis_2_ell = tmp.upper_axis_2 * ell;
+                let t_61106b = -tmp.m_rod_inv_total_mass * upper_axis_2_ell;
+                tmp.t_816850 = m_rod * t_61106b;
+                let t_0ac61c = upper_axis_2_ell + t_61106b;
+                tmp.t_81d171 = m_rod * t_0ac61c;
+                tmp.t_ca92d1 = m_b * t_61106b;
+                let t_907af8 = -(2f64 * tmp.upper_relative_0_alpha_dot);
+                let t_0767de = -tmp.m_rod_inv_total_mass * t_907af8;
+                let t_50bfb4 = tmp.t_3c4d06 + t_0767de;
+                tmp.t_d84fc1 = m_rod * t_50bfb4;
+                let t_9bdc13 = tmp.t_0001f6 + t_907af8 + t_0767de;
+                tmp.t_a7ab7f = m_rod * t_9bdc13;
+                tmp.t_ed50c4 = m_b * t_50bfb4;
                 tmp.t_602c0e = tmp.body_2 * tmp.t_ed50c4 + tmp.upper_2 * tmp.t_a7ab7f
                     + tmp.lower_2 * tmp.t_d84fc1 + tmp.t_b71a32
                     + tmp.t_ca92d1 * tmp.t_3cb741 + tmp.t_81d171 * tmp.t_505d89
@@ -6676,17 +5270,17 @@ mod __lagrange_etkin_satellite3d {
                     - tmp.upper_0 * tmp.t_eb4d6a - tmp.lower_0 * tmp.t_88b229
                     - tmp.t_605331 * tmp.t_06ec67 - tmp.t_3f32d5 * tmp.t_b2adbc
                     - tmp.t_ea667c * tmp.t_a2ed2c;
-                tmp.t_0052f6 = tmp.t_cd7f52 - tmp.t_6b5d02;
-                tmp.t_b752a3 = tmp.t_342c16 + tmp.t_0052f6 - tmp.body_1 * tmp.t_ed50c4
+                let t_0052f6 = tmp.t_cd7f52 - tmp.t_6b5d02;
+                tmp.t_b752a3 = tmp.t_342c16 + t_0052f6 - tmp.body_1 * tmp.t_ed50c4
                     - tmp.upper_1 * tmp.t_a7ab7f - tmp.upper_1 * tmp.t_d84fc1;
                 tmp.t_3ad0c6 = tmp.body_2 * tmp.t_ca92d1 + tmp.upper_2 * tmp.t_81d171
                     + tmp.lower_2 * tmp.t_816850 + tmp.t_101d6f
                     - tmp.body_0 * tmp.t_605331 - tmp.upper_0 * tmp.t_3f32d5
                     - tmp.lower_0 * tmp.t_ea667c;
-                tmp.minus_upper_axis_2_0_b_rod = -tmp.upper_axis_2_0_b_rod;
-                tmp.t_835427 = tmp.minus_upper_axis_2_0_b_rod - tmp.body_1 * tmp.t_ca92d1
+                let minus_upper_axis_2_0_b_rod = -tmp.upper_axis_2_0_b_rod;
+                tmp.t_835427 = minus_upper_axis_2_0_b_rod - tmp.body_1 * tmp.t_ca92d1
                     - tmp.upper_1 * tmp.t_81d171 - tmp.upper_1 * tmp.t_816850;
-                tmp.t_17b5f4 = tmp.t_5b938f * tmp.t_835427 + tmp.t_eb6759 * tmp.t_3ad0c6
+                let t_17b5f4 = tmp.t_5b938f * tmp.t_835427 + tmp.t_eb6759 * tmp.t_3ad0c6
                     + tmp.attitude_2_2 * tmp.t_b752a3 + tmp.attitude_2_1 * tmp.t_602c0e
                     - tmp.cos_theta_theta_dot * tmp.t_e7a932
                     - tmp.sin_theta * tmp.t_1a67b3;
@@ -6694,36 +5288,35 @@ mod __lagrange_etkin_satellite3d {
                 tmp.t_70c10d = -n0 * tmp.t_3ad0c6;
                 tmp.t_e3bf68 = -n0 * tmp.t_835427;
                 tmp.t_1889a7 = tmp.t_ddf275 * tmp.t_e3bf68 + tmp.t_4bfe52 * tmp.t_70c10d
-                    + tmp.cos_psi_cos_theta * tmp.t_ea1680 - tmp.t_17b5f4;
-                tmp.t_142d80 = tmp.t_ec0986 - tmp.t_e0cbf0;
-                tmp.t_dd3f5b = 2f64 * tmp.cos_beta_ell_beta_dot;
-                tmp.t_dad3f5 = -tmp.m_rod_inv_total_mass * tmp.t_dd3f5b;
-                tmp.t_d7b250 = tmp.t_dd3f5b + tmp.t_dad3f5 + tmp.t_9cd686;
-                tmp.t_5ba8bb = m_rod * tmp.t_d7b250;
-                tmp.t_b806fc = tmp.t_dad3f5 + tmp.t_efdbac;
-                tmp.t_e76468 = m_rod * tmp.t_b806fc;
-                tmp.t_f28519 = m_b * tmp.t_b806fc;
+                    + tmp.cos_psi_cos_theta * tmp.t_ea1680 - t_17b5f4;
+                let t_142d80 = tmp.t_ec0986 - tmp.t_e0cbf0;
+                let t_dd3f5b = 2f64 * tmp.cos_beta_ell_beta_dot;
+                let t_dad3f5 = -tmp.m_rod_inv_total_mass * t_dd3f5b;
+                let t_d7b250 = t_dd3f5b + t_dad3f5 + tmp.t_9cd686;
+                tmp.t_5ba8bb = m_rod * t_d7b250;
+                let t_b806fc = t_dad3f5 + tmp.t_efdbac;
+                tmp.t_e76468 = m_rod * t_b806fc;
+                tmp.t_f28519 = m_b * t_b806fc;
                 tmp.t_f56b68 = tmp.body_1 * tmp.t_f28519 + tmp.upper_1 * tmp.t_e76468
-                    + tmp.upper_1 * tmp.t_5ba8bb + tmp.t_142d80 + tmp.t_43a131;
+                    + tmp.upper_1 * tmp.t_5ba8bb + t_142d80 + tmp.t_43a131;
                 tmp.t_91c84e = m_rod * tmp.t_4fcbe8;
                 tmp.t_b46731 = m_rod * tmp.t_3fd5fe;
                 tmp.t_1a0154 = m_b * tmp.t_3fd5fe;
                 tmp.t_4bfb58 = tmp.body_1 * tmp.t_1a0154 + tmp.upper_1 * tmp.t_b46731
                     + tmp.upper_1 * tmp.t_91c84e - tmp.lower_axis_0_0_b_rod;
-                tmp.minus_cos_beta_ell = -tmp.cos_beta_ell;
-                tmp.t_ac164b = -tmp.m_rod_inv_total_mass * tmp.minus_cos_beta_ell;
-                tmp.t_db4d37 = tmp.minus_cos_beta_ell + tmp.t_ac164b;
-                tmp.t_3daa8f = m_rod * tmp.t_db4d37;
-                tmp.t_925e77 = m_rod * tmp.t_ac164b;
-                tmp.t_97aeb6 = m_b * tmp.t_ac164b;
-                tmp._2_lower_relative_rate_2_ = 2f64 * tmp.lower_relative_rate_2;
-                tmp.t_711329 = -tmp.m_rod_inv_total_mass * tmp._2_lower_relative_rate_2_;
-                tmp.t_aa1cef = tmp.t_9a2fe4 + tmp._2_lower_relative_rate_2_
-                    + tmp.t_711329;
-                tmp.t_b750c9 = m_rod * tmp.t_aa1cef;
-                tmp.t_3dc7ff = tmp.t_d88acb + tmp.t_711329;
-                tmp.t_271a89 = m_rod * tmp.t_3dc7ff;
-                tmp.t_2e881c = m_b * tmp.t_3dc7ff;
+                let minus_cos_beta_ell = -tmp.cos_beta_ell;
+                let t_ac164b = -tmp.m_rod_inv_total_mass * minus_cos_beta_ell;
+                let t_db4d37 = minus_cos_beta_ell + t_ac164b;
+                tmp.t_3daa8f = m_rod * t_db4d37;
+                tmp.t_925e77 = m_rod * t_ac164b;
+                tmp.t_97aeb6 = m_b * t_ac164b;
+                let _2_lower_relative_rate_2_ = 2f64 * tmp.lower_relative_rate_2;
+                let t_711329 = -tmp.m_rod_inv_total_mass * _2_lower_relative_rate_2_;
+                let t_aa1cef = tmp.t_9a2fe4 + _2_lower_relative_rate_2_ + t_711329;
+                tmp.t_b750c9 = m_rod * t_aa1cef;
+                let t_3dc7ff = tmp.t_d88acb + t_711329;
+                tmp.t_271a89 = m_rod * t_3dc7ff;
+                tmp.t_2e881c = m_b * t_3dc7ff;
                 tmp.t_5607a4 = tmp.body_2 * tmp.t_2e881c + tmp.upper_2 * tmp.t_271a89
                     + tmp.lower_2 * tmp.t_b750c9 + tmp.t_e1816b
                     + tmp.t_97aeb6 * tmp.t_3cb741 + tmp.t_925e77 * tmp.t_505d89
@@ -6731,8 +5324,8 @@ mod __lagrange_etkin_satellite3d {
                     - tmp.upper_0 * tmp.t_e76468 - tmp.lower_0 * tmp.t_5ba8bb
                     - tmp.t_1a0154 * tmp.t_06ec67 - tmp.t_b46731 * tmp.t_b2adbc
                     - tmp.t_91c84e * tmp.t_a2ed2c;
-                tmp.t_ac68ff = tmp.t_4eec50 - tmp.beta_dot_sin_beta_0_b_rod;
-                tmp.t_edd897 = tmp.t_fff971 + tmp.t_ac68ff - tmp.body_1 * tmp.t_2e881c
+                let t_ac68ff = tmp.t_4eec50 - tmp.beta_dot_sin_beta_0_b_rod;
+                tmp.t_edd897 = tmp.t_fff971 + t_ac68ff - tmp.body_1 * tmp.t_2e881c
                     - tmp.upper_1 * tmp.t_271a89 - tmp.upper_1 * tmp.t_b750c9;
                 tmp.t_e41f49 = tmp.body_2 * tmp.t_97aeb6 + tmp.upper_2 * tmp.t_925e77
                     + tmp.lower_2 * tmp.t_3daa8f + tmp.t_101d6f
@@ -6773,18 +5366,18 @@ mod __lagrange_etkin_satellite3d {
                 let phi_ddot = q_ddot[2];
                 let alpha_ddot = q_ddot[3];
                 let beta_ddot = q_ddot[4];
-                tmp.t_22ea3d = tmp.minus_lower_axis_2_0_b_rod - tmp.body_1 * tmp.t_97aeb6
+                let t_22ea3d = tmp.minus_lower_axis_2_0_b_rod - tmp.body_1 * tmp.t_97aeb6
                     - tmp.upper_1 * tmp.t_925e77 - tmp.upper_1 * tmp.t_3daa8f;
-                tmp.t_a5c838 = tmp.t_5b938f * tmp.t_22ea3d + tmp.t_eb6759 * tmp.t_e41f49
+                let t_a5c838 = tmp.t_5b938f * t_22ea3d + tmp.t_eb6759 * tmp.t_e41f49
                     + tmp.attitude_2_2 * tmp.t_edd897 + tmp.attitude_2_1 * tmp.t_5607a4
                     - tmp.cos_theta_theta_dot * tmp.t_4bfb58
                     - tmp.sin_theta * tmp.t_f56b68;
-                tmp.t_7ac7e7 = -n0 * tmp.t_4bfb58;
-                tmp.t_caabba = -n0 * tmp.t_e41f49;
-                tmp.t_b67e6a = -n0 * tmp.t_22ea3d;
-                tmp.t_4b5111 = tmp.t_ddf275 * tmp.t_b67e6a + tmp.t_4bfe52 * tmp.t_caabba
-                    + tmp.cos_psi_cos_theta * tmp.t_7ac7e7 - tmp.t_a5c838;
-                tmp.t_a01353 = tmp.cos_phi * tmp.t_697dd8
+                let t_7ac7e7 = -n0 * tmp.t_4bfb58;
+                let t_caabba = -n0 * tmp.t_e41f49;
+                let t_b67e6a = -n0 * t_22ea3d;
+                tmp.t_4b5111 = tmp.t_ddf275 * t_b67e6a + tmp.t_4bfe52 * t_caabba
+                    + tmp.cos_psi_cos_theta * t_7ac7e7 - t_a5c838;
+                let t_a01353 = tmp.cos_phi * tmp.t_697dd8
                     - tmp.cos_phi_phi_dot * tmp.t_fd0dfd
                     - tmp.sin_phi_phi_dot * tmp.t_628b2d - tmp.sin_phi * tmp.t_43c435;
                 tmp.t_207b46 = tmp.attitude_2_2_sin_psi * tmp.t_690020
@@ -6792,8 +5385,8 @@ mod __lagrange_etkin_satellite3d {
                     - tmp.cos_theta_psi_dot * tmp.t_0f2ea7 + tmp.t_24cc6c
                     - tmp.cos_phi_sin_theta_psi_dot * tmp.t_fd0dfd
                     - tmp.psi_dot_sin_theta_sin_phi * tmp.t_628b2d
-                    - tmp.sin_psi_sin_theta * tmp.t_1fee5a - tmp.t_a01353;
-                tmp.t_60aa64 = tmp.cos_phi * tmp.t_061324
+                    - tmp.sin_psi_sin_theta * tmp.t_1fee5a - t_a01353;
+                let t_60aa64 = tmp.cos_phi * tmp.t_061324
                     - tmp.cos_phi_phi_dot * tmp.t_1da729
                     - tmp.sin_phi_phi_dot * tmp.t_e4e787 - tmp.sin_phi * tmp.t_2ec4e6;
                 tmp.t_d83f8e = tmp.attitude_2_2_sin_psi * tmp.t_4dce7c
@@ -6801,18 +5394,18 @@ mod __lagrange_etkin_satellite3d {
                     - tmp.cos_theta_psi_dot * tmp.t_e582db
                     - tmp.cos_phi_sin_theta_psi_dot * tmp.t_1da729
                     - tmp.psi_dot_sin_theta_sin_phi * tmp.t_e4e787
-                    - tmp.sin_psi_sin_theta * tmp.t_4d66f3 - tmp.t_60aa64;
-                tmp.t_6bafc2 = -tmp.cos_phi * tmp.t_e3a83f - tmp.sin_phi * tmp.t_a2aa98;
-                tmp.t_11f434 = tmp.cos_phi * tmp.t_d7c3f9
-                    - tmp.cos_phi_phi_dot * tmp.t_189780 + tmp.t_6bafc2
+                    - tmp.sin_psi_sin_theta * tmp.t_4d66f3 - t_60aa64;
+                let t_6bafc2 = -tmp.cos_phi * tmp.t_e3a83f - tmp.sin_phi * tmp.t_a2aa98;
+                let t_11f434 = tmp.cos_phi * tmp.t_d7c3f9
+                    - tmp.cos_phi_phi_dot * tmp.t_189780 + t_6bafc2
                     - tmp.sin_phi_phi_dot * tmp.t_fce63c - tmp.sin_phi * tmp.t_340b05;
                 tmp.t_1c6740 = tmp.attitude_2_2_sin_psi * tmp.t_fb72c4
                     + tmp.attitude_2_1_sin_psi * tmp.t_654195
                     - tmp.cos_theta_psi_dot * tmp.t_1b344b
                     - tmp.cos_phi_sin_theta_psi_dot * tmp.t_189780
                     - tmp.psi_dot_sin_theta_sin_phi * tmp.t_fce63c
-                    - tmp.sin_psi_sin_theta * tmp.t_c0dfa0 - tmp.t_11f434;
-                tmp.t_e5f0ef = tmp.cos_phi * tmp.t_602c0e
+                    - tmp.sin_psi_sin_theta * tmp.t_c0dfa0 - t_11f434;
+                let t_e5f0ef = tmp.cos_phi * tmp.t_602c0e
                     - tmp.cos_phi_phi_dot * tmp.t_835427
                     - tmp.sin_phi_phi_dot * tmp.t_3ad0c6 - tmp.sin_phi * tmp.t_b752a3;
                 tmp.t_6a17af = tmp.attitude_2_2_sin_psi * tmp.t_e3bf68
@@ -6820,284 +5413,283 @@ mod __lagrange_etkin_satellite3d {
                     - tmp.cos_theta_psi_dot * tmp.t_e7a932
                     - tmp.cos_phi_sin_theta_psi_dot * tmp.t_835427
                     - tmp.psi_dot_sin_theta_sin_phi * tmp.t_3ad0c6
-                    - tmp.sin_psi_sin_theta * tmp.t_ea1680 - tmp.t_e5f0ef;
-                tmp.t_0c78a1 = tmp.cos_phi * tmp.t_5607a4
-                    - tmp.cos_phi_phi_dot * tmp.t_22ea3d
-                    - tmp.sin_phi_phi_dot * tmp.t_e41f49 - tmp.sin_phi * tmp.t_edd897;
-                tmp.t_d4632e = tmp.attitude_2_2_sin_psi * tmp.t_b67e6a
-                    + tmp.attitude_2_1_sin_psi * tmp.t_caabba
+                    - tmp.sin_psi_sin_theta * tmp.t_ea1680 - t_e5f0ef;
+                let t_0c78a1 = tmp.cos_phi * tmp.t_5607a4
+                    - tmp.cos_phi_phi_dot * t_22ea3d - tmp.sin_phi_phi_dot * tmp.t_e41f49
+                    - tmp.sin_phi * tmp.t_edd897;
+                tmp.t_d4632e = tmp.attitude_2_2_sin_psi * t_b67e6a
+                    + tmp.attitude_2_1_sin_psi * t_caabba
                     - tmp.cos_theta_psi_dot * tmp.t_4bfb58
-                    - tmp.cos_phi_sin_theta_psi_dot * tmp.t_22ea3d
+                    - tmp.cos_phi_sin_theta_psi_dot * t_22ea3d
                     - tmp.psi_dot_sin_theta_sin_phi * tmp.t_e41f49
-                    - tmp.sin_psi_sin_theta * tmp.t_7ac7e7 - tmp.t_0c78a1;
+                    - tmp.sin_psi_sin_theta * t_7ac7e7 - t_0c78a1;
                 tmp.t_4a9b95 = tmp.t_ec4d88 * tmp.t_690020 + tmp.t_adec9c * tmp.t_fd0dfd
                     + tmp.t_3d7b6f * tmp.t_628b2d + tmp.attitude_1_2 * tmp.t_99c236
                     + tmp.t_1c7404 - tmp.t_e6f5ab;
                 tmp.t_028261 = tmp.t_ec4d88 * tmp.t_4dce7c + tmp.t_adec9c * tmp.t_1da729
                     + tmp.t_3d7b6f * tmp.t_e4e787 + tmp.attitude_1_2 * tmp.t_98262e
-                    + tmp.t_6bafc2 - tmp.t_27e00d;
+                    + t_6bafc2 - tmp.t_27e00d;
                 tmp.t_55bb74 = tmp.t_ec4d88 * tmp.t_fb72c4 + tmp.t_adec9c * tmp.t_189780
                     + tmp.t_3d7b6f * tmp.t_fce63c + tmp.attitude_1_2 * tmp.t_654195
                     - tmp.t_7e390a;
                 tmp.t_966d31 = tmp.t_ec4d88 * tmp.t_e3bf68 + tmp.t_adec9c * tmp.t_835427
                     + tmp.t_3d7b6f * tmp.t_3ad0c6 + tmp.attitude_1_2 * tmp.t_70c10d
                     - tmp.t_1a67b3;
-                tmp.t_e88ae4 = tmp.t_ec4d88 * tmp.t_b67e6a + tmp.t_adec9c * tmp.t_22ea3d
-                    + tmp.t_3d7b6f * tmp.t_e41f49 + tmp.attitude_1_2 * tmp.t_caabba
+                tmp.t_e88ae4 = tmp.t_ec4d88 * t_b67e6a + tmp.t_adec9c * t_22ea3d
+                    + tmp.t_3d7b6f * tmp.t_e41f49 + tmp.attitude_1_2 * t_caabba
                     - tmp.t_f56b68;
-                tmp.t_2baac9 = tmp.t_9c6ef7 + tmp.t_b90be7 + tmp.t_8e083e;
-                tmp.t_39a258 = -tmp.m_rod_inv_total_mass * tmp.t_2baac9;
-                tmp.t_3ae963 = tmp.t_b90be7 + tmp.t_39a258;
-                tmp.t_b9db45 = tmp.t_0c4be6 + tmp.t_5b5708 + tmp.t_ed71d8;
-                tmp.t_41d1dd = -tmp.m_rod_inv_total_mass * tmp.t_b9db45;
-                tmp.t_5be7cc = tmp.t_5b5708 + tmp.t_41d1dd;
-                tmp.t_7b353a = tmp.t_a306c7 + tmp.t_93cffe + tmp.t_86e729;
-                tmp.t_9edb60 = -tmp.m_rod_inv_total_mass * tmp.t_7b353a;
-                tmp.t_189f47 = tmp.t_93cffe + tmp.t_9edb60;
-                tmp.t_a9b786 = -tmp.upper_relative_rate_0 * tmp.t_189f47
-                    - tmp.upper_relative_0_alpha_dot * tmp.t_5be7cc;
-                tmp.t_b6049b = tmp.t_8a0009 + tmp.t_cd4a50 + tmp.t_f106e7;
-                tmp.t_34b9b9 = -tmp.m_rod_inv_total_mass * tmp.t_b6049b;
-                tmp.t_90fae4 = tmp.t_cd4a50 + tmp.t_34b9b9;
-                tmp.t_e90a5d = tmp.ell_upper_axis_2 * tmp.t_90fae4 + tmp.t_f32b4d
-                    + tmp.t_a9b786 - tmp.upper_relative_0 * tmp.t_3ae963;
-                tmp.t_5d1080 = -tmp.omega_2_0_b_rod * tmp.attitude_2_1;
-                tmp.t_567d58 = tmp.omega_1 * tmp.t_ed71d8
+                let t_2baac9 = tmp.t_9c6ef7 + tmp.t_b90be7 + tmp.t_8e083e;
+                let t_39a258 = -tmp.m_rod_inv_total_mass * t_2baac9;
+                let t_3ae963 = tmp.t_b90be7 + t_39a258;
+                let t_b9db45 = tmp.t_0c4be6 + tmp.t_5b5708 + tmp.t_ed71d8;
+                let t_41d1dd = -tmp.m_rod_inv_total_mass * t_b9db45;
+                let t_5be7cc = tmp.t_5b5708 + t_41d1dd;
+                let t_7b353a = tmp.t_a306c7 + tmp.t_93cffe + tmp.t_86e729;
+                let t_9edb60 = -tmp.m_rod_inv_total_mass * t_7b353a;
+                let t_189f47 = tmp.t_93cffe + t_9edb60;
+                let t_a9b786 = -tmp.upper_relative_rate_0 * t_189f47
+                    - tmp.upper_relative_0_alpha_dot * t_5be7cc;
+                let t_b6049b = tmp.t_8a0009 + tmp.t_cd4a50 + tmp.t_f106e7;
+                let t_34b9b9 = -tmp.m_rod_inv_total_mass * t_b6049b;
+                let t_90fae4 = tmp.t_cd4a50 + t_34b9b9;
+                let t_e90a5d = tmp.ell_upper_axis_2 * t_90fae4 + tmp.t_f32b4d + t_a9b786
+                    - tmp.upper_relative_0 * t_3ae963;
+                let t_5d1080 = -tmp.omega_2_0_b_rod * tmp.attitude_2_1;
+                let t_567d58 = tmp.omega_1 * tmp.t_ed71d8
                     + tmp.m_rod_lower_velocity_0 * tmp.attitude_2_1
                     - tmp.omega_0 * tmp.t_ac9eec
                     - tmp.m_rod_lower_velocity_1 * tmp.attitude_2_0;
-                tmp.t_a2f404 = tmp.omega_1 * tmp.t_5b5708
+                let t_a2f404 = tmp.omega_1 * tmp.t_5b5708
                     + tmp.m_rod_upper_velocity_0 * tmp.attitude_2_1
                     - tmp.omega_0 * tmp.t_33cd20
                     - tmp.m_rod_upper_velocity_1 * tmp.attitude_2_0;
-                tmp.t_e30d08 = tmp.omega_1 * tmp.t_0c4be6
-                    + tmp.m_b_body_velocity_0 * tmp.attitude_2_1 + tmp.t_a2f404
-                    + tmp.t_567d58 - tmp.omega_0 * tmp.t_601e0e
+                let t_e30d08 = tmp.omega_1 * tmp.t_0c4be6
+                    + tmp.m_b_body_velocity_0 * tmp.attitude_2_1 + t_a2f404 + t_567d58
+                    - tmp.omega_0 * tmp.t_601e0e
                     - tmp.m_b_body_velocity_1 * tmp.attitude_2_0;
-                tmp.t_4b1b09 = -tmp.m_rod_inv_total_mass * tmp.t_e30d08;
-                tmp.t_baffda = tmp.t_a2f404 + tmp.t_4b1b09;
-                tmp.t_c163e7 = tmp.t_4fe874 * tmp.attitude_2_2 + ell * tmp.t_baffda
-                    - tmp.upper_axis_0_omega_2_b_rod * tmp.attitude_2_0 + tmp.t_5d1080;
-                tmp.t_472cfe = -tmp.omega_0_0_b_rod * tmp.attitude_2_1;
-                tmp.t_b63360 = tmp.omega_2 * tmp.t_ac9eec
+                let t_4b1b09 = -tmp.m_rod_inv_total_mass * t_e30d08;
+                let t_baffda = t_a2f404 + t_4b1b09;
+                let t_c163e7 = tmp.t_4fe874 * tmp.attitude_2_2 + ell * t_baffda
+                    - tmp.upper_axis_0_omega_2_b_rod * tmp.attitude_2_0 + t_5d1080;
+                let t_472cfe = -tmp.omega_0_0_b_rod * tmp.attitude_2_1;
+                let t_b63360 = tmp.omega_2 * tmp.t_ac9eec
                     + tmp.m_rod_lower_velocity_1 * tmp.attitude_2_2
                     - tmp.omega_1 * tmp.t_86e729
                     - tmp.m_rod_lower_velocity_2 * tmp.attitude_2_1;
-                tmp.t_5023ab = tmp.omega_2 * tmp.t_33cd20
+                let t_5023ab = tmp.omega_2 * tmp.t_33cd20
                     + tmp.m_rod_upper_velocity_1 * tmp.attitude_2_2
                     - tmp.omega_1 * tmp.t_93cffe
                     - tmp.m_rod_upper_velocity_2 * tmp.attitude_2_1;
-                tmp.t_ab8473 = tmp.omega_2 * tmp.t_601e0e
-                    + tmp.m_b_body_velocity_1 * tmp.attitude_2_2 + tmp.t_5023ab
-                    + tmp.t_b63360 - tmp.omega_1 * tmp.t_a306c7
+                let t_ab8473 = tmp.omega_2 * tmp.t_601e0e
+                    + tmp.m_b_body_velocity_1 * tmp.attitude_2_2 + t_5023ab + t_b63360
+                    - tmp.omega_1 * tmp.t_a306c7
                     - tmp.m_b_body_velocity_2 * tmp.attitude_2_1;
-                tmp.t_fa8686 = -tmp.m_rod_inv_total_mass * tmp.t_ab8473;
-                tmp.t_a58a8c = tmp.t_5023ab + tmp.t_fa8686;
-                tmp.t_5b0528 = tmp.t_6c43b6 * tmp.attitude_2_0 + ell * tmp.t_a58a8c
-                    + tmp.t_472cfe - tmp.omega_0_upper_axis_2_b_rod * tmp.attitude_2_2;
-                tmp.t_939f16 = tmp.upper_axis_2 * tmp.t_5b0528 + tmp.t_a9b786
-                    - tmp.upper_axis_0 * tmp.t_c163e7 - tmp.t_e90a5d;
-                tmp.t_4469e1 = tmp.t_937fcc + tmp.t_9353ff + tmp.t_a9f366;
-                tmp.t_c5f00f = -tmp.m_rod_inv_total_mass * tmp.t_4469e1;
-                tmp.t_f3d491 = tmp.t_9353ff + tmp.t_c5f00f;
-                tmp.t_e7dbe4 = tmp.t_0e4409 + tmp.t_63cf85 + tmp.t_36e5ec;
-                tmp.t_121a1c = -tmp.m_rod_inv_total_mass * tmp.t_e7dbe4;
-                tmp.t_da10af = tmp.t_63cf85 + tmp.t_121a1c;
-                tmp.t_9662d8 = tmp.m_b_minus_body_0_cos_phi
+                let t_fa8686 = -tmp.m_rod_inv_total_mass * t_ab8473;
+                let t_a58a8c = t_5023ab + t_fa8686;
+                let t_5b0528 = tmp.t_6c43b6 * tmp.attitude_2_0 + ell * t_a58a8c
+                    + t_472cfe - tmp.omega_0_upper_axis_2_b_rod * tmp.attitude_2_2;
+                tmp.t_939f16 = tmp.upper_axis_2 * t_5b0528 + t_a9b786
+                    - tmp.upper_axis_0 * t_c163e7 - t_e90a5d;
+                let t_4469e1 = tmp.t_937fcc + tmp.t_9353ff + tmp.t_a9f366;
+                let t_c5f00f = -tmp.m_rod_inv_total_mass * t_4469e1;
+                let t_f3d491 = tmp.t_9353ff + t_c5f00f;
+                let t_e7dbe4 = tmp.t_0e4409 + tmp.t_63cf85 + tmp.t_36e5ec;
+                let t_121a1c = -tmp.m_rod_inv_total_mass * t_e7dbe4;
+                let t_da10af = tmp.t_63cf85 + t_121a1c;
+                let t_9662d8 = tmp.m_b_minus_body_0_cos_phi
                     + tmp.m_rod_minus_upper_0_cos_phi + tmp.m_rod_minus_lower_0_cos_phi;
-                tmp.t_917604 = -tmp.m_rod_inv_total_mass * tmp.t_9662d8;
-                tmp.t_c1fa18 = tmp.m_rod_minus_upper_0_cos_phi + tmp.t_917604;
-                tmp.t_b3fe00 = -tmp.upper_relative_rate_0 * tmp.t_c1fa18
-                    - tmp.upper_relative_0_alpha_dot * tmp.t_da10af;
-                tmp.t_58f8cb = tmp.t_5c07b8 + tmp.t_10abd5 + tmp.t_98ce3f;
-                tmp.t_9072c2 = -tmp.m_rod_inv_total_mass * tmp.t_58f8cb;
-                tmp.t_84eb39 = tmp.t_10abd5 + tmp.t_9072c2;
-                tmp.t_072692 = tmp.ell_upper_axis_2 * tmp.t_84eb39 + tmp.t_465306
-                    + tmp.t_b3fe00 - tmp.upper_relative_0 * tmp.t_f3d491;
-                tmp.t_a1ff78 = -tmp.omega_2_0_b_rod * tmp.cos_phi;
-                tmp.t_6222b5 = tmp.omega_1 * tmp.t_36e5ec
+                let t_917604 = -tmp.m_rod_inv_total_mass * t_9662d8;
+                let t_c1fa18 = tmp.m_rod_minus_upper_0_cos_phi + t_917604;
+                let t_b3fe00 = -tmp.upper_relative_rate_0 * t_c1fa18
+                    - tmp.upper_relative_0_alpha_dot * t_da10af;
+                let t_58f8cb = tmp.t_5c07b8 + tmp.t_10abd5 + tmp.t_98ce3f;
+                let t_9072c2 = -tmp.m_rod_inv_total_mass * t_58f8cb;
+                let t_84eb39 = tmp.t_10abd5 + t_9072c2;
+                let t_072692 = tmp.ell_upper_axis_2 * t_84eb39 + tmp.t_465306 + t_b3fe00
+                    - tmp.upper_relative_0 * t_f3d491;
+                let t_a1ff78 = -tmp.omega_2_0_b_rod * tmp.cos_phi;
+                let t_6222b5 = tmp.omega_1 * tmp.t_36e5ec
                     + tmp.m_rod_lower_velocity_0 * tmp.cos_phi
                     - tmp.omega_0 * tmp.t_0c2ae0;
-                tmp.t_4c021e = tmp.omega_1 * tmp.t_63cf85
+                let t_4c021e = tmp.omega_1 * tmp.t_63cf85
                     + tmp.m_rod_upper_velocity_0 * tmp.cos_phi
                     - tmp.omega_0 * tmp.t_73ea02;
-                tmp.t_22c074 = tmp.omega_1 * tmp.t_0e4409
-                    + tmp.m_b_body_velocity_0 * tmp.cos_phi + tmp.t_4c021e + tmp.t_6222b5
+                let t_22c074 = tmp.omega_1 * tmp.t_0e4409
+                    + tmp.m_b_body_velocity_0 * tmp.cos_phi + t_4c021e + t_6222b5
                     - tmp.omega_0 * tmp.t_e9cea6;
-                tmp.t_80d5c7 = -tmp.m_rod_inv_total_mass * tmp.t_22c074;
-                tmp.t_9f16fb = tmp.t_4c021e + tmp.t_80d5c7;
-                tmp.t_a4240d = tmp.t_4fe874 * tmp.minus_sin_phi + ell * tmp.t_9f16fb
-                    + tmp.t_a1ff78;
-                tmp.t_ca607e = -tmp.omega_0_0_b_rod * tmp.cos_phi;
-                tmp.t_7b27ad = tmp.omega_2 * tmp.t_0c2ae0
+                let t_80d5c7 = -tmp.m_rod_inv_total_mass * t_22c074;
+                let t_9f16fb = t_4c021e + t_80d5c7;
+                let t_a4240d = tmp.t_4fe874 * tmp.minus_sin_phi + ell * t_9f16fb
+                    + t_a1ff78;
+                let t_ca607e = -tmp.omega_0_0_b_rod * tmp.cos_phi;
+                let t_7b27ad = tmp.omega_2 * tmp.t_0c2ae0
                     + tmp.m_rod_lower_velocity_1 * tmp.minus_sin_phi
                     - tmp.omega_1 * tmp.m_rod_minus_lower_0_cos_phi
                     - tmp.m_rod_lower_velocity_2 * tmp.cos_phi;
-                tmp.t_61e82c = tmp.omega_2 * tmp.t_73ea02
+                let t_61e82c = tmp.omega_2 * tmp.t_73ea02
                     + tmp.m_rod_upper_velocity_1 * tmp.minus_sin_phi
                     - tmp.omega_1 * tmp.m_rod_minus_upper_0_cos_phi
                     - tmp.m_rod_upper_velocity_2 * tmp.cos_phi;
-                tmp.t_847e81 = tmp.omega_2 * tmp.t_e9cea6
-                    + tmp.m_b_body_velocity_1 * tmp.minus_sin_phi + tmp.t_61e82c
-                    + tmp.t_7b27ad - tmp.omega_1 * tmp.m_b_minus_body_0_cos_phi
+                let t_847e81 = tmp.omega_2 * tmp.t_e9cea6
+                    + tmp.m_b_body_velocity_1 * tmp.minus_sin_phi + t_61e82c + t_7b27ad
+                    - tmp.omega_1 * tmp.m_b_minus_body_0_cos_phi
                     - tmp.m_b_body_velocity_2 * tmp.cos_phi;
-                tmp.t_5b2e8c = -tmp.m_rod_inv_total_mass * tmp.t_847e81;
-                tmp.t_80e228 = tmp.t_61e82c + tmp.t_5b2e8c;
-                tmp.t_8e77f1 = ell * tmp.t_80e228 + tmp.t_ca607e
+                let t_5b2e8c = -tmp.m_rod_inv_total_mass * t_847e81;
+                let t_80e228 = t_61e82c + t_5b2e8c;
+                let t_8e77f1 = ell * t_80e228 + t_ca607e
                     - tmp.omega_0_upper_axis_2_b_rod * tmp.minus_sin_phi;
-                tmp.t_299344 = tmp.upper_axis_2 * tmp.t_8e77f1 + tmp.t_b3fe00
-                    - tmp.upper_axis_0 * tmp.t_a4240d - tmp.t_072692;
-                tmp.t_0defa5 = tmp.m_rod_minus_omega_2_lower_0 + tmp.t_cd6ec5;
-                tmp.t_9721fa = -tmp.m_rod_inv_total_mass * tmp.t_0defa5;
-                tmp.t_ee6cc3 = tmp.m_rod_minus_omega_2_upper_0 + tmp.t_9721fa;
-                tmp.t_0e0508 = tmp.m_b_body_1 + tmp.m_rod_upper_1 + tmp.m_rod_upper_1;
-                tmp.t_4e5043 = tmp.m_rod_upper_1
-                    - tmp.m_rod_inv_total_mass * tmp.t_0e0508;
-                tmp.t_148f3e = -tmp.upper_relative_rate_0 * tmp.t_4e5043;
-                tmp.t_63b700 = tmp.t_9ad95e + tmp.t_cecfdc;
-                tmp.t_0ab9ab = -tmp.m_rod_inv_total_mass * tmp.t_63b700;
-                tmp.t_0280da = tmp.t_201ec0 + tmp.t_0ab9ab;
-                tmp.t_5d8c3c = tmp.ell_upper_axis_2 * tmp.t_0280da + tmp.t_daef90
-                    + tmp.t_148f3e - tmp.upper_relative_0 * tmp.t_ee6cc3;
-                tmp.t_3c696c = -tmp.omega_0 * tmp.m_rod_minus_lower_2
+                tmp.t_299344 = tmp.upper_axis_2 * t_8e77f1 + t_b3fe00
+                    - tmp.upper_axis_0 * t_a4240d - t_072692;
+                let t_0defa5 = tmp.m_rod_minus_omega_2_lower_0 + tmp.t_cd6ec5;
+                let t_9721fa = -tmp.m_rod_inv_total_mass * t_0defa5;
+                let t_ee6cc3 = tmp.m_rod_minus_omega_2_upper_0 + t_9721fa;
+                let t_0e0508 = tmp.m_b_body_1 + tmp.m_rod_upper_1 + tmp.m_rod_upper_1;
+                let t_4e5043 = tmp.m_rod_upper_1 - tmp.m_rod_inv_total_mass * t_0e0508;
+                let t_148f3e = -tmp.upper_relative_rate_0 * t_4e5043;
+                let t_63b700 = tmp.t_9ad95e + tmp.t_cecfdc;
+                let t_0ab9ab = -tmp.m_rod_inv_total_mass * t_63b700;
+                let t_0280da = tmp.t_201ec0 + t_0ab9ab;
+                let t_5d8c3c = tmp.ell_upper_axis_2 * t_0280da + tmp.t_daef90 + t_148f3e
+                    - tmp.upper_relative_0 * t_ee6cc3;
+                let t_3c696c = -tmp.omega_0 * tmp.m_rod_minus_lower_2
                     - tmp.m_rod_lower_velocity_1;
-                tmp.t_d6e46b = -tmp.omega_0 * tmp.m_rod_minus_upper_2
+                let t_d6e46b = -tmp.omega_0 * tmp.m_rod_minus_upper_2
                     - tmp.m_rod_upper_velocity_1;
-                tmp.t_bb8b0f = tmp.t_d6e46b + tmp.t_3c696c
-                    - tmp.omega_0 * tmp.m_b_minus_body_2 - tmp.m_b_body_velocity_1;
-                tmp.t_2a514d = -tmp.m_rod_inv_total_mass * tmp.t_bb8b0f;
-                tmp.t_37844a = tmp.t_d6e46b + tmp.t_2a514d;
-                tmp.t_44742a = ell * tmp.t_37844a - tmp.upper_axis_0_omega_2_b_rod;
-                tmp.minus_omega_1_m_rod_upper_1 = -tmp.omega_1 * tmp.m_rod_upper_1;
-                tmp.t_d2d61a = tmp.omega_2 * tmp.m_rod_minus_lower_2
-                    + tmp.minus_omega_1_m_rod_upper_1;
-                tmp.t_08cffc = tmp.omega_2 * tmp.m_rod_minus_upper_2
-                    + tmp.minus_omega_1_m_rod_upper_1;
-                tmp.t_8875b0 = tmp.omega_2 * tmp.m_b_minus_body_2 + tmp.t_08cffc
-                    + tmp.t_d2d61a - tmp.omega_1 * tmp.m_b_body_1;
-                tmp.t_fe6f87 = -tmp.m_rod_inv_total_mass * tmp.t_8875b0;
-                tmp.t_258d37 = tmp.t_08cffc + tmp.t_fe6f87;
-                tmp.t_d4cf0c = ell * tmp.t_258d37 + tmp.t_6c43b6;
-                tmp.t_e4b06a = tmp.upper_axis_2 * tmp.t_d4cf0c + tmp.t_148f3e
-                    - tmp.upper_axis_0 * tmp.t_44742a - tmp.t_5d8c3c;
-                tmp.t_d440ba = tmp.t_88b229 + tmp.t_eb4d6a + tmp.t_4f3460;
-                tmp.t_656383 = -tmp.m_rod_inv_total_mass * tmp.t_d440ba;
-                tmp.t_4ffb81 = tmp.t_eb4d6a + tmp.t_656383;
-                tmp.t_c7bffd = tmp.t_ca92d1 + tmp.t_81d171 + tmp.t_816850;
-                tmp.t_5424e3 = -tmp.m_rod_inv_total_mass * tmp.t_c7bffd;
-                tmp.t_d94c0b = tmp.t_81d171 + tmp.t_5424e3;
-                tmp.t_99d6f1 = tmp.t_605331 + tmp.t_3f32d5 + tmp.t_ea667c;
-                tmp.t_2b96e1 = -tmp.m_rod_inv_total_mass * tmp.t_99d6f1;
-                tmp.t_543a69 = tmp.t_3f32d5 + tmp.t_2b96e1;
-                tmp.t_3bb7fd = -tmp.upper_relative_rate_0 * tmp.t_543a69
+                let t_bb8b0f = t_d6e46b + t_3c696c - tmp.omega_0 * tmp.m_b_minus_body_2
+                    - tmp.m_b_body_velocity_1;
+                let t_2a514d = -tmp.m_rod_inv_total_mass * t_bb8b0f;
+                let t_37844a = t_d6e46b + t_2a514d;
+                let t_44742a = ell * t_37844a - tmp.upper_axis_0_omega_2_b_rod;
+                let minus_omega_1_m_rod_upper_1 = -tmp.omega_1 * tmp.m_rod_upper_1;
+                let t_d2d61a = tmp.omega_2 * tmp.m_rod_minus_lower_2
+                    + minus_omega_1_m_rod_upper_1;
+                let t_08cffc = tmp.omega_2 * tmp.m_rod_minus_upper_2
+                    + minus_omega_1_m_rod_upper_1;
+                let t_8875b0 = tmp.omega_2 * tmp.m_b_minus_body_2 + t_08cffc + t_d2d61a
+                    - tmp.omega_1 * tmp.m_b_body_1;
+                let t_fe6f87 = -tmp.m_rod_inv_total_mass * t_8875b0;
+                let t_258d37 = t_08cffc + t_fe6f87;
+                let t_d4cf0c = ell * t_258d37 + tmp.t_6c43b6;
+                tmp.t_e4b06a = tmp.upper_axis_2 * t_d4cf0c + t_148f3e
+                    - tmp.upper_axis_0 * t_44742a - t_5d8c3c;
+                let t_d440ba = tmp.t_88b229 + tmp.t_eb4d6a + tmp.t_4f3460;
+                let t_656383 = -tmp.m_rod_inv_total_mass * t_d440ba;
+                let t_4ffb81 = tmp.t_eb4d6a + t_656383;
+                let t_c7bffd = tmp.t_ca92d1 + tmp.t_81d171 + tmp.t_816850;
+                let t_5424e3 = -tmp.m_rod_inv_total_mass * t_c7bffd;
+                let t_d94c0b = tmp.t_81d171 + t_5424e3;
+                let t_99d6f1 = tmp.t_605331 + tmp.t_3f32d5 + tmp.t_ea667c;
+                let t_2b96e1 = -tmp.m_rod_inv_total_mass * t_99d6f1;
+                let t_543a69 = tmp.t_3f32d5 + t_2b96e1;
+                let t_3bb7fd = -tmp.upper_relative_rate_0 * t_543a69
                     - tmp.ell_upper_axis_2 * tmp.t_47f72c
-                    + (-tmp.upper_relative_0_alpha_dot * tmp.t_d94c0b
+                    + (-tmp.upper_relative_0_alpha_dot * t_d94c0b
                         - tmp.upper_relative_0 * tmp.t_616999);
-                tmp.t_a01df4 = tmp.t_d84fc1 + tmp.t_a7ab7f + tmp.t_ed50c4;
-                tmp.t_d51b17 = -tmp.m_rod_inv_total_mass * tmp.t_a01df4;
-                tmp.t_2df6f0 = tmp.t_a7ab7f + tmp.t_d51b17;
-                tmp.t_892af4 = tmp.ell_upper_axis_2 * tmp.t_2df6f0 + tmp.t_fb7477
-                    + tmp.t_3bb7fd - tmp.upper_relative_0 * tmp.t_4ffb81;
-                tmp.minus_omega_2_0_b_rod = -tmp.omega_2_0_b_rod;
+                let t_a01df4 = tmp.t_d84fc1 + tmp.t_a7ab7f + tmp.t_ed50c4;
+                let t_d51b17 = -tmp.m_rod_inv_total_mass * t_a01df4;
+                let t_2df6f0 = tmp.t_a7ab7f + t_d51b17;
+                let t_892af4 = tmp.ell_upper_axis_2 * t_2df6f0 + tmp.t_fb7477 + t_3bb7fd
+                    - tmp.upper_relative_0 * t_4ffb81;
+                let minus_omega_2_0_b_rod = -tmp.omega_2_0_b_rod;
                 tmp.t_236ef0 = tmp.omega_1 * tmp.t_816850;
-                tmp.t_18fcbe = tmp.omega_1 * tmp.t_81d171;
-                tmp.t_fd5731 = tmp.omega_1 * tmp.t_ca92d1 + tmp.t_18fcbe + tmp.t_236ef0;
-                tmp.t_a6a76d = -tmp.m_rod_inv_total_mass * tmp.t_fd5731;
-                tmp.t_f7b0c7 = tmp.t_18fcbe + tmp.t_a6a76d;
-                tmp.t_9d0d96 = ell * tmp.t_f7b0c7 - tmp.omega_2_0_b_rod;
-                tmp.minus_c = -c;
-                tmp.minus_omega_0_0_b_rod = -tmp.omega_0_0_b_rod;
-                tmp.t_292565 = -tmp.omega_1 * tmp.t_ea667c;
-                tmp.t_1522ab = -tmp.omega_1 * tmp.t_3f32d5;
-                tmp.t_9e82d4 = tmp.t_1522ab + tmp.t_292565 - tmp.omega_1 * tmp.t_605331;
-                tmp.t_8bea06 = -tmp.m_rod_inv_total_mass * tmp.t_9e82d4;
-                tmp.t_440be7 = tmp.t_1522ab + tmp.t_8bea06;
-                tmp.t_335883 = ell * tmp.t_440be7 - tmp.omega_0_0_b_rod;
-                tmp.t_5b58cc = tmp.upper_axis_2 * tmp.t_335883 + tmp.t_3bb7fd - c
-                    - tmp.upper_axis_0 * tmp.t_9d0d96 - tmp.t_892af4;
-                tmp.t_1416f4 = tmp.t_5ba8bb + tmp.t_e76468 + tmp.t_f28519;
-                tmp.t_936142 = -tmp.m_rod_inv_total_mass * tmp.t_1416f4;
-                tmp.t_9c8019 = tmp.t_e76468 + tmp.t_936142;
-                tmp.t_5e644a = tmp.t_97aeb6 + tmp.t_925e77 + tmp.t_3daa8f;
-                tmp.t_47646e = -tmp.m_rod_inv_total_mass * tmp.t_5e644a;
-                tmp.t_51c12b = tmp.t_925e77 + tmp.t_47646e;
-                tmp.t_ff0c4f = tmp.t_1a0154 + tmp.t_b46731 + tmp.t_91c84e;
-                tmp.t_7bc82e = -tmp.m_rod_inv_total_mass * tmp.t_ff0c4f;
-                tmp.t_b20ba9 = tmp.t_b46731 + tmp.t_7bc82e;
-                tmp.t_e7bf6a = -tmp.upper_relative_rate_0 * tmp.t_b20ba9
-                    - tmp.upper_relative_0_alpha_dot * tmp.t_51c12b;
-                tmp.t_e52f74 = tmp.t_b750c9 + tmp.t_271a89 + tmp.t_2e881c;
-                tmp.t_f04d63 = -tmp.m_rod_inv_total_mass * tmp.t_e52f74;
-                tmp.t_6972ec = tmp.t_271a89 + tmp.t_f04d63;
-                tmp.t_6e7a08 = tmp.ell_upper_axis_2 * tmp.t_6972ec + tmp.t_e7bf6a
-                    - tmp.upper_relative_0 * tmp.t_9c8019;
+                let t_18fcbe = tmp.omega_1 * tmp.t_81d171;
+                let t_fd5731 = tmp.omega_1 * tmp.t_ca92d1 + t_18fcbe + tmp.t_236ef0;
+                tmp.t_a6a76d = -tmp.m_rod_inv_total_mass * t_fd5731;
+                let t_f7b0c7 = t_18fcbe + tmp.t_a6a76d;
+                let t_9d0d96 = ell * t_f7b0c7 - tmp.omega_2_0_b_rod;
+                let minus_c = -c;
+                let minus_omega_0_0_b_rod = -tmp.omega_0_0_b_rod;
+                let t_292565 = -tmp.omega_1 * tmp.t_ea667c;
+                let t_1522ab = -tmp.omega_1 * tmp.t_3f32d5;
+                let t_9e82d4 = t_1522ab + t_292565 - tmp.omega_1 * tmp.t_605331;
+                let t_8bea06 = -tmp.m_rod_inv_total_mass * t_9e82d4;
+                let t_440be7 = t_1522ab + t_8bea06;
+                let t_335883 = ell * t_440be7 - tmp.omega_0_0_b_rod;
+                tmp.t_5b58cc = tmp.upper_axis_2 * t_335883 + t_3bb7fd - c
+                    - tmp.upper_axis_0 * t_9d0d96 - t_892af4;
+                let t_1416f4 = tmp.t_5ba8bb + tmp.t_e76468 + tmp.t_f28519;
+                tmp.t_936142 = -tmp.m_rod_inv_total_mass * t_1416f4;
+                let t_9c8019 = tmp.t_e76468 + tmp.t_936142;
+                let t_5e644a = tmp.t_97aeb6 + tmp.t_925e77 + tmp.t_3daa8f;
+                tmp.t_47646e = -tmp.m_rod_inv_total_mass * t_5e644a;
+                let t_51c12b = tmp.t_925e77 + tmp.t_47646e;
+                let t_ff0c4f = tmp.t_1a0154 + tmp.t_b46731 + tmp.t_91c84e;
+                tmp.t_7bc82e = -tmp.m_rod_inv_total_mass * t_ff0c4f;
+                let t_b20ba9 = tmp.t_b46731 + tmp.t_7bc82e;
+                let t_e7bf6a = -tmp.upper_relative_rate_0 * t_b20ba9
+                    - tmp.upper_relative_0_alpha_dot * t_51c12b;
+                let t_e52f74 = tmp.t_b750c9 + tmp.t_271a89 + tmp.t_2e881c;
+                tmp.t_f04d63 = -tmp.m_rod_inv_total_mass * t_e52f74;
+                let t_6972ec = tmp.t_271a89 + tmp.t_f04d63;
+                let t_6e7a08 = tmp.ell_upper_axis_2 * t_6972ec + t_e7bf6a
+                    - tmp.upper_relative_0 * t_9c8019;
                 tmp.t_9c83c0 = tmp.omega_1 * tmp.t_3daa8f;
-                tmp.t_97bb5b = tmp.omega_1 * tmp.t_925e77;
-                tmp.t_6c6b89 = tmp.omega_1 * tmp.t_97aeb6 + tmp.t_97bb5b + tmp.t_9c83c0;
-                tmp.t_e5e0a1 = -tmp.m_rod_inv_total_mass * tmp.t_6c6b89;
-                tmp.t_11ffee = tmp.t_97bb5b + tmp.t_e5e0a1;
-                tmp.t_e7c2a7 = ell * tmp.t_11ffee;
+                let t_97bb5b = tmp.omega_1 * tmp.t_925e77;
+                let t_6c6b89 = tmp.omega_1 * tmp.t_97aeb6 + t_97bb5b + tmp.t_9c83c0;
+                tmp.t_e5e0a1 = -tmp.m_rod_inv_total_mass * t_6c6b89;
+                let t_11ffee = t_97bb5b + tmp.t_e5e0a1;
+                let t_e7c2a7 = ell * t_11ffee;
                 tmp.t_5a9c40 = -tmp.omega_1 * tmp.t_91c84e;
-                tmp.t_c2e770 = -tmp.omega_1 * tmp.t_b46731;
-                tmp.t_ab48ca = tmp.t_c2e770 + tmp.t_5a9c40 - tmp.omega_1 * tmp.t_1a0154;
-                tmp.t_b31b50 = -tmp.m_rod_inv_total_mass * tmp.t_ab48ca;
-                tmp.t_97ccfe = tmp.t_c2e770 + tmp.t_b31b50;
-                tmp.t_89b8d6 = ell * tmp.t_97ccfe;
-                tmp.t_897538 = tmp.upper_axis_2 * tmp.t_89b8d6 + tmp.t_e7bf6a
-                    - tmp.upper_axis_0 * tmp.t_e7c2a7 - tmp.t_6e7a08;
-                tmp.t_11af79 = tmp.t_8a0009 + tmp.t_34b9b9;
-                tmp.t_b2c46c = tmp.t_9c6ef7 + tmp.t_39a258;
-                tmp.t_653e42 = tmp.t_ed71d8 + tmp.t_41d1dd;
-                tmp.t_db3adc = tmp.t_86e729 + tmp.t_9edb60;
-                tmp.t_37f20b = tmp.cos_beta_ell_beta_dot * tmp.t_db3adc
-                    + tmp.lower_relative_rate_2 * tmp.t_653e42;
-                tmp.t_8a4975 = tmp.t_37f20b + tmp.ell_sin_beta * tmp.t_b2c46c
-                    + tmp.t_1622fd - tmp.cos_beta_ell * tmp.t_11af79;
-                tmp.t_144a2f = tmp.t_b63360 + tmp.t_fa8686;
-                tmp.t_b7ae68 = tmp.t_589a31 * tmp.attitude_2_0 + ell * tmp.t_144a2f
-                    + tmp.t_472cfe - tmp.omega_0_lower_axis_2_b_rod * tmp.attitude_2_2;
-                tmp.t_79e731 = tmp.t_567d58 + tmp.t_4b1b09;
-                tmp.t_8f9832 = tmp.t_0351e9 * tmp.attitude_2_2 + ell * tmp.t_79e731
-                    - tmp.lower_axis_0_omega_2_b_rod * tmp.attitude_2_0 + tmp.t_5d1080;
-                tmp.t_185e04 = tmp.t_37f20b + tmp.sin_beta * tmp.t_8f9832
-                    - tmp.cos_beta * tmp.t_b7ae68 - tmp.t_8a4975;
-                tmp.t_e086f3 = tmp.t_5c07b8 + tmp.t_9072c2;
-                tmp.t_5601ca = tmp.t_937fcc + tmp.t_c5f00f;
-                tmp.t_4ebb42 = tmp.t_36e5ec + tmp.t_121a1c;
-                tmp.t_69f881 = tmp.m_rod_minus_lower_0_cos_phi + tmp.t_917604;
-                tmp.t_d6bf3e = tmp.cos_beta_ell_beta_dot * tmp.t_69f881
-                    + tmp.lower_relative_rate_2 * tmp.t_4ebb42;
-                tmp.t_ffc5ed = tmp.t_d6bf3e + tmp.ell_sin_beta * tmp.t_5601ca
-                    + tmp.t_9983cb - tmp.cos_beta_ell * tmp.t_e086f3;
-                tmp.t_18dc3f = tmp.t_7b27ad + tmp.t_5b2e8c;
-                tmp.t_a2a44e = ell * tmp.t_18dc3f + tmp.t_ca607e
+                let t_c2e770 = -tmp.omega_1 * tmp.t_b46731;
+                let t_ab48ca = t_c2e770 + tmp.t_5a9c40 - tmp.omega_1 * tmp.t_1a0154;
+                tmp.t_b31b50 = -tmp.m_rod_inv_total_mass * t_ab48ca;
+                let t_97ccfe = t_c2e770 + tmp.t_b31b50;
+                let t_89b8d6 = ell * t_97ccfe;
+                tmp.t_897538 = tmp.upper_axis_2 * t_89b8d6 + t_e7bf6a
+                    - tmp.upper_axis_0 * t_e7c2a7 - t_6e7a08;
+                let t_11af79 = tmp.t_8a0009 + t_34b9b9;
+                let t_b2c46c = tmp.t_9c6ef7 + t_39a258;
+                let t_653e42 = tmp.t_ed71d8 + t_41d1dd;
+                let t_db3adc = tmp.t_86e729 + t_9edb60;
+                let t_37f20b = tmp.cos_beta_ell_beta_dot * t_db3adc
+                    + tmp.lower_relative_rate_2 * t_653e42;
+                let t_8a4975 = t_37f20b + tmp.ell_sin_beta * t_b2c46c + tmp.t_1622fd
+                    - tmp.cos_beta_ell * t_11af79;
+                let t_144a2f = t_b63360 + t_fa8686;
+                let t_b7ae68 = tmp.t_589a31 * tmp.attitude_2_0 + ell * t_144a2f
+                    + t_472cfe - tmp.omega_0_lower_axis_2_b_rod * tmp.attitude_2_2;
+                let t_79e731 = t_567d58 + t_4b1b09;
+                let t_8f9832 = tmp.t_0351e9 * tmp.attitude_2_2 + ell * t_79e731
+                    - tmp.lower_axis_0_omega_2_b_rod * tmp.attitude_2_0 + t_5d1080;
+                tmp.t_185e04 = t_37f20b + tmp.sin_beta * t_8f9832
+                    - tmp.cos_beta * t_b7ae68 - t_8a4975;
+                let t_e086f3 = tmp.t_5c07b8 + t_9072c2;
+                let t_5601ca = tmp.t_937fcc + t_c5f00f;
+                let t_4ebb42 = tmp.t_36e5ec + t_121a1c;
+                let t_69f881 = tmp.m_rod_minus_lower_0_cos_phi + t_917604;
+                let t_d6bf3e = tmp.cos_beta_ell_beta_dot * t_69f881
+                    + tmp.lower_relative_rate_2 * t_4ebb42;
+                let t_ffc5ed = t_d6bf3e + tmp.ell_sin_beta * t_5601ca + tmp.t_9983cb
+                    - tmp.cos_beta_ell * t_e086f3;
+                let t_18dc3f = t_7b27ad + t_5b2e8c;
+                let t_a2a44e = ell * t_18dc3f + t_ca607e
                     - tmp.omega_0_lower_axis_2_b_rod * tmp.minus_sin_phi;
-                tmp.t_bab317 = tmp.t_6222b5 + tmp.t_80d5c7;
-                tmp.t_1c041f = tmp.t_0351e9 * tmp.minus_sin_phi + ell * tmp.t_bab317
-                    + tmp.t_a1ff78;
-                tmp.t_016b9c = tmp.t_d6bf3e + tmp.sin_beta * tmp.t_1c041f
-                    - tmp.cos_beta * tmp.t_a2a44e - tmp.t_ffc5ed;
-                tmp.t_dbb5f8 = tmp.t_9ad95e + tmp.t_0ab9ab;
-                tmp.t_da0380 = tmp.m_rod_minus_omega_2_lower_0 + tmp.t_9721fa;
-                tmp.t_17de66 = tmp.cos_beta_ell_beta_dot * tmp.t_4e5043;
-                tmp.t_5c883d = tmp.t_17de66 + tmp.ell_sin_beta * tmp.t_da0380
-                    + tmp.t_b4836b - tmp.cos_beta_ell * tmp.t_dbb5f8;
-                tmp.t_d41ffc = tmp.t_d2d61a + tmp.t_fe6f87;
-                tmp.t_e8d50f = ell * tmp.t_d41ffc + tmp.t_589a31;
-                tmp.t_4bba60 = tmp.t_3c696c + tmp.t_2a514d;
-                tmp.t_8903b4 = ell * tmp.t_4bba60 - tmp.lower_axis_0_omega_2_b_rod;
-                tmp.t_85ff48 = tmp.t_17de66 + tmp.sin_beta * tmp.t_8903b4
-                    - tmp.cos_beta * tmp.t_e8d50f - tmp.t_5c883d;
-                tmp.t_ae6b3d = tmp.t_d84fc1 + tmp.t_d51b17;
-                tmp.t_24029e = tmp.t_88b229 + tmp.t_656383;
-                tmp.t_dc7c59 = tmp.t_816850 + tmp.t_5424e3;
-                tmp.t_8bb233 = tmp.t_ea667c + tmp.t_2b96e1;
-                tmp.t_1d21ef = tmp.cos_beta_ell_beta_dot * tmp.t_8bb233
-                    + tmp.lower_relative_rate_2 * tmp.t_dc7c59;
-                tmp.t_1fcf38 = tmp.t_1d21ef + tmp.ell_sin_beta * tmp.t_24029e
-                    - tmp.cos_beta_ell * tmp.t_ae6b3d;
-                tmp.t_8bf6e5 = tmp.t_292565 + tmp.t_8bea06;
-                tmp.t_4e6a4c = ell * tmp.t_8bf6e5;
+                let t_bab317 = t_6222b5 + t_80d5c7;
+                let t_1c041f = tmp.t_0351e9 * tmp.minus_sin_phi + ell * t_bab317
+                    + t_a1ff78;
+                tmp.t_016b9c = t_d6bf3e + tmp.sin_beta * t_1c041f
+                    - tmp.cos_beta * t_a2a44e - t_ffc5ed;
+                let t_dbb5f8 = tmp.t_9ad95e + t_0ab9ab;
+                let t_da0380 = tmp.m_rod_minus_omega_2_lower_0 + t_9721fa;
+                let t_17de66 = tmp.cos_beta_ell_beta_dot * t_4e5043;
+                let t_5c883d = t_17de66 + tmp.ell_sin_beta * t_da0380 + tmp.t_b4836b
+                    - tmp.cos_beta_ell * t_dbb5f8;
+                let t_d41ffc = t_d2d61a + t_fe6f87;
+                let t_e8d50f = ell * t_d41ffc + tmp.t_589a31;
+                let t_4bba60 = t_3c696c + t_2a514d;
+                let t_8903b4 = ell * t_4bba60 - tmp.lower_axis_0_omega_2_b_rod;
+                tmp.t_85ff48 = t_17de66 + tmp.sin_beta * t_8903b4
+                    - tmp.cos_beta * t_e8d50f - t_5c883d;
+                let t_ae6b3d = tmp.t_d84fc1 + t_d51b17;
+                let t_24029e = tmp.t_88b229 + t_656383;
+                let t_dc7c59 = tmp.t_816850 + t_5424e3;
+                let t_8bb233 = tmp.t_ea667c + t_2b96e1;
+                tmp.t_1d21ef = tmp.cos_beta_ell_beta_dot * t_8bb233
+                    + tmp.lower_relative_rate_2 * t_dc7c59;
+                tmp.t_1fcf38 = tmp.t_1d21ef + tmp.ell_sin_beta * t_24029e
+                    - tmp.cos_beta_ell * t_ae6b3d;
+                let t_8bf6e5 = t_292565 + t_8bea06;
+                tmp.t_4e6a4c = ell * t_8bf6e5;
             }
             #[inline(never)]
             fn part9(
@@ -7132,26 +5724,26 @@ mod __lagrange_etkin_satellite3d {
                 let phi_ddot = q_ddot[2];
                 let alpha_ddot = q_ddot[3];
                 let beta_ddot = q_ddot[4];
-                tmp.t_f20737 = tmp.t_236ef0 + tmp.t_a6a76d;
-                tmp.t_f968ed = ell * tmp.t_f20737;
-                tmp.t_0f4cdf = tmp.t_1d21ef + tmp.sin_beta * tmp.t_f968ed
+                let t_f20737 = tmp.t_236ef0 + tmp.t_a6a76d;
+                let t_f968ed = ell * t_f20737;
+                tmp.t_0f4cdf = tmp.t_1d21ef + tmp.sin_beta * t_f968ed
                     - tmp.cos_beta * tmp.t_4e6a4c - tmp.t_1fcf38;
-                tmp.t_5cd7e1 = tmp.t_b750c9 + tmp.t_f04d63;
-                tmp.t_2fe2b4 = tmp.t_5ba8bb + tmp.t_936142;
-                tmp.t_b0ca04 = tmp.t_3daa8f + tmp.t_47646e;
-                tmp.t_2d5639 = tmp.t_91c84e + tmp.t_7bc82e;
-                tmp.t_a28b7b = tmp.cos_beta_ell_beta_dot * tmp.t_2d5639
+                let t_5cd7e1 = tmp.t_b750c9 + tmp.t_f04d63;
+                let t_2fe2b4 = tmp.t_5ba8bb + tmp.t_936142;
+                let t_b0ca04 = tmp.t_3daa8f + tmp.t_47646e;
+                let t_2d5639 = tmp.t_91c84e + tmp.t_7bc82e;
+                let t_a28b7b = tmp.cos_beta_ell_beta_dot * t_2d5639
                     + tmp.cos_beta_ell * tmp.t_748538
-                    + (tmp.lower_relative_rate_2 * tmp.t_b0ca04
+                    + (tmp.lower_relative_rate_2 * t_b0ca04
                         + tmp.ell_sin_beta * tmp.t_f543e6);
-                tmp.t_cf1881 = tmp.t_a28b7b + tmp.ell_sin_beta * tmp.t_2fe2b4
-                    + tmp.t_76c0e5 - tmp.cos_beta_ell * tmp.t_5cd7e1;
-                tmp.t_4d6a3b = tmp.t_5a9c40 + tmp.t_b31b50;
-                tmp.t_f0e159 = ell * tmp.t_4d6a3b - tmp.omega_0_0_b_rod;
-                tmp.t_8ca7da = tmp.t_9c83c0 + tmp.t_e5e0a1;
-                tmp.t_48964d = ell * tmp.t_8ca7da - tmp.omega_2_0_b_rod;
-                tmp.t_72b7f2 = tmp.t_a28b7b + tmp.sin_beta * tmp.t_48964d
-                    - tmp.cos_beta * tmp.t_f0e159 - c - tmp.t_cf1881;
+                let t_cf1881 = t_a28b7b + tmp.ell_sin_beta * t_2fe2b4 + tmp.t_76c0e5
+                    - tmp.cos_beta_ell * t_5cd7e1;
+                let t_4d6a3b = tmp.t_5a9c40 + tmp.t_b31b50;
+                let t_f0e159 = ell * t_4d6a3b - tmp.omega_0_0_b_rod;
+                let t_8ca7da = tmp.t_9c83c0 + tmp.t_e5e0a1;
+                let t_48964d = ell * t_8ca7da - tmp.omega_2_0_b_rod;
+                tmp.t_72b7f2 = t_a28b7b + tmp.sin_beta * t_48964d
+                    - tmp.cos_beta * t_f0e159 - c - t_cf1881;
             }
             let mut tmp = Temporaries::default();
             part0(self, q, q_dot, q_ddot, &mut tmp);

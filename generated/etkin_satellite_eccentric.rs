@@ -190,23 +190,11 @@ mod __lagrange_etkin_satellite_eccentric {
             /// The body's shared values, filled in by the parts in order.
             #[derive(Default)]
             struct Temporaries {
-                cos_t: f64,
-                cos_t_sq: f64,
                 e_sq: f64,
                 e_sq_cos_t_sq: f64,
-                n0_sq: f64,
-                ell_sq: f64,
-                m_rod_sq: f64,
-                m_rod_sq_ell_sq_n0_sq: f64,
-                e_pow4: f64,
-                t_d878c1: f64,
-                _2_m_rod_: f64,
-                total_mass: f64,
                 t_b22da4: f64,
                 t_f836d9: f64,
                 t_75fad5: f64,
-                e_pow3: f64,
-                cos_t_pow3: f64,
                 cos_t_pow3_e_pow3: f64,
                 t_9139d4: f64,
                 e_cos_t: f64,
@@ -214,9 +202,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_4c6aa4: f64,
                 sin_beta: f64,
                 sin_alpha: f64,
-                cos_beta: f64,
-                cos_alpha: f64,
-                cos_alpha_minus_beta: f64,
                 t_dc1da6: f64,
                 t_6d6427: f64,
                 t_80e385: f64,
@@ -251,28 +236,18 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_f73bc4: f64,
                 t_5fe6ab: f64,
                 t_b87306: f64,
-                t_c7417b: f64,
                 t_f8dfbd: f64,
                 t_e46136: f64,
-                e_pow3_cos_t_sq: f64,
-                sin_t: f64,
                 t_d49d3d: f64,
-                sin_t_theta_dot: f64,
                 t_083d76: f64,
-                sin_alpha_minus_beta: f64,
                 t_15a741: f64,
-                t_f13b61: f64,
                 t_3afab5: f64,
                 t_52b25d: f64,
                 t_ab1a28: f64,
-                t_762e7a: f64,
                 t_b6438d: f64,
-                e_sq_cos_t: f64,
                 sin_t_e_sq_cos_t: f64,
                 sin_t_theta_dot_e_sq_cos_t: f64,
                 t_70e67d: f64,
-                _2_theta_: f64,
-                alpha_plus_2_theta: f64,
                 t_dcbae1: f64,
                 t_0dfdd0: f64,
                 t_8e3a18: f64,
@@ -286,14 +261,11 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_3bb8a4: f64,
                 t_e7011e: f64,
                 beta_dot_sq: f64,
-                t_d65c62: f64,
                 t_72db52: f64,
                 t_c919d5: f64,
                 t_2b9f57: f64,
-                t_9795f2: f64,
                 t_aa3ead: f64,
                 t_397fb3: f64,
-                t_b717aa: f64,
                 t_b3edc4: f64,
                 t_46a48d: f64,
                 t_b3050f: f64,
@@ -307,27 +279,22 @@ mod __lagrange_etkin_satellite_eccentric {
                 sin_theta_plus_beta: f64,
                 cos_theta_plus_beta: f64,
                 t_f4b68d: f64,
-                t_beea5e: f64,
                 t_1c97a8: f64,
-                t_670a4d: f64,
                 t_e949f1: f64,
                 sin_theta_plus_alpha: f64,
                 cos_theta_plus_alpha: f64,
                 t_508cae: f64,
-                t_cff48e: f64,
                 t_37eab6: f64,
                 t_0da451: f64,
                 t_9befc9: f64,
                 t_ce1f0f: f64,
                 t_e31694: f64,
-                t_d28427: f64,
                 t_694f17: f64,
                 t_211c81: f64,
                 t_538353: f64,
                 e_sin_t: f64,
                 t_9d084c: f64,
                 e_sin_t_theta_dot: f64,
-                e_pow4_cos_t_pow3: f64,
                 t_6cc40b: f64,
                 t_f88fb0: f64,
                 t_1a0e7c: f64,
@@ -367,7 +334,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_46f59f: f64,
                 t_09e005: f64,
                 t_08bcfd: f64,
-                t_966041: f64,
                 t_ae6cfc: f64,
                 t_08cb0b: f64,
                 t_4140a8: f64,
@@ -384,15 +350,12 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_105f90: f64,
                 t_5351c5: f64,
                 t_5ee22e: f64,
-                t_8b6c11: f64,
                 t_4f8e19: f64,
                 t_c91c54: f64,
                 t_dc8205: f64,
                 t_fac722: f64,
                 t_de4633: f64,
-                t_71f323: f64,
                 t_961662: f64,
-                t_f38327: f64,
                 t_5034d1: f64,
                 t_efcc97: f64,
                 t_9a3a58: f64,
@@ -400,7 +363,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_0214db: f64,
                 t_f70b4a: f64,
                 t_790e44: f64,
-                t_5fe535: f64,
                 t_8ef50e: f64,
                 t_f21221: f64,
                 t_e7a760: f64,
@@ -410,7 +372,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_70124e: f64,
                 t_2f8ed0: f64,
                 t_a4f5b5: f64,
-                t_4d4929: f64,
                 t_7b3b3e: f64,
                 t_708fb8: f64,
                 t_9fd364: f64,
@@ -418,7 +379,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_3a5a4b: f64,
                 t_9f71ad: f64,
                 t_88d2b1: f64,
-                t_3a37e1: f64,
                 t_acc0a2: f64,
                 t_057a8f: f64,
                 t_ea6c35: f64,
@@ -433,7 +393,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_9b1aa6: f64,
                 t_767816: f64,
                 t_bb9286: f64,
-                t_504ac8: f64,
                 t_b533a4: f64,
                 t_e3e570: f64,
                 t_d5881f: f64,
@@ -441,9 +400,7 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_feead8: f64,
                 t_9db9c8: f64,
                 t_b4df71: f64,
-                t_da60b6: f64,
                 t_0b14ca: f64,
-                t_cf7ff6: f64,
                 t_9530bd: f64,
                 t_ed2cfc: f64,
                 t_4d7f9b: f64,
@@ -472,7 +429,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_028c2b: f64,
                 t_c22a1b: f64,
                 t_c13313: f64,
-                _3_sin_theta_: f64,
                 t_c94aab: f64,
                 t_3c879a: f64,
                 t_c7d34f: f64,
@@ -491,7 +447,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_2357b7: f64,
                 t_9bb74e: f64,
                 t_46d9bd: f64,
-                t_ae52f0: f64,
                 t_32e486: f64,
                 t_cd0578: f64,
                 t_69a1d7: f64,
@@ -506,10 +461,8 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_22e4c8: f64,
                 t_4c0253: f64,
                 t_be0cd3: f64,
-                theta_dot_sq: f64,
                 t_3b7385: f64,
                 t_ac5373: f64,
-                t_211f5f: f64,
                 t_d75087: f64,
                 t_54c54a: f64,
                 t_5080a2: f64,
@@ -527,7 +480,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_c7a6b0: f64,
                 t_588d24: f64,
                 t_06eb78: f64,
-                t_0c016c: f64,
                 t_db3bb2: f64,
                 t_de37ed: f64,
                 t_e20911: f64,
@@ -547,7 +499,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_21b1a9: f64,
                 t_5c3c1c: f64,
                 t_fb9830: f64,
-                t_872183: f64,
                 t_d15be2: f64,
                 t_7471aa: f64,
                 t_446cfe: f64,
@@ -590,61 +541,59 @@ mod __lagrange_etkin_satellite_eccentric {
                 let c = this.c;
                 let n0 = this.n0;
                 let e = this.e;
-                tmp.cos_t = t.cos();
-                tmp.cos_t_sq = tmp.cos_t * tmp.cos_t;
+                let cos_t = t.cos();
+                let cos_t_sq = cos_t * cos_t;
                 tmp.e_sq = e * e;
-                tmp.e_sq_cos_t_sq = tmp.e_sq * tmp.cos_t_sq;
-                tmp.n0_sq = n0 * n0;
-                tmp.ell_sq = ell * ell;
-                tmp.m_rod_sq = m_rod * m_rod;
-                tmp.m_rod_sq_ell_sq_n0_sq = tmp.m_rod_sq * (tmp.ell_sq * tmp.n0_sq);
-                tmp.e_pow4 = e.powi(4);
-                tmp.t_d878c1 = 3f64 * tmp.e_pow4 - e.powi(6) - 3f64 * tmp.e_sq + 1f64;
-                tmp._2_m_rod_ = 2f64 * m_rod;
-                tmp.total_mass = m_b + tmp._2_m_rod_;
-                tmp.t_b22da4 = tmp.m_rod_sq_ell_sq_n0_sq
-                    / (tmp.total_mass * tmp.t_d878c1);
+                tmp.e_sq_cos_t_sq = tmp.e_sq * cos_t_sq;
+                let n0_sq = n0 * n0;
+                let ell_sq = ell * ell;
+                let m_rod_sq = m_rod * m_rod;
+                let m_rod_sq_ell_sq_n0_sq = m_rod_sq * (ell_sq * n0_sq);
+                let e_pow4 = e.powi(4);
+                let t_d878c1 = 3f64 * e_pow4 - e.powi(6) - 3f64 * tmp.e_sq + 1f64;
+                let _2_m_rod_ = 2f64 * m_rod;
+                let total_mass = m_b + _2_m_rod_;
+                tmp.t_b22da4 = m_rod_sq_ell_sq_n0_sq / (total_mass * t_d878c1);
                 tmp.t_f836d9 = -(24f64 * tmp.t_b22da4);
                 tmp.t_75fad5 = tmp.t_f836d9 * tmp.e_sq_cos_t_sq;
-                tmp.e_pow3 = e.powi(3);
-                tmp.cos_t_pow3 = tmp.cos_t.powi(3);
-                tmp.cos_t_pow3_e_pow3 = tmp.cos_t_pow3 * tmp.e_pow3;
+                let e_pow3 = e.powi(3);
+                let cos_t_pow3 = cos_t.powi(3);
+                tmp.cos_t_pow3_e_pow3 = cos_t_pow3 * e_pow3;
                 tmp.t_9139d4 = tmp.t_b22da4 * tmp.cos_t_pow3_e_pow3;
-                tmp.e_cos_t = e * tmp.cos_t;
+                tmp.e_cos_t = e * cos_t;
                 tmp.t_25c302 = tmp.t_b22da4 * tmp.e_cos_t;
-                tmp.t_4c6aa4 = tmp.total_mass
-                    / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * tmp.m_rod_sq)
-                        * tmp.t_d878c1) * tmp.m_rod_sq_ell_sq_n0_sq;
+                tmp.t_4c6aa4 = total_mass
+                    / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq) * t_d878c1)
+                    * m_rod_sq_ell_sq_n0_sq;
                 tmp.sin_beta = beta.sin();
                 tmp.sin_alpha = alpha.sin();
-                tmp.cos_beta = beta.cos();
-                tmp.cos_alpha = alpha.cos();
-                tmp.cos_alpha_minus_beta = tmp.cos_alpha * tmp.cos_beta
+                let cos_beta = beta.cos();
+                let cos_alpha = alpha.cos();
+                let cos_alpha_minus_beta = cos_alpha * cos_beta
                     + tmp.sin_alpha * tmp.sin_beta;
-                tmp.t_dc1da6 = tmp.cos_alpha_minus_beta * tmp.t_4c6aa4;
+                tmp.t_dc1da6 = cos_alpha_minus_beta * tmp.t_4c6aa4;
                 tmp.t_6d6427 = -(12f64 * tmp.e_sq_cos_t_sq);
                 tmp.t_80e385 = -(8f64 * tmp.cos_t_pow3_e_pow3);
                 tmp.t_4a8d43 = -(8f64 * tmp.e_cos_t);
                 tmp.t_c15220 = -(4f64 * tmp.t_b22da4);
-                tmp.e_pow4_cos_t_pow4 = tmp.e_pow4 * tmp.cos_t.powi(4);
+                tmp.e_pow4_cos_t_pow4 = e_pow4 * cos_t.powi(4);
                 tmp.t_23f924 = -(2f64 * tmp.t_dc1da6);
                 tmp.t_da524e = -(2f64 * tmp.e_pow4_cos_t_pow4);
-                tmp.t_ea9c34 = tmp.cos_alpha_minus_beta * tmp.t_b22da4;
+                tmp.t_ea9c34 = cos_alpha_minus_beta * tmp.t_b22da4;
                 tmp.t_1c5553 = 24f64 * tmp.t_ea9c34;
                 tmp.t_cf7a40 = 16f64 * tmp.cos_t_pow3_e_pow3;
                 tmp._16_e_cos_t_ = 16f64 * tmp.e_cos_t;
-                tmp.t_d83bf6 = tmp.n0_sq / tmp.t_d878c1;
+                tmp.t_d83bf6 = n0_sq / t_d878c1;
                 tmp.t_15b7d6 = m_rod * a * (ell * tmp.t_d83bf6);
-                tmp.t_18ac39 = tmp.t_15b7d6 * tmp.cos_beta;
+                tmp.t_18ac39 = tmp.t_15b7d6 * cos_beta;
                 tmp.t_713bce = 12f64 * tmp.e_sq_cos_t_sq;
-                tmp.t_57fd6b = tmp.t_15b7d6 * tmp.cos_alpha;
+                tmp.t_57fd6b = tmp.t_15b7d6 * cos_alpha;
                 tmp.t_38735d = tmp.t_713bce * tmp.t_4c6aa4;
                 tmp.t_3310d7 = 8f64 * tmp.cos_t_pow3_e_pow3;
                 tmp._8_e_cos_t_ = 8f64 * tmp.e_cos_t;
                 tmp.a_sq = a * a;
                 tmp.t_d5d811 = tmp.t_d83bf6
-                    * (b_b + tmp._2_m_rod_ * tmp.a_sq + tmp._2_m_rod_ * tmp.ell_sq
-                        + 2f64 * b_rod);
+                    * (b_b + _2_m_rod_ * tmp.a_sq + _2_m_rod_ * ell_sq + 2f64 * b_rod);
                 tmp.t_dad02e = 6f64 * tmp.e_sq_cos_t_sq;
                 tmp.t_854ad6 = 4f64 * tmp.t_ea9c34;
                 tmp.t_ec283c = 4f64 * tmp.cos_t_pow3_e_pow3;
@@ -658,7 +607,7 @@ mod __lagrange_etkin_satellite_eccentric {
                         + (tmp._8_e_cos_t_ * tmp.t_ea9c34 + tmp.t_3310d7 * tmp.t_ea9c34))
                     + (tmp.t_713bce * tmp.t_ea9c34 - tmp.t_dc1da6 * tmp.e_pow4_cos_t_pow4
                         + (-tmp.t_dc1da6 + tmp.t_26e106 * tmp.e_cos_t));
-                tmp.t_97b910 = tmp.t_d83bf6 * (m_rod * tmp.ell_sq + b_rod);
+                tmp.t_97b910 = tmp.t_d83bf6 * (m_rod * ell_sq + b_rod);
                 tmp.t_f73bc4 = 6f64 * tmp.t_4c6aa4;
                 tmp.t_5fe6ab = -(12f64 * tmp.t_b22da4);
                 tmp.t_b87306 = tmp.t_5fe6ab * tmp.e_sq_cos_t_sq
@@ -673,100 +622,100 @@ mod __lagrange_etkin_satellite_eccentric {
                         + (tmp.t_da524e * tmp.t_b22da4 - 2f64 * tmp.t_b22da4
                             + (tmp.t_4a8d43 * tmp.t_b22da4
                                 + tmp.t_80e385 * tmp.t_b22da4)));
-                tmp.t_c7417b = tmp.t_b87306 + tmp.t_7e6cc2;
-                tmp.t_f8dfbd = tmp.t_c7417b + tmp.t_57fd6b * tmp.e_pow4_cos_t_pow4
+                let t_c7417b = tmp.t_b87306 + tmp.t_7e6cc2;
+                tmp.t_f8dfbd = t_c7417b + tmp.t_57fd6b * tmp.e_pow4_cos_t_pow4
                     + tmp.t_57fd6b + tmp._4_e_cos_t_ * tmp.t_57fd6b
                     + tmp.t_ec283c * tmp.t_57fd6b + tmp.t_dad02e * tmp.t_57fd6b;
-                tmp.t_e46136 = tmp.t_c7417b + tmp.t_18ac39 * tmp.e_pow4_cos_t_pow4
+                tmp.t_e46136 = t_c7417b + tmp.t_18ac39 * tmp.e_pow4_cos_t_pow4
                     + tmp.t_18ac39 + tmp._4_e_cos_t_ * tmp.t_18ac39
                     + tmp.t_ec283c * tmp.t_18ac39 + tmp.t_dad02e * tmp.t_18ac39;
-                tmp.e_pow3_cos_t_sq = tmp.e_pow3 * tmp.cos_t_sq;
-                tmp.sin_t = t.sin();
-                tmp.t_d49d3d = tmp.sin_t * tmp.e_pow3_cos_t_sq;
-                tmp.sin_t_theta_dot = tmp.sin_t * theta_dot;
-                tmp.t_083d76 = tmp.sin_t_theta_dot * tmp.e_pow3_cos_t_sq;
-                tmp.sin_alpha_minus_beta = tmp.sin_alpha * tmp.cos_beta
-                    - tmp.cos_alpha * tmp.sin_beta;
-                tmp.t_15a741 = tmp.sin_alpha_minus_beta * tmp.t_b22da4;
-                tmp.t_f13b61 = beta_dot * tmp.t_15a741;
+                let e_pow3_cos_t_sq = e_pow3 * cos_t_sq;
+                let sin_t = t.sin();
+                tmp.t_d49d3d = sin_t * e_pow3_cos_t_sq;
+                let sin_t_theta_dot = sin_t * theta_dot;
+                tmp.t_083d76 = sin_t_theta_dot * e_pow3_cos_t_sq;
+                let sin_alpha_minus_beta = tmp.sin_alpha * cos_beta
+                    - cos_alpha * tmp.sin_beta;
+                tmp.t_15a741 = sin_alpha_minus_beta * tmp.t_b22da4;
+                let t_f13b61 = beta_dot * tmp.t_15a741;
                 tmp.t_3afab5 = -(24f64 * tmp.e_sq_cos_t_sq);
-                tmp.t_52b25d = tmp.t_3afab5 * tmp.t_f13b61;
+                tmp.t_52b25d = tmp.t_3afab5 * t_f13b61;
                 tmp.t_ab1a28 = theta_dot * tmp.t_15a741;
-                tmp.t_762e7a = beta_dot * tmp.t_ab1a28;
-                tmp.t_b6438d = tmp.t_3afab5 * tmp.t_762e7a;
-                tmp.e_sq_cos_t = tmp.e_sq * tmp.cos_t;
-                tmp.sin_t_e_sq_cos_t = tmp.sin_t * tmp.e_sq_cos_t;
-                tmp.sin_t_theta_dot_e_sq_cos_t = tmp.sin_t_theta_dot * tmp.e_sq_cos_t;
+                let t_762e7a = beta_dot * tmp.t_ab1a28;
+                tmp.t_b6438d = tmp.t_3afab5 * t_762e7a;
+                let e_sq_cos_t = tmp.e_sq * cos_t;
+                tmp.sin_t_e_sq_cos_t = sin_t * e_sq_cos_t;
+                tmp.sin_t_theta_dot_e_sq_cos_t = sin_t_theta_dot * e_sq_cos_t;
                 tmp.t_70e67d = tmp.t_b22da4 * tmp.e_sq_cos_t_sq;
-                tmp._2_theta_ = 2f64 * theta;
-                tmp.alpha_plus_2_theta = alpha + tmp._2_theta_;
-                tmp.t_dcbae1 = (tmp.alpha_plus_2_theta + beta).sin();
+                let _2_theta_ = 2f64 * theta;
+                let alpha_plus_2_theta = alpha + _2_theta_;
+                tmp.t_dcbae1 = (alpha_plus_2_theta + beta).sin();
                 tmp.t_0dfdd0 = -tmp.t_dcbae1 * 18f64;
                 tmp.t_8e3a18 = -(16f64 * tmp.cos_t_pow3_e_pow3);
-                tmp.t_800a15 = tmp.t_8e3a18 * tmp.t_f13b61;
-                tmp.t_56e2a5 = tmp.t_8e3a18 * tmp.t_762e7a;
+                tmp.t_800a15 = tmp.t_8e3a18 * t_f13b61;
+                tmp.t_56e2a5 = tmp.t_8e3a18 * t_762e7a;
                 tmp.t_6b72e6 = -(16f64 * tmp.e_cos_t);
-                tmp.t_f74712 = tmp.t_6b72e6 * tmp.t_f13b61;
-                tmp.t_93b842 = tmp.t_6b72e6 * tmp.t_762e7a;
+                tmp.t_f74712 = tmp.t_6b72e6 * t_f13b61;
+                tmp.t_93b842 = tmp.t_6b72e6 * t_762e7a;
                 tmp.t_08a95c = beta_dot * tmp.t_d49d3d;
                 tmp.t_6b6e10 = tmp.t_5fe6ab * tmp.t_08a95c;
                 tmp.t_3bb8a4 = alpha_dot * tmp.t_d49d3d;
                 tmp.t_e7011e = tmp.t_5fe6ab * tmp.t_3bb8a4;
                 tmp.beta_dot_sq = beta_dot * beta_dot;
-                tmp.t_d65c62 = tmp.beta_dot_sq * tmp.t_15a741;
-                tmp.t_72db52 = tmp.t_6d6427 * tmp.t_d65c62;
+                let t_d65c62 = tmp.beta_dot_sq * tmp.t_15a741;
+                tmp.t_72db52 = tmp.t_6d6427 * t_d65c62;
                 tmp.t_c919d5 = -(12f64 * tmp.t_dc1da6);
-                tmp.t_2b9f57 = tmp.t_4c6aa4 * tmp.sin_alpha_minus_beta;
-                tmp.t_9795f2 = alpha_dot * tmp.t_2b9f57;
-                tmp.t_aa3ead = tmp.t_6d6427 * tmp.t_9795f2;
+                tmp.t_2b9f57 = tmp.t_4c6aa4 * sin_alpha_minus_beta;
+                let t_9795f2 = alpha_dot * tmp.t_2b9f57;
+                tmp.t_aa3ead = tmp.t_6d6427 * t_9795f2;
                 tmp.t_397fb3 = theta_dot * tmp.t_2b9f57;
-                tmp.t_b717aa = alpha_dot * tmp.t_397fb3;
-                tmp.t_b3edc4 = tmp.t_6d6427 * tmp.t_b717aa;
+                let t_b717aa = alpha_dot * tmp.t_397fb3;
+                tmp.t_b3edc4 = tmp.t_6d6427 * t_b717aa;
                 tmp.t_46a48d = beta_dot * tmp.sin_t_e_sq_cos_t;
                 tmp.t_b3050f = tmp.t_5fe6ab * tmp.t_46a48d;
                 tmp.t_04ea85 = alpha_dot * tmp.sin_t_e_sq_cos_t;
                 tmp.t_f35e3f = tmp.t_5fe6ab * tmp.t_04ea85;
-                tmp.t_cb51c8 = (beta + tmp._2_theta_).sin() * tmp.t_15b7d6;
+                tmp.t_cb51c8 = (beta + _2_theta_).sin() * tmp.t_15b7d6;
                 tmp.t_8a3cc6 = -(9f64 * tmp.e_sq_cos_t_sq);
-                tmp.t_4f58ce = tmp.alpha_plus_2_theta.sin() * tmp.t_15b7d6;
+                tmp.t_4f58ce = alpha_plus_2_theta.sin() * tmp.t_15b7d6;
                 tmp.cos_theta = theta.cos();
                 tmp.sin_theta = theta.sin();
-                tmp.sin_theta_plus_beta = tmp.sin_theta * tmp.cos_beta
+                tmp.sin_theta_plus_beta = tmp.sin_theta * cos_beta
                     + tmp.cos_theta * tmp.sin_beta;
-                tmp.cos_theta_plus_beta = tmp.cos_theta * tmp.cos_beta
+                tmp.cos_theta_plus_beta = tmp.cos_theta * cos_beta
                     - tmp.sin_theta * tmp.sin_beta;
                 tmp.t_f4b68d = tmp.cos_theta_plus_beta * tmp.sin_theta_plus_beta;
-                tmp.t_beea5e = tmp.t_97b910 * tmp.t_f4b68d;
-                tmp.t_1c97a8 = tmp.t_8a3cc6 * tmp.t_beea5e;
-                tmp.t_670a4d = tmp.t_4c6aa4 * tmp.t_8a3cc6;
-                tmp.t_e949f1 = tmp.t_670a4d * tmp.t_f4b68d;
-                tmp.sin_theta_plus_alpha = tmp.sin_theta * tmp.cos_alpha
+                let t_beea5e = tmp.t_97b910 * tmp.t_f4b68d;
+                tmp.t_1c97a8 = tmp.t_8a3cc6 * t_beea5e;
+                let t_670a4d = tmp.t_4c6aa4 * tmp.t_8a3cc6;
+                tmp.t_e949f1 = t_670a4d * tmp.t_f4b68d;
+                tmp.sin_theta_plus_alpha = tmp.sin_theta * cos_alpha
                     + tmp.cos_theta * tmp.sin_alpha;
-                tmp.cos_theta_plus_alpha = tmp.cos_theta * tmp.cos_alpha
+                tmp.cos_theta_plus_alpha = tmp.cos_theta * cos_alpha
                     - tmp.sin_theta * tmp.sin_alpha;
                 tmp.t_508cae = tmp.cos_theta_plus_alpha * tmp.sin_theta_plus_alpha;
-                tmp.t_cff48e = tmp.t_97b910 * tmp.t_508cae;
-                tmp.t_37eab6 = tmp.t_8a3cc6 * tmp.t_cff48e;
-                tmp.t_0da451 = tmp.t_670a4d * tmp.t_508cae;
+                let t_cff48e = tmp.t_97b910 * tmp.t_508cae;
+                tmp.t_37eab6 = tmp.t_8a3cc6 * t_cff48e;
+                tmp.t_0da451 = t_670a4d * tmp.t_508cae;
                 tmp.t_9befc9 = -(9f64 * tmp.e_cos_t);
-                tmp.t_ce1f0f = tmp.t_9befc9 * tmp.t_beea5e;
+                tmp.t_ce1f0f = tmp.t_9befc9 * t_beea5e;
                 tmp.t_e31694 = tmp.t_4c6aa4 * tmp.e_cos_t;
-                tmp.t_d28427 = -(9f64 * tmp.t_e31694);
-                tmp.t_694f17 = tmp.t_d28427 * tmp.t_f4b68d;
-                tmp.t_211c81 = tmp.t_9befc9 * tmp.t_cff48e;
-                tmp.t_538353 = tmp.t_d28427 * tmp.t_508cae;
-                tmp.e_sin_t = e * tmp.sin_t;
+                let t_d28427 = -(9f64 * tmp.t_e31694);
+                tmp.t_694f17 = t_d28427 * tmp.t_f4b68d;
+                tmp.t_211c81 = tmp.t_9befc9 * t_cff48e;
+                tmp.t_538353 = t_d28427 * tmp.t_508cae;
+                tmp.e_sin_t = e * sin_t;
                 tmp.t_9d084c = -(8f64 * tmp.t_b22da4);
-                tmp.e_sin_t_theta_dot = e * tmp.sin_t_theta_dot;
-                tmp.e_pow4_cos_t_pow3 = tmp.e_pow4 * tmp.cos_t_pow3;
-                tmp.t_6cc40b = tmp.sin_t * tmp.e_pow4_cos_t_pow3;
-                tmp.t_f88fb0 = tmp.sin_t_theta_dot * tmp.e_pow4_cos_t_pow3;
-                tmp.t_1a0e7c = tmp.t_80e385 * tmp.t_d65c62;
-                tmp.t_8743b7 = tmp.t_80e385 * tmp.t_9795f2;
-                tmp.t_7eb7a2 = tmp.t_80e385 * tmp.t_b717aa;
-                tmp.t_4056cf = tmp.t_4a8d43 * tmp.t_d65c62;
-                tmp.t_a823a4 = tmp.t_4a8d43 * tmp.t_9795f2;
-                tmp.t_b2fbf9 = tmp.t_4a8d43 * tmp.t_b717aa;
+                tmp.e_sin_t_theta_dot = e * sin_t_theta_dot;
+                let e_pow4_cos_t_pow3 = e_pow4 * cos_t_pow3;
+                tmp.t_6cc40b = sin_t * e_pow4_cos_t_pow3;
+                tmp.t_f88fb0 = sin_t_theta_dot * e_pow4_cos_t_pow3;
+                tmp.t_1a0e7c = tmp.t_80e385 * t_d65c62;
+                tmp.t_8743b7 = tmp.t_80e385 * t_9795f2;
+                tmp.t_7eb7a2 = tmp.t_80e385 * t_b717aa;
+                tmp.t_4056cf = tmp.t_4a8d43 * t_d65c62;
+                tmp.t_a823a4 = tmp.t_4a8d43 * t_9795f2;
+                tmp.t_b2fbf9 = tmp.t_4a8d43 * t_b717aa;
                 tmp.t_3fc883 = -(6f64 * tmp.t_b22da4);
                 tmp.t_c19a37 = tmp.t_eb630d * tmp.t_08a95c;
                 tmp.t_9b5e35 = tmp.t_eb630d * tmp.t_3bb8a4;
@@ -776,14 +725,14 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp.t_efdbe4 = tmp.t_370baf * tmp.t_84cc46;
                 tmp.t_8a0ec0 = tmp.t_eb630d * tmp.t_46a48d;
                 tmp.t_6279e8 = tmp.t_eb630d * tmp.t_04ea85;
-                tmp.t_431fa0 = -(4f64 * tmp.t_f13b61);
-                tmp.t_96c374 = -(4f64 * tmp.t_762e7a);
+                tmp.t_431fa0 = -(4f64 * t_f13b61);
+                tmp.t_96c374 = -(4f64 * t_762e7a);
                 tmp.t_65adf2 = tmp.t_c15220 * tmp.e_sin_t;
                 tmp.t_b4a5a5 = tmp.t_65adf2 * beta_dot;
                 tmp.t_ee8b6d = tmp.t_65adf2 * alpha_dot;
                 tmp.t_1756b0 = -(4f64 * tmp.e_pow4_cos_t_pow4);
-                tmp.t_62bff0 = tmp.t_1756b0 * tmp.t_f13b61;
-                tmp.t_a23584 = tmp.t_1756b0 * tmp.t_762e7a;
+                tmp.t_62bff0 = tmp.t_1756b0 * t_f13b61;
+                tmp.t_a23584 = tmp.t_1756b0 * t_762e7a;
                 tmp.t_89dffe = tmp.t_c15220 * tmp.t_6cc40b;
                 tmp.t_e13858 = tmp.t_89dffe * beta_dot;
                 tmp.t_d1bd5c = tmp.t_89dffe * alpha_dot;
@@ -791,31 +740,31 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp.t_927495 = tmp.t_3abfc1 * tmp.t_84cc46;
                 tmp.t_68b21f = -(4f64 * tmp.e_cos_t);
                 tmp.t_b57912 = tmp.t_68b21f * tmp.t_84cc46;
-                tmp.t_44e063 = -(3f64 * tmp.t_beea5e);
+                tmp.t_44e063 = -(3f64 * t_beea5e);
                 tmp.t_f8908e = -(3f64 * tmp.t_4c6aa4);
                 tmp.t_3be39b = tmp.t_f8908e * tmp.t_f4b68d;
-                tmp.t_dc1495 = -(3f64 * tmp.t_cff48e);
+                tmp.t_dc1495 = -(3f64 * t_cff48e);
                 tmp.t_46f59f = tmp.t_f8908e * tmp.t_508cae;
                 tmp.t_09e005 = -(3f64 * tmp.cos_t_pow3_e_pow3);
-                tmp.t_08bcfd = tmp.t_09e005 * tmp.t_beea5e;
-                tmp.t_966041 = tmp.cos_t_pow3_e_pow3 * tmp.t_f8908e;
-                tmp.t_ae6cfc = tmp.t_966041 * tmp.t_f4b68d;
-                tmp.t_08cb0b = tmp.t_09e005 * tmp.t_cff48e;
-                tmp.t_4140a8 = tmp.t_966041 * tmp.t_508cae;
-                tmp.t_04399b = -(2f64 * tmp.t_d65c62);
+                tmp.t_08bcfd = tmp.t_09e005 * t_beea5e;
+                let t_966041 = tmp.cos_t_pow3_e_pow3 * tmp.t_f8908e;
+                tmp.t_ae6cfc = t_966041 * tmp.t_f4b68d;
+                tmp.t_08cb0b = tmp.t_09e005 * t_cff48e;
+                tmp.t_4140a8 = t_966041 * tmp.t_508cae;
+                tmp.t_04399b = -(2f64 * t_d65c62);
                 tmp.t_f3349d = tmp.t_23f924 * tmp.e_sin_t;
                 tmp.t_3275cb = tmp.t_f3349d * beta_dot;
                 tmp.t_a8ca4f = tmp.t_f3349d * alpha_dot;
-                tmp.t_2e9a09 = tmp.t_da524e * tmp.t_d65c62;
-                tmp.t_5cabee = tmp.t_da524e * tmp.t_9795f2;
-                tmp.t_3be7af = tmp.t_da524e * tmp.t_b717aa;
+                tmp.t_2e9a09 = tmp.t_da524e * t_d65c62;
+                tmp.t_5cabee = tmp.t_da524e * t_9795f2;
+                tmp.t_3be7af = tmp.t_da524e * t_b717aa;
                 tmp.t_2d7ac9 = tmp.t_23f924 * tmp.t_6cc40b;
                 tmp.t_cda8be = tmp.t_2d7ac9 * beta_dot;
                 tmp.t_6bfc0e = tmp.t_2d7ac9 * alpha_dot;
-                tmp.t_105f90 = -(2f64 * tmp.t_9795f2);
-                tmp.t_5351c5 = -(2f64 * tmp.t_b717aa);
+                tmp.t_105f90 = -(2f64 * t_9795f2);
+                tmp.t_5351c5 = -(2f64 * t_b717aa);
                 tmp.t_5ee22e = -tmp.t_84cc46 * tmp.e_pow4_cos_t_pow4;
-                tmp.t_8b6c11 = -tmp.t_84cc46;
+                let t_8b6c11 = -tmp.t_84cc46;
                 tmp.t_4f8e19 = alpha_dot * tmp.t_15a741;
                 tmp.t_c91c54 = 24f64 * tmp.e_sq_cos_t_sq;
                 tmp.t_dc8205 = tmp.t_c91c54 * tmp.t_4f8e19;
@@ -847,18 +796,18 @@ mod __lagrange_etkin_satellite_eccentric {
                 let c = this.c;
                 let n0 = this.n0;
                 let e = this.e;
-                tmp.t_71f323 = 18f64 * tmp.t_f4b68d;
-                tmp.t_961662 = tmp.t_71f323 * tmp.t_70e67d;
-                tmp.t_f38327 = 18f64 * tmp.t_508cae;
-                tmp.t_5034d1 = tmp.t_f38327 * tmp.t_70e67d;
-                tmp.t_efcc97 = tmp.t_71f323 * tmp.t_25c302;
-                tmp.t_9a3a58 = tmp.t_f38327 * tmp.t_25c302;
+                let t_71f323 = 18f64 * tmp.t_f4b68d;
+                tmp.t_961662 = t_71f323 * tmp.t_70e67d;
+                let t_f38327 = 18f64 * tmp.t_508cae;
+                tmp.t_5034d1 = t_f38327 * tmp.t_70e67d;
+                tmp.t_efcc97 = t_71f323 * tmp.t_25c302;
+                tmp.t_9a3a58 = t_f38327 * tmp.t_25c302;
                 tmp.t_82e0bd = tmp.t_cf7a40 * tmp.t_4f8e19;
                 tmp.t_0214db = tmp.t_cf7a40 * tmp.t_fac722;
                 tmp.t_f70b4a = tmp._16_e_cos_t_ * tmp.t_4f8e19;
                 tmp.t_790e44 = tmp._16_e_cos_t_ * tmp.t_fac722;
-                tmp.t_5fe535 = tmp.alpha_dot_sq * tmp.t_15a741;
-                tmp.t_8ef50e = tmp.t_713bce * tmp.t_5fe535;
+                let t_5fe535 = tmp.alpha_dot_sq * tmp.t_15a741;
+                tmp.t_8ef50e = tmp.t_713bce * t_5fe535;
                 tmp.t_f21221 = tmp.sin_beta * tmp.t_15b7d6;
                 tmp.t_e7a760 = beta_dot * tmp.t_713bce;
                 tmp.t_57044a = tmp.sin_alpha * tmp.t_15b7d6;
@@ -867,50 +816,50 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp.t_70124e = theta_dot * tmp.t_af91ee;
                 tmp.t_2f8ed0 = 12f64 * tmp.t_18ac39;
                 tmp.t_a4f5b5 = 12f64 * tmp.t_57fd6b;
-                tmp.t_4d4929 = 12f64 * tmp.t_ea9c34;
-                tmp.t_7b3b3e = tmp.t_4d4929 * tmp.t_08a95c;
-                tmp.t_708fb8 = tmp.t_4d4929 * tmp.t_3bb8a4;
+                let t_4d4929 = 12f64 * tmp.t_ea9c34;
+                tmp.t_7b3b3e = t_4d4929 * tmp.t_08a95c;
+                tmp.t_708fb8 = t_4d4929 * tmp.t_3bb8a4;
                 tmp.t_9fd364 = 12f64 * tmp.t_4c6aa4;
                 tmp.t_408647 = tmp.t_e7a760 * tmp.t_2b9f57;
                 tmp.t_3a5a4b = tmp.t_e7a760 * tmp.t_397fb3;
-                tmp.t_9f71ad = tmp.t_4d4929 * tmp.t_46a48d;
-                tmp.t_88d2b1 = tmp.t_4d4929 * tmp.t_04ea85;
-                tmp.t_3a37e1 = tmp.t_d83bf6
+                tmp.t_9f71ad = t_4d4929 * tmp.t_46a48d;
+                tmp.t_88d2b1 = t_4d4929 * tmp.t_04ea85;
+                let t_3a37e1 = tmp.t_d83bf6
                     * (tmp.cos_theta * (c_b - a_b - 2f64 * m_rod * tmp.a_sq));
-                tmp.t_acc0a2 = tmp.t_3a37e1 * (tmp.sin_theta * 9f64);
+                tmp.t_acc0a2 = t_3a37e1 * (tmp.sin_theta * 9f64);
                 tmp.t_057a8f = tmp.t_dcbae1 * 9f64;
                 tmp.t_ea6c35 = 8f64 * tmp.t_ea9c34;
-                tmp.t_814b98 = tmp.t_3310d7 * tmp.t_5fe535;
+                tmp.t_814b98 = tmp.t_3310d7 * t_5fe535;
                 tmp.t_11c19a = beta_dot * tmp.t_3310d7;
                 tmp.t_16c217 = tmp.t_11c19a * tmp.t_2b9f57;
                 tmp.t_6b44bb = tmp.t_11c19a * tmp.t_397fb3;
-                tmp.t_3cd79f = tmp._8_e_cos_t_ * tmp.t_5fe535;
+                tmp.t_3cd79f = tmp._8_e_cos_t_ * t_5fe535;
                 tmp.t_b26a4d = beta_dot * tmp._8_e_cos_t_;
                 tmp.t_c5961e = tmp.t_b26a4d * tmp.t_2b9f57;
                 tmp.t_b3327e = tmp.t_b26a4d * tmp.t_397fb3;
                 tmp.t_9b1aa6 = 6f64 * tmp.t_b22da4;
                 tmp.t_767816 = tmp.t_9b1aa6 * tmp.t_f4b68d;
                 tmp.t_bb9286 = tmp.t_9b1aa6 * tmp.t_508cae;
-                tmp.t_504ac8 = tmp.cos_t_pow3_e_pow3 * tmp.t_9b1aa6;
-                tmp.t_b533a4 = tmp.t_504ac8 * tmp.t_f4b68d;
-                tmp.t_e3e570 = tmp.t_504ac8 * tmp.t_508cae;
+                let t_504ac8 = tmp.cos_t_pow3_e_pow3 * tmp.t_9b1aa6;
+                tmp.t_b533a4 = t_504ac8 * tmp.t_f4b68d;
+                tmp.t_e3e570 = t_504ac8 * tmp.t_508cae;
                 tmp.t_d5881f = tmp.t_f21221 * tmp.beta_dot_sq;
                 tmp.t_2aa566 = tmp.t_57044a * tmp.alpha_dot_sq;
                 tmp.t_feead8 = tmp.t_18ac39 * beta_dot;
                 tmp.t_9db9c8 = 6f64 * tmp.t_d49d3d;
                 tmp.t_b4df71 = tmp.t_57fd6b * alpha_dot;
-                tmp.t_da60b6 = tmp.t_97b910 * beta_dot;
-                tmp.t_0b14ca = tmp.t_9db9c8 * tmp.t_da60b6;
-                tmp.t_cf7ff6 = tmp.t_97b910 * alpha_dot;
-                tmp.t_9530bd = tmp.t_9db9c8 * tmp.t_cf7ff6;
+                let t_da60b6 = tmp.t_97b910 * beta_dot;
+                tmp.t_0b14ca = tmp.t_9db9c8 * t_da60b6;
+                let t_cf7ff6 = tmp.t_97b910 * alpha_dot;
+                tmp.t_9530bd = tmp.t_9db9c8 * t_cf7ff6;
                 tmp.t_ed2cfc = 6f64 * tmp.t_083d76;
                 tmp.t_4d7f9b = tmp.t_f73bc4 * tmp.t_08a95c;
                 tmp.t_369c99 = tmp.t_f73bc4 * tmp.t_3bb8a4;
                 tmp.t_c81d35 = tmp.t_2b9f57 * tmp.beta_dot_sq;
                 tmp.t_2ebcba = tmp.t_dad02e * tmp.t_c81d35;
                 tmp.t_e364c1 = 6f64 * tmp.sin_t_e_sq_cos_t;
-                tmp.t_a05f17 = tmp.t_e364c1 * tmp.t_da60b6;
-                tmp.t_94b388 = tmp.t_e364c1 * tmp.t_cf7ff6;
+                tmp.t_a05f17 = tmp.t_e364c1 * t_da60b6;
+                tmp.t_94b388 = tmp.t_e364c1 * t_cf7ff6;
                 tmp.t_5fb0d1 = 6f64 * tmp.sin_t_theta_dot_e_sq_cos_t;
                 tmp.t_47af44 = tmp.t_f73bc4 * tmp.t_46a48d;
                 tmp.t_4d2b84 = tmp.t_f73bc4 * tmp.t_04ea85;
@@ -930,15 +879,15 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp.t_028c2b = 4f64 * tmp.t_4c6aa4;
                 tmp.t_c22a1b = tmp.t_ec283c * tmp.t_c81d35;
                 tmp.t_c13313 = tmp._4_e_cos_t_ * tmp.t_c81d35;
-                tmp._3_sin_theta_ = 3f64 * tmp.sin_theta;
-                tmp.t_c94aab = tmp._3_sin_theta_ * tmp.t_3a37e1;
+                let _3_sin_theta_ = 3f64 * tmp.sin_theta;
+                tmp.t_c94aab = _3_sin_theta_ * t_3a37e1;
                 tmp.t_3c879a = 3f64 * tmp.t_4c6aa4;
                 tmp.t_c7d34f = tmp.t_3c879a * tmp.t_dcbae1;
-                tmp.t_68ad8c = 2f64 * tmp.t_5fe535;
+                tmp.t_68ad8c = 2f64 * t_5fe535;
                 tmp._2_beta_dot_ = 2f64 * beta_dot;
                 tmp.e_sin_t_2_beta_dot = tmp.e_sin_t * tmp._2_beta_dot_;
                 tmp._2_e_sin_t_ = 2f64 * tmp.e_sin_t;
-                tmp.t_cc983f = tmp.t_5035a9 * tmp.t_5fe535;
+                tmp.t_cc983f = tmp.t_5035a9 * t_5fe535;
                 tmp.t_ee99f1 = tmp.e_pow4_cos_t_pow4 * tmp._2_beta_dot_;
                 tmp.t_217e8d = tmp.t_2b9f57 * tmp.e_pow4_cos_t_pow4;
                 tmp.t_8a30f5 = tmp._2_beta_dot_ * tmp.t_217e8d;
@@ -946,34 +895,34 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp.t_ba1c9f = tmp.t_6cc40b * tmp._2_beta_dot_;
                 tmp.t_19c05b = 2f64 * tmp.t_6cc40b;
                 tmp.t_8932e7 = tmp.t_ba1c9f * tmp.t_97b910;
-                tmp.t_2357b7 = tmp.t_19c05b * tmp.t_cf7ff6;
+                tmp.t_2357b7 = tmp.t_19c05b * t_cf7ff6;
                 tmp.t_9bb74e = 2f64 * tmp.t_f88fb0;
                 tmp.t_46d9bd = tmp.t_ba1c9f * tmp.t_4c6aa4;
-                tmp.t_ae52f0 = tmp.t_4c6aa4 * alpha_dot;
-                tmp.t_32e486 = tmp.t_19c05b * tmp.t_ae52f0;
+                let t_ae52f0 = tmp.t_4c6aa4 * alpha_dot;
+                tmp.t_32e486 = tmp.t_19c05b * t_ae52f0;
                 tmp.t_cd0578 = tmp.e_sin_t_2_beta_dot * tmp.t_97b910;
-                tmp.t_69a1d7 = tmp._2_e_sin_t_ * tmp.t_cf7ff6;
+                tmp.t_69a1d7 = tmp._2_e_sin_t_ * t_cf7ff6;
                 tmp.t_50e9ce = 2f64 * tmp.e_sin_t_theta_dot;
                 tmp.t_543361 = tmp._2_beta_dot_ * tmp.t_2b9f57;
                 tmp.t_27df69 = tmp._2_beta_dot_ * tmp.t_397fb3;
                 tmp.t_864de6 = tmp.e_sin_t_2_beta_dot * tmp.t_4c6aa4;
-                tmp.t_f40e26 = tmp._2_e_sin_t_ * tmp.t_ae52f0;
+                tmp.t_f40e26 = tmp._2_e_sin_t_ * t_ae52f0;
                 tmp.t_62d17c = tmp.t_c81d35 * tmp.e_pow4_cos_t_pow4;
                 tmp.t_0ed52d = tmp.sin_theta_plus_alpha * tmp.cos_theta_plus_beta;
                 tmp.t_25c9e6 = -(20f64 * tmp.t_25c302);
                 tmp.t_22e4c8 = tmp.cos_t_pow3_e_pow3 * tmp.t_0ed52d;
                 tmp.t_4c0253 = tmp.t_5fe6ab * tmp.t_d49d3d;
                 tmp.t_be0cd3 = tmp.t_5fe6ab * tmp.t_083d76;
-                tmp.theta_dot_sq = theta_dot * theta_dot;
-                tmp.t_3b7385 = tmp.theta_dot_sq * tmp.t_15a741;
+                let theta_dot_sq = theta_dot * theta_dot;
+                tmp.t_3b7385 = theta_dot_sq * tmp.t_15a741;
                 tmp.t_ac5373 = theta_dot * tmp.t_57044a;
-                tmp.t_211f5f = tmp.cos_theta * tmp.t_15b7d6;
-                tmp.t_d75087 = tmp.sin_theta_plus_alpha * tmp.t_211f5f;
+                let t_211f5f = tmp.cos_theta * tmp.t_15b7d6;
+                tmp.t_d75087 = tmp.sin_theta_plus_alpha * t_211f5f;
                 tmp.t_54c54a = tmp.t_5fe6ab * tmp.sin_t_e_sq_cos_t;
                 tmp.t_5080a2 = tmp.t_5fe6ab * tmp.sin_t_theta_dot_e_sq_cos_t;
                 tmp.t_241644 = -(10f64 * tmp.e_cos_t);
                 tmp.t_5a4502 = -(6f64 * tmp.cos_t_pow3_e_pow3);
-                tmp.t_eb3d8a = tmp.theta_dot_sq * tmp.t_57044a;
+                tmp.t_eb3d8a = theta_dot_sq * tmp.t_57044a;
                 tmp.t_2adde4 = tmp.t_eb630d * tmp.t_d49d3d;
                 tmp.t_60a950 = tmp.t_eb630d * tmp.t_083d76;
                 tmp.t_4185c5 = tmp.t_eb630d * tmp.sin_t_e_sq_cos_t;
@@ -985,28 +934,28 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp.t_c7a6b0 = tmp.e_sq_cos_t_sq * tmp.t_f8908e;
                 tmp.t_588d24 = tmp.t_23f924 * tmp.e_sin_t_theta_dot;
                 tmp.t_06eb78 = tmp.t_23f924 * tmp.t_f88fb0;
-                tmp.t_0c016c = c * (n0 * (-tmp.e_sq + 1f64).powf(-1.5f64));
-                tmp.t_db3bb2 = alpha_dot * tmp.t_0c016c;
+                let t_0c016c = c * (n0 * (-tmp.e_sq + 1f64).powf(-1.5f64));
+                tmp.t_db3bb2 = alpha_dot * t_0c016c;
                 tmp.t_de37ed = -(2f64 * tmp.e_cos_t);
-                tmp.t_e20911 = tmp.t_4d4929 * tmp.t_d49d3d;
-                tmp.t_afa429 = tmp.t_4d4929 * tmp.t_083d76;
-                tmp.t_a53c4c = tmp.t_4d4929 * tmp.sin_t_e_sq_cos_t;
-                tmp.t_e37608 = tmp.t_4d4929 * tmp.sin_t_theta_dot_e_sq_cos_t;
+                tmp.t_e20911 = t_4d4929 * tmp.t_d49d3d;
+                tmp.t_afa429 = t_4d4929 * tmp.t_083d76;
+                tmp.t_a53c4c = t_4d4929 * tmp.sin_t_e_sq_cos_t;
+                tmp.t_e37608 = t_4d4929 * tmp.sin_t_theta_dot_e_sq_cos_t;
                 tmp.t_a6f986 = 10f64 * tmp.t_e31694;
                 tmp.t_3efbfb = tmp.t_b22da4 * tmp.t_dad02e;
                 tmp.t_f69f88 = tmp.t_9db9c8 * tmp.t_97b910;
                 tmp.t_8e6d26 = tmp.t_ed2cfc * tmp.t_97b910;
                 tmp.t_b5cdb0 = tmp.t_f73bc4 * tmp.t_d49d3d;
                 tmp.t_ed7574 = tmp.t_f73bc4 * tmp.t_083d76;
-                tmp.t_30edd6 = tmp.t_2b9f57 * tmp.theta_dot_sq;
+                tmp.t_30edd6 = tmp.t_2b9f57 * theta_dot_sq;
                 tmp.t_5b5e89 = tmp.t_e364c1 * tmp.t_97b910;
                 tmp.t_2b70ab = tmp.t_5fb0d1 * tmp.t_97b910;
                 tmp.t_732a19 = tmp.t_f73bc4 * tmp.sin_t_e_sq_cos_t;
                 tmp.t_21b1a9 = tmp.t_f73bc4 * tmp.sin_t_theta_dot_e_sq_cos_t;
                 tmp.t_5c3c1c = tmp.t_854ad6 * tmp.e_sin_t_theta_dot;
                 tmp.t_fb9830 = tmp.t_854ad6 * tmp.t_f88fb0;
-                tmp.t_872183 = tmp.t_15b7d6 * tmp._3_sin_theta_;
-                tmp.t_d15be2 = tmp.cos_theta_plus_alpha * tmp.t_872183;
+                let t_872183 = tmp.t_15b7d6 * _3_sin_theta_;
+                tmp.t_d15be2 = tmp.cos_theta_plus_alpha * t_872183;
                 tmp.t_7471aa = tmp.t_19c05b * tmp.t_97b910;
                 tmp.t_446cfe = tmp.t_9bb74e * tmp.t_97b910;
                 tmp.t_964cb8 = tmp.t_19c05b * tmp.t_4c6aa4;
@@ -1018,10 +967,10 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp.t_8dcd02 = tmp.t_50e9ce * tmp.t_4c6aa4;
                 tmp.t_d270d2 = tmp.t_30edd6 * tmp.e_pow4_cos_t_pow4;
                 tmp.t_86cb08 = tmp.e_cos_t * (tmp.sin_theta * tmp.t_15b7d6);
-                tmp.t_76e553 = tmp.sin_theta_plus_beta * tmp.t_211f5f;
-                tmp.t_64711c = tmp.theta_dot_sq * tmp.t_f21221;
-                tmp.t_a8818a = beta_dot * tmp.t_0c016c;
-                tmp.t_eab9a1 = tmp.cos_theta_plus_beta * tmp.t_872183;
+                tmp.t_76e553 = tmp.sin_theta_plus_beta * t_211f5f;
+                tmp.t_64711c = theta_dot_sq * tmp.t_f21221;
+                tmp.t_a8818a = beta_dot * t_0c016c;
+                tmp.t_eab9a1 = tmp.cos_theta_plus_beta * t_872183;
             }
             let mut tmp = Temporaries::default();
             part0(self, t, q, q_dot, &mut tmp);
@@ -2018,21 +1967,13 @@ mod __lagrange_etkin_satellite_eccentric {
             #[derive(Default)]
             struct Temporaries {
                 cos_t: f64,
-                cos_t_sq: f64,
                 e_sq: f64,
                 e_sq_cos_t_sq: f64,
                 ell_sq: f64,
-                m_rod_sq: f64,
-                n0_sq: f64,
-                n0_sq_m_rod_sq_ell_sq: f64,
                 e_pow4: f64,
-                t_d878c1: f64,
                 _2_m_rod_: f64,
-                total_mass: f64,
                 t_6060e9: f64,
                 t_1998d8: f64,
-                _2_theta_: f64,
-                alpha_plus_2_theta: f64,
                 t_e3f65c: f64,
                 t_abb104: f64,
                 e_cos_t: f64,
@@ -2042,13 +1983,11 @@ mod __lagrange_etkin_satellite_eccentric {
                 cos_beta: f64,
                 sin_theta: f64,
                 sin_theta_plus_beta: f64,
-                t_9db4a3: f64,
                 t_aac669: f64,
                 t_02f381: f64,
                 sin_alpha: f64,
                 cos_alpha: f64,
                 sin_theta_plus_alpha: f64,
-                t_e25857: f64,
                 t_08fd59: f64,
                 t_c2649e: f64,
                 t_b0a6b8: f64,
@@ -2062,29 +2001,19 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_def5c5: f64,
                 t_f559ec: f64,
                 t_f4341a: f64,
-                e_pow3: f64,
-                cos_t_pow3: f64,
                 cos_t_pow3_e_pow3: f64,
                 t_f63b19: f64,
                 t_9fbc7f: f64,
-                t_9f1f80: f64,
                 cos_theta_plus_beta: f64,
-                t_fcd1ab: f64,
-                t_958729: f64,
                 t_8a7bcb: f64,
                 t_92b819: f64,
                 t_4a7cb6: f64,
                 t_4ffe0c: f64,
                 cos_theta_plus_alpha: f64,
-                t_2295a4: f64,
-                t_6977ec: f64,
                 t_22bc75: f64,
                 t_a8be02: f64,
                 a_sq: f64,
-                t_9fcb16: f64,
-                t_234074: f64,
                 t_d3fde3: f64,
-                t_4d0e5f: f64,
                 t_a3ba19: f64,
                 t_d758d9: f64,
                 t_a77b9a: f64,
@@ -2099,13 +2028,10 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_064456: f64,
                 t_5f42be: f64,
                 t_2ffaa9: f64,
-                t_8adc47: f64,
                 t_c07b51: f64,
                 t_4ac3eb: f64,
-                t_e12182: f64,
                 t_f8cc43: f64,
                 t_9d7e3d: f64,
-                t_6b8799: f64,
                 t_7d261c: f64,
                 t_aeb583: f64,
                 t_3cb261: f64,
@@ -2119,11 +2045,8 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_d01ce5: f64,
                 t_f8ea64: f64,
                 t_26fe35: f64,
-                t_0ff04f: f64,
                 t_05bf55: f64,
-                t_938159: f64,
                 t_0f2641: f64,
-                t_76c3b1: f64,
                 t_13e739: f64,
                 t_a1f3b6: f64,
                 t_c77fde: f64,
@@ -2139,7 +2062,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_e7cae5: f64,
                 t_abcf6c: f64,
                 t_4caacf: f64,
-                t_29fa7d: f64,
                 t_64bb8b: f64,
                 t_c02ce5: f64,
                 t_7637b7: f64,
@@ -2157,7 +2079,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 e_pow3_cos_t_sq: f64,
                 t_f16ded: f64,
                 t_808ea4: f64,
-                cos_alpha_minus_beta: f64,
                 t_994469: f64,
                 t_106495: f64,
                 t_3afab5: f64,
@@ -2245,13 +2166,9 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_de753b: f64,
                 t_784ad5: f64,
                 t_0b7a54: f64,
-                t_b93539: f64,
                 t_b2c9fc: f64,
-                t_ac3f41: f64,
-                t_95886d: f64,
                 t_c91c54: f64,
                 t_74b1a5: f64,
-                t_3a50db: f64,
                 t_869312: f64,
                 t_cf7a40: f64,
                 t_7371bd: f64,
@@ -2264,11 +2181,8 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_e4a34d: f64,
                 t_6f008e: f64,
                 t_713bce: f64,
-                t_f8c3d9: f64,
                 t_5ad759: f64,
-                t_5d40a2: f64,
                 t_b056ff: f64,
-                t_ba1862: f64,
                 t_e7b6df: f64,
                 t_a5459d: f64,
                 t_beea0e: f64,
@@ -2293,10 +2207,8 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_8ec1bd: f64,
                 t_dad02e: f64,
                 t_cf14ad: f64,
-                t_e08250: f64,
                 t_a317ee: f64,
                 t_6ce0f7: f64,
-                t_7004e8: f64,
                 t_9706ae: f64,
                 _6_e_sq_cos_t_: f64,
                 t_82baca: f64,
@@ -2333,7 +2245,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_6fab51: f64,
                 t_93f03f: f64,
                 t_dfc59b: f64,
-                t_8ddfe0: f64,
                 t_620a2b: f64,
                 t_24068e: f64,
                 t_498afe: f64,
@@ -2396,8 +2307,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_08d034: f64,
                 t_8cfb7c: f64,
                 t_ce4bf5: f64,
-                t_4136b6: f64,
-                t_d6b304: f64,
                 t_69c6c0: f64,
                 t_206b40: f64,
                 t_f9f3c2: f64,
@@ -2445,7 +2354,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_373a9a: f64,
                 t_3da50f: f64,
                 t_23abaa: f64,
-                t_30bbc7: f64,
                 t_73f58e: f64,
                 t_ee0b45: f64,
                 t_0020e5: f64,
@@ -2465,20 +2373,14 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_0976b0: f64,
                 t_d05622: f64,
                 t_2717ba: f64,
-                t_5c5f3a: f64,
-                t_4df799: f64,
-                t_4c8014: f64,
                 t_cdbbde: f64,
                 t_e46f87: f64,
-                t_a573d9: f64,
-                t_9f4b93: f64,
                 t_ec4f04: f64,
                 t_834888: f64,
                 t_24c709: f64,
                 t_c6192a: f64,
                 t_4397dc: f64,
                 t_caad45: f64,
-                t_f6ee4b: f64,
                 t_3a331b: f64,
                 t_7b4234: f64,
                 t_f7206b: f64,
@@ -2486,8 +2388,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_1b5925: f64,
                 t_46677f: f64,
                 t_2b4f01: f64,
-                theta_dot_sq: f64,
-                t_3b83c9: f64,
                 t_b46032: f64,
                 t_b3628e: f64,
                 t_d14d70: f64,
@@ -2495,7 +2395,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_43d2fc: f64,
                 t_006aaf: f64,
                 t_eea994: f64,
-                t_b34584: f64,
                 t_48d10c: f64,
                 cos_alpha_theta_dot_sq: f64,
                 t_483cbf: f64,
@@ -2508,7 +2407,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_56555b: f64,
                 t_a403a7: f64,
                 t_d10579: f64,
-                t_7de3b9: f64,
                 t_49af6e: f64,
                 t_65000f: f64,
                 t_b22124: f64,
@@ -2516,7 +2414,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_d1c6a9: f64,
                 t_f9fec1: f64,
                 t_62cd7a: f64,
-                t_2fb921: f64,
                 t_e72394: f64,
                 t_ff838e: f64,
                 t_ca5c80: f64,
@@ -2557,10 +2454,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_5e77e8: f64,
                 t_6cdbf2: f64,
                 t_ab1975: f64,
-                t_abd58b: f64,
-                t_ba5c3b: f64,
-                t_248f9d: f64,
-                t_56e346: f64,
                 t_9d8367: f64,
                 t_7225ab: f64,
                 t_b61ce9: f64,
@@ -2594,9 +2487,7 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_e1c324: f64,
                 t_560c5d: f64,
                 t_997536: f64,
-                beta_dot_sin_beta: f64,
                 t_86b1f1: f64,
-                sin_alpha_alpha_dot: f64,
                 t_94d114: f64,
                 t_4000cd: f64,
                 t_102a57: f64,
@@ -2611,7 +2502,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_abd090: f64,
                 t_f0ba30: f64,
                 t_7be67a: f64,
-                t_682d79: f64,
                 t_300fda: f64,
                 t_2f7064: f64,
                 t_88a53f: f64,
@@ -2627,12 +2517,10 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_c41efc: f64,
                 t_96007b: f64,
                 t_ecd146: f64,
-                t_600141: f64,
                 t_f5727e: f64,
                 t_796919: f64,
                 t_7a7879: f64,
                 t_4e40d2: f64,
-                t_ea99ee: f64,
                 t_b60884: f64,
                 t_cc3ecc: f64,
                 t_b467ab: f64,
@@ -2641,7 +2529,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_33b2c0: f64,
                 t_b8320f: f64,
                 t_ea7256: f64,
-                t_879584: f64,
                 t_482314: f64,
                 t_c2fe6d: f64,
                 t_14f8fa: f64,
@@ -2654,7 +2541,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_b75297: f64,
                 t_e6a69a: f64,
                 t_be1c1d: f64,
-                t_57949b: f64,
                 t_c5a446: f64,
                 t_17a6ae: f64,
                 t_d5725d: f64,
@@ -2662,7 +2548,6 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_5b6039: f64,
                 t_cc56b8: f64,
                 t_b1c5fe: f64,
-                t_2ef590: f64,
                 t_f13cfe: f64,
                 t_19b474: f64,
                 t_6f2e5f: f64,
@@ -2693,10 +2578,8 @@ mod __lagrange_etkin_satellite_eccentric {
                 t_b54ab5: f64,
                 t_40481d: f64,
                 t_26f146: f64,
-                t_0c64b4: f64,
                 t_01a337: f64,
                 t_02e4f7: f64,
-                t_0c016c: f64,
                 t_b224f8: f64,
                 t_55a9ad: f64,
             }
@@ -2730,23 +2613,22 @@ mod __lagrange_etkin_satellite_eccentric {
                 let alpha_ddot = q_ddot[1];
                 let beta_ddot = q_ddot[2];
                 tmp.cos_t = t.cos();
-                tmp.cos_t_sq = tmp.cos_t * tmp.cos_t;
+                let cos_t_sq = tmp.cos_t * tmp.cos_t;
                 tmp.e_sq = e * e;
-                tmp.e_sq_cos_t_sq = tmp.e_sq * tmp.cos_t_sq;
+                tmp.e_sq_cos_t_sq = tmp.e_sq * cos_t_sq;
                 tmp.ell_sq = ell * ell;
-                tmp.m_rod_sq = m_rod * m_rod;
-                tmp.n0_sq = n0 * n0;
-                tmp.n0_sq_m_rod_sq_ell_sq = tmp.n0_sq * (tmp.m_rod_sq * tmp.ell_sq);
+                let m_rod_sq = m_rod * m_rod;
+                let n0_sq = n0 * n0;
+                let n0_sq_m_rod_sq_ell_sq = n0_sq * (m_rod_sq * tmp.ell_sq);
                 tmp.e_pow4 = e.powi(4);
-                tmp.t_d878c1 = 3f64 * tmp.e_pow4 - e.powi(6) - 3f64 * tmp.e_sq + 1f64;
+                let t_d878c1 = 3f64 * tmp.e_pow4 - e.powi(6) - 3f64 * tmp.e_sq + 1f64;
                 tmp._2_m_rod_ = 2f64 * m_rod;
-                tmp.total_mass = m_b + tmp._2_m_rod_;
-                tmp.t_6060e9 = tmp.n0_sq_m_rod_sq_ell_sq
-                    / (tmp.total_mass * tmp.t_d878c1);
+                let total_mass = m_b + tmp._2_m_rod_;
+                tmp.t_6060e9 = n0_sq_m_rod_sq_ell_sq / (total_mass * t_d878c1);
                 tmp.t_1998d8 = tmp.t_6060e9 * tmp.e_sq_cos_t_sq;
-                tmp._2_theta_ = 2f64 * theta;
-                tmp.alpha_plus_2_theta = alpha + tmp._2_theta_;
-                tmp.t_e3f65c = (tmp.alpha_plus_2_theta + beta).cos();
+                let _2_theta_ = 2f64 * theta;
+                let alpha_plus_2_theta = alpha + _2_theta_;
+                tmp.t_e3f65c = (alpha_plus_2_theta + beta).cos();
                 tmp.t_abb104 = -tmp.t_e3f65c * 36f64;
                 tmp.e_cos_t = e * tmp.cos_t;
                 tmp.t_04b7b7 = tmp.t_6060e9 * tmp.e_cos_t;
@@ -2756,131 +2638,131 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp.sin_theta = theta.sin();
                 tmp.sin_theta_plus_beta = tmp.sin_theta * tmp.cos_beta
                     + tmp.cos_theta * tmp.sin_beta;
-                tmp.t_9db4a3 = tmp.sin_theta_plus_beta * tmp.sin_theta_plus_beta;
+                let t_9db4a3 = tmp.sin_theta_plus_beta * tmp.sin_theta_plus_beta;
                 tmp.t_aac669 = -(18f64 * tmp.t_1998d8);
-                tmp.t_02f381 = tmp.t_aac669 * tmp.t_9db4a3;
+                tmp.t_02f381 = tmp.t_aac669 * t_9db4a3;
                 tmp.sin_alpha = alpha.sin();
                 tmp.cos_alpha = alpha.cos();
                 tmp.sin_theta_plus_alpha = tmp.sin_theta * tmp.cos_alpha
                     + tmp.cos_theta * tmp.sin_alpha;
-                tmp.t_e25857 = tmp.sin_theta_plus_alpha * tmp.sin_theta_plus_alpha;
-                tmp.t_08fd59 = tmp.t_aac669 * tmp.t_e25857;
-                tmp.t_c2649e = tmp.n0_sq / tmp.t_d878c1;
+                let t_e25857 = tmp.sin_theta_plus_alpha * tmp.sin_theta_plus_alpha;
+                tmp.t_08fd59 = tmp.t_aac669 * t_e25857;
+                tmp.t_c2649e = n0_sq / t_d878c1;
                 tmp.t_b0a6b8 = m_rod * ell * (a * tmp.t_c2649e);
                 tmp.t_82daf3 = tmp.t_b0a6b8 * tmp.e_sq_cos_t_sq;
-                tmp.cos_beta_plus_2_theta = (beta + tmp._2_theta_).cos();
+                tmp.cos_beta_plus_2_theta = (beta + _2_theta_).cos();
                 tmp.t_f29d17 = -tmp.cos_beta_plus_2_theta * 18f64;
-                tmp.cos_alpha_plus_2_theta = tmp.alpha_plus_2_theta.cos();
+                tmp.cos_alpha_plus_2_theta = alpha_plus_2_theta.cos();
                 tmp.t_110c77 = -tmp.cos_alpha_plus_2_theta * 18f64;
                 tmp.t_308e0c = -(18f64 * tmp.t_04b7b7);
-                tmp.t_c1e7bd = tmp.t_308e0c * tmp.t_9db4a3;
-                tmp.t_def5c5 = tmp.t_308e0c * tmp.t_e25857;
+                tmp.t_c1e7bd = tmp.t_308e0c * t_9db4a3;
+                tmp.t_def5c5 = tmp.t_308e0c * t_e25857;
                 tmp.t_f559ec = tmp.t_b0a6b8 * tmp.e_cos_t;
                 tmp.t_f4341a = -tmp.t_e3f65c * 12f64;
-                tmp.e_pow3 = e.powi(3);
-                tmp.cos_t_pow3 = tmp.cos_t.powi(3);
-                tmp.cos_t_pow3_e_pow3 = tmp.cos_t_pow3 * tmp.e_pow3;
+                let e_pow3 = e.powi(3);
+                let cos_t_pow3 = tmp.cos_t.powi(3);
+                tmp.cos_t_pow3_e_pow3 = cos_t_pow3 * e_pow3;
                 tmp.t_f63b19 = tmp.t_6060e9 * tmp.cos_t_pow3_e_pow3;
                 tmp.t_9fbc7f = (m_rod * tmp.ell_sq + b_rod) * tmp.t_c2649e;
-                tmp.t_9f1f80 = tmp.e_sq_cos_t_sq * tmp.t_9fbc7f;
+                let t_9f1f80 = tmp.e_sq_cos_t_sq * tmp.t_9fbc7f;
                 tmp.cos_theta_plus_beta = tmp.cos_theta * tmp.cos_beta
                     - tmp.sin_theta * tmp.sin_beta;
-                tmp.t_fcd1ab = tmp.cos_theta_plus_beta * tmp.cos_theta_plus_beta;
-                tmp.t_958729 = -tmp.t_fcd1ab * 9f64;
-                tmp.t_8a7bcb = tmp.t_958729 * tmp.t_9f1f80;
-                tmp.t_92b819 = tmp.n0_sq_m_rod_sq_ell_sq
-                    * (tmp.total_mass
-                        / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * tmp.m_rod_sq)
-                            * tmp.t_d878c1));
+                let t_fcd1ab = tmp.cos_theta_plus_beta * tmp.cos_theta_plus_beta;
+                let t_958729 = -t_fcd1ab * 9f64;
+                tmp.t_8a7bcb = t_958729 * t_9f1f80;
+                tmp.t_92b819 = n0_sq_m_rod_sq_ell_sq
+                    * (total_mass
+                        / ((m_b * m_b + 4f64 * m_b * m_rod + 4f64 * m_rod_sq)
+                            * t_d878c1));
                 tmp.t_4a7cb6 = tmp.t_92b819 * tmp.e_sq_cos_t_sq;
-                tmp.t_4ffe0c = tmp.t_958729 * tmp.t_4a7cb6;
+                tmp.t_4ffe0c = t_958729 * tmp.t_4a7cb6;
                 tmp.cos_theta_plus_alpha = tmp.cos_theta * tmp.cos_alpha
                     - tmp.sin_theta * tmp.sin_alpha;
-                tmp.t_2295a4 = tmp.cos_theta_plus_alpha * tmp.cos_theta_plus_alpha;
-                tmp.t_6977ec = -tmp.t_2295a4 * 9f64;
-                tmp.t_22bc75 = tmp.t_6977ec * tmp.t_9f1f80;
-                tmp.t_a8be02 = tmp.t_6977ec * tmp.t_4a7cb6;
+                let t_2295a4 = tmp.cos_theta_plus_alpha * tmp.cos_theta_plus_alpha;
+                let t_6977ec = -t_2295a4 * 9f64;
+                tmp.t_22bc75 = t_6977ec * t_9f1f80;
+                tmp.t_a8be02 = t_6977ec * tmp.t_4a7cb6;
                 tmp.a_sq = a * a;
-                tmp.t_9fcb16 = (c_b - a_b - 2f64 * m_rod * tmp.a_sq) * tmp.t_c2649e;
-                tmp.t_234074 = tmp.sin_theta * tmp.sin_theta * tmp.t_9fcb16;
-                tmp.t_d3fde3 = -(9f64 * tmp.t_234074);
-                tmp.t_4d0e5f = tmp.e_cos_t * tmp.t_9fbc7f;
-                tmp.t_a3ba19 = tmp.t_958729 * tmp.t_4d0e5f;
+                let t_9fcb16 = (c_b - a_b - 2f64 * m_rod * tmp.a_sq) * tmp.t_c2649e;
+                let t_234074 = tmp.sin_theta * tmp.sin_theta * t_9fcb16;
+                tmp.t_d3fde3 = -(9f64 * t_234074);
+                let t_4d0e5f = tmp.e_cos_t * tmp.t_9fbc7f;
+                tmp.t_a3ba19 = t_958729 * t_4d0e5f;
                 tmp.t_d758d9 = tmp.t_92b819 * tmp.e_cos_t;
-                tmp.t_a77b9a = tmp.t_958729 * tmp.t_d758d9;
-                tmp.t_a4800f = tmp.t_6977ec * tmp.t_4d0e5f;
-                tmp.t_ff0c5c = tmp.t_6977ec * tmp.t_d758d9;
+                tmp.t_a77b9a = t_958729 * tmp.t_d758d9;
+                tmp.t_a4800f = t_6977ec * t_4d0e5f;
+                tmp.t_ff0c5c = t_6977ec * tmp.t_d758d9;
                 tmp.t_5c856a = -(6f64 * tmp.t_6060e9);
-                tmp.t_5c4e13 = tmp.t_5c856a * tmp.t_9db4a3;
-                tmp.t_34d5ef = tmp.t_5c856a * tmp.t_e25857;
+                tmp.t_5c4e13 = tmp.t_5c856a * t_9db4a3;
+                tmp.t_34d5ef = tmp.t_5c856a * t_e25857;
                 tmp.t_b97f81 = -(6f64 * tmp.t_b0a6b8);
                 tmp.t_ff0527 = -(6f64 * tmp.t_f63b19);
-                tmp.t_c13e02 = tmp.t_ff0527 * tmp.t_9db4a3;
-                tmp.t_064456 = tmp.t_ff0527 * tmp.t_e25857;
+                tmp.t_c13e02 = tmp.t_ff0527 * t_9db4a3;
+                tmp.t_064456 = tmp.t_ff0527 * t_e25857;
                 tmp.t_5f42be = tmp.t_b0a6b8 * tmp.cos_t_pow3_e_pow3;
                 tmp.t_2ffaa9 = -(6f64 * tmp.t_5f42be);
-                tmp.t_8adc47 = -(3f64 * tmp.t_fcd1ab);
-                tmp.t_c07b51 = tmp.t_8adc47 * tmp.t_9fbc7f;
-                tmp.t_4ac3eb = tmp.t_8adc47 * tmp.t_92b819;
-                tmp.t_e12182 = -(3f64 * tmp.t_2295a4);
-                tmp.t_f8cc43 = tmp.t_e12182 * tmp.t_9fbc7f;
-                tmp.t_9d7e3d = tmp.t_e12182 * tmp.t_92b819;
-                tmp.t_6b8799 = tmp.cos_t_pow3_e_pow3 * tmp.t_9fbc7f;
-                tmp.t_7d261c = tmp.t_8adc47 * tmp.t_6b8799;
+                let t_8adc47 = -(3f64 * t_fcd1ab);
+                tmp.t_c07b51 = t_8adc47 * tmp.t_9fbc7f;
+                tmp.t_4ac3eb = t_8adc47 * tmp.t_92b819;
+                let t_e12182 = -(3f64 * t_2295a4);
+                tmp.t_f8cc43 = t_e12182 * tmp.t_9fbc7f;
+                tmp.t_9d7e3d = t_e12182 * tmp.t_92b819;
+                let t_6b8799 = tmp.cos_t_pow3_e_pow3 * tmp.t_9fbc7f;
+                tmp.t_7d261c = t_8adc47 * t_6b8799;
                 tmp.t_aeb583 = tmp.t_92b819 * tmp.cos_t_pow3_e_pow3;
-                tmp.t_3cb261 = tmp.t_8adc47 * tmp.t_aeb583;
-                tmp.t_90e382 = tmp.t_e12182 * tmp.t_6b8799;
-                tmp.t_e9e0d7 = tmp.t_e12182 * tmp.t_aeb583;
-                tmp.t_8d2d05 = -(3f64 * tmp.t_234074);
+                tmp.t_3cb261 = t_8adc47 * tmp.t_aeb583;
+                tmp.t_90e382 = t_e12182 * t_6b8799;
+                tmp.t_e9e0d7 = t_e12182 * tmp.t_aeb583;
+                tmp.t_8d2d05 = -(3f64 * t_234074);
                 tmp.t_fa3d51 = tmp.t_e3f65c * 18f64;
                 tmp.t_e576c0 = 18f64 * tmp.t_1998d8;
-                tmp.t_646f81 = tmp.t_e576c0 * tmp.t_fcd1ab;
-                tmp.t_fd7858 = tmp.t_e576c0 * tmp.t_2295a4;
+                tmp.t_646f81 = tmp.t_e576c0 * t_fcd1ab;
+                tmp.t_fd7858 = tmp.t_e576c0 * t_2295a4;
                 tmp.t_d01ce5 = 18f64 * tmp.t_04b7b7;
-                tmp.t_f8ea64 = tmp.t_d01ce5 * tmp.t_fcd1ab;
-                tmp.t_26fe35 = tmp.t_d01ce5 * tmp.t_2295a4;
-                tmp.t_0ff04f = tmp.cos_theta * tmp.cos_theta * tmp.t_9fcb16;
-                tmp.t_05bf55 = 9f64 * tmp.t_0ff04f;
-                tmp.t_938159 = tmp.t_9db4a3 * 9f64;
-                tmp.t_0f2641 = tmp.t_938159 * tmp.t_9f1f80;
-                tmp.t_76c3b1 = tmp.t_e25857 * 9f64;
-                tmp.t_13e739 = tmp.t_76c3b1 * tmp.t_9f1f80;
-                tmp.t_a1f3b6 = tmp.t_938159 * tmp.t_4a7cb6;
-                tmp.t_c77fde = tmp.t_76c3b1 * tmp.t_4a7cb6;
-                tmp.t_65adab = tmp.t_938159 * tmp.t_4d0e5f;
-                tmp.t_7ed1d3 = tmp.t_76c3b1 * tmp.t_4d0e5f;
-                tmp.t_e32830 = tmp.t_938159 * tmp.t_d758d9;
-                tmp.t_aad788 = tmp.t_76c3b1 * tmp.t_d758d9;
+                tmp.t_f8ea64 = tmp.t_d01ce5 * t_fcd1ab;
+                tmp.t_26fe35 = tmp.t_d01ce5 * t_2295a4;
+                let t_0ff04f = tmp.cos_theta * tmp.cos_theta * t_9fcb16;
+                tmp.t_05bf55 = 9f64 * t_0ff04f;
+                let t_938159 = t_9db4a3 * 9f64;
+                tmp.t_0f2641 = t_938159 * t_9f1f80;
+                let t_76c3b1 = t_e25857 * 9f64;
+                tmp.t_13e739 = t_76c3b1 * t_9f1f80;
+                tmp.t_a1f3b6 = t_938159 * tmp.t_4a7cb6;
+                tmp.t_c77fde = t_76c3b1 * tmp.t_4a7cb6;
+                tmp.t_65adab = t_938159 * t_4d0e5f;
+                tmp.t_7ed1d3 = t_76c3b1 * t_4d0e5f;
+                tmp.t_e32830 = t_938159 * tmp.t_d758d9;
+                tmp.t_aad788 = t_76c3b1 * tmp.t_d758d9;
                 tmp.t_7b799f = 6f64 * tmp.t_e3f65c;
                 tmp.t_2b07e7 = 6f64 * tmp.t_6060e9;
-                tmp.t_311aca = tmp.t_2b07e7 * tmp.t_fcd1ab;
-                tmp.t_d08d3f = tmp.t_2b07e7 * tmp.t_2295a4;
+                tmp.t_311aca = tmp.t_2b07e7 * t_fcd1ab;
+                tmp.t_d08d3f = tmp.t_2b07e7 * t_2295a4;
                 tmp.t_4194da = 6f64 * tmp.t_f63b19;
-                tmp.t_e7cae5 = tmp.t_4194da * tmp.t_fcd1ab;
-                tmp.t_abcf6c = tmp.t_4194da * tmp.t_2295a4;
-                tmp.t_4caacf = 3f64 * tmp.t_0ff04f;
-                tmp.t_29fa7d = 3f64 * tmp.t_9fbc7f;
-                tmp.t_64bb8b = tmp.t_29fa7d * tmp.t_9db4a3;
+                tmp.t_e7cae5 = tmp.t_4194da * t_fcd1ab;
+                tmp.t_abcf6c = tmp.t_4194da * t_2295a4;
+                tmp.t_4caacf = 3f64 * t_0ff04f;
+                let t_29fa7d = 3f64 * tmp.t_9fbc7f;
+                tmp.t_64bb8b = t_29fa7d * t_9db4a3;
                 tmp.t_c02ce5 = tmp.t_64bb8b * tmp.cos_t_pow3_e_pow3;
-                tmp.t_7637b7 = tmp.t_29fa7d * tmp.t_e25857;
+                tmp.t_7637b7 = t_29fa7d * t_e25857;
                 tmp.t_9786c4 = tmp.t_7637b7 * tmp.cos_t_pow3_e_pow3;
                 tmp.t_294875 = 3f64 * tmp.t_aeb583;
-                tmp.t_c55b06 = tmp.t_294875 * tmp.t_9db4a3;
-                tmp.t_f668ca = tmp.t_294875 * tmp.t_e25857;
+                tmp.t_c55b06 = tmp.t_294875 * t_9db4a3;
+                tmp.t_f668ca = tmp.t_294875 * t_e25857;
                 tmp.t_8397af = 3f64 * tmp.t_92b819;
-                tmp.t_ea9b95 = tmp.t_8397af * tmp.t_9db4a3;
-                tmp.t_f812ad = tmp.t_8397af * tmp.t_e25857;
+                tmp.t_ea9b95 = tmp.t_8397af * t_9db4a3;
+                tmp.t_f812ad = tmp.t_8397af * t_e25857;
                 tmp.sin_t = t.sin();
                 tmp.sin_alpha_minus_beta = tmp.sin_alpha * tmp.cos_beta
                     - tmp.cos_alpha * tmp.sin_beta;
                 tmp.t_d415ed = tmp.sin_alpha_minus_beta * tmp.sin_t;
                 tmp.t_6dc023 = tmp.t_6060e9 * tmp.t_d415ed;
-                tmp.e_pow3_cos_t_sq = tmp.e_pow3 * tmp.cos_t_sq;
+                tmp.e_pow3_cos_t_sq = e_pow3 * cos_t_sq;
                 tmp.t_f16ded = -(24f64 * tmp.e_pow3_cos_t_sq);
                 tmp.t_808ea4 = theta_dot * tmp.t_6dc023;
-                tmp.cos_alpha_minus_beta = tmp.cos_alpha * tmp.cos_beta
+                let cos_alpha_minus_beta = tmp.cos_alpha * tmp.cos_beta
                     + tmp.sin_alpha * tmp.sin_beta;
-                tmp.t_994469 = tmp.cos_alpha_minus_beta * tmp.t_6060e9;
+                tmp.t_994469 = cos_alpha_minus_beta * tmp.t_6060e9;
                 tmp.t_106495 = beta_dot * tmp.t_994469;
                 tmp.t_3afab5 = -(24f64 * tmp.e_sq_cos_t_sq);
                 tmp.t_530a2f = tmp.t_3afab5 * tmp.t_106495;
@@ -2909,7 +2791,7 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp.t_398056 = tmp.beta_dot_sq * tmp.t_994469;
                 tmp.t_6d6427 = -(12f64 * tmp.e_sq_cos_t_sq);
                 tmp.t_332f94 = tmp.t_6d6427 * tmp.t_398056;
-                tmp.t_cbb1db = tmp.cos_alpha_minus_beta * tmp.t_92b819;
+                tmp.t_cbb1db = cos_alpha_minus_beta * tmp.t_92b819;
                 tmp.t_a22eaa = alpha_dot * tmp.t_cbb1db;
                 tmp.t_af1f50 = tmp.t_6d6427 * tmp.t_a22eaa;
                 tmp.t_2178ef = theta_dot * tmp.t_cbb1db;
@@ -2921,7 +2803,7 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp.t_6302a8 = -(9f64 * tmp.t_82daf3);
                 tmp.t_0b812c = -(9f64 * tmp.t_f559ec);
                 tmp.t_2edfe4 = -e * 8f64;
-                tmp.e_pow4_cos_t_pow3 = tmp.e_pow4 * tmp.cos_t_pow3;
+                tmp.e_pow4_cos_t_pow3 = tmp.e_pow4 * cos_t_pow3;
                 tmp.t_c3393e = -(8f64 * tmp.e_pow4_cos_t_pow3);
                 tmp.t_80e385 = -(8f64 * tmp.cos_t_pow3_e_pow3);
                 tmp.t_d0010a = tmp.t_80e385 * tmp.t_398056;
@@ -2997,31 +2879,31 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp.t_de753b = tmp.t_da524e * tmp.t_a22eaa;
                 tmp.t_784ad5 = tmp.t_da524e * tmp.t_857ffa;
                 tmp.t_0b7a54 = -(2f64 * tmp.e_pow4_cos_t_pow3);
-                tmp.t_b93539 = -tmp.t_bd43ea;
+                let t_b93539 = -tmp.t_bd43ea;
                 tmp.t_b2c9fc = tmp.t_bd43ea * tmp.e_pow4_cos_t_pow4;
-                tmp.t_ac3f41 = -tmp.t_b2c9fc;
-                tmp.t_95886d = alpha_dot * tmp.t_994469;
+                let t_ac3f41 = -tmp.t_b2c9fc;
+                let t_95886d = alpha_dot * tmp.t_994469;
                 tmp.t_c91c54 = 24f64 * tmp.e_sq_cos_t_sq;
-                tmp.t_74b1a5 = tmp.t_c91c54 * tmp.t_95886d;
-                tmp.t_3a50db = alpha_dot * tmp.t_65d2b0;
-                tmp.t_869312 = tmp.t_c91c54 * tmp.t_3a50db;
+                tmp.t_74b1a5 = tmp.t_c91c54 * t_95886d;
+                let t_3a50db = alpha_dot * tmp.t_65d2b0;
+                tmp.t_869312 = tmp.t_c91c54 * t_3a50db;
                 tmp.t_cf7a40 = 16f64 * tmp.cos_t_pow3_e_pow3;
-                tmp.t_7371bd = tmp.t_cf7a40 * tmp.t_95886d;
-                tmp.t_72e20a = tmp.t_cf7a40 * tmp.t_3a50db;
+                tmp.t_7371bd = tmp.t_cf7a40 * t_95886d;
+                tmp.t_72e20a = tmp.t_cf7a40 * t_3a50db;
                 tmp._16_e_cos_t_ = 16f64 * tmp.e_cos_t;
-                tmp.t_54019a = tmp._16_e_cos_t_ * tmp.t_95886d;
-                tmp.t_295099 = tmp._16_e_cos_t_ * tmp.t_3a50db;
+                tmp.t_54019a = tmp._16_e_cos_t_ * t_95886d;
+                tmp.t_295099 = tmp._16_e_cos_t_ * t_3a50db;
                 tmp.cos_alpha_alpha_dot = tmp.cos_alpha * alpha_dot;
                 tmp.t_7955a0 = 12f64 * tmp.t_82daf3;
                 tmp.t_e4a34d = theta_dot * tmp.t_b0a6b8;
                 tmp.t_6f008e = tmp.t_e4a34d * tmp.cos_alpha_alpha_dot;
                 tmp.t_713bce = 12f64 * tmp.e_sq_cos_t_sq;
-                tmp.t_f8c3d9 = tmp.alpha_dot_sq * tmp.t_994469;
-                tmp.t_5ad759 = tmp.t_713bce * tmp.t_f8c3d9;
-                tmp.t_5d40a2 = beta_dot * tmp.t_cbb1db;
-                tmp.t_b056ff = tmp.t_713bce * tmp.t_5d40a2;
-                tmp.t_ba1862 = beta_dot * tmp.t_2178ef;
-                tmp.t_e7b6df = tmp.t_713bce * tmp.t_ba1862;
+                let t_f8c3d9 = tmp.alpha_dot_sq * tmp.t_994469;
+                tmp.t_5ad759 = tmp.t_713bce * t_f8c3d9;
+                let t_5d40a2 = beta_dot * tmp.t_cbb1db;
+                tmp.t_b056ff = tmp.t_713bce * t_5d40a2;
+                let t_ba1862 = beta_dot * tmp.t_2178ef;
+                tmp.t_e7b6df = tmp.t_713bce * t_ba1862;
                 tmp.t_a5459d = tmp.t_92b819 * tmp.t_d415ed;
                 tmp.t_beea0e = 12f64 * tmp.e_pow3_cos_t_sq;
                 tmp.t_f2e649 = theta_dot * tmp.t_a5459d;
@@ -3032,32 +2914,32 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp.t_a80d60 = tmp.t_a753cc * tmp.t_e3f65c;
                 tmp.t_723220 = 8f64 * tmp.t_5f42be;
                 tmp.t_3310d7 = 8f64 * tmp.cos_t_pow3_e_pow3;
-                tmp.t_998a47 = tmp.t_3310d7 * tmp.t_f8c3d9;
-                tmp.t_add771 = tmp.t_3310d7 * tmp.t_5d40a2;
-                tmp.t_919afd = tmp.t_3310d7 * tmp.t_ba1862;
+                tmp.t_998a47 = tmp.t_3310d7 * t_f8c3d9;
+                tmp.t_add771 = tmp.t_3310d7 * t_5d40a2;
+                tmp.t_919afd = tmp.t_3310d7 * t_ba1862;
                 tmp.t_b980d8 = 8f64 * tmp.t_f559ec;
                 tmp._8_e_cos_t_ = 8f64 * tmp.e_cos_t;
-                tmp.t_4bc3e4 = tmp._8_e_cos_t_ * tmp.t_f8c3d9;
-                tmp.t_b7cf3e = tmp._8_e_cos_t_ * tmp.t_5d40a2;
-                tmp.t_fcf1c6 = tmp._8_e_cos_t_ * tmp.t_ba1862;
+                tmp.t_4bc3e4 = tmp._8_e_cos_t_ * t_f8c3d9;
+                tmp.t_b7cf3e = tmp._8_e_cos_t_ * t_5d40a2;
+                tmp.t_fcf1c6 = tmp._8_e_cos_t_ * t_ba1862;
                 tmp.cos_alpha_alpha_dot_sq = tmp.cos_alpha * tmp.alpha_dot_sq;
                 tmp.t_6c9a00 = 6f64 * tmp.t_82daf3;
                 tmp.t_8ec1bd = tmp.t_cbb1db * tmp.beta_dot_sq;
                 tmp.t_dad02e = 6f64 * tmp.e_sq_cos_t_sq;
                 tmp.t_cf14ad = tmp.t_dad02e * tmp.t_8ec1bd;
-                tmp.t_e08250 = beta_dot * tmp.t_a5459d;
+                let t_e08250 = beta_dot * tmp.t_a5459d;
                 tmp.t_a317ee = 6f64 * tmp.e_pow3_cos_t_sq;
-                tmp.t_6ce0f7 = tmp.t_a317ee * tmp.t_e08250;
-                tmp.t_7004e8 = alpha_dot * tmp.t_a5459d;
-                tmp.t_9706ae = tmp.t_a317ee * tmp.t_7004e8;
+                tmp.t_6ce0f7 = tmp.t_a317ee * t_e08250;
+                let t_7004e8 = alpha_dot * tmp.t_a5459d;
+                tmp.t_9706ae = tmp.t_a317ee * t_7004e8;
                 tmp._6_e_sq_cos_t_ = 6f64 * tmp.e_sq_cos_t;
-                tmp.t_82baca = tmp._6_e_sq_cos_t_ * tmp.t_e08250;
-                tmp.t_5f2627 = tmp._6_e_sq_cos_t_ * tmp.t_7004e8;
-                tmp.t_5509ba = 4f64 * tmp.t_95886d;
-                tmp.t_6223f9 = 4f64 * tmp.t_3a50db;
+                tmp.t_82baca = tmp._6_e_sq_cos_t_ * t_e08250;
+                tmp.t_5f2627 = tmp._6_e_sq_cos_t_ * t_7004e8;
+                tmp.t_5509ba = 4f64 * t_95886d;
+                tmp.t_6223f9 = 4f64 * t_3a50db;
                 tmp.t_7077e5 = 4f64 * tmp.e_pow4_cos_t_pow4;
-                tmp.t_b3e3f0 = tmp.t_7077e5 * tmp.t_95886d;
-                tmp.t_4116bb = tmp.t_7077e5 * tmp.t_3a50db;
+                tmp.t_b3e3f0 = tmp.t_7077e5 * t_95886d;
+                tmp.t_4116bb = tmp.t_7077e5 * t_3a50db;
                 tmp.t_aae033 = 4f64 * tmp.t_5f42be;
                 tmp.t_ec283c = 4f64 * tmp.cos_t_pow3_e_pow3;
                 tmp.t_5b0558 = tmp.t_ec283c * tmp.t_8ec1bd;
@@ -3069,23 +2951,23 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp.t_3a04b7 = tmp.t_8397af * tmp.t_e3f65c;
                 tmp.t_06a908 = tmp.t_294875 * tmp.t_e3f65c;
                 tmp.t_660147 = 2f64 * tmp.t_b0a6b8;
-                tmp.t_49f0f3 = 2f64 * tmp.t_f8c3d9;
-                tmp.t_38bfe5 = 2f64 * tmp.t_5d40a2;
-                tmp.t_ecdf91 = 2f64 * tmp.t_ba1862;
+                tmp.t_49f0f3 = 2f64 * t_f8c3d9;
+                tmp.t_38bfe5 = 2f64 * t_5d40a2;
+                tmp.t_ecdf91 = 2f64 * t_ba1862;
                 tmp.t_5035a9 = 2f64 * tmp.e_pow4_cos_t_pow4;
                 tmp.t_1ea6d8 = tmp.t_b0a6b8 * tmp.t_5035a9;
-                tmp.t_cfbe44 = tmp.t_5035a9 * tmp.t_f8c3d9;
-                tmp.t_5f951e = tmp.t_5035a9 * tmp.t_5d40a2;
-                tmp.t_49da26 = tmp.t_5035a9 * tmp.t_ba1862;
+                tmp.t_cfbe44 = tmp.t_5035a9 * t_f8c3d9;
+                tmp.t_5f951e = tmp.t_5035a9 * t_5d40a2;
+                tmp.t_49da26 = tmp.t_5035a9 * t_ba1862;
                 tmp.t_b6d03f = 2f64 * tmp.e_pow4_cos_t_pow3;
-                tmp.t_85b23d = tmp.t_b6d03f * tmp.t_e08250;
-                tmp.t_fa6148 = tmp.t_b6d03f * tmp.t_7004e8;
+                tmp.t_85b23d = tmp.t_b6d03f * t_e08250;
+                tmp.t_fa6148 = tmp.t_b6d03f * t_7004e8;
                 tmp._2_e_ = 2f64 * e;
-                tmp.t_d9eac8 = tmp._2_e_ * tmp.t_e08250;
-                tmp.t_6fab51 = tmp._2_e_ * tmp.t_7004e8;
+                tmp.t_d9eac8 = tmp._2_e_ * t_e08250;
+                tmp.t_6fab51 = tmp._2_e_ * t_7004e8;
                 tmp.t_93f03f = tmp.t_b0a6b8 * tmp.e_pow4_cos_t_pow4;
                 tmp.t_dfc59b = tmp.t_8ec1bd * tmp.e_pow4_cos_t_pow4;
-                tmp.t_8ddfe0 = -tmp.sin_alpha * 8f64;
+                let t_8ddfe0 = -tmp.sin_alpha * 8f64;
                 tmp.t_620a2b = tmp.sin_alpha * tmp.t_b0a6b8;
                 tmp.t_24068e = tmp.t_92b819 * tmp.sin_alpha_minus_beta;
                 tmp.t_498afe = tmp.t_3310d7 * tmp.t_24068e;
@@ -3106,7 +2988,7 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp.t_cedf21 = -(12f64 * tmp.t_82daf3);
                 tmp.t_b80663 = tmp.t_cedf21 * tmp.sin_alpha + tmp.t_668728
                     + (tmp.t_da524e * tmp.t_620a2b - 2f64 * tmp.t_620a2b
-                        + (tmp.t_8ddfe0 * tmp.t_f559ec + tmp.t_8ddfe0 * tmp.t_5f42be));
+                        + (t_8ddfe0 * tmp.t_f559ec + t_8ddfe0 * tmp.t_5f42be));
                 tmp.t_6fa982 = tmp.t_24068e * tmp.e_pow4_cos_t_pow4;
                 tmp.t_f374e4 = tmp.t_80e385 * tmp.t_68576c + tmp.t_6d6427 * tmp.t_68576c
                     + (tmp.t_24068e + tmp.t_6fa982
@@ -3120,47 +3002,47 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp.t_91fcc1 = tmp.t_f374e4 - tmp.t_620a2b * tmp.e_pow4_cos_t_pow4
                     - tmp.t_620a2b + tmp.t_0e7672 * tmp.sin_alpha
                     + tmp.t_9f1b0a * tmp.sin_alpha + tmp.t_efd179 * tmp.sin_alpha;
-                tmp.t_423fee = tmp.t_3afab5 * tmp.t_95886d;
-                tmp.t_e1692d = tmp.t_3afab5 * tmp.t_3a50db;
-                tmp.t_cc8336 = tmp.t_8e3a18 * tmp.t_95886d;
-                tmp.t_d3dd75 = tmp.t_8e3a18 * tmp.t_3a50db;
-                tmp.t_406ce5 = tmp.t_6b72e6 * tmp.t_95886d;
-                tmp.t_bc0052 = tmp.t_6b72e6 * tmp.t_3a50db;
+                tmp.t_423fee = tmp.t_3afab5 * t_95886d;
+                tmp.t_e1692d = tmp.t_3afab5 * t_3a50db;
+                tmp.t_cc8336 = tmp.t_8e3a18 * t_95886d;
+                tmp.t_d3dd75 = tmp.t_8e3a18 * t_3a50db;
+                tmp.t_406ce5 = tmp.t_6b72e6 * t_95886d;
+                tmp.t_bc0052 = tmp.t_6b72e6 * t_3a50db;
                 tmp.t_f61d1d = tmp.sin_beta * tmp.t_8e0d3b;
                 tmp.t_f45f96 = theta_dot * tmp.t_f61d1d;
-                tmp.t_b7cbb1 = tmp.t_6d6427 * tmp.t_f8c3d9;
-                tmp.t_9338e7 = tmp.t_6d6427 * tmp.t_5d40a2;
-                tmp.t_6f1307 = tmp.t_6d6427 * tmp.t_ba1862;
-                tmp.t_c58a67 = tmp.t_80e385 * tmp.t_f8c3d9;
-                tmp.t_fed091 = tmp.t_80e385 * tmp.t_5d40a2;
-                tmp.t_c7ad9d = tmp.t_80e385 * tmp.t_ba1862;
-                tmp.t_561df8 = tmp.t_4a8d43 * tmp.t_f8c3d9;
-                tmp.t_c907ba = tmp.t_4a8d43 * tmp.t_5d40a2;
-                tmp.t_8fd132 = tmp.t_4a8d43 * tmp.t_ba1862;
+                tmp.t_b7cbb1 = tmp.t_6d6427 * t_f8c3d9;
+                tmp.t_9338e7 = tmp.t_6d6427 * t_5d40a2;
+                tmp.t_6f1307 = tmp.t_6d6427 * t_ba1862;
+                tmp.t_c58a67 = tmp.t_80e385 * t_f8c3d9;
+                tmp.t_fed091 = tmp.t_80e385 * t_5d40a2;
+                tmp.t_c7ad9d = tmp.t_80e385 * t_ba1862;
+                tmp.t_561df8 = tmp.t_4a8d43 * t_f8c3d9;
+                tmp.t_c907ba = tmp.t_4a8d43 * t_5d40a2;
+                tmp.t_8fd132 = tmp.t_4a8d43 * t_ba1862;
                 tmp.t_c1783f = beta_dot * tmp.t_f61d1d;
                 tmp.t_b000ab = tmp.t_370baf * tmp.t_8ec1bd;
-                tmp.t_f37c95 = tmp.t_9be383 * tmp.t_e08250;
-                tmp.t_a0d000 = tmp.t_9be383 * tmp.t_7004e8;
-                tmp.t_84a38d = tmp.t_fb7ea7 * tmp.t_e08250;
-                tmp.t_881998 = tmp.t_fb7ea7 * tmp.t_7004e8;
-                tmp.t_4ca54f = -(4f64 * tmp.t_95886d);
-                tmp.t_271f70 = -(4f64 * tmp.t_3a50db);
-                tmp.t_84b47f = tmp.t_1756b0 * tmp.t_95886d;
-                tmp.t_7599c0 = tmp.t_1756b0 * tmp.t_3a50db;
+                tmp.t_f37c95 = tmp.t_9be383 * t_e08250;
+                tmp.t_a0d000 = tmp.t_9be383 * t_7004e8;
+                tmp.t_84a38d = tmp.t_fb7ea7 * t_e08250;
+                tmp.t_881998 = tmp.t_fb7ea7 * t_7004e8;
+                tmp.t_4ca54f = -(4f64 * t_95886d);
+                tmp.t_271f70 = -(4f64 * t_3a50db);
+                tmp.t_84b47f = tmp.t_1756b0 * t_95886d;
+                tmp.t_7599c0 = tmp.t_1756b0 * t_3a50db;
                 tmp.t_b95a8a = tmp.t_3abfc1 * tmp.t_8ec1bd;
                 tmp.t_cc1299 = tmp.t_68b21f * tmp.t_8ec1bd;
-                tmp.t_867f9c = -(2f64 * tmp.t_f8c3d9);
-                tmp.t_086b26 = -(2f64 * tmp.t_5d40a2);
-                tmp.t_25c80e = -(2f64 * tmp.t_ba1862);
-                tmp.t_be1eee = tmp.t_da524e * tmp.t_f8c3d9;
-                tmp.t_b14b54 = tmp.t_da524e * tmp.t_5d40a2;
-                tmp.t_216698 = tmp.t_da524e * tmp.t_ba1862;
-                tmp.t_d07a09 = tmp.t_0b7a54 * tmp.t_e08250;
-                tmp.t_08d034 = tmp.t_0b7a54 * tmp.t_7004e8;
-                tmp.t_8cfb7c = tmp.t_df6dfe * tmp.t_e08250;
-                tmp.t_ce4bf5 = tmp.t_df6dfe * tmp.t_7004e8;
-                tmp.t_4136b6 = -tmp.t_8ec1bd;
-                tmp.t_d6b304 = -tmp.t_dfc59b;
+                tmp.t_867f9c = -(2f64 * t_f8c3d9);
+                tmp.t_086b26 = -(2f64 * t_5d40a2);
+                tmp.t_25c80e = -(2f64 * t_ba1862);
+                tmp.t_be1eee = tmp.t_da524e * t_f8c3d9;
+                tmp.t_b14b54 = tmp.t_da524e * t_5d40a2;
+                tmp.t_216698 = tmp.t_da524e * t_ba1862;
+                tmp.t_d07a09 = tmp.t_0b7a54 * t_e08250;
+                tmp.t_08d034 = tmp.t_0b7a54 * t_7004e8;
+                tmp.t_8cfb7c = tmp.t_df6dfe * t_e08250;
+                tmp.t_ce4bf5 = tmp.t_df6dfe * t_7004e8;
+                let t_4136b6 = -tmp.t_8ec1bd;
+                let t_d6b304 = -tmp.t_dfc59b;
                 tmp.t_69c6c0 = 24f64 * tmp.e_pow3_cos_t_sq;
                 tmp.t_206b40 = tmp.t_c91c54 * tmp.t_106495;
                 tmp.t_f9f3c2 = tmp.t_c91c54 * tmp.t_753173;
@@ -3244,7 +3126,7 @@ mod __lagrange_etkin_satellite_eccentric {
                     - tmp.t_b8bc54 + tmp.t_0e7672 * tmp.sin_beta
                     + tmp.t_9f1b0a * tmp.sin_beta + tmp.t_efd179 * tmp.sin_beta;
                 tmp.t_23abaa = alpha_ddot * tmp.t_373a9a;
-                tmp.t_30bbc7 = -(8f64 * tmp.sin_beta);
+                let t_30bbc7 = -(8f64 * tmp.sin_beta);
                 tmp.t_73f58e = tmp.t_cf7a40 * tmp.t_68576c;
                 tmp.t_ee0b45 = tmp._16_e_cos_t_ * tmp.t_68576c;
                 tmp.t_0020e5 = 4f64 * tmp.t_68576c;
@@ -3261,7 +3143,7 @@ mod __lagrange_etkin_satellite_eccentric {
                         + (tmp.t_ef1b4f + tmp.t_0020e5 + (tmp.t_ee0b45 + tmp.t_73f58e)));
                 tmp.t_4cdc13 = tmp.t_cedf21 * tmp.sin_beta + tmp.t_5c2e89
                     + (tmp.t_da524e * tmp.t_b8bc54 - 2f64 * tmp.t_b8bc54
-                        + (tmp.t_30bbc7 * tmp.t_f559ec + tmp.t_30bbc7 * tmp.t_5f42be));
+                        + (t_30bbc7 * tmp.t_f559ec + t_30bbc7 * tmp.t_5f42be));
                 tmp.t_fa3df5 = tmp.cos_theta * tmp.cos_theta_plus_alpha;
                 tmp.t_92daa2 = tmp.t_91a4de * tmp.t_fa3df5;
                 tmp.t_45f1a1 = tmp.sin_theta_plus_alpha * tmp.sin_theta;
@@ -3269,47 +3151,46 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp.t_0976b0 = 9f64 * tmp.t_f559ec;
                 tmp.t_d05622 = 3f64 * tmp.t_b0a6b8;
                 tmp.t_2717ba = 3f64 * tmp.t_5f42be;
-                tmp.t_5c5f3a = tmp.cos_theta_plus_alpha * tmp.cos_theta_plus_beta;
-                tmp.t_4df799 = tmp.sin_theta_plus_alpha * tmp.sin_theta_plus_beta;
-                tmp.t_4c8014 = tmp.t_4df799 * tmp.t_4a7cb6;
-                tmp.t_cdbbde = tmp.t_d758d9 * tmp.t_4df799;
-                tmp.t_e46f87 = tmp.t_5c856a * tmp.t_5c5f3a;
-                tmp.t_a573d9 = -(3f64 * tmp.t_aeb583);
-                tmp.t_9f4b93 = tmp.t_92b819 * tmp.t_4df799;
-                tmp.t_ec4f04 = -(3f64 * tmp.t_9f4b93);
-                tmp.t_834888 = tmp.t_2b07e7 * tmp.t_4df799;
-                tmp.t_24c709 = tmp.t_8397af * tmp.t_5c5f3a;
-                tmp.t_c6192a = tmp.t_294875 * tmp.t_5c5f3a + tmp.t_24c709
-                    + (tmp.t_4194da * tmp.t_4df799 + tmp.t_834888)
-                    + (tmp.t_a753cc * tmp.t_5c5f3a + tmp.t_63d4d2 * tmp.t_5c5f3a
-                        + (tmp.t_d01ce5 * tmp.t_4df799 + tmp.t_e576c0 * tmp.t_4df799))
-                    + (tmp.t_ec4f04 + tmp.t_a573d9 * tmp.t_4df799
-                        + (tmp.t_ff0527 * tmp.t_5c5f3a + tmp.t_e46f87)
-                        + (-(9f64 * tmp.t_cdbbde) - 9f64 * tmp.t_4c8014
-                            + (tmp.t_308e0c * tmp.t_5c5f3a
-                                + tmp.t_aac669 * tmp.t_5c5f3a)));
+                let t_5c5f3a = tmp.cos_theta_plus_alpha * tmp.cos_theta_plus_beta;
+                let t_4df799 = tmp.sin_theta_plus_alpha * tmp.sin_theta_plus_beta;
+                let t_4c8014 = t_4df799 * tmp.t_4a7cb6;
+                tmp.t_cdbbde = tmp.t_d758d9 * t_4df799;
+                tmp.t_e46f87 = tmp.t_5c856a * t_5c5f3a;
+                let t_a573d9 = -(3f64 * tmp.t_aeb583);
+                let t_9f4b93 = tmp.t_92b819 * t_4df799;
+                tmp.t_ec4f04 = -(3f64 * t_9f4b93);
+                tmp.t_834888 = tmp.t_2b07e7 * t_4df799;
+                tmp.t_24c709 = tmp.t_8397af * t_5c5f3a;
+                tmp.t_c6192a = tmp.t_294875 * t_5c5f3a + tmp.t_24c709
+                    + (tmp.t_4194da * t_4df799 + tmp.t_834888)
+                    + (tmp.t_a753cc * t_5c5f3a + tmp.t_63d4d2 * t_5c5f3a
+                        + (tmp.t_d01ce5 * t_4df799 + tmp.t_e576c0 * t_4df799))
+                    + (tmp.t_ec4f04 + t_a573d9 * t_4df799
+                        + (tmp.t_ff0527 * t_5c5f3a + tmp.t_e46f87)
+                        + (-(9f64 * tmp.t_cdbbde) - 9f64 * t_4c8014
+                            + (tmp.t_308e0c * t_5c5f3a + tmp.t_aac669 * t_5c5f3a)));
                 tmp.t_4397dc = tmp.t_3afab5 * tmp.t_65d2b0;
-                tmp.t_caad45 = -(24f64 * tmp.t_1998d8 * tmp.t_5c5f3a);
-                tmp.t_f6ee4b = tmp.t_5c5f3a * tmp.t_04b7b7;
-                tmp.t_3a331b = -(20f64 * tmp.t_f6ee4b);
+                tmp.t_caad45 = -(24f64 * tmp.t_1998d8 * t_5c5f3a);
+                let t_f6ee4b = t_5c5f3a * tmp.t_04b7b7;
+                tmp.t_3a331b = -(20f64 * t_f6ee4b);
                 tmp.t_7b4234 = tmp.t_8e3a18 * tmp.t_65d2b0;
                 tmp.t_f7206b = tmp.t_6b72e6 * tmp.t_65d2b0;
-                tmp.t_507b73 = -(12f64 * tmp.t_f63b19 * tmp.t_5c5f3a);
+                tmp.t_507b73 = -(12f64 * tmp.t_f63b19 * t_5c5f3a);
                 tmp.t_1b5925 = tmp.t_516f6b * tmp.t_6dc023;
                 tmp.t_46677f = tmp.t_516f6b * tmp.t_808ea4;
                 tmp.t_2b4f01 = tmp.cos_alpha * tmp.t_e4a34d;
-                tmp.theta_dot_sq = theta_dot * theta_dot;
-                tmp.t_3b83c9 = tmp.theta_dot_sq * tmp.t_994469;
-                tmp.t_b46032 = tmp.t_6d6427 * tmp.t_3b83c9;
+                let theta_dot_sq = theta_dot * theta_dot;
+                let t_3b83c9 = theta_dot_sq * tmp.t_994469;
+                tmp.t_b46032 = tmp.t_6d6427 * t_3b83c9;
                 tmp.t_b3628e = tmp.t_a5d6df * tmp.t_6dc023;
                 tmp.t_d14d70 = tmp.t_a5d6df * tmp.t_808ea4;
                 tmp.t_2400ad = -(10f64 * tmp.t_f559ec);
-                tmp.t_43d2fc = tmp.t_80e385 * tmp.t_3b83c9;
-                tmp.t_006aaf = tmp.t_4a8d43 * tmp.t_3b83c9;
-                tmp.t_eea994 = tmp.t_ff0527 * tmp.t_4df799;
-                tmp.t_b34584 = tmp.t_4df799 * tmp.t_1998d8;
-                tmp.t_48d10c = -(6f64 * tmp.t_b34584);
-                tmp.cos_alpha_theta_dot_sq = tmp.cos_alpha * tmp.theta_dot_sq;
+                tmp.t_43d2fc = tmp.t_80e385 * t_3b83c9;
+                tmp.t_006aaf = tmp.t_4a8d43 * t_3b83c9;
+                tmp.t_eea994 = tmp.t_ff0527 * t_4df799;
+                let t_b34584 = t_4df799 * tmp.t_1998d8;
+                tmp.t_48d10c = -(6f64 * t_b34584);
+                tmp.cos_alpha_theta_dot_sq = tmp.cos_alpha * theta_dot_sq;
                 tmp.t_483cbf = tmp.t_2d81f0 * tmp.t_6dc023;
                 tmp.t_778761 = tmp.t_2d81f0 * tmp.t_808ea4;
                 tmp.t_4c8329 = -(4f64 * tmp.t_65d2b0);
@@ -3317,20 +3198,20 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp.t_a0c919 = tmp.t_81726a * tmp.t_6dc023;
                 tmp.t_6f9b93 = tmp.t_81726a * tmp.t_808ea4;
                 tmp.t_311606 = -(3f64 * tmp.t_82daf3);
-                tmp.t_56555b = -(2f64 * tmp.t_3b83c9);
+                tmp.t_56555b = -(2f64 * t_3b83c9);
                 tmp.t_a403a7 = tmp.t_da524e * tmp.t_994469;
-                tmp.t_d10579 = tmp.t_da524e * tmp.t_3b83c9;
-                tmp.t_7de3b9 = tmp.t_4df799 * tmp.t_04b7b7;
-                tmp.t_49af6e = -(2f64 * tmp.t_7de3b9);
+                tmp.t_d10579 = tmp.t_da524e * t_3b83c9;
+                let t_7de3b9 = t_4df799 * tmp.t_04b7b7;
+                tmp.t_49af6e = -(2f64 * t_7de3b9);
                 tmp.t_65000f = tmp.t_713bce * tmp.t_2178ef;
-                tmp.t_b22124 = tmp.t_713bce * tmp.t_92b819 * tmp.t_5c5f3a;
-                tmp.t_fa1184 = tmp.t_5c5f3a * tmp.t_d758d9;
+                tmp.t_b22124 = tmp.t_713bce * tmp.t_92b819 * t_5c5f3a;
+                tmp.t_fa1184 = t_5c5f3a * tmp.t_d758d9;
                 tmp.t_d1c6a9 = 10f64 * tmp.t_fa1184;
                 tmp.t_f9fec1 = tmp.t_3310d7 * tmp.t_2178ef;
                 tmp.t_62cd7a = tmp._8_e_cos_t_ * tmp.t_2178ef;
-                tmp.t_2fb921 = 6f64 * tmp.t_5c5f3a;
-                tmp.t_e72394 = tmp.t_2fb921 * tmp.t_aeb583;
-                tmp.t_ff838e = tmp.t_cbb1db * tmp.theta_dot_sq;
+                let t_2fb921 = 6f64 * t_5c5f3a;
+                tmp.t_e72394 = t_2fb921 * tmp.t_aeb583;
+                tmp.t_ff838e = tmp.t_cbb1db * theta_dot_sq;
                 tmp.t_ca5c80 = tmp.t_dad02e * tmp.t_ff838e;
                 tmp.t_4dac21 = tmp.t_a317ee * tmp.t_a5459d;
                 tmp.t_4b839a = tmp.t_a317ee * tmp.t_f2e649;
@@ -3338,8 +3219,8 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp.t_f3d72f = tmp._6_e_sq_cos_t_ * tmp.t_f2e649;
                 tmp.t_8e3f35 = tmp.t_ec283c * tmp.t_ff838e;
                 tmp.t_2a2dad = tmp._4_e_cos_t_ * tmp.t_ff838e;
-                tmp.t_0b8548 = tmp.t_294875 * tmp.t_4df799;
-                tmp.t_2a96e8 = 3f64 * tmp.t_4c8014;
+                tmp.t_0b8548 = tmp.t_294875 * t_4df799;
+                tmp.t_2a96e8 = 3f64 * t_4c8014;
                 tmp.t_1b386d = 2f64 * tmp.t_2178ef;
                 tmp.t_9b8e1a = tmp.t_5035a9 * tmp.t_2178ef;
                 tmp.t_dc8887 = tmp.t_b6d03f * tmp.t_a5459d;
@@ -3349,11 +3230,11 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp.t_9bc0d5 = tmp.t_cbb1db * tmp.e_pow4_cos_t_pow4;
                 tmp.t_596902 = tmp.t_ff838e * tmp.e_pow4_cos_t_pow4;
                 tmp.t_16c007 = tmp.t_6d6427 * tmp.t_2178ef;
-                tmp.t_5029df = tmp.t_6d6427 * tmp.t_9f4b93;
+                tmp.t_5029df = tmp.t_6d6427 * t_9f4b93;
                 tmp.t_5bc93c = -(10f64 * tmp.t_cdbbde);
                 tmp.t_f844a1 = tmp.t_80e385 * tmp.t_2178ef;
                 tmp.t_98931e = tmp.t_4a8d43 * tmp.t_2178ef;
-                tmp.t_eef7a0 = -(6f64 * tmp.t_aeb583 * tmp.t_4df799);
+                tmp.t_eef7a0 = -(6f64 * tmp.t_aeb583 * t_4df799);
                 tmp.t_e076ce = tmp.t_370baf * tmp.t_ff838e;
                 tmp.t_1af0ef = tmp.t_9be383 * tmp.t_a5459d;
                 tmp.t_d786c4 = tmp.t_9be383 * tmp.t_f2e649;
@@ -3361,62 +3242,62 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp.t_f5cfac = tmp.t_fb7ea7 * tmp.t_f2e649;
                 tmp.t_ac26a7 = tmp.t_3abfc1 * tmp.t_ff838e;
                 tmp.t_16ed54 = tmp.t_68b21f * tmp.t_ff838e;
-                tmp.t_8aa06d = tmp.t_a573d9 * tmp.t_5c5f3a;
-                tmp.t_72138c = -(3f64 * tmp.t_4a7cb6 * tmp.t_5c5f3a);
+                tmp.t_8aa06d = t_a573d9 * t_5c5f3a;
+                tmp.t_72138c = -(3f64 * tmp.t_4a7cb6 * t_5c5f3a);
                 tmp.t_69ec12 = -(2f64 * tmp.t_2178ef);
                 tmp.t_1db9e0 = tmp.t_da524e * tmp.t_2178ef;
                 tmp.t_b43eeb = tmp.t_0b7a54 * tmp.t_a5459d;
                 tmp.t_5e77e8 = tmp.t_0b7a54 * tmp.t_f2e649;
                 tmp.t_6cdbf2 = tmp.t_df6dfe * tmp.t_a5459d;
                 tmp.t_ab1975 = tmp.t_df6dfe * tmp.t_f2e649;
-                tmp.t_abd58b = -tmp.t_ff838e;
-                tmp.t_ba5c3b = -tmp.t_9bc0d5;
-                tmp.t_248f9d = -tmp.t_596902;
-                tmp.t_56e346 = -tmp.t_fa1184;
-                tmp.t_9d8367 = 24f64 * tmp.t_b34584;
+                let t_abd58b = -tmp.t_ff838e;
+                let t_ba5c3b = -tmp.t_9bc0d5;
+                let t_248f9d = -tmp.t_596902;
+                let t_56e346 = -tmp.t_fa1184;
+                tmp.t_9d8367 = 24f64 * t_b34584;
                 tmp.t_7225ab = tmp.t_c91c54 * tmp.t_65d2b0;
-                tmp.t_b61ce9 = 20f64 * tmp.t_7de3b9;
+                tmp.t_b61ce9 = 20f64 * t_7de3b9;
                 tmp.t_aa7c13 = tmp.t_cf7a40 * tmp.t_65d2b0;
                 tmp.t_389898 = tmp._16_e_cos_t_ * tmp.t_65d2b0;
-                tmp.t_aa983c = 12f64 * tmp.t_f63b19 * tmp.t_4df799;
+                tmp.t_aa983c = 12f64 * tmp.t_f63b19 * t_4df799;
                 tmp.t_f7dca9 = tmp.t_beea0e * tmp.t_6dc023;
                 tmp.t_5c05a3 = tmp.t_beea0e * tmp.t_808ea4;
-                tmp.t_e56b2a = tmp.t_713bce * tmp.t_3b83c9;
+                tmp.t_e56b2a = tmp.t_713bce * t_3b83c9;
                 tmp.t_5cd0ac = tmp._12_e_sq_cos_t_ * tmp.t_6dc023;
                 tmp.t_5339ae = tmp._12_e_sq_cos_t_ * tmp.t_808ea4;
-                tmp.t_3f37dc = tmp.t_3310d7 * tmp.t_3b83c9;
-                tmp.t_1baaf3 = tmp._8_e_cos_t_ * tmp.t_3b83c9;
-                tmp.t_d3a6f5 = tmp.t_4194da * tmp.t_5c5f3a;
-                tmp.t_993385 = tmp.t_2fb921 * tmp.t_1998d8;
+                tmp.t_3f37dc = tmp.t_3310d7 * t_3b83c9;
+                tmp.t_1baaf3 = tmp._8_e_cos_t_ * t_3b83c9;
+                tmp.t_d3a6f5 = tmp.t_4194da * t_5c5f3a;
+                tmp.t_993385 = t_2fb921 * tmp.t_1998d8;
                 tmp.t_d15ee0 = tmp._4_e_ * tmp.t_6dc023;
                 tmp.t_039012 = tmp._4_e_ * tmp.t_808ea4;
                 tmp.t_34a038 = 4f64 * tmp.t_65d2b0;
                 tmp.t_ecb68a = tmp.t_7077e5 * tmp.t_65d2b0;
                 tmp.t_c4f327 = tmp.t_a2fc9b * tmp.t_6dc023;
                 tmp.t_815ce9 = tmp.t_a2fc9b * tmp.t_808ea4;
-                tmp.t_d6cd90 = 2f64 * tmp.t_3b83c9;
+                tmp.t_d6cd90 = 2f64 * t_3b83c9;
                 tmp.t_ffdc4d = tmp.t_5035a9 * tmp.t_994469;
-                tmp.t_9ec4d3 = tmp.t_5035a9 * tmp.t_3b83c9;
-                tmp.t_40e7a8 = 2f64 * tmp.t_f6ee4b;
+                tmp.t_9ec4d3 = tmp.t_5035a9 * t_3b83c9;
+                tmp.t_40e7a8 = 2f64 * t_f6ee4b;
                 tmp.t_5bed42 = tmp.cos_theta * tmp.cos_theta_plus_beta;
                 tmp.t_20002b = tmp.t_91a4de * tmp.t_5bed42;
                 tmp.t_7842c5 = tmp.sin_theta_plus_beta * tmp.sin_theta;
                 tmp.t_2a900f = tmp.cos_beta * tmp.t_e4a34d;
-                tmp.cos_beta_theta_dot_sq = tmp.cos_beta * tmp.theta_dot_sq;
+                tmp.cos_beta_theta_dot_sq = tmp.cos_beta * theta_dot_sq;
                 tmp.t_e1c324 = tmp.sin_t * tmp.t_6060e9;
                 tmp.t_560c5d = tmp.sin_t * tmp.t_cbb1db;
                 tmp.t_997536 = tmp.sin_t * tmp.t_994469;
-                tmp.beta_dot_sin_beta = beta_dot * tmp.sin_beta;
-                tmp.t_86b1f1 = tmp.t_7955a0 * tmp.beta_dot_sin_beta;
-                tmp.sin_alpha_alpha_dot = tmp.sin_alpha * alpha_dot;
-                tmp.t_94d114 = tmp.t_7955a0 * tmp.sin_alpha_alpha_dot;
+                let beta_dot_sin_beta = beta_dot * tmp.sin_beta;
+                tmp.t_86b1f1 = tmp.t_7955a0 * beta_dot_sin_beta;
+                let sin_alpha_alpha_dot = tmp.sin_alpha * alpha_dot;
+                tmp.t_94d114 = tmp.t_7955a0 * sin_alpha_alpha_dot;
                 tmp.t_4000cd = tmp.cos_beta * tmp.t_8e0d3b;
                 tmp.t_102a57 = tmp.cos_alpha * tmp.t_8e0d3b;
                 tmp.t_06c026 = tmp.sin_t * tmp.t_92b819;
-                tmp.t_b9857f = tmp.t_723220 * tmp.beta_dot_sin_beta;
-                tmp.t_fada9a = tmp.t_723220 * tmp.sin_alpha_alpha_dot;
-                tmp.t_cf31ff = tmp.t_b980d8 * tmp.beta_dot_sin_beta;
-                tmp.t_67821a = tmp.t_b980d8 * tmp.sin_alpha_alpha_dot;
+                tmp.t_b9857f = tmp.t_723220 * beta_dot_sin_beta;
+                tmp.t_fada9a = tmp.t_723220 * sin_alpha_alpha_dot;
+                tmp.t_cf31ff = tmp.t_b980d8 * beta_dot_sin_beta;
+                tmp.t_67821a = tmp.t_b980d8 * sin_alpha_alpha_dot;
                 tmp.t_6df5b6 = tmp.t_c2649e
                     * (tmp.sin_t
                         * (b_b + tmp._2_m_rod_ * tmp.a_sq + tmp._2_m_rod_ * tmp.ell_sq
@@ -3426,12 +3307,12 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp.t_abd090 = tmp._16_e_cos_t_ * tmp.t_49c236;
                 tmp.t_f0ba30 = 4f64 * tmp.t_49c236;
                 tmp.t_7be67a = tmp.t_7077e5 * tmp.t_49c236;
-                tmp.t_682d79 = tmp.t_24068e * alpha_dot;
-                tmp.t_300fda = tmp.t_6d6427 * tmp.t_682d79;
-                tmp.t_2f7064 = tmp.t_80e385 * tmp.t_682d79;
-                tmp.t_88a53f = tmp.t_4a8d43 * tmp.t_682d79;
-                tmp.t_b9b0d1 = tmp.t_da524e * tmp.t_682d79;
-                tmp.t_71d09b = -(2f64 * tmp.t_682d79);
+                let t_682d79 = tmp.t_24068e * alpha_dot;
+                tmp.t_300fda = tmp.t_6d6427 * t_682d79;
+                tmp.t_2f7064 = tmp.t_80e385 * t_682d79;
+                tmp.t_88a53f = tmp.t_4a8d43 * t_682d79;
+                tmp.t_b9b0d1 = tmp.t_da524e * t_682d79;
+                tmp.t_71d09b = -(2f64 * t_682d79);
             }
             #[inline(never)]
             fn part3(
@@ -3475,91 +3356,89 @@ mod __lagrange_etkin_satellite_eccentric {
                 tmp.t_c41efc = tmp.t_d1e40a * beta_dot;
                 tmp.t_96007b = tmp.t_5035a9 * tmp.t_620a2b;
                 tmp.t_ecd146 = tmp.t_96007b * alpha_dot;
-                tmp.t_600141 = tmp.t_24068e * beta_dot;
-                tmp.t_f5727e = tmp.t_3310d7 * tmp.t_600141;
-                tmp.t_796919 = tmp._8_e_cos_t_ * tmp.t_600141;
-                tmp.t_7a7879 = tmp.t_5035a9 * tmp.t_600141;
-                tmp.t_4e40d2 = 2f64 * tmp.t_600141;
-                tmp.t_ea99ee = beta_dot * tmp.t_68576c;
-                tmp.t_b60884 = tmp.t_3afab5 * tmp.t_ea99ee;
-                tmp.t_cc3ecc = tmp.t_8e3a18 * tmp.t_ea99ee;
-                tmp.t_b467ab = tmp.t_6b72e6 * tmp.t_ea99ee;
-                tmp.t_a85db1 = -(4f64 * tmp.t_ea99ee);
-                tmp.t_0f0fa1 = tmp.t_1756b0 * tmp.t_ea99ee;
-                tmp.t_33b2c0 = tmp.t_713bce * tmp.t_600141;
+                let t_600141 = tmp.t_24068e * beta_dot;
+                tmp.t_f5727e = tmp.t_3310d7 * t_600141;
+                tmp.t_796919 = tmp._8_e_cos_t_ * t_600141;
+                tmp.t_7a7879 = tmp.t_5035a9 * t_600141;
+                tmp.t_4e40d2 = 2f64 * t_600141;
+                let t_ea99ee = beta_dot * tmp.t_68576c;
+                tmp.t_b60884 = tmp.t_3afab5 * t_ea99ee;
+                tmp.t_cc3ecc = tmp.t_8e3a18 * t_ea99ee;
+                tmp.t_b467ab = tmp.t_6b72e6 * t_ea99ee;
+                tmp.t_a85db1 = -(4f64 * t_ea99ee);
+                tmp.t_0f0fa1 = tmp.t_1756b0 * t_ea99ee;
+                tmp.t_33b2c0 = tmp.t_713bce * t_600141;
                 tmp.t_b8320f = tmp.t_33b2c0 + tmp.t_0f0fa1
                     + (tmp.t_a85db1 + tmp.t_b467ab)
                     + (tmp.t_cc3ecc + tmp.t_b60884
                         + (tmp.t_4e40d2 + tmp.t_7a7879 + (tmp.t_796919 + tmp.t_f5727e)));
                 tmp.t_ea7256 = tmp.t_516f6b * tmp.t_e1c324;
-                tmp.t_879584 = tmp.t_24068e * theta_dot;
-                tmp.t_482314 = tmp.t_6d6427 * tmp.t_879584;
+                let t_879584 = tmp.t_24068e * theta_dot;
+                tmp.t_482314 = tmp.t_6d6427 * t_879584;
                 tmp.t_c2fe6d = tmp.t_a5d6df * tmp.t_e1c324;
-                tmp.t_14f8fa = tmp.t_80e385 * tmp.t_879584;
-                tmp.t_706cb9 = tmp.t_4a8d43 * tmp.t_879584;
+                tmp.t_14f8fa = tmp.t_80e385 * t_879584;
+                tmp.t_706cb9 = tmp.t_4a8d43 * t_879584;
                 tmp.t_2c11ee = tmp.t_9be383 * tmp.t_560c5d;
                 tmp.t_00faa6 = tmp.t_fb7ea7 * tmp.t_560c5d;
                 tmp.t_75ad08 = tmp.t_2d81f0 * tmp.t_e1c324;
                 tmp.t_98c502 = tmp.t_81726a * tmp.t_e1c324;
                 tmp.t_a4750f = tmp.t_df6dfe * tmp.t_560c5d;
-                tmp.t_b75297 = tmp.t_da524e * tmp.t_879584;
+                tmp.t_b75297 = tmp.t_da524e * t_879584;
                 tmp.t_e6a69a = tmp.t_0b7a54 * tmp.t_560c5d;
-                tmp.t_be1c1d = -(2f64 * tmp.t_879584);
-                tmp.t_57949b = theta_dot * tmp.t_68576c;
-                tmp.t_c5a446 = tmp.t_c91c54 * tmp.t_57949b;
-                tmp.t_17a6ae = tmp.t_cf7a40 * tmp.t_57949b;
-                tmp.t_d5725d = tmp._16_e_cos_t_ * tmp.t_57949b;
+                tmp.t_be1c1d = -(2f64 * t_879584);
+                let t_57949b = theta_dot * tmp.t_68576c;
+                tmp.t_c5a446 = tmp.t_c91c54 * t_57949b;
+                tmp.t_17a6ae = tmp.t_cf7a40 * t_57949b;
+                tmp.t_d5725d = tmp._16_e_cos_t_ * t_57949b;
                 tmp.t_fd88bc = tmp.sin_alpha * tmp.t_e4a34d;
                 tmp.t_5b6039 = tmp.t_beea0e * tmp.t_997536;
                 tmp.t_cc56b8 = tmp._12_e_sq_cos_t_ * tmp.t_997536;
                 tmp.t_b1c5fe = tmp.t_a317ee * tmp.t_102a57;
-                tmp.t_2ef590 = tmp.sin_t * tmp.t_9fbc7f;
-                tmp.t_f13cfe = tmp.t_a317ee * tmp.t_2ef590;
+                let t_2ef590 = tmp.sin_t * tmp.t_9fbc7f;
+                tmp.t_f13cfe = tmp.t_a317ee * t_2ef590;
                 tmp.t_19b474 = tmp.t_a317ee * tmp.t_06c026;
                 tmp.t_6f2e5f = tmp._6_e_sq_cos_t_ * tmp.t_102a57;
-                tmp.t_9653eb = tmp._6_e_sq_cos_t_ * tmp.t_2ef590;
+                tmp.t_9653eb = tmp._6_e_sq_cos_t_ * t_2ef590;
                 tmp.t_5d06a5 = tmp._6_e_sq_cos_t_ * tmp.t_06c026;
-                tmp.t_bdbb7d = 4f64 * tmp.t_57949b;
+                tmp.t_bdbb7d = 4f64 * t_57949b;
                 tmp.t_349c64 = tmp._4_e_ * tmp.t_997536;
-                tmp.t_00b49f = tmp.t_7077e5 * tmp.t_57949b;
+                tmp.t_00b49f = tmp.t_7077e5 * t_57949b;
                 tmp.t_46724b = tmp.t_a2fc9b * tmp.t_997536;
                 tmp.t_b895b9 = tmp._2_e_ * tmp.t_102a57;
                 tmp.t_d4dce8 = tmp.t_b6d03f * tmp.t_102a57;
-                tmp.t_63a1a8 = tmp.t_b6d03f * tmp.t_2ef590;
+                tmp.t_63a1a8 = tmp.t_b6d03f * t_2ef590;
                 tmp.t_afd102 = tmp.t_b6d03f * tmp.t_06c026;
-                tmp.t_57d455 = tmp._2_e_ * tmp.t_2ef590;
+                tmp.t_57d455 = tmp._2_e_ * t_2ef590;
                 tmp.t_65ffcb = tmp._2_e_ * tmp.t_06c026;
-                tmp.t_43c3a1 = tmp.t_3afab5 * tmp.t_57949b;
-                tmp.t_b6ca99 = tmp.t_8e3a18 * tmp.t_57949b;
-                tmp.t_363686 = tmp.t_6b72e6 * tmp.t_57949b;
-                tmp.t_581e5c = -(4f64 * tmp.t_57949b);
-                tmp.t_6a67ec = tmp.t_1756b0 * tmp.t_57949b;
+                tmp.t_43c3a1 = tmp.t_3afab5 * t_57949b;
+                tmp.t_b6ca99 = tmp.t_8e3a18 * t_57949b;
+                tmp.t_363686 = tmp.t_6b72e6 * t_57949b;
+                tmp.t_581e5c = -(4f64 * t_57949b);
+                tmp.t_6a67ec = tmp.t_1756b0 * t_57949b;
                 tmp.t_8094ff = tmp.sin_beta * tmp.t_e4a34d;
-                tmp.t_73dcac = tmp.t_713bce * tmp.t_879584;
-                tmp.t_d64a1a = tmp.t_3310d7 * tmp.t_879584;
-                tmp.t_22c095 = tmp._8_e_cos_t_ * tmp.t_879584;
+                tmp.t_73dcac = tmp.t_713bce * t_879584;
+                tmp.t_d64a1a = tmp.t_3310d7 * t_879584;
+                tmp.t_22c095 = tmp._8_e_cos_t_ * t_879584;
                 tmp.t_646e77 = tmp.t_a317ee * tmp.t_4000cd;
                 tmp.t_d59296 = tmp._6_e_sq_cos_t_ * tmp.t_4000cd;
                 tmp.t_24e234 = tmp._2_e_ * tmp.t_4000cd;
-                tmp.t_b54ab5 = tmp.t_5035a9 * tmp.t_879584;
+                tmp.t_b54ab5 = tmp.t_5035a9 * t_879584;
                 tmp.t_40481d = tmp.t_b6d03f * tmp.t_4000cd;
-                tmp.t_26f146 = 2f64 * tmp.t_879584;
-                tmp.t_0c64b4 = tmp.t_46724b + tmp.t_349c64
+                tmp.t_26f146 = 2f64 * t_879584;
+                let t_0c64b4 = tmp.t_46724b + tmp.t_349c64
                     + (tmp.t_cc56b8 + tmp.t_5b6039)
                     + (tmp.t_e6a69a + tmp.t_a4750f + (tmp.t_00faa6 + tmp.t_2c11ee));
-                tmp.t_01a337 = tmp.t_b6ca99 + tmp.t_43c3a1
-                    + (tmp.t_0c64b4 + tmp.t_b8320f)
+                tmp.t_01a337 = tmp.t_b6ca99 + tmp.t_43c3a1 + (t_0c64b4 + tmp.t_b8320f)
                     + (tmp.t_26f146 + tmp.t_b54ab5 + (tmp.t_22c095 + tmp.t_d64a1a)
                         + (tmp.t_73dcac + tmp.t_6a67ec + (tmp.t_581e5c + tmp.t_363686)));
                 tmp.t_02e4f7 = tmp.t_98c502 + tmp.t_75ad08
                     + (tmp.t_c2fe6d + tmp.t_ea7256)
                     + (tmp.t_65ffcb + tmp.t_57d455 + (tmp.t_afd102 + tmp.t_63a1a8)
                         + (tmp.t_5d06a5 + tmp.t_9653eb + (tmp.t_19b474 + tmp.t_f13cfe)));
-                tmp.t_0c016c = c * (n0 * (-tmp.e_sq + 1f64).powf(-1.5f64));
-                tmp.t_b224f8 = -(tmp.t_02e4f7 - tmp.t_0c016c * tmp.e_sq_cos_t_sq
-                    - tmp.t_0c016c - 2f64 * tmp.t_0c016c * tmp.e_cos_t);
-                tmp.t_55a9ad = tmp.t_14f8fa + tmp.t_482314
-                    + (tmp.t_0c64b4 + tmp.t_3815ba)
+                let t_0c016c = c * (n0 * (-tmp.e_sq + 1f64).powf(-1.5f64));
+                tmp.t_b224f8 = -(tmp.t_02e4f7 - t_0c016c * tmp.e_sq_cos_t_sq - t_0c016c
+                    - 2f64 * t_0c016c * tmp.e_cos_t);
+                tmp.t_55a9ad = tmp.t_14f8fa + tmp.t_482314 + (t_0c64b4 + tmp.t_3815ba)
                     + (tmp.t_00b49f + tmp.t_bdbb7d + (tmp.t_d5725d + tmp.t_17a6ae)
                         + (tmp.t_c5a446 + tmp.t_be1c1d + (tmp.t_b75297 + tmp.t_706cb9)));
             }

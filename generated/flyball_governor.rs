@@ -490,7 +490,6 @@ mod __lagrange_flyball_governor {
             #[derive(Default)]
             struct Temporaries {
                 shaft_0_0: f64,
-                t_b604f2: f64,
                 t_7d4e45: f64,
                 t_3376bf: f64,
                 shaft_1_0: f64,
@@ -499,327 +498,177 @@ mod __lagrange_flyball_governor {
                 t_b934ec: f64,
                 rod2_1_2: f64,
                 _0_shaft_0_0_: f64,
-                _0_shaft_0_0_rod2_1_2_: f64,
                 t_6453c6: f64,
                 t_9e4558: f64,
                 t_e4f495: f64,
                 _0_rod2_1_2_: f64,
                 t_92b7c6: f64,
-                t_09158d: f64,
                 t_740524: f64,
                 rod2_1_0: f64,
-                rod2_1_0_0_rod2_1_2: f64,
                 t_e0882a: f64,
                 t_ef991c: f64,
                 shaft_0_1: f64,
-                t_b6a442: f64,
                 _0_shaft_0_1_: f64,
-                _0_shaft_0_1_rod2_1_2_: f64,
                 t_9df796: f64,
                 t_7731da: f64,
-                t_56f0fc: f64,
                 rod2_0_0: f64,
-                rod2_0_0_0_rod2_1_2: f64,
                 t_346d06: f64,
                 t_993ebc: f64,
-                t_f8fad2: f64,
                 t_9fa0df: f64,
                 t_effb35: f64,
                 t_f65526: f64,
-                t_402c2e: f64,
                 t_bfa5a6: f64,
                 rod1_1_2: f64,
-                _0_shaft_0_0_rod1_1_2_: f64,
                 t_0341ca: f64,
                 t_6a18f4: f64,
-                t_3208d9: f64,
                 _0_rod1_1_2_: f64,
                 t_e16bda: f64,
-                t_f53f14: f64,
                 t_f4372a: f64,
                 rod1_1_0: f64,
-                rod1_1_0_0_rod1_1_2: f64,
                 t_ba1c8e: f64,
                 t_d6c911: f64,
-                t_204f5c: f64,
-                _0_shaft_0_1_rod1_1_2_: f64,
                 t_450b5a: f64,
                 t_d313ac: f64,
-                t_cd2d90: f64,
                 rod1_0_0: f64,
-                rod1_0_0_0_rod1_1_2: f64,
                 t_665e9e: f64,
                 t_0728c9: f64,
                 _0_sq_: f64,
-                slider_inertia_0_sq: f64,
                 t_d9026b: f64,
-                minus_shaft_0_0: f64,
                 rod2_0_2: f64,
                 rod2_0_2_rod_across: f64,
                 rod1_0_2: f64,
                 rod1_0_2_rod_across: f64,
                 _0_slider_inertia_: f64,
                 t_7995c6: f64,
-                t_3e1054: f64,
                 t_f8d629: f64,
-                t_2a36bf: f64,
-                t_c432aa: f64,
-                t_84cc8e: f64,
                 t_141b5a: f64,
-                t_c7dc9a: f64,
-                t_e72e7e: f64,
-                t_4aea44: f64,
-                rod1_0_0_sq: f64,
                 rod_across_rod1_0_0_sq: f64,
                 rod1_0_0_rod_across: f64,
                 rod1_1_0_rod1_0_0_rod_across: f64,
                 t_08c54f: f64,
-                t_a1adfe: f64,
-                t_472cfa: f64,
-                t_0b7ef0: f64,
-                t_fdd4d7: f64,
-                t_f56c79: f64,
-                t_d656a5: f64,
-                rod1_0_0_0_shaft_0_0: f64,
                 t_d1e72a: f64,
                 _0_rod1_0_2_: f64,
-                rod1_0_0_0_rod1_0_2: f64,
                 t_caa4c2: f64,
-                t_3ec4c6: f64,
-                rod1_0_0_0_shaft_0_1: f64,
                 t_0afd16: f64,
-                t_cefcfb: f64,
                 rod_across_rod2_0_0_sq: f64,
                 rod2_0_0_rod_across: f64,
                 rod2_1_0_rod2_0_0_rod_across: f64,
-                rod2_0_0_0_shaft_0_0: f64,
                 t_e111e8: f64,
                 _0_rod2_0_2_: f64,
-                rod2_0_0_0_rod2_0_2: f64,
                 t_539f56: f64,
-                rod2_0_0_0_shaft_0_1: f64,
                 t_c94569: f64,
-                t_ecff66: f64,
                 shaft_0_1_sq: f64,
                 shaft_0_1_slider_inertia: f64,
                 shaft_0_0_slider_inertia: f64,
                 t_5bbc63: f64,
-                t_e86fe9: f64,
                 rod_along_shaft_0_1_sq: f64,
                 shaft_0_0_rod_along: f64,
                 t_1a1a7d: f64,
-                _0_shaft_0_1_rod1_1_0_: f64,
                 t_561c17: f64,
-                _0_shaft_0_1_rod1_0_2_: f64,
                 t_b3c35e: f64,
-                t_f2ee74: f64,
-                _0_shaft_0_1_rod2_1_0_: f64,
                 t_9d2296: f64,
-                _0_shaft_0_1_rod2_0_2_: f64,
                 t_7217e6: f64,
-                t_bfae79: f64,
-                t_9d4a65: f64,
-                rod2_0_2_0_shaft_0_0: f64,
                 t_1dc1fa: f64,
                 t_4c4bbf: f64,
-                _0_rod2_0_2_rod2_1_0_: f64,
                 t_d58626: f64,
                 t_a01ee1: f64,
                 t_a9f64c: f64,
                 t_8f3bcf: f64,
-                rod1_0_2_0_shaft_0_0: f64,
                 t_cfb346: f64,
                 t_acc80c: f64,
-                _0_rod1_0_2_rod1_1_0_: f64,
                 t_cb9c86: f64,
                 t_83d475: f64,
                 t_86dfcf: f64,
                 t_21dfe9: f64,
                 t_4d456b: f64,
-                t_48aba7: f64,
                 t_f70806: f64,
-                t_9e88f7: f64,
-                t_0153a7: f64,
-                t_90b977: f64,
-                t_e28fef: f64,
-                t_ef373b: f64,
                 rod1_1_0_sq: f64,
                 rod_across_rod1_1_0_sq: f64,
                 t_725afb: f64,
-                t_4b6303: f64,
-                t_5498e1: f64,
-                t_027657: f64,
-                t_875592: f64,
-                rod1_1_0_0_shaft_0_0: f64,
                 t_cf751a: f64,
-                t_1de906: f64,
                 rod_across_rod2_1_0_sq: f64,
-                rod2_1_0_0_shaft_0_0: f64,
                 t_4a9ef0: f64,
-                t_15a971: f64,
                 shaft_0_0_sq: f64,
-                t_1b1a19: f64,
                 rod_along_shaft_0_0_sq: f64,
-                t_3fa715: f64,
-                t_4589d0: f64,
-                t_d4e3b4: f64,
                 t_bec586: f64,
-                _0_rod1_1_2_0_: f64,
                 t_42b6c6: f64,
                 t_50abfe: f64,
                 t_e81a6d: f64,
                 t_a06175: f64,
                 t_0cec9a: f64,
                 rod1_2_0: f64,
-                _0_rod1_1_2_rod1_2_0_: f64,
                 t_b00cda: f64,
                 t_422ded: f64,
-                t_c3a3b9: f64,
                 t_c27038: f64,
                 t_1d361d: f64,
                 t_66fe7f: f64,
                 t_b279fd: f64,
                 t_50a934: f64,
                 rod1_2_0_rod1_0_0_rod_across: f64,
-                l_rod1_0_0: f64,
-                mb_l_rod1_0_0: f64,
-                t_03af26: f64,
-                t_ba8fbd: f64,
-                rod1_0_0_0_0: f64,
                 t_f22a7a: f64,
                 t_b10d45: f64,
                 t_092287: f64,
                 rod_along_0_shaft_0_1: f64,
-                _0_shaft_0_1_rod1_2_0_: f64,
                 t_19c50a: f64,
-                t_94b477: f64,
-                t_e4b60b: f64,
-                _0_rod1_0_2_0_: f64,
                 t_d6d5ba: f64,
-                _0_rod1_0_2_rod1_2_0_: f64,
                 t_9794da: f64,
-                t_f03b33: f64,
                 rod1_1_0_rod_across: f64,
                 rod1_2_0_rod1_1_0_rod_across: f64,
-                l_rod1_1_0: f64,
-                mb_l_rod1_1_0: f64,
-                t_c4e4ae: f64,
-                t_0ba2e8: f64,
-                rod1_1_0_0_0: f64,
                 t_f340ea: f64,
-                t_0b9bd5: f64,
-                t_816fdf: f64,
                 rod_along_0_shaft_0_0: f64,
-                _0_shaft_0_0_rod1_2_0_: f64,
                 t_3fd4ea: f64,
-                t_d14dcf: f64,
-                t_2e40ea: f64,
                 t_438d0b: f64,
-                _0_rod2_1_2_0_: f64,
                 t_3b409a: f64,
                 t_ad0e18: f64,
                 rod2_2_2: f64,
-                t_d597fc: f64,
-                t_bb5e5e: f64,
                 rod2_2_0: f64,
-                _0_rod2_1_2_rod2_2_0_: f64,
                 t_07c4ba: f64,
                 t_ce2202: f64,
                 t_d38956: f64,
-                t_349b4b: f64,
-                t_e8122d: f64,
                 t_18c13d: f64,
-                t_bdf704: f64,
                 t_cd28f9: f64,
-                t_e2ab2d: f64,
-                t_4ac69c: f64,
-                t_4c3f73: f64,
-                t_a1b0f8: f64,
-                t_747b62: f64,
-                t_c76733: f64,
                 rod2_2_0_rod2_0_0_rod_across: f64,
-                rod2_0_0_0_0: f64,
                 t_a662ee: f64,
-                t_37d131: f64,
-                _0_shaft_0_1_rod2_2_0_: f64,
                 t_0fcd9a: f64,
-                t_ae2e4a: f64,
-                t_678cbc: f64,
-                _0_rod2_0_2_0_: f64,
                 t_e0966a: f64,
-                _0_rod2_0_2_rod2_2_0_: f64,
                 t_8338d6: f64,
-                t_730441: f64,
-                t_3d0abd: f64,
-                t_8901b0: f64,
-                t_7e6e21: f64,
-                t_0647f2: f64,
-                t_cd84e0: f64,
                 rod2_1_0_rod_across: f64,
                 rod2_2_0_rod2_1_0_rod_across: f64,
-                rod2_1_0_0_0: f64,
                 t_da05d2: f64,
-                t_14a398: f64,
-                _0_shaft_0_0_rod2_2_0_: f64,
                 t_3508f2: f64,
-                t_2a2b25: f64,
-                t_c8fed1: f64,
                 t_bf1944: f64,
                 rod1_2_0_rod_across: f64,
                 rod1_2_0_sq: f64,
-                l_rod1_2_0: f64,
-                mb_l_rod1_2_0: f64,
-                t_b43a26: f64,
-                t_d9c0d2: f64,
-                rod1_2_0_0_0: f64,
                 t_47f7b2: f64,
                 t_377447: f64,
                 t_a1916b: f64,
-                t_9b2f94: f64,
                 rod_along_0_sq: f64,
-                t_635315: f64,
                 t_318c29: f64,
                 rod_across_rod2_2_0_sq: f64,
-                t_6f7f48: f64,
-                t_12e703: f64,
-                t_ebf71c: f64,
-                t_7a44b8: f64,
-                rod2_2_0_0_0: f64,
                 t_00d10e: f64,
-                t_6e18ce: f64,
                 t_c80d9c: f64,
                 t_ce4dce: f64,
-                t_fac439: f64,
                 t_4d481d: f64,
                 shaft_1_0_phi_dot: f64,
                 shaft_0_0_dot: f64,
-                t_9ec1c5: f64,
                 t_253a28: f64,
                 shaft_1_0_dot: f64,
                 shaft_0_1_dot: f64,
                 rod_across_shaft_0_1_dot: f64,
-                t_4b5721: f64,
                 t_b93e1d: f64,
                 t_220483: f64,
-                t_ca29f6: f64,
-                t_fd13fa: f64,
                 t_40cf4d: f64,
-                t_ac99af: f64,
                 rod2_1_0_dot: f64,
                 _0_rod2_1_2_rod2_1_0_dot_: f64,
                 t_d029dc: f64,
-                t_431031: f64,
-                t_61c33b: f64,
                 rod2_0_0_dot: f64,
                 _0_rod2_1_2_rod2_0_0_dot_: f64,
                 t_e0467a: f64,
-                t_f950c8: f64,
                 rod2_2_2_dot: f64,
                 _0_rod2_1_2_rod2_2_2_dot_: f64,
                 rod2_2_2_a2_dot: f64,
                 t_ca965a: f64,
                 t_dd60ec: f64,
-                t_575ba2: f64,
                 rod2_1_2_dot: f64,
                 _0_rod2_1_2_rod2_1_2_dot_: f64,
                 t_e437a9: f64,
@@ -830,11 +679,9 @@ mod __lagrange_flyball_governor {
                 t_272a95: f64,
                 a2_dot_rod2_2_2_dot: f64,
                 t_4b06b6: f64,
-                t_c38de3: f64,
                 t_8ad342: f64,
                 t_cfba88: f64,
                 t_e43356: f64,
-                phi_dot_sq: f64,
                 phi_dot_sq_shaft_1_0: f64,
                 minus_phi_dot_sq_shaft_1_0: f64,
                 t_dac0ab: f64,
@@ -846,28 +693,19 @@ mod __lagrange_flyball_governor {
                 t_59bd2f: f64,
                 t_a37c39: f64,
                 t_5406e5: f64,
-                t_5a6109: f64,
-                t_e1da1c: f64,
-                t_24484c: f64,
                 rod1_1_0_dot: f64,
                 _0_rod1_1_2_rod1_1_0_dot_: f64,
-                t_d146e5: f64,
                 rod1_0_0_dot: f64,
                 _0_rod1_1_2_rod1_0_0_dot_: f64,
-                t_0d241e: f64,
                 rod1_2_2_dot: f64,
                 _0_rod1_1_2_rod1_2_2_dot_: f64,
                 t_87f1cc: f64,
                 t_1fc1ce: f64,
-                t_335e86: f64,
-                t_8f6c9d: f64,
                 t_823550: f64,
-                t_a5a725: f64,
                 rod1_1_2_dot: f64,
                 _0_rod1_1_2_rod1_1_2_dot_: f64,
                 t_a5fab1: f64,
                 t_fbf62b: f64,
-                t_5e70f6: f64,
                 rod1_0_2_dot: f64,
                 _0_rod1_1_2_rod1_0_2_dot_: f64,
                 t_59bbf1: f64,
@@ -886,363 +724,91 @@ mod __lagrange_flyball_governor {
                 t_1f0c15: f64,
                 rod2_1_2_shaft_0_0_dot: f64,
                 _2_rod_across_: f64,
-                rod2_2_0_dot: f64,
                 t_bae7d2: f64,
                 t_04cd94: f64,
                 rod2_2_0_rod2_2_2_dot: f64,
                 t_ba0fae: f64,
                 t_ab5e6d: f64,
-                t_cd09e6: f64,
-                rod2_0_2_shaft_0_1_dot: f64,
-                t_2cff6a: f64,
-                t_4c872f: f64,
-                t_e99ce6: f64,
                 t_684207: f64,
-                rod1_1_2_shaft_0_0_dot: f64,
                 t_c0b460: f64,
                 t_a231a1: f64,
                 rod1_2_0_rod1_2_2_dot: f64,
                 t_ec2095: f64,
                 t_3fc1d2: f64,
-                t_ef450d: f64,
-                rod1_0_2_shaft_0_1_dot: f64,
-                t_bdfff3: f64,
-                t_1f3196: f64,
-                t_1e22dc: f64,
                 t_b4fe81: f64,
-                t_62d083: f64,
-                t_6c26fc: f64,
-                t_1727c2: f64,
-                t_1676eb: f64,
-                t_980da2: f64,
-                t_df4627: f64,
-                t_411bb2: f64,
-                t_0ce9d1: f64,
                 t_e36d48: f64,
-                t_70a831: f64,
-                t_793f2f: f64,
-                t_a58413: f64,
-                t_6e4c27: f64,
-                t_02f6b7: f64,
                 _0_rod1_1_0_dot_: f64,
-                rod1_0_0_0_rod1_1_0_dot: f64,
                 _0_rod1_0_0_dot_: f64,
-                rod1_0_0_0_rod1_0_0_dot: f64,
                 _0_shaft_0_0_dot_: f64,
-                rod1_0_0_0_shaft_0_0_dot: f64,
                 _0_shaft_0_1_dot_: f64,
-                rod1_0_0_0_shaft_0_1_dot: f64,
                 t_a10b3d: f64,
                 t_1d56f2: f64,
                 t_d3a2ff: f64,
                 t_700f86: f64,
-                t_95add3: f64,
                 t_d3b5d2: f64,
                 t_0fcaab: f64,
-                rod2_2_2_dot_rod2_2_2_a2_dot: f64,
                 t_a558a4: f64,
                 _0_rod2_1_0_dot_: f64,
-                rod2_0_0_0_rod2_1_0_dot: f64,
                 _0_rod2_0_0_dot_: f64,
-                rod2_0_0_0_rod2_0_0_dot: f64,
-                rod2_0_0_0_shaft_0_0_dot: f64,
-                rod2_0_0_0_shaft_0_1_dot: f64,
                 t_cf92a0: f64,
                 t_afa3b1: f64,
-                t_bef86d: f64,
                 t_57368f: f64,
                 t_97f68a: f64,
                 pin2_0_dot: f64,
                 centre2_0_dot: f64,
-                mr_centre2_0_dot: f64,
-                ball2_0_dot: f64,
-                mb_ball2_0_dot: f64,
                 t_5242be: f64,
                 t_add2be: f64,
                 t_d39b09: f64,
-                shaft_0_1_rod_along: f64,
                 t_ced1cb: f64,
-                t_231291: f64,
                 t_17cccd: f64,
                 t_c71054: f64,
                 t_50138b: f64,
-                t_4a72d0: f64,
-                t_2fdb62: f64,
-                t_512335: f64,
-                _0_shaft_0_1_rod1_2_2_dot_: f64,
-                _0_shaft_0_1_rod1_1_2_dot_: f64,
-                _0_shaft_0_1_rod1_0_2_dot_: f64,
-                _0_shaft_0_1_shaft_0_0_dot_: f64,
-                t_c9994a: f64,
-                _0_shaft_0_1_shaft_0_1_dot_: f64,
-                t_aa0862: f64,
-                _2_shaft_0_1_rod_along_: f64,
-                t_4562b0: f64,
-                t_01080a: f64,
-                t_d49d30: f64,
                 t_8403fc: f64,
-                _0_shaft_0_1_rod2_2_2_dot_: f64,
-                _0_shaft_0_1_rod2_1_2_dot_: f64,
-                _0_shaft_0_1_rod2_0_2_dot_: f64,
-                t_d7e5bf: f64,
                 t_a380d7: f64,
-                t_8267e1: f64,
                 t_c3af6f: f64,
                 t_7c6188: f64,
                 t_5ff9e9: f64,
                 pin1_0_dot: f64,
                 centre1_0_dot: f64,
-                mr_centre1_0_dot: f64,
-                ball1_0_dot: f64,
-                mb_ball1_0_dot: f64,
                 t_704ec5: f64,
                 t_10e919: f64,
                 t_9ae03a: f64,
                 t_d9a411: f64,
-                t_b877f8: f64,
-                _0_rod2_0_2_rod2_1_0_dot_: f64,
-                _0_rod2_0_2_rod2_0_0_dot_: f64,
-                _0_rod2_0_2_rod2_2_2_dot_: f64,
-                _0_rod2_0_2_rod2_1_2_dot_: f64,
-                _0_rod2_0_2_rod2_0_2_dot_: f64,
-                _0_rod1_0_2_rod1_1_0_dot_: f64,
-                _0_rod1_0_2_rod1_0_0_dot_: f64,
-                _0_rod1_0_2_rod1_2_2_dot_: f64,
-                _0_rod1_0_2_rod1_1_2_dot_: f64,
-                _0_rod1_0_2_rod1_0_2_dot_: f64,
-                t_581806: f64,
                 pin2_1_dot: f64,
                 centre2_1_dot: f64,
-                mr_centre2_1_dot: f64,
-                ball2_1_dot: f64,
-                mb_ball2_1_dot: f64,
-                t_c21370: f64,
                 pin1_1_dot: f64,
                 centre1_1_dot: f64,
-                mr_centre1_1_dot: f64,
-                ball1_1_dot: f64,
-                mb_ball1_1_dot: f64,
                 t_e7971f: f64,
                 t_0df682: f64,
-                t_c4c319: f64,
                 t_ca0ebb: f64,
                 t_9678b6: f64,
                 t_c24eac: f64,
-                t_826850: f64,
-                t_9e6734: f64,
                 t_9b6d02: f64,
-                t_05a0ec: f64,
                 t_5af2fa: f64,
                 t_927d37: f64,
                 t_23c2c1: f64,
                 t_3e8f4c: f64,
                 t_0f6829: f64,
                 t_c9db69: f64,
-                t_c171e3: f64,
-                t_363971: f64,
-                t_f5ec11: f64,
-                t_37ac4f: f64,
-                t_06b0f5: f64,
-                t_e24f79: f64,
                 t_c662c8: f64,
-                t_489ff2: f64,
-                t_4e0cdc: f64,
-                t_cfba10: f64,
-                t_b6206e: f64,
-                t_44cccb: f64,
-                rod1_1_0_0_rod1_1_0_dot: f64,
-                rod1_1_0_0_rod1_0_0_dot: f64,
-                rod1_1_0_0_shaft_0_0_dot: f64,
-                rod1_1_0_0_shaft_0_1_dot: f64,
                 t_f995dd: f64,
                 t_ee3997: f64,
-                rod2_1_0_0_rod2_1_0_dot: f64,
-                rod2_1_0_0_rod2_0_0_dot: f64,
-                rod2_1_0_0_shaft_0_0_dot: f64,
-                rod2_1_0_0_shaft_0_1_dot: f64,
                 t_a91ffb: f64,
                 t_9e2649: f64,
-                t_0b7301: f64,
-                t_9bbdba: f64,
-                _0_shaft_0_0_rod1_2_2_dot_: f64,
-                _0_shaft_0_0_rod1_1_2_dot_: f64,
-                _0_shaft_0_0_rod1_0_2_dot_: f64,
-                _0_shaft_0_0_shaft_0_0_dot_: f64,
-                t_e5f8ca: f64,
-                _0_shaft_0_0_shaft_0_1_dot_: f64,
-                t_a2b45e: f64,
-                _2_shaft_0_0_rod_along_: f64,
                 t_005799: f64,
-                _0_shaft_0_0_rod2_2_2_dot_: f64,
-                _0_shaft_0_0_rod2_1_2_dot_: f64,
-                _0_shaft_0_0_rod2_0_2_dot_: f64,
                 t_9456f1: f64,
                 t_26d504: f64,
-                t_d25916: f64,
                 t_caf410: f64,
                 t_5a36d7: f64,
                 t_74e2da: f64,
                 t_d9b1ae: f64,
                 t_68561b: f64,
                 t_18ae21: f64,
-                t_01b70f: f64,
-                t_8eee89: f64,
                 t_800731: f64,
                 t_ac8e9f: f64,
-                t_01297f: f64,
-                t_83c1bc: f64,
-                h_0: f64,
-                pin1_0: f64,
-                centre1_0: f64,
-                span1_0: f64,
-                minus_s_dot: f64,
-                centre1_2_dot: f64,
-                span1_2_dot: f64,
-                t_e9cd98: f64,
-                h_1: f64,
-                pin1_2: f64,
-                rod1_2_2: f64,
-                centre1_2: f64,
-                span1_2: f64,
-                span1_1_dot: f64,
-                t_b1df00: f64,
-                pin1_1: f64,
-                centre1_1: f64,
-                span1_1: f64,
-                span1_0_dot: f64,
-                t_0e8bd0: f64,
-                t_b2db6c: f64,
-                d1_dot: f64,
-                c_d1_dot: f64,
-                t_308042: f64,
-                t_dee696: f64,
-                t_f8ebc2: f64,
-                pin2_0: f64,
-                centre2_0: f64,
-                span2_0: f64,
-                centre2_2_dot: f64,
-                span2_2_dot: f64,
-                t_fe0979: f64,
-                pin2_2: f64,
-                centre2_2: f64,
-                span2_2: f64,
-                span2_1_dot: f64,
-                t_37ed15: f64,
-                pin2_1: f64,
-                centre2_1: f64,
-                span2_1: f64,
-                span2_0_dot: f64,
-                t_313fb8: f64,
-                t_ddb458: f64,
-                d2_dot: f64,
-                c_d2_dot: f64,
-                t_780827: f64,
-                t_9ea1d9: f64,
-                t_c57fda: f64,
-                t_bdae96: f64,
-                t_ae5cc2: f64,
-                t_06f240: f64,
-                t_10781d: f64,
-                t_ff54d5: f64,
-                t_b8ef6d: f64,
-                minus_mb_0: f64,
-                minus_mr_0: f64,
-                minus_d0: f64,
-                d2: f64,
-                k_d2_minus_d0: f64,
-                t_e40f30: f64,
-                t_e17303: f64,
-                t_766419: f64,
-                t_613ae3: f64,
-                d1: f64,
-                k_d1_minus_d0: f64,
-                t_0cba08: f64,
-                t_3b23f9: f64,
-                l_minus_mb_0: f64,
-                t_7f8a27: f64,
-                t_eb9a91: f64,
-                t_30e16f: f64,
-                t_5d746a: f64,
-                t_a3fb65: f64,
-                t_9f585b: f64,
-                t_5d7eea: f64,
-                t_19ed8e: f64,
-                t_9c83f5: f64,
-                t_d297de: f64,
-                t_5d2f2d: f64,
-                t_2f0ba9: f64,
-                t_0ad89b: f64,
-                t_348c3c: f64,
-                t_3404f3: f64,
-                t_35b2de: f64,
-                t_007b90: f64,
-                t_69ea09: f64,
-                t_5ce195: f64,
                 t_98333b: f64,
-                t_a2c70c: f64,
-                t_3993cd: f64,
-                gravity_2: f64,
-                t_52872a: f64,
-                t_31153f: f64,
-                t_493137: f64,
                 t_276e6b: f64,
-                l_rod1_2_0_dot_a1_dot: f64,
-                mb_l_rod1_2_0_dot_a1_dot: f64,
-                t_b16854: f64,
-                t_56bc8c: f64,
-                rod1_2_0_0_rod1_1_0_dot: f64,
-                rod1_2_0_0_rod1_0_0_dot: f64,
-                rod1_2_0_0_shaft_0_0_dot: f64,
-                rod1_2_0_0_shaft_0_1_dot: f64,
-                t_558953: f64,
-                rod_along_0_shaft_0_0_dot: f64,
-                rod_along_0_shaft_0_1_dot: f64,
-                _0_0_rod1_2_2_dot_: f64,
-                _0_0_rod1_1_2_dot_: f64,
-                _0_0_rod1_0_2_dot_: f64,
-                _0_shaft_0_0_dot_0_: f64,
-                t_2985b6: f64,
-                _0_shaft_0_1_dot_0_: f64,
-                t_a230fa: f64,
-                t_683f0d: f64,
-                t_622447: f64,
-                mr_centre1_2_dot: f64,
-                ball1_2_dot: f64,
-                mb_ball1_2_dot: f64,
-                t_cf170f: f64,
-                t_ed280d: f64,
-                t_bd732b: f64,
-                minus_mb_gravity_2: f64,
-                l_minus_mb_gravity_2: f64,
-                minus_mr_gravity_2: f64,
-                t_86015e: f64,
-                t_b7ee7e: f64,
-                t_1d6929: f64,
                 t_8c8363: f64,
-                rod2_2_0_rod_across: f64,
-                t_e5dbe9: f64,
-                t_c6ddb7: f64,
-                t_eb17ed: f64,
-                t_47aba3: f64,
-                rod2_2_0_0_rod2_1_0_dot: f64,
-                rod2_2_0_0_rod2_0_0_dot: f64,
-                rod2_2_0_0_shaft_0_0_dot: f64,
-                rod2_2_0_0_shaft_0_1_dot: f64,
-                t_931a8f: f64,
-                _0_0_rod2_2_2_dot_: f64,
-                _0_0_rod2_1_2_dot_: f64,
-                _0_0_rod2_0_2_dot_: f64,
-                t_07fe0a: f64,
-                t_23e484: f64,
-                mr_centre2_2_dot: f64,
-                ball2_2_dot: f64,
-                mb_ball2_2_dot: f64,
-                t_d5d3f2: f64,
-                t_ab6bfd: f64,
-                t_52c60f: f64,
-                t_856113: f64,
-                t_d5b1a7: f64,
-                t_2f1ee9: f64,
                 t_f9c703: f64,
             }
             #[inline(never)]
@@ -1275,277 +841,270 @@ mod __lagrange_flyball_governor {
                 let d0 = this.d0;
                 let g = this.g;
                 tmp.shaft_0_0 = phi.cos();
-                tmp.t_b604f2 = -(0.5f64 * ::core::f64::consts::PI) - a2;
-                tmp.t_7d4e45 = tmp.t_b604f2.cos();
+                let t_b604f2 = -(0.5f64 * ::core::f64::consts::PI) - a2;
+                tmp.t_7d4e45 = t_b604f2.cos();
                 tmp.t_3376bf = tmp.t_7d4e45 * tmp.shaft_0_0;
                 tmp.shaft_1_0 = phi.sin();
-                tmp.t_cbd5a0 = tmp.t_b604f2.sin();
+                tmp.t_cbd5a0 = t_b604f2.sin();
                 tmp.t_da7e0a = tmp.t_cbd5a0 * tmp.shaft_1_0;
                 tmp.t_b934ec = tmp.t_7d4e45 * 0f64;
                 tmp.rod2_1_2 = tmp.t_b934ec + tmp.t_da7e0a;
                 tmp._0_shaft_0_0_ = 0f64 * tmp.shaft_0_0;
-                tmp._0_shaft_0_0_rod2_1_2_ = tmp._0_shaft_0_0_ * tmp.rod2_1_2;
-                tmp.t_6453c6 = tmp._0_shaft_0_0_rod2_1_2_ + tmp._0_shaft_0_0_rod2_1_2_;
+                let _0_shaft_0_0_rod2_1_2_ = tmp._0_shaft_0_0_ * tmp.rod2_1_2;
+                tmp.t_6453c6 = _0_shaft_0_0_rod2_1_2_ + _0_shaft_0_0_rod2_1_2_;
                 tmp.t_9e4558 = 0.5f64 * tmp.t_6453c6;
                 tmp.t_e4f495 = tmp.t_cbd5a0 * tmp.shaft_0_0;
                 tmp._0_rod2_1_2_ = 0f64 * tmp.rod2_1_2;
                 tmp.t_92b7c6 = tmp.t_cbd5a0 * 0f64;
-                tmp.t_09158d = -tmp.t_92b7c6;
+                let t_09158d = -tmp.t_92b7c6;
                 tmp.t_740524 = tmp.t_7d4e45 * tmp.shaft_1_0;
                 tmp.rod2_1_0 = tmp.t_740524 - tmp.t_92b7c6;
-                tmp.rod2_1_0_0_rod2_1_2 = tmp.rod2_1_0 * tmp._0_rod2_1_2_;
-                tmp.t_e0882a = tmp.rod2_1_0_0_rod2_1_2 + tmp.rod2_1_0_0_rod2_1_2;
+                let rod2_1_0_0_rod2_1_2 = tmp.rod2_1_0 * tmp._0_rod2_1_2_;
+                tmp.t_e0882a = rod2_1_0_0_rod2_1_2 + rod2_1_0_0_rod2_1_2;
                 tmp.t_ef991c = 0.5f64 * tmp.t_e0882a;
                 tmp.shaft_0_1 = -tmp.shaft_1_0;
-                tmp.t_b6a442 = tmp.t_7d4e45 * tmp.shaft_0_1;
+                let t_b6a442 = tmp.t_7d4e45 * tmp.shaft_0_1;
                 tmp._0_shaft_0_1_ = 0f64 * tmp.shaft_0_1;
-                tmp._0_shaft_0_1_rod2_1_2_ = tmp._0_shaft_0_1_ * tmp.rod2_1_2;
-                tmp.t_9df796 = tmp._0_shaft_0_1_rod2_1_2_ + tmp._0_shaft_0_1_rod2_1_2_;
+                let _0_shaft_0_1_rod2_1_2_ = tmp._0_shaft_0_1_ * tmp.rod2_1_2;
+                tmp.t_9df796 = _0_shaft_0_1_rod2_1_2_ + _0_shaft_0_1_rod2_1_2_;
                 tmp.t_7731da = 0.5f64 * tmp.t_9df796;
-                tmp.t_56f0fc = tmp.t_cbd5a0 * tmp.shaft_0_1;
+                let t_56f0fc = tmp.t_cbd5a0 * tmp.shaft_0_1;
                 tmp.rod2_0_0 = tmp.t_3376bf - tmp.t_92b7c6;
-                tmp.rod2_0_0_0_rod2_1_2 = tmp.rod2_0_0 * tmp._0_rod2_1_2_;
-                tmp.t_346d06 = tmp.rod2_0_0_0_rod2_1_2 + tmp.rod2_0_0_0_rod2_1_2;
+                let rod2_0_0_0_rod2_1_2 = tmp.rod2_0_0 * tmp._0_rod2_1_2_;
+                tmp.t_346d06 = rod2_0_0_0_rod2_1_2 + rod2_0_0_0_rod2_1_2;
                 tmp.t_993ebc = 0.5f64 * tmp.t_346d06;
-                tmp.t_f8fad2 = 0.5f64 * ::core::f64::consts::PI + a1;
-                tmp.t_9fa0df = tmp.t_f8fad2.cos();
+                let t_f8fad2 = 0.5f64 * ::core::f64::consts::PI + a1;
+                tmp.t_9fa0df = t_f8fad2.cos();
                 tmp.t_effb35 = tmp.t_9fa0df * tmp.shaft_0_0;
-                tmp.t_f65526 = tmp.t_f8fad2.sin();
-                tmp.t_402c2e = tmp.t_f65526 * tmp.shaft_1_0;
+                tmp.t_f65526 = t_f8fad2.sin();
+                let t_402c2e = tmp.t_f65526 * tmp.shaft_1_0;
                 tmp.t_bfa5a6 = tmp.t_9fa0df * 0f64;
-                tmp.rod1_1_2 = tmp.t_bfa5a6 + tmp.t_402c2e;
-                tmp._0_shaft_0_0_rod1_1_2_ = tmp._0_shaft_0_0_ * tmp.rod1_1_2;
-                tmp.t_0341ca = tmp._0_shaft_0_0_rod1_1_2_ + tmp._0_shaft_0_0_rod1_1_2_;
+                tmp.rod1_1_2 = tmp.t_bfa5a6 + t_402c2e;
+                let _0_shaft_0_0_rod1_1_2_ = tmp._0_shaft_0_0_ * tmp.rod1_1_2;
+                tmp.t_0341ca = _0_shaft_0_0_rod1_1_2_ + _0_shaft_0_0_rod1_1_2_;
                 tmp.t_6a18f4 = 0.5f64 * tmp.t_0341ca;
-                tmp.t_3208d9 = tmp.t_f65526 * tmp.shaft_0_0;
+                let t_3208d9 = tmp.t_f65526 * tmp.shaft_0_0;
                 tmp._0_rod1_1_2_ = 0f64 * tmp.rod1_1_2;
                 tmp.t_e16bda = tmp.t_f65526 * 0f64;
-                tmp.t_f53f14 = -tmp.t_e16bda;
+                let t_f53f14 = -tmp.t_e16bda;
                 tmp.t_f4372a = tmp.t_9fa0df * tmp.shaft_1_0;
                 tmp.rod1_1_0 = tmp.t_f4372a - tmp.t_e16bda;
-                tmp.rod1_1_0_0_rod1_1_2 = tmp.rod1_1_0 * tmp._0_rod1_1_2_;
-                tmp.t_ba1c8e = tmp.rod1_1_0_0_rod1_1_2 + tmp.rod1_1_0_0_rod1_1_2;
+                let rod1_1_0_0_rod1_1_2 = tmp.rod1_1_0 * tmp._0_rod1_1_2_;
+                tmp.t_ba1c8e = rod1_1_0_0_rod1_1_2 + rod1_1_0_0_rod1_1_2;
                 tmp.t_d6c911 = 0.5f64 * tmp.t_ba1c8e;
-                tmp.t_204f5c = tmp.t_9fa0df * tmp.shaft_0_1;
-                tmp._0_shaft_0_1_rod1_1_2_ = tmp._0_shaft_0_1_ * tmp.rod1_1_2;
-                tmp.t_450b5a = tmp._0_shaft_0_1_rod1_1_2_ + tmp._0_shaft_0_1_rod1_1_2_;
+                let t_204f5c = tmp.t_9fa0df * tmp.shaft_0_1;
+                let _0_shaft_0_1_rod1_1_2_ = tmp._0_shaft_0_1_ * tmp.rod1_1_2;
+                tmp.t_450b5a = _0_shaft_0_1_rod1_1_2_ + _0_shaft_0_1_rod1_1_2_;
                 tmp.t_d313ac = 0.5f64 * tmp.t_450b5a;
-                tmp.t_cd2d90 = tmp.t_f65526 * tmp.shaft_0_1;
+                let t_cd2d90 = tmp.t_f65526 * tmp.shaft_0_1;
                 tmp.rod1_0_0 = tmp.t_effb35 - tmp.t_e16bda;
-                tmp.rod1_0_0_0_rod1_1_2 = tmp.rod1_0_0 * tmp._0_rod1_1_2_;
-                tmp.t_665e9e = tmp.rod1_0_0_0_rod1_1_2 + tmp.rod1_0_0_0_rod1_1_2;
+                let rod1_0_0_0_rod1_1_2 = tmp.rod1_0_0 * tmp._0_rod1_1_2_;
+                tmp.t_665e9e = rod1_0_0_0_rod1_1_2 + rod1_0_0_0_rod1_1_2;
                 tmp.t_0728c9 = 0.5f64 * tmp.t_665e9e;
                 tmp._0_sq_ = 0f64 * 0f64;
-                tmp.slider_inertia_0_sq = slider_inertia * tmp._0_sq_;
-                tmp.t_d9026b = tmp.slider_inertia_0_sq
+                let slider_inertia_0_sq = slider_inertia * tmp._0_sq_;
+                tmp.t_d9026b = slider_inertia_0_sq
                     + tmp.rod1_1_2 * tmp.rod1_1_2 * rod_across
                     + tmp.rod2_1_2 * tmp.rod2_1_2 * rod_across;
-                tmp.minus_shaft_0_0 = -tmp.shaft_0_0;
+                let minus_shaft_0_0 = -tmp.shaft_0_0;
                 tmp.rod2_0_2 = tmp.t_b934ec + tmp.t_e4f495;
                 tmp.rod2_0_2_rod_across = tmp.rod2_0_2 * rod_across;
-                tmp.rod1_0_2 = tmp.t_bfa5a6 + tmp.t_3208d9;
+                tmp.rod1_0_2 = tmp.t_bfa5a6 + t_3208d9;
                 tmp.rod1_0_2_rod_across = tmp.rod1_0_2 * rod_across;
                 tmp._0_slider_inertia_ = 0f64 * slider_inertia;
                 tmp.t_7995c6 = tmp._0_slider_inertia_ * 0f64
                     + tmp.rod1_0_2_rod_across * tmp.rod1_1_2
                     + tmp.rod2_0_2_rod_across * tmp.rod2_1_2;
-                tmp.t_3e1054 = tmp.t_7995c6 * tmp.minus_shaft_0_0
-                    + tmp.t_d9026b * tmp.shaft_0_1 + tmp.t_0728c9 * tmp.t_cd2d90
-                    + tmp.t_d313ac * tmp.t_204f5c + tmp.t_d6c911 * tmp.t_3208d9
-                    + tmp.t_6a18f4 * tmp.t_effb35 + tmp.t_993ebc * tmp.t_56f0fc
-                    + tmp.t_7731da * tmp.t_b6a442 + tmp.t_ef991c * tmp.t_e4f495
+                let t_3e1054 = tmp.t_7995c6 * minus_shaft_0_0
+                    + tmp.t_d9026b * tmp.shaft_0_1 + tmp.t_0728c9 * t_cd2d90
+                    + tmp.t_d313ac * t_204f5c + tmp.t_d6c911 * t_3208d9
+                    + tmp.t_6a18f4 * tmp.t_effb35 + tmp.t_993ebc * t_56f0fc
+                    + tmp.t_7731da * t_b6a442 + tmp.t_ef991c * tmp.t_e4f495
                     + tmp.t_9e4558 * tmp.t_3376bf;
                 tmp.t_f8d629 = -(0.5f64 * a);
-                tmp.t_2a36bf = tmp.t_f8d629 * tmp.shaft_0_1;
-                tmp.t_c432aa = l * tmp.t_56f0fc + tmp.t_2a36bf;
-                tmp.t_84cc8e = mb * tmp.t_c432aa;
+                let t_2a36bf = tmp.t_f8d629 * tmp.shaft_0_1;
+                let t_c432aa = l * t_56f0fc + t_2a36bf;
+                let t_84cc8e = mb * t_c432aa;
                 tmp.t_141b5a = 0.5f64 * l;
-                tmp.t_c7dc9a = tmp.t_141b5a * tmp.t_56f0fc + tmp.t_2a36bf;
-                tmp.t_e72e7e = mr * tmp.t_c7dc9a;
-                tmp.t_4aea44 = tmp.t_e72e7e + tmp.t_84cc8e;
-                tmp.rod1_0_0_sq = tmp.rod1_0_0 * tmp.rod1_0_0;
-                tmp.rod_across_rod1_0_0_sq = rod_across * tmp.rod1_0_0_sq;
+                let t_c7dc9a = tmp.t_141b5a * t_56f0fc + t_2a36bf;
+                let t_e72e7e = mr * t_c7dc9a;
+                let t_4aea44 = t_e72e7e + t_84cc8e;
+                let rod1_0_0_sq = tmp.rod1_0_0 * tmp.rod1_0_0;
+                tmp.rod_across_rod1_0_0_sq = rod_across * rod1_0_0_sq;
                 tmp.rod1_0_0_rod_across = tmp.rod1_0_0 * rod_across;
                 tmp.rod1_1_0_rod1_0_0_rod_across = tmp.rod1_1_0
                     * tmp.rod1_0_0_rod_across;
                 tmp.t_08c54f = 0.5f64 * a;
-                tmp.t_a1adfe = tmp.t_08c54f * tmp.shaft_0_1;
-                tmp.t_472cfa = l * tmp.t_cd2d90 + tmp.t_a1adfe;
-                tmp.t_0b7ef0 = mb * tmp.t_472cfa;
-                tmp.t_fdd4d7 = tmp.t_141b5a * tmp.t_cd2d90 + tmp.t_a1adfe;
-                tmp.t_f56c79 = mr * tmp.t_fdd4d7;
-                tmp.t_d656a5 = tmp.shaft_0_1 * 0.5f64;
-                tmp.rod1_0_0_0_shaft_0_0 = tmp.rod1_0_0 * tmp._0_shaft_0_0_;
-                tmp.t_d1e72a = 0.5f64
-                    * (tmp.rod1_0_0_0_shaft_0_0 + tmp.rod1_0_0_0_shaft_0_0);
+                let t_a1adfe = tmp.t_08c54f * tmp.shaft_0_1;
+                let t_472cfa = l * t_cd2d90 + t_a1adfe;
+                let t_0b7ef0 = mb * t_472cfa;
+                let t_fdd4d7 = tmp.t_141b5a * t_cd2d90 + t_a1adfe;
+                let t_f56c79 = mr * t_fdd4d7;
+                let t_d656a5 = tmp.shaft_0_1 * 0.5f64;
+                let rod1_0_0_0_shaft_0_0 = tmp.rod1_0_0 * tmp._0_shaft_0_0_;
+                tmp.t_d1e72a = 0.5f64 * (rod1_0_0_0_shaft_0_0 + rod1_0_0_0_shaft_0_0);
                 tmp._0_rod1_0_2_ = 0f64 * tmp.rod1_0_2;
-                tmp.rod1_0_0_0_rod1_0_2 = tmp.rod1_0_0 * tmp._0_rod1_0_2_;
-                tmp.t_caa4c2 = tmp.rod1_0_0_0_rod1_0_2 + tmp.rod1_0_0_0_rod1_0_2;
-                tmp.t_3ec4c6 = 0.5f64 * tmp.minus_shaft_0_0;
-                tmp.rod1_0_0_0_shaft_0_1 = tmp.rod1_0_0 * tmp._0_shaft_0_1_;
-                tmp.t_0afd16 = 0.5f64
-                    * (tmp.rod1_0_0_0_shaft_0_1 + tmp.rod1_0_0_0_shaft_0_1);
-                tmp.t_cefcfb = tmp.t_0afd16 * tmp.t_204f5c + tmp.t_3ec4c6 * tmp.t_caa4c2
-                    + tmp.t_d1e72a * tmp.t_effb35 + tmp.t_d656a5 * tmp.t_665e9e
-                    + tmp.t_141b5a * tmp.t_f56c79 + l * tmp.t_0b7ef0
-                    + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_3208d9
-                    + tmp.rod_across_rod1_0_0_sq * tmp.t_cd2d90;
+                let rod1_0_0_0_rod1_0_2 = tmp.rod1_0_0 * tmp._0_rod1_0_2_;
+                tmp.t_caa4c2 = rod1_0_0_0_rod1_0_2 + rod1_0_0_0_rod1_0_2;
+                let t_3ec4c6 = 0.5f64 * minus_shaft_0_0;
+                let rod1_0_0_0_shaft_0_1 = tmp.rod1_0_0 * tmp._0_shaft_0_1_;
+                tmp.t_0afd16 = 0.5f64 * (rod1_0_0_0_shaft_0_1 + rod1_0_0_0_shaft_0_1);
+                let t_cefcfb = tmp.t_0afd16 * t_204f5c + t_3ec4c6 * tmp.t_caa4c2
+                    + tmp.t_d1e72a * tmp.t_effb35 + t_d656a5 * tmp.t_665e9e
+                    + tmp.t_141b5a * t_f56c79 + l * t_0b7ef0
+                    + tmp.rod1_1_0_rod1_0_0_rod_across * t_3208d9
+                    + tmp.rod_across_rod1_0_0_sq * t_cd2d90;
                 tmp.rod_across_rod2_0_0_sq = rod_across * (tmp.rod2_0_0 * tmp.rod2_0_0);
                 tmp.rod2_0_0_rod_across = tmp.rod2_0_0 * rod_across;
                 tmp.rod2_1_0_rod2_0_0_rod_across = tmp.rod2_1_0
                     * tmp.rod2_0_0_rod_across;
-                tmp.rod2_0_0_0_shaft_0_0 = tmp.rod2_0_0 * tmp._0_shaft_0_0_;
-                tmp.t_e111e8 = 0.5f64
-                    * (tmp.rod2_0_0_0_shaft_0_0 + tmp.rod2_0_0_0_shaft_0_0);
+                let rod2_0_0_0_shaft_0_0 = tmp.rod2_0_0 * tmp._0_shaft_0_0_;
+                tmp.t_e111e8 = 0.5f64 * (rod2_0_0_0_shaft_0_0 + rod2_0_0_0_shaft_0_0);
                 tmp._0_rod2_0_2_ = 0f64 * tmp.rod2_0_2;
-                tmp.rod2_0_0_0_rod2_0_2 = tmp.rod2_0_0 * tmp._0_rod2_0_2_;
-                tmp.t_539f56 = tmp.rod2_0_0_0_rod2_0_2 + tmp.rod2_0_0_0_rod2_0_2;
-                tmp.rod2_0_0_0_shaft_0_1 = tmp.rod2_0_0 * tmp._0_shaft_0_1_;
-                tmp.t_c94569 = 0.5f64
-                    * (tmp.rod2_0_0_0_shaft_0_1 + tmp.rod2_0_0_0_shaft_0_1);
-                tmp.t_ecff66 = tmp.t_c94569 * tmp.t_b6a442 + tmp.t_3ec4c6 * tmp.t_539f56
-                    + tmp.t_e111e8 * tmp.t_3376bf + tmp.t_d656a5 * tmp.t_346d06
-                    + tmp.t_141b5a * tmp.t_e72e7e + l * tmp.t_84cc8e
+                let rod2_0_0_0_rod2_0_2 = tmp.rod2_0_0 * tmp._0_rod2_0_2_;
+                tmp.t_539f56 = rod2_0_0_0_rod2_0_2 + rod2_0_0_0_rod2_0_2;
+                let rod2_0_0_0_shaft_0_1 = tmp.rod2_0_0 * tmp._0_shaft_0_1_;
+                tmp.t_c94569 = 0.5f64 * (rod2_0_0_0_shaft_0_1 + rod2_0_0_0_shaft_0_1);
+                let t_ecff66 = tmp.t_c94569 * t_b6a442 + t_3ec4c6 * tmp.t_539f56
+                    + tmp.t_e111e8 * tmp.t_3376bf + t_d656a5 * tmp.t_346d06
+                    + tmp.t_141b5a * t_e72e7e + l * t_84cc8e
                     + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_e4f495
-                    + tmp.rod_across_rod2_0_0_sq * tmp.t_56f0fc;
+                    + tmp.rod_across_rod2_0_0_sq * t_56f0fc;
                 tmp.shaft_0_1_sq = tmp.shaft_0_1 * tmp.shaft_0_1;
                 tmp.shaft_0_1_slider_inertia = tmp.shaft_0_1 * slider_inertia;
                 tmp.shaft_0_0_slider_inertia = tmp.shaft_0_0 * slider_inertia;
                 tmp.t_5bbc63 = tmp.shaft_0_1 * tmp.shaft_0_0_slider_inertia;
-                tmp.t_e86fe9 = tmp.t_f56c79 + tmp.t_0b7ef0;
+                let t_e86fe9 = t_f56c79 + t_0b7ef0;
                 tmp.rod_along_shaft_0_1_sq = rod_along * tmp.shaft_0_1_sq;
                 tmp.shaft_0_0_rod_along = tmp.shaft_0_0 * rod_along;
                 tmp.t_1a1a7d = tmp.shaft_0_1 * tmp.shaft_0_0_rod_along;
-                tmp._0_shaft_0_1_rod1_1_0_ = tmp._0_shaft_0_1_ * tmp.rod1_1_0;
+                let _0_shaft_0_1_rod1_1_0_ = tmp._0_shaft_0_1_ * tmp.rod1_1_0;
                 tmp.t_561c17 = 0.5f64
-                    * (tmp._0_shaft_0_1_rod1_1_0_ + tmp._0_shaft_0_1_rod1_1_0_);
-                tmp._0_shaft_0_1_rod1_0_2_ = tmp._0_shaft_0_1_ * tmp.rod1_0_2;
-                tmp.t_b3c35e = tmp._0_shaft_0_1_rod1_0_2_ + tmp._0_shaft_0_1_rod1_0_2_;
-                tmp.t_f2ee74 = tmp.t_0afd16 * tmp.t_cd2d90 + tmp.t_3ec4c6 * tmp.t_b3c35e
-                    + tmp.t_561c17 * tmp.t_3208d9 + tmp.t_d656a5 * tmp.t_450b5a
+                    * (_0_shaft_0_1_rod1_1_0_ + _0_shaft_0_1_rod1_1_0_);
+                let _0_shaft_0_1_rod1_0_2_ = tmp._0_shaft_0_1_ * tmp.rod1_0_2;
+                tmp.t_b3c35e = _0_shaft_0_1_rod1_0_2_ + _0_shaft_0_1_rod1_0_2_;
+                let t_f2ee74 = tmp.t_0afd16 * t_cd2d90 + t_3ec4c6 * tmp.t_b3c35e
+                    + tmp.t_561c17 * t_3208d9 + t_d656a5 * tmp.t_450b5a
                     + tmp.t_1a1a7d * tmp.t_effb35
-                    + tmp.rod_along_shaft_0_1_sq * tmp.t_204f5c;
-                tmp._0_shaft_0_1_rod2_1_0_ = tmp._0_shaft_0_1_ * tmp.rod2_1_0;
+                    + tmp.rod_along_shaft_0_1_sq * t_204f5c;
+                let _0_shaft_0_1_rod2_1_0_ = tmp._0_shaft_0_1_ * tmp.rod2_1_0;
                 tmp.t_9d2296 = 0.5f64
-                    * (tmp._0_shaft_0_1_rod2_1_0_ + tmp._0_shaft_0_1_rod2_1_0_);
-                tmp._0_shaft_0_1_rod2_0_2_ = tmp._0_shaft_0_1_ * tmp.rod2_0_2;
-                tmp.t_7217e6 = tmp._0_shaft_0_1_rod2_0_2_ + tmp._0_shaft_0_1_rod2_0_2_;
-                tmp.t_bfae79 = tmp.t_c94569 * tmp.t_56f0fc + tmp.t_3ec4c6 * tmp.t_7217e6
-                    + tmp.t_9d2296 * tmp.t_e4f495 + tmp.t_d656a5 * tmp.t_9df796
+                    * (_0_shaft_0_1_rod2_1_0_ + _0_shaft_0_1_rod2_1_0_);
+                let _0_shaft_0_1_rod2_0_2_ = tmp._0_shaft_0_1_ * tmp.rod2_0_2;
+                tmp.t_7217e6 = _0_shaft_0_1_rod2_0_2_ + _0_shaft_0_1_rod2_0_2_;
+                let t_bfae79 = tmp.t_c94569 * t_56f0fc + t_3ec4c6 * tmp.t_7217e6
+                    + tmp.t_9d2296 * tmp.t_e4f495 + t_d656a5 * tmp.t_9df796
                     + tmp.t_1a1a7d * tmp.t_3376bf
-                    + tmp.rod_along_shaft_0_1_sq * tmp.t_b6a442;
-                tmp.t_9d4a65 = tmp.t_7d4e45 * tmp.t_bfae79 + tmp.t_9fa0df * tmp.t_f2ee74
-                    + tmp.t_08c54f * tmp.t_e86fe9 + tmp.t_5bbc63 * tmp.shaft_0_0
+                    + tmp.rod_along_shaft_0_1_sq * t_b6a442;
+                let t_9d4a65 = tmp.t_7d4e45 * t_bfae79 + tmp.t_9fa0df * t_f2ee74
+                    + tmp.t_08c54f * t_e86fe9 + tmp.t_5bbc63 * tmp.shaft_0_0
                     + tmp.shaft_0_1_slider_inertia * tmp.shaft_0_1_sq
-                    + tmp.t_cbd5a0 * tmp.t_ecff66 + tmp.t_f65526 * tmp.t_cefcfb
-                    + tmp.t_f8d629 * tmp.t_4aea44;
-                tmp.rod2_0_2_0_shaft_0_0 = tmp.rod2_0_2 * tmp._0_shaft_0_0_;
-                tmp.t_1dc1fa = tmp.rod2_0_2_0_shaft_0_0 + tmp.rod2_0_2_0_shaft_0_0;
+                    + tmp.t_cbd5a0 * t_ecff66 + tmp.t_f65526 * t_cefcfb
+                    + tmp.t_f8d629 * t_4aea44;
+                let rod2_0_2_0_shaft_0_0 = tmp.rod2_0_2 * tmp._0_shaft_0_0_;
+                tmp.t_1dc1fa = rod2_0_2_0_shaft_0_0 + rod2_0_2_0_shaft_0_0;
                 tmp.t_4c4bbf = 0.5f64 * tmp.t_1dc1fa;
-                tmp._0_rod2_0_2_rod2_1_0_ = tmp._0_rod2_0_2_ * tmp.rod2_1_0;
-                tmp.t_d58626 = tmp._0_rod2_0_2_rod2_1_0_ + tmp._0_rod2_0_2_rod2_1_0_;
+                let _0_rod2_0_2_rod2_1_0_ = tmp._0_rod2_0_2_ * tmp.rod2_1_0;
+                tmp.t_d58626 = _0_rod2_0_2_rod2_1_0_ + _0_rod2_0_2_rod2_1_0_;
                 tmp.t_a01ee1 = 0.5f64 * tmp.t_d58626;
                 tmp.t_a9f64c = 0.5f64 * tmp.t_7217e6;
                 tmp.t_8f3bcf = 0.5f64 * tmp.t_539f56;
-                tmp.rod1_0_2_0_shaft_0_0 = tmp.rod1_0_2 * tmp._0_shaft_0_0_;
-                tmp.t_cfb346 = tmp.rod1_0_2_0_shaft_0_0 + tmp.rod1_0_2_0_shaft_0_0;
+                let rod1_0_2_0_shaft_0_0 = tmp.rod1_0_2 * tmp._0_shaft_0_0_;
+                tmp.t_cfb346 = rod1_0_2_0_shaft_0_0 + rod1_0_2_0_shaft_0_0;
                 tmp.t_acc80c = 0.5f64 * tmp.t_cfb346;
-                tmp._0_rod1_0_2_rod1_1_0_ = tmp._0_rod1_0_2_ * tmp.rod1_1_0;
-                tmp.t_cb9c86 = tmp._0_rod1_0_2_rod1_1_0_ + tmp._0_rod1_0_2_rod1_1_0_;
+                let _0_rod1_0_2_rod1_1_0_ = tmp._0_rod1_0_2_ * tmp.rod1_1_0;
+                tmp.t_cb9c86 = _0_rod1_0_2_rod1_1_0_ + _0_rod1_0_2_rod1_1_0_;
                 tmp.t_83d475 = 0.5f64 * tmp.t_cb9c86;
                 tmp.t_86dfcf = 0.5f64 * tmp.t_b3c35e;
                 tmp.t_21dfe9 = 0.5f64 * tmp.t_caa4c2;
-                tmp.t_4d456b = tmp.slider_inertia_0_sq
+                tmp.t_4d456b = slider_inertia_0_sq
                     + tmp.rod1_0_2 * tmp.rod1_0_2 * rod_across
                     + tmp.rod2_0_2 * tmp.rod2_0_2 * rod_across;
-                tmp.t_48aba7 = tmp.t_7995c6 * tmp.shaft_0_1
-                    + tmp.t_4d456b * tmp.minus_shaft_0_0 + tmp.t_21dfe9 * tmp.t_cd2d90
-                    + tmp.t_86dfcf * tmp.t_204f5c + tmp.t_83d475 * tmp.t_3208d9
-                    + tmp.t_acc80c * tmp.t_effb35 + tmp.t_8f3bcf * tmp.t_56f0fc
-                    + tmp.t_a9f64c * tmp.t_b6a442 + tmp.t_a01ee1 * tmp.t_e4f495
+                let t_48aba7 = tmp.t_7995c6 * tmp.shaft_0_1
+                    + tmp.t_4d456b * minus_shaft_0_0 + tmp.t_21dfe9 * t_cd2d90
+                    + tmp.t_86dfcf * t_204f5c + tmp.t_83d475 * t_3208d9
+                    + tmp.t_acc80c * tmp.t_effb35 + tmp.t_8f3bcf * t_56f0fc
+                    + tmp.t_a9f64c * t_b6a442 + tmp.t_a01ee1 * tmp.t_e4f495
                     + tmp.t_4c4bbf * tmp.t_3376bf;
                 tmp.t_f70806 = tmp.t_f8d629 * tmp.shaft_0_0;
-                tmp.t_9e88f7 = l * tmp.t_e4f495 + tmp.t_f70806;
-                tmp.t_0153a7 = mb * tmp.t_9e88f7;
-                tmp.t_90b977 = tmp.t_141b5a * tmp.t_e4f495 + tmp.t_f70806;
-                tmp.t_e28fef = mr * tmp.t_90b977;
-                tmp.t_ef373b = tmp.t_e28fef + tmp.t_0153a7;
+                let t_9e88f7 = l * tmp.t_e4f495 + tmp.t_f70806;
+                let t_0153a7 = mb * t_9e88f7;
+                let t_90b977 = tmp.t_141b5a * tmp.t_e4f495 + tmp.t_f70806;
+                let t_e28fef = mr * t_90b977;
+                let t_ef373b = t_e28fef + t_0153a7;
                 tmp.rod1_1_0_sq = tmp.rod1_1_0 * tmp.rod1_1_0;
                 tmp.rod_across_rod1_1_0_sq = rod_across * tmp.rod1_1_0_sq;
                 tmp.t_725afb = tmp.t_08c54f * tmp.shaft_0_0;
-                tmp.t_4b6303 = l * tmp.t_3208d9 + tmp.t_725afb;
-                tmp.t_5498e1 = mb * tmp.t_4b6303;
-                tmp.t_027657 = tmp.t_141b5a * tmp.t_3208d9 + tmp.t_725afb;
-                tmp.t_875592 = mr * tmp.t_027657;
-                tmp.rod1_1_0_0_shaft_0_0 = tmp.rod1_1_0 * tmp._0_shaft_0_0_;
-                tmp.t_cf751a = 0.5f64
-                    * (tmp.rod1_1_0_0_shaft_0_0 + tmp.rod1_1_0_0_shaft_0_0);
-                tmp.t_1de906 = tmp.t_561c17 * tmp.t_204f5c + tmp.t_3ec4c6 * tmp.t_cb9c86
-                    + tmp.t_cf751a * tmp.t_effb35 + tmp.t_d656a5 * tmp.t_ba1c8e
-                    + tmp.t_141b5a * tmp.t_875592 + l * tmp.t_5498e1
-                    + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_cd2d90
-                    + tmp.rod_across_rod1_1_0_sq * tmp.t_3208d9;
+                let t_4b6303 = l * t_3208d9 + tmp.t_725afb;
+                let t_5498e1 = mb * t_4b6303;
+                let t_027657 = tmp.t_141b5a * t_3208d9 + tmp.t_725afb;
+                let t_875592 = mr * t_027657;
+                let rod1_1_0_0_shaft_0_0 = tmp.rod1_1_0 * tmp._0_shaft_0_0_;
+                tmp.t_cf751a = 0.5f64 * (rod1_1_0_0_shaft_0_0 + rod1_1_0_0_shaft_0_0);
+                let t_1de906 = tmp.t_561c17 * t_204f5c + t_3ec4c6 * tmp.t_cb9c86
+                    + tmp.t_cf751a * tmp.t_effb35 + t_d656a5 * tmp.t_ba1c8e
+                    + tmp.t_141b5a * t_875592 + l * t_5498e1
+                    + tmp.rod1_1_0_rod1_0_0_rod_across * t_cd2d90
+                    + tmp.rod_across_rod1_1_0_sq * t_3208d9;
                 tmp.rod_across_rod2_1_0_sq = rod_across * (tmp.rod2_1_0 * tmp.rod2_1_0);
-                tmp.rod2_1_0_0_shaft_0_0 = tmp.rod2_1_0 * tmp._0_shaft_0_0_;
-                tmp.t_4a9ef0 = 0.5f64
-                    * (tmp.rod2_1_0_0_shaft_0_0 + tmp.rod2_1_0_0_shaft_0_0);
-                tmp.t_15a971 = tmp.t_9d2296 * tmp.t_b6a442 + tmp.t_3ec4c6 * tmp.t_d58626
-                    + tmp.t_4a9ef0 * tmp.t_3376bf + tmp.t_d656a5 * tmp.t_e0882a
-                    + tmp.t_141b5a * tmp.t_e28fef + l * tmp.t_0153a7
-                    + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_56f0fc
+                let rod2_1_0_0_shaft_0_0 = tmp.rod2_1_0 * tmp._0_shaft_0_0_;
+                tmp.t_4a9ef0 = 0.5f64 * (rod2_1_0_0_shaft_0_0 + rod2_1_0_0_shaft_0_0);
+                let t_15a971 = tmp.t_9d2296 * t_b6a442 + t_3ec4c6 * tmp.t_d58626
+                    + tmp.t_4a9ef0 * tmp.t_3376bf + t_d656a5 * tmp.t_e0882a
+                    + tmp.t_141b5a * t_e28fef + l * t_0153a7
+                    + tmp.rod2_1_0_rod2_0_0_rod_across * t_56f0fc
                     + tmp.rod_across_rod2_1_0_sq * tmp.t_e4f495;
                 tmp.shaft_0_0_sq = tmp.shaft_0_0 * tmp.shaft_0_0;
-                tmp.t_1b1a19 = tmp.t_875592 + tmp.t_5498e1;
+                let t_1b1a19 = t_875592 + t_5498e1;
                 tmp.rod_along_shaft_0_0_sq = rod_along * tmp.shaft_0_0_sq;
-                tmp.t_3fa715 = tmp.t_d1e72a * tmp.t_cd2d90 + tmp.t_3ec4c6 * tmp.t_cfb346
-                    + tmp.t_cf751a * tmp.t_3208d9 + tmp.t_d656a5 * tmp.t_0341ca
-                    + tmp.t_1a1a7d * tmp.t_204f5c
+                let t_3fa715 = tmp.t_d1e72a * t_cd2d90 + t_3ec4c6 * tmp.t_cfb346
+                    + tmp.t_cf751a * t_3208d9 + t_d656a5 * tmp.t_0341ca
+                    + tmp.t_1a1a7d * t_204f5c
                     + tmp.rod_along_shaft_0_0_sq * tmp.t_effb35;
-                tmp.t_4589d0 = tmp.t_e111e8 * tmp.t_56f0fc + tmp.t_3ec4c6 * tmp.t_1dc1fa
-                    + tmp.t_4a9ef0 * tmp.t_e4f495 + tmp.t_d656a5 * tmp.t_6453c6
-                    + tmp.t_1a1a7d * tmp.t_b6a442
+                let t_4589d0 = tmp.t_e111e8 * t_56f0fc + t_3ec4c6 * tmp.t_1dc1fa
+                    + tmp.t_4a9ef0 * tmp.t_e4f495 + t_d656a5 * tmp.t_6453c6
+                    + tmp.t_1a1a7d * t_b6a442
                     + tmp.rod_along_shaft_0_0_sq * tmp.t_3376bf;
-                tmp.t_d4e3b4 = tmp.t_7d4e45 * tmp.t_4589d0 + tmp.t_9fa0df * tmp.t_3fa715
-                    + tmp.t_08c54f * tmp.t_1b1a19 + tmp.t_5bbc63 * tmp.shaft_0_1
+                let t_d4e3b4 = tmp.t_7d4e45 * t_4589d0 + tmp.t_9fa0df * t_3fa715
+                    + tmp.t_08c54f * t_1b1a19 + tmp.t_5bbc63 * tmp.shaft_0_1
                     + tmp.shaft_0_0_slider_inertia * tmp.shaft_0_0_sq
-                    + tmp.t_cbd5a0 * tmp.t_15a971 + tmp.t_f65526 * tmp.t_1de906
-                    + tmp.t_f8d629 * tmp.t_ef373b;
-                tmp.t_bec586 = tmp.shaft_0_0 * tmp.t_d4e3b4 + shaft_inertia
-                    - tmp.shaft_0_0 * tmp.t_48aba7 - tmp.shaft_1_0 * tmp.t_9d4a65
-                    - tmp.shaft_1_0 * tmp.t_3e1054;
-                tmp._0_rod1_1_2_0_ = tmp._0_rod1_1_2_ * 0f64;
-                tmp.t_42b6c6 = tmp._0_rod1_1_2_0_ + tmp._0_rod1_1_2_0_;
+                    + tmp.t_cbd5a0 * t_15a971 + tmp.t_f65526 * t_1de906
+                    + tmp.t_f8d629 * t_ef373b;
+                tmp.t_bec586 = tmp.shaft_0_0 * t_d4e3b4 + shaft_inertia
+                    - tmp.shaft_0_0 * t_48aba7 - tmp.shaft_1_0 * t_9d4a65
+                    - tmp.shaft_1_0 * t_3e1054;
+                let _0_rod1_1_2_0_ = tmp._0_rod1_1_2_ * 0f64;
+                tmp.t_42b6c6 = _0_rod1_1_2_0_ + _0_rod1_1_2_0_;
                 tmp.t_50abfe = tmp.t_9fa0df * 1f64;
                 tmp.t_e81a6d = -tmp.t_50abfe - tmp.t_e16bda;
                 tmp.t_a06175 = 0.5f64 * tmp.t_e81a6d;
                 tmp.t_0cec9a = tmp.t_f65526 * 1f64;
                 tmp.rod1_2_0 = tmp.t_bfa5a6 - tmp.t_0cec9a;
-                tmp._0_rod1_1_2_rod1_2_0_ = tmp._0_rod1_1_2_ * tmp.rod1_2_0;
-                tmp.t_b00cda = tmp._0_rod1_1_2_rod1_2_0_ + tmp._0_rod1_1_2_rod1_2_0_;
+                let _0_rod1_1_2_rod1_2_0_ = tmp._0_rod1_1_2_ * tmp.rod1_2_0;
+                tmp.t_b00cda = _0_rod1_1_2_rod1_2_0_ + _0_rod1_1_2_rod1_2_0_;
                 tmp.t_422ded = 0.5f64 * tmp.rod1_2_0;
-                tmp.t_c3a3b9 = -tmp.t_bfa5a6;
-                tmp.t_c27038 = tmp.t_c3a3b9 - tmp.t_402c2e;
+                let t_c3a3b9 = -tmp.t_bfa5a6;
+                tmp.t_c27038 = t_c3a3b9 - t_402c2e;
                 tmp.t_1d361d = 0.5f64 * tmp.rod1_1_0;
-                tmp.t_66fe7f = tmp.t_c3a3b9 - tmp.t_3208d9;
+                tmp.t_66fe7f = t_c3a3b9 - t_3208d9;
                 tmp.t_b279fd = 0.5f64 * tmp.rod1_0_0;
                 tmp.t_50a934 = tmp.t_b279fd * tmp.t_665e9e + tmp.t_d313ac * tmp.t_66fe7f
                     + tmp.t_1d361d * tmp.t_ba1c8e + tmp.t_6a18f4 * tmp.t_c27038
                     + tmp.t_422ded * tmp.t_b00cda + tmp.t_a06175 * tmp.t_42b6c6;
                 tmp.rod1_2_0_rod1_0_0_rod_across = tmp.rod1_2_0
                     * tmp.rod1_0_0_rod_across;
-                tmp.l_rod1_0_0 = l * tmp.rod1_0_0;
-                tmp.mb_l_rod1_0_0 = mb * tmp.l_rod1_0_0;
-                tmp.t_03af26 = tmp.t_141b5a * tmp.rod1_0_0;
-                tmp.t_ba8fbd = mr * tmp.t_03af26;
-                tmp.rod1_0_0_0_0 = tmp.rod1_0_0 * 0f64 * 0f64;
-                tmp.t_f22a7a = tmp.rod1_0_0_0_0 + tmp.rod1_0_0_0_0;
+                let l_rod1_0_0 = l * tmp.rod1_0_0;
+                let mb_l_rod1_0_0 = mb * l_rod1_0_0;
+                let t_03af26 = tmp.t_141b5a * tmp.rod1_0_0;
+                let t_ba8fbd = mr * t_03af26;
+                let rod1_0_0_0_0 = tmp.rod1_0_0 * 0f64 * 0f64;
+                tmp.t_f22a7a = rod1_0_0_0_0 + rod1_0_0_0_0;
                 tmp.t_b10d45 = tmp.t_0afd16 * tmp.t_66fe7f + tmp.t_d1e72a * tmp.t_c27038
-                    + tmp.t_a06175 * tmp.t_f22a7a + tmp.t_141b5a * tmp.t_ba8fbd
-                    + l * tmp.mb_l_rod1_0_0
-                    + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.rod1_1_0
+                    + tmp.t_a06175 * tmp.t_f22a7a + tmp.t_141b5a * t_ba8fbd
+                    + l * mb_l_rod1_0_0 + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.rod1_1_0
                     + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.rod1_2_0
-                    + tmp.rod1_0_0_sq * tmp.rod1_0_0_rod_across;
-                tmp.t_092287 = tmp.t_ba8fbd + tmp.mb_l_rod1_0_0;
+                    + rod1_0_0_sq * tmp.rod1_0_0_rod_across;
+                tmp.t_092287 = t_ba8fbd + mb_l_rod1_0_0;
             }
             #[inline(never)]
             fn part1(
@@ -1577,274 +1136,266 @@ mod __lagrange_flyball_governor {
                 let d0 = this.d0;
                 let g = this.g;
                 tmp.rod_along_0_shaft_0_1 = rod_along * tmp._0_shaft_0_1_;
-                tmp._0_shaft_0_1_rod1_2_0_ = tmp._0_shaft_0_1_ * tmp.rod1_2_0;
-                tmp.t_19c50a = tmp._0_shaft_0_1_rod1_2_0_ + tmp._0_shaft_0_1_rod1_2_0_;
-                tmp.t_94b477 = tmp.t_0afd16 * tmp.rod1_0_0 + tmp.t_561c17 * tmp.rod1_1_0
+                let _0_shaft_0_1_rod1_2_0_ = tmp._0_shaft_0_1_ * tmp.rod1_2_0;
+                tmp.t_19c50a = _0_shaft_0_1_rod1_2_0_ + _0_shaft_0_1_rod1_2_0_;
+                let t_94b477 = tmp.t_0afd16 * tmp.rod1_0_0 + tmp.t_561c17 * tmp.rod1_1_0
                     + tmp.t_422ded * tmp.t_19c50a + tmp.t_1a1a7d * tmp.t_c27038
                     + tmp.rod_along_0_shaft_0_1 * tmp.t_e81a6d
                     + tmp.rod_along_shaft_0_1_sq * tmp.t_66fe7f;
-                tmp.t_e4b60b = tmp.t_9fa0df * tmp.t_94b477 + tmp.t_08c54f * tmp.t_092287
+                let t_e4b60b = tmp.t_9fa0df * t_94b477 + tmp.t_08c54f * tmp.t_092287
                     + tmp.t_f65526 * tmp.t_b10d45;
-                tmp._0_rod1_0_2_0_ = tmp._0_rod1_0_2_ * 0f64;
-                tmp.t_d6d5ba = tmp._0_rod1_0_2_0_ + tmp._0_rod1_0_2_0_;
-                tmp._0_rod1_0_2_rod1_2_0_ = tmp._0_rod1_0_2_ * tmp.rod1_2_0;
-                tmp.t_9794da = tmp._0_rod1_0_2_rod1_2_0_ + tmp._0_rod1_0_2_rod1_2_0_;
-                tmp.t_f03b33 = tmp.t_b279fd * tmp.t_caa4c2 + tmp.t_86dfcf * tmp.t_66fe7f
+                let _0_rod1_0_2_0_ = tmp._0_rod1_0_2_ * 0f64;
+                tmp.t_d6d5ba = _0_rod1_0_2_0_ + _0_rod1_0_2_0_;
+                let _0_rod1_0_2_rod1_2_0_ = tmp._0_rod1_0_2_ * tmp.rod1_2_0;
+                tmp.t_9794da = _0_rod1_0_2_rod1_2_0_ + _0_rod1_0_2_rod1_2_0_;
+                let t_f03b33 = tmp.t_b279fd * tmp.t_caa4c2 + tmp.t_86dfcf * tmp.t_66fe7f
                     + tmp.t_1d361d * tmp.t_cb9c86 + tmp.t_acc80c * tmp.t_c27038
                     + tmp.t_422ded * tmp.t_9794da + tmp.t_a06175 * tmp.t_d6d5ba;
                 tmp.rod1_1_0_rod_across = tmp.rod1_1_0 * rod_across;
                 tmp.rod1_2_0_rod1_1_0_rod_across = tmp.rod1_2_0
                     * tmp.rod1_1_0_rod_across;
-                tmp.l_rod1_1_0 = l * tmp.rod1_1_0;
-                tmp.mb_l_rod1_1_0 = mb * tmp.l_rod1_1_0;
-                tmp.t_c4e4ae = tmp.t_141b5a * tmp.rod1_1_0;
-                tmp.t_0ba2e8 = mr * tmp.t_c4e4ae;
-                tmp.rod1_1_0_0_0 = tmp.rod1_1_0 * 0f64 * 0f64;
-                tmp.t_f340ea = tmp.rod1_1_0_0_0 + tmp.rod1_1_0_0_0;
-                tmp.t_0b9bd5 = tmp.t_561c17 * tmp.t_66fe7f + tmp.t_cf751a * tmp.t_c27038
-                    + tmp.t_a06175 * tmp.t_f340ea + tmp.t_141b5a * tmp.t_0ba2e8
-                    + l * tmp.mb_l_rod1_1_0
-                    + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.rod1_0_0
+                let l_rod1_1_0 = l * tmp.rod1_1_0;
+                let mb_l_rod1_1_0 = mb * l_rod1_1_0;
+                let t_c4e4ae = tmp.t_141b5a * tmp.rod1_1_0;
+                let t_0ba2e8 = mr * t_c4e4ae;
+                let rod1_1_0_0_0 = tmp.rod1_1_0 * 0f64 * 0f64;
+                tmp.t_f340ea = rod1_1_0_0_0 + rod1_1_0_0_0;
+                let t_0b9bd5 = tmp.t_561c17 * tmp.t_66fe7f + tmp.t_cf751a * tmp.t_c27038
+                    + tmp.t_a06175 * tmp.t_f340ea + tmp.t_141b5a * t_0ba2e8
+                    + l * mb_l_rod1_1_0 + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.rod1_0_0
                     + tmp.rod1_2_0_rod1_1_0_rod_across * tmp.rod1_2_0
                     + tmp.rod1_1_0_sq * tmp.rod1_1_0_rod_across;
-                tmp.t_816fdf = tmp.t_0ba2e8 + tmp.mb_l_rod1_1_0;
+                let t_816fdf = t_0ba2e8 + mb_l_rod1_1_0;
                 tmp.rod_along_0_shaft_0_0 = rod_along * tmp._0_shaft_0_0_;
-                tmp._0_shaft_0_0_rod1_2_0_ = tmp._0_shaft_0_0_ * tmp.rod1_2_0;
-                tmp.t_3fd4ea = tmp._0_shaft_0_0_rod1_2_0_ + tmp._0_shaft_0_0_rod1_2_0_;
-                tmp.t_d14dcf = tmp.t_d1e72a * tmp.rod1_0_0 + tmp.t_cf751a * tmp.rod1_1_0
+                let _0_shaft_0_0_rod1_2_0_ = tmp._0_shaft_0_0_ * tmp.rod1_2_0;
+                tmp.t_3fd4ea = _0_shaft_0_0_rod1_2_0_ + _0_shaft_0_0_rod1_2_0_;
+                let t_d14dcf = tmp.t_d1e72a * tmp.rod1_0_0 + tmp.t_cf751a * tmp.rod1_1_0
                     + tmp.t_422ded * tmp.t_3fd4ea + tmp.t_1a1a7d * tmp.t_66fe7f
                     + tmp.rod_along_0_shaft_0_0 * tmp.t_e81a6d
                     + tmp.rod_along_shaft_0_0_sq * tmp.t_c27038;
-                tmp.t_2e40ea = tmp.t_9fa0df * tmp.t_d14dcf + tmp.t_08c54f * tmp.t_816fdf
-                    + tmp.t_f65526 * tmp.t_0b9bd5;
-                tmp.t_438d0b = tmp.shaft_0_0 * tmp.t_2e40ea
-                    - tmp.shaft_0_0 * tmp.t_f03b33 - tmp.shaft_1_0 * tmp.t_e4b60b
-                    - tmp.shaft_1_0 * tmp.t_50a934;
-                tmp._0_rod2_1_2_0_ = tmp._0_rod2_1_2_ * 0f64;
-                tmp.t_3b409a = tmp._0_rod2_1_2_0_ + tmp._0_rod2_1_2_0_;
+                let t_2e40ea = tmp.t_9fa0df * t_d14dcf + tmp.t_08c54f * t_816fdf
+                    + tmp.t_f65526 * t_0b9bd5;
+                tmp.t_438d0b = tmp.shaft_0_0 * t_2e40ea - tmp.shaft_0_0 * t_f03b33
+                    - tmp.shaft_1_0 * t_e4b60b - tmp.shaft_1_0 * tmp.t_50a934;
+                let _0_rod2_1_2_0_ = tmp._0_rod2_1_2_ * 0f64;
+                tmp.t_3b409a = _0_rod2_1_2_0_ + _0_rod2_1_2_0_;
                 tmp.t_ad0e18 = tmp.t_7d4e45 * 1f64;
                 tmp.rod2_2_2 = tmp.t_ad0e18 + tmp.t_92b7c6;
-                tmp.t_d597fc = 0.5f64 * tmp.rod2_2_2;
-                tmp.t_bb5e5e = tmp.t_cbd5a0 * 1f64;
-                tmp.rod2_2_0 = tmp.t_b934ec - tmp.t_bb5e5e;
-                tmp._0_rod2_1_2_rod2_2_0_ = tmp._0_rod2_1_2_ * tmp.rod2_2_0;
-                tmp.t_07c4ba = tmp._0_rod2_1_2_rod2_2_0_ + tmp._0_rod2_1_2_rod2_2_0_;
+                let t_d597fc = 0.5f64 * tmp.rod2_2_2;
+                let t_bb5e5e = tmp.t_cbd5a0 * 1f64;
+                tmp.rod2_2_0 = tmp.t_b934ec - t_bb5e5e;
+                let _0_rod2_1_2_rod2_2_0_ = tmp._0_rod2_1_2_ * tmp.rod2_2_0;
+                tmp.t_07c4ba = _0_rod2_1_2_rod2_2_0_ + _0_rod2_1_2_rod2_2_0_;
                 tmp.t_ce2202 = -tmp.t_b934ec;
-                tmp.t_d38956 = tmp.t_bb5e5e - tmp.t_b934ec;
-                tmp.t_349b4b = 0.5f64 * tmp.t_d38956;
-                tmp.t_e8122d = 0.5f64 * tmp.rod2_1_2;
+                tmp.t_d38956 = t_bb5e5e - tmp.t_b934ec;
+                let t_349b4b = 0.5f64 * tmp.t_d38956;
+                let t_e8122d = 0.5f64 * tmp.rod2_1_2;
                 tmp.t_18c13d = tmp.t_92b7c6 - tmp.t_740524;
-                tmp.t_bdf704 = 0.5f64 * tmp.rod2_0_2;
+                let t_bdf704 = 0.5f64 * tmp.rod2_0_2;
                 tmp.t_cd28f9 = tmp.t_92b7c6 - tmp.t_3376bf;
-                tmp.t_e2ab2d = tmp.t_993ebc * tmp.t_cd28f9 + tmp.t_bdf704 * tmp.t_9df796
-                    + tmp.t_ef991c * tmp.t_18c13d + tmp.t_e8122d * tmp.t_6453c6
-                    + tmp.t_349b4b * tmp.t_07c4ba + tmp.t_d597fc * tmp.t_3b409a;
-                tmp.t_4ac69c = l * tmp.t_cd28f9;
-                tmp.t_4c3f73 = mb * tmp.t_4ac69c;
-                tmp.t_a1b0f8 = tmp.t_141b5a * tmp.t_cd28f9;
-                tmp.t_747b62 = mr * tmp.t_a1b0f8;
-                tmp.t_c76733 = tmp.t_747b62 + tmp.t_4c3f73;
+                let t_e2ab2d = tmp.t_993ebc * tmp.t_cd28f9 + t_bdf704 * tmp.t_9df796
+                    + tmp.t_ef991c * tmp.t_18c13d + t_e8122d * tmp.t_6453c6
+                    + t_349b4b * tmp.t_07c4ba + t_d597fc * tmp.t_3b409a;
+                let t_4ac69c = l * tmp.t_cd28f9;
+                let t_4c3f73 = mb * t_4ac69c;
+                let t_a1b0f8 = tmp.t_141b5a * tmp.t_cd28f9;
+                let t_747b62 = mr * t_a1b0f8;
+                let t_c76733 = t_747b62 + t_4c3f73;
                 tmp.rod2_2_0_rod2_0_0_rod_across = tmp.rod2_2_0
                     * tmp.rod2_0_0_rod_across;
-                tmp.rod2_0_0_0_0 = tmp.rod2_0_0 * 0f64 * 0f64;
-                tmp.t_a662ee = tmp.rod2_0_0_0_0 + tmp.rod2_0_0_0_0;
-                tmp.t_37d131 = tmp.t_c94569 * tmp.rod2_0_2 + tmp.t_e111e8 * tmp.rod2_1_2
-                    + tmp.t_d597fc * tmp.t_a662ee + tmp.t_141b5a * tmp.t_747b62
-                    + l * tmp.t_4c3f73 + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_18c13d
+                let rod2_0_0_0_0 = tmp.rod2_0_0 * 0f64 * 0f64;
+                tmp.t_a662ee = rod2_0_0_0_0 + rod2_0_0_0_0;
+                let t_37d131 = tmp.t_c94569 * tmp.rod2_0_2 + tmp.t_e111e8 * tmp.rod2_1_2
+                    + t_d597fc * tmp.t_a662ee + tmp.t_141b5a * t_747b62 + l * t_4c3f73
+                    + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_18c13d
                     + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_d38956
                     + tmp.rod_across_rod2_0_0_sq * tmp.t_cd28f9;
-                tmp._0_shaft_0_1_rod2_2_0_ = tmp._0_shaft_0_1_ * tmp.rod2_2_0;
-                tmp.t_0fcd9a = tmp._0_shaft_0_1_rod2_2_0_ + tmp._0_shaft_0_1_rod2_2_0_;
-                tmp.t_ae2e4a = tmp.t_c94569 * tmp.t_cd28f9 + tmp.t_9d2296 * tmp.t_18c13d
-                    + tmp.t_349b4b * tmp.t_0fcd9a + tmp.t_1a1a7d * tmp.rod2_1_2
+                let _0_shaft_0_1_rod2_2_0_ = tmp._0_shaft_0_1_ * tmp.rod2_2_0;
+                tmp.t_0fcd9a = _0_shaft_0_1_rod2_2_0_ + _0_shaft_0_1_rod2_2_0_;
+                let t_ae2e4a = tmp.t_c94569 * tmp.t_cd28f9 + tmp.t_9d2296 * tmp.t_18c13d
+                    + t_349b4b * tmp.t_0fcd9a + tmp.t_1a1a7d * tmp.rod2_1_2
                     + tmp.rod_along_0_shaft_0_1 * tmp.rod2_2_2
                     + tmp.rod_along_shaft_0_1_sq * tmp.rod2_0_2;
-                tmp.t_678cbc = tmp.t_7d4e45 * tmp.t_ae2e4a + tmp.t_cbd5a0 * tmp.t_37d131
-                    + tmp.t_f8d629 * tmp.t_c76733;
-                tmp._0_rod2_0_2_0_ = tmp._0_rod2_0_2_ * 0f64;
-                tmp.t_e0966a = tmp._0_rod2_0_2_0_ + tmp._0_rod2_0_2_0_;
-                tmp._0_rod2_0_2_rod2_2_0_ = tmp._0_rod2_0_2_ * tmp.rod2_2_0;
-                tmp.t_8338d6 = tmp._0_rod2_0_2_rod2_2_0_ + tmp._0_rod2_0_2_rod2_2_0_;
-                tmp.t_730441 = tmp.t_8f3bcf * tmp.t_cd28f9 + tmp.t_bdf704 * tmp.t_7217e6
-                    + tmp.t_a01ee1 * tmp.t_18c13d + tmp.t_e8122d * tmp.t_1dc1fa
-                    + tmp.t_349b4b * tmp.t_8338d6 + tmp.t_d597fc * tmp.t_e0966a;
-                tmp.t_3d0abd = l * tmp.t_18c13d;
-                tmp.t_8901b0 = mb * tmp.t_3d0abd;
-                tmp.t_7e6e21 = tmp.t_141b5a * tmp.t_18c13d;
-                tmp.t_0647f2 = mr * tmp.t_7e6e21;
-                tmp.t_cd84e0 = tmp.t_0647f2 + tmp.t_8901b0;
+                let t_678cbc = tmp.t_7d4e45 * t_ae2e4a + tmp.t_cbd5a0 * t_37d131
+                    + tmp.t_f8d629 * t_c76733;
+                let _0_rod2_0_2_0_ = tmp._0_rod2_0_2_ * 0f64;
+                tmp.t_e0966a = _0_rod2_0_2_0_ + _0_rod2_0_2_0_;
+                let _0_rod2_0_2_rod2_2_0_ = tmp._0_rod2_0_2_ * tmp.rod2_2_0;
+                tmp.t_8338d6 = _0_rod2_0_2_rod2_2_0_ + _0_rod2_0_2_rod2_2_0_;
+                let t_730441 = tmp.t_8f3bcf * tmp.t_cd28f9 + t_bdf704 * tmp.t_7217e6
+                    + tmp.t_a01ee1 * tmp.t_18c13d + t_e8122d * tmp.t_1dc1fa
+                    + t_349b4b * tmp.t_8338d6 + t_d597fc * tmp.t_e0966a;
+                let t_3d0abd = l * tmp.t_18c13d;
+                let t_8901b0 = mb * t_3d0abd;
+                let t_7e6e21 = tmp.t_141b5a * tmp.t_18c13d;
+                let t_0647f2 = mr * t_7e6e21;
+                let t_cd84e0 = t_0647f2 + t_8901b0;
                 tmp.rod2_1_0_rod_across = tmp.rod2_1_0 * rod_across;
                 tmp.rod2_2_0_rod2_1_0_rod_across = tmp.rod2_2_0
                     * tmp.rod2_1_0_rod_across;
-                tmp.rod2_1_0_0_0 = tmp.rod2_1_0 * 0f64 * 0f64;
-                tmp.t_da05d2 = tmp.rod2_1_0_0_0 + tmp.rod2_1_0_0_0;
-                tmp.t_14a398 = tmp.t_9d2296 * tmp.rod2_0_2 + tmp.t_4a9ef0 * tmp.rod2_1_2
-                    + tmp.t_d597fc * tmp.t_da05d2 + tmp.t_141b5a * tmp.t_0647f2
-                    + l * tmp.t_8901b0 + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_cd28f9
+                let rod2_1_0_0_0 = tmp.rod2_1_0 * 0f64 * 0f64;
+                tmp.t_da05d2 = rod2_1_0_0_0 + rod2_1_0_0_0;
+                let t_14a398 = tmp.t_9d2296 * tmp.rod2_0_2 + tmp.t_4a9ef0 * tmp.rod2_1_2
+                    + t_d597fc * tmp.t_da05d2 + tmp.t_141b5a * t_0647f2 + l * t_8901b0
+                    + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_cd28f9
                     + tmp.rod2_2_0_rod2_1_0_rod_across * tmp.t_d38956
                     + tmp.rod_across_rod2_1_0_sq * tmp.t_18c13d;
-                tmp._0_shaft_0_0_rod2_2_0_ = tmp._0_shaft_0_0_ * tmp.rod2_2_0;
-                tmp.t_3508f2 = tmp._0_shaft_0_0_rod2_2_0_ + tmp._0_shaft_0_0_rod2_2_0_;
-                tmp.t_2a2b25 = tmp.t_e111e8 * tmp.t_cd28f9 + tmp.t_4a9ef0 * tmp.t_18c13d
-                    + tmp.t_349b4b * tmp.t_3508f2 + tmp.t_1a1a7d * tmp.rod2_0_2
+                let _0_shaft_0_0_rod2_2_0_ = tmp._0_shaft_0_0_ * tmp.rod2_2_0;
+                tmp.t_3508f2 = _0_shaft_0_0_rod2_2_0_ + _0_shaft_0_0_rod2_2_0_;
+                let t_2a2b25 = tmp.t_e111e8 * tmp.t_cd28f9 + tmp.t_4a9ef0 * tmp.t_18c13d
+                    + t_349b4b * tmp.t_3508f2 + tmp.t_1a1a7d * tmp.rod2_0_2
                     + tmp.rod_along_0_shaft_0_0 * tmp.rod2_2_2
                     + tmp.rod_along_shaft_0_0_sq * tmp.rod2_1_2;
-                tmp.t_c8fed1 = tmp.t_7d4e45 * tmp.t_2a2b25 + tmp.t_cbd5a0 * tmp.t_14a398
-                    + tmp.t_f8d629 * tmp.t_cd84e0;
-                tmp.t_bf1944 = tmp.shaft_0_0 * tmp.t_c8fed1
-                    - tmp.shaft_0_0 * tmp.t_730441 - tmp.shaft_1_0 * tmp.t_678cbc
-                    - tmp.shaft_1_0 * tmp.t_e2ab2d;
+                let t_c8fed1 = tmp.t_7d4e45 * t_2a2b25 + tmp.t_cbd5a0 * t_14a398
+                    + tmp.t_f8d629 * t_cd84e0;
+                tmp.t_bf1944 = tmp.shaft_0_0 * t_c8fed1 - tmp.shaft_0_0 * t_730441
+                    - tmp.shaft_1_0 * t_678cbc - tmp.shaft_1_0 * t_e2ab2d;
                 tmp.rod1_2_0_rod_across = tmp.rod1_2_0 * rod_across;
                 tmp.rod1_2_0_sq = tmp.rod1_2_0 * tmp.rod1_2_0;
-                tmp.l_rod1_2_0 = l * tmp.rod1_2_0;
-                tmp.mb_l_rod1_2_0 = mb * tmp.l_rod1_2_0;
-                tmp.t_b43a26 = tmp.t_141b5a * tmp.rod1_2_0;
-                tmp.t_d9c0d2 = mr * tmp.t_b43a26;
-                tmp.rod1_2_0_0_0 = tmp.rod1_2_0 * 0f64 * 0f64;
-                tmp.t_47f7b2 = tmp.rod1_2_0_0_0 + tmp.rod1_2_0_0_0;
+                let l_rod1_2_0 = l * tmp.rod1_2_0;
+                let mb_l_rod1_2_0 = mb * l_rod1_2_0;
+                let t_b43a26 = tmp.t_141b5a * tmp.rod1_2_0;
+                let t_d9c0d2 = mr * t_b43a26;
+                let rod1_2_0_0_0 = tmp.rod1_2_0 * 0f64 * 0f64;
+                tmp.t_47f7b2 = rod1_2_0_0_0 + rod1_2_0_0_0;
                 tmp.t_377447 = 0.5f64 * tmp.t_3fd4ea;
                 tmp.t_a1916b = 0.5f64 * tmp.t_19c50a;
-                tmp.t_9b2f94 = tmp.t_a1916b * tmp.t_66fe7f + tmp.t_377447 * tmp.t_c27038
-                    + tmp.t_a06175 * tmp.t_47f7b2 + tmp.t_141b5a * tmp.t_d9c0d2
-                    + l * tmp.mb_l_rod1_2_0
-                    + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.rod1_0_0
+                let t_9b2f94 = tmp.t_a1916b * tmp.t_66fe7f + tmp.t_377447 * tmp.t_c27038
+                    + tmp.t_a06175 * tmp.t_47f7b2 + tmp.t_141b5a * t_d9c0d2
+                    + l * mb_l_rod1_2_0 + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.rod1_0_0
                     + tmp.rod1_2_0_rod1_1_0_rod_across * tmp.rod1_1_0
                     + tmp.rod1_2_0_sq * tmp.rod1_2_0_rod_across;
                 tmp.rod_along_0_sq = rod_along * tmp._0_sq_;
-                tmp.t_635315 = tmp.t_b279fd * tmp.t_f22a7a + tmp.t_1d361d * tmp.t_f340ea
+                let t_635315 = tmp.t_b279fd * tmp.t_f22a7a + tmp.t_1d361d * tmp.t_f340ea
                     + tmp.t_422ded * tmp.t_47f7b2
                     + tmp.rod_along_0_shaft_0_1 * tmp.t_66fe7f
                     + tmp.rod_along_0_shaft_0_0 * tmp.t_c27038
                     + tmp.rod_along_0_sq * tmp.t_e81a6d;
-                tmp.t_318c29 = tmp.t_66fe7f * tmp.t_94b477 + tmp.t_c27038 * tmp.t_d14dcf
-                    + tmp.t_e81a6d * tmp.t_635315 + tmp.rod1_0_0 * tmp.t_b10d45
-                    + tmp.rod1_1_0 * tmp.t_0b9bd5 + tmp.rod1_2_0 * tmp.t_9b2f94;
+                tmp.t_318c29 = tmp.t_66fe7f * t_94b477 + tmp.t_c27038 * t_d14dcf
+                    + tmp.t_e81a6d * t_635315 + tmp.rod1_0_0 * tmp.t_b10d45
+                    + tmp.rod1_1_0 * t_0b9bd5 + tmp.rod1_2_0 * t_9b2f94;
                 tmp.rod_across_rod2_2_0_sq = rod_across * (tmp.rod2_2_0 * tmp.rod2_2_0);
-                tmp.t_6f7f48 = l * tmp.t_d38956;
-                tmp.t_12e703 = mb * tmp.t_6f7f48;
-                tmp.t_ebf71c = tmp.t_141b5a * tmp.t_d38956;
-                tmp.t_7a44b8 = mr * tmp.t_ebf71c;
-                tmp.rod2_2_0_0_0 = tmp.rod2_2_0 * 0f64 * 0f64;
-                tmp.t_00d10e = tmp.rod2_2_0_0_0 + tmp.rod2_2_0_0_0;
-                tmp.t_6e18ce = tmp.t_bdf704 * tmp.t_0fcd9a + tmp.t_e8122d * tmp.t_3508f2
-                    + tmp.t_d597fc * tmp.t_00d10e + tmp.t_141b5a * tmp.t_7a44b8
-                    + l * tmp.t_12e703 + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_cd28f9
+                let t_6f7f48 = l * tmp.t_d38956;
+                let t_12e703 = mb * t_6f7f48;
+                let t_ebf71c = tmp.t_141b5a * tmp.t_d38956;
+                let t_7a44b8 = mr * t_ebf71c;
+                let rod2_2_0_0_0 = tmp.rod2_2_0 * 0f64 * 0f64;
+                tmp.t_00d10e = rod2_2_0_0_0 + rod2_2_0_0_0;
+                let t_6e18ce = t_bdf704 * tmp.t_0fcd9a + t_e8122d * tmp.t_3508f2
+                    + t_d597fc * tmp.t_00d10e + tmp.t_141b5a * t_7a44b8 + l * t_12e703
+                    + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_cd28f9
                     + tmp.rod2_2_0_rod2_1_0_rod_across * tmp.t_18c13d
                     + tmp.rod_across_rod2_2_0_sq * tmp.t_d38956;
                 tmp.t_c80d9c = 0.5f64 * tmp.t_da05d2;
                 tmp.t_ce4dce = 0.5f64 * tmp.t_a662ee;
-                tmp.t_fac439 = tmp.t_ce4dce * tmp.t_cd28f9 + tmp.t_c80d9c * tmp.t_18c13d
-                    + tmp.t_349b4b * tmp.t_00d10e
-                    + tmp.rod_along_0_shaft_0_1 * tmp.rod2_0_2
+                let t_fac439 = tmp.t_ce4dce * tmp.t_cd28f9 + tmp.t_c80d9c * tmp.t_18c13d
+                    + t_349b4b * tmp.t_00d10e + tmp.rod_along_0_shaft_0_1 * tmp.rod2_0_2
                     + tmp.rod_along_0_shaft_0_0 * tmp.rod2_1_2
                     + tmp.rod_along_0_sq * tmp.rod2_2_2;
-                tmp.t_4d481d = tmp.rod2_0_2 * tmp.t_ae2e4a + tmp.rod2_1_2 * tmp.t_2a2b25
-                    + tmp.rod2_2_2 * tmp.t_fac439 + tmp.t_cd28f9 * tmp.t_37d131
-                    + tmp.t_18c13d * tmp.t_14a398 + tmp.t_d38956 * tmp.t_6e18ce;
+                tmp.t_4d481d = tmp.rod2_0_2 * t_ae2e4a + tmp.rod2_1_2 * t_2a2b25
+                    + tmp.rod2_2_2 * t_fac439 + tmp.t_cd28f9 * t_37d131
+                    + tmp.t_18c13d * t_14a398 + tmp.t_d38956 * t_6e18ce;
                 tmp.shaft_1_0_phi_dot = tmp.shaft_1_0 * phi_dot;
                 tmp.shaft_0_0_dot = -tmp.shaft_1_0_phi_dot;
-                tmp.t_9ec1c5 = tmp.t_cbd5a0 * tmp.shaft_0_0_dot;
-                tmp.t_253a28 = a2_dot * tmp.t_cd28f9 + tmp.t_9ec1c5;
+                let t_9ec1c5 = tmp.t_cbd5a0 * tmp.shaft_0_0_dot;
+                tmp.t_253a28 = a2_dot * tmp.t_cd28f9 + t_9ec1c5;
                 tmp.shaft_1_0_dot = tmp.shaft_0_0 * phi_dot;
                 tmp.shaft_0_1_dot = -tmp.shaft_1_0_dot;
                 tmp.rod_across_shaft_0_1_dot = rod_across * tmp.shaft_0_1_dot;
-                tmp.t_4b5721 = tmp.t_f65526 * tmp.shaft_0_0_dot;
-                tmp.t_b93e1d = tmp.rod1_0_0 * a1_dot + tmp.t_4b5721;
+                let t_4b5721 = tmp.t_f65526 * tmp.shaft_0_0_dot;
+                tmp.t_b93e1d = tmp.rod1_0_0 * a1_dot + t_4b5721;
                 tmp.t_220483 = tmp.t_cbd5a0 * a2_dot;
-                tmp.t_ca29f6 = tmp.t_220483 * tmp.shaft_1_0;
-                tmp.t_fd13fa = tmp.t_7d4e45 * tmp.shaft_1_0_dot;
+                let t_ca29f6 = tmp.t_220483 * tmp.shaft_1_0;
+                let t_fd13fa = tmp.t_7d4e45 * tmp.shaft_1_0_dot;
                 tmp.t_40cf4d = tmp.t_7d4e45 * a2_dot;
-                tmp.t_ac99af = tmp.t_40cf4d * 0f64;
-                tmp.rod2_1_0_dot = tmp.t_ac99af + tmp.t_fd13fa + tmp.t_ca29f6;
+                let t_ac99af = tmp.t_40cf4d * 0f64;
+                tmp.rod2_1_0_dot = t_ac99af + t_fd13fa + t_ca29f6;
                 tmp._0_rod2_1_2_rod2_1_0_dot_ = tmp._0_rod2_1_2_ * tmp.rod2_1_0_dot;
                 tmp.t_d029dc = 0.5f64 * tmp.shaft_0_0_dot;
-                tmp.t_431031 = tmp.t_220483 * tmp.shaft_0_0;
-                tmp.t_61c33b = tmp.t_7d4e45 * tmp.shaft_0_0_dot;
-                tmp.rod2_0_0_dot = tmp.t_ac99af + tmp.t_61c33b + tmp.t_431031;
+                let t_431031 = tmp.t_220483 * tmp.shaft_0_0;
+                let t_61c33b = tmp.t_7d4e45 * tmp.shaft_0_0_dot;
+                tmp.rod2_0_0_dot = t_ac99af + t_61c33b + t_431031;
                 tmp._0_rod2_1_2_rod2_0_0_dot_ = tmp._0_rod2_1_2_ * tmp.rod2_0_0_dot;
                 tmp.t_e0467a = 0.5f64 * tmp.shaft_0_1_dot;
-                tmp.t_f950c8 = -tmp.t_ac99af;
-                tmp.rod2_2_2_dot = tmp.t_220483 * 1f64 - tmp.t_ac99af;
+                let t_f950c8 = -t_ac99af;
+                tmp.rod2_2_2_dot = tmp.t_220483 * 1f64 - t_ac99af;
                 tmp._0_rod2_1_2_rod2_2_2_dot_ = tmp._0_rod2_1_2_ * tmp.rod2_2_2_dot;
                 tmp.rod2_2_2_a2_dot = tmp.rod2_2_2 * a2_dot;
                 tmp.t_ca965a = 0.5f64 * tmp.rod2_2_2_a2_dot;
                 tmp.t_dd60ec = tmp.t_cbd5a0 * tmp.shaft_1_0_dot;
-                tmp.t_575ba2 = tmp.t_220483 * 0f64;
-                tmp.rod2_1_2_dot = tmp.t_575ba2 + tmp.t_dd60ec
+                let t_575ba2 = tmp.t_220483 * 0f64;
+                tmp.rod2_1_2_dot = t_575ba2 + tmp.t_dd60ec
                     - tmp.t_40cf4d * tmp.shaft_1_0;
                 tmp._0_rod2_1_2_rod2_1_2_dot_ = tmp._0_rod2_1_2_ * tmp.rod2_1_2_dot;
-                tmp.t_e437a9 = tmp.rod2_1_2 * a2_dot + tmp.t_fd13fa;
+                tmp.t_e437a9 = tmp.rod2_1_2 * a2_dot + t_fd13fa;
                 tmp.t_c33072 = 0.5f64 * tmp.t_e437a9;
-                tmp.rod2_0_2_dot = tmp.t_575ba2 + tmp.t_9ec1c5
-                    - tmp.t_40cf4d * tmp.shaft_0_0;
+                tmp.rod2_0_2_dot = t_575ba2 + t_9ec1c5 - tmp.t_40cf4d * tmp.shaft_0_0;
                 tmp._0_rod2_1_2_rod2_0_2_dot_ = tmp._0_rod2_1_2_ * tmp.rod2_0_2_dot;
-                tmp.t_f64974 = tmp.rod2_0_2 * a2_dot + tmp.t_61c33b;
+                tmp.t_f64974 = tmp.rod2_0_2 * a2_dot + t_61c33b;
                 tmp.t_272a95 = 0.5f64 * tmp.t_f64974;
                 tmp.a2_dot_rod2_2_2_dot = a2_dot * tmp.rod2_2_2_dot;
                 tmp.t_4b06b6 = 0.5f64 * tmp.a2_dot_rod2_2_2_dot;
-                tmp.t_c38de3 = tmp.t_40cf4d * 1f64;
-                tmp.t_8ad342 = -tmp.t_c38de3 - tmp.t_575ba2;
+                let t_c38de3 = tmp.t_40cf4d * 1f64;
+                tmp.t_8ad342 = -t_c38de3 - t_575ba2;
                 tmp.t_cfba88 = tmp.t_8ad342 * a2_dot;
                 tmp.t_e43356 = 0.5f64 * tmp.t_cfba88;
-                tmp.phi_dot_sq = phi_dot * phi_dot;
-                tmp.phi_dot_sq_shaft_1_0 = tmp.phi_dot_sq * tmp.shaft_1_0;
+                let phi_dot_sq = phi_dot * phi_dot;
+                tmp.phi_dot_sq_shaft_1_0 = phi_dot_sq * tmp.shaft_1_0;
                 tmp.minus_phi_dot_sq_shaft_1_0 = -tmp.phi_dot_sq_shaft_1_0;
                 tmp.t_dac0ab = tmp.t_7d4e45 * tmp.minus_phi_dot_sq_shaft_1_0
                     + a2_dot * tmp.rod2_1_2_dot + tmp.t_220483 * tmp.shaft_1_0_dot;
-                tmp.t_742f76 = tmp.t_f950c8 - tmp.t_fd13fa - tmp.t_ca29f6;
+                tmp.t_742f76 = t_f950c8 - t_fd13fa - t_ca29f6;
                 tmp.t_6ffa2c = tmp.t_742f76 * a2_dot
                     + tmp.t_cbd5a0 * tmp.minus_phi_dot_sq_shaft_1_0
                     - tmp.t_40cf4d * tmp.shaft_1_0_dot;
-                tmp.minus_shaft_0_0_phi_dot_sq = -tmp.shaft_0_0 * tmp.phi_dot_sq;
+                tmp.minus_shaft_0_0_phi_dot_sq = -tmp.shaft_0_0 * phi_dot_sq;
                 tmp.t_5753b3 = tmp.t_7d4e45 * tmp.minus_shaft_0_0_phi_dot_sq
                     + a2_dot * tmp.rod2_0_2_dot + tmp.t_220483 * tmp.shaft_0_0_dot;
-                tmp.t_69a05f = tmp.t_f950c8 - tmp.t_61c33b - tmp.t_431031;
+                tmp.t_69a05f = t_f950c8 - t_61c33b - t_431031;
                 tmp.t_59bd2f = tmp.t_69a05f * a2_dot
                     + tmp.t_cbd5a0 * tmp.minus_shaft_0_0_phi_dot_sq
                     - tmp.t_40cf4d * tmp.shaft_0_0_dot;
                 tmp.t_a37c39 = tmp.t_f65526 * a1_dot;
                 tmp.t_5406e5 = tmp.t_9fa0df * a1_dot;
-                tmp.t_5a6109 = tmp.t_5406e5 * 0f64;
-                tmp.t_e1da1c = -tmp.t_5a6109;
-                tmp.t_24484c = tmp.t_9fa0df * tmp.shaft_1_0_dot;
-                tmp.rod1_1_0_dot = tmp.t_24484c - tmp.t_5a6109
-                    - tmp.t_a37c39 * tmp.shaft_1_0;
+                let t_5a6109 = tmp.t_5406e5 * 0f64;
+                let t_e1da1c = -t_5a6109;
+                let t_24484c = tmp.t_9fa0df * tmp.shaft_1_0_dot;
+                tmp.rod1_1_0_dot = t_24484c - t_5a6109 - tmp.t_a37c39 * tmp.shaft_1_0;
                 tmp._0_rod1_1_2_rod1_1_0_dot_ = tmp._0_rod1_1_2_ * tmp.rod1_1_0_dot;
-                tmp.t_d146e5 = tmp.t_9fa0df * tmp.shaft_0_0_dot;
-                tmp.rod1_0_0_dot = tmp.t_d146e5 - tmp.t_5a6109
-                    - tmp.t_a37c39 * tmp.shaft_0_0;
+                let t_d146e5 = tmp.t_9fa0df * tmp.shaft_0_0_dot;
+                tmp.rod1_0_0_dot = t_d146e5 - t_5a6109 - tmp.t_a37c39 * tmp.shaft_0_0;
                 tmp._0_rod1_1_2_rod1_0_0_dot_ = tmp._0_rod1_1_2_ * tmp.rod1_0_0_dot;
-                tmp.t_0d241e = tmp.t_a37c39 * 1f64;
-                tmp.rod1_2_2_dot = tmp.t_5a6109 - tmp.t_0d241e;
+                let t_0d241e = tmp.t_a37c39 * 1f64;
+                tmp.rod1_2_2_dot = t_5a6109 - t_0d241e;
                 tmp._0_rod1_1_2_rod1_2_2_dot_ = tmp._0_rod1_1_2_ * tmp.rod1_2_2_dot;
                 tmp.t_87f1cc = tmp.t_e81a6d * a1_dot;
                 tmp.t_1fc1ce = 0.5f64 * tmp.t_87f1cc;
-                tmp.t_335e86 = tmp.t_a37c39 * 0f64;
-                tmp.t_8f6c9d = -tmp.t_335e86;
+                let t_335e86 = tmp.t_a37c39 * 0f64;
+                let t_8f6c9d = -t_335e86;
                 tmp.t_823550 = tmp.t_f65526 * tmp.shaft_1_0_dot;
-                tmp.t_a5a725 = tmp.t_5406e5 * tmp.shaft_1_0;
-                tmp.rod1_1_2_dot = tmp.t_a5a725 + tmp.t_823550 - tmp.t_335e86;
+                let t_a5a725 = tmp.t_5406e5 * tmp.shaft_1_0;
+                tmp.rod1_1_2_dot = t_a5a725 + tmp.t_823550 - t_335e86;
                 tmp._0_rod1_1_2_rod1_1_2_dot_ = tmp._0_rod1_1_2_ * tmp.rod1_1_2_dot;
-                tmp.t_a5fab1 = tmp.t_c27038 * a1_dot + tmp.t_24484c;
+                tmp.t_a5fab1 = tmp.t_c27038 * a1_dot + t_24484c;
                 tmp.t_fbf62b = 0.5f64 * tmp.t_a5fab1;
-                tmp.t_5e70f6 = tmp.t_5406e5 * tmp.shaft_0_0;
-                tmp.rod1_0_2_dot = tmp.t_5e70f6 + tmp.t_4b5721 - tmp.t_335e86;
+                let t_5e70f6 = tmp.t_5406e5 * tmp.shaft_0_0;
+                tmp.rod1_0_2_dot = t_5e70f6 + t_4b5721 - t_335e86;
                 tmp._0_rod1_1_2_rod1_0_2_dot_ = tmp._0_rod1_1_2_ * tmp.rod1_0_2_dot;
-                tmp.t_59bbf1 = tmp.t_66fe7f * a1_dot + tmp.t_d146e5;
+                tmp.t_59bbf1 = tmp.t_66fe7f * a1_dot + t_d146e5;
                 tmp.t_d05b24 = 0.5f64 * tmp.t_59bbf1;
-                tmp.t_9da70c = tmp.t_0d241e - tmp.t_5a6109;
+                tmp.t_9da70c = t_0d241e - t_5a6109;
                 tmp.t_13c883 = a1_dot * tmp.t_9da70c;
                 tmp.t_84db12 = 0.5f64 * tmp.t_13c883;
-                tmp.rod1_2_0_dot = -tmp.t_5406e5 * 1f64 - tmp.t_335e86;
+                tmp.rod1_2_0_dot = -tmp.t_5406e5 * 1f64 - t_335e86;
                 tmp.rod1_2_0_dot_a1_dot = tmp.rod1_2_0_dot * a1_dot;
                 tmp.t_11c187 = 0.5f64 * tmp.rod1_2_0_dot_a1_dot;
-                tmp.t_c24839 = tmp.t_335e86 - tmp.t_a5a725 - tmp.t_823550;
+                tmp.t_c24839 = t_335e86 - t_a5a725 - tmp.t_823550;
                 tmp.t_59cbb7 = tmp.t_9fa0df * tmp.minus_phi_dot_sq_shaft_1_0
                     + a1_dot * tmp.t_c24839 - tmp.t_a37c39 * tmp.shaft_1_0_dot;
                 tmp.t_c7c136 = tmp.rod1_1_0_dot * a1_dot
                     + tmp.t_5406e5 * tmp.shaft_1_0_dot
                     + tmp.t_f65526 * tmp.minus_phi_dot_sq_shaft_1_0;
-                tmp.t_657d48 = tmp.t_335e86 - tmp.t_5e70f6 - tmp.t_4b5721;
+                tmp.t_657d48 = t_335e86 - t_5e70f6 - t_4b5721;
                 tmp.t_7c5a99 = tmp.t_9fa0df * tmp.minus_shaft_0_0_phi_dot_sq
                     + a1_dot * tmp.t_657d48 - tmp.t_a37c39 * tmp.shaft_0_0_dot;
                 tmp.t_1f0c15 = tmp.rod1_0_0_dot * a1_dot
@@ -1852,9 +1403,9 @@ mod __lagrange_flyball_governor {
                     + tmp.t_f65526 * tmp.minus_shaft_0_0_phi_dot_sq;
                 tmp.rod2_1_2_shaft_0_0_dot = tmp.rod2_1_2 * tmp.shaft_0_0_dot;
                 tmp._2_rod_across_ = 2f64 * rod_across;
-                tmp.rod2_2_0_dot = tmp.t_c38de3 + tmp.t_575ba2;
+                let rod2_2_0_dot = t_c38de3 + t_575ba2;
                 tmp.t_bae7d2 = tmp.shaft_0_1 * tmp.rod2_0_0_dot
-                    + tmp.shaft_0_0 * tmp.rod2_1_0_dot + 0f64 * tmp.rod2_2_0_dot;
+                    + tmp.shaft_0_0 * tmp.rod2_1_0_dot + 0f64 * rod2_2_0_dot;
                 tmp.t_04cd94 = tmp.t_bae7d2 * 0f64;
             }
             #[inline(never)]
@@ -1890,14 +1441,13 @@ mod __lagrange_flyball_governor {
                 tmp.t_ba0fae = tmp.rod2_0_0 * tmp.rod2_0_2_dot
                     + tmp.rod2_1_0 * tmp.rod2_1_2_dot + tmp.rod2_2_0_rod2_2_2_dot;
                 tmp.t_ab5e6d = tmp.t_ba0fae * 0f64;
-                tmp.t_cd09e6 = tmp.t_ab5e6d + tmp.t_04cd94;
-                tmp.rod2_0_2_shaft_0_1_dot = tmp.rod2_0_2 * tmp.shaft_0_1_dot;
-                tmp.t_2cff6a = tmp.rod2_0_2_shaft_0_1_dot + tmp.rod2_1_2_shaft_0_0_dot;
-                tmp.t_4c872f = tmp.t_cd09e6
-                    + (tmp._2_rod_across_ * tmp.t_2cff6a + tmp.t_cd09e6);
-                tmp.t_e99ce6 = a2_dot * tmp.t_18c13d + tmp.t_dd60ec;
-                tmp.t_684207 = 0.5f64 * tmp.t_e99ce6;
-                tmp.rod1_1_2_shaft_0_0_dot = tmp.rod1_1_2 * tmp.shaft_0_0_dot;
+                let t_cd09e6 = tmp.t_ab5e6d + tmp.t_04cd94;
+                let rod2_0_2_shaft_0_1_dot = tmp.rod2_0_2 * tmp.shaft_0_1_dot;
+                let t_2cff6a = rod2_0_2_shaft_0_1_dot + tmp.rod2_1_2_shaft_0_0_dot;
+                let t_4c872f = t_cd09e6 + (tmp._2_rod_across_ * t_2cff6a + t_cd09e6);
+                let t_e99ce6 = a2_dot * tmp.t_18c13d + tmp.t_dd60ec;
+                tmp.t_684207 = 0.5f64 * t_e99ce6;
+                let rod1_1_2_shaft_0_0_dot = tmp.rod1_1_2 * tmp.shaft_0_0_dot;
                 tmp.t_c0b460 = tmp.shaft_0_1 * tmp.rod1_0_0_dot
                     + tmp.shaft_0_0 * tmp.rod1_1_0_dot + 0f64 * tmp.rod1_2_0_dot;
                 tmp.t_a231a1 = tmp.t_c0b460 * 0f64;
@@ -1905,18 +1455,16 @@ mod __lagrange_flyball_governor {
                 tmp.t_ec2095 = tmp.rod1_0_0 * tmp.rod1_0_2_dot
                     + tmp.rod1_1_0 * tmp.rod1_1_2_dot + tmp.rod1_2_0_rod1_2_2_dot;
                 tmp.t_3fc1d2 = tmp.t_ec2095 * 0f64;
-                tmp.t_ef450d = tmp.t_3fc1d2 + tmp.t_a231a1;
-                tmp.rod1_0_2_shaft_0_1_dot = tmp.rod1_0_2 * tmp.shaft_0_1_dot;
-                tmp.t_bdfff3 = tmp.rod1_0_2_shaft_0_1_dot + tmp.rod1_1_2_shaft_0_0_dot;
-                tmp.t_1f3196 = tmp.t_ef450d
-                    + (tmp._2_rod_across_ * tmp.t_bdfff3 + tmp.t_ef450d);
-                tmp.t_1e22dc = tmp.rod1_1_0 * a1_dot + tmp.t_823550;
-                tmp.t_b4fe81 = 0.5f64 * tmp.t_1e22dc;
-                tmp.t_62d083 = tmp.t_b4fe81
-                    * (tmp.t_1f3196 + tmp._2_rod_across_ * tmp.rod1_1_2_shaft_0_0_dot)
+                let t_ef450d = tmp.t_3fc1d2 + tmp.t_a231a1;
+                let rod1_0_2_shaft_0_1_dot = tmp.rod1_0_2 * tmp.shaft_0_1_dot;
+                let t_bdfff3 = rod1_0_2_shaft_0_1_dot + rod1_1_2_shaft_0_0_dot;
+                let t_1f3196 = t_ef450d + (tmp._2_rod_across_ * t_bdfff3 + t_ef450d);
+                let t_1e22dc = tmp.rod1_1_0 * a1_dot + tmp.t_823550;
+                tmp.t_b4fe81 = 0.5f64 * t_1e22dc;
+                let t_62d083 = tmp.t_b4fe81
+                    * (t_1f3196 + tmp._2_rod_across_ * rod1_1_2_shaft_0_0_dot)
                     + tmp.t_684207
-                        * (tmp.t_4c872f
-                            + tmp._2_rod_across_ * tmp.rod2_1_2_shaft_0_0_dot)
+                        * (t_4c872f + tmp._2_rod_across_ * tmp.rod2_1_2_shaft_0_0_dot)
                     + tmp.t_7995c6 * tmp.phi_dot_sq_shaft_1_0
                     + tmp.t_d9026b * tmp.minus_shaft_0_0_phi_dot_sq
                     + tmp.t_0728c9 * tmp.t_1f0c15 + tmp.t_d313ac * tmp.t_7c5a99
@@ -1947,433 +1495,403 @@ mod __lagrange_flyball_governor {
                         * (tmp._0_rod2_1_2_rod2_1_0_dot_ + tmp._0_rod2_1_2_rod2_1_0_dot_)
                     + tmp.rod1_1_2 * tmp.rod_across_shaft_0_1_dot * tmp.t_b93e1d
                     + tmp.rod2_1_2 * tmp.rod_across_shaft_0_1_dot * tmp.t_253a28;
-                tmp.t_6c26fc = tmp.t_f8d629 * tmp.minus_shaft_0_0_phi_dot_sq;
-                tmp.t_1727c2 = l * tmp.t_59bd2f + tmp.t_6c26fc;
-                tmp.t_1676eb = mb * tmp.t_1727c2;
-                tmp.t_980da2 = tmp.t_141b5a * tmp.t_59bd2f + tmp.t_6c26fc;
-                tmp.t_df4627 = mr * tmp.t_980da2;
-                tmp.t_411bb2 = tmp.t_df4627 + tmp.t_1676eb;
-                tmp.t_0ce9d1 = tmp.rod1_2_2_dot * tmp.t_87f1cc;
+                let t_6c26fc = tmp.t_f8d629 * tmp.minus_shaft_0_0_phi_dot_sq;
+                let t_1727c2 = l * tmp.t_59bd2f + t_6c26fc;
+                let t_1676eb = mb * t_1727c2;
+                let t_980da2 = tmp.t_141b5a * tmp.t_59bd2f + t_6c26fc;
+                let t_df4627 = mr * t_980da2;
+                let t_411bb2 = t_df4627 + t_1676eb;
+                let t_0ce9d1 = tmp.rod1_2_2_dot * tmp.t_87f1cc;
                 tmp.t_e36d48 = tmp.rod1_1_2_dot * tmp.t_a5fab1;
-                tmp.t_70a831 = tmp.t_08c54f * tmp.minus_shaft_0_0_phi_dot_sq;
-                tmp.t_793f2f = l * tmp.t_1f0c15 + tmp.t_70a831;
-                tmp.t_a58413 = mb * tmp.t_793f2f;
-                tmp.t_6e4c27 = tmp.t_141b5a * tmp.t_1f0c15 + tmp.t_70a831;
-                tmp.t_02f6b7 = mr * tmp.t_6e4c27;
+                let t_70a831 = tmp.t_08c54f * tmp.minus_shaft_0_0_phi_dot_sq;
+                let t_793f2f = l * tmp.t_1f0c15 + t_70a831;
+                let t_a58413 = mb * t_793f2f;
+                let t_6e4c27 = tmp.t_141b5a * tmp.t_1f0c15 + t_70a831;
+                let t_02f6b7 = mr * t_6e4c27;
                 tmp._0_rod1_1_0_dot_ = 0f64 * tmp.rod1_1_0_dot;
-                tmp.rod1_0_0_0_rod1_1_0_dot = tmp.rod1_0_0 * tmp._0_rod1_1_0_dot_;
+                let rod1_0_0_0_rod1_1_0_dot = tmp.rod1_0_0 * tmp._0_rod1_1_0_dot_;
                 tmp._0_rod1_0_0_dot_ = 0f64 * tmp.rod1_0_0_dot;
-                tmp.rod1_0_0_0_rod1_0_0_dot = tmp.rod1_0_0 * tmp._0_rod1_0_0_dot_;
+                let rod1_0_0_0_rod1_0_0_dot = tmp.rod1_0_0 * tmp._0_rod1_0_0_dot_;
                 tmp._0_shaft_0_0_dot_ = 0f64 * tmp.shaft_0_0_dot;
-                tmp.rod1_0_0_0_shaft_0_0_dot = tmp.rod1_0_0 * tmp._0_shaft_0_0_dot_;
+                let rod1_0_0_0_shaft_0_0_dot = tmp.rod1_0_0 * tmp._0_shaft_0_0_dot_;
                 tmp._0_shaft_0_1_dot_ = 0f64 * tmp.shaft_0_1_dot;
-                tmp.rod1_0_0_0_shaft_0_1_dot = tmp.rod1_0_0 * tmp._0_shaft_0_1_dot_;
+                let rod1_0_0_0_shaft_0_1_dot = tmp.rod1_0_0 * tmp._0_shaft_0_1_dot_;
                 tmp.t_a10b3d = 0.5f64 * tmp.t_b93e1d;
                 tmp.t_1d56f2 = 0.5f64 * tmp.minus_shaft_0_0_phi_dot_sq;
                 tmp.t_d3a2ff = 0.5f64 * tmp.phi_dot_sq_shaft_1_0;
-                tmp.t_700f86 = tmp.t_bdfff3 * 0f64;
-                tmp.t_95add3 = tmp.t_700f86 + tmp.t_a231a1;
-                tmp.t_d3b5d2 = tmp.t_95add3
-                    + (tmp._2_rod_across_ * tmp.t_ec2095 + tmp.t_95add3);
+                tmp.t_700f86 = t_bdfff3 * 0f64;
+                let t_95add3 = tmp.t_700f86 + tmp.t_a231a1;
+                tmp.t_d3b5d2 = t_95add3 + (tmp._2_rod_across_ * tmp.t_ec2095 + t_95add3);
                 tmp.t_0fcaab = tmp.t_d05b24
                     * (tmp.t_d3b5d2 + 2f64 * tmp.rod1_0_0_rod_across * tmp.rod1_0_2_dot)
                     + tmp.t_0afd16 * tmp.t_7c5a99 + tmp.t_d3a2ff * tmp.t_caa4c2
                     + tmp.t_d1e72a * tmp.t_59cbb7 + tmp.t_1d56f2 * tmp.t_665e9e
                     + tmp.t_84db12 * tmp.t_f22a7a
                     + tmp.t_a10b3d
-                        * (tmp.rod1_0_0_0_shaft_0_1_dot + tmp.rod1_0_0_0_shaft_0_1_dot)
+                        * (rod1_0_0_0_shaft_0_1_dot + rod1_0_0_0_shaft_0_1_dot)
                     + tmp.t_b4fe81
-                        * (tmp.rod1_0_0_0_shaft_0_0_dot + tmp.rod1_0_0_0_shaft_0_0_dot)
-                    + tmp.t_e0467a
-                        * (tmp.rod1_0_0_0_rod1_0_0_dot + tmp.rod1_0_0_0_rod1_0_0_dot)
-                    + tmp.t_d029dc
-                        * (tmp.rod1_0_0_0_rod1_1_0_dot + tmp.rod1_0_0_0_rod1_1_0_dot)
-                    + tmp.t_141b5a * tmp.t_02f6b7 + l * tmp.t_a58413
+                        * (rod1_0_0_0_shaft_0_0_dot + rod1_0_0_0_shaft_0_0_dot)
+                    + tmp.t_e0467a * (rod1_0_0_0_rod1_0_0_dot + rod1_0_0_0_rod1_0_0_dot)
+                    + tmp.t_d029dc * (rod1_0_0_0_rod1_1_0_dot + rod1_0_0_0_rod1_1_0_dot)
+                    + tmp.t_141b5a * t_02f6b7 + l * t_a58413
                     + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_c7c136
                     + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.rod1_2_0_dot_a1_dot
                     + tmp.rod1_0_0_rod_across * tmp.t_e36d48
-                    + tmp.rod1_0_0_rod_across * tmp.t_0ce9d1
+                    + tmp.rod1_0_0_rod_across * t_0ce9d1
                     + tmp.rod_across_rod1_0_0_sq * tmp.t_1f0c15;
-                tmp.rod2_2_2_dot_rod2_2_2_a2_dot = tmp.rod2_2_2_dot
+                let rod2_2_2_dot_rod2_2_2_a2_dot = tmp.rod2_2_2_dot
                     * tmp.rod2_2_2_a2_dot;
                 tmp.t_a558a4 = tmp.rod2_1_2_dot * tmp.t_e437a9;
                 tmp._0_rod2_1_0_dot_ = 0f64 * tmp.rod2_1_0_dot;
-                tmp.rod2_0_0_0_rod2_1_0_dot = tmp.rod2_0_0 * tmp._0_rod2_1_0_dot_;
+                let rod2_0_0_0_rod2_1_0_dot = tmp.rod2_0_0 * tmp._0_rod2_1_0_dot_;
                 tmp._0_rod2_0_0_dot_ = 0f64 * tmp.rod2_0_0_dot;
-                tmp.rod2_0_0_0_rod2_0_0_dot = tmp.rod2_0_0 * tmp._0_rod2_0_0_dot_;
-                tmp.rod2_0_0_0_shaft_0_0_dot = tmp.rod2_0_0 * tmp._0_shaft_0_0_dot_;
-                tmp.rod2_0_0_0_shaft_0_1_dot = tmp.rod2_0_0 * tmp._0_shaft_0_1_dot_;
+                let rod2_0_0_0_rod2_0_0_dot = tmp.rod2_0_0 * tmp._0_rod2_0_0_dot_;
+                let rod2_0_0_0_shaft_0_0_dot = tmp.rod2_0_0 * tmp._0_shaft_0_0_dot_;
+                let rod2_0_0_0_shaft_0_1_dot = tmp.rod2_0_0 * tmp._0_shaft_0_1_dot_;
                 tmp.t_cf92a0 = 0.5f64 * tmp.t_253a28;
-                tmp.t_afa3b1 = tmp.t_2cff6a * 0f64;
-                tmp.t_bef86d = tmp.t_afa3b1 + tmp.t_04cd94;
-                tmp.t_57368f = tmp.t_bef86d
-                    + (tmp._2_rod_across_ * tmp.t_ba0fae + tmp.t_bef86d);
+                tmp.t_afa3b1 = t_2cff6a * 0f64;
+                let t_bef86d = tmp.t_afa3b1 + tmp.t_04cd94;
+                tmp.t_57368f = t_bef86d + (tmp._2_rod_across_ * tmp.t_ba0fae + t_bef86d);
                 tmp.t_97f68a = tmp.t_272a95
                     * (tmp.t_57368f + 2f64 * tmp.rod2_0_0_rod_across * tmp.rod2_0_2_dot)
                     + tmp.t_c94569 * tmp.t_5753b3 + tmp.t_d3a2ff * tmp.t_539f56
                     + tmp.t_e111e8 * tmp.t_dac0ab + tmp.t_1d56f2 * tmp.t_346d06
                     + tmp.t_4b06b6 * tmp.t_a662ee
                     + tmp.t_cf92a0
-                        * (tmp.rod2_0_0_0_shaft_0_1_dot + tmp.rod2_0_0_0_shaft_0_1_dot)
+                        * (rod2_0_0_0_shaft_0_1_dot + rod2_0_0_0_shaft_0_1_dot)
                     + tmp.t_684207
-                        * (tmp.rod2_0_0_0_shaft_0_0_dot + tmp.rod2_0_0_0_shaft_0_0_dot)
-                    + tmp.t_e0467a
-                        * (tmp.rod2_0_0_0_rod2_0_0_dot + tmp.rod2_0_0_0_rod2_0_0_dot)
-                    + tmp.t_d029dc
-                        * (tmp.rod2_0_0_0_rod2_1_0_dot + tmp.rod2_0_0_0_rod2_1_0_dot)
-                    + tmp.t_141b5a * tmp.t_df4627 + l * tmp.t_1676eb
+                        * (rod2_0_0_0_shaft_0_0_dot + rod2_0_0_0_shaft_0_0_dot)
+                    + tmp.t_e0467a * (rod2_0_0_0_rod2_0_0_dot + rod2_0_0_0_rod2_0_0_dot)
+                    + tmp.t_d029dc * (rod2_0_0_0_rod2_1_0_dot + rod2_0_0_0_rod2_1_0_dot)
+                    + tmp.t_141b5a * t_df4627 + l * t_1676eb
                     + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_6ffa2c
                     + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_cfba88
                     + tmp.rod2_0_0_rod_across * tmp.t_a558a4
-                    + tmp.rod2_0_0_rod_across * tmp.rod2_2_2_dot_rod2_2_2_a2_dot
+                    + tmp.rod2_0_0_rod_across * rod2_2_2_dot_rod2_2_2_a2_dot
                     + tmp.rod_across_rod2_0_0_sq * tmp.t_59bd2f;
                 tmp.pin2_0_dot = tmp.t_f8d629 * tmp.shaft_0_0_dot;
                 tmp.centre2_0_dot = tmp.t_141b5a * tmp.rod2_0_2_dot + tmp.pin2_0_dot;
-                tmp.mr_centre2_0_dot = mr * tmp.centre2_0_dot;
-                tmp.ball2_0_dot = l * tmp.rod2_0_2_dot + tmp.pin2_0_dot;
-                tmp.mb_ball2_0_dot = mb * tmp.ball2_0_dot;
+                let mr_centre2_0_dot = mr * tmp.centre2_0_dot;
+                let ball2_0_dot = l * tmp.rod2_0_2_dot + tmp.pin2_0_dot;
+                let mb_ball2_0_dot = mb * ball2_0_dot;
                 tmp.t_5242be = tmp.t_ba0fae * rod_across;
-                tmp.t_add2be = tmp.t_5242be + tmp.t_bef86d;
+                tmp.t_add2be = tmp.t_5242be + t_bef86d;
                 tmp.t_d39b09 = 0.5f64
                     * (tmp.t_add2be * tmp.rod2_0_0
                         + tmp.rod2_0_0_rod_across * tmp.t_ba0fae
                         + tmp.rod2_0_0 * tmp.t_04cd94 + tmp.rod2_0_0 * tmp.t_afa3b1)
-                    + l * tmp.mb_ball2_0_dot + tmp.t_141b5a * tmp.mr_centre2_0_dot;
-                tmp.shaft_0_1_rod_along = tmp.shaft_0_1 * rod_along;
+                    + l * mb_ball2_0_dot + tmp.t_141b5a * mr_centre2_0_dot;
+                let shaft_0_1_rod_along = tmp.shaft_0_1 * rod_along;
                 tmp.t_ced1cb = tmp.t_bae7d2 * rod_along;
-                tmp.t_231291 = tmp.t_ab5e6d + tmp.t_afa3b1;
-                tmp.t_17cccd = tmp.t_231291 + tmp.t_ced1cb;
+                let t_231291 = tmp.t_ab5e6d + tmp.t_afa3b1;
+                tmp.t_17cccd = t_231291 + tmp.t_ced1cb;
                 tmp.t_c71054 = 0.5f64
                     * (tmp.t_17cccd * tmp.shaft_0_1 + tmp.t_ba0fae * tmp._0_shaft_0_1_
-                        + tmp.shaft_0_1_rod_along * tmp.t_bae7d2
-                        + tmp._0_shaft_0_1_ * tmp.t_2cff6a);
+                        + shaft_0_1_rod_along * tmp.t_bae7d2
+                        + tmp._0_shaft_0_1_ * t_2cff6a);
                 tmp.t_50138b = tmp.t_cbd5a0 * tmp.t_c71054 - tmp.t_7d4e45 * tmp.t_d39b09;
-                tmp.t_4a72d0 = tmp.shaft_0_1_slider_inertia * tmp.shaft_0_0_dot;
-                tmp.t_2fdb62 = tmp.t_02f6b7 + tmp.t_a58413;
-                tmp.t_512335 = tmp.shaft_0_0_dot * tmp.shaft_0_1_rod_along;
-                tmp._0_shaft_0_1_rod1_2_2_dot_ = tmp._0_shaft_0_1_ * tmp.rod1_2_2_dot;
-                tmp._0_shaft_0_1_rod1_1_2_dot_ = tmp._0_shaft_0_1_ * tmp.rod1_1_2_dot;
-                tmp._0_shaft_0_1_rod1_0_2_dot_ = tmp._0_shaft_0_1_ * tmp.rod1_0_2_dot;
-                tmp._0_shaft_0_1_shaft_0_0_dot_ = tmp._0_shaft_0_1_ * tmp.shaft_0_0_dot;
-                tmp.t_c9994a = tmp._0_shaft_0_1_shaft_0_0_dot_
-                    + tmp._0_shaft_0_1_shaft_0_0_dot_;
-                tmp._0_shaft_0_1_shaft_0_1_dot_ = tmp._0_shaft_0_1_ * tmp.shaft_0_1_dot;
-                tmp.t_aa0862 = tmp._0_shaft_0_1_shaft_0_1_dot_
-                    + tmp._0_shaft_0_1_shaft_0_1_dot_;
-                tmp._2_shaft_0_1_rod_along_ = 2f64 * tmp.shaft_0_1_rod_along;
-                tmp.t_4562b0 = tmp.t_3fc1d2 + tmp.t_700f86;
-                tmp.t_01080a = tmp.t_c0b460 * rod_along;
-                tmp.t_d49d30 = tmp.t_4562b0 + (2f64 * tmp.t_01080a + tmp.t_4562b0);
+                let t_4a72d0 = tmp.shaft_0_1_slider_inertia * tmp.shaft_0_0_dot;
+                let t_2fdb62 = t_02f6b7 + t_a58413;
+                let t_512335 = tmp.shaft_0_0_dot * shaft_0_1_rod_along;
+                let _0_shaft_0_1_rod1_2_2_dot_ = tmp._0_shaft_0_1_ * tmp.rod1_2_2_dot;
+                let _0_shaft_0_1_rod1_1_2_dot_ = tmp._0_shaft_0_1_ * tmp.rod1_1_2_dot;
+                let _0_shaft_0_1_rod1_0_2_dot_ = tmp._0_shaft_0_1_ * tmp.rod1_0_2_dot;
+                let _0_shaft_0_1_shaft_0_0_dot_ = tmp._0_shaft_0_1_ * tmp.shaft_0_0_dot;
+                let t_c9994a = _0_shaft_0_1_shaft_0_0_dot_ + _0_shaft_0_1_shaft_0_0_dot_;
+                let _0_shaft_0_1_shaft_0_1_dot_ = tmp._0_shaft_0_1_ * tmp.shaft_0_1_dot;
+                let t_aa0862 = _0_shaft_0_1_shaft_0_1_dot_ + _0_shaft_0_1_shaft_0_1_dot_;
+                let _2_shaft_0_1_rod_along_ = 2f64 * shaft_0_1_rod_along;
+                let t_4562b0 = tmp.t_3fc1d2 + tmp.t_700f86;
+                let t_01080a = tmp.t_c0b460 * rod_along;
+                let t_d49d30 = t_4562b0 + (2f64 * t_01080a + t_4562b0);
                 tmp.t_8403fc = tmp.t_e0467a
-                    * (tmp.t_d49d30 + tmp._2_shaft_0_1_rod_along_ * tmp.rod1_0_0_dot)
+                    * (t_d49d30 + _2_shaft_0_1_rod_along_ * tmp.rod1_0_0_dot)
                     + tmp.t_0afd16 * tmp.t_1f0c15 + tmp.t_d3a2ff * tmp.t_b3c35e
                     + tmp.t_561c17 * tmp.t_c7c136 + tmp.t_1d56f2 * tmp.t_450b5a
-                    + tmp.t_11c187 * tmp.t_19c50a + tmp.t_a10b3d * tmp.t_aa0862
-                    + tmp.t_b4fe81 * tmp.t_c9994a
+                    + tmp.t_11c187 * tmp.t_19c50a + tmp.t_a10b3d * t_aa0862
+                    + tmp.t_b4fe81 * t_c9994a
                     + tmp.t_d05b24
-                        * (tmp._0_shaft_0_1_rod1_0_2_dot_
-                            + tmp._0_shaft_0_1_rod1_0_2_dot_)
+                        * (_0_shaft_0_1_rod1_0_2_dot_ + _0_shaft_0_1_rod1_0_2_dot_)
                     + tmp.t_fbf62b
-                        * (tmp._0_shaft_0_1_rod1_1_2_dot_
-                            + tmp._0_shaft_0_1_rod1_1_2_dot_)
+                        * (_0_shaft_0_1_rod1_1_2_dot_ + _0_shaft_0_1_rod1_1_2_dot_)
                     + tmp.t_1fc1ce
-                        * (tmp._0_shaft_0_1_rod1_2_2_dot_
-                            + tmp._0_shaft_0_1_rod1_2_2_dot_)
+                        * (_0_shaft_0_1_rod1_2_2_dot_ + _0_shaft_0_1_rod1_2_2_dot_)
                     + tmp.t_1a1a7d * tmp.t_59cbb7
                     + tmp.rod_along_0_shaft_0_1 * tmp.t_13c883
-                    + tmp.t_512335 * tmp.rod1_1_0_dot
+                    + t_512335 * tmp.rod1_1_0_dot
                     + tmp.rod_along_shaft_0_1_sq * tmp.t_7c5a99;
-                tmp._0_shaft_0_1_rod2_2_2_dot_ = tmp._0_shaft_0_1_ * tmp.rod2_2_2_dot;
-                tmp._0_shaft_0_1_rod2_1_2_dot_ = tmp._0_shaft_0_1_ * tmp.rod2_1_2_dot;
-                tmp._0_shaft_0_1_rod2_0_2_dot_ = tmp._0_shaft_0_1_ * tmp.rod2_0_2_dot;
-                tmp.t_d7e5bf = tmp.t_231291 + (2f64 * tmp.t_ced1cb + tmp.t_231291);
+                let _0_shaft_0_1_rod2_2_2_dot_ = tmp._0_shaft_0_1_ * tmp.rod2_2_2_dot;
+                let _0_shaft_0_1_rod2_1_2_dot_ = tmp._0_shaft_0_1_ * tmp.rod2_1_2_dot;
+                let _0_shaft_0_1_rod2_0_2_dot_ = tmp._0_shaft_0_1_ * tmp.rod2_0_2_dot;
+                let t_d7e5bf = t_231291 + (2f64 * tmp.t_ced1cb + t_231291);
                 tmp.t_a380d7 = tmp.t_e0467a
-                    * (tmp.t_d7e5bf + tmp._2_shaft_0_1_rod_along_ * tmp.rod2_0_0_dot)
+                    * (t_d7e5bf + _2_shaft_0_1_rod_along_ * tmp.rod2_0_0_dot)
                     + tmp.t_c94569 * tmp.t_59bd2f + tmp.t_d3a2ff * tmp.t_7217e6
                     + tmp.t_9d2296 * tmp.t_6ffa2c + tmp.t_1d56f2 * tmp.t_9df796
-                    + tmp.t_e43356 * tmp.t_0fcd9a + tmp.t_cf92a0 * tmp.t_aa0862
-                    + tmp.t_684207 * tmp.t_c9994a
+                    + tmp.t_e43356 * tmp.t_0fcd9a + tmp.t_cf92a0 * t_aa0862
+                    + tmp.t_684207 * t_c9994a
                     + tmp.t_272a95
-                        * (tmp._0_shaft_0_1_rod2_0_2_dot_
-                            + tmp._0_shaft_0_1_rod2_0_2_dot_)
+                        * (_0_shaft_0_1_rod2_0_2_dot_ + _0_shaft_0_1_rod2_0_2_dot_)
                     + tmp.t_c33072
-                        * (tmp._0_shaft_0_1_rod2_1_2_dot_
-                            + tmp._0_shaft_0_1_rod2_1_2_dot_)
+                        * (_0_shaft_0_1_rod2_1_2_dot_ + _0_shaft_0_1_rod2_1_2_dot_)
                     + tmp.t_ca965a
-                        * (tmp._0_shaft_0_1_rod2_2_2_dot_
-                            + tmp._0_shaft_0_1_rod2_2_2_dot_)
+                        * (_0_shaft_0_1_rod2_2_2_dot_ + _0_shaft_0_1_rod2_2_2_dot_)
                     + tmp.t_1a1a7d * tmp.t_dac0ab
                     + tmp.rod_along_0_shaft_0_1 * tmp.a2_dot_rod2_2_2_dot
-                    + tmp.t_512335 * tmp.rod2_1_0_dot
+                    + t_512335 * tmp.rod2_1_0_dot
                     + tmp.rod_along_shaft_0_1_sq * tmp.t_5753b3;
-                tmp.t_8267e1 = tmp.shaft_0_1 * tmp.shaft_0_0_dot
+                let t_8267e1 = tmp.shaft_0_1 * tmp.shaft_0_0_dot
                     + tmp.shaft_0_0 * tmp.shaft_1_0_dot;
-                tmp.t_c3af6f = slider_inertia * tmp.t_8267e1;
-                tmp.t_7c6188 = tmp.t_4562b0 + tmp.t_01080a;
+                tmp.t_c3af6f = slider_inertia * t_8267e1;
+                tmp.t_7c6188 = t_4562b0 + t_01080a;
                 tmp.t_5ff9e9 = 0.5f64
                     * (tmp.t_7c6188 * tmp.shaft_0_1 + tmp.t_ec2095 * tmp._0_shaft_0_1_
-                        + tmp.shaft_0_1_rod_along * tmp.t_c0b460
-                        + tmp._0_shaft_0_1_ * tmp.t_bdfff3);
+                        + shaft_0_1_rod_along * tmp.t_c0b460
+                        + tmp._0_shaft_0_1_ * t_bdfff3);
                 tmp.pin1_0_dot = tmp.t_08c54f * tmp.shaft_0_0_dot;
                 tmp.centre1_0_dot = tmp.t_141b5a * tmp.rod1_0_2_dot + tmp.pin1_0_dot;
-                tmp.mr_centre1_0_dot = mr * tmp.centre1_0_dot;
-                tmp.ball1_0_dot = l * tmp.rod1_0_2_dot + tmp.pin1_0_dot;
-                tmp.mb_ball1_0_dot = mb * tmp.ball1_0_dot;
+                let mr_centre1_0_dot = mr * tmp.centre1_0_dot;
+                let ball1_0_dot = l * tmp.rod1_0_2_dot + tmp.pin1_0_dot;
+                let mb_ball1_0_dot = mb * ball1_0_dot;
                 tmp.t_704ec5 = tmp.t_ec2095 * rod_across;
-                tmp.t_10e919 = tmp.t_704ec5 + tmp.t_95add3;
+                tmp.t_10e919 = tmp.t_704ec5 + t_95add3;
                 tmp.t_9ae03a = 0.5f64
                     * (tmp.t_10e919 * tmp.rod1_0_0
                         + tmp.rod1_0_0_rod_across * tmp.t_ec2095
                         + tmp.rod1_0_0 * tmp.t_a231a1 + tmp.rod1_0_0 * tmp.t_700f86)
-                    + l * tmp.mb_ball1_0_dot + tmp.t_141b5a * tmp.mr_centre1_0_dot;
+                    + l * mb_ball1_0_dot + tmp.t_141b5a * mr_centre1_0_dot;
                 tmp.t_d9a411 = tmp.t_9fa0df * tmp.t_9ae03a - tmp.t_f65526 * tmp.t_5ff9e9;
-                tmp.t_b877f8 = tmp.t_d9a411 * a1_dot
-                    + (tmp.t_c3af6f + tmp.t_4a72d0) * tmp.shaft_0_1_dot
+                let t_b877f8 = tmp.t_d9a411 * a1_dot
+                    + (tmp.t_c3af6f + t_4a72d0) * tmp.shaft_0_1_dot
                     + tmp.t_7d4e45 * tmp.t_a380d7 + tmp.t_9fa0df * tmp.t_8403fc
-                    + tmp.t_08c54f * tmp.t_2fdb62
+                    + tmp.t_08c54f * t_2fdb62
                     + tmp.t_5bbc63 * tmp.minus_phi_dot_sq_shaft_1_0
-                    + tmp.t_4a72d0 * tmp.shaft_1_0_dot
+                    + t_4a72d0 * tmp.shaft_1_0_dot
                     + slider_inertia * tmp.shaft_0_1_sq * tmp.minus_shaft_0_0_phi_dot_sq
                     + a2_dot * tmp.t_50138b + tmp.t_cbd5a0 * tmp.t_97f68a
-                    + tmp.t_f65526 * tmp.t_0fcaab + tmp.t_f8d629 * tmp.t_411bb2;
-                tmp._0_rod2_0_2_rod2_1_0_dot_ = tmp._0_rod2_0_2_ * tmp.rod2_1_0_dot;
-                tmp._0_rod2_0_2_rod2_0_0_dot_ = tmp._0_rod2_0_2_ * tmp.rod2_0_0_dot;
-                tmp._0_rod2_0_2_rod2_2_2_dot_ = tmp._0_rod2_0_2_ * tmp.rod2_2_2_dot;
-                tmp._0_rod2_0_2_rod2_1_2_dot_ = tmp._0_rod2_0_2_ * tmp.rod2_1_2_dot;
-                tmp._0_rod2_0_2_rod2_0_2_dot_ = tmp._0_rod2_0_2_ * tmp.rod2_0_2_dot;
-                tmp._0_rod1_0_2_rod1_1_0_dot_ = tmp._0_rod1_0_2_ * tmp.rod1_1_0_dot;
-                tmp._0_rod1_0_2_rod1_0_0_dot_ = tmp._0_rod1_0_2_ * tmp.rod1_0_0_dot;
-                tmp._0_rod1_0_2_rod1_2_2_dot_ = tmp._0_rod1_0_2_ * tmp.rod1_2_2_dot;
-                tmp._0_rod1_0_2_rod1_1_2_dot_ = tmp._0_rod1_0_2_ * tmp.rod1_1_2_dot;
-                tmp._0_rod1_0_2_rod1_0_2_dot_ = tmp._0_rod1_0_2_ * tmp.rod1_0_2_dot;
-                tmp.t_581806 = tmp.t_a10b3d
-                    * (tmp.t_1f3196 + tmp._2_rod_across_ * tmp.rod1_0_2_shaft_0_1_dot)
+                    + tmp.t_f65526 * tmp.t_0fcaab + tmp.t_f8d629 * t_411bb2;
+                let _0_rod2_0_2_rod2_1_0_dot_ = tmp._0_rod2_0_2_ * tmp.rod2_1_0_dot;
+                let _0_rod2_0_2_rod2_0_0_dot_ = tmp._0_rod2_0_2_ * tmp.rod2_0_0_dot;
+                let _0_rod2_0_2_rod2_2_2_dot_ = tmp._0_rod2_0_2_ * tmp.rod2_2_2_dot;
+                let _0_rod2_0_2_rod2_1_2_dot_ = tmp._0_rod2_0_2_ * tmp.rod2_1_2_dot;
+                let _0_rod2_0_2_rod2_0_2_dot_ = tmp._0_rod2_0_2_ * tmp.rod2_0_2_dot;
+                let _0_rod1_0_2_rod1_1_0_dot_ = tmp._0_rod1_0_2_ * tmp.rod1_1_0_dot;
+                let _0_rod1_0_2_rod1_0_0_dot_ = tmp._0_rod1_0_2_ * tmp.rod1_0_0_dot;
+                let _0_rod1_0_2_rod1_2_2_dot_ = tmp._0_rod1_0_2_ * tmp.rod1_2_2_dot;
+                let _0_rod1_0_2_rod1_1_2_dot_ = tmp._0_rod1_0_2_ * tmp.rod1_1_2_dot;
+                let _0_rod1_0_2_rod1_0_2_dot_ = tmp._0_rod1_0_2_ * tmp.rod1_0_2_dot;
+                let t_581806 = tmp.t_a10b3d
+                    * (t_1f3196 + tmp._2_rod_across_ * rod1_0_2_shaft_0_1_dot)
                     + tmp.t_cf92a0
-                        * (tmp.t_4c872f
-                            + tmp._2_rod_across_ * tmp.rod2_0_2_shaft_0_1_dot)
+                        * (t_4c872f + tmp._2_rod_across_ * rod2_0_2_shaft_0_1_dot)
                     + tmp.t_7995c6 * tmp.minus_shaft_0_0_phi_dot_sq
                     + tmp.t_4d456b * tmp.phi_dot_sq_shaft_1_0
                     + tmp.t_21dfe9 * tmp.t_1f0c15 + tmp.t_86dfcf * tmp.t_7c5a99
                     + tmp.t_83d475 * tmp.t_c7c136 + tmp.t_acc80c * tmp.t_59cbb7
                     + tmp.t_11c187 * tmp.t_9794da + tmp.t_84db12 * tmp.t_d6d5ba
                     + tmp.t_d05b24
-                        * (tmp._0_rod1_0_2_rod1_0_2_dot_ + tmp._0_rod1_0_2_rod1_0_2_dot_)
+                        * (_0_rod1_0_2_rod1_0_2_dot_ + _0_rod1_0_2_rod1_0_2_dot_)
                     + tmp.t_fbf62b
-                        * (tmp._0_rod1_0_2_rod1_1_2_dot_ + tmp._0_rod1_0_2_rod1_1_2_dot_)
+                        * (_0_rod1_0_2_rod1_1_2_dot_ + _0_rod1_0_2_rod1_1_2_dot_)
                     + tmp.t_1fc1ce
-                        * (tmp._0_rod1_0_2_rod1_2_2_dot_ + tmp._0_rod1_0_2_rod1_2_2_dot_)
+                        * (_0_rod1_0_2_rod1_2_2_dot_ + _0_rod1_0_2_rod1_2_2_dot_)
                     + tmp.t_e0467a
-                        * (tmp._0_rod1_0_2_rod1_0_0_dot_ + tmp._0_rod1_0_2_rod1_0_0_dot_)
+                        * (_0_rod1_0_2_rod1_0_0_dot_ + _0_rod1_0_2_rod1_0_0_dot_)
                     + tmp.t_d029dc
-                        * (tmp._0_rod1_0_2_rod1_1_0_dot_ + tmp._0_rod1_0_2_rod1_1_0_dot_)
+                        * (_0_rod1_0_2_rod1_1_0_dot_ + _0_rod1_0_2_rod1_1_0_dot_)
                     + tmp.t_8f3bcf * tmp.t_59bd2f + tmp.t_a9f64c * tmp.t_5753b3
                     + tmp.t_a01ee1 * tmp.t_6ffa2c + tmp.t_4c4bbf * tmp.t_dac0ab
                     + tmp.t_e43356 * tmp.t_8338d6 + tmp.t_4b06b6 * tmp.t_e0966a
                     + tmp.t_272a95
-                        * (tmp._0_rod2_0_2_rod2_0_2_dot_ + tmp._0_rod2_0_2_rod2_0_2_dot_)
+                        * (_0_rod2_0_2_rod2_0_2_dot_ + _0_rod2_0_2_rod2_0_2_dot_)
                     + tmp.t_c33072
-                        * (tmp._0_rod2_0_2_rod2_1_2_dot_ + tmp._0_rod2_0_2_rod2_1_2_dot_)
+                        * (_0_rod2_0_2_rod2_1_2_dot_ + _0_rod2_0_2_rod2_1_2_dot_)
                     + tmp.t_ca965a
-                        * (tmp._0_rod2_0_2_rod2_2_2_dot_ + tmp._0_rod2_0_2_rod2_2_2_dot_)
+                        * (_0_rod2_0_2_rod2_2_2_dot_ + _0_rod2_0_2_rod2_2_2_dot_)
                     + tmp.t_e0467a
-                        * (tmp._0_rod2_0_2_rod2_0_0_dot_ + tmp._0_rod2_0_2_rod2_0_0_dot_)
+                        * (_0_rod2_0_2_rod2_0_0_dot_ + _0_rod2_0_2_rod2_0_0_dot_)
                     + tmp.t_d029dc
-                        * (tmp._0_rod2_0_2_rod2_1_0_dot_ + tmp._0_rod2_0_2_rod2_1_0_dot_)
-                    + tmp.rod1_0_2_rod_across * tmp.shaft_0_0_dot * tmp.t_1e22dc
-                    + tmp.rod2_0_2_rod_across * tmp.shaft_0_0_dot * tmp.t_e99ce6;
+                        * (_0_rod2_0_2_rod2_1_0_dot_ + _0_rod2_0_2_rod2_1_0_dot_)
+                    + tmp.rod1_0_2_rod_across * tmp.shaft_0_0_dot * t_1e22dc
+                    + tmp.rod2_0_2_rod_across * tmp.shaft_0_0_dot * t_e99ce6;
                 tmp.pin2_1_dot = tmp.t_f8d629 * tmp.shaft_1_0_dot;
                 tmp.centre2_1_dot = tmp.t_141b5a * tmp.rod2_1_2_dot + tmp.pin2_1_dot;
-                tmp.mr_centre2_1_dot = mr * tmp.centre2_1_dot;
-                tmp.ball2_1_dot = l * tmp.rod2_1_2_dot + tmp.pin2_1_dot;
-                tmp.mb_ball2_1_dot = mb * tmp.ball2_1_dot;
-                tmp.t_c21370 = tmp.mb_ball2_1_dot + tmp.mr_centre2_1_dot;
+                let mr_centre2_1_dot = mr * tmp.centre2_1_dot;
+                let ball2_1_dot = l * tmp.rod2_1_2_dot + tmp.pin2_1_dot;
+                let mb_ball2_1_dot = mb * ball2_1_dot;
+                let t_c21370 = mb_ball2_1_dot + mr_centre2_1_dot;
                 tmp.pin1_1_dot = tmp.t_08c54f * tmp.shaft_1_0_dot;
                 tmp.centre1_1_dot = tmp.t_141b5a * tmp.rod1_1_2_dot + tmp.pin1_1_dot;
-                tmp.mr_centre1_1_dot = mr * tmp.centre1_1_dot;
-                tmp.ball1_1_dot = l * tmp.rod1_1_2_dot + tmp.pin1_1_dot;
-                tmp.mb_ball1_1_dot = mb * tmp.ball1_1_dot;
+                let mr_centre1_1_dot = mr * tmp.centre1_1_dot;
+                let ball1_1_dot = l * tmp.rod1_1_2_dot + tmp.pin1_1_dot;
+                let mb_ball1_1_dot = mb * ball1_1_dot;
                 tmp.t_e7971f = 0.5f64
                     * (tmp.t_10e919 * tmp.rod1_1_0
                         + tmp.t_ec2095 * tmp.rod1_1_0_rod_across
                         + tmp.t_a231a1 * tmp.rod1_1_0 + tmp.t_700f86 * tmp.rod1_1_0)
-                    + l * tmp.mb_ball1_1_dot + tmp.t_141b5a * tmp.mr_centre1_1_dot;
+                    + l * mb_ball1_1_dot + tmp.t_141b5a * mr_centre1_1_dot;
                 tmp.t_0df682 = 0.5f64
                     * (tmp.t_add2be * tmp.rod2_1_0
                         + tmp.t_ba0fae * tmp.rod2_1_0_rod_across
                         + tmp.t_04cd94 * tmp.rod2_1_0 + tmp.t_afa3b1 * tmp.rod2_1_0)
-                    + l * tmp.mb_ball2_1_dot + tmp.t_141b5a * tmp.mr_centre2_1_dot;
-                tmp.t_c4c319 = tmp.mb_ball1_1_dot + tmp.mr_centre1_1_dot;
+                    + l * mb_ball2_1_dot + tmp.t_141b5a * mr_centre2_1_dot;
+                let t_c4c319 = mb_ball1_1_dot + mr_centre1_1_dot;
                 tmp.t_ca0ebb = 0.5f64
                     * (tmp.t_7c6188 * tmp.shaft_0_0 + tmp.t_ec2095 * tmp._0_shaft_0_0_
                         + tmp.t_c0b460 * tmp.shaft_0_0_rod_along
-                        + tmp.t_bdfff3 * tmp._0_shaft_0_0_);
+                        + t_bdfff3 * tmp._0_shaft_0_0_);
                 tmp.t_9678b6 = 0.5f64
                     * (tmp.t_17cccd * tmp.shaft_0_0 + tmp.t_ba0fae * tmp._0_shaft_0_0_
                         + tmp.t_bae7d2 * tmp.shaft_0_0_rod_along
-                        + tmp.t_2cff6a * tmp._0_shaft_0_0_);
+                        + t_2cff6a * tmp._0_shaft_0_0_);
                 tmp.t_c24eac = tmp.t_7d4e45 * tmp.t_9678b6 + tmp.t_9fa0df * tmp.t_ca0ebb
-                    + tmp.t_08c54f * tmp.t_c4c319
-                    + tmp.shaft_0_0_slider_inertia * tmp.t_8267e1
+                    + tmp.t_08c54f * t_c4c319 + tmp.shaft_0_0_slider_inertia * t_8267e1
                     + tmp.t_cbd5a0 * tmp.t_0df682 + tmp.t_f65526 * tmp.t_e7971f
-                    + tmp.t_f8d629 * tmp.t_c21370;
-                tmp.t_826850 = tmp.mb_ball2_0_dot + tmp.mr_centre2_0_dot;
-                tmp.t_9e6734 = tmp.mb_ball1_0_dot + tmp.mr_centre1_0_dot;
+                    + tmp.t_f8d629 * t_c21370;
+                let t_826850 = mb_ball2_0_dot + mr_centre2_0_dot;
+                let t_9e6734 = mb_ball1_0_dot + mr_centre1_0_dot;
                 tmp.t_9b6d02 = tmp.t_7d4e45 * tmp.t_c71054 + tmp.t_9fa0df * tmp.t_5ff9e9
-                    + tmp.t_08c54f * tmp.t_9e6734
-                    + tmp.shaft_0_1_slider_inertia * tmp.t_8267e1
+                    + tmp.t_08c54f * t_9e6734 + tmp.shaft_0_1_slider_inertia * t_8267e1
                     + tmp.t_cbd5a0 * tmp.t_d39b09 + tmp.t_f65526 * tmp.t_9ae03a
-                    + tmp.t_f8d629 * tmp.t_826850;
-                tmp.t_05a0ec = tmp._0_slider_inertia_
+                    + tmp.t_f8d629 * t_826850;
+                let t_05a0ec = tmp._0_slider_inertia_
                     * (tmp._0_shaft_0_1_dot_ + tmp._0_shaft_0_0_dot_);
-                tmp.t_5af2fa = tmp.t_2cff6a * rod_across;
-                tmp.t_927d37 = tmp.t_cd09e6 + tmp.t_5af2fa;
-                tmp.t_23c2c1 = tmp.t_bdfff3 * rod_across;
-                tmp.t_3e8f4c = tmp.t_ef450d + tmp.t_23c2c1;
+                tmp.t_5af2fa = t_2cff6a * rod_across;
+                tmp.t_927d37 = t_cd09e6 + tmp.t_5af2fa;
+                tmp.t_23c2c1 = t_bdfff3 * rod_across;
+                tmp.t_3e8f4c = t_ef450d + tmp.t_23c2c1;
                 tmp.t_0f6829 = 0.5f64
                     * (tmp.t_3e8f4c * tmp.rod1_1_2 + tmp.t_ec2095 * tmp._0_rod1_1_2_
                         + tmp.t_c0b460 * tmp._0_rod1_1_2_ + tmp.t_23c2c1 * tmp.rod1_1_2)
                     + 0.5f64
                         * (tmp.t_927d37 * tmp.rod2_1_2 + tmp.t_ba0fae * tmp._0_rod2_1_2_
                             + tmp.t_bae7d2 * tmp._0_rod2_1_2_
-                            + tmp.t_5af2fa * tmp.rod2_1_2) + tmp.t_05a0ec;
+                            + tmp.t_5af2fa * tmp.rod2_1_2) + t_05a0ec;
                 tmp.t_c9db69 = 0.5f64
                     * (tmp.t_3e8f4c * tmp.rod1_0_2 + tmp.t_ec2095 * tmp._0_rod1_0_2_
                         + tmp.t_c0b460 * tmp._0_rod1_0_2_ + tmp.rod1_0_2 * tmp.t_23c2c1)
                     + 0.5f64
                         * (tmp.t_927d37 * tmp.rod2_0_2 + tmp.t_ba0fae * tmp._0_rod2_0_2_
                             + tmp.t_bae7d2 * tmp._0_rod2_0_2_
-                            + tmp.rod2_0_2 * tmp.t_5af2fa) + tmp.t_05a0ec;
-                tmp.t_c171e3 = tmp.t_f8d629 * tmp.minus_phi_dot_sq_shaft_1_0;
-                tmp.t_363971 = l * tmp.t_6ffa2c + tmp.t_c171e3;
-                tmp.t_f5ec11 = mb * tmp.t_363971;
-                tmp.t_37ac4f = tmp.t_141b5a * tmp.t_6ffa2c + tmp.t_c171e3;
-                tmp.t_06b0f5 = mr * tmp.t_37ac4f;
-                tmp.t_e24f79 = tmp.t_06b0f5 + tmp.t_f5ec11;
+                            + tmp.rod2_0_2 * tmp.t_5af2fa) + t_05a0ec;
+                let t_c171e3 = tmp.t_f8d629 * tmp.minus_phi_dot_sq_shaft_1_0;
+                let t_363971 = l * tmp.t_6ffa2c + t_c171e3;
+                let t_f5ec11 = mb * t_363971;
+                let t_37ac4f = tmp.t_141b5a * tmp.t_6ffa2c + t_c171e3;
+                let t_06b0f5 = mr * t_37ac4f;
+                let t_e24f79 = t_06b0f5 + t_f5ec11;
                 tmp.t_c662c8 = tmp.rod1_0_2_dot * tmp.t_59bbf1;
-                tmp.t_489ff2 = tmp.t_08c54f * tmp.minus_phi_dot_sq_shaft_1_0;
-                tmp.t_4e0cdc = l * tmp.t_c7c136 + tmp.t_489ff2;
-                tmp.t_cfba10 = mb * tmp.t_4e0cdc;
-                tmp.t_b6206e = tmp.t_141b5a * tmp.t_c7c136 + tmp.t_489ff2;
-                tmp.t_44cccb = mr * tmp.t_b6206e;
-                tmp.rod1_1_0_0_rod1_1_0_dot = tmp.rod1_1_0 * tmp._0_rod1_1_0_dot_;
-                tmp.rod1_1_0_0_rod1_0_0_dot = tmp.rod1_1_0 * tmp._0_rod1_0_0_dot_;
-                tmp.rod1_1_0_0_shaft_0_0_dot = tmp.rod1_1_0 * tmp._0_shaft_0_0_dot_;
-                tmp.rod1_1_0_0_shaft_0_1_dot = tmp.rod1_1_0 * tmp._0_shaft_0_1_dot_;
+                let t_489ff2 = tmp.t_08c54f * tmp.minus_phi_dot_sq_shaft_1_0;
+                let t_4e0cdc = l * tmp.t_c7c136 + t_489ff2;
+                let t_cfba10 = mb * t_4e0cdc;
+                let t_b6206e = tmp.t_141b5a * tmp.t_c7c136 + t_489ff2;
+                let t_44cccb = mr * t_b6206e;
+                let rod1_1_0_0_rod1_1_0_dot = tmp.rod1_1_0 * tmp._0_rod1_1_0_dot_;
+                let rod1_1_0_0_rod1_0_0_dot = tmp.rod1_1_0 * tmp._0_rod1_0_0_dot_;
+                let rod1_1_0_0_shaft_0_0_dot = tmp.rod1_1_0 * tmp._0_shaft_0_0_dot_;
+                let rod1_1_0_0_shaft_0_1_dot = tmp.rod1_1_0 * tmp._0_shaft_0_1_dot_;
                 tmp.t_f995dd = tmp.t_fbf62b
                     * (tmp.t_d3b5d2 + 2f64 * tmp.rod1_1_0_rod_across * tmp.rod1_1_2_dot)
                     + tmp.t_561c17 * tmp.t_7c5a99 + tmp.t_d3a2ff * tmp.t_cb9c86
                     + tmp.t_cf751a * tmp.t_59cbb7 + tmp.t_1d56f2 * tmp.t_ba1c8e
                     + tmp.t_84db12 * tmp.t_f340ea
                     + tmp.t_a10b3d
-                        * (tmp.rod1_1_0_0_shaft_0_1_dot + tmp.rod1_1_0_0_shaft_0_1_dot)
+                        * (rod1_1_0_0_shaft_0_1_dot + rod1_1_0_0_shaft_0_1_dot)
                     + tmp.t_b4fe81
-                        * (tmp.rod1_1_0_0_shaft_0_0_dot + tmp.rod1_1_0_0_shaft_0_0_dot)
-                    + tmp.t_e0467a
-                        * (tmp.rod1_1_0_0_rod1_0_0_dot + tmp.rod1_1_0_0_rod1_0_0_dot)
-                    + tmp.t_d029dc
-                        * (tmp.rod1_1_0_0_rod1_1_0_dot + tmp.rod1_1_0_0_rod1_1_0_dot)
-                    + tmp.t_141b5a * tmp.t_44cccb + l * tmp.t_cfba10
+                        * (rod1_1_0_0_shaft_0_0_dot + rod1_1_0_0_shaft_0_0_dot)
+                    + tmp.t_e0467a * (rod1_1_0_0_rod1_0_0_dot + rod1_1_0_0_rod1_0_0_dot)
+                    + tmp.t_d029dc * (rod1_1_0_0_rod1_1_0_dot + rod1_1_0_0_rod1_1_0_dot)
+                    + tmp.t_141b5a * t_44cccb + l * t_cfba10
                     + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_1f0c15
                     + tmp.rod1_2_0_rod1_1_0_rod_across * tmp.rod1_2_0_dot_a1_dot
                     + tmp.rod1_1_0_rod_across * tmp.t_c662c8
-                    + tmp.rod1_1_0_rod_across * tmp.t_0ce9d1
+                    + tmp.rod1_1_0_rod_across * t_0ce9d1
                     + tmp.rod_across_rod1_1_0_sq * tmp.t_c7c136;
                 tmp.t_ee3997 = tmp.rod2_0_2_dot * tmp.t_f64974;
-                tmp.rod2_1_0_0_rod2_1_0_dot = tmp.rod2_1_0 * tmp._0_rod2_1_0_dot_;
-                tmp.rod2_1_0_0_rod2_0_0_dot = tmp.rod2_1_0 * tmp._0_rod2_0_0_dot_;
-                tmp.rod2_1_0_0_shaft_0_0_dot = tmp.rod2_1_0 * tmp._0_shaft_0_0_dot_;
-                tmp.rod2_1_0_0_shaft_0_1_dot = tmp.rod2_1_0 * tmp._0_shaft_0_1_dot_;
+                let rod2_1_0_0_rod2_1_0_dot = tmp.rod2_1_0 * tmp._0_rod2_1_0_dot_;
+                let rod2_1_0_0_rod2_0_0_dot = tmp.rod2_1_0 * tmp._0_rod2_0_0_dot_;
+                let rod2_1_0_0_shaft_0_0_dot = tmp.rod2_1_0 * tmp._0_shaft_0_0_dot_;
+                let rod2_1_0_0_shaft_0_1_dot = tmp.rod2_1_0 * tmp._0_shaft_0_1_dot_;
                 tmp.t_a91ffb = tmp.t_c33072
                     * (tmp.t_57368f + 2f64 * tmp.rod2_1_0_rod_across * tmp.rod2_1_2_dot)
                     + tmp.t_9d2296 * tmp.t_5753b3 + tmp.t_d3a2ff * tmp.t_d58626
                     + tmp.t_4a9ef0 * tmp.t_dac0ab + tmp.t_1d56f2 * tmp.t_e0882a
                     + tmp.t_4b06b6 * tmp.t_da05d2
                     + tmp.t_cf92a0
-                        * (tmp.rod2_1_0_0_shaft_0_1_dot + tmp.rod2_1_0_0_shaft_0_1_dot)
+                        * (rod2_1_0_0_shaft_0_1_dot + rod2_1_0_0_shaft_0_1_dot)
                     + tmp.t_684207
-                        * (tmp.rod2_1_0_0_shaft_0_0_dot + tmp.rod2_1_0_0_shaft_0_0_dot)
-                    + tmp.t_e0467a
-                        * (tmp.rod2_1_0_0_rod2_0_0_dot + tmp.rod2_1_0_0_rod2_0_0_dot)
-                    + tmp.t_d029dc
-                        * (tmp.rod2_1_0_0_rod2_1_0_dot + tmp.rod2_1_0_0_rod2_1_0_dot)
-                    + tmp.t_141b5a * tmp.t_06b0f5 + l * tmp.t_f5ec11
+                        * (rod2_1_0_0_shaft_0_0_dot + rod2_1_0_0_shaft_0_0_dot)
+                    + tmp.t_e0467a * (rod2_1_0_0_rod2_0_0_dot + rod2_1_0_0_rod2_0_0_dot)
+                    + tmp.t_d029dc * (rod2_1_0_0_rod2_1_0_dot + rod2_1_0_0_rod2_1_0_dot)
+                    + tmp.t_141b5a * t_06b0f5 + l * t_f5ec11
                     + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_59bd2f
                     + tmp.rod2_2_0_rod2_1_0_rod_across * tmp.t_cfba88
                     + tmp.rod2_1_0_rod_across * tmp.t_ee3997
-                    + tmp.rod2_1_0_rod_across * tmp.rod2_2_2_dot_rod2_2_2_a2_dot
+                    + tmp.rod2_1_0_rod_across * rod2_2_2_dot_rod2_2_2_a2_dot
                     + tmp.rod_across_rod2_1_0_sq * tmp.t_6ffa2c;
                 tmp.t_9e2649 = tmp.t_cbd5a0 * tmp.t_9678b6 - tmp.t_7d4e45 * tmp.t_0df682;
-                tmp.t_0b7301 = tmp.t_44cccb + tmp.t_cfba10;
-                tmp.t_9bbdba = tmp.shaft_0_1_dot * tmp.shaft_0_0_rod_along;
-                tmp._0_shaft_0_0_rod1_2_2_dot_ = tmp._0_shaft_0_0_ * tmp.rod1_2_2_dot;
-                tmp._0_shaft_0_0_rod1_1_2_dot_ = tmp._0_shaft_0_0_ * tmp.rod1_1_2_dot;
-                tmp._0_shaft_0_0_rod1_0_2_dot_ = tmp._0_shaft_0_0_ * tmp.rod1_0_2_dot;
-                tmp._0_shaft_0_0_shaft_0_0_dot_ = tmp._0_shaft_0_0_ * tmp.shaft_0_0_dot;
-                tmp.t_e5f8ca = tmp._0_shaft_0_0_shaft_0_0_dot_
-                    + tmp._0_shaft_0_0_shaft_0_0_dot_;
-                tmp._0_shaft_0_0_shaft_0_1_dot_ = tmp._0_shaft_0_0_ * tmp.shaft_0_1_dot;
-                tmp.t_a2b45e = tmp._0_shaft_0_0_shaft_0_1_dot_
-                    + tmp._0_shaft_0_0_shaft_0_1_dot_;
-                tmp._2_shaft_0_0_rod_along_ = 2f64 * tmp.shaft_0_0_rod_along;
+                let t_0b7301 = t_44cccb + t_cfba10;
+                let t_9bbdba = tmp.shaft_0_1_dot * tmp.shaft_0_0_rod_along;
+                let _0_shaft_0_0_rod1_2_2_dot_ = tmp._0_shaft_0_0_ * tmp.rod1_2_2_dot;
+                let _0_shaft_0_0_rod1_1_2_dot_ = tmp._0_shaft_0_0_ * tmp.rod1_1_2_dot;
+                let _0_shaft_0_0_rod1_0_2_dot_ = tmp._0_shaft_0_0_ * tmp.rod1_0_2_dot;
+                let _0_shaft_0_0_shaft_0_0_dot_ = tmp._0_shaft_0_0_ * tmp.shaft_0_0_dot;
+                let t_e5f8ca = _0_shaft_0_0_shaft_0_0_dot_ + _0_shaft_0_0_shaft_0_0_dot_;
+                let _0_shaft_0_0_shaft_0_1_dot_ = tmp._0_shaft_0_0_ * tmp.shaft_0_1_dot;
+                let t_a2b45e = _0_shaft_0_0_shaft_0_1_dot_ + _0_shaft_0_0_shaft_0_1_dot_;
+                let _2_shaft_0_0_rod_along_ = 2f64 * tmp.shaft_0_0_rod_along;
                 tmp.t_005799 = tmp.t_d029dc
-                    * (tmp.t_d49d30 + tmp._2_shaft_0_0_rod_along_ * tmp.rod1_1_0_dot)
+                    * (t_d49d30 + _2_shaft_0_0_rod_along_ * tmp.rod1_1_0_dot)
                     + tmp.t_d1e72a * tmp.t_1f0c15 + tmp.t_d3a2ff * tmp.t_cfb346
                     + tmp.t_cf751a * tmp.t_c7c136 + tmp.t_1d56f2 * tmp.t_0341ca
-                    + tmp.t_11c187 * tmp.t_3fd4ea + tmp.t_a10b3d * tmp.t_a2b45e
-                    + tmp.t_b4fe81 * tmp.t_e5f8ca
+                    + tmp.t_11c187 * tmp.t_3fd4ea + tmp.t_a10b3d * t_a2b45e
+                    + tmp.t_b4fe81 * t_e5f8ca
                     + tmp.t_d05b24
-                        * (tmp._0_shaft_0_0_rod1_0_2_dot_
-                            + tmp._0_shaft_0_0_rod1_0_2_dot_)
+                        * (_0_shaft_0_0_rod1_0_2_dot_ + _0_shaft_0_0_rod1_0_2_dot_)
                     + tmp.t_fbf62b
-                        * (tmp._0_shaft_0_0_rod1_1_2_dot_
-                            + tmp._0_shaft_0_0_rod1_1_2_dot_)
+                        * (_0_shaft_0_0_rod1_1_2_dot_ + _0_shaft_0_0_rod1_1_2_dot_)
                     + tmp.t_1fc1ce
-                        * (tmp._0_shaft_0_0_rod1_2_2_dot_
-                            + tmp._0_shaft_0_0_rod1_2_2_dot_)
+                        * (_0_shaft_0_0_rod1_2_2_dot_ + _0_shaft_0_0_rod1_2_2_dot_)
                     + tmp.t_1a1a7d * tmp.t_7c5a99
                     + tmp.rod_along_0_shaft_0_0 * tmp.t_13c883
-                    + tmp.t_9bbdba * tmp.rod1_0_0_dot
+                    + t_9bbdba * tmp.rod1_0_0_dot
                     + tmp.rod_along_shaft_0_0_sq * tmp.t_59cbb7;
-                tmp._0_shaft_0_0_rod2_2_2_dot_ = tmp._0_shaft_0_0_ * tmp.rod2_2_2_dot;
-                tmp._0_shaft_0_0_rod2_1_2_dot_ = tmp._0_shaft_0_0_ * tmp.rod2_1_2_dot;
-                tmp._0_shaft_0_0_rod2_0_2_dot_ = tmp._0_shaft_0_0_ * tmp.rod2_0_2_dot;
+                let _0_shaft_0_0_rod2_2_2_dot_ = tmp._0_shaft_0_0_ * tmp.rod2_2_2_dot;
+                let _0_shaft_0_0_rod2_1_2_dot_ = tmp._0_shaft_0_0_ * tmp.rod2_1_2_dot;
+                let _0_shaft_0_0_rod2_0_2_dot_ = tmp._0_shaft_0_0_ * tmp.rod2_0_2_dot;
                 tmp.t_9456f1 = tmp.t_d029dc
-                    * (tmp.t_d7e5bf + tmp._2_shaft_0_0_rod_along_ * tmp.rod2_1_0_dot)
+                    * (t_d7e5bf + _2_shaft_0_0_rod_along_ * tmp.rod2_1_0_dot)
                     + tmp.t_e111e8 * tmp.t_59bd2f + tmp.t_d3a2ff * tmp.t_1dc1fa
                     + tmp.t_4a9ef0 * tmp.t_6ffa2c + tmp.t_1d56f2 * tmp.t_6453c6
-                    + tmp.t_e43356 * tmp.t_3508f2 + tmp.t_cf92a0 * tmp.t_a2b45e
-                    + tmp.t_684207 * tmp.t_e5f8ca
+                    + tmp.t_e43356 * tmp.t_3508f2 + tmp.t_cf92a0 * t_a2b45e
+                    + tmp.t_684207 * t_e5f8ca
                     + tmp.t_272a95
-                        * (tmp._0_shaft_0_0_rod2_0_2_dot_
-                            + tmp._0_shaft_0_0_rod2_0_2_dot_)
+                        * (_0_shaft_0_0_rod2_0_2_dot_ + _0_shaft_0_0_rod2_0_2_dot_)
                     + tmp.t_c33072
-                        * (tmp._0_shaft_0_0_rod2_1_2_dot_
-                            + tmp._0_shaft_0_0_rod2_1_2_dot_)
+                        * (_0_shaft_0_0_rod2_1_2_dot_ + _0_shaft_0_0_rod2_1_2_dot_)
                     + tmp.t_ca965a
-                        * (tmp._0_shaft_0_0_rod2_2_2_dot_
-                            + tmp._0_shaft_0_0_rod2_2_2_dot_)
+                        * (_0_shaft_0_0_rod2_2_2_dot_ + _0_shaft_0_0_rod2_2_2_dot_)
                     + tmp.t_1a1a7d * tmp.t_5753b3
                     + tmp.rod_along_0_shaft_0_0 * tmp.a2_dot_rod2_2_2_dot
-                    + tmp.t_9bbdba * tmp.rod2_0_0_dot
+                    + t_9bbdba * tmp.rod2_0_0_dot
                     + tmp.rod_along_shaft_0_0_sq * tmp.t_dac0ab;
                 tmp.t_26d504 = tmp.t_9fa0df * tmp.t_e7971f - tmp.t_f65526 * tmp.t_ca0ebb;
-                tmp.t_d25916 = tmp.t_26d504 * a1_dot
+                let t_d25916 = tmp.t_26d504 * a1_dot
                     + (tmp.t_c3af6f + tmp.shaft_0_0_slider_inertia * tmp.shaft_1_0_dot)
                         * tmp.shaft_0_0_dot + tmp.t_7d4e45 * tmp.t_9456f1
-                    + tmp.t_9fa0df * tmp.t_005799 + tmp.t_08c54f * tmp.t_0b7301
+                    + tmp.t_9fa0df * tmp.t_005799 + tmp.t_08c54f * t_0b7301
                     + tmp.t_5bbc63 * tmp.minus_shaft_0_0_phi_dot_sq
                     + tmp.shaft_0_0_slider_inertia * tmp.shaft_0_0_dot
                         * tmp.shaft_0_1_dot
                     + slider_inertia * tmp.shaft_0_0_sq * tmp.minus_phi_dot_sq_shaft_1_0
                     + a2_dot * tmp.t_9e2649 + tmp.t_cbd5a0 * tmp.t_a91ffb
-                    + tmp.t_f65526 * tmp.t_f995dd + tmp.t_f8d629 * tmp.t_e24f79;
-                tmp.t_caf410 = tmp.shaft_0_0 * tmp.t_d25916
+                    + tmp.t_f65526 * tmp.t_f995dd + tmp.t_f8d629 * t_e24f79;
+                tmp.t_caf410 = tmp.shaft_0_0 * t_d25916
                     + phi_dot
                         * (tmp.shaft_1_0 * tmp.t_c9db69 - tmp.shaft_0_0 * tmp.t_0f6829
                             - tmp.shaft_0_0 * tmp.t_9b6d02
-                            - tmp.shaft_1_0 * tmp.t_c24eac)
-                    - tmp.shaft_0_0 * tmp.t_581806 - tmp.shaft_1_0 * tmp.t_b877f8
-                    - tmp.shaft_1_0 * tmp.t_62d083;
+                            - tmp.shaft_1_0 * tmp.t_c24eac) - tmp.shaft_0_0 * t_581806
+                    - tmp.shaft_1_0 * t_b877f8 - tmp.shaft_1_0 * t_62d083;
                 tmp.t_5a36d7 = 0.5f64
                     * (tmp.t_3e8f4c * tmp.shaft_0_1_dot
                         + tmp.t_ec2095 * tmp._0_shaft_0_1_dot_
@@ -2396,23 +1914,20 @@ mod __lagrange_flyball_governor {
                     + tmp.t_9fa0df * tmp.t_d9b1ae + tmp.t_220483 * tmp.t_c71054
                     + tmp.t_cbd5a0 * tmp.t_74e2da + tmp.t_f65526 * tmp.t_5a36d7
                     - tmp.t_40cf4d * tmp.t_d39b09 - tmp.t_a37c39 * tmp.t_5ff9e9;
-                tmp.t_01b70f = 0.5f64
+                let t_01b70f = 0.5f64
                     * (tmp.t_7c6188 * tmp.rod1_1_0_dot
                         + tmp.t_ec2095 * tmp._0_rod1_1_0_dot_
-                        + tmp.t_01080a * tmp.rod1_1_0_dot
-                        + tmp.t_700f86 * tmp.rod1_1_0_dot);
-                tmp.t_8eee89 = 0.5f64
+                        + t_01080a * tmp.rod1_1_0_dot + tmp.t_700f86 * tmp.rod1_1_0_dot);
+                let t_8eee89 = 0.5f64
                     * (tmp.t_17cccd * tmp.rod2_1_0_dot
                         + tmp.t_ba0fae * tmp._0_rod2_1_0_dot_
                         + tmp.t_ced1cb * tmp.rod2_1_0_dot
                         + tmp.t_afa3b1 * tmp.rod2_1_0_dot);
-                tmp.t_800731 = tmp.t_c3af6f * tmp.shaft_1_0_dot + tmp.t_8eee89
-                    + tmp.t_01b70f;
+                tmp.t_800731 = tmp.t_c3af6f * tmp.shaft_1_0_dot + t_8eee89 + t_01b70f;
                 tmp.t_ac8e9f = 0.5f64
                     * (tmp.t_7c6188 * tmp.rod1_0_0_dot
                         + tmp.t_ec2095 * tmp._0_rod1_0_0_dot_
-                        + tmp.t_01080a * tmp.rod1_0_0_dot
-                        + tmp.t_700f86 * tmp.rod1_0_0_dot);
+                        + t_01080a * tmp.rod1_0_0_dot + tmp.t_700f86 * tmp.rod1_0_0_dot);
             }
             #[inline(never)]
             fn part3(
@@ -2443,311 +1958,303 @@ mod __lagrange_flyball_governor {
                 let c = this.c;
                 let d0 = this.d0;
                 let g = this.g;
-                tmp.t_01297f = 0.5f64
+                let t_01297f = 0.5f64
                     * (tmp.t_17cccd * tmp.rod2_0_0_dot
                         + tmp.t_ba0fae * tmp._0_rod2_0_0_dot_
                         + tmp.t_ced1cb * tmp.rod2_0_0_dot
                         + tmp.t_afa3b1 * tmp.rod2_0_0_dot);
-                tmp.t_83c1bc = tmp.t_c3af6f * tmp.shaft_0_0_dot + tmp.t_01297f
+                let t_83c1bc = tmp.t_c3af6f * tmp.shaft_0_0_dot + t_01297f
                     + tmp.t_ac8e9f;
-                tmp.h_0 = h * 0f64;
-                tmp.pin1_0 = tmp.h_0 + tmp.t_725afb;
-                tmp.centre1_0 = tmp.t_141b5a * tmp.rod1_0_2 + tmp.pin1_0;
-                tmp.span1_0 = tmp.centre1_0 - (tmp.t_725afb + 0f64);
-                tmp.minus_s_dot = -s_dot;
-                tmp.centre1_2_dot = tmp.t_141b5a * tmp.rod1_2_2_dot;
-                tmp.span1_2_dot = tmp.centre1_2_dot - s_dot;
-                tmp.t_e9cd98 = tmp.t_08c54f * 0f64;
-                tmp.h_1 = h * 1f64;
-                tmp.pin1_2 = tmp.h_1 + tmp.t_e9cd98;
-                tmp.rod1_2_2 = tmp.t_50abfe + tmp.t_e16bda;
-                tmp.centre1_2 = tmp.t_141b5a * tmp.rod1_2_2 + tmp.pin1_2;
-                tmp.span1_2 = tmp.centre1_2 - (tmp.t_e9cd98 + s);
-                tmp.span1_1_dot = tmp.centre1_1_dot + tmp.pin2_1_dot;
-                tmp.t_b1df00 = tmp.t_08c54f * tmp.shaft_1_0;
-                tmp.pin1_1 = tmp.h_0 + tmp.t_b1df00;
-                tmp.centre1_1 = tmp.t_141b5a * tmp.rod1_1_2 + tmp.pin1_1;
-                tmp.span1_1 = tmp.centre1_1 - (tmp.t_b1df00 + 0f64);
-                tmp.span1_0_dot = tmp.centre1_0_dot + tmp.pin2_0_dot;
-                tmp.t_0e8bd0 = tmp.span1_0 * tmp.span1_0 + tmp.span1_1 * tmp.span1_1
-                    + tmp.span1_2 * tmp.span1_2;
-                tmp.t_b2db6c = 1f64 / tmp.t_0e8bd0.sqrt();
-                tmp.d1_dot = 0.5f64 * tmp.t_b2db6c
-                    * (2f64 * tmp.span1_0 * tmp.span1_0_dot
-                        + 2f64 * tmp.span1_1 * tmp.span1_1_dot
-                        + 2f64 * tmp.span1_2 * tmp.span1_2_dot);
-                tmp.c_d1_dot = c * tmp.d1_dot;
-                tmp.t_308042 = tmp.t_b2db6c * tmp.c_d1_dot;
-                tmp.t_dee696 = tmp.t_308042 * tmp.span1_0;
-                tmp.t_f8ebc2 = tmp.t_141b5a * tmp.t_dee696;
-                tmp.pin2_0 = tmp.h_0 + tmp.t_f70806;
-                tmp.centre2_0 = tmp.t_141b5a * tmp.rod2_0_2 + tmp.pin2_0;
-                tmp.span2_0 = tmp.centre2_0 - (0f64 + tmp.t_f70806);
-                tmp.centre2_2_dot = tmp.t_141b5a * tmp.rod2_2_2_dot;
-                tmp.span2_2_dot = tmp.centre2_2_dot - s_dot;
-                tmp.t_fe0979 = tmp.t_f8d629 * 0f64;
-                tmp.pin2_2 = tmp.h_1 + tmp.t_fe0979;
-                tmp.centre2_2 = tmp.t_141b5a * tmp.rod2_2_2 + tmp.pin2_2;
-                tmp.span2_2 = tmp.centre2_2 - (s + tmp.t_fe0979);
-                tmp.span2_1_dot = tmp.pin1_1_dot + tmp.centre2_1_dot;
-                tmp.t_37ed15 = tmp.t_f8d629 * tmp.shaft_1_0;
-                tmp.pin2_1 = tmp.h_0 + tmp.t_37ed15;
-                tmp.centre2_1 = tmp.t_141b5a * tmp.rod2_1_2 + tmp.pin2_1;
-                tmp.span2_1 = tmp.centre2_1 - (0f64 + tmp.t_37ed15);
-                tmp.span2_0_dot = tmp.pin1_0_dot + tmp.centre2_0_dot;
-                tmp.t_313fb8 = tmp.span2_0 * tmp.span2_0 + tmp.span2_1 * tmp.span2_1
-                    + tmp.span2_2 * tmp.span2_2;
-                tmp.t_ddb458 = 1f64 / tmp.t_313fb8.sqrt();
-                tmp.d2_dot = 0.5f64 * tmp.t_ddb458
-                    * (2f64 * tmp.span2_0 * tmp.span2_0_dot
-                        + 2f64 * tmp.span2_1 * tmp.span2_1_dot
-                        + 2f64 * tmp.span2_2 * tmp.span2_2_dot);
-                tmp.c_d2_dot = c * tmp.d2_dot;
-                tmp.t_780827 = tmp.t_ddb458 * tmp.c_d2_dot;
-                tmp.t_9ea1d9 = tmp.t_780827 * tmp.span2_0;
-                tmp.t_c57fda = tmp.t_141b5a * tmp.t_9ea1d9;
-                tmp.t_bdae96 = tmp.t_cbd5a0 * tmp.t_c57fda + tmp.t_f65526 * tmp.t_f8ebc2;
-                tmp.t_ae5cc2 = tmp.t_308042 * tmp.span1_1;
-                tmp.t_06f240 = tmp.t_141b5a * tmp.t_ae5cc2;
-                tmp.t_10781d = tmp.t_780827 * tmp.span2_1;
-                tmp.t_ff54d5 = tmp.t_141b5a * tmp.t_10781d;
-                tmp.t_b8ef6d = tmp.t_cbd5a0 * tmp.t_ff54d5 + tmp.t_f65526 * tmp.t_06f240;
-                tmp.minus_mb_0 = -mb * 0f64;
-                tmp.minus_mr_0 = -mr * 0f64;
-                tmp.minus_d0 = -d0;
-                tmp.d2 = tmp.t_313fb8.sqrt();
-                tmp.k_d2_minus_d0 = k * (tmp.d2 - d0);
-                tmp.t_e40f30 = tmp.t_ddb458 * tmp.k_d2_minus_d0;
-                tmp.t_e17303 = tmp.t_e40f30 * tmp.span2_0;
-                tmp.t_766419 = tmp.t_e17303 + tmp.minus_mr_0;
-                tmp.t_613ae3 = tmp.t_766419 + tmp.minus_mb_0;
-                tmp.d1 = tmp.t_0e8bd0.sqrt();
-                tmp.k_d1_minus_d0 = k * (tmp.d1 - d0);
-                tmp.t_0cba08 = tmp.t_b2db6c * tmp.k_d1_minus_d0;
-                tmp.t_3b23f9 = tmp.t_0cba08 * tmp.span1_0;
-                tmp.l_minus_mb_0 = l * tmp.minus_mb_0;
-                tmp.t_7f8a27 = tmp.t_3b23f9 + tmp.minus_mr_0;
-                tmp.t_eb9a91 = tmp.t_141b5a * tmp.t_7f8a27 + tmp.l_minus_mb_0;
-                tmp.t_30e16f = tmp.t_141b5a * tmp.t_766419 + tmp.l_minus_mb_0;
-                tmp.t_5d746a = tmp.t_7f8a27 + tmp.minus_mb_0;
-                tmp.t_a3fb65 = tmp.t_08c54f * tmp.t_e17303 + tmp.t_08c54f * tmp.t_5d746a
-                    + tmp.t_cbd5a0 * tmp.t_30e16f + tmp.t_f65526 * tmp.t_eb9a91
-                    + tmp.t_f8d629 * tmp.t_3b23f9 + tmp.t_f8d629 * tmp.t_613ae3;
-                tmp.t_9f585b = tmp.t_e40f30 * tmp.span2_1;
-                tmp.t_5d7eea = tmp.t_9f585b + tmp.minus_mr_0;
-                tmp.t_19ed8e = tmp.t_5d7eea + tmp.minus_mb_0;
-                tmp.t_9c83f5 = tmp.t_0cba08 * tmp.span1_1;
-                tmp.t_d297de = tmp.t_9c83f5 + tmp.minus_mr_0;
-                tmp.t_5d2f2d = tmp.t_141b5a * tmp.t_d297de + tmp.l_minus_mb_0;
-                tmp.t_2f0ba9 = tmp.t_141b5a * tmp.t_5d7eea + tmp.l_minus_mb_0;
-                tmp.t_0ad89b = tmp.t_d297de + tmp.minus_mb_0;
-                tmp.t_348c3c = tmp.t_08c54f * tmp.t_9f585b + tmp.t_08c54f * tmp.t_0ad89b
-                    + tmp.t_cbd5a0 * tmp.t_2f0ba9 + tmp.t_f65526 * tmp.t_5d2f2d
-                    + tmp.t_f8d629 * tmp.t_9c83f5 + tmp.t_f8d629 * tmp.t_19ed8e;
-                tmp.t_3404f3 = 0.5f64
+                let h_0 = h * 0f64;
+                let pin1_0 = h_0 + tmp.t_725afb;
+                let centre1_0 = tmp.t_141b5a * tmp.rod1_0_2 + pin1_0;
+                let span1_0 = centre1_0 - (tmp.t_725afb + 0f64);
+                let minus_s_dot = -s_dot;
+                let centre1_2_dot = tmp.t_141b5a * tmp.rod1_2_2_dot;
+                let span1_2_dot = centre1_2_dot - s_dot;
+                let t_e9cd98 = tmp.t_08c54f * 0f64;
+                let h_1 = h * 1f64;
+                let pin1_2 = h_1 + t_e9cd98;
+                let rod1_2_2 = tmp.t_50abfe + tmp.t_e16bda;
+                let centre1_2 = tmp.t_141b5a * rod1_2_2 + pin1_2;
+                let span1_2 = centre1_2 - (t_e9cd98 + s);
+                let span1_1_dot = tmp.centre1_1_dot + tmp.pin2_1_dot;
+                let t_b1df00 = tmp.t_08c54f * tmp.shaft_1_0;
+                let pin1_1 = h_0 + t_b1df00;
+                let centre1_1 = tmp.t_141b5a * tmp.rod1_1_2 + pin1_1;
+                let span1_1 = centre1_1 - (t_b1df00 + 0f64);
+                let span1_0_dot = tmp.centre1_0_dot + tmp.pin2_0_dot;
+                let t_0e8bd0 = span1_0 * span1_0 + span1_1 * span1_1 + span1_2 * span1_2;
+                let t_b2db6c = 1f64 / t_0e8bd0.sqrt();
+                let d1_dot = 0.5f64 * t_b2db6c
+                    * (2f64 * span1_0 * span1_0_dot + 2f64 * span1_1 * span1_1_dot
+                        + 2f64 * span1_2 * span1_2_dot);
+                let c_d1_dot = c * d1_dot;
+                let t_308042 = t_b2db6c * c_d1_dot;
+                let t_dee696 = t_308042 * span1_0;
+                let t_f8ebc2 = tmp.t_141b5a * t_dee696;
+                let pin2_0 = h_0 + tmp.t_f70806;
+                let centre2_0 = tmp.t_141b5a * tmp.rod2_0_2 + pin2_0;
+                let span2_0 = centre2_0 - (0f64 + tmp.t_f70806);
+                let centre2_2_dot = tmp.t_141b5a * tmp.rod2_2_2_dot;
+                let span2_2_dot = centre2_2_dot - s_dot;
+                let t_fe0979 = tmp.t_f8d629 * 0f64;
+                let pin2_2 = h_1 + t_fe0979;
+                let centre2_2 = tmp.t_141b5a * tmp.rod2_2_2 + pin2_2;
+                let span2_2 = centre2_2 - (s + t_fe0979);
+                let span2_1_dot = tmp.pin1_1_dot + tmp.centre2_1_dot;
+                let t_37ed15 = tmp.t_f8d629 * tmp.shaft_1_0;
+                let pin2_1 = h_0 + t_37ed15;
+                let centre2_1 = tmp.t_141b5a * tmp.rod2_1_2 + pin2_1;
+                let span2_1 = centre2_1 - (0f64 + t_37ed15);
+                let span2_0_dot = tmp.pin1_0_dot + tmp.centre2_0_dot;
+                let t_313fb8 = span2_0 * span2_0 + span2_1 * span2_1 + span2_2 * span2_2;
+                let t_ddb458 = 1f64 / t_313fb8.sqrt();
+                let d2_dot = 0.5f64 * t_ddb458
+                    * (2f64 * span2_0 * span2_0_dot + 2f64 * span2_1 * span2_1_dot
+                        + 2f64 * span2_2 * span2_2_dot);
+                let c_d2_dot = c * d2_dot;
+                let t_780827 = t_ddb458 * c_d2_dot;
+                let t_9ea1d9 = t_780827 * span2_0;
+                let t_c57fda = tmp.t_141b5a * t_9ea1d9;
+                let t_bdae96 = tmp.t_cbd5a0 * t_c57fda + tmp.t_f65526 * t_f8ebc2;
+                let t_ae5cc2 = t_308042 * span1_1;
+                let t_06f240 = tmp.t_141b5a * t_ae5cc2;
+                let t_10781d = t_780827 * span2_1;
+                let t_ff54d5 = tmp.t_141b5a * t_10781d;
+                let t_b8ef6d = tmp.t_cbd5a0 * t_ff54d5 + tmp.t_f65526 * t_06f240;
+                let minus_mb_0 = -mb * 0f64;
+                let minus_mr_0 = -mr * 0f64;
+                let minus_d0 = -d0;
+                let d2 = t_313fb8.sqrt();
+                let k_d2_minus_d0 = k * (d2 - d0);
+                let t_e40f30 = t_ddb458 * k_d2_minus_d0;
+                let t_e17303 = t_e40f30 * span2_0;
+                let t_766419 = t_e17303 + minus_mr_0;
+                let t_613ae3 = t_766419 + minus_mb_0;
+                let d1 = t_0e8bd0.sqrt();
+                let k_d1_minus_d0 = k * (d1 - d0);
+                let t_0cba08 = t_b2db6c * k_d1_minus_d0;
+                let t_3b23f9 = t_0cba08 * span1_0;
+                let l_minus_mb_0 = l * minus_mb_0;
+                let t_7f8a27 = t_3b23f9 + minus_mr_0;
+                let t_eb9a91 = tmp.t_141b5a * t_7f8a27 + l_minus_mb_0;
+                let t_30e16f = tmp.t_141b5a * t_766419 + l_minus_mb_0;
+                let t_5d746a = t_7f8a27 + minus_mb_0;
+                let t_a3fb65 = tmp.t_08c54f * t_e17303 + tmp.t_08c54f * t_5d746a
+                    + tmp.t_cbd5a0 * t_30e16f + tmp.t_f65526 * t_eb9a91
+                    + tmp.t_f8d629 * t_3b23f9 + tmp.t_f8d629 * t_613ae3;
+                let t_9f585b = t_e40f30 * span2_1;
+                let t_5d7eea = t_9f585b + minus_mr_0;
+                let t_19ed8e = t_5d7eea + minus_mb_0;
+                let t_9c83f5 = t_0cba08 * span1_1;
+                let t_d297de = t_9c83f5 + minus_mr_0;
+                let t_5d2f2d = tmp.t_141b5a * t_d297de + l_minus_mb_0;
+                let t_2f0ba9 = tmp.t_141b5a * t_5d7eea + l_minus_mb_0;
+                let t_0ad89b = t_d297de + minus_mb_0;
+                let t_348c3c = tmp.t_08c54f * t_9f585b + tmp.t_08c54f * t_0ad89b
+                    + tmp.t_cbd5a0 * t_2f0ba9 + tmp.t_f65526 * t_5d2f2d
+                    + tmp.t_f8d629 * t_9c83f5 + tmp.t_f8d629 * t_19ed8e;
+                let t_3404f3 = 0.5f64
                     * (tmp.t_3e8f4c * tmp.shaft_0_0_dot
                         + tmp.t_ec2095 * tmp._0_shaft_0_0_dot_
                         + tmp.t_c0b460 * tmp._0_shaft_0_0_dot_
                         + tmp.t_23c2c1 * tmp.shaft_0_0_dot);
-                tmp.t_35b2de = 0.5f64
+                let t_35b2de = 0.5f64
                     * (tmp.t_927d37 * tmp.shaft_0_0_dot
                         + tmp.t_ba0fae * tmp._0_shaft_0_0_dot_
                         + tmp.t_bae7d2 * tmp._0_shaft_0_0_dot_
                         + tmp.t_5af2fa * tmp.shaft_0_0_dot);
-                tmp.t_007b90 = 0.5f64
+                let t_007b90 = 0.5f64
                     * (tmp.t_10e919 * tmp.rod1_1_2_dot + tmp.t_704ec5 * tmp.rod1_1_2_dot
                         + tmp.t_a231a1 * tmp.rod1_1_2_dot
                         + tmp.t_700f86 * tmp.rod1_1_2_dot);
-                tmp.t_69ea09 = 0.5f64
+                let t_69ea09 = 0.5f64
                     * (tmp.t_add2be * tmp.rod2_1_2_dot + tmp.t_5242be * tmp.rod2_1_2_dot
                         + tmp.t_04cd94 * tmp.rod2_1_2_dot
                         + tmp.t_afa3b1 * tmp.rod2_1_2_dot);
-                tmp.t_5ce195 = tmp.t_7d4e45 * tmp.t_69ea09 + tmp.t_5406e5 * tmp.t_e7971f
-                    + tmp.t_9fa0df * tmp.t_007b90 + tmp.t_220483 * tmp.t_9678b6
-                    + tmp.t_cbd5a0 * tmp.t_35b2de + tmp.t_f65526 * tmp.t_3404f3
+                let t_5ce195 = tmp.t_7d4e45 * t_69ea09 + tmp.t_5406e5 * tmp.t_e7971f
+                    + tmp.t_9fa0df * t_007b90 + tmp.t_220483 * tmp.t_9678b6
+                    + tmp.t_cbd5a0 * t_35b2de + tmp.t_f65526 * t_3404f3
                     - tmp.t_40cf4d * tmp.t_0df682 - tmp.t_a37c39 * tmp.t_ca0ebb;
-                tmp.t_98333b = tmp.shaft_0_0 * tmp.t_5ce195
+                tmp.t_98333b = tmp.shaft_0_0 * t_5ce195
                     + tmp.shaft_1_0_phi_dot * tmp.t_c9db69
-                    - (tmp.shaft_0_0 * tmp.t_348c3c - tmp.shaft_1_0 * tmp.t_a3fb65)
-                    - (tmp.shaft_0_0 * tmp.t_b8ef6d - tmp.shaft_1_0 * tmp.t_bdae96)
+                    - (tmp.shaft_0_0 * t_348c3c - tmp.shaft_1_0 * t_a3fb65)
+                    - (tmp.shaft_0_0 * t_b8ef6d - tmp.shaft_1_0 * t_bdae96)
                     - tmp.shaft_1_0_dot * tmp.t_0f6829 - tmp.shaft_1_0_dot * tmp.t_9b6d02
-                    - tmp.shaft_0_0 * tmp.t_83c1bc - tmp.shaft_1_0_phi_dot * tmp.t_c24eac
+                    - tmp.shaft_0_0 * t_83c1bc - tmp.shaft_1_0_phi_dot * tmp.t_c24eac
                     - tmp.shaft_1_0 * tmp.t_800731 - tmp.shaft_1_0 * tmp.t_18ae21
                     - tmp.t_caf410;
-                tmp.t_a2c70c = tmp.t_0cba08 * tmp.span1_2;
-                tmp.t_3993cd = tmp.t_e40f30 * tmp.span2_2;
-                tmp.gravity_2 = -g;
-                tmp.t_52872a = -ms * tmp.gravity_2 - tmp.t_3993cd - tmp.t_a2c70c;
-                tmp.t_31153f = tmp.t_308042 * tmp.span1_2;
-                tmp.t_493137 = tmp.t_780827 * tmp.span2_2;
-                tmp.t_276e6b = -(-tmp.t_493137 - tmp.t_31153f) - tmp.t_52872a;
-                tmp.l_rod1_2_0_dot_a1_dot = l * tmp.rod1_2_0_dot_a1_dot;
-                tmp.mb_l_rod1_2_0_dot_a1_dot = mb * tmp.l_rod1_2_0_dot_a1_dot;
-                tmp.t_b16854 = tmp.t_141b5a * tmp.rod1_2_0_dot_a1_dot;
-                tmp.t_56bc8c = mr * tmp.t_b16854;
-                tmp.rod1_2_0_0_rod1_1_0_dot = tmp.rod1_2_0 * tmp._0_rod1_1_0_dot_;
-                tmp.rod1_2_0_0_rod1_0_0_dot = tmp.rod1_2_0 * tmp._0_rod1_0_0_dot_;
-                tmp.rod1_2_0_0_shaft_0_0_dot = tmp.rod1_2_0 * tmp._0_shaft_0_0_dot_;
-                tmp.rod1_2_0_0_shaft_0_1_dot = tmp.rod1_2_0 * tmp._0_shaft_0_1_dot_;
-                tmp.t_558953 = tmp.t_1fc1ce
+                let t_a2c70c = t_0cba08 * span1_2;
+                let t_3993cd = t_e40f30 * span2_2;
+                let gravity_2 = -g;
+                let t_52872a = -ms * gravity_2 - t_3993cd - t_a2c70c;
+                let t_31153f = t_308042 * span1_2;
+                let t_493137 = t_780827 * span2_2;
+                tmp.t_276e6b = -(-t_493137 - t_31153f) - t_52872a;
+                let l_rod1_2_0_dot_a1_dot = l * tmp.rod1_2_0_dot_a1_dot;
+                let mb_l_rod1_2_0_dot_a1_dot = mb * l_rod1_2_0_dot_a1_dot;
+                let t_b16854 = tmp.t_141b5a * tmp.rod1_2_0_dot_a1_dot;
+                let t_56bc8c = mr * t_b16854;
+                let rod1_2_0_0_rod1_1_0_dot = tmp.rod1_2_0 * tmp._0_rod1_1_0_dot_;
+                let rod1_2_0_0_rod1_0_0_dot = tmp.rod1_2_0 * tmp._0_rod1_0_0_dot_;
+                let rod1_2_0_0_shaft_0_0_dot = tmp.rod1_2_0 * tmp._0_shaft_0_0_dot_;
+                let rod1_2_0_0_shaft_0_1_dot = tmp.rod1_2_0 * tmp._0_shaft_0_1_dot_;
+                let t_558953 = tmp.t_1fc1ce
                     * (tmp.t_d3b5d2 + tmp._2_rod_across_ * tmp.rod1_2_0_rod1_2_2_dot)
                     + tmp.t_a1916b * tmp.t_7c5a99 + tmp.t_d3a2ff * tmp.t_9794da
                     + tmp.t_377447 * tmp.t_59cbb7 + tmp.t_1d56f2 * tmp.t_b00cda
                     + tmp.t_84db12 * tmp.t_47f7b2
                     + tmp.t_a10b3d
-                        * (tmp.rod1_2_0_0_shaft_0_1_dot + tmp.rod1_2_0_0_shaft_0_1_dot)
+                        * (rod1_2_0_0_shaft_0_1_dot + rod1_2_0_0_shaft_0_1_dot)
                     + tmp.t_b4fe81
-                        * (tmp.rod1_2_0_0_shaft_0_0_dot + tmp.rod1_2_0_0_shaft_0_0_dot)
-                    + tmp.t_e0467a
-                        * (tmp.rod1_2_0_0_rod1_0_0_dot + tmp.rod1_2_0_0_rod1_0_0_dot)
-                    + tmp.t_d029dc
-                        * (tmp.rod1_2_0_0_rod1_1_0_dot + tmp.rod1_2_0_0_rod1_1_0_dot)
-                    + tmp.t_141b5a * tmp.t_56bc8c + l * tmp.mb_l_rod1_2_0_dot_a1_dot
+                        * (rod1_2_0_0_shaft_0_0_dot + rod1_2_0_0_shaft_0_0_dot)
+                    + tmp.t_e0467a * (rod1_2_0_0_rod1_0_0_dot + rod1_2_0_0_rod1_0_0_dot)
+                    + tmp.t_d029dc * (rod1_2_0_0_rod1_1_0_dot + rod1_2_0_0_rod1_1_0_dot)
+                    + tmp.t_141b5a * t_56bc8c + l * mb_l_rod1_2_0_dot_a1_dot
                     + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.t_1f0c15
                     + tmp.rod1_2_0_rod1_1_0_rod_across * tmp.t_c7c136
                     + tmp.rod1_2_0_rod_across * tmp.t_c662c8
                     + tmp.rod1_2_0_rod_across * tmp.t_e36d48
                     + tmp.rod1_2_0_sq * rod_across * tmp.rod1_2_0_dot_a1_dot;
-                tmp.rod_along_0_shaft_0_0_dot = rod_along * tmp._0_shaft_0_0_dot_;
-                tmp.rod_along_0_shaft_0_1_dot = rod_along * tmp._0_shaft_0_1_dot_;
-                tmp._0_0_rod1_2_2_dot_ = 0f64 * 0f64 * tmp.rod1_2_2_dot;
-                tmp._0_0_rod1_1_2_dot_ = 0f64 * 0f64 * tmp.rod1_1_2_dot;
-                tmp._0_0_rod1_0_2_dot_ = 0f64 * 0f64 * tmp.rod1_0_2_dot;
-                tmp._0_shaft_0_0_dot_0_ = tmp._0_shaft_0_0_dot_ * 0f64;
-                tmp.t_2985b6 = tmp._0_shaft_0_0_dot_0_ + tmp._0_shaft_0_0_dot_0_;
-                tmp._0_shaft_0_1_dot_0_ = tmp._0_shaft_0_1_dot_ * 0f64;
-                tmp.t_a230fa = tmp._0_shaft_0_1_dot_0_ + tmp._0_shaft_0_1_dot_0_;
-                tmp.t_683f0d = 0.5f64 * tmp.t_f22a7a * tmp.t_1f0c15
+                let rod_along_0_shaft_0_0_dot = rod_along * tmp._0_shaft_0_0_dot_;
+                let rod_along_0_shaft_0_1_dot = rod_along * tmp._0_shaft_0_1_dot_;
+                let _0_0_rod1_2_2_dot_ = 0f64 * 0f64 * tmp.rod1_2_2_dot;
+                let _0_0_rod1_1_2_dot_ = 0f64 * 0f64 * tmp.rod1_1_2_dot;
+                let _0_0_rod1_0_2_dot_ = 0f64 * 0f64 * tmp.rod1_0_2_dot;
+                let _0_shaft_0_0_dot_0_ = tmp._0_shaft_0_0_dot_ * 0f64;
+                let t_2985b6 = _0_shaft_0_0_dot_0_ + _0_shaft_0_0_dot_0_;
+                let _0_shaft_0_1_dot_0_ = tmp._0_shaft_0_1_dot_ * 0f64;
+                let t_a230fa = _0_shaft_0_1_dot_0_ + _0_shaft_0_1_dot_0_;
+                let t_683f0d = 0.5f64 * tmp.t_f22a7a * tmp.t_1f0c15
                     + tmp.t_d3a2ff * tmp.t_d6d5ba + 0.5f64 * tmp.t_f340ea * tmp.t_c7c136
                     + tmp.t_1d56f2 * tmp.t_42b6c6 + tmp.t_11c187 * tmp.t_47f7b2
-                    + tmp.t_a10b3d * tmp.t_a230fa + tmp.t_b4fe81 * tmp.t_2985b6
-                    + tmp.t_d05b24 * (tmp._0_0_rod1_0_2_dot_ + tmp._0_0_rod1_0_2_dot_)
-                    + tmp.t_fbf62b * (tmp._0_0_rod1_1_2_dot_ + tmp._0_0_rod1_1_2_dot_)
-                    + tmp.t_1fc1ce * (tmp._0_0_rod1_2_2_dot_ + tmp._0_0_rod1_2_2_dot_)
+                    + tmp.t_a10b3d * t_a230fa + tmp.t_b4fe81 * t_2985b6
+                    + tmp.t_d05b24 * (_0_0_rod1_0_2_dot_ + _0_0_rod1_0_2_dot_)
+                    + tmp.t_fbf62b * (_0_0_rod1_1_2_dot_ + _0_0_rod1_1_2_dot_)
+                    + tmp.t_1fc1ce * (_0_0_rod1_2_2_dot_ + _0_0_rod1_2_2_dot_)
                     + tmp.rod_along_0_shaft_0_1 * tmp.t_7c5a99
                     + tmp.rod_along_0_shaft_0_0 * tmp.t_59cbb7
-                    + tmp.rod_along_0_shaft_0_1_dot * tmp.rod1_0_0_dot
-                    + tmp.rod_along_0_shaft_0_0_dot * tmp.rod1_1_0_dot
+                    + rod_along_0_shaft_0_1_dot * tmp.rod1_0_0_dot
+                    + rod_along_0_shaft_0_0_dot * tmp.rod1_1_0_dot
                     + tmp.rod_along_0_sq * tmp.t_13c883;
-                tmp.t_622447 = 0.5f64
+                let t_622447 = 0.5f64
                     * (tmp.t_7c6188 * 0f64 + tmp.t_3fc1d2 * 0f64
                         + tmp.t_a231a1 * rod_along + tmp.t_700f86 * 0f64);
-                tmp.mr_centre1_2_dot = mr * tmp.centre1_2_dot;
-                tmp.ball1_2_dot = l * tmp.rod1_2_2_dot;
-                tmp.mb_ball1_2_dot = mb * tmp.ball1_2_dot;
-                tmp.t_cf170f = 0.5f64
+                let mr_centre1_2_dot = mr * centre1_2_dot;
+                let ball1_2_dot = l * tmp.rod1_2_2_dot;
+                let mb_ball1_2_dot = mb * ball1_2_dot;
+                let t_cf170f = 0.5f64
                     * (tmp.t_10e919 * tmp.rod1_2_0 + tmp.t_704ec5 * tmp.rod1_2_0
                         + tmp.t_a231a1 * tmp.rod1_2_0 + tmp.t_700f86 * tmp.rod1_2_0)
-                    + l * tmp.mb_ball1_2_dot + tmp.t_141b5a * tmp.mr_centre1_2_dot;
-                tmp.t_ed280d = (tmp.t_66fe7f * tmp.t_9ae03a + tmp.t_c27038 * tmp.t_e7971f
-                    + tmp.t_e81a6d * tmp.t_cf170f
+                    + l * mb_ball1_2_dot + tmp.t_141b5a * mr_centre1_2_dot;
+                let t_ed280d = (tmp.t_66fe7f * tmp.t_9ae03a + tmp.t_c27038 * tmp.t_e7971f
+                    + tmp.t_e81a6d * t_cf170f
                     + (tmp.t_e16bda - tmp.t_effb35) * tmp.t_5ff9e9
                     + (tmp.t_e16bda - tmp.t_f4372a) * tmp.t_ca0ebb
-                    + (tmp.t_0cec9a - tmp.t_bfa5a6) * tmp.t_622447) * a1_dot
+                    + (tmp.t_0cec9a - tmp.t_bfa5a6) * t_622447) * a1_dot
                     + tmp.t_66fe7f * tmp.t_8403fc + tmp.t_c27038 * tmp.t_005799
-                    + tmp.t_e81a6d * tmp.t_683f0d + tmp.rod1_0_0 * tmp.t_0fcaab
-                    + tmp.rod1_1_0 * tmp.t_f995dd + tmp.rod1_2_0 * tmp.t_558953
+                    + tmp.t_e81a6d * t_683f0d + tmp.rod1_0_0 * tmp.t_0fcaab
+                    + tmp.rod1_1_0 * tmp.t_f995dd + tmp.rod1_2_0 * t_558953
                     + tmp.t_26d504 * tmp.shaft_1_0_dot
                     + tmp.t_d9a411 * tmp.shaft_0_0_dot;
-                tmp.t_bd732b = tmp.t_141b5a * tmp.t_31153f;
-                tmp.minus_mb_gravity_2 = -mb * tmp.gravity_2;
-                tmp.l_minus_mb_gravity_2 = l * tmp.minus_mb_gravity_2;
-                tmp.minus_mr_gravity_2 = -mr * tmp.gravity_2;
-                tmp.t_86015e = tmp.t_a2c70c + tmp.minus_mr_gravity_2;
-                tmp.t_b7ee7e = tmp.t_141b5a * tmp.t_86015e + tmp.l_minus_mb_gravity_2;
-                tmp.t_1d6929 = 0.5f64
+                let t_bd732b = tmp.t_141b5a * t_31153f;
+                let minus_mb_gravity_2 = -mb * gravity_2;
+                let l_minus_mb_gravity_2 = l * minus_mb_gravity_2;
+                let minus_mr_gravity_2 = -mr * gravity_2;
+                let t_86015e = t_a2c70c + minus_mr_gravity_2;
+                let t_b7ee7e = tmp.t_141b5a * t_86015e + l_minus_mb_gravity_2;
+                let t_1d6929 = 0.5f64
                     * (tmp.t_10e919 * tmp.rod1_2_2_dot + tmp.t_704ec5 * tmp.rod1_2_2_dot
                         + tmp.t_a231a1 * tmp.rod1_2_2_dot
                         + tmp.t_700f86 * tmp.rod1_2_2_dot);
-                tmp.t_8c8363 = tmp.rod1_2_0_dot * tmp.t_cf170f
-                    + tmp.t_66fe7f * tmp.t_d9b1ae + tmp.t_c27038 * tmp.t_007b90
-                    + tmp.t_e81a6d * tmp.t_1d6929 + tmp.rod1_0_0 * tmp.t_5a36d7
-                    + tmp.rod1_1_0 * tmp.t_3404f3 + tmp.rod1_0_0_dot * tmp.t_9ae03a
-                    + tmp.rod1_1_0_dot * tmp.t_e7971f + tmp.t_657d48 * tmp.t_5ff9e9
-                    + tmp.t_c24839 * tmp.t_ca0ebb + tmp.t_9da70c * tmp.t_622447
-                    - (tmp.rod1_0_0 * tmp.t_eb9a91 + tmp.rod1_1_0 * tmp.t_5d2f2d
-                        + tmp.rod1_2_0 * tmp.t_b7ee7e)
-                    - (tmp.rod1_0_0 * tmp.t_f8ebc2 + tmp.rod1_1_0 * tmp.t_06f240
-                        + tmp.rod1_2_0 * tmp.t_bd732b) - tmp.t_ed280d;
-                tmp.rod2_2_0_rod_across = tmp.rod2_2_0 * rod_across;
-                tmp.t_e5dbe9 = l * tmp.t_cfba88;
-                tmp.t_c6ddb7 = mb * tmp.t_e5dbe9;
-                tmp.t_eb17ed = tmp.t_141b5a * tmp.t_cfba88;
-                tmp.t_47aba3 = mr * tmp.t_eb17ed;
-                tmp.rod2_2_0_0_rod2_1_0_dot = tmp.rod2_2_0 * tmp._0_rod2_1_0_dot_;
-                tmp.rod2_2_0_0_rod2_0_0_dot = tmp.rod2_2_0 * tmp._0_rod2_0_0_dot_;
-                tmp.rod2_2_0_0_shaft_0_0_dot = tmp.rod2_2_0 * tmp._0_shaft_0_0_dot_;
-                tmp.rod2_2_0_0_shaft_0_1_dot = tmp.rod2_2_0 * tmp._0_shaft_0_1_dot_;
-                tmp.t_931a8f = tmp.t_ca965a
+                tmp.t_8c8363 = tmp.rod1_2_0_dot * t_cf170f + tmp.t_66fe7f * tmp.t_d9b1ae
+                    + tmp.t_c27038 * t_007b90 + tmp.t_e81a6d * t_1d6929
+                    + tmp.rod1_0_0 * tmp.t_5a36d7 + tmp.rod1_1_0 * t_3404f3
+                    + tmp.rod1_0_0_dot * tmp.t_9ae03a + tmp.rod1_1_0_dot * tmp.t_e7971f
+                    + tmp.t_657d48 * tmp.t_5ff9e9 + tmp.t_c24839 * tmp.t_ca0ebb
+                    + tmp.t_9da70c * t_622447
+                    - (tmp.rod1_0_0 * t_eb9a91 + tmp.rod1_1_0 * t_5d2f2d
+                        + tmp.rod1_2_0 * t_b7ee7e)
+                    - (tmp.rod1_0_0 * t_f8ebc2 + tmp.rod1_1_0 * t_06f240
+                        + tmp.rod1_2_0 * t_bd732b) - t_ed280d;
+                let rod2_2_0_rod_across = tmp.rod2_2_0 * rod_across;
+                let t_e5dbe9 = l * tmp.t_cfba88;
+                let t_c6ddb7 = mb * t_e5dbe9;
+                let t_eb17ed = tmp.t_141b5a * tmp.t_cfba88;
+                let t_47aba3 = mr * t_eb17ed;
+                let rod2_2_0_0_rod2_1_0_dot = tmp.rod2_2_0 * tmp._0_rod2_1_0_dot_;
+                let rod2_2_0_0_rod2_0_0_dot = tmp.rod2_2_0 * tmp._0_rod2_0_0_dot_;
+                let rod2_2_0_0_shaft_0_0_dot = tmp.rod2_2_0 * tmp._0_shaft_0_0_dot_;
+                let rod2_2_0_0_shaft_0_1_dot = tmp.rod2_2_0 * tmp._0_shaft_0_1_dot_;
+                let t_931a8f = tmp.t_ca965a
                     * (tmp.t_57368f + tmp._2_rod_across_ * tmp.rod2_2_0_rod2_2_2_dot)
                     + 0.5f64 * tmp.t_0fcd9a * tmp.t_5753b3 + tmp.t_d3a2ff * tmp.t_8338d6
                     + 0.5f64 * tmp.t_3508f2 * tmp.t_dac0ab + tmp.t_1d56f2 * tmp.t_07c4ba
                     + tmp.t_4b06b6 * tmp.t_00d10e
                     + tmp.t_cf92a0
-                        * (tmp.rod2_2_0_0_shaft_0_1_dot + tmp.rod2_2_0_0_shaft_0_1_dot)
+                        * (rod2_2_0_0_shaft_0_1_dot + rod2_2_0_0_shaft_0_1_dot)
                     + tmp.t_684207
-                        * (tmp.rod2_2_0_0_shaft_0_0_dot + tmp.rod2_2_0_0_shaft_0_0_dot)
-                    + tmp.t_e0467a
-                        * (tmp.rod2_2_0_0_rod2_0_0_dot + tmp.rod2_2_0_0_rod2_0_0_dot)
-                    + tmp.t_d029dc
-                        * (tmp.rod2_2_0_0_rod2_1_0_dot + tmp.rod2_2_0_0_rod2_1_0_dot)
-                    + tmp.t_141b5a * tmp.t_47aba3 + l * tmp.t_c6ddb7
+                        * (rod2_2_0_0_shaft_0_0_dot + rod2_2_0_0_shaft_0_0_dot)
+                    + tmp.t_e0467a * (rod2_2_0_0_rod2_0_0_dot + rod2_2_0_0_rod2_0_0_dot)
+                    + tmp.t_d029dc * (rod2_2_0_0_rod2_1_0_dot + rod2_2_0_0_rod2_1_0_dot)
+                    + tmp.t_141b5a * t_47aba3 + l * t_c6ddb7
                     + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_59bd2f
                     + tmp.rod2_2_0_rod2_1_0_rod_across * tmp.t_6ffa2c
-                    + tmp.rod2_2_0_rod_across * tmp.t_ee3997
-                    + tmp.rod2_2_0_rod_across * tmp.t_a558a4
+                    + rod2_2_0_rod_across * tmp.t_ee3997
+                    + rod2_2_0_rod_across * tmp.t_a558a4
                     + tmp.rod_across_rod2_2_0_sq * tmp.t_cfba88;
-                tmp._0_0_rod2_2_2_dot_ = 0f64 * 0f64 * tmp.rod2_2_2_dot;
-                tmp._0_0_rod2_1_2_dot_ = 0f64 * 0f64 * tmp.rod2_1_2_dot;
-                tmp._0_0_rod2_0_2_dot_ = 0f64 * 0f64 * tmp.rod2_0_2_dot;
-                tmp.t_07fe0a = tmp.t_ce4dce * tmp.t_59bd2f + tmp.t_d3a2ff * tmp.t_e0966a
+                let _0_0_rod2_2_2_dot_ = 0f64 * 0f64 * tmp.rod2_2_2_dot;
+                let _0_0_rod2_1_2_dot_ = 0f64 * 0f64 * tmp.rod2_1_2_dot;
+                let _0_0_rod2_0_2_dot_ = 0f64 * 0f64 * tmp.rod2_0_2_dot;
+                let t_07fe0a = tmp.t_ce4dce * tmp.t_59bd2f + tmp.t_d3a2ff * tmp.t_e0966a
                     + tmp.t_c80d9c * tmp.t_6ffa2c + tmp.t_1d56f2 * tmp.t_3b409a
-                    + tmp.t_e43356 * tmp.t_00d10e + tmp.t_cf92a0 * tmp.t_a230fa
-                    + tmp.t_684207 * tmp.t_2985b6
-                    + tmp.t_272a95 * (tmp._0_0_rod2_0_2_dot_ + tmp._0_0_rod2_0_2_dot_)
-                    + tmp.t_c33072 * (tmp._0_0_rod2_1_2_dot_ + tmp._0_0_rod2_1_2_dot_)
-                    + tmp.t_ca965a * (tmp._0_0_rod2_2_2_dot_ + tmp._0_0_rod2_2_2_dot_)
+                    + tmp.t_e43356 * tmp.t_00d10e + tmp.t_cf92a0 * t_a230fa
+                    + tmp.t_684207 * t_2985b6
+                    + tmp.t_272a95 * (_0_0_rod2_0_2_dot_ + _0_0_rod2_0_2_dot_)
+                    + tmp.t_c33072 * (_0_0_rod2_1_2_dot_ + _0_0_rod2_1_2_dot_)
+                    + tmp.t_ca965a * (_0_0_rod2_2_2_dot_ + _0_0_rod2_2_2_dot_)
                     + tmp.rod_along_0_shaft_0_1 * tmp.t_5753b3
                     + tmp.rod_along_0_shaft_0_0 * tmp.t_dac0ab
-                    + tmp.rod_along_0_shaft_0_1_dot * tmp.rod2_0_0_dot
-                    + tmp.rod_along_0_shaft_0_0_dot * tmp.rod2_1_0_dot
+                    + rod_along_0_shaft_0_1_dot * tmp.rod2_0_0_dot
+                    + rod_along_0_shaft_0_0_dot * tmp.rod2_1_0_dot
                     + tmp.rod_along_0_sq * tmp.a2_dot_rod2_2_2_dot;
-                tmp.t_23e484 = 0.5f64
+                let t_23e484 = 0.5f64
                     * (tmp.t_17cccd * 0f64 + tmp.t_ab5e6d * 0f64
                         + tmp.t_04cd94 * rod_along + tmp.t_afa3b1 * 0f64);
-                tmp.mr_centre2_2_dot = mr * tmp.centre2_2_dot;
-                tmp.ball2_2_dot = l * tmp.rod2_2_2_dot;
-                tmp.mb_ball2_2_dot = mb * tmp.ball2_2_dot;
-                tmp.t_d5d3f2 = 0.5f64
+                let mr_centre2_2_dot = mr * centre2_2_dot;
+                let ball2_2_dot = l * tmp.rod2_2_2_dot;
+                let mb_ball2_2_dot = mb * ball2_2_dot;
+                let t_d5d3f2 = 0.5f64
                     * (tmp.t_add2be * tmp.rod2_2_0 + tmp.t_5242be * tmp.rod2_2_0
                         + tmp.t_04cd94 * tmp.rod2_2_0 + tmp.t_afa3b1 * tmp.rod2_2_0)
-                    + l * tmp.mb_ball2_2_dot + tmp.t_141b5a * tmp.mr_centre2_2_dot;
-                tmp.t_ab6bfd = ((tmp.t_ce2202 - tmp.t_e4f495) * tmp.t_d39b09
+                    + l * mb_ball2_2_dot + tmp.t_141b5a * mr_centre2_2_dot;
+                let t_ab6bfd = ((tmp.t_ce2202 - tmp.t_e4f495) * tmp.t_d39b09
                     + (tmp.t_ce2202 - tmp.t_da7e0a) * tmp.t_0df682
-                    + (-tmp.t_ad0e18 - tmp.t_92b7c6) * tmp.t_d5d3f2
+                    + (-tmp.t_ad0e18 - tmp.t_92b7c6) * t_d5d3f2
                     + tmp.t_cd28f9 * tmp.t_c71054 + tmp.t_18c13d * tmp.t_9678b6
-                    + tmp.t_d38956 * tmp.t_23e484) * a2_dot + tmp.rod2_0_2 * tmp.t_a380d7
-                    + tmp.rod2_1_2 * tmp.t_9456f1 + tmp.rod2_2_2 * tmp.t_07fe0a
+                    + tmp.t_d38956 * t_23e484) * a2_dot + tmp.rod2_0_2 * tmp.t_a380d7
+                    + tmp.rod2_1_2 * tmp.t_9456f1 + tmp.rod2_2_2 * t_07fe0a
                     + tmp.t_cd28f9 * tmp.t_97f68a + tmp.t_18c13d * tmp.t_a91ffb
-                    + tmp.t_d38956 * tmp.t_931a8f + tmp.t_9e2649 * tmp.shaft_1_0_dot
+                    + tmp.t_d38956 * t_931a8f + tmp.t_9e2649 * tmp.shaft_1_0_dot
                     + tmp.t_50138b * tmp.shaft_0_0_dot;
-                tmp.t_52c60f = tmp.t_141b5a * tmp.t_493137;
-                tmp.t_856113 = tmp.t_3993cd + tmp.minus_mr_gravity_2;
-                tmp.t_d5b1a7 = tmp.t_141b5a * tmp.t_856113 + tmp.l_minus_mb_gravity_2;
-                tmp.t_2f1ee9 = 0.5f64
+                let t_52c60f = tmp.t_141b5a * t_493137;
+                let t_856113 = t_3993cd + minus_mr_gravity_2;
+                let t_d5b1a7 = tmp.t_141b5a * t_856113 + l_minus_mb_gravity_2;
+                let t_2f1ee9 = 0.5f64
                     * (tmp.t_add2be * tmp.rod2_2_2_dot + tmp.t_5242be * tmp.rod2_2_2_dot
                         + tmp.t_04cd94 * tmp.rod2_2_2_dot
                         + tmp.t_afa3b1 * tmp.rod2_2_2_dot);
                 tmp.t_f9c703 = tmp.t_69a05f * tmp.t_d39b09 + tmp.t_742f76 * tmp.t_0df682
-                    + tmp.t_8ad342 * tmp.t_d5d3f2 + tmp.rod2_0_2 * tmp.t_68561b
-                    + tmp.rod2_1_2 * tmp.t_69ea09 + tmp.rod2_2_2 * tmp.t_2f1ee9
+                    + tmp.t_8ad342 * t_d5d3f2 + tmp.rod2_0_2 * tmp.t_68561b
+                    + tmp.rod2_1_2 * t_69ea09 + tmp.rod2_2_2 * t_2f1ee9
                     + tmp.rod2_0_2_dot * tmp.t_c71054 + tmp.rod2_1_2_dot * tmp.t_9678b6
-                    + tmp.rod2_2_2_dot * tmp.t_23e484 + tmp.t_cd28f9 * tmp.t_74e2da
-                    + tmp.t_18c13d * tmp.t_35b2de
-                    - (tmp.t_cd28f9 * tmp.t_30e16f + tmp.t_18c13d * tmp.t_2f0ba9
-                        + tmp.t_d38956 * tmp.t_d5b1a7)
-                    - (tmp.t_cd28f9 * tmp.t_c57fda + tmp.t_18c13d * tmp.t_ff54d5
-                        + tmp.t_d38956 * tmp.t_52c60f) - tmp.t_ab6bfd;
+                    + tmp.rod2_2_2_dot * t_23e484 + tmp.t_cd28f9 * tmp.t_74e2da
+                    + tmp.t_18c13d * t_35b2de
+                    - (tmp.t_cd28f9 * t_30e16f + tmp.t_18c13d * t_2f0ba9
+                        + tmp.t_d38956 * t_d5b1a7)
+                    - (tmp.t_cd28f9 * t_c57fda + tmp.t_18c13d * t_ff54d5
+                        + tmp.t_d38956 * t_52c60f) - t_ab6bfd;
             }
             let mut tmp = Temporaries::default();
             part0(self, q, q_dot, &mut tmp);
@@ -3280,12 +2787,9 @@ mod __lagrange_flyball_governor {
             #[derive(Default)]
             struct Temporaries {
                 shaft_1_0: f64,
-                phi_dot_sq: f64,
                 phi_dot_sq_shaft_1_0: f64,
                 t_f8d629: f64,
-                t_8dd209: f64,
                 shaft_0_1: f64,
-                t_b604f2: f64,
                 t_cbd5a0: f64,
                 t_56f0fc: f64,
                 a2_dot_sq: f64,
@@ -3294,25 +2798,20 @@ mod __lagrange_flyball_governor {
                 shaft_0_1_dot: f64,
                 t_7d4e45: f64,
                 t_40cf4d: f64,
-                t_ecece4: f64,
                 t_8d45b3: f64,
                 t_141b5a: f64,
-                t_5835ee: f64,
                 t_3a6b7f: f64,
-                t_a04fac: f64,
                 t_e40c69: f64,
                 t_bac572: f64,
                 shaft_0_1_slider_inertia: f64,
                 _2_shaft_0_1_slider_inertia_: f64,
                 t_2ddc10: f64,
-                t_f8fad2: f64,
                 t_f65526: f64,
                 t_9fa0df: f64,
                 t_5406e5: f64,
                 t_f7660f: f64,
                 t_25bfb2: f64,
                 t_e16bda: f64,
-                t_f53f14: f64,
                 t_effb35: f64,
                 rod1_0_0: f64,
                 rod1_0_0_rod_across: f64,
@@ -3322,60 +2821,46 @@ mod __lagrange_flyball_governor {
                 t_efa7ad: f64,
                 t_3208d9: f64,
                 t_bfa5a6: f64,
-                t_c3a3b9: f64,
                 t_66fe7f: f64,
                 t_15c3a7: f64,
                 t_74077c: f64,
                 t_cd2d90: f64,
-                a1_dot_sq: f64,
-                t_647140: f64,
                 t_c26b7f: f64,
                 rod1_0_0_sq: f64,
                 rod_across_rod1_0_0_sq: f64,
                 t_a37c39: f64,
                 t_92a7d5: f64,
-                t_d25d3e: f64,
                 t_b01cfc: f64,
                 t_335e86: f64,
-                t_8f6c9d: f64,
                 t_823550: f64,
-                t_a5a725: f64,
                 rod1_1_2_dot: f64,
                 t_311604: f64,
                 t_d50ece: f64,
                 shaft_0_0_phi_dot_sq: f64,
                 minus_shaft_0_0_phi_dot_sq: f64,
                 t_01142c: f64,
-                t_b85e7b: f64,
                 t_50fc1b: f64,
                 t_f4372a: f64,
                 rod1_1_0: f64,
                 rod1_1_0_rod1_0_0_rod_across: f64,
                 t_08c54f: f64,
-                t_28f6c0: f64,
-                t_8e46ee: f64,
                 t_eb39e2: f64,
-                t_505c22: f64,
                 t_e75900: f64,
                 t_dc4fca: f64,
                 t_24484c: f64,
                 t_5a6109: f64,
-                t_e1da1c: f64,
                 rod1_1_0_dot: f64,
                 _0_rod1_1_0_dot_: f64,
-                rod1_0_0_0_rod1_1_0_dot: f64,
                 t_b1037e: f64,
                 t_e0467a: f64,
                 rod1_0_0_dot: f64,
                 _0_rod1_0_0_dot_: f64,
-                rod1_0_0_0_rod1_0_0_dot: f64,
                 t_aac2ba: f64,
                 t_de29e9: f64,
                 t_5faac9: f64,
                 t_5e70f6: f64,
                 t_79dbb1: f64,
                 rod1_1_0_rod_across: f64,
-                t_402c2e: f64,
                 t_c27038: f64,
                 t_a5fab1: f64,
                 t_218618: f64,
@@ -3386,35 +2871,26 @@ mod __lagrange_flyball_governor {
                 t_3d871c: f64,
                 t_383682: f64,
                 _0_shaft_0_0_dot_: f64,
-                rod1_0_0_0_shaft_0_0_dot: f64,
                 t_84c5ce: f64,
                 t_ba8695: f64,
                 _0_shaft_0_1_dot_: f64,
-                rod1_0_0_0_shaft_0_1_dot: f64,
                 t_3dac7a: f64,
                 t_f289e3: f64,
                 t_fcc13f: f64,
                 rod1_1_2: f64,
                 rod1_1_2_0: f64,
-                rod1_0_0_rod1_1_2_0: f64,
                 t_0e6732: f64,
                 t_d3a2ff: f64,
-                t_994ac7: f64,
-                t_23b461: f64,
                 t_b71194: f64,
                 shaft_0_0_0: f64,
-                rod1_0_0_shaft_0_0_0: f64,
                 t_ff7383: f64,
                 rod1_0_2: f64,
                 rod1_0_2_0: f64,
-                rod1_0_0_rod1_0_2_0: f64,
                 t_bf92aa: f64,
                 t_f2398d: f64,
-                t_c10865: f64,
                 t_204f5c: f64,
                 t_22a46a: f64,
                 shaft_0_1_0: f64,
-                rod1_0_0_shaft_0_1_0: f64,
                 t_01b728: f64,
                 rod1_0_2_dot: f64,
                 t_2bf2e1: f64,
@@ -3424,7 +2900,6 @@ mod __lagrange_flyball_governor {
                 t_0844a2: f64,
                 t_5857b8: f64,
                 t_e9dbfb: f64,
-                t_0d241e: f64,
                 rod1_2_2_dot: f64,
                 t_0cec9a: f64,
                 rod1_2_0: f64,
@@ -3444,12 +2919,10 @@ mod __lagrange_flyball_governor {
                 rod1_2_0_rod_across: f64,
                 t_73bcae: f64,
                 t_94d9bd: f64,
-                t_644031: f64,
                 t_85d625: f64,
                 t_ebe76d: f64,
                 shaft_0_0_0_plus_shaft_0_0_0: f64,
                 t_82918e: f64,
-                t_70d5fa: f64,
                 t_15f580: f64,
                 t_bd03f4: f64,
                 shaft_0_1_0_plus_shaft_0_1_0: f64,
@@ -3459,7 +2932,6 @@ mod __lagrange_flyball_governor {
                 t_d3a0e6: f64,
                 t_9da70c: f64,
                 t_13c883: f64,
-                _0_0_: f64,
                 t_06e1fe: f64,
                 t_e92f43: f64,
                 t_3dee72: f64,
@@ -3490,7 +2962,6 @@ mod __lagrange_flyball_governor {
                 t_a0a163: f64,
                 t_b1d7d1: f64,
                 t_92b7c6: f64,
-                t_09158d: f64,
                 t_3376bf: f64,
                 rod2_0_0: f64,
                 rod2_0_0_rod_across: f64,
@@ -3510,25 +2981,18 @@ mod __lagrange_flyball_governor {
                 t_575ba2: f64,
                 rod2_1_2_dot: f64,
                 t_bcd434: f64,
-                t_4fbaaa: f64,
-                t_93f85d: f64,
                 t_5fe2fd: f64,
-                t_740524: f64,
                 rod2_1_0: f64,
                 rod2_1_0_rod2_0_0_rod_across: f64,
-                t_ca29f6: f64,
                 t_fd13fa: f64,
                 t_ac99af: f64,
                 rod2_1_0_dot: f64,
                 _0_rod2_1_0_dot_: f64,
-                rod2_0_0_0_rod2_1_0_dot: f64,
                 t_522dd6: f64,
                 rod2_0_0_dot: f64,
                 _0_rod2_0_0_dot_: f64,
-                rod2_0_0_0_rod2_0_0_dot: f64,
                 t_90bc3a: f64,
                 t_c57028: f64,
-                t_2f8d31: f64,
                 t_2da4cd: f64,
                 t_1fc01c: f64,
                 rod2_1_0_rod_across: f64,
@@ -3537,39 +3001,27 @@ mod __lagrange_flyball_governor {
                 t_e437a9: f64,
                 t_1d31d1: f64,
                 rod_across_rod2_1_2_dot: f64,
-                t_063356: f64,
-                t_f950c8: f64,
                 t_9e0067: f64,
                 t_91344b: f64,
                 t_d05617: f64,
-                rod2_0_0_0_shaft_0_0_dot: f64,
                 t_fa3fce: f64,
                 t_c994d5: f64,
-                rod2_0_0_0_shaft_0_1_dot: f64,
                 t_c68d72: f64,
                 t_8bd2fd: f64,
                 t_bb4e00: f64,
                 rod2_1_2_0: f64,
-                rod2_0_0_rod2_1_2_0: f64,
                 t_5a833e: f64,
                 t_289fd1: f64,
                 t_201f32: f64,
-                t_f992c3: f64,
                 t_dfdf7a: f64,
-                rod2_0_0_shaft_0_0_0: f64,
                 t_b3bac5: f64,
                 rod2_0_2_0: f64,
-                rod2_0_0_rod2_0_2_0: f64,
                 t_352246: f64,
                 t_fccbb6: f64,
                 t_b6a442: f64,
-                t_c90563: f64,
                 t_97cd18: f64,
-                rod2_0_0_shaft_0_1_0: f64,
                 t_f086d5: f64,
                 rod2_0_2_dot: f64,
-                t_c38de3: f64,
-                rod2_2_0_dot: f64,
                 t_04ae35: f64,
                 t_7cc6ae: f64,
                 t_f2dd08: f64,
@@ -3585,14 +3037,12 @@ mod __lagrange_flyball_governor {
                 t_987638: f64,
                 t_81b02e: f64,
                 t_8cb489: f64,
-                t_dee377: f64,
                 t_5ebf94: f64,
                 t_3c4e72: f64,
                 t_ad0e18: f64,
                 rod2_2_2: f64,
                 rod2_2_2_a2_dot: f64,
                 rod_across_rod2_2_2_dot: f64,
-                t_43edc5: f64,
                 t_8ad342: f64,
                 t_cfba88: f64,
                 rod2_2_0_rod_across: f64,
@@ -3646,21 +3096,14 @@ mod __lagrange_flyball_governor {
                 shaft_0_0_rod_along: f64,
                 t_5d529f: f64,
                 rod_along_shaft_0_1_dot: f64,
-                shaft_0_1_0_rod1_1_2_dot: f64,
                 t_32f096: f64,
                 t_5a81cf: f64,
-                shaft_0_1_0_rod1_0_2_dot: f64,
                 t_2879ca: f64,
                 t_e6a315: f64,
-                shaft_0_1_0_shaft_0_0_dot: f64,
                 t_aab35e: f64,
-                shaft_0_1_0_shaft_0_1_dot: f64,
                 t_1cd8fa: f64,
-                shaft_0_1_0_rod1_1_2: f64,
                 t_7706d2: f64,
-                shaft_0_1_0_rod1_1_0: f64,
                 t_470962: f64,
-                shaft_0_1_0_rod1_0_2: f64,
                 t_ed8166: f64,
                 t_3ca7e0: f64,
                 rod1_1_0_0: f64,
@@ -3681,7 +3124,6 @@ mod __lagrange_flyball_governor {
                 t_eb387d: f64,
                 t_b68965: f64,
                 t_c61402: f64,
-                _2_rod_along_shaft_0_1_dot_: f64,
                 rod_along_shaft_0_0_dot: f64,
                 _0_rod_along_: f64,
                 rod1_2_0_0: f64,
@@ -3693,7 +3135,6 @@ mod __lagrange_flyball_governor {
                 t_887df2: f64,
                 t_1fc1ce: f64,
                 t_fbf62b: f64,
-                t_37f790: f64,
                 t_c4331e: f64,
                 t_7d9990: f64,
                 t_84a01d: f64,
@@ -3705,7 +3146,6 @@ mod __lagrange_flyball_governor {
                 t_91a9c8: f64,
                 t_307208: f64,
                 t_a03290: f64,
-                t_68448d: f64,
                 t_3369a6: f64,
                 t_635b2b: f64,
                 t_951f43: f64,
@@ -3716,13 +3156,9 @@ mod __lagrange_flyball_governor {
                 t_d656a5: f64,
                 t_065bcf: f64,
                 t_d2ca1e: f64,
-                shaft_0_1_0_rod2_1_2: f64,
                 t_8d2b66: f64,
-                shaft_0_1_0_rod2_1_0: f64,
                 t_702a0a: f64,
-                shaft_0_1_0_rod2_0_2: f64,
                 t_8ca52a: f64,
-                shaft_0_1_0_rod2_0_2_dot: f64,
                 t_e66d32: f64,
                 t_937b5d: f64,
                 t_808ed9: f64,
@@ -3731,13 +3167,11 @@ mod __lagrange_flyball_governor {
                 t_2f32c2: f64,
                 t_12af74: f64,
                 t_de7e34: f64,
-                shaft_0_1_0_rod2_1_2_dot: f64,
                 t_2f4776: f64,
                 t_deef0a: f64,
                 t_2aed8c: f64,
                 t_7dd2a7: f64,
                 t_f69845: f64,
-                t_67b4ce: f64,
                 t_d57de6: f64,
                 t_f33a8c: f64,
                 t_ace564: f64,
@@ -3768,13 +3202,11 @@ mod __lagrange_flyball_governor {
                 t_7bff66: f64,
                 t_ca965a: f64,
                 t_c33072: f64,
-                t_5f6019: f64,
                 t_4108b8: f64,
                 t_adaefa: f64,
                 _2_shaft_0_0_dot_: f64,
                 shaft_0_0_dot_slider_inertia: f64,
                 t_f034dd: f64,
-                t_1223d0: f64,
                 t_9efe95: f64,
                 shaft_1_0_dot_slider_inertia: f64,
                 t_1446d8: f64,
@@ -3787,30 +3219,22 @@ mod __lagrange_flyball_governor {
                 rod_across_shaft_0_1_dot: f64,
                 t_67636f: f64,
                 t_1de740: f64,
-                rod2_1_2_0_rod2_1_2_dot: f64,
                 t_325376: f64,
-                rod2_1_2_0_rod2_0_2_dot: f64,
                 t_0de89e: f64,
                 rod2_1_2_rod_across: f64,
                 t_541cc6: f64,
-                shaft_0_0_0_rod2_1_2: f64,
                 t_1296d2: f64,
                 t_f4a6a3: f64,
-                rod2_1_0_rod2_1_2_0: f64,
                 t_c2b8b2: f64,
                 t_da9a83: f64,
                 t_2a91ae: f64,
                 t_16017c: f64,
-                rod1_1_2_0_rod1_1_2_dot: f64,
                 t_f70fd2: f64,
-                rod1_1_2_0_rod1_0_2_dot: f64,
                 t_a0723e: f64,
                 rod1_1_2_rod_across: f64,
                 t_f563ee: f64,
-                shaft_0_0_0_rod1_1_2: f64,
                 t_1a219a: f64,
                 t_b95633: f64,
-                rod1_1_0_rod1_1_2_0: f64,
                 t_e34336: f64,
                 t_77776e: f64,
                 rod2_0_2_rod_across: f64,
@@ -3831,17 +3255,12 @@ mod __lagrange_flyball_governor {
                 t_3503a0: f64,
                 t_165e9f: f64,
                 t_8c5305: f64,
-                shaft_0_0_dot_2_rod_across: f64,
                 t_8da3b8: f64,
                 t_c4d052: f64,
-                rod2_1_2_0_rod2_1_0_dot: f64,
                 t_9b5082: f64,
-                rod1_1_2_0_rod1_1_0_dot: f64,
                 t_58ac1a: f64,
                 t_99d9a2: f64,
-                rod2_1_2_0_rod2_0_0_dot: f64,
                 t_b33396: f64,
-                rod1_1_2_0_rod1_0_0_dot: f64,
                 t_e23862: f64,
                 t_afa576: f64,
                 t_7d025d: f64,
@@ -3855,10 +3274,7 @@ mod __lagrange_flyball_governor {
                 t_6fa19b: f64,
                 t_99d2c2: f64,
                 t_6a534b: f64,
-                t_c171e3: f64,
-                t_7458e8: f64,
                 t_559976: f64,
-                t_46b579: f64,
                 t_977421: f64,
                 t_c449a7: f64,
                 rod1_1_0_sq: f64,
@@ -3866,26 +3282,16 @@ mod __lagrange_flyball_governor {
                 t_5aee55: f64,
                 t_f15ba7: f64,
                 rod1_2_0_rod1_1_0_rod_across: f64,
-                t_489ff2: f64,
-                t_69e312: f64,
                 t_684030: f64,
-                t_b67d9d: f64,
                 t_3e90ba: f64,
-                rod1_1_0_0_rod1_1_0_dot: f64,
                 t_6b9766: f64,
-                rod1_1_0_0_rod1_0_0_dot: f64,
                 t_44f286: f64,
-                rod1_1_0_0_shaft_0_0_dot: f64,
                 t_275722: f64,
-                rod1_1_0_0_shaft_0_1_dot: f64,
                 t_3be2c6: f64,
-                rod1_1_0_0_0: f64,
                 t_452dfe: f64,
                 t_76c952: f64,
-                rod1_1_0_shaft_0_0_0: f64,
                 t_f7bcf7: f64,
                 t_873216: f64,
-                rod1_0_2_0_rod1_1_0: f64,
                 t_587656: f64,
                 _2_rod1_1_0_rod_across_: f64,
                 t_75ec4c: f64,
@@ -3894,20 +3300,13 @@ mod __lagrange_flyball_governor {
                 t_71dfdf: f64,
                 t_f743d7: f64,
                 rod2_2_0_rod2_1_0_rod_across: f64,
-                rod2_1_0_0_rod2_1_0_dot: f64,
                 t_b3dbfe: f64,
-                rod2_1_0_0_rod2_0_0_dot: f64,
                 t_51d742: f64,
-                rod2_1_0_0_shaft_0_0_dot: f64,
                 t_bc591e: f64,
-                rod2_1_0_0_shaft_0_1_dot: f64,
                 t_ba92ba: f64,
-                rod2_1_0_0_0: f64,
                 t_29c652: f64,
                 t_610228: f64,
-                rod2_1_0_shaft_0_0_0: f64,
                 t_0ac70e: f64,
-                rod2_0_2_0_rod2_1_0: f64,
                 t_409c2a: f64,
                 _2_rod2_1_0_rod_across_: f64,
                 t_cfc48d: f64,
@@ -3915,7 +3314,6 @@ mod __lagrange_flyball_governor {
                 pin2_1_dot: f64,
                 centre2_1_dot: f64,
                 mr_centre2_1_dot: f64,
-                ball2_1_dot: f64,
                 mb_ball2_1_dot: f64,
                 t_9d5f2c: f64,
                 t_a22324: f64,
@@ -3925,40 +3323,27 @@ mod __lagrange_flyball_governor {
                 shaft_0_0_sq: f64,
                 slider_inertia_shaft_0_0_sq: f64,
                 t_eaec2e: f64,
-                t_861b05: f64,
                 rod_along_shaft_0_0_sq: f64,
                 t_cef4af: f64,
                 shaft_0_0_0_rod_along: f64,
-                shaft_0_0_0_rod1_2_2_dot: f64,
                 t_456346: f64,
-                shaft_0_0_0_rod1_1_2_dot: f64,
                 t_f10b66: f64,
-                shaft_0_0_0_rod1_0_2_dot: f64,
                 t_9bbfda: f64,
-                shaft_0_0_0_shaft_0_0_dot: f64,
                 t_463aba: f64,
-                shaft_0_0_0_shaft_0_1_dot: f64,
                 t_714d4a: f64,
-                shaft_0_0_0_rod1_2_0: f64,
                 t_8d3f2e: f64,
                 t_81fd19: f64,
-                rod1_0_2_shaft_0_0_0: f64,
                 t_80a802: f64,
                 _2_shaft_0_0_rod_along_: f64,
                 t_5789f4: f64,
                 t_ef2da4: f64,
                 t_f61da2: f64,
-                shaft_0_0_0_rod2_2_2_dot: f64,
                 t_74f1ea: f64,
-                shaft_0_0_0_rod2_1_2_dot: f64,
                 t_de7d4a: f64,
-                shaft_0_0_0_rod2_0_2_dot: f64,
                 t_5d22fe: f64,
-                shaft_0_0_0_rod2_2_0: f64,
                 t_d449a2: f64,
                 t_dfdf38: f64,
                 t_bd6d1a: f64,
-                rod2_0_2_shaft_0_0_0: f64,
                 t_a4967e: f64,
                 t_413ca8: f64,
                 t_62cf10: f64,
@@ -3969,7 +3354,6 @@ mod __lagrange_flyball_governor {
                 pin1_1_dot: f64,
                 centre1_1_dot: f64,
                 mr_centre1_1_dot: f64,
-                ball1_1_dot: f64,
                 mb_ball1_1_dot: f64,
                 t_e78d5b: f64,
                 t_91f36b: f64,
@@ -3981,38 +3365,28 @@ mod __lagrange_flyball_governor {
                 rod_across_shaft_0_0_dot: f64,
                 t_55e5b4: f64,
                 t_8aed2d: f64,
-                rod2_0_2_0_rod2_1_2_dot: f64,
                 t_93778a: f64,
-                rod2_0_2_0_rod2_0_2_dot: f64,
                 t_200c4a: f64,
                 t_6788a4: f64,
                 t_c905b6: f64,
                 t_99d1c8: f64,
-                rod1_0_2_0_rod1_1_2_dot: f64,
                 t_9d9bc2: f64,
-                rod1_0_2_0_rod1_0_2_dot: f64,
                 t_b9ce26: f64,
                 t_e0129c: f64,
                 t_7cafa4: f64,
                 t_cdf576: f64,
                 t_4d456b: f64,
-                t_951b5c: f64,
                 t_59b3be: f64,
                 t_467499: f64,
                 t_80ea24: f64,
                 t_f553d7: f64,
                 t_280e72: f64,
                 t_79b5e3: f64,
-                shaft_0_1_dot_2_rod_across: f64,
                 t_121afc: f64,
-                rod2_0_2_0_rod2_1_0_dot: f64,
                 t_83f9fa: f64,
-                rod1_0_2_0_rod1_1_0_dot: f64,
                 t_7d38ca: f64,
                 t_a23bd6: f64,
-                rod2_0_2_0_rod2_0_0_dot: f64,
                 t_d33fbe: f64,
-                rod1_0_2_0_rod1_0_0_dot: f64,
                 t_38c496: f64,
                 t_d27df1: f64,
                 t_1d3ce8: f64,
@@ -4024,52 +3398,35 @@ mod __lagrange_flyball_governor {
                 t_82ce50: f64,
                 t_250df5: f64,
                 t_6148f4: f64,
-                rod2_1_2_0_rod2_2_2_dot: f64,
                 t_be84ba: f64,
-                rod2_1_2_0_0: f64,
                 t_3fc782: f64,
                 t_210d97: f64,
-                rod2_1_2_0_rod2_2_0: f64,
                 t_3a51b2: f64,
                 t_db51cd: f64,
                 t_9c7f5c: f64,
-                rod1_1_2_0_rod1_2_2_dot: f64,
                 t_a6ad02: f64,
-                rod1_1_2_0_0: f64,
                 t_8eccea: f64,
                 t_e1b97e: f64,
-                rod1_1_2_0_rod1_2_0: f64,
                 t_4ed2ba: f64,
                 t_b0876a: f64,
                 t_88498c: f64,
                 t_15db37: f64,
-                t_3472f6: f64,
-                t_acda0b: f64,
-                t_8bc430: f64,
-                t_80f49b: f64,
                 t_985cfd: f64,
                 t_54bd84: f64,
                 rod1_2_0_rod1_0_0_rod_across: f64,
                 t_156f3e: f64,
-                t_6879dd: f64,
-                t_6bfd6a: f64,
-                t_af0b20: f64,
-                t_117718: f64,
-                rod1_0_0_0_0: f64,
                 t_f60db2: f64,
                 t_1c0038: f64,
                 t_9adf5b: f64,
                 t_28e04b: f64,
                 t_9beb4b: f64,
                 rod2_2_0_rod2_0_0_rod_across: f64,
-                rod2_0_0_0_0: f64,
                 t_19b176: f64,
                 t_c3b851: f64,
                 t_284cb4: f64,
                 pin2_0_dot: f64,
                 centre2_0_dot: f64,
                 mr_centre2_0_dot: f64,
-                ball2_0_dot: f64,
                 mb_ball2_0_dot: f64,
                 t_fc74f3: f64,
                 t_49cc84: f64,
@@ -4077,15 +3434,11 @@ mod __lagrange_flyball_governor {
                 t_3e6e05: f64,
                 t_f05c4a: f64,
                 _0_shaft_0_1_rod_along_: f64,
-                shaft_0_1_0_rod1_2_2_dot: f64,
                 t_396a6e: f64,
-                shaft_0_1_0_rod1_2_0: f64,
                 t_72a50e: f64,
                 t_0db669: f64,
                 t_7a9b00: f64,
-                shaft_0_1_0_rod2_2_2_dot: f64,
                 t_ec6dfa: f64,
-                shaft_0_1_0_rod2_2_0: f64,
                 t_1821f2: f64,
                 t_8f7bc0: f64,
                 t_7113cf: f64,
@@ -4094,45 +3447,26 @@ mod __lagrange_flyball_governor {
                 t_35889e: f64,
                 pin1_0_dot: f64,
                 centre1_0_dot: f64,
-                mr_centre1_0_dot: f64,
-                ball1_0_dot: f64,
-                mb_ball1_0_dot: f64,
                 t_973f71: f64,
                 t_3bdc78: f64,
-                t_bd1461: f64,
-                rod2_0_2_0_rod2_2_2_dot: f64,
                 t_0aaf0a: f64,
-                rod2_0_2_0_0: f64,
                 t_b773fa: f64,
                 t_0e85b4: f64,
-                rod2_0_2_0_rod2_2_0: f64,
                 t_60088a: f64,
                 t_d0bc93: f64,
-                rod1_0_2_0_rod1_2_2_dot: f64,
                 t_c106de: f64,
-                rod1_0_2_0_0: f64,
                 t_fa6fca: f64,
                 t_052b2b: f64,
-                rod1_0_2_0_rod1_2_0: f64,
                 t_54d32e: f64,
                 t_f3413a: f64,
-                t_550702: f64,
-                t_8588dd: f64,
-                t_80cd0f: f64,
                 t_65205a: f64,
-                t_c4b3a8: f64,
-                t_6a93c2: f64,
-                t_aa9c9c: f64,
-                t_c743fb: f64,
                 t_9c0a34: f64,
-                t_0736e8: f64,
                 t_4c44ae: f64,
                 t_535828: f64,
                 t_b86509: f64,
                 t_939a06: f64,
                 t_ff0580: f64,
                 t_e04c2b: f64,
-                t_7cf004: f64,
                 t_eae82a: f64,
                 t_99ac74: f64,
                 t_dc514b: f64,
@@ -4140,31 +3474,16 @@ mod __lagrange_flyball_governor {
                 t_5706f6: f64,
                 t_e153e6: f64,
                 t_63000b: f64,
-                t_3597a6: f64,
                 t_cf67e4: f64,
                 t_fe7080: f64,
                 t_717e1f: f64,
-                t_1fb76b: f64,
-                t_b8dd76: f64,
-                t_ae5c21: f64,
                 t_cf8694: f64,
                 t_8572af: f64,
-                t_d234ff: f64,
                 t_06867f: f64,
                 t_dad842: f64,
                 t_62e383: f64,
-                t_092e56: f64,
                 t_3a447e: f64,
-                t_5ccf0f: f64,
-                t_fe3ea0: f64,
-                t_09ab1e: f64,
-                t_57161d: f64,
-                t_f2dab8: f64,
                 t_8e62f3: f64,
-                t_a704b4: f64,
-                t_56652a: f64,
-                t_77782e: f64,
-                t_a89413: f64,
                 rod_across_rod1_0_2_dot: f64,
                 t_73e09e: f64,
                 t_c33737: f64,
@@ -4184,7 +3503,6 @@ mod __lagrange_flyball_governor {
                 t_9bd8a7: f64,
                 t_c78ef0: f64,
                 t_3a4f29: f64,
-                t_f258e5: f64,
                 t_8634e4: f64,
                 t_f0f8e7: f64,
                 t_4deb26: f64,
@@ -4200,75 +3518,49 @@ mod __lagrange_flyball_governor {
                 rod_along_rod2_1_0_dot: f64,
                 t_719cd2: f64,
                 _2_shaft_0_0_slider_inertia_: f64,
-                t_802149: f64,
-                t_cddc7e: f64,
                 t_b11dab: f64,
                 t_014b07: f64,
-                t_c4c319: f64,
                 t_3dba09: f64,
                 t_4f0816: f64,
                 t_2514fe: f64,
-                t_9dc6d1: f64,
                 t_f57fae: f64,
                 t_fb28ed: f64,
-                t_3a2098: f64,
                 t_9f3c76: f64,
                 t_3b8054: f64,
                 t_feca46: f64,
-                t_dbe89b: f64,
                 t_97e17c: f64,
                 t_e57849: f64,
                 t_7c7ed6: f64,
                 t_4336d8: f64,
                 t_4d3788: f64,
-                _0_rod2_1_0_dot_rod2_1_2_dot_: f64,
                 t_b89b5a: f64,
-                _0_rod2_1_0_dot_rod2_0_2_dot_: f64,
                 t_7b744e: f64,
-                _0_shaft_0_0_dot_rod2_1_0_dot_: f64,
                 t_848f1a: f64,
-                _0_shaft_0_1_dot_rod2_1_0_dot_: f64,
                 t_08f33e: f64,
-                t_1b740c: f64,
-                _0_rod1_1_0_dot_rod1_1_2_dot_: f64,
                 t_1cbeca: f64,
-                _0_rod1_1_0_dot_rod1_0_2_dot_: f64,
                 t_f45bba: f64,
-                _0_shaft_0_0_dot_rod1_1_0_dot_: f64,
                 t_d17a6e: f64,
-                _0_shaft_0_1_dot_rod1_1_0_dot_: f64,
                 t_3c32de: f64,
-                t_09b28e: f64,
                 t_39461f: f64,
                 shaft_0_1_dot_sq: f64,
                 rod_across_shaft_0_1_dot_sq: f64,
                 t_cbc052: f64,
-                _0_shaft_0_1_dot_rod1_0_0_dot_: f64,
                 t_77a18a: f64,
-                _0_shaft_0_1_dot_rod1_1_2_dot_: f64,
                 t_2d466e: f64,
-                _0_shaft_0_1_dot_rod1_0_2_dot_: f64,
                 t_85f5f6: f64,
                 t_0b90aa: f64,
-                _0_shaft_0_1_dot_rod2_0_0_dot_: f64,
                 t_92cd6e: f64,
-                _0_shaft_0_1_dot_rod2_1_2_dot_: f64,
                 t_a2dc72: f64,
-                _0_shaft_0_1_dot_rod2_0_2_dot_: f64,
                 t_a635aa: f64,
                 t_445cb6: f64,
                 rod_across_rod1_0_2_dot_sq: f64,
                 t_f10289: f64,
-                _0_rod1_0_0_dot_rod1_0_2_dot_: f64,
                 t_6b61fa: f64,
-                _0_shaft_0_0_dot_rod1_0_2_dot_: f64,
                 t_0a25d2: f64,
                 t_5c0949: f64,
                 rod2_0_2_dot_sq: f64,
                 t_0a34cd: f64,
-                _0_rod2_0_0_dot_rod2_0_2_dot_: f64,
                 t_ed672e: f64,
-                _0_shaft_0_0_dot_rod2_0_2_dot_: f64,
                 t_0b8782: f64,
                 t_0367f6: f64,
                 t_45174a: f64,
@@ -4280,44 +3572,21 @@ mod __lagrange_flyball_governor {
                 rod_along_minus_shaft_0_0: f64,
                 _0_rod2_0_0_dot_rod2_1_2_dot_: f64,
                 t_1cf0ca: f64,
-                _0_shaft_0_0_dot_rod2_0_0_dot_: f64,
                 t_d170ee: f64,
-                t_d36035: f64,
-                _0_rod1_0_0_dot_rod1_1_2_dot_: f64,
                 t_1a54aa: f64,
-                _0_shaft_0_0_dot_rod1_0_0_dot_: f64,
                 t_c9a1d6: f64,
-                t_18316c: f64,
                 shaft_0_0_dot_sq: f64,
                 t_bac5e6: f64,
                 t_2a36bf: f64,
                 t_f31144: f64,
                 t_0fda51: f64,
                 t_bf1f94: f64,
-                t_e9cd98: f64,
-                h_1: f64,
-                pin1_2: f64,
                 rod1_2_2: f64,
-                centre1_2: f64,
                 span1_2: f64,
                 span1_2_sq: f64,
-                t_b1df00: f64,
-                h_0: f64,
-                pin1_1: f64,
-                centre1_1: f64,
-                span1_1: f64,
-                span1_1_sq: f64,
                 t_725afb: f64,
-                pin1_0: f64,
-                centre1_0: f64,
-                span1_0: f64,
-                span1_0_sq: f64,
-                t_0e8bd0: f64,
                 t_4a1ea7: f64,
                 t_c9b318: f64,
-                t_2ef380: f64,
-                minus_d0: f64,
-                d1: f64,
                 k_d1_minus_d0: f64,
                 t_70553d: f64,
                 t_f70806: f64,
@@ -4331,29 +3600,13 @@ mod __lagrange_flyball_governor {
                 t_034098: f64,
                 t_0cba08: f64,
                 t_ee2607: f64,
-                t_8de0a8: f64,
                 t_edc7c4: f64,
                 t_c7dc9a: f64,
                 t_be092a: f64,
-                t_fe0979: f64,
-                pin2_2: f64,
-                centre2_2: f64,
                 span2_2: f64,
                 span2_2_sq: f64,
-                t_37ed15: f64,
-                pin2_1: f64,
-                centre2_1: f64,
-                span2_1: f64,
-                span2_1_sq: f64,
-                pin2_0: f64,
-                centre2_0: f64,
-                span2_0: f64,
-                span2_0_sq: f64,
-                t_313fb8: f64,
                 t_36344b: f64,
                 t_6cfe35: f64,
-                t_9be51f: f64,
-                d2: f64,
                 k_d2_minus_d0: f64,
                 t_3bad5a: f64,
                 t_90b977: f64,
@@ -4366,51 +3619,33 @@ mod __lagrange_flyball_governor {
                 t_901fa7: f64,
                 t_e40f30: f64,
                 t_40fc1c: f64,
-                t_50f16a: f64,
                 t_ec094a: f64,
                 t_6c4c36: f64,
-                minus_s_dot: f64,
                 centre1_2_dot: f64,
                 span1_2_dot: f64,
-                span1_1_dot: f64,
-                span1_0_dot: f64,
-                t_582e08: f64,
-                d1_dot: f64,
                 c_d1_dot: f64,
                 t_d7edc6: f64,
-                t_979d7c: f64,
-                t_af3d8e: f64,
                 t_5edce0: f64,
                 t_179617: f64,
                 t_cd03f9: f64,
                 t_58c124: f64,
-                t_cd5534: f64,
                 t_bc9ed2: f64,
                 t_66ff6f: f64,
                 t_c9cfd3: f64,
                 t_11b629: f64,
-                t_a39bca: f64,
                 t_cf5350: f64,
                 centre2_2_dot: f64,
                 span2_2_dot: f64,
-                span2_1_dot: f64,
-                span2_0_dot: f64,
-                t_d42af3: f64,
-                d2_dot: f64,
                 c_d2_dot: f64,
                 t_2552ed: f64,
-                t_05cf06: f64,
-                t_835577: f64,
                 t_2a2571: f64,
                 t_19c610: f64,
                 t_e0078c: f64,
                 t_ab23f0: f64,
-                t_9ceee6: f64,
                 t_0d7668: f64,
                 t_d192b0: f64,
                 t_58e563: f64,
                 t_555c63: f64,
-                t_17ad04: f64,
                 t_d94322: f64,
                 t_18508e: f64,
                 t_abe8f5: f64,
@@ -4418,79 +3653,42 @@ mod __lagrange_flyball_governor {
                 t_b81dfe: f64,
                 t_61b36e: f64,
                 t_23ade8: f64,
-                t_12ff6f: f64,
-                t_421838: f64,
                 t_51d59e: f64,
-                t_6bd3eb: f64,
                 t_f45abe: f64,
-                t_986ea5: f64,
                 t_1d52b9: f64,
                 t_780ae7: f64,
-                t_d920aa: f64,
                 t_765320: f64,
-                t_0e28f9: f64,
                 t_60ed48: f64,
                 t_2c2cdf: f64,
-                minus_mb_0: f64,
-                minus_mr_0: f64,
-                t_48e0ba: f64,
-                t_912a99: f64,
-                t_aa0db8: f64,
-                t_4da5d0: f64,
-                l_minus_mb_0: f64,
-                t_779c21: f64,
                 t_d5fe5f: f64,
                 t_8c4e5b: f64,
-                t_df5efe: f64,
                 t_32709e: f64,
-                t_c1963e: f64,
-                t_fcbbe6: f64,
-                t_9fce7a: f64,
-                t_887ba9: f64,
-                t_fac166: f64,
                 t_8b188e: f64,
                 t_1d693e: f64,
-                t_d423d8: f64,
                 t_fc7446: f64,
                 t_3a7659: f64,
-                t_f5919a: f64,
                 t_e1a40b: f64,
                 t_1bc3b5: f64,
-                t_874610: f64,
                 t_dcb69f: f64,
                 t_5f709d: f64,
                 t_6d8a6c: f64,
-                t_54aba0: f64,
                 t_5c8d9a: f64,
                 t_84ffbb: f64,
-                t_162b60: f64,
                 t_e9fcb6: f64,
                 t_8b76ce: f64,
-                t_5a393e: f64,
-                t_7fc7d2: f64,
                 t_2293bb: f64,
                 rod_across_shaft_0_0_dot_sq: f64,
-                _0_shaft_0_0_dot_rod1_1_2_dot_: f64,
                 t_11d30a: f64,
                 t_d614c9: f64,
-                _0_shaft_0_0_dot_rod2_1_2_dot_: f64,
                 t_e094ea: f64,
                 t_a965f0: f64,
                 rod_across_rod1_1_2_dot_sq: f64,
                 t_b9662a: f64,
                 rod2_1_2_dot_sq: f64,
                 t_e68901: f64,
-                t_ad36f1: f64,
                 t_acc3b6: f64,
-                shaft_0_0_phi_ddot: f64,
                 minus_shaft_0_0_phi_ddot: f64,
-                t_8602a4: f64,
                 t_a65161: f64,
-                t_bbef6b: f64,
-                t_d43dab: f64,
-                t_1e2ea4: f64,
-                t_37137c: f64,
-                t_c3f014: f64,
                 t_d733e0: f64,
                 t_84e8c7: f64,
                 t_b791d0: f64,
@@ -4500,12 +3698,6 @@ mod __lagrange_flyball_governor {
                 t_1d992f: f64,
                 t_8c2381: f64,
                 t_340dee: f64,
-                t_be63f9: f64,
-                t_c2c7a4: f64,
-                t_b4a457: f64,
-                t_5cf54c: f64,
-                t_628863: f64,
-                t_562f4b: f64,
                 t_1f5965: f64,
                 t_a4cbab: f64,
                 t_45c24f: f64,
@@ -4517,17 +3709,12 @@ mod __lagrange_flyball_governor {
                 t_8d49b4: f64,
                 t_9a9dbf: f64,
                 rod1_2_0_a1_ddot: f64,
-                t_a5bc2b: f64,
                 t_bcbb31: f64,
                 t_ceefe2: f64,
-                t_d2c9b1: f64,
-                t_ec5d08: f64,
-                t_59fd6a: f64,
                 t_93bb58: f64,
                 t_91461e: f64,
                 t_1ddb68: f64,
                 t_c248fb: f64,
-                t_c942ab: f64,
                 t_7c05a2: f64,
                 t_b36975: f64,
                 t_9485a7: f64,
@@ -4543,160 +3730,86 @@ mod __lagrange_flyball_governor {
                 t_ce2202: f64,
                 t_d38956: f64,
                 t_13ae80: f64,
-                t_fc6f0c: f64,
                 t_61e564: f64,
                 rod2_2_2_a2_ddot: f64,
-                t_955154: f64,
-                t_69a83d: f64,
-                t_9ec7b9: f64,
                 t_e858d8: f64,
                 t_cbadd7: f64,
-                t_9df9f7: f64,
-                t_c76a70: f64,
-                t_adfbd8: f64,
                 t_6d8a96: f64,
                 t_3fe584: f64,
-                t_3d8a8e: f64,
-                t_0f3dbb: f64,
                 t_d0367e: f64,
                 t_3a36a2: f64,
                 t_fd38e0: f64,
-                t_fc2131: f64,
-                t_2e1140: f64,
                 t_edbf3b: f64,
-                t_3ca5f7: f64,
                 t_394361: f64,
                 t_16a73a: f64,
                 t_61f23b: f64,
                 t_635302: f64,
                 t_b91e2e: f64,
-                t_12a328: f64,
                 t_bc08b2: f64,
-                t_f04c9d: f64,
                 t_8c3a10: f64,
-                t_f9756e: f64,
-                t_fe8564: f64,
-                t_ca113b: f64,
-                t_9c9633: f64,
-                t_39cca3: f64,
-                t_3d7e19: f64,
-                t_893221: f64,
-                t_3ce96d: f64,
-                t_d9e3d9: f64,
-                t_547da0: f64,
-                t_47e917: f64,
-                t_8a6893: f64,
                 t_a3a42f: f64,
                 t_850d9a: f64,
                 t_a63f6c: f64,
-                t_aebb9f: f64,
                 t_400728: f64,
                 t_3153df: f64,
                 t_bc752c: f64,
-                t_d87e35: f64,
                 t_62d59d: f64,
                 t_f697cc: f64,
                 t_131dae: f64,
                 t_97656a: f64,
-                t_9439c9: f64,
                 t_c3ce7d: f64,
                 t_f80d61: f64,
-                t_7db848: f64,
-                t_c30e91: f64,
-                t_d918d4: f64,
-                t_fdef30: f64,
-                t_6ab5cb: f64,
-                t_1b3128: f64,
-                t_5ac6f4: f64,
-                t_728280: f64,
-                t_97e2c1: f64,
-                t_caac3b: f64,
-                t_8b95d1: f64,
-                t_4f191a: f64,
-                t_b5a15d: f64,
                 t_3eab09: f64,
                 t_99cbb5: f64,
                 t_76e38d: f64,
-                t_00b550: f64,
                 t_673a2a: f64,
                 t_568582: f64,
                 t_43c8ce: f64,
-                t_fd7ebd: f64,
-                t_5d2bb8: f64,
-                t_a6be6c: f64,
-                t_a4b232: f64,
-                t_8dc1b8: f64,
-                t_c0b6a8: f64,
-                t_484ab8: f64,
-                t_8fb9d2: f64,
-                t_c2df17: f64,
-                t_d880b6: f64,
-                t_6fdca8: f64,
                 t_2f9012: f64,
                 t_00c39c: f64,
                 t_0d9912: f64,
                 t_ae45aa: f64,
                 t_6f7150: f64,
                 t_141681: f64,
-                t_b40f23: f64,
-                t_b301fe: f64,
                 t_ebfbd8: f64,
                 t_59f6c9: f64,
-                t_386a6f: f64,
                 t_5fe9d5: f64,
                 t_0c0999: f64,
                 t_10fd28: f64,
                 t_0fbbad: f64,
-                t_d8ac90: f64,
                 t_14ed62: f64,
-                t_396441: f64,
                 t_5a6cbe: f64,
                 t_6f35cc: f64,
                 t_cdb887: f64,
                 t_1cef72: f64,
-                t_5090f1: f64,
                 t_b59d11: f64,
-                t_b10fef: f64,
                 t_e3cd81: f64,
                 t_0f76a3: f64,
                 t_83dade: f64,
-                t_a7a3cc: f64,
                 t_6284be: f64,
                 span1_2_c_d1_dot: f64,
                 t_01bdc9: f64,
-                t_6ba2fb: f64,
                 t_792649: f64,
                 t_4cb527: f64,
-                t_829c63: f64,
                 t_40d38b: f64,
                 span2_2_c_d2_dot: f64,
                 t_042569: f64,
-                t_550d70: f64,
                 t_74018e: f64,
                 t_2c3340: f64,
                 t_89a8f9: f64,
-                t_fb014b: f64,
                 t_80f12b: f64,
                 t_a866e7: f64,
                 t_8fd0fb: f64,
                 t_964fd3: f64,
-                t_091502: f64,
                 t_44c4ae: f64,
-                t_d73366: f64,
                 t_064878: f64,
                 t_11af3f: f64,
-                t_12ac82: f64,
                 t_623c08: f64,
-                t_c5cf55: f64,
                 t_77008a: f64,
                 t_d2dd9f: f64,
                 t_94f3a7: f64,
                 t_b091e0: f64,
                 t_e1d052: f64,
-                t_d70d5b: f64,
-                t_96c88f: f64,
-                t_19c16f: f64,
-                t_7a68f0: f64,
                 t_59fa20: f64,
                 t_40a1ba: f64,
                 t_fb6150: f64,
@@ -4709,7 +3822,6 @@ mod __lagrange_flyball_governor {
                 t_27dec2: f64,
                 t_a305de: f64,
                 t_5f17fe: f64,
-                t_b0aff9: f64,
                 shaft_0_1_dot_0_rod_along: f64,
                 t_4f98b4: f64,
                 t_9a5df0: f64,
@@ -4723,167 +3835,89 @@ mod __lagrange_flyball_governor {
                 t_3fff38: f64,
                 t_71eeba: f64,
                 t_b4dd45: f64,
-                l_rod1_0_0_dot: f64,
-                mb_l_rod1_0_0_dot: f64,
-                t_b264dc: f64,
-                t_a6bc91: f64,
                 t_15e8d3: f64,
                 t_1a9266: f64,
                 t_1e72b5: f64,
-                t_106080: f64,
                 t_496895: f64,
                 t_941fdc: f64,
-                t_e26cec: f64,
                 t_29e1d4: f64,
-                t_475a90: f64,
                 t_fcf63d: f64,
-                t_809fd7: f64,
-                l_rod1_1_0_dot: f64,
-                mb_l_rod1_1_0_dot: f64,
-                t_c25383: f64,
-                t_52669c: f64,
                 t_afd9d9: f64,
                 t_8f053a: f64,
                 t_a3c4df: f64,
-                t_4a065a: f64,
                 t_b53b02: f64,
                 t_c0c756: f64,
                 t_d96f7f: f64,
-                t_5f1386: f64,
-                rod1_1_2_rod1_0_0_rod_across: f64,
                 t_265f38: f64,
-                t_1321b8: f64,
-                t_fb4d68: f64,
-                t_7b57a8: f64,
-                rod1_0_2_rod1_1_0_rod_across: f64,
                 t_d3ee58: f64,
-                t_9995c7: f64,
-                t_5619c6: f64,
-                t_2a1c33: f64,
-                t_34c133: f64,
-                t_b38f57: f64,
-                t_8a48f2: f64,
                 t_aac9bf: f64,
                 t_f2b3d4: f64,
-                t_752971: f64,
                 shaft_0_0_dot_0_rod_along: f64,
                 t_035e66: f64,
                 t_fae9c8: f64,
-                t_ca66ce: f64,
                 t_76d14b: f64,
                 t_dd471c: f64,
-                t_4a1840: f64,
-                t_88b3c3: f64,
                 rod1_1_0_dot_0_rod_along: f64,
-                _0_rod1_1_0_dot_rod1_2_2_dot_: f64,
                 t_3c8cce: f64,
-                rod1_2_0_0_rod1_1_0_dot: f64,
                 t_5a0cf6: f64,
                 t_431b11: f64,
-                t_e3e228: f64,
-                t_36c9df: f64,
                 t_4d9e97: f64,
-                t_03bca2: f64,
-                shaft_0_0_dot_shaft_0_1_dot: f64,
-                _0_shaft_0_1_dot_rod1_2_2_dot_: f64,
                 t_23b4c2: f64,
-                _0_shaft_0_1_dot_0_: f64,
                 t_a230fa: f64,
                 t_c6436a: f64,
-                rod1_2_0_0_shaft_0_1_dot: f64,
                 t_125f46: f64,
                 t_8f2b3f: f64,
                 t_4dba59: f64,
                 t_c1e609: f64,
                 t_15e8b1: f64,
-                _0_rod1_0_2_dot_0_: f64,
                 t_38ab7a: f64,
                 t_68a491: f64,
                 t_c79e47: f64,
-                t_8816a0: f64,
                 rod1_0_0_dot_0_rod_along: f64,
-                _0_rod1_0_0_dot_rod1_2_2_dot_: f64,
                 t_b944a6: f64,
-                rod1_2_0_0_rod1_0_0_dot: f64,
                 t_32dce6: f64,
-                t_c1b9e0: f64,
                 t_b43a26: f64,
                 t_03af26: f64,
                 t_c4e4ae: f64,
                 t_e7fb1e: f64,
                 t_162f30: f64,
-                t_94b6c0: f64,
                 t_a6e52d: f64,
                 t_def9de: f64,
-                t_145f16: f64,
                 t_e2169e: f64,
-                t_a307c9: f64,
                 t_b8dc98: f64,
-                t_3c80cc: f64,
                 t_e8e922: f64,
                 t_003dfc: f64,
-                t_d2d9b7: f64,
-                t_f7ca2e: f64,
                 t_13c3fb: f64,
                 t_e45b59: f64,
-                t_db2569: f64,
-                t_7a477e: f64,
                 t_12a678: f64,
                 t_62e879: f64,
-                t_33c142: f64,
-                _0_shaft_0_0_dot_rod1_2_2_dot_: f64,
                 t_3dc2fa: f64,
-                _0_shaft_0_0_dot_0_: f64,
                 t_8a25d2: f64,
-                rod1_2_0_0_shaft_0_0_dot: f64,
                 t_20c11a: f64,
                 t_c9ae8e: f64,
                 t_d82111: f64,
                 t_0783eb: f64,
-                _0_rod1_1_2_dot_0_: f64,
                 t_d87bbe: f64,
                 t_0ce849: f64,
                 t_d10e1f: f64,
-                t_d50125: f64,
                 t_af9daa: f64,
                 t_b8c0a6: f64,
-                t_f173f6: f64,
-                t_7ad909: f64,
-                t_fffad3: f64,
-                t_f5069d: f64,
-                t_4a6d8b: f64,
                 t_7675eb: f64,
                 t_7bc5e8: f64,
                 t_5c89d5: f64,
                 t_2b6a23: f64,
                 t_c64503: f64,
                 t_fccbf0: f64,
-                t_b15cee: f64,
                 t_ee92e8: f64,
                 t_c7837e: f64,
                 t_549eec: f64,
                 t_adfc33: f64,
-                t_ac897d: f64,
-                t_d9f74a: f64,
-                t_a65a18: f64,
-                t_c9b142: f64,
-                t_0a6a72: f64,
-                t_dba57a: f64,
-                t_64d26e: f64,
-                t_67aeca: f64,
                 t_97a79c: f64,
-                t_4accda: f64,
                 t_95570b: f64,
                 t_da1eae: f64,
-                t_5ea127: f64,
                 t_36a533: f64,
                 t_abed50: f64,
                 t_2b758f: f64,
-                t_fc341b: f64,
-                t_167a83: f64,
-                t_ba4ea7: f64,
-                t_68fb1b: f64,
-                t_8b74e9: f64,
                 t_e390e8: f64,
                 t_7f6cf4: f64,
                 t_0d83b3: f64,
@@ -4898,10 +3932,6 @@ mod __lagrange_flyball_governor {
                 t_ebd2da: f64,
                 t_84db50: f64,
                 t_9c8c34: f64,
-                t_dbe5ba: f64,
-                t_dccfed: f64,
-                t_a80b56: f64,
-                t_6dac75: f64,
                 t_5736f3: f64,
                 t_79fb40: f64,
                 t_bdf704: f64,
@@ -4913,125 +3943,67 @@ mod __lagrange_flyball_governor {
                 t_7f50fc: f64,
                 t_17a853: f64,
                 t_3c4e21: f64,
-                t_97e39f: f64,
                 t_678f8a: f64,
                 t_0bdf6b: f64,
                 t_ad8b50: f64,
                 t_556abf: f64,
                 t_e126aa: f64,
-                t_317690: f64,
                 t_ef5953: f64,
-                t_dc53d4: f64,
                 t_751273: f64,
-                t_52ec3b: f64,
-                t_ae4d17: f64,
-                t_9e29c3: f64,
-                t_622553: f64,
-                t_a65e2a: f64,
-                t_20e354: f64,
                 t_571714: f64,
                 t_415469: f64,
                 t_49237c: f64,
                 t_881946: f64,
                 t_ab5a0d: f64,
                 t_a250b0: f64,
-                t_2077b6: f64,
                 t_e287ff: f64,
                 t_64131a: f64,
-                t_87c0de: f64,
-                t_7c59fc: f64,
-                t_576ce4: f64,
                 t_a69859: f64,
-                t_d79580: f64,
-                t_bdbd13: f64,
-                t_a4c9bf: f64,
-                t_77f9ee: f64,
-                t_469153: f64,
-                t_8370a4: f64,
-                t_02d0a9: f64,
                 t_a5af4b: f64,
                 t_ff7a5e: f64,
-                t_851517: f64,
                 t_df6236: f64,
                 t_3f3d95: f64,
                 t_3e2364: f64,
                 t_5c6466: f64,
-                t_24b591: f64,
-                t_f001e4: f64,
                 rod2_1_0_dot_0_rod_along: f64,
-                _0_rod2_1_0_dot_rod2_2_2_dot_: f64,
                 t_e04ef6: f64,
-                rod2_2_0_0_rod2_1_0_dot: f64,
                 t_6f1caa: f64,
                 t_59c727: f64,
-                t_4d4738: f64,
-                t_727a45: f64,
                 t_47fa60: f64,
-                t_bad94f: f64,
-                _0_shaft_0_1_dot_rod2_2_2_dot_: f64,
                 t_385496: f64,
-                rod2_2_0_0_shaft_0_1_dot: f64,
                 t_9662d6: f64,
                 t_3222f7: f64,
                 t_42beec: f64,
                 t_bbbc61: f64,
-                rod2_2_2_rod2_2_2_dot: f64,
-                rod2_0_2_dot_rod2_1_2_dot: f64,
                 t_b74a9b: f64,
-                _0_rod2_0_2_dot_0_: f64,
                 t_d10f7e: f64,
                 t_6c3920: f64,
-                t_e6d913: f64,
                 rod2_0_0_dot_0_rod_along: f64,
-                _0_rod2_0_0_dot_rod2_2_2_dot_: f64,
                 t_f8f0ca: f64,
-                rod2_2_0_0_rod2_0_0_dot: f64,
                 t_3422ba: f64,
-                t_2a2860: f64,
                 t_436820: f64,
                 t_ebf71c: f64,
                 t_a1b0f8: f64,
                 t_7e6e21: f64,
                 t_e17204: f64,
-                t_4a7edc: f64,
-                t_110cf1: f64,
                 t_16906b: f64,
-                t_649eb9: f64,
                 t_c9f86e: f64,
                 t_6e3654: f64,
-                t_1aa439: f64,
-                t_504205: f64,
-                t_66eb0c: f64,
                 t_201989: f64,
-                t_a408c8: f64,
                 t_3b09e9: f64,
-                t_f1de8b: f64,
                 t_2ca2d6: f64,
-                t_3fffcd: f64,
                 t_87d771: f64,
-                t_21003c: f64,
                 t_742fb7: f64,
-                t_b43fbc: f64,
-                _0_shaft_0_0_dot_rod2_2_2_dot_: f64,
                 t_950f4a: f64,
-                rod2_2_0_0_shaft_0_0_dot: f64,
                 t_360bae: f64,
                 t_2b4be2: f64,
                 t_3efdb6: f64,
                 t_8da6c4: f64,
-                _0_rod2_1_2_dot_0_: f64,
                 t_0e552e: f64,
                 t_95f476: f64,
-                t_a850a7: f64,
                 t_570f64: f64,
                 t_690499: f64,
-                t_36a9d5: f64,
-                t_e5d771: f64,
-                t_57a771: f64,
-                t_c0a4fe: f64,
-                t_827266: f64,
                 t_b6eb28: f64,
-                t_0ad861: f64,
                 t_ccd277: f64,
                 t_a7a68f: f64,
                 t_35d1d1: f64,
@@ -5042,247 +4014,79 @@ mod __lagrange_flyball_governor {
                 t_bdd664: f64,
                 t_723339: f64,
                 t_57a3ff: f64,
-                t_d69aeb: f64,
-                t_637b0f: f64,
-                t_2adcf2: f64,
-                t_5af894: f64,
-                t_ebee52: f64,
-                t_524802: f64,
-                t_cba25e: f64,
-                t_ef7a21: f64,
-                t_205bf9: f64,
                 t_b99c0e: f64,
                 t_7f1edf: f64,
                 t_b24cd9: f64,
-                t_5a33a4: f64,
                 t_d7f1b1: f64,
                 t_961626: f64,
                 t_fa51b1: f64,
-                t_9c1e2a: f64,
                 t_321dad: f64,
                 t_7328d3: f64,
                 t_40887d: f64,
-                t_1bc349: f64,
                 t_4f83fe: f64,
-                t_020434: f64,
                 t_8aa80e: f64,
-                t_bca108: f64,
-                t_e893c3: f64,
                 t_a3faf1: f64,
-                t_05ed32: f64,
                 t_bca957: f64,
                 t_9d3279: f64,
                 t_b915d9: f64,
-                t_d3fb9a: f64,
                 t_7b64b6: f64,
                 t_bff9a1: f64,
                 t_bf3250: f64,
                 t_0bbee5: f64,
                 t_552ebf: f64,
                 t_745461: f64,
-                minus_shaft_0_0_0_rod_along: f64,
                 t_eff1b5: f64,
-                t_0042cc: f64,
-                t_1ac57c: f64,
-                t_234383: f64,
-                t_09bd20: f64,
-                t_c4c6bd: f64,
-                t_623f7f: f64,
-                t_1ea1a4: f64,
                 t_784a1b: f64,
                 t_076321: f64,
-                t_25c5f3: f64,
-                t_0e0b21: f64,
-                t_aabd07: f64,
-                t_5b6060: f64,
-                t_70df35: f64,
-                t_a9d79f: f64,
-                t_426bf1: f64,
                 t_f3c0dd: f64,
-                t_9a823c: f64,
-                t_c71225: f64,
-                t_ca464a: f64,
-                t_5eba46: f64,
-                t_ba6e9b: f64,
                 t_98e367: f64,
-                t_21f8d8: f64,
-                t_7e963c: f64,
-                t_9d21ca: f64,
                 t_ac7306: f64,
-                t_668d9b: f64,
-                t_7d0aed: f64,
                 t_394d41: f64,
                 rod_along_0_sq: f64,
-                _0_rod1_2_2_dot_0_: f64,
-                t_3581a6: f64,
                 t_fdf385: f64,
                 t_8540c0: f64,
-                rod1_2_0_0_0: f64,
                 t_0c57ba: f64,
                 t_64930c: f64,
-                t_cb141a: f64,
-                t_4224ae: f64,
-                t_63c9ca: f64,
                 rod1_2_0_2_rod_across: f64,
                 rod1_2_0_sq: f64,
                 rod_across_rod1_2_0_sq: f64,
-                t_069fb1: f64,
-                t_48ddd7: f64,
-                t_b36e85: f64,
-                t_fac617: f64,
                 t_88e540: f64,
-                t_b42102: f64,
                 t_bcc3cb: f64,
-                t_f40131: f64,
-                t_8a95e7: f64,
-                l_rod1_2_0_dot_a1_dot: f64,
-                mb_l_rod1_2_0_dot_a1_dot: f64,
-                t_036fc9: f64,
-                t_0c1de2: f64,
-                t_be9ea4: f64,
-                l_rod1_2_0_dot: f64,
-                mb_l_rod1_2_0_dot: f64,
-                t_2676bd: f64,
                 t_1a9b3a: f64,
-                t_976254: f64,
-                mr_centre1_2_dot: f64,
-                ball1_2_dot: f64,
-                mb_ball1_2_dot: f64,
                 t_3a177f: f64,
                 t_9bf8ec: f64,
-                t_903f1f: f64,
-                t_5ff02f: f64,
-                t_9c9f76: f64,
-                t_400eab: f64,
-                t_6590f8: f64,
-                gravity_2: f64,
-                minus_mb_gravity_2: f64,
-                l_minus_mb_gravity_2: f64,
-                minus_mr_gravity_2: f64,
-                t_f0c590: f64,
-                t_dc1afe: f64,
-                t_47b107: f64,
-                t_091395: f64,
-                t_fafe3f: f64,
                 t_6fd3ea: f64,
-                t_da8b6c: f64,
-                t_7f1226: f64,
-                t_32b5bc: f64,
-                t_213152: f64,
-                t_7dc793: f64,
-                t_5e5118: f64,
-                t_c541a6: f64,
-                t_5f87f0: f64,
-                l_rod1_2_0_a1_ddot: f64,
-                mb_l_rod1_2_0_a1_ddot: f64,
-                t_e105d9: f64,
-                t_5686e7: f64,
-                t_15200d: f64,
                 t_f05298: f64,
                 t_c87850: f64,
-                t_8f79b8: f64,
-                t_2f105b: f64,
-                t_b1d101: f64,
-                t_8d60ec: f64,
-                t_7141cf: f64,
-                t_a8874b: f64,
-                t_7bf049: f64,
                 t_ad6ee5: f64,
                 t_37daa0: f64,
-                t_27e0fb: f64,
-                t_46fa0a: f64,
-                t_37e0cd: f64,
                 t_0da762: f64,
-                t_b0bb7d: f64,
                 t_fc049f: f64,
-                t_e9c087: f64,
-                t_620221: f64,
-                t_04604c: f64,
-                t_f3427c: f64,
                 t_b46fa5: f64,
-                t_d8d864: f64,
-                t_8b48f5: f64,
                 t_cb07a0: f64,
-                t_e4c042: f64,
-                t_afbb7d: f64,
                 t_dd6b12: f64,
-                _0_rod2_2_2_dot_0_: f64,
-                t_bc55b6: f64,
                 t_04d44b: f64,
                 t_95d679: f64,
-                rod2_2_0_0_0: f64,
                 t_8c403a: f64,
                 t_3373ee: f64,
-                t_4a0195: f64,
-                t_d444e4: f64,
                 rod2_2_0_2_rod_across: f64,
                 rod_across_rod2_2_0_sq: f64,
-                t_9fcdce: f64,
-                t_7bcca7: f64,
-                t_b8931a: f64,
-                t_45aae7: f64,
-                t_60015b: f64,
                 t_bbf1e8: f64,
-                t_f59a8e: f64,
-                t_14c199: f64,
                 t_43cfaa: f64,
-                t_4a9c80: f64,
-                t_e5dbe9: f64,
-                t_c6ddb7: f64,
-                t_eb17ed: f64,
-                t_47aba3: f64,
-                t_f57ba4: f64,
-                t_0be948: f64,
-                t_79660e: f64,
-                t_bd8190: f64,
                 t_f83013: f64,
-                t_1d4a56: f64,
-                mr_centre2_2_dot: f64,
-                ball2_2_dot: f64,
-                mb_ball2_2_dot: f64,
                 t_ceeaf6: f64,
                 t_9cc7bc: f64,
-                t_03280f: f64,
-                t_eccd7c: f64,
-                t_e9aa36: f64,
-                t_76559c: f64,
-                t_5941de: f64,
-                t_82640b: f64,
-                t_4bcb69: f64,
-                t_2c3396: f64,
-                t_7499cf: f64,
-                t_e5da36: f64,
                 t_40e0ef: f64,
-                t_35b329: f64,
-                t_52a1e2: f64,
-                t_ba26d5: f64,
-                t_850119: f64,
-                t_641d61: f64,
-                t_7a964b: f64,
-                t_df0252: f64,
-                t_4940d6: f64,
-                t_205fb3: f64,
-                t_8f5fa3: f64,
-                t_1f96cf: f64,
-                t_e950f9: f64,
-                t_d24da5: f64,
                 t_72352d: f64,
                 t_9394b5: f64,
-                t_bab46f: f64,
                 t_452eac: f64,
-                t_a67776: f64,
                 t_383f1a: f64,
-                t_1e39e7: f64,
                 t_52752f: f64,
                 t_04f83d: f64,
                 t_703edb: f64,
                 t_2c36f1: f64,
                 t_3f46f0: f64,
                 t_0ca10a: f64,
-                t_b9329a: f64,
-                t_cf1c61: f64,
-                t_117bdd: f64,
-                t_89b553: f64,
                 t_8af64d: f64,
                 t_38ba5d: f64,
                 _2_phi_dot_shaft_1_0_: f64,
@@ -5292,170 +4096,66 @@ mod __lagrange_flyball_governor {
                 t_2f7157: f64,
                 t_0e36de: f64,
                 t_8d143f: f64,
-                t_3786d8: f64,
                 t_bc2d5c: f64,
                 t_37891e: f64,
-                t_c432aa: f64,
-                t_84cc8e: f64,
-                t_e72e7e: f64,
                 t_f120bb: f64,
                 t_6ed028: f64,
-                t_94ee30: f64,
-                t_897794: f64,
-                t_4d3f08: f64,
                 t_a7c146: f64,
-                t_3e4994: f64,
                 t_9d05fb: f64,
-                t_81aed9: f64,
-                t_7b6543: f64,
-                t_8c1f0f: f64,
-                t_9e88f7: f64,
-                t_0153a7: f64,
-                t_e28fef: f64,
-                t_ef373b: f64,
-                t_4b6303: f64,
-                t_5498e1: f64,
-                t_875592: f64,
                 t_3e49b5: f64,
                 t_2dfc29: f64,
-                t_1b1a19: f64,
                 t_4896bf: f64,
                 t_926029: f64,
-                t_3057b9: f64,
-                t_df2915: f64,
-                t_4aea44: f64,
-                t_8c408f: f64,
-                t_088cd3: f64,
-                t_a3359d: f64,
-                t_2fb771: f64,
-                t_47dd92: f64,
-                t_bd2765: f64,
-                t_495edd: f64,
-                t_856e0a: f64,
-                t_ddaf2b: f64,
-                t_d4d3e1: f64,
-                t_7cc0ff: f64,
-                t_30bea8: f64,
-                t_6ad610: f64,
-                t_77db6d: f64,
-                t_3d1120: f64,
                 t_0e639a: f64,
                 t_19a22b: f64,
-                t_c90b9e: f64,
                 t_a61353: f64,
-                t_374c19: f64,
                 t_7c30a2: f64,
-                t_2ab89d: f64,
-                t_2a2d39: f64,
-                t_5424c2: f64,
-                t_c591ca: f64,
-                t_238eb5: f64,
                 t_249f54: f64,
                 t_5c5913: f64,
                 t_a6d1a4: f64,
                 t_ce1815: f64,
-                t_d8d718: f64,
-                t_8f9da2: f64,
-                t_ae3ee7: f64,
-                t_b0d56a: f64,
                 t_ba29c7: f64,
-                t_6f337d: f64,
                 t_7a5095: f64,
                 t_64fb9d: f64,
-                t_5341d2: f64,
                 t_a1db11: f64,
-                t_a1d47b: f64,
-                t_d21900: f64,
                 t_8cf0d8: f64,
-                t_23a676: f64,
                 t_8ec0fd: f64,
-                t_7b6d27: f64,
                 t_72395b: f64,
                 t_9352f2: f64,
                 t_9a70d7: f64,
                 t_b25a3c: f64,
-                t_044a7b: f64,
                 t_516da8: f64,
                 t_a20a63: f64,
-                t_c975db: f64,
                 t_1f9b5b: f64,
                 t_09f9bc: f64,
-                t_d2971c: f64,
                 t_1f00a7: f64,
-                t_ed960f: f64,
-                t_b889a6: f64,
                 t_2a6584: f64,
-                t_102868: f64,
                 t_43d2bd: f64,
-                t_a1d996: f64,
                 t_a27403: f64,
                 t_f7e8f0: f64,
                 t_752c11: f64,
                 t_bc84cd: f64,
-                t_d73daf: f64,
-                t_b31fec: f64,
-                t_5cd803: f64,
-                t_c8feff: f64,
                 t_ddd330: f64,
                 t_a68e5d: f64,
                 t_eaf1db: f64,
                 t_c06465: f64,
-                t_9afadb: f64,
                 t_6eb553: f64,
-                l_rod1_0_0: f64,
-                mb_l_rod1_0_0: f64,
-                t_ba8fbd: f64,
                 t_cdabbf: f64,
                 t_4476c8: f64,
-                t_b76cb7: f64,
-                t_5fe383: f64,
-                t_46f242: f64,
-                t_e17720: f64,
-                l_rod1_1_0: f64,
-                mb_l_rod1_1_0: f64,
-                t_0ba2e8: f64,
                 t_5a2651: f64,
-                t_816fdf: f64,
                 t_de28a6: f64,
-                t_6bb094: f64,
-                t_00c9b6: f64,
-                t_092287: f64,
-                t_6f0a89: f64,
-                t_47a0e3: f64,
-                t_5458bd: f64,
-                t_f1e706: f64,
-                t_5a860f: f64,
-                t_26b012: f64,
-                t_961c31: f64,
                 t_ac014a: f64,
-                t_b43a1b: f64,
                 t_42e30e: f64,
-                t_c6f325: f64,
-                t_ae287c: f64,
-                t_8c3fb4: f64,
                 t_422ded: f64,
-                t_2e4fdd: f64,
                 t_4df9c0: f64,
                 t_176ca5: f64,
-                t_211243: f64,
-                t_2826e9: f64,
                 t_6667c6: f64,
-                t_dc6761: f64,
                 t_041908: f64,
-                t_a755c9: f64,
-                t_7f8f48: f64,
                 t_8259c0: f64,
-                t_de61ea: f64,
                 t_7f8af5: f64,
                 t_9eeb86: f64,
-                t_4807b4: f64,
                 t_318bb6: f64,
                 t_e66c1b: f64,
-                t_c7c35c: f64,
-                t_070293: f64,
-                t_c7f010: f64,
-                t_2887d7: f64,
-                t_2166f7: f64,
                 t_06c2f8: f64,
                 t_57cabc: f64,
                 t_cc15cb: f64,
@@ -5463,7 +4163,6 @@ mod __lagrange_flyball_governor {
                 t_454679: f64,
                 t_c506ce: f64,
                 t_42896f: f64,
-                t_4ac69c: f64,
                 t_4c3f73: f64,
                 t_747b62: f64,
                 t_4fe6fa: f64,
@@ -5472,110 +4171,19 @@ mod __lagrange_flyball_governor {
                 t_9b3d9a: f64,
                 t_c1718c: f64,
                 t_d32b35: f64,
-                t_3d0abd: f64,
-                t_8901b0: f64,
-                t_0647f2: f64,
-                t_cd84e0: f64,
                 t_d18130: f64,
                 t_2808f2: f64,
                 t_bcb82f: f64,
-                t_5058ae: f64,
-                t_c76733: f64,
-                t_43d5b2: f64,
-                t_a071ac: f64,
-                t_49e245: f64,
-                t_c782a2: f64,
-                t_0978ac: f64,
-                t_b07bd6: f64,
-                t_5cc857: f64,
-                t_92275a: f64,
-                t_23e3fa: f64,
-                t_787483: f64,
-                t_634937: f64,
-                t_062cd8: f64,
-                t_25d373: f64,
-                t_349b4b: f64,
-                t_2eaac6: f64,
-                t_2c15d5: f64,
-                t_6e0306: f64,
-                t_ae1857: f64,
-                t_fd8a9b: f64,
-                t_6ab0da: f64,
-                t_316779: f64,
-                t_af00a3: f64,
-                t_23c709: f64,
-                t_1e0405: f64,
-                t_e834d1: f64,
-                t_937dda: f64,
-                t_c4606c: f64,
-                t_3b9c5f: f64,
-                t_dd3086: f64,
                 t_3221af: f64,
-                t_d89457: f64,
-                t_10be3d: f64,
                 t_89a6a0: f64,
-                t_4fb44d: f64,
-                t_4f659b: f64,
                 t_c86e94: f64,
                 t_29f2a1: f64,
                 t_840510: f64,
-                t_3f0647: f64,
-                t_2c7f66: f64,
-                t_7e326e: f64,
-                t_7703b4: f64,
-                t_85334b: f64,
-                t_d8b610: f64,
-                t_2d5b35: f64,
-                t_53c3c0: f64,
-                t_0ced1a: f64,
-                t_4d8af5: f64,
                 t_a4f70f: f64,
-                t_eb2bae: f64,
                 t_7955d7: f64,
-                t_b2c79e: f64,
-                t_6f60be: f64,
-                t_c1fd16: f64,
-                t_c433f0: f64,
-                t_c8f672: f64,
-                t_266256: f64,
-                t_40c196: f64,
-                t_d5634e: f64,
-                l_rod1_2_0: f64,
-                mb_l_rod1_2_0: f64,
-                t_d9c0d2: f64,
-                t_70abda: f64,
-                t_e0b11b: f64,
-                t_94a6a0: f64,
-                t_49864a: f64,
-                t_156670: f64,
                 t_54ab38: f64,
-                t_db0994: f64,
-                t_970ec7: f64,
-                t_f70e3f: f64,
-                t_e9dd36: f64,
-                t_89b246: f64,
-                t_f73a2b: f64,
-                t_1a7090: f64,
-                t_cea529: f64,
                 t_e8e413: f64,
-                t_82dc10: f64,
                 t_4472db: f64,
-                t_cc70aa: f64,
-                t_347e28: f64,
-                t_410555: f64,
-                t_5ed52c: f64,
-                t_15b311: f64,
-                t_e84565: f64,
-                t_555803: f64,
-                t_2759ea: f64,
-                t_6f7f48: f64,
-                t_12e703: f64,
-                t_7a44b8: f64,
-                t_00583b: f64,
-                t_466cc1: f64,
-                t_5ff8d0: f64,
-                t_37e6d8: f64,
-                t_22dc78: f64,
                 t_932248: f64,
             }
             #[inline(never)]
@@ -5610,40 +4218,40 @@ mod __lagrange_flyball_governor {
                 let a1_ddot = q_ddot[2];
                 let a2_ddot = q_ddot[3];
                 tmp.shaft_1_0 = phi.sin();
-                tmp.phi_dot_sq = phi_dot * phi_dot;
-                tmp.phi_dot_sq_shaft_1_0 = tmp.phi_dot_sq * tmp.shaft_1_0;
+                let phi_dot_sq = phi_dot * phi_dot;
+                tmp.phi_dot_sq_shaft_1_0 = phi_dot_sq * tmp.shaft_1_0;
                 tmp.t_f8d629 = -(0.5f64 * a);
-                tmp.t_8dd209 = tmp.t_f8d629 * tmp.phi_dot_sq_shaft_1_0;
+                let t_8dd209 = tmp.t_f8d629 * tmp.phi_dot_sq_shaft_1_0;
                 tmp.shaft_0_1 = -tmp.shaft_1_0;
-                tmp.t_b604f2 = -(0.5f64 * ::core::f64::consts::PI) - a2;
-                tmp.t_cbd5a0 = tmp.t_b604f2.sin();
+                let t_b604f2 = -(0.5f64 * ::core::f64::consts::PI) - a2;
+                tmp.t_cbd5a0 = t_b604f2.sin();
                 tmp.t_56f0fc = tmp.t_cbd5a0 * tmp.shaft_0_1;
                 tmp.a2_dot_sq = a2_dot * a2_dot;
                 tmp.shaft_0_0 = phi.cos();
                 tmp.shaft_1_0_dot = tmp.shaft_0_0 * phi_dot;
                 tmp.shaft_0_1_dot = -tmp.shaft_1_0_dot;
-                tmp.t_7d4e45 = tmp.t_b604f2.cos();
+                tmp.t_7d4e45 = t_b604f2.cos();
                 tmp.t_40cf4d = tmp.t_7d4e45 * a2_dot;
-                tmp.t_ecece4 = -tmp.t_40cf4d * tmp.shaft_0_1_dot;
-                tmp.t_8d45b3 = tmp.t_cbd5a0 * tmp.phi_dot_sq_shaft_1_0 + tmp.t_ecece4
-                    + tmp.t_ecece4 - tmp.a2_dot_sq * tmp.t_56f0fc;
+                let t_ecece4 = -tmp.t_40cf4d * tmp.shaft_0_1_dot;
+                tmp.t_8d45b3 = tmp.t_cbd5a0 * tmp.phi_dot_sq_shaft_1_0 + t_ecece4
+                    + t_ecece4 - tmp.a2_dot_sq * tmp.t_56f0fc;
                 tmp.t_141b5a = 0.5f64 * l;
-                tmp.t_5835ee = tmp.t_141b5a * tmp.t_8d45b3 + tmp.t_8dd209;
-                tmp.t_3a6b7f = mr * tmp.t_5835ee;
-                tmp.t_a04fac = l * tmp.t_8d45b3 + tmp.t_8dd209;
-                tmp.t_e40c69 = mb * tmp.t_a04fac;
+                let t_5835ee = tmp.t_141b5a * tmp.t_8d45b3 + t_8dd209;
+                tmp.t_3a6b7f = mr * t_5835ee;
+                let t_a04fac = l * tmp.t_8d45b3 + t_8dd209;
+                tmp.t_e40c69 = mb * t_a04fac;
                 tmp.t_bac572 = tmp.t_e40c69 + tmp.t_3a6b7f;
                 tmp.shaft_0_1_slider_inertia = tmp.shaft_0_1 * slider_inertia;
                 tmp._2_shaft_0_1_slider_inertia_ = 2f64 * tmp.shaft_0_1_slider_inertia;
                 tmp.t_2ddc10 = tmp.shaft_0_1_dot * tmp._2_shaft_0_1_slider_inertia_;
-                tmp.t_f8fad2 = 0.5f64 * ::core::f64::consts::PI + a1;
-                tmp.t_f65526 = tmp.t_f8fad2.sin();
-                tmp.t_9fa0df = tmp.t_f8fad2.cos();
+                let t_f8fad2 = 0.5f64 * ::core::f64::consts::PI + a1;
+                tmp.t_f65526 = t_f8fad2.sin();
+                tmp.t_9fa0df = t_f8fad2.cos();
                 tmp.t_5406e5 = tmp.t_9fa0df * a1_dot;
                 tmp.t_f7660f = tmp.t_5406e5 * tmp.shaft_0_1;
                 tmp.t_25bfb2 = tmp.t_f7660f + tmp.t_f65526 * tmp.shaft_0_1_dot;
                 tmp.t_e16bda = tmp.t_f65526 * 0f64;
-                tmp.t_f53f14 = -tmp.t_e16bda;
+                let t_f53f14 = -tmp.t_e16bda;
                 tmp.t_effb35 = tmp.t_9fa0df * tmp.shaft_0_0;
                 tmp.rod1_0_0 = tmp.t_effb35 - tmp.t_e16bda;
                 tmp.rod1_0_0_rod_across = tmp.rod1_0_0 * rod_across;
@@ -5653,65 +4261,63 @@ mod __lagrange_flyball_governor {
                 tmp.t_efa7ad = tmp.t_9fa0df * tmp.shaft_0_0_dot;
                 tmp.t_3208d9 = tmp.t_f65526 * tmp.shaft_0_0;
                 tmp.t_bfa5a6 = tmp.t_9fa0df * 0f64;
-                tmp.t_c3a3b9 = -tmp.t_bfa5a6;
-                tmp.t_66fe7f = tmp.t_c3a3b9 - tmp.t_3208d9;
+                let t_c3a3b9 = -tmp.t_bfa5a6;
+                tmp.t_66fe7f = t_c3a3b9 - tmp.t_3208d9;
                 tmp.t_15c3a7 = tmp.t_66fe7f * a1_dot + tmp.t_efa7ad;
                 tmp.t_74077c = tmp.t_15c3a7 * tmp._2_rod1_0_0_rod_across_;
                 tmp.t_cd2d90 = tmp.t_f65526 * tmp.shaft_0_1;
-                tmp.a1_dot_sq = a1_dot * a1_dot;
-                tmp.t_647140 = tmp.t_5406e5 * tmp.shaft_0_1_dot;
-                tmp.t_c26b7f = tmp.t_647140 + tmp.t_647140
-                    + tmp.t_f65526 * tmp.phi_dot_sq_shaft_1_0
-                    - tmp.a1_dot_sq * tmp.t_cd2d90;
+                let a1_dot_sq = a1_dot * a1_dot;
+                let t_647140 = tmp.t_5406e5 * tmp.shaft_0_1_dot;
+                tmp.t_c26b7f = t_647140 + t_647140
+                    + tmp.t_f65526 * tmp.phi_dot_sq_shaft_1_0 - a1_dot_sq * tmp.t_cd2d90;
                 tmp.rod1_0_0_sq = tmp.rod1_0_0 * tmp.rod1_0_0;
                 tmp.rod_across_rod1_0_0_sq = rod_across * tmp.rod1_0_0_sq;
                 tmp.t_a37c39 = tmp.t_f65526 * a1_dot;
                 tmp.t_92a7d5 = tmp.t_a37c39 * tmp.shaft_0_0;
-                tmp.t_d25d3e = -tmp.t_92a7d5;
+                let t_d25d3e = -tmp.t_92a7d5;
                 tmp.t_b01cfc = tmp.t_efa7ad - tmp.t_92a7d5;
                 tmp.t_335e86 = tmp.t_a37c39 * 0f64;
-                tmp.t_8f6c9d = -tmp.t_335e86;
+                let t_8f6c9d = -tmp.t_335e86;
                 tmp.t_823550 = tmp.t_f65526 * tmp.shaft_1_0_dot;
-                tmp.t_a5a725 = tmp.t_5406e5 * tmp.shaft_1_0;
-                tmp.rod1_1_2_dot = tmp.t_a5a725 + tmp.t_823550 - tmp.t_335e86;
+                let t_a5a725 = tmp.t_5406e5 * tmp.shaft_1_0;
+                tmp.rod1_1_2_dot = t_a5a725 + tmp.t_823550 - tmp.t_335e86;
                 tmp.t_311604 = tmp.rod1_1_2_dot * tmp.rod1_0_0_rod_across;
                 tmp.t_d50ece = tmp.t_5406e5 * tmp.shaft_0_0_dot;
-                tmp.shaft_0_0_phi_dot_sq = tmp.shaft_0_0 * tmp.phi_dot_sq;
+                tmp.shaft_0_0_phi_dot_sq = tmp.shaft_0_0 * phi_dot_sq;
                 tmp.minus_shaft_0_0_phi_dot_sq = -tmp.shaft_0_0_phi_dot_sq;
                 tmp.t_01142c = tmp.t_f65526 * tmp.minus_shaft_0_0_phi_dot_sq;
-                tmp.t_b85e7b = tmp.t_d50ece + tmp.t_01142c;
-                tmp.t_50fc1b = tmp.t_b85e7b + tmp.t_d50ece
-                    - tmp.a1_dot_sq * tmp.t_3208d9;
+                let t_b85e7b = tmp.t_d50ece + tmp.t_01142c;
+                tmp.t_50fc1b = t_b85e7b + tmp.t_d50ece - a1_dot_sq * tmp.t_3208d9;
                 tmp.t_f4372a = tmp.t_9fa0df * tmp.shaft_1_0;
                 tmp.rod1_1_0 = tmp.t_f4372a - tmp.t_e16bda;
                 tmp.rod1_1_0_rod1_0_0_rod_across = tmp.rod1_1_0
                     * tmp.rod1_0_0_rod_across;
                 tmp.t_08c54f = 0.5f64 * a;
-                tmp.t_28f6c0 = tmp.t_08c54f * tmp.phi_dot_sq_shaft_1_0;
-                tmp.t_8e46ee = tmp.t_141b5a * tmp.t_c26b7f + tmp.t_28f6c0;
-                tmp.t_eb39e2 = mr * tmp.t_8e46ee;
-                tmp.t_505c22 = l * tmp.t_c26b7f + tmp.t_28f6c0;
-                tmp.t_e75900 = mb * tmp.t_505c22;
+                let t_28f6c0 = tmp.t_08c54f * tmp.phi_dot_sq_shaft_1_0;
+                let t_8e46ee = tmp.t_141b5a * tmp.t_c26b7f + t_28f6c0;
+                tmp.t_eb39e2 = mr * t_8e46ee;
+                let t_505c22 = l * tmp.t_c26b7f + t_28f6c0;
+                tmp.t_e75900 = mb * t_505c22;
                 tmp.t_dc4fca = tmp.t_a37c39 * tmp.shaft_1_0;
                 tmp.t_24484c = tmp.t_9fa0df * tmp.shaft_1_0_dot;
                 tmp.t_5a6109 = tmp.t_5406e5 * 0f64;
-                tmp.t_e1da1c = -tmp.t_5a6109;
-                tmp.rod1_1_0_dot = tmp.t_e1da1c + tmp.t_24484c - tmp.t_dc4fca;
+                let t_e1da1c = -tmp.t_5a6109;
+                tmp.rod1_1_0_dot = t_e1da1c + tmp.t_24484c - tmp.t_dc4fca;
                 tmp._0_rod1_1_0_dot_ = 0f64 * tmp.rod1_1_0_dot;
-                tmp.rod1_0_0_0_rod1_1_0_dot = tmp.rod1_0_0 * tmp._0_rod1_1_0_dot_;
-                tmp.t_b1037e = tmp.rod1_0_0_0_rod1_1_0_dot + tmp.rod1_0_0_0_rod1_1_0_dot;
+                let rod1_0_0_0_rod1_1_0_dot = tmp.rod1_0_0 * tmp._0_rod1_1_0_dot_;
+                tmp.t_b1037e = rod1_0_0_0_rod1_1_0_dot + rod1_0_0_0_rod1_1_0_dot;
                 tmp.t_e0467a = 0.5f64 * tmp.shaft_0_1_dot;
                 tmp.rod1_0_0_dot = tmp.t_b01cfc - tmp.t_5a6109;
                 tmp._0_rod1_0_0_dot_ = 0f64 * tmp.rod1_0_0_dot;
-                tmp.rod1_0_0_0_rod1_0_0_dot = tmp.rod1_0_0 * tmp._0_rod1_0_0_dot_;
-                tmp.t_aac2ba = tmp.rod1_0_0_0_rod1_0_0_dot + tmp.rod1_0_0_0_rod1_0_0_dot;
+                let rod1_0_0_0_rod1_0_0_dot = tmp.rod1_0_0 * tmp._0_rod1_0_0_dot_;
+                tmp.t_aac2ba = rod1_0_0_0_rod1_0_0_dot + rod1_0_0_0_rod1_0_0_dot;
                 tmp.t_de29e9 = 0.5f64 * tmp.phi_dot_shaft_1_0;
                 tmp.t_5faac9 = tmp.t_f65526 * tmp.shaft_0_0_dot;
                 tmp.t_5e70f6 = tmp.t_5406e5 * tmp.shaft_0_0;
                 tmp.t_79dbb1 = tmp.t_5e70f6 + tmp.t_5faac9;
                 tmp.rod1_1_0_rod_across = tmp.rod1_1_0 * rod_across;
-                tmp.t_402c2e = tmp.t_f65526 * tmp.shaft_1_0;
-                tmp.t_c27038 = tmp.t_c3a3b9 - tmp.t_402c2e;
+                let t_402c2e = tmp.t_f65526 * tmp.shaft_1_0;
+                tmp.t_c27038 = t_c3a3b9 - t_402c2e;
                 tmp.t_a5fab1 = tmp.t_c27038 * a1_dot + tmp.t_24484c;
                 tmp.t_218618 = tmp.rod1_0_0_rod_across * tmp.t_a5fab1
                     + tmp.rod1_1_0_rod_across * tmp.t_15c3a7;
@@ -5723,43 +4329,37 @@ mod __lagrange_flyball_governor {
                 tmp.t_383682 = tmp.rod1_0_0_rod_across * tmp.t_3d871c
                     + tmp.rod_across_rod1_1_2_dot * tmp.t_15c3a7;
                 tmp._0_shaft_0_0_dot_ = 0f64 * tmp.shaft_0_0_dot;
-                tmp.rod1_0_0_0_shaft_0_0_dot = tmp.rod1_0_0 * tmp._0_shaft_0_0_dot_;
-                tmp.t_84c5ce = tmp.rod1_0_0_0_shaft_0_0_dot
-                    + tmp.rod1_0_0_0_shaft_0_0_dot;
+                let rod1_0_0_0_shaft_0_0_dot = tmp.rod1_0_0 * tmp._0_shaft_0_0_dot_;
+                tmp.t_84c5ce = rod1_0_0_0_shaft_0_0_dot + rod1_0_0_0_shaft_0_0_dot;
                 tmp.t_ba8695 = 0.5f64 * tmp.t_79dbb1;
                 tmp._0_shaft_0_1_dot_ = 0f64 * tmp.shaft_0_1_dot;
-                tmp.rod1_0_0_0_shaft_0_1_dot = tmp.rod1_0_0 * tmp._0_shaft_0_1_dot_;
-                tmp.t_3dac7a = tmp.rod1_0_0_0_shaft_0_1_dot
-                    + tmp.rod1_0_0_0_shaft_0_1_dot;
+                let rod1_0_0_0_shaft_0_1_dot = tmp.rod1_0_0 * tmp._0_shaft_0_1_dot_;
+                tmp.t_3dac7a = rod1_0_0_0_shaft_0_1_dot + rod1_0_0_0_shaft_0_1_dot;
                 tmp.t_f289e3 = 0.5f64 * tmp.t_25bfb2;
                 tmp.t_fcc13f = tmp.t_f289e3 * tmp.t_3dac7a;
-                tmp.rod1_1_2 = tmp.t_bfa5a6 + tmp.t_402c2e;
+                tmp.rod1_1_2 = tmp.t_bfa5a6 + t_402c2e;
                 tmp.rod1_1_2_0 = tmp.rod1_1_2 * 0f64;
-                tmp.rod1_0_0_rod1_1_2_0 = tmp.rod1_0_0 * tmp.rod1_1_2_0;
-                tmp.t_0e6732 = tmp.rod1_0_0_rod1_1_2_0 + tmp.rod1_0_0_rod1_1_2_0;
+                let rod1_0_0_rod1_1_2_0 = tmp.rod1_0_0 * tmp.rod1_1_2_0;
+                tmp.t_0e6732 = rod1_0_0_rod1_1_2_0 + rod1_0_0_rod1_1_2_0;
                 tmp.t_d3a2ff = 0.5f64 * tmp.phi_dot_sq_shaft_1_0;
-                tmp.t_994ac7 = -tmp.t_a37c39 * tmp.shaft_0_0_dot;
-                tmp.t_23b461 = tmp.t_9fa0df * tmp.minus_shaft_0_0_phi_dot_sq
-                    + tmp.t_994ac7;
-                tmp.t_b71194 = tmp.t_23b461 - tmp.t_effb35 * tmp.a1_dot_sq
-                    + tmp.t_994ac7;
+                let t_994ac7 = -tmp.t_a37c39 * tmp.shaft_0_0_dot;
+                let t_23b461 = tmp.t_9fa0df * tmp.minus_shaft_0_0_phi_dot_sq + t_994ac7;
+                tmp.t_b71194 = t_23b461 - tmp.t_effb35 * a1_dot_sq + t_994ac7;
                 tmp.shaft_0_0_0 = tmp.shaft_0_0 * 0f64;
-                tmp.rod1_0_0_shaft_0_0_0 = tmp.rod1_0_0 * tmp.shaft_0_0_0;
-                tmp.t_ff7383 = 0.5f64
-                    * (tmp.rod1_0_0_shaft_0_0_0 + tmp.rod1_0_0_shaft_0_0_0);
+                let rod1_0_0_shaft_0_0_0 = tmp.rod1_0_0 * tmp.shaft_0_0_0;
+                tmp.t_ff7383 = 0.5f64 * (rod1_0_0_shaft_0_0_0 + rod1_0_0_shaft_0_0_0);
                 tmp.rod1_0_2 = tmp.t_bfa5a6 + tmp.t_3208d9;
                 tmp.rod1_0_2_0 = tmp.rod1_0_2 * 0f64;
-                tmp.rod1_0_0_rod1_0_2_0 = tmp.rod1_0_0 * tmp.rod1_0_2_0;
-                tmp.t_bf92aa = tmp.rod1_0_0_rod1_0_2_0 + tmp.rod1_0_0_rod1_0_2_0;
+                let rod1_0_0_rod1_0_2_0 = tmp.rod1_0_0 * tmp.rod1_0_2_0;
+                tmp.t_bf92aa = rod1_0_0_rod1_0_2_0 + rod1_0_0_rod1_0_2_0;
                 tmp.t_f2398d = 0.5f64 * tmp.t_bf92aa;
-                tmp.t_c10865 = -tmp.t_a37c39 * tmp.shaft_0_1_dot;
+                let t_c10865 = -tmp.t_a37c39 * tmp.shaft_0_1_dot;
                 tmp.t_204f5c = tmp.t_9fa0df * tmp.shaft_0_1;
                 tmp.t_22a46a = tmp.t_9fa0df * tmp.phi_dot_sq_shaft_1_0
-                    - tmp.t_204f5c * tmp.a1_dot_sq + tmp.t_c10865 + tmp.t_c10865;
+                    - tmp.t_204f5c * a1_dot_sq + t_c10865 + t_c10865;
                 tmp.shaft_0_1_0 = tmp.shaft_0_1 * 0f64;
-                tmp.rod1_0_0_shaft_0_1_0 = tmp.rod1_0_0 * tmp.shaft_0_1_0;
-                tmp.t_01b728 = 0.5f64
-                    * (tmp.rod1_0_0_shaft_0_1_0 + tmp.rod1_0_0_shaft_0_1_0);
+                let rod1_0_0_shaft_0_1_0 = tmp.rod1_0_0 * tmp.shaft_0_1_0;
+                tmp.t_01b728 = 0.5f64 * (rod1_0_0_shaft_0_1_0 + rod1_0_0_shaft_0_1_0);
                 tmp.rod1_0_2_dot = tmp.t_79dbb1 - tmp.t_335e86;
                 tmp.t_2bf2e1 = tmp.t_5406e5 * 1f64;
                 tmp.rod1_2_0_dot = -tmp.t_2bf2e1 - tmp.t_335e86;
@@ -5770,8 +4370,8 @@ mod __lagrange_flyball_governor {
                     + tmp.rod1_1_2 * tmp.shaft_0_0_dot;
                 tmp.t_5857b8 = tmp.t_0844a2 * 0f64;
                 tmp.t_e9dbfb = tmp.t_5857b8 + tmp.t_cfb732;
-                tmp.t_0d241e = tmp.t_a37c39 * 1f64;
-                tmp.rod1_2_2_dot = tmp.t_5a6109 - tmp.t_0d241e;
+                let t_0d241e = tmp.t_a37c39 * 1f64;
+                tmp.rod1_2_2_dot = tmp.t_5a6109 - t_0d241e;
                 tmp.t_0cec9a = tmp.t_f65526 * 1f64;
                 tmp.rod1_2_0 = tmp.t_bfa5a6 - tmp.t_0cec9a;
                 tmp.t_cd89b9 = tmp.rod1_0_0 * tmp.rod1_0_2_dot
@@ -5784,7 +4384,7 @@ mod __lagrange_flyball_governor {
                 tmp.t_35482e = -tmp.t_a37c39 * tmp.shaft_0_1;
                 tmp.t_5e353f = tmp.t_9fa0df * tmp.shaft_0_1_dot + tmp.t_35482e;
                 tmp.t_4cffb0 = 0.5f64 * tmp.t_5e353f;
-                tmp.t_679583 = tmp.rod1_0_0_dot * a1_dot + tmp.t_b85e7b;
+                tmp.t_679583 = tmp.rod1_0_0_dot * a1_dot + t_b85e7b;
                 tmp.t_50abfe = tmp.t_9fa0df * 1f64;
                 tmp.t_e81a6d = -tmp.t_50abfe - tmp.t_e16bda;
                 tmp.t_87f1cc = tmp.t_e81a6d * a1_dot;
@@ -5795,24 +4395,24 @@ mod __lagrange_flyball_governor {
                     + tmp.rod_across_rod1_2_2_dot * tmp.t_87f1cc;
                 tmp.t_94d9bd = tmp.rod1_1_0_rod_across * tmp.t_3d871c
                     + tmp.rod_across_rod1_1_2_dot * tmp.t_a5fab1;
-                tmp.t_644031 = -tmp.t_823550;
-                tmp.t_85d625 = tmp.t_335e86 - tmp.t_a5a725 - tmp.t_823550;
+                let t_644031 = -tmp.t_823550;
+                tmp.t_85d625 = tmp.t_335e86 - t_a5a725 - tmp.t_823550;
                 tmp.t_ebe76d = tmp.t_9fa0df * tmp.minus_phi_dot_sq_shaft_1_0
                     + a1_dot * tmp.t_85d625 - tmp.t_a37c39 * tmp.shaft_1_0_dot;
                 tmp.shaft_0_0_0_plus_shaft_0_0_0 = tmp.shaft_0_0_0 + tmp.shaft_0_0_0;
                 tmp.t_82918e = 0.5f64 * tmp.shaft_0_0_0_plus_shaft_0_0_0;
-                tmp.t_70d5fa = -tmp.t_5faac9;
+                let t_70d5fa = -tmp.t_5faac9;
                 tmp.t_15f580 = tmp.t_335e86 - tmp.t_5e70f6 - tmp.t_5faac9;
-                tmp.t_bd03f4 = tmp.t_23b461 + a1_dot * tmp.t_15f580;
+                tmp.t_bd03f4 = t_23b461 + a1_dot * tmp.t_15f580;
                 tmp.shaft_0_1_0_plus_shaft_0_1_0 = tmp.shaft_0_1_0 + tmp.shaft_0_1_0;
                 tmp.t_129f12 = 0.5f64 * tmp.shaft_0_1_0_plus_shaft_0_1_0;
                 tmp.t_f9427a = tmp._0_rod1_1_0_dot_ + tmp._0_rod1_1_0_dot_;
                 tmp.t_28f8ec = 0.5f64 * tmp.shaft_0_0_dot;
                 tmp.t_d3a0e6 = tmp._0_rod1_0_0_dot_ + tmp._0_rod1_0_0_dot_;
-                tmp.t_9da70c = tmp.t_0d241e - tmp.t_5a6109;
+                tmp.t_9da70c = t_0d241e - tmp.t_5a6109;
                 tmp.t_13c883 = a1_dot * tmp.t_9da70c;
-                tmp._0_0_ = 0f64 * 0f64;
-                tmp.t_06e1fe = 0.5f64 * (tmp._0_0_ + tmp._0_0_);
+                let _0_0_ = 0f64 * 0f64;
+                tmp.t_06e1fe = 0.5f64 * (_0_0_ + _0_0_);
                 tmp.t_e92f43 = tmp.t_06e1fe * tmp.t_13c883 + tmp.t_e0467a * tmp.t_d3a0e6
                     + (tmp.t_28f8ec * tmp.t_f9427a
                         + (tmp.t_129f12 * tmp.t_bd03f4 + tmp.t_82918e * tmp.t_ebe76d));
@@ -5905,7 +4505,7 @@ mod __lagrange_flyball_governor {
                 tmp.t_a0a163 = -tmp.t_40cf4d * tmp.shaft_0_1;
                 tmp.t_b1d7d1 = tmp.t_cbd5a0 * tmp.shaft_0_1_dot + tmp.t_a0a163;
                 tmp.t_92b7c6 = tmp.t_cbd5a0 * 0f64;
-                tmp.t_09158d = -tmp.t_92b7c6;
+                let t_09158d = -tmp.t_92b7c6;
                 tmp.t_3376bf = tmp.t_7d4e45 * tmp.shaft_0_0;
                 tmp.rod2_0_0 = tmp.t_3376bf - tmp.t_92b7c6;
                 tmp.rod2_0_0_rod_across = tmp.rod2_0_0 * rod_across;
@@ -5925,28 +4525,26 @@ mod __lagrange_flyball_governor {
                 tmp.t_575ba2 = tmp.t_220483 * 0f64;
                 tmp.rod2_1_2_dot = tmp.t_575ba2 + tmp.t_dd60ec - tmp.t_5234e7;
                 tmp.t_bcd434 = tmp.rod2_1_2_dot * tmp.rod2_0_0_rod_across;
-                tmp.t_4fbaaa = -tmp.t_40cf4d * tmp.shaft_0_0_dot;
-                tmp.t_93f85d = tmp.t_cbd5a0 * tmp.minus_shaft_0_0_phi_dot_sq
-                    + tmp.t_4fbaaa;
-                tmp.t_5fe2fd = tmp.t_93f85d + tmp.t_4fbaaa
-                    - tmp.a2_dot_sq * tmp.t_e4f495;
-                tmp.t_740524 = tmp.t_7d4e45 * tmp.shaft_1_0;
-                tmp.rod2_1_0 = tmp.t_740524 - tmp.t_92b7c6;
+                let t_4fbaaa = -tmp.t_40cf4d * tmp.shaft_0_0_dot;
+                let t_93f85d = tmp.t_cbd5a0 * tmp.minus_shaft_0_0_phi_dot_sq + t_4fbaaa;
+                tmp.t_5fe2fd = t_93f85d + t_4fbaaa - tmp.a2_dot_sq * tmp.t_e4f495;
+                let t_740524 = tmp.t_7d4e45 * tmp.shaft_1_0;
+                tmp.rod2_1_0 = t_740524 - tmp.t_92b7c6;
                 tmp.rod2_1_0_rod2_0_0_rod_across = tmp.rod2_1_0
                     * tmp.rod2_0_0_rod_across;
-                tmp.t_ca29f6 = tmp.t_220483 * tmp.shaft_1_0;
+                let t_ca29f6 = tmp.t_220483 * tmp.shaft_1_0;
                 tmp.t_fd13fa = tmp.t_7d4e45 * tmp.shaft_1_0_dot;
                 tmp.t_ac99af = tmp.t_40cf4d * 0f64;
-                tmp.rod2_1_0_dot = tmp.t_ac99af + tmp.t_fd13fa + tmp.t_ca29f6;
+                tmp.rod2_1_0_dot = tmp.t_ac99af + tmp.t_fd13fa + t_ca29f6;
                 tmp._0_rod2_1_0_dot_ = 0f64 * tmp.rod2_1_0_dot;
-                tmp.rod2_0_0_0_rod2_1_0_dot = tmp.rod2_0_0 * tmp._0_rod2_1_0_dot_;
-                tmp.t_522dd6 = tmp.rod2_0_0_0_rod2_1_0_dot + tmp.rod2_0_0_0_rod2_1_0_dot;
+                let rod2_0_0_0_rod2_1_0_dot = tmp.rod2_0_0 * tmp._0_rod2_1_0_dot_;
+                tmp.t_522dd6 = rod2_0_0_0_rod2_1_0_dot + rod2_0_0_0_rod2_1_0_dot;
                 tmp.rod2_0_0_dot = tmp.t_ac99af + tmp.t_34da18;
                 tmp._0_rod2_0_0_dot_ = 0f64 * tmp.rod2_0_0_dot;
-                tmp.rod2_0_0_0_rod2_0_0_dot = tmp.rod2_0_0 * tmp._0_rod2_0_0_dot_;
-                tmp.t_90bc3a = tmp.rod2_0_0_0_rod2_0_0_dot + tmp.rod2_0_0_0_rod2_0_0_dot;
+                let rod2_0_0_0_rod2_0_0_dot = tmp.rod2_0_0 * tmp._0_rod2_0_0_dot_;
+                tmp.t_90bc3a = rod2_0_0_0_rod2_0_0_dot + rod2_0_0_0_rod2_0_0_dot;
                 tmp.t_c57028 = tmp.t_40cf4d * tmp.shaft_0_0;
-                tmp.t_2f8d31 = -tmp.t_c57028;
+                let t_2f8d31 = -tmp.t_c57028;
                 tmp.t_2da4cd = tmp.t_cbd5a0 * tmp.shaft_0_0_dot;
                 tmp.t_1fc01c = tmp.t_2da4cd - tmp.t_c57028;
                 tmp.rod2_1_0_rod_across = tmp.rod2_1_0 * rod_across;
@@ -5956,50 +4554,45 @@ mod __lagrange_flyball_governor {
                 tmp.t_1d31d1 = tmp.rod2_0_0_rod_across * tmp.t_e437a9
                     + tmp.rod2_1_0_rod_across * tmp.t_017a04;
                 tmp.rod_across_rod2_1_2_dot = rod_across * tmp.rod2_1_2_dot;
-                tmp.t_063356 = -tmp.t_fd13fa;
-                tmp.t_f950c8 = -tmp.t_ac99af;
-                tmp.t_9e0067 = tmp.t_f950c8 - tmp.t_fd13fa - tmp.t_ca29f6;
+                let t_063356 = -tmp.t_fd13fa;
+                let t_f950c8 = -tmp.t_ac99af;
+                tmp.t_9e0067 = t_f950c8 - tmp.t_fd13fa - t_ca29f6;
                 tmp.t_91344b = tmp.t_9e0067 * a2_dot
                     + tmp.t_cbd5a0 * tmp.minus_phi_dot_sq_shaft_1_0
                     - tmp.t_40cf4d * tmp.shaft_1_0_dot;
                 tmp.t_d05617 = tmp.rod2_0_0_rod_across * tmp.t_91344b
                     + tmp.rod_across_rod2_1_2_dot * tmp.t_017a04;
-                tmp.rod2_0_0_0_shaft_0_0_dot = tmp.rod2_0_0 * tmp._0_shaft_0_0_dot_;
-                tmp.t_fa3fce = tmp.rod2_0_0_0_shaft_0_0_dot
-                    + tmp.rod2_0_0_0_shaft_0_0_dot;
+                let rod2_0_0_0_shaft_0_0_dot = tmp.rod2_0_0 * tmp._0_shaft_0_0_dot_;
+                tmp.t_fa3fce = rod2_0_0_0_shaft_0_0_dot + rod2_0_0_0_shaft_0_0_dot;
                 tmp.t_c994d5 = 0.5f64 * tmp.t_1fc01c;
-                tmp.rod2_0_0_0_shaft_0_1_dot = tmp.rod2_0_0 * tmp._0_shaft_0_1_dot_;
-                tmp.t_c68d72 = tmp.rod2_0_0_0_shaft_0_1_dot
-                    + tmp.rod2_0_0_0_shaft_0_1_dot;
+                let rod2_0_0_0_shaft_0_1_dot = tmp.rod2_0_0 * tmp._0_shaft_0_1_dot_;
+                tmp.t_c68d72 = rod2_0_0_0_shaft_0_1_dot + rod2_0_0_0_shaft_0_1_dot;
                 tmp.t_8bd2fd = 0.5f64 * tmp.t_b1d7d1;
                 tmp.t_bb4e00 = tmp.t_8bd2fd * tmp.t_c68d72;
                 tmp.rod2_1_2_0 = tmp.rod2_1_2 * 0f64;
-                tmp.rod2_0_0_rod2_1_2_0 = tmp.rod2_0_0 * tmp.rod2_1_2_0;
-                tmp.t_5a833e = tmp.rod2_0_0_rod2_1_2_0 + tmp.rod2_0_0_rod2_1_2_0;
+                let rod2_0_0_rod2_1_2_0 = tmp.rod2_0_0 * tmp.rod2_1_2_0;
+                tmp.t_5a833e = rod2_0_0_rod2_1_2_0 + rod2_0_0_rod2_1_2_0;
                 tmp.t_289fd1 = tmp.t_220483 * tmp.shaft_0_0_dot;
                 tmp.t_201f32 = tmp.t_7d4e45 * tmp.minus_shaft_0_0_phi_dot_sq;
-                tmp.t_f992c3 = tmp.t_201f32 + tmp.t_289fd1;
-                tmp.t_dfdf7a = tmp.t_f992c3 + tmp.t_289fd1
-                    - tmp.t_3376bf * tmp.a2_dot_sq;
-                tmp.rod2_0_0_shaft_0_0_0 = tmp.rod2_0_0 * tmp.shaft_0_0_0;
-                tmp.t_b3bac5 = 0.5f64
-                    * (tmp.rod2_0_0_shaft_0_0_0 + tmp.rod2_0_0_shaft_0_0_0);
+                let t_f992c3 = tmp.t_201f32 + tmp.t_289fd1;
+                tmp.t_dfdf7a = t_f992c3 + tmp.t_289fd1 - tmp.t_3376bf * tmp.a2_dot_sq;
+                let rod2_0_0_shaft_0_0_0 = tmp.rod2_0_0 * tmp.shaft_0_0_0;
+                tmp.t_b3bac5 = 0.5f64 * (rod2_0_0_shaft_0_0_0 + rod2_0_0_shaft_0_0_0);
                 tmp.rod2_0_2_0 = tmp.rod2_0_2 * 0f64;
-                tmp.rod2_0_0_rod2_0_2_0 = tmp.rod2_0_0 * tmp.rod2_0_2_0;
-                tmp.t_352246 = tmp.rod2_0_0_rod2_0_2_0 + tmp.rod2_0_0_rod2_0_2_0;
+                let rod2_0_0_rod2_0_2_0 = tmp.rod2_0_0 * tmp.rod2_0_2_0;
+                tmp.t_352246 = rod2_0_0_rod2_0_2_0 + rod2_0_0_rod2_0_2_0;
                 tmp.t_fccbb6 = 0.5f64 * tmp.t_352246;
                 tmp.t_b6a442 = tmp.t_7d4e45 * tmp.shaft_0_1;
-                tmp.t_c90563 = tmp.t_220483 * tmp.shaft_0_1_dot;
-                tmp.t_97cd18 = tmp.t_7d4e45 * tmp.phi_dot_sq_shaft_1_0 + tmp.t_c90563
-                    + tmp.t_c90563 - tmp.t_b6a442 * tmp.a2_dot_sq;
-                tmp.rod2_0_0_shaft_0_1_0 = tmp.rod2_0_0 * tmp.shaft_0_1_0;
-                tmp.t_f086d5 = 0.5f64
-                    * (tmp.rod2_0_0_shaft_0_1_0 + tmp.rod2_0_0_shaft_0_1_0);
+                let t_c90563 = tmp.t_220483 * tmp.shaft_0_1_dot;
+                tmp.t_97cd18 = tmp.t_7d4e45 * tmp.phi_dot_sq_shaft_1_0 + t_c90563
+                    + t_c90563 - tmp.t_b6a442 * tmp.a2_dot_sq;
+                let rod2_0_0_shaft_0_1_0 = tmp.rod2_0_0 * tmp.shaft_0_1_0;
+                tmp.t_f086d5 = 0.5f64 * (rod2_0_0_shaft_0_1_0 + rod2_0_0_shaft_0_1_0);
                 tmp.rod2_0_2_dot = tmp.t_575ba2 + tmp.t_1fc01c;
-                tmp.t_c38de3 = tmp.t_40cf4d * 1f64;
-                tmp.rod2_2_0_dot = tmp.t_c38de3 + tmp.t_575ba2;
+                let t_c38de3 = tmp.t_40cf4d * 1f64;
+                let rod2_2_0_dot = t_c38de3 + tmp.t_575ba2;
                 tmp.t_04ae35 = tmp.shaft_0_1 * tmp.rod2_0_0_dot
-                    + tmp.shaft_0_0 * tmp.rod2_1_0_dot + 0f64 * tmp.rod2_2_0_dot;
+                    + tmp.shaft_0_0 * tmp.rod2_1_0_dot + 0f64 * rod2_2_0_dot;
                 tmp.t_7cc6ae = tmp.t_04ae35 * 0f64;
                 tmp.t_f2dd08 = tmp.rod2_0_2 * tmp.shaft_0_1_dot
                     + tmp.rod2_1_2 * tmp.shaft_0_0_dot;
@@ -6018,15 +4611,15 @@ mod __lagrange_flyball_governor {
                 tmp.t_987638 = tmp.t_220483 * tmp.shaft_0_1;
                 tmp.t_81b02e = tmp.t_7d4e45 * tmp.shaft_0_1_dot + tmp.t_987638;
                 tmp.t_8cb489 = 0.5f64 * tmp.t_81b02e;
-                tmp.t_dee377 = -tmp.t_d746f3;
-                tmp.t_5ebf94 = tmp.t_f950c8 - tmp.t_d746f3 - tmp.t_431031;
-                tmp.t_3c4e72 = tmp.t_5ebf94 * a2_dot + tmp.t_93f85d;
+                let t_dee377 = -tmp.t_d746f3;
+                tmp.t_5ebf94 = t_f950c8 - tmp.t_d746f3 - tmp.t_431031;
+                tmp.t_3c4e72 = tmp.t_5ebf94 * a2_dot + t_93f85d;
                 tmp.t_ad0e18 = tmp.t_7d4e45 * 1f64;
                 tmp.rod2_2_2 = tmp.t_ad0e18 + tmp.t_92b7c6;
                 tmp.rod2_2_2_a2_dot = tmp.rod2_2_2 * a2_dot;
                 tmp.rod_across_rod2_2_2_dot = rod_across * tmp.rod2_2_2_dot;
-                tmp.t_43edc5 = -tmp.t_575ba2;
-                tmp.t_8ad342 = -tmp.t_c38de3 - tmp.t_575ba2;
+                let t_43edc5 = -tmp.t_575ba2;
+                tmp.t_8ad342 = -t_c38de3 - tmp.t_575ba2;
                 tmp.t_cfba88 = tmp.t_8ad342 * a2_dot;
                 tmp.rod2_2_0_rod_across = tmp.rod2_2_0 * rod_across;
                 tmp.t_f0e809 = tmp.rod2_2_0_rod_across * tmp.t_cfba88
@@ -6036,7 +4629,7 @@ mod __lagrange_flyball_governor {
                 tmp.t_581628 = tmp.t_220483 * tmp.shaft_1_0_dot;
                 tmp.t_1e2ebe = tmp.t_7d4e45 * tmp.minus_phi_dot_sq_shaft_1_0;
                 tmp.t_8c2f40 = tmp.t_1e2ebe + a2_dot * tmp.rod2_1_2_dot + tmp.t_581628;
-                tmp.t_c7f930 = tmp.t_f992c3 + a2_dot * tmp.rod2_0_2_dot;
+                tmp.t_c7f930 = t_f992c3 + a2_dot * tmp.rod2_0_2_dot;
                 tmp.t_d2c0ca = tmp._0_rod2_1_0_dot_ + tmp._0_rod2_1_0_dot_;
                 tmp.t_79011e = tmp._0_rod2_0_0_dot_ + tmp._0_rod2_0_0_dot_;
                 tmp.a2_dot_rod2_2_2_dot = a2_dot * tmp.rod2_2_2_dot;
@@ -6044,7 +4637,7 @@ mod __lagrange_flyball_governor {
                     + tmp.t_e0467a * tmp.t_79011e
                     + (tmp.t_28f8ec * tmp.t_d2c0ca
                         + (tmp.t_129f12 * tmp.t_c7f930 + tmp.t_82918e * tmp.t_8c2f40));
-                tmp.t_18c13d = tmp.t_92b7c6 - tmp.t_740524;
+                tmp.t_18c13d = tmp.t_92b7c6 - t_740524;
                 tmp.t_e99ce6 = a2_dot * tmp.t_18c13d + tmp.t_dd60ec;
                 tmp.t_684207 = 0.5f64 * tmp.t_e99ce6;
                 tmp.t_cd28f9 = tmp.t_92b7c6 - tmp.t_3376bf;
@@ -6114,27 +4707,22 @@ mod __lagrange_flyball_governor {
                 tmp.t_5d529f = tmp.shaft_0_1_rod_along * tmp.shaft_0_0_dot
                     + tmp.shaft_0_0_rod_along * tmp.shaft_0_1_dot;
                 tmp.rod_along_shaft_0_1_dot = rod_along * tmp.shaft_0_1_dot;
-                tmp.shaft_0_1_0_rod1_1_2_dot = tmp.shaft_0_1_0 * tmp.rod1_1_2_dot;
-                tmp.t_32f096 = tmp.shaft_0_1_0_rod1_1_2_dot
-                    + tmp.shaft_0_1_0_rod1_1_2_dot;
+                let shaft_0_1_0_rod1_1_2_dot = tmp.shaft_0_1_0 * tmp.rod1_1_2_dot;
+                tmp.t_32f096 = shaft_0_1_0_rod1_1_2_dot + shaft_0_1_0_rod1_1_2_dot;
                 tmp.t_5a81cf = 0.5f64 * tmp.t_b01cfc;
-                tmp.shaft_0_1_0_rod1_0_2_dot = tmp.shaft_0_1_0 * tmp.rod1_0_2_dot;
-                tmp.t_2879ca = tmp.shaft_0_1_0_rod1_0_2_dot
-                    + tmp.shaft_0_1_0_rod1_0_2_dot;
+                let shaft_0_1_0_rod1_0_2_dot = tmp.shaft_0_1_0 * tmp.rod1_0_2_dot;
+                tmp.t_2879ca = shaft_0_1_0_rod1_0_2_dot + shaft_0_1_0_rod1_0_2_dot;
                 tmp.t_e6a315 = tmp.t_4cffb0 * tmp.t_2879ca;
-                tmp.shaft_0_1_0_shaft_0_0_dot = tmp.shaft_0_1 * tmp._0_shaft_0_0_dot_;
-                tmp.t_aab35e = tmp.shaft_0_1_0_shaft_0_0_dot
-                    + tmp.shaft_0_1_0_shaft_0_0_dot;
-                tmp.shaft_0_1_0_shaft_0_1_dot = tmp.shaft_0_1 * tmp._0_shaft_0_1_dot_;
-                tmp.t_1cd8fa = tmp.shaft_0_1_0_shaft_0_1_dot
-                    + tmp.shaft_0_1_0_shaft_0_1_dot;
-                tmp.shaft_0_1_0_rod1_1_2 = tmp.shaft_0_1_0 * tmp.rod1_1_2;
-                tmp.t_7706d2 = tmp.shaft_0_1_0_rod1_1_2 + tmp.shaft_0_1_0_rod1_1_2;
-                tmp.shaft_0_1_0_rod1_1_0 = tmp.shaft_0_1_0 * tmp.rod1_1_0;
-                tmp.t_470962 = 0.5f64
-                    * (tmp.shaft_0_1_0_rod1_1_0 + tmp.shaft_0_1_0_rod1_1_0);
-                tmp.shaft_0_1_0_rod1_0_2 = tmp.shaft_0_1_0 * tmp.rod1_0_2;
-                tmp.t_ed8166 = tmp.shaft_0_1_0_rod1_0_2 + tmp.shaft_0_1_0_rod1_0_2;
+                let shaft_0_1_0_shaft_0_0_dot = tmp.shaft_0_1 * tmp._0_shaft_0_0_dot_;
+                tmp.t_aab35e = shaft_0_1_0_shaft_0_0_dot + shaft_0_1_0_shaft_0_0_dot;
+                let shaft_0_1_0_shaft_0_1_dot = tmp.shaft_0_1 * tmp._0_shaft_0_1_dot_;
+                tmp.t_1cd8fa = shaft_0_1_0_shaft_0_1_dot + shaft_0_1_0_shaft_0_1_dot;
+                let shaft_0_1_0_rod1_1_2 = tmp.shaft_0_1_0 * tmp.rod1_1_2;
+                tmp.t_7706d2 = shaft_0_1_0_rod1_1_2 + shaft_0_1_0_rod1_1_2;
+                let shaft_0_1_0_rod1_1_0 = tmp.shaft_0_1_0 * tmp.rod1_1_0;
+                tmp.t_470962 = 0.5f64 * (shaft_0_1_0_rod1_1_0 + shaft_0_1_0_rod1_1_0);
+                let shaft_0_1_0_rod1_0_2 = tmp.shaft_0_1_0 * tmp.rod1_0_2;
+                tmp.t_ed8166 = shaft_0_1_0_rod1_0_2 + shaft_0_1_0_rod1_0_2;
                 tmp.t_3ca7e0 = 0.5f64 * tmp.t_ed8166;
                 tmp.rod1_1_0_0 = tmp.rod1_1_0 * 0f64;
                 tmp.rod1_1_0_0_plus_rod1_1_0_0 = tmp.rod1_1_0_0 + tmp.rod1_1_0_0;
@@ -6192,7 +4780,7 @@ mod __lagrange_flyball_governor {
                 tmp.t_b68965 = tmp.t_37a46b + (2f64 * tmp.t_eb387d + tmp.t_37a46b);
                 tmp.t_c61402 = tmp.t_b68965
                     + tmp._2_shaft_0_1_rod_along_ * tmp.rod1_0_0_dot;
-                tmp._2_rod_along_shaft_0_1_dot_ = 2f64 * tmp.rod_along_shaft_0_1_dot;
+                let _2_rod_along_shaft_0_1_dot_ = 2f64 * tmp.rod_along_shaft_0_1_dot;
                 tmp.rod_along_shaft_0_0_dot = rod_along * tmp.shaft_0_0_dot;
                 tmp._0_rod_along_ = 0f64 * rod_along;
                 tmp.rod1_2_0_0 = tmp.rod1_2_0 * 0f64;
@@ -6204,16 +4792,16 @@ mod __lagrange_flyball_governor {
                 tmp.t_887df2 = tmp._0_rod1_2_2_dot_ + tmp._0_rod1_2_2_dot_;
                 tmp.t_1fc1ce = 0.5f64 * tmp.t_87f1cc;
                 tmp.t_fbf62b = 0.5f64 * tmp.t_a5fab1;
-                tmp.t_37f790 = tmp.t_fbf62b * tmp.t_3fd322 + tmp.t_1fc1ce * tmp.t_887df2
+                let t_37f790 = tmp.t_fbf62b * tmp.t_3fd322 + tmp.t_1fc1ce * tmp.t_887df2
                     + (tmp.t_925d48 * tmp.t_679583 + tmp.t_1b4152 * tmp.t_3d871c
                         + (tmp.t_ed2489 * tmp.rod1_2_0_dot_a1_dot
                             + tmp.t_bd520d * tmp.t_506302));
-                tmp.t_c4331e = tmp.t_37f790
+                tmp.t_c4331e = t_37f790
                     + (tmp._0_rod_along_ * tmp.t_13c883 + tmp.t_7b51a6);
                 tmp.t_7d9990 = (tmp.t_c4331e + tmp.shaft_0_0_rod_along * tmp.t_ebe76d
                     + tmp.rod_along_shaft_0_0_dot * tmp.rod1_1_0_dot
                     + tmp._2_shaft_0_1_rod_along_ * tmp.t_bd03f4
-                    + tmp._2_rod_along_shaft_0_1_dot_ * tmp.rod1_0_0_dot)
+                    + _2_rod_along_shaft_0_1_dot_ * tmp.rod1_0_0_dot)
                     * tmp.minus_shaft_0_0 + tmp.t_1dfbe9 * tmp.t_25bfb2
                     + tmp.t_de29e9 * tmp.t_c61402 + tmp.t_fd7b28 * tmp.t_3208d9
                     + tmp.t_e8c8c9 * tmp.t_cd2d90 + tmp.t_e87598 * tmp.shaft_0_1_dot
@@ -6244,8 +4832,8 @@ mod __lagrange_flyball_governor {
                     + tmp.t_e0467a * tmp.t_7706d2 + tmp.t_e5bfb9 * tmp.t_b01cfc
                     + tmp.rod_along_shaft_0_1_sq * tmp.t_5e353f;
                 tmp.t_a03290 = tmp.t_f8d629 * tmp.shaft_0_1_dot;
-                tmp.t_68448d = l * tmp.t_b1d7d1 + tmp.t_a03290;
-                tmp.t_3369a6 = mb * tmp.t_68448d;
+                let t_68448d = l * tmp.t_b1d7d1 + tmp.t_a03290;
+                tmp.t_3369a6 = mb * t_68448d;
                 tmp.t_635b2b = tmp.t_141b5a * tmp.t_b1d7d1 + tmp.t_a03290;
                 tmp.t_951f43 = mr * tmp.t_635b2b;
                 tmp.t_276753 = 0.5f64 * tmp.t_e4f495;
@@ -6261,16 +4849,14 @@ mod __lagrange_flyball_governor {
                     + tmp.t_e0467a * tmp.t_5a833e + tmp.t_141b5a * tmp.t_951f43
                     + l * tmp.t_3369a6 + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_1fc01c
                     + tmp.rod_across_rod2_0_0_sq * tmp.t_b1d7d1;
-                tmp.shaft_0_1_0_rod2_1_2 = tmp.shaft_0_1_0 * tmp.rod2_1_2;
-                tmp.t_8d2b66 = tmp.shaft_0_1_0_rod2_1_2 + tmp.shaft_0_1_0_rod2_1_2;
-                tmp.shaft_0_1_0_rod2_1_0 = tmp.shaft_0_1_0 * tmp.rod2_1_0;
-                tmp.t_702a0a = 0.5f64
-                    * (tmp.shaft_0_1_0_rod2_1_0 + tmp.shaft_0_1_0_rod2_1_0);
-                tmp.shaft_0_1_0_rod2_0_2 = tmp.shaft_0_1_0 * tmp.rod2_0_2;
-                tmp.t_8ca52a = tmp.shaft_0_1_0_rod2_0_2 + tmp.shaft_0_1_0_rod2_0_2;
-                tmp.shaft_0_1_0_rod2_0_2_dot = tmp.shaft_0_1_0 * tmp.rod2_0_2_dot;
-                tmp.t_e66d32 = tmp.shaft_0_1_0_rod2_0_2_dot
-                    + tmp.shaft_0_1_0_rod2_0_2_dot;
+                let shaft_0_1_0_rod2_1_2 = tmp.shaft_0_1_0 * tmp.rod2_1_2;
+                tmp.t_8d2b66 = shaft_0_1_0_rod2_1_2 + shaft_0_1_0_rod2_1_2;
+                let shaft_0_1_0_rod2_1_0 = tmp.shaft_0_1_0 * tmp.rod2_1_0;
+                tmp.t_702a0a = 0.5f64 * (shaft_0_1_0_rod2_1_0 + shaft_0_1_0_rod2_1_0);
+                let shaft_0_1_0_rod2_0_2 = tmp.shaft_0_1_0 * tmp.rod2_0_2;
+                tmp.t_8ca52a = shaft_0_1_0_rod2_0_2 + shaft_0_1_0_rod2_0_2;
+                let shaft_0_1_0_rod2_0_2_dot = tmp.shaft_0_1_0 * tmp.rod2_0_2_dot;
+                tmp.t_e66d32 = shaft_0_1_0_rod2_0_2_dot + shaft_0_1_0_rod2_0_2_dot;
                 tmp.t_937b5d = tmp.t_612986 * tmp.t_e66d32;
                 tmp.t_808ed9 = tmp.t_adff59 * 0f64;
                 tmp.t_c14230 = tmp.t_808ed9 + tmp.t_748a74;
@@ -6279,9 +4865,8 @@ mod __lagrange_flyball_governor {
                 tmp.t_12af74 = tmp.t_2f32c2
                     + tmp._2_shaft_0_1_rod_along_ * tmp.rod2_0_0_dot;
                 tmp.t_de7e34 = tmp.rod2_1_0_dot * tmp.shaft_0_1_rod_along;
-                tmp.shaft_0_1_0_rod2_1_2_dot = tmp.shaft_0_1_0 * tmp.rod2_1_2_dot;
-                tmp.t_2f4776 = tmp.shaft_0_1_0_rod2_1_2_dot
-                    + tmp.shaft_0_1_0_rod2_1_2_dot;
+                let shaft_0_1_0_rod2_1_2_dot = tmp.shaft_0_1_0 * tmp.rod2_1_2_dot;
+                tmp.t_2f4776 = shaft_0_1_0_rod2_1_2_dot + shaft_0_1_0_rod2_1_2_dot;
                 tmp.t_deef0a = 0.5f64 * tmp.t_3376bf;
                 tmp.t_2aed8c = tmp.t_deef0a * tmp.t_2f4776 + tmp.t_de7e34 * tmp.shaft_0_1
                     + (tmp.t_3ec4c6 * tmp.t_12af74 + tmp.t_77bd7a * tmp.t_1cd8fa
@@ -6291,8 +4876,8 @@ mod __lagrange_flyball_governor {
                     + tmp.t_e0467a * tmp.t_8d2b66 + tmp.t_e5bfb9 * tmp.t_34da18
                     + tmp.rod_along_shaft_0_1_sq * tmp.t_81b02e;
                 tmp.t_f69845 = tmp.t_e0467a * a;
-                tmp.t_67b4ce = l * tmp.t_25bfb2 + tmp.t_f69845;
-                tmp.t_d57de6 = mb * tmp.t_67b4ce;
+                let t_67b4ce = l * tmp.t_25bfb2 + tmp.t_f69845;
+                tmp.t_d57de6 = mb * t_67b4ce;
                 tmp.t_f33a8c = tmp.t_141b5a * tmp.t_25bfb2 + tmp.t_f69845;
                 tmp.t_ace564 = mr * tmp.t_f33a8c;
                 tmp.t_990198 = tmp.t_65d39d * tmp.t_3dac7a;
@@ -6332,16 +4917,16 @@ mod __lagrange_flyball_governor {
                 tmp.t_7bff66 = tmp._0_rod2_2_2_dot_ + tmp._0_rod2_2_2_dot_;
                 tmp.t_ca965a = 0.5f64 * tmp.rod2_2_2_a2_dot;
                 tmp.t_c33072 = 0.5f64 * tmp.t_e437a9;
-                tmp.t_5f6019 = tmp.t_c33072 * tmp.t_0723aa + tmp.t_ca965a * tmp.t_7bff66
+                let t_5f6019 = tmp.t_c33072 * tmp.t_0723aa + tmp.t_ca965a * tmp.t_7bff66
                     + (tmp.t_f41c26 * tmp.t_3c4e72 + tmp.t_2eb369 * tmp.t_91344b
                         + (tmp.t_45c0c5 * tmp.t_cfba88 + tmp.t_52f7b7 * tmp.t_abb4da));
-                tmp.t_4108b8 = tmp.t_5f6019
+                tmp.t_4108b8 = t_5f6019
                     + (tmp._0_rod_along_ * tmp.a2_dot_rod2_2_2_dot + tmp.t_2c760c);
                 tmp.t_adaefa = tmp.t_28b035 * tmp.t_b1d7d1
                     + (tmp.t_4108b8 + tmp.shaft_0_0_rod_along * tmp.t_8c2f40
                         + tmp.rod_along_shaft_0_0_dot * tmp.rod2_1_0_dot
                         + tmp._2_shaft_0_1_rod_along_ * tmp.t_c7f930
-                        + tmp._2_rod_along_shaft_0_1_dot_ * tmp.rod2_0_0_dot)
+                        + _2_rod_along_shaft_0_1_dot_ * tmp.rod2_0_0_dot)
                         * tmp.minus_shaft_0_0 + tmp.t_de29e9 * tmp.t_12af74
                     + tmp.t_fd7b28 * tmp.t_e4f495 + tmp.t_e8c8c9 * tmp.t_56f0fc
                     + tmp.t_f9a5dd * tmp.shaft_0_1_dot
@@ -6361,14 +4946,14 @@ mod __lagrange_flyball_governor {
                 tmp._2_shaft_0_0_dot_ = 2f64 * tmp.shaft_0_0_dot;
                 tmp.shaft_0_0_dot_slider_inertia = tmp.shaft_0_0_dot * slider_inertia;
                 tmp.t_f034dd = tmp.shaft_0_0_dot_slider_inertia * tmp.shaft_1_0_dot;
-                tmp.t_1223d0 = tmp.shaft_0_1_slider_inertia * tmp.shaft_0_0_dot;
-                tmp.t_9efe95 = tmp.t_1223d0
+                let t_1223d0 = tmp.shaft_0_1_slider_inertia * tmp.shaft_0_0_dot;
+                tmp.t_9efe95 = t_1223d0
                     + tmp.shaft_0_0_slider_inertia * tmp.shaft_0_1_dot;
                 tmp.shaft_1_0_dot_slider_inertia = tmp.shaft_1_0_dot * slider_inertia;
                 tmp.t_1446d8 = tmp.shaft_0_1 * tmp.shaft_0_0_dot
                     + tmp.shaft_0_0 * tmp.shaft_1_0_dot;
                 tmp.t_4f68b2 = slider_inertia * tmp.t_1446d8;
-                tmp.t_634719 = tmp.t_4f68b2 + tmp.t_1223d0;
+                tmp.t_634719 = tmp.t_4f68b2 + t_1223d0;
                 tmp.t_289234 = tmp.t_634719 * tmp.phi_dot_shaft_1_0
                     + (tmp.shaft_0_1_slider_inertia * tmp.minus_phi_dot_sq_shaft_1_0
                         + tmp.shaft_1_0_dot_slider_inertia * tmp.shaft_0_1_dot)
@@ -6391,33 +4976,33 @@ mod __lagrange_flyball_governor {
                 tmp.rod_across_shaft_0_1_dot = rod_across * tmp.shaft_0_1_dot;
                 tmp.t_67636f = tmp.rod2_1_2 * tmp.rod_across_shaft_0_1_dot;
                 tmp.t_1de740 = tmp.rod1_1_2 * tmp.rod_across_shaft_0_1_dot;
-                tmp.rod2_1_2_0_rod2_1_2_dot = tmp.rod2_1_2_0 * tmp.rod2_1_2_dot;
-                tmp.t_325376 = tmp.rod2_1_2_0_rod2_1_2_dot + tmp.rod2_1_2_0_rod2_1_2_dot;
-                tmp.rod2_1_2_0_rod2_0_2_dot = tmp.rod2_1_2_0 * tmp.rod2_0_2_dot;
-                tmp.t_0de89e = tmp.rod2_1_2_0_rod2_0_2_dot + tmp.rod2_1_2_0_rod2_0_2_dot;
+                let rod2_1_2_0_rod2_1_2_dot = tmp.rod2_1_2_0 * tmp.rod2_1_2_dot;
+                tmp.t_325376 = rod2_1_2_0_rod2_1_2_dot + rod2_1_2_0_rod2_1_2_dot;
+                let rod2_1_2_0_rod2_0_2_dot = tmp.rod2_1_2_0 * tmp.rod2_0_2_dot;
+                tmp.t_0de89e = rod2_1_2_0_rod2_0_2_dot + rod2_1_2_0_rod2_0_2_dot;
                 tmp.rod2_1_2_rod_across = tmp.rod2_1_2 * rod_across;
                 tmp.t_541cc6 = tmp.rod2_1_2_rod_across * tmp.phi_dot_sq_shaft_1_0
                     + tmp.rod_across_shaft_0_1_dot * tmp.t_e99ce6;
-                tmp.shaft_0_0_0_rod2_1_2 = tmp.shaft_0_0_0 * tmp.rod2_1_2;
-                tmp.t_1296d2 = tmp.shaft_0_0_0_rod2_1_2 + tmp.shaft_0_0_0_rod2_1_2;
+                let shaft_0_0_0_rod2_1_2 = tmp.shaft_0_0_0 * tmp.rod2_1_2;
+                tmp.t_1296d2 = shaft_0_0_0_rod2_1_2 + shaft_0_0_0_rod2_1_2;
                 tmp.t_f4a6a3 = 0.5f64 * tmp.t_1296d2;
-                tmp.rod2_1_0_rod2_1_2_0 = tmp.rod2_1_0 * tmp.rod2_1_2_0;
-                tmp.t_c2b8b2 = tmp.rod2_1_0_rod2_1_2_0 + tmp.rod2_1_0_rod2_1_2_0;
+                let rod2_1_0_rod2_1_2_0 = tmp.rod2_1_0 * tmp.rod2_1_2_0;
+                tmp.t_c2b8b2 = rod2_1_0_rod2_1_2_0 + rod2_1_0_rod2_1_2_0;
                 tmp.t_da9a83 = 0.5f64 * tmp.t_c2b8b2;
                 tmp.t_2a91ae = 0.5f64 * tmp.t_8d2b66;
                 tmp.t_16017c = 0.5f64 * tmp.t_5a833e;
-                tmp.rod1_1_2_0_rod1_1_2_dot = tmp.rod1_1_2_0 * tmp.rod1_1_2_dot;
-                tmp.t_f70fd2 = tmp.rod1_1_2_0_rod1_1_2_dot + tmp.rod1_1_2_0_rod1_1_2_dot;
-                tmp.rod1_1_2_0_rod1_0_2_dot = tmp.rod1_1_2_0 * tmp.rod1_0_2_dot;
-                tmp.t_a0723e = tmp.rod1_1_2_0_rod1_0_2_dot + tmp.rod1_1_2_0_rod1_0_2_dot;
+                let rod1_1_2_0_rod1_1_2_dot = tmp.rod1_1_2_0 * tmp.rod1_1_2_dot;
+                tmp.t_f70fd2 = rod1_1_2_0_rod1_1_2_dot + rod1_1_2_0_rod1_1_2_dot;
+                let rod1_1_2_0_rod1_0_2_dot = tmp.rod1_1_2_0 * tmp.rod1_0_2_dot;
+                tmp.t_a0723e = rod1_1_2_0_rod1_0_2_dot + rod1_1_2_0_rod1_0_2_dot;
                 tmp.rod1_1_2_rod_across = tmp.rod1_1_2 * rod_across;
                 tmp.t_f563ee = tmp.rod1_1_2_rod_across * tmp.phi_dot_sq_shaft_1_0
                     + tmp.rod_across_shaft_0_1_dot * tmp.t_1e22dc;
-                tmp.shaft_0_0_0_rod1_1_2 = tmp.shaft_0_0_0 * tmp.rod1_1_2;
-                tmp.t_1a219a = tmp.shaft_0_0_0_rod1_1_2 + tmp.shaft_0_0_0_rod1_1_2;
+                let shaft_0_0_0_rod1_1_2 = tmp.shaft_0_0_0 * tmp.rod1_1_2;
+                tmp.t_1a219a = shaft_0_0_0_rod1_1_2 + shaft_0_0_0_rod1_1_2;
                 tmp.t_b95633 = 0.5f64 * tmp.t_1a219a;
-                tmp.rod1_1_0_rod1_1_2_0 = tmp.rod1_1_0 * tmp.rod1_1_2_0;
-                tmp.t_e34336 = tmp.rod1_1_0_rod1_1_2_0 + tmp.rod1_1_0_rod1_1_2_0;
+                let rod1_1_0_rod1_1_2_0 = tmp.rod1_1_0 * tmp.rod1_1_2_0;
+                tmp.t_e34336 = rod1_1_0_rod1_1_2_0 + rod1_1_0_rod1_1_2_0;
                 tmp.t_77776e = 0.5f64 * tmp.t_e34336;
                 tmp.rod2_0_2_rod_across = tmp.rod2_0_2 * rod_across;
                 tmp.rod1_0_2_rod_across = tmp.rod1_0_2 * rod_across;
@@ -6448,22 +5033,22 @@ mod __lagrange_flyball_governor {
                     + (tmp._2_rod_across_ * tmp.t_f2dd08 + tmp.t_3503a0);
                 tmp.t_8c5305 = tmp.t_165e9f
                     + tmp.rod2_1_2_2_rod_across * tmp.shaft_0_0_dot;
-                tmp.shaft_0_0_dot_2_rod_across = tmp.shaft_0_0_dot * tmp._2_rod_across_;
-                tmp.t_8da3b8 = tmp.t_b71abb + tmp.t_5f6019;
+                let shaft_0_0_dot_2_rod_across = tmp.shaft_0_0_dot * tmp._2_rod_across_;
+                tmp.t_8da3b8 = tmp.t_b71abb + t_5f6019;
                 tmp.t_c4d052 = tmp.t_8da3b8
                     + tmp.rod2_0_2_rod_across * tmp.phi_dot_sq_shaft_1_0
                     + tmp.rod_across_shaft_0_1_dot * tmp.t_c9b22e
                     + tmp.rod2_1_2_2_rod_across * tmp.minus_shaft_0_0_phi_dot_sq
-                    + tmp.shaft_0_0_dot_2_rod_across * tmp.t_e99ce6;
-                tmp.rod2_1_2_0_rod2_1_0_dot = tmp.rod2_1_2_0 * tmp.rod2_1_0_dot;
-                tmp.t_9b5082 = tmp.rod2_1_2_0_rod2_1_0_dot + tmp.rod2_1_2_0_rod2_1_0_dot;
-                tmp.rod1_1_2_0_rod1_1_0_dot = tmp.rod1_1_2_0 * tmp.rod1_1_0_dot;
-                tmp.t_58ac1a = tmp.rod1_1_2_0_rod1_1_0_dot + tmp.rod1_1_2_0_rod1_1_0_dot;
+                    + shaft_0_0_dot_2_rod_across * tmp.t_e99ce6;
+                let rod2_1_2_0_rod2_1_0_dot = tmp.rod2_1_2_0 * tmp.rod2_1_0_dot;
+                tmp.t_9b5082 = rod2_1_2_0_rod2_1_0_dot + rod2_1_2_0_rod2_1_0_dot;
+                let rod1_1_2_0_rod1_1_0_dot = tmp.rod1_1_2_0 * tmp.rod1_1_0_dot;
+                tmp.t_58ac1a = rod1_1_2_0_rod1_1_0_dot + rod1_1_2_0_rod1_1_0_dot;
                 tmp.t_99d9a2 = 0.5f64 * tmp.t_58ac1a + 0.5f64 * tmp.t_9b5082;
-                tmp.rod2_1_2_0_rod2_0_0_dot = tmp.rod2_1_2_0 * tmp.rod2_0_0_dot;
-                tmp.t_b33396 = tmp.rod2_1_2_0_rod2_0_0_dot + tmp.rod2_1_2_0_rod2_0_0_dot;
-                tmp.rod1_1_2_0_rod1_0_0_dot = tmp.rod1_1_2_0 * tmp.rod1_0_0_dot;
-                tmp.t_e23862 = tmp.rod1_1_2_0_rod1_0_0_dot + tmp.rod1_1_2_0_rod1_0_0_dot;
+                let rod2_1_2_0_rod2_0_0_dot = tmp.rod2_1_2_0 * tmp.rod2_0_0_dot;
+                tmp.t_b33396 = rod2_1_2_0_rod2_0_0_dot + rod2_1_2_0_rod2_0_0_dot;
+                let rod1_1_2_0_rod1_0_0_dot = tmp.rod1_1_2_0 * tmp.rod1_0_0_dot;
+                tmp.t_e23862 = rod1_1_2_0_rod1_0_0_dot + rod1_1_2_0_rod1_0_0_dot;
                 tmp.t_afa576 = 0.5f64 * tmp.t_e23862 + 0.5f64 * tmp.t_b33396;
                 tmp.t_7d025d = 0.5f64 * tmp.rod1_1_2_0_plus_rod1_1_2_0;
                 tmp.t_ce0d24 = tmp.t_7d025d * tmp.t_3d871c + tmp.t_b4fe81 * tmp.t_3fd322;
@@ -6477,12 +5062,12 @@ mod __lagrange_flyball_governor {
                     + (tmp._2_rod_across_ * tmp.t_0844a2 + tmp.t_5800ee);
                 tmp.t_f0af01 = tmp.t_9d300a
                     + tmp.rod1_1_2_2_rod_across * tmp.shaft_0_0_dot;
-                tmp.t_6fa19b = tmp.t_e92f43 + tmp.t_37f790;
+                tmp.t_6fa19b = tmp.t_e92f43 + t_37f790;
                 tmp.t_99d2c2 = tmp.t_6fa19b
                     + tmp.rod1_0_2_rod_across * tmp.phi_dot_sq_shaft_1_0
                     + tmp.rod_across_shaft_0_1_dot * tmp.t_982bfc
                     + tmp.rod1_1_2_2_rod_across * tmp.minus_shaft_0_0_phi_dot_sq
-                    + tmp.shaft_0_0_dot_2_rod_across * tmp.t_1e22dc;
+                    + shaft_0_0_dot_2_rod_across * tmp.t_1e22dc;
                 tmp.t_6a534b = tmp.t_99d2c2 * tmp.t_3208d9 + tmp.t_4541b4 * tmp.t_25bfb2
                     + tmp.t_ba8695 * tmp.t_f0af01 + tmp.t_e87598 * tmp.t_5e353f
                     + tmp.t_1f5c66 * tmp.t_79dbb1 + tmp.t_7c179a * tmp.t_b01cfc
@@ -6512,11 +5097,11 @@ mod __lagrange_flyball_governor {
                     + tmp.t_541cc6 * tmp.t_56f0fc + tmp.t_8cb489 * tmp.t_0de89e
                     + tmp.t_620e32 * tmp.t_325376 + tmp.t_1de740 * tmp.t_25bfb2
                     + tmp.t_67636f * tmp.t_b1d7d1 + tmp.shaft_0_1_dot * tmp.t_b91685;
-                tmp.t_c171e3 = tmp.t_f8d629 * tmp.minus_phi_dot_sq_shaft_1_0;
-                tmp.t_7458e8 = l * tmp.t_91344b + tmp.t_c171e3;
-                tmp.t_559976 = mb * tmp.t_7458e8;
-                tmp.t_46b579 = tmp.t_141b5a * tmp.t_91344b + tmp.t_c171e3;
-                tmp.t_977421 = mr * tmp.t_46b579;
+                let t_c171e3 = tmp.t_f8d629 * tmp.minus_phi_dot_sq_shaft_1_0;
+                let t_7458e8 = l * tmp.t_91344b + t_c171e3;
+                tmp.t_559976 = mb * t_7458e8;
+                let t_46b579 = tmp.t_141b5a * tmp.t_91344b + t_c171e3;
+                tmp.t_977421 = mr * t_46b579;
                 tmp.t_c449a7 = tmp.t_977421 + tmp.t_559976;
                 tmp.rod1_1_0_sq = tmp.rod1_1_0 * tmp.rod1_1_0;
                 tmp.rod_across_rod1_1_0_sq = rod_across * tmp.rod1_1_0_sq;
@@ -6524,21 +5109,19 @@ mod __lagrange_flyball_governor {
                 tmp.t_f15ba7 = tmp.rod1_0_2_dot * tmp.rod1_1_0_rod_across;
                 tmp.rod1_2_0_rod1_1_0_rod_across = tmp.rod1_2_0
                     * tmp.rod1_1_0_rod_across;
-                tmp.t_489ff2 = tmp.t_08c54f * tmp.minus_phi_dot_sq_shaft_1_0;
-                tmp.t_69e312 = l * tmp.t_3d871c + tmp.t_489ff2;
-                tmp.t_684030 = mb * tmp.t_69e312;
-                tmp.t_b67d9d = tmp.t_141b5a * tmp.t_3d871c + tmp.t_489ff2;
-                tmp.t_3e90ba = mr * tmp.t_b67d9d;
-                tmp.rod1_1_0_0_rod1_1_0_dot = tmp.rod1_1_0 * tmp._0_rod1_1_0_dot_;
-                tmp.t_6b9766 = tmp.rod1_1_0_0_rod1_1_0_dot + tmp.rod1_1_0_0_rod1_1_0_dot;
-                tmp.rod1_1_0_0_rod1_0_0_dot = tmp.rod1_1_0 * tmp._0_rod1_0_0_dot_;
-                tmp.t_44f286 = tmp.rod1_1_0_0_rod1_0_0_dot + tmp.rod1_1_0_0_rod1_0_0_dot;
-                tmp.rod1_1_0_0_shaft_0_0_dot = tmp.rod1_1_0 * tmp._0_shaft_0_0_dot_;
-                tmp.t_275722 = tmp.rod1_1_0_0_shaft_0_0_dot
-                    + tmp.rod1_1_0_0_shaft_0_0_dot;
-                tmp.rod1_1_0_0_shaft_0_1_dot = tmp.rod1_1_0 * tmp._0_shaft_0_1_dot_;
-                tmp.t_3be2c6 = tmp.rod1_1_0_0_shaft_0_1_dot
-                    + tmp.rod1_1_0_0_shaft_0_1_dot;
+                let t_489ff2 = tmp.t_08c54f * tmp.minus_phi_dot_sq_shaft_1_0;
+                let t_69e312 = l * tmp.t_3d871c + t_489ff2;
+                tmp.t_684030 = mb * t_69e312;
+                let t_b67d9d = tmp.t_141b5a * tmp.t_3d871c + t_489ff2;
+                tmp.t_3e90ba = mr * t_b67d9d;
+                let rod1_1_0_0_rod1_1_0_dot = tmp.rod1_1_0 * tmp._0_rod1_1_0_dot_;
+                tmp.t_6b9766 = rod1_1_0_0_rod1_1_0_dot + rod1_1_0_0_rod1_1_0_dot;
+                let rod1_1_0_0_rod1_0_0_dot = tmp.rod1_1_0 * tmp._0_rod1_0_0_dot_;
+                tmp.t_44f286 = rod1_1_0_0_rod1_0_0_dot + rod1_1_0_0_rod1_0_0_dot;
+                let rod1_1_0_0_shaft_0_0_dot = tmp.rod1_1_0 * tmp._0_shaft_0_0_dot_;
+                tmp.t_275722 = rod1_1_0_0_shaft_0_0_dot + rod1_1_0_0_shaft_0_0_dot;
+                let rod1_1_0_0_shaft_0_1_dot = tmp.rod1_1_0 * tmp._0_shaft_0_1_dot_;
+                tmp.t_3be2c6 = rod1_1_0_0_shaft_0_1_dot + rod1_1_0_0_shaft_0_1_dot;
             }
             #[inline(never)]
             fn part3(
@@ -6571,15 +5154,14 @@ mod __lagrange_flyball_governor {
                 let phi_ddot = q_ddot[0];
                 let a1_ddot = q_ddot[2];
                 let a2_ddot = q_ddot[3];
-                tmp.rod1_1_0_0_0 = tmp.rod1_1_0_0 * 0f64;
-                tmp.t_452dfe = tmp.rod1_1_0_0_0 + tmp.rod1_1_0_0_0;
+                let rod1_1_0_0_0 = tmp.rod1_1_0_0 * 0f64;
+                tmp.t_452dfe = rod1_1_0_0_0 + rod1_1_0_0_0;
                 tmp.t_76c952 = 0.5f64 * tmp.t_452dfe;
-                tmp.rod1_1_0_shaft_0_0_0 = tmp.rod1_1_0 * tmp.shaft_0_0_0;
-                tmp.t_f7bcf7 = 0.5f64
-                    * (tmp.rod1_1_0_shaft_0_0_0 + tmp.rod1_1_0_shaft_0_0_0);
+                let rod1_1_0_shaft_0_0_0 = tmp.rod1_1_0 * tmp.shaft_0_0_0;
+                tmp.t_f7bcf7 = 0.5f64 * (rod1_1_0_shaft_0_0_0 + rod1_1_0_shaft_0_0_0);
                 tmp.t_873216 = tmp.t_f7bcf7 * tmp.t_ebe76d;
-                tmp.rod1_0_2_0_rod1_1_0 = tmp.rod1_0_2_0 * tmp.rod1_1_0;
-                tmp.t_587656 = tmp.rod1_0_2_0_rod1_1_0 + tmp.rod1_0_2_0_rod1_1_0;
+                let rod1_0_2_0_rod1_1_0 = tmp.rod1_0_2_0 * tmp.rod1_1_0;
+                tmp.t_587656 = rod1_0_2_0_rod1_1_0 + rod1_0_2_0_rod1_1_0;
                 tmp._2_rod1_1_0_rod_across_ = 2f64 * tmp.rod1_1_0_rod_across;
                 tmp.t_75ec4c = tmp.t_aec871
                     + tmp._2_rod1_1_0_rod_across_ * tmp.rod1_1_2_dot;
@@ -6598,24 +5180,21 @@ mod __lagrange_flyball_governor {
                 tmp.t_f743d7 = tmp.rod2_0_2_dot * tmp.rod2_1_0_rod_across;
                 tmp.rod2_2_0_rod2_1_0_rod_across = tmp.rod2_2_0
                     * tmp.rod2_1_0_rod_across;
-                tmp.rod2_1_0_0_rod2_1_0_dot = tmp.rod2_1_0 * tmp._0_rod2_1_0_dot_;
-                tmp.t_b3dbfe = tmp.rod2_1_0_0_rod2_1_0_dot + tmp.rod2_1_0_0_rod2_1_0_dot;
-                tmp.rod2_1_0_0_rod2_0_0_dot = tmp.rod2_1_0 * tmp._0_rod2_0_0_dot_;
-                tmp.t_51d742 = tmp.rod2_1_0_0_rod2_0_0_dot + tmp.rod2_1_0_0_rod2_0_0_dot;
-                tmp.rod2_1_0_0_shaft_0_0_dot = tmp.rod2_1_0 * tmp._0_shaft_0_0_dot_;
-                tmp.t_bc591e = tmp.rod2_1_0_0_shaft_0_0_dot
-                    + tmp.rod2_1_0_0_shaft_0_0_dot;
-                tmp.rod2_1_0_0_shaft_0_1_dot = tmp.rod2_1_0 * tmp._0_shaft_0_1_dot_;
-                tmp.t_ba92ba = tmp.rod2_1_0_0_shaft_0_1_dot
-                    + tmp.rod2_1_0_0_shaft_0_1_dot;
-                tmp.rod2_1_0_0_0 = tmp.rod2_1_0_0 * 0f64;
-                tmp.t_29c652 = tmp.rod2_1_0_0_0 + tmp.rod2_1_0_0_0;
+                let rod2_1_0_0_rod2_1_0_dot = tmp.rod2_1_0 * tmp._0_rod2_1_0_dot_;
+                tmp.t_b3dbfe = rod2_1_0_0_rod2_1_0_dot + rod2_1_0_0_rod2_1_0_dot;
+                let rod2_1_0_0_rod2_0_0_dot = tmp.rod2_1_0 * tmp._0_rod2_0_0_dot_;
+                tmp.t_51d742 = rod2_1_0_0_rod2_0_0_dot + rod2_1_0_0_rod2_0_0_dot;
+                let rod2_1_0_0_shaft_0_0_dot = tmp.rod2_1_0 * tmp._0_shaft_0_0_dot_;
+                tmp.t_bc591e = rod2_1_0_0_shaft_0_0_dot + rod2_1_0_0_shaft_0_0_dot;
+                let rod2_1_0_0_shaft_0_1_dot = tmp.rod2_1_0 * tmp._0_shaft_0_1_dot_;
+                tmp.t_ba92ba = rod2_1_0_0_shaft_0_1_dot + rod2_1_0_0_shaft_0_1_dot;
+                let rod2_1_0_0_0 = tmp.rod2_1_0_0 * 0f64;
+                tmp.t_29c652 = rod2_1_0_0_0 + rod2_1_0_0_0;
                 tmp.t_610228 = 0.5f64 * tmp.t_29c652;
-                tmp.rod2_1_0_shaft_0_0_0 = tmp.rod2_1_0 * tmp.shaft_0_0_0;
-                tmp.t_0ac70e = 0.5f64
-                    * (tmp.rod2_1_0_shaft_0_0_0 + tmp.rod2_1_0_shaft_0_0_0);
-                tmp.rod2_0_2_0_rod2_1_0 = tmp.rod2_0_2_0 * tmp.rod2_1_0;
-                tmp.t_409c2a = tmp.rod2_0_2_0_rod2_1_0 + tmp.rod2_0_2_0_rod2_1_0;
+                let rod2_1_0_shaft_0_0_0 = tmp.rod2_1_0 * tmp.shaft_0_0_0;
+                tmp.t_0ac70e = 0.5f64 * (rod2_1_0_shaft_0_0_0 + rod2_1_0_shaft_0_0_0);
+                let rod2_0_2_0_rod2_1_0 = tmp.rod2_0_2_0 * tmp.rod2_1_0;
+                tmp.t_409c2a = rod2_0_2_0_rod2_1_0 + rod2_0_2_0_rod2_1_0;
                 tmp._2_rod2_1_0_rod_across_ = 2f64 * tmp.rod2_1_0_rod_across;
                 tmp.t_cfc48d = tmp.t_9cedab
                     + tmp._2_rod2_1_0_rod_across_ * tmp.rod2_1_2_dot;
@@ -6633,8 +5212,8 @@ mod __lagrange_flyball_governor {
                 tmp.pin2_1_dot = tmp.t_f8d629 * tmp.shaft_1_0_dot;
                 tmp.centre2_1_dot = tmp.t_141b5a * tmp.rod2_1_2_dot + tmp.pin2_1_dot;
                 tmp.mr_centre2_1_dot = mr * tmp.centre2_1_dot;
-                tmp.ball2_1_dot = l * tmp.rod2_1_2_dot + tmp.pin2_1_dot;
-                tmp.mb_ball2_1_dot = mb * tmp.ball2_1_dot;
+                let ball2_1_dot = l * tmp.rod2_1_2_dot + tmp.pin2_1_dot;
+                tmp.mb_ball2_1_dot = mb * ball2_1_dot;
                 tmp.t_9d5f2c = tmp.t_adff59 * rod_across + tmp.t_19f0c6;
                 tmp.t_a22324 = 0.5f64
                     * (tmp.t_9d5f2c * tmp.rod2_1_0
@@ -6650,30 +5229,25 @@ mod __lagrange_flyball_governor {
                 tmp.shaft_0_0_sq = tmp.shaft_0_0 * tmp.shaft_0_0;
                 tmp.slider_inertia_shaft_0_0_sq = slider_inertia * tmp.shaft_0_0_sq;
                 tmp.t_eaec2e = tmp.shaft_0_0_dot * tmp.shaft_0_0_slider_inertia;
-                tmp.t_861b05 = tmp.t_3e90ba + tmp.t_684030;
+                let t_861b05 = tmp.t_3e90ba + tmp.t_684030;
                 tmp.rod_along_shaft_0_0_sq = rod_along * tmp.shaft_0_0_sq;
                 tmp.t_cef4af = tmp.rod1_0_0_dot * tmp.shaft_0_0_rod_along;
                 tmp.shaft_0_0_0_rod_along = tmp.shaft_0_0 * tmp._0_rod_along_;
-                tmp.shaft_0_0_0_rod1_2_2_dot = tmp.shaft_0_0_0 * tmp.rod1_2_2_dot;
-                tmp.t_456346 = tmp.shaft_0_0_0_rod1_2_2_dot
-                    + tmp.shaft_0_0_0_rod1_2_2_dot;
-                tmp.shaft_0_0_0_rod1_1_2_dot = tmp.shaft_0_0_0 * tmp.rod1_1_2_dot;
-                tmp.t_f10b66 = tmp.shaft_0_0_0_rod1_1_2_dot
-                    + tmp.shaft_0_0_0_rod1_1_2_dot;
-                tmp.shaft_0_0_0_rod1_0_2_dot = tmp.shaft_0_0_0 * tmp.rod1_0_2_dot;
-                tmp.t_9bbfda = tmp.shaft_0_0_0_rod1_0_2_dot
-                    + tmp.shaft_0_0_0_rod1_0_2_dot;
-                tmp.shaft_0_0_0_shaft_0_0_dot = tmp.shaft_0_0 * tmp._0_shaft_0_0_dot_;
-                tmp.t_463aba = tmp.shaft_0_0_0_shaft_0_0_dot
-                    + tmp.shaft_0_0_0_shaft_0_0_dot;
-                tmp.shaft_0_0_0_shaft_0_1_dot = tmp.shaft_0_0 * tmp._0_shaft_0_1_dot_;
-                tmp.t_714d4a = tmp.shaft_0_0_0_shaft_0_1_dot
-                    + tmp.shaft_0_0_0_shaft_0_1_dot;
-                tmp.shaft_0_0_0_rod1_2_0 = tmp.shaft_0_0_0 * tmp.rod1_2_0;
-                tmp.t_8d3f2e = tmp.shaft_0_0_0_rod1_2_0 + tmp.shaft_0_0_0_rod1_2_0;
+                let shaft_0_0_0_rod1_2_2_dot = tmp.shaft_0_0_0 * tmp.rod1_2_2_dot;
+                tmp.t_456346 = shaft_0_0_0_rod1_2_2_dot + shaft_0_0_0_rod1_2_2_dot;
+                let shaft_0_0_0_rod1_1_2_dot = tmp.shaft_0_0_0 * tmp.rod1_1_2_dot;
+                tmp.t_f10b66 = shaft_0_0_0_rod1_1_2_dot + shaft_0_0_0_rod1_1_2_dot;
+                let shaft_0_0_0_rod1_0_2_dot = tmp.shaft_0_0_0 * tmp.rod1_0_2_dot;
+                tmp.t_9bbfda = shaft_0_0_0_rod1_0_2_dot + shaft_0_0_0_rod1_0_2_dot;
+                let shaft_0_0_0_shaft_0_0_dot = tmp.shaft_0_0 * tmp._0_shaft_0_0_dot_;
+                tmp.t_463aba = shaft_0_0_0_shaft_0_0_dot + shaft_0_0_0_shaft_0_0_dot;
+                let shaft_0_0_0_shaft_0_1_dot = tmp.shaft_0_0 * tmp._0_shaft_0_1_dot_;
+                tmp.t_714d4a = shaft_0_0_0_shaft_0_1_dot + shaft_0_0_0_shaft_0_1_dot;
+                let shaft_0_0_0_rod1_2_0 = tmp.shaft_0_0_0 * tmp.rod1_2_0;
+                tmp.t_8d3f2e = shaft_0_0_0_rod1_2_0 + shaft_0_0_0_rod1_2_0;
                 tmp.t_81fd19 = 0.5f64 * tmp.t_8d3f2e;
-                tmp.rod1_0_2_shaft_0_0_0 = tmp.rod1_0_2 * tmp.shaft_0_0_0;
-                tmp.t_80a802 = tmp.rod1_0_2_shaft_0_0_0 + tmp.rod1_0_2_shaft_0_0_0;
+                let rod1_0_2_shaft_0_0_0 = tmp.rod1_0_2 * tmp.shaft_0_0_0;
+                tmp.t_80a802 = rod1_0_2_shaft_0_0_0 + rod1_0_2_shaft_0_0_0;
                 tmp._2_shaft_0_0_rod_along_ = 2f64 * tmp.shaft_0_0_rod_along;
                 tmp.t_5789f4 = tmp.t_b68965
                     + tmp._2_shaft_0_0_rod_along_ * tmp.rod1_1_0_dot;
@@ -6688,21 +5262,18 @@ mod __lagrange_flyball_governor {
                     + tmp.t_cef4af * tmp.shaft_0_1_dot
                     + tmp.rod_along_shaft_0_0_sq * tmp.t_ebe76d;
                 tmp.t_f61da2 = tmp.rod2_0_0_dot * tmp.shaft_0_0_rod_along;
-                tmp.shaft_0_0_0_rod2_2_2_dot = tmp.shaft_0_0_0 * tmp.rod2_2_2_dot;
-                tmp.t_74f1ea = tmp.shaft_0_0_0_rod2_2_2_dot
-                    + tmp.shaft_0_0_0_rod2_2_2_dot;
-                tmp.shaft_0_0_0_rod2_1_2_dot = tmp.shaft_0_0_0 * tmp.rod2_1_2_dot;
-                tmp.t_de7d4a = tmp.shaft_0_0_0_rod2_1_2_dot
-                    + tmp.shaft_0_0_0_rod2_1_2_dot;
-                tmp.shaft_0_0_0_rod2_0_2_dot = tmp.shaft_0_0_0 * tmp.rod2_0_2_dot;
-                tmp.t_5d22fe = tmp.shaft_0_0_0_rod2_0_2_dot
-                    + tmp.shaft_0_0_0_rod2_0_2_dot;
-                tmp.shaft_0_0_0_rod2_2_0 = tmp.shaft_0_0_0 * tmp.rod2_2_0;
-                tmp.t_d449a2 = tmp.shaft_0_0_0_rod2_2_0 + tmp.shaft_0_0_0_rod2_2_0;
+                let shaft_0_0_0_rod2_2_2_dot = tmp.shaft_0_0_0 * tmp.rod2_2_2_dot;
+                tmp.t_74f1ea = shaft_0_0_0_rod2_2_2_dot + shaft_0_0_0_rod2_2_2_dot;
+                let shaft_0_0_0_rod2_1_2_dot = tmp.shaft_0_0_0 * tmp.rod2_1_2_dot;
+                tmp.t_de7d4a = shaft_0_0_0_rod2_1_2_dot + shaft_0_0_0_rod2_1_2_dot;
+                let shaft_0_0_0_rod2_0_2_dot = tmp.shaft_0_0_0 * tmp.rod2_0_2_dot;
+                tmp.t_5d22fe = shaft_0_0_0_rod2_0_2_dot + shaft_0_0_0_rod2_0_2_dot;
+                let shaft_0_0_0_rod2_2_0 = tmp.shaft_0_0_0 * tmp.rod2_2_0;
+                tmp.t_d449a2 = shaft_0_0_0_rod2_2_0 + shaft_0_0_0_rod2_2_0;
                 tmp.t_dfdf38 = 0.5f64 * tmp.t_d449a2;
                 tmp.t_bd6d1a = tmp.t_0ac70e * tmp.t_91344b;
-                tmp.rod2_0_2_shaft_0_0_0 = tmp.rod2_0_2 * tmp.shaft_0_0_0;
-                tmp.t_a4967e = tmp.rod2_0_2_shaft_0_0_0 + tmp.rod2_0_2_shaft_0_0_0;
+                let rod2_0_2_shaft_0_0_0 = tmp.rod2_0_2 * tmp.shaft_0_0_0;
+                tmp.t_a4967e = rod2_0_2_shaft_0_0_0 + rod2_0_2_shaft_0_0_0;
                 tmp.t_413ca8 = tmp.t_2f32c2
                     + tmp._2_shaft_0_0_rod_along_ * tmp.rod2_1_0_dot;
                 tmp.t_62cf10 = tmp.t_28f8ec * tmp.t_413ca8 + tmp.t_b3bac5 * tmp.t_3c4e72
@@ -6725,8 +5296,8 @@ mod __lagrange_flyball_governor {
                 tmp.pin1_1_dot = tmp.t_08c54f * tmp.shaft_1_0_dot;
                 tmp.centre1_1_dot = tmp.t_141b5a * tmp.rod1_1_2_dot + tmp.pin1_1_dot;
                 tmp.mr_centre1_1_dot = mr * tmp.centre1_1_dot;
-                tmp.ball1_1_dot = l * tmp.rod1_1_2_dot + tmp.pin1_1_dot;
-                tmp.mb_ball1_1_dot = mb * tmp.ball1_1_dot;
+                let ball1_1_dot = l * tmp.rod1_1_2_dot + tmp.pin1_1_dot;
+                tmp.mb_ball1_1_dot = mb * ball1_1_dot;
                 tmp.t_e78d5b = tmp.t_cd89b9 * rod_across + tmp.t_e9dbfb;
                 tmp.t_91f36b = 0.5f64
                     * (tmp.t_e78d5b * tmp.rod1_1_0
@@ -6736,7 +5307,7 @@ mod __lagrange_flyball_governor {
                 tmp.t_55b8ba = tmp.t_9fa0df * tmp.t_91f36b - tmp.t_f65526 * tmp.t_a4b819;
                 tmp.t_7b3019 = tmp.t_55b8ba * a1_dot + tmp.t_9688a0
                     + tmp.t_7d4e45 * tmp.t_62cf10 + tmp.t_9fa0df * tmp.t_ef2da4
-                    + tmp.t_08c54f * tmp.t_861b05 + tmp.t_ab52c4
+                    + tmp.t_08c54f * t_861b05 + tmp.t_ab52c4
                     + tmp.t_eaec2e * tmp.shaft_0_1_dot
                     + tmp.slider_inertia_shaft_0_0_sq * tmp.minus_phi_dot_sq_shaft_1_0
                     + a2_dot * tmp.t_a1b2bd + tmp.t_cbd5a0 * tmp.t_329320
@@ -6748,18 +5319,18 @@ mod __lagrange_flyball_governor {
                 tmp.rod_across_shaft_0_0_dot = rod_across * tmp.shaft_0_0_dot;
                 tmp.t_55e5b4 = tmp.rod2_0_2 * tmp.rod_across_shaft_0_0_dot;
                 tmp.t_8aed2d = tmp.rod1_0_2 * tmp.rod_across_shaft_0_0_dot;
-                tmp.rod2_0_2_0_rod2_1_2_dot = tmp.rod2_0_2_0 * tmp.rod2_1_2_dot;
-                tmp.t_93778a = tmp.rod2_0_2_0_rod2_1_2_dot + tmp.rod2_0_2_0_rod2_1_2_dot;
-                tmp.rod2_0_2_0_rod2_0_2_dot = tmp.rod2_0_2_0 * tmp.rod2_0_2_dot;
-                tmp.t_200c4a = tmp.rod2_0_2_0_rod2_0_2_dot + tmp.rod2_0_2_0_rod2_0_2_dot;
+                let rod2_0_2_0_rod2_1_2_dot = tmp.rod2_0_2_0 * tmp.rod2_1_2_dot;
+                tmp.t_93778a = rod2_0_2_0_rod2_1_2_dot + rod2_0_2_0_rod2_1_2_dot;
+                let rod2_0_2_0_rod2_0_2_dot = tmp.rod2_0_2_0 * tmp.rod2_0_2_dot;
+                tmp.t_200c4a = rod2_0_2_0_rod2_0_2_dot + rod2_0_2_0_rod2_0_2_dot;
                 tmp.t_6788a4 = tmp.rod2_0_2_rod_across * tmp.minus_shaft_0_0_phi_dot_sq
                     + tmp.rod_across_shaft_0_0_dot * tmp.t_c9b22e;
                 tmp.t_c905b6 = 0.5f64 * tmp.t_a4967e;
                 tmp.t_99d1c8 = 0.5f64 * tmp.t_409c2a;
-                tmp.rod1_0_2_0_rod1_1_2_dot = tmp.rod1_0_2_0 * tmp.rod1_1_2_dot;
-                tmp.t_9d9bc2 = tmp.rod1_0_2_0_rod1_1_2_dot + tmp.rod1_0_2_0_rod1_1_2_dot;
-                tmp.rod1_0_2_0_rod1_0_2_dot = tmp.rod1_0_2_0 * tmp.rod1_0_2_dot;
-                tmp.t_b9ce26 = tmp.rod1_0_2_0_rod1_0_2_dot + tmp.rod1_0_2_0_rod1_0_2_dot;
+                let rod1_0_2_0_rod1_1_2_dot = tmp.rod1_0_2_0 * tmp.rod1_1_2_dot;
+                tmp.t_9d9bc2 = rod1_0_2_0_rod1_1_2_dot + rod1_0_2_0_rod1_1_2_dot;
+                let rod1_0_2_0_rod1_0_2_dot = tmp.rod1_0_2_0 * tmp.rod1_0_2_dot;
+                tmp.t_b9ce26 = rod1_0_2_0_rod1_0_2_dot + rod1_0_2_0_rod1_0_2_dot;
                 tmp.t_e0129c = tmp.rod1_0_2_rod_across * tmp.minus_shaft_0_0_phi_dot_sq
                     + tmp.rod_across_shaft_0_0_dot * tmp.t_982bfc;
                 tmp.t_7cafa4 = 0.5f64 * tmp.t_80a802;
@@ -6767,7 +5338,7 @@ mod __lagrange_flyball_governor {
                 tmp.t_4d456b = tmp.slider_inertia_0_sq
                     + tmp.rod1_0_2 * tmp.rod1_0_2 * rod_across
                     + tmp.rod2_0_2 * tmp.rod2_0_2 * rod_across;
-                tmp.t_951b5c = tmp.t_7995c6 * tmp.phi_dot_sq_shaft_1_0;
+                let t_951b5c = tmp.t_7995c6 * tmp.phi_dot_sq_shaft_1_0;
                 tmp.t_59b3be = tmp.t_28f8ec * tmp.rod2_0_2_0_plus_rod2_0_2_0
                     + tmp.t_82918e * tmp.t_c9b22e;
                 tmp.t_467499 = tmp.t_c33072 * tmp.rod2_0_2_0_plus_rod2_0_2_0
@@ -6777,21 +5348,21 @@ mod __lagrange_flyball_governor {
                 tmp.t_280e72 = tmp.t_80ea24 * tmp.t_3c4e72 + tmp.t_5faeec * tmp.t_abb4da;
                 tmp.t_79b5e3 = tmp.t_165e9f
                     + tmp.rod2_0_2_2_rod_across * tmp.shaft_0_1_dot;
-                tmp.shaft_0_1_dot_2_rod_across = tmp.shaft_0_1_dot * tmp._2_rod_across_;
+                let shaft_0_1_dot_2_rod_across = tmp.shaft_0_1_dot * tmp._2_rod_across_;
                 tmp.t_121afc = tmp.t_8da3b8
                     + tmp.rod2_1_2_rod_across * tmp.minus_shaft_0_0_phi_dot_sq
                     + tmp.rod_across_shaft_0_0_dot * tmp.t_e99ce6
                     + tmp.rod2_0_2_2_rod_across * tmp.phi_dot_sq_shaft_1_0
-                    + tmp.shaft_0_1_dot_2_rod_across * tmp.t_c9b22e;
-                tmp.rod2_0_2_0_rod2_1_0_dot = tmp.rod2_0_2_0 * tmp.rod2_1_0_dot;
-                tmp.t_83f9fa = tmp.rod2_0_2_0_rod2_1_0_dot + tmp.rod2_0_2_0_rod2_1_0_dot;
-                tmp.rod1_0_2_0_rod1_1_0_dot = tmp.rod1_0_2_0 * tmp.rod1_1_0_dot;
-                tmp.t_7d38ca = tmp.rod1_0_2_0_rod1_1_0_dot + tmp.rod1_0_2_0_rod1_1_0_dot;
+                    + shaft_0_1_dot_2_rod_across * tmp.t_c9b22e;
+                let rod2_0_2_0_rod2_1_0_dot = tmp.rod2_0_2_0 * tmp.rod2_1_0_dot;
+                tmp.t_83f9fa = rod2_0_2_0_rod2_1_0_dot + rod2_0_2_0_rod2_1_0_dot;
+                let rod1_0_2_0_rod1_1_0_dot = tmp.rod1_0_2_0 * tmp.rod1_1_0_dot;
+                tmp.t_7d38ca = rod1_0_2_0_rod1_1_0_dot + rod1_0_2_0_rod1_1_0_dot;
                 tmp.t_a23bd6 = 0.5f64 * tmp.t_7d38ca + 0.5f64 * tmp.t_83f9fa;
-                tmp.rod2_0_2_0_rod2_0_0_dot = tmp.rod2_0_2_0 * tmp.rod2_0_0_dot;
-                tmp.t_d33fbe = tmp.rod2_0_2_0_rod2_0_0_dot + tmp.rod2_0_2_0_rod2_0_0_dot;
-                tmp.rod1_0_2_0_rod1_0_0_dot = tmp.rod1_0_2_0 * tmp.rod1_0_0_dot;
-                tmp.t_38c496 = tmp.rod1_0_2_0_rod1_0_0_dot + tmp.rod1_0_2_0_rod1_0_0_dot;
+                let rod2_0_2_0_rod2_0_0_dot = tmp.rod2_0_2_0 * tmp.rod2_0_0_dot;
+                tmp.t_d33fbe = rod2_0_2_0_rod2_0_0_dot + rod2_0_2_0_rod2_0_0_dot;
+                let rod1_0_2_0_rod1_0_0_dot = tmp.rod1_0_2_0 * tmp.rod1_0_0_dot;
+                tmp.t_38c496 = rod1_0_2_0_rod1_0_0_dot + rod1_0_2_0_rod1_0_0_dot;
                 tmp.t_d27df1 = 0.5f64 * tmp.t_38c496 + 0.5f64 * tmp.t_d33fbe;
                 tmp.t_1d3ce8 = tmp.t_28f8ec * tmp.rod1_0_2_0_plus_rod1_0_2_0
                     + tmp.t_82918e * tmp.t_982bfc;
@@ -6806,7 +5377,7 @@ mod __lagrange_flyball_governor {
                     + tmp.rod1_1_2_rod_across * tmp.minus_shaft_0_0_phi_dot_sq
                     + tmp.rod_across_shaft_0_0_dot * tmp.t_1e22dc
                     + tmp.rod1_0_2_2_rod_across * tmp.phi_dot_sq_shaft_1_0
-                    + tmp.shaft_0_1_dot_2_rod_across * tmp.t_982bfc;
+                    + shaft_0_1_dot_2_rod_across * tmp.t_982bfc;
                 tmp.t_250df5 = tmp.t_82ce50 * tmp.t_cd2d90 + tmp.t_372a45 * tmp.t_25bfb2
                     + tmp.t_f289e3 * tmp.t_1850e0 + tmp.t_f66461 * tmp.t_5e353f
                     + tmp.t_f061db * tmp.t_204f5c + tmp.t_334e26 * tmp.t_effb35
@@ -6824,8 +5395,8 @@ mod __lagrange_flyball_governor {
                     + (tmp.t_18594a * tmp.rod2_0_2_0_plus_rod2_0_2_0
                         + tmp.t_5faeec * tmp.t_d2c0ca) * tmp.shaft_0_1
                     + (tmp.t_4a31eb * tmp.rod2_0_2_0_plus_rod2_0_2_0
-                        + tmp.t_5faeec * tmp.t_79011e) * tmp.minus_shaft_0_0
-                    + tmp.t_951b5c + tmp.t_4d456b * tmp.shaft_0_0_phi_dot_sq
+                        + tmp.t_5faeec * tmp.t_79011e) * tmp.minus_shaft_0_0 + t_951b5c
+                    + tmp.t_4d456b * tmp.shaft_0_0_phi_dot_sq
                     + tmp.t_f2398d * tmp.t_c26b7f + tmp.t_3ca7e0 * tmp.t_22a46a
                     + tmp.t_cdf576 * tmp.t_50fc1b + tmp.t_7cafa4 * tmp.t_b71194
                     + tmp.t_e0129c * tmp.t_3208d9 + tmp.t_e558bb * tmp.shaft_0_1_dot
@@ -6836,25 +5407,25 @@ mod __lagrange_flyball_governor {
                     + tmp.t_620e32 * tmp.t_93778a + tmp.t_8aed2d * tmp.t_79dbb1
                     + tmp.t_55e5b4 * tmp.t_1fc01c + tmp.phi_dot_shaft_1_0 * tmp.t_85b722;
                 tmp.t_6148f4 = tmp.t_e0467a * tmp.t_b33396;
-                tmp.rod2_1_2_0_rod2_2_2_dot = tmp.rod2_1_2_0 * tmp.rod2_2_2_dot;
-                tmp.t_be84ba = tmp.rod2_1_2_0_rod2_2_2_dot + tmp.rod2_1_2_0_rod2_2_2_dot;
-                tmp.rod2_1_2_0_0 = tmp.rod2_1_2_0 * 0f64;
-                tmp.t_3fc782 = tmp.rod2_1_2_0_0 + tmp.rod2_1_2_0_0;
+                let rod2_1_2_0_rod2_2_2_dot = tmp.rod2_1_2_0 * tmp.rod2_2_2_dot;
+                tmp.t_be84ba = rod2_1_2_0_rod2_2_2_dot + rod2_1_2_0_rod2_2_2_dot;
+                let rod2_1_2_0_0 = tmp.rod2_1_2_0 * 0f64;
+                tmp.t_3fc782 = rod2_1_2_0_0 + rod2_1_2_0_0;
                 tmp.t_210d97 = 0.5f64 * tmp.t_3fc782;
-                tmp.rod2_1_2_0_rod2_2_0 = tmp.rod2_1_2_0 * tmp.rod2_2_0;
-                tmp.t_3a51b2 = tmp.rod2_1_2_0_rod2_2_0 + tmp.rod2_1_2_0_rod2_2_0;
+                let rod2_1_2_0_rod2_2_0 = tmp.rod2_1_2_0 * tmp.rod2_2_0;
+                tmp.t_3a51b2 = rod2_1_2_0_rod2_2_0 + rod2_1_2_0_rod2_2_0;
                 tmp.t_db51cd = 0.5f64 * tmp.t_3a51b2;
                 tmp.t_9c7f5c = tmp.t_e0467a * tmp.t_e23862;
-                tmp.rod1_1_2_0_rod1_2_2_dot = tmp.rod1_1_2_0 * tmp.rod1_2_2_dot;
-                tmp.t_a6ad02 = tmp.rod1_1_2_0_rod1_2_2_dot + tmp.rod1_1_2_0_rod1_2_2_dot;
-                tmp.rod1_1_2_0_0 = tmp.rod1_1_2_0 * 0f64;
-                tmp.t_8eccea = tmp.rod1_1_2_0_0 + tmp.rod1_1_2_0_0;
+                let rod1_1_2_0_rod1_2_2_dot = tmp.rod1_1_2_0 * tmp.rod1_2_2_dot;
+                tmp.t_a6ad02 = rod1_1_2_0_rod1_2_2_dot + rod1_1_2_0_rod1_2_2_dot;
+                let rod1_1_2_0_0 = tmp.rod1_1_2_0 * 0f64;
+                tmp.t_8eccea = rod1_1_2_0_0 + rod1_1_2_0_0;
                 tmp.t_e1b97e = 0.5f64 * tmp.t_8eccea;
-                tmp.rod1_1_2_0_rod1_2_0 = tmp.rod1_1_2_0 * tmp.rod1_2_0;
-                tmp.t_4ed2ba = tmp.rod1_1_2_0_rod1_2_0 + tmp.rod1_1_2_0_rod1_2_0;
+                let rod1_1_2_0_rod1_2_0 = tmp.rod1_1_2_0 * tmp.rod1_2_0;
+                tmp.t_4ed2ba = rod1_1_2_0_rod1_2_0 + rod1_1_2_0_rod1_2_0;
                 tmp.t_b0876a = 0.5f64 * tmp.t_4ed2ba;
                 tmp.t_88498c = tmp.t_b4fe81 * tmp.t_f0af01 + tmp.t_684207 * tmp.t_8c5305
-                    + tmp.t_951b5c + tmp.t_d9026b * tmp.minus_shaft_0_0_phi_dot_sq
+                    + t_951b5c + tmp.t_d9026b * tmp.minus_shaft_0_0_phi_dot_sq
                     + tmp.t_e302bc * tmp.t_679583 + tmp.t_f41228 * tmp.t_bd03f4
                     + tmp.t_77776e * tmp.t_3d871c + tmp.t_b95633 * tmp.t_ebe76d
                     + tmp.t_b0876a * tmp.rod1_2_0_dot_a1_dot
@@ -6870,21 +5441,21 @@ mod __lagrange_flyball_governor {
                     + tmp.t_28f8ec * tmp.t_9b5082 + tmp.t_1de740 * tmp.t_982bfc
                     + tmp.t_67636f * tmp.t_c9b22e;
                 tmp.t_15db37 = tmp.t_f8d629 * tmp.minus_shaft_0_0_phi_dot_sq;
-                tmp.t_3472f6 = l * tmp.t_3c4e72 + tmp.t_15db37;
-                tmp.t_acda0b = mb * tmp.t_3472f6;
-                tmp.t_8bc430 = tmp.t_141b5a * tmp.t_3c4e72 + tmp.t_15db37;
-                tmp.t_80f49b = mr * tmp.t_8bc430;
-                tmp.t_985cfd = tmp.t_80f49b + tmp.t_acda0b;
+                let t_3472f6 = l * tmp.t_3c4e72 + tmp.t_15db37;
+                let t_acda0b = mb * t_3472f6;
+                let t_8bc430 = tmp.t_141b5a * tmp.t_3c4e72 + tmp.t_15db37;
+                let t_80f49b = mr * t_8bc430;
+                tmp.t_985cfd = t_80f49b + t_acda0b;
                 tmp.t_54bd84 = tmp.rod1_2_2_dot * tmp.rod1_0_0_rod_across;
                 tmp.rod1_2_0_rod1_0_0_rod_across = tmp.rod1_2_0
                     * tmp.rod1_0_0_rod_across;
                 tmp.t_156f3e = tmp.t_08c54f * tmp.minus_shaft_0_0_phi_dot_sq;
-                tmp.t_6879dd = l * tmp.t_679583 + tmp.t_156f3e;
-                tmp.t_6bfd6a = mb * tmp.t_6879dd;
-                tmp.t_af0b20 = tmp.t_141b5a * tmp.t_679583 + tmp.t_156f3e;
-                tmp.t_117718 = mr * tmp.t_af0b20;
-                tmp.rod1_0_0_0_0 = tmp.rod1_0_0_0 * 0f64;
-                tmp.t_f60db2 = tmp.rod1_0_0_0_0 + tmp.rod1_0_0_0_0;
+                let t_6879dd = l * tmp.t_679583 + tmp.t_156f3e;
+                let t_6bfd6a = mb * t_6879dd;
+                let t_af0b20 = tmp.t_141b5a * tmp.t_679583 + tmp.t_156f3e;
+                let t_117718 = mr * t_af0b20;
+                let rod1_0_0_0_0 = tmp.rod1_0_0_0 * 0f64;
+                tmp.t_f60db2 = rod1_0_0_0_0 + rod1_0_0_0_0;
                 tmp.t_1c0038 = 0.5f64 * tmp.t_f60db2;
                 tmp.t_9adf5b = tmp.t_01b728 * tmp.t_bd03f4;
                 tmp.t_28e04b = tmp.t_bd520d * tmp.t_32ff45 + tmp.t_9adf5b
@@ -6892,7 +5463,7 @@ mod __lagrange_flyball_governor {
                     + tmp.t_93b589 * tmp.t_0e6732 + tmp.t_1c0038 * tmp.t_13c883
                     + tmp.t_d2932f * tmp.t_3dac7a + tmp.t_b4fe81 * tmp.t_84c5ce
                     + tmp.t_e0467a * tmp.t_aac2ba + tmp.t_28f8ec * tmp.t_b1037e
-                    + tmp.t_141b5a * tmp.t_117718 + l * tmp.t_6bfd6a
+                    + tmp.t_141b5a * t_117718 + l * t_6bfd6a
                     + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_3d871c
                     + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.rod1_2_0_dot_a1_dot
                     + tmp.t_311604 * tmp.t_a5fab1 + tmp.t_54bd84 * tmp.t_87f1cc
@@ -6900,8 +5471,8 @@ mod __lagrange_flyball_governor {
                 tmp.t_9beb4b = tmp.rod2_2_2_dot * tmp.rod2_0_0_rod_across;
                 tmp.rod2_2_0_rod2_0_0_rod_across = tmp.rod2_2_0
                     * tmp.rod2_0_0_rod_across;
-                tmp.rod2_0_0_0_0 = tmp.rod2_0_0_0 * 0f64;
-                tmp.t_19b176 = tmp.rod2_0_0_0_0 + tmp.rod2_0_0_0_0;
+                let rod2_0_0_0_0 = tmp.rod2_0_0_0 * 0f64;
+                tmp.t_19b176 = rod2_0_0_0_0 + rod2_0_0_0_0;
                 tmp.t_c3b851 = 0.5f64 * tmp.t_19b176;
                 tmp.t_284cb4 = tmp.t_52f7b7 * tmp.t_baaa86 + tmp.t_f086d5 * tmp.t_c7f930
                     + tmp.t_d3a2ff * tmp.t_352246 + tmp.t_b3bac5 * tmp.t_8c2f40
@@ -6909,7 +5480,7 @@ mod __lagrange_flyball_governor {
                     + tmp.t_c3b851 * tmp.a2_dot_rod2_2_2_dot
                     + tmp.t_5faeec * tmp.t_c68d72 + tmp.t_684207 * tmp.t_fa3fce
                     + tmp.t_e0467a * tmp.t_90bc3a + tmp.t_28f8ec * tmp.t_522dd6
-                    + tmp.t_141b5a * tmp.t_80f49b + l * tmp.t_acda0b
+                    + tmp.t_141b5a * t_80f49b + l * t_acda0b
                     + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_91344b
                     + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_cfba88
                     + tmp.t_bcd434 * tmp.t_e437a9 + tmp.t_9beb4b * tmp.rod2_2_2_a2_dot
@@ -6917,8 +5488,8 @@ mod __lagrange_flyball_governor {
                 tmp.pin2_0_dot = tmp.t_f8d629 * tmp.shaft_0_0_dot;
                 tmp.centre2_0_dot = tmp.t_141b5a * tmp.rod2_0_2_dot + tmp.pin2_0_dot;
                 tmp.mr_centre2_0_dot = mr * tmp.centre2_0_dot;
-                tmp.ball2_0_dot = l * tmp.rod2_0_2_dot + tmp.pin2_0_dot;
-                tmp.mb_ball2_0_dot = mb * tmp.ball2_0_dot;
+                let ball2_0_dot = l * tmp.rod2_0_2_dot + tmp.pin2_0_dot;
+                tmp.mb_ball2_0_dot = mb * ball2_0_dot;
                 tmp.t_fc74f3 = 0.5f64
                     * (tmp.t_9d5f2c * tmp.rod2_0_0
                         + tmp.rod2_0_0_rod_across * tmp.t_adff59
@@ -6930,11 +5501,10 @@ mod __lagrange_flyball_governor {
                         + tmp.shaft_0_1_0 * tmp.t_f2dd08);
                 tmp.t_166952 = tmp.t_cbd5a0 * tmp.t_49cc84 - tmp.t_7d4e45 * tmp.t_fc74f3;
                 tmp.t_3e6e05 = tmp.t_f64281 * tmp.shaft_0_0_dot;
-                tmp.t_f05c4a = tmp.t_117718 + tmp.t_6bfd6a;
+                tmp.t_f05c4a = t_117718 + t_6bfd6a;
                 tmp._0_shaft_0_1_rod_along_ = 0f64 * tmp.shaft_0_1_rod_along;
-                tmp.shaft_0_1_0_rod1_2_2_dot = tmp.shaft_0_1_0 * tmp.rod1_2_2_dot;
-                tmp.t_396a6e = tmp.shaft_0_1_0_rod1_2_2_dot
-                    + tmp.shaft_0_1_0_rod1_2_2_dot;
+                let shaft_0_1_0_rod1_2_2_dot = tmp.shaft_0_1_0 * tmp.rod1_2_2_dot;
+                tmp.t_396a6e = shaft_0_1_0_rod1_2_2_dot + shaft_0_1_0_rod1_2_2_dot;
             }
             #[inline(never)]
             fn part4(
@@ -6967,8 +5537,8 @@ mod __lagrange_flyball_governor {
                 let phi_ddot = q_ddot[0];
                 let a1_ddot = q_ddot[2];
                 let a2_ddot = q_ddot[3];
-                tmp.shaft_0_1_0_rod1_2_0 = tmp.shaft_0_1_0 * tmp.rod1_2_0;
-                tmp.t_72a50e = tmp.shaft_0_1_0_rod1_2_0 + tmp.shaft_0_1_0_rod1_2_0;
+                let shaft_0_1_0_rod1_2_0 = tmp.shaft_0_1_0 * tmp.rod1_2_0;
+                tmp.t_72a50e = shaft_0_1_0_rod1_2_0 + shaft_0_1_0_rod1_2_0;
                 tmp.t_0db669 = 0.5f64 * tmp.t_72a50e;
                 tmp.t_7a9b00 = tmp.t_e0467a * tmp.t_c61402 + tmp.t_01b728 * tmp.t_679583
                     + tmp.t_d3a2ff * tmp.t_ed8166 + tmp.t_470962 * tmp.t_3d871c
@@ -6980,11 +5550,10 @@ mod __lagrange_flyball_governor {
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_13c883
                     + tmp.t_c48139 * tmp.shaft_0_0_dot
                     + tmp.rod_along_shaft_0_1_sq * tmp.t_bd03f4;
-                tmp.shaft_0_1_0_rod2_2_2_dot = tmp.shaft_0_1_0 * tmp.rod2_2_2_dot;
-                tmp.t_ec6dfa = tmp.shaft_0_1_0_rod2_2_2_dot
-                    + tmp.shaft_0_1_0_rod2_2_2_dot;
-                tmp.shaft_0_1_0_rod2_2_0 = tmp.shaft_0_1_0 * tmp.rod2_2_0;
-                tmp.t_1821f2 = tmp.shaft_0_1_0_rod2_2_0 + tmp.shaft_0_1_0_rod2_2_0;
+                let shaft_0_1_0_rod2_2_2_dot = tmp.shaft_0_1_0 * tmp.rod2_2_2_dot;
+                tmp.t_ec6dfa = shaft_0_1_0_rod2_2_2_dot + shaft_0_1_0_rod2_2_2_dot;
+                let shaft_0_1_0_rod2_2_0 = tmp.shaft_0_1_0 * tmp.rod2_2_0;
+                tmp.t_1821f2 = shaft_0_1_0_rod2_2_0 + shaft_0_1_0_rod2_2_0;
                 tmp.t_8f7bc0 = 0.5f64 * tmp.t_1821f2;
                 tmp.t_7113cf = tmp.t_f086d5 * tmp.t_3c4e72;
                 tmp.t_eb6f1e = tmp.t_e0467a * tmp.t_12af74 + tmp.t_7113cf
@@ -7003,39 +5572,39 @@ mod __lagrange_flyball_governor {
                         + tmp.shaft_0_1_0 * tmp.t_0844a2);
                 tmp.pin1_0_dot = tmp.t_08c54f * tmp.shaft_0_0_dot;
                 tmp.centre1_0_dot = tmp.t_141b5a * tmp.rod1_0_2_dot + tmp.pin1_0_dot;
-                tmp.mr_centre1_0_dot = mr * tmp.centre1_0_dot;
-                tmp.ball1_0_dot = l * tmp.rod1_0_2_dot + tmp.pin1_0_dot;
-                tmp.mb_ball1_0_dot = mb * tmp.ball1_0_dot;
+                let mr_centre1_0_dot = mr * tmp.centre1_0_dot;
+                let ball1_0_dot = l * tmp.rod1_0_2_dot + tmp.pin1_0_dot;
+                let mb_ball1_0_dot = mb * ball1_0_dot;
                 tmp.t_973f71 = 0.5f64
                     * (tmp.t_e78d5b * tmp.rod1_0_0
                         + tmp.rod1_0_0_rod_across * tmp.t_cd89b9
                         + tmp.rod1_0_0 * tmp.t_cfb732 + tmp.rod1_0_0 * tmp.t_5857b8)
-                    + l * tmp.mb_ball1_0_dot + tmp.t_141b5a * tmp.mr_centre1_0_dot;
+                    + l * mb_ball1_0_dot + tmp.t_141b5a * mr_centre1_0_dot;
                 tmp.t_3bdc78 = tmp.t_9fa0df * tmp.t_973f71 - tmp.t_f65526 * tmp.t_35889e;
-                tmp.t_bd1461 = tmp.t_3bdc78 * a1_dot + tmp.t_182e95
+                let t_bd1461 = tmp.t_3bdc78 * a1_dot + tmp.t_182e95
                     + tmp.t_7d4e45 * tmp.t_eb6f1e + tmp.t_9fa0df * tmp.t_7a9b00
                     + tmp.t_08c54f * tmp.t_f05c4a
                     + tmp.t_5bbc63 * tmp.minus_phi_dot_sq_shaft_1_0 + tmp.t_3e6e05
                     + tmp.slider_inertia_shaft_0_1_sq * tmp.minus_shaft_0_0_phi_dot_sq
                     + a2_dot * tmp.t_166952 + tmp.t_cbd5a0 * tmp.t_284cb4
                     + tmp.t_f65526 * tmp.t_28e04b + tmp.t_f8d629 * tmp.t_985cfd;
-                tmp.rod2_0_2_0_rod2_2_2_dot = tmp.rod2_0_2_0 * tmp.rod2_2_2_dot;
-                tmp.t_0aaf0a = tmp.rod2_0_2_0_rod2_2_2_dot + tmp.rod2_0_2_0_rod2_2_2_dot;
-                tmp.rod2_0_2_0_0 = tmp.rod2_0_2_0 * 0f64;
-                tmp.t_b773fa = tmp.rod2_0_2_0_0 + tmp.rod2_0_2_0_0;
+                let rod2_0_2_0_rod2_2_2_dot = tmp.rod2_0_2_0 * tmp.rod2_2_2_dot;
+                tmp.t_0aaf0a = rod2_0_2_0_rod2_2_2_dot + rod2_0_2_0_rod2_2_2_dot;
+                let rod2_0_2_0_0 = tmp.rod2_0_2_0 * 0f64;
+                tmp.t_b773fa = rod2_0_2_0_0 + rod2_0_2_0_0;
                 tmp.t_0e85b4 = 0.5f64 * tmp.t_b773fa;
-                tmp.rod2_0_2_0_rod2_2_0 = tmp.rod2_0_2_0 * tmp.rod2_2_0;
-                tmp.t_60088a = tmp.rod2_0_2_0_rod2_2_0 + tmp.rod2_0_2_0_rod2_2_0;
+                let rod2_0_2_0_rod2_2_0 = tmp.rod2_0_2_0 * tmp.rod2_2_0;
+                tmp.t_60088a = rod2_0_2_0_rod2_2_0 + rod2_0_2_0_rod2_2_0;
                 tmp.t_d0bc93 = 0.5f64 * tmp.t_60088a;
-                tmp.rod1_0_2_0_rod1_2_2_dot = tmp.rod1_0_2_0 * tmp.rod1_2_2_dot;
-                tmp.t_c106de = tmp.rod1_0_2_0_rod1_2_2_dot + tmp.rod1_0_2_0_rod1_2_2_dot;
-                tmp.rod1_0_2_0_0 = tmp.rod1_0_2_0 * 0f64;
-                tmp.t_fa6fca = tmp.rod1_0_2_0_0 + tmp.rod1_0_2_0_0;
+                let rod1_0_2_0_rod1_2_2_dot = tmp.rod1_0_2_0 * tmp.rod1_2_2_dot;
+                tmp.t_c106de = rod1_0_2_0_rod1_2_2_dot + rod1_0_2_0_rod1_2_2_dot;
+                let rod1_0_2_0_0 = tmp.rod1_0_2_0 * 0f64;
+                tmp.t_fa6fca = rod1_0_2_0_0 + rod1_0_2_0_0;
                 tmp.t_052b2b = 0.5f64 * tmp.t_fa6fca;
-                tmp.rod1_0_2_0_rod1_2_0 = tmp.rod1_0_2_0 * tmp.rod1_2_0;
-                tmp.t_54d32e = tmp.rod1_0_2_0_rod1_2_0 + tmp.rod1_0_2_0_rod1_2_0;
+                let rod1_0_2_0_rod1_2_0 = tmp.rod1_0_2_0 * tmp.rod1_2_0;
+                tmp.t_54d32e = rod1_0_2_0_rod1_2_0 + rod1_0_2_0_rod1_2_0;
                 tmp.t_f3413a = 0.5f64 * tmp.t_54d32e;
-                tmp.t_550702 = tmp.t_d2932f * tmp.t_1850e0 + tmp.t_5faeec * tmp.t_79b5e3
+                let t_550702 = tmp.t_d2932f * tmp.t_1850e0 + tmp.t_5faeec * tmp.t_79b5e3
                     + tmp.t_7995c6 * tmp.minus_shaft_0_0_phi_dot_sq
                     + tmp.t_4d456b * tmp.phi_dot_sq_shaft_1_0
                     + tmp.t_f2398d * tmp.t_679583 + tmp.t_3ca7e0 * tmp.t_bd03f4
@@ -7052,23 +5621,23 @@ mod __lagrange_flyball_governor {
                     + tmp.t_ca965a * tmp.t_0aaf0a + tmp.t_e0467a * tmp.t_d33fbe
                     + tmp.t_28f8ec * tmp.t_83f9fa + tmp.t_8aed2d * tmp.t_1e22dc
                     + tmp.t_55e5b4 * tmp.t_e99ce6;
-                tmp.t_8588dd = l * tmp.t_1fc01c + tmp.pin2_0_dot;
-                tmp.t_80cd0f = mb * tmp.t_8588dd;
+                let t_8588dd = l * tmp.t_1fc01c + tmp.pin2_0_dot;
+                let t_80cd0f = mb * t_8588dd;
                 tmp.t_65205a = tmp.t_141b5a * tmp.t_1fc01c + tmp.pin2_0_dot;
-                tmp.t_c4b3a8 = mr * tmp.t_65205a;
-                tmp.t_6a93c2 = tmp.t_c4b3a8 + tmp.t_80cd0f;
-                tmp.t_aa9c9c = l * tmp.t_79dbb1 + tmp.pin1_0_dot;
-                tmp.t_c743fb = mb * tmp.t_aa9c9c;
+                let t_c4b3a8 = mr * tmp.t_65205a;
+                let t_6a93c2 = t_c4b3a8 + t_80cd0f;
+                let t_aa9c9c = l * tmp.t_79dbb1 + tmp.pin1_0_dot;
+                let t_c743fb = mb * t_aa9c9c;
                 tmp.t_9c0a34 = tmp.t_141b5a * tmp.t_79dbb1 + tmp.pin1_0_dot;
-                tmp.t_0736e8 = mr * tmp.t_9c0a34;
+                let t_0736e8 = mr * tmp.t_9c0a34;
                 tmp.t_4c44ae = tmp.t_58dfe7 * tmp.t_275722;
                 tmp.t_535828 = tmp.t_d656a5 * tmp.t_6b9766 + tmp.t_f15ba7 * tmp.t_204f5c
                     + (tmp.t_a5a0b5 * tmp.t_75ec4c + tmp.t_65d39d * tmp.t_3be2c6
                         + (tmp.t_4c44ae + tmp.t_3ec4c6 * tmp.t_44f286));
                 tmp.t_b86509 = tmp.t_535828 + tmp.t_470962 * tmp.t_5e353f
                     + tmp.t_de29e9 * tmp.t_587656 + tmp.t_f7bcf7 * tmp.t_b01cfc
-                    + tmp.t_e0467a * tmp.t_e34336 + tmp.t_141b5a * tmp.t_0736e8
-                    + l * tmp.t_c743fb + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_25bfb2
+                    + tmp.t_e0467a * tmp.t_e34336 + tmp.t_141b5a * t_0736e8
+                    + l * t_c743fb + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_25bfb2
                     + tmp.rod_across_rod1_1_0_sq * tmp.t_79dbb1;
                 tmp.t_939a06 = tmp.t_276753 * tmp.t_bc591e;
                 tmp.t_ff0580 = tmp.t_d656a5 * tmp.t_b3dbfe + tmp.t_f743d7 * tmp.t_b6a442
@@ -7076,10 +5645,10 @@ mod __lagrange_flyball_governor {
                         + (tmp.t_939a06 + tmp.t_3ec4c6 * tmp.t_51d742));
                 tmp.t_e04c2b = tmp.t_ff0580 + tmp.t_702a0a * tmp.t_81b02e
                     + tmp.t_de29e9 * tmp.t_409c2a + tmp.t_0ac70e * tmp.t_34da18
-                    + tmp.t_e0467a * tmp.t_c2b8b2 + tmp.t_141b5a * tmp.t_c4b3a8
-                    + l * tmp.t_80cd0f + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_b1d7d1
+                    + tmp.t_e0467a * tmp.t_c2b8b2 + tmp.t_141b5a * t_c4b3a8
+                    + l * t_80cd0f + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_b1d7d1
                     + tmp.rod_across_rod2_1_0_sq * tmp.t_1fc01c;
-                tmp.t_7cf004 = tmp.t_0736e8 + tmp.t_c743fb;
+                let t_7cf004 = t_0736e8 + t_c743fb;
                 tmp.t_eae82a = tmp.t_a5a0b5 * tmp.t_f10b66;
                 tmp.t_99ac74 = tmp.t_eae82a + tmp.t_cef4af * tmp.minus_shaft_0_0
                     + (tmp.t_d656a5 * tmp.t_5789f4 + tmp.t_65d39d * tmp.t_714d4a
@@ -7098,19 +5667,19 @@ mod __lagrange_flyball_governor {
                     + tmp.rod_along_shaft_0_0_sq * tmp.t_34da18;
                 tmp.t_63000b = tmp.t_800f44 * tmp.shaft_0_1
                     + tmp.t_eaec2e * tmp.minus_shaft_0_0;
-                tmp.t_3597a6 = tmp.t_63000b + tmp.t_7d4e45 * tmp.t_e153e6
-                    + tmp.t_9fa0df * tmp.t_dc514b + tmp.t_08c54f * tmp.t_7cf004
+                let t_3597a6 = tmp.t_63000b + tmp.t_7d4e45 * tmp.t_e153e6
+                    + tmp.t_9fa0df * tmp.t_dc514b + tmp.t_08c54f * t_7cf004
                     + tmp.t_5bbc63 * tmp.shaft_0_1_dot
                     + tmp.shaft_0_0_dot_slider_inertia * tmp.shaft_0_0_sq
                     + tmp.t_cbd5a0 * tmp.t_e04c2b + tmp.t_f65526 * tmp.t_b86509
-                    + tmp.t_f8d629 * tmp.t_6a93c2;
+                    + tmp.t_f8d629 * t_6a93c2;
                 tmp.t_cf67e4 = tmp.t_d656a5 * tmp.t_9b5082;
                 tmp.t_fe7080 = tmp.t_d656a5 * tmp.t_58ac1a;
                 tmp.t_717e1f = tmp.t_58dfe7 * tmp.t_f0af01 + tmp.t_276753 * tmp.t_8c5305
                     + (tmp.t_84a01d * tmp.t_a0723e + tmp.t_a5a0b5 * tmp.t_f70fd2)
                     + (tmp.t_612986 * tmp.t_0de89e + tmp.t_deef0a * tmp.t_325376
                         + (tmp.t_1de740 * tmp.t_cd2d90 + tmp.t_67636f * tmp.t_56f0fc));
-                tmp.t_1fb76b = tmp.t_717e1f + tmp.t_7995c6 * tmp.phi_dot_shaft_1_0
+                let t_1fb76b = tmp.t_717e1f + tmp.t_7995c6 * tmp.phi_dot_shaft_1_0
                     + tmp.t_d9026b * tmp.shaft_0_1_dot + tmp.t_f289e3 * tmp.t_0e6732
                     + tmp.t_4cffb0 * tmp.t_7706d2 + tmp.t_ba8695 * tmp.t_e34336
                     + tmp.t_5a81cf * tmp.t_1a219a + tmp.t_3ec4c6 * tmp.t_e23862
@@ -7118,23 +5687,23 @@ mod __lagrange_flyball_governor {
                     + tmp.t_8cb489 * tmp.t_8d2b66 + tmp.t_c994d5 * tmp.t_c2b8b2
                     + tmp.t_620e32 * tmp.t_1296d2 + tmp.t_3ec4c6 * tmp.t_b33396
                     + tmp.t_cf67e4;
-                tmp.t_b8dd76 = tmp.t_951f43 + tmp.t_3369a6;
-                tmp.t_ae5c21 = tmp.t_ace564 + tmp.t_d57de6;
+                let t_b8dd76 = tmp.t_951f43 + tmp.t_3369a6;
+                let t_ae5c21 = tmp.t_ace564 + tmp.t_d57de6;
                 tmp.t_cf8694 = tmp.t_f64281 * tmp.shaft_0_1;
                 tmp.t_8572af = tmp.t_634719 * tmp.minus_shaft_0_0 + tmp.t_cf8694;
-                tmp.t_d234ff = tmp.t_8572af + tmp.t_7d4e45 * tmp.t_7dd2a7
-                    + tmp.t_9fa0df * tmp.t_307208 + tmp.t_08c54f * tmp.t_ae5c21
+                let t_d234ff = tmp.t_8572af + tmp.t_7d4e45 * tmp.t_7dd2a7
+                    + tmp.t_9fa0df * tmp.t_307208 + tmp.t_08c54f * t_ae5c21
                     + tmp.t_5bbc63 * tmp.shaft_0_0_dot
                     + tmp.slider_inertia_shaft_0_1_sq * tmp.shaft_0_1_dot
                     + tmp.t_cbd5a0 * tmp.t_d2ca1e + tmp.t_f65526 * tmp.t_f21ddb
-                    + tmp.t_f8d629 * tmp.t_b8dd76;
+                    + tmp.t_f8d629 * t_b8dd76;
                 tmp.t_06867f = tmp.t_3ec4c6 * tmp.t_d33fbe;
                 tmp.t_dad842 = tmp.t_3ec4c6 * tmp.t_38c496;
                 tmp.t_62e383 = tmp.t_65d39d * tmp.t_1850e0 + tmp.t_77bd7a * tmp.t_79b5e3
                     + (tmp.t_84a01d * tmp.t_b9ce26 + tmp.t_a5a0b5 * tmp.t_9d9bc2)
                     + (tmp.t_612986 * tmp.t_200c4a + tmp.t_deef0a * tmp.t_93778a
                         + (tmp.t_8aed2d * tmp.t_3208d9 + tmp.t_55e5b4 * tmp.t_e4f495));
-                tmp.t_092e56 = tmp.t_62e383 + tmp.t_7995c6 * tmp.shaft_0_1_dot
+                let t_092e56 = tmp.t_62e383 + tmp.t_7995c6 * tmp.shaft_0_1_dot
                     + tmp.t_4d456b * tmp.phi_dot_shaft_1_0 + tmp.t_f2398d * tmp.t_25bfb2
                     + tmp.t_3ca7e0 * tmp.t_5e353f + tmp.t_cdf576 * tmp.t_79dbb1
                     + tmp.t_7cafa4 * tmp.t_b01cfc + tmp.t_dad842
@@ -7142,20 +5711,19 @@ mod __lagrange_flyball_governor {
                     + tmp.t_308b7f * tmp.t_81b02e + tmp.t_99d1c8 * tmp.t_1fc01c
                     + tmp.t_c905b6 * tmp.t_34da18 + tmp.t_06867f
                     + tmp.t_d656a5 * tmp.t_83f9fa;
-                tmp.t_3a447e = tmp.phi_dot_shaft_1_0 * tmp.t_092e56
-                    - tmp.shaft_1_0_dot * tmp.t_d234ff
-                    + (-tmp.shaft_1_0_dot * tmp.t_1fb76b
-                        - tmp.phi_dot_shaft_1_0 * tmp.t_3597a6);
-                tmp.t_5ccf0f = tmp.t_141b5a * tmp.t_5fe2fd + tmp.t_15db37;
-                tmp.t_fe3ea0 = mr * tmp.t_5ccf0f;
-                tmp.t_09ab1e = l * tmp.t_5fe2fd + tmp.t_15db37;
-                tmp.t_57161d = mb * tmp.t_09ab1e;
-                tmp.t_f2dab8 = tmp.t_57161d + tmp.t_fe3ea0;
+                tmp.t_3a447e = tmp.phi_dot_shaft_1_0 * t_092e56
+                    - tmp.shaft_1_0_dot * t_d234ff
+                    + (-tmp.shaft_1_0_dot * t_1fb76b - tmp.phi_dot_shaft_1_0 * t_3597a6);
+                let t_5ccf0f = tmp.t_141b5a * tmp.t_5fe2fd + tmp.t_15db37;
+                let t_fe3ea0 = mr * t_5ccf0f;
+                let t_09ab1e = l * tmp.t_5fe2fd + tmp.t_15db37;
+                let t_57161d = mb * t_09ab1e;
+                let t_f2dab8 = t_57161d + t_fe3ea0;
                 tmp.t_8e62f3 = tmp.t_a5fab1 * tmp._2_rod1_1_0_rod_across_;
-                tmp.t_a704b4 = tmp.t_141b5a * tmp.t_50fc1b + tmp.t_156f3e;
-                tmp.t_56652a = mr * tmp.t_a704b4;
-                tmp.t_77782e = l * tmp.t_50fc1b + tmp.t_156f3e;
-                tmp.t_a89413 = mb * tmp.t_77782e;
+                let t_a704b4 = tmp.t_141b5a * tmp.t_50fc1b + tmp.t_156f3e;
+                let t_56652a = mr * t_a704b4;
+                let t_77782e = l * tmp.t_50fc1b + tmp.t_156f3e;
+                let t_a89413 = mb * t_77782e;
                 tmp.rod_across_rod1_0_2_dot = rod_across * tmp.rod1_0_2_dot;
                 tmp.t_73e09e = tmp.rod1_1_0_rod_across * tmp.t_679583
                     + tmp.rod_across_rod1_0_2_dot * tmp.t_a5fab1;
@@ -7186,8 +5754,8 @@ mod __lagrange_flyball_governor {
                     + tmp.t_f7bcf7 * tmp.t_b71194 + tmp.t_d3a2ff * tmp.t_e34336
                     + tmp.t_f289e3 * tmp.t_3be2c6 + tmp.t_c33737
                     + tmp.t_73e09e * tmp.t_204f5c + tmp.t_de29e9 * tmp.t_44f286
-                    + tmp.t_e0467a * tmp.t_6b9766 + l * tmp.t_a89413
-                    + tmp.t_141b5a * tmp.t_56652a
+                    + tmp.t_e0467a * tmp.t_6b9766 + l * t_a89413
+                    + tmp.t_141b5a * t_56652a
                     + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_c26b7f
                     + tmp.t_f15ba7 * tmp.t_5e353f
                     + tmp.rod_across_rod1_1_0_sq * tmp.t_50fc1b
@@ -7222,13 +5790,13 @@ mod __lagrange_flyball_governor {
                     + tmp.t_0ac70e * tmp.t_dfdf7a + tmp.t_d3a2ff * tmp.t_c2b8b2
                     + tmp.t_8bd2fd * tmp.t_ba92ba + tmp.t_ed3b1b
                     + tmp.t_8e0efb * tmp.t_b6a442 + tmp.t_de29e9 * tmp.t_51d742
-                    + tmp.t_e0467a * tmp.t_b3dbfe + l * tmp.t_57161d
-                    + tmp.t_141b5a * tmp.t_fe3ea0
+                    + tmp.t_e0467a * tmp.t_b3dbfe + l * t_57161d
+                    + tmp.t_141b5a * t_fe3ea0
                     + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_8d45b3
                     + tmp.t_f743d7 * tmp.t_81b02e
                     + tmp.rod_across_rod2_1_0_sq * tmp.t_5fe2fd
                     + tmp.t_a14353 * tmp.t_1fc01c;
-                tmp.t_f258e5 = tmp.t_a89413 + tmp.t_56652a;
+                let t_f258e5 = t_a89413 + t_56652a;
                 tmp.t_8634e4 = tmp.shaft_0_0_rod_along * tmp._2_shaft_0_0_dot_;
                 tmp.t_f0f8e7 = tmp.t_5a81cf * tmp.t_f10b66;
                 tmp.t_4deb26 = tmp.t_82918e * tmp.t_3d871c + tmp.t_28f8ec * tmp.t_3fd322;
@@ -7286,7 +5854,7 @@ mod __lagrange_flyball_governor {
                     + tmp.rod_along_shaft_0_0_sq * tmp.t_dfdf7a
                     + tmp.t_8634e4 * tmp.t_34da18;
                 tmp._2_shaft_0_0_slider_inertia_ = 2f64 * tmp.shaft_0_0_slider_inertia;
-                tmp.t_802149 = tmp.t_800f44 * tmp.shaft_0_1_dot
+                let t_802149 = tmp.t_800f44 * tmp.shaft_0_1_dot
                     + (tmp.shaft_0_1_slider_inertia * tmp.minus_shaft_0_0_phi_dot_sq
                         + tmp.shaft_0_0_dot_slider_inertia * tmp.shaft_0_1_dot
                         + tmp._2_shaft_0_0_slider_inertia_
@@ -7297,31 +5865,30 @@ mod __lagrange_flyball_governor {
                         + tmp.shaft_0_0_dot_slider_inertia * tmp.shaft_0_0_dot)
                         * tmp.minus_shaft_0_0 + tmp.t_7d4e45 * tmp.t_719cd2
                     + tmp.t_554870 + tmp.t_9fa0df * tmp.t_125066
-                    + tmp.t_08c54f * tmp.t_f258e5
-                    + tmp.t_5bbc63 * tmp.phi_dot_sq_shaft_1_0
+                    + tmp.t_08c54f * t_f258e5 + tmp.t_5bbc63 * tmp.phi_dot_sq_shaft_1_0
                     + tmp.t_eaec2e * tmp.phi_dot_shaft_1_0
                     + tmp.slider_inertia_shaft_0_0_sq * tmp.minus_shaft_0_0_phi_dot_sq
                     + tmp.t_cbd5a0 * tmp.t_3a4f29 + tmp.t_f65526 * tmp.t_f174ca
-                    + tmp._2_shaft_0_0_dot_ * tmp.t_eaec2e + tmp.t_f8d629 * tmp.t_f2dab8;
-                tmp.t_cddc7e = tmp.mb_ball2_1_dot + tmp.mr_centre2_1_dot;
+                    + tmp._2_shaft_0_0_dot_ * tmp.t_eaec2e + tmp.t_f8d629 * t_f2dab8;
+                let t_cddc7e = tmp.mb_ball2_1_dot + tmp.mr_centre2_1_dot;
                 tmp.t_b11dab = tmp.t_f65526 * tmp.t_91f36b;
                 tmp.t_014b07 = tmp.t_cbd5a0 * tmp.t_a22324;
-                tmp.t_c4c319 = tmp.mb_ball1_1_dot + tmp.mr_centre1_1_dot;
+                let t_c4c319 = tmp.mb_ball1_1_dot + tmp.mr_centre1_1_dot;
                 tmp.t_3dba09 = tmp.t_9fa0df * tmp.t_a4b819;
                 tmp.t_4f0816 = tmp.t_7d4e45 * tmp.t_f4540a;
-                tmp.t_2514fe = tmp.t_4f0816 + tmp.t_3dba09 + tmp.t_08c54f * tmp.t_c4c319
+                tmp.t_2514fe = tmp.t_4f0816 + tmp.t_3dba09 + tmp.t_08c54f * t_c4c319
                     + tmp.shaft_0_0_slider_inertia * tmp.t_1446d8 + tmp.t_014b07
-                    + tmp.t_b11dab + tmp.t_f8d629 * tmp.t_cddc7e;
-                tmp.t_9dc6d1 = tmp.mb_ball2_0_dot + tmp.mr_centre2_0_dot;
+                    + tmp.t_b11dab + tmp.t_f8d629 * t_cddc7e;
+                let t_9dc6d1 = tmp.mb_ball2_0_dot + tmp.mr_centre2_0_dot;
                 tmp.t_f57fae = tmp.t_f65526 * tmp.t_973f71;
                 tmp.t_fb28ed = tmp.t_cbd5a0 * tmp.t_fc74f3;
-                tmp.t_3a2098 = tmp.mb_ball1_0_dot + tmp.mr_centre1_0_dot;
+                let t_3a2098 = mb_ball1_0_dot + mr_centre1_0_dot;
                 tmp.t_9f3c76 = tmp.t_9fa0df * tmp.t_35889e;
                 tmp.t_3b8054 = tmp.t_7d4e45 * tmp.t_49cc84;
-                tmp.t_feca46 = tmp.t_3b8054 + tmp.t_9f3c76 + tmp.t_08c54f * tmp.t_3a2098
+                tmp.t_feca46 = tmp.t_3b8054 + tmp.t_9f3c76 + tmp.t_08c54f * t_3a2098
                     + tmp.shaft_0_1_slider_inertia * tmp.t_1446d8 + tmp.t_fb28ed
-                    + tmp.t_f57fae + tmp.t_f8d629 * tmp.t_9dc6d1;
-                tmp.t_dbe89b = tmp._0_slider_inertia_
+                    + tmp.t_f57fae + tmp.t_f8d629 * t_9dc6d1;
+                let t_dbe89b = tmp._0_slider_inertia_
                     * (tmp._0_shaft_0_1_dot_ + tmp._0_shaft_0_0_dot_);
                 tmp.t_97e17c = tmp.t_3503a0 + tmp.t_f2dd08 * rod_across;
                 tmp.t_e57849 = tmp.t_5800ee + tmp.t_0844a2 * rod_across;
@@ -7332,7 +5899,7 @@ mod __lagrange_flyball_governor {
                     + 0.5f64
                         * (tmp.t_97e17c * tmp.rod2_1_2 + tmp.t_adff59 * tmp.rod2_1_2_0
                             + tmp.t_04ae35 * tmp.rod2_1_2_0
-                            + tmp.t_f2dd08 * tmp.rod2_1_2_rod_across) + tmp.t_dbe89b;
+                            + tmp.t_f2dd08 * tmp.rod2_1_2_rod_across) + t_dbe89b;
                 tmp.t_4336d8 = 0.5f64
                     * (tmp.t_e57849 * tmp.rod1_0_2 + tmp.t_cd89b9 * tmp.rod1_0_2_0
                         + tmp.t_a8b33c * tmp.rod1_0_2_0
@@ -7340,55 +5907,54 @@ mod __lagrange_flyball_governor {
                     + 0.5f64
                         * (tmp.t_97e17c * tmp.rod2_0_2 + tmp.t_adff59 * tmp.rod2_0_2_0
                             + tmp.t_04ae35 * tmp.rod2_0_2_0
-                            + tmp.rod2_0_2_rod_across * tmp.t_f2dd08) + tmp.t_dbe89b;
+                            + tmp.rod2_0_2_rod_across * tmp.t_f2dd08) + t_dbe89b;
                 tmp.t_4d3788 = (tmp.shaft_0_0 * tmp.t_4336d8
                     + tmp.shaft_1_0 * tmp.t_7c7ed6 + tmp.shaft_1_0 * tmp.t_feca46
-                    - tmp.shaft_0_0 * tmp.t_2514fe) * phi_dot
-                    + tmp.shaft_0_0 * tmp.t_802149 + tmp.t_3a447e
-                    + tmp.shaft_1_0 * tmp.t_550702 - tmp.shaft_0_0 * tmp.t_bd1461
+                    - tmp.shaft_0_0 * tmp.t_2514fe) * phi_dot + tmp.shaft_0_0 * t_802149
+                    + tmp.t_3a447e + tmp.shaft_1_0 * t_550702 - tmp.shaft_0_0 * t_bd1461
                     - tmp.shaft_0_0 * tmp.t_88498c - tmp.shaft_0_0 * tmp.t_250df5
                     - tmp.shaft_1_0 * tmp.t_7b3019 - tmp.shaft_1_0 * tmp.t_6a534b
                     - tmp.shaft_1_0 * tmp.t_289234;
-                tmp._0_rod2_1_0_dot_rod2_1_2_dot_ = tmp._0_rod2_1_0_dot_
+                let _0_rod2_1_0_dot_rod2_1_2_dot_ = tmp._0_rod2_1_0_dot_
                     * tmp.rod2_1_2_dot;
-                tmp.t_b89b5a = tmp._0_rod2_1_0_dot_rod2_1_2_dot_
-                    + tmp._0_rod2_1_0_dot_rod2_1_2_dot_;
-                tmp._0_rod2_1_0_dot_rod2_0_2_dot_ = tmp._0_rod2_1_0_dot_
+                tmp.t_b89b5a = _0_rod2_1_0_dot_rod2_1_2_dot_
+                    + _0_rod2_1_0_dot_rod2_1_2_dot_;
+                let _0_rod2_1_0_dot_rod2_0_2_dot_ = tmp._0_rod2_1_0_dot_
                     * tmp.rod2_0_2_dot;
-                tmp.t_7b744e = tmp._0_rod2_1_0_dot_rod2_0_2_dot_
-                    + tmp._0_rod2_1_0_dot_rod2_0_2_dot_;
-                tmp._0_shaft_0_0_dot_rod2_1_0_dot_ = tmp._0_shaft_0_0_dot_
+                tmp.t_7b744e = _0_rod2_1_0_dot_rod2_0_2_dot_
+                    + _0_rod2_1_0_dot_rod2_0_2_dot_;
+                let _0_shaft_0_0_dot_rod2_1_0_dot_ = tmp._0_shaft_0_0_dot_
                     * tmp.rod2_1_0_dot;
-                tmp.t_848f1a = tmp._0_shaft_0_0_dot_rod2_1_0_dot_
-                    + tmp._0_shaft_0_0_dot_rod2_1_0_dot_;
-                tmp._0_shaft_0_1_dot_rod2_1_0_dot_ = tmp._0_shaft_0_1_dot_
+                tmp.t_848f1a = _0_shaft_0_0_dot_rod2_1_0_dot_
+                    + _0_shaft_0_0_dot_rod2_1_0_dot_;
+                let _0_shaft_0_1_dot_rod2_1_0_dot_ = tmp._0_shaft_0_1_dot_
                     * tmp.rod2_1_0_dot;
-                tmp.t_08f33e = tmp._0_shaft_0_1_dot_rod2_1_0_dot_
-                    + tmp._0_shaft_0_1_dot_rod2_1_0_dot_;
-                tmp.t_1b740c = tmp.t_620e32 * tmp.t_413ca8 + tmp.t_8bd2fd * tmp.t_522dd6
+                tmp.t_08f33e = _0_shaft_0_1_dot_rod2_1_0_dot_
+                    + _0_shaft_0_1_dot_rod2_1_0_dot_;
+                let t_1b740c = tmp.t_620e32 * tmp.t_413ca8 + tmp.t_8bd2fd * tmp.t_522dd6
                     + tmp.t_de29e9 * tmp.t_83f9fa + tmp.t_c994d5 * tmp.t_b3dbfe
                     + tmp.t_e0467a * tmp.t_9b5082 + tmp.t_77bd7a * tmp.t_08f33e
                     + tmp.t_276753 * tmp.t_848f1a + tmp.t_612986 * tmp.t_7b744e
                     + tmp.t_deef0a * tmp.t_b89b5a + tmp.t_de7e34 * tmp.t_81b02e
                     + tmp.rod_along_rod2_1_0_dot * tmp.rod2_0_0_dot * tmp.minus_shaft_0_0
                     + tmp.shaft_0_1_rod_along * (tmp.rod2_1_0_dot * tmp.rod2_1_0_dot);
-                tmp._0_rod1_1_0_dot_rod1_1_2_dot_ = tmp._0_rod1_1_0_dot_
+                let _0_rod1_1_0_dot_rod1_1_2_dot_ = tmp._0_rod1_1_0_dot_
                     * tmp.rod1_1_2_dot;
-                tmp.t_1cbeca = tmp._0_rod1_1_0_dot_rod1_1_2_dot_
-                    + tmp._0_rod1_1_0_dot_rod1_1_2_dot_;
-                tmp._0_rod1_1_0_dot_rod1_0_2_dot_ = tmp._0_rod1_1_0_dot_
+                tmp.t_1cbeca = _0_rod1_1_0_dot_rod1_1_2_dot_
+                    + _0_rod1_1_0_dot_rod1_1_2_dot_;
+                let _0_rod1_1_0_dot_rod1_0_2_dot_ = tmp._0_rod1_1_0_dot_
                     * tmp.rod1_0_2_dot;
-                tmp.t_f45bba = tmp._0_rod1_1_0_dot_rod1_0_2_dot_
-                    + tmp._0_rod1_1_0_dot_rod1_0_2_dot_;
-                tmp._0_shaft_0_0_dot_rod1_1_0_dot_ = tmp._0_shaft_0_0_dot_
+                tmp.t_f45bba = _0_rod1_1_0_dot_rod1_0_2_dot_
+                    + _0_rod1_1_0_dot_rod1_0_2_dot_;
+                let _0_shaft_0_0_dot_rod1_1_0_dot_ = tmp._0_shaft_0_0_dot_
                     * tmp.rod1_1_0_dot;
-                tmp.t_d17a6e = tmp._0_shaft_0_0_dot_rod1_1_0_dot_
-                    + tmp._0_shaft_0_0_dot_rod1_1_0_dot_;
-                tmp._0_shaft_0_1_dot_rod1_1_0_dot_ = tmp._0_shaft_0_1_dot_
+                tmp.t_d17a6e = _0_shaft_0_0_dot_rod1_1_0_dot_
+                    + _0_shaft_0_0_dot_rod1_1_0_dot_;
+                let _0_shaft_0_1_dot_rod1_1_0_dot_ = tmp._0_shaft_0_1_dot_
                     * tmp.rod1_1_0_dot;
-                tmp.t_3c32de = tmp._0_shaft_0_1_dot_rod1_1_0_dot_
-                    + tmp._0_shaft_0_1_dot_rod1_1_0_dot_;
-                tmp.t_09b28e = tmp.t_5a81cf * tmp.t_5789f4 + tmp.t_f289e3 * tmp.t_b1037e
+                tmp.t_3c32de = _0_shaft_0_1_dot_rod1_1_0_dot_
+                    + _0_shaft_0_1_dot_rod1_1_0_dot_;
+                let t_09b28e = tmp.t_5a81cf * tmp.t_5789f4 + tmp.t_f289e3 * tmp.t_b1037e
                     + tmp.t_de29e9 * tmp.t_7d38ca + tmp.t_ba8695 * tmp.t_6b9766
                     + tmp.t_e0467a * tmp.t_58ac1a + tmp.t_65d39d * tmp.t_3c32de
                     + tmp.t_58dfe7 * tmp.t_d17a6e + tmp.t_84a01d * tmp.t_f45bba
@@ -7398,23 +5964,22 @@ mod __lagrange_flyball_governor {
                 tmp.t_39461f = tmp.t_9688a0 + tmp.t_0c193f
                     + tmp.t_f034dd * tmp.minus_shaft_0_0
                     + tmp.shaft_0_1_slider_inertia
-                        * (tmp.shaft_1_0_dot * tmp.shaft_1_0_dot) + tmp.t_09b28e
-                    + tmp.t_1b740c;
+                        * (tmp.shaft_1_0_dot * tmp.shaft_1_0_dot) + t_09b28e + t_1b740c;
                 tmp.shaft_0_1_dot_sq = tmp.shaft_0_1_dot * tmp.shaft_0_1_dot;
                 tmp.rod_across_shaft_0_1_dot_sq = rod_across * tmp.shaft_0_1_dot_sq;
                 tmp.t_cbc052 = tmp.shaft_0_1_dot * tmp.rod_across_shaft_0_0_dot;
-                tmp._0_shaft_0_1_dot_rod1_0_0_dot_ = tmp._0_shaft_0_1_dot_
+                let _0_shaft_0_1_dot_rod1_0_0_dot_ = tmp._0_shaft_0_1_dot_
                     * tmp.rod1_0_0_dot;
-                tmp.t_77a18a = tmp._0_shaft_0_1_dot_rod1_0_0_dot_
-                    + tmp._0_shaft_0_1_dot_rod1_0_0_dot_;
-                tmp._0_shaft_0_1_dot_rod1_1_2_dot_ = tmp._0_shaft_0_1_dot_
+                tmp.t_77a18a = _0_shaft_0_1_dot_rod1_0_0_dot_
+                    + _0_shaft_0_1_dot_rod1_0_0_dot_;
+                let _0_shaft_0_1_dot_rod1_1_2_dot_ = tmp._0_shaft_0_1_dot_
                     * tmp.rod1_1_2_dot;
-                tmp.t_2d466e = tmp._0_shaft_0_1_dot_rod1_1_2_dot_
-                    + tmp._0_shaft_0_1_dot_rod1_1_2_dot_;
-                tmp._0_shaft_0_1_dot_rod1_0_2_dot_ = tmp._0_shaft_0_1_dot_
+                tmp.t_2d466e = _0_shaft_0_1_dot_rod1_1_2_dot_
+                    + _0_shaft_0_1_dot_rod1_1_2_dot_;
+                let _0_shaft_0_1_dot_rod1_0_2_dot_ = tmp._0_shaft_0_1_dot_
                     * tmp.rod1_0_2_dot;
-                tmp.t_85f5f6 = tmp._0_shaft_0_1_dot_rod1_0_2_dot_
-                    + tmp._0_shaft_0_1_dot_rod1_0_2_dot_;
+                tmp.t_85f5f6 = _0_shaft_0_1_dot_rod1_0_2_dot_
+                    + _0_shaft_0_1_dot_rod1_0_2_dot_;
                 tmp.t_0b90aa = tmp.t_de29e9 * tmp.t_1850e0 + tmp.t_fcc13f
                     + tmp.t_4cffb0 * tmp.t_1cd8fa + tmp.t_ba8695 * tmp.t_3be2c6
                     + tmp.t_5a81cf * tmp.t_714d4a + tmp.t_84a01d * tmp.t_85f5f6
@@ -7422,18 +5987,18 @@ mod __lagrange_flyball_governor {
                     + tmp.t_d656a5 * tmp.t_3c32de + tmp.t_1de740 * tmp.shaft_0_1_dot
                     + tmp.t_cbc052 * tmp.t_3208d9
                     + tmp.rod_across_shaft_0_1_dot_sq * tmp.t_cd2d90;
-                tmp._0_shaft_0_1_dot_rod2_0_0_dot_ = tmp._0_shaft_0_1_dot_
+                let _0_shaft_0_1_dot_rod2_0_0_dot_ = tmp._0_shaft_0_1_dot_
                     * tmp.rod2_0_0_dot;
-                tmp.t_92cd6e = tmp._0_shaft_0_1_dot_rod2_0_0_dot_
-                    + tmp._0_shaft_0_1_dot_rod2_0_0_dot_;
-                tmp._0_shaft_0_1_dot_rod2_1_2_dot_ = tmp._0_shaft_0_1_dot_
+                tmp.t_92cd6e = _0_shaft_0_1_dot_rod2_0_0_dot_
+                    + _0_shaft_0_1_dot_rod2_0_0_dot_;
+                let _0_shaft_0_1_dot_rod2_1_2_dot_ = tmp._0_shaft_0_1_dot_
                     * tmp.rod2_1_2_dot;
-                tmp.t_a2dc72 = tmp._0_shaft_0_1_dot_rod2_1_2_dot_
-                    + tmp._0_shaft_0_1_dot_rod2_1_2_dot_;
-                tmp._0_shaft_0_1_dot_rod2_0_2_dot_ = tmp._0_shaft_0_1_dot_
+                tmp.t_a2dc72 = _0_shaft_0_1_dot_rod2_1_2_dot_
+                    + _0_shaft_0_1_dot_rod2_1_2_dot_;
+                let _0_shaft_0_1_dot_rod2_0_2_dot_ = tmp._0_shaft_0_1_dot_
                     * tmp.rod2_0_2_dot;
-                tmp.t_a635aa = tmp._0_shaft_0_1_dot_rod2_0_2_dot_
-                    + tmp._0_shaft_0_1_dot_rod2_0_2_dot_;
+                tmp.t_a635aa = _0_shaft_0_1_dot_rod2_0_2_dot_
+                    + _0_shaft_0_1_dot_rod2_0_2_dot_;
                 tmp.t_445cb6 = tmp.t_de29e9 * tmp.t_79b5e3 + tmp.t_bb4e00
                     + tmp.t_8cb489 * tmp.t_1cd8fa + tmp.t_c994d5 * tmp.t_ba92ba
                     + tmp.t_620e32 * tmp.t_714d4a + tmp.t_612986 * tmp.t_a635aa
@@ -7444,14 +6009,14 @@ mod __lagrange_flyball_governor {
                 tmp.rod_across_rod1_0_2_dot_sq = rod_across
                     * (tmp.rod1_0_2_dot * tmp.rod1_0_2_dot);
                 tmp.t_f10289 = tmp.rod1_1_2_dot * tmp.rod_across_rod1_0_2_dot;
-                tmp._0_rod1_0_0_dot_rod1_0_2_dot_ = tmp._0_rod1_0_0_dot_
+                let _0_rod1_0_0_dot_rod1_0_2_dot_ = tmp._0_rod1_0_0_dot_
                     * tmp.rod1_0_2_dot;
-                tmp.t_6b61fa = tmp._0_rod1_0_0_dot_rod1_0_2_dot_
-                    + tmp._0_rod1_0_0_dot_rod1_0_2_dot_;
-                tmp._0_shaft_0_0_dot_rod1_0_2_dot_ = tmp._0_shaft_0_0_dot_
+                tmp.t_6b61fa = _0_rod1_0_0_dot_rod1_0_2_dot_
+                    + _0_rod1_0_0_dot_rod1_0_2_dot_;
+                let _0_shaft_0_0_dot_rod1_0_2_dot_ = tmp._0_shaft_0_0_dot_
                     * tmp.rod1_0_2_dot;
-                tmp.t_0a25d2 = tmp._0_shaft_0_0_dot_rod1_0_2_dot_
-                    + tmp._0_shaft_0_0_dot_rod1_0_2_dot_;
+                tmp.t_0a25d2 = _0_shaft_0_0_dot_rod1_0_2_dot_
+                    + _0_shaft_0_0_dot_rod1_0_2_dot_;
                 tmp.t_5c0949 = tmp.t_f289e3 * tmp.t_32ff45 + tmp.t_e6a315
                     + tmp.t_de29e9 * tmp.t_b9ce26 + tmp.t_5a81cf * tmp.t_9bbfda
                     + tmp.t_e0467a * tmp.t_a0723e + tmp.t_65d39d * tmp.t_85f5f6
@@ -7461,14 +6026,14 @@ mod __lagrange_flyball_governor {
                     + tmp.rod_across_rod1_0_2_dot_sq * tmp.t_204f5c;
                 tmp.rod2_0_2_dot_sq = tmp.rod2_0_2_dot * tmp.rod2_0_2_dot;
                 tmp.t_0a34cd = tmp.rod2_1_2_dot * tmp.rod_across_rod2_0_2_dot;
-                tmp._0_rod2_0_0_dot_rod2_0_2_dot_ = tmp._0_rod2_0_0_dot_
+                let _0_rod2_0_0_dot_rod2_0_2_dot_ = tmp._0_rod2_0_0_dot_
                     * tmp.rod2_0_2_dot;
-                tmp.t_ed672e = tmp._0_rod2_0_0_dot_rod2_0_2_dot_
-                    + tmp._0_rod2_0_0_dot_rod2_0_2_dot_;
-                tmp._0_shaft_0_0_dot_rod2_0_2_dot_ = tmp._0_shaft_0_0_dot_
+                tmp.t_ed672e = _0_rod2_0_0_dot_rod2_0_2_dot_
+                    + _0_rod2_0_0_dot_rod2_0_2_dot_;
+                let _0_shaft_0_0_dot_rod2_0_2_dot_ = tmp._0_shaft_0_0_dot_
                     * tmp.rod2_0_2_dot;
-                tmp.t_0b8782 = tmp._0_shaft_0_0_dot_rod2_0_2_dot_
-                    + tmp._0_shaft_0_0_dot_rod2_0_2_dot_;
+                tmp.t_0b8782 = _0_shaft_0_0_dot_rod2_0_2_dot_
+                    + _0_shaft_0_0_dot_rod2_0_2_dot_;
                 tmp.t_0367f6 = tmp.t_8bd2fd * tmp.t_baaa86 + tmp.t_11bbab
                     + tmp.t_de29e9 * tmp.t_200c4a + tmp.t_620e32 * tmp.t_5d22fe
                     + tmp.t_e0467a * tmp.t_0de89e + tmp.t_77bd7a * tmp.t_a635aa
@@ -7540,11 +6105,11 @@ mod __lagrange_flyball_governor {
                 let a2_ddot = q_ddot[3];
                 tmp.t_1cf0ca = tmp._0_rod2_0_0_dot_rod2_1_2_dot_
                     + tmp._0_rod2_0_0_dot_rod2_1_2_dot_;
-                tmp._0_shaft_0_0_dot_rod2_0_0_dot_ = tmp._0_shaft_0_0_dot_
+                let _0_shaft_0_0_dot_rod2_0_0_dot_ = tmp._0_shaft_0_0_dot_
                     * tmp.rod2_0_0_dot;
-                tmp.t_d170ee = tmp._0_shaft_0_0_dot_rod2_0_0_dot_
-                    + tmp._0_shaft_0_0_dot_rod2_0_0_dot_;
-                tmp.t_d36035 = tmp.t_8cb489 * tmp.t_12af74 + tmp.t_8bd2fd * tmp.t_90bc3a
+                tmp.t_d170ee = _0_shaft_0_0_dot_rod2_0_0_dot_
+                    + _0_shaft_0_0_dot_rod2_0_0_dot_;
+                let t_d36035 = tmp.t_8cb489 * tmp.t_12af74 + tmp.t_8bd2fd * tmp.t_90bc3a
                     + tmp.t_de29e9 * tmp.t_d33fbe + tmp.t_c994d5 * tmp.t_51d742
                     + tmp.t_6148f4 + tmp.t_77bd7a * tmp.t_92cd6e
                     + tmp.t_276753 * tmp.t_d170ee + tmp.t_612986 * tmp.t_ed672e
@@ -7552,15 +6117,15 @@ mod __lagrange_flyball_governor {
                     + tmp.t_de7e34 * tmp.rod2_0_0_dot
                     + tmp.rod_along_minus_shaft_0_0
                         * (tmp.rod2_0_0_dot * tmp.rod2_0_0_dot);
-                tmp._0_rod1_0_0_dot_rod1_1_2_dot_ = tmp._0_rod1_0_0_dot_
+                let _0_rod1_0_0_dot_rod1_1_2_dot_ = tmp._0_rod1_0_0_dot_
                     * tmp.rod1_1_2_dot;
-                tmp.t_1a54aa = tmp._0_rod1_0_0_dot_rod1_1_2_dot_
-                    + tmp._0_rod1_0_0_dot_rod1_1_2_dot_;
-                tmp._0_shaft_0_0_dot_rod1_0_0_dot_ = tmp._0_shaft_0_0_dot_
+                tmp.t_1a54aa = _0_rod1_0_0_dot_rod1_1_2_dot_
+                    + _0_rod1_0_0_dot_rod1_1_2_dot_;
+                let _0_shaft_0_0_dot_rod1_0_0_dot_ = tmp._0_shaft_0_0_dot_
                     * tmp.rod1_0_0_dot;
-                tmp.t_c9a1d6 = tmp._0_shaft_0_0_dot_rod1_0_0_dot_
-                    + tmp._0_shaft_0_0_dot_rod1_0_0_dot_;
-                tmp.t_18316c = tmp.t_4cffb0 * tmp.t_c61402 + tmp.t_f289e3 * tmp.t_aac2ba
+                tmp.t_c9a1d6 = _0_shaft_0_0_dot_rod1_0_0_dot_
+                    + _0_shaft_0_0_dot_rod1_0_0_dot_;
+                let t_18316c = tmp.t_4cffb0 * tmp.t_c61402 + tmp.t_f289e3 * tmp.t_aac2ba
                     + tmp.t_de29e9 * tmp.t_38c496 + tmp.t_ba8695 * tmp.t_44f286
                     + tmp.t_9c7f5c + tmp.t_65d39d * tmp.t_77a18a
                     + tmp.t_58dfe7 * tmp.t_c9a1d6 + tmp.t_84a01d * tmp.t_6b61fa
@@ -7572,143 +6137,139 @@ mod __lagrange_flyball_governor {
                 tmp.t_bac5e6 = tmp.t_182e95 + tmp.t_eaec2e * tmp.shaft_0_0_dot
                     + tmp.t_3e6e05
                     + slider_inertia * tmp.shaft_0_0_dot_sq * tmp.minus_shaft_0_0
-                    + tmp.t_18316c + tmp.t_d36035;
+                    + t_18316c + t_d36035;
                 tmp.t_2a36bf = tmp.t_f8d629 * tmp.shaft_0_1;
                 tmp.t_f31144 = tmp.t_d656a5 * a;
                 tmp.t_0fda51 = tmp.t_141b5a * tmp.t_cd2d90 + tmp.t_f31144;
                 tmp.t_bf1f94 = tmp.t_0fda51 + tmp.t_2a36bf;
-                tmp.t_e9cd98 = tmp.t_08c54f * 0f64;
-                tmp.h_1 = h * 1f64;
-                tmp.pin1_2 = tmp.h_1 + tmp.t_e9cd98;
+                let t_e9cd98 = tmp.t_08c54f * 0f64;
+                let h_1 = h * 1f64;
+                let pin1_2 = h_1 + t_e9cd98;
                 tmp.rod1_2_2 = tmp.t_50abfe + tmp.t_e16bda;
-                tmp.centre1_2 = tmp.t_141b5a * tmp.rod1_2_2 + tmp.pin1_2;
-                tmp.span1_2 = tmp.centre1_2 - (tmp.t_e9cd98 + s);
+                let centre1_2 = tmp.t_141b5a * tmp.rod1_2_2 + pin1_2;
+                tmp.span1_2 = centre1_2 - (t_e9cd98 + s);
                 tmp.span1_2_sq = tmp.span1_2 * tmp.span1_2;
-                tmp.t_b1df00 = tmp.t_08c54f * tmp.shaft_1_0;
-                tmp.h_0 = h * 0f64;
-                tmp.pin1_1 = tmp.h_0 + tmp.t_b1df00;
-                tmp.centre1_1 = tmp.t_141b5a * tmp.rod1_1_2 + tmp.pin1_1;
-                tmp.span1_1 = tmp.centre1_1 - (tmp.t_b1df00 + 0f64);
-                tmp.span1_1_sq = tmp.span1_1 * tmp.span1_1;
+                let t_b1df00 = tmp.t_08c54f * tmp.shaft_1_0;
+                let h_0 = h * 0f64;
+                let pin1_1 = h_0 + t_b1df00;
+                let centre1_1 = tmp.t_141b5a * tmp.rod1_1_2 + pin1_1;
+                let span1_1 = centre1_1 - (t_b1df00 + 0f64);
+                let span1_1_sq = span1_1 * span1_1;
                 tmp.t_725afb = tmp.t_08c54f * tmp.shaft_0_0;
-                tmp.pin1_0 = tmp.h_0 + tmp.t_725afb;
-                tmp.centre1_0 = tmp.t_141b5a * tmp.rod1_0_2 + tmp.pin1_0;
-                tmp.span1_0 = tmp.centre1_0 - (tmp.t_725afb + 0f64);
-                tmp.span1_0_sq = tmp.span1_0 * tmp.span1_0;
-                tmp.t_0e8bd0 = tmp.span1_0_sq + tmp.span1_1_sq + tmp.span1_2_sq;
-                tmp.t_4a1ea7 = tmp.t_0e8bd0.powf(-1.5f64);
-                tmp.t_c9b318 = tmp.span1_0 * tmp.t_4a1ea7;
-                tmp.t_2ef380 = tmp.span1_1 * tmp.t_c9b318;
-                tmp.minus_d0 = -d0;
-                tmp.d1 = tmp.t_0e8bd0.sqrt();
-                tmp.k_d1_minus_d0 = k * (tmp.d1 - d0);
-                tmp.t_70553d = tmp.k_d1_minus_d0 * tmp.t_2ef380;
+                let pin1_0 = h_0 + tmp.t_725afb;
+                let centre1_0 = tmp.t_141b5a * tmp.rod1_0_2 + pin1_0;
+                let span1_0 = centre1_0 - (tmp.t_725afb + 0f64);
+                let span1_0_sq = span1_0 * span1_0;
+                let t_0e8bd0 = span1_0_sq + span1_1_sq + tmp.span1_2_sq;
+                tmp.t_4a1ea7 = t_0e8bd0.powf(-1.5f64);
+                tmp.t_c9b318 = span1_0 * tmp.t_4a1ea7;
+                let t_2ef380 = span1_1 * tmp.t_c9b318;
+                let minus_d0 = -d0;
+                let d1 = t_0e8bd0.sqrt();
+                tmp.k_d1_minus_d0 = k * (d1 - d0);
+                tmp.t_70553d = tmp.k_d1_minus_d0 * t_2ef380;
                 tmp.t_f70806 = tmp.t_f8d629 * tmp.shaft_0_0;
                 tmp.t_027657 = tmp.t_141b5a * tmp.t_3208d9 + tmp.t_725afb;
                 tmp.t_fc6ed1 = tmp.t_027657 + tmp.t_f70806;
-                tmp.t_b2db6c = 1f64 / tmp.t_0e8bd0.sqrt();
-                tmp.t_1d4b88 = tmp.span1_1 * tmp.t_b2db6c;
-                tmp.t_129160 = tmp.span1_0 * tmp.t_b2db6c;
+                tmp.t_b2db6c = 1f64 / t_0e8bd0.sqrt();
+                tmp.t_1d4b88 = span1_1 * tmp.t_b2db6c;
+                tmp.t_129160 = span1_0 * tmp.t_b2db6c;
                 tmp.t_3ae87c = tmp.t_129160 * tmp.t_bf1f94 + tmp.t_1d4b88 * tmp.t_fc6ed1;
                 tmp.t_ffa98d = k * tmp.t_3ae87c;
                 tmp.t_034098 = tmp.k_d1_minus_d0 * tmp.t_4a1ea7;
                 tmp.t_0cba08 = tmp.t_b2db6c * tmp.k_d1_minus_d0;
-                tmp.t_ee2607 = tmp.t_0cba08 - tmp.t_034098 * tmp.span1_1_sq;
-                tmp.t_8de0a8 = tmp.t_ee2607 * tmp.t_fc6ed1 + tmp.t_1d4b88 * tmp.t_ffa98d
+                tmp.t_ee2607 = tmp.t_0cba08 - tmp.t_034098 * span1_1_sq;
+                let t_8de0a8 = tmp.t_ee2607 * tmp.t_fc6ed1 + tmp.t_1d4b88 * tmp.t_ffa98d
                     - tmp.t_70553d * tmp.t_bf1f94;
-                tmp.t_edc7c4 = tmp.t_141b5a * tmp.t_8de0a8;
+                tmp.t_edc7c4 = tmp.t_141b5a * t_8de0a8;
                 tmp.t_c7dc9a = tmp.t_141b5a * tmp.t_56f0fc + tmp.t_2a36bf;
                 tmp.t_be092a = tmp.t_f31144 + tmp.t_c7dc9a;
-                tmp.t_fe0979 = tmp.t_f8d629 * 0f64;
-                tmp.pin2_2 = tmp.h_1 + tmp.t_fe0979;
-                tmp.centre2_2 = tmp.t_141b5a * tmp.rod2_2_2 + tmp.pin2_2;
-                tmp.span2_2 = tmp.centre2_2 - (s + tmp.t_fe0979);
+                let t_fe0979 = tmp.t_f8d629 * 0f64;
+                let pin2_2 = h_1 + t_fe0979;
+                let centre2_2 = tmp.t_141b5a * tmp.rod2_2_2 + pin2_2;
+                tmp.span2_2 = centre2_2 - (s + t_fe0979);
                 tmp.span2_2_sq = tmp.span2_2 * tmp.span2_2;
-                tmp.t_37ed15 = tmp.t_f8d629 * tmp.shaft_1_0;
-                tmp.pin2_1 = tmp.h_0 + tmp.t_37ed15;
-                tmp.centre2_1 = tmp.t_141b5a * tmp.rod2_1_2 + tmp.pin2_1;
-                tmp.span2_1 = tmp.centre2_1 - (0f64 + tmp.t_37ed15);
-                tmp.span2_1_sq = tmp.span2_1 * tmp.span2_1;
-                tmp.pin2_0 = tmp.h_0 + tmp.t_f70806;
-                tmp.centre2_0 = tmp.t_141b5a * tmp.rod2_0_2 + tmp.pin2_0;
-                tmp.span2_0 = tmp.centre2_0 - (0f64 + tmp.t_f70806);
-                tmp.span2_0_sq = tmp.span2_0 * tmp.span2_0;
-                tmp.t_313fb8 = tmp.span2_0_sq + tmp.span2_1_sq + tmp.span2_2_sq;
-                tmp.t_36344b = tmp.t_313fb8.powf(-1.5f64);
-                tmp.t_6cfe35 = tmp.span2_0 * tmp.t_36344b;
-                tmp.t_9be51f = tmp.span2_1 * tmp.t_6cfe35;
-                tmp.d2 = tmp.t_313fb8.sqrt();
-                tmp.k_d2_minus_d0 = k * (tmp.d2 - d0);
-                tmp.t_3bad5a = tmp.k_d2_minus_d0 * tmp.t_9be51f;
+                let t_37ed15 = tmp.t_f8d629 * tmp.shaft_1_0;
+                let pin2_1 = h_0 + t_37ed15;
+                let centre2_1 = tmp.t_141b5a * tmp.rod2_1_2 + pin2_1;
+                let span2_1 = centre2_1 - (0f64 + t_37ed15);
+                let span2_1_sq = span2_1 * span2_1;
+                let pin2_0 = h_0 + tmp.t_f70806;
+                let centre2_0 = tmp.t_141b5a * tmp.rod2_0_2 + pin2_0;
+                let span2_0 = centre2_0 - (0f64 + tmp.t_f70806);
+                let span2_0_sq = span2_0 * span2_0;
+                let t_313fb8 = span2_0_sq + span2_1_sq + tmp.span2_2_sq;
+                tmp.t_36344b = t_313fb8.powf(-1.5f64);
+                tmp.t_6cfe35 = span2_0 * tmp.t_36344b;
+                let t_9be51f = span2_1 * tmp.t_6cfe35;
+                let d2 = t_313fb8.sqrt();
+                tmp.k_d2_minus_d0 = k * (d2 - d0);
+                tmp.t_3bad5a = tmp.k_d2_minus_d0 * t_9be51f;
                 tmp.t_90b977 = tmp.t_141b5a * tmp.t_e4f495 + tmp.t_f70806;
                 tmp.t_153a2a = tmp.t_725afb + tmp.t_90b977;
-                tmp.t_ddb458 = 1f64 / tmp.t_313fb8.sqrt();
-                tmp.t_2217ea = tmp.span2_1 * tmp.t_ddb458;
-                tmp.t_f98926 = tmp.span2_0 * tmp.t_ddb458;
+                tmp.t_ddb458 = 1f64 / t_313fb8.sqrt();
+                tmp.t_2217ea = span2_1 * tmp.t_ddb458;
+                tmp.t_f98926 = span2_0 * tmp.t_ddb458;
                 tmp.t_51063c = tmp.t_f98926 * tmp.t_be092a + tmp.t_2217ea * tmp.t_153a2a;
                 tmp.t_79e1cb = k * tmp.t_51063c;
                 tmp.t_901fa7 = tmp.k_d2_minus_d0 * tmp.t_36344b;
                 tmp.t_e40f30 = tmp.t_ddb458 * tmp.k_d2_minus_d0;
-                tmp.t_40fc1c = tmp.t_e40f30 - tmp.t_901fa7 * tmp.span2_1_sq;
-                tmp.t_50f16a = tmp.t_40fc1c * tmp.t_153a2a + tmp.t_2217ea * tmp.t_79e1cb
+                tmp.t_40fc1c = tmp.t_e40f30 - tmp.t_901fa7 * span2_1_sq;
+                let t_50f16a = tmp.t_40fc1c * tmp.t_153a2a + tmp.t_2217ea * tmp.t_79e1cb
                     - tmp.t_3bad5a * tmp.t_be092a;
-                tmp.t_ec094a = tmp.t_141b5a * tmp.t_50f16a;
+                tmp.t_ec094a = tmp.t_141b5a * t_50f16a;
                 tmp.t_6c4c36 = tmp.t_cbd5a0 * tmp.t_ec094a + tmp.t_f65526 * tmp.t_edc7c4;
-                tmp.minus_s_dot = -s_dot;
+                let minus_s_dot = -s_dot;
                 tmp.centre1_2_dot = tmp.t_141b5a * tmp.rod1_2_2_dot;
                 tmp.span1_2_dot = tmp.centre1_2_dot - s_dot;
-                tmp.span1_1_dot = tmp.centre1_1_dot + tmp.pin2_1_dot;
-                tmp.span1_0_dot = tmp.centre1_0_dot + tmp.pin2_0_dot;
-                tmp.t_582e08 = 2f64 * tmp.span1_0 * tmp.span1_0_dot
-                    + 2f64 * tmp.span1_1 * tmp.span1_1_dot
+                let span1_1_dot = tmp.centre1_1_dot + tmp.pin2_1_dot;
+                let span1_0_dot = tmp.centre1_0_dot + tmp.pin2_0_dot;
+                let t_582e08 = 2f64 * span1_0 * span1_0_dot
+                    + 2f64 * span1_1 * span1_1_dot
                     + 2f64 * tmp.span1_2 * tmp.span1_2_dot;
-                tmp.d1_dot = 0.5f64 * tmp.t_b2db6c * tmp.t_582e08;
-                tmp.c_d1_dot = c * tmp.d1_dot;
-                tmp.t_d7edc6 = tmp.c_d1_dot * tmp.t_2ef380;
-                tmp.t_979d7c = tmp.t_9c0a34 + tmp.pin2_0_dot;
-                tmp.t_af3d8e = tmp.t_f33a8c + tmp.t_a03290;
-                tmp.t_5edce0 = tmp.span1_1 * tmp.t_4a1ea7;
-                tmp.t_179617 = -(0.5f64 * tmp.t_582e08);
-                tmp.t_cd03f9 = tmp.t_b2db6c * tmp.span1_1_dot
-                    + tmp.t_179617 * tmp.t_5edce0;
-                tmp.t_58c124 = tmp.t_b2db6c * tmp.span1_0_dot
-                    + tmp.t_179617 * tmp.t_c9b318;
-                tmp.t_cd5534 = tmp.t_58c124 * tmp.t_bf1f94 + tmp.t_cd03f9 * tmp.t_fc6ed1
-                    + tmp.t_129160 * tmp.t_af3d8e + tmp.t_1d4b88 * tmp.t_979d7c;
-                tmp.t_bc9ed2 = c * tmp.t_cd5534;
+                let d1_dot = 0.5f64 * tmp.t_b2db6c * t_582e08;
+                tmp.c_d1_dot = c * d1_dot;
+                tmp.t_d7edc6 = tmp.c_d1_dot * t_2ef380;
+                let t_979d7c = tmp.t_9c0a34 + tmp.pin2_0_dot;
+                let t_af3d8e = tmp.t_f33a8c + tmp.t_a03290;
+                tmp.t_5edce0 = span1_1 * tmp.t_4a1ea7;
+                tmp.t_179617 = -(0.5f64 * t_582e08);
+                tmp.t_cd03f9 = tmp.t_b2db6c * span1_1_dot + tmp.t_179617 * tmp.t_5edce0;
+                tmp.t_58c124 = tmp.t_b2db6c * span1_0_dot + tmp.t_179617 * tmp.t_c9b318;
+                let t_cd5534 = tmp.t_58c124 * tmp.t_bf1f94 + tmp.t_cd03f9 * tmp.t_fc6ed1
+                    + tmp.t_129160 * t_af3d8e + tmp.t_1d4b88 * t_979d7c;
+                tmp.t_bc9ed2 = c * t_cd5534;
                 tmp.t_66ff6f = tmp.c_d1_dot * tmp.t_4a1ea7;
                 tmp.t_c9cfd3 = tmp.t_b2db6c * tmp.c_d1_dot;
-                tmp.t_11b629 = tmp.t_c9cfd3 - tmp.t_66ff6f * tmp.span1_1_sq;
-                tmp.t_a39bca = tmp.t_11b629 * tmp.t_fc6ed1 + tmp.t_1d4b88 * tmp.t_bc9ed2
+                tmp.t_11b629 = tmp.t_c9cfd3 - tmp.t_66ff6f * span1_1_sq;
+                let t_a39bca = tmp.t_11b629 * tmp.t_fc6ed1 + tmp.t_1d4b88 * tmp.t_bc9ed2
                     - tmp.t_d7edc6 * tmp.t_bf1f94;
-                tmp.t_cf5350 = tmp.t_141b5a * tmp.t_a39bca;
+                tmp.t_cf5350 = tmp.t_141b5a * t_a39bca;
                 tmp.centre2_2_dot = tmp.t_141b5a * tmp.rod2_2_2_dot;
                 tmp.span2_2_dot = tmp.centre2_2_dot - s_dot;
-                tmp.span2_1_dot = tmp.pin1_1_dot + tmp.centre2_1_dot;
-                tmp.span2_0_dot = tmp.pin1_0_dot + tmp.centre2_0_dot;
-                tmp.t_d42af3 = 2f64 * tmp.span2_0 * tmp.span2_0_dot
-                    + 2f64 * tmp.span2_1 * tmp.span2_1_dot
+                let span2_1_dot = tmp.pin1_1_dot + tmp.centre2_1_dot;
+                let span2_0_dot = tmp.pin1_0_dot + tmp.centre2_0_dot;
+                let t_d42af3 = 2f64 * span2_0 * span2_0_dot
+                    + 2f64 * span2_1 * span2_1_dot
                     + 2f64 * tmp.span2_2 * tmp.span2_2_dot;
-                tmp.d2_dot = 0.5f64 * tmp.t_ddb458 * tmp.t_d42af3;
-                tmp.c_d2_dot = c * tmp.d2_dot;
-                tmp.t_2552ed = tmp.c_d2_dot * tmp.t_9be51f;
-                tmp.t_05cf06 = tmp.pin1_0_dot + tmp.t_65205a;
-                tmp.t_835577 = tmp.t_f69845 + tmp.t_635b2b;
-                tmp.t_2a2571 = tmp.span2_1 * tmp.t_36344b;
-                tmp.t_19c610 = -(0.5f64 * tmp.t_d42af3);
-                tmp.t_e0078c = tmp.t_ddb458 * tmp.span2_1_dot
-                    + tmp.t_19c610 * tmp.t_2a2571;
-                tmp.t_ab23f0 = tmp.t_ddb458 * tmp.span2_0_dot
-                    + tmp.t_19c610 * tmp.t_6cfe35;
-                tmp.t_9ceee6 = tmp.t_ab23f0 * tmp.t_be092a + tmp.t_e0078c * tmp.t_153a2a
-                    + tmp.t_f98926 * tmp.t_835577 + tmp.t_2217ea * tmp.t_05cf06;
-                tmp.t_0d7668 = c * tmp.t_9ceee6;
+                let d2_dot = 0.5f64 * tmp.t_ddb458 * t_d42af3;
+                tmp.c_d2_dot = c * d2_dot;
+                tmp.t_2552ed = tmp.c_d2_dot * t_9be51f;
+                let t_05cf06 = tmp.pin1_0_dot + tmp.t_65205a;
+                let t_835577 = tmp.t_f69845 + tmp.t_635b2b;
+                tmp.t_2a2571 = span2_1 * tmp.t_36344b;
+                tmp.t_19c610 = -(0.5f64 * t_d42af3);
+                tmp.t_e0078c = tmp.t_ddb458 * span2_1_dot + tmp.t_19c610 * tmp.t_2a2571;
+                tmp.t_ab23f0 = tmp.t_ddb458 * span2_0_dot + tmp.t_19c610 * tmp.t_6cfe35;
+                let t_9ceee6 = tmp.t_ab23f0 * tmp.t_be092a + tmp.t_e0078c * tmp.t_153a2a
+                    + tmp.t_f98926 * t_835577 + tmp.t_2217ea * t_05cf06;
+                tmp.t_0d7668 = c * t_9ceee6;
                 tmp.t_d192b0 = tmp.c_d2_dot * tmp.t_36344b;
                 tmp.t_58e563 = tmp.t_ddb458 * tmp.c_d2_dot;
-                tmp.t_555c63 = tmp.t_58e563 - tmp.t_d192b0 * tmp.span2_1_sq;
-                tmp.t_17ad04 = tmp.t_555c63 * tmp.t_153a2a + tmp.t_2217ea * tmp.t_0d7668
+                tmp.t_555c63 = tmp.t_58e563 - tmp.t_d192b0 * span2_1_sq;
+                let t_17ad04 = tmp.t_555c63 * tmp.t_153a2a + tmp.t_2217ea * tmp.t_0d7668
                     - tmp.t_2552ed * tmp.t_be092a;
-                tmp.t_d94322 = tmp.t_141b5a * tmp.t_17ad04;
+                tmp.t_d94322 = tmp.t_141b5a * t_17ad04;
                 tmp.t_18508e = tmp.t_cbd5a0 * tmp.t_d94322 + tmp.t_f65526 * tmp.t_cf5350;
                 tmp.t_abe8f5 = 0.5f64
                     * (tmp.t_e57849 * tmp.shaft_0_1_dot
@@ -7734,88 +6295,88 @@ mod __lagrange_flyball_governor {
                     + tmp.t_9fa0df * tmp.t_b81dfe + tmp.t_220483 * tmp.t_49cc84
                     + tmp.t_cbd5a0 * tmp.t_cf082f + tmp.t_f65526 * tmp.t_abe8f5
                     - tmp.t_40cf4d * tmp.t_fc74f3 - tmp.t_a37c39 * tmp.t_35889e;
-                tmp.t_12ff6f = 0.5f64
+                let t_12ff6f = 0.5f64
                     * (tmp.t_68a3d6 * tmp.rod1_1_0_dot
                         + tmp.t_cd89b9 * tmp._0_rod1_1_0_dot_
                         + tmp.t_a8b33c * tmp.rod_along_rod1_1_0_dot
                         + tmp.t_5857b8 * tmp.rod1_1_0_dot);
-                tmp.t_421838 = 0.5f64
+                let t_421838 = 0.5f64
                     * (tmp.t_92c220 * tmp.rod2_1_0_dot
                         + tmp.t_adff59 * tmp._0_rod2_1_0_dot_
                         + tmp.t_04ae35 * tmp.rod_along_rod2_1_0_dot
                         + tmp.t_748a74 * tmp.rod2_1_0_dot);
-                tmp.t_51d59e = tmp.shaft_1_0_dot_slider_inertia * tmp.t_1446d8
-                    + tmp.t_421838 + tmp.t_12ff6f;
-                tmp.t_6bd3eb = tmp.t_1d4b88 * tmp.c_d1_dot;
-                tmp.t_f45abe = tmp.t_141b5a * tmp.t_6bd3eb;
-                tmp.t_986ea5 = tmp.t_2217ea * tmp.c_d2_dot;
-                tmp.t_1d52b9 = tmp.t_141b5a * tmp.t_986ea5;
+                tmp.t_51d59e = tmp.shaft_1_0_dot_slider_inertia * tmp.t_1446d8 + t_421838
+                    + t_12ff6f;
+                let t_6bd3eb = tmp.t_1d4b88 * tmp.c_d1_dot;
+                tmp.t_f45abe = tmp.t_141b5a * t_6bd3eb;
+                let t_986ea5 = tmp.t_2217ea * tmp.c_d2_dot;
+                tmp.t_1d52b9 = tmp.t_141b5a * t_986ea5;
                 tmp.t_780ae7 = tmp.t_cbd5a0 * tmp.t_1d52b9 + tmp.t_f65526 * tmp.t_f45abe;
-                tmp.t_d920aa = tmp.t_129160 * tmp.c_d1_dot;
-                tmp.t_765320 = tmp.t_141b5a * tmp.t_d920aa;
-                tmp.t_0e28f9 = tmp.t_f98926 * tmp.c_d2_dot;
-                tmp.t_60ed48 = tmp.t_141b5a * tmp.t_0e28f9;
+                let t_d920aa = tmp.t_129160 * tmp.c_d1_dot;
+                tmp.t_765320 = tmp.t_141b5a * t_d920aa;
+                let t_0e28f9 = tmp.t_f98926 * tmp.c_d2_dot;
+                tmp.t_60ed48 = tmp.t_141b5a * t_0e28f9;
                 tmp.t_2c2cdf = tmp.t_cbd5a0 * tmp.t_60ed48 + tmp.t_f65526 * tmp.t_765320;
-                tmp.minus_mb_0 = -mb * 0f64;
-                tmp.minus_mr_0 = -mr * 0f64;
-                tmp.t_48e0ba = tmp.t_2217ea * tmp.k_d2_minus_d0;
-                tmp.t_912a99 = tmp.t_48e0ba + tmp.minus_mr_0;
-                tmp.t_aa0db8 = tmp.t_912a99 + tmp.minus_mb_0;
-                tmp.t_4da5d0 = tmp.t_1d4b88 * tmp.k_d1_minus_d0;
-                tmp.l_minus_mb_0 = l * tmp.minus_mb_0;
-                tmp.t_779c21 = tmp.t_4da5d0 + tmp.minus_mr_0;
-                tmp.t_d5fe5f = tmp.t_141b5a * tmp.t_779c21 + tmp.l_minus_mb_0;
-                tmp.t_8c4e5b = tmp.t_141b5a * tmp.t_912a99 + tmp.l_minus_mb_0;
-                tmp.t_df5efe = tmp.t_779c21 + tmp.minus_mb_0;
-                tmp.t_32709e = tmp.t_08c54f * tmp.t_48e0ba + tmp.t_08c54f * tmp.t_df5efe
+                let minus_mb_0 = -mb * 0f64;
+                let minus_mr_0 = -mr * 0f64;
+                let t_48e0ba = tmp.t_2217ea * tmp.k_d2_minus_d0;
+                let t_912a99 = t_48e0ba + minus_mr_0;
+                let t_aa0db8 = t_912a99 + minus_mb_0;
+                let t_4da5d0 = tmp.t_1d4b88 * tmp.k_d1_minus_d0;
+                let l_minus_mb_0 = l * minus_mb_0;
+                let t_779c21 = t_4da5d0 + minus_mr_0;
+                tmp.t_d5fe5f = tmp.t_141b5a * t_779c21 + l_minus_mb_0;
+                tmp.t_8c4e5b = tmp.t_141b5a * t_912a99 + l_minus_mb_0;
+                let t_df5efe = t_779c21 + minus_mb_0;
+                tmp.t_32709e = tmp.t_08c54f * t_48e0ba + tmp.t_08c54f * t_df5efe
                     + tmp.t_cbd5a0 * tmp.t_8c4e5b + tmp.t_f65526 * tmp.t_d5fe5f
-                    + tmp.t_f8d629 * tmp.t_4da5d0 + tmp.t_f8d629 * tmp.t_aa0db8;
-                tmp.t_c1963e = tmp.t_f98926 * tmp.k_d2_minus_d0;
-                tmp.t_fcbbe6 = tmp.t_c1963e + tmp.minus_mr_0;
-                tmp.t_9fce7a = tmp.t_fcbbe6 + tmp.minus_mb_0;
-                tmp.t_887ba9 = tmp.t_129160 * tmp.k_d1_minus_d0;
-                tmp.t_fac166 = tmp.t_887ba9 + tmp.minus_mr_0;
-                tmp.t_8b188e = tmp.t_141b5a * tmp.t_fac166 + tmp.l_minus_mb_0;
-                tmp.t_1d693e = tmp.t_141b5a * tmp.t_fcbbe6 + tmp.l_minus_mb_0;
-                tmp.t_d423d8 = tmp.t_fac166 + tmp.minus_mb_0;
-                tmp.t_fc7446 = tmp.t_08c54f * tmp.t_c1963e + tmp.t_08c54f * tmp.t_d423d8
+                    + tmp.t_f8d629 * t_4da5d0 + tmp.t_f8d629 * t_aa0db8;
+                let t_c1963e = tmp.t_f98926 * tmp.k_d2_minus_d0;
+                let t_fcbbe6 = t_c1963e + minus_mr_0;
+                let t_9fce7a = t_fcbbe6 + minus_mb_0;
+                let t_887ba9 = tmp.t_129160 * tmp.k_d1_minus_d0;
+                let t_fac166 = t_887ba9 + minus_mr_0;
+                tmp.t_8b188e = tmp.t_141b5a * t_fac166 + l_minus_mb_0;
+                tmp.t_1d693e = tmp.t_141b5a * t_fcbbe6 + l_minus_mb_0;
+                let t_d423d8 = t_fac166 + minus_mb_0;
+                tmp.t_fc7446 = tmp.t_08c54f * t_c1963e + tmp.t_08c54f * t_d423d8
                     + tmp.t_cbd5a0 * tmp.t_1d693e + tmp.t_f65526 * tmp.t_8b188e
-                    + tmp.t_f8d629 * tmp.t_887ba9 + tmp.t_f8d629 * tmp.t_9fce7a;
-                tmp.t_3a7659 = tmp.t_0cba08 - tmp.t_034098 * tmp.span1_0_sq;
-                tmp.t_f5919a = tmp.t_3a7659 * tmp.t_bf1f94 + tmp.t_129160 * tmp.t_ffa98d
+                    + tmp.t_f8d629 * t_887ba9 + tmp.t_f8d629 * t_9fce7a;
+                tmp.t_3a7659 = tmp.t_0cba08 - tmp.t_034098 * span1_0_sq;
+                let t_f5919a = tmp.t_3a7659 * tmp.t_bf1f94 + tmp.t_129160 * tmp.t_ffa98d
                     - tmp.t_70553d * tmp.t_fc6ed1;
-                tmp.t_e1a40b = tmp.t_141b5a * tmp.t_f5919a;
-                tmp.t_1bc3b5 = tmp.t_e40f30 - tmp.t_901fa7 * tmp.span2_0_sq;
-                tmp.t_874610 = tmp.t_1bc3b5 * tmp.t_be092a + tmp.t_f98926 * tmp.t_79e1cb
+                tmp.t_e1a40b = tmp.t_141b5a * t_f5919a;
+                tmp.t_1bc3b5 = tmp.t_e40f30 - tmp.t_901fa7 * span2_0_sq;
+                let t_874610 = tmp.t_1bc3b5 * tmp.t_be092a + tmp.t_f98926 * tmp.t_79e1cb
                     - tmp.t_3bad5a * tmp.t_153a2a;
-                tmp.t_dcb69f = tmp.t_141b5a * tmp.t_874610;
+                tmp.t_dcb69f = tmp.t_141b5a * t_874610;
                 tmp.t_5f709d = tmp.t_cbd5a0 * tmp.t_dcb69f + tmp.t_f65526 * tmp.t_e1a40b;
-                tmp.t_6d8a6c = tmp.t_c9cfd3 - tmp.t_66ff6f * tmp.span1_0_sq;
-                tmp.t_54aba0 = tmp.t_6d8a6c * tmp.t_bf1f94 + tmp.t_129160 * tmp.t_bc9ed2
+                tmp.t_6d8a6c = tmp.t_c9cfd3 - tmp.t_66ff6f * span1_0_sq;
+                let t_54aba0 = tmp.t_6d8a6c * tmp.t_bf1f94 + tmp.t_129160 * tmp.t_bc9ed2
                     - tmp.t_d7edc6 * tmp.t_fc6ed1;
-                tmp.t_5c8d9a = tmp.t_141b5a * tmp.t_54aba0;
-                tmp.t_84ffbb = tmp.t_58e563 - tmp.t_d192b0 * tmp.span2_0_sq;
-                tmp.t_162b60 = tmp.t_84ffbb * tmp.t_be092a + tmp.t_f98926 * tmp.t_0d7668
+                tmp.t_5c8d9a = tmp.t_141b5a * t_54aba0;
+                tmp.t_84ffbb = tmp.t_58e563 - tmp.t_d192b0 * span2_0_sq;
+                let t_162b60 = tmp.t_84ffbb * tmp.t_be092a + tmp.t_f98926 * tmp.t_0d7668
                     - tmp.t_2552ed * tmp.t_153a2a;
-                tmp.t_e9fcb6 = tmp.t_141b5a * tmp.t_162b60;
+                tmp.t_e9fcb6 = tmp.t_141b5a * t_162b60;
                 tmp.t_8b76ce = tmp.t_cbd5a0 * tmp.t_e9fcb6 + tmp.t_f65526 * tmp.t_5c8d9a;
-                tmp.t_5a393e = 0.5f64
+                let t_5a393e = 0.5f64
                     * (tmp.t_68a3d6 * tmp.rod1_0_0_dot
                         + tmp.t_cd89b9 * tmp._0_rod1_0_0_dot_
                         + tmp.t_eb387d * tmp.rod1_0_0_dot
                         + tmp.t_5857b8 * tmp.rod1_0_0_dot);
-                tmp.t_7fc7d2 = 0.5f64
+                let t_7fc7d2 = 0.5f64
                     * (tmp.t_92c220 * tmp.rod2_0_0_dot
                         + tmp.t_adff59 * tmp._0_rod2_0_0_dot_
                         + tmp.t_f38739 * tmp.rod2_0_0_dot
                         + tmp.t_748a74 * tmp.rod2_0_0_dot);
-                tmp.t_2293bb = tmp.shaft_0_0_dot_slider_inertia * tmp.t_1446d8
-                    + tmp.t_7fc7d2 + tmp.t_5a393e;
+                tmp.t_2293bb = tmp.shaft_0_0_dot_slider_inertia * tmp.t_1446d8 + t_7fc7d2
+                    + t_5a393e;
                 tmp.rod_across_shaft_0_0_dot_sq = rod_across * tmp.shaft_0_0_dot_sq;
-                tmp._0_shaft_0_0_dot_rod1_1_2_dot_ = tmp._0_shaft_0_0_dot_
+                let _0_shaft_0_0_dot_rod1_1_2_dot_ = tmp._0_shaft_0_0_dot_
                     * tmp.rod1_1_2_dot;
-                tmp.t_11d30a = tmp._0_shaft_0_0_dot_rod1_1_2_dot_
-                    + tmp._0_shaft_0_0_dot_rod1_1_2_dot_;
+                tmp.t_11d30a = _0_shaft_0_0_dot_rod1_1_2_dot_
+                    + _0_shaft_0_0_dot_rod1_1_2_dot_;
                 tmp.t_d614c9 = tmp.t_e0467a * tmp.t_f0af01 + tmp.t_f289e3 * tmp.t_84c5ce
                     + tmp.t_4cffb0 * tmp.t_aab35e + tmp.t_c33737
                     + tmp.t_5a81cf * tmp.t_463aba + tmp.t_84a01d * tmp.t_0a25d2
@@ -7823,10 +6384,10 @@ mod __lagrange_flyball_governor {
                     + tmp.t_d656a5 * tmp.t_d17a6e + tmp.t_8aed2d * tmp.phi_dot_shaft_1_0
                     + tmp.t_cbc052 * tmp.t_cd2d90
                     + tmp.rod_across_shaft_0_0_dot_sq * tmp.t_3208d9;
-                tmp._0_shaft_0_0_dot_rod2_1_2_dot_ = tmp._0_shaft_0_0_dot_
+                let _0_shaft_0_0_dot_rod2_1_2_dot_ = tmp._0_shaft_0_0_dot_
                     * tmp.rod2_1_2_dot;
-                tmp.t_e094ea = tmp._0_shaft_0_0_dot_rod2_1_2_dot_
-                    + tmp._0_shaft_0_0_dot_rod2_1_2_dot_;
+                tmp.t_e094ea = _0_shaft_0_0_dot_rod2_1_2_dot_
+                    + _0_shaft_0_0_dot_rod2_1_2_dot_;
                 tmp.t_a965f0 = tmp.t_e0467a * tmp.t_8c5305 + tmp.t_8bd2fd * tmp.t_fa3fce
                     + tmp.t_8cb489 * tmp.t_aab35e + tmp.t_ed3b1b
                     + tmp.t_620e32 * tmp.t_463aba + tmp.t_612986 * tmp.t_0b8782
@@ -7883,11 +6444,11 @@ mod __lagrange_flyball_governor {
                     + tmp.t_d656a5 * tmp.t_b89b5a + tmp.t_bcd434 * tmp.t_b1d7d1
                     + tmp.t_0a34cd * tmp.t_b6a442
                     + rod_across * tmp.rod2_1_2_dot_sq * tmp.t_3376bf;
-                tmp.t_ad36f1 = tmp.t_7d4e45 * tmp.t_e68901 + tmp.t_554870
+                let t_ad36f1 = tmp.t_7d4e45 * tmp.t_e68901 + tmp.t_554870
                     + tmp.t_9fa0df * tmp.t_b9662a + tmp.t_cbd5a0 * tmp.t_a965f0
                     + tmp.t_f65526 * tmp.t_d614c9;
                 tmp.t_acc3b6 = tmp.shaft_1_0_dot * tmp.t_4336d8
-                    + tmp.shaft_0_0 * tmp.t_ad36f1 + tmp.phi_dot_shaft_1_0 * tmp.t_7c7ed6
+                    + tmp.shaft_0_0 * t_ad36f1 + tmp.phi_dot_shaft_1_0 * tmp.t_7c7ed6
                     + tmp.phi_dot_shaft_1_0 * tmp.t_feca46 + tmp.t_3a447e
                     + tmp.shaft_1_0 * tmp.t_2293bb + tmp.shaft_1_0 * tmp.t_8b76ce
                     + tmp.shaft_1_0 * tmp.t_5f709d
@@ -7898,19 +6459,19 @@ mod __lagrange_flyball_governor {
                     - tmp.shaft_0_0 * tmp.t_6c4c36 - tmp.shaft_0_0 * tmp.t_bac5e6
                     - tmp.shaft_1_0 * tmp.t_b5249a - tmp.shaft_1_0 * tmp.t_45174a
                     - tmp.shaft_1_0 * tmp.t_39461f - tmp.t_4d3788;
-                tmp.shaft_0_0_phi_ddot = tmp.shaft_0_0 * phi_ddot;
-                tmp.minus_shaft_0_0_phi_ddot = -tmp.shaft_0_0_phi_ddot;
-                tmp.t_8602a4 = tmp.t_f8d629 * tmp.minus_shaft_0_0_phi_ddot;
+                let shaft_0_0_phi_ddot = tmp.shaft_0_0 * phi_ddot;
+                tmp.minus_shaft_0_0_phi_ddot = -shaft_0_0_phi_ddot;
+                let t_8602a4 = tmp.t_f8d629 * tmp.minus_shaft_0_0_phi_ddot;
                 tmp.t_a65161 = tmp.t_cbd5a0 * tmp.minus_shaft_0_0_phi_ddot
                     - tmp.t_b6a442 * a2_ddot;
-                tmp.t_bbef6b = tmp.t_141b5a * tmp.t_a65161 + tmp.t_8602a4;
-                tmp.t_d43dab = mr * tmp.t_bbef6b;
-                tmp.t_1e2ea4 = l * tmp.t_a65161 + tmp.t_8602a4;
-                tmp.t_37137c = mb * tmp.t_1e2ea4;
-                tmp.t_c3f014 = tmp.t_37137c + tmp.t_d43dab;
+                let t_bbef6b = tmp.t_141b5a * tmp.t_a65161 + t_8602a4;
+                let t_d43dab = mr * t_bbef6b;
+                let t_1e2ea4 = l * tmp.t_a65161 + t_8602a4;
+                let t_37137c = mb * t_1e2ea4;
+                let t_c3f014 = t_37137c + t_d43dab;
                 tmp.t_d733e0 = tmp.t_204f5c * a1_ddot
                     + tmp.t_f65526 * tmp.minus_shaft_0_0_phi_ddot;
-                tmp.t_84e8c7 = tmp.t_f65526 * tmp.shaft_0_0_phi_ddot;
+                tmp.t_84e8c7 = tmp.t_f65526 * shaft_0_0_phi_ddot;
                 tmp.t_b791d0 = tmp.rod1_1_0 * a1_ddot + tmp.t_84e8c7;
                 tmp.t_5818c2 = tmp.t_effb35 * tmp.t_b791d0;
                 tmp.phi_ddot_shaft_1_0 = phi_ddot * tmp.shaft_1_0;
@@ -7918,34 +6479,34 @@ mod __lagrange_flyball_governor {
                 tmp.t_1d992f = tmp.t_f65526 * tmp.minus_phi_ddot_shaft_1_0;
                 tmp.t_8c2381 = tmp.t_effb35 * a1_ddot + tmp.t_1d992f;
                 tmp.t_340dee = 0.5f64 * tmp.minus_shaft_0_0_phi_ddot;
-                tmp.t_be63f9 = tmp.t_340dee * a;
-                tmp.t_c2c7a4 = tmp.t_141b5a * tmp.t_d733e0 + tmp.t_be63f9;
-                tmp.t_b4a457 = mr * tmp.t_c2c7a4;
-                tmp.t_5cf54c = l * tmp.t_d733e0 + tmp.t_be63f9;
-                tmp.t_628863 = mb * tmp.t_5cf54c;
-                tmp.t_562f4b = tmp.t_9fa0df * tmp.minus_phi_ddot_shaft_1_0;
-                tmp.t_1f5965 = tmp.t_66fe7f * a1_ddot + tmp.t_562f4b;
+                let t_be63f9 = tmp.t_340dee * a;
+                let t_c2c7a4 = tmp.t_141b5a * tmp.t_d733e0 + t_be63f9;
+                let t_b4a457 = mr * t_c2c7a4;
+                let t_5cf54c = l * tmp.t_d733e0 + t_be63f9;
+                let t_628863 = mb * t_5cf54c;
+                let t_562f4b = tmp.t_9fa0df * tmp.minus_phi_ddot_shaft_1_0;
+                tmp.t_1f5965 = tmp.t_66fe7f * a1_ddot + t_562f4b;
                 tmp.t_a4cbab = tmp.t_1f5965 * tmp.t_3ec4c6;
                 tmp.t_45c24f = tmp.t_c27038 * a1_ddot
-                    + tmp.t_9fa0df * tmp.shaft_0_0_phi_ddot;
+                    + tmp.t_9fa0df * shaft_0_0_phi_ddot;
                 tmp.t_d8776a = tmp.t_45c24f * tmp.t_d656a5;
                 tmp.t_56b853 = tmp.t_cd2d90 * tmp.t_340dee;
                 tmp.t_672336 = 0.5f64 * tmp.minus_phi_ddot_shaft_1_0;
                 tmp.t_53a4c2 = tmp.t_3208d9 * tmp.t_672336;
-                tmp.t_09e281 = tmp.t_562f4b - a1_ddot * tmp.t_3208d9;
+                tmp.t_09e281 = t_562f4b - a1_ddot * tmp.t_3208d9;
                 tmp.t_8d49b4 = tmp.t_9fa0df * tmp.minus_shaft_0_0_phi_ddot
                     - a1_ddot * tmp.t_cd2d90;
                 tmp.t_9a9dbf = tmp.rod1_0_0 * a1_ddot + tmp.t_1d992f;
                 tmp.rod1_2_0_a1_ddot = tmp.rod1_2_0 * a1_ddot;
-                tmp.t_a5bc2b = tmp.rod1_2_0_rod_across * tmp.rod1_2_0_a1_ddot;
+                let t_a5bc2b = tmp.rod1_2_0_rod_across * tmp.rod1_2_0_a1_ddot;
                 tmp.t_bcbb31 = tmp.rod1_1_0_rod_across * tmp.t_b791d0;
                 tmp.t_ceefe2 = tmp.t_e81a6d * a1_ddot;
-                tmp.t_d2c9b1 = tmp.t_06e1fe * tmp.t_ceefe2
+                let t_d2c9b1 = tmp.t_06e1fe * tmp.t_ceefe2
                     + (tmp.t_129f12 * tmp.t_1f5965 + tmp.t_82918e * tmp.t_45c24f);
-                tmp.t_ec5d08 = tmp.t_340dee * tmp.rod1_0_2_0_plus_rod1_0_2_0
+                let t_ec5d08 = tmp.t_340dee * tmp.rod1_0_2_0_plus_rod1_0_2_0
                     + tmp.t_672336 * tmp.rod1_1_2_0_plus_rod1_1_2_0;
-                tmp.t_59fd6a = tmp.t_ec5d08 + tmp.t_d2c9b1;
-                tmp.t_93bb58 = tmp.t_59fd6a + tmp.t_bcbb31 + tmp.t_a5bc2b
+                let t_59fd6a = t_ec5d08 + t_d2c9b1;
+                tmp.t_93bb58 = t_59fd6a + tmp.t_bcbb31 + t_a5bc2b
                     + tmp._2_rod1_0_0_rod_across_ * tmp.t_9a9dbf;
                 tmp.t_91461e = tmp.t_93bb58 * tmp.t_204f5c + tmp.t_01b728 * tmp.t_8d49b4
                     + tmp.t_f2398d * tmp.phi_ddot_shaft_1_0 + tmp.t_ff7383 * tmp.t_09e281
@@ -7953,20 +6514,20 @@ mod __lagrange_flyball_governor {
                     + tmp.t_53a4c2 * tmp.rod1_0_0_0_plus_rod1_0_0_0
                     + tmp.t_56b853 * tmp.rod1_0_0_0_plus_rod1_0_0_0
                     + tmp.t_d8776a * tmp.rod1_0_0_0_plus_rod1_0_0_0
-                    + tmp.t_a4cbab * tmp.rod1_0_0_0_plus_rod1_0_0_0 + l * tmp.t_628863
-                    + tmp.t_141b5a * tmp.t_b4a457
+                    + tmp.t_a4cbab * tmp.rod1_0_0_0_plus_rod1_0_0_0 + l * t_628863
+                    + tmp.t_141b5a * t_b4a457
                     + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_8c2381
                     + tmp.rod1_0_0_rod_across * tmp.t_5818c2
                     + tmp.rod_across_rod1_0_0_sq * tmp.t_d733e0;
                 tmp.t_1ddb68 = a2_ddot * tmp.t_18c13d
-                    + tmp.t_cbd5a0 * tmp.shaft_0_0_phi_ddot;
+                    + tmp.t_cbd5a0 * shaft_0_0_phi_ddot;
                 tmp.t_c248fb = tmp.t_3376bf * tmp.t_1ddb68;
-                tmp.t_c942ab = tmp.t_cbd5a0 * tmp.minus_phi_ddot_shaft_1_0;
-                tmp.t_7c05a2 = tmp.t_c942ab - tmp.t_3376bf * a2_ddot;
+                let t_c942ab = tmp.t_cbd5a0 * tmp.minus_phi_ddot_shaft_1_0;
+                tmp.t_7c05a2 = t_c942ab - tmp.t_3376bf * a2_ddot;
                 tmp.t_b36975 = tmp.t_7d4e45 * tmp.minus_phi_ddot_shaft_1_0;
                 tmp.t_9485a7 = tmp.rod2_0_2 * a2_ddot + tmp.t_b36975;
                 tmp.t_9a9330 = tmp.t_9485a7 * tmp.t_3ec4c6;
-                tmp.t_e59a91 = tmp.t_7d4e45 * tmp.shaft_0_0_phi_ddot;
+                tmp.t_e59a91 = tmp.t_7d4e45 * shaft_0_0_phi_ddot;
                 tmp.t_460658 = tmp.rod2_1_2 * a2_ddot + tmp.t_e59a91;
                 tmp.t_6ee36f = tmp.t_460658 * tmp.t_d656a5;
                 tmp.t_3f9368 = tmp.t_56f0fc * tmp.t_340dee;
@@ -7974,19 +6535,19 @@ mod __lagrange_flyball_governor {
                 tmp.t_c45bac = tmp.t_b36975 + a2_ddot * tmp.t_e4f495;
                 tmp.t_bf63cd = tmp.t_7d4e45 * tmp.minus_shaft_0_0_phi_ddot
                     + a2_ddot * tmp.t_56f0fc;
-                tmp.t_369958 = a2_ddot * tmp.t_cd28f9 + tmp.t_c942ab;
+                tmp.t_369958 = a2_ddot * tmp.t_cd28f9 + t_c942ab;
                 tmp.t_ce2202 = -tmp.t_b934ec;
                 tmp.t_d38956 = tmp.t_bb5e5e - tmp.t_b934ec;
                 tmp.t_13ae80 = a2_ddot * tmp.t_d38956;
-                tmp.t_fc6f0c = tmp.rod2_2_0_rod_across * tmp.t_13ae80;
+                let t_fc6f0c = tmp.rod2_2_0_rod_across * tmp.t_13ae80;
                 tmp.t_61e564 = tmp.rod2_1_0_rod_across * tmp.t_1ddb68;
                 tmp.rod2_2_2_a2_ddot = tmp.rod2_2_2 * a2_ddot;
-                tmp.t_955154 = tmp.t_06e1fe * tmp.rod2_2_2_a2_ddot
+                let t_955154 = tmp.t_06e1fe * tmp.rod2_2_2_a2_ddot
                     + (tmp.t_129f12 * tmp.t_9485a7 + tmp.t_82918e * tmp.t_460658);
-                tmp.t_69a83d = tmp.t_340dee * tmp.rod2_0_2_0_plus_rod2_0_2_0
+                let t_69a83d = tmp.t_340dee * tmp.rod2_0_2_0_plus_rod2_0_2_0
                     + tmp.t_672336 * tmp.rod2_1_2_0_plus_rod2_1_2_0;
-                tmp.t_9ec7b9 = tmp.t_69a83d + tmp.t_955154;
-                tmp.t_e858d8 = tmp.t_9ec7b9 + tmp.t_61e564 + tmp.t_fc6f0c
+                let t_9ec7b9 = t_69a83d + t_955154;
+                tmp.t_e858d8 = t_9ec7b9 + tmp.t_61e564 + t_fc6f0c
                     + tmp._2_rod2_0_0_rod_across_ * tmp.t_369958;
                 tmp.t_cbadd7 = tmp.t_e858d8 * tmp.t_b6a442 + tmp.t_f086d5 * tmp.t_bf63cd
                     + tmp.t_fccbb6 * tmp.phi_ddot_shaft_1_0 + tmp.t_b3bac5 * tmp.t_c45bac
@@ -7994,68 +6555,65 @@ mod __lagrange_flyball_governor {
                     + tmp.t_60b046 * tmp.rod2_0_0_0_plus_rod2_0_0_0
                     + tmp.t_3f9368 * tmp.rod2_0_0_0_plus_rod2_0_0_0
                     + tmp.t_6ee36f * tmp.rod2_0_0_0_plus_rod2_0_0_0
-                    + tmp.t_9a9330 * tmp.rod2_0_0_0_plus_rod2_0_0_0 + l * tmp.t_37137c
-                    + tmp.t_141b5a * tmp.t_d43dab
+                    + tmp.t_9a9330 * tmp.rod2_0_0_0_plus_rod2_0_0_0 + l * t_37137c
+                    + tmp.t_141b5a * t_d43dab
                     + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_7c05a2
                     + tmp.rod2_0_0_rod_across * tmp.t_c248fb
                     + tmp.rod_across_rod2_0_0_sq * tmp.t_a65161;
-                tmp.t_9df9f7 = tmp.t_5bbc63 * tmp.minus_phi_ddot_shaft_1_0;
-                tmp.t_c76a70 = tmp.t_628863 + tmp.t_b4a457;
-                tmp.t_adfbd8 = tmp.shaft_0_1 * tmp.shaft_0_1_rod_along;
+                let t_9df9f7 = tmp.t_5bbc63 * tmp.minus_phi_ddot_shaft_1_0;
+                let t_c76a70 = t_628863 + t_b4a457;
+                let t_adfbd8 = tmp.shaft_0_1 * tmp.shaft_0_1_rod_along;
                 tmp.t_6d8a96 = tmp.t_204f5c * tmp.t_9a9dbf;
                 tmp.t_3fe584 = tmp.t_3208d9 * tmp.minus_phi_ddot_shaft_1_0;
-                tmp.t_3d8a8e = tmp.t_ed2489 * tmp.rod1_2_0_a1_ddot
+                let t_3d8a8e = tmp.t_ed2489 * tmp.rod1_2_0_a1_ddot
                     + (tmp.t_925d48 * tmp.t_9a9dbf + tmp.t_1b4152 * tmp.t_b791d0);
-                tmp.t_0f3dbb = tmp.t_3d8a8e
-                    + (tmp._0_rod_along_ * tmp.t_ceefe2 + tmp.t_ec5d08);
-                tmp.t_d0367e = (tmp.t_0f3dbb + tmp.shaft_0_0_rod_along * tmp.t_45c24f
+                let t_0f3dbb = t_3d8a8e + (tmp._0_rod_along_ * tmp.t_ceefe2 + t_ec5d08);
+                tmp.t_d0367e = (t_0f3dbb + tmp.shaft_0_0_rod_along * tmp.t_45c24f
                     + tmp._2_shaft_0_1_rod_along_ * tmp.t_1f5965) * tmp.minus_shaft_0_0
                     + tmp.t_01b728 * tmp.t_d733e0 + tmp.t_3ca7e0 * tmp.phi_ddot_shaft_1_0
                     + tmp.t_470962 * tmp.t_8c2381 + tmp.t_340dee * tmp.t_7706d2
                     + tmp.t_129f12 * tmp.t_3fe584
                     + tmp.t_56b853 * tmp.shaft_0_1_0_plus_shaft_0_1_0
                     + tmp.t_129f12 * tmp.t_6d8a96 + tmp.t_129f12 * tmp.t_5818c2
-                    + tmp.t_e5bfb9 * tmp.t_09e281 + tmp.t_adfbd8 * tmp.t_45c24f
+                    + tmp.t_e5bfb9 * tmp.t_09e281 + t_adfbd8 * tmp.t_45c24f
                     + tmp.rod_along_shaft_0_1_sq * tmp.t_8d49b4;
                 tmp.t_3a36a2 = tmp.t_b6a442 * tmp.t_369958;
                 tmp.t_fd38e0 = tmp.t_e4f495 * tmp.minus_phi_ddot_shaft_1_0;
-                tmp.t_fc2131 = tmp.t_45c0c5 * tmp.t_13ae80
+                let t_fc2131 = tmp.t_45c0c5 * tmp.t_13ae80
                     + (tmp.t_f41c26 * tmp.t_369958 + tmp.t_2eb369 * tmp.t_1ddb68);
-                tmp.t_2e1140 = tmp.t_fc2131
-                    + (tmp._0_rod_along_ * tmp.rod2_2_2_a2_ddot + tmp.t_69a83d);
-                tmp.t_edbf3b = (tmp.t_2e1140 + tmp.shaft_0_0_rod_along * tmp.t_460658
+                let t_2e1140 = t_fc2131
+                    + (tmp._0_rod_along_ * tmp.rod2_2_2_a2_ddot + t_69a83d);
+                tmp.t_edbf3b = (t_2e1140 + tmp.shaft_0_0_rod_along * tmp.t_460658
                     + tmp._2_shaft_0_1_rod_along_ * tmp.t_9485a7) * tmp.minus_shaft_0_0
                     + tmp.t_f086d5 * tmp.t_a65161 + tmp.t_308b7f * tmp.phi_ddot_shaft_1_0
                     + tmp.t_702a0a * tmp.t_7c05a2 + tmp.t_340dee * tmp.t_8d2b66
                     + tmp.t_129f12 * tmp.t_fd38e0
                     + tmp.t_3f9368 * tmp.shaft_0_1_0_plus_shaft_0_1_0
                     + tmp.t_129f12 * tmp.t_3a36a2 + tmp.t_129f12 * tmp.t_c248fb
-                    + tmp.t_e5bfb9 * tmp.t_c45bac + tmp.t_adfbd8 * tmp.t_460658
+                    + tmp.t_e5bfb9 * tmp.t_c45bac + t_adfbd8 * tmp.t_460658
                     + tmp.rod_along_shaft_0_1_sq * tmp.t_bf63cd;
-                tmp.t_3ca5f7 = (tmp.shaft_0_0_slider_inertia * tmp.shaft_0_0_phi_ddot
+                let t_3ca5f7 = (tmp.shaft_0_0_slider_inertia * shaft_0_0_phi_ddot
                     + tmp._2_shaft_0_1_slider_inertia_ * tmp.minus_phi_ddot_shaft_1_0)
                     * tmp.minus_shaft_0_0 + tmp.t_7d4e45 * tmp.t_edbf3b
-                    + tmp.t_9fa0df * tmp.t_d0367e + tmp.t_08c54f * tmp.t_c76a70
-                    + tmp.t_9df9f7
-                    + tmp.shaft_0_1_slider_inertia * tmp.shaft_0_0_phi_ddot
-                        * tmp.shaft_0_1
+                    + tmp.t_9fa0df * tmp.t_d0367e + tmp.t_08c54f * t_c76a70 + t_9df9f7
+                    + tmp.shaft_0_1_slider_inertia * shaft_0_0_phi_ddot * tmp.shaft_0_1
                     + tmp.slider_inertia_shaft_0_1_sq * tmp.minus_shaft_0_0_phi_ddot
                     + tmp.t_cbd5a0 * tmp.t_cbadd7 + tmp.t_f65526 * tmp.t_91461e
-                    + tmp.t_f8d629 * tmp.t_c3f014;
+                    + tmp.t_f8d629 * t_c3f014;
                 tmp.t_394361 = tmp.minus_shaft_0_0_phi_ddot * tmp.rod2_1_2_rod_across;
                 tmp.t_16a73a = tmp.t_1ddb68 * tmp.rod2_1_2_0_plus_rod2_1_2_0;
                 tmp.t_61f23b = tmp.t_369958 * tmp.rod2_1_2_0_plus_rod2_1_2_0;
                 tmp.t_635302 = tmp.t_b791d0 * tmp.rod1_1_2_0_plus_rod1_1_2_0;
                 tmp.t_b91e2e = tmp.t_9a9dbf * tmp.rod1_1_2_0_plus_rod1_1_2_0;
-                tmp.t_12a328 = tmp.t_955154 + tmp.t_fc2131;
-                tmp.t_bc08b2 = tmp.t_12a328
+                let t_12a328 = t_955154 + t_fc2131;
+                tmp.t_bc08b2 = t_12a328
                     + tmp.rod2_0_2_rod_across * tmp.minus_shaft_0_0_phi_ddot
                     + tmp.rod2_1_2_2_rod_across * tmp.minus_phi_ddot_shaft_1_0;
-                tmp.t_f04c9d = tmp.t_d2c9b1 + tmp.t_3d8a8e;
-                tmp.t_8c3a10 = tmp.t_f04c9d
+                let t_f04c9d = t_d2c9b1 + t_3d8a8e;
+                tmp.t_8c3a10 = t_f04c9d
                     + tmp.rod1_0_2_rod_across * tmp.minus_shaft_0_0_phi_ddot
                     + tmp.rod1_1_2_2_rod_across * tmp.minus_phi_ddot_shaft_1_0;
-                tmp.t_f9756e = tmp.t_8c3a10 * tmp.t_3208d9 + tmp.t_bc08b2 * tmp.t_e4f495
+                let t_f9756e = tmp.t_8c3a10 * tmp.t_3208d9 + tmp.t_bc08b2 * tmp.t_e4f495
                     + tmp.t_7995c6 * tmp.phi_ddot_shaft_1_0
                     + tmp.t_d9026b * tmp.minus_shaft_0_0_phi_ddot
                     + tmp.t_e302bc * tmp.t_d733e0 + tmp.t_f41228 * tmp.t_8d49b4
@@ -8070,31 +6628,31 @@ mod __lagrange_flyball_governor {
                     + tmp.t_9a9330 * tmp.rod2_1_2_0_plus_rod2_1_2_0
                     + tmp.rod1_1_2_rod_across * tmp.minus_shaft_0_0_phi_ddot
                         * tmp.t_cd2d90 + tmp.t_394361 * tmp.t_56f0fc;
-                tmp.t_fe8564 = tmp.t_f8d629 * tmp.shaft_0_0_phi_ddot;
-                tmp.t_ca113b = l * tmp.t_1ddb68 + tmp.t_fe8564;
-                tmp.t_9c9633 = mb * tmp.t_ca113b;
-                tmp.t_39cca3 = tmp.t_141b5a * tmp.t_1ddb68 + tmp.t_fe8564;
-                tmp.t_3d7e19 = mr * tmp.t_39cca3;
-                tmp.t_893221 = tmp.t_3d7e19 + tmp.t_9c9633;
-                tmp.t_3ce96d = tmp.t_08c54f * tmp.shaft_0_0_phi_ddot;
-                tmp.t_d9e3d9 = l * tmp.t_b791d0 + tmp.t_3ce96d;
-                tmp.t_547da0 = mb * tmp.t_d9e3d9;
-                tmp.t_47e917 = tmp.t_141b5a * tmp.t_b791d0 + tmp.t_3ce96d;
-                tmp.t_8a6893 = mr * tmp.t_47e917;
+                let t_fe8564 = tmp.t_f8d629 * shaft_0_0_phi_ddot;
+                let t_ca113b = l * tmp.t_1ddb68 + t_fe8564;
+                let t_9c9633 = mb * t_ca113b;
+                let t_39cca3 = tmp.t_141b5a * tmp.t_1ddb68 + t_fe8564;
+                let t_3d7e19 = mr * t_39cca3;
+                let t_893221 = t_3d7e19 + t_9c9633;
+                let t_3ce96d = tmp.t_08c54f * shaft_0_0_phi_ddot;
+                let t_d9e3d9 = l * tmp.t_b791d0 + t_3ce96d;
+                let t_547da0 = mb * t_d9e3d9;
+                let t_47e917 = tmp.t_141b5a * tmp.t_b791d0 + t_3ce96d;
+                let t_8a6893 = mr * t_47e917;
                 tmp.t_a3a42f = tmp.t_f7bcf7 * tmp.t_45c24f;
                 tmp.t_850d9a = tmp.t_470962 * tmp.t_1f5965 + tmp.t_340dee * tmp.t_587656
                     + tmp.t_a3a42f + tmp.t_672336 * tmp.t_e34336
-                    + tmp.t_76c952 * tmp.t_ceefe2 + tmp.t_141b5a * tmp.t_8a6893
-                    + l * tmp.t_547da0 + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_9a9dbf
+                    + tmp.t_76c952 * tmp.t_ceefe2 + tmp.t_141b5a * t_8a6893
+                    + l * t_547da0 + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_9a9dbf
                     + tmp.rod1_2_0_rod1_1_0_rod_across * tmp.rod1_2_0_a1_ddot
                     + tmp.rod_across_rod1_1_0_sq * tmp.t_b791d0;
                 tmp.t_a63f6c = tmp.t_702a0a * tmp.t_9485a7 + tmp.t_340dee * tmp.t_409c2a
                     + tmp.t_0ac70e * tmp.t_460658 + tmp.t_672336 * tmp.t_c2b8b2
-                    + tmp.t_610228 * tmp.rod2_2_2_a2_ddot + tmp.t_141b5a * tmp.t_3d7e19
-                    + l * tmp.t_9c9633 + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_369958
+                    + tmp.t_610228 * tmp.rod2_2_2_a2_ddot + tmp.t_141b5a * t_3d7e19
+                    + l * t_9c9633 + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_369958
                     + tmp.rod2_2_0_rod2_1_0_rod_across * tmp.t_13ae80
                     + tmp.rod_across_rod2_1_0_sq * tmp.t_1ddb68;
-                tmp.t_aebb9f = tmp.t_8a6893 + tmp.t_547da0;
+                let t_aebb9f = t_8a6893 + t_547da0;
                 tmp.t_400728 = tmp.t_ff7383 * tmp.t_9a9dbf + tmp.t_340dee * tmp.t_80a802
                     + tmp.t_f7bcf7 * tmp.t_b791d0 + tmp.t_672336 * tmp.t_1a219a
                     + tmp.t_81fd19 * tmp.rod1_2_0_a1_ddot + tmp.t_e5bfb9 * tmp.t_1f5965
@@ -8106,24 +6664,24 @@ mod __lagrange_flyball_governor {
                     + tmp.t_dfdf38 * tmp.t_13ae80 + tmp.t_e5bfb9 * tmp.t_9485a7
                     + tmp.shaft_0_0_0_rod_along * tmp.rod2_2_2_a2_ddot
                     + tmp.rod_along_shaft_0_0_sq * tmp.t_460658;
-                tmp.t_d87e35 = tmp.t_7d4e45 * tmp.t_bc752c + tmp.t_9fa0df * tmp.t_400728
-                    + tmp.t_08c54f * tmp.t_aebb9f + tmp.t_9df9f7
-                    + tmp.slider_inertia_shaft_0_0_sq * tmp.shaft_0_0_phi_ddot
+                let t_d87e35 = tmp.t_7d4e45 * tmp.t_bc752c + tmp.t_9fa0df * tmp.t_400728
+                    + tmp.t_08c54f * t_aebb9f + t_9df9f7
+                    + tmp.slider_inertia_shaft_0_0_sq * shaft_0_0_phi_ddot
                     + tmp.t_cbd5a0 * tmp.t_a63f6c + tmp.t_f65526 * tmp.t_850d9a
-                    + tmp.t_f8d629 * tmp.t_893221;
+                    + tmp.t_f8d629 * t_893221;
                 tmp.t_62d59d = tmp.t_1ddb68 * tmp.rod2_0_2_0_plus_rod2_0_2_0;
                 tmp.t_f697cc = tmp.t_369958 * tmp.rod2_0_2_0_plus_rod2_0_2_0;
                 tmp.t_131dae = tmp.t_b791d0 * tmp.rod1_0_2_0_plus_rod1_0_2_0;
                 tmp.t_97656a = tmp.t_9a9dbf * tmp.rod1_0_2_0_plus_rod1_0_2_0;
-                tmp.t_9439c9 = tmp.t_7995c6 * tmp.minus_shaft_0_0_phi_ddot;
-                tmp.t_c3ce7d = tmp.t_12a328
+                let t_9439c9 = tmp.t_7995c6 * tmp.minus_shaft_0_0_phi_ddot;
+                tmp.t_c3ce7d = t_12a328
                     + tmp.rod2_1_2_rod_across * tmp.minus_phi_ddot_shaft_1_0
                     + tmp.rod2_0_2_2_rod_across * tmp.minus_shaft_0_0_phi_ddot;
-                tmp.t_f80d61 = tmp.t_f04c9d
+                tmp.t_f80d61 = t_f04c9d
                     + tmp.rod1_1_2_rod_across * tmp.minus_phi_ddot_shaft_1_0
                     + tmp.rod1_0_2_2_rod_across * tmp.minus_shaft_0_0_phi_ddot;
-                tmp.t_7db848 = tmp.t_f80d61 * tmp.t_cd2d90 + tmp.t_c3ce7d * tmp.t_56f0fc
-                    + tmp.t_9439c9 + tmp.t_4d456b * tmp.phi_ddot_shaft_1_0
+                let t_7db848 = tmp.t_f80d61 * tmp.t_cd2d90 + tmp.t_c3ce7d * tmp.t_56f0fc
+                    + t_9439c9 + tmp.t_4d456b * tmp.phi_ddot_shaft_1_0
                     + tmp.t_f2398d * tmp.t_d733e0 + tmp.t_3ca7e0 * tmp.t_8d49b4
                     + tmp.t_cdf576 * tmp.t_8c2381 + tmp.t_7cafa4 * tmp.t_09e281
                     + tmp.t_84a01d * tmp.t_97656a + tmp.t_a5a0b5 * tmp.t_131dae
@@ -8136,38 +6694,38 @@ mod __lagrange_flyball_governor {
                     + tmp.t_9a9330 * tmp.rod2_0_2_0_plus_rod2_0_2_0
                     + tmp.rod1_0_2_rod_across * tmp.t_3fe584
                     + tmp.rod2_0_2_rod_across * tmp.t_fd38e0;
-                tmp.t_c30e91 = tmp.t_9439c9 + tmp.t_d9026b * tmp.minus_phi_ddot_shaft_1_0
+                let t_c30e91 = t_9439c9 + tmp.t_d9026b * tmp.minus_phi_ddot_shaft_1_0
                     + tmp.t_e302bc * tmp.t_9a9dbf + tmp.t_f41228 * tmp.t_1f5965
                     + tmp.t_77776e * tmp.t_b791d0 + tmp.t_b95633 * tmp.t_45c24f
                     + tmp.t_b0876a * tmp.rod1_2_0_a1_ddot + tmp.t_e1b97e * tmp.t_ceefe2
                     + tmp.t_16017c * tmp.t_369958 + tmp.t_2a91ae * tmp.t_9485a7
                     + tmp.t_da9a83 * tmp.t_1ddb68 + tmp.t_f4a6a3 * tmp.t_460658
                     + tmp.t_db51cd * tmp.t_13ae80 + tmp.t_210d97 * tmp.rod2_2_2_a2_ddot;
-                tmp.t_d918d4 = tmp.t_f8d629 * tmp.minus_phi_ddot_shaft_1_0;
-                tmp.t_fdef30 = l * tmp.t_369958 + tmp.t_d918d4;
-                tmp.t_6ab5cb = mb * tmp.t_fdef30;
-                tmp.t_1b3128 = tmp.t_141b5a * tmp.t_369958 + tmp.t_d918d4;
-                tmp.t_5ac6f4 = mr * tmp.t_1b3128;
-                tmp.t_728280 = tmp.t_5ac6f4 + tmp.t_6ab5cb;
-                tmp.t_97e2c1 = tmp.t_08c54f * tmp.minus_phi_ddot_shaft_1_0;
-                tmp.t_caac3b = l * tmp.t_9a9dbf + tmp.t_97e2c1;
-                tmp.t_8b95d1 = mb * tmp.t_caac3b;
-                tmp.t_4f191a = tmp.t_141b5a * tmp.t_9a9dbf + tmp.t_97e2c1;
-                tmp.t_b5a15d = mr * tmp.t_4f191a;
+                let t_d918d4 = tmp.t_f8d629 * tmp.minus_phi_ddot_shaft_1_0;
+                let t_fdef30 = l * tmp.t_369958 + t_d918d4;
+                let t_6ab5cb = mb * t_fdef30;
+                let t_1b3128 = tmp.t_141b5a * tmp.t_369958 + t_d918d4;
+                let t_5ac6f4 = mr * t_1b3128;
+                let t_728280 = t_5ac6f4 + t_6ab5cb;
+                let t_97e2c1 = tmp.t_08c54f * tmp.minus_phi_ddot_shaft_1_0;
+                let t_caac3b = l * tmp.t_9a9dbf + t_97e2c1;
+                let t_8b95d1 = mb * t_caac3b;
+                let t_4f191a = tmp.t_141b5a * tmp.t_9a9dbf + t_97e2c1;
+                let t_b5a15d = mr * t_4f191a;
                 tmp.t_3eab09 = tmp.t_01b728 * tmp.t_1f5965;
                 tmp.t_99cbb5 = tmp.t_3eab09 + tmp.t_340dee * tmp.t_bf92aa
                     + tmp.t_ff7383 * tmp.t_45c24f + tmp.t_672336 * tmp.t_0e6732
-                    + tmp.t_1c0038 * tmp.t_ceefe2 + tmp.t_141b5a * tmp.t_b5a15d
-                    + l * tmp.t_8b95d1 + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_b791d0
+                    + tmp.t_1c0038 * tmp.t_ceefe2 + tmp.t_141b5a * t_b5a15d
+                    + l * t_8b95d1 + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_b791d0
                     + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.rod1_2_0_a1_ddot
                     + tmp.rod_across_rod1_0_0_sq * tmp.t_9a9dbf;
                 tmp.t_76e38d = tmp.t_f086d5 * tmp.t_9485a7 + tmp.t_340dee * tmp.t_352246
                     + tmp.t_b3bac5 * tmp.t_460658 + tmp.t_672336 * tmp.t_5a833e
-                    + tmp.t_c3b851 * tmp.rod2_2_2_a2_ddot + tmp.t_141b5a * tmp.t_5ac6f4
-                    + l * tmp.t_6ab5cb + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_1ddb68
+                    + tmp.t_c3b851 * tmp.rod2_2_2_a2_ddot + tmp.t_141b5a * t_5ac6f4
+                    + l * t_6ab5cb + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_1ddb68
                     + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_13ae80
                     + tmp.rod_across_rod2_0_0_sq * tmp.t_369958;
-                tmp.t_00b550 = tmp.t_b5a15d + tmp.t_8b95d1;
+                let t_00b550 = t_b5a15d + t_8b95d1;
                 tmp.t_673a2a = tmp.t_01b728 * tmp.t_9a9dbf + tmp.t_340dee * tmp.t_ed8166
                     + tmp.t_470962 * tmp.t_b791d0 + tmp.t_672336 * tmp.t_7706d2
                     + tmp.t_0db669 * tmp.rod1_2_0_a1_ddot + tmp.t_e5bfb9 * tmp.t_45c24f
@@ -8179,12 +6737,12 @@ mod __lagrange_flyball_governor {
                     + tmp.t_8f7bc0 * tmp.t_13ae80 + tmp.t_e5bfb9 * tmp.t_460658
                     + tmp._0_shaft_0_1_rod_along_ * tmp.rod2_2_2_a2_ddot
                     + tmp.rod_along_shaft_0_1_sq * tmp.t_9485a7;
-                tmp.t_fd7ebd = tmp.t_7d4e45 * tmp.t_43c8ce + tmp.t_9fa0df * tmp.t_673a2a
-                    + tmp.t_08c54f * tmp.t_00b550 + tmp.t_5bbc63 * tmp.shaft_0_0_phi_ddot
+                let t_fd7ebd = tmp.t_7d4e45 * tmp.t_43c8ce + tmp.t_9fa0df * tmp.t_673a2a
+                    + tmp.t_08c54f * t_00b550 + tmp.t_5bbc63 * shaft_0_0_phi_ddot
                     + tmp.slider_inertia_shaft_0_1_sq * tmp.minus_phi_ddot_shaft_1_0
                     + tmp.t_cbd5a0 * tmp.t_76e38d + tmp.t_f65526 * tmp.t_99cbb5
-                    + tmp.t_f8d629 * tmp.t_728280;
-                tmp.t_5d2bb8 = tmp.t_7995c6 * tmp.minus_phi_ddot_shaft_1_0
+                    + tmp.t_f8d629 * t_728280;
+                let t_5d2bb8 = tmp.t_7995c6 * tmp.minus_phi_ddot_shaft_1_0
                     + tmp.t_4d456b * tmp.minus_shaft_0_0_phi_ddot
                     + tmp.t_f2398d * tmp.t_9a9dbf + tmp.t_3ca7e0 * tmp.t_1f5965
                     + tmp.t_cdf576 * tmp.t_b791d0 + tmp.t_7cafa4 * tmp.t_45c24f
@@ -8192,17 +6750,17 @@ mod __lagrange_flyball_governor {
                     + tmp.t_fccbb6 * tmp.t_369958 + tmp.t_308b7f * tmp.t_9485a7
                     + tmp.t_99d1c8 * tmp.t_1ddb68 + tmp.t_c905b6 * tmp.t_460658
                     + tmp.t_d0bc93 * tmp.t_13ae80 + tmp.t_0e85b4 * tmp.rod2_2_2_a2_ddot;
-                tmp.t_a6be6c = tmp.t_141b5a * tmp.t_7c05a2 + tmp.t_d918d4;
-                tmp.t_a4b232 = mr * tmp.t_a6be6c;
-                tmp.t_8dc1b8 = l * tmp.t_7c05a2 + tmp.t_d918d4;
-                tmp.t_c0b6a8 = mb * tmp.t_8dc1b8;
-                tmp.t_484ab8 = tmp.t_c0b6a8 + tmp.t_a4b232;
-                tmp.t_8fb9d2 = tmp.t_141b5a * tmp.t_8c2381 + tmp.t_97e2c1;
-                tmp.t_c2df17 = mr * tmp.t_8fb9d2;
-                tmp.t_d880b6 = l * tmp.t_8c2381 + tmp.t_97e2c1;
-                tmp.t_6fdca8 = mb * tmp.t_d880b6;
-                tmp.t_2f9012 = tmp.rod1_0_0_rod_across * tmp.t_9a9dbf + tmp.t_59fd6a;
-                tmp.t_00c39c = tmp.t_2f9012 + tmp.t_a5bc2b
+                let t_a6be6c = tmp.t_141b5a * tmp.t_7c05a2 + t_d918d4;
+                let t_a4b232 = mr * t_a6be6c;
+                let t_8dc1b8 = l * tmp.t_7c05a2 + t_d918d4;
+                let t_c0b6a8 = mb * t_8dc1b8;
+                let t_484ab8 = t_c0b6a8 + t_a4b232;
+                let t_8fb9d2 = tmp.t_141b5a * tmp.t_8c2381 + t_97e2c1;
+                let t_c2df17 = mr * t_8fb9d2;
+                let t_d880b6 = l * tmp.t_8c2381 + t_97e2c1;
+                let t_6fdca8 = mb * t_d880b6;
+                tmp.t_2f9012 = tmp.rod1_0_0_rod_across * tmp.t_9a9dbf + t_59fd6a;
+                tmp.t_00c39c = tmp.t_2f9012 + t_a5bc2b
                     + tmp._2_rod1_1_0_rod_across_ * tmp.t_b791d0;
                 tmp.t_0d9912 = tmp.t_00c39c * tmp.t_effb35 + tmp.t_470962 * tmp.t_8d49b4
                     + tmp.t_cdf576 * tmp.phi_ddot_shaft_1_0 + tmp.t_f7bcf7 * tmp.t_09e281
@@ -8210,13 +6768,13 @@ mod __lagrange_flyball_governor {
                     + tmp.t_53a4c2 * tmp.rod1_1_0_0_plus_rod1_1_0_0
                     + tmp.t_56b853 * tmp.rod1_1_0_0_plus_rod1_1_0_0
                     + tmp.t_d8776a * tmp.rod1_1_0_0_plus_rod1_1_0_0
-                    + tmp.t_a4cbab * tmp.rod1_1_0_0_plus_rod1_1_0_0 + l * tmp.t_6fdca8
-                    + tmp.t_141b5a * tmp.t_c2df17
+                    + tmp.t_a4cbab * tmp.rod1_1_0_0_plus_rod1_1_0_0 + l * t_6fdca8
+                    + tmp.t_141b5a * t_c2df17
                     + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_d733e0
                     + tmp.rod1_1_0_rod_across * tmp.t_6d8a96
                     + tmp.rod_across_rod1_1_0_sq * tmp.t_8c2381;
-                tmp.t_ae45aa = tmp.rod2_0_0_rod_across * tmp.t_369958 + tmp.t_9ec7b9;
-                tmp.t_6f7150 = tmp.t_ae45aa + tmp.t_fc6f0c
+                tmp.t_ae45aa = tmp.rod2_0_0_rod_across * tmp.t_369958 + t_9ec7b9;
+                tmp.t_6f7150 = tmp.t_ae45aa + t_fc6f0c
                     + tmp._2_rod2_1_0_rod_across_ * tmp.t_1ddb68;
                 tmp.t_141681 = tmp.t_6f7150 * tmp.t_3376bf + tmp.t_702a0a * tmp.t_bf63cd
                     + tmp.t_99d1c8 * tmp.phi_ddot_shaft_1_0 + tmp.t_0ac70e * tmp.t_c45bac
@@ -8224,83 +6782,82 @@ mod __lagrange_flyball_governor {
                     + tmp.t_60b046 * tmp.rod2_1_0_0_plus_rod2_1_0_0
                     + tmp.t_3f9368 * tmp.rod2_1_0_0_plus_rod2_1_0_0
                     + tmp.t_6ee36f * tmp.rod2_1_0_0_plus_rod2_1_0_0
-                    + tmp.t_9a9330 * tmp.rod2_1_0_0_plus_rod2_1_0_0 + l * tmp.t_c0b6a8
-                    + tmp.t_141b5a * tmp.t_a4b232
+                    + tmp.t_9a9330 * tmp.rod2_1_0_0_plus_rod2_1_0_0 + l * t_c0b6a8
+                    + tmp.t_141b5a * t_a4b232
                     + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_a65161
                     + tmp.rod2_1_0_rod_across * tmp.t_3a36a2
                     + tmp.rod_across_rod2_1_0_sq * tmp.t_7c05a2;
-                tmp.t_b40f23 = tmp.t_6fdca8 + tmp.t_c2df17;
-                tmp.t_b301fe = tmp.minus_shaft_0_0 * tmp.shaft_0_0_rod_along;
-                tmp.t_ebfbd8 = (tmp.t_0f3dbb + tmp.shaft_0_1_rod_along * tmp.t_1f5965
+                let t_b40f23 = t_6fdca8 + t_c2df17;
+                let t_b301fe = tmp.minus_shaft_0_0 * tmp.shaft_0_0_rod_along;
+                tmp.t_ebfbd8 = (t_0f3dbb + tmp.shaft_0_1_rod_along * tmp.t_1f5965
                     + tmp._2_shaft_0_0_rod_along_ * tmp.t_45c24f) * tmp.shaft_0_1
                     + tmp.t_ff7383 * tmp.t_d733e0 + tmp.t_7cafa4 * tmp.phi_ddot_shaft_1_0
                     + tmp.t_f7bcf7 * tmp.t_8c2381 + tmp.t_340dee * tmp.t_1a219a
                     + tmp.t_82918e * tmp.t_3fe584
                     + tmp.t_56b853 * tmp.shaft_0_0_0_plus_shaft_0_0_0
                     + tmp.t_82918e * tmp.t_6d8a96 + tmp.t_82918e * tmp.t_5818c2
-                    + tmp.t_e5bfb9 * tmp.t_8d49b4 + tmp.t_b301fe * tmp.t_1f5965
+                    + tmp.t_e5bfb9 * tmp.t_8d49b4 + t_b301fe * tmp.t_1f5965
                     + tmp.rod_along_shaft_0_0_sq * tmp.t_09e281;
-                tmp.t_59f6c9 = (tmp.t_2e1140 + tmp.shaft_0_1_rod_along * tmp.t_9485a7
+                tmp.t_59f6c9 = (t_2e1140 + tmp.shaft_0_1_rod_along * tmp.t_9485a7
                     + tmp._2_shaft_0_0_rod_along_ * tmp.t_460658) * tmp.shaft_0_1
                     + tmp.t_b3bac5 * tmp.t_a65161 + tmp.t_c905b6 * tmp.phi_ddot_shaft_1_0
                     + tmp.t_0ac70e * tmp.t_7c05a2 + tmp.t_340dee * tmp.t_1296d2
                     + tmp.t_82918e * tmp.t_fd38e0
                     + tmp.t_3f9368 * tmp.shaft_0_0_0_plus_shaft_0_0_0
                     + tmp.t_82918e * tmp.t_3a36a2 + tmp.t_82918e * tmp.t_c248fb
-                    + tmp.t_e5bfb9 * tmp.t_bf63cd + tmp.t_b301fe * tmp.t_9485a7
+                    + tmp.t_e5bfb9 * tmp.t_bf63cd + t_b301fe * tmp.t_9485a7
                     + tmp.rod_along_shaft_0_0_sq * tmp.t_c45bac;
-                tmp.t_386a6f = (tmp.shaft_0_1_slider_inertia
+                let t_386a6f = (tmp.shaft_0_1_slider_inertia
                     * tmp.minus_phi_ddot_shaft_1_0
-                    + tmp._2_shaft_0_0_slider_inertia_ * tmp.shaft_0_0_phi_ddot)
+                    + tmp._2_shaft_0_0_slider_inertia_ * shaft_0_0_phi_ddot)
                     * tmp.shaft_0_1 + tmp.t_7d4e45 * tmp.t_59f6c9
-                    + tmp.t_9fa0df * tmp.t_ebfbd8 + tmp.t_08c54f * tmp.t_b40f23
+                    + tmp.t_9fa0df * tmp.t_ebfbd8 + tmp.t_08c54f * t_b40f23
                     + tmp.t_5bbc63 * tmp.minus_shaft_0_0_phi_ddot
                     + tmp.shaft_0_0_slider_inertia * tmp.minus_phi_ddot_shaft_1_0
                         * tmp.minus_shaft_0_0
                     + tmp.slider_inertia_shaft_0_0_sq * tmp.minus_phi_ddot_shaft_1_0
                     + tmp.t_cbd5a0 * tmp.t_141681 + tmp.t_f65526 * tmp.t_0d9912
-                    + tmp.t_f8d629 * tmp.t_484ab8;
-                tmp.t_5fe9d5 = tmp.shaft_0_0 * tmp.t_386a6f
-                    + tmp.shaft_1_0 * tmp.t_5d2bb8 - tmp.shaft_0_0 * tmp.t_fd7ebd
-                    - tmp.shaft_0_0 * tmp.t_c30e91 - tmp.shaft_0_0 * tmp.t_7db848
-                    - tmp.shaft_1_0 * tmp.t_d87e35 - tmp.shaft_1_0 * tmp.t_f9756e
-                    - tmp.shaft_1_0 * tmp.t_3ca5f7;
+                    + tmp.t_f8d629 * t_484ab8;
+                tmp.t_5fe9d5 = tmp.shaft_0_0 * t_386a6f + tmp.shaft_1_0 * t_5d2bb8
+                    - tmp.shaft_0_0 * t_fd7ebd - tmp.shaft_0_0 * t_c30e91
+                    - tmp.shaft_0_0 * t_7db848 - tmp.shaft_1_0 * t_d87e35
+                    - tmp.shaft_1_0 * t_f9756e - tmp.shaft_1_0 * t_3ca5f7;
                 tmp.t_0c0999 = tmp.span1_2 * tmp.t_b2db6c;
                 tmp.t_10fd28 = -tmp.t_0c0999;
                 tmp.t_0fbbad = k * tmp.t_10fd28;
-                tmp.t_d8ac90 = tmp.span1_2 * tmp.k_d1_minus_d0;
-                tmp.t_14ed62 = tmp.t_5edce0 * tmp.t_d8ac90;
-                tmp.t_396441 = tmp.t_14ed62 + tmp.t_1d4b88 * tmp.t_0fbbad;
-                tmp.t_5a6cbe = tmp.t_141b5a * tmp.t_396441;
+                let t_d8ac90 = tmp.span1_2 * tmp.k_d1_minus_d0;
+                tmp.t_14ed62 = tmp.t_5edce0 * t_d8ac90;
+                let t_396441 = tmp.t_14ed62 + tmp.t_1d4b88 * tmp.t_0fbbad;
+                tmp.t_5a6cbe = tmp.t_141b5a * t_396441;
                 tmp.t_6f35cc = tmp.span2_2 * tmp.t_ddb458;
                 tmp.t_cdb887 = -tmp.t_6f35cc;
                 tmp.t_1cef72 = k * tmp.t_cdb887;
-                tmp.t_5090f1 = tmp.span2_2 * tmp.k_d2_minus_d0;
-                tmp.t_b59d11 = tmp.t_2a2571 * tmp.t_5090f1;
-                tmp.t_b10fef = tmp.t_b59d11 + tmp.t_2217ea * tmp.t_1cef72;
-                tmp.t_e3cd81 = tmp.t_141b5a * tmp.t_b10fef;
+                let t_5090f1 = tmp.span2_2 * tmp.k_d2_minus_d0;
+                tmp.t_b59d11 = tmp.t_2a2571 * t_5090f1;
+                let t_b10fef = tmp.t_b59d11 + tmp.t_2217ea * tmp.t_1cef72;
+                tmp.t_e3cd81 = tmp.t_141b5a * t_b10fef;
                 tmp.t_0f76a3 = tmp.t_cbd5a0 * tmp.t_e3cd81 + tmp.t_f65526 * tmp.t_5a6cbe;
                 tmp.t_83dade = tmp.t_b2db6c * tmp.span1_2_dot
                     + tmp.t_179617 * tmp.t_4a1ea7 * tmp.span1_2;
-                tmp.t_a7a3cc = -tmp.t_83dade;
-                tmp.t_6284be = c * tmp.t_a7a3cc;
+                let t_a7a3cc = -tmp.t_83dade;
+                tmp.t_6284be = c * t_a7a3cc;
                 tmp.span1_2_c_d1_dot = tmp.span1_2 * tmp.c_d1_dot;
                 tmp.t_01bdc9 = tmp.t_5edce0 * tmp.span1_2_c_d1_dot;
-                tmp.t_6ba2fb = tmp.t_01bdc9 + tmp.t_1d4b88 * tmp.t_6284be;
-                tmp.t_792649 = tmp.t_141b5a * tmp.t_6ba2fb;
+                let t_6ba2fb = tmp.t_01bdc9 + tmp.t_1d4b88 * tmp.t_6284be;
+                tmp.t_792649 = tmp.t_141b5a * t_6ba2fb;
                 tmp.t_4cb527 = tmp.t_ddb458 * tmp.span2_2_dot
                     + tmp.t_19c610 * tmp.t_36344b * tmp.span2_2;
-                tmp.t_829c63 = -tmp.t_4cb527;
-                tmp.t_40d38b = c * tmp.t_829c63;
+                let t_829c63 = -tmp.t_4cb527;
+                tmp.t_40d38b = c * t_829c63;
                 tmp.span2_2_c_d2_dot = tmp.span2_2 * tmp.c_d2_dot;
                 tmp.t_042569 = tmp.t_2a2571 * tmp.span2_2_c_d2_dot;
-                tmp.t_550d70 = tmp.t_042569 + tmp.t_2217ea * tmp.t_40d38b;
-                tmp.t_74018e = tmp.t_141b5a * tmp.t_550d70;
+                let t_550d70 = tmp.t_042569 + tmp.t_2217ea * tmp.t_40d38b;
+                tmp.t_74018e = tmp.t_141b5a * t_550d70;
                 tmp.t_2c3340 = tmp.t_cbd5a0 * tmp.t_74018e + tmp.t_f65526 * tmp.t_792649;
-                tmp.t_89a8f9 = tmp.t_c9b318 * tmp.t_d8ac90;
-                tmp.t_fb014b = tmp.t_89a8f9 + tmp.t_129160 * tmp.t_0fbbad;
-                tmp.t_80f12b = tmp.t_141b5a * tmp.t_fb014b;
-                tmp.t_a866e7 = tmp.t_6cfe35 * tmp.t_5090f1;
+                tmp.t_89a8f9 = tmp.t_c9b318 * t_d8ac90;
+                let t_fb014b = tmp.t_89a8f9 + tmp.t_129160 * tmp.t_0fbbad;
+                tmp.t_80f12b = tmp.t_141b5a * t_fb014b;
+                tmp.t_a866e7 = tmp.t_6cfe35 * t_5090f1;
                 tmp.t_8fd0fb = tmp.t_a866e7 + tmp.t_f98926 * tmp.t_1cef72;
             }
             #[inline(never)]
@@ -8335,25 +6892,24 @@ mod __lagrange_flyball_governor {
                 let a1_ddot = q_ddot[2];
                 let a2_ddot = q_ddot[3];
                 tmp.t_964fd3 = tmp.t_141b5a * tmp.t_8fd0fb;
-                tmp.t_091502 = tmp.t_cbd5a0 * tmp.t_964fd3 + tmp.t_f65526 * tmp.t_80f12b;
+                let t_091502 = tmp.t_cbd5a0 * tmp.t_964fd3 + tmp.t_f65526 * tmp.t_80f12b;
                 tmp.t_44c4ae = tmp.t_c9b318 * tmp.span1_2_c_d1_dot;
-                tmp.t_d73366 = tmp.t_44c4ae + tmp.t_129160 * tmp.t_6284be;
-                tmp.t_064878 = tmp.t_141b5a * tmp.t_d73366;
+                let t_d73366 = tmp.t_44c4ae + tmp.t_129160 * tmp.t_6284be;
+                tmp.t_064878 = tmp.t_141b5a * t_d73366;
                 tmp.t_11af3f = tmp.t_6cfe35 * tmp.span2_2_c_d2_dot;
-                tmp.t_12ac82 = tmp.t_11af3f + tmp.t_f98926 * tmp.t_40d38b;
-                tmp.t_623c08 = tmp.t_141b5a * tmp.t_12ac82;
-                tmp.t_c5cf55 = tmp.t_cbd5a0 * tmp.t_623c08 + tmp.t_f65526 * tmp.t_064878;
-                tmp.t_77008a = tmp.shaft_1_0 * tmp.t_c5cf55
-                    + tmp.shaft_1_0 * tmp.t_091502 - tmp.shaft_0_0 * tmp.t_2c3340
-                    - tmp.shaft_0_0 * tmp.t_0f76a3;
+                let t_12ac82 = tmp.t_11af3f + tmp.t_f98926 * tmp.t_40d38b;
+                tmp.t_623c08 = tmp.t_141b5a * t_12ac82;
+                let t_c5cf55 = tmp.t_cbd5a0 * tmp.t_623c08 + tmp.t_f65526 * tmp.t_064878;
+                tmp.t_77008a = tmp.shaft_1_0 * t_c5cf55 + tmp.shaft_1_0 * t_091502
+                    - tmp.shaft_0_0 * tmp.t_2c3340 - tmp.shaft_0_0 * tmp.t_0f76a3;
                 tmp.t_d2dd9f = tmp.t_0cec9a - tmp.t_bfa5a6;
                 tmp.t_94f3a7 = a1_dot * tmp.t_d2dd9f;
                 tmp.t_b091e0 = tmp.t_e16bda - tmp.t_f4372a;
                 tmp.t_e1d052 = a1_dot * tmp.t_b091e0 - tmp.t_823550;
-                tmp.t_d70d5b = tmp.t_141b5a * tmp.t_bd03f4;
-                tmp.t_96c88f = mr * tmp.t_d70d5b;
-                tmp.t_19c16f = l * tmp.t_bd03f4;
-                tmp.t_7a68f0 = mb * tmp.t_19c16f;
+                let t_d70d5b = tmp.t_141b5a * tmp.t_bd03f4;
+                let t_96c88f = mr * t_d70d5b;
+                let t_19c16f = l * tmp.t_bd03f4;
+                let t_7a68f0 = mb * t_19c16f;
                 tmp.t_59fa20 = tmp.t_9da70c * tmp.t_06e1fe;
                 tmp.t_40a1ba = tmp.rod1_0_0_rod_across * tmp.t_87f1cc
                     + tmp.rod1_2_0_rod_across * tmp.t_15c3a7;
@@ -8376,13 +6932,13 @@ mod __lagrange_flyball_governor {
                         + tmp.rod_across_rod1_2_2_dot * tmp.t_15c3a7) * tmp.t_e81a6d
                     + tmp.t_383682 * tmp.t_c27038 + tmp.t_40a1ba * tmp.rod1_2_0_dot
                     + tmp.t_218618 * tmp.rod1_1_0_dot + tmp.t_59fa20 * tmp.t_15c3a7
-                    + l * tmp.t_7a68f0 + tmp.t_141b5a * tmp.t_96c88f
+                    + l * t_7a68f0 + tmp.t_141b5a * t_96c88f
                     + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_ebe76d
                     + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.t_13c883
                     + tmp.t_311604 * tmp.t_e1d052 + tmp.t_54bd84 * tmp.t_94f3a7
                     + tmp.rod_across_rod1_0_0_sq * tmp.t_bd03f4
                     + tmp.t_74077c * tmp.rod1_0_0_dot;
-                tmp.t_b0aff9 = tmp.t_7a68f0 + tmp.t_96c88f;
+                let t_b0aff9 = t_7a68f0 + t_96c88f;
                 tmp.shaft_0_1_dot_0_rod_along = tmp.shaft_0_1_dot * tmp._0_rod_along_;
                 tmp.t_4f98b4 = 0.5f64 * tmp.t_94f3a7;
                 tmp.t_9a5df0 = 0.5f64 * tmp.t_e1d052;
@@ -8418,29 +6974,29 @@ mod __lagrange_flyball_governor {
                     + tmp.t_71eeba + tmp.t_e5bfb9 * tmp.t_85d625
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_9da70c
                     + tmp.rod_along_shaft_0_1_sq * tmp.t_15f580;
-                tmp.l_rod1_0_0_dot = l * tmp.rod1_0_0_dot;
-                tmp.mb_l_rod1_0_0_dot = mb * tmp.l_rod1_0_0_dot;
-                tmp.t_b264dc = tmp.t_141b5a * tmp.rod1_0_0_dot;
-                tmp.t_a6bc91 = mr * tmp.t_b264dc;
+                let l_rod1_0_0_dot = l * tmp.rod1_0_0_dot;
+                let mb_l_rod1_0_0_dot = mb * l_rod1_0_0_dot;
+                let t_b264dc = tmp.t_141b5a * tmp.rod1_0_0_dot;
+                let t_a6bc91 = mr * t_b264dc;
                 tmp.t_15e8d3 = tmp.t_b279fd * tmp.t_3dac7a;
                 tmp.t_1a9266 = tmp.t_1d361d * tmp.t_84c5ce + tmp.t_311604 * tmp.t_c27038
                     + (tmp.t_54bd84 * tmp.t_e81a6d
                         + (tmp.t_c37063 * tmp.t_32ff45 + tmp.t_15e8d3));
                 tmp.t_1e72b5 = tmp.t_1a9266 + tmp.t_01b728 * tmp.t_15f580
                     + tmp.t_ff7383 * tmp.t_85d625 + tmp.t_1c0038 * tmp.t_9da70c
-                    + tmp.t_141b5a * tmp.t_a6bc91 + l * tmp.mb_l_rod1_0_0_dot
+                    + tmp.t_141b5a * t_a6bc91 + l * mb_l_rod1_0_0_dot
                     + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.rod1_1_0_dot
                     + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.rod1_2_0_dot
                     + tmp.rod_across_rod1_0_0_sq * tmp.rod1_0_0_dot;
-                tmp.t_106080 = tmp.t_5406e5 * tmp.t_1e72b5 - tmp.t_a37c39 * tmp.t_b4dd45;
+                let t_106080 = tmp.t_5406e5 * tmp.t_1e72b5 - tmp.t_a37c39 * tmp.t_b4dd45;
                 tmp.t_496895 = -tmp.t_9f3c76 - tmp.t_f57fae;
                 tmp.t_941fdc = tmp.t_496895 * a1_dot + tmp.t_9fa0df * tmp.t_28e04b
                     - tmp.t_f65526 * tmp.t_7a9b00;
-                tmp.t_e26cec = tmp.t_941fdc + tmp.t_106080 + tmp.t_9fa0df * tmp.t_8af5ee
-                    + tmp.t_08c54f * tmp.t_b0aff9 + tmp.t_f65526 * tmp.t_5f17fe;
+                let t_e26cec = tmp.t_941fdc + t_106080 + tmp.t_9fa0df * tmp.t_8af5ee
+                    + tmp.t_08c54f * t_b0aff9 + tmp.t_f65526 * tmp.t_5f17fe;
                 tmp.t_29e1d4 = tmp.t_1fc1ce * tmp.rod1_1_2_0_plus_rod1_1_2_0
                     + tmp.t_b4fe81 * tmp.rod1_2_0_0_plus_rod1_2_0_0;
-                tmp.t_475a90 = tmp.t_99d2c2 * tmp.rod1_1_0
+                let t_475a90 = tmp.t_99d2c2 * tmp.rod1_1_0
                     + tmp.t_4541b4 * tmp.rod1_0_0_dot + tmp.t_fbf62b * tmp.t_f0af01
                     + tmp.t_e87598 * tmp.t_15f580 + tmp.t_1f5c66 * tmp.rod1_1_0_dot
                     + tmp.t_7c179a * tmp.t_85d625 + tmp.t_436598 * tmp.t_66fe7f
@@ -8455,7 +7011,7 @@ mod __lagrange_flyball_governor {
                     + tmp.t_59fa20 * tmp.t_1e22dc + tmp.t_1de740 * tmp.t_15c3a7;
                 tmp.t_fcf63d = tmp.t_1fc1ce * tmp.rod1_0_2_0_plus_rod1_0_2_0
                     + tmp.t_d2932f * tmp.rod1_2_0_0_plus_rod1_2_0_0;
-                tmp.t_809fd7 = tmp.t_82ce50 * tmp.rod1_0_0
+                let t_809fd7 = tmp.t_82ce50 * tmp.rod1_0_0
                     + tmp.t_372a45 * tmp.rod1_0_0_dot + tmp.t_bd520d * tmp.t_1850e0
                     + tmp.t_f66461 * tmp.t_15f580 + tmp.t_f061db * tmp.t_66fe7f
                     + (tmp.t_e30be5 * tmp.rod1_2_0_dot_a1_dot
@@ -8468,21 +7024,21 @@ mod __lagrange_flyball_governor {
                     + tmp.t_e0129c * tmp.rod1_1_0 + tmp.t_a305de * tmp.t_b9ce26
                     + tmp.t_9a5df0 * tmp.t_9d9bc2 + tmp.t_4f98b4 * tmp.t_c106de
                     + tmp.t_59fa20 * tmp.t_982bfc + tmp.t_8aed2d * tmp.t_a5fab1;
-                tmp.l_rod1_1_0_dot = l * tmp.rod1_1_0_dot;
-                tmp.mb_l_rod1_1_0_dot = mb * tmp.l_rod1_1_0_dot;
-                tmp.t_c25383 = tmp.t_141b5a * tmp.rod1_1_0_dot;
-                tmp.t_52669c = mr * tmp.t_c25383;
+                let l_rod1_1_0_dot = l * tmp.rod1_1_0_dot;
+                let mb_l_rod1_1_0_dot = mb * l_rod1_1_0_dot;
+                let t_c25383 = tmp.t_141b5a * tmp.rod1_1_0_dot;
+                let t_52669c = mr * t_c25383;
                 tmp.t_afd9d9 = tmp.t_1d361d * tmp.t_275722;
                 tmp.t_8f053a = tmp.t_afd9d9 + tmp.t_f15ba7 * tmp.t_66fe7f
                     + (tmp.t_5aee55 * tmp.t_e81a6d
                         + (tmp.t_a41249 * tmp.t_75ec4c + tmp.t_b279fd * tmp.t_3be2c6));
                 tmp.t_a3c4df = tmp.t_8f053a + tmp.t_470962 * tmp.t_15f580
                     + tmp.t_f7bcf7 * tmp.t_85d625 + tmp.t_76c952 * tmp.t_9da70c
-                    + tmp.t_141b5a * tmp.t_52669c + l * tmp.mb_l_rod1_1_0_dot
+                    + tmp.t_141b5a * t_52669c + l * mb_l_rod1_1_0_dot
                     + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.rod1_0_0_dot
                     + tmp.rod1_2_0_rod1_1_0_rod_across * tmp.rod1_2_0_dot
                     + tmp.rod_across_rod1_1_0_sq * tmp.rod1_1_0_dot;
-                tmp.t_4a065a = tmp.t_52669c + tmp.mb_l_rod1_1_0_dot;
+                let t_4a065a = t_52669c + mb_l_rod1_1_0_dot;
                 tmp.t_b53b02 = tmp.t_a41249 * tmp.t_f10b66;
                 tmp.t_c0c756 = tmp.t_c37063 * tmp.t_9bbfda + tmp.t_b53b02
                     + (tmp.t_a06175 * tmp.t_456346
@@ -8492,37 +7048,36 @@ mod __lagrange_flyball_governor {
                     + tmp.t_c0c756 + tmp.t_e5bfb9 * tmp.t_15f580
                     + tmp.shaft_0_0_0_rod_along * tmp.t_9da70c
                     + tmp.rod_along_shaft_0_0_sq * tmp.t_85d625;
-                tmp.t_5f1386 = tmp.t_55b8ba + tmp.t_9fa0df * tmp.t_d96f7f
-                    + tmp.t_08c54f * tmp.t_4a065a + tmp.t_f65526 * tmp.t_a3c4df;
-                tmp.rod1_1_2_rod1_0_0_rod_across = tmp.rod1_1_2
+                let t_5f1386 = tmp.t_55b8ba + tmp.t_9fa0df * tmp.t_d96f7f
+                    + tmp.t_08c54f * t_4a065a + tmp.t_f65526 * tmp.t_a3c4df;
+                let rod1_1_2_rod1_0_0_rod_across = tmp.rod1_1_2
                     * tmp.rod1_0_0_rod_across;
                 tmp.t_265f38 = tmp.t_a41249 * tmp.t_f70fd2 + tmp.t_a06175 * tmp.t_a6ad02
-                    + (tmp.rod1_1_2_rod1_0_0_rod_across * tmp.shaft_0_1_dot
+                    + (rod1_1_2_rod1_0_0_rod_across * tmp.shaft_0_1_dot
                         + (tmp.t_1d361d * tmp.t_f0af01 + tmp.t_c37063 * tmp.t_a0723e));
-                tmp.t_1321b8 = tmp.t_265f38 + tmp.t_e302bc * tmp.rod1_0_0_dot
+                let t_1321b8 = tmp.t_265f38 + tmp.t_e302bc * tmp.rod1_0_0_dot
                     + tmp.t_f41228 * tmp.t_15f580 + tmp.t_77776e * tmp.rod1_1_0_dot
                     + tmp.t_b95633 * tmp.t_85d625 + tmp.t_b0876a * tmp.rod1_2_0_dot
                     + tmp.t_e1b97e * tmp.t_9da70c;
-                tmp.t_fb4d68 = tmp.t_a6bc91 + tmp.mb_l_rod1_0_0_dot;
-                tmp.t_7b57a8 = tmp.t_3bdc78 + tmp.t_9fa0df * tmp.t_b4dd45
-                    + tmp.t_08c54f * tmp.t_fb4d68 + tmp.t_f65526 * tmp.t_1e72b5;
-                tmp.rod1_0_2_rod1_1_0_rod_across = tmp.rod1_0_2
+                let t_fb4d68 = t_a6bc91 + mb_l_rod1_0_0_dot;
+                let t_7b57a8 = tmp.t_3bdc78 + tmp.t_9fa0df * tmp.t_b4dd45
+                    + tmp.t_08c54f * t_fb4d68 + tmp.t_f65526 * tmp.t_1e72b5;
+                let rod1_0_2_rod1_1_0_rod_across = tmp.rod1_0_2
                     * tmp.rod1_1_0_rod_across;
                 tmp.t_d3ee58 = tmp.t_a41249 * tmp.t_9d9bc2 + tmp.t_a06175 * tmp.t_c106de
-                    + (tmp.rod1_0_2_rod1_1_0_rod_across * tmp.shaft_0_0_dot
+                    + (rod1_0_2_rod1_1_0_rod_across * tmp.shaft_0_0_dot
                         + (tmp.t_b279fd * tmp.t_1850e0 + tmp.t_c37063 * tmp.t_b9ce26));
-                tmp.t_9995c7 = tmp.t_d3ee58 + tmp.t_f2398d * tmp.rod1_0_0_dot
+                let t_9995c7 = tmp.t_d3ee58 + tmp.t_f2398d * tmp.rod1_0_0_dot
                     + tmp.t_3ca7e0 * tmp.t_15f580 + tmp.t_cdf576 * tmp.rod1_1_0_dot
                     + tmp.t_7cafa4 * tmp.t_85d625 + tmp.t_f3413a * tmp.rod1_2_0_dot
                     + tmp.t_052b2b * tmp.t_9da70c;
-                tmp.t_5619c6 = tmp.phi_dot_shaft_1_0 * tmp.t_9995c7
-                    - tmp.shaft_1_0_dot * tmp.t_7b57a8
-                    + (-tmp.shaft_1_0_dot * tmp.t_1321b8
-                        - tmp.phi_dot_shaft_1_0 * tmp.t_5f1386);
-                tmp.t_2a1c33 = tmp.t_141b5a * tmp.t_ebe76d;
-                tmp.t_34c133 = mr * tmp.t_2a1c33;
-                tmp.t_b38f57 = l * tmp.t_ebe76d;
-                tmp.t_8a48f2 = mb * tmp.t_b38f57;
+                let t_5619c6 = tmp.phi_dot_shaft_1_0 * t_9995c7
+                    - tmp.shaft_1_0_dot * t_7b57a8
+                    + (-tmp.shaft_1_0_dot * t_1321b8 - tmp.phi_dot_shaft_1_0 * t_5f1386);
+                let t_2a1c33 = tmp.t_141b5a * tmp.t_ebe76d;
+                let t_34c133 = mr * t_2a1c33;
+                let t_b38f57 = l * tmp.t_ebe76d;
+                let t_8a48f2 = mb * t_b38f57;
                 tmp.t_aac9bf = tmp.rod1_1_0_rod_across * tmp.t_87f1cc
                     + tmp.rod1_2_0_rod_across * tmp.t_a5fab1;
                 tmp.t_f2b3d4 = tmp.t_8030a5 * tmp.t_c27038 + tmp.t_d54cb0 * tmp.t_15f580
@@ -8535,13 +7090,13 @@ mod __lagrange_flyball_governor {
                     + (tmp.rod1_1_0_rod_across * tmp.rod1_2_0_dot_a1_dot
                         + tmp.rod_across_rod1_2_2_dot * tmp.t_a5fab1) * tmp.t_e81a6d
                     + tmp.t_aac9bf * tmp.rod1_2_0_dot + tmp.t_59fa20 * tmp.t_a5fab1
-                    + l * tmp.t_8a48f2 + tmp.t_141b5a * tmp.t_34c133
+                    + l * t_8a48f2 + tmp.t_141b5a * t_34c133
                     + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_bd03f4
                     + tmp.rod1_2_0_rod1_1_0_rod_across * tmp.t_13c883
                     + tmp.t_f15ba7 * tmp.t_27dec2 + tmp.t_5aee55 * tmp.t_94f3a7
                     + tmp.rod_across_rod1_1_0_sq * tmp.t_ebe76d
                     + tmp.t_8e62f3 * tmp.rod1_1_0_dot;
-                tmp.t_752971 = tmp.t_8a48f2 + tmp.t_34c133;
+                let t_752971 = t_8a48f2 + t_34c133;
                 tmp.shaft_0_0_dot_0_rod_along = tmp.shaft_0_0_dot * tmp._0_rod_along_;
                 tmp.t_035e66 = tmp.t_82918e * tmp.t_87f1cc
                     + tmp.t_28f8ec * tmp.rod1_2_0_0_plus_rod1_2_0_0;
@@ -8560,56 +7115,55 @@ mod __lagrange_flyball_governor {
                     + tmp.rod_along_shaft_0_0_sq * tmp.t_e0547f
                     + tmp.shaft_0_0_dot_0_rod_along * tmp.t_9da70c
                     + tmp.t_8634e4 * tmp.t_85d625;
-                tmp.t_ca66ce = tmp.t_5406e5 * tmp.t_a3c4df - tmp.t_a37c39 * tmp.t_d96f7f;
+                let t_ca66ce = tmp.t_5406e5 * tmp.t_a3c4df - tmp.t_a37c39 * tmp.t_d96f7f;
                 tmp.t_76d14b = -tmp.t_3dba09 - tmp.t_b11dab;
                 tmp.t_dd471c = tmp.t_76d14b * a1_dot + tmp.t_9fa0df * tmp.t_413885
                     - tmp.t_f65526 * tmp.t_ef2da4;
-                tmp.t_4a1840 = tmp.t_dd471c + tmp.t_ca66ce + tmp.t_9fa0df * tmp.t_fae9c8
-                    + tmp.t_08c54f * tmp.t_752971 + tmp.t_f65526 * tmp.t_f2b3d4;
-                tmp.t_88b3c3 = tmp.shaft_0_0 * tmp.t_4a1840 + tmp.t_5619c6
-                    - tmp.shaft_0_0 * tmp.t_809fd7 - tmp.shaft_1_0 * tmp.t_475a90
-                    - tmp.shaft_1_0 * tmp.t_e26cec;
+                let t_4a1840 = tmp.t_dd471c + t_ca66ce + tmp.t_9fa0df * tmp.t_fae9c8
+                    + tmp.t_08c54f * t_752971 + tmp.t_f65526 * tmp.t_f2b3d4;
+                let t_88b3c3 = tmp.shaft_0_0 * t_4a1840 + t_5619c6
+                    - tmp.shaft_0_0 * t_809fd7 - tmp.shaft_1_0 * t_475a90
+                    - tmp.shaft_1_0 * t_e26cec;
                 tmp.rod1_1_0_dot_0_rod_along = tmp.rod1_1_0_dot * tmp._0_rod_along_;
-                tmp._0_rod1_1_0_dot_rod1_2_2_dot_ = tmp._0_rod1_1_0_dot_
+                let _0_rod1_1_0_dot_rod1_2_2_dot_ = tmp._0_rod1_1_0_dot_
                     * tmp.rod1_2_2_dot;
-                tmp.t_3c8cce = tmp._0_rod1_1_0_dot_rod1_2_2_dot_
-                    + tmp._0_rod1_1_0_dot_rod1_2_2_dot_;
-                tmp.rod1_2_0_0_rod1_1_0_dot = tmp.rod1_2_0 * tmp._0_rod1_1_0_dot_;
-                tmp.t_5a0cf6 = tmp.rod1_2_0_0_rod1_1_0_dot + tmp.rod1_2_0_0_rod1_1_0_dot;
+                tmp.t_3c8cce = _0_rod1_1_0_dot_rod1_2_2_dot_
+                    + _0_rod1_1_0_dot_rod1_2_2_dot_;
+                let rod1_2_0_0_rod1_1_0_dot = tmp.rod1_2_0 * tmp._0_rod1_1_0_dot_;
+                tmp.t_5a0cf6 = rod1_2_0_0_rod1_1_0_dot + rod1_2_0_0_rod1_1_0_dot;
                 tmp.t_431b11 = 0.5f64 * tmp.rod1_2_0_dot;
-                tmp.t_e3e228 = 0.5f64 * tmp.rod1_1_0_dot;
-                tmp.t_36c9df = 0.5f64 * tmp.rod1_0_0_dot;
+                let t_e3e228 = 0.5f64 * tmp.rod1_1_0_dot;
+                let t_36c9df = 0.5f64 * tmp.rod1_0_0_dot;
                 tmp.t_4d9e97 = 0.5f64 * tmp.t_85d625;
-                tmp.t_03bca2 = tmp.t_4d9e97 * tmp.t_5789f4 + tmp.t_36c9df * tmp.t_b1037e
-                    + tmp.t_e3e228 * tmp.t_6b9766 + tmp.t_431b11 * tmp.t_5a0cf6
+                let t_03bca2 = tmp.t_4d9e97 * tmp.t_5789f4 + t_36c9df * tmp.t_b1037e
+                    + t_e3e228 * tmp.t_6b9766 + tmp.t_431b11 * tmp.t_5a0cf6
                     + tmp.t_b279fd * tmp.t_3c32de + tmp.t_1d361d * tmp.t_d17a6e
                     + tmp.t_c37063 * tmp.t_f45bba + tmp.t_a41249 * tmp.t_1cbeca
                     + tmp.t_a06175 * tmp.t_3c8cce + tmp.t_c48139 * tmp.t_15f580
                     + tmp.rod1_1_0_dot_0_rod_along * tmp.t_9da70c;
-                tmp.shaft_0_0_dot_shaft_0_1_dot = tmp.shaft_0_0_dot * tmp.shaft_0_1_dot;
-                tmp._0_shaft_0_1_dot_rod1_2_2_dot_ = tmp._0_shaft_0_1_dot_
+                let shaft_0_0_dot_shaft_0_1_dot = tmp.shaft_0_0_dot * tmp.shaft_0_1_dot;
+                let _0_shaft_0_1_dot_rod1_2_2_dot_ = tmp._0_shaft_0_1_dot_
                     * tmp.rod1_2_2_dot;
-                tmp.t_23b4c2 = tmp._0_shaft_0_1_dot_rod1_2_2_dot_
-                    + tmp._0_shaft_0_1_dot_rod1_2_2_dot_;
-                tmp._0_shaft_0_1_dot_0_ = tmp._0_shaft_0_1_dot_ * 0f64;
-                tmp.t_a230fa = tmp._0_shaft_0_1_dot_0_ + tmp._0_shaft_0_1_dot_0_;
+                tmp.t_23b4c2 = _0_shaft_0_1_dot_rod1_2_2_dot_
+                    + _0_shaft_0_1_dot_rod1_2_2_dot_;
+                let _0_shaft_0_1_dot_0_ = tmp._0_shaft_0_1_dot_ * 0f64;
+                tmp.t_a230fa = _0_shaft_0_1_dot_0_ + _0_shaft_0_1_dot_0_;
                 tmp.t_c6436a = 0.5f64 * tmp.t_9da70c;
-                tmp.rod1_2_0_0_shaft_0_1_dot = tmp.rod1_2_0 * tmp._0_shaft_0_1_dot_;
-                tmp.t_125f46 = tmp.rod1_2_0_0_shaft_0_1_dot
-                    + tmp.rod1_2_0_0_shaft_0_1_dot;
+                let rod1_2_0_0_shaft_0_1_dot = tmp.rod1_2_0 * tmp._0_shaft_0_1_dot_;
+                tmp.t_125f46 = rod1_2_0_0_shaft_0_1_dot + rod1_2_0_0_shaft_0_1_dot;
                 tmp.t_8f2b3f = 0.5f64 * tmp.t_15f580;
-                tmp.t_4dba59 = tmp.t_36c9df * tmp.t_3dac7a + tmp.t_8f2b3f * tmp.t_1cd8fa
-                    + tmp.t_e3e228 * tmp.t_3be2c6 + tmp.t_4d9e97 * tmp.t_714d4a
+                tmp.t_4dba59 = t_36c9df * tmp.t_3dac7a + tmp.t_8f2b3f * tmp.t_1cd8fa
+                    + t_e3e228 * tmp.t_3be2c6 + tmp.t_4d9e97 * tmp.t_714d4a
                     + tmp.t_431b11 * tmp.t_125f46 + tmp.t_c6436a * tmp.t_a230fa
                     + tmp.t_c37063 * tmp.t_85f5f6 + tmp.t_a41249 * tmp.t_2d466e
                     + tmp.t_a06175 * tmp.t_23b4c2
-                    + tmp.rod1_1_0_rod_across * tmp.shaft_0_0_dot_shaft_0_1_dot
+                    + tmp.rod1_1_0_rod_across * shaft_0_0_dot_shaft_0_1_dot
                     + tmp.rod1_0_0_rod_across * tmp.shaft_0_1_dot_sq;
                 tmp.t_c1e609 = tmp.rod1_2_2_dot * tmp.rod_across_rod1_0_2_dot;
                 tmp.t_15e8b1 = tmp.rod1_0_2_dot * tmp.rod1_2_0_rod_across;
-                tmp._0_rod1_0_2_dot_0_ = tmp._0_rod1_0_2_dot_ * 0f64;
-                tmp.t_38ab7a = tmp._0_rod1_0_2_dot_0_ + tmp._0_rod1_0_2_dot_0_;
-                tmp.t_68a491 = tmp.t_36c9df * tmp.t_32ff45 + tmp.t_8f2b3f * tmp.t_2879ca
+                let _0_rod1_0_2_dot_0_ = tmp._0_rod1_0_2_dot_ * 0f64;
+                tmp.t_38ab7a = _0_rod1_0_2_dot_0_ + _0_rod1_0_2_dot_0_;
+                tmp.t_68a491 = t_36c9df * tmp.t_32ff45 + tmp.t_8f2b3f * tmp.t_2879ca
                     + tmp.t_4d9e97 * tmp.t_9bbfda + tmp.t_c6436a * tmp.t_38ab7a
                     + tmp.t_b279fd * tmp.t_85f5f6 + tmp.t_1d361d * tmp.t_0a25d2
                     + tmp.t_f15ba7 * tmp.rod1_1_0_dot + tmp.t_15e8b1 * tmp.rod1_2_0_dot
@@ -8617,17 +7171,17 @@ mod __lagrange_flyball_governor {
                     + tmp.rod_across_rod1_0_2_dot_sq * tmp.t_66fe7f;
                 tmp.t_c79e47 = tmp.t_9fa0df * tmp.t_abe8f5 - tmp.t_5406e5 * tmp.t_35889e
                     + (-tmp.t_a37c39 * tmp.t_973f71 - tmp.t_f65526 * tmp.t_b81dfe);
-                tmp.t_8816a0 = tmp.t_106080 + tmp.t_c79e47 + tmp.t_9fa0df * tmp.t_68a491
+                let t_8816a0 = t_106080 + tmp.t_c79e47 + tmp.t_9fa0df * tmp.t_68a491
                     + tmp.t_f65526 * tmp.t_4dba59;
                 tmp.rod1_0_0_dot_0_rod_along = tmp.rod1_0_0_dot * tmp._0_rod_along_;
-                tmp._0_rod1_0_0_dot_rod1_2_2_dot_ = tmp._0_rod1_0_0_dot_
+                let _0_rod1_0_0_dot_rod1_2_2_dot_ = tmp._0_rod1_0_0_dot_
                     * tmp.rod1_2_2_dot;
-                tmp.t_b944a6 = tmp._0_rod1_0_0_dot_rod1_2_2_dot_
-                    + tmp._0_rod1_0_0_dot_rod1_2_2_dot_;
-                tmp.rod1_2_0_0_rod1_0_0_dot = tmp.rod1_2_0 * tmp._0_rod1_0_0_dot_;
-                tmp.t_32dce6 = tmp.rod1_2_0_0_rod1_0_0_dot + tmp.rod1_2_0_0_rod1_0_0_dot;
-                tmp.t_c1b9e0 = tmp.t_8f2b3f * tmp.t_c61402 + tmp.t_36c9df * tmp.t_aac2ba
-                    + tmp.t_e3e228 * tmp.t_44f286 + tmp.t_431b11 * tmp.t_32dce6
+                tmp.t_b944a6 = _0_rod1_0_0_dot_rod1_2_2_dot_
+                    + _0_rod1_0_0_dot_rod1_2_2_dot_;
+                let rod1_2_0_0_rod1_0_0_dot = tmp.rod1_2_0 * tmp._0_rod1_0_0_dot_;
+                tmp.t_32dce6 = rod1_2_0_0_rod1_0_0_dot + rod1_2_0_0_rod1_0_0_dot;
+                let t_c1b9e0 = tmp.t_8f2b3f * tmp.t_c61402 + t_36c9df * tmp.t_aac2ba
+                    + t_e3e228 * tmp.t_44f286 + tmp.t_431b11 * tmp.t_32dce6
                     + tmp.t_b279fd * tmp.t_77a18a + tmp.t_1d361d * tmp.t_c9a1d6
                     + tmp.t_c37063 * tmp.t_6b61fa + tmp.t_a41249 * tmp.t_1a54aa
                     + tmp.t_a06175 * tmp.t_b944a6 + tmp.t_cef4af * tmp.t_85d625
@@ -8638,52 +7192,51 @@ mod __lagrange_flyball_governor {
                 tmp.t_e7fb1e = tmp.t_129160 * tmp.t_03af26 + tmp.t_1d4b88 * tmp.t_c4e4ae
                     + tmp.t_0c0999 * tmp.t_b43a26;
                 tmp.t_162f30 = k * tmp.t_e7fb1e;
-                tmp.t_94b6c0 = tmp.t_ee2607 * tmp.t_c4e4ae + tmp.t_1d4b88 * tmp.t_162f30
+                let t_94b6c0 = tmp.t_ee2607 * tmp.t_c4e4ae + tmp.t_1d4b88 * tmp.t_162f30
                     - tmp.t_70553d * tmp.t_03af26 - tmp.t_14ed62 * tmp.t_b43a26;
-                tmp.t_a6e52d = tmp.t_141b5a * tmp.t_94b6c0;
+                tmp.t_a6e52d = tmp.t_141b5a * t_94b6c0;
                 tmp.t_def9de = tmp.t_9fa0df * tmp.t_d5fe5f;
-                tmp.t_145f16 = tmp.t_def9de + tmp.t_f65526 * tmp.t_a6e52d;
+                let t_145f16 = tmp.t_def9de + tmp.t_f65526 * tmp.t_a6e52d;
                 tmp.t_e2169e = tmp.t_141b5a * tmp.rod1_2_0_dot;
-                tmp.t_a307c9 = tmp.t_58c124 * tmp.t_03af26 + tmp.t_cd03f9 * tmp.t_c4e4ae
-                    + tmp.t_83dade * tmp.t_b43a26 + tmp.t_129160 * tmp.t_b264dc
-                    + tmp.t_1d4b88 * tmp.t_c25383 + tmp.t_0c0999 * tmp.t_e2169e;
-                tmp.t_b8dc98 = c * tmp.t_a307c9;
-                tmp.t_3c80cc = tmp.t_11b629 * tmp.t_c4e4ae + tmp.t_1d4b88 * tmp.t_b8dc98
+                let t_a307c9 = tmp.t_58c124 * tmp.t_03af26 + tmp.t_cd03f9 * tmp.t_c4e4ae
+                    + tmp.t_83dade * tmp.t_b43a26 + tmp.t_129160 * t_b264dc
+                    + tmp.t_1d4b88 * t_c25383 + tmp.t_0c0999 * tmp.t_e2169e;
+                tmp.t_b8dc98 = c * t_a307c9;
+                let t_3c80cc = tmp.t_11b629 * tmp.t_c4e4ae + tmp.t_1d4b88 * tmp.t_b8dc98
                     - tmp.t_d7edc6 * tmp.t_03af26 - tmp.t_01bdc9 * tmp.t_b43a26;
-                tmp.t_e8e922 = tmp.t_141b5a * tmp.t_3c80cc;
+                tmp.t_e8e922 = tmp.t_141b5a * t_3c80cc;
                 tmp.t_003dfc = tmp.t_9fa0df * tmp.t_f45abe;
-                tmp.t_d2d9b7 = tmp.t_003dfc + tmp.t_f65526 * tmp.t_e8e922;
-                tmp.t_f7ca2e = tmp.t_3a7659 * tmp.t_03af26 + tmp.t_129160 * tmp.t_162f30
+                let t_d2d9b7 = tmp.t_003dfc + tmp.t_f65526 * tmp.t_e8e922;
+                let t_f7ca2e = tmp.t_3a7659 * tmp.t_03af26 + tmp.t_129160 * tmp.t_162f30
                     - tmp.t_70553d * tmp.t_c4e4ae - tmp.t_89a8f9 * tmp.t_b43a26;
-                tmp.t_13c3fb = tmp.t_141b5a * tmp.t_f7ca2e;
+                tmp.t_13c3fb = tmp.t_141b5a * t_f7ca2e;
                 tmp.t_e45b59 = tmp.t_9fa0df * tmp.t_8b188e;
-                tmp.t_db2569 = tmp.t_e45b59 + tmp.t_f65526 * tmp.t_13c3fb;
-                tmp.t_7a477e = tmp.t_6d8a6c * tmp.t_03af26 + tmp.t_129160 * tmp.t_b8dc98
+                let t_db2569 = tmp.t_e45b59 + tmp.t_f65526 * tmp.t_13c3fb;
+                let t_7a477e = tmp.t_6d8a6c * tmp.t_03af26 + tmp.t_129160 * tmp.t_b8dc98
                     - tmp.t_d7edc6 * tmp.t_c4e4ae - tmp.t_44c4ae * tmp.t_b43a26;
-                tmp.t_12a678 = tmp.t_141b5a * tmp.t_7a477e;
+                tmp.t_12a678 = tmp.t_141b5a * t_7a477e;
                 tmp.t_62e879 = tmp.t_9fa0df * tmp.t_765320;
-                tmp.t_33c142 = tmp.t_62e879 + tmp.t_f65526 * tmp.t_12a678;
-                tmp._0_shaft_0_0_dot_rod1_2_2_dot_ = tmp._0_shaft_0_0_dot_
+                let t_33c142 = tmp.t_62e879 + tmp.t_f65526 * tmp.t_12a678;
+                let _0_shaft_0_0_dot_rod1_2_2_dot_ = tmp._0_shaft_0_0_dot_
                     * tmp.rod1_2_2_dot;
-                tmp.t_3dc2fa = tmp._0_shaft_0_0_dot_rod1_2_2_dot_
-                    + tmp._0_shaft_0_0_dot_rod1_2_2_dot_;
-                tmp._0_shaft_0_0_dot_0_ = tmp._0_shaft_0_0_dot_ * 0f64;
-                tmp.t_8a25d2 = tmp._0_shaft_0_0_dot_0_ + tmp._0_shaft_0_0_dot_0_;
-                tmp.rod1_2_0_0_shaft_0_0_dot = tmp.rod1_2_0 * tmp._0_shaft_0_0_dot_;
-                tmp.t_20c11a = tmp.rod1_2_0_0_shaft_0_0_dot
-                    + tmp.rod1_2_0_0_shaft_0_0_dot;
-                tmp.t_c9ae8e = tmp.t_36c9df * tmp.t_84c5ce + tmp.t_8f2b3f * tmp.t_aab35e
-                    + tmp.t_e3e228 * tmp.t_275722 + tmp.t_4d9e97 * tmp.t_463aba
+                tmp.t_3dc2fa = _0_shaft_0_0_dot_rod1_2_2_dot_
+                    + _0_shaft_0_0_dot_rod1_2_2_dot_;
+                let _0_shaft_0_0_dot_0_ = tmp._0_shaft_0_0_dot_ * 0f64;
+                tmp.t_8a25d2 = _0_shaft_0_0_dot_0_ + _0_shaft_0_0_dot_0_;
+                let rod1_2_0_0_shaft_0_0_dot = tmp.rod1_2_0 * tmp._0_shaft_0_0_dot_;
+                tmp.t_20c11a = rod1_2_0_0_shaft_0_0_dot + rod1_2_0_0_shaft_0_0_dot;
+                tmp.t_c9ae8e = t_36c9df * tmp.t_84c5ce + tmp.t_8f2b3f * tmp.t_aab35e
+                    + t_e3e228 * tmp.t_275722 + tmp.t_4d9e97 * tmp.t_463aba
                     + tmp.t_431b11 * tmp.t_20c11a + tmp.t_c6436a * tmp.t_8a25d2
                     + tmp.t_c37063 * tmp.t_0a25d2 + tmp.t_a41249 * tmp.t_11d30a
                     + tmp.t_a06175 * tmp.t_3dc2fa
-                    + tmp.rod1_0_0_rod_across * tmp.shaft_0_0_dot_shaft_0_1_dot
+                    + tmp.rod1_0_0_rod_across * shaft_0_0_dot_shaft_0_1_dot
                     + tmp.rod1_1_0_rod_across * tmp.shaft_0_0_dot_sq;
                 tmp.t_d82111 = tmp.rod1_2_2_dot * tmp.rod_across_rod1_1_2_dot;
                 tmp.t_0783eb = tmp.rod1_1_2_dot * tmp.rod1_2_0_rod_across;
-                tmp._0_rod1_1_2_dot_0_ = tmp._0_rod1_1_2_dot_ * 0f64;
-                tmp.t_d87bbe = tmp._0_rod1_1_2_dot_0_ + tmp._0_rod1_1_2_dot_0_;
-                tmp.t_0ce849 = tmp.t_e3e228 * tmp.t_75ec4c + tmp.t_8f2b3f * tmp.t_32f096
+                let _0_rod1_1_2_dot_0_ = tmp._0_rod1_1_2_dot_ * 0f64;
+                tmp.t_d87bbe = _0_rod1_1_2_dot_0_ + _0_rod1_1_2_dot_0_;
+                tmp.t_0ce849 = t_e3e228 * tmp.t_75ec4c + tmp.t_8f2b3f * tmp.t_32f096
                     + tmp.t_4d9e97 * tmp.t_f10b66 + tmp.t_c6436a * tmp.t_d87bbe
                     + tmp.t_b279fd * tmp.t_2d466e + tmp.t_1d361d * tmp.t_11d30a
                     + tmp.t_311604 * tmp.rod1_0_0_dot + tmp.t_0783eb * tmp.rod1_2_0_dot
@@ -8691,19 +7244,19 @@ mod __lagrange_flyball_governor {
                     + tmp.rod_across_rod1_1_2_dot_sq * tmp.t_c27038;
                 tmp.t_d10e1f = tmp.t_9fa0df * tmp.t_ee1e82 - tmp.t_5406e5 * tmp.t_a4b819
                     + (-tmp.t_a37c39 * tmp.t_91f36b - tmp.t_f65526 * tmp.t_d3cf07);
-                tmp.t_d50125 = tmp.t_ca66ce + tmp.t_d10e1f + tmp.t_9fa0df * tmp.t_0ce849
+                let t_d50125 = t_ca66ce + tmp.t_d10e1f + tmp.t_9fa0df * tmp.t_0ce849
                     + tmp.t_f65526 * tmp.t_c9ae8e;
-                tmp.t_af9daa = tmp.shaft_0_0 * tmp.t_d50125 + tmp.t_5619c6
-                    + tmp.shaft_1_0 * tmp.t_33c142 + tmp.shaft_1_0 * tmp.t_db2569
-                    - tmp.shaft_0_0 * tmp.t_d2d9b7 - tmp.shaft_0_0 * tmp.t_145f16
-                    - tmp.shaft_0_0 * tmp.t_c1b9e0 - tmp.shaft_1_0 * tmp.t_8816a0
-                    - tmp.shaft_1_0 * tmp.t_03bca2 - tmp.t_88b3c3;
+                tmp.t_af9daa = tmp.shaft_0_0 * t_d50125 + t_5619c6
+                    + tmp.shaft_1_0 * t_33c142 + tmp.shaft_1_0 * t_db2569
+                    - tmp.shaft_0_0 * t_d2d9b7 - tmp.shaft_0_0 * t_145f16
+                    - tmp.shaft_0_0 * t_c1b9e0 - tmp.shaft_1_0 * t_8816a0
+                    - tmp.shaft_1_0 * t_03bca2 - t_88b3c3;
                 tmp.t_b8c0a6 = tmp.t_c27038 * tmp.t_b791d0;
-                tmp.t_f173f6 = tmp.t_e81a6d * tmp.rod1_2_0_a1_ddot;
-                tmp.t_7ad909 = tmp.t_141b5a * tmp.t_1f5965;
-                tmp.t_fffad3 = mr * tmp.t_7ad909;
-                tmp.t_f5069d = l * tmp.t_1f5965;
-                tmp.t_4a6d8b = mb * tmp.t_f5069d;
+                let t_f173f6 = tmp.t_e81a6d * tmp.rod1_2_0_a1_ddot;
+                let t_7ad909 = tmp.t_141b5a * tmp.t_1f5965;
+                let t_fffad3 = mr * t_7ad909;
+                let t_f5069d = l * tmp.t_1f5965;
+                let t_4a6d8b = mb * t_f5069d;
                 tmp.t_7675eb = tmp.rod1_0_0 * tmp.t_340dee;
                 tmp.t_7bc5e8 = tmp.rod1_1_0 * tmp.t_672336;
                 tmp.t_5c89d5 = a1_ddot * tmp.t_d2dd9f;
@@ -8712,69 +7265,68 @@ mod __lagrange_flyball_governor {
                 tmp.t_fccbf0 = tmp.t_93bb58 * tmp.t_66fe7f + tmp.t_01b728 * tmp.t_c64503
                     + tmp.t_ff7383 * tmp.t_2b6a23 + tmp.t_1c0038 * tmp.t_5c89d5
                     + tmp.t_7bc5e8 * tmp.rod1_0_0_0_plus_rod1_0_0_0
-                    + tmp.t_7675eb * tmp.rod1_0_0_0_plus_rod1_0_0_0 + l * tmp.t_4a6d8b
-                    + tmp.t_141b5a * tmp.t_fffad3
+                    + tmp.t_7675eb * tmp.rod1_0_0_0_plus_rod1_0_0_0 + l * t_4a6d8b
+                    + tmp.t_141b5a * t_fffad3
                     + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_45c24f
                     + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.t_ceefe2
-                    + tmp.rod1_0_0_rod_across * tmp.t_f173f6
+                    + tmp.rod1_0_0_rod_across * t_f173f6
                     + tmp.rod1_0_0_rod_across * tmp.t_b8c0a6
                     + tmp.rod_across_rod1_0_0_sq * tmp.t_1f5965;
-                tmp.t_b15cee = tmp.t_4a6d8b + tmp.t_fffad3;
+                let t_b15cee = t_4a6d8b + t_fffad3;
                 tmp.t_ee92e8 = tmp.t_66fe7f * tmp.t_9a9dbf;
                 tmp.t_c7837e = tmp.rod1_1_0 * tmp.minus_phi_ddot_shaft_1_0;
                 tmp.t_549eec = tmp.t_3eab09 + tmp.t_470962 * tmp.t_45c24f
                     + tmp.t_0db669 * tmp.t_ceefe2 + tmp.t_129f12 * tmp.t_c7837e
                     + tmp.t_7675eb * tmp.shaft_0_1_0_plus_shaft_0_1_0
-                    + tmp.t_129f12 * tmp.t_ee92e8 + tmp.t_129f12 * tmp.t_f173f6
+                    + tmp.t_129f12 * tmp.t_ee92e8 + tmp.t_129f12 * t_f173f6
                     + tmp.t_129f12 * tmp.t_b8c0a6 + tmp.t_e5bfb9 * tmp.t_2b6a23
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_5c89d5
                     + tmp.rod_along_shaft_0_1_sq * tmp.t_c64503;
                 tmp.t_adfc33 = tmp.t_9fa0df * tmp.t_99cbb5 - tmp.t_f65526 * tmp.t_673a2a;
-                tmp.t_ac897d = tmp.t_adfc33 + tmp.t_9fa0df * tmp.t_549eec
-                    + tmp.t_08c54f * tmp.t_b15cee + tmp.t_f65526 * tmp.t_fccbf0;
-                tmp.t_d9f74a = tmp.rod1_2_0_a1_ddot * tmp.t_a06175;
-                tmp.t_a65a18 = tmp.t_8c3a10 * tmp.rod1_1_0 + tmp.t_e302bc * tmp.t_1f5965
+                let t_ac897d = tmp.t_adfc33 + tmp.t_9fa0df * tmp.t_549eec
+                    + tmp.t_08c54f * t_b15cee + tmp.t_f65526 * tmp.t_fccbf0;
+                let t_d9f74a = tmp.rod1_2_0_a1_ddot * tmp.t_a06175;
+                let t_a65a18 = tmp.t_8c3a10 * tmp.rod1_1_0 + tmp.t_e302bc * tmp.t_1f5965
                     + tmp.t_f41228 * tmp.t_c64503 + tmp.t_77776e * tmp.t_45c24f
                     + tmp.t_b95633 * tmp.t_2b6a23 + tmp.t_b0876a * tmp.t_ceefe2
                     + tmp.t_e1b97e * tmp.t_5c89d5 + tmp.t_c37063 * tmp.t_b91e2e
-                    + tmp.t_d9f74a * tmp.rod1_1_2_0_plus_rod1_1_2_0
+                    + t_d9f74a * tmp.rod1_1_2_0_plus_rod1_1_2_0
                     + tmp.t_a41249 * tmp.t_635302
-                    + tmp.rod1_1_2_rod1_0_0_rod_across * tmp.minus_shaft_0_0_phi_ddot;
-                tmp.t_c9b142 = tmp.t_f80d61 * tmp.rod1_0_0 + tmp.t_f2398d * tmp.t_1f5965
+                    + rod1_1_2_rod1_0_0_rod_across * tmp.minus_shaft_0_0_phi_ddot;
+                let t_c9b142 = tmp.t_f80d61 * tmp.rod1_0_0 + tmp.t_f2398d * tmp.t_1f5965
                     + tmp.t_3ca7e0 * tmp.t_c64503 + tmp.t_cdf576 * tmp.t_45c24f
                     + tmp.t_7cafa4 * tmp.t_2b6a23 + tmp.t_f3413a * tmp.t_ceefe2
                     + tmp.t_052b2b * tmp.t_5c89d5 + tmp.t_c37063 * tmp.t_97656a
-                    + tmp.t_d9f74a * tmp.rod1_0_2_0_plus_rod1_0_2_0
+                    + t_d9f74a * tmp.rod1_0_2_0_plus_rod1_0_2_0
                     + tmp.t_a41249 * tmp.t_131dae
-                    + tmp.rod1_0_2_rod1_1_0_rod_across * tmp.minus_phi_ddot_shaft_1_0;
-                tmp.t_0a6a72 = tmp.t_141b5a * tmp.t_45c24f;
-                tmp.t_dba57a = mr * tmp.t_0a6a72;
-                tmp.t_64d26e = l * tmp.t_45c24f;
-                tmp.t_67aeca = mb * tmp.t_64d26e;
+                    + rod1_0_2_rod1_1_0_rod_across * tmp.minus_phi_ddot_shaft_1_0;
+                let t_0a6a72 = tmp.t_141b5a * tmp.t_45c24f;
+                let t_dba57a = mr * t_0a6a72;
+                let t_64d26e = l * tmp.t_45c24f;
+                let t_67aeca = mb * t_64d26e;
                 tmp.t_97a79c = tmp.t_00c39c * tmp.t_c27038 + tmp.t_470962 * tmp.t_c64503
                     + tmp.t_f7bcf7 * tmp.t_2b6a23 + tmp.t_76c952 * tmp.t_5c89d5
                     + tmp.t_7bc5e8 * tmp.rod1_1_0_0_plus_rod1_1_0_0
-                    + tmp.t_7675eb * tmp.rod1_1_0_0_plus_rod1_1_0_0 + l * tmp.t_67aeca
-                    + tmp.t_141b5a * tmp.t_dba57a
+                    + tmp.t_7675eb * tmp.rod1_1_0_0_plus_rod1_1_0_0 + l * t_67aeca
+                    + tmp.t_141b5a * t_dba57a
                     + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_1f5965
                     + tmp.rod1_2_0_rod1_1_0_rod_across * tmp.t_ceefe2
                     + tmp.rod1_1_0_rod_across * tmp.t_ee92e8
-                    + tmp.rod1_1_0_rod_across * tmp.t_f173f6
+                    + tmp.rod1_1_0_rod_across * t_f173f6
                     + tmp.rod_across_rod1_1_0_sq * tmp.t_45c24f;
-                tmp.t_4accda = tmp.t_67aeca + tmp.t_dba57a;
+                let t_4accda = t_67aeca + t_dba57a;
                 tmp.t_95570b = tmp.t_ff7383 * tmp.t_1f5965 + tmp.t_a3a42f
                     + tmp.t_81fd19 * tmp.t_ceefe2 + tmp.t_82918e * tmp.t_c7837e
                     + tmp.t_7675eb * tmp.shaft_0_0_0_plus_shaft_0_0_0
-                    + tmp.t_82918e * tmp.t_ee92e8 + tmp.t_82918e * tmp.t_f173f6
+                    + tmp.t_82918e * tmp.t_ee92e8 + tmp.t_82918e * t_f173f6
                     + tmp.t_82918e * tmp.t_b8c0a6 + tmp.t_e5bfb9 * tmp.t_c64503
                     + tmp.shaft_0_0_0_rod_along * tmp.t_5c89d5
                     + tmp.rod_along_shaft_0_0_sq * tmp.t_2b6a23;
                 tmp.t_da1eae = tmp.t_9fa0df * tmp.t_850d9a - tmp.t_f65526 * tmp.t_400728;
-                tmp.t_5ea127 = tmp.t_da1eae + tmp.t_9fa0df * tmp.t_95570b
-                    + tmp.t_08c54f * tmp.t_4accda + tmp.t_f65526 * tmp.t_97a79c;
-                tmp.t_36a533 = tmp.shaft_0_0 * tmp.t_5ea127
-                    - tmp.shaft_0_0 * tmp.t_c9b142 - tmp.shaft_1_0 * tmp.t_a65a18
-                    - tmp.shaft_1_0 * tmp.t_ac897d;
+                let t_5ea127 = tmp.t_da1eae + tmp.t_9fa0df * tmp.t_95570b
+                    + tmp.t_08c54f * t_4accda + tmp.t_f65526 * tmp.t_97a79c;
+                tmp.t_36a533 = tmp.shaft_0_0 * t_5ea127 - tmp.shaft_0_0 * t_c9b142
+                    - tmp.shaft_1_0 * t_a65a18 - tmp.shaft_1_0 * t_ac897d;
                 tmp.t_abed50 = tmp.t_c57028 - tmp.t_575ba2 - tmp.t_2da4cd;
                 tmp.t_2b758f = tmp.t_abed50 * a2_dot - tmp.t_201f32 - tmp.t_289fd1;
             }
@@ -8809,11 +7361,11 @@ mod __lagrange_flyball_governor {
                 let phi_ddot = q_ddot[0];
                 let a1_ddot = q_ddot[2];
                 let a2_ddot = q_ddot[3];
-                tmp.t_fc341b = tmp.t_141b5a * tmp.t_2b758f;
-                tmp.t_167a83 = mr * tmp.t_fc341b;
-                tmp.t_ba4ea7 = l * tmp.t_2b758f;
-                tmp.t_68fb1b = mb * tmp.t_ba4ea7;
-                tmp.t_8b74e9 = tmp.t_68fb1b + tmp.t_167a83;
+                let t_fc341b = tmp.t_141b5a * tmp.t_2b758f;
+                let t_167a83 = mr * t_fc341b;
+                let t_ba4ea7 = l * tmp.t_2b758f;
+                let t_68fb1b = mb * t_ba4ea7;
+                let t_8b74e9 = t_68fb1b + t_167a83;
                 tmp.t_e390e8 = a2_dot * tmp.t_d38956;
                 tmp.t_7f6cf4 = tmp.t_ac99af - tmp.t_d54f82;
                 tmp.t_0d83b3 = tmp.t_7f6cf4 * a2_dot;
@@ -8838,16 +7390,16 @@ mod __lagrange_flyball_governor {
                         + tmp.rod_across_rod2_2_2_dot * tmp.t_017a04) * tmp.rod2_2_2
                     + tmp.t_d05617 * tmp.rod2_1_2 + tmp.t_a4bf2f * tmp.t_8ad342
                     + tmp.t_1d31d1 * tmp.t_9e0067 + tmp.t_b215a5 * tmp.t_017a04
-                    + l * tmp.t_68fb1b + tmp.t_141b5a * tmp.t_167a83
+                    + l * t_68fb1b + tmp.t_141b5a * t_167a83
                     + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_ed598e
                     + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_0d83b3
                     + tmp.t_bcd434 * tmp.t_e99ce6 + tmp.t_9beb4b * tmp.t_e390e8
                     + tmp.rod_across_rod2_0_0_sq * tmp.t_2b758f
                     + tmp.t_30be45 * tmp.t_5ebf94;
-                tmp.t_dbe5ba = l * tmp.t_5ebf94;
-                tmp.t_dccfed = mb * tmp.t_dbe5ba;
-                tmp.t_a80b56 = tmp.t_141b5a * tmp.t_5ebf94;
-                tmp.t_6dac75 = mr * tmp.t_a80b56;
+                let t_dbe5ba = l * tmp.t_5ebf94;
+                let t_dccfed = mb * t_dbe5ba;
+                let t_a80b56 = tmp.t_141b5a * tmp.t_5ebf94;
+                let t_6dac75 = mr * t_a80b56;
                 tmp.t_5736f3 = 0.5f64 * tmp.t_cd28f9;
                 tmp.t_79fb40 = tmp.t_5736f3 * tmp.t_c68d72;
                 tmp.t_bdf704 = 0.5f64 * tmp.rod2_0_2;
@@ -8857,7 +7409,7 @@ mod __lagrange_flyball_governor {
                         + (tmp.t_bdf704 * tmp.t_baaa86 + tmp.t_79fb40));
                 tmp.t_4fb8db = tmp.t_915e20 + tmp.t_f086d5 * tmp.rod2_0_2_dot
                     + tmp.t_b3bac5 * tmp.rod2_1_2_dot + tmp.t_c3b851 * tmp.rod2_2_2_dot
-                    + tmp.t_141b5a * tmp.t_6dac75 + l * tmp.t_dccfed
+                    + tmp.t_141b5a * t_6dac75 + l * t_dccfed
                     + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_9e0067
                     + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_8ad342
                     + tmp.rod_across_rod2_0_0_sq * tmp.t_5ebf94;
@@ -8872,7 +7424,7 @@ mod __lagrange_flyball_governor {
                     + tmp.t_e5bfb9 * tmp.rod2_1_2_dot
                     + tmp._0_shaft_0_1_rod_along_ * tmp.rod2_2_2_dot
                     + tmp.rod_along_shaft_0_1_sq * tmp.rod2_0_2_dot;
-                tmp.t_97e39f = tmp.t_220483 * tmp.t_3c4e21 - tmp.t_40cf4d * tmp.t_4fb8db;
+                let t_97e39f = tmp.t_220483 * tmp.t_3c4e21 - tmp.t_40cf4d * tmp.t_4fb8db;
                 tmp.t_678f8a = 0.5f64 * tmp.t_e390e8;
                 tmp.t_0bdf6b = tmp.t_129f12 * tmp.rod2_2_2_a2_dot
                     + tmp.t_e0467a * tmp.rod2_2_0_0_plus_rod2_2_0_0;
@@ -8893,11 +7445,11 @@ mod __lagrange_flyball_governor {
                 tmp.t_556abf = -tmp.t_3b8054 - tmp.t_fb28ed;
                 tmp.t_e126aa = tmp.t_556abf * a2_dot + tmp.t_cbd5a0 * tmp.t_eb6f1e
                     - tmp.t_7d4e45 * tmp.t_284cb4;
-                tmp.t_317690 = tmp.t_e126aa + tmp.t_7d4e45 * tmp.t_ad8b50 + tmp.t_97e39f
-                    + tmp.t_cbd5a0 * tmp.t_9c8c34 + tmp.t_f8d629 * tmp.t_8b74e9;
+                let t_317690 = tmp.t_e126aa + tmp.t_7d4e45 * tmp.t_ad8b50 + t_97e39f
+                    + tmp.t_cbd5a0 * tmp.t_9c8c34 + tmp.t_f8d629 * t_8b74e9;
                 tmp.t_ef5953 = tmp.t_ca965a * tmp.rod2_1_2_0_plus_rod2_1_2_0
                     + tmp.t_684207 * tmp.rod2_2_0_0_plus_rod2_2_0_0;
-                tmp.t_dc53d4 = tmp.t_c4d052 * tmp.t_18c13d + tmp.t_fc7a5f * tmp.t_5ebf94
+                let t_dc53d4 = tmp.t_c4d052 * tmp.t_18c13d + tmp.t_fc7a5f * tmp.t_5ebf94
                     + tmp.t_887546 * tmp.t_8c5305 + tmp.t_f9a5dd * tmp.rod2_0_2_dot
                     + tmp.t_6bc2b5 * tmp.t_9e0067 + tmp.t_abd613 * tmp.rod2_1_2_dot
                     + tmp.t_b46d02 * tmp.rod2_0_2
@@ -8912,7 +7464,7 @@ mod __lagrange_flyball_governor {
                     + tmp.t_67636f * tmp.t_ebd2da;
                 tmp.t_751273 = tmp.t_ca965a * tmp.rod2_0_2_0_plus_rod2_0_2_0
                     + tmp.t_5faeec * tmp.rod2_2_0_0_plus_rod2_2_0_0;
-                tmp.t_52ec3b = tmp.t_121afc * tmp.t_cd28f9 + tmp.t_944e11 * tmp.t_5ebf94
+                let t_52ec3b = tmp.t_121afc * tmp.t_cd28f9 + tmp.t_944e11 * tmp.t_5ebf94
                     + tmp.t_84db50 * tmp.t_79b5e3 + tmp.t_66940c * tmp.rod2_0_2_dot
                     + tmp.t_280e72 * tmp.rod2_0_2
                     + (tmp.t_80ea24 * tmp.t_cfba88 + tmp.t_5faeec * tmp.t_7bff66)
@@ -8925,18 +7477,18 @@ mod __lagrange_flyball_governor {
                     + tmp.t_5faeec * tmp.t_200c4a + tmp.t_684207 * tmp.t_93778a
                     + tmp.t_678f8a * tmp.t_0aaf0a + tmp.t_b215a5 * tmp.t_c9b22e
                     + tmp.t_55e5b4 * tmp.t_822490;
-                tmp.t_ae4d17 = l * tmp.t_9e0067;
-                tmp.t_9e29c3 = mb * tmp.t_ae4d17;
-                tmp.t_622553 = tmp.t_141b5a * tmp.t_9e0067;
-                tmp.t_a65e2a = mr * tmp.t_622553;
-                tmp.t_20e354 = tmp.t_a65e2a + tmp.t_9e29c3;
+                let t_ae4d17 = l * tmp.t_9e0067;
+                let t_9e29c3 = mb * t_ae4d17;
+                let t_622553 = tmp.t_141b5a * tmp.t_9e0067;
+                let t_a65e2a = mr * t_622553;
+                let t_20e354 = t_a65e2a + t_9e29c3;
                 tmp.t_571714 = tmp.t_f071c6 * tmp.t_bc591e;
                 tmp.t_415469 = tmp.t_571714 + tmp.t_f743d7 * tmp.rod2_0_2
                     + (tmp.t_71dfdf * tmp.rod2_2_2
                         + (tmp.t_e8122d * tmp.t_cfc48d + tmp.t_5736f3 * tmp.t_ba92ba));
                 tmp.t_49237c = tmp.t_415469 + tmp.t_702a0a * tmp.rod2_0_2_dot
                     + tmp.t_0ac70e * tmp.rod2_1_2_dot + tmp.t_610228 * tmp.rod2_2_2_dot
-                    + tmp.t_141b5a * tmp.t_a65e2a + l * tmp.t_9e29c3
+                    + tmp.t_141b5a * t_a65e2a + l * t_9e29c3
                     + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_5ebf94
                     + tmp.rod2_2_0_rod2_1_0_rod_across * tmp.t_8ad342
                     + tmp.rod_across_rod2_1_0_sq * tmp.t_9e0067;
@@ -8949,35 +7501,34 @@ mod __lagrange_flyball_governor {
                     + tmp.t_e5bfb9 * tmp.rod2_0_2_dot
                     + tmp.shaft_0_0_0_rod_along * tmp.rod2_2_2_dot
                     + tmp.rod_along_shaft_0_0_sq * tmp.rod2_1_2_dot;
-                tmp.t_2077b6 = tmp.t_7d4e45 * tmp.t_a250b0 + tmp.t_a1b2bd
-                    + tmp.t_cbd5a0 * tmp.t_49237c + tmp.t_f8d629 * tmp.t_20e354;
+                let t_2077b6 = tmp.t_7d4e45 * tmp.t_a250b0 + tmp.t_a1b2bd
+                    + tmp.t_cbd5a0 * tmp.t_49237c + tmp.t_f8d629 * t_20e354;
                 tmp.t_e287ff = 0.5f64 * tmp.rod2_2_2_dot;
                 tmp.t_64131a = tmp.t_e8122d * tmp.t_325376 + tmp.t_d597fc * tmp.t_be84ba
                     + (tmp.t_67636f * tmp.t_cd28f9
                         + (tmp.t_f071c6 * tmp.t_8c5305 + tmp.t_bdf704 * tmp.t_0de89e));
-                tmp.t_87c0de = tmp.t_64131a + tmp.t_16017c * tmp.t_5ebf94
+                let t_87c0de = tmp.t_64131a + tmp.t_16017c * tmp.t_5ebf94
                     + tmp.t_2a91ae * tmp.rod2_0_2_dot + tmp.t_da9a83 * tmp.t_9e0067
                     + tmp.t_f4a6a3 * tmp.rod2_1_2_dot + tmp.t_db51cd * tmp.t_8ad342
                     + tmp.t_e287ff * tmp.t_3fc782;
-                tmp.t_7c59fc = tmp.t_6dac75 + tmp.t_dccfed;
-                tmp.t_576ce4 = tmp.t_7d4e45 * tmp.t_3c4e21 + tmp.t_166952
-                    + tmp.t_cbd5a0 * tmp.t_4fb8db + tmp.t_f8d629 * tmp.t_7c59fc;
+                let t_7c59fc = t_6dac75 + t_dccfed;
+                let t_576ce4 = tmp.t_7d4e45 * tmp.t_3c4e21 + tmp.t_166952
+                    + tmp.t_cbd5a0 * tmp.t_4fb8db + tmp.t_f8d629 * t_7c59fc;
                 tmp.t_a69859 = tmp.t_e8122d * tmp.t_93778a + tmp.t_d597fc * tmp.t_0aaf0a
                     + (tmp.t_55e5b4 * tmp.t_18c13d
                         + (tmp.t_5736f3 * tmp.t_79b5e3 + tmp.t_bdf704 * tmp.t_200c4a));
-                tmp.t_d79580 = tmp.t_a69859 + tmp.t_fccbb6 * tmp.t_5ebf94
+                let t_d79580 = tmp.t_a69859 + tmp.t_fccbb6 * tmp.t_5ebf94
                     + tmp.t_308b7f * tmp.rod2_0_2_dot + tmp.t_99d1c8 * tmp.t_9e0067
                     + tmp.t_c905b6 * tmp.rod2_1_2_dot + tmp.t_d0bc93 * tmp.t_8ad342
                     + tmp.t_0e85b4 * tmp.rod2_2_2_dot;
-                tmp.t_bdbd13 = tmp.phi_dot_shaft_1_0 * tmp.t_d79580
-                    - tmp.shaft_1_0_dot * tmp.t_576ce4
-                    + (-tmp.shaft_1_0_dot * tmp.t_87c0de
-                        - tmp.phi_dot_shaft_1_0 * tmp.t_2077b6);
-                tmp.t_a4c9bf = tmp.t_141b5a * tmp.t_ed598e;
-                tmp.t_77f9ee = mr * tmp.t_a4c9bf;
-                tmp.t_469153 = l * tmp.t_ed598e;
-                tmp.t_8370a4 = mb * tmp.t_469153;
-                tmp.t_02d0a9 = tmp.t_8370a4 + tmp.t_77f9ee;
+                let t_bdbd13 = tmp.phi_dot_shaft_1_0 * t_d79580
+                    - tmp.shaft_1_0_dot * t_576ce4
+                    + (-tmp.shaft_1_0_dot * t_87c0de - tmp.phi_dot_shaft_1_0 * t_2077b6);
+                let t_a4c9bf = tmp.t_141b5a * tmp.t_ed598e;
+                let t_77f9ee = mr * t_a4c9bf;
+                let t_469153 = l * tmp.t_ed598e;
+                let t_8370a4 = mb * t_469153;
+                let t_02d0a9 = t_8370a4 + t_77f9ee;
                 tmp.t_a5af4b = tmp.rod2_1_0_rod_across * tmp.rod2_2_2_a2_dot
                     + tmp.rod2_2_0_rod_across * tmp.t_e437a9;
                 tmp.t_ff7a5e = tmp.t_c78ef0 * tmp.rod2_1_2
@@ -8990,13 +7541,13 @@ mod __lagrange_flyball_governor {
                     + (tmp.rod2_1_0_rod_across * tmp.t_cfba88
                         + tmp.rod_across_rod2_2_2_dot * tmp.t_e437a9) * tmp.rod2_2_2
                     + tmp.t_a5af4b * tmp.t_8ad342 + tmp.t_b215a5 * tmp.t_e437a9
-                    + l * tmp.t_8370a4 + tmp.t_141b5a * tmp.t_77f9ee
+                    + l * t_8370a4 + tmp.t_141b5a * t_77f9ee
                     + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_2b758f
                     + tmp.rod2_2_0_rod2_1_0_rod_across * tmp.t_0d83b3
                     + tmp.t_f743d7 * tmp.t_c9b22e + tmp.t_71dfdf * tmp.t_e390e8
                     + tmp.rod_across_rod2_1_0_sq * tmp.t_ed598e
                     + tmp.t_a14353 * tmp.t_9e0067;
-                tmp.t_851517 = tmp.t_220483 * tmp.t_a250b0 - tmp.t_40cf4d * tmp.t_49237c;
+                let t_851517 = tmp.t_220483 * tmp.t_a250b0 - tmp.t_40cf4d * tmp.t_49237c;
                 tmp.t_df6236 = tmp.t_82918e * tmp.rod2_2_2_a2_dot
                     + tmp.t_28f8ec * tmp.rod2_2_0_0_plus_rod2_2_0_0;
                 tmp.t_3f3d95 = tmp.t_145d6d * tmp.t_5ebf94 + tmp.t_9bb205 * tmp.t_9e0067
@@ -9017,67 +7568,66 @@ mod __lagrange_flyball_governor {
                 tmp.t_3e2364 = -tmp.t_4f0816 - tmp.t_014b07;
                 tmp.t_5c6466 = tmp.t_3e2364 * a2_dot + tmp.t_cbd5a0 * tmp.t_62cf10
                     - tmp.t_7d4e45 * tmp.t_329320;
-                tmp.t_24b591 = tmp.t_5c6466 + tmp.t_7d4e45 * tmp.t_3f3d95 + tmp.t_851517
-                    + tmp.t_cbd5a0 * tmp.t_ff7a5e + tmp.t_f8d629 * tmp.t_02d0a9;
-                tmp.t_f001e4 = tmp.shaft_0_0 * tmp.t_24b591 + tmp.t_bdbd13
-                    - tmp.shaft_0_0 * tmp.t_52ec3b - tmp.shaft_1_0 * tmp.t_dc53d4
-                    - tmp.shaft_1_0 * tmp.t_317690;
+                let t_24b591 = tmp.t_5c6466 + tmp.t_7d4e45 * tmp.t_3f3d95 + t_851517
+                    + tmp.t_cbd5a0 * tmp.t_ff7a5e + tmp.t_f8d629 * t_02d0a9;
+                let t_f001e4 = tmp.shaft_0_0 * t_24b591 + t_bdbd13
+                    - tmp.shaft_0_0 * t_52ec3b - tmp.shaft_1_0 * t_dc53d4
+                    - tmp.shaft_1_0 * t_317690;
                 tmp.rod2_1_0_dot_0_rod_along = tmp.rod2_1_0_dot * tmp._0_rod_along_;
-                tmp._0_rod2_1_0_dot_rod2_2_2_dot_ = tmp._0_rod2_1_0_dot_
+                let _0_rod2_1_0_dot_rod2_2_2_dot_ = tmp._0_rod2_1_0_dot_
                     * tmp.rod2_2_2_dot;
-                tmp.t_e04ef6 = tmp._0_rod2_1_0_dot_rod2_2_2_dot_
-                    + tmp._0_rod2_1_0_dot_rod2_2_2_dot_;
-                tmp.rod2_2_0_0_rod2_1_0_dot = tmp.rod2_2_0 * tmp._0_rod2_1_0_dot_;
-                tmp.t_6f1caa = tmp.rod2_2_0_0_rod2_1_0_dot + tmp.rod2_2_0_0_rod2_1_0_dot;
+                tmp.t_e04ef6 = _0_rod2_1_0_dot_rod2_2_2_dot_
+                    + _0_rod2_1_0_dot_rod2_2_2_dot_;
+                let rod2_2_0_0_rod2_1_0_dot = tmp.rod2_2_0 * tmp._0_rod2_1_0_dot_;
+                tmp.t_6f1caa = rod2_2_0_0_rod2_1_0_dot + rod2_2_0_0_rod2_1_0_dot;
                 tmp.t_59c727 = 0.5f64 * tmp.t_8ad342;
-                tmp.t_4d4738 = 0.5f64 * tmp.t_9e0067;
-                tmp.t_727a45 = 0.5f64 * tmp.t_5ebf94;
+                let t_4d4738 = 0.5f64 * tmp.t_9e0067;
+                let t_727a45 = 0.5f64 * tmp.t_5ebf94;
                 tmp.t_47fa60 = 0.5f64 * tmp.rod2_1_2_dot;
-                tmp.t_bad94f = tmp.t_47fa60 * tmp.t_413ca8 + tmp.t_727a45 * tmp.t_522dd6
-                    + tmp.t_4d4738 * tmp.t_b3dbfe + tmp.t_59c727 * tmp.t_6f1caa
+                let t_bad94f = tmp.t_47fa60 * tmp.t_413ca8 + t_727a45 * tmp.t_522dd6
+                    + t_4d4738 * tmp.t_b3dbfe + tmp.t_59c727 * tmp.t_6f1caa
                     + tmp.t_5736f3 * tmp.t_08f33e + tmp.t_f071c6 * tmp.t_848f1a
                     + tmp.t_bdf704 * tmp.t_7b744e + tmp.t_e8122d * tmp.t_b89b5a
                     + tmp.t_d597fc * tmp.t_e04ef6 + tmp.t_de7e34 * tmp.rod2_0_2_dot
                     + tmp.rod2_1_0_dot_0_rod_along * tmp.rod2_2_2_dot;
-                tmp._0_shaft_0_1_dot_rod2_2_2_dot_ = tmp._0_shaft_0_1_dot_
+                let _0_shaft_0_1_dot_rod2_2_2_dot_ = tmp._0_shaft_0_1_dot_
                     * tmp.rod2_2_2_dot;
-                tmp.t_385496 = tmp._0_shaft_0_1_dot_rod2_2_2_dot_
-                    + tmp._0_shaft_0_1_dot_rod2_2_2_dot_;
-                tmp.rod2_2_0_0_shaft_0_1_dot = tmp.rod2_2_0 * tmp._0_shaft_0_1_dot_;
-                tmp.t_9662d6 = tmp.rod2_2_0_0_shaft_0_1_dot
-                    + tmp.rod2_2_0_0_shaft_0_1_dot;
+                tmp.t_385496 = _0_shaft_0_1_dot_rod2_2_2_dot_
+                    + _0_shaft_0_1_dot_rod2_2_2_dot_;
+                let rod2_2_0_0_shaft_0_1_dot = tmp.rod2_2_0 * tmp._0_shaft_0_1_dot_;
+                tmp.t_9662d6 = rod2_2_0_0_shaft_0_1_dot + rod2_2_0_0_shaft_0_1_dot;
                 tmp.t_3222f7 = 0.5f64 * tmp.rod2_0_2_dot;
-                tmp.t_42beec = tmp.t_727a45 * tmp.t_c68d72 + tmp.t_3222f7 * tmp.t_1cd8fa
-                    + tmp.t_4d4738 * tmp.t_ba92ba + tmp.t_47fa60 * tmp.t_714d4a
+                tmp.t_42beec = t_727a45 * tmp.t_c68d72 + tmp.t_3222f7 * tmp.t_1cd8fa
+                    + t_4d4738 * tmp.t_ba92ba + tmp.t_47fa60 * tmp.t_714d4a
                     + tmp.t_59c727 * tmp.t_9662d6 + tmp.t_e287ff * tmp.t_a230fa
                     + tmp.t_bdf704 * tmp.t_a635aa + tmp.t_e8122d * tmp.t_a2dc72
                     + tmp.t_d597fc * tmp.t_385496 + tmp.t_cbc052 * tmp.t_18c13d
                     + tmp.rod_across_shaft_0_1_dot_sq * tmp.t_cd28f9;
                 tmp.t_bbbc61 = tmp.t_cbd5a0 * tmp.t_61b36e - tmp.t_40cf4d * tmp.t_49cc84
                     + (-tmp.t_7d4e45 * tmp.t_cf082f - tmp.t_220483 * tmp.t_fc74f3);
-                tmp.rod2_2_2_rod2_2_2_dot = tmp.rod2_2_2 * tmp.rod2_2_2_dot;
-                tmp.rod2_0_2_dot_rod2_1_2_dot = tmp.rod2_0_2_dot * tmp.rod2_1_2_dot;
+                let rod2_2_2_rod2_2_2_dot = tmp.rod2_2_2 * tmp.rod2_2_2_dot;
+                let rod2_0_2_dot_rod2_1_2_dot = tmp.rod2_0_2_dot * tmp.rod2_1_2_dot;
                 tmp.t_b74a9b = tmp.rod2_0_2_dot * tmp.rod2_2_0_rod_across;
-                tmp._0_rod2_0_2_dot_0_ = tmp._0_rod2_0_2_dot_ * 0f64;
-                tmp.t_d10f7e = tmp._0_rod2_0_2_dot_0_ + tmp._0_rod2_0_2_dot_0_;
-                tmp.t_6c3920 = tmp.t_727a45 * tmp.t_baaa86 + tmp.t_3222f7 * tmp.t_e66d32
+                let _0_rod2_0_2_dot_0_ = tmp._0_rod2_0_2_dot_ * 0f64;
+                tmp.t_d10f7e = _0_rod2_0_2_dot_0_ + _0_rod2_0_2_dot_0_;
+                tmp.t_6c3920 = t_727a45 * tmp.t_baaa86 + tmp.t_3222f7 * tmp.t_e66d32
                     + tmp.t_47fa60 * tmp.t_5d22fe + tmp.t_e287ff * tmp.t_d10f7e
                     + tmp.t_5736f3 * tmp.t_a635aa + tmp.t_f071c6 * tmp.t_0b8782
                     + tmp.t_f743d7 * tmp.t_9e0067 + tmp.t_b74a9b * tmp.t_8ad342
-                    + tmp.rod2_1_2_rod_across * tmp.rod2_0_2_dot_rod2_1_2_dot
-                    + tmp.rod_across_rod2_0_2_dot * tmp.rod2_2_2_rod2_2_2_dot
+                    + tmp.rod2_1_2_rod_across * rod2_0_2_dot_rod2_1_2_dot
+                    + tmp.rod_across_rod2_0_2_dot * rod2_2_2_rod2_2_2_dot
                     + tmp.rod2_0_2_rod_across * tmp.rod2_0_2_dot_sq;
-                tmp.t_e6d913 = tmp.t_7d4e45 * tmp.t_6c3920 + tmp.t_97e39f + tmp.t_bbbc61
+                let t_e6d913 = tmp.t_7d4e45 * tmp.t_6c3920 + t_97e39f + tmp.t_bbbc61
                     + tmp.t_cbd5a0 * tmp.t_42beec;
                 tmp.rod2_0_0_dot_0_rod_along = tmp.rod2_0_0_dot * tmp._0_rod_along_;
-                tmp._0_rod2_0_0_dot_rod2_2_2_dot_ = tmp._0_rod2_0_0_dot_
+                let _0_rod2_0_0_dot_rod2_2_2_dot_ = tmp._0_rod2_0_0_dot_
                     * tmp.rod2_2_2_dot;
-                tmp.t_f8f0ca = tmp._0_rod2_0_0_dot_rod2_2_2_dot_
-                    + tmp._0_rod2_0_0_dot_rod2_2_2_dot_;
-                tmp.rod2_2_0_0_rod2_0_0_dot = tmp.rod2_2_0 * tmp._0_rod2_0_0_dot_;
-                tmp.t_3422ba = tmp.rod2_2_0_0_rod2_0_0_dot + tmp.rod2_2_0_0_rod2_0_0_dot;
-                tmp.t_2a2860 = tmp.t_3222f7 * tmp.t_12af74 + tmp.t_727a45 * tmp.t_90bc3a
-                    + tmp.t_4d4738 * tmp.t_51d742 + tmp.t_59c727 * tmp.t_3422ba
+                tmp.t_f8f0ca = _0_rod2_0_0_dot_rod2_2_2_dot_
+                    + _0_rod2_0_0_dot_rod2_2_2_dot_;
+                let rod2_2_0_0_rod2_0_0_dot = tmp.rod2_2_0 * tmp._0_rod2_0_0_dot_;
+                tmp.t_3422ba = rod2_2_0_0_rod2_0_0_dot + rod2_2_0_0_rod2_0_0_dot;
+                let t_2a2860 = tmp.t_3222f7 * tmp.t_12af74 + t_727a45 * tmp.t_90bc3a
+                    + t_4d4738 * tmp.t_51d742 + tmp.t_59c727 * tmp.t_3422ba
                     + tmp.t_5736f3 * tmp.t_92cd6e + tmp.t_f071c6 * tmp.t_d170ee
                     + tmp.t_bdf704 * tmp.t_ed672e + tmp.t_e8122d * tmp.t_1cf0ca
                     + tmp.t_d597fc * tmp.t_f8f0ca + tmp.t_f61da2 * tmp.rod2_1_2_dot
@@ -9088,40 +7638,39 @@ mod __lagrange_flyball_governor {
                 tmp.t_7e6e21 = tmp.t_141b5a * tmp.t_18c13d;
                 tmp.t_e17204 = tmp.t_f98926 * tmp.t_a1b0f8 + tmp.t_2217ea * tmp.t_7e6e21
                     + tmp.t_6f35cc * tmp.t_ebf71c;
-                tmp.t_4a7edc = k * tmp.t_e17204;
-                tmp.t_110cf1 = tmp.t_40fc1c * tmp.t_7e6e21 + tmp.t_2217ea * tmp.t_4a7edc
+                let t_4a7edc = k * tmp.t_e17204;
+                let t_110cf1 = tmp.t_40fc1c * tmp.t_7e6e21 + tmp.t_2217ea * t_4a7edc
                     - tmp.t_3bad5a * tmp.t_a1b0f8 - tmp.t_b59d11 * tmp.t_ebf71c;
-                tmp.t_16906b = tmp.t_141b5a * tmp.t_110cf1;
-                tmp.t_649eb9 = tmp.t_cbd5a0 * tmp.t_16906b - tmp.t_436820;
+                tmp.t_16906b = tmp.t_141b5a * t_110cf1;
+                let t_649eb9 = tmp.t_cbd5a0 * tmp.t_16906b - tmp.t_436820;
                 tmp.t_c9f86e = tmp.t_7d4e45 * tmp.t_1d52b9;
                 tmp.t_6e3654 = tmp.t_141b5a * tmp.t_8ad342;
-                tmp.t_1aa439 = tmp.t_ab23f0 * tmp.t_a1b0f8 + tmp.t_e0078c * tmp.t_7e6e21
-                    + tmp.t_4cb527 * tmp.t_ebf71c + tmp.t_f98926 * tmp.t_a80b56
-                    + tmp.t_2217ea * tmp.t_622553 + tmp.t_6f35cc * tmp.t_6e3654;
-                tmp.t_504205 = c * tmp.t_1aa439;
-                tmp.t_66eb0c = tmp.t_555c63 * tmp.t_7e6e21 + tmp.t_2217ea * tmp.t_504205
+                let t_1aa439 = tmp.t_ab23f0 * tmp.t_a1b0f8 + tmp.t_e0078c * tmp.t_7e6e21
+                    + tmp.t_4cb527 * tmp.t_ebf71c + tmp.t_f98926 * t_a80b56
+                    + tmp.t_2217ea * t_622553 + tmp.t_6f35cc * tmp.t_6e3654;
+                let t_504205 = c * t_1aa439;
+                let t_66eb0c = tmp.t_555c63 * tmp.t_7e6e21 + tmp.t_2217ea * t_504205
                     - tmp.t_2552ed * tmp.t_a1b0f8 - tmp.t_042569 * tmp.t_ebf71c;
-                tmp.t_201989 = tmp.t_141b5a * tmp.t_66eb0c;
-                tmp.t_a408c8 = tmp.t_cbd5a0 * tmp.t_201989 - tmp.t_c9f86e;
+                tmp.t_201989 = tmp.t_141b5a * t_66eb0c;
+                let t_a408c8 = tmp.t_cbd5a0 * tmp.t_201989 - tmp.t_c9f86e;
                 tmp.t_3b09e9 = tmp.t_7d4e45 * tmp.t_1d693e;
-                tmp.t_f1de8b = tmp.t_1bc3b5 * tmp.t_a1b0f8 + tmp.t_f98926 * tmp.t_4a7edc
+                let t_f1de8b = tmp.t_1bc3b5 * tmp.t_a1b0f8 + tmp.t_f98926 * t_4a7edc
                     - tmp.t_3bad5a * tmp.t_7e6e21 - tmp.t_a866e7 * tmp.t_ebf71c;
-                tmp.t_2ca2d6 = tmp.t_141b5a * tmp.t_f1de8b;
-                tmp.t_3fffcd = tmp.t_cbd5a0 * tmp.t_2ca2d6 - tmp.t_3b09e9;
+                tmp.t_2ca2d6 = tmp.t_141b5a * t_f1de8b;
+                let t_3fffcd = tmp.t_cbd5a0 * tmp.t_2ca2d6 - tmp.t_3b09e9;
                 tmp.t_87d771 = tmp.t_7d4e45 * tmp.t_60ed48;
-                tmp.t_21003c = tmp.t_84ffbb * tmp.t_a1b0f8 + tmp.t_f98926 * tmp.t_504205
+                let t_21003c = tmp.t_84ffbb * tmp.t_a1b0f8 + tmp.t_f98926 * t_504205
                     - tmp.t_2552ed * tmp.t_7e6e21 - tmp.t_11af3f * tmp.t_ebf71c;
-                tmp.t_742fb7 = tmp.t_141b5a * tmp.t_21003c;
-                tmp.t_b43fbc = tmp.t_cbd5a0 * tmp.t_742fb7 - tmp.t_87d771;
-                tmp._0_shaft_0_0_dot_rod2_2_2_dot_ = tmp._0_shaft_0_0_dot_
+                tmp.t_742fb7 = tmp.t_141b5a * t_21003c;
+                let t_b43fbc = tmp.t_cbd5a0 * tmp.t_742fb7 - tmp.t_87d771;
+                let _0_shaft_0_0_dot_rod2_2_2_dot_ = tmp._0_shaft_0_0_dot_
                     * tmp.rod2_2_2_dot;
-                tmp.t_950f4a = tmp._0_shaft_0_0_dot_rod2_2_2_dot_
-                    + tmp._0_shaft_0_0_dot_rod2_2_2_dot_;
-                tmp.rod2_2_0_0_shaft_0_0_dot = tmp.rod2_2_0 * tmp._0_shaft_0_0_dot_;
-                tmp.t_360bae = tmp.rod2_2_0_0_shaft_0_0_dot
-                    + tmp.rod2_2_0_0_shaft_0_0_dot;
-                tmp.t_2b4be2 = tmp.t_727a45 * tmp.t_fa3fce + tmp.t_3222f7 * tmp.t_aab35e
-                    + tmp.t_4d4738 * tmp.t_bc591e + tmp.t_47fa60 * tmp.t_463aba
+                tmp.t_950f4a = _0_shaft_0_0_dot_rod2_2_2_dot_
+                    + _0_shaft_0_0_dot_rod2_2_2_dot_;
+                let rod2_2_0_0_shaft_0_0_dot = tmp.rod2_2_0 * tmp._0_shaft_0_0_dot_;
+                tmp.t_360bae = rod2_2_0_0_shaft_0_0_dot + rod2_2_0_0_shaft_0_0_dot;
+                tmp.t_2b4be2 = t_727a45 * tmp.t_fa3fce + tmp.t_3222f7 * tmp.t_aab35e
+                    + t_4d4738 * tmp.t_bc591e + tmp.t_47fa60 * tmp.t_463aba
                     + tmp.t_59c727 * tmp.t_360bae + tmp.t_e287ff * tmp.t_8a25d2
                     + tmp.t_bdf704 * tmp.t_0b8782 + tmp.t_e8122d * tmp.t_e094ea
                     + tmp.t_d597fc * tmp.t_950f4a + tmp.t_cbc052 * tmp.t_cd28f9
@@ -9129,30 +7678,30 @@ mod __lagrange_flyball_governor {
                 tmp.t_3efdb6 = tmp.t_cbd5a0 * tmp.t_bb322f - tmp.t_40cf4d * tmp.t_f4540a
                     + (-tmp.t_7d4e45 * tmp.t_b741ba - tmp.t_220483 * tmp.t_a22324);
                 tmp.t_8da6c4 = tmp.rod2_1_2_dot * tmp.rod2_2_0_rod_across;
-                tmp._0_rod2_1_2_dot_0_ = tmp._0_rod2_1_2_dot_ * 0f64;
-                tmp.t_0e552e = tmp._0_rod2_1_2_dot_0_ + tmp._0_rod2_1_2_dot_0_;
-                tmp.t_95f476 = tmp.t_4d4738 * tmp.t_cfc48d + tmp.t_3222f7 * tmp.t_2f4776
+                let _0_rod2_1_2_dot_0_ = tmp._0_rod2_1_2_dot_ * 0f64;
+                tmp.t_0e552e = _0_rod2_1_2_dot_0_ + _0_rod2_1_2_dot_0_;
+                tmp.t_95f476 = t_4d4738 * tmp.t_cfc48d + tmp.t_3222f7 * tmp.t_2f4776
                     + tmp.t_47fa60 * tmp.t_de7d4a + tmp.t_e287ff * tmp.t_0e552e
                     + tmp.t_5736f3 * tmp.t_a2dc72 + tmp.t_f071c6 * tmp.t_e094ea
                     + tmp.t_bcd434 * tmp.t_5ebf94 + tmp.t_8da6c4 * tmp.t_8ad342
-                    + tmp.rod2_0_2_rod_across * tmp.rod2_0_2_dot_rod2_1_2_dot
-                    + tmp.rod_across_rod2_1_2_dot * tmp.rod2_2_2_rod2_2_2_dot
+                    + tmp.rod2_0_2_rod_across * rod2_0_2_dot_rod2_1_2_dot
+                    + tmp.rod_across_rod2_1_2_dot * rod2_2_2_rod2_2_2_dot
                     + tmp.rod2_1_2_rod_across * tmp.rod2_1_2_dot_sq;
-                tmp.t_a850a7 = tmp.t_7d4e45 * tmp.t_95f476 + tmp.t_851517 + tmp.t_3efdb6
+                let t_a850a7 = tmp.t_7d4e45 * tmp.t_95f476 + t_851517 + tmp.t_3efdb6
                     + tmp.t_cbd5a0 * tmp.t_2b4be2;
-                tmp.t_570f64 = tmp.shaft_0_0 * tmp.t_a850a7 + tmp.t_bdbd13
-                    + tmp.shaft_1_0 * tmp.t_b43fbc + tmp.shaft_1_0 * tmp.t_3fffcd
-                    - tmp.shaft_0_0 * tmp.t_a408c8 - tmp.shaft_0_0 * tmp.t_649eb9
-                    - tmp.shaft_0_0 * tmp.t_2a2860 - tmp.shaft_1_0 * tmp.t_e6d913
-                    - tmp.shaft_1_0 * tmp.t_bad94f - tmp.t_f001e4;
+                tmp.t_570f64 = tmp.shaft_0_0 * t_a850a7 + t_bdbd13
+                    + tmp.shaft_1_0 * t_b43fbc + tmp.shaft_1_0 * t_3fffcd
+                    - tmp.shaft_0_0 * t_a408c8 - tmp.shaft_0_0 * t_649eb9
+                    - tmp.shaft_0_0 * t_2a2860 - tmp.shaft_1_0 * t_e6d913
+                    - tmp.shaft_1_0 * t_bad94f - t_f001e4;
                 tmp.t_690499 = tmp.t_1afdb0 * a2_ddot - tmp.t_b36975;
-                tmp.t_36a9d5 = tmp.t_141b5a * tmp.t_690499;
-                tmp.t_e5d771 = mr * tmp.t_36a9d5;
-                tmp.t_57a771 = l * tmp.t_690499;
-                tmp.t_c0a4fe = mb * tmp.t_57a771;
-                tmp.t_827266 = tmp.t_c0a4fe + tmp.t_e5d771;
+                let t_36a9d5 = tmp.t_141b5a * tmp.t_690499;
+                let t_e5d771 = mr * t_36a9d5;
+                let t_57a771 = l * tmp.t_690499;
+                let t_c0a4fe = mb * t_57a771;
+                let t_827266 = t_c0a4fe + t_e5d771;
                 tmp.t_b6eb28 = tmp.rod2_1_2 * tmp.t_1ddb68;
-                tmp.t_0ad861 = tmp.rod2_2_2 * tmp.t_13ae80;
+                let t_0ad861 = tmp.rod2_2_2 * tmp.t_13ae80;
                 tmp.t_ccd277 = -tmp.t_ad0e18 - tmp.t_92b7c6;
                 tmp.t_a7a68f = tmp.t_ccd277 * a2_ddot;
                 tmp.t_35d1d1 = tmp.t_ab2cfd * a2_ddot - tmp.t_e59a91;
@@ -9161,11 +7710,11 @@ mod __lagrange_flyball_governor {
                 tmp.t_d2a754 = tmp.t_e858d8 * tmp.rod2_0_2 + tmp.t_568582
                     + tmp.t_b3bac5 * tmp.t_1ddb68 + tmp.t_c3b851 * tmp.t_13ae80
                     + tmp.t_199f33 * tmp.rod2_0_0_0_plus_rod2_0_0_0
-                    + tmp.t_e413a9 * tmp.rod2_0_0_0_plus_rod2_0_0_0 + l * tmp.t_c0a4fe
-                    + tmp.t_141b5a * tmp.t_e5d771
+                    + tmp.t_e413a9 * tmp.rod2_0_0_0_plus_rod2_0_0_0 + l * t_c0a4fe
+                    + tmp.t_141b5a * t_e5d771
                     + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_35d1d1
                     + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_a7a68f
-                    + tmp.rod2_0_0_rod_across * tmp.t_0ad861
+                    + tmp.rod2_0_0_rod_across * t_0ad861
                     + tmp.rod2_0_0_rod_across * tmp.t_b6eb28
                     + tmp.rod_across_rod2_0_0_sq * tmp.t_690499;
                 tmp.t_f3d698 = tmp.t_cbd5a0 * tmp.t_43c8ce - tmp.t_7d4e45 * tmp.t_76e38d;
@@ -9174,84 +7723,83 @@ mod __lagrange_flyball_governor {
                 tmp.t_57a3ff = tmp.t_f086d5 * tmp.t_690499 + tmp.t_702a0a * tmp.t_35d1d1
                     + tmp.t_8f7bc0 * tmp.t_a7a68f + tmp.t_129f12 * tmp.t_723339
                     + tmp.t_e413a9 * tmp.shaft_0_1_0_plus_shaft_0_1_0
-                    + tmp.t_129f12 * tmp.t_bdd664 + tmp.t_129f12 * tmp.t_0ad861
+                    + tmp.t_129f12 * tmp.t_bdd664 + tmp.t_129f12 * t_0ad861
                     + tmp.t_129f12 * tmp.t_b6eb28 + tmp.t_e5bfb9 * tmp.t_1ddb68
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_13ae80
                     + tmp.rod_along_shaft_0_1_sq * tmp.t_369958;
-                tmp.t_d69aeb = tmp.t_7d4e45 * tmp.t_57a3ff + tmp.t_f3d698
-                    + tmp.t_cbd5a0 * tmp.t_d2a754 + tmp.t_f8d629 * tmp.t_827266;
-                tmp.t_637b0f = tmp.t_13ae80 * tmp.t_d597fc;
-                tmp.t_2adcf2 = tmp.t_bc08b2 * tmp.t_18c13d + tmp.t_16017c * tmp.t_690499
+                let t_d69aeb = tmp.t_7d4e45 * tmp.t_57a3ff + tmp.t_f3d698
+                    + tmp.t_cbd5a0 * tmp.t_d2a754 + tmp.t_f8d629 * t_827266;
+                let t_637b0f = tmp.t_13ae80 * tmp.t_d597fc;
+                let t_2adcf2 = tmp.t_bc08b2 * tmp.t_18c13d + tmp.t_16017c * tmp.t_690499
                     + tmp.t_2a91ae * tmp.t_369958 + tmp.t_da9a83 * tmp.t_35d1d1
                     + tmp.t_f4a6a3 * tmp.t_1ddb68 + tmp.t_db51cd * tmp.t_a7a68f
                     + tmp.t_210d97 * tmp.t_13ae80 + tmp.t_bdf704 * tmp.t_61f23b
-                    + tmp.t_637b0f * tmp.rod2_1_2_0_plus_rod2_1_2_0
+                    + t_637b0f * tmp.rod2_1_2_0_plus_rod2_1_2_0
                     + tmp.t_e8122d * tmp.t_16a73a + tmp.t_394361 * tmp.t_cd28f9;
-                tmp.t_5af894 = tmp.t_c3ce7d * tmp.t_cd28f9 + tmp.t_fccbb6 * tmp.t_690499
+                let t_5af894 = tmp.t_c3ce7d * tmp.t_cd28f9 + tmp.t_fccbb6 * tmp.t_690499
                     + tmp.t_308b7f * tmp.t_369958 + tmp.t_99d1c8 * tmp.t_35d1d1
                     + tmp.t_c905b6 * tmp.t_1ddb68 + tmp.t_d0bc93 * tmp.t_a7a68f
                     + tmp.t_0e85b4 * tmp.t_13ae80 + tmp.t_bdf704 * tmp.t_f697cc
-                    + tmp.t_637b0f * tmp.rod2_0_2_0_plus_rod2_0_2_0
+                    + t_637b0f * tmp.rod2_0_2_0_plus_rod2_0_2_0
                     + tmp.t_e8122d * tmp.t_62d59d
                     + tmp.rod2_0_2_rod_across * tmp.t_723339;
-                tmp.t_ebee52 = tmp.t_141b5a * tmp.t_35d1d1;
-                tmp.t_524802 = mr * tmp.t_ebee52;
-                tmp.t_cba25e = l * tmp.t_35d1d1;
-                tmp.t_ef7a21 = mb * tmp.t_cba25e;
-                tmp.t_205bf9 = tmp.t_ef7a21 + tmp.t_524802;
+                let t_ebee52 = tmp.t_141b5a * tmp.t_35d1d1;
+                let t_524802 = mr * t_ebee52;
+                let t_cba25e = l * tmp.t_35d1d1;
+                let t_ef7a21 = mb * t_cba25e;
+                let t_205bf9 = t_ef7a21 + t_524802;
                 tmp.t_b99c0e = tmp.t_6f7150 * tmp.rod2_1_2 + tmp.t_702a0a * tmp.t_369958
                     + tmp.t_3153df + tmp.t_610228 * tmp.t_13ae80
                     + tmp.t_199f33 * tmp.rod2_1_0_0_plus_rod2_1_0_0
-                    + tmp.t_e413a9 * tmp.rod2_1_0_0_plus_rod2_1_0_0 + l * tmp.t_ef7a21
-                    + tmp.t_141b5a * tmp.t_524802
+                    + tmp.t_e413a9 * tmp.rod2_1_0_0_plus_rod2_1_0_0 + l * t_ef7a21
+                    + tmp.t_141b5a * t_524802
                     + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_690499
                     + tmp.rod2_2_0_rod2_1_0_rod_across * tmp.t_a7a68f
                     + tmp.rod2_1_0_rod_across * tmp.t_bdd664
-                    + tmp.rod2_1_0_rod_across * tmp.t_0ad861
+                    + tmp.rod2_1_0_rod_across * t_0ad861
                     + tmp.rod_across_rod2_1_0_sq * tmp.t_35d1d1;
                 tmp.t_7f1edf = tmp.t_cbd5a0 * tmp.t_bc752c - tmp.t_7d4e45 * tmp.t_a63f6c;
                 tmp.t_b24cd9 = tmp.t_b3bac5 * tmp.t_690499 + tmp.t_0ac70e * tmp.t_35d1d1
                     + tmp.t_dfdf38 * tmp.t_a7a68f + tmp.t_82918e * tmp.t_723339
                     + tmp.t_e413a9 * tmp.shaft_0_0_0_plus_shaft_0_0_0
-                    + tmp.t_82918e * tmp.t_bdd664 + tmp.t_82918e * tmp.t_0ad861
+                    + tmp.t_82918e * tmp.t_bdd664 + tmp.t_82918e * t_0ad861
                     + tmp.t_82918e * tmp.t_b6eb28 + tmp.t_e5bfb9 * tmp.t_369958
                     + tmp.shaft_0_0_0_rod_along * tmp.t_13ae80
                     + tmp.rod_along_shaft_0_0_sq * tmp.t_1ddb68;
-                tmp.t_5a33a4 = tmp.t_7d4e45 * tmp.t_b24cd9 + tmp.t_7f1edf
-                    + tmp.t_cbd5a0 * tmp.t_b99c0e + tmp.t_f8d629 * tmp.t_205bf9;
-                tmp.t_d7f1b1 = tmp.shaft_0_0 * tmp.t_5a33a4
-                    - tmp.shaft_0_0 * tmp.t_5af894 - tmp.shaft_1_0 * tmp.t_2adcf2
-                    - tmp.shaft_1_0 * tmp.t_d69aeb;
+                let t_5a33a4 = tmp.t_7d4e45 * tmp.t_b24cd9 + tmp.t_7f1edf
+                    + tmp.t_cbd5a0 * tmp.t_b99c0e + tmp.t_f8d629 * t_205bf9;
+                tmp.t_d7f1b1 = tmp.shaft_0_0 * t_5a33a4 - tmp.shaft_0_0 * t_5af894
+                    - tmp.shaft_1_0 * t_2adcf2 - tmp.shaft_1_0 * t_d69aeb;
                 tmp.t_961626 = tmp.t_6f35cc * tmp.t_79e1cb - tmp.t_a866e7 * tmp.t_be092a
                     - tmp.t_b59d11 * tmp.t_153a2a;
                 tmp.t_fa51b1 = tmp.t_0c0999 * tmp.t_ffa98d - tmp.t_89a8f9 * tmp.t_bf1f94
                     - tmp.t_14ed62 * tmp.t_fc6ed1;
-                tmp.t_9c1e2a = -tmp.t_fa51b1 - tmp.t_961626;
+                let t_9c1e2a = -tmp.t_fa51b1 - tmp.t_961626;
                 tmp.t_321dad = tmp.t_6f35cc * tmp.t_0d7668 - tmp.t_11af3f * tmp.t_be092a
                     - tmp.t_042569 * tmp.t_153a2a;
                 tmp.t_7328d3 = tmp.t_0c0999 * tmp.t_bc9ed2 - tmp.t_44c4ae * tmp.t_bf1f94
                     - tmp.t_01bdc9 * tmp.t_fc6ed1;
-                tmp.t_40887d = tmp.t_7328d3 + tmp.t_321dad - tmp.t_9c1e2a;
-                tmp.t_1bc349 = tmp.t_e40f30 - tmp.t_901fa7 * tmp.span2_2_sq;
-                tmp.t_4f83fe = tmp.t_6f35cc * tmp.t_1cef72 - tmp.t_1bc349;
-                tmp.t_020434 = tmp.t_0cba08 - tmp.t_034098 * tmp.span1_2_sq;
-                tmp.t_8aa80e = tmp.t_0c0999 * tmp.t_0fbbad - tmp.t_020434;
-                tmp.t_bca108 = -tmp.t_8aa80e - tmp.t_4f83fe;
-                tmp.t_e893c3 = tmp.t_58e563 - tmp.t_d192b0 * tmp.span2_2_sq;
-                tmp.t_a3faf1 = tmp.t_6f35cc * tmp.t_40d38b - tmp.t_e893c3;
-                tmp.t_05ed32 = tmp.t_c9cfd3 - tmp.t_66ff6f * tmp.span1_2_sq;
-                tmp.t_bca957 = tmp.t_0c0999 * tmp.t_6284be - tmp.t_05ed32;
-                tmp.t_9d3279 = tmp.t_bca957 + tmp.t_a3faf1 - tmp.t_bca108;
-                tmp.t_b915d9 = tmp.t_020434 * tmp.t_b43a26 + tmp.t_0c0999 * tmp.t_162f30
+                tmp.t_40887d = tmp.t_7328d3 + tmp.t_321dad - t_9c1e2a;
+                let t_1bc349 = tmp.t_e40f30 - tmp.t_901fa7 * tmp.span2_2_sq;
+                tmp.t_4f83fe = tmp.t_6f35cc * tmp.t_1cef72 - t_1bc349;
+                let t_020434 = tmp.t_0cba08 - tmp.t_034098 * tmp.span1_2_sq;
+                tmp.t_8aa80e = tmp.t_0c0999 * tmp.t_0fbbad - t_020434;
+                let t_bca108 = -tmp.t_8aa80e - tmp.t_4f83fe;
+                let t_e893c3 = tmp.t_58e563 - tmp.t_d192b0 * tmp.span2_2_sq;
+                tmp.t_a3faf1 = tmp.t_6f35cc * tmp.t_40d38b - t_e893c3;
+                let t_05ed32 = tmp.t_c9cfd3 - tmp.t_66ff6f * tmp.span1_2_sq;
+                tmp.t_bca957 = tmp.t_0c0999 * tmp.t_6284be - t_05ed32;
+                tmp.t_9d3279 = tmp.t_bca957 + tmp.t_a3faf1 - t_bca108;
+                tmp.t_b915d9 = t_020434 * tmp.t_b43a26 + tmp.t_0c0999 * tmp.t_162f30
                     - tmp.t_89a8f9 * tmp.t_03af26 - tmp.t_14ed62 * tmp.t_c4e4ae;
-                tmp.t_d3fb9a = -tmp.t_b915d9;
-                tmp.t_7b64b6 = tmp.t_05ed32 * tmp.t_b43a26 + tmp.t_0c0999 * tmp.t_b8dc98
+                let t_d3fb9a = -tmp.t_b915d9;
+                tmp.t_7b64b6 = t_05ed32 * tmp.t_b43a26 + tmp.t_0c0999 * tmp.t_b8dc98
                     - tmp.t_44c4ae * tmp.t_03af26 - tmp.t_01bdc9 * tmp.t_c4e4ae;
-                tmp.t_bff9a1 = tmp.t_7b64b6 - tmp.t_d3fb9a;
-                tmp.t_bf3250 = tmp.t_1bc349 * tmp.t_ebf71c + tmp.t_6f35cc * tmp.t_4a7edc
+                tmp.t_bff9a1 = tmp.t_7b64b6 - t_d3fb9a;
+                tmp.t_bf3250 = t_1bc349 * tmp.t_ebf71c + tmp.t_6f35cc * t_4a7edc
                     - tmp.t_a866e7 * tmp.t_a1b0f8 - tmp.t_b59d11 * tmp.t_7e6e21;
                 tmp.t_0bbee5 = -tmp.t_bf3250;
-                tmp.t_552ebf = tmp.t_e893c3 * tmp.t_ebf71c + tmp.t_6f35cc * tmp.t_504205
+                tmp.t_552ebf = t_e893c3 * tmp.t_ebf71c + tmp.t_6f35cc * t_504205
                     - tmp.t_11af3f * tmp.t_a1b0f8 - tmp.t_042569 * tmp.t_7e6e21;
             }
             #[inline(never)]
@@ -9286,30 +7834,30 @@ mod __lagrange_flyball_governor {
                 let a1_ddot = q_ddot[2];
                 let a2_ddot = q_ddot[3];
                 tmp.t_745461 = tmp.t_552ebf - tmp.t_0bbee5;
-                tmp.minus_shaft_0_0_0_rod_along = tmp.minus_shaft_0_0
+                let minus_shaft_0_0_0_rod_along = tmp.minus_shaft_0_0
                     * tmp._0_rod_along_;
-                tmp.t_eff1b5 = tmp.minus_shaft_0_0_0_rod_along * tmp.rod1_0_0_dot
+                tmp.t_eff1b5 = minus_shaft_0_0_0_rod_along * tmp.rod1_0_0_dot
                     + tmp._0_shaft_0_1_rod_along_ * tmp.rod1_1_0_dot
                     + (tmp.t_65d39d * tmp.t_a230fa + tmp.t_58dfe7 * tmp.t_8a25d2
                         + (tmp.t_84a01d * tmp.t_38ab7a + tmp.t_a5a0b5 * tmp.t_d87bbe));
-                tmp.t_0042cc = tmp.t_1c0038 * tmp.t_25bfb2 + tmp.t_de29e9 * tmp.t_fa6fca
+                let t_0042cc = tmp.t_1c0038 * tmp.t_25bfb2 + tmp.t_de29e9 * tmp.t_fa6fca
                     + tmp.t_76c952 * tmp.t_79dbb1 + tmp.t_e0467a * tmp.t_8eccea
                     + tmp.t_eff1b5 + tmp._0_shaft_0_1_rod_along_ * tmp.t_5e353f
                     + tmp.shaft_0_0_0_rod_along * tmp.t_b01cfc;
-                tmp.t_1ac57c = tmp.t_55b8ba * tmp.shaft_0_0_dot
+                let t_1ac57c = tmp.t_55b8ba * tmp.shaft_0_0_dot
                     + tmp.t_3bdc78 * tmp.shaft_0_1_dot;
-                tmp.t_234383 = tmp.rod1_2_0_rod_across * tmp.t_3d871c
+                let t_234383 = tmp.rod1_2_0_rod_across * tmp.t_3d871c
                     + tmp.rod_across_rod1_1_2_dot * tmp.t_87f1cc;
-                tmp.t_09bd20 = tmp.rod1_2_0_rod_across * tmp.t_679583
+                let t_09bd20 = tmp.rod1_2_0_rod_across * tmp.t_679583
                     + tmp.rod_across_rod1_0_2_dot * tmp.t_87f1cc;
-                tmp.t_c4c6bd = tmp.t_d3a2ff * tmp.rod1_2_0_0_plus_rod1_2_0_0
+                let t_c4c6bd = tmp.t_d3a2ff * tmp.rod1_2_0_0_plus_rod1_2_0_0
                     + tmp.t_1fc1ce * tmp.t_b2fd76;
-                tmp.t_623f7f = tmp.t_93b589 * tmp.rod1_2_0_0_plus_rod1_2_0_0
+                let t_623f7f = tmp.t_93b589 * tmp.rod1_2_0_0_plus_rod1_2_0_0
                     + tmp.t_1fc1ce * tmp.t_3dee72;
-                tmp.t_1ea1a4 = tmp.t_313846 * tmp.t_5e353f
+                let t_1ea1a4 = tmp.t_313846 * tmp.t_5e353f
                     + tmp.t_fcf63d * tmp.phi_dot_shaft_1_0 + tmp.t_035e66 * tmp.t_b01cfc
-                    + tmp.t_29e1d4 * tmp.shaft_0_1_dot + tmp.t_623f7f * tmp.t_3208d9
-                    + tmp.t_c4c6bd * tmp.t_cd2d90
+                    + tmp.t_29e1d4 * tmp.shaft_0_1_dot + t_623f7f * tmp.t_3208d9
+                    + t_c4c6bd * tmp.t_cd2d90
                     + (tmp.t_2df788 * tmp.rod1_2_0_0_plus_rod1_2_0_0
                         + tmp.t_1fc1ce * tmp.t_f9427a) * tmp.shaft_0_1
                     + (tmp.t_f04ec0 * tmp.rod1_2_0_0_plus_rod1_2_0_0
@@ -9318,27 +7866,27 @@ mod __lagrange_flyball_governor {
                     + tmp.t_f3413a * tmp.shaft_0_0_phi_dot_sq
                     + tmp.t_aac9bf * tmp.t_79dbb1 + tmp.t_81fd19 * tmp.t_b71194
                     + tmp.t_d3a2ff * tmp.t_4ed2ba + tmp.t_f289e3 * tmp.t_125f46
-                    + tmp.t_ba8695 * tmp.t_20c11a + tmp.t_09bd20 * tmp.t_204f5c
-                    + tmp.t_234383 * tmp.t_effb35 + tmp.t_de29e9 * tmp.t_32dce6
+                    + tmp.t_ba8695 * tmp.t_20c11a + t_09bd20 * tmp.t_204f5c
+                    + t_234383 * tmp.t_effb35 + tmp.t_de29e9 * tmp.t_32dce6
                     + tmp.t_e0467a * tmp.t_5a0cf6
                     + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.t_c26b7f
                     + tmp.rod1_2_0_rod1_1_0_rod_across * tmp.t_50fc1b
                     + tmp.t_15e8b1 * tmp.t_5e353f + tmp.t_0783eb * tmp.t_b01cfc;
                 tmp.t_784a1b = tmp.t_15c3a7 * tmp.t_06e1fe;
                 tmp.t_076321 = tmp.t_a5fab1 * tmp.t_06e1fe;
-                tmp.t_25c5f3 = tmp.t_3d871c * tmp.t_06e1fe;
-                tmp.t_0e0b21 = tmp.t_679583 * tmp.t_06e1fe;
-                tmp.t_aabd07 = tmp.phi_dot_shaft_1_0 * tmp.t_06e1fe;
-                tmp.t_5b6060 = tmp.shaft_0_1_dot * tmp.t_06e1fe;
-                tmp.t_70df35 = tmp.phi_dot_sq_shaft_1_0 * tmp.t_06e1fe;
-                tmp.t_a9d79f = tmp.minus_shaft_0_0_phi_dot_sq * tmp.t_06e1fe;
-                tmp.t_426bf1 = tmp.t_1c0038 * tmp.t_c26b7f
+                let t_25c5f3 = tmp.t_3d871c * tmp.t_06e1fe;
+                let t_0e0b21 = tmp.t_679583 * tmp.t_06e1fe;
+                let t_aabd07 = tmp.phi_dot_shaft_1_0 * tmp.t_06e1fe;
+                let t_5b6060 = tmp.shaft_0_1_dot * tmp.t_06e1fe;
+                let t_70df35 = tmp.phi_dot_sq_shaft_1_0 * tmp.t_06e1fe;
+                let t_a9d79f = tmp.minus_shaft_0_0_phi_dot_sq * tmp.t_06e1fe;
+                let t_426bf1 = tmp.t_1c0038 * tmp.t_c26b7f
                     + tmp.t_052b2b * tmp.shaft_0_0_phi_dot_sq
                     + tmp.t_76c952 * tmp.t_50fc1b + tmp.t_d3a2ff * tmp.t_8eccea
-                    + tmp.t_a9d79f * tmp.t_3208d9 + tmp.t_70df35 * tmp.t_cd2d90
-                    + tmp.t_5b6060 * tmp.t_1e22dc + tmp.t_aabd07 * tmp.t_982bfc
+                    + t_a9d79f * tmp.t_3208d9 + t_70df35 * tmp.t_cd2d90
+                    + t_5b6060 * tmp.t_1e22dc + t_aabd07 * tmp.t_982bfc
                     + tmp.t_f289e3 * tmp.t_a230fa + tmp.t_ba8695 * tmp.t_8a25d2
-                    + tmp.t_0e0b21 * tmp.t_204f5c + tmp.t_25c5f3 * tmp.t_effb35
+                    + t_0e0b21 * tmp.t_204f5c + t_25c5f3 * tmp.t_effb35
                     + tmp.t_076321 * tmp.t_79dbb1 + tmp.t_784a1b * tmp.t_25bfb2
                     + tmp.t_4cffb0 * tmp.t_38ab7a + tmp.t_5a81cf * tmp.t_d87bbe
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_22a46a
@@ -9346,45 +7894,44 @@ mod __lagrange_flyball_governor {
                     + tmp.rod1_0_0_dot_0_rod_along * tmp.phi_dot_shaft_1_0
                     + tmp.shaft_0_1_dot_0_rod_along * tmp.rod1_1_0_dot
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_ebe76d
-                    + tmp.minus_shaft_0_0_0_rod_along * tmp.t_bd03f4
+                    + minus_shaft_0_0_0_rod_along * tmp.t_bd03f4
                     + tmp.shaft_0_0_dot_0_rod_along * tmp.t_b01cfc
                     + tmp.shaft_0_1_dot_0_rod_along * tmp.t_5e353f;
                 tmp.t_f3c0dd = tmp.t_15e8b1 * tmp.t_204f5c + tmp.t_0783eb * tmp.t_effb35
                     + (tmp.t_65d39d * tmp.t_125f46 + tmp.t_58dfe7 * tmp.t_20c11a
                         + (tmp.t_3ec4c6 * tmp.t_32dce6 + tmp.t_d656a5 * tmp.t_5a0cf6));
-                tmp.t_9a823c = tmp.t_0db669 * tmp.t_5e353f + tmp.t_de29e9 * tmp.t_54d32e
+                let t_9a823c = tmp.t_0db669 * tmp.t_5e353f + tmp.t_de29e9 * tmp.t_54d32e
                     + tmp.t_81fd19 * tmp.t_b01cfc + tmp.t_e0467a * tmp.t_4ed2ba
                     + tmp.t_f3c0dd + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.t_25bfb2
                     + tmp.rod1_2_0_rod1_1_0_rod_across * tmp.t_79dbb1;
-                tmp.t_c71225 = tmp.t_15c3a7 * tmp.t_f21ddb + tmp.t_a5fab1 * tmp.t_b86509
+                let t_c71225 = tmp.t_15c3a7 * tmp.t_f21ddb + tmp.t_a5fab1 * tmp.t_b86509
                     + tmp.t_dd471c * tmp.shaft_0_0 + tmp.t_941fdc * tmp.shaft_0_1
                     + tmp.t_66fe7f * tmp.t_7d9990 + tmp.t_c27038 * tmp.t_125066
-                    + tmp.t_87f1cc * tmp.t_9a823c + tmp.t_e81a6d * tmp.t_426bf1
+                    + tmp.t_87f1cc * t_9a823c + tmp.t_e81a6d * t_426bf1
                     + tmp.rod1_0_0 * tmp.t_bf2929 + tmp.rod1_1_0 * tmp.t_f174ca
-                    + tmp.rod1_2_0 * tmp.t_1ea1a4 + tmp.t_1ac57c
-                    + tmp.t_27dec2 * tmp.t_307208 + tmp.t_e1d052 * tmp.t_dc514b
-                    + tmp.t_94f3a7 * tmp.t_0042cc;
-                tmp.t_ca464a = tmp.t_141b5a * tmp.t_fa51b1;
-                tmp.t_5eba46 = tmp.t_141b5a * tmp.t_7328d3;
-                tmp.t_ba6e9b = tmp.t_4cffb0 * tmp.t_396a6e + tmp.t_de29e9 * tmp.t_c106de
+                    + tmp.rod1_2_0 * t_1ea1a4 + t_1ac57c + tmp.t_27dec2 * tmp.t_307208
+                    + tmp.t_e1d052 * tmp.t_dc514b + tmp.t_94f3a7 * t_0042cc;
+                let t_ca464a = tmp.t_141b5a * tmp.t_fa51b1;
+                let t_5eba46 = tmp.t_141b5a * tmp.t_7328d3;
+                let t_ba6e9b = tmp.t_4cffb0 * tmp.t_396a6e + tmp.t_de29e9 * tmp.t_c106de
                     + tmp.t_5a81cf * tmp.t_456346 + tmp.t_e0467a * tmp.t_a6ad02
                     + tmp.t_65d39d * tmp.t_23b4c2 + tmp.t_58dfe7 * tmp.t_3dc2fa
                     + tmp.t_3ec4c6 * tmp.t_b944a6 + tmp.t_d656a5 * tmp.t_3c8cce
                     + tmp.t_54bd84 * tmp.t_25bfb2 + tmp.t_5aee55 * tmp.t_79dbb1
                     + tmp.t_c1e609 * tmp.t_204f5c + tmp.t_d82111 * tmp.t_effb35;
-                tmp.t_98e367 = tmp.rod1_2_0_dot * tmp.t_9a823c
-                    + tmp.t_66fe7f * tmp.t_5c0949 + tmp.t_c27038 * tmp.t_b9662a
-                    + tmp.t_e81a6d * tmp.t_ba6e9b + tmp.rod1_0_0 * tmp.t_0b90aa
-                    + tmp.rod1_1_0 * tmp.t_d614c9 + tmp.rod1_0_0_dot * tmp.t_f21ddb
-                    + tmp.rod1_1_0_dot * tmp.t_b86509 + tmp.t_1ac57c
+                tmp.t_98e367 = tmp.rod1_2_0_dot * t_9a823c + tmp.t_66fe7f * tmp.t_5c0949
+                    + tmp.t_c27038 * tmp.t_b9662a + tmp.t_e81a6d * t_ba6e9b
+                    + tmp.rod1_0_0 * tmp.t_0b90aa + tmp.rod1_1_0 * tmp.t_d614c9
+                    + tmp.rod1_0_0_dot * tmp.t_f21ddb + tmp.rod1_1_0_dot * tmp.t_b86509
+                    + t_1ac57c
                     + (tmp.t_d10e1f - tmp.t_def9de - tmp.t_003dfc) * tmp.shaft_0_0
                     + (tmp.t_c79e47 - tmp.t_e45b59 - tmp.t_62e879) * tmp.shaft_0_1
                     + tmp.t_15f580 * tmp.t_307208 + tmp.t_85d625 * tmp.t_dc514b
-                    + tmp.t_9da70c * tmp.t_0042cc - tmp.rod1_0_0 * tmp.t_5c8d9a
+                    + tmp.t_9da70c * t_0042cc - tmp.rod1_0_0 * tmp.t_5c8d9a
                     - tmp.rod1_0_0 * tmp.t_e1a40b - tmp.rod1_1_0 * tmp.t_cf5350
-                    - tmp.rod1_1_0 * tmp.t_edc7c4 - tmp.rod1_2_0 * tmp.t_5eba46
-                    - tmp.rod1_2_0 * tmp.t_ca464a - tmp.t_c71225;
-                tmp.t_21f8d8 = tmp.t_0db669 * tmp.t_8d49b4
+                    - tmp.rod1_1_0 * tmp.t_edc7c4 - tmp.rod1_2_0 * t_5eba46
+                    - tmp.rod1_2_0 * t_ca464a - t_c71225;
+                let t_21f8d8 = tmp.t_0db669 * tmp.t_8d49b4
                     + tmp.t_f3413a * tmp.phi_ddot_shaft_1_0 + tmp.t_81fd19 * tmp.t_09e281
                     + tmp.t_340dee * tmp.t_4ed2ba
                     + tmp.t_53a4c2 * tmp.rod1_2_0_0_plus_rod1_2_0_0
@@ -9395,255 +7942,252 @@ mod __lagrange_flyball_governor {
                     + tmp.rod1_2_0_rod1_1_0_rod_across * tmp.t_8c2381
                     + tmp.rod1_2_0_rod_across * tmp.t_6d8a96
                     + tmp.rod1_2_0_rod_across * tmp.t_5818c2;
-                tmp.t_7e963c = tmp.minus_shaft_0_0_phi_ddot * tmp.t_06e1fe;
-                tmp.t_9d21ca = tmp.t_1c0038 * tmp.t_d733e0
+                let t_7e963c = tmp.minus_shaft_0_0_phi_ddot * tmp.t_06e1fe;
+                let t_9d21ca = tmp.t_1c0038 * tmp.t_d733e0
                     + tmp.t_052b2b * tmp.phi_ddot_shaft_1_0 + tmp.t_76c952 * tmp.t_8c2381
                     + tmp.t_340dee * tmp.t_8eccea + tmp.t_06e1fe * tmp.t_3fe584
-                    + tmp.t_7e963c * tmp.t_cd2d90 + tmp.t_06e1fe * tmp.t_6d8a96
+                    + t_7e963c * tmp.t_cd2d90 + tmp.t_06e1fe * tmp.t_6d8a96
                     + tmp.t_06e1fe * tmp.t_5818c2
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_8d49b4
                     + tmp.shaft_0_0_0_rod_along * tmp.t_09e281
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_45c24f
-                    + tmp.minus_shaft_0_0_0_rod_along * tmp.t_1f5965;
+                    + minus_shaft_0_0_0_rod_along * tmp.t_1f5965;
                 tmp.t_ac7306 = tmp.t_66fe7f * tmp.t_d0367e + tmp.t_c27038 * tmp.t_ebfbd8
-                    + tmp.t_e81a6d * tmp.t_9d21ca + tmp.rod1_0_0 * tmp.t_91461e
-                    + tmp.rod1_1_0 * tmp.t_0d9912 + tmp.rod1_2_0 * tmp.t_21f8d8
+                    + tmp.t_e81a6d * t_9d21ca + tmp.rod1_0_0 * tmp.t_91461e
+                    + tmp.rod1_1_0 * tmp.t_0d9912 + tmp.rod1_2_0 * t_21f8d8
                     + tmp.t_adfc33 * tmp.shaft_0_1 + tmp.t_da1eae * tmp.shaft_0_0;
-                tmp.t_668d9b = tmp.t_141b5a * tmp.t_8aa80e;
-                tmp.t_7d0aed = tmp.t_141b5a * tmp.t_bca957;
+                let t_668d9b = tmp.t_141b5a * tmp.t_8aa80e;
+                let t_7d0aed = tmp.t_141b5a * tmp.t_bca957;
                 tmp.t_394d41 = -tmp.rod1_0_0 * tmp.t_064878 - tmp.rod1_0_0 * tmp.t_80f12b
                     - tmp.rod1_1_0 * tmp.t_792649 - tmp.rod1_1_0 * tmp.t_5a6cbe
-                    - tmp.rod1_2_0 * tmp.t_7d0aed - tmp.rod1_2_0 * tmp.t_668d9b;
+                    - tmp.rod1_2_0 * t_7d0aed - tmp.rod1_2_0 * t_668d9b;
                 tmp.rod_along_0_sq = rod_along * tmp._0_sq_;
-                tmp._0_rod1_2_2_dot_0_ = tmp._0_rod1_2_2_dot_ * 0f64;
-                tmp.t_3581a6 = tmp._0_rod1_2_2_dot_0_ + tmp._0_rod1_2_2_dot_0_;
-                tmp.t_fdf385 = tmp.t_a06175 * tmp.t_3581a6;
+                let _0_rod1_2_2_dot_0_ = tmp._0_rod1_2_2_dot_ * 0f64;
+                let t_3581a6 = _0_rod1_2_2_dot_0_ + _0_rod1_2_2_dot_0_;
+                tmp.t_fdf385 = tmp.t_a06175 * t_3581a6;
                 tmp.t_8540c0 = tmp.t_c37063 * tmp.t_38ab7a + tmp.t_a41249 * tmp.t_d87bbe
                     + (tmp.t_fdf385
                         + (tmp.t_b279fd * tmp.t_a230fa + tmp.t_1d361d * tmp.t_8a25d2));
-                tmp.rod1_2_0_0_0 = tmp.rod1_2_0_0 * 0f64;
-                tmp.t_0c57ba = tmp.rod1_2_0_0_0 + tmp.rod1_2_0_0_0;
+                let rod1_2_0_0_0 = tmp.rod1_2_0_0 * 0f64;
+                tmp.t_0c57ba = rod1_2_0_0_0 + rod1_2_0_0_0;
                 tmp.t_64930c = 0.5f64 * tmp.t_0c57ba;
-                tmp.t_cb141a = tmp.t_1c0038 * tmp.rod1_0_0_dot
+                let t_cb141a = tmp.t_1c0038 * tmp.rod1_0_0_dot
                     + tmp.t_76c952 * tmp.rod1_1_0_dot + tmp.t_64930c * tmp.rod1_2_0_dot
                     + tmp.t_8540c0 + tmp._0_shaft_0_1_rod_along_ * tmp.t_15f580
                     + tmp.shaft_0_0_0_rod_along * tmp.t_85d625
                     + tmp.rod_along_0_sq * tmp.t_9da70c;
-                tmp.t_4224ae = tmp.t_1c0038 * tmp.t_679583 + tmp.t_d3a2ff * tmp.t_fa6fca
+                let t_4224ae = tmp.t_1c0038 * tmp.t_679583 + tmp.t_d3a2ff * tmp.t_fa6fca
                     + tmp.t_76c952 * tmp.t_3d871c + tmp.t_93b589 * tmp.t_8eccea
                     + tmp.t_64930c * tmp.rod1_2_0_dot_a1_dot
                     + tmp.t_d2932f * tmp.t_a230fa + tmp.t_b4fe81 * tmp.t_8a25d2
                     + tmp.t_bd520d * tmp.t_38ab7a + tmp.t_fbf62b * tmp.t_d87bbe
-                    + tmp.t_1fc1ce * tmp.t_3581a6
+                    + tmp.t_1fc1ce * t_3581a6
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_bd03f4
                     + tmp.shaft_0_0_0_rod_along * tmp.t_ebe76d
                     + tmp.shaft_0_1_dot_0_rod_along * tmp.rod1_0_0_dot
                     + tmp.shaft_0_0_dot_0_rod_along * tmp.rod1_1_0_dot
                     + tmp.rod_along_0_sq * tmp.t_13c883;
-                tmp.t_63c9ca = tmp.rod1_2_0_dot * tmp.t_87f1cc;
+                let t_63c9ca = tmp.rod1_2_0_dot * tmp.t_87f1cc;
                 tmp.rod1_2_0_2_rod_across = tmp.rod1_2_0 * tmp._2_rod_across_;
                 tmp.rod1_2_0_sq = tmp.rod1_2_0 * tmp.rod1_2_0;
                 tmp.rod_across_rod1_2_0_sq = rod_across * tmp.rod1_2_0_sq;
-                tmp.t_069fb1 = tmp.t_141b5a * tmp.t_13c883;
-                tmp.t_48ddd7 = mr * tmp.t_069fb1;
-                tmp.t_b36e85 = l * tmp.t_13c883;
-                tmp.t_fac617 = mb * tmp.t_b36e85;
+                let t_069fb1 = tmp.t_141b5a * tmp.t_13c883;
+                let t_48ddd7 = mr * t_069fb1;
+                let t_b36e85 = l * tmp.t_13c883;
+                let t_fac617 = mb * t_b36e85;
                 tmp.t_88e540 = tmp.t_aec871
                     + tmp.rod1_2_0_2_rod_across * tmp.rod1_2_2_dot;
-                tmp.t_b42102 = (tmp.t_ceda42 + tmp.t_94d9bd
+                let t_b42102 = (tmp.t_ceda42 + tmp.t_94d9bd
                     + tmp.rod1_2_0_2_rod_across * tmp.rod1_2_0_dot_a1_dot
                     + tmp._2_rod_across_ * tmp.rod1_2_2_dot * tmp.t_87f1cc)
                     * tmp.t_e81a6d + tmp.t_313846 * tmp.t_15f580
                     + tmp.t_4f98b4 * tmp.t_88e540 + tmp.t_035e66 * tmp.t_85d625
-                    + tmp.t_623f7f * tmp.rod1_1_0 + tmp.t_c4c6bd * tmp.rod1_0_0
+                    + t_623f7f * tmp.rod1_1_0 + t_c4c6bd * tmp.rod1_0_0
                     + tmp.t_40a1ba * tmp.rod1_0_0_dot + tmp.t_0db669 * tmp.t_bcb949
                     + tmp.t_aac9bf * tmp.rod1_1_0_dot + tmp.t_81fd19 * tmp.t_e0547f
                     + tmp.t_64930c * tmp.t_d17dc7 + tmp.t_bd520d * tmp.t_125f46
-                    + tmp.t_fbf62b * tmp.t_20c11a + tmp.t_09bd20 * tmp.t_66fe7f
-                    + tmp.t_234383 * tmp.t_c27038 + tmp.t_59fa20 * tmp.t_87f1cc
-                    + l * tmp.t_fac617 + tmp.t_141b5a * tmp.t_48ddd7
+                    + tmp.t_fbf62b * tmp.t_20c11a + t_09bd20 * tmp.t_66fe7f
+                    + t_234383 * tmp.t_c27038 + tmp.t_59fa20 * tmp.t_87f1cc
+                    + l * t_fac617 + tmp.t_141b5a * t_48ddd7
                     + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.t_bd03f4
                     + tmp.rod1_2_0_rod1_1_0_rod_across * tmp.t_ebe76d
                     + tmp.t_15e8b1 * tmp.t_27dec2 + tmp.t_0783eb * tmp.t_e1d052
                     + tmp.rod_across_rod1_2_0_sq * tmp.t_13c883
-                    + tmp.rod1_2_0_2_rod_across * tmp.t_63c9ca;
+                    + tmp.rod1_2_0_2_rod_across * t_63c9ca;
                 tmp.t_bcc3cb = tmp.t_e81a6d * tmp.t_06e1fe;
-                tmp.t_f40131 = tmp.t_64930c * tmp.t_13c883;
-                tmp.t_8a95e7 = tmp.t_1c0038 * tmp.t_bd03f4 + tmp.t_76c952 * tmp.t_ebe76d
-                    + tmp.t_f40131 + tmp.t_a9d79f * tmp.rod1_1_0
-                    + tmp.t_70df35 * tmp.rod1_0_0 + tmp.t_bd520d * tmp.t_a230fa
-                    + tmp.t_fbf62b * tmp.t_8a25d2 + tmp.t_0e0b21 * tmp.t_66fe7f
-                    + tmp.t_bcc3cb * tmp.rod1_2_0_dot_a1_dot
-                    + tmp.t_25c5f3 * tmp.t_c27038 + tmp.t_06e1fe * tmp.t_63c9ca
+                let t_f40131 = tmp.t_64930c * tmp.t_13c883;
+                let t_8a95e7 = tmp.t_1c0038 * tmp.t_bd03f4 + tmp.t_76c952 * tmp.t_ebe76d
+                    + t_f40131 + t_a9d79f * tmp.rod1_1_0 + t_70df35 * tmp.rod1_0_0
+                    + tmp.t_bd520d * tmp.t_a230fa + tmp.t_fbf62b * tmp.t_8a25d2
+                    + t_0e0b21 * tmp.t_66fe7f + tmp.t_bcc3cb * tmp.rod1_2_0_dot_a1_dot
+                    + t_25c5f3 * tmp.t_c27038 + tmp.t_06e1fe * t_63c9ca
                     + tmp.t_076321 * tmp.rod1_1_0_dot + tmp.t_784a1b * tmp.rod1_0_0_dot
                     + tmp.t_a305de * tmp.t_38ab7a + tmp.t_9a5df0 * tmp.t_d87bbe
-                    + tmp.t_4f98b4 * tmp.t_3581a6
+                    + tmp.t_4f98b4 * t_3581a6
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_bcb949
                     + tmp.shaft_0_0_0_rod_along * tmp.t_e0547f
                     + tmp.shaft_0_0_dot_0_rod_along * tmp.t_85d625
                     + tmp.shaft_0_1_dot_0_rod_along * tmp.t_15f580
                     + tmp.rod_along_0_sq * tmp.t_d17dc7;
-                tmp.l_rod1_2_0_dot_a1_dot = l * tmp.rod1_2_0_dot_a1_dot;
-                tmp.mb_l_rod1_2_0_dot_a1_dot = mb * tmp.l_rod1_2_0_dot_a1_dot;
-                tmp.t_036fc9 = tmp.t_141b5a * tmp.rod1_2_0_dot_a1_dot;
-                tmp.t_0c1de2 = mr * tmp.t_036fc9;
-                tmp.t_be9ea4 = tmp.t_1fc1ce * tmp.t_88e540 + tmp.t_0db669 * tmp.t_bd03f4
+                let l_rod1_2_0_dot_a1_dot = l * tmp.rod1_2_0_dot_a1_dot;
+                let mb_l_rod1_2_0_dot_a1_dot = mb * l_rod1_2_0_dot_a1_dot;
+                let t_036fc9 = tmp.t_141b5a * tmp.rod1_2_0_dot_a1_dot;
+                let t_0c1de2 = mr * t_036fc9;
+                let t_be9ea4 = tmp.t_1fc1ce * tmp.t_88e540 + tmp.t_0db669 * tmp.t_bd03f4
                     + tmp.t_d3a2ff * tmp.t_54d32e + tmp.t_81fd19 * tmp.t_ebe76d
-                    + tmp.t_93b589 * tmp.t_4ed2ba + tmp.t_f40131
+                    + tmp.t_93b589 * tmp.t_4ed2ba + t_f40131
                     + tmp.t_d2932f * tmp.t_125f46 + tmp.t_b4fe81 * tmp.t_20c11a
                     + tmp.t_e0467a * tmp.t_32dce6 + tmp.t_28f8ec * tmp.t_5a0cf6
-                    + tmp.t_141b5a * tmp.t_0c1de2 + l * tmp.mb_l_rod1_2_0_dot_a1_dot
+                    + tmp.t_141b5a * t_0c1de2 + l * mb_l_rod1_2_0_dot_a1_dot
                     + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.t_679583
                     + tmp.rod1_2_0_rod1_1_0_rod_across * tmp.t_3d871c
                     + tmp.t_15e8b1 * tmp.t_15c3a7 + tmp.t_0783eb * tmp.t_a5fab1
                     + tmp.rod_across_rod1_2_0_sq * tmp.rod1_2_0_dot_a1_dot;
-                tmp.l_rod1_2_0_dot = l * tmp.rod1_2_0_dot;
-                tmp.mb_l_rod1_2_0_dot = mb * tmp.l_rod1_2_0_dot;
-                tmp.t_2676bd = mr * tmp.t_e2169e;
+                let l_rod1_2_0_dot = l * tmp.rod1_2_0_dot;
+                let mb_l_rod1_2_0_dot = mb * l_rod1_2_0_dot;
+                let t_2676bd = mr * tmp.t_e2169e;
                 tmp.t_1a9b3a = tmp.t_1d361d * tmp.t_20c11a + tmp.t_15e8b1 * tmp.t_66fe7f
                     + (tmp.t_0783eb * tmp.t_c27038
                         + (tmp.t_a06175 * tmp.t_88e540 + tmp.t_b279fd * tmp.t_125f46));
-                tmp.t_976254 = tmp.t_1a9b3a + tmp.t_0db669 * tmp.t_15f580
+                let t_976254 = tmp.t_1a9b3a + tmp.t_0db669 * tmp.t_15f580
                     + tmp.t_81fd19 * tmp.t_85d625 + tmp.t_64930c * tmp.t_9da70c
-                    + tmp.t_141b5a * tmp.t_2676bd + l * tmp.mb_l_rod1_2_0_dot
+                    + tmp.t_141b5a * t_2676bd + l * mb_l_rod1_2_0_dot
                     + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.rod1_0_0_dot
                     + tmp.rod1_2_0_rod1_1_0_rod_across * tmp.rod1_1_0_dot
                     + tmp.rod_across_rod1_2_0_sq * tmp.rod1_2_0_dot;
-                tmp.mr_centre1_2_dot = mr * tmp.centre1_2_dot;
-                tmp.ball1_2_dot = l * tmp.rod1_2_2_dot;
-                tmp.mb_ball1_2_dot = mb * tmp.ball1_2_dot;
+                let mr_centre1_2_dot = mr * tmp.centre1_2_dot;
+                let ball1_2_dot = l * tmp.rod1_2_2_dot;
+                let mb_ball1_2_dot = mb * ball1_2_dot;
                 tmp.t_3a177f = 0.5f64
                     * (tmp.t_e78d5b * tmp.rod1_2_0
                         + tmp.t_cd89b9 * tmp.rod1_2_0_rod_across
                         + tmp.t_cfb732 * tmp.rod1_2_0 + tmp.t_5857b8 * tmp.rod1_2_0)
-                    + l * tmp.mb_ball1_2_dot + tmp.t_141b5a * tmp.mr_centre1_2_dot;
+                    + l * mb_ball1_2_dot + tmp.t_141b5a * mr_centre1_2_dot;
                 tmp.t_9bf8ec = 0.5f64
                     * (tmp.t_68a3d6 * 0f64 + tmp.t_4d9206 * 0f64
                         + tmp.t_a8b33c * tmp._0_rod_along_ + tmp.t_5857b8 * 0f64);
-                tmp.t_903f1f = tmp.t_15c3a7 * tmp.t_1e72b5 + tmp.t_a5fab1 * tmp.t_a3c4df
+                let t_903f1f = tmp.t_15c3a7 * tmp.t_1e72b5 + tmp.t_a5fab1 * tmp.t_a3c4df
                     + (tmp.rod1_0_2 * tmp.t_35889e + tmp.rod1_1_2 * tmp.t_a4b819
                         + tmp.rod1_2_2 * tmp.t_9bf8ec + tmp.t_12b5d7 * tmp.t_973f71
                         + tmp.t_b091e0 * tmp.t_91f36b + tmp.t_d2dd9f * tmp.t_3a177f)
                         * a1_dot + tmp.t_66fe7f * tmp.t_28e04b
                     + tmp.t_66fe7f * tmp.t_8af5ee + tmp.t_c27038 * tmp.t_413885
-                    + tmp.t_c27038 * tmp.t_fae9c8 + tmp.t_87f1cc * tmp.t_976254
-                    + tmp.t_e81a6d * tmp.t_be9ea4 + tmp.t_e81a6d * tmp.t_8a95e7
+                    + tmp.t_c27038 * tmp.t_fae9c8 + tmp.t_87f1cc * t_976254
+                    + tmp.t_e81a6d * t_be9ea4 + tmp.t_e81a6d * t_8a95e7
                     + tmp.t_76d14b * tmp.shaft_1_0_dot + tmp.t_496895 * tmp.shaft_0_0_dot
                     + tmp.rod1_0_0 * tmp.t_5f17fe + tmp.rod1_1_0 * tmp.t_f2b3d4
-                    + tmp.rod1_2_0 * tmp.t_b42102 + tmp.t_27dec2 * tmp.t_b4dd45
+                    + tmp.rod1_2_0 * t_b42102 + tmp.t_27dec2 * tmp.t_b4dd45
                     + tmp.t_e1d052 * tmp.t_d96f7f + tmp.t_12b5d7 * tmp.t_7a9b00
-                    + tmp.t_b091e0 * tmp.t_ef2da4 + tmp.t_d2dd9f * tmp.t_4224ae
-                    + tmp.t_94f3a7 * tmp.t_cb141a;
-                tmp.t_5ff02f = tmp.t_141b5a * tmp.t_b915d9;
-                tmp.t_9c9f76 = tmp.t_141b5a * tmp.t_7b64b6;
-                tmp.t_400eab = tmp.t_0c0999 * tmp.c_d1_dot;
-                tmp.t_6590f8 = tmp.t_141b5a * tmp.t_400eab;
-                tmp.gravity_2 = -g;
-                tmp.minus_mb_gravity_2 = -mb * tmp.gravity_2;
-                tmp.l_minus_mb_gravity_2 = l * tmp.minus_mb_gravity_2;
-                tmp.minus_mr_gravity_2 = -mr * tmp.gravity_2;
-                tmp.t_f0c590 = tmp.t_0c0999 * tmp.k_d1_minus_d0;
-                tmp.t_dc1afe = tmp.t_f0c590 + tmp.minus_mr_gravity_2;
-                tmp.t_47b107 = tmp.t_141b5a * tmp.t_dc1afe + tmp.l_minus_mb_gravity_2;
-                tmp.t_091395 = 0.5f64
+                    + tmp.t_b091e0 * tmp.t_ef2da4 + tmp.t_d2dd9f * t_4224ae
+                    + tmp.t_94f3a7 * t_cb141a;
+                let t_5ff02f = tmp.t_141b5a * tmp.t_b915d9;
+                let t_9c9f76 = tmp.t_141b5a * tmp.t_7b64b6;
+                let t_400eab = tmp.t_0c0999 * tmp.c_d1_dot;
+                let t_6590f8 = tmp.t_141b5a * t_400eab;
+                let gravity_2 = -g;
+                let minus_mb_gravity_2 = -mb * gravity_2;
+                let l_minus_mb_gravity_2 = l * minus_mb_gravity_2;
+                let minus_mr_gravity_2 = -mr * gravity_2;
+                let t_f0c590 = tmp.t_0c0999 * tmp.k_d1_minus_d0;
+                let t_dc1afe = t_f0c590 + minus_mr_gravity_2;
+                let t_47b107 = tmp.t_141b5a * t_dc1afe + l_minus_mb_gravity_2;
+                let t_091395 = 0.5f64
                     * (tmp.t_e78d5b * tmp.rod1_2_2_dot
                         + tmp.t_cd89b9 * tmp.rod_across_rod1_2_2_dot
                         + tmp.t_cfb732 * tmp.rod1_2_2_dot
                         + tmp.t_5857b8 * tmp.rod1_2_2_dot);
-                tmp.t_fafe3f = tmp.t_431b11 * tmp.t_88e540 + tmp.t_8f2b3f * tmp.t_396a6e
-                    + tmp.t_4d9e97 * tmp.t_456346 + tmp.t_c6436a * tmp.t_3581a6
+                let t_fafe3f = tmp.t_431b11 * tmp.t_88e540 + tmp.t_8f2b3f * tmp.t_396a6e
+                    + tmp.t_4d9e97 * tmp.t_456346 + tmp.t_c6436a * t_3581a6
                     + tmp.t_b279fd * tmp.t_23b4c2 + tmp.t_1d361d * tmp.t_3dc2fa
                     + tmp.t_54bd84 * tmp.rod1_0_0_dot + tmp.t_5aee55 * tmp.rod1_1_0_dot
                     + tmp.t_c1e609 * tmp.t_66fe7f + tmp.t_d82111 * tmp.t_c27038
                     + rod_across * (tmp.rod1_2_2_dot * tmp.rod1_2_2_dot) * tmp.t_e81a6d;
-                tmp.t_6fd3ea = tmp.rod1_2_0_dot * tmp.t_976254
-                    + tmp.t_66fe7f * tmp.t_abe8f5 + tmp.t_66fe7f * tmp.t_68a491
-                    + tmp.t_c27038 * tmp.t_ee1e82 + tmp.t_c27038 * tmp.t_0ce849
-                    + tmp.t_e81a6d * tmp.t_fafe3f + tmp.t_67d7d3 * tmp.t_35889e
-                    + tmp.t_4f8f3f * tmp.t_a4b819 + tmp.t_fb6150 * tmp.t_9bf8ec
-                    + tmp.rod1_0_0 * tmp.t_4dba59 + tmp.rod1_1_0 * tmp.t_c9ae8e
-                    + tmp.rod1_0_0_dot * tmp.t_1e72b5 + tmp.rod1_1_0_dot * tmp.t_a3c4df
-                    + tmp.t_15f580 * tmp.t_973f71 + tmp.t_15f580 * tmp.t_b4dd45
-                    + tmp.t_85d625 * tmp.t_91f36b + tmp.t_85d625 * tmp.t_d96f7f
-                    + tmp.t_9da70c * tmp.t_3a177f + tmp.t_9da70c * tmp.t_cb141a
-                    + tmp.t_12b5d7 * tmp.t_b81dfe + tmp.t_b091e0 * tmp.t_d3cf07
-                    + tmp.t_d2dd9f * tmp.t_091395
+                tmp.t_6fd3ea = tmp.rod1_2_0_dot * t_976254 + tmp.t_66fe7f * tmp.t_abe8f5
+                    + tmp.t_66fe7f * tmp.t_68a491 + tmp.t_c27038 * tmp.t_ee1e82
+                    + tmp.t_c27038 * tmp.t_0ce849 + tmp.t_e81a6d * t_fafe3f
+                    + tmp.t_67d7d3 * tmp.t_35889e + tmp.t_4f8f3f * tmp.t_a4b819
+                    + tmp.t_fb6150 * tmp.t_9bf8ec + tmp.rod1_0_0 * tmp.t_4dba59
+                    + tmp.rod1_1_0 * tmp.t_c9ae8e + tmp.rod1_0_0_dot * tmp.t_1e72b5
+                    + tmp.rod1_1_0_dot * tmp.t_a3c4df + tmp.t_15f580 * tmp.t_973f71
+                    + tmp.t_15f580 * tmp.t_b4dd45 + tmp.t_85d625 * tmp.t_91f36b
+                    + tmp.t_85d625 * tmp.t_d96f7f + tmp.t_9da70c * tmp.t_3a177f
+                    + tmp.t_9da70c * t_cb141a + tmp.t_12b5d7 * tmp.t_b81dfe
+                    + tmp.t_b091e0 * tmp.t_d3cf07 + tmp.t_d2dd9f * t_091395
                     - (tmp.t_66fe7f * tmp.t_8b188e + tmp.t_c27038 * tmp.t_d5fe5f
-                        + tmp.t_e81a6d * tmp.t_47b107)
+                        + tmp.t_e81a6d * t_47b107)
                     - (tmp.t_66fe7f * tmp.t_765320 + tmp.t_c27038 * tmp.t_f45abe
-                        + tmp.t_e81a6d * tmp.t_6590f8) - tmp.rod1_0_0 * tmp.t_12a678
+                        + tmp.t_e81a6d * t_6590f8) - tmp.rod1_0_0 * tmp.t_12a678
                     - tmp.rod1_0_0 * tmp.t_13c3fb - tmp.rod1_1_0 * tmp.t_e8e922
-                    - tmp.rod1_1_0 * tmp.t_a6e52d - tmp.rod1_2_0 * tmp.t_9c9f76
-                    - tmp.rod1_2_0 * tmp.t_5ff02f - tmp.t_903f1f;
-                tmp.t_da8b6c = tmp.t_1c0038 * tmp.t_9a9dbf + tmp.t_340dee * tmp.t_fa6fca
+                    - tmp.rod1_1_0 * tmp.t_a6e52d - tmp.rod1_2_0 * t_9c9f76
+                    - tmp.rod1_2_0 * t_5ff02f - t_903f1f;
+                let t_da8b6c = tmp.t_1c0038 * tmp.t_9a9dbf + tmp.t_340dee * tmp.t_fa6fca
                     + tmp.t_76c952 * tmp.t_b791d0 + tmp.t_672336 * tmp.t_8eccea
                     + tmp.t_64930c * tmp.rod1_2_0_a1_ddot
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_1f5965
                     + tmp.shaft_0_0_0_rod_along * tmp.t_45c24f
                     + tmp.rod_along_0_sq * tmp.t_ceefe2;
-                tmp.t_7f1226 = tmp.t_141b5a * tmp.t_ceefe2;
-                tmp.t_32b5bc = mr * tmp.t_7f1226;
-                tmp.t_213152 = l * tmp.t_ceefe2;
-                tmp.t_7dc793 = mb * tmp.t_213152;
-                tmp.t_5e5118 = (tmp.t_2f9012 + tmp.t_bcbb31
+                let t_7f1226 = tmp.t_141b5a * tmp.t_ceefe2;
+                let t_32b5bc = mr * t_7f1226;
+                let t_213152 = l * tmp.t_ceefe2;
+                let t_7dc793 = mb * t_213152;
+                let t_5e5118 = (tmp.t_2f9012 + tmp.t_bcbb31
                     + tmp.rod1_2_0_2_rod_across * tmp.rod1_2_0_a1_ddot) * tmp.t_e81a6d
                     + tmp.t_0db669 * tmp.t_c64503 + tmp.t_81fd19 * tmp.t_2b6a23
                     + tmp.t_64930c * tmp.t_5c89d5
                     + tmp.t_7bc5e8 * tmp.rod1_2_0_0_plus_rod1_2_0_0
-                    + tmp.t_7675eb * tmp.rod1_2_0_0_plus_rod1_2_0_0 + l * tmp.t_7dc793
-                    + tmp.t_141b5a * tmp.t_32b5bc
+                    + tmp.t_7675eb * tmp.rod1_2_0_0_plus_rod1_2_0_0 + l * t_7dc793
+                    + tmp.t_141b5a * t_32b5bc
                     + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.t_1f5965
                     + tmp.rod1_2_0_rod1_1_0_rod_across * tmp.t_45c24f
                     + tmp.rod1_2_0_rod_across * tmp.t_ee92e8
                     + tmp.rod1_2_0_rod_across * tmp.t_b8c0a6
                     + tmp.rod_across_rod1_2_0_sq * tmp.t_ceefe2;
-                tmp.t_c541a6 = tmp.t_64930c * tmp.t_ceefe2;
-                tmp.t_5f87f0 = tmp.t_1c0038 * tmp.t_1f5965 + tmp.t_76c952 * tmp.t_45c24f
-                    + tmp.t_c541a6 + tmp.t_06e1fe * tmp.t_c7837e
-                    + tmp.t_7e963c * tmp.rod1_0_0 + tmp.t_06e1fe * tmp.t_ee92e8
-                    + tmp.t_bcc3cb * tmp.rod1_2_0_a1_ddot + tmp.t_06e1fe * tmp.t_b8c0a6
+                let t_c541a6 = tmp.t_64930c * tmp.t_ceefe2;
+                let t_5f87f0 = tmp.t_1c0038 * tmp.t_1f5965 + tmp.t_76c952 * tmp.t_45c24f
+                    + t_c541a6 + tmp.t_06e1fe * tmp.t_c7837e + t_7e963c * tmp.rod1_0_0
+                    + tmp.t_06e1fe * tmp.t_ee92e8 + tmp.t_bcc3cb * tmp.rod1_2_0_a1_ddot
+                    + tmp.t_06e1fe * tmp.t_b8c0a6
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_c64503
                     + tmp.shaft_0_0_0_rod_along * tmp.t_2b6a23
                     + tmp.rod_along_0_sq * tmp.t_5c89d5;
-                tmp.l_rod1_2_0_a1_ddot = l * tmp.rod1_2_0_a1_ddot;
-                tmp.mb_l_rod1_2_0_a1_ddot = mb * tmp.l_rod1_2_0_a1_ddot;
-                tmp.t_e105d9 = tmp.t_141b5a * tmp.rod1_2_0_a1_ddot;
-                tmp.t_5686e7 = mr * tmp.t_e105d9;
-                tmp.t_15200d = tmp.t_0db669 * tmp.t_1f5965 + tmp.t_340dee * tmp.t_54d32e
+                let l_rod1_2_0_a1_ddot = l * tmp.rod1_2_0_a1_ddot;
+                let mb_l_rod1_2_0_a1_ddot = mb * l_rod1_2_0_a1_ddot;
+                let t_e105d9 = tmp.t_141b5a * tmp.rod1_2_0_a1_ddot;
+                let t_5686e7 = mr * t_e105d9;
+                let t_15200d = tmp.t_0db669 * tmp.t_1f5965 + tmp.t_340dee * tmp.t_54d32e
                     + tmp.t_81fd19 * tmp.t_45c24f + tmp.t_672336 * tmp.t_4ed2ba
-                    + tmp.t_c541a6 + tmp.t_141b5a * tmp.t_5686e7
-                    + l * tmp.mb_l_rod1_2_0_a1_ddot
+                    + t_c541a6 + tmp.t_141b5a * t_5686e7 + l * mb_l_rod1_2_0_a1_ddot
                     + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.t_9a9dbf
                     + tmp.rod1_2_0_rod1_1_0_rod_across * tmp.t_b791d0
                     + tmp.rod_across_rod1_2_0_sq * tmp.rod1_2_0_a1_ddot;
                 tmp.t_f05298 = tmp.t_66fe7f * tmp.t_99cbb5 + tmp.t_66fe7f * tmp.t_549eec
                     + tmp.t_c27038 * tmp.t_850d9a + tmp.t_c27038 * tmp.t_95570b
-                    + tmp.t_e81a6d * tmp.t_15200d + tmp.t_e81a6d * tmp.t_5f87f0
+                    + tmp.t_e81a6d * t_15200d + tmp.t_e81a6d * t_5f87f0
                     + tmp.rod1_0_0 * tmp.t_fccbf0 + tmp.rod1_1_0 * tmp.t_97a79c
-                    + tmp.rod1_2_0 * tmp.t_5e5118 + tmp.t_12b5d7 * tmp.t_673a2a
-                    + tmp.t_b091e0 * tmp.t_400728 + tmp.t_d2dd9f * tmp.t_da8b6c;
-                tmp.t_c87850 = tmp.minus_shaft_0_0_0_rod_along * tmp.rod2_0_0_dot
+                    + tmp.rod1_2_0 * t_5e5118 + tmp.t_12b5d7 * tmp.t_673a2a
+                    + tmp.t_b091e0 * tmp.t_400728 + tmp.t_d2dd9f * t_da8b6c;
+                tmp.t_c87850 = minus_shaft_0_0_0_rod_along * tmp.rod2_0_0_dot
                     + tmp._0_shaft_0_1_rod_along_ * tmp.rod2_1_0_dot
                     + (tmp.t_77bd7a * tmp.t_a230fa + tmp.t_276753 * tmp.t_8a25d2
                         + (tmp.t_612986 * tmp.t_d10f7e + tmp.t_deef0a * tmp.t_0e552e));
-                tmp.t_8f79b8 = tmp.t_c3b851 * tmp.t_b1d7d1 + tmp.t_de29e9 * tmp.t_b773fa
+                let t_8f79b8 = tmp.t_c3b851 * tmp.t_b1d7d1 + tmp.t_de29e9 * tmp.t_b773fa
                     + tmp.t_610228 * tmp.t_1fc01c + tmp.t_e0467a * tmp.t_3fc782
                     + tmp.t_c87850 + tmp._0_shaft_0_1_rod_along_ * tmp.t_81b02e
                     + tmp.shaft_0_0_0_rod_along * tmp.t_34da18;
-                tmp.t_2f105b = tmp.t_a1b2bd * tmp.shaft_0_0_dot
+                let t_2f105b = tmp.t_a1b2bd * tmp.shaft_0_0_dot
                     + tmp.t_166952 * tmp.shaft_0_1_dot;
-                tmp.t_b1d101 = tmp.rod2_2_0_rod_across * tmp.t_91344b
+                let t_b1d101 = tmp.rod2_2_0_rod_across * tmp.t_91344b
                     + tmp.rod_across_rod2_1_2_dot * tmp.rod2_2_2_a2_dot;
-                tmp.t_8d60ec = tmp.rod2_2_0_rod_across * tmp.t_3c4e72
+                let t_8d60ec = tmp.rod2_2_0_rod_across * tmp.t_3c4e72
                     + tmp.rod_across_rod2_0_2_dot * tmp.rod2_2_2_a2_dot;
-                tmp.t_7141cf = tmp.t_d3a2ff * tmp.rod2_2_0_0_plus_rod2_2_0_0
+                let t_7141cf = tmp.t_d3a2ff * tmp.rod2_2_0_0_plus_rod2_2_0_0
                     + tmp.t_ca965a * tmp.t_b2fd76;
-                tmp.t_a8874b = tmp.t_93b589 * tmp.rod2_2_0_0_plus_rod2_2_0_0
+                let t_a8874b = tmp.t_93b589 * tmp.rod2_2_0_0_plus_rod2_2_0_0
                     + tmp.t_ca965a * tmp.t_3dee72;
-                tmp.t_7bf049 = tmp.t_0bdf6b * tmp.t_81b02e
+                let t_7bf049 = tmp.t_0bdf6b * tmp.t_81b02e
                     + tmp.t_751273 * tmp.phi_dot_shaft_1_0 + tmp.t_df6236 * tmp.t_34da18
-                    + tmp.t_ef5953 * tmp.shaft_0_1_dot + tmp.t_a8874b * tmp.t_e4f495
-                    + tmp.t_7141cf * tmp.t_56f0fc
+                    + tmp.t_ef5953 * tmp.shaft_0_1_dot + t_a8874b * tmp.t_e4f495
+                    + t_7141cf * tmp.t_56f0fc
                     + (tmp.t_18594a * tmp.rod2_2_0_0_plus_rod2_2_0_0
                         + tmp.t_ca965a * tmp.t_d2c0ca) * tmp.shaft_0_1
                     + (tmp.t_4a31eb * tmp.rod2_2_0_0_plus_rod2_2_0_0
@@ -9652,23 +8196,23 @@ mod __lagrange_flyball_governor {
                     + tmp.t_d0bc93 * tmp.shaft_0_0_phi_dot_sq
                     + tmp.t_a5af4b * tmp.t_1fc01c + tmp.t_dfdf38 * tmp.t_dfdf7a
                     + tmp.t_d3a2ff * tmp.t_3a51b2 + tmp.t_8bd2fd * tmp.t_9662d6
-                    + tmp.t_c994d5 * tmp.t_360bae + tmp.t_8d60ec * tmp.t_b6a442
-                    + tmp.t_b1d101 * tmp.t_3376bf + tmp.t_de29e9 * tmp.t_3422ba
+                    + tmp.t_c994d5 * tmp.t_360bae + t_8d60ec * tmp.t_b6a442
+                    + t_b1d101 * tmp.t_3376bf + tmp.t_de29e9 * tmp.t_3422ba
                     + tmp.t_e0467a * tmp.t_6f1caa
                     + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_8d45b3
                     + tmp.rod2_2_0_rod2_1_0_rod_across * tmp.t_5fe2fd
                     + tmp.t_b74a9b * tmp.t_81b02e + tmp.t_8da6c4 * tmp.t_34da18;
                 tmp.t_ad6ee5 = tmp.t_017a04 * tmp.t_06e1fe;
                 tmp.t_37daa0 = tmp.t_e437a9 * tmp.t_06e1fe;
-                tmp.t_27e0fb = tmp.t_91344b * tmp.t_06e1fe;
-                tmp.t_46fa0a = tmp.t_3c4e72 * tmp.t_06e1fe;
-                tmp.t_37e0cd = tmp.t_c3b851 * tmp.t_8d45b3
+                let t_27e0fb = tmp.t_91344b * tmp.t_06e1fe;
+                let t_46fa0a = tmp.t_3c4e72 * tmp.t_06e1fe;
+                let t_37e0cd = tmp.t_c3b851 * tmp.t_8d45b3
                     + tmp.t_0e85b4 * tmp.shaft_0_0_phi_dot_sq
                     + tmp.t_610228 * tmp.t_5fe2fd + tmp.t_d3a2ff * tmp.t_3fc782
-                    + tmp.t_a9d79f * tmp.t_e4f495 + tmp.t_70df35 * tmp.t_56f0fc
-                    + tmp.t_5b6060 * tmp.t_e99ce6 + tmp.t_aabd07 * tmp.t_c9b22e
+                    + t_a9d79f * tmp.t_e4f495 + t_70df35 * tmp.t_56f0fc
+                    + t_5b6060 * tmp.t_e99ce6 + t_aabd07 * tmp.t_c9b22e
                     + tmp.t_8bd2fd * tmp.t_a230fa + tmp.t_c994d5 * tmp.t_8a25d2
-                    + tmp.t_46fa0a * tmp.t_b6a442 + tmp.t_27e0fb * tmp.t_3376bf
+                    + t_46fa0a * tmp.t_b6a442 + t_27e0fb * tmp.t_3376bf
                     + tmp.t_37daa0 * tmp.t_1fc01c + tmp.t_ad6ee5 * tmp.t_b1d7d1
                     + tmp.t_8cb489 * tmp.t_d10f7e + tmp.t_620e32 * tmp.t_0e552e
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_97cd18
@@ -9678,26 +8222,25 @@ mod __lagrange_flyball_governor {
                     + tmp.shaft_0_0_dot_0_rod_along * tmp.t_34da18
                     + tmp.shaft_0_1_dot_0_rod_along * tmp.t_81b02e
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_8c2f40
-                    + tmp.minus_shaft_0_0_0_rod_along * tmp.t_c7f930;
+                    + minus_shaft_0_0_0_rod_along * tmp.t_c7f930;
                 tmp.t_0da762 = tmp.t_b74a9b * tmp.t_b6a442 + tmp.t_8da6c4 * tmp.t_3376bf
                     + (tmp.t_77bd7a * tmp.t_9662d6 + tmp.t_276753 * tmp.t_360bae
                         + (tmp.t_3ec4c6 * tmp.t_3422ba + tmp.t_d656a5 * tmp.t_6f1caa));
-                tmp.t_b0bb7d = tmp.t_8f7bc0 * tmp.t_81b02e + tmp.t_de29e9 * tmp.t_60088a
+                let t_b0bb7d = tmp.t_8f7bc0 * tmp.t_81b02e + tmp.t_de29e9 * tmp.t_60088a
                     + tmp.t_dfdf38 * tmp.t_34da18 + tmp.t_e0467a * tmp.t_3a51b2
                     + tmp.t_0da762 + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_b1d7d1
                     + tmp.rod2_2_0_rod2_1_0_rod_across * tmp.t_1fc01c;
                 tmp.t_fc049f = tmp.t_ccd277 * a2_dot;
-                tmp.t_e9c087 = tmp.t_ebd2da * tmp.t_d2ca1e + tmp.t_822490 * tmp.t_e04c2b
+                let t_e9c087 = tmp.t_ebd2da * tmp.t_d2ca1e + tmp.t_822490 * tmp.t_e04c2b
                     + tmp.t_5c6466 * tmp.shaft_0_0 + tmp.t_e126aa * tmp.shaft_0_1
-                    + tmp.t_fc049f * tmp.t_b0bb7d + tmp.rod2_0_2 * tmp.t_adaefa
-                    + tmp.rod2_1_2 * tmp.t_719cd2 + tmp.rod2_2_2 * tmp.t_37e0cd
+                    + tmp.t_fc049f * t_b0bb7d + tmp.rod2_0_2 * tmp.t_adaefa
+                    + tmp.rod2_1_2 * tmp.t_719cd2 + tmp.rod2_2_2 * t_37e0cd
                     + tmp.t_c9b22e * tmp.t_7dd2a7 + tmp.t_e99ce6 * tmp.t_e153e6
                     + tmp.t_cd28f9 * tmp.t_c116d4 + tmp.t_18c13d * tmp.t_3a4f29
-                    + tmp.t_d38956 * tmp.t_7bf049 + tmp.t_2f105b
-                    + tmp.t_e390e8 * tmp.t_8f79b8;
-                tmp.t_620221 = tmp.t_141b5a * tmp.t_961626;
-                tmp.t_04604c = tmp.t_141b5a * tmp.t_321dad;
-                tmp.t_f3427c = tmp.t_8cb489 * tmp.t_ec6dfa + tmp.t_de29e9 * tmp.t_0aaf0a
+                    + tmp.t_d38956 * t_7bf049 + t_2f105b + tmp.t_e390e8 * t_8f79b8;
+                let t_620221 = tmp.t_141b5a * tmp.t_961626;
+                let t_04604c = tmp.t_141b5a * tmp.t_321dad;
+                let t_f3427c = tmp.t_8cb489 * tmp.t_ec6dfa + tmp.t_de29e9 * tmp.t_0aaf0a
                     + tmp.t_620e32 * tmp.t_74f1ea + tmp.t_e0467a * tmp.t_be84ba
                     + tmp.t_77bd7a * tmp.t_385496 + tmp.t_276753 * tmp.t_950f4a
                     + tmp.t_3ec4c6 * tmp.t_f8f0ca + tmp.t_d656a5 * tmp.t_e04ef6
@@ -9705,18 +8248,17 @@ mod __lagrange_flyball_governor {
                     + tmp.rod_across_rod2_0_2_dot * tmp.rod2_2_2_dot * tmp.t_b6a442
                     + tmp.rod_across_rod2_1_2_dot * tmp.rod2_2_2_dot * tmp.t_3376bf;
                 tmp.t_b46fa5 = tmp.t_5ebf94 * tmp.t_d2ca1e + tmp.t_9e0067 * tmp.t_e04c2b
-                    + tmp.t_8ad342 * tmp.t_b0bb7d + tmp.rod2_0_2 * tmp.t_0367f6
-                    + tmp.rod2_1_2 * tmp.t_e68901 + tmp.rod2_2_2 * tmp.t_f3427c
+                    + tmp.t_8ad342 * t_b0bb7d + tmp.rod2_0_2 * tmp.t_0367f6
+                    + tmp.rod2_1_2 * tmp.t_e68901 + tmp.rod2_2_2 * t_f3427c
                     + (tmp.t_436820 + tmp.t_c9f86e + tmp.t_3efdb6) * tmp.shaft_0_0
                     + (tmp.t_3b09e9 + tmp.t_87d771 + tmp.t_bbbc61) * tmp.shaft_0_1
                     + tmp.rod2_0_2_dot * tmp.t_7dd2a7 + tmp.rod2_1_2_dot * tmp.t_e153e6
-                    + tmp.rod2_2_2_dot * tmp.t_8f79b8 + tmp.t_cd28f9 * tmp.t_445cb6
-                    + tmp.t_18c13d * tmp.t_a965f0 + tmp.t_2f105b
+                    + tmp.rod2_2_2_dot * t_8f79b8 + tmp.t_cd28f9 * tmp.t_445cb6
+                    + tmp.t_18c13d * tmp.t_a965f0 + t_2f105b
                     - tmp.t_cd28f9 * tmp.t_e9fcb6 - tmp.t_cd28f9 * tmp.t_dcb69f
                     - tmp.t_18c13d * tmp.t_d94322 - tmp.t_18c13d * tmp.t_ec094a
-                    - tmp.t_d38956 * tmp.t_04604c - tmp.t_d38956 * tmp.t_620221
-                    - tmp.t_e9c087;
-                tmp.t_d8d864 = tmp.t_8f7bc0 * tmp.t_bf63cd
+                    - tmp.t_d38956 * t_04604c - tmp.t_d38956 * t_620221 - t_e9c087;
+                let t_d8d864 = tmp.t_8f7bc0 * tmp.t_bf63cd
                     + tmp.t_d0bc93 * tmp.phi_ddot_shaft_1_0 + tmp.t_dfdf38 * tmp.t_c45bac
                     + tmp.t_340dee * tmp.t_3a51b2
                     + tmp.t_60b046 * tmp.rod2_2_0_0_plus_rod2_2_0_0
@@ -9727,155 +8269,155 @@ mod __lagrange_flyball_governor {
                     + tmp.rod2_2_0_rod2_1_0_rod_across * tmp.t_7c05a2
                     + tmp.rod2_2_0_rod_across * tmp.t_3a36a2
                     + tmp.rod2_2_0_rod_across * tmp.t_c248fb;
-                tmp.t_8b48f5 = tmp.t_c3b851 * tmp.t_a65161
+                let t_8b48f5 = tmp.t_c3b851 * tmp.t_a65161
                     + tmp.t_0e85b4 * tmp.phi_ddot_shaft_1_0 + tmp.t_610228 * tmp.t_7c05a2
                     + tmp.t_340dee * tmp.t_3fc782 + tmp.t_06e1fe * tmp.t_fd38e0
-                    + tmp.t_7e963c * tmp.t_56f0fc + tmp.t_06e1fe * tmp.t_3a36a2
+                    + t_7e963c * tmp.t_56f0fc + tmp.t_06e1fe * tmp.t_3a36a2
                     + tmp.t_06e1fe * tmp.t_c248fb
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_bf63cd
                     + tmp.shaft_0_0_0_rod_along * tmp.t_c45bac
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_460658
-                    + tmp.minus_shaft_0_0_0_rod_along * tmp.t_9485a7;
+                    + minus_shaft_0_0_0_rod_along * tmp.t_9485a7;
                 tmp.t_cb07a0 = tmp.rod2_0_2 * tmp.t_edbf3b + tmp.rod2_1_2 * tmp.t_59f6c9
-                    + tmp.rod2_2_2 * tmp.t_8b48f5 + tmp.t_cd28f9 * tmp.t_cbadd7
-                    + tmp.t_18c13d * tmp.t_141681 + tmp.t_d38956 * tmp.t_d8d864
+                    + tmp.rod2_2_2 * t_8b48f5 + tmp.t_cd28f9 * tmp.t_cbadd7
+                    + tmp.t_18c13d * tmp.t_141681 + tmp.t_d38956 * t_d8d864
                     + tmp.t_f3d698 * tmp.shaft_0_1 + tmp.t_7f1edf * tmp.shaft_0_0;
-                tmp.t_e4c042 = tmp.t_141b5a * tmp.t_4f83fe;
-                tmp.t_afbb7d = tmp.t_141b5a * tmp.t_a3faf1;
+                let t_e4c042 = tmp.t_141b5a * tmp.t_4f83fe;
+                let t_afbb7d = tmp.t_141b5a * tmp.t_a3faf1;
                 tmp.t_dd6b12 = -tmp.t_cd28f9 * tmp.t_623c08 - tmp.t_cd28f9 * tmp.t_964fd3
                     - tmp.t_18c13d * tmp.t_74018e - tmp.t_18c13d * tmp.t_e3cd81
-                    - tmp.t_d38956 * tmp.t_afbb7d - tmp.t_d38956 * tmp.t_e4c042;
-                tmp._0_rod2_2_2_dot_0_ = tmp._0_rod2_2_2_dot_ * 0f64;
-                tmp.t_bc55b6 = tmp._0_rod2_2_2_dot_0_ + tmp._0_rod2_2_2_dot_0_;
-                tmp.t_04d44b = tmp.t_d597fc * tmp.t_bc55b6;
+                    - tmp.t_d38956 * t_afbb7d - tmp.t_d38956 * t_e4c042;
+                let _0_rod2_2_2_dot_0_ = tmp._0_rod2_2_2_dot_ * 0f64;
+                let t_bc55b6 = _0_rod2_2_2_dot_0_ + _0_rod2_2_2_dot_0_;
+                tmp.t_04d44b = tmp.t_d597fc * t_bc55b6;
                 tmp.t_95d679 = tmp.t_bdf704 * tmp.t_d10f7e + tmp.t_e8122d * tmp.t_0e552e
                     + (tmp.t_04d44b
                         + (tmp.t_5736f3 * tmp.t_a230fa + tmp.t_f071c6 * tmp.t_8a25d2));
-                tmp.rod2_2_0_0_0 = tmp.rod2_2_0_0 * 0f64;
-                tmp.t_8c403a = tmp.rod2_2_0_0_0 + tmp.rod2_2_0_0_0;
+                let rod2_2_0_0_0 = tmp.rod2_2_0_0 * 0f64;
+                tmp.t_8c403a = rod2_2_0_0_0 + rod2_2_0_0_0;
                 tmp.t_3373ee = 0.5f64 * tmp.t_8c403a;
-                tmp.t_4a0195 = tmp.t_c3b851 * tmp.t_5ebf94 + tmp.t_610228 * tmp.t_9e0067
+                let t_4a0195 = tmp.t_c3b851 * tmp.t_5ebf94 + tmp.t_610228 * tmp.t_9e0067
                     + tmp.t_3373ee * tmp.t_8ad342 + tmp.t_95d679
                     + tmp._0_shaft_0_1_rod_along_ * tmp.rod2_0_2_dot
                     + tmp.shaft_0_0_0_rod_along * tmp.rod2_1_2_dot
                     + tmp.rod_along_0_sq * tmp.rod2_2_2_dot;
-                tmp.t_d444e4 = tmp.t_8ad342 * tmp.rod2_2_2_a2_dot;
+                let t_d444e4 = tmp.t_8ad342 * tmp.rod2_2_2_a2_dot;
                 tmp.rod2_2_0_2_rod_across = tmp.rod2_2_0 * tmp._2_rod_across_;
                 tmp.rod_across_rod2_2_0_sq = rod_across * (tmp.rod2_2_0 * tmp.rod2_2_0);
-                tmp.t_9fcdce = tmp.t_141b5a * tmp.t_0d83b3;
-                tmp.t_7bcca7 = mr * tmp.t_9fcdce;
-                tmp.t_b8931a = l * tmp.t_0d83b3;
-                tmp.t_45aae7 = mb * tmp.t_b8931a;
-                tmp.t_60015b = tmp.t_3373ee * tmp.t_cfba88;
+                let t_9fcdce = tmp.t_141b5a * tmp.t_0d83b3;
+                let t_7bcca7 = mr * t_9fcdce;
+                let t_b8931a = l * tmp.t_0d83b3;
+                let t_45aae7 = mb * t_b8931a;
+                let t_60015b = tmp.t_3373ee * tmp.t_cfba88;
                 tmp.t_bbf1e8 = tmp.t_9cedab
                     + tmp.rod2_2_0_2_rod_across * tmp.rod2_2_2_dot;
-                tmp.t_f59a8e = (tmp.t_9bd8a7 + tmp.t_c00682
+                let t_f59a8e = (tmp.t_9bd8a7 + tmp.t_c00682
                     + tmp.rod2_2_0_2_rod_across * tmp.t_cfba88
                     + tmp._2_rod_across_ * tmp.rod2_2_2_dot * tmp.rod2_2_2_a2_dot)
                     * tmp.rod2_2_2 + tmp.t_0bdf6b * tmp.rod2_0_2_dot
                     + tmp.t_678f8a * tmp.t_bbf1e8 + tmp.t_df6236 * tmp.rod2_1_2_dot
-                    + tmp.t_a8874b * tmp.t_18c13d + tmp.t_7141cf * tmp.t_cd28f9
+                    + t_a8874b * tmp.t_18c13d + t_7141cf * tmp.t_cd28f9
                     + tmp.t_a4bf2f * tmp.t_5ebf94 + tmp.t_8f7bc0 * tmp.t_3c4e72
                     + tmp.t_a5af4b * tmp.t_9e0067 + tmp.t_dfdf38 * tmp.t_91344b
-                    + tmp.t_60015b + tmp.t_84db50 * tmp.t_9662d6
-                    + tmp.t_887546 * tmp.t_360bae + tmp.t_8d60ec * tmp.rod2_0_2
-                    + tmp.t_b1d101 * tmp.rod2_1_2 + tmp.t_b215a5 * tmp.rod2_2_2_a2_dot
-                    + l * tmp.t_45aae7 + tmp.t_141b5a * tmp.t_7bcca7
+                    + t_60015b + tmp.t_84db50 * tmp.t_9662d6
+                    + tmp.t_887546 * tmp.t_360bae + t_8d60ec * tmp.rod2_0_2
+                    + t_b1d101 * tmp.rod2_1_2 + tmp.t_b215a5 * tmp.rod2_2_2_a2_dot
+                    + l * t_45aae7 + tmp.t_141b5a * t_7bcca7
                     + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_2b758f
                     + tmp.rod2_2_0_rod2_1_0_rod_across * tmp.t_ed598e
                     + tmp.t_b74a9b * tmp.t_c9b22e + tmp.t_8da6c4 * tmp.t_e99ce6
                     + tmp.rod_across_rod2_2_0_sq * tmp.t_0d83b3
-                    + tmp.rod2_2_0_2_rod_across * tmp.t_d444e4;
-                tmp.t_14c199 = tmp.t_c3b851 * tmp.t_3c4e72 + tmp.t_d3a2ff * tmp.t_b773fa
+                    + tmp.rod2_2_0_2_rod_across * t_d444e4;
+                let t_14c199 = tmp.t_c3b851 * tmp.t_3c4e72 + tmp.t_d3a2ff * tmp.t_b773fa
                     + tmp.t_610228 * tmp.t_91344b + tmp.t_93b589 * tmp.t_3fc782
-                    + tmp.t_60015b + tmp.t_5faeec * tmp.t_a230fa
+                    + t_60015b + tmp.t_5faeec * tmp.t_a230fa
                     + tmp.t_684207 * tmp.t_8a25d2 + tmp.t_52f7b7 * tmp.t_d10f7e
-                    + tmp.t_c33072 * tmp.t_0e552e + tmp.t_ca965a * tmp.t_bc55b6
+                    + tmp.t_c33072 * tmp.t_0e552e + tmp.t_ca965a * t_bc55b6
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_c7f930
                     + tmp.shaft_0_0_0_rod_along * tmp.t_8c2f40
                     + tmp.shaft_0_1_dot_0_rod_along * tmp.rod2_0_0_dot
                     + tmp.shaft_0_0_dot_0_rod_along * tmp.rod2_1_0_dot
                     + tmp.rod_along_0_sq * tmp.a2_dot_rod2_2_2_dot;
                 tmp.t_43cfaa = tmp.rod2_2_2 * tmp.t_06e1fe;
-                tmp.t_4a9c80 = tmp.t_c3b851 * tmp.t_2b758f + tmp.t_610228 * tmp.t_ed598e
-                    + tmp.t_3373ee * tmp.t_0d83b3 + tmp.t_a9d79f * tmp.t_18c13d
-                    + tmp.t_70df35 * tmp.t_cd28f9 + tmp.t_84db50 * tmp.t_a230fa
-                    + tmp.t_887546 * tmp.t_8a25d2 + tmp.t_46fa0a * tmp.rod2_0_2
-                    + tmp.t_43cfaa * tmp.t_cfba88 + tmp.t_27e0fb * tmp.rod2_1_2
-                    + tmp.t_06e1fe * tmp.t_d444e4 + tmp.t_37daa0 * tmp.t_9e0067
+                let t_4a9c80 = tmp.t_c3b851 * tmp.t_2b758f + tmp.t_610228 * tmp.t_ed598e
+                    + tmp.t_3373ee * tmp.t_0d83b3 + t_a9d79f * tmp.t_18c13d
+                    + t_70df35 * tmp.t_cd28f9 + tmp.t_84db50 * tmp.t_a230fa
+                    + tmp.t_887546 * tmp.t_8a25d2 + t_46fa0a * tmp.rod2_0_2
+                    + tmp.t_43cfaa * tmp.t_cfba88 + t_27e0fb * tmp.rod2_1_2
+                    + tmp.t_06e1fe * t_d444e4 + tmp.t_37daa0 * tmp.t_9e0067
                     + tmp.t_ad6ee5 * tmp.t_5ebf94 + tmp.t_5faeec * tmp.t_d10f7e
-                    + tmp.t_684207 * tmp.t_0e552e + tmp.t_678f8a * tmp.t_bc55b6
+                    + tmp.t_684207 * tmp.t_0e552e + tmp.t_678f8a * t_bc55b6
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_3c4e72
                     + tmp.shaft_0_0_0_rod_along * tmp.t_91344b
                     + tmp.shaft_0_0_dot_0_rod_along * tmp.rod2_1_2_dot
                     + tmp.shaft_0_1_dot_0_rod_along * tmp.rod2_0_2_dot
                     + tmp.rod_along_0_sq * tmp.t_cfba88;
-                tmp.t_e5dbe9 = l * tmp.t_cfba88;
-                tmp.t_c6ddb7 = mb * tmp.t_e5dbe9;
-                tmp.t_eb17ed = tmp.t_141b5a * tmp.t_cfba88;
-                tmp.t_47aba3 = mr * tmp.t_eb17ed;
-                tmp.t_f57ba4 = tmp.t_ca965a * tmp.t_bbf1e8 + tmp.t_8f7bc0 * tmp.t_c7f930
+                let t_e5dbe9 = l * tmp.t_cfba88;
+                let t_c6ddb7 = mb * t_e5dbe9;
+                let t_eb17ed = tmp.t_141b5a * tmp.t_cfba88;
+                let t_47aba3 = mr * t_eb17ed;
+                let t_f57ba4 = tmp.t_ca965a * tmp.t_bbf1e8 + tmp.t_8f7bc0 * tmp.t_c7f930
                     + tmp.t_d3a2ff * tmp.t_60088a + tmp.t_dfdf38 * tmp.t_8c2f40
                     + tmp.t_93b589 * tmp.t_3a51b2
                     + tmp.t_3373ee * tmp.a2_dot_rod2_2_2_dot
                     + tmp.t_5faeec * tmp.t_9662d6 + tmp.t_684207 * tmp.t_360bae
                     + tmp.t_e0467a * tmp.t_3422ba + tmp.t_28f8ec * tmp.t_6f1caa
-                    + tmp.t_141b5a * tmp.t_47aba3 + l * tmp.t_c6ddb7
+                    + tmp.t_141b5a * t_47aba3 + l * t_c6ddb7
                     + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_3c4e72
                     + tmp.rod2_2_0_rod2_1_0_rod_across * tmp.t_91344b
                     + tmp.t_b74a9b * tmp.t_017a04 + tmp.t_8da6c4 * tmp.t_e437a9
                     + tmp.rod_across_rod2_2_0_sq * tmp.t_cfba88;
-                tmp.t_0be948 = l * tmp.t_8ad342;
-                tmp.t_79660e = mb * tmp.t_0be948;
-                tmp.t_bd8190 = mr * tmp.t_6e3654;
+                let t_0be948 = l * tmp.t_8ad342;
+                let t_79660e = mb * t_0be948;
+                let t_bd8190 = mr * tmp.t_6e3654;
                 tmp.t_f83013 = tmp.t_f071c6 * tmp.t_360bae + tmp.t_b74a9b * tmp.rod2_0_2
                     + (tmp.t_8da6c4 * tmp.rod2_1_2
                         + (tmp.t_d597fc * tmp.t_bbf1e8 + tmp.t_5736f3 * tmp.t_9662d6));
-                tmp.t_1d4a56 = tmp.t_f83013 + tmp.t_8f7bc0 * tmp.rod2_0_2_dot
+                let t_1d4a56 = tmp.t_f83013 + tmp.t_8f7bc0 * tmp.rod2_0_2_dot
                     + tmp.t_dfdf38 * tmp.rod2_1_2_dot + tmp.t_3373ee * tmp.rod2_2_2_dot
-                    + tmp.t_141b5a * tmp.t_bd8190 + l * tmp.t_79660e
+                    + tmp.t_141b5a * t_bd8190 + l * t_79660e
                     + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_5ebf94
                     + tmp.rod2_2_0_rod2_1_0_rod_across * tmp.t_9e0067
                     + tmp.rod_across_rod2_2_0_sq * tmp.t_8ad342;
-                tmp.mr_centre2_2_dot = mr * tmp.centre2_2_dot;
-                tmp.ball2_2_dot = l * tmp.rod2_2_2_dot;
-                tmp.mb_ball2_2_dot = mb * tmp.ball2_2_dot;
+                let mr_centre2_2_dot = mr * tmp.centre2_2_dot;
+                let ball2_2_dot = l * tmp.rod2_2_2_dot;
+                let mb_ball2_2_dot = mb * ball2_2_dot;
                 tmp.t_ceeaf6 = 0.5f64
                     * (tmp.t_9d5f2c * tmp.rod2_2_0
                         + tmp.t_adff59 * tmp.rod2_2_0_rod_across
                         + tmp.t_7cc6ae * tmp.rod2_2_0 + tmp.t_748a74 * tmp.rod2_2_0)
-                    + l * tmp.mb_ball2_2_dot + tmp.t_141b5a * tmp.mr_centre2_2_dot;
+                    + l * mb_ball2_2_dot + tmp.t_141b5a * mr_centre2_2_dot;
                 tmp.t_9cc7bc = 0.5f64
                     * (tmp.t_92c220 * 0f64 + tmp.t_808ed9 * 0f64
                         + tmp.t_04ae35 * tmp._0_rod_along_ + tmp.t_748a74 * 0f64);
-                tmp.t_03280f = tmp.t_ebd2da * tmp.t_4fb8db
+                let t_03280f = tmp.t_ebd2da * tmp.t_4fb8db
                     + (tmp.t_1afdb0 * tmp.t_49cc84 + tmp.t_ab2cfd * tmp.t_f4540a
                         + tmp.t_ccd277 * tmp.t_9cc7bc + tmp.rod2_0_0 * tmp.t_fc74f3
                         + tmp.rod2_1_0 * tmp.t_a22324 + tmp.rod2_2_0 * tmp.t_ceeaf6)
                         * a2_dot + tmp.t_822490 * tmp.t_49237c
                     + tmp.t_1afdb0 * tmp.t_284cb4 + tmp.t_ab2cfd * tmp.t_329320
-                    + tmp.t_fc049f * tmp.t_1d4a56 + tmp.t_ccd277 * tmp.t_f57ba4
+                    + tmp.t_fc049f * t_1d4a56 + tmp.t_ccd277 * t_f57ba4
                     + tmp.t_3e2364 * tmp.shaft_1_0_dot + tmp.t_556abf * tmp.shaft_0_0_dot
                     + tmp.rod2_0_2 * tmp.t_ad8b50 + tmp.rod2_1_2 * tmp.t_3f3d95
-                    + tmp.rod2_2_2 * tmp.t_4a9c80 + tmp.t_c9b22e * tmp.t_3c4e21
+                    + tmp.rod2_2_2 * t_4a9c80 + tmp.t_c9b22e * tmp.t_3c4e21
                     + tmp.t_e99ce6 * tmp.t_a250b0 + tmp.t_cd28f9 * tmp.t_eb6f1e
                     + tmp.t_cd28f9 * tmp.t_9c8c34 + tmp.t_18c13d * tmp.t_62cf10
-                    + tmp.t_18c13d * tmp.t_ff7a5e + tmp.t_d38956 * tmp.t_14c199
-                    + tmp.t_d38956 * tmp.t_f59a8e + tmp.t_e390e8 * tmp.t_4a0195;
-                tmp.t_eccd7c = tmp.t_141b5a * tmp.t_bf3250;
-                tmp.t_e9aa36 = tmp.t_141b5a * tmp.t_552ebf;
-                tmp.t_76559c = tmp.t_6f35cc * tmp.c_d2_dot;
-                tmp.t_5941de = tmp.t_141b5a * tmp.t_76559c;
-                tmp.t_82640b = tmp.t_6f35cc * tmp.k_d2_minus_d0;
-                tmp.t_4bcb69 = tmp.t_82640b + tmp.minus_mr_gravity_2;
-                tmp.t_2c3396 = tmp.t_141b5a * tmp.t_4bcb69 + tmp.l_minus_mb_gravity_2;
-                tmp.t_7499cf = 0.5f64
+                    + tmp.t_18c13d * tmp.t_ff7a5e + tmp.t_d38956 * t_14c199
+                    + tmp.t_d38956 * t_f59a8e + tmp.t_e390e8 * t_4a0195;
+                let t_eccd7c = tmp.t_141b5a * tmp.t_bf3250;
+                let t_e9aa36 = tmp.t_141b5a * tmp.t_552ebf;
+                let t_76559c = tmp.t_6f35cc * tmp.c_d2_dot;
+                let t_5941de = tmp.t_141b5a * t_76559c;
+                let t_82640b = tmp.t_6f35cc * tmp.k_d2_minus_d0;
+                let t_4bcb69 = t_82640b + minus_mr_gravity_2;
+                let t_2c3396 = tmp.t_141b5a * t_4bcb69 + l_minus_mb_gravity_2;
+                let t_7499cf = 0.5f64
                     * (tmp.t_9d5f2c * tmp.rod2_2_2_dot
                         + tmp.t_adff59 * tmp.rod_across_rod2_2_2_dot
                         + tmp.t_7cc6ae * tmp.rod2_2_2_dot
                         + tmp.t_748a74 * tmp.rod2_2_2_dot);
-                tmp.t_e5da36 = tmp.t_59c727 * tmp.t_bbf1e8 + tmp.t_3222f7 * tmp.t_ec6dfa
-                    + tmp.t_47fa60 * tmp.t_74f1ea + tmp.t_e287ff * tmp.t_bc55b6
+                let t_e5da36 = tmp.t_59c727 * tmp.t_bbf1e8 + tmp.t_3222f7 * tmp.t_ec6dfa
+                    + tmp.t_47fa60 * tmp.t_74f1ea + tmp.t_e287ff * t_bc55b6
                     + tmp.t_5736f3 * tmp.t_385496 + tmp.t_f071c6 * tmp.t_950f4a
                     + tmp.t_9beb4b * tmp.t_5ebf94 + tmp.t_71dfdf * tmp.t_9e0067
                     + tmp.rod2_0_2_rod_across * tmp.rod2_0_2_dot * tmp.rod2_2_2_dot
@@ -9883,73 +8425,73 @@ mod __lagrange_flyball_governor {
                     + rod_across * (tmp.rod2_2_2_dot * tmp.rod2_2_2_dot) * tmp.rod2_2_2;
                 tmp.t_40e0ef = tmp.t_5ebf94 * tmp.t_49cc84 + tmp.t_5ebf94 * tmp.t_4fb8db
                     + tmp.t_9e0067 * tmp.t_f4540a + tmp.t_9e0067 * tmp.t_49237c
-                    + tmp.t_8ad342 * tmp.t_9cc7bc + tmp.t_8ad342 * tmp.t_1d4a56
+                    + tmp.t_8ad342 * tmp.t_9cc7bc + tmp.t_8ad342 * t_1d4a56
                     + tmp.t_1afdb0 * tmp.t_cf082f + tmp.t_ab2cfd * tmp.t_b741ba
                     + tmp.t_abed50 * tmp.t_fc74f3 + tmp.t_8c8ab4 * tmp.t_a22324
                     + tmp.t_7f6cf4 * tmp.t_ceeaf6 + tmp.rod2_0_2 * tmp.t_6c3920
-                    + tmp.rod2_1_2 * tmp.t_95f476 + tmp.rod2_2_2 * tmp.t_e5da36
+                    + tmp.rod2_1_2 * tmp.t_95f476 + tmp.rod2_2_2 * t_e5da36
                     + tmp.rod2_0_2_dot * tmp.t_3c4e21 + tmp.rod2_1_2_dot * tmp.t_a250b0
-                    + tmp.rod2_2_2_dot * tmp.t_4a0195 + tmp.t_cd28f9 * tmp.t_61b36e
+                    + tmp.rod2_2_2_dot * t_4a0195 + tmp.t_cd28f9 * tmp.t_61b36e
                     + tmp.t_cd28f9 * tmp.t_42beec + tmp.t_18c13d * tmp.t_bb322f
-                    + tmp.t_18c13d * tmp.t_2b4be2 + tmp.t_d38956 * tmp.t_7499cf
+                    + tmp.t_18c13d * tmp.t_2b4be2 + tmp.t_d38956 * t_7499cf
                     - (tmp.t_1afdb0 * tmp.t_1d693e + tmp.t_ab2cfd * tmp.t_8c4e5b
-                        + tmp.t_ccd277 * tmp.t_2c3396)
+                        + tmp.t_ccd277 * t_2c3396)
                     - (tmp.t_1afdb0 * tmp.t_60ed48 + tmp.t_ab2cfd * tmp.t_1d52b9
-                        + tmp.t_ccd277 * tmp.t_5941de) - tmp.t_cd28f9 * tmp.t_742fb7
+                        + tmp.t_ccd277 * t_5941de) - tmp.t_cd28f9 * tmp.t_742fb7
                     - tmp.t_cd28f9 * tmp.t_2ca2d6 - tmp.t_18c13d * tmp.t_201989
-                    - tmp.t_18c13d * tmp.t_16906b - tmp.t_d38956 * tmp.t_e9aa36
-                    - tmp.t_d38956 * tmp.t_eccd7c - tmp.t_03280f;
-                tmp.t_35b329 = tmp.t_141b5a * tmp.t_a7a68f;
-                tmp.t_52a1e2 = mr * tmp.t_35b329;
-                tmp.t_ba26d5 = l * tmp.t_a7a68f;
-                tmp.t_850119 = mb * tmp.t_ba26d5;
-                tmp.t_641d61 = tmp.t_3373ee * tmp.t_13ae80;
-                tmp.t_7a964b = (tmp.t_ae45aa + tmp.t_61e564
+                    - tmp.t_18c13d * tmp.t_16906b - tmp.t_d38956 * t_e9aa36
+                    - tmp.t_d38956 * t_eccd7c - t_03280f;
+                let t_35b329 = tmp.t_141b5a * tmp.t_a7a68f;
+                let t_52a1e2 = mr * t_35b329;
+                let t_ba26d5 = l * tmp.t_a7a68f;
+                let t_850119 = mb * t_ba26d5;
+                let t_641d61 = tmp.t_3373ee * tmp.t_13ae80;
+                let t_7a964b = (tmp.t_ae45aa + tmp.t_61e564
                     + tmp.rod2_2_0_2_rod_across * tmp.t_13ae80) * tmp.rod2_2_2
                     + tmp.t_8f7bc0 * tmp.t_369958 + tmp.t_dfdf38 * tmp.t_1ddb68
-                    + tmp.t_641d61 + tmp.t_199f33 * tmp.rod2_2_0_0_plus_rod2_2_0_0
-                    + tmp.t_e413a9 * tmp.rod2_2_0_0_plus_rod2_2_0_0 + l * tmp.t_850119
-                    + tmp.t_141b5a * tmp.t_52a1e2
+                    + t_641d61 + tmp.t_199f33 * tmp.rod2_2_0_0_plus_rod2_2_0_0
+                    + tmp.t_e413a9 * tmp.rod2_2_0_0_plus_rod2_2_0_0 + l * t_850119
+                    + tmp.t_141b5a * t_52a1e2
                     + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_690499
                     + tmp.rod2_2_0_rod2_1_0_rod_across * tmp.t_35d1d1
                     + tmp.rod2_2_0_rod_across * tmp.t_bdd664
                     + tmp.rod2_2_0_rod_across * tmp.t_b6eb28
                     + tmp.rod_across_rod2_2_0_sq * tmp.t_a7a68f;
-                tmp.t_df0252 = tmp.t_c3b851 * tmp.t_369958 + tmp.t_340dee * tmp.t_b773fa
+                let t_df0252 = tmp.t_c3b851 * tmp.t_369958 + tmp.t_340dee * tmp.t_b773fa
                     + tmp.t_610228 * tmp.t_1ddb68 + tmp.t_672336 * tmp.t_3fc782
-                    + tmp.t_641d61 + tmp._0_shaft_0_1_rod_along_ * tmp.t_9485a7
+                    + t_641d61 + tmp._0_shaft_0_1_rod_along_ * tmp.t_9485a7
                     + tmp.shaft_0_0_0_rod_along * tmp.t_460658
                     + tmp.rod_along_0_sq * tmp.rod2_2_2_a2_ddot;
-                tmp.t_4940d6 = tmp.t_c3b851 * tmp.t_690499 + tmp.t_610228 * tmp.t_35d1d1
+                let t_4940d6 = tmp.t_c3b851 * tmp.t_690499 + tmp.t_610228 * tmp.t_35d1d1
                     + tmp.t_3373ee * tmp.t_a7a68f + tmp.t_06e1fe * tmp.t_723339
-                    + tmp.t_7e963c * tmp.t_cd28f9 + tmp.t_06e1fe * tmp.t_bdd664
+                    + t_7e963c * tmp.t_cd28f9 + tmp.t_06e1fe * tmp.t_bdd664
                     + tmp.t_43cfaa * tmp.t_13ae80 + tmp.t_06e1fe * tmp.t_b6eb28
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_369958
                     + tmp.shaft_0_0_0_rod_along * tmp.t_1ddb68
                     + tmp.rod_along_0_sq * tmp.t_13ae80;
-                tmp.t_205fb3 = l * tmp.t_13ae80;
-                tmp.t_8f5fa3 = mb * tmp.t_205fb3;
-                tmp.t_1f96cf = tmp.t_141b5a * tmp.t_13ae80;
-                tmp.t_e950f9 = mr * tmp.t_1f96cf;
-                tmp.t_d24da5 = tmp.t_8f7bc0 * tmp.t_9485a7 + tmp.t_340dee * tmp.t_60088a
+                let t_205fb3 = l * tmp.t_13ae80;
+                let t_8f5fa3 = mb * t_205fb3;
+                let t_1f96cf = tmp.t_141b5a * tmp.t_13ae80;
+                let t_e950f9 = mr * t_1f96cf;
+                let t_d24da5 = tmp.t_8f7bc0 * tmp.t_9485a7 + tmp.t_340dee * tmp.t_60088a
                     + tmp.t_dfdf38 * tmp.t_460658 + tmp.t_672336 * tmp.t_3a51b2
-                    + tmp.t_3373ee * tmp.rod2_2_2_a2_ddot + tmp.t_141b5a * tmp.t_e950f9
-                    + l * tmp.t_8f5fa3 + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_369958
+                    + tmp.t_3373ee * tmp.rod2_2_2_a2_ddot + tmp.t_141b5a * t_e950f9
+                    + l * t_8f5fa3 + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_369958
                     + tmp.rod2_2_0_rod2_1_0_rod_across * tmp.t_1ddb68
                     + tmp.rod_across_rod2_2_0_sq * tmp.t_13ae80;
                 tmp.t_72352d = tmp.t_1afdb0 * tmp.t_76e38d + tmp.t_ab2cfd * tmp.t_a63f6c
-                    + tmp.t_ccd277 * tmp.t_d24da5 + tmp.rod2_0_2 * tmp.t_57a3ff
-                    + tmp.rod2_1_2 * tmp.t_b24cd9 + tmp.rod2_2_2 * tmp.t_4940d6
+                    + tmp.t_ccd277 * t_d24da5 + tmp.rod2_0_2 * tmp.t_57a3ff
+                    + tmp.rod2_1_2 * tmp.t_b24cd9 + tmp.rod2_2_2 * t_4940d6
                     + tmp.t_cd28f9 * tmp.t_43c8ce + tmp.t_cd28f9 * tmp.t_d2a754
                     + tmp.t_18c13d * tmp.t_bc752c + tmp.t_18c13d * tmp.t_b99c0e
-                    + tmp.t_d38956 * tmp.t_df0252 + tmp.t_d38956 * tmp.t_7a964b;
+                    + tmp.t_d38956 * t_df0252 + tmp.t_d38956 * t_7a964b;
                 tmp.t_9394b5 = -(2f64 * tmp.shaft_1_0_dot);
-                tmp.t_bab46f = tmp.t_f8d629 * tmp.t_9394b5;
+                let t_bab46f = tmp.t_f8d629 * tmp.t_9394b5;
                 tmp.t_452eac = tmp.t_cbd5a0 * tmp.t_9394b5 + tmp.t_a0a163 + tmp.t_a0a163;
-                tmp.t_a67776 = tmp.t_141b5a * tmp.t_452eac + tmp.t_bab46f;
-                tmp.t_383f1a = mr * tmp.t_a67776;
-                tmp.t_1e39e7 = l * tmp.t_452eac + tmp.t_bab46f;
-                tmp.t_52752f = mb * tmp.t_1e39e7;
+                let t_a67776 = tmp.t_141b5a * tmp.t_452eac + t_bab46f;
+                tmp.t_383f1a = mr * t_a67776;
+                let t_1e39e7 = l * tmp.t_452eac + t_bab46f;
+                tmp.t_52752f = mb * t_1e39e7;
                 tmp.t_04f83d = tmp.t_52752f + tmp.t_383f1a;
                 tmp.t_703edb = tmp.t_f7660f + tmp.t_f7660f + tmp.t_f65526 * tmp.t_9394b5;
                 tmp.t_2c36f1 = -(2f64 * tmp.phi_dot_shaft_1_0);
@@ -9987,10 +8529,10 @@ mod __lagrange_flyball_governor {
                 let phi_ddot = q_ddot[0];
                 let a1_ddot = q_ddot[2];
                 let a2_ddot = q_ddot[3];
-                tmp.t_b9329a = tmp.t_141b5a * tmp.t_703edb + tmp.t_0ca10a;
-                tmp.t_cf1c61 = mr * tmp.t_b9329a;
-                tmp.t_117bdd = l * tmp.t_703edb + tmp.t_0ca10a;
-                tmp.t_89b553 = mb * tmp.t_117bdd;
+                let t_b9329a = tmp.t_141b5a * tmp.t_703edb + tmp.t_0ca10a;
+                let t_cf1c61 = mr * t_b9329a;
+                let t_117bdd = l * tmp.t_703edb + tmp.t_0ca10a;
+                let t_89b553 = mb * t_117bdd;
                 tmp.t_8af64d = 0.5f64 * tmp.t_9394b5;
                 tmp.t_38ba5d = tmp.t_9fa0df * tmp.t_2c36f1 - tmp.t_92a7d5 - tmp.t_92a7d5;
                 tmp._2_phi_dot_shaft_1_0_ = 2f64 * tmp.phi_dot_shaft_1_0;
@@ -10001,8 +8543,8 @@ mod __lagrange_flyball_governor {
                     + tmp.t_01b728 * tmp.t_1b6ee0
                     + tmp.t_f2398d * tmp._2_phi_dot_shaft_1_0_
                     + tmp.t_ff7383 * tmp.t_38ba5d + tmp.t_8af64d * tmp.t_0e6732
-                    + tmp.t_218618 * tmp.t_3208d9 + l * tmp.t_89b553
-                    + tmp.t_141b5a * tmp.t_cf1c61
+                    + tmp.t_218618 * tmp.t_3208d9 + l * t_89b553
+                    + tmp.t_141b5a * t_cf1c61
                     + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_3f46f0
                     + tmp.rod_across_rod1_0_0_sq * tmp.t_703edb
                     + tmp.t_74077c * tmp.t_cd2d90;
@@ -10020,7 +8562,7 @@ mod __lagrange_flyball_governor {
                     + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_95ea76
                     + tmp.rod_across_rod2_0_0_sq * tmp.t_452eac
                     + tmp.t_30be45 * tmp.t_56f0fc;
-                tmp.t_3786d8 = tmp.t_89b553 + tmp.t_cf1c61;
+                let t_3786d8 = t_89b553 + t_cf1c61;
                 tmp.t_bc2d5c = tmp.t_1dfbe9 * tmp.t_cd2d90 + tmp.t_91a9c8
                     + tmp.t_e87598 * tmp.shaft_0_1 + tmp.t_f66461 * tmp.minus_shaft_0_0
                     + tmp.t_d54cb0 * tmp.t_3208d9 + tmp.t_01b728 * tmp.t_703edb
@@ -10033,27 +8575,27 @@ mod __lagrange_flyball_governor {
                     + tmp.t_470962 * tmp.t_3208d9 + tmp.t_d656a5 * tmp.t_7706d2
                     + tmp.t_e5bfb9 * tmp.t_effb35
                     + tmp.rod_along_shaft_0_1_sq * tmp.t_204f5c;
-                tmp.t_c432aa = l * tmp.t_56f0fc + tmp.t_2a36bf;
-                tmp.t_84cc8e = mb * tmp.t_c432aa;
-                tmp.t_e72e7e = mr * tmp.t_c7dc9a;
+                let t_c432aa = l * tmp.t_56f0fc + tmp.t_2a36bf;
+                let t_84cc8e = mb * t_c432aa;
+                let t_e72e7e = mr * tmp.t_c7dc9a;
                 tmp.t_f120bb = tmp.t_f086d5 * tmp.t_b6a442 + tmp.t_3ec4c6 * tmp.t_352246
                     + tmp.t_b3bac5 * tmp.t_3376bf + tmp.t_d656a5 * tmp.t_5a833e
-                    + tmp.t_141b5a * tmp.t_e72e7e + l * tmp.t_84cc8e
+                    + tmp.t_141b5a * t_e72e7e + l * t_84cc8e
                     + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_e4f495
                     + tmp.rod_across_rod2_0_0_sq * tmp.t_56f0fc;
                 tmp.t_6ed028 = tmp.t_f086d5 * tmp.t_56f0fc + tmp.t_3ec4c6 * tmp.t_8ca52a
                     + tmp.t_702a0a * tmp.t_e4f495 + tmp.t_d656a5 * tmp.t_8d2b66
                     + tmp.t_e5bfb9 * tmp.t_3376bf
                     + tmp.rod_along_shaft_0_1_sq * tmp.t_b6a442;
-                tmp.t_94ee30 = l * tmp.t_cd2d90 + tmp.t_f31144;
-                tmp.t_897794 = mb * tmp.t_94ee30;
-                tmp.t_4d3f08 = mr * tmp.t_0fda51;
+                let t_94ee30 = l * tmp.t_cd2d90 + tmp.t_f31144;
+                let t_897794 = mb * t_94ee30;
+                let t_4d3f08 = mr * tmp.t_0fda51;
                 tmp.t_a7c146 = tmp.t_01b728 * tmp.t_204f5c + tmp.t_3ec4c6 * tmp.t_bf92aa
                     + tmp.t_ff7383 * tmp.t_effb35 + tmp.t_d656a5 * tmp.t_0e6732
-                    + tmp.t_141b5a * tmp.t_4d3f08 + l * tmp.t_897794
+                    + tmp.t_141b5a * t_4d3f08 + l * t_897794
                     + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_3208d9
                     + tmp.rod_across_rod1_0_0_sq * tmp.t_cd2d90;
-                tmp.t_3e4994 = tmp.t_5406e5 * tmp.t_a7c146 + tmp.t_220483 * tmp.t_6ed028
+                let t_3e4994 = tmp.t_5406e5 * tmp.t_a7c146 + tmp.t_220483 * tmp.t_6ed028
                     + (-tmp.t_40cf4d * tmp.t_f120bb - tmp.t_a37c39 * tmp.t_37891e);
                 tmp.t_9d05fb = tmp.t_28b035 * tmp.t_56f0fc + tmp.t_2aed8c
                     + tmp.t_f9a5dd * tmp.shaft_0_1 + tmp.t_66940c * tmp.minus_shaft_0_0
@@ -10063,14 +8605,14 @@ mod __lagrange_flyball_governor {
                     + tmp.t_5d529f * tmp.t_3376bf + tmp.t_e5bfb9 * tmp.t_2f7157
                     + tmp.rod_along_shaft_0_1_sq * tmp.t_0e36de
                     + tmp.t_a89a3b * tmp.t_b6a442;
-                tmp.t_81aed9 = tmp.t_8572af + tmp.t_9efe95 * tmp.shaft_0_0
-                    + tmp.t_7d4e45 * tmp.t_9d05fb + tmp.t_3e4994
-                    + tmp.t_9fa0df * tmp.t_bc2d5c + tmp.t_08c54f * tmp.t_3786d8
+                let t_81aed9 = tmp.t_8572af + tmp.t_9efe95 * tmp.shaft_0_0
+                    + tmp.t_7d4e45 * tmp.t_9d05fb + t_3e4994
+                    + tmp.t_9fa0df * tmp.t_bc2d5c + tmp.t_08c54f * t_3786d8
                     + tmp.t_5bbc63 * tmp.t_2c36f1
                     + tmp.slider_inertia_shaft_0_1_sq * tmp.t_9394b5
                     + tmp.t_cbd5a0 * tmp.t_8d143f + tmp.t_f65526 * tmp.t_34f0ef
                     + tmp.t_2ddc10 * tmp.shaft_0_1 + tmp.t_f8d629 * tmp.t_04f83d;
-                tmp.t_7b6543 = tmp.t_4541b4 * tmp.t_cd2d90 + tmp.t_717e1f
+                let t_7b6543 = tmp.t_4541b4 * tmp.t_cd2d90 + tmp.t_717e1f
                     + tmp.t_e87598 * tmp.t_204f5c + tmp.t_1f5c66 * tmp.t_3208d9
                     + tmp.t_7c179a * tmp.t_effb35 + tmp.t_afa576 * tmp.minus_shaft_0_0
                     + tmp.t_99d9a2 * tmp.shaft_0_1 + tmp.t_fc7a5f * tmp.t_56f0fc
@@ -10083,7 +8625,7 @@ mod __lagrange_flyball_governor {
                     + tmp.t_16017c * tmp.t_452eac + tmp.t_2a91ae * tmp.t_0e36de
                     + tmp.t_da9a83 * tmp.t_95ea76 + tmp.t_f4a6a3 * tmp.t_2f7157
                     + tmp.shaft_0_1 * tmp.t_b91685;
-                tmp.t_8c1f0f = tmp.t_372a45 * tmp.t_cd2d90 + tmp.t_62e383
+                let t_8c1f0f = tmp.t_372a45 * tmp.t_cd2d90 + tmp.t_62e383
                     + tmp.t_f66461 * tmp.t_204f5c + tmp.t_aae80e * tmp.t_3208d9
                     + tmp.t_1d3ce8 * tmp.t_effb35 + tmp.t_d27df1 * tmp.minus_shaft_0_0
                     + tmp.t_a23bd6 * tmp.shaft_0_1 + tmp.t_944e11 * tmp.t_56f0fc
@@ -10095,24 +8637,24 @@ mod __lagrange_flyball_governor {
                     + tmp.t_e558bb * tmp.shaft_0_1 + tmp.t_fccbb6 * tmp.t_452eac
                     + tmp.t_308b7f * tmp.t_0e36de + tmp.t_99d1c8 * tmp.t_95ea76
                     + tmp.t_c905b6 * tmp.t_2f7157 + tmp.minus_shaft_0_0 * tmp.t_85b722;
-                tmp.t_9e88f7 = l * tmp.t_e4f495 + tmp.t_f70806;
-                tmp.t_0153a7 = mb * tmp.t_9e88f7;
-                tmp.t_e28fef = mr * tmp.t_90b977;
-                tmp.t_ef373b = tmp.t_e28fef + tmp.t_0153a7;
-                tmp.t_4b6303 = l * tmp.t_3208d9 + tmp.t_725afb;
-                tmp.t_5498e1 = mb * tmp.t_4b6303;
-                tmp.t_875592 = mr * tmp.t_027657;
+                let t_9e88f7 = l * tmp.t_e4f495 + tmp.t_f70806;
+                let t_0153a7 = mb * t_9e88f7;
+                let t_e28fef = mr * tmp.t_90b977;
+                let t_ef373b = t_e28fef + t_0153a7;
+                let t_4b6303 = l * tmp.t_3208d9 + tmp.t_725afb;
+                let t_5498e1 = mb * t_4b6303;
+                let t_875592 = mr * tmp.t_027657;
                 tmp.t_3e49b5 = tmp.t_470962 * tmp.t_204f5c + tmp.t_3ec4c6 * tmp.t_587656
                     + tmp.t_f7bcf7 * tmp.t_effb35 + tmp.t_d656a5 * tmp.t_e34336
-                    + tmp.t_141b5a * tmp.t_875592 + l * tmp.t_5498e1
+                    + tmp.t_141b5a * t_875592 + l * t_5498e1
                     + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_cd2d90
                     + tmp.rod_across_rod1_1_0_sq * tmp.t_3208d9;
                 tmp.t_2dfc29 = tmp.t_702a0a * tmp.t_b6a442 + tmp.t_3ec4c6 * tmp.t_409c2a
                     + tmp.t_0ac70e * tmp.t_3376bf + tmp.t_d656a5 * tmp.t_c2b8b2
-                    + tmp.t_141b5a * tmp.t_e28fef + l * tmp.t_0153a7
+                    + tmp.t_141b5a * t_e28fef + l * t_0153a7
                     + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_56f0fc
                     + tmp.rod_across_rod2_1_0_sq * tmp.t_e4f495;
-                tmp.t_1b1a19 = tmp.t_875592 + tmp.t_5498e1;
+                let t_1b1a19 = t_875592 + t_5498e1;
                 tmp.t_4896bf = tmp.t_ff7383 * tmp.t_cd2d90 + tmp.t_3ec4c6 * tmp.t_80a802
                     + tmp.t_f7bcf7 * tmp.t_3208d9 + tmp.t_d656a5 * tmp.t_1a219a
                     + tmp.t_e5bfb9 * tmp.t_204f5c
@@ -10121,55 +8663,54 @@ mod __lagrange_flyball_governor {
                     + tmp.t_0ac70e * tmp.t_e4f495 + tmp.t_d656a5 * tmp.t_1296d2
                     + tmp.t_e5bfb9 * tmp.t_b6a442
                     + tmp.rod_along_shaft_0_0_sq * tmp.t_3376bf;
-                tmp.t_3057b9 = tmp.t_7d4e45 * tmp.t_926029 + tmp.t_9fa0df * tmp.t_4896bf
-                    + tmp.t_08c54f * tmp.t_1b1a19 + tmp.t_5bbc63 * tmp.shaft_0_1
+                let t_3057b9 = tmp.t_7d4e45 * tmp.t_926029 + tmp.t_9fa0df * tmp.t_4896bf
+                    + tmp.t_08c54f * t_1b1a19 + tmp.t_5bbc63 * tmp.shaft_0_1
                     + tmp.shaft_0_0_slider_inertia * tmp.shaft_0_0_sq
                     + tmp.t_cbd5a0 * tmp.t_2dfc29 + tmp.t_f65526 * tmp.t_3e49b5
-                    + tmp.t_f8d629 * tmp.t_ef373b;
-                tmp.t_df2915 = tmp.t_7995c6 * tmp.minus_shaft_0_0
+                    + tmp.t_f8d629 * t_ef373b;
+                let t_df2915 = tmp.t_7995c6 * tmp.minus_shaft_0_0
                     + tmp.t_d9026b * tmp.shaft_0_1 + tmp.t_65d39d * tmp.t_0e6732
                     + tmp.t_84a01d * tmp.t_7706d2 + tmp.t_58dfe7 * tmp.t_e34336
                     + tmp.t_a5a0b5 * tmp.t_1a219a + tmp.t_77bd7a * tmp.t_5a833e
                     + tmp.t_612986 * tmp.t_8d2b66 + tmp.t_276753 * tmp.t_c2b8b2
                     + tmp.t_deef0a * tmp.t_1296d2;
-                tmp.t_4aea44 = tmp.t_e72e7e + tmp.t_84cc8e;
-                tmp.t_8c408f = tmp.t_4d3f08 + tmp.t_897794;
-                tmp.t_088cd3 = tmp.t_7d4e45 * tmp.t_6ed028 + tmp.t_9fa0df * tmp.t_37891e
-                    + tmp.t_08c54f * tmp.t_8c408f + tmp.t_5bbc63 * tmp.shaft_0_0
+                let t_4aea44 = t_e72e7e + t_84cc8e;
+                let t_8c408f = t_4d3f08 + t_897794;
+                let t_088cd3 = tmp.t_7d4e45 * tmp.t_6ed028 + tmp.t_9fa0df * tmp.t_37891e
+                    + tmp.t_08c54f * t_8c408f + tmp.t_5bbc63 * tmp.shaft_0_0
                     + tmp.shaft_0_1_slider_inertia * tmp.shaft_0_1_sq
                     + tmp.t_cbd5a0 * tmp.t_f120bb + tmp.t_f65526 * tmp.t_a7c146
-                    + tmp.t_f8d629 * tmp.t_4aea44;
-                tmp.t_a3359d = tmp.t_7995c6 * tmp.shaft_0_1
+                    + tmp.t_f8d629 * t_4aea44;
+                let t_a3359d = tmp.t_7995c6 * tmp.shaft_0_1
                     + tmp.t_4d456b * tmp.minus_shaft_0_0 + tmp.t_65d39d * tmp.t_bf92aa
                     + tmp.t_84a01d * tmp.t_ed8166 + tmp.t_58dfe7 * tmp.t_587656
                     + tmp.t_a5a0b5 * tmp.t_80a802 + tmp.t_77bd7a * tmp.t_352246
                     + tmp.t_612986 * tmp.t_8ca52a + tmp.t_276753 * tmp.t_409c2a
                     + tmp.t_deef0a * tmp.t_a4967e;
-                tmp.t_2fb771 = tmp.phi_dot_shaft_1_0 * tmp.t_a3359d
+                let t_2fb771 = tmp.phi_dot_shaft_1_0 * t_a3359d
                     + tmp.shaft_1_0 * tmp.t_4336d8
-                    + (-tmp.shaft_1_0_dot * tmp.t_088cd3
-                        - tmp.shaft_1_0_dot * tmp.t_df2915)
+                    + (-tmp.shaft_1_0_dot * t_088cd3 - tmp.shaft_1_0_dot * t_df2915)
                     + (-tmp.shaft_0_0 * tmp.t_7c7ed6 - tmp.shaft_0_0 * tmp.t_feca46
-                        + (-tmp.phi_dot_shaft_1_0 * tmp.t_3057b9
+                        + (-tmp.phi_dot_shaft_1_0 * t_3057b9
                             - tmp.shaft_1_0 * tmp.t_2514fe));
-                tmp.t_47dd92 = tmp.t_f8d629 * tmp.t_2c36f1;
-                tmp.t_bd2765 = tmp.t_141b5a * tmp.t_95ea76 + tmp.t_47dd92;
-                tmp.t_495edd = mr * tmp.t_bd2765;
-                tmp.t_856e0a = l * tmp.t_95ea76 + tmp.t_47dd92;
-                tmp.t_ddaf2b = mb * tmp.t_856e0a;
-                tmp.t_d4d3e1 = tmp.t_ddaf2b + tmp.t_495edd;
-                tmp.t_7cc0ff = tmp.t_08c54f * tmp.t_2c36f1;
-                tmp.t_30bea8 = tmp.t_141b5a * tmp.t_3f46f0 + tmp.t_7cc0ff;
-                tmp.t_6ad610 = mr * tmp.t_30bea8;
-                tmp.t_77db6d = l * tmp.t_3f46f0 + tmp.t_7cc0ff;
-                tmp.t_3d1120 = mb * tmp.t_77db6d;
+                let t_47dd92 = tmp.t_f8d629 * tmp.t_2c36f1;
+                let t_bd2765 = tmp.t_141b5a * tmp.t_95ea76 + t_47dd92;
+                let t_495edd = mr * t_bd2765;
+                let t_856e0a = l * tmp.t_95ea76 + t_47dd92;
+                let t_ddaf2b = mb * t_856e0a;
+                let t_d4d3e1 = t_ddaf2b + t_495edd;
+                let t_7cc0ff = tmp.t_08c54f * tmp.t_2c36f1;
+                let t_30bea8 = tmp.t_141b5a * tmp.t_3f46f0 + t_7cc0ff;
+                let t_6ad610 = mr * t_30bea8;
+                let t_77db6d = l * tmp.t_3f46f0 + t_7cc0ff;
+                let t_3d1120 = mb * t_77db6d;
                 tmp.t_0e639a = tmp.t_d54cb0 * tmp.t_204f5c + tmp.t_535828
                     + tmp.t_aae80e * tmp.minus_shaft_0_0 + tmp.t_1f5c66 * tmp.shaft_0_1
                     + tmp.t_2c46a1 * tmp.t_effb35 + tmp.t_218618 * tmp.t_cd2d90
                     + tmp.t_470962 * tmp.t_1b6ee0
                     + tmp.t_cdf576 * tmp._2_phi_dot_shaft_1_0_
                     + tmp.t_f7bcf7 * tmp.t_38ba5d + tmp.t_8af64d * tmp.t_e34336
-                    + l * tmp.t_3d1120 + tmp.t_141b5a * tmp.t_6ad610
+                    + l * t_3d1120 + tmp.t_141b5a * t_6ad610
                     + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_703edb
                     + tmp.rod_across_rod1_1_0_sq * tmp.t_3f46f0
                     + tmp.t_8e62f3 * tmp.t_3208d9;
@@ -10179,11 +8720,11 @@ mod __lagrange_flyball_governor {
                     + tmp.t_702a0a * tmp.t_0e36de
                     + tmp.t_99d1c8 * tmp._2_phi_dot_shaft_1_0_
                     + tmp.t_0ac70e * tmp.t_2f7157 + tmp.t_8af64d * tmp.t_c2b8b2
-                    + l * tmp.t_ddaf2b + tmp.t_141b5a * tmp.t_495edd
+                    + l * t_ddaf2b + tmp.t_141b5a * t_495edd
                     + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_452eac
                     + tmp.rod_across_rod2_1_0_sq * tmp.t_95ea76
                     + tmp.t_a14353 * tmp.t_e4f495;
-                tmp.t_c90b9e = tmp.t_3d1120 + tmp.t_6ad610;
+                let t_c90b9e = t_3d1120 + t_6ad610;
                 tmp.t_a61353 = tmp.t_646999 * tmp.t_cd2d90 + tmp.t_99ac74
                     + tmp.t_1d3ce8 * tmp.minus_shaft_0_0 + tmp.t_2c46a1 * tmp.t_3208d9
                     + tmp.t_7c179a * tmp.shaft_0_1 + tmp.t_ff7383 * tmp.t_703edb
@@ -10193,7 +8734,7 @@ mod __lagrange_flyball_governor {
                     + tmp.t_e5bfb9 * tmp.t_1b6ee0
                     + tmp.rod_along_shaft_0_0_sq * tmp.t_38ba5d
                     + tmp.t_8634e4 * tmp.t_effb35;
-                tmp.t_374c19 = tmp.t_5406e5 * tmp.t_3e49b5 + tmp.t_220483 * tmp.t_926029
+                let t_374c19 = tmp.t_5406e5 * tmp.t_3e49b5 + tmp.t_220483 * tmp.t_926029
                     + (-tmp.t_40cf4d * tmp.t_2dfc29 - tmp.t_a37c39 * tmp.t_4896bf);
                 tmp.t_7c30a2 = tmp.t_145d6d * tmp.t_56f0fc + tmp.t_5706f6
                     + tmp.t_59b3be * tmp.minus_shaft_0_0 + tmp.t_9bb205 * tmp.t_e4f495
@@ -10204,25 +8745,25 @@ mod __lagrange_flyball_governor {
                     + tmp.t_e5bfb9 * tmp.t_0e36de
                     + tmp.rod_along_shaft_0_0_sq * tmp.t_2f7157
                     + tmp.t_8634e4 * tmp.t_3376bf;
-                tmp.t_2ab89d = tmp.t_63000b + tmp.t_9efe95 * tmp.shaft_0_1
-                    + tmp.t_7d4e45 * tmp.t_7c30a2 + tmp.t_374c19
-                    + tmp.t_9fa0df * tmp.t_a61353 + tmp.t_08c54f * tmp.t_c90b9e
+                let t_2ab89d = tmp.t_63000b + tmp.t_9efe95 * tmp.shaft_0_1
+                    + tmp.t_7d4e45 * tmp.t_7c30a2 + t_374c19
+                    + tmp.t_9fa0df * tmp.t_a61353 + tmp.t_08c54f * t_c90b9e
                     + tmp.t_5bbc63 * tmp.t_9394b5
                     + tmp.slider_inertia_shaft_0_0_sq * tmp.t_2c36f1
                     + tmp.t_cbd5a0 * tmp.t_19a22b + tmp.t_f65526 * tmp.t_0e639a
                     + tmp._2_shaft_0_0_dot_ * tmp.shaft_0_0_slider_inertia
-                        * tmp.shaft_0_0 + tmp.t_f8d629 * tmp.t_d4d3e1;
-                tmp.t_2a2d39 = tmp.shaft_0_0 * tmp.t_2ab89d + tmp.t_2fb771
-                    - tmp.shaft_0_0 * tmp.t_8c1f0f - tmp.shaft_1_0 * tmp.t_7b6543
-                    - tmp.shaft_1_0 * tmp.t_81aed9;
-                tmp.t_5424c2 = tmp.t_deef0a * tmp.t_413ca8 + tmp.t_77bd7a * tmp.t_522dd6
+                        * tmp.shaft_0_0 + tmp.t_f8d629 * t_d4d3e1;
+                let t_2a2d39 = tmp.shaft_0_0 * t_2ab89d + t_2fb771
+                    - tmp.shaft_0_0 * t_8c1f0f - tmp.shaft_1_0 * t_7b6543
+                    - tmp.shaft_1_0 * t_81aed9;
+                let t_5424c2 = tmp.t_deef0a * tmp.t_413ca8 + tmp.t_77bd7a * tmp.t_522dd6
                     + tmp.t_3ec4c6 * tmp.t_83f9fa + tmp.t_276753 * tmp.t_b3dbfe
                     + tmp.t_cf67e4 + tmp.t_de7e34 * tmp.t_b6a442;
-                tmp.t_c591ca = tmp.t_a5a0b5 * tmp.t_5789f4 + tmp.t_65d39d * tmp.t_b1037e
+                let t_c591ca = tmp.t_a5a0b5 * tmp.t_5789f4 + tmp.t_65d39d * tmp.t_b1037e
                     + tmp.t_3ec4c6 * tmp.t_7d38ca + tmp.t_58dfe7 * tmp.t_6b9766
                     + tmp.t_fe7080 + tmp.t_c48139 * tmp.t_204f5c;
-                tmp.t_238eb5 = tmp.t_800f44 * tmp.shaft_0_0 + tmp.t_cf8694 + tmp.t_c591ca
-                    + tmp.t_5424c2;
+                let t_238eb5 = tmp.t_800f44 * tmp.shaft_0_0 + tmp.t_cf8694 + t_c591ca
+                    + t_5424c2;
                 tmp.t_249f54 = tmp.t_3ec4c6 * tmp.t_1850e0 + tmp.t_990198
                     + tmp.t_84a01d * tmp.t_1cd8fa + tmp.t_58dfe7 * tmp.t_3be2c6
                     + tmp.t_a5a0b5 * tmp.t_714d4a + tmp.t_1de740 * tmp.shaft_0_1;
@@ -10235,29 +8776,29 @@ mod __lagrange_flyball_governor {
                 tmp.t_ce1815 = tmp.t_77bd7a * tmp.t_baaa86 + tmp.t_937b5d
                     + tmp.t_3ec4c6 * tmp.t_200c4a + tmp.t_deef0a * tmp.t_5d22fe
                     + tmp.t_d656a5 * tmp.t_0de89e + tmp.t_f743d7 * tmp.t_e4f495;
-                tmp.t_d8d718 = tmp.t_7d4e45 * tmp.t_ce1815 + tmp.t_3e4994
+                let t_d8d718 = tmp.t_7d4e45 * tmp.t_ce1815 + t_3e4994
                     + tmp.t_9fa0df * tmp.t_a6d1a4 + tmp.t_cbd5a0 * tmp.t_5c5913
                     + tmp.t_f65526 * tmp.t_249f54;
-                tmp.t_8f9da2 = tmp.t_612986 * tmp.t_12af74 + tmp.t_77bd7a * tmp.t_90bc3a
+                let t_8f9da2 = tmp.t_612986 * tmp.t_12af74 + tmp.t_77bd7a * tmp.t_90bc3a
                     + tmp.t_06867f + tmp.t_276753 * tmp.t_51d742
                     + tmp.t_d656a5 * tmp.t_b33396 + tmp.t_f61da2 * tmp.t_3376bf;
-                tmp.t_ae3ee7 = tmp.t_84a01d * tmp.t_c61402 + tmp.t_65d39d * tmp.t_aac2ba
+                let t_ae3ee7 = tmp.t_84a01d * tmp.t_c61402 + tmp.t_65d39d * tmp.t_aac2ba
                     + tmp.t_dad842 + tmp.t_58dfe7 * tmp.t_44f286
                     + tmp.t_d656a5 * tmp.t_e23862 + tmp.t_cef4af * tmp.t_effb35;
-                tmp.t_b0d56a = tmp.t_634719 * tmp.shaft_0_1
-                    + tmp.t_eaec2e * tmp.shaft_0_0 + tmp.t_ae3ee7 + tmp.t_8f9da2;
+                let t_b0d56a = tmp.t_634719 * tmp.shaft_0_1
+                    + tmp.t_eaec2e * tmp.shaft_0_0 + t_ae3ee7 + t_8f9da2;
                 tmp.t_ba29c7 = c * tmp.t_3ae87c;
-                tmp.t_6f337d = tmp.t_1d4b88 * tmp.t_ba29c7;
-                tmp.t_7a5095 = tmp.t_141b5a * tmp.t_6f337d;
+                let t_6f337d = tmp.t_1d4b88 * tmp.t_ba29c7;
+                tmp.t_7a5095 = tmp.t_141b5a * t_6f337d;
                 tmp.t_64fb9d = c * tmp.t_51063c;
-                tmp.t_5341d2 = tmp.t_2217ea * tmp.t_64fb9d;
-                tmp.t_a1db11 = tmp.t_141b5a * tmp.t_5341d2;
-                tmp.t_a1d47b = tmp.t_cbd5a0 * tmp.t_a1db11 + tmp.t_f65526 * tmp.t_7a5095;
-                tmp.t_d21900 = tmp.t_129160 * tmp.t_ba29c7;
-                tmp.t_8cf0d8 = tmp.t_141b5a * tmp.t_d21900;
-                tmp.t_23a676 = tmp.t_f98926 * tmp.t_64fb9d;
-                tmp.t_8ec0fd = tmp.t_141b5a * tmp.t_23a676;
-                tmp.t_7b6d27 = tmp.t_cbd5a0 * tmp.t_8ec0fd + tmp.t_f65526 * tmp.t_8cf0d8;
+                let t_5341d2 = tmp.t_2217ea * tmp.t_64fb9d;
+                tmp.t_a1db11 = tmp.t_141b5a * t_5341d2;
+                let t_a1d47b = tmp.t_cbd5a0 * tmp.t_a1db11 + tmp.t_f65526 * tmp.t_7a5095;
+                let t_d21900 = tmp.t_129160 * tmp.t_ba29c7;
+                tmp.t_8cf0d8 = tmp.t_141b5a * t_d21900;
+                let t_23a676 = tmp.t_f98926 * tmp.t_64fb9d;
+                tmp.t_8ec0fd = tmp.t_141b5a * t_23a676;
+                let t_7b6d27 = tmp.t_cbd5a0 * tmp.t_8ec0fd + tmp.t_f65526 * tmp.t_8cf0d8;
                 tmp.t_72395b = tmp.t_d656a5 * tmp.t_f0af01 + tmp.t_65d39d * tmp.t_84c5ce
                     + tmp.t_84a01d * tmp.t_aab35e + tmp.t_4c44ae
                     + tmp.t_a5a0b5 * tmp.t_463aba + tmp.t_8aed2d * tmp.minus_shaft_0_0;
@@ -10270,34 +8811,33 @@ mod __lagrange_flyball_governor {
                 tmp.t_b25a3c = tmp.t_276753 * tmp.t_cfc48d + tmp.t_612986 * tmp.t_2f4776
                     + tmp.t_3ec4c6 * tmp.t_93778a + tmp.t_17d106
                     + tmp.t_d656a5 * tmp.t_325376 + tmp.t_bcd434 * tmp.t_56f0fc;
-                tmp.t_044a7b = tmp.t_7d4e45 * tmp.t_b25a3c + tmp.t_374c19
+                let t_044a7b = tmp.t_7d4e45 * tmp.t_b25a3c + t_374c19
                     + tmp.t_9fa0df * tmp.t_9a70d7 + tmp.t_cbd5a0 * tmp.t_9352f2
                     + tmp.t_f65526 * tmp.t_72395b;
-                tmp.t_516da8 = tmp.shaft_0_0 * tmp.t_044a7b + tmp.t_2fb771
-                    + tmp.shaft_1_0 * tmp.t_7b6d27 - tmp.shaft_0_0 * tmp.t_a1d47b
-                    - tmp.shaft_0_0 * tmp.t_b0d56a - tmp.shaft_1_0 * tmp.t_d8d718
-                    - tmp.shaft_1_0 * tmp.t_238eb5 - tmp.t_2a2d39;
+                tmp.t_516da8 = tmp.shaft_0_0 * t_044a7b + t_2fb771
+                    + tmp.shaft_1_0 * t_7b6d27 - tmp.shaft_0_0 * t_a1d47b
+                    - tmp.shaft_0_0 * t_b0d56a - tmp.shaft_1_0 * t_d8d718
+                    - tmp.shaft_1_0 * t_238eb5 - t_2a2d39;
                 tmp.t_a20a63 = c * tmp.t_10fd28;
-                tmp.t_c975db = tmp.t_1d4b88 * tmp.t_a20a63;
-                tmp.t_1f9b5b = tmp.t_141b5a * tmp.t_c975db;
+                let t_c975db = tmp.t_1d4b88 * tmp.t_a20a63;
+                tmp.t_1f9b5b = tmp.t_141b5a * t_c975db;
                 tmp.t_09f9bc = c * tmp.t_cdb887;
-                tmp.t_d2971c = tmp.t_2217ea * tmp.t_09f9bc;
-                tmp.t_1f00a7 = tmp.t_141b5a * tmp.t_d2971c;
-                tmp.t_ed960f = tmp.t_cbd5a0 * tmp.t_1f00a7 + tmp.t_f65526 * tmp.t_1f9b5b;
-                tmp.t_b889a6 = tmp.t_129160 * tmp.t_a20a63;
-                tmp.t_2a6584 = tmp.t_141b5a * tmp.t_b889a6;
-                tmp.t_102868 = tmp.t_f98926 * tmp.t_09f9bc;
-                tmp.t_43d2bd = tmp.t_141b5a * tmp.t_102868;
-                tmp.t_a1d996 = tmp.t_cbd5a0 * tmp.t_43d2bd + tmp.t_f65526 * tmp.t_2a6584;
-                tmp.t_a27403 = tmp.shaft_1_0 * tmp.t_a1d996
-                    - tmp.shaft_0_0 * tmp.t_ed960f;
+                let t_d2971c = tmp.t_2217ea * tmp.t_09f9bc;
+                tmp.t_1f00a7 = tmp.t_141b5a * t_d2971c;
+                let t_ed960f = tmp.t_cbd5a0 * tmp.t_1f00a7 + tmp.t_f65526 * tmp.t_1f9b5b;
+                let t_b889a6 = tmp.t_129160 * tmp.t_a20a63;
+                tmp.t_2a6584 = tmp.t_141b5a * t_b889a6;
+                let t_102868 = tmp.t_f98926 * tmp.t_09f9bc;
+                tmp.t_43d2bd = tmp.t_141b5a * t_102868;
+                let t_a1d996 = tmp.t_cbd5a0 * tmp.t_43d2bd + tmp.t_f65526 * tmp.t_2a6584;
+                tmp.t_a27403 = tmp.shaft_1_0 * t_a1d996 - tmp.shaft_0_0 * t_ed960f;
                 tmp.t_f7e8f0 = tmp.t_15c3a7 + tmp.rod1_0_0_dot;
                 tmp.t_752c11 = tmp.t_87f1cc + tmp.rod1_2_0_dot;
                 tmp.t_bc84cd = tmp.t_a5fab1 + tmp.rod1_1_0_dot;
-                tmp.t_d73daf = tmp.t_141b5a * tmp.t_f7e8f0;
-                tmp.t_b31fec = mr * tmp.t_d73daf;
-                tmp.t_5cd803 = l * tmp.t_f7e8f0;
-                tmp.t_c8feff = mb * tmp.t_5cd803;
+                let t_d73daf = tmp.t_141b5a * tmp.t_f7e8f0;
+                let t_b31fec = mr * t_d73daf;
+                let t_5cd803 = l * tmp.t_f7e8f0;
+                let t_c8feff = mb * t_5cd803;
                 tmp.t_ddd330 = tmp.t_94f3a7 + tmp.t_9da70c;
                 tmp.t_a68e5d = tmp.t_e1d052 + tmp.t_85d625;
                 tmp.t_eaf1db = tmp.t_27dec2 + tmp.t_15f580;
@@ -10305,13 +8845,13 @@ mod __lagrange_flyball_governor {
                     + tmp.t_1a9266 + tmp.t_01b728 * tmp.t_eaf1db
                     + tmp.t_ff7383 * tmp.t_a68e5d + tmp.t_1c0038 * tmp.t_ddd330
                     + tmp.t_40a1ba * tmp.rod1_2_0 + tmp.t_218618 * tmp.rod1_1_0
-                    + tmp.t_bcc3cb * tmp.t_15c3a7 + l * tmp.t_c8feff
-                    + tmp.t_141b5a * tmp.t_b31fec
+                    + tmp.t_bcc3cb * tmp.t_15c3a7 + l * t_c8feff
+                    + tmp.t_141b5a * t_b31fec
                     + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_bc84cd
                     + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.t_752c11
                     + tmp.rod_across_rod1_0_0_sq * tmp.t_f7e8f0
                     + tmp.t_74077c * tmp.rod1_0_0;
-                tmp.t_9afadb = tmp.t_c8feff + tmp.t_b31fec;
+                let t_9afadb = t_c8feff + t_b31fec;
                 tmp.t_6eb553 = tmp.t_1dfbe9 * tmp.rod1_0_0 + tmp.t_313846 * tmp.rod1_2_0
                     + tmp.t_d54cb0 * tmp.rod1_1_0 + tmp.t_01b728 * tmp.t_f7e8f0
                     + tmp.t_470962 * tmp.t_bc84cd + tmp.t_0db669 * tmp.t_752c11
@@ -10321,81 +8861,78 @@ mod __lagrange_flyball_governor {
                     + tmp.rod_along_shaft_0_1_sq * tmp.t_eaf1db
                     + tmp.shaft_0_1_dot_0_rod_along * tmp.t_e81a6d
                     + tmp.t_a89a3b * tmp.t_66fe7f;
-                tmp.l_rod1_0_0 = l * tmp.rod1_0_0;
-                tmp.mb_l_rod1_0_0 = mb * tmp.l_rod1_0_0;
-                tmp.t_ba8fbd = mr * tmp.t_03af26;
+                let l_rod1_0_0 = l * tmp.rod1_0_0;
+                let mb_l_rod1_0_0 = mb * l_rod1_0_0;
+                let t_ba8fbd = mr * tmp.t_03af26;
                 tmp.t_cdabbf = tmp.t_01b728 * tmp.t_66fe7f + tmp.t_ff7383 * tmp.t_c27038
-                    + tmp.t_a06175 * tmp.t_f60db2 + tmp.t_141b5a * tmp.t_ba8fbd
-                    + l * tmp.mb_l_rod1_0_0
-                    + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.rod1_1_0
+                    + tmp.t_a06175 * tmp.t_f60db2 + tmp.t_141b5a * t_ba8fbd
+                    + l * mb_l_rod1_0_0 + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.rod1_1_0
                     + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.rod1_2_0
                     + tmp.rod1_0_0_sq * tmp.rod1_0_0_rod_across;
                 tmp.t_4476c8 = tmp.t_01b728 * tmp.rod1_0_0 + tmp.t_470962 * tmp.rod1_1_0
                     + tmp.t_0db669 * tmp.rod1_2_0 + tmp.t_e5bfb9 * tmp.t_c27038
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_e81a6d
                     + tmp.rod_along_shaft_0_1_sq * tmp.t_66fe7f;
-                tmp.t_b76cb7 = -tmp.t_a37c39 * tmp.t_4476c8
+                let t_b76cb7 = -tmp.t_a37c39 * tmp.t_4476c8
                     + (tmp.t_3bdc78 + tmp.t_5406e5 * tmp.t_cdabbf);
-                tmp.t_5fe383 = tmp.t_b76cb7 + tmp.t_9fa0df * tmp.t_6eb553
-                    + tmp.t_08c54f * tmp.t_9afadb + tmp.t_f65526 * tmp.t_c06465;
-                tmp.t_46f242 = tmp.t_4541b4 * tmp.rod1_0_0 + tmp.t_265f38
+                let t_5fe383 = t_b76cb7 + tmp.t_9fa0df * tmp.t_6eb553
+                    + tmp.t_08c54f * t_9afadb + tmp.t_f65526 * tmp.t_c06465;
+                let t_46f242 = tmp.t_4541b4 * tmp.rod1_0_0 + tmp.t_265f38
                     + tmp.t_e87598 * tmp.t_66fe7f + tmp.t_1f5c66 * tmp.rod1_1_0
                     + tmp.t_7c179a * tmp.t_c27038 + tmp.t_29e1d4 * tmp.rod1_2_0
                     + tmp.t_e302bc * tmp.t_f7e8f0 + tmp.t_f41228 * tmp.t_eaf1db
                     + tmp.t_77776e * tmp.t_bc84cd + tmp.t_b95633 * tmp.t_a68e5d
                     + tmp.t_b0876a * tmp.t_752c11 + tmp.t_e1b97e * tmp.t_ddd330
                     + tmp.t_bcc3cb * tmp.t_1e22dc;
-                tmp.t_e17720 = tmp.t_372a45 * tmp.rod1_0_0 + tmp.t_d3ee58
+                let t_e17720 = tmp.t_372a45 * tmp.rod1_0_0 + tmp.t_d3ee58
                     + tmp.t_f66461 * tmp.t_66fe7f + tmp.t_fcf63d * tmp.rod1_2_0
                     + tmp.t_aae80e * tmp.rod1_1_0 + tmp.t_1d3ce8 * tmp.t_c27038
                     + tmp.t_f2398d * tmp.t_f7e8f0 + tmp.t_3ca7e0 * tmp.t_eaf1db
                     + tmp.t_cdf576 * tmp.t_bc84cd + tmp.t_7cafa4 * tmp.t_a68e5d
                     + tmp.t_f3413a * tmp.t_752c11 + tmp.t_052b2b * tmp.t_ddd330
                     + tmp.t_bcc3cb * tmp.t_982bfc;
-                tmp.l_rod1_1_0 = l * tmp.rod1_1_0;
-                tmp.mb_l_rod1_1_0 = mb * tmp.l_rod1_1_0;
-                tmp.t_0ba2e8 = mr * tmp.t_c4e4ae;
+                let l_rod1_1_0 = l * tmp.rod1_1_0;
+                let mb_l_rod1_1_0 = mb * l_rod1_1_0;
+                let t_0ba2e8 = mr * tmp.t_c4e4ae;
                 tmp.t_5a2651 = tmp.t_470962 * tmp.t_66fe7f + tmp.t_f7bcf7 * tmp.t_c27038
-                    + tmp.t_a06175 * tmp.t_452dfe + tmp.t_141b5a * tmp.t_0ba2e8
-                    + l * tmp.mb_l_rod1_1_0
-                    + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.rod1_0_0
+                    + tmp.t_a06175 * tmp.t_452dfe + tmp.t_141b5a * t_0ba2e8
+                    + l * mb_l_rod1_1_0 + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.rod1_0_0
                     + tmp.rod1_2_0_rod1_1_0_rod_across * tmp.rod1_2_0
                     + tmp.rod1_1_0_sq * tmp.rod1_1_0_rod_across;
-                tmp.t_816fdf = tmp.t_0ba2e8 + tmp.mb_l_rod1_1_0;
+                let t_816fdf = t_0ba2e8 + mb_l_rod1_1_0;
                 tmp.t_de28a6 = tmp.t_ff7383 * tmp.rod1_0_0 + tmp.t_f7bcf7 * tmp.rod1_1_0
                     + tmp.t_81fd19 * tmp.rod1_2_0 + tmp.t_e5bfb9 * tmp.t_66fe7f
                     + tmp.shaft_0_0_0_rod_along * tmp.t_e81a6d
                     + tmp.rod_along_shaft_0_0_sq * tmp.t_c27038;
-                tmp.t_6bb094 = tmp.t_9fa0df * tmp.t_de28a6 + tmp.t_08c54f * tmp.t_816fdf
+                let t_6bb094 = tmp.t_9fa0df * tmp.t_de28a6 + tmp.t_08c54f * t_816fdf
                     + tmp.t_f65526 * tmp.t_5a2651;
-                tmp.t_00c9b6 = tmp.t_b279fd * tmp.t_0e6732 + tmp.t_c37063 * tmp.t_7706d2
+                let t_00c9b6 = tmp.t_b279fd * tmp.t_0e6732 + tmp.t_c37063 * tmp.t_7706d2
                     + tmp.t_1d361d * tmp.t_e34336 + tmp.t_a41249 * tmp.t_1a219a
                     + tmp.t_b0876a * tmp.rod1_2_0 + tmp.t_a06175 * tmp.t_8eccea;
-                tmp.t_092287 = tmp.t_ba8fbd + tmp.mb_l_rod1_0_0;
-                tmp.t_6f0a89 = tmp.t_9fa0df * tmp.t_4476c8 + tmp.t_08c54f * tmp.t_092287
+                let t_092287 = t_ba8fbd + mb_l_rod1_0_0;
+                let t_6f0a89 = tmp.t_9fa0df * tmp.t_4476c8 + tmp.t_08c54f * t_092287
                     + tmp.t_f65526 * tmp.t_cdabbf;
-                tmp.t_47a0e3 = tmp.t_b279fd * tmp.t_bf92aa + tmp.t_c37063 * tmp.t_ed8166
+                let t_47a0e3 = tmp.t_b279fd * tmp.t_bf92aa + tmp.t_c37063 * tmp.t_ed8166
                     + tmp.t_1d361d * tmp.t_587656 + tmp.t_a41249 * tmp.t_80a802
                     + tmp.t_f3413a * tmp.rod1_2_0 + tmp.t_a06175 * tmp.t_fa6fca;
-                tmp.t_5458bd = tmp.phi_dot_shaft_1_0 * tmp.t_47a0e3
-                    - tmp.shaft_1_0_dot * tmp.t_6f0a89
-                    + (-tmp.shaft_1_0_dot * tmp.t_00c9b6
-                        - tmp.phi_dot_shaft_1_0 * tmp.t_6bb094);
-                tmp.t_f1e706 = tmp.t_141b5a * tmp.t_bc84cd;
-                tmp.t_5a860f = mr * tmp.t_f1e706;
-                tmp.t_26b012 = l * tmp.t_bc84cd;
-                tmp.t_961c31 = mb * tmp.t_26b012;
+                let t_5458bd = tmp.phi_dot_shaft_1_0 * t_47a0e3
+                    - tmp.shaft_1_0_dot * t_6f0a89
+                    + (-tmp.shaft_1_0_dot * t_00c9b6 - tmp.phi_dot_shaft_1_0 * t_6bb094);
+                let t_f1e706 = tmp.t_141b5a * tmp.t_bc84cd;
+                let t_5a860f = mr * t_f1e706;
+                let t_26b012 = l * tmp.t_bc84cd;
+                let t_961c31 = mb * t_26b012;
                 tmp.t_ac014a = tmp.t_d54cb0 * tmp.t_66fe7f + tmp.t_8f053a
                     + tmp.t_2c46a1 * tmp.t_c27038 + tmp.t_218618 * tmp.rod1_0_0
                     + tmp.t_470962 * tmp.t_eaf1db + tmp.t_f7bcf7 * tmp.t_a68e5d
                     + tmp.t_76c952 * tmp.t_ddd330 + tmp.t_aac9bf * tmp.rod1_2_0
-                    + tmp.t_bcc3cb * tmp.t_a5fab1 + l * tmp.t_961c31
-                    + tmp.t_141b5a * tmp.t_5a860f
+                    + tmp.t_bcc3cb * tmp.t_a5fab1 + l * t_961c31
+                    + tmp.t_141b5a * t_5a860f
                     + tmp.rod1_1_0_rod1_0_0_rod_across * tmp.t_f7e8f0
                     + tmp.rod1_2_0_rod1_1_0_rod_across * tmp.t_752c11
                     + tmp.rod_across_rod1_1_0_sq * tmp.t_bc84cd
                     + tmp.t_8e62f3 * tmp.rod1_1_0;
-                tmp.t_b43a1b = tmp.t_961c31 + tmp.t_5a860f;
+                let t_b43a1b = t_961c31 + t_5a860f;
                 tmp.t_42e30e = tmp.t_646999 * tmp.rod1_0_0 + tmp.t_2c46a1 * tmp.rod1_1_0
                     + tmp.t_035e66 * tmp.rod1_2_0 + tmp.t_ff7383 * tmp.t_f7e8f0
                     + tmp.t_5d529f * tmp.t_66fe7f + tmp.t_f7bcf7 * tmp.t_bc84cd
@@ -10405,15 +8942,15 @@ mod __lagrange_flyball_governor {
                     + tmp.rod_along_shaft_0_0_sq * tmp.t_a68e5d
                     + tmp.shaft_0_0_dot_0_rod_along * tmp.t_e81a6d
                     + tmp.t_8634e4 * tmp.t_c27038;
-                tmp.t_c6f325 = -tmp.t_a37c39 * tmp.t_de28a6
+                let t_c6f325 = -tmp.t_a37c39 * tmp.t_de28a6
                     + (tmp.t_55b8ba + tmp.t_5406e5 * tmp.t_5a2651);
-                tmp.t_ae287c = tmp.t_c6f325 + tmp.t_9fa0df * tmp.t_42e30e
-                    + tmp.t_08c54f * tmp.t_b43a1b + tmp.t_f65526 * tmp.t_ac014a;
-                tmp.t_8c3fb4 = tmp.shaft_0_0 * tmp.t_ae287c + tmp.t_5458bd
-                    - tmp.shaft_0_0 * tmp.t_e17720 - tmp.shaft_1_0 * tmp.t_46f242
-                    - tmp.shaft_1_0 * tmp.t_5fe383;
+                let t_ae287c = t_c6f325 + tmp.t_9fa0df * tmp.t_42e30e
+                    + tmp.t_08c54f * t_b43a1b + tmp.t_f65526 * tmp.t_ac014a;
+                let t_8c3fb4 = tmp.shaft_0_0 * t_ae287c + t_5458bd
+                    - tmp.shaft_0_0 * t_e17720 - tmp.shaft_1_0 * t_46f242
+                    - tmp.shaft_1_0 * t_5fe383;
                 tmp.t_422ded = 0.5f64 * tmp.rod1_2_0;
-                tmp.t_2e4fdd = tmp.t_a41249 * tmp.t_5789f4 + tmp.t_b279fd * tmp.t_b1037e
+                let t_2e4fdd = tmp.t_a41249 * tmp.t_5789f4 + tmp.t_b279fd * tmp.t_b1037e
                     + tmp.t_1d361d * tmp.t_6b9766 + tmp.t_422ded * tmp.t_5a0cf6
                     + tmp.t_c48139 * tmp.t_66fe7f
                     + tmp.rod1_1_0_dot_0_rod_along * tmp.t_e81a6d;
@@ -10423,37 +8960,37 @@ mod __lagrange_flyball_governor {
                 tmp.t_176ca5 = tmp.t_b279fd * tmp.t_32ff45 + tmp.t_3fff38
                     + tmp.t_a41249 * tmp.t_9bbfda + tmp.t_a06175 * tmp.t_38ab7a
                     + tmp.t_f15ba7 * tmp.rod1_1_0 + tmp.t_15e8b1 * tmp.rod1_2_0;
-                tmp.t_211243 = tmp.t_b76cb7 + tmp.t_9fa0df * tmp.t_176ca5
+                let t_211243 = t_b76cb7 + tmp.t_9fa0df * tmp.t_176ca5
                     + tmp.t_f65526 * tmp.t_4df9c0;
-                tmp.t_2826e9 = tmp.t_c37063 * tmp.t_c61402 + tmp.t_b279fd * tmp.t_aac2ba
+                let t_2826e9 = tmp.t_c37063 * tmp.t_c61402 + tmp.t_b279fd * tmp.t_aac2ba
                     + tmp.t_1d361d * tmp.t_44f286 + tmp.t_422ded * tmp.t_32dce6
                     + tmp.t_cef4af * tmp.t_c27038
                     + tmp.rod1_0_0_dot_0_rod_along * tmp.t_e81a6d;
                 tmp.t_6667c6 = c * tmp.t_e7fb1e;
-                tmp.t_dc6761 = tmp.t_1d4b88 * tmp.t_6667c6;
-                tmp.t_041908 = tmp.t_141b5a * tmp.t_dc6761;
-                tmp.t_a755c9 = tmp.t_f65526 * tmp.t_041908;
-                tmp.t_7f8f48 = tmp.t_129160 * tmp.t_6667c6;
-                tmp.t_8259c0 = tmp.t_141b5a * tmp.t_7f8f48;
-                tmp.t_de61ea = tmp.t_f65526 * tmp.t_8259c0;
+                let t_dc6761 = tmp.t_1d4b88 * tmp.t_6667c6;
+                tmp.t_041908 = tmp.t_141b5a * t_dc6761;
+                let t_a755c9 = tmp.t_f65526 * tmp.t_041908;
+                let t_7f8f48 = tmp.t_129160 * tmp.t_6667c6;
+                tmp.t_8259c0 = tmp.t_141b5a * t_7f8f48;
+                let t_de61ea = tmp.t_f65526 * tmp.t_8259c0;
                 tmp.t_7f8af5 = tmp.t_b279fd * tmp.t_84c5ce + tmp.t_c37063 * tmp.t_aab35e
                     + tmp.t_afd9d9 + tmp.t_a41249 * tmp.t_463aba
                     + tmp.t_422ded * tmp.t_20c11a + tmp.t_a06175 * tmp.t_8a25d2;
                 tmp.t_9eeb86 = tmp.t_1d361d * tmp.t_75ec4c + tmp.t_c37063 * tmp.t_32f096
                     + tmp.t_b53b02 + tmp.t_a06175 * tmp.t_d87bbe
                     + tmp.t_311604 * tmp.rod1_0_0 + tmp.t_0783eb * tmp.rod1_2_0;
-                tmp.t_4807b4 = tmp.t_c6f325 + tmp.t_9fa0df * tmp.t_9eeb86
+                let t_4807b4 = t_c6f325 + tmp.t_9fa0df * tmp.t_9eeb86
                     + tmp.t_f65526 * tmp.t_7f8af5;
-                tmp.t_318bb6 = tmp.shaft_0_0 * tmp.t_4807b4 + tmp.t_5458bd
-                    + tmp.shaft_1_0 * tmp.t_de61ea - tmp.shaft_0_0 * tmp.t_a755c9
-                    - tmp.shaft_0_0 * tmp.t_2826e9 - tmp.shaft_1_0 * tmp.t_211243
-                    - tmp.shaft_1_0 * tmp.t_2e4fdd - tmp.t_8c3fb4;
+                tmp.t_318bb6 = tmp.shaft_0_0 * t_4807b4 + t_5458bd
+                    + tmp.shaft_1_0 * t_de61ea - tmp.shaft_0_0 * t_a755c9
+                    - tmp.shaft_0_0 * t_2826e9 - tmp.shaft_1_0 * t_211243
+                    - tmp.shaft_1_0 * t_2e4fdd - t_8c3fb4;
                 tmp.t_e66c1b = tmp.t_ebd2da + tmp.t_5ebf94;
-                tmp.t_c7c35c = tmp.t_141b5a * tmp.t_e66c1b;
-                tmp.t_070293 = mr * tmp.t_c7c35c;
-                tmp.t_c7f010 = l * tmp.t_e66c1b;
-                tmp.t_2887d7 = mb * tmp.t_c7f010;
-                tmp.t_2166f7 = tmp.t_2887d7 + tmp.t_070293;
+                let t_c7c35c = tmp.t_141b5a * tmp.t_e66c1b;
+                let t_070293 = mr * t_c7c35c;
+                let t_c7f010 = l * tmp.t_e66c1b;
+                let t_2887d7 = mb * t_c7f010;
+                let t_2166f7 = t_2887d7 + t_070293;
                 tmp.t_06c2f8 = tmp.t_fc049f + tmp.t_8ad342;
                 tmp.t_57cabc = tmp.t_822490 + tmp.t_9e0067;
                 tmp.t_cc15cb = tmp.t_e390e8 + tmp.rod2_2_2_dot;
@@ -10463,8 +9000,8 @@ mod __lagrange_flyball_governor {
                     + tmp.t_915e20 + tmp.t_f086d5 * tmp.t_454679
                     + tmp.t_b3bac5 * tmp.t_48272d + tmp.t_c3b851 * tmp.t_cc15cb
                     + tmp.t_a4bf2f * tmp.t_d38956 + tmp.t_1d31d1 * tmp.t_18c13d
-                    + tmp.t_43cfaa * tmp.t_017a04 + l * tmp.t_2887d7
-                    + tmp.t_141b5a * tmp.t_070293
+                    + tmp.t_43cfaa * tmp.t_017a04 + l * t_2887d7
+                    + tmp.t_141b5a * t_070293
                     + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_57cabc
                     + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_06c2f8
                     + tmp.rod_across_rod2_0_0_sq * tmp.t_e66c1b
@@ -10473,8 +9010,8 @@ mod __lagrange_flyball_governor {
                     + tmp.t_8f7bc0 * tmp.t_d38956 + tmp.t_e5bfb9 * tmp.rod2_1_2
                     + tmp._0_shaft_0_1_rod_along_ * tmp.rod2_2_2
                     + tmp.rod_along_shaft_0_1_sq * tmp.rod2_0_2;
-                tmp.t_4ac69c = l * tmp.t_cd28f9;
-                tmp.t_4c3f73 = mb * tmp.t_4ac69c;
+                let t_4ac69c = l * tmp.t_cd28f9;
+                tmp.t_4c3f73 = mb * t_4ac69c;
                 tmp.t_747b62 = mr * tmp.t_a1b0f8;
                 tmp.t_4fe6fa = tmp.t_f086d5 * tmp.rod2_0_2 + tmp.t_b3bac5 * tmp.rod2_1_2
                     + tmp.t_d597fc * tmp.t_19b176 + tmp.t_141b5a * tmp.t_747b62
@@ -10493,7 +9030,7 @@ mod __lagrange_flyball_governor {
                     + tmp.shaft_0_1_dot_0_rod_along * tmp.rod2_2_2
                     + tmp.t_a89a3b * tmp.rod2_0_2;
                 tmp.t_9b3d9a = tmp.t_7d4e45 * tmp.t_7c4776 + tmp.t_35d03c
-                    + tmp.t_cbd5a0 * tmp.t_c506ce + tmp.t_f8d629 * tmp.t_2166f7;
+                    + tmp.t_cbd5a0 * tmp.t_c506ce + tmp.t_f8d629 * t_2166f7;
                 tmp.t_c1718c = tmp.t_fc7a5f * tmp.t_cd28f9 + tmp.t_64131a
                     + tmp.t_f9a5dd * tmp.rod2_0_2 + tmp.t_6bc2b5 * tmp.t_18c13d
                     + tmp.t_abd613 * tmp.rod2_1_2 + tmp.t_ef5953 * tmp.t_d38956
@@ -10508,13 +9045,13 @@ mod __lagrange_flyball_governor {
                     + tmp.t_99d1c8 * tmp.t_57cabc + tmp.t_c905b6 * tmp.t_48272d
                     + tmp.t_d0bc93 * tmp.t_06c2f8 + tmp.t_0e85b4 * tmp.t_cc15cb
                     + tmp.t_43cfaa * tmp.t_c9b22e;
-                tmp.t_3d0abd = l * tmp.t_18c13d;
-                tmp.t_8901b0 = mb * tmp.t_3d0abd;
-                tmp.t_0647f2 = mr * tmp.t_7e6e21;
-                tmp.t_cd84e0 = tmp.t_0647f2 + tmp.t_8901b0;
+                let t_3d0abd = l * tmp.t_18c13d;
+                let t_8901b0 = mb * t_3d0abd;
+                let t_0647f2 = mr * tmp.t_7e6e21;
+                let t_cd84e0 = t_0647f2 + t_8901b0;
                 tmp.t_d18130 = tmp.t_702a0a * tmp.rod2_0_2 + tmp.t_0ac70e * tmp.rod2_1_2
-                    + tmp.t_d597fc * tmp.t_29c652 + tmp.t_141b5a * tmp.t_0647f2
-                    + l * tmp.t_8901b0 + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_cd28f9
+                    + tmp.t_d597fc * tmp.t_29c652 + tmp.t_141b5a * t_0647f2
+                    + l * t_8901b0 + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_cd28f9
                     + tmp.rod2_2_0_rod2_1_0_rod_across * tmp.t_d38956
                     + tmp.rod_across_rod2_1_0_sq * tmp.t_18c13d;
                 tmp.t_2808f2 = tmp.t_b3bac5 * tmp.t_cd28f9 + tmp.t_0ac70e * tmp.t_18c13d
@@ -10522,7 +9059,7 @@ mod __lagrange_flyball_governor {
                     + tmp.shaft_0_0_0_rod_along * tmp.rod2_2_2
                     + tmp.rod_along_shaft_0_0_sq * tmp.rod2_1_2;
                 tmp.t_bcb82f = tmp.t_7d4e45 * tmp.t_2808f2 + tmp.t_cbd5a0 * tmp.t_d18130
-                    + tmp.t_f8d629 * tmp.t_cd84e0;
+                    + tmp.t_f8d629 * t_cd84e0;
             }
             #[inline(never)]
             fn part11(
@@ -10555,37 +9092,37 @@ mod __lagrange_flyball_governor {
                 let phi_ddot = q_ddot[0];
                 let a1_ddot = q_ddot[2];
                 let a2_ddot = q_ddot[3];
-                tmp.t_5058ae = tmp.t_5736f3 * tmp.t_5a833e + tmp.t_bdf704 * tmp.t_8d2b66
+                let t_5058ae = tmp.t_5736f3 * tmp.t_5a833e + tmp.t_bdf704 * tmp.t_8d2b66
                     + tmp.t_f071c6 * tmp.t_c2b8b2 + tmp.t_e8122d * tmp.t_1296d2
                     + tmp.t_db51cd * tmp.t_d38956 + tmp.t_d597fc * tmp.t_3fc782;
-                tmp.t_c76733 = tmp.t_747b62 + tmp.t_4c3f73;
-                tmp.t_43d5b2 = tmp.t_7d4e45 * tmp.t_42896f + tmp.t_cbd5a0 * tmp.t_4fe6fa
-                    + tmp.t_f8d629 * tmp.t_c76733;
-                tmp.t_a071ac = tmp.t_5736f3 * tmp.t_352246 + tmp.t_bdf704 * tmp.t_8ca52a
+                let t_c76733 = tmp.t_747b62 + tmp.t_4c3f73;
+                let t_43d5b2 = tmp.t_7d4e45 * tmp.t_42896f + tmp.t_cbd5a0 * tmp.t_4fe6fa
+                    + tmp.t_f8d629 * t_c76733;
+                let t_a071ac = tmp.t_5736f3 * tmp.t_352246 + tmp.t_bdf704 * tmp.t_8ca52a
                     + tmp.t_f071c6 * tmp.t_409c2a + tmp.t_e8122d * tmp.t_a4967e
                     + tmp.t_d0bc93 * tmp.t_d38956 + tmp.t_d597fc * tmp.t_b773fa;
-                tmp.t_49e245 = tmp.phi_dot_shaft_1_0 * tmp.t_a071ac
-                    - tmp.shaft_1_0_dot * tmp.t_43d5b2
-                    + (-tmp.shaft_1_0_dot * tmp.t_5058ae
+                let t_49e245 = tmp.phi_dot_shaft_1_0 * t_a071ac
+                    - tmp.shaft_1_0_dot * t_43d5b2
+                    + (-tmp.shaft_1_0_dot * t_5058ae
                         - tmp.phi_dot_shaft_1_0 * tmp.t_bcb82f);
-                tmp.t_c782a2 = tmp.t_141b5a * tmp.t_57cabc;
-                tmp.t_0978ac = mr * tmp.t_c782a2;
-                tmp.t_b07bd6 = l * tmp.t_57cabc;
-                tmp.t_5cc857 = mb * tmp.t_b07bd6;
-                tmp.t_92275a = tmp.t_5cc857 + tmp.t_0978ac;
-                tmp.t_23e3fa = tmp.t_2a6b93 * tmp.rod2_0_2 + tmp.t_415469
+                let t_c782a2 = tmp.t_141b5a * tmp.t_57cabc;
+                let t_0978ac = mr * t_c782a2;
+                let t_b07bd6 = l * tmp.t_57cabc;
+                let t_5cc857 = mb * t_b07bd6;
+                let t_92275a = t_5cc857 + t_0978ac;
+                let t_23e3fa = tmp.t_2a6b93 * tmp.rod2_0_2 + tmp.t_415469
                     + tmp.t_9bb205 * tmp.rod2_1_2 + tmp.t_1d31d1 * tmp.t_cd28f9
                     + tmp.t_702a0a * tmp.t_454679 + tmp.t_0ac70e * tmp.t_48272d
                     + tmp.t_610228 * tmp.t_cc15cb + tmp.t_a5af4b * tmp.t_d38956
-                    + tmp.t_43cfaa * tmp.t_e437a9 + l * tmp.t_5cc857
-                    + tmp.t_141b5a * tmp.t_0978ac
+                    + tmp.t_43cfaa * tmp.t_e437a9 + l * t_5cc857
+                    + tmp.t_141b5a * t_0978ac
                     + tmp.rod2_1_0_rod2_0_0_rod_across * tmp.t_e66c1b
                     + tmp.rod2_2_0_rod2_1_0_rod_across * tmp.t_06c2f8
                     + tmp.rod_across_rod2_1_0_sq * tmp.t_57cabc
                     + tmp.t_a14353 * tmp.t_18c13d;
-                tmp.t_787483 = -tmp.t_40cf4d * tmp.t_d18130
+                let t_787483 = -tmp.t_40cf4d * tmp.t_d18130
                     + (tmp.t_a1b2bd + tmp.t_220483 * tmp.t_2808f2);
-                tmp.t_634937 = tmp.t_145d6d * tmp.t_cd28f9 + tmp.t_9bb205 * tmp.t_18c13d
+                let t_634937 = tmp.t_145d6d * tmp.t_cd28f9 + tmp.t_9bb205 * tmp.t_18c13d
                     + tmp.t_df6236 * tmp.t_d38956 + tmp.t_b3bac5 * tmp.t_e66c1b
                     + tmp.t_5d529f * tmp.rod2_0_2 + tmp.t_0ac70e * tmp.t_57cabc
                     + tmp.t_dfdf38 * tmp.t_06c2f8 + tmp.t_ab5a0d
@@ -10594,62 +9131,62 @@ mod __lagrange_flyball_governor {
                     + tmp.rod_along_shaft_0_0_sq * tmp.t_48272d
                     + tmp.shaft_0_0_dot_0_rod_along * tmp.rod2_2_2
                     + tmp.t_8634e4 * tmp.rod2_1_2;
-                tmp.t_062cd8 = tmp.t_7d4e45 * tmp.t_634937 + tmp.t_787483
-                    + tmp.t_cbd5a0 * tmp.t_23e3fa + tmp.t_f8d629 * tmp.t_92275a;
-                tmp.t_25d373 = tmp.shaft_0_0 * tmp.t_062cd8 + tmp.t_49e245
+                let t_062cd8 = tmp.t_7d4e45 * t_634937 + t_787483
+                    + tmp.t_cbd5a0 * t_23e3fa + tmp.t_f8d629 * t_92275a;
+                let t_25d373 = tmp.shaft_0_0 * t_062cd8 + t_49e245
                     - tmp.shaft_0_0 * tmp.t_d32b35 - tmp.shaft_1_0 * tmp.t_c1718c
                     - tmp.shaft_1_0 * tmp.t_9b3d9a;
-                tmp.t_349b4b = 0.5f64 * tmp.t_d38956;
-                tmp.t_2eaac6 = tmp.t_e8122d * tmp.t_413ca8 + tmp.t_5736f3 * tmp.t_522dd6
-                    + tmp.t_f071c6 * tmp.t_b3dbfe + tmp.t_349b4b * tmp.t_6f1caa
+                let t_349b4b = 0.5f64 * tmp.t_d38956;
+                let t_2eaac6 = tmp.t_e8122d * tmp.t_413ca8 + tmp.t_5736f3 * tmp.t_522dd6
+                    + tmp.t_f071c6 * tmp.t_b3dbfe + t_349b4b * tmp.t_6f1caa
                     + tmp.t_de7e34 * tmp.rod2_0_2
                     + tmp.rod2_1_0_dot_0_rod_along * tmp.rod2_2_2;
-                tmp.t_2c15d5 = tmp.t_79fb40 + tmp.t_bdf704 * tmp.t_1cd8fa
+                let t_2c15d5 = tmp.t_79fb40 + tmp.t_bdf704 * tmp.t_1cd8fa
                     + tmp.t_f071c6 * tmp.t_ba92ba + tmp.t_e8122d * tmp.t_714d4a
-                    + tmp.t_349b4b * tmp.t_9662d6 + tmp.t_d597fc * tmp.t_a230fa;
-                tmp.t_6e0306 = tmp.t_5736f3 * tmp.t_baaa86 + tmp.t_7f50fc
+                    + t_349b4b * tmp.t_9662d6 + tmp.t_d597fc * tmp.t_a230fa;
+                let t_6e0306 = tmp.t_5736f3 * tmp.t_baaa86 + tmp.t_7f50fc
                     + tmp.t_e8122d * tmp.t_5d22fe + tmp.t_d597fc * tmp.t_d10f7e
                     + tmp.t_f743d7 * tmp.t_18c13d + tmp.t_b74a9b * tmp.t_d38956;
-                tmp.t_ae1857 = tmp.t_7d4e45 * tmp.t_6e0306 + tmp.t_35d03c
-                    + tmp.t_cbd5a0 * tmp.t_2c15d5;
-                tmp.t_fd8a9b = tmp.t_bdf704 * tmp.t_12af74 + tmp.t_5736f3 * tmp.t_90bc3a
-                    + tmp.t_f071c6 * tmp.t_51d742 + tmp.t_349b4b * tmp.t_3422ba
+                let t_ae1857 = tmp.t_7d4e45 * t_6e0306 + tmp.t_35d03c
+                    + tmp.t_cbd5a0 * t_2c15d5;
+                let t_fd8a9b = tmp.t_bdf704 * tmp.t_12af74 + tmp.t_5736f3 * tmp.t_90bc3a
+                    + tmp.t_f071c6 * tmp.t_51d742 + t_349b4b * tmp.t_3422ba
                     + tmp.t_f61da2 * tmp.rod2_1_2
                     + tmp.rod2_0_0_dot_0_rod_along * tmp.rod2_2_2;
-                tmp.t_6ab0da = c * tmp.t_e17204;
-                tmp.t_316779 = tmp.t_2217ea * tmp.t_6ab0da;
-                tmp.t_af00a3 = tmp.t_141b5a * tmp.t_316779;
-                tmp.t_23c709 = tmp.t_cbd5a0 * tmp.t_af00a3;
-                tmp.t_1e0405 = tmp.t_f98926 * tmp.t_6ab0da;
-                tmp.t_e834d1 = tmp.t_141b5a * tmp.t_1e0405;
-                tmp.t_937dda = tmp.t_cbd5a0 * tmp.t_e834d1;
-                tmp.t_c4606c = tmp.t_5736f3 * tmp.t_fa3fce + tmp.t_bdf704 * tmp.t_aab35e
+                let t_6ab0da = c * tmp.t_e17204;
+                let t_316779 = tmp.t_2217ea * t_6ab0da;
+                let t_af00a3 = tmp.t_141b5a * t_316779;
+                let t_23c709 = tmp.t_cbd5a0 * t_af00a3;
+                let t_1e0405 = tmp.t_f98926 * t_6ab0da;
+                let t_e834d1 = tmp.t_141b5a * t_1e0405;
+                let t_937dda = tmp.t_cbd5a0 * t_e834d1;
+                let t_c4606c = tmp.t_5736f3 * tmp.t_fa3fce + tmp.t_bdf704 * tmp.t_aab35e
                     + tmp.t_571714 + tmp.t_e8122d * tmp.t_463aba
-                    + tmp.t_349b4b * tmp.t_360bae + tmp.t_d597fc * tmp.t_8a25d2;
-                tmp.t_3b9c5f = tmp.t_f071c6 * tmp.t_cfc48d + tmp.t_bdf704 * tmp.t_2f4776
+                    + t_349b4b * tmp.t_360bae + tmp.t_d597fc * tmp.t_8a25d2;
+                let t_3b9c5f = tmp.t_f071c6 * tmp.t_cfc48d + tmp.t_bdf704 * tmp.t_2f4776
                     + tmp.t_881946 + tmp.t_d597fc * tmp.t_0e552e
                     + tmp.t_bcd434 * tmp.t_cd28f9 + tmp.t_8da6c4 * tmp.t_d38956;
-                tmp.t_dd3086 = tmp.t_7d4e45 * tmp.t_3b9c5f + tmp.t_787483
-                    + tmp.t_cbd5a0 * tmp.t_c4606c;
-                tmp.t_3221af = tmp.shaft_0_0 * tmp.t_dd3086 + tmp.t_49e245
-                    + tmp.shaft_1_0 * tmp.t_937dda - tmp.shaft_0_0 * tmp.t_23c709
-                    - tmp.shaft_0_0 * tmp.t_fd8a9b - tmp.shaft_1_0 * tmp.t_ae1857
-                    - tmp.shaft_1_0 * tmp.t_2eaac6 - tmp.t_25d373;
-                tmp.t_d89457 = tmp.t_6f35cc * tmp.t_64fb9d;
-                tmp.t_10be3d = tmp.t_0c0999 * tmp.t_ba29c7;
-                tmp.t_89a6a0 = tmp.t_10be3d + tmp.t_d89457;
-                tmp.t_4fb44d = tmp.t_6f35cc * tmp.t_09f9bc;
-                tmp.t_4f659b = tmp.t_0c0999 * tmp.t_a20a63;
-                tmp.t_c86e94 = tmp.t_4f659b + tmp.t_4fb44d;
+                let t_dd3086 = tmp.t_7d4e45 * t_3b9c5f + t_787483
+                    + tmp.t_cbd5a0 * t_c4606c;
+                tmp.t_3221af = tmp.shaft_0_0 * t_dd3086 + t_49e245
+                    + tmp.shaft_1_0 * t_937dda - tmp.shaft_0_0 * t_23c709
+                    - tmp.shaft_0_0 * t_fd8a9b - tmp.shaft_1_0 * t_ae1857
+                    - tmp.shaft_1_0 * t_2eaac6 - t_25d373;
+                let t_d89457 = tmp.t_6f35cc * tmp.t_64fb9d;
+                let t_10be3d = tmp.t_0c0999 * tmp.t_ba29c7;
+                tmp.t_89a6a0 = t_10be3d + t_d89457;
+                let t_4fb44d = tmp.t_6f35cc * tmp.t_09f9bc;
+                let t_4f659b = tmp.t_0c0999 * tmp.t_a20a63;
+                tmp.t_c86e94 = t_4f659b + t_4fb44d;
                 tmp.t_29f2a1 = tmp.t_0c0999 * tmp.t_6667c6;
-                tmp.t_840510 = tmp.t_6f35cc * tmp.t_6ab0da;
-                tmp.t_3f0647 = tmp.t_65d39d * tmp.t_f60db2 + tmp.t_3ec4c6 * tmp.t_fa6fca
+                tmp.t_840510 = tmp.t_6f35cc * t_6ab0da;
+                let t_3f0647 = tmp.t_65d39d * tmp.t_f60db2 + tmp.t_3ec4c6 * tmp.t_fa6fca
                     + tmp.t_58dfe7 * tmp.t_452dfe + tmp.t_d656a5 * tmp.t_8eccea
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_204f5c
                     + tmp.shaft_0_0_0_rod_along * tmp.t_effb35;
-                tmp.t_2c7f66 = tmp.t_55b8ba * tmp.shaft_0_0
+                let t_2c7f66 = tmp.t_55b8ba * tmp.shaft_0_0
                     + tmp.t_3bdc78 * tmp.shaft_0_1;
-                tmp.t_7e326e = tmp.t_313846 * tmp.t_204f5c
+                let t_7e326e = tmp.t_313846 * tmp.t_204f5c
                     + tmp.t_fcf63d * tmp.minus_shaft_0_0 + tmp.t_035e66 * tmp.t_effb35
                     + tmp.t_29e1d4 * tmp.shaft_0_1 + tmp.t_40a1ba * tmp.t_cd2d90
                     + tmp.t_0db669 * tmp.t_1b6ee0
@@ -10658,112 +9195,108 @@ mod __lagrange_flyball_governor {
                     + tmp.t_8af64d * tmp.t_4ed2ba + tmp.t_f3c0dd
                     + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.t_703edb
                     + tmp.rod1_2_0_rod1_1_0_rod_across * tmp.t_3f46f0;
-                tmp.t_7703b4 = tmp.minus_shaft_0_0 * tmp.t_06e1fe;
-                tmp.t_85334b = tmp.shaft_0_1 * tmp.t_06e1fe;
-                tmp.t_d8b610 = tmp.t_1c0038 * tmp.t_703edb
+                let t_7703b4 = tmp.minus_shaft_0_0 * tmp.t_06e1fe;
+                let t_85334b = tmp.shaft_0_1 * tmp.t_06e1fe;
+                let t_d8b610 = tmp.t_1c0038 * tmp.t_703edb
                     + tmp.t_052b2b * tmp._2_phi_dot_shaft_1_0_
                     + tmp.t_76c952 * tmp.t_3f46f0 + tmp.t_8af64d * tmp.t_8eccea
-                    + tmp.t_85334b * tmp.t_1e22dc + tmp.t_7703b4 * tmp.t_982bfc
-                    + tmp.t_eff1b5 + tmp.t_784a1b * tmp.t_cd2d90
-                    + tmp.t_076321 * tmp.t_3208d9
+                    + t_85334b * tmp.t_1e22dc + t_7703b4 * tmp.t_982bfc + tmp.t_eff1b5
+                    + tmp.t_784a1b * tmp.t_cd2d90 + tmp.t_076321 * tmp.t_3208d9
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_1b6ee0
                     + tmp.shaft_0_0_0_rod_along * tmp.t_38ba5d
                     + tmp.shaft_0_0_dot_0_rod_along * tmp.t_effb35
                     + tmp.shaft_0_1_dot_0_rod_along * tmp.t_204f5c;
-                tmp.t_2d5b35 = tmp.t_84a01d * tmp.t_72a50e + tmp.t_3ec4c6 * tmp.t_54d32e
+                let t_2d5b35 = tmp.t_84a01d * tmp.t_72a50e + tmp.t_3ec4c6 * tmp.t_54d32e
                     + tmp.t_a5a0b5 * tmp.t_8d3f2e + tmp.t_d656a5 * tmp.t_4ed2ba
                     + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.t_cd2d90
                     + tmp.rod1_2_0_rod1_1_0_rod_across * tmp.t_3208d9;
-                tmp.t_53c3c0 = tmp.t_15c3a7 * tmp.t_a7c146 + tmp.t_a5fab1 * tmp.t_3e49b5
+                let t_53c3c0 = tmp.t_15c3a7 * tmp.t_a7c146 + tmp.t_a5fab1 * tmp.t_3e49b5
                     + tmp.t_66fe7f * tmp.t_bc2d5c + tmp.t_c27038 * tmp.t_a61353
-                    + tmp.t_87f1cc * tmp.t_2d5b35 + tmp.t_e81a6d * tmp.t_d8b610
+                    + tmp.t_87f1cc * t_2d5b35 + tmp.t_e81a6d * t_d8b610
                     + tmp.rod1_0_0 * tmp.t_34f0ef + tmp.rod1_1_0 * tmp.t_0e639a
-                    + tmp.rod1_2_0 * tmp.t_7e326e + tmp.t_2c7f66
-                    + tmp.t_27dec2 * tmp.t_37891e + tmp.t_e1d052 * tmp.t_4896bf
-                    + tmp.t_94f3a7 * tmp.t_3f0647;
-                tmp.t_0ced1a = tmp.t_141b5a * tmp.t_10be3d;
-                tmp.t_4d8af5 = tmp.t_84a01d * tmp.t_396a6e + tmp.t_3ec4c6 * tmp.t_c106de
+                    + tmp.rod1_2_0 * t_7e326e + t_2c7f66 + tmp.t_27dec2 * tmp.t_37891e
+                    + tmp.t_e1d052 * tmp.t_4896bf + tmp.t_94f3a7 * t_3f0647;
+                let t_0ced1a = tmp.t_141b5a * t_10be3d;
+                let t_4d8af5 = tmp.t_84a01d * tmp.t_396a6e + tmp.t_3ec4c6 * tmp.t_c106de
                     + tmp.t_a5a0b5 * tmp.t_456346 + tmp.t_d656a5 * tmp.t_a6ad02
                     + tmp.t_54bd84 * tmp.t_cd2d90 + tmp.t_5aee55 * tmp.t_3208d9;
-                tmp.t_a4f70f = tmp.rod1_2_0_dot * tmp.t_2d5b35
-                    + tmp.t_66fe7f * tmp.t_a6d1a4 + tmp.t_c27038 * tmp.t_9a70d7
-                    + tmp.t_e81a6d * tmp.t_4d8af5 + tmp.rod1_0_0 * tmp.t_249f54
-                    + tmp.rod1_1_0 * tmp.t_72395b + tmp.rod1_0_0_dot * tmp.t_a7c146
-                    + tmp.rod1_1_0_dot * tmp.t_3e49b5 + tmp.t_2c7f66
-                    + tmp.t_15f580 * tmp.t_37891e + tmp.t_85d625 * tmp.t_4896bf
-                    + tmp.t_9da70c * tmp.t_3f0647 - tmp.rod1_0_0 * tmp.t_8cf0d8
-                    - tmp.rod1_1_0 * tmp.t_7a5095 - tmp.rod1_2_0 * tmp.t_0ced1a
-                    - tmp.t_53c3c0;
-                tmp.t_eb2bae = tmp.t_141b5a * tmp.t_4f659b;
+                tmp.t_a4f70f = tmp.rod1_2_0_dot * t_2d5b35 + tmp.t_66fe7f * tmp.t_a6d1a4
+                    + tmp.t_c27038 * tmp.t_9a70d7 + tmp.t_e81a6d * t_4d8af5
+                    + tmp.rod1_0_0 * tmp.t_249f54 + tmp.rod1_1_0 * tmp.t_72395b
+                    + tmp.rod1_0_0_dot * tmp.t_a7c146 + tmp.rod1_1_0_dot * tmp.t_3e49b5
+                    + t_2c7f66 + tmp.t_15f580 * tmp.t_37891e
+                    + tmp.t_85d625 * tmp.t_4896bf + tmp.t_9da70c * t_3f0647
+                    - tmp.rod1_0_0 * tmp.t_8cf0d8 - tmp.rod1_1_0 * tmp.t_7a5095
+                    - tmp.rod1_2_0 * t_0ced1a - t_53c3c0;
+                let t_eb2bae = tmp.t_141b5a * t_4f659b;
                 tmp.t_7955d7 = -tmp.rod1_0_0 * tmp.t_2a6584 - tmp.rod1_1_0 * tmp.t_1f9b5b
-                    - tmp.rod1_2_0 * tmp.t_eb2bae;
-                tmp.t_b2c79e = tmp.t_b279fd * tmp.t_f60db2 + tmp.t_1d361d * tmp.t_452dfe
+                    - tmp.rod1_2_0 * t_eb2bae;
+                let t_b2c79e = tmp.t_b279fd * tmp.t_f60db2 + tmp.t_1d361d * tmp.t_452dfe
                     + tmp.t_64930c * tmp.rod1_2_0
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_66fe7f
                     + tmp.shaft_0_0_0_rod_along * tmp.t_c27038
                     + tmp.rod_along_0_sq * tmp.t_e81a6d;
-                tmp.t_6f60be = tmp.rod1_2_0 * tmp.t_87f1cc;
-                tmp.t_c1fd16 = tmp.t_141b5a * tmp.t_752c11;
-                tmp.t_c433f0 = mr * tmp.t_c1fd16;
-                tmp.t_c8f672 = l * tmp.t_752c11;
-                tmp.t_266256 = mb * tmp.t_c8f672;
-                tmp.t_40c196 = tmp.t_313846 * tmp.t_66fe7f + tmp.t_1a9b3a
+                let t_6f60be = tmp.rod1_2_0 * tmp.t_87f1cc;
+                let t_c1fd16 = tmp.t_141b5a * tmp.t_752c11;
+                let t_c433f0 = mr * t_c1fd16;
+                let t_c8f672 = l * tmp.t_752c11;
+                let t_266256 = mb * t_c8f672;
+                let t_40c196 = tmp.t_313846 * tmp.t_66fe7f + tmp.t_1a9b3a
                     + tmp.t_035e66 * tmp.t_c27038 + tmp.t_40a1ba * tmp.rod1_0_0
                     + tmp.t_0db669 * tmp.t_eaf1db + tmp.t_aac9bf * tmp.rod1_1_0
                     + tmp.t_81fd19 * tmp.t_a68e5d + tmp.t_64930c * tmp.t_ddd330
-                    + tmp.t_bcc3cb * tmp.t_87f1cc + l * tmp.t_266256
-                    + tmp.t_141b5a * tmp.t_c433f0
+                    + tmp.t_bcc3cb * tmp.t_87f1cc + l * t_266256
+                    + tmp.t_141b5a * t_c433f0
                     + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.t_f7e8f0
                     + tmp.rod1_2_0_rod1_1_0_rod_across * tmp.t_bc84cd
                     + tmp.rod_across_rod1_2_0_sq * tmp.t_752c11
-                    + tmp.rod1_2_0_2_rod_across * tmp.t_6f60be;
-                tmp.t_d5634e = tmp.t_1c0038 * tmp.t_f7e8f0 + tmp.t_76c952 * tmp.t_bc84cd
+                    + tmp.rod1_2_0_2_rod_across * t_6f60be;
+                let t_d5634e = tmp.t_1c0038 * tmp.t_f7e8f0 + tmp.t_76c952 * tmp.t_bc84cd
                     + tmp.t_64930c * tmp.t_752c11 + tmp.t_8540c0
-                    + tmp.t_784a1b * tmp.rod1_0_0 + tmp.t_06e1fe * tmp.t_6f60be
+                    + tmp.t_784a1b * tmp.rod1_0_0 + tmp.t_06e1fe * t_6f60be
                     + tmp.t_076321 * tmp.rod1_1_0
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_eaf1db
                     + tmp.shaft_0_0_0_rod_along * tmp.t_a68e5d
                     + tmp.shaft_0_0_dot_0_rod_along * tmp.t_c27038
                     + tmp.shaft_0_1_dot_0_rod_along * tmp.t_66fe7f
                     + tmp.rod_along_0_sq * tmp.t_ddd330;
-                tmp.l_rod1_2_0 = l * tmp.rod1_2_0;
-                tmp.mb_l_rod1_2_0 = mb * tmp.l_rod1_2_0;
-                tmp.t_d9c0d2 = mr * tmp.t_b43a26;
-                tmp.t_70abda = tmp.t_c37063 * tmp.t_72a50e + tmp.t_a41249 * tmp.t_8d3f2e
-                    + tmp.t_a06175 * tmp.t_0c57ba + tmp.t_141b5a * tmp.t_d9c0d2
-                    + l * tmp.mb_l_rod1_2_0
-                    + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.rod1_0_0
+                let l_rod1_2_0 = l * tmp.rod1_2_0;
+                let mb_l_rod1_2_0 = mb * l_rod1_2_0;
+                let t_d9c0d2 = mr * tmp.t_b43a26;
+                let t_70abda = tmp.t_c37063 * tmp.t_72a50e + tmp.t_a41249 * tmp.t_8d3f2e
+                    + tmp.t_a06175 * tmp.t_0c57ba + tmp.t_141b5a * t_d9c0d2
+                    + l * mb_l_rod1_2_0 + tmp.rod1_2_0_rod1_0_0_rod_across * tmp.rod1_0_0
                     + tmp.rod1_2_0_rod1_1_0_rod_across * tmp.rod1_1_0
                     + tmp.rod1_2_0_sq * tmp.rod1_2_0_rod_across;
-                tmp.t_e0b11b = tmp.t_b091e0 * tmp.t_a4b819 + tmp.t_d2dd9f * tmp.t_9bf8ec
+                let t_e0b11b = tmp.t_b091e0 * tmp.t_a4b819 + tmp.t_d2dd9f * tmp.t_9bf8ec
                     + (tmp.t_66fe7f * tmp.t_973f71 + tmp.t_c27038 * tmp.t_91f36b
                         + (tmp.t_e81a6d * tmp.t_3a177f + tmp.t_12b5d7 * tmp.t_35889e));
-                tmp.t_94a6a0 = tmp.t_15c3a7 * tmp.t_cdabbf + tmp.t_a5fab1 * tmp.t_5a2651
-                    + tmp.t_e0b11b + tmp.t_66fe7f * tmp.t_6eb553
-                    + tmp.t_c27038 * tmp.t_42e30e + tmp.t_87f1cc * tmp.t_70abda
-                    + tmp.t_e81a6d * tmp.t_d5634e + tmp.rod1_0_0 * tmp.t_c06465
-                    + tmp.rod1_1_0 * tmp.t_ac014a + tmp.rod1_2_0 * tmp.t_40c196
+                let t_94a6a0 = tmp.t_15c3a7 * tmp.t_cdabbf + tmp.t_a5fab1 * tmp.t_5a2651
+                    + t_e0b11b + tmp.t_66fe7f * tmp.t_6eb553
+                    + tmp.t_c27038 * tmp.t_42e30e + tmp.t_87f1cc * t_70abda
+                    + tmp.t_e81a6d * t_d5634e + tmp.rod1_0_0 * tmp.t_c06465
+                    + tmp.rod1_1_0 * tmp.t_ac014a + tmp.rod1_2_0 * t_40c196
                     + tmp.t_27dec2 * tmp.t_4476c8 + tmp.t_e1d052 * tmp.t_de28a6
-                    + tmp.t_94f3a7 * tmp.t_b2c79e;
-                tmp.t_49864a = tmp.t_141b5a * tmp.t_29f2a1;
-                tmp.t_156670 = tmp.t_422ded * tmp.t_88e540 + tmp.t_c37063 * tmp.t_396a6e
+                    + tmp.t_94f3a7 * t_b2c79e;
+                let t_49864a = tmp.t_141b5a * tmp.t_29f2a1;
+                let t_156670 = tmp.t_422ded * tmp.t_88e540 + tmp.t_c37063 * tmp.t_396a6e
                     + tmp.t_a41249 * tmp.t_456346 + tmp.t_fdf385
                     + tmp.t_54bd84 * tmp.rod1_0_0 + tmp.t_5aee55 * tmp.rod1_1_0;
-                tmp.t_54ab38 = tmp.rod1_2_0_dot * tmp.t_70abda + tmp.t_e0b11b
+                tmp.t_54ab38 = tmp.rod1_2_0_dot * t_70abda + t_e0b11b
                     + tmp.t_66fe7f * tmp.t_176ca5 + tmp.t_c27038 * tmp.t_9eeb86
-                    + tmp.t_e81a6d * tmp.t_156670 + tmp.rod1_0_0 * tmp.t_4df9c0
+                    + tmp.t_e81a6d * t_156670 + tmp.rod1_0_0 * tmp.t_4df9c0
                     + tmp.rod1_1_0 * tmp.t_7f8af5 + tmp.rod1_0_0_dot * tmp.t_cdabbf
                     + tmp.rod1_1_0_dot * tmp.t_5a2651 + tmp.t_15f580 * tmp.t_4476c8
-                    + tmp.t_85d625 * tmp.t_de28a6 + tmp.t_9da70c * tmp.t_b2c79e
+                    + tmp.t_85d625 * tmp.t_de28a6 + tmp.t_9da70c * t_b2c79e
                     - tmp.rod1_0_0 * tmp.t_8259c0 - tmp.rod1_1_0 * tmp.t_041908
-                    - tmp.rod1_2_0 * tmp.t_49864a - tmp.t_94a6a0;
-                tmp.t_db0994 = tmp.t_77bd7a * tmp.t_19b176 + tmp.t_3ec4c6 * tmp.t_b773fa
+                    - tmp.rod1_2_0 * t_49864a - t_94a6a0;
+                let t_db0994 = tmp.t_77bd7a * tmp.t_19b176 + tmp.t_3ec4c6 * tmp.t_b773fa
                     + tmp.t_276753 * tmp.t_29c652 + tmp.t_d656a5 * tmp.t_3fc782
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_b6a442
                     + tmp.shaft_0_0_0_rod_along * tmp.t_3376bf;
-                tmp.t_970ec7 = tmp.t_a1b2bd * tmp.shaft_0_0
+                let t_970ec7 = tmp.t_a1b2bd * tmp.shaft_0_0
                     + tmp.t_166952 * tmp.shaft_0_1;
-                tmp.t_f70e3f = tmp.t_0bdf6b * tmp.t_b6a442
+                let t_f70e3f = tmp.t_0bdf6b * tmp.t_b6a442
                     + tmp.t_751273 * tmp.minus_shaft_0_0 + tmp.t_df6236 * tmp.t_3376bf
                     + tmp.t_ef5953 * tmp.shaft_0_1 + tmp.t_a4bf2f * tmp.t_56f0fc
                     + tmp.t_8f7bc0 * tmp.t_0e36de
@@ -10772,101 +9305,97 @@ mod __lagrange_flyball_governor {
                     + tmp.t_8af64d * tmp.t_3a51b2 + tmp.t_0da762
                     + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_452eac
                     + tmp.rod2_2_0_rod2_1_0_rod_across * tmp.t_95ea76;
-                tmp.t_e9dd36 = tmp.t_c3b851 * tmp.t_452eac
+                let t_e9dd36 = tmp.t_c3b851 * tmp.t_452eac
                     + tmp.t_0e85b4 * tmp._2_phi_dot_shaft_1_0_
                     + tmp.t_610228 * tmp.t_95ea76 + tmp.t_8af64d * tmp.t_3fc782
-                    + tmp.t_85334b * tmp.t_e99ce6 + tmp.t_7703b4 * tmp.t_c9b22e
-                    + tmp.t_c87850 + tmp.t_ad6ee5 * tmp.t_56f0fc
-                    + tmp.t_37daa0 * tmp.t_e4f495
+                    + t_85334b * tmp.t_e99ce6 + t_7703b4 * tmp.t_c9b22e + tmp.t_c87850
+                    + tmp.t_ad6ee5 * tmp.t_56f0fc + tmp.t_37daa0 * tmp.t_e4f495
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_0e36de
                     + tmp.shaft_0_0_0_rod_along * tmp.t_2f7157
                     + tmp.shaft_0_0_dot_0_rod_along * tmp.t_3376bf
                     + tmp.shaft_0_1_dot_0_rod_along * tmp.t_b6a442;
-                tmp.t_89b246 = tmp.t_612986 * tmp.t_1821f2 + tmp.t_3ec4c6 * tmp.t_60088a
+                let t_89b246 = tmp.t_612986 * tmp.t_1821f2 + tmp.t_3ec4c6 * tmp.t_60088a
                     + tmp.t_deef0a * tmp.t_d449a2 + tmp.t_d656a5 * tmp.t_3a51b2
                     + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_56f0fc
                     + tmp.rod2_2_0_rod2_1_0_rod_across * tmp.t_e4f495;
-                tmp.t_f73a2b = tmp.t_ebd2da * tmp.t_f120bb + tmp.t_822490 * tmp.t_2dfc29
-                    + tmp.t_fc049f * tmp.t_89b246 + tmp.rod2_0_2 * tmp.t_9d05fb
-                    + tmp.rod2_1_2 * tmp.t_7c30a2 + tmp.rod2_2_2 * tmp.t_e9dd36
+                let t_f73a2b = tmp.t_ebd2da * tmp.t_f120bb + tmp.t_822490 * tmp.t_2dfc29
+                    + tmp.t_fc049f * t_89b246 + tmp.rod2_0_2 * tmp.t_9d05fb
+                    + tmp.rod2_1_2 * tmp.t_7c30a2 + tmp.rod2_2_2 * t_e9dd36
                     + tmp.t_c9b22e * tmp.t_6ed028 + tmp.t_e99ce6 * tmp.t_926029
                     + tmp.t_cd28f9 * tmp.t_8d143f + tmp.t_18c13d * tmp.t_19a22b
-                    + tmp.t_d38956 * tmp.t_f70e3f + tmp.t_970ec7
-                    + tmp.t_e390e8 * tmp.t_db0994;
-                tmp.t_1a7090 = tmp.t_141b5a * tmp.t_d89457;
-                tmp.t_cea529 = tmp.t_612986 * tmp.t_ec6dfa + tmp.t_3ec4c6 * tmp.t_0aaf0a
+                    + tmp.t_d38956 * t_f70e3f + t_970ec7 + tmp.t_e390e8 * t_db0994;
+                let t_1a7090 = tmp.t_141b5a * t_d89457;
+                let t_cea529 = tmp.t_612986 * tmp.t_ec6dfa + tmp.t_3ec4c6 * tmp.t_0aaf0a
                     + tmp.t_deef0a * tmp.t_74f1ea + tmp.t_d656a5 * tmp.t_be84ba
                     + tmp.t_9beb4b * tmp.t_56f0fc + tmp.t_71dfdf * tmp.t_e4f495;
                 tmp.t_e8e413 = tmp.t_5ebf94 * tmp.t_f120bb + tmp.t_9e0067 * tmp.t_2dfc29
-                    + tmp.t_8ad342 * tmp.t_89b246 + tmp.rod2_0_2 * tmp.t_ce1815
-                    + tmp.rod2_1_2 * tmp.t_b25a3c + tmp.rod2_2_2 * tmp.t_cea529
+                    + tmp.t_8ad342 * t_89b246 + tmp.rod2_0_2 * tmp.t_ce1815
+                    + tmp.rod2_1_2 * tmp.t_b25a3c + tmp.rod2_2_2 * t_cea529
                     + tmp.rod2_0_2_dot * tmp.t_6ed028 + tmp.rod2_1_2_dot * tmp.t_926029
-                    + tmp.rod2_2_2_dot * tmp.t_db0994 + tmp.t_cd28f9 * tmp.t_5c5913
-                    + tmp.t_18c13d * tmp.t_9352f2 + tmp.t_970ec7
+                    + tmp.rod2_2_2_dot * t_db0994 + tmp.t_cd28f9 * tmp.t_5c5913
+                    + tmp.t_18c13d * tmp.t_9352f2 + t_970ec7
                     - tmp.t_cd28f9 * tmp.t_8ec0fd - tmp.t_18c13d * tmp.t_a1db11
-                    - tmp.t_d38956 * tmp.t_1a7090 - tmp.t_f73a2b;
-                tmp.t_82dc10 = tmp.t_141b5a * tmp.t_4fb44d;
+                    - tmp.t_d38956 * t_1a7090 - t_f73a2b;
+                let t_82dc10 = tmp.t_141b5a * t_4fb44d;
                 tmp.t_4472db = -tmp.t_cd28f9 * tmp.t_43d2bd - tmp.t_18c13d * tmp.t_1f00a7
-                    - tmp.t_d38956 * tmp.t_82dc10;
-                tmp.t_cc70aa = tmp.t_5736f3 * tmp.t_19b176 + tmp.t_f071c6 * tmp.t_29c652
+                    - tmp.t_d38956 * t_82dc10;
+                let t_cc70aa = tmp.t_5736f3 * tmp.t_19b176 + tmp.t_f071c6 * tmp.t_29c652
                     + tmp.t_3373ee * tmp.t_d38956
                     + tmp._0_shaft_0_1_rod_along_ * tmp.rod2_0_2
                     + tmp.shaft_0_0_0_rod_along * tmp.rod2_1_2
                     + tmp.rod_along_0_sq * tmp.rod2_2_2;
-                tmp.t_347e28 = tmp.t_d38956 * tmp.rod2_2_2_a2_dot;
-                tmp.t_410555 = tmp.t_141b5a * tmp.t_06c2f8;
-                tmp.t_5ed52c = mr * tmp.t_410555;
-                tmp.t_15b311 = l * tmp.t_06c2f8;
-                tmp.t_e84565 = mb * tmp.t_15b311;
-                tmp.t_555803 = tmp.t_0bdf6b * tmp.rod2_0_2 + tmp.t_f83013
+                let t_347e28 = tmp.t_d38956 * tmp.rod2_2_2_a2_dot;
+                let t_410555 = tmp.t_141b5a * tmp.t_06c2f8;
+                let t_5ed52c = mr * t_410555;
+                let t_15b311 = l * tmp.t_06c2f8;
+                let t_e84565 = mb * t_15b311;
+                let t_555803 = tmp.t_0bdf6b * tmp.rod2_0_2 + tmp.t_f83013
                     + tmp.t_df6236 * tmp.rod2_1_2 + tmp.t_a4bf2f * tmp.t_cd28f9
                     + tmp.t_8f7bc0 * tmp.t_454679 + tmp.t_a5af4b * tmp.t_18c13d
                     + tmp.t_dfdf38 * tmp.t_48272d + tmp.t_3373ee * tmp.t_cc15cb
-                    + tmp.t_43cfaa * tmp.rod2_2_2_a2_dot + l * tmp.t_e84565
-                    + tmp.t_141b5a * tmp.t_5ed52c
+                    + tmp.t_43cfaa * tmp.rod2_2_2_a2_dot + l * t_e84565
+                    + tmp.t_141b5a * t_5ed52c
                     + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_e66c1b
                     + tmp.rod2_2_0_rod2_1_0_rod_across * tmp.t_57cabc
                     + tmp.rod_across_rod2_2_0_sq * tmp.t_06c2f8
-                    + tmp.rod2_2_0_2_rod_across * tmp.t_347e28;
-                tmp.t_2759ea = tmp.t_c3b851 * tmp.t_e66c1b + tmp.t_610228 * tmp.t_57cabc
+                    + tmp.rod2_2_0_2_rod_across * t_347e28;
+                let t_2759ea = tmp.t_c3b851 * tmp.t_e66c1b + tmp.t_610228 * tmp.t_57cabc
                     + tmp.t_3373ee * tmp.t_06c2f8 + tmp.t_95d679
-                    + tmp.t_ad6ee5 * tmp.t_cd28f9 + tmp.t_06e1fe * tmp.t_347e28
+                    + tmp.t_ad6ee5 * tmp.t_cd28f9 + tmp.t_06e1fe * t_347e28
                     + tmp.t_37daa0 * tmp.t_18c13d
                     + tmp._0_shaft_0_1_rod_along_ * tmp.t_454679
                     + tmp.shaft_0_0_0_rod_along * tmp.t_48272d
                     + tmp.shaft_0_0_dot_0_rod_along * tmp.rod2_1_2
                     + tmp.shaft_0_1_dot_0_rod_along * tmp.rod2_0_2
                     + tmp.rod_along_0_sq * tmp.t_cc15cb;
-                tmp.t_6f7f48 = l * tmp.t_d38956;
-                tmp.t_12e703 = mb * tmp.t_6f7f48;
-                tmp.t_7a44b8 = mr * tmp.t_ebf71c;
-                tmp.t_00583b = tmp.t_bdf704 * tmp.t_1821f2 + tmp.t_e8122d * tmp.t_d449a2
-                    + tmp.t_d597fc * tmp.t_8c403a + tmp.t_141b5a * tmp.t_7a44b8
-                    + l * tmp.t_12e703 + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_cd28f9
+                let t_6f7f48 = l * tmp.t_d38956;
+                let t_12e703 = mb * t_6f7f48;
+                let t_7a44b8 = mr * tmp.t_ebf71c;
+                let t_00583b = tmp.t_bdf704 * tmp.t_1821f2 + tmp.t_e8122d * tmp.t_d449a2
+                    + tmp.t_d597fc * tmp.t_8c403a + tmp.t_141b5a * t_7a44b8
+                    + l * t_12e703 + tmp.rod2_2_0_rod2_0_0_rod_across * tmp.t_cd28f9
                     + tmp.rod2_2_0_rod2_1_0_rod_across * tmp.t_18c13d
                     + tmp.rod_across_rod2_2_0_sq * tmp.t_d38956;
-                tmp.t_466cc1 = tmp.t_18c13d * tmp.t_f4540a + tmp.t_d38956 * tmp.t_9cc7bc
+                let t_466cc1 = tmp.t_18c13d * tmp.t_f4540a + tmp.t_d38956 * tmp.t_9cc7bc
                     + (tmp.t_1afdb0 * tmp.t_fc74f3 + tmp.t_ab2cfd * tmp.t_a22324
                         + (tmp.t_ccd277 * tmp.t_ceeaf6 + tmp.t_cd28f9 * tmp.t_49cc84));
-                tmp.t_5ff8d0 = tmp.t_ebd2da * tmp.t_4fe6fa + tmp.t_822490 * tmp.t_d18130
-                    + tmp.t_466cc1 + tmp.t_fc049f * tmp.t_00583b
-                    + tmp.rod2_0_2 * tmp.t_7c4776 + tmp.rod2_1_2 * tmp.t_634937
-                    + tmp.rod2_2_2 * tmp.t_2759ea + tmp.t_c9b22e * tmp.t_42896f
-                    + tmp.t_e99ce6 * tmp.t_2808f2 + tmp.t_cd28f9 * tmp.t_c506ce
-                    + tmp.t_18c13d * tmp.t_23e3fa + tmp.t_d38956 * tmp.t_555803
-                    + tmp.t_e390e8 * tmp.t_cc70aa;
-                tmp.t_37e6d8 = tmp.t_141b5a * tmp.t_840510;
-                tmp.t_22dc78 = tmp.t_349b4b * tmp.t_bbf1e8 + tmp.t_bdf704 * tmp.t_ec6dfa
+                let t_5ff8d0 = tmp.t_ebd2da * tmp.t_4fe6fa + tmp.t_822490 * tmp.t_d18130
+                    + t_466cc1 + tmp.t_fc049f * t_00583b + tmp.rod2_0_2 * tmp.t_7c4776
+                    + tmp.rod2_1_2 * t_634937 + tmp.rod2_2_2 * t_2759ea
+                    + tmp.t_c9b22e * tmp.t_42896f + tmp.t_e99ce6 * tmp.t_2808f2
+                    + tmp.t_cd28f9 * tmp.t_c506ce + tmp.t_18c13d * t_23e3fa
+                    + tmp.t_d38956 * t_555803 + tmp.t_e390e8 * t_cc70aa;
+                let t_37e6d8 = tmp.t_141b5a * tmp.t_840510;
+                let t_22dc78 = t_349b4b * tmp.t_bbf1e8 + tmp.t_bdf704 * tmp.t_ec6dfa
                     + tmp.t_e8122d * tmp.t_74f1ea + tmp.t_04d44b
                     + tmp.t_9beb4b * tmp.t_cd28f9 + tmp.t_71dfdf * tmp.t_18c13d;
                 tmp.t_932248 = tmp.t_5ebf94 * tmp.t_4fe6fa + tmp.t_9e0067 * tmp.t_d18130
-                    + tmp.t_8ad342 * tmp.t_00583b + tmp.t_466cc1
-                    + tmp.rod2_0_2 * tmp.t_6e0306 + tmp.rod2_1_2 * tmp.t_3b9c5f
-                    + tmp.rod2_2_2 * tmp.t_22dc78 + tmp.rod2_0_2_dot * tmp.t_42896f
-                    + tmp.rod2_1_2_dot * tmp.t_2808f2 + tmp.rod2_2_2_dot * tmp.t_cc70aa
-                    + tmp.t_cd28f9 * tmp.t_2c15d5 + tmp.t_18c13d * tmp.t_c4606c
-                    - tmp.t_cd28f9 * tmp.t_e834d1 - tmp.t_18c13d * tmp.t_af00a3
-                    - tmp.t_d38956 * tmp.t_37e6d8 - tmp.t_5ff8d0;
+                    + tmp.t_8ad342 * t_00583b + t_466cc1 + tmp.rod2_0_2 * t_6e0306
+                    + tmp.rod2_1_2 * t_3b9c5f + tmp.rod2_2_2 * t_22dc78
+                    + tmp.rod2_0_2_dot * tmp.t_42896f + tmp.rod2_1_2_dot * tmp.t_2808f2
+                    + tmp.rod2_2_2_dot * t_cc70aa + tmp.t_cd28f9 * t_2c15d5
+                    + tmp.t_18c13d * t_c4606c - tmp.t_cd28f9 * t_e834d1
+                    - tmp.t_18c13d * t_af00a3 - tmp.t_d38956 * t_37e6d8 - t_5ff8d0;
             }
             let mut tmp = Temporaries::default();
             part0(self, q, q_dot, q_ddot, &mut tmp);

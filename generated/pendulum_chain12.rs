@@ -1498,7 +1498,6 @@ mod __lagrange_pendulum_chain12 {
                 sin_theta12: f64,
                 cos_theta1: f64,
                 cos_theta12: f64,
-                sin_theta1: f64,
                 sin_theta1_minus_theta12: f64,
                 m12_l12: f64,
                 theta12_ddot_m12_l12: f64,
@@ -1506,71 +1505,57 @@ mod __lagrange_pendulum_chain12 {
                 sin_theta11: f64,
                 cos_theta11: f64,
                 sin_theta1_minus_theta11: f64,
-                m11_plus_m12: f64,
                 m11_plus_m12_l11: f64,
                 t_653ee2: f64,
                 t_2e0a21: f64,
                 sin_theta10: f64,
                 cos_theta10: f64,
                 sin_theta1_minus_theta10: f64,
-                m10_plus_m11_plus_m12: f64,
                 m10_plus_m11_plus_m12_l10: f64,
                 t_e7f626: f64,
                 t_79f516: f64,
                 sin_theta9: f64,
                 cos_theta9: f64,
                 sin_theta1_minus_theta9: f64,
-                t_239551: f64,
                 t_a11a9b: f64,
                 t_ff7067: f64,
                 t_f07520: f64,
                 sin_theta8: f64,
                 cos_theta8: f64,
                 sin_theta1_minus_theta8: f64,
-                t_346cf8: f64,
                 t_ebacf0: f64,
                 t_2c93e5: f64,
                 t_3a734c: f64,
                 sin_theta7: f64,
                 cos_theta7: f64,
                 sin_theta1_minus_theta7: f64,
-                t_166be3: f64,
                 t_94aa82: f64,
                 t_2016d9: f64,
                 t_6fca25: f64,
                 sin_theta6: f64,
                 cos_theta6: f64,
                 sin_theta1_minus_theta6: f64,
-                t_69b90a: f64,
                 t_a90c43: f64,
                 t_41c6f5: f64,
                 t_5709fb: f64,
                 sin_theta5: f64,
                 cos_theta5: f64,
                 sin_theta1_minus_theta5: f64,
-                t_90d304: f64,
                 t_441dc6: f64,
                 t_b2ace9: f64,
                 t_7807a3: f64,
                 sin_theta4: f64,
                 cos_theta4: f64,
                 sin_theta1_minus_theta4: f64,
-                t_43f736: f64,
                 t_c77046: f64,
-                t_6c00c6: f64,
                 t_991d11: f64,
                 sin_theta3: f64,
                 cos_theta3: f64,
-                sin_theta1_minus_theta3: f64,
                 l3_theta3_ddot: f64,
-                t_7b8e1e: f64,
-                t_06230e: f64,
                 t_12ec62: f64,
                 l2_theta2_ddot: f64,
-                sin_theta2: f64,
                 cos_theta2: f64,
                 t_6d1d62: f64,
-                t_7e8d59: f64,
                 t_256083: f64,
                 t_d3ac5e: f64,
                 theta12_dot_sq_m12_l12: f64,
@@ -1610,10 +1595,8 @@ mod __lagrange_pendulum_chain12 {
                 t_e43441: f64,
                 theta3_dot_sq: f64,
                 t_a28456: f64,
-                t_3518ed: f64,
                 t_0f237a: f64,
                 l2_theta2_dot_sq: f64,
-                t_6cfe81: f64,
                 t_2bc6cf: f64,
                 l1_theta1_dot_sq: f64,
                 t_619f6f: f64,
@@ -1638,7 +1621,6 @@ mod __lagrange_pendulum_chain12 {
                 t_2debbf: f64,
                 sin_theta2_minus_theta4: f64,
                 t_ae8c60: f64,
-                sin_theta2_minus_theta3: f64,
                 t_531a9f: f64,
                 cos_theta2_minus_theta12: f64,
                 t_287bef: f64,
@@ -1658,7 +1640,6 @@ mod __lagrange_pendulum_chain12 {
                 t_aac4bd: f64,
                 cos_theta2_minus_theta4: f64,
                 t_e739ba: f64,
-                t_4f6f38: f64,
                 t_c27f0d: f64,
                 t_956ab7: f64,
                 t_b580de: f64,
@@ -1695,13 +1676,9 @@ mod __lagrange_pendulum_chain12 {
                 t_6295ba: f64,
                 cos_theta3_minus_theta8: f64,
                 t_37b32a: f64,
-                cos_theta3_minus_theta7: f64,
                 t_c16ba1: f64,
-                cos_theta3_minus_theta6: f64,
                 t_d0c3ba: f64,
-                cos_theta3_minus_theta5: f64,
                 t_71cc60: f64,
-                cos_theta3_minus_theta4: f64,
                 t_cabf9b: f64,
                 t_65567b: f64,
                 t_3db9c4: f64,
@@ -1729,7 +1706,6 @@ mod __lagrange_pendulum_chain12 {
                 t_3b377b: f64,
                 sin_theta4_minus_theta6: f64,
                 t_9e01f5: f64,
-                sin_theta4_minus_theta5: f64,
                 t_fa2d84: f64,
                 t_cb48de: f64,
                 cos_theta4_minus_theta12: f64,
@@ -1740,13 +1716,9 @@ mod __lagrange_pendulum_chain12 {
                 t_8e9747: f64,
                 cos_theta4_minus_theta9: f64,
                 t_1a144b: f64,
-                cos_theta4_minus_theta8: f64,
                 t_1e5f00: f64,
-                cos_theta4_minus_theta7: f64,
                 t_6a0b62: f64,
-                cos_theta4_minus_theta6: f64,
                 t_019a22: f64,
-                cos_theta4_minus_theta5: f64,
                 t_1918fa: f64,
                 t_e75edc: f64,
                 t_f5b5fd: f64,
@@ -1777,7 +1749,6 @@ mod __lagrange_pendulum_chain12 {
                 t_326ae5: f64,
                 sin_theta5_minus_theta7: f64,
                 t_256c6a: f64,
-                sin_theta5_minus_theta6: f64,
                 t_28eb3e: f64,
                 t_3d7196: f64,
                 cos_theta5_minus_theta12: f64,
@@ -1788,11 +1759,8 @@ mod __lagrange_pendulum_chain12 {
                 t_c54a5f: f64,
                 cos_theta5_minus_theta9: f64,
                 t_336270: f64,
-                cos_theta5_minus_theta8: f64,
                 t_af3b44: f64,
-                cos_theta5_minus_theta7: f64,
                 t_136b16: f64,
-                cos_theta5_minus_theta6: f64,
                 t_4ff51c: f64,
                 t_21c5be: f64,
                 t_bef462: f64,
@@ -1822,7 +1790,6 @@ mod __lagrange_pendulum_chain12 {
                 sin_theta6_minus_theta8: f64,
                 t_34d824: f64,
                 t_2e5ae4: f64,
-                sin_theta6_minus_theta7: f64,
                 t_d9db38: f64,
                 t_bf3857: f64,
                 cos_theta6_minus_theta12: f64,
@@ -1833,9 +1800,7 @@ mod __lagrange_pendulum_chain12 {
                 t_4e0984: f64,
                 cos_theta6_minus_theta9: f64,
                 t_812c5c: f64,
-                cos_theta6_minus_theta8: f64,
                 t_316274: f64,
-                cos_theta6_minus_theta7: f64,
                 t_700db0: f64,
                 t_2a32bc: f64,
                 t_6f4024: f64,
@@ -1864,7 +1829,6 @@ mod __lagrange_pendulum_chain12 {
                 sin_theta7_minus_theta9: f64,
                 t_d67b95: f64,
                 t_355148: f64,
-                sin_theta7_minus_theta8: f64,
                 t_5e4f02: f64,
                 t_52303c: f64,
                 cos_theta7_minus_theta12: f64,
@@ -1875,7 +1839,6 @@ mod __lagrange_pendulum_chain12 {
                 t_f38230: f64,
                 cos_theta7_minus_theta9: f64,
                 t_f10f4f: f64,
-                cos_theta7_minus_theta8: f64,
                 t_33415c: f64,
                 t_a450ed: f64,
                 t_6a7495: f64,
@@ -1903,16 +1866,11 @@ mod __lagrange_pendulum_chain12 {
                 sin_theta8_minus_theta10: f64,
                 t_94c989: f64,
                 t_5b20da: f64,
-                sin_theta8_minus_theta9: f64,
                 t_3d91f5: f64,
                 t_800b02: f64,
-                cos_theta8_minus_theta12: f64,
                 t_203d7c: f64,
-                cos_theta8_minus_theta11: f64,
                 t_be16c6: f64,
-                cos_theta8_minus_theta10: f64,
                 t_9024f4: f64,
-                cos_theta8_minus_theta9: f64,
                 t_861803: f64,
                 t_8d43d1: f64,
                 t_1278ea: f64,
@@ -1928,25 +1886,17 @@ mod __lagrange_pendulum_chain12 {
                 t_50bab8: f64,
                 t_341e0a: f64,
                 t_052b84: f64,
-                l8_theta8_dot_sq: f64,
                 t_e95463: f64,
-                l8_theta8_ddot: f64,
                 t_46993e: f64,
                 t_e93dff: f64,
-                sin_theta9_minus_theta12: f64,
                 t_2187cd: f64,
                 t_d0950d: f64,
-                sin_theta9_minus_theta11: f64,
                 t_ce530e: f64,
                 t_fc1437: f64,
-                sin_theta9_minus_theta10: f64,
                 t_11a633: f64,
                 t_553af3: f64,
-                cos_theta9_minus_theta12: f64,
                 t_1f1d0d: f64,
-                cos_theta9_minus_theta11: f64,
                 t_d34d15: f64,
-                cos_theta9_minus_theta10: f64,
                 t_2ae528: f64,
                 t_80748f: f64,
                 t_874794: f64,
@@ -1964,17 +1914,13 @@ mod __lagrange_pendulum_chain12 {
                 t_b14847: f64,
                 t_75ec4c: f64,
                 t_6b6284: f64,
-                l9_theta9_dot_sq: f64,
                 t_63a7ac: f64,
-                l9_theta9_ddot: f64,
                 t_2430c8: f64,
                 t_edc61e: f64,
                 t_8601ba: f64,
                 t_c1ae12: f64,
                 t_284da5: f64,
-                cos_theta10_minus_theta12: f64,
                 t_c825a5: f64,
-                cos_theta10_minus_theta11: f64,
                 t_25fcc3: f64,
                 t_bf453c: f64,
                 t_08d485: f64,
@@ -1994,13 +1940,11 @@ mod __lagrange_pendulum_chain12 {
                 t_d0bc91: f64,
                 t_70f528: f64,
                 t_13d3a5: f64,
-                l10_theta10_dot_sq: f64,
                 t_b7a3f0: f64,
                 t_3abb5a: f64,
                 t_1c17a2: f64,
                 t_95b296: f64,
                 t_b12346: f64,
-                t_b3b1f1: f64,
                 t_7b76a8: f64,
                 t_490d15: f64,
                 t_aacbdc: f64,
@@ -2144,8 +2088,8 @@ mod __lagrange_pendulum_chain12 {
                 tmp.sin_theta12 = theta12.sin();
                 tmp.cos_theta1 = theta1.cos();
                 tmp.cos_theta12 = theta12.cos();
-                tmp.sin_theta1 = theta1.sin();
-                tmp.sin_theta1_minus_theta12 = tmp.sin_theta1 * tmp.cos_theta12
+                let sin_theta1 = theta1.sin();
+                tmp.sin_theta1_minus_theta12 = sin_theta1 * tmp.cos_theta12
                     - tmp.cos_theta1 * tmp.sin_theta12;
                 tmp.m12_l12 = m12 * l12;
                 tmp.theta12_ddot_m12_l12 = theta12_ddot * tmp.m12_l12;
@@ -2153,211 +2097,210 @@ mod __lagrange_pendulum_chain12 {
                     * (l1 * tmp.sin_theta1_minus_theta12);
                 tmp.sin_theta11 = theta11.sin();
                 tmp.cos_theta11 = theta11.cos();
-                tmp.sin_theta1_minus_theta11 = tmp.sin_theta1 * tmp.cos_theta11
+                tmp.sin_theta1_minus_theta11 = sin_theta1 * tmp.cos_theta11
                     - tmp.cos_theta1 * tmp.sin_theta11;
-                tmp.m11_plus_m12 = m11 + m12;
-                tmp.m11_plus_m12_l11 = tmp.m11_plus_m12 * l11;
+                let m11_plus_m12 = m11 + m12;
+                tmp.m11_plus_m12_l11 = m11_plus_m12 * l11;
                 tmp.t_653ee2 = theta11_ddot * tmp.m11_plus_m12_l11;
                 tmp.t_2e0a21 = tmp.t_653ee2 * (l1 * tmp.sin_theta1_minus_theta11);
                 tmp.sin_theta10 = theta10.sin();
                 tmp.cos_theta10 = theta10.cos();
-                tmp.sin_theta1_minus_theta10 = tmp.sin_theta1 * tmp.cos_theta10
+                tmp.sin_theta1_minus_theta10 = sin_theta1 * tmp.cos_theta10
                     - tmp.cos_theta1 * tmp.sin_theta10;
-                tmp.m10_plus_m11_plus_m12 = m10 + tmp.m11_plus_m12;
-                tmp.m10_plus_m11_plus_m12_l10 = tmp.m10_plus_m11_plus_m12 * l10;
+                let m10_plus_m11_plus_m12 = m10 + m11_plus_m12;
+                tmp.m10_plus_m11_plus_m12_l10 = m10_plus_m11_plus_m12 * l10;
                 tmp.t_e7f626 = theta10_ddot * tmp.m10_plus_m11_plus_m12_l10;
                 tmp.t_79f516 = tmp.t_e7f626 * (l1 * tmp.sin_theta1_minus_theta10);
                 tmp.sin_theta9 = theta9.sin();
                 tmp.cos_theta9 = theta9.cos();
-                tmp.sin_theta1_minus_theta9 = tmp.sin_theta1 * tmp.cos_theta9
+                tmp.sin_theta1_minus_theta9 = sin_theta1 * tmp.cos_theta9
                     - tmp.cos_theta1 * tmp.sin_theta9;
-                tmp.t_239551 = m9 + tmp.m10_plus_m11_plus_m12;
-                tmp.t_a11a9b = tmp.t_239551 * l9;
+                let t_239551 = m9 + m10_plus_m11_plus_m12;
+                tmp.t_a11a9b = t_239551 * l9;
                 tmp.t_ff7067 = theta9_ddot * tmp.t_a11a9b;
                 tmp.t_f07520 = tmp.t_ff7067 * (l1 * tmp.sin_theta1_minus_theta9);
                 tmp.sin_theta8 = theta8.sin();
                 tmp.cos_theta8 = theta8.cos();
-                tmp.sin_theta1_minus_theta8 = tmp.sin_theta1 * tmp.cos_theta8
+                tmp.sin_theta1_minus_theta8 = sin_theta1 * tmp.cos_theta8
                     - tmp.cos_theta1 * tmp.sin_theta8;
-                tmp.t_346cf8 = m8 + tmp.t_239551;
-                tmp.t_ebacf0 = tmp.t_346cf8 * l8;
+                let t_346cf8 = m8 + t_239551;
+                tmp.t_ebacf0 = t_346cf8 * l8;
                 tmp.t_2c93e5 = theta8_ddot * tmp.t_ebacf0;
                 tmp.t_3a734c = tmp.t_2c93e5 * (l1 * tmp.sin_theta1_minus_theta8);
                 tmp.sin_theta7 = theta7.sin();
                 tmp.cos_theta7 = theta7.cos();
-                tmp.sin_theta1_minus_theta7 = tmp.sin_theta1 * tmp.cos_theta7
+                tmp.sin_theta1_minus_theta7 = sin_theta1 * tmp.cos_theta7
                     - tmp.cos_theta1 * tmp.sin_theta7;
-                tmp.t_166be3 = m7 + tmp.t_346cf8;
-                tmp.t_94aa82 = tmp.t_166be3 * l7;
+                let t_166be3 = m7 + t_346cf8;
+                tmp.t_94aa82 = t_166be3 * l7;
                 tmp.t_2016d9 = theta7_ddot * tmp.t_94aa82;
                 tmp.t_6fca25 = tmp.t_2016d9 * (l1 * tmp.sin_theta1_minus_theta7);
                 tmp.sin_theta6 = theta6.sin();
                 tmp.cos_theta6 = theta6.cos();
-                tmp.sin_theta1_minus_theta6 = tmp.sin_theta1 * tmp.cos_theta6
+                tmp.sin_theta1_minus_theta6 = sin_theta1 * tmp.cos_theta6
                     - tmp.cos_theta1 * tmp.sin_theta6;
-                tmp.t_69b90a = m6 + tmp.t_166be3;
-                tmp.t_a90c43 = tmp.t_69b90a * l6;
+                let t_69b90a = m6 + t_166be3;
+                tmp.t_a90c43 = t_69b90a * l6;
                 tmp.t_41c6f5 = theta6_ddot * tmp.t_a90c43;
                 tmp.t_5709fb = tmp.t_41c6f5 * (l1 * tmp.sin_theta1_minus_theta6);
                 tmp.sin_theta5 = theta5.sin();
                 tmp.cos_theta5 = theta5.cos();
-                tmp.sin_theta1_minus_theta5 = tmp.sin_theta1 * tmp.cos_theta5
+                tmp.sin_theta1_minus_theta5 = sin_theta1 * tmp.cos_theta5
                     - tmp.cos_theta1 * tmp.sin_theta5;
-                tmp.t_90d304 = m5 + tmp.t_69b90a;
-                tmp.t_441dc6 = tmp.t_90d304 * l5;
+                let t_90d304 = m5 + t_69b90a;
+                tmp.t_441dc6 = t_90d304 * l5;
                 tmp.t_b2ace9 = theta5_ddot * tmp.t_441dc6;
                 tmp.t_7807a3 = tmp.t_b2ace9 * (l1 * tmp.sin_theta1_minus_theta5);
                 tmp.sin_theta4 = theta4.sin();
                 tmp.cos_theta4 = theta4.cos();
-                tmp.sin_theta1_minus_theta4 = tmp.sin_theta1 * tmp.cos_theta4
+                tmp.sin_theta1_minus_theta4 = sin_theta1 * tmp.cos_theta4
                     - tmp.cos_theta1 * tmp.sin_theta4;
-                tmp.t_43f736 = m4 + tmp.t_90d304;
-                tmp.t_c77046 = tmp.t_43f736 * l4;
-                tmp.t_6c00c6 = theta4_ddot * tmp.t_c77046;
-                tmp.t_991d11 = tmp.t_6c00c6 * (l1 * tmp.sin_theta1_minus_theta4);
+                let t_43f736 = m4 + t_90d304;
+                tmp.t_c77046 = t_43f736 * l4;
+                let t_6c00c6 = theta4_ddot * tmp.t_c77046;
+                tmp.t_991d11 = t_6c00c6 * (l1 * tmp.sin_theta1_minus_theta4);
                 tmp.sin_theta3 = theta3.sin();
                 tmp.cos_theta3 = theta3.cos();
-                tmp.sin_theta1_minus_theta3 = tmp.sin_theta1 * tmp.cos_theta3
+                let sin_theta1_minus_theta3 = sin_theta1 * tmp.cos_theta3
                     - tmp.cos_theta1 * tmp.sin_theta3;
                 tmp.l3_theta3_ddot = l3 * theta3_ddot;
-                tmp.t_7b8e1e = m3 + tmp.t_43f736;
-                tmp.t_06230e = tmp.t_7b8e1e * tmp.l3_theta3_ddot;
-                tmp.t_12ec62 = tmp.t_06230e * (l1 * tmp.sin_theta1_minus_theta3);
+                let t_7b8e1e = m3 + t_43f736;
+                let t_06230e = t_7b8e1e * tmp.l3_theta3_ddot;
+                tmp.t_12ec62 = t_06230e * (l1 * sin_theta1_minus_theta3);
                 tmp.l2_theta2_ddot = l2 * theta2_ddot;
-                tmp.sin_theta2 = theta2.sin();
+                let sin_theta2 = theta2.sin();
                 tmp.cos_theta2 = theta2.cos();
-                tmp.t_6d1d62 = m2 + tmp.t_7b8e1e;
-                tmp.t_7e8d59 = tmp.t_6d1d62
-                    * (tmp.sin_theta1 * tmp.cos_theta2
-                        - tmp.cos_theta1 * tmp.sin_theta2);
-                tmp.t_256083 = l1 * tmp.t_7e8d59;
+                tmp.t_6d1d62 = m2 + t_7b8e1e;
+                let t_7e8d59 = tmp.t_6d1d62
+                    * (sin_theta1 * tmp.cos_theta2 - tmp.cos_theta1 * sin_theta2);
+                tmp.t_256083 = l1 * t_7e8d59;
                 tmp.t_d3ac5e = tmp.t_256083 * tmp.l2_theta2_ddot;
                 tmp.theta12_dot_sq_m12_l12 = theta12_dot * theta12_dot * tmp.m12_l12;
                 tmp.cos_theta1_minus_theta12 = tmp.cos_theta1 * tmp.cos_theta12
-                    + tmp.sin_theta1 * tmp.sin_theta12;
+                    + sin_theta1 * tmp.sin_theta12;
                 tmp.t_997cfa = -tmp.cos_theta1_minus_theta12 * tmp.theta12_dot_sq_m12_l12
                     * l1;
                 tmp.theta11_dot_sq = theta11_dot * theta11_dot;
                 tmp.t_54d9b5 = tmp.theta11_dot_sq * tmp.m11_plus_m12_l11;
                 tmp.cos_theta1_minus_theta11 = tmp.cos_theta1 * tmp.cos_theta11
-                    + tmp.sin_theta1 * tmp.sin_theta11;
+                    + sin_theta1 * tmp.sin_theta11;
                 tmp.t_ab111f = -tmp.cos_theta1_minus_theta11 * tmp.t_54d9b5 * l1;
                 tmp.theta10_dot_sq = theta10_dot * theta10_dot;
                 tmp.t_806fe1 = tmp.theta10_dot_sq * tmp.m10_plus_m11_plus_m12_l10;
                 tmp.cos_theta1_minus_theta10 = tmp.cos_theta1 * tmp.cos_theta10
-                    + tmp.sin_theta1 * tmp.sin_theta10;
+                    + sin_theta1 * tmp.sin_theta10;
                 tmp.t_e6c599 = -tmp.cos_theta1_minus_theta10 * tmp.t_806fe1 * l1;
                 tmp.theta9_dot_sq = theta9_dot * theta9_dot;
                 tmp.t_55cfb5 = tmp.theta9_dot_sq * tmp.t_a11a9b;
                 tmp.cos_theta1_minus_theta9 = tmp.cos_theta1 * tmp.cos_theta9
-                    + tmp.sin_theta1 * tmp.sin_theta9;
+                    + sin_theta1 * tmp.sin_theta9;
                 tmp.t_bf1b2f = -tmp.cos_theta1_minus_theta9 * tmp.t_55cfb5 * l1;
                 tmp.theta8_dot_sq = theta8_dot * theta8_dot;
                 tmp.t_7195f8 = tmp.theta8_dot_sq * tmp.t_ebacf0;
                 tmp.cos_theta1_minus_theta8 = tmp.cos_theta1 * tmp.cos_theta8
-                    + tmp.sin_theta1 * tmp.sin_theta8;
+                    + sin_theta1 * tmp.sin_theta8;
                 tmp.t_3e5cbc = -tmp.cos_theta1_minus_theta8 * tmp.t_7195f8 * l1;
                 tmp.theta7_dot_sq = theta7_dot * theta7_dot;
                 tmp.t_cf1454 = tmp.theta7_dot_sq * tmp.t_94aa82;
                 tmp.cos_theta1_minus_theta7 = tmp.cos_theta1 * tmp.cos_theta7
-                    + tmp.sin_theta1 * tmp.sin_theta7;
+                    + sin_theta1 * tmp.sin_theta7;
                 tmp.t_110e89 = -tmp.cos_theta1_minus_theta7 * tmp.t_cf1454 * l1;
                 tmp.theta6_dot_sq = theta6_dot * theta6_dot;
                 tmp.t_fe757a = tmp.theta6_dot_sq * tmp.t_a90c43;
                 tmp.cos_theta1_minus_theta6 = tmp.cos_theta1 * tmp.cos_theta6
-                    + tmp.sin_theta1 * tmp.sin_theta6;
+                    + sin_theta1 * tmp.sin_theta6;
                 tmp.t_689070 = -tmp.cos_theta1_minus_theta6 * tmp.t_fe757a * l1;
                 tmp.theta5_dot_sq = theta5_dot * theta5_dot;
                 tmp.t_bd13be = tmp.theta5_dot_sq * tmp.t_441dc6;
                 tmp.cos_theta1_minus_theta5 = tmp.cos_theta1 * tmp.cos_theta5
-                    + tmp.sin_theta1 * tmp.sin_theta5;
+                    + sin_theta1 * tmp.sin_theta5;
                 tmp.t_de6a27 = -tmp.cos_theta1_minus_theta5 * tmp.t_bd13be * l1;
                 tmp.theta4_dot_sq = theta4_dot * theta4_dot;
                 tmp.t_34d01e = tmp.theta4_dot_sq * tmp.t_c77046;
                 tmp.cos_theta1_minus_theta4 = tmp.cos_theta1 * tmp.cos_theta4
-                    + tmp.sin_theta1 * tmp.sin_theta4;
+                    + sin_theta1 * tmp.sin_theta4;
                 tmp.t_e43441 = -tmp.cos_theta1_minus_theta4 * tmp.t_34d01e * l1;
                 tmp.theta3_dot_sq = theta3_dot * theta3_dot;
-                tmp.t_a28456 = tmp.t_7b8e1e * l3;
-                tmp.t_3518ed = (tmp.cos_theta1 * tmp.cos_theta3
-                    + tmp.sin_theta1 * tmp.sin_theta3) * tmp.t_a28456;
-                tmp.t_0f237a = -tmp.t_3518ed * l1 * tmp.theta3_dot_sq;
+                tmp.t_a28456 = t_7b8e1e * l3;
+                let t_3518ed = (tmp.cos_theta1 * tmp.cos_theta3
+                    + sin_theta1 * tmp.sin_theta3) * tmp.t_a28456;
+                tmp.t_0f237a = -t_3518ed * l1 * tmp.theta3_dot_sq;
                 tmp.l2_theta2_dot_sq = l2 * (theta2_dot * theta2_dot);
-                tmp.t_6cfe81 = (tmp.cos_theta1 * tmp.cos_theta2
-                    + tmp.sin_theta1 * tmp.sin_theta2) * tmp.t_6d1d62;
-                tmp.t_2bc6cf = -tmp.t_6cfe81 * l1 * tmp.l2_theta2_dot_sq;
+                let t_6cfe81 = (tmp.cos_theta1 * tmp.cos_theta2
+                    + sin_theta1 * sin_theta2) * tmp.t_6d1d62;
+                tmp.t_2bc6cf = -t_6cfe81 * l1 * tmp.l2_theta2_dot_sq;
                 tmp.l1_theta1_dot_sq = l1 * (theta1_dot * theta1_dot);
-                tmp.t_619f6f = -tmp.t_6cfe81 * tmp.l1_theta1_dot_sq * l2;
+                tmp.t_619f6f = -t_6cfe81 * tmp.l1_theta1_dot_sq * l2;
                 tmp.l1_theta1_ddot = l1 * theta1_ddot;
-                tmp.t_ddc6a0 = l2 * tmp.t_7e8d59;
+                tmp.t_ddc6a0 = l2 * t_7e8d59;
                 tmp.t_7f4f8d = tmp.t_ddc6a0 * tmp.l1_theta1_ddot;
-                tmp.sin_theta2_minus_theta12 = tmp.sin_theta2 * tmp.cos_theta12
+                tmp.sin_theta2_minus_theta12 = sin_theta2 * tmp.cos_theta12
                     - tmp.cos_theta2 * tmp.sin_theta12;
                 tmp.t_138984 = tmp.theta12_ddot_m12_l12
                     * (l2 * tmp.sin_theta2_minus_theta12);
-                tmp.sin_theta2_minus_theta11 = tmp.sin_theta2 * tmp.cos_theta11
+                tmp.sin_theta2_minus_theta11 = sin_theta2 * tmp.cos_theta11
                     - tmp.cos_theta2 * tmp.sin_theta11;
                 tmp.t_622641 = tmp.t_653ee2 * (l2 * tmp.sin_theta2_minus_theta11);
-                tmp.sin_theta2_minus_theta10 = tmp.sin_theta2 * tmp.cos_theta10
+                tmp.sin_theta2_minus_theta10 = sin_theta2 * tmp.cos_theta10
                     - tmp.cos_theta2 * tmp.sin_theta10;
                 tmp.t_307e97 = tmp.t_e7f626 * (l2 * tmp.sin_theta2_minus_theta10);
-                tmp.sin_theta2_minus_theta9 = tmp.sin_theta2 * tmp.cos_theta9
+                tmp.sin_theta2_minus_theta9 = sin_theta2 * tmp.cos_theta9
                     - tmp.cos_theta2 * tmp.sin_theta9;
                 tmp.t_93b029 = tmp.t_ff7067 * (l2 * tmp.sin_theta2_minus_theta9);
-                tmp.sin_theta2_minus_theta8 = tmp.sin_theta2 * tmp.cos_theta8
+                tmp.sin_theta2_minus_theta8 = sin_theta2 * tmp.cos_theta8
                     - tmp.cos_theta2 * tmp.sin_theta8;
                 tmp.t_0811b1 = tmp.t_2c93e5 * (l2 * tmp.sin_theta2_minus_theta8);
-                tmp.sin_theta2_minus_theta7 = tmp.sin_theta2 * tmp.cos_theta7
+                tmp.sin_theta2_minus_theta7 = sin_theta2 * tmp.cos_theta7
                     - tmp.cos_theta2 * tmp.sin_theta7;
                 tmp.t_9a4de0 = tmp.t_2016d9 * (l2 * tmp.sin_theta2_minus_theta7);
-                tmp.sin_theta2_minus_theta6 = tmp.sin_theta2 * tmp.cos_theta6
+                tmp.sin_theta2_minus_theta6 = sin_theta2 * tmp.cos_theta6
                     - tmp.cos_theta2 * tmp.sin_theta6;
                 tmp.t_850dfe = tmp.t_41c6f5 * (l2 * tmp.sin_theta2_minus_theta6);
-                tmp.sin_theta2_minus_theta5 = tmp.sin_theta2 * tmp.cos_theta5
+                tmp.sin_theta2_minus_theta5 = sin_theta2 * tmp.cos_theta5
                     - tmp.cos_theta2 * tmp.sin_theta5;
                 tmp.t_2debbf = tmp.t_b2ace9 * (l2 * tmp.sin_theta2_minus_theta5);
-                tmp.sin_theta2_minus_theta4 = tmp.sin_theta2 * tmp.cos_theta4
+                tmp.sin_theta2_minus_theta4 = sin_theta2 * tmp.cos_theta4
                     - tmp.cos_theta2 * tmp.sin_theta4;
-                tmp.t_ae8c60 = tmp.t_6c00c6 * (l2 * tmp.sin_theta2_minus_theta4);
-                tmp.sin_theta2_minus_theta3 = tmp.sin_theta2 * tmp.cos_theta3
+                tmp.t_ae8c60 = t_6c00c6 * (l2 * tmp.sin_theta2_minus_theta4);
+                let sin_theta2_minus_theta3 = sin_theta2 * tmp.cos_theta3
                     - tmp.cos_theta2 * tmp.sin_theta3;
-                tmp.t_531a9f = tmp.t_06230e * (l2 * tmp.sin_theta2_minus_theta3);
+                tmp.t_531a9f = t_06230e * (l2 * sin_theta2_minus_theta3);
                 tmp.cos_theta2_minus_theta12 = tmp.cos_theta2 * tmp.cos_theta12
-                    + tmp.sin_theta2 * tmp.sin_theta12;
+                    + sin_theta2 * tmp.sin_theta12;
                 tmp.t_287bef = -tmp.cos_theta2_minus_theta12 * tmp.theta12_dot_sq_m12_l12
                     * l2;
                 tmp.cos_theta2_minus_theta11 = tmp.cos_theta2 * tmp.cos_theta11
-                    + tmp.sin_theta2 * tmp.sin_theta11;
+                    + sin_theta2 * tmp.sin_theta11;
                 tmp.t_fe6799 = -tmp.cos_theta2_minus_theta11 * tmp.t_54d9b5 * l2;
                 tmp.cos_theta2_minus_theta10 = tmp.cos_theta2 * tmp.cos_theta10
-                    + tmp.sin_theta2 * tmp.sin_theta10;
+                    + sin_theta2 * tmp.sin_theta10;
                 tmp.t_b53ca3 = -tmp.cos_theta2_minus_theta10 * tmp.t_806fe1 * l2;
                 tmp.cos_theta2_minus_theta9 = tmp.cos_theta2 * tmp.cos_theta9
-                    + tmp.sin_theta2 * tmp.sin_theta9;
+                    + sin_theta2 * tmp.sin_theta9;
                 tmp.t_3f3879 = -tmp.cos_theta2_minus_theta9 * tmp.t_55cfb5 * l2;
                 tmp.cos_theta2_minus_theta8 = tmp.cos_theta2 * tmp.cos_theta8
-                    + tmp.sin_theta2 * tmp.sin_theta8;
+                    + sin_theta2 * tmp.sin_theta8;
                 tmp.t_2a2f67 = -tmp.cos_theta2_minus_theta8 * tmp.t_7195f8 * l2;
                 tmp.cos_theta2_minus_theta7 = tmp.cos_theta2 * tmp.cos_theta7
-                    + tmp.sin_theta2 * tmp.sin_theta7;
+                    + sin_theta2 * tmp.sin_theta7;
                 tmp.t_59fba3 = -tmp.cos_theta2_minus_theta7 * tmp.t_cf1454 * l2;
                 tmp.cos_theta2_minus_theta6 = tmp.cos_theta2 * tmp.cos_theta6
-                    + tmp.sin_theta2 * tmp.sin_theta6;
+                    + sin_theta2 * tmp.sin_theta6;
                 tmp.t_ef7f0c = -tmp.cos_theta2_minus_theta6 * tmp.t_fe757a * l2;
                 tmp.cos_theta2_minus_theta5 = tmp.cos_theta2 * tmp.cos_theta5
-                    + tmp.sin_theta2 * tmp.sin_theta5;
+                    + sin_theta2 * tmp.sin_theta5;
                 tmp.t_aac4bd = -tmp.cos_theta2_minus_theta5 * tmp.t_bd13be * l2;
                 tmp.cos_theta2_minus_theta4 = tmp.cos_theta2 * tmp.cos_theta4
-                    + tmp.sin_theta2 * tmp.sin_theta4;
+                    + sin_theta2 * tmp.sin_theta4;
                 tmp.t_e739ba = -tmp.cos_theta2_minus_theta4 * tmp.t_34d01e * l2;
-                tmp.t_4f6f38 = (tmp.cos_theta2 * tmp.cos_theta3
-                    + tmp.sin_theta2 * tmp.sin_theta3) * tmp.t_a28456;
-                tmp.t_c27f0d = -tmp.t_4f6f38 * l2 * tmp.theta3_dot_sq;
-                tmp.t_956ab7 = -tmp.t_3518ed * tmp.l1_theta1_dot_sq;
-                tmp.t_b580de = tmp.sin_theta1_minus_theta3 * tmp.t_a28456;
+                let t_4f6f38 = (tmp.cos_theta2 * tmp.cos_theta3
+                    + sin_theta2 * tmp.sin_theta3) * tmp.t_a28456;
+                tmp.t_c27f0d = -t_4f6f38 * l2 * tmp.theta3_dot_sq;
+                tmp.t_956ab7 = -t_3518ed * tmp.l1_theta1_dot_sq;
+                tmp.t_b580de = sin_theta1_minus_theta3 * tmp.t_a28456;
                 tmp.t_701235 = tmp.t_b580de * tmp.l1_theta1_ddot;
-                tmp.t_c957d0 = -tmp.t_4f6f38 * tmp.l2_theta2_dot_sq;
-                tmp.t_fac69f = tmp.sin_theta2_minus_theta3 * tmp.t_a28456;
+                tmp.t_c957d0 = -t_4f6f38 * tmp.l2_theta2_dot_sq;
+                tmp.t_fac69f = sin_theta2_minus_theta3 * tmp.t_a28456;
                 tmp.t_d2dd80 = tmp.t_fac69f * tmp.l2_theta2_ddot;
                 tmp.sin_theta3_minus_theta12 = tmp.sin_theta3 * tmp.cos_theta12
                     - tmp.cos_theta3 * tmp.sin_theta12;
@@ -2386,7 +2329,7 @@ mod __lagrange_pendulum_chain12 {
                 tmp.t_fd8584 = tmp.t_b2ace9 * (l3 * tmp.sin_theta3_minus_theta5);
                 tmp.sin_theta3_minus_theta4 = tmp.sin_theta3 * tmp.cos_theta4
                     - tmp.cos_theta3 * tmp.sin_theta4;
-                tmp.t_d14602 = tmp.t_6c00c6 * (l3 * tmp.sin_theta3_minus_theta4);
+                tmp.t_d14602 = t_6c00c6 * (l3 * tmp.sin_theta3_minus_theta4);
                 tmp.cos_theta3_minus_theta12 = tmp.cos_theta3 * tmp.cos_theta12
                     + tmp.sin_theta3 * tmp.sin_theta12;
                 tmp.t_88667f = -tmp.cos_theta3_minus_theta12 * tmp.theta12_dot_sq_m12_l12
@@ -2485,18 +2428,18 @@ mod __lagrange_pendulum_chain12 {
                 let theta10_ddot = q_ddot[9];
                 let theta11_ddot = q_ddot[10];
                 let theta12_ddot = q_ddot[11];
-                tmp.cos_theta3_minus_theta7 = tmp.cos_theta3 * tmp.cos_theta7
+                let cos_theta3_minus_theta7 = tmp.cos_theta3 * tmp.cos_theta7
                     + tmp.sin_theta3 * tmp.sin_theta7;
-                tmp.t_c16ba1 = -tmp.cos_theta3_minus_theta7 * tmp.t_cf1454 * l3;
-                tmp.cos_theta3_minus_theta6 = tmp.cos_theta3 * tmp.cos_theta6
+                tmp.t_c16ba1 = -cos_theta3_minus_theta7 * tmp.t_cf1454 * l3;
+                let cos_theta3_minus_theta6 = tmp.cos_theta3 * tmp.cos_theta6
                     + tmp.sin_theta3 * tmp.sin_theta6;
-                tmp.t_d0c3ba = -tmp.cos_theta3_minus_theta6 * tmp.t_fe757a * l3;
-                tmp.cos_theta3_minus_theta5 = tmp.cos_theta3 * tmp.cos_theta5
+                tmp.t_d0c3ba = -cos_theta3_minus_theta6 * tmp.t_fe757a * l3;
+                let cos_theta3_minus_theta5 = tmp.cos_theta3 * tmp.cos_theta5
                     + tmp.sin_theta3 * tmp.sin_theta5;
-                tmp.t_71cc60 = -tmp.cos_theta3_minus_theta5 * tmp.t_bd13be * l3;
-                tmp.cos_theta3_minus_theta4 = tmp.cos_theta3 * tmp.cos_theta4
+                tmp.t_71cc60 = -cos_theta3_minus_theta5 * tmp.t_bd13be * l3;
+                let cos_theta3_minus_theta4 = tmp.cos_theta3 * tmp.cos_theta4
                     + tmp.sin_theta3 * tmp.sin_theta4;
-                tmp.t_cabf9b = -tmp.cos_theta3_minus_theta4 * tmp.t_34d01e * l3;
+                tmp.t_cabf9b = -cos_theta3_minus_theta4 * tmp.t_34d01e * l3;
                 tmp.t_65567b = -tmp.cos_theta1_minus_theta4 * tmp.t_c77046
                     * tmp.l1_theta1_dot_sq;
                 tmp.t_3db9c4 = tmp.sin_theta1_minus_theta4 * tmp.t_c77046;
@@ -2506,7 +2449,7 @@ mod __lagrange_pendulum_chain12 {
                 tmp.t_c4f693 = tmp.sin_theta2_minus_theta4 * tmp.t_c77046;
                 tmp.t_c22284 = tmp.t_c4f693 * tmp.l2_theta2_ddot;
                 tmp.l3_theta3_dot_sq = l3 * tmp.theta3_dot_sq;
-                tmp.t_4243ba = -tmp.cos_theta3_minus_theta4 * tmp.t_c77046
+                tmp.t_4243ba = -cos_theta3_minus_theta4 * tmp.t_c77046
                     * tmp.l3_theta3_dot_sq;
                 tmp.t_a83af9 = tmp.sin_theta3_minus_theta4 * tmp.t_c77046;
                 tmp.t_485bf1 = tmp.t_a83af9 * tmp.l3_theta3_ddot;
@@ -2533,9 +2476,9 @@ mod __lagrange_pendulum_chain12 {
                 tmp.sin_theta4_minus_theta6 = tmp.sin_theta4 * tmp.cos_theta6
                     - tmp.cos_theta4 * tmp.sin_theta6;
                 tmp.t_9e01f5 = tmp.t_41c6f5 * (l4 * tmp.sin_theta4_minus_theta6);
-                tmp.sin_theta4_minus_theta5 = tmp.sin_theta4 * tmp.cos_theta5
+                let sin_theta4_minus_theta5 = tmp.sin_theta4 * tmp.cos_theta5
                     - tmp.cos_theta4 * tmp.sin_theta5;
-                tmp.t_fa2d84 = l4 * tmp.sin_theta4_minus_theta5;
+                tmp.t_fa2d84 = l4 * sin_theta4_minus_theta5;
                 tmp.t_cb48de = tmp.t_b2ace9 * tmp.t_fa2d84;
                 tmp.cos_theta4_minus_theta12 = tmp.cos_theta4 * tmp.cos_theta12
                     + tmp.sin_theta4 * tmp.sin_theta12;
@@ -2550,18 +2493,18 @@ mod __lagrange_pendulum_chain12 {
                 tmp.cos_theta4_minus_theta9 = tmp.cos_theta4 * tmp.cos_theta9
                     + tmp.sin_theta4 * tmp.sin_theta9;
                 tmp.t_1a144b = -tmp.cos_theta4_minus_theta9 * tmp.t_55cfb5 * l4;
-                tmp.cos_theta4_minus_theta8 = tmp.cos_theta4 * tmp.cos_theta8
+                let cos_theta4_minus_theta8 = tmp.cos_theta4 * tmp.cos_theta8
                     + tmp.sin_theta4 * tmp.sin_theta8;
-                tmp.t_1e5f00 = -tmp.cos_theta4_minus_theta8 * tmp.t_7195f8 * l4;
-                tmp.cos_theta4_minus_theta7 = tmp.cos_theta4 * tmp.cos_theta7
+                tmp.t_1e5f00 = -cos_theta4_minus_theta8 * tmp.t_7195f8 * l4;
+                let cos_theta4_minus_theta7 = tmp.cos_theta4 * tmp.cos_theta7
                     + tmp.sin_theta4 * tmp.sin_theta7;
-                tmp.t_6a0b62 = -tmp.cos_theta4_minus_theta7 * tmp.t_cf1454 * l4;
-                tmp.cos_theta4_minus_theta6 = tmp.cos_theta4 * tmp.cos_theta6
+                tmp.t_6a0b62 = -cos_theta4_minus_theta7 * tmp.t_cf1454 * l4;
+                let cos_theta4_minus_theta6 = tmp.cos_theta4 * tmp.cos_theta6
                     + tmp.sin_theta4 * tmp.sin_theta6;
-                tmp.t_019a22 = -tmp.cos_theta4_minus_theta6 * tmp.t_fe757a * l4;
-                tmp.cos_theta4_minus_theta5 = tmp.cos_theta4 * tmp.cos_theta5
+                tmp.t_019a22 = -cos_theta4_minus_theta6 * tmp.t_fe757a * l4;
+                let cos_theta4_minus_theta5 = tmp.cos_theta4 * tmp.cos_theta5
                     + tmp.sin_theta4 * tmp.sin_theta5;
-                tmp.t_1918fa = -tmp.cos_theta4_minus_theta5 * tmp.t_bd13be * l4;
+                tmp.t_1918fa = -cos_theta4_minus_theta5 * tmp.t_bd13be * l4;
                 tmp.t_e75edc = -tmp.cos_theta1_minus_theta5 * tmp.t_441dc6
                     * tmp.l1_theta1_dot_sq;
                 tmp.t_f5b5fd = tmp.sin_theta1_minus_theta5 * tmp.t_441dc6;
@@ -2570,15 +2513,15 @@ mod __lagrange_pendulum_chain12 {
                     * tmp.l2_theta2_dot_sq;
                 tmp.t_a76a63 = tmp.sin_theta2_minus_theta5 * tmp.t_441dc6;
                 tmp.t_80232c = tmp.t_a76a63 * tmp.l2_theta2_ddot;
-                tmp.t_bfb348 = -tmp.cos_theta3_minus_theta5 * tmp.t_441dc6
+                tmp.t_bfb348 = -cos_theta3_minus_theta5 * tmp.t_441dc6
                     * tmp.l3_theta3_dot_sq;
                 tmp.t_3b9613 = tmp.sin_theta3_minus_theta5 * tmp.t_441dc6;
                 tmp.t_6da0e2 = tmp.t_3b9613 * tmp.l3_theta3_ddot;
                 tmp.l4_theta4_dot_sq = l4 * tmp.theta4_dot_sq;
-                tmp.t_7e4e0b = -tmp.cos_theta4_minus_theta5 * tmp.t_441dc6
+                tmp.t_7e4e0b = -cos_theta4_minus_theta5 * tmp.t_441dc6
                     * tmp.l4_theta4_dot_sq;
                 tmp.l4_theta4_ddot = l4 * theta4_ddot;
-                tmp.t_78d232 = tmp.sin_theta4_minus_theta5 * tmp.t_441dc6;
+                tmp.t_78d232 = sin_theta4_minus_theta5 * tmp.t_441dc6;
                 tmp.t_20fb40 = tmp.t_78d232 * tmp.l4_theta4_ddot;
                 tmp.sin_theta5_minus_theta12 = tmp.sin_theta5 * tmp.cos_theta12
                     - tmp.cos_theta5 * tmp.sin_theta12;
@@ -2601,9 +2544,9 @@ mod __lagrange_pendulum_chain12 {
                 tmp.sin_theta5_minus_theta7 = tmp.sin_theta5 * tmp.cos_theta7
                     - tmp.cos_theta5 * tmp.sin_theta7;
                 tmp.t_256c6a = tmp.t_2016d9 * (l5 * tmp.sin_theta5_minus_theta7);
-                tmp.sin_theta5_minus_theta6 = tmp.sin_theta5 * tmp.cos_theta6
+                let sin_theta5_minus_theta6 = tmp.sin_theta5 * tmp.cos_theta6
                     - tmp.cos_theta5 * tmp.sin_theta6;
-                tmp.t_28eb3e = l5 * tmp.sin_theta5_minus_theta6;
+                tmp.t_28eb3e = l5 * sin_theta5_minus_theta6;
                 tmp.t_3d7196 = tmp.t_41c6f5 * tmp.t_28eb3e;
                 tmp.cos_theta5_minus_theta12 = tmp.cos_theta5 * tmp.cos_theta12
                     + tmp.sin_theta5 * tmp.sin_theta12;
@@ -2618,15 +2561,15 @@ mod __lagrange_pendulum_chain12 {
                 tmp.cos_theta5_minus_theta9 = tmp.cos_theta5 * tmp.cos_theta9
                     + tmp.sin_theta5 * tmp.sin_theta9;
                 tmp.t_336270 = -tmp.cos_theta5_minus_theta9 * tmp.t_55cfb5 * l5;
-                tmp.cos_theta5_minus_theta8 = tmp.cos_theta5 * tmp.cos_theta8
+                let cos_theta5_minus_theta8 = tmp.cos_theta5 * tmp.cos_theta8
                     + tmp.sin_theta5 * tmp.sin_theta8;
-                tmp.t_af3b44 = -tmp.cos_theta5_minus_theta8 * tmp.t_7195f8 * l5;
-                tmp.cos_theta5_minus_theta7 = tmp.cos_theta5 * tmp.cos_theta7
+                tmp.t_af3b44 = -cos_theta5_minus_theta8 * tmp.t_7195f8 * l5;
+                let cos_theta5_minus_theta7 = tmp.cos_theta5 * tmp.cos_theta7
                     + tmp.sin_theta5 * tmp.sin_theta7;
-                tmp.t_136b16 = -tmp.cos_theta5_minus_theta7 * tmp.t_cf1454 * l5;
-                tmp.cos_theta5_minus_theta6 = tmp.cos_theta5 * tmp.cos_theta6
+                tmp.t_136b16 = -cos_theta5_minus_theta7 * tmp.t_cf1454 * l5;
+                let cos_theta5_minus_theta6 = tmp.cos_theta5 * tmp.cos_theta6
                     + tmp.sin_theta5 * tmp.sin_theta6;
-                tmp.t_4ff51c = -tmp.cos_theta5_minus_theta6 * tmp.t_fe757a * l5;
+                tmp.t_4ff51c = -cos_theta5_minus_theta6 * tmp.t_fe757a * l5;
                 tmp.t_21c5be = -tmp.cos_theta1_minus_theta6 * tmp.t_a90c43
                     * tmp.l1_theta1_dot_sq;
                 tmp.t_bef462 = tmp.sin_theta1_minus_theta6 * tmp.t_a90c43
@@ -2635,19 +2578,19 @@ mod __lagrange_pendulum_chain12 {
                     * tmp.l2_theta2_dot_sq;
                 tmp.t_2e72c7 = tmp.sin_theta2_minus_theta6 * tmp.t_a90c43
                     * tmp.l2_theta2_ddot;
-                tmp.t_a7a8ef = -tmp.cos_theta3_minus_theta6 * tmp.t_a90c43
+                tmp.t_a7a8ef = -cos_theta3_minus_theta6 * tmp.t_a90c43
                     * tmp.l3_theta3_dot_sq;
                 tmp.t_18e5e9 = tmp.sin_theta3_minus_theta6 * tmp.t_a90c43
                     * tmp.l3_theta3_ddot;
-                tmp.t_4e4a6a = -tmp.cos_theta4_minus_theta6 * tmp.t_a90c43
+                tmp.t_4e4a6a = -cos_theta4_minus_theta6 * tmp.t_a90c43
                     * tmp.l4_theta4_dot_sq;
                 tmp.t_ca173e = tmp.sin_theta4_minus_theta6 * tmp.t_a90c43
                     * tmp.l4_theta4_ddot;
                 tmp.l5_theta5_dot_sq = l5 * tmp.theta5_dot_sq;
-                tmp.t_74837b = -tmp.cos_theta5_minus_theta6 * tmp.t_a90c43
+                tmp.t_74837b = -cos_theta5_minus_theta6 * tmp.t_a90c43
                     * tmp.l5_theta5_dot_sq;
                 tmp.l5_theta5_ddot = l5 * theta5_ddot;
-                tmp.t_c3c18d = tmp.sin_theta5_minus_theta6 * tmp.t_a90c43;
+                tmp.t_c3c18d = sin_theta5_minus_theta6 * tmp.t_a90c43;
                 tmp.t_374e61 = tmp.t_c3c18d * tmp.l5_theta5_ddot;
                 tmp.sin_theta6_minus_theta12 = tmp.sin_theta6 * tmp.cos_theta12
                     - tmp.cos_theta6 * tmp.sin_theta12;
@@ -2669,9 +2612,9 @@ mod __lagrange_pendulum_chain12 {
                     - tmp.cos_theta6 * tmp.sin_theta8;
                 tmp.t_34d824 = l6 * tmp.sin_theta6_minus_theta8;
                 tmp.t_2e5ae4 = tmp.t_2c93e5 * tmp.t_34d824;
-                tmp.sin_theta6_minus_theta7 = tmp.sin_theta6 * tmp.cos_theta7
+                let sin_theta6_minus_theta7 = tmp.sin_theta6 * tmp.cos_theta7
                     - tmp.cos_theta6 * tmp.sin_theta7;
-                tmp.t_d9db38 = l6 * tmp.sin_theta6_minus_theta7;
+                tmp.t_d9db38 = l6 * sin_theta6_minus_theta7;
                 tmp.t_bf3857 = tmp.t_2016d9 * tmp.t_d9db38;
                 tmp.cos_theta6_minus_theta12 = tmp.cos_theta6 * tmp.cos_theta12
                     + tmp.sin_theta6 * tmp.sin_theta12;
@@ -2686,12 +2629,12 @@ mod __lagrange_pendulum_chain12 {
                 tmp.cos_theta6_minus_theta9 = tmp.cos_theta6 * tmp.cos_theta9
                     + tmp.sin_theta6 * tmp.sin_theta9;
                 tmp.t_812c5c = -tmp.cos_theta6_minus_theta9 * tmp.t_55cfb5 * l6;
-                tmp.cos_theta6_minus_theta8 = tmp.cos_theta6 * tmp.cos_theta8
+                let cos_theta6_minus_theta8 = tmp.cos_theta6 * tmp.cos_theta8
                     + tmp.sin_theta6 * tmp.sin_theta8;
-                tmp.t_316274 = -tmp.cos_theta6_minus_theta8 * tmp.t_7195f8 * l6;
-                tmp.cos_theta6_minus_theta7 = tmp.cos_theta6 * tmp.cos_theta7
+                tmp.t_316274 = -cos_theta6_minus_theta8 * tmp.t_7195f8 * l6;
+                let cos_theta6_minus_theta7 = tmp.cos_theta6 * tmp.cos_theta7
                     + tmp.sin_theta6 * tmp.sin_theta7;
-                tmp.t_700db0 = -tmp.cos_theta6_minus_theta7 * tmp.t_cf1454 * l6;
+                tmp.t_700db0 = -cos_theta6_minus_theta7 * tmp.t_cf1454 * l6;
                 tmp.t_2a32bc = -tmp.cos_theta1_minus_theta7 * tmp.t_94aa82
                     * tmp.l1_theta1_dot_sq;
                 tmp.t_6f4024 = tmp.sin_theta1_minus_theta7 * tmp.t_94aa82
@@ -2700,23 +2643,23 @@ mod __lagrange_pendulum_chain12 {
                     * tmp.l2_theta2_dot_sq;
                 tmp.t_3c6c7c = tmp.sin_theta2_minus_theta7 * tmp.t_94aa82
                     * tmp.l2_theta2_ddot;
-                tmp.t_5c9723 = -tmp.cos_theta3_minus_theta7 * tmp.t_94aa82
+                tmp.t_5c9723 = -cos_theta3_minus_theta7 * tmp.t_94aa82
                     * tmp.l3_theta3_dot_sq;
                 tmp.t_a775d1 = tmp.sin_theta3_minus_theta7 * tmp.t_94aa82
                     * tmp.l3_theta3_ddot;
-                tmp.t_543959 = -tmp.cos_theta4_minus_theta7 * tmp.t_94aa82
+                tmp.t_543959 = -cos_theta4_minus_theta7 * tmp.t_94aa82
                     * tmp.l4_theta4_dot_sq;
                 tmp.t_1a1feb = tmp.sin_theta4_minus_theta7 * tmp.t_94aa82
                     * tmp.l4_theta4_ddot;
-                tmp.t_c7f82a = -tmp.cos_theta5_minus_theta7 * tmp.t_94aa82
+                tmp.t_c7f82a = -cos_theta5_minus_theta7 * tmp.t_94aa82
                     * tmp.l5_theta5_dot_sq;
                 tmp.t_7288df = tmp.sin_theta5_minus_theta7 * tmp.t_94aa82
                     * tmp.l5_theta5_ddot;
                 tmp.l6_theta6_dot_sq = l6 * tmp.theta6_dot_sq;
-                tmp.t_0254a6 = -tmp.cos_theta6_minus_theta7 * tmp.t_94aa82
+                tmp.t_0254a6 = -cos_theta6_minus_theta7 * tmp.t_94aa82
                     * tmp.l6_theta6_dot_sq;
                 tmp.l6_theta6_ddot = l6 * theta6_ddot;
-                tmp.t_ecde3e = tmp.sin_theta6_minus_theta7 * tmp.t_94aa82;
+                tmp.t_ecde3e = sin_theta6_minus_theta7 * tmp.t_94aa82;
                 tmp.t_7ae7f7 = tmp.t_ecde3e * tmp.l6_theta6_ddot;
                 tmp.sin_theta7_minus_theta12 = tmp.sin_theta7 * tmp.cos_theta12
                     - tmp.cos_theta7 * tmp.sin_theta12;
@@ -2734,9 +2677,9 @@ mod __lagrange_pendulum_chain12 {
                     - tmp.cos_theta7 * tmp.sin_theta9;
                 tmp.t_d67b95 = l7 * tmp.sin_theta7_minus_theta9;
                 tmp.t_355148 = tmp.t_ff7067 * tmp.t_d67b95;
-                tmp.sin_theta7_minus_theta8 = tmp.sin_theta7 * tmp.cos_theta8
+                let sin_theta7_minus_theta8 = tmp.sin_theta7 * tmp.cos_theta8
                     - tmp.cos_theta7 * tmp.sin_theta8;
-                tmp.t_5e4f02 = l7 * tmp.sin_theta7_minus_theta8;
+                tmp.t_5e4f02 = l7 * sin_theta7_minus_theta8;
                 tmp.t_52303c = tmp.t_2c93e5 * tmp.t_5e4f02;
                 tmp.cos_theta7_minus_theta12 = tmp.cos_theta7 * tmp.cos_theta12
                     + tmp.sin_theta7 * tmp.sin_theta12;
@@ -2751,9 +2694,9 @@ mod __lagrange_pendulum_chain12 {
                 tmp.cos_theta7_minus_theta9 = tmp.cos_theta7 * tmp.cos_theta9
                     + tmp.sin_theta7 * tmp.sin_theta9;
                 tmp.t_f10f4f = -tmp.cos_theta7_minus_theta9 * tmp.t_55cfb5 * l7;
-                tmp.cos_theta7_minus_theta8 = tmp.cos_theta7 * tmp.cos_theta8
+                let cos_theta7_minus_theta8 = tmp.cos_theta7 * tmp.cos_theta8
                     + tmp.sin_theta7 * tmp.sin_theta8;
-                tmp.t_33415c = -tmp.cos_theta7_minus_theta8 * tmp.t_7195f8 * l7;
+                tmp.t_33415c = -cos_theta7_minus_theta8 * tmp.t_7195f8 * l7;
                 tmp.t_a450ed = -tmp.cos_theta1_minus_theta8 * tmp.t_ebacf0
                     * tmp.l1_theta1_dot_sq;
                 tmp.t_6a7495 = tmp.sin_theta1_minus_theta8 * tmp.t_ebacf0
@@ -2766,23 +2709,23 @@ mod __lagrange_pendulum_chain12 {
                     * tmp.l3_theta3_dot_sq;
                 tmp.t_e2a814 = tmp.sin_theta3_minus_theta8 * tmp.t_ebacf0
                     * tmp.l3_theta3_ddot;
-                tmp.t_e48887 = -tmp.cos_theta4_minus_theta8 * tmp.t_ebacf0
+                tmp.t_e48887 = -cos_theta4_minus_theta8 * tmp.t_ebacf0
                     * tmp.l4_theta4_dot_sq;
                 tmp.t_de2fc5 = tmp.sin_theta4_minus_theta8 * tmp.t_ebacf0
                     * tmp.l4_theta4_ddot;
-                tmp.t_2ff918 = -tmp.cos_theta5_minus_theta8 * tmp.t_ebacf0
+                tmp.t_2ff918 = -cos_theta5_minus_theta8 * tmp.t_ebacf0
                     * tmp.l5_theta5_dot_sq;
                 tmp.t_980559 = tmp.sin_theta5_minus_theta8 * tmp.t_ebacf0
                     * tmp.l5_theta5_ddot;
-                tmp.t_fff4be = -tmp.cos_theta6_minus_theta8 * tmp.t_ebacf0
+                tmp.t_fff4be = -cos_theta6_minus_theta8 * tmp.t_ebacf0
                     * tmp.l6_theta6_dot_sq;
                 tmp.t_92c38a = tmp.sin_theta6_minus_theta8 * tmp.t_ebacf0
                     * tmp.l6_theta6_ddot;
                 tmp.l7_theta7_dot_sq = l7 * tmp.theta7_dot_sq;
-                tmp.t_2dd252 = -tmp.cos_theta7_minus_theta8 * tmp.t_ebacf0
+                tmp.t_2dd252 = -cos_theta7_minus_theta8 * tmp.t_ebacf0
                     * tmp.l7_theta7_dot_sq;
                 tmp.l7_theta7_ddot = l7 * theta7_ddot;
-                tmp.t_45efff = tmp.sin_theta7_minus_theta8 * tmp.t_ebacf0;
+                tmp.t_45efff = sin_theta7_minus_theta8 * tmp.t_ebacf0;
                 tmp.t_cb43e7 = tmp.t_45efff * tmp.l7_theta7_ddot;
                 tmp.sin_theta8_minus_theta12 = tmp.sin_theta8 * tmp.cos_theta12
                     - tmp.cos_theta8 * tmp.sin_theta12;
@@ -2878,23 +2821,23 @@ mod __lagrange_pendulum_chain12 {
                     - tmp.cos_theta8 * tmp.sin_theta10;
                 tmp.t_94c989 = l8 * tmp.sin_theta8_minus_theta10;
                 tmp.t_5b20da = tmp.t_e7f626 * tmp.t_94c989;
-                tmp.sin_theta8_minus_theta9 = tmp.sin_theta8 * tmp.cos_theta9
+                let sin_theta8_minus_theta9 = tmp.sin_theta8 * tmp.cos_theta9
                     - tmp.cos_theta8 * tmp.sin_theta9;
-                tmp.t_3d91f5 = l8 * tmp.sin_theta8_minus_theta9;
+                tmp.t_3d91f5 = l8 * sin_theta8_minus_theta9;
                 tmp.t_800b02 = tmp.t_ff7067 * tmp.t_3d91f5;
-                tmp.cos_theta8_minus_theta12 = tmp.cos_theta8 * tmp.cos_theta12
+                let cos_theta8_minus_theta12 = tmp.cos_theta8 * tmp.cos_theta12
                     + tmp.sin_theta8 * tmp.sin_theta12;
-                tmp.t_203d7c = -tmp.cos_theta8_minus_theta12 * tmp.theta12_dot_sq_m12_l12
+                tmp.t_203d7c = -cos_theta8_minus_theta12 * tmp.theta12_dot_sq_m12_l12
                     * l8;
-                tmp.cos_theta8_minus_theta11 = tmp.cos_theta8 * tmp.cos_theta11
+                let cos_theta8_minus_theta11 = tmp.cos_theta8 * tmp.cos_theta11
                     + tmp.sin_theta8 * tmp.sin_theta11;
-                tmp.t_be16c6 = -tmp.cos_theta8_minus_theta11 * tmp.t_54d9b5 * l8;
-                tmp.cos_theta8_minus_theta10 = tmp.cos_theta8 * tmp.cos_theta10
+                tmp.t_be16c6 = -cos_theta8_minus_theta11 * tmp.t_54d9b5 * l8;
+                let cos_theta8_minus_theta10 = tmp.cos_theta8 * tmp.cos_theta10
                     + tmp.sin_theta8 * tmp.sin_theta10;
-                tmp.t_9024f4 = -tmp.cos_theta8_minus_theta10 * tmp.t_806fe1 * l8;
-                tmp.cos_theta8_minus_theta9 = tmp.cos_theta8 * tmp.cos_theta9
+                tmp.t_9024f4 = -cos_theta8_minus_theta10 * tmp.t_806fe1 * l8;
+                let cos_theta8_minus_theta9 = tmp.cos_theta8 * tmp.cos_theta9
                     + tmp.sin_theta8 * tmp.sin_theta9;
-                tmp.t_861803 = -tmp.cos_theta8_minus_theta9 * tmp.t_55cfb5 * l8;
+                tmp.t_861803 = -cos_theta8_minus_theta9 * tmp.t_55cfb5 * l8;
                 tmp.t_8d43d1 = -tmp.cos_theta1_minus_theta9 * tmp.t_a11a9b
                     * tmp.l1_theta1_dot_sq;
                 tmp.t_1278ea = tmp.sin_theta1_minus_theta9 * tmp.t_a11a9b
@@ -2923,34 +2866,34 @@ mod __lagrange_pendulum_chain12 {
                     * tmp.l7_theta7_dot_sq;
                 tmp.t_052b84 = tmp.sin_theta7_minus_theta9 * tmp.t_a11a9b
                     * tmp.l7_theta7_ddot;
-                tmp.l8_theta8_dot_sq = l8 * tmp.theta8_dot_sq;
-                tmp.t_e95463 = -tmp.cos_theta8_minus_theta9 * tmp.t_a11a9b
-                    * tmp.l8_theta8_dot_sq;
-                tmp.l8_theta8_ddot = l8 * theta8_ddot;
-                tmp.t_46993e = tmp.sin_theta8_minus_theta9 * tmp.t_a11a9b;
-                tmp.t_e93dff = tmp.t_46993e * tmp.l8_theta8_ddot;
-                tmp.sin_theta9_minus_theta12 = tmp.sin_theta9 * tmp.cos_theta12
+                let l8_theta8_dot_sq = l8 * tmp.theta8_dot_sq;
+                tmp.t_e95463 = -cos_theta8_minus_theta9 * tmp.t_a11a9b
+                    * l8_theta8_dot_sq;
+                let l8_theta8_ddot = l8 * theta8_ddot;
+                tmp.t_46993e = sin_theta8_minus_theta9 * tmp.t_a11a9b;
+                tmp.t_e93dff = tmp.t_46993e * l8_theta8_ddot;
+                let sin_theta9_minus_theta12 = tmp.sin_theta9 * tmp.cos_theta12
                     - tmp.cos_theta9 * tmp.sin_theta12;
-                tmp.t_2187cd = l9 * tmp.sin_theta9_minus_theta12;
+                tmp.t_2187cd = l9 * sin_theta9_minus_theta12;
                 tmp.t_d0950d = tmp.theta12_ddot_m12_l12 * tmp.t_2187cd;
-                tmp.sin_theta9_minus_theta11 = tmp.sin_theta9 * tmp.cos_theta11
+                let sin_theta9_minus_theta11 = tmp.sin_theta9 * tmp.cos_theta11
                     - tmp.cos_theta9 * tmp.sin_theta11;
-                tmp.t_ce530e = l9 * tmp.sin_theta9_minus_theta11;
+                tmp.t_ce530e = l9 * sin_theta9_minus_theta11;
                 tmp.t_fc1437 = tmp.t_653ee2 * tmp.t_ce530e;
-                tmp.sin_theta9_minus_theta10 = tmp.sin_theta9 * tmp.cos_theta10
+                let sin_theta9_minus_theta10 = tmp.sin_theta9 * tmp.cos_theta10
                     - tmp.cos_theta9 * tmp.sin_theta10;
-                tmp.t_11a633 = l9 * tmp.sin_theta9_minus_theta10;
+                tmp.t_11a633 = l9 * sin_theta9_minus_theta10;
                 tmp.t_553af3 = tmp.t_e7f626 * tmp.t_11a633;
-                tmp.cos_theta9_minus_theta12 = tmp.cos_theta9 * tmp.cos_theta12
+                let cos_theta9_minus_theta12 = tmp.cos_theta9 * tmp.cos_theta12
                     + tmp.sin_theta9 * tmp.sin_theta12;
-                tmp.t_1f1d0d = -tmp.cos_theta9_minus_theta12 * tmp.theta12_dot_sq_m12_l12
+                tmp.t_1f1d0d = -cos_theta9_minus_theta12 * tmp.theta12_dot_sq_m12_l12
                     * l9;
-                tmp.cos_theta9_minus_theta11 = tmp.cos_theta9 * tmp.cos_theta11
+                let cos_theta9_minus_theta11 = tmp.cos_theta9 * tmp.cos_theta11
                     + tmp.sin_theta9 * tmp.sin_theta11;
-                tmp.t_d34d15 = -tmp.cos_theta9_minus_theta11 * tmp.t_54d9b5 * l9;
-                tmp.cos_theta9_minus_theta10 = tmp.cos_theta9 * tmp.cos_theta10
+                tmp.t_d34d15 = -cos_theta9_minus_theta11 * tmp.t_54d9b5 * l9;
+                let cos_theta9_minus_theta10 = tmp.cos_theta9 * tmp.cos_theta10
                     + tmp.sin_theta9 * tmp.sin_theta10;
-                tmp.t_2ae528 = -tmp.cos_theta9_minus_theta10 * tmp.t_806fe1 * l9;
+                tmp.t_2ae528 = -cos_theta9_minus_theta10 * tmp.t_806fe1 * l9;
                 tmp.t_80748f = -tmp.cos_theta1_minus_theta10
                     * tmp.m10_plus_m11_plus_m12_l10 * tmp.l1_theta1_dot_sq;
                 tmp.t_874794 = tmp.sin_theta1_minus_theta10
@@ -2979,16 +2922,16 @@ mod __lagrange_pendulum_chain12 {
                     * tmp.m10_plus_m11_plus_m12_l10 * tmp.l7_theta7_dot_sq;
                 tmp.t_b14847 = tmp.sin_theta7_minus_theta10
                     * tmp.m10_plus_m11_plus_m12_l10 * tmp.l7_theta7_ddot;
-                tmp.t_75ec4c = -tmp.cos_theta8_minus_theta10
-                    * tmp.m10_plus_m11_plus_m12_l10 * tmp.l8_theta8_dot_sq;
+                tmp.t_75ec4c = -cos_theta8_minus_theta10 * tmp.m10_plus_m11_plus_m12_l10
+                    * l8_theta8_dot_sq;
                 tmp.t_6b6284 = tmp.sin_theta8_minus_theta10
-                    * tmp.m10_plus_m11_plus_m12_l10 * tmp.l8_theta8_ddot;
-                tmp.l9_theta9_dot_sq = l9 * tmp.theta9_dot_sq;
-                tmp.t_63a7ac = -tmp.cos_theta9_minus_theta10
-                    * tmp.m10_plus_m11_plus_m12_l10 * tmp.l9_theta9_dot_sq;
-                tmp.l9_theta9_ddot = l9 * theta9_ddot;
-                tmp.t_2430c8 = tmp.sin_theta9_minus_theta10
-                    * tmp.m10_plus_m11_plus_m12_l10 * tmp.l9_theta9_ddot;
+                    * tmp.m10_plus_m11_plus_m12_l10 * l8_theta8_ddot;
+                let l9_theta9_dot_sq = l9 * tmp.theta9_dot_sq;
+                tmp.t_63a7ac = -cos_theta9_minus_theta10 * tmp.m10_plus_m11_plus_m12_l10
+                    * l9_theta9_dot_sq;
+                let l9_theta9_ddot = l9 * theta9_ddot;
+                tmp.t_2430c8 = sin_theta9_minus_theta10 * tmp.m10_plus_m11_plus_m12_l10
+                    * l9_theta9_ddot;
                 tmp.t_edc61e = l10
                     * (tmp.sin_theta10 * tmp.cos_theta12
                         - tmp.cos_theta10 * tmp.sin_theta12);
@@ -2997,13 +2940,13 @@ mod __lagrange_pendulum_chain12 {
                     * (tmp.sin_theta10 * tmp.cos_theta11
                         - tmp.cos_theta10 * tmp.sin_theta11);
                 tmp.t_284da5 = tmp.t_653ee2 * tmp.t_c1ae12;
-                tmp.cos_theta10_minus_theta12 = tmp.cos_theta10 * tmp.cos_theta12
+                let cos_theta10_minus_theta12 = tmp.cos_theta10 * tmp.cos_theta12
                     + tmp.sin_theta10 * tmp.sin_theta12;
-                tmp.t_c825a5 = -tmp.cos_theta10_minus_theta12
-                    * tmp.theta12_dot_sq_m12_l12 * l10;
-                tmp.cos_theta10_minus_theta11 = tmp.cos_theta10 * tmp.cos_theta11
+                tmp.t_c825a5 = -cos_theta10_minus_theta12 * tmp.theta12_dot_sq_m12_l12
+                    * l10;
+                let cos_theta10_minus_theta11 = tmp.cos_theta10 * tmp.cos_theta11
                     + tmp.sin_theta10 * tmp.sin_theta11;
-                tmp.t_25fcc3 = -tmp.cos_theta10_minus_theta11 * tmp.t_54d9b5 * l10;
+                tmp.t_25fcc3 = -cos_theta10_minus_theta11 * tmp.t_54d9b5 * l10;
                 tmp.t_bf453c = -tmp.cos_theta1_minus_theta11 * tmp.m11_plus_m12_l11
                     * tmp.l1_theta1_dot_sq;
                 tmp.t_08d485 = tmp.sin_theta1_minus_theta11 * tmp.m11_plus_m12_l11
@@ -3032,27 +2975,27 @@ mod __lagrange_pendulum_chain12 {
                     * tmp.l7_theta7_dot_sq;
                 tmp.t_b1622b = tmp.sin_theta7_minus_theta11 * tmp.m11_plus_m12_l11
                     * tmp.l7_theta7_ddot;
-                tmp.t_836613 = -tmp.cos_theta8_minus_theta11 * tmp.m11_plus_m12_l11
-                    * tmp.l8_theta8_dot_sq;
+                tmp.t_836613 = -cos_theta8_minus_theta11 * tmp.m11_plus_m12_l11
+                    * l8_theta8_dot_sq;
                 tmp.t_d0bc91 = tmp.sin_theta8_minus_theta11 * tmp.m11_plus_m12_l11
-                    * tmp.l8_theta8_ddot;
-                tmp.t_70f528 = -tmp.cos_theta9_minus_theta11 * tmp.m11_plus_m12_l11
-                    * tmp.l9_theta9_dot_sq;
-                tmp.t_13d3a5 = tmp.sin_theta9_minus_theta11 * tmp.m11_plus_m12_l11
-                    * tmp.l9_theta9_ddot;
-                tmp.l10_theta10_dot_sq = l10 * tmp.theta10_dot_sq;
-                tmp.t_b7a3f0 = -tmp.cos_theta10_minus_theta11 * tmp.m11_plus_m12_l11
-                    * tmp.l10_theta10_dot_sq;
+                    * l8_theta8_ddot;
+                tmp.t_70f528 = -cos_theta9_minus_theta11 * tmp.m11_plus_m12_l11
+                    * l9_theta9_dot_sq;
+                tmp.t_13d3a5 = sin_theta9_minus_theta11 * tmp.m11_plus_m12_l11
+                    * l9_theta9_ddot;
+                let l10_theta10_dot_sq = l10 * tmp.theta10_dot_sq;
+                tmp.t_b7a3f0 = -cos_theta10_minus_theta11 * tmp.m11_plus_m12_l11
+                    * l10_theta10_dot_sq;
                 tmp.t_3abb5a = tmp.m11_plus_m12_l11 * tmp.t_c1ae12;
                 tmp.t_1c17a2 = tmp.t_3abb5a * theta10_ddot;
                 tmp.t_95b296 = l11
                     * (tmp.sin_theta11 * tmp.cos_theta12
                         - tmp.cos_theta11 * tmp.sin_theta12);
                 tmp.t_b12346 = tmp.theta12_ddot_m12_l12 * tmp.t_95b296;
-                tmp.t_b3b1f1 = l11
+                let t_b3b1f1 = l11
                     * (tmp.cos_theta11 * tmp.cos_theta12
                         + tmp.sin_theta11 * tmp.sin_theta12);
-                tmp.t_7b76a8 = -tmp.t_b3b1f1 * tmp.theta12_dot_sq_m12_l12;
+                tmp.t_7b76a8 = -t_b3b1f1 * tmp.theta12_dot_sq_m12_l12;
                 tmp.t_490d15 = tmp.sin_theta1_minus_theta12 * tmp.m12_l12
                     * tmp.l1_theta1_ddot;
                 tmp.t_aacbdc = -tmp.cos_theta1_minus_theta12 * tmp.m12_l12
@@ -3082,18 +3025,17 @@ mod __lagrange_pendulum_chain12 {
                 tmp.t_0a026a = -tmp.cos_theta7_minus_theta12 * tmp.m12_l12
                     * tmp.l7_theta7_dot_sq;
                 tmp.t_a82576 = tmp.sin_theta8_minus_theta12 * tmp.m12_l12
-                    * tmp.l8_theta8_ddot;
-                tmp.t_186c10 = -tmp.cos_theta8_minus_theta12 * tmp.m12_l12
-                    * tmp.l8_theta8_dot_sq;
-                tmp.t_5e415d = tmp.sin_theta9_minus_theta12 * tmp.m12_l12
-                    * tmp.l9_theta9_ddot;
-                tmp.t_121aed = -tmp.cos_theta9_minus_theta12 * tmp.m12_l12
-                    * tmp.l9_theta9_dot_sq;
+                    * l8_theta8_ddot;
+                tmp.t_186c10 = -cos_theta8_minus_theta12 * tmp.m12_l12
+                    * l8_theta8_dot_sq;
+                tmp.t_5e415d = sin_theta9_minus_theta12 * tmp.m12_l12 * l9_theta9_ddot;
+                tmp.t_121aed = -cos_theta9_minus_theta12 * tmp.m12_l12
+                    * l9_theta9_dot_sq;
                 tmp.t_76466d = theta10_ddot * tmp.m12_l12 * tmp.t_edc61e;
-                tmp.t_2139db = -tmp.cos_theta10_minus_theta12 * tmp.m12_l12
-                    * tmp.l10_theta10_dot_sq;
+                tmp.t_2139db = -cos_theta10_minus_theta12 * tmp.m12_l12
+                    * l10_theta10_dot_sq;
                 tmp.t_8f659e = theta11_ddot * tmp.m12_l12 * tmp.t_95b296;
-                tmp.t_7303e5 = -tmp.t_b3b1f1 * tmp.m12_l12 * tmp.theta11_dot_sq;
+                tmp.t_7303e5 = -t_b3b1f1 * tmp.m12_l12 * tmp.theta11_dot_sq;
                 tmp.l2_theta2_dot = l2 * theta2_dot;
                 tmp.t_025414 = -(2f64 * tmp.l2_theta2_dot);
                 tmp.l1_2 = l1 * 2f64;

@@ -393,51 +393,33 @@ mod __lagrange_robe_kane_exact {
                 t_97e9d6: f64,
                 t_f4e05e: f64,
                 t_c305fa: f64,
-                minus_b: f64,
-                a_minus_b: f64,
                 cos_th3: f64,
-                cos_th3_sq: f64,
-                cos_th3_sq_a_minus_b: f64,
                 cos_th2: f64,
                 cos_th2_sq: f64,
                 t_96f82a: f64,
-                b_minus_c: f64,
                 cos_th2_sq_b_minus_c: f64,
                 sin_th3: f64,
-                a_minus_b_sin_th3: f64,
                 cos_th2_cos_th3: f64,
                 t_7a9713: f64,
                 sin_th2: f64,
                 c_sin_th2: f64,
-                c_minus_b: f64,
                 sin_th2_cos_psi2_sin_psi3: f64,
                 sin_th1: f64,
                 cos_th2_sin_th1: f64,
-                t_777352: f64,
-                b_minus_a: f64,
                 cos_th3_sq_b_minus_a: f64,
                 sin_th1_cos_th2_cos_th3: f64,
-                t_becba0: f64,
                 cos_th1: f64,
                 cos_th2_cos_th1: f64,
-                sin_th2_cos_th2_cos_th1: f64,
-                t_d97cfd: f64,
-                t_83b58f: f64,
                 cos_th1_cos_th2_cos_th3: f64,
                 t_dc0d40: f64,
                 cos_psi3_sin_th2: f64,
-                t_a58b40: f64,
-                t_bc2b6a: f64,
                 t_a12f67: f64,
                 t_48ad1e: f64,
                 a_cos_psi2_sin_psi3: f64,
-                sin_psi2_sin_th1: f64,
                 cos_th3_sin_th2: f64,
                 cos_th3_sin_th2_sin_th1: f64,
                 cos_th1_sin_th3: f64,
-                t_1a38fb: f64,
                 t_312a3e: f64,
-                cos_psi3_cos_th1: f64,
                 t_eeab0e: f64,
                 t_92530e: f64,
                 relative_vertical_2: f64,
@@ -494,11 +476,8 @@ mod __lagrange_robe_kane_exact {
                 relative_2_1_2_b: f64,
                 t_1c0f77: f64,
                 t_7f33cf: f64,
-                a_plus_b_plus_c: f64,
                 t_8c6fee: f64,
                 t_138e99: f64,
-                inv_radius: f64,
-                m_inv_radius: f64,
                 gm_m_inv_radius: f64,
                 t_3852fe: f64,
                 t_45c7b4: f64,
@@ -510,7 +489,6 @@ mod __lagrange_robe_kane_exact {
                 t_081d16: f64,
                 t_705df7: f64,
                 t_855596: f64,
-                inv_radius_sq: f64,
                 t_6cc7cd: f64,
                 t_79f7dd: f64,
                 t_936b56: f64,
@@ -541,15 +519,9 @@ mod __lagrange_robe_kane_exact {
                 cos_psi1: f64,
                 orbital_2_1: f64,
                 omega_1: f64,
-                psi2_dot_sin_psi3: f64,
-                cos_psi2_cos_psi3_psi1_dot: f64,
-                sin_psi1_sin_psi3: f64,
                 sin_psi2_cos_psi3: f64,
-                cos_psi1_sin_psi2_cos_psi3: f64,
                 t_336a0f: f64,
-                cos_psi2_omega_orbit: f64,
                 t_bc4543: f64,
-                orbital_1_1: f64,
                 omega_orbit_orbital_1_1: f64,
                 t_6a413a: f64,
                 t_bf524f: f64,
@@ -572,7 +544,6 @@ mod __lagrange_robe_kane_exact {
                 t_e69748: f64,
                 t_3d50e2: f64,
                 t_7e3482: f64,
-                orbital_1_0: f64,
                 omega_orbit_orbital_1_0: f64,
                 t_ca7ee6: f64,
                 t_0edf28: f64,
@@ -609,10 +580,6 @@ mod __lagrange_robe_kane_exact {
                 t_0cab10: f64,
                 t_8a81e5: f64,
                 t_b58fcb: f64,
-                th2_dot_sin_th3: f64,
-                cos_th2_cos_th3_th1_dot: f64,
-                omega_0_cos_th2_cos_th3: f64,
-                omega1_0: f64,
                 t_e6ac45: f64,
                 omega1_1: f64,
                 t_7a8783: f64,
@@ -623,10 +590,8 @@ mod __lagrange_robe_kane_exact {
                 sin_th1_cos_th2_sin_th3: f64,
                 cos_th1_cos_th2_sin_th3: f64,
                 t_008718: f64,
-                omega1_2: f64,
                 omega1_2_2_c: f64,
                 sin_th2_cos_th1: f64,
-                sin_th2_sin_th1: f64,
                 t_fd0c1e: f64,
                 t_05e296: f64,
                 omega1_1_2_b: f64,
@@ -637,16 +602,12 @@ mod __lagrange_robe_kane_exact {
                 t_9e890d: f64,
                 t_a906c7: f64,
                 t_85715a: f64,
-                t_84b7bb: f64,
                 t_b396e8: f64,
                 t_9e135d: f64,
-                t_9eb89e: f64,
                 t_e55abf: f64,
                 t_bf6b4c: f64,
-                t_2f730e: f64,
                 t_ebaf90: f64,
                 t_53df0f: f64,
-                _2_inv_radius_sq_: f64,
                 t_6664bc: f64,
                 t_f0e3f4: f64,
                 t_4ed765: f64,
@@ -676,12 +637,10 @@ mod __lagrange_robe_kane_exact {
                 t_bd6c55: f64,
                 t_4f26be: f64,
                 t_5ef22c: f64,
-                t_cd5c52: f64,
                 t_e917c8: f64,
                 t_14a5e6: f64,
                 t_ff2bd3: f64,
                 t_84a250: f64,
-                t_83c5a8: f64,
                 t_9f6008: f64,
                 _2_a_cos_psi2_cos_psi3_: f64,
                 t_748501: f64,
@@ -802,73 +761,70 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_97e9d6 = tmp.t_171700 * tmp.t_32c5b9;
                 tmp.t_f4e05e = tmp.rho_1 * tmp.sin_psi3 - tmp.cos_psi3 * p1;
                 tmp.t_c305fa = tmp.t_171700 * tmp.t_f4e05e;
-                tmp.minus_b = -b;
-                tmp.a_minus_b = a - b;
+                let minus_b = -b;
+                let a_minus_b = a - b;
                 tmp.cos_th3 = th3.cos();
-                tmp.cos_th3_sq = tmp.cos_th3 * tmp.cos_th3;
-                tmp.cos_th3_sq_a_minus_b = tmp.cos_th3_sq * tmp.a_minus_b;
+                let cos_th3_sq = tmp.cos_th3 * tmp.cos_th3;
+                let cos_th3_sq_a_minus_b = cos_th3_sq * a_minus_b;
                 tmp.cos_th2 = th2.cos();
                 tmp.cos_th2_sq = tmp.cos_th2 * tmp.cos_th2;
-                tmp.t_96f82a = tmp.cos_th2_sq * tmp.cos_th3_sq_a_minus_b;
-                tmp.b_minus_c = b - c;
-                tmp.cos_th2_sq_b_minus_c = tmp.cos_th2_sq * tmp.b_minus_c;
+                tmp.t_96f82a = tmp.cos_th2_sq * cos_th3_sq_a_minus_b;
+                let b_minus_c = b - c;
+                tmp.cos_th2_sq_b_minus_c = tmp.cos_th2_sq * b_minus_c;
                 tmp.sin_th3 = th3.sin();
-                tmp.a_minus_b_sin_th3 = tmp.a_minus_b * tmp.sin_th3;
+                let a_minus_b_sin_th3 = a_minus_b * tmp.sin_th3;
                 tmp.cos_th2_cos_th3 = tmp.cos_th2 * tmp.cos_th3;
-                tmp.t_7a9713 = tmp.cos_th2_cos_th3 * tmp.a_minus_b_sin_th3;
+                tmp.t_7a9713 = tmp.cos_th2_cos_th3 * a_minus_b_sin_th3;
                 tmp.sin_th2 = th2.sin();
                 tmp.c_sin_th2 = c * tmp.sin_th2;
-                tmp.c_minus_b = c - b;
+                let c_minus_b = c - b;
                 tmp.sin_th2_cos_psi2_sin_psi3 = tmp.sin_th2 * tmp.cos_psi2_sin_psi3;
                 tmp.sin_th1 = th1.sin();
                 tmp.cos_th2_sin_th1 = tmp.cos_th2 * tmp.sin_th1;
-                tmp.t_777352 = tmp.cos_th2_sin_th1 * tmp.sin_th2_cos_psi2_sin_psi3;
-                tmp.b_minus_a = b - a;
-                tmp.cos_th3_sq_b_minus_a = tmp.cos_th3_sq * tmp.b_minus_a;
+                let t_777352 = tmp.cos_th2_sin_th1 * tmp.sin_th2_cos_psi2_sin_psi3;
+                let b_minus_a = b - a;
+                tmp.cos_th3_sq_b_minus_a = cos_th3_sq * b_minus_a;
                 tmp.sin_th1_cos_th2_cos_th3 = tmp.sin_th1 * tmp.cos_th2_cos_th3;
-                tmp.t_becba0 = tmp.sin_th1_cos_th2_cos_th3 * tmp.a_minus_b_sin_th3;
+                let t_becba0 = tmp.sin_th1_cos_th2_cos_th3 * a_minus_b_sin_th3;
                 tmp.cos_th1 = th1.cos();
                 tmp.cos_th2_cos_th1 = tmp.cos_th2 * tmp.cos_th1;
-                tmp.sin_th2_cos_th2_cos_th1 = tmp.sin_th2 * tmp.cos_th2_cos_th1;
-                tmp.t_d97cfd = tmp.sin_psi2 * tmp.sin_th2_cos_th2_cos_th1;
-                tmp.t_83b58f = tmp.cos_psi2_sin_psi3 * (tmp.sin_th3 * tmp.b_minus_a);
+                let sin_th2_cos_th2_cos_th1 = tmp.sin_th2 * tmp.cos_th2_cos_th1;
+                let t_d97cfd = tmp.sin_psi2 * sin_th2_cos_th2_cos_th1;
+                let t_83b58f = tmp.cos_psi2_sin_psi3 * (tmp.sin_th3 * b_minus_a);
                 tmp.cos_th1_cos_th2_cos_th3 = tmp.cos_th1 * tmp.cos_th2_cos_th3;
-                tmp.t_dc0d40 = tmp.t_d97cfd * tmp.c_minus_b
-                    + tmp.cos_th1_cos_th2_cos_th3 * tmp.t_83b58f
-                    + tmp.t_d97cfd * tmp.cos_th3_sq_b_minus_a
-                    + tmp.t_becba0 * tmp.sin_psi2
-                    + tmp.t_777352 * tmp.cos_th3_sq_b_minus_a
-                    + tmp.t_777352 * tmp.c_minus_b + tmp.t_96f82a * tmp.cos_psi2_cos_psi3
+                tmp.t_dc0d40 = t_d97cfd * c_minus_b
+                    + tmp.cos_th1_cos_th2_cos_th3 * t_83b58f
+                    + t_d97cfd * tmp.cos_th3_sq_b_minus_a + t_becba0 * tmp.sin_psi2
+                    + t_777352 * tmp.cos_th3_sq_b_minus_a + t_777352 * c_minus_b
+                    + tmp.t_96f82a * tmp.cos_psi2_cos_psi3
                     + tmp.cos_th2_sq_b_minus_c * tmp.cos_psi2_cos_psi3
                     + tmp.cos_psi2_cos_psi3 * c;
                 tmp.cos_psi3_sin_th2 = tmp.cos_psi3 * tmp.sin_th2;
-                tmp.t_a58b40 = tmp.cos_psi3_sin_th2 * tmp.cos_th2_sin_th1;
-                tmp.t_bc2b6a = tmp.cos_psi3 * tmp.a_minus_b_sin_th3;
-                tmp.t_a12f67 = tmp.cos_th1_cos_th2_cos_th3 * tmp.t_bc2b6a
-                    + tmp.t_a58b40 * tmp.cos_th3_sq_a_minus_b
-                    + tmp.t_a58b40 * tmp.b_minus_c
+                let t_a58b40 = tmp.cos_psi3_sin_th2 * tmp.cos_th2_sin_th1;
+                let t_bc2b6a = tmp.cos_psi3 * a_minus_b_sin_th3;
+                tmp.t_a12f67 = tmp.cos_th1_cos_th2_cos_th3 * t_bc2b6a
+                    + t_a58b40 * cos_th3_sq_a_minus_b + t_a58b40 * b_minus_c
                     + tmp.cos_th2_sq_b_minus_c * tmp.sin_psi3
                     + tmp.t_96f82a * tmp.sin_psi3 + c * tmp.sin_psi3;
-                tmp.t_48ad1e = tmp.sin_th2_cos_th2_cos_th1 * tmp.c_minus_b
-                    + tmp.sin_th2_cos_th2_cos_th1 * tmp.cos_th3_sq_b_minus_a
-                    + tmp.t_becba0;
+                tmp.t_48ad1e = sin_th2_cos_th2_cos_th1 * c_minus_b
+                    + sin_th2_cos_th2_cos_th1 * tmp.cos_th3_sq_b_minus_a + t_becba0;
                 tmp.a_cos_psi2_sin_psi3 = a * tmp.cos_psi2_sin_psi3;
-                tmp.sin_psi2_sin_th1 = tmp.sin_psi2 * tmp.sin_th1;
+                let sin_psi2_sin_th1 = tmp.sin_psi2 * tmp.sin_th1;
                 tmp.cos_th3_sin_th2 = tmp.cos_th3 * tmp.sin_th2;
                 tmp.cos_th3_sin_th2_sin_th1 = tmp.cos_th3_sin_th2 * tmp.sin_th1;
                 tmp.cos_th1_sin_th3 = tmp.cos_th1 * tmp.sin_th3;
-                tmp.t_1a38fb = tmp.b_minus_a * tmp.cos_th1_sin_th3 * tmp.cos_th3_sin_th2;
-                tmp.t_312a3e = tmp.t_1a38fb * tmp.sin_psi2
-                    + tmp.cos_th1 * tmp.cos_th3_sq_a_minus_b * tmp.cos_psi2_sin_psi3
+                let t_1a38fb = b_minus_a * tmp.cos_th1_sin_th3 * tmp.cos_th3_sin_th2;
+                tmp.t_312a3e = t_1a38fb * tmp.sin_psi2
+                    + tmp.cos_th1 * cos_th3_sq_a_minus_b * tmp.cos_psi2_sin_psi3
                     + tmp.t_7a9713 * tmp.cos_psi2_cos_psi3
-                    + tmp.cos_th3_sin_th2_sin_th1 * tmp.t_83b58f
-                    + tmp.cos_th3_sq_b_minus_a * tmp.sin_psi2_sin_th1
-                    + a * tmp.sin_psi2_sin_th1 - tmp.cos_th1 * tmp.a_cos_psi2_sin_psi3;
-                tmp.cos_psi3_cos_th1 = tmp.cos_psi3 * tmp.cos_th1;
-                tmp.t_eeab0e = tmp.cos_psi3_cos_th1 * tmp.cos_th3_sq_b_minus_a
-                    + tmp.cos_psi3_cos_th1 * a + tmp.t_7a9713 * tmp.sin_psi3
-                    + tmp.cos_th3_sin_th2_sin_th1 * tmp.t_bc2b6a;
-                tmp.t_92530e = tmp.t_1a38fb + tmp.cos_th3_sq_b_minus_a * tmp.sin_th1
+                    + tmp.cos_th3_sin_th2_sin_th1 * t_83b58f
+                    + tmp.cos_th3_sq_b_minus_a * sin_psi2_sin_th1 + a * sin_psi2_sin_th1
+                    - tmp.cos_th1 * tmp.a_cos_psi2_sin_psi3;
+                let cos_psi3_cos_th1 = tmp.cos_psi3 * tmp.cos_th1;
+                tmp.t_eeab0e = cos_psi3_cos_th1 * tmp.cos_th3_sq_b_minus_a
+                    + cos_psi3_cos_th1 * a + tmp.t_7a9713 * tmp.sin_psi3
+                    + tmp.cos_th3_sin_th2_sin_th1 * t_bc2b6a;
+                tmp.t_92530e = t_1a38fb + tmp.cos_th3_sq_b_minus_a * tmp.sin_th1
                     + a * tmp.sin_th1;
                 tmp.relative_vertical_2 = tmp.cos_th2_cos_th1 * tmp.sin_psi2
                     + tmp.cos_th2_sin_th1 * tmp.cos_psi2_sin_psi3
@@ -956,12 +912,12 @@ mod __lagrange_robe_kane_exact {
                         * (tmp.relative_2_1_2_b * tmp.t_a73e6c
                             + tmp.relative_2_0_2_a * tmp.t_34bbfc
                             + tmp.t_bc2da7 * tmp.cos_th2_cos_th1);
-                tmp.a_plus_b_plus_c = a + b + c;
-                tmp.t_8c6fee = tmp.a_plus_b_plus_c * gm / radius.powi(4);
+                let a_plus_b_plus_c = a + b + c;
+                tmp.t_8c6fee = a_plus_b_plus_c * gm / radius.powi(4);
                 tmp.t_138e99 = -(0.75f64 * tmp.t_8c6fee);
-                tmp.inv_radius = 1f64 / radius;
-                tmp.m_inv_radius = m / radius;
-                tmp.gm_m_inv_radius = gm * tmp.m_inv_radius;
+                let inv_radius = 1f64 / radius;
+                let m_inv_radius = m / radius;
+                tmp.gm_m_inv_radius = gm * m_inv_radius;
                 tmp.t_3852fe = -(0.5f64 / radius);
                 tmp.t_45c7b4 = tmp.cos_th2_sin_th3 * tmp.t_3852fe;
                 tmp.t_8206e0 = 0.5f64 / radius;
@@ -976,7 +932,7 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_855596 = tmp.t_705df7 * tmp.relative_1_1
                     + tmp.t_081d16 * tmp.relative_2_1
                     + tmp.t_b1a4a8 * tmp.cos_th2_sin_th3;
-                tmp.inv_radius_sq = 1f64 / (radius * radius);
+                let inv_radius_sq = 1f64 / (radius * radius);
                 tmp.t_6cc7cd = tmp.t_855596 / (radius * radius);
                 tmp.t_79f7dd = -tmp.rho_1 * 0.5f64;
                 tmp.t_936b56 = 0.5f64 * p1;
@@ -1011,7 +967,7 @@ mod __lagrange_robe_kane_exact {
                 tmp.b_relative_vertical_1 = b * tmp.relative_vertical_1;
                 tmp.a_relative_vertical_0 = a * tmp.relative_vertical_0;
                 tmp.t_c89d8d = tmp.t_8206e0 * tmp.a_relative_vertical_0;
-                tmp.t_bcfc68 = tmp.a_plus_b_plus_c * tmp.t_59437d;
+                tmp.t_bcfc68 = a_plus_b_plus_c * tmp.t_59437d;
                 tmp.sin_psi1 = psi1.sin();
                 tmp.sin_psi2_sin_psi3 = tmp.sin_psi2 * tmp.sin_psi3;
                 tmp.cos_psi1 = psi1.cos();
@@ -1019,19 +975,18 @@ mod __lagrange_robe_kane_exact {
                     + tmp.cos_psi3 * tmp.sin_psi1;
                 tmp.omega_1 = tmp.orbital_2_1 * omega_orbit + tmp.cos_psi3 * psi2_dot
                     - tmp.cos_psi2_sin_psi3 * psi1_dot;
-                tmp.psi2_dot_sin_psi3 = psi2_dot * tmp.sin_psi3;
-                tmp.cos_psi2_cos_psi3_psi1_dot = tmp.cos_psi2_cos_psi3 * psi1_dot;
-                tmp.sin_psi1_sin_psi3 = tmp.sin_psi1 * tmp.sin_psi3;
+                let psi2_dot_sin_psi3 = psi2_dot * tmp.sin_psi3;
+                let cos_psi2_cos_psi3_psi1_dot = tmp.cos_psi2_cos_psi3 * psi1_dot;
+                let sin_psi1_sin_psi3 = tmp.sin_psi1 * tmp.sin_psi3;
                 tmp.sin_psi2_cos_psi3 = tmp.sin_psi2 * tmp.cos_psi3;
-                tmp.cos_psi1_sin_psi2_cos_psi3 = tmp.cos_psi1 * tmp.sin_psi2_cos_psi3;
-                tmp.t_336a0f = (tmp.cos_psi1_sin_psi2_cos_psi3 - tmp.sin_psi1_sin_psi3)
-                    * omega_orbit - tmp.cos_psi2_cos_psi3_psi1_dot
-                    - tmp.psi2_dot_sin_psi3;
-                tmp.cos_psi2_omega_orbit = tmp.cos_psi2 * omega_orbit;
-                tmp.t_bc4543 = tmp.sin_psi1 * tmp.cos_psi2_omega_orbit;
-                tmp.orbital_1_1 = tmp.cos_psi1 * tmp.cos_psi3
+                let cos_psi1_sin_psi2_cos_psi3 = tmp.cos_psi1 * tmp.sin_psi2_cos_psi3;
+                tmp.t_336a0f = (cos_psi1_sin_psi2_cos_psi3 - sin_psi1_sin_psi3)
+                    * omega_orbit - cos_psi2_cos_psi3_psi1_dot - psi2_dot_sin_psi3;
+                let cos_psi2_omega_orbit = tmp.cos_psi2 * omega_orbit;
+                tmp.t_bc4543 = tmp.sin_psi1 * cos_psi2_omega_orbit;
+                let orbital_1_1 = tmp.cos_psi1 * tmp.cos_psi3
                     - tmp.sin_psi1 * tmp.sin_psi2_sin_psi3;
-                tmp.omega_orbit_orbital_1_1 = omega_orbit * tmp.orbital_1_1;
+                tmp.omega_orbit_orbital_1_1 = omega_orbit * orbital_1_1;
                 tmp.t_6a413a = tmp.omega_orbit_orbital_1_1 * p3
                     + tmp.t_bc4543 * tmp.rho_1;
                 tmp.t_bf524f = psi1_dot * tmp.t_6baaaa;
@@ -1042,17 +997,17 @@ mod __lagrange_robe_kane_exact {
                     + psi1_dot * tmp.sin_psi2_sin_psi3;
                 tmp.t_2a6dff = tmp.t_d667fb * p3 - tmp.t_baf78a * tmp.rho_1;
                 tmp.t_01f735 = psi2_dot * tmp.t_6baaaa;
-                tmp.orbital_2_0 = tmp.sin_psi1_sin_psi3 - tmp.cos_psi1_sin_psi2_cos_psi3;
-                tmp.omega_0 = tmp.orbital_2_0 * omega_orbit
-                    + tmp.cos_psi2_cos_psi3_psi1_dot + tmp.psi2_dot_sin_psi3;
+                tmp.orbital_2_0 = sin_psi1_sin_psi3 - cos_psi1_sin_psi2_cos_psi3;
+                tmp.omega_0 = tmp.orbital_2_0 * omega_orbit + cos_psi2_cos_psi3_psi1_dot
+                    + psi2_dot_sin_psi3;
                 tmp.rho_rate_2 = tmp.omega_0 * tmp.rho_1 + p3_dot - tmp.omega_1 * p1;
                 tmp.t_f57931 = -(2f64 * tmp.omega_1);
-                tmp.omega_2 = tmp.cos_psi1 * tmp.cos_psi2_omega_orbit
+                tmp.omega_2 = tmp.cos_psi1 * cos_psi2_omega_orbit
                     + psi1_dot * tmp.sin_psi2 + psi3_dot;
                 tmp.rho_rate_1 = tmp.omega_2 * p1 + p2_dot - tmp.omega_0 * p3;
                 tmp._2_rho_rate_1_ = 2f64 * tmp.rho_rate_1;
                 tmp.omega_orbit_radius_rate = omega_orbit * radius_rate;
-                tmp.t_f530b0 = tmp.m_inv_radius * tmp.omega_orbit_radius_rate;
+                tmp.t_f530b0 = m_inv_radius * tmp.omega_orbit_radius_rate;
                 tmp.cos_psi2_cos_psi1 = tmp.cos_psi2 * tmp.cos_psi1;
                 tmp.t_de5715 = tmp.orbital_2_1 * p3 - tmp.cos_psi2_cos_psi1 * tmp.rho_1;
             }
@@ -1117,9 +1072,9 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_7e3482 = tmp.t_3d50e2 * tmp.relative_vertical_1
                     + tmp.t_53b147 * tmp.relative_1_0
                     + tmp.t_e69748 * tmp.relative_vertical_2;
-                tmp.orbital_1_0 = tmp.cos_psi1 * tmp.sin_psi3
+                let orbital_1_0 = tmp.cos_psi1 * tmp.sin_psi3
                     + tmp.sin_psi2_cos_psi3 * tmp.sin_psi1;
-                tmp.omega_orbit_orbital_1_0 = omega_orbit * tmp.orbital_1_0;
+                tmp.omega_orbit_orbital_1_0 = omega_orbit * orbital_1_0;
                 tmp.t_ca7ee6 = -tmp.omega_orbit_orbital_1_0 * p3 - tmp.t_bc4543 * p1;
                 tmp.t_0edf28 = -tmp.cos_psi1_omega_orbit * tmp.cos_psi2_cos_psi3
                     - tmp.sin_psi2_cos_psi3 * psi1_dot;
@@ -1173,13 +1128,13 @@ mod __lagrange_robe_kane_exact {
                     - tmp.t_bc4543 * tmp.relative_2_0;
                 tmp.t_8a81e5 = -(0.5f64 * psi1_dot);
                 tmp.t_b58fcb = -a * 2f64;
-                tmp.th2_dot_sin_th3 = th2_dot * tmp.sin_th3;
-                tmp.cos_th2_cos_th3_th1_dot = tmp.cos_th2_cos_th3 * th1_dot;
-                tmp.omega_0_cos_th2_cos_th3 = tmp.omega_0 * tmp.cos_th2_cos_th3;
-                tmp.omega1_0 = tmp.omega_1 * tmp.relative_1_0
-                    + tmp.omega_0_cos_th2_cos_th3 + tmp.omega_2 * tmp.relative_2_0
-                    + tmp.cos_th2_cos_th3_th1_dot + tmp.th2_dot_sin_th3;
-                tmp.t_e6ac45 = tmp.omega1_0 * tmp.t_b58fcb;
+                let th2_dot_sin_th3 = th2_dot * tmp.sin_th3;
+                let cos_th2_cos_th3_th1_dot = tmp.cos_th2_cos_th3 * th1_dot;
+                let omega_0_cos_th2_cos_th3 = tmp.omega_0 * tmp.cos_th2_cos_th3;
+                let omega1_0 = tmp.omega_1 * tmp.relative_1_0 + omega_0_cos_th2_cos_th3
+                    + tmp.omega_2 * tmp.relative_2_0 + cos_th2_cos_th3_th1_dot
+                    + th2_dot_sin_th3;
+                tmp.t_e6ac45 = omega1_0 * tmp.t_b58fcb;
                 tmp.omega1_1 = tmp.omega_1 * tmp.relative_1_1
                     + tmp.relative_2_1 * tmp.omega_2 + tmp.cos_th3 * th2_dot
                     - tmp.omega_0 * tmp.cos_th2_sin_th3 - tmp.cos_th2_sin_th3 * th1_dot;
@@ -1187,8 +1142,8 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_b0c8d8 = tmp.cos_th1_cos_th3_sin_th2 - tmp.sin_th1_sin_th3;
                 tmp.t_c528ad = -tmp.cos_th1_sin_th3 - tmp.cos_th3_sin_th2_sin_th1;
                 tmp.t_cab8a1 = tmp.omega_1 * tmp.t_c528ad + tmp.t_b0c8d8 * tmp.omega_2
-                    - tmp.omega_0_cos_th2_cos_th3 - tmp.cos_th2_cos_th3_th1_dot
-                    - tmp.th2_dot_sin_th3;
+                    - omega_0_cos_th2_cos_th3 - cos_th2_cos_th3_th1_dot
+                    - th2_dot_sin_th3;
                 tmp.t_9ba69c = -(0.5f64 * th3_dot);
                 tmp.sin_th1_cos_th2_sin_th3 = tmp.sin_th1 * tmp.cos_th2_sin_th3;
                 tmp.cos_th1_cos_th2_sin_th3 = tmp.cos_th1 * tmp.cos_th2_sin_th3;
@@ -1196,15 +1151,14 @@ mod __lagrange_robe_kane_exact {
                     + tmp.cos_th1_cos_th2_sin_th3 * tmp.omega_2
                     + th1_dot * tmp.sin_th3_sin_th2
                     - tmp.omega_1 * tmp.sin_th1_cos_th2_sin_th3;
-                tmp.omega1_2 = tmp.omega_0 * tmp.sin_th2
+                let omega1_2 = tmp.omega_0 * tmp.sin_th2
                     + tmp.cos_th2_cos_th1 * tmp.omega_2 + th1_dot * tmp.sin_th2 + th3_dot
                     - tmp.omega_1 * tmp.cos_th2_sin_th1;
-                tmp.omega1_2_2_c = tmp.omega1_2 * tmp._2_c_;
+                tmp.omega1_2_2_c = omega1_2 * tmp._2_c_;
                 tmp.sin_th2_cos_th1 = tmp.sin_th2 * tmp.cos_th1;
-                tmp.sin_th2_sin_th1 = tmp.sin_th2 * tmp.sin_th1;
-                tmp.t_fd0c1e = tmp.omega_1 * tmp.sin_th2_sin_th1
-                    + tmp.omega_0 * tmp.cos_th2 + tmp.cos_th2 * th1_dot
-                    - tmp.sin_th2_cos_th1 * tmp.omega_2;
+                let sin_th2_sin_th1 = tmp.sin_th2 * tmp.sin_th1;
+                tmp.t_fd0c1e = tmp.omega_1 * sin_th2_sin_th1 + tmp.omega_0 * tmp.cos_th2
+                    + tmp.cos_th2 * th1_dot - tmp.sin_th2_cos_th1 * tmp.omega_2;
                 tmp.t_05e296 = tmp.omega_1 * tmp.sin_th1_cos_th2_cos_th3
                     - tmp.omega_0 * tmp.cos_th3_sin_th2
                     - tmp.cos_th1_cos_th2_cos_th3 * tmp.omega_2
@@ -1221,26 +1175,26 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_a906c7 = -(0.5f64 * th1_dot);
                 tmp.t_85715a = tmp.cos_th2_cos_th1 * tmp.cos_psi2_sin_psi3
                     - tmp.cos_th2_sin_th1 * tmp.sin_psi2;
-                tmp.t_84b7bb = tmp.relative_vertical_2 / radius;
+                let t_84b7bb = tmp.relative_vertical_2 / radius;
                 tmp.t_b396e8 = tmp.t_79f7dd * tmp.cos_th2_cos_th1
                     + tmp.t_9e3448 * tmp.cos_th2_sin_th1;
                 tmp.t_9e135d = tmp.relative_1_0 * tmp.sin_psi2
                     - tmp.t_b0c8d8 * tmp.cos_psi2_sin_psi3;
-                tmp.t_9eb89e = tmp.relative_vertical_0 / radius;
+                let t_9eb89e = tmp.relative_vertical_0 / radius;
                 tmp.t_e55abf = tmp.t_705df7 * tmp.t_b0c8d8
                     + tmp.t_081d16 * tmp.relative_1_0;
                 tmp.t_bf6b4c = tmp.relative_1_1 * tmp.sin_psi2
                     - tmp.t_af46f4 * tmp.cos_psi2_sin_psi3;
-                tmp.t_2f730e = tmp.relative_vertical_1 / radius;
+                let t_2f730e = tmp.relative_vertical_1 / radius;
                 tmp.t_ebaf90 = tmp.t_705df7 * tmp.t_af46f4
                     + tmp.t_081d16 * tmp.relative_1_1;
-                tmp.t_53df0f = tmp.t_ebaf90 * tmp.t_2f730e + tmp.t_3de2c8 * tmp.t_bf6b4c
-                    + tmp.t_e55abf * tmp.t_9eb89e + tmp.t_e7916d * tmp.t_9e135d
-                    + tmp.t_b396e8 * tmp.t_84b7bb + tmp.t_85715a * tmp.t_693d31;
-                tmp._2_inv_radius_sq_ = 2f64 / (radius * radius);
-                tmp.t_6664bc = tmp.t_7e0b37 * tmp._2_inv_radius_sq_;
-                tmp.t_f0e3f4 = tmp.t_f1afd9 * tmp._2_inv_radius_sq_;
-                tmp.t_4ed765 = tmp.t_855596 * tmp._2_inv_radius_sq_;
+                tmp.t_53df0f = tmp.t_ebaf90 * t_2f730e + tmp.t_3de2c8 * tmp.t_bf6b4c
+                    + tmp.t_e55abf * t_9eb89e + tmp.t_e7916d * tmp.t_9e135d
+                    + tmp.t_b396e8 * t_84b7bb + tmp.t_85715a * tmp.t_693d31;
+                let _2_inv_radius_sq_ = 2f64 / (radius * radius);
+                tmp.t_6664bc = tmp.t_7e0b37 * _2_inv_radius_sq_;
+                tmp.t_f0e3f4 = tmp.t_f1afd9 * _2_inv_radius_sq_;
+                tmp.t_4ed765 = tmp.t_855596 * _2_inv_radius_sq_;
                 tmp.t_6a16a1 = c * tmp.t_693d31;
                 tmp.t_879c46 = tmp.relative_vertical_2_c / radius;
                 tmp.t_aa8b3e = a * tmp.t_e7916d;
@@ -1258,16 +1212,16 @@ mod __lagrange_robe_kane_exact {
                     + tmp.cos_th2_cos_th3 * tmp.orbital_2_0
                     + tmp.cos_psi2_cos_psi1 * tmp.relative_2_0;
                 tmp.t_7913c9 = tmp.omega_orbit_radius_rate / radius;
-                tmp.omega1_0_2_a = tmp.omega1_0 * tmp._2_a_;
+                tmp.omega1_0_2_a = omega1_0 * tmp._2_a_;
                 tmp.sin_th3_2_a = tmp.sin_th3 * tmp._2_a_;
                 tmp.cos_th3_2_b = tmp.cos_th3 * tmp._2_b_;
                 tmp.t_bd12ed = tmp.cos_th2 * tmp.cos_psi2_cos_psi3
                     - tmp.sin_th2_cos_th1 * tmp.sin_psi2
-                    - tmp.cos_psi2_sin_psi3 * tmp.sin_th2_sin_th1;
+                    - tmp.cos_psi2_sin_psi3 * sin_th2_sin_th1;
                 tmp.t_9b8a7c = tmp.t_705df7 * tmp.sin_th1_cos_th2_cos_th3
                     + tmp.t_9e3448 * tmp.cos_th1_cos_th2_cos_th3
                     + tmp.t_b1a4a8 * tmp.cos_th3_sin_th2;
-                tmp.t_366d7d = tmp.t_705df7 * tmp.sin_th2_sin_th1
+                tmp.t_366d7d = tmp.t_705df7 * sin_th2_sin_th1
                     + tmp.t_936b56 * tmp.cos_th2 + tmp.t_9e3448 * tmp.sin_th2_cos_th1;
                 tmp.t_ee5916 = -tmp.cos_th1_cos_th2_cos_th3 * tmp.sin_psi2
                     - tmp.sin_th1_cos_th2_cos_th3 * tmp.cos_psi2_sin_psi3
@@ -1278,25 +1232,25 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_9ca6df = tmp.cos_th1_cos_th2_sin_th3 * tmp.sin_psi2
                     + tmp.sin_th1_cos_th2_sin_th3 * tmp.cos_psi2_sin_psi3
                     + tmp.cos_psi2_cos_psi3 * tmp.sin_th3_sin_th2;
-                tmp.t_d098f7 = tmp.t_3de2c8 * tmp.t_9ca6df + tmp.t_2f730e * tmp.t_f47ca1
-                    + tmp.t_e7916d * tmp.t_ee5916 + tmp.t_366d7d * tmp.t_84b7bb
-                    + tmp.t_9eb89e * tmp.t_9b8a7c + tmp.t_693d31 * tmp.t_bd12ed;
+                tmp.t_d098f7 = tmp.t_3de2c8 * tmp.t_9ca6df + t_2f730e * tmp.t_f47ca1
+                    + tmp.t_e7916d * tmp.t_ee5916 + tmp.t_366d7d * t_84b7bb
+                    + t_9eb89e * tmp.t_9b8a7c + tmp.t_693d31 * tmp.t_bd12ed;
                 tmp.t_2ba4f1 = tmp.t_b0c8d8 * tmp.sin_psi2
                     - tmp.t_c528ad * tmp.cos_psi2_sin_psi3 - tmp.t_c7fcbf;
                 tmp.t_e5e954 = tmp.t_705df7 * tmp.t_c528ad + tmp.t_081d16 * tmp.t_b0c8d8
                     + tmp.t_b1a4a8 * tmp.cos_th2_cos_th3;
-                tmp.t_bd6c55 = tmp.t_e5e954 * tmp.t_2f730e + tmp.t_3de2c8 * tmp.t_2ba4f1
+                tmp.t_bd6c55 = tmp.t_e5e954 * t_2f730e + tmp.t_3de2c8 * tmp.t_2ba4f1
                     + tmp.t_3de2c8 * tmp.relative_vertical_0
                     + tmp.relative_vertical_1 * tmp.t_e7916d;
                 tmp.t_4f26be = -(2f64 * tmp.rho_rate_1);
                 tmp.t_5ef22c = tmp.t_b85b57 * 2f64;
-                tmp.t_cd5c52 = -m * 0.25f64;
-                tmp.t_e917c8 = p3_dot * tmp.t_cd5c52;
-                tmp.t_14a5e6 = p2_dot * tmp.t_cd5c52;
+                let t_cd5c52 = -m * 0.25f64;
+                tmp.t_e917c8 = p3_dot * t_cd5c52;
+                tmp.t_14a5e6 = p2_dot * t_cd5c52;
                 tmp.t_ff2bd3 = tmp.t_6833d8 * 2f64;
-                tmp.t_84a250 = p1_dot * tmp.t_cd5c52;
-                tmp.t_83c5a8 = -c * 2f64;
-                tmp.t_9f6008 = tmp.t_bc4543 * tmp.t_83c5a8;
+                tmp.t_84a250 = p1_dot * t_cd5c52;
+                let t_83c5a8 = -c * 2f64;
+                tmp.t_9f6008 = tmp.t_bc4543 * t_83c5a8;
                 tmp._2_a_cos_psi2_cos_psi3_ = tmp._2_a_ * tmp.cos_psi2_cos_psi3;
                 tmp.t_748501 = tmp.omega_0 * tmp.t_b58fcb;
                 tmp.sin_psi2_2_c = tmp.sin_psi2 * tmp._2_c_;
@@ -1323,7 +1277,7 @@ mod __lagrange_robe_kane_exact {
                 tmp.omega_0_2_a = tmp.omega_0 * tmp._2_a_;
                 tmp.t_66a2b2 = tmp.t_34bbfc * tmp._2_a_;
                 tmp.t_d02417 = tmp.t_a73e6c * tmp._2_b_;
-                tmp.t_82a035 = tmp.omega1_2 * tmp.t_83c5a8;
+                tmp.t_82a035 = omega1_2 * t_83c5a8;
                 tmp.t_ec0051 = tmp.t_f4e05e * 2f64;
                 tmp.t_d759c9 = tmp.t_d9e61a * tmp.cos_psi2;
                 tmp.t_254108 = tmp.t_3852fe * (tmp.rho_1 * tmp.sin_psi2_sin_psi3);
@@ -2221,7 +2175,6 @@ mod __lagrange_robe_kane_exact {
             struct Temporaries {
                 sin_th2: f64,
                 sin_th2_sq: f64,
-                inv_radius_sq: f64,
                 t_cd6555: f64,
                 sin_th3: f64,
                 sin_th3_sq: f64,
@@ -2250,7 +2203,6 @@ mod __lagrange_robe_kane_exact {
                 relative_2_1: f64,
                 relative_2_1_sin_psi2: f64,
                 relative_vertical_1: f64,
-                inv_radius: f64,
                 t_3852fe: f64,
                 t_f692db: f64,
                 cos_psi3_cos_psi2_sin_th2: f64,
@@ -2269,7 +2221,6 @@ mod __lagrange_robe_kane_exact {
                 t_6b15a9: f64,
                 t_c96f65: f64,
                 cos_th1_cos_th3_sin_th2: f64,
-                sin_th1_sin_th3: f64,
                 relative_2_0: f64,
                 relative_2_0_sin_psi2: f64,
                 relative_vertical_0: f64,
@@ -2309,21 +2260,15 @@ mod __lagrange_robe_kane_exact {
                 t_03e5fb: f64,
                 sin_th2_sin_th1_cos_th2: f64,
                 t_016622: f64,
-                t_04474d: f64,
                 t_9672a4: f64,
                 t_e1e6b7: f64,
                 t_6f64f4: f64,
                 t_8a35b2: f64,
                 sin_psi3_cos_psi3: f64,
                 t_e69cd5: f64,
-                inv_radius_pow3: f64,
-                gm_inv_radius_pow3: f64,
-                t_893b38: f64,
-                psi2_dot_sin_psi3: f64,
                 cos_psi3_cos_psi2_psi1_dot: f64,
                 sin_psi2_cos_psi3: f64,
                 cos_psi1_sin_psi2_cos_psi3: f64,
-                sin_psi1_sin_psi3: f64,
                 orbital_2_0: f64,
                 omega_0: f64,
                 omega_1_omega_0: f64,
@@ -2344,7 +2289,6 @@ mod __lagrange_robe_kane_exact {
                 t_94fb48: f64,
                 t_5f3c4e: f64,
                 t_ca8823: f64,
-                t_b595a3: f64,
                 t_253c35: f64,
                 t_efeeb6: f64,
                 t_3c07cc: f64,
@@ -2360,7 +2304,6 @@ mod __lagrange_robe_kane_exact {
                 t_b0c8d8: f64,
                 t_5451a0: f64,
                 t_d6f841: f64,
-                t_29a705: f64,
                 t_cdad5f: f64,
                 t_081d16: f64,
                 rho_1: f64,
@@ -2422,7 +2365,6 @@ mod __lagrange_robe_kane_exact {
                 cos_th1_cos_th3_cos_th2: f64,
                 t_9323b4: f64,
                 t_12552d: f64,
-                t_3b35c6: f64,
                 t_5b77ec: f64,
                 t_54f424: f64,
                 t_b1a4a8: f64,
@@ -2444,11 +2386,9 @@ mod __lagrange_robe_kane_exact {
                 t_6be5cb: f64,
                 t_f358b5: f64,
                 t_f1f4c8: f64,
-                t_feeb7c: f64,
                 t_c528ad: f64,
                 t_68175b: f64,
                 t_7f814d: f64,
-                t_9cb1ea: f64,
                 t_3a1968: f64,
                 t_23ef7f: f64,
                 t_cec15d: f64,
@@ -2456,12 +2396,9 @@ mod __lagrange_robe_kane_exact {
                 t_d2e991: f64,
                 t_e2024e: f64,
                 t_d05750: f64,
-                t_650bf4: f64,
                 t_4d55de: f64,
                 t_0c2d8d: f64,
                 t_0785c7: f64,
-                sin_psi2_cos_psi3_sin_psi1: f64,
-                cos_psi1_sin_psi3: f64,
                 t_bdc324: f64,
                 t_c4d06a: f64,
                 t_7ff23f: f64,
@@ -2488,7 +2425,6 @@ mod __lagrange_robe_kane_exact {
                 t_652da3: f64,
                 t_2035f8: f64,
                 t_778f84: f64,
-                t_0f22a3: f64,
                 t_671f58: f64,
                 t_467b2e: f64,
                 cos_psi2_p3: f64,
@@ -2507,7 +2443,6 @@ mod __lagrange_robe_kane_exact {
                 t_d1b54f: f64,
                 t_fa80d7: f64,
                 gm_inv_radius_pow4: f64,
-                t_91e024: f64,
                 t_c85b9a: f64,
                 sin_psi2_sq: f64,
                 sin_psi3_sq: f64,
@@ -2522,9 +2457,7 @@ mod __lagrange_robe_kane_exact {
                 t_59fee6: f64,
                 t_67ffb2: f64,
                 t_9778f5: f64,
-                sin_psi2_cos_psi3_psi1_dot: f64,
                 cos_psi1_cos_psi3_cos_psi2: f64,
-                t_fec9e6: f64,
                 t_7e95e0: f64,
                 t_034e8a: f64,
                 t_9c2aa4: f64,
@@ -2546,7 +2479,6 @@ mod __lagrange_robe_kane_exact {
                 t_a2f427: f64,
                 t_5c7fec: f64,
                 t_deb172: f64,
-                t_a9f1d1: f64,
                 t_e67f02: f64,
                 t_8bfcda: f64,
                 sin_psi3_cos_psi2_p1: f64,
@@ -2578,18 +2510,13 @@ mod __lagrange_robe_kane_exact {
                 t_807eb8: f64,
                 t_ccd7b7: f64,
                 t_1f9dca: f64,
-                t_30c6d6: f64,
                 t_eb1d9b: f64,
-                inv_radius_sq_relative_1_1: f64,
                 t_e60c24: f64,
                 t_1d3746: f64,
                 t_eab9da: f64,
                 t_91c780: f64,
                 t_7bc240: f64,
-                t_6f492e: f64,
-                t_507c1e: f64,
                 t_eb8cd6: f64,
-                t_48cd62: f64,
                 t_0dca0a: f64,
                 t_9569cf: f64,
                 t_142cbf: f64,
@@ -2607,7 +2534,6 @@ mod __lagrange_robe_kane_exact {
                 t_56dced: f64,
                 t_26151e: f64,
                 t_f5729f: f64,
-                t_e04099: f64,
                 t_e400b5: f64,
                 t_7775cb: f64,
                 t_c768e4: f64,
@@ -2627,7 +2553,6 @@ mod __lagrange_robe_kane_exact {
                 t_2e2c51: f64,
                 t_0a4618: f64,
                 t_8483e4: f64,
-                t_ebe944: f64,
                 t_e35d70: f64,
                 t_74e613: f64,
                 t_77b044: f64,
@@ -2636,19 +2561,11 @@ mod __lagrange_robe_kane_exact {
                 t_ad2525: f64,
                 t_1f5fdc: f64,
                 cos_th1_sq: f64,
-                t_e8f0f0: f64,
-                t_7b458c: f64,
-                t_fee2cb: f64,
                 t_de3c6d: f64,
-                inv_radius_sq_relative_2_1: f64,
                 t_1cef3e: f64,
-                t_3bd2a5: f64,
                 t_9e52ff: f64,
-                t_688d82: f64,
                 t_6ea0d6: f64,
-                t_94a338: f64,
                 t_ff7b33: f64,
-                t_e66908: f64,
                 t_40b1f4: f64,
                 t_0fa932: f64,
                 t_1afbc8: f64,
@@ -2658,7 +2575,6 @@ mod __lagrange_robe_kane_exact {
                 t_6f9165: f64,
                 t_cfe26a: f64,
                 t_61bfbd: f64,
-                t_51b41e: f64,
                 t_819f59: f64,
                 sin_psi2_inv_radius: f64,
                 t_ba29ad: f64,
@@ -2673,7 +2589,6 @@ mod __lagrange_robe_kane_exact {
                 rho_1_sin_psi2_cos_psi3: f64,
                 t_3652af: f64,
                 t_77de1e: f64,
-                t_2f308c: f64,
                 m_inv_radius_sq: f64,
                 t_77f907: f64,
                 t_a4c52c: f64,
@@ -2722,8 +2637,6 @@ mod __lagrange_robe_kane_exact {
                 t_57e0f4: f64,
                 t_2d1574: f64,
                 t_a4c524: f64,
-                cos_th1_cos_th2_omega_2: f64,
-                omega_1_sin_th1_cos_th2: f64,
                 t_4aa7fd: f64,
                 t_fba8c2: f64,
                 t_a906c7: f64,
@@ -2768,14 +2681,12 @@ mod __lagrange_robe_kane_exact {
                 omega_0_cos_th3_cos_th2: f64,
                 omega1_0: f64,
                 omega1_0_2_a: f64,
-                minus_b: f64,
                 a_minus_b: f64,
                 sin_th3_a_minus_b: f64,
                 t_25fca3: f64,
                 t_5a4681: f64,
                 b_minus_c: f64,
                 cos_psi3_cos_th1_cos_th2: f64,
-                t_f46bcc: f64,
                 cos_th3_sq_a_minus_b: f64,
                 t_0de171: f64,
                 b_minus_a: f64,
@@ -2785,7 +2696,6 @@ mod __lagrange_robe_kane_exact {
                 t_af8595: f64,
                 c_minus_b: f64,
                 t_7aaa2d: f64,
-                t_95d999: f64,
                 t_33c44b: f64,
                 t_5f9b52: f64,
                 t_bb6fdd: f64,
@@ -2822,20 +2732,14 @@ mod __lagrange_robe_kane_exact {
                 t_433636: f64,
                 t_fd0c49: f64,
                 t_90ce08: f64,
-                t_26aec1: f64,
-                cos_th3_sin_th2_th1_dot: f64,
-                t_5ce443: f64,
-                omega_0_cos_th3_sin_th2: f64,
                 t_269765: f64,
                 t_7e5a19: f64,
-                t_b4b713: f64,
                 t_7ce5bf: f64,
                 t_437a86: f64,
                 t_39e696: f64,
                 t_c13acd: f64,
                 t_7a3c8d: f64,
                 t_58a5f4: f64,
-                t_307a49: f64,
                 t_52c612: f64,
                 b_4: f64,
                 t_88e8a9: f64,
@@ -2847,7 +2751,6 @@ mod __lagrange_robe_kane_exact {
                 t_e32ab0: f64,
                 t_cfc575: f64,
                 t_314237: f64,
-                cos_th3_cos_th2_orbital_2_0: f64,
                 t_d2c05d: f64,
                 t_acb201: f64,
                 t_89d482: f64,
@@ -2857,20 +2760,13 @@ mod __lagrange_robe_kane_exact {
                 t_97755c: f64,
                 t_763d3b: f64,
                 t_aabb0d: f64,
-                t_54c2b7: f64,
-                t_1f8ae3: f64,
                 t_f40814: f64,
                 t_9fbe97: f64,
-                t_ff8330: f64,
                 t_9f755a: f64,
                 t_c4a1c9: f64,
-                t_0efabc: f64,
-                t_3eb5c5: f64,
                 t_afb5e8: f64,
                 t_2ccdc6: f64,
-                t_218517: f64,
                 t_0208fd: f64,
-                t_9badbf: f64,
                 t_ba1e41: f64,
                 t_48eae5: f64,
                 c_th3_ddot: f64,
@@ -2879,19 +2775,10 @@ mod __lagrange_robe_kane_exact {
                 t_efb465: f64,
                 b_minus_c_sin_th2_cos_th2: f64,
                 cos_psi3_sin_th1: f64,
-                sin_th2_sq_cos_psi3_sin_th1: f64,
-                t_5c163d: f64,
-                cos_th2_sq_b_minus_c: f64,
-                t_96f82a: f64,
                 t_8b1e73: f64,
                 t_3d41f4: f64,
-                sin_th1_sin_psi3_cos_psi2: f64,
-                t_37c1fc: f64,
                 t_db3760: f64,
                 cos_th1_sin_th2_sq: f64,
-                t_d31567: f64,
-                sin_psi2_c_minus_b: f64,
-                t_35adea: f64,
                 t_08e9d3: f64,
                 t_b27f2d: f64,
                 cos_th3_cos_th2_sq: f64,
@@ -2910,17 +2797,13 @@ mod __lagrange_robe_kane_exact {
                 t_8d3bdc: f64,
                 t_72f55a: f64,
                 t_ff998f: f64,
-                t_573aba: f64,
                 t_d9a7ce: f64,
-                t_6c5ad4: f64,
                 t_5df099: f64,
                 t_2bc4ad: f64,
                 relative_vertical_1_2_a: f64,
                 t_09156b: f64,
                 t_a5b2cd: f64,
                 t_dad17b: f64,
-                b_minus_a_sin_th3_sin_th2: f64,
-                t_f9dcea: f64,
                 t_47c3f9: f64,
                 t_498586: f64,
                 t_2e3b77: f64,
@@ -2956,7 +2839,6 @@ mod __lagrange_robe_kane_exact {
                 t_deff3a: f64,
                 t_4882d8: f64,
                 t_e0ca72: f64,
-                t_61046d: f64,
                 t_bad354: f64,
                 t_bf1df1: f64,
                 t_4373d7: f64,
@@ -2965,16 +2847,13 @@ mod __lagrange_robe_kane_exact {
                 t_f4f2b1: f64,
                 t_2a713e: f64,
                 t_80183e: f64,
-                t_1ebafb: f64,
                 t_4b5baf: f64,
                 t_a956e2: f64,
                 t_3ae877: f64,
                 t_dcff20: f64,
                 t_bedca6: f64,
-                t_e5c7d9: f64,
                 t_ecf7cc: f64,
                 t_b9c96b: f64,
-                t_99c4b0: f64,
                 t_228c5a: f64,
                 t_e85f96: f64,
                 t_21d68e: f64,
@@ -2984,7 +2863,6 @@ mod __lagrange_robe_kane_exact {
                 t_c4c0d8: f64,
                 t_0d1a6f: f64,
                 t_a4241e: f64,
-                t_606b7f: f64,
                 t_d58c37: f64,
                 t_c3488a: f64,
                 sin_th3_2_a: f64,
@@ -3007,7 +2885,6 @@ mod __lagrange_robe_kane_exact {
                 t_c11155: f64,
                 t_c75ac8: f64,
                 t_335fa8: f64,
-                t_92819a: f64,
                 t_977e5b: f64,
                 t_9af94f: f64,
                 t_c7cdd4: f64,
@@ -3032,14 +2909,9 @@ mod __lagrange_robe_kane_exact {
                 omega1_1_a_4: f64,
                 t_6c7210: f64,
                 t_f5881e: f64,
-                t_f48ee4: f64,
-                t_12c813: f64,
-                t_99b6bf: f64,
                 t_a7e063: f64,
                 t_bdbe0d: f64,
-                cos_psi3_sin_th1_sin_th2: f64,
                 t_f32f04: f64,
-                t_ee7647: f64,
                 t_982d10: f64,
                 t_c7b2d6: f64,
                 t_1faeb1: f64,
@@ -3047,22 +2919,12 @@ mod __lagrange_robe_kane_exact {
                 t_4f585c: f64,
                 t_5f4685: f64,
                 t_a1074d: f64,
-                t_394711: f64,
-                t_08b7be: f64,
-                t_933de3: f64,
                 t_b97be7: f64,
-                t_57a089: f64,
                 t_a828a4: f64,
                 t_eacd41: f64,
                 t_add49c: f64,
-                t_c6f776: f64,
-                cos_psi2_sin_th1: f64,
                 t_bbfba1: f64,
-                t_165104: f64,
-                t_0594f6: f64,
-                t_5e1ec8: f64,
                 t_bd77f5: f64,
-                t_bc1f84: f64,
                 t_d36092: f64,
                 t_926970: f64,
                 t_ebd448: f64,
@@ -3084,18 +2946,15 @@ mod __lagrange_robe_kane_exact {
                 t_0dd1af: f64,
                 t_cc285c: f64,
                 t_771f80: f64,
-                t_2f51bb: f64,
                 t_cf71e2: f64,
                 t_a9772b: f64,
                 t_d42c8c: f64,
                 t_a3f861: f64,
                 t_eb3c62: f64,
-                t_64238d: f64,
                 t_fb490b: f64,
                 t_45692b: f64,
                 t_e9f42a: f64,
                 t_78aab6: f64,
-                t_62012d: f64,
                 sin_psi3_cos_psi2_2_p3: f64,
                 t_615bec: f64,
                 t_22662b: f64,
@@ -3109,7 +2968,6 @@ mod __lagrange_robe_kane_exact {
                 t_9090ec: f64,
                 t_282f9b: f64,
                 t_d7fd8e: f64,
-                t_f6e1bc: f64,
                 t_db1cd9: f64,
                 t_226a0d: f64,
                 t_973ef0: f64,
@@ -3117,7 +2975,6 @@ mod __lagrange_robe_kane_exact {
                 t_14a5e6: f64,
                 omega_1_sin_psi3_cos_psi2: f64,
                 t_fd7fff: f64,
-                sin_psi2_4: f64,
                 sin_psi2_4_omega_2: f64,
                 t_84a250: f64,
                 t_63c3f7: f64,
@@ -3149,7 +3006,6 @@ mod __lagrange_robe_kane_exact {
                 sin_psi3_cos_psi2_p3: f64,
                 rho_1_sin_psi2: f64,
                 t_45ba07: f64,
-                t_4ee8c1: f64,
                 t_5c3c5e: f64,
                 t_8faa0a: f64,
                 t_5e1892: f64,
@@ -3224,8 +3080,6 @@ mod __lagrange_robe_kane_exact {
                 t_b03474: f64,
                 t_5a88cf: f64,
                 t_e05a0b: f64,
-                cos_th3_sin_th2_sin_psi3: f64,
-                t_489d47: f64,
                 t_3fc0e4: f64,
                 t_56047a: f64,
                 t_f33742: f64,
@@ -3242,13 +3096,9 @@ mod __lagrange_robe_kane_exact {
                 t_995831: f64,
                 t_908630: f64,
                 t_fd1356: f64,
-                t_2c5d89: f64,
-                _2_b_omega_orbit_orbital_1_1_: f64,
                 t_470051: f64,
-                t_f00af9: f64,
                 t_540761: f64,
                 t_882d5e: f64,
-                t_014a3d: f64,
                 t_d299d8: f64,
                 _2_a_cos_psi3_cos_psi2_: f64,
                 t_e93c5c: f64,
@@ -3272,20 +3122,12 @@ mod __lagrange_robe_kane_exact {
                 t_3eb768: f64,
                 t_7730d8: f64,
                 rho_rate_0_2_p3: f64,
-                t_c54552: f64,
-                t_682fcd: f64,
-                t_08599f: f64,
-                t_174562: f64,
                 t_007981: f64,
                 t_e0a597: f64,
                 t_d8808b: f64,
-                t_5df35b: f64,
-                t_6d3a88: f64,
                 orbital_2_1_2_b: f64,
                 t_6c3c88: f64,
-                t_5ce853: f64,
                 omega_2_2_c: f64,
-                t_0203c0: f64,
                 t_0bebca: f64,
                 t_8ca237: f64,
                 t_0f06ee: f64,
@@ -3293,7 +3135,6 @@ mod __lagrange_robe_kane_exact {
                 t_138b99: f64,
                 t_0e9950: f64,
                 cos_psi3_2_p3: f64,
-                t_790bd5: f64,
                 t_b291bf: f64,
                 p3_sq: f64,
                 t_f41f5d: f64,
@@ -3305,20 +3146,14 @@ mod __lagrange_robe_kane_exact {
                 t_2cfbef: f64,
                 t_e88608: f64,
                 t_899d3a: f64,
-                p3_4: f64,
                 t_1e7805: f64,
                 t_1e4015: f64,
                 t_1c0f77: f64,
-                cos_psi2_sin_psi3_sq: f64,
-                t_accd94: f64,
-                cos_psi2_cos_psi3_sq: f64,
-                cos_th3_cos_th2_cos_psi3: f64,
                 t_49ad43: f64,
                 t_1a59a0: f64,
                 t_8d54b9: f64,
                 t_dd0561: f64,
                 t_fe0ab3: f64,
-                t_017352: f64,
                 t_1761a3: f64,
                 t_c7a285: f64,
                 t_f40ec4: f64,
@@ -3350,7 +3185,6 @@ mod __lagrange_robe_kane_exact {
                 t_2df450: f64,
                 t_573ebc: f64,
                 t_221d33: f64,
-                t_178783: f64,
                 t_e2d56e: f64,
                 t_78f77f: f64,
                 t_5b8a08: f64,
@@ -3363,8 +3197,6 @@ mod __lagrange_robe_kane_exact {
                 t_c6f1a4: f64,
                 cos_th2_sq_cos_th1_sq: f64,
                 t_5f3bd9: f64,
-                t_63709f: f64,
-                t_1ea750: f64,
                 t_7b349a: f64,
                 t_0f8bb9: f64,
                 t_a48be0: f64,
@@ -3373,7 +3205,6 @@ mod __lagrange_robe_kane_exact {
                 t_bdf298: f64,
                 t_405310: f64,
                 t_2f0b29: f64,
-                t_57ecfe: f64,
                 t_5c0e19: f64,
                 t_9d73cb: f64,
                 t_0d99d2: f64,
@@ -3381,7 +3212,6 @@ mod __lagrange_robe_kane_exact {
                 t_6af8ef: f64,
                 t_6b0377: f64,
                 t_d4d551: f64,
-                cos_psi3_2_a: f64,
                 t_397203: f64,
                 _2_p3_sq_: f64,
                 sin_psi3_2_p3_sq: f64,
@@ -3402,11 +3232,8 @@ mod __lagrange_robe_kane_exact {
                 t_c9bad9: f64,
                 t_95cac4: f64,
                 t_82b428: f64,
-                t_2e484d: f64,
-                t_ee513a: f64,
                 t_a46752: f64,
                 t_41da97: f64,
-                t_e16599: f64,
                 t_1807ae: f64,
                 t_545ed0: f64,
                 t_dc2331: f64,
@@ -3432,7 +3259,6 @@ mod __lagrange_robe_kane_exact {
                 t_b9003f: f64,
                 t_704644: f64,
                 t_898851: f64,
-                relative_2_1_b_4: f64,
                 t_1d792a: f64,
                 t_8e31c6: f64,
                 t_aa79d7: f64,
@@ -3446,7 +3272,6 @@ mod __lagrange_robe_kane_exact {
                 t_6f520e: f64,
                 t_59c847: f64,
                 t_5b88bb: f64,
-                t_651f8f: f64,
                 t_ae37ee: f64,
                 t_0232c7: f64,
                 t_9e5351: f64,
@@ -3474,9 +3299,6 @@ mod __lagrange_robe_kane_exact {
                 t_535596: f64,
                 t_c8fd04: f64,
                 t_c3441a: f64,
-                cos_th2_sin_th3_sq: f64,
-                cos_th2_cos_th3_sq: f64,
-                sin_th3_2_b: f64,
                 t_fcc450: f64,
                 t_0e0c36: f64,
                 t_e887c4: f64,
@@ -3530,10 +3352,8 @@ mod __lagrange_robe_kane_exact {
                 t_dc1ac2: f64,
                 t_358d23: f64,
                 t_8616d8: f64,
-                t_9bcddb: f64,
                 t_b5b21e: f64,
                 t_2eb572: f64,
-                t_bd76e0: f64,
                 t_474a47: f64,
                 t_ae5832: f64,
                 _2_inv_radius_pow3_: f64,
@@ -3555,9 +3375,7 @@ mod __lagrange_robe_kane_exact {
                 t_fe8248: f64,
                 inv_radius_radius_rate: f64,
                 t_fd30cc: f64,
-                t_8bb602: f64,
                 t_b44793: f64,
-                t_a042ce: f64,
                 t_a9696f: f64,
                 t_ce05aa: f64,
                 t_94b134: f64,
@@ -3654,7 +3472,7 @@ mod __lagrange_robe_kane_exact {
                 let psi3_ddot = q_ddot[8];
                 tmp.sin_th2 = th2.sin();
                 tmp.sin_th2_sq = tmp.sin_th2 * tmp.sin_th2;
-                tmp.inv_radius_sq = 1f64 / (radius * radius);
+                let inv_radius_sq = 1f64 / (radius * radius);
                 tmp.t_cd6555 = 0.5f64 / (radius * radius);
                 tmp.sin_th3 = th3.sin();
                 tmp.sin_th3_sq = tmp.sin_th3 * tmp.sin_th3;
@@ -3684,7 +3502,7 @@ mod __lagrange_robe_kane_exact {
                 tmp.relative_2_1_sin_psi2 = tmp.relative_2_1 * tmp.sin_psi2;
                 tmp.relative_vertical_1 = tmp.relative_2_1_sin_psi2 - tmp.t_305ab4
                     - tmp.t_93ae3a;
-                tmp.inv_radius = 1f64 / radius;
+                let inv_radius = 1f64 / radius;
                 tmp.t_3852fe = -(0.5f64 / radius);
                 tmp.t_f692db = tmp.sin_th3_cos_th2 * tmp.t_3852fe;
                 tmp.cos_psi3_cos_psi2_sin_th2 = tmp.cos_psi3_cos_psi2 * tmp.sin_th2;
@@ -3704,8 +3522,8 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_6b15a9 = tmp.relative_1_0 * tmp.sin_psi3_cos_psi2;
                 tmp.t_c96f65 = tmp.cos_th3_cos_th2 * tmp.cos_psi3_cos_psi2;
                 tmp.cos_th1_cos_th3_sin_th2 = tmp.cos_th1 * tmp.cos_th3_sin_th2;
-                tmp.sin_th1_sin_th3 = tmp.sin_th1 * tmp.sin_th3;
-                tmp.relative_2_0 = tmp.sin_th1_sin_th3 - tmp.cos_th1_cos_th3_sin_th2;
+                let sin_th1_sin_th3 = tmp.sin_th1 * tmp.sin_th3;
+                tmp.relative_2_0 = sin_th1_sin_th3 - tmp.cos_th1_cos_th3_sin_th2;
                 tmp.relative_2_0_sin_psi2 = tmp.relative_2_0 * tmp.sin_psi2;
                 tmp.relative_vertical_0 = tmp.relative_2_0_sin_psi2 + tmp.t_c96f65
                     - tmp.t_6b15a9;
@@ -3748,7 +3566,7 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_03e5fb = tmp.cos_psi1_cos_psi2 * tmp.t_f530b0;
                 tmp.sin_th2_sin_th1_cos_th2 = tmp.sin_th2 * tmp.sin_th1_cos_th2;
                 tmp.t_016622 = tmp.t_030c3f * tmp.relative_1_1;
-                tmp.t_04474d = tmp.cos_th3_cos_th2 * tmp.t_cd6555;
+                let t_04474d = tmp.cos_th3_cos_th2 * tmp.t_cd6555;
                 tmp.t_9672a4 = tmp.sin_th1_cos_th2 * tmp.t_3852fe;
                 tmp.t_e1e6b7 = tmp.relative_vertical_1 * tmp.t_850bd8;
                 tmp.t_6f64f4 = tmp.t_e1e6b7 * tmp.relative_1_1
@@ -3757,23 +3575,23 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_8a35b2 = 6f64 * tmp.t_4e2381;
                 tmp.sin_psi3_cos_psi3 = tmp.sin_psi3 * tmp.cos_psi3;
                 tmp.t_e69cd5 = tmp.cos_psi2_sq * tmp.sin_psi3_cos_psi3;
-                tmp.inv_radius_pow3 = 1f64 / radius.powi(3);
-                tmp.gm_inv_radius_pow3 = gm / radius.powi(3);
-                tmp.t_893b38 = m * tmp.gm_inv_radius_pow3;
-                tmp.psi2_dot_sin_psi3 = psi2_dot * tmp.sin_psi3;
+                let inv_radius_pow3 = 1f64 / radius.powi(3);
+                let gm_inv_radius_pow3 = gm / radius.powi(3);
+                let t_893b38 = m * gm_inv_radius_pow3;
+                let psi2_dot_sin_psi3 = psi2_dot * tmp.sin_psi3;
                 tmp.cos_psi3_cos_psi2_psi1_dot = tmp.cos_psi3_cos_psi2 * psi1_dot;
                 tmp.sin_psi2_cos_psi3 = tmp.sin_psi2 * tmp.cos_psi3;
                 tmp.cos_psi1_sin_psi2_cos_psi3 = tmp.cos_psi1 * tmp.sin_psi2_cos_psi3;
-                tmp.sin_psi1_sin_psi3 = tmp.sin_psi1 * tmp.sin_psi3;
-                tmp.orbital_2_0 = tmp.sin_psi1_sin_psi3 - tmp.cos_psi1_sin_psi2_cos_psi3;
+                let sin_psi1_sin_psi3 = tmp.sin_psi1 * tmp.sin_psi3;
+                tmp.orbital_2_0 = sin_psi1_sin_psi3 - tmp.cos_psi1_sin_psi2_cos_psi3;
                 tmp.omega_0 = tmp.orbital_2_0 * omega_orbit
-                    + tmp.cos_psi3_cos_psi2_psi1_dot + tmp.psi2_dot_sin_psi3;
+                    + tmp.cos_psi3_cos_psi2_psi1_dot + psi2_dot_sin_psi3;
                 tmp.omega_1_omega_0 = tmp.omega_1 * tmp.omega_0;
                 tmp.t_c136b4 = tmp.t_6baaaa * tmp.omega_1_omega_0
-                    - (s12 + 0.75f64 * tmp.t_893b38 * tmp.t_e69cd5
+                    - (s12 + 0.75f64 * t_893b38 * tmp.t_e69cd5
                         + tmp.t_474b24
                             * (tmp.t_8a35b2 * tmp.t_6f64f4
-                                - (tmp.t_04474d * tmp.relative_1_0
+                                - (t_04474d * tmp.relative_1_0
                                     + tmp.t_016622 * tmp.sin_th3_cos_th2
                                     + tmp.t_030c3f * tmp.sin_th2_sin_th1_cos_th2)));
                 tmp.cos_psi1_sin_psi2 = tmp.cos_psi1 * tmp.sin_psi2;
@@ -3788,7 +3606,7 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_674b33 = tmp.cos_psi1_sin_psi3_cos_psi2 * omega_orbit
                     + psi1_dot * tmp.sin_psi2_sin_psi3;
                 tmp.t_01f735 = psi2_dot * tmp.t_6baaaa;
-                tmp.t_5a1fda = tmp.sin_psi2 * tmp.t_893b38;
+                tmp.t_5a1fda = tmp.sin_psi2 * t_893b38;
                 tmp.t_44728c = tmp.t_030c3f * tmp.relative_2_1;
                 tmp.sin_th2_cos_th1_cos_th2 = tmp.sin_th2 * tmp.cos_th1_cos_th2;
                 tmp.t_f3c960 = tmp.t_850bd8 * tmp.cos_th1_cos_th2;
@@ -3801,14 +3619,14 @@ mod __lagrange_robe_kane_exact {
                         + tmp.t_474b24
                             * (tmp.t_8a35b2 * tmp.t_94fb48
                                 - (tmp.t_cd6555 * tmp.sin_th2_cos_th1_cos_th2
-                                    + tmp.t_04474d * tmp.relative_2_0
+                                    + t_04474d * tmp.relative_2_0
                                     + tmp.t_44728c * tmp.sin_th3_cos_th2))
                         - 0.75f64 * tmp.t_5a1fda * tmp.cos_psi3_cos_psi2);
-                tmp.t_b595a3 = -tmp.cos_psi3_cos_psi2_psi1_dot;
-                tmp.t_253c35 = tmp.cos_psi1_sin_psi2_cos_psi3 - tmp.sin_psi1_sin_psi3;
+                let t_b595a3 = -tmp.cos_psi3_cos_psi2_psi1_dot;
+                tmp.t_253c35 = tmp.cos_psi1_sin_psi2_cos_psi3 - sin_psi1_sin_psi3;
                 tmp.t_efeeb6 = tmp.t_253c35 * omega_orbit;
                 tmp.t_3c07cc = tmp.t_efeeb6 - tmp.cos_psi3_cos_psi2_psi1_dot
-                    - tmp.psi2_dot_sin_psi3;
+                    - psi2_dot_sin_psi3;
                 tmp.t_f9fcdf = psi3_dot * tmp.t_6baaaa;
                 tmp.t_bf17b1 = tmp.orbital_2_1 * tmp.t_f530b0;
                 tmp.cos_psi3_psi2_ddot = tmp.cos_psi3 * psi2_ddot;
@@ -3819,11 +3637,11 @@ mod __lagrange_robe_kane_exact {
                 tmp.sin_psi2_sin_th1_cos_th2 = tmp.sin_psi2 * tmp.sin_th1_cos_th2;
                 tmp.t_7bd7d2 = tmp.cos_th1_cos_th2 * tmp.sin_psi3_cos_psi2;
                 tmp.t_d611b3 = tmp.t_7bd7d2 - tmp.sin_psi2_sin_th1_cos_th2;
-                tmp.t_b0c8d8 = tmp.cos_th1_cos_th3_sin_th2 - tmp.sin_th1_sin_th3;
+                tmp.t_b0c8d8 = tmp.cos_th1_cos_th3_sin_th2 - sin_th1_sin_th3;
                 tmp.t_5451a0 = tmp.relative_1_0 * tmp.sin_psi2
                     - tmp.t_b0c8d8 * tmp.sin_psi3_cos_psi2;
                 tmp.t_d6f841 = tmp.cos_th3_cos_th2 * tmp.t_850bd8;
-                tmp.t_29a705 = tmp.t_d6f841 * tmp.t_5451a0 + tmp.t_6ca2c0 * tmp.t_d611b3
+                let t_29a705 = tmp.t_d6f841 * tmp.t_5451a0 + tmp.t_6ca2c0 * tmp.t_d611b3
                     + tmp.t_f692db * tmp.t_1a666e;
                 tmp.t_cdad5f = tmp.sin_th3_cos_th2 / (radius * radius);
                 tmp.t_081d16 = 0.5f64 * p3;
@@ -3883,20 +3701,20 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_8a12e5 = tmp.t_d611b3 * c;
                 tmp.t_d4792e = a * tmp.t_850bd8;
                 tmp.t_cf180c = tmp.cos_th3_cos_th2 * tmp.t_d4792e;
-                tmp.t_780f78 = 1.5f64 * tmp.gm_inv_radius_pow3;
+                tmp.t_780f78 = 1.5f64 * gm_inv_radius_pow3;
                 tmp.a_plus_b_plus_c = a + b + c;
                 tmp.t_6d036f = tmp.a_plus_b_plus_c * tmp.t_780f78;
-                tmp.t_312ee1 = s14 + tmp.t_6d036f * tmp.t_29a705
+                tmp.t_312ee1 = s14 + tmp.t_6d036f * t_29a705
                     + tmp.t_780f78
                         * (2f64
                             * (tmp.t_cf180c * tmp.t_5451a0 + tmp.t_6ca2c0 * tmp.t_8a12e5
-                                + tmp.t_f907f8 * tmp.t_1a666e) + tmp.t_276041 * tmp.t_29a705
+                                + tmp.t_f907f8 * tmp.t_1a666e) + tmp.t_276041 * t_29a705
                             + tmp.t_8fa4c2 * tmp.t_4e2381)
                     - (0.5f64
-                        * (tmp.t_8a35b2 * tmp.t_c13c0e + tmp.t_163d77 * tmp.t_29a705
+                        * (tmp.t_8a35b2 * tmp.t_c13c0e + tmp.t_163d77 * t_29a705
                             - (tmp.t_c6f804 * tmp.cos_th3_cos_th2
                                 + tmp.t_15cbe7 * tmp.sin_th2 - tmp.t_a95383 * tmp.t_cdad5f))
-                        - tmp.t_29a705) * tmp.gm_m_inv_radius;
+                        - t_29a705) * tmp.gm_m_inv_radius;
                 tmp.sin_th1_sin_th3_cos_th2 = tmp.sin_th1 * tmp.sin_th3_cos_th2;
                 tmp.cos_th1_sin_th3_cos_th2 = tmp.cos_th1 * tmp.sin_th3_cos_th2;
                 tmp.t_b39de6 = tmp.cos_th1_sin_th3_cos_th2 * tmp.sin_psi2
@@ -3983,7 +3801,7 @@ mod __lagrange_robe_kane_exact {
                 tmp.cos_th1_cos_th3_cos_th2 = tmp.cos_th1 * tmp.cos_th3_cos_th2;
                 tmp.t_9323b4 = tmp.cos_th1_cos_th3_cos_th2 * tmp.sin_psi2;
                 tmp.t_12552d = -tmp.t_9323b4 - tmp.t_a24adb - tmp.t_400e3e;
-                tmp.t_3b35c6 = tmp.t_e1e6b7 * tmp.sin_th3_sin_th2
+                let t_3b35c6 = tmp.t_e1e6b7 * tmp.sin_th3_sin_th2
                     + tmp.t_d6f841 * tmp.t_12552d
                     + tmp.t_47ddf1 * tmp.relative_vertical_2
                     + tmp.t_6ca2c0 * tmp.t_f24761 + tmp.t_cdb6d2 * tmp.cos_th3_sin_th2
@@ -4018,7 +3836,7 @@ mod __lagrange_robe_kane_exact {
                 tmp.relative_vertical_2_c = tmp.relative_vertical_2 * c;
                 tmp.t_6be5cb = b * tmp.t_850bd8;
                 tmp.t_f358b5 = tmp.relative_vertical_1 * tmp.t_6be5cb;
-                tmp.t_f1f4c8 = s15 + tmp.t_6d036f * tmp.t_3b35c6
+                tmp.t_f1f4c8 = s15 + tmp.t_6d036f * t_3b35c6
                     + tmp.t_780f78
                         * (2f64
                             * (tmp.t_f358b5 * tmp.sin_th3_sin_th2
@@ -4026,22 +3844,22 @@ mod __lagrange_robe_kane_exact {
                                 + tmp.t_47ddf1 * tmp.relative_vertical_2_c
                                 + tmp.t_6ca2c0 * tmp.t_7bc16c
                                 + tmp.t_d8bdd7 * tmp.cos_th3_sin_th2
-                                + tmp.t_f907f8 * tmp.t_b39de6) + tmp.t_276041 * tmp.t_3b35c6
+                                + tmp.t_f907f8 * tmp.t_b39de6) + tmp.t_276041 * t_3b35c6
                             + tmp.t_47c30f * tmp.t_4e2381)
                     - (0.5f64
-                        * (tmp.t_163d77 * tmp.t_3b35c6 + tmp.t_8a35b2 * tmp.t_e9fce2
+                        * (tmp.t_163d77 * t_3b35c6 + tmp.t_8a35b2 * tmp.t_e9fce2
                             - (tmp.t_a5a8b2 * tmp.sin_th3_sin_th2
                                 + tmp.t_a17e75 * tmp.sin_th2 + tmp.t_a954fd * tmp.cos_th2
                                 + tmp.t_ea6295 * tmp.cos_th3_cos_th2
                                 - tmp.t_54f424 * tmp.cos_th3_sin_th2
-                                - tmp.t_cdad5f * tmp.t_5b77ec)) - tmp.t_3b35c6)
+                                - tmp.t_cdad5f * tmp.t_5b77ec)) - t_3b35c6)
                         * tmp.gm_m_inv_radius;
-                tmp.t_feeb7c = -tmp.t_c96f65;
+                let t_feeb7c = -tmp.t_c96f65;
                 tmp.t_c528ad = -tmp.cos_th1_sin_th3 - tmp.cos_th3_sin_th2_sin_th1;
                 tmp.t_68175b = tmp.t_b0c8d8 * tmp.sin_psi2
                     - tmp.t_c528ad * tmp.sin_psi3_cos_psi2;
                 tmp.t_7f814d = tmp.t_68175b - tmp.t_c96f65;
-                tmp.t_9cb1ea = tmp.t_f692db * tmp.t_7f814d
+                let t_9cb1ea = tmp.t_f692db * tmp.t_7f814d
                     + tmp.t_f692db * tmp.relative_vertical_0;
                 tmp.t_3a1968 = tmp.t_b1a4a8 * tmp.cos_th3_cos_th2;
                 tmp.t_23ef7f = tmp.t_705df7 * tmp.t_c528ad + tmp.t_081d16 * tmp.t_b0c8d8;
@@ -4053,26 +3871,26 @@ mod __lagrange_robe_kane_exact {
                     + tmp.relative_vertical_0_2_a * tmp.relative_vertical_1;
                 tmp.t_e2024e = -(5f64 * tmp.t_d2e991);
                 tmp.t_d05750 = tmp.relative_vertical_1 * tmp.inv_radius_b;
-                tmp.t_650bf4 = -(0.5f64 * tmp.t_d05750);
-                tmp.t_4d55de = s16 + tmp.t_6d036f * tmp.t_9cb1ea
+                let t_650bf4 = -(0.5f64 * tmp.t_d05750);
+                tmp.t_4d55de = s16 + tmp.t_6d036f * t_9cb1ea
                     + tmp.t_780f78
                         * (2f64
                             * (tmp.t_cf180c * tmp.relative_vertical_1
                                 + tmp.t_f907f8 * tmp.t_7f814d
-                                + tmp.t_650bf4 * tmp.cos_th3_cos_th2
-                                + tmp.t_6c123d * tmp.t_7946e5) + tmp.t_276041 * tmp.t_9cb1ea
+                                + t_650bf4 * tmp.cos_th3_cos_th2
+                                + tmp.t_6c123d * tmp.t_7946e5) + tmp.t_276041 * t_9cb1ea
                             + tmp.t_e2024e * tmp.t_4e2381)
                     - (0.5f64
-                        * (tmp.t_8a35b2 * tmp.t_1a4cfc + tmp.t_163d77 * tmp.t_9cb1ea
+                        * (tmp.t_8a35b2 * tmp.t_1a4cfc + tmp.t_163d77 * t_9cb1ea
                             - (-tmp.t_cec15d * tmp.t_cdad5f
-                                - tmp.t_54f424 * tmp.sin_th3_cos_th2)) - tmp.t_9cb1ea)
+                                - tmp.t_54f424 * tmp.sin_th3_cos_th2)) - t_9cb1ea)
                         * tmp.gm_m_inv_radius;
                 tmp.t_0c2d8d = p2_dot * tmp.t_6baaaa;
                 tmp.t_0785c7 = p3_dot * tmp.t_6baaaa;
-                tmp.sin_psi2_cos_psi3_sin_psi1 = tmp.sin_psi2_cos_psi3 * tmp.sin_psi1;
-                tmp.cos_psi1_sin_psi3 = tmp.cos_psi1 * tmp.sin_psi3;
+                let sin_psi2_cos_psi3_sin_psi1 = tmp.sin_psi2_cos_psi3 * tmp.sin_psi1;
+                let cos_psi1_sin_psi3 = tmp.cos_psi1 * tmp.sin_psi3;
                 tmp.t_bdc324 = omega_orbit
-                    * (-tmp.cos_psi1_sin_psi3 - tmp.sin_psi2_cos_psi3_sin_psi1);
+                    * (-cos_psi1_sin_psi3 - sin_psi2_cos_psi3_sin_psi1);
                 tmp.t_c4d06a = p3 * tmp.t_6baaaa;
                 tmp.t_7ff23f = psi3_dot * tmp.t_c4d06a;
                 tmp.t_6265f9 = tmp.sin_psi3_cos_psi2 * tmp.sin_psi1_omega_orbit;
@@ -4081,7 +3899,7 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_1756e9 = (-tmp.cos_psi1_sin_psi2_sin_psi3 - tmp.cos_psi3_sin_psi1)
                     * omega_orbit;
                 tmp.t_20ee66 = tmp.t_1756e9 * p3 + tmp.t_87da9e * tmp.rho_1;
-                tmp.orbital_1_0 = tmp.cos_psi1_sin_psi3 + tmp.sin_psi2_cos_psi3_sin_psi1;
+                tmp.orbital_1_0 = cos_psi1_sin_psi3 + sin_psi2_cos_psi3_sin_psi1;
                 tmp.omega_orbit_orbital_1_0 = omega_orbit * tmp.orbital_1_0;
                 tmp.t_1346f7 = tmp.omega_orbit_orbital_1_0 * tmp.rho_1
                     - tmp.omega_orbit_orbital_1_1 * p1;
@@ -4109,7 +3927,7 @@ mod __lagrange_robe_kane_exact {
                     + tmp.cos_psi2 * tmp.relative_2_0 - tmp.t_652da3;
                 tmp.t_778f84 = tmp.t_d6f841 * tmp.t_2035f8 + tmp.t_6ca2c0 * tmp.t_43740d
                     + tmp.t_f692db * tmp.t_e231c0;
-                tmp.t_0f22a3 = -tmp.t_778f84;
+                let t_0f22a3 = -tmp.t_778f84;
                 tmp.t_671f58 = tmp.t_f1262b * tmp.t_e231c0 + tmp.t_4ee30d * tmp.t_2035f8
                     + tmp.t_43740d * tmp.t_9421b8;
                 tmp.t_467b2e = tmp.t_3852fe * tmp.sin_psi2_cos_psi3;
@@ -4135,8 +3953,8 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_d1b54f = -(5f64 * tmp.t_b68deb);
                 tmp.t_fa80d7 = c * tmp.t_43740d;
                 tmp.gm_inv_radius_pow4 = gm / radius.powi(4);
-                tmp.t_91e024 = tmp.a_plus_b_plus_c * tmp.gm_inv_radius_pow4;
-                tmp.t_c85b9a = 0.75f64 * tmp.t_91e024;
+                let t_91e024 = tmp.a_plus_b_plus_c * tmp.gm_inv_radius_pow4;
+                tmp.t_c85b9a = 0.75f64 * t_91e024;
                 tmp.sin_psi2_sq = tmp.sin_psi2 * tmp.sin_psi2;
                 tmp.sin_psi3_sq = tmp.sin_psi3 * tmp.sin_psi3;
                 tmp.cos_psi2_sq_sin_psi3_sq = tmp.cos_psi2_sq * tmp.sin_psi3_sq;
@@ -4162,15 +3980,15 @@ mod __lagrange_robe_kane_exact {
                                 * (tmp.t_cf180c * tmp.t_2035f8 + tmp.t_6ca2c0 * tmp.t_fa80d7
                                     + tmp.t_f907f8 * tmp.t_e231c0) + tmp.t_276041 * tmp.t_778f84
                                 + tmp.t_d1b54f * tmp.t_4e2381));
-                tmp.sin_psi2_cos_psi3_psi1_dot = tmp.sin_psi2_cos_psi3 * psi1_dot;
+                let sin_psi2_cos_psi3_psi1_dot = tmp.sin_psi2_cos_psi3 * psi1_dot;
                 tmp.cos_psi1_cos_psi3_cos_psi2 = tmp.cos_psi1 * tmp.cos_psi3_cos_psi2;
-                tmp.t_fec9e6 = tmp.cos_psi1_cos_psi3_cos_psi2 * omega_orbit;
-                tmp.t_7e95e0 = tmp.t_fec9e6 + tmp.sin_psi2_cos_psi3_psi1_dot;
+                let t_fec9e6 = tmp.cos_psi1_cos_psi3_cos_psi2 * omega_orbit;
+                tmp.t_7e95e0 = t_fec9e6 + sin_psi2_cos_psi3_psi1_dot;
                 tmp.t_034e8a = -tmp.t_87da9e - tmp.psi1_dot_sin_psi2;
                 tmp.t_9c2aa4 = tmp.sin_psi3_cos_psi2_psi1_dot
                     - tmp.cos_psi1_sin_psi2_sin_psi3 * omega_orbit;
                 tmp.t_0da59f = tmp.t_9c2aa4 * p3 - tmp.t_034e8a * tmp.rho_1;
-                tmp.t_6b24c0 = -tmp.t_fec9e6 - tmp.sin_psi2_cos_psi3_psi1_dot;
+                tmp.t_6b24c0 = -t_fec9e6 - sin_psi2_cos_psi3_psi1_dot;
                 tmp.t_6bd0b4 = tmp.t_6b24c0 * tmp.rho_1 - tmp.t_674b33 * p1;
                 tmp.t_907435 = tmp.t_967152 * p1 - tmp.t_6b24c0 * p3;
                 tmp._2_rho_rate_1_ = 2f64 * tmp.rho_rate_1;
@@ -4193,7 +4011,7 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_5c7fec = -tmp.relative_1_0 * tmp.cos_psi3_cos_psi2 - tmp.t_a2f427;
                 tmp.t_deb172 = tmp.t_d6f841 * tmp.t_5c7fec + tmp.t_6ca2c0 * tmp.t_4df30b
                     + tmp.t_f692db * tmp.t_2b7e30;
-                tmp.t_a9f1d1 = -tmp.t_deb172;
+                let t_a9f1d1 = -tmp.t_deb172;
                 tmp.t_e67f02 = tmp.t_f1262b * tmp.t_2b7e30 + tmp.t_4ee30d * tmp.t_5c7fec
                     + tmp.t_9421b8 * tmp.t_4df30b;
                 tmp.t_8bfcda = tmp.t_3852fe * tmp.sin_psi3_cos_psi2;
@@ -4249,70 +4067,70 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_807eb8 = tmp.relative_vertical_2 * tmp.t_3852fe;
                 tmp.t_ccd7b7 = tmp.relative_1_0 * tmp.t_850bd8;
                 tmp.t_1f9dca = tmp.relative_1_1 * tmp.t_850bd8;
-                tmp.t_30c6d6 = tmp.t_1f9dca * tmp.t_1a666e + tmp.t_e1e6b7 * tmp.t_af46f4
+                let t_30c6d6 = tmp.t_1f9dca * tmp.t_1a666e + tmp.t_e1e6b7 * tmp.t_af46f4
                     + tmp.t_ccd7b7 * tmp.t_5451a0 + tmp.t_f836c3 * tmp.t_b0c8d8
                     + tmp.t_9672a4 * tmp.t_d611b3 + tmp.t_807eb8 * tmp.cos_th1_cos_th2;
                 tmp.t_eb1d9b = tmp.t_a954fd * tmp.cos_th1_cos_th2;
-                tmp.inv_radius_sq_relative_1_1 = tmp.relative_1_1 / (radius * radius);
+                let inv_radius_sq_relative_1_1 = tmp.relative_1_1 / (radius * radius);
                 tmp.t_e60c24 = tmp.t_3852fe * tmp.relative_vertical_2_c;
                 tmp.t_1d3746 = tmp.relative_vertical_0 * tmp.t_d4792e;
                 tmp.t_eab9da = tmp.relative_1_0 * tmp.t_d4792e;
                 tmp.t_91c780 = tmp.relative_1_1 * tmp.t_6be5cb;
-                tmp.t_7bc240 = s24 + tmp.t_6d036f * tmp.t_30c6d6
+                tmp.t_7bc240 = s24 + tmp.t_6d036f * t_30c6d6
                     + tmp.t_780f78
                         * (2f64
                             * (tmp.t_91c780 * tmp.t_1a666e + tmp.t_f358b5 * tmp.t_af46f4
                                 + tmp.t_eab9da * tmp.t_5451a0 + tmp.t_1d3746 * tmp.t_b0c8d8
                                 + tmp.t_9672a4 * tmp.t_8a12e5
                                 + tmp.t_e60c24 * tmp.cos_th1_cos_th2)
-                            + tmp.t_276041 * tmp.t_30c6d6 + tmp.t_8fa4c2 * tmp.t_6f64f4)
+                            + tmp.t_276041 * t_30c6d6 + tmp.t_8fa4c2 * tmp.t_6f64f4)
                     - (0.5f64
-                        * (tmp.t_83da71 * tmp.t_c13c0e + tmp.t_163d77 * tmp.t_30c6d6
-                            - (tmp.t_a95383 * tmp.inv_radius_sq_relative_1_1
+                        * (tmp.t_83da71 * tmp.t_c13c0e + tmp.t_163d77 * t_30c6d6
+                            - (tmp.t_a95383 * inv_radius_sq_relative_1_1
                                 + tmp.t_a5a8b2 * tmp.t_af46f4
                                 + tmp.t_c6f804 * tmp.relative_1_0
                                 + tmp.t_54f424 * tmp.t_b0c8d8
                                 - tmp.t_15cbe7 * tmp.sin_th1_cos_th2 - tmp.t_eb1d9b))
-                        - tmp.t_30c6d6) * tmp.gm_m_inv_radius;
-                tmp.t_6f492e = tmp.t_850bd8 * tmp.sin_th1_sin_th2;
-                tmp.t_507c1e = tmp.t_f836c3 * tmp.sin_th1_cos_th3_cos_th2
+                        - t_30c6d6) * tmp.gm_m_inv_radius;
+                let t_6f492e = tmp.t_850bd8 * tmp.sin_th1_sin_th2;
+                let t_507c1e = tmp.t_f836c3 * tmp.sin_th1_cos_th3_cos_th2
                     + tmp.t_ccd7b7 * tmp.t_12552d + tmp.t_1f9dca * tmp.t_b39de6
-                    + tmp.t_6f492e * tmp.relative_vertical_2
+                    + t_6f492e * tmp.relative_vertical_2
                     + tmp.t_3852fe * tmp.relative_vertical_1
                         * tmp.sin_th1_sin_th3_cos_th2 + tmp.t_9672a4 * tmp.t_f24761;
-                tmp.t_eb8cd6 = s25 + tmp.t_6d036f * tmp.t_507c1e
+                tmp.t_eb8cd6 = s25 + tmp.t_6d036f * t_507c1e
                     + tmp.t_780f78
                         * (2f64
                             * (tmp.t_1d3746 * tmp.sin_th1_cos_th3_cos_th2
                                 + tmp.t_eab9da * tmp.t_12552d + tmp.t_91c780 * tmp.t_b39de6
-                                + tmp.t_6f492e * tmp.relative_vertical_2_c
-                                + tmp.t_650bf4 * tmp.sin_th1_sin_th3_cos_th2
+                                + t_6f492e * tmp.relative_vertical_2_c
+                                + t_650bf4 * tmp.sin_th1_sin_th3_cos_th2
                                 + tmp.t_9672a4 * tmp.t_7bc16c) + tmp.t_47c30f * tmp.t_6f64f4
-                            + tmp.t_276041 * tmp.t_507c1e)
+                            + tmp.t_276041 * t_507c1e)
                     - (0.5f64
-                        * (tmp.t_163d77 * tmp.t_507c1e + tmp.t_83da71 * tmp.t_e9fce2
+                        * (tmp.t_163d77 * t_507c1e + tmp.t_83da71 * tmp.t_e9fce2
                             - (tmp.t_54f424 * tmp.sin_th1_cos_th3_cos_th2
-                                + tmp.inv_radius_sq_relative_1_1 * tmp.t_5b77ec
+                                + inv_radius_sq_relative_1_1 * tmp.t_5b77ec
                                 + tmp.t_a954fd * tmp.sin_th1_sin_th2
                                 + tmp.t_ea6295 * tmp.relative_1_0
                                 - tmp.t_a5a8b2 * tmp.sin_th1_sin_th3_cos_th2
-                                - tmp.t_a17e75 * tmp.sin_th1_cos_th2)) - tmp.t_507c1e)
+                                - tmp.t_a17e75 * tmp.sin_th1_cos_th2)) - t_507c1e)
                         * tmp.gm_m_inv_radius;
-                tmp.t_48cd62 = tmp.t_1f9dca * tmp.t_7f814d + tmp.t_e1e6b7 * tmp.t_c528ad
+                let t_48cd62 = tmp.t_1f9dca * tmp.t_7f814d + tmp.t_e1e6b7 * tmp.t_c528ad
                     + tmp.t_e1e6b7 * tmp.relative_1_0 + tmp.t_f836c3 * tmp.relative_1_1;
-                tmp.t_0dca0a = s26 + tmp.t_6d036f * tmp.t_48cd62
+                tmp.t_0dca0a = s26 + tmp.t_6d036f * t_48cd62
                     + tmp.t_780f78
                         * (2f64
                             * (tmp.t_91c780 * tmp.t_7f814d + tmp.t_f358b5 * tmp.t_c528ad
                                 + tmp.t_eab9da * tmp.relative_vertical_1
-                                + tmp.t_1d3746 * tmp.relative_1_1)
-                            + tmp.t_276041 * tmp.t_48cd62 + tmp.t_e2024e * tmp.t_6f64f4)
+                                + tmp.t_1d3746 * tmp.relative_1_1) + tmp.t_276041 * t_48cd62
+                            + tmp.t_e2024e * tmp.t_6f64f4)
                     - (0.5f64
-                        * (tmp.t_83da71 * tmp.t_1a4cfc + tmp.t_163d77 * tmp.t_48cd62
-                            - (tmp.t_cec15d * tmp.inv_radius_sq_relative_1_1
+                        * (tmp.t_83da71 * tmp.t_1a4cfc + tmp.t_163d77 * t_48cd62
+                            - (tmp.t_cec15d * inv_radius_sq_relative_1_1
                                 + tmp.t_a5a8b2 * tmp.t_c528ad
                                 + tmp.t_a5a8b2 * tmp.relative_1_0
-                                + tmp.t_54f424 * tmp.relative_1_1)) - tmp.t_48cd62)
+                                + tmp.t_54f424 * tmp.relative_1_1)) - t_48cd62)
                         * tmp.gm_m_inv_radius;
                 tmp.t_9569cf = tmp.cos_psi3_cos_psi2 * tmp.sin_psi1_omega_orbit;
                 tmp.t_142cbf = p1 * tmp.t_9d1aa2 - tmp.t_9569cf * p3;
@@ -4335,11 +4153,11 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_26151e = -tmp.orbital_1_0 * p3 - tmp.sin_psi1_cos_psi2 * p1;
                 tmp.t_f5729f = tmp.t_1f9dca * tmp.t_e231c0 + tmp.t_ccd7b7 * tmp.t_2035f8
                     + tmp.t_9672a4 * tmp.t_43740d;
-                tmp.t_e04099 = -tmp.t_f5729f;
+                let t_e04099 = -tmp.t_f5729f;
                 tmp.t_e400b5 = tmp.t_850bd8 * tmp.sin_psi2_sin_psi3;
                 tmp.t_7775cb = -(3f64 * tmp.t_48f028);
                 tmp.t_c768e4 = 3f64 * tmp.t_9ec98c;
-                tmp.t_6ba10d = -(0.75f64 * tmp.t_91e024);
+                tmp.t_6ba10d = -(0.75f64 * t_91e024);
                 tmp.t_1658ed = -(2.5f64 * tmp.inv_radius_sin_psi3_cos_psi2);
                 tmp.t_ccd9e6 = 2.5f64 * tmp.t_ed7c25;
                 tmp.t_e9b9cd = tmp.t_ccd9e6 / radius;
@@ -4437,7 +4255,7 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_0a4618 = tmp.t_c4d06a * tmp.cos_psi3_psi2_ddot;
                 tmp.t_8483e4 = tmp.t_ccd7b7 * tmp.t_5c7fec + tmp.t_1f9dca * tmp.t_2b7e30
                     + tmp.t_9672a4 * tmp.t_4df30b;
-                tmp.t_ebe944 = -tmp.t_8483e4;
+                let t_ebe944 = -tmp.t_8483e4;
                 tmp.t_e35d70 = tmp.t_3852fe * tmp.cos_psi3_cos_psi2;
                 tmp.t_74e613 = 3f64 * tmp.t_8a1b8d;
                 tmp.t_77b044 = tmp.t_6d036f * tmp.t_8483e4
@@ -4459,70 +4277,70 @@ mod __lagrange_robe_kane_exact {
                     + (tmp.t_56dced * tmp.t_3c07cc + tmp.t_a63ad0 * tmp.omega_1);
                 tmp.t_1f5fdc = tmp.sin_psi3_cos_psi2 * tmp.t_ea4351;
                 tmp.cos_th1_sq = tmp.cos_th1 * tmp.cos_th1;
-                tmp.t_e8f0f0 = tmp.relative_2_0 * tmp.t_850bd8;
-                tmp.t_7b458c = tmp.relative_2_1 * tmp.t_850bd8;
-                tmp.t_fee2cb = tmp.t_7b458c * tmp.t_1a666e + tmp.t_6f64f4
-                    + tmp.t_e8f0f0 * tmp.t_5451a0 + tmp.t_f3c960 * tmp.t_d611b3;
+                let t_e8f0f0 = tmp.relative_2_0 * tmp.t_850bd8;
+                let t_7b458c = tmp.relative_2_1 * tmp.t_850bd8;
+                let t_fee2cb = t_7b458c * tmp.t_1a666e + tmp.t_6f64f4
+                    + t_e8f0f0 * tmp.t_5451a0 + tmp.t_f3c960 * tmp.t_d611b3;
                 tmp.t_de3c6d = tmp.t_a5a8b2 * tmp.relative_1_1
                     + tmp.t_54f424 * tmp.relative_1_0
                     - tmp.t_a954fd * tmp.sin_th1_cos_th2;
-                tmp.inv_radius_sq_relative_2_1 = tmp.relative_2_1 / (radius * radius);
+                let inv_radius_sq_relative_2_1 = tmp.relative_2_1 / (radius * radius);
                 tmp.t_1cef3e = 6f64 * tmp.t_94fb48;
-                tmp.t_3bd2a5 = tmp.relative_2_0 * tmp.t_d4792e;
+                let t_3bd2a5 = tmp.relative_2_0 * tmp.t_d4792e;
                 tmp.t_9e52ff = tmp.t_f358b5 * tmp.relative_1_1
                     + tmp.t_1d3746 * tmp.relative_1_0
                     + tmp.t_9672a4 * tmp.relative_vertical_2_c;
-                tmp.t_688d82 = tmp.relative_2_1 * tmp.t_6be5cb;
-                tmp.t_6ea0d6 = s34 + tmp.t_6d036f * tmp.t_fee2cb
+                let t_688d82 = tmp.relative_2_1 * tmp.t_6be5cb;
+                tmp.t_6ea0d6 = s34 + tmp.t_6d036f * t_fee2cb
                     + tmp.t_780f78
                         * (2f64
-                            * (tmp.t_688d82 * tmp.t_1a666e + tmp.t_9e52ff
-                                + tmp.t_3bd2a5 * tmp.t_5451a0 + tmp.t_f3c960 * tmp.t_8a12e5)
-                            + tmp.t_276041 * tmp.t_fee2cb + tmp.t_8fa4c2 * tmp.t_94fb48)
+                            * (t_688d82 * tmp.t_1a666e + tmp.t_9e52ff
+                                + t_3bd2a5 * tmp.t_5451a0 + tmp.t_f3c960 * tmp.t_8a12e5)
+                            + tmp.t_276041 * t_fee2cb + tmp.t_8fa4c2 * tmp.t_94fb48)
                     - (0.5f64
-                        * (tmp.t_1cef3e * tmp.t_c13c0e + tmp.t_163d77 * tmp.t_fee2cb
-                            - (tmp.t_a95383 * tmp.inv_radius_sq_relative_2_1
-                                + tmp.t_de3c6d + tmp.t_c6f804 * tmp.relative_2_0
-                                + tmp.t_15cbe7 * tmp.cos_th1_cos_th2)) - tmp.t_fee2cb)
+                        * (tmp.t_1cef3e * tmp.t_c13c0e + tmp.t_163d77 * t_fee2cb
+                            - (tmp.t_a95383 * inv_radius_sq_relative_2_1 + tmp.t_de3c6d
+                                + tmp.t_c6f804 * tmp.relative_2_0
+                                + tmp.t_15cbe7 * tmp.cos_th1_cos_th2)) - t_fee2cb)
                         * tmp.gm_m_inv_radius;
-                tmp.t_94a338 = tmp.t_e1e6b7 * tmp.cos_th1_sin_th3_cos_th2
-                    + tmp.t_e8f0f0 * tmp.t_12552d + tmp.t_7b458c * tmp.t_b39de6
+                let t_94a338 = tmp.t_e1e6b7 * tmp.cos_th1_sin_th3_cos_th2
+                    + t_e8f0f0 * tmp.t_12552d + t_7b458c * tmp.t_b39de6
                     + tmp.t_f3c960 * tmp.t_f24761
                     + tmp.t_cdb6d2 * tmp.cos_th1_cos_th3_cos_th2
                     + tmp.t_807eb8 * tmp.cos_th1_sin_th2;
-                tmp.t_ff7b33 = s35 + tmp.t_6d036f * tmp.t_94a338
+                tmp.t_ff7b33 = s35 + tmp.t_6d036f * t_94a338
                     + tmp.t_780f78
                         * (2f64
                             * (tmp.t_f358b5 * tmp.cos_th1_sin_th3_cos_th2
-                                + tmp.t_3bd2a5 * tmp.t_12552d + tmp.t_688d82 * tmp.t_b39de6
+                                + t_3bd2a5 * tmp.t_12552d + t_688d82 * tmp.t_b39de6
                                 + tmp.t_f3c960 * tmp.t_7bc16c
                                 + tmp.t_d8bdd7 * tmp.cos_th1_cos_th3_cos_th2
                                 + tmp.t_e60c24 * tmp.cos_th1_sin_th2)
-                            + tmp.t_47c30f * tmp.t_94fb48 + tmp.t_276041 * tmp.t_94a338)
+                            + tmp.t_47c30f * tmp.t_94fb48 + tmp.t_276041 * t_94a338)
                     - (0.5f64
-                        * (tmp.t_163d77 * tmp.t_94a338 + tmp.t_1cef3e * tmp.t_e9fce2
+                        * (tmp.t_163d77 * t_94a338 + tmp.t_1cef3e * tmp.t_e9fce2
                             - (tmp.t_a5a8b2 * tmp.cos_th1_sin_th3_cos_th2
                                 + tmp.t_a17e75 * tmp.cos_th1_cos_th2
-                                + tmp.inv_radius_sq_relative_2_1 * tmp.t_5b77ec
+                                + inv_radius_sq_relative_2_1 * tmp.t_5b77ec
                                 + tmp.t_ea6295 * tmp.relative_2_0
                                 - tmp.t_54f424 * tmp.cos_th1_cos_th3_cos_th2
-                                - tmp.t_a954fd * tmp.cos_th1_sin_th2)) - tmp.t_94a338)
+                                - tmp.t_a954fd * tmp.cos_th1_sin_th2)) - t_94a338)
                         * tmp.gm_m_inv_radius;
-                tmp.t_e66908 = tmp.t_7b458c * tmp.t_7f814d + tmp.t_e1e6b7 * tmp.t_b0c8d8
+                let t_e66908 = t_7b458c * tmp.t_7f814d + tmp.t_e1e6b7 * tmp.t_b0c8d8
                     + tmp.t_e1e6b7 * tmp.relative_2_0 + tmp.t_f836c3 * tmp.relative_2_1;
-                tmp.t_40b1f4 = s36 + tmp.t_6d036f * tmp.t_e66908
+                tmp.t_40b1f4 = s36 + tmp.t_6d036f * t_e66908
                     + tmp.t_780f78
                         * (2f64
-                            * (tmp.t_688d82 * tmp.t_7f814d + tmp.t_f358b5 * tmp.t_b0c8d8
-                                + tmp.t_3bd2a5 * tmp.relative_vertical_1
-                                + tmp.t_1d3746 * tmp.relative_2_1)
-                            + tmp.t_276041 * tmp.t_e66908 + tmp.t_e2024e * tmp.t_94fb48)
+                            * (t_688d82 * tmp.t_7f814d + tmp.t_f358b5 * tmp.t_b0c8d8
+                                + t_3bd2a5 * tmp.relative_vertical_1
+                                + tmp.t_1d3746 * tmp.relative_2_1) + tmp.t_276041 * t_e66908
+                            + tmp.t_e2024e * tmp.t_94fb48)
                     - (0.5f64
-                        * (tmp.t_1cef3e * tmp.t_1a4cfc + tmp.t_163d77 * tmp.t_e66908
-                            - (tmp.t_cec15d * tmp.inv_radius_sq_relative_2_1
+                        * (tmp.t_1cef3e * tmp.t_1a4cfc + tmp.t_163d77 * t_e66908
+                            - (tmp.t_cec15d * inv_radius_sq_relative_2_1
                                 + tmp.t_a5a8b2 * tmp.t_b0c8d8
                                 + tmp.t_a5a8b2 * tmp.relative_2_0
-                                + tmp.t_54f424 * tmp.relative_2_1)) - tmp.t_e66908)
+                                + tmp.t_54f424 * tmp.relative_2_1)) - t_e66908)
                         * tmp.gm_m_inv_radius;
                 tmp.t_0fa932 = tmp.cos_psi3_cos_psi2_rho_1 * tmp.sin_psi1_omega_orbit
                     + tmp.sin_psi3_cos_psi2_p1 * tmp.sin_psi1_omega_orbit;
@@ -4537,9 +4355,9 @@ mod __lagrange_robe_kane_exact {
                         + tmp.t_6f3dfd * tmp.omega_orbit_orbital_1_0
                         + tmp.t_9c4df2 * tmp.t_ba0cdc);
                 tmp.t_cfe26a = tmp.orbital_1_0 * tmp.rho_1 - tmp.orbital_1_1 * p1;
-                tmp.t_61bfbd = tmp.t_7b458c * tmp.t_e231c0 + tmp.t_e8f0f0 * tmp.t_2035f8
+                tmp.t_61bfbd = t_7b458c * tmp.t_e231c0 + t_e8f0f0 * tmp.t_2035f8
                     + tmp.t_f3c960 * tmp.t_43740d;
-                tmp.t_51b41e = -tmp.t_61bfbd;
+                let t_51b41e = -tmp.t_61bfbd;
                 tmp.t_819f59 = tmp.t_850bd8 * tmp.cos_psi2;
                 tmp.sin_psi2_inv_radius = tmp.sin_psi2 / radius;
                 tmp.t_ba29ad = -(3f64 * tmp.sin_psi2_inv_radius);
@@ -4547,7 +4365,7 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_41bdcf = tmp.t_6d036f * tmp.t_61bfbd
                     + tmp.t_780f78
                         * (2f64
-                            * (tmp.t_688d82 * tmp.t_e231c0 + tmp.t_3bd2a5 * tmp.t_2035f8
+                            * (t_688d82 * tmp.t_e231c0 + t_3bd2a5 * tmp.t_2035f8
                                 + tmp.t_f3c960 * tmp.t_fa80d7) + tmp.t_276041 * tmp.t_61bfbd
                             + tmp.t_d1b54f * tmp.t_94fb48)
                     + (tmp.t_780f78
@@ -4565,9 +4383,9 @@ mod __lagrange_robe_kane_exact {
                 tmp.p1_sin_psi2_sin_psi3 = p1 * tmp.sin_psi2_sin_psi3;
                 tmp.rho_1_sin_psi2_cos_psi3 = tmp.rho_1 * tmp.sin_psi2_cos_psi3;
                 tmp.t_3652af = -tmp.rho_1_sin_psi2_cos_psi3 - tmp.p1_sin_psi2_sin_psi3;
-                tmp.t_77de1e = tmp.t_e8f0f0 * tmp.t_5c7fec + tmp.t_7b458c * tmp.t_2b7e30
+                tmp.t_77de1e = t_e8f0f0 * tmp.t_5c7fec + t_7b458c * tmp.t_2b7e30
                     + tmp.t_f3c960 * tmp.t_4df30b;
-                tmp.t_2f308c = -tmp.t_77de1e;
+                let t_2f308c = -tmp.t_77de1e;
                 tmp.m_inv_radius_sq = m / (radius * radius);
                 tmp.t_77f907 = gm * tmp.m_inv_radius_sq;
                 tmp.t_a4c52c = 1.5f64 * tmp.t_8a1b8d;
@@ -4575,7 +4393,7 @@ mod __lagrange_robe_kane_exact {
                     + tmp.t_a4c52c * tmp.t_77f907 * tmp.sin_psi2
                     + (tmp.t_780f78
                         * (2f64
-                            * (tmp.t_3bd2a5 * tmp.t_5c7fec + tmp.t_688d82 * tmp.t_2b7e30
+                            * (t_3bd2a5 * tmp.t_5c7fec + t_688d82 * tmp.t_2b7e30
                                 + tmp.t_f3c960 * tmp.t_cd6626) + tmp.t_31f890 * tmp.t_94fb48
                             + tmp.t_276041 * tmp.t_77de1e)
                         + 3.75f64 * tmp.gm_inv_radius_pow4 * tmp.sin_psi2
@@ -4649,9 +4467,9 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_57e0f4 = -(0.5f64 * th2_dot);
                 tmp.t_2d1574 = tmp.sin_th1_sin_th3_sin_th2 - tmp.cos_th1_cos_th3;
                 tmp.t_a4c524 = tmp.omega_1 * tmp.t_2d1574 + tmp.t_af46f4 * tmp.omega_2;
-                tmp.cos_th1_cos_th2_omega_2 = tmp.cos_th1_cos_th2 * tmp.omega_2;
-                tmp.omega_1_sin_th1_cos_th2 = tmp.omega_1 * tmp.sin_th1_cos_th2;
-                tmp.t_4aa7fd = tmp.omega_1_sin_th1_cos_th2 - tmp.cos_th1_cos_th2_omega_2;
+                let cos_th1_cos_th2_omega_2 = tmp.cos_th1_cos_th2 * tmp.omega_2;
+                let omega_1_sin_th1_cos_th2 = tmp.omega_1 * tmp.sin_th1_cos_th2;
+                tmp.t_4aa7fd = omega_1_sin_th1_cos_th2 - cos_th1_cos_th2_omega_2;
                 tmp.t_fba8c2 = tmp.omega_1 * tmp.t_c528ad + tmp.t_b0c8d8 * tmp.omega_2;
                 tmp.t_a906c7 = -(0.5f64 * th1_dot);
                 tmp._2_inv_radius_ = 2f64 / radius;
@@ -4694,8 +4512,8 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_7913c9 = tmp.omega_orbit_radius_rate / radius;
                 tmp.th1_dot_sin_th2 = th1_dot * tmp.sin_th2;
                 tmp.omega_0_sin_th2 = tmp.omega_0 * tmp.sin_th2;
-                tmp.omega1_2 = tmp.omega_0_sin_th2 + tmp.cos_th1_cos_th2_omega_2
-                    + tmp.th1_dot_sin_th2 + th3_dot - tmp.omega_1_sin_th1_cos_th2;
+                tmp.omega1_2 = tmp.omega_0_sin_th2 + cos_th1_cos_th2_omega_2
+                    + tmp.th1_dot_sin_th2 + th3_dot - omega_1_sin_th1_cos_th2;
                 tmp.omega1_2_2_c = tmp.omega1_2 * tmp._2_c_;
                 tmp.sin_th3_cos_th2_th1_dot = tmp.sin_th3_cos_th2 * th1_dot;
                 tmp.omega_0_sin_th3_cos_th2 = tmp.omega_0 * tmp.sin_th3_cos_th2;
@@ -4711,17 +4529,17 @@ mod __lagrange_robe_kane_exact {
                     + tmp.omega_0_cos_th3_cos_th2 + tmp.omega_2 * tmp.relative_2_0
                     + tmp.cos_th3_cos_th2_th1_dot + tmp.th2_dot_sin_th3;
                 tmp.omega1_0_2_a = tmp.omega1_0 * tmp._2_a_;
-                tmp.minus_b = -b;
+                let minus_b = -b;
                 tmp.a_minus_b = a - b;
                 tmp.sin_th3_a_minus_b = tmp.sin_th3 * tmp.a_minus_b;
                 tmp.t_25fca3 = tmp.cos_psi3 * tmp.sin_th3_a_minus_b;
                 tmp.t_5a4681 = tmp.sin_th1_cos_th3_cos_th2 * tmp.t_25fca3;
                 tmp.b_minus_c = b - c;
                 tmp.cos_psi3_cos_th1_cos_th2 = tmp.cos_psi3 * tmp.cos_th1_cos_th2;
-                tmp.t_f46bcc = tmp.sin_th2 * tmp.cos_psi3_cos_th1_cos_th2;
+                let t_f46bcc = tmp.sin_th2 * tmp.cos_psi3_cos_th1_cos_th2;
                 tmp.cos_th3_sq_a_minus_b = tmp.cos_th3_sq * tmp.a_minus_b;
-                tmp.t_0de171 = tmp.t_f46bcc * tmp.cos_th3_sq_a_minus_b
-                    + tmp.t_f46bcc * tmp.b_minus_c - tmp.t_5a4681;
+                tmp.t_0de171 = t_f46bcc * tmp.cos_th3_sq_a_minus_b
+                    + t_f46bcc * tmp.b_minus_c - tmp.t_5a4681;
                 tmp.b_minus_a = b - a;
                 tmp.cos_th3_sq_b_minus_a = tmp.cos_th3_sq * tmp.b_minus_a;
                 tmp.t_ca1b34 = tmp.sin_psi2 * tmp.cos_th3_sq_b_minus_a;
@@ -4729,11 +4547,11 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_af8595 = tmp.t_a24adb * tmp.sin_th3_b_minus_a;
                 tmp.c_minus_b = c - b;
                 tmp.t_7aaa2d = tmp.c_minus_b * tmp.sin_th2_sin_th1_cos_th2;
-                tmp.t_95d999 = tmp.sin_psi3_cos_psi2 * tmp.sin_th2_cos_th1_cos_th2;
+                let t_95d999 = tmp.sin_psi3_cos_psi2 * tmp.sin_th2_cos_th1_cos_th2;
                 tmp.t_33c44b = tmp.t_9323b4 * tmp.sin_th3_a_minus_b
-                    + tmp.t_95d999 * tmp.cos_th3_sq_b_minus_a
-                    + tmp.t_95d999 * tmp.c_minus_b - tmp.t_7aaa2d * tmp.sin_psi2
-                    - tmp.t_af8595 - tmp.sin_th2_sin_th1_cos_th2 * tmp.t_ca1b34;
+                    + t_95d999 * tmp.cos_th3_sq_b_minus_a + t_95d999 * tmp.c_minus_b
+                    - tmp.t_7aaa2d * tmp.sin_psi2 - tmp.t_af8595
+                    - tmp.sin_th2_sin_th1_cos_th2 * tmp.t_ca1b34;
                 tmp.t_5f9b52 = tmp.cos_th3_sq_b_minus_a * tmp.sin_th2_sin_th1_cos_th2;
                 tmp.t_bb6fdd = tmp.cos_th1_cos_th3_cos_th2 * tmp.sin_th3_a_minus_b;
                 tmp.t_c8289c = tmp.t_bb6fdd - tmp.t_7aaa2d - tmp.t_5f9b52;
@@ -4876,17 +4694,17 @@ mod __lagrange_robe_kane_exact {
                     + tmp.cos_th1_sin_th3_cos_th2 * tmp.omega_2
                     + th1_dot * tmp.sin_th3_sin_th2
                     - tmp.omega_1 * tmp.sin_th1_sin_th3_cos_th2;
-                tmp.t_26aec1 = tmp.omega_1 * tmp.sin_th1_cos_th3_cos_th2;
-                tmp.cos_th3_sin_th2_th1_dot = tmp.cos_th3_sin_th2 * th1_dot;
-                tmp.t_5ce443 = tmp.cos_th1_cos_th3_cos_th2 * tmp.omega_2;
-                tmp.omega_0_cos_th3_sin_th2 = tmp.omega_0 * tmp.cos_th3_sin_th2;
-                tmp.t_269765 = tmp.omega_0_cos_th3_sin_th2 + tmp.t_5ce443
-                    + tmp.cos_th3_sin_th2_th1_dot - tmp.t_26aec1;
-                tmp.t_7e5a19 = tmp.t_26aec1 - tmp.omega_0_cos_th3_sin_th2 - tmp.t_5ce443
-                    - tmp.cos_th3_sin_th2_th1_dot;
-                tmp.t_b4b713 = -tmp.omega_0_cos_th3_cos_th2
+                let t_26aec1 = tmp.omega_1 * tmp.sin_th1_cos_th3_cos_th2;
+                let cos_th3_sin_th2_th1_dot = tmp.cos_th3_sin_th2 * th1_dot;
+                let t_5ce443 = tmp.cos_th1_cos_th3_cos_th2 * tmp.omega_2;
+                let omega_0_cos_th3_sin_th2 = tmp.omega_0 * tmp.cos_th3_sin_th2;
+                tmp.t_269765 = omega_0_cos_th3_sin_th2 + t_5ce443
+                    + cos_th3_sin_th2_th1_dot - t_26aec1;
+                tmp.t_7e5a19 = t_26aec1 - omega_0_cos_th3_sin_th2 - t_5ce443
+                    - cos_th3_sin_th2_th1_dot;
+                let t_b4b713 = -tmp.omega_0_cos_th3_cos_th2
                     - tmp.cos_th3_cos_th2_th1_dot;
-                tmp.t_7ce5bf = tmp.t_fba8c2 + tmp.t_b4b713 - tmp.th2_dot_sin_th3;
+                tmp.t_7ce5bf = tmp.t_fba8c2 + t_b4b713 - tmp.th2_dot_sin_th3;
                 tmp.t_437a86 = tmp.t_7ce5bf * tmp._2_b_;
                 tmp.t_39e696 = tmp.t_437a86 * tmp.sin_th3_sin_th2
                     + tmp.omega1_1_2_b * tmp.cos_th3_sin_th2
@@ -4897,8 +4715,8 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_c13acd = -a * 4f64;
                 tmp.t_7a3c8d = tmp.t_7e5a19 * tmp.t_c13acd;
                 tmp.t_58a5f4 = tmp.omega1_2 * tmp.t_83c5a8;
-                tmp.t_307a49 = tmp.omega_0_sin_th3_cos_th2 + tmp.sin_th3_cos_th2_th1_dot;
-                tmp.t_52c612 = tmp.omega_1 * tmp.sin_th1_sin_th3_sin_th2 + tmp.t_307a49
+                let t_307a49 = tmp.omega_0_sin_th3_cos_th2 + tmp.sin_th3_cos_th2_th1_dot;
+                tmp.t_52c612 = tmp.omega_1 * tmp.sin_th1_sin_th3_sin_th2 + t_307a49
                     - tmp.cos_th1_sin_th3_sin_th2 * tmp.omega_2;
                 tmp.b_4 = b * 4f64;
                 tmp.t_88e8a9 = tmp.t_90ce08 * tmp.b_4;
@@ -4908,7 +4726,7 @@ mod __lagrange_robe_kane_exact {
                     - tmp.cos_th1_sin_th2 * tmp.omega_2;
                 tmp.t_9a56be = tmp.t_bca72c * tmp.c_4;
                 tmp.t_8cfdfa = tmp.cos_th1_cos_th3_sin_th2 * tmp.omega_2
-                    - tmp.omega_1 * tmp.cos_th3_sin_th2_sin_th1 + tmp.t_b4b713;
+                    - tmp.omega_1 * tmp.cos_th3_sin_th2_sin_th1 + t_b4b713;
                 tmp.t_18d569 = tmp.t_4aa7fd - tmp.omega_0_sin_th2 - tmp.th1_dot_sin_th2;
                 tmp.t_e32ab0 = tmp.omega1_0 * tmp.t_b58fcb;
                 tmp.t_cfc575 = tmp.omega1_1_2_b * tmp.sin_th3_cos_th2
@@ -4916,9 +4734,9 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_314237 = tmp.cos_th1_sin_th3_cos_th2 * tmp.cos_psi1_cos_psi2
                     + tmp.sin_th3_sin_th2 * tmp.orbital_2_0
                     - tmp.sin_th1_sin_th3_cos_th2 * tmp.orbital_2_1;
-                tmp.cos_th3_cos_th2_orbital_2_0 = tmp.cos_th3_cos_th2 * tmp.orbital_2_0;
+                let cos_th3_cos_th2_orbital_2_0 = tmp.cos_th3_cos_th2 * tmp.orbital_2_0;
                 tmp.t_d2c05d = tmp.relative_1_0 * tmp.orbital_2_1
-                    + tmp.cos_th3_cos_th2_orbital_2_0
+                    + cos_th3_cos_th2_orbital_2_0
                     + tmp.cos_psi1_cos_psi2 * tmp.relative_2_0;
                 tmp.t_acb201 = tmp.sin_th1_cos_th3_cos_th2 * tmp.orbital_2_1
                     - tmp.cos_th1_cos_th3_cos_th2 * tmp.cos_psi1_cos_psi2
@@ -4940,36 +4758,36 @@ mod __lagrange_robe_kane_exact {
                     + tmp.t_b77ab0 * tmp.t_d2c05d + tmp.t_b59e61 * tmp.t_314237;
                 tmp.t_aabb0d = tmp.sin_th1_sin_th2 * tmp.sin_psi2
                     - tmp.cos_th1_sin_th2 * tmp.sin_psi3_cos_psi2;
-                tmp.t_54c2b7 = tmp.t_705df7 * tmp.cos_th1_sin_th2
+                let t_54c2b7 = tmp.t_705df7 * tmp.cos_th1_sin_th2
                     + tmp.t_081d16 * tmp.sin_th1_sin_th2;
-                tmp.t_1f8ae3 = tmp.t_705df7 * tmp.cos_th1_cos_th3_cos_th2
+                let t_1f8ae3 = tmp.t_705df7 * tmp.cos_th1_cos_th3_cos_th2
                     + tmp.t_081d16 * tmp.sin_th1_cos_th3_cos_th2;
                 tmp.t_f40814 = tmp.t_89d1af / radius;
                 tmp.t_9fbe97 = tmp.sin_th1_cos_th3_cos_th2 * tmp.sin_psi2
                     - tmp.cos_th1_cos_th3_cos_th2 * tmp.sin_psi3_cos_psi2;
-                tmp.t_ff8330 = tmp.t_ed3f1d * tmp.cos_th1_sin_th3_cos_th2
+                let t_ff8330 = tmp.t_ed3f1d * tmp.cos_th1_sin_th3_cos_th2
                     + tmp.t_966690 * tmp.sin_th1_sin_th3_cos_th2;
                 tmp.t_9f755a = tmp.t_5b77ec / radius;
                 tmp.t_c4a1c9 = tmp.cos_th1_sin_th3_cos_th2 * tmp.sin_psi3_cos_psi2
                     - tmp.sin_th1_sin_th3_cos_th2 * tmp.sin_psi2;
-                tmp.t_0efabc = tmp.t_224048 * tmp.t_b39de6 + tmp.t_f1262b * tmp.t_c4a1c9
+                let t_0efabc = tmp.t_224048 * tmp.t_b39de6 + tmp.t_f1262b * tmp.t_c4a1c9
                     + tmp.t_1a666e * tmp.t_9f755a + tmp.t_c5cb0d * tmp.t_12552d
-                    + tmp.t_207017 * tmp.t_ff8330 + tmp.t_4ee30d * tmp.t_9fbe97
+                    + tmp.t_207017 * t_ff8330 + tmp.t_4ee30d * tmp.t_9fbe97
                     + tmp.t_5451a0 * tmp.t_f40814 + tmp.t_d135fc * tmp.t_d611b3
-                    + tmp.t_df9cc7 * tmp.t_1f8ae3 + tmp.t_c62c52 * tmp.t_f24761
-                    + tmp.t_54c2b7 * tmp.t_f58c0d + tmp.t_9421b8 * tmp.t_aabb0d;
-                tmp.t_3eb5c5 = tmp.t_a95383 * tmp._2_inv_radius_sq_;
+                    + tmp.t_df9cc7 * t_1f8ae3 + tmp.t_c62c52 * tmp.t_f24761
+                    + t_54c2b7 * tmp.t_f58c0d + tmp.t_9421b8 * tmp.t_aabb0d;
+                let t_3eb5c5 = tmp.t_a95383 * tmp._2_inv_radius_sq_;
                 tmp.t_afb5e8 = 6f64 * tmp.t_c13c0e;
                 tmp.t_2ccdc6 = tmp.t_89d1af * tmp.inv_radius_a;
-                tmp.t_218517 = tmp.t_e55abf * tmp.inv_radius_a;
+                let t_218517 = tmp.t_e55abf * tmp.inv_radius_a;
                 tmp.t_0208fd = tmp.t_5b77ec * tmp.inv_radius_b;
-                tmp.t_9badbf = tmp.t_a95383 * tmp.inv_radius_b;
+                let t_9badbf = tmp.t_a95383 * tmp.inv_radius_b;
                 tmp.t_ba1e41 = tmp.t_7e5a19 * tmp._2_a_;
                 tmp.t_48eae5 = 0.5f64
                     * (tmp.t_cb1a8a * tmp.t_90ce08 + tmp.omega1_1_2_b * tmp.t_2832e6
                         + tmp.t_ba1e41 * tmp.t_e44f27 + tmp.omega1_0_2_a * tmp.t_529b2a
                         + tmp.omega1_2_2_c * tmp.t_323661 + tmp.t_d32b45 * tmp.t_bca72c)
-                    - (s45 + tmp.t_6d036f * tmp.t_0efabc
+                    - (s45 + tmp.t_6d036f * t_0efabc
                         + tmp.t_780f78
                             * (tmp.t_aff657
                                 * (tmp.t_7ad97f * tmp.t_b39de6
@@ -4979,21 +4797,21 @@ mod __lagrange_robe_kane_exact {
                                     + tmp.t_bea8c5 * tmp.t_f24761
                                     + tmp.relative_vertical_2_2_c * tmp.t_aabb0d)
                                 + 2f64
-                                    * (tmp.t_9badbf * tmp.t_b39de6 + tmp.t_e9d2f0 * tmp.t_c4a1c9
-                                        + tmp.t_1a666e * tmp.t_0208fd + tmp.t_218517 * tmp.t_12552d
-                                        + tmp.t_d05750 * tmp.t_ff8330 + tmp.t_6eb9e7 * tmp.t_9fbe97
+                                    * (t_9badbf * tmp.t_b39de6 + tmp.t_e9d2f0 * tmp.t_c4a1c9
+                                        + tmp.t_1a666e * tmp.t_0208fd + t_218517 * tmp.t_12552d
+                                        + tmp.t_d05750 * t_ff8330 + tmp.t_6eb9e7 * tmp.t_9fbe97
                                         + tmp.t_5451a0 * tmp.t_2ccdc6 + tmp.t_d135fc * tmp.t_8a12e5
-                                        + tmp.t_7946e5 * tmp.t_1f8ae3 + tmp.t_c62c52 * tmp.t_7bc16c
-                                        + tmp.t_54c2b7 * tmp.t_0afdd1 + tmp.t_129ed6 * tmp.t_aabb0d)
-                                + tmp.t_47c30f * tmp.t_c13c0e + tmp.t_276041 * tmp.t_0efabc
+                                        + tmp.t_7946e5 * t_1f8ae3 + tmp.t_c62c52 * tmp.t_7bc16c
+                                        + t_54c2b7 * tmp.t_0afdd1 + tmp.t_129ed6 * tmp.t_aabb0d)
+                                + tmp.t_47c30f * tmp.t_c13c0e + tmp.t_276041 * t_0efabc
                                 + tmp.t_8fa4c2 * tmp.t_e9fce2)
                         - (0.5f64
-                            * (tmp.t_afb5e8 * tmp.t_e9fce2 + tmp.t_163d77 * tmp.t_0efabc
-                                - (tmp.t_3eb5c5 * tmp.t_5b77ec + tmp.t_3d40ba * tmp.t_ff8330
+                            * (tmp.t_afb5e8 * tmp.t_e9fce2 + tmp.t_163d77 * t_0efabc
+                                - (t_3eb5c5 * tmp.t_5b77ec + tmp.t_3d40ba * t_ff8330
                                     + tmp._2_inv_radius_sq_ * tmp.t_e55abf * tmp.t_89d1af
-                                    + tmp.t_8e7a7c * tmp.t_1f8ae3
+                                    + tmp.t_8e7a7c * t_1f8ae3
                                     + tmp._2_inv_radius_sq_ * tmp.t_91bcdf * tmp.t_2dba0e
-                                    + tmp.t_d11a3d * tmp.t_54c2b7)) - tmp.t_0efabc)
+                                    + tmp.t_d11a3d * t_54c2b7)) - t_0efabc)
                             * tmp.gm_m_inv_radius);
                 tmp.c_th3_ddot = c * th3_ddot;
                 tmp.sin_th2_cos_th2 = tmp.sin_th2 * tmp.cos_th2;
@@ -5001,33 +4819,32 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_efb465 = -tmp.sin_psi3 * 2f64;
                 tmp.b_minus_c_sin_th2_cos_th2 = tmp.b_minus_c * tmp.sin_th2_cos_th2;
                 tmp.cos_psi3_sin_th1 = tmp.cos_psi3 * tmp.sin_th1;
-                tmp.sin_th2_sq_cos_psi3_sin_th1 = tmp.sin_th2_sq * tmp.cos_psi3_sin_th1;
-                tmp.t_5c163d = tmp.cos_th1_cos_th3_sin_th2 * tmp.t_25fca3;
-                tmp.cos_th2_sq_b_minus_c = tmp.cos_th2_sq * tmp.b_minus_c;
-                tmp.t_96f82a = tmp.cos_th2_sq * tmp.cos_th3_sq_a_minus_b;
-                tmp.t_8b1e73 = tmp.t_96f82a * tmp.cos_psi3_sin_th1
-                    + tmp.cos_th2_sq_b_minus_c * tmp.cos_psi3_sin_th1 - tmp.t_5c163d
-                    - tmp.cos_th3_sq_a_minus_b * tmp.sin_th2_sq_cos_psi3_sin_th1
-                    - tmp.sin_th2_sq_cos_psi3_sin_th1 * tmp.b_minus_c
+                let sin_th2_sq_cos_psi3_sin_th1 = tmp.sin_th2_sq * tmp.cos_psi3_sin_th1;
+                let t_5c163d = tmp.cos_th1_cos_th3_sin_th2 * tmp.t_25fca3;
+                let cos_th2_sq_b_minus_c = tmp.cos_th2_sq * tmp.b_minus_c;
+                let t_96f82a = tmp.cos_th2_sq * tmp.cos_th3_sq_a_minus_b;
+                tmp.t_8b1e73 = t_96f82a * tmp.cos_psi3_sin_th1
+                    + cos_th2_sq_b_minus_c * tmp.cos_psi3_sin_th1 - t_5c163d
+                    - tmp.cos_th3_sq_a_minus_b * sin_th2_sq_cos_psi3_sin_th1
+                    - sin_th2_sq_cos_psi3_sin_th1 * tmp.b_minus_c
                     + tmp.t_efb465 * tmp.b_minus_c_sin_th2_cos_th2
                     + tmp.t_efb465 * tmp.t_471e17;
                 tmp.t_3d41f4 = -(2f64 * tmp.cos_psi3_cos_psi2);
-                tmp.sin_th1_sin_psi3_cos_psi2 = tmp.sin_th1 * tmp.sin_psi3_cos_psi2;
-                tmp.t_37c1fc = tmp.sin_th2_sq * tmp.sin_th1_sin_psi3_cos_psi2;
+                let sin_th1_sin_psi3_cos_psi2 = tmp.sin_th1 * tmp.sin_psi3_cos_psi2;
+                let t_37c1fc = tmp.sin_th2_sq * sin_th1_sin_psi3_cos_psi2;
                 tmp.t_db3760 = tmp.cos_th3_sin_th2_sin_th1 * tmp.sin_th3_a_minus_b;
                 tmp.cos_th1_sin_th2_sq = tmp.cos_th1 * tmp.sin_th2_sq;
-                tmp.t_d31567 = tmp.cos_th1_cos_th3_sin_th2
+                let t_d31567 = tmp.cos_th1_cos_th3_sin_th2
                     * (tmp.sin_psi3_cos_psi2 * tmp.sin_th3_b_minus_a);
-                tmp.sin_psi2_c_minus_b = tmp.sin_psi2 * tmp.c_minus_b;
-                tmp.t_35adea = tmp.cos_th2_sq * tmp.sin_th1_sin_psi3_cos_psi2;
-                tmp.t_08e9d3 = tmp.cos_th1_cos_th2_sq * tmp.sin_psi2_c_minus_b
+                let sin_psi2_c_minus_b = tmp.sin_psi2 * tmp.c_minus_b;
+                let t_35adea = tmp.cos_th2_sq * sin_th1_sin_psi3_cos_psi2;
+                tmp.t_08e9d3 = tmp.cos_th1_cos_th2_sq * sin_psi2_c_minus_b
                     + tmp.cos_th1_cos_th2_sq * tmp.t_ca1b34
-                    + tmp.t_35adea * tmp.cos_th3_sq_b_minus_a
-                    + tmp.t_35adea * tmp.c_minus_b
-                    - tmp.cos_th1_sin_th2_sq * tmp.sin_psi2_c_minus_b - tmp.t_d31567
+                    + t_35adea * tmp.cos_th3_sq_b_minus_a + t_35adea * tmp.c_minus_b
+                    - tmp.cos_th1_sin_th2_sq * sin_psi2_c_minus_b - t_d31567
                     - tmp.cos_th1_sin_th2_sq * tmp.t_ca1b34 - tmp.t_db3760 * tmp.sin_psi2
-                    - tmp.cos_th3_sq_b_minus_a * tmp.t_37c1fc
-                    - tmp.t_37c1fc * tmp.c_minus_b + tmp.t_3d41f4 * tmp.t_471e17
+                    - tmp.cos_th3_sq_b_minus_a * t_37c1fc - t_37c1fc * tmp.c_minus_b
+                    + tmp.t_3d41f4 * tmp.t_471e17
                     + tmp.t_3d41f4 * tmp.b_minus_c_sin_th2_cos_th2;
                 tmp.t_b27f2d = tmp.cos_th1_cos_th2_sq * tmp.c_minus_b
                     + tmp.cos_th1_cos_th2_sq * tmp.cos_th3_sq_b_minus_a
@@ -5053,20 +4870,19 @@ mod __lagrange_robe_kane_exact {
                     + tmp.t_506cdc * tmp.t_7c7a6b;
                 tmp.t_e7af68 = -b * 4f64;
                 tmp.t_927fca = tmp.t_7ce5bf * tmp.t_e7af68;
-                tmp.t_dad520 = tmp.t_a4c524 + tmp.t_307a49 - tmp.cos_th3_th2_dot;
+                tmp.t_dad520 = tmp.t_a4c524 + t_307a49 - tmp.cos_th3_th2_dot;
                 tmp.t_8d3bdc = tmp.t_c528ad * tmp.orbital_2_1
-                    + tmp.t_b0c8d8 * tmp.cos_psi1_cos_psi2
-                    - tmp.cos_th3_cos_th2_orbital_2_0;
+                    + tmp.t_b0c8d8 * tmp.cos_psi1_cos_psi2 - cos_th3_cos_th2_orbital_2_0;
                 tmp.t_72f55a = tmp._2_a_cos_th3_cos_th2_ * tmp.t_fc9517
                     + tmp.t_b59e61 * tmp.t_8d3bdc + tmp.t_ccd35e * tmp.t_fc9517
                     + tmp.t_506cdc * tmp.t_d2c05d;
                 tmp.t_ff998f = tmp.t_c528ad * tmp.sin_psi2
                     - tmp.sin_psi3_cos_psi2 * tmp.relative_2_0;
-                tmp.t_573aba = tmp.t_081d16 * tmp.t_c528ad
+                let t_573aba = tmp.t_081d16 * tmp.t_c528ad
                     + tmp.t_705df7 * tmp.relative_2_0;
                 tmp.t_d9a7ce = tmp.t_cec15d / radius;
-                tmp.t_6c5ad4 = tmp.t_224048 * tmp.t_7f814d + tmp.t_a95383 * tmp.t_df9cc7
-                    + tmp.t_d9a7ce * tmp.t_1a666e + tmp.t_573aba * tmp.t_207017
+                let t_6c5ad4 = tmp.t_224048 * tmp.t_7f814d + tmp.t_a95383 * tmp.t_df9cc7
+                    + tmp.t_d9a7ce * tmp.t_1a666e + t_573aba * tmp.t_207017
                     + tmp.t_ff998f * tmp.t_f1262b + tmp.t_f1262b * tmp.t_5451a0
                     + tmp.t_1a666e * tmp.t_4ee30d + tmp.t_e55abf * tmp.t_207017;
                 tmp.t_5df099 = tmp.t_8f7436 * tmp.inv_radius_a;
@@ -5076,7 +4892,7 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_a5b2cd = 0.5f64
                     * (tmp.t_cb1a8a * tmp.t_7ce5bf + tmp.omega1_0_2_a * tmp.t_7d25fb
                         + tmp.t_09156b * tmp.omega1_1 + tmp.omega1_1_2_b * tmp.t_c2bf5b)
-                    - (s46 + tmp.t_6d036f * tmp.t_6c5ad4
+                    - (s46 + tmp.t_6d036f * t_6c5ad4
                         + tmp.t_780f78
                             * (tmp.t_aff657
                                 * (tmp.relative_vertical_1_2_b * tmp.t_ff998f
@@ -5084,26 +4900,23 @@ mod __lagrange_robe_kane_exact {
                                     + tmp.relative_vertical_0_2_a * tmp.t_1a666e
                                     + tmp.relative_vertical_1_2_a * tmp.t_5451a0)
                                 + 2f64
-                                    * (tmp.t_9badbf * tmp.t_7f814d + tmp.t_a95383 * tmp.t_7946e5
-                                        + tmp.t_2bc4ad * tmp.t_1a666e + tmp.t_573aba * tmp.t_d05750
+                                    * (t_9badbf * tmp.t_7f814d + tmp.t_a95383 * tmp.t_7946e5
+                                        + tmp.t_2bc4ad * tmp.t_1a666e + t_573aba * tmp.t_d05750
                                         + tmp.t_ff998f * tmp.t_e9d2f0 + tmp.t_5df099 * tmp.t_5451a0
                                         + tmp.t_1a666e * tmp.t_6eb9e7
-                                        + tmp.t_218517 * tmp.relative_vertical_1)
-                                + tmp.t_276041 * tmp.t_6c5ad4 + tmp.t_e2024e * tmp.t_c13c0e
+                                        + t_218517 * tmp.relative_vertical_1)
+                                + tmp.t_276041 * t_6c5ad4 + tmp.t_e2024e * tmp.t_c13c0e
                                 + tmp.t_8fa4c2 * tmp.t_1a4cfc)
                         - (0.5f64
-                            * (tmp.t_163d77 * tmp.t_6c5ad4 + tmp.t_afb5e8 * tmp.t_1a4cfc
-                                - (tmp.t_3eb5c5 * tmp.t_cec15d + tmp.t_8e7a7c * tmp.t_a95383
-                                    + tmp.t_3d40ba * tmp.t_573aba
-                                    + tmp.t_3d40ba * tmp.t_e55abf)) - tmp.t_6c5ad4)
-                            * tmp.gm_m_inv_radius);
+                            * (tmp.t_163d77 * t_6c5ad4 + tmp.t_afb5e8 * tmp.t_1a4cfc
+                                - (t_3eb5c5 * tmp.t_cec15d + tmp.t_8e7a7c * tmp.t_a95383
+                                    + tmp.t_3d40ba * t_573aba + tmp.t_3d40ba * tmp.t_e55abf))
+                            - t_6c5ad4) * tmp.gm_m_inv_radius);
                 tmp.t_dad17b = tmp.cos_th2 * tmp.cos_th3_sq_a_minus_b;
-                tmp.b_minus_a_sin_th3_sin_th2 = tmp.b_minus_a * tmp.sin_th3_sin_th2;
-                tmp.t_f9dcea = tmp.cos_th1_cos_th3_cos_th2
-                    * tmp.b_minus_a_sin_th3_sin_th2;
+                let b_minus_a_sin_th3_sin_th2 = tmp.b_minus_a * tmp.sin_th3_sin_th2;
+                let t_f9dcea = tmp.cos_th1_cos_th3_cos_th2 * b_minus_a_sin_th3_sin_th2;
                 tmp.t_47c3f9 = tmp.sin_th1_cos_th2 * tmp.cos_th3_sq_a_minus_b
-                    - tmp.sin_th1_cos_th2 * tmp.sin_th3_sq_a_minus_b
-                    - 2f64 * tmp.t_f9dcea;
+                    - tmp.sin_th1_cos_th2 * tmp.sin_th3_sq_a_minus_b - 2f64 * t_f9dcea;
                 tmp.t_498586 = -tmp.cos_psi3 * 2f64;
                 tmp.t_2e3b77 = tmp.cos_psi3_cos_th1_cos_th2 * tmp.cos_th3_sq_a_minus_b
                     - tmp.cos_psi3_cos_th1_cos_th2 * tmp.sin_th3_sq_a_minus_b
@@ -5116,9 +4929,9 @@ mod __lagrange_robe_kane_exact {
                     + tmp.sin_psi2_sin_th1_cos_th2 * tmp.cos_th3_sq_a_minus_b
                     - tmp.t_7bd7d2 * tmp.sin_th3_sq_b_minus_a
                     - tmp.sin_psi2_sin_th1_cos_th2 * tmp.sin_th3_sq_a_minus_b
-                    + tmp.t_8fe541 * tmp.t_f9dcea
+                    + tmp.t_8fe541 * t_f9dcea
                     + tmp.t_84095e * tmp.sin_th1_cos_th3_cos_th2
-                        * tmp.b_minus_a_sin_th3_sin_th2 + tmp.t_3d41f4 * tmp.t_b24261;
+                        * b_minus_a_sin_th3_sin_th2 + tmp.t_3d41f4 * tmp.t_b24261;
                 tmp.t_b024dc = tmp.t_bdc324 * tmp.relative_1_1
                     - tmp.sin_th3_cos_th2 * tmp.omega_orbit_orbital_1_1;
                 tmp.t_716e17 = tmp.omega_orbit_orbital_1_1 * tmp.sin_th2
@@ -5187,7 +5000,7 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_e0ca72 = tmp.t_224048 * tmp.t_e231c0 + tmp.t_4882d8 * tmp.t_f1262b
                     + tmp.t_c5cb0d * tmp.t_2035f8 + tmp.t_deff3a * tmp.t_4ee30d
                     + tmp.t_c62c52 * tmp.t_43740d + tmp.t_3a65ff * tmp.t_9421b8;
-                tmp.t_61046d = -tmp.t_e0ca72;
+                let t_61046d = -tmp.t_e0ca72;
                 tmp.t_bad354 = tmp.t_6d036f * tmp.t_e0ca72
                     + tmp.t_780f78
                         * (tmp.t_aff657
@@ -5198,8 +5011,8 @@ mod __lagrange_robe_kane_exact {
                                 + tmp.relative_vertical_2_2_c * tmp.t_3a65ff
                                 + tmp.t_bea8c5 * tmp.t_43740d)
                             + 2f64
-                                * (tmp.t_9badbf * tmp.t_e231c0 + tmp.t_4882d8 * tmp.t_e9d2f0
-                                    + tmp.t_218517 * tmp.t_2035f8 + tmp.t_deff3a * tmp.t_6eb9e7
+                                * (t_9badbf * tmp.t_e231c0 + tmp.t_4882d8 * tmp.t_e9d2f0
+                                    + t_218517 * tmp.t_2035f8 + tmp.t_deff3a * tmp.t_6eb9e7
                                     + tmp.t_c62c52 * tmp.t_fa80d7 + tmp.t_3a65ff * tmp.t_129ed6)
                             + tmp.t_276041 * tmp.t_e0ca72 + tmp.t_d1b54f * tmp.t_c13c0e
                             + tmp.t_8fa4c2 * tmp.t_671f58);
@@ -5220,15 +5033,15 @@ mod __lagrange_robe_kane_exact {
                         + tmp.t_f4f2b1 * tmp.t_e44f27 + tmp.omega1_0_2_a * tmp.t_fea8ce
                         + tmp.omega1_2_2_c * tmp.t_185f6f + tmp.t_d32b45 * tmp.t_5f823c);
                 tmp.t_80183e = tmp.cos_th1_cos_th3_cos_th2 * tmp.sin_th3_b_minus_a;
-                tmp.t_1ebafb = tmp.cos_psi2 * tmp.sin_th2_cos_th1_cos_th2;
-                tmp.t_4b5baf = tmp.t_1ebafb * tmp.cos_th3_sq_b_minus_a
-                    + tmp.t_1ebafb * tmp.c_minus_b
+                let t_1ebafb = tmp.cos_psi2 * tmp.sin_th2_cos_th1_cos_th2;
+                tmp.t_4b5baf = t_1ebafb * tmp.cos_th3_sq_b_minus_a
+                    + t_1ebafb * tmp.c_minus_b
                     + tmp.sin_th1_cos_th3_cos_th2 * tmp.cos_psi2 * tmp.sin_th3_a_minus_b
                     - tmp.t_80183e * tmp.sin_psi2_sin_psi3
                     - tmp.t_7aaa2d * tmp.sin_psi2_sin_psi3
                     - tmp.t_5f9b52 * tmp.sin_psi2_sin_psi3
-                    - tmp.t_96f82a * tmp.sin_psi2_cos_psi3
-                    - tmp.cos_th2_sq_b_minus_c * tmp.sin_psi2_cos_psi3
+                    - t_96f82a * tmp.sin_psi2_cos_psi3
+                    - cos_th2_sq_b_minus_c * tmp.sin_psi2_cos_psi3
                     - tmp.sin_psi2_cos_psi3 * c;
                 tmp.t_a956e2 = tmp.t_ccce89 * tmp.relative_1_1
                     - tmp.t_3c07cc * tmp.sin_th3_cos_th2;
@@ -5237,12 +5050,12 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_dcff20 = tmp.t_ccce89 * tmp.relative_1_0
                     + tmp.t_3c07cc * tmp.cos_th3_cos_th2;
                 tmp.t_bedca6 = tmp.t_b0c8d8 * tmp.cos_psi3_cos_psi2;
-                tmp.t_e5c7d9 = tmp.t_af46f4 * tmp.cos_psi3_cos_psi2;
+                let t_e5c7d9 = tmp.t_af46f4 * tmp.cos_psi3_cos_psi2;
                 tmp.t_ecf7cc = tmp.cos_psi3_cos_psi2 * tmp.cos_th1_cos_th2;
                 tmp.t_b9c96b = tmp.t_224048 * tmp.t_2b7e30 + tmp.t_c5cb0d * tmp.t_5c7fec
                     + tmp.t_c62c52 * tmp.t_4df30b + tmp.t_ecf7cc * tmp.t_9421b8
-                    - tmp.t_f1262b * tmp.t_e5c7d9 - tmp.t_4ee30d * tmp.t_bedca6;
-                tmp.t_99c4b0 = -tmp.t_b9c96b;
+                    - tmp.t_f1262b * t_e5c7d9 - tmp.t_4ee30d * tmp.t_bedca6;
+                let t_99c4b0 = -tmp.t_b9c96b;
                 tmp.t_228c5a = tmp.cos_psi3_cos_psi2 * tmp.t_48bd26;
                 tmp.t_e85f96 = tmp.t_6d036f * tmp.t_b9c96b
                     + tmp.t_780f78
@@ -5253,9 +5066,9 @@ mod __lagrange_robe_kane_exact {
                                 + tmp.t_228c5a * tmp.relative_vertical_1 * tmp.t_af46f4
                                 + tmp.t_b58fcb * tmp.relative_vertical_0 * tmp.t_bedca6)
                             + 2f64
-                                * (tmp.t_9badbf * tmp.t_2b7e30 + tmp.t_218517 * tmp.t_5c7fec
+                                * (t_9badbf * tmp.t_2b7e30 + t_218517 * tmp.t_5c7fec
                                     + tmp.t_c62c52 * tmp.t_cd6626 + tmp.t_ecf7cc * tmp.t_129ed6
-                                    - tmp.t_e9d2f0 * tmp.t_e5c7d9 - tmp.t_6eb9e7 * tmp.t_bedca6)
+                                    - tmp.t_e9d2f0 * t_e5c7d9 - tmp.t_6eb9e7 * tmp.t_bedca6)
                             + tmp.t_31f890 * tmp.t_c13c0e + tmp.t_276041 * tmp.t_b9c96b
                             + tmp.t_8fa4c2 * tmp.t_e67f02);
                 tmp.t_21d68e = tmp.relative_1_1 * tmp.t_253c35
@@ -5273,16 +5086,16 @@ mod __lagrange_robe_kane_exact {
                         + tmp.omega1_1_2_b * tmp.t_36d681
                         + tmp.omega1_0_2_a * tmp.t_4d05d6 + tmp.t_d32b45 * tmp.t_3c7b33
                         + tmp.t_58a5f4 * tmp.t_c4c0d8);
-                tmp.t_606b7f = tmp.sin_psi3 * tmp.sin_th2_sin_th1_cos_th2;
-                tmp.t_d58c37 = tmp.t_96f82a * tmp.cos_psi3
-                    + tmp.cos_th2_sq_b_minus_c * tmp.cos_psi3 + tmp.cos_psi3 * c
-                    - tmp.t_bb6fdd * tmp.sin_psi3 - tmp.t_606b7f * tmp.b_minus_c
-                    - tmp.t_606b7f * tmp.cos_th3_sq_a_minus_b;
+                let t_606b7f = tmp.sin_psi3 * tmp.sin_th2_sin_th1_cos_th2;
+                tmp.t_d58c37 = t_96f82a * tmp.cos_psi3
+                    + cos_th2_sq_b_minus_c * tmp.cos_psi3 + tmp.cos_psi3 * c
+                    - tmp.t_bb6fdd * tmp.sin_psi3 - t_606b7f * tmp.b_minus_c
+                    - t_606b7f * tmp.cos_th3_sq_a_minus_b;
                 tmp.t_c3488a = tmp.t_80183e * tmp.cos_psi3_cos_psi2
                     + tmp.t_5f9b52 * tmp.cos_psi3_cos_psi2
                     + tmp.t_7aaa2d * tmp.cos_psi3_cos_psi2
-                    - tmp.t_96f82a * tmp.sin_psi3_cos_psi2
-                    - tmp.cos_th2_sq_b_minus_c * tmp.sin_psi3_cos_psi2
+                    - t_96f82a * tmp.sin_psi3_cos_psi2
+                    - cos_th2_sq_b_minus_c * tmp.sin_psi3_cos_psi2
                     - tmp.sin_psi3_cos_psi2 * c;
                 tmp.sin_th3_2_a = tmp.sin_th3 * tmp._2_a_;
                 tmp.cos_th3_2_b = tmp.cos_th3 * tmp._2_b_;
@@ -5304,13 +5117,12 @@ mod __lagrange_robe_kane_exact {
                 tmp.cos_th1_a = tmp.cos_th1 * a;
                 tmp.t_305158 = tmp.cos_th1 * tmp.cos_th3_sq_b_minus_a;
                 tmp.t_5c9c87 = tmp.t_305158 + tmp.cos_th1_a - tmp.t_b26dd7;
-                tmp.t_ac1196 = tmp.t_5c163d
-                    - tmp.cos_th3_sq_b_minus_a * tmp.cos_psi3_sin_th1
+                tmp.t_ac1196 = t_5c163d - tmp.cos_th3_sq_b_minus_a * tmp.cos_psi3_sin_th1
                     - tmp.cos_psi3_sin_th1 * a;
-                tmp.t_2808ee = tmp.t_d31567 + tmp.cos_th1 * tmp.t_ca1b34
-                    + tmp.cos_th1_a * tmp.sin_psi2 + tmp.sin_th1_sin_psi3_cos_psi2 * a
+                tmp.t_2808ee = t_d31567 + tmp.cos_th1 * tmp.t_ca1b34
+                    + tmp.cos_th1_a * tmp.sin_psi2 + sin_th1_sin_psi3_cos_psi2 * a
                     - tmp.t_b26dd7 * tmp.sin_psi2
-                    - tmp.cos_th3_sq_a_minus_b * tmp.sin_th1_sin_psi3_cos_psi2;
+                    - tmp.cos_th3_sq_a_minus_b * sin_th1_sin_psi3_cos_psi2;
                 tmp.t_1dd9aa = tmp.sin_th3_2_a * tmp.t_aa4233
                     + tmp.cos_th3_2_b * tmp.t_8a01d2;
                 tmp.t_0919ba = tmp.cos_th3_2_b * tmp.t_987755
@@ -5321,7 +5133,7 @@ mod __lagrange_robe_kane_exact {
                     + tmp.cos_th3_2_b * tmp.t_269765 + tmp.sin_th3_2_a * tmp.t_90ce08
                     + tmp.t_9f5745 * tmp.t_90ce08;
                 tmp.t_335fa8 = tmp.t_3c15fa + tmp.t_b1a4a8 * tmp.sin_th2;
-                tmp.t_92819a = -tmp.cos_psi3_cos_psi2_sin_th2;
+                let t_92819a = -tmp.cos_psi3_cos_psi2_sin_th2;
                 tmp.t_977e5b = tmp.t_ee5c73 - tmp.cos_psi3_cos_psi2_sin_th2;
                 tmp.t_9af94f = tmp.t_977e5b * tmp.t_9421b8;
                 tmp.t_c7cdd4 = tmp.t_081d16 * tmp.cos_th1_cos_th3_sin_th2 + tmp.t_3a1968
@@ -5332,7 +5144,7 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_31f25a = tmp.t_705df7 * tmp.sin_th1_sin_th3_sin_th2 + tmp.t_47e1b3
                     + tmp.t_966690 * tmp.cos_th1_sin_th3_sin_th2;
                 tmp.t_c5f95c = tmp.t_93ae3a - tmp.cos_th1_sin_th3_sin_th2 * tmp.sin_psi2
-                    - tmp.sin_th1_sin_psi3_cos_psi2 * tmp.sin_th3_sin_th2;
+                    - sin_th1_sin_psi3_cos_psi2 * tmp.sin_th3_sin_th2;
                 tmp.t_c34c60 = tmp.t_f1262b * tmp.t_c5f95c + tmp.t_207017 * tmp.t_31f25a
                     + tmp.t_4ee30d * tmp.t_1cccea + tmp.t_df9cc7 * tmp.t_c7cdd4
                     + tmp.t_9af94f + tmp.t_f58c0d * tmp.t_335fa8
@@ -5432,47 +5244,47 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_f5881e = tmp.cos_th3_2_b * tmp.t_8d3bdc
                     + tmp.sin_th3_2_a * tmp.t_fc9517 + tmp.t_6c7210 * tmp.cos_th3
                     + tmp.t_9f5745 * tmp.t_fc9517;
-                tmp.t_f48ee4 = tmp.t_081d16 * tmp.cos_th1_cos_th3_cos_th2
+                let t_f48ee4 = tmp.t_081d16 * tmp.cos_th1_cos_th3_cos_th2
                     + tmp.t_936b56 * tmp.cos_th3_sin_th2
                     + tmp.t_ed3f1d * tmp.sin_th1_cos_th3_cos_th2;
-                tmp.t_12c813 = tmp.t_9323b4 + tmp.t_a24adb + tmp.t_400e3e;
-                tmp.t_99b6bf = tmp.t_d9a7ce * tmp.t_b39de6 + tmp.t_f1262b * tmp.t_12552d
-                    + tmp.t_f1262b * tmp.t_12c813 + tmp.t_7f814d * tmp.t_9f755a
-                    + tmp.t_207017 * tmp.t_f48ee4 + tmp.t_207017 * tmp.t_89d1af
+                let t_12c813 = tmp.t_9323b4 + tmp.t_a24adb + tmp.t_400e3e;
+                let t_99b6bf = tmp.t_d9a7ce * tmp.t_b39de6 + tmp.t_f1262b * tmp.t_12552d
+                    + tmp.t_f1262b * t_12c813 + tmp.t_7f814d * tmp.t_9f755a
+                    + tmp.t_207017 * t_f48ee4 + tmp.t_207017 * tmp.t_89d1af
                     + tmp.t_4ee30d * tmp.t_b39de6 + tmp.t_df9cc7 * tmp.t_5b77ec;
                 tmp.t_a7e063 = 6f64 * tmp.t_e9fce2;
                 tmp.t_bdbe0d = 0.5f64
                     * (tmp.t_437a86 * tmp.t_90ce08 + tmp.t_ba1e41 * tmp.omega1_1
                         + tmp.omega1_1_2_b * tmp.t_269765
                         + tmp.omega1_0_2_a * tmp.t_90ce08)
-                    - (s56 + tmp.t_6d036f * tmp.t_99b6bf
+                    - (s56 + tmp.t_6d036f * t_99b6bf
                         + tmp.t_780f78
                             * (tmp.t_aff657
                                 * (tmp.t_468115 * tmp.t_7f814d
                                     + tmp.relative_vertical_1_2_a * tmp.t_12552d
-                                    + tmp.relative_vertical_1_2_b * tmp.t_12c813
+                                    + tmp.relative_vertical_1_2_b * t_12c813
                                     + tmp.relative_vertical_0_2_a * tmp.t_b39de6)
                                 + 2f64
                                     * (tmp.t_2bc4ad * tmp.t_b39de6 + tmp.t_5df099 * tmp.t_12552d
-                                        + tmp.t_e9d2f0 * tmp.t_12c813 + tmp.t_7f814d * tmp.t_0208fd
-                                        + tmp.t_d05750 * tmp.t_f48ee4
+                                        + tmp.t_e9d2f0 * t_12c813 + tmp.t_7f814d * tmp.t_0208fd
+                                        + tmp.t_d05750 * t_f48ee4
                                         + tmp.relative_vertical_1 * tmp.t_2ccdc6
                                         + tmp.t_6eb9e7 * tmp.t_b39de6 + tmp.t_7946e5 * tmp.t_5b77ec)
-                                + tmp.t_47c30f * tmp.t_1a4cfc + tmp.t_276041 * tmp.t_99b6bf
+                                + tmp.t_47c30f * tmp.t_1a4cfc + tmp.t_276041 * t_99b6bf
                                 + tmp.t_e2024e * tmp.t_e9fce2)
                         - (0.5f64
-                            * (tmp.t_a7e063 * tmp.t_1a4cfc + tmp.t_163d77 * tmp.t_99b6bf
+                            * (tmp.t_a7e063 * tmp.t_1a4cfc + tmp.t_163d77 * t_99b6bf
                                 - (tmp._2_inv_radius_sq_ * tmp.t_cec15d * tmp.t_5b77ec
-                                    + tmp.t_3d40ba * tmp.t_f48ee4 + tmp.t_3d40ba * tmp.t_89d1af
-                                    + tmp.t_8e7a7c * tmp.t_5b77ec)) - tmp.t_99b6bf)
+                                    + tmp.t_3d40ba * t_f48ee4 + tmp.t_3d40ba * tmp.t_89d1af
+                                    + tmp.t_8e7a7c * tmp.t_5b77ec)) - t_99b6bf)
                             * tmp.gm_m_inv_radius);
-                tmp.cos_psi3_sin_th1_sin_th2 = tmp.cos_psi3 * tmp.sin_th1_sin_th2;
+                let cos_psi3_sin_th1_sin_th2 = tmp.cos_psi3 * tmp.sin_th1_sin_th2;
                 tmp.t_f32f04 = tmp.t_dad17b * tmp.sin_psi3
-                    + tmp.cos_th3_sq_a_minus_b * tmp.cos_psi3_sin_th1_sin_th2
+                    + tmp.cos_th3_sq_a_minus_b * cos_psi3_sin_th1_sin_th2
                     - tmp.t_4b12be * tmp.sin_psi3
-                    - tmp.cos_psi3_sin_th1_sin_th2 * tmp.sin_th3_sq_a_minus_b
+                    - cos_psi3_sin_th1_sin_th2 * tmp.sin_th3_sq_a_minus_b
                     + tmp.t_498586 * tmp.cos_th1_cos_th3 * tmp.sin_th3_b_minus_a;
-                tmp.t_ee7647 = tmp.cos_th3_sin_th1 * tmp.sin_th3_b_minus_a;
+                let t_ee7647 = tmp.cos_th3_sin_th1 * tmp.sin_th3_b_minus_a;
                 tmp.t_982d10 = tmp.cos_th1_sin_th2 * tmp.t_ca1b34
                     + tmp.t_dad17b * tmp.cos_psi3_cos_psi2
                     + tmp.cos_th3_sq_b_minus_a * tmp.t_158a80
@@ -5480,10 +5292,9 @@ mod __lagrange_robe_kane_exact {
                     - tmp.t_4b12be * tmp.cos_psi3_cos_psi2
                     - tmp.t_158a80 * tmp.sin_th3_sq_b_minus_a
                     + tmp.t_84095e * tmp.cos_th1_cos_th3 * tmp.sin_th3_a_minus_b
-                    + tmp.t_8fe541 * tmp.t_ee7647;
+                    + tmp.t_8fe541 * t_ee7647;
                 tmp.t_c7b2d6 = tmp.cos_th1_sin_th2 * tmp.cos_th3_sq_b_minus_a
-                    - tmp.cos_th1_sin_th2 * tmp.sin_th3_sq_b_minus_a
-                    - 2f64 * tmp.t_ee7647;
+                    - tmp.cos_th1_sin_th2 * tmp.sin_th3_sq_b_minus_a - 2f64 * t_ee7647;
                 tmp.t_1faeb1 = tmp.cos_th3_2_b * tmp.t_b024dc
                     + tmp.sin_th3_2_a * tmp.t_a7200c;
                 tmp.t_14bf71 = tmp.cos_th3_2_b * tmp.t_57ce83
@@ -5496,32 +5307,32 @@ mod __lagrange_robe_kane_exact {
                         + tmp.omega1_2_2_c * tmp.t_1b9d72 + tmp.t_433636 * tmp.t_90ce08);
                 tmp.t_a1074d = tmp.cos_th3_2_b * tmp.t_add028
                     + tmp.sin_th3_2_a * tmp.t_2f0d5b;
-                tmp.t_394711 = tmp.sin_th1_sin_th2 * tmp.sin_psi2_sin_psi3
+                let t_394711 = tmp.sin_th1_sin_th2 * tmp.sin_psi2_sin_psi3
                     - tmp.cos_th1_sin_th2 * tmp.cos_psi2
                     - tmp.cos_th2 * tmp.sin_psi2_cos_psi3;
-                tmp.t_08b7be = tmp.sin_th1_cos_th3_cos_th2 * tmp.sin_psi2_sin_psi3
+                let t_08b7be = tmp.sin_th1_cos_th3_cos_th2 * tmp.sin_psi2_sin_psi3
                     + tmp.cos_th3_sin_th2 * tmp.sin_psi2_cos_psi3
                     - tmp.cos_th1_cos_th3_cos_th2 * tmp.cos_psi2;
-                tmp.t_933de3 = tmp.cos_th1_sin_th3_cos_th2 * tmp.cos_psi2
+                let t_933de3 = tmp.cos_th1_sin_th3_cos_th2 * tmp.cos_psi2
                     - tmp.sin_th1_sin_th3_cos_th2 * tmp.sin_psi2_sin_psi3
                     - tmp.sin_psi2_cos_psi3 * tmp.sin_th3_sin_th2;
-                tmp.t_b97be7 = tmp.t_f1262b * tmp.t_933de3 + tmp.t_e231c0 * tmp.t_9f755a
-                    + tmp.t_4ee30d * tmp.t_08b7be + tmp.t_2035f8 * tmp.t_f40814
-                    + tmp.t_d135fc * tmp.t_43740d + tmp.t_9421b8 * tmp.t_394711;
-                tmp.t_57a089 = -tmp.t_b97be7;
+                tmp.t_b97be7 = tmp.t_f1262b * t_933de3 + tmp.t_e231c0 * tmp.t_9f755a
+                    + tmp.t_4ee30d * t_08b7be + tmp.t_2035f8 * tmp.t_f40814
+                    + tmp.t_d135fc * tmp.t_43740d + tmp.t_9421b8 * t_394711;
+                let t_57a089 = -tmp.t_b97be7;
                 tmp.t_a828a4 = tmp.t_6d036f * tmp.t_b97be7
                     + tmp.t_780f78
                         * (tmp.t_aff657
                             * (tmp.t_468115 * tmp.t_e231c0
-                                + tmp.relative_vertical_1_2_b * tmp.t_933de3
+                                + tmp.relative_vertical_1_2_b * t_933de3
                                 + tmp.t_118a06 * tmp.t_2035f8
-                                + tmp.relative_vertical_0_2_a * tmp.t_08b7be
+                                + tmp.relative_vertical_0_2_a * t_08b7be
                                 + tmp.t_bceb10 * tmp.t_43740d
-                                + tmp.relative_vertical_2_2_c * tmp.t_394711)
+                                + tmp.relative_vertical_2_2_c * t_394711)
                             + 2f64
-                                * (tmp.t_e9d2f0 * tmp.t_933de3 + tmp.t_e231c0 * tmp.t_0208fd
-                                    + tmp.t_6eb9e7 * tmp.t_08b7be + tmp.t_2035f8 * tmp.t_2ccdc6
-                                    + tmp.t_d135fc * tmp.t_fa80d7 + tmp.t_129ed6 * tmp.t_394711)
+                                * (tmp.t_e9d2f0 * t_933de3 + tmp.t_e231c0 * tmp.t_0208fd
+                                    + tmp.t_6eb9e7 * t_08b7be + tmp.t_2035f8 * tmp.t_2ccdc6
+                                    + tmp.t_d135fc * tmp.t_fa80d7 + tmp.t_129ed6 * t_394711)
                             + tmp.t_47c30f * tmp.t_671f58 + tmp.t_276041 * tmp.t_b97be7
                             + tmp.t_d1b54f * tmp.t_e9fce2);
                 tmp.t_eacd41 = tmp.cos_th3_2_b * tmp.t_bf1df1
@@ -5530,36 +5341,36 @@ mod __lagrange_robe_kane_exact {
                     * (tmp.omega1_1_2_b * tmp.t_987755 + tmp.omega1_0_2_a * tmp.t_c4dc9e
                         + tmp.t_f4f2b1 * tmp.t_7e5a19 + tmp.t_130eee * tmp.t_bca72c
                         + tmp.omega1_2_2_c * tmp.t_14d649 + tmp.t_818c8e * tmp.t_90ce08);
-                tmp.t_c6f776 = tmp.cos_th1 * tmp.cos_th3_sq_a_minus_b;
-                tmp.cos_psi2_sin_th1 = tmp.cos_psi2 * tmp.sin_th1;
+                let t_c6f776 = tmp.cos_th1 * tmp.cos_th3_sq_a_minus_b;
+                let cos_psi2_sin_th1 = tmp.cos_psi2 * tmp.sin_th1;
                 tmp.t_bbfba1 = tmp.cos_th1_cos_th3_sin_th2 * tmp.cos_psi2
                     * tmp.sin_th3_b_minus_a + tmp.cos_th1_a * tmp.sin_psi2_sin_psi3
-                    + tmp.cos_th3_sq_b_minus_a * tmp.cos_psi2_sin_th1
-                    + tmp.cos_psi2_sin_th1 * a - tmp.t_c6f776 * tmp.sin_psi2_sin_psi3
+                    + tmp.cos_th3_sq_b_minus_a * cos_psi2_sin_th1 + cos_psi2_sin_th1 * a
+                    - t_c6f776 * tmp.sin_psi2_sin_psi3
                     - tmp.t_652da3 * tmp.sin_th3_a_minus_b
                     - tmp.t_b26dd7 * tmp.sin_psi2_sin_psi3;
-                tmp.t_165104 = -tmp.cos_th2 * tmp.sin_psi3_cos_psi2
+                let t_165104 = -tmp.cos_th2 * tmp.sin_psi3_cos_psi2
                     - tmp.cos_psi3_cos_psi2 * tmp.sin_th1_sin_th2;
-                tmp.t_0594f6 = tmp.cos_th3_sin_th2 * tmp.sin_psi3_cos_psi2
+                let t_0594f6 = tmp.cos_th3_sin_th2 * tmp.sin_psi3_cos_psi2
                     - tmp.sin_th1_cos_th3_cos_th2 * tmp.cos_psi3_cos_psi2;
-                tmp.t_5e1ec8 = tmp.sin_th1_sin_th3_cos_th2 * tmp.cos_psi3_cos_psi2
+                let t_5e1ec8 = tmp.sin_th1_sin_th3_cos_th2 * tmp.cos_psi3_cos_psi2
                     - tmp.sin_psi3_cos_psi2 * tmp.sin_th3_sin_th2;
-                tmp.t_bd77f5 = tmp.t_f1262b * tmp.t_5e1ec8 + tmp.t_4ee30d * tmp.t_0594f6
+                tmp.t_bd77f5 = tmp.t_f1262b * t_5e1ec8 + tmp.t_4ee30d * t_0594f6
                     + tmp.t_d135fc * tmp.t_4df30b + tmp.t_5c7fec * tmp.t_f40814
-                    + tmp.t_165104 * tmp.t_9421b8 + tmp.t_9f755a * tmp.t_2b7e30;
-                tmp.t_bc1f84 = -tmp.t_bd77f5;
+                    + t_165104 * tmp.t_9421b8 + tmp.t_9f755a * tmp.t_2b7e30;
+                let t_bc1f84 = -tmp.t_bd77f5;
                 tmp.t_d36092 = tmp.t_6d036f * tmp.t_bd77f5
                     + tmp.t_780f78
                         * (tmp.t_aff657
-                            * (tmp.relative_vertical_1_2_b * tmp.t_5e1ec8
-                                + tmp.relative_vertical_0_2_a * tmp.t_0594f6
+                            * (tmp.relative_vertical_1_2_b * t_5e1ec8
+                                + tmp.relative_vertical_0_2_a * t_0594f6
                                 + tmp.t_118a06 * tmp.t_5c7fec
-                                + tmp.relative_vertical_2_2_c * tmp.t_165104
+                                + tmp.relative_vertical_2_2_c * t_165104
                                 + tmp.t_468115 * tmp.t_2b7e30 + tmp.t_bceb10 * tmp.t_4df30b)
                             + 2f64
-                                * (tmp.t_e9d2f0 * tmp.t_5e1ec8 + tmp.t_6eb9e7 * tmp.t_0594f6
+                                * (tmp.t_e9d2f0 * t_5e1ec8 + tmp.t_6eb9e7 * t_0594f6
                                     + tmp.t_d135fc * tmp.t_cd6626 + tmp.t_5c7fec * tmp.t_2ccdc6
-                                    + tmp.t_165104 * tmp.t_129ed6 + tmp.t_0208fd * tmp.t_2b7e30)
+                                    + t_165104 * tmp.t_129ed6 + tmp.t_0208fd * tmp.t_2b7e30)
                             + tmp.t_31f890 * tmp.t_e9fce2 + tmp.t_276041 * tmp.t_bd77f5
                             + tmp.t_47c30f * tmp.t_e67f02);
                 tmp.t_926970 = tmp.cos_th3_2_b * tmp.t_21d68e
@@ -5572,7 +5383,7 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_cd8031 = tmp.cos_th3_cos_th2 * tmp.t_25fca3
                     - tmp.t_305158 * tmp.sin_psi3 - tmp.cos_th1_a * tmp.sin_psi3
                     - tmp.t_db3760 * tmp.sin_psi3;
-                tmp.t_e83b45 = tmp.t_c6f776 * tmp.cos_psi3_cos_psi2
+                tmp.t_e83b45 = t_c6f776 * tmp.cos_psi3_cos_psi2
                     + tmp.t_b26dd7 * tmp.cos_psi3_cos_psi2
                     - tmp.cos_th1_a * tmp.cos_psi3_cos_psi2
                     - tmp.t_a2f427 * tmp.sin_th3_a_minus_b;
@@ -5584,7 +5395,7 @@ mod __lagrange_robe_kane_exact {
                 tmp.c_th2_dot = c * th2_dot;
                 tmp.t_8c86a9 = tmp._2_c_ * tmp.t_7913c9;
                 tmp.psi3_dot_c = psi3_dot * c;
-                tmp.t_3365f4 = tmp.cos_th2 * tmp.sin_psi3 + tmp.cos_psi3_sin_th1_sin_th2;
+                tmp.t_3365f4 = tmp.cos_th2 * tmp.sin_psi3 + cos_psi3_sin_th1_sin_th2;
                 tmp.t_10037d = tmp.t_72d4ee + tmp.t_93ae3a;
                 tmp.t_91c9b0 = tmp.t_855c08 + tmp.t_47e1b3;
                 tmp.t_eae3d8 = tmp.t_91c9b0 * tmp.t_207017 + tmp.t_10037d * tmp.t_f1262b
@@ -5599,7 +5410,7 @@ mod __lagrange_robe_kane_exact {
                     + tmp.t_b0c8d8 * tmp.cos_psi2 + tmp.t_652da3;
                 tmp.t_771f80 = tmp.t_d9a7ce * tmp.t_e231c0 + tmp.t_cc285c * tmp.t_f1262b
                     + tmp.t_f1262b * tmp.t_2035f8 + tmp.t_e231c0 * tmp.t_4ee30d;
-                tmp.t_2f51bb = -tmp.t_771f80;
+                let t_2f51bb = -tmp.t_771f80;
                 tmp.t_cf71e2 = 6f64 * tmp.t_1a4cfc;
                 tmp.t_a9772b = tmp.t_6d036f * tmp.t_771f80
                     + tmp.t_780f78
@@ -5619,7 +5430,7 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_a3f861 = tmp.t_a2f427 - tmp.t_c528ad * tmp.cos_psi3_cos_psi2;
                 tmp.t_eb3c62 = tmp.t_d9a7ce * tmp.t_2b7e30 + tmp.t_f1262b * tmp.t_5c7fec
                     + tmp.t_f1262b * tmp.t_a3f861 + tmp.t_4ee30d * tmp.t_2b7e30;
-                tmp.t_64238d = -tmp.t_eb3c62;
+                let t_64238d = -tmp.t_eb3c62;
                 tmp.t_fb490b = tmp.t_6d036f * tmp.t_eb3c62
                     + tmp.t_780f78
                         * (tmp.t_aff657
@@ -5638,14 +5449,13 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_e9f42a = tmp.sin_th1_cos_th2 * tmp.sin_psi3
                     + tmp.cos_psi3 * tmp.sin_th2;
                 tmp.t_78aab6 = tmp.cos_psi3_cos_psi2_rho_1 + tmp.sin_psi3_cos_psi2_p1;
-                tmp.t_62012d = -(2f64 * tmp.t_78aab6);
+                let t_62012d = -(2f64 * tmp.t_78aab6);
                 tmp.sin_psi3_cos_psi2_2_p3 = tmp.sin_psi3_cos_psi2 * tmp._2_p3_;
                 tmp.t_615bec = tmp._2_rho_rate_2_ * tmp.cos_psi3_cos_psi2;
                 tmp.t_22662b = 2f64 * tmp.t_5b1ebe;
                 tmp.t_e6ce62 = tmp.t_22662b * tmp.sin_psi3_cos_psi2 + tmp.t_615bec
-                    + tmp.sin_psi3_cos_psi2_2_p3 * tmp.omega_2
-                    + tmp.t_62012d * tmp.t_3c07cc + tmp.t_480bb8 * tmp.t_d618d3
-                    + tmp.t_3fec89 * tmp.sin_psi2;
+                    + tmp.sin_psi3_cos_psi2_2_p3 * tmp.omega_2 + t_62012d * tmp.t_3c07cc
+                    + tmp.t_480bb8 * tmp.t_d618d3 + tmp.t_3fec89 * tmp.sin_psi2;
                 tmp.t_cd5c52 = -m * 0.25f64;
                 tmp.t_271f20 = psi3_dot * tmp.t_cd5c52;
                 tmp.cos_psi3_cos_psi2_p3 = tmp.cos_psi3_cos_psi2 * p3;
@@ -5657,22 +5467,21 @@ mod __lagrange_robe_kane_exact {
                     + tmp._2_rho_rate_1_ * tmp.cos_psi2 + tmp.t_9090ec * tmp.sin_psi2
                     + tmp._2_omega_2_ * tmp.t_2e2c51 + tmp.t_d12b4f * tmp.t_967152
                     + tmp.t_a63b3c * tmp.sin_psi2_sin_psi3 + tmp.t_480bb8 * tmp.t_3652af
-                    + tmp.t_62012d * tmp.t_674b33;
+                    + t_62012d * tmp.t_674b33;
                 tmp.t_d7fd8e = psi2_dot * tmp.t_cd5c52;
-                tmp.t_f6e1bc = -(2f64 * tmp.t_a70456);
+                let t_f6e1bc = -(2f64 * tmp.t_a70456);
                 tmp.t_db1cd9 = 2f64 * tmp.t_ba0cdc;
                 tmp.t_226a0d = tmp.t_ec4199 * tmp.sin_psi3_cos_psi2
                     + tmp.t_db1cd9 * tmp.sin_psi2
-                    + tmp.t_62012d * tmp.omega_orbit_orbital_1_1
-                    + tmp.t_f6e1bc * tmp.t_b9510b;
+                    + t_62012d * tmp.omega_orbit_orbital_1_1 + t_f6e1bc * tmp.t_b9510b;
                 tmp.t_973ef0 = psi1_dot * tmp.t_cd5c52;
                 tmp.t_ccf40e = tmp._2_omega_0_ * tmp.sin_psi3_cos_psi2
                     + tmp.t_480bb8 * tmp.cos_psi3_cos_psi2;
                 tmp.t_14a5e6 = p2_dot * tmp.t_cd5c52;
                 tmp.omega_1_sin_psi3_cos_psi2 = tmp.omega_1 * tmp.sin_psi3_cos_psi2;
                 tmp.t_fd7fff = -(4f64 * tmp.omega_1_sin_psi3_cos_psi2);
-                tmp.sin_psi2_4 = tmp.sin_psi2 * 4f64;
-                tmp.sin_psi2_4_omega_2 = tmp.sin_psi2_4 * tmp.omega_2;
+                let sin_psi2_4 = tmp.sin_psi2 * 4f64;
+                tmp.sin_psi2_4_omega_2 = sin_psi2_4 * tmp.omega_2;
                 tmp.t_84a250 = p1_dot * tmp.t_cd5c52;
                 tmp.t_63c3f7 = tmp.t_8fe541 * tmp.omega_0 + tmp.t_3d41f4 * tmp.omega_2;
                 tmp.t_e917c8 = p3_dot * tmp.t_cd5c52;
@@ -5682,7 +5491,7 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_000335 = 2f64 * tmp.t_64d2b8;
                 tmp.t_197c30 = tmp.t_000335 * tmp.sin_psi3_cos_psi2
                     + tmp.t_729483 * tmp.sin_psi2 + tmp.t_d12b4f * tmp.cos_psi1_cos_psi2
-                    + tmp.t_62012d * tmp.orbital_2_1;
+                    + t_62012d * tmp.orbital_2_1;
                 tmp.t_8565de = tmp.omega_orbit_radius_rate * (m * tmp.t_850bd8);
                 tmp._2_p1_ = 2f64 * p1;
                 tmp.t_5af908 = tmp.t_d12b4f + tmp._2_p1_ * tmp.sin_psi2;
@@ -5695,7 +5504,7 @@ mod __lagrange_robe_kane_exact {
                     + tmp.t_498586 * tmp.t_78aab6 + tmp.t_64f306 * tmp.sin_psi2_sin_psi3;
                 tmp.t_9b9390 = psi2_ddot * tmp.t_6517fa;
                 tmp.t_a5eb16 = 4f64 * tmp.t_78aab6;
-                tmp.t_a29734 = tmp.sin_psi2_4 * tmp.t_a70456
+                tmp.t_a29734 = sin_psi2_4 * tmp.t_a70456
                     + tmp.t_a5eb16 * tmp.sin_psi3_cos_psi2;
                 tmp.t_0e37d8 = psi1_ddot * tmp.t_6517fa;
                 tmp.t_26cb9a = tmp.t_fca410 * p2_ddot;
@@ -5710,11 +5519,11 @@ mod __lagrange_robe_kane_exact {
                 tmp.sin_psi3_cos_psi2_p3 = tmp.sin_psi3_cos_psi2 * p3;
                 tmp.rho_1_sin_psi2 = tmp.rho_1 * tmp.sin_psi2;
                 tmp.t_45ba07 = -tmp.rho_1_sin_psi2 - tmp.sin_psi3_cos_psi2_p3;
-                tmp.t_4ee8c1 = -(2f64 * tmp.t_45ba07);
+                let t_4ee8c1 = -(2f64 * tmp.t_45ba07);
                 tmp.t_5c3c5e = tmp.t_21b309 * tmp.cos_psi3_cos_psi2
                     + tmp._2_omega_0_ * tmp.t_3652af + tmp.t_cc4efa * tmp.t_6b24c0
                     + tmp.t_1d012d * tmp.cos_psi2 + tmp.t_a63b3c * tmp.sin_psi2_cos_psi3
-                    + tmp.t_8fe541 * tmp.t_ece3d8 + tmp.t_4ee8c1 * tmp.t_967152
+                    + tmp.t_8fe541 * tmp.t_ece3d8 + t_4ee8c1 * tmp.t_967152
                     + tmp.t_815d22 * tmp.t_912f62;
                 tmp.t_8faa0a = 2f64 * tmp.t_45ba07;
                 tmp.t_5e1892 = tmp.t_ec4199 * tmp.cos_psi3_cos_psi2
@@ -5728,9 +5537,9 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_f22e81 = tmp.orbital_2_1 * p3 - tmp.cos_psi1_cos_psi2 * tmp.rho_1;
                 tmp.t_87c9d0 = tmp.t_000335 * tmp.cos_psi3_cos_psi2
                     + tmp.t_cc4efa * tmp.orbital_2_0 + tmp.t_8fe541 * tmp.t_f22e81
-                    + tmp.t_4ee8c1 * tmp.cos_psi1_cos_psi2;
+                    + t_4ee8c1 * tmp.cos_psi1_cos_psi2;
                 tmp._2_rho_1_ = 2f64 * tmp.rho_1;
-                tmp.t_a709dc = tmp._2_rho_1_ * tmp.sin_psi2 + tmp.t_4ee8c1;
+                tmp.t_a709dc = tmp._2_rho_1_ * tmp.sin_psi2 + t_4ee8c1;
                 tmp.t_796456 = tmp.t_d5f5d9 * tmp.cos_psi3_cos_psi2
                     + tmp.t_cc4efa * tmp.sin_psi3 + tmp.t_64f306 * tmp.sin_psi2_cos_psi3;
                 tmp.t_c2d5f3 = -(4f64 * tmp.t_45ba07);
@@ -5745,13 +5554,13 @@ mod __lagrange_robe_kane_exact {
                     + tmp._2_rho_rate_1_ * tmp.sin_psi2_cos_psi3
                     + tmp._2_omega_1_ * tmp.t_912f62 + tmp.t_8faa0a * tmp.t_674b33
                     + tmp.t_84095e * tmp.t_ece3d8 + tmp.t_3d41f4 * tmp.t_907435
-                    + tmp.t_9c4df2 * tmp.t_2e2c51 + tmp.t_f6e1bc * tmp.t_6b24c0;
+                    + tmp.t_9c4df2 * tmp.t_2e2c51 + t_f6e1bc * tmp.t_6b24c0;
                 tmp.t_d8acbc = tmp.t_8faa0a * tmp.omega_orbit_orbital_1_1
                     + tmp.t_84095e * tmp.t_0b6424 + tmp.t_3d41f4 * tmp.t_ba0cdc
-                    + tmp.t_f6e1bc * tmp.omega_orbit_orbital_1_0;
+                    + t_f6e1bc * tmp.omega_orbit_orbital_1_0;
                 tmp.t_267a44 = tmp.t_8faa0a * tmp.orbital_2_1
                     + tmp.t_84095e * tmp.t_f22e81 + tmp.t_3d41f4 * tmp.t_eeb209
-                    + tmp.t_f6e1bc * tmp.orbital_2_0;
+                    + t_f6e1bc * tmp.orbital_2_0;
                 tmp.t_b1c239 = 2f64 * tmp.rho_1_sin_psi3_cos_psi2 + tmp.t_3d41f4 * p1;
                 tmp.t_c09915 = tmp.t_8faa0a * tmp.cos_psi3 + tmp.t_efb465 * tmp.t_a70456;
                 tmp.t_4b66e6 = -(4f64 * tmp.cos_psi3_cos_psi2);
@@ -5851,16 +5660,15 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_e6b607 = tmp.t_4f5854 * tmp.t_b39de6 + tmp.t_0d1a6f * tmp.t_12552d
                     + tmp.relative_vertical_0_2_a * tmp.t_aa4233
                     + tmp.relative_vertical_2_2_c * tmp.t_27dd3b
-                    + tmp.omega1_1_2_b * tmp.t_5e1ec8 + tmp.omega1_0_2_a * tmp.t_0594f6
+                    + tmp.omega1_1_2_b * t_5e1ec8 + tmp.omega1_0_2_a * t_0594f6
                     + tmp.t_ba1e41 * tmp.t_5c7fec + tmp.t_2a16b5 * tmp.t_4df30b
                     + tmp.t_11a2ab * tmp.t_f24761
                     + tmp.relative_vertical_1_2_b * tmp.t_8a01d2
-                    + tmp.omega1_2_2_c * tmp.t_165104 + tmp.t_9660c3 * tmp.t_2b7e30;
+                    + tmp.omega1_2_2_c * t_165104 + tmp.t_9660c3 * tmp.t_2b7e30;
                 tmp.t_eabbe7 = tmp.t_43740d * tmp._2_c_;
-                tmp.t_79e40d = tmp.omega1_1_2_b * tmp.t_933de3
-                    + tmp.omega1_0_2_a * tmp.t_08b7be + tmp.t_ba1e41 * tmp.t_2035f8
-                    + tmp.t_eabbe7 * tmp.t_bca72c + tmp.omega1_2_2_c * tmp.t_394711
-                    + tmp.t_9660c3 * tmp.t_e231c0
+                tmp.t_79e40d = tmp.omega1_1_2_b * t_933de3 + tmp.omega1_0_2_a * t_08b7be
+                    + tmp.t_ba1e41 * tmp.t_2035f8 + tmp.t_eabbe7 * tmp.t_bca72c
+                    + tmp.omega1_2_2_c * t_394711 + tmp.t_9660c3 * tmp.t_e231c0
                     + tmp.relative_vertical_2_2_c * tmp.t_14d649
                     + tmp.t_f4f2b1 * tmp.t_12552d + tmp.t_130eee * tmp.t_f24761
                     + tmp.relative_vertical_1_2_b * tmp.t_987755
@@ -5873,7 +5681,7 @@ mod __lagrange_robe_kane_exact {
                     + tmp.t_bbd8c7 * tmp.t_f24761
                     + tmp.relative_vertical_0_2_a * tmp.t_122f24;
                 tmp.t_faf7d7 = tmp.t_437a86 * tmp.t_b39de6
-                    + tmp.omega1_1_2_a * tmp.t_12552d + tmp.omega1_1_2_b * tmp.t_12c813
+                    + tmp.omega1_1_2_a * tmp.t_12552d + tmp.omega1_1_2_b * t_12c813
                     + tmp.omega1_0_2_a * tmp.t_b39de6
                     + tmp.t_ba1e41 * tmp.relative_vertical_1
                     + tmp.relative_vertical_1_2_b * tmp.t_269765
@@ -5962,9 +5770,9 @@ mod __lagrange_robe_kane_exact {
                     + tmp._2_c_cos_th1_cos_th2_ * tmp.t_f24761
                     + tmp.t_5a88cf * tmp.relative_vertical_0
                     + tmp.t_b03474 * tmp.relative_vertical_2;
-                tmp.cos_th3_sin_th2_sin_psi3 = tmp.cos_th3_sin_th2 * tmp.sin_psi3;
-                tmp.t_489d47 = tmp.sin_th1_cos_th3_cos_th2 * tmp.cos_psi3;
-                tmp.t_3fc0e4 = tmp.t_489d47 - tmp.cos_th3_sin_th2_sin_psi3;
+                let cos_th3_sin_th2_sin_psi3 = tmp.cos_th3_sin_th2 * tmp.sin_psi3;
+                let t_489d47 = tmp.sin_th1_cos_th3_cos_th2 * tmp.cos_psi3;
+                tmp.t_3fc0e4 = t_489d47 - cos_th3_sin_th2_sin_psi3;
                 tmp.t_56047a = tmp.sin_th3_sin_th2 * tmp.sin_psi3
                     - tmp.sin_th1_sin_th3_cos_th2 * tmp.cos_psi3;
                 tmp.t_f33742 = tmp.t_b13fa6 * tmp.t_b39de6
@@ -6012,8 +5820,8 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_908630 = tmp.relative_vertical_1_b_4 * tmp.t_7f814d
                     + tmp.relative_vertical_0_a_4 * tmp.relative_vertical_1;
                 tmp.t_fd1356 = tmp.cos_psi2_sq * tmp.sin_psi1_omega_orbit;
-                tmp.t_2c5d89 = tmp.t_b58fcb * tmp.sin_psi2_cos_psi3;
-                tmp._2_b_omega_orbit_orbital_1_1_ = tmp._2_b_
+                let t_2c5d89 = tmp.t_b58fcb * tmp.sin_psi2_cos_psi3;
+                let _2_b_omega_orbit_orbital_1_1_ = tmp._2_b_
                     * tmp.omega_orbit_orbital_1_1;
                 tmp.t_470051 = 0.5f64
                     * (tmp.t_433636 * tmp.t_e231c0
@@ -6022,22 +5830,22 @@ mod __lagrange_robe_kane_exact {
                         + tmp.relative_vertical_0_2_a * tmp.t_ee4a6f
                         + tmp.relative_vertical_2_2_c * tmp.t_36c7c3)
                     + 0.5f64
-                        * (tmp._2_b_omega_orbit_orbital_1_1_ * tmp.sin_psi2_sin_psi3
+                        * (_2_b_omega_orbit_orbital_1_1_ * tmp.sin_psi2_sin_psi3
                             + tmp._2_a_ * tmp.cos_psi2_sq_cos_psi3_sq
                                 * tmp.sin_psi1_omega_orbit
                             + tmp._2_b_ * tmp.cos_psi2_sq_sin_psi3_sq
                                 * tmp.sin_psi1_omega_orbit
                             + tmp._2_c_ * tmp.sin_psi1_omega_orbit * tmp.sin_psi2_sq
-                            + tmp.t_2c5d89 * tmp.omega_orbit_orbital_1_0
+                            + t_2c5d89 * tmp.omega_orbit_orbital_1_0
                             + tmp.t_83c5a8 * tmp.t_fd1356)
                     + tmp.t_6517fa
                         * (tmp.t_49e4ce * tmp.t_912f62 + tmp.t_ec4199 * tmp.t_3652af
                             + tmp.t_db1cd9 * tmp.t_2e2c51 + tmp.t_8faa0a * tmp.t_99f823
                             + tmp.t_cc4efa * tmp.t_0fa932 + tmp.t_d12b4f * tmp.t_142cbf);
-                tmp.t_f00af9 = tmp.t_a70456 * tmp.t_64f306;
+                let t_f00af9 = tmp.t_a70456 * tmp.t_64f306;
                 tmp.t_540761 = tmp.cos_psi3_cos_psi2 * tmp.t_64f306;
                 tmp.t_882d5e = tmp.t_45ba07 * tmp._2_p3_;
-                tmp.t_014a3d = tmp.sin_psi3_cos_psi2 * tmp.t_b58fcb;
+                let t_014a3d = tmp.sin_psi3_cos_psi2 * tmp.t_b58fcb;
                 tmp.t_d299d8 = tmp.sin_psi3_cos_psi2 * tmp.t_48bd26;
                 tmp._2_a_cos_psi3_cos_psi2_ = tmp._2_a_ * tmp.cos_psi3_cos_psi2;
                 tmp.t_e93c5c = 0.5f64
@@ -6050,12 +5858,12 @@ mod __lagrange_robe_kane_exact {
                         * (tmp._2_a_cos_psi3_cos_psi2_ * tmp.omega_orbit_orbital_1_1
                             + tmp.t_d299d8 * tmp.t_bdc324
                             + tmp.t_228c5a * tmp.omega_orbit_orbital_1_1
-                            + tmp.t_014a3d * tmp.omega_orbit_orbital_1_0)
+                            + t_014a3d * tmp.omega_orbit_orbital_1_0)
                     + tmp.t_6517fa
                         * (tmp.t_cc4efa * tmp.t_95d4bd + tmp.t_ec4199 * tmp.t_d618d3
                             + tmp.sin_psi3_cos_psi2_2_p3 * tmp.t_ba0cdc
                             + tmp.t_882d5e * tmp.t_bdc324 + tmp.t_540761 * tmp.t_0b6424
-                            + tmp.t_f00af9 * tmp.omega_orbit_orbital_1_1);
+                            + t_f00af9 * tmp.omega_orbit_orbital_1_1);
                 tmp.t_474099 = tmp.sin_psi2 * tmp.t_83c5a8;
                 tmp.t_4a2d7d = 0.5f64
                     * (tmp.relative_vertical_1_2_b * tmp.t_423c3f
@@ -6088,29 +5896,28 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_3eb768 = tmp.t_ddf01c - tmp.relative_2_1_sin_psi2;
                 tmp.t_7730d8 = tmp.rho_rate_1 * tmp.t_64f306;
                 tmp.rho_rate_0_2_p3 = tmp.rho_rate_0 * tmp._2_p3_;
-                tmp.t_c54552 = tmp.t_3c07cc * tmp._2_b_;
-                tmp.t_682fcd = tmp.sin_th2 * tmp.sin_psi2_sin_psi3
+                let t_c54552 = tmp.t_3c07cc * tmp._2_b_;
+                let t_682fcd = tmp.sin_th2 * tmp.sin_psi2_sin_psi3
                     - tmp.sin_th1_cos_th2 * tmp.sin_psi2_cos_psi3;
-                tmp.t_08599f = tmp.relative_1_0 * tmp.sin_psi2_cos_psi3
+                let t_08599f = tmp.relative_1_0 * tmp.sin_psi2_cos_psi3
                     + tmp.cos_th3_cos_th2 * tmp.sin_psi2_sin_psi3;
-                tmp.t_174562 = tmp.relative_1_1 * tmp.sin_psi2_cos_psi3
+                let t_174562 = tmp.relative_1_1 * tmp.sin_psi2_cos_psi3
                     - tmp.sin_th3_cos_th2 * tmp.sin_psi2_sin_psi3;
                 tmp.t_007981 = 0.5f64
                     * (tmp.t_4f5854 * tmp.t_e231c0 + tmp.t_0d1a6f * tmp.t_2035f8
-                        + tmp.omega1_1_2_b * tmp.t_174562
-                        + tmp.omega1_0_2_a * tmp.t_08599f + tmp.t_11a2ab * tmp.t_43740d
-                        + tmp.omega1_2_2_c * tmp.t_682fcd + tmp.t_f4f2b1 * tmp.t_5c7fec
-                        + tmp.t_130eee * tmp.t_4df30b
+                        + tmp.omega1_1_2_b * t_174562 + tmp.omega1_0_2_a * t_08599f
+                        + tmp.t_11a2ab * tmp.t_43740d + tmp.omega1_2_2_c * t_682fcd
+                        + tmp.t_f4f2b1 * tmp.t_5c7fec + tmp.t_130eee * tmp.t_4df30b
                         + tmp.relative_vertical_1_2_b * tmp.t_add028
                         + tmp.t_818c8e * tmp.t_2b7e30
                         + tmp.relative_vertical_0_2_a * tmp.t_2f0d5b
                         + tmp.relative_vertical_2_2_c * tmp.t_ef2b0b)
                     + 0.5f64
-                        * (tmp.t_c54552 * tmp.sin_psi2_sin_psi3
+                        * (t_c54552 * tmp.sin_psi2_sin_psi3
                             + tmp.omega_1_2_b * tmp.sin_psi2_cos_psi3
                             + tmp.omega_0_2_a * tmp.sin_psi2_sin_psi3
                             + tmp._2_a_cos_psi3_cos_psi2_ * tmp.t_674b33
-                            + tmp.t_2c5d89 * tmp.omega_1 + tmp.t_014a3d * tmp.t_6b24c0
+                            + t_2c5d89 * tmp.omega_1 + t_014a3d * tmp.t_6b24c0
                             + tmp.t_d299d8 * tmp.t_7e95e0 + tmp.t_228c5a * tmp.t_674b33)
                     + tmp.t_6517fa
                         * (tmp.t_22662b * tmp.t_3652af
@@ -6122,11 +5929,11 @@ mod __lagrange_robe_kane_exact {
                             + tmp.sin_psi3_cos_psi2_2_p3 * tmp.t_907435
                             + tmp.t_882d5e * tmp.t_7e95e0 + tmp.t_540761 * tmp.t_ece3d8
                             + tmp.t_7730d8 * tmp.sin_psi2_sin_psi3
-                            + tmp.t_3fec89 * tmp.t_2e2c51 + tmp.t_f00af9 * tmp.t_674b33);
+                            + tmp.t_3fec89 * tmp.t_2e2c51 + t_f00af9 * tmp.t_674b33);
                 tmp.t_e0a597 = 2f64 * tmp.t_f22e81;
                 tmp.t_d8808b = tmp.cos_psi1 * tmp.t_83c5a8;
-                tmp.t_5df35b = tmp.t_48bd26 * tmp.cos_psi2_sq_sin_psi3_sq;
-                tmp.t_6d3a88 = tmp.t_b58fcb * tmp.cos_psi2_sq_cos_psi3_sq;
+                let t_5df35b = tmp.t_48bd26 * tmp.cos_psi2_sq_sin_psi3_sq;
+                let t_6d3a88 = tmp.t_b58fcb * tmp.cos_psi2_sq_cos_psi3_sq;
                 tmp.orbital_2_1_2_b = tmp.orbital_2_1 * tmp._2_b_;
                 tmp.t_6c3c88 = 0.5f64
                     * (tmp.t_97755c * tmp.t_e231c0
@@ -6138,16 +5945,16 @@ mod __lagrange_robe_kane_exact {
                     + 0.5f64
                         * (tmp.orbital_2_1_2_b * tmp.sin_psi2_sin_psi3
                             + tmp._2_c_cos_psi2_sq_ * tmp.cos_psi1
-                            + tmp.t_6d3a88 * tmp.cos_psi1 + tmp.t_5df35b * tmp.cos_psi1
+                            + t_6d3a88 * tmp.cos_psi1 + t_5df35b * tmp.cos_psi1
                             + tmp.t_d8808b * tmp.sin_psi2_sq
-                            + tmp.t_2c5d89 * tmp.orbital_2_0)
+                            + t_2c5d89 * tmp.orbital_2_0)
                     + tmp.t_6517fa
                         * (tmp.t_e0a597 * tmp.t_912f62 + tmp.t_000335 * tmp.t_3652af
                             + tmp.t_8faa0a * tmp.t_63ba74 + tmp.t_cc4efa * tmp.t_e73a1a
                             + tmp.t_d12b4f * tmp.t_5be251 + tmp.t_729483 * tmp.t_2e2c51);
-                tmp.t_5ce853 = tmp.sin_psi1_omega_orbit * tmp.t_d299d8;
+                let t_5ce853 = tmp.sin_psi1_omega_orbit * tmp.t_d299d8;
                 tmp.omega_2_2_c = tmp.omega_2 * tmp._2_c_;
-                tmp.t_0203c0 = tmp.t_6b24c0 * tmp._2_a_;
+                let t_0203c0 = tmp.t_6b24c0 * tmp._2_a_;
                 tmp.t_0bebca = tmp.t_6517fa
                     * (tmp._2_rho_rate_0_ * tmp.t_99f823
                         + tmp._2_rho_rate_2_ * tmp.t_0fa932 + tmp.t_ec4199 * tmp.t_6bd0b4
@@ -6162,10 +5969,9 @@ mod __lagrange_robe_kane_exact {
                         + 0.5f64
                             * (tmp._2_a_cos_psi3_cos_psi2_ * tmp.omega_0
                                 * tmp.sin_psi1_omega_orbit
-                                + tmp.t_0203c0 * tmp.omega_orbit_orbital_1_0
-                                + tmp._2_b_omega_orbit_orbital_1_1_ * tmp.t_674b33
-                                + tmp.omega_2_2_c * tmp.t_9d1aa2
-                                + tmp.t_5ce853 * tmp.omega_1
+                                + t_0203c0 * tmp.omega_orbit_orbital_1_0
+                                + _2_b_omega_orbit_orbital_1_1_ * tmp.t_674b33
+                                + tmp.omega_2_2_c * tmp.t_9d1aa2 + t_5ce853 * tmp.omega_1
                                 + tmp.t_83c5a8 * tmp.t_b9510b * tmp.t_967152));
                 tmp.t_8ca237 = p1_ddot * tmp.t_fca410;
                 tmp.t_0f06ee = 0.5f64
@@ -6187,13 +5993,13 @@ mod __lagrange_robe_kane_exact {
                         * (tmp._2_p1_ * tmp.t_2e2c51 + tmp.t_0f1283 * tmp.t_912f62);
                 tmp.t_0e9950 = tmp.sin_psi3 * tmp.t_64f306;
                 tmp.cos_psi3_2_p3 = tmp.cos_psi3 * tmp._2_p3_;
-                tmp.t_790bd5 = tmp.cos_psi3 * tmp.t_b58fcb;
+                let t_790bd5 = tmp.cos_psi3 * tmp.t_b58fcb;
                 tmp.t_b291bf = 0.5f64
                     * (tmp.t_b13fa6 * tmp.t_e231c0 + tmp.t_d3e971 * tmp.t_2035f8
                         + tmp.t_0f27f5 * tmp.t_43740d)
                     + 0.5f64
                         * (tmp.cos_psi3_2_b * tmp.sin_psi2_sin_psi3
-                            + tmp.t_790bd5 * tmp.sin_psi2_sin_psi3)
+                            + t_790bd5 * tmp.sin_psi2_sin_psi3)
                     + tmp.t_6517fa
                         * (tmp.t_d5f5d9 * tmp.t_3652af + tmp.cos_psi3_2_p3 * tmp.t_912f62
                             + tmp.t_0e9950 * tmp.t_2e2c51);
@@ -6216,13 +6022,12 @@ mod __lagrange_robe_kane_exact {
                         * (tmp._2_a_cos_psi3_cos_psi2_ * tmp.orbital_2_1
                             + tmp.t_d299d8 * tmp.t_253c35
                             + tmp.t_228c5a * tmp.orbital_2_1
-                            + tmp.t_014a3d * tmp.orbital_2_0)
+                            + t_014a3d * tmp.orbital_2_0)
                     + tmp.t_6517fa
                         * (tmp.t_cc4efa * tmp.t_b71e9d + tmp.t_000335 * tmp.t_d618d3
                             + tmp.t_882d5e * tmp.t_253c35
                             + tmp.sin_psi3_cos_psi2_2_p3 * tmp.t_eeb209
-                            + tmp.t_540761 * tmp.t_f22e81
-                            + tmp.t_f00af9 * tmp.orbital_2_1);
+                            + tmp.t_540761 * tmp.t_f22e81 + t_f00af9 * tmp.orbital_2_1);
                 tmp.t_899d3a = tmp.t_6517fa
                     * (tmp.t_ec4199 * tmp.t_5b1ebe + tmp.rho_rate_0_2_p3 * tmp.t_bdc324
                         + tmp._2_rho_rate_2_ * tmp.t_95d4bd + tmp.t_500cd3 * tmp.t_0b6424
@@ -6235,11 +6040,11 @@ mod __lagrange_robe_kane_exact {
                             + tmp.t_bbd8c7 * tmp.t_3c7b33
                             + tmp.omega1_2_2_c * tmp.t_716e17)
                         + 0.5f64
-                            * (tmp.t_c54552 * tmp.omega_orbit_orbital_1_1
+                            * (t_c54552 * tmp.omega_orbit_orbital_1_1
                                 + tmp.omega_1_2_b * tmp.t_bdc324
                                 + tmp._2_a_ * tmp.omega_1 * tmp.omega_orbit_orbital_1_0
                                 + tmp.omega_0_2_a * tmp.omega_orbit_orbital_1_1));
-                tmp.p3_4 = p3 * 4f64;
+                let p3_4 = p3 * 4f64;
                 tmp.t_1e7805 = 0.5f64
                     * (tmp.relative_vertical_1_b_4 * tmp.t_2b7e30
                         + tmp.relative_vertical_0_a_4 * tmp.t_5c7fec
@@ -6247,7 +6052,7 @@ mod __lagrange_robe_kane_exact {
                     + 0.5f64 * (tmp.b_4 * tmp.t_e69cd5 + tmp.t_c13acd * tmp.t_e69cd5)
                     + tmp.t_6517fa
                         * (tmp.t_a5eb16 * tmp.t_d618d3
-                            + tmp.p3_4 * tmp.sin_psi3_cos_psi2 * tmp.t_a70456
+                            + p3_4 * tmp.sin_psi3_cos_psi2 * tmp.t_a70456
                             + tmp.t_c2d5f3 * tmp.cos_psi3_cos_psi2_p3);
                 tmp.t_1e4015 = 0.5f64
                     * (tmp.relative_2_0_2_a * tmp.t_5c7fec
@@ -6257,11 +6062,11 @@ mod __lagrange_robe_kane_exact {
                         * (tmp._2_p3_ * tmp.cos_psi3_cos_psi2_rho_1
                             + tmp._2_p3_ * tmp.sin_psi3_cos_psi2_p1);
                 tmp.t_1c0f77 = tmp.cos_psi3 * tmp.t_64f306;
-                tmp.cos_psi2_sin_psi3_sq = tmp.cos_psi2 * tmp.sin_psi3_sq;
-                tmp.t_accd94 = -(2f64 * tmp.p3_sq);
-                tmp.cos_psi2_cos_psi3_sq = tmp.cos_psi2 * tmp.cos_psi3_sq;
-                tmp.cos_th3_cos_th2_cos_psi3 = tmp.cos_th3_cos_th2 * tmp.cos_psi3;
-                tmp.t_49ad43 = tmp.cos_th3_cos_th2_cos_psi3
+                let cos_psi2_sin_psi3_sq = tmp.cos_psi2 * tmp.sin_psi3_sq;
+                let t_accd94 = -(2f64 * tmp.p3_sq);
+                let cos_psi2_cos_psi3_sq = tmp.cos_psi2 * tmp.cos_psi3_sq;
+                let cos_th3_cos_th2_cos_psi3 = tmp.cos_th3_cos_th2 * tmp.cos_psi3;
+                tmp.t_49ad43 = cos_th3_cos_th2_cos_psi3
                     - tmp.relative_1_0 * tmp.sin_psi3;
                 tmp.t_1a59a0 = -tmp.relative_1_1 * tmp.sin_psi3
                     - tmp.sin_th3_cos_th2 * tmp.cos_psi3;
@@ -6273,38 +6078,37 @@ mod __lagrange_robe_kane_exact {
                         + tmp.relative_vertical_2_2_c * tmp.t_e9f42a
                         + tmp.t_0f27f5 * tmp.t_4df30b)
                     + 0.5f64
-                        * (tmp._2_a_ * tmp.cos_psi2_cos_psi3_sq
-                            + tmp._2_b_ * tmp.cos_psi2_sin_psi3_sq
-                            + tmp.t_48bd26 * tmp.cos_psi2_cos_psi3_sq
-                            + tmp.t_b58fcb * tmp.cos_psi2_sin_psi3_sq)
+                        * (tmp._2_a_ * cos_psi2_cos_psi3_sq
+                            + tmp._2_b_ * cos_psi2_sin_psi3_sq
+                            + tmp.t_48bd26 * cos_psi2_cos_psi3_sq
+                            + tmp.t_b58fcb * cos_psi2_sin_psi3_sq)
                     + tmp.t_6517fa
                         * (tmp.t_d5f5d9 * tmp.t_d618d3 + tmp.t_cc4efa * tmp.t_b070ae
                             + tmp.t_0e9950 * tmp.t_45ba07
-                            + tmp.t_accd94 * tmp.cos_psi2_cos_psi3_sq
-                            + tmp.t_accd94 * tmp.cos_psi2_sin_psi3_sq
+                            + t_accd94 * cos_psi2_cos_psi3_sq
+                            + t_accd94 * cos_psi2_sin_psi3_sq
                             + tmp.t_1c0f77 * tmp.t_a70456);
                 tmp.t_dd0561 = tmp.sin_psi3 * tmp.t_c4d06a;
                 tmp.t_fe0ab3 = m * tmp.t_23cd26;
-                tmp.t_017352 = -(2f64 * tmp.t_23cd26);
+                let t_017352 = -(2f64 * tmp.t_23cd26);
                 tmp.t_1761a3 = tmp._2_rho_rate_2_ * tmp.sin_psi3
                     + tmp.t_1c0f77 * tmp.omega_2;
                 tmp.t_c7a285 = tmp.t_1761a3 + tmp.t_498586 * tmp.t_5b1ebe
-                    + tmp.t_017352 * tmp.t_3c07cc + tmp.t_480bb8 * tmp.t_b070ae;
+                    + t_017352 * tmp.t_3c07cc + tmp.t_480bb8 * tmp.t_b070ae;
                 tmp.t_f40ec4 = tmp.sin_psi3_cos_psi2_2_p3 * tmp.sin_psi1_omega_orbit
                     + tmp.t_498586 * tmp.t_1346f7
-                    + tmp.t_017352 * tmp.omega_orbit_orbital_1_1;
+                    + t_017352 * tmp.omega_orbit_orbital_1_1;
                 tmp.t_9fff2b = -tmp.t_9ec98c * 1.5f64;
                 tmp.t_2c0d80 = 1.5f64 * tmp.t_48f028;
                 tmp.t_313359 = 3f64 * tmp.t_387534;
                 tmp.t_2e5211 = 3f64 * tmp.t_671f58;
                 tmp.t_8c1bd2 = tmp.t_480bb8 * tmp.sin_psi3 + tmp.t_498586 * tmp.omega_0;
-                tmp.t_667dad = tmp.t_498586 * tmp.t_6bd0b4 + tmp.t_017352 * tmp.t_674b33
+                tmp.t_667dad = tmp.t_498586 * tmp.t_6bd0b4 + t_017352 * tmp.t_674b33
                     + tmp.t_0e9950 * tmp.t_967152;
                 tmp.m_p1_dot = m * p1_dot;
                 tmp.cos_psi3_omega_1 = tmp.cos_psi3 * tmp.omega_1;
                 tmp.sin_psi3_omega_2 = tmp.sin_psi3 * tmp.omega_2;
-                tmp.t_973790 = tmp.t_498586 * tmp.t_64d2b8
-                    + tmp.t_017352 * tmp.orbital_2_1
+                tmp.t_973790 = tmp.t_498586 * tmp.t_64d2b8 + t_017352 * tmp.orbital_2_1
                     + tmp.t_64f306 * tmp.cos_psi1_sin_psi3_cos_psi2;
                 tmp.t_95d2a2 = tmp.cos_psi3 * tmp.t_c4d06a;
                 tmp.sin_psi3_2_p3 = tmp.sin_psi3 * tmp._2_p3_;
@@ -6325,8 +6129,8 @@ mod __lagrange_robe_kane_exact {
                 tmp.cos_psi3_omega_2 = tmp.cos_psi3 * tmp.omega_2;
                 tmp.t_488629 = tmp.sin_psi3_2_p3 * tmp.omega_1
                     + tmp.cos_psi3_2_p3 * tmp.omega_0
-                    + tmp.p3_4 * tmp.t_3c07cc * tmp.cos_psi3
-                    + tmp.t_efb465 * tmp.rho_rate_0 + tmp.t_498586 * tmp.rho_rate_1;
+                    + p3_4 * tmp.t_3c07cc * tmp.cos_psi3 + tmp.t_efb465 * tmp.rho_rate_0
+                    + tmp.t_498586 * tmp.rho_rate_1;
                 tmp.t_658d65 = 2f64 * tmp.t_ece3d8 * tmp.cos_psi3
                     + tmp.sin_psi3_2_p3 * tmp.t_6b24c0 + tmp.cos_psi3_2_p3 * tmp.t_674b33
                     + tmp.t_efb465 * tmp.t_907435;
@@ -6338,11 +6142,11 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_19c374 = tmp.t_e0a597 * tmp.cos_psi3
                     + tmp.cos_psi3_2_p3 * tmp.orbital_2_1
                     + tmp.sin_psi3_2_p3 * tmp.orbital_2_0 + tmp.t_efb465 * tmp.t_eeb209;
-                tmp.t_2df450 = tmp.p3_4 * tmp.cos_psi3_sq + tmp.p3_4 * tmp.sin_psi3_sq;
+                tmp.t_2df450 = p3_4 * tmp.cos_psi3_sq + p3_4 * tmp.sin_psi3_sq;
                 tmp.t_573ebc = tmp.t_0f1283 * tmp.cos_psi3 + tmp.t_efb465 * p1;
                 tmp.t_221d33 = tmp.sin_psi3 * tmp.t_48bd26;
-                tmp.t_178783 = tmp.t_af46f4 * tmp.cos_psi3_2_b;
-                tmp.t_e2d56e = tmp.t_178783 * tmp.t_f9dd69 + tmp.t_0d1a6f * tmp.t_d5f158
+                let t_178783 = tmp.t_af46f4 * tmp.cos_psi3_2_b;
+                tmp.t_e2d56e = t_178783 * tmp.t_f9dd69 + tmp.t_0d1a6f * tmp.t_d5f158
                     + tmp.t_cb1a8a * tmp.t_1a59a0 + tmp.t_09156b * tmp.t_49ad43
                     + tmp.omega1_2_2_c * tmp.cos_th1_cos_th2 * tmp.sin_psi3
                     + tmp.t_b13fa6 * tmp.t_36d681 + tmp.t_d3e971 * tmp.t_4d05d6
@@ -6350,13 +6154,13 @@ mod __lagrange_robe_kane_exact {
                     + tmp.t_e32ab0 * tmp.t_b0c8d8 * tmp.sin_psi3
                     + tmp.t_8d4704 * tmp.t_3c7b33 + tmp.t_ccd652 * tmp.t_52135d;
                 tmp.t_78f77f = tmp.t_b13fa6 * tmp.t_5ab8a4 + tmp.t_f4f2b1 * tmp.t_d5f158
-                    + tmp.t_178783 * tmp.t_3ee5c3 + tmp.t_d3e971 * tmp.t_fea8ce
+                    + t_178783 * tmp.t_3ee5c3 + tmp.t_d3e971 * tmp.t_fea8ce
                     + tmp.t_0f27f5 * tmp.t_185f6f + tmp.t_8d4704 * tmp.t_5f823c;
-                tmp.t_5b8a08 = tmp.t_b13fa6 * tmp.t_0cdc91 + tmp.t_178783 * tmp.t_ed7ffc
+                tmp.t_5b8a08 = tmp.t_b13fa6 * tmp.t_0cdc91 + t_178783 * tmp.t_ed7ffc
                     + tmp.t_d3e971 * tmp.t_da928b + tmp.t_e71517 * tmp.t_d5f158
                     + tmp.t_0f27f5 * tmp.t_ed9852 + tmp.t_8d4704 * tmp.t_19d3ba;
                 tmp.t_39d8e2 = tmp.t_cb1a8a * tmp.t_04c41d + tmp.t_d3e971 * tmp.t_7d25fb
-                    + tmp.t_178783 * tmp.t_7ce5bf + tmp.omega1_1_2_a * tmp.t_d5f158
+                    + t_178783 * tmp.t_7ce5bf + tmp.omega1_1_2_a * tmp.t_d5f158
                     + tmp.omega1_1_2_b * tmp.cos_psi3 * tmp.relative_2_0
                     + tmp.t_09156b * tmp.t_751116 + tmp.omega1_0_2_a * tmp.t_ff343f
                     + tmp.t_b13fa6 * tmp.t_c2bf5b;
@@ -6366,14 +6170,14 @@ mod __lagrange_robe_kane_exact {
                     + tmp.t_d3e971 * tmp.t_529b2a + tmp.t_0f27f5 * tmp.t_323661
                     + tmp.t_ba1e41 * tmp.t_d5f158
                     + tmp.omega1_2_2_c * tmp.cos_th1_sin_th2 * tmp.cos_psi3
-                    + tmp.t_178783 * tmp.t_90ce08 + tmp.t_b13fa6 * tmp.t_2832e6
+                    + t_178783 * tmp.t_90ce08 + tmp.t_b13fa6 * tmp.t_2832e6
                     + tmp.t_d32b45 * tmp.t_3365f4
                     + tmp.t_11563a * tmp.cos_th1 * tmp.cos_psi3
                     + tmp.t_8d4704 * tmp.t_bca72c;
                 tmp.t_e7a2c6 = -c * 4f64;
                 tmp.t_8653c4 = tmp.t_a29945 * tmp.t_e7a2c6;
                 tmp.t_04013c = tmp.cos_psi3 * tmp.t_2d1574;
-                tmp.t_c6f1a4 = tmp.t_b13fa6 * tmp.t_048c52 + tmp.t_178783 * tmp.t_fc9517
+                tmp.t_c6f1a4 = tmp.t_b13fa6 * tmp.t_048c52 + t_178783 * tmp.t_fc9517
                     + tmp.t_d3e971 * tmp.t_1113c9 + tmp.t_6c7210 * tmp.t_d5f158
                     + tmp.t_0f27f5 * tmp.t_c11787 + tmp.t_8d4704 * tmp.t_89d482;
                 tmp.cos_th2_sq_cos_th1_sq = tmp.cos_th2_sq * tmp.cos_th1_sq;
@@ -6383,9 +6187,9 @@ mod __lagrange_robe_kane_exact {
                     + tmp.relative_2_0_2_a * tmp.t_d5f158
                     + tmp.t_83c5a8 * tmp.cos_th2_sq_cos_th1_sq * tmp.cos_psi3
                     + tmp.t_ace6a4 * tmp.t_52135d;
-                tmp.t_63709f = tmp.t_2855ae * tmp.a_4;
-                tmp.t_1ea750 = tmp.t_751116 * tmp.b_4;
-                tmp.t_7b349a = tmp.t_1ea750 * tmp.t_ff343f + tmp.t_63709f * tmp.t_d5f158
+                let t_63709f = tmp.t_2855ae * tmp.a_4;
+                let t_1ea750 = tmp.t_751116 * tmp.b_4;
+                tmp.t_7b349a = t_1ea750 * tmp.t_ff343f + t_63709f * tmp.t_d5f158
                     + tmp.t_e7a2c6 * tmp.cos_psi3_cos_th1_cos_th2 * tmp.t_52135d;
                 tmp.t_0f8bb9 = tmp.t_4f5854 * tmp.t_56047a + tmp.t_0d1a6f * tmp.t_3fc0e4
                     + tmp.t_d3e971 * tmp.t_aa4233 + tmp.t_0f27f5 * tmp.t_27dd3b
@@ -6409,7 +6213,7 @@ mod __lagrange_robe_kane_exact {
                     + tmp.t_0f27f5 * tmp.t_1b9d72 + tmp.t_bbd8c7 * tmp.t_3365f4;
                 tmp.t_01de5d = tmp.t_437a86 * tmp.t_56047a
                     + tmp.omega1_1_2_a * tmp.t_3fc0e4
-                    + tmp.omega1_1_2_b * (tmp.cos_th3_sin_th2_sin_psi3 - tmp.t_489d47)
+                    + tmp.omega1_1_2_b * (cos_th3_sin_th2_sin_psi3 - t_489d47)
                     + tmp.omega1_0_2_a * tmp.t_56047a + tmp.t_ba1e41 * tmp.t_751116
                     + tmp.t_b13fa6 * tmp.t_269765 + tmp.t_9660c3 * tmp.t_04c41d
                     + tmp.t_d3e971 * tmp.t_90ce08;
@@ -6423,14 +6227,14 @@ mod __lagrange_robe_kane_exact {
                     + tmp.relative_2_0_2_a * tmp.t_3fc0e4
                     + tmp._2_c_cos_th1_cos_th2_ * tmp.t_3365f4
                     + tmp.t_5a88cf * tmp.t_2855ae + tmp.t_b03474 * tmp.t_52135d;
-                tmp.t_57ecfe = tmp.t_52135d * tmp.c_4;
-                tmp.t_5c0e19 = tmp.t_1ea750 * tmp.t_56047a + tmp.t_63709f * tmp.t_3fc0e4
-                    + tmp.t_57ecfe * tmp.t_3365f4;
+                let t_57ecfe = tmp.t_52135d * tmp.c_4;
+                tmp.t_5c0e19 = t_1ea750 * tmp.t_56047a + t_63709f * tmp.t_3fc0e4
+                    + t_57ecfe * tmp.t_3365f4;
                 tmp.t_9d73cb = tmp.t_b13fa6 * tmp.t_487289 + tmp.t_4f5854 * tmp.t_04c41d
                     + tmp.t_d3e971 * tmp.t_f9dd69 + tmp.t_0d1a6f * tmp.t_751116
                     + tmp.t_437a86 * tmp.t_1a59a0
                     + tmp.omega1_1_2_b
-                        * (-tmp.t_c528ad * tmp.sin_psi3 - tmp.cos_th3_cos_th2_cos_psi3)
+                        * (-tmp.t_c528ad * tmp.sin_psi3 - cos_th3_cos_th2_cos_psi3)
                     + tmp.omega1_1_2_a * tmp.t_49ad43 + tmp.omega1_0_2_a * tmp.t_1a59a0;
                 tmp.t_0d99d2 = tmp.t_b13fa6 * tmp.t_95b904 + tmp.t_818c8e * tmp.t_04c41d
                     + tmp.t_f4f2b1 * tmp.t_751116 + tmp.t_d3e971 * tmp.t_3ee5c3;
@@ -6441,13 +6245,12 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_6b0377 = tmp.relative_2_1_2_b * tmp.t_04c41d
                     + tmp.t_b13fa6 * tmp.t_b0c8d8 + tmp.relative_2_0_2_a * tmp.t_751116
                     + tmp.t_d3e971 * tmp.relative_2_1;
-                tmp.t_d4d551 = tmp.t_1ea750 * tmp.t_04c41d + tmp.t_63709f * tmp.t_751116;
-                tmp.cos_psi3_2_a = tmp.cos_psi3 * tmp._2_a_;
+                tmp.t_d4d551 = t_1ea750 * tmp.t_04c41d + t_63709f * tmp.t_751116;
+                let cos_psi3_2_a = tmp.cos_psi3 * tmp._2_a_;
                 tmp.t_397203 = 0.5f64
                     * (tmp.t_b13fa6 * tmp.t_57ce83 + tmp.t_d3e971 * tmp.t_ee4a6f
                         + tmp.t_0f27f5 * tmp.t_36c7c3)
-                    + 0.5f64
-                        * (tmp.cos_psi3_2_a * tmp.t_6265f9 + tmp.t_5ce853 * tmp.cos_psi3)
+                    + 0.5f64 * (cos_psi3_2_a * tmp.t_6265f9 + t_5ce853 * tmp.cos_psi3)
                     + tmp.t_6517fa
                         * (tmp.t_d5f5d9 * tmp.t_0fa932 + tmp.cos_psi3_2_p3 * tmp.t_99f823
                             + tmp.t_0e9950 * tmp.t_142cbf);
@@ -6462,7 +6265,7 @@ mod __lagrange_robe_kane_exact {
                     + 0.5f64
                         * (tmp.cos_psi3_2_b * tmp.t_bdc324
                             + tmp.sin_psi3_2_a * tmp.omega_orbit_orbital_1_1
-                            + tmp.cos_psi3_2_a * tmp.omega_orbit_orbital_1_0
+                            + cos_psi3_2_a * tmp.omega_orbit_orbital_1_0
                             + tmp.t_221d33 * tmp.omega_orbit_orbital_1_1)
                     + tmp.t_6517fa
                         * (tmp.t_d5f5d9 * tmp.t_95d4bd + tmp.t_ec4199 * tmp.t_b070ae
@@ -6489,15 +6292,14 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_bf560e = tmp.inv_radius_b * tmp.t_ed3f1d;
                 tmp.t_1de323 = tmp.t_d4792e * tmp.cos_psi3_cos_psi2_p1
                     + tmp.t_bf560e * tmp.sin_psi3_cos_psi2;
-                tmp.t_88b450 = tmp.t_6d3a88 + tmp.t_5df35b;
+                tmp.t_88b450 = t_6d3a88 + t_5df35b;
                 tmp.t_7ea5e1 = -(5f64 * tmp.t_db09b5) + 1f64;
                 tmp.t_c9bad9 = 0.5f64
                     * (tmp.t_f4f2b1 * tmp.t_49ad43 + tmp.t_130eee * tmp.t_e9f42a
                         + tmp.t_b13fa6 * tmp.t_add028 + tmp.t_818c8e * tmp.t_1a59a0
                         + tmp.t_d3e971 * tmp.t_2f0d5b + tmp.t_0f27f5 * tmp.t_ef2b0b)
                     + 0.5f64
-                        * (tmp.cos_psi3_2_a * tmp.t_6b24c0
-                            + tmp.cos_psi3_2_b * tmp.t_7e95e0
+                        * (cos_psi3_2_a * tmp.t_6b24c0 + tmp.cos_psi3_2_b * tmp.t_7e95e0
                             + tmp.sin_psi3_2_a * tmp.t_674b33
                             + tmp.t_221d33 * tmp.t_674b33)
                     + tmp.t_6517fa
@@ -6510,7 +6312,7 @@ mod __lagrange_robe_kane_exact {
                         + tmp.t_0f27f5 * tmp.t_4373d7)
                     + 0.5f64
                         * (tmp.cos_psi3_2_b * tmp.cos_psi1_sin_psi3_cos_psi2
-                            + tmp.t_790bd5 * tmp.cos_psi1_sin_psi3_cos_psi2)
+                            + t_790bd5 * tmp.cos_psi1_sin_psi3_cos_psi2)
                     + tmp.t_6517fa
                         * (tmp.t_d5f5d9 * tmp.t_e73a1a + tmp.cos_psi3_2_p3 * tmp.t_63ba74
                             + tmp.t_0e9950 * tmp.t_5be251);
@@ -6521,27 +6323,27 @@ mod __lagrange_robe_kane_exact {
                     + 0.5f64
                         * (tmp.cos_psi3_2_b * tmp.t_253c35
                             + tmp.sin_psi3_2_a * tmp.orbital_2_1
-                            + tmp.cos_psi3_2_a * tmp.orbital_2_0
+                            + cos_psi3_2_a * tmp.orbital_2_0
                             + tmp.t_221d33 * tmp.orbital_2_1)
                     + tmp.t_6517fa
                         * (tmp.t_d5f5d9 * tmp.t_b71e9d + tmp.t_000335 * tmp.t_b070ae
                             + tmp.cos_psi3_2_p3_sq * tmp.t_253c35
                             + tmp.sin_psi3_2_p3_sq * tmp.orbital_2_1
                             + tmp.t_0e9950 * tmp.t_f22e81 + tmp.t_1c0f77 * tmp.t_eeb209);
-                tmp.t_2e484d = tmp.t_3852fe * tmp.rho_1_sin_psi2_cos_psi3
+                let t_2e484d = tmp.t_3852fe * tmp.rho_1_sin_psi2_cos_psi3
                     + tmp.t_3852fe * tmp.p1_sin_psi2_sin_psi3;
-                tmp.t_ee513a = tmp.t_f1262b * tmp.t_174562 + tmp.t_4ee30d * tmp.t_08599f
-                    + tmp.t_9421b8 * tmp.t_682fcd;
+                let t_ee513a = tmp.t_f1262b * t_174562 + tmp.t_4ee30d * t_08599f
+                    + tmp.t_9421b8 * t_682fcd;
                 tmp.t_a46752 = -(5f64 * tmp.t_a01c08);
                 tmp.t_41da97 = -(5f64 * tmp.t_59fee6);
-                tmp.t_e16599 = tmp.sin_psi3_cos_psi2 * tmp.sin_psi2_cos_psi3;
+                let t_e16599 = tmp.sin_psi3_cos_psi2 * tmp.sin_psi2_cos_psi3;
                 tmp.t_1807ae = 0.5f64
                     * (tmp.t_818c8e * tmp.t_f9dd69 + tmp.t_f4f2b1 * tmp.t_d6bf93
                         + tmp.omega1_1_2_b * tmp.t_add028
                         + tmp.omega1_0_2_a * tmp.t_2f0d5b + tmp.t_130eee * tmp.t_3c7b33
                         + tmp.omega1_2_2_c * tmp.t_ef2b0b)
                     + 0.5f64
-                        * (tmp.t_c54552 * tmp.t_674b33 + tmp.t_0203c0 * tmp.omega_1
+                        * (t_c54552 * tmp.t_674b33 + t_0203c0 * tmp.omega_1
                             + tmp.omega_1_2_b * tmp.t_7e95e0
                             + tmp.omega_0_2_a * tmp.t_674b33)
                     + (tmp.t_6517fa
@@ -6550,33 +6352,33 @@ mod __lagrange_robe_kane_exact {
                             + tmp._2_rho_rate_2_ * tmp.t_38e0f6
                             + tmp.t_500cd3 * tmp.t_ece3d8 + tmp.t_7730d8 * tmp.t_674b33
                             + tmp.t_3fec89 * tmp.t_907435)
-                        - (tmp.t_6d036f * tmp.t_ee513a
+                        - (tmp.t_6d036f * t_ee513a
                             + tmp.t_780f78
                                 * (tmp.t_aff657
-                                    * (tmp.relative_vertical_1_2_b * tmp.t_174562
+                                    * (tmp.relative_vertical_1_2_b * t_174562
                                         + tmp._2_b_ * tmp.t_e231c0 * tmp.t_2b7e30
-                                        + tmp.relative_vertical_0_2_a * tmp.t_08599f
+                                        + tmp.relative_vertical_0_2_a * t_08599f
                                         + tmp._2_a_ * tmp.t_2035f8 * tmp.t_5c7fec
                                         + tmp.t_eabbe7 * tmp.t_4df30b
-                                        + tmp.relative_vertical_2_2_c * tmp.t_682fcd)
+                                        + tmp.relative_vertical_2_2_c * t_682fcd)
                                     + 2f64
-                                        * (tmp.t_e9d2f0 * tmp.t_174562 + tmp.t_6eb9e7 * tmp.t_08599f
-                                            + tmp.t_129ed6 * tmp.t_682fcd) + tmp.t_276041 * tmp.t_ee513a
+                                        * (tmp.t_e9d2f0 * t_174562 + tmp.t_6eb9e7 * t_08599f
+                                            + tmp.t_129ed6 * t_682fcd) + tmp.t_276041 * t_ee513a
                                     + tmp.t_31f890 * tmp.t_671f58 + tmp.t_d1b54f * tmp.t_e67f02)
                             + tmp.t_780f78
                                 * (tmp.t_7ea5e1
-                                    * (tmp.a_4 * tmp.t_e16599 + tmp.t_e7af68 * tmp.t_e16599)
+                                    * (tmp.a_4 * t_e16599 + tmp.t_e7af68 * t_e16599)
                                     + 2f64
                                         * (tmp.t_bf560e * tmp.sin_psi2_cos_psi3
                                             + tmp.t_b1a4a8 * tmp.inv_radius_a * tmp.sin_psi2_sin_psi3)
-                                    + tmp.t_83b05f * tmp.t_2e484d + tmp.t_41da97 * tmp.t_8a1b8d
-                                    + tmp.t_a46752 * tmp.t_9ec98c) + tmp.t_6d036f * tmp.t_2e484d
+                                    + tmp.t_83b05f * t_2e484d + tmp.t_41da97 * tmp.t_8a1b8d
+                                    + tmp.t_a46752 * tmp.t_9ec98c) + tmp.t_6d036f * t_2e484d
                             - tmp.gm_m_inv_radius
-                                * (tmp.t_313359 * tmp.t_ee513a + tmp.t_2e5211 * tmp.t_e67f02
-                                    - tmp.t_ee513a)
+                                * (tmp.t_313359 * t_ee513a + tmp.t_2e5211 * tmp.t_e67f02
+                                    - t_ee513a)
                             - tmp.gm_m_inv_radius
-                                * (tmp.t_4cfb4f * tmp.t_2e484d + tmp.t_c768e4 * tmp.t_8a1b8d
-                                    - tmp.t_2e484d)));
+                                * (tmp.t_4cfb4f * t_2e484d + tmp.t_c768e4 * tmp.t_8a1b8d
+                                    - t_2e484d)));
                 tmp.t_545ed0 = 0.5f64
                     * (tmp.relative_2_1_2_b * tmp.t_1a59a0
                         + tmp.relative_2_0_2_a * tmp.t_49ad43
@@ -6584,8 +6386,8 @@ mod __lagrange_robe_kane_exact {
                     + tmp.t_6517fa * (tmp.sin_psi3_2_p3 * tmp.rho_1 + tmp.t_1c0f77 * p1);
                 tmp.t_dc2331 = tmp.t_fe0ab3 * tmp.t_b070ae
                     + 0.5f64
-                        * (tmp.t_1ea750 * tmp.t_1a59a0 + tmp.t_63709f * tmp.t_49ad43
-                            + tmp.t_57ecfe * tmp.t_e9f42a)
+                        * (t_1ea750 * tmp.t_1a59a0 + t_63709f * tmp.t_49ad43
+                            + t_57ecfe * tmp.t_e9f42a)
                     + 0.5f64
                         * (tmp.a_4 * tmp.sin_psi3_cos_psi3
                             + tmp.t_e7af68 * tmp.sin_psi3_cos_psi3);
@@ -6715,8 +6517,8 @@ mod __lagrange_robe_kane_exact {
                     + tmp.t_6c7210 * tmp.relative_1_0
                     + tmp._2_c_cos_th1_cos_th2_ * tmp.t_c11787
                     + tmp.t_ace6a4 * tmp.t_89d482;
-                tmp.relative_2_1_b_4 = tmp.relative_2_1 * tmp.b_4;
-                tmp.t_1d792a = tmp.relative_2_1_b_4 * tmp.relative_1_1
+                let relative_2_1_b_4 = tmp.relative_2_1 * tmp.b_4;
+                tmp.t_1d792a = relative_2_1_b_4 * tmp.relative_1_1
                     + tmp.a_4 * tmp.relative_2_0_relative_1_0
                     + tmp.t_e7a2c6 * tmp.t_8b7e19;
                 tmp.t_8e31c6 = tmp.t_4f5854 * tmp.cos_th1_sin_th3_cos_th2
@@ -6745,7 +6547,7 @@ mod __lagrange_robe_kane_exact {
                     + tmp.relative_2_1_2_b * tmp.t_314237
                     + tmp.relative_2_0_2_a * tmp.t_acb201 + tmp.t_5a88cf * tmp.t_d2c05d
                     + tmp.t_b03474 * tmp.t_89d482;
-                tmp.t_be9bc9 = tmp.relative_2_1_b_4 * tmp.cos_th1_sin_th3_cos_th2
+                tmp.t_be9bc9 = relative_2_1_b_4 * tmp.cos_th1_sin_th3_cos_th2
                     + tmp.t_c13acd * tmp.cos_th1_cos_th3_cos_th2 * tmp.relative_2_0
                     + tmp.t_e7a2c6 * tmp.cos_th1_sq * tmp.sin_th2_cos_th2;
                 tmp.t_8d3dbe = tmp.relative_2_1_2_b * tmp.t_487289
@@ -6760,7 +6562,7 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_6f520e = tmp.relative_2_1_2_b * tmp.t_8d3bdc
                     + tmp.t_97755c * tmp.t_b0c8d8 + tmp.relative_2_0_2_a * tmp.t_fc9517
                     + tmp.t_6c7210 * tmp.relative_2_1;
-                tmp.t_59c847 = tmp.relative_2_1_b_4 * tmp.t_b0c8d8
+                tmp.t_59c847 = relative_2_1_b_4 * tmp.t_b0c8d8
                     + tmp.a_4 * tmp.relative_2_1 * tmp.relative_2_0;
                 tmp.t_5b88bb = 0.5f64
                     * (tmp.relative_2_1_2_b * tmp.t_57ce83
@@ -6769,11 +6571,11 @@ mod __lagrange_robe_kane_exact {
                     + tmp.t_6517fa
                         * (tmp._2_p1_ * tmp.t_142cbf + tmp.t_0f1283 * tmp.t_99f823)
                     + c * tmp.t_9d1aa2;
-                tmp.t_651f8f = p1 * tmp.t_64f306;
+                let t_651f8f = p1 * tmp.t_64f306;
                 tmp.t_ae37ee = tmp.rho_1 * tmp.t_64f306;
                 tmp.t_0232c7 = tmp.t_6517fa
                     * (tmp.t_ae37ee * tmp.t_bdc324
-                        + tmp.t_651f8f * tmp.omega_orbit_orbital_1_1)
+                        + t_651f8f * tmp.omega_orbit_orbital_1_1)
                     + 0.5f64
                         * (tmp.relative_2_1_2_b * tmp.t_b024dc
                             + tmp.relative_2_0_2_a * tmp.t_a7200c
@@ -6786,7 +6588,7 @@ mod __lagrange_robe_kane_exact {
                         * (tmp._2_p1_ * tmp.t_26151e + tmp.t_0f1283 * tmp.t_5e82c5)
                     - tmp.sin_psi1_cos_psi2 * c;
                 tmp.t_224253 = tmp.t_6517fa
-                    * (tmp.t_ae37ee * tmp.t_7e95e0 + tmp.t_651f8f * tmp.t_674b33)
+                    * (tmp.t_ae37ee * tmp.t_7e95e0 + t_651f8f * tmp.t_674b33)
                     + 0.5f64
                         * (tmp.relative_2_1_2_b * tmp.t_add028
                             + tmp.relative_2_0_2_a * tmp.t_2f0d5b
@@ -6801,7 +6603,7 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_f4a5e2 = tmp.t_f1262b * tmp.t_ddf01c + tmp.t_4ee30d * tmp.t_4f4348
                     + tmp.t_2cfbef * tmp.t_9421b8;
                 tmp.t_e41629 = tmp.t_6517fa
-                    * (tmp.t_ae37ee * tmp.t_253c35 + tmp.t_651f8f * tmp.orbital_2_1)
+                    * (tmp.t_ae37ee * tmp.t_253c35 + t_651f8f * tmp.orbital_2_1)
                     + 0.5f64
                         * (tmp.relative_2_1_2_b * tmp.t_21d68e
                             + tmp.relative_2_0_2_a * tmp.t_6a3d03
@@ -6841,17 +6643,16 @@ mod __lagrange_robe_kane_exact {
                     + (tmp.t_ef79f8 * tmp.cos_psi3 + tmp.t_f9fcdf * tmp.t_b070ae);
                 tmp.t_c8fd04 = tmp.t_480bb8 * tmp.rho_1 + tmp.t_9c4df2 * p1;
                 tmp.t_c3441a = tmp.sin_th3 * tmp.cos_th3_cos_th2_sq;
-                tmp.cos_th2_sin_th3_sq = tmp.cos_th2 * tmp.sin_th3_sq;
-                tmp.cos_th2_cos_th3_sq = tmp.cos_th2 * tmp.cos_th3_sq;
-                tmp.sin_th3_2_b = tmp.sin_th3 * tmp._2_b_;
+                let cos_th2_sin_th3_sq = tmp.cos_th2 * tmp.sin_th3_sq;
+                let cos_th2_cos_th3_sq = tmp.cos_th2 * tmp.cos_th3_sq;
+                let sin_th3_2_b = tmp.sin_th3 * tmp._2_b_;
                 tmp.t_fcc450 = tmp.t_57e0f4
-                    * (tmp.sin_th3_2_b * tmp.cos_th3_sin_th2
-                        + tmp.t_b77ab0 * tmp.sin_th3)
+                    * (sin_th3_2_b * tmp.cos_th3_sin_th2 + tmp.t_b77ab0 * tmp.sin_th3)
                     + tmp.t_9ba69c
-                        * (tmp._2_a_ * tmp.cos_th2_cos_th3_sq
-                            + tmp._2_b_ * tmp.cos_th2_sin_th3_sq
-                            + tmp.t_48bd26 * tmp.cos_th2_cos_th3_sq
-                            + tmp.t_b58fcb * tmp.cos_th2_sin_th3_sq);
+                        * (tmp._2_a_ * cos_th2_cos_th3_sq
+                            + tmp._2_b_ * cos_th2_sin_th3_sq
+                            + tmp.t_48bd26 * cos_th2_cos_th3_sq
+                            + tmp.t_b58fcb * cos_th2_sin_th3_sq);
                 tmp.t_0e0c36 = tmp.omega1_1_2_b * tmp.sin_th3_sin_th2
                     + tmp._2_a_cos_th3_cos_th2_ * tmp.t_7e5a19
                     + tmp.sin_th2_2_c * tmp.t_bca72c + tmp.omega1_2_2_c * tmp.cos_th2
@@ -6997,7 +6798,7 @@ mod __lagrange_robe_kane_exact {
                         * (tmp.cos_th3_2_b * tmp.relative_1_1
                             + tmp.sin_th3_2_a * tmp.relative_1_0)
                         + tmp.t_57e0f4
-                            * (tmp.sin_th3_2_b * tmp.cos_th1_cos_th3_cos_th2
+                            * (sin_th3_2_b * tmp.cos_th1_cos_th3_cos_th2
                                 + tmp.t_5a88cf * tmp.sin_th3));
                 tmp.t_cc634e = tmp.cos_th3_2_b * tmp.t_f9dd69
                     + tmp.sin_th3_2_a * tmp.t_d6bf93;
@@ -7147,14 +6948,14 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_dc1ac2 = -(4.5f64 * tmp.gm_inv_radius_pow4);
                 tmp.t_358d23 = tmp.a_plus_b_plus_c * tmp.t_dc1ac2;
                 tmp.t_8616d8 = tmp.t_030c3f * tmp.sin_th2;
-                tmp.t_9bcddb = tmp.t_030c3f * tmp.relative_vertical_0;
+                let t_9bcddb = tmp.t_030c3f * tmp.relative_vertical_0;
                 tmp.t_b5b21e = tmp.sin_th3_cos_th2 * tmp.t_cd6555;
                 tmp.t_2eb572 = tmp.t_b5b21e * tmp.relative_vertical_1
-                    + tmp.t_9bcddb * tmp.cos_th3_cos_th2
+                    + t_9bcddb * tmp.cos_th3_cos_th2
                     + tmp.t_8616d8 * tmp.relative_vertical_2;
-                tmp.t_bd76e0 = -(2f64 / radius.powi(3));
-                tmp.t_474a47 = tmp.t_81592f * tmp.t_bd76e0;
-                tmp.t_ae5832 = tmp.t_60e38a * tmp.t_bd76e0;
+                let t_bd76e0 = -(2f64 / radius.powi(3));
+                tmp.t_474a47 = tmp.t_81592f * t_bd76e0;
+                tmp.t_ae5832 = tmp.t_60e38a * t_bd76e0;
                 tmp._2_inv_radius_pow3_ = 2f64 / radius.powi(3);
                 tmp.t_3c2952 = -tmp.t_a5a8b2 * tmp.relative_vertical_1
                     - tmp.t_54f424 * tmp.relative_vertical_0
@@ -7163,7 +6964,7 @@ mod __lagrange_robe_kane_exact {
                     + tmp.t_cd6555 * tmp.sin_psi2_p3
                     + tmp.t_030c3f * tmp.rho_1_sin_psi3_cos_psi2;
                 tmp.t_65b334 = tmp.cos_psi3_cos_psi2 / (radius * radius);
-                tmp.t_51912e = a * tmp.t_9bcddb;
+                tmp.t_51912e = a * t_9bcddb;
                 tmp.relative_vertical_1_b = tmp.relative_vertical_1 * b;
                 tmp.t_9ef580 = gm * tmp.a_plus_b_plus_c / radius.powi(5);
                 tmp.t_ab42b1 = 3f64 * tmp.t_9ef580;
@@ -7171,42 +6972,42 @@ mod __lagrange_robe_kane_exact {
                 tmp.t_a1ac6d = tmp.sin_th1_cos_th2 * tmp.t_cd6555;
                 tmp.t_94b0e7 = tmp.t_a1ac6d * tmp.relative_vertical_2
                     + tmp.t_016622 * tmp.relative_vertical_1
-                    + tmp.t_9bcddb * tmp.relative_1_0;
-                tmp.t_0ab384 = tmp.t_8f7436 * tmp.t_bd76e0;
+                    + t_9bcddb * tmp.relative_1_0;
+                tmp.t_0ab384 = tmp.t_8f7436 * t_bd76e0;
                 tmp.t_1f711e = tmp.sin_psi3_cos_psi2 / (radius * radius);
                 tmp.t_4a930c = tmp.t_030c3f * tmp.cos_th1_cos_th2;
                 tmp.t_d5472e = tmp.t_44728c * tmp.relative_vertical_1
-                    + tmp.t_9bcddb * tmp.relative_2_0
+                    + t_9bcddb * tmp.relative_2_0
                     + tmp.t_4a930c * tmp.relative_vertical_2;
                 tmp.sin_psi2_inv_radius_sq = tmp.sin_psi2 / (radius * radius);
                 tmp.t_fe8248 = tmp._2_a_cos_th3_cos_th2_ * tmp.t_d2c05d
                     + tmp.sin_th2_2_c * tmp.t_89d482 + tmp.t_b59e61 * tmp.t_fc9517;
                 tmp.inv_radius_radius_rate = radius_rate / radius;
                 tmp.t_fd30cc = tmp.omega_orbit_radius_rate / (radius * radius);
-                tmp.t_8bb602 = tmp.relative_vertical_1 / (radius * radius);
-                tmp.t_b44793 = -tmp.t_a95383 * tmp.t_8bb602 - tmp.t_a5a8b2 * tmp.t_1a666e
+                let t_8bb602 = tmp.relative_vertical_1 / (radius * radius);
+                tmp.t_b44793 = -tmp.t_a95383 * t_8bb602 - tmp.t_a5a8b2 * tmp.t_1a666e
                     - tmp.t_c6f804 * tmp.relative_vertical_0
                     - tmp.t_54f424 * tmp.t_5451a0
                     - tmp.t_15cbe7 * tmp.relative_vertical_2
                     - tmp.t_a954fd * tmp.t_d611b3;
-                tmp.t_a042ce = -(4f64 / radius.powi(3));
-                tmp.t_a9696f = tmp.t_81592f * tmp.t_a042ce;
-                tmp.t_ce05aa = tmp.t_60e38a * tmp.t_a042ce;
-                tmp.t_94b134 = tmp.t_8f7436 * tmp.t_a042ce;
+                let t_a042ce = -(4f64 / radius.powi(3));
+                tmp.t_a9696f = tmp.t_81592f * t_a042ce;
+                tmp.t_ce05aa = tmp.t_60e38a * t_a042ce;
+                tmp.t_94b134 = tmp.t_8f7436 * t_a042ce;
                 tmp.t_7ea62c = a * tmp.t_54f424;
                 tmp.relative_vertical_0_a = tmp.relative_vertical_0 * a;
                 tmp.t_1247e0 = b * tmp.t_a5a8b2;
-                tmp.t_51dc2e = b * tmp.t_8bb602;
+                tmp.t_51dc2e = b * t_8bb602;
                 tmp.omega_orbit_inv_radius = omega_orbit / radius;
                 tmp.t_465cf1 = tmp.cos_th3_2_b * tmp.t_fc9517
                     + tmp.sin_th3_2_a * tmp.t_d2c05d;
-                tmp.t_de8b92 = -tmp.t_a5a8b2 * tmp.t_b39de6 - tmp.t_8bb602 * tmp.t_5b77ec
+                tmp.t_de8b92 = -tmp.t_a5a8b2 * tmp.t_b39de6 - t_8bb602 * tmp.t_5b77ec
                     - tmp.t_54f424 * tmp.t_12552d
                     - tmp.t_a17e75 * tmp.relative_vertical_2
                     - tmp.relative_vertical_0 * tmp.t_ea6295
                     - tmp.t_a954fd * tmp.t_f24761;
                 tmp.t_bdc753 = tmp.t_89d482 * tmp.t_83c5a8;
-                tmp.t_814244 = -tmp.t_cec15d * tmp.t_8bb602 - tmp.t_a5a8b2 * tmp.t_7f814d
+                tmp.t_814244 = -tmp.t_cec15d * t_8bb602 - tmp.t_a5a8b2 * tmp.t_7f814d
                     - tmp.t_a5a8b2 * tmp.relative_vertical_0
                     - tmp.relative_vertical_1 * tmp.t_54f424;
                 tmp.t_14716c = 0.5f64

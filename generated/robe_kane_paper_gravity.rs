@@ -532,7 +532,6 @@ mod __lagrange_robe_kane_paper_gravity {
                 t_890fa3: f64,
                 t_e8168b: f64,
                 t_b9510b: f64,
-                inv_radius: f64,
                 inv_radius_radius_rate: f64,
                 t_97ab67: f64,
                 cos_psi2_sq: f64,
@@ -666,7 +665,6 @@ mod __lagrange_robe_kane_paper_gravity {
                 cos_psi3_psi3_dot_b: f64,
                 sin_psi2_psi1_ddot: f64,
                 l_gm: f64,
-                inv_radius_pow4: f64,
                 inv_radius_pow4_l_gm: f64,
                 cos_psi2_pow3: f64,
                 t_8ce180: f64,
@@ -773,7 +771,6 @@ mod __lagrange_robe_kane_paper_gravity {
                 t_d4b940: f64,
                 t_5e898e: f64,
                 t_523fe6: f64,
-                t_c0f2aa: f64,
                 t_135861: f64,
                 t_c9f7cb: f64,
                 sin_psi3_sq_b: f64,
@@ -1033,7 +1030,6 @@ mod __lagrange_robe_kane_paper_gravity {
                 t_10367d: f64,
                 t_88a2e2: f64,
                 cos_psi3_c_sin_psi2_psi1_dot: f64,
-                t_a2fc17: f64,
                 t_99a880: f64,
                 cos_psi3_b_sin_psi2_psi1_dot: f64,
                 cos_psi3_a_sin_psi2_psi1_dot: f64,
@@ -1129,7 +1125,6 @@ mod __lagrange_robe_kane_paper_gravity {
                 t_65b7df: f64,
                 t_d274f0: f64,
                 gm_inv_radius_pow4: f64,
-                t_ee2949: f64,
                 t_d4d6bf: f64,
                 radius_rate_inv_radius_sq: f64,
                 t_ac0f0a: f64,
@@ -1146,7 +1141,6 @@ mod __lagrange_robe_kane_paper_gravity {
                 t_a2a5b1: f64,
                 t_3f1dec: f64,
                 t_938694: f64,
-                t_c390ed: f64,
                 t_78bdf6: f64,
                 t_807521: f64,
                 t_1fddde: f64,
@@ -1201,14 +1195,11 @@ mod __lagrange_robe_kane_paper_gravity {
                 t_1696f7: f64,
                 t_6baaaa: f64,
                 t_22e56e: f64,
-                m_cos_psi3_sin_psi3: f64,
                 t_27f8c3: f64,
                 t_d194da: f64,
-                m_cos_psi3_sq: f64,
                 t_dc5893: f64,
                 t_fca410: f64,
                 t_2eb8ed: f64,
-                t_ed804b: f64,
                 t_a7c70f: f64,
                 t_5b9ebe: f64,
                 t_0aeb9e: f64,
@@ -1217,7 +1208,6 @@ mod __lagrange_robe_kane_paper_gravity {
                 t_8a7191: f64,
                 t_61627a: f64,
                 t_a96209: f64,
-                t_ec8973: f64,
                 t_0f6e55: f64,
                 t_a12cbe: f64,
                 m_sin_psi3: f64,
@@ -1651,17 +1641,13 @@ mod __lagrange_robe_kane_paper_gravity {
                 t_94628d: f64,
                 t_0f53a1: f64,
                 t_977312: f64,
-                t_401d39: f64,
                 t_e2c62e: f64,
                 t_582e1e: f64,
-                t_f74034: f64,
                 t_5a9e54: f64,
                 t_1b0b84: f64,
                 t_f66daf: f64,
                 t_3e86b0: f64,
-                t_360609: f64,
                 t_9324a8: f64,
-                t_38c444: f64,
                 t_28c4ce: f64,
                 cos_psi3_sq_b_th3_sin_psi3: f64,
                 t_04720d: f64,
@@ -1707,7 +1693,6 @@ mod __lagrange_robe_kane_paper_gravity {
                 c_th1_sin_psi3_sin_psi2: f64,
                 cos_psi3_c_th2_sin_psi2: f64,
                 t_bc8b9a: f64,
-                t_ce1eaf: f64,
                 t_f0f5a9: f64,
                 cos_psi3_pow3_b_th3: f64,
                 t_dd4d0a: f64,
@@ -1750,17 +1735,13 @@ mod __lagrange_robe_kane_paper_gravity {
                 t_1b9a96: f64,
                 t_dcbf49: f64,
                 t_167f6e: f64,
-                t_d3c675: f64,
                 t_65d33b: f64,
-                t_a059fc: f64,
                 t_ba1798: f64,
                 t_a5bdf3: f64,
                 t_68be43: f64,
                 t_9bbffe: f64,
-                t_6121ab: f64,
                 t_c52c6c: f64,
                 t_4017dc: f64,
-                t_758921: f64,
                 t_7017c2: f64,
                 t_63ae7b: f64,
                 cos_psi3_pow3_a_th3: f64,
@@ -1896,7 +1877,6 @@ mod __lagrange_robe_kane_paper_gravity {
                 t_0b2c6c: f64,
                 cos_psi3_p3_m_l: f64,
                 t_3abcc0: f64,
-                t_211cd7: f64,
                 t_534e4f: f64,
                 t_74055b: f64,
                 t_fbdd37: f64,
@@ -1908,7 +1888,6 @@ mod __lagrange_robe_kane_paper_gravity {
                 t_b18f18: f64,
                 t_47ad2b: f64,
                 t_57d7dc: f64,
-                _2_p2_: f64,
                 t_5aae29: f64,
                 t_0d255e: f64,
                 t_e39cd8: f64,
@@ -2012,8 +1991,6 @@ mod __lagrange_robe_kane_paper_gravity {
                 t_2e9edf: f64,
                 t_878176: f64,
                 t_4bc2a7: f64,
-                sin_psi3_b_th1_sin_psi2: f64,
-                cos_psi3_a_th2_sin_psi2: f64,
                 t_7eaddc: f64,
                 t_7f60dd: f64,
                 p3_m_l_cos_psi2_cos_psi3: f64,
@@ -2154,7 +2131,6 @@ mod __lagrange_robe_kane_paper_gravity {
                 t_371b42: f64,
                 t_7e8946: f64,
                 psi2_dot_cos_psi2_sin_psi2: f64,
-                minus_m_l_p2_dot: f64,
                 t_fa455d: f64,
                 t_58765d: f64,
                 t_cd943e: f64,
@@ -2381,7 +2357,7 @@ mod __lagrange_robe_kane_paper_gravity {
                 tmp.t_890fa3 = tmp.omega_orbit_sq * (tmp.cos_psi1 * tmp.sin_psi1);
                 tmp.t_e8168b = -(2f64 * tmp.m_l_cos_psi3_sin_psi3);
                 tmp.t_b9510b = tmp.cos_psi2 * tmp.sin_psi1_omega_orbit;
-                tmp.inv_radius = 1f64 / radius;
+                let inv_radius = 1f64 / radius;
                 tmp.inv_radius_radius_rate = radius_rate / radius;
                 tmp.t_97ab67 = tmp.inv_radius_radius_rate * tmp.t_b9510b;
                 tmp.cos_psi2_sq = tmp.cos_psi2 * tmp.cos_psi2;
@@ -2543,7 +2519,7 @@ mod __lagrange_robe_kane_paper_gravity {
                 tmp.cos_psi3_psi3_dot_b = tmp.cos_psi3_psi3_dot * b;
                 tmp.sin_psi2_psi1_ddot = tmp.sin_psi2 * psi1_ddot;
                 tmp.l_gm = l * gm;
-                tmp.inv_radius_pow4 = 1f64 / radius.powi(4);
+                let inv_radius_pow4 = 1f64 / radius.powi(4);
                 tmp.inv_radius_pow4_l_gm = tmp.l_gm / radius.powi(4);
                 tmp.cos_psi2_pow3 = tmp.cos_psi2.powi(3);
                 tmp.t_8ce180 = tmp.cos_psi2_pow3 * tmp.inv_radius_pow4_l_gm;
@@ -2776,13 +2752,13 @@ mod __lagrange_robe_kane_paper_gravity {
                         + (tmp.t_8a3659 * a + tmp.t_63fcf5 * tmp.t_dcfcca
                             + (tmp.t_800f1f * tmp.t_db6adf
                                 + tmp.t_33f5d0 * tmp.cos_psi3_a)));
-                tmp.t_c0f2aa = tmp.cos_psi3_sq * tmp.t_8ce180;
-                tmp.t_135861 = -(22.5f64 * tmp.t_c0f2aa);
+                let t_c0f2aa = tmp.cos_psi3_sq * tmp.t_8ce180;
+                tmp.t_135861 = -(22.5f64 * t_c0f2aa);
                 tmp.t_c9f7cb = tmp.sin_psi1_omega_orbit * tmp.t_fc2ab1;
                 tmp.sin_psi3_sq_b = tmp.sin_psi3_sq * b;
                 tmp.t_714833 = -(2f64 * tmp.sin_psi3_sq_b);
                 tmp.t_345f07 = -(2f64 * tmp.sin_psi3_sq_a);
-                tmp.t_748276 = 22.5f64 * tmp.t_c0f2aa;
+                tmp.t_748276 = 22.5f64 * t_c0f2aa;
                 tmp.t_22b412 = -(4f64 * tmp.a_cos_psi3_sin_psi3);
                 tmp.t_52b0eb = tmp.t_22b412 * tmp.t_f85b11;
                 tmp.t_82b2a9 = tmp.cos_psi2_psi1_dot * tmp.psi2_dot_cos_psi3_sin_psi3;
@@ -3161,7 +3137,7 @@ mod __lagrange_robe_kane_paper_gravity {
                 tmp.t_88a2e2 = tmp.cos_psi1_omega_orbit * tmp.sin_psi3_b;
                 tmp.cos_psi3_c_sin_psi2_psi1_dot = tmp.cos_psi3_c
                     * tmp.sin_psi2_psi1_dot;
-                tmp.t_a2fc17 = -tmp.a_cos_psi3_psi3_dot;
+                let t_a2fc17 = -tmp.a_cos_psi3_psi3_dot;
                 tmp.t_99a880 = tmp.t_a90feb * tmp.cos_psi3_c;
                 tmp.cos_psi3_b_sin_psi2_psi1_dot = tmp.cos_psi3_b
                     * tmp.sin_psi2_psi1_dot;
@@ -3350,13 +3326,13 @@ mod __lagrange_robe_kane_paper_gravity {
                 tmp.t_65b7df = tmp.cos_psi1 * tmp.psi1_dot_cos_psi2_sin_psi2;
                 tmp.t_d274f0 = 2f64 * tmp.cos_psi3_sq_m_l;
                 tmp.gm_inv_radius_pow4 = gm / radius.powi(4);
-                tmp.t_ee2949 = tmp.cos_psi2_sq * tmp.gm_inv_radius_pow4;
-                tmp.t_d4d6bf = 4.5f64 * tmp.t_ee2949;
+                let t_ee2949 = tmp.cos_psi2_sq * tmp.gm_inv_radius_pow4;
+                tmp.t_d4d6bf = 4.5f64 * t_ee2949;
                 tmp.radius_rate_inv_radius_sq = radius_rate / (radius * radius);
                 tmp.t_ac0f0a = tmp.t_a90feb * tmp.radius_rate_inv_radius_sq;
                 tmp.t_9e0349 = tmp.t_a90feb / radius;
                 tmp.cos_psi1_cos_psi2_psi3_dot = tmp.cos_psi1 * tmp.cos_psi2_psi3_dot;
-                tmp.t_49aac2 = -(4.5f64 * tmp.t_ee2949);
+                tmp.t_49aac2 = -(4.5f64 * t_ee2949);
                 tmp.t_e13ee4 = 1.5f64 * tmp.gm_inv_radius_pow4;
                 tmp.sin_psi1_sin_psi2_psi1_dot = tmp.sin_psi1 * tmp.sin_psi2_psi1_dot;
                 tmp.t_c64f1d = tmp.cos_psi2_sin_psi2 * tmp.omega_orbit_cos_psi1_sq;
@@ -3367,8 +3343,8 @@ mod __lagrange_robe_kane_paper_gravity {
                 tmp.t_a2a5b1 = tmp.sin_psi1 * tmp.inv_radius_radius_rate;
                 tmp.t_3f1dec = tmp.cos_psi1 * tmp.cos_psi2_sq_psi1_dot;
                 tmp.t_938694 = tmp.sin_psi1_omega_orbit * tmp.radius_rate_inv_radius_sq;
-                tmp.t_c390ed = tmp.cos_psi2_sin_psi2 * tmp.gm_inv_radius_pow4;
-                tmp.t_78bdf6 = 4.5f64 * tmp.t_c390ed;
+                let t_c390ed = tmp.cos_psi2_sin_psi2 * tmp.gm_inv_radius_pow4;
+                tmp.t_78bdf6 = 4.5f64 * t_c390ed;
                 tmp.t_807521 = tmp.t_301eba * tmp.radius_rate_inv_radius_sq;
                 tmp.t_1fddde = tmp.t_301eba / radius;
                 tmp.t_d0c46b = tmp.sin_psi1_omega_orbit / radius;
@@ -3378,12 +3354,12 @@ mod __lagrange_robe_kane_paper_gravity {
                 tmp.inv_radius_pow5_l_gm = tmp.l_gm / radius.powi(5);
                 tmp.t_d7173a = tmp.inv_radius_pow5_l_gm * tmp.cos_psi2_sq_sin_psi2;
                 tmp.t_dee296 = -(30f64 * tmp.t_d7173a);
-                tmp.t_ed1600 = -(9f64 * tmp.t_c390ed);
+                tmp.t_ed1600 = -(9f64 * t_c390ed);
                 tmp.t_d0c6d9 = -(6f64 * tmp.inv_radius_pow5_l_gm);
                 tmp.t_605920 = tmp.sin_psi2 * tmp.t_d0c6d9;
                 tmp.t_a1496e = a * tmp.t_efb465;
                 tmp.t_3635f5 = 30f64 * tmp.t_d7173a;
-                tmp.t_71e434 = 9f64 * tmp.t_c390ed;
+                tmp.t_71e434 = 9f64 * t_c390ed;
                 tmp.sin_psi2_b = tmp.sin_psi2 * b;
                 tmp.t_8f2400 = 6f64 * tmp.inv_radius_pow5_l_gm;
                 tmp.t_69a85d = tmp.t_8f2400 * tmp.sin_psi2_b;
@@ -3393,9 +3369,9 @@ mod __lagrange_robe_kane_paper_gravity {
                 tmp.b_cos_psi1_sin_psi2 = b * tmp.cos_psi1_sin_psi2;
                 tmp.t_5df15b = tmp.cos_psi2_pow3 * tmp.inv_radius_pow5_l_gm;
                 tmp.t_619ecb = -(30f64 * tmp.t_5df15b);
-                tmp.t_a81615 = -(9f64 * tmp.t_ee2949);
+                tmp.t_a81615 = -(9f64 * t_ee2949);
                 tmp.t_490574 = 30f64 * tmp.t_5df15b;
-                tmp.t_3c47d1 = 9f64 * tmp.t_ee2949;
+                tmp.t_3c47d1 = 9f64 * t_ee2949;
                 tmp.cos_psi2_cos_psi3_a = tmp.cos_psi2 * tmp.cos_psi3_a;
                 tmp.t_26a01d = tmp.sin_psi2 * tmp.omega_orbit_cos_psi1_sq;
                 tmp.t_3e1486 = tmp.sin_psi1 * tmp.cos_psi1_omega_orbit;
@@ -3415,44 +3391,40 @@ mod __lagrange_robe_kane_paper_gravity {
                 tmp.t_551003 = tmp.t_bd9bca * tmp.radius_rate_inv_radius_sq;
                 tmp.t_d4894a = tmp.t_b9510b / radius;
                 tmp.t_246518 = tmp.t_bd9bca / radius;
-                tmp.t_b1bbbf = -(18f64 * tmp.t_c390ed);
-                tmp.t_501b3f = -(4.5f64 * tmp.t_c390ed);
-                tmp.t_2c05ce = 18f64 * tmp.t_c390ed;
-                tmp.t_e4b842 = -(18f64 * tmp.t_ee2949);
-                tmp.t_1696f7 = 18f64 * tmp.t_ee2949;
+                tmp.t_b1bbbf = -(18f64 * t_c390ed);
+                tmp.t_501b3f = -(4.5f64 * t_c390ed);
+                tmp.t_2c05ce = 18f64 * t_c390ed;
+                tmp.t_e4b842 = -(18f64 * t_ee2949);
+                tmp.t_1696f7 = 18f64 * t_ee2949;
                 tmp.t_6baaaa = -m * 0.5f64;
                 tmp.t_22e56e = tmp.cos_psi3_sq * tmp.t_6baaaa;
-                tmp.m_cos_psi3_sin_psi3 = m * tmp.cos_psi3_sin_psi3;
-                tmp.t_27f8c3 = tmp.t_f85b11 * tmp.m_cos_psi3_sin_psi3;
+                let m_cos_psi3_sin_psi3 = m * tmp.cos_psi3_sin_psi3;
+                tmp.t_27f8c3 = tmp.t_f85b11 * m_cos_psi3_sin_psi3;
                 tmp.t_d194da = tmp.t_82b2a9 * m;
-                tmp.m_cos_psi3_sq = m * tmp.cos_psi3_sq;
-                tmp.t_dc5893 = tmp.omega_orbit_sq_cos_psi1_sq * tmp.m_cos_psi3_sq;
+                let m_cos_psi3_sq = m * tmp.cos_psi3_sq;
+                tmp.t_dc5893 = tmp.omega_orbit_sq_cos_psi1_sq * m_cos_psi3_sq;
                 tmp.t_fca410 = m * 0.5f64;
                 tmp.t_2eb8ed = tmp.cos_psi3_sq * tmp.t_fca410;
-                tmp.t_ed804b = m * tmp.cos_psi3_sq_psi2_dot;
-                tmp.t_a7c70f = tmp.t_ed804b * tmp.sin_psi1_omega_orbit;
-                tmp.t_5b9ebe = tmp.t_8ce224 * tmp.m_cos_psi3_sin_psi3;
+                let t_ed804b = m * tmp.cos_psi3_sq_psi2_dot;
+                tmp.t_a7c70f = t_ed804b * tmp.sin_psi1_omega_orbit;
+                tmp.t_5b9ebe = tmp.t_8ce224 * m_cos_psi3_sin_psi3;
                 tmp.t_0aeb9e = tmp.t_98ec70 * m;
                 tmp.psi3_dot_sq = psi3_dot * psi3_dot;
                 tmp.t_932522 = tmp.t_826942 * m + m * tmp.psi3_dot_sin_psi2_psi1_dot
                     + (tmp.t_fca410 * tmp.psi1_dot_sq + tmp.t_fca410 * tmp.psi3_dot_sq);
-                tmp.t_8a7191 = tmp.t_7ab766 * tmp.m_cos_psi3_sq;
+                tmp.t_8a7191 = tmp.t_7ab766 * m_cos_psi3_sq;
                 tmp.t_61627a = tmp.t_95f97c * m;
                 tmp.t_a96209 = tmp.sin_psi1_omega_orbit * tmp.psi2_dot_cos_psi3_sin_psi3;
-                tmp.t_ec8973 = tmp.cos_psi3_sin_psi3 * tmp.t_6baaaa;
+                let t_ec8973 = tmp.cos_psi3_sin_psi3 * tmp.t_6baaaa;
                 tmp.t_0f6e55 = tmp.t_fca410 * tmp.cos_psi2_sq_psi1_dot_sq;
-                tmp.t_a12cbe = tmp.t_ec8973 * tmp.psi2_dot_sq
-                    + tmp.t_ec8973 * tmp.omega_orbit_sq
-                    + (-s12
-                        + (tmp.t_301eba * tmp.t_ed804b
-                            + tmp.t_8ce224 * tmp.m_cos_psi3_sq))
-                    + (tmp.omega_orbit_sq_cos_psi1_sq * tmp.m_cos_psi3_sin_psi3
+                tmp.t_a12cbe = t_ec8973 * tmp.psi2_dot_sq + t_ec8973 * tmp.omega_orbit_sq
+                    + (-s12 + (tmp.t_301eba * t_ed804b + tmp.t_8ce224 * m_cos_psi3_sq))
+                    + (tmp.omega_orbit_sq_cos_psi1_sq * m_cos_psi3_sin_psi3
                         + tmp.t_0f6e55 * tmp.cos_psi3_sin_psi3
-                        + (-tmp.t_7ab766 * tmp.m_cos_psi3_sin_psi3
+                        + (-tmp.t_7ab766 * m_cos_psi3_sin_psi3
                             + tmp.t_6baaaa * tmp.t_8ce224)
-                        + (tmp.t_ec8973 * tmp.t_e5e076
-                            - tmp.cos_psi2_psi1_dot * tmp.t_ed804b
-                            + (-tmp.t_f85b11 * tmp.m_cos_psi3_sq - tmp.t_a96209 * m)));
+                        + (t_ec8973 * tmp.t_e5e076 - tmp.cos_psi2_psi1_dot * t_ed804b
+                            + (-tmp.t_f85b11 * m_cos_psi3_sq - tmp.t_a96209 * m)));
                 tmp.m_sin_psi3 = m * tmp.sin_psi3;
                 tmp.cos_psi3_m = tmp.cos_psi3 * m;
                 tmp.t_6825c4 = tmp.cos_psi3_m * tmp.t_2f4eba;
@@ -4084,17 +4056,17 @@ mod __lagrange_robe_kane_paper_gravity {
                 tmp.t_94628d = tmp.c_th2 * tmp.t_498586;
                 tmp.t_0f53a1 = tmp.t_94628d * tmp.t_95f97c;
                 tmp.t_977312 = tmp.th1_dot_sin_psi3_b * tmp.sin_psi2_psi1_dot;
-                tmp.t_401d39 = -tmp.t_977312;
+                let t_401d39 = -tmp.t_977312;
                 tmp.t_e2c62e = -tmp.sin_psi3_a_th2 * tmp.sin_psi2_sq_psi1_dot_sq;
                 tmp.t_582e1e = tmp.cos_psi3_a_th2_dot * tmp.sin_psi2_psi1_dot;
-                tmp.t_f74034 = -tmp.t_582e1e;
+                let t_f74034 = -tmp.t_582e1e;
                 tmp.t_5a9e54 = -tmp.cos_psi2_sq_psi1_dot_sq * tmp.cos_psi3_b_th1;
                 tmp.t_1b0b84 = -tmp.t_5f742e * tmp.cos_psi3_b_th1;
                 tmp.t_f66daf = -tmp.t_e5e076 * tmp.sin_psi3_a_th2;
                 tmp.t_3e86b0 = tmp.t_a90feb * tmp.th1_dot_sin_psi3_b;
-                tmp.t_360609 = -tmp.t_3e86b0;
+                let t_360609 = -tmp.t_3e86b0;
                 tmp.t_9324a8 = tmp.t_a90feb * tmp.cos_psi3_a_th2_dot;
-                tmp.t_38c444 = -tmp.t_9324a8;
+                let t_38c444 = -tmp.t_9324a8;
                 tmp.t_28c4ce = tmp.t_fb653a * tmp.sin_psi3_a_th3;
                 tmp.cos_psi3_sq_b_th3_sin_psi3 = tmp.cos_psi3_sq * tmp.b_th3_sin_psi3;
                 tmp.t_04720d = tmp.t_ade605 * tmp.cos_psi3_sq_b_th3_sin_psi3;
@@ -4208,8 +4180,8 @@ mod __lagrange_robe_kane_paper_gravity {
                 tmp.cos_psi3_c_th2_sin_psi2 = tmp.cos_psi3_c_th2 * tmp.sin_psi2;
                 tmp.t_bc8b9a = -tmp.cos_psi3_c_th2_sin_psi2
                     - tmp.c_th1_sin_psi3_sin_psi2;
-                tmp.t_ce1eaf = tmp.sin_psi3_sq * tmp.t_8ce180;
-                tmp.t_f0f5a9 = -(30f64 * tmp.t_ce1eaf * tmp.cos_psi3_a_th3);
+                let t_ce1eaf = tmp.sin_psi3_sq * tmp.t_8ce180;
+                tmp.t_f0f5a9 = -(30f64 * t_ce1eaf * tmp.cos_psi3_a_th3);
                 tmp.cos_psi3_pow3_b_th3 = tmp.cos_psi3_pow3 * tmp.b_th3;
                 tmp.t_dd4d0a = tmp.t_6a0c6b * tmp.cos_psi3_pow3_b_th3;
                 tmp.t_ff2150 = tmp.t_67ab94 * tmp.cos_psi3_a_th3;
@@ -4251,19 +4223,19 @@ mod __lagrange_robe_kane_paper_gravity {
                 tmp.t_1b9a96 = -tmp.th2_dot_cos_psi3_b * tmp.sin_psi1_omega_orbit;
                 tmp.t_dcbf49 = -tmp.th2_dot_cos_psi3_b * psi2_dot;
                 tmp.t_167f6e = tmp.cos_psi2_psi1_dot * tmp.a_sin_psi3_th2_dot;
-                tmp.t_d3c675 = -tmp.t_167f6e;
+                let t_d3c675 = -tmp.t_167f6e;
                 tmp.t_65d33b = tmp.cos_psi2_psi1_dot * tmp.cos_psi3_c_th1_dot;
-                tmp.t_a059fc = -tmp.t_65d33b;
+                let t_a059fc = -tmp.t_65d33b;
                 tmp.t_ba1798 = -tmp.cos_psi2_psi1_dot * tmp.cos_psi3_a_th1_dot;
                 tmp.t_a5bdf3 = -tmp.t_dcfcca * tmp.sin_psi3_b_th1;
                 tmp.t_68be43 = -tmp.t_dcfcca * tmp.cos_psi3_a_th2;
                 tmp.t_9bbffe = tmp.t_301eba * tmp.th2_dot_c_sin_psi3;
-                tmp.t_6121ab = -tmp.t_9bbffe;
+                let t_6121ab = -tmp.t_9bbffe;
                 tmp.t_c52c6c = -tmp.t_301eba * tmp.sin_psi3_b_th2_dot;
                 tmp.t_4017dc = tmp.t_301eba * tmp.th1_dot_cos_psi3_b;
-                tmp.t_758921 = -tmp.t_4017dc;
+                let t_758921 = -tmp.t_4017dc;
                 tmp.t_7017c2 = -tmp.t_eb3804 * tmp.b_th1;
-                tmp.t_63ae7b = 30f64 * tmp.t_ce1eaf * tmp.cos_psi3_b_th3;
+                tmp.t_63ae7b = 30f64 * t_ce1eaf * tmp.cos_psi3_b_th3;
                 tmp.cos_psi3_pow3_a_th3 = tmp.cos_psi3_pow3 * tmp.a_th3;
                 tmp.t_eb964e = tmp.t_b3cc60 * tmp.cos_psi3_pow3_a_th3;
                 tmp.t_9935ba = tmp.t_1e20e4 * tmp.cos_psi3_b_th3;
@@ -4401,7 +4373,7 @@ mod __lagrange_robe_kane_paper_gravity {
                 tmp.t_0b2c6c = -tmp.t_e5e076 * tmp.p2_m_l;
                 tmp.cos_psi3_p3_m_l = tmp.cos_psi3 * tmp.p3_m_l;
                 tmp.t_3abcc0 = tmp.t_a986cb * tmp.cos_psi3_p3_m_l;
-                tmp.t_211cd7 = -tmp.t_3abcc0;
+                let t_211cd7 = -tmp.t_3abcc0;
                 tmp.t_534e4f = -tmp.t_b5c61f * c;
                 tmp.t_74055b = tmp.t_b5c61f * b;
                 tmp.t_fbdd37 = p2_dot * tmp.m_l_cos_psi3_sin_psi3;
@@ -4480,18 +4452,18 @@ mod __lagrange_robe_kane_paper_gravity {
                 tmp.t_b18f18 = p2 * tmp.m_l_cos_psi3_sin_psi3;
                 tmp.t_47ad2b = 4f64 * tmp.t_b18f18;
                 tmp.t_57d7dc = tmp.t_47ad2b * tmp.t_8ce224;
-                tmp._2_p2_ = 2f64 * p2;
-                tmp.t_5aae29 = tmp.cos_psi3_sq_m_l * tmp._2_p2_;
+                let _2_p2_ = 2f64 * p2;
+                tmp.t_5aae29 = tmp.cos_psi3_sq_m_l * _2_p2_;
                 tmp.t_0d255e = tmp.t_5aae29 * tmp.t_5a8f72;
                 tmp.t_e39cd8 = 2f64 * tmp.t_9f55f0;
                 tmp.t_8605d7 = th1_dot * tmp.c_2_sin_psi3;
-                tmp.m_l_2_p2 = tmp.m_l * tmp._2_p2_;
+                tmp.m_l_2_p2 = tmp.m_l * _2_p2_;
                 tmp.t_19c411 = th2_dot * tmp.c_2_cos_psi3;
                 tmp.t_8abd15 = tmp.c_th1 * tmp._2_cos_psi3_psi3_dot_;
                 tmp.t_ec279f = tmp.a_th3 * tmp._2_cos_psi3_sin_psi3_;
                 tmp.b_th3_2_psi3_dot = tmp.b_th3 * tmp._2_psi3_dot_;
                 tmp.t_ebee7d = th3_dot * tmp.t_800f1f;
-                tmp.t_fccfbd = tmp._2_p2_ * tmp.m_l_cos_psi3_sin_psi3;
+                tmp.t_fccfbd = _2_p2_ * tmp.m_l_cos_psi3_sin_psi3;
                 tmp.t_1edab0 = tmp.b_th3 * tmp._2_cos_psi3_sin_psi3_;
                 tmp.t_fb22b8 = tmp.t_1edab0 * tmp.t_e5e076;
                 tmp.p1_m_l = p1 * tmp.m_l;
@@ -4584,10 +4556,10 @@ mod __lagrange_robe_kane_paper_gravity {
                 tmp.t_2e9edf = 0.5f64 * tmp.p1_m_l;
                 tmp.t_878176 = tmp.t_b9510b * tmp.cos_psi3_c_th1_dot;
                 tmp.t_4bc2a7 = tmp.t_b9510b * tmp.cos_psi3_a_th1_dot;
-                tmp.sin_psi3_b_th1_sin_psi2 = tmp.sin_psi3_b_th1 * tmp.sin_psi2;
-                tmp.cos_psi3_a_th2_sin_psi2 = tmp.cos_psi3_a_th2 * tmp.sin_psi2;
-                tmp.t_7eaddc = tmp.cos_psi2 * tmp.p2_m_l + tmp.cos_psi3_a_th2_sin_psi2
-                    + tmp.sin_psi3_b_th1_sin_psi2 + tmp.t_bc8b9a
+                let sin_psi3_b_th1_sin_psi2 = tmp.sin_psi3_b_th1 * tmp.sin_psi2;
+                let cos_psi3_a_th2_sin_psi2 = tmp.cos_psi3_a_th2 * tmp.sin_psi2;
+                tmp.t_7eaddc = tmp.cos_psi2 * tmp.p2_m_l + cos_psi3_a_th2_sin_psi2
+                    + sin_psi3_b_th1_sin_psi2 + tmp.t_bc8b9a
                     + tmp.t_de5127 * tmp.sin_psi3_p3_m_l;
                 tmp.t_7f60dd = tmp.a_th3 * tmp.t_cf5782;
                 tmp.p3_m_l_cos_psi2_cos_psi3 = tmp.p3_m_l * tmp.cos_psi2_cos_psi3;
@@ -4648,7 +4620,7 @@ mod __lagrange_robe_kane_paper_gravity {
                 tmp.t_e9e7ba = tmp._2_psi2_dot_ * tmp.t_6c33a8;
                 tmp.t_3d7ec1 = tmp.c_th2 * tmp._2_cos_psi3_psi3_dot_;
                 tmp.t_512ad8 = tmp.a_th2_2_cos_psi3 * tmp.t_3c2b1f;
-                tmp.t_31b1e0 = tmp._2_p2_ * tmp.sin_psi3_sq_m_l;
+                tmp.t_31b1e0 = _2_p2_ * tmp.sin_psi3_sq_m_l;
                 tmp.t_4acbf6 = tmp.p1_m_l * tmp._2_sin_psi3_sq_;
                 tmp.t_f3547b = tmp.b_th1_2_cos_psi3 * tmp.t_91cbe2;
                 tmp.t_216d9f = tmp.a_th3 * tmp._2_sin_psi3_sq_;
@@ -4663,8 +4635,8 @@ mod __lagrange_robe_kane_paper_gravity {
                     + tmp.t_141649 * tmp.sin_psi3_p3_m_l + tmp.c_th1_sin_psi3_sin_psi2
                     + tmp.t_e39cd8 * tmp.cos_psi2
                     + tmp.cos_psi3_sin_psi3_4_b_th3 * tmp.cos_psi2
-                    - tmp.cos_psi2 * tmp.t_2dfe29 - tmp.cos_psi3_a_th2_sin_psi2
-                    - tmp.sin_psi3_b_th1_sin_psi2 + tmp.t_0775ee * tmp.cos_psi2;
+                    - tmp.cos_psi2 * tmp.t_2dfe29 - cos_psi3_a_th2_sin_psi2
+                    - sin_psi3_b_th1_sin_psi2 + tmp.t_0775ee * tmp.cos_psi2;
                 tmp.t_31caf7 = 0.5f64 * tmp.p3_m_l_cos_psi2_cos_psi3 + tmp.t_e02c41
                     + tmp.cos_psi2_sin_psi3_a_th2 - tmp.cos_psi2_cos_psi3_b_th1;
                 tmp.t_c62d73 = 1.5f64 * tmp.t_7d4a70;
@@ -4847,7 +4819,7 @@ mod __lagrange_robe_kane_paper_gravity {
                             + tmp.t_0775ee * tmp.cos_psi2_psi1_dot
                             + (tmp.t_d35404 + tmp.t_a03fb0 * tmp.sin_psi1_omega_orbit)));
                 tmp.psi2_dot_cos_psi2_sin_psi2 = psi2_dot * tmp.cos_psi2_sin_psi2;
-                tmp.minus_m_l_p2_dot = -tmp.m_l_p2_dot;
+                let minus_m_l_p2_dot = -tmp.m_l_p2_dot;
                 tmp.t_fa455d = tmp.t_5a24b5 * tmp.cos_psi2_psi3_dot;
                 tmp.t_58765d = tmp.t_4e03f7 * tmp.cos_psi2;
                 tmp.t_cd943e = tmp.t_e4c14b * tmp.cos_psi2_psi3_dot;
@@ -9428,7 +9400,6 @@ mod __lagrange_robe_kane_paper_gravity {
                 t_d5a0c6: f64,
                 sin_psi3_a_th2: f64,
                 t_b1dce6: f64,
-                t_186ce5: f64,
                 cos_psi2_a_th3: f64,
                 cos_psi2_cos_psi3_sq: f64,
                 t_6f0a94: f64,
@@ -9456,7 +9427,6 @@ mod __lagrange_robe_kane_paper_gravity {
                 psi2_dot_sq: f64,
                 t_0b74a4: f64,
                 psi2_dot_cos_psi3_sin_psi3: f64,
-                sin_psi1: f64,
                 omega_orbit_sin_psi1: f64,
                 t_ea5e5b: f64,
                 t_ff3a57: f64,
@@ -9464,7 +9434,6 @@ mod __lagrange_robe_kane_paper_gravity {
                 t_fdff45: f64,
                 cos_psi3_sq_psi2_dot: f64,
                 t_8a2989: f64,
-                cos_psi1: f64,
                 omega_orbit_sq_cos_psi1_sq: f64,
                 t_aa94a3: f64,
                 t_890fa3: f64,
@@ -9631,7 +9600,6 @@ mod __lagrange_robe_kane_paper_gravity {
                 cos_psi3_sin_psi3_b_4: f64,
                 t_ef6f79: f64,
                 c_4: f64,
-                t_c6be8a: f64,
                 t_3b328a: f64,
                 t_aa1416: f64,
                 t_9ea753: f64,
@@ -10121,7 +10089,7 @@ mod __lagrange_robe_kane_paper_gravity {
                 tmp.t_d5a0c6 = tmp.b_th3 * tmp.t_cf5782;
                 tmp.sin_psi3_a_th2 = tmp.sin_psi3 * tmp.a_th2;
                 tmp.t_b1dce6 = -(0.5f64 * tmp.p3_m_l);
-                tmp.t_186ce5 = tmp.t_b1dce6 * tmp.cos_psi3;
+                let t_186ce5 = tmp.t_b1dce6 * tmp.cos_psi3;
                 tmp.cos_psi2_a_th3 = tmp.cos_psi2 * tmp.a_th3;
                 tmp.cos_psi2_cos_psi3_sq = tmp.cos_psi2 * tmp.cos_psi3_sq;
                 tmp.t_6f0a94 = tmp.p1_m_l * tmp.cos_psi2_cos_psi3_sq;
@@ -10135,7 +10103,7 @@ mod __lagrange_robe_kane_paper_gravity {
                     + tmp.t_2e9edf * tmp.cos_psi2 + tmp.cos_psi2_b_th3
                     + tmp.cos_psi3_b_th1_sin_psi2 + tmp.c_th2_sin_psi3_sin_psi2
                     + tmp.t_875f07 * tmp.cos_psi2 - tmp.t_6f0a94 - tmp.cos_psi2_a_th3
-                    + tmp.t_186ce5 * tmp.sin_psi2 - tmp.cos_psi3_c_th1 * tmp.sin_psi2
+                    + t_186ce5 * tmp.sin_psi2 - tmp.cos_psi3_c_th1 * tmp.sin_psi2
                     - tmp.sin_psi3_a_th2 * tmp.sin_psi2 + tmp.t_d5a0c6 * tmp.cos_psi2;
                 tmp.a_th2_cos_psi2_cos_psi3 = tmp.a_th2 * tmp.cos_psi2_cos_psi3;
                 tmp.m_l_p2_sin_psi2 = tmp.m_l_p2 * tmp.sin_psi2;
@@ -10147,7 +10115,7 @@ mod __lagrange_robe_kane_paper_gravity {
                 tmp.cos_psi3_sq_m_l_p2 = tmp.cos_psi3_sq * tmp.m_l_p2;
                 tmp.cos_psi3_sin_psi3_p1_m_l = tmp.cos_psi3_sin_psi3 * tmp.p1_m_l;
                 tmp.t_4d7ad7 = tmp._2_cos_psi3_sin_psi3_ * tmp.a_th3;
-                tmp.t_471752 = tmp.cos_psi3_b_th1 + tmp.t_aaa4b3 + tmp.t_186ce5
+                tmp.t_471752 = tmp.cos_psi3_b_th1 + tmp.t_aaa4b3 + t_186ce5
                     - tmp.sin_psi3_a_th2;
                 tmp.inv_radius_pow3_gm = gm / radius.powi(3);
                 tmp.t_a23529 = -(1.5f64 * tmp.inv_radius_pow3_gm);
@@ -10157,21 +10125,21 @@ mod __lagrange_robe_kane_paper_gravity {
                 tmp.psi2_dot_sq = psi2_dot * psi2_dot;
                 tmp.t_0b74a4 = tmp.psi2_dot_sq * tmp.cos_psi3_sin_psi3;
                 tmp.psi2_dot_cos_psi3_sin_psi3 = psi2_dot * tmp.cos_psi3_sin_psi3;
-                tmp.sin_psi1 = psi1.sin();
-                tmp.omega_orbit_sin_psi1 = omega_orbit * tmp.sin_psi1;
+                let sin_psi1 = psi1.sin();
+                tmp.omega_orbit_sin_psi1 = omega_orbit * sin_psi1;
                 tmp.t_ea5e5b = tmp.omega_orbit_sin_psi1 * tmp.psi2_dot_cos_psi3_sin_psi3;
                 tmp.t_ff3a57 = tmp.cos_psi3_sq * tmp.omega_orbit_sin_psi1;
                 tmp.cos_psi2_psi1_dot = tmp.cos_psi2 * psi1_dot;
                 tmp.t_fdff45 = tmp.cos_psi2_psi1_dot * tmp.t_ff3a57;
                 tmp.cos_psi3_sq_psi2_dot = tmp.cos_psi3_sq * psi2_dot;
                 tmp.t_8a2989 = tmp.cos_psi2_psi1_dot * tmp.cos_psi3_sq_psi2_dot;
-                tmp.cos_psi1 = psi1.cos();
+                let cos_psi1 = psi1.cos();
                 tmp.omega_orbit_sq_cos_psi1_sq = tmp.omega_orbit_sq
-                    * (tmp.cos_psi1 * tmp.cos_psi1);
+                    * (cos_psi1 * cos_psi1);
                 tmp.t_aa94a3 = tmp.omega_orbit_sq_cos_psi1_sq * tmp.t_0fc51f;
-                tmp.t_890fa3 = tmp.omega_orbit_sq * (tmp.cos_psi1 * tmp.sin_psi1);
+                tmp.t_890fa3 = tmp.omega_orbit_sq * (cos_psi1 * sin_psi1);
                 tmp.t_8ce224 = tmp.sin_psi2 * tmp.t_890fa3;
-                tmp.cos_psi1_omega_orbit = tmp.cos_psi1 * omega_orbit;
+                tmp.cos_psi1_omega_orbit = cos_psi1 * omega_orbit;
                 tmp.t_301eba = tmp.sin_psi2 * tmp.cos_psi1_omega_orbit;
                 tmp.t_a39ac3 = psi2_dot * tmp.t_301eba;
                 tmp.inv_radius_radius_rate = radius_rate / radius;
@@ -10394,8 +10362,8 @@ mod __lagrange_robe_kane_paper_gravity {
                 tmp.cos_psi3_sin_psi3_b_4 = tmp.cos_psi3_sin_psi3 * tmp.b_4;
                 tmp.t_ef6f79 = tmp.cos_psi2_sq * tmp.t_111e4a;
                 tmp.c_4 = c * 4f64;
-                tmp.t_c6be8a = tmp.sin_psi2_cos_psi2 * tmp.inv_radius_pow3_gm;
-                tmp.t_3b328a = -(6f64 * tmp.t_c6be8a);
+                let t_c6be8a = tmp.sin_psi2_cos_psi2 * tmp.inv_radius_pow3_gm;
+                tmp.t_3b328a = -(6f64 * t_c6be8a);
                 tmp.t_aa1416 = tmp.inv_radius_radius_rate * tmp.t_ff3a57;
                 tmp.t_9ea753 = psi3_dot * tmp.t_8da4a6;
                 tmp.t_f0adf4 = psi3_dot * tmp.psi2_dot_cos_psi3_sin_psi3;
@@ -10406,15 +10374,15 @@ mod __lagrange_robe_kane_paper_gravity {
                 tmp.t_c7ed49 = tmp.cos_psi3_sq * tmp.t_b1f62c;
                 tmp.t_2f948a = tmp.cos_psi2_sq * tmp.t_b1f62c;
                 tmp.t_240d24 = tmp.t_b1f62c * tmp.cos_psi2_sq_cos_psi3_sq;
-                tmp.t_1b100e = -(1.5f64 * tmp.t_c6be8a);
+                tmp.t_1b100e = -(1.5f64 * t_c6be8a);
                 tmp.t_f774d5 = tmp.psi1_dot_sq * tmp.sin_psi2_cos_psi2;
                 tmp.t_c42384 = tmp.omega_orbit_sq_cos_psi1_sq * tmp.sin_psi2_cos_psi2;
                 tmp.t_f43e9f = psi3_dot * tmp.t_78b90f;
                 tmp.t_8a3659 = tmp.cos_psi2 * tmp.t_890fa3;
                 tmp.psi3_dot_cos_psi2_psi1_dot = psi3_dot * tmp.cos_psi2_psi1_dot;
-                tmp.t_c2f287 = 6f64 * tmp.t_c6be8a;
+                tmp.t_c2f287 = 6f64 * t_c6be8a;
                 tmp.t_b0ad90 = tmp.omega_orbit_sin_psi1 * tmp.inv_radius_radius_rate;
-                tmp.t_de097e = 1.5f64 * tmp.t_c6be8a;
+                tmp.t_de097e = 1.5f64 * t_c6be8a;
                 tmp.t_d73bf5 = -(6f64 * tmp.inv_radius_pow3_gm);
                 tmp.t_e1e7d6 = -(4f64 * tmp.b_cos_psi2_psi1_dot);
                 tmp.t_74ab00 = 6f64 * tmp.inv_radius_pow3_gm;

@@ -621,7 +621,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_e51f8e: f64,
                 t_890fa3: f64,
                 t_ba7740: f64,
-                inv_radius: f64,
                 inv_radius_radius_rate: f64,
                 t_0741b4: f64,
                 t_70f69d: f64,
@@ -1317,7 +1316,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 cos_psi3_psi3_dot_c: f64,
                 cos_psi3_c_sin_psi2_psi1_dot: f64,
                 a_cos_psi3_psi3_dot: f64,
-                t_a2fc17: f64,
                 t_8ebf71: f64,
                 cos_psi3_psi3_dot_b: f64,
                 t_746132: f64,
@@ -1370,7 +1368,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_86170e: f64,
                 t_ac402a: f64,
                 t_c1df56: f64,
-                t_c4e5f0: f64,
                 t_a824ca: f64,
                 t_3ebbed: f64,
                 t_b642ea: f64,
@@ -1498,7 +1495,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_555ee2: f64,
                 cos_psi2_a_cos_psi3: f64,
                 t_60e6f6: f64,
-                t_635990: f64,
                 t_0d51e8: f64,
                 t_65220b: f64,
                 t_5e0872: f64,
@@ -1560,7 +1556,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_953af1: f64,
                 t_bef3c4: f64,
                 t_5bf3e3: f64,
-                m_cos_psi3_sq: f64,
                 t_dc5893: f64,
                 t_262cc5: f64,
                 t_fca410: f64,
@@ -1577,7 +1572,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_82ca09: f64,
                 t_189309: f64,
                 t_1f5c75: f64,
-                t_ec8973: f64,
                 t_98db13: f64,
                 t_2b9a87: f64,
                 t_366d13: f64,
@@ -1590,16 +1584,13 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_4106dc: f64,
                 t_fc1698: f64,
                 t_255d66: f64,
-                t_ce6f1b: f64,
                 t_40017f: f64,
                 t_ba0e7f: f64,
                 t_bc7fc7: f64,
                 t_59925d: f64,
                 t_ba0f34: f64,
                 t_bac0ad: f64,
-                t_049978: f64,
                 t_a293f3: f64,
-                t_c8be8a: f64,
                 t_b52ece: f64,
                 t_a5d999: f64,
                 t_86e5f1: f64,
@@ -1643,7 +1634,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 cos_psi3_sin_psi3_b_th1: f64,
                 c_th2: f64,
                 cos_psi2_c_th2: f64,
-                t_ae7057: f64,
                 t_973d2d: f64,
                 c_th1: f64,
                 cos_psi2_c_th1: f64,
@@ -1664,7 +1654,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_ff5eb4: f64,
                 cos_psi3_sin_psi3_c_th1: f64,
                 th2_cos_psi2_a: f64,
-                t_6352d4: f64,
                 t_d7f7bf: f64,
                 cos_psi2_b_th1: f64,
                 t_5dfcf1: f64,
@@ -1684,7 +1673,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 a_th3: f64,
                 cos_psi3_pow3_a_th3: f64,
                 cos_psi3_b_th3: f64,
-                t_4ad11d: f64,
                 t_b81453: f64,
                 sin_psi2_c_th1: f64,
                 t_8c4675: f64,
@@ -1729,7 +1717,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_e45e25: f64,
                 t_4a608a: f64,
                 t_74ba8d: f64,
-                t_47c6cb: f64,
                 t_9ad360: f64,
                 cos_psi3_sq_sin_psi2_m_p1: f64,
                 t_1b7cd4: f64,
@@ -1738,7 +1725,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_15c824: f64,
                 t_19da1f: f64,
                 cos_psi3_sin_psi3_c_th2: f64,
-                t_903811: f64,
                 t_35a617: f64,
                 t_adee8e: f64,
                 t_5c99a4: f64,
@@ -1752,7 +1738,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_1c372d: f64,
                 t_71679f: f64,
                 b_th3_sin_psi3: f64,
-                t_ec5ca8: f64,
                 t_7459a4: f64,
                 sin_psi3_a_th3: f64,
                 t_1fc317: f64,
@@ -2178,18 +2163,14 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_237236: f64,
                 t_bea9b5: f64,
                 t_3cc725: f64,
-                t_19041c: f64,
                 t_1a0496: f64,
                 t_2b9ba0: f64,
-                t_ddfef5: f64,
                 t_7f7431: f64,
                 t_cb2129: f64,
                 t_54b65e: f64,
                 t_ec366c: f64,
                 t_8d7c62: f64,
-                t_65660f: f64,
                 t_986890: f64,
-                t_0c9105: f64,
                 t_e154ed: f64,
                 t_dce04a: f64,
                 t_089f13: f64,
@@ -2270,17 +2251,13 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_ca7aac: f64,
                 t_0b2571: f64,
                 t_49b857: f64,
-                t_82fe8c: f64,
                 t_e44346: f64,
-                t_53c6af: f64,
                 t_416470: f64,
                 t_d75f8a: f64,
                 t_a86b29: f64,
                 t_08068b: f64,
-                t_9f3fc4: f64,
                 t_73a67e: f64,
                 t_1d8513: f64,
-                t_2bb83c: f64,
                 t_82d438: f64,
                 t_99fe10: f64,
                 t_da9ac1: f64,
@@ -2403,7 +2380,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_02cbb3: f64,
                 p3_dot_m_l: f64,
                 t_b4e56f: f64,
-                t_655433: f64,
                 t_9a65af: f64,
                 t_fa3b82: f64,
                 t_a6f479: f64,
@@ -2411,7 +2387,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_c115dc: f64,
                 sin_psi2_p3_m_l: f64,
                 t_800d9a: f64,
-                t_110610: f64,
                 t_0e5d8d: f64,
                 t_5521a4: f64,
                 m_l_p2_dot: f64,
@@ -2634,7 +2609,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_e6b79c: f64,
                 t_4cd021: f64,
                 sin_psi3_p3_m_l: f64,
-                t_d7aad4: f64,
                 t_e1fc82: f64,
                 t_0c7acc: f64,
                 t_e560a5: f64,
@@ -2737,7 +2711,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_8c1d40: f64,
                 t_5063c1: f64,
                 t_8c81a1: f64,
-                minus_m_l_p2_dot: f64,
                 t_e493d2: f64,
                 t_87f0ba: f64,
                 t_16cdc3: f64,
@@ -2750,7 +2723,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_efbf26: f64,
                 t_8a8c27: f64,
                 t_74100e: f64,
-                t_fcb521: f64,
                 t_a29c64: f64,
                 t_30c40f: f64,
                 t_3a8610: f64,
@@ -2823,7 +2795,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_dee00f: f64,
                 t_496bf5: f64,
                 t_f8fb58: f64,
-                t_229cde: f64,
                 t_342c8a: f64,
                 t_8726e3: f64,
                 t_d31823: f64,
@@ -2846,7 +2817,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 sin_psi2_psi1_dot_2_sin_psi1: f64,
                 sin_psi3_psi3_dot_cos_psi1_2: f64,
                 psi3_dot_cos_psi1_2: f64,
-                t_0e2a86: f64,
                 t_a63e3a: f64,
                 t_2f6e81: f64,
                 t_b54eeb: f64,
@@ -3033,7 +3003,7 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_e51f8e = tmp.sin_psi1_omega_orbit * tmp.psi1_dot_cos_psi2_sin_psi2;
                 tmp.t_890fa3 = tmp.omega_orbit_sq * (tmp.cos_psi1 * tmp.sin_psi1);
                 tmp.t_ba7740 = -(2f64 * tmp.t_890fa3);
-                tmp.inv_radius = 1f64 / radius;
+                let inv_radius = 1f64 / radius;
                 tmp.inv_radius_radius_rate = radius_rate / radius;
                 tmp.t_0741b4 = tmp.cos_psi2 * tmp.inv_radius_radius_rate;
                 tmp.t_70f69d = tmp.sin_psi1_omega_orbit * tmp.t_0741b4;
@@ -4081,7 +4051,7 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.cos_psi3_c_sin_psi2_psi1_dot = tmp.cos_psi3_c
                     * tmp.sin_psi2_psi1_dot;
                 tmp.a_cos_psi3_psi3_dot = a * tmp.cos_psi3_psi3_dot;
-                tmp.t_a2fc17 = -tmp.a_cos_psi3_psi3_dot;
+                let t_a2fc17 = -tmp.a_cos_psi3_psi3_dot;
                 tmp.t_8ebf71 = tmp.t_813ae1 * tmp.cos_psi2_c;
                 tmp.cos_psi3_psi3_dot_b = tmp.cos_psi3_psi3_dot * b;
                 tmp.t_746132 = tmp.cos_psi3 * tmp.b_sin_psi2_psi1_dot;
@@ -4152,7 +4122,7 @@ mod __lagrange_robe_kane_potential_gravity {
                     - tmp.t_1b31dd - tmp.t_595f7a - tmp.t_fada7f
                     - tmp.a_sin_psi3_psi2_dot - tmp.t_432261);
                 tmp.t_c1df56 = -(2f64 * tmp.cos_psi2_sq_psi1_dot);
-                tmp.t_c4e5f0 = -tmp.psi2_dot_cos_psi2_c;
+                let t_c4e5f0 = -tmp.psi2_dot_cos_psi2_c;
                 tmp.t_a824ca = tmp.cos_psi2_a * tmp.sin_psi1_omega_orbit;
                 tmp.t_3ebbed = 2f64 * tmp.cos_psi2_sq_psi1_dot;
                 tmp.t_b642ea = tmp.cos_psi2_c * tmp.sin_psi1_omega_orbit;
@@ -4351,8 +4321,8 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_555ee2 = 9f64 * tmp.t_ed0ca8;
                 tmp.cos_psi2_a_cos_psi3 = tmp.cos_psi2_a * tmp.cos_psi3;
                 tmp.t_60e6f6 = tmp.t_bb9d66 / radius;
-                tmp.t_635990 = tmp.sin_psi1 * tmp.t_3c48c5;
-                tmp.t_0d51e8 = -(8f64 * tmp.t_635990);
+                let t_635990 = tmp.sin_psi1 * tmp.t_3c48c5;
+                tmp.t_0d51e8 = -(8f64 * t_635990);
                 tmp.t_65220b = tmp.sin_psi1 * tmp.t_68d01c;
                 tmp.t_5e0872 = -(4f64 * tmp.t_3e1486);
                 tmp.t_efc2e5 = -(4f64 * tmp.cos_psi1_psi2_dot);
@@ -4361,7 +4331,7 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.psi3_dot_cos_psi2_c = psi3_dot * tmp.cos_psi2_c;
                 tmp.t_6df4f2 = tmp.cos_psi1 * tmp.t_fc2ab1;
                 tmp.sin_psi1_cos_psi2_psi3_dot = tmp.sin_psi1 * tmp.cos_psi2_psi3_dot;
-                tmp.t_c2491e = 8f64 * tmp.t_635990;
+                tmp.t_c2491e = 8f64 * t_635990;
                 tmp.t_41cedc = tmp.sin_psi1 * tmp.cos_psi3_sq_4;
                 tmp._4_cos_psi1_psi2_dot_ = 4f64 * tmp.cos_psi1_psi2_dot;
                 tmp.t_c7f7ea = 4f64 * tmp.t_484b5f;
@@ -4414,11 +4384,11 @@ mod __lagrange_robe_kane_potential_gravity {
                     * tmp.sin_psi1_omega_orbit;
                 tmp.t_bef3c4 = tmp.m_cos_psi2_psi1_dot * psi2_dot;
                 tmp.t_5bf3e3 = tmp.t_bef3c4 * tmp.cos_psi3_sin_psi3;
-                tmp.m_cos_psi3_sq = m * tmp.cos_psi3_sq;
-                tmp.t_dc5893 = tmp.omega_orbit_sq_cos_psi1_sq * tmp.m_cos_psi3_sq;
+                let m_cos_psi3_sq = m * tmp.cos_psi3_sq;
+                tmp.t_dc5893 = tmp.omega_orbit_sq_cos_psi1_sq * m_cos_psi3_sq;
                 tmp.t_262cc5 = m * tmp.t_50a4d9;
                 tmp.t_fca410 = m * 0.5f64;
-                tmp.t_811433 = tmp.m_cos_psi3_sq * tmp.t_5a8f72;
+                tmp.t_811433 = m_cos_psi3_sq * tmp.t_5a8f72;
                 tmp.t_302465 = tmp.t_fca410 * tmp.omega_orbit_sq_cos_psi1_sq;
                 tmp.m_sin_psi2 = m * tmp.sin_psi2;
                 tmp.t_bd12c2 = tmp.t_890fa3 * tmp.m_sin_psi2 * tmp.cos_psi3_sin_psi3;
@@ -4435,7 +4405,7 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_82ca09 = tmp.t_0f39f0 * m;
                 tmp.t_189309 = -(0.5f64 * tmp.m_sin_psi2);
                 tmp.t_1f5c75 = tmp.m_cos_psi1_omega_orbit * tmp.t_0741b4;
-                tmp.t_ec8973 = tmp.cos_psi3_sin_psi3 * tmp.t_6baaaa;
+                let t_ec8973 = tmp.cos_psi3_sin_psi3 * tmp.t_6baaaa;
                 tmp.t_98db13 = m * tmp.t_5a8f72;
                 tmp.t_2b9a87 = tmp.m_cos_psi2_psi1_dot * tmp.sin_psi1_omega_orbit;
                 tmp.t_366d13 = tmp.t_0033f8 * m;
@@ -4451,8 +4421,8 @@ mod __lagrange_robe_kane_potential_gravity {
                         + (tmp.t_366d13 * tmp.t_0fc51f - tmp.t_bef3c4 * tmp.cos_psi3_sq)
                         + (-tmp.t_2b9a87 * tmp.cos_psi3_sq
                             - tmp.cos_psi3_sin_psi3 * tmp.t_98db13
-                            + (tmp.t_ec8973 * tmp.psi2_dot_sq
-                                + tmp.t_ec8973 * tmp.omega_orbit_sq)));
+                            + (t_ec8973 * tmp.psi2_dot_sq
+                                + t_ec8973 * tmp.omega_orbit_sq)));
                 tmp.t_50bbdf = m * tmp.t_9ea266;
                 tmp.t_2f462b = tmp.t_e8812e * m;
                 tmp.t_4106dc = m * tmp.t_813ae1;
@@ -4529,23 +4499,23 @@ mod __lagrange_robe_kane_potential_gravity {
                 let psi1_ddot = q_ddot[6];
                 let psi2_ddot = q_ddot[7];
                 let psi3_ddot = q_ddot[8];
-                tmp.t_ce6f1b = -(7.5f64 * tmp.t_ed0ca8);
+                let t_ce6f1b = -(7.5f64 * tmp.t_ed0ca8);
                 tmp.t_40017f = 7.5f64 * tmp.c_sin_psi2;
                 tmp.t_ba0e7f = -(tmp.t_40017f * tmp.t_ed0ca8 - s14
-                    + tmp.t_ce6f1b * tmp.sin_psi2_b);
+                    + t_ce6f1b * tmp.sin_psi2_b);
                 tmp.t_bc7fc7 = tmp.gm_inv_radius_pow4 * tmp.cos_psi2_sq_cos_psi3_sq;
                 tmp.t_59925d = -(7.5f64 * tmp.t_bc7fc7);
                 tmp.t_ba0f34 = -(1.5f64 * tmp.gm_inv_radius_pow4);
                 tmp.t_bac0ad = 7.5f64 * tmp.t_bc7fc7;
-                tmp.t_049978 = tmp.t_bac0ad * tmp.c_sin_psi2;
-                tmp.t_a293f3 = -(tmp.t_e13ee4 * tmp.sin_psi2_a + tmp.t_049978 - s15
+                let t_049978 = tmp.t_bac0ad * tmp.c_sin_psi2;
+                tmp.t_a293f3 = -(tmp.t_e13ee4 * tmp.sin_psi2_a + t_049978 - s15
                     + tmp.t_ba0f34 * tmp.c_sin_psi2 + tmp.t_59925d * tmp.sin_psi2_a);
-                tmp.t_c8be8a = tmp.cos_psi2_pow3 * tmp.gm_inv_radius_pow4;
-                tmp.t_b52ece = -(7.5f64 * tmp.t_c8be8a);
+                let t_c8be8a = tmp.cos_psi2_pow3 * tmp.gm_inv_radius_pow4;
+                tmp.t_b52ece = -(7.5f64 * t_c8be8a);
                 tmp.t_a5d999 = tmp.cos_psi3_sq * tmp.t_b52ece;
                 tmp.t_86e5f1 = tmp.sin_psi3 * tmp.gm_inv_radius_pow4;
                 tmp.t_f4e9b4 = tmp.t_ccd384 * tmp.t_86e5f1;
-                tmp.t_a5069e = 7.5f64 * tmp.t_c8be8a;
+                tmp.t_a5069e = 7.5f64 * t_c8be8a;
                 tmp.t_ab0626 = tmp.cos_psi3_sq * tmp.t_a5069e;
                 tmp.t_4b5aef = 1.5f64 * tmp.t_86e5f1;
                 tmp.t_402a0f = -(tmp.t_4b5aef * tmp.cos_psi2_a
@@ -4586,11 +4556,11 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.cos_psi3_sin_psi3_b_th1 = tmp.cos_psi3_sin_psi3 * tmp.b_th1;
                 tmp.c_th2 = c * th2;
                 tmp.cos_psi2_c_th2 = tmp.cos_psi2 * tmp.c_th2;
-                tmp.t_ae7057 = -(15f64 * tmp.gm_inv_radius_pow4);
-                tmp.t_973d2d = tmp.cos_psi3_sq_sin_psi2_sq * tmp.t_ae7057;
+                let t_ae7057 = -(15f64 * tmp.gm_inv_radius_pow4);
+                tmp.t_973d2d = tmp.cos_psi3_sq_sin_psi2_sq * t_ae7057;
                 tmp.c_th1 = c * th1;
                 tmp.cos_psi2_c_th1 = tmp.cos_psi2 * tmp.c_th1;
-                tmp.t_e2b3f3 = tmp.t_0dfc17 * tmp.t_ae7057;
+                tmp.t_e2b3f3 = tmp.t_0dfc17 * t_ae7057;
                 tmp.sin_psi2_a_th3 = tmp.sin_psi2_a * th3;
                 tmp.t_6fd79f = -(1.5f64 * tmp.t_86e5f1);
                 tmp.t_80eb6c = tmp.m_p3 * tmp.cos_psi3_sin_psi2_sq;
@@ -4607,10 +4577,10 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_ff5eb4 = 22.5f64 * tmp.t_bc7fc7;
                 tmp.cos_psi3_sin_psi3_c_th1 = tmp.cos_psi3_sin_psi3 * tmp.c_th1;
                 tmp.th2_cos_psi2_a = th2 * tmp.cos_psi2_a;
-                tmp.t_6352d4 = 15f64 * tmp.gm_inv_radius_pow4;
-                tmp.t_d7f7bf = tmp.cos_psi3_sq_sin_psi2_sq * tmp.t_6352d4;
+                let t_6352d4 = 15f64 * tmp.gm_inv_radius_pow4;
+                tmp.t_d7f7bf = tmp.cos_psi3_sq_sin_psi2_sq * t_6352d4;
                 tmp.cos_psi2_b_th1 = tmp.cos_psi2 * tmp.b_th1;
-                tmp.t_5dfcf1 = tmp.t_0dfc17 * tmp.t_6352d4;
+                tmp.t_5dfcf1 = tmp.t_0dfc17 * t_6352d4;
                 tmp.t_a656e2 = tmp.psi1_dot_cos_psi2_sin_psi2 * tmp.m_p3;
                 tmp.cos_psi3_sq_m_p2 = tmp.cos_psi3_sq * tmp.m_p2;
                 tmp.cos_psi3_sin_psi3_m_p1 = tmp.cos_psi3_sin_psi3 * tmp.m_p1;
@@ -4627,8 +4597,8 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.a_th3 = a * th3;
                 tmp.cos_psi3_pow3_a_th3 = tmp.cos_psi3_pow3 * tmp.a_th3;
                 tmp.cos_psi3_b_th3 = tmp.cos_psi3 * tmp.b_th3;
-                tmp.t_4ad11d = tmp.sin_psi3_sq * tmp.t_c8be8a;
-                tmp.t_b81453 = -(15f64 * tmp.t_4ad11d);
+                let t_4ad11d = tmp.sin_psi3_sq * t_c8be8a;
+                tmp.t_b81453 = -(15f64 * t_4ad11d);
                 tmp.sin_psi2_c_th1 = tmp.sin_psi2 * tmp.c_th1;
                 tmp.t_8c4675 = tmp.gm_inv_radius_pow4 * tmp.cos_psi2_sq_sin_psi3_sq;
                 tmp.t_70dbd4 = -(7.5f64 * tmp.t_8c4675);
@@ -4647,7 +4617,7 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_324042 = tmp.t_813ae1 * tmp.m_p3;
                 tmp.cos_psi3_pow3_b_th3 = tmp.cos_psi3_pow3 * tmp.b_th3;
                 tmp.cos_psi3_a_th3 = tmp.cos_psi3 * tmp.a_th3;
-                tmp.t_6bd060 = 15f64 * tmp.t_4ad11d;
+                tmp.t_6bd060 = 15f64 * t_4ad11d;
                 tmp.t_ed6f24 = 7.5f64 * tmp.t_8c4675;
                 tmp.th2_sin_psi2_a = th2 * tmp.sin_psi2_a;
                 tmp.t_9d5757 = 15f64 * tmp.t_ed0ca8;
@@ -4676,15 +4646,15 @@ mod __lagrange_robe_kane_potential_gravity {
                         + (tmp.t_6baaaa * tmp.t_eb3804
                             + tmp.t_366d13 * tmp.sin_psi3_cos_psi2_sin_psi2));
                 tmp.t_637dec = 7.5f64 * tmp.sin_psi2_b;
-                tmp.t_e45e25 = -(tmp.t_e13ee4 * tmp.c_sin_psi2 + tmp.t_049978
+                tmp.t_e45e25 = -(tmp.t_e13ee4 * tmp.c_sin_psi2 + t_049978
                     + tmp.t_637dec * tmp.t_ee2949 - s24 + tmp.t_ba0f34 * tmp.sin_psi2_b
                     + tmp.t_59925d * tmp.sin_psi2_b
                     - 7.5f64 * tmp.t_ee2949 * tmp.c_sin_psi2);
                 tmp.t_4a608a = -(7.5f64 * tmp.t_ed0ca8 * tmp.sin_psi2_a - s25
-                    + tmp.t_ce6f1b * tmp.c_sin_psi2);
+                    + t_ce6f1b * tmp.c_sin_psi2);
                 tmp.t_74ba8d = -(1.5f64 * tmp.t_b9f2de);
-                tmp.t_47c6cb = tmp.t_a5069e * tmp.cos_psi3_a;
-                tmp.t_9ad360 = -(tmp.t_e13ee4 * tmp.cos_psi3_cos_psi2_b + tmp.t_47c6cb
+                let t_47c6cb = tmp.t_a5069e * tmp.cos_psi3_a;
+                tmp.t_9ad360 = -(tmp.t_e13ee4 * tmp.cos_psi3_cos_psi2_b + t_47c6cb
                     + tmp.t_a5069e * tmp.b_cos_psi3_pow3 - s26
                     + tmp.t_74ba8d * tmp.cos_psi2_a + tmp.t_b52ece * tmp.cos_psi3_b
                     + tmp.t_b52ece * tmp.a_cos_psi3_pow3);
@@ -4695,8 +4665,8 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_15c824 = tmp.gm_inv_radius_pow4 * tmp.cos_psi2_sq_cos_psi3;
                 tmp.t_19da1f = -(22.5f64 * tmp.t_15c824);
                 tmp.cos_psi3_sin_psi3_c_th2 = tmp.cos_psi3_sin_psi3 * tmp.c_th2;
-                tmp.t_903811 = tmp.sin_psi2_sq * tmp.gm_inv_radius_pow4;
-                tmp.t_35a617 = -(15f64 * tmp.t_903811);
+                let t_903811 = tmp.sin_psi2_sq * tmp.gm_inv_radius_pow4;
+                tmp.t_35a617 = -(15f64 * t_903811);
                 tmp.t_adee8e = tmp.m_p3 * tmp.cos_psi2_sq_sin_psi3;
                 tmp.t_5c99a4 = tmp.m_p3 * tmp.sin_psi3_sin_psi2_sq;
                 tmp.cos_psi3_sin_psi2_psi1_dot = tmp.cos_psi3 * tmp.sin_psi2_psi1_dot;
@@ -4704,19 +4674,19 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_760c12 = tmp.t_ee2949 * tmp.t_ec73ff;
                 tmp.t_773cd0 = 22.5f64 * tmp.t_15c824;
                 tmp.cos_psi3_sin_psi3_a_th2 = tmp.cos_psi3_sin_psi3 * tmp.a_th2;
-                tmp.t_39dbf4 = 15f64 * tmp.t_903811;
+                tmp.t_39dbf4 = 15f64 * t_903811;
                 tmp.p1_dot_m_sin_psi2 = p1_dot * tmp.m_sin_psi2;
                 tmp.t_1c372d = tmp.t_41c678 * tmp.m_p1 + tmp.t_c0d3f7 * tmp.cos_psi3;
                 tmp.t_71679f = psi2_ddot * tmp.t_56d1c8;
                 tmp.b_th3_sin_psi3 = tmp.b_th3 * tmp.sin_psi3;
-                tmp.t_ec5ca8 = tmp.cos_psi3_sq * tmp.t_c8be8a;
-                tmp.t_7459a4 = -(22.5f64 * tmp.t_ec5ca8);
+                let t_ec5ca8 = tmp.cos_psi3_sq * t_c8be8a;
+                tmp.t_7459a4 = -(22.5f64 * t_ec5ca8);
                 tmp.sin_psi3_a_th3 = tmp.sin_psi3 * tmp.a_th3;
                 tmp.t_1fc317 = tmp.m_p1 * tmp.cos_psi2_sq_cos_psi3_sq;
                 tmp.cos_psi2_sin_psi3_b_th3 = tmp.cos_psi2_sin_psi3 * tmp.b_th3;
                 tmp.t_4ba605 = tmp.m_p1 * tmp.cos_psi2_sq_sin_psi3_sq;
                 tmp.t_4c09e0 = tmp.m_cos_psi2_psi1_dot * tmp.sin_psi3;
-                tmp.t_4acae7 = 22.5f64 * tmp.t_ec5ca8;
+                tmp.t_4acae7 = 22.5f64 * t_ec5ca8;
                 tmp.t_d81bf1 = 0.5f64 * tmp.m_p1;
                 tmp.t_20f837 = psi1_dot * tmp.t_813ae1;
                 tmp.t_021b4c = psi1_dot * tmp.t_9ea266;
@@ -4728,7 +4698,7 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_9a8ec1 = -(6f64 * tmp.t_b9f2de);
                 tmp.t_f27bd4 = 6f64 * tmp.t_b9f2de;
                 tmp.t_152e5d = tmp.t_f27bd4 * tmp.cos_psi2_c;
-                tmp.t_f9e110 = -(tmp.t_152e5d + tmp.t_47c6cb - s35
+                tmp.t_f9e110 = -(tmp.t_152e5d + t_47c6cb - s35
                     + tmp.t_9a8ec1 * tmp.cos_psi2_a + tmp.t_b52ece * tmp.cos_psi3_c);
                 tmp.t_dc5a9f = -(7.5f64 * tmp.sin_psi2_a);
                 tmp.t_25e965 = -(tmp.t_637dec * tmp.t_ed0ca8 - s36
@@ -5331,18 +5301,18 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_237236 = tmp.t_1f110e * tmp.t_0741b4 * tmp.c_th1;
                 tmp.t_bea9b5 = tmp.t_1e2885 * tmp.t_0741b4 * tmp.c_th2;
                 tmp.t_3cc725 = tmp.sin_psi3_b_sin_psi2_psi1_dot * th1_dot;
-                tmp.t_19041c = -tmp.t_3cc725;
+                let t_19041c = -tmp.t_3cc725;
                 tmp.t_1a0496 = -tmp.a_th2 * tmp.t_3e5711;
                 tmp.t_2b9ba0 = tmp.t_6f75fa * th2_dot;
-                tmp.t_ddfef5 = -tmp.t_2b9ba0;
+                let t_ddfef5 = -tmp.t_2b9ba0;
                 tmp.t_7f7431 = -tmp.t_73e53e * tmp.b_th1;
                 tmp.t_cb2129 = -tmp.t_bb3d40 * tmp.b_th1;
                 tmp.t_54b65e = -tmp.t_e3adfa * tmp.a_th2;
                 tmp.t_ec366c = tmp.c_th2 * tmp.t_9ea266;
                 tmp.t_8d7c62 = tmp.t_9ea266 * tmp.th1_dot_cos_psi2_b;
-                tmp.t_65660f = -tmp.t_8d7c62;
+                let t_65660f = -tmp.t_8d7c62;
                 tmp.t_986890 = tmp.t_813ae1 * tmp.th2_dot_cos_psi2_a;
-                tmp.t_0c9105 = -tmp.t_986890;
+                let t_0c9105 = -tmp.t_986890;
             }
             #[inline(never)]
             fn part8(
@@ -5493,17 +5463,17 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_ca7aac = -tmp.t_6fb2b1 * tmp.b_th2_dot;
                 tmp.t_0b2571 = -tmp.cos_psi3_psi2_dot * tmp.b_th2_dot;
                 tmp.t_49b857 = tmp.t_4c10c0 * th2_dot;
-                tmp.t_82fe8c = -tmp.t_49b857;
+                let t_82fe8c = -tmp.t_49b857;
                 tmp.t_e44346 = tmp.cos_psi2_psi1_dot_cos_psi3_c * th1_dot;
-                tmp.t_53c6af = -tmp.t_e44346;
+                let t_53c6af = -tmp.t_e44346;
                 tmp.t_416470 = -tmp.t_fada7f * th1_dot;
                 tmp.t_d75f8a = -tmp.t_5dd758 * tmp.b_th1;
                 tmp.t_a86b29 = -tmp.t_b8c09d * tmp.a_th2;
                 tmp.t_08068b = tmp.t_9ea266 * tmp.c_sin_psi2_th2_dot;
-                tmp.t_9f3fc4 = -tmp.t_08068b;
+                let t_9f3fc4 = -tmp.t_08068b;
                 tmp.t_73a67e = -tmp.t_9ea266 * tmp.sin_psi2_b_th2_dot;
                 tmp.t_1d8513 = tmp.t_813ae1 * tmp.th1_dot_sin_psi2_b;
-                tmp.t_2bb83c = -tmp.t_1d8513;
+                let t_2bb83c = -tmp.t_1d8513;
                 tmp.t_82d438 = -tmp.t_890fa3 * tmp.cos_psi2_cos_psi3_b_th1;
                 tmp.t_99fe10 = tmp.cos_psi3_b_th3 * tmp.t_ea3fde;
                 tmp.t_da9ac1 = tmp.t_9584dd * tmp.cos_psi3_b_th3;
@@ -5695,7 +5665,7 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_02cbb3 = tmp.t_7b8b17 * tmp.p1_m_l;
                 tmp.p3_dot_m_l = p3_dot * tmp.m_l;
                 tmp.t_b4e56f = tmp.t_55bfde * tmp.p3_dot_m_l;
-                tmp.t_655433 = -tmp.t_b4e56f;
+                let t_655433 = -tmp.t_b4e56f;
                 tmp.t_9a65af = tmp.cos_psi3_sq_m_l * p2_dot;
                 tmp.t_fa3b82 = tmp.sin_psi1_omega_orbit * tmp.cos_psi2_sin_psi2;
                 tmp.t_a6f479 = tmp.m_l_cos_psi3_sin_psi3 * p1_dot;
@@ -5703,7 +5673,7 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_c115dc = -tmp.omega_orbit_sq_cos_psi1_sq * tmp.cos_psi2_sq_p2_m_l;
                 tmp.sin_psi2_p3_m_l = tmp.sin_psi2 * tmp.p3_m_l;
                 tmp.t_800d9a = tmp.t_d5e1a9 * tmp.sin_psi2_p3_m_l;
-                tmp.t_110610 = -tmp.t_800d9a;
+                let t_110610 = -tmp.t_800d9a;
                 tmp.t_0e5d8d = -tmp.cos_psi1_omega_orbit * tmp.cos_psi2_c_th3_dot;
                 tmp.t_5521a4 = tmp.cos_psi1_omega_orbit * tmp.th3_dot_cos_psi2_b;
                 tmp.m_l_p2_dot = tmp.m_l * p2_dot;
@@ -6007,8 +5977,8 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_e6b79c = tmp.sin_psi2_a_th3 * tmp._4_cos_psi3_sin_psi3_;
                 tmp.t_4cd021 = tmp.c_th1 * tmp.t_55bfde;
                 tmp.sin_psi3_p3_m_l = tmp.sin_psi3 * tmp.p3_m_l;
-                tmp.t_d7aad4 = tmp.t_5e122a * tmp.t_0fc51f;
-                tmp.t_e1fc82 = tmp.th2_sin_psi2_a * tmp.t_d7aad4;
+                let t_d7aad4 = tmp.t_5e122a * tmp.t_0fc51f;
+                tmp.t_e1fc82 = tmp.th2_sin_psi2_a * t_d7aad4;
                 tmp.t_0c7acc = tmp.t_5f28c4 * tmp.t_7cf24e * tmp.b_th3;
                 tmp.t_e560a5 = tmp.cos_psi3_pow3 * tmp.t_69332d;
                 tmp.t_dc7608 = tmp.b_th3 * tmp.t_0dfc17;
@@ -6023,7 +5993,7 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_40cc1c = -tmp.t_25b6a4 * tmp.psi1_dot_sq;
                 tmp.cos_psi2_psi1_dot_p3_m_l = tmp.cos_psi2_psi1_dot * tmp.p3_m_l;
                 tmp.t_e06f40 = -tmp.t_890fa3 * tmp.cos_psi2_sin_psi3_c_th2;
-                tmp.t_092a60 = tmp.sin_psi2_c_th2 * tmp.t_d7aad4;
+                tmp.t_092a60 = tmp.sin_psi2_c_th2 * t_d7aad4;
                 tmp.t_190f70 = tmp.t_ec73ff * tmp.t_7cf24e * tmp.a_th3;
                 tmp.t_b4908f = tmp.a_th3 * tmp.t_0dfc17;
                 tmp.t_7d96af = tmp.t_b8c09d * tmp.c_th2;
@@ -6150,7 +6120,7 @@ mod __lagrange_robe_kane_potential_gravity {
                             + (tmp.t_85850f * tmp.b_th3 + tmp.t_b7c0a0 * tmp.b_th3)));
                 tmp.t_5063c1 = tmp.cos_psi3 * tmp.cos_psi2_psi1_dot_c_th1;
                 tmp.t_8c81a1 = tmp.cos_psi3 * tmp.b_th1_cos_psi2_psi1_dot;
-                tmp.minus_m_l_p2_dot = -tmp.m_l_p2_dot;
+                let minus_m_l_p2_dot = -tmp.m_l_p2_dot;
                 tmp.t_e493d2 = tmp.t_eb5f39 * tmp.cos_psi2_psi3_dot;
                 tmp.t_87f0ba = tmp.cos_psi2_sin_psi2 * tmp.t_9ea266;
                 tmp.t_16cdc3 = tmp.t_984737 * tmp.cos_psi2_sin_psi2_a_th2;
@@ -6163,7 +6133,7 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_efbf26 = -tmp.c_sin_psi2_th2_dot * tmp.sin_psi3;
                 tmp.t_8a8c27 = tmp.sin_psi2_b_th2_dot * tmp.sin_psi3;
                 tmp.t_74100e = -tmp.cos_psi3 * tmp.th1_dot_sin_psi2_b;
-                tmp.t_fcb521 = -tmp.th3_dot_cos_psi2_b;
+                let t_fcb521 = -tmp.th3_dot_cos_psi2_b;
                 tmp.t_a29c64 = -tmp.cos_psi2 * tmp.t_fbdd37;
                 tmp.t_30c40f = tmp._4_cos_psi3_sin_psi3_ * tmp.t_f2d1df;
                 tmp.t_3a8610 = tmp.t_a89d9a * tmp.cos_psi2_sin_psi2_c_th2;
@@ -6305,15 +6275,15 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_dee00f = p3 * tmp.t_6d26e0;
                 tmp.t_496bf5 = tmp.cos_psi3_sq * tmp.t_2e1ccd;
                 tmp.t_f8fb58 = -(30f64 * tmp.t_496bf5);
-                tmp.t_229cde = p3 * tmp.gm_inv_radius_pow5;
-                tmp.t_342c8a = -(24f64 * tmp.t_229cde);
+                let t_229cde = p3 * tmp.gm_inv_radius_pow5;
+                tmp.t_342c8a = -(24f64 * t_229cde);
                 tmp.t_8726e3 = -(18f64 * tmp.b_th1);
                 tmp.t_d31823 = -(9f64 * tmp.c_th1);
                 tmp.t_126213 = -(9f64 * tmp.a_th2);
                 tmp.t_3bb488 = p3 * tmp.t_ce1ce6;
                 tmp.t_5991be = tmp.cos_psi3_pow3 * tmp.t_9f504e;
                 tmp.t_e22853 = 30f64 * tmp.t_496bf5;
-                tmp.t_e6cdbb = 24f64 * tmp.t_229cde;
+                tmp.t_e6cdbb = 24f64 * t_229cde;
                 tmp._18_c_th1_ = 18f64 * tmp.c_th1;
                 tmp._9_b_th1_ = 9f64 * tmp.b_th1;
                 tmp._9_c_th2_ = 9f64 * tmp.c_th2;
@@ -6332,8 +6302,8 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.sin_psi3_psi3_dot_cos_psi1_2 = tmp.sin_psi3_psi3_dot
                     * tmp.cos_psi1_2;
                 tmp.psi3_dot_cos_psi1_2 = psi3_dot * tmp.cos_psi1_2;
-                tmp.t_0e2a86 = tmp.cos_psi3_sq * tmp.omega_orbit_cos_psi1_sq;
-                tmp.t_a63e3a = -(8f64 * tmp.t_0e2a86);
+                let t_0e2a86 = tmp.cos_psi3_sq * tmp.omega_orbit_cos_psi1_sq;
+                tmp.t_a63e3a = -(8f64 * t_0e2a86);
                 tmp.t_2f6e81 = tmp.t_a63e3a * tmp.a_th3;
                 tmp.t_b54eeb = tmp.sin_psi1 * tmp.t_000435;
                 tmp.t_ed97eb = tmp.t_b54eeb * tmp.sin_psi2_b_th3;
@@ -6360,7 +6330,7 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_01a777 = -tmp.cos_psi3_sin_psi1 * tmp.b_th1_dot;
                 tmp.t_4ebd10 = -tmp.cos_psi1_sin_psi3 * tmp.th1_dot_sin_psi2_b;
                 tmp.t_3d3653 = -tmp.cos_psi1_cos_psi3 * tmp.sin_psi2_a_th2_dot;
-                tmp.t_5328a0 = 8f64 * tmp.t_0e2a86;
+                tmp.t_5328a0 = 8f64 * t_0e2a86;
                 tmp.t_c38031 = tmp.t_5328a0 * tmp.b_th3;
                 tmp.t_8c0809 = tmp.sin_psi1 * tmp.t_9422a7;
                 tmp.t_618405 = tmp.t_8c0809 * tmp.sin_psi2_a_th3;
@@ -11086,7 +11056,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_d5a0c6: f64,
                 sin_psi3_a_th2: f64,
                 t_b1dce6: f64,
-                t_186ce5: f64,
                 cos_psi2_a_th3: f64,
                 cos_psi3_sq_p1_m_l: f64,
                 t_80e249: f64,
@@ -11115,7 +11084,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 psi2_dot_sq: f64,
                 t_0b74a4: f64,
                 psi2_dot_cos_psi3_sin_psi3: f64,
-                sin_psi1: f64,
                 omega_orbit_sin_psi1: f64,
                 t_ea5e5b: f64,
                 t_ff3a57: f64,
@@ -11123,7 +11091,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_fdff45: f64,
                 cos_psi3_sq_psi2_dot: f64,
                 t_8a2989: f64,
-                cos_psi1: f64,
                 omega_orbit_sq_cos_psi1_sq: f64,
                 t_aa94a3: f64,
                 t_890fa3: f64,
@@ -11225,14 +11192,12 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_62c9fc: f64,
                 t_72d6bb: f64,
                 t_22272e: f64,
-                cos_psi2_pow3: f64,
                 t_7cf24e: f64,
                 t_4e8e0d: f64,
                 cos_psi3_pow3: f64,
                 t_a6879f: f64,
                 t_cc652f: f64,
                 t_1be432: f64,
-                t_a339f1: f64,
                 t_f4a06a: f64,
                 t_fb433c: f64,
                 t_9ead61: f64,
@@ -11314,10 +11279,8 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_b0ad90: f64,
                 t_a86191: f64,
                 t_1fbb7d: f64,
-                t_c8be8a: f64,
                 t_b52ece: f64,
                 t_3040c1: f64,
-                t_23e1ed: f64,
                 t_b292d1: f64,
                 t_830c80: f64,
                 t_99e11d: f64,
@@ -11347,7 +11310,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_75c107: f64,
                 t_acc798: f64,
                 t_5b158f: f64,
-                t_f523ad: f64,
                 t_04f087: f64,
                 m_p1_dot: f64,
                 t_021438: f64,
@@ -11561,7 +11523,6 @@ mod __lagrange_robe_kane_potential_gravity {
                 t_3e2083: f64,
                 t_8122d8: f64,
                 t_bb9d66: f64,
-                t_c7db4e: f64,
                 t_c9f6e2: f64,
                 t_470c5a: f64,
                 t_d18cb9: f64,
@@ -11809,7 +11770,7 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_d5a0c6 = tmp.b_th3 * tmp.t_cf5782;
                 tmp.sin_psi3_a_th2 = tmp.sin_psi3 * tmp.a_th2;
                 tmp.t_b1dce6 = -(0.5f64 * tmp.p3_m_l);
-                tmp.t_186ce5 = tmp.t_b1dce6 * tmp.cos_psi3;
+                let t_186ce5 = tmp.t_b1dce6 * tmp.cos_psi3;
                 tmp.cos_psi2_a_th3 = tmp.cos_psi2 * tmp.a_th3;
                 tmp.cos_psi3_sq_p1_m_l = tmp.cos_psi3_sq * tmp.p1_m_l;
                 tmp.t_80e249 = tmp.cos_psi2 * tmp.cos_psi3_sq_p1_m_l;
@@ -11824,7 +11785,7 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_cf20b9 = tmp.t_336ca2 + tmp.t_2e9edf * tmp.cos_psi2
                     + tmp.cos_psi2_b_th3 + tmp.cos_psi3_b_th1_sin_psi2
                     + tmp.c_th2_sin_psi3_sin_psi2 + tmp.t_875f07 * tmp.cos_psi2
-                    - tmp.t_80e249 - tmp.cos_psi2_a_th3 + tmp.t_186ce5 * tmp.sin_psi2
+                    - tmp.t_80e249 - tmp.cos_psi2_a_th3 + t_186ce5 * tmp.sin_psi2
                     - tmp.cos_psi3_c_th1 * tmp.sin_psi2
                     - tmp.sin_psi3_a_th2 * tmp.sin_psi2 + tmp.t_d5a0c6 * tmp.cos_psi2;
                 tmp.m_l_p2_sin_psi2 = tmp.m_l_p2 * tmp.sin_psi2;
@@ -11836,7 +11797,7 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.cos_psi3_sq_m_l_p2 = tmp.cos_psi3_sq * tmp.m_l_p2;
                 tmp.cos_psi3_sin_psi3_p1_m_l = tmp.cos_psi3_sin_psi3 * tmp.p1_m_l;
                 tmp.t_4d7ad7 = tmp._2_cos_psi3_sin_psi3_ * tmp.a_th3;
-                tmp.t_471752 = tmp.cos_psi3_b_th1 + tmp.t_aaa4b3 + tmp.t_186ce5
+                tmp.t_471752 = tmp.cos_psi3_b_th1 + tmp.t_aaa4b3 + t_186ce5
                     - tmp.sin_psi3_a_th2;
                 tmp.inv_radius_pow3_gm = gm / radius.powi(3);
                 tmp.t_a23529 = -(1.5f64 * tmp.inv_radius_pow3_gm);
@@ -11846,21 +11807,21 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.psi2_dot_sq = psi2_dot * psi2_dot;
                 tmp.t_0b74a4 = tmp.psi2_dot_sq * tmp.cos_psi3_sin_psi3;
                 tmp.psi2_dot_cos_psi3_sin_psi3 = psi2_dot * tmp.cos_psi3_sin_psi3;
-                tmp.sin_psi1 = psi1.sin();
-                tmp.omega_orbit_sin_psi1 = omega_orbit * tmp.sin_psi1;
+                let sin_psi1 = psi1.sin();
+                tmp.omega_orbit_sin_psi1 = omega_orbit * sin_psi1;
                 tmp.t_ea5e5b = tmp.omega_orbit_sin_psi1 * tmp.psi2_dot_cos_psi3_sin_psi3;
                 tmp.t_ff3a57 = tmp.cos_psi3_sq * tmp.omega_orbit_sin_psi1;
                 tmp.cos_psi2_psi1_dot = tmp.cos_psi2 * psi1_dot;
                 tmp.t_fdff45 = tmp.cos_psi2_psi1_dot * tmp.t_ff3a57;
                 tmp.cos_psi3_sq_psi2_dot = tmp.cos_psi3_sq * psi2_dot;
                 tmp.t_8a2989 = tmp.cos_psi2_psi1_dot * tmp.cos_psi3_sq_psi2_dot;
-                tmp.cos_psi1 = psi1.cos();
+                let cos_psi1 = psi1.cos();
                 tmp.omega_orbit_sq_cos_psi1_sq = tmp.omega_orbit_sq
-                    * (tmp.cos_psi1 * tmp.cos_psi1);
+                    * (cos_psi1 * cos_psi1);
                 tmp.t_aa94a3 = tmp.omega_orbit_sq_cos_psi1_sq * tmp.t_0fc51f;
-                tmp.t_890fa3 = tmp.omega_orbit_sq * (tmp.cos_psi1 * tmp.sin_psi1);
+                tmp.t_890fa3 = tmp.omega_orbit_sq * (cos_psi1 * sin_psi1);
                 tmp.t_8ce224 = tmp.sin_psi2 * tmp.t_890fa3;
-                tmp.cos_psi1_omega_orbit = tmp.cos_psi1 * omega_orbit;
+                tmp.cos_psi1_omega_orbit = cos_psi1 * omega_orbit;
                 tmp.t_301eba = tmp.sin_psi2 * tmp.cos_psi1_omega_orbit;
                 tmp.t_a39ac3 = psi2_dot * tmp.t_301eba;
                 tmp.inv_radius_radius_rate = radius_rate / radius;
@@ -12017,15 +11978,15 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_62c9fc = tmp.cos_psi3_sin_psi2_cos_psi2 * tmp.t_efb5be;
                 tmp.t_72d6bb = tmp.sin_psi3 * tmp.t_351483;
                 tmp.t_22272e = tmp.t_b1f62c * tmp.cos_psi3_cos_psi2_sq;
-                tmp.cos_psi2_pow3 = tmp.cos_psi2.powi(3);
-                tmp.t_7cf24e = tmp.cos_psi2_pow3 * tmp.t_5e122a;
+                let cos_psi2_pow3 = tmp.cos_psi2.powi(3);
+                tmp.t_7cf24e = cos_psi2_pow3 * tmp.t_5e122a;
                 tmp.t_4e8e0d = -(7.5f64 * tmp.t_7cf24e);
                 tmp.cos_psi3_pow3 = tmp.cos_psi3.powi(3);
                 tmp.t_a6879f = tmp.cos_psi3_pow3 * tmp.t_4e8e0d;
                 tmp.t_cc652f = tmp.cos_psi3 * tmp.t_7cf24e;
                 tmp.t_1be432 = tmp.t_0fc51f * tmp.t_1012c2;
-                tmp.t_a339f1 = tmp.t_5e122a * tmp.cos_psi2_cos_psi3;
-                tmp.t_f4a06a = -(1.5f64 * tmp.t_a339f1);
+                let t_a339f1 = tmp.t_5e122a * tmp.cos_psi2_cos_psi3;
+                tmp.t_f4a06a = -(1.5f64 * t_a339f1);
                 tmp.t_fb433c = -(2f64 * tmp.omega_orbit_sin_psi1);
                 tmp.t_9ead61 = tmp.psi2_dot_cos_psi3_sin_psi3 * tmp.t_fb433c;
                 tmp.t_22dccd = tmp.cos_psi2_psi1_dot * tmp.t_fb433c;
@@ -12040,7 +12001,7 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_fc4f85 = tmp.cos_psi3_pow3 * tmp.t_9584dd;
                 tmp.t_cd0e41 = 7.5f64 * tmp.t_cc652f;
                 tmp.t_0de6a4 = tmp.t_0fc51f * tmp.t_efb5be;
-                tmp.t_cb81da = 1.5f64 * tmp.t_a339f1;
+                tmp.t_cb81da = 1.5f64 * t_a339f1;
                 tmp.t_12c095 = tmp.psi2_dot_cos_psi3_sin_psi3
                     * tmp._2_omega_orbit_sin_psi1_;
                 tmp.t_965b51 = tmp.cos_psi2_psi1_dot * tmp._2_omega_orbit_sin_psi1_;
@@ -12107,13 +12068,13 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_b0ad90 = tmp.omega_orbit_sin_psi1 * tmp.inv_radius_radius_rate;
                 tmp.t_a86191 = 4f64 * tmp.t_b1f62c;
                 tmp.t_1fbb7d = tmp.m_l_sq * tmp.t_50a4d9;
-                tmp.t_c8be8a = tmp.cos_psi2_pow3 * tmp.gm_inv_radius_pow4;
-                tmp.t_b52ece = -(7.5f64 * tmp.t_c8be8a);
+                let t_c8be8a = cos_psi2_pow3 * tmp.gm_inv_radius_pow4;
+                tmp.t_b52ece = -(7.5f64 * t_c8be8a);
                 tmp.t_3040c1 = tmp.a_th2 * tmp.cos_psi2_sq_cos_psi3_sq;
-                tmp.t_23e1ed = tmp.sin_psi2 * tmp.gm_inv_radius_pow4;
-                tmp.t_b292d1 = -(7.5f64 * tmp.t_23e1ed);
+                let t_23e1ed = tmp.sin_psi2 * tmp.gm_inv_radius_pow4;
+                tmp.t_b292d1 = -(7.5f64 * t_23e1ed);
                 tmp.t_830c80 = tmp.t_0fc51f * tmp.t_b292d1;
-                tmp.t_99e11d = -(1.5f64 * tmp.t_23e1ed);
+                tmp.t_99e11d = -(1.5f64 * t_23e1ed);
                 tmp.t_b0a2df = tmp.t_0fc51f * tmp.t_a23529;
                 tmp.t_6c2d81 = tmp.gm_inv_radius_pow4 * tmp.cos_psi2_sin_psi3;
                 tmp.t_f7e378 = -(1.5f64 * tmp.b_th3);
@@ -12121,12 +12082,12 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_6170b9 = tmp.psi1_dot_sq * tmp.cos_psi2_sq_cos_psi3_sq;
                 tmp.t_5bbe0f = tmp.sin_psi3 * tmp.t_301eba;
                 tmp.sin_psi3_cos_psi3_sq = tmp.sin_psi3 * tmp.cos_psi3_sq;
-                tmp.t_a5069e = 7.5f64 * tmp.t_c8be8a;
+                tmp.t_a5069e = 7.5f64 * t_c8be8a;
                 tmp.t_3a2930 = tmp.t_a5069e * tmp.sin_psi3_cos_psi3_sq;
-                tmp.t_cb6ec1 = 7.5f64 * tmp.t_23e1ed;
+                tmp.t_cb6ec1 = 7.5f64 * t_23e1ed;
                 tmp.t_41d258 = tmp.cos_psi2_sq_cos_psi3_sq * tmp.t_cb6ec1;
                 tmp.t_cefa6b = tmp.t_0fc51f * tmp.t_cb6ec1;
-                tmp.t_7167cd = 1.5f64 * tmp.t_23e1ed;
+                tmp.t_7167cd = 1.5f64 * t_23e1ed;
                 tmp.t_6116c4 = tmp.m_p1 * tmp.t_50a4d9;
                 tmp.t_ac09d7 = tmp.a_th3 * 1.5f64;
                 tmp.m_p2_dot = m * p2_dot;
@@ -12140,23 +12101,23 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_75c107 = tmp.cos_psi2_sq_cos_psi3_sq * tmp.t_b292d1;
                 tmp.t_acc798 = tmp.m_p2 * tmp.t_a23529;
                 tmp.t_5b158f = tmp.sin_psi3_sin_psi2_cos_psi2 * tmp.m_p3;
-                tmp.t_f523ad = tmp.gm_inv_radius_pow4 * tmp.cos_psi2_cos_psi3;
-                tmp.t_04f087 = -(1.5f64 * tmp.t_f523ad);
+                let t_f523ad = tmp.gm_inv_radius_pow4 * tmp.cos_psi2_cos_psi3;
+                tmp.t_04f087 = -(1.5f64 * t_f523ad);
                 tmp.m_p1_dot = m * p1_dot;
                 tmp.t_021438 = tmp.cos_psi3 * tmp.t_301eba;
                 tmp.t_0443a3 = tmp.cos_psi3_pow3 * tmp.t_a5069e;
                 tmp.cos_psi2_sq_b_th1 = tmp.cos_psi2_sq * tmp.b_th1;
-                tmp.t_71d517 = 1.5f64 * tmp.t_f523ad;
+                tmp.t_71d517 = 1.5f64 * t_f523ad;
                 tmp.cos_psi3_cos_psi2_psi1_dot = tmp.cos_psi3 * tmp.cos_psi2_psi1_dot;
                 tmp.sin_psi3_c_th1 = tmp.sin_psi3 * tmp.c_th1;
                 tmp.cos_psi3_c_th2 = tmp.cos_psi3 * tmp.c_th2;
                 tmp.t_9c2c06 = -(6f64 * tmp.t_6c2d81);
-                tmp.t_155403 = -(6f64 * tmp.t_f523ad);
+                tmp.t_155403 = -(6f64 * t_f523ad);
                 tmp.cos_psi2_sq_m_p3 = tmp.cos_psi2_sq * tmp.m_p3;
                 tmp.sin_psi3_b_th1 = tmp.sin_psi3 * tmp.b_th1;
                 tmp.cos_psi3_a_th2 = tmp.cos_psi3 * tmp.a_th2;
                 tmp.t_bcf677 = 6f64 * tmp.t_6c2d81;
-                tmp.t_73b842 = 6f64 * tmp.t_f523ad;
+                tmp.t_73b842 = 6f64 * t_f523ad;
                 tmp.t_4dc28d = tmp.t_5e122a * tmp.cos_psi2_sin_psi3;
                 tmp.c_p3 = c * p3;
                 tmp.t_7310f8 = tmp.sin_psi3 * tmp.t_7cf24e;
@@ -12412,9 +12373,9 @@ mod __lagrange_robe_kane_potential_gravity {
                 tmp.t_3e2083 = tmp.cos_psi3 * tmp.t_91cbe2;
                 tmp.t_8122d8 = tmp.p1_m_l * tmp.t_e236f7;
                 tmp.t_bb9d66 = -(2f64 * tmp.cos_psi1_omega_orbit);
-                tmp.t_c7db4e = tmp.cos_psi2_sq * tmp.cos_psi1_omega_orbit;
-                tmp.t_c9f6e2 = tmp.sin_psi3_psi3_dot * tmp.t_c7db4e;
-                tmp.t_470c5a = tmp.cos_psi3_psi3_dot * tmp.t_c7db4e;
+                let t_c7db4e = tmp.cos_psi2_sq * tmp.cos_psi1_omega_orbit;
+                tmp.t_c9f6e2 = tmp.sin_psi3_psi3_dot * t_c7db4e;
+                tmp.t_470c5a = tmp.cos_psi3_psi3_dot * t_c7db4e;
                 tmp.t_d18cb9 = tmp.t_890fa3 * tmp.t_0fc51f;
                 tmp.t_26947e = tmp.sin_psi2_cos_psi2 * tmp.t_e23abc;
                 tmp.t_6c5fcd = tmp.t_890fa3 * tmp.sin_psi3_sin_psi2_cos_psi2;

@@ -477,6 +477,90 @@ impl Splices {
     }
 }
 
+/// The fields of a split body's struct that another part or an output reads; each temporary
+/// that only the part computing it reads becomes a `let` of that part instead (`tmp.x = …;` and
+/// every `tmp.x` in it). A struct field is a store to memory and the struct is zeroed per call,
+/// where a local stays in a register. Decided on the statements as written, so that every way
+/// a parent reaches past a temporary (a subtracted product, a reciprocal) is seen.
+fn keep_part_local_values_local(
+    parts: &mut [Vec<syn::Stmt>],
+    fields: Vec<(usize, Ident)>,
+    outputs: &mut [Code],
+) -> Vec<Ident> {
+    use syn::visit_mut::VisitMut;
+    /// `tmp.name`'s name.
+    fn temporary(expr: &syn::Expr) -> Option<&Ident> {
+        match expr {
+            syn::Expr::Field(syn::ExprField { base, member: syn::Member::Named(name), .. }) => match &**base {
+                syn::Expr::Path(base) if base.path.is_ident("tmp") => Some(name),
+                _ => None,
+            },
+            _ => None,
+        }
+    }
+    /// The parts (`usize::MAX`: the outputs) that read each field.
+    struct Readers<'a> {
+        readers: &'a mut BTreeMap<Ident, BTreeSet<usize>>,
+        at: usize,
+    }
+    impl VisitMut for Readers<'_> {
+        fn visit_expr_mut(&mut self, expr: &mut syn::Expr) {
+            match temporary(expr) {
+                Some(name) => {
+                    self.readers.entry(name.clone()).or_default().insert(self.at);
+                }
+                None => syn::visit_mut::visit_expr_mut(self, expr),
+            }
+        }
+    }
+    /// Rewrites the locals' assignments into `let`s and their reads into paths.
+    struct Localize<'a>(&'a BTreeSet<Ident>);
+    impl VisitMut for Localize<'_> {
+        fn visit_stmt_mut(&mut self, statement: &mut syn::Stmt) {
+            if let syn::Stmt::Expr(syn::Expr::Assign(assign), Some(_)) = statement {
+                if let Some(name) = temporary(&assign.left).filter(|name| self.0.contains(*name)) {
+                    let mut value = std::mem::replace(&mut *assign.right, syn::Expr::Verbatim(TokenStream::new()));
+                    self.visit_expr_mut(&mut value);
+                    *statement = let_statement(name.clone(), value);
+                    return;
+                }
+            }
+            syn::visit_mut::visit_stmt_mut(self, statement);
+        }
+        fn visit_expr_mut(&mut self, expr: &mut syn::Expr) {
+            match temporary(expr).filter(|name| self.0.contains(*name)).cloned() {
+                Some(name) => *expr = path(name),
+                None => syn::visit_mut::visit_expr_mut(self, expr),
+            }
+        }
+    }
+    let mut readers = BTreeMap::new();
+    for (at, part) in parts.iter_mut().enumerate() {
+        let mut visit = Readers { readers: &mut readers, at };
+        part.iter_mut().for_each(|statement| visit.visit_stmt_mut(statement));
+    }
+    for output in outputs {
+        Readers { readers: &mut readers, at: usize::MAX }.visit_expr_mut(&mut output.expr);
+    }
+    // A field is read where it is assigned, by its assignment itself.
+    let only_its_own_part =
+        |at: usize, name: &Ident| readers.get(name).is_some_and(|parts| parts.iter().all(|&part| part == at));
+    let mut locals = BTreeSet::new();
+    let mut kept = Vec::new();
+    for (at, name) in fields {
+        if only_its_own_part(at, &name) {
+            locals.insert(name);
+        } else {
+            kept.push(name);
+        }
+    }
+    let mut localize = Localize(&locals);
+    for part in parts.iter_mut() {
+        part.iter_mut().for_each(|statement| localize.visit_stmt_mut(statement));
+    }
+    kept
+}
+
 /// One generated function body: the outputs' expressions, sharing temporaries.
 struct Body<'a> {
     sharing: Sharing,
@@ -579,7 +663,7 @@ impl<'a> Body<'a> {
         // Unreachable nodes keep an empty placeholder; no reachable node refers to one.
         let mut rendered: Vec<Code> = Vec::with_capacity(self.nodes().len());
         let mut temporaries = 0;
-        let mut fields: Vec<Ident> = Vec::new();
+        let mut fields: Vec<(usize, Ident)> = Vec::new();
         let mut after_cse = 0;
         for id in 0..self.nodes().len() {
             if !reachable[id] {
@@ -603,21 +687,22 @@ impl<'a> Body<'a> {
                     part.push(assignment(place.clone(), value));
                 }
                 rendered.push(Code { expr: place, prec: Prec::Postfix, literal: false });
-                fields.push(name);
+                fields.push((parts.len() - 1, name));
             } else {
                 statements.push(let_statement(name.clone(), value));
                 rendered.push(Code::atom(path(name)));
             }
             temporaries += 1;
         }
+        let mut outputs: Vec<Code> = self.sharing.outputs.iter().map(|id| rendered[*id].clone()).collect();
         if split {
+            let fields = keep_part_local_values_local(&mut parts, fields, &mut outputs);
             let mut code = self.split_preamble(&symbols_used, &fields, parts, &bindings("this"));
             code.append(&mut statements);
             statements = code;
         }
         operations.before_cse += self.before_cse;
         operations.after_cse += after_cse;
-        let outputs = self.sharing.outputs.iter().map(|id| rendered[*id].clone()).collect();
         (statements, outputs)
     }
 
@@ -835,7 +920,7 @@ pub(super) fn point_body(
 
 #[cfg(test)]
 mod tests {
-    use super::{index, let_statement, lit, Splices, SPLICE};
+    use super::{index, keep_part_local_values_local, let_statement, lit, Code, Prec, Splices, SPLICE};
     use quote::{format_ident, quote};
 
     /// Every placeholder gets its statements, a body written into two functions gets them in
@@ -855,5 +940,53 @@ mod tests {
         assert_eq!(text.matches("let a = 1;").count(), 1, "{text}");
         assert_eq!(text.matches("let b = 2;").count(), 2, "{text}");
         syn::parse_file(&text).expect("the filled file parses");
+    }
+
+    /// A split body's temporary read only by the part that computes it becomes a `let` there;
+    /// one read by a later part or by an output stays a field.
+    #[test]
+    fn part_local_temporaries_become_locals() {
+        let statements = |tokens: proc_macro2::TokenStream| -> Vec<syn::Stmt> {
+            syn::parse2::<syn::Block>(quote!({ #tokens })).expect("the statements parse").stmts
+        };
+        let mut parts = vec![
+            statements(quote! {
+                tmp.x = q[0] * q[1];
+                tmp.square = tmp.x * tmp.x;
+                tmp.y = tmp.square + 1.0;
+                tmp.z = q[2].sin();
+            }),
+            statements(quote! {
+                tmp.w = tmp.y - tmp.z;
+                tmp.v = tmp.w * tmp.w;
+            }),
+        ];
+        let fields = ["x", "square", "y", "z", "w", "v"].map(|name| format_ident!("{}", name));
+        let fields: Vec<(usize, proc_macro2::Ident)> =
+            fields.into_iter().enumerate().map(|(at, name)| (usize::from(at >= 4), name)).collect();
+        let output = syn::parse2(quote!(tmp.v + tmp.x)).expect("the output parses");
+        let mut outputs = vec![Code { expr: output, prec: Prec::Sum, literal: false }];
+        let kept = keep_part_local_values_local(&mut parts, fields, &mut outputs);
+        let kept: Vec<String> = kept.iter().map(ToString::to_string).collect();
+        assert_eq!(kept, ["x", "y", "z", "v"]);
+        let text = |part: &[syn::Stmt]| quote!(#(#part)*).to_string();
+        assert_eq!(
+            text(&parts[0]),
+            quote! {
+                tmp.x = q[0] * q[1];
+                let square = tmp.x * tmp.x;
+                tmp.y = square + 1.0;
+                tmp.z = q[2].sin();
+            }
+            .to_string()
+        );
+        assert_eq!(
+            text(&parts[1]),
+            quote! {
+                let w = tmp.y - tmp.z;
+                tmp.v = w * w;
+            }
+            .to_string()
+        );
     }
 }
