@@ -135,7 +135,7 @@ mod __lagrange_benchmark_bicycle {
             q: &::lagrange_runtime::nalgebra::SVector<f64, 8>,
             u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 8, 8> {
-            /// The body's shared values, filled in by the parts in order.
+            /// The values a part passes to later parts or to the outputs, filled in in order.
             #[derive(Default)]
             struct Temporaries {
                 t_65f688: f64,
@@ -1815,7 +1815,7 @@ mod __lagrange_benchmark_bicycle {
             ::lagrange_runtime::nalgebra::SMatrix<f64, 8, 8>,
             ::lagrange_runtime::nalgebra::SVector<f64, 8>,
         ) {
-            /// The body's shared values, filled in by the parts in order.
+            /// The values a part passes to later parts or to the outputs, filled in in order.
             #[derive(Default)]
             struct Temporaries {
                 t_65f688: f64,
@@ -6007,7 +6007,7 @@ mod __lagrange_benchmark_bicycle {
             ::lagrange_runtime::nalgebra::SMatrix<f64, 8, 8>,
             ::lagrange_runtime::nalgebra::SMatrix<f64, 8, 0>,
         ) {
-            /// The body's shared values, filled in by the parts in order.
+            /// The values a part passes to later parts or to the outputs, filled in in order.
             #[derive(Default)]
             struct Temporaries {
                 lean_1_0: f64,
@@ -26670,7 +26670,7 @@ mod __lagrange_benchmark_bicycle {
             q: &::lagrange_runtime::nalgebra::SVector<f64, 8>,
             q_dot: &::lagrange_runtime::nalgebra::SVector<f64, 8>,
         ) -> ::lagrange_runtime::nalgebra::SVector<f64, 5> {
-            /// The body's shared values, filled in by the parts in order.
+            /// The values a part passes to later parts or to the outputs, filled in in order.
             #[derive(Default)]
             struct Temporaries {
                 lean_2_1: f64,
@@ -27663,7 +27663,7 @@ mod __lagrange_benchmark_bicycle {
                 acceleration_by_coordinates,
                 acceleration_by_rates,
             ) = {
-                /// The body's shared values, filled in by the parts in order.
+                /// The values a part passes to later parts or to the outputs, filled in in order.
                 #[derive(Default)]
                 struct Temporaries {
                     lean_2_1: f64,
@@ -33687,7 +33687,7 @@ mod __lagrange_benchmark_bicycle {
             t: f64,
             q: &::lagrange_runtime::nalgebra::SVector<f64, 8>,
         ) -> [::lagrange_runtime::nalgebra::SMatrix<f64, 8, 8>; 5] {
-            /// The body's shared values, filled in by the parts in order.
+            /// The values a part passes to later parts or to the outputs, filled in in order.
             #[derive(Default)]
             struct Temporaries {
                 lean_2_1: f64,

@@ -56,7 +56,7 @@ mod __lagrange_bricard_mechanism {
             q: &::lagrange_runtime::nalgebra::SVector<f64, 5>,
             u: &::lagrange_runtime::nalgebra::SVector<f64, 0>,
         ) -> ::lagrange_runtime::nalgebra::SMatrix<f64, 5, 5> {
-            /// The body's shared values, filled in by the parts in order.
+            /// The values a part passes to later parts or to the outputs, filled in in order.
             #[derive(Default)]
             struct Temporaries {
                 r1_0_2: f64,
@@ -1105,7 +1105,7 @@ mod __lagrange_bricard_mechanism {
             ::lagrange_runtime::nalgebra::SMatrix<f64, 5, 5>,
             ::lagrange_runtime::nalgebra::SVector<f64, 5>,
         ) {
-            /// The body's shared values, filled in by the parts in order.
+            /// The values a part passes to later parts or to the outputs, filled in in order.
             #[derive(Default)]
             struct Temporaries {
                 r1_0_2: f64,
@@ -3760,7 +3760,7 @@ mod __lagrange_bricard_mechanism {
             ::lagrange_runtime::nalgebra::SMatrix<f64, 5, 5>,
             ::lagrange_runtime::nalgebra::SMatrix<f64, 5, 0>,
         ) {
-            /// The body's shared values, filled in by the parts in order.
+            /// The values a part passes to later parts or to the outputs, filled in in order.
             #[derive(Default)]
             struct Temporaries {
                 r1_0_0: f64,
@@ -17078,7 +17078,7 @@ mod __lagrange_bricard_mechanism {
                 acceleration_by_coordinates,
                 acceleration_by_rates,
             ) = {
-                /// The body's shared values, filled in by the parts in order.
+                /// The values a part passes to later parts or to the outputs, filled in in order.
                 #[derive(Default)]
                 struct Temporaries {
                     r1_0_0: f64,

@@ -1050,7 +1050,7 @@ mod __lagrange_etkin_satellite {
             ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
             ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 0>,
         ) {
-            /// The body's shared values, filled in by the parts in order.
+            /// The values a part passes to later parts or to the outputs, filled in in order.
             #[derive(Default)]
             struct Temporaries {
                 t_e3f65c: f64,

@@ -362,7 +362,7 @@ mod __lagrange_etkin_satellite3d {
             ::lagrange_runtime::nalgebra::SMatrix<f64, 5, 5>,
             ::lagrange_runtime::nalgebra::SVector<f64, 5>,
         ) {
-            /// The body's shared values, filled in by the parts in order.
+            /// The values a part passes to later parts or to the outputs, filled in in order.
             #[derive(Default)]
             struct Temporaries {
                 sin_theta: f64,
@@ -1520,7 +1520,7 @@ mod __lagrange_etkin_satellite3d {
             ::lagrange_runtime::nalgebra::SMatrix<f64, 5, 5>,
             ::lagrange_runtime::nalgebra::SMatrix<f64, 5, 0>,
         ) {
-            /// The body's shared values, filled in by the parts in order.
+            /// The values a part passes to later parts or to the outputs, filled in in order.
             #[derive(Default)]
             struct Temporaries {
                 cos_theta: f64,

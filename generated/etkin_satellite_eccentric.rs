@@ -187,7 +187,7 @@ mod __lagrange_etkin_satellite_eccentric {
             ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
             ::lagrange_runtime::nalgebra::SVector<f64, 3>,
         ) {
-            /// The body's shared values, filled in by the parts in order.
+            /// The values a part passes to later parts or to the outputs, filled in in order.
             #[derive(Default)]
             struct Temporaries {
                 e_sq: f64,
@@ -1963,7 +1963,7 @@ mod __lagrange_etkin_satellite_eccentric {
             ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 3>,
             ::lagrange_runtime::nalgebra::SMatrix<f64, 3, 0>,
         ) {
-            /// The body's shared values, filled in by the parts in order.
+            /// The values a part passes to later parts or to the outputs, filled in in order.
             #[derive(Default)]
             struct Temporaries {
                 cos_t: f64,

@@ -486,7 +486,7 @@ mod __lagrange_flyball_governor {
             ::lagrange_runtime::nalgebra::SMatrix<f64, 4, 4>,
             ::lagrange_runtime::nalgebra::SVector<f64, 4>,
         ) {
-            /// The body's shared values, filled in by the parts in order.
+            /// The values a part passes to later parts or to the outputs, filled in in order.
             #[derive(Default)]
             struct Temporaries {
                 shaft_0_0: f64,
@@ -2783,7 +2783,7 @@ mod __lagrange_flyball_governor {
             ::lagrange_runtime::nalgebra::SMatrix<f64, 4, 4>,
             ::lagrange_runtime::nalgebra::SMatrix<f64, 4, 0>,
         ) {
-            /// The body's shared values, filled in by the parts in order.
+            /// The values a part passes to later parts or to the outputs, filled in in order.
             #[derive(Default)]
             struct Temporaries {
                 shaft_1_0: f64,

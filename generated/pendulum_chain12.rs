@@ -1492,7 +1492,7 @@ mod __lagrange_pendulum_chain12 {
             ::lagrange_runtime::nalgebra::SMatrix<f64, 12, 12>,
             ::lagrange_runtime::nalgebra::SMatrix<f64, 12, 12>,
         ) {
-            /// The body's shared values, filled in by the parts in order.
+            /// The values a part passes to later parts or to the outputs, filled in in order.
             #[derive(Default)]
             struct Temporaries {
                 sin_theta12: f64,

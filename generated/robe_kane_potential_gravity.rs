@@ -587,7 +587,7 @@ mod __lagrange_robe_kane_potential_gravity {
                 ::lagrange_runtime::nalgebra::SMatrix<f64, 9, 3>,
             ),
         ) {
-            /// The body's shared values, filled in by the parts in order.
+            /// The values a part passes to later parts or to the outputs, filled in in order.
             #[derive(Default)]
             struct Temporaries {
                 sin_psi1: f64,
@@ -10956,7 +10956,7 @@ mod __lagrange_robe_kane_potential_gravity {
             ::lagrange_runtime::nalgebra::SVector<f64, 9>,
             ::lagrange_runtime::nalgebra::SVector<f64, 9>,
         ) {
-            /// The body's shared values, filled in by the parts in order.
+            /// The values a part passes to later parts or to the outputs, filled in in order.
             #[derive(Default)]
             struct Temporaries {
                 t_171700: f64,

@@ -487,78 +487,82 @@ fn keep_part_local_values_local(
     fields: Vec<(usize, Ident)>,
     outputs: &mut [Code],
 ) -> Vec<Ident> {
+    use rustc_hash::{FxHashMap, FxHashSet};
     use syn::visit_mut::VisitMut;
-    /// `tmp.name`'s name.
-    fn temporary(expr: &syn::Expr) -> Option<&Ident> {
+    /// `tmp.name`'s name, as text: `Ident`'s own comparisons and hash print it each time.
+    fn temporary(expr: &syn::Expr) -> Option<(&Ident, String)> {
         match expr {
             syn::Expr::Field(syn::ExprField { base, member: syn::Member::Named(name), .. }) => match &**base {
-                syn::Expr::Path(base) if base.path.is_ident("tmp") => Some(name),
+                syn::Expr::Path(base) if base.path.is_ident("tmp") => Some((name, name.to_string())),
                 _ => None,
             },
             _ => None,
         }
     }
-    /// The parts (`usize::MAX`: the outputs) that read each field.
+    /// The fields read outside the part that assigns them (`at` is `None` for the outputs).
     struct Readers<'a> {
-        readers: &'a mut BTreeMap<Ident, BTreeSet<usize>>,
-        at: usize,
+        home: &'a FxHashMap<String, usize>,
+        passed: &'a mut FxHashSet<String>,
+        at: Option<usize>,
     }
     impl VisitMut for Readers<'_> {
         fn visit_expr_mut(&mut self, expr: &mut syn::Expr) {
             match temporary(expr) {
-                Some(name) => {
-                    self.readers.entry(name.clone()).or_default().insert(self.at);
+                Some((_, name)) => {
+                    if self.home.get(&name).copied() != self.at {
+                        self.passed.insert(name);
+                    }
                 }
                 None => syn::visit_mut::visit_expr_mut(self, expr),
             }
         }
     }
     /// Rewrites the locals' assignments into `let`s and their reads into paths.
-    struct Localize<'a>(&'a BTreeSet<Ident>);
+    struct Localize<'a>(&'a FxHashSet<String>);
+    impl Localize<'_> {
+        fn local<'e>(&self, expr: &'e syn::Expr) -> Option<&'e Ident> {
+            temporary(expr).filter(|(_, text)| self.0.contains(text)).map(|(name, _)| name)
+        }
+    }
     impl VisitMut for Localize<'_> {
         fn visit_stmt_mut(&mut self, statement: &mut syn::Stmt) {
             if let syn::Stmt::Expr(syn::Expr::Assign(assign), Some(_)) = statement {
-                if let Some(name) = temporary(&assign.left).filter(|name| self.0.contains(*name)) {
+                if let Some(name) = self.local(&assign.left).cloned() {
                     let mut value = std::mem::replace(&mut *assign.right, syn::Expr::Verbatim(TokenStream::new()));
                     self.visit_expr_mut(&mut value);
-                    *statement = let_statement(name.clone(), value);
+                    *statement = let_statement(name, value);
                     return;
                 }
             }
             syn::visit_mut::visit_stmt_mut(self, statement);
         }
         fn visit_expr_mut(&mut self, expr: &mut syn::Expr) {
-            match temporary(expr).filter(|name| self.0.contains(*name)).cloned() {
+            match self.local(expr).cloned() {
                 Some(name) => *expr = path(name),
                 None => syn::visit_mut::visit_expr_mut(self, expr),
             }
         }
     }
-    let mut readers = BTreeMap::new();
+    let home: FxHashMap<String, usize> = fields.iter().map(|(at, name)| (name.to_string(), *at)).collect();
+    let mut passed = FxHashSet::default();
     for (at, part) in parts.iter_mut().enumerate() {
-        let mut visit = Readers { readers: &mut readers, at };
+        let mut visit = Readers { home: &home, passed: &mut passed, at: Some(at) };
         part.iter_mut().for_each(|statement| visit.visit_stmt_mut(statement));
     }
     for output in outputs {
-        Readers { readers: &mut readers, at: usize::MAX }.visit_expr_mut(&mut output.expr);
+        Readers { home: &home, passed: &mut passed, at: None }.visit_expr_mut(&mut output.expr);
     }
-    // A field is read where it is assigned, by its assignment itself.
-    let only_its_own_part =
-        |at: usize, name: &Ident| readers.get(name).is_some_and(|parts| parts.iter().all(|&part| part == at));
-    let mut locals = BTreeSet::new();
-    let mut kept = Vec::new();
-    for (at, name) in fields {
-        if only_its_own_part(at, &name) {
-            locals.insert(name);
-        } else {
-            kept.push(name);
+    // A field is read where it is assigned, by its assignment itself; one never read elsewhere
+    // becomes a local.
+    let (kept, locals): (Vec<_>, Vec<_>) = fields.into_iter().partition(|(_, name)| passed.contains(&name.to_string()));
+    let locals: FxHashSet<String> = locals.into_iter().map(|(_, name)| name.to_string()).collect();
+    if !locals.is_empty() {
+        let mut localize = Localize(&locals);
+        for part in parts.iter_mut() {
+            part.iter_mut().for_each(|statement| localize.visit_stmt_mut(statement));
         }
     }
-    let mut localize = Localize(&locals);
-    for part in parts.iter_mut() {
-        part.iter_mut().for_each(|statement| localize.visit_stmt_mut(statement));
-    }
-    kept
+    kept.into_iter().map(|(_, name)| name).collect()
 }
 
 /// One generated function body: the outputs' expressions, sharing temporaries.
@@ -639,9 +643,10 @@ impl<'a> Body<'a> {
             })
             .collect();
         let shared_count = shared.iter().filter(|&&shared| shared).count();
-        // A very large body is split into part functions over one struct of temporaries, so that
-        // rustc and LLVM never see one giant function (compile time grows much faster than size);
-        // its fields are named as the temporaries of an unsplit body are, after what they hold.
+        // A very large body is split into part functions, so that rustc and LLVM never see one
+        // giant function (compile time grows much faster than size). What a part passes on is a
+        // field of one struct, the rest its own locals, all named as the temporaries of an unsplit
+        // body are, after what they hold.
         let split = shared_count > SPLIT_ABOVE
             && symbols_used.iter().all(|symbol| {
                 matches!(
@@ -734,7 +739,7 @@ impl<'a> Body<'a> {
         arguments.push(quote!(&mut tmp));
         let names: Vec<Ident> = (0..parts.len()).map(|index| format_ident!("part{}", index)).collect();
         let mut code: Vec<syn::Stmt> = vec![parsed_statement(quote! {
-            /// The body's shared values, filled in by the parts in order.
+            /// The values a part passes to later parts or to the outputs, filled in in order.
             #[derive(Default)]
             struct Temporaries { #(#fields: f64),* }
         })];
