@@ -404,7 +404,7 @@ fn tables(measured: &BTreeMap<usize, Measured>) -> String {
     }
     let _ = writeln!(
         out,
-        "\n| n | lagrange rhs ns | Pinocchio ABA ns, 1-2-3 as revolute x, y, z | ABA ns, SphericalZYX | lagrange / fastest ABA |\n|---|---|---|---|---|"
+        "\n| n | lagrange rhs ns | Pinocchio ABA ns, 1-2-3 as revolute x, y, z | ABA ns, SphericalZYX | lagrange / fastest ABA | lagrange / ABA on the same coordinates (revolute) |\n|---|---|---|---|---|---|"
     );
     for (n, figures) in measured {
         let ours = figures.get("lagrange", "rhs_ns");
@@ -415,11 +415,12 @@ fn tables(measured: &BTreeMap<usize, Measured>) -> String {
         };
         let _ = writeln!(
             out,
-            "| {n} | {} | {} | {} | {} |",
+            "| {n} | {} | {} | {} | {} | {} |",
             cell(ours, 0),
             cell(revolute, 0),
             cell(spherical, 0),
-            cell(ours.zip(fastest).map(|(ours, aba)| ours / aba), 2)
+            cell(ours.zip(fastest).map(|(ours, aba)| ours / aba), 2),
+            cell(ours.zip(revolute).map(|(ours, aba)| ours / aba), 2)
         );
     }
     let _ = writeln!(
@@ -505,6 +506,9 @@ mod tests {
                 figures.put("casadi", key, (n as f64).powi(2) / 60.0);
             }
             figures.put("sympy", "derive_s", 1.0);
+            figures.put("lagrange", "rhs_ns", 100.0 * (n * n) as f64);
+            figures.put("pinocchio", "revolute_ns", 400.0 * n as f64);
+            figures.put("pinocchio", "spherical_ns", 200.0 * n as f64);
             if n > 2 {
                 figures.notes.push("sympy stopped after 300 s".into());
             } else {
@@ -525,5 +529,8 @@ mod tests {
         assert!(text.contains("| 4 | 1.60 | 1.60 | 3.20 | – | – | 0.80 | 4.0 | – |"), "{text}");
         assert!(text.contains("| 2 | 0.20 | 0.20 | 0.40 | 6.00 | 15 |"), "{text}");
         assert!(text.contains("like for like lagrange 3.00, CasADi 2.00"), "{text}");
+        // n = 8: ours 100 · 64 = 6400 ns against ABA's 3200 (revolute) and 1600 (spherical), so
+        // 4 times the fastest and 2 times the same coordinates'.
+        assert!(text.contains("| 8 | 6400 | 3200 | 1600 | 4.00 | 2.00 |"), "{text}");
     }
 }
