@@ -293,3 +293,134 @@ fn a_rigid_body_is_one_line() {
     });
     assert!(message.contains("`body_kinetic` takes (scalar, 3×3 matrix, 3-vector, 3×3 matrix), given (scalar, 3-vector, 3-vector, 3×3 matrix)"), "{message}");
 }
+
+/// Every body-fixed sequence is the product of its three elementary rotations, and its
+/// `angular_velocity` is the vee of `Cᵀ Ċ`, here with `Ċ` by central differences of that
+/// product computed in `f64` (independent of the language's symbolic rates).
+#[test]
+fn every_body_fixed_sequence_is_its_elementary_product_with_its_angular_velocity() {
+    const SEQUENCES: [&str; 12] = ["121", "123", "131", "132", "212", "213", "231", "232", "312", "313", "321", "323"];
+    let mut source = "pub struct Sequences; coordinates { a, b, c } parameters { i }".to_string();
+    for sequence in SEQUENCES {
+        source.push_str(&format!(
+            " let r{sequence} = rotation_{sequence}(a, b, c); let w{sequence} = angular_velocity(r{sequence});"
+        ));
+    }
+    source.push_str(" kinetic = i / 2 * (a.dot().powi(2) + b.dot().powi(2) + c.dot().powi(2));");
+    let model = parse_model(source.parse().unwrap()).unwrap();
+    // The direction cosines of a turn about axis `k` (rows (1, 0, 0), (0, c, −s), (0, s, c) for x).
+    let elementary = |k: usize, angle: f64| {
+        let mut matrix = [[0.0; 3]; 3];
+        let (j, l) = ((k + 1) % 3, (k + 2) % 3);
+        matrix[k][k] = 1.0;
+        (matrix[j][j], matrix[l][l], matrix[j][l], matrix[l][j]) =
+            (angle.cos(), angle.cos(), -angle.sin(), angle.sin());
+        matrix
+    };
+    let product = |p: [[f64; 3]; 3], q: [[f64; 3]; 3]| {
+        let mut matrix = [[0.0; 3]; 3];
+        for i in 0..3 {
+            for j in 0..3 {
+                matrix[i][j] = (0..3).map(|k| p[i][k] * q[k][j]).sum();
+            }
+        }
+        matrix
+    };
+    let (q, rates) = ([0.7f64, -0.4, 1.9], [0.8f64, 1.3, -0.6]);
+    for sequence in SEQUENCES {
+        let axes: Vec<usize> = sequence.chars().map(|digit| digit.to_digit(10).unwrap() as usize - 1).collect();
+        let rotation = |angles: [f64; 3]| {
+            product(
+                product(elementary(axes[0], angles[0]), elementary(axes[1], angles[1])),
+                elementary(axes[2], angles[2]),
+            )
+        };
+        let expected = rotation(q);
+        let h = 1e-5;
+        let (ahead, behind) =
+            (rotation([0, 1, 2].map(|k| q[k] + h * rates[k])), rotation([0, 1, 2].map(|k| q[k] - h * rates[k])));
+        // ω× = Cᵀ Ċ.
+        let skew =
+            |i: usize, j: usize| (0..3).map(|k| expected[k][i] * (ahead[k][j] - behind[k][j]) / (2.0 * h)).sum::<f64>();
+        let omega = [skew(2, 1), skew(0, 2), skew(1, 0)];
+        for i in 0..3 {
+            for j in 0..3 {
+                let got = definition(&model, &format!("r{sequence}[{i}][{j}]"), &[1.0], &q, &rates);
+                assert!((got - expected[i][j]).abs() < 1e-14, "{sequence} ({i}, {j}): {got} vs {}", expected[i][j]);
+            }
+            let got = definition(&model, &format!("w{sequence}[{i}]"), &[1.0], &q, &rates);
+            assert!((got - omega[i]).abs() < 1e-8, "{sequence} ω[{i}]: {got} vs {}", omega[i]);
+        }
+    }
+}
+
+/// `rotation_about` takes any axis that is not zero: one that is not a unit vector is divided
+/// by its length (Rodrigues' formula needs a unit axis). The turn about (1, 1, 0) is checked
+/// against `cos δ 1 + sin δ [n×] + (1 − cos δ) n nᵀ` with n = (1, 1, 0)/√2, and a tilted axis
+/// of length 2 against the same axis of length 1, which (cos² λ + sin² λ being 1) is not
+/// divided by its length at all.
+#[test]
+fn a_rotation_about_an_axis_of_any_length_is_about_its_direction() {
+    let model = parse_model(quote! {
+        pub struct Axes;
+        coordinates { delta }
+        parameters { lambda }
+        let diagonal = rotation_about([1, 1, 0], delta);
+        let unit = [sin(lambda), 0, cos(lambda)];
+        let tilted = rotation_about(unit, delta);
+        let long = rotation_about([2 * sin(lambda), 0, 2 * cos(lambda)], delta);
+        kinetic = delta.dot().powi(2);
+    })
+    .unwrap();
+    let (parameters, q, rates) = ([0.3], [0.8], [0.0]);
+    let entry = |name: &str| definition(&model, name, &parameters, &q, &rates);
+    let n = [1.0 / 2f64.sqrt(), 1.0 / 2f64.sqrt(), 0.0];
+    let skew = [[0.0, -n[2], n[1]], [n[2], 0.0, -n[0]], [-n[1], n[0], 0.0]];
+    let (c, s) = (0.8f64.cos(), 0.8f64.sin());
+    for i in 0..3 {
+        for j in 0..3 {
+            let expected = if i == j { c } else { 0.0 } + s * skew[i][j] + (1.0 - c) * n[i] * n[j];
+            let got = entry(&format!("diagonal[{i}][{j}]"));
+            assert!((got - expected).abs() < 1e-15, "({i}, {j}): {got} vs {expected}");
+            let (long, tilted) = (entry(&format!("long[{i}][{j}]")), entry(&format!("tilted[{i}][{j}]")));
+            assert!((long - tilted).abs() < 1e-15, "({i}, {j}): {long} vs {tilted}");
+        }
+    }
+    let roots = |name: &str| {
+        let index = model.definitions.iter().position(|definition| definition.name == name).unwrap();
+        model.expand(&Expr::Symbol(Symbol::Definition(index))).to_string().matches("sqrt").count()
+    };
+    assert_eq!(roots("tilted[0][1]"), 0, "a unit axis is used as it is");
+    assert!(roots("long[0][1]") > 0, "a longer one is divided by its length");
+    let message = language_error(quote! {
+        pub struct Still;
+        coordinates { delta }
+        parameters { a }
+        let turn = rotation_about([0, a - a, 0], delta);
+        kinetic = delta.dot().powi(2);
+    });
+    assert!(message.contains("`rotation_about`'s axis is zero"), "{message}");
+}
+
+/// An inertia tensor holds each product of inertia twice: one given once is an error at the
+/// tensor, and the same product written two ways is not.
+#[test]
+fn an_inertia_tensor_is_symmetric() {
+    let message = language_error(quote! {
+        pub struct Lopsided;
+        coordinates { x }
+        parameters { m, a, b, c, d }
+        kinetic = body_kinetic(m, [[a, d, 0], [0, b, 0], [0, 0, c]], [0, 0, 0], rotation_z(x));
+    });
+    assert!(
+        message.contains("`body_kinetic`'s inertia is not symmetric: entry [0][1] differs from [1][0]"),
+        "{message}"
+    );
+    let model = parse_model(quote! {
+        pub struct Balanced;
+        coordinates { x }
+        parameters { m, a, b, c, d }
+        kinetic = body_kinetic(m, [[a, d / 2 + d / 2, 0], [d, b, 0], [0, 0, c]], [0, 0, 0], rotation_z(x));
+    });
+    assert!(model.is_ok(), "{:?}", model.err().map(|error| error.to_string()));
+}

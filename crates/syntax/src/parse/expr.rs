@@ -106,6 +106,8 @@ pub(super) struct Scope {
     pub(super) definition_values: RefCell<Vec<Expr>>,
     /// Each definition's name, for the names of their rates.
     pub(super) definition_names: RefCell<Vec<String>>,
+    /// Each definition's values at the sample points of [`Scope::sampled`], filled in as needed.
+    pub(super) definition_samples: RefCell<Vec<[f64; SAMPLE_POINTS]>>,
     /// The definitions' rates that `.dot()` made definitions of their own (`p[0].dot()`), by
     /// the index of the definition they differentiate: each rate is derived once and used by
     /// name, so a chain of definitions' rates grows with the chain, not with its nesting.
@@ -122,6 +124,32 @@ pub(super) struct Scope {
 /// The most operations a time derivative `.dot()` may have: far beyond any model's kinematics,
 /// and reached at once by a chain of definitions each using the last twice.
 pub(super) const MAX_DERIVATIVE_OPERATIONS: usize = 1_000_000;
+
+/// How many points [`Scope::sampled`] evaluates at.
+pub(super) const SAMPLE_POINTS: usize = 3;
+
+/// A symbol's value at sample point `point` of [`Scope::sampled`]: irregular, in [0.3, 1.3),
+/// different for every symbol and point (a SplitMix64 hash of them); NaN for the symbols that
+/// have no value of their own (accelerations, matrix entries).
+fn sample_value(symbol: Symbol, point: usize) -> f64 {
+    let (kind, index) = match symbol {
+        Symbol::Coordinate(index) => (1, index),
+        Symbol::Rate(index) => (2, index),
+        Symbol::Parameter(index) => (3, index),
+        Symbol::Input(index) => (4, index),
+        Symbol::Unknown(index) => (5, index),
+        Symbol::Group(index) => (6, index),
+        Symbol::Coefficient(index) => (7, index),
+        Symbol::Time => (8, 0),
+        Symbol::Independent => (9, 0),
+        _ => return f64::NAN,
+    };
+    let mut z = ((kind as u64) << 56 ^ (index as u64) << 8 ^ point as u64).wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^= z >> 31;
+    0.3 + (z >> 11) as f64 / (1u64 << 53) as f64
+}
 
 /// Why an expression has no time derivative.
 #[derive(Clone, Debug, PartialEq)]
@@ -204,6 +232,28 @@ impl Scope {
             return Err(RateError::TooLarge);
         }
         Ok(rate)
+    }
+
+    /// The values of `expr` at [`SAMPLE_POINTS`] fixed points of every symbol (through the
+    /// definitions it uses), NaN where it is undefined. An expression that vanishes at all of
+    /// them is zero but for an accident of measure zero, so this tells an identity written in
+    /// other terms (cos² λ + sin² λ = 1) from a mistake, without a computer algebra system.
+    pub(super) fn sampled(&self, expr: &Expr) -> [f64; SAMPLE_POINTS] {
+        let values = self.definition_values.borrow();
+        let mut samples = self.definition_samples.borrow_mut();
+        fn at(samples: &[[f64; SAMPLE_POINTS]], point: usize, symbol: Symbol) -> f64 {
+            match symbol {
+                Symbol::Definition(index) => samples.get(index).map_or(f64::NAN, |values| values[point]),
+                other => sample_value(other, point),
+            }
+        }
+        // A definition uses only earlier ones, so in order each is evaluated once.
+        while samples.len() < values.len() {
+            let value = &values[samples.len()];
+            let sample = std::array::from_fn(|point| value.eval(&|symbol| at(&samples, point, symbol)));
+            samples.push(sample);
+        }
+        std::array::from_fn(|point| expr.eval(&|symbol| at(&samples, point, symbol)))
     }
 
     /// Makes `rate`, the rate of definition `index`, a definition of its own, and returns it.
@@ -897,7 +947,7 @@ const VECTOR_FUNCTIONS: [(&str, usize, &str); 31] = [
     ("rotation_x", 1, "rotation_x(angle): the direction cosines of a frame turned by `angle` about the first axis (any expression)"),
     ("rotation_y", 1, "rotation_y(angle): the same about the second axis"),
     ("rotation_z", 1, "rotation_z(angle): the same about the third axis"),
-    ("rotation_about", 2, "rotation_about(axis, angle): the direction cosines of a turn by `angle` about the unit vector `axis` (Rodrigues: 1 + sin θ [k×] + (1 − cos θ) [k×]²)"),
+    ("rotation_about", 2, "rotation_about(axis, angle): the direction cosines of a turn by `angle` about the direction of `axis`, divided by its length unless it is a unit vector (Rodrigues: 1 + sin θ [k×] + (1 − cos θ) [k×]²)"),
     ("rotation_132", 3, "rotation_132(a, b, c): the direction cosines of body-fixed 1-3-2 angles (any expressions)"),
     ("rotation_213", 3, "rotation_213(a, b, c): body-fixed 2-1-3 angles"),
     ("rotation_231", 3, "rotation_231(a, b, c): body-fixed 2-3-1 angles"),
@@ -1028,6 +1078,23 @@ impl Lowering<'_> {
                 );
                 return Some(Value::Scalar(Expr::zero()));
             };
+            // Rodrigues' formula takes a unit axis: any other is divided by its length, unless
+            // its length is 1 identically (`[sin λ, 0, cos λ]`), when that would only add a root.
+            let length_squared = space::dot(&axis, &axis);
+            let samples: Vec<f64> =
+                self.scope.sampled(&length_squared).into_iter().filter(|value| value.is_finite()).collect();
+            if !samples.is_empty() && samples.iter().all(|&value| value == 0.0) {
+                self.ctxt
+                    .error_spanned(arguments[0], "`rotation_about`'s axis is zero: give a direction to turn about");
+                return Some(Value::Scalar(Expr::zero()));
+            }
+            let unit = !samples.is_empty() && samples.iter().all(|value| (value - 1.0).abs() <= 1e-12);
+            let axis = if unit {
+                axis
+            } else {
+                let length = length_squared.sqrt();
+                axis.map(|component| component / length.clone())
+            };
             return Some(Value::Matrix(space::rotation_about(&axis, &angle)));
         }
         if name == "angular_velocity" || name == "reference_angular_velocity" {
@@ -1104,6 +1171,12 @@ impl Lowering<'_> {
             );
             return Some(Value::Scalar(Expr::zero()));
         }
+        if matches!(name.as_str(), "gravity_torque" | "gravity_potential") {
+            let at = if name == "gravity_torque" { 4 } else { 5 };
+            if !self.symmetric_inertia(&matrices[0], arguments[at], &name) {
+                return Some(Value::Scalar(Expr::zero()));
+            }
+        }
         Some(match name.as_str() {
             "dot" => Value::Scalar(space::dot(&vectors[0], &vectors[1])),
             "uniform_gravity_potential" => Value::Scalar(-(scalars[0].clone() * space::dot(&vectors[0], &vectors[1]))),
@@ -1155,6 +1228,31 @@ impl Lowering<'_> {
         Some([0, 1, 2].map(|i| [rates[3 * i].clone(), rates[3 * i + 1].clone(), rates[3 * i + 2].clone()]))
     }
 
+    /// Whether `inertia` is symmetric, as an inertia tensor is (each product of inertia appears
+    /// twice); if not, an error at `argument`. Entries are compared at sample points
+    /// ([`Scope::sampled`]), so equal entries written differently pass.
+    fn symmetric_inertia(&mut self, inertia: &[[Expr; 3]; 3], argument: &syn::Expr, name: &str) -> bool {
+        for (row, column) in [(0, 1), (0, 2), (1, 2)] {
+            let (upper, lower) = (&inertia[row][column], &inertia[column][row]);
+            let differ =
+                self.scope.sampled(&(upper.clone() - lower.clone())).into_iter().zip(self.scope.sampled(upper)).any(
+                    |(difference, value)| {
+                        difference.is_finite() && difference.abs() > 1e-9 * value.abs().max(difference.abs() / 2.0)
+                    },
+                );
+            if differ {
+                self.ctxt.error_spanned(
+                    argument,
+                    format!(
+                        "`{name}`'s inertia is not symmetric: entry [{row}][{column}] differs from [{column}][{row}]; an inertia tensor holds each product of inertia twice"
+                    ),
+                );
+                return false;
+            }
+        }
+        true
+    }
+
     /// `body_kinetic(m, I, c, R)` = ½ m |ċ|² + ½ ωᵀ I ω with ω the angular velocity of `R` on
     /// its own axes (the vee of Rᵀ Ṙ); `point_kinetic(m, p)` = ½ m |ṗ|². Expanded into the
     /// kinetic energy, so the derivation stays Lagrange's.
@@ -1196,6 +1294,9 @@ impl Lowering<'_> {
         let velocity = [velocity[0].clone(), velocity[1].clone(), velocity[2].clone()];
         let mut energy = half.clone() * mass.clone() * space::dot(&velocity, &velocity);
         if let [_, Value::Matrix(inertia), _, Value::Matrix(orientation)] = &values[..] {
+            if !self.symmetric_inertia(inertia, arguments[1], name) {
+                return Value::Scalar(Expr::zero());
+            }
             let Some(rate) = self.matrix_rate(orientation, arguments.get(3).copied().unwrap_or(centre_argument), name)
             else {
                 return Value::Scalar(Expr::zero());
