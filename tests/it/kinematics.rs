@@ -3,7 +3,7 @@
 //! and the angular velocity of any rotation matrix, each against a closed form or an
 //! independent implementation.
 
-use lagrange_codegen::derive_equations;
+use lagrange_codegen::{derive_by_expansion, derive_equations};
 use lagrange_syntax::{parse_model, Expr, Model, Sample, Symbol};
 use quote::quote;
 
@@ -423,4 +423,38 @@ fn an_inertia_tensor_is_symmetric() {
         kinetic = body_kinetic(m, [[a, d / 2 + d / 2, 0], [d, b, 0], [0, 0, c]], [0, 0, 0], rotation_z(x));
     });
     assert!(model.is_ok(), "{:?}", model.err().map(|error| error.to_string()));
+}
+
+/// A gyrostat: a rigid body on a pivot, tilted by α and β, carrying a rotor that spins about
+/// the body's z axis at a steady rate, its angle ψ cyclic. Derived over its definitions (as a
+/// model too large to expand is), the first integral's steady value is the rotor's momentum
+/// `c (ω_z + ψ̇) = c s` upright and at rest, as by expansion.
+#[test]
+fn a_cyclic_spin_has_its_steady_momentum_when_derived_over_the_definitions() {
+    let model = parse_model(quote! {
+        pub struct Gyrostat;
+        coordinates { alpha, beta, psi }
+        parameters { m, a, b, c, h, g, s }
+        let orientation = rotation_x(alpha) * rotation_y(beta);
+        let w = angular_velocity(orientation);
+        let centre = orientation * [0, 0, h];
+        kinetic = body_kinetic(m, diag(a, b, a), centre, orientation) + c / 2 * (w[2] + psi.dot()).powi(2);
+        potential = uniform_gravity_potential(m, [0, 0, -g], centre);
+        operating_point { alpha = 0, beta = 0, psi.dot() = s }
+    })
+    .unwrap();
+    let parameters = [1.5, 0.3, 0.35, 0.7, 0.4, 9.81, 25.0];
+    let sample =
+        Sample { parameters: &parameters, solutions: &[], time: 0.0, coordinates: &[], rates: &[], inputs: &[] };
+    let expected = 0.7 * 25.0;
+    for equations in [lagrange_codegen::derive_over_definitions(&model).unwrap(), derive_by_expansion(&model).unwrap()]
+    {
+        let shared = !equations.shared.is_empty();
+        let linear = lagrange_codegen::linearize(&model, &equations).unwrap();
+        let analysis = lagrange_codegen::analyze(&model, &equations, &linear).unwrap();
+        let integrals = &analysis.first_integrals;
+        assert_eq!(integrals.iter().map(|integral| integral.coordinate).collect::<Vec<_>>(), [2], "shared: {shared}");
+        let steady = integrals[0].steady.evaluate_at(&sample);
+        assert!((steady - expected).abs() < 1e-12 * expected, "shared: {shared}: {steady} vs {expected}");
+    }
 }

@@ -493,16 +493,26 @@ fn steady_momenta(
     derived_groups: &[usize],
 ) -> Result<(), DerivationError> {
     let count = model.coordinates.len();
-    if !equations.shared.is_empty() && !first_integrals.is_empty() {
-        return Err(DerivationError::Unsupported(
-            "the steady momenta of cyclic coordinates, for a model derived over its definitions (too large to expand)"
-                .into(),
-        ));
+    if first_integrals.is_empty() {
+        return Ok(());
     }
-    let kinetic = to_atom(&equations.kinetic)?;
+    // Derived over the definitions, the momenta are through the shared quantities, each taken
+    // at the point once; expanded, they are T's derivatives.
+    let shared_point = if equations.shared.is_empty() {
+        None
+    } else {
+        Some(crate::linearize::SharedAtPoint::new(equations, &linear.operating_point)?)
+    };
+    let kinetic = if shared_point.is_none() { to_atom(&equations.kinetic)? } else { Atom::num(0) };
     for integral in first_integrals {
-        let mut momentum = kinetic.derivative(cas_symbol(Symbol::Rate(integral.coordinate)));
-        for i in 0..count {
+        let mut momentum = match (&shared_point, equations.momenta.get(integral.coordinate)) {
+            (Some(point), Some(momentum)) => point.atom(momentum)?,
+            (Some(_), None) => {
+                return Err(DerivationError::Analysis("the derivation over the definitions gave no momenta".into()))
+            }
+            (None, _) => kinetic.derivative(cas_symbol(Symbol::Rate(integral.coordinate))),
+        };
+        for i in (0..count).filter(|_| shared_point.is_none()) {
             momentum = momentum
                 .replace(Atom::var(cas_symbol(Symbol::Coordinate(i))))
                 .with(to_atom(&linear.operating_point.coordinates[i])?);

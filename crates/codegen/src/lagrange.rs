@@ -710,6 +710,7 @@ fn expanded(model: &Model) -> Result<Equations, DerivationError> {
         dissipation: from_atom(&dissipation)?,
         outputs: derived_outputs(model, &tidy)?,
         shared: Vec::new(),
+        momenta: Vec::new(),
     })
 }
 

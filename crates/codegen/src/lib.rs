@@ -72,6 +72,11 @@ pub struct Equations {
     /// named by [`lagrange_syntax::Symbol::Shared`] in every other field: the model's
     /// definitions first, in its order, then their derivatives, each in terms of those before it.
     pub shared: Vec<Expr>,
+    /// Derived over the definitions, the generalized momenta `∂T/∂q̇_i` through
+    /// [`Equations::shared`] (the steady momenta of cyclic coordinates are theirs at the
+    /// operating point); empty when the definitions were expanded, where they are
+    /// [`Equations::kinetic`]'s derivatives.
+    pub momenta: Vec<Expr>,
 }
 
 /// The Jacobians of a residual `r(t, q, q̇, q̈, u) = M q̈ − f` by the coordinates, rates and

@@ -246,13 +246,13 @@ const MAX_FLOATING_POINT_BITS: u128 = 1024;
 
 /// The shared quantities of equations derived over the definitions, at an operating point:
 /// each simplified once, in index order, with those before it already at the point.
-struct SharedAtPoint {
+pub(crate) struct SharedAtPoint {
     values: Vec<Expr>,
     point: OperatingPoint,
 }
 
 impl SharedAtPoint {
-    fn new(equations: &Equations, point: &OperatingPoint) -> Result<SharedAtPoint, DerivationError> {
+    pub(crate) fn new(equations: &Equations, point: &OperatingPoint) -> Result<SharedAtPoint, DerivationError> {
         let mut at = SharedAtPoint { values: Vec::with_capacity(equations.shared.len()), point: point.clone() };
         for value in &equations.shared {
             let value = at.expr(value)?;
@@ -262,7 +262,7 @@ impl SharedAtPoint {
     }
 
     /// `expr` at the point (accelerations zero), simplified.
-    fn atom(&self, expr: &Expr) -> Result<Atom, DerivationError> {
+    pub(crate) fn atom(&self, expr: &Expr) -> Result<Atom, DerivationError> {
         let substituted = expr.map_symbols(&mut |symbol| {
             let value = match symbol {
                 Symbol::Shared(index) => self.values.get(index),

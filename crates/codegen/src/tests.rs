@@ -31,6 +31,7 @@ fn colliding_model() -> (lagrange_syntax::Model, Equations, Linear) {
         speeds: None,
         constraints: None,
         shared: Vec::new(),
+        momenta: Vec::new(),
     };
     let linear = Linear {
         operating_point: OperatingPoint {
@@ -116,6 +117,7 @@ fn hostile_emission() -> String {
         speeds: None,
         constraints: None,
         shared: Vec::new(),
+        momenta: Vec::new(),
     };
     emit(&model, "test", &equations, None).text
 }

@@ -590,6 +590,7 @@ pub(crate) fn derive_shared(model: &Model) -> Result<Equations, DerivationError>
         constraints,
         jacobians,
         shared,
+        momenta: momenta.iter().map(expr).collect::<Result<_, _>>()?,
     };
     check_rates(model, &equations)?;
     Ok(equations)
