@@ -593,6 +593,17 @@ fn nested_functions_derive_however_deep() {
         let linear = linearize(&model, &derive_equations(&model).unwrap()).unwrap();
         assert_eq!(at_parameters(&linear.stiffness[0][0], &[1.0, 1.5]), 1.5, "{name}");
     }
+    // Written inline instead, thirty nested tangents are 2³⁰ nodes in the CAS's form (which
+    // writes tan(a) as sin(a)/cos(a)): refused at once, naming the energy, where they took all
+    // the memory.
+    let inline = format!(
+        "pub struct InlineTangents; coordinates {{ x }} parameters {{ m, k }} kinetic = m / 2 * x.dot().powi(2); potential = k * {}x{}.powi(2); operating_point {{ x = 0 }}",
+        "tan(".repeat(30),
+        ")".repeat(30)
+    );
+    let model = parse_model(inline.parse().unwrap()).unwrap();
+    let error = derive_equations(&model).unwrap_err().to_string();
+    assert!(error.contains("the potential energy, whose tangents nest inline, would expand to"), "{error}");
     // Six derive, with the stiffness of (k/2) x² at x = 0 (tan's derivative is 1 there).
     let model = parse_model(tangents("FewTangents", 6)).unwrap();
     let equations = derive_equations(&model).unwrap();

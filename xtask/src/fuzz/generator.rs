@@ -611,6 +611,7 @@ impl<'a> Generator<'a> {
 
     fn definitions_and_energies(&mut self) {
         self.kinetic_terms();
+        self.body_on_an_axis();
         self.potential_terms();
         self.dissipation_and_forces();
     }
@@ -740,6 +741,29 @@ impl<'a> Generator<'a> {
                 }
             }
         }
+    }
+
+    /// A rigid body turning about an axis of any length (`rotation_about`), its products of
+    /// inertia included, by `body_kinetic` and `uniform_gravity_potential`. Its inertia
+    /// `[[a + b, a − b, 0], [a − b, a + b, 0], [0, 0, c]]` has eigenvalues 2a, 2b and c, so T
+    /// stays positive definite; hanging, it is at rest at the origin.
+    fn body_on_an_axis(&mut self) {
+        if !self.rng.random_bool(0.3) {
+            return;
+        }
+        let Some(angle) = self.free_coordinate() else { return };
+        let axis = [self.parameter(), self.parameter(), self.parameter()];
+        let (a, b, c) = (self.parameter(), self.parameter(), self.parameter());
+        let (mass, length, gravity) = (self.parameter(), self.parameter(), self.parameter());
+        let k = self.spec.lets.len();
+        self.spec
+            .lets
+            .push((format!("turn{k}"), format!("rotation_about([{}, {}, {}], {angle})", axis[0], axis[1], axis[2])));
+        self.spec.lets.push((format!("centre{k}"), format!("turn{k} * [0, 0, -{length}]")));
+        self.spec.kinetic.push(format!(
+            "body_kinetic({mass}, [[{a} + {b}, {a} - {b}, 0], [{a} - {b}, {a} + {b}, 0], [0, 0, {c}]], centre{k}, turn{k})"
+        ));
+        self.spec.potential.push(format!("uniform_gravity_potential({mass}, [0, 0, -{gravity}], centre{k})"));
     }
 
     /// The steady spin, the solved coordinate, V's terms flat at the origin and a prescribed

@@ -49,7 +49,8 @@ pub(super) fn constraint_equations(
     let mut biases: Vec<Value> = Vec::new();
     let mut values: Vec<Value> = Vec::new();
     for constraint in constraints {
-        let value = tape.value(&with_shared_definitions(&constraint.value))?;
+        let value =
+            tape.value(&with_shared_definitions(&constraint.value), &format!("the constraint `{}`", constraint.name))?;
         let (row, bias) = match constraint.kind {
             ConstraintKind::Holonomic => {
                 let row = tape.gradient(&value, &coordinates)?;

@@ -21,6 +21,28 @@ use std::collections::{BTreeMap, HashMap};
 
 mod constraints;
 
+/// At most this many nodes in the CAS's form of one expression as the model writes it. The CAS
+/// writes tan(a) as sin(a) cos(a)⁻¹, two copies of `a`, so tangents nested inline double at
+/// each level (thirty would be 2³⁰ nodes, and took all the memory); through `let` definitions
+/// each level is a quantity of its own and nothing doubles. The workspace's largest written
+/// expression has a few thousand nodes.
+pub const MAX_WRITTEN_ATOM_NODES: u128 = 2_000_000;
+
+/// The nodes of `expr`'s atom ([`to_atom`]), saturating.
+fn atom_nodes(expr: &Expr) -> u128 {
+    match expr {
+        Expr::Number(_) | Expr::Symbol(_) => 1,
+        Expr::Add(items) | Expr::Mul(items) => {
+            items.iter().fold(1u128, |total, item| total.saturating_add(atom_nodes(item)))
+        }
+        Expr::Pow(base, exponent) => atom_nodes(base).saturating_add(atom_nodes(exponent)).saturating_add(1),
+        Expr::Call(lagrange_syntax::Function::Tan, argument) => {
+            atom_nodes(argument).saturating_mul(2).saturating_add(3)
+        }
+        Expr::Call(_, argument) => atom_nodes(argument).saturating_add(1),
+    }
+}
+
 /// At most this many shared quantities: the tape grows by a bounded factor of the model per
 /// derivative taken, so a model past this is far beyond what generated code can hold.
 pub const MAX_SHARED_QUANTITIES: u128 = 2_000_000;
@@ -145,8 +167,19 @@ impl Tape {
         }
     }
 
-    /// A value from an IR expression whose definitions are [`Symbol::Shared`] already.
-    fn value(&self, expr: &Expr) -> Result<Value, DerivationError> {
+    /// A value from an IR expression whose definitions are [`Symbol::Shared`] already: `what`
+    /// the model writes (the kinetic energy, a definition), refused past
+    /// [`MAX_WRITTEN_ATOM_NODES`].
+    fn value(&self, expr: &Expr, what: &str) -> Result<Value, DerivationError> {
+        let nodes = atom_nodes(expr);
+        if nodes > MAX_WRITTEN_ATOM_NODES {
+            return Err(DerivationError::TooLarge {
+                what: format!("{what}, whose tangents nest inline,"),
+                size: nodes,
+                limit: MAX_WRITTEN_ATOM_NODES,
+                unit: SizeUnit::Nodes,
+            });
+        }
         let mut refs: Vec<usize> = expr
             .symbols()
             .into_iter()
@@ -478,14 +511,15 @@ pub(crate) fn derive_shared(model: &Model) -> Result<Equations, DerivationError>
     let count = model.coordinates.len();
     let mut tape = Tape::new(model);
     for definition in &model.definitions {
-        let value = tape.value(&with_shared_definitions(&definition.value))?;
+        let value =
+            tape.value(&with_shared_definitions(&definition.value), &format!("the definition `{}`", definition.name))?;
         tape.push(value);
     }
-    let read = |tape: &Tape, expr: &Expr| tape.value(&with_shared_definitions(expr));
-    let kinetic = read(&tape, &model.kinetic)?;
-    let potential = read(&tape, &model.potential)?;
-    let dissipation = read(&tape, &model.dissipation)?;
-    let power = read(&tape, &model.formulation.power)?;
+    let read = |tape: &Tape, expr: &Expr, what: &str| tape.value(&with_shared_definitions(expr), what);
+    let kinetic = read(&tape, &model.kinetic, "the kinetic energy")?;
+    let potential = read(&tape, &model.potential, "the potential energy")?;
+    let dissipation = read(&tape, &model.dissipation, "the dissipation function")?;
+    let power = read(&tape, &model.formulation.power, "the power of the applied forces")?;
     let coordinates: Vec<Symbol> = (0..count).map(Symbol::Coordinate).collect();
     let rates: Vec<Symbol> = (0..count).map(Symbol::Rate).collect();
     let by_both: Vec<Symbol> = coordinates.iter().chain(&rates).copied().collect();
@@ -527,7 +561,11 @@ pub(crate) fn derive_shared(model: &Model) -> Result<Equations, DerivationError>
     for i in 0..count {
         let momentum_rate = tape.derivative(&momenta[i], motion)?;
         let mut terms = vec![
-            to_atom(&with_shared_definitions(&model.forces[i]))?,
+            tape.value(
+                &with_shared_definitions(&model.forces[i]),
+                &format!("the generalized force on `{}`", model.coordinates[i].name),
+            )?
+            .atom,
             kinetic_by_coordinates[i].atom.clone(),
             -&potential_gradient[i].atom,
             -&dissipation_gradient[i].atom,
