@@ -1730,8 +1730,11 @@ mod tests {
     }
 
     fn valid_cases_parse() {
+        // Every kind of term is reached: the body on an axis of any length among them.
+        let mut bodies_on_an_axis = 0;
         for index in 0..200 {
             let a = case(7, index, &[]);
+            bodies_on_an_axis += usize::from(a.source.contains("rotation_about(") && a.source.contains("body_kinetic("));
             let b = case(7, index, &[]);
             assert_eq!(a.source, b.source);
             if a.expect == Expect::Success {
@@ -1743,6 +1746,7 @@ mod tests {
                 }
             }
         }
+        assert!(bodies_on_an_axis > 0, "no case has a body on an axis");
     }
 
     #[test]

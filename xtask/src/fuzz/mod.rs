@@ -55,7 +55,7 @@ pub struct Options {
     /// Stop starting new batches after this many seconds (the cases left are reported).
     #[arg(long, value_name = "SECONDS", value_parser = crate::seconds)]
     time_budget: Option<Duration>,
-    /// Keep every case's files in this directory.
+    /// Where the findings' sources and reports go (by default `target/fuzz/findings`).
     #[arg(long, value_name = "DIR")]
     keep: Option<PathBuf>,
     /// Cases per child process.
