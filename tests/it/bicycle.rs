@@ -246,3 +246,103 @@ fn a_study_over_the_speed_finds_the_weave_and_capsize_speeds() {
     assert!((found[1].0 - 6.02426201538837).abs() < 1e-5 && found[1].1, "capsize: {found:?}");
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// The same disc standing upright at rest, derived over its definitions and by expansion: Kane's
+/// second-order form at the point is the closed form of both, the textbook's upright disc
+/// pivoting on its contact point: heading `I_d = m r²/4`, lean `I_d + m r² = 5 m r²/4` with
+/// the toppling stiffness `−m g r`, spin `I_a + m r² = 3 m r²/2`, nothing coupled and no damping.
+#[test]
+fn the_second_order_form_over_the_definitions_is_the_closed_form() {
+    let model = parse_model(quote::quote! {
+        pub struct StandingDisc;
+        coordinates { x, y, z, psi, theta, phi }
+        parameters { m, r, g }
+        let lean = rotation_z(psi) * rotation_x(theta);
+        let disc = lean * rotation_y(phi);
+        let centre = [x, y, z];
+        let to_contact = lean * [0, 0, -r];
+        let slip = centre.dot() + cross(reference_angular_velocity(disc), to_contact);
+        kinetic = body_kinetic(m, diag(m * r.powi(2) / 4, m * r.powi(2) / 2, m * r.powi(2) / 4), centre, disc);
+        potential = uniform_gravity_potential(m, [0, 0, -g], centre);
+        constraints { touch: z + to_contact[2] }
+        rolling { slip_x: slip[0], slip_y: slip[1] }
+        operating_point { z = r }
+    })
+    .unwrap();
+    let (m, r, g) = (1.3, 0.4, 9.81);
+    let sample =
+        Sample { parameters: &[m, r, g], solutions: &[], time: 0.0, coordinates: &[], rates: &[], inputs: &[] };
+    let (heading, lean, spin) = (m * r * r / 4.0, 5.0 * m * r * r / 4.0, 1.5 * m * r * r);
+    for equations in [derive_over_definitions(&model).unwrap(), derive_by_expansion(&model).unwrap()] {
+        let shared = !equations.shared.is_empty();
+        let form = lagrange_codegen::constrained_second_order(&model, &equations).unwrap().expect("a closed form");
+        assert_eq!(form.speeds, [3, 4, 5], "shared: {shared}");
+        let coordinate = |index: usize| form.coordinates.iter().position(|&c| c == index).expect("independent");
+        for (row, &expected) in [heading, lean, spin].iter().enumerate() {
+            for column in 0..3 {
+                let mass = form.mass[row][column].evaluate_at(&sample);
+                let want = if row == column { expected } else { 0.0 };
+                assert!((mass - want).abs() < 1e-12, "shared: {shared}: M[{row}][{column}] = {mass}, not {want}");
+                let damping = form.damping[row][column].evaluate_at(&sample);
+                assert!(damping.abs() < 1e-12, "shared: {shared}: C[{row}][{column}] = {damping}");
+            }
+            for (index, stiffness) in form.stiffness[row].iter().enumerate() {
+                let stiffness = stiffness.evaluate_at(&sample);
+                let want = if row == 1 && index == coordinate(4) { -m * g * r } else { 0.0 };
+                assert!(
+                    (stiffness - want).abs() < 1e-12,
+                    "shared: {shared}: K[{row}][{index}] = {stiffness}, not {want}"
+                );
+            }
+        }
+    }
+}
+
+/// The benchmark's matrices again, now from the closed form `cargo lagrange show` prints: the
+/// workspace model read as text, derived over its definitions (the path it takes), and Kane's
+/// form at its upright point evaluated at the benchmark's parameters, against the published
+/// `M`, `C₁`, `K₀`, `K₂` (Table 2 of the paper) as `C = v C₁`, `K = g K₀ + v² K₂`.
+#[test]
+fn the_benchmark_bicycle_closed_form_has_the_published_matrices() {
+    let source = include_str!("../../models/src/bicycle.rs");
+    let model = lagrange_syntax::models_in_source(source)
+        .unwrap()
+        .into_iter()
+        .flat_map(|found| found.models.unwrap())
+        .find(|model| model.name == "BenchmarkBicycle")
+        .expect("the benchmark bicycle");
+    let equations = derive_equations(&model).unwrap();
+    assert!(!equations.shared.is_empty(), "derived over its definitions");
+    let form = lagrange_codegen::constrained_second_order(&model, &equations).unwrap().expect("a closed form");
+    let (g, v) = (9.81, 3.7);
+    let bicycle = benchmark(v);
+    let names = <BenchmarkBicycle as lagrange_runtime::model::Model>::parameter_names();
+    let values = lagrange_runtime::model::Model::parameter_values(&bicycle);
+    let parameters: Vec<f64> = model
+        .parameters
+        .iter()
+        .map(|declared| values[names.iter().position(|name| *name == declared.name).expect("named")])
+        .collect();
+    let sample =
+        Sample { parameters: &parameters, solutions: &[], time: 0.0, coordinates: &[], rates: &[], inputs: &[] };
+    let index = |name: &str| model.coordinates.iter().position(|c| c.name == name).unwrap();
+    let speed = |name: &str| form.speeds.iter().position(|&s| s == index(name)).expect("an independent speed");
+    let coordinate = |name: &str| form.coordinates.iter().position(|&c| c == index(name)).expect("independent");
+    let (speeds, angles) = ([speed("phi"), speed("delta")], [coordinate("phi"), coordinate("delta")]);
+    let mass = [[80.81722, 2.31941332208709], [2.31941332208709, 0.29784188199686]];
+    let c1 = [[0.0, 33.86641391492494], [-0.85035641456978, 1.68540397397560]];
+    let k0 = [[-80.95, -2.59951685249872], [-2.59951685249872, -0.80329488458618]];
+    let k2 = [[0.0, 76.59734589573222], [0.0, 2.65431523794604]];
+    let close = |actual: &Expr, expected: f64, what: &str| {
+        let actual = actual.evaluate_at(&sample);
+        assert!((actual - expected).abs() <= 1e-12 * expected.abs().max(1.0), "{what}: {actual} vs {expected}");
+    };
+    for i in 0..2 {
+        for j in 0..2 {
+            close(&form.mass[speeds[i]][speeds[j]], mass[i][j], &format!("M[{i}][{j}]"));
+            close(&form.damping[speeds[i]][speeds[j]], v * c1[i][j], &format!("C[{i}][{j}]"));
+            let stiffness = g * k0[i][j] + v * v * k2[i][j];
+            close(&form.stiffness[speeds[i]][angles[j]], stiffness, &format!("K[{i}][{j}]"));
+        }
+    }
+}

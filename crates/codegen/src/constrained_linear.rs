@@ -6,22 +6,26 @@
 //! - `δq = P δq_I` on the holonomic constraints' tangent, `δq̇ = V [δq_I; δv]` from
 //!   `∂h/∂q δq + C δq̇ = 0`;
 //! - the multipliers of the steady state from `f + Cᵀλ = 0` on the dependent rows;
-//! - `[M −Cᵀ; C 0] [δq̈; δλ] = [(∂f/∂q + Σ λⱼ ∂Cⱼᵀ/∂q) δq + ∂f/∂q̇ δq̇ + ∂f/∂u δu; ∂γ/∂q δq + ∂γ/∂q̇ δq̇]`,
-//!   solved by Gaussian elimination in rational normal form;
-//! - `M = Vᵥᵀ M Vᵥ` and `C`, `K`, `B` that mass times the speeds' rows of `A` and `B`.
+//! - the linearised dynamics `M δq̈ − Cᵀ δλ = (∂f/∂q + Σ λⱼ ∂Cⱼᵀ/∂q) δq + ∂f/∂q̇ δq̇ + ∂f/∂u δu`
+//!   with `C δq̈ = ∂γ/∂q δq + ∂γ/∂q̇ δq̇`, written `δq̈ = Vᵥ δv̇ + W` and premultiplied by `Vᵥᵀ`
+//!   (`C Vᵥ = 0` drops `δλ`): `Vᵥᵀ M Vᵥ δv̇ = Vᵥᵀ (right side − M W)`, the same as solving the
+//!   saddle-point system `[M −Cᵀ; C 0]` for the speeds' rows of `A` and `B` and multiplying
+//!   them by the mass, with only the dependent block of `C` eliminated (in rational normal
+//!   form);
+//! - `M = Vᵥᵀ M Vᵥ`, and `C`, `K`, `B` from that right side.
 //!
 //! Only for `cargo lagrange show`: generated code linearises at run time, about any point.
 
 use crate::cas::algebra::rational;
 use crate::cas::{from_atom, to_atom, Atom, Substitution};
 use crate::{DerivationError, Equations};
-use lagrange_syntax::{parameter_samples, Expr, Model, Sample, Symbol};
+use lagrange_syntax::{parameter_samples, Expr, Model, OperatingPoint, Sample, Symbol};
 
 /// The largest entry (in terms) the elimination may build before the closed form is given up.
 const MAX_TERMS: usize = 5_000;
 
-/// The largest saddle-point system (coordinates plus constraints) solved in closed form: each
-/// of its ~n³ updates is a rational normal form.
+/// The largest model (coordinates plus constraints) put in closed form: its products and
+/// eliminations are ~n³ rational normal forms each.
 const MAX_SYSTEM: usize = 16;
 
 /// A constrained linearisation's second-order form in closed form.
@@ -44,10 +48,11 @@ pub struct ConstrainedSecondOrder {
 type Matrix = Vec<Vec<Atom>>;
 
 /// Kane's second-order form of a constrained model's linearisation at its declared operating
-/// point, or `None` where it has no closed form here: no constraints or no declared point, the
-/// equations derived over the definitions (too large to print), more than sixteen
-/// coordinates and constraints, a point with solved unknowns, a partition the constraints
-/// cannot take at sampled parameters, or an elimination that grows past its bound.
+/// point, or `None` where it has no closed form here: no constraints or no declared point,
+/// more than sixteen coordinates and constraints, a point with solved unknowns, a partition
+/// the constraints cannot take at sampled parameters, or an elimination that grows past its
+/// bound. Equations derived over the definitions are taken at the point through their shared
+/// quantities.
 pub fn constrained_second_order(
     model: &Model,
     equations: &Equations,
@@ -55,7 +60,7 @@ pub fn constrained_second_order(
     crate::hold_symbolica_lock();
     let Some(constraints) = &equations.constraints else { return Ok(None) };
     let point = &model.operating_point;
-    if model.formulation.without_operating_point || !equations.shared.is_empty() || !point.unknowns.is_empty() {
+    if model.formulation.without_operating_point || !point.unknowns.is_empty() {
         return Ok(None);
     }
     let (nq, nc, nu) = (model.coordinates.len(), constraints.matrix.len(), model.inputs.len());
@@ -72,7 +77,26 @@ pub fn constrained_second_order(
         pairs.push((to_atom(&Expr::symbol(Symbol::Input(k)))?, to_atom(&model.expand(&point.inputs[k]))?));
     }
     let at_point = Substitution::new(pairs);
-    let at = |expr: &Expr| -> Result<Atom, DerivationError> { Ok(rational(&at_point.apply(&to_atom(expr)?))) };
+    // Derived over the definitions, the entries name shared quantities: each is taken at the
+    // point once, and the entries there are as small as the expanded ones.
+    let shared_point = if equations.shared.is_empty() {
+        None
+    } else {
+        let expanded = |values: &[Expr]| values.iter().map(|value| model.expand(value)).collect();
+        let expanded = OperatingPoint {
+            coordinates: expanded(&point.coordinates),
+            rates: expanded(&point.rates),
+            inputs: expanded(&point.inputs),
+            unknowns: Vec::new(),
+        };
+        Some(crate::linearize::SharedAtPoint::new(equations, &expanded)?)
+    };
+    let at = |expr: &Expr| -> Result<Atom, DerivationError> {
+        Ok(rational(&match &shared_point {
+            Some(shared) => shared.atom(expr)?,
+            None => at_point.apply(&to_atom(expr)?),
+        }))
+    };
     let block = |rows: &[Vec<Expr>]| -> Result<Matrix, DerivationError> {
         rows.iter().map(|row| row.iter().map(at).collect()).collect()
     };
@@ -124,7 +148,7 @@ pub fn constrained_second_order(
     let state_position: Matrix =
         position.iter().map(|row| row.iter().cloned().chain((0..ns).map(|_| Atom::num(0))).collect()).collect();
 
-    // The saddle-point system's right-hand side, then its solution.
+    // The linearised dynamics' and kinematics' right sides.
     let mut stiffness = block(&constraints.forcing_by_coordinates)?;
     for (weight, hessian) in multipliers.iter().zip(&constraints.hessians) {
         let hessian = block(hessian)?;
@@ -140,29 +164,24 @@ pub fn constrained_second_order(
         &multiply(&block(&constraints.acceleration_by_coordinates)?, &state_position),
         &multiply(&block(&constraints.acceleration_by_rates)?, &rates),
     );
+    // δq̈ = Vᵥ δv̇ + W, with W the dependent accelerations that C δq̈ = kinematics asks at
+    // δv̇ = 0; premultiplied by Vᵥᵀ, which annihilates the multipliers' Cᵀ δλ, the dynamics are
+    // M_r δv̇ = Vᵥᵀ (dynamics − M W). Only the dependent block of C is solved, never the
+    // saddle-point system, whose elimination in the parameters takes minutes for a vehicle.
+    let Some(particular) = solve(&select(&rows, &dependent), &kinematics) else { return Ok(None) };
+    let mut dependent_accelerations = vec![vec![Atom::num(0); ni + ns + nu]; nq];
+    for (row, &i) in dependent.iter().enumerate() {
+        dependent_accelerations[i][..ni + ns].clone_from_slice(&particular[row]);
+    }
     let inputs = block(&constraints.forcing_by_inputs)?;
-    let size = nq + nc;
-    let mut saddle = vec![vec![Atom::num(0); size]; size];
-    let mut right = vec![vec![Atom::num(0); ni + ns + nu]; size];
-    for i in 0..nq {
-        saddle[i][..nq].clone_from_slice(&mass[i]);
-        for j in 0..nc {
-            saddle[i][nq + j] = -&rows[j][i];
-            saddle[nq + j][i] = rows[j][i].clone();
-        }
-        right[i][..ni + ns].clone_from_slice(&dynamics[i]);
-        right[i][ni + ns..].clone_from_slice(&inputs[i]);
-    }
-    for j in 0..nc {
-        right[nq + j][..ni + ns].clone_from_slice(&kinematics[j]);
-    }
-    let Some(solved) = solve(&saddle, &right) else { return Ok(None) };
+    let perturbed: Matrix =
+        dynamics.iter().zip(&inputs).map(|(row, inputs)| row.iter().chain(inputs).cloned().collect()).collect();
+    let right = subtract(&perturbed, &multiply(&mass, &dependent_accelerations));
 
     // M = Vᵥᵀ M Vᵥ, and C, K, B from the speeds' rows.
     let speed_columns: Matrix = rates.iter().map(|row| row[ni..].to_vec()).collect();
     let reduced = multiply(&transpose(&multiply(&mass, &speed_columns)), &speed_columns);
-    let speed_rows: Matrix = speeds.iter().map(|&i| solved[i].clone()).collect();
-    let product = multiply(&reduced, &speed_rows);
+    let product = multiply(&transpose(&speed_columns), &right);
     let part = |columns: std::ops::Range<usize>, sign: i64| -> Result<Vec<Vec<Expr>>, DerivationError> {
         product
             .iter()
@@ -286,4 +305,8 @@ fn multiply(left: &Matrix, right: &Matrix) -> Matrix {
 
 fn add(left: &Matrix, right: &Matrix) -> Matrix {
     left.iter().zip(right).map(|(a, b)| a.iter().zip(b).map(|(a, b)| rational(&(a + b))).collect()).collect()
+}
+
+fn subtract(left: &Matrix, right: &Matrix) -> Matrix {
+    left.iter().zip(right).map(|(a, b)| a.iter().zip(b).map(|(a, b)| rational(&(a - b))).collect()).collect()
 }

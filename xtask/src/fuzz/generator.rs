@@ -1734,7 +1734,8 @@ mod tests {
         let mut bodies_on_an_axis = 0;
         for index in 0..200 {
             let a = case(7, index, &[]);
-            bodies_on_an_axis += usize::from(a.source.contains("rotation_about(") && a.source.contains("body_kinetic("));
+            bodies_on_an_axis +=
+                usize::from(a.source.contains("rotation_about(") && a.source.contains("body_kinetic("));
             let b = case(7, index, &[]);
             assert_eq!(a.source, b.source);
             if a.expect == Expect::Success {
