@@ -124,28 +124,12 @@ fn the_benchmark_bicycle_is_self_stable_between_its_published_speeds() {
     assert!((boundary(6.5, 5.0) - 6.02426201538837).abs() < 1e-9, "capsize speed");
 }
 
-/// A rolling disc whose centre's height is a coordinate tied to its lean by a contact
-/// constraint, written with the kinematics (`body_kinetic`, `.dot()`, the contact point's
-/// material velocity): derived over its definitions and by expansion, two independent
-/// derivations, its constraint rows, biases, acceleration form and every Jacobian agree.
+/// The disc on its contact (`disc_on_its_contact`), derived over its definitions and by
+/// expansion, two independent derivations: its constraint rows, biases, acceleration form and
+/// every Jacobian agree.
 #[test]
 fn constraints_derived_over_the_definitions_are_the_expanded_ones() {
-    let model = parse_model(quote::quote! {
-        pub struct HeightDisc;
-        coordinates { x, y, z, psi, theta, phi }
-        parameters { m, r, g }
-        let lean = rotation_z(psi) * rotation_x(theta);
-        let disc = lean * rotation_y(phi);
-        let centre = [x, y, z];
-        let to_contact = lean * [0, 0, -r];
-        let slip = centre.dot() + cross(reference_angular_velocity(disc), to_contact);
-        kinetic = body_kinetic(m, diag(m * r.powi(2) / 4, m * r.powi(2) / 2, m * r.powi(2) / 4), centre, disc);
-        potential = uniform_gravity_potential(m, [0, 0, -g], centre);
-        constraints { touch: z + to_contact[2] }
-        rolling { slip_x: slip[0], slip_y: slip[1] }
-        operating_point { none }
-    })
-    .unwrap();
+    let model = disc_on_its_contact(quote::quote! { operating_point { none } });
     let shared = derive_over_definitions(&model).unwrap();
     let expanded = derive_by_expansion(&model).unwrap();
     assert!(expanded.shared.is_empty() && !shared.shared.is_empty());
@@ -161,6 +145,28 @@ fn constraints_derived_over_the_definitions_are_the_expanded_ones() {
             assert!((got - expected).abs() <= 1e-12 * scale, "entry {index}: {got} vs {expected}");
         }
     }
+}
+
+/// A rolling disc whose centre's height is a coordinate tied to its lean by a contact
+/// constraint, written with the kinematics (`body_kinetic`, `.dot()`, the contact point's
+/// material velocity), at `point`.
+fn disc_on_its_contact(point: proc_macro2::TokenStream) -> lagrange_syntax::Model {
+    parse_model(quote::quote! {
+        pub struct HeightDisc;
+        coordinates { x, y, z, psi, theta, phi }
+        parameters { m, r, g }
+        let lean = rotation_z(psi) * rotation_x(theta);
+        let disc = lean * rotation_y(phi);
+        let centre = [x, y, z];
+        let to_contact = lean * [0, 0, -r];
+        let slip = centre.dot() + cross(reference_angular_velocity(disc), to_contact);
+        kinetic = body_kinetic(m, diag(m * r.powi(2) / 4, m * r.powi(2) / 2, m * r.powi(2) / 4), centre, disc);
+        potential = uniform_gravity_potential(m, [0, 0, -g], centre);
+        constraints { touch: z + to_contact[2] }
+        rolling { slip_x: slip[0], slip_y: slip[1] }
+        #point
+    })
+    .unwrap()
 }
 
 /// Every field of a derivation's constraint equations, evaluated at a state.
@@ -247,28 +253,14 @@ fn a_study_over_the_speed_finds_the_weave_and_capsize_speeds() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
-/// The same disc standing upright at rest, derived over its definitions and by expansion: Kane's
-/// second-order form at the point is the closed form of both, the textbook's upright disc
-/// pivoting on its contact point: heading `I_d = m r²/4`, lean `I_d + m r² = 5 m r²/4` with
-/// the toppling stiffness `−m g r`, spin `I_a + m r² = 3 m r²/2`, nothing coupled and no damping.
+/// The disc on its contact standing upright at rest, derived over its definitions and by
+/// expansion: Kane's second-order form at the point is the closed form of both, the textbook's
+/// upright disc pivoting on its contact point: heading `I_d = m r²/4`, lean
+/// `I_d + m r² = 5 m r²/4` with the toppling stiffness `−m g r`, spin `I_a + m r² = 3 m r²/2`,
+/// nothing coupled and no damping.
 #[test]
 fn the_second_order_form_over_the_definitions_is_the_closed_form() {
-    let model = parse_model(quote::quote! {
-        pub struct StandingDisc;
-        coordinates { x, y, z, psi, theta, phi }
-        parameters { m, r, g }
-        let lean = rotation_z(psi) * rotation_x(theta);
-        let disc = lean * rotation_y(phi);
-        let centre = [x, y, z];
-        let to_contact = lean * [0, 0, -r];
-        let slip = centre.dot() + cross(reference_angular_velocity(disc), to_contact);
-        kinetic = body_kinetic(m, diag(m * r.powi(2) / 4, m * r.powi(2) / 2, m * r.powi(2) / 4), centre, disc);
-        potential = uniform_gravity_potential(m, [0, 0, -g], centre);
-        constraints { touch: z + to_contact[2] }
-        rolling { slip_x: slip[0], slip_y: slip[1] }
-        operating_point { z = r }
-    })
-    .unwrap();
+    let model = disc_on_its_contact(quote::quote! { operating_point { z = r } });
     let (m, r, g) = (1.3, 0.4, 9.81);
     let sample =
         Sample { parameters: &[m, r, g], solutions: &[], time: 0.0, coordinates: &[], rates: &[], inputs: &[] };
