@@ -1070,32 +1070,7 @@ impl Lowering<'_> {
             return Some(Value::Matrix(space::rotation(axis, &angle)));
         }
         if name == "rotation_about" {
-            let (axis, angle) = (self.value(arguments[0]), self.lower(arguments[1]));
-            let Value::Vector(axis) = axis else {
-                self.ctxt.error_spanned(
-                    arguments[0],
-                    format!("`rotation_about` takes (3-vector, scalar), given a {} for the axis", axis.kind()),
-                );
-                return Some(Value::Scalar(Expr::zero()));
-            };
-            // Rodrigues' formula takes a unit axis: any other is divided by its length, unless
-            // its length is 1 identically (`[sin λ, 0, cos λ]`), when that would only add a root.
-            let length_squared = space::dot(&axis, &axis);
-            let samples: Vec<f64> =
-                self.scope.sampled(&length_squared).into_iter().filter(|value| value.is_finite()).collect();
-            if !samples.is_empty() && samples.iter().all(|&value| value == 0.0) {
-                self.ctxt
-                    .error_spanned(arguments[0], "`rotation_about`'s axis is zero: give a direction to turn about");
-                return Some(Value::Scalar(Expr::zero()));
-            }
-            let unit = !samples.is_empty() && samples.iter().all(|value| (value - 1.0).abs() <= 1e-12);
-            let axis = if unit {
-                axis
-            } else {
-                let length = length_squared.sqrt();
-                axis.map(|component| component / length.clone())
-            };
-            return Some(Value::Matrix(space::rotation_about(&axis, &angle)));
+            return Some(self.rotation_about(arguments[0], arguments[1]));
         }
         if name == "angular_velocity" || name == "reference_angular_velocity" {
             let rotation = self.value(arguments[0]);
@@ -1209,6 +1184,37 @@ impl Lowering<'_> {
 }
 
 impl Lowering<'_> {
+    /// `rotation_about(axis, angle)`: Rodrigues' rotation about the axis' direction, or zero after
+    /// an error at an axis that is not a 3-vector or is zero.
+    fn rotation_about(&mut self, axis_argument: &syn::Expr, angle_argument: &syn::Expr) -> Value {
+        use crate::space;
+        let (axis, angle) = (self.value(axis_argument), self.lower(angle_argument));
+        let Value::Vector(axis) = axis else {
+            self.ctxt.error_spanned(
+                axis_argument,
+                format!("`rotation_about` takes (3-vector, scalar), given a {} for the axis", axis.kind()),
+            );
+            return Value::Scalar(Expr::zero());
+        };
+        // Rodrigues' formula takes a unit axis: any other is divided by its length, unless
+        // its length is 1 identically (`[sin λ, 0, cos λ]`), when that would only add a root.
+        let length_squared = space::dot(&axis, &axis);
+        let samples: Vec<f64> =
+            self.scope.sampled(&length_squared).into_iter().filter(|value| value.is_finite()).collect();
+        if !samples.is_empty() && samples.iter().all(|&value| value == 0.0) {
+            self.ctxt.error_spanned(axis_argument, "`rotation_about`'s axis is zero: give a direction to turn about");
+            return Value::Scalar(Expr::zero());
+        }
+        let unit = !samples.is_empty() && samples.iter().all(|value| (value - 1.0).abs() <= 1e-12);
+        let axis = if unit {
+            axis
+        } else {
+            let length = length_squared.sqrt();
+            axis.map(|component| component / length.clone())
+        };
+        Value::Matrix(space::rotation_about(&axis, &angle))
+    }
+
     /// The rate of a matrix, entry by entry, or `None` (reported at `argument`) where it would
     /// hold accelerations.
     fn matrix_rate(&mut self, matrix: &[[Expr; 3]; 3], argument: &syn::Expr, name: &str) -> Option<[[Expr; 3]; 3]> {
