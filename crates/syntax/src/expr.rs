@@ -6,6 +6,7 @@ mod sample;
 use num_bigint::BigInt;
 use num_rational::BigRational;
 use num_traits::{One, Signed, ToPrimitive, Zero};
+pub(crate) use sample::symbol_sample;
 pub use sample::{parameter_samples, shared_values, state_samples, Sample, SAMPLE_TIMES};
 use std::borrow::Cow;
 use std::cell::Cell;

@@ -98,3 +98,27 @@ pub fn state_samples(count: usize, seed: u64) -> Vec<f64> {
         })
         .collect()
 }
+
+/// A symbol's value at sample point `point`, for the lowering's checks of what a model writes
+/// (which sample before every symbol is declared, so by symbol, not by count): irregular, in
+/// [0.3, 1.3), different for every symbol and point (a SplitMix64 hash of them); NaN for the
+/// symbols that have no value of their own (accelerations, matrix entries).
+pub(crate) fn symbol_sample(symbol: Symbol, point: usize) -> f64 {
+    let (kind, index) = match symbol {
+        Symbol::Coordinate(index) => (1, index),
+        Symbol::Rate(index) => (2, index),
+        Symbol::Parameter(index) => (3, index),
+        Symbol::Input(index) => (4, index),
+        Symbol::Unknown(index) => (5, index),
+        Symbol::Group(index) => (6, index),
+        Symbol::Coefficient(index) => (7, index),
+        Symbol::Time => (8, 0),
+        Symbol::Independent => (9, 0),
+        _ => return f64::NAN,
+    };
+    let mut z = ((kind as u64) << 56 ^ (index as u64) << 8 ^ point as u64).wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^= z >> 31;
+    0.3 + (z >> 11) as f64 / (1u64 << 53) as f64
+}

@@ -128,29 +128,6 @@ pub(super) const MAX_DERIVATIVE_OPERATIONS: usize = 1_000_000;
 /// How many points [`Scope::sampled`] evaluates at.
 pub(super) const SAMPLE_POINTS: usize = 3;
 
-/// A symbol's value at sample point `point` of [`Scope::sampled`]: irregular, in [0.3, 1.3),
-/// different for every symbol and point (a SplitMix64 hash of them); NaN for the symbols that
-/// have no value of their own (accelerations, matrix entries).
-fn sample_value(symbol: Symbol, point: usize) -> f64 {
-    let (kind, index) = match symbol {
-        Symbol::Coordinate(index) => (1, index),
-        Symbol::Rate(index) => (2, index),
-        Symbol::Parameter(index) => (3, index),
-        Symbol::Input(index) => (4, index),
-        Symbol::Unknown(index) => (5, index),
-        Symbol::Group(index) => (6, index),
-        Symbol::Coefficient(index) => (7, index),
-        Symbol::Time => (8, 0),
-        Symbol::Independent => (9, 0),
-        _ => return f64::NAN,
-    };
-    let mut z = ((kind as u64) << 56 ^ (index as u64) << 8 ^ point as u64).wrapping_add(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^= z >> 31;
-    0.3 + (z >> 11) as f64 / (1u64 << 53) as f64
-}
-
 /// Why an expression has no time derivative.
 #[derive(Clone, Debug, PartialEq)]
 pub(super) enum RateError {
@@ -244,7 +221,7 @@ impl Scope {
         fn at(samples: &[[f64; SAMPLE_POINTS]], point: usize, symbol: Symbol) -> f64 {
             match symbol {
                 Symbol::Definition(index) => samples.get(index).map_or(f64::NAN, |values| values[point]),
-                other => sample_value(other, point),
+                other => crate::expr::symbol_sample(other, point),
             }
         }
         // A definition uses only earlier ones, so in order each is evaluated once.
